@@ -1,0 +1,43 @@
+project('gst-balance', 'cpp', 'c',
+  version : '0.1.0',
+  license : 'LGPL-2.1-or-later',
+  meson_version : '>= 1.0.0',
+  default_options : ['cpp_std=c++17', 'warning_level=2', 'buildtype=debugoptimized'])
+
+gst_req = '>= 1.22.0'
+gst_dep       = dependency('gstreamer-1.0', version : gst_req)
+gstbase_dep   = dependency('gstreamer-base-1.0', version : gst_req)
+gstvideo_dep  = dependency('gstreamer-video-1.0', version : gst_req)
+gstrtp_dep    = dependency('gstreamer-rtp-1.0', version : gst_req)
+gstcheck_dep  = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
+glib_dep      = dependency('glib-2.0')
+egl_dep       = dependency('egl')
+opengl_dep    = dependency('opengl')
+eigen_dep     = dependency('eigen3')
+lz4_dep       = dependency('liblz4')
+glm_dep       = dependency('glm')
+zlib_dep      = dependency('zlib')
+png_dep       = dependency('libpng')
+thread_dep    = dependency('threads')
+
+cxx = meson.get_compiler('cpp')
+# nifticlib ships no pkg-config file on Debian 12; its CMake package is found too,
+# but the plain libraries are what we link.
+niftiio_dep = cxx.find_library('niftiio', has_headers : ['nifti/nifti1_io.h'])
+znz_dep     = cxx.find_library('znz')
+nifti_dep   = declare_dependency(dependencies : [niftiio_dep, znz_dep, zlib_dep],
+                                 include_directories : include_directories('/usr/include/nifti'))
+
+add_project_arguments('-DGLM_FORCE_CXX17', '-DGST_USE_UNSTABLE_API', language : 'cpp')
+
+plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')
+top_inc = include_directories('.')
+
+subdir('codec')
+subdir('render')
+subdir('control')
+subdir('gst')
+subdir('tools')
+if get_option('tests').allowed()
+  subdir('tests')
+endif
