@@ -19,6 +19,7 @@ glm_dep       = dependency('glm')
 zlib_dep      = dependency('zlib')
 png_dep       = dependency('libpng')
 thread_dep    = dependency('threads')
+gtest_dep     = dependency('gtest', main : true, required : get_option('tests'))
 
 cxx = meson.get_compiler('cpp')
 # nifticlib ships no pkg-config file on Debian 12; its CMake package is found too,

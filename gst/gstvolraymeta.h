@@ -1,0 +1,39 @@
+// GstVolrayMeta: what volraysrc knows about each buffer it pushes.  balanceenc
+// reads it to know each block's level (which samples are real) and what the
+// iteration cost; any other element may ignore it.
+#pragma once
+
+#include <gst/gst.h>
+
+G_BEGIN_DECLS
+
+#define GST_VOLRAY_META_API_TYPE (gst_volray_meta_api_get_type())
+#define GST_VOLRAY_META_INFO (gst_volray_meta_get_info())
+
+typedef struct _GstVolrayMeta {
+  GstMeta meta;
+
+  guint64 request_id;  // frame request this buffer belongs to (newest wins)
+  guint iteration;     // 0-based refinement iteration within the request
+  gboolean final;      // TRUE when no further iteration of this request follows
+
+  guint blocks_x, blocks_y;  // ceil(width / 8), ceil(height / 8)
+  guint8 *levels;            // blocks_x * blocks_y levels 0..7, row-major, owned
+
+  // Cost of this iteration alone, and of the whole request so far.
+  guint64 rays, samples;
+  GstClockTime render_time;
+  guint64 total_rays, total_samples;
+  GstClockTime total_render_time;
+} GstVolrayMeta;
+
+GType gst_volray_meta_api_get_type(void);
+const GstMetaInfo *gst_volray_meta_get_info(void);
+
+// Adds a meta with room for blocks_x * blocks_y levels (zeroed).
+GstVolrayMeta *gst_buffer_add_volray_meta(GstBuffer *buffer, guint blocks_x, guint blocks_y);
+
+#define gst_buffer_get_volray_meta(b) \
+  ((GstVolrayMeta *)gst_buffer_get_meta((b), GST_VOLRAY_META_API_TYPE))
+
+G_END_DECLS

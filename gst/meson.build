@@ -1,0 +1,23 @@
+# The plugin: element glue only.  The algorithms live in render/, codec/, control/.
+gst_plugin_deps = [gst_dep, gstbase_dep, gstvideo_dep, gstrtp_dep, glib_dep]
+
+# The meta and the steering protocol are shared by the elements and by tests.
+gstbalance_common = static_library('gstbalancecommon',
+  files('gstvolraymeta.cpp', 'steering.cpp'),
+  include_directories : top_inc, dependencies : gst_plugin_deps, pic : true)
+gstbalance_common_dep = declare_dependency(link_with : gstbalance_common,
+  include_directories : top_inc, dependencies : gst_plugin_deps)
+
+plugin_sources = files('plugin.cpp')
+plugin_args = []
+# volraysrc (render work):
+# plugin_sources += files('gstvolraysrc.cpp')
+# plugin_args += '-DHAVE_VOLRAYSRC'
+# balanceenc / balancedec (codec work) add their files and -DHAVE_BALANCE_CODEC here:
+
+gstbalance = library('gstbalance', plugin_sources,
+  cpp_args : plugin_args + ['-DPACKAGE="gst-balance"', '-DVERSION="@0@"'.format(meson.project_version())],
+  include_directories : top_inc,
+  dependencies : [gstbalance_common_dep, render_dep, codec_dep, control_dep],
+  install : true, install_dir : plugins_install_dir)
+plugin_build_dir = meson.current_build_dir()

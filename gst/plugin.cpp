@@ -1,0 +1,21 @@
+// Registers the plugin's elements; nothing else lives here (cf. ext/jpeg/gstjpeg.c).
+#include <gst/gst.h>
+
+#include "gst/gstbalanceelements.h"
+
+static gboolean plugin_init(GstPlugin *plugin) {
+  gboolean ret = FALSE;
+#ifdef HAVE_VOLRAYSRC
+  ret |= GST_ELEMENT_REGISTER(volraysrc, plugin);
+#endif
+#ifdef HAVE_BALANCE_CODEC
+  ret |= GST_ELEMENT_REGISTER(balanceenc, plugin);
+  ret |= GST_ELEMENT_REGISTER(balancedec, plugin);
+#endif
+  return ret;
+}
+
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, balance,
+                  "Balanced progressive volume rendering and compression for remote "
+                  "visualization",
+                  plugin_init, VERSION, "LGPL", PACKAGE, "https://example.invalid/gst-balance")

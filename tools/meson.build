@@ -1,0 +1,1 @@
+# Command-line programs.  Each tool lives in its own subdirectory.
