@@ -1,2 +1,14 @@
-# Placeholder: the control work replaces this.
-control_dep = declare_dependency(include_directories : top_inc, dependencies : [eigen_dep])
+# Control: error model, training fit, sampling / compression / interrupt
+# control, bandwidth estimation and the per-frame controller (docs/control.md).
+# Plain C++ with Eigen; no GStreamer or GL here.
+control_sources = files(
+  'alpha_grid.cpp',
+  'block_deviation.cpp',
+  'cubic_ridge.cpp',
+  'error_model.cpp',
+  'training_set.cpp',
+)
+control_lib = static_library('balancecontrol', control_sources,
+  include_directories : top_inc, dependencies : [eigen_dep, codec_dep], pic : true)
+control_dep = declare_dependency(link_with : control_lib, include_directories : top_inc,
+  dependencies : [eigen_dep, codec_dep])

@@ -1,1 +1,10 @@
-# owned by the unit/control work
+# Unit tests of control/ (docs/control.md).
+control_tests = {
+  'control_error_model' : 'test_error_model.cpp',
+}
+foreach name, src : control_tests
+  test(name,
+    executable('test_' + name, src, dependencies : [control_dep, gtest_dep]),
+    suite : 'unit', timeout : test_timeout,
+    env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / name + '.registry'})
+endforeach

@@ -1,0 +1,89 @@
+// Training data for the error model, and the fit.
+//
+// The training program renders representative frames fully to level 7 and,
+// for every block and every level l = 0..7 it passed through, adds one
+// BlockSample (block_deviation.h defines each sigma).  fit() then solves,
+// per level, one ridge regression (cubic_ridge.h) per target, all sharing
+// the level's pseudo-Vandermonde matrix: sigma_r, sigma_r->, and sigma_r and
+// sigma_r-> quantized at each of the 16 alphas of alpha_grid.h.
+//
+// Conventions the trainer follows: at l = 0 sigma_l is the deviation of
+// level 0 from an all-zero block and sigma_{l-1} = 0; at l = 1 sigma_{l-1}
+// is level 0's sigma_l.  At l = 7 sigma_r = 0 and the "next" targets repeat
+// the level-7 ones (there is no level 8).
+//
+// Memory: a sample is 148 bytes.  With max_per_level > 0 the set keeps a
+// uniform random subset of that many samples per level (reservoir sampling,
+// Vitter's algorithm R, with a fixed seed so fits are reproducible).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "control/error_model.h"
+
+namespace balance {
+
+struct BlockSample {
+  int level = 0;
+  float sigma_l = 0, sigma_lm1 = 0;
+  float sigma_r = 0;       // vs the unquantized level-7 reference
+  float sigma_r_next = 0;  // of the same block at level + 1
+  std::array<float, kNumAlphas> sigma_r_q{};       // quantized at alpha_k, this level
+  std::array<float, kNumAlphas> sigma_r_next_q{};  // quantized at alpha_k, level + 1
+};
+
+// Fit quality of one target at one level, on the training samples.
+struct TargetStats {
+  double r2 = 1.0;         // 1 - SS_res / SS_tot (1 when the target is constant and met)
+  double rmse = 0.0;       // root mean square residual
+  double mean_abs = 0.0;   // mean |residual|
+  double p90_abs = 0.0;    // 90th percentile of |residual|
+  double target_mean = 0.0;
+};
+
+struct LevelFitStats {
+  size_t samples = 0;
+  double condition = 1.0;  // of G + lambda P (cubic_ridge.h)
+  double lambda = 0.0;
+  TargetStats current, next;
+  std::array<TargetStats, kNumAlphas> q_current, q_next;
+};
+
+struct FitOptions {
+  double lambda_rel = 1e-6;  // ridge penalty relative to trace(G) / 10
+};
+
+struct FitResult {
+  ErrorModel model;
+  std::array<LevelFitStats, kNumLevels> stats;
+};
+
+class TrainingSet {
+ public:
+  explicit TrainingSet(size_t max_per_level = 0, uint64_t seed = 0x5eed);
+
+  // Throws std::invalid_argument for a level outside 0..7 or any sigma that
+  // is negative or not finite.
+  void add(const BlockSample& sample);
+
+  size_t size(int level) const;    // samples kept at a level
+  size_t offered(int level) const; // samples ever added at a level
+  const std::vector<BlockSample>& samples(int level) const;
+
+  // Throws std::runtime_error if a level has no samples.  Predictions of
+  // the fitted model are clamped as ErrorModel documents; the stats are of
+  // those clamped predictions.
+  FitResult fit(const FitOptions& options = {}) const;
+
+ private:
+  size_t max_per_level_;
+  std::mt19937_64 rng_;
+  std::array<std::vector<BlockSample>, kNumLevels> samples_;
+  std::array<size_t, kNumLevels> offered_{};
+};
+
+}  // namespace balance

@@ -1,0 +1,307 @@
+// Error model: ridge fit of the cubic, degenerate training data, clamped
+// predictions, the alpha grid, and the model file's validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+
+#include "control/block_deviation.h"
+#include "control/error_model.h"
+#include "control/training_set.h"
+
+using namespace balance;
+
+namespace {
+
+BlockSample sample(int level, double x, double y, double target) {
+  BlockSample s;
+  s.level = level;
+  s.sigma_l = static_cast<float>(x);
+  s.sigma_lm1 = static_cast<float>(y);
+  s.sigma_r = static_cast<float>(target);
+  s.sigma_r_next = static_cast<float>(0.5 * target);
+  for (int k = 0; k < kNumAlphas; ++k) {
+    s.sigma_r_q[k] = static_cast<float>(target + alpha_grid()[k]);
+    s.sigma_r_next_q[k] = static_cast<float>(0.5 * target + alpha_grid()[k]);
+  }
+  return s;
+}
+
+double known_cubic(double x, double y) {
+  return 2.0 + 0.8 * x + 0.3 * y + 0.04 * x * x + 0.02 * x * y - 0.01 * y * y +
+         0.002 * x * x * x - 0.001 * x * x * y + 0.0005 * x * y * y + 0.0003 * y * y * y;
+}
+
+// Fills every level with the same cloud of samples of f plus noise.
+TrainingSet noisy_set(double noise, int n) {
+  TrainingSet set;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  std::normal_distribution<double> e(0.0, noise);
+  for (int l = 0; l < kNumLevels; ++l)
+    for (int i = 0; i < n; ++i) {
+      const double x = u(rng), y = u(rng);
+      set.add(sample(l, x, y, std::max(0.0, known_cubic(x, y) + e(rng))));
+    }
+  return set;
+}
+
+uint64_t fnv1a(const uint8_t* p, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void rehash(std::vector<uint8_t>& b) {
+  const uint64_t h = fnv1a(b.data(), b.size() - 8);
+  for (int i = 0; i < 8; ++i) b[b.size() - 8 + i] = static_cast<uint8_t>(h >> (8 * i));
+}
+
+std::string error_of(const std::vector<uint8_t>& b) {
+  try {
+    ErrorModel::deserialize(b.data(), b.size());
+  } catch (const ModelFileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(AlphaGrid, EvenlySpacedInJpegQuality) {
+  const auto& g = alpha_grid();
+  EXPECT_DOUBLE_EQ(g[0], 0.02);
+  EXPECT_DOUBLE_EQ(g[15], 10.0);
+  for (int k = 1; k < kNumAlphas; ++k) EXPECT_GT(g[k], g[k - 1]);
+  for (int k = 0; k < kNumAlphas; ++k)
+    EXPECT_NEAR(alpha_to_quality(g[k]), 99.0 - k * 94.0 / 15.0, 1e-9) << k;
+  EXPECT_DOUBLE_EQ(quality_to_alpha(50), 1.0);
+  EXPECT_DOUBLE_EQ(quality_to_alpha(90), 0.2);
+  EXPECT_DOUBLE_EQ(quality_to_alpha(10), 5.0);
+  EXPECT_EQ(clamp_alpha(std::nan("")), kAlphaMax);
+  EXPECT_EQ(clamp_alpha(1e9), kAlphaMax);
+  EXPECT_EQ(clamp_alpha(-1), kAlphaMin);
+}
+
+TEST(Ridge, RecoversKnownCubicFromNoisySamples) {
+  const FitResult r = noisy_set(0.1, 4000).fit();
+  for (int l = 0; l < kNumLevels; ++l) {
+    EXPECT_GT(r.stats[l].current.r2, 0.999) << l;
+    EXPECT_NEAR(r.stats[l].current.rmse, 0.1, 0.01) << l;  // the noise, nothing more
+    EXPECT_LT(r.stats[l].condition, 1e6);
+  }
+  double worst = 0.0;
+  for (double x = 1.0; x <= 19.0; x += 2.0)
+    for (double y = 1.0; y <= 19.0; y += 2.0)
+      worst = std::max(worst, std::fabs(r.model.sigma_r(3, x, y) - known_cubic(x, y)));
+  EXPECT_LT(worst, 0.05);
+  // The other targets come from the same design matrix.
+  EXPECT_NEAR(r.model.sigma_r_next(3, 10, 10), 0.5 * known_cubic(10, 10), 0.05);
+  EXPECT_NEAR(r.model.sigma_r_quantized(3, 10, 10, 1.0), known_cubic(10, 10) + 1.0, 0.1);
+}
+
+TEST(Ridge, AlphaInterpolationIsLinearBetweenGridPoints) {
+  const FitResult r = noisy_set(0.0, 500).fit();
+  const auto& g = alpha_grid();
+  const double base = r.model.sigma_r(2, 10, 10);
+  for (int k = 0; k + 1 < kNumAlphas; ++k) {
+    const double mid = 0.5 * (g[k] + g[k + 1]);
+    EXPECT_NEAR(r.model.sigma_r_quantized(2, 10, 10, mid), base + mid, 1e-3) << k;
+  }
+  // Clamped outside [0.02, 10].
+  EXPECT_NEAR(r.model.sigma_r_quantized(2, 10, 10, 100.0), base + 10.0, 1e-3);
+  EXPECT_NEAR(r.model.sigma_r_quantized(2, 10, 10, 0.0), base + 0.02, 1e-3);
+}
+
+TEST(Ridge, CollinearAndConstantDataStayFinite) {
+  TrainingSet set;
+  for (int l = 0; l < kNumLevels; ++l)
+    for (int i = 0; i < 200; ++i) {
+      if (l == 0) set.add(sample(l, 0.0, 0.0, 3.0));              // everything constant
+      else if (l == 1) set.add(sample(l, i, i, 0.5 * i));         // sigma_l == sigma_{l-1}
+      else if (l == 2) set.add(sample(l, i, 2.0 * i, 0.5 * i));   // y = 2x
+      else if (l == 3) set.add(sample(l, 5.0, 5.0, 1.0 + i % 2)); // constant inputs, varying target
+      else set.add(sample(l, i % 7, 0.0, i % 7));                 // one variable constant
+    }
+  const FitResult r = set.fit();
+  for (int l = 0; l < kNumLevels; ++l) {
+    EXPECT_TRUE(std::isfinite(r.stats[l].condition)) << l;
+    for (double c : r.model.level(l).current.coef) EXPECT_TRUE(std::isfinite(c)) << l;
+  }
+  EXPECT_NEAR(r.model.sigma_r(0, 0, 0), 3.0, 1e-6);
+  EXPECT_NEAR(r.model.sigma_r(0, 100, -5), 3.0, 1e-6);  // clamped onto the single point
+  EXPECT_NEAR(r.model.sigma_r(1, 50, 50), 25.0, 1e-3);
+  EXPECT_NEAR(r.model.sigma_r(2, 50, 100), 25.0, 1e-3);
+  EXPECT_NEAR(r.model.sigma_r(3, 5, 5), 1.5, 1e-6);     // the mean of the two targets
+  EXPECT_NEAR(r.model.sigma_r(4, 3, 0), 3.0, 1e-3);
+}
+
+TEST(Ridge, SingleSampleAndEmptyLevel) {
+  TrainingSet set;
+  for (int l = 0; l < kNumLevels; ++l) set.add(sample(l, 1.0 + l, 2.0, 4.0));
+  const FitResult r = set.fit();
+  for (int l = 0; l < kNumLevels; ++l) EXPECT_NEAR(r.model.sigma_r(l, 1.0 + l, 2.0), 4.0, 1e-6);
+
+  TrainingSet missing;
+  missing.add(sample(0, 1, 1, 1));
+  EXPECT_THROW(missing.fit(), std::runtime_error);
+}
+
+TEST(Ridge, RejectsBadSamples) {
+  TrainingSet set;
+  EXPECT_THROW(set.add(sample(8, 1, 1, 1)), std::invalid_argument);
+  EXPECT_THROW(set.add(sample(-1, 1, 1, 1)), std::invalid_argument);
+  EXPECT_THROW(set.add(sample(0, std::nan(""), 1, 1)), std::invalid_argument);
+  EXPECT_THROW(set.add(sample(0, 1, -1, 1)), std::invalid_argument);
+  EXPECT_THROW(ridge_solve(Gram::Zero(), GramRhs::Zero(), -1.0), std::invalid_argument);
+  Gram g = Gram::Identity();
+  g(3, 3) = INFINITY;
+  EXPECT_THROW(ridge_solve(g, GramRhs::Zero(), 1e-6), std::invalid_argument);
+}
+
+TEST(Ridge, ReservoirKeepsAtMostTheCap) {
+  TrainingSet set(100);
+  for (int i = 0; i < 1000; ++i) set.add(sample(2, i, i, i));
+  EXPECT_EQ(set.size(2), 100u);
+  EXPECT_EQ(set.offered(2), 1000u);
+  double mean = 0.0;
+  for (const auto& s : set.samples(2)) mean += s.sigma_l / 100.0;
+  EXPECT_NEAR(mean, 500.0, 120.0);  // a spread subset, not the first 100
+}
+
+TEST(ErrorModel, PredictionsFiniteAndNonNegativeForAnyInput) {
+  const FitResult r = noisy_set(0.5, 300).fit();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double odd[] = {0.0, -1.0, 1e-300, 1e30, -1e30, inf, -inf, std::nan(""), 7.5};
+  for (const ErrorModel* m : {&r.model}) {
+    ErrorModel h = ErrorModel::heuristic();
+    for (const ErrorModel* mm : {m, static_cast<const ErrorModel*>(&h)})
+      for (int l : {-3, 0, 4, 7, 99})
+        for (double x : odd)
+          for (double y : odd)
+            for (double a : {std::nan(""), -1.0, 0.02, 0.5, 10.0, 1e9}) {
+              const double p[] = {mm->sigma_r(l, x, y), mm->sigma_r_next(l, x, y),
+                                  mm->sigma_r_quantized(l, x, y, a),
+                                  mm->sigma_r_next_quantized(l, x, y, a)};
+              for (double v : p) {
+                ASSERT_TRUE(std::isfinite(v)) << l << " " << x << " " << y << " " << a;
+                ASSERT_GE(v, 0.0);
+              }
+            }
+  }
+  // A fit whose polynomial goes negative is clamped at 0.
+  TrainingSet neg;
+  for (int l = 0; l < kNumLevels; ++l)
+    for (int i = 0; i <= 10; ++i) neg.add(sample(l, i, 0, i < 5 ? 5 - i : 0));
+  const FitResult rn = neg.fit();
+  for (double x = 0; x <= 10; x += 0.25) EXPECT_GE(rn.model.sigma_r(1, x, 0), 0.0);
+}
+
+TEST(ErrorModel, HeuristicStandIn) {
+  const ErrorModel h = ErrorModel::heuristic();
+  EXPECT_NEAR(h.sigma_r(2, 10, 20), 10.0, 1e-9);
+  EXPECT_NEAR(h.sigma_r_next(2, 10, 20), 5.0, 1e-9);
+  EXPECT_NEAR(h.sigma_r_quantized(2, 10, 20, 1.0), 10.0 + 0.5, 0.02);
+  EXPECT_EQ(h.sigma_r(7, 10, 20), 0.0);
+  EXPECT_GT(h.sigma_r_quantized(7, 10, 20, 10.0), 0.0);
+}
+
+TEST(ModelFile, RoundTrip) {
+  const FitResult r = noisy_set(0.2, 200).fit();
+  const std::vector<uint8_t> bytes = r.model.serialize();
+  EXPECT_EQ(bytes.size(), 22240u);
+  const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
+  EXPECT_EQ(back.serialize(), bytes);
+  for (int l = 0; l < kNumLevels; ++l) {
+    EXPECT_EQ(back.level(l).samples, 200u);
+    EXPECT_EQ(back.sigma_r_quantized(l, 3, 4, 0.7), r.model.sigma_r_quantized(l, 3, 4, 0.7));
+  }
+  const std::string path = ::testing::TempDir() + "model_roundtrip.bem";
+  r.model.save(path);
+  const ErrorModel loaded = ErrorModel::load(path);
+  EXPECT_EQ(loaded.serialize(), bytes);
+  std::remove(path.c_str());
+}
+
+TEST(ModelFile, CorruptTruncatedAndMismatchedFilesAreRejected) {
+  const std::vector<uint8_t> good = noisy_set(0.2, 50).fit().model.serialize();
+  ASSERT_EQ(error_of(good), "");
+
+  auto b = good;
+  b[0] = 'X';
+  EXPECT_NE(error_of(b).find("bad magic"), std::string::npos);
+
+  b = good;
+  b[8] = 2;  // version 2
+  EXPECT_NE(error_of(b).find("unsupported version 2"), std::string::npos);
+
+  b = good;
+  b[12] = 6;  // 6 levels
+  EXPECT_NE(error_of(b).find("mismatched layout"), std::string::npos);
+
+  b = good;
+  b[16] = 12;  // 12 alphas
+  EXPECT_NE(error_of(b).find("mismatched layout"), std::string::npos);
+
+  b.assign(good.begin(), good.begin() + good.size() / 2);
+  EXPECT_NE(error_of(b).find("truncated"), std::string::npos);
+  b.assign(good.begin(), good.begin() + 10);
+  EXPECT_NE(error_of(b).find("truncated"), std::string::npos);
+  b.clear();
+  EXPECT_NE(error_of(b).find("bad magic"), std::string::npos);
+
+  b = good;
+  b.push_back(0);
+  EXPECT_NE(error_of(b).find("trailing"), std::string::npos);
+
+  b = good;
+  b[5000] ^= 0x10;  // a flipped bit in a coefficient
+  EXPECT_NE(error_of(b).find("checksum"), std::string::npos);
+
+  b = good;
+  b[24 + 8 * 3 + 6] ^= 0x01;  // alpha_3 changed, hash fixed up
+  rehash(b);
+  EXPECT_NE(error_of(b).find("alpha grid"), std::string::npos);
+
+  b = good;
+  const size_t coef0 = 24 + 8 * kNumAlphas + 8 + 32;  // level 0, first coefficient
+  const uint64_t nan_bits = 0x7ff8000000000000ull;
+  for (int i = 0; i < 8; ++i) b[coef0 + i] = static_cast<uint8_t>(nan_bits >> (8 * i));
+  rehash(b);
+  EXPECT_NE(error_of(b).find("non-finite"), std::string::npos);
+
+  b = good;
+  const size_t x_lo = 24 + 8 * kNumAlphas + 8;
+  const double big = 1e9;
+  uint64_t bits;
+  std::memcpy(&bits, &big, 8);
+  for (int i = 0; i < 8; ++i) b[x_lo + i] = static_cast<uint8_t>(bits >> (8 * i));
+  rehash(b);
+  EXPECT_NE(error_of(b).find("inverted"), std::string::npos);
+
+  try {
+    ErrorModel::load("/nonexistent/dir/model.bem");
+    FAIL();
+  } catch (const ModelFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+TEST(BlockDeviation, RmsOverSixtyFourFrequencies) {
+  float a[64] = {}, b[64] = {};
+  EXPECT_EQ(block_deviation(a, b), 0.0);
+  a[0] = 8.0f;
+  EXPECT_NEAR(block_deviation(a, b), 1.0, 1e-12);  // sqrt(64 / 64)
+  for (int k = 0; k < 64; ++k) a[k] = b[k] = 0.3f * k;
+  EXPECT_EQ(block_deviation(a, b), 0.0);
+  EXPECT_GT(quantized_block_deviation(a, b, 1.0), 0.0);
+  EXPECT_LE(quantized_block_deviation(a, b, 1.0), 0.5 + 1e-9);  // at most half a step
+  EXPECT_LT(quantized_block_deviation(a, b, 0.02), 0.011);
+}
