@@ -1,6 +1,12 @@
 // See cubic_ridge.h for the math.
 #include "control/cubic_ridge.h"
 
+// GCC 12 reports -Wmaybe-uninitialized inside Eigen's fixed-size SVD kernels
+// (a known false positive of its inliner); the values are all written first.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <cmath>
 #include <stdexcept>
 
@@ -60,23 +66,22 @@ RidgeSolution ridge_solve(const Gram& gram, const GramRhs& rhs, double lambda_re
     // The intercept is unpenalized; with no samples its row is zero, so give
     // it the same tiny floor (the answer is then 0, as it should be).
     if (!(a(0, 0) > 0.0)) a(0, 0) += lambda;
-    Eigen::SelfAdjointEigenSolver<Gram> eig(a);
-    if (eig.info() == Eigen::Success) {
-      const auto& ev = eig.eigenvalues();
-      const double emin = ev.minCoeff(), emax = ev.maxCoeff();
-      const double condition = emin > 0.0 ? emax / emin : INFINITY;
-      if (condition <= kMaxCondition) {
-        const auto& vec = eig.eigenvectors();
-        GramRhs proj = vec.transpose() * rhs;
-        for (int i = 0; i < kCubicTerms; ++i) proj(i) /= ev(i);
-        GramRhs c = vec * proj;
-        if (c.allFinite()) {
-          RidgeSolution sol;
-          for (int i = 0; i < kCubicTerms; ++i) sol.coef[i] = c(i);
-          sol.lambda = lambda;
-          sol.condition = condition;
-          return sol;
-        }
+    // For a symmetric positive definite matrix the singular values are the
+    // eigenvalues; one-sided Jacobi SVD is the most accurate choice at 10x10.
+    Eigen::JacobiSVD<Gram> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const auto& ev = svd.singularValues();
+    const double emin = ev.minCoeff(), emax = ev.maxCoeff();
+    const double condition = emin > 0.0 ? emax / emin : INFINITY;
+    if (condition <= kMaxCondition) {
+      GramRhs proj = svd.matrixU().transpose() * rhs;
+      for (int i = 0; i < kCubicTerms; ++i) proj(i) /= ev(i);
+      GramRhs c = svd.matrixV() * proj;
+      if (c.allFinite()) {
+        RidgeSolution sol;
+        for (int i = 0; i < kCubicTerms; ++i) sol.coef[i] = c(i);
+        sol.lambda = lambda;
+        sol.condition = condition;
+        return sol;
       }
     }
     lambda *= 10.0;

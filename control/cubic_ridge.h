@@ -19,9 +19,9 @@
 // constant target is reproduced exactly), i.e. (G + lambda P) c = V^T t.
 // lambda = lambda_rel * trace(G) / 10, so the penalty is relative to the
 // data's own scale and independent of the sample count.  The 10x10 system is
-// solved through the eigendecomposition of the symmetric positive definite
-// G + lambda P (Eigen::SelfAdjointEigenSolver); its condition number
-// (largest / smallest eigenvalue) is reported, and if it exceeds
+// solved through the SVD of the symmetric positive definite G + lambda P
+// (Eigen::JacobiSVD; singular values = eigenvalues); its condition number
+// (largest / smallest singular value) is reported, and if it exceeds
 // kMaxCondition lambda is raised tenfold until it does not.  This is the
 // same solution as the SVD of the augmented system [V; sqrt(lambda) P],
 // without ever storing V: G and V^T t can be accumulated sample by sample.
