@@ -1,2 +1,20 @@
-# Placeholder: the volume I/O work replaces this.
-volio_dep = declare_dependency(include_directories : top_inc, dependencies : [glm_dep])
+# Volume I/O, procedural datasets, transfer functions and camera paths:
+# plain C++ (no GStreamer, no GL), used by volraysrc and the tools.
+volio_sources = files(
+  'camera_path.cpp',
+  'datasets.cpp',
+  'file_io.cpp',
+  'nifti_reader.cpp',
+  'nrrd_reader.cpp',
+  'raw_reader.cpp',
+  'transfer_function.cpp',
+  'volume_finalize.cpp',
+  'volume_load.cpp',
+  'voxel_types.cpp',
+)
+volio_lib = static_library('balancevolio', volio_sources,
+  include_directories : top_inc,
+  dependencies : [glm_dep, nifti_dep, zlib_dep],
+  pic : true)
+volio_dep = declare_dependency(link_with : volio_lib, include_directories : top_inc,
+  dependencies : [glm_dep, nifti_dep, zlib_dep])

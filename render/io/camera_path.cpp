@@ -1,0 +1,174 @@
+// Camera key-frame paths.
+//
+// Interpolation: piecewise cubic Hermite through the keys with the tangents of
+// Fritsch & Carlson's monotone scheme ("Monotone piecewise cubic
+// interpolation", SIAM J. Numer. Anal. 17, 1980) in the weighted-harmonic-mean
+// form of Matlab's pchip: with h_k = t_{k+1} - t_k and secants
+// d_k = (p_{k+1} - p_k) / h_k, an interior tangent is 0 where d_{k-1}, d_k
+// differ in sign (or one is 0), else
+//   m_k = (w1 + w2) / (w1 / d_{k-1} + w2 / d_k),  w1 = 2 h_k + h_{k-1},
+//                                                 w2 = h_k + 2 h_{k-1};
+// end tangents are the end secants.  The curve is C1, passes through each key
+// and never leaves the range of its two neighbouring keys, so distances stay
+// positive and elevations within [-90, 90] without clamping; equal secants
+// give a constant rate (a steady orbit stays steady).  m_k <= 3 min(d) keeps
+// the Fritsch-Carlson condition alpha, beta <= 3 at the ends too.
+#include "render/io/camera_path.h"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace balance {
+namespace {
+
+double component(const CameraPose& p, int c) {
+  switch (c) {
+    case 0: return p.azimuth;
+    case 1: return p.elevation;
+    case 2: return p.distance;
+    default: return p.fov;
+  }
+}
+
+void check_key(const CameraKey& k, const std::string& where) {
+  const CameraPose& p = k.pose;
+  if (!std::isfinite(k.t) || k.t < 0)
+    throw CameraPathError(where + ": time must be a finite number of seconds >= 0");
+  if (!std::isfinite(p.azimuth)) throw CameraPathError(where + ": azimuth is not a finite number");
+  if (!std::isfinite(p.elevation) || p.elevation < -90.0 || p.elevation > 90.0)
+    throw CameraPathError(where + ": elevation " + std::to_string(p.elevation) +
+                          " is outside [-90, 90] degrees");
+  if (!std::isfinite(p.distance) || p.distance <= 0.0)
+    throw CameraPathError(where + ": distance " + std::to_string(p.distance) +
+                          " must be > 0 (units of the volume's largest side)");
+  if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
+    throw CameraPathError(where + ": field of view " + std::to_string(p.fov) +
+                          " is outside (0, 180) degrees");
+}
+
+bool parse_number(const std::string& tok, double& out) {
+  char* end = nullptr;
+  out = std::strtod(tok.c_str(), &end);
+  return !tok.empty() && *end == '\0';
+}
+
+}  // namespace
+
+CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string& name) {
+  if (keys.empty()) throw CameraPathError(name + ": no key frames");
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const std::string where = name + ": key frame " + std::to_string(i + 1);
+    check_key(keys[i], where);
+    if (i > 0 && !(keys[i].t > keys[i - 1].t))
+      throw CameraPathError(where + ": time " + std::to_string(keys[i].t) +
+                            " s is not after the previous key's " + std::to_string(keys[i - 1].t) +
+                            " s (times must increase)");
+  }
+  CameraPath path;
+  path.keys_ = std::move(keys);
+  const size_t n = path.keys_.size();
+  for (int c = 0; c < 4; ++c) {
+    std::vector<double>& m = path.slopes_[c];
+    m.assign(n, 0.0);
+    if (n < 2) continue;
+    std::vector<double> h(n - 1), d(n - 1);
+    for (size_t k = 0; k + 1 < n; ++k) {
+      h[k] = path.keys_[k + 1].t - path.keys_[k].t;
+      d[k] = (component(path.keys_[k + 1].pose, c) - component(path.keys_[k].pose, c)) / h[k];
+    }
+    m[0] = d[0];
+    m[n - 1] = d[n - 2];
+    for (size_t k = 1; k + 1 < n; ++k) {
+      if (d[k - 1] * d[k] <= 0.0) continue;
+      const double w1 = 2.0 * h[k] + h[k - 1], w2 = h[k] + 2.0 * h[k - 1];
+      m[k] = (w1 + w2) / (w1 / d[k - 1] + w2 / d[k]);
+    }
+  }
+  return path;
+}
+
+CameraPose CameraPath::at(double t) const {
+  CameraPose out;
+  const size_t n = keys_.size();
+  if (!(t > keys_.front().t) || n == 1) {  // also NaN -> first key
+    out = keys_.front().pose;
+  } else if (t >= keys_.back().t) {
+    out = keys_.back().pose;
+  } else {
+    // Segment k: keys_[k].t <= t < keys_[k + 1].t.
+    auto next = std::upper_bound(keys_.begin(), keys_.end(), t,
+                                 [](double v, const CameraKey& key) { return v < key.t; });
+    const size_t k = size_t(next - keys_.begin()) - 1;
+    const double h = keys_[k + 1].t - keys_[k].t;
+    const double s = (t - keys_[k].t) / h;
+    const double s2 = s * s, s3 = s2 * s;
+    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
+    const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+    double v[4];
+    for (int c = 0; c < 4; ++c)
+      v[c] = h00 * component(keys_[k].pose, c) + h10 * h * slopes_[c][k] +
+             h01 * component(keys_[k + 1].pose, c) + h11 * h * slopes_[c][k + 1];
+    out = CameraPose{v[0], v[1], v[2], v[3]};
+  }
+  out.azimuth = std::fmod(out.azimuth, 360.0);
+  if (out.azimuth < 0) out.azimuth += 360.0;
+  if (out.azimuth >= 360.0) out.azimuth = 0.0;  // fmod of -tiny + 360 rounding
+  return out;
+}
+
+CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
+  std::vector<CameraKey> keys;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  double fov = kDefaultFov;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::string where = name + ":" + std::to_string(line_no);
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    std::vector<std::string> toks;
+    std::string tok;
+    while (fields >> tok) toks.push_back(tok);
+    if (toks.empty()) continue;
+    if (toks.size() < 4 || toks.size() > 5)
+      throw CameraPathError(where + ": expected 't azimuth elevation distance [fov]', found " +
+                            std::to_string(toks.size()) + " fields");
+    double v[5];
+    for (size_t i = 0; i < toks.size(); ++i)
+      if (!parse_number(toks[i], v[i]))
+        throw CameraPathError(where + ": '" + toks[i] + "' is not a number");
+    // An omitted field of view keeps the previous key frame's.
+    if (toks.size() == 5) fov = v[4];
+    CameraKey key{v[0], CameraPose{v[1], v[2], v[3], fov}};
+    check_key(key, where);
+    if (!keys.empty() && !(key.t > keys.back().t))
+      throw CameraPathError(where + ": time " + toks[0] + " s is not after the previous key frame's " +
+                            std::to_string(keys.back().t) + " s (times must increase)");
+    keys.push_back(key);
+  }
+  if (keys.empty()) throw CameraPathError(name + ": no key frames (lines 't azimuth elevation distance [fov]')");
+  return from_keys(std::move(keys), name);
+}
+
+CameraPath CameraPath::load(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw CameraPathError(path + ": cannot open camera path: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw CameraPathError(path + ": not a regular file");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw CameraPathError(path + ": cannot open camera path");
+  std::ostringstream buf;
+  buf << f.rdbuf();
+  return parse(buf.str(), path);
+}
+
+}  // namespace balance

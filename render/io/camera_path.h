@@ -1,0 +1,55 @@
+// Scripted orbit-camera sessions: key frames interpolated over time.
+// The file format (docs/volumes.md): lines "t azimuth elevation distance [fov]",
+// '#' comments.  Angles in degrees, t in seconds (strictly increasing), distance
+// from the volume centre in units of the normalised volume box (largest side 1).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace balance {
+
+class CameraPathError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+constexpr double kDefaultFov = 30.0;  // degrees, when the first key frame has none
+
+struct CameraPose {
+  double azimuth = 0.0;    // degrees around the vertical axis
+  double elevation = 0.0;  // degrees above the horizontal plane, [-90, 90]
+  double distance = 2.0;   // from the box centre, > 0
+  double fov = kDefaultFov;  // vertical field of view, degrees, (0, 180)
+};
+
+struct CameraKey {
+  double t = 0.0;  // seconds, >= 0
+  CameraPose pose;
+};
+
+class CameraPath {
+ public:
+  // Reads a key-frame file.  Throws CameraPathError naming file and line.
+  static CameraPath load(const std::string& path);
+  static CameraPath parse(const std::string& text, const std::string& name);
+  // Validates keys (times finite, >= 0, strictly increasing; poses in range).
+  static CameraPath from_keys(std::vector<CameraKey> keys, const std::string& name = "camera path");
+
+  // Pose at time t: the keys' values at the key times, a monotone C1 cubic
+  // (PCHIP) between them, the first/last key before/after the ends.  Azimuth is
+  // interpolated on the values as written (so 350 -> 370 turns through 0) and
+  // returned wrapped to [0, 360).
+  CameraPose at(double t_seconds) const;
+  // Time of the last key frame.
+  double duration() const { return keys_.back().t; }
+  const std::vector<CameraKey>& keys() const { return keys_; }
+
+ private:
+  std::vector<CameraKey> keys_;
+  // Hermite tangents per key for azimuth, elevation, distance, fov.
+  std::vector<double> slopes_[4];
+};
+
+}  // namespace balance
