@@ -1,5 +1,16 @@
-# Placeholder owned by the codec work: the shared level definition only.
-codec_sources = files('block_levels.cpp')
+# The codec library (plain C++): block levels (shared), transforms, quantization,
+# bitstream, encoder and decoder.
+codec_sources = files(
+  'block_levels.cpp',
+  'color.cpp',
+  'decoder.cpp',
+  'encoder.cpp',
+  'fast_dct.cpp',
+  'frame_header.cpp',
+  'level_deviation.cpp',
+  'quant_tables.cpp',
+  'sparse_dct.cpp',
+)
 codec_lib = static_library('balancecodec', codec_sources,
   include_directories : top_inc, dependencies : [eigen_dep, lz4_dep],
   override_options : ['b_lundef=false'], pic : true)

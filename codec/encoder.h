@@ -1,0 +1,94 @@
+// The frame encoder: RGBA in, one bitstream frame (frame_header.h) out.
+//
+// Per 8x8 block and channel (Y, Cb, Cr at full resolution, 4:4:4):
+//   levels >= 5: fast AAN DCT of all 64 pixels (fast_dct.h);
+//   levels 0..4: sparse DCT of the level's samples (sparse_dct.h);
+//   quantize  q_k = round(F_k / Q_k(alpha))  (quant_tables.h);
+//   residual: if the previous emitted frame coded this block at the same level
+//   with the same alpha, the values coded are q - q_prev; otherwise (and always
+//   in key frames) q itself, the DC predicted from the previous intra block;
+//   coefficient_coding.h, then LZ4 over the payload (level map + bits).
+//
+// Use: analyze() a frame once, then compressed_size() for any number of alphas
+// (no state change; the controller's size probe), and emit() once, which makes
+// the emitted quantized coefficients the reference of the next frame.  encode()
+// does analyze + emit.  Not thread-safe.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "codec/frame_header.h"
+
+namespace balance {
+
+struct EncodedFrameInfo {
+  bool key = false;
+  uint32_t frame_number = 0;
+  size_t size = 0;  // bytes, header included
+};
+
+class Encoder {
+ public:
+  // Throws std::invalid_argument for sizes outside 1..kMaxDimension.
+  Encoder(int width, int height);
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int blocks_x() const { return bx_; }
+  int blocks_y() const { return by_; }
+  size_t block_count() const { return static_cast<size_t>(bx_) * by_; }
+
+  // Transforms a frame.  `levels` holds block_count() levels (raster order,
+  // values above 7 are treated as 7) or is null: every block at full level.
+  // Pixels a block's level does not sample are not read.
+  void analyze(const uint8_t *rgba, size_t stride, const uint8_t *levels);
+
+  // The orthonormal DCT coefficients F of the analysed frame, block b, channel c,
+  // natural order (v * 8 + u); frequencies the block's level lacks are 0.
+  const float *frequencies(size_t block, int channel) const;
+  // The same weighted by the Annex K table: W_k = F_k / T_k (alpha-free; the
+  // coded value is about round(W_k / alpha)).
+  void weighted_frequencies(size_t block, int channel, float *out64) const;
+  int block_level(size_t block) const { return levels_[block]; }
+
+  // Bytes emit(alpha, key) would produce now, header included.
+  size_t compressed_size(float alpha, bool key) const;
+
+  // Emits the analysed frame.  A delta frame is only possible with a reference;
+  // without one (first frame, after reset() or a size change) the frame is key.
+  // alpha is clamped to [kAlphaMin, kAlphaMax].
+  EncodedFrameInfo emit(float alpha, bool key, std::vector<uint8_t> &out);
+
+  EncodedFrameInfo encode(const uint8_t *rgba, size_t stride, const uint8_t *levels, float alpha,
+                          bool key, std::vector<uint8_t> &out) {
+    analyze(rgba, stride, levels);
+    return emit(alpha, key, out);
+  }
+
+  bool has_reference() const { return has_reference_; }
+  void reset() { has_reference_ = false; }
+
+ private:
+  // Builds the frame into `out`; writes the new reference into `ref_out` if set.
+  size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out) const;
+
+  int width_, height_, bx_, by_, padded_width_;
+  std::vector<float> coef_;       // block_count * 3 * 64, natural order
+  std::vector<uint8_t> levels_;   // of the analysed frame
+  std::vector<float> strip_;      // 3 * padded_width * 8
+
+  // Reference: the last emitted frame.
+  bool has_reference_ = false;
+  float ref_alpha_ = 0.0f;
+  uint32_t frame_number_ = 0;
+  std::vector<uint8_t> ref_levels_;
+  std::vector<int16_t> ref_coef_;  // quantized, natural order
+  std::vector<int16_t> ref_coef_scratch_;  // the previous reference's storage, reused
+
+  mutable std::vector<uint8_t> raw_;   // scratch payload
+  mutable std::vector<uint8_t> probe_;  // scratch output of compressed_size
+};
+
+}  // namespace balance

@@ -1,0 +1,40 @@
+// Quantization: the JPEG Annex K tables and how alpha scales them.
+//
+// Source: ITU-T T.81 Annex K, Tables K.1 (luminance) and K.2 (chrominance), and
+// libjpeg's jpeg_quality_scaling()/jpeg_add_quant_table():
+//   JPEG quality q -> scale S = 5000 / q (q < 50), 200 - 2 q (q >= 50);
+//   step Q_k = clamp(floor((T_k * S + 50) / 100), 1, 255)   (baseline).
+// Here alpha = S / 100 (field notes: alpha 1 = quality 50, 0.02 = 99, 10 = 5) and
+//   Q_k(alpha) = clamp(floor(alpha * T_k + 0.5), 1, 255),
+// which equals libjpeg's step for every integer quality, so "equal quality" with
+// jpegenc means identical quantization steps.  A coefficient F_k (orthonormal DCT,
+// the same scale as JPEG's FDCT) is coded as round(F_k / Q_k(alpha)); away from the
+// clamps that is round(F_k / (alpha T_k)), the paper's F_alpha = round(F / alpha)
+// on the table-weighted frequency W_k = F_k / T_k.
+#pragma once
+
+#include <array>
+
+namespace balance {
+
+constexpr float kAlphaMin = 0.02f;  // quality 99
+constexpr float kAlphaMax = 10.0f;  // quality 5
+
+// Table K.1 / K.2 in natural (row-major, v * 8 + u) order.
+extern const std::array<int, 64> kLumaTable;
+extern const std::array<int, 64> kChromaTable;
+
+// Field-notes mapping, with libjpeg's integer scale S (alpha = S / 100, so
+// q < 50 gives floor(5000 / q) / 100, which is 50 / q where q divides 5000).
+// quality is clamped to 1..100, alpha to [kAlphaMin, kAlphaMax].
+float alpha_from_quality(int quality);
+int quality_from_alpha(float alpha);  // nearest quality with that scale (inverse)
+
+// Quantization steps Q_k(alpha) for channel 0 (luma) or 1, 2 (chroma).
+struct QuantSteps {
+  std::array<float, 64> luma, chroma;
+  const std::array<float, 64> &channel(int c) const { return c == 0 ? luma : chroma; }
+};
+QuantSteps quant_steps(float alpha);
+
+}  // namespace balance

@@ -1,0 +1,243 @@
+// Encoder -> decoder round trips: PSNR per level and alpha, exact samples at
+// fine quantization, tiny residual frames for a still scene, bit-exact
+// determinism, the size probe, and the controller's deviation signal.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "codec/block_levels.h"
+#include "codec/decoder.h"
+#include "codec/encoder.h"
+#include "codec/level_deviation.h"
+#include "codec/quant_tables.h"
+#include "tests/unit/codec/test_images.h"
+
+using namespace balance;
+using balance::test::psnr_rgb;
+using balance::test::smooth_frame;
+
+namespace {
+constexpr int W = 96, H = 72;  // 12 x 9 blocks
+
+std::vector<uint8_t> roundtrip(Encoder &enc, Decoder &dec, const std::vector<uint8_t> &img,
+                               const uint8_t *levels, float alpha, bool key, size_t *bytes = nullptr) {
+  std::vector<uint8_t> bits;
+  enc.encode(img.data(), W * 4, levels, alpha, key, bits);
+  if (bytes) *bytes = bits.size();
+  std::vector<uint8_t> out(W * H * 4, 0);
+  dec.decode(bits.data(), bits.size(), out.data(), W * 4);
+  return out;
+}
+}  // namespace
+
+// Smooth content: every level keeps the PSNR its sample density allows.
+// Thresholds sit 0.5-1 dB under the figures measured when this was written.
+TEST(Roundtrip, PsnrPerLevelAndAlpha) {
+  const auto img = smooth_frame(W, H);
+  struct Case { int level; float alpha; double min_psnr; };
+  // Measured (this file's smooth_frame, 96x72): l0 22.19, l1 25.39, l2 26.15,
+  // l3 27.59, l4 31.55, l5/l7 53.06 dB at alpha 0.02; l7 38.81 / 32.75 / 27.34 /
+  // 24.56 dB at alpha 0.2 / 1 / 5 / 10; l3 27.18 at alpha 1; l0 21.28 at alpha 10.
+  const Case cases[] = {
+      {0, 0.02f, 21.5}, {1, 0.02f, 24.7}, {2, 0.02f, 25.5}, {3, 0.02f, 26.9}, {4, 0.02f, 30.8},
+      {5, 0.02f, 52.0}, {7, 0.02f, 52.0}, {7, 0.2f, 38.0},  {7, 1.0f, 32.0},  {7, 5.0f, 26.6},
+      {7, 10.0f, 23.8}, {3, 1.0f, 26.5},  {0, 10.0f, 20.5},
+  };
+  for (const Case &c : cases) {
+    Encoder enc(W, H);
+    Decoder dec;
+    std::vector<uint8_t> levels(enc.block_count(), static_cast<uint8_t>(c.level));
+    const auto out = roundtrip(enc, dec, img, levels.data(), c.alpha, true);
+    const double p = psnr_rgb(img, out);
+    EXPECT_GE(p, c.min_psnr) << "level " << c.level << " alpha " << c.alpha;
+    std::printf("level %d alpha %.2f: PSNR %.2f dB\n", c.level, c.alpha, p);
+  }
+}
+
+TEST(Roundtrip, SparseLevelsReproduceTheirSamples) {
+  const auto img = smooth_frame(W, H);
+  const auto &order = level_pixel_order();
+  for (int l = 0; l < kFirstFullLevel; ++l) {
+    Encoder enc(W, H);
+    Decoder dec;
+    std::vector<uint8_t> levels(enc.block_count(), static_cast<uint8_t>(l));
+    const auto out = roundtrip(enc, dec, img, levels.data(), kAlphaMin, true);
+    int worst = 0;
+    for (int by = 0; by < H / 8; ++by)
+      for (int bx = 0; bx < W / 8; ++bx)
+        for (int i = 0; i < level_sample_count(l); ++i) {
+          const size_t px = (static_cast<size_t>(by * 8 + order[i] / 8) * W + bx * 8 + order[i] % 8) * 4;
+          for (int ch = 0; ch < 3; ++ch) worst = std::max(worst, std::abs(img[px + ch] - out[px + ch]));
+        }
+    EXPECT_LE(worst, 3) << "level " << l;
+  }
+}
+
+TEST(Roundtrip, MixedLevelsAndOddSize) {
+  const int w = 37, h = 21;  // partial blocks on both edges
+  const auto img = smooth_frame(w, h);
+  Encoder enc(w, h);
+  Decoder dec;
+  std::vector<uint8_t> levels(enc.block_count());
+  for (size_t b = 0; b < levels.size(); ++b) levels[b] = static_cast<uint8_t>(b % 8);
+  std::vector<uint8_t> bits, out(w * h * 4);
+  enc.encode(img.data(), w * 4, levels.data(), 0.1f, true, bits);
+  const FrameHeader hdr = dec.decode(bits.data(), bits.size(), out.data(), w * 4);
+  EXPECT_EQ(hdr.width, w);
+  EXPECT_EQ(hdr.height, h);
+  EXPECT_EQ(dec.levels(), levels);
+  EXPECT_GE(psnr_rgb(img, out), 18.5);  // measured 19.09: a third of the blocks at levels 0..2
+  for (size_t i = 3; i < out.size(); i += 4) ASSERT_EQ(out[i], 255);
+}
+
+TEST(Roundtrip, ExtremeValuesDoNotWrap) {
+  std::vector<uint8_t> img(W * H * 4);
+  for (size_t i = 0; i < img.size(); ++i) img[i] = ((i / 4 + i / (4 * W)) % 2) ? 255 : 0;  // checkerboard
+  for (int l : {0, 4, 7}) {
+    Encoder enc(W, H);
+    Decoder dec;
+    std::vector<uint8_t> levels(enc.block_count(), static_cast<uint8_t>(l));
+    const auto out = roundtrip(enc, dec, img, levels.data(), kAlphaMin, true);
+    if (l == 7) {
+      EXPECT_GE(psnr_rgb(img, out), 40.0);
+    }
+  }
+}
+
+TEST(Residual, StillSceneGivesTinyDeltaFrames) {
+  const auto img = smooth_frame(W, H);
+  Encoder enc(W, H);
+  Decoder dec;
+  size_t key_bytes = 0, delta_bytes = 0;
+  const auto first = roundtrip(enc, dec, img, nullptr, 0.5f, true, &key_bytes);
+  for (int i = 0; i < 3; ++i) {
+    const auto out = roundtrip(enc, dec, img, nullptr, 0.5f, false, &delta_bytes);
+    EXPECT_EQ(out, first);
+  }
+  EXPECT_GT(key_bytes, 1000u);
+  EXPECT_LT(delta_bytes, 80u);  // header + a few LZ4 sequences of zeros
+  RecordProperty("key_bytes", std::to_string(key_bytes));
+  RecordProperty("delta_bytes", std::to_string(delta_bytes));
+}
+
+TEST(Residual, MovingSceneDeltaDecodesLikeKey) {
+  Encoder enc(W, H), enc_key(W, H);
+  Decoder dec, dec_key;
+  std::vector<uint8_t> levels(enc.block_count(), 7);
+  for (int i = 0; i < 6; ++i) {
+    const auto img = smooth_frame(W, H, i);
+    // A block changing level between frames is coded intra; the rest as residual.
+    levels[i] = static_cast<uint8_t>(i % 5);
+    const auto a = roundtrip(enc, dec, img, levels.data(), 0.3f, i == 0);
+    const auto b = roundtrip(enc_key, dec_key, img, levels.data(), 0.3f, true);
+    EXPECT_EQ(a, b) << "frame " << i;  // residual coding is lossless on the quantized values
+  }
+}
+
+TEST(Residual, AlphaChangeFallsBackToIntra) {
+  const auto img = smooth_frame(W, H);
+  Encoder enc(W, H);
+  Decoder dec;
+  roundtrip(enc, dec, img, nullptr, 0.5f, true);
+  size_t bytes = 0;
+  const auto out = roundtrip(enc, dec, img, nullptr, 2.0f, false, &bytes);
+  EXPECT_GT(bytes, 200u);  // nothing to predict from: a full intra coding
+  EXPECT_GE(psnr_rgb(img, out), 28.0);
+}
+
+TEST(Determinism, BitExactAcrossInstances) {
+  std::vector<uint8_t> bits[2], pix[2];
+  for (int r = 0; r < 2; ++r) {
+    Encoder enc(W, H);
+    Decoder dec;
+    std::vector<uint8_t> levels(enc.block_count());
+    for (size_t b = 0; b < levels.size(); ++b) levels[b] = static_cast<uint8_t>((b * 5) % 8);
+    for (int i = 0; i < 3; ++i) {
+      const auto img = smooth_frame(W, H, i);
+      std::vector<uint8_t> b, p(W * H * 4);
+      enc.encode(img.data(), W * 4, levels.data(), 0.7f, i == 0, b);
+      dec.decode(b.data(), b.size(), p.data(), W * 4);
+      bits[r].insert(bits[r].end(), b.begin(), b.end());
+      pix[r].insert(pix[r].end(), p.begin(), p.end());
+    }
+  }
+  EXPECT_EQ(bits[0], bits[1]);
+  EXPECT_EQ(pix[0], pix[1]);
+}
+
+TEST(SizeProbe, MatchesEmitAndChangesNothing) {
+  const auto img = smooth_frame(W, H);
+  Encoder enc(W, H), twin(W, H);
+  std::vector<uint8_t> a, b;
+  enc.encode(img.data(), W * 4, nullptr, 1.0f, true, a);
+  twin.encode(img.data(), W * 4, nullptr, 1.0f, true, b);
+  const auto next = smooth_frame(W, H, 3);
+  enc.analyze(next.data(), W * 4, nullptr);
+  const size_t s_fine = enc.compressed_size(0.1f, false);
+  const size_t s_coarse = enc.compressed_size(5.0f, false);
+  const size_t s_same = enc.compressed_size(1.0f, false);
+  EXPECT_GT(s_fine, s_coarse);
+  const auto info = enc.emit(1.0f, false, a);
+  EXPECT_FALSE(info.key);
+  EXPECT_EQ(info.size, s_same);
+  EXPECT_EQ(a.size(), s_same);
+  twin.encode(next.data(), W * 4, nullptr, 1.0f, false, b);
+  EXPECT_EQ(a, b);  // the probes left no trace
+}
+
+TEST(Encoder, RejectsBadSizesAndForcesFirstKey) {
+  EXPECT_THROW(Encoder(0, 10), std::invalid_argument);
+  EXPECT_THROW(Encoder(10, kMaxDimension + 1), std::invalid_argument);
+  Encoder enc(8, 8);
+  std::vector<uint8_t> img(8 * 8 * 4, 77), out;
+  EXPECT_TRUE(enc.encode(img.data(), 32, nullptr, 1.0f, false, out).key);
+  EXPECT_FALSE(enc.encode(img.data(), 32, nullptr, 1.0f, false, out).key);
+  enc.reset();
+  EXPECT_TRUE(enc.encode(img.data(), 32, nullptr, 1.0f, false, out).key);
+  EXPECT_THROW(enc.analyze(nullptr, 32, nullptr), std::invalid_argument);
+}
+
+TEST(Frequencies, WeightedByTables) {
+  std::vector<uint8_t> img(8 * 8 * 4, 0);
+  for (size_t i = 0; i < img.size(); i += 4) img[i] = img[i + 1] = img[i + 2] = 228;  // Y - 128 = 100
+  Encoder enc(8, 8);
+  enc.analyze(img.data(), 32, nullptr);
+  EXPECT_NEAR(enc.frequencies(0, 0)[0], 800.0f, 0.05f);
+  float w[64];
+  enc.weighted_frequencies(0, 0, w);
+  EXPECT_NEAR(w[0], 800.0f / kLumaTable[0], 0.01f);
+  enc.weighted_frequencies(0, 1, w);
+  for (float x : w) EXPECT_NEAR(x, 0.0f, 1e-3f);  // grey: no chroma
+  ImageView view{img.data(), 32, 8, 8};
+  float w2[192];
+  block_weighted_frequencies(view, 0, 0, 7, w2);
+  EXPECT_NEAR(w2[0], 800.0f / kLumaTable[0], 0.01f);
+}
+
+TEST(LevelDeviation, Definition) {
+  const auto img = smooth_frame(W, H);
+  const ImageView view{img.data(), W * 4, W, H};
+  // Flat block: every level sees the same DC, so sigma_l = 0 for l >= 1.
+  std::vector<uint8_t> flat(64 * 4, 90);
+  const ImageView fv{flat.data(), 32, 8, 8};
+  for (int l = 1; l <= 5; ++l) EXPECT_NEAR(block_level_deviation(fv, 0, 0, l), 0.0, 1e-4) << l;
+  // sigma_0 is the RMS of the level-0 weighted frequencies.
+  float w[192];
+  block_weighted_frequencies(fv, 0, 0, 0, w);
+  double s = 0;
+  for (float x : w) s += x * x;
+  EXPECT_NEAR(block_level_deviation(fv, 0, 0, 0), std::sqrt(s / 192.0), 1e-6);
+  // Detailed block: positive, and equal to the definition computed by hand.
+  float hi[192], lo[192];
+  block_weighted_frequencies(view, 4, 4, 3, hi);
+  block_weighted_frequencies(view, 4, 4, 2, lo);
+  double sum = 0;
+  for (int k = 0; k < 192; ++k) sum += (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  EXPECT_NEAR(block_level_deviation(view, 4, 4, 3), std::sqrt(sum / 192.0), 1e-6);
+  EXPECT_GT(block_level_deviation(view, 4, 4, 3), 0.0);
+  // Levels 6, 7 compare against the image at the level below.
+  EXPECT_THROW(block_level_deviation(view, 0, 0, 6), std::invalid_argument);
+  EXPECT_NEAR(block_level_deviation(view, 4, 4, 7, &view), 0.0, 1e-6);
+  EXPECT_THROW(block_level_deviation(view, W / 8, 0, 3), std::invalid_argument);
+}
