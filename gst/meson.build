@@ -11,8 +11,8 @@ gstbalance_common_dep = declare_dependency(link_with : gstbalance_common,
 plugin_sources = files('plugin.cpp')
 plugin_args = []
 # volraysrc (render work):
-# plugin_sources += files('gstvolraysrc.cpp')
-# plugin_args += '-DHAVE_VOLRAYSRC'
+plugin_sources += files('gstvolraysrc.cpp')
+plugin_args += '-DHAVE_VOLRAYSRC'
 # balanceenc / balancedec (codec work) add their files and -DHAVE_BALANCE_CODEC here:
 
 gstbalance = library('gstbalance', plugin_sources,

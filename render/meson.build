@@ -1,5 +1,31 @@
 # Volume I/O, datasets, transfer functions and camera paths (plain C++, no GL).
 subdir('io')
 
-# The GL raycaster (render work) will add its library here.
-render_dep = declare_dependency(dependencies : [volio_dep])
+# The GLSL stages, embedded into the library at build time.
+shader_files = files(
+  'shaders/common.glsl',
+  'shaders/ray_bounds_box.glsl', 'shaders/ray_bounds_clip.glsl',
+  'shaders/ray_offset_none.glsl', 'shaders/ray_offset_jitter.glsl',
+  'shaders/classify.glsl',
+  'shaders/shade_none.glsl', 'shaders/shade_phong.glsl',
+  'shaders/raycast_core.glsl',
+  'shaders/resolve.comp.glsl')
+python = find_program('python3')
+shader_cpp = custom_target('shader_sources',
+  input : ['shaders/embed_shaders.py'] + shader_files,
+  output : 'shader_sources.cpp',
+  command : [python, '@INPUT0@', '@OUTPUT@', shader_files])
+
+# Progressive bookkeeping and reconstruction need no GL: a library of their own.
+render_core_lib = static_library('balancerendercore',
+  files('progressive.cpp', 'reconstruction.cpp', 'scene.cpp'),
+  include_directories : top_inc, dependencies : [codec_dep, glm_dep, eigen_dep], pic : true)
+render_core_dep = declare_dependency(link_with : render_core_lib, include_directories : top_inc,
+  dependencies : [codec_dep, glm_dep, eigen_dep])
+
+render_lib = static_library('balancerender',
+  files('egl_context.cpp', 'gl_objects.cpp', 'raycaster.cpp', 'renderer.cpp') + [shader_cpp],
+  include_directories : top_inc,
+  dependencies : [render_core_dep, volio_dep, egl_dep, opengl_dep], pic : true)
+render_dep = declare_dependency(link_with : render_lib, include_directories : top_inc,
+  dependencies : [render_core_dep, volio_dep, egl_dep, opengl_dep])

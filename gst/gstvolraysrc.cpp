@@ -1,0 +1,1038 @@
+// volraysrc: element glue around render/ (ProgressiveRenderer) -- properties,
+// negotiation, timestamps, navigation, and the steering protocol (gst/steering.h).
+// The rendering and the refinement schedule live in render/.
+#include "gst/gstvolraysrc.h"
+
+#include <gst/video/navigation.h>
+#include <gst/video/video.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "gst/gstbalanceelements.h"
+#include "gst/gstvolraymeta.h"
+#include "gst/steering.h"
+#include "render/egl_context.h"
+#include "render/io/camera_path.h"
+#include "render/io/datasets.h"
+#include "render/io/transfer_function.h"
+#include "render/io/volume.h"
+#include "render/renderer.h"
+
+GST_DEBUG_CATEGORY_STATIC(gst_volray_src_debug);
+#define GST_CAT_DEFAULT gst_volray_src_debug
+
+using namespace balance;
+
+enum {
+  PROP_0,
+  PROP_LOCATION,
+  PROP_DATASET,
+  PROP_DATASET_SIZE,
+  PROP_RAW_WIDTH,
+  PROP_RAW_HEIGHT,
+  PROP_RAW_DEPTH,
+  PROP_RAW_TYPE,
+  PROP_RAW_BIG_ENDIAN,
+  PROP_RAW_SKIP,
+  PROP_RAW_SPACING,
+  PROP_TIMESTEP,
+  PROP_WINDOW_MIN,
+  PROP_WINDOW_MAX,
+  PROP_TRANSFER_FUNCTION,
+  PROP_SHADING,
+  PROP_JITTER,
+  PROP_CLIP_BOX,
+  PROP_STEP,
+  PROP_AZIMUTH,
+  PROP_ELEVATION,
+  PROP_DISTANCE,
+  PROP_FOV,
+  PROP_CAMERA_PATH,
+  PROP_FRAME_TIME,
+  PROP_PLAN_TIMEOUT,
+  PROP_IS_LIVE,
+  PROP_EGL_DEVICE,
+  PROP_BACKGROUND,
+  PROP_REQUEST_ID,
+};
+
+#define DEFAULT_LOCATION nullptr
+#define DEFAULT_DATASET "marschner-lobb"
+#define DEFAULT_DATASET_SIZE 64
+#define DEFAULT_RAW_TYPE "u8"
+#define DEFAULT_RAW_SPACING "1,1,1"
+#define DEFAULT_TIMESTEP 0
+#define DEFAULT_WINDOW NAN
+#define DEFAULT_TRANSFER_FUNCTION "auto"
+#define DEFAULT_SHADING TRUE
+#define DEFAULT_JITTER FALSE
+#define DEFAULT_CLIP_BOX ""
+#define DEFAULT_STEP 0.5
+#define DEFAULT_AZIMUTH 30.0
+#define DEFAULT_ELEVATION 20.0
+#define DEFAULT_DISTANCE 2.2
+#define DEFAULT_FOV 35.0
+#define DEFAULT_FRAME_TIME 100
+#define DEFAULT_PLAN_TIMEOUT 1000
+#define DEFAULT_IS_LIVE FALSE
+#define DEFAULT_EGL_DEVICE -1
+#define DEFAULT_BACKGROUND 0x000000
+#define DEFAULT_WIDTH 640
+#define DEFAULT_HEIGHT 360
+
+namespace {
+
+// Everything a user sets; copied once per frame under the object lock.
+struct Settings {
+  std::string location;
+  std::string dataset = DEFAULT_DATASET;
+  int dataset_size = DEFAULT_DATASET_SIZE;
+  RawParams raw;
+  std::string raw_spacing = DEFAULT_RAW_SPACING;
+  int timestep = DEFAULT_TIMESTEP;
+  double window_min = DEFAULT_WINDOW, window_max = DEFAULT_WINDOW;
+  std::string transfer_function = DEFAULT_TRANSFER_FUNCTION;
+  RenderFeatures features;
+  std::string clip_box = DEFAULT_CLIP_BOX;
+  glm::vec3 clip_lo{0.0f}, clip_hi{1.0f};
+  double step = DEFAULT_STEP;
+  OrbitCamera camera;
+  std::string camera_path;
+  guint frame_time_ms = DEFAULT_FRAME_TIME;
+  guint plan_timeout_ms = DEFAULT_PLAN_TIMEOUT;
+  int egl_device = DEFAULT_EGL_DEVICE;
+  guint background = DEFAULT_BACKGROUND;
+};
+
+struct Plan {
+  guint64 request_id = 0;
+  guint iteration = 0;
+  bool done = false;
+  std::vector<int> blocks;
+  guint64 ray_budget = 0;
+};
+
+bool parse_floats(const std::string &text, std::vector<float> &out, size_t count) {
+  std::vector<float> v;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      size_t used = 0;
+      const float f = std::stof(item, &used);
+      if (!std::isfinite(f)) return false;
+      v.push_back(f);
+    } catch (...) {
+      return false;
+    }
+  }
+  if (v.size() != count) return false;
+  out = v;
+  return true;
+}
+
+}  // namespace
+
+struct VolraySrcPrivate {
+  std::mutex lock;  // guards settings, request_serial, plan state, flushing
+  Settings settings;
+  guint64 request_serial = 1;  // bumped by every change that needs a new frame
+
+  // Streaming-thread state (only touched from create/start/stop).
+  std::unique_ptr<EglContext> egl;
+  std::unique_ptr<ProgressiveRenderer> renderer;
+  std::vector<std::string> series;  // files of a time series, or one file
+  std::map<int, Volume> volumes;    // loaded time steps (few)
+  float series_window_low = 0.0f, series_window_high = 1.0f;
+  bool have_series_window = false;
+  int uploaded_step = -1;
+  std::string uploaded_tf;
+  std::optional<CameraPath> camera_path;
+  std::string camera_path_file;
+  GstVideoInfo info;
+  bool resize_pending = true;
+
+  guint64 frame_request = 0;  // id of the frame being refined or shown (meta request-id)
+  guint64 frame_serial = 0;   // request_serial the frame was built from
+  bool frame_done = true;
+  bool frame_valid = false;   // last_frame holds a finished frame of frame_request
+  guint iteration = 0;        // iterations pushed for frame_request
+  Scene frame_scene;
+  std::vector<guint8> image;  // the latest resolved image
+  GstClockTime frame_request_time = GST_CLOCK_TIME_NONE;
+
+  bool steering_checked = false, steered = false;
+  bool awaiting_plan = false;
+  bool plan_ready = false;
+  Plan plan;
+  bool flushing = false;
+  std::condition_variable plan_cond;
+  GstClockID clock_id = nullptr;
+
+  guint64 buffers_out = 0;
+  GstClockTime next_pts = 0;
+
+  bool dragging = false;
+  double drag_x = 0, drag_y = 0;
+};
+
+struct _GstVolraySrc {
+  GstPushSrc parent;
+  VolraySrcPrivate *priv;
+};
+
+#define gst_volray_src_parent_class parent_class
+G_DEFINE_TYPE(GstVolraySrc, gst_volray_src, GST_TYPE_PUSH_SRC);
+GST_ELEMENT_REGISTER_DEFINE(volraysrc, "volraysrc", GST_RANK_NONE, GST_TYPE_VOLRAY_SRC);
+
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, width = (int) [ 8, 16384 ], "
+                    "height = (int) [ 8, 16384 ], framerate = (fraction) [ 0/1, 1000/1 ]"));
+
+static GParamSpec *request_id_pspec = nullptr;
+
+static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value,
+                                        GParamSpec *pspec);
+static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *value,
+                                        GParamSpec *pspec);
+static void gst_volray_src_finalize(GObject *object);
+static gboolean gst_volray_src_start(GstBaseSrc *bsrc);
+static gboolean gst_volray_src_stop(GstBaseSrc *bsrc);
+static gboolean gst_volray_src_set_caps(GstBaseSrc *bsrc, GstCaps *caps);
+static GstCaps *gst_volray_src_fixate(GstBaseSrc *bsrc, GstCaps *caps);
+static gboolean gst_volray_src_event(GstBaseSrc *bsrc, GstEvent *event);
+static gboolean gst_volray_src_query(GstBaseSrc *bsrc, GstQuery *query);
+static gboolean gst_volray_src_unlock(GstBaseSrc *bsrc);
+static gboolean gst_volray_src_unlock_stop(GstBaseSrc *bsrc);
+static gboolean gst_volray_src_is_seekable(GstBaseSrc *) { return FALSE; }
+static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **buf);
+
+static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstBaseSrcClass *basesrc_class = GST_BASE_SRC_CLASS(klass);
+  GstPushSrcClass *pushsrc_class = GST_PUSH_SRC_CLASS(klass);
+
+  gobject_class->set_property = gst_volray_src_set_property;
+  gobject_class->get_property = gst_volray_src_get_property;
+  gobject_class->finalize = gst_volray_src_finalize;
+
+  const auto rw = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS);
+  const auto live = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_PLAYING);
+  const auto ready = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_READY);
+
+  g_object_class_install_property(gobject_class, PROP_LOCATION,
+      g_param_spec_string("location", "Location",
+          "Volume file (.nii, .nii.gz, .nrrd, .nhdr, .raw); a %d in the name loads a time "
+          "series. Unset: the built-in dataset",
+          DEFAULT_LOCATION, ready));
+  g_object_class_install_property(gobject_class, PROP_DATASET,
+      g_param_spec_string("dataset", "Dataset",
+          "Built-in procedural dataset used when location is unset (marschner-lobb, supernova, "
+          "rayleigh-taylor, sphere)",
+          DEFAULT_DATASET, ready));
+  g_object_class_install_property(gobject_class, PROP_DATASET_SIZE,
+      g_param_spec_int("dataset-size", "Dataset size", "Edge length in voxels of the built-in dataset",
+          4, 1024, DEFAULT_DATASET_SIZE, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_WIDTH,
+      g_param_spec_int("raw-width", "Raw width", "X size of a headerless .raw volume", 0, 65535, 0, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_HEIGHT,
+      g_param_spec_int("raw-height", "Raw height", "Y size of a headerless .raw volume", 0, 65535, 0, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_DEPTH,
+      g_param_spec_int("raw-depth", "Raw depth", "Z size of a headerless .raw volume", 0, 65535, 0, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_TYPE,
+      g_param_spec_string("raw-type", "Raw type",
+          "Sample type of a headerless .raw volume (u8, i16, u16, f32)", DEFAULT_RAW_TYPE, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_BIG_ENDIAN,
+      g_param_spec_boolean("raw-big-endian", "Raw big endian",
+          "Samples of the .raw volume are big endian", FALSE, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_SKIP,
+      g_param_spec_uint64("raw-skip", "Raw header skip", "Bytes to skip before the .raw samples",
+          0, G_MAXUINT64, 0, ready));
+  g_object_class_install_property(gobject_class, PROP_RAW_SPACING,
+      g_param_spec_string("raw-spacing", "Raw spacing", "Voxel spacing \"x,y,z\" of the .raw volume",
+          DEFAULT_RAW_SPACING, ready));
+  g_object_class_install_property(gobject_class, PROP_TIMESTEP,
+      g_param_spec_int("timestep", "Time step", "Time step of a series location (%d); clamped",
+          0, G_MAXINT, DEFAULT_TIMESTEP, live));
+  g_object_class_install_property(gobject_class, PROP_WINDOW_MIN,
+      g_param_spec_double("window-min", "Window minimum",
+          "Value mapped to the start of the transfer function (NaN: automatic)",
+          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
+  g_object_class_install_property(gobject_class, PROP_WINDOW_MAX,
+      g_param_spec_double("window-max", "Window maximum",
+          "Value mapped to the end of the transfer function (NaN: automatic)",
+          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
+  g_object_class_install_property(gobject_class, PROP_TRANSFER_FUNCTION,
+      g_param_spec_string("transfer-function", "Transfer function",
+          "A preset name (grayscale, bone, fire, cool-warm, supernova, ct-soft), a control "
+          "point file, or auto",
+          DEFAULT_TRANSFER_FUNCTION, live));
+  g_object_class_install_property(gobject_class, PROP_SHADING,
+      g_param_spec_boolean("shading", "Shading",
+          "Local lighting from on-the-fly gradients (off: no gradient is fetched)",
+          DEFAULT_SHADING, live));
+  g_object_class_install_property(gobject_class, PROP_JITTER,
+      g_param_spec_boolean("jitter", "Jitter", "Deterministic per-pixel ray start offset",
+          DEFAULT_JITTER, live));
+  g_object_class_install_property(gobject_class, PROP_CLIP_BOX,
+      g_param_spec_string("clip-box", "Clip box",
+          "\"x0,y0,z0,x1,y1,z1\" in [0,1] of the volume box; empty: no clipping",
+          DEFAULT_CLIP_BOX, live));
+  g_object_class_install_property(gobject_class, PROP_STEP,
+      g_param_spec_double("step", "Step", "Reference (level 7) ray step in voxel lengths",
+          0.05, 8.0, DEFAULT_STEP, live));
+  g_object_class_install_property(gobject_class, PROP_AZIMUTH,
+      g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)",
+          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_AZIMUTH, live));
+  g_object_class_install_property(gobject_class, PROP_ELEVATION,
+      g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)",
+          -90.0, 90.0, DEFAULT_ELEVATION, live));
+  g_object_class_install_property(gobject_class, PROP_DISTANCE,
+      g_param_spec_double("distance", "Distance",
+          "Eye to volume centre, in units of the volume's largest side", 0.01, 100.0,
+          DEFAULT_DISTANCE, live));
+  g_object_class_install_property(gobject_class, PROP_FOV,
+      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0,
+          170.0, DEFAULT_FOV, live));
+  g_object_class_install_property(gobject_class, PROP_CAMERA_PATH,
+      g_param_spec_string("camera-path", "Camera path",
+          "Key frame file (t azimuth elevation distance [fov]) driving the camera", nullptr, ready));
+  g_object_class_install_property(gobject_class, PROP_FRAME_TIME,
+      g_param_spec_uint("frame-time", "Frame time",
+          "Render budget (ms) per frame when refining on its own; 0: always refine to level 7",
+          0, 60000, DEFAULT_FRAME_TIME, live));
+  g_object_class_install_property(gobject_class, PROP_PLAN_TIMEOUT,
+      g_param_spec_uint("plan-timeout", "Plan timeout",
+          "How long (ms) to wait for a steering plan before refining on its own", 1, 60000,
+          DEFAULT_PLAN_TIMEOUT, live));
+  g_object_class_install_property(gobject_class, PROP_IS_LIVE,
+      g_param_spec_boolean("is-live", "Is live", "Act as a live source", DEFAULT_IS_LIVE, ready));
+  g_object_class_install_property(gobject_class, PROP_EGL_DEVICE,
+      g_param_spec_int("egl-device", "EGL device",
+          "Index of the EGL device to render on (-1: a GPU if present, else Mesa surfaceless)",
+          -1, 64, DEFAULT_EGL_DEVICE, ready));
+  g_object_class_install_property(gobject_class, PROP_BACKGROUND,
+      g_param_spec_uint("background", "Background", "Background colour 0xRRGGBB", 0, 0xffffff,
+          DEFAULT_BACKGROUND, live));
+  request_id_pspec = g_param_spec_uint64("request-id", "Request id",
+      "Serial of the newest frame request (read-only)", 0, G_MAXUINT64, 1,
+      static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS));
+  g_object_class_install_property(gobject_class, PROP_REQUEST_ID, request_id_pspec);
+
+  gst_element_class_set_static_metadata(element_class, "Progressive volume raycaster",
+      "Source/Video", "Renders a volume progressively with GLSL raycasting (headless EGL)",
+      "gst-balance developers");
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+
+  basesrc_class->start = GST_DEBUG_FUNCPTR(gst_volray_src_start);
+  basesrc_class->stop = GST_DEBUG_FUNCPTR(gst_volray_src_stop);
+  basesrc_class->set_caps = GST_DEBUG_FUNCPTR(gst_volray_src_set_caps);
+  basesrc_class->fixate = GST_DEBUG_FUNCPTR(gst_volray_src_fixate);
+  basesrc_class->event = GST_DEBUG_FUNCPTR(gst_volray_src_event);
+  basesrc_class->query = GST_DEBUG_FUNCPTR(gst_volray_src_query);
+  basesrc_class->unlock = GST_DEBUG_FUNCPTR(gst_volray_src_unlock);
+  basesrc_class->unlock_stop = GST_DEBUG_FUNCPTR(gst_volray_src_unlock_stop);
+  basesrc_class->is_seekable = GST_DEBUG_FUNCPTR(gst_volray_src_is_seekable);
+  pushsrc_class->create = GST_DEBUG_FUNCPTR(gst_volray_src_create);
+
+  GST_DEBUG_CATEGORY_INIT(gst_volray_src_debug, "volraysrc", 0, "volume raycasting source");
+}
+
+static void gst_volray_src_init(GstVolraySrc *self) {
+  self->priv = new VolraySrcPrivate();
+  gst_video_info_init(&self->priv->info);
+  gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
+  gst_base_src_set_live(GST_BASE_SRC(self), DEFAULT_IS_LIVE);
+}
+
+static void gst_volray_src_finalize(GObject *object) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(object);
+  delete self->priv;
+  self->priv = nullptr;
+  G_OBJECT_CLASS(parent_class)->finalize(object);
+}
+
+static void bump_request(VolraySrcPrivate *priv) { priv->request_serial++; }
+
+static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value,
+                                        GParamSpec *pspec) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(object);
+  VolraySrcPrivate *priv = self->priv;
+  bool changed = true;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    Settings &s = priv->settings;
+    switch (prop_id) {
+      case PROP_LOCATION: {
+        const gchar *v = g_value_get_string(value);
+        s.location = v ? v : "";
+        break;
+      }
+      case PROP_DATASET: {
+        const gchar *v = g_value_get_string(value);
+        s.dataset = v ? v : DEFAULT_DATASET;
+        break;
+      }
+      case PROP_DATASET_SIZE: s.dataset_size = g_value_get_int(value); break;
+      case PROP_RAW_WIDTH: s.raw.nx = g_value_get_int(value); break;
+      case PROP_RAW_HEIGHT: s.raw.ny = g_value_get_int(value); break;
+      case PROP_RAW_DEPTH: s.raw.nz = g_value_get_int(value); break;
+      case PROP_RAW_TYPE: {
+        const gchar *v = g_value_get_string(value);
+        try {
+          s.raw.type = voxel_type_from_string(v ? v : DEFAULT_RAW_TYPE);
+        } catch (const std::exception &e) {
+          GST_WARNING_OBJECT(self, "raw-type: %s", e.what());
+        }
+        break;
+      }
+      case PROP_RAW_BIG_ENDIAN: s.raw.big_endian = g_value_get_boolean(value); break;
+      case PROP_RAW_SKIP: s.raw.header_skip = g_value_get_uint64(value); break;
+      case PROP_RAW_SPACING: {
+        const gchar *v = g_value_get_string(value);
+        std::vector<float> f;
+        if (v && parse_floats(v, f, 3) && f[0] > 0 && f[1] > 0 && f[2] > 0) {
+          s.raw_spacing = v;
+          s.raw.spacing = glm::vec3(f[0], f[1], f[2]);
+        } else {
+          GST_WARNING_OBJECT(self, "raw-spacing must be three positive numbers \"x,y,z\"");
+        }
+        break;
+      }
+      case PROP_TIMESTEP: s.timestep = g_value_get_int(value); break;
+      case PROP_WINDOW_MIN: s.window_min = g_value_get_double(value); break;
+      case PROP_WINDOW_MAX: s.window_max = g_value_get_double(value); break;
+      case PROP_TRANSFER_FUNCTION: {
+        const gchar *v = g_value_get_string(value);
+        s.transfer_function = v ? v : DEFAULT_TRANSFER_FUNCTION;
+        break;
+      }
+      case PROP_SHADING: s.features.shading = g_value_get_boolean(value); break;
+      case PROP_JITTER: s.features.jitter = g_value_get_boolean(value); break;
+      case PROP_CLIP_BOX: {
+        const gchar *v = g_value_get_string(value);
+        std::vector<float> f;
+        if (!v || !*v) {
+          s.clip_box.clear();
+          s.features.clip = false;
+        } else if (parse_floats(v, f, 6) && f[0] < f[3] && f[1] < f[4] && f[2] < f[5]) {
+          s.clip_box = v;
+          s.clip_lo = glm::clamp(glm::vec3(f[0], f[1], f[2]), 0.0f, 1.0f);
+          s.clip_hi = glm::clamp(glm::vec3(f[3], f[4], f[5]), 0.0f, 1.0f);
+          s.features.clip = true;
+        } else {
+          GST_WARNING_OBJECT(self, "clip-box must be \"x0,y0,z0,x1,y1,z1\" with x0<x1, y0<y1, "
+                                   "z0<z1; keeping the previous box");
+          changed = false;
+        }
+        break;
+      }
+      case PROP_STEP: s.step = g_value_get_double(value); break;
+      case PROP_AZIMUTH: s.camera.azimuth = g_value_get_double(value); break;
+      case PROP_ELEVATION: s.camera.elevation = g_value_get_double(value); break;
+      case PROP_DISTANCE: s.camera.distance = g_value_get_double(value); break;
+      case PROP_FOV: s.camera.fov = g_value_get_double(value); break;
+      case PROP_CAMERA_PATH: {
+        const gchar *v = g_value_get_string(value);
+        s.camera_path = v ? v : "";
+        break;
+      }
+      case PROP_FRAME_TIME: s.frame_time_ms = g_value_get_uint(value); changed = false; break;
+      case PROP_PLAN_TIMEOUT: s.plan_timeout_ms = g_value_get_uint(value); changed = false; break;
+      case PROP_IS_LIVE:
+        gst_base_src_set_live(GST_BASE_SRC(self), g_value_get_boolean(value));
+        changed = false;
+        break;
+      case PROP_EGL_DEVICE: s.egl_device = g_value_get_int(value); break;
+      case PROP_BACKGROUND: s.background = g_value_get_uint(value); break;
+      default:
+        changed = false;
+        G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+        break;
+    }
+    if (changed) bump_request(priv);
+  }
+  if (changed) g_object_notify_by_pspec(object, request_id_pspec);
+}
+
+static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *value,
+                                        GParamSpec *pspec) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(object);
+  VolraySrcPrivate *priv = self->priv;
+  std::lock_guard<std::mutex> guard(priv->lock);
+  const Settings &s = priv->settings;
+  switch (prop_id) {
+    case PROP_LOCATION: g_value_set_string(value, s.location.empty() ? nullptr : s.location.c_str()); break;
+    case PROP_DATASET: g_value_set_string(value, s.dataset.c_str()); break;
+    case PROP_DATASET_SIZE: g_value_set_int(value, s.dataset_size); break;
+    case PROP_RAW_WIDTH: g_value_set_int(value, s.raw.nx); break;
+    case PROP_RAW_HEIGHT: g_value_set_int(value, s.raw.ny); break;
+    case PROP_RAW_DEPTH: g_value_set_int(value, s.raw.nz); break;
+    case PROP_RAW_TYPE: g_value_set_string(value, voxel_type_name(s.raw.type)); break;
+    case PROP_RAW_BIG_ENDIAN: g_value_set_boolean(value, s.raw.big_endian); break;
+    case PROP_RAW_SKIP: g_value_set_uint64(value, s.raw.header_skip); break;
+    case PROP_RAW_SPACING: g_value_set_string(value, s.raw_spacing.c_str()); break;
+    case PROP_TIMESTEP: g_value_set_int(value, s.timestep); break;
+    case PROP_WINDOW_MIN: g_value_set_double(value, s.window_min); break;
+    case PROP_WINDOW_MAX: g_value_set_double(value, s.window_max); break;
+    case PROP_TRANSFER_FUNCTION: g_value_set_string(value, s.transfer_function.c_str()); break;
+    case PROP_SHADING: g_value_set_boolean(value, s.features.shading); break;
+    case PROP_JITTER: g_value_set_boolean(value, s.features.jitter); break;
+    case PROP_CLIP_BOX: g_value_set_string(value, s.clip_box.c_str()); break;
+    case PROP_STEP: g_value_set_double(value, s.step); break;
+    case PROP_AZIMUTH: g_value_set_double(value, s.camera.azimuth); break;
+    case PROP_ELEVATION: g_value_set_double(value, s.camera.elevation); break;
+    case PROP_DISTANCE: g_value_set_double(value, s.camera.distance); break;
+    case PROP_FOV: g_value_set_double(value, s.camera.fov); break;
+    case PROP_CAMERA_PATH: g_value_set_string(value, s.camera_path.empty() ? nullptr : s.camera_path.c_str()); break;
+    case PROP_FRAME_TIME: g_value_set_uint(value, s.frame_time_ms); break;
+    case PROP_PLAN_TIMEOUT: g_value_set_uint(value, s.plan_timeout_ms); break;
+    case PROP_IS_LIVE: g_value_set_boolean(value, gst_base_src_is_live(GST_BASE_SRC(self))); break;
+    case PROP_EGL_DEVICE: g_value_set_int(value, s.egl_device); break;
+    case PROP_BACKGROUND: g_value_set_uint(value, s.background); break;
+    case PROP_REQUEST_ID: g_value_set_uint64(value, priv->request_serial); break;
+    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+  }
+}
+
+// ---- volume and transfer function ---------------------------------------
+
+// The volume of time step `t` (clamped to the series), loading it on first use.
+// Steps after the first reuse the first step's automatic window, so colours mean
+// the same values in every step without scanning the whole series up front.
+static const Volume &volume_for_step(VolraySrcPrivate *priv, const Settings &s, int &t) {
+  t = std::clamp(t, 0, static_cast<int>(priv->series.size()) - 1);
+  auto it = priv->volumes.find(t);
+  if (it != priv->volumes.end()) return it->second;
+  Volume v = s.location.empty() ? make_dataset(s.dataset, s.dataset_size)
+                                : load_volume(priv->series[t], s.raw);
+  if (!priv->have_series_window) {
+    priv->series_window_low = v.window_low;
+    priv->series_window_high = v.window_high;
+    priv->have_series_window = true;
+  }
+  while (priv->volumes.size() >= 4) {  // keep a few steps around for scrubbing
+    auto victim = priv->volumes.begin();
+    if (victim->first == priv->uploaded_step && priv->volumes.size() > 1) ++victim;
+    priv->volumes.erase(victim);
+  }
+  return priv->volumes.emplace(t, std::move(v)).first->second;
+}
+
+static std::string auto_tf_name(const Settings &s) {
+  if (!s.location.empty()) return "ct-soft";
+  if (s.dataset == "supernova") return "supernova";
+  if (s.dataset == "rayleigh-taylor") return "cool-warm";
+  return "fire";
+}
+
+static TransferFunction resolve_tf(const Settings &s) {
+  const std::string &name = s.transfer_function;
+  if (name.empty() || name == "auto") return tf_preset(auto_tf_name(s));
+  const auto presets = tf_preset_names();
+  if (std::find(presets.begin(), presets.end(), name) != presets.end()) return tf_preset(name);
+  return tf_load(name);
+}
+
+// ---- start / stop --------------------------------------------------------
+
+static gboolean gst_volray_src_start(GstBaseSrc *bsrc) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  VolraySrcPrivate *priv = self->priv;
+  Settings s;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    s = priv->settings;
+    priv->flushing = false;
+  }
+  priv->volumes.clear();
+  priv->have_series_window = false;
+  priv->uploaded_step = -1;
+  priv->uploaded_tf.clear();
+  priv->camera_path.reset();
+  priv->frame_done = true;
+  priv->frame_valid = false;
+  priv->frame_request = 0;
+  priv->steering_checked = priv->steered = priv->awaiting_plan = false;
+  priv->buffers_out = 0;
+  priv->next_pts = 0;
+  priv->resize_pending = true;
+
+  // Data first: a bad file is the likeliest user error, and needs no GL.
+  try {
+    if (s.location.empty()) {
+      const auto names = dataset_names();
+      if (std::find(names.begin(), names.end(), s.dataset) == names.end()) {
+        std::string list;
+        for (const auto &n : names) list += (list.empty() ? "" : ", ") + n;
+        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
+                          ("Unknown dataset \"%s\".", s.dataset.c_str()),
+                          ("Built-in datasets: %s", list.c_str()));
+        return FALSE;
+      }
+      priv->series = {"dataset:" + s.dataset};
+    } else {
+      priv->series = expand_series(s.location);
+    }
+    int t = s.timestep;
+    volume_for_step(priv, s, t);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not load the volume."), ("%s", e.what()));
+    return FALSE;
+  }
+  try {
+    resolve_tf(s);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Bad transfer function \"%s\".",
+                      s.transfer_function.c_str()), ("%s", e.what()));
+    return FALSE;
+  }
+  if (!s.camera_path.empty()) {
+    try {
+      priv->camera_path = CameraPath::load(s.camera_path);
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not load the camera path."),
+                        ("%s", e.what()));
+      return FALSE;
+    }
+  }
+  try {
+    priv->egl = std::make_unique<EglContext>(s.egl_device);
+    EglContext::ScopedCurrent current(*priv->egl);
+    priv->renderer = std::make_unique<ProgressiveRenderer>();
+  } catch (const std::exception &e) {
+    priv->renderer.reset();
+    priv->egl.reset();
+    GST_ELEMENT_ERROR(self, LIBRARY, INIT, ("Could not create the OpenGL renderer."),
+                      ("%s", e.what()));
+    return FALSE;
+  }
+  GST_INFO_OBJECT(self, "rendering with %s", priv->egl->description().c_str());
+  return TRUE;
+}
+
+static gboolean gst_volray_src_stop(GstBaseSrc *bsrc) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  VolraySrcPrivate *priv = self->priv;
+  if (priv->egl) {
+    try {
+      EglContext::ScopedCurrent current(*priv->egl);
+      priv->renderer.reset();  // GL objects go with their context current
+    } catch (const std::exception &e) {
+      GST_WARNING_OBJECT(self, "releasing GL objects: %s", e.what());
+    }
+    priv->egl.reset();
+  }
+  priv->renderer.reset();
+  priv->volumes.clear();
+  priv->image.clear();
+  return TRUE;
+}
+
+// ---- caps ------------------------------------------------------------------
+
+static GstCaps *gst_volray_src_fixate(GstBaseSrc *bsrc, GstCaps *caps) {
+  caps = gst_caps_make_writable(caps);
+  GstStructure *st = gst_caps_get_structure(caps, 0);
+  gst_structure_fixate_field_nearest_int(st, "width", DEFAULT_WIDTH);
+  gst_structure_fixate_field_nearest_int(st, "height", DEFAULT_HEIGHT);
+  gst_structure_fixate_field_nearest_fraction(st, "framerate", 30, 1);
+  return GST_BASE_SRC_CLASS(parent_class)->fixate(bsrc, caps);
+}
+
+static gboolean gst_volray_src_set_caps(GstBaseSrc *bsrc, GstCaps *caps) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  GstVideoInfo info;
+  if (!gst_video_info_from_caps(&info, caps)) {
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("Invalid caps."), ("%" GST_PTR_FORMAT, caps));
+    return FALSE;
+  }
+  self->priv->info = info;
+  self->priv->resize_pending = true;
+  self->priv->frame_done = true;
+  self->priv->frame_valid = false;
+  return TRUE;
+}
+
+// ---- events: navigation and steering plans ------------------------------
+
+static void apply_navigation(GstVolraySrc *self, GstEvent *event) {
+  VolraySrcPrivate *priv = self->priv;
+  bool changed = false;
+  std::lock_guard<std::mutex> guard(priv->lock);
+  OrbitCamera &cam = priv->settings.camera;
+  gint button = 0;
+  gdouble x = 0, y = 0, dx = 0, dy = 0;
+  const gchar *key = nullptr;
+  switch (gst_navigation_event_get_type(event)) {
+    case GST_NAVIGATION_EVENT_MOUSE_BUTTON_PRESS:
+      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1) {
+        priv->dragging = true;
+        priv->drag_x = x;
+        priv->drag_y = y;
+      }
+      break;
+    case GST_NAVIGATION_EVENT_MOUSE_BUTTON_RELEASE:
+      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1)
+        priv->dragging = false;
+      break;
+    case GST_NAVIGATION_EVENT_MOUSE_MOVE:
+      if (priv->dragging && gst_navigation_event_parse_mouse_move_event(event, &x, &y)) {
+        // Half a degree per pixel dragged: a full turn across a 720-pixel window.
+        cam.azimuth -= 0.5 * (x - priv->drag_x);
+        cam.elevation = std::clamp(cam.elevation + 0.5 * (y - priv->drag_y), -89.5, 89.5);
+        priv->drag_x = x;
+        priv->drag_y = y;
+        changed = true;
+      }
+      break;
+    case GST_NAVIGATION_EVENT_MOUSE_SCROLL:
+      if (gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) && dy != 0) {
+        cam.distance = std::clamp(cam.distance * std::pow(1.1, -dy), 0.05, 100.0);
+        changed = true;
+      }
+      break;
+    case GST_NAVIGATION_EVENT_KEY_PRESS:
+      if (gst_navigation_event_parse_key_event(event, &key) && key) {
+        const std::string k = key;
+        changed = true;
+        if (k == "Left") cam.azimuth += 5.0;
+        else if (k == "Right") cam.azimuth -= 5.0;
+        else if (k == "Up") cam.elevation = std::min(cam.elevation + 5.0, 89.5);
+        else if (k == "Down") cam.elevation = std::max(cam.elevation - 5.0, -89.5);
+        else if (k == "plus" || k == "KP_Add" || k == "equal") cam.distance = std::max(cam.distance / 1.1, 0.05);
+        else if (k == "minus" || k == "KP_Subtract") cam.distance = std::min(cam.distance * 1.1, 100.0);
+        else if (k == "r" || k == "Home") cam = OrbitCamera{};
+        else changed = false;
+      }
+      break;
+    default:
+      break;
+  }
+  if (changed) bump_request(priv);
+}
+
+static void store_plan(GstVolraySrc *self, GstEvent *event) {
+  VolraySrcPrivate *priv = self->priv;
+  const GstStructure *st = gst_event_get_structure(event);
+  Plan plan;
+  gboolean done = FALSE;
+  GBytes *bytes = nullptr;
+  if (!gst_structure_get_uint64(st, "request-id", &plan.request_id) ||
+      !gst_structure_get_uint(st, "iteration", &plan.iteration) ||
+      !gst_structure_get_boolean(st, "done", &done)) {
+    GST_WARNING_OBJECT(self, "ignoring malformed plan %" GST_PTR_FORMAT, st);
+    return;
+  }
+  plan.done = done;
+  gst_structure_get_uint64(st, "ray-budget", &plan.ray_budget);
+  if (gst_structure_get(st, "blocks", G_TYPE_BYTES, &bytes, nullptr) && bytes) {
+    gsize size = 0;
+    const auto *data = static_cast<const guint8 *>(g_bytes_get_data(bytes, &size));
+    for (gsize i = 0; i + 4 <= size; i += 4) plan.blocks.push_back(static_cast<int>(GST_READ_UINT32_LE(data + i)));
+    g_bytes_unref(bytes);
+  }
+  std::lock_guard<std::mutex> guard(priv->lock);
+  if (!priv->awaiting_plan || plan.request_id != priv->frame_request ||
+      plan.iteration + 1 != priv->iteration) {
+    GST_DEBUG_OBJECT(self, "ignoring stale plan for request %" G_GUINT64_FORMAT " iteration %u",
+                     plan.request_id, plan.iteration);
+    return;
+  }
+  priv->plan = std::move(plan);
+  priv->plan_ready = true;
+  priv->plan_cond.notify_all();
+}
+
+static gboolean gst_volray_src_event(GstBaseSrc *bsrc, GstEvent *event) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  if (GST_EVENT_TYPE(event) == GST_EVENT_NAVIGATION) {
+    apply_navigation(self, event);
+    g_object_notify_by_pspec(G_OBJECT(self), request_id_pspec);
+    return TRUE;
+  }
+  if (volray_plan_event_is(event)) {
+    store_plan(self, event);
+    return TRUE;
+  }
+  return GST_BASE_SRC_CLASS(parent_class)->event(bsrc, event);
+}
+
+static gboolean gst_volray_src_query(GstBaseSrc *bsrc, GstQuery *query) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY && gst_base_src_is_live(bsrc)) {
+    guint ms;
+    {
+      std::lock_guard<std::mutex> guard(self->priv->lock);
+      ms = self->priv->settings.frame_time_ms;
+    }
+    // A frame is rendered within frame-time of its request (one frame when unbounded).
+    const GstVideoInfo &info = self->priv->info;
+    GstClockTime frame = info.fps_n > 0 ? gst_util_uint64_scale(GST_SECOND, info.fps_d, info.fps_n) : 0;
+    GstClockTime min = ms > 0 ? ms * GST_MSECOND : frame;
+    gst_query_set_latency(query, TRUE, min, GST_CLOCK_TIME_NONE);
+    return TRUE;
+  }
+  return GST_BASE_SRC_CLASS(parent_class)->query(bsrc, query);
+}
+
+static gboolean gst_volray_src_unlock(GstBaseSrc *bsrc) {
+  VolraySrcPrivate *priv = GST_VOLRAY_SRC(bsrc)->priv;
+  std::lock_guard<std::mutex> guard(priv->lock);
+  priv->flushing = true;
+  priv->plan_cond.notify_all();
+  if (priv->clock_id) gst_clock_id_unschedule(priv->clock_id);
+  return TRUE;
+}
+
+static gboolean gst_volray_src_unlock_stop(GstBaseSrc *bsrc) {
+  VolraySrcPrivate *priv = GST_VOLRAY_SRC(bsrc)->priv;
+  std::lock_guard<std::mutex> guard(priv->lock);
+  priv->flushing = false;
+  return TRUE;
+}
+
+// ---- streaming -------------------------------------------------------------
+
+// Running time of the element's clock now (live mode), or NONE.
+static GstClockTime running_time_now(GstVolraySrc *self) {
+  GstClock *clock = gst_element_get_clock(GST_ELEMENT(self));
+  if (!clock) return GST_CLOCK_TIME_NONE;
+  const GstClockTime now = gst_clock_get_time(clock);
+  gst_object_unref(clock);
+  const GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
+  return now > base ? now - base : 0;
+}
+
+// Waits on the clock until running time `target` (live mode); FALSE if flushing.
+static bool wait_until(GstVolraySrc *self, GstClockTime target) {
+  VolraySrcPrivate *priv = self->priv;
+  GstClock *clock = gst_element_get_clock(GST_ELEMENT(self));
+  if (!clock) return true;
+  GstClockID id = gst_clock_new_single_shot_id(clock, gst_element_get_base_time(GST_ELEMENT(self)) + target);
+  gst_object_unref(clock);
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    if (priv->flushing) {
+      gst_clock_id_unref(id);
+      return false;
+    }
+    priv->clock_id = id;
+  }
+  const GstClockReturn ret = gst_clock_id_wait(id, nullptr);
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    priv->clock_id = nullptr;
+  }
+  gst_clock_id_unref(id);
+  return ret != GST_CLOCK_UNSCHEDULED;
+}
+
+static GstClockTime frame_duration(const GstVideoInfo &info) {
+  return info.fps_n > 0 ? gst_util_uint64_scale(GST_SECOND, info.fps_d, info.fps_n) : GST_CLOCK_TIME_NONE;
+}
+
+// Builds the scene for a new request, uploading volume and TF when they changed.
+static void prepare_frame(GstVolraySrc *self, const Settings &s, Scene &scene) {
+  VolraySrcPrivate *priv = self->priv;
+  int t = s.timestep;
+  const Volume &vol = volume_for_step(priv, s, t);
+  if (t != priv->uploaded_step) {
+    priv->renderer->set_volume(vol);
+    priv->uploaded_step = t;
+  }
+  const std::string tf_key = s.transfer_function + "|" + auto_tf_name(s);
+  if (tf_key != priv->uploaded_tf) {
+    priv->renderer->set_transfer_function(resolve_tf(s));
+    priv->uploaded_tf = tf_key;
+  }
+  scene.camera = s.camera;
+  scene.features = s.features;
+  scene.clip_lo = s.clip_lo;
+  scene.clip_hi = s.clip_hi;
+  scene.window_low = std::isfinite(s.window_min) ? static_cast<float>(s.window_min) : priv->series_window_low;
+  scene.window_high = std::isfinite(s.window_max) ? static_cast<float>(s.window_max) : priv->series_window_high;
+  scene.step_voxels = s.step;
+  scene.background = glm::vec3(((s.background >> 16) & 0xff) / 255.0f, ((s.background >> 8) & 0xff) / 255.0f,
+                               (s.background & 0xff) / 255.0f);
+}
+
+static GstBuffer *make_output(GstVolraySrc *self, const IterationStats &it, bool final) {
+  VolraySrcPrivate *priv = self->priv;
+  const GstVideoInfo &info = priv->info;
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
+  {
+    GstMapInfo map;
+    gst_buffer_map(buf, &map, GST_MAP_WRITE);
+    const int w = GST_VIDEO_INFO_WIDTH(&info), h = GST_VIDEO_INFO_HEIGHT(&info);
+    const int stride = GST_VIDEO_INFO_PLANE_STRIDE(&info, 0);
+    for (int y = 0; y < h; ++y)
+      std::memcpy(map.data + static_cast<size_t>(y) * stride, priv->image.data() + static_cast<size_t>(y) * w * 4,
+                  static_cast<size_t>(w) * 4);
+    gst_buffer_unmap(buf, &map);
+  }
+  const BlockGrid &grid = priv->renderer->grid();
+  GstVolrayMeta *meta = gst_buffer_add_volray_meta(buf, grid.blocks_x(), grid.blocks_y());
+  meta->request_id = priv->frame_request;
+  meta->iteration = priv->iteration;
+  meta->final = final;
+  for (int b = 0; b < grid.block_count(); ++b) meta->levels[b] = static_cast<guint8>(std::max(0, grid.level(b)));
+  meta->rays = it.rays;
+  meta->samples = it.samples;
+  meta->render_time = static_cast<GstClockTime>(it.seconds * GST_SECOND);
+  const IterationStats &tot = priv->renderer->frame_totals();
+  meta->total_rays = tot.rays;
+  meta->total_samples = tot.samples;
+  meta->total_render_time = static_cast<GstClockTime>(tot.seconds * GST_SECOND);
+
+  // Timestamps: live -- the running time now; otherwise a virtual timeline on
+  // which a frame lasts one frame duration and an iteration its render time.
+  const GstClockTime dur = frame_duration(info);
+  if (gst_base_src_is_live(GST_BASE_SRC(self))) {
+    const GstClockTime now = running_time_now(self);
+    GST_BUFFER_PTS(buf) = GST_CLOCK_TIME_IS_VALID(now) ? std::max(now, priv->next_pts) : priv->next_pts;
+    priv->next_pts = GST_BUFFER_PTS(buf) + 1;
+  } else {
+    GST_BUFFER_PTS(buf) = priv->next_pts;
+    const GstClockTime step = final ? (GST_CLOCK_TIME_IS_VALID(dur) ? dur : GST_MSECOND)
+                                    : std::max<GstClockTime>(meta->render_time, GST_USECOND);
+    priv->next_pts += step;
+  }
+  GST_BUFFER_DURATION(buf) = final ? dur : GST_CLOCK_TIME_NONE;
+  GST_BUFFER_OFFSET(buf) = priv->buffers_out;
+  GST_BUFFER_OFFSET_END(buf) = ++priv->buffers_out;
+  if (priv->iteration == 0) GST_BUFFER_FLAG_SET(buf, GST_BUFFER_FLAG_DISCONT);
+  priv->iteration++;
+  return buf;
+}
+
+static void check_steering(GstVolraySrc *self) {
+  VolraySrcPrivate *priv = self->priv;
+  if (priv->steering_checked) return;
+  priv->steering_checked = true;
+  GstQuery *q = volray_steering_query_new();
+  priv->steered = gst_pad_peer_query(GST_BASE_SRC_PAD(self), q) && volray_steering_query_parse(q);
+  gst_query_unref(q);
+  GST_INFO_OBJECT(self, "downstream %s refinement", priv->steered ? "steers" : "does not steer");
+}
+
+static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf) {
+  GstVolraySrc *self = GST_VOLRAY_SRC(psrc);
+  VolraySrcPrivate *priv = self->priv;
+  if (!priv->renderer) return GST_FLOW_FLUSHING;
+  const bool live = gst_base_src_is_live(GST_BASE_SRC(self));
+  check_steering(self);
+
+  // A steered frame in progress: wait for the controller's plan.
+  std::optional<Plan> plan;
+  if (priv->awaiting_plan) {
+    std::unique_lock<std::mutex> guard(priv->lock);
+    const auto timeout = std::chrono::milliseconds(priv->settings.plan_timeout_ms);
+    priv->plan_cond.wait_for(guard, timeout, [priv] { return priv->plan_ready || priv->flushing; });
+    if (priv->flushing) return GST_FLOW_FLUSHING;
+    priv->awaiting_plan = false;
+    if (priv->plan_ready) plan = priv->plan;
+    priv->plan_ready = false;
+    if (!plan) GST_INFO_OBJECT(self, "no plan within %u ms: refining on our own", priv->settings.plan_timeout_ms);
+    if (plan && plan->done) {
+      priv->frame_done = true;   // the controller sent the last iteration
+      priv->frame_valid = true;
+    }
+  }
+
+  Settings s;
+  guint64 serial;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    s = priv->settings;
+    serial = priv->request_serial;
+  }
+  const GstVideoInfo &info = priv->info;
+  const GstClockTime dur = frame_duration(info);
+
+  // A camera path turns time into requests: the pose at the output time.
+  bool path_moved = false;
+  if (priv->camera_path && priv->frame_done) {
+    const GstClockTime t = live ? running_time_now(self) : priv->next_pts;
+    const CameraPose pose = priv->camera_path->at(GST_CLOCK_TIME_IS_VALID(t) ? t / double(GST_SECOND) : 0.0);
+    s.camera.azimuth = pose.azimuth;
+    s.camera.elevation = pose.elevation;
+    s.camera.distance = pose.distance;
+    s.camera.fov = pose.fov;
+    path_moved = s.camera != priv->frame_scene.camera;
+  }
+
+  try {
+    EglContext::ScopedCurrent current(*priv->egl);
+    if (priv->resize_pending) {
+      priv->renderer->resize(GST_VIDEO_INFO_WIDTH(&info), GST_VIDEO_INFO_HEIGHT(&info));
+      priv->image.assign(static_cast<size_t>(GST_VIDEO_INFO_WIDTH(&info)) * GST_VIDEO_INFO_HEIGHT(&info) * 4, 0);
+      priv->resize_pending = false;
+      priv->frame_valid = false;
+      priv->frame_done = true;
+    }
+
+    if (priv->frame_done) {
+      if (priv->frame_valid && serial == priv->frame_serial && !path_moved) {
+        // Nothing new was asked for: show the finished frame again, at the frame rate.
+        if (live && GST_CLOCK_TIME_IS_VALID(dur) && !wait_until(self, priv->next_pts + dur - 1))
+          return GST_FLOW_FLUSHING;
+        IterationStats none;
+        priv->iteration = std::max(priv->iteration, 1u) - 1;  // a repeat keeps the last index
+        *outbuf = make_output(self, none, true);
+        return GST_FLOW_OK;
+      }
+      // The newest request wins: everything asked since the last frame is in `s`.
+      Scene scene;
+      prepare_frame(self, s, scene);
+      priv->renderer->begin_frame(scene);
+      priv->frame_scene = scene;
+      priv->frame_request++;
+      priv->frame_serial = serial;
+      priv->iteration = 0;
+      priv->frame_done = false;
+      priv->frame_valid = false;
+    }
+
+    IterationStats it;
+    bool final;
+    if (priv->steered && (plan || priv->iteration == 0)) {
+      it = plan ? priv->renderer->advance(plan->blocks, plan->ray_budget) : priv->renderer->advance({}, 0);
+      final = priv->renderer->frame_complete();
+    } else {
+      // Nobody steers (or the plan did not come): finish the frame in our budget.
+      it = priv->renderer->refine_within(s.frame_time_ms / 1000.0);
+      final = true;
+    }
+    priv->renderer->resolve(priv->image.data());
+    *outbuf = make_output(self, it, final);
+    if (final) {
+      priv->frame_done = true;
+      priv->frame_valid = true;
+    } else {
+      std::lock_guard<std::mutex> guard(priv->lock);
+      priv->awaiting_plan = true;
+      priv->plan_ready = false;
+    }
+  } catch (const VolumeError &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", s.timestep), ("%s", e.what()));
+    return GST_FLOW_ERROR;
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Rendering failed."), ("%s", e.what()));
+    return GST_FLOW_ERROR;
+  }
+  return GST_FLOW_OK;
+}

@@ -1,0 +1,150 @@
+#include "render/egl_context.h"
+
+#include <EGL/eglext.h>
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+
+#include <cstring>
+#include <vector>
+
+namespace balance {
+
+namespace {
+
+bool has_extension(const char *list, const char *name) {
+  if (!list) return false;
+  const size_t n = std::strlen(name);
+  for (const char *p = list; (p = std::strstr(p, name)) != nullptr; p += n)
+    if ((p == list || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return true;
+  return false;
+}
+
+template <typename T>
+T egl_proc(const char *name) {
+  return reinterpret_cast<T>(eglGetProcAddress(name));
+}
+
+std::string egl_error_string(EGLint e) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "EGL error 0x%04x", static_cast<unsigned>(e));
+  return buf;
+}
+
+}  // namespace
+
+EglContext::EglContext(int device) {
+  const char *client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  auto get_platform_display = egl_proc<PFNEGLGETPLATFORMDISPLAYEXTPROC>("eglGetPlatformDisplayEXT");
+  if (!client_ext || !get_platform_display)
+    throw GlError("EGL has no client extensions (EGL_EXT_platform_base): cannot open a headless "
+                  "display. Install Mesa's EGL (libegl-mesa0) or an NVIDIA driver with EGL.");
+
+  std::string why;
+  // 1. EGL devices (NVIDIA's headless path; Mesa lists its software device too).
+  if (has_extension(client_ext, "EGL_EXT_platform_device") &&
+      has_extension(client_ext, "EGL_EXT_device_enumeration")) {
+    auto query_devices = egl_proc<PFNEGLQUERYDEVICESEXTPROC>("eglQueryDevicesEXT");
+    auto query_device_string = egl_proc<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
+    EGLint n = 0;
+    if (query_devices && query_devices(0, nullptr, &n) && n > 0) {
+      std::vector<EGLDeviceEXT> devices(n);
+      query_devices(n, devices.data(), &n);
+      if (device >= n)
+        throw GlError("EGL device " + std::to_string(device) + " requested but only " +
+                      std::to_string(n) + " device(s) exist (indices 0.." +
+                      std::to_string(n - 1) + ").");
+      // Hardware devices first: Mesa's software device reports the extension
+      // EGL_MESA_device_software.
+      std::vector<int> order;
+      if (device >= 0) {
+        order.push_back(device);
+      } else {
+        for (int pass = 0; pass < 2; ++pass)
+          for (int i = 0; i < n; ++i) {
+            const char *ext = query_device_string ? query_device_string(devices[i], EGL_EXTENSIONS) : nullptr;
+            const bool software = has_extension(ext, "EGL_MESA_device_software");
+            if ((pass == 0) != software) order.push_back(i);
+          }
+      }
+      for (int i : order) {
+        EGLDisplay d = get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+        if (d != EGL_NO_DISPLAY && try_display(d, "device " + std::to_string(i), why)) return;
+      }
+      if (device >= 0) throw GlError("EGL device " + std::to_string(device) + ": " + why);
+    }
+  }
+  // 2. Mesa's surfaceless platform.
+  if (has_extension(client_ext, "EGL_MESA_platform_surfaceless")) {
+    EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
+    if (d != EGL_NO_DISPLAY && try_display(d, "surfaceless", why)) return;
+  }
+  throw GlError("No EGL display could give an OpenGL 4.3 core context" +
+                (why.empty() ? std::string(".") : ": " + why) +
+                " Check the GPU driver (NVIDIA: EGL device platform) or Mesa (libegl-mesa0, "
+                "libgl1-mesa-dri).");
+}
+
+bool EglContext::try_display(EGLDisplay display, const std::string &platform, std::string &why) {
+  EGLint major = 0, minor = 0;
+  if (!eglInitialize(display, &major, &minor)) {
+    why = platform + ": eglInitialize failed (" + egl_error_string(eglGetError()) + ")";
+    return false;
+  }
+  const char *ext = eglQueryString(display, EGL_EXTENSIONS);
+  if (!has_extension(ext, "EGL_KHR_surfaceless_context") || !eglBindAPI(EGL_OPENGL_API)) {
+    why = platform + ": no surfaceless desktop OpenGL";
+    eglTerminate(display);
+    return false;
+  }
+  const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+  EGLConfig config = nullptr;
+  EGLint n = 0;
+  const bool no_config = has_extension(ext, "EGL_KHR_no_config_context");
+  if (!no_config && (!eglChooseConfig(display, config_attribs, &config, 1, &n) || n < 1)) {
+    why = platform + ": no OpenGL-capable EGLConfig";
+    eglTerminate(display);
+    return false;
+  }
+  const EGLint ctx_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 3,
+                                EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  EGLContext ctx = eglCreateContext(display, no_config ? EGL_NO_CONFIG_KHR : config,
+                                    EGL_NO_CONTEXT, ctx_attribs);
+  if (ctx == EGL_NO_CONTEXT) {
+    why = platform + ": eglCreateContext(OpenGL 4.3 core) failed (" +
+          egl_error_string(eglGetError()) + ")";
+    eglTerminate(display);
+    return false;
+  }
+  display_ = display;
+  context_ = ctx;
+  make_current();
+  const char *vendor = reinterpret_cast<const char *>(glGetString(GL_VENDOR));
+  const char *renderer = reinterpret_cast<const char *>(glGetString(GL_RENDERER));
+  const char *version = reinterpret_cast<const char *>(glGetString(GL_VERSION));
+  description_ = "EGL " + platform + ": " + (vendor ? vendor : "?") + ", " +
+                 (renderer ? renderer : "?") + ", GL " + (version ? version : "?");
+  software_ = renderer && (std::strstr(renderer, "llvmpipe") || std::strstr(renderer, "softpipe"));
+  release_current();
+  return true;
+}
+
+EglContext::~EglContext() {
+  if (display_ != EGL_NO_DISPLAY) {
+    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
+    // Displays are shared per platform and device within a process; terminating
+    // would pull the display from under other elements' contexts, so leave it.
+  }
+}
+
+void EglContext::make_current() {
+  if (!eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, context_))
+    throw GlError("eglMakeCurrent failed (" + egl_error_string(eglGetError()) + ")");
+}
+
+void EglContext::release_current() {
+  eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+}
+
+}  // namespace balance

@@ -1,0 +1,236 @@
+#include "render/raycaster.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "codec/block_levels.h"
+#include "render/egl_context.h"
+#include "render/io/transfer_function.h"
+#include "render/io/volume.h"
+#include "render/reconstruction.h"
+#include "render/shader_sources.h"
+
+namespace balance {
+
+namespace {
+
+std::string stage(const char *name) {
+  const char *s = shader_source(name);
+  if (!s) throw GlError(std::string("shader stage missing from the build: ") + name);
+  return std::string("// ---- ") + name + "\n" + s + "\n";
+}
+
+int feature_key(const RenderFeatures &f) {
+  return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0);
+}
+
+void check_gl(const char *what) {
+  const GLenum e = glGetError();
+  if (e != GL_NO_ERROR) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "OpenGL error 0x%04x in %s", e, what);
+    throw GlError(buf);
+  }
+}
+
+}  // namespace
+
+std::string Raycaster::variant_source(const RenderFeatures &features) {
+  // Each effect is a stage file of its own; the variant is their concatenation,
+  // so the hot loop holds no branch on a feature the scene does not use.
+  std::string src = "#version 430 core\n";
+  src += stage("common.glsl");
+  src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
+  src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
+  src += stage("classify.glsl");
+  src += stage(features.shading ? "shade_phong.glsl" : "shade_none.glsl");
+  src += stage("raycast_core.glsl");
+  return src;
+}
+
+Raycaster::Raycaster() {
+  resolve_program_ = build_compute_program(std::string("#version 430 core\n") + stage("resolve.comp.glsl"),
+                                           "resolve");
+  task_buf_ = make_buffer();
+  counter_buf_ = make_buffer();
+  glNamedBufferData(counter_buf_.get(), sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
+  level_buf_ = make_buffer();
+  out_buf_ = make_buffer();
+
+  // Reconstruction table: per level 0..4 the sample pixels, then R_l.
+  std::vector<float> table;
+  const auto &order = level_pixel_order();
+  for (int l = 0; l < 5; ++l) {
+    recon_offsets_[l] = static_cast<int>(table.size());
+    const int n = level_sample_count(l);
+    for (int i = 0; i < n; ++i) table.push_back(static_cast<float>(order[i]));
+    const std::vector<float> r = reconstruction_matrix(l);
+    table.insert(table.end(), r.begin(), r.end());
+  }
+  recon_buf_ = make_buffer();
+  glNamedBufferStorage(recon_buf_.get(), static_cast<GLsizeiptr>(table.size() * sizeof(float)),
+                       table.data(), 0);
+  check_gl("Raycaster()");
+}
+
+void Raycaster::set_volume(const Volume &v) {
+  if (v.nx < 1 || v.ny < 1 || v.nz < 1 ||
+      v.data.size() != static_cast<size_t>(v.nx) * v.ny * v.nz)
+    throw GlError("volume has inconsistent dimensions");
+  GLint max3d = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  if (v.nx > max3d || v.ny > max3d || v.nz > max3d)
+    throw GlError("volume " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" +
+                  std::to_string(v.nz) + " exceeds the GL 3D texture limit of " +
+                  std::to_string(max3d));
+  const glm::ivec3 dims(v.nx, v.ny, v.nz);
+  if (!volume_tex_ || dims != dims_) {
+    volume_tex_ = make_texture(GL_TEXTURE_3D);
+    glTextureStorage3D(volume_tex_.get(), 1, GL_R32F, v.nx, v.ny, v.nz);
+    glTextureParameteri(volume_tex_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(volume_tex_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+      glTextureParameteri(volume_tex_.get(), w, GL_CLAMP_TO_EDGE);
+    dims_ = dims;
+  }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTextureSubImage3D(volume_tex_.get(), 0, 0, 0, 0, v.nx, v.ny, v.nz, GL_RED, GL_FLOAT,
+                      v.data.data());
+  // World box: physical extent (dims x spacing) scaled so the largest side is 1.
+  const glm::vec3 extent = glm::vec3(dims) * glm::max(v.spacing, glm::vec3(1e-12f));
+  const float largest = std::max(extent.x, std::max(extent.y, extent.z));
+  box_half_ = 0.5f * extent / largest;
+  const glm::vec3 voxel = 2.0f * box_half_ / glm::vec3(dims);
+  voxel_world_ = std::min(voxel.x, std::min(voxel.y, voxel.z));
+  check_gl("set_volume");
+}
+
+void Raycaster::set_transfer_function(const TransferFunction &tf) {
+  if (!tf_tex_) {
+    tf_tex_ = make_texture(GL_TEXTURE_1D);
+    glTextureStorage1D(tf_tex_.get(), 1, GL_RGBA32F, 256);
+    glTextureParameteri(tf_tex_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(tf_tex_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(tf_tex_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  }
+  glTextureSubImage1D(tf_tex_.get(), 0, 0, 256, GL_RGBA, GL_FLOAT, tf.table.data());
+  check_gl("set_transfer_function");
+}
+
+void Raycaster::resize(int width, int height) {
+  if (width == width_ && height == height_ && accum_tex_) return;
+  if (width < 1 || height < 1 || width > 0x7fff || height > 0x7fff)
+    throw GlError("image size " + std::to_string(width) + "x" + std::to_string(height) +
+                  " out of range (1..32767)");
+  width_ = width;
+  height_ = height;
+  bx_ = (width + 7) / 8;
+  by_ = (height + 7) / 8;
+  accum_tex_ = make_texture(GL_TEXTURE_2D_ARRAY);
+  glTextureStorage3D(accum_tex_.get(), 1, GL_RGBA32F, bx_ * 8, by_ * 8, kRayPasses);
+  const float zero[4] = {0, 0, 0, 0};
+  glClearTexImage(accum_tex_.get(), 0, GL_RGBA, GL_FLOAT, zero);
+  glNamedBufferData(level_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * sizeof(GLuint), nullptr,
+                    GL_DYNAMIC_DRAW);
+  glNamedBufferData(out_buf_.get(), static_cast<GLsizeiptr>(width) * height * 4, nullptr,
+                    GL_DYNAMIC_READ);
+  check_gl("resize");
+}
+
+GLuint Raycaster::program_for(const RenderFeatures &features) {
+  const int key = feature_key(features);
+  auto it = programs_.find(key);
+  if (it == programs_.end())
+    it = programs_.emplace(key, build_compute_program(variant_source(features),
+                                                      "raycast variant " + std::to_string(key)))
+             .first;
+  return it->second.get();
+}
+
+CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene) {
+  CastStats stats;
+  stats.rays = tasks.size();
+  if (tasks.empty()) return stats;
+  if (!volume_tex_ || !tf_tex_ || !accum_tex_) throw GlError("raycaster used before setup");
+  const auto start = std::chrono::steady_clock::now();
+  const GLuint prog = program_for(scene.features);
+  glUseProgram(prog);
+  const CameraFrame cam = camera_frame(scene.camera, width_, height_);
+  const float h = static_cast<float>(std::max(scene.step_voxels, 1e-3)) * voxel_world_;
+  const float span = scene.window_high - scene.window_low;
+  glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, &cam.eye.x);
+  glUniformMatrix3fv(glGetUniformLocation(prog, "u_cam_rot"), 1, GL_FALSE, &cam.rotation[0][0]);
+  glUniform2fv(glGetUniformLocation(prog, "u_tan_half_fov"), 1, &cam.tan_half_fov.x);
+  glUniform2f(glGetUniformLocation(prog, "u_image_size"), static_cast<float>(width_),
+              static_cast<float>(height_));
+  glUniform3fv(glGetUniformLocation(prog, "u_box_half"), 1, &box_half_.x);
+  glUniform1f(glGetUniformLocation(prog, "u_step"), h);
+  glUniform1f(glGetUniformLocation(prog, "u_pass_voxels"), 4.0f * h / voxel_world_);
+  glUniform2f(glGetUniformLocation(prog, "u_window"), scene.window_low,
+              span > 0.0f ? 1.0f / span : 1e30f);
+  glUniform1f(glGetUniformLocation(prog, "u_termination"), scene.termination);
+  if (scene.features.shading) {
+    const glm::vec3 voxel = 1.0f / glm::vec3(dims_);
+    glUniform3fv(glGetUniformLocation(prog, "u_voxel"), 1, &voxel.x);
+  }
+  if (scene.features.clip) {
+    glUniform3fv(glGetUniformLocation(prog, "u_clip_lo"), 1, &scene.clip_lo.x);
+    glUniform3fv(glGetUniformLocation(prog, "u_clip_hi"), 1, &scene.clip_hi.x);
+  }
+  glBindTextureUnit(0, volume_tex_.get());
+  glBindTextureUnit(1, tf_tex_.get());
+  glBindImageTexture(0, accum_tex_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(tasks.size() * sizeof(uint32_t)),
+                    tasks.data(), GL_STREAM_DRAW);
+  const GLuint zero = 0;
+  glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, counter_buf_.get());
+
+  // Dispatch in chunks so one call stays within the work-group count limit and
+  // the 32-bit sample counter cannot overflow.
+  constexpr size_t kChunk = 64 * 16384;
+  for (size_t first = 0; first < tasks.size(); first += kChunk) {
+    const size_t count = std::min(kChunk, tasks.size() - first);
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(),
+                      static_cast<GLintptr>(first * sizeof(uint32_t)),
+                      static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
+    glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
+    glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    GLuint n = 0;
+    glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, &n);
+    stats.samples += n;
+    glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
+  }
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  glFinish();
+  check_gl("cast");
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return stats;
+}
+
+void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba) {
+  if (!accum_tex_) throw GlError("raycaster used before resize");
+  if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
+  std::vector<GLuint> lv(levels.size());
+  for (size_t i = 0; i < levels.size(); ++i) lv[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
+  glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(lv.size() * sizeof(GLuint)), lv.data());
+  const GLuint prog = resolve_program_.get();
+  glUseProgram(prog);
+  glUniform2i(glGetUniformLocation(prog, "u_blocks"), bx_, by_);
+  glUniform2i(glGetUniformLocation(prog, "u_size"), width_, height_);
+  glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
+  glUniform1iv(glGetUniformLocation(prog, "u_recon_offset"), 5, recon_offsets_);
+  glBindImageTexture(0, accum_tex_.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, recon_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
+  glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetNamedBufferSubData(out_buf_.get(), 0, static_cast<GLsizeiptr>(width_) * height_ * 4, rgba);
+  check_gl("resolve");
+}
+
+}  // namespace balance

@@ -1,0 +1,63 @@
+// The GPU half of volraysrc: casts ray-pass tasks into per-pass accumulation
+// layers and resolves the block levels into an RGBA8 image.  Plain C++ over
+// OpenGL 4.3 compute shaders; every method needs the owning EGL context current.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "render/gl_objects.h"
+#include "render/scene.h"
+
+namespace balance {
+
+struct Volume;
+struct TransferFunction;
+
+struct CastStats {
+  uint64_t rays = 0;
+  uint64_t samples = 0;
+  double seconds = 0.0;  // wall time of the dispatch, GPU finished
+};
+
+class Raycaster {
+ public:
+  Raycaster();  // context must be current
+  ~Raycaster() = default;
+  Raycaster(const Raycaster &) = delete;
+  Raycaster &operator=(const Raycaster &) = delete;
+
+  // Uploads the volume as a 32-bit float 3D texture (trilinear, clamped).
+  void set_volume(const Volume &volume);
+  void set_transfer_function(const TransferFunction &tf);
+  // Allocates the accumulation layers for a width x height image (padded to 8).
+  void resize(int width, int height);
+
+  // Casts the ray passes in `tasks` (render/progressive.h encoding).
+  CastStats cast(const std::vector<uint32_t> &tasks, const Scene &scene);
+  // Writes the width * height RGBA8 image for the given block levels (-1 = none).
+  void resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba);
+
+  // The GLSL source of the variant for `features` (for tests and docs).
+  static std::string variant_source(const RenderFeatures &features);
+  size_t compiled_variants() const { return programs_.size(); }
+
+ private:
+  GLuint program_for(const RenderFeatures &features);
+
+  int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
+  glm::ivec3 dims_{0};
+  glm::vec3 box_half_{0.5f};
+  float voxel_world_ = 1.0f;  // shortest voxel edge in world units
+  GlTexture volume_tex_, tf_tex_, accum_tex_;
+  GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_;
+  std::map<int, GlProgram> programs_;
+  GlProgram resolve_program_;
+  int recon_offsets_[5] = {0, 0, 0, 0, 0};
+};
+
+}  // namespace balance

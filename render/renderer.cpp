@@ -1,0 +1,90 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace balance {
+
+ProgressiveRenderer::ProgressiveRenderer() = default;
+
+void ProgressiveRenderer::resize(int width, int height) {
+  raycaster_.resize(width, height);
+  if (grid_.width() != width || grid_.height() != height) grid_ = BlockGrid(width, height);
+  started_ = false;
+}
+
+void ProgressiveRenderer::begin_frame(const Scene &scene) {
+  scene_ = scene;
+  grid_.reset();
+  started_ = true;
+  totals_ = IterationStats{};
+}
+
+IterationStats ProgressiveRenderer::run(std::vector<uint32_t> &tasks, int blocks) {
+  const CastStats c = raycaster_.cast(tasks, scene_);
+  IterationStats s;
+  s.rays = c.rays;
+  s.samples = c.samples;
+  s.seconds = c.seconds;
+  s.blocks_advanced = blocks;
+  // Exponential smoothing of the throughput; tiny casts say little about it.
+  if (c.rays > 0 && c.seconds > 0.0) {
+    const double r = static_cast<double>(c.rays) / c.seconds;
+    rays_per_second_ = rays_per_second_ > 0.0 ? 0.7 * rays_per_second_ + 0.3 * r : r;
+  }
+  totals_.rays += s.rays;
+  totals_.samples += s.samples;
+  totals_.seconds += s.seconds;
+  totals_.blocks_advanced += blocks;
+  return s;
+}
+
+IterationStats ProgressiveRenderer::advance(const std::vector<int> &blocks, uint64_t ray_budget) {
+  std::vector<uint32_t> tasks;
+  int advanced = 0;
+  if (grid_.min_level() < 0) {
+    for (int b = 0; b < grid_.block_count(); ++b)
+      if (grid_.level(b) < 0) advanced += grid_.advance(b, tasks) > 0;
+    return run(tasks, advanced);
+  }
+  for (int b : blocks) {
+    if (b < 0 || b >= grid_.block_count() || grid_.level(b) >= 7) continue;
+    const uint64_t need = rays_to_advance(grid_.level(b));
+    if (ray_budget && advanced > 0 && tasks.size() + need > ray_budget) break;
+    grid_.advance(b, tasks);
+    ++advanced;
+  }
+  return run(tasks, advanced);
+}
+
+IterationStats ProgressiveRenderer::advance_uniform(uint64_t ray_budget) {
+  return advance(grid_.lowest_blocks(), ray_budget);
+}
+
+IterationStats ProgressiveRenderer::refine_within(double seconds) {
+  IterationStats sum;
+  auto add = [&sum](const IterationStats &s) {
+    sum.rays += s.rays;
+    sum.samples += s.samples;
+    sum.seconds += s.seconds;
+    sum.blocks_advanced += s.blocks_advanced;
+  };
+  if (grid_.min_level() < 0) add(advance({}, 0));
+  while (!grid_.complete()) {
+    uint64_t budget = 0;
+    if (seconds > 0.0) {
+      const double left = seconds - totals_.seconds;
+      if (left <= 0.0) break;
+      if (rays_per_second_ > 0.0) {  // unknown throughput: one whole step measures it
+        budget = static_cast<uint64_t>(left * rays_per_second_);
+        if (budget < rays_to_advance(grid_.min_level())) break;
+      }
+    }
+    const IterationStats s = advance_uniform(budget);
+    add(s);
+    if (s.blocks_advanced == 0) break;
+  }
+  return sum;
+}
+
+}  // namespace balance

@@ -1,0 +1,64 @@
+// ProgressiveRenderer: refinement of one frame request block by block.
+//
+// A frame starts with every block empty.  The first iteration always brings all
+// blocks to level 0 (one ray each), so every frame has a complete, if coarse,
+// image.  Later iterations advance chosen blocks by one level each (steered by a
+// controller), or the lowest blocks first (uniform refinement by level) when the
+// renderer refines on its own within a time budget.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "render/progressive.h"
+#include "render/raycaster.h"
+
+namespace balance {
+
+struct IterationStats {
+  uint64_t rays = 0, samples = 0;
+  double seconds = 0.0;
+  int blocks_advanced = 0;
+};
+
+class ProgressiveRenderer {
+ public:
+  ProgressiveRenderer();  // the GL context must be current for every call
+  void set_volume(const Volume &volume) { raycaster_.set_volume(volume); }
+  void set_transfer_function(const TransferFunction &tf) { raycaster_.set_transfer_function(tf); }
+  void resize(int width, int height);
+
+  void begin_frame(const Scene &scene);
+  // Advances `blocks` (indices, in priority order) one level each, stopping
+  // before the ray budget is exceeded (0 = no budget); the first iteration of a
+  // frame takes every block to level 0 instead.
+  IterationStats advance(const std::vector<int> &blocks, uint64_t ray_budget);
+  // Advances the lowest-level blocks, in raster order, within the ray budget.
+  IterationStats advance_uniform(uint64_t ray_budget);
+  // Refines on its own until level 7 or until the next step would overrun
+  // `seconds` of render time for this frame (0 = no limit).
+  IterationStats refine_within(double seconds);
+  void resolve(uint8_t *rgba) { raycaster_.resolve(grid_.levels(), scene_, rgba); }
+
+  const BlockGrid &grid() const { return grid_; }
+  const Scene &scene() const { return scene_; }
+  bool frame_started() const { return started_; }
+  bool frame_complete() const { return grid_.complete(); }
+  // Smoothed measured throughput (ray passes per second); 0 before any cast.
+  double rays_per_second() const { return rays_per_second_; }
+  const IterationStats &frame_totals() const { return totals_; }
+  Raycaster &raycaster() { return raycaster_; }
+
+ private:
+  IterationStats run(std::vector<uint32_t> &tasks, int blocks);
+
+  Raycaster raycaster_;
+  BlockGrid grid_;
+  Scene scene_;
+  bool started_ = false;
+  double rays_per_second_ = 0.0;
+  IterationStats totals_;
+};
+
+}  // namespace balance

@@ -1,0 +1,2 @@
+// stage: ray_offset -- samples start at the box entry.
+float ray_offset(uvec2 pixel) { return 0.0; }

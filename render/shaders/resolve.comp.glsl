@@ -1,0 +1,46 @@
+// stage: resolve -- one workgroup per 8x8 block turns the ray passes into the
+// displayed RGBA8 image.  Levels 5..7: the mean of the block's composited passes.
+// Levels 0..4: the sparse samples expanded through the level's reconstruction
+// matrix R_l = IDCT * B_l^-1 (the same sparse DCT the codec applies, so the
+// source shows what an unquantized transmission would show).
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(rgba32f, binding = 0) uniform readonly image2DArray u_accum;
+layout(std430, binding = 2) readonly buffer Levels { uint levels[]; };  // per block, 255 = empty
+// Per level l < 5: n_l pixel indices, then 64 x n_l matrix rows; offsets below.
+layout(std430, binding = 3) readonly buffer Recon { float recon[]; };
+layout(std430, binding = 4) writeonly buffer Out { uint out_rgba[]; };
+uniform ivec2 u_blocks;
+uniform ivec2 u_size;
+uniform vec3 u_background;
+uniform int u_recon_offset[5];
+const int kCount[5] = int[5](1, 4, 8, 16, 32);
+shared vec4 s_samples[32];
+
+void main() {
+  ivec2 blk = ivec2(gl_WorkGroupID.xy);
+  ivec2 local = ivec2(gl_LocalInvocationID.xy);
+  int li = local.y * 8 + local.x;
+  ivec2 px = blk * 8 + local;
+  uint level = levels[blk.y * u_blocks.x + blk.x];
+  vec4 c = vec4(0.0);
+  if (level < 5u) {
+    int n = kCount[level];
+    int off = u_recon_offset[level];
+    if (li < n) {
+      int sp = int(recon[off + li]);
+      s_samples[li] = imageLoad(u_accum, ivec3(blk * 8 + ivec2(sp & 7, sp >> 3), 0));
+    }
+    barrier();
+    int row = off + n + li * n;
+    for (int i = 0; i < n; ++i) c += recon[row + i] * s_samples[i];
+  } else if (level <= 7u) {
+    c = imageLoad(u_accum, ivec3(px, 0));
+    if (level >= 6u) c += imageLoad(u_accum, ivec3(px, 2));
+    if (level == 7u) c += imageLoad(u_accum, ivec3(px, 1)) + imageLoad(u_accum, ivec3(px, 3));
+    c *= level == 7u ? 0.25 : (level == 6u ? 0.5 : 1.0);
+  }
+  if (px.x < u_size.x && px.y < u_size.y) {
+    vec3 rgb = clamp(c.rgb + (1.0 - clamp(c.a, 0.0, 1.0)) * u_background, 0.0, 1.0);
+    out_rgba[px.y * u_size.x + px.x] = packUnorm4x8(vec4(rgb, 1.0));
+  }
+}

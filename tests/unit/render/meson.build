@@ -1,0 +1,11 @@
+# The GL renderer against an independent CPU reference (needs EGL: Mesa
+# surfaceless on machines without a GPU).
+test('raycaster',
+  executable('test_raycaster', 'test_raycaster.cpp', 'reference_raycaster.cpp',
+    dependencies : [render_dep, gtest_dep]),
+  env : base_test_env, suite : 'unit', timeout : test_timeout)
+
+test('progressive_grid',
+  executable('test_progressive', 'test_progressive.cpp',
+    dependencies : [render_core_dep, gtest_dep]),
+  suite : 'unit', timeout : test_timeout)

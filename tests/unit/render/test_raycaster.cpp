@@ -1,0 +1,257 @@
+// The GLSL raycaster against the CPU reference, and progressive refinement
+// against the direct render (Mesa llvmpipe or any EGL device; tiny sizes).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <numeric>
+
+#include "codec/block_levels.h"
+#include "reference_raycaster.h"
+#include "render/egl_context.h"
+#include "render/io/transfer_function.h"
+#include "render/io/volume.h"
+#include "render/reconstruction.h"
+#include "render/renderer.h"
+
+using namespace balance;
+using balance::testing::psnr_rgb;
+using balance::testing::reference_render;
+
+namespace {
+
+// A smooth analytic field on an anisotropic grid: a blob and a ramp.
+Volume analytic_volume() {
+  Volume v;
+  v.nx = 14;
+  v.ny = 12;
+  v.nz = 10;
+  v.spacing = glm::vec3(1.0f, 1.0f, 1.5f);
+  v.data.resize(v.voxel_count());
+  for (int z = 0; z < v.nz; ++z)
+    for (int y = 0; y < v.ny; ++y)
+      for (int x = 0; x < v.nx; ++x) {
+        const double fx = (x + 0.5) / v.nx - 0.5, fy = (y + 0.5) / v.ny - 0.5, fz = (z + 0.5) / v.nz - 0.5;
+        const double r2 = fx * fx + fy * fy + fz * fz;
+        v.data[(static_cast<size_t>(z) * v.ny + y) * v.nx + x] =
+            static_cast<float>(100.0 * std::exp(-r2 / 0.05) + 20.0 * (fx + 0.5));
+      }
+  finalize_volume(v);
+  v.window_low = 0.0f;
+  v.window_high = 110.0f;
+  return v;
+}
+
+TransferFunction test_tf() {
+  return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
+                         {0.3f, {0.2f, 0.4f, 1.0f, 0.05f}},
+                         {0.7f, {1.0f, 0.6f, 0.2f, 0.3f}},
+                         {1.0f, {1.0f, 1.0f, 1.0f, 0.8f}}},
+                        "test");
+}
+
+Scene test_scene() {
+  Scene s;
+  s.camera.azimuth = 35.0;
+  s.camera.elevation = 25.0;
+  s.camera.distance = 2.0;
+  s.window_low = 0.0f;
+  s.window_high = 110.0f;
+  s.step_voxels = 0.5;
+  s.background = glm::vec3(0.1f, 0.1f, 0.2f);
+  return s;
+}
+
+class RaycasterTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    try {
+      egl_ = std::make_unique<EglContext>(-1);
+    } catch (const std::exception &e) {
+      skip_reason_ = e.what();
+    }
+  }
+  static void TearDownTestSuite() { egl_.reset(); }
+  void SetUp() override {
+    if (!egl_) GTEST_SKIP() << "no EGL context: " << skip_reason_;
+    current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+  }
+  void TearDown() override { current_.reset(); }
+
+  // Renders to level 7: direct (all passes at once) or one level per iteration.
+  std::vector<uint8_t> render(ProgressiveRenderer &r, const Scene &scene, bool progressive,
+                              uint64_t *samples, int w, int h) {
+    r.resize(w, h);
+    r.begin_frame(scene);
+    uint64_t total = 0;
+    if (progressive) {
+      total += r.advance({}, 0).samples;
+      while (!r.frame_complete()) total += r.advance_uniform(0).samples;
+    } else {
+      std::vector<uint32_t> tasks;
+      for (int y = 0; y < ((h + 7) / 8) * 8; ++y)
+        for (int x = 0; x < ((w + 7) / 8) * 8; ++x)
+          for (uint32_t p = 0; p < 4; ++p) tasks.push_back(pack_task(x, y, p));
+      total = r.raycaster().cast(tasks, scene).samples;
+    }
+    if (samples) *samples = total;
+    std::vector<uint8_t> img(static_cast<size_t>(w) * h * 4);
+    if (progressive) {
+      r.resolve(img.data());
+    } else {
+      std::vector<int8_t> levels(static_cast<size_t>(((w + 7) / 8) * ((h + 7) / 8)), 7);
+      r.raycaster().resolve(levels, scene, img.data());
+    }
+    return img;
+  }
+
+  static std::unique_ptr<EglContext> egl_;
+  static std::string skip_reason_;
+  std::unique_ptr<EglContext::ScopedCurrent> current_;
+};
+
+std::unique_ptr<EglContext> RaycasterTest::egl_;
+std::string RaycasterTest::skip_reason_;
+
+TEST_F(RaycasterTest, MatchesCpuReference) {
+  const Volume vol = analytic_volume();
+  const TransferFunction tf = test_tf();
+  for (int variant = 0; variant < 4; ++variant) {
+    Scene scene = test_scene();
+    scene.features.shading = variant & 1;
+    scene.features.jitter = variant == 2;
+    scene.features.clip = variant == 3;
+    scene.clip_lo = glm::vec3(0.2f, 0.0f, 0.1f);
+    scene.clip_hi = glm::vec3(0.9f, 0.7f, 1.0f);
+    ProgressiveRenderer r;
+    r.set_volume(vol);
+    r.set_transfer_function(tf);
+    const int w = 40, h = 24;
+    const auto gpu = render(r, scene, false, nullptr, w, h);
+    const auto cpu = reference_render(vol, tf, scene, w, h);
+    int max_diff = 0;
+    size_t off = 0;
+    for (size_t i = 0; i < gpu.size(); ++i) {
+      const int d = std::abs(int(gpu[i]) - int(cpu[i]));
+      max_diff = std::max(max_diff, d);
+      off += d > 3;
+    }
+    const double psnr = psnr_rgb(gpu, cpu);
+    // Tolerance: llvmpipe filters with reduced sub-texel precision and a grazing
+    // ray may gain or lose one sample at the box's edge.
+    EXPECT_GT(psnr, 40.0) << "variant " << variant;
+    EXPECT_LE(off, gpu.size() / 100) << "variant " << variant << " max diff " << max_diff;
+    // The image is not trivially empty.
+    int lit = 0;
+    for (size_t i = 0; i < cpu.size(); i += 4) lit += cpu[i] > 60 || cpu[i + 1] > 60;
+    EXPECT_GT(lit, w * h / 50);
+  }
+}
+
+TEST_F(RaycasterTest, ProgressiveEqualsDirectAndCostsNoMore) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const Scene scene = test_scene();
+  uint64_t direct_samples = 0, progressive_samples = 0;
+  const auto direct = render(r, scene, false, &direct_samples, 48, 32);
+  const auto progressive = render(r, scene, true, &progressive_samples, 48, 32);
+  EXPECT_EQ(direct, progressive);  // bit-identical: the same samples, the same order
+  ASSERT_GT(direct_samples, 0u);
+  EXPECT_LE(static_cast<double>(progressive_samples), 1.15 * direct_samples);
+  EXPECT_EQ(progressive_samples, direct_samples);
+}
+
+TEST_F(RaycasterTest, LevelsRefineTowardsReference) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const Scene scene = test_scene();
+  const int w = 48, h = 32;
+  const auto ref = render(r, scene, false, nullptr, w, h);
+  r.begin_frame(scene);
+  r.advance({}, 0);
+  double last = 0.0;
+  std::vector<uint8_t> img(static_cast<size_t>(w) * h * 4);
+  for (int level = 0; level <= 7; ++level) {
+    r.resolve(img.data());
+    const double p = psnr_rgb(img, ref);
+    if (level == 7) EXPECT_TRUE(std::isinf(p));
+    if (level >= 2) EXPECT_GE(p, last - 0.5) << "level " << level;
+    last = p;
+    if (level < 7) r.advance_uniform(0);
+    EXPECT_EQ(r.grid().min_level(), std::min(level + 1, 7));
+  }
+}
+
+TEST_F(RaycasterTest, RayBudgetIsRespected) {
+  ProgressiveRenderer r;
+  r.set_volume(analytic_volume());
+  r.set_transfer_function(test_tf());
+  r.resize(64, 64);
+  r.begin_frame(test_scene());
+  EXPECT_EQ(r.advance({}, 0).rays, 64u);  // level 0: one ray per block
+  // Level 1 needs 3 rays a block: a budget of 10 advances three blocks.
+  const IterationStats s = r.advance({5, 7, 9, 11, 13}, 10);
+  EXPECT_EQ(s.blocks_advanced, 3);
+  EXPECT_EQ(s.rays, 9u);
+  EXPECT_EQ(r.grid().level(5), 1);
+  EXPECT_EQ(r.grid().level(11), 0);
+}
+
+TEST_F(RaycasterTest, EmptyAndOpaqueVolumesStayFinite) {
+  Volume v;
+  v.nx = v.ny = v.nz = 4;
+  v.data.assign(64, 0.0f);
+  finalize_volume(v);
+  for (float value : {0.0f, 1.0f}) {
+    std::fill(v.data.begin(), v.data.end(), value);
+    ProgressiveRenderer r;
+    r.set_volume(v);
+    r.set_transfer_function(tf_from_points({{0.0f, {0, 0, 0, 0}}, {1.0f, {1, 1, 1, 1}}}, "ramp"));
+    Scene s = test_scene();
+    s.window_low = 0.0f;
+    s.window_high = 1.0f;
+    const auto img = render(r, s, true, nullptr, 16, 16);
+    // Centre pixel: background for the empty volume, white for the opaque one.
+    const uint8_t *c = &img[(8 * 16 + 8) * 4];
+    if (value == 0.0f) EXPECT_EQ(c[2], 51);
+    else EXPECT_EQ(c[0], 255);
+  }
+}
+
+TEST(Reconstruction, InterpolatesTheSamples) {
+  const auto &order = level_pixel_order();
+  for (int l = 0; l < 5; ++l) {
+    const int n = level_sample_count(l);
+    const auto r = reconstruction_matrix(l);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        EXPECT_NEAR(r[order[i] * n + j], i == j ? 1.0 : 0.0, 1e-5) << "level " << l;
+    // A constant block reconstructs as the constant.
+    for (int q = 0; q < 64; ++q) {
+      double sum = 0;
+      for (int j = 0; j < n; ++j) sum += r[q * n + j];
+      EXPECT_NEAR(sum, 1.0, 1e-5);
+    }
+  }
+}
+
+TEST(ShaderVariants, PayOnlyForUsedEffects) {
+  RenderFeatures none;
+  none.shading = false;
+  const std::string plain = Raycaster::variant_source(none);
+  EXPECT_EQ(plain.find("u_voxel"), std::string::npos);  // no gradient fetch
+  EXPECT_EQ(plain.find("u_clip"), std::string::npos);
+  EXPECT_EQ(plain.find("5bd1e995"), std::string::npos);  // no jitter hash
+  RenderFeatures all;
+  all.shading = all.clip = all.jitter = true;
+  const std::string full = Raycaster::variant_source(all);
+  EXPECT_NE(full.find("u_voxel"), std::string::npos);
+  EXPECT_NE(full.find("u_clip_lo"), std::string::npos);
+  EXPECT_NE(full.find("5bd1e995"), std::string::npos);
+}
+
+}  // namespace
