@@ -3,9 +3,14 @@
 # Plain C++ with Eigen; no GStreamer or GL here.
 control_sources = files(
   'alpha_grid.cpp',
+  'bandwidth_estimator.cpp',
   'block_deviation.cpp',
+  'compression_control.cpp',
   'cubic_ridge.cpp',
   'error_model.cpp',
+  'frame_controller.cpp',
+  'interrupt_control.cpp',
+  'sampling_control.cpp',
   'training_set.cpp',
 )
 control_lib = static_library('balancecontrol', control_sources,

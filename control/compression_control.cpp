@@ -1,0 +1,79 @@
+// See compression_control.h for the model and its guards.
+#include "control/compression_control.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace balance {
+
+namespace {
+constexpr double kMinSlope = -4.0;
+constexpr double kFlat = 1e-3;
+constexpr double kProbeFactor = 1.6;
+
+double finite_or(double v, double fallback) { return std::isfinite(v) ? v : fallback; }
+double log_size(double bytes) { return std::log(std::max(finite_or(bytes, 1.0), 1.0)); }
+double log_count(double n) { return std::log(std::max(finite_or(n, 1.0), 1.0)); }
+}  // namespace
+
+ByteBudgets byte_budgets(double time_left, double next_iteration, double encode,
+                         const LinkEstimate& link, double safety) {
+  double bw = finite_or(link.bandwidth_Bps, link.bandwidth_Bps > 0 ? 1e13 : 0.0);
+  bw = std::min(std::max(bw, 1.0), 1e13);
+  const double lat = std::max(finite_or(link.latency_s, 0.0), 0.0);
+  safety = std::min(std::max(finite_or(safety, 1.0), 0.0), 1.0);
+  time_left = finite_or(time_left, 0.0);
+  next_iteration = std::max(finite_or(next_iteration, 0.0), 0.0);
+  encode = std::max(finite_or(encode, 0.0), 0.0);
+  ByteBudgets b;
+  b.now = safety * bw * std::max(0.0, time_left - encode - lat);
+  b.next = safety * bw * std::max(0.0, time_left - next_iteration - encode - lat);
+  return b;
+}
+
+void SizeModel::observe(double alpha_a, double bytes_a, double alpha_b, double bytes_b,
+                        double n) {
+  const double la = std::log(clamp_alpha(alpha_a)), lb = std::log(clamp_alpha(alpha_b));
+  const double sa = log_size(bytes_a) - log_count(n), sb = log_size(bytes_b) - log_count(n);
+  double b = b_;
+  if (std::fabs(sa - sb) < kFlat) {
+    b = 0.0;
+  } else if (std::fabs(la - lb) > 1e-9) {
+    const double measured = (sb - sa) / (lb - la);
+    if (std::isfinite(measured) && measured < 0.0) b = std::max(measured, kMinSlope);
+    // A rising or undefined slope is noise: keep the prior (a non-zero one).
+    else if (b_ == 0.0) b = -1.0;
+  }
+  b_ = b;
+  a_ = 0.5 * (sa + sb) - b * 0.5 * (la + lb);
+  valid_ = true;
+}
+
+double SizeModel::predict(double alpha, double n) const {
+  const double l = a_ + b_ * std::log(clamp_alpha(alpha)) + log_count(n);
+  return std::exp(std::min(l, 700.0));
+}
+
+double SizeModel::alpha_for(double budget, double n) const {
+  if (!(budget > 0.0) || !valid_) return valid_ ? kAlphaMax : 1.0;
+  if (b_ == 0.0) return predict(kAlphaMin, n) <= budget ? kAlphaMin : kAlphaMax;
+  const double la = (std::log(std::min(budget, 1e300)) - log_count(n) - a_) / b_;
+  return clamp_alpha(std::exp(std::max(std::min(la, 50.0), -50.0)));
+}
+
+void SizeModel::probe_alphas(double alpha, double* lo, double* hi) {
+  alpha = clamp_alpha(alpha);
+  double a = alpha / kProbeFactor, b = alpha * kProbeFactor;
+  if (a < kAlphaMin) {
+    a = kAlphaMin;
+    b = kAlphaMin * kProbeFactor * kProbeFactor;
+  }
+  if (b > kAlphaMax) {
+    b = kAlphaMax;
+    a = kAlphaMax / (kProbeFactor * kProbeFactor);
+  }
+  *lo = a;
+  *hi = b;
+}
+
+}  // namespace balance

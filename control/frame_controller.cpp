@@ -1,0 +1,149 @@
+// See frame_controller.h for the loop.
+#include "control/frame_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace balance {
+
+namespace {
+
+double sane_time(double v, double fallback) { return std::isfinite(v) && v >= 0.0 ? v : fallback; }
+
+ControllerConfig sanitize(ControllerConfig c) {
+  const ControllerConfig d;
+  c.target_latency_s = sane_time(c.target_latency_s, d.target_latency_s);
+  c.iteration_time_s = sane_time(c.iteration_time_s, d.iteration_time_s);
+  c.encode_time_s = sane_time(c.encode_time_s, d.encode_time_s);
+  if (!(c.bandwidth_safety > 0.0 && c.bandwidth_safety <= 1.0)) c.bandwidth_safety = 1.0;
+  c.fixed_alpha = std::isfinite(c.fixed_alpha) && c.fixed_alpha > 0.0 ? clamp_alpha(c.fixed_alpha)
+                                                                        : 0.0;
+  c.probe_interval = std::max(c.probe_interval, 1);
+  c.max_iterations = std::max(c.max_iterations, 1);
+  return c;
+}
+
+// Root mean square of per-block predictions.
+template <typename F>
+double rms(size_t n, F&& sigma) {
+  if (n == 0) return 0.0;
+  double s = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double v = sigma(i);
+    s += v * v;
+  }
+  return std::sqrt(s / n);
+}
+
+float finite_or_zero(float v) { return std::isfinite(v) ? v : 0.0f; }
+
+}  // namespace
+
+FrameController::FrameController(ErrorModel model, const ControllerConfig& config)
+    : model_(std::move(model)),
+      cfg_(sanitize(config)),
+      next_cfg_(cfg_),
+      throughput_(cfg_.start_throughput_rays_per_s) {
+  if (cfg_.fixed_alpha > 0.0) alpha_ = cfg_.fixed_alpha;
+}
+
+void FrameController::set_config(const ControllerConfig& config) { next_cfg_ = sanitize(config); }
+
+void FrameController::begin_frame(double request_time_s) {
+  cfg_ = next_cfg_;
+  t0_ = std::isfinite(request_time_s) ? request_time_s : 0.0;
+  last_now_ = t0_;
+  iteration_ = 0;
+  in_frame_ = true;
+  blocks_ = 0;
+}
+
+Decision FrameController::iterate(const IterationInput& in, const SizeProbe& probe) {
+  const BlockView& v = in.blocks;
+  if (v.count > 0 && (!v.levels || !v.sigma_l || !v.sigma_lm1))
+    throw std::invalid_argument("FrameController::iterate: null block arrays");
+  const double now = std::isfinite(in.now_s) ? in.now_s : last_now_;
+  if (!in_frame_) begin_frame(now);
+  if (iteration_ == 0) blocks_ = v.count;
+  else if (v.count != blocks_)
+    throw std::invalid_argument("FrameController::iterate: block count changed within a frame");
+
+  Decision d;
+  d.iteration = iteration_;
+
+  // 1. Throughput and per-iteration overhead.
+  throughput_.observe(in.rays, in.render_s);
+  if (iteration_ > 0) {
+    const double wall = now - last_now_;
+    const double render = std::isfinite(in.render_s) && in.render_s > 0 ? in.render_s : 0.0;
+    const double extra = wall - render;
+    if (std::isfinite(extra) && extra >= 0.0 && extra < cfg_.target_latency_s + 1.0)
+      overhead_s_ += 0.5 * (extra - overhead_s_);
+  }
+  last_now_ = now;
+  const double elapsed = std::max(0.0, now - t0_);
+  const double time_left = cfg_.target_latency_s - elapsed;
+
+  // 2. Sampling plan for the next iteration.
+  const uint64_t budget = throughput_.ray_budget(cfg_.iteration_time_s);
+  SamplingPlan plan = plan_sampling(v, model_, cfg_.sampling, budget);
+  uint64_t freq_now = 0;
+  for (size_t i = 0; i < v.count; ++i) freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
+  d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
+
+  // 3. Sizes, budgets, alphas.
+  const bool adaptive = cfg_.fixed_alpha <= 0.0;
+  if (adaptive && probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid())) {
+    double a, b;
+    SizeModel::probe_alphas(alpha_, &a, &b);
+    const double sa = probe(a), sb = probe(b);
+    sizes_.observe(a, sa, b, sb, static_cast<double>(freq_now));
+    d.probed = true;
+  }
+  const ByteBudgets bb = byte_budgets(time_left, d.next_iteration_s, cfg_.encode_time_s, in.link,
+                                      cfg_.bandwidth_safety);
+  d.budget_now = bb.now;
+  d.budget_next = bb.next;
+  const double fn = static_cast<double>(freq_now), fx = static_cast<double>(plan.frequencies_after);
+  d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
+  d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, fx) : cfg_.fixed_alpha;
+  d.predicted_bytes = sizes_.valid() ? sizes_.predict(d.alpha, fn) : 0.0;
+  const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
+  const bool next_fits = sizes_.valid() ? sizes_.predict(alpha_cap, fx) <= bb.next : bb.next > 0.0;
+
+  // 4. Predicted errors and the decision.
+  std::vector<uint8_t> advanced(v.count, 0);
+  for (uint32_t b : plan.blocks) advanced[b] = 1;
+  d.error_now = rms(v.count, [&](size_t i) {
+    return model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
+                                    finite_or_zero(v.sigma_lm1[i]), d.alpha);
+  });
+  d.error_next = rms(v.count, [&](size_t i) {
+    const float sl = finite_or_zero(v.sigma_l[i]), slm1 = finite_or_zero(v.sigma_lm1[i]);
+    return advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
+                       : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
+  });
+  InterruptInputs ii;
+  ii.error_now = d.error_now;
+  ii.error_next = d.error_next;
+  ii.elapsed_s = elapsed;
+  ii.target_s = cfg_.target_latency_s;
+  ii.source_final = in.source_final;
+  ii.can_advance = !plan.blocks.empty();
+  ii.next_fits = next_fits;
+  ii.iteration_limit = iteration_ + 1 >= cfg_.max_iterations;
+  d.reason = interrupt_decision(cfg_.interrupt, ii);
+  d.done = d.reason != StopReason::Continue;
+  alpha_ = d.alpha;
+  if (d.done) {
+    in_frame_ = false;
+  } else {
+    d.blocks = std::move(plan.blocks);
+    d.ray_budget = plan.rays;
+    ++iteration_;
+  }
+  return d;
+}
+
+}  // namespace balance

@@ -1,0 +1,121 @@
+// One frame's control loop (paper, Alg. 1): after every refinement iteration
+// the encoder hands the controller the blocks' levels and measured sigmas,
+// the iteration's cost, the link estimate and the time; the controller
+// answers with the next iteration's plan (blocks to advance, ray budget) or
+// with "done" and the alpha to send the frame with.
+//
+//   FrameController ctl(model, config);
+//   ctl.begin_frame(request_time);           // when the request arrived
+//   for (;;) {
+//     ... the renderer delivers iteration i, the encoder computes sigmas ...
+//     Decision d = ctl.iterate(input, [&](double a) { return encoded_size(a); });
+//     if (d.done) { encode with d.alpha; send; break; }
+//     steer the renderer: advance d.blocks, cast at most d.ray_budget rays
+//   }
+//
+// The size probe (compressed bytes of the current frame at a given alpha) is
+// called twice every probe_interval-th iteration (0, 3, 6, ...) and never
+// otherwise; compression_control.h inter/extrapolates in between.  Time is
+// whatever clock the caller passes in `now_s` (a virtual clock in tests);
+// the controller never reads a clock itself.  Not thread-safe: one
+// controller per stream, called from the streaming thread.
+//
+// Per iteration:
+//   1. throughput <- the iteration's rays / render seconds (sampling_control.h);
+//      the wall-time overhead per iteration beyond rendering (encode, DCT,
+//      transfers between elements) is averaged from successive `now_s`;
+//   2. the sampling plan for the next iteration: budget = throughput x
+//      iteration_time, blocks ranked by the configured criterion;
+//   3. probe sizes if due; byte budgets for now and after the next iteration
+//      (its expected duration = plan rays / throughput + overhead);
+//      alpha, alpha-> from the size model, or the fixed alpha;
+//   4. E_now, E_next (interrupt_control.h) and the decision.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "control/compression_control.h"
+#include "control/error_model.h"
+#include "control/interrupt_control.h"
+#include "control/sampling_control.h"
+
+namespace balance {
+
+struct ControllerConfig {
+  double target_latency_s = 0.150;  // t-bar, request to arrival at the client
+  double iteration_time_s = 0.010;  // delta-t
+  double encode_time_s = 0.005;     // final encode + hand-off to the network
+  double bandwidth_safety = 0.9;    // share of the estimated bandwidth to plan with
+  SamplingCriterion sampling = SamplingCriterion::PredictedError;
+  InterruptRule interrupt = InterruptRule::Standard;
+  double fixed_alpha = 0.0;  // > 0: the fixed-quality baseline (alpha = fixed_alpha)
+  int probe_interval = 3;    // iterations between size probes
+  int max_iterations = 512;  // hard cap per frame
+  double start_throughput_rays_per_s = 2e6;
+};
+
+struct IterationInput {
+  double now_s = 0.0;       // controller clock at the end of the iteration
+  BlockView blocks;         // state after the iteration
+  uint64_t rays = 0;        // pass rays the iteration cast
+  double render_s = 0.0;    // and the time it took to render them
+  bool source_final = false;  // the renderer will not refine this frame further
+  LinkEstimate link;          // current bandwidth / latency estimate
+};
+
+// Compressed size in bytes of the current frame at alpha.
+using SizeProbe = std::function<double(double alpha)>;
+
+struct Decision {
+  bool done = false;
+  StopReason reason = StopReason::Continue;
+  double alpha = 1.0;       // to send with now (the final alpha when done)
+  double alpha_next = 1.0;  // alpha-> after the next iteration
+  std::vector<uint32_t> blocks;  // to advance in the next iteration (empty when done)
+  uint64_t ray_budget = 0;       // rays for the next iteration (0 when done)
+  double error_now = 0.0, error_next = 0.0;    // E_now, E_next
+  double budget_now = 0.0, budget_next = 0.0;  // bytes
+  double predicted_bytes = 0.0;                // at alpha, now
+  double next_iteration_s = 0.0;               // expected duration of the next iteration
+  bool probed = false;                         // the size probe ran this iteration
+  int iteration = 0;                           // 0-based, within the frame
+};
+
+class FrameController {
+ public:
+  explicit FrameController(ErrorModel model, const ControllerConfig& config = {});
+
+  // Takes effect at the next begin_frame (values are sanitized: negative
+  // times become 0, probe_interval and max_iterations at least 1).
+  void set_config(const ControllerConfig& config);
+  const ControllerConfig& config() const { return next_cfg_; }
+  void set_model(ErrorModel model) { model_ = std::move(model); }
+  const ErrorModel& model() const { return model_; }
+
+  void begin_frame(double request_time_s);
+  // Throws std::invalid_argument if the block count changes within a frame
+  // or the arrays are null.  Calling it without begin_frame starts a frame
+  // at input.now_s.
+  Decision iterate(const IterationInput& input, const SizeProbe& probe);
+
+  bool in_frame() const { return in_frame_; }
+  double last_alpha() const { return alpha_; }
+  const ThroughputEstimator& throughput() const { return throughput_; }
+  const SizeModel& size_model() const { return sizes_; }
+
+ private:
+  ErrorModel model_;
+  ControllerConfig cfg_, next_cfg_;
+  ThroughputEstimator throughput_;
+  SizeModel sizes_;
+  double alpha_ = 1.0;
+  double overhead_s_ = 0.0;
+  bool in_frame_ = false;
+  double t0_ = 0.0, last_now_ = 0.0;
+  int iteration_ = 0;
+  size_t blocks_ = 0;
+};
+
+}  // namespace balance

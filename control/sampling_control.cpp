@@ -1,0 +1,103 @@
+// See sampling_control.h for the rules.
+#include "control/sampling_control.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "codec/block_levels.h"
+
+namespace balance {
+
+namespace {
+constexpr double kMinRate = 1e2, kMaxRate = 1e13;
+constexpr double kMaxStep = 8.0;
+constexpr double kWeight = 0.5;
+
+double clamp_rate(double r) { return r < kMinRate ? kMinRate : (r > kMaxRate ? kMaxRate : r); }
+
+float finite_or_zero(float v) { return std::isfinite(v) ? v : 0.0f; }
+}  // namespace
+
+uint64_t advance_cost_rays(int level) {
+  if (level < 0) level = 0;
+  if (level >= kMaxLevel) return 0;
+  const int next = level + 1;
+  if (next <= kFirstFullLevel)
+    return static_cast<uint64_t>(level_sample_count(next) - level_sample_count(level));
+  return next == 6 ? 64u : 128u;
+}
+
+ThroughputEstimator::ThroughputEstimator(double start)
+    : rate_(std::isfinite(start) && start > 0.0 ? clamp_rate(start) : 2e6) {}
+
+bool ThroughputEstimator::observe(uint64_t rays, double seconds) {
+  if (rays < kMinMeasuredRays || !std::isfinite(seconds) || !(seconds > 0.0)) return false;
+  double r = static_cast<double>(rays) / seconds;
+  if (!std::isfinite(r)) return false;
+  r = std::min(std::max(r, rate_ / kMaxStep), rate_ * kMaxStep);
+  rate_ = clamp_rate(rate_ + kWeight * (r - rate_));
+  return true;
+}
+
+uint64_t ThroughputEstimator::ray_budget(double delta_t) const {
+  if (!std::isfinite(delta_t) || delta_t < 0.0) delta_t = 0.0;
+  const double rays = rate_ * delta_t;
+  // 1e15 rays is beyond any frame; the cap keeps the conversion defined.
+  const uint64_t b = rays >= 1e15 ? static_cast<uint64_t>(1e15) : static_cast<uint64_t>(rays);
+  return std::max(b, kMinRayBudget);
+}
+
+double ThroughputEstimator::seconds_for(uint64_t rays) const {
+  return static_cast<double>(rays) / rate_;
+}
+
+double block_score(SamplingCriterion criterion, const ErrorModel& model, int level, float sl,
+                   float slm1) {
+  sl = finite_or_zero(sl);
+  slm1 = finite_or_zero(slm1);
+  switch (criterion) {
+    case SamplingCriterion::PredictedError: return model.sigma_r(level, sl, slm1);
+    case SamplingCriterion::LevelError: return sl;
+    case SamplingCriterion::ErrorGradient: return static_cast<double>(slm1) - sl;
+    case SamplingCriterion::LevelOnly: return kMaxLevel - level;
+  }
+  return 0.0;
+}
+
+SamplingPlan plan_sampling(const BlockView& view, const ErrorModel& model,
+                           SamplingCriterion criterion, uint64_t budget) {
+  if (view.count > 0 && (!view.levels || !view.sigma_l || !view.sigma_lm1))
+    throw std::invalid_argument("plan_sampling: null block arrays");
+  SamplingPlan plan;
+  struct Ranked {
+    double score;
+    uint32_t index;
+  };
+  std::vector<Ranked> ranked;
+  ranked.reserve(view.count);
+  for (size_t i = 0; i < view.count; ++i) {
+    const int l = std::min<int>(view.levels[i], kMaxLevel);
+    plan.frequencies_after += level_sample_count(l);
+    if (l >= kMaxLevel) continue;
+    ranked.push_back({block_score(criterion, model, l, view.sigma_l[i], view.sigma_lm1[i]),
+                      static_cast<uint32_t>(i)});
+  }
+  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
+    return a.score != b.score ? a.score > b.score : a.index < b.index;
+  });
+  for (const Ranked& r : ranked) {
+    const int l = std::min<int>(view.levels[r.index], kMaxLevel);
+    const uint64_t cost = advance_cost_rays(l);
+    if (!plan.blocks.empty() && plan.rays + cost > budget) {
+      if (plan.rays >= budget) break;  // nothing, however cheap, fits any more
+      continue;
+    }
+    plan.blocks.push_back(r.index);
+    plan.rays += cost;
+    plan.frequencies_after += level_sample_count(l + 1) - level_sample_count(l);
+  }
+  return plan;
+}
+
+}  // namespace balance

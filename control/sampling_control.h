@@ -1,0 +1,94 @@
+// Sampling control (paper, sec. 3, Alg. 1 lines 2-4): how many rays the
+// next iteration of duration delta-t may cast, and which blocks advance one
+// level with them.
+//
+// Ray units.  Every ray volraysrc casts marches one ray pass (step 4h, a
+// quarter of the samples of a full level-7 ray; codec/block_levels.h), so
+// all costs here are in pass rays.  Advancing a block from level l to l+1
+// costs
+//   l+1 <= 5:  level_sample_count(l+1) - level_sample_count(l) rays
+//              (new image-space samples, pass 0),
+//   l+1  = 6:  64 rays (pass 2 for every pixel),
+//   l+1  = 7:  128 rays (passes 1 and 3 for every pixel),
+// so refining a block 0 -> 7 costs 64 + 64 + 128 = 256 pass rays = 64 full
+// rays: the samples of one direct level-7 render.
+//
+// Throughput.  r_hat (pass rays per second) is an exponential average of
+// measured rates r = rays / seconds, r_hat <- r_hat + w (r - r_hat) with
+// w = 0.5 (VTK's AutoAdjustSampleDistances averages new and old alike).
+// Measurements are ignored when they cannot be trusted (non-finite, <= 0 s,
+// fewer than kMinMeasuredRays rays: too small to time), and each accepted
+// rate is first clamped to [r_hat / 8, 8 r_hat] so a single absurd timing
+// (a preempted thread, a stalled driver) moves the estimate by at most a
+// bounded factor; a real change of speed is still followed geometrically
+// within a few iterations.  The estimate stays in [1e2, 1e13] rays/s.
+//
+// Budget: rays = r_hat * delta-t, at least kMinRayBudget so that every
+// iteration makes progress even when throughput collapses.
+//
+// Ranking criteria (paper, sec. 5, Tab. 5a), higher score first:
+//   PredictedError  s = sigma_r predicted by the error model (default)
+//   LevelError      s = sigma_l
+//   ErrorGradient   s = sigma_{l-1} - sigma_l
+//   LevelOnly       s = l_max - l
+// Ties are broken by the lower block index, so plans are deterministic.
+// Blocks at level 7 never advance.  Selection is greedy in rank order: a
+// block whose cost no longer fits the remaining budget is skipped and
+// cheaper ones further down may still fill the budget; the top-ranked block
+// is always taken, so a plan is never empty while a block can advance.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "control/error_model.h"
+
+namespace balance {
+
+constexpr uint64_t kMinMeasuredRays = 64;
+constexpr uint64_t kMinRayBudget = 64;
+
+// Pass rays to advance a block from `level` to level + 1 (0 at level 7).
+uint64_t advance_cost_rays(int level);
+
+class ThroughputEstimator {
+ public:
+  explicit ThroughputEstimator(double start_rays_per_s = 2e6);
+  // One iteration's measurement; returns whether it was used.
+  bool observe(uint64_t rays, double seconds);
+  double rays_per_second() const { return rate_; }
+  uint64_t ray_budget(double delta_t_s) const;
+  // Seconds the given number of rays is expected to take.
+  double seconds_for(uint64_t rays) const;
+
+ private:
+  double rate_;
+};
+
+enum class SamplingCriterion { PredictedError, LevelError, ErrorGradient, LevelOnly };
+
+// Per-block state as the encoder measures it; arrays of `count` entries.
+struct BlockView {
+  size_t count = 0;
+  const uint8_t* levels = nullptr;    // 0..7
+  const float* sigma_l = nullptr;     // sigma_l of each block at its level
+  const float* sigma_lm1 = nullptr;   // sigma_{l-1}
+};
+
+struct SamplingPlan {
+  std::vector<uint32_t> blocks;  // indices to advance by one level, in rank order
+  uint64_t rays = 0;             // their total cost (may exceed the budget by
+                                 // the top block's cost when it alone does not fit)
+  uint64_t frequencies_after = 0;  // sum of level_sample_count over all blocks after the plan
+};
+
+// Throws std::invalid_argument if count > 0 and an array is null.
+SamplingPlan plan_sampling(const BlockView& blocks, const ErrorModel& model,
+                           SamplingCriterion criterion, uint64_t ray_budget);
+
+// Score of one block under a criterion (exposed for tests and tools).
+double block_score(SamplingCriterion criterion, const ErrorModel& model, int level, float sigma_l,
+                   float sigma_lm1);
+
+}  // namespace balance
