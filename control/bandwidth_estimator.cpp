@@ -8,6 +8,7 @@ namespace balance {
 
 namespace {
 constexpr double kLossThreshold = 0.1;
+constexpr double kPacedMargin = 1.1;
 bool finite(double v) { return std::isfinite(v); }
 }  // namespace
 
@@ -103,7 +104,9 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
       }
       const double recv_span = recv_hi - recv_lo, send_span = send_hi - send_lo;
       const double span = std::max({recv_span, send_span, cfg_.clock_resolution_s});
-      const bool lower = send_span >= recv_span || recv_span < cfg_.clock_resolution_s;
+      // The link set the pace only if it spread the train visibly more than
+      // the sender did; otherwise the sample says "at least this much".
+      const bool lower = recv_span < kPacedMargin * send_span || recv_span < cfg_.clock_resolution_s;
       if (bytes - first_bytes > 0.0) add_rate((bytes - first_bytes) / span, lower, now);
     }
     start = i;

@@ -22,7 +22,8 @@
 // bursty receiver clock overestimates.  Only differences within one clock
 // are used, so sender and receiver clocks need not agree.  A sample is a
 // lower bound on the capacity when the sender, not the link, set the pace
-// (send_span >= recv_span) or when the span is below the clock resolution;
+// (recv_span < 1.1 send_span: the link did not visibly spread the train) or
+// when the span is below the clock resolution;
 // a lower bound only enters when it exceeds the current estimate (BBR's rule
 // for application-limited samples).
 //

@@ -35,14 +35,13 @@ void SizeModel::observe(double alpha_a, double bytes_a, double alpha_b, double b
                         double n) {
   const double la = std::log(clamp_alpha(alpha_a)), lb = std::log(clamp_alpha(alpha_b));
   const double sa = log_size(bytes_a) - log_count(n), sb = log_size(bytes_b) - log_count(n);
-  double b = b_;
+  double b = prior_;
   if (std::fabs(sa - sb) < kFlat) {
     b = 0.0;
   } else if (std::fabs(la - lb) > 1e-9) {
     const double measured = (sb - sa) / (lb - la);
-    if (std::isfinite(measured) && measured < 0.0) b = std::max(measured, kMinSlope);
-    // A rising or undefined slope is noise: keep the prior (a non-zero one).
-    else if (b_ == 0.0) b = -1.0;
+    // A rising or undefined slope is noise: the prior stays.
+    if (std::isfinite(measured) && measured < 0.0) b = prior_ = std::max(measured, kMinSlope);
   }
   b_ = b;
   a_ = 0.5 * (sa + sb) - b * 0.5 * (la + lb);

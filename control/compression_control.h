@@ -22,8 +22,9 @@
 // is how the model follows the frame growing with refinement.  Robustness:
 //   - sizes are floored at 1 byte before the logarithm (zero sizes);
 //   - b is clamped to [-4, 0]; equal alphas, a rising size (non-monotone
-//     data) or a NaN slope keep the previous slope (initially -1, a typical
-//     JPEG exponent) and refit only a through the geometric mean point;
+//     data) or a NaN slope use the last measured negative slope (initially
+//     -1, a typical JPEG exponent) and refit only a through the geometric
+//     mean point;
 //   - equal sizes (|log S_a - log S_b| < 1e-3) mean the size does not depend
 //     on alpha (an empty or constant frame): b = 0;
 //   - alpha_for(budget) solves log budget = a + b log alpha + log n and clamps
@@ -73,7 +74,8 @@ class SizeModel {
  private:
   bool valid_ = false;
   double a_ = 0.0;   // log bytes per frequency at alpha = 1
-  double b_ = -1.0;  // d log S / d log alpha
+  double b_ = -1.0;      // d log S / d log alpha
+  double prior_ = -1.0;  // the last measured (negative) slope
 };
 
 }  // namespace balance
