@@ -14,6 +14,8 @@ plugin_args = []
 plugin_sources += files('gstvolraysrc.cpp')
 plugin_args += '-DHAVE_VOLRAYSRC'
 # balanceenc / balancedec (codec work) add their files and -DHAVE_BALANCE_CODEC here:
+plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
+plugin_args += '-DHAVE_BALANCE_CODEC'
 
 gstbalance = library('gstbalance', plugin_sources,
   cpp_args : plugin_args + ['-DPACKAGE="gst-balance"', '-DVERSION="@0@"'.format(meson.project_version())],

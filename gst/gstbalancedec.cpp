@@ -1,0 +1,180 @@
+// balancedec: a GstVideoDecoder around balance::Decoder (codec/decoder.h).
+//
+// Error policy:
+//  - a delta frame whose reference never arrived (lost packets, a stream joined
+//    mid-way) is not shown; the decoder asks upstream for a key unit
+//    (gst_video_decoder_request_sync_point, which a depayloader and rtpbin turn
+//    into RTCP PLI) and waits for it.  This is not counted as an error.
+//  - a corrupt frame is dropped with GST_VIDEO_DECODER_ERROR, which posts a
+//    warning and fails the stream only after the base class's `max-errors`
+//    consecutive errors; a key unit is requested as the reference is gone.
+//  - new caps (a size change) reset the decoder; the next frame must be a key.
+#include "gst/gstbalancedec.h"
+
+#include <memory>
+
+#include "codec/codec_error.h"
+#include "codec/decoder.h"
+#include "codec/frame_header.h"
+#include "gst/gstbalanceelements.h"
+
+GST_DEBUG_CATEGORY_STATIC(gst_balance_dec_debug);
+#define GST_CAT_DEFAULT gst_balance_dec_debug
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-balance, width = (int) [ 1, 8192 ], height = (int) [ 1, 8192 ]"));
+
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, width = (int) [ 1, 8192 ], "
+                    "height = (int) [ 1, 8192 ], framerate = (fraction) [ 0/1, MAX ]"));
+
+namespace {
+struct DecPrivate {
+  std::unique_ptr<balance::Decoder> decoder;
+  GstVideoCodecState *output_state = nullptr;
+  guint missing_reference = 0;  // frames not shown for lack of a reference (stats)
+};
+}  // namespace
+
+struct _GstBalanceDec {
+  GstVideoDecoder parent;
+  DecPrivate *priv;
+};
+
+G_DEFINE_TYPE(GstBalanceDec, gst_balance_dec, GST_TYPE_VIDEO_DECODER);
+GST_ELEMENT_REGISTER_DEFINE(balancedec, "balancedec", GST_RANK_PRIMARY, GST_TYPE_BALANCE_DEC);
+
+static gboolean gst_balance_dec_start(GstVideoDecoder *dec) {
+  GstBalanceDec *self = GST_BALANCE_DEC(dec);
+  self->priv->decoder = std::make_unique<balance::Decoder>();
+  gst_video_decoder_set_packetized(dec, TRUE);
+  return TRUE;
+}
+
+static gboolean gst_balance_dec_stop(GstVideoDecoder *dec) {
+  DecPrivate *p = GST_BALANCE_DEC(dec)->priv;
+  p->decoder.reset();
+  g_clear_pointer(&p->output_state, gst_video_codec_state_unref);
+  return TRUE;
+}
+
+static gboolean gst_balance_dec_flush(GstVideoDecoder *dec) {
+  DecPrivate *p = GST_BALANCE_DEC(dec)->priv;
+  if (p->decoder) p->decoder->reset();
+  return TRUE;
+}
+
+static gboolean gst_balance_dec_set_format(GstVideoDecoder *dec, GstVideoCodecState *state) {
+  GstBalanceDec *self = GST_BALANCE_DEC(dec);
+  DecPrivate *p = self->priv;
+  const GstStructure *s = gst_caps_get_structure(state->caps, 0);
+  gint width = 0, height = 0, version = balance::kStreamVersion;
+  if (!gst_structure_get_int(s, "width", &width) || !gst_structure_get_int(s, "height", &height)) {
+    GST_ELEMENT_ERROR(self, STREAM, FORMAT, (nullptr), ("caps without width/height: %" GST_PTR_FORMAT, state->caps));
+    return FALSE;
+  }
+  if (gst_structure_has_field(s, "stream-version") && !gst_structure_get_int(s, "stream-version", &version)) version = -1;
+  if (version != balance::kStreamVersion) {
+    GST_ELEMENT_ERROR(self, STREAM, WRONG_TYPE, ("Unsupported balance stream version %d", version),
+                      ("this decoder reads version %d", balance::kStreamVersion));
+    return FALSE;
+  }
+  g_clear_pointer(&p->output_state, gst_video_codec_state_unref);
+  p->output_state = gst_video_decoder_set_output_state(dec, GST_VIDEO_FORMAT_RGBA, width, height, state);
+  if (p->decoder) p->decoder->reset();
+  return gst_video_decoder_negotiate(dec);
+}
+
+static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideoCodecFrame *frame) {
+  GstBalanceDec *self = GST_BALANCE_DEC(dec);
+  DecPrivate *p = self->priv;
+  if (!p->output_state || !p->decoder) {
+    GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, (nullptr), ("frame before caps"));
+    gst_video_decoder_drop_frame(dec, frame);
+    return GST_FLOW_NOT_NEGOTIATED;
+  }
+  GstMapInfo in;
+  if (!gst_buffer_map(frame->input_buffer, &in, GST_MAP_READ)) {
+    GST_ELEMENT_ERROR(self, STREAM, DECODE, ("Cannot map the input buffer"), (nullptr));
+    gst_video_decoder_drop_frame(dec, frame);
+    return GST_FLOW_ERROR;
+  }
+  GstFlowReturn ret = GST_FLOW_OK;
+  try {
+    const balance::FrameHeader h = balance::parse_header(in.data, in.size);
+    const GstVideoInfo *info = &p->output_state->info;
+    if (h.width != GST_VIDEO_INFO_WIDTH(info) || h.height != GST_VIDEO_INFO_HEIGHT(info))
+      throw balance::BitstreamError("frame is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                                    ", caps say " + std::to_string(GST_VIDEO_INFO_WIDTH(info)) + "x" +
+                                    std::to_string(GST_VIDEO_INFO_HEIGHT(info)));
+    ret = gst_video_decoder_allocate_output_frame(dec, frame);
+    if (ret != GST_FLOW_OK) {
+      gst_buffer_unmap(frame->input_buffer, &in);
+      gst_video_decoder_drop_frame(dec, frame);
+      return ret;
+    }
+    GstVideoFrame out;
+    if (!gst_video_frame_map(&out, info, frame->output_buffer, GST_MAP_WRITE))
+      throw std::runtime_error("cannot map the output frame");
+    try {
+      p->decoder->decode(in.data, in.size, static_cast<uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(&out, 0)),
+                         static_cast<size_t>(GST_VIDEO_FRAME_PLANE_STRIDE(&out, 0)));
+    } catch (...) {
+      gst_video_frame_unmap(&out);
+      throw;
+    }
+    gst_video_frame_unmap(&out);
+    gst_buffer_unmap(frame->input_buffer, &in);
+    if (h.key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
+    return gst_video_decoder_finish_frame(dec, frame);
+  } catch (const balance::MissingReference &e) {
+    gst_buffer_unmap(frame->input_buffer, &in);
+    ++p->missing_reference;
+    GST_INFO_OBJECT(self, "not showing frame: %s; requesting a key unit", e.what());
+    gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
+    gst_video_decoder_drop_frame(dec, frame);
+    return GST_FLOW_OK;
+  } catch (const std::exception &e) {
+    gst_buffer_unmap(frame->input_buffer, &in);
+    gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
+    gst_video_decoder_drop_frame(dec, frame);
+    GST_VIDEO_DECODER_ERROR(self, 1, STREAM, DECODE, ("Corrupt balance frame dropped"), ("%s", e.what()), ret);
+    return ret;
+  }
+}
+
+static void gst_balance_dec_finalize(GObject *object) {
+  GstBalanceDec *self = GST_BALANCE_DEC(object);
+  gst_balance_dec_stop(GST_VIDEO_DECODER(self));
+  delete self->priv;
+  G_OBJECT_CLASS(gst_balance_dec_parent_class)->finalize(object);
+}
+
+static void gst_balance_dec_init(GstBalanceDec *self) {
+  self->priv = new DecPrivate();
+  gst_video_decoder_set_packetized(GST_VIDEO_DECODER(self), TRUE);
+  gst_video_decoder_set_needs_format(GST_VIDEO_DECODER(self), TRUE);
+  GST_PAD_SET_ACCEPT_TEMPLATE(GST_VIDEO_DECODER_SINK_PAD(self));
+}
+
+static void gst_balance_dec_class_init(GstBalanceDecClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstVideoDecoderClass *vdec_class = GST_VIDEO_DECODER_CLASS(klass);
+
+  gobject_class->finalize = gst_balance_dec_finalize;
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_set_static_metadata(element_class, "Balanced block-DCT decoder", "Codec/Decoder/Video",
+                                        "Decodes balanceenc's sparse block-DCT residual frames to RGBA",
+                                        "gst-balance");
+  vdec_class->start = gst_balance_dec_start;
+  vdec_class->stop = gst_balance_dec_stop;
+  vdec_class->flush = gst_balance_dec_flush;
+  vdec_class->set_format = gst_balance_dec_set_format;
+  vdec_class->handle_frame = gst_balance_dec_handle_frame;
+
+  GST_DEBUG_CATEGORY_INIT(gst_balance_dec_debug, "balancedec", 0, "balance decoder");
+}

@@ -1,0 +1,46 @@
+// Helpers for the element tests: RGBA test buffers, PSNR, pulling a harness dry.
+#pragma once
+
+#include <gst/check/gstharness.h>
+#include <gst/video/video.h>
+
+#include <vector>
+
+#include "tests/unit/codec/test_images.h"
+
+namespace balance::test {
+
+inline GstBuffer *rgba_buffer(const std::vector<uint8_t> &pixels, GstClockTime pts, GstClockTime duration) {
+  GstBuffer *b = gst_buffer_new_memdup(pixels.data(), pixels.size());
+  GST_BUFFER_PTS(b) = pts;
+  GST_BUFFER_DURATION(b) = duration;
+  return b;
+}
+
+inline std::vector<uint8_t> buffer_bytes(GstBuffer *b) {
+  GstMapInfo m;
+  std::vector<uint8_t> out;
+  if (gst_buffer_map(b, &m, GST_MAP_READ)) {
+    out.assign(m.data, m.data + m.size);
+    gst_buffer_unmap(b, &m);
+  }
+  return out;
+}
+
+// The RGBA pixels of a raw buffer (tightly packed copy of a width x height frame).
+inline std::vector<uint8_t> rgba_pixels(GstBuffer *b, int w, int h) {
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_RGBA, w, h);
+  GstVideoFrame f;
+  std::vector<uint8_t> out(static_cast<size_t>(w) * h * 4);
+  if (gst_video_frame_map(&f, &info, b, GST_MAP_READ)) {
+    for (int y = 0; y < h; ++y)
+      memcpy(&out[static_cast<size_t>(y) * w * 4],
+             static_cast<const uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(&f, 0)) + y * GST_VIDEO_FRAME_PLANE_STRIDE(&f, 0),
+             static_cast<size_t>(w) * 4);
+    gst_video_frame_unmap(&f);
+  }
+  return out;
+}
+
+}  // namespace balance::test

@@ -1,0 +1,343 @@
+// balanceenc / balancedec with GstHarness: caps, key frames (interval, force-key-
+// unit), the volray meta, latency, round trips, and the decoder's error policy
+// (no key frame first, lost reference, corrupt data and max-errors, wrong
+// version, caps changes mid-stream).
+#include <gst/check/gstcheck.h>
+#include <gst/check/gstharness.h>
+#include <gmodule.h>
+#include <gst/video/video.h>
+
+#include "codec/decoder.h"
+#include "codec/frame_header.h"
+#include "gst/gstvolraymeta.h"
+#include "tests/check/codec/check_util.h"
+
+using namespace balance::test;
+
+static const int W = 64, H = 48;
+static const GstClockTime DUR = GST_SECOND / 30;
+#define RAW_CAPS "video/x-raw,format=RGBA,width=64,height=48,framerate=30/1"
+
+static GstHarness *new_encoder(const char *props = "") {
+  gchar *desc = g_strdup_printf("balanceenc %s", props);
+  GstHarness *h = gst_harness_new_parse(desc);
+  g_free(desc);
+  gst_harness_set_src_caps_str(h, RAW_CAPS);
+  return h;
+}
+
+static GstBuffer *frame(int i) { return rgba_buffer(smooth_frame(W, H, i), i * DUR, DUR); }
+
+// Encodes n moving frames with an encoder harness; returns the buffers.
+static std::vector<GstBuffer *> encode_frames(int n, const char *props = "") {
+  GstHarness *h = new_encoder(props);
+  std::vector<GstBuffer *> out;
+  for (int i = 0; i < n; ++i) {
+    fail_unless_equals_int(gst_harness_push(h, frame(i)), GST_FLOW_OK);
+    out.push_back(gst_harness_pull(h));
+  }
+  gst_harness_teardown(h);
+  return out;
+}
+
+static bool is_key(GstBuffer *b) { return !GST_BUFFER_FLAG_IS_SET(b, GST_BUFFER_FLAG_DELTA_UNIT); }
+
+GST_START_TEST(test_enc_caps_and_latency) {
+  GstHarness *h = new_encoder();
+  fail_unless_equals_int(gst_harness_push(h, frame(0)), GST_FLOW_OK);
+  GstBuffer *b = gst_harness_pull(h);
+  GstCaps *caps = gst_pad_get_current_caps(h->sinkpad);
+  GstStructure *s = gst_caps_get_structure(caps, 0);
+  fail_unless(gst_structure_has_name(s, "video/x-balance"));
+  gint v = 0, fn = 0, fd = 0;
+  fail_unless(gst_structure_get_int(s, "width", &v) && v == W);
+  fail_unless(gst_structure_get_int(s, "height", &v) && v == H);
+  fail_unless(gst_structure_get_int(s, "stream-version", &v) && v == balance::kStreamVersion);
+  fail_unless(gst_structure_get_fraction(s, "framerate", &fn, &fd) && fn == 30 && fd == 1);
+  gst_caps_unref(caps);
+  // The frame is a valid bitstream frame of that size.
+  const auto bytes = buffer_bytes(b);
+  const balance::FrameHeader hdr = balance::parse_header(bytes.data(), bytes.size());
+  fail_unless_equals_int(hdr.width, W);
+  fail_unless(hdr.key);
+  fail_unless(is_key(b));
+  gst_buffer_unref(b);
+  // One frame interval of latency.
+  GstQuery *q = gst_query_new_latency();
+  fail_unless(gst_pad_peer_query(h->sinkpad, q));
+  GstClockTime min = 0, max = 0;
+  gboolean live;
+  gst_query_parse_latency(q, &live, &min, &max);
+  fail_unless_equals_uint64(min, DUR);
+  gst_query_unref(q);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_enc_key_int_max) {
+  auto bufs = encode_frames(7, "key-int-max=3");
+  const bool expected[] = {true, false, false, true, false, false, true};
+  for (int i = 0; i < 7; ++i) {
+    fail_unless_equals_int(is_key(bufs[i]), expected[i]);
+    gst_buffer_unref(bufs[i]);
+  }
+  // Default: only the first frame is key.
+  bufs = encode_frames(5);
+  for (int i = 0; i < 5; ++i) {
+    fail_unless_equals_int(is_key(bufs[i]), i == 0);
+    gst_buffer_unref(bufs[i]);
+  }
+}
+GST_END_TEST;
+
+GST_START_TEST(test_enc_force_key_unit) {
+  GstHarness *h = new_encoder();
+  for (int i = 0; i < 3; ++i) {
+    gst_harness_push(h, frame(i));
+    gst_buffer_unref(gst_harness_pull(h));
+  }
+  // What rtpbin sends upstream on RTCP PLI.
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_video_event_new_upstream_force_key_unit(GST_CLOCK_TIME_NONE, TRUE, 1)));
+  gst_harness_push(h, frame(3));
+  GstBuffer *b = gst_harness_pull(h);
+  fail_unless(is_key(b));
+  gst_buffer_unref(b);
+  gst_harness_push(h, frame(4));
+  b = gst_harness_pull(h);
+  fail_if(is_key(b));
+  gst_buffer_unref(b);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+// The meta's registration code is linked into the plugin and (through
+// gstbalance_common) into this test; two copies registering the same GType
+// names is a critical.  Until gstvolraymeta.cpp tolerates that, the test adds
+// the meta through the plugin's own copy of gst_buffer_add_volray_meta.
+typedef GstVolrayMeta *(*AddVolrayMeta)(GstBuffer *, guint, guint);
+static AddVolrayMeta plugin_add_volray_meta() {
+  GstPlugin *plugin = gst_registry_find_plugin(gst_registry_get(), "balance");
+  fail_unless(plugin != nullptr);
+  GModule *module = g_module_open(gst_plugin_get_filename(plugin), G_MODULE_BIND_LAZY);
+  gst_object_unref(plugin);
+  fail_unless(module != nullptr);
+  gpointer fn = nullptr;
+  fail_unless(g_module_symbol(module, "gst_buffer_add_volray_meta", &fn));
+  return reinterpret_cast<AddVolrayMeta>(fn);  // the module stays open: the meta lives in it
+}
+
+GST_START_TEST(test_enc_uses_volray_meta) {
+  GstHarness *h = new_encoder();
+  GstBuffer *in = frame(0);
+  GstVolrayMeta *meta = plugin_add_volray_meta()(in, (W + 7) / 8, (H + 7) / 8);
+  for (guint i = 0; i < meta->blocks_x * meta->blocks_y; ++i) meta->levels[i] = static_cast<guint8>(i % 5);
+  gst_harness_push(h, in);
+  GstBuffer *coarse = gst_harness_pull(h);
+  gst_harness_push(h, frame(0));
+  GstBuffer *full = gst_harness_pull(h);  // no meta: all blocks at level 7 (all intra)
+  const auto cb = buffer_bytes(coarse), fb = buffer_bytes(full);
+  fail_unless(cb.size() < fb.size());
+  balance::Decoder dec;
+  std::vector<uint8_t> out(W * H * 4);
+  dec.decode(cb.data(), cb.size(), out.data(), W * 4);
+  for (size_t i = 0; i < dec.levels().size(); ++i) fail_unless_equals_int(dec.levels()[i], i % 5);
+  dec.decode(fb.data(), fb.size(), out.data(), W * 4);
+  for (uint8_t l : dec.levels()) fail_unless_equals_int(l, 7);
+  gst_buffer_unref(coarse);
+  gst_buffer_unref(full);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_roundtrip_quality) {
+  const int qualities[] = {10, 50, 90};
+  double last = 0.0;
+  for (int q : qualities) {
+    gchar *desc = g_strdup_printf("balanceenc quality=%d ! balancedec", q);
+    GstHarness *h = gst_harness_new_parse(desc);
+    g_free(desc);
+    gst_harness_set_src_caps_str(h, RAW_CAPS);
+    double worst = 99.0;
+    for (int i = 0; i < 4; ++i) {
+      const auto img = smooth_frame(W, H, i);
+      gst_harness_push(h, rgba_buffer(img, i * DUR, DUR));
+      GstBuffer *b = gst_harness_pull(h);
+      worst = std::min(worst, psnr_rgb(img, rgba_pixels(b, W, H)));
+      fail_unless_equals_uint64(GST_BUFFER_PTS(b), i * DUR);
+      gst_buffer_unref(b);
+    }
+    fail_unless(worst > last, "quality %d: %.2f dB not above %.2f", q, worst, last);
+    fail_unless(worst > 20.0);
+    last = worst;
+    gst_harness_teardown(h);
+  }
+}
+GST_END_TEST;
+
+static GstHarness *new_decoder(const char *caps = "video/x-balance,width=64,height=48,framerate=30/1,stream-version=1") {
+  GstHarness *h = gst_harness_new("balancedec");
+  gst_harness_set_src_caps_str(h, caps);
+  return h;
+}
+
+static GstBuffer *copy_with_pts(GstBuffer *b, int i) {
+  GstBuffer *c = gst_buffer_copy(b);
+  GST_BUFFER_PTS(c) = i * DUR;
+  GST_BUFFER_DURATION(c) = DUR;
+  return c;
+}
+
+// Counts force-key-unit events that reached the decoder's upstream side.
+static int key_unit_requests(GstHarness *h) {
+  int n = 0;
+  GstEvent *e;
+  while ((e = gst_harness_try_pull_upstream_event(h))) {
+    if (gst_video_event_is_force_key_unit(e)) ++n;
+    gst_event_unref(e);
+  }
+  return n;
+}
+
+GST_START_TEST(test_dec_starts_without_key_frame) {
+  auto bufs = encode_frames(5);
+  GstHarness *h = new_decoder();
+  // Join mid-stream: frames 2, 3 are deltas without reference.
+  fail_unless_equals_int(gst_harness_push(h, copy_with_pts(bufs[2], 2)), GST_FLOW_OK);
+  fail_unless_equals_int(gst_harness_push(h, copy_with_pts(bufs[3], 3)), GST_FLOW_OK);
+  fail_unless_equals_int(gst_harness_buffers_received(h), 0);
+  fail_unless(key_unit_requests(h) >= 1);
+  // The key frame (re-sent as the encoder would after the request) decodes.
+  fail_unless_equals_int(gst_harness_push(h, copy_with_pts(bufs[0], 4)), GST_FLOW_OK);
+  fail_unless_equals_int(gst_harness_buffers_received(h), 1);
+  for (auto *b : bufs) gst_buffer_unref(b);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_dec_lost_frame_requests_key) {
+  auto bufs = encode_frames(5);
+  GstHarness *h = new_decoder();
+  gst_harness_push(h, copy_with_pts(bufs[0], 0));
+  gst_harness_push(h, copy_with_pts(bufs[1], 1));
+  key_unit_requests(h);
+  // Frame 2 lost.
+  gst_harness_push(h, copy_with_pts(bufs[3], 3));
+  gst_harness_push(h, copy_with_pts(bufs[4], 4));
+  fail_unless_equals_int(gst_harness_buffers_received(h), 2);
+  fail_unless(key_unit_requests(h) >= 1);
+  for (auto *b : bufs) gst_buffer_unref(b);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_dec_corrupt_and_max_errors) {
+  auto bufs = encode_frames(1);
+  GstHarness *h = new_decoder();
+  g_object_set(h->element, "max-errors", 2, nullptr);
+  auto bytes = buffer_bytes(bufs[0]);
+  // Corrupt payload bytes but keep the header valid.
+  std::vector<uint8_t> bad = bytes;
+  for (size_t i = balance::kHeaderSize; i < bad.size(); i += 3) bad[i] ^= 0x5A;
+  GstBuffer *good = copy_with_pts(bufs[0], 0);
+  fail_unless_equals_int(gst_harness_push(h, good), GST_FLOW_OK);
+  for (int i = 1; i <= 2; ++i) {
+    GstBuffer *c = gst_buffer_new_memdup(bad.data(), bad.size());
+    GST_BUFFER_PTS(c) = i * DUR;
+    fail_unless_equals_int(gst_harness_push(h, c), GST_FLOW_OK);  // dropped, counted
+  }
+  // Garbage that is not even a header: the third error in a row exceeds max-errors.
+  GstBuffer *junk = gst_buffer_new_memdup("garbage", 7);
+  GST_BUFFER_PTS(junk) = 3 * DUR;
+  fail_unless_equals_int(gst_harness_push(h, junk), GST_FLOW_ERROR);
+  fail_unless_equals_int(gst_harness_buffers_received(h), 1);
+  gst_buffer_unref(bufs[0]);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_dec_truncated_frames_dropped) {
+  auto bufs = encode_frames(1);
+  GstHarness *h = new_decoder();
+  g_object_set(h->element, "max-errors", -1, nullptr);  // never fail: count only
+  const auto bytes = buffer_bytes(bufs[0]);
+  for (size_t len = 0; len < bytes.size(); len += 7) {
+    GstBuffer *c = gst_buffer_new_memdup(bytes.data(), len ? len : 1);
+    GST_BUFFER_PTS(c) = len * DUR;
+    fail_unless_equals_int(gst_harness_push(h, c), GST_FLOW_OK);
+  }
+  fail_unless_equals_int(gst_harness_buffers_received(h), 0);
+  gst_harness_push(h, copy_with_pts(bufs[0], 1000));
+  fail_unless_equals_int(gst_harness_buffers_received(h), 1);
+  gst_buffer_unref(bufs[0]);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_dec_wrong_version_caps) {
+  GstHarness *h = gst_harness_new("balancedec");
+  gst_harness_set_src_caps_str(h, "video/x-balance,width=64,height=48,framerate=30/1,stream-version=2");
+  auto bufs = encode_frames(1);
+  fail_if(gst_harness_push(h, copy_with_pts(bufs[0], 0)) == GST_FLOW_OK);
+  fail_unless_equals_int(gst_harness_buffers_received(h), 0);
+  gst_buffer_unref(bufs[0]);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_caps_change_mid_stream) {
+  GstHarness *h = gst_harness_new_parse("balanceenc ! balancedec");
+  gst_harness_set_src_caps_str(h, RAW_CAPS);
+  for (int i = 0; i < 2; ++i) {
+    gst_harness_push(h, frame(i));
+    gst_buffer_unref(gst_harness_pull(h));
+  }
+  gst_harness_set_src_caps_str(h, "video/x-raw,format=RGBA,width=40,height=24,framerate=30/1");
+  for (int i = 2; i < 5; ++i) {
+    const auto img = smooth_frame(40, 24, i);
+    fail_unless_equals_int(gst_harness_push(h, rgba_buffer(img, i * DUR, DUR)), GST_FLOW_OK);
+    GstBuffer *b = gst_harness_pull(h);
+    fail_unless_equals_uint64(gst_buffer_get_size(b), 40u * 24 * 4);
+    fail_unless(psnr_rgb(img, rgba_pixels(b, 40, 24)) > 28.0);
+    gst_buffer_unref(b);
+  }
+  GstCaps *caps = gst_pad_get_current_caps(h->sinkpad);
+  gint w = 0;
+  gst_structure_get_int(gst_caps_get_structure(caps, 0), "width", &w);
+  fail_unless_equals_int(w, 40);
+  gst_caps_unref(caps);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_dec_frame_size_disagrees_with_caps) {
+  auto bufs = encode_frames(1);  // 64x48 frames
+  GstHarness *h = new_decoder("video/x-balance,width=32,height=32,framerate=30/1,stream-version=1");
+  g_object_set(h->element, "max-errors", -1, nullptr);
+  fail_unless_equals_int(gst_harness_push(h, copy_with_pts(bufs[0], 0)), GST_FLOW_OK);
+  fail_unless_equals_int(gst_harness_buffers_received(h), 0);
+  gst_buffer_unref(bufs[0]);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+static Suite *balance_elements_suite(void) {
+  Suite *s = suite_create("balance_elements");
+  TCase *tc = tcase_create("general");
+  suite_add_tcase(s, tc);
+  tcase_add_test(tc, test_enc_caps_and_latency);
+  tcase_add_test(tc, test_enc_key_int_max);
+  tcase_add_test(tc, test_enc_force_key_unit);
+  tcase_add_test(tc, test_enc_uses_volray_meta);
+  tcase_add_test(tc, test_roundtrip_quality);
+  tcase_add_test(tc, test_dec_starts_without_key_frame);
+  tcase_add_test(tc, test_dec_lost_frame_requests_key);
+  tcase_add_test(tc, test_dec_corrupt_and_max_errors);
+  tcase_add_test(tc, test_dec_truncated_frames_dropped);
+  tcase_add_test(tc, test_dec_wrong_version_caps);
+  tcase_add_test(tc, test_caps_change_mid_stream);
+  tcase_add_test(tc, test_dec_frame_size_disagrees_with_caps);
+  return s;
+}
+
+GST_CHECK_MAIN(balance_elements);
