@@ -28,6 +28,12 @@
 namespace balance {
 namespace {
 
+std::string num(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
 double component(const CameraPose& p, int c) {
   switch (c) {
     case 0: return p.azimuth;
@@ -43,13 +49,13 @@ void check_key(const CameraKey& k, const std::string& where) {
     throw CameraPathError(where + ": time must be a finite number of seconds >= 0");
   if (!std::isfinite(p.azimuth)) throw CameraPathError(where + ": azimuth is not a finite number");
   if (!std::isfinite(p.elevation) || p.elevation < -90.0 || p.elevation > 90.0)
-    throw CameraPathError(where + ": elevation " + std::to_string(p.elevation) +
+    throw CameraPathError(where + ": elevation " + num(p.elevation) +
                           " is outside [-90, 90] degrees");
   if (!std::isfinite(p.distance) || p.distance <= 0.0)
-    throw CameraPathError(where + ": distance " + std::to_string(p.distance) +
+    throw CameraPathError(where + ": distance " + num(p.distance) +
                           " must be > 0 (units of the volume's largest side)");
   if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
-    throw CameraPathError(where + ": field of view " + std::to_string(p.fov) +
+    throw CameraPathError(where + ": field of view " + num(p.fov) +
                           " is outside (0, 180) degrees");
 }
 
@@ -67,8 +73,8 @@ CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string&
     const std::string where = name + ": key frame " + std::to_string(i + 1);
     check_key(keys[i], where);
     if (i > 0 && !(keys[i].t > keys[i - 1].t))
-      throw CameraPathError(where + ": time " + std::to_string(keys[i].t) +
-                            " s is not after the previous key's " + std::to_string(keys[i - 1].t) +
+      throw CameraPathError(where + ": time " + num(keys[i].t) +
+                            " s is not after the previous key's " + num(keys[i - 1].t) +
                             " s (times must increase)");
   }
   CameraPath path;
@@ -152,7 +158,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
     check_key(key, where);
     if (!keys.empty() && !(key.t > keys.back().t))
       throw CameraPathError(where + ": time " + toks[0] + " s is not after the previous key frame's " +
-                            std::to_string(keys.back().t) + " s (times must increase)");
+                            num(keys.back().t) + " s (times must increase)");
     keys.push_back(key);
   }
   if (keys.empty()) throw CameraPathError(name + ": no key frames (lines 't azimuth elevation distance [fov]')");

@@ -157,19 +157,25 @@ Volume rayleigh_taylor(int n) {
       {3, 2, 0.7f, 2.9f, 0.45f}, {4, 4, 1.9f, 0.4f, 0.3f},  {5, 3, 2.6f, 1.2f, 0.25f},
       {6, 7, 0.3f, 2.2f, 0.2f},  {8, 5, 1.4f, 0.9f, 0.15f},
   };
-  float amp_sum = 0.0f;
-  for (const Mode& m : modes) amp_sum += m.amp;
-  constexpr float kHeight = 0.8f, kDelta = 0.04f, kRough = 0.12f;
+  auto modes_at = [&](float px, float py) {
+    float s = 0.0f;
+    for (const Mode& m : modes)
+      s += m.amp * std::cos(float(kPi) * m.kx * px + m.phx) * std::cos(float(kPi) * m.ky * py + m.phy);
+    return s;
+  };
+  // Normalise the mode sum to [-1, 1] by its peak on a fixed 128^2 grid (the
+  // same for every size, so the shape does not change with resolution).
+  float peak = 0.0f;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x) peak = std::max(peak, std::fabs(modes_at(axis_coord(x, 128), axis_coord(y, 128))));
+  constexpr float kHeight = 1.2f, kDelta = 0.04f, kRough = 0.12f;
   // Interface height per column: s in [-1, 1], g(s) = 1 - 2((1 - s)/2)^3 keeps
-  // most of the plane high (broad bubbles) and dips deep only near s = -1.
+  // most of the plane high (broad bubbles of light fluid) and dips deep only
+  // near s = -1 (narrow spikes of heavy fluid).
   std::vector<float> height(size_t(n) * size_t(n));
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
-      const float px = axis_coord(x, n), py = axis_coord(y, n);
-      float s = 0.0f;
-      for (const Mode& m : modes)
-        s += m.amp * std::cos(float(kPi) * m.kx * px + m.phx) * std::cos(float(kPi) * m.ky * py + m.phy);
-      s /= amp_sum;
+      const float s = std::min(1.0f, std::max(-1.0f, modes_at(axis_coord(x, n), axis_coord(y, n)) / peak));
       const float u = 0.5f * (1.0f - s);
       height[size_t(y) * n + x] = kHeight * (1.0f - 2.0f * u * u * u);
     }

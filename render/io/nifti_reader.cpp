@@ -1,18 +1,22 @@
 // NIfTI-1 reader on top of nifticlib (nifti1_io.h): single-file .nii and
 // .nii.gz, and .hdr/.img pairs.
 //
-// nifticlib does the header decoding and the byte swapping of big-endian files;
-// this file adds what it leaves to the caller: a readable message for each way
-// a file can be wrong (nifticlib only prints to stderr and returns NULL), the
-// length check of uncompressed files before reading, the conversion of the
-// supported types to float, and the value scaling v' = scl_slope * v +
-// scl_inter (applied when scl_slope is finite and non-zero, as the NIfTI-1
-// standard says).  Files with more than three dimensions (time series, vector
+// nifticlib decodes the header (byte order, dims, datatype, pixdim, scaling,
+// the image file and offset of a pair).  The voxel bytes are read here, not by
+// nifti_image_load: nifticlib silently replaces NaN/Inf floats by 0, which for
+// data with negative values (CT) is a visible tissue value, while our policy
+// (finalize_volume) counts them and maps them to the volume minimum, the same
+// for every format.  This file also turns each way a file can be wrong into a
+// readable message (nifticlib only prints to stderr and returns NULL), checks
+// lengths before reading, converts the types to float and applies the value
+// scaling v' = scl_slope * v + scl_inter (when scl_slope is finite and
+// non-zero, as the NIfTI-1 standard says).  Files with more than three dimensions (time series, vector
 // data): the first 3-D volume (t = 0, u = 0, ...) is returned.  Spacing is
 // |pixdim[1..3]|; a zero or non-finite pixdim counts as 1.
 #include <nifti1_io.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -27,6 +31,10 @@ struct NiftiImageDeleter {
   void operator()(nifti_image* nim) const { nifti_image_free(nim); }
 };
 using NiftiImagePtr = std::unique_ptr<nifti_image, NiftiImageDeleter>;
+
+// nifti_image::byteorder of big-endian files (nifti1_io.h defines MSB_FIRST = 2
+// only for the library's own compilation unit).
+constexpr int kMsbFirst = 2;
 
 uint32_t bswap32(uint32_t v) {
   return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
@@ -53,6 +61,22 @@ void check_header(const std::string& path, bool is_pair_header) {
   if (sizeof_hdr != 348 && swapped != 348)
     throw VolumeError(path + ": not a NIfTI-1 file: header size field is " +
                       std::to_string(sizeof_hdr) + ", expected 348");
+  // dim[0] and dim[1..3], in the file's byte order (found from sizeof_hdr).
+  const bool swap = sizeof_hdr != 348;
+  int16_t dim[4];
+  for (int i = 0; i < 4; ++i) {
+    uint16_t d;
+    std::memcpy(&d, hdr + 40 + 2 * i, 2);
+    if (swap) d = uint16_t((d >> 8) | (d << 8));
+    dim[i] = int16_t(d);
+  }
+  if (dim[0] < 1 || dim[0] > 7)
+    throw VolumeError(path + ": NIfTI dim[0] (number of dimensions) is " + std::to_string(dim[0]) +
+                      ", expected 1 to 7");
+  for (int i = 1; i <= std::min<int>(dim[0], 3); ++i)
+    if (dim[i] < 1)
+      throw VolumeError(path + ": NIfTI dim[" + std::to_string(i) + "] is " + std::to_string(dim[i]) +
+                        ", expected a size of at least 1");
   const char* magic = reinterpret_cast<const char*>(hdr + 344);
   // A .hdr may be "ni1" or ANALYZE 7.5 (no magic); nifticlib reads both.
   if (!is_pair_header && std::memcmp(magic, "n+1", 4) != 0) {
@@ -114,30 +138,27 @@ Volume load_nifti(const std::string& path) {
       throw VolumeError(path + ": image file of the header pair: " + e.what());
     }
   }
-  if (!ends_with_ci(image, ".gz")) {
+  const uint64_t offset = nim->iname_offset > 0 ? uint64_t(nim->iname_offset) : 0;
+  const std::string dims = std::to_string(nim->nx) + "x" + std::to_string(nim->ny) + "x" +
+                           std::to_string(nim->nz) + " " + voxel_type_name(type);
+  // The first 3-D volume (t = 0, u = 0, ...) of a file with more dimensions.
+  std::vector<uint8_t> raw;
+  if (ends_with_ci(image, ".gz")) {
+    try {
+      raw = inflate_file_range(image, 0, offset + bytes);
+    } catch (const VolumeError& e) {
+      throw VolumeError(std::string(e.what()) + "; cannot read " + std::to_string(bytes) +
+                        " bytes of voxel data (" + dims + ") from offset " + std::to_string(offset));
+    }
+    raw.erase(raw.begin(), raw.begin() + long(offset));
+  } else {
     const uint64_t size = file_size(image);
-    const uint64_t offset = nim->iname_offset > 0 ? uint64_t(nim->iname_offset) : 0;
     if (size < offset + bytes)
-      throw VolumeError(image + ": file is " + std::to_string(size) + " bytes, but " +
-                        std::to_string(nim->nx) + "x" + std::to_string(nim->ny) + "x" +
-                        std::to_string(nim->nz) + " " + voxel_type_name(type) + " needs " +
-                        std::to_string(bytes) + " bytes from offset " + std::to_string(offset) +
-                        " (file truncated?)");
+      throw VolumeError(image + ": file is " + std::to_string(size) + " bytes, but " + dims +
+                        " needs " + std::to_string(bytes) + " bytes from offset " +
+                        std::to_string(offset) + " (file truncated?)");
+    raw = read_file_range(image, offset, bytes);
   }
-
-  // Load brick 0 only: the first 3-D volume of a 4-D (or higher) file.
-  nifti_brick_list nbl{};
-  const int first_brick = 0;
-  if (nifti_image_load_bricks(nim.get(), 1, &first_brick, &nbl) < 0 || nbl.nbricks < 1 ||
-      !nbl.bricks || !nbl.bricks[0] || nbl.bsize < bytes) {
-    nifti_free_NBL(&nbl);
-    throw VolumeError(path + ": cannot read " + std::to_string(bytes) +
-                      " bytes of voxel data (file truncated or corrupt?)");
-  }
-  struct NblFree {
-    nifti_brick_list* l;
-    ~NblFree() { nifti_free_NBL(l); }
-  } nbl_free{&nbl};
 
   Volume vol;
   vol.nx = nim->nx;
@@ -147,13 +168,7 @@ Volume load_nifti(const std::string& path) {
                           positive_or_one(nim->dz));
   vol.source = path;
   vol.data.resize(voxels);
-  // nifticlib has already swapped the bricks to host order.
-  const uint16_t probe = 1;
-  uint8_t first_byte;
-  std::memcpy(&first_byte, &probe, 1);
-  const bool host_big = first_byte == 0;
-  convert_samples(static_cast<const uint8_t*>(nbl.bricks[0]), voxels, type, host_big,
-                  vol.data.data());
+  convert_samples(raw.data(), voxels, type, nim->byteorder == kMsbFirst, vol.data.data());
 
   const float slope = nim->scl_slope, inter = nim->scl_inter;
   if (std::isfinite(slope) && slope != 0.0f) {

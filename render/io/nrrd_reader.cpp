@@ -249,6 +249,9 @@ NrrdHeader read_header(const std::string& path) {
     } else if (field == "encoding") {
       h.encoding = parse_encoding(path, line_no, desc);
     } else if (field == "datafile") {
+      // "LIST" makes the rest of the header a list of slice files.
+      if (split_ws(desc).size() > 0 && split_ws(desc)[0] == "LIST")
+        fail(path, line_no, "'data file: LIST' (one file per slice) is not supported; give one data file");
       h.data_file = desc;
     } else if (field == "byteskip") {
       if (!parse_int(desc, h.byte_skip) || h.byte_skip < -1)
@@ -304,8 +307,6 @@ NrrdHeader read_header(const std::string& path) {
 std::string resolve_data_file(const NrrdHeader& h) {
   const std::string& f = h.data_file;
   const std::vector<std::string> toks = split_ws(f);
-  if (!toks.empty() && toks[0] == "LIST")
-    fail(h.path, 0, "'data file: LIST' (one file per slice) is not supported; give one data file");
   if (toks.size() >= 4 && toks[0].find('%') != std::string::npos)
     fail(h.path, 0, "'data file' with a file-name pattern is not supported; give one data file");
   if (f.empty()) fail(h.path, 0, "'data file' is empty");

@@ -1,13 +1,12 @@
 // Value statistics of a loaded volume: NaN policy, range, automatic window.
 //
 // Window: the 0.5 and 99.5 percentiles of the finite voxels, so a few outliers
-// (scanner spikes, a single hot voxel) do not compress the useful range.  The
-// percentile of rank k = p*(n-1) is found with a 65536-bin histogram over
-// [min, max] that also records each bin's smallest and largest value: the low
-// end takes the smallest value of the bin holding rank floor(k_low), the high
-// end the largest value of the bin holding rank ceil(k_high).  For data with
-// fewer distinct levels than bins (8/16-bit scans) this is exact; otherwise the
-// window is at most one bin width (range/65536) wider than the exact one.
+// (scanner spikes, a single hot voxel) do not compress the useful range.  With
+// n finite voxels sorted, the low end is the value of rank floor(0.005 (n-1)),
+// the high end that of rank ceil(0.995 (n-1)) (0-based).  They are found
+// exactly in O(n) without sorting: a 65536-bin histogram over [min, max]
+// locates the bin of each rank, a second pass collects that bin's values and
+// nth_element picks the rank inside it.
 // Degenerate cases: when the percentiles coincide (a volume that is >99% one
 // value, e.g. a small object in empty space) the window is the full range; a
 // constant volume gets [v - d, v + d] with d = 0.5*max(1, |v|) so the window
@@ -32,38 +31,49 @@ void compute_window(Volume& vol, size_t finite) {
     return;
   }
   constexpr int kBins = 65536;
-  std::vector<uint32_t> count(kBins, 0);
-  std::vector<float> bin_min(kBins, std::numeric_limits<float>::infinity());
-  std::vector<float> bin_max(kBins, -std::numeric_limits<float>::infinity());
   // Scale in double: (hi - lo) may overflow float for extreme float data.
   const double scale = double(kBins) / (double(hi) - double(lo));
-  for (float v : vol.data) {
-    if (!std::isfinite(v)) continue;
-    int b = int((double(v) - double(lo)) * scale);
-    b = std::min(std::max(b, 0), kBins - 1);
-    ++count[b];
-    bin_min[b] = std::min(bin_min[b], v);
-    bin_max[b] = std::max(bin_max[b], v);
-  }
+  auto bin_of = [&](float v) {
+    const int b = int((double(v) - double(lo)) * scale);
+    return std::min(std::max(b, 0), kBins - 1);
+  };
+  std::vector<uint64_t> count(kBins, 0);
+  for (float v : vol.data)
+    if (std::isfinite(v)) ++count[size_t(bin_of(v))];
+
   const double last = double(finite - 1);
   const uint64_t rank_low = uint64_t(std::floor(0.005 * last));
   const uint64_t rank_high = uint64_t(std::ceil(0.995 * last));
-  float p_low = lo, p_high = hi;
-  uint64_t seen = 0;
-  bool have_low = false;
-  for (int b = 0; b < kBins; ++b) {
-    if (count[b] == 0) continue;
-    const uint64_t next = seen + count[b];
-    if (!have_low && rank_low < next) {
-      p_low = bin_min[b];
-      have_low = true;
+  // Bins holding the two ranks, and the ranks within them.
+  int bin_low = -1, bin_high = -1;
+  uint64_t in_low = 0, in_high = 0, seen = 0;
+  for (int b = 0; b < kBins && bin_high < 0; ++b) {
+    const uint64_t next = seen + count[size_t(b)];
+    if (bin_low < 0 && rank_low < next) {
+      bin_low = b;
+      in_low = rank_low - seen;
     }
     if (rank_high < next) {
-      p_high = bin_max[b];
-      break;
+      bin_high = b;
+      in_high = rank_high - seen;
     }
     seen = next;
   }
+  // Second pass: exact order statistics inside the two bins.
+  std::vector<float> low_vals, high_vals;
+  low_vals.reserve(size_t(count[size_t(bin_low)]));
+  if (bin_high != bin_low) high_vals.reserve(size_t(count[size_t(bin_high)]));
+  for (float v : vol.data) {
+    if (!std::isfinite(v)) continue;
+    const int b = bin_of(v);
+    if (b == bin_low) low_vals.push_back(v);
+    else if (b == bin_high) high_vals.push_back(v);
+  }
+  std::vector<float>& hv = bin_high == bin_low ? low_vals : high_vals;
+  std::nth_element(low_vals.begin(), low_vals.begin() + long(in_low), low_vals.end());
+  const float p_low = low_vals[size_t(in_low)];
+  std::nth_element(hv.begin(), hv.begin() + long(in_high), hv.end());
+  const float p_high = hv[size_t(in_high)];
   if (p_high > p_low) {
     vol.window_low = p_low;
     vol.window_high = p_high;

@@ -100,6 +100,7 @@ std::vector<std::string> expand_series(const std::string& pattern) {
 Volume load_volume(const std::string& path, const RawParams& raw) {
   using namespace io_detail;
   if (path.empty()) throw VolumeError("no volume file given (empty location)");
+  file_size(path);  // "no such file" / "is a directory" before any format guess
   if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
       ends_with_ci(path, ".hdr.gz"))
     return load_nifti(path);
