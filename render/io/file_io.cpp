@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cstdio>
@@ -55,7 +56,9 @@ std::vector<uint8_t> read_file_range(const std::string& path, uint64_t offset, u
 std::vector<uint8_t> inflate_file_range(const std::string& path, uint64_t offset,
                                         uint64_t out_bytes) {
   FilePtr f = open_at(path, offset);
-  std::vector<uint8_t> out(out_bytes);
+  // Grow the output as data arrives: a corrupt header that claims gigabytes
+  // fails when the stream ends instead of allocating them up front.
+  std::vector<uint8_t> out(size_t(std::min<uint64_t>(out_bytes, uint64_t(16) << 20)));
   std::vector<uint8_t> in(1 << 18);
 
   z_stream zs{};
@@ -74,7 +77,9 @@ std::vector<uint8_t> inflate_file_range(const std::string& path, uint64_t offset
       zs.next_in = in.data();
       zs.avail_in = uInt(n);
     }
-    uint64_t want = out_bytes - produced;
+    if (produced == out.size())
+      out.resize(size_t(std::min<uint64_t>(out_bytes, uint64_t(out.size()) * 2)));
+    const uint64_t want = out.size() - produced;
     zs.next_out = out.data() + produced;
     zs.avail_out = uInt(want > (1u << 30) ? (1u << 30) : want);
     uInt before = zs.avail_out;

@@ -372,9 +372,9 @@ Volume load_nrrd(const std::string& path) {
   vol.ny = int(h.sizes[1]);
   vol.nz = int(h.sizes[2]);
   vol.source = path;
-  vol.data.resize(voxels);
   const bool big = h.endian == "big";
 
+  // Every path checks or reads the data before allocating the volume.
   if (h.encoding == "raw") {
     if (h.byte_skip == -1) {
       if (size < offset + data_bytes)
@@ -389,15 +389,23 @@ Volume load_nrrd(const std::string& path) {
                           std::to_string(offset) + " (file truncated, or sizes/type/byte skip wrong)");
     }
     const std::vector<uint8_t> bytes = read_file_range(data_path, offset, data_bytes);
+    vol.data.resize(voxels);
     convert_samples(bytes.data(), voxels, type, big, vol.data.data());
   } else if (h.encoding == "gzip") {
     const uint64_t skip = uint64_t(h.byte_skip);
     const std::vector<uint8_t> bytes = inflate_file_range(data_path, offset, skip + data_bytes);
+    vol.data.resize(voxels);
     convert_samples(bytes.data() + skip, voxels, type, big, vol.data.data());
   } else {
     offset += uint64_t(h.byte_skip);
     if (offset > size) throw VolumeError(data_path + ": byte skip goes past the end of the file");
+    // Each value takes at least one character and one separator.
+    if (size - offset < 2 * voxels - 1)
+      throw VolumeError(data_path + ": text data of " + std::to_string(size - offset) +
+                        " bytes cannot hold " + std::to_string(voxels) + " values (" + what +
+                        "; file truncated or sizes wrong)");
     const std::vector<uint8_t> bytes = read_file_range(data_path, offset, size - offset);
+    vol.data.resize(voxels);
     parse_text_samples(data_path, bytes, voxels, vol.data.data());
   }
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <new>
 
 #include "render/io/io_internal.h"
 
@@ -97,7 +98,9 @@ std::vector<std::string> expand_series(const std::string& pattern) {
   return files;
 }
 
-Volume load_volume(const std::string& path, const RawParams& raw) {
+namespace {
+
+Volume load_by_name(const std::string& path, const RawParams& raw) {
   using namespace io_detail;
   if (path.empty()) throw VolumeError("no volume file given (empty location)");
   file_size(path);  // "no such file" / "is a directory" before any format guess
@@ -108,6 +111,16 @@ Volume load_volume(const std::string& path, const RawParams& raw) {
   if (ends_with_ci(path, ".raw") || raw.has_dims()) return load_raw(path, raw);
   throw VolumeError(path + ": unknown volume format; expected .nii, .nii.gz, .hdr (NIfTI-1), "
                            ".nrrd, .nhdr (NRRD), or .raw / any name with raw dimensions set");
+}
+
+}  // namespace
+
+Volume load_volume(const std::string& path, const RawParams& raw) {
+  try {
+    return load_by_name(path, raw);
+  } catch (const std::bad_alloc&) {
+    throw VolumeError(path + ": not enough memory to load the volume");
+  }
 }
 
 std::vector<Volume> load_series(const std::string& pattern, const RawParams& raw) {

@@ -10,6 +10,7 @@ io_tests = {
   'io_datasets' : 'test_datasets.cpp',
   'io_transfer_function' : 'test_transfer_function.cpp',
   'io_camera_path' : 'test_camera_path.cpp',
+  'io_corrupt_inputs' : 'test_corrupt_inputs.cpp',
 }
 foreach name, src : io_tests
   test(name,

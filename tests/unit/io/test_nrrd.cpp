@@ -128,7 +128,19 @@ TEST(Nrrd, TextEncodingAndTypes) {
         load_volume(write_attached(tmp, "short.nrrd", "type: float\ndimension: 3\nsizes: 3 2 2\nencoding: text\n",
                                    text_bytes("1 2 3")));
       },
-      {"short.nrrd", "holds 3 values, expected 12"});
+      {"short.nrrd", "5 bytes cannot hold 12 values"});
+  iotest::expect_error<VolumeError>(
+      [&] {
+        load_volume(write_attached(tmp, "few.nrrd", "type: float\ndimension: 3\nsizes: 3 2 2\nencoding: text\n",
+                                   text_bytes("1          2           3         ")));
+      },
+      {"few.nrrd", "holds 3 values, expected 12"});
+  iotest::expect_error<VolumeError>(
+      [&] {
+        load_volume(write_attached(tmp, "nan.nrrd", "type: float\ndimension: 3\nsizes: 2 1 1\nencoding: text\n",
+                                   text_bytes("1 x2")));
+      },
+      {"nan.nrrd", "'x2' (value 2) is not a number"});
 }
 
 TEST(Nrrd, SpacingsAndSpaceDirections) {
