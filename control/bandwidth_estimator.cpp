@@ -69,13 +69,14 @@ void BandwidthEstimator::add_loss(double p, bool sample_present, double now) {
 
 void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count, double now) {
   if (!packets || count == 0 || !finite(now)) return;
-  std::vector<PacketFeedback> rx;
+  std::vector<PacketFeedback> rx, lost_pk;
   rx.reserve(count);
   size_t lost = 0;
   for (size_t i = 0; i < count; ++i) {
     const PacketFeedback& p = packets[i];
     if (p.lost || !finite(p.recv_s) || !finite(p.send_s)) {
       ++lost;
+      if (finite(p.send_s)) lost_pk.push_back(p);
       continue;
     }
     rx.push_back(p);
@@ -84,8 +85,9 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
   // The link answered: the silence clock restarts before anything is compared.
   heard_ = true;
   last_heard_s_ = now;
-  std::sort(rx.begin(), rx.end(),
-            [](const PacketFeedback& a, const PacketFeedback& b) { return a.send_s < b.send_s; });
+  auto by_send = [](const PacketFeedback& a, const PacketFeedback& b) { return a.send_s < b.send_s; };
+  std::sort(rx.begin(), rx.end(), by_send);
+  std::sort(lost_pk.begin(), lost_pk.end(), by_send);
   const uint64_t before = samples_;
   size_t start = 0;
   for (size_t i = 1; i <= rx.size(); ++i) {
@@ -102,6 +104,11 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
         recv_hi = std::max(recv_hi, rx[j].recv_s);
         bytes += rx[j].bytes;
       }
+      // Packets lost in the middle of the train occupied the link too (a
+      // random loss after the bottleneck); congestion loss is handled by
+      // the loss rule below.
+      auto it = std::upper_bound(lost_pk.begin(), lost_pk.end(), rx[start], by_send);
+      for (; it != lost_pk.end() && it->send_s < send_hi; ++it) bytes += it->bytes;
       const double recv_span = recv_hi - recv_lo, send_span = send_hi - send_lo;
       const double span = std::max({recv_span, send_span, cfg_.clock_resolution_s});
       // The link set the pace only if it spread the train visibly more than
@@ -147,7 +154,8 @@ double BandwidthEstimator::confidence(double now) const {
 double BandwidthEstimator::bandwidth(double now) const {
   if (window_.empty()) return cfg_.start_bandwidth_Bps;
   const double w = confidence(now);
-  const double m = median();
+  // Down at once, up by majority (see the header).
+  const double m = std::min(median(), window_.back());
   if (w >= 1.0) return clamp_bw(m);
   return clamp_bw(std::exp(w * std::log(m) + (1.0 - w) * std::log(cfg_.start_bandwidth_Bps)));
 }

@@ -19,7 +19,9 @@
 //   rate = (bytes received - bytes of the first received packet)
 //          / max(recv_span, send_span, clock_resolution),
 // taking the larger span as BBR does so that neither ack compression nor a
-// bursty receiver clock overestimates.  Only differences within one clock
+// bursty receiver clock overestimates.  Packets lost between the train's
+// first and last received packet count as sent through the link (random
+// loss must not read as less capacity; congestion loss is the loss rule's).  Only differences within one clock
 // are used, so sender and receiver clocks need not agree.  A sample is a
 // lower bound on the capacity when the sender, not the link, set the pace
 // (recv_span < 1.1 send_span: the link did not visibly spread the train) or
@@ -27,9 +29,14 @@
 // a lower bound only enters when it exceeds the current estimate (BBR's rule
 // for application-limited samples).
 //
-// Estimate: the median of the last `window` samples (default 5).  One report
-// per frame, a step change in capacity therefore takes over after
-// ceil(window / 2) = 3 frames, while single outliers are ignored.
+// Estimate: min(median of the last `window` samples (default 5), the latest
+// sample).  Asymmetric on purpose, like the multiplicative decrease of
+// TCP/GCC: overestimating the link breaks the latency target of every frame
+// sent until the estimate drops (a frame of 1.5 MB planned for 64 MB/s takes
+// 0.75 s at 2 MB/s), underestimating costs one frame some quality.  So a
+// drop is followed with the first sample that shows it, while an increase
+// needs a majority: with one report per frame it takes over after
+// ceil(window / 2) = 3 frames, and a single high outlier is ignored.
 // Loss: with a loss fraction p > 0.1 in a report (or an RTCP report) the
 // sample is capped at estimate (1 - p / 2) (GCC's loss-based rule, Carlucci
 // et al. 2016); a report with every packet lost adds estimate / 2.  Latency:

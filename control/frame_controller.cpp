@@ -45,7 +45,7 @@ FrameController::FrameController(ErrorModel model, const ControllerConfig& confi
       cfg_(sanitize(config)),
       next_cfg_(cfg_),
       throughput_(cfg_.start_throughput_rays_per_s) {
-  if (cfg_.fixed_alpha > 0.0) alpha_ = cfg_.fixed_alpha;
+  if (cfg_.fixed_alpha > 0.0) alpha_ = probe_centre_ = final_alpha_ = cfg_.fixed_alpha;
 }
 
 void FrameController::set_config(const ControllerConfig& config) { next_cfg_ = sanitize(config); }
@@ -57,6 +57,7 @@ void FrameController::begin_frame(double request_time_s) {
   iteration_ = 0;
   in_frame_ = true;
   blocks_ = 0;
+  sizes_.new_frame();
 }
 
 Decision FrameController::iterate(const IterationInput& in, const SizeProbe& probe) {
@@ -94,49 +95,71 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
 
   // 3. Sizes, budgets, alphas.
   const bool adaptive = cfg_.fixed_alpha <= 0.0;
-  if (adaptive && probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid())) {
+  const double fn = static_cast<double>(freq_now), fx = static_cast<double>(plan.frequencies_after);
+  auto run_probe = [&](double centre) {
     double a, b;
-    SizeModel::probe_alphas(alpha_, &a, &b);
+    SizeModel::probe_alphas(centre, &a, &b);
     const double sa = probe(a), sb = probe(b);
-    sizes_.observe(a, sa, b, sb, static_cast<double>(freq_now));
+    sizes_.observe(a, sa, b, sb, fn);
     d.probed = true;
-  }
+    probe_hi_ = b;
+  };
+  // Where the frame is likely to end: around the larger of the last
+  // alpha-> and the previous frame's final alpha, so that the fit
+  // interpolates where the decisions are made (early iterations need small
+  // alphas only while the frame is small, and those hardly matter).
+  if (adaptive && probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid()))
+    run_probe(probe_centre_);
   const ByteBudgets bb = byte_budgets(time_left, d.next_iteration_s, cfg_.encode_time_s, in.link,
                                       cfg_.bandwidth_safety);
   d.budget_now = bb.now;
   d.budget_next = bb.next;
-  const double fn = static_cast<double>(freq_now), fx = static_cast<double>(plan.frequencies_after);
-  d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
-  d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, fx) : cfg_.fixed_alpha;
-  d.predicted_bytes = sizes_.valid() ? sizes_.predict(d.alpha, fn) : 0.0;
-  const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
-  const bool next_fits = sizes_.valid() ? sizes_.predict(alpha_cap, fx) <= bb.next : bb.next > 0.0;
 
   // 4. Predicted errors and the decision.
   std::vector<uint8_t> advanced(v.count, 0);
   for (uint32_t b : plan.blocks) advanced[b] = 1;
-  d.error_now = rms(v.count, [&](size_t i) {
-    return model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
-                                    finite_or_zero(v.sigma_lm1[i]), d.alpha);
-  });
-  d.error_next = rms(v.count, [&](size_t i) {
-    const float sl = finite_or_zero(v.sigma_l[i]), slm1 = finite_or_zero(v.sigma_lm1[i]);
-    return advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
-                       : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
-  });
-  InterruptInputs ii;
-  ii.error_now = d.error_now;
-  ii.error_next = d.error_next;
-  ii.elapsed_s = elapsed;
-  ii.target_s = cfg_.target_latency_s;
-  ii.source_final = in.source_final;
-  ii.can_advance = !plan.blocks.empty();
-  ii.next_fits = next_fits;
-  ii.iteration_limit = iteration_ + 1 >= cfg_.max_iterations;
-  d.reason = interrupt_decision(cfg_.interrupt, ii);
-  d.done = d.reason != StopReason::Continue;
+  auto decide = [&] {
+    d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
+    d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, fx) : cfg_.fixed_alpha;
+    d.predicted_bytes = sizes_.valid() ? sizes_.predict(d.alpha, fn) : 0.0;
+    const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
+    d.error_now = rms(v.count, [&](size_t i) {
+      return model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
+                                      finite_or_zero(v.sigma_lm1[i]), d.alpha);
+    });
+    d.error_next = rms(v.count, [&](size_t i) {
+      const float sl = finite_or_zero(v.sigma_l[i]), slm1 = finite_or_zero(v.sigma_lm1[i]);
+      return advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
+                         : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
+    });
+    InterruptInputs ii;
+    ii.error_now = d.error_now;
+    ii.error_next = d.error_next;
+    ii.elapsed_s = elapsed;
+    ii.target_s = cfg_.target_latency_s;
+    ii.source_final = in.source_final;
+    ii.can_advance = !plan.blocks.empty();
+    // Lower bound of the next frame's size: the current one at the largest
+    // alpha (the growth to the next frame at alpha 10 is the least reliable
+    // extrapolation of the size model; the error rule covers the rest).
+    ii.next_fits = sizes_.valid() ? sizes_.predict(alpha_cap, fn) <= bb.next : bb.next > 0.0;
+    ii.iteration_limit = iteration_ + 1 >= cfg_.max_iterations;
+    d.reason = interrupt_decision(cfg_.interrupt, ii);
+    d.done = d.reason != StopReason::Continue;
+  };
+  decide();
+  // Running out of time is decided on the size at alpha 10, extrapolated
+  // unless the last probe pair reached it; before giving up on the frame,
+  // measure it (one extra probe pair near alpha 10, in the last iteration).
+  if (d.reason == StopReason::TimeUp && adaptive && probe && probe_hi_ < kAlphaMax) {
+    run_probe(std::sqrt(d.alpha * kAlphaMax));
+    decide();
+  }
   alpha_ = d.alpha;
+  probe_centre_ = std::max(d.alpha_next, final_alpha_);
   if (d.done) {
+    probe_centre_ = final_alpha_ = d.alpha;
+    final_frequencies_ = fn;
     in_frame_ = false;
   } else {
     d.blocks = std::move(plan.blocks);
@@ -144,6 +167,13 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     ++iteration_;
   }
   return d;
+}
+
+void FrameController::report_sent(double bytes) {
+  if (in_frame_ || !(final_frequencies_ > 0.0) || !std::isfinite(bytes) || bytes <= 0.0) return;
+  if (cfg_.fixed_alpha > 0.0) return;
+  sizes_.observe_point(alpha_, bytes, final_frequencies_);
+  final_frequencies_ = 0.0;
 }
 
 }  // namespace balance

@@ -29,7 +29,10 @@
 //   3. probe sizes if due; byte budgets for now and after the next iteration
 //      (its expected duration = plan rays / throughput + overhead);
 //      alpha, alpha-> from the size model, or the fixed alpha;
-//   4. E_now, E_next (interrupt_control.h) and the decision.
+//   4. E_now, E_next (interrupt_control.h) and the decision.  A stop for
+//      lack of time rests on the size at alpha 10: unless the last probe
+//      pair reached alpha 10, the controller probes once more (near alpha
+//      10) and decides again.
 #pragma once
 
 #include <cstdint>
@@ -100,6 +103,13 @@ class FrameController {
   // at input.now_s.
   Decision iterate(const IterationInput& input, const SizeProbe& probe);
 
+  // After the final encode: the frame's actual compressed size at the chosen
+  // alpha.  A free measurement at the frame's largest frequency count; it
+  // re-anchors the size model and teaches it the growth exponent (see
+  // compression_control.h) for the next frame.  Optional; ignored unless
+  // the last iterate() returned done.
+  void report_sent(double bytes);
+
   bool in_frame() const { return in_frame_; }
   double last_alpha() const { return alpha_; }
   const ThroughputEstimator& throughput() const { return throughput_; }
@@ -111,6 +121,10 @@ class FrameController {
   ThroughputEstimator throughput_;
   SizeModel sizes_;
   double alpha_ = 1.0;
+  double probe_centre_ = 1.0;  // alpha the next size probe brackets
+  double final_alpha_ = 1.0;   // the previous frame's alpha
+  double final_frequencies_ = 0.0;  // frequency count of the frame just finished
+  double probe_hi_ = 0.0;           // larger alpha of the last probe pair
   double overhead_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;

@@ -65,17 +65,23 @@ TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
     t += 0.1;
     ++frames;
   }
-  EXPECT_LE(frames, 3);
+  EXPECT_LE(frames, 1);  // down at once
   frames = 0;
   while (std::fabs(e.bandwidth(t) - 16e6) > 0.05 * 16e6 && frames < 10) {
     e.on_packets(burst(t, 100000, 16e6), t + 0.05);
     t += 0.1;
     ++frames;
   }
-  EXPECT_LE(frames, 3);
-  // A single outlier does not move the median.
+  EXPECT_LE(frames, 3);  // up by majority
+  for (int f = 0; f < 5; ++f, t += 0.1) e.on_packets(burst(t, 100000, 16e6), t + 0.05);
+  // A single high outlier does not move the estimate; a low one does, for
+  // as long as it is the latest sample.
   e.on_packets(burst(t, 100000, 500e6), t + 0.05);
   EXPECT_NEAR(e.bandwidth(t), 16e6, 0.05 * 16e6);
+  e.on_packets(burst(t + 0.1, 100000, 4e6), t + 0.15);
+  EXPECT_NEAR(e.bandwidth(t + 0.15), 4e6, 0.05 * 4e6);
+  e.on_packets(burst(t + 0.2, 100000, 16e6), t + 0.25);
+  EXPECT_NEAR(e.bandwidth(t + 0.25), 16e6, 0.05 * 16e6);
 }
 
 TEST(BandwidthEstimator, IdleGapsAndPacedSendersDoNotUnderestimate) {

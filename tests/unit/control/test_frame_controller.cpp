@@ -1,0 +1,336 @@
+// The frame controller on a virtual clock against the simulation of sim.h:
+// 600 blocks (each standing for 16 of a 1024x600 frame), 1.2 M pass rays/s
+// (a full refinement takes 128 ms of the 150 ms target), 5 ms one-way
+// latency, the error model trained on the simulation itself.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "sim.h"
+
+using namespace balance;
+using namespace sim;
+
+namespace {
+
+constexpr size_t kBlocks = 600;
+constexpr double kTarget = 0.150;
+
+const ErrorModel& model() {
+  static const ErrorModel m = trained_model();
+  return m;
+}
+
+ControllerConfig config(InterruptRule rule = InterruptRule::Standard) {
+  ControllerConfig c;
+  c.target_latency_s = kTarget;
+  c.iteration_time_s = 0.010;
+  c.encode_time_s = 0.003;  // the simulated encode takes 2 ms
+  c.interrupt = rule;
+  return c;
+}
+
+const Scene& scene() {
+  static const Scene s = random_scene(kBlocks, 42);
+  return s;
+}
+
+// n frames through one controller and estimator, bandwidth per frame.
+std::vector<FrameResult> run_stream(const Scene& sc, int n, const std::function<double(int)>& bw,
+                                    const ControllerConfig& cfg = config(),
+                                    double start_bw = 2e6) {
+  FrameController ctl(model(), cfg);
+  BandwidthConfig bc;
+  bc.start_bandwidth_Bps = start_bw;
+  BandwidthEstimator est(bc);
+  std::vector<FrameResult> frames;
+  double t = 0.0;
+  for (int i = 0; i < n; ++i) {
+    Link link;
+    link.bandwidth_Bps = bw(i);
+    frames.push_back(run_frame(ctl, est, sc, t, link));
+    t = frames.back().end_s;
+  }
+  return frames;
+}
+
+std::vector<FrameResult> constant(double bw, int n = 6, const ControllerConfig& cfg = config()) {
+  return run_stream(scene(), n, [bw](int) { return bw; }, cfg);
+}
+
+void expect_sane(const FrameResult& f, const char* what) {
+  ASSERT_FALSE(f.decisions.empty()) << what;
+  EXPECT_TRUE(f.decisions.back().done) << what;
+  EXPECT_NE(f.decisions.back().reason, StopReason::IterationLimit) << what;
+  EXPECT_TRUE(f.alpha >= kAlphaMin && f.alpha <= kAlphaMax) << what << " alpha " << f.alpha;
+  EXPECT_TRUE(std::isfinite(f.latency_s) && std::isfinite(f.true_error)) << what;
+  for (const Decision& d : f.decisions) {
+    EXPECT_TRUE(std::isfinite(d.error_now) && d.error_now >= 0.0) << what;
+    EXPECT_TRUE(std::isfinite(d.error_next) && d.error_next >= 0.0) << what;
+    EXPECT_TRUE(std::isfinite(d.budget_now) && std::isfinite(d.budget_next)) << what;
+    EXPECT_TRUE(d.alpha_next >= kAlphaMin && d.alpha_next <= kAlphaMax) << what;
+  }
+}
+
+}  // namespace
+
+TEST(FrameController, RefinementStopsWhereThePredictedErrorCurvesCross) {
+  // Two frames to warm up, then the same third frame twice from identical
+  // state: with the standard rule and with bias 0.5, which runs further
+  // along the same trajectory (plans and alphas do not depend on the rule)
+  // and so shows what sending later would have given.
+  FrameController ctl(model(), config());
+  BandwidthEstimator est;
+  Link link;
+  link.bandwidth_Bps = 16e6;
+  double t = 0.0;
+  for (int i = 0; i < 2; ++i) t = run_frame(ctl, est, scene(), t, link).end_s;
+  FrameController later = ctl;
+  BandwidthEstimator later_est = est;
+  later.set_config(config(InterruptRule::Bias05));
+  const FrameResult f = run_frame(ctl, est, scene(), t, link);
+  const FrameResult g = run_frame(later, later_est, scene(), t, link);
+
+  ASSERT_EQ(f.decisions.back().reason, StopReason::ErrorCrossing);
+  const size_t stop = f.decisions.size() - 1;
+  EXPECT_GE(stop, 3u);  // an interior crossing, neither the start nor level 7
+  for (size_t i = 0; i < stop; ++i)
+    EXPECT_LT(f.decisions[i].error_next, f.decisions[i].error_now) << i;
+  EXPECT_GE(f.decisions[stop].error_next, f.decisions[stop].error_now);
+  ASSERT_GT(g.decisions.size(), f.decisions.size());
+  for (size_t i = 0; i < stop; ++i) {
+    EXPECT_EQ(g.decisions[i].alpha, f.decisions[i].alpha) << i;
+    EXPECT_EQ(g.decisions[i].blocks, f.decisions[i].blocks) << i;
+  }
+  // The true error (of the simulation, not the model) is lowest within one
+  // iteration of where the controller stopped, among the choices that meet
+  // the latency target.
+  size_t best = 0;
+  for (size_t i = 0; i < g.if_sent_error.size(); ++i)
+    if (g.if_sent_latency[i] <= kTarget && g.if_sent_error[i] < g.if_sent_error[best]) best = i;
+  std::printf("stop at iteration %zu (true error %.4f), best %zu (%.4f)\n", stop,
+              f.if_sent_error[stop], best, g.if_sent_error[best]);
+  EXPECT_LE(std::abs(static_cast<long>(best) - static_cast<long>(stop)), 1);
+  EXPECT_LE(f.true_error, 1.1 * g.if_sent_error[best]);
+}
+
+TEST(FrameController, AlphaFallsAsBandwidthRises) {
+  double previous = kAlphaMax + 1.0;
+  std::vector<double> alphas;
+  for (double mb : {1.0, 2.0, 4.0, 8.0, 16.0, 32.0, 64.0}) {
+    const auto frames = constant(mb * 1e6, 5);
+    const double a = frames.back().alpha;
+    std::printf("%5.0f MB/s: alpha %.3f (quality %.1f), error %.3f, latency %.1f ms\n", mb, a,
+                alpha_to_quality(a), frames.back().true_error, frames.back().latency_s * 1e3);
+    EXPECT_LE(a, previous * 1.02) << mb;
+    previous = a;
+    alphas.push_back(a);
+  }
+  EXPECT_GT(alphas[1], 2.0 * alphas[4]);  // 2 vs 16 MB/s
+  EXPECT_GT(alphas[4], 2.0 * alphas[6]);  // 16 vs 64 MB/s
+}
+
+TEST(FrameController, LatencyBudgetHoldsAt2_16_64MBps) {
+  for (double mb : {2.0, 16.0, 64.0}) {
+    const auto frames = constant(mb * 1e6, 8);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      expect_sane(frames[i], "latency");
+      EXPECT_LE(frames[i].latency_s, kTarget) << mb << " MB/s frame " << i;
+      // The budget is used, not wasted (after the first feedback).
+      if (i > 0) {
+        EXPECT_GT(frames[i].latency_s, 0.6 * kTarget) << mb << " MB/s frame " << i;
+      }
+    }
+  }
+}
+
+TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
+  const int drop = 6;
+  const auto frames = run_stream(scene(), 14, [](int i) { return i < drop ? 64e6 : 2e6; });
+  for (const auto& f : frames) expect_sane(f, "drop");
+  int late_after_drop = 0;
+  for (int i = drop; i < 14; ++i) {
+    std::printf("frame %d: alpha %.3f latency %.1f ms\n", i, frames[i].alpha,
+                frames[i].latency_s * 1e3);
+    if (frames[i].latency_s > kTarget) {
+      EXPECT_EQ(i, drop) << "still late " << i - drop << " frames after the drop";
+      ++late_after_drop;
+    }
+  }
+  // Only the frame planned before any feedback showed the drop is late.
+  EXPECT_LE(late_after_drop, 1);
+  EXPECT_GT(frames.back().alpha, 10.0 * frames[drop - 1].alpha);
+  // And back up.
+  const auto up = run_stream(scene(), 12, [](int i) { return i < 6 ? 2e6 : 64e6; });
+  for (int i = 9; i < 12; ++i) {
+    EXPECT_LE(up[i].latency_s, kTarget);
+    EXPECT_LT(up[i].alpha, 0.2 * up[5].alpha) << i;
+  }
+}
+
+TEST(FrameController, DegenerateFramesFinishWithFiniteValues) {
+  struct Case {
+    const char* name;
+    Scene scene;
+  };
+  Scene spike = flat_scene(kBlocks, 0.0, 0.0);
+  spike.detail[kBlocks / 2] = 1e4;  // one block with a single bright voxel
+  spike.dc[kBlocks / 2] = 255.0;
+  const Case cases[] = {
+      {"empty", flat_scene(kBlocks, 0.0, 0.0)},
+      {"constant", flat_scene(kBlocks, 0.0, 40.0)},
+      {"opaque", flat_scene(kBlocks, 20.0, 200.0)},
+      {"single bright voxel", spike},
+  };
+  for (const Case& c : cases) {
+    for (double bw : {2e6, 64e6}) {
+      const auto frames = run_stream(c.scene, 3, [bw](int) { return bw; });
+      for (const auto& f : frames) {
+        expect_sane(f, c.name);
+        EXPECT_LE(f.latency_s, kTarget) << c.name;
+      }
+    }
+  }
+  // The empty frame is done at once, at the best quality (its size does
+  // not depend on alpha).
+  const auto empty = run_stream(cases[0].scene, 2, [](int) { return 16e6; });
+  EXPECT_EQ(empty.back().decisions.size(), 1u);
+  EXPECT_EQ(empty.back().alpha, kAlphaMin);
+
+  // A frame without blocks.
+  FrameController ctl(model(), config());
+  ctl.begin_frame(0.0);
+  IterationInput in;
+  in.now_s = 0.001;
+  const Decision d = ctl.iterate(in, [](double) { return 10.0; });
+  EXPECT_TRUE(d.done);
+  EXPECT_EQ(d.reason, StopReason::AllMaxLevel);
+  EXPECT_TRUE(std::isfinite(d.alpha));
+}
+
+TEST(FrameController, ExtremeBandwidthsDoNotStall) {
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double bw : {1e3, 1e12}) {
+    for (double start : {0.0, 2e6, inf}) {
+      const auto frames = run_stream(scene(), 3, [bw](int) { return bw; }, config(), start);
+      for (const auto& f : frames) expect_sane(f, "extreme");
+      const FrameResult& f = frames.back();
+      if (bw < 1e6) {  // braces: EXPECT_* are if/else macros
+        EXPECT_EQ(f.alpha, kAlphaMax);
+        EXPECT_EQ(f.decisions.back().reason, StopReason::TimeUp);
+        EXPECT_LE(f.decisions.size(), 3u);
+      } else {
+        // An unlimited link shows only lower bounds (a burst arrives within
+        // the clock resolution), so from a start value of 0 the estimate
+        // climbs with the frames' sizes: near, not yet at, the best quality.
+        EXPECT_LE(f.alpha, start > 0.0 ? kAlphaMin : 0.05) << start;
+        EXPECT_LE(f.latency_s, kTarget);
+      }
+    }
+  }
+  // Unusable link estimates passed directly.
+  for (double bw : {0.0, -5.0, std::nan(""), inf}) {
+    FrameController ctl(model(), config());
+    Frame fr(scene());
+    ctl.begin_frame(0.0);
+    IterationInput in;
+    in.now_s = 0.001;
+    in.blocks = fr.view();
+    in.rays = kBlocks;
+    in.render_s = 0.0005;
+    in.link = {bw, std::nan("")};
+    const Decision d = ctl.iterate(in, [&](double a) { return fr.bytes(a); });
+    EXPECT_TRUE(std::isfinite(d.alpha) && std::isfinite(d.budget_now)) << bw;
+  }
+}
+
+TEST(FrameController, FrozenClockAndBrokenMeasurementsStillTerminate) {
+  ControllerConfig cfg = config();
+  cfg.max_iterations = 50;
+  FrameController ctl(model(), cfg);
+  Frame f(scene());
+  ctl.begin_frame(0.0);
+  const float nan = std::nanf("");
+  int iterations = 0;
+  for (;; ++iterations) {
+    ASSERT_LT(iterations, 60);
+    IterationInput in;
+    in.now_s = 0.0;  // the clock never moves
+    in.blocks = f.view();
+    in.rays = 0;
+    in.render_s = std::nan("");
+    in.link = {std::numeric_limits<double>::infinity(), 0.0};
+    f.sl[0] = nan;  // a broken measurement
+    const Decision d = ctl.iterate(in, [](double) { return std::nan(""); });
+    EXPECT_TRUE(std::isfinite(d.error_now) && std::isfinite(d.alpha));
+    if (d.done) break;
+    f.advance(d.blocks);
+  }
+  EXPECT_LE(iterations, 50);
+  // A block count change within a frame is an error, not a crash.
+  ctl.begin_frame(1.0);
+  Frame g(scene());
+  IterationInput in;
+  in.now_s = 1.001;
+  in.blocks = g.view();
+  in.rays = kBlocks;
+  in.render_s = 0.001;
+  const Decision d = ctl.iterate(in, [&](double a) { return g.bytes(a); });
+  ASSERT_FALSE(d.done);
+  in.blocks.count = 10;
+  EXPECT_THROW(ctl.iterate(in, nullptr), std::invalid_argument);
+  in.blocks = BlockView{5, nullptr, nullptr, nullptr};
+  EXPECT_THROW(ctl.iterate(in, nullptr), std::invalid_argument);
+}
+
+TEST(FrameController, ProbesEveryThirdIteration) {
+  const auto frames = constant(16e6, 3);
+  const FrameResult& f = frames.back();
+  for (const Decision& d : f.decisions) {
+    if (d.reason != StopReason::TimeUp) {
+      EXPECT_EQ(d.probed, d.iteration % 3 == 0) << d.iteration;
+    }
+  }
+}
+
+TEST(FrameController, InterruptVariantsOrderRenderTime) {
+  auto render = [](InterruptRule r) { return constant(16e6, 4, config(r)).back().render_s; };
+  const double standard = render(InterruptRule::Standard);
+  const double bias05 = render(InterruptRule::Bias05);
+  const double bias2 = render(InterruptRule::Bias2);
+  const auto half = constant(16e6, 4, config(InterruptRule::HalfTime)).back();
+  std::printf("render ms: standard %.1f, bias 0.5 %.1f, bias 2 %.1f, half time %.1f\n",
+              standard * 1e3, bias05 * 1e3, bias2 * 1e3, half.render_s * 1e3);
+  EXPECT_GT(bias05, standard);
+  EXPECT_LT(bias2, standard);
+  EXPECT_EQ(half.decisions.back().reason, StopReason::HalfTime);
+  EXPECT_GE(half.decisions.back().error_now, 0.0);
+}
+
+TEST(FrameController, FixedQualityBaselineKeepsItsAlpha) {
+  ControllerConfig cfg = config();
+  cfg.fixed_alpha = quality_to_alpha(90);
+  const auto frames = constant(64e6, 3, cfg);
+  for (const auto& f : frames) {
+    EXPECT_EQ(f.alpha, 0.2);
+    for (const Decision& d : f.decisions) EXPECT_FALSE(d.probed);
+  }
+  // Too slow a link for quality 90: it stops as soon as time is short.
+  const auto slow = constant(2e6, 3, cfg);
+  EXPECT_EQ(slow.back().alpha, 0.2);
+}
+
+TEST(FrameController, PredictedErrorRankingBeatsLevelOnly) {
+  ControllerConfig a = config(), b = config();
+  a.sampling = SamplingCriterion::PredictedError;
+  b.sampling = SamplingCriterion::LevelOnly;
+  // A scene with very uneven detail, where placing rays matters.
+  Scene s = random_scene(kBlocks, 9, 0.0, 2.0);
+  for (size_t i = 0; i < kBlocks; i += 7) s.detail[i] = 80.0;
+  const double ea = run_stream(s, 3, [](int) { return 16e6; }, a).back().true_error;
+  const double eb = run_stream(s, 3, [](int) { return 16e6; }, b).back().true_error;
+  std::printf("true error: s(sigma_r) %.4f, s(l_max - l) %.4f\n", ea, eb);
+  EXPECT_LT(ea, eb);
+}
