@@ -85,7 +85,9 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
   // The link answered: the silence clock restarts before anything is compared.
   heard_ = true;
   last_heard_s_ = now;
-  auto by_send = [](const PacketFeedback& a, const PacketFeedback& b) { return a.send_s < b.send_s; };
+  auto by_send = [](const PacketFeedback& a, const PacketFeedback& b) {
+    return a.send_s < b.send_s;
+  };
   std::sort(rx.begin(), rx.end(), by_send);
   std::sort(lost_pk.begin(), lost_pk.end(), by_send);
   const uint64_t before = samples_;
@@ -113,7 +115,8 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
       const double span = std::max({recv_span, send_span, cfg_.clock_resolution_s});
       // The link set the pace only if it spread the train visibly more than
       // the sender did; otherwise the sample says "at least this much".
-      const bool lower = recv_span < kPacedMargin * send_span || recv_span < cfg_.clock_resolution_s;
+      const bool lower =
+          recv_span < kPacedMargin * send_span || recv_span < cfg_.clock_resolution_s;
       if (bytes - first_bytes > 0.0) add_rate((bytes - first_bytes) / span, lower, now);
     }
     start = i;
@@ -127,8 +130,10 @@ void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, 
   last_heard_s_ = now;
   if (bytes >= 1.0) {
     const double transfer = arrival - sent - latency(now);
-    if (transfer > cfg_.clock_resolution_s) add_rate(bytes / transfer, false, now);
-    else add_rate(bytes / cfg_.clock_resolution_s, true, now);
+    if (transfer > cfg_.clock_resolution_s)
+      add_rate(bytes / transfer, false, now);
+    else
+      add_rate(bytes / cfg_.clock_resolution_s, true, now);
   }
 }
 

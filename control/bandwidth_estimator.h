@@ -21,13 +21,12 @@
 // taking the larger span as BBR does so that neither ack compression nor a
 // bursty receiver clock overestimates.  Packets lost between the train's
 // first and last received packet count as sent through the link (random
-// loss must not read as less capacity; congestion loss is the loss rule's).  Only differences within one clock
-// are used, so sender and receiver clocks need not agree.  A sample is a
-// lower bound on the capacity when the sender, not the link, set the pace
-// (recv_span < 1.1 send_span: the link did not visibly spread the train) or
-// when the span is below the clock resolution;
-// a lower bound only enters when it exceeds the current estimate (BBR's rule
-// for application-limited samples).
+// loss must not read as less capacity; congestion loss is the loss rule's).  Only differences
+// within one clock are used, so sender and receiver clocks need not agree.  A sample is a lower
+// bound on the capacity when the sender, not the link, set the pace (recv_span < 1.1 send_span: the
+// link did not visibly spread the train) or when the span is below the clock resolution; a lower
+// bound only enters when it exceeds the current estimate (BBR's rule for application-limited
+// samples).
 //
 // Estimate: min(median of the last `window` samples (default 5), the latest
 // sample).  Asymmetric on purpose, like the multiplicative decrease of

@@ -33,8 +33,7 @@ ByteBudgets byte_budgets(double time_left, double next_iteration, double encode,
   return b;
 }
 
-void SizeModel::observe(double alpha_a, double bytes_a, double alpha_b, double bytes_b,
-                        double n) {
+void SizeModel::observe(double alpha_a, double bytes_a, double alpha_b, double bytes_b, double n) {
   const double la = std::log(clamp_alpha(alpha_a)), lb = std::log(clamp_alpha(alpha_b));
   const double sa = log_size(bytes_a), sb = log_size(bytes_b), ln = log_count(n);
   double b = prior_;

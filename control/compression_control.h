@@ -63,8 +63,7 @@ class SizeModel {
   SizeModel() = default;
 
   // Two sizes of the same frame (frequencies = its frequency count).
-  void observe(double alpha_a, double bytes_a, double alpha_b, double bytes_b,
-               double frequencies);
+  void observe(double alpha_a, double bytes_a, double alpha_b, double bytes_b, double frequencies);
   // One size of a frame (e.g. the final encode): keeps b, measures c against
   // the last probe of the frame if n grew, and re-anchors a at the point.
   void observe_point(double alpha, double bytes, double frequencies);
@@ -86,7 +85,7 @@ class SizeModel {
 
  private:
   bool valid_ = false;
-  double a_ = 0.0;   // log bytes at alpha = 1, n = 1
+  double a_ = 0.0;       // log bytes at alpha = 1, n = 1
   double b_ = -1.0;      // d log S / d log alpha
   double prior_ = -1.0;  // the last measured (negative) slope
   double c_ = 1.0;       // d log S / d log n

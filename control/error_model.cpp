@@ -187,9 +187,9 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
   const uint32_t levels = r.u32(), alphas = r.u32(), terms = r.u32();
   if (levels != kNumLevels || alphas != kNumAlphas || terms != kCubicTerms) {
     std::ostringstream s;
-    s << "error model file: mismatched layout (" << levels << " levels, " << alphas
-      << " alphas, " << terms << " terms; this build needs " << kNumLevels << ", " << kNumAlphas
-      << ", " << kCubicTerms << ")";
+    s << "error model file: mismatched layout (" << levels << " levels, " << alphas << " alphas, "
+      << terms << " terms; this build needs " << kNumLevels << ", " << kNumAlphas << ", "
+      << kCubicTerms << ")";
     throw ModelFileError(s.str());
   }
   if (size < kFileBytes) throw ModelFileError("error model file: truncated");

@@ -50,8 +50,8 @@ class ModelFileError : public std::runtime_error {
 };
 
 struct LevelModel {
-  AxisRange x, y;         // training ranges of sigma_l and sigma_{l-1}
-  uint64_t samples = 0;   // training samples the fits came from
+  AxisRange x, y;        // training ranges of sigma_l and sigma_{l-1}
+  uint64_t samples = 0;  // training samples the fits came from
   CubicFit current, next;
   std::array<CubicFit, kNumAlphas> q_current, q_next;
 };
@@ -78,7 +78,7 @@ class ErrorModel {
 
   std::vector<uint8_t> serialize() const;
   static ErrorModel deserialize(const uint8_t* data, size_t size);
-  void save(const std::string& path) const;       // throws ModelFileError on I/O errors
+  void save(const std::string& path) const;         // throws ModelFileError on I/O errors
   static ErrorModel load(const std::string& path);  // throws ModelFileError
 
  private:

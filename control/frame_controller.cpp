@@ -17,8 +17,8 @@ ControllerConfig sanitize(ControllerConfig c) {
   c.iteration_time_s = sane_time(c.iteration_time_s, d.iteration_time_s);
   c.encode_time_s = sane_time(c.encode_time_s, d.encode_time_s);
   if (!(c.bandwidth_safety > 0.0 && c.bandwidth_safety <= 1.0)) c.bandwidth_safety = 1.0;
-  c.fixed_alpha = std::isfinite(c.fixed_alpha) && c.fixed_alpha > 0.0 ? clamp_alpha(c.fixed_alpha)
-                                                                        : 0.0;
+  c.fixed_alpha =
+      std::isfinite(c.fixed_alpha) && c.fixed_alpha > 0.0 ? clamp_alpha(c.fixed_alpha) : 0.0;
   c.probe_interval = std::max(c.probe_interval, 1);
   c.max_iterations = std::max(c.max_iterations, 1);
   return c;
@@ -66,7 +66,8 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     throw std::invalid_argument("FrameController::iterate: null block arrays");
   const double now = std::isfinite(in.now_s) ? in.now_s : last_now_;
   if (!in_frame_) begin_frame(now);
-  if (iteration_ == 0) blocks_ = v.count;
+  if (iteration_ == 0)
+    blocks_ = v.count;
   else if (v.count != blocks_)
     throw std::invalid_argument("FrameController::iterate: block count changed within a frame");
 
@@ -90,7 +91,8 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   const uint64_t budget = throughput_.ray_budget(cfg_.iteration_time_s);
   SamplingPlan plan = plan_sampling(v, model_, cfg_.sampling, budget);
   uint64_t freq_now = 0;
-  for (size_t i = 0; i < v.count; ++i) freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
+  for (size_t i = 0; i < v.count; ++i)
+    freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
   d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
 
   // 3. Sizes, budgets, alphas.

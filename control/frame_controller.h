@@ -60,10 +60,10 @@ struct ControllerConfig {
 };
 
 struct IterationInput {
-  double now_s = 0.0;       // controller clock at the end of the iteration
-  BlockView blocks;         // state after the iteration
-  uint64_t rays = 0;        // pass rays the iteration cast
-  double render_s = 0.0;    // and the time it took to render them
+  double now_s = 0.0;         // controller clock at the end of the iteration
+  BlockView blocks;           // state after the iteration
+  uint64_t rays = 0;          // pass rays the iteration cast
+  double render_s = 0.0;      // and the time it took to render them
   bool source_final = false;  // the renderer will not refine this frame further
   LinkEstimate link;          // current bandwidth / latency estimate
 };
@@ -74,10 +74,10 @@ using SizeProbe = std::function<double(double alpha)>;
 struct Decision {
   bool done = false;
   StopReason reason = StopReason::Continue;
-  double alpha = 1.0;       // to send with now (the final alpha when done)
-  double alpha_next = 1.0;  // alpha-> after the next iteration
-  std::vector<uint32_t> blocks;  // to advance in the next iteration (empty when done)
-  uint64_t ray_budget = 0;       // rays for the next iteration (0 when done)
+  double alpha = 1.0;                          // to send with now (the final alpha when done)
+  double alpha_next = 1.0;                     // alpha-> after the next iteration
+  std::vector<uint32_t> blocks;                // to advance in the next iteration (empty when done)
+  uint64_t ray_budget = 0;                     // rays for the next iteration (0 when done)
   double error_now = 0.0, error_next = 0.0;    // E_now, E_next
   double budget_now = 0.0, budget_next = 0.0;  // bytes
   double predicted_bytes = 0.0;                // at alpha, now
@@ -121,8 +121,8 @@ class FrameController {
   ThroughputEstimator throughput_;
   SizeModel sizes_;
   double alpha_ = 1.0;
-  double probe_centre_ = 1.0;  // alpha the next size probe brackets
-  double final_alpha_ = 1.0;   // the previous frame's alpha
+  double probe_centre_ = 1.0;       // alpha the next size probe brackets
+  double final_alpha_ = 1.0;        // the previous frame's alpha
   double final_frequencies_ = 0.0;  // frequency count of the frame just finished
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
   double overhead_s_ = 0.0;

@@ -7,32 +7,46 @@ namespace balance {
 
 const char* stop_reason_name(StopReason r) {
   switch (r) {
-    case StopReason::Continue: return "continue";
-    case StopReason::ErrorCrossing: return "error-crossing";
-    case StopReason::HalfTime: return "half-time";
-    case StopReason::TimeUp: return "time-up";
-    case StopReason::AllMaxLevel: return "all-max-level";
-    case StopReason::SourceFinal: return "source-final";
-    case StopReason::IterationLimit: return "iteration-limit";
+    case StopReason::Continue:
+      return "continue";
+    case StopReason::ErrorCrossing:
+      return "error-crossing";
+    case StopReason::HalfTime:
+      return "half-time";
+    case StopReason::TimeUp:
+      return "time-up";
+    case StopReason::AllMaxLevel:
+      return "all-max-level";
+    case StopReason::SourceFinal:
+      return "source-final";
+    case StopReason::IterationLimit:
+      return "iteration-limit";
   }
   return "unknown";
 }
 
 const char* interrupt_rule_name(InterruptRule r) {
   switch (r) {
-    case InterruptRule::Standard: return "standard";
-    case InterruptRule::Bias05: return "bias-0.5";
-    case InterruptRule::Bias2: return "bias-2";
-    case InterruptRule::HalfTime: return "half-time";
+    case InterruptRule::Standard:
+      return "standard";
+    case InterruptRule::Bias05:
+      return "bias-0.5";
+    case InterruptRule::Bias2:
+      return "bias-2";
+    case InterruptRule::HalfTime:
+      return "half-time";
   }
   return "unknown";
 }
 
 double interrupt_bias(InterruptRule r) {
   switch (r) {
-    case InterruptRule::Bias05: return 0.5;
-    case InterruptRule::Bias2: return 2.0;
-    default: return 1.0;
+    case InterruptRule::Bias05:
+      return 0.5;
+    case InterruptRule::Bias2:
+      return 2.0;
+    default:
+      return 1.0;
   }
 }
 

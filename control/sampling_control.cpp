@@ -57,10 +57,14 @@ double block_score(SamplingCriterion criterion, const ErrorModel& model, int lev
   sl = finite_or_zero(sl);
   slm1 = finite_or_zero(slm1);
   switch (criterion) {
-    case SamplingCriterion::PredictedError: return model.sigma_r(level, sl, slm1);
-    case SamplingCriterion::LevelError: return sl;
-    case SamplingCriterion::ErrorGradient: return static_cast<double>(slm1) - sl;
-    case SamplingCriterion::LevelOnly: return kMaxLevel - level;
+    case SamplingCriterion::PredictedError:
+      return model.sigma_r(level, sl, slm1);
+    case SamplingCriterion::LevelError:
+      return sl;
+    case SamplingCriterion::ErrorGradient:
+      return static_cast<double>(slm1) - sl;
+    case SamplingCriterion::LevelOnly:
+      return kMaxLevel - level;
   }
   return 0.0;
 }

@@ -71,15 +71,15 @@ enum class SamplingCriterion { PredictedError, LevelError, ErrorGradient, LevelO
 // Per-block state as the encoder measures it; arrays of `count` entries.
 struct BlockView {
   size_t count = 0;
-  const uint8_t* levels = nullptr;    // 0..7
-  const float* sigma_l = nullptr;     // sigma_l of each block at its level
-  const float* sigma_lm1 = nullptr;   // sigma_{l-1}
+  const uint8_t* levels = nullptr;   // 0..7
+  const float* sigma_l = nullptr;    // sigma_l of each block at its level
+  const float* sigma_lm1 = nullptr;  // sigma_{l-1}
 };
 
 struct SamplingPlan {
-  std::vector<uint32_t> blocks;  // indices to advance by one level, in rank order
-  uint64_t rays = 0;             // their total cost (may exceed the budget by
-                                 // the top block's cost when it alone does not fit)
+  std::vector<uint32_t> blocks;    // indices to advance by one level, in rank order
+  uint64_t rays = 0;               // their total cost (may exceed the budget by
+                                   // the top block's cost when it alone does not fit)
   uint64_t frequencies_after = 0;  // sum of level_sample_count over all blocks after the plan
 };
 

@@ -77,8 +77,7 @@ TrainingSet::TrainingSet(size_t max_per_level, uint64_t seed)
 
 void TrainingSet::add(const BlockSample& s) {
   if (s.level < 0 || s.level > kMaxLevel)
-    throw std::invalid_argument("TrainingSet: level " + std::to_string(s.level) +
-                                " outside 0..7");
+    throw std::invalid_argument("TrainingSet: level " + std::to_string(s.level) + " outside 0..7");
   bool ok = valid_sigma(s.sigma_l) && valid_sigma(s.sigma_lm1) && valid_sigma(s.sigma_r) &&
             valid_sigma(s.sigma_r_next);
   for (int k = 0; k < kNumAlphas; ++k)
@@ -99,9 +98,7 @@ void TrainingSet::add(const BlockSample& s) {
 
 size_t TrainingSet::size(int level) const { return samples_.at(level).size(); }
 size_t TrainingSet::offered(int level) const { return offered_.at(level); }
-const std::vector<BlockSample>& TrainingSet::samples(int level) const {
-  return samples_.at(level);
-}
+const std::vector<BlockSample>& TrainingSet::samples(int level) const { return samples_.at(level); }
 
 FitResult TrainingSet::fit(const FitOptions& options) const {
   FitResult result;

@@ -30,18 +30,18 @@ namespace balance {
 struct BlockSample {
   int level = 0;
   float sigma_l = 0, sigma_lm1 = 0;
-  float sigma_r = 0;       // vs the unquantized level-7 reference
-  float sigma_r_next = 0;  // of the same block at level + 1
+  float sigma_r = 0;                               // vs the unquantized level-7 reference
+  float sigma_r_next = 0;                          // of the same block at level + 1
   std::array<float, kNumAlphas> sigma_r_q{};       // quantized at alpha_k, this level
   std::array<float, kNumAlphas> sigma_r_next_q{};  // quantized at alpha_k, level + 1
 };
 
 // Fit quality of one target at one level, on the training samples.
 struct TargetStats {
-  double r2 = 1.0;         // 1 - SS_res / SS_tot (1 when the target is constant and met)
-  double rmse = 0.0;       // root mean square residual
-  double mean_abs = 0.0;   // mean |residual|
-  double p90_abs = 0.0;    // 90th percentile of |residual|
+  double r2 = 1.0;        // 1 - SS_res / SS_tot (1 when the target is constant and met)
+  double rmse = 0.0;      // root mean square residual
+  double mean_abs = 0.0;  // mean |residual|
+  double p90_abs = 0.0;   // 90th percentile of |residual|
   double target_mean = 0.0;
 };
 
@@ -70,8 +70,8 @@ class TrainingSet {
   // is negative or not finite.
   void add(const BlockSample& sample);
 
-  size_t size(int level) const;    // samples kept at a level
-  size_t offered(int level) const; // samples ever added at a level
+  size_t size(int level) const;     // samples kept at a level
+  size_t offered(int level) const;  // samples ever added at a level
   const std::vector<BlockSample>& samples(int level) const;
 
   // Throws std::runtime_error if a level has no samples.  Predictions of

@@ -60,7 +60,9 @@ inline double sigma_l(const Scene& s, size_t b, int l) {
   if (l <= 0) return s.dc[b] + s.detail[b];
   return std::fabs(err(s, b, l - 1) - err(s, b, l));
 }
-inline double sigma_lm1(const Scene& s, size_t b, int l) { return l <= 0 ? 0.0 : sigma_l(s, b, l - 1); }
+inline double sigma_lm1(const Scene& s, size_t b, int l) {
+  return l <= 0 ? 0.0 : sigma_l(s, b, l - 1);
+}
 inline double quant_err(const Scene& s, size_t b, double alpha) {
   const double m = s.detail[b] + s.dc[b];
   return 0.29 * alpha * m / (m + alpha);
@@ -162,10 +164,10 @@ struct FrameResult {
 };
 
 struct Setup {
-  double throughput = 1.2e6;       // pass rays / s
+  double throughput = 1.2e6;  // pass rays / s
   double iteration_overhead = 0.0005;
   double encode_s = 0.002;
-  double probe_s = 0.0005;         // time one pair of probe encodes takes
+  double probe_s = 0.0005;  // time one pair of probe encodes takes
 };
 
 // Runs one frame from request time t0 and delivers the network feedback.

@@ -115,7 +115,8 @@ TEST(BandwidthEstimator, SurvivesLoss) {
   for (int f = 0; f < 10; ++f, t += 0.1) e.on_packets(burst(t, 200000, 16e6, 0.05, f), t + 0.05);
   EXPECT_NEAR(e.bandwidth(t), 16e6, 0.1 * 16e6);
   // Heavy loss: the estimate drops, but stays positive.
-  for (int f = 0; f < 5; ++f, t += 0.1) e.on_packets(burst(t, 200000, 16e6, 0.5, 100 + f), t + 0.05);
+  for (int f = 0; f < 5; ++f, t += 0.1)
+    e.on_packets(burst(t, 200000, 16e6, 0.5, 100 + f), t + 0.05);
   EXPECT_LT(e.bandwidth(t), 16e6);
   EXPECT_GT(e.bandwidth(t), 1e6);
   // Everything lost, many times over: falls, never below the floor.

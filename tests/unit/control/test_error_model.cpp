@@ -32,8 +32,8 @@ BlockSample sample(int level, double x, double y, double target) {
 }
 
 double known_cubic(double x, double y) {
-  return 2.0 + 0.8 * x + 0.3 * y + 0.04 * x * x + 0.02 * x * y - 0.01 * y * y +
-         0.002 * x * x * x - 0.001 * x * x * y + 0.0005 * x * y * y + 0.0003 * y * y * y;
+  return 2.0 + 0.8 * x + 0.3 * y + 0.04 * x * x + 0.02 * x * y - 0.01 * y * y + 0.002 * x * x * x -
+         0.001 * x * x * y + 0.0005 * x * y * y + 0.0003 * y * y * y;
 }
 
 // Fills every level with the same cloud of samples of f plus noise.
@@ -124,11 +124,16 @@ TEST(Ridge, CollinearAndConstantDataStayFinite) {
   TrainingSet set;
   for (int l = 0; l < kNumLevels; ++l)
     for (int i = 0; i < 200; ++i) {
-      if (l == 0) set.add(sample(l, 0.0, 0.0, 3.0));              // everything constant
-      else if (l == 1) set.add(sample(l, i, i, 0.5 * i));         // sigma_l == sigma_{l-1}
-      else if (l == 2) set.add(sample(l, i, 2.0 * i, 0.5 * i));   // y = 2x
-      else if (l == 3) set.add(sample(l, 5.0, 5.0, 1.0 + i % 2)); // constant inputs, varying target
-      else set.add(sample(l, i % 7, 0.0, i % 7));                 // one variable constant
+      if (l == 0)
+        set.add(sample(l, 0.0, 0.0, 3.0));  // everything constant
+      else if (l == 1)
+        set.add(sample(l, i, i, 0.5 * i));  // sigma_l == sigma_{l-1}
+      else if (l == 2)
+        set.add(sample(l, i, 2.0 * i, 0.5 * i));  // y = 2x
+      else if (l == 3)
+        set.add(sample(l, 5.0, 5.0, 1.0 + i % 2));  // constant inputs, varying target
+      else
+        set.add(sample(l, i % 7, 0.0, i % 7));  // one variable constant
     }
   const FitResult r = set.fit();
   for (int l = 0; l < kNumLevels; ++l) {
@@ -139,7 +144,7 @@ TEST(Ridge, CollinearAndConstantDataStayFinite) {
   EXPECT_NEAR(r.model.sigma_r(0, 100, -5), 3.0, 1e-6);  // clamped onto the single point
   EXPECT_NEAR(r.model.sigma_r(1, 50, 50), 25.0, 1e-3);
   EXPECT_NEAR(r.model.sigma_r(2, 50, 100), 25.0, 1e-3);
-  EXPECT_NEAR(r.model.sigma_r(3, 5, 5), 1.5, 1e-6);     // the mean of the two targets
+  EXPECT_NEAR(r.model.sigma_r(3, 5, 5), 1.5, 1e-6);  // the mean of the two targets
   EXPECT_NEAR(r.model.sigma_r(4, 3, 0), 3.0, 1e-3);
 }
 

@@ -39,8 +39,7 @@ const Scene& scene() {
 
 // n frames through one controller and estimator, bandwidth per frame.
 std::vector<FrameResult> run_stream(const Scene& sc, int n, const std::function<double(int)>& bw,
-                                    const ControllerConfig& cfg = config(),
-                                    double start_bw = 2e6) {
+                                    const ControllerConfig& cfg = config(), double start_bw = 2e6) {
   FrameController ctl(model(), cfg);
   BandwidthConfig bc;
   bc.start_bandwidth_Bps = start_bw;
@@ -57,7 +56,8 @@ std::vector<FrameResult> run_stream(const Scene& sc, int n, const std::function<
 }
 
 std::vector<FrameResult> constant(double bw, int n = 6, const ControllerConfig& cfg = config()) {
-  return run_stream(scene(), n, [bw](int) { return bw; }, cfg);
+  return run_stream(
+      scene(), n, [bw](int) { return bw; }, cfg);
 }
 
 void expect_sane(const FrameResult& f, const char* what) {
@@ -214,7 +214,8 @@ TEST(FrameController, ExtremeBandwidthsDoNotStall) {
   const double inf = std::numeric_limits<double>::infinity();
   for (double bw : {1e3, 1e12}) {
     for (double start : {0.0, 2e6, inf}) {
-      const auto frames = run_stream(scene(), 3, [bw](int) { return bw; }, config(), start);
+      const auto frames = run_stream(
+          scene(), 3, [bw](int) { return bw; }, config(), start);
       for (const auto& f : frames) expect_sane(f, "extreme");
       const FrameResult& f = frames.back();
       if (bw < 1e6) {  // braces: EXPECT_* are if/else macros
@@ -329,8 +330,14 @@ TEST(FrameController, PredictedErrorRankingBeatsLevelOnly) {
   // A scene with very uneven detail, where placing rays matters.
   Scene s = random_scene(kBlocks, 9, 0.0, 2.0);
   for (size_t i = 0; i < kBlocks; i += 7) s.detail[i] = 80.0;
-  const double ea = run_stream(s, 3, [](int) { return 16e6; }, a).back().true_error;
-  const double eb = run_stream(s, 3, [](int) { return 16e6; }, b).back().true_error;
+  const double ea = run_stream(
+                        s, 3, [](int) { return 16e6; }, a)
+                        .back()
+                        .true_error;
+  const double eb = run_stream(
+                        s, 3, [](int) { return 16e6; }, b)
+                        .back()
+                        .true_error;
   std::printf("true error: s(sigma_r) %.4f, s(l_max - l) %.4f\n", ea, eb);
   EXPECT_LT(ea, eb);
 }

@@ -102,7 +102,8 @@ TEST(SamplingControl, DegenerateBlocks) {
   b.levels = {7, 7};
   b.sl = {1, 1};
   b.slm1 = {1, 1};
-  EXPECT_TRUE(plan_sampling(b.view(), model, SamplingCriterion::PredictedError, 100).blocks.empty());
+  EXPECT_TRUE(
+      plan_sampling(b.view(), model, SamplingCriterion::PredictedError, 100).blocks.empty());
   // All-equal scores: ties by index; NaN and infinite sigmas count as 0.
   b.levels = {3, 3, 3, 3};
   const float nan = std::nanf(""), inf = std::numeric_limits<float>::infinity();
