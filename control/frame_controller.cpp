@@ -110,8 +110,10 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   // alpha-> and the previous frame's final alpha, so that the fit
   // interpolates where the decisions are made (early iterations need small
   // alphas only while the frame is small, and those hardly matter).
-  if (adaptive && probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid()))
-    run_probe(probe_centre_);
+  // With a fixed alpha the probes still run, around that alpha: the time-up
+  // stop needs the frame's size at it.
+  if (probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid()))
+    run_probe(adaptive ? probe_centre_ : cfg_.fixed_alpha);
   const ByteBudgets bb = byte_budgets(time_left, d.next_iteration_s, cfg_.encode_time_s, in.link,
                                       cfg_.bandwidth_safety);
   d.budget_now = bb.now;

@@ -14,8 +14,12 @@
 //   }
 //
 // The size probe (compressed bytes of the current frame at a given alpha) is
-// called twice every probe_interval-th iteration (0, 3, 6, ...) and never
-// otherwise; compression_control.h inter/extrapolates in between.  Time is
+// called twice every probe_interval-th iteration (0, 3, 6, ...), and at most
+// twice more before a stop for lack of time; compression_control.h
+// inter/extrapolates in between.  With a fixed alpha (the quality baselines)
+// it probes around that alpha, for the time-up stop.  Without a probe
+// (an empty std::function) the adaptive alpha stays at the last fit, or 1
+// before any.  Time is
 // whatever clock the caller passes in `now_s` (a virtual clock in tests);
 // the controller never reads a clock itself.  Not thread-safe: one
 // controller per stream, called from the streaming thread.

@@ -316,11 +316,21 @@ TEST(FrameController, FixedQualityBaselineKeepsItsAlpha) {
   const auto frames = constant(64e6, 3, cfg);
   for (const auto& f : frames) {
     EXPECT_EQ(f.alpha, 0.2);
-    for (const Decision& d : f.decisions) EXPECT_FALSE(d.probed);
+    for (const Decision& d : f.decisions) EXPECT_EQ(d.alpha_next, 0.2);
+    EXPECT_LE(f.latency_s, kTarget);
   }
-  // Too slow a link for quality 90: it stops as soon as time is short.
+  // Too slow a link for quality 90: the frame stops refining as soon as the
+  // next iteration could not be sent in time, and ends up coarser than the
+  // adaptive controller's frame.
   const auto slow = constant(2e6, 3, cfg);
   EXPECT_EQ(slow.back().alpha, 0.2);
+  EXPECT_EQ(slow.back().decisions.back().reason, StopReason::TimeUp);
+  EXPECT_LE(slow.back().decisions.size(), 4u);
+  EXPECT_LE(slow.back().latency_s, kTarget);
+  const auto adaptive = constant(2e6, 3);
+  std::printf("2 MB/s true error: quality 90 fixed %.3f, adaptive %.3f\n", slow.back().true_error,
+              adaptive.back().true_error);
+  EXPECT_LT(adaptive.back().true_error, slow.back().true_error);
 }
 
 TEST(FrameController, PredictedErrorRankingBeatsLevelOnly) {
