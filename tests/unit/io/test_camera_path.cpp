@@ -141,3 +141,15 @@ TEST(CameraPath, ErrorsNameTheLine) {
   iotest::expect_error<CameraPathError>(
       [] { CameraPath::from_keys({CameraKey{1, CameraPose{}}, CameraKey{1, CameraPose{}}}); }, {"key frame 2", "not after"});
 }
+
+TEST(CameraPath, CommittedExampleFileFromTheDocs) {
+  const char* dir = std::getenv("BALANCE_TEST_DATA");
+  if (!dir) GTEST_SKIP() << "BALANCE_TEST_DATA not set (run through meson test)";
+  const CameraPath p = CameraPath::load(std::string(dir) + "/orbit.cam");
+  EXPECT_DOUBLE_EQ(p.duration(), 8.0);
+  EXPECT_NEAR(p.at(2).azimuth, 90.0, 1e-9);  // steady orbit: 45 degrees per second
+  EXPECT_NEAR(p.at(6).azimuth, 270.0, 1e-9);
+  EXPECT_DOUBLE_EQ(p.at(4).fov, 30.0);       // inherited
+  EXPECT_DOUBLE_EQ(p.at(8).fov, 25.0);
+  EXPECT_NEAR(p.at(8).azimuth, 0.0, 1e-9);   // 360 wraps
+}

@@ -15,7 +15,12 @@ using iotest::Bytes;
 
 namespace {
 
-constexpr int kRounds = 300;
+// 300 rounds per format by default; BALANCE_CORRUPT_ROUNDS raises it for a
+// longer local run under the sanitizers.
+const int kRounds = [] {
+  const char* env = std::getenv("BALANCE_CORRUPT_ROUNDS");
+  return env && std::atoi(env) > 0 ? std::atoi(env) : 300;
+}();
 
 Bytes mutate(Bytes b, std::mt19937& rng, size_t region) {
   if (b.empty()) return b;

@@ -95,3 +95,14 @@ TEST(TransferFunction, ParseErrorsNameTheLine) {
   iotest::expect_error<TransferFunctionError>([] { tf_from_points({{0.0f, {0, 0, 0, 0}}}, "p"); },
                                               {"at least 2"});
 }
+
+TEST(TransferFunction, CommittedExampleFileFromTheDocs) {
+  const char* dir = std::getenv("BALANCE_TEST_DATA");
+  if (!dir) GTEST_SKIP() << "BALANCE_TEST_DATA not set (run through meson test)";
+  const TransferFunction tf = tf_load(std::string(dir) + "/example.tf");
+  expect_rgba(tf.table[0], {0, 0, 0, 0});
+  expect_rgba(tf.table[255], {1, 1, 1, 0.8f});
+  // Entry 128 (value 0.502) lies between the 0.3 and 0.7 points.
+  const float t = (128.0f / 255.0f - 0.3f) / 0.4f;
+  expect_rgba(tf.table[128], glm::vec4(0.8f, 0.4f, 0.3f, 0.02f) * (1 - t) + glm::vec4(1, 0.95f, 0.9f, 0.4f) * t, 1e-5f);
+}
