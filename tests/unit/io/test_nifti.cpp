@@ -188,3 +188,17 @@ TEST(Nifti, MissingFileAndDirectory) {
   std::filesystem::create_directory(tmp.file("dir.nii"));
   iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("dir.nii")); }, {"dir.nii", "directory"});
 }
+
+TEST(Nifti, HeaderImagePair) {
+  iotest::TempDir tmp;
+  NiftiSpec s = spec_3d(3, 1, 1, 4, 16);
+  s.magic[1] = 'i';  // "ni1": header and image in two files
+  s.vox_offset = 0;
+  s.big_endian = true;
+  iotest::write_file(tmp.file("pair.hdr"), iotest::nifti_header(s));
+  iotest::write_file(tmp.file("pair.img"), iotest::pack<int16_t>({-1, 2, 300}, true));
+  EXPECT_EQ(load_volume(tmp.file("pair.hdr")).data, (std::vector<float>{-1, 2, 300}));
+  std::filesystem::remove(tmp.file("pair.img"));
+  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("pair.hdr")); },
+                                    {"pair.hdr", "image file", "pair.img", "no such file"});
+}
