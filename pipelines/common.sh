@@ -1,0 +1,31 @@
+# Shared settings of the pipeline scripts (sourced, not run).
+#   BUILD_DIR   meson build directory holding gst/libgstbalance.so (default: build)
+#   SOURCE      the frame source (default: a live videotestsrc; e.g. SOURCE=volraysrc)
+#   WIDTH HEIGHT FPS QUALITY KEY_INT_MAX   stream settings
+#   OUT_DIR     where the client writes images when there is no display
+here=$(cd "$(dirname "$0")" && pwd)
+BUILD_DIR=${BUILD_DIR:-$here/../build}
+export GST_PLUGIN_PATH="$BUILD_DIR/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
+SOURCE=${SOURCE:-videotestsrc is-live=true pattern=ball}
+WIDTH=${WIDTH:-1024}
+HEIGHT=${HEIGHT:-600}
+FPS=${FPS:-30}
+QUALITY=${QUALITY:-75}
+KEY_INT_MAX=${KEY_INT_MAX:-0}
+OUT_DIR=${OUT_DIR:-./frames}
+RAW_CAPS="video/x-raw,format=RGBA,width=$WIDTH,height=$HEIGHT,framerate=$FPS/1"
+# rtpgstpay's payload and the retransmission payload type (RFC 4588).
+PT=96
+RTX_PT=97
+RTP_CAPS="application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST,payload=(int)$PT,rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true"
+
+# The client's sink: a window where there is a display, numbered PNGs otherwise.
+client_sink() {
+  if [ -n "${DISPLAY:-}${WAYLAND_DISPLAY:-}" ]; then
+    echo "videoconvert ! autovideosink sync=false"
+  else
+    mkdir -p "$OUT_DIR"
+    echo "videoconvert ! pngenc ! multifilesink location=$OUT_DIR/frame-%05d.png"
+  fi
+}
+
