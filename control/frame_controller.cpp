@@ -159,6 +159,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     run_probe(std::sqrt(d.alpha * kAlphaMax));
     decide();
   }
+  if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);
   alpha_ = d.alpha;
   probe_centre_ = std::max(d.alpha_next, final_alpha_);
   if (d.done) {
@@ -171,6 +172,48 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     ++iteration_;
   }
   return d;
+}
+
+// The size model extrapolates; the frame is sent only once, so its alpha is
+// checked against its real size: one encode at the chosen alpha (which the
+// encoder can keep and send), then at most one correction along the local
+// slope b, alpha' = alpha (target / size)^(1 / b): down if the frame is too
+// big for the budget (it would be late), or up in quality if it leaves more
+// than 20 % of the budget unused and one more encode still fits in time.
+void FrameController::final_check(Decision& d, const SizeProbe& probe, double budget,
+                                  double frequencies, const LinkEstimate& link) {
+  const double size = probe(d.alpha);
+  d.probed = true;
+  d.measured_bytes = size;
+  if (!std::isfinite(size) || size <= 0.0) return;
+  sizes_.observe_point(d.alpha, size, frequencies);
+  const double b = sizes_.slope();
+  if (b == 0.0) return;  // the size does not depend on alpha
+  auto along_slope = [&](double target) {
+    return clamp_alpha(d.alpha * std::pow(std::max(target, 1.0) / size, 1.0 / b));
+  };
+  if (size > budget && d.alpha < kAlphaMax) {
+    const double a = along_slope(0.95 * budget);
+    const double s = probe(a);
+    d.alpha = a;
+    d.measured_bytes = s;
+    if (std::isfinite(s) && s > 0.0) sizes_.observe_point(a, s, frequencies);
+  } else if (size < 0.8 * budget && d.alpha > kAlphaMin) {
+    // One more encode takes encode_time_s of the time the budget was
+    // computed with.
+    double bw = std::isfinite(link.bandwidth_Bps) ? link.bandwidth_Bps : 1e13;
+    bw = std::min(std::max(bw, 1.0), 1e13);
+    const double room = budget - cfg_.bandwidth_safety * bw * cfg_.encode_time_s;
+    if (room <= size) return;
+    const double a = along_slope(0.95 * room);
+    if (!(a < d.alpha)) return;
+    const double s = probe(a);
+    if (std::isfinite(s) && s > 0.0) sizes_.observe_point(a, s, frequencies);
+    if (std::isfinite(s) && s <= room) {
+      d.alpha = a;
+      d.measured_bytes = s;
+    }
+  }
 }
 
 void FrameController::report_sent(double bytes) {

@@ -14,8 +14,9 @@
 //   }
 //
 // The size probe (compressed bytes of the current frame at a given alpha) is
-// called twice every probe_interval-th iteration (0, 3, 6, ...), and at most
-// twice more before a stop for lack of time; compression_control.h
+// called twice every probe_interval-th iteration (0, 3, 6, ...), at most
+// twice more before a stop for lack of time, and once or twice in the final
+// iteration (step 5 below); compression_control.h
 // inter/extrapolates in between.  With a fixed alpha (the quality baselines)
 // it probes around that alpha, for the time-up stop.  Without a probe
 // (an empty std::function) the adaptive alpha stays at the last fit, or 1
@@ -37,6 +38,13 @@
 //      lack of time rests on the size at alpha 10: unless the last probe
 //      pair reached alpha 10, the controller probes once more (near alpha
 //      10) and decides again.
+//   5. When done, the real size at the chosen alpha is probed (the final
+//      encode) and alpha corrected once along the measured slope if the
+//      frame is too big for the budget or leaves more than 20 % of it
+//      unused (then only if one more encode still fits in time).  The
+//      returned alpha is always the alpha of one of the last two probe calls,
+//      so an encoder that keeps its last two probe outputs sends the frame
+//      without encoding it again.
 #pragma once
 
 #include <cstdint>
@@ -84,7 +92,8 @@ struct Decision {
   uint64_t ray_budget = 0;                     // rays for the next iteration (0 when done)
   double error_now = 0.0, error_next = 0.0;    // E_now, E_next
   double budget_now = 0.0, budget_next = 0.0;  // bytes
-  double predicted_bytes = 0.0;                // at alpha, now
+  double predicted_bytes = 0.0;                // at alpha, now, by the size model
+  double measured_bytes = 0.0;                 // when done: the probed size at alpha
   double next_iteration_s = 0.0;               // expected duration of the next iteration
   bool probed = false;                         // the size probe ran this iteration
   int iteration = 0;                           // 0-based, within the frame
@@ -129,6 +138,9 @@ class FrameController {
   double final_alpha_ = 1.0;        // the previous frame's alpha
   double final_frequencies_ = 0.0;  // frequency count of the frame just finished
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
+
+  void final_check(Decision& d, const SizeProbe& probe, double budget, double frequencies,
+                   const LinkEstimate& link);
   double overhead_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;

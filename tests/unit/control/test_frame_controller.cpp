@@ -286,14 +286,19 @@ TEST(FrameController, FrozenClockAndBrokenMeasurementsStillTerminate) {
   EXPECT_THROW(ctl.iterate(in, nullptr), std::invalid_argument);
 }
 
-TEST(FrameController, ProbesEveryThirdIteration) {
+TEST(FrameController, ProbesEveryThirdIterationAndChecksTheFinalSize) {
   const auto frames = constant(16e6, 3);
   const FrameResult& f = frames.back();
   for (const Decision& d : f.decisions) {
-    if (d.reason != StopReason::TimeUp) {
+    if (!d.done) {
       EXPECT_EQ(d.probed, d.iteration % 3 == 0) << d.iteration;
     }
   }
+  // The final size is measured, not extrapolated, and fits the budget.
+  const Decision& last = f.decisions.back();
+  EXPECT_TRUE(last.probed);
+  EXPECT_DOUBLE_EQ(last.measured_bytes, f.bytes);
+  EXPECT_LE(last.measured_bytes, last.budget_now);
 }
 
 TEST(FrameController, InterruptVariantsOrderRenderTime) {
