@@ -8,7 +8,10 @@ GType gst_volray_meta_api_get_type(void) {
   static GType type = 0;
   static const gchar *tags[] = {GST_META_TAG_VIDEO_STR, nullptr};
   if (g_once_init_enter(&type)) {
-    GType t = gst_meta_api_type_register("GstVolrayMetaAPI", tags);
+    // The plugin and programs that link this file (tests, tools) each hold a
+    // copy: whoever comes second finds the type already registered.
+    GType t = g_type_from_name("GstVolrayMetaAPI");
+    if (!t) t = gst_meta_api_type_register("GstVolrayMetaAPI", tags);
     g_once_init_leave(&type, t);
   }
   return type;
@@ -52,7 +55,8 @@ static gboolean volray_meta_transform(GstBuffer *dest, GstMeta *meta, GstBuffer 
 const GstMetaInfo *gst_volray_meta_get_info(void) {
   static const GstMetaInfo *info = nullptr;
   if (g_once_init_enter(&info)) {
-    const GstMetaInfo *mi = gst_meta_register(
+    const GstMetaInfo *mi = gst_meta_get_info("GstVolrayMeta");
+    if (!mi) mi = gst_meta_register(
         GST_VOLRAY_META_API_TYPE, "GstVolrayMeta", sizeof(GstVolrayMeta), volray_meta_init,
         volray_meta_free, volray_meta_transform);
     g_once_init_leave(&info, mi);

@@ -73,7 +73,7 @@ enum {
 #define DEFAULT_RAW_TYPE "u8"
 #define DEFAULT_RAW_SPACING "1,1,1"
 #define DEFAULT_TIMESTEP 0
-#define DEFAULT_WINDOW NAN
+#define DEFAULT_WINDOW 0.0
 #define DEFAULT_TRANSFER_FUNCTION "auto"
 #define DEFAULT_SHADING TRUE
 #define DEFAULT_JITTER FALSE
@@ -269,11 +269,11 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
           0, G_MAXINT, DEFAULT_TIMESTEP, live));
   g_object_class_install_property(gobject_class, PROP_WINDOW_MIN,
       g_param_spec_double("window-min", "Window minimum",
-          "Value mapped to the start of the transfer function (NaN: automatic)",
+          "Value mapped to the start of the transfer function (window-min >= window-max: automatic)",
           -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
   g_object_class_install_property(gobject_class, PROP_WINDOW_MAX,
       g_param_spec_double("window-max", "Window maximum",
-          "Value mapped to the end of the transfer function (NaN: automatic)",
+          "Value mapped to the end of the transfer function (window-min >= window-max: automatic)",
           -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
   g_object_class_install_property(gobject_class, PROP_TRANSFER_FUNCTION,
       g_param_spec_string("transfer-function", "Transfer function",
@@ -863,8 +863,9 @@ static void prepare_frame(GstVolraySrc *self, const Settings &s, Scene &scene) {
   scene.features = s.features;
   scene.clip_lo = s.clip_lo;
   scene.clip_hi = s.clip_hi;
-  scene.window_low = std::isfinite(s.window_min) ? static_cast<float>(s.window_min) : priv->series_window_low;
-  scene.window_high = std::isfinite(s.window_max) ? static_cast<float>(s.window_max) : priv->series_window_high;
+  const bool user_window = s.window_min < s.window_max;
+  scene.window_low = user_window ? static_cast<float>(s.window_min) : priv->series_window_low;
+  scene.window_high = user_window ? static_cast<float>(s.window_max) : priv->series_window_high;
   scene.step_voxels = s.step;
   scene.background = glm::vec3(((s.background >> 16) & 0xff) / 255.0f, ((s.background >> 8) & 0xff) / 255.0f,
                                (s.background & 0xff) / 255.0f);

@@ -1,0 +1,448 @@
+// volraysrc element tests (GstHarness and small pipelines, tiny frames).
+#include <gst/check/gstcheck.h>
+#include <gst/check/gstharness.h>
+#include <gst/video/navigation.h>
+#include <gst/video/video.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "gst/gstvolraymeta.h"
+#include "gst/steering.h"
+
+static const char *kSmallCaps = "video/x-raw,format=RGBA,width=32,height=24,framerate=10/1";
+
+// A harness around one volraysrc with "name=value ..." properties (not a bin,
+// so h->element is the source itself).
+static GstHarness *new_harness(const std::string &props) {
+  GstElement *src = gst_element_factory_make("volraysrc", nullptr);
+  fail_unless(src != nullptr);
+  gchar **kv = g_strsplit(props.c_str(), " ", -1);
+  for (gchar **p = kv; *p; ++p) {
+    gchar *eq = strchr(*p, '=');
+    if (!eq) continue;
+    *eq = '\0';
+    gst_util_set_object_arg(G_OBJECT(src), *p, eq + 1);
+  }
+  g_strfreev(kv);
+  GstHarness *h = gst_harness_new_with_element(src, nullptr, "src");
+  gst_object_unref(src);
+  return h;
+}
+
+static GstHarness *small_harness(const char *props) {
+  GstHarness *h = new_harness(std::string("dataset-size=16 ") + props);
+  gst_harness_set_sink_caps_str(h, kSmallCaps);
+  gst_harness_play(h);
+  return h;
+}
+
+static std::vector<guint8> pixels(GstBuffer *buf) {
+  GstMapInfo map;
+  fail_unless(gst_buffer_map(buf, &map, GST_MAP_READ));
+  std::vector<guint8> v(map.data, map.data + map.size);
+  gst_buffer_unmap(buf, &map);
+  return v;
+}
+
+GST_START_TEST(test_negotiation_and_meta) {
+  GstHarness *h = small_harness("frame-time=0");
+  GstBuffer *buf = gst_harness_pull(h);
+  fail_unless(buf != nullptr);
+  fail_unless_equals_int(gst_buffer_get_size(buf), 32 * 24 * 4);
+  GstVolrayMeta *meta = gst_buffer_get_volray_meta(buf);
+  fail_unless(meta != nullptr);
+  fail_unless_equals_int(meta->blocks_x, 4);
+  fail_unless_equals_int(meta->blocks_y, 3);
+  fail_unless(meta->final);
+  for (guint i = 0; i < meta->blocks_x * meta->blocks_y; ++i) fail_unless_equals_int(meta->levels[i], 7);
+  fail_unless(meta->total_rays == 32 * 24 * 4);  // one direct render's ray passes
+  fail_unless(meta->total_samples > 0);
+  // Not everything is background: the dataset is visible.
+  auto px = pixels(buf);
+  int lit = 0;
+  for (size_t i = 0; i < px.size(); i += 4) lit += px[i] > 20 || px[i + 1] > 20 || px[i + 2] > 20;
+  fail_unless(lit > 32 * 24 / 10, "only %d lit pixels", lit);
+  GstCaps *caps = gst_pad_get_current_caps(h->sinkpad);
+  GstStructure *s = gst_caps_get_structure(caps, 0);
+  fail_unless_equals_string(gst_structure_get_string(s, "format"), "RGBA");
+  gst_caps_unref(caps);
+  gst_buffer_unref(buf);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_default_caps) {
+  GstHarness *h = new_harness("dataset-size=8 frame-time=1");
+  gst_harness_play(h);
+  GstBuffer *buf = gst_harness_pull(h);
+  GstCaps *caps = gst_pad_get_current_caps(h->sinkpad);
+  GstVideoInfo info;
+  fail_unless(gst_video_info_from_caps(&info, caps));
+  fail_unless_equals_int(GST_VIDEO_INFO_WIDTH(&info), 640);
+  fail_unless_equals_int(GST_VIDEO_INFO_HEIGHT(&info), 360);
+  fail_unless_equals_int(GST_VIDEO_INFO_FPS_N(&info), 30);
+  gst_caps_unref(caps);
+  gst_buffer_unref(buf);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_deterministic) {
+  std::vector<guint8> first;
+  for (int run = 0; run < 2; ++run) {
+    GstHarness *h = small_harness("frame-time=0 dataset=supernova jitter=true");
+    GstBuffer *buf = gst_harness_pull(h);
+    auto px = pixels(buf);
+    if (run == 0) first = px;
+    else fail_unless(px == first, "two runs gave different pixels");
+    gst_buffer_unref(buf);
+    gst_harness_teardown(h);
+  }
+}
+GST_END_TEST;
+
+static GstMessage *run_pipeline(const char *desc, GstState target, GstClockTime timeout) {
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch(desc, &err);
+  fail_unless(pipe != nullptr, "parse: %s", err ? err->message : "?");
+  g_clear_error(&err);
+  gst_element_set_state(pipe, target);
+  GstBus *bus = gst_element_get_bus(pipe);
+  GstMessage *msg = gst_bus_timed_pop_filtered(bus, timeout,
+      static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(bus);
+  gst_object_unref(pipe);
+  return msg;
+}
+
+GST_START_TEST(test_eos) {
+  GstMessage *msg = run_pipeline(
+      "volraysrc num-buffers=3 dataset-size=8 frame-time=0 ! video/x-raw,width=16,height=16 ! fakesink",
+      GST_STATE_PLAYING, 20 * GST_SECOND);
+  fail_unless(msg != nullptr && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_EOS);
+  gst_message_unref(msg);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_state_changes) {
+  GstElement *pipe = gst_parse_launch(
+      "volraysrc dataset-size=8 frame-time=0 ! video/x-raw,width=16,height=16 ! fakesink sync=false", nullptr);
+  fail_unless(pipe != nullptr);
+  for (int i = 0; i < 6; ++i) {
+    fail_unless(gst_element_set_state(pipe, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+    fail_unless(gst_element_get_state(pipe, nullptr, nullptr, 10 * GST_SECOND) == GST_STATE_CHANGE_SUCCESS);
+    if (i % 2) g_usleep(20000);
+    fail_unless(gst_element_set_state(pipe, i % 3 == 0 ? GST_STATE_READY : GST_STATE_NULL) ==
+                GST_STATE_CHANGE_SUCCESS);
+  }
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(pipe);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_live) {
+  GstHarness *h = new_harness("dataset-size=16 is-live=true frame-time=0");
+  gst_harness_use_systemclock(h);  // the harness's test clock would never advance
+  gst_harness_set_sink_caps_str(h, kSmallCaps);
+  gst_harness_play(h);
+  GstBuffer *a = gst_harness_pull(h);
+  GstBuffer *b = gst_harness_pull(h);  // a repeat, one frame later
+  fail_unless(GST_BUFFER_PTS_IS_VALID(a) && GST_BUFFER_PTS_IS_VALID(b));
+  fail_unless(GST_BUFFER_PTS(b) > GST_BUFFER_PTS(a));
+  GstQuery *q = gst_query_new_latency();
+  fail_unless(gst_pad_peer_query(h->sinkpad, q));
+  gboolean live = FALSE;
+  gst_query_parse_latency(q, &live, nullptr, nullptr);
+  fail_unless(live);
+  gst_query_unref(q);
+  fail_unless(pixels(a) == pixels(b));
+  gst_buffer_unref(a);
+  gst_buffer_unref(b);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+static guint64 request_of(GstBuffer *buf) {
+  GstVolrayMeta *m = gst_buffer_get_volray_meta(buf);
+  fail_unless(m != nullptr);
+  return m->request_id;
+}
+
+// A non-live source repeats a finished frame as fast as downstream takes it, so
+// the harness may hold repeats made before a change: skip to the first buffer of
+// a newer request.
+static GstBuffer *pull_newer(GstHarness *h, guint64 than) {
+  for (int i = 0; i < 100000; ++i) {
+    GstBuffer *b = gst_harness_pull(h);
+    fail_unless(b != nullptr);
+    if (request_of(b) > than) return b;
+    gst_buffer_unref(b);
+  }
+  fail("no new frame request arrived");
+  return nullptr;
+}
+
+GST_START_TEST(test_navigation_changes_frame) {
+  GstHarness *h = small_harness("frame-time=0");
+  GstBuffer *a = gst_harness_pull(h);
+  GstBuffer *same = gst_harness_pull(h);
+  fail_unless_equals_uint64(request_of(a), request_of(same));  // still scene: a repeat
+  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("Left", GST_NAVIGATION_MODIFIER_NONE)));
+  GstBuffer *b = pull_newer(h, request_of(a));
+  fail_unless(pixels(a) != pixels(b), "rotating did not change the image");
+  // Drag with button 1: press, move, release.
+  gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_button_press(1, 10, 10, GST_NAVIGATION_MODIFIER_NONE));
+  gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(30, 14, GST_NAVIGATION_MODIFIER_NONE));
+  gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_button_release(1, 30, 14, GST_NAVIGATION_MODIFIER_NONE));
+  double az = 0;
+  g_object_get(h->element, "azimuth", &az, nullptr);
+  fail_unless(std::abs(az - (30.0 + 5.0 - 10.0)) < 1e-9, "azimuth %f", az);
+  gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_scroll(5, 5, 0, 1, GST_NAVIGATION_MODIFIER_NONE));
+  double dist = 0;
+  g_object_get(h->element, "distance", &dist, nullptr);
+  fail_unless(dist < 2.2);
+  GstBuffer *c = pull_newer(h, request_of(b));
+  fail_unless(pixels(c) != pixels(b));
+  for (GstBuffer *x : {a, same, b, c}) gst_buffer_unref(x);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_property_changes_frame) {
+  GstHarness *h = small_harness("frame-time=0 shading=false");
+  GstBuffer *a = gst_harness_pull(h);
+  g_object_set(h->element, "transfer-function", "grayscale", nullptr);
+  GstBuffer *b = pull_newer(h, request_of(a));
+  fail_unless(pixels(a) != pixels(b));
+  g_object_set(h->element, "shading", TRUE, nullptr);
+  GstBuffer *c = pull_newer(h, request_of(b));
+  fail_unless(pixels(c) != pixels(b));
+  for (GstBuffer *x : {a, b, c}) gst_buffer_unref(x);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+// The test plays the controller: it answers the steering query and sends plans.
+static GstPadProbeReturn answer_steering(GstPad *, GstPadProbeInfo *info, gpointer) {
+  GstQuery *q = GST_PAD_PROBE_INFO_QUERY(info);
+  if (volray_steering_query_is(q)) {
+    volray_steering_query_set_steering(q, TRUE);
+    return GST_PAD_PROBE_HANDLED;
+  }
+  return GST_PAD_PROBE_OK;
+}
+
+GST_START_TEST(test_steering_protocol) {
+  GstHarness *h = new_harness("dataset-size=16 frame-time=0 plan-timeout=5000");
+  gst_pad_add_probe(h->sinkpad, GST_PAD_PROBE_TYPE_QUERY_DOWNSTREAM, answer_steering, nullptr, nullptr);
+  gst_harness_set_sink_caps_str(h, kSmallCaps);
+  gst_harness_play(h);
+
+  GstBuffer *it0 = gst_harness_pull(h);
+  GstVolrayMeta *m0 = gst_buffer_get_volray_meta(it0);
+  fail_unless_equals_int(m0->iteration, 0);
+  fail_if(m0->final);
+  for (int i = 0; i < 12; ++i) fail_unless_equals_int(m0->levels[i], 0);
+  fail_unless_equals_uint64(m0->rays, 12);  // one ray per block
+
+  const guint32 blocks[] = {0, 5};
+  gst_harness_push_upstream_event(h, volray_plan_event_new(m0->request_id, 0, FALSE, blocks, 2, 0));
+  GstBuffer *it1 = gst_harness_pull(h);
+  GstVolrayMeta *m1 = gst_buffer_get_volray_meta(it1);
+  fail_unless_equals_int(m1->iteration, 1);
+  fail_unless_equals_int(m1->levels[0], 1);
+  fail_unless_equals_int(m1->levels[5], 1);
+  fail_unless_equals_int(m1->levels[1], 0);
+  fail_unless_equals_uint64(m1->rays, 6);
+
+  // A stale plan (older iteration) is ignored; the right one is applied.
+  gst_harness_push_upstream_event(h, volray_plan_event_new(m0->request_id, 0, TRUE, nullptr, 0, 0));
+  gst_harness_push_upstream_event(h, volray_plan_event_new(m1->request_id, 1, FALSE, blocks, 1, 0));
+  GstBuffer *it2 = gst_harness_pull(h);
+  GstVolrayMeta *m2 = gst_buffer_get_volray_meta(it2);
+  fail_unless_equals_int(m2->iteration, 2);
+  fail_unless_equals_int(m2->levels[0], 2);
+  fail_unless_equals_int(m2->levels[5], 1);
+
+  // "Done": the frame ends where the controller says; with no new request the
+  // finished frame is repeated, marked final.
+  gst_harness_push_upstream_event(h, volray_plan_event_new(m2->request_id, 2, TRUE, nullptr, 0, 0));
+  GstBuffer *rep = gst_harness_pull(h);
+  GstVolrayMeta *mr = gst_buffer_get_volray_meta(rep);
+  fail_unless(mr->final);
+  fail_unless_equals_uint64(mr->request_id, m2->request_id);
+  fail_unless(pixels(rep) == pixels(it2));
+
+  // A new request starts again at iteration 0.
+  g_object_set(h->element, "azimuth", 90.0, nullptr);
+  GstBuffer *n0 = pull_newer(h, m2->request_id);
+  GstVolrayMeta *mn = gst_buffer_get_volray_meta(n0);
+  fail_unless_equals_int(mn->iteration, 0);
+
+  // The newest request wins: changes made while a frame is refined coalesce
+  // into one new request, started when the frame is done.
+  g_object_set(h->element, "azimuth", 100.0, nullptr);
+  g_object_set(h->element, "elevation", 45.0, nullptr);
+  g_object_set(h->element, "azimuth", 120.0, nullptr);
+  gst_harness_push_upstream_event(h, volray_plan_event_new(mn->request_id, 0, TRUE, nullptr, 0, 0));
+  GstBuffer *n1 = gst_harness_pull(h);
+  fail_unless_equals_uint64(request_of(n1), mn->request_id + 1);
+  fail_unless_equals_int(gst_buffer_get_volray_meta(n1)->iteration, 0);
+  gst_buffer_unref(n1);
+
+  // No plan within plan-timeout: the source finishes the frame on its own.
+  g_object_set(h->element, "plan-timeout", 20u, nullptr);
+  GstBuffer *own = gst_harness_pull(h);
+  GstVolrayMeta *mo = gst_buffer_get_volray_meta(own);
+  fail_unless(mo->final);
+  for (int i = 0; i < 12; ++i) fail_unless_equals_int(mo->levels[i], 7);
+
+  for (GstBuffer *x : {it0, it1, it2, rep, n0, own}) gst_buffer_unref(x);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+// Errors: a pipeline that cannot start posts an element error naming the cause.
+static void expect_error(const std::string &props, const char *needle) {
+  std::string desc = "volraysrc " + props + " ! fakesink";
+  GstMessage *msg = run_pipeline(desc.c_str(), GST_STATE_PLAYING, 20 * GST_SECOND);
+  fail_unless(msg != nullptr, "no message for %s", props.c_str());
+  fail_unless(GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR, "no error for %s", props.c_str());
+  GError *err = nullptr;
+  gchar *dbg = nullptr;
+  gst_message_parse_error(msg, &err, &dbg);
+  std::string text = std::string(err->message) + " " + (dbg ? dbg : "");
+  fail_unless(text.find(needle) != std::string::npos, "error for %s: '%s' lacks '%s'",
+              props.c_str(), text.c_str(), needle);
+  g_error_free(err);
+  g_free(dbg);
+  gst_message_unref(msg);
+}
+
+static std::string write_temp(const char *name, const std::string &content) {
+  std::string path = std::string(g_get_tmp_dir()) + "/volraysrc-test-" + std::to_string(getpid()) + "-" + name;
+  FILE *f = fopen(path.c_str(), "wb");
+  fwrite(content.data(), 1, content.size(), f);
+  fclose(f);
+  return path;
+}
+
+GST_START_TEST(test_bad_input_errors) {
+  expect_error("location=/nonexistent/head.nii", "/nonexistent/head.nii");
+  expect_error("dataset=teapot", "teapot");
+  expect_error("dataset-size=8 transfer-function=/nonexistent.tf", "nonexistent.tf");
+  // Truncated raw: 4x4x4 u16 needs 128 bytes.
+  std::string raw = write_temp("short.raw", std::string(100, '\0'));
+  expect_error("location=" + raw + " raw-width=4 raw-height=4 raw-depth=4 raw-type=u16", "short.raw");
+  // Raw without dimensions.
+  expect_error("location=" + raw, "short.raw");
+  // NRRD with an unknown type.
+  std::string nrrd = write_temp("bad.nrrd", "NRRD0004\ntype: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" + std::string(8, '\0'));
+  expect_error("location=" + nrrd, "complex");
+  expect_error("dataset-size=8 camera-path=/nonexistent.path", "nonexistent.path");
+  unlink(raw.c_str());
+  unlink(nrrd.c_str());
+}
+GST_END_TEST;
+
+GST_START_TEST(test_nan_voxels_render) {
+  // Documented: NaN voxels are replaced by the lowest finite value (empty).
+  std::string data(4 * 4 * 4 * 4, '\0');
+  float *f = reinterpret_cast<float *>(&data[0]);
+  for (int i = 0; i < 64; ++i) f[i] = (i % 7 == 0) ? NAN : static_cast<float>(i);
+  std::string raw = write_temp("nan.raw", data);
+  std::string desc = "volraysrc frame-time=0 num-buffers=1 location=" + raw +
+                     " raw-width=4 raw-height=4 raw-depth=4 raw-type=f32 ! video/x-raw,width=16,height=16 ! fakesink";
+  GstMessage *msg = run_pipeline(desc.c_str(), GST_STATE_PLAYING, 20 * GST_SECOND);
+  fail_unless(msg && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_EOS);
+  gst_message_unref(msg);
+  unlink(raw.c_str());
+}
+GST_END_TEST;
+
+GST_START_TEST(test_time_series) {
+  // Two time steps; switching `timestep` in PLAYING renders the other at once.
+  std::string base = std::string(g_get_tmp_dir()) + "/volraysrc-series-" + std::to_string(getpid()) + "-";
+  for (int t = 0; t < 2; ++t) {
+    std::string data(8 * 8 * 8, '\0');
+    for (int i = 0; i < 512; ++i) data[i] = static_cast<char>(t == 0 ? (i % 8) * 30 : ((i / 64) % 8) * 30);
+    FILE *f = fopen((base + std::to_string(t) + ".raw").c_str(), "wb");
+    fwrite(data.data(), 1, data.size(), f);
+    fclose(f);
+  }
+  std::string props = "location=" + base + "%d.raw raw-width=8 raw-height=8 raw-depth=8 frame-time=0 window-min=0 window-max=255";
+  GstHarness *h = small_harness(props.c_str());
+  GstBuffer *a = gst_harness_pull(h);
+  g_object_set(h->element, "timestep", 1, nullptr);
+  GstBuffer *b = pull_newer(h, request_of(a));
+  fail_unless(pixels(a) != pixels(b));
+  g_object_set(h->element, "timestep", 7, nullptr);  // clamped to the last step
+  GstBuffer *c = pull_newer(h, request_of(b));
+  fail_unless(pixels(c) == pixels(b));
+  for (GstBuffer *x : {a, b, c}) gst_buffer_unref(x);
+  gst_harness_teardown(h);
+  for (int t = 0; t < 2; ++t) unlink((base + std::to_string(t) + ".raw").c_str());
+}
+GST_END_TEST;
+
+GST_START_TEST(test_camera_path) {
+  std::string path = write_temp("orbit.path", "# t az el dist\n0 0 20 2.2\n1 90 20 2.2\n");
+  std::string props = "dataset-size=12 frame-time=0 camera-path=" + path;
+  GstHarness *h = small_harness(props.c_str());
+  GstBuffer *a = gst_harness_pull(h);
+  GstBuffer *b = pull_newer(h, request_of(a));  // later on the path: another view
+  fail_unless(pixels(a) != pixels(b));
+  gst_buffer_unref(a);
+  gst_buffer_unref(b);
+  gst_harness_teardown(h);
+  unlink(path.c_str());
+}
+GST_END_TEST;
+
+GST_START_TEST(test_real_volume) {
+  const gchar *cache = g_getenv("BALANCE_TEST_CACHE");
+  const gchar *data = g_getenv("BALANCE_TEST_DATA");
+  std::string nhdr = std::string(data ? data : "") + "/brainsmall.nhdr";
+  std::string den = std::string(cache ? cache : "") + "/brainsmall.den";
+  if (!cache || !g_file_test(den.c_str(), G_FILE_TEST_EXISTS) || !g_file_test(nhdr.c_str(), G_FILE_TEST_EXISTS)) {
+    GST_WARNING("brainsmall not fetched (tests/data/fetch.sh): skipped");
+    return;
+  }
+  std::string props = "location=" + nhdr + " frame-time=0";
+  GstHarness *h = small_harness(props.c_str());
+  GstBuffer *a = gst_harness_pull(h);
+  auto px = pixels(a);
+  int lit = 0;
+  for (size_t i = 0; i < px.size(); i += 4) lit += px[i] > 30;
+  fail_unless(lit > 32 * 24 / 10, "MRI head rendered nearly empty (%d lit)", lit);
+  gst_buffer_unref(a);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
+static Suite *volraysrc_suite(void) {
+  Suite *s = suite_create("volraysrc");
+  TCase *tc = tcase_create("general");
+  tcase_set_timeout(tc, 120);
+  suite_add_tcase(s, tc);
+  tcase_add_test(tc, test_negotiation_and_meta);
+  tcase_add_test(tc, test_default_caps);
+  tcase_add_test(tc, test_deterministic);
+  tcase_add_test(tc, test_eos);
+  tcase_add_test(tc, test_state_changes);
+  tcase_add_test(tc, test_live);
+  tcase_add_test(tc, test_navigation_changes_frame);
+  tcase_add_test(tc, test_property_changes_frame);
+  tcase_add_test(tc, test_steering_protocol);
+  tcase_add_test(tc, test_bad_input_errors);
+  tcase_add_test(tc, test_nan_voxels_render);
+  tcase_add_test(tc, test_time_series);
+  tcase_add_test(tc, test_camera_path);
+  tcase_add_test(tc, test_real_volume);
+  return s;
+}
+
+GST_CHECK_MAIN(volraysrc);
