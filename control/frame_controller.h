@@ -9,21 +9,20 @@
 //   for (;;) {
 //     ... the renderer delivers iteration i, the encoder computes sigmas ...
 //     Decision d = ctl.iterate(input, [&](double a) { return encoded_size(a); });
-//     if (d.done) { encode with d.alpha; send; break; }
+//     if (d.done) { send the probe output at d.alpha; ctl.report_sent(bytes); break; }
 //     steer the renderer: advance d.blocks, cast at most d.ray_budget rays
 //   }
 //
 // The size probe (compressed bytes of the current frame at a given alpha) is
 // called twice every probe_interval-th iteration (0, 3, 6, ...), at most
 // twice more before a stop for lack of time, and once or twice in the final
-// iteration (step 5 below); compression_control.h
-// inter/extrapolates in between.  With a fixed alpha (the quality baselines)
-// it probes around that alpha, for the time-up stop.  Without a probe
-// (an empty std::function) the adaptive alpha stays at the last fit, or 1
-// before any.  Time is
-// whatever clock the caller passes in `now_s` (a virtual clock in tests);
-// the controller never reads a clock itself.  Not thread-safe: one
-// controller per stream, called from the streaming thread.
+// iteration (step 5 below); compression_control.h inter/extrapolates in
+// between.  With a fixed alpha (the quality baselines) it probes around that
+// alpha, for the time-up stop.  Without a probe (an empty std::function) the
+// adaptive alpha stays at the last fit, or 1 before any.  Time is whatever
+// clock the caller passes in `now_s` (a virtual clock in tests); the
+// controller never reads a clock itself.  Not thread-safe: one controller
+// per stream, called from the streaming thread.
 //
 // Per iteration:
 //   1. throughput <- the iteration's rays / render seconds (sampling_control.h);
@@ -129,6 +128,9 @@ class FrameController {
   const SizeModel& size_model() const { return sizes_; }
 
  private:
+  void final_check(Decision& d, const SizeProbe& probe, double budget, double frequencies,
+                   const LinkEstimate& link);
+
   ErrorModel model_;
   ControllerConfig cfg_, next_cfg_;
   ThroughputEstimator throughput_;
@@ -138,9 +140,6 @@ class FrameController {
   double final_alpha_ = 1.0;        // the previous frame's alpha
   double final_frequencies_ = 0.0;  // frequency count of the frame just finished
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
-
-  void final_check(Decision& d, const SizeProbe& probe, double budget, double frequencies,
-                   const LinkEstimate& link);
   double overhead_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;
