@@ -42,3 +42,9 @@ subdir('tools')
 if get_option('tests').allowed()
   subdir('tests')
 endif
+
+# `meson devenv -C build` puts the uninstalled plugin on GStreamer's path, so
+# gst-inspect-1.0 and gst-launch-1.0 find volraysrc, balanceenc and balancedec.
+devenv = environment()
+devenv.prepend('GST_PLUGIN_PATH', meson.current_build_dir() / 'gst')
+meson.add_devenv(devenv)

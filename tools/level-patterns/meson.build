@@ -1,0 +1,1 @@
+executable('level-patterns', 'level_patterns.cpp', dependencies : [codec_dep, png_write_dep])

@@ -1,0 +1,1 @@
+executable('render-bench', 'render_bench.cpp', dependencies : [render_dep])

@@ -1,0 +1,178 @@
+// render-bench: what accuracy costs in time, for the progressive raycaster.
+//
+// For each dataset and frame size it prints
+//   - throughput: samples/s and ray passes/s of a direct level-7 render;
+//   - the cost of each effect: render time with shading off/on, jitter, a clip
+//     box, and ray steps 1, 0.5 and 0.25 voxel, as ratios to the plain render;
+//   - per level l = 0..7: the cumulative render time of uniform refinement to l
+//     and the PSNR of the level-l image against the level-7 reference.
+// Times are medians of --repeat runs (default 3).  Markdown on stdout.
+//
+//   render-bench [--sizes 128x96,256x192] [--datasets a,b] [--volume-size 64]
+//                [--repeat 3] [--device -1]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "render/egl_context.h"
+#include "render/io/datasets.h"
+#include "render/io/transfer_function.h"
+#include "render/renderer.h"
+
+using namespace balance;
+
+namespace {
+
+std::vector<std::string> split(const std::string &s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
+  double se = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(a[i]) - b[i];
+    se += d * d;
+    ++n;
+  }
+  return se == 0 ? INFINITY : 10 * std::log10(255.0 * 255.0 * n / se);
+}
+
+std::string tf_for(const std::string &dataset) {
+  if (dataset == "supernova") return "supernova";
+  if (dataset == "rayleigh-taylor") return "cool-warm";
+  return "fire";
+}
+
+struct Timing {
+  double seconds = 0;
+  uint64_t samples = 0, rays = 0;
+};
+
+// Direct render: all blocks to level 7 in one iteration.
+Timing direct(ProgressiveRenderer &r, const Scene &scene) {
+  std::vector<uint32_t> tasks;
+  const int w = r.grid().width(), h = r.grid().height();
+  for (int y = 0; y < ((h + 7) / 8) * 8; ++y)
+    for (int x = 0; x < ((w + 7) / 8) * 8; ++x)
+      for (uint32_t p = 0; p < 4; ++p) tasks.push_back(pack_task(x, y, p));
+  r.begin_frame(scene);
+  const CastStats s = r.raycaster().cast(tasks, scene);
+  return {s.seconds, s.samples, s.rays};
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  std::string sizes = "128x96,256x192", datasets = "marschner-lobb,supernova,rayleigh-taylor";
+  int volume_size = 64, repeat = 3, device = -1;
+  for (int i = 1; i < argc; ++i) {
+    auto next = [&](const char *name) -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "render-bench: %s needs a value\n", name);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (!std::strcmp(argv[i], "--sizes")) sizes = next("--sizes");
+    else if (!std::strcmp(argv[i], "--datasets")) datasets = next("--datasets");
+    else if (!std::strcmp(argv[i], "--volume-size")) volume_size = std::stoi(next("--volume-size"));
+    else if (!std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::stoi(next("--repeat")));
+    else if (!std::strcmp(argv[i], "--device")) device = std::stoi(next("--device"));
+    else {
+      std::fprintf(stderr, "usage: %s [--sizes WxH,...] [--datasets a,b] [--volume-size N] [--repeat N] [--device N]\n", argv[0]);
+      return 2;
+    }
+  }
+  try {
+    EglContext egl(device);
+    EglContext::ScopedCurrent current(egl);
+    std::printf("# render-bench\n\nDevice: %s. Volume size %d^3 (dataset edge), median of %d runs.\n\n",
+                egl.description().c_str(), volume_size, repeat);
+    ProgressiveRenderer r;
+    for (const std::string &ds : split(datasets, ',')) {
+      const Volume vol = make_dataset(ds, volume_size);
+      r.set_volume(vol);
+      r.set_transfer_function(tf_preset(tf_for(ds)));
+      for (const std::string &sz : split(sizes, ',')) {
+        const auto wh = split(sz, 'x');
+        if (wh.size() != 2) throw std::runtime_error("bad size " + sz);
+        const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
+        r.resize(w, h);
+        Scene base;
+        base.window_low = vol.window_low;
+        base.window_high = vol.window_high;
+        base.features.shading = false;
+
+        std::printf("## %s, %dx%d\n\n", ds.c_str(), w, h);
+        // Effects.
+        struct Variant { const char *name; Scene scene; };
+        std::vector<Variant> variants;
+        variants.push_back({"plain (step 0.5)", base});
+        Scene s = base; s.features.shading = true; variants.push_back({"+ shading", s});
+        s = base; s.features.jitter = true; variants.push_back({"+ jitter", s});
+        s = base; s.features.clip = true; s.clip_lo = glm::vec3(0.0f); s.clip_hi = glm::vec3(1.0f, 1.0f, 0.5f);
+        variants.push_back({"+ clip box (half)", s});
+        s = base; s.step_voxels = 1.0; variants.push_back({"step 1.0", s});
+        s = base; s.step_voxels = 0.25; variants.push_back({"step 0.25", s});
+        std::printf("| variant | render ms | ratio | Msamples/s | Mrays/s |\n|---|---|---|---|---|\n");
+        double plain = 0;
+        for (const Variant &v : variants) {
+          direct(r, v.scene);  // compiles the variant, warms caches
+          std::vector<double> t;
+          Timing last;
+          for (int k = 0; k < repeat; ++k) {
+            last = direct(r, v.scene);
+            t.push_back(last.seconds);
+          }
+          const double m = median(t);
+          if (plain == 0) plain = m;
+          std::printf("| %s | %.1f | %.2f | %.1f | %.2f |\n", v.name, 1e3 * m, m / plain,
+                      last.samples / m / 1e6, last.rays / m / 1e6);
+        }
+        // Levels.
+        std::vector<uint8_t> ref(size_t(w) * h * 4), img(ref.size());
+        direct(r, base);
+        r.raycaster().resolve(std::vector<int8_t>(size_t(r.grid().block_count()), 7), base, ref.data());
+        std::vector<std::vector<double>> cum(8);
+        std::vector<double> quality(8);
+        for (int k = 0; k < repeat; ++k) {
+          r.begin_frame(base);
+          double t = r.advance({}, 0).seconds;
+          for (int l = 0; l <= 7; ++l) {
+            if (l > 0) t += r.advance_uniform(0).seconds;
+            cum[l].push_back(t);
+            r.resolve(img.data());
+            quality[l] = psnr(img, ref);
+          }
+        }
+        std::printf("\n| level | cumulative render ms | share of level 7 | PSNR vs level 7 (dB) |\n|---|---|---|---|\n");
+        const double full = median(cum[7]);
+        for (int l = 0; l <= 7; ++l)
+          std::printf("| %d | %.1f | %.3f | %s |\n", l, 1e3 * median(cum[l]), median(cum[l]) / full,
+                      std::isinf(quality[l]) ? "inf (reference)" : std::to_string(quality[l]).substr(0, 5).c_str());
+        std::printf("\n");
+      }
+    }
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "render-bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

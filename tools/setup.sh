@@ -1,0 +1,10 @@
+#!/bin/sh
+# One command from a fresh Debian 12 machine: installs what is missing, builds,
+# and runs the main job on a built-in dataset (see README.md).
+set -eu
+top=$(cd "$(dirname "$0")/.." && pwd)
+cd "$top"
+sh tools/deps.sh
+[ -d build ] || meson setup build
+ninja -C build
+sh tools/demo.sh build
