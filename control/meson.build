@@ -11,6 +11,7 @@ control_sources = files(
   'frame_controller.cpp',
   'interrupt_control.cpp',
   'sampling_control.cpp',
+  'sigma_tracker.cpp',
   'training_set.cpp',
 )
 control_lib = static_library('balancecontrol', control_sources,

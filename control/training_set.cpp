@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "control/block_deviation.h"
+
 namespace balance {
 
 namespace {
@@ -71,6 +73,31 @@ TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const L
 }
 
 }  // namespace
+
+std::array<BlockSample, kNumLevels> block_samples(
+    const std::array<const float*, kNumLevels>& freqs) {
+  for (const float* f : freqs)
+    if (!f) throw std::invalid_argument("block_samples: null frequency array");
+  const float zero[kBlockPixels] = {};
+  const auto& grid = alpha_grid();
+  std::array<BlockSample, kNumLevels> out{};
+  for (int l = 0; l < kNumLevels; ++l) {
+    BlockSample& s = out[l];
+    const int n = std::min(l + 1, kMaxLevel);
+    s.level = l;
+    s.sigma_l = static_cast<float>(block_deviation(freqs[l], l > 0 ? freqs[l - 1] : zero));
+    s.sigma_lm1 = l == 0 ? 0.0f : out[l - 1].sigma_l;
+    s.sigma_r = static_cast<float>(block_deviation(freqs[l], freqs[kMaxLevel]));
+    s.sigma_r_next = static_cast<float>(block_deviation(freqs[n], freqs[kMaxLevel]));
+    for (int k = 0; k < kNumAlphas; ++k) {
+      s.sigma_r_q[k] =
+          static_cast<float>(quantized_block_deviation(freqs[l], freqs[kMaxLevel], grid[k]));
+      s.sigma_r_next_q[k] =
+          static_cast<float>(quantized_block_deviation(freqs[n], freqs[kMaxLevel], grid[k]));
+    }
+  }
+  return out;
+}
 
 TrainingSet::TrainingSet(size_t max_per_level, uint64_t seed)
     : max_per_level_(max_per_level), rng_(seed) {}

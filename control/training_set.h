@@ -36,6 +36,15 @@ struct BlockSample {
   std::array<float, kNumAlphas> sigma_r_next_q{};  // quantized at alpha_k, level + 1
 };
 
+// The 8 samples of one block from its weighted frequencies at every level
+// (freqs[l] points at 64 floats, 0 beyond level l's count), following the
+// conventions above; quantized targets use quantized_block_deviation()
+// (round half away from zero).  A trainer whose codec quantizes otherwise
+// fills the quantized targets itself.  Throws std::invalid_argument for a
+// null pointer.
+std::array<BlockSample, kNumLevels> block_samples(
+    const std::array<const float*, kNumLevels>& freqs);
+
 // Fit quality of one target at one level, on the training samples.
 struct TargetStats {
   double r2 = 1.0;        // 1 - SS_res / SS_tot (1 when the target is constant and met)

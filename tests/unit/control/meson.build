@@ -1,6 +1,7 @@
 # Unit tests of control/ (docs/control.md).
 control_tests = {
   'control_error_model' : 'test_error_model.cpp',
+  'control_block_sigmas' : 'test_block_sigmas.cpp',
   'control_sampling' : 'test_sampling_control.cpp',
   'control_compression' : 'test_compression_control.cpp',
   'control_bandwidth' : 'test_bandwidth_estimator.cpp',

@@ -1,0 +1,107 @@
+// SigmaTracker (the encoder's per-block sigmas) and block_samples (the
+// trainer's), which must agree on the conventions.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "codec/block_levels.h"
+#include "control/block_deviation.h"
+#include "control/sigma_tracker.h"
+#include "control/training_set.h"
+
+using namespace balance;
+
+namespace {
+// Weighted frequencies of one block at each level: the reference with the
+// frequencies a level lacks zeroed, plus an undersampling error that halves
+// per level.
+std::vector<std::array<float, 64>> block_levels(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> g(0.0f, 10.0f);
+  std::array<float, 64> ref;
+  for (auto& f : ref) f = g(rng);
+  std::vector<std::array<float, 64>> out(kNumLevels);
+  for (int l = 0; l < kNumLevels; ++l) {
+    const int n = level_sample_count(l);
+    for (int k = 0; k < 64; ++k) {
+      out[l][k] = k < n ? ref[k] + (l < kMaxLevel ? g(rng) * std::ldexp(1.0f, -l) : 0.0f) : 0.0f;
+    }
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SigmaTracker, FollowsTheLevelsOfEachBlock) {
+  const auto f = block_levels(3);
+  SigmaTracker t;
+  t.reset(3);
+  BlockView v = t.view();
+  ASSERT_EQ(v.count, 3u);
+  EXPECT_EQ(v.levels[1], 0);
+  EXPECT_EQ(v.sigma_l[1], 0.0f);
+
+  const float zero[64] = {};
+  ASSERT_TRUE(t.update(1, 0, f[0].data()));
+  v = t.view();
+  EXPECT_FLOAT_EQ(v.sigma_l[1], static_cast<float>(block_deviation(f[0].data(), zero)));
+  EXPECT_EQ(v.sigma_lm1[1], 0.0f);
+  for (int l = 1; l < kNumLevels; ++l) {
+    const float before = t.view().sigma_l[1];
+    ASSERT_TRUE(t.update(1, l, f[l].data()));
+    v = t.view();
+    EXPECT_EQ(v.levels[1], l);
+    EXPECT_FLOAT_EQ(v.sigma_l[1],
+                    static_cast<float>(block_deviation(f[l].data(), f[l - 1].data())));
+    EXPECT_EQ(v.sigma_lm1[1], before);
+  }
+  // Other blocks untouched; bad updates rejected without changes.
+  EXPECT_EQ(v.levels[0], 0);
+  EXPECT_EQ(v.sigma_l[2], 0.0f);
+  const float s = v.sigma_l[1];
+  EXPECT_FALSE(t.update(1, 7, f[7].data()));  // not above the current level
+  EXPECT_FALSE(t.update(3, 0, f[0].data()));  // no such block
+  EXPECT_FALSE(t.update(0, 8, f[0].data()));
+  EXPECT_FALSE(t.update(0, -1, f[0].data()));
+  EXPECT_FALSE(t.update(0, 0, nullptr));
+  EXPECT_EQ(t.view().sigma_l[1], s);
+  // Non-finite frequencies count as zero.
+  float bad[64];
+  for (auto& x : bad) x = std::nanf("");
+  ASSERT_TRUE(t.update(2, 0, bad));
+  EXPECT_EQ(t.view().sigma_l[2], 0.0f);
+  t.reset(0);
+  EXPECT_EQ(t.view().count, 0u);
+}
+
+TEST(BlockSamples, AgreeWithTheTrackerAndTheConventions) {
+  const auto f = block_levels(5);
+  std::array<const float*, kNumLevels> p;
+  for (int l = 0; l < kNumLevels; ++l) p[l] = f[l].data();
+  const auto samples = block_samples(p);
+  SigmaTracker t;
+  t.reset(1);
+  for (int l = 0; l < kNumLevels; ++l) {
+    t.update(0, l, p[l]);
+    const BlockSample& s = samples[l];
+    EXPECT_EQ(s.level, l);
+    EXPECT_FLOAT_EQ(s.sigma_l, t.view().sigma_l[0]) << l;
+    EXPECT_FLOAT_EQ(s.sigma_lm1, t.view().sigma_lm1[0]) << l;
+    if (l < kMaxLevel) {
+      EXPECT_FLOAT_EQ(s.sigma_r_next, samples[l + 1].sigma_r) << l;
+      EXPECT_FLOAT_EQ(s.sigma_r_next_q[4], samples[l + 1].sigma_r_q[4]) << l;
+    }
+  }
+  EXPECT_EQ(samples[kMaxLevel].sigma_r, 0.0f);
+  EXPECT_EQ(samples[kMaxLevel].sigma_r_next, 0.0f);
+  // At level 7 only quantization is left: from ~alpha / sqrt(12) up.
+  EXPECT_LT(samples[kMaxLevel].sigma_r_q[0], 0.01f);
+  EXPECT_GT(samples[kMaxLevel].sigma_r_q[kNumAlphas - 1], 1.0f);
+  EXPECT_GT(samples[0].sigma_r, samples[5].sigma_r);
+  TrainingSet set;
+  for (const auto& s : samples) EXPECT_NO_THROW(set.add(s));
+  p[3] = nullptr;
+  EXPECT_THROW(block_samples(p), std::invalid_argument);
+}
