@@ -8,38 +8,58 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 namespace balance {
 
 class BitWriter {
  public:
-  explicit BitWriter(std::vector<uint8_t> &out) : out_(out) {}
+  // Appends to `out`; call flush() once at the end (it also trims `out`).
+  explicit BitWriter(std::vector<uint8_t> &out) : out_(out), pos_(out.size()) { out_.resize(pos_ + 4096); }
 
   // n <= 32 bits of `bits` (the low ones).
   void put(uint32_t bits, int n) {
-    acc_ = (acc_ << n) | (bits & ((n == 32) ? 0xFFFFFFFFu : ((1u << n) - 1u)));
+    acc_ = (acc_ << n) | (bits & (n == 32 ? 0xFFFFFFFFu : ((1u << n) - 1u)));
     fill_ += n;
-    while (fill_ >= 8) {
-      fill_ -= 8;
-      out_.push_back(static_cast<uint8_t>(acc_ >> fill_));
+    if (fill_ >= 32) {
+      fill_ -= 32;
+      const uint32_t w = static_cast<uint32_t>(acc_ >> fill_);
+      if (pos_ + 4 > out_.size()) out_.resize(2 * out_.size());
+      uint8_t *p = out_.data() + pos_;
+      p[0] = static_cast<uint8_t>(w >> 24);
+      p[1] = static_cast<uint8_t>(w >> 16);
+      p[2] = static_cast<uint8_t>(w >> 8);
+      p[3] = static_cast<uint8_t>(w);
+      pos_ += 4;
     }
   }
   void put_ue(uint32_t v) {
     const uint32_t x = v + 1;
     const int len = 32 - __builtin_clz(x);
-    if (len > 1) put(0, len - 1);
-    put(x, len);
+    if (len <= 16) {
+      put(x, 2 * len - 1);  // the len - 1 leading zeros are x's own high bits
+    } else {
+      put(0, len - 1);
+      put(x, len);
+    }
   }
   // Sign-folded: 0, 1, -1, 2, -2, ... -> 0, 1, 2, 3, 4, ...
   void put_se(int32_t v) { put_ue(v > 0 ? 2u * static_cast<uint32_t>(v) - 1u : 2u * static_cast<uint32_t>(-v)); }
-  // Pads the last byte with one bits.
+  // Writes the pending bits, the last byte padded with one bits.
   void flush() {
-    if (fill_ > 0) put(0xFF, 8 - fill_);
+    if (fill_ % 8) put(0xFF, 8 - fill_ % 8);
+    out_.resize(pos_ + static_cast<size_t>(fill_ / 8));
+    for (int i = 0; fill_ > 0; ++i) {
+      fill_ -= 8;
+      out_[pos_ + i] = static_cast<uint8_t>(acc_ >> fill_);
+    }
+    pos_ = out_.size();
   }
 
  private:
   std::vector<uint8_t> &out_;
+  size_t pos_;
   uint64_t acc_ = 0;
   int fill_ = 0;
 };
@@ -76,6 +96,19 @@ class BitReader {
 
  private:
   void refill() {
+    if (fill_ > 56) return;
+    if (pos_ + 8 <= size_) {
+      // Whole-word refill: bits past the bytes counted are the stream's next
+      // bits, so OR-ing them in again on the next refill changes nothing.
+      uint64_t word;
+      std::memcpy(&word, data_ + pos_, 8);
+      word = __builtin_bswap64(word);
+      acc_ |= word >> fill_;
+      const int bytes = (63 - fill_) >> 3;
+      pos_ += static_cast<size_t>(bytes);
+      fill_ += 8 * bytes;
+      return;
+    }
     while (fill_ <= 56) {
       const uint64_t byte = pos_ < size_ ? data_[pos_] : 0u;
       ++pos_;

@@ -80,30 +80,36 @@ FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, siz
       const bool residual = same_alpha && ref_levels_[b] == level;
       for (int c = 0; c < 3; ++c) {
         int16_t *Q = &ref_coef_[(b * 3 + c) * 64];
-        int32_t v[64];
-        if (!decode_values(reader, v, n))
-          throw BitstreamError("corrupt coefficient data in block " + std::to_string(b));
+        // Natural-order values: the reference plus the residual, or the intra
+        // values (DC still relative to the previous intra block).
+        int32_t nat[64];
         if (residual) {
-          for (int k = 0; k < n; ++k) v[k] += Q[freq[k]];
+          for (int k = 0; k < 64; ++k) nat[k] = Q[k];
         } else {
-          v[0] += pred[c];
-          pred[c] = v[0];
-          std::fill(Q, Q + 64, 0);
+          for (int k = 0; k < 64; ++k) nat[k] = 0;
         }
-        bool ac = false;
-        for (int k = 0; k < n; ++k) {
-          if (v[k] < -32767 || v[k] > 32767) throw BitstreamError("coefficient out of range");
-          Q[freq[k]] = static_cast<int16_t>(v[k]);
-          ac |= k > 0 && v[k] != 0;
+        if (!decode_values(reader, nat, freq, n, residual))
+          throw BitstreamError("corrupt coefficient data in block " + std::to_string(b));
+        if (!residual) {
+          nat[0] += pred[c];
+          pred[c] = nat[0];
         }
+        int32_t lo = 0, hi = 0, ac = 0;
+        for (int k = 0; k < 64; ++k) {
+          lo = std::min(lo, nat[k]);
+          hi = std::max(hi, nat[k]);
+        }
+        if (lo < -32767 || hi > 32767) throw BitstreamError("coefficient out of range");
+        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(nat[k]);
+        for (int k = 1; k < 64; ++k) ac |= nat[k];
         float *dst = planes[c] + bxi * 8;
-        if (!ac) {  // flat block: the IDCT of a lone DC is its value / 8
-          const float value = Q[0] * mult[c][0];
+        if (ac == 0) {  // flat block: the IDCT of a lone DC is its value / 8
+          const float value = static_cast<float>(nat[0]) * mult[c][0];
           for (int y = 0; y < 8; ++y) std::fill(dst + y * pw, dst + y * pw + 8, value);
           continue;
         }
-        float blk[64];
-        for (int k = 0; k < 64; ++k) blk[k] = Q[k] * mult[c][k];
+        alignas(32) float blk[64];
+        for (int k = 0; k < 64; ++k) blk[k] = static_cast<float>(nat[k]) * mult[c][k];
         inverse_aan(blk);
         for (int y = 0; y < 8; ++y) std::copy(blk + 8 * y, blk + 8 * y + 8, dst + y * pw);
       }

@@ -8,6 +8,10 @@
 #include <stdexcept>
 #include <string>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 #include "codec/bit_io.h"
 #include "codec/block_levels.h"
 #include "codec/coefficient_coding.h"
@@ -28,6 +32,26 @@ const std::array<float, 64> &aan_descale() {
   }();
   return d;
 }
+// q_k = round(F_k * inv_k), half away from zero, clamped to +-32767.
+inline void quantize(const float *F, const float *inv, int32_t *q) {
+#ifdef __SSE2__
+  const __m128 sign = _mm_set1_ps(-0.0f), half = _mm_set1_ps(0.5f);
+  const __m128 lo = _mm_set1_ps(-32767.0f), hi = _mm_set1_ps(32767.0f);
+  for (int k = 0; k < 64; k += 4) {
+    const __m128 x = _mm_mul_ps(_mm_loadu_ps(F + k), _mm_loadu_ps(inv + k));
+    const __m128 r = _mm_add_ps(x, _mm_or_ps(_mm_and_ps(x, sign), half));
+    const __m128 c = _mm_min_ps(_mm_max_ps(r, lo), hi);
+    _mm_storeu_si128(reinterpret_cast<__m128i *>(q + k), _mm_cvttps_epi32(c));
+  }
+#else
+  for (int k = 0; k < 64; ++k) {
+    const float x = F[k] * inv[k];
+    const float r = x + (x >= 0.0f ? 0.5f : -0.5f);
+    q[k] = static_cast<int32_t>(std::min(std::max(r, -32767.0f), 32767.0f));
+  }
+#endif
+}
+
 }  // namespace
 
 Encoder::Encoder(int width, int height) : width_(width), height_(height) {
@@ -106,10 +130,11 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
   const size_t n_blocks = block_count();
 
   raw_.clear();
-  raw_.reserve(n_blocks * 64);
   raw_.insert(raw_.end(), levels_.begin(), levels_.end());
   BitWriter w(raw_);
-  if (ref_out) ref_out->assign(n_blocks * 3 * 64, 0);
+  // Every block writes all 64 entries of its reference (zeros where its level
+  // has no frequency), so the storage needs no clearing.
+  if (ref_out) ref_out->resize(n_blocks * 3 * 64);
   int32_t pred[3] = {0, 0, 0};
   for (size_t b = 0; b < n_blocks; ++b) {
     const int level = levels_[b];
@@ -118,16 +143,21 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
     const bool residual = same_alpha && ref_levels_[b] == level;
     for (int c = 0; c < 3; ++c) {
       const float *F = &coef_[(b * 3 + c) * 64];
-      const int16_t *R = residual ? &ref_coef_[(b * 3 + c) * 64] : nullptr;
-      int16_t *Q = ref_out ? &(*ref_out)[(b * 3 + c) * 64] : nullptr;
-      int32_t v[64] = {};
-      for (int k = 0; k < n; ++k) {
-        const int idx = freq[k];
-        const long q = std::clamp(std::lrint(F[idx] * inv[c][idx]), -32767l, 32767l);
-        if (Q) Q[idx] = static_cast<int16_t>(q);
-        v[k] = static_cast<int32_t>(R ? q - R[idx] : q);
+      const float *iq = inv[c];
+      // Quantize all 64 (missing frequencies are 0 and stay 0).
+      alignas(16) int32_t q[64];
+      quantize(F, iq, q);
+      if (ref_out) {
+        int16_t *Q = &(*ref_out)[(b * 3 + c) * 64];
+        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(q[k]);
       }
-      if (!residual) {
+      int32_t v[64];
+      if (n < 1) __builtin_unreachable();  // every level has samples; tells the compiler v[0] is set
+      if (residual) {
+        const int16_t *R = &ref_coef_[(b * 3 + c) * 64];
+        for (int k = 0; k < n; ++k) v[k] = q[freq[k]] - R[freq[k]];
+      } else {
+        for (int k = 0; k < n; ++k) v[k] = q[freq[k]];
         const int32_t dc = v[0];
         v[0] = dc - pred[c];
         pred[c] = dc;

@@ -13,6 +13,6 @@ codec_sources = files(
 )
 codec_lib = static_library('balancecodec', codec_sources,
   include_directories : top_inc, dependencies : [eigen_dep, lz4_dep],
-  override_options : ['b_lundef=false'], pic : true)
+  override_options : ['b_lundef=false', 'optimization=3'], pic : true)
 codec_dep = declare_dependency(link_with : codec_lib, include_directories : top_inc,
   dependencies : [eigen_dep, lz4_dep])
