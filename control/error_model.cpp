@@ -125,9 +125,9 @@ double ErrorModel::sigma_r_next_quantized(int level, double sl, double slm1, dou
 ErrorModel ErrorModel::heuristic() {
   // Inputs normalized over [0, 255]: x = 127.5 + 127.5 u, so a x = a 127.5 + a 127.5 u.
   constexpr double mid = 127.5, half = 127.5;
-  auto linear = [&](double a) {
+  auto linear = [&](double a, double constant = 0.0) {
     CubicFit f;
-    f.coef[0] = a * mid;
+    f.coef[0] = a * mid + constant;
     f.coef[1] = a * half;
     return f;
   };
@@ -142,8 +142,11 @@ ErrorModel ErrorModel::heuristic() {
     m.current = linear(cur);
     m.next = linear(nxt);
     for (int k = 0; k < kNumAlphas; ++k) {
-      m.q_current[k] = linear(cur + 0.05 * grid[k]);
-      m.q_next[k] = linear(nxt + 0.05 * grid[k]);
+      // A uniform quantizer's error is alpha / sqrt(12) per coefficient it
+      // does not zero; assume a quarter of the 64 survive.
+      const double q = 0.25 * grid[k] / std::sqrt(12.0);
+      m.q_current[k] = linear(cur, q);
+      m.q_next[k] = linear(nxt, q);
     }
   }
   return model;

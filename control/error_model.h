@@ -65,7 +65,8 @@ class ErrorModel {
 
   // An untrained stand-in for use before a trained model exists: sigma_r =
   // sigma_l (geometric decay with ratio 1/2 per level), sigma_r-> =
-  // sigma_r / 2, quantization adds 0.05 alpha sigma_l; 0 at level 7.
+  // sigma_r / 2 (0 at level 7), quantization adds 0.25 alpha / sqrt(12) (a
+  // uniform quantizer's error on a quarter of the 64 frequencies).
   static ErrorModel heuristic();
 
   double sigma_r(int level, double sigma_l, double sigma_lm1) const;

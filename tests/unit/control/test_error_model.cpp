@@ -213,7 +213,7 @@ TEST(ErrorModel, HeuristicStandIn) {
   const ErrorModel h = ErrorModel::heuristic();
   EXPECT_NEAR(h.sigma_r(2, 10, 20), 10.0, 1e-9);
   EXPECT_NEAR(h.sigma_r_next(2, 10, 20), 5.0, 1e-9);
-  EXPECT_NEAR(h.sigma_r_quantized(2, 10, 20, 1.0), 10.0 + 0.5, 0.02);
+  EXPECT_NEAR(h.sigma_r_quantized(2, 10, 20, 1.0), 10.0 + 0.25 / std::sqrt(12.0), 0.01);
   EXPECT_EQ(h.sigma_r(7, 10, 20), 0.0);
   EXPECT_GT(h.sigma_r_quantized(7, 10, 20, 10.0), 0.0);
 }

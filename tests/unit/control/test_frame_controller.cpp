@@ -356,3 +356,24 @@ TEST(FrameController, PredictedErrorRankingBeatsLevelOnly) {
   std::printf("true error: s(sigma_r) %.4f, s(l_max - l) %.4f\n", ea, eb);
   EXPECT_LT(ea, eb);
 }
+
+TEST(FrameController, UntrainedHeuristicModelStillMeetsTheLatency) {
+  for (double bw : {2e6, 16e6, 64e6}) {
+    FrameController ctl(ErrorModel::heuristic(), config());
+    BandwidthEstimator est;
+    Link link;
+    link.bandwidth_Bps = bw;
+    double t = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const FrameResult f = run_frame(ctl, est, scene(), t, link);
+      t = f.end_s;
+      expect_sane(f, "heuristic");
+      EXPECT_LE(f.latency_s, kTarget) << bw << " frame " << i;
+      if (i == 3) {
+        std::printf("heuristic model, %.0f MB/s: alpha %.3f, error %.3f, %zu iterations, %s\n",
+                    bw / 1e6, f.alpha, f.true_error, f.decisions.size(),
+                    stop_reason_name(f.decisions.back().reason));
+      }
+    }
+  }
+}
