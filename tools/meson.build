@@ -7,4 +7,3 @@ png_write_dep = declare_dependency(link_with : png_write_lib, include_directorie
 subdir('level-patterns')
 subdir('render-bench')
 subdir('codec-bench')
-subdir('codec-bench')
