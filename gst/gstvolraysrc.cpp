@@ -277,8 +277,8 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
           -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
   g_object_class_install_property(gobject_class, PROP_TRANSFER_FUNCTION,
       g_param_spec_string("transfer-function", "Transfer function",
-          "A preset name (grayscale, bone, fire, cool-warm, supernova, ct-soft), a control "
-          "point file, or auto",
+          "A preset name (grayscale, bone, fire, cool-warm, supernova, iso, interface, ct-soft), "
+          "a control point file, or auto (chosen by dataset)",
           DEFAULT_TRANSFER_FUNCTION, live));
   g_object_class_install_property(gobject_class, PROP_SHADING,
       g_param_spec_boolean("shading", "Shading",
@@ -535,7 +535,8 @@ static const Volume &volume_for_step(VolraySrcPrivate *priv, const Settings &s, 
 static std::string auto_tf_name(const Settings &s) {
   if (!s.location.empty()) return "ct-soft";
   if (s.dataset == "supernova") return "supernova";
-  if (s.dataset == "rayleigh-taylor") return "cool-warm";
+  if (s.dataset == "rayleigh-taylor") return "interface";
+  if (s.dataset == "marschner-lobb") return "iso";
   return "fire";
 }
 

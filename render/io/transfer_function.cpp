@@ -70,6 +70,22 @@ const std::vector<Preset>& presets() {
         {0.8f, {1, 0.85f, 0.4f, 0.3f}},
         {1.0f, {1, 1, 1, 0.6f}}}},
       // Soft tissue as a faint band, bone opaque above it.
+      // A thin shell around the middle value: an isosurface look (Marschner-Lobb).
+      {"iso",
+       {{0.0f, {0.2f, 0.4f, 0.9f, 0}},
+        {0.44f, {0.2f, 0.5f, 0.9f, 0}},
+        {0.5f, {0.95f, 0.8f, 0.5f, 0.85f}},
+        {0.56f, {0.9f, 0.4f, 0.2f, 0}},
+        {1.0f, {0.9f, 0.3f, 0.1f, 0}}}},
+      // Pure phases transparent, the mixed layer between them visible (Rayleigh-Taylor).
+      {"interface",
+       {{0.0f, {0.23f, 0.3f, 0.75f, 0}},
+        {0.15f, {0.23f, 0.3f, 0.75f, 0}},
+        {0.35f, {0.55f, 0.69f, 1.0f, 0.2f}},
+        {0.5f, {0.87f, 0.87f, 0.87f, 0.5f}},
+        {0.65f, {0.96f, 0.6f, 0.49f, 0.2f}},
+        {0.85f, {0.71f, 0.02f, 0.15f, 0}},
+        {1.0f, {0.71f, 0.02f, 0.15f, 0}}}},
       {"ct-soft",
        {{0.0f, {0, 0, 0, 0}},
         {0.2f, {0, 0, 0, 0}},

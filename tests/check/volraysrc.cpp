@@ -404,8 +404,7 @@ GST_END_TEST;
 
 GST_START_TEST(test_real_volume) {
   const gchar *cache = g_getenv("BALANCE_TEST_CACHE");
-  const gchar *data = g_getenv("BALANCE_TEST_DATA");
-  std::string nhdr = std::string(data ? data : "") + "/brainsmall.nhdr";
+  std::string nhdr = std::string(cache ? cache : "") + "/brainsmall.nhdr";  // beside the .den
   std::string den = std::string(cache ? cache : "") + "/brainsmall.den";
   if (!cache || !g_file_test(den.c_str(), G_FILE_TEST_EXISTS) || !g_file_test(nhdr.c_str(), G_FILE_TEST_EXISTS)) {
     GST_WARNING("brainsmall not fetched (tests/data/fetch.sh): skipped");

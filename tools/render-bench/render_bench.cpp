@@ -6,7 +6,8 @@
 //     box, and ray steps 1, 0.5 and 0.25 voxel, as ratios to the plain render;
 //   - per level l = 0..7: the cumulative render time of uniform refinement to l
 //     and the PSNR of the level-l image against the level-7 reference.
-// Times are medians of --repeat runs (default 3).  Markdown on stdout.
+// Times are medians of --repeat runs (default 5), the variants measured
+// round-robin so that machine noise hits them alike.  Markdown on stdout.
 //
 //   render-bench [--sizes 128x96,256x192] [--datasets a,b] [--volume-size 64]
 //                [--repeat 3] [--device -1]
@@ -56,7 +57,8 @@ double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
 
 std::string tf_for(const std::string &dataset) {
   if (dataset == "supernova") return "supernova";
-  if (dataset == "rayleigh-taylor") return "cool-warm";
+  if (dataset == "rayleigh-taylor") return "interface";
+  if (dataset == "marschner-lobb") return "iso";
   return "fire";
 }
 
@@ -81,7 +83,7 @@ Timing direct(ProgressiveRenderer &r, const Scene &scene) {
 
 int main(int argc, char **argv) {
   std::string sizes = "128x96,256x192", datasets = "marschner-lobb,supernova,rayleigh-taylor";
-  int volume_size = 64, repeat = 3, device = -1;
+  int volume_size = 64, repeat = 5, device = -1;
   for (int i = 1; i < argc; ++i) {
     auto next = [&](const char *name) -> std::string {
       if (i + 1 >= argc) {
@@ -132,19 +134,20 @@ int main(int argc, char **argv) {
         s = base; s.step_voxels = 1.0; variants.push_back({"step 1.0", s});
         s = base; s.step_voxels = 0.25; variants.push_back({"step 0.25", s});
         std::printf("| variant | render ms | ratio | Msamples/s | Mrays/s |\n|---|---|---|---|---|\n");
-        double plain = 0;
-        for (const Variant &v : variants) {
-          direct(r, v.scene);  // compiles the variant, warms caches
-          std::vector<double> t;
-          Timing last;
-          for (int k = 0; k < repeat; ++k) {
-            last = direct(r, v.scene);
-            t.push_back(last.seconds);
+        // Round-robin over the variants, so machine noise hits them alike.
+        std::vector<std::vector<double>> t(variants.size());
+        std::vector<Timing> last(variants.size());
+        for (const Variant &v : variants) direct(r, v.scene);  // compile, warm caches
+        for (int k = 0; k < repeat; ++k)
+          for (size_t i = 0; i < variants.size(); ++i) {
+            last[i] = direct(r, variants[i].scene);
+            t[i].push_back(last[i].seconds);
           }
-          const double m = median(t);
-          if (plain == 0) plain = m;
-          std::printf("| %s | %.1f | %.2f | %.1f | %.2f |\n", v.name, 1e3 * m, m / plain,
-                      last.samples / m / 1e6, last.rays / m / 1e6);
+        const double plain = median(t[0]);
+        for (size_t i = 0; i < variants.size(); ++i) {
+          const double m = median(t[i]);
+          std::printf("| %s | %.1f | %.2f | %.1f | %.2f |\n", variants[i].name, 1e3 * m, m / plain,
+                      last[i].samples / m / 1e6, last[i].rays / m / 1e6);
         }
         // Levels.
         std::vector<uint8_t> ref(size_t(w) * h * 4), img(ref.size());
