@@ -16,6 +16,9 @@ typedef struct _GstVolrayMeta {
   guint64 request_id;  // frame request this buffer belongs to (newest wins)
   guint iteration;     // 0-based refinement iteration within the request
   gboolean final;      // TRUE when no further iteration of this request follows
+  // Sequence number of the newest remote frame request (back channel) this frame
+  // answers, 0 when none: lets a client measure request-to-display latency.
+  guint64 client_request;
 
   guint blocks_x, blocks_y;  // ceil(width / 8), ceil(height / 8)
   guint8 *levels;            // blocks_x * blocks_y levels 0..7, row-major, owned
