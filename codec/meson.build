@@ -13,6 +13,9 @@ codec_sources = files(
 )
 codec_lib = static_library('balancecodec', codec_sources,
   include_directories : top_inc, dependencies : [eigen_dep, lz4_dep],
-  override_options : ['b_lundef=false', 'optimization=3'], pic : true)
+  override_options : ['b_lundef=false', 'optimization=3'], pic : true,
+  # Hidden: the plugin and test programs each link a copy; hidden symbols keep
+  # the copies private to each module (no ODR clash between them).
+  gnu_symbol_visibility : 'hidden')
 codec_dep = declare_dependency(link_with : codec_lib, include_directories : top_inc,
   dependencies : [eigen_dep, lz4_dep])

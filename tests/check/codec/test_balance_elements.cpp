@@ -4,7 +4,6 @@
 // version, caps changes mid-stream).
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
-#include <gmodule.h>
 #include <gst/video/video.h>
 
 #include "codec/decoder.h"
@@ -111,26 +110,10 @@ GST_START_TEST(test_enc_force_key_unit) {
 }
 GST_END_TEST;
 
-// The meta's registration code is linked into the plugin and (through
-// gstbalance_common) into this test; two copies registering the same GType
-// names is a critical.  Until gstvolraymeta.cpp tolerates that, the test adds
-// the meta through the plugin's own copy of gst_buffer_add_volray_meta.
-typedef GstVolrayMeta *(*AddVolrayMeta)(GstBuffer *, guint, guint);
-static AddVolrayMeta plugin_add_volray_meta() {
-  GstPlugin *plugin = gst_registry_find_plugin(gst_registry_get(), "balance");
-  fail_unless(plugin != nullptr);
-  GModule *module = g_module_open(gst_plugin_get_filename(plugin), G_MODULE_BIND_LAZY);
-  gst_object_unref(plugin);
-  fail_unless(module != nullptr);
-  gpointer fn = nullptr;
-  fail_unless(g_module_symbol(module, "gst_buffer_add_volray_meta", &fn));
-  return reinterpret_cast<AddVolrayMeta>(fn);  // the module stays open: the meta lives in it
-}
-
 GST_START_TEST(test_enc_uses_volray_meta) {
   GstHarness *h = new_encoder();
   GstBuffer *in = frame(0);
-  GstVolrayMeta *meta = plugin_add_volray_meta()(in, (W + 7) / 8, (H + 7) / 8);
+  GstVolrayMeta *meta = gst_buffer_add_volray_meta(in, (W + 7) / 8, (H + 7) / 8);
   for (guint i = 0; i < meta->blocks_x * meta->blocks_y; ++i) meta->levels[i] = static_cast<guint8>(i % 5);
   gst_harness_push(h, in);
   GstBuffer *coarse = gst_harness_pull(h);
