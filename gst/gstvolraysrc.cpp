@@ -22,6 +22,7 @@
 #include "gst/gstbalanceelements.h"
 #include "gst/gstvolraymeta.h"
 #include "gst/steering.h"
+#include "gst/volray_request_receiver.h"
 #include "render/egl_context.h"
 #include "render/io/camera_path.h"
 #include "render/io/datasets.h"
@@ -65,6 +66,11 @@ enum {
   PROP_EGL_DEVICE,
   PROP_BACKGROUND,
   PROP_REQUEST_ID,
+  // Remote frame requests (back channel, see "remote frame requests" below).
+  PROP_REQUEST_PORT,
+  PROP_REQUEST_ADDRESS,
+  PROP_REQUEST_PROTOCOL,
+  PROP_REQUEST_STATS,
 };
 
 #define DEFAULT_LOCATION nullptr
@@ -90,6 +96,10 @@ enum {
 #define DEFAULT_BACKGROUND 0x000000
 #define DEFAULT_WIDTH 640
 #define DEFAULT_HEIGHT 360
+enum { GST_VOLRAY_REQUEST_UDP, GST_VOLRAY_REQUEST_TCP };  // request-protocol
+#define DEFAULT_REQUEST_PORT 0
+#define DEFAULT_REQUEST_ADDRESS "0.0.0.0"
+#define DEFAULT_REQUEST_PROTOCOL GST_VOLRAY_REQUEST_UDP
 
 namespace {
 
@@ -185,7 +195,26 @@ struct VolraySrcPrivate {
 
   bool dragging = false;
   double drag_x = 0, drag_y = 0;
+
+  // Remote frame requests: settings (under lock), the receiver (start/stop), the
+  // tag of the newest applied request (under lock) and of the frame being shown.
+  guint request_port = DEFAULT_REQUEST_PORT;
+  std::string request_address = DEFAULT_REQUEST_ADDRESS;
+  gint request_protocol = DEFAULT_REQUEST_PROTOCOL;
+  std::unique_ptr<RequestReceiver> receiver;
+  guint64 remote_tag = 0;
+  guint64 frame_remote_tag = 0;
 };
+
+static GType gst_volray_request_protocol_get_type(void) {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {GST_VOLRAY_REQUEST_UDP, "One request per UDP datagram", "udp"},
+      {GST_VOLRAY_REQUEST_TCP, "Requests back to back on TCP connections", "tcp"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstVolrayRequestProtocol", values));
+  return type;
+}
 
 struct _GstVolraySrc {
   GstPushSrc parent;
@@ -218,6 +247,7 @@ static gboolean gst_volray_src_unlock(GstBaseSrc *bsrc);
 static gboolean gst_volray_src_unlock_stop(GstBaseSrc *bsrc);
 static gboolean gst_volray_src_is_seekable(GstBaseSrc *) { return FALSE; }
 static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **buf);
+static GstStructure *remote_stats(VolraySrcPrivate *priv);
 
 static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
@@ -331,6 +361,21 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
       "Serial of the newest frame request (read-only)", 0, G_MAXUINT64, 1,
       static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS));
   g_object_class_install_property(gobject_class, PROP_REQUEST_ID, request_id_pspec);
+  g_object_class_install_property(gobject_class, PROP_REQUEST_PORT,
+      g_param_spec_uint("request-port", "Request port",
+          "Port on which to receive frame requests from remote clients (volraynav); 0: off",
+          0, 65535, DEFAULT_REQUEST_PORT, ready));
+  g_object_class_install_property(gobject_class, PROP_REQUEST_ADDRESS,
+      g_param_spec_string("request-address", "Request address",
+          "Local address to receive frame requests on", DEFAULT_REQUEST_ADDRESS, ready));
+  g_object_class_install_property(gobject_class, PROP_REQUEST_PROTOCOL,
+      g_param_spec_enum("request-protocol", "Request protocol", "Transport of the frame requests",
+          gst_volray_request_protocol_get_type(), DEFAULT_REQUEST_PROTOCOL, ready));
+  g_object_class_install_property(gobject_class, PROP_REQUEST_STATS,
+      g_param_spec_boxed("request-stats", "Request statistics",
+          "Frame requests accepted and dropped (malformed, replayed, rejected), TCP connections, "
+          "the bound port and the newest applied request tag",
+          GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
   gst_element_class_set_static_metadata(element_class, "Progressive volume raycaster",
       "Source/Video", "Renders a volume progressively with GLSL raycasting (headless EGL)",
@@ -458,6 +503,14 @@ static void gst_volray_src_set_property(GObject *object, guint prop_id, const GV
         break;
       case PROP_EGL_DEVICE: s.egl_device = g_value_get_int(value); break;
       case PROP_BACKGROUND: s.background = g_value_get_uint(value); break;
+      case PROP_REQUEST_PORT: priv->request_port = g_value_get_uint(value); changed = false; break;
+      case PROP_REQUEST_ADDRESS: {
+        const gchar *v = g_value_get_string(value);
+        priv->request_address = v ? v : DEFAULT_REQUEST_ADDRESS;
+        changed = false;
+        break;
+      }
+      case PROP_REQUEST_PROTOCOL: priv->request_protocol = g_value_get_enum(value); changed = false; break;
       default:
         changed = false;
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -504,6 +557,10 @@ static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *
     case PROP_EGL_DEVICE: g_value_set_int(value, s.egl_device); break;
     case PROP_BACKGROUND: g_value_set_uint(value, s.background); break;
     case PROP_REQUEST_ID: g_value_set_uint64(value, priv->request_serial); break;
+    case PROP_REQUEST_PORT: g_value_set_uint(value, priv->request_port); break;
+    case PROP_REQUEST_ADDRESS: g_value_set_string(value, priv->request_address.c_str()); break;
+    case PROP_REQUEST_PROTOCOL: g_value_set_enum(value, priv->request_protocol); break;
+    case PROP_REQUEST_STATS: g_value_take_boxed(value, remote_stats(priv)); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
 }
@@ -546,6 +603,88 @@ static TransferFunction resolve_tf(const Settings &s) {
   const auto presets = tf_preset_names();
   if (std::find(presets.begin(), presets.end(), name) != presets.end()) return tf_preset(name);
   return tf_load(name);
+}
+
+// ---- remote frame requests (back channel) --------------------------------
+// A RequestReceiver (gst/volray_request_receiver.h) delivers validated requests
+// from its own thread; each is applied like a property change: the newest wins.
+
+// The stats structure of the request-stats property (called under priv->lock).
+static GstStructure *remote_stats(VolraySrcPrivate *priv) {
+  const RequestReceiverStats st = priv->receiver ? priv->receiver->stats() : RequestReceiverStats();
+  return gst_structure_new("application/x-volray-request-stats",
+      "accepted", G_TYPE_UINT64, st.accepted, "malformed", G_TYPE_UINT64, st.malformed,
+      "replayed", G_TYPE_UINT64, st.replayed, "rejected", G_TYPE_UINT64, st.rejected,
+      "connections", G_TYPE_UINT64, st.connections, "connected", G_TYPE_UINT, st.connected,
+      "port", G_TYPE_UINT, priv->receiver ? guint(priv->receiver->port()) : 0u,
+      "last-request", G_TYPE_UINT64, priv->remote_tag, nullptr);
+}
+
+static bool apply_remote_request(GstVolraySrc *self, const FrameRequest &r) {
+  VolraySrcPrivate *priv = self->priv;
+  if (r.flags & kRequestTransferFunction) {
+    // Only presets: a remote client must not make the server open files.
+    const auto presets = tf_preset_names();
+    if (r.transfer_function != "auto" &&
+        std::find(presets.begin(), presets.end(), r.transfer_function) == presets.end()) {
+      GST_WARNING_OBJECT(self, "dropping frame request %u: unknown transfer function preset \"%s\"",
+                         r.sequence, r.transfer_function.c_str());
+      return false;
+    }
+  }
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    Settings &s = priv->settings;
+    if (r.flags & kRequestCamera) {
+      s.camera.azimuth = r.azimuth;
+      s.camera.elevation = r.elevation;
+      s.camera.distance = r.distance;
+      s.camera.fov = r.fov;
+    }
+    if (r.flags & kRequestTransferFunction) s.transfer_function = r.transfer_function;
+    if (r.flags & kRequestTimestep) s.timestep = r.timestep;
+    priv->remote_tag = request_tag(r.client_id, r.sequence);
+    bump_request(priv);
+  }
+  GST_LOG_OBJECT(self, "applied frame request %u of client %08x", r.sequence, r.client_id);
+  g_object_notify_by_pspec(G_OBJECT(self), request_id_pspec);
+  return true;
+}
+
+static bool remote_start(GstVolraySrc *self) {
+  VolraySrcPrivate *priv = self->priv;
+  guint port;
+  std::string address;
+  RequestProtocol protocol;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    port = priv->request_port;
+    address = priv->request_address;
+    protocol = priv->request_protocol == GST_VOLRAY_REQUEST_TCP ? RequestProtocol::Tcp : RequestProtocol::Udp;
+    priv->remote_tag = priv->frame_remote_tag = 0;
+  }
+  if (port == 0) return true;
+  auto receiver = std::make_unique<RequestReceiver>(
+      G_OBJECT(self), [self](const FrameRequest &r) { return apply_remote_request(self, r); });
+  try {
+    receiver->start(address, static_cast<guint16>(port), protocol);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not receive frame requests."), ("%s", e.what()));
+    return false;
+  }
+  std::lock_guard<std::mutex> guard(priv->lock);
+  priv->receiver = std::move(receiver);
+  return true;
+}
+
+static void remote_stop(GstVolraySrc *self) {
+  VolraySrcPrivate *priv = self->priv;
+  std::unique_ptr<RequestReceiver> receiver;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    receiver = std::move(priv->receiver);
+  }
+  if (receiver) receiver->stop();  // outside the lock: the callback takes it
 }
 
 // ---- start / stop --------------------------------------------------------
@@ -622,12 +761,13 @@ static gboolean gst_volray_src_start(GstBaseSrc *bsrc) {
     return FALSE;
   }
   GST_INFO_OBJECT(self, "rendering with %s", priv->egl->description().c_str());
-  return TRUE;
+  return remote_start(self) ? TRUE : FALSE;
 }
 
 static gboolean gst_volray_src_stop(GstBaseSrc *bsrc) {
   GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
   VolraySrcPrivate *priv = self->priv;
+  remote_stop(self);
   if (priv->egl) {
     try {
       EglContext::ScopedCurrent current(*priv->egl);
@@ -891,6 +1031,7 @@ static GstBuffer *make_output(GstVolraySrc *self, const IterationStats &it, bool
   meta->request_id = priv->frame_request;
   meta->iteration = priv->iteration;
   meta->final = final;
+  meta->client_request = priv->frame_remote_tag;  // the remote request this frame answers
   for (int b = 0; b < grid.block_count(); ++b) meta->levels[b] = static_cast<guint8>(std::max(0, grid.level(b)));
   meta->rays = it.rays;
   meta->samples = it.samples;
@@ -956,11 +1097,12 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
   }
 
   Settings s;
-  guint64 serial;
+  guint64 serial, remote_tag;
   {
     std::lock_guard<std::mutex> guard(priv->lock);
     s = priv->settings;
     serial = priv->request_serial;
+    remote_tag = priv->remote_tag;
   }
   const GstVideoInfo &info = priv->info;
   const GstClockTime dur = frame_duration(info);
@@ -1004,6 +1146,7 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
       priv->frame_scene = scene;
       priv->frame_request++;
       priv->frame_serial = serial;
+      priv->frame_remote_tag = remote_tag;
       priv->iteration = 0;
       priv->frame_done = false;
       priv->frame_valid = false;

@@ -12,6 +12,9 @@ static gboolean plugin_init(GstPlugin *plugin) {
   ret |= GST_ELEMENT_REGISTER(balanceenc, plugin);
   ret |= GST_ELEMENT_REGISTER(balancedec, plugin);
 #endif
+#ifdef HAVE_VOLRAYNAV
+  ret |= GST_ELEMENT_REGISTER(volraynav, plugin);
+#endif
   return ret;
 }
 

@@ -13,3 +13,9 @@ foreach name, src : control_tests
     suite : 'unit', timeout : test_timeout,
     env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / name + '.registry'})
 endforeach
+
+# The remote-session back channel message (remote work; library in gst/meson.build).
+test('control_frame_request',
+  executable('test_control_frame_request', 'test_frame_request.cpp',
+    dependencies : [frame_request_dep, gtest_dep]),
+  suite : 'unit', timeout : test_timeout)
