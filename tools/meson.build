@@ -6,4 +6,5 @@ png_write_dep = declare_dependency(link_with : png_write_lib, include_directorie
 
 subdir('level-patterns')
 subdir('render-bench')
+subdir('train-model')
 subdir('codec-bench')

@@ -1,0 +1,10 @@
+train_model_exe = executable('train-model', 'train_model.cpp',
+  dependencies : [render_dep, codec_dep, control_dep, png_write_dep])
+
+# Smoke test: a tiny training run must produce a model file balanceenc can load.
+if get_option('tests').allowed()
+  test('train_model_smoke', train_model_exe,
+    args : ['--out', meson.current_build_dir() / 'smoke-model.bin', '--size', '48x32',
+            '--volume-size', '16', '--poses', '2'],
+    suite : 'unit', timeout : 120)
+endif
