@@ -7,3 +7,5 @@ test('volraysrc',
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
 subdir('codec')
+
+subdir('remote')
