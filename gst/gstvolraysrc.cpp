@@ -590,11 +590,7 @@ static const Volume &volume_for_step(VolraySrcPrivate *priv, const Settings &s, 
 }
 
 static std::string auto_tf_name(const Settings &s) {
-  if (!s.location.empty()) return "ct-soft";
-  if (s.dataset == "supernova") return "supernova";
-  if (s.dataset == "rayleigh-taylor") return "interface";
-  if (s.dataset == "marschner-lobb") return "iso";
-  return "fire";
+  return s.location.empty() ? dataset_default_tf(s.dataset) : dataset_default_tf("");
 }
 
 static TransferFunction resolve_tf(const Settings &s) {

@@ -235,4 +235,12 @@ Volume make_dataset(const std::string& name, int size) {
   throw VolumeError("unknown dataset '" + name + "'; expected one of " + list);
 }
 
+std::string dataset_default_tf(const std::string& name) {
+  if (name == "supernova") return "supernova";
+  if (name == "rayleigh-taylor") return "interface";
+  if (name == "marschner-lobb") return "iso";
+  if (name == "sphere") return "fire";
+  return "ct-soft";
+}
+
 }  // namespace balance

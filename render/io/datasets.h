@@ -23,4 +23,8 @@ std::vector<std::string> dataset_names();
 // outside [kMinDatasetSize, kMaxDatasetSize].
 Volume make_dataset(const std::string& name, int size);
 
+// The transfer-function preset that shows a dataset well ("ct-soft" for any
+// name that is not a built-in dataset, e.g. a file).
+std::string dataset_default_tf(const std::string& name);
+
 }  // namespace balance

@@ -24,19 +24,11 @@
 #include "render/io/datasets.h"
 #include "render/io/transfer_function.h"
 #include "render/renderer.h"
+#include "tools/common/cli.h"
 
 using namespace balance;
 
 namespace {
-
-std::vector<std::string> split(const std::string &s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, sep))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -53,13 +45,6 @@ double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
     ++n;
   }
   return se == 0 ? INFINITY : 10 * std::log10(255.0 * 255.0 * n / se);
-}
-
-std::string tf_for(const std::string &dataset) {
-  if (dataset == "supernova") return "supernova";
-  if (dataset == "rayleigh-taylor") return "interface";
-  if (dataset == "marschner-lobb") return "iso";
-  return "fire";
 }
 
 struct Timing {
@@ -108,12 +93,12 @@ int main(int argc, char **argv) {
     std::printf("# render-bench\n\nDevice: %s. Volume size %d^3 (dataset edge), median of %d runs.\n\n",
                 egl.description().c_str(), volume_size, repeat);
     ProgressiveRenderer r;
-    for (const std::string &ds : split(datasets, ',')) {
+    for (const std::string &ds : split_list(datasets, ',')) {
       const Volume vol = make_dataset(ds, volume_size);
       r.set_volume(vol);
-      r.set_transfer_function(tf_preset(tf_for(ds)));
-      for (const std::string &sz : split(sizes, ',')) {
-        const auto wh = split(sz, 'x');
+      r.set_transfer_function(tf_preset(dataset_default_tf(ds)));
+      for (const std::string &sz : split_list(sizes, ',')) {
+        const auto wh = split_list(sz, 'x');
         if (wh.size() != 2) throw std::runtime_error("bad size " + sz);
         const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
         r.resize(w, h);

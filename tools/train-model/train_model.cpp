@@ -33,27 +33,12 @@
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
 #include "render/renderer.h"
+#include "tools/common/cli.h"
 #include "tools/common/png_write.h"
 
 using namespace balance;
 
 namespace {
-
-std::vector<std::string> split(const std::string &s, char sep) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, sep))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
-std::string tf_for(const std::string &dataset) {
-  if (dataset == "supernova") return "supernova";
-  if (dataset == "rayleigh-taylor") return "interface";
-  if (dataset == "marschner-lobb") return "iso";
-  return "ct-soft";
-}
 
 // Adds the samples of every block of `images` (one per level 0..7).
 void collect(const std::vector<std::vector<uint8_t>> &images, int w, int h, TrainingSet &set) {
@@ -156,7 +141,7 @@ int main(int argc, char **argv) {
     }
   }
   try {
-    const auto wh = split(size, 'x');
+    const auto wh = split_list(size, 'x');
     if (wh.size() != 2) throw std::runtime_error("--size must be WxH");
     const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
     EglContext egl(device);
@@ -171,11 +156,11 @@ int main(int argc, char **argv) {
     const CameraPath path = CameraPath::from_keys(keys, "training orbit");
 
     std::vector<std::pair<std::string, Volume>> sources;
-    for (const auto &d : split(datasets, ',')) sources.emplace_back(d, make_dataset(d, volume_size));
+    for (const auto &d : split_list(datasets, ',')) sources.emplace_back(d, make_dataset(d, volume_size));
     for (const auto &f : files) sources.emplace_back(f, load_volume(f));
     for (const auto &[name, vol] : sources) {
       r.set_volume(vol);
-      r.set_transfer_function(tf_preset(tf_for(name)));
+      r.set_transfer_function(tf_preset(dataset_default_tf(name)));
       for (int p = 0; p < poses; ++p) {
         const CameraPose pose = path.at(path.duration() * p / std::max(1, poses - 1));
         Scene scene;
