@@ -4,6 +4,10 @@
 #include <cstring>
 #include <vector>
 
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
+
 namespace balance {
 
 namespace {
@@ -28,7 +32,25 @@ void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int heig
     std::memcpy(row.data(), rgba + static_cast<size_t>(src_row) * stride, static_cast<size_t>(width) * 4);
     float *yr = y + r * padded_width, *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
     const uint32_t *px = row.data();
-    for (int x = 0; x < width; ++x) {
+    int x = 0;
+#ifdef __SSE2__
+    // 4 pixels per step: the bytes of each 32-bit pixel masked out as int32 lanes.
+    const __m128i byte = _mm_set1_epi32(0xFF);
+    const __m128 yr_ = _mm_set1_ps(0.299f), yg = _mm_set1_ps(0.587f), yb = _mm_set1_ps(0.114f);
+    const __m128 br = _mm_set1_ps(-0.168736f), bg = _mm_set1_ps(-0.331264f), half = _mm_set1_ps(0.5f);
+    const __m128 cg = _mm_set1_ps(-0.418688f), cb_ = _mm_set1_ps(-0.081312f), shift = _mm_set1_ps(128.0f);
+    for (; x + 4 <= width; x += 4) {
+      const __m128i p = _mm_loadu_si128(reinterpret_cast<const __m128i *>(px + x));
+      const __m128 R = _mm_cvtepi32_ps(_mm_and_si128(p, byte));
+      const __m128 G = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(p, 8), byte));
+      const __m128 B = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(p, 16), byte));
+      // Same operation order as the scalar loop below, so both give the same floats.
+      _mm_storeu_ps(yr + x, _mm_sub_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(yr_, R), _mm_mul_ps(yg, G)), _mm_mul_ps(yb, B)), shift));
+      _mm_storeu_ps(cbr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(br, R), _mm_mul_ps(bg, G)), _mm_mul_ps(half, B)));
+      _mm_storeu_ps(crr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(half, R), _mm_mul_ps(cg, G)), _mm_mul_ps(cb_, B)));
+    }
+#endif
+    for (; x < width; ++x) {
       const float R = static_cast<float>(px[x] & 0xFF), G = static_cast<float>((px[x] >> 8) & 0xFF),
                   B = static_cast<float>((px[x] >> 16) & 0xFF);
       yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
@@ -55,7 +77,36 @@ void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int p
   uint32_t *px = row.data();
   for (int r = 0; r < rows; ++r) {
     const float *yr = y + r * padded_width, *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
-    for (int x = 0; x < width; ++x) {
+    int x = 0;
+#ifdef __SSE2__
+    // 8 pixels per step.  cvtt(v + 128.5) with saturating packs to 16 and then 8
+    // bits is exactly to_byte(): out-of-range values saturate instead of clamping.
+    const __m128 off = _mm_set1_ps(128.5f), kr = _mm_set1_ps(1.402f), kgb = _mm_set1_ps(0.344136f),
+                 kgr = _mm_set1_ps(0.714136f), kb = _mm_set1_ps(1.772f);
+    const __m128i alpha = _mm_set1_epi16(255);
+    for (; x + 8 <= width; x += 8) {
+      __m128i r16, g16, b16;
+      {
+        const __m128 y0 = _mm_loadu_ps(yr + x), y1 = _mm_loadu_ps(yr + x + 4);
+        const __m128 cb0 = _mm_loadu_ps(cbr + x), cb1 = _mm_loadu_ps(cbr + x + 4);
+        const __m128 cr0 = _mm_loadu_ps(crr + x), cr1 = _mm_loadu_ps(crr + x + 4);
+        auto conv = [&](__m128 a, __m128 b) {
+          return _mm_packs_epi32(_mm_cvttps_epi32(_mm_add_ps(a, off)), _mm_cvttps_epi32(_mm_add_ps(b, off)));
+        };
+        r16 = conv(_mm_add_ps(y0, _mm_mul_ps(kr, cr0)), _mm_add_ps(y1, _mm_mul_ps(kr, cr1)));
+        g16 = conv(_mm_sub_ps(_mm_sub_ps(y0, _mm_mul_ps(kgb, cb0)), _mm_mul_ps(kgr, cr0)),
+                   _mm_sub_ps(_mm_sub_ps(y1, _mm_mul_ps(kgb, cb1)), _mm_mul_ps(kgr, cr1)));
+        b16 = conv(_mm_add_ps(y0, _mm_mul_ps(kb, cb0)), _mm_add_ps(y1, _mm_mul_ps(kb, cb1)));
+      }
+      const __m128i rg = _mm_packus_epi16(r16, g16);    // r0..r7 g0..g7
+      const __m128i ba = _mm_packus_epi16(b16, alpha);  // b0..b7 a0..a7
+      const __m128i rg_i = _mm_unpacklo_epi8(rg, _mm_srli_si128(rg, 8));  // r0 g0 r1 g1 ...
+      const __m128i ba_i = _mm_unpacklo_epi8(ba, _mm_srli_si128(ba, 8));
+      _mm_storeu_si128(reinterpret_cast<__m128i *>(px + x), _mm_unpacklo_epi16(rg_i, ba_i));
+      _mm_storeu_si128(reinterpret_cast<__m128i *>(px + x + 4), _mm_unpackhi_epi16(rg_i, ba_i));
+    }
+#endif
+    for (; x < width; ++x) {
       const float Y = yr[x], Cb = cbr[x], Cr = crr[x];
       px[x] = to_byte(Y + 1.402f * Cr) | (to_byte(Y - 0.344136f * Cb - 0.714136f * Cr) << 8) |
               (to_byte(Y + 1.772f * Cb) << 16) | 0xFF000000u;

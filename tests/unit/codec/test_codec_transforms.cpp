@@ -5,8 +5,10 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "codec/block_levels.h"
+#include "codec/color.h"
 #include "codec/fast_dct.h"
 #include "codec/quant_tables.h"
 #include "codec/sparse_dct.h"
@@ -130,4 +132,39 @@ TEST(Quant, StepsEqualLibjpeg) {
       EXPECT_EQ(static_cast<long>(s.chroma[k]), cj) << "q " << q << " k " << k;
     }
   }
+}
+
+// The colour conversions (SIMD where available) against the formulas of
+// color.h evaluated in the same float order, on an odd width so the scalar
+// tail runs too; out-of-range YCbCr must clamp.
+TEST(Color, MatchesFormulasBothWays) {
+  const int w = 37, h = 8, pw = 40;
+  std::mt19937 rng(11);
+  std::vector<uint8_t> rgba(w * h * 4);
+  for (auto &b : rgba) b = static_cast<uint8_t>(rng());
+  std::vector<float> y(pw * 8), cb(pw * 8), cr(pw * 8);
+  rgba_to_ycbcr_strip(rgba.data(), w * 4, w, h, 0, pw, y.data(), cb.data(), cr.data());
+  for (int r = 0; r < h; ++r)
+    for (int x = 0; x < pw; ++x) {
+      const uint8_t *p = &rgba[(r * w + std::min(x, w - 1)) * 4];
+      const float R = p[0], G = p[1], B = p[2];
+      ASSERT_EQ(y[r * pw + x], 0.299f * R + 0.587f * G + 0.114f * B - 128.0f);
+      ASSERT_EQ(cb[r * pw + x], -0.168736f * R - 0.331264f * G + 0.5f * B);
+      ASSERT_EQ(cr[r * pw + x], 0.5f * R - 0.418688f * G - 0.081312f * B);
+    }
+  std::uniform_real_distribution<float> d(-300.0f, 300.0f);
+  for (auto *v : {&y, &cb, &cr})
+    for (float &f : *v) f = d(rng);
+  std::vector<uint8_t> out(w * h * 4);
+  ycbcr_strip_to_rgba(y.data(), cb.data(), cr.data(), pw, w, h, 0, out.data(), w * 4);
+  auto to_byte = [](float v) { return static_cast<int>(std::min(std::max(v + 128.5f, 0.0f), 255.0f)); };
+  for (int r = 0; r < h; ++r)
+    for (int x = 0; x < w; ++x) {
+      const int i = r * pw + x;
+      const uint8_t *p = &out[(r * w + x) * 4];
+      ASSERT_EQ(p[0], to_byte(y[i] + 1.402f * cr[i]));
+      ASSERT_EQ(p[1], to_byte(y[i] - 0.344136f * cb[i] - 0.714136f * cr[i]));
+      ASSERT_EQ(p[2], to_byte(y[i] + 1.772f * cb[i]));
+      ASSERT_EQ(p[3], 255);
+    }
 }
