@@ -19,3 +19,4 @@ codec_lib = static_library('balancecodec', codec_sources,
   gnu_symbol_visibility : 'hidden')
 codec_dep = declare_dependency(link_with : codec_lib, include_directories : top_inc,
   dependencies : [eigen_dep, lz4_dep])
+subdir('metrics')

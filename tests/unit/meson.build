@@ -7,3 +7,4 @@ test('block_levels',
   executable('test_block_levels', 'test_block_levels.cpp', dependencies : [codec_dep, gtest_dep]),
   suite : 'unit', timeout : test_timeout)
 subdir('render')
+subdir('metrics')
