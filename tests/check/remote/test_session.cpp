@@ -189,6 +189,43 @@ GST_START_TEST(test_two_clients_share_a_view) {
 }
 GST_END_TEST;
 
+// The back channel alone, with the frames' meta intact (no codec in between):
+// the latency of each request is measured and posted on the bus.
+GST_START_TEST(test_latency_measured) {
+  const guint req = free_port(G_SOCKET_TYPE_DATAGRAM);
+  Pipeline p = launch("volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
+                      "request-port=" + std::to_string(req) +
+                      " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! volraynav name=nav port=" +
+                      std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
+  const auto before = settled(p);
+  for (int i = 1; i <= 3; ++i) {
+    drag(p, 10.0 * i);
+    GstMessage *m = nullptr;
+    for (int tries = 0; tries < 100 && !m; ++tries) {
+      pull_pixels(p);  // keep the frames flowing
+      m = gst_bus_pop_filtered(GST_ELEMENT_BUS(p.pipe), GST_MESSAGE_ELEMENT);
+      if (m && !gst_message_has_name(m, "volraynav-latency")) {
+        gst_message_unref(m);
+        m = nullptr;
+      }
+    }
+    fail_unless(m != nullptr, "no latency message for request %d", i);
+    guint64 latency = 0;
+    guint seq = 0;
+    fail_unless(gst_structure_get_uint64(gst_message_get_structure(m), "latency", &latency));
+    fail_unless(gst_structure_get_uint(gst_message_get_structure(m), "sequence", &seq));
+    fail_unless_equals_int(seq, i);
+    fail_unless(latency > 0 && latency < 30 * GST_SECOND);
+    g_print("request %u: latency %.1f ms\n", seq, latency / 1e6);
+    gst_message_unref(m);
+  }
+  fail_unless(frame_changes(p, before));
+  fail_unless_equals_uint64(stat(p.nav, "stats", "answered"), 3);
+  g_print("mean latency %.1f ms (64x48, dataset-size 16)\n", stat(p.nav, "stats", "latency-mean") / 1e6);
+  close_pipeline(p);
+}
+GST_END_TEST;
+
 static Suite *remote_session_suite(void) {
   Suite *s = suite_create("remote_session");
   TCase *tc = tcase_create("general");
@@ -197,6 +234,7 @@ static Suite *remote_session_suite(void) {
   tcase_add_test(tc, test_session_rtp_udp);
   tcase_add_test(tc, test_session_rtp_tcp);
   tcase_add_test(tc, test_two_clients_share_a_view);
+  tcase_add_test(tc, test_latency_measured);
   return s;
 }
 
