@@ -9,6 +9,7 @@ control_sources = files(
   'cubic_ridge.cpp',
   'error_model.cpp',
   'frame_controller.cpp',
+  'frame_request.cpp',
   'interrupt_control.cpp',
   'sampling_control.cpp',
   'sigma_tracker.cpp',
@@ -18,3 +19,6 @@ control_lib = static_library('balancecontrol', control_sources,
   include_directories : top_inc, dependencies : [eigen_dep, codec_dep], pic : true)
 control_dep = declare_dependency(link_with : control_lib, include_directories : top_inc,
   dependencies : [eigen_dep, codec_dep])
+
+# The back-channel message alone (for code that needs nothing else of control/).
+frame_request_dep = control_dep

@@ -1,4 +1,5 @@
 # The plugin: element glue only.  The algorithms live in render/, codec/, control/.
+gio_dep = dependency('gio-2.0')
 gst_plugin_deps = [gst_dep, gstbase_dep, gstvideo_dep, gstrtp_dep, glib_dep]
 
 # The meta and the steering protocol are shared by the elements and by tests.
@@ -17,17 +18,17 @@ plugin_args += '-DHAVE_VOLRAYSRC'
 plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
 plugin_args += '-DHAVE_BALANCE_CODEC'
 
-# Remote sessions (remote work): the back-channel message (plain C++, control/),
-# volraysrc's request receiver and the client-side volraynav element.
-frame_request_lib = static_library('framerequest', files('../control/frame_request.cpp'),
-  include_directories : top_inc, pic : true)
-frame_request_dep = declare_dependency(link_with : frame_request_lib, include_directories : top_inc)
+# Remote sessions: volraysrc's request receiver and the client-side volraynav
+# element (the back-channel message is control/frame_request).
 plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp')
 plugin_args += '-DHAVE_VOLRAYNAV'
+
+# Evaluation (eval work): the bottleneck-link shaper.
+plugin_sources += files('gstbalanceshaper.cpp')
 
 gstbalance = library('gstbalance', plugin_sources,
   cpp_args : plugin_args + ['-DPACKAGE="gst-balance"', '-DVERSION="@0@"'.format(meson.project_version())],
   include_directories : top_inc,
-  dependencies : [gstbalance_common_dep, render_dep, codec_dep, control_dep, frame_request_dep, dependency('gio-2.0')],
+  dependencies : [gstbalance_common_dep, render_dep, codec_dep, control_dep, gio_dep],
   install : true, install_dir : plugins_install_dir)
 plugin_build_dir = meson.current_build_dir()

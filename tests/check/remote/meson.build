@@ -1,6 +1,6 @@
 # Remote sessions (docs/usage.md): frame requests at volraysrc and volraynav, and
 # whole sessions between pipelines on loopback.
-remote_check_deps = check_deps + [frame_request_dep, dependency('gio-2.0'),
+remote_check_deps = check_deps + [frame_request_dep, gio_dep,
   dependency('gstreamer-app-1.0')]
 foreach t : ['requests', 'session']
   test('remote_' + t,
