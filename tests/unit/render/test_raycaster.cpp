@@ -44,8 +44,8 @@ Volume analytic_volume() {
 
 TransferFunction test_tf() {
   return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
-                         {0.3f, {0.2f, 0.4f, 1.0f, 0.05f}},
-                         {0.7f, {1.0f, 0.6f, 0.2f, 0.3f}},
+                         {0.15f, {0.2f, 0.4f, 1.0f, 0.04f}},
+                         {0.6f, {1.0f, 0.6f, 0.2f, 0.3f}},
                          {1.0f, {1.0f, 1.0f, 1.0f, 0.8f}}},
                         "test");
 }
@@ -56,7 +56,7 @@ Scene test_scene() {
   s.camera.elevation = 25.0;
   s.camera.distance = 2.0;
   s.window_low = 0.0f;
-  s.window_high = 110.0f;
+  s.window_high = 60.0f;
   s.step_voxels = 0.5;
   s.background = glm::vec3(0.1f, 0.1f, 0.2f);
   return s;
@@ -137,14 +137,20 @@ TEST_F(RaycasterTest, MatchesCpuReference) {
       off += d > 3;
     }
     const double psnr = psnr_rgb(gpu, cpu);
+    std::printf("variant %d (shading %d jitter %d clip %d): PSNR %.2f dB vs CPU, max diff %d, "
+                "%zu of %zu channels off by more than 3\n", variant, scene.features.shading,
+                scene.features.jitter, scene.features.clip, psnr, max_diff, off, gpu.size());
     // Tolerance: llvmpipe filters with reduced sub-texel precision and a grazing
     // ray may gain or lose one sample at the box's edge.
     EXPECT_GT(psnr, 40.0) << "variant " << variant;
     EXPECT_LE(off, gpu.size() / 100) << "variant " << variant << " max diff " << max_diff;
     // The image is not trivially empty.
+    // The image is not trivially empty: most pixels show the volume.
     int lit = 0;
-    for (size_t i = 0; i < cpu.size(); i += 4) lit += cpu[i] > 60 || cpu[i + 1] > 60;
-    EXPECT_GT(lit, w * h / 50);
+    for (size_t i = 0; i < cpu.size(); i += 4)
+      lit += std::abs(cpu[i] - 26) + std::abs(cpu[i + 1] - 26) + std::abs(cpu[i + 2] - 51) > 30;
+    std::printf("  %d of %d pixels differ from the background\n", lit, w * h);
+    EXPECT_GT(lit, w * h / 5);
   }
 }
 
