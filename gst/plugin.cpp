@@ -15,6 +15,7 @@ static gboolean plugin_init(GstPlugin *plugin) {
 #ifdef HAVE_VOLRAYNAV
   ret |= GST_ELEMENT_REGISTER(volraynav, plugin);
 #endif
+  ret |= GST_ELEMENT_REGISTER(balanceshaper, plugin);  // evaluation link model
   return ret;
 }
 

@@ -9,3 +9,4 @@ test('volraysrc',
 subdir('codec')
 
 subdir('remote')
+subdir('eval')
