@@ -6,31 +6,75 @@
 // upstream or downstream force-key-unit request (RTCP PLI/FIR arrive that way)
 // and every `key-int-max` frames.
 //
-// The controller of the control work plugs in at encode_given_levels_and_alpha():
-// it decides levels and alpha per frame and may probe sizes with the codec's
-// Encoder::compressed_size() first.  This element does not answer the
-// volray-steering query, so volraysrc refines on its own in front of it.
+// Control (docs/balanceenc-control.md): gst/balance_controller_glue.h answers the
+// volray-steering query, decides per iteration (plan events upstream, the
+// intermediate buffers dropped), probes sizes with Encoder::compressed_size(),
+// codes the final frame at the chosen alpha (`quality` 0, the default) or the
+// fixed one (1..100), keeps the bandwidth estimate from QoS / TWCC / RTCP
+// feedback and posts one "balanceenc-frame" element message per sent frame.
 #include "gst/gstbalanceenc.h"
 
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "codec/encoder.h"
 #include "codec/frame_header.h"
 #include "codec/quant_tables.h"
+#include "gst/balance_controller_glue.h"
 #include "gst/gstbalanceelements.h"
-#include "gst/gstvolraymeta.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_balance_enc_debug);
 #define GST_CAT_DEFAULT gst_balance_enc_debug
 
-enum { PROP_0, PROP_QUALITY, PROP_KEY_INT_MAX };
+enum {
+  PROP_0,
+  PROP_QUALITY,
+  PROP_KEY_INT_MAX,
+  PROP_LATENCY,
+  PROP_ITERATION_TIME,
+  PROP_BANDWIDTH,
+  PROP_SAMPLING,
+  PROP_INTERRUPT,
+  PROP_MODEL,
+};
 
-// quality 0 is reserved for the adaptive mode of the control work.
-#define DEFAULT_QUALITY 85
-#define MIN_QUALITY 1
+// quality 0: the adaptive alpha of the controller; 1..100 the fixed baselines.
+#define DEFAULT_QUALITY 0
+#define MIN_QUALITY 0
 #define DEFAULT_KEY_INT_MAX 0
+#define DEFAULT_LATENCY 150          // ms, target frame latency
+#define DEFAULT_ITERATION_TIME 10.0  // ms, delta-t
+#define DEFAULT_BANDWIDTH 2e6        // bytes/s, start value and fallback
+#define DEFAULT_SAMPLING balance::kSamplingPredicted
+#define DEFAULT_INTERRUPT balance::kInterruptStandard
+
+#define GST_TYPE_BALANCE_SAMPLING (gst_balance_sampling_get_type())
+static GType gst_balance_sampling_get_type(void) {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {balance::kSamplingPredicted, "Rank blocks by the predicted error sigma_r", "predicted-error"},
+      {balance::kSamplingLevel, "Rank blocks by sigma_l", "level-error"},
+      {balance::kSamplingGradient, "Rank blocks by sigma_{l-1} - sigma_l", "error-gradient"},
+      {balance::kSamplingLevelOnly, "Rank blocks by level only (l_max - l)", "level-only"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstBalanceSampling", values));
+  return type;
+}
+
+#define GST_TYPE_BALANCE_INTERRUPT (gst_balance_interrupt_get_type())
+static GType gst_balance_interrupt_get_type(void) {
+  static GType type = 0;
+  static const GEnumValue values[] = {
+      {balance::kInterruptStandard, "Continue while E_next < E_now", "standard"},
+      {balance::kInterruptBias05, "Continue while 0.5 E_next < E_now", "bias-0.5"},
+      {balance::kInterruptBias2, "Continue while 2 E_next < E_now", "bias-2"},
+      {balance::kInterruptHalfTime, "Continue while t < 0.5 latency", "half-time"},
+      {0, nullptr, nullptr}};
+  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstBalanceInterrupt", values));
+  return type;
+}
 
 #define BALANCE_CAPS_RANGE "width = (int) [ 1, 8192 ], height = (int) [ 1, 8192 ], framerate = (fraction) [ 0/1, MAX ]"
 
@@ -48,6 +92,8 @@ struct EncPrivate {
   GstVideoCodecState *input_state = nullptr;
   std::vector<uint8_t> bits;
   guint frames_since_key = 0;
+  std::unique_ptr<balance::ControllerGlue> glue;
+  bool key_pending = false;  // a forced key unit arrived with a dropped iteration
 };
 }  // namespace
 
@@ -55,6 +101,11 @@ struct _GstBalanceEnc {
   GstVideoEncoder parent;
   gint quality;        // under the object lock
   guint key_int_max;   // under the object lock
+  guint latency_ms;    // control settings, under the object lock
+  gdouble iteration_time_ms;
+  gdouble bandwidth;
+  gint sampling, interrupt;
+  gchar *model;        // NULL: the shipped model
   EncPrivate *priv;
 };
 
@@ -68,6 +119,15 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
   switch (prop_id) {
     case PROP_QUALITY: self->quality = g_value_get_int(value); break;
     case PROP_KEY_INT_MAX: self->key_int_max = g_value_get_uint(value); break;
+    case PROP_LATENCY: self->latency_ms = g_value_get_uint(value); break;
+    case PROP_ITERATION_TIME: self->iteration_time_ms = g_value_get_double(value); break;
+    case PROP_BANDWIDTH: self->bandwidth = g_value_get_double(value); break;
+    case PROP_SAMPLING: self->sampling = g_value_get_enum(value); break;
+    case PROP_INTERRUPT: self->interrupt = g_value_get_enum(value); break;
+    case PROP_MODEL:
+      g_free(self->model);
+      self->model = g_value_dup_string(value);
+      break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -80,6 +140,12 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
   switch (prop_id) {
     case PROP_QUALITY: g_value_set_int(value, self->quality); break;
     case PROP_KEY_INT_MAX: g_value_set_uint(value, self->key_int_max); break;
+    case PROP_LATENCY: g_value_set_uint(value, self->latency_ms); break;
+    case PROP_ITERATION_TIME: g_value_set_double(value, self->iteration_time_ms); break;
+    case PROP_BANDWIDTH: g_value_set_double(value, self->bandwidth); break;
+    case PROP_SAMPLING: g_value_set_enum(value, self->sampling); break;
+    case PROP_INTERRUPT: g_value_set_enum(value, self->interrupt); break;
+    case PROP_MODEL: g_value_set_string(value, self->model); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -90,6 +156,37 @@ static void clear_state(GstBalanceEnc *self) {
   p->encoder.reset();
   g_clear_pointer(&p->input_state, gst_video_codec_state_unref);
   p->frames_since_key = 0;
+  p->key_pending = false;
+  if (p->glue) p->glue->stop();
+}
+
+// Loads the error model (the `model` property or the shipped one) for the stream.
+static gboolean gst_balance_enc_start(GstVideoEncoder *enc) {
+  GstBalanceEnc *self = GST_BALANCE_ENC(enc);
+  GST_OBJECT_LOCK(self);
+  std::string path = self->model ? self->model : "";
+  GST_OBJECT_UNLOCK(self);
+  if (path.empty()) path = balance::ControllerGlue::default_model_path();
+  try {
+    self->priv->glue->load_model(path);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Cannot load the error model \"%s\".", path.c_str()),
+                      ("%s", e.what()));
+    return FALSE;
+  }
+  GST_INFO_OBJECT(self, "error model %s", path.c_str());
+  return TRUE;
+}
+
+static gboolean gst_balance_enc_sink_query(GstVideoEncoder *enc, GstQuery *query) {
+  if (GST_BALANCE_ENC(enc)->priv->glue->answer_steering_query(query)) return TRUE;
+  return GST_VIDEO_ENCODER_CLASS(gst_balance_enc_parent_class)->sink_query(enc, query);
+}
+
+// Network feedback (QoS, TWCC) feeds the bandwidth estimate, then goes on as usual.
+static gboolean gst_balance_enc_src_event(GstVideoEncoder *enc, GstEvent *event) {
+  GST_BALANCE_ENC(enc)->priv->glue->observe_upstream_event(event);
+  return GST_VIDEO_ENCODER_CLASS(gst_balance_enc_parent_class)->src_event(enc, event);
 }
 
 static gboolean gst_balance_enc_stop(GstVideoEncoder *enc) {
@@ -100,6 +197,7 @@ static gboolean gst_balance_enc_stop(GstVideoEncoder *enc) {
 static gboolean gst_balance_enc_flush(GstVideoEncoder *enc) {
   GstBalanceEnc *self = GST_BALANCE_ENC(enc);
   if (self->priv->encoder) self->priv->encoder->reset();  // the decoder lost its reference too
+  self->priv->glue->reset();
   return TRUE;
 }
 
@@ -139,29 +237,6 @@ static gboolean gst_balance_enc_propose_allocation(GstVideoEncoder *enc, GstQuer
   return GST_VIDEO_ENCODER_CLASS(gst_balance_enc_parent_class)->propose_allocation(enc, query);
 }
 
-// The controller's entry point: codes one mapped RGBA frame at the given block
-// levels (null: all full) and alpha into priv->bits.  Throws what the codec throws.
-static balance::EncodedFrameInfo encode_given_levels_and_alpha(GstBalanceEnc *self, const GstVideoFrame *frame,
-                                                               const guint8 *levels, float alpha, bool key) {
-  EncPrivate *p = self->priv;
-  return p->encoder->encode(static_cast<const uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(frame, 0)),
-                            static_cast<size_t>(GST_VIDEO_FRAME_PLANE_STRIDE(frame, 0)), levels, alpha, key,
-                            p->bits);
-}
-
-// Levels of the buffer's GstVolrayMeta, if it describes this frame's blocks.
-static const guint8 *meta_levels(GstBalanceEnc *self, GstBuffer *buffer) {
-  GstVolrayMeta *meta = gst_buffer_get_volray_meta(buffer);
-  if (meta == nullptr || meta->levels == nullptr) return nullptr;
-  const balance::Encoder &e = *self->priv->encoder;
-  if (meta->blocks_x != static_cast<guint>(e.blocks_x()) || meta->blocks_y != static_cast<guint>(e.blocks_y())) {
-    GST_WARNING_OBJECT(self, "volray meta has %ux%u blocks, frame %dx%d: coding all blocks at full level",
-                       meta->blocks_x, meta->blocks_y, e.blocks_x(), e.blocks_y());
-    return nullptr;
-  }
-  return meta->levels;
-}
-
 static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideoCodecFrame *frame) {
   GstBalanceEnc *self = GST_BALANCE_ENC(enc);
   EncPrivate *p = self->priv;
@@ -170,23 +245,36 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
     gst_video_codec_frame_unref(frame);
     return GST_FLOW_NOT_NEGOTIATED;
   }
+  balance::ControlSettings cs;
   GST_OBJECT_LOCK(self);
-  const int quality = self->quality;
+  cs.quality = self->quality;
   const guint key_int_max = self->key_int_max;
+  cs.latency_s = self->latency_ms / 1000.0;
+  cs.iteration_time_s = self->iteration_time_ms / 1000.0;
+  cs.bandwidth_Bps = self->bandwidth;
+  cs.sampling = self->sampling;
+  cs.interrupt = self->interrupt;
   GST_OBJECT_UNLOCK(self);
+  p->glue->set_settings(cs);
 
-  const bool key = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame) ||
-                   (key_int_max > 0 && p->frames_since_key + 1 >= key_int_max);
+  const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame);
+  const bool key = forced || p->key_pending || (key_int_max > 0 && p->frames_since_key + 1 >= key_int_max);
   GstVideoFrame vframe;
   if (!gst_video_frame_map(&vframe, &p->input_state->info, frame->input_buffer, GST_MAP_READ)) {
     GST_ELEMENT_ERROR(self, STREAM, ENCODE, ("Cannot map the input frame"), (nullptr));
     gst_video_codec_frame_unref(frame);
     return GST_FLOW_ERROR;
   }
-  balance::EncodedFrameInfo info;
+  balance::FrameResult res;
   try {
-    info = encode_given_levels_and_alpha(self, &vframe, meta_levels(self, frame->input_buffer),
-                                         balance::alpha_from_quality(quality), key);
+    balance::FrameInput in;
+    in.buffer = frame->input_buffer;
+    in.rgba = static_cast<const uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(&vframe, 0));
+    in.stride = static_cast<size_t>(GST_VIDEO_FRAME_PLANE_STRIDE(&vframe, 0));
+    in.width = GST_VIDEO_FRAME_WIDTH(&vframe);
+    in.height = GST_VIDEO_FRAME_HEIGHT(&vframe);
+    in.key = key;
+    res = p->glue->process(in, *p->encoder, p->bits, GST_VIDEO_ENCODER_SINK_PAD(enc));
   } catch (const std::exception &e) {
     gst_video_frame_unmap(&vframe);
     GST_ELEMENT_ERROR(self, STREAM, ENCODE, ("Encoding failed"), ("%s", e.what()));
@@ -195,28 +283,46 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   }
   gst_video_frame_unmap(&vframe);
 
-  p->frames_since_key = info.key ? 0 : p->frames_since_key + 1;
+  if (!res.send) {
+    // An intermediate iteration: the controller asked volraysrc for another one.
+    p->key_pending = key;
+    return gst_video_encoder_finish_frame(enc, frame);  // no output buffer: dropped
+  }
+  p->key_pending = false;
+  p->frames_since_key = res.key ? 0 : p->frames_since_key + 1;
   frame->output_buffer = gst_video_encoder_allocate_output_buffer(enc, p->bits.size());
   gst_buffer_fill(frame->output_buffer, 0, p->bits.data(), p->bits.size());
-  if (info.key)
+  if (res.key)
     GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
   else
     GST_VIDEO_CODEC_FRAME_UNSET_SYNC_POINT(frame);
-  GST_LOG_OBJECT(self, "frame %u: %s, %zu bytes", info.frame_number, info.key ? "key" : "delta", info.size);
-  return gst_video_encoder_finish_frame(enc, frame);
+  GST_LOG_OBJECT(self, "%s frame, %zu bytes", res.key ? "key" : "delta", res.bytes);
+  const GstClockTime rt =
+      gst_segment_to_running_time(&enc->output_segment, GST_FORMAT_TIME, frame->pts);
+  const GstFlowReturn ret = gst_video_encoder_finish_frame(enc, frame);
+  p->glue->frame_pushed(rt);
+  return ret;
 }
 
 static void gst_balance_enc_finalize(GObject *object) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
   clear_state(self);
+  g_free(self->model);
   delete self->priv;
   G_OBJECT_CLASS(gst_balance_enc_parent_class)->finalize(object);
 }
 
 static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->priv = new EncPrivate();
+  self->priv->glue = std::make_unique<balance::ControllerGlue>(GST_ELEMENT(self));
   self->quality = DEFAULT_QUALITY;
   self->key_int_max = DEFAULT_KEY_INT_MAX;
+  self->latency_ms = DEFAULT_LATENCY;
+  self->iteration_time_ms = DEFAULT_ITERATION_TIME;
+  self->bandwidth = DEFAULT_BANDWIDTH;
+  self->sampling = DEFAULT_SAMPLING;
+  self->interrupt = DEFAULT_INTERRUPT;
+  self->model = nullptr;
   GST_PAD_SET_ACCEPT_TEMPLATE(GST_VIDEO_ENCODER_SINK_PAD(self));
 }
 
@@ -232,8 +338,8 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_QUALITY,
       g_param_spec_int("quality", "Quality",
-                       "JPEG-like quality of the coefficients (alpha = (200 - 2q)/100 for q >= 50, "
-                       "50/q below; 0 is reserved for the adaptive mode)",
+                       "0: alpha chosen per frame by the controller; 1..100: fixed JPEG-like quality "
+                       "(alpha = (200 - 2q)/100 for q >= 50, 50/q below), the baselines",
                        MIN_QUALITY, 100, DEFAULT_QUALITY,
                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                 GST_PARAM_MUTABLE_PLAYING)));
@@ -246,6 +352,37 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                         static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                  GST_PARAM_MUTABLE_PLAYING)));
 
+  const GParamFlags live =
+      static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
+  g_object_class_install_property(
+      gobject_class, PROP_LATENCY,
+      g_param_spec_uint("latency", "Latency", "Target frame latency (ms), request to arrival at the client", 1,
+                        60000, DEFAULT_LATENCY, live));
+  g_object_class_install_property(
+      gobject_class, PROP_ITERATION_TIME,
+      g_param_spec_double("iteration-time", "Iteration time", "Render time per refinement iteration (ms)", 0.1,
+                          10000.0, DEFAULT_ITERATION_TIME, live));
+  g_object_class_install_property(
+      gobject_class, PROP_BANDWIDTH,
+      g_param_spec_double("bandwidth", "Bandwidth",
+                          "Start value and fallback of the bandwidth estimate (bytes/s) until network "
+                          "feedback (TWCC, QoS) arrives",
+                          0.0, 1e13, DEFAULT_BANDWIDTH, live));
+  g_object_class_install_property(
+      gobject_class, PROP_SAMPLING,
+      g_param_spec_enum("sampling", "Sampling", "Block ranking criterion of the sampling control",
+                        GST_TYPE_BALANCE_SAMPLING, DEFAULT_SAMPLING, live));
+  g_object_class_install_property(
+      gobject_class, PROP_INTERRUPT,
+      g_param_spec_enum("interrupt", "Interrupt", "When to stop refining and send the frame",
+                        GST_TYPE_BALANCE_INTERRUPT, DEFAULT_INTERRUPT, live));
+  g_object_class_install_property(
+      gobject_class, PROP_MODEL,
+      g_param_spec_string("model", "Model",
+                          "Error model file (tools/train-model); NULL: the shipped default model", nullptr,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
+                                                   GST_PARAM_MUTABLE_READY)));
+
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "Balanced block-DCT encoder", "Codec/Encoder/Video",
@@ -253,6 +390,9 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                                         "sampled frames (Frey, Sadlo, Ertl)",
                                         "gst-balance");
 
+  venc_class->start = gst_balance_enc_start;
+  venc_class->sink_query = gst_balance_enc_sink_query;
+  venc_class->src_event = gst_balance_enc_src_event;
   venc_class->stop = gst_balance_enc_stop;
   venc_class->flush = gst_balance_enc_flush;
   venc_class->set_format = gst_balance_enc_set_format;

@@ -26,6 +26,19 @@ plugin_args += '-DHAVE_VOLRAYNAV'
 # Evaluation (eval work): the bottleneck-link shaper.
 plugin_sources += files('gstbalanceshaper.cpp')
 
+# Control (steer work): balanceenc's controller glue and the shipped error model,
+# read from the source tree when the plugin runs from this build tree and from
+# the installed data directory otherwise.
+plugin_sources += files('balance_controller_glue.cpp')
+balance_model_file = 'default-error-model.bin'
+balance_model_install_dir = get_option('datadir') / 'gst-balance'
+install_data('../control/models' / balance_model_file, install_dir : balance_model_install_dir)
+plugin_args += [
+  '-DBALANCE_BUILD_ROOT="@0@"'.format(meson.project_build_root()),
+  '-DBALANCE_MODEL_SOURCE_PATH="@0@"'.format(meson.project_source_root() / 'control' / 'models' / balance_model_file),
+  '-DBALANCE_MODEL_INSTALLED_PATH="@0@"'.format(get_option('prefix') / balance_model_install_dir / balance_model_file),
+]
+
 gstbalance = library('gstbalance', plugin_sources,
   cpp_args : plugin_args + ['-DPACKAGE="gst-balance"', '-DVERSION="@0@"'.format(meson.project_version())],
   include_directories : top_inc,

@@ -1,0 +1,546 @@
+// balanceenc's controller glue (see the header and docs/balanceenc-control.md).
+//
+// Clocks: the controller and the bandwidth estimator run on g_get_monotonic_time()
+// in seconds ("now").  TWCC send / receive times and QoS running times only enter
+// as differences within their own clock (control/bandwidth_estimator.h), so they
+// need not share it.  A steered frame's request time is the arrival of its
+// iteration 0 minus that iteration's render time (when volraysrc began it).
+#include "gst/balance_controller_glue.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+
+#include "codec/encoder.h"
+#include "codec/level_deviation.h"
+#include "control/bandwidth_estimator.h"
+#include "control/frame_controller.h"
+#include "control/sigma_tracker.h"
+#include "gst/gstvolraymeta.h"
+#include "gst/steering.h"
+
+GST_DEBUG_CATEGORY_STATIC(balance_glue_debug);
+#define GST_CAT_DEFAULT balance_glue_debug
+
+namespace balance {
+namespace {
+
+double monotonic_s() { return static_cast<double>(g_get_monotonic_time()) / 1e6; }
+
+double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast<double>(t) / 1e9 : 0.0; }
+
+// A sent frame, remembered for QoS: its running time and size, and when it left.
+struct SentRecord {
+  GstClockTime pts_rt = GST_CLOCK_TIME_NONE;
+  GstClockTime push_rt = GST_CLOCK_TIME_NONE;
+  size_t bytes = 0;
+};
+constexpr size_t kSentRecords = 64;
+
+// RMS over blocks of the luma quantization error alpha round(W / alpha) - W in
+// table-weighted units (the error model's quantizer, docs/control.md section 1).
+double quantization_error(const Encoder &enc, double alpha) {
+  const size_t n = enc.block_count();
+  if (n == 0) return 0.0;
+  double sum = 0.0;
+  float w[64];
+  for (size_t b = 0; b < n; ++b) {
+    enc.weighted_frequencies(b, 0, w);
+    for (float v : w) {
+      const double e = alpha * std::round(v / alpha) - v;
+      sum += e * e;
+    }
+  }
+  const double r = std::sqrt(sum / (64.0 * static_cast<double>(n)));
+  return std::isfinite(r) ? r : 0.0;
+}
+
+}  // namespace
+
+struct ControllerGlue::Impl {
+  GstElement *owner;
+  ControlSettings settings;
+  std::optional<FrameController> ctl;
+
+  // The frame in progress (steered).
+  SigmaTracker tracker;
+  std::vector<int8_t> applied;  // level the tracker has per block, -1 none
+  bool steering = false;  // we answered volraysrc's steering query
+  bool in_frame = false;
+  guint64 request = 0;
+  bool have_sent = false;
+  guint64 last_sent_request = 0;
+  double last_alpha = 1.0;
+  double request_time = 0.0;
+  std::vector<uint8_t> full_levels;  // all 7, for frames without a meta
+  std::vector<float> zeros;
+
+  // The sent frame whose message is pending until it was pushed.
+  GstStructure *pending = nullptr;
+  double encode_start = 0.0;
+  double encode_s = 0.005;  // smoothed emit + push time
+  size_t pending_bytes = 0;
+
+  // Feedback, under `feedback_lock` (upstream events come on other threads).
+  std::mutex feedback_lock;
+  BandwidthEstimator estimator;
+  double start_bandwidth = -1.0;
+  const char *source = "property";
+  std::deque<SentRecord> sent;
+  uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0;
+
+  // RTCP: the rtpbin downstream, polled for receiver reports.
+  GstElement *rtpbin = nullptr;
+  guint rtp_session = 0;
+  double next_rtpbin_search = 0.0, next_rtcp_poll = 0.0;
+  guint last_rb_lsr = 0, last_rb_seq = 0;
+  bool rtpbin_searched_once = false;
+
+  explicit Impl(GstElement *o) : owner(o) {}
+  ~Impl() {
+    if (pending) gst_structure_free(pending);
+    if (rtpbin) gst_object_unref(rtpbin);
+  }
+
+  ControllerConfig config() const {
+    ControllerConfig c;
+    c.target_latency_s = std::max(0.0, settings.latency_s);
+    c.iteration_time_s = std::max(0.0, settings.iteration_time_s);
+    c.encode_time_s = encode_s;
+    c.sampling = static_cast<SamplingCriterion>(std::clamp(settings.sampling, 0, 3));
+    c.interrupt = static_cast<InterruptRule>(std::clamp(settings.interrupt, 0, 3));
+    c.fixed_alpha = settings.quality > 0 ? quality_to_alpha(settings.quality) : 0.0;
+    return c;
+  }
+
+  LinkEstimate link(double now) {
+    std::lock_guard<std::mutex> g(feedback_lock);
+    return estimator.estimate(now);
+  }
+
+  void send_plan(GstPad *sinkpad, const GstVolrayMeta *meta, const Decision &d) {
+    GstEvent *ev = volray_plan_event_new(meta->request_id, meta->iteration, d.done ? TRUE : FALSE,
+                                         d.blocks.empty() ? nullptr : d.blocks.data(), d.blocks.size(),
+                                         d.done ? 0 : std::max<uint64_t>(d.ray_budget, 1));
+    if (!gst_pad_push_event(sinkpad, ev))
+      GST_DEBUG_OBJECT(owner, "plan for request %" G_GUINT64_FORMAT " iteration %u not handled upstream",
+                       meta->request_id, meta->iteration);
+  }
+
+  // Tracker update for the blocks whose level rose (luma of the 192 weighted
+  // frequencies, as the training tool computes them).
+  void update_sigmas(const GstVolrayMeta *meta, const FrameInput &in, const Encoder &enc) {
+    const ImageView view{in.rgba, in.stride, in.width, in.height};
+    float f[192];
+    const int bx = enc.blocks_x();
+    for (size_t b = 0; b < applied.size(); ++b) {
+      const int level = std::min<int>(meta->levels[b], 7);
+      if (level <= applied[b]) continue;
+      block_weighted_frequencies(view, static_cast<int>(b % bx), static_cast<int>(b / bx), level, f);
+      tracker.update(b, level, f);
+      applied[b] = static_cast<int8_t>(level);
+    }
+  }
+
+  void begin_steered(const GstVolrayMeta *meta, size_t blocks, double now) {
+    tracker.reset(blocks);
+    applied.assign(blocks, -1);
+    ctl->set_config(config());
+    // The request reached volraysrc when it began rendering the frame.
+    request_time = now - ns_to_s(meta->total_render_time);
+    ctl->begin_frame(request_time);
+    in_frame = true;
+    request = meta->request_id;
+  }
+
+  GstStructure *message(const Decision &d, const GstVolrayMeta *meta, bool repeat, bool key, size_t bytes,
+                        double alpha, double qerr, double now, const LinkEstimate &l) {
+    const char *src;
+    double confidence;
+    {
+      std::lock_guard<std::mutex> g(feedback_lock);
+      src = source;
+      confidence = estimator.confidence(now);
+    }
+    return gst_structure_new(
+        "balanceenc-frame", "request-id", G_TYPE_UINT64, meta ? meta->request_id : (guint64)0, "steered",
+        G_TYPE_BOOLEAN, meta != nullptr && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, key,
+        "iterations", G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason",
+        G_TYPE_STRING, repeat ? "repeat" : stop_reason_name(d.reason), "alpha", G_TYPE_DOUBLE, alpha,
+        "quality", G_TYPE_DOUBLE, alpha_to_quality(alpha), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
+        "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next,
+        "error-quantization", G_TYPE_DOUBLE, qerr, "bytes", G_TYPE_UINT64, static_cast<guint64>(bytes),
+        "budget-bytes", G_TYPE_DOUBLE, d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
+        "render-time", G_TYPE_DOUBLE, meta ? ns_to_s(meta->total_render_time) : 0.0, "rays", G_TYPE_UINT64,
+        meta ? meta->total_rays : (guint64)0, "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps,
+        "bandwidth-source", G_TYPE_STRING, src, "bandwidth-confidence", G_TYPE_DOUBLE, confidence,
+        "latency-estimate", G_TYPE_DOUBLE, l.latency_s, "target-latency", G_TYPE_DOUBLE, settings.latency_s,
+        "transfer-time", G_TYPE_DOUBLE, static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s,
+        "request-time", G_TYPE_DOUBLE, request_time, nullptr);
+  }
+
+  // --- RTCP receiver reports from the rtpbin downstream ---------------------
+  GstElement *find_rtpbin(guint *session) {
+    GstPad *pad = gst_element_get_static_pad(owner, "src");
+    for (int hop = 0; pad != nullptr && hop < 8; ++hop) {
+      GstPad *peer = gst_pad_get_peer(pad);
+      gst_object_unref(pad);
+      pad = nullptr;
+      if (peer == nullptr) break;
+      GstElement *el = gst_pad_get_parent_element(peer);
+      gchar *peer_name = gst_pad_get_name(peer);
+      gst_object_unref(peer);
+      if (el == nullptr) {
+        g_free(peer_name);
+        break;
+      }
+      GstElementFactory *f = gst_element_get_factory(el);
+      if (f && g_strcmp0(GST_OBJECT_NAME(f), "rtpbin") == 0) {
+        guint id = 0;
+        if (sscanf(peer_name, "send_rtp_sink_%u", &id) == 1) {
+          g_free(peer_name);
+          *session = id;
+          return el;
+        }
+      }
+      g_free(peer_name);
+      // Follow an element with exactly one src pad (payloader, queue, ...).
+      if (el->numsrcpads == 1) {
+        GST_OBJECT_LOCK(el);
+        pad = GST_PAD(gst_object_ref(el->srcpads->data));
+        GST_OBJECT_UNLOCK(el);
+      }
+      gst_object_unref(el);
+    }
+    if (pad) gst_object_unref(pad);
+    return nullptr;
+  }
+
+  void poll_rtcp(double now) {
+    if (rtpbin == nullptr) {
+      if (now < next_rtpbin_search) return;
+      next_rtpbin_search = now + 2.0;
+      rtpbin = find_rtpbin(&rtp_session);
+      if (rtpbin == nullptr) return;
+      GST_INFO_OBJECT(owner, "RTCP receiver reports from %s session %u", GST_OBJECT_NAME(rtpbin), rtp_session);
+    }
+    if (now < next_rtcp_poll) return;
+    next_rtcp_poll = now + 0.1;
+    GObject *session = nullptr;
+    g_signal_emit_by_name(rtpbin, "get-internal-session", rtp_session, &session);
+    if (session == nullptr) return;
+    GValueArray *arr = nullptr;
+    g_object_get(session, "sources", &arr, nullptr);
+    g_object_unref(session);
+    if (arr == nullptr) return;
+    G_GNUC_BEGIN_IGNORE_DEPRECATIONS
+    for (guint i = 0; i < arr->n_values; ++i) {
+      GObject *src = static_cast<GObject *>(g_value_get_object(g_value_array_get_nth(arr, i)));
+      if (src == nullptr) continue;
+      GstStructure *st = nullptr;
+      g_object_get(src, "stats", &st, nullptr);
+      if (st == nullptr) continue;
+      gboolean have_rb = FALSE;
+      guint rtt = 0, lost = 0, lsr = 0, seq = 0;
+      if (gst_structure_get_boolean(st, "have-rb", &have_rb) && have_rb &&
+          gst_structure_get_uint(st, "rb-round-trip", &rtt) && gst_structure_get_uint(st, "rb-fractionlost", &lost) &&
+          gst_structure_get_uint(st, "rb-lsr", &lsr) && gst_structure_get_uint(st, "rb-exthighestseq", &seq) &&
+          rtt > 0 && (lsr != last_rb_lsr || seq != last_rb_seq)) {
+        last_rb_lsr = lsr;
+        last_rb_seq = seq;
+        std::lock_guard<std::mutex> g(feedback_lock);
+        estimator.on_rtcp(rtt / 65536.0, lost / 256.0, now);
+        ++rtcp_reports;
+      }
+      gst_structure_free(st);
+    }
+    g_value_array_free(arr);
+    G_GNUC_END_IGNORE_DEPRECATIONS
+  }
+
+  // --- TWCC -----------------------------------------------------------------
+  void on_twcc(const GstStructure *s, double now) {
+    const GValue *v = gst_structure_get_value(s, "packets");
+    if (v == nullptr) return;
+    std::vector<const GValue *> items;
+    G_GNUC_BEGIN_IGNORE_DEPRECATIONS
+    if (G_VALUE_HOLDS(v, g_value_array_get_type())) {
+      GValueArray *a = static_cast<GValueArray *>(g_value_get_boxed(v));
+      for (guint i = 0; a && i < a->n_values; ++i) items.push_back(g_value_array_get_nth(a, i));
+    } else if (GST_VALUE_HOLDS_ARRAY(v)) {
+      for (guint i = 0; i < gst_value_array_get_size(v); ++i) items.push_back(gst_value_array_get_value(v, i));
+    } else if (GST_VALUE_HOLDS_LIST(v)) {
+      for (guint i = 0; i < gst_value_list_get_size(v); ++i) items.push_back(gst_value_list_get_value(v, i));
+    }
+    G_GNUC_END_IGNORE_DEPRECATIONS
+    std::vector<PacketFeedback> fb;
+    fb.reserve(items.size());
+    for (const GValue *item : items) {
+      if (item == nullptr || !GST_VALUE_HOLDS_STRUCTURE(item)) continue;
+      const GstStructure *p = gst_value_get_structure(item);
+      guint size = 0;
+      guint64 local = GST_CLOCK_TIME_NONE, remote = GST_CLOCK_TIME_NONE;
+      gboolean lost = FALSE;
+      if (!gst_structure_get_uint(p, "size", &size) || !gst_structure_get_uint64(p, "local-ts", &local) ||
+          !GST_CLOCK_TIME_IS_VALID(local))
+        continue;  // not a packet we sent with a known time
+      gst_structure_get_uint64(p, "remote-ts", &remote);
+      gst_structure_get_boolean(p, "lost", &lost);
+      PacketFeedback f;
+      f.bytes = size;
+      f.send_s = ns_to_s(local);
+      f.lost = lost || !GST_CLOCK_TIME_IS_VALID(remote);
+      f.recv_s = f.lost ? 0.0 : ns_to_s(remote);
+      fb.push_back(f);
+    }
+    if (fb.empty()) return;
+    std::lock_guard<std::mutex> g(feedback_lock);
+    const uint64_t before = estimator.samples();
+    estimator.on_packets(fb, now);
+    ++twcc_reports;
+    if (estimator.samples() != before) source = "twcc";
+  }
+
+  void on_qos(GstEvent *event, double now) {
+    GstQOSType type;
+    gdouble proportion;
+    GstClockTimeDiff diff;
+    GstClockTime ts;
+    gst_event_parse_qos(event, &type, &proportion, &diff, &ts);
+    if (!GST_CLOCK_TIME_IS_VALID(ts)) return;
+    std::lock_guard<std::mutex> g(feedback_lock);
+    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
+      if (it->pts_rt != ts) continue;
+      if (!GST_CLOCK_TIME_IS_VALID(it->push_rt)) return;
+      const double arrival = ns_to_s(ts) + static_cast<double>(diff) / 1e9;
+      const uint64_t before = estimator.samples();
+      estimator.on_lateness(static_cast<double>(it->bytes), ns_to_s(it->push_rt), arrival, now);
+      ++qos_events;
+      if (estimator.samples() != before) source = "qos";
+      return;
+    }
+  }
+};
+
+ControllerGlue::ControllerGlue(GstElement *owner) : impl_(std::make_unique<Impl>(owner)) {
+  static gsize once = 0;
+  if (g_once_init_enter(&once)) {
+    GST_DEBUG_CATEGORY_INIT(balance_glue_debug, "balancecontrol", 0, "balanceenc controller");
+    g_once_init_leave(&once, 1);
+  }
+}
+
+ControllerGlue::~ControllerGlue() = default;
+
+std::string ControllerGlue::default_model_path() {
+  // Uninstalled use (the plugin loaded from the build tree) reads the source
+  // tree's model; an installed plugin its data directory.
+  bool uninstalled = false;
+  if (GstElementFactory *f = gst_element_factory_find("balanceenc")) {
+    if (GstPlugin *p = gst_plugin_feature_get_plugin(GST_PLUGIN_FEATURE(f))) {
+      const gchar *file = gst_plugin_get_filename(p);
+      uninstalled = file && g_str_has_prefix(file, BALANCE_BUILD_ROOT);
+      gst_object_unref(p);
+    }
+    gst_object_unref(f);
+  }
+  const char *first = uninstalled ? BALANCE_MODEL_SOURCE_PATH : BALANCE_MODEL_INSTALLED_PATH;
+  const char *second = uninstalled ? BALANCE_MODEL_INSTALLED_PATH : BALANCE_MODEL_SOURCE_PATH;
+  if (g_file_test(first, G_FILE_TEST_EXISTS) || !g_file_test(second, G_FILE_TEST_EXISTS)) return first;
+  return second;
+}
+
+void ControllerGlue::load_model(const std::string &path) {
+  try {
+    impl_->ctl.emplace(ErrorModel::load(path), impl_->config());
+    impl_->in_frame = false;
+  } catch (const std::exception &e) {
+    throw std::runtime_error("error model \"" + path + "\": " + e.what());
+  }
+}
+
+bool ControllerGlue::has_model() const { return impl_->ctl.has_value(); }
+
+void ControllerGlue::set_settings(const ControlSettings &s) {
+  Impl &m = *impl_;
+  m.settings = s;
+  if (s.bandwidth_Bps != m.start_bandwidth) {
+    std::lock_guard<std::mutex> g(m.feedback_lock);
+    m.estimator.set_start_bandwidth(s.bandwidth_Bps);
+    m.start_bandwidth = s.bandwidth_Bps;
+  }
+}
+
+bool ControllerGlue::answer_steering_query(GstQuery *query) {
+  if (!volray_steering_query_is(query)) return false;
+  volray_steering_query_set_steering(query, TRUE);
+  impl_->steering = true;  // the source asks once per stream, before its first buffer
+  return true;
+}
+
+void ControllerGlue::observe_upstream_event(GstEvent *event) {
+  const double now = monotonic_s();
+  if (GST_EVENT_TYPE(event) == GST_EVENT_QOS) {
+    impl_->on_qos(event, now);
+  } else if (GST_EVENT_TYPE(event) == GST_EVENT_CUSTOM_UPSTREAM) {
+    const GstStructure *s = gst_event_get_structure(event);
+    if (s && gst_structure_has_name(s, "RTPTWCCPackets")) impl_->on_twcc(s, now);
+  }
+}
+
+FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vector<uint8_t> &out,
+                                    GstPad *sinkpad) {
+  Impl &m = *impl_;
+  if (!m.ctl) throw std::runtime_error("no error model loaded");
+  const size_t n = enc.block_count();
+  GstVolrayMeta *meta = in.buffer ? gst_buffer_get_volray_meta(in.buffer) : nullptr;
+  if (meta && (meta->levels == nullptr || meta->blocks_x != static_cast<guint>(enc.blocks_x()) ||
+               meta->blocks_y != static_cast<guint>(enc.blocks_y()))) {
+    GST_WARNING_OBJECT(m.owner, "volray meta has %ux%u blocks, frame %dx%d blocks: ignoring it", meta->blocks_x,
+                       meta->blocks_y, enc.blocks_x(), enc.blocks_y());
+    meta = nullptr;
+  }
+  const uint8_t *levels = meta ? meta->levels : nullptr;
+  bool analysed = false;
+  auto analyse = [&]() {
+    if (!analysed) enc.analyze(in.rgba, in.stride, levels);
+    analysed = true;
+  };
+  const bool key = in.key;
+  SizeProbe probe = [&](double alpha) {
+    analyse();
+    return static_cast<double>(enc.compressed_size(static_cast<float>(alpha), key));
+  };
+
+  double now = monotonic_s();
+  Decision d;
+  bool repeat = false;
+  if (meta == nullptr) {
+    // A finished image per buffer: only the alpha for the byte budget.
+    m.in_frame = false;
+    if (m.full_levels.size() != n) {
+      m.full_levels.assign(n, 7);
+      m.zeros.assign(n, 0.0f);
+    }
+    m.ctl->set_config(m.config());
+    m.request_time = now;
+    m.ctl->begin_frame(now);
+    IterationInput it;
+    it.now_s = now;
+    it.blocks = BlockView{n, m.full_levels.data(), m.zeros.data(), m.zeros.data()};
+    it.source_final = true;
+    it.link = m.link(now);
+    d = m.ctl->iterate(it, probe);
+  } else if (meta->final && m.have_sent && meta->request_id == m.last_sent_request &&
+             !(m.in_frame && m.request == meta->request_id)) {
+    // volraysrc shows the finished frame again: same picture, same alpha.
+    repeat = true;
+    d.done = true;
+    d.alpha = m.last_alpha;
+  } else {
+    // Without our answer to the steering query a meta buffer is a finished
+    // frame at its levels: one decision, like a frame without a meta.
+    const bool steered = m.steering;
+    if (!steered || !m.in_frame || m.request != meta->request_id || meta->iteration == 0 ||
+        m.applied.size() != n)
+      m.begin_steered(meta, n, now);
+    m.update_sigmas(meta, in, enc);
+    IterationInput it;
+    it.now_s = now = monotonic_s();
+    it.blocks = m.tracker.view();
+    it.rays = meta->rays;
+    it.render_s = ns_to_s(meta->render_time);
+    it.source_final = meta->final || !steered;
+    it.link = m.link(now);
+    d = m.ctl->iterate(it, probe);
+    if (!d.done) {
+      m.send_plan(sinkpad, meta, d);
+      return {};
+    }
+    if (!meta->final && steered) m.send_plan(sinkpad, meta, d);
+    m.in_frame = false;
+  }
+
+  // Send: the analysed frame at the decided alpha.
+  analyse();
+  m.encode_start = monotonic_s();
+  const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
+  if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
+  const double qerr = quantization_error(enc, d.alpha);
+  m.last_alpha = d.alpha;
+  if (meta) {
+    m.have_sent = true;
+    m.last_sent_request = meta->request_id;
+  }
+  if (m.pending) gst_structure_free(m.pending);
+  m.pending = m.message(d, meta, repeat, info.key, info.size, d.alpha, qerr, now, m.link(now));
+  m.pending_bytes = info.size;
+  FrameResult r;
+  r.send = true;
+  r.key = info.key;
+  r.bytes = info.size;
+  return r;
+}
+
+void ControllerGlue::frame_pushed(GstClockTime pts_running_time) {
+  Impl &m = *impl_;
+  const double now = monotonic_s();
+  const double handoff = std::max(0.0, now - m.encode_start);
+  // Smoothed, bounded so a stalled sink cannot eat the whole latency budget.
+  m.encode_s = std::clamp(0.8 * m.encode_s + 0.2 * handoff, 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
+
+  GstClockTime push_rt = GST_CLOCK_TIME_NONE;
+  if (GstClock *clock = gst_element_get_clock(m.owner)) {
+    const GstClockTime base = gst_element_get_base_time(m.owner);
+    const GstClockTime t = gst_clock_get_time(clock);
+    if (GST_CLOCK_TIME_IS_VALID(base) && t >= base) push_rt = t - base;
+    gst_object_unref(clock);
+  }
+  {
+    std::lock_guard<std::mutex> g(m.feedback_lock);
+    m.sent.push_back({pts_running_time, push_rt, m.pending_bytes});
+    if (m.sent.size() > kSentRecords) m.sent.pop_front();
+  }
+  m.poll_rtcp(now);
+
+  if (m.pending) {
+    const double elapsed = now - m.request_time;
+    double transfer = 0.0;
+    gst_structure_get_double(m.pending, "transfer-time", &transfer);
+    guint64 twcc, qos, rtcp;
+    {
+      std::lock_guard<std::mutex> g(m.feedback_lock);
+      twcc = m.twcc_reports;
+      qos = m.qos_events;
+      rtcp = m.rtcp_reports;
+    }
+    gst_structure_set(m.pending, "encode-time", G_TYPE_DOUBLE, handoff, "elapsed", G_TYPE_DOUBLE, elapsed,
+                      "frame-latency", G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64, twcc,
+                      "qos-events", G_TYPE_UINT64, qos, "rtcp-reports", G_TYPE_UINT64, rtcp, nullptr);
+    GstStructure *s = m.pending;
+    m.pending = nullptr;
+    gst_element_post_message(m.owner, gst_message_new_element(GST_OBJECT(m.owner), s));
+  }
+}
+
+void ControllerGlue::reset() {
+  Impl &m = *impl_;
+  m.in_frame = false;
+  m.have_sent = false;
+  if (m.pending) gst_structure_free(m.pending);
+  m.pending = nullptr;
+  if (m.rtpbin) gst_object_unref(m.rtpbin);
+  m.rtpbin = nullptr;
+  m.next_rtpbin_search = 0.0;
+}
+
+void ControllerGlue::stop() {
+  reset();
+  impl_->steering = false;
+}
+
+}  // namespace balance

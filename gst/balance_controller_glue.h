@@ -1,0 +1,117 @@
+// The controller side of balanceenc: the paper's Alg. 1 (control/frame_controller.h)
+// wired to GStreamer.  docs/balanceenc-control.md describes it in prose.
+//
+// Per input buffer (streaming thread):
+//   * with a GstVolrayMeta that is not final (volraysrc steered by us): the
+//     blocks that reached a new level get their luma sigmas (the first 64 of
+//     codec block_weighted_frequencies(), exactly as tools/train-model), the
+//     FrameController decides; "continue" sends a volray-plan event upstream
+//     (blocks + ray budget) and the buffer is dropped; "done" sends a done
+//     plan and the frame is coded at the chosen alpha;
+//   * final meta of a new request: one last decision, coded and sent;
+//   * final meta of a request already sent (volraysrc repeating a finished
+//     frame): coded at the last alpha, sent, marked `repeat`;
+//   * no meta (any other source): one decision per frame, only the alpha for
+//     the byte budget (bandwidth and latency estimates).
+// Size probes call the codec's Encoder::compressed_size() on the analysed
+// frame; the final frame is Encoder::emit() at the decided alpha.
+//
+// Feedback (any thread, under an internal mutex): QoS events (lateness of a
+// frame of known size), RTPTWCCPackets upstream events (rtpbin's TWCC
+// feedback), RTCP receiver reports (polled from the rtpbin session found
+// downstream), all into one balance::BandwidthEstimator; the `bandwidth`
+// property is its start value and fallback.
+//
+// One element message "balanceenc-frame" per sent frame (fields in
+// docs/balanceenc-control.md).  This header deliberately exposes no control/
+// or codec/ types besides the Encoder forward declaration: the two headers
+// define constants of the same name (kAlphaMin) and must not meet in one
+// translation unit.
+#pragma once
+
+#include <gst/gst.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace balance {
+
+class Encoder;
+
+// Values of balanceenc's `sampling` and `interrupt` enums, in the order of
+// balance::SamplingCriterion and balance::InterruptRule.
+enum GlueSampling { kSamplingPredicted = 0, kSamplingLevel, kSamplingGradient, kSamplingLevelOnly };
+enum GlueInterrupt { kInterruptStandard = 0, kInterruptBias05, kInterruptBias2, kInterruptHalfTime };
+
+struct ControlSettings {
+  double latency_s = 0.150;         // target frame latency t-bar
+  double iteration_time_s = 0.010;  // delta-t
+  double bandwidth_Bps = 2e6;       // start value / fallback of the estimate
+  int sampling = kSamplingPredicted;
+  int interrupt = kInterruptStandard;
+  int quality = 0;  // 0: adaptive alpha; 1..100: fixed baseline
+};
+
+struct FrameInput {
+  GstBuffer *buffer = nullptr;  // for the meta
+  const uint8_t *rgba = nullptr;
+  size_t stride = 0;
+  int width = 0, height = 0;
+  bool key = false;  // a key frame is due (forced or by interval)
+};
+
+struct FrameResult {
+  bool send = false;  // false: an intermediate iteration, drop it
+  bool key = false;   // the coded frame is a key frame
+  size_t bytes = 0;   // coded size (in the encoder's output vector)
+};
+
+class ControllerGlue {
+ public:
+  explicit ControllerGlue(GstElement *owner);
+  ~ControllerGlue();
+  ControllerGlue(const ControllerGlue &) = delete;
+  ControllerGlue &operator=(const ControllerGlue &) = delete;
+
+  // The shipped model: the source tree's control/models when the plugin
+  // runs from its build directory, the installed data directory otherwise.
+  static std::string default_model_path();
+
+  // Loads and validates a model file; throws std::runtime_error (the model
+  // file error's reason, with the path) and keeps the previous model.
+  void load_model(const std::string &path);
+  bool has_model() const;
+
+  // Copied once per frame by the element (under its object lock).
+  void set_settings(const ControlSettings &settings);
+
+  // Answers the volray-steering query (TRUE: we steer).  FALSE for other queries.
+  bool answer_steering_query(GstQuery *query);
+
+  // Upstream events reaching the encoder's src pad: QoS, RTPTWCCPackets.
+  // Never consumes the event.  Thread-safe.
+  void observe_upstream_event(GstEvent *event);
+
+  // The frame decision; codes into `out` when it is sent.  Sends volray-plan
+  // events upstream through `sinkpad`.  Throws what the codec throws.
+  FrameResult process(const FrameInput &in, Encoder &encoder, std::vector<uint8_t> &out,
+                      GstPad *sinkpad);
+
+  // After a sent frame was pushed: `pts_running_time` of the frame (for QoS),
+  // measures the hand-off time, polls RTCP and posts the element message.
+  void frame_pushed(GstClockTime pts_running_time);
+
+  // Flush: forget the frame in progress (not the link estimate).
+  void reset();
+  // Stop: also forget that we steer (the source asks again when it restarts).
+  void stop();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace balance
