@@ -39,6 +39,7 @@ subdir('render')
 subdir('control')
 subdir('gst')
 subdir('tools')
+subdir('fuzz')
 if get_option('tests').allowed()
   subdir('tests')
 endif

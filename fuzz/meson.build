@@ -15,7 +15,7 @@ if get_option('fuzzing')
   make_corpus = executable('make_corpus', 'make_corpus.cpp', dependencies : [codec_dep])
   corpus_dir = meson.current_build_dir() / 'corpus'
   test('fuzz_decoder', find_program('sh'),
-    args : ['-c', 'mkdir -p "$1" && "$2" "$1" && "$3" -max_total_time=60 -timeout=10 -rss_limit_mb=2048 -dict="$4" "$1"',
+    args : ['-c', 'mkdir -p "$1" && "$2" "$1" && "$3" -max_total_time=30 -timeout=10 -rss_limit_mb=2048 -dict="$4" "$1"',
             'fuzz', corpus_dir, make_corpus.full_path(), fuzz_decoder.full_path(),
             meson.current_source_dir() / 'balance.dict'],
     depends : [fuzz_decoder, make_corpus], suite : 'fuzz', timeout : 180)

@@ -1,6 +1,7 @@
 #!/bin/sh
 # The test command (README.md, and what CI runs): installs what is missing,
-# fetches the real test volumes, builds, runs every test, and ends with
+# fetches the real test volumes, builds, runs every test, fuzzes the decoder's
+# bitstream parser for a bounded time (clang + libFuzzer), and ends with
 # "N passed, N failed".
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -11,5 +12,15 @@ sh tests/data/fetch.sh
 ninja -C build
 status=0
 meson test -C build --print-errorlogs --num-processes 2 || status=$?
-python3 tools/test-summary.py build/meson-logs/testlog.json
+logs=build/meson-logs/testlog.json
+
+# The fuzz target lives in its own clang build; only its targets are built.
+if command -v clang++ >/dev/null 2>&1; then
+  [ -d build-fuzz ] || CXX=clang++ CC=clang meson setup build-fuzz -Dfuzzing=true -Dtests=disabled
+  ninja -C build-fuzz fuzz/fuzz_decoder fuzz/make_corpus
+  meson test -C build-fuzz --no-rebuild --suite fuzz --print-errorlogs || status=$?
+  logs="$logs build-fuzz/meson-logs/testlog.json"
+fi
+# shellcheck disable=SC2086
+python3 tools/test-summary.py $logs
 exit $status

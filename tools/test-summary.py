@@ -1,19 +1,20 @@
 #!/usr/bin/env python3
-"""Prints 'N passed, N failed[, N skipped]' from meson's testlog.json."""
+"""Prints 'N passed, N failed, N skipped' from one or more meson testlog.json files."""
 import json
 import sys
 
 passed = failed = skipped = 0
-with open(sys.argv[1]) as log:
-    for line in log:
-        line = line.strip()
-        if not line:
-            continue
-        result = json.loads(line).get('result', '')
-        if result in ('OK', 'EXPECTEDFAIL'):
-            passed += 1
-        elif result == 'SKIP':
-            skipped += 1
-        else:
-            failed += 1
+for path in sys.argv[1:]:
+    with open(path) as log:
+        for line in log:
+            line = line.strip()
+            if not line:
+                continue
+            result = json.loads(line).get('result', '')
+            if result in ('OK', 'EXPECTEDFAIL'):
+                passed += 1
+            elif result == 'SKIP':
+                skipped += 1
+            else:
+                failed += 1
 print(f'{passed} passed, {failed} failed, {skipped} skipped')
