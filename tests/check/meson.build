@@ -10,3 +10,5 @@ subdir('codec')
 
 subdir('remote')
 subdir('eval')
+
+subdir('steer')

@@ -1,0 +1,155 @@
+// End to end on loopback RTP with TWCC: volraysrc ! balanceenc ! rtpgstpay (TWCC
+// header extension) ! rtpbin (AVPF) ! udpsink 127.0.0.1 -> udpsrc ! rtpbin !
+// rtpgstdepay ! balancedec ! fakesink, RTCP both ways.  The receiver's TWCC
+// feedback comes back to the sender's rtpbin, which sends RTPTWCCPackets
+// upstream to balanceenc: its frame messages must name "twcc" as the source of
+// the bandwidth estimate.  Sockets are bound by the test (port 0), so parallel
+// runs cannot collide.
+#include <gio/gio.h>
+#include <gst/check/gstcheck.h>
+#include <unistd.h>
+
+#include <string>
+#include <vector>
+
+#include "tests/check/steer/steer_util.h"
+
+using namespace steer_test;
+
+static const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
+
+static GSocket *bound_socket(guint *port) {
+  GError *err = nullptr;
+  GSocket *s = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, &err);
+  fail_unless(s != nullptr, "%s", err ? err->message : "");
+  GInetAddress *lo = g_inet_address_new_loopback(G_SOCKET_FAMILY_IPV4);
+  GSocketAddress *addr = g_inet_socket_address_new(lo, 0);
+  fail_unless(g_socket_bind(s, addr, TRUE, &err), "%s", err ? err->message : "");
+  g_object_unref(addr);
+  g_object_unref(lo);
+  GSocketAddress *local = g_socket_get_local_address(s, &err);
+  fail_unless(local != nullptr);
+  *port = g_inet_socket_address_get_port(G_INET_SOCKET_ADDRESS(local));
+  g_object_unref(local);
+  return s;
+}
+
+static GstPadProbeReturn count_buffers(GstPad *, GstPadProbeInfo *, gpointer data) {
+  g_atomic_int_inc(static_cast<gint *>(data));
+  return GST_PAD_PROBE_OK;
+}
+
+static void set_socket(GstElement *bin, const char *name, GSocket *socket) {
+  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
+  fail_unless(e != nullptr, "%s", name);
+  g_object_set(e, "socket", socket, "close-socket", FALSE, nullptr);
+  gst_object_unref(e);
+}
+
+static void set_port(GstElement *bin, const char *name, guint port) {
+  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
+  fail_unless(e != nullptr, "%s", name);
+  g_object_set(e, "host", "127.0.0.1", "port", static_cast<gint>(port), nullptr);
+  gst_object_unref(e);
+}
+
+GST_START_TEST(test_twcc_loopback) {
+  guint rtp_port, rtcp_port, back_port;
+  GSocket *rtp_sock = bound_socket(&rtp_port), *rtcp_sock = bound_socket(&rtcp_port),
+          *back_sock = bound_socket(&back_port);
+  const std::string path = camera_path_file();
+  const std::string ext = std::string("extmap-1=(string)\"") + kTwccUri + "\"";
+  const std::string desc =
+      // sender
+      "rtpbin name=rbs rtp-profile=avpf "
+      "volraysrc is-live=true dataset-size=16 camera-path=" + path +
+      " ! video/x-raw,width=64,height=48,framerate=20/1 ! balanceenc name=enc bandwidth=1e9 "
+      " ! rtpgstpay pt=96 mtu=400 ! application/x-rtp," + ext + " ! rbs.send_rtp_sink_0 "
+      "rbs.send_rtp_src_0 ! udpsink name=rtp_out sync=false async=false "
+      "rbs.send_rtcp_src_0 ! udpsink name=rtcp_out sync=false async=false "
+      "udpsrc name=back_in caps=application/x-rtcp ! rbs.recv_rtcp_sink_0 "
+      // receiver
+      "rtpbin name=rbr rtp-profile=avpf "
+      "udpsrc name=rtp_in caps=\"application/x-rtp,media=(string)application,clock-rate=(int)90000,"
+      "encoding-name=(string)X-GST,payload=(int)96," + ext + "\" ! rbr.recv_rtp_sink_0 "
+      "rbr. ! rtpgstdepay ! balancedec ! fakesink name=sink sync=false "
+      "udpsrc name=rtcp_in caps=application/x-rtcp ! rbr.recv_rtcp_sink_0 "
+      "rbr.send_rtcp_src_0 ! udpsink name=back_out sync=false async=false";
+  GError *err = nullptr;
+  GstElement *p = gst_parse_launch(desc.c_str(), &err);
+  fail_unless(p != nullptr && err == nullptr, "%s", err ? err->message : "");
+  set_socket(p, "rtp_in", rtp_sock);
+  set_socket(p, "rtcp_in", rtcp_sock);
+  set_socket(p, "back_in", back_sock);
+  set_port(p, "rtp_out", rtp_port);
+  set_port(p, "rtcp_out", rtcp_port);
+  set_port(p, "back_out", back_port);
+  gint received = 0;
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(p), "sink");
+  GstPad *kp = gst_element_get_static_pad(sink, "sink");
+  gst_pad_add_probe(kp, GST_PAD_PROBE_TYPE_BUFFER, count_buffers, &received, nullptr);
+
+  GstBus *bus = gst_element_get_bus(p);
+  gst_element_set_state(p, GST_STATE_PLAYING);
+  std::vector<FrameMsg> msgs;
+  int twcc_frames = 0;
+  std::string error;
+  // Until a few frames were planned with the feedback's estimate and decoded (or 40 s).
+  const gint64 end = g_get_monotonic_time() + 40 * G_USEC_PER_SEC;
+  while ((twcc_frames < 5 || g_atomic_int_get(&received) < 5) && error.empty() &&
+         g_get_monotonic_time() < end) {
+    GstMessage *m = gst_bus_timed_pop_filtered(
+        bus, 100 * GST_MSECOND, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+    if (!m) continue;
+    FrameMsg f;
+    if (parse_frame_msg(m, &f)) {
+      fail_unless(f.finite());
+      msgs.push_back(f);
+      if (f.source == "twcc") ++twcc_frames;
+    } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+      GError *e = nullptr;
+      gst_message_parse_error(m, &e, nullptr);
+      error = e->message;
+      g_clear_error(&e);
+    }
+    gst_message_unref(m);
+  }
+  gst_element_set_state(p, GST_STATE_NULL);
+  fail_unless(error.empty(), "%s", error.c_str());
+  fail_unless(twcc_frames >= 5, "%d of %zu frames planned with a TWCC estimate", twcc_frames, msgs.size());
+  const FrameMsg &last = msgs.back();
+  fail_unless(last.twcc > 0 && last.source == "twcc");
+  // The start value was 1 GB/s: the estimate now comes from the loopback's
+  // feedback, a finite rate below the start value's clamp.
+  fail_unless(last.bandwidth > 0 && std::isfinite(last.bandwidth));
+  fail_unless(g_atomic_int_get(&received) > 0, "the receiver decoded nothing");
+  GST_INFO("%zu frames, %d with the TWCC estimate; last: %.3g B/s, %" G_GUINT64_FORMAT
+           " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded",
+           msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
+           g_atomic_int_get(&received));
+  g_print("twcc loopback: %zu frames, %d with the TWCC estimate; last estimate %.3g B/s, %" G_GUINT64_FORMAT
+          " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded\n",
+          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
+          g_atomic_int_get(&received));
+
+  gst_object_unref(kp);
+  gst_object_unref(sink);
+  gst_object_unref(bus);
+  gst_object_unref(p);
+  g_object_unref(rtp_sock);
+  g_object_unref(rtcp_sock);
+  g_object_unref(back_sock);
+  unlink(path.c_str());
+}
+GST_END_TEST;
+
+static Suite *twcc_suite(void) {
+  Suite *s = suite_create("twcc_loopback");
+  TCase *tc = tcase_create("general");
+  tcase_set_timeout(tc, 90);
+  suite_add_tcase(s, tc);
+  tcase_add_test(tc, test_twcc_loopback);
+  return s;
+}
+
+GST_CHECK_MAIN(twcc);
