@@ -7,6 +7,8 @@
 // iteration 0 minus that iteration's render time (when volraysrc began it).
 #include "gst/balance_controller_glue.h"
 
+#include "control/frame_request.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -457,6 +459,12 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     it.source_final = meta->final || !steered;
     it.link = m.link(now);
     d = m.ctl->iterate(it, probe);
+    GST_LOG_OBJECT(m.owner,
+                   "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT
+                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms",
+                   meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
+                   d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
+                   d.next_iteration_s * 1e3);
     if (!d.done) {
       m.send_plan(sinkpad, meta, d);
       return {};
@@ -468,6 +476,8 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   // Send: the analysed frame at the decided alpha.
   analyse();
   m.encode_start = monotonic_s();
+  // Which remote request (back channel) this frame answers, for the client's latency.
+  enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
   const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
   if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
   const double qerr = quantization_error(enc, d.alpha);
