@@ -181,6 +181,7 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
   h.width = static_cast<uint16_t>(width_);
   h.height = static_cast<uint16_t>(height_);
   h.frame_number = frame_number_;
+  h.request_echo = request_echo_;
   h.key = key;
   h.alpha = alpha;
   h.raw_size = static_cast<uint32_t>(raw_size);

@@ -67,6 +67,9 @@ class Encoder {
     return emit(alpha, key, out);
   }
 
+  // Written into the header of every frame emitted from now on (0 = none).
+  void set_request_echo(uint32_t echo) { request_echo_ = echo; }
+
   bool has_reference() const { return has_reference_; }
   void reset() { has_reference_ = false; }
 
@@ -83,6 +86,7 @@ class Encoder {
   bool has_reference_ = false;
   float ref_alpha_ = 0.0f;
   uint32_t frame_number_ = 0;
+  uint32_t request_echo_ = 0;
   std::vector<uint8_t> ref_levels_;
   std::vector<int16_t> ref_coef_;  // quantized, natural order
   std::vector<int16_t> ref_coef_scratch_;  // the previous reference's storage, reused

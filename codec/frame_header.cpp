@@ -44,6 +44,7 @@ void write_header(const FrameHeader &h, uint8_t *out) {
   put32(out + 20, a);
   put32(out + 24, h.raw_size);
   put32(out + 28, h.payload_size);
+  put32(out + 32, h.request_echo);
 }
 
 FrameHeader parse_header(const uint8_t *data, size_t size) {
@@ -63,6 +64,7 @@ FrameHeader parse_header(const uint8_t *data, size_t size) {
     throw BitstreamError("frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) +
                          " out of range");
   h.frame_number = get32(data + 12);
+  h.request_echo = get32(data + 32);
   const uint8_t flags = data[16];
   if ((flags & ~kFlagKey) != 0 || data[17] || data[18] || data[19])
     throw BitstreamError("reserved header bits set");

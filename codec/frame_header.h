@@ -1,4 +1,4 @@
-// The bitstream of one frame (version 1).  All integers little endian.
+// The bitstream of one frame (version 2).  All integers little endian.
 //
 //   offset size  field
 //        0    4  magic "BLNC"
@@ -12,7 +12,9 @@
 //       20    4  alpha, IEEE-754 float32, in [kAlphaMin, kAlphaMax]
 //       24    4  payload size before LZ4 (raw_size)
 //       28    4  payload size after LZ4 (must equal the bytes that follow)
-//       32  ...  LZ4 block of the payload
+//       32    4  request echo: which remote frame request this frame answers
+//                (control/frame_request.h request_echo(); 0 = none)
+//       36  ...  LZ4 block of the payload
 //
 // Payload: the block level map (blocks_x * blocks_y bytes, raster order, 0..7),
 // then the coefficient bit stream (coefficient_coding.h).  A delta frame
@@ -24,8 +26,9 @@
 
 namespace balance {
 
-constexpr uint16_t kStreamVersion = 1;
-constexpr size_t kHeaderSize = 32;
+// Version 2 added the request echo (version 1 had a 32-byte header without it).
+constexpr uint16_t kStreamVersion = 2;
+constexpr size_t kHeaderSize = 36;
 constexpr uint8_t kFlagKey = 0x01;
 // Largest frame side the codec accepts (bounds the decoder's allocations).
 constexpr int kMaxDimension = 8192;
@@ -38,6 +41,7 @@ struct FrameHeader {
   float alpha = 1.0f;
   uint32_t raw_size = 0;
   uint32_t payload_size = 0;
+  uint32_t request_echo = 0;
 
   int blocks_x() const { return (width + 7) / 8; }
   int blocks_y() const { return (height + 7) / 8; }

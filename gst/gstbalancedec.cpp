@@ -87,6 +87,23 @@ static gboolean gst_balance_dec_set_format(GstVideoDecoder *dec, GstVideoCodecSt
   return gst_video_decoder_negotiate(dec);
 }
 
+// The request echo of the bitstream, as a "GstVolrayEcho" custom meta (field
+// "echo", guint) on the decoded buffer: volraynav matches it against the
+// requests it sent to measure the response latency.
+static void attach_request_echo(GstBuffer *buffer, guint32 echo) {
+  static const GstMetaInfo *info = nullptr;
+  if (g_once_init_enter(&info)) {
+    const GstMetaInfo *mi = gst_meta_get_info("GstVolrayEcho");
+    if (!mi) {
+      static const gchar *tags[] = {nullptr};
+      mi = gst_meta_register_custom("GstVolrayEcho", tags, nullptr, nullptr, nullptr);
+    }
+    g_once_init_leave(&info, mi);
+  }
+  GstCustomMeta *meta = gst_buffer_add_custom_meta(buffer, "GstVolrayEcho");
+  if (meta) gst_structure_set(gst_custom_meta_get_structure(meta), "echo", G_TYPE_UINT, echo, nullptr);
+}
+
 static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideoCodecFrame *frame) {
   GstBalanceDec *self = GST_BALANCE_DEC(dec);
   DecPrivate *p = self->priv;
@@ -128,6 +145,7 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
     gst_video_frame_unmap(&out);
     gst_buffer_unmap(frame->input_buffer, &in);
     if (h.key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
+    if (h.request_echo != 0) attach_request_echo(frame->output_buffer, h.request_echo);
     return gst_video_decoder_finish_frame(dec, frame);
   } catch (const balance::MissingReference &e) {
     gst_buffer_unmap(frame->input_buffer, &in);

@@ -142,6 +142,9 @@ static void check_session(bool tcp) {
   fail_unless(stat(client.nav, "stats", "sent") >= 1);
   fail_unless_equals_uint64(stat(client.nav, "stats", "send-errors"), 0);
   fail_unless_equals_uint64(stat(server.src, "request-stats", "accepted"), stat(client.nav, "stats", "sent"));
+  // The request echo crossed encoder, network and decoder: the latency is measured.
+  for (int i = 0; i < 200 && stat(client.nav, "stats", "answered") < 1; ++i) pull_pixels(client);
+  fail_unless(stat(client.nav, "stats", "answered") >= 1, "no frame at the client answered the request");
   close_pipeline(client);
   close_pipeline(server);
 }

@@ -47,16 +47,20 @@ TEST(Header, RoundTripAndLayout) {
   h.alpha = 0.25f;
   h.raw_size = 5000;
   h.payload_size = 100;
+  h.request_echo = 0xA1B2C3D4u;
   std::vector<uint8_t> buf(kHeaderSize + 100);
   write_header(h, buf.data());
   EXPECT_EQ(std::memcmp(buf.data(), "BLNC", 4), 0);
-  EXPECT_EQ(buf[4], 1);  // version, little endian
+  EXPECT_EQ(buf[4], 2);  // version, little endian
+  EXPECT_EQ(buf[6], 36);  // header size
   EXPECT_EQ(buf[12], 0x04);
+  EXPECT_EQ(buf[32], 0xD4);  // request echo, little endian
   const FrameHeader p = parse_header(buf.data(), buf.size());
   EXPECT_EQ(p.width, 640);
   EXPECT_EQ(p.frame_number, 0x01020304u);
   EXPECT_TRUE(p.key);
   EXPECT_EQ(p.alpha, 0.25f);
+  EXPECT_EQ(p.request_echo, 0xA1B2C3D4u);
 }
 
 TEST(Header, RejectsBadFields) {
@@ -70,9 +74,11 @@ TEST(Header, RejectsBadFields) {
     EXPECT_THROW(dec.decode(f.data(), f.size(), out.data(), W * 4), BitstreamError) << what;
   };
   expect_bad([](auto &f) { f[0] = 'X'; }, "magic");
-  expect_bad([](auto &f) { f[4] = 2; }, "version 2");
+  expect_bad([](auto &f) { f[4] = 1; }, "version 1 (no request echo)");
+  expect_bad([](auto &f) { f[4] = 3; }, "version 3");
   expect_bad([](auto &f) { f[4] = 0; }, "version 0");
   expect_bad([](auto &f) { f[6] = 16; }, "header size");
+  expect_bad([](auto &f) { f[6] = 32; }, "version 1 header size");
   expect_bad([](auto &f) { f[8] = f[9] = 0; }, "zero width");
   expect_bad([](auto &f) { f[11] = 0x40; }, "huge height");
   expect_bad([](auto &f) { f[16] = 0x3; }, "unknown flag");
