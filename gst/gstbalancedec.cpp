@@ -11,6 +11,8 @@
 //  - new caps (a size change) reset the decoder; the next frame must be a key.
 #include "gst/gstbalancedec.h"
 
+#include "gst/gst_raii.h"
+
 #include <memory>
 
 #include "codec/codec_error.h"
@@ -112,54 +114,65 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
     gst_video_decoder_drop_frame(dec, frame);
     return GST_FLOW_NOT_NEGOTIATED;
   }
-  GstMapInfo in;
-  if (!gst_buffer_map(frame->input_buffer, &in, GST_MAP_READ)) {
-    GST_ELEMENT_ERROR(self, STREAM, DECODE, ("Cannot map the input buffer"), (nullptr));
-    gst_video_decoder_drop_frame(dec, frame);
-    return GST_FLOW_ERROR;
-  }
+  // Decode with the input (and output) mapped for this scope only: the frame
+  // (and its buffers) may go away in finish/drop below.
+  enum class Outcome { kShown, kMissingReference, kCorrupt, kFlow } outcome = Outcome::kShown;
   GstFlowReturn ret = GST_FLOW_OK;
-  try {
-    const balance::FrameHeader h = balance::parse_header(in.data, in.size);
-    const GstVideoInfo *info = &p->output_state->info;
-    if (h.width != GST_VIDEO_INFO_WIDTH(info) || h.height != GST_VIDEO_INFO_HEIGHT(info))
-      throw balance::BitstreamError("frame is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
-                                    ", caps say " + std::to_string(GST_VIDEO_INFO_WIDTH(info)) + "x" +
-                                    std::to_string(GST_VIDEO_INFO_HEIGHT(info)));
-    ret = gst_video_decoder_allocate_output_frame(dec, frame);
-    if (ret != GST_FLOW_OK) {
-      gst_buffer_unmap(frame->input_buffer, &in);
+  std::string why;
+  bool key = false;
+  guint32 echo = 0;
+  {
+    balance::BufferMap in(frame->input_buffer, GST_MAP_READ);
+    if (!in) {
+      GST_ELEMENT_ERROR(self, STREAM, DECODE, ("Cannot map the input buffer"), (nullptr));
+      gst_video_decoder_drop_frame(dec, frame);
+      return GST_FLOW_ERROR;
+    }
+    try {
+      const balance::FrameHeader h = balance::parse_header(in.data(), in.size());
+      const GstVideoInfo *info = &p->output_state->info;
+      if (h.width != GST_VIDEO_INFO_WIDTH(info) || h.height != GST_VIDEO_INFO_HEIGHT(info))
+        throw balance::BitstreamError("frame is " + std::to_string(h.width) + "x" + std::to_string(h.height) +
+                                      ", caps say " + std::to_string(GST_VIDEO_INFO_WIDTH(info)) + "x" +
+                                      std::to_string(GST_VIDEO_INFO_HEIGHT(info)));
+      ret = gst_video_decoder_allocate_output_frame(dec, frame);
+      if (ret != GST_FLOW_OK) {
+        outcome = Outcome::kFlow;
+      } else {
+        balance::VideoFrameMap out(info, frame->output_buffer, GST_MAP_WRITE);
+        if (!out) throw std::runtime_error("cannot map the output frame");
+        p->decoder->decode(in.data(), in.size(), out.plane(0), static_cast<size_t>(out.stride(0)));
+        key = h.key;
+        echo = h.request_echo;
+      }
+    } catch (const balance::MissingReference &e) {
+      outcome = Outcome::kMissingReference;
+      why = e.what();
+    } catch (const std::exception &e) {
+      outcome = Outcome::kCorrupt;
+      why = e.what();
+    }
+  }
+  switch (outcome) {
+    case Outcome::kShown:
+      if (key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
+      if (echo != 0) attach_request_echo(frame->output_buffer, echo);
+      return gst_video_decoder_finish_frame(dec, frame);
+    case Outcome::kFlow:
       gst_video_decoder_drop_frame(dec, frame);
       return ret;
-    }
-    GstVideoFrame out;
-    if (!gst_video_frame_map(&out, info, frame->output_buffer, GST_MAP_WRITE))
-      throw std::runtime_error("cannot map the output frame");
-    try {
-      p->decoder->decode(in.data, in.size, static_cast<uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(&out, 0)),
-                         static_cast<size_t>(GST_VIDEO_FRAME_PLANE_STRIDE(&out, 0)));
-    } catch (...) {
-      gst_video_frame_unmap(&out);
-      throw;
-    }
-    gst_video_frame_unmap(&out);
-    gst_buffer_unmap(frame->input_buffer, &in);
-    if (h.key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
-    if (h.request_echo != 0) attach_request_echo(frame->output_buffer, h.request_echo);
-    return gst_video_decoder_finish_frame(dec, frame);
-  } catch (const balance::MissingReference &e) {
-    gst_buffer_unmap(frame->input_buffer, &in);
-    ++p->missing_reference;
-    GST_INFO_OBJECT(self, "not showing frame: %s; requesting a key unit", e.what());
-    gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
-    gst_video_decoder_drop_frame(dec, frame);
-    return GST_FLOW_OK;
-  } catch (const std::exception &e) {
-    gst_buffer_unmap(frame->input_buffer, &in);
-    gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
-    gst_video_decoder_drop_frame(dec, frame);
-    GST_VIDEO_DECODER_ERROR(self, 1, STREAM, DECODE, ("Corrupt balance frame dropped"), ("%s", e.what()), ret);
-    return ret;
+    case Outcome::kMissingReference:
+      ++p->missing_reference;
+      GST_INFO_OBJECT(self, "not showing frame: %s; requesting a key unit", why.c_str());
+      gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
+      gst_video_decoder_drop_frame(dec, frame);
+      return GST_FLOW_OK;
+    case Outcome::kCorrupt:
+    default:
+      gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
+      gst_video_decoder_drop_frame(dec, frame);
+      GST_VIDEO_DECODER_ERROR(self, 1, STREAM, DECODE, ("Corrupt balance frame dropped"), ("%s", why.c_str()), ret);
+      return ret;
   }
 }
 

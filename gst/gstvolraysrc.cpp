@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "gst/gst_raii.h"
 #include "gst/gstbalanceelements.h"
 #include "gst/gstvolraymeta.h"
 #include "gst/steering.h"
@@ -1013,14 +1014,13 @@ static GstBuffer *make_output(GstVolraySrc *self, const IterationStats &it, bool
   const GstVideoInfo &info = priv->info;
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
   {
-    GstMapInfo map;
-    gst_buffer_map(buf, &map, GST_MAP_WRITE);
+    BufferMap map(buf, GST_MAP_WRITE);
+    if (!map) throw std::runtime_error("cannot map an output buffer");
     const int w = GST_VIDEO_INFO_WIDTH(&info), h = GST_VIDEO_INFO_HEIGHT(&info);
     const int stride = GST_VIDEO_INFO_PLANE_STRIDE(&info, 0);
     for (int y = 0; y < h; ++y)
-      std::memcpy(map.data + static_cast<size_t>(y) * stride, priv->image.data() + static_cast<size_t>(y) * w * 4,
+      std::memcpy(map.data() + static_cast<size_t>(y) * stride, priv->image.data() + static_cast<size_t>(y) * w * 4,
                   static_cast<size_t>(w) * 4);
-    gst_buffer_unmap(buf, &map);
   }
   const BlockGrid &grid = priv->renderer->grid();
   GstVolrayMeta *meta = gst_buffer_add_volray_meta(buf, grid.blocks_x(), grid.blocks_y());
