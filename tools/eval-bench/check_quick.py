@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""CI smoke test: eval-bench --quick must finish and its JSON must hold every
+configuration; each available one with finite numbers and frames shown, each
+unavailable one with a reason (only allowed while balanceenc lacks its controller)."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+EXPECTED = (["a:predicted-error", "a:level-error", "a:error-gradient", "a:level-only"]
+            + [f"b:{q}@{b}" for b in ("low", "mid", "high") for q in ("adaptive", "q10", "q20", "q90")]
+            + ["c:standard", "c:bias-0.5", "c:bias-2", "c:half-time"]
+            + [f"{m}@{b}" for b in ("low", "mid", "high") for m in ("x264", "jpeg-q50")]
+            + ["budget:x0.5", "budget:x2.0"])
+FIELDS = ["ms_ssim", "psnr", "sigma_r", "render_s", "transfer_s", "within_target", "latency_s", "bytes"]
+
+
+def main():
+    exe, out = sys.argv[1], sys.argv[2]
+    os.makedirs(out, exist_ok=True)
+    run = subprocess.run([exe, "--quick", "--out", out], capture_output=True, text=True, timeout=280)
+    sys.stdout.write(run.stdout)
+    sys.stderr.write(run.stderr)
+    if run.returncode != 0:
+        print(f"eval-bench exited with {run.returncode}")
+        return 1
+    with open(os.path.join(out, "results.json")) as f:
+        data = json.load(f)
+    configs = {c["name"]: c for c in data["configurations"]}
+    bad = [n for n in EXPECTED if n not in configs]
+    for name in EXPECTED:
+        c = configs.get(name)
+        if c is None:
+            continue
+        if not c["available"]:
+            if data["controller"] or c["method"] != "balance" or not c.get("reason"):
+                bad.append(f"{name} unavailable: {c.get('reason')}")
+            continue
+        for k in FIELDS:
+            v = c[k]
+            if v is None or not math.isfinite(v):
+                bad.append(f"{name}.{k} = {v}")
+        if c["shown"] < 1:
+            bad.append(f"{name}: no frame shown")
+    for png in ("quality-vs-bandwidth.png", "quality-vs-latency.png"):
+        if os.path.getsize(os.path.join(out, png)) < 100:
+            bad.append(f"{png} missing")
+    if bad:
+        print("FAILED:", *bad, sep="\n  ")
+        return 1
+    print(f"ok: {len(EXPECTED)} configurations, controller {data['controller']}, {data['seconds']} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

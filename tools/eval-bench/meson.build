@@ -1,0 +1,16 @@
+# eval-bench: the paper's Table 5 on a shaped link, with x264 and JPEG baselines
+# (docs/results.md).  The quick mode is the CI smoke test (suite 'bench').
+gstapp_dep = dependency('gstreamer-app-1.0')
+eval_bench_exe = executable('eval-bench', 'eval_bench.cpp', 'plot.cpp',
+  dependencies : [gstbalance_common_dep, gstapp_dep, gstvideo_dep, codec_dep, metrics_dep, png_write_dep],
+  include_directories : top_inc)
+
+if get_option('tests').allowed()
+  eval_bench_quick_dir = meson.current_build_dir() / 'quick'
+  test('eval_bench_quick', find_program('check_quick.py'),
+    args : [eval_bench_exe.full_path(), eval_bench_quick_dir],
+    env : {'GST_PLUGIN_SYSTEM_PATH_1_0' : '',
+           'GST_PLUGIN_PATH_1_0' : plugin_build_dir + ':' + gst_dep.get_variable(pkgconfig : 'pluginsdir'),
+           'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench.registry', 'GST_DEBUG' : '*:1'},
+    depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300)
+endif
