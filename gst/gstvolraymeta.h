@@ -19,6 +19,10 @@ typedef struct _GstVolrayMeta {
   // Sequence number of the newest remote frame request (back channel) this frame
   // answers, 0 when none: lets a client measure request-to-display latency.
   guint64 client_request;
+  // When the newest request this frame answers was made: g_get_monotonic_time()
+  // in nanoseconds (0 = unknown, e.g. the first frame).  A controller counts its
+  // latency budget from here, including the wait before rendering began.
+  guint64 request_time;
 
   guint blocks_x, blocks_y;  // ceil(width / 8), ceil(height / 8)
   guint8 *levels;            // blocks_x * blocks_y levels 0..7, row-major, owned

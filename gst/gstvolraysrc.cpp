@@ -159,6 +159,8 @@ struct VolraySrcPrivate {
   std::mutex lock;  // guards settings, request_serial, plan state, flushing
   Settings settings;
   guint64 request_serial = 1;  // bumped by every change that needs a new frame
+  guint64 request_time = 0;    // g_get_monotonic_time() in ns of the newest request
+  bool woken = false;          // a request unscheduled the repeat wait
 
   // Streaming-thread state (only touched from create/start/stop).
   std::unique_ptr<EglContext> egl;
@@ -181,7 +183,7 @@ struct VolraySrcPrivate {
   guint iteration = 0;        // iterations pushed for frame_request
   Scene frame_scene;
   std::vector<guint8> image;  // the latest resolved image
-  GstClockTime frame_request_time = GST_CLOCK_TIME_NONE;
+  guint64 frame_request_time = 0;  // request_time of the frame's newest request
 
   bool steering_checked = false, steered = false;
   bool awaiting_plan = false;
@@ -411,7 +413,16 @@ static void gst_volray_src_finalize(GObject *object) {
   G_OBJECT_CLASS(parent_class)->finalize(object);
 }
 
-static void bump_request(VolraySrcPrivate *priv) { priv->request_serial++; }
+// A new frame request (priv->lock held): remember when it was made, and wake a
+// live source waiting to repeat the previous frame so the request renders now.
+static void bump_request(VolraySrcPrivate *priv) {
+  priv->request_serial++;
+  priv->request_time = static_cast<guint64>(g_get_monotonic_time()) * 1000;
+  if (priv->clock_id) {
+    priv->woken = true;
+    gst_clock_id_unschedule(priv->clock_id);
+  }
+}
 
 static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value,
                                         GParamSpec *pspec) {
@@ -955,28 +966,34 @@ static GstClockTime running_time_now(GstVolraySrc *self) {
   return now > base ? now - base : 0;
 }
 
-// Waits on the clock until running time `target` (live mode); FALSE if flushing.
-static bool wait_until(GstVolraySrc *self, GstClockTime target) {
+enum class WaitResult { kReached, kWoken, kFlushing };
+
+// Waits on the clock until running time `target` (live mode).  A new request
+// ends the wait early (kWoken), a flush too (kFlushing).
+static WaitResult wait_until(GstVolraySrc *self, GstClockTime target) {
   VolraySrcPrivate *priv = self->priv;
   GstClock *clock = gst_element_get_clock(GST_ELEMENT(self));
-  if (!clock) return true;
+  if (!clock) return WaitResult::kReached;
   GstClockID id = gst_clock_new_single_shot_id(clock, gst_element_get_base_time(GST_ELEMENT(self)) + target);
   gst_object_unref(clock);
   {
     std::lock_guard<std::mutex> guard(priv->lock);
     if (priv->flushing) {
       gst_clock_id_unref(id);
-      return false;
+      return WaitResult::kFlushing;
     }
     priv->clock_id = id;
+    priv->woken = false;
   }
   const GstClockReturn ret = gst_clock_id_wait(id, nullptr);
+  WaitResult result = WaitResult::kReached;
   {
     std::lock_guard<std::mutex> guard(priv->lock);
     priv->clock_id = nullptr;
+    if (ret == GST_CLOCK_UNSCHEDULED) result = priv->flushing || !priv->woken ? WaitResult::kFlushing : WaitResult::kWoken;
   }
   gst_clock_id_unref(id);
-  return ret != GST_CLOCK_UNSCHEDULED;
+  return result;
 }
 
 static GstClockTime frame_duration(const GstVideoInfo &info) {
@@ -1027,6 +1044,7 @@ static GstBuffer *make_output(GstVolraySrc *self, const IterationStats &it, bool
   meta->request_id = priv->frame_request;
   meta->iteration = priv->iteration;
   meta->final = final;
+  meta->request_time = priv->frame_request_time;
   meta->client_request = priv->frame_remote_tag;  // the remote request this frame answers
   for (int b = 0; b < grid.block_count(); ++b) meta->levels[b] = static_cast<guint8>(std::max(0, grid.level(b)));
   meta->rays = it.rays;
@@ -1127,13 +1145,26 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
 
     if (priv->frame_done) {
       if (priv->frame_valid && serial == priv->frame_serial && !path_moved) {
-        // Nothing new was asked for: show the finished frame again, at the frame rate.
-        if (live && GST_CLOCK_TIME_IS_VALID(dur) && !wait_until(self, priv->next_pts + dur - 1))
-          return GST_FLOW_FLUSHING;
-        IterationStats none;
-        priv->iteration = std::max(priv->iteration, 1u) - 1;  // a repeat keeps the last index
-        *outbuf = make_output(self, none, true);
-        return GST_FLOW_OK;
+        // Nothing new was asked for: show the finished frame again, at the frame
+        // rate -- unless a request arrives meanwhile, which renders at once.
+        if (live && GST_CLOCK_TIME_IS_VALID(dur)) {
+          const WaitResult w = wait_until(self, priv->next_pts + dur - 1);
+          if (w == WaitResult::kFlushing) return GST_FLOW_FLUSHING;
+          if (w == WaitResult::kWoken) {
+            std::lock_guard<std::mutex> guard(priv->lock);
+            const OrbitCamera cam = priv->camera_path ? s.camera : priv->settings.camera;
+            s = priv->settings;
+            s.camera = cam;  // a camera path's pose stays in charge
+            serial = priv->request_serial;
+            remote_tag = priv->remote_tag;
+          }
+        }
+        if (serial == priv->frame_serial) {
+          IterationStats none;
+          priv->iteration = std::max(priv->iteration, 1u) - 1;  // a repeat keeps the last index
+          *outbuf = make_output(self, none, true);
+          return GST_FLOW_OK;
+        }
       }
       // The newest request wins: everything asked since the last frame is in `s`.
       Scene scene;
@@ -1142,6 +1173,10 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
       priv->frame_scene = scene;
       priv->frame_request++;
       priv->frame_serial = serial;
+      {
+        std::lock_guard<std::mutex> guard(priv->lock);
+        priv->frame_request_time = path_moved ? static_cast<guint64>(g_get_monotonic_time()) * 1000 : priv->request_time;
+      }
       priv->frame_remote_tag = remote_tag;
       priv->iteration = 0;
       priv->frame_done = false;

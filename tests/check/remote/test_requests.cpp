@@ -288,6 +288,8 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
   fail_unless(stat(nav, "stats", "coalesced") >= 1);  // the older requests were answered with it
   const guint64 latency = stat(nav, "stats", "latency-last");
   fail_unless(latency > 0 && latency < 60 * GST_SECOND);
+  // The sender thread counts a message after the server may already hold it.
+  for (int i = 0; i < 1000 && stat(nav, "stats", "sent") < 3; ++i) g_usleep(2000);
   fail_unless(stat(nav, "stats", "sent") >= 3);
   fail_unless_equals_uint64(stat(nav, "stats", "send-errors"), 0);
   gst_harness_teardown(h);
