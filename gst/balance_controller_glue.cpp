@@ -7,6 +7,8 @@
 // iteration 0 minus that iteration's render time (when volraysrc began it).
 #include "gst/balance_controller_glue.h"
 
+#include "control/frame_request.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -150,8 +152,10 @@ struct ControllerGlue::Impl {
     tracker.reset(blocks);
     applied.assign(blocks, -1);
     ctl->set_config(config());
-    // The request reached volraysrc when it began rendering the frame.
-    request_time = now - ns_to_s(meta->total_render_time);
+    // The latency budget counts from when the request was made (volraysrc's
+    // monotonic timestamp); without one, from when rendering began.
+    request_time = meta->request_time ? static_cast<double>(meta->request_time) / 1e9
+                                      : now - ns_to_s(meta->total_render_time);
     ctl->begin_frame(request_time);
     in_frame = true;
     request = meta->request_id;
@@ -441,6 +445,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     repeat = true;
     d.done = true;
     d.alpha = m.last_alpha;
+    m.request_time = now;  // answers no request: its latency counts from its arrival
   } else {
     // Without our answer to the steering query a meta buffer is a finished
     // frame at its levels: one decision, like a frame without a meta.
@@ -474,6 +479,8 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   // Send: the analysed frame at the decided alpha.
   analyse();
   m.encode_start = monotonic_s();
+  // Which remote request (back channel) this frame answers, for the client's latency.
+  enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
   const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
   if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
   const double qerr = quantization_error(enc, d.alpha);
