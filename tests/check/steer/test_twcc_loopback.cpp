@@ -53,7 +53,15 @@ static void set_port(GstElement *bin, const char *name, guint port) {
   gst_object_unref(e);
 }
 
-GST_START_TEST(test_twcc_loopback) {
+struct LoopbackResult {
+  std::vector<FrameMsg> msgs;
+  int twcc_frames = 0, received = 0;
+};
+
+// Runs the loopback pipeline until `done(result)` holds (or 40 s).  `link` goes
+// between the sending rtpbin and its udpsink (e.g. a bottleneck).
+template <typename Done>
+static LoopbackResult run_loopback(const std::string &link, double start_bandwidth, Done done) {
   guint rtp_port, rtcp_port, back_port;
   GSocket *rtp_sock = bound_socket(&rtp_port), *rtcp_sock = bound_socket(&rtcp_port),
           *back_sock = bound_socket(&back_port);
@@ -63,9 +71,10 @@ GST_START_TEST(test_twcc_loopback) {
       // sender
       "rtpbin name=rbs rtp-profile=avpf "
       "volraysrc is-live=true dataset-size=16 camera-path=" + path +
-      " ! video/x-raw,width=64,height=48,framerate=20/1 ! balanceenc name=enc bandwidth=1e9 "
-      " ! rtpgstpay pt=96 mtu=400 ! application/x-rtp," + ext + " ! rbs.send_rtp_sink_0 "
-      "rbs.send_rtp_src_0 ! udpsink name=rtp_out sync=false async=false "
+      " ! video/x-raw,width=64,height=48,framerate=20/1 ! balanceenc name=enc bandwidth=" +
+      std::to_string(start_bandwidth) + " ! rtpgstpay pt=96 mtu=400 ! application/x-rtp," + ext +
+      " ! rbs.send_rtp_sink_0 "
+      "rbs.send_rtp_src_0 ! " + link + " udpsink name=rtp_out sync=false async=false "
       "rbs.send_rtcp_src_0 ! udpsink name=rtcp_out sync=false async=false "
       "udpsrc name=back_in caps=application/x-rtcp ! rbs.recv_rtcp_sink_0 "
       // receiver
@@ -91,13 +100,13 @@ GST_START_TEST(test_twcc_loopback) {
 
   GstBus *bus = gst_element_get_bus(p);
   gst_element_set_state(p, GST_STATE_PLAYING);
-  std::vector<FrameMsg> msgs;
-  int twcc_frames = 0;
+  LoopbackResult res;
+  std::vector<FrameMsg> &msgs = res.msgs;
+  int &twcc_frames = res.twcc_frames;
   std::string error;
-  // Until a few frames were planned with the feedback's estimate and decoded (or 40 s).
   const gint64 end = g_get_monotonic_time() + 40 * G_USEC_PER_SEC;
-  while ((twcc_frames < 5 || g_atomic_int_get(&received) < 5) && error.empty() &&
-         g_get_monotonic_time() < end) {
+  bool finished = false;
+  while (!finished && error.empty() && g_get_monotonic_time() < end) {
     GstMessage *m = gst_bus_timed_pop_filtered(
         bus, 100 * GST_MSECOND, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
     if (!m) continue;
@@ -106,6 +115,8 @@ GST_START_TEST(test_twcc_loopback) {
       fail_unless(f.finite());
       msgs.push_back(f);
       if (f.source == "twcc") ++twcc_frames;
+      res.received = g_atomic_int_get(&received);
+      finished = done(res);  // once per frame message
     } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
       GError *e = nullptr;
       gst_message_parse_error(m, &e, nullptr);
@@ -116,22 +127,7 @@ GST_START_TEST(test_twcc_loopback) {
   }
   gst_element_set_state(p, GST_STATE_NULL);
   fail_unless(error.empty(), "%s", error.c_str());
-  fail_unless(twcc_frames >= 5, "%d of %zu frames planned with a TWCC estimate", twcc_frames, msgs.size());
-  const FrameMsg &last = msgs.back();
-  fail_unless(last.twcc > 0 && last.source == "twcc");
-  // The start value was 1 GB/s: the estimate now comes from the loopback's
-  // feedback, a finite rate below the start value's clamp.
-  fail_unless(last.bandwidth > 0 && std::isfinite(last.bandwidth));
-  fail_unless(g_atomic_int_get(&received) > 0, "the receiver decoded nothing");
-  GST_INFO("%zu frames, %d with the TWCC estimate; last: %.3g B/s, %" G_GUINT64_FORMAT
-           " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded",
-           msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
-           g_atomic_int_get(&received));
-  g_print("twcc loopback: %zu frames, %d with the TWCC estimate; last estimate %.3g B/s, %" G_GUINT64_FORMAT
-          " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded\n",
-          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
-          g_atomic_int_get(&received));
-
+  res.received = g_atomic_int_get(&received);
   gst_object_unref(kp);
   gst_object_unref(sink);
   gst_object_unref(bus);
@@ -140,6 +136,56 @@ GST_START_TEST(test_twcc_loopback) {
   g_object_unref(rtcp_sock);
   g_object_unref(back_sock);
   unlink(path.c_str());
+  return res;
+}
+
+GST_START_TEST(test_twcc_loopback) {
+  // Until a few frames were planned with the feedback's estimate and decoded.
+  LoopbackResult r = run_loopback("", 1e9, [](const LoopbackResult &r) {
+    return r.twcc_frames >= 5 && r.received >= 5;
+  });
+  const std::vector<FrameMsg> &msgs = r.msgs;
+  const int twcc_frames = r.twcc_frames;
+  fail_unless(twcc_frames >= 5, "%d of %zu frames planned with a TWCC estimate", twcc_frames, msgs.size());
+  const FrameMsg &last = msgs.back();
+  fail_unless(last.twcc > 0 && last.source == "twcc");
+  // The start value was 1 GB/s: the estimate now comes from the loopback's
+  // feedback, a finite rate below the start value's clamp.
+  fail_unless(last.bandwidth > 0 && std::isfinite(last.bandwidth));
+  fail_unless(r.received > 0, "the receiver decoded nothing");
+  GST_INFO("%zu frames, %d with the TWCC estimate; last: %.3g B/s, %" G_GUINT64_FORMAT
+           " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded",
+           msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
+           r.received);
+  g_print("twcc loopback: %zu frames, %d with the TWCC estimate; last estimate %.3g B/s, %" G_GUINT64_FORMAT
+          " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded\n",
+          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
+          r.received);
+}
+GST_END_TEST;
+
+// A 200 kB/s bottleneck (a queue in front of balanceshaper, as a router's
+// queue: the sender's packets leave in bursts, the link spreads them) with a
+// start value of 20 MB/s: the estimate must come down to the link's rate.
+GST_START_TEST(test_twcc_bottleneck) {
+  const double rate = 2e5;
+  const std::string link = "queue max-size-buffers=0 max-size-bytes=0 max-size-time=0 ! balanceshaper rate=" +
+                           std::to_string(static_cast<guint64>(rate)) + " delay=5000000 !";
+  int in_range = 0;
+  LoopbackResult r = run_loopback(link, 2e7, [&](const LoopbackResult &r) {
+    if (r.msgs.empty()) return false;
+    const FrameMsg &f = r.msgs.back();
+    in_range = (f.source == "twcc" && f.bandwidth > 0.3 * rate && f.bandwidth < 1.5 * rate) ? in_range + 1 : 0;
+    return in_range >= 5 && r.received >= 5;
+  });
+  fail_unless(!r.msgs.empty());
+  const FrameMsg &last = r.msgs.back();
+  fail_unless(in_range >= 5, "estimate %.3g B/s (%s) for a %.3g B/s link after %zu frames", last.bandwidth,
+              last.source.c_str(), rate, r.msgs.size());
+  for (const FrameMsg &f : r.msgs) fail_unless(f.finite());
+  g_print("twcc bottleneck %.3g B/s: estimate %.3g B/s after %zu frames, alpha %.3f, %" G_GUINT64_FORMAT
+          " B last frame, %d decoded\n",
+          rate, last.bandwidth, r.msgs.size(), last.alpha, last.bytes, r.received);
 }
 GST_END_TEST;
 
@@ -149,6 +195,7 @@ static Suite *twcc_suite(void) {
   tcase_set_timeout(tc, 90);
   suite_add_tcase(s, tc);
   tcase_add_test(tc, test_twcc_loopback);
+  tcase_add_test(tc, test_twcc_bottleneck);
   return s;
 }
 
