@@ -7,6 +7,8 @@
 // iteration 0 minus that iteration's render time (when volraysrc began it).
 #include "gst/balance_controller_glue.h"
 
+#include "control/frame_request.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -477,6 +479,8 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   // Send: the analysed frame at the decided alpha.
   analyse();
   m.encode_start = monotonic_s();
+  // Which remote request (back channel) this frame answers, for the client's latency.
+  enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
   const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
   if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
   const double qerr = quantization_error(enc, d.alpha);
