@@ -215,6 +215,32 @@ GST_START_TEST(test_twcc_bandwidth_drop) {
 }
 GST_END_TEST;
 
+// QoS: a sink reports each frame 50 ms after it left balanceenc (running
+// time + diff): the estimate becomes bytes / (50 ms - 5 ms latency), from "qos".
+GST_START_TEST(test_qos_lateness_feeds_estimate) {
+  GstBus *bus;
+  GstHarness *h = encoder_harness("bandwidth=1e9", &bus);
+  std::vector<FrameMsg> frames;
+  for (int i = 0; i < 8; ++i) {
+    gst_harness_set_time(h, i * kDur);  // pushed at its own running time
+    frames.push_back(push_frame(h, bus, textured(i), i));
+    fail_unless(gst_harness_push_upstream_event(
+        h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.0, 50 * GST_MSECOND, i * kDur)));
+  }
+  const FrameMsg &last = frames.back();
+  fail_unless(last.source == "qos", "source %s", last.source.c_str());
+  double lo = 1e30, hi = 0;
+  for (size_t i = 2; i + 1 < frames.size(); ++i) {
+    lo = std::min(lo, frames[i].bytes / 0.045);
+    hi = std::max(hi, frames[i].bytes / 0.045);
+  }
+  fail_unless(last.bandwidth >= 0.5 * lo && last.bandwidth <= 2 * hi, "estimate %.3g for %.3g .. %.3g",
+              last.bandwidth, lo, hi);
+  fail_unless(frames[0].bandwidth > 1e8);  // before any QoS: the start value
+  teardown(h, bus);
+}
+GST_END_TEST;
+
 // Drives balanceenc as volraysrc would: answers its plans by raising the
 // planned blocks one level, until the encoder sends the frame.
 static FrameMsg steer_until_sent(GstHarness *h, GstBus *bus, const std::vector<uint8_t> &px, guint64 request,
@@ -397,6 +423,7 @@ static Suite *steer_suite(void) {
   tcase_add_test(tc, test_fixed_quality_and_variants);
   tcase_add_test(tc, test_alpha_falls_as_bandwidth_rises);
   tcase_add_test(tc, test_twcc_bandwidth_drop);
+  tcase_add_test(tc, test_qos_lateness_feeds_estimate);
   tcase_add_test(tc, test_steered_harness_loop);
   tcase_add_test(tc, test_degenerate_frames_and_links);
   tcase_add_test(tc, test_model_errors);
