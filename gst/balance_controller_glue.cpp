@@ -10,6 +10,7 @@
 #include "control/frame_request.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -71,7 +72,7 @@ struct ControllerGlue::Impl {
   // The frame in progress (steered).
   SigmaTracker tracker;
   std::vector<int8_t> applied;  // level the tracker has per block, -1 none
-  bool steering = false;  // we answered volraysrc's steering query
+  std::atomic<bool> steering{false};  // we answered volraysrc's steering query (its thread)
   bool in_frame = false;
   guint64 request = 0;
   bool have_sent = false;

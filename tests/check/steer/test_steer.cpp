@@ -160,6 +160,20 @@ GST_START_TEST(test_alpha_falls_as_bandwidth_rises) {
     fail_unless(sizes[i] >= sizes[i - 1]);
   }
   fail_unless(alphas.front() > 4 * alphas.back(), "alpha %f .. %f", alphas.front(), alphas.back());
+
+  // A longer target latency leaves more bytes: alpha does not rise.
+  double prev = 11.0;
+  for (const char *latency : {"latency=20", "latency=100", "latency=600"}) {
+    GstBus *bus;
+    gchar *props = g_strdup_printf("bandwidth=2e4 %s", latency);
+    GstHarness *h = encoder_harness(props, &bus);
+    g_free(props);
+    FrameMsg last;
+    for (int i = 0; i < 4; ++i) last = push_frame(h, bus, textured(i), i);
+    fail_unless(last.alpha <= prev + 1e-9, "%s: alpha %f above %f", latency, last.alpha, prev);
+    prev = last.alpha;
+    teardown(h, bus);
+  }
 }
 GST_END_TEST;
 
