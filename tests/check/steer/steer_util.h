@@ -74,8 +74,11 @@ inline std::vector<FrameMsg> drain(GstBus *bus) {
 }
 
 // Runs a pipeline to EOS (or error, or the timeout); returns the frame
-// messages, and the error text in *error if there was one.
-inline std::vector<FrameMsg> run_to_eos(GstElement *pipeline, double timeout_s, std::string *error = nullptr) {
+// messages, and the error text in *error if there was one.  With stop_after > 0
+// an EOS is sent once that many frame messages arrived (the source finishes
+// the buffer in hand), so the count of frames does not depend on speed.
+inline std::vector<FrameMsg> run_to_eos(GstElement *pipeline, double timeout_s, std::string *error = nullptr,
+                                        size_t stop_after = 0) {
   GstBus *bus = gst_element_get_bus(pipeline);
   std::vector<FrameMsg> msgs;
   gst_element_set_state(pipeline, GST_STATE_PLAYING);
@@ -89,6 +92,7 @@ inline std::vector<FrameMsg> run_to_eos(GstElement *pipeline, double timeout_s, 
     FrameMsg f;
     if (parse_frame_msg(m, &f)) {
       msgs.push_back(f);
+      if (stop_after > 0 && msgs.size() == stop_after) gst_element_send_event(pipeline, gst_event_new_eos());
     } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_EOS) {
       done = true;
     } else if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {

@@ -33,12 +33,13 @@ struct LoopRun {
   int plans = 0, outputs = 0;
 };
 
-// volraysrc ! balanceenc ! fakesink, non-live, a camera path: a new request per frame.
-static LoopRun run_steering_loop(const std::string &enc_props, int buffers = 48) {
+// volraysrc ! balanceenc ! fakesink, non-live, a camera path: a new request per
+// frame, until `frames` frames were sent.  A target latency of 2 s leaves time
+// for several iterations however slow the machine (valgrind included).
+static LoopRun run_steering_loop(const std::string &enc_props, size_t frames = 5) {
   const std::string path = camera_path_file();
   const std::string desc = "volraysrc name=src dataset-size=16 camera-path=" + path +
-                           " num-buffers=" + std::to_string(buffers) +
-                           " ! video/x-raw,width=64,height=48,framerate=10/1 ! balanceenc name=enc " + enc_props +
+                           " ! video/x-raw,width=64,height=48,framerate=10/1 ! balanceenc name=enc latency=2000 " + enc_props +
                            " ! fakesink name=sink sync=false";
   GError *err = nullptr;
   GstElement *p = gst_parse_launch(desc.c_str(), &err);
@@ -49,7 +50,7 @@ static LoopRun run_steering_loop(const std::string &enc_props, int buffers = 48)
   gst_pad_add_probe(sp, GST_PAD_PROBE_TYPE_EVENT_UPSTREAM, count_plans, &r.plans, nullptr);
   gst_pad_add_probe(kp, GST_PAD_PROBE_TYPE_BUFFER, count_buffers, &r.outputs, nullptr);
   std::string error;
-  r.msgs = run_to_eos(p, 60, &error);
+  r.msgs = run_to_eos(p, 90, &error, frames);
   fail_unless(error.empty(), "%s", error.c_str());
   gst_object_unref(sp);
   gst_object_unref(kp);
@@ -62,7 +63,7 @@ static LoopRun run_steering_loop(const std::string &enc_props, int buffers = 48)
 
 GST_START_TEST(test_steering_loop) {
   LoopRun r = run_steering_loop("");
-  fail_unless(r.msgs.size() >= 3, "only %zu frames", r.msgs.size());
+  fail_unless(r.msgs.size() >= 5, "only %zu frames", r.msgs.size());
   fail_unless_equals_int(r.outputs, static_cast<int>(r.msgs.size()));  // one message per sent frame
   std::set<guint64> requests;
   guint iteration_plans = 0;
@@ -75,7 +76,7 @@ GST_START_TEST(test_steering_loop) {
     fail_unless(f.bytes > 0 && f.render > 0);
     iteration_plans += f.iterations - 1;
   }
-  fail_unless(requests.size() >= 3);
+  fail_unless(requests.size() >= 4);
   // Every iteration but a source-final last one was answered with a plan.
   fail_unless(static_cast<guint>(r.plans) >= iteration_plans, "%d plans for %u iterations", r.plans,
               iteration_plans);
@@ -94,7 +95,7 @@ GST_START_TEST(test_fixed_quality_and_variants) {
   const char *variants[] = {"sampling=level-error interrupt=bias-0.5", "sampling=error-gradient interrupt=bias-2",
                             "sampling=level-only interrupt=half-time"};
   for (const char *v : variants) {
-    LoopRun r = run_steering_loop(v, 24);
+    LoopRun r = run_steering_loop(v, 2);
     fail_unless(!r.msgs.empty(), "%s: no frame", v);
     fail_unless_equals_int(r.outputs, static_cast<int>(r.msgs.size()));
     for (const FrameMsg &f : r.msgs) fail_unless(f.finite(), "%s: non-finite fields", v);
@@ -282,7 +283,7 @@ static FrameMsg steer_until_sent(GstHarness *h, GstBus *bus, const std::vector<u
       *iterations = static_cast<int>(it + 1);
       return m[0];
     }
-    fail_unless(!meta->final, "a final iteration was not sent");
+    fail_unless(!complete, "a final iteration was not sent");  // (the buffer is gone by now)
     // The plan for this iteration.
     GstEvent *plan = nullptr;
     while (GstEvent *ev = gst_harness_try_pull_upstream_event(h)) {
