@@ -24,11 +24,11 @@ struct FrameMsg {
   guint iterations = 0;
   std::string stop, source;
   double alpha = 0, error = 0, error_next = 0, qerror = 0, budget = 0, bandwidth = 0, transfer = 0,
-         elapsed = 0, encode = 0, render = 0;
+         elapsed = 0, encode = 0, render = 0, latency = 0;
   guint64 bytes = 0, twcc = 0, rtcp = 0;
 
   bool finite() const {
-    for (double v : {alpha, error, error_next, qerror, budget, bandwidth, transfer, elapsed, encode, render})
+    for (double v : {alpha, error, error_next, qerror, budget, bandwidth, transfer, elapsed, encode, render, latency})
       if (!std::isfinite(v) || v < 0) return false;
     return alpha >= 0.02 - 1e-9 && alpha <= 10 + 1e-9 && bandwidth > 0;
   }
@@ -55,6 +55,7 @@ inline bool parse_frame_msg(GstMessage *m, FrameMsg *out) {
   fail_unless(gst_structure_get_double(s, "elapsed", &f.elapsed));
   fail_unless(gst_structure_get_double(s, "encode-time", &f.encode));
   fail_unless(gst_structure_get_double(s, "render-time", &f.render));
+  fail_unless(gst_structure_get_double(s, "latency-estimate", &f.latency));
   fail_unless(gst_structure_get_uint64(s, "bytes", &f.bytes));
   fail_unless(gst_structure_get_uint64(s, "twcc-reports", &f.twcc));
   fail_unless(gst_structure_get_uint64(s, "rtcp-reports", &f.rtcp));

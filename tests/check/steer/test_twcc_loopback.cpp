@@ -93,6 +93,17 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
   set_port(p, "rtp_out", rtp_port);
   set_port(p, "rtcp_out", rtcp_port);
   set_port(p, "back_out", back_port);
+  // RTCP every 100 ms instead of rtpbin's 5 s minimum, so that receiver reports
+  // (round trip) arrive within the test.
+  for (const char *bin : {"rbs", "rbr"}) {
+    GstElement *rb = gst_bin_get_by_name(GST_BIN(p), bin);
+    GObject *session = nullptr;
+    g_signal_emit_by_name(rb, "get-internal-session", 0u, &session);
+    fail_unless(session != nullptr);
+    g_object_set(session, "rtcp-min-interval", static_cast<guint64>(100 * GST_MSECOND), nullptr);
+    g_object_unref(session);
+    gst_object_unref(rb);
+  }
   gint received = 0;
   GstElement *sink = gst_bin_get_by_name(GST_BIN(p), "sink");
   GstPad *kp = gst_element_get_static_pad(sink, "sink");
@@ -140,15 +151,20 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
 }
 
 GST_START_TEST(test_twcc_loopback) {
-  // Until a few frames were planned with the feedback's estimate and decoded.
+  // Until a few frames were planned with the feedback's estimate, decoded, and
+  // planned with a latency estimate from RTCP.
   LoopbackResult r = run_loopback("", 1e9, [](const LoopbackResult &r) {
-    return r.twcc_frames >= 5 && r.received >= 5;
+    return r.twcc_frames >= 5 && r.received >= 5 && r.msgs.back().latency < 0.005;
   });
   const std::vector<FrameMsg> &msgs = r.msgs;
   const int twcc_frames = r.twcc_frames;
   fail_unless(twcc_frames >= 5, "%d of %zu frames planned with a TWCC estimate", twcc_frames, msgs.size());
   const FrameMsg &last = msgs.back();
   fail_unless(last.twcc > 0 && last.source == "twcc");
+  // RTCP receiver reports replaced the 5 ms start value of the one-way latency
+  // with half the loopback's round trip.
+  fail_unless(last.rtcp > 0, "no RTCP receiver report reached balanceenc");
+  fail_unless(last.latency < 0.005, "latency estimate %g s", last.latency);
   // The start value was 1 GB/s: the estimate now comes from the loopback's
   // feedback, a finite rate below the start value's clamp.
   fail_unless(last.bandwidth > 0 && std::isfinite(last.bandwidth));
@@ -158,8 +174,8 @@ GST_START_TEST(test_twcc_loopback) {
            msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
            r.received);
   g_print("twcc loopback: %zu frames, %d with the TWCC estimate; last estimate %.3g B/s, %" G_GUINT64_FORMAT
-          " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded\n",
-          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
+          " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports (latency %.2g s), alpha %.3f, %d frames decoded\n",
+          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.latency, last.alpha,
           r.received);
 }
 GST_END_TEST;
