@@ -15,10 +15,12 @@
 // Scales: paper (1024x600, 150 ms, 2/16/64 MB/s); cpu (default) keeps the paper's
 // ratios: latency target / full-render time = 150 / 128 (the control simulation's
 // calibration), bytes per pixel per frame = B * 0.15 s / (1024 * 600);  quick is a
-// smoke test for CI.  The link is balanceshaper (rate = the bandwidth; kernel
-// traffic shaping between network namespaces is not implemented here); the
-// encoder's bandwidth estimate starts at that rate because an in-process link
-// gives no network feedback.
+// smoke test for CI.  The link (--link) is either balanceshaper in this process
+// (rate = the bandwidth) or, as root, the kernel: two network namespaces joined by
+// a veth pair shaped with tc tbf, the server and the client pipeline as child
+// processes of this program (--role server|client), one per namespace, over
+// RTP/UDP (netns_link.h, run_config_netns below).  Either way the encoder's
+// bandwidth estimate starts at the link rate: the bench has no feedback path.
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
@@ -37,11 +39,18 @@
 #include <thread>
 #include <vector>
 
+#include <gst/rtp/gstrtpbuffer.h>
+#include <glib/gstdio.h>
+#include <poll.h>
 #include <sys/utsname.h>
+#include <unistd.h>
+
+#include <atomic>
 
 #include "codec/encoder.h"
 #include "codec/metrics/image_metrics.h"
 #include "gst/gstvolraymeta.h"
+#include "tools/eval-bench/netns_link.h"
 #include "tools/eval-bench/plot.h"
 
 namespace {
@@ -68,6 +77,7 @@ struct Config {
 struct FrameRecord {
   double latency = 0, render = 0, transfer = 0, psnr = 0, msssim = 0, sigma = 0, quality = NAN;
   size_t bytes = 0;
+  unsigned long long request = 0;  // volraysrc's request id (netns client protocol)
 };
 
 struct RunResult {
@@ -77,6 +87,7 @@ struct RunResult {
   int requested = 0;
   std::vector<FrameRecord> frames;
   double bandwidth = 0, latency_target = 0;
+  unsigned long long lost_packets = 0;  // netns link: RTP sequence gaps at the client
 };
 
 struct Image {
@@ -313,42 +324,89 @@ bool has_controller() {
   return ok;
 }
 
+// The two halves of a configuration's pipeline: the server up to the encoder's
+// output, and the client from the decoder on.  The link goes in between.
+struct PipelineParts {
+  std::string server, decoder;
+  int T_ms = 1;
+};
+
+PipelineParts pipeline_parts(const Config &cfg, const std::string &dataset, const Scale &sc, double T,
+                             double bandwidth, const std::string &source_extra) {
+  PipelineParts pp;
+  pp.T_ms = std::max(1, static_cast<int>(std::lround(T * 1000)));
+  std::ostringstream d;
+  // Frames come per request (repeats are dropped); the caps rate, four per latency
+  // target, bounds how long a request waits for volraysrc to pick it up (T / 4).
+  d << "volraysrc name=src is-live=true azimuth=" << pose_azimuth(0) - 12 << " " << source_desc(dataset, sc)
+    << source_extra;
+  const std::string raw = " ! video/x-raw,format=RGBA,width=" + std::to_string(sc.width) +
+                          ",height=" + std::to_string(sc.height) + ",framerate=4000/" + std::to_string(pp.T_ms);
+  // The baselines render in volraysrc's own budget mode: half the latency target,
+  // the other half is left for the transfer.
+  const int budget_ms = std::max(1, pp.T_ms / 2);
+  if (cfg.method == "balance") {
+    d << raw << " ! balanceenc name=enc quality=" << cfg.quality << " latency=" << pp.T_ms
+      << " iteration-time=" << T * 1000 / 15 << " bandwidth=" << bandwidth << " sampling=" << cfg.sampling
+      << " interrupt=" << cfg.interrupt;
+    pp.decoder = "balancedec";
+  } else if (cfg.method == "x264") {
+    const int kbps = std::max(1, static_cast<int>(bandwidth * 8 / 1000));
+    d << " frame-time=" << budget_ms << raw << " ! videoconvert ! x264enc tune=zerolatency speed-preset=ultrafast bitrate="
+      << kbps << " key-int-max=60 ! h264parse";
+    pp.decoder = "avdec_h264 max-threads=1";
+  } else {
+    d << " frame-time=" << budget_ms << raw << " ! videoconvert ! jpegenc quality=" << cfg.quality;
+    pp.decoder = "jpegdec";
+  }
+  pp.server = d.str();
+  return pp;
+}
+
+const char *kSink = " ! videoconvert ! video/x-raw,format=RGBA ! appsink name=sink sync=false";
+
+// The user: a warm-up request (pose -1, start-up is not measured), then pose
+// after pose, the next request when the previous frame was shown but not before
+// one latency target after the previous request.  `await_frame(deadline, img,
+// rec, shown_at)` waits for the first frame of a request newer than the last one
+// shown; `request(k)` asks for pose k.  False if the warm-up frame never came.
+template <class Await, class Request, class OnFrame>
+bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame) {
+  Image img;
+  FrameRecord warm;
+  double shown = now_s();
+  if (!await_frame(now_s() + 10.0, img, warm, shown)) return false;
+  double last_request = shown - T;
+  for (int k = 0; k < poses; ++k) {
+    const double at = std::max(last_request + T, shown);
+    while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    last_request = now_s();
+    request(k);
+    res.requested++;
+    FrameRecord rec;
+    if (!await_frame(last_request + 20 * T + 5.0, img, rec, shown)) continue;  // never shown
+    rec.latency = shown - last_request;
+    on_frame(k, img, rec);
+  }
+  return true;
+}
+
 RunResult run_config(const Config &cfg, const std::string &dataset, const Scale &sc, double latency_s,
                      double bandwidth, const std::vector<Image> &refs, bool controller) {
   RunResult res;
   res.config = cfg.name, res.dataset = dataset, res.bandwidth = bandwidth;
   const double T = latency_s * cfg.latency_factor;
   res.latency_target = T;
-  const int T_ms = std::max(1, static_cast<int>(std::lround(T * 1000)));
   if (cfg.needs_controller && !controller) {
     res.available = false;
     res.reason = "balanceenc has no controller properties (latency, iteration-time, bandwidth, sampling, interrupt)";
     return res;
   }
-  std::ostringstream d;
-  // Frames come per request (repeats are dropped); the caps rate, four per latency
-  // target, bounds how long a request waits for volraysrc to pick it up (T / 4).
-  d << "volraysrc name=src is-live=true azimuth=" << pose_azimuth(0) - 12 << " " << source_desc(dataset, sc);
-  const std::string raw = " ! video/x-raw,format=RGBA,width=" + std::to_string(sc.width) +
-                          ",height=" + std::to_string(sc.height) + ",framerate=4000/" + std::to_string(T_ms);
-  const std::string link = " ! balanceshaper name=link rate=" + std::to_string(static_cast<guint64>(bandwidth));
-  const std::string sink = " ! videoconvert ! video/x-raw,format=RGBA ! appsink name=sink sync=false";
-  // The baselines render in volraysrc's own budget mode: half the latency target,
-  // the other half is left for the transfer.
-  const int budget_ms = std::max(1, T_ms / 2);
-  if (cfg.method == "balance") {
-    d << raw << " ! balanceenc name=enc quality=" << cfg.quality << " latency=" << T_ms
-      << " iteration-time=" << T * 1000 / 15 << " bandwidth=" << bandwidth << " sampling=" << cfg.sampling
-      << " interrupt=" << cfg.interrupt << link << " ! balancedec" << sink;
-  } else if (cfg.method == "x264") {
-    const int kbps = std::max(1, static_cast<int>(bandwidth * 8 / 1000));
-    d << " frame-time=" << budget_ms << raw << " ! videoconvert ! x264enc tune=zerolatency speed-preset=ultrafast bitrate="
-      << kbps << " key-int-max=60 ! h264parse" << link << " ! avdec_h264 max-threads=1" << sink;
-  } else {
-    d << " frame-time=" << budget_ms << raw << " ! videoconvert ! jpegenc quality=" << cfg.quality << link << " ! jpegdec" << sink;
-  }
+  const PipelineParts pp = pipeline_parts(cfg, dataset, sc, T, bandwidth, "");
+  const std::string desc = pp.server + " ! balanceshaper name=link rate=" +
+                           std::to_string(static_cast<guint64>(bandwidth)) + " ! " + pp.decoder + kSink;
   GError *e = nullptr;
-  GstElement *pipe = gst_parse_launch(d.str().c_str(), &e);
+  GstElement *pipe = gst_parse_launch(desc.c_str(), &e);
   if (!pipe) {
     res.available = false;
     res.reason = std::string("pipeline: ") + (e ? e->message : "parse error");
@@ -372,7 +430,6 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
   gst_element_set_state(pipe, GST_STATE_PLAYING);
 
   guint64 last_shown = G_MAXUINT64;
-  // Waits for the first frame of a request newer than the last one shown.
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
     while (now_s() < deadline) {
       GstSample *s = gst_app_sink_try_pull_sample(app, 20 * GST_MSECOND);
@@ -400,29 +457,16 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
     }
     return false;
   };
-
-  Image img;
-  FrameRecord warm;
-  double shown = now_s();
-  // Warm-up request (pose -1): start-up (EGL, caps, first key frame) is not measured.
-  if (!await_frame(now_s() + 10.0, img, warm, shown)) {
+  const bool warm = play_user(
+      sc.poses, T, res, await_frame, [&](int k) { g_object_set(src, "azimuth", pose_azimuth(k), nullptr); },
+      [&](int k, const Image &img, FrameRecord &rec) {
+        score(rec, img, refs[k]);
+        res.frames.push_back(rec);
+      });
+  if (!warm) {
     res.available = false;
     res.reason = "no frame shown: " + bus_error(pipe);
-  }
-  double last_request = shown - T;
-  for (int k = 0; k < sc.poses && res.available; ++k) {
-    const double at = std::max(last_request + T, shown);
-    while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
-    last_request = now_s();
-    g_object_set(src, "azimuth", pose_azimuth(k), nullptr);
-    res.requested++;
-    FrameRecord rec;
-    if (!await_frame(last_request + 20 * T + 5.0, img, rec, shown)) continue;  // never shown
-    rec.latency = shown - last_request;
-    score(rec, img, refs[k]);
-    res.frames.push_back(rec);
-  }
-  if (res.available && res.frames.empty()) {
+  } else if (res.frames.empty()) {
     res.available = false;
     res.reason = "no frame shown after the warm-up: " + bus_error(pipe);
   }
@@ -436,12 +480,384 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
   return res;
 }
 
+// --- the kernel-shaped link: server and client as child processes ----------------
+//
+// Protocol.  The server child tags every frame it sends: a custom downstream
+// event "eval-frame" (request id, render s, the monotonic time the frame left the
+// encoder, bytes) goes in front of the frame into rtpgstpay, which carries
+// serialized custom events in band; the client catches it behind rtpgstdepay and
+// keys it by the next buffer's timestamp.  So the client knows, for every
+// encoder, which request a decoded frame answers.  Requests go the other way as
+// frame requests (volraynav -> volraysrc request-port, UDP).  Both children
+// print lines on stdout: the server "quality REQUEST Q" (balanceenc's message,
+// posted after the push, so not in the tag); the client "ready", then per shown
+// frame "frame K REQUEST LATENCY RENDER TRANSFER BYTES" with the image in
+// FRAMES/K.rgba, "lost PACKETS" and "done" (or "error TEXT").  Times are
+// steady_clock (CLOCK_MONOTONIC), the same in both namespaces.
+constexpr int kVideoPort = 5000, kRequestPort = 5010;
+const char *kRtpCaps =
+    "application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST,payload=(int)96";
+
+struct ServerState {
+  Probes probes;
+  GstClockTime tol = GST_MSECOND;
+  std::mutex out;
+};
+
+GstPadProbeReturn pay_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
+  auto *st = static_cast<ServerState *>(data);
+  GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER(info);
+  const GstClockTime rt = running_time(pad, GST_BUFFER_PTS(buf));
+  guint64 request;
+  double render;
+  {
+    std::lock_guard<std::mutex> g(st->probes.lock);
+    auto it = nearest(st->probes.src, rt, st->tol);
+    if (it == st->probes.src.end()) return GST_PAD_PROBE_OK;  // untagged: the client shows it as nothing new
+    request = it->second.first, render = it->second.second;
+  }
+  GstStructure *s = gst_structure_new("eval-frame", "request", G_TYPE_UINT64, request, "render", G_TYPE_DOUBLE, render,
+                                      "sent", G_TYPE_DOUBLE, now_s(), "bytes", G_TYPE_UINT64,
+                                      static_cast<guint64>(gst_buffer_get_size(buf)), nullptr);
+  gst_pad_send_event(pad, gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM, s));
+  return GST_PAD_PROBE_OK;
+}
+
+GstBusSyncReply server_bus_sync(GstBus *bus, GstMessage *msg, gpointer data) {
+  auto *st = static_cast<ServerState *>(data);
+  bus_sync(bus, msg, &st->probes);
+  if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ELEMENT) {
+    const GstStructure *s = gst_message_get_structure(msg);
+    guint64 req;
+    double q;
+    gboolean repeat = FALSE;
+    if (s && gst_structure_has_name(s, "balanceenc-frame") && gst_structure_get_uint64(s, "request-id", &req) &&
+        gst_structure_get_double(s, "quality", &q) && !(gst_structure_get_boolean(s, "repeat", &repeat) && repeat)) {
+      std::lock_guard<std::mutex> g(st->out);
+      std::printf("quality %" G_GUINT64_FORMAT " %.17g\n", req, q);
+      std::fflush(stdout);
+    }
+  }
+  return GST_BUS_PASS;
+}
+
+// Runs until stdin closes (the bench is done with this configuration, or died).
+int server_role(const std::string &desc, double T) {
+  GError *e = nullptr;
+  GstElement *pipe = gst_parse_launch(desc.c_str(), &e);
+  if (!pipe) {
+    std::printf("error pipeline: %s\n", e ? e->message : "parse error");
+    return 1;
+  }
+  ServerState st;
+  st.tol = static_cast<GstClockTime>(T * GST_SECOND / 8);
+  GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), "src");
+  GstElement *pay = gst_bin_get_by_name(GST_BIN(pipe), "pay");
+  GstPad *sp = gst_element_get_static_pad(src, "src");
+  gst_pad_add_probe(sp, GST_PAD_PROBE_TYPE_BUFFER, src_probe, &st.probes, nullptr);
+  gst_object_unref(sp);
+  GstPad *pp = gst_element_get_static_pad(pay, "sink");
+  gst_pad_add_probe(pp, GST_PAD_PROBE_TYPE_BUFFER, pay_probe, &st, nullptr);
+  gst_object_unref(pp);
+  GstBus *bus = gst_element_get_bus(pipe);
+  gst_bus_set_sync_handler(bus, server_bus_sync, &st, nullptr);
+  static std::atomic<bool> stdin_closed{false};
+  std::thread([] {
+    char c;
+    while (read(0, &c, 1) > 0) {
+    }
+    stdin_closed = true;
+  }).detach();
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  int rc = 0;
+  while (!stdin_closed) {
+    GstMessage *m = gst_bus_timed_pop_filtered(bus, 50 * GST_MSECOND,
+                                               static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_EOS));
+    if (!m) continue;
+    if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+      GError *err = nullptr;
+      gst_message_parse_error(m, &err, nullptr);
+      std::lock_guard<std::mutex> g(st.out);
+      std::printf("error server: %s\n", err ? err->message : "?");
+      std::fflush(stdout);
+      if (err) g_error_free(err);
+      rc = 1;
+    }
+    gst_message_unref(m);
+    break;
+  }
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_bus_set_sync_handler(bus, nullptr, nullptr, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(pay);
+  gst_object_unref(src);
+  gst_object_unref(pipe);
+  return rc;
+}
+
+struct FrameTag {
+  guint64 request = 0, bytes = 0;
+  double render = 0, sent = 0, arrived = 0;
+};
+
+struct ClientProbes {
+  std::mutex lock;
+  bool pending = false;
+  FrameTag next;
+  std::map<GstClockTime, FrameTag> frames;  // depayloaded frame's running time -> its tag
+  bool have_seq = false;
+  guint16 seq = 0;
+  guint64 lost = 0;
+};
+
+GstPadProbeReturn depay_src_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
+  auto *p = static_cast<ClientProbes *>(data);
+  if (info->type & GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM) {
+    GstEvent *ev = GST_PAD_PROBE_INFO_EVENT(info);
+    const GstStructure *s = gst_event_get_structure(ev);
+    if (GST_EVENT_TYPE(ev) != GST_EVENT_CUSTOM_DOWNSTREAM || !s || !gst_structure_has_name(s, "eval-frame"))
+      return GST_PAD_PROBE_OK;
+    FrameTag t;
+    if (gst_structure_get_uint64(s, "request", &t.request) && gst_structure_get_double(s, "render", &t.render) &&
+        gst_structure_get_double(s, "sent", &t.sent) && gst_structure_get_uint64(s, "bytes", &t.bytes)) {
+      std::lock_guard<std::mutex> g(p->lock);
+      p->next = t, p->pending = true;
+    }
+    return GST_PAD_PROBE_DROP;  // the bench's, not the decoder's
+  }
+  GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER(info);
+  std::lock_guard<std::mutex> g(p->lock);
+  if (!p->pending) return GST_PAD_PROBE_OK;
+  p->next.arrived = now_s();  // its last packet is in
+  p->frames[running_time(pad, GST_BUFFER_PTS(buf))] = p->next;
+  p->pending = false;
+  return GST_PAD_PROBE_OK;
+}
+
+void count_seq(ClientProbes *p, GstBuffer *buf) {
+  GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+  if (!gst_rtp_buffer_map(buf, GST_MAP_READ, &rtp)) return;
+  const guint16 seq = gst_rtp_buffer_get_seq(&rtp);
+  gst_rtp_buffer_unmap(&rtp);
+  if (p->have_seq) {
+    const guint16 gap = static_cast<guint16>(seq - p->seq - 1);
+    if (gap < 0x8000) p->lost += gap;  // otherwise reordered or duplicated
+  }
+  p->have_seq = true, p->seq = seq;
+}
+
+GstPadProbeReturn depay_sink_probe(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *p = static_cast<ClientProbes *>(data);
+  std::lock_guard<std::mutex> g(p->lock);
+  if (info->type & GST_PAD_PROBE_TYPE_BUFFER) count_seq(p, GST_PAD_PROBE_INFO_BUFFER(info));
+  else if (GstBufferList *l = GST_PAD_PROBE_INFO_BUFFER_LIST(info))
+    for (guint i = 0; i < gst_buffer_list_length(l); ++i) count_seq(p, gst_buffer_list_get(l, i));
+  return GST_PAD_PROBE_OK;
+}
+
+int client_role(const std::string &desc, double T, int poses, const std::string &frames_dir) {
+  GError *e = nullptr;
+  GstElement *pipe = gst_parse_launch(desc.c_str(), &e);
+  if (!pipe) {
+    std::printf("error pipeline: %s\n", e ? e->message : "parse error");
+    return 1;
+  }
+  ClientProbes probes;
+  GstElement *depay = gst_bin_get_by_name(GST_BIN(pipe), "depay");
+  GstElement *nav = gst_bin_get_by_name(GST_BIN(pipe), "nav");
+  GstAppSink *app = GST_APP_SINK(gst_bin_get_by_name(GST_BIN(pipe), "sink"));
+  GstPad *ds = gst_element_get_static_pad(depay, "src");
+  gst_pad_add_probe(ds, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+                    depay_src_probe, &probes, nullptr);
+  gst_object_unref(ds);
+  GstPad *dk = gst_element_get_static_pad(depay, "sink");
+  gst_pad_add_probe(dk, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_BUFFER_LIST),
+                    depay_sink_probe, &probes, nullptr);
+  gst_object_unref(dk);
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  gst_element_get_state(pipe, nullptr, nullptr, 2 * GST_SECOND);  // udpsrc is bound from PAUSED on
+  std::printf("ready\n");
+  std::fflush(stdout);
+
+  guint64 last_shown = G_MAXUINT64;
+  auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
+    while (now_s() < deadline) {
+      GstSample *s = gst_app_sink_try_pull_sample(app, 20 * GST_MSECOND);
+      if (!s) continue;
+      const double t = now_s();
+      GstClockTime pts;
+      const bool ok = sample_to_image(s, img, &pts);
+      gst_sample_unref(s);
+      if (!ok) continue;
+      std::lock_guard<std::mutex> g(probes.lock);
+      auto it = nearest(probes.frames, pts, static_cast<GstClockTime>(T * GST_SECOND / 8));
+      if (it == probes.frames.end() || (last_shown != G_MAXUINT64 && it->second.request <= last_shown)) continue;
+      last_shown = it->second.request;
+      rec.render = it->second.render;
+      rec.transfer = it->second.arrived - it->second.sent;
+      rec.bytes = it->second.bytes;
+      rec.request = it->second.request;
+      shown_at = t;
+      return true;
+    }
+    return false;
+  };
+  RunResult res;
+  int rc = 0;
+  const bool warm = play_user(
+      poses, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
+      [&](int k, const Image &img, FrameRecord &rec) {
+        const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
+        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char *>(img.rgba.data()),
+                                                    static_cast<std::streamsize>(img.rgba.size()));
+        std::printf("frame %d %llu %.9f %.9f %.9f %zu\n", k, rec.request, rec.latency, rec.render, rec.transfer,
+                    rec.bytes);
+        std::fflush(stdout);
+      });
+  if (!warm) {
+    std::printf("error no frame shown: %s\n", bus_error(pipe).c_str());
+    rc = 1;
+  }
+  {
+    std::lock_guard<std::mutex> g(probes.lock);
+    std::printf("lost %" G_GUINT64_FORMAT "\ndone\n", probes.lost);
+  }
+  std::fflush(stdout);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(app);
+  gst_object_unref(nav);
+  gst_object_unref(depay);
+  gst_object_unref(pipe);
+  return rc;
+}
+
+// Reads `fd` into `text` until a line equal to `line` arrived; false at `deadline` or EOF.
+bool await_line(int fd, const std::string &line, double deadline, std::string &text) {
+  char buf[1024];
+  while (now_s() < deadline) {
+    if (("\n" + text).find("\n" + line + "\n") != std::string::npos) return true;
+    pollfd p{fd, POLLIN, 0};
+    if (poll(&p, 1, 50) <= 0) continue;
+    const ssize_t n = read(fd, buf, sizeof buf);
+    if (n <= 0) return false;
+    text.append(buf, static_cast<size_t>(n));
+  }
+  return false;
+}
+
+RunResult run_config_netns(const Config &cfg, const std::string &dataset, const Scale &sc, double latency_s,
+                           double bandwidth, const std::vector<Image> &refs, bool controller,
+                           balance::eval::NetnsLink &link, const std::string &self) {
+  using balance::eval::NetnsLink;
+  RunResult res;
+  res.config = cfg.name, res.dataset = dataset, res.bandwidth = bandwidth;
+  const double T = latency_s * cfg.latency_factor;
+  res.latency_target = T;
+  if (cfg.needs_controller && !controller) {
+    res.available = false;
+    res.reason = "balanceenc has no controller properties (latency, iteration-time, bandwidth, sampling, interrupt)";
+    return res;
+  }
+  std::string err;
+  if (!link.shape(bandwidth, err)) {
+    res.available = false, res.reason = "tc: " + err;
+    return res;
+  }
+  const PipelineParts pp =
+      pipeline_parts(cfg, dataset, sc, T, bandwidth,
+                     std::string(" request-port=") + std::to_string(kRequestPort) + " request-address=" +
+                         NetnsLink::kServerAddress + " request-protocol=udp");
+  const std::string server = pp.server + " ! rtpgstpay name=pay pt=96 config-interval=1 mtu=" +
+                             std::to_string(NetnsLink::kRtpMtu) + " ! udpsink host=" +
+                             NetnsLink::kClientAddress + " port=" + std::to_string(kVideoPort) +
+                             " sync=false async=false";
+  std::ostringstream client;
+  client << "udpsrc port=" << kVideoPort << " buffer-size=4194304 caps=\"" << kRtpCaps
+         << "\" ! rtpgstdepay name=depay ! " << pp.decoder << " ! volraynav name=nav protocol=udp host="
+         << NetnsLink::kServerAddress << " port=" << kRequestPort << " azimuth=" << pose_azimuth(0) - 12
+         << " elevation=20 distance=2.2" << kSink;
+  gchar *dir = g_dir_make_tmp("eval-bench-XXXXXX", nullptr);
+  if (!dir) {
+    res.available = false, res.reason = "no temporary directory";
+    return res;
+  }
+  const std::string frames_dir = dir;
+  g_free(dir);
+  char tbuf[32];
+  std::snprintf(tbuf, sizeof tbuf, "%.9f", T);
+  int cin = -1, cout = -1, sin = -1, sout = -1;
+  const pid_t cpid = link.spawn(false, {self, "--role", "client", "--pipeline", client.str(), "--T", tbuf, "--poses",
+                                        std::to_string(sc.poses), "--frames", frames_dir},
+                                cin, cout);
+  std::string ctext, stext;
+  pid_t spid = -1;
+  if (cpid > 0 && await_line(cout, "ready", now_s() + 20, ctext))
+    spid = link.spawn(true, {self, "--role", "server", "--pipeline", server, "--T", tbuf}, sin, sout);
+  int cst = -1, sst = -1;
+  if (cpid > 0) {
+    // The client gives up on its own (10 s warm-up, 20 T + 5 s per request); this is the backstop.
+    ctext += balance::eval::collect_child(cpid, cout, now_s() + 20 + sc.poses * (20 * T + 6), cst);
+    close(cin);
+  }
+  if (spid > 0) {
+    close(sin);  // the server stops when its stdin closes
+    stext = balance::eval::collect_child(spid, sout, now_s() + 10, sst);
+  }
+  // Parse: qualities by request, frames in order.
+  std::map<guint64, double> quality;
+  std::istringstream sl(stext), cl(ctext);
+  std::string errors;
+  for (std::string line; std::getline(sl, line);) {
+    guint64 r;
+    double q;
+    if (std::sscanf(line.c_str(), "quality %" G_GUINT64_FORMAT " %lf", &r, &q) == 2) quality[r] = q;
+    else if (line.rfind("error", 0) == 0) errors += line + "; ";
+  }
+  bool done = false;
+  for (std::string line; std::getline(cl, line);) {
+    int k;
+    FrameRecord rec;
+    unsigned long long lost;
+    if (std::sscanf(line.c_str(), "frame %d %llu %lf %lf %lf %zu", &k, &rec.request, &rec.latency, &rec.render,
+                    &rec.transfer, &rec.bytes) == 6 && k >= 0 && k < static_cast<int>(refs.size())) {
+      auto q = quality.find(rec.request);
+      rec.quality = q != quality.end() ? q->second : NAN;
+      Image img;
+      img.w = sc.width, img.h = sc.height;
+      img.rgba.resize(static_cast<size_t>(img.w) * img.h * 4);
+      const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
+      std::ifstream f(path, std::ios::binary);
+      if (f.read(reinterpret_cast<char *>(img.rgba.data()), static_cast<std::streamsize>(img.rgba.size()))) {
+        score(rec, img, refs[k]);
+        res.frames.push_back(rec);
+      }
+      std::remove(path.c_str());
+    } else if (std::sscanf(line.c_str(), "lost %llu", &lost) == 1) {
+      res.lost_packets = lost;
+    } else if (line == "done") {
+      done = true;
+    } else if (line.rfind("error", 0) == 0) {
+      errors += line + "; ";
+    }
+  }
+  g_rmdir(frames_dir.c_str());
+  res.requested = done ? sc.poses : static_cast<int>(res.frames.size());
+  if (!done) errors += "client did not finish (status " + std::to_string(cst) + "); ";
+  if (cpid <= 0 || spid <= 0) errors += "could not start the client/server in the namespaces; ";
+  if (res.frames.empty() || !done) {
+    res.available = false;
+    res.reason = errors.empty() ? "no frame shown" : errors;
+  }
+  return res;
+}
+
 // --- summaries -------------------------------------------------------------------
 
 struct Summary {
   double msssim = NAN, psnr = NAN, sigma = NAN, render = NAN, transfer = NAN, within = NAN, latency = NAN,
          quality = NAN, bytes = NAN;
   int shown = 0, requested = 0;
+  unsigned long long lost = 0;
 };
 
 Summary summarize(const std::vector<const RunResult *> &runs) {
@@ -450,6 +866,7 @@ Summary summarize(const std::vector<const RunResult *> &runs) {
   int nq = 0, n = 0, within = 0;
   for (const RunResult *r : runs) {
     s.requested += r->requested;
+    s.lost += r->lost_packets;
     for (const FrameRecord &f : r->frames) {
       sum[0] += f.msssim, sum[1] += f.psnr, sum[2] += f.sigma, sum[3] += f.render, sum[4] += f.transfer;
       sum[5] += f.latency, sum[6] += f.bytes;
@@ -532,15 +949,30 @@ std::string machine() {
 
 void usage() {
   std::fprintf(stderr,
-               "usage: eval-bench [--quick | --scale quick|cpu|paper] [--out DIR] [--dataset NAME]... [--only SUBSTRING] [VOLUME]...\n"
+               "usage: eval-bench [--quick | --scale quick|cpu|paper] [--link shaper|netns|auto] [--out DIR] [--dataset NAME]...\n"
+               "                  [--only SUBSTRING[,SUBSTRING...]] [VOLUME]...\n"
+               "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
+               "  (root); auto (default; --quick: shaper) takes netns where it works.  --only A,B: configurations\n"
+               "  whose name contains A or B.  Exit status 77: --link netns asked for but unavailable.\n"
                "  writes DIR/results.json, DIR/quality-vs-bandwidth.png, DIR/quality-vs-latency.png\n");
+}
+
+// --only: configurations whose name contains one of the comma-separated substrings.
+bool selected(const std::string &name, const std::string &only) {
+  if (only.empty()) return true;
+  std::istringstream in(only);
+  for (std::string part; std::getline(in, part, ',');)
+    if (!part.empty() && name.find(part) != std::string::npos) return true;
+  return false;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
   gst_init(&argc, &argv);
-  std::string scale_name = "cpu", out = ".", only;
+  std::string scale_name = "cpu", out = ".", only, link_opt, role, role_pipeline, role_frames;
+  double role_T = 0.1;
+  int role_poses = 0;
   std::vector<std::string> datasets;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -549,16 +981,52 @@ int main(int argc, char **argv) {
     else if (a == "--out" && i + 1 < argc) out = argv[++i];
     else if (a == "--dataset" && i + 1 < argc) datasets.push_back(argv[++i]);
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--link" && i + 1 < argc) link_opt = argv[++i];
+    // The children of the netns link (not for users).
+    else if (a == "--role" && i + 1 < argc) role = argv[++i];
+    else if (a == "--pipeline" && i + 1 < argc) role_pipeline = argv[++i];
+    else if (a == "--T" && i + 1 < argc) role_T = std::atof(argv[++i]);
+    else if (a == "--poses" && i + 1 < argc) role_poses = std::atoi(argv[++i]);
+    else if (a == "--frames" && i + 1 < argc) role_frames = argv[++i];
     else if (a == "-h" || a == "--help") return usage(), 0;
     else if (!a.empty() && a[0] == '-') return usage(), 2;
     else datasets.push_back(a);
   }
+  if (role == "server") return server_role(role_pipeline, role_T);
+  if (role == "client") return client_role(role_pipeline, role_T, role_poses, role_frames);
+  if (!role.empty()) return usage(), 2;
   Scale sc;
   if (scale_name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}};
   else if (scale_name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, {"supernova", "marschner-lobb", "rayleigh-taylor"}};
   else if (scale_name == "paper") sc = {"paper", 1024, 600, 128, 20, 0.150, {"supernova", "marschner-lobb", "rayleigh-taylor"}};
   else return usage(), 2;
   if (!datasets.empty()) sc.datasets = datasets;
+  // The quick mode (CI) stays on the in-process shaper unless netns is asked for.
+  if (link_opt.empty()) link_opt = sc.name == "quick" ? "shaper" : "auto";
+  if (link_opt != "shaper" && link_opt != "netns" && link_opt != "auto") return usage(), 2;
+
+  std::unique_ptr<balance::eval::NetnsLink> netns;
+  std::string link_desc = "balanceshaper (in-process)";
+  if (link_opt != "shaper") {
+    std::string why;
+    netns = balance::eval::NetnsLink::create(why);
+    if (!netns && link_opt == "netns") {
+      std::fprintf(stderr, "eval-bench: --link netns unavailable: %s\n", why.c_str());
+      return 77;  // meson's "skipped"
+    }
+    if (netns)
+      link_desc = std::string("netns (veth ") + balance::eval::NetnsLink::kServerAddress + " -> " +
+                  balance::eval::NetnsLink::kClientAddress + ", RTP/UDP, tc tbf at each bandwidth)";
+    else
+      link_desc = "balanceshaper (in-process; kernel shaping unavailable: " + why + ")";
+  }
+  char self[4096];
+  const ssize_t self_n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (netns && self_n <= 0) {
+    std::fprintf(stderr, "eval-bench: cannot find its own executable for the netns children\n");
+    return 1;
+  }
+  const std::string self_path = self_n > 0 ? std::string(self, static_cast<size_t>(self_n)) : "";
 
   const bool controller = has_controller();
   const double paper_bpp[3] = {2e6 * 0.15 / (1024 * 600), 16e6 * 0.15 / (1024 * 600), 64e6 * 0.15 / (1024 * 600)};
@@ -567,8 +1035,8 @@ int main(int argc, char **argv) {
   std::map<std::string, double> latency_of, full_of;
   std::map<std::string, std::vector<double>> bws_of;
   const double t_start = now_s();
-  std::printf("eval-bench: scale %s, %dx%d, link balanceshaper (in-process; kernel shaping not used), controller %s\n",
-              sc.name.c_str(), sc.width, sc.height, controller ? "available" : "NOT available");
+  std::printf("eval-bench: scale %s, %dx%d, link %s, controller %s\n", sc.name.c_str(), sc.width, sc.height,
+              link_desc.c_str(), controller ? "available" : "NOT available");
   for (const std::string &ds : sc.datasets) {
     std::vector<Image> refs;
     double full = 0;
@@ -588,12 +1056,15 @@ int main(int argc, char **argv) {
                 ds.c_str(), full * 1000, T * 1000, bws[0], bws[1], bws[2]);
     std::fflush(stdout);
     for (const Config &c : configs) {
-      if (!only.empty() && c.name.find(only) == std::string::npos) continue;
-      results.push_back(run_config(c, ds, sc, T, bws[c.bw], refs, controller));
+      if (!selected(c.name, only)) continue;
+      results.push_back(netns ? run_config_netns(c, ds, sc, T, bws[c.bw], refs, controller, *netns, self_path)
+                              : run_config(c, ds, sc, T, bws[c.bw], refs, controller));
       const RunResult &r = results.back();
-      std::printf("  %-22s %s\n", c.name.c_str(),
+      std::printf("  %-22s %s%s\n", c.name.c_str(),
                   r.available ? (std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown").c_str()
-                              : ("unavailable: " + r.reason).c_str());
+                              : ("unavailable: " + r.reason).c_str(),
+                  netns ? (", " + std::to_string(r.lost_packets) + " RTP packets lost; tc " + netns->qdisc()).c_str()
+                        : "");
       std::fflush(stdout);
     }
   }
@@ -602,7 +1073,7 @@ int main(int argc, char **argv) {
   // Tables (averaged over datasets) and JSON.
   std::ostringstream js;
   js << "{\n  \"scale\": \"" << sc.name << "\", \"width\": " << sc.width << ", \"height\": " << sc.height
-     << ",\n  \"link\": \"balanceshaper\", \"controller\": " << (controller ? "true" : "false")
+     << ",\n  \"link\": \"" << (netns ? "netns" : "balanceshaper") << "\", \"controller\": " << (controller ? "true" : "false")
      << ",\n  \"machine\": \"" << machine() << "\", \"seconds\": " << num(elapsed, 1) << ",\n  \"datasets\": [";
   for (size_t i = 0; i < sc.datasets.size(); ++i) {
     const std::string &ds = sc.datasets[i];
@@ -614,6 +1085,7 @@ int main(int argc, char **argv) {
   std::printf("\n%-22s %7s %7s %7s %8s %8s %7s %8s %6s %8s %5s\n", "configuration", "MS-SSIM", "PSNR", "sigma_r",
               "render s", "trans. s", "in tgt", "lat. s", "qual.", "bytes", "shown");
   std::map<std::string, Summary> sums;
+  bool first_entry = true;
   for (size_t ci = 0; ci < configs.size(); ++ci) {
     const Config &c = configs[ci];
     std::vector<const RunResult *> runs;
@@ -633,7 +1105,7 @@ int main(int argc, char **argv) {
                   s.requested);
     else
       std::printf("%-22s unavailable: %s\n", c.name.c_str(), reason.c_str());
-    js << "    {\"name\": \"" << c.name << "\", \"group\": \"" << c.group << "\", \"method\": \"" << c.method
+    js << (first_entry ? "" : ",\n") << "    {\"name\": \"" << c.name << "\", \"group\": \"" << c.group << "\", \"method\": \"" << c.method
        << "\", \"bandwidth_index\": " << c.bw << ", \"quality_setting\": " << c.quality << ", \"latency_factor\": "
        << num(c.latency_factor, 2) << ", \"available\": " << (available ? "true" : "false");
     if (!available) js << ", \"reason\": \"" << reason << "\"";
@@ -641,9 +1113,10 @@ int main(int argc, char **argv) {
        << ", \"render_s\": " << num(s.render) << ", \"transfer_s\": " << num(s.transfer)
        << ", \"within_target\": " << num(s.within) << ", \"latency_s\": " << num(s.latency)
        << ", \"quality\": " << num(s.quality, 1) << ", \"bytes\": " << num(s.bytes, 0) << ", \"shown\": " << s.shown
-       << ", \"requested\": " << s.requested << "}" << (ci + 1 < configs.size() ? "," : "") << "\n";
+       << ", \"requested\": " << s.requested << ", \"packets_lost\": " << s.lost << "}";
+    first_entry = false;
   }
-  js << "  ]\n}\n";
+  js << "\n  ]\n}\n";
   std::ofstream(out + "/results.json") << js.str();
 
   // Plots: MS-SSIM against the bandwidth index (log2 of the paper's MB/s), per
