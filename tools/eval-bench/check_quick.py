@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """CI smoke test: eval-bench --quick must finish and its JSON must hold every
 configuration; each available one with finite numbers and frames shown, each
-unavailable one with a reason (only allowed while balanceenc lacks its controller)."""
+unavailable one with a reason (only allowed while balanceenc lacks its controller);
+and Fig. 1's frame with finite predicted and measured errors per iteration."""
 import json
 import math
 import os
@@ -43,6 +44,17 @@ def main():
                 bad.append(f"{name}.{k} = {v}")
         if c["shown"] < 1:
             bad.append(f"{name}: no frame shown")
+    fig1 = data["fig1"]
+    if data["controller"]:
+        its = fig1["iterations"]
+        if not its or fig1["sent_iteration"] < 0 or fig1["error"]:
+            bad.append(f"fig1: {len(its)} iterations, sent {fig1['sent_iteration']}, error {fig1['error']!r}")
+        for it in its:
+            for k in ("predicted_now", "predicted_next", "measured_now", "unquantized"):
+                if it[k] is None or not math.isfinite(it[k]):
+                    bad.append(f"fig1 iteration {it['iteration']}.{k} = {it[k]}")
+        if os.path.getsize(os.path.join(out, "fig1-errors.png")) < 100:
+            bad.append("fig1-errors.png missing")
     for png in ("quality-vs-bandwidth.png", "quality-vs-latency.png"):
         if os.path.getsize(os.path.join(out, png)) < 100:
             bad.append(f"{png} missing")

@@ -50,6 +50,7 @@
 #include "codec/encoder.h"
 #include "codec/metrics/image_metrics.h"
 #include "gst/gstvolraymeta.h"
+#include "tools/eval-bench/fig1.h"
 #include "tools/eval-bench/netns_link.h"
 #include "tools/eval-bench/plot.h"
 
@@ -1034,6 +1035,7 @@ int main(int argc, char **argv) {
   std::vector<RunResult> results;
   std::map<std::string, double> latency_of, full_of;
   std::map<std::string, std::vector<double>> bws_of;
+  std::vector<Image> fig1_refs;
   const double t_start = now_s();
   std::printf("eval-bench: scale %s, %dx%d, link %s, controller %s\n", sc.name.c_str(), sc.width, sc.height,
               link_desc.c_str(), controller ? "available" : "NOT available");
@@ -1052,6 +1054,7 @@ int main(int argc, char **argv) {
     for (double bpp : paper_bpp)
       bws.push_back(sc.name == "paper" ? bpp * 1024 * 600 / 0.15 : bpp * sc.width * sc.height / T);
     latency_of[ds] = T, full_of[ds] = full, bws_of[ds] = bws;
+    if (ds == sc.datasets.front()) fig1_refs = refs;
     std::printf("dataset %s: full render %.1f ms, latency target %.1f ms, bandwidths %.0f / %.0f / %.0f B/s\n",
                 ds.c_str(), full * 1000, T * 1000, bws[0], bws[1], bws[2]);
     std::fflush(stdout);
@@ -1067,6 +1070,19 @@ int main(int argc, char **argv) {
                         : "");
       std::fflush(stdout);
     }
+  }
+  // Fig. 1: one frame of b:adaptive@mid (first dataset, pose 1), in this process
+  // without a link (the controller gets no feedback from either link).
+  balance::eval::Fig1Result fig1;
+  const bool want_fig1 = selected("fig1", only) || only.empty();
+  if (want_fig1 && controller) {
+    const std::string &ds = sc.datasets.front();
+    const int k = sc.poses > 1 ? 1 : 0;
+    Config c;
+    c.method = "balance", c.bw = 1;
+    const PipelineParts pp = pipeline_parts(c, ds, sc, latency_of[ds], bws_of[ds][1], "");
+    fig1 = balance::eval::record_fig1(pp.server + " ! fakesink sync=false", latency_of[ds], pose_azimuth(k),
+                                      fig1_refs[k].rgba.data(), sc.width, sc.height);
   }
   const double elapsed = now_s() - t_start;
 
@@ -1116,7 +1132,18 @@ int main(int argc, char **argv) {
        << ", \"requested\": " << s.requested << ", \"packets_lost\": " << s.lost << "}";
     first_entry = false;
   }
-  js << "\n  ]\n}\n";
+  js << "\n  ],\n  \"fig1\": {\"dataset\": \"" << sc.datasets.front() << "\", \"request\": " << fig1.request
+     << ", \"sent_iteration\": " << fig1.sent_iteration << ", \"stop_reason\": \"" << fig1.stop_reason
+     << "\", \"error\": \"" << fig1.error << "\", \"iterations\": [";
+  for (size_t i = 0; i < fig1.iterations.size(); ++i) {
+    const balance::eval::Fig1Iteration &it = fig1.iterations[i];
+    js << (i ? ", " : "") << "{\"iteration\": " << it.iteration << ", \"decision\": \"" << it.decision
+       << "\", \"predicted_now\": " << num(it.predicted_now) << ", \"predicted_next\": " << num(it.predicted_next)
+       << ", \"alpha\": " << num(it.alpha) << ", \"alpha_next\": " << num(it.alpha_next)
+       << ", \"measured_now\": " << num(it.measured_now) << ", \"measured_next\": " << num(it.measured_next)
+       << ", \"unquantized\": " << num(it.unquantized) << "}";
+  }
+  js << "]}\n}\n";
   std::ofstream(out + "/results.json") << js.str();
 
   // Plots: MS-SSIM against the bandwidth index (log2 of the paper's MB/s), per
@@ -1143,6 +1170,26 @@ int main(int argc, char **argv) {
   } catch (const std::exception &e) {
     std::fprintf(stderr, "eval-bench: %s\n", e.what());
     return 1;
+  }
+  if (want_fig1 && controller) {
+    std::printf("\nFig. 1 (%s, b:adaptive@mid, request %llu): sent iteration %d (%s)%s%s\n",
+                sc.datasets.front().c_str(), fig1.request, fig1.sent_iteration, fig1.stop_reason.c_str(),
+                fig1.error.empty() ? "" : ", ", fig1.error.c_str());
+    std::printf("%4s %-14s %9s %9s %7s %7s %9s %9s %9s\n", "it.", "decision", "pred.now", "pred.next", "alpha",
+                "alpha->", "meas.now", "meas.next", "unquant.");
+    for (const balance::eval::Fig1Iteration &it : fig1.iterations)
+      std::printf("%4u %-14s %9.4f %9.4f %7.3f %7.3f %9.4f %9.4f %9.4f\n", it.iteration, it.decision.c_str(),
+                  it.predicted_now, it.predicted_next, it.alpha, it.alpha_next, it.measured_now, it.measured_next,
+                  it.unquantized);
+    if (!fig1.iterations.empty()) {
+      try {
+        std::printf("plot fig1-errors.png (error vs iteration): %s\n",
+                    balance::eval::write_fig1(out + "/fig1-errors.png", fig1).c_str());
+      } catch (const std::exception &e) {
+        std::fprintf(stderr, "eval-bench: %s\n", e.what());
+        return 1;
+      }
+    }
   }
   std::printf("total %.1f s; JSON in %s/results.json\n", elapsed, out.c_str());
   return 0;

@@ -1,8 +1,8 @@
 # eval-bench: the paper's Table 5 on a shaped link, with x264 and JPEG baselines
 # (docs/results.md).  The quick mode is the CI smoke test (suite 'bench').
 gstapp_dep = dependency('gstreamer-app-1.0')
-eval_bench_exe = executable('eval-bench', 'eval_bench.cpp', 'netns_link.cpp', 'plot.cpp',
-  dependencies : [gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, metrics_dep, png_write_dep],
+eval_bench_exe = executable('eval-bench', 'eval_bench.cpp', 'fig1.cpp', 'netns_link.cpp', 'plot.cpp',
+  dependencies : [gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep, png_write_dep],
   include_directories : top_inc)
 
 if get_option('tests').allowed()
