@@ -7,13 +7,16 @@ namespace {
 constexpr int kSampleCount[kNumLevels] = {1, 4, 8, 16, 32, 64, 64, 64};
 
 // Pixels by the level that first samples them.  l0: (5,5); l1: {1,5}^2, a
-// stride-4 grid; l2 adds the centres {3,7}^2 (a quincunx); l3: {1,3,5,7}^2, a
-// stride-2 grid; l4: the checkerboard x + y even; l5: the rest.
+// stride-4 grid; l2: {1,3,5,7} x {1,5}, the grid refined horizontally; l3:
+// {1,3,5,7}^2, a stride-2 grid; l4: the checkerboard x + y even; l5: the rest.
+// (A quincunx at l2 looked natural but its symmetry aliases every symmetric
+// frequency pair: only lopsided, aliasing-prone sets are invertible on it, and
+// its blocks came out no closer to the reference than at l1.)
 int first_level_of(int x, int y) {
   auto in = [](int v, int a, int b) { return v == a || v == b; };
   if (x == 5 && y == 5) return 0;
   if (in(x, 1, 5) && in(y, 1, 5)) return 1;
-  if (in(x, 3, 7) && in(y, 3, 7)) return 2;
+  if (in(x, 3, 7) && in(y, 1, 5)) return 2;
   if ((x & 1) && (y & 1)) return 3;
   if (((x + y) & 1) == 0) return 4;
   return 5;
@@ -33,7 +36,7 @@ std::array<uint8_t, kBlockPixels> make_pixel_order() {
 // Chosen by the rule in the header (zig-zag order, condition number <= 3.25).
 const uint8_t kFreq0[] = {F(0, 0)};
 const uint8_t kFreq1[] = {F(0, 0), F(1, 0), F(0, 1), F(1, 1)};
-const uint8_t kFreq2[] = {F(0, 0), F(1, 0), F(0, 1), F(0, 2), F(1, 1), F(2, 0), F(3, 0), F(2, 1)};
+const uint8_t kFreq2[] = {F(0, 0), F(1, 0), F(0, 1), F(1, 1), F(2, 0), F(3, 0), F(2, 1), F(3, 1)};
 const uint8_t kFreq3[] = {F(0, 0), F(1, 0), F(0, 1), F(0, 2), F(1, 1), F(2, 0), F(3, 0), F(2, 1),
                           F(1, 2), F(0, 3), F(1, 3), F(2, 2), F(3, 1), F(3, 2), F(2, 3), F(4, 3)};
 const uint8_t kFreq4[] = {F(0, 0), F(1, 0), F(0, 1), F(0, 2), F(1, 1), F(2, 0), F(3, 0), F(2, 1),

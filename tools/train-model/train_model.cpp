@@ -13,7 +13,7 @@
 //
 //   train-model [--out model.bin] [--plot fig4.png] [--datasets a,b,c]
 //               [--volume FILE]... [--size 256x160] [--volume-size 64]
-//               [--poses 8] [--device -1]   (defaults: 320x192, volume 96)
+//               [--poses 8] [--device -1] [--lambda 1e-6]   (defaults: 320x192, volume 96)
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -117,6 +117,7 @@ int main(int argc, char **argv) {
   std::string out = "model.bin", plot_path, datasets = "marschner-lobb,supernova,rayleigh-taylor", size = "320x192";
   std::vector<std::string> files;
   int volume_size = 96, poses = 8, device = -1;
+  double lambda_rel = FitOptions{}.lambda_rel;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> std::string {
       if (i + 1 >= argc) {
@@ -134,6 +135,7 @@ int main(int argc, char **argv) {
     else if (a == "--volume-size") volume_size = std::stoi(next());
     else if (a == "--poses") poses = std::max(1, std::stoi(next()));
     else if (a == "--device") device = std::stoi(next());
+    else if (a == "--lambda") lambda_rel = std::stod(next());
     else {
       std::fprintf(stderr, "usage: %s [--out F] [--plot F.png] [--datasets a,b] [--volume FILE]... "
                            "[--size WxH] [--volume-size N] [--poses N] [--device N]\n", argv[0]);
@@ -182,7 +184,9 @@ int main(int argc, char **argv) {
       }
       std::fprintf(stderr, "train-model: %s done\n", name.c_str());
     }
-    const FitResult fit = set.fit();
+    FitOptions fo;
+    fo.lambda_rel = lambda_rel;
+    const FitResult fit = set.fit(fo);
     fit.model.save(out);
     std::printf("# Error model fit (%s)\n\n%s; %zu sources x %d poses at %dx%d.\n\n", out.c_str(),
                 egl.description().c_str(), sources.size(), poses, w, h);
@@ -194,6 +198,21 @@ int main(int argc, char **argv) {
       const LevelFitStats &s = fit.stats[l];
       std::printf("| %d | %zu | %.3f | %.4f | %.4f | %.3f | %.3f | %.3g |\n", l, s.samples, s.current.r2,
                   s.current.rmse, s.current.p90_abs, s.next.r2, s.q_current[k_alpha1].r2, s.condition);
+    }
+    // Consistency along refinement: the mean predicted and true sigma_r per level
+    // (a controller compares levels, so predictions should fall as the truth does).
+    std::printf("\n| level | mean true sigma_r | mean predicted | mean predicted sigma_r-> | mean true sigma_r-> |\n|---|---|---|---|---|\n");
+    for (int l = 0; l < kNumLevels; ++l) {
+      double t = 0, p = 0, pn = 0, tn = 0;
+      const auto &ss = set.samples(l);
+      for (const auto &x : ss) {
+        t += x.sigma_r;
+        p += fit.model.sigma_r(l, x.sigma_l, x.sigma_lm1);
+        pn += fit.model.sigma_r_next(l, x.sigma_l, x.sigma_lm1);
+        tn += x.sigma_r_next;
+      }
+      const double n = std::max<size_t>(1, ss.size());
+      std::printf("| %d | %.4f | %.4f | %.4f | %.4f |\n", l, t / n, p / n, pn / n, tn / n);
     }
     if (!plot_path.empty()) plot(set, fit.model, plot_path);
   } catch (const std::exception &e) {
