@@ -33,7 +33,7 @@ std::array<uint8_t, kBlockPixels> make_pixel_order() {
 }
 
 #define F(u, v) static_cast<uint8_t>((v) * 8 + (u))
-// Chosen by the rule in the header (zig-zag order, condition number <= 3.25).
+// See the header: grid frequencies for levels 1 and 2, the zig-zag rule for 3 and 4.
 const uint8_t kFreq0[] = {F(0, 0)};
 const uint8_t kFreq1[] = {F(0, 0), F(1, 0), F(0, 1), F(1, 1)};
 const uint8_t kFreq2[] = {F(0, 0), F(1, 0), F(0, 1), F(1, 1), F(2, 0), F(3, 0), F(2, 1), F(3, 1)};

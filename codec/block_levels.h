@@ -14,10 +14,12 @@
 // refinement to level 7 costs the samples of one direct level-7 render.
 // The pixel value at levels 5..7 is the mean of the composited passes it has.
 //
-// A block at level l with n samples yields n DCT frequencies (Bolin & Meyer 1995):
-// the frequencies are taken in zig-zag order, skipping any that would raise the
-// condition number of the level's sample matrix above 3.25 (test_block_levels
-// checks the bound with an SVD).
+// A block at level l with n samples yields n DCT frequencies (Bolin & Meyer 1995).
+// Levels 1 and 2 sample tensor grids ({1,5}^2, {1,3,5,7} x {1,5}) and take the
+// frequencies those grids resolve ({0,1}^2, {0..3} x {0,1}); levels 3 and 4 take
+// the frequencies in zig-zag order, skipping any that would raise the condition
+// number of the level's sample matrix above 3.25.  test_block_levels checks the
+// bound with an SVD for every level; docs/sampling-levels.md has the picture.
 #pragma once
 
 #include <array>
