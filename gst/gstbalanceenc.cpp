@@ -14,6 +14,8 @@
 // feedback and posts one "balanceenc-frame" element message per sent frame.
 #include "gst/gstbalanceenc.h"
 
+#include "gst/gst_raii.h"
+
 #include <memory>
 #include <mutex>
 #include <string>
@@ -259,29 +261,33 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
 
   const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame);
   const bool key = forced || p->key_pending || (key_int_max > 0 && p->frames_since_key + 1 >= key_int_max);
-  GstVideoFrame vframe;
-  if (!gst_video_frame_map(&vframe, &p->input_state->info, frame->input_buffer, GST_MAP_READ)) {
-    GST_ELEMENT_ERROR(self, STREAM, ENCODE, ("Cannot map the input frame"), (nullptr));
-    gst_video_codec_frame_unref(frame);
-    return GST_FLOW_ERROR;
-  }
   balance::FrameResult res;
-  try {
-    balance::FrameInput in;
-    in.buffer = frame->input_buffer;
-    in.rgba = static_cast<const uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(&vframe, 0));
-    in.stride = static_cast<size_t>(GST_VIDEO_FRAME_PLANE_STRIDE(&vframe, 0));
-    in.width = GST_VIDEO_FRAME_WIDTH(&vframe);
-    in.height = GST_VIDEO_FRAME_HEIGHT(&vframe);
-    in.key = key;
-    res = p->glue->process(in, *p->encoder, p->bits, GST_VIDEO_ENCODER_SINK_PAD(enc));
-  } catch (const std::exception &e) {
-    gst_video_frame_unmap(&vframe);
-    GST_ELEMENT_ERROR(self, STREAM, ENCODE, ("Encoding failed"), ("%s", e.what()));
+  bool failed = false;
+  {
+    balance::VideoFrameMap vframe(&p->input_state->info, frame->input_buffer, GST_MAP_READ);
+    if (!vframe) {
+      GST_ELEMENT_ERROR(self, STREAM, ENCODE, ("Cannot map the input frame"), (nullptr));
+      gst_video_codec_frame_unref(frame);
+      return GST_FLOW_ERROR;
+    }
+    try {
+      balance::FrameInput in;
+      in.buffer = frame->input_buffer;
+      in.rgba = vframe.plane(0);
+      in.stride = static_cast<size_t>(vframe.stride(0));
+      in.width = GST_VIDEO_FRAME_WIDTH(vframe.get());
+      in.height = GST_VIDEO_FRAME_HEIGHT(vframe.get());
+      in.key = key;
+      res = p->glue->process(in, *p->encoder, p->bits, GST_VIDEO_ENCODER_SINK_PAD(enc));
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR(self, STREAM, ENCODE, ("Encoding failed"), ("%s", e.what()));
+      failed = true;
+    }
+  }
+  if (failed) {
     gst_video_codec_frame_unref(frame);
     return GST_FLOW_ERROR;
   }
-  gst_video_frame_unmap(&vframe);
 
   if (!res.send) {
     // An intermediate iteration: the controller asked volraysrc for another one.
