@@ -1,8 +1,9 @@
 // eval-bench: the paper's Table 5 (Frey, Sadlo, Ertl) on a shaped link, against
 // volraysrc + x264enc and volraysrc + jpegenc.  docs/results.md shows its output.
 //
-// Per dataset and configuration one live pipeline runs in this process:
-//   volraysrc (live) -> encoder -> balanceshaper (the link) -> decoder -> appsink
+// Per dataset and configuration one live pipeline runs (in this process, or
+// split in two over the kernel link, see below):
+//   volraysrc (live) -> encoder -> the link -> decoder -> appsink
 // and the program acts as the user: it requests camera poses along a short orbit
 // (one azimuth step per request, the next request when the previous frame was
 // shown but not before one latency target after the previous request), and
@@ -19,7 +20,8 @@
 // (rate = the bandwidth) or, as root, the kernel: two network namespaces joined by
 // a veth pair shaped with tc tbf, the server and the client pipeline as child
 // processes of this program (--role server|client), one per namespace, over
-// RTP/UDP (netns_link.h, run_config_netns below).  Either way the encoder's
+// RTP/UDP (netns_link.h, run_config_netns below).  Fig. 1 (fig1.h): one frame's
+// predicted and measured error per iteration.  Either way the encoder's
 // bandwidth estimate starts at the link rate: the bench has no feedback path.
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
