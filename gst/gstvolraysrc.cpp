@@ -705,6 +705,9 @@ static gboolean gst_volray_src_start(GstBaseSrc *bsrc) {
     std::lock_guard<std::mutex> guard(priv->lock);
     s = priv->settings;
     priv->flushing = false;
+    // Settings made before the stream are no request: the first frame's latency
+    // budget starts when it is rendered (request_time 0 = unknown).
+    priv->request_time = 0;
   }
   priv->volumes.clear();
   priv->have_series_window = false;

@@ -9,15 +9,23 @@ out="$top/$build/demo"
 mkdir -p "$out"
 export GST_PLUGIN_PATH="$top/$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
 
-src="volraysrc dataset=supernova dataset-size=128 frame-time=0 num-buffers=1 ! video/x-raw,width=512,height=384"
+rm -f "$out"/frame-*.png
 if gst-inspect-1.0 balanceenc >/dev/null 2>&1 && gst-inspect-1.0 balancedec >/dev/null 2>&1; then
-  chain="$src ! balanceenc ! balancedec ! pngenc ! filesink location=$out/supernova.png"
-  what="rendered, encoded with balanceenc and decoded with balancedec"
+  # balanceenc steers volraysrc: each buffer is one refinement iteration, and the
+  # encoder sends a frame when refining more would not pay within the latency
+  # target (1 s here, for a CPU renderer) at the link's 2 MB/s; then the finished
+  # frame repeats as tiny residual frames.
+  chain="volraysrc dataset=supernova dataset-size=128 num-buffers=150 ! video/x-raw,width=512,height=384 \
+    ! balanceenc latency=1000 iteration-time=50 bandwidth=2000000 ! balancedec ! pngenc ! multifilesink max-files=4 location=$out/frame-%03d.png"
+  what="rendered progressively, steered and encoded by balanceenc, decoded by balancedec"
 else
-  chain="$src ! pngenc ! filesink location=$out/supernova.png"
+  chain="volraysrc dataset=supernova dataset-size=128 frame-time=0 num-buffers=1 ! video/x-raw,width=512,height=384 \
+    ! pngenc ! multifilesink location=$out/frame-%03d.png"
   what="rendered"
 fi
 echo "demo: gst-launch-1.0 $chain"
 # shellcheck disable=SC2086
-gst-launch-1.0 -q $chain
-echo "demo: $what -> $out/supernova.png"
+eval gst-launch-1.0 -q $chain
+last=$(ls "$out"/frame-*.png | tail -n 1)
+cp "$last" "$out/supernova.png"
+echo "demo: $what -> $out/supernova.png (the last of the frames kept in $out)"
