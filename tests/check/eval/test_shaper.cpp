@@ -80,9 +80,12 @@ GST_START_TEST(test_events_keep_order) {
   fail_unless_equals_int(first_byte(out), 7);
   gst_buffer_unref(out);
   // After stream-start, caps and segment comes EOS, and only after the buffer.
-  GstEvent *ev;
+  // The shaper's thread forwards EOS just after the buffer: wait for it (the
+  // harness's blocking pull), a bounded number of events.
   gboolean saw_eos = FALSE;
-  while ((ev = gst_harness_try_pull_event(h))) {
+  for (int i = 0; i < 8 && !saw_eos; ++i) {
+    GstEvent *ev = gst_harness_pull_event(h);
+    if (!ev) break;
     if (GST_EVENT_TYPE(ev) == GST_EVENT_EOS) saw_eos = TRUE;
     gst_event_unref(ev);
   }
