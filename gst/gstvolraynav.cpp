@@ -37,6 +37,7 @@
 #include "control/frame_request.h"
 #include "gst/gstbalanceelements.h"
 #include "gst/gstvolraymeta.h"
+#include "render/camera_navigation.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_volray_nav_debug);
 #define GST_CAT_DEFAULT gst_volray_nav_debug
@@ -78,10 +79,8 @@ static constexpr size_t kPendingMax = 256;
 
 namespace {
 
-struct Camera {
-  double azimuth = DEFAULT_AZIMUTH, elevation = DEFAULT_ELEVATION, distance = DEFAULT_DISTANCE,
-         fov = DEFAULT_FOV;
-};
+// volraysrc's camera and defaults (DEFAULT_* above are the same values).
+using Camera = balance::OrbitCamera;
 
 struct Pending {
   guint32 sequence;
@@ -100,8 +99,7 @@ struct NavPrivate {
   std::string transfer_function = DEFAULT_TRANSFER_FUNCTION;
   gint timestep = DEFAULT_TIMESTEP;
   // Navigation state.
-  bool dragging = false;
-  double drag_x = 0, drag_y = 0;
+  balance::CameraNavigator navigator;  // the same bindings as volraysrc's
   // Session.
   guint32 client_id = 0;
   guint32 sequence = 0;
@@ -310,38 +308,26 @@ static bool apply_navigation(NavPrivate *p, GstEvent *event) {
   const gchar *key = nullptr;
   switch (gst_navigation_event_get_type(event)) {
     case GST_NAVIGATION_EVENT_MOUSE_BUTTON_PRESS:
-      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1) {
-        p->dragging = true;
-        p->drag_x = x;
-        p->drag_y = y;
-      }
+      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y)) p->navigator.press(button, x, y);
       return false;
     case GST_NAVIGATION_EVENT_MOUSE_BUTTON_RELEASE:
-      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1) p->dragging = false;
+      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y)) p->navigator.release(button);
       return false;
     case GST_NAVIGATION_EVENT_MOUSE_MOVE:
-      if (!p->dragging || !gst_navigation_event_parse_mouse_move_event(event, &x, &y)) return false;
-      if (x == p->drag_x && y == p->drag_y) return false;
-      cam.azimuth = std::fmod(cam.azimuth - 0.5 * (x - p->drag_x), 360.0);
-      cam.elevation = std::clamp(cam.elevation + 0.5 * (y - p->drag_y), -89.5, 89.5);
-      p->drag_x = x;
-      p->drag_y = y;
+      if (!gst_navigation_event_parse_mouse_move_event(event, &x, &y) || !p->navigator.move(x, y, cam)) return false;
+      cam.azimuth = std::fmod(cam.azimuth, 360.0);  // requests carry a bounded azimuth
       return true;
     case GST_NAVIGATION_EVENT_MOUSE_SCROLL:
-      if (!gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) || dy == 0) return false;
-      cam.distance = std::clamp(cam.distance * std::pow(1.1, -dy), 0.05, 100.0);
-      return true;
+      return gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) &&
+             balance::CameraNavigator::scroll(dy, cam);
     case GST_NAVIGATION_EVENT_KEY_PRESS: {
       if (!gst_navigation_event_parse_key_event(event, &key) || !key) return false;
       const std::string k = key;
-      if (k == "Left") cam.azimuth = std::fmod(cam.azimuth + 5.0, 360.0);
-      else if (k == "Right") cam.azimuth = std::fmod(cam.azimuth - 5.0, 360.0);
-      else if (k == "Up") cam.elevation = std::min(cam.elevation + 5.0, 89.5);
-      else if (k == "Down") cam.elevation = std::max(cam.elevation - 5.0, -89.5);
-      else if (k == "plus" || k == "KP_Add" || k == "equal") cam.distance = std::max(cam.distance / 1.1, 0.05);
-      else if (k == "minus" || k == "KP_Subtract") cam.distance = std::min(cam.distance * 1.1, 100.0);
-      else if (k == "r" || k == "Home") cam = Camera{};
-      else if (k == "Page_Up") p->timestep = std::min(std::max(p->timestep, 0) + 1, kMaxTimestep);
+      if (balance::CameraNavigator::key(k, cam)) {
+        cam.azimuth = std::fmod(cam.azimuth, 360.0);
+        return true;
+      }
+      if (k == "Page_Up") p->timestep = std::min(std::max(p->timestep, 0) + 1, kMaxTimestep);
       else if (k == "Page_Down") p->timestep = std::max(p->timestep - 1, 0);
       else return false;
       return true;

@@ -24,6 +24,7 @@
 #include "gst/gstvolraymeta.h"
 #include "gst/steering.h"
 #include "gst/volray_request_receiver.h"
+#include "render/camera_navigation.h"
 #include "render/egl_context.h"
 #include "render/io/camera_path.h"
 #include "render/io/datasets.h"
@@ -196,8 +197,7 @@ struct VolraySrcPrivate {
   guint64 buffers_out = 0;
   GstClockTime next_pts = 0;
 
-  bool dragging = false;
-  double drag_x = 0, drag_y = 0;
+  CameraNavigator navigator;  // mouse and keyboard bindings of the camera
 
   // Remote frame requests: settings (under lock), the receiver (start/stop), the
   // tag of the newest applied request (under lock) and of the frame being shown.
@@ -831,45 +831,20 @@ static void apply_navigation(GstVolraySrc *self, GstEvent *event) {
   const gchar *key = nullptr;
   switch (gst_navigation_event_get_type(event)) {
     case GST_NAVIGATION_EVENT_MOUSE_BUTTON_PRESS:
-      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1) {
-        priv->dragging = true;
-        priv->drag_x = x;
-        priv->drag_y = y;
-      }
+      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y)) priv->navigator.press(button, x, y);
       break;
     case GST_NAVIGATION_EVENT_MOUSE_BUTTON_RELEASE:
-      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y) && button == 1)
-        priv->dragging = false;
+      if (gst_navigation_event_parse_mouse_button_event(event, &button, &x, &y)) priv->navigator.release(button);
       break;
     case GST_NAVIGATION_EVENT_MOUSE_MOVE:
-      if (priv->dragging && gst_navigation_event_parse_mouse_move_event(event, &x, &y)) {
-        // Half a degree per pixel dragged: a full turn across a 720-pixel window.
-        cam.azimuth -= 0.5 * (x - priv->drag_x);
-        cam.elevation = std::clamp(cam.elevation + 0.5 * (y - priv->drag_y), -89.5, 89.5);
-        priv->drag_x = x;
-        priv->drag_y = y;
-        changed = true;
-      }
+      changed = gst_navigation_event_parse_mouse_move_event(event, &x, &y) && priv->navigator.move(x, y, cam);
       break;
     case GST_NAVIGATION_EVENT_MOUSE_SCROLL:
-      if (gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) && dy != 0) {
-        cam.distance = std::clamp(cam.distance * std::pow(1.1, -dy), 0.05, 100.0);
-        changed = true;
-      }
+      changed = gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) &&
+                CameraNavigator::scroll(dy, cam);
       break;
     case GST_NAVIGATION_EVENT_KEY_PRESS:
-      if (gst_navigation_event_parse_key_event(event, &key) && key) {
-        const std::string k = key;
-        changed = true;
-        if (k == "Left") cam.azimuth += 5.0;
-        else if (k == "Right") cam.azimuth -= 5.0;
-        else if (k == "Up") cam.elevation = std::min(cam.elevation + 5.0, 89.5);
-        else if (k == "Down") cam.elevation = std::max(cam.elevation - 5.0, -89.5);
-        else if (k == "plus" || k == "KP_Add" || k == "equal") cam.distance = std::max(cam.distance / 1.1, 0.05);
-        else if (k == "minus" || k == "KP_Subtract") cam.distance = std::min(cam.distance * 1.1, 100.0);
-        else if (k == "r" || k == "Home") cam = OrbitCamera{};
-        else changed = false;
-      }
+      changed = gst_navigation_event_parse_key_event(event, &key) && key && CameraNavigator::key(key, cam);
       break;
     default:
       break;

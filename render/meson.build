@@ -18,7 +18,7 @@ shader_cpp = custom_target('shader_sources',
 
 # Progressive bookkeeping and reconstruction need no GL: a library of their own.
 render_core_lib = static_library('balancerendercore',
-  files('progressive.cpp', 'reconstruction.cpp', 'scene.cpp'),
+  files('camera_navigation.cpp', 'progressive.cpp', 'reconstruction.cpp', 'scene.cpp'),
   include_directories : top_inc, dependencies : [codec_dep, glm_dep, eigen_dep], pic : true)
 render_core_dep = declare_dependency(link_with : render_core_lib, include_directories : top_inc,
   dependencies : [codec_dep, glm_dep, eigen_dep])
