@@ -14,6 +14,7 @@
 // give a constant rate (a steady orbit stays steady).  m_k <= 3 min(d) keeps
 // the Fritsch-Carlson condition alpha, beta <= 3 at the ends too.
 #include "render/io/camera_path.h"
+#include "render/io/io_internal.h"
 
 #include <sys/stat.h>
 
@@ -59,11 +60,7 @@ void check_key(const CameraKey& k, const std::string& where) {
                           " is outside (0, 180) degrees");
 }
 
-bool parse_number(const std::string& tok, double& out) {
-  char* end = nullptr;
-  out = std::strtod(tok.c_str(), &end);
-  return !tok.empty() && *end == '\0';
-}
+using io_detail::parse_number;
 
 }  // namespace
 
@@ -131,20 +128,10 @@ CameraPose CameraPath::at(double t) const {
 
 CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
   std::vector<CameraKey> keys;
-  std::istringstream in(text);
-  std::string line;
-  int line_no = 0;
   double fov = kDefaultFov;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string where = name + ":" + std::to_string(line_no);
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::vector<std::string> toks;
-    std::string tok;
-    while (fields >> tok) toks.push_back(tok);
-    if (toks.empty()) continue;
+  for (const io_detail::FieldLine& fl : io_detail::split_field_lines(text, name)) {
+    const std::string& where = fl.where;
+    const std::vector<std::string>& toks = fl.tokens;
     if (toks.size() < 4 || toks.size() > 5)
       throw CameraPathError(where + ": expected 't azimuth elevation distance [fov]', found " +
                             std::to_string(toks.size()) + " fields");

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <sstream>
 
 #include "render/io/io_internal.h"
 
@@ -136,6 +137,32 @@ std::string directory_of(const std::string& path) {
   if (slash == std::string::npos) return ".";
   if (slash == 0) return "/";
   return path.substr(0, slash);
+}
+
+std::vector<FieldLine> split_field_lines(const std::string& text, const std::string& name) {
+  std::vector<FieldLine> out;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const size_t hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    FieldLine fl;
+    std::string tok;
+    while (fields >> tok) fl.tokens.push_back(tok);
+    if (fl.tokens.empty()) continue;
+    fl.where = name + ":" + std::to_string(line_no);
+    out.push_back(std::move(fl));
+  }
+  return out;
+}
+
+bool parse_number(const std::string& tok, double& out) {
+  char* end = nullptr;
+  out = std::strtod(tok.c_str(), &end);
+  return !tok.empty() && *end == '\0';
 }
 
 }  // namespace balance::io_detail

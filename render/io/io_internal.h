@@ -50,4 +50,16 @@ Volume load_nifti(const std::string& path);
 Volume load_nrrd(const std::string& path);
 Volume load_raw(const std::string& path, const RawParams& raw);
 
+// One non-empty line of a text format with '#' comments ("value r g b a",
+// "t azimuth elevation distance"): its whitespace-separated fields and
+// "NAME:LINE" for messages.
+struct FieldLine {
+  std::string where;
+  std::vector<std::string> tokens;
+};
+std::vector<FieldLine> split_field_lines(const std::string& text, const std::string& name);
+
+// A whole token as a number (strtod syntax); false for anything else.
+bool parse_number(const std::string& tok, double& out);
+
 }  // namespace balance::io_detail

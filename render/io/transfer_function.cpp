@@ -5,6 +5,7 @@
 // below 0.3): through 100 voxels of material alpha = 0.05 already accumulates
 // to 1 - 0.95^100 = 0.994, so larger values would show only the outer surface.
 #include "render/io/transfer_function.h"
+#include "render/io/io_internal.h"
 
 #include <sys/stat.h>
 
@@ -99,10 +100,8 @@ const std::vector<Preset>& presets() {
 }
 
 bool parse_number(const std::string& tok, float& out) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(tok.c_str(), &end);
-  if (tok.empty() || *end != '\0') return false;
+  double v = 0.0;
+  if (!io_detail::parse_number(tok, v)) return false;
   out = float(v);
   return true;
 }
@@ -155,19 +154,9 @@ TransferFunction tf_preset(const std::string& name) {
 
 TransferFunction tf_parse(const std::string& text, const std::string& name) {
   std::vector<TfControlPoint> points;
-  std::istringstream in(text);
-  std::string line;
-  int line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string where = name + ":" + std::to_string(line_no);
-    const size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::vector<std::string> toks;
-    std::string tok;
-    while (fields >> tok) toks.push_back(tok);
-    if (toks.empty()) continue;
+  for (const io_detail::FieldLine& fl : io_detail::split_field_lines(text, name)) {
+    const std::string& where = fl.where;
+    const std::vector<std::string>& toks = fl.tokens;
     if (toks.size() != 5)
       throw TransferFunctionError(where + ": expected 5 numbers 'value r g b a', found " +
                                   std::to_string(toks.size()) + " fields");
