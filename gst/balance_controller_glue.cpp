@@ -46,19 +46,27 @@ constexpr size_t kSentRecords = 64;
 
 // RMS over blocks of the luma quantization error alpha round(W / alpha) - W in
 // table-weighted units (the error model's quantizer, docs/control.md section 1).
+// RMS of the luma quantization error in weighted frequencies,
+// sqrt(1/64N sum (alpha round(W/alpha) - W)^2), estimated over every
+// kQerrStride-th block (a diagnostic in the frame message: a full pass over
+// a 1024x600 frame costs as much as a third of the encode).
+constexpr size_t kQerrStride = 7;
 double quantization_error(const Encoder &enc, double alpha) {
   const size_t n = enc.block_count();
   if (n == 0) return 0.0;
   double sum = 0.0;
+  size_t used = 0;
+  const float inv = static_cast<float>(1.0 / alpha);
   float w[64];
-  for (size_t b = 0; b < n; ++b) {
+  for (size_t b = 0; b < n; b += kQerrStride, ++used) {
     enc.weighted_frequencies(b, 0, w);
     for (float v : w) {
-      const double e = alpha * std::round(v / alpha) - v;
-      sum += e * e;
+      const float x = v * inv;
+      const float e = static_cast<float>(static_cast<int32_t>(x + (x >= 0.0f ? 0.5f : -0.5f))) - x;
+      sum += static_cast<double>(e) * e;
     }
   }
-  const double r = std::sqrt(sum / (64.0 * static_cast<double>(n)));
+  const double r = alpha * std::sqrt(sum / (64.0 * static_cast<double>(used)));
   return std::isfinite(r) ? r : 0.0;
 }
 
@@ -424,7 +432,15 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   double now = monotonic_s();
   Decision d;
   bool repeat = false;
-  if (meta == nullptr) {
+  if (meta == nullptr && m.settings.quality > 0) {
+    // A finished image at a fixed quality: nothing to decide, so no size probes
+    // and no error predictions (this is balanceenc used as a plain encoder).
+    m.in_frame = false;
+    m.request_time = now;
+    d.done = true;
+    d.reason = StopReason::SourceFinal;
+    d.alpha = d.alpha_next = quality_to_alpha(m.settings.quality);
+  } else if (meta == nullptr) {
     // A finished image per buffer: only the alpha for the byte budget.
     m.in_frame = false;
     if (m.full_levels.size() != n) {
