@@ -77,14 +77,24 @@ struct Config {
   bool needs_controller = true;
 };
 
+// What balanceenc's `balanceenc-frame` message says about a sent frame.
+struct EncInfo {
+  double quality = NAN, alpha = NAN, budget = NAN;
+  int iterations = 0;
+  std::string reason;
+};
+
 struct FrameRecord {
   double latency = 0, render = 0, transfer = 0, psnr = 0, msssim = 0, sigma = 0, quality = NAN;
   size_t bytes = 0;
   unsigned long long request = 0;  // volraysrc's request id (netns client protocol)
+  int pose = -1;
+  EncInfo enc;  // balanceenc only
 };
 
 struct RunResult {
   std::string config, dataset;
+  int repetition = 0;
   bool available = true;
   std::string reason;
   int requested = 0;
@@ -105,7 +115,7 @@ struct Probes {
   std::map<GstClockTime, std::pair<guint64, double>> src;  // pts -> request, render s
   std::map<GstClockTime, double> link_in, link_out;
   std::map<GstClockTime, size_t> link_bytes;
-  std::map<guint64, double> quality;  // request -> quality from balanceenc's message
+  std::map<guint64, EncInfo> quality;  // request -> balanceenc's message
   guint64 last_request = G_MAXUINT64;
 };
 
@@ -164,21 +174,31 @@ GstPadProbeReturn link_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) 
   return GST_PAD_PROBE_OK;
 }
 
+// A balanceenc-frame message of a new (not repeated) frame: its request and what
+// the encoder decided.  False for anything else.
+bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
+  if (GST_MESSAGE_TYPE(msg) != GST_MESSAGE_ELEMENT) return false;
+  const GstStructure *s = gst_message_get_structure(msg);
+  gboolean repeat = FALSE;
+  if (!s || !gst_structure_has_name(s, "balanceenc-frame") || !gst_structure_get_uint64(s, "request-id", &req) ||
+      !gst_structure_get_double(s, "quality", &info.quality))
+    return false;
+  if (gst_structure_get_boolean(s, "repeat", &repeat) && repeat) return false;
+  guint it = 0;
+  gst_structure_get_double(s, "alpha", &info.alpha);
+  gst_structure_get_double(s, "budget-bytes", &info.budget);
+  if (gst_structure_get_uint(s, "iterations", &it)) info.iterations = static_cast<int>(it);
+  if (const char *r = gst_structure_get_string(s, "stop-reason")) info.reason = r;
+  return true;
+}
+
 GstBusSyncReply bus_sync(GstBus *, GstMessage *msg, gpointer data) {
   auto *p = static_cast<Probes *>(data);
-  if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ELEMENT) {
-    const GstStructure *s = gst_message_get_structure(msg);
-    guint64 req;
-    double q;
-    gboolean repeat = FALSE;
-    if (s && gst_structure_has_name(s, "balanceenc-frame") && gst_structure_get_uint64(s, "request-id", &req) &&
-        gst_structure_get_double(s, "quality", &q)) {
-      gst_structure_get_boolean(s, "repeat", &repeat);
-      if (!repeat) {
-        std::lock_guard<std::mutex> g(p->lock);
-        p->quality[req] = q;
-      }
-    }
+  guint64 req;
+  EncInfo info;
+  if (parse_enc_message(msg, req, info)) {
+    std::lock_guard<std::mutex> g(p->lock);
+    p->quality[req] = info;
   }
   return GST_BUS_PASS;
 }
@@ -453,8 +473,7 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
       auto lb = nearest(probes.link_bytes, pts, tol);
       if (li != probes.link_in.end() && lo != probes.link_out.end()) rec.transfer = lo->second - li->second;
       rec.bytes = lb != probes.link_bytes.end() ? lb->second : 0;
-      auto q = probes.quality.find(last_shown);
-      if (q != probes.quality.end()) rec.quality = q->second;
+      rec.request = last_shown;  // its encoder message is matched after the run
       shown_at = t;
       return true;
     }
@@ -464,6 +483,7 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
       sc.poses, T, res, await_frame, [&](int k) { g_object_set(src, "azimuth", pose_azimuth(k), nullptr); },
       [&](int k, const Image &img, FrameRecord &rec) {
         score(rec, img, refs[k]);
+        rec.pose = k;
         res.frames.push_back(rec);
       });
   if (!warm) {
@@ -474,6 +494,15 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
     res.reason = "no frame shown after the warm-up: " + bus_error(pipe);
   }
   gst_element_set_state(pipe, GST_STATE_NULL);
+  {
+    // balanceenc posts its message after pushing the frame, so it may come after
+    // the frame was shown: matched by request now that the pipeline stopped.
+    std::lock_guard<std::mutex> g(probes.lock);
+    for (FrameRecord &rec : res.frames) {
+      auto q = probes.quality.find(rec.request);
+      if (q != probes.quality.end()) rec.enc = q->second, rec.quality = q->second.quality;
+    }
+  }
   gst_bus_set_sync_handler(bus, nullptr, nullptr, nullptr);
   gst_object_unref(bus);
   gst_object_unref(app);
@@ -529,17 +558,13 @@ GstPadProbeReturn pay_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
 GstBusSyncReply server_bus_sync(GstBus *bus, GstMessage *msg, gpointer data) {
   auto *st = static_cast<ServerState *>(data);
   bus_sync(bus, msg, &st->probes);
-  if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ELEMENT) {
-    const GstStructure *s = gst_message_get_structure(msg);
-    guint64 req;
-    double q;
-    gboolean repeat = FALSE;
-    if (s && gst_structure_has_name(s, "balanceenc-frame") && gst_structure_get_uint64(s, "request-id", &req) &&
-        gst_structure_get_double(s, "quality", &q) && !(gst_structure_get_boolean(s, "repeat", &repeat) && repeat)) {
-      std::lock_guard<std::mutex> g(st->out);
-      std::printf("quality %" G_GUINT64_FORMAT " %.17g\n", req, q);
-      std::fflush(stdout);
-    }
+  guint64 req;
+  EncInfo info;
+  if (parse_enc_message(msg, req, info)) {
+    std::lock_guard<std::mutex> g(st->out);
+    std::printf("quality %" G_GUINT64_FORMAT " %.17g %.17g %.17g %d %s\n", req, info.quality, info.alpha,
+                info.budget, info.iterations, info.reason.empty() ? "-" : info.reason.c_str());
+    std::fflush(stdout);
   }
   return GST_BUS_PASS;
 }
@@ -807,14 +832,20 @@ RunResult run_config_netns(const Config &cfg, const std::string &dataset, const 
     stext = balance::eval::collect_child(spid, sout, now_s() + 10, sst);
   }
   // Parse: qualities by request, frames in order.
-  std::map<guint64, double> quality;
+  std::map<guint64, EncInfo> quality;
   std::istringstream sl(stext), cl(ctext);
   std::string errors;
   for (std::string line; std::getline(sl, line);) {
     guint64 r;
-    double q;
-    if (std::sscanf(line.c_str(), "quality %" G_GUINT64_FORMAT " %lf", &r, &q) == 2) quality[r] = q;
-    else if (line.rfind("error", 0) == 0) errors += line + "; ";
+    EncInfo e;
+    char reason[64] = "";
+    if (std::sscanf(line.c_str(), "quality %" G_GUINT64_FORMAT " %lf %lf %lf %d %63s", &r, &e.quality, &e.alpha,
+                    &e.budget, &e.iterations, reason) == 6) {
+      e.reason = reason;
+      quality[r] = e;
+    } else if (line.rfind("error", 0) == 0) {
+      errors += line + "; ";
+    }
   }
   bool done = false;
   for (std::string line; std::getline(cl, line);) {
@@ -824,7 +855,8 @@ RunResult run_config_netns(const Config &cfg, const std::string &dataset, const 
     if (std::sscanf(line.c_str(), "frame %d %llu %lf %lf %lf %zu", &k, &rec.request, &rec.latency, &rec.render,
                     &rec.transfer, &rec.bytes) == 6 && k >= 0 && k < static_cast<int>(refs.size())) {
       auto q = quality.find(rec.request);
-      rec.quality = q != quality.end() ? q->second : NAN;
+      if (q != quality.end()) rec.enc = q->second, rec.quality = q->second.quality;
+      rec.pose = k;
       Image img;
       img.w = sc.width, img.h = sc.height;
       img.rgba.resize(static_cast<size_t>(img.w) * img.h * 4);
@@ -886,6 +918,54 @@ Summary summarize(const std::vector<const RunResult *> &runs) {
   s.within = s.requested ? double(within) / s.requested : NAN;
   if (nq) s.quality = sum[7] / nq;
   return s;
+}
+
+double median_of(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Field-wise median of per-repetition summaries (counts are summed).
+Summary median_summary(const std::vector<Summary> &reps) {
+  if (reps.size() == 1) return reps.front();
+  Summary m;
+  auto med = [&](double Summary::*f) {
+    std::vector<double> v;
+    for (const Summary &r : reps) v.push_back(r.*f);
+    return median_of(v);
+  };
+  m.msssim = med(&Summary::msssim), m.psnr = med(&Summary::psnr), m.sigma = med(&Summary::sigma);
+  m.render = med(&Summary::render), m.transfer = med(&Summary::transfer), m.within = med(&Summary::within);
+  m.latency = med(&Summary::latency), m.quality = med(&Summary::quality), m.bytes = med(&Summary::bytes);
+  for (const Summary &r : reps) m.shown += r.shown, m.requested += r.requested, m.lost += r.lost;
+  return m;
+}
+
+std::string json_string(const std::string &v) {
+  std::string o = "\"";
+  for (char ch : v) {
+    if (ch == '"' || ch == '\\') o += '\\';
+    if (static_cast<unsigned char>(ch) >= 0x20) o += ch;
+  }
+  return o + "\"";
+}
+
+// The calibration file: one line per dataset, "NAME FULL_RENDER_SECONDS".
+std::map<std::string, double> read_calibration(const std::string &path) {
+  std::map<std::string, double> m;
+  std::ifstream f(path);
+  for (std::string line; std::getline(f, line);) {
+    std::istringstream in(line);
+    std::string name;
+    double v;
+    if (line.empty() || line[0] == '#') continue;
+    if (in >> name >> v && std::isfinite(v) && v > 0 && v < 60) m[name] = v;
+    else throw std::runtime_error("calibration file " + path + ": bad line '" + line + "'");
+  }
+  return m;
 }
 
 std::string num(double v, int prec = 4) {
@@ -953,11 +1033,15 @@ std::string machine() {
 void usage() {
   std::fprintf(stderr,
                "usage: eval-bench [--quick | --scale quick|cpu|paper] [--link shaper|netns|auto] [--out DIR] [--dataset NAME]...\n"
-               "                  [--only SUBSTRING[,SUBSTRING...]] [VOLUME]...\n"
+               "                  [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE] [--repeat N] [VOLUME]...\n"
                "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
                "  (root); auto (default; --quick: shaper) takes netns where it works.  --only A,B: configurations\n"
                "  whose name contains A or B.  Exit status 77: --link netns asked for but unavailable.\n"
-               "  writes DIR/results.json, DIR/quality-vs-bandwidth.png, DIR/quality-vs-latency.png\n");
+               "  --calibration FILE: full-render times per dataset (T and the bandwidths of the cpu scale follow\n"
+               "  from them); read if present, datasets it lacks are measured and added.  --repeat N: the whole\n"
+               "  table N times, interleaved; the table shows medians of the per-repetition means.\n"
+               "  writes DIR/results.json (per configuration the summary, each repetition and every frame),\n"
+               "  DIR/quality-vs-bandwidth.png, DIR/quality-vs-latency.png\n");
 }
 
 // --only: configurations whose name contains one of the comma-separated substrings.
@@ -973,9 +1057,9 @@ bool selected(const std::string &name, const std::string &only) {
 
 int main(int argc, char **argv) {
   gst_init(&argc, &argv);
-  std::string scale_name = "cpu", out = ".", only, link_opt, role, role_pipeline, role_frames;
+  std::string scale_name = "cpu", out = ".", only, link_opt, role, role_pipeline, role_frames, calibration;
   double role_T = 0.1;
-  int role_poses = 0;
+  int role_poses = 0, repeats = 1;
   std::vector<std::string> datasets;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -985,6 +1069,8 @@ int main(int argc, char **argv) {
     else if (a == "--dataset" && i + 1 < argc) datasets.push_back(argv[++i]);
     else if (a == "--only" && i + 1 < argc) only = argv[++i];
     else if (a == "--link" && i + 1 < argc) link_opt = argv[++i];
+    else if (a == "--calibration" && i + 1 < argc) calibration = argv[++i];
+    else if (a == "--repeat" && i + 1 < argc) repeats = std::atoi(argv[++i]);
     // The children of the netns link (not for users).
     else if (a == "--role" && i + 1 < argc) role = argv[++i];
     else if (a == "--pipeline" && i + 1 < argc) role_pipeline = argv[++i];
@@ -998,6 +1084,7 @@ int main(int argc, char **argv) {
   if (role == "server") return server_role(role_pipeline, role_T);
   if (role == "client") return client_role(role_pipeline, role_T, role_poses, role_frames);
   if (!role.empty()) return usage(), 2;
+  if (repeats < 1 || repeats > 100) return usage(), 2;
   Scale sc;
   if (scale_name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}};
   else if (scale_name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, {"supernova", "marschner-lobb", "rayleigh-taylor"}};
@@ -1037,18 +1124,34 @@ int main(int argc, char **argv) {
   std::vector<RunResult> results;
   std::map<std::string, double> latency_of, full_of;
   std::map<std::string, std::vector<double>> bws_of;
-  std::vector<Image> fig1_refs;
+  std::map<std::string, std::vector<Image>> refs_of;
+  std::map<std::string, double> measured_of;
+  std::map<std::string, double> calib;
+  if (!calibration.empty()) {
+    try {
+      calib = read_calibration(calibration);
+    } catch (const std::exception &e) {
+      std::fprintf(stderr, "eval-bench: %s\n", e.what());
+      return 2;
+    }
+  }
   const double t_start = now_s();
-  std::printf("eval-bench: scale %s, %dx%d, link %s, controller %s\n", sc.name.c_str(), sc.width, sc.height,
-              link_desc.c_str(), controller ? "available" : "NOT available");
+  std::printf("eval-bench: scale %s, %dx%d, link %s, controller %s, %d repetition%s\n", sc.name.c_str(), sc.width,
+              sc.height, link_desc.c_str(), controller ? "available" : "NOT available", repeats,
+              repeats == 1 ? "" : "s (medians of the per-repetition means)");
   for (const std::string &ds : sc.datasets) {
-    std::vector<Image> refs;
-    double full = 0;
+    std::vector<Image> &refs = refs_of[ds];
+    double measured = 0;
     std::string err;
-    if (!render_references(ds, sc, refs, full, err)) {
+    if (!render_references(ds, sc, refs, measured, err)) {
       std::fprintf(stderr, "eval-bench: references for %s failed: %s\n", ds.c_str(), err.c_str());
       return 1;
     }
+    // The calibration: this run's full-render time, or the one in --calibration
+    // (so that runs on a machine under changing load share T and the bandwidths).
+    measured_of[ds] = measured;
+    const bool from_file = calib.count(ds) > 0;
+    const double full = from_file ? calib[ds] : measured;
     // Paper: 150 ms against a full render of ~128 ms; never below 40 ms here (the
     // per-iteration overhead of the pipeline would dominate).
     const double T = sc.latency_s > 0 ? sc.latency_s : std::max(0.040, full * 150.0 / 128.0);
@@ -1056,23 +1159,50 @@ int main(int argc, char **argv) {
     for (double bpp : paper_bpp)
       bws.push_back(sc.name == "paper" ? bpp * 1024 * 600 / 0.15 : bpp * sc.width * sc.height / T);
     latency_of[ds] = T, full_of[ds] = full, bws_of[ds] = bws;
-    if (ds == sc.datasets.front()) fig1_refs = refs;
-    std::printf("dataset %s: full render %.1f ms, latency target %.1f ms, bandwidths %.0f / %.0f / %.0f B/s\n",
-                ds.c_str(), full * 1000, T * 1000, bws[0], bws[1], bws[2]);
+    std::printf("dataset %s: full render %.1f ms (%s), latency target %.1f ms, bandwidths %.0f / %.0f / %.0f B/s\n",
+                ds.c_str(), full * 1000,
+                from_file ? ("from " + calibration + "; measured now " + num(measured * 1000, 1) + " ms").c_str()
+                          : "measured",
+                T * 1000, bws[0], bws[1], bws[2]);
     std::fflush(stdout);
-    for (const Config &c : configs) {
-      if (!selected(c.name, only)) continue;
-      results.push_back(netns ? run_config_netns(c, ds, sc, T, bws[c.bw], refs, controller, *netns, self_path)
-                              : run_config(c, ds, sc, T, bws[c.bw], refs, controller));
-      const RunResult &r = results.back();
-      std::printf("  %-22s %s%s\n", c.name.c_str(),
-                  r.available ? (std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown").c_str()
-                              : ("unavailable: " + r.reason).c_str(),
-                  netns ? (", " + std::to_string(r.lost_packets) + " RTP packets lost; tc " + netns->qdisc()).c_str()
-                        : "");
-      std::fflush(stdout);
+  }
+  if (!calibration.empty()) {
+    // Datasets the file did not have are added with this run's measurement.
+    bool added = false;
+    for (const std::string &ds : sc.datasets)
+      if (!calib.count(ds)) calib[ds] = measured_of[ds], added = true;
+    if (added) {
+      std::ofstream f(calibration);
+      f << "# eval-bench calibration: dataset, full level-7 render time in seconds (" << sc.width << "x"
+        << sc.height << ")\n";
+      for (const auto &kv : calib) f << kv.first << " " << num(kv.second, 6) << "\n";
+      std::printf("calibration written to %s\n", calibration.c_str());
     }
   }
+  // Repetitions run the whole table again, so that every configuration sees the
+  // machine's load of its repetition (interleaved, not one configuration N times).
+  for (int rep = 0; rep < repeats; ++rep) {
+    if (repeats > 1) std::printf("repetition %d of %d\n", rep + 1, repeats);
+    for (const std::string &ds : sc.datasets) {
+      const double T = latency_of[ds];
+      const std::vector<double> &bws = bws_of[ds];
+      const std::vector<Image> &refs = refs_of[ds];
+      for (const Config &c : configs) {
+        if (!selected(c.name, only)) continue;
+        results.push_back(netns ? run_config_netns(c, ds, sc, T, bws[c.bw], refs, controller, *netns, self_path)
+                                : run_config(c, ds, sc, T, bws[c.bw], refs, controller));
+        results.back().repetition = rep;
+        const RunResult &r = results.back();
+        std::printf("  %-14s %-22s %s%s\n", ds.c_str(), c.name.c_str(),
+                    r.available ? (std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown").c_str()
+                                : ("unavailable: " + r.reason).c_str(),
+                    netns ? (", " + std::to_string(r.lost_packets) + " RTP packets lost; tc " + netns->qdisc()).c_str()
+                          : "");
+        std::fflush(stdout);
+      }
+    }
+  }
+  const std::vector<Image> &fig1_refs = refs_of[sc.datasets.front()];
   // Fig. 1: one frame of b:adaptive@mid (first dataset, pose 1), in this process
   // without a link (the controller gets no feedback from either link).
   balance::eval::Fig1Result fig1;
@@ -1096,12 +1226,15 @@ int main(int argc, char **argv) {
   for (size_t i = 0; i < sc.datasets.size(); ++i) {
     const std::string &ds = sc.datasets[i];
     js << (i ? ", " : "") << "{\"name\": \"" << ds << "\", \"full_render_s\": " << num(full_of[ds])
+       << ", \"measured_full_render_s\": " << num(measured_of[ds]) << ", \"calibration\": \""
+       << (calibration.empty() || measured_of[ds] == full_of[ds] ? "measured" : "file") << "\""
        << ", \"latency_target_s\": " << num(latency_of[ds]) << ", \"bandwidths\": [" << num(bws_of[ds][0], 0) << ", "
        << num(bws_of[ds][1], 0) << ", " << num(bws_of[ds][2], 0) << "]}";
   }
   js << "],\n  \"configurations\": [\n";
-  std::printf("\n%-22s %7s %7s %7s %8s %8s %7s %8s %6s %8s %5s\n", "configuration", "MS-SSIM", "PSNR", "sigma_r",
-              "render s", "trans. s", "in tgt", "lat. s", "qual.", "bytes", "shown");
+  std::printf("\n%-22s %7s %7s %7s %8s %8s %7s %8s %6s %8s %5s%s\n", "configuration", "MS-SSIM", "PSNR", "sigma_r",
+              "render s", "trans. s", "in tgt", "lat. s", "qual.", "bytes", "shown",
+              repeats > 1 ? "   MS-SSIM min..max" : "");
   std::map<std::string, Summary> sums;
   bool first_entry = true;
   for (size_t ci = 0; ci < configs.size(); ++ci) {
@@ -1115,12 +1248,23 @@ int main(int argc, char **argv) {
         else available = false, reason = r.reason;
       }
     if (runs.empty() && available) continue;  // not run (--only)
-    const Summary s = summarize(runs);
+    // Per repetition the mean over datasets and poses; the table shows the median.
+    std::vector<Summary> per_rep;
+    double lo = INFINITY, hi = -INFINITY;
+    for (int rep = 0; rep < repeats; ++rep) {
+      std::vector<const RunResult *> these;
+      for (const RunResult *r : runs)
+        if (r->repetition == rep) these.push_back(r);
+      if (these.empty()) continue;
+      per_rep.push_back(summarize(these));
+      lo = std::min(lo, per_rep.back().msssim), hi = std::max(hi, per_rep.back().msssim);
+    }
+    const Summary s = per_rep.empty() ? Summary{} : median_summary(per_rep);
     sums[c.name] = s;
     if (available)
-      std::printf("%-22s %7.4f %7.2f %7.3f %8.4f %8.4f %6.1f%% %8.4f %6.1f %8.0f %2d/%-2d\n", c.name.c_str(), s.msssim,
+      std::printf("%-22s %7.4f %7.2f %7.3f %8.4f %8.4f %6.1f%% %8.4f %6.1f %8.0f %2d/%-2d%s\n", c.name.c_str(), s.msssim,
                   s.psnr, s.sigma, s.render, s.transfer, 100 * s.within, s.latency, s.quality, s.bytes, s.shown,
-                  s.requested);
+                  s.requested, repeats > 1 ? ("   " + num(lo) + ".." + num(hi)).c_str() : "");
     else
       std::printf("%-22s unavailable: %s\n", c.name.c_str(), reason.c_str());
     js << (first_entry ? "" : ",\n") << "    {\"name\": \"" << c.name << "\", \"group\": \"" << c.group << "\", \"method\": \"" << c.method
@@ -1131,7 +1275,26 @@ int main(int argc, char **argv) {
        << ", \"render_s\": " << num(s.render) << ", \"transfer_s\": " << num(s.transfer)
        << ", \"within_target\": " << num(s.within) << ", \"latency_s\": " << num(s.latency)
        << ", \"quality\": " << num(s.quality, 1) << ", \"bytes\": " << num(s.bytes, 0) << ", \"shown\": " << s.shown
-       << ", \"requested\": " << s.requested << ", \"packets_lost\": " << s.lost << "}";
+       << ", \"requested\": " << s.requested << ", \"packets_lost\": " << s.lost;
+    js << ", \"repetitions\": [";
+    for (size_t i = 0; i < per_rep.size(); ++i)
+      js << (i ? ", " : "") << "{\"ms_ssim\": " << num(per_rep[i].msssim) << ", \"psnr\": " << num(per_rep[i].psnr)
+         << ", \"within_target\": " << num(per_rep[i].within) << ", \"latency_s\": " << num(per_rep[i].latency)
+         << ", \"bytes\": " << num(per_rep[i].bytes, 0) << "}";
+    js << "], \"frames\": [";
+    bool first_frame = true;
+    for (const RunResult *r : runs)
+      for (const FrameRecord &f : r->frames) {
+        js << (first_frame ? "" : ", ") << "{\"dataset\": " << json_string(r->dataset)
+           << ", \"repetition\": " << r->repetition << ", \"pose\": " << f.pose << ", \"latency_s\": "
+           << num(f.latency) << ", \"render_s\": " << num(f.render) << ", \"transfer_s\": " << num(f.transfer)
+           << ", \"bytes\": " << f.bytes << ", \"ms_ssim\": " << num(f.msssim) << ", \"psnr\": " << num(f.psnr)
+           << ", \"sigma_r\": " << num(f.sigma) << ", \"alpha\": " << num(f.enc.alpha)
+           << ", \"budget_bytes\": " << num(f.enc.budget, 0) << ", \"iterations\": " << f.enc.iterations
+           << ", \"stop_reason\": " << json_string(f.enc.reason) << "}";
+        first_frame = false;
+      }
+    js << "]}";
     first_entry = false;
   }
   js << "\n  ],\n  \"fig1\": {\"dataset\": \"" << sc.datasets.front() << "\", \"request\": " << fig1.request
