@@ -38,6 +38,11 @@ double rms(size_t n, F&& sigma) {
 
 float finite_or_zero(float v) { return std::isfinite(v) ? v : 0.0f; }
 
+// Iteration timing: the ratio measured / predicted wall time is clamped (one
+// stall must not freeze the controller for many frames) and averaged with
+// this gain (about the last 5 iterations).
+constexpr double kMinTimingRatio = 0.2, kMaxTimingRatio = 4.0, kTimingGain = 0.2;
+
 }  // namespace
 
 FrameController::FrameController(ErrorModel model, const ControllerConfig& config)
@@ -58,6 +63,7 @@ void FrameController::begin_frame(double request_time_s) {
   in_frame_ = true;
   blocks_ = 0;
   sizes_.new_frame();
+  predicted_wall_s_ = 0.0;  // the first iteration includes the wait for the renderer
 }
 
 Decision FrameController::iterate(const IterationInput& in, const SizeProbe& probe) {
@@ -82,6 +88,11 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     const double extra = wall - render;
     if (std::isfinite(extra) && extra >= 0.0 && extra < cfg_.target_latency_s + 1.0)
       overhead_s_ += 0.5 * (extra - overhead_s_);
+    if (predicted_wall_s_ > 1e-6 && std::isfinite(wall) && wall >= 0.0) {
+      const double r = std::clamp(wall / predicted_wall_s_, kMinTimingRatio, kMaxTimingRatio);
+      timing_ratio_ += kTimingGain * (r - timing_ratio_);
+      timing_dev_ += kTimingGain * (std::fabs(r - timing_ratio_) - timing_dev_);
+    }
   }
   last_now_ = now;
   const double elapsed = std::max(0.0, now - t0_);
@@ -94,6 +105,8 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   for (size_t i = 0; i < v.count; ++i)
     freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
   d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
+  d.timing_margin = std::clamp(timing_ratio_ + 2.0 * timing_dev_, 1.0, kMaxTimingRatio);
+  const double next_planned_s = d.next_iteration_s * d.timing_margin;
 
   // 3. Sizes, budgets, alphas.
   const bool adaptive = cfg_.fixed_alpha <= 0.0;
@@ -114,7 +127,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   // stop needs the frame's size at it.
   if (probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid()))
     run_probe(adaptive ? probe_centre_ : cfg_.fixed_alpha);
-  const ByteBudgets bb = byte_budgets(time_left, d.next_iteration_s, cfg_.encode_time_s, in.link,
+  const ByteBudgets bb = byte_budgets(time_left, next_planned_s, cfg_.encode_time_s, in.link,
                                       cfg_.bandwidth_safety);
   d.budget_now = bb.now;
   d.budget_next = bb.next;
@@ -162,6 +175,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);
   alpha_ = d.alpha;
   probe_centre_ = std::max(d.alpha_next, final_alpha_);
+  predicted_wall_s_ = d.done ? 0.0 : d.next_iteration_s;
   if (d.done) {
     probe_centre_ = final_alpha_ = d.alpha;
     final_frequencies_ = fn;

@@ -31,7 +31,14 @@
 //   2. the sampling plan for the next iteration: budget = throughput x
 //      iteration_time, blocks ranked by the configured criterion;
 //   3. probe sizes if due; byte budgets for now and after the next iteration
-//      (its expected duration = plan rays / throughput + overhead);
+//      (its expected duration = plan rays / throughput + overhead, planned
+//      with a margin for how far the previous iterations' wall times missed
+//      their prediction: duration x max(1, mean + 2 deviation) of the ratio
+//      measured / predicted, exponentially averaged over iterations and
+//      frames.  Without it the controller plans to finish rendering with the
+//      link time of an alpha-10 frame to spare -- tens of microseconds on a
+//      fast link -- and one late iteration leaves no budget at all, so the
+//      frame goes out at alpha 10);
 //      alpha, alpha-> from the size model, or the fixed alpha;
 //   4. E_now, E_next (interrupt_control.h) and the decision.  A stop for
 //      lack of time rests on the size at alpha 10: unless the last probe
@@ -94,6 +101,7 @@ struct Decision {
   double predicted_bytes = 0.0;                // at alpha, now, by the size model
   double measured_bytes = 0.0;                 // when done: the probed size at alpha
   double next_iteration_s = 0.0;               // expected duration of the next iteration
+  double timing_margin = 1.0;                  // factor on it that the budgets plan with
   bool probed = false;                         // the size probe ran this iteration
   int iteration = 0;                           // 0-based, within the frame
 };
@@ -141,6 +149,9 @@ class FrameController {
   double final_frequencies_ = 0.0;  // frequency count of the frame just finished
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
   double overhead_s_ = 0.0;
+  // Iteration wall time measured / predicted: mean and mean absolute deviation.
+  double timing_ratio_ = 1.0, timing_dev_ = 0.25;
+  double predicted_wall_s_ = 0.0;  // the previous decision's next_iteration_s
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;
   int iteration_ = 0;

@@ -196,6 +196,21 @@ struct ControllerGlue::Impl {
         "request-time", G_TYPE_DOUBLE, request_time, nullptr);
   }
 
+  // One controller decision (post-iterations): what Fig. 1 of the paper plots.
+  void post_iteration(const GstVolrayMeta *meta, const Decision &d) {
+    GstStructure *s = gst_structure_new(
+        "balanceenc-iteration", "request-id", G_TYPE_UINT64, meta->request_id, "iteration", G_TYPE_UINT,
+        meta->iteration, "decision", G_TYPE_STRING, stop_reason_name(d.reason), "done", G_TYPE_BOOLEAN, d.done,
+        "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next, "alpha",
+        G_TYPE_DOUBLE, d.alpha, "alpha-next", G_TYPE_DOUBLE, d.alpha_next, "budget-bytes", G_TYPE_DOUBLE,
+        d.budget_now, "budget-next", G_TYPE_DOUBLE, d.budget_next, "predicted-bytes", G_TYPE_DOUBLE,
+        d.predicted_bytes, "planned-blocks", G_TYPE_UINT, static_cast<guint>(d.blocks.size()), "ray-budget",
+        G_TYPE_UINT64, static_cast<guint64>(d.ray_budget), "next-iteration-time", G_TYPE_DOUBLE,
+        d.next_iteration_s, "timing-margin", G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE,
+        ns_to_s(meta->render_time), nullptr);
+    gst_element_post_message(owner, gst_message_new_element(GST_OBJECT(owner), s));
+  }
+
   // --- RTCP receiver reports from the rtpbin downstream ---------------------
   GstElement *find_rtpbin(guint *session) {
     GstPad *pad = gst_element_get_static_pad(owner, "src");
@@ -485,6 +500,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
                    meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
                    d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
                    d.next_iteration_s * 1e3);
+    if (m.settings.post_iterations) m.post_iteration(meta, d);
     if (!d.done) {
       m.send_plan(sinkpad, meta, d);
       return {};

@@ -53,6 +53,7 @@ struct ControlSettings {
   int sampling = kSamplingPredicted;
   int interrupt = kInterruptStandard;
   int quality = 0;  // 0: adaptive alpha; 1..100: fixed baseline
+  bool post_iterations = false;  // a balanceenc-iteration message per decision
 };
 
 struct FrameInput {

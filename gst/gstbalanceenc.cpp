@@ -40,6 +40,7 @@ enum {
   PROP_SAMPLING,
   PROP_INTERRUPT,
   PROP_MODEL,
+  PROP_POST_ITERATIONS,
 };
 
 // quality 0: the adaptive alpha of the controller; 1..100 the fixed baselines.
@@ -51,6 +52,7 @@ enum {
 #define DEFAULT_BANDWIDTH 2e6        // bytes/s, start value and fallback
 #define DEFAULT_SAMPLING balance::kSamplingPredicted
 #define DEFAULT_INTERRUPT balance::kInterruptStandard
+#define DEFAULT_POST_ITERATIONS FALSE
 
 #define GST_TYPE_BALANCE_SAMPLING (gst_balance_sampling_get_type())
 static GType gst_balance_sampling_get_type(void) {
@@ -107,6 +109,7 @@ struct _GstBalanceEnc {
   gdouble iteration_time_ms;
   gdouble bandwidth;
   gint sampling, interrupt;
+  gboolean post_iterations;
   gchar *model;        // NULL: the shipped model
   EncPrivate *priv;
 };
@@ -126,6 +129,7 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     case PROP_BANDWIDTH: self->bandwidth = g_value_get_double(value); break;
     case PROP_SAMPLING: self->sampling = g_value_get_enum(value); break;
     case PROP_INTERRUPT: self->interrupt = g_value_get_enum(value); break;
+    case PROP_POST_ITERATIONS: self->post_iterations = g_value_get_boolean(value); break;
     case PROP_MODEL:
       g_free(self->model);
       self->model = g_value_dup_string(value);
@@ -147,6 +151,7 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
     case PROP_BANDWIDTH: g_value_set_double(value, self->bandwidth); break;
     case PROP_SAMPLING: g_value_set_enum(value, self->sampling); break;
     case PROP_INTERRUPT: g_value_set_enum(value, self->interrupt); break;
+    case PROP_POST_ITERATIONS: g_value_set_boolean(value, self->post_iterations); break;
     case PROP_MODEL: g_value_set_string(value, self->model); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
@@ -256,6 +261,7 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   cs.bandwidth_Bps = self->bandwidth;
   cs.sampling = self->sampling;
   cs.interrupt = self->interrupt;
+  cs.post_iterations = self->post_iterations;
   GST_OBJECT_UNLOCK(self);
   p->glue->set_settings(cs);
 
@@ -328,6 +334,7 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->bandwidth = DEFAULT_BANDWIDTH;
   self->sampling = DEFAULT_SAMPLING;
   self->interrupt = DEFAULT_INTERRUPT;
+  self->post_iterations = DEFAULT_POST_ITERATIONS;
   self->model = nullptr;
   GST_PAD_SET_ACCEPT_TEMPLATE(GST_VIDEO_ENCODER_SINK_PAD(self));
 }
@@ -382,6 +389,12 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
       gobject_class, PROP_INTERRUPT,
       g_param_spec_enum("interrupt", "Interrupt", "When to stop refining and send the frame",
                         GST_TYPE_BALANCE_INTERRUPT, DEFAULT_INTERRUPT, live));
+  g_object_class_install_property(
+      gobject_class, PROP_POST_ITERATIONS,
+      g_param_spec_boolean("post-iterations", "Post iterations",
+                           "Post a balanceenc-iteration element message for every controller decision "
+                           "(predicted errors, alphas, budgets), for plots like the paper's Fig. 1",
+                           DEFAULT_POST_ITERATIONS, live));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_string("model", "Model",

@@ -39,24 +39,24 @@ struct Recorder {
   int w = 0, h = 0;
 };
 
-Recorder *g_recorder = nullptr;  // the log function's target while recording
-
-void log_function(GstDebugCategory *cat, GstDebugLevel level, const gchar *, const gchar *, gint, GObject *,
-                  GstDebugMessage *message, gpointer) {
-  if (level != GST_LEVEL_LOG || std::strcmp(gst_debug_category_get_name(cat), "balancecontrol") != 0) return;
-  const gchar *text = gst_debug_message_get(message);
-  if (!text) return;
-  unsigned long long req;
-  unsigned it;
-  char reason[32] = {0};
-  const char *e = std::strstr(text, "E_now");
+// balanceenc's per-decision message (post-iterations=true), recorded as it is posted.
+GstBusSyncReply record_iteration(GstBus *, GstMessage *msg, gpointer data) {
+  auto *r = static_cast<Recorder *>(data);
+  if (GST_MESSAGE_TYPE(msg) != GST_MESSAGE_ELEMENT) return GST_BUS_PASS;
+  const GstStructure *s = gst_message_get_structure(msg);
+  guint64 req;
+  guint it;
   Logged l;
-  if (std::sscanf(text, "request %llu iteration %u: %31[^,]", &req, &it, reason) != 3 || !e ||
-      std::sscanf(e, "E_now %lf E_next %lf, alpha %lf -> %lf", &l.e_now, &l.e_next, &l.alpha, &l.alpha_next) != 4)
-    return;
-  l.decision = reason;
-  std::lock_guard<std::mutex> g(g_recorder->lock);
-  g_recorder->log[{req, it}] = l;
+  if (!s || !gst_structure_has_name(s, "balanceenc-iteration") || !gst_structure_get_uint64(s, "request-id", &req) ||
+      !gst_structure_get_uint(s, "iteration", &it) || !gst_structure_get_double(s, "error-predicted", &l.e_now) ||
+      !gst_structure_get_double(s, "error-next", &l.e_next) || !gst_structure_get_double(s, "alpha", &l.alpha) ||
+      !gst_structure_get_double(s, "alpha-next", &l.alpha_next))
+    return GST_BUS_PASS;
+  const gchar *d = gst_structure_get_string(s, "decision");
+  l.decision = d ? d : "";
+  std::lock_guard<std::mutex> g(r->lock);
+  r->log[{req, it}] = l;
+  return GST_BUS_DROP;
 }
 
 GstPadProbeReturn enc_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
@@ -152,12 +152,10 @@ Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azi
     GstPad *pad = gst_element_get_static_pad(enc, "sink");
     gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, enc_probe, &rec, nullptr);
     gst_object_unref(pad);
-    // The glue's decisions at LOG level go to our log function only.
-    gst_debug_set_threshold_for_name("balancecontrol", GST_LEVEL_LOG);
-    gst_debug_remove_log_function(gst_debug_log_default);
-    g_recorder = &rec;
-    gst_debug_add_log_function(log_function, nullptr, nullptr);
+    // The controller's decisions: one balanceenc-iteration message each.
+    g_object_set(enc, "post-iterations", TRUE, nullptr);
     GstBus *bus = gst_element_get_bus(pipe);
+    gst_bus_set_sync_handler(bus, record_iteration, &rec, nullptr);
     gst_element_set_state(pipe, GST_STATE_PLAYING);
     guint64 warm = 0;
     guint iterations = 0;
@@ -173,11 +171,8 @@ Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azi
       }
     }
     gst_element_set_state(pipe, GST_STATE_NULL);
+    gst_bus_set_sync_handler(bus, nullptr, nullptr, nullptr);
     gst_object_unref(bus);
-    gst_debug_remove_log_function(log_function);
-    gst_debug_add_log_function(gst_debug_log_default, nullptr, nullptr);
-    g_recorder = nullptr;
-    gst_debug_unset_threshold_for_name("balancecontrol");
   }
   if (src) gst_object_unref(src);
   if (enc) gst_object_unref(enc);
@@ -208,7 +203,7 @@ Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azi
     }
     res.iterations.push_back(it);
   }
-  if (res.iterations.empty()) res.error = "no decisions logged for request " + std::to_string(res.request);
+  if (res.iterations.empty()) res.error = "no balanceenc-iteration messages for request " + std::to_string(res.request);
   return res;
 }
 

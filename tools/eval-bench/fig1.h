@@ -2,11 +2,9 @@
 // iteration, the controller's predicted error of sending now (E_now, sigma_r)
 // and after the next iteration (E_next, sigma_r->), and the measured errors.
 //
-// Predictions: the controller's own numbers.  balanceenc's per-frame message
-// has only the last decision's, so the bench reads the glue's per-decision log
-// line (category "balancecontrol", level LOG: "request R iteration I: REASON,
-// ... E_now X E_next Y, alpha A -> A2, ...", gst/balance_controller_glue.cpp)
-// through a GStreamer log function.  Measured: the iteration buffers entering
+// Predictions: the controller's own numbers, from balanceenc's
+// "balanceenc-iteration" element message (property post-iterations), one per
+// decision.  Measured: the iteration buffers entering
 // balanceenc (a pad probe), analysed by the codec at their block levels; per
 // block the luma sigma of control/block_deviation.h against the level-7
 // reference, quantized at the alpha of the decision, RMS over the blocks (the

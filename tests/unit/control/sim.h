@@ -168,6 +168,10 @@ struct Setup {
   double iteration_overhead = 0.0005;
   double encode_s = 0.002;
   double probe_s = 0.0005;  // time one pair of probe encodes takes
+  // A loaded machine: one iteration in four renders 1 + jitter times slower
+  // than its ray cost (seeded by jitter_seed; 0 = exact).
+  double jitter = 0.0;
+  unsigned jitter_seed = 1;
 };
 
 // Runs one frame from request time t0 and delivers the network feedback.
@@ -178,8 +182,10 @@ inline FrameResult run_frame(FrameController& ctl, BandwidthEstimator& est, cons
   ctl.begin_frame(t0);
   uint64_t rays = f.levels.size();  // the level-0 pass volraysrc renders first
   double t = t0;
+  std::mt19937 rng(setup.jitter_seed);
+  std::bernoulli_distribution slow(0.25);
   for (;;) {
-    const double render = rays / setup.throughput;
+    const double render = rays / setup.throughput * (slow(rng) ? 1.0 + std::max(setup.jitter, 0.0) : 1.0);
     t += render + setup.iteration_overhead;
     r.render_s += render;
     IterationInput in;

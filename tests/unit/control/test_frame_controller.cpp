@@ -146,6 +146,40 @@ TEST(FrameController, LatencyBudgetHoldsAt2_16_64MBps) {
   }
 }
 
+// Render times that jump (a shared machine: one iteration in four 2.5 times
+// slower): the controller plans the next iteration with the margin it learned,
+// so a slow iteration does not leave the frame without a byte budget (which
+// would send it at alpha 10), and the latency target holds.  Without the
+// margin: 10 of 40 frames above alpha 1 and 2 late at 64 MB/s.
+TEST(FrameController, JitteryRenderTimesNeitherMissTheTargetNorCrushTheFrame) {
+  for (double mb : {16.0, 64.0}) {
+    FrameController ctl(model(), config());
+    BandwidthConfig bc;
+    bc.start_bandwidth_Bps = mb * 1e6;
+    BandwidthEstimator est(bc);
+    Link link;
+    link.bandwidth_Bps = mb * 1e6;
+    sim::Setup setup;
+    setup.jitter = 1.5;  // one iteration in four takes 2.5 times as long
+    setup.throughput = 1.0e6;  // a full refinement takes about the whole target
+    setup.iteration_overhead = 0.002;
+    double t = 0.0;
+    int late = 0, crushed = 0;
+    const int n = 40;
+    for (int i = 0; i < n; ++i) {
+      setup.jitter_seed = 100 + i;
+      const FrameResult f = run_frame(ctl, est, scene(), t, link, setup);
+      expect_sane(f, "jitter");
+      t = f.end_s;
+      late += f.latency_s > kTarget;
+      crushed += f.alpha > 1.0;  // JPEG quality below 50
+    }
+    std::printf("%g MB/s, jumpy render times: %d of %d frames late, %d at alpha > 1\n", mb, late, n, crushed);
+    EXPECT_LE(late, n / 20) << mb << " MB/s";
+    EXPECT_LE(crushed, n / 20) << mb << " MB/s";
+  }
+}
+
 TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
   const int drop = 6;
   const auto frames = run_stream(scene(), 14, [](int i) { return i < drop ? 64e6 : 2e6; });
