@@ -1,0 +1,201 @@
+// rtp-client: the RTP/UDP client of pipelines/client-udp.sh with retransmission.
+// gst-launch cannot give rtpbin its rtprtxreceive (request-aux-receiver) nor
+// set the session's RTCP bandwidth; this program builds the same pipeline in
+// code (receiver_pipeline.h) and runs it until EOS, an error, --frames decoded
+// frames or SIGINT/SIGTERM.  Exit status: 0 on a clean end, 1 on an error, 2 on
+// bad options.
+#include <gst/gst.h>
+#include <glib-unix.h>
+
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include "tools/rtp-client/receiver_pipeline.h"
+
+namespace {
+
+struct App {
+  GMainLoop *loop = nullptr;
+  balance::ReceiverPipeline *receiver = nullptr;
+  guint max_frames = 0;
+  bool error = false;
+  bool eos_sent = false;
+  guint frame_check = 0, eos_timeout = 0;  // source ids, 0 when gone
+};
+
+// A live receiver never ends by itself: an EOS lets the sinks finish (the last
+// PNG written, the window closed); if it does not come back, give up.
+void finish(App *app) {
+  if (app->eos_sent) return;
+  app->eos_sent = true;
+  gst_element_send_event(app->receiver->pipeline(), gst_event_new_eos());
+  app->eos_timeout = g_timeout_add_seconds(
+      2,
+      [](gpointer data) -> gboolean {
+        auto *a = static_cast<App *>(data);
+        std::fprintf(stderr, "rtp-client: no EOS after 2 s, stopping anyway\n");
+        a->eos_timeout = 0;
+        g_main_loop_quit(a->loop);
+        return G_SOURCE_REMOVE;
+      },
+      app);
+}
+
+gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
+  auto *app = static_cast<App *>(data);
+  switch (GST_MESSAGE_TYPE(msg)) {
+    case GST_MESSAGE_ERROR: {
+      GError *err = nullptr;
+      gchar *dbg = nullptr;
+      gst_message_parse_error(msg, &err, &dbg);
+      std::fprintf(stderr, "rtp-client: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)),
+                   err->message, dbg ? dbg : "");
+      g_error_free(err);
+      g_free(dbg);
+      app->error = true;
+      g_main_loop_quit(app->loop);
+      break;
+    }
+    case GST_MESSAGE_EOS:
+      g_main_loop_quit(app->loop);
+      break;
+    default:
+      break;
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+gboolean on_signal(gpointer data) {
+  auto *app = static_cast<App *>(data);
+  std::fprintf(stderr, "rtp-client: interrupted, stopping\n");
+  if (app->eos_sent) g_main_loop_quit(app->loop);  // a second signal: now
+  finish(app);
+  return G_SOURCE_CONTINUE;
+}
+
+gboolean check_frames(gpointer data) {
+  auto *app = static_cast<App *>(data);
+  if (app->max_frames > 0 && app->receiver->frames_decoded() >= app->max_frames) {
+    app->frame_check = 0;
+    finish(app);
+    return G_SOURCE_REMOVE;
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+// --output: "window", "fake" or a directory for numbered PNGs.
+std::string sink_for(const std::string &output) {
+  if (output == "window") return "videoconvert ! autovideosink sync=false";
+  if (output == "fake") return "fakesink sync=false";
+  g_mkdir_with_parents(output.c_str(), 0755);
+  gchar *location = g_build_filename(output.c_str(), "frame-%05d.png", nullptr);
+  std::string sink = std::string("videoconvert ! pngenc ! multifilesink location=\"") + location + "\"";
+  g_free(location);
+  return sink;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  balance::ReceiverConfig config;
+  gchar *host = nullptr, *caps = nullptr, *output = nullptr, *sink = nullptr, *depay = nullptr;
+  gint port = 5000, latency = static_cast<gint>(config.latency_ms), pt = 96, rtx_pt = 97, frames = 0;
+  gint min_interval_ms = 50;
+  gdouble bandwidth = config.session_bandwidth;
+  gboolean no_rtx = FALSE;
+  const GOptionEntry entries[] = {
+      {"host", 'h', 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
+      {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTP port (RTCP on PORT+1), default 5000", "PORT"},
+      {"caps", 0, 0, G_OPTION_ARG_STRING, &caps, "application/x-rtp caps of the stream", "CAPS"},
+      {"pt", 0, 0, G_OPTION_ARG_INT, &pt, "payload type, default 96", "PT"},
+      {"rtx-pt", 0, 0, G_OPTION_ARG_INT, &rtx_pt, "retransmission payload type, default 97", "PT"},
+      {"no-rtx", 0, 0, G_OPTION_ARG_NONE, &no_rtx, "no NACKs, no retransmission (PLI only)", nullptr},
+      {"latency", 'l', 0, G_OPTION_ARG_INT, &latency, "jitterbuffer latency in ms, default 200", "MS"},
+      {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "session bandwidth for the RTCP interval, bit/s",
+       "BPS"},
+      {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "minimum RTCP interval in ms, default 50",
+       "MS"},
+      {"depayloader", 0, 0, G_OPTION_ARG_STRING, &depay, "depayloader element, default rtpgstdepay", "NAME"},
+      {"output", 'o', 0, G_OPTION_ARG_STRING, &output, "window, fake or a PNG directory (default fake)", "OUT"},
+      {"sink", 0, 0, G_OPTION_ARG_STRING, &sink, "gst-launch description after balancedec (overrides --output)",
+       "DESC"},
+      {"frames", 'n', 0, G_OPTION_ARG_INT, &frames, "stop after this many decoded frames", "N"},
+      {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
+  GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP/UDP client with retransmission");
+  g_option_context_add_main_entries(ctx, entries, nullptr);
+  g_option_context_add_group(ctx, gst_init_get_option_group());
+  GError *err = nullptr;
+  if (!g_option_context_parse(ctx, &argc, &argv, &err)) {
+    std::fprintf(stderr, "rtp-client: %s\n", err->message);
+    g_error_free(err);
+    g_option_context_free(ctx);
+    return 2;
+  }
+  g_option_context_free(ctx);
+  if (port <= 0 || port > 65530 || latency < 0 || pt < 0 || pt > 127 || rtx_pt < 0 || rtx_pt > 127 ||
+      pt == rtx_pt || frames < 0 || min_interval_ms < 0 || bandwidth <= 0) {
+    std::fprintf(stderr, "rtp-client: bad option value (see --help)\n");
+    return 2;
+  }
+  if (host) config.server_host = host;
+  config.rtp_port = port;
+  config.pt = static_cast<guint>(pt);
+  config.rtx_pt = static_cast<guint>(rtx_pt);
+  config.rtp_caps = caps ? caps
+                         : "application/x-rtp,media=(string)application,clock-rate=(int)90000,"
+                           "encoding-name=(string)X-GST,payload=(int)" +
+                               std::to_string(pt) + ",rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true";
+  config.rtx = !no_rtx;
+  config.latency_ms = static_cast<guint>(latency);
+  config.session_bandwidth = bandwidth;
+  config.rtcp_min_interval = static_cast<GstClockTime>(min_interval_ms) * GST_MSECOND;
+  if (depay) config.depayloader = depay;
+  config.sink = sink ? sink : sink_for(output ? output : "fake");
+  g_free(host);
+  g_free(caps);
+  g_free(output);
+  g_free(sink);
+  g_free(depay);
+
+  App app;
+  app.max_frames = static_cast<guint>(frames);
+  int status = 0;
+  try {
+    balance::ReceiverPipeline receiver(config);
+    app.receiver = &receiver;
+    app.loop = g_main_loop_new(nullptr, FALSE);
+    GstBus *bus = gst_element_get_bus(receiver.pipeline());
+    const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
+    gst_object_unref(bus);
+    const guint sigint = g_unix_signal_add(SIGINT, on_signal, &app);
+    const guint sigterm = g_unix_signal_add(SIGTERM, on_signal, &app);
+    app.frame_check = g_timeout_add(50, check_frames, &app);
+    std::fprintf(stderr, "rtp-client: listening on port %d, feedback to %s:%d, retransmission %s\n", config.rtp_port,
+                 config.server_host.c_str(), config.rtp_port + 5, config.rtx ? "on" : "off");
+    if (gst_element_set_state(receiver.pipeline(), GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
+      std::fprintf(stderr, "rtp-client: the pipeline does not start (port %d in use?)\n", config.rtp_port);
+      app.error = true;
+    } else {
+      g_main_loop_run(app.loop);
+    }
+    receiver.stop();
+    g_source_remove(bus_watch);
+    g_source_remove(sigint);
+    g_source_remove(sigterm);
+    for (guint id : {app.frame_check, app.eos_timeout})
+      if (id != 0) g_source_remove(id);
+    const balance::RtxStats s = receiver.rtx_stats();
+    std::fprintf(stderr,
+                 "rtp-client: %u frames decoded; retransmission requests %u, packets received %u, "
+                 "associated %u\n",
+                 receiver.frames_decoded(), s.requests, s.packets, s.associated);
+    g_main_loop_unref(app.loop);
+    status = app.error ? 1 : 0;
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "rtp-client: %s\n", e.what());
+    status = 1;
+  }
+  gst_deinit();
+  return status;
+}
