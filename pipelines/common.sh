@@ -3,6 +3,8 @@
 #   SOURCE      the frame source (default: a live videotestsrc; e.g. SOURCE=volraysrc)
 #   WIDTH HEIGHT FPS QUALITY KEY_INT_MAX   stream settings
 #   OUT_DIR     where the client writes images when there is no display
+#   PAYLOADER DEPAYLOADER   the RTP payload format's elements (default rtpgstpay /
+#               rtpgstdepay, which carry the caps in-band); ENCODING_NAME its caps name
 here=$(cd "$(dirname "$0")" && pwd)
 BUILD_DIR=${BUILD_DIR:-$here/../build}
 export GST_PLUGIN_PATH="$BUILD_DIR/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
@@ -14,10 +16,20 @@ QUALITY=${QUALITY:-75}
 KEY_INT_MAX=${KEY_INT_MAX:-0}
 OUT_DIR=${OUT_DIR:-./frames}
 RAW_CAPS="video/x-raw,format=RGBA,width=$WIDTH,height=$HEIGHT,framerate=$FPS/1"
-# rtpgstpay's payload and the retransmission payload type (RFC 4588).
+PAYLOADER=${PAYLOADER:-rtpgstpay}
+DEPAYLOADER=${DEPAYLOADER:-rtpgstdepay}
+ENCODING_NAME=${ENCODING_NAME:-X-GST}
+# rtpgstpay resends the caps once a second (config-interval); other payloaders
+# have no such property.
+if [ "$PAYLOADER" = rtpgstpay ]; then PAYLOADER_OPTS=${PAYLOADER_OPTS:-config-interval=1}; else PAYLOADER_OPTS=${PAYLOADER_OPTS:-}; fi
+# The payload type and its retransmission payload type (RFC 4588), as
+# rtprtxsend and rtprtxreceive want the pair.
 PT=96
 RTX_PT=97
-RTP_CAPS="application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST,payload=(int)$PT,rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true"
+RTX_PT_MAP="application/x-rtp-pt-map,$PT=(uint)$RTX_PT"
+RTP_CAPS="application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)$ENCODING_NAME,payload=(int)$PT,rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true"
+# The client program with retransmission (tools/rtp-client), when built.
+RTP_CLIENT=${RTP_CLIENT:-$BUILD_DIR/tools/rtp-client/rtp-client}
 
 # The client's sink: a window where there is a display, numbered PNGs otherwise.
 client_sink() {

@@ -1,9 +1,10 @@
 #!/bin/sh
-# RTP/UDP server: SOURCE -> balanceenc -> rtpgstpay -> rtprtxsend -> rtpbin (AVPF).
+# RTP/UDP server: SOURCE -> balanceenc -> PAYLOADER -> rtprtxsend -> rtpbin (AVPF).
 # Sends RTP to CLIENT_HOST:PORT and RTCP to CLIENT_HOST:PORT+1; listens for the
 # client's RTCP (receiver reports, NACK, PLI) on PORT+5.  A PLI from the client
 # reaches balanceenc as a force-key-unit event and the next frame is a key frame;
-# a NACK makes rtprtxsend resend the packet (payload type 97).
+# a NACK makes rtprtxsend resend the packet as payload type RTX_PT (97) on its
+# own SSRC (RFC 4588), from the last second of packets it keeps.
 #   usage: server-udp.sh CLIENT_HOST PORT
 set -eu
 . "$(dirname "$0")/common.sh"
@@ -12,8 +13,8 @@ host=$1
 port=$2
 exec gst-launch-1.0 -e rtpbin name=rtpbin rtp-profile=avpf \
   $SOURCE ! "$RAW_CAPS" ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" \
-  ! rtpgstpay pt=$PT config-interval=1 mtu=1400 \
-  ! rtprtxsend payload-type-map="application/x-rtp-pt-map,$PT=(uint)$RTX_PT" max-size-time=1000 \
+  ! $PAYLOADER pt=$PT mtu=1400 $PAYLOADER_OPTS \
+  ! rtprtxsend payload-type-map="$RTX_PT_MAP" max-size-time=1000 \
   ! rtpbin.send_rtp_sink_0 \
   rtpbin.send_rtp_src_0 ! udpsink host="$host" port="$port" \
   rtpbin.send_rtcp_src_0 ! udpsink host="$host" port=$((port + 1)) sync=false async=false \
