@@ -7,3 +7,10 @@ foreach t : ['balance_elements', 'balance_vs_jpeg', 'balance_rtp']
       include_directories : top_inc),
     env : env, suite : 'check', timeout : test_timeout)
 endforeach
+
+# Retransmission over loopback UDP, receiver from tools/rtp-client.
+test('balance_rtx',
+  executable('test_balance_rtx', 'test_balance_rtx.cpp',
+    dependencies : check_deps + [rtp_client_glue_dep], include_directories : top_inc),
+  env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'balance_rtx.registry'},
+  suite : 'check', timeout : test_timeout)
