@@ -26,9 +26,10 @@ ReceiverPipeline::ReceiverPipeline(const ReceiverConfig &c) {
   const int rtcp_port = c.rtcp_port >= 0 ? c.rtcp_port : (c.rtp_port == 0 ? 0 : c.rtp_port + 1);
   const int feedback_port = c.feedback_port >= 0 ? c.feedback_port : c.rtp_port + 5;
   GstCaps *caps = gst_caps_from_string(c.rtp_caps.c_str());
-  if (caps == nullptr || gst_caps_is_empty(caps)) {
+  if (caps == nullptr || gst_caps_get_size(caps) != 1 ||
+      !gst_structure_has_name(gst_caps_get_structure(caps, 0), "application/x-rtp")) {
     if (caps) gst_caps_unref(caps);
-    fail("cannot parse the RTP caps \"" + c.rtp_caps + "\"");
+    fail("the RTP caps \"" + c.rtp_caps + "\" are not one application/x-rtp structure");
   }
 
   GstElement *rb = gst_element_factory_make("rtpbin", "rb");

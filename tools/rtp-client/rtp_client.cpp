@@ -105,7 +105,7 @@ int main(int argc, char **argv) {
   gdouble bandwidth = config.session_bandwidth;
   gboolean no_rtx = FALSE;
   const GOptionEntry entries[] = {
-      {"host", 'h', 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
+      {"host", 0, 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
       {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTP port (RTCP on PORT+1), default 5000", "PORT"},
       {"caps", 0, 0, G_OPTION_ARG_STRING, &caps, "application/x-rtp caps of the stream", "CAPS"},
       {"pt", 0, 0, G_OPTION_ARG_INT, &pt, "payload type, default 96", "PT"},
