@@ -24,13 +24,9 @@ class BitWriter {
     fill_ += n;
     if (fill_ >= 32) {
       fill_ -= 32;
-      const uint32_t w = static_cast<uint32_t>(acc_ >> fill_);
+      const uint32_t w = __builtin_bswap32(static_cast<uint32_t>(acc_ >> fill_));
       if (pos_ + 4 > out_.size()) out_.resize(2 * out_.size());
-      uint8_t *p = out_.data() + pos_;
-      p[0] = static_cast<uint8_t>(w >> 24);
-      p[1] = static_cast<uint8_t>(w >> 16);
-      p[2] = static_cast<uint8_t>(w >> 8);
-      p[3] = static_cast<uint8_t>(w);
+      std::memcpy(out_.data() + pos_, &w, 4);
       pos_ += 4;
     }
   }
@@ -70,21 +66,25 @@ class BitReader {
 
   BitReader(const uint8_t *data, size_t size) : data_(data), size_(size) {}
 
-  uint32_t get(int n) {  // n <= 32
-    refill();
+  uint32_t get(int n) {  // 1 <= n <= 32
+    if (fill_ < n) refill();
     const uint32_t v = static_cast<uint32_t>(acc_ >> (64 - n));
     acc_ <<= n;
     fill_ -= n;
     return v;
   }
+  // One refill covers the whole code: it leaves more than 56 bits, and a valid
+  // code has at most 2 kMaxCodeZeros + 1 = 49.
   uint32_t get_ue() {
-    refill();
+    if (fill_ < 2 * kMaxCodeZeros + 1) refill();
     if (acc_ == 0) return fail();
     const int zeros = __builtin_clzll(acc_);
     if (zeros > kMaxCodeZeros) return fail();
-    acc_ <<= zeros;
-    fill_ -= zeros;
-    return get(zeros + 1) - 1u;
+    const int len = 2 * zeros + 1;
+    const uint64_t v = acc_ >> (64 - len);
+    acc_ <<= len;
+    fill_ -= len;
+    return static_cast<uint32_t>(v) - 1u;
   }
   int32_t get_se() {
     const uint32_t u = get_ue();

@@ -75,43 +75,12 @@ FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, siz
     for (int bxi = 0; bxi < bx_; ++bxi) {
       const size_t b = static_cast<size_t>(byi) * bx_ + bxi;
       const int level = levels_[b];
-      const int n = level_sample_count(level);
-      const uint8_t *freq = level_frequencies(level);
       const bool residual = same_alpha && ref_levels_[b] == level;
       for (int c = 0; c < 3; ++c) {
         int16_t *Q = &ref_coef_[(b * 3 + c) * 64];
-        // Natural-order values: the reference plus the residual, or the intra
-        // values (DC still relative to the previous intra block).
-        int32_t nat[64];
-        if (residual) {
-          for (int k = 0; k < 64; ++k) nat[k] = Q[k];
-        } else {
-          for (int k = 0; k < 64; ++k) nat[k] = 0;
-        }
-        if (!decode_values(reader, nat, freq, n, residual))
+        if (!decode_block(reader, level, residual, Q, pred[c]))
           throw BitstreamError("corrupt coefficient data in block " + std::to_string(b));
-        if (!residual) {
-          nat[0] += pred[c];
-          pred[c] = nat[0];
-        }
-        int32_t lo = 0, hi = 0, ac = 0;
-        for (int k = 0; k < 64; ++k) {
-          lo = std::min(lo, nat[k]);
-          hi = std::max(hi, nat[k]);
-        }
-        if (lo < -32767 || hi > 32767) throw BitstreamError("coefficient out of range");
-        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(nat[k]);
-        for (int k = 1; k < 64; ++k) ac |= nat[k];
-        float *dst = planes[c] + bxi * 8;
-        if (ac == 0) {  // flat block: the IDCT of a lone DC is its value / 8
-          const float value = static_cast<float>(nat[0]) * mult[c][0];
-          for (int y = 0; y < 8; ++y) std::fill(dst + y * pw, dst + y * pw + 8, value);
-          continue;
-        }
-        alignas(32) float blk[64];
-        for (int k = 0; k < 64; ++k) blk[k] = static_cast<float>(nat[k]) * mult[c][k];
-        inverse_aan(blk);
-        for (int y = 0; y < 8; ++y) std::copy(blk + 8 * y, blk + 8 * y + 8, dst + y * pw);
+        inverse_dct_8x8(Q, mult[c], planes[c] + bxi * 8, pw);
       }
     }
     ycbcr_strip_to_rgba(planes[0], planes[1], planes[2], pw, width_, height_, byi * 8, rgba, stride);

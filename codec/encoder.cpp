@@ -8,10 +8,6 @@
 #include <stdexcept>
 #include <string>
 
-#ifdef __SSE2__
-#include <emmintrin.h>
-#endif
-
 #include "codec/bit_io.h"
 #include "codec/block_levels.h"
 #include "codec/coefficient_coding.h"
@@ -21,38 +17,6 @@
 #include "codec/sparse_dct.h"
 
 namespace balance {
-
-namespace {
-// 1 / (8 s_u s_v): undoes the AAN output scaling (fast_dct.h).
-const std::array<float, 64> &aan_descale() {
-  static const std::array<float, 64> d = [] {
-    std::array<float, 64> out{};
-    for (int k = 0; k < 64; ++k) out[k] = 1.0f / (8.0f * aan_scale()[k]);
-    return out;
-  }();
-  return d;
-}
-// q_k = round(F_k * inv_k), half away from zero, clamped to +-32767.
-inline void quantize(const float *F, const float *inv, int32_t *q) {
-#ifdef __SSE2__
-  const __m128 sign = _mm_set1_ps(-0.0f), half = _mm_set1_ps(0.5f);
-  const __m128 lo = _mm_set1_ps(-32767.0f), hi = _mm_set1_ps(32767.0f);
-  for (int k = 0; k < 64; k += 4) {
-    const __m128 x = _mm_mul_ps(_mm_loadu_ps(F + k), _mm_loadu_ps(inv + k));
-    const __m128 r = _mm_add_ps(x, _mm_or_ps(_mm_and_ps(x, sign), half));
-    const __m128 c = _mm_min_ps(_mm_max_ps(r, lo), hi);
-    _mm_storeu_si128(reinterpret_cast<__m128i *>(q + k), _mm_cvttps_epi32(c));
-  }
-#else
-  for (int k = 0; k < 64; ++k) {
-    const float x = F[k] * inv[k];
-    const float r = x + (x >= 0.0f ? 0.5f : -0.5f);
-    q[k] = static_cast<int32_t>(std::min(std::max(r, -32767.0f), 32767.0f));
-  }
-#endif
-}
-
-}  // namespace
 
 Encoder::Encoder(int width, int height) : width_(width), height_(height) {
   if (width < 1 || height < 1 || width > kMaxDimension || height > kMaxDimension)
@@ -79,7 +43,6 @@ void Encoder::analyze(const uint8_t *rgba, size_t stride, const uint8_t *levels)
 
   const SparseDct &sparse = SparseDct::get();
   const auto &order = level_pixel_order();
-  const auto &descale = aan_descale();
   const int pw = padded_width_;
   float *planes[3] = {strip_.data(), strip_.data() + pw * 8, strip_.data() + 2 * pw * 8};
   for (int byi = 0; byi < by_; ++byi) {
@@ -91,10 +54,7 @@ void Encoder::analyze(const uint8_t *rgba, size_t stride, const uint8_t *levels)
         const float *origin = planes[c] + bxi * 8;
         float *F = &coef_[(b * 3 + c) * 64];
         if (level >= kFirstFullLevel) {
-          float blk[64];
-          for (int y = 0; y < 8; ++y) std::memcpy(blk + 8 * y, origin + y * pw, 8 * sizeof(float));
-          forward_aan(blk);
-          for (int k = 0; k < 64; ++k) F[k] = blk[k] * descale[k];
+          forward_dct_8x8(origin, pw, F);
         } else {
           const int n = level_sample_count(level);
           const uint8_t *freq = level_frequencies(level);
@@ -138,31 +98,11 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
   int32_t pred[3] = {0, 0, 0};
   for (size_t b = 0; b < n_blocks; ++b) {
     const int level = levels_[b];
-    const int n = level_sample_count(level);
-    const uint8_t *freq = level_frequencies(level);
     const bool residual = same_alpha && ref_levels_[b] == level;
     for (int c = 0; c < 3; ++c) {
-      const float *F = &coef_[(b * 3 + c) * 64];
-      const float *iq = inv[c];
-      // Quantize all 64 (missing frequencies are 0 and stay 0).
-      alignas(16) int32_t q[64];
-      quantize(F, iq, q);
-      if (ref_out) {
-        int16_t *Q = &(*ref_out)[(b * 3 + c) * 64];
-        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(q[k]);
-      }
-      int32_t v[64];
-      if (n < 1) __builtin_unreachable();  // every level has samples; tells the compiler v[0] is set
-      if (residual) {
-        const int16_t *R = &ref_coef_[(b * 3 + c) * 64];
-        for (int k = 0; k < n; ++k) v[k] = q[freq[k]] - R[freq[k]];
-      } else {
-        for (int k = 0; k < n; ++k) v[k] = q[freq[k]];
-        const int32_t dc = v[0];
-        v[0] = dc - pred[c];
-        pred[c] = dc;
-      }
-      encode_values(w, v, n);
+      const size_t at = (b * 3 + c) * 64;
+      encode_block(w, &coef_[at], inv[c], level, residual ? &ref_coef_[at] : nullptr,
+                   ref_out ? &(*ref_out)[at] : nullptr, pred[c]);
     }
   }
   w.flush();

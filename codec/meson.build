@@ -2,6 +2,7 @@
 # bitstream, encoder and decoder.
 codec_sources = files(
   'block_levels.cpp',
+  'coefficient_coding.cpp',
   'color.cpp',
   'decoder.cpp',
   'encoder.cpp',
@@ -9,6 +10,7 @@ codec_sources = files(
   'frame_header.cpp',
   'level_deviation.cpp',
   'quant_tables.cpp',
+  'simd_dispatch.cpp',
   'sparse_dct.cpp',
 )
 codec_lib = static_library('balancecodec', codec_sources,
