@@ -19,9 +19,10 @@ namespace balance {
 namespace {
 
 // Per level: the code position k of each natural index (level_frequencies()
-// inverted) and the natural indices the level codes, as a bit mask.
+// inverted), the natural indices the level codes as a bit mask, and the
+// frequencies as transposed indices (u * 8 + v; the decoder's order).
 struct LevelMaps {
-  std::array<std::array<uint8_t, 64>, kNumLevels> position{};
+  std::array<std::array<uint8_t, 64>, kNumLevels> position{}, transposed{};
   std::array<uint64_t, kNumLevels> natural_mask{};
   LevelMaps() {
     for (int l = 0; l < kNumLevels; ++l) {
@@ -29,6 +30,7 @@ struct LevelMaps {
       for (int k = 0; k < level_sample_count(l); ++k) {
         position[l][freq[k]] = static_cast<uint8_t>(k);
         natural_mask[l] |= 1ull << freq[k];
+        transposed[l][k] = static_cast<uint8_t>((freq[k] % 8) * 8 + freq[k] / 8);
       }
     }
   }
@@ -198,7 +200,7 @@ void encode_block(BitWriter &w, const float *F, const float *inv, int level, con
 
 bool decode_block(BitReader &r, int level, bool residual, int16_t *Q, int32_t &pred) {
   const int n = level_sample_count(level);
-  const uint8_t *freq = level_frequencies(level);  // freq[0] is the DC of every level
+  const uint8_t *freq = kMaps.transposed[level].data();  // freq[0] = 0, the DC, at every level
   if (!residual) std::memset(Q, 0, 64 * sizeof(int16_t));
   const int32_t dc = r.get_se();
   const int32_t v0 = residual ? Q[0] + dc : pred + dc;

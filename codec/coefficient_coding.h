@@ -38,7 +38,8 @@ namespace balance {
 void encode_block(BitWriter &w, const float *F, const float *inv, int level, const int16_t *R,
                   int16_t *ref_out, int32_t &pred);
 
-// The inverse into Q (64 values, natural order).  residual: the coded values
+// The inverse into Q (64 values in TRANSPOSED order, u * 8 + v: the order
+// inverse_dct_8x8() reads, fast_dct.h).  residual: the coded values
 // are added to Q (the reference); otherwise Q is overwritten (zeros where
 // nothing is coded) and the DC is pred + the coded difference, which becomes
 // the new pred.  Returns false if the codes do not describe the level's values

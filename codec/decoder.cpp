@@ -63,9 +63,11 @@ FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, siz
   BitReader reader(raw_.data() + n_blocks, raw_.size() - n_blocks);
 
   const QuantSteps steps = quant_steps(h.alpha);
-  float mult[3][64];  // dequantization with the AAN factors and the 1/8 folded in
+  // Dequantization with the AAN factors and the 1/8 folded in, transposed
+  // (u * 8 + v) like the coefficients (fast_dct.h: inverse_dct_8x8).
+  alignas(32) float mult[3][64];
   for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < 64; ++k) mult[c][k] = steps.channel(c)[k] * aan_scale()[k] / 8.0f;
+    for (int k = 0; k < 64; ++k) mult[c][(k % 8) * 8 + k / 8] = steps.channel(c)[k] * aan_scale()[k] / 8.0f;
   const bool same_alpha = !h.key && h.alpha == ref_alpha_;
 
   const int pw = bx_ * 8;

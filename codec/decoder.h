@@ -37,7 +37,7 @@ class Decoder {
   uint32_t ref_number_ = 0;
   float ref_alpha_ = 0.0f;
   std::vector<uint8_t> ref_levels_;
-  std::vector<int16_t> ref_coef_;  // quantized, natural order
+  std::vector<int16_t> ref_coef_;  // quantized, transposed order (u * 8 + v; fast_dct.h)
   std::vector<uint8_t> raw_;
   std::vector<uint8_t> levels_;
   std::vector<float> strip_;

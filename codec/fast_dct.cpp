@@ -180,11 +180,10 @@ void inverse_dct_baseline(const int16_t *Q, const float *mult, float *dst, int s
   }
   alignas(32) float a[64], b[64];
   for (int k = 0; k < 64; ++k) a[k] = static_cast<float>(Q[k]) * mult[k];
-  idct_cols(a, b);
-  transpose(b, a);
-  idct_cols(a, b);
-  transpose(b, a);
-  for (int y = 0; y < 8; ++y) std::memcpy(dst + y * stride, a + 8 * y, 8 * sizeof(float));
+  idct_cols(a, b);  // along u: [x][v]
+  transpose(b, a);  // [v][x]
+  idct_cols(a, b);  // along v: [y][x]
+  for (int y = 0; y < 8; ++y) std::memcpy(dst + y * stride, b + 8 * y, 8 * sizeof(float));
 }
 
 #if BALANCE_HAVE_AVX2_PATH
@@ -299,10 +298,9 @@ void inverse_dct_avx2(const int16_t *Q, const float *mult, float *dst, int strid
     const __m256i q = _mm256_cvtepi16_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i *>(Q + 8 * k)));
     r[k] = v(_mm256_cvtepi32_ps(q)) * v(_mm256_loadu_ps(mult + 8 * k));
   }
-  idct8(r);
+  idct8(r);  // along u: [x][v]
   transpose8(r);
-  idct8(r);
-  transpose8(r);
+  idct8(r);  // along v: [y][x]
   for (int y = 0; y < 8; ++y) _mm256_storeu_ps(dst + y * stride, m(r[y]));
 }
 

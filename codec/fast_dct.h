@@ -30,10 +30,13 @@ void inverse_aan(float *block);
 // (row stride `stride` floats): forward_aan() followed by F_k = G_k / (8 s_k).
 void forward_dct_8x8(const float *origin, int stride, float *F);
 
-// The decoder's block: dst[y * stride + x] = inverse_aan() of Q_k * mult_k,
-// where mult_k = step_k s_k / 8 folds the quantization step, the AAN factors
-// and inverse_aan's output factor 8 together.  A block whose AC values are all
-// zero is filled with Q_0 * mult_0 (the IDCT of a lone DC) without a transform.
+// The decoder's block: dst[y * stride + x] = inverse_aan() of Q * mult, where
+// mult = step s_u s_v / 8 folds the quantization step, the AAN factors and
+// inverse_aan's output factor 8 together.  Q and mult are in TRANSPOSED order
+// (index u * 8 + v): the first 1-D pass then runs along u, and the result comes
+// out in image order after one transpose instead of two.  A block whose AC
+// values are all zero is filled with Q_0 * mult_0 (the IDCT of a lone DC)
+// without a transform.
 void inverse_dct_8x8(const int16_t *Q, const float *mult, float *dst, int stride);
 
 // s_u * s_v for natural index v * 8 + u.
