@@ -37,12 +37,15 @@ struct LevelMaps {
 };
 const LevelMaps kMaps;
 
-// ---- quantize all 64, and the mask of the coded values that are nonzero ----
+// ---- quantize all 64, and the mask of the values to code ----
 //
-// The mask has bit i set where q_i != R_i (R given) or q_i != 0, natural order.
+// q_k = round(F_k * inv_k) (half away from zero, clamped) into q; returns the
+// mask with bit k set where q_k != R_k (natural order).
+
+const int16_t kZeroReference[64] = {};
 
 #ifdef __SSE2__
-void quantize_sse2(const float *F, const float *inv, int16_t *q) {
+uint64_t quantize_sse2(const float *F, const float *inv, const int16_t *R, int16_t *q) {
   const __m128 sign = _mm_set1_ps(-0.0f), half = _mm_set1_ps(0.5f);
   const __m128 lo = _mm_set1_ps(-32767.0f), hi = _mm_set1_ps(32767.0f);
   auto one = [&](int k) {
@@ -50,37 +53,27 @@ void quantize_sse2(const float *F, const float *inv, int16_t *q) {
     const __m128 r = _mm_add_ps(x, _mm_or_ps(_mm_and_ps(x, sign), half));
     return _mm_cvttps_epi32(_mm_min_ps(_mm_max_ps(r, lo), hi));
   };
-  for (int k = 0; k < 64; k += 8)
-    _mm_storeu_si128(reinterpret_cast<__m128i *>(q + k), _mm_packs_epi32(one(k), one(k + 4)));
-}
-
-uint64_t differ_mask_sse2(const int16_t *q, const int16_t *R) {
   uint64_t mask = 0;
-  const __m128i zero = _mm_setzero_si128();
   for (int k = 0; k < 64; k += 16) {
-    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i *>(q + k));
-    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i *>(q + k + 8));
-    const __m128i ra = R ? _mm_loadu_si128(reinterpret_cast<const __m128i *>(R + k)) : zero;
-    const __m128i rb = R ? _mm_loadu_si128(reinterpret_cast<const __m128i *>(R + k + 8)) : zero;
+    const __m128i a = _mm_packs_epi32(one(k), one(k + 4)), b = _mm_packs_epi32(one(k + 8), one(k + 12));
+    _mm_storeu_si128(reinterpret_cast<__m128i *>(q + k), a);
+    _mm_storeu_si128(reinterpret_cast<__m128i *>(q + k + 8), b);
+    const __m128i ra = _mm_loadu_si128(reinterpret_cast<const __m128i *>(R + k));
+    const __m128i rb = _mm_loadu_si128(reinterpret_cast<const __m128i *>(R + k + 8));
     const __m128i eq = _mm_packs_epi16(_mm_cmpeq_epi16(a, ra), _mm_cmpeq_epi16(b, rb));
     mask |= static_cast<uint64_t>(~static_cast<uint32_t>(_mm_movemask_epi8(eq)) & 0xFFFFu) << k;
   }
   return mask;
 }
-#endif
-
-#ifndef __SSE2__
-void quantize_scalar(const float *F, const float *inv, int16_t *q) {
+#else
+uint64_t quantize_scalar(const float *F, const float *inv, const int16_t *R, int16_t *q) {
+  uint64_t mask = 0;
   for (int k = 0; k < 64; ++k) {
     const float x = F[k] * inv[k];
     const float r = x + (x >= 0.0f ? 0.5f : -0.5f);
     q[k] = static_cast<int16_t>(r < -32767.0f ? -32767.0f : r > 32767.0f ? 32767.0f : r);
+    mask |= static_cast<uint64_t>(q[k] != R[k]) << k;
   }
-}
-
-uint64_t differ_mask_scalar(const int16_t *q, const int16_t *R) {
-  uint64_t mask = 0;
-  for (int k = 0; k < 64; ++k) mask |= static_cast<uint64_t>(q[k] != (R ? R[k] : 0)) << k;
   return mask;
 }
 #endif
@@ -91,10 +84,12 @@ uint64_t differ_mask_scalar(const int16_t *q, const int16_t *R) {
 
 // The SSE2 arithmetic 8 lanes wide; packs work within 128-bit lanes, so a
 // 64-bit permute restores the order.
-void quantize_avx2(const float *F, const float *inv, int16_t *q) {
+uint64_t quantize_avx2(const float *F, const float *inv, const int16_t *R, int16_t *q) {
   const __m256 sign = _mm256_set1_ps(-0.0f), half = _mm256_set1_ps(0.5f);
   const __m256 lo = _mm256_set1_ps(-32767.0f), hi = _mm256_set1_ps(32767.0f);
-  for (int k = 0; k < 64; k += 16) {
+  __m256i eq[4];
+  for (int j = 0; j < 4; ++j) {
+    const int k = 16 * j;
     __m256i i[2];
     for (int h = 0; h < 2; ++h) {
       const __m256 x = _mm256_mul_ps(_mm256_loadu_ps(F + k + 8 * h), _mm256_loadu_ps(inv + k + 8 * h));
@@ -103,45 +98,26 @@ void quantize_avx2(const float *F, const float *inv, int16_t *q) {
     }
     const __m256i packed = _mm256_permute4x64_epi64(_mm256_packs_epi32(i[0], i[1]), 0xD8);
     _mm256_storeu_si256(reinterpret_cast<__m256i *>(q + k), packed);
+    eq[j] = _mm256_cmpeq_epi16(packed, _mm256_loadu_si256(reinterpret_cast<const __m256i *>(R + k)));
   }
-}
-
-uint64_t differ_mask_avx2(const int16_t *q, const int16_t *R) {
-  uint64_t mask = 0;
-  for (int k = 0; k < 64; k += 32) {
-    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(q + k));
-    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(q + k + 16));
-    const __m256i ra = R ? _mm256_loadu_si256(reinterpret_cast<const __m256i *>(R + k)) : _mm256_setzero_si256();
-    const __m256i rb = R ? _mm256_loadu_si256(reinterpret_cast<const __m256i *>(R + k + 16)) : _mm256_setzero_si256();
-    const __m256i eq = _mm256_permute4x64_epi64(
-        _mm256_packs_epi16(_mm256_cmpeq_epi16(a, ra), _mm256_cmpeq_epi16(b, rb)), 0xD8);
-    mask |= static_cast<uint64_t>(~static_cast<uint32_t>(_mm256_movemask_epi8(eq))) << k;
-  }
-  return mask;
+  const __m256i lo32 = _mm256_permute4x64_epi64(_mm256_packs_epi16(eq[0], eq[1]), 0xD8);
+  const __m256i hi32 = _mm256_permute4x64_epi64(_mm256_packs_epi16(eq[2], eq[3]), 0xD8);
+  const uint64_t same = static_cast<uint32_t>(_mm256_movemask_epi8(lo32)) |
+                        static_cast<uint64_t>(static_cast<uint32_t>(_mm256_movemask_epi8(hi32))) << 32;
+  return ~same;
 }
 
 #pragma GCC pop_options
 #endif
 
-inline void quantize(const float *F, const float *inv, int16_t *q) {
+inline uint64_t quantize(const float *F, const float *inv, const int16_t *R, int16_t *q) {
 #if BALANCE_HAVE_AVX2_PATH
-  if (simd_avx2()) return quantize_avx2(F, inv, q);
+  if (simd_avx2()) return quantize_avx2(F, inv, R, q);
 #endif
 #ifdef __SSE2__
-  quantize_sse2(F, inv, q);
+  return quantize_sse2(F, inv, R, q);
 #else
-  quantize_scalar(F, inv, q);
-#endif
-}
-
-inline uint64_t differ_mask(const int16_t *q, const int16_t *R) {
-#if BALANCE_HAVE_AVX2_PATH
-  if (simd_avx2()) return differ_mask_avx2(q, R);
-#endif
-#ifdef __SSE2__
-  return differ_mask_sse2(q, R);
-#else
-  return differ_mask_scalar(q, R);
+  return quantize_scalar(F, inv, R, q);
 #endif
 }
 
@@ -153,7 +129,9 @@ void encode_block(BitWriter &w, const float *F, const float *inv, int level, con
                   int16_t *ref_out, int32_t &pred) {
   alignas(32) int16_t scratch[64];
   int16_t *q = ref_out ? ref_out : scratch;
-  quantize(F, inv, q);
+  const int16_t *ref = R ? R : kZeroReference;  // intra values are q - 0
+  // Nonzero AC values, moved from natural order to code order.
+  uint64_t natural = quantize(F, inv, ref, q) & kMaps.natural_mask[level] & ~1ull;
 
   int32_t dc;
   if (R) {
@@ -162,8 +140,6 @@ void encode_block(BitWriter &w, const float *F, const float *inv, int level, con
     dc = q[0] - pred;
     pred = q[0];
   }
-  // Nonzero AC values, moved from natural order to code order.
-  uint64_t natural = differ_mask(q, R) & kMaps.natural_mask[level] & ~1ull;
   const uint8_t *position = kMaps.position[level].data();
   uint64_t coded = 0;
   uint32_t m = 0;
@@ -181,7 +157,7 @@ void encode_block(BitWriter &w, const float *F, const float *inv, int level, con
     const int k = __builtin_ctzll(coded);
     coded &= coded - 1;
     const int i = freq[k];
-    const int32_t value = R ? q[i] - R[i] : q[i];
+    const int32_t value = q[i] - ref[i];
     const uint32_t run1 = static_cast<uint32_t>(k - last);  // ue(run) is run + 1 in 2 len - 1 bits
     last = k;
     // ue(a - 1) then the sign is a and the sign bit in 2 len(a) <= 32 bits
