@@ -9,9 +9,12 @@
 // colour conversion), so the comparison is, if anything, tilted toward JPEG.
 // jpegdec outputs I420 for YCbCr JPEGs (its only mode for them); balancedec
 // outputs RGBA.  balanceenc runs with key-int-max=1 (every frame intra, like
-// JPEG).  Reported: medians over the frames and ratios balance / jpeg; plus the
-// balance encoder split into analyze (colour + DCT) and emit (quantize, code,
-// LZ4), and the decoder's LZ4 share, from direct library calls.
+// JPEG).  Reported: medians over the frames and ratios balance / jpeg, for the
+// elements and for the codec library alone (direct calls on the same frames:
+// encode = analyze (colour + DCT) + emit (quantize, code, LZ4), each shown too,
+// and Decoder::decode with its LZ4 share).  The elements' time above the
+// library's is GStreamer and, for balanceenc, its controller.  BALANCE_SIMD=
+// baseline in the environment times the SSE2 kernels instead of AVX2.
 //
 //   usage: codec-bench [frames] [WxH ...]      (default: 30 1024x600 640x360 320x240)
 //   env:   GST_PLUGIN_PATH must include the build's gst/ directory.
@@ -30,6 +33,7 @@
 #include "codec/encoder.h"
 #include "codec/frame_header.h"
 #include "codec/quant_tables.h"
+#include "codec/simd_dispatch.h"
 #include "tests/unit/codec/test_images.h"
 
 namespace {
@@ -115,10 +119,11 @@ int main(int argc, char **argv) {
   if (sizes.empty()) sizes = {{1024, 600}, {640, 360}, {320, 240}};
   const int qualities[] = {25, 50, 75, 90};
 
-  std::printf("codec-bench: %d frames per case, medians in ms per frame, one thread\n", frames);
-  std::printf("%-9s %3s | %8s %8s %6s | %8s %8s %6s | %8s %8s %6s | %8s %8s %6s\n", "size", "q", "jpegenc",
-              "balance", "ratio", "jpegdec", "balance", "ratio", "jpeg B", "bal. B", "ratio", "analyze",
-              "emit", "lz4dec");
+  std::printf("codec-bench: %d frames per case, medians in ms per frame, one thread, %s kernels\n", frames,
+              balance::simd_avx2() ? "AVX2" : "baseline (SSE2)");
+  std::printf("%-9s %3s | %7s %7s %6s | %7s %6s %6s %6s | %7s %7s %6s | %7s %6s %6s | %7s %7s %6s\n", "size",
+              "q", "jpegenc", "bal.enc", "ratio", "lib.enc", "ratio", "analyz", "emit", "jpegdec", "bal.dec",
+              "ratio", "lib.dec", "ratio", "lz4dec", "jpeg B", "bal. B", "ratio");
   for (auto [w, h] : sizes) {
     const std::string raw = "video/x-raw,format=RGBA,width=" + std::to_string(w) + ",height=" + std::to_string(h) +
                             ",framerate=30/1";
@@ -139,10 +144,11 @@ int main(int argc, char **argv) {
       for (auto &j : jpgs) js.push_back(static_cast<double>(j.size()));
       for (auto &b : bals) bs.push_back(static_cast<double>(b.size()));
 
-      // Where the balance time goes (library calls, same frames).
-      std::vector<double> an, em, lz;
+      // The library alone (same frames): encoder split, decoder with its LZ4 share.
+      std::vector<double> an, em, de, lz;
       balance::Encoder enc(w, h);
-      std::vector<uint8_t> bits, raw_payload;
+      balance::Decoder dec;
+      std::vector<uint8_t> bits, raw_payload, pixels(static_cast<size_t>(w) * h * 4);
       for (int i = 0; i < frames; ++i) {
         auto t0 = Clock::now();
         enc.analyze(rgba[i].data(), static_cast<size_t>(w) * 4, nullptr);
@@ -150,6 +156,9 @@ int main(int argc, char **argv) {
         t0 = Clock::now();
         enc.emit(balance::alpha_from_quality(q), true, bits);
         em.push_back(ms_since(t0));
+        t0 = Clock::now();
+        dec.decode(bits.data(), bits.size(), pixels.data(), static_cast<size_t>(w) * 4);
+        de.push_back(ms_since(t0));
         const balance::FrameHeader hd = balance::parse_header(bits.data(), bits.size());
         raw_payload.resize(hd.raw_size);
         t0 = Clock::now();
@@ -160,9 +169,13 @@ int main(int argc, char **argv) {
       }
       const double mje = median(je), mbe = median(be), mjd = median(jd), mbd = median(bd);
       const double mjs = median(js), mbs = median(bs);
-      std::printf("%4dx%-4d %3d | %8.3f %8.3f %6.2f | %8.3f %8.3f %6.2f | %8.0f %8.0f %6.2f | %8.3f %8.3f %6.3f\n",
-                  w, h, q, mje, mbe, mbe / mje, mjd, mbd, mbd / mjd, mjs, mbs, mbs / mjs, median(an), median(em),
-                  median(lz));
+      std::vector<double> le(an.size());
+      for (size_t i = 0; i < an.size(); ++i) le[i] = an[i] + em[i];
+      const double mle = median(le), mld = median(de);
+      std::printf("%4dx%-4d %3d | %7.3f %7.3f %6.2f | %7.3f %6.2f %6.3f %6.3f | %7.3f %7.3f %6.2f | %7.3f %6.2f "
+                  "%6.3f | %7.0f %7.0f %6.2f\n",
+                  w, h, q, mje, mbe, mbe / mje, mle, mle / mje, median(an), median(em), mjd, mbd, mbd / mjd, mld,
+                  mld / mjd, median(lz), mjs, mbs, mbs / mjs);
       std::fflush(stdout);
     }
   }
