@@ -7,13 +7,17 @@
 // they give bit-identical coefficients, bitstreams and pixels; the tests run
 // both and compare.
 //
+// The AVX2 path is built by GCC (the project's compiler; it relies on
+// `#pragma GCC target`); other compilers, such as the clang of the fuzz build,
+// get the baseline path only.
+//
 // The environment variable BALANCE_SIMD=baseline (read once) turns AVX2 off, to
 // time or check the baseline path in a running program.
 #pragma once
 
 namespace balance {
 
-#if defined(__x86_64__) && defined(__GNUC__)
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define BALANCE_HAVE_AVX2_PATH 1
 #else
 #define BALANCE_HAVE_AVX2_PATH 0
