@@ -47,18 +47,19 @@ constexpr size_t kSentRecords = 64;
 // RMS over blocks of the luma quantization error alpha round(W / alpha) - W in
 // table-weighted units (the error model's quantizer, docs/control.md section 1).
 // RMS of the luma quantization error in weighted frequencies,
-// sqrt(1/64N sum (alpha round(W/alpha) - W)^2), estimated over every
-// kQerrStride-th block (a diagnostic in the frame message: a full pass over
-// a 1024x600 frame costs as much as a third of the encode).
-constexpr size_t kQerrStride = 7;
+// sqrt(1/64N sum (alpha round(W/alpha) - W)^2), estimated over about
+// kQerrBlocks evenly spaced blocks (a diagnostic in the frame message: a full
+// pass over a 1024x600 frame costs as much as a third of the encode).
+constexpr size_t kQerrBlocks = 256;
 double quantization_error(const Encoder &enc, double alpha) {
   const size_t n = enc.block_count();
   if (n == 0) return 0.0;
+  const size_t stride = std::max<size_t>(1, n / kQerrBlocks);
   double sum = 0.0;
   size_t used = 0;
   const float inv = static_cast<float>(1.0 / alpha);
   float w[64];
-  for (size_t b = 0; b < n; b += kQerrStride, ++used) {
+  for (size_t b = 0; b < n; b += stride, ++used) {
     enc.weighted_frequencies(b, 0, w);
     for (float v : w) {
       const float x = v * inv;
