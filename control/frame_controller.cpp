@@ -81,14 +81,14 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   d.iteration = iteration_;
 
   // 1. Throughput and per-iteration overhead.
-  throughput_.observe(in.rays, in.render_s);
+  if (throughput_.observe(in.rays, in.render_s)) ++throughput_samples_;
   if (iteration_ > 0) {
     const double wall = now - last_now_;
     const double render = std::isfinite(in.render_s) && in.render_s > 0 ? in.render_s : 0.0;
     const double extra = wall - render;
     if (std::isfinite(extra) && extra >= 0.0 && extra < cfg_.target_latency_s + 1.0)
       overhead_s_ += 0.5 * (extra - overhead_s_);
-    if (predicted_wall_s_ > 1e-6 && std::isfinite(wall) && wall >= 0.0) {
+    if (prediction_trusted_ && predicted_wall_s_ > 1e-6 && std::isfinite(wall) && wall >= 0.0) {
       const double r = std::clamp(wall / predicted_wall_s_, kMinTimingRatio, kMaxTimingRatio);
       timing_ratio_ += kTimingGain * (r - timing_ratio_);
       timing_dev_ += kTimingGain * (std::fabs(r - timing_ratio_) - timing_dev_);
@@ -176,6 +176,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   alpha_ = d.alpha;
   probe_centre_ = std::max(d.alpha_next, final_alpha_);
   predicted_wall_s_ = d.done ? 0.0 : d.next_iteration_s;
+  prediction_trusted_ = throughput_samples_ >= 2;
   if (d.done) {
     probe_centre_ = final_alpha_ = d.alpha;
     final_frequencies_ = fn;

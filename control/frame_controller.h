@@ -152,6 +152,10 @@ class FrameController {
   // Iteration wall time measured / predicted: mean and mean absolute deviation.
   double timing_ratio_ = 1.0, timing_dev_ = 0.25;
   double predicted_wall_s_ = 0.0;  // the previous decision's next_iteration_s
+  int throughput_samples_ = 0;     // iterations the throughput estimate has seen
+  // The start-up value of the throughput (before two measured iterations) is a
+  // guess: misses of predictions made with it teach the margin nothing.
+  bool prediction_trusted_ = false;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;
   int iteration_ = 0;
