@@ -94,7 +94,8 @@ struct ControllerGlue::Impl {
   // The sent frame whose message is pending until it was pushed.
   GstStructure *pending = nullptr;
   double encode_start = 0.0;
-  double encode_s = 0.005;  // smoothed emit + push time
+  double emit_s = 0.0;      // the final emit of the frame being pushed
+  double encode_s = 0.005;  // smoothed emit + hand-off time (transfer excluded)
   size_t pending_bytes = 0;
 
   // Feedback, under `feedback_lock` (upstream events come on other threads).
@@ -516,6 +517,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   // Which remote request (back channel) this frame answers, for the client's latency.
   enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
   const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
+  m.emit_s = monotonic_s() - m.encode_start;
   if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
   const double qerr = quantization_error(enc, d.alpha);
   m.last_alpha = d.alpha;
@@ -537,8 +539,18 @@ void ControllerGlue::frame_pushed(GstClockTime pts_running_time) {
   Impl &m = *impl_;
   const double now = monotonic_s();
   const double handoff = std::max(0.0, now - m.encode_start);
-  // Smoothed, bounded so a stalled sink cannot eat the whole latency budget.
-  m.encode_s = std::clamp(0.8 * m.encode_s + 0.2 * handoff, 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
+  // The controller's encode time is what the frame costs besides its transfer:
+  // the emit, plus the push beyond the frame's expected time on the link.  A
+  // link that blocks the push while it carries the frame (balanceshaper, a
+  // full socket buffer) would otherwise count the transfer twice, once in the
+  // byte budget and once here, and the larger a frame the earlier the next
+  // one would stop refining.  Smoothed, bounded so a stalled sink cannot eat
+  // the whole latency budget.
+  const double push = std::max(0.0, handoff - m.emit_s);
+  const double bw = m.link(now).bandwidth_Bps;
+  const double on_link = bw > 0.0 && std::isfinite(bw) ? static_cast<double>(m.pending_bytes) / bw : 0.0;
+  const double cost = m.emit_s + std::max(0.0, push - on_link);
+  m.encode_s = std::clamp(0.8 * m.encode_s + 0.2 * cost, 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
 
   GstClockTime push_rt = GST_CLOCK_TIME_NONE;
   if (GstClock *clock = gst_element_get_clock(m.owner)) {

@@ -214,6 +214,36 @@ int main(int argc, char **argv) {
       const double n = std::max<size_t>(1, ss.size());
       std::printf("| %d | %.4f | %.4f | %.4f | %.4f |\n", l, t / n, p / n, pn / n, tn / n);
     }
+    // What the controller computes: E = RMS over blocks of the per-block
+    // predictions.  A fit of the conditional mean loses the residual spread, so
+    // RMS(predicted) < RMS(true) by how much the fit cannot explain; the ratio
+    // per level and alpha shows whether E_now and E_next (different levels and
+    // alphas) are compared on one footing.
+    std::printf("\nRMS true / RMS predicted quantized sigma_r (in brackets: RMS true), per level and alpha:\n\n| level");
+    const double show[] = {0.02, 0.2, 1.0, 2.5, 5.0, 10.0};
+    std::vector<int> ks;
+    for (double a : show) {
+      int best = 0;
+      for (int k = 0; k < kNumAlphas; ++k)
+        if (std::abs(std::log(alpha_grid()[k] / a)) < std::abs(std::log(alpha_grid()[best] / a))) best = k;
+      ks.push_back(best);
+      std::printf(" | alpha %.3g", alpha_grid()[best]);
+    }
+    std::printf(" |\n|---|---|---|---|---|---|---|\n");
+    for (int l = 0; l < kNumLevels; ++l) {
+      std::printf("| %d", l);
+      const auto &ss = set.samples(l);
+      for (int k : ks) {
+        double t2 = 0, p2 = 0;
+        for (const auto &x : ss) {
+          const double pr = fit.model.sigma_r_quantized(l, x.sigma_l, x.sigma_lm1, alpha_grid()[k]);
+          t2 += double(x.sigma_r_q[k]) * x.sigma_r_q[k];
+          p2 += pr * pr;
+        }
+        std::printf(" | %.3f (%.3f)", p2 > 0 ? std::sqrt(t2 / p2) : NAN, std::sqrt(t2 / std::max<size_t>(1, ss.size())));
+      }
+      std::printf(" |\n");
+    }
     if (!plot_path.empty()) plot(set, fit.model, plot_path);
   } catch (const std::exception &e) {
     std::fprintf(stderr, "train-model: %s\n", e.what());
