@@ -15,6 +15,24 @@
 
 namespace balance {
 
+namespace {
+// Dequantizes and inverse-transforms one block channel (natural order values)
+// into the strip at dst (row pitch pw).
+inline void reconstruct_channel(const int32_t *nat, const float *mult, float *dst, int pw) {
+  int32_t ac = 0;
+  for (int k = 1; k < 64; ++k) ac |= nat[k];
+  if (ac == 0) {  // flat block: the IDCT of a lone DC is its value / 8
+    const float value = static_cast<float>(nat[0]) * mult[0];
+    for (int y = 0; y < 8; ++y) std::fill(dst + y * pw, dst + y * pw + 8, value);
+    return;
+  }
+  alignas(32) float blk[64];
+  for (int k = 0; k < 64; ++k) blk[k] = static_cast<float>(nat[k]) * mult[k];
+  inverse_aan(blk);
+  for (int y = 0; y < 8; ++y) std::copy(blk + 8 * y, blk + 8 * y + 8, dst + y * pw);
+}
+}  // namespace
+
 void Decoder::resize(int width, int height) {
   if (width == width_ && height == height_) return;
   width_ = width;
@@ -24,9 +42,119 @@ void Decoder::resize(int width, int height) {
   const size_t n = static_cast<size_t>(bx_) * by_;
   ref_coef_.assign(n * 3 * 64, 0);
   ref_levels_.assign(n, 0);
-  levels_.assign(n, 0);
+  block_alpha_.assign(n, 1.0f);
+  valid_.assign(n, 0);
   strip_.assign(static_cast<size_t>(3) * bx_ * 8 * 8, 0.0f);
   has_reference_ = false;
+}
+
+const float *Decoder::multipliers(float alpha) {
+  for (int i = 0; i < 2; ++i)
+    if (mult_alpha_[i] == alpha) return &mult_[i][0][0];
+  const int i = mult_next_;
+  mult_next_ ^= 1;
+  const QuantSteps steps = quant_steps(alpha);
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 64; ++k) mult_[i][c][k] = steps.channel(c)[k] * aan_scale()[k] / 8.0f;
+  mult_alpha_[i] = alpha;
+  return &mult_[i][0][0];
+}
+
+void Decoder::reconstruct_stored(size_t b, int bxi) {
+  const int pw = bx_ * 8;
+  const float *mult = multipliers(block_alpha_[b]);
+  for (int c = 0; c < 3; ++c) {
+    int32_t nat[64];
+    const int16_t *Q = &ref_coef_[(b * 3 + c) * 64];
+    for (int k = 0; k < 64; ++k) nat[k] = Q[k];
+    reconstruct_channel(nat, mult + c * 64, strip_.data() + c * pw * 8 + bxi * 8, pw);
+  }
+}
+
+void Decoder::show_stored_rows(const SliceEntry &s, uint8_t *rgba, size_t stride) {
+  const int pw = bx_ * 8;
+  const float *planes[3] = {strip_.data(), strip_.data() + pw * 8, strip_.data() + 2 * pw * 8};
+  for (int byi = s.first_row; byi < s.first_row + s.rows; ++byi) {
+    for (int bxi = 0; bxi < bx_; ++bxi) {
+      const size_t b = static_cast<size_t>(byi) * bx_ + bxi;
+      valid_[b] = 0;
+      reconstruct_stored(b, bxi);
+    }
+    ycbcr_strip_to_rgba(planes[0], planes[1], planes[2], pw, width_, height_, byi * 8, rgba, stride);
+  }
+}
+
+void Decoder::decode_slice(const FrameHeader &h, const SliceEntry &s, const uint8_t *packed, uint8_t *rgba,
+                           size_t stride) {
+  raw_.resize(s.raw_size);
+  const int got = LZ4_decompress_safe(reinterpret_cast<const char *>(packed), reinterpret_cast<char *>(raw_.data()),
+                                      static_cast<int>(s.packed_size), static_cast<int>(s.raw_size));
+  if (got < 0 || static_cast<uint32_t>(got) != s.raw_size) throw BitstreamError("corrupt LZ4 payload");
+
+  const size_t b_begin = static_cast<size_t>(s.first_row) * bx_;
+  const size_t n_blocks = static_cast<size_t>(s.rows) * bx_;
+  for (size_t i = 0; i < n_blocks; ++i) {
+    const uint8_t m = raw_[i];
+    if ((m & ~(kBlockLevelMask | kBlockResidual)) != 0) throw BitstreamError("reserved bits set in the block map");
+    if (h.key && (m & kBlockResidual)) throw BitstreamError("residual block in a key frame");
+  }
+  BitReader reader(raw_.data() + n_blocks, raw_.size() - n_blocks);
+  const float *mult = multipliers(h.alpha);
+
+  const int pw = bx_ * 8;
+  float *planes[3] = {strip_.data(), strip_.data() + pw * 8, strip_.data() + 2 * pw * 8};
+  int32_t pred[3] = {0, 0, 0};  // intra DC prediction starts afresh in every slice
+  for (int byi = s.first_row; byi < s.first_row + s.rows; ++byi) {
+    for (int bxi = 0; bxi < bx_; ++bxi) {
+      const size_t b = static_cast<size_t>(byi) * bx_ + bxi;
+      const uint8_t map = raw_[b - b_begin];
+      const int level = map & kBlockLevelMask;
+      const int n = level_sample_count(level);
+      const uint8_t *freq = level_frequencies(level);
+      const bool residual = (map & kBlockResidual) != 0;
+      // A residual on a block whose coefficients are not the encoder's reference
+      // (a slice was lost): parsed, not applied; the block shows its old pixels.
+      const bool stale = residual && !valid_[b];
+      if (residual && !stale && (ref_levels_[b] != level || block_alpha_[b] != h.alpha))
+        throw BitstreamError("residual block " + std::to_string(b) + " against a reference of another level or alpha");
+      for (int c = 0; c < 3; ++c) {
+        int16_t *Q = &ref_coef_[(b * 3 + c) * 64];
+        // Natural-order values: the reference plus the residual, or the intra
+        // values (DC still relative to the previous intra block).
+        int32_t nat[64];
+        if (residual && !stale) {
+          for (int k = 0; k < 64; ++k) nat[k] = Q[k];
+        } else {
+          for (int k = 0; k < 64; ++k) nat[k] = 0;
+        }
+        if (!decode_values(reader, nat, freq, n, residual))
+          throw BitstreamError("corrupt coefficient data in block " + std::to_string(b));
+        if (stale) continue;
+        if (!residual) {
+          nat[0] += pred[c];
+          pred[c] = nat[0];
+        }
+        int32_t lo = 0, hi = 0;
+        for (int k = 0; k < 64; ++k) {
+          lo = std::min(lo, nat[k]);
+          hi = std::max(hi, nat[k]);
+        }
+        if (lo < -32767 || hi > 32767) throw BitstreamError("coefficient out of range");
+        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(nat[k]);
+        reconstruct_channel(nat, mult + c * 64, planes[c] + bxi * 8, pw);
+      }
+      if (stale) {
+        reconstruct_stored(b, bxi);
+      } else {
+        ref_levels_[b] = static_cast<uint8_t>(level);
+        block_alpha_[b] = h.alpha;
+        valid_[b] = 1;
+      }
+    }
+    ycbcr_strip_to_rgba(planes[0], planes[1], planes[2], pw, width_, height_, byi * 8, rgba, stride);
+  }
+  if (reader.failed() || (reader.consumed_bits() + 7) / 8 != raw_.size() - n_blocks)
+    throw BitstreamError("coefficient data does not end where the slice does");
 }
 
 FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, size_t stride) {
@@ -49,78 +177,16 @@ FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, siz
   // From here on the reference is overwritten in place: it is valid again only
   // if the whole frame decodes.
   has_reference_ = false;
-  raw_.resize(h.raw_size);
-  const int got = LZ4_decompress_safe(reinterpret_cast<const char *>(data + kHeaderSize),
-                                      reinterpret_cast<char *>(raw_.data()),
-                                      static_cast<int>(h.payload_size), static_cast<int>(h.raw_size));
-  if (got < 0 || static_cast<uint32_t>(got) != h.raw_size) throw BitstreamError("corrupt LZ4 payload");
-
-  const size_t n_blocks = h.block_count();
-  for (size_t b = 0; b < n_blocks; ++b) {
-    if (raw_[b] > kMaxLevel) throw BitstreamError("block level out of range");
-    levels_[b] = raw_[b];
-  }
-  BitReader reader(raw_.data() + n_blocks, raw_.size() - n_blocks);
-
-  const QuantSteps steps = quant_steps(h.alpha);
-  float mult[3][64];  // dequantization with the AAN factors and the 1/8 folded in
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < 64; ++k) mult[c][k] = steps.channel(c)[k] * aan_scale()[k] / 8.0f;
-  const bool same_alpha = !h.key && h.alpha == ref_alpha_;
-
-  const int pw = bx_ * 8;
-  float *planes[3] = {strip_.data(), strip_.data() + pw * 8, strip_.data() + 2 * pw * 8};
-  int32_t pred[3] = {0, 0, 0};
-  for (int byi = 0; byi < by_; ++byi) {
-    for (int bxi = 0; bxi < bx_; ++bxi) {
-      const size_t b = static_cast<size_t>(byi) * bx_ + bxi;
-      const int level = levels_[b];
-      const int n = level_sample_count(level);
-      const uint8_t *freq = level_frequencies(level);
-      const bool residual = same_alpha && ref_levels_[b] == level;
-      for (int c = 0; c < 3; ++c) {
-        int16_t *Q = &ref_coef_[(b * 3 + c) * 64];
-        // Natural-order values: the reference plus the residual, or the intra
-        // values (DC still relative to the previous intra block).
-        int32_t nat[64];
-        if (residual) {
-          for (int k = 0; k < 64; ++k) nat[k] = Q[k];
-        } else {
-          for (int k = 0; k < 64; ++k) nat[k] = 0;
-        }
-        if (!decode_values(reader, nat, freq, n, residual))
-          throw BitstreamError("corrupt coefficient data in block " + std::to_string(b));
-        if (!residual) {
-          nat[0] += pred[c];
-          pred[c] = nat[0];
-        }
-        int32_t lo = 0, hi = 0, ac = 0;
-        for (int k = 0; k < 64; ++k) {
-          lo = std::min(lo, nat[k]);
-          hi = std::max(hi, nat[k]);
-        }
-        if (lo < -32767 || hi > 32767) throw BitstreamError("coefficient out of range");
-        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(nat[k]);
-        for (int k = 1; k < 64; ++k) ac |= nat[k];
-        float *dst = planes[c] + bxi * 8;
-        if (ac == 0) {  // flat block: the IDCT of a lone DC is its value / 8
-          const float value = static_cast<float>(nat[0]) * mult[c][0];
-          for (int y = 0; y < 8; ++y) std::fill(dst + y * pw, dst + y * pw + 8, value);
-          continue;
-        }
-        alignas(32) float blk[64];
-        for (int k = 0; k < 64; ++k) blk[k] = static_cast<float>(nat[k]) * mult[c][k];
-        inverse_aan(blk);
-        for (int y = 0; y < 8; ++y) std::copy(blk + 8 * y, blk + 8 * y + 8, dst + y * pw);
-      }
+  const uint8_t *packed = data + h.header_size();
+  for (const SliceEntry &s : h.slices) {
+    if (s.missing()) {
+      show_stored_rows(s, rgba, stride);
+      continue;
     }
-    ycbcr_strip_to_rgba(planes[0], planes[1], planes[2], pw, width_, height_, byi * 8, rgba, stride);
+    decode_slice(h, s, packed, rgba, stride);
+    packed += s.packed_size;
   }
-  if (reader.failed() || (reader.consumed_bits() + 7) / 8 != raw_.size() - n_blocks)
-    throw BitstreamError("coefficient data does not end where the payload does");
-
-  ref_levels_.swap(levels_);
-  ref_alpha_ = h.alpha;
+  invalid_count_ = static_cast<size_t>(std::count(valid_.begin(), valid_.end(), 0));
   ref_number_ = h.frame_number;
   has_reference_ = true;
   return h;

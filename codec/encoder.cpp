@@ -120,6 +120,31 @@ void Encoder::weighted_frequencies(size_t block, int channel, float *out64) cons
   for (int k = 0; k < 64; ++k) out64[k] = F[k] / static_cast<float>(t[k]);
 }
 
+bool Encoder::residual_block(size_t b, bool same_alpha) const { return same_alpha && ref_levels_[b] == levels_[b]; }
+
+std::vector<SliceEntry> Encoder::plan_slices(bool same_alpha) const {
+  int rows = slice_rows_;
+  if (rows <= 0) {
+    // Rows per slice from the expected bytes of this frame: the per-block sizes
+    // of the last frames, intra and residual blocks apart.
+    size_t residual = 0;
+    for (size_t b = 0; b < block_count(); ++b) residual += residual_block(b, same_alpha) ? 1 : 0;
+    const double expected = static_cast<double>(block_count() - residual) * intra_block_bytes_ +
+                            static_cast<double>(residual) * residual_block_bytes_;
+    const double per_row = std::max(expected / by_, 1e-3);
+    rows = slice_bytes_ == 0 ? by_ : static_cast<int>(std::floor(static_cast<double>(slice_bytes_) / per_row));
+  }
+  rows = std::clamp(rows, 1, by_);
+  std::vector<SliceEntry> slices;
+  for (int r = 0; r < by_; r += rows) {
+    SliceEntry s;
+    s.first_row = static_cast<uint16_t>(r);
+    s.rows = static_cast<uint16_t>(std::min(rows, by_ - r));
+    slices.push_back(s);
+  }
+  return slices;
+}
+
 size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
                       std::vector<int16_t> *ref_out) const {
   const QuantSteps steps = quant_steps(alpha);
@@ -127,55 +152,6 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < 64; ++k) inv[c][k] = 1.0f / steps.channel(c)[k];
   const bool same_alpha = !key && alpha == ref_alpha_;
-  const size_t n_blocks = block_count();
-
-  raw_.clear();
-  raw_.insert(raw_.end(), levels_.begin(), levels_.end());
-  BitWriter w(raw_);
-  // Every block writes all 64 entries of its reference (zeros where its level
-  // has no frequency), so the storage needs no clearing.
-  if (ref_out) ref_out->resize(n_blocks * 3 * 64);
-  int32_t pred[3] = {0, 0, 0};
-  for (size_t b = 0; b < n_blocks; ++b) {
-    const int level = levels_[b];
-    const int n = level_sample_count(level);
-    const uint8_t *freq = level_frequencies(level);
-    const bool residual = same_alpha && ref_levels_[b] == level;
-    for (int c = 0; c < 3; ++c) {
-      const float *F = &coef_[(b * 3 + c) * 64];
-      const float *iq = inv[c];
-      // Quantize all 64 (missing frequencies are 0 and stay 0).
-      alignas(16) int32_t q[64];
-      quantize(F, iq, q);
-      if (ref_out) {
-        int16_t *Q = &(*ref_out)[(b * 3 + c) * 64];
-        for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(q[k]);
-      }
-      int32_t v[64];
-      if (n < 1) __builtin_unreachable();  // every level has samples; tells the compiler v[0] is set
-      if (residual) {
-        const int16_t *R = &ref_coef_[(b * 3 + c) * 64];
-        for (int k = 0; k < n; ++k) v[k] = q[freq[k]] - R[freq[k]];
-      } else {
-        for (int k = 0; k < n; ++k) v[k] = q[freq[k]];
-        const int32_t dc = v[0];
-        v[0] = dc - pred[c];
-        pred[c] = dc;
-      }
-      encode_values(w, v, n);
-    }
-  }
-  w.flush();
-  if (raw_.size() > static_cast<size_t>(LZ4_MAX_INPUT_SIZE)) throw std::length_error("frame too large for LZ4");
-
-  const int raw_size = static_cast<int>(raw_.size());
-  const int bound = LZ4_compressBound(raw_size);
-  out.resize(kHeaderSize + static_cast<size_t>(bound));
-  const int packed = LZ4_compress_default(reinterpret_cast<const char *>(raw_.data()),
-                                          reinterpret_cast<char *>(out.data() + kHeaderSize),
-                                          raw_size, bound);
-  if (packed <= 0) throw std::runtime_error("LZ4 compression failed");
-  out.resize(kHeaderSize + static_cast<size_t>(packed));
 
   FrameHeader h;
   h.width = static_cast<uint16_t>(width_);
@@ -184,10 +160,76 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
   h.request_echo = request_echo_;
   h.key = key;
   h.alpha = alpha;
-  h.raw_size = static_cast<uint32_t>(raw_size);
-  h.payload_size = static_cast<uint32_t>(packed);
+  h.slices = plan_slices(same_alpha);
+  out.resize(h.header_size());
+  // Every block writes all 64 entries of its reference (zeros where its level
+  // has no frequency), so the storage needs no clearing.
+  if (ref_out) ref_out->resize(block_count() * 3 * 64);
+
+  for (SliceEntry &slice : h.slices) {
+    // One slice: its block map, then its blocks' coefficient bits, then LZ4.
+    const size_t b_begin = static_cast<size_t>(slice.first_row) * bx_;
+    const size_t b_end = b_begin + static_cast<size_t>(slice.rows) * bx_;
+    raw_.clear();
+    for (size_t b = b_begin; b < b_end; ++b)
+      raw_.push_back(static_cast<uint8_t>(levels_[b] | (residual_block(b, same_alpha) ? kBlockResidual : 0)));
+    BitWriter w(raw_);
+    int32_t pred[3] = {0, 0, 0};  // intra DC prediction starts afresh in every slice
+    for (size_t b = b_begin; b < b_end; ++b) {
+      const int level = levels_[b];
+      const int n = level_sample_count(level);
+      const uint8_t *freq = level_frequencies(level);
+      const bool residual = residual_block(b, same_alpha);
+      for (int c = 0; c < 3; ++c) {
+        const float *F = &coef_[(b * 3 + c) * 64];
+        const float *iq = inv[c];
+        // Quantize all 64 (missing frequencies are 0 and stay 0).
+        alignas(16) int32_t q[64];
+        quantize(F, iq, q);
+        if (ref_out) {
+          int16_t *Q = &(*ref_out)[(b * 3 + c) * 64];
+          for (int k = 0; k < 64; ++k) Q[k] = static_cast<int16_t>(q[k]);
+        }
+        int32_t v[64];
+        if (n < 1) __builtin_unreachable();  // every level has samples; tells the compiler v[0] is set
+        if (residual) {
+          const int16_t *R = &ref_coef_[(b * 3 + c) * 64];
+          for (int k = 0; k < n; ++k) v[k] = q[freq[k]] - R[freq[k]];
+        } else {
+          for (int k = 0; k < n; ++k) v[k] = q[freq[k]];
+          const int32_t dc = v[0];
+          v[0] = dc - pred[c];
+          pred[c] = dc;
+        }
+        encode_values(w, v, n);
+      }
+    }
+    w.flush();
+    if (raw_.size() > static_cast<size_t>(LZ4_MAX_INPUT_SIZE)) throw std::length_error("slice too large for LZ4");
+
+    const int raw_size = static_cast<int>(raw_.size());
+    const int bound = LZ4_compressBound(raw_size);
+    const size_t at = out.size();
+    out.resize(at + static_cast<size_t>(bound));
+    const int packed = LZ4_compress_default(reinterpret_cast<const char *>(raw_.data()),
+                                            reinterpret_cast<char *>(out.data() + at), raw_size, bound);
+    if (packed <= 0) throw std::runtime_error("LZ4 compression failed");
+    out.resize(at + static_cast<size_t>(packed));
+    slice.raw_size = static_cast<uint32_t>(raw_size);
+    slice.packed_size = static_cast<uint32_t>(packed);
+  }
   write_header(h, out.data());
   return out.size();
+}
+
+void Encoder::update_block_size_estimates(size_t intra, size_t residual, size_t bytes) {
+  // One equation, two unknowns: the majority kind takes what the other kind's
+  // estimate leaves of the frame's bytes.
+  const double total = static_cast<double>(bytes);
+  if (intra >= residual)
+    intra_block_bytes_ = std::max(0.01, (total - residual * residual_block_bytes_) / static_cast<double>(intra));
+  else
+    residual_block_bytes_ = std::max(0.001, (total - intra * intra_block_bytes_) / static_cast<double>(residual));
 }
 
 size_t Encoder::compressed_size(float alpha, bool key) const {
@@ -201,7 +243,11 @@ EncodedFrameInfo Encoder::emit(float alpha, bool key, std::vector<uint8_t> &out)
   std::vector<int16_t> next_ref;
   next_ref.swap(ref_coef_scratch_);
   EncodedFrameInfo info;
+  const bool same_alpha = !key && alpha == ref_alpha_;
+  size_t residual = 0;
+  for (size_t b = 0; b < block_count(); ++b) residual += residual_block(b, same_alpha) ? 1 : 0;
   info.size = build(alpha, key, out, &next_ref);
+  update_block_size_estimates(block_count() - residual, residual, info.size);
   info.key = key;
   info.frame_number = frame_number_;
   ref_coef_scratch_.swap(ref_coef_);

@@ -7,7 +7,14 @@
 //   residual: if the previous emitted frame coded this block at the same level
 //   with the same alpha, the values coded are q - q_prev; otherwise (and always
 //   in key frames) q itself, the DC predicted from the previous intra block;
-//   coefficient_coding.h, then LZ4 over the payload (level map + bits).
+//   coefficient_coding.h, then LZ4 per slice (block map + bits).
+//
+// Slices (frame_header.h): the frame is cut into slices of whole block rows,
+// each independently decodable.  The encoder picks a fixed number of rows per
+// frame: set_slice_rows(), or (the default) as many rows as make about
+// slice_bytes() of output, estimated from the bytes per intra and per residual
+// block of the frames before (a function of the state only, so that
+// compressed_size() and emit() agree).
 //
 // Use: analyze() a frame once, then compressed_size() for any number of alphas
 // (no state change; the controller's size probe), and emit() once, which makes
@@ -70,12 +77,25 @@ class Encoder {
   // Written into the header of every frame emitted from now on (0 = none).
   void set_request_echo(uint32_t echo) { request_echo_ = echo; }
 
+  // Block rows per slice; 0 (default): chosen from slice_bytes().
+  void set_slice_rows(int rows) { slice_rows_ = rows < 0 ? 0 : rows; }
+  // Target bytes per slice when the rows are chosen automatically (default
+  // kDefaultSliceBytes, about one RTP packet at the usual MTU of 1400 with
+  // room for the estimate's error); 0: one slice per frame.
+  void set_slice_bytes(size_t bytes) { slice_bytes_ = bytes; }
+  size_t slice_bytes() const { return slice_bytes_; }
+  static constexpr size_t kDefaultSliceBytes = 1000;
+
   bool has_reference() const { return has_reference_; }
   void reset() { has_reference_ = false; }
 
  private:
   // Builds the frame into `out`; writes the new reference into `ref_out` if set.
   size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out) const;
+  // Codes block b as a residual (same level and alpha as in the reference)?
+  bool residual_block(size_t b, bool same_alpha) const;
+  std::vector<SliceEntry> plan_slices(bool same_alpha) const;
+  void update_block_size_estimates(size_t intra, size_t residual, size_t bytes);
 
   int width_, height_, bx_, by_, padded_width_;
   std::vector<float> coef_;       // block_count * 3 * 64, natural order
@@ -90,6 +110,12 @@ class Encoder {
   std::vector<uint8_t> ref_levels_;
   std::vector<int16_t> ref_coef_;  // quantized, natural order
   std::vector<int16_t> ref_coef_scratch_;  // the previous reference's storage, reused
+
+  // Slicing.  Start values of the estimates: about what a smooth frame at
+  // quality 75 costs per intra block, and a moving one per residual block.
+  int slice_rows_ = 0;
+  size_t slice_bytes_ = kDefaultSliceBytes;
+  double intra_block_bytes_ = 6.0, residual_block_bytes_ = 1.0;
 
   mutable std::vector<uint8_t> raw_;   // scratch payload
   mutable std::vector<uint8_t> probe_;  // scratch output of compressed_size

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 
+#include "codec/byte_reader.h"
 #include "codec/codec_error.h"
 #include "codec/quant_tables.h"
 
@@ -21,70 +22,117 @@ void put16(uint8_t *p, uint16_t v) {
 void put32(uint8_t *p, uint32_t v) {
   for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
 }
-uint16_t get16(const uint8_t *p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
-uint32_t get32(const uint8_t *p) {
-  return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
-         (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
+
+// A present slice of `blocks` blocks: raw size plausible for its blocks and for
+// its packed size (LZ4 expands at most ~255:1, so the decoder never allocates
+// much more than its input justifies), packed size within LZ4's bound.
+void check_slice_sizes(const SliceEntry &s, size_t blocks, size_t index) {
+  const std::string which = "slice " + std::to_string(index);
+  if (s.missing()) {
+    if (s.raw_size != 0) throw BitstreamError(which + ": missing (packed size 0) but raw size set");
+    return;
+  }
+  if (s.raw_size < blocks || s.raw_size > max_raw_size(blocks) || s.raw_size > LZ4_MAX_INPUT_SIZE ||
+      s.raw_size > 255ull * s.packed_size + 64)
+    throw BitstreamError(which + ": implausible raw size " + std::to_string(s.raw_size));
+  if (s.packed_size > static_cast<uint32_t>(LZ4_compressBound(static_cast<int>(s.raw_size))))
+    throw BitstreamError(which + ": packed size larger than LZ4 can produce for its raw size");
 }
 }  // namespace
 
 size_t max_raw_size(size_t blocks) { return blocks * (1 + 3 * 64 * 9) + 16; }
 
+size_t FrameHeader::payload_size() const {
+  size_t n = 0;
+  for (const SliceEntry &s : slices) n += s.packed_size;
+  return n;
+}
+
+size_t FrameHeader::missing_slices() const {
+  size_t n = 0;
+  for (const SliceEntry &s : slices) n += s.missing() ? 1 : 0;
+  return n;
+}
+
 void write_header(const FrameHeader &h, uint8_t *out) {
   std::memcpy(out, kMagic, 4);
   put16(out + 4, h.version);
-  put16(out + 6, static_cast<uint16_t>(kHeaderSize));
+  put16(out + 6, static_cast<uint16_t>(h.header_size()));
   put16(out + 8, h.width);
   put16(out + 10, h.height);
   put32(out + 12, h.frame_number);
   out[16] = h.key ? kFlagKey : 0;
-  out[17] = out[18] = out[19] = 0;
+  out[17] = 0;
+  put16(out + 18, static_cast<uint16_t>(h.slices.size()));
   uint32_t a;
   std::memcpy(&a, &h.alpha, 4);
   put32(out + 20, a);
-  put32(out + 24, h.raw_size);
-  put32(out + 28, h.payload_size);
-  put32(out + 32, h.request_echo);
+  put32(out + 24, h.request_echo);
+  put32(out + 28, 0);
+  uint8_t *e = out + kFixedHeaderSize;
+  for (const SliceEntry &s : h.slices) {
+    put16(e, s.first_row);
+    put16(e + 2, s.rows);
+    put32(e + 4, s.raw_size);
+    put32(e + 8, s.packed_size);
+    e += kSliceEntrySize;
+  }
 }
 
 FrameHeader parse_header(const uint8_t *data, size_t size) {
-  if (data == nullptr || size < kHeaderSize)
-    throw BitstreamError("frame of " + std::to_string(size) + " bytes is shorter than the " +
-                         std::to_string(kHeaderSize) + "-byte header");
-  if (std::memcmp(data, kMagic, 4) != 0) throw BitstreamError("bad magic (not a balance frame)");
+  ByteReader r(data, size);
+  if (std::memcmp(r.bytes(4, "magic"), kMagic, 4) != 0) throw BitstreamError("bad magic (not a balance frame)");
   FrameHeader h;
-  h.version = get16(data + 4);
+  h.version = r.u16le("version");
   if (h.version != kStreamVersion)
     throw BitstreamError("unsupported stream version " + std::to_string(h.version) +
                          " (this decoder reads version " + std::to_string(kStreamVersion) + ")");
-  if (get16(data + 6) != kHeaderSize) throw BitstreamError("bad header size");
-  h.width = get16(data + 8);
-  h.height = get16(data + 10);
+  const uint16_t header_size = r.u16le("header size");
+  h.width = r.u16le("width");
+  h.height = r.u16le("height");
   if (h.width == 0 || h.height == 0 || h.width > kMaxDimension || h.height > kMaxDimension)
     throw BitstreamError("frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) +
                          " out of range");
-  h.frame_number = get32(data + 12);
-  h.request_echo = get32(data + 32);
-  const uint8_t flags = data[16];
-  if ((flags & ~kFlagKey) != 0 || data[17] || data[18] || data[19])
-    throw BitstreamError("reserved header bits set");
+  h.frame_number = r.u32le("frame number");
+  const uint8_t flags = r.u8("flags");
+  if ((flags & ~kFlagKey) != 0 || r.u8("reserved byte") != 0) throw BitstreamError("reserved header bits set");
   h.key = (flags & kFlagKey) != 0;
-  const uint32_t a = get32(data + 20);
-  std::memcpy(&h.alpha, &a, 4);
+  const uint16_t count = r.u16le("slice count");
+  const int rows_total = h.blocks_y();
+  if (count < 1 || count > rows_total)
+    throw BitstreamError("slice count " + std::to_string(count) + " not in 1.." + std::to_string(rows_total));
+  if (header_size != kFixedHeaderSize + kSliceEntrySize * count)
+    throw BitstreamError("header size " + std::to_string(header_size) + " does not match " +
+                         std::to_string(count) + " slices");
+  h.alpha = r.f32le("alpha");
   if (!std::isfinite(h.alpha) || h.alpha < kAlphaMin || h.alpha > kAlphaMax)
     throw BitstreamError("alpha out of range");
-  h.raw_size = get32(data + 24);
-  h.payload_size = get32(data + 28);
-  if (h.payload_size != size - kHeaderSize)
-    throw BitstreamError("payload size " + std::to_string(h.payload_size) + " does not match the " +
-                         std::to_string(size - kHeaderSize) + " bytes present");
-  // LZ4 expands at most ~255:1, so raw_size is bounded by the bytes present too:
-  // the decoder never allocates much more than its input justifies.
-  if (h.raw_size < h.block_count() || h.raw_size > max_raw_size(h.block_count()) ||
-      h.raw_size > LZ4_MAX_INPUT_SIZE || h.raw_size > 255ull * h.payload_size + 64)
-    throw BitstreamError("implausible raw payload size");
-  if (h.payload_size > static_cast<uint32_t>(LZ4_compressBound(static_cast<int>(h.raw_size))))
-    throw BitstreamError("payload larger than LZ4 can produce for its raw size");
+  h.request_echo = r.u32le("request echo");
+  if (r.u32le("reserved word") != 0) throw BitstreamError("reserved header bits set");
+
+  h.slices.resize(count);
+  unsigned next_row = 0;
+  uint64_t packed_total = 0;
+  for (size_t i = 0; i < count; ++i) {
+    SliceEntry &s = h.slices[i];
+    s.first_row = r.u16le("slice first row");
+    s.rows = r.u16le("slice rows");
+    s.raw_size = r.u32le("slice raw size");
+    s.packed_size = r.u32le("slice packed size");
+    if (s.first_row != next_row || s.rows == 0 || s.first_row + s.rows > rows_total)
+      throw BitstreamError("slice " + std::to_string(i) + " (rows " + std::to_string(s.first_row) + "+" +
+                           std::to_string(s.rows) + ") does not continue the tiling of " +
+                           std::to_string(rows_total) + " block rows at row " + std::to_string(next_row));
+    next_row = s.first_row + s.rows;
+    check_slice_sizes(s, static_cast<size_t>(s.rows) * h.blocks_x(), i);
+    packed_total += s.packed_size;
+  }
+  if (next_row != static_cast<unsigned>(rows_total))
+    throw BitstreamError("slices end at block row " + std::to_string(next_row) + " of " +
+                         std::to_string(rows_total));
+  if (packed_total != r.remaining())
+    throw BitstreamError("slice sizes add up to " + std::to_string(packed_total) + " bytes, " +
+                         std::to_string(r.remaining()) + " present after the header");
   return h;
 }
 

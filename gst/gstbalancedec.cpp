@@ -9,11 +9,18 @@
 //    warning and fails the stream only after the base class's `max-errors`
 //    consecutive errors; a key unit is requested as the reference is gone.
 //  - new caps (a size change) reset the decoder; the next frame must be a key.
+//  - a frame with missing slices (rtpbalancedepay marks the slices it lost) is
+//    decoded and shown with the old pixels there; so is a frame whose residual
+//    blocks refer to such lost blocks.  While any block is invalid the frame is
+//    flagged GST_VIDEO_CODEC_FRAME_FLAG_CORRUPTED (the base class's
+//    `discard-corrupted-frames` drops those) and a key unit is requested, at most
+//    once per kKeyRequestInterval of running time.
 #include "gst/gstbalancedec.h"
 
 #include "gst/gst_raii.h"
 
 #include <memory>
+#include <string>
 
 #include "codec/codec_error.h"
 #include "codec/decoder.h"
@@ -21,6 +28,10 @@
 #include "gst/gstbalanceelements.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_balance_dec_debug);
+
+// Between two key-unit requests while blocks stay invalid: about the round
+// trip of a PLI and the key frame it brings.
+static const GstClockTime kKeyRequestInterval = 100 * GST_MSECOND;
 #define GST_CAT_DEFAULT gst_balance_dec_debug
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
@@ -37,6 +48,8 @@ struct DecPrivate {
   std::unique_ptr<balance::Decoder> decoder;
   GstVideoCodecState *output_state = nullptr;
   guint missing_reference = 0;  // frames not shown for lack of a reference (stats)
+  guint partial = 0;            // frames shown with invalid blocks (stats)
+  GstClockTime last_request = GST_CLOCK_TIME_NONE;  // running time of the last key request for invalid blocks
 };
 }  // namespace
 
@@ -65,6 +78,7 @@ static gboolean gst_balance_dec_stop(GstVideoDecoder *dec) {
 static gboolean gst_balance_dec_flush(GstVideoDecoder *dec) {
   DecPrivate *p = GST_BALANCE_DEC(dec)->priv;
   if (p->decoder) p->decoder->reset();
+  p->last_request = GST_CLOCK_TIME_NONE;
   return TRUE;
 }
 
@@ -121,6 +135,7 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
   std::string why;
   bool key = false;
   guint32 echo = 0;
+  size_t invalid = 0, missing_slices = 0;
   {
     balance::BufferMap in(frame->input_buffer, GST_MAP_READ);
     if (!in) {
@@ -144,6 +159,8 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
         p->decoder->decode(in.data(), in.size(), out.plane(0), static_cast<size_t>(out.stride(0)));
         key = h.key;
         echo = h.request_echo;
+        invalid = p->decoder->invalid_blocks();
+        missing_slices = h.missing_slices();
       }
     } catch (const balance::MissingReference &e) {
       outcome = Outcome::kMissingReference;
@@ -155,6 +172,21 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
   }
   switch (outcome) {
     case Outcome::kShown:
+      if (invalid > 0) {
+        ++p->partial;
+        GST_VIDEO_CODEC_FRAME_FLAG_SET(frame, GST_VIDEO_CODEC_FRAME_FLAG_CORRUPTED);
+        const GstClockTime rt = gst_segment_to_running_time(&dec->input_segment, GST_FORMAT_TIME, frame->pts);
+        const bool due = !GST_CLOCK_TIME_IS_VALID(rt) || !GST_CLOCK_TIME_IS_VALID(p->last_request) ||
+                         rt < p->last_request || rt >= p->last_request + kKeyRequestInterval;
+        GST_INFO_OBJECT(self, "frame shown with %zu invalid blocks (%zu slices missing)%s", invalid, missing_slices,
+                        due ? "; requesting a key unit" : "");
+        if (due) {
+          p->last_request = rt;
+          gst_video_decoder_request_sync_point(dec, frame, static_cast<GstVideoDecoderRequestSyncPointFlags>(0));
+        }
+      } else {
+        p->last_request = GST_CLOCK_TIME_NONE;
+      }
       if (key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
       if (echo != 0) attach_request_echo(frame->output_buffer, echo);
       return gst_video_decoder_finish_frame(dec, frame);

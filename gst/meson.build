@@ -16,6 +16,8 @@ plugin_sources += files('gstvolraysrc.cpp')
 plugin_args += '-DHAVE_VOLRAYSRC'
 # balanceenc / balancedec (codec work) add their files and -DHAVE_BALANCE_CODEC here:
 plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
+# Their RTP payloader and depayloader (slices, gst/rtp_balance_format.h):
+plugin_sources += files('gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp')
 plugin_args += '-DHAVE_BALANCE_CODEC'
 
 # Remote sessions: volraysrc's request receiver and the client-side volraynav

@@ -11,6 +11,8 @@ static gboolean plugin_init(GstPlugin *plugin) {
 #ifdef HAVE_BALANCE_CODEC
   ret |= GST_ELEMENT_REGISTER(balanceenc, plugin);
   ret |= GST_ELEMENT_REGISTER(balancedec, plugin);
+  ret |= GST_ELEMENT_REGISTER(rtpbalancepay, plugin);
+  ret |= GST_ELEMENT_REGISTER(rtpbalancedepay, plugin);
 #endif
 #ifdef HAVE_VOLRAYNAV
   ret |= GST_ELEMENT_REGISTER(volraynav, plugin);

@@ -135,7 +135,7 @@ int main(int argc, char **argv) {
       const auto jpgs = run_element(jdesc.c_str(), y444, yuv, je);
       const auto bals = run_element(bdesc.c_str(), raw, rgba, be);
       run_element("jpegdec", "image/jpeg" + dims, jpgs, jd);
-      run_element("balancedec", "video/x-balance,stream-version=2" + dims, bals, bd);
+      run_element("balancedec", "video/x-balance,stream-version=3" + dims, bals, bd);
       for (auto &j : jpgs) js.push_back(static_cast<double>(j.size()));
       for (auto &b : bals) bs.push_back(static_cast<double>(b.size()));
 
@@ -151,11 +151,14 @@ int main(int argc, char **argv) {
         enc.emit(balance::alpha_from_quality(q), true, bits);
         em.push_back(ms_since(t0));
         const balance::FrameHeader hd = balance::parse_header(bits.data(), bits.size());
-        raw_payload.resize(hd.raw_size);
         t0 = Clock::now();
-        LZ4_decompress_safe(reinterpret_cast<const char *>(bits.data() + balance::kHeaderSize),
-                            reinterpret_cast<char *>(raw_payload.data()), static_cast<int>(hd.payload_size),
-                            static_cast<int>(hd.raw_size));
+        const uint8_t *slice = bits.data() + hd.header_size();
+        for (const balance::SliceEntry &s : hd.slices) {  // one LZ4 block per slice (bitstream v3)
+          raw_payload.resize(s.raw_size);
+          LZ4_decompress_safe(reinterpret_cast<const char *>(slice), reinterpret_cast<char *>(raw_payload.data()),
+                              static_cast<int>(s.packed_size), static_cast<int>(s.raw_size));
+          slice += s.packed_size;
+        }
         lz.push_back(ms_since(t0));
       }
       const double mje = median(je), mbe = median(be), mjd = median(jd), mbd = median(bd);

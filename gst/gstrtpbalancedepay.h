@@ -1,0 +1,12 @@
+// rtpbalancedepay: RTP packets of rtpbalancepay -> balance frames, a frame's
+// lost slices marked missing in its slice table (gst/rtp_balance_format.h).
+#pragma once
+
+#include <gst/rtp/gstrtpbasedepayload.h>
+
+G_BEGIN_DECLS
+
+#define GST_TYPE_RTP_BALANCE_DEPAY (gst_rtp_balance_depay_get_type())
+G_DECLARE_FINAL_TYPE(GstRtpBalanceDepay, gst_rtp_balance_depay, GST, RTP_BALANCE_DEPAY, GstRTPBaseDepayload)
+
+G_END_DECLS

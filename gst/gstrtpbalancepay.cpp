@@ -1,0 +1,175 @@
+// rtpbalancepay: packs each balance frame (codec/frame_header.h, version 3) into
+// RTP packets so that a lost packet costs only the slices it carried
+// (gst/rtp_balance_format.h).  Slices are packed whole, as many as fit the MTU
+// into one packet; a slice larger than a packet is split into fragments, one
+// per packet.  Every packet repeats the frame's fields (size, number, key flag,
+// alpha, request echo), so the depayloader can rebuild the frame from any subset
+// of its packets.  The marker bit ends the frame.
+//
+// Upstream force-key-unit events (RTCP PLI/FIR from rtpbin) pass through to the
+// encoder as in every GstRTPBasePayload.
+#include "gst/gstrtpbalancepay.h"
+
+#include <gst/rtp/gstrtpbuffer.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "codec/codec_error.h"
+#include "codec/frame_header.h"
+#include "gst/gst_raii.h"
+#include "gst/gstbalanceelements.h"
+#include "gst/rtp_balance_format.h"
+
+GST_DEBUG_CATEGORY_STATIC(gst_rtp_balance_pay_debug);
+#define GST_CAT_DEFAULT gst_rtp_balance_pay_debug
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-balance, stream-version = (int) 3"));
+
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
+    GST_STATIC_CAPS("application/x-rtp, media = (string) video, payload = (int) [ 96, 127 ], "
+                    "clock-rate = (int) 90000, encoding-name = (string) X-BALANCE"));
+
+struct _GstRtpBalancePay {
+  GstRTPBasePayload parent;
+};
+
+G_DEFINE_TYPE(GstRtpBalancePay, gst_rtp_balance_pay, GST_TYPE_RTP_BASE_PAYLOAD);
+GST_ELEMENT_REGISTER_DEFINE(rtpbalancepay, "rtpbalancepay", GST_RANK_SECONDARY, GST_TYPE_RTP_BALANCE_PAY);
+
+namespace {
+void put16be(std::vector<uint8_t> &v, uint16_t x) {
+  v.push_back(static_cast<uint8_t>(x >> 8));
+  v.push_back(static_cast<uint8_t>(x));
+}
+void put32be(std::vector<uint8_t> &v, uint32_t x) {
+  for (int s = 24; s >= 0; s -= 8) v.push_back(static_cast<uint8_t>(x >> s));
+}
+
+std::vector<uint8_t> packet_header(const balance::FrameHeader &h) {
+  std::vector<uint8_t> p;
+  p.reserve(balance::kPacketHeaderSize);
+  p.push_back(static_cast<uint8_t>(h.version));
+  p.push_back(h.key ? balance::kPacketFlagKey : 0);
+  put16be(p, h.width);
+  put16be(p, h.height);
+  put16be(p, 0);
+  put32be(p, h.frame_number);
+  uint32_t a;
+  std::memcpy(&a, &h.alpha, 4);
+  put32be(p, a);
+  put32be(p, h.request_echo);
+  return p;
+}
+
+void append_chunk(std::vector<uint8_t> &p, const balance::SliceEntry &s, const uint8_t *slice, uint32_t offset,
+                  uint32_t length) {
+  put16be(p, s.first_row);
+  put16be(p, s.rows);
+  put32be(p, s.raw_size);
+  put32be(p, s.packed_size);
+  put32be(p, offset);
+  p.insert(p.end(), slice + offset, slice + offset + length);
+}
+}  // namespace
+
+static gboolean gst_rtp_balance_pay_set_caps(GstRTPBasePayload *pay, GstCaps *caps) {
+  (void)caps;  // the frame describes itself in band
+  gst_rtp_base_payload_set_options(pay, "video", TRUE, "X-BALANCE", 90000);
+  return gst_rtp_base_payload_set_outcaps(pay, nullptr);
+}
+
+static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, GstBuffer *buffer) {
+  const guint mtu = GST_RTP_BASE_PAYLOAD_MTU(pay);
+  const guint room = gst_rtp_buffer_calc_payload_len(mtu, 0, 0);
+  if (room < balance::kPacketHeaderSize + balance::kChunkHeaderSize + 1) {
+    GST_ELEMENT_ERROR(pay, STREAM, ENCODE, ("MTU %u too small for a balance RTP packet", mtu), (nullptr));
+    gst_buffer_unref(buffer);
+    return GST_FLOW_ERROR;
+  }
+  std::vector<std::vector<uint8_t>> packets;
+  {
+    balance::BufferMap in(buffer, GST_MAP_READ);
+    if (!in) {
+      GST_ELEMENT_ERROR(pay, STREAM, ENCODE, ("Cannot map the input buffer"), (nullptr));
+      gst_buffer_unref(buffer);
+      return GST_FLOW_ERROR;
+    }
+    balance::FrameHeader h;
+    try {
+      h = balance::parse_header(in.data(), in.size());
+    } catch (const balance::BitstreamError &e) {
+      GST_ELEMENT_ERROR(pay, STREAM, FORMAT, ("Not a balance version %d frame", balance::kStreamVersion),
+                        ("%s", e.what()));
+      gst_buffer_unref(buffer);
+      return GST_FLOW_ERROR;
+    }
+    const std::vector<uint8_t> head = packet_header(h);
+    std::vector<uint8_t> packet = head;
+    bool has_chunks = false;
+    const uint8_t *slice = in.data() + h.header_size();
+    for (const balance::SliceEntry &s : h.slices) {
+      if (s.missing()) continue;  // nothing to send (an encoder never writes one)
+      const size_t whole = balance::kChunkHeaderSize + s.packed_size;
+      if (has_chunks && packet.size() + whole > room) {  // start a new packet
+        packets.push_back(std::move(packet));
+        packet = head;
+        has_chunks = false;
+      }
+      if (packet.size() + whole <= room) {
+        append_chunk(packet, s, slice, 0, s.packed_size);
+        has_chunks = true;
+      } else {  // fragments, one per packet
+        const uint32_t step = room - balance::kPacketHeaderSize - balance::kChunkHeaderSize;
+        for (uint32_t off = 0; off < s.packed_size; off += step) {
+          const uint32_t len = std::min(step, s.packed_size - off);
+          append_chunk(packet, s, slice, off, len);
+          packets.push_back(std::move(packet));
+          packet = head;
+        }
+        has_chunks = false;
+      }
+      slice += s.packed_size;
+    }
+    if (has_chunks) packets.push_back(std::move(packet));
+  }
+
+  GstBufferList *list = gst_buffer_list_new_sized(packets.size());
+  for (size_t i = 0; i < packets.size(); ++i) {
+    GstBuffer *out = gst_rtp_base_payload_allocate_output_buffer(pay, packets[i].size(), 0, 0);
+    {
+      GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+      gst_rtp_buffer_map(out, GST_MAP_WRITE, &rtp);
+      std::memcpy(gst_rtp_buffer_get_payload(&rtp), packets[i].data(), packets[i].size());
+      gst_rtp_buffer_set_marker(&rtp, i + 1 == packets.size());
+      gst_rtp_buffer_unmap(&rtp);
+    }
+    GST_BUFFER_PTS(out) = GST_BUFFER_PTS(buffer);
+    GST_BUFFER_DTS(out) = GST_BUFFER_DTS(buffer);
+    if (GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DELTA_UNIT)) GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DELTA_UNIT);
+    gst_buffer_list_add(list, out);
+  }
+  GST_LOG_OBJECT(pay, "frame of %zu bytes in %zu packets", static_cast<size_t>(gst_buffer_get_size(buffer)),
+                 packets.size());
+  gst_buffer_unref(buffer);
+  return gst_rtp_base_payload_push_list(pay, list);
+}
+
+static void gst_rtp_balance_pay_init(GstRtpBalancePay *) {}
+
+static void gst_rtp_balance_pay_class_init(GstRtpBalancePayClass *klass) {
+  GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
+  GstRTPBasePayloadClass *pay_class = GST_RTP_BASE_PAYLOAD_CLASS(klass);
+  gst_element_class_add_static_pad_template(element_class, &sink_template);
+  gst_element_class_add_static_pad_template(element_class, &src_template);
+  gst_element_class_set_static_metadata(element_class, "RTP balance payloader", "Codec/Payloader/Network/RTP",
+                                        "Packs balance frames into RTP packets by slices, so that a lost packet "
+                                        "costs only its slices",
+                                        "gst-balance");
+  pay_class->set_caps = gst_rtp_balance_pay_set_caps;
+  pay_class->handle_buffer = gst_rtp_balance_pay_handle_buffer;
+  GST_DEBUG_CATEGORY_INIT(gst_rtp_balance_pay_debug, "rtpbalancepay", 0, "balance RTP payloader");
+}
