@@ -80,11 +80,13 @@ class Encoder {
   // Block rows per slice; 0 (default): chosen from slice_bytes().
   void set_slice_rows(int rows) { slice_rows_ = rows < 0 ? 0 : rows; }
   // Target bytes per slice when the rows are chosen automatically (default
-  // kDefaultSliceBytes, about one RTP packet at the usual MTU of 1400 with
-  // room for the estimate's error); 0: one slice per frame.
+  // kDefaultSliceBytes: about two slices to an RTP packet at the usual MTU of
+  // 1400, which packs whole slices; larger targets leave packets half empty
+  // when the next slice does not fit, smaller ones cost table entries and LZ4
+  // restarts); 0: one slice per frame.
   void set_slice_bytes(size_t bytes) { slice_bytes_ = bytes; }
   size_t slice_bytes() const { return slice_bytes_; }
-  static constexpr size_t kDefaultSliceBytes = 1000;
+  static constexpr size_t kDefaultSliceBytes = 600;
 
   bool has_reference() const { return has_reference_; }
   void reset() { has_reference_ = false; }

@@ -1,5 +1,6 @@
 // Writes the fuzzer's seed corpus: valid key frames and key+delta pairs at a few
-// sizes, levels and alphas (in fuzz_decoder's input format).
+// sizes, levels, alphas and slicings, and pairs whose delta has its first slice
+// marked missing (in fuzz_decoder's input format).
 //   usage: make_corpus DIR
 #include <cstdio>
 #include <string>
@@ -7,6 +8,7 @@
 
 #include "codec/block_levels.h"
 #include "codec/encoder.h"
+#include "codec/frame_header.h"
 
 namespace {
 std::vector<uint8_t> pattern(int w, int h, int phase) {
@@ -20,6 +22,23 @@ std::vector<uint8_t> pattern(int w, int h, int phase) {
       p[3] = 255;
     }
   return img;
+}
+
+// The frame with its first slice marked missing (as rtpbalancedepay writes it).
+std::vector<uint8_t> drop_first_slice(const std::vector<uint8_t> &frame) {
+  balance::FrameHeader h = balance::parse_header(frame.data(), frame.size());
+  std::vector<uint8_t> out(frame.begin(), frame.begin() + static_cast<long>(h.header_size()));
+  out.insert(out.end(), frame.begin() + static_cast<long>(h.header_size() + h.slices[0].packed_size), frame.end());
+  h.slices[0].raw_size = h.slices[0].packed_size = 0;
+  balance::write_header(h, out.data());
+  return out;
+}
+
+std::vector<uint8_t> pair_of(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
+  std::vector<uint8_t> pair = {static_cast<uint8_t>(a.size()), static_cast<uint8_t>(a.size() >> 8)};
+  pair.insert(pair.end(), a.begin(), a.end());
+  pair.insert(pair.end(), b.begin(), b.end());
+  return pair;
 }
 
 void write(const std::string &path, const std::vector<uint8_t> &bytes) {
@@ -40,16 +59,15 @@ int main(int argc, char **argv) {
   for (auto [w, h] : {std::pair{8, 8}, {17, 9}, {32, 24}})
     for (float alpha : {0.02f, 1.0f, 10.0f}) {
       balance::Encoder enc(w, h);
+      enc.set_slice_rows(n % 2);  // one row per slice, or chosen by size
       std::vector<uint8_t> levels(enc.block_count());
       for (size_t b = 0; b < levels.size(); ++b) levels[b] = static_cast<uint8_t>((b + n) % balance::kNumLevels);
       std::vector<uint8_t> key, delta;
       enc.encode(pattern(w, h, 0).data(), static_cast<size_t>(w) * 4, levels.data(), alpha, true, key);
       enc.encode(pattern(w, h, 3).data(), static_cast<size_t>(w) * 4, levels.data(), alpha, false, delta);
       write(dir + "/key-" + std::to_string(n), key);
-      std::vector<uint8_t> pair = {static_cast<uint8_t>(key.size()), static_cast<uint8_t>(key.size() >> 8)};
-      pair.insert(pair.end(), key.begin(), key.end());
-      pair.insert(pair.end(), delta.begin(), delta.end());
-      write(dir + "/pair-" + std::to_string(n), pair);
+      write(dir + "/pair-" + std::to_string(n), pair_of(key, delta));
+      write(dir + "/partial-" + std::to_string(n), pair_of(key, drop_first_slice(delta)));
       ++n;
     }
   return 0;

@@ -401,10 +401,10 @@ GST_START_TEST(test_two_percent_loss_against_rtpgstpay) {
   run_lossy("rtpgstpay config-interval=1", "rtpgstdepay", &gst);
   for (auto [name, s] : {std::pair{"rtpbalancepay", &ours}, std::pair{"rtpgstpay", &gst}}) {
     std::printf("%-14s %d frames sent (%d key), %d packets, %d dropped; shown %d (%d intact, %d with old blocks), "
-                "not shown %d; overhead %.1f B/frame (RTP headers included)\n",
+                "not shown %d; %.0f B/frame coded, transport overhead %.1f B/frame (RTP headers included)\n",
                 name, s->frames_sent, s->keys_sent, s->packets, s->dropped, s->shown, s->shown_intact,
                 s->shown - s->shown_intact, s->frames_sent - s->shown,
-                static_cast<double>(s->rtp_bytes - s->frame_bytes) / s->frames_sent);
+                static_cast<double>(s->frame_bytes) / s->frames_sent, static_cast<double>(s->rtp_bytes - s->frame_bytes) / s->frames_sent);
   }
   std::fflush(stdout);
   fail_unless_equals_int(ours.frames_sent, kFrames);
