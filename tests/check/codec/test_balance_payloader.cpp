@@ -3,7 +3,9 @@
 // costs only its slice, and balancedec shows the frame with the old pixels
 // there, flags it corrupted and requests a key unit; malformed packets are
 // dropped.  End to end in one process with a seeded 2 % packet loss: frames
-// shown with rtpbalancepay against rtpgstpay, and the bytes each adds per frame.
+// shown with rtpbalancepay against rtpgstpay, and the bytes each adds per frame;
+// and over rtpbin on loopback, where balancedec's key-unit requests travel as
+// RTCP PLI.
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/rtp/gstrtpbuffer.h>
@@ -418,6 +420,143 @@ GST_START_TEST(test_two_percent_loss_against_rtpgstpay) {
 }
 GST_END_TEST;
 
+// ---- over rtpbin and UDP on loopback: the key-unit request becomes RTCP PLI ----
+
+struct LoopStats {
+  std::mutex lock;
+  int frames_sent = 0, keys_sent = 0, key_requests = 0, shown = 0;
+  bool sender_done = false;
+};
+
+static GstPadProbeReturn loop_encoded(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *s = static_cast<LoopStats *>(data);
+  std::lock_guard<std::mutex> g(s->lock);
+  ++s->frames_sent;
+  if (!GST_BUFFER_FLAG_IS_SET(GST_PAD_PROBE_INFO_BUFFER(info), GST_BUFFER_FLAG_DELTA_UNIT)) ++s->keys_sent;
+  return GST_PAD_PROBE_OK;
+}
+
+static GstPadProbeReturn loop_event(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *s = static_cast<LoopStats *>(data);
+  GstEvent *e = GST_PAD_PROBE_INFO_EVENT(info);
+  std::lock_guard<std::mutex> g(s->lock);
+  if (gst_video_event_is_force_key_unit(e)) ++s->key_requests;
+  if (GST_EVENT_TYPE(e) == GST_EVENT_EOS) s->sender_done = true;
+  return GST_PAD_PROBE_OK;
+}
+
+static GstPadProbeReturn loop_shown(GstPad *, GstPadProbeInfo *, gpointer data) {
+  auto *s = static_cast<LoopStats *>(data);
+  std::lock_guard<std::mutex> g(s->lock);
+  ++s->shown;
+  return GST_PAD_PROBE_OK;
+}
+
+static GstElement *by_name(GstElement *bin, const char *name) {
+  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
+  fail_unless(e != nullptr, "no element %s", name);
+  return e;
+}
+
+static void loop_probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type,
+                       GstPadProbeCallback cb, LoopStats *s) {
+  GstElement *e = by_name(bin, element);
+  GstPad *p = gst_element_get_static_pad(e, pad);
+  gst_pad_add_probe(p, type, cb, s, nullptr);
+  gst_object_unref(p);
+  gst_object_unref(e);
+}
+
+static int bound_port(GstElement *bin, const char *name) {
+  GstElement *e = by_name(bin, name);
+  int port = 0;
+  g_object_get(e, "port", &port, nullptr);
+  gst_object_unref(e);
+  fail_unless(port > 0);
+  return port;
+}
+
+// As test_balance_rtp.cpp, with rtpbalancepay/depay: 2 % random loss in netsim,
+// key frames only on request.  Asserted: the requests reached the encoder (as
+// RTCP PLI through both rtpbins), key frames were sent, nearly every frame was
+// shown, and the stream did not stall.  Counts only, no timing.
+GST_START_TEST(test_rtpbin_loopback_pli) {
+  const int frames = 90;
+  LoopStats stats;
+  GError *err = nullptr;
+  GstElement *receiver = gst_parse_launch(
+      "rtpbin name=rb rtp-profile=avpf latency=40 "
+      "udpsrc name=rtp_src port=0 caps=\"application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,"
+      "payload=96,rtcp-fb-nack-pli=true\" ! netsim drop-probability=0.02 ! rb.recv_rtp_sink_0 "
+      "rb. ! rtpbalancedepay ! balancedec name=dec ! fakesink sync=false "
+      "udpsrc name=rtcp_src port=0 ! rb.recv_rtcp_sink_0 "
+      "rb.send_rtcp_src_0 ! udpsink name=fb_sink host=127.0.0.1 port=9 sync=false async=false",
+      &err);
+  fail_unless(receiver != nullptr, "%s", err ? err->message : "?");
+  fail_unless(gst_element_set_state(receiver, GST_STATE_PAUSED) != GST_STATE_CHANGE_FAILURE);
+  GstElement *rb = by_name(receiver, "rb");
+  GObject *session = nullptr;
+  g_signal_emit_by_name(rb, "get-internal-session", 0u, &session);
+  fail_unless(session != nullptr);
+  // Short RTCP intervals, as in test_balance_rtp.cpp (the reason is there).
+  g_object_set(session, "bandwidth", 5e6, "rtcp-min-interval", static_cast<guint64>(50 * GST_MSECOND), nullptr);
+  g_object_unref(session);
+  gst_object_unref(rb);
+  gchar *sdesc = g_strdup_printf(
+      "rtpbin name=rb rtp-profile=avpf "
+      "videotestsrc is-live=true pattern=smpte horizontal-speed=4 num-buffers=%d "
+      "! video/x-raw,format=RGBA,width=320,height=240,framerate=30/1 "
+      "! balanceenc name=enc quality=60 key-int-max=0 ! rtpbalancepay pt=96 mtu=1400 ! rb.send_rtp_sink_0 "
+      "rb.send_rtp_src_0 ! udpsink host=127.0.0.1 port=%d "
+      "rb.send_rtcp_src_0 ! udpsink host=127.0.0.1 port=%d sync=false async=false "
+      "udpsrc name=fb_src port=0 ! rb.recv_rtcp_sink_0",
+      frames, bound_port(receiver, "rtp_src"), bound_port(receiver, "rtcp_src"));
+  GstElement *sender = gst_parse_launch(sdesc, &err);
+  fail_unless(sender != nullptr, "%s", err ? err->message : "?");
+  g_free(sdesc);
+  fail_unless(gst_element_set_state(sender, GST_STATE_PAUSED) != GST_STATE_CHANGE_FAILURE);
+  GstElement *fb_sink = by_name(receiver, "fb_sink");
+  g_object_set(fb_sink, "port", bound_port(sender, "fb_src"), nullptr);
+  gst_object_unref(fb_sink);
+  loop_probe(sender, "enc", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_encoded, &stats);
+  loop_probe(sender, "enc", "src",
+             static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_EVENT_UPSTREAM | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+             loop_event, &stats);
+  loop_probe(receiver, "dec", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_shown, &stats);
+  fail_unless(gst_element_set_state(receiver, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  fail_unless(gst_element_set_state(sender, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
+  GstBus *sbus = gst_element_get_bus(sender), *rbus = gst_element_get_bus(receiver);
+  for (int i = 0; i < 300; ++i) {
+    for (GstBus *bus : {sbus, rbus}) {
+      GstMessage *msg = gst_bus_timed_pop_filtered(bus, 50 * GST_MSECOND, GST_MESSAGE_ERROR);
+      if (msg) {
+        GError *e = nullptr;
+        gst_message_parse_error(msg, &e, nullptr);
+        fail("pipeline error: %s", e->message);
+      }
+    }
+    std::lock_guard<std::mutex> g(stats.lock);
+    if (stats.sender_done) break;
+  }
+  fail_unless(stats.sender_done, "sender did not finish");
+  fail_if(gst_bus_timed_pop_filtered(rbus, 500 * GST_MSECOND, GST_MESSAGE_ERROR));  // drain
+  gst_object_unref(sbus);
+  gst_object_unref(rbus);
+  gst_element_set_state(sender, GST_STATE_NULL);
+  gst_element_set_state(receiver, GST_STATE_NULL);
+  std::lock_guard<std::mutex> g(stats.lock);
+  std::printf("loopback: sent %d frames (%d key), %d key requests reached the encoder, shown %d\n", stats.frames_sent,
+              stats.keys_sent, stats.key_requests, stats.shown);
+  std::fflush(stdout);
+  fail_unless_equals_int(stats.frames_sent, frames);
+  fail_unless(stats.key_requests >= 1, "no key unit request reached the encoder");
+  fail_unless(stats.keys_sent >= 2, "no key frame after the first");
+  fail_unless(stats.shown >= frames - 10, "only %d of %d frames shown", stats.shown, frames);
+  gst_object_unref(sender);
+  gst_object_unref(receiver);
+}
+GST_END_TEST;
+
 static Suite *balance_payloader_suite(void) {
   Suite *s = suite_create("balance_payloader");
   TCase *tc = tcase_create("general");
@@ -429,6 +568,7 @@ static Suite *balance_payloader_suite(void) {
   tcase_add_test(tc, test_lost_marker_packet);
   tcase_add_test(tc, test_malformed_packets_dropped);
   tcase_add_test(tc, test_two_percent_loss_against_rtpgstpay);
+  tcase_add_test(tc, test_rtpbin_loopback_pli);
   return s;
 }
 
