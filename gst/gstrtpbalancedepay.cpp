@@ -40,17 +40,24 @@ static GstStaticPadTemplate src_template =
                                             "height = (int) [ 1, 8192 ]"));
 
 namespace {
+// A frame's fragments are kept as they arrive (memory grows with the bytes
+// received, not with the sizes a packet claims), up to this many bytes.
+constexpr size_t kMaxFrameBytes = 256u << 20;
+
 struct SliceAssembly {
   balance::SliceEntry entry;
-  std::vector<uint8_t> bytes;
-  std::map<uint32_t, uint32_t> fragments;  // offset -> length received
+  std::map<uint32_t, std::vector<uint8_t>> fragments;  // by offset
   bool complete() const {
     uint32_t end = 0;
-    for (const auto &[off, len] : fragments) {
+    for (const auto &[off, bytes] : fragments) {
       if (off > end) return false;
-      end = std::max(end, off + len);
+      end = std::max<uint32_t>(end, off + static_cast<uint32_t>(bytes.size()));
     }
     return end == entry.packed_size;
+  }
+  // The slice's bytes, in `out` (entry.packed_size of them); complete() first.
+  void copy_to(uint8_t *out) const {
+    for (const auto &[off, bytes] : fragments) std::memcpy(out + off, bytes.data(), bytes.size());
   }
 };
 
@@ -60,6 +67,7 @@ struct FrameAssembly {
   GstClockTime pts = GST_CLOCK_TIME_NONE;
   uint32_t rtptime = 0;
   std::map<uint16_t, SliceAssembly> slices;  // by first row
+  size_t bytes = 0;                          // received so far
 };
 
 struct DepayPrivate {
@@ -114,8 +122,8 @@ static GstBuffer *build_frame(FrameAssembly &f) {
   balance::write_header(h, map.data);
   uint8_t *p = map.data + h.header_size();
   for (const SliceAssembly *s : used) {
-    std::memcpy(p, s->bytes.data(), s->bytes.size());
-    p += s->bytes.size();
+    s->copy_to(p);
+    p += s->entry.packed_size;
   }
   gst_buffer_unmap(out, &map);
   GST_BUFFER_PTS(out) = f.pts;
@@ -151,6 +159,7 @@ static GstFlowReturn push_frame(GstRtpBalanceDepay *self) {
                     f.header.slices.size());
   }
   f.slices.clear();
+  f.bytes = 0;
   return gst_rtp_base_depayload_push(depay, out);
 }
 
@@ -185,6 +194,7 @@ static bool add_packet(GstRtpBalanceDepay *self, GstRTPBuffer *rtp, GstFlowRetur
   if (!f.active) {
     f.active = true;
     f.slices.clear();
+    f.bytes = 0;
     f.header = balance::FrameHeader();
     f.header.width = width;
     f.header.height = height;
@@ -215,18 +225,19 @@ static bool add_packet(GstRtpBalanceDepay *self, GstRTPBuffer *rtp, GstFlowRetur
     const guint32 len = std::min<guint32>(packed - offset, gst_byte_reader_get_remaining(&r));
     const guint8 *data = nullptr;
     if (len == 0 || !gst_byte_reader_get_data(&r, len, &data)) return false;
+    if (f.bytes + len > kMaxFrameBytes) return false;
     SliceAssembly &s = f.slices[first];
-    if (s.bytes.empty()) {
+    if (s.fragments.empty()) {
       s.entry.first_row = first;
       s.entry.rows = rows;
       s.entry.raw_size = raw;
       s.entry.packed_size = packed;
-      s.bytes.resize(packed);
     } else if (s.entry.rows != rows || s.entry.raw_size != raw || s.entry.packed_size != packed) {
       return false;
     }
-    std::memcpy(s.bytes.data() + offset, data, len);
-    s.fragments[offset] = len;
+    std::vector<uint8_t> &frag = s.fragments[offset];
+    f.bytes += len - std::min<size_t>(frag.size(), len);
+    frag.assign(data, data + len);  // a duplicate replaces its first copy
   }
   return true;
 }
