@@ -202,4 +202,23 @@ bool decode_block(BitReader &r, int level, bool residual, int16_t *Q, int32_t &p
   return !r.failed();
 }
 
+bool skip_block(BitReader &r, int level) {
+  const int n = level_sample_count(level);
+  const int32_t dc = r.get_se();
+  if (dc < -2 * 32767 || dc > 2 * 32767) return false;
+  const uint32_t m = r.get_ue();
+  if (m > static_cast<uint32_t>(n - 1)) return false;
+  int k = 1;
+  for (uint32_t j = 0; j < m; ++j) {
+    if (k >= n) return false;
+    const uint32_t run = r.get_ue();
+    if (run > static_cast<uint32_t>(n - 1 - k)) return false;
+    k += static_cast<int>(run) + 1;
+    const uint32_t mag = r.get_ue() + 1u;
+    if (mag > 32767u + 32767u) return false;
+    r.get(1);
+  }
+  return !r.failed();
+}
+
 }  // namespace balance

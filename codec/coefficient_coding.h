@@ -46,4 +46,9 @@ void encode_block(BitWriter &w, const float *F, const float *inv, int level, con
 // or a value leaves +-32767 (Q is then partly written).
 bool decode_block(BitReader &r, int level, bool residual, int16_t *Q, int32_t &pred);
 
+// Reads past one residual block channel without a reference to add it to (a
+// decoder that lost the reference's slice): the same structure checks as
+// decode_block, values only bounded by the largest residual, +-2 x 32767.
+bool skip_block(BitReader &r, int level);
+
 }  // namespace balance
