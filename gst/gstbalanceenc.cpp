@@ -41,6 +41,7 @@ enum {
   PROP_INTERRUPT,
   PROP_MODEL,
   PROP_POST_ITERATIONS,
+  PROP_SLICE_SIZE,
 };
 
 // quality 0: the adaptive alpha of the controller; 1..100 the fixed baselines.
@@ -53,6 +54,8 @@ enum {
 #define DEFAULT_SAMPLING balance::kSamplingPredicted
 #define DEFAULT_INTERRUPT balance::kInterruptStandard
 #define DEFAULT_POST_ITERATIONS FALSE
+#define DEFAULT_SLICE_SIZE 600  // bytes
+static_assert(DEFAULT_SLICE_SIZE == balance::Encoder::kDefaultSliceBytes, "one default slice size");
 
 #define GST_TYPE_BALANCE_SAMPLING (gst_balance_sampling_get_type())
 static GType gst_balance_sampling_get_type(void) {
@@ -110,6 +113,7 @@ struct _GstBalanceEnc {
   gdouble bandwidth;
   gint sampling, interrupt;
   gboolean post_iterations;
+  guint slice_size;    // under the object lock
   gchar *model;        // NULL: the shipped model
   EncPrivate *priv;
 };
@@ -130,6 +134,7 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     case PROP_SAMPLING: self->sampling = g_value_get_enum(value); break;
     case PROP_INTERRUPT: self->interrupt = g_value_get_enum(value); break;
     case PROP_POST_ITERATIONS: self->post_iterations = g_value_get_boolean(value); break;
+    case PROP_SLICE_SIZE: self->slice_size = g_value_get_uint(value); break;
     case PROP_MODEL:
       g_free(self->model);
       self->model = g_value_dup_string(value);
@@ -152,6 +157,7 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
     case PROP_SAMPLING: g_value_set_enum(value, self->sampling); break;
     case PROP_INTERRUPT: g_value_set_enum(value, self->interrupt); break;
     case PROP_POST_ITERATIONS: g_value_set_boolean(value, self->post_iterations); break;
+    case PROP_SLICE_SIZE: g_value_set_uint(value, self->slice_size); break;
     case PROP_MODEL: g_value_set_string(value, self->model); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
@@ -262,7 +268,9 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   cs.sampling = self->sampling;
   cs.interrupt = self->interrupt;
   cs.post_iterations = self->post_iterations;
+  const guint slice_size = self->slice_size;
   GST_OBJECT_UNLOCK(self);
+  p->encoder->set_slice_bytes(slice_size);
   p->glue->set_settings(cs);
 
   const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame);
@@ -335,6 +343,7 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->sampling = DEFAULT_SAMPLING;
   self->interrupt = DEFAULT_INTERRUPT;
   self->post_iterations = DEFAULT_POST_ITERATIONS;
+  self->slice_size = DEFAULT_SLICE_SIZE;
   self->model = nullptr;
   GST_PAD_SET_ACCEPT_TEMPLATE(GST_VIDEO_ENCODER_SINK_PAD(self));
 }
@@ -395,6 +404,13 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                            "Post a balanceenc-iteration element message for every controller decision "
                            "(predicted errors, alphas, budgets), for plots like the paper's Fig. 1",
                            DEFAULT_POST_ITERATIONS, live));
+  g_object_class_install_property(
+      gobject_class, PROP_SLICE_SIZE,
+      g_param_spec_uint("slice-size", "Slice size",
+                        "Target bytes per independently decodable slice of whole block rows (about two "
+                        "slices to an RTP packet of MTU 1400 with rtpbalancepay, so a lost packet costs "
+                        "only its slices); 0: one slice per frame (smallest output, for TCP or files)",
+                        0, G_MAXINT32, DEFAULT_SLICE_SIZE, live));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_string("model", "Model",

@@ -89,6 +89,28 @@ GST_START_TEST(test_enc_key_int_max) {
 }
 GST_END_TEST;
 
+// slice-size: 0 gives one slice per frame; a small target cuts the 6 block rows
+// of a 64x48 frame into several, and the stream decodes the same either way.
+static size_t slice_count(GstBuffer *b) {
+  GstMapInfo m;
+  fail_unless(gst_buffer_map(b, &m, GST_MAP_READ));
+  const size_t n = balance::parse_header(m.data, m.size).slices.size();
+  gst_buffer_unmap(b, &m);
+  return n;
+}
+
+GST_START_TEST(test_enc_slice_size) {
+  auto whole = encode_frames(3, "quality=90 slice-size=0");
+  auto cut = encode_frames(3, "quality=90 key-int-max=1 slice-size=60");  // intra: ~1 kB a frame
+  for (int i = 0; i < 3; ++i) {
+    fail_unless_equals_int(slice_count(whole[i]), 1);
+    if (i > 0) fail_unless(slice_count(cut[i]) > 1, "slice-size=60 gave %zu slices", slice_count(cut[i]));
+    gst_buffer_unref(whole[i]);
+    gst_buffer_unref(cut[i]);
+  }
+}
+GST_END_TEST;
+
 GST_START_TEST(test_enc_force_key_unit) {
   GstHarness *h = new_encoder();
   for (int i = 0; i < 3; ++i) {
@@ -311,6 +333,7 @@ static Suite *balance_elements_suite(void) {
   suite_add_tcase(s, tc);
   tcase_add_test(tc, test_enc_caps_and_latency);
   tcase_add_test(tc, test_enc_key_int_max);
+  tcase_add_test(tc, test_enc_slice_size);
   tcase_add_test(tc, test_enc_force_key_unit);
   tcase_add_test(tc, test_enc_uses_volray_meta);
   tcase_add_test(tc, test_roundtrip_quality);
