@@ -8,6 +8,6 @@ KEY_INT_MAX=${KEY_INT_MAX:-30}
 . "$(dirname "$0")/common.sh"
 [ $# -ge 2 ] || { echo "usage: $(basename "$0") LISTEN_HOST PORT" >&2; exit 2; }
 exec gst-launch-1.0 -e \
-  $SOURCE ! "$RAW_CAPS" ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" \
+  $SOURCE ! "$RAW_CAPS" ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" slice-size=0 \
   ! rtpgstpay pt=$PT config-interval=1 ! rtpstreampay \
   ! tcpserversink host="$1" port="$2" sync-method=latest-keyframe

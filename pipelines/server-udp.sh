@@ -16,7 +16,7 @@ port=$2
 lossy=""
 [ -n "${LOSS:-}" ] && lossy="netsim drop-probability=$LOSS !"
 exec gst-launch-1.0 -e rtpbin name=rtpbin rtp-profile=avpf \
-  $SOURCE ! "$RAW_CAPS" ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" \
+  $SOURCE ! "$RAW_CAPS" ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" slice-size="$SLICE_SIZE" \
   ! $PAYLOADER pt=$PT mtu=1400 $PAYLOADER_OPTS \
   ! rtprtxsend payload-type-map="$RTX_PT_MAP" max-size-time=1000 \
   ! rtpbin.send_rtp_sink_0 \

@@ -9,6 +9,6 @@ set -eu
 [ $# -ge 3 ] || { echo "usage: $(basename "$0") LISTEN_HOST VIDEO_PORT REQUEST_PORT" >&2; exit 2; }
 exec gst-launch-1.0 -e \
   $SOURCE request-address="$1" request-port="$3" request-protocol=tcp ! "$RAW_CAPS" \
-  ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" \
+  ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" slice-size=0 \
   ! rtpgstpay pt=$PT config-interval=1 ! rtpstreampay \
   ! tcpserversink host="$1" port="$2" sync=false sync-method=latest-keyframe

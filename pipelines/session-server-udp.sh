@@ -12,6 +12,6 @@ clients=""
 for h in $(echo "$1" | tr ',' ' '); do clients="${clients:+$clients,}$h:$2"; done
 exec gst-launch-1.0 -e \
   $SOURCE request-port="$3" request-protocol=udp ! "$RAW_CAPS" \
-  ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" \
-  ! rtpgstpay pt=$PT config-interval=1 mtu=1400 \
+  ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" slice-size="$SLICE_SIZE" \
+  ! $PAYLOADER pt=$PT mtu=1400 $PAYLOADER_OPTS \
   ! multiudpsink clients="$clients" sync=false
