@@ -30,7 +30,7 @@ double eval_alpha(const LevelModel& m, const std::array<CubicFit, kNumAlphas>& f
 constexpr char kMagic[8] = {'B', 'A', 'L', 'E', 'R', 'R', 'M', 'D'};
 constexpr size_t kFitsPerLevel = 2 + 2 * kNumAlphas;
 constexpr size_t kHeaderBytes = 8 + 4 * 4 + 8 * kNumAlphas;
-constexpr size_t kLevelBytes = 8 + 4 * 8 + kFitsPerLevel * kCubicTerms * 8;
+constexpr size_t kLevelBytes = 8 + 4 * 8 + kFitsPerLevel * kCubicTerms * 8 + 2 * kNumAlphas * 8;
 constexpr size_t kFileBytes = kHeaderBytes + kNumLevels * kLevelBytes + 8;
 
 uint64_t fnv1a(const uint8_t* p, size_t n) {
@@ -122,6 +122,14 @@ double ErrorModel::sigma_r_next_quantized(int level, double sl, double slm1, dou
   return eval_alpha(m, m.q_next, sl, slm1, alpha);
 }
 
+double ErrorModel::rms_factor(int level, double alpha, bool next) const {
+  const LevelModel& m = levels_[clamp_level(level)];
+  const auto& g = next ? m.q_next_rms : m.q_current_rms;
+  const AlphaBracket b = alpha_bracket(alpha);
+  if (b.t <= 0.0) return g[b.k];
+  return (1.0 - b.t) * g[b.k] + b.t * g[b.k + 1];
+}
+
 ErrorModel ErrorModel::heuristic() {
   // Inputs normalized over [0, 255]: x = 127.5 + 127.5 u, so a x = a 127.5 + a 127.5 u.
   constexpr double mid = 127.5, half = 127.5;
@@ -170,6 +178,8 @@ std::vector<uint8_t> ErrorModel::serialize() const {
     write_fit(w, m.next);
     for (const auto& f : m.q_current) write_fit(w, f);
     for (const auto& f : m.q_next) write_fit(w, f);
+    for (double g : m.q_current_rms) w.f64(g);
+    for (double g : m.q_next_rms) w.f64(g);
   }
   w.u64(fnv1a(w.out.data(), w.out.size()));
   return std::move(w.out);
@@ -223,6 +233,12 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
     read_fit(r, m.next);
     for (auto& f : m.q_current) read_fit(r, f);
     for (auto& f : m.q_next) read_fit(r, f);
+    for (auto* factors : {&m.q_current_rms, &m.q_next_rms})
+      for (double& g : *factors) {
+        g = r.f64("RMS factors");
+        if (!(g >= ErrorModel::kMinRmsFactor && g <= ErrorModel::kMaxRmsFactor))
+          throw ModelFileError("error model file: RMS factor out of range at level " + std::to_string(l));
+      }
   }
   return model;
 }

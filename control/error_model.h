@@ -19,13 +19,31 @@
 // [0.02, 10]; the polynomial value is clamped to >= 0.  Between alpha grid
 // points the prediction is interpolated linearly in alpha (paper, sec. 4).
 //
-// The model file (save/load) is binary, little endian, format version 1:
+// RMS factors.  A fit of the conditional mean E[sigma | inputs] loses the
+// spread the inputs cannot explain, so the root mean square of the
+// predictions over a frame underestimates the frame's true RMS error (by
+// 2-27 % on the shipped model's training data, most at small alpha and at the
+// poorly predicted levels 0 and 5: train-model's last table).  The controller
+// compares frames at different levels and alphas by that RMS (E_now, E_next),
+// so it must be unbiased across them: E[sigma^2 | inputs] =
+// E[sigma | inputs]^2 + Var(sigma | inputs), and with the spread taken as
+// proportional to the prediction (the fit plots' residuals grow with sigma;
+// a block predicted exactly 0, e.g. empty space, stays 0) that is
+// f^2 pred^2 with, per level and grid alpha, over the fit's training samples,
+//   f(l, alpha_k) = sqrt(mean(sigma_true^2) / mean(sigma_pred^2))
+// (1 where the predictions are all 0), clamped to [1/4, 4]; the controller
+// uses E = sqrt(mean_b (f(l_b, alpha) pred_b)^2).  Between grid alphas f is
+// interpolated like the fits.
+//
+// The model file (save/load) is binary, little endian, format version 2:
 //   char[8]  magic "BALERRMD"
-//   u32      version (1), levels (8), alphas (16), terms (10)
+//   u32      version (2), levels (8), alphas (16), terms (10)
 //   f64[16]  the alpha grid (must equal alpha_grid())
 //   per level: u64 training samples; f64 x_lo, x_hi, y_lo, y_hi;
-//              f64[10] x 34: current, next, q_current[0..15], q_next[0..15]
+//              f64[10] x 34: current, next, q_current[0..15], q_next[0..15];
+//              f64[16] q_current RMS factors, f64[16] q_next RMS factors
 //   u64      FNV-1a 64 hash of every byte before it
+// (Version 1 had no RMS factors; it is rejected: retrain with tools/train-model.)
 // Loading rejects, with a ModelFileError naming the problem, a wrong magic,
 // another version, other counts, a size that is not exactly right (truncated
 // or trailing data), a hash mismatch, another alpha grid, non-finite numbers
@@ -54,11 +72,14 @@ struct LevelModel {
   uint64_t samples = 0;  // training samples the fits came from
   CubicFit current, next;
   std::array<CubicFit, kNumAlphas> q_current, q_next;
+  std::array<double, kNumAlphas> q_current_rms{}, q_next_rms{};  // RMS factors, above (1: none)
+  LevelModel() { q_current_rms.fill(1.0), q_next_rms.fill(1.0); }
 };
 
 class ErrorModel {
  public:
-  static constexpr uint32_t kFileVersion = 1;
+  static constexpr uint32_t kFileVersion = 2;
+  static constexpr double kMinRmsFactor = 0.25, kMaxRmsFactor = 4.0;
 
   // A model that predicts 0 everywhere.
   ErrorModel() = default;
@@ -73,6 +94,8 @@ class ErrorModel {
   double sigma_r_next(int level, double sigma_l, double sigma_lm1) const;
   double sigma_r_quantized(int level, double sigma_l, double sigma_lm1, double alpha) const;
   double sigma_r_next_quantized(int level, double sigma_l, double sigma_lm1, double alpha) const;
+  // The RMS factor f(level, alpha) of the quantized current / next fit.
+  double rms_factor(int level, double alpha, bool next) const;
 
   LevelModel& level(int l) { return levels_.at(l); }
   const LevelModel& level(int l) const { return levels_.at(l); }

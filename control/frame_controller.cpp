@@ -140,14 +140,18 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, fx) : cfg_.fixed_alpha;
     d.predicted_bytes = sizes_.valid() ? sizes_.predict(d.alpha, fn) : 0.0;
     const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
+    // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
+    // of the mean prediction (error_model.h, RMS factors).
     d.error_now = rms(v.count, [&](size_t i) {
-      return model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
-                                      finite_or_zero(v.sigma_lm1[i]), d.alpha);
+      const double p = model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
+                                                finite_or_zero(v.sigma_lm1[i]), d.alpha);
+      return p * model_.rms_factor(v.levels[i], d.alpha, false);
     });
     d.error_next = rms(v.count, [&](size_t i) {
       const float sl = finite_or_zero(v.sigma_l[i]), slm1 = finite_or_zero(v.sigma_lm1[i]);
-      return advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
-                         : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
+      const double p = advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
+                                   : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
+      return p * model_.rms_factor(v.levels[i], d.alpha_next, advanced[i] != 0);
     });
     InterruptInputs ii;
     ii.error_now = d.error_now;

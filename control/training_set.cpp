@@ -163,6 +163,23 @@ FitResult TrainingSet::fit(const FitOptions& options) const {
       st.lambda = std::max(st.lambda, sol.lambda);
       stats_of(st, k) = target_stats(samples, k, m, fit_of(m, k));
     }
+    // RMS factors of the quantized fits (error_model.h).
+    for (int k = 0; k < kNumAlphas; ++k) {
+      const double a = alpha_grid()[k];
+      double t_cur = 0, p_cur = 0, t_nxt = 0, p_nxt = 0;
+      for (const auto& s : samples) {
+        const double pc = result.model.sigma_r_quantized(l, s.sigma_l, s.sigma_lm1, a);
+        const double pn = result.model.sigma_r_next_quantized(l, s.sigma_l, s.sigma_lm1, a);
+        t_cur += static_cast<double>(s.sigma_r_q[k]) * s.sigma_r_q[k], p_cur += pc * pc;
+        t_nxt += static_cast<double>(s.sigma_r_next_q[k]) * s.sigma_r_next_q[k], p_nxt += pn * pn;
+      }
+      auto factor = [](double t2, double p2) {
+        if (!(p2 > 0.0)) return 1.0;
+        return std::clamp(std::sqrt(t2 / p2), ErrorModel::kMinRmsFactor, ErrorModel::kMaxRmsFactor);
+      };
+      m.q_current_rms[k] = factor(t_cur, p_cur);
+      m.q_next_rms[k] = factor(t_nxt, p_nxt);
+    }
   }
   return result;
 }

@@ -219,7 +219,8 @@ int main(int argc, char **argv) {
     // RMS(predicted) < RMS(true) by how much the fit cannot explain; the ratio
     // per level and alpha shows whether E_now and E_next (different levels and
     // alphas) are compared on one footing.
-    std::printf("\nRMS true / RMS predicted quantized sigma_r (in brackets: RMS true), per level and alpha:\n\n| level");
+    std::printf("\nRMS true / RMS predicted quantized sigma_r, without -> with the model's RMS factors (in "
+                "brackets: RMS true), per level and alpha:\n\n| level");
     const double show[] = {0.02, 0.2, 1.0, 2.5, 5.0, 10.0};
     std::vector<int> ks;
     for (double a : show) {
@@ -240,7 +241,9 @@ int main(int argc, char **argv) {
           t2 += double(x.sigma_r_q[k]) * x.sigma_r_q[k];
           p2 += pr * pr;
         }
-        std::printf(" | %.3f (%.3f)", p2 > 0 ? std::sqrt(t2 / p2) : NAN, std::sqrt(t2 / std::max<size_t>(1, ss.size())));
+        const double f = fit.model.rms_factor(l, alpha_grid()[k], false);
+        std::printf(" | %.3f -> %.3f (%.3f)", p2 > 0 ? std::sqrt(t2 / p2) : NAN, p2 > 0 ? std::sqrt(t2 / p2) / f : NAN,
+                    std::sqrt(t2 / std::max<size_t>(1, ss.size())));
       }
       std::printf(" |\n");
     }

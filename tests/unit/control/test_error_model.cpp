@@ -218,10 +218,39 @@ TEST(ErrorModel, HeuristicStandIn) {
   EXPECT_GT(h.sigma_r_quantized(7, 10, 20, 10.0), 0.0);
 }
 
+// The RMS factors make the frame-level RMS of the (scaled) predictions equal
+// the true RMS over the training samples of every level and grid alpha, and
+// they survive the file.
+TEST(ErrorModel, RmsFactorsCalibrateTheFrameError) {
+  const TrainingSet set = noisy_set(2.0, 400);
+  const FitResult r = set.fit();
+  int corrected = 0;
+  for (int l = 0; l < kNumLevels; ++l) {
+    for (int k = 0; k < kNumAlphas; ++k) {
+      const double a = alpha_grid()[k];
+      double t2 = 0, p2 = 0, q2 = 0;
+      for (const auto& s : set.samples(l)) {
+        const double p = r.model.sigma_r_quantized(l, s.sigma_l, s.sigma_lm1, a);
+        const double q = p * r.model.rms_factor(l, a, false);
+        t2 += double(s.sigma_r_q[k]) * s.sigma_r_q[k], p2 += p * p, q2 += q * q;
+      }
+      if (p2 <= 0.0) continue;
+      EXPECT_NEAR(std::sqrt(q2 / t2), 1.0, 1e-9) << "level " << l << " alpha " << a;
+      corrected += std::fabs(std::sqrt(p2 / t2) - 1.0) > 1e-3;
+    }
+  }
+  EXPECT_GT(corrected, 0);  // the noisy set needs the correction somewhere
+  const std::vector<uint8_t> bytes = r.model.serialize();
+  const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
+  for (int l = 0; l < kNumLevels; ++l)
+    EXPECT_EQ(back.rms_factor(l, 0.7, true), r.model.rms_factor(l, 0.7, true));
+  EXPECT_EQ(ErrorModel::heuristic().rms_factor(3, 1.0, false), 1.0);
+}
+
 TEST(ModelFile, RoundTrip) {
   const FitResult r = noisy_set(0.2, 200).fit();
   const std::vector<uint8_t> bytes = r.model.serialize();
-  EXPECT_EQ(bytes.size(), 22240u);
+  EXPECT_EQ(bytes.size(), 24288u);
   const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
   EXPECT_EQ(back.serialize(), bytes);
   for (int l = 0; l < kNumLevels; ++l) {
@@ -244,8 +273,8 @@ TEST(ModelFile, CorruptTruncatedAndMismatchedFilesAreRejected) {
   EXPECT_NE(error_of(b).find("bad magic"), std::string::npos);
 
   b = good;
-  b[8] = 2;  // version 2
-  EXPECT_NE(error_of(b).find("unsupported version 2"), std::string::npos);
+  b[8] = 1;  // version 1 (no RMS factors)
+  EXPECT_NE(error_of(b).find("unsupported version 1"), std::string::npos);
 
   b = good;
   b[12] = 6;  // 6 levels
