@@ -105,7 +105,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   for (size_t i = 0; i < v.count; ++i)
     freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
   d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
-  d.timing_margin = std::clamp(timing_ratio_ + 2.0 * timing_dev_, 1.0, kMaxTimingRatio);
+  d.timing_margin = std::clamp(timing_ratio_ + 3.0 * timing_dev_, 1.0, kMaxTimingRatio);
   const double next_planned_s = d.next_iteration_s * d.timing_margin;
 
   // 3. Sizes, budgets, alphas.

@@ -33,7 +33,7 @@
 //   3. probe sizes if due; byte budgets for now and after the next iteration
 //      (its expected duration = plan rays / throughput + overhead, planned
 //      with a margin for how far the previous iterations' wall times missed
-//      their prediction: duration x max(1, mean + 2 deviation) of the ratio
+//      their prediction: duration x max(1, mean + 3 deviations) of the ratio
 //      measured / predicted, exponentially averaged over iterations and
 //      frames.  Without it the controller plans to finish rendering with the
 //      link time of an alpha-10 frame to spare -- tens of microseconds on a

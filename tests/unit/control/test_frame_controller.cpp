@@ -150,7 +150,7 @@ TEST(FrameController, LatencyBudgetHoldsAt2_16_64MBps) {
 // slower): the controller plans the next iteration with the margin it learned,
 // so a slow iteration does not leave the frame without a byte budget (which
 // would send it at alpha 10), and the latency target holds.  Without the
-// margin: 10 of 40 frames above alpha 1 and 2 late at 64 MB/s.
+// margin: 10 of 40 frames above alpha 1 and 2 late at 64 MB/s (0 and 0 with it).
 TEST(FrameController, JitteryRenderTimesNeitherMissTheTargetNorCrushTheFrame) {
   for (double mb : {16.0, 64.0}) {
     FrameController ctl(model(), config());
