@@ -242,6 +242,20 @@ bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts) {
   return true;
 }
 
+// The next frame from the client's appsink as an image, with its running time
+// and when it was pulled; false once `deadline` (now_s) has passed.
+bool pull_image(GstAppSink *app, double deadline, Image &img, GstClockTime &pts, double &pulled_at) {
+  while (now_s() < deadline) {
+    GstSample *s = gst_app_sink_try_pull_sample(app, 20 * GST_MSECOND);
+    if (!s) continue;
+    pulled_at = now_s();
+    const bool ok = sample_to_image(s, img, &pts);
+    gst_sample_unref(s);
+    if (ok) return true;
+  }
+  return false;
+}
+
 // --- metrics -------------------------------------------------------------------
 
 double sigma_r(const Image &shown, const Image &ref) {
@@ -454,14 +468,8 @@ RunResult run_config(const Config &cfg, const std::string &dataset, const Scale 
 
   guint64 last_shown = G_MAXUINT64;
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
-    while (now_s() < deadline) {
-      GstSample *s = gst_app_sink_try_pull_sample(app, 20 * GST_MSECOND);
-      if (!s) continue;
-      const double t = now_s();
-      GstClockTime pts;
-      const bool ok = sample_to_image(s, img, &pts);
-      gst_sample_unref(s);
-      if (!ok) continue;
+    GstClockTime pts;
+    for (double t; pull_image(app, deadline, img, pts, t);) {
       std::lock_guard<std::mutex> g(probes.lock);
       const GstClockTime tol = static_cast<GstClockTime>(T * GST_SECOND / 8);
       auto it = nearest(probes.src, pts, tol);
@@ -709,14 +717,8 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
 
   guint64 last_shown = G_MAXUINT64;
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
-    while (now_s() < deadline) {
-      GstSample *s = gst_app_sink_try_pull_sample(app, 20 * GST_MSECOND);
-      if (!s) continue;
-      const double t = now_s();
-      GstClockTime pts;
-      const bool ok = sample_to_image(s, img, &pts);
-      gst_sample_unref(s);
-      if (!ok) continue;
+    GstClockTime pts;
+    for (double t; pull_image(app, deadline, img, pts, t);) {
       std::lock_guard<std::mutex> g(probes.lock);
       auto it = nearest(probes.frames, pts, static_cast<GstClockTime>(T * GST_SECOND / 8));
       if (it == probes.frames.end() || (last_shown != G_MAXUINT64 && it->second.request <= last_shown)) continue;
