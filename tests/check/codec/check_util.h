@@ -1,14 +1,42 @@
 // Helpers for the element tests: RGBA test buffers, PSNR, pulling a harness dry.
 #pragma once
 
+#include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
 
+#include <functional>
 #include <vector>
 
 #include "tests/unit/codec/test_images.h"
 
 namespace balance::test {
+
+// Runs a sender and a receiver pipeline (both already PLAYING) until `done()`
+// says the sender finished, at most 15 s (300 polls of 50 ms per bus): an error
+// on either bus fails the test, and so does a sender that never finishes.
+// The sender's pipeline need not post EOS (a live RTCP udpsrc keeps it
+// running); `done` reads whatever marks its end.  Errors the receiver posts
+// within 0.5 s after that fail the test too.
+inline void run_sender_and_receiver(GstElement *sender, GstElement *receiver, const std::function<bool()> &done) {
+  GstBus *sbus = gst_element_get_bus(sender), *rbus = gst_element_get_bus(receiver);
+  bool finished = false;
+  for (int i = 0; i < 300 && !finished; ++i) {
+    for (GstBus *bus : {sbus, rbus}) {
+      GstMessage *msg = gst_bus_timed_pop_filtered(bus, 50 * GST_MSECOND, GST_MESSAGE_ERROR);
+      if (msg) {
+        GError *e = nullptr;
+        gst_message_parse_error(msg, &e, nullptr);
+        fail("pipeline error: %s", e->message);
+      }
+    }
+    finished = done();
+  }
+  fail_unless(finished, "sender did not finish");
+  fail_if(gst_bus_timed_pop_filtered(rbus, 500 * GST_MSECOND, GST_MESSAGE_ERROR));  // drain
+  gst_object_unref(sbus);
+  gst_object_unref(rbus);
+}
 
 inline GstBuffer *rgba_buffer(const std::vector<uint8_t> &pixels, GstClockTime pts, GstClockTime duration) {
   GstBuffer *b = gst_buffer_new_memdup(pixels.data(), pixels.size());

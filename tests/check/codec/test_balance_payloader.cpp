@@ -525,23 +525,10 @@ GST_START_TEST(test_rtpbin_loopback_pli) {
   loop_probe(receiver, "dec", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_shown, &stats);
   fail_unless(gst_element_set_state(receiver, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
   fail_unless(gst_element_set_state(sender, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
-  GstBus *sbus = gst_element_get_bus(sender), *rbus = gst_element_get_bus(receiver);
-  for (int i = 0; i < 300; ++i) {
-    for (GstBus *bus : {sbus, rbus}) {
-      GstMessage *msg = gst_bus_timed_pop_filtered(bus, 50 * GST_MSECOND, GST_MESSAGE_ERROR);
-      if (msg) {
-        GError *e = nullptr;
-        gst_message_parse_error(msg, &e, nullptr);
-        fail("pipeline error: %s", e->message);
-      }
-    }
+  run_sender_and_receiver(sender, receiver, [&] {
     std::lock_guard<std::mutex> g(stats.lock);
-    if (stats.sender_done) break;
-  }
-  fail_unless(stats.sender_done, "sender did not finish");
-  fail_if(gst_bus_timed_pop_filtered(rbus, 500 * GST_MSECOND, GST_MESSAGE_ERROR));  // drain
-  gst_object_unref(sbus);
-  gst_object_unref(rbus);
+    return stats.sender_done;
+  });
   gst_element_set_state(sender, GST_STATE_NULL);
   gst_element_set_state(receiver, GST_STATE_NULL);
   std::lock_guard<std::mutex> g(stats.lock);
