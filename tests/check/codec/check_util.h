@@ -12,6 +12,33 @@
 
 namespace balance::test {
 
+// The element `name` of a pipeline (a reference the caller drops); fails the test if absent.
+inline GstElement *by_name(GstElement *bin, const char *name) {
+  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
+  fail_unless(e != nullptr, "no element %s", name);
+  return e;
+}
+
+// A pad probe on the static pad `pad` of the element `element` of a pipeline.
+inline void probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type,
+                  GstPadProbeCallback cb, gpointer data) {
+  GstElement *e = by_name(bin, element);
+  GstPad *p = gst_element_get_static_pad(e, pad);
+  gst_pad_add_probe(p, type, cb, data, nullptr);
+  gst_object_unref(p);
+  gst_object_unref(e);
+}
+
+// The port a udpsrc named `name` bound (port=0 picks a free one in PAUSED).
+inline int bound_port(GstElement *bin, const char *name) {
+  GstElement *e = by_name(bin, name);
+  int port = 0;
+  g_object_get(e, "port", &port, nullptr);
+  gst_object_unref(e);
+  fail_unless(port > 0);
+  return port;
+}
+
 // Runs a sender and a receiver pipeline (both already PLAYING) until `done()`
 // says the sender finished, at most 15 s (300 polls of 50 ms per bus): an error
 // on either bus fails the test, and so does a sender that never finishes.

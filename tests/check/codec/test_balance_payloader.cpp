@@ -452,30 +452,6 @@ static GstPadProbeReturn loop_shown(GstPad *, GstPadProbeInfo *, gpointer data) 
   return GST_PAD_PROBE_OK;
 }
 
-static GstElement *by_name(GstElement *bin, const char *name) {
-  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
-  fail_unless(e != nullptr, "no element %s", name);
-  return e;
-}
-
-static void loop_probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type,
-                       GstPadProbeCallback cb, LoopStats *s) {
-  GstElement *e = by_name(bin, element);
-  GstPad *p = gst_element_get_static_pad(e, pad);
-  gst_pad_add_probe(p, type, cb, s, nullptr);
-  gst_object_unref(p);
-  gst_object_unref(e);
-}
-
-static int bound_port(GstElement *bin, const char *name) {
-  GstElement *e = by_name(bin, name);
-  int port = 0;
-  g_object_get(e, "port", &port, nullptr);
-  gst_object_unref(e);
-  fail_unless(port > 0);
-  return port;
-}
-
 // As test_balance_rtp.cpp, with rtpbalancepay/depay: 2 % random loss in netsim,
 // key frames only on request.  Asserted: the requests reached the encoder (as
 // RTCP PLI through both rtpbins), key frames were sent, nearly every frame was
@@ -518,11 +494,11 @@ GST_START_TEST(test_rtpbin_loopback_pli) {
   GstElement *fb_sink = by_name(receiver, "fb_sink");
   g_object_set(fb_sink, "port", bound_port(sender, "fb_src"), nullptr);
   gst_object_unref(fb_sink);
-  loop_probe(sender, "enc", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_encoded, &stats);
-  loop_probe(sender, "enc", "src",
+  probe(sender, "enc", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_encoded, &stats);
+  probe(sender, "enc", "src",
              static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_EVENT_UPSTREAM | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
              loop_event, &stats);
-  loop_probe(receiver, "dec", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_shown, &stats);
+  probe(receiver, "dec", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_shown, &stats);
   fail_unless(gst_element_set_state(receiver, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
   fail_unless(gst_element_set_state(sender, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
   run_sender_and_receiver(sender, receiver, [&] {

@@ -18,6 +18,9 @@
 #include "codec/frame_header.h"
 #include "tests/check/codec/check_util.h"
 
+using balance::test::bound_port;
+using balance::test::by_name;
+using balance::test::probe;
 using balance::test::run_sender_and_receiver;
 
 static const int kFrames = 150, kFps = 50;
@@ -97,30 +100,6 @@ static GstPadProbeReturn force_losses(GstPad *, GstPadProbeInfo *, gpointer data
   static int frame = 0;
   if (++frame == 40 || frame == 100) g_object_set(netsim, "drop-packets", 1u, nullptr);
   return GST_PAD_PROBE_OK;
-}
-
-static GstElement *by_name(GstElement *bin, const char *name) {
-  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
-  fail_unless(e != nullptr, "no element %s", name);
-  return e;
-}
-
-static void probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type,
-                  GstPadProbeCallback cb, gpointer data) {
-  GstElement *e = by_name(bin, element);
-  GstPad *p = gst_element_get_static_pad(e, pad);
-  gst_pad_add_probe(p, type, cb, data, nullptr);
-  gst_object_unref(p);
-  gst_object_unref(e);
-}
-
-static int bound_port(GstElement *bin, const char *name) {
-  GstElement *e = by_name(bin, name);
-  int port = 0;
-  g_object_get(e, "port", &port, nullptr);
-  gst_object_unref(e);
-  fail_unless(port > 0);
-  return port;
 }
 
 GST_START_TEST(test_rtp_loss_recovery) {

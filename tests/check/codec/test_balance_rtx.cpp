@@ -19,7 +19,11 @@
 #include <atomic>
 #include <cstdio>
 
+#include "tests/check/codec/check_util.h"
 #include "tools/rtp-client/receiver_pipeline.h"
+
+using balance::test::bound_port;
+using balance::test::probe;
 
 static const int kFrames = 150, kFps = 50;
 static const guint kLatencyMs = 250;
@@ -65,26 +69,6 @@ static GstPadProbeReturn lossy_link(GstPad *, GstPadProbeInfo *info, gpointer da
     return GST_PAD_PROBE_DROP;
   }
   return GST_PAD_PROBE_OK;
-}
-
-static void probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type,
-                  GstPadProbeCallback cb, gpointer data) {
-  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), element);
-  fail_unless(e != nullptr, "no element %s", element);
-  GstPad *p = gst_element_get_static_pad(e, pad);
-  gst_pad_add_probe(p, type, cb, data, nullptr);
-  gst_object_unref(p);
-  gst_object_unref(e);
-}
-
-static int bound_port(GstElement *bin, const char *name) {
-  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
-  fail_unless(e != nullptr);
-  int port = 0;
-  g_object_get(e, "port", &port, nullptr);
-  gst_object_unref(e);
-  fail_unless(port > 0);
-  return port;
 }
 
 static void fail_on_error(GstElement *pipeline, GstClockTime wait) {
