@@ -142,16 +142,24 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
     // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
     // of the mean prediction (error_model.h, RMS factors).
+    // The factors depend on level and alpha only: once per decision, not per block.
+    double f_now[kNumLevels], f_stay[kNumLevels], f_adv[kNumLevels];
+    for (int l = 0; l < kNumLevels; ++l) {
+      f_now[l] = model_.rms_factor(l, d.alpha, false);
+      f_stay[l] = model_.rms_factor(l, d.alpha_next, false);
+      f_adv[l] = model_.rms_factor(l, d.alpha_next, true);
+    }
+    auto level_of = [&](size_t i) { return std::min<int>(v.levels[i], kMaxLevel); };
     d.error_now = rms(v.count, [&](size_t i) {
       const double p = model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
                                                 finite_or_zero(v.sigma_lm1[i]), d.alpha);
-      return p * model_.rms_factor(v.levels[i], d.alpha, false);
+      return p * f_now[level_of(i)];
     });
     d.error_next = rms(v.count, [&](size_t i) {
       const float sl = finite_or_zero(v.sigma_l[i]), slm1 = finite_or_zero(v.sigma_lm1[i]);
       const double p = advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
                                    : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
-      return p * model_.rms_factor(v.levels[i], d.alpha_next, advanced[i] != 0);
+      return p * (advanced[i] ? f_adv : f_stay)[level_of(i)];
     });
     InterruptInputs ii;
     ii.error_now = d.error_now;
