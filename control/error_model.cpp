@@ -14,24 +14,38 @@ int clamp_level(int level) { return level < 0 ? 0 : (level > kMaxLevel ? kMaxLev
 
 double non_negative(double v) { return std::isfinite(v) && v > 0.0 ? v : 0.0; }
 
-double eval_at(const LevelModel& m, const CubicFit& f, double x, double y) {
-  return non_negative(f.eval(m.x, m.y, x, y));
+double dot(const CubicFit& f, const double* terms) {
+  double s = 0.0;
+  for (int i = 0; i < kCubicTerms; ++i) s += f.coef[i] * terms[i];
+  return non_negative(s);
 }
 
-double eval_alpha(const LevelModel& m, const std::array<CubicFit, kNumAlphas>& fits, double x,
-                  double y, double alpha) {
-  const AlphaBracket b = alpha_bracket(alpha);
-  const double lo = eval_at(m, fits[b.k], x, y);
+// A fit family over the alpha grid at alpha, interpolated linearly.
+double at_alpha(const std::array<CubicFit, kNumAlphas>& fits, const double* terms, const AlphaBracket& b) {
+  const double lo = dot(fits[b.k], terms);
   if (b.t <= 0.0) return lo;
-  const double hi = eval_at(m, fits[b.k + 1], x, y);
-  return (1.0 - b.t) * lo + b.t * hi;
+  return (1.0 - b.t) * lo + b.t * dot(fits[b.k + 1], terms);
+}
+
+double factor_at(const std::array<double, kNumAlphas>& g, const AlphaBracket& b) {
+  return b.t <= 0.0 ? g[b.k] : (1.0 - b.t) * g[b.k] + b.t * g[b.k + 1];
+}
+
+int clamp_target(const BlockFeatures& f, int target) {
+  return target < f.level ? f.level : (target > kMaxLevel ? kMaxLevel : target);
 }
 
 constexpr char kMagic[8] = {'B', 'A', 'L', 'E', 'R', 'R', 'M', 'D'};
-constexpr size_t kFitsPerLevel = 2 + 2 * kNumAlphas;
 constexpr size_t kHeaderBytes = 8 + 4 * 4 + 8 * kNumAlphas;
-constexpr size_t kLevelBytes = 8 + 4 * 8 + kFitsPerLevel * kCubicTerms * 8 + 2 * kNumAlphas * 8;
-constexpr size_t kFileBytes = kHeaderBytes + kNumLevels * kLevelBytes + 8;
+// Per target level: the unquantized fit, 16 quantized fits, 16 RMS factors.
+constexpr size_t kTargetBytes = (1 + kNumAlphas) * kCubicTerms * 8 + kNumAlphas * 8;
+constexpr size_t level_bytes(int l) { return 8 + 4 * 8 + (kNumLevels - l) * kTargetBytes; }
+constexpr size_t file_size() {
+  size_t n = kHeaderBytes + 8;
+  for (int l = 0; l < kNumLevels; ++l) n += level_bytes(l);
+  return n;
+}
+constexpr size_t kFileBytes = file_size();
 
 uint64_t fnv1a(const uint8_t* p, size_t n) {
   uint64_t h = 1469598103934665603ull;
@@ -102,32 +116,73 @@ void read_fit(Reader& r, CubicFit& f) {
 
 }  // namespace
 
+BlockFeatures ErrorModel::features(int level, double sl, double slm1) const {
+  BlockFeatures f;
+  f.level = clamp_level(level);
+  const LevelModel& m = levels_[f.level];
+  // Above the training box: back onto it along the ray through the origin
+  // (header comment); infinities and NaN are left to AxisRange's clamping.
+  double s = 1.0;
+  if (std::isfinite(sl) && m.x.hi > 0.0 && sl > m.x.hi) s = std::max(s, sl / m.x.hi);
+  if (std::isfinite(slm1) && m.y.hi > 0.0 && slm1 > m.y.hi) s = std::max(s, slm1 / m.y.hi);
+  s = std::min(s, kMaxScale);
+  f.scale = s;
+  cubic_terms(m.x.normalize(sl / s), m.y.normalize(slm1 / s), f.terms);
+  return f;
+}
+
+// Each of the three: the minimum over the fits of levels f.level..target, so
+// the prediction never rises with the target level.
+double ErrorModel::predict(const BlockFeatures& f, int target) const {
+  const LevelModel& m = levels_[f.level];
+  double best = dot(m.ahead[f.level], f.terms);
+  for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
+    best = std::min(best, dot(m.ahead[j], f.terms));
+  return f.scale * best;
+}
+
+double ErrorModel::predict_quantized(const BlockFeatures& f, int target, double alpha) const {
+  const LevelModel& m = levels_[f.level];
+  const AlphaBracket b = alpha_bracket(clamp_alpha(alpha) / f.scale);
+  double best = at_alpha(m.q_ahead[f.level], f.terms, b);
+  for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
+    best = std::min(best, at_alpha(m.q_ahead[j], f.terms, b));
+  return f.scale * best;
+}
+
+double ErrorModel::frame_term(const BlockFeatures& f, int target, double alpha) const {
+  const LevelModel& m = levels_[f.level];
+  const AlphaBracket b = alpha_bracket(clamp_alpha(alpha) / f.scale);
+  double best = factor_at(m.rms[f.level], b) * at_alpha(m.q_ahead[f.level], f.terms, b);
+  for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
+    best = std::min(best, factor_at(m.rms[j], b) * at_alpha(m.q_ahead[j], f.terms, b));
+  return f.scale * best;
+}
+
 double ErrorModel::sigma_r(int level, double sl, double slm1) const {
-  const LevelModel& m = levels_[clamp_level(level)];
-  return eval_at(m, m.current, sl, slm1);
+  const BlockFeatures f = features(level, sl, slm1);
+  return predict(f, f.level);
 }
 
 double ErrorModel::sigma_r_next(int level, double sl, double slm1) const {
-  const LevelModel& m = levels_[clamp_level(level)];
-  return eval_at(m, m.next, sl, slm1);
+  const BlockFeatures f = features(level, sl, slm1);
+  return predict(f, f.level + 1);
 }
 
 double ErrorModel::sigma_r_quantized(int level, double sl, double slm1, double alpha) const {
-  const LevelModel& m = levels_[clamp_level(level)];
-  return eval_alpha(m, m.q_current, sl, slm1, alpha);
+  const BlockFeatures f = features(level, sl, slm1);
+  return predict_quantized(f, f.level, alpha);
 }
 
 double ErrorModel::sigma_r_next_quantized(int level, double sl, double slm1, double alpha) const {
-  const LevelModel& m = levels_[clamp_level(level)];
-  return eval_alpha(m, m.q_next, sl, slm1, alpha);
+  const BlockFeatures f = features(level, sl, slm1);
+  return predict_quantized(f, f.level + 1, alpha);
 }
 
-double ErrorModel::rms_factor(int level, double alpha, bool next) const {
-  const LevelModel& m = levels_[clamp_level(level)];
-  const auto& g = next ? m.q_next_rms : m.q_current_rms;
-  const AlphaBracket b = alpha_bracket(alpha);
-  if (b.t <= 0.0) return g[b.k];
-  return (1.0 - b.t) * g[b.k] + b.t * g[b.k + 1];
+double ErrorModel::rms_factor(int level, int target, double alpha) const {
+  const int l = clamp_level(level);
+  const int t = target < l ? l : (target > kMaxLevel ? kMaxLevel : target);
+  return factor_at(levels_[l].rms[t], alpha_bracket(alpha));
 }
 
 ErrorModel ErrorModel::heuristic() {
@@ -145,20 +200,20 @@ ErrorModel ErrorModel::heuristic() {
     LevelModel& m = model.levels_[l];
     m.x = {0.0, 255.0};
     m.y = {0.0, 255.0};
-    const double cur = l == kMaxLevel ? 0.0 : 1.0;
-    const double nxt = l >= kMaxLevel - 1 ? 0.0 : 0.5;
-    m.current = linear(cur);
-    m.next = linear(nxt);
-    for (int k = 0; k < kNumAlphas; ++k) {
-      // A uniform quantizer's error is alpha / sqrt(12) per coefficient it
-      // does not zero; assume a quarter of the 64 survive.
-      const double q = 0.25 * grid[k] / std::sqrt(12.0);
-      m.q_current[k] = linear(cur, q);
-      m.q_next[k] = linear(nxt, q);
+    for (int t = l; t < kNumLevels; ++t) {
+      const double a = t == kMaxLevel ? 0.0 : std::pow(0.5, t - l);
+      m.ahead[t] = linear(a);
+      for (int k = 0; k < kNumAlphas; ++k) {
+        // A uniform quantizer's error is alpha / sqrt(12) per coefficient it
+        // does not zero; assume a quarter of the 64 survive.
+        m.q_ahead[t][k] = linear(a, 0.25 * grid[k] / std::sqrt(12.0));
+      }
     }
   }
   return model;
 }
+
+size_t ErrorModel::file_bytes() { return kFileBytes; }
 
 std::vector<uint8_t> ErrorModel::serialize() const {
   Writer w;
@@ -168,18 +223,18 @@ std::vector<uint8_t> ErrorModel::serialize() const {
   w.u32(kNumAlphas);
   w.u32(kCubicTerms);
   for (double a : alpha_grid()) w.f64(a);
-  for (const LevelModel& m : levels_) {
+  for (int l = 0; l < kNumLevels; ++l) {
+    const LevelModel& m = levels_[l];
     w.u64(m.samples);
     w.f64(m.x.lo);
     w.f64(m.x.hi);
     w.f64(m.y.lo);
     w.f64(m.y.hi);
-    write_fit(w, m.current);
-    write_fit(w, m.next);
-    for (const auto& f : m.q_current) write_fit(w, f);
-    for (const auto& f : m.q_next) write_fit(w, f);
-    for (double g : m.q_current_rms) w.f64(g);
-    for (double g : m.q_next_rms) w.f64(g);
+    for (int t = l; t < kNumLevels; ++t) {
+      write_fit(w, m.ahead[t]);
+      for (const auto& f : m.q_ahead[t]) write_fit(w, f);
+      for (double g : m.rms[t]) w.f64(g);
+    }
   }
   w.u64(fnv1a(w.out.data(), w.out.size()));
   return std::move(w.out);
@@ -193,8 +248,9 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
   const uint32_t version = r.u32();
   if (version != kFileVersion) {
     std::ostringstream s;
-    s << "error model file: unsupported version " << version << " (this build reads "
-      << kFileVersion << ")";
+    s << "error model file: unsupported version " << version << " (this build reads " << kFileVersion
+      << (version < kFileVersion ? "; older models look one level ahead only: retrain with tools/train-model)"
+                                 : ")");
     throw ModelFileError(s.str());
   }
   const uint32_t levels = r.u32(), alphas = r.u32(), terms = r.u32();
@@ -227,18 +283,16 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
     m.y.lo = r.f64("ranges");
     m.y.hi = r.f64("ranges");
     if (m.x.lo > m.x.hi || m.y.lo > m.y.hi)
-      throw ModelFileError("error model file: inverted training range at level " +
-                           std::to_string(l));
-    read_fit(r, m.current);
-    read_fit(r, m.next);
-    for (auto& f : m.q_current) read_fit(r, f);
-    for (auto& f : m.q_next) read_fit(r, f);
-    for (auto* factors : {&m.q_current_rms, &m.q_next_rms})
-      for (double& g : *factors) {
+      throw ModelFileError("error model file: inverted training range at level " + std::to_string(l));
+    for (int t = l; t < kNumLevels; ++t) {
+      read_fit(r, m.ahead[t]);
+      for (auto& f : m.q_ahead[t]) read_fit(r, f);
+      for (double& g : m.rms[t]) {
         g = r.f64("RMS factors");
         if (!(g >= ErrorModel::kMinRmsFactor && g <= ErrorModel::kMaxRmsFactor))
           throw ModelFileError("error model file: RMS factor out of range at level " + std::to_string(l));
       }
+    }
   }
   return model;
 }

@@ -1,53 +1,68 @@
-// The per-block error model: predicted deviation sigma_r of a block's
+// The per-block error model: the predicted deviation sigma_r of a block's
 // frequencies from the unquantized level-7 reference, from the two measured
 // deviations sigma_l (level l vs l-1) and sigma_{l-1} (l-1 vs l-2).
 //
-// For each level l = 0..7 the model holds, all as cubics of cubic_ridge.h
-// over the same normalized inputs:
-//   current        sigma_r   of the block as it is (unquantized)
-//   next           sigma_r-> of the block after advancing to l+1 (unquantized)
-//   q_current[k]   sigma_r   when quantized with alpha_k (alpha_grid.h)
-//   q_next[k]      sigma_r-> when quantized with alpha_k
-// The paper fits current/next for sampling control and 16 quantized fits for
-// interrupt control; the quantized next-level fits are what interrupt control
-// needs to predict the frame after the next iteration at its larger alpha->.
-// At level 7 "next" is the block itself (there is no level 8).
+// Level-ahead fits.  For a block measured at level l the model predicts its
+// sigma_r not only as it is and after one more level (the paper's sigma_r and
+// sigma_r->, sec. 4) but at every level m = l..7 it could be refined to, each
+// unquantized and quantized at the 16 alphas of alpha_grid.h.  All are cubics
+// (cubic_ridge.h) of the same normalized inputs, fitted on the same training
+// blocks, so for a block they cost one set of monomials and 10 multiply-adds
+// per fit.  Interrupt control needs the far levels: at large frame sizes the
+// image-space levels 1..5 improve a block little (mean sigma_r 0.120, 0.115,
+// 0.106, 0.097, 0.095 at 1024x600) and the ray-step levels 6 and 7 a lot
+// (0.040, 0), so a rule that looks one level ahead sees a plateau and stops
+// long before the frame is good (docs/control.md, section 6).
 //
-// Robustness contract: every prediction is finite and >= 0 for every input.
-// Inputs are clamped per level and per variable to the range seen in
-// training (NaN counts as the low end), the level to 0..7, alpha to
-// [0.02, 10]; the polynomial value is clamped to >= 0.  Between alpha grid
-// points the prediction is interpolated linearly in alpha (paper, sec. 4).
+// Guarantees (tests/unit/control/test_error_model.cpp):
+//  * Monotone in the level.  At a fixed alpha the prediction for level m is the
+//    minimum of the fits for levels l..m, so it never rises with m: refining a
+//    block never predicts a larger error.  (Independently fitted cubics can
+//    cross near the edges of the training data; the true mean falls at every
+//    level, docs/error-model-fit.md.)  The same holds for the RMS-scaled frame
+//    terms (the minimum is taken after scaling).
+//  * Finite and >= 0 for every input.  The level is clamped to 0..7 and the
+//    target to level..7, alpha to [0.02, 10]; a NaN input counts as the low end
+//    of its training range (no measured change: the prediction of an empty
+//    block), +-infinity as the ends of the range.  Each fit's value is clamped to >= 0.
+//  * Outside the training box.  Below it inputs are clamped to its low end.
+//    Above it (a block with more contrast than any training block), the inputs
+//    are scaled back onto the box along the ray through the origin, x' = x / s,
+//    y' = y / s with s = max(x / x_hi, y / y_hi), and the prediction scaled up:
+//      sigma_r(x, y) = s sigma_r(x', y'),
+//      sigma_r(x, y; alpha) = s sigma_r(x', y'; alpha / s).
+//    Both are exact for a block whose frequencies are s times those of a
+//    training block (every sigma is a norm of frequency differences, and
+//    alpha round(sF / alpha) - sF = s ((alpha/s) round(F / (alpha/s)) - F)),
+//    which is what a brighter transfer function or a higher-contrast volume
+//    produces.  s is capped at 1e6 so predictions stay finite.
 //
 // RMS factors.  A fit of the conditional mean E[sigma | inputs] loses the
-// spread the inputs cannot explain, so the root mean square of the
-// predictions over a frame underestimates the frame's true RMS error (by
-// 2-27 % on the shipped model's training data, most at small alpha and at the
-// poorly predicted levels 0 and 5: train-model's last table).  The controller
-// compares frames at different levels and alphas by that RMS (E_now, E_next),
-// so it must be unbiased across them: E[sigma^2 | inputs] =
-// E[sigma | inputs]^2 + Var(sigma | inputs), and with the spread taken as
-// proportional to the prediction (the fit plots' residuals grow with sigma;
-// a block predicted exactly 0, e.g. empty space, stays 0) that is
-// f^2 pred^2 with, per level and grid alpha, over the fit's training samples,
-//   f(l, alpha_k) = sqrt(mean(sigma_true^2) / mean(sigma_pred^2))
-// (1 where the predictions are all 0), clamped to [1/4, 4]; the controller
-// uses E = sqrt(mean_b (f(l_b, alpha) pred_b)^2).  Between grid alphas f is
-// interpolated like the fits.
+// spread the inputs cannot explain, so the root mean square of the predictions
+// over a frame underestimates the frame's true RMS error (by 2-27 %, most at
+// small alpha and at the poorly predicted levels 0 and 5).  The controller
+// compares frames at different levels and alphas by that RMS, so it must be
+// unbiased across them: with the spread taken as proportional to the
+// prediction, E[sigma^2 | inputs] = f^2 pred^2 with, per level, target level
+// and grid alpha, over the fit's training samples,
+//   f(l, m, alpha_k) = sqrt(mean(sigma_true^2) / mean(sigma_pred^2))
+// (1 where the predictions are all 0), clamped to [1/4, 4]; the controller uses
+// E = sqrt(mean_b frame_term_b^2), frame_term = f pred.  Between grid alphas f
+// is interpolated like the fits.
 //
-// The model file (save/load) is binary, little endian, format version 2:
+// The model file (save/load) is binary, little endian, format version 3:
 //   char[8]  magic "BALERRMD"
-//   u32      version (2), levels (8), alphas (16), terms (10)
+//   u32      version (3), levels (8), alphas (16), terms (10)
 //   f64[16]  the alpha grid (must equal alpha_grid())
-//   per level: u64 training samples; f64 x_lo, x_hi, y_lo, y_hi;
-//              f64[10] x 34: current, next, q_current[0..15], q_next[0..15];
-//              f64[16] q_current RMS factors, f64[16] q_next RMS factors
+//   per level l: u64 training samples; f64 x_lo, x_hi, y_lo, y_hi;
+//                per target level m = l..7: f64[10] unquantized fit,
+//                f64[10] x 16 quantized fits, f64[16] RMS factors
 //   u64      FNV-1a 64 hash of every byte before it
-// (Version 1 had no RMS factors; it is rejected: retrain with tools/train-model.)
-// Loading rejects, with a ModelFileError naming the problem, a wrong magic,
-// another version, other counts, a size that is not exactly right (truncated
-// or trailing data), a hash mismatch, another alpha grid, non-finite numbers
-// and inverted ranges.
+// (Versions 1 and 2 looked one level ahead only; they are rejected: retrain
+// with tools/train-model.)  Loading rejects, with a ModelFileError naming the
+// problem, a wrong magic, another version, other counts, a size that is not
+// exactly right (truncated or trailing data), a hash mismatch, another alpha
+// grid, non-finite numbers, inverted ranges and RMS factors out of range.
 #pragma once
 
 #include <array>
@@ -70,32 +85,53 @@ class ModelFileError : public std::runtime_error {
 struct LevelModel {
   AxisRange x, y;        // training ranges of sigma_l and sigma_{l-1}
   uint64_t samples = 0;  // training samples the fits came from
-  CubicFit current, next;
-  std::array<CubicFit, kNumAlphas> q_current, q_next;
-  std::array<double, kNumAlphas> q_current_rms{}, q_next_rms{};  // RMS factors, above (1: none)
-  LevelModel() { q_current_rms.fill(1.0), q_next_rms.fill(1.0); }
+  // Indexed by the target level m; entries m < the model's level are unused.
+  std::array<CubicFit, kNumLevels> ahead;                            // sigma_r at m
+  std::array<std::array<CubicFit, kNumAlphas>, kNumLevels> q_ahead;  // quantized at alpha_k
+  std::array<std::array<double, kNumAlphas>, kNumLevels> rms;        // RMS factors (1: none)
+  LevelModel() {
+    for (auto& r : rms) r.fill(1.0);
+  }
+};
+
+// One block's inputs, prepared once for all its predictions.
+struct BlockFeatures {
+  int level = 0;
+  double scale = 1.0;  // s > 1 above the training box (header comment)
+  double terms[kCubicTerms] = {};
 };
 
 class ErrorModel {
  public:
-  static constexpr uint32_t kFileVersion = 2;
+  static constexpr uint32_t kFileVersion = 3;
   static constexpr double kMinRmsFactor = 0.25, kMaxRmsFactor = 4.0;
+  static constexpr double kMaxScale = 1e6;
 
   // A model that predicts 0 everywhere.
   ErrorModel() = default;
 
   // An untrained stand-in for use before a trained model exists: sigma_r =
-  // sigma_l (geometric decay with ratio 1/2 per level), sigma_r-> =
-  // sigma_r / 2 (0 at level 7), quantization adds 0.25 alpha / sqrt(12) (a
-  // uniform quantizer's error on a quarter of the 64 frequencies).
+  // sigma_l, halving with every further level (0 at level 7), quantization
+  // adds 0.25 alpha / sqrt(12) (a uniform quantizer's error on a quarter of
+  // the 64 frequencies).
   static ErrorModel heuristic();
 
+  BlockFeatures features(int level, double sigma_l, double sigma_lm1) const;
+  // sigma_r after refining the block to `target` (clamped to level..7).
+  double predict(const BlockFeatures& f, int target) const;
+  // The same quantized with alpha.
+  double predict_quantized(const BlockFeatures& f, int target, double alpha) const;
+  // The block's term of the frame error E: the quantized prediction scaled by
+  // the RMS factor of its fit.
+  double frame_term(const BlockFeatures& f, int target, double alpha) const;
+
+  // The paper's four predictions (current and next level) for one block.
   double sigma_r(int level, double sigma_l, double sigma_lm1) const;
   double sigma_r_next(int level, double sigma_l, double sigma_lm1) const;
   double sigma_r_quantized(int level, double sigma_l, double sigma_lm1, double alpha) const;
   double sigma_r_next_quantized(int level, double sigma_l, double sigma_lm1, double alpha) const;
-  // The RMS factor f(level, alpha) of the quantized current / next fit.
-  double rms_factor(int level, double alpha, bool next) const;
+  // The RMS factor f(level, target, alpha).
+  double rms_factor(int level, int target, double alpha) const;
 
   LevelModel& level(int l) { return levels_.at(l); }
   const LevelModel& level(int l) const { return levels_.at(l); }
@@ -104,6 +140,7 @@ class ErrorModel {
   static ErrorModel deserialize(const uint8_t* data, size_t size);
   void save(const std::string& path) const;         // throws ModelFileError on I/O errors
   static ErrorModel load(const std::string& path);  // throws ModelFileError
+  static size_t file_bytes();
 
  private:
   std::array<LevelModel, kNumLevels> levels_{};

@@ -36,8 +36,6 @@ double rms(size_t n, F&& sigma) {
   return std::sqrt(s / n);
 }
 
-float finite_or_zero(float v) { return std::isfinite(v) ? v : 0.0f; }
-
 // Iteration timing: the ratio measured / predicted wall time is clamped (one
 // stall must not freeze the controller for many frames) and averaged with
 // this gain (about the last 5 iterations).
@@ -132,7 +130,10 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   d.budget_now = bb.now;
   d.budget_next = bb.next;
 
-  // 4. Predicted errors and the decision.
+  // 4. Predicted errors and the decision.  One set of model inputs per block.
+  features_.resize(v.count);
+  for (size_t i = 0; i < v.count; ++i)
+    features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
   std::vector<uint8_t> advanced(v.count, 0);
   for (uint32_t b : plan.blocks) advanced[b] = 1;
   auto decide = [&] {
@@ -142,24 +143,9 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
     // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
     // of the mean prediction (error_model.h, RMS factors).
-    // The factors depend on level and alpha only: once per decision, not per block.
-    double f_now[kNumLevels], f_stay[kNumLevels], f_adv[kNumLevels];
-    for (int l = 0; l < kNumLevels; ++l) {
-      f_now[l] = model_.rms_factor(l, d.alpha, false);
-      f_stay[l] = model_.rms_factor(l, d.alpha_next, false);
-      f_adv[l] = model_.rms_factor(l, d.alpha_next, true);
-    }
-    auto level_of = [&](size_t i) { return std::min<int>(v.levels[i], kMaxLevel); };
-    d.error_now = rms(v.count, [&](size_t i) {
-      const double p = model_.sigma_r_quantized(v.levels[i], finite_or_zero(v.sigma_l[i]),
-                                                finite_or_zero(v.sigma_lm1[i]), d.alpha);
-      return p * f_now[level_of(i)];
-    });
+    d.error_now = rms(v.count, [&](size_t i) { return model_.frame_term(features_[i], v.levels[i], d.alpha); });
     d.error_next = rms(v.count, [&](size_t i) {
-      const float sl = finite_or_zero(v.sigma_l[i]), slm1 = finite_or_zero(v.sigma_lm1[i]);
-      const double p = advanced[i] ? model_.sigma_r_next_quantized(v.levels[i], sl, slm1, d.alpha_next)
-                                   : model_.sigma_r_quantized(v.levels[i], sl, slm1, d.alpha_next);
-      return p * (advanced[i] ? f_adv : f_stay)[level_of(i)];
+      return model_.frame_term(features_[i], v.levels[i] + (advanced[i] ? 1 : 0), d.alpha_next);
     });
     InterruptInputs ii;
     ii.error_now = d.error_now;
@@ -174,6 +160,31 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     ii.next_fits = sizes_.valid() ? sizes_.predict(alpha_cap, fn) <= bb.next : bb.next > 0.0;
     ii.iteration_limit = iteration_ + 1 >= cfg_.max_iterations;
     d.reason = interrupt_decision(cfg_.interrupt, ii);
+    if (d.reason == StopReason::ErrorCrossing && cfg_.outlook) {
+      OutlookInput oi;
+      oi.blocks = v;
+      oi.features = features_.data();
+      oi.model = &model_;
+      oi.criterion = cfg_.sampling;
+      oi.first_rays = plan.rays;
+      oi.rays_per_iteration = budget;
+      oi.rays_per_s = throughput_.rays_per_second();
+      oi.overhead_per_iteration_s = overhead_s_;
+      oi.timing_margin = d.timing_margin;
+      oi.time_left_s = time_left;
+      oi.encode_s = cfg_.encode_time_s;
+      oi.link = in.link;
+      oi.safety = cfg_.bandwidth_safety;
+      oi.sizes = &sizes_;
+      oi.fixed_alpha = cfg_.fixed_alpha;
+      const Outlook o = refinement_outlook(oi);
+      if (o.best >= 0) {
+        d.error_far = o.best_error();
+        d.far_s = o.points[static_cast<size_t>(o.best)].seconds;
+        ii.error_far = d.error_far;
+        d.reason = interrupt_decision(cfg_.interrupt, ii);
+      }
+    }
     d.done = d.reason != StopReason::Continue;
   };
   decide();

@@ -40,7 +40,10 @@
 //      fast link -- and one late iteration leaves no budget at all, so the
 //      frame goes out at alpha 10);
 //      alpha, alpha-> from the size model, or the fixed alpha;
-//   4. E_now, E_next (interrupt_control.h) and the decision.  A stop for
+//   4. E_now, E_next (interrupt_control.h) and the decision; where the
+//      one-step rule would stop on an error crossing, the refinement
+//      outlook (refinement_outlook.h) says whether any later state the time
+//      left can reach is predicted to be better.  A stop for
 //      lack of time rests on the size at alpha 10: unless the last probe
 //      pair reached alpha 10, the controller probes once more (near alpha
 //      10) and decides again.
@@ -60,6 +63,7 @@
 #include "control/compression_control.h"
 #include "control/error_model.h"
 #include "control/interrupt_control.h"
+#include "control/refinement_outlook.h"
 #include "control/sampling_control.h"
 
 namespace balance {
@@ -74,6 +78,9 @@ struct ControllerConfig {
   double fixed_alpha = 0.0;  // > 0: the fixed-quality baseline (alpha = fixed_alpha)
   int probe_interval = 3;    // iterations between size probes
   int max_iterations = 512;  // hard cap per frame
+  // Consult the refinement outlook where the one-step rule would stop
+  // (interrupt_control.h); false: the paper's rule alone.
+  bool outlook = true;
   double start_throughput_rays_per_s = 2e6;
 };
 
@@ -97,6 +104,8 @@ struct Decision {
   std::vector<uint32_t> blocks;                // to advance in the next iteration (empty when done)
   uint64_t ray_budget = 0;                     // rays for the next iteration (0 when done)
   double error_now = 0.0, error_next = 0.0;    // E_now, E_next
+  double error_far = NAN;                      // E_far when the outlook was asked (else NaN)
+  double far_s = 0.0;                          // and how much more time its best state takes
   double budget_now = 0.0, budget_next = 0.0;  // bytes
   double predicted_bytes = 0.0;                // at alpha, now, by the size model
   double measured_bytes = 0.0;                 // when done: the probed size at alpha
@@ -141,6 +150,7 @@ class FrameController {
 
   ErrorModel model_;
   ControllerConfig cfg_, next_cfg_;
+  std::vector<BlockFeatures> features_;  // of the current iteration's blocks
   ThroughputEstimator throughput_;
   SizeModel sizes_;
   double alpha_ = 1.0;

@@ -60,8 +60,11 @@ StopReason interrupt_decision(InterruptRule rule, const InterruptInputs& in) {
   // Non-finite errors cannot justify more work.
   if (!std::isfinite(in.error_now) || !std::isfinite(in.error_next))
     return StopReason::ErrorCrossing;
-  return interrupt_bias(rule) * in.error_next < in.error_now ? StopReason::Continue
-                                                             : StopReason::ErrorCrossing;
+  const double beta = interrupt_bias(rule);
+  if (beta * in.error_next < in.error_now) return StopReason::Continue;
+  if (std::isfinite(in.error_far) && beta * in.error_far < (1.0 - kOutlookMinGain) * in.error_now)
+    return StopReason::Continue;
+  return StopReason::ErrorCrossing;
 }
 
 }  // namespace balance

@@ -27,6 +27,16 @@
 // prose around Fig. 1 states the two variants the other way round once, and
 // its Alg. 1 line 10 swaps sigma_r and sigma_r->; we follow the measurements.
 //
+// The outlook (refinement_outlook.h).  The one-step comparison is a hill
+// climb that stops at the first plateau of the error curve.  Where it would
+// stop, the controller asks the outlook for E_far, the lowest error predicted
+// for any later state the time left can reach, and the rule continues while
+//   beta E_next < E_now   or   beta E_far < (1 - kOutlookMinGain) E_now,
+// so a frame stops on an error crossing only where more refinement cannot pay
+// off: no reachable state beats sending now by more than 1 %, e.g. when the
+// frame is at its quantization floor.  Without an outlook (E_far NaN: not
+// asked, or no size fit yet) the rule is the paper's.
+//
 // Hard stops, for every rule, checked first:
 //   SourceFinal   the renderer says this iteration is the last,
 //   AllMaxLevel   no block can advance,
@@ -35,6 +45,8 @@
 //   IterationLimit a safety cap on iterations per frame (no stall on a clock
 //                 that does not advance).
 #pragma once
+
+#include <cmath>
 
 namespace balance {
 
@@ -55,9 +67,13 @@ const char* interrupt_rule_name(InterruptRule rule);
 // The bias factor beta of a rule (1 for Standard and HalfTime).
 double interrupt_bias(InterruptRule rule);
 
+// The least gain over sending now for which the outlook keeps refining.
+constexpr double kOutlookMinGain = 0.01;
+
 struct InterruptInputs {
   double error_now = 0.0;   // E_now
   double error_next = 0.0;  // E_next
+  double error_far = NAN;   // E_far, the outlook's best (NaN: none)
   double elapsed_s = 0.0;   // t since the frame request
   double target_s = 0.15;   // t-bar
   bool source_final = false;

@@ -11,6 +11,7 @@ control_sources = files(
   'frame_controller.cpp',
   'frame_request.cpp',
   'interrupt_control.cpp',
+  'refinement_outlook.cpp',
   'sampling_control.cpp',
   'sigma_tracker.cpp',
   'training_set.cpp',

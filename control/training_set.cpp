@@ -15,32 +15,30 @@ namespace {
 
 bool valid_sigma(float v) { return std::isfinite(v) && v >= 0.0f; }
 
-// Targets of a sample in fit order: current, next, q_current[16], q_next[16].
-constexpr int kTargets = 2 + 2 * kNumAlphas;
+// Targets of a sample at level l in fit order: per target level m = l..7 the
+// unquantized sigma_r, then the 16 quantized ones.
+constexpr int kTargetsPerLevel = 1 + kNumAlphas;
+int targets_at(int l) { return (kNumLevels - l) * kTargetsPerLevel; }
+int target_level(int l, int t) { return l + t / kTargetsPerLevel; }
+int target_alpha(int t) { return t % kTargetsPerLevel - 1; }  // -1: unquantized
 
 float target(const BlockSample& s, int t) {
-  if (t == 0) return s.sigma_r;
-  if (t == 1) return s.sigma_r_next;
-  if (t < 2 + kNumAlphas) return s.sigma_r_q[t - 2];
-  return s.sigma_r_next_q[t - 2 - kNumAlphas];
+  const int m = target_level(s.level, t), k = target_alpha(t);
+  return k < 0 ? s.sigma_r_at[m] : s.sigma_r_q_at[m][k];
 }
 
-CubicFit& fit_of(LevelModel& m, int t) {
-  if (t == 0) return m.current;
-  if (t == 1) return m.next;
-  if (t < 2 + kNumAlphas) return m.q_current[t - 2];
-  return m.q_next[t - 2 - kNumAlphas];
+CubicFit& fit_of(LevelModel& m, int l, int t) {
+  const int lv = target_level(l, t), k = target_alpha(t);
+  return k < 0 ? m.ahead[lv] : m.q_ahead[lv][k];
 }
 
-TargetStats& stats_of(LevelFitStats& s, int t) {
-  if (t == 0) return s.current;
-  if (t == 1) return s.next;
-  if (t < 2 + kNumAlphas) return s.q_current[t - 2];
-  return s.q_next[t - 2 - kNumAlphas];
+// The model's prediction for target t of a training sample (monotone chain included).
+double predicted(const ErrorModel& model, const BlockFeatures& f, int t) {
+  const int m = target_level(f.level, t), k = target_alpha(t);
+  return k < 0 ? model.predict(f, m) : model.predict_quantized(f, m, alpha_grid()[k]);
 }
 
-TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const LevelModel& m,
-                         const CubicFit& f) {
+TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const std::vector<double>& pred) {
   TargetStats st;
   const size_t n = samples.size();
   double mean = 0.0;
@@ -49,12 +47,9 @@ TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const L
   std::vector<double> abs_res(n);
   double ss_res = 0.0, ss_tot = 0.0, sum_abs = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    const BlockSample& s = samples[i];
-    double p = f.eval(m.x, m.y, s.sigma_l, s.sigma_lm1);
-    if (!(p > 0.0)) p = 0.0;  // as ErrorModel predicts
-    const double r = target(s, t) - p;
+    const double r = target(samples[i], t) - pred[i];
     ss_res += r * r;
-    const double d = target(s, t) - mean;
+    const double d = target(samples[i], t) - mean;
     ss_tot += d * d;
     abs_res[i] = std::fabs(r);
     sum_abs += abs_res[i];
@@ -74,27 +69,27 @@ TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const L
 
 }  // namespace
 
-std::array<BlockSample, kNumLevels> block_samples(
-    const std::array<const float*, kNumLevels>& freqs) {
+std::array<BlockSample, kNumLevels> block_samples(const std::array<const float*, kNumLevels>& freqs) {
   for (const float* f : freqs)
     if (!f) throw std::invalid_argument("block_samples: null frequency array");
   const float zero[kBlockPixels] = {};
   const auto& grid = alpha_grid();
+  // The targets of level m are the same for every sample of the block.
+  std::array<float, kNumLevels> at{};
+  std::array<std::array<float, kNumAlphas>, kNumLevels> q_at{};
+  for (int m = 0; m < kNumLevels; ++m) {
+    at[m] = static_cast<float>(block_deviation(freqs[m], freqs[kMaxLevel]));
+    for (int k = 0; k < kNumAlphas; ++k)
+      q_at[m][k] = static_cast<float>(quantized_block_deviation(freqs[m], freqs[kMaxLevel], grid[k]));
+  }
   std::array<BlockSample, kNumLevels> out{};
   for (int l = 0; l < kNumLevels; ++l) {
     BlockSample& s = out[l];
-    const int n = std::min(l + 1, kMaxLevel);
     s.level = l;
     s.sigma_l = static_cast<float>(block_deviation(freqs[l], l > 0 ? freqs[l - 1] : zero));
     s.sigma_lm1 = l == 0 ? 0.0f : out[l - 1].sigma_l;
-    s.sigma_r = static_cast<float>(block_deviation(freqs[l], freqs[kMaxLevel]));
-    s.sigma_r_next = static_cast<float>(block_deviation(freqs[n], freqs[kMaxLevel]));
-    for (int k = 0; k < kNumAlphas; ++k) {
-      s.sigma_r_q[k] =
-          static_cast<float>(quantized_block_deviation(freqs[l], freqs[kMaxLevel], grid[k]));
-      s.sigma_r_next_q[k] =
-          static_cast<float>(quantized_block_deviation(freqs[n], freqs[kMaxLevel], grid[k]));
-    }
+    s.sigma_r_at = at;
+    s.sigma_r_q_at = q_at;
   }
   return out;
 }
@@ -105,10 +100,11 @@ TrainingSet::TrainingSet(size_t max_per_level, uint64_t seed)
 void TrainingSet::add(const BlockSample& s) {
   if (s.level < 0 || s.level > kMaxLevel)
     throw std::invalid_argument("TrainingSet: level " + std::to_string(s.level) + " outside 0..7");
-  bool ok = valid_sigma(s.sigma_l) && valid_sigma(s.sigma_lm1) && valid_sigma(s.sigma_r) &&
-            valid_sigma(s.sigma_r_next);
-  for (int k = 0; k < kNumAlphas; ++k)
-    ok = ok && valid_sigma(s.sigma_r_q[k]) && valid_sigma(s.sigma_r_next_q[k]);
+  bool ok = valid_sigma(s.sigma_l) && valid_sigma(s.sigma_lm1);
+  for (int m = s.level; m < kNumLevels; ++m) {
+    ok = ok && valid_sigma(s.sigma_r_at[m]);
+    for (int k = 0; k < kNumAlphas; ++k) ok = ok && valid_sigma(s.sigma_r_q_at[m][k]);
+  }
   if (!ok) throw std::invalid_argument("TrainingSet: sigma values must be finite and >= 0");
 
   auto& v = samples_[s.level];
@@ -144,42 +140,55 @@ FitResult TrainingSet::fit(const FitOptions& options) const {
       m.y.hi = std::max<double>(m.y.hi, s.sigma_lm1);
     }
     // One Gram matrix per level, one right-hand side per target.
+    const int nt = targets_at(l);
     Gram gram = Gram::Zero();
-    Eigen::Matrix<double, kCubicTerms, kTargets> rhs =
-        Eigen::Matrix<double, kCubicTerms, kTargets>::Zero();
+    Eigen::Matrix<double, kCubicTerms, Eigen::Dynamic> rhs =
+        Eigen::Matrix<double, kCubicTerms, Eigen::Dynamic>::Zero(kCubicTerms, nt);
     for (const auto& s : samples) {
       double t[kCubicTerms];
       cubic_terms(m.x.normalize(s.sigma_l), m.y.normalize(s.sigma_lm1), t);
       Eigen::Map<const GramRhs> row(t);
       gram.noalias() += row * row.transpose();
-      for (int k = 0; k < kTargets; ++k) rhs.col(k) += row * static_cast<double>(target(s, k));
+      for (int k = 0; k < nt; ++k) rhs.col(k) += row * static_cast<double>(target(s, k));
     }
     LevelFitStats& st = result.stats[l];
     st.samples = samples.size();
-    for (int k = 0; k < kTargets; ++k) {
+    for (int k = 0; k < nt; ++k) {
       const RidgeSolution sol = ridge_solve(gram, rhs.col(k), options.lambda_rel);
-      fit_of(m, k).coef = sol.coef;
+      fit_of(m, l, k).coef = sol.coef;
       st.condition = std::max(st.condition, sol.condition);
       st.lambda = std::max(st.lambda, sol.lambda);
-      stats_of(st, k) = target_stats(samples, k, m, fit_of(m, k));
     }
-    // RMS factors of the quantized fits (error_model.h).
-    for (int k = 0; k < kNumAlphas; ++k) {
-      const double a = alpha_grid()[k];
-      double t_cur = 0, p_cur = 0, t_nxt = 0, p_nxt = 0;
-      for (const auto& s : samples) {
-        const double pc = result.model.sigma_r_quantized(l, s.sigma_l, s.sigma_lm1, a);
-        const double pn = result.model.sigma_r_next_quantized(l, s.sigma_l, s.sigma_lm1, a);
-        t_cur += static_cast<double>(s.sigma_r_q[k]) * s.sigma_r_q[k], p_cur += pc * pc;
-        t_nxt += static_cast<double>(s.sigma_r_next_q[k]) * s.sigma_r_next_q[k], p_nxt += pn * pn;
+    std::vector<BlockFeatures> features(samples.size());
+    for (size_t i = 0; i < samples.size(); ++i)
+      features[i] = result.model.features(l, samples[i].sigma_l, samples[i].sigma_lm1);
+    // RMS factors of the quantized fits (error_model.h), from each fit's own
+    // predictions (the monotone chain takes its minimum after scaling).
+    std::vector<double> pred(samples.size());
+    for (int t = l; t < kNumLevels; ++t)
+      for (int k = 0; k < kNumAlphas; ++k) {
+        double t2 = 0, p2 = 0;
+        for (size_t i = 0; i < samples.size(); ++i) {
+          double p = 0.0;
+          for (int c = 0; c < kCubicTerms; ++c) p += m.q_ahead[t][k].coef[c] * features[i].terms[c];
+          p = p > 0.0 ? p : 0.0;
+          const double y = samples[i].sigma_r_q_at[t][k];
+          t2 += y * y, p2 += p * p;
+        }
+        m.rms[t][k] = p2 > 0.0 ? std::clamp(std::sqrt(t2 / p2), ErrorModel::kMinRmsFactor, ErrorModel::kMaxRmsFactor)
+                               : 1.0;
       }
-      auto factor = [](double t2, double p2) {
-        if (!(p2 > 0.0)) return 1.0;
-        return std::clamp(std::sqrt(t2 / p2), ErrorModel::kMinRmsFactor, ErrorModel::kMaxRmsFactor);
-      };
-      m.q_current_rms[k] = factor(t_cur, p_cur);
-      m.q_next_rms[k] = factor(t_nxt, p_nxt);
+    // Fit statistics of the final predictions.
+    for (int k = 0; k < nt; ++k) {
+      for (size_t i = 0; i < samples.size(); ++i) pred[i] = predicted(result.model, features[i], k);
+      const int tl = target_level(l, k), ka = target_alpha(k);
+      (ka < 0 ? st.ahead[tl] : st.q_ahead[tl][ka]) = target_stats(samples, k, pred);
     }
+    const int nl = std::min(l + 1, kMaxLevel);
+    st.current = st.ahead[l];
+    st.next = st.ahead[nl];
+    st.q_current = st.q_ahead[l];
+    st.q_next = st.q_ahead[nl];
   }
   return result;
 }

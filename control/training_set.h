@@ -4,15 +4,16 @@
 // for every block and every level l = 0..7 it passed through, adds one
 // BlockSample (block_deviation.h defines each sigma).  fit() then solves,
 // per level, one ridge regression (cubic_ridge.h) per target, all sharing
-// the level's pseudo-Vandermonde matrix: sigma_r, sigma_r->, and sigma_r and
-// sigma_r-> quantized at each of the 16 alphas of alpha_grid.h.
+// the level's pseudo-Vandermonde matrix: for every level m = l..7 the block
+// will reach, sigma_r at m unquantized and quantized at each of the 16 alphas
+// of alpha_grid.h (error_model.h, level-ahead fits).
 //
 // Conventions the trainer follows: at l = 0 sigma_l is the deviation of
 // level 0 from an all-zero block and sigma_{l-1} = 0; at l = 1 sigma_{l-1}
-// is level 0's sigma_l.  At l = 7 sigma_r = 0 and the "next" targets repeat
-// the level-7 ones (there is no level 8).
+// is level 0's sigma_l.  sigma_r at level 7 is 0 (quantized: the pure
+// quantization error).  Targets for m < l are not used.
 //
-// Memory: a sample is 148 bytes.  With max_per_level > 0 the set keeps a
+// Memory: a sample is 552 bytes.  With max_per_level > 0 the set keeps a
 // uniform random subset of that many samples per level (reservoir sampling,
 // Vitter's algorithm R, with a fixed seed so fits are reproducible).
 #pragma once
@@ -30,10 +31,13 @@ namespace balance {
 struct BlockSample {
   int level = 0;
   float sigma_l = 0, sigma_lm1 = 0;
-  float sigma_r = 0;                               // vs the unquantized level-7 reference
-  float sigma_r_next = 0;                          // of the same block at level + 1
-  std::array<float, kNumAlphas> sigma_r_q{};       // quantized at alpha_k, this level
-  std::array<float, kNumAlphas> sigma_r_next_q{};  // quantized at alpha_k, level + 1
+  // sigma_r of the block once at level m (vs the unquantized level-7 reference),
+  // unquantized and quantized at alpha_k; m >= level.
+  std::array<float, kNumLevels> sigma_r_at{};
+  std::array<std::array<float, kNumAlphas>, kNumLevels> sigma_r_q_at{};
+
+  float sigma_r() const { return sigma_r_at[level]; }
+  float sigma_r_next() const { return sigma_r_at[level < kMaxLevel ? level + 1 : kMaxLevel]; }
 };
 
 // The 8 samples of one block from its weighted frequencies at every level
@@ -58,6 +62,10 @@ struct LevelFitStats {
   size_t samples = 0;
   double condition = 1.0;  // of G + lambda P (cubic_ridge.h)
   double lambda = 0.0;
+  // Per target level m (entries below the level unused), unquantized and
+  // quantized; `current` and `next` are m = level and level + 1.
+  std::array<TargetStats, kNumLevels> ahead;
+  std::array<std::array<TargetStats, kNumAlphas>, kNumLevels> q_ahead;
   TargetStats current, next;
   std::array<TargetStats, kNumAlphas> q_current, q_next;
 };

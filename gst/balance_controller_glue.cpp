@@ -198,8 +198,14 @@ struct ControllerGlue::Impl {
         "request-time", G_TYPE_DOUBLE, request_time, nullptr);
   }
 
-  // One controller decision (post-iterations): what Fig. 1 of the paper plots.
-  void post_iteration(const GstVolrayMeta *meta, const Decision &d) {
+  // Where an iteration's time went on this side (seconds), for post-iterations.
+  struct IterationCost {
+    double handoff = 0, sigma = 0, probe = 0, decide = 0, plan = 0;
+  };
+
+  // One controller decision (post-iterations): what Fig. 1 of the paper plots,
+  // and the iteration's cost by part (docs/iteration-cost.md).
+  void post_iteration(const GstVolrayMeta *meta, const Decision &d, const IterationCost &c) {
     GstStructure *s = gst_structure_new(
         "balanceenc-iteration", "request-id", G_TYPE_UINT64, meta->request_id, "iteration", G_TYPE_UINT,
         meta->iteration, "decision", G_TYPE_STRING, stop_reason_name(d.reason), "done", G_TYPE_BOOLEAN, d.done,
@@ -209,7 +215,13 @@ struct ControllerGlue::Impl {
         d.predicted_bytes, "planned-blocks", G_TYPE_UINT, static_cast<guint>(d.blocks.size()), "ray-budget",
         G_TYPE_UINT64, static_cast<guint64>(d.ray_budget), "next-iteration-time", G_TYPE_DOUBLE,
         d.next_iteration_s, "timing-margin", G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE,
-        ns_to_s(meta->render_time), nullptr);
+        ns_to_s(meta->render_time), "error-far", G_TYPE_DOUBLE, d.error_far, "far-time", G_TYPE_DOUBLE, d.far_s,
+        nullptr);
+    gst_structure_set(s, "time-resolve", G_TYPE_DOUBLE, ns_to_s(meta->resolve_time), "time-output", G_TYPE_DOUBLE,
+                      ns_to_s(meta->output_time), "time-plan-wait", G_TYPE_DOUBLE, ns_to_s(meta->plan_wait_time),
+                      "time-handoff", G_TYPE_DOUBLE, c.handoff, "time-sigma", G_TYPE_DOUBLE, c.sigma, "time-probe",
+                      G_TYPE_DOUBLE, c.probe, "time-decide", G_TYPE_DOUBLE, c.decide, "time-plan", G_TYPE_DOUBLE, c.plan,
+                      nullptr);
     gst_element_post_message(owner, gst_message_new_element(GST_OBJECT(owner), s));
   }
 
@@ -441,12 +453,17 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     analysed = true;
   };
   const bool key = in.key;
+  double now = monotonic_s();
+  Impl::IterationCost cost;
+  if (meta && meta->pushed_at) cost.handoff = std::max(0.0, now - static_cast<double>(meta->pushed_at) / 1e9);
   SizeProbe probe = [&](double alpha) {
+    const double t0 = monotonic_s();
     analyse();
-    return static_cast<double>(enc.compressed_size(static_cast<float>(alpha), key));
+    const double bytes = static_cast<double>(enc.compressed_size(static_cast<float>(alpha), key));
+    cost.probe += monotonic_s() - t0;
+    return bytes;
   };
 
-  double now = monotonic_s();
   Decision d;
   bool repeat = false;
   if (meta == nullptr && m.settings.quality > 0) {
@@ -487,27 +504,29 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     if (!steered || !m.in_frame || m.request != meta->request_id || meta->iteration == 0 ||
         m.applied.size() != n)
       m.begin_steered(meta, n, now);
+    const double t_sigma = monotonic_s();
     m.update_sigmas(meta, in, enc);
     IterationInput it;
     it.now_s = now = monotonic_s();
+    cost.sigma = now - t_sigma;
     it.blocks = m.tracker.view();
     it.rays = meta->rays;
     it.render_s = ns_to_s(meta->render_time);
     it.source_final = meta->final || !steered;
     it.link = m.link(now);
     d = m.ctl->iterate(it, probe);
+    cost.decide = std::max(0.0, monotonic_s() - now - cost.probe);
     GST_LOG_OBJECT(m.owner,
                    "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT
                    " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms",
                    meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
                    d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
                    d.next_iteration_s * 1e3);
-    if (m.settings.post_iterations) m.post_iteration(meta, d);
-    if (!d.done) {
-      m.send_plan(sinkpad, meta, d);
-      return {};
-    }
-    if (!meta->final && steered) m.send_plan(sinkpad, meta, d);
+    const double t_plan = monotonic_s();
+    if (!d.done || (!meta->final && steered)) m.send_plan(sinkpad, meta, d);
+    cost.plan = monotonic_s() - t_plan;
+    if (m.settings.post_iterations) m.post_iteration(meta, d, cost);
+    if (!d.done) return {};
     m.in_frame = false;
   }
 

@@ -28,6 +28,8 @@ static gboolean volray_meta_init(GstMeta *meta, gpointer, GstBuffer *) {
   m->levels = nullptr;
   m->rays = m->samples = m->total_rays = m->total_samples = 0;
   m->render_time = m->total_render_time = 0;
+  m->resolve_time = m->output_time = m->plan_wait_time = 0;
+  m->pushed_at = 0;
   return TRUE;
 }
 

@@ -32,6 +32,15 @@ typedef struct _GstVolrayMeta {
   GstClockTime render_time;
   guint64 total_rays, total_samples;
   GstClockTime total_render_time;
+
+  // Where the rest of the iteration's time went on the source's side (for the
+  // per-iteration cost table, docs/iteration-cost.md): resolving and reading
+  // back the image, building this buffer (copy, meta), and how long the
+  // source waited for the plan of the previous iteration after pushing it.
+  GstClockTime resolve_time, output_time, plan_wait_time;
+  // g_get_monotonic_time() in ns when the buffer was pushed (0: unknown), so
+  // a downstream element can measure the hand-off.
+  guint64 pushed_at;
 } GstVolrayMeta;
 
 GType gst_volray_meta_api_get_type(void);

@@ -1,5 +1,5 @@
 train_model_exe = executable('train-model', 'train_model.cpp',
-  dependencies : [render_dep, codec_dep, control_dep, png_write_dep])
+  dependencies : [render_dep, codec_dep, control_dep])
 
 # Smoke test: a tiny training run must produce a model file balanceenc can load.
 if get_option('tests').allowed()

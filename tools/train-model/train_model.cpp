@@ -1,25 +1,33 @@
 // train-model: trains the error model of the controller (paper, sec. 4).
 //
-// Renders representative frames fully to level 7 along a camera path, one
-// resolved image per level, computes every block's table-weighted luma
-// frequencies at every level (codec/level_deviation.h), turns them into the
-// per-level training samples of control/training_set.h (sigma_l, sigma_{l-1}
-// -> sigma_r, sigma_r->, and both quantized at the 16 alphas), fits the ridge
-// regressions, writes the model file, prints the fit quality per level (R^2,
-// residual spread) and draws scatter plots like the paper's Fig. 4.
+// Renders representative frames fully to level 7 -- every combination of
+// frame size, volume (built-in datasets and real volume files) and transfer
+// function, along a short camera orbit -- one resolved image per level,
+// computes every block's table-weighted luma frequencies at every level
+// (codec/level_deviation.h), turns them into the per-level training samples
+// of control/training_set.h (sigma_l, sigma_{l-1} -> sigma_r at every level
+// the block can reach, unquantized and at the 16 alphas), fits the ridge
+// regressions, writes the model file, reads it back, and reports the fit per
+// level and per frame size on poses held out of the fit.
+//
+// Balance: every frame contributes at most --blocks-per-frame blocks (evenly
+// spaced), so that a 1920x1080 frame (32400 blocks) does not outweigh a
+// 256x150 one (600) a fiftyfold; the last pose of every source is held out
+// for the per-size report.
 //
 // The encoder must compute sigma the same way: luma (Y) weighted frequencies,
 // 64 per block, 0 beyond the level's count (SigmaTracker).
 //
-//   train-model [--out model.bin] [--plot fig4.png] [--datasets a,b,c]
-//               [--volume FILE]... [--size 256x160] [--volume-size 64]
-//               [--poses 8] [--device -1] [--lambda 1e-6]   (defaults: 320x192, volume 96)
+//   train-model [--out model.bin] [--report-json fit.json] [--plot fig.png]
+//               [--sizes 256x150,512x300,...] [--datasets a,b,c] [--volume FILE]...
+//               [--tfs auto,bone,...] [--volume-size 96] [--poses 4]
+//               [--blocks-per-frame 1200] [--device -1] [--lambda 1e-6]
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <sstream>
+#include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,90 +42,162 @@
 #include "render/io/volume.h"
 #include "render/renderer.h"
 #include "tools/common/cli.h"
-#include "tools/common/png_write.h"
+#include "tools/common/json_out.h"
 
 using namespace balance;
 
 namespace {
 
-// Adds the samples of every block of `images` (one per level 0..7).
-void collect(const std::vector<std::vector<uint8_t>> &images, int w, int h, TrainingSet &set) {
+struct Options {
+  std::string out = "model.bin", report_json, plot;
+  std::vector<std::string> sizes{"256x150", "512x300", "1024x600", "1920x1080"};
+  std::vector<std::string> datasets{"marschner-lobb", "supernova", "rayleigh-taylor"};
+  std::vector<std::string> volumes, tfs{"auto"};
+  int volume_size = 96, poses = 4, blocks_per_frame = 1200, device = -1;
+  double lambda_rel = FitOptions{}.lambda_rel;
+};
+
+struct Size {
+  std::string name;
+  int w = 0, h = 0;
+};
+
+// Per frame size: the samples held out of the fit.
+struct SizeReport {
+  Size size;
+  TrainingSet held_out{0};
+};
+
+// Adds the samples of every `stride`-th block of `images` (one per level 0..7).
+void collect(const std::vector<std::vector<uint8_t>> &images, int w, int h, size_t limit, TrainingSet &set) {
   const int bx = (w + 7) / 8, by = (h + 7) / 8;
+  const size_t blocks = static_cast<size_t>(bx) * by;
+  const double stride = limit > 0 && blocks > limit ? static_cast<double>(blocks) / limit : 1.0;
   std::array<std::vector<float>, kNumLevels> freqs;
   for (auto &f : freqs) f.resize(192);
-  for (int y = 0; y < by; ++y)
-    for (int x = 0; x < bx; ++x) {
-      std::array<const float *, kNumLevels> ptr{};
-      for (int l = 0; l < kNumLevels; ++l) {
-        ImageView v{images[l].data(), static_cast<size_t>(w) * 4, w, h};
-        block_weighted_frequencies(v, x, y, l, freqs[l].data());
-        ptr[l] = freqs[l].data();  // the first 64 are luma
-      }
-      for (const BlockSample &s : block_samples(ptr)) set.add(s);
+  for (double pos = 0.0; pos < blocks; pos += stride) {
+    const size_t b = static_cast<size_t>(pos);
+    std::array<const float *, kNumLevels> ptr{};
+    for (int l = 0; l < kNumLevels; ++l) {
+      ImageView v{images[l].data(), static_cast<size_t>(w) * 4, w, h};
+      block_weighted_frequencies(v, static_cast<int>(b % bx), static_cast<int>(b / bx), l, freqs[l].data());
+      ptr[l] = freqs[l].data();  // the first 64 are luma
     }
+    for (const BlockSample &s : block_samples(ptr)) set.add(s);
+  }
 }
 
-// Fig. 4-like scatter plots: one panel per level 0..6, x = sigma_l, y = sigma_r,
-// colour = sigma_{l-1} (blue low, red high), black curves = the fit at the 25th,
-// 50th and 75th percentile of sigma_{l-1}.  Axes start at 0 and end at the
-// 99th percentile of each variable.
-void plot(const TrainingSet &set, const ErrorModel &model, const std::string &path) {
-  const int pw = 260, ph = 220, pad = 10, panels = 7;
-  const int W = panels * (pw + pad) + pad, H = ph + 2 * pad;
-  std::vector<uint8_t> img(static_cast<size_t>(W) * H * 3, 255);
-  auto put = [&](int x, int y, uint8_t r, uint8_t g, uint8_t b) {
-    if (x < 0 || y < 0 || x >= W || y >= H) return;
-    uint8_t *p = &img[(static_cast<size_t>(y) * W + x) * 3];
-    p[0] = r;
-    p[1] = g;
-    p[2] = b;
-  };
+// The alpha grid index nearest to `a` (log scale).
+int grid_index(double a) {
+  int best = 0;
+  for (int k = 0; k < kNumAlphas; ++k)
+    if (std::abs(std::log(alpha_grid()[k] / a)) < std::abs(std::log(alpha_grid()[best] / a))) best = k;
+  return best;
+}
+
+double r2(double ss_res, double ss_tot) { return ss_tot > 0.0 ? 1.0 - ss_res / ss_tot : 1.0; }
+
+// Fit quality of one level on a sample set: R^2 of sigma_r (unquantized, at
+// the block's level), R^2 of sigma_r at alpha 1, and the calibration of the
+// frame error: RMS true / RMS of frame_term() (1 = unbiased) at alpha 0.02 and 1.
+struct LevelQuality {
+  size_t n = 0;
+  double r2_now = 1, r2_q1 = 1, cal_fine = 1, cal_q1 = 1, mean_true = 0, mean_pred = 0;
+  double r2_far = 1;        // sigma_r at level 7 (quantized at 0.02) predicted from this level
+  double outside = 0;       // share of inputs above the training box
+};
+
+LevelQuality level_quality(const ErrorModel &model, const std::vector<BlockSample> &ss, int l) {
+  LevelQuality q;
+  q.n = ss.size();
+  if (ss.empty()) return q;
+  const int k1 = grid_index(1.0), k0 = 0;
+  double mt = 0, mq = 0;
+  for (const auto &s : ss) mt += s.sigma_r_at[l], mq += s.sigma_r_q_at[l][k1];
+  mt /= ss.size(), mq /= ss.size();
+  double res = 0, tot = 0, res1 = 0, tot1 = 0, t0 = 0, p0 = 0, t1 = 0, p1 = 0, mp = 0, mf = 0;
+  double res_far = 0, tot_far = 0;
+  for (const auto &s : ss) mf += s.sigma_r_q_at[kMaxLevel][k0];
+  mf /= ss.size();
+  size_t out = 0;
+  for (const auto &s : ss) {
+    const BlockFeatures f = model.features(l, s.sigma_l, s.sigma_lm1);
+    out += f.scale > 1.0;
+    const double p = model.predict(f, l), pq = model.predict_quantized(f, l, alpha_grid()[k1]);
+    const double pf = model.predict_quantized(f, kMaxLevel, alpha_grid()[k0]);
+    mp += p;
+    res += (s.sigma_r_at[l] - p) * (s.sigma_r_at[l] - p), tot += (s.sigma_r_at[l] - mt) * (s.sigma_r_at[l] - mt);
+    res1 += (s.sigma_r_q_at[l][k1] - pq) * (s.sigma_r_q_at[l][k1] - pq);
+    tot1 += (s.sigma_r_q_at[l][k1] - mq) * (s.sigma_r_q_at[l][k1] - mq);
+    const double yf = s.sigma_r_q_at[kMaxLevel][k0];
+    res_far += (yf - pf) * (yf - pf), tot_far += (yf - mf) * (yf - mf);
+    const double f0 = model.frame_term(f, l, alpha_grid()[k0]), f1 = model.frame_term(f, l, alpha_grid()[k1]);
+    t0 += double(s.sigma_r_q_at[l][k0]) * s.sigma_r_q_at[l][k0], p0 += f0 * f0;
+    t1 += double(s.sigma_r_q_at[l][k1]) * s.sigma_r_q_at[l][k1], p1 += f1 * f1;
+  }
+  q.r2_now = r2(res, tot);
+  q.r2_q1 = r2(res1, tot1);
+  q.r2_far = r2(res_far, tot_far);
+  q.cal_fine = p0 > 0 ? std::sqrt(t0 / p0) : NAN;
+  q.cal_q1 = p1 > 0 ? std::sqrt(t1 / p1) : NAN;
+  q.mean_true = mt;
+  q.mean_pred = mp / ss.size();
+  q.outside = static_cast<double>(out) / ss.size();
+  return q;
+}
+
+// JSON for tools/plots/plot_results.py fit: per level a subsample of the
+// training points (sigma_l, sigma_{l-1}, sigma_r) and the fitted sigma_r
+// against sigma_l at the 25th, 50th and 75th percentile of sigma_{l-1}.
+void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::string &title,
+                    const std::string &path) {
   auto pct = [](std::vector<float> v, double q) {
-    if (v.empty()) return 1.0f;
+    if (v.empty()) return 0.0f;
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1)))];
   };
-  for (int l = 0; l < panels; ++l) {
-    const auto &samples = set.samples(l);
-    std::vector<float> xs, ys, cs;
-    for (const auto &s : samples) {
-      xs.push_back(s.sigma_l);
-      ys.push_back(s.sigma_r);
-      cs.push_back(s.sigma_lm1);
-    }
-    const float xmax = std::max(pct(xs, 0.99), 1e-6f), ymax = std::max(pct(ys, 0.99), 1e-6f);
-    const float cmax = std::max(pct(cs, 0.95), 1e-6f);
-    const int ox = pad + l * (pw + pad), oy = pad;
-    for (int i = 0; i < pw; ++i) put(ox + i, oy + ph - 1, 0, 0, 0), put(ox + i, oy, 200, 200, 200);
-    for (int j = 0; j < ph; ++j) put(ox, oy + j, 0, 0, 0), put(ox + pw - 1, oy + j, 200, 200, 200);
-    for (const auto &s : samples) {
-      const int px = ox + static_cast<int>(s.sigma_l / xmax * (pw - 1));
-      const int py = oy + ph - 1 - static_cast<int>(s.sigma_r / ymax * (ph - 1));
-      if (px >= ox + pw || py < oy) continue;
-      const float t = std::min(1.0f, s.sigma_lm1 / cmax);
-      put(px, py, static_cast<uint8_t>(40 + 215 * t), 60, static_cast<uint8_t>(255 - 215 * t));
-    }
+  JsonOut j;
+  j.begin_object().key("title").str(title).key("xlabel").str("sigma_l").key("ylabel").str("sigma_r");
+  j.key("levels").begin_array();
+  for (int l = 0; l < kMaxLevel; ++l) {
+    const auto &ss = set.samples(l);
+    std::vector<float> xs, ys;
+    for (const auto &s : ss) xs.push_back(s.sigma_l), ys.push_back(s.sigma_lm1);
+    const double xmax = std::max(pct(xs, 0.99), 1e-6f);
+    j.begin_object().key("level").num(l).key("points").begin_array();
+    const size_t step = std::max<size_t>(1, ss.size() / 3000);
+    for (size_t i = 0; i < ss.size(); i += step)
+      j.begin_array().num(ss[i].sigma_l).num(ss[i].sigma_lm1).num(ss[i].sigma_r()).end_array();
+    j.end_array().key("curves").begin_array();
     for (double q : {0.25, 0.5, 0.75}) {
-      const double c = pct(cs, q);
-      const uint8_t shade = static_cast<uint8_t>(q == 0.5 ? 0 : 90);
-      for (int i = 0; i < pw; ++i) {
-        const double x = xmax * i / (pw - 1);
-        const double y = model.sigma_r(l, x, c);
-        const int py = oy + ph - 1 - static_cast<int>(y / ymax * (ph - 1));
-        if (py >= oy && py < oy + ph) put(ox + i, py, shade, shade, shade), put(ox + i, py + 1, shade, shade, shade);
-      }
+      const double y = pct(ys, q);
+      char label[64];
+      std::snprintf(label, sizeof label, "fit at sigma_l-1 = %.3g (p%d)", y, static_cast<int>(q * 100));
+      j.begin_object().key("label").str(label).key("x").begin_array();
+      for (int i = 0; i <= 40; ++i) j.num(xmax * i / 40);
+      j.end_array().key("y").begin_array();
+      for (int i = 0; i <= 40; ++i) j.num(model.sigma_r(l, xmax * i / 40, y));
+      j.end_array().end_object();
     }
+    j.end_array().end_object();
   }
-  write_png(path, img.data(), W, H, 3);
+  j.end_array().end_object();
+  j.write_file(path);
+}
+
+int usage(const char *argv0) {
+  std::fprintf(stderr,
+               "usage: %s [--out F] [--report-json F.json] [--plot F.png] [--sizes WxH,...] [--size WxH]\n"
+               "          [--datasets a,b] [--volume FILE]... [--tfs auto,bone,...] [--volume-size N]\n"
+               "          [--poses N] [--blocks-per-frame N] [--device N] [--lambda X]\n",
+               argv0);
+  return 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
-  std::string out = "model.bin", plot_path, datasets = "marschner-lobb,supernova,rayleigh-taylor", size = "320x192";
-  std::vector<std::string> files;
-  int volume_size = 96, poses = 8, device = -1;
-  double lambda_rel = FitOptions{}.lambda_rel;
+  Options o;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> std::string {
       if (i + 1 >= argc) {
@@ -127,30 +207,33 @@ int main(int argc, char **argv) {
       return argv[++i];
     };
     const std::string a = argv[i];
-    if (a == "--out") out = next();
-    else if (a == "--plot") plot_path = next();
-    else if (a == "--datasets") datasets = next();
-    else if (a == "--volume") files.push_back(next());
-    else if (a == "--size") size = next();
-    else if (a == "--volume-size") volume_size = std::stoi(next());
-    else if (a == "--poses") poses = std::max(1, std::stoi(next()));
-    else if (a == "--device") device = std::stoi(next());
-    else if (a == "--lambda") lambda_rel = std::stod(next());
-    else {
-      std::fprintf(stderr, "usage: %s [--out F] [--plot F.png] [--datasets a,b] [--volume FILE]... "
-                           "[--size WxH] [--volume-size N] [--poses N] [--device N]\n", argv[0]);
-      return 2;
-    }
+    if (a == "--out") o.out = next();
+    else if (a == "--report-json") o.report_json = next();
+    else if (a == "--plot") o.plot = next();
+    else if (a == "--datasets") o.datasets = split_list(next(), ',');
+    else if (a == "--volume") o.volumes.push_back(next());
+    else if (a == "--sizes") o.sizes = split_list(next(), ',');
+    else if (a == "--size") o.sizes = {next()};
+    else if (a == "--tfs") o.tfs = split_list(next(), ',');
+    else if (a == "--volume-size") o.volume_size = std::stoi(next());
+    else if (a == "--poses") o.poses = std::max(1, std::stoi(next()));
+    else if (a == "--blocks-per-frame") o.blocks_per_frame = std::max(0, std::stoi(next()));
+    else if (a == "--device") o.device = std::stoi(next());
+    else if (a == "--lambda") o.lambda_rel = std::stod(next());
+    else return usage(argv[0]);
   }
   try {
-    const auto wh = split_list(size, 'x');
-    if (wh.size() != 2) throw std::runtime_error("--size must be WxH");
-    const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
-    EglContext egl(device);
+    std::vector<Size> sizes;
+    for (const auto &s : o.sizes) {
+      const auto wh = split_list(s, 'x');
+      if (wh.size() != 2) throw std::runtime_error("a size must be WxH, not \"" + s + "\"");
+      sizes.push_back({s, std::stoi(wh[0]), std::stoi(wh[1])});
+    }
+    EglContext egl(o.device);
     EglContext::ScopedCurrent current(egl);
     ProgressiveRenderer r;
-    r.resize(w, h);
-    TrainingSet set(200000);
+    TrainingSet set(60000);
+    std::vector<SizeReport> reports;
     // A short orbit standing for a user's interaction: around and a little up.
     std::vector<CameraKey> keys;
     for (int k = 0; k <= 4; ++k)
@@ -158,96 +241,120 @@ int main(int argc, char **argv) {
     const CameraPath path = CameraPath::from_keys(keys, "training orbit");
 
     std::vector<std::pair<std::string, Volume>> sources;
-    for (const auto &d : split_list(datasets, ',')) sources.emplace_back(d, make_dataset(d, volume_size));
-    for (const auto &f : files) sources.emplace_back(f, load_volume(f));
-    for (const auto &[name, vol] : sources) {
-      r.set_volume(vol);
-      r.set_transfer_function(tf_preset(dataset_default_tf(name)));
-      for (int p = 0; p < poses; ++p) {
-        const CameraPose pose = path.at(path.duration() * p / std::max(1, poses - 1));
-        Scene scene;
-        scene.camera.azimuth = pose.azimuth;
-        scene.camera.elevation = pose.elevation;
-        scene.camera.distance = pose.distance;
-        scene.camera.fov = pose.fov;
-        scene.window_low = vol.window_low;
-        scene.window_high = vol.window_high;
-        scene.features.shading = true;
-        std::vector<std::vector<uint8_t>> images(kNumLevels, std::vector<uint8_t>(static_cast<size_t>(w) * h * 4));
-        r.begin_frame(scene);
-        r.advance({}, 0);
-        for (int l = 0; l < kNumLevels; ++l) {
-          if (l > 0) r.advance_uniform(0);
-          r.resolve(images[l].data());
+    for (const auto &d : o.datasets) sources.emplace_back(d, make_dataset(d, o.volume_size));
+    for (const auto &f : o.volumes) sources.emplace_back(f, load_volume(f));
+    size_t frames = 0;
+    for (const Size &sz : sizes) {
+      r.resize(sz.w, sz.h);
+      reports.push_back({sz, TrainingSet(20000)});
+      for (const auto &[name, vol] : sources) {
+        r.set_volume(vol);
+        for (const auto &tf_name : o.tfs) {
+          const bool builtin = std::find(o.datasets.begin(), o.datasets.end(), name) != o.datasets.end();
+          r.set_transfer_function(tf_preset(tf_name == "auto" ? dataset_default_tf(builtin ? name : "") : tf_name));
+          for (int p = 0; p < o.poses; ++p) {
+            const CameraPose pose = path.at(path.duration() * p / std::max(1, o.poses - 1));
+            Scene scene;
+            scene.camera.azimuth = pose.azimuth;
+            scene.camera.elevation = pose.elevation;
+            scene.camera.distance = pose.distance;
+            scene.camera.fov = pose.fov;
+            scene.window_low = vol.window_low;
+            scene.window_high = vol.window_high;
+            scene.features.shading = true;
+            std::vector<std::vector<uint8_t>> images(kNumLevels,
+                                                     std::vector<uint8_t>(static_cast<size_t>(sz.w) * sz.h * 4));
+            r.begin_frame(scene);
+            r.advance({}, 0);
+            for (int l = 0; l < kNumLevels; ++l) {
+              if (l > 0) r.advance_uniform(0);
+              r.resolve(images[l].data());
+            }
+            // The last pose of each source is held out for the per-size report
+            // (with a single pose it is used for both).
+            const bool held_out = o.poses > 1 && p == o.poses - 1;
+            collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), held_out ? reports.back().held_out : set);
+            if (o.poses == 1) collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), reports.back().held_out);
+            ++frames;
+          }
         }
-        collect(images, w, h, set);
+        std::fprintf(stderr, "train-model: %s %s done\n", sz.name.c_str(), name.c_str());
       }
-      std::fprintf(stderr, "train-model: %s done\n", name.c_str());
     }
     FitOptions fo;
-    fo.lambda_rel = lambda_rel;
+    fo.lambda_rel = o.lambda_rel;
     const FitResult fit = set.fit(fo);
-    fit.model.save(out);
-    std::printf("# Error model fit (%s)\n\n%s; %zu sources x %d poses at %dx%d.\n\n", out.c_str(),
-                egl.description().c_str(), sources.size(), poses, w, h);
-    std::printf("| level | samples | R^2 sigma_r | RMSE | p90 abs | R^2 sigma_r-> | R^2 sigma_r at alpha 1.0 | condition |\n|---|---|---|---|---|---|---|---|\n");
-    int k_alpha1 = 0;
-    for (int k = 0; k < kNumAlphas; ++k)
-      if (std::abs(alpha_grid()[k] - 1.0) < std::abs(alpha_grid()[k_alpha1] - 1.0)) k_alpha1 = k;
+    fit.model.save(o.out);
+    // What balanceenc will read: the file, not the model in memory.
+    const ErrorModel loaded = ErrorModel::load(o.out);
+    for (int l = 0; l < kNumLevels; ++l)
+      for (double x : {0.0, 0.1, 1.0, 10.0})
+        if (loaded.sigma_r_quantized(l, x, 0.5 * x, 0.7) != fit.model.sigma_r_quantized(l, x, 0.5 * x, 0.7))
+          throw std::runtime_error("the model read back from " + o.out + " differs from the one fitted");
+
+    std::string sources_text, tfs_text;
+    for (const auto &s : sources) sources_text += (sources_text.empty() ? "" : ", ") + s.first;
+    for (const auto &t : o.tfs) tfs_text += (tfs_text.empty() ? "" : ", ") + t;
+    std::printf("# Error model fit (%s)\n\n%s.\n\n%zu frames: sizes", o.out.c_str(), egl.description().c_str(), frames);
+    for (const auto &s : sizes) std::printf(" %s", s.name.c_str());
+    std::printf("; sources %s; transfer functions %s; %d poses each (the last held out); at most %d blocks per "
+                "frame; %zu training samples per level (at most 60000 kept).\n\n",
+                sources_text.c_str(), tfs_text.c_str(), o.poses, o.blocks_per_frame, set.offered(0));
+
+    std::printf("## The fit (training samples)\n\n| level | samples | R^2 sigma_r | RMSE | p90 abs | R^2 sigma_r-> | "
+                "R^2 sigma_r at alpha 1.0 | condition |\n|---|---|---|---|---|---|---|---|\n");
+    const int k1 = grid_index(1.0);
     for (int l = 0; l < kNumLevels; ++l) {
       const LevelFitStats &s = fit.stats[l];
       std::printf("| %d | %zu | %.3f | %.4f | %.4f | %.3f | %.3f | %.3g |\n", l, s.samples, s.current.r2,
-                  s.current.rmse, s.current.p90_abs, s.next.r2, s.q_current[k_alpha1].r2, s.condition);
+                  s.current.rmse, s.current.p90_abs, s.next.r2, s.q_current[k1].r2, s.condition);
     }
-    // Consistency along refinement: the mean predicted and true sigma_r per level
-    // (a controller compares levels, so predictions should fall as the truth does).
-    std::printf("\n| level | mean true sigma_r | mean predicted | mean predicted sigma_r-> | mean true sigma_r-> |\n|---|---|---|---|---|\n");
+    // Consistency along refinement: the mean true and predicted sigma_r at
+    // every level a block of level l can reach.
+    std::printf("\nMean sigma_r (true / predicted) at target level m of blocks measured at level l "
+                "(the controller's outlook reads these; monotone in m by construction):\n\n| l \\ m |");
+    for (int m = 0; m < kNumLevels; ++m) std::printf(" %d |", m);
+    std::printf("\n|---|---|---|---|---|---|---|---|---|\n");
     for (int l = 0; l < kNumLevels; ++l) {
-      double t = 0, p = 0, pn = 0, tn = 0;
+      std::printf("| %d |", l);
       const auto &ss = set.samples(l);
-      for (const auto &x : ss) {
-        t += x.sigma_r;
-        p += fit.model.sigma_r(l, x.sigma_l, x.sigma_lm1);
-        pn += fit.model.sigma_r_next(l, x.sigma_l, x.sigma_lm1);
-        tn += x.sigma_r_next;
-      }
-      const double n = std::max<size_t>(1, ss.size());
-      std::printf("| %d | %.4f | %.4f | %.4f | %.4f |\n", l, t / n, p / n, pn / n, tn / n);
-    }
-    // What the controller computes: E = RMS over blocks of the per-block
-    // predictions.  A fit of the conditional mean loses the residual spread, so
-    // RMS(predicted) < RMS(true) by how much the fit cannot explain; the ratio
-    // per level and alpha shows whether E_now and E_next (different levels and
-    // alphas) are compared on one footing.
-    std::printf("\nRMS true / RMS predicted quantized sigma_r, without -> with the model's RMS factors (in "
-                "brackets: RMS true), per level and alpha:\n\n| level");
-    const double show[] = {0.02, 0.2, 1.0, 2.5, 5.0, 10.0};
-    std::vector<int> ks;
-    for (double a : show) {
-      int best = 0;
-      for (int k = 0; k < kNumAlphas; ++k)
-        if (std::abs(std::log(alpha_grid()[k] / a)) < std::abs(std::log(alpha_grid()[best] / a))) best = k;
-      ks.push_back(best);
-      std::printf(" | alpha %.3g", alpha_grid()[best]);
-    }
-    std::printf(" |\n|---|---|---|---|---|---|---|\n");
-    for (int l = 0; l < kNumLevels; ++l) {
-      std::printf("| %d", l);
-      const auto &ss = set.samples(l);
-      for (int k : ks) {
-        double t2 = 0, p2 = 0;
-        for (const auto &x : ss) {
-          const double pr = fit.model.sigma_r_quantized(l, x.sigma_l, x.sigma_lm1, alpha_grid()[k]);
-          t2 += double(x.sigma_r_q[k]) * x.sigma_r_q[k];
-          p2 += pr * pr;
+      for (int m = 0; m < kNumLevels; ++m) {
+        if (m < l) {
+          std::printf(" |");
+          continue;
         }
-        const double f = fit.model.rms_factor(l, alpha_grid()[k], false);
-        std::printf(" | %.3f -> %.3f (%.3f)", p2 > 0 ? std::sqrt(t2 / p2) : NAN, p2 > 0 ? std::sqrt(t2 / p2) / f : NAN,
-                    std::sqrt(t2 / std::max<size_t>(1, ss.size())));
+        double t = 0, p = 0;
+        for (const auto &x : ss) {
+          t += x.sigma_r_at[m];
+          p += fit.model.predict(fit.model.features(l, x.sigma_l, x.sigma_lm1), m);
+        }
+        const double n = std::max<size_t>(1, ss.size());
+        std::printf(" %.4f / %.4f |", t / n, p / n);
       }
-      std::printf(" |\n");
+      std::printf("\n");
     }
-    if (!plot_path.empty()) plot(set, fit.model, plot_path);
+
+    std::printf("\n## Per frame size (held-out poses)\n\nR^2 of sigma_r at the block's level, unquantized and at "
+                "alpha 1; R^2 of the level-7 error at alpha 0.02 predicted from level l (the outlook's farthest "
+                "prediction); calibration of the frame error, RMS true / RMS predicted frame term at alpha 0.02 "
+                "and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above the training box "
+                "(predicted by the homogeneous extension, control/error_model.h).\n\n");
+    std::printf("| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
+                "|---|---|---|---|---|---|---|---|---|---|\n");
+    for (const auto &rep : reports)
+      for (int l = 0; l < kNumLevels; ++l) {
+        const LevelQuality q = level_quality(fit.model, rep.held_out.samples(l), l);
+        std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n", rep.size.name.c_str(),
+                    l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true, q.mean_pred,
+                    100.0 * q.outside);
+      }
+    if (!o.report_json.empty()) {
+      write_fit_json(set, fit.model, "Error model fit: " + sources_text, o.report_json);
+      if (!o.plot.empty()) {
+        const std::string cmd = "/usr/bin/python3 tools/plots/plot_results.py fit '" + o.report_json + "' '" + o.plot + "'";
+        if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "train-model: plotting failed (%s)\n", cmd.c_str());
+      }
+    }
   } catch (const std::exception &e) {
     std::fprintf(stderr, "train-model: %s\n", e.what());
     return 1;

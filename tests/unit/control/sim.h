@@ -26,7 +26,22 @@ constexpr double kDecay = 0.5;  // error ratio per level
 struct Scene {
   std::vector<double> detail, dc;
   std::vector<std::array<double, kNumLevels>> noise;  // per-block, per-level factor
+  // Error of a block at level l relative to its detail; geometric by default.
+  std::array<double, kNumLevels> profile = geometric_profile();
+  static std::array<double, kNumLevels> geometric_profile() {
+    std::array<double, kNumLevels> p{};
+    for (int l = 0; l < kNumLevels; ++l) p[l] = std::pow(kDecay, l) - std::pow(kDecay, kMaxLevel);
+    return p;
+  }
 };
+
+// The shape of frames at 1024x600, taken to its extreme: the image-space
+// levels 1..5 do not improve a block at all (measured: mean sigma_r 0.120,
+// 0.115, 0.106, 0.097, 0.095 for supernova and brainsmall,
+// docs/error-model-fit.md), the ray-step levels 6 and 7 do.
+inline std::array<double, kNumLevels> plateau_profile() {
+  return {0.164, 0.120, 0.120, 0.120, 0.120, 0.120, 0.040, 0.0};
+}
 
 inline Scene random_scene(size_t blocks, unsigned seed, double lo = 2.0, double hi = 40.0) {
   Scene s;
@@ -54,7 +69,7 @@ inline Scene flat_scene(size_t blocks, double detail, double dc) {
 // Unquantized error of block b at level l against level 7.
 inline double err(const Scene& s, size_t b, int l) {
   if (l >= kMaxLevel) return 0.0;
-  return s.detail[b] * (std::pow(kDecay, l) - std::pow(kDecay, kMaxLevel)) * s.noise[b][l];
+  return s.detail[b] * s.profile[l] * s.noise[b][l];
 }
 inline double sigma_l(const Scene& s, size_t b, int l) {
   if (l <= 0) return s.dc[b] + s.detail[b];
@@ -81,20 +96,21 @@ inline void add_training(TrainingSet& set, const Scene& s) {
       x.level = l;
       x.sigma_l = static_cast<float>(sigma_l(s, b, l));
       x.sigma_lm1 = static_cast<float>(sigma_lm1(s, b, l));
-      const int n = std::min(l + 1, kMaxLevel);
-      x.sigma_r = static_cast<float>(err(s, b, l));
-      x.sigma_r_next = static_cast<float>(err(s, b, n));
-      for (int k = 0; k < kNumAlphas; ++k) {
-        x.sigma_r_q[k] = static_cast<float>(err_q(s, b, l, grid[k]));
-        x.sigma_r_next_q[k] = static_cast<float>(err_q(s, b, n, grid[k]));
+      for (int m = l; m < kNumLevels; ++m) {
+        x.sigma_r_at[m] = static_cast<float>(err(s, b, m));
+        for (int k = 0; k < kNumAlphas; ++k) x.sigma_r_q_at[m][k] = static_cast<float>(err_q(s, b, m, grid[k]));
       }
       set.add(x);
     }
 }
 
-inline ErrorModel trained_model() {
+inline ErrorModel trained_model(const std::array<double, kNumLevels>& profile = Scene::geometric_profile()) {
   TrainingSet set;
-  for (unsigned seed = 1; seed <= 3; ++seed) add_training(set, random_scene(400, seed));
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    Scene s = random_scene(400, seed);
+    s.profile = profile;
+    add_training(set, s);
+  }
   add_training(set, flat_scene(50, 0.0, 0.0));
   return set.fit().model;
 }

@@ -90,16 +90,22 @@ TEST(BlockSamples, AgreeWithTheTrackerAndTheConventions) {
     EXPECT_FLOAT_EQ(s.sigma_l, t.view().sigma_l[0]) << l;
     EXPECT_FLOAT_EQ(s.sigma_lm1, t.view().sigma_lm1[0]) << l;
     if (l < kMaxLevel) {
-      EXPECT_FLOAT_EQ(s.sigma_r_next, samples[l + 1].sigma_r) << l;
-      EXPECT_FLOAT_EQ(s.sigma_r_next_q[4], samples[l + 1].sigma_r_q[4]) << l;
+      EXPECT_FLOAT_EQ(s.sigma_r_next(), samples[l + 1].sigma_r()) << l;
+      EXPECT_FLOAT_EQ(s.sigma_r_q_at[l + 1][4], samples[l + 1].sigma_r_q_at[l + 1][4]) << l;
+    }
+    // Every level's targets are the block's own at that level: the same in
+    // every sample of the block.
+    for (int m = l; m < kNumLevels; ++m) {
+      EXPECT_FLOAT_EQ(s.sigma_r_at[m], samples[m].sigma_r()) << l << " " << m;
+      EXPECT_FLOAT_EQ(s.sigma_r_q_at[m][7], samples[0].sigma_r_q_at[m][7]) << l << " " << m;
     }
   }
-  EXPECT_EQ(samples[kMaxLevel].sigma_r, 0.0f);
-  EXPECT_EQ(samples[kMaxLevel].sigma_r_next, 0.0f);
+  EXPECT_EQ(samples[kMaxLevel].sigma_r(), 0.0f);
+  EXPECT_EQ(samples[kMaxLevel].sigma_r_next(), 0.0f);
   // At level 7 only quantization is left: from ~alpha / sqrt(12) up.
-  EXPECT_LT(samples[kMaxLevel].sigma_r_q[0], 0.01f);
-  EXPECT_GT(samples[kMaxLevel].sigma_r_q[kNumAlphas - 1], 1.0f);
-  EXPECT_GT(samples[0].sigma_r, samples[5].sigma_r);
+  EXPECT_LT(samples[kMaxLevel].sigma_r_q_at[kMaxLevel][0], 0.01f);
+  EXPECT_GT(samples[kMaxLevel].sigma_r_q_at[kMaxLevel][kNumAlphas - 1], 1.0f);
+  EXPECT_GT(samples[0].sigma_r(), samples[5].sigma_r());
   TrainingSet set;
   for (const auto& s : samples) EXPECT_NO_THROW(set.add(s));
   p[3] = nullptr;

@@ -17,16 +17,15 @@ using namespace balance;
 
 namespace {
 
+// A sample whose error halves with every further level; quantization adds alpha.
 BlockSample sample(int level, double x, double y, double target) {
   BlockSample s;
   s.level = level;
   s.sigma_l = static_cast<float>(x);
   s.sigma_lm1 = static_cast<float>(y);
-  s.sigma_r = static_cast<float>(target);
-  s.sigma_r_next = static_cast<float>(0.5 * target);
-  for (int k = 0; k < kNumAlphas; ++k) {
-    s.sigma_r_q[k] = static_cast<float>(target + alpha_grid()[k]);
-    s.sigma_r_next_q[k] = static_cast<float>(0.5 * target + alpha_grid()[k]);
+  for (int m = std::max(level, 0); m < kNumLevels; ++m) {
+    s.sigma_r_at[m] = static_cast<float>(target * std::pow(0.5, m - level));
+    for (int k = 0; k < kNumAlphas; ++k) s.sigma_r_q_at[m][k] = static_cast<float>(s.sigma_r_at[m] + alpha_grid()[k]);
   }
   return s;
 }
@@ -138,7 +137,8 @@ TEST(Ridge, CollinearAndConstantDataStayFinite) {
   const FitResult r = set.fit();
   for (int l = 0; l < kNumLevels; ++l) {
     EXPECT_TRUE(std::isfinite(r.stats[l].condition)) << l;
-    for (double c : r.model.level(l).current.coef) EXPECT_TRUE(std::isfinite(c)) << l;
+    for (int m = l; m < kNumLevels; ++m)
+      for (double c : r.model.level(l).ahead[m].coef) EXPECT_TRUE(std::isfinite(c)) << l;
   }
   EXPECT_NEAR(r.model.sigma_r(0, 0, 0), 3.0, 1e-6);
   EXPECT_NEAR(r.model.sigma_r(0, 100, -5), 3.0, 1e-6);  // clamped onto the single point
@@ -231,8 +231,9 @@ TEST(ErrorModel, RmsFactorsCalibrateTheFrameError) {
       double t2 = 0, p2 = 0, q2 = 0;
       for (const auto& s : set.samples(l)) {
         const double p = r.model.sigma_r_quantized(l, s.sigma_l, s.sigma_lm1, a);
-        const double q = p * r.model.rms_factor(l, a, false);
-        t2 += double(s.sigma_r_q[k]) * s.sigma_r_q[k], p2 += p * p, q2 += q * q;
+        const double q = p * r.model.rms_factor(l, l, a);
+        EXPECT_NEAR(q, r.model.frame_term(r.model.features(l, s.sigma_l, s.sigma_lm1), l, a), 1e-12);
+        t2 += double(s.sigma_r_q_at[l][k]) * s.sigma_r_q_at[l][k], p2 += p * p, q2 += q * q;
       }
       if (p2 <= 0.0) continue;
       EXPECT_NEAR(std::sqrt(q2 / t2), 1.0, 1e-9) << "level " << l << " alpha " << a;
@@ -243,14 +244,15 @@ TEST(ErrorModel, RmsFactorsCalibrateTheFrameError) {
   const std::vector<uint8_t> bytes = r.model.serialize();
   const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
   for (int l = 0; l < kNumLevels; ++l)
-    EXPECT_EQ(back.rms_factor(l, 0.7, true), r.model.rms_factor(l, 0.7, true));
-  EXPECT_EQ(ErrorModel::heuristic().rms_factor(3, 1.0, false), 1.0);
+    EXPECT_EQ(back.rms_factor(l, l + 1, 0.7), r.model.rms_factor(l, l + 1, 0.7));
+  EXPECT_EQ(ErrorModel::heuristic().rms_factor(3, 3, 1.0), 1.0);
 }
 
 TEST(ModelFile, RoundTrip) {
   const FitResult r = noisy_set(0.2, 200).fit();
   const std::vector<uint8_t> bytes = r.model.serialize();
-  EXPECT_EQ(bytes.size(), 24288u);
+  EXPECT_EQ(bytes.size(), 54048u);  // error_model.h's layout
+  EXPECT_EQ(bytes.size(), ErrorModel::file_bytes());
   const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
   EXPECT_EQ(back.serialize(), bytes);
   for (int l = 0; l < kNumLevels; ++l) {
@@ -273,8 +275,9 @@ TEST(ModelFile, CorruptTruncatedAndMismatchedFilesAreRejected) {
   EXPECT_NE(error_of(b).find("bad magic"), std::string::npos);
 
   b = good;
-  b[8] = 1;  // version 1 (no RMS factors)
-  EXPECT_NE(error_of(b).find("unsupported version 1"), std::string::npos);
+  b[8] = 2;  // version 2 (one level ahead)
+  EXPECT_NE(error_of(b).find("unsupported version 2"), std::string::npos);
+  EXPECT_NE(error_of(b).find("retrain"), std::string::npos);
 
   b = good;
   b[12] = 6;  // 6 levels
@@ -325,6 +328,82 @@ TEST(ModelFile, CorruptTruncatedAndMismatchedFilesAreRejected) {
     FAIL();
   } catch (const ModelFileError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+  }
+}
+
+// At a fixed alpha a prediction never rises with the target level, whatever
+// the fits do: here the targets of odd levels are made larger than those of
+// the level before for part of the input space, so independent fits cross.
+TEST(ErrorModel, PredictionsNeverRiseWithTheLevel) {
+  TrainingSet set;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 20.0);
+  for (int l = 0; l < kNumLevels; ++l)
+    for (int i = 0; i < 400; ++i) {
+      const double x = u(rng), y = u(rng);
+      BlockSample s = sample(l, x, y, known_cubic(x, y));
+      for (int m = l + 1; m < kNumLevels; m += 2)
+        if (x > 10.0) {
+          s.sigma_r_at[m] = s.sigma_r_at[m - 1] * 1.5f;
+          for (int k = 0; k < kNumAlphas; ++k) s.sigma_r_q_at[m][k] = s.sigma_r_q_at[m - 1][k] * 1.5f;
+        }
+      set.add(s);
+    }
+  const FitResult r = set.fit();
+  int crossings = 0;  // where the raw fits rise: the guarantee is doing work
+  for (int l = 0; l < kNumLevels; ++l)
+    for (double x = 0.0; x <= 40.0; x += 1.3)
+      for (double y = 0.0; y <= 25.0; y += 2.1) {
+        const BlockFeatures f = r.model.features(l, x, y);
+        for (double a : {0.02, 0.3, 1.0, 4.0, 10.0})
+          for (int m = l + 1; m < kNumLevels; ++m) {
+            ASSERT_LE(r.model.predict(f, m), r.model.predict(f, m - 1)) << l << " " << m << " " << x << " " << y;
+            ASSERT_LE(r.model.predict_quantized(f, m, a), r.model.predict_quantized(f, m - 1, a)) << l << " " << m;
+            ASSERT_LE(r.model.frame_term(f, m, a), r.model.frame_term(f, m - 1, a)) << l << " " << m;
+            double raw = 0.0, below = 0.0;
+            for (int c = 0; c < kCubicTerms; ++c)
+              raw += r.model.level(l).ahead[m].coef[c] * f.terms[c],
+                  below += r.model.level(l).ahead[m - 1].coef[c] * f.terms[c];
+            crossings += raw > below + 1e-9;
+          }
+        EXPECT_LE(r.model.sigma_r_next(l, x, y), r.model.sigma_r(l, x, y));
+        EXPECT_LE(r.model.sigma_r_next_quantized(l, x, y, 0.5), r.model.sigma_r_quantized(l, x, y, 0.5));
+      }
+  EXPECT_GT(crossings, 0);
+}
+
+// Above the training box a prediction follows the homogeneous extension
+// (error_model.h): s times the prediction at the inputs scaled back by s, at
+// alpha / s; NaN counts as the low end, +-infinity as the ends of the range.
+TEST(ErrorModel, OutsideTheTrainingBoxAndNonFiniteInputs) {
+  const FitResult r = noisy_set(0.1, 2000).fit();  // inputs in [0, 20)
+  const ErrorModel& m = r.model;
+  for (int l = 1; l < kNumLevels; ++l) {
+    const double hx = m.level(l).x.hi, hy = m.level(l).y.hi, lx = m.level(l).x.lo, ly = m.level(l).y.lo;
+    ASSERT_GT(hx, 19.0);
+    // Along the ray through the origin, 3x beyond the box.
+    const double x = 0.9 * hx, y = 0.5 * hy, px = hx, py = 0.3 * hx;
+    ASSERT_LT(py, hy);
+    EXPECT_EQ(m.features(l, 3 * px, 3 * py).scale, 3.0);
+    EXPECT_NEAR(m.sigma_r(l, 3 * px, 3 * py), 3 * m.sigma_r(l, px, py), 1e-9);
+    EXPECT_NEAR(m.sigma_r_quantized(l, 3 * px, 3 * py, 1.2), 3 * m.sigma_r_quantized(l, px, py, 0.4), 1e-9);
+    // Inside the box nothing is scaled; at its edge the two agree.
+    EXPECT_EQ(m.features(l, x, y).scale, 1.0);
+    EXPECT_NEAR(m.sigma_r(l, hx * (1 + 1e-12), y), m.sigma_r(l, hx, y), 1e-6);
+    // Far outside: large but finite (the scale is capped).
+    const double huge = m.sigma_r_quantized(l, 1e300, 1e300, 1.0);
+    EXPECT_TRUE(std::isfinite(huge));
+    EXPECT_GT(huge, m.sigma_r_quantized(l, hx, hy, 1.0));
+    // NaN: the low end of the range; infinities: the ends (no scaling).
+    const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(m.sigma_r(l, nan, y), m.sigma_r(l, lx, y));
+    EXPECT_EQ(m.sigma_r(l, x, nan), m.sigma_r(l, x, ly));
+    EXPECT_EQ(m.sigma_r_quantized(l, nan, nan, 0.5), m.sigma_r_quantized(l, lx, ly, 0.5));
+    EXPECT_EQ(m.sigma_r(l, inf, y), m.sigma_r(l, hx, y));
+    EXPECT_EQ(m.sigma_r(l, -inf, y), m.sigma_r(l, lx, y));
+    EXPECT_EQ(m.sigma_r_next_quantized(l, x, inf, 2.0), m.sigma_r_next_quantized(l, x, hy, 2.0));
+    // And the low end is not the high end: a planted NaN -> hi would fail here.
+    EXPECT_NE(m.sigma_r(l, nan, y), m.sigma_r(l, hx, y));
   }
 }
 

@@ -116,6 +116,51 @@ TEST(FrameController, RefinementStopsWhereThePredictedErrorCurvesCross) {
   EXPECT_LE(f.true_error, 1.1 * g.if_sent_error[best]);
 }
 
+// A frame whose budget is far above the render time it needs (3 s for a
+// 128 ms refinement; 300 kB/s, so the frame at level 7 fits at a moderate
+// alpha) on a scene whose error plateaus over the image-space levels, as real
+// frames at 1024x600 do.  The paper's one-step rule sees that refining the
+// plateau costs bytes (a larger alpha) and gains nothing, and stops; with the
+// outlook the frame is refined to level 7 (or stops where its predicted error
+// is at the quantization floor).  Measured: true error 0.087 against 2.78.
+TEST(FrameController, APlateauDoesNotStopAFrameWithTimeToSpare) {
+  Scene sc = random_scene(kBlocks, 42);
+  sc.profile = plateau_profile();
+  const ErrorModel m = trained_model(plateau_profile());
+  Link link;
+  link.bandwidth_Bps = 3e5;
+  FrameResult result[2];
+  for (bool outlook : {true, false}) {
+    ControllerConfig cfg = config();
+    cfg.target_latency_s = 3.0;
+    cfg.outlook = outlook;
+    FrameController ctl(m, cfg);
+    BandwidthConfig bc;
+    bc.start_bandwidth_Bps = link.bandwidth_Bps;
+    BandwidthEstimator est(bc);
+    double t = 0.0;
+    FrameResult& f = result[outlook ? 0 : 1];
+    for (int i = 0; i < 3; ++i) {
+      f = run_frame(ctl, est, sc, t, link);
+      t = f.end_s;
+    }
+    const Decision& last = f.decisions.back();
+    std::printf("outlook %s: %zu iterations, %s, E_now %.4f, true error %.4f, render %.0f ms, latency %.0f ms\n",
+                outlook ? "on" : "off", f.decisions.size(), stop_reason_name(last.reason), last.error_now, f.true_error,
+                f.render_s * 1e3, f.latency_s * 1e3);
+    EXPECT_LE(f.latency_s, cfg.target_latency_s);
+    if (outlook) {
+      // Refined to the end, or stopped where nothing reachable beats sending now.
+      EXPECT_TRUE(last.reason == StopReason::AllMaxLevel ||
+                  (last.reason == StopReason::ErrorCrossing && last.error_far >= (1 - kOutlookMinGain) * last.error_now))
+          << stop_reason_name(last.reason);
+    } else {
+      EXPECT_EQ(last.reason, StopReason::ErrorCrossing);  // the plateau stops the one-step rule
+    }
+  }
+  EXPECT_LT(result[0].true_error, 0.1 * result[1].true_error);
+}
+
 TEST(FrameController, AlphaFallsAsBandwidthRises) {
   double previous = kAlphaMax + 1.0;
   std::vector<double> alphas;
