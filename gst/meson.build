@@ -13,17 +13,14 @@ plugin_sources = files('plugin.cpp')
 plugin_args = []
 # volraysrc (render work):
 plugin_sources += files('gstvolraysrc.cpp')
-plugin_args += '-DHAVE_VOLRAYSRC'
-# balanceenc / balancedec (codec work) add their files and -DHAVE_BALANCE_CODEC here:
+# balanceenc / balancedec (codec work):
 plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
 # Their RTP payloader and depayloader (slices, gst/rtp_balance_format.h):
 plugin_sources += files('gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp')
-plugin_args += '-DHAVE_BALANCE_CODEC'
 
 # Remote sessions: volraysrc's request receiver and the client-side volraynav
 # element (the back-channel message is control/frame_request).
 plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp')
-plugin_args += '-DHAVE_VOLRAYNAV'
 
 # Evaluation (eval work): the bottleneck-link shaper.
 plugin_sources += files('gstbalanceshaper.cpp')

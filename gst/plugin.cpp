@@ -5,18 +5,12 @@
 
 static gboolean plugin_init(GstPlugin *plugin) {
   gboolean ret = FALSE;
-#ifdef HAVE_VOLRAYSRC
   ret |= GST_ELEMENT_REGISTER(volraysrc, plugin);
-#endif
-#ifdef HAVE_BALANCE_CODEC
   ret |= GST_ELEMENT_REGISTER(balanceenc, plugin);
   ret |= GST_ELEMENT_REGISTER(balancedec, plugin);
   ret |= GST_ELEMENT_REGISTER(rtpbalancepay, plugin);
   ret |= GST_ELEMENT_REGISTER(rtpbalancedepay, plugin);
-#endif
-#ifdef HAVE_VOLRAYNAV
   ret |= GST_ELEMENT_REGISTER(volraynav, plugin);
-#endif
   ret |= GST_ELEMENT_REGISTER(balanceshaper, plugin);  // evaluation link model
   return ret;
 }
