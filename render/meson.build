@@ -16,12 +16,13 @@ shader_cpp = custom_target('shader_sources',
   output : 'shader_sources.cpp',
   command : [python, '@INPUT0@', '@OUTPUT@', shader_files])
 
-# Progressive bookkeeping and reconstruction need no GL: a library of their own.
+# Progressive bookkeeping, reconstruction and the scene (volume and transfer
+# function) cache need no GL: a library of their own.
 render_core_lib = static_library('balancerendercore',
-  files('camera_navigation.cpp', 'progressive.cpp', 'reconstruction.cpp', 'scene.cpp'),
-  include_directories : top_inc, dependencies : [codec_dep, glm_dep, eigen_dep], pic : true)
+  files('camera_navigation.cpp', 'progressive.cpp', 'reconstruction.cpp', 'scene.cpp', 'scene_cache.cpp'),
+  include_directories : top_inc, dependencies : [codec_dep, volio_dep, glm_dep, eigen_dep], pic : true)
 render_core_dep = declare_dependency(link_with : render_core_lib, include_directories : top_inc,
-  dependencies : [codec_dep, glm_dep, eigen_dep])
+  dependencies : [codec_dep, volio_dep, glm_dep, eigen_dep])
 
 render_lib = static_library('balancerender',
   files('egl_context.cpp', 'gl_objects.cpp', 'raycaster.cpp', 'renderer.cpp') + [shader_cpp],

@@ -9,3 +9,10 @@ test('progressive_grid',
   executable('test_progressive', 'test_progressive.cpp',
     dependencies : [render_core_dep, gtest_dep]),
   suite : 'unit', timeout : test_timeout)
+
+# The volume and transfer function cache behind volraysrc (no GL: a recorder
+# stands in for the renderer).
+test('scene_cache',
+  executable('test_scene_cache', 'test_scene_cache.cpp',
+    dependencies : [render_core_dep, zlib_dep, gtest_dep]),
+  suite : 'unit', timeout : test_timeout)
