@@ -1,17 +1,36 @@
-// volraysrc: element glue around render/ (ProgressiveRenderer) -- properties,
-// negotiation, timestamps, navigation, and the steering protocol (gst/steering.h).
-// The rendering and the refinement schedule live in render/.
+/**
+ * SECTION:element-volraysrc
+ * @title: volraysrc
+ *
+ * Renders a scalar volume -- a file, a %d time series, or a built-in dataset --
+ * progressively with GLSL raycasting in a headless EGL context.  Every frame
+ * request (a property change, a navigation event, or a remote request arriving
+ * on request-port) starts a frame that refines block by block: steered by a
+ * downstream controller such as balanceenc (gst/steering.h) one buffer per
+ * iteration, otherwise one finished frame within frame-time.  Each buffer
+ * carries a GstVolrayMeta (gst/gstvolraymeta.h) with the level of every block.
+ * A finished frame is shown again at the frame rate until something new is
+ * asked for.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 volraysrc is-live=true dataset=supernova ! video/x-raw,width=640,height=360,framerate=30/1 ! videoconvert ! autovideosink
+ * ]| renders the built-in supernova dataset live; drag in the window to orbit it,
+ * scroll to zoom.
+ */
+// The element: properties, negotiation, navigation, remote requests and the
+// base-class methods.  The pieces it delegates to:
+//   render/scene_cache.h          the volume and transfer function cache, the Scene
+//   gst/volray_frame_scheduler.h  steering handshake, repeat and clock waits, timestamps
+//   render/renderer.h             the progressive renderer itself
 #include "gst/gstvolraysrc.h"
 
 #include <gst/video/navigation.h>
 #include <gst/video/video.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstring>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -23,6 +42,7 @@
 #include "gst/gstbalanceelements.h"
 #include "gst/gstvolraymeta.h"
 #include "gst/steering.h"
+#include "gst/volray_frame_scheduler.h"
 #include "gst/volray_request_receiver.h"
 #include "render/camera_navigation.h"
 #include "render/egl_context.h"
@@ -31,8 +51,10 @@
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
 #include "render/renderer.h"
+#include "render/scene_cache.h"
 
-GST_DEBUG_CATEGORY_STATIC(gst_volray_src_debug);
+// Not static: gst/volray_frame_scheduler.cpp logs in it too.
+GST_DEBUG_CATEGORY(gst_volray_src_debug);
 #define GST_CAT_DEFAULT gst_volray_src_debug
 
 using namespace balance;
@@ -105,34 +127,32 @@ enum { GST_VOLRAY_REQUEST_UDP, GST_VOLRAY_REQUEST_TCP };  // request-protocol
 
 namespace {
 
-// Everything a user sets; copied once per frame under the object lock.
-struct Settings {
-  std::string location;
-  std::string dataset = DEFAULT_DATASET;
-  int dataset_size = DEFAULT_DATASET_SIZE;
-  RawParams raw;
+// Everything a user sets; copied once per frame under the object lock.  What
+// describes the scene is SceneSettings' (render/scene_cache.h); the rest is the
+// element's.
+struct Settings : SceneSettings {
   std::string raw_spacing = DEFAULT_RAW_SPACING;
-  int timestep = DEFAULT_TIMESTEP;
-  double window_min = DEFAULT_WINDOW, window_max = DEFAULT_WINDOW;
-  std::string transfer_function = DEFAULT_TRANSFER_FUNCTION;
-  RenderFeatures features;
   std::string clip_box = DEFAULT_CLIP_BOX;
-  glm::vec3 clip_lo{0.0f}, clip_hi{1.0f};
-  double step = DEFAULT_STEP;
-  OrbitCamera camera;
   std::string camera_path;
   guint frame_time_ms = DEFAULT_FRAME_TIME;
   guint plan_timeout_ms = DEFAULT_PLAN_TIMEOUT;
   int egl_device = DEFAULT_EGL_DEVICE;
-  guint background = DEFAULT_BACKGROUND;
-};
 
-struct Plan {
-  guint64 request_id = 0;
-  guint iteration = 0;
-  bool done = false;
-  std::vector<int> blocks;
-  guint64 ray_budget = 0;
+  Settings() {
+    dataset = DEFAULT_DATASET;
+    dataset_size = DEFAULT_DATASET_SIZE;
+    timestep = DEFAULT_TIMESTEP;
+    window_min = window_max = DEFAULT_WINDOW;
+    transfer_function = DEFAULT_TRANSFER_FUNCTION;
+    features.shading = DEFAULT_SHADING;
+    features.jitter = DEFAULT_JITTER;
+    step = DEFAULT_STEP;
+    camera.azimuth = DEFAULT_AZIMUTH;
+    camera.elevation = DEFAULT_ELEVATION;
+    camera.distance = DEFAULT_DISTANCE;
+    camera.fov = DEFAULT_FOV;
+    background = DEFAULT_BACKGROUND;
+  }
 };
 
 bool parse_floats(const std::string &text, std::vector<float> &out, size_t count) {
@@ -154,59 +174,72 @@ bool parse_floats(const std::string &text, std::vector<float> &out, size_t count
   return true;
 }
 
+// The renderer as the scene cache's upload target (called with its context current).
+class RendererTarget : public SceneTarget {
+ public:
+  explicit RendererTarget(ProgressiveRenderer &renderer) : renderer_(renderer) {}
+  void set_volume(const Volume &volume) override { renderer_.set_volume(volume); }
+  void set_transfer_function(const TransferFunction &tf) override { renderer_.set_transfer_function(tf); }
+
+ private:
+  ProgressiveRenderer &renderer_;
+};
+
 }  // namespace
 
+// Everything that lives only while streaming: made by start(), dropped by stop().
+// The streaming thread uses it freely; other threads reach it (info, the
+// scheduler's *_locked methods) only under priv->lock.
+struct VolrayStream {
+  VolrayStream(GstVolraySrc *src, std::mutex &lock, std::vector<std::string> series)
+      : owner(src), scenes(std::move(series)), scheduler(GST_BASE_SRC(src), lock) {
+    gst_video_info_init(&info);
+  }
+  ~VolrayStream();
+  VolrayStream(const VolrayStream &) = delete;
+  VolrayStream &operator=(const VolrayStream &) = delete;
+
+  GstVolraySrc *owner;  // for log messages
+  std::unique_ptr<EglContext> egl;
+  std::unique_ptr<ProgressiveRenderer> renderer;
+  SceneCache scenes;
+  FrameScheduler scheduler;
+  std::optional<CameraPath> camera_path;
+  GstVideoInfo info;  // the negotiated caps (written under priv->lock: query() reads it)
+  bool resize_pending = true;
+  OrbitCamera frame_camera;   // camera of the frame being refined or shown
+  std::vector<guint8> image;  // the latest resolved image
+};
+
+VolrayStream::~VolrayStream() {
+  if (!egl || !renderer) return;
+  try {
+    EglContext::ScopedCurrent current(*egl);
+    renderer.reset();  // GL objects go with their context current
+  } catch (const std::exception &e) {
+    GST_WARNING_OBJECT(owner, "releasing GL objects: %s", e.what());
+  }
+}
+
 struct VolraySrcPrivate {
-  std::mutex lock;  // guards settings, request_serial, plan state, flushing
+  std::mutex lock;  // guards settings, the request state, `stream` for other threads
   Settings settings;
   guint64 request_serial = 1;  // bumped by every change that needs a new frame
   guint64 request_time = 0;    // g_get_monotonic_time() in ns of the newest request
-  bool woken = false;          // a request unscheduled the repeat wait
-
-  // Streaming-thread state (only touched from create/start/stop).
-  std::unique_ptr<EglContext> egl;
-  std::unique_ptr<ProgressiveRenderer> renderer;
-  std::vector<std::string> series;  // files of a time series, or one file
-  std::map<int, Volume> volumes;    // loaded time steps (few)
-  float series_window_low = 0.0f, series_window_high = 1.0f;
-  bool have_series_window = false;
-  int uploaded_step = -1;
-  std::string uploaded_tf;
-  std::optional<CameraPath> camera_path;
-  std::string camera_path_file;
-  GstVideoInfo info;
-  bool resize_pending = true;
-
-  guint64 frame_request = 0;  // id of the frame being refined or shown (meta request-id)
-  guint64 frame_serial = 0;   // request_serial the frame was built from
-  bool frame_done = true;
-  bool frame_valid = false;   // last_frame holds a finished frame of frame_request
-  guint iteration = 0;        // iterations pushed for frame_request
-  Scene frame_scene;
-  std::vector<guint8> image;  // the latest resolved image
-  guint64 frame_request_time = 0;  // request_time of the frame's newest request
-
-  bool steering_checked = false, steered = false;
-  bool awaiting_plan = false;
-  bool plan_ready = false;
-  Plan plan;
-  bool flushing = false;
-  std::condition_variable plan_cond;
-  GstClockID clock_id = nullptr;
-
-  guint64 buffers_out = 0;
-  GstClockTime next_pts = 0;
 
   CameraNavigator navigator;  // mouse and keyboard bindings of the camera
 
   // Remote frame requests: settings (under lock), the receiver (start/stop), the
-  // tag of the newest applied request (under lock) and of the frame being shown.
+  // tag of the newest applied request (under lock).
   guint request_port = DEFAULT_REQUEST_PORT;
   std::string request_address = DEFAULT_REQUEST_ADDRESS;
   gint request_protocol = DEFAULT_REQUEST_PROTOCOL;
   std::unique_ptr<RequestReceiver> receiver;
   guint64 remote_tag = 0;
-  guint64 frame_remote_tag = 0;
+
+  // After `lock`: the scheduler in it shares the lock.  Only start() and stop()
+  // set it, under the lock; they never run during create().
+  std::unique_ptr<VolrayStream> stream;
 };
 
 static GType gst_volray_request_protocol_get_type(void) {
@@ -401,7 +434,6 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
 
 static void gst_volray_src_init(GstVolraySrc *self) {
   self->priv = new VolraySrcPrivate();
-  gst_video_info_init(&self->priv->info);
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_base_src_set_live(GST_BASE_SRC(self), DEFAULT_IS_LIVE);
 }
@@ -418,10 +450,7 @@ static void gst_volray_src_finalize(GObject *object) {
 static void bump_request(VolraySrcPrivate *priv) {
   priv->request_serial++;
   priv->request_time = static_cast<guint64>(g_get_monotonic_time()) * 1000;
-  if (priv->clock_id) {
-    priv->woken = true;
-    gst_clock_id_unschedule(priv->clock_id);
-  }
+  if (priv->stream) priv->stream->scheduler.wake_locked();
 }
 
 static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value,
@@ -577,42 +606,6 @@ static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *
   }
 }
 
-// ---- volume and transfer function ---------------------------------------
-
-// The volume of time step `t` (clamped to the series), loading it on first use.
-// Steps after the first reuse the first step's automatic window, so colours mean
-// the same values in every step without scanning the whole series up front.
-static const Volume &volume_for_step(VolraySrcPrivate *priv, const Settings &s, int &t) {
-  t = std::clamp(t, 0, static_cast<int>(priv->series.size()) - 1);
-  auto it = priv->volumes.find(t);
-  if (it != priv->volumes.end()) return it->second;
-  Volume v = s.location.empty() ? make_dataset(s.dataset, s.dataset_size)
-                                : load_volume(priv->series[t], s.raw);
-  if (!priv->have_series_window) {
-    priv->series_window_low = v.window_low;
-    priv->series_window_high = v.window_high;
-    priv->have_series_window = true;
-  }
-  while (priv->volumes.size() >= 4) {  // keep a few steps around for scrubbing
-    auto victim = priv->volumes.begin();
-    if (victim->first == priv->uploaded_step && priv->volumes.size() > 1) ++victim;
-    priv->volumes.erase(victim);
-  }
-  return priv->volumes.emplace(t, std::move(v)).first->second;
-}
-
-static std::string auto_tf_name(const Settings &s) {
-  return s.location.empty() ? dataset_default_tf(s.dataset) : dataset_default_tf("");
-}
-
-static TransferFunction resolve_tf(const Settings &s) {
-  const std::string &name = s.transfer_function;
-  if (name.empty() || name == "auto") return tf_preset(auto_tf_name(s));
-  const auto presets = tf_preset_names();
-  if (std::find(presets.begin(), presets.end(), name) != presets.end()) return tf_preset(name);
-  return tf_load(name);
-}
-
 // ---- remote frame requests (back channel) --------------------------------
 // A RequestReceiver (gst/volray_request_receiver.h) delivers validated requests
 // from its own thread; each is applied like a property change: the newest wins.
@@ -669,7 +662,7 @@ static bool remote_start(GstVolraySrc *self) {
     port = priv->request_port;
     address = priv->request_address;
     protocol = priv->request_protocol == GST_VOLRAY_REQUEST_TCP ? RequestProtocol::Tcp : RequestProtocol::Udp;
-    priv->remote_tag = priv->frame_remote_tag = 0;
+    priv->remote_tag = 0;
   }
   if (port == 0) return true;
   auto receiver = std::make_unique<RequestReceiver>(
@@ -697,6 +690,68 @@ static void remote_stop(GstVolraySrc *self) {
 
 // ---- start / stop --------------------------------------------------------
 
+// The stream for settings `s`, or null after posting the error.  Data first: a
+// bad file is the likeliest user error, and needs no GL.
+static std::unique_ptr<VolrayStream> open_stream(GstVolraySrc *self, const Settings &s) {
+  std::unique_ptr<VolrayStream> stream;
+  try {
+    if (s.location.empty()) {
+      const auto names = dataset_names();
+      if (std::find(names.begin(), names.end(), s.dataset) == names.end()) {
+        std::string list;
+        for (const auto &n : names) list += (list.empty() ? "" : ", ") + n;
+        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND, ("Unknown dataset \"%s\".", s.dataset.c_str()),
+                          ("Built-in datasets: %s", list.c_str()));
+        return nullptr;
+      }
+    }
+    stream = std::make_unique<VolrayStream>(self, self->priv->lock, SceneCache::series_of(s));
+    int t = s.timestep;
+    stream->scenes.volume(s, t);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not load the volume."), ("%s", e.what()));
+    return nullptr;
+  }
+  try {
+    resolve_transfer_function(s);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Bad transfer function \"%s\".",
+                      s.transfer_function.c_str()), ("%s", e.what()));
+    return nullptr;
+  }
+  if (!s.camera_path.empty()) {
+    try {
+      stream->camera_path = CameraPath::load(s.camera_path);
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not load the camera path."), ("%s", e.what()));
+      return nullptr;
+    }
+  }
+  try {
+    stream->egl = std::make_unique<EglContext>(s.egl_device);
+    EglContext::ScopedCurrent current(*stream->egl);
+    stream->renderer = std::make_unique<ProgressiveRenderer>();
+  } catch (const std::exception &e) {
+    stream->renderer.reset();
+    stream->egl.reset();
+    GST_ELEMENT_ERROR(self, LIBRARY, INIT, ("Could not create the OpenGL renderer."), ("%s", e.what()));
+    return nullptr;
+  }
+  GST_INFO_OBJECT(self, "rendering with %s", stream->egl->description().c_str());
+  return stream;
+}
+
+// Takes the stream away from the other threads, then drops it (outside the
+// lock: the GL objects go with their context current).
+static void drop_stream(VolraySrcPrivate *priv) {
+  std::unique_ptr<VolrayStream> stream;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    stream = std::move(priv->stream);
+  }
+  stream.reset();
+}
+
 static gboolean gst_volray_src_start(GstBaseSrc *bsrc) {
   GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
   VolraySrcPrivate *priv = self->priv;
@@ -704,93 +759,25 @@ static gboolean gst_volray_src_start(GstBaseSrc *bsrc) {
   {
     std::lock_guard<std::mutex> guard(priv->lock);
     s = priv->settings;
-    priv->flushing = false;
     // Settings made before the stream are no request: the first frame's latency
     // budget starts when it is rendered (request_time 0 = unknown).
     priv->request_time = 0;
   }
-  priv->volumes.clear();
-  priv->have_series_window = false;
-  priv->uploaded_step = -1;
-  priv->uploaded_tf.clear();
-  priv->camera_path.reset();
-  priv->frame_done = true;
-  priv->frame_valid = false;
-  priv->frame_request = 0;
-  priv->steering_checked = priv->steered = priv->awaiting_plan = false;
-  priv->buffers_out = 0;
-  priv->next_pts = 0;
-  priv->resize_pending = true;
-
-  // Data first: a bad file is the likeliest user error, and needs no GL.
-  try {
-    if (s.location.empty()) {
-      const auto names = dataset_names();
-      if (std::find(names.begin(), names.end(), s.dataset) == names.end()) {
-        std::string list;
-        for (const auto &n : names) list += (list.empty() ? "" : ", ") + n;
-        GST_ELEMENT_ERROR(self, RESOURCE, NOT_FOUND,
-                          ("Unknown dataset \"%s\".", s.dataset.c_str()),
-                          ("Built-in datasets: %s", list.c_str()));
-        return FALSE;
-      }
-      priv->series = {"dataset:" + s.dataset};
-    } else {
-      priv->series = expand_series(s.location);
-    }
-    int t = s.timestep;
-    volume_for_step(priv, s, t);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not load the volume."), ("%s", e.what()));
-    return FALSE;
+  std::unique_ptr<VolrayStream> stream = open_stream(self, s);
+  if (!stream) return FALSE;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    priv->stream = std::move(stream);
   }
-  try {
-    resolve_tf(s);
-  } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Bad transfer function \"%s\".",
-                      s.transfer_function.c_str()), ("%s", e.what()));
-    return FALSE;
-  }
-  if (!s.camera_path.empty()) {
-    try {
-      priv->camera_path = CameraPath::load(s.camera_path);
-    } catch (const std::exception &e) {
-      GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not load the camera path."),
-                        ("%s", e.what()));
-      return FALSE;
-    }
-  }
-  try {
-    priv->egl = std::make_unique<EglContext>(s.egl_device);
-    EglContext::ScopedCurrent current(*priv->egl);
-    priv->renderer = std::make_unique<ProgressiveRenderer>();
-  } catch (const std::exception &e) {
-    priv->renderer.reset();
-    priv->egl.reset();
-    GST_ELEMENT_ERROR(self, LIBRARY, INIT, ("Could not create the OpenGL renderer."),
-                      ("%s", e.what()));
-    return FALSE;
-  }
-  GST_INFO_OBJECT(self, "rendering with %s", priv->egl->description().c_str());
-  return remote_start(self) ? TRUE : FALSE;
+  if (remote_start(self)) return TRUE;
+  drop_stream(priv);  // GstBaseSrc calls no stop() after a failed start()
+  return FALSE;
 }
 
 static gboolean gst_volray_src_stop(GstBaseSrc *bsrc) {
   GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
-  VolraySrcPrivate *priv = self->priv;
   remote_stop(self);
-  if (priv->egl) {
-    try {
-      EglContext::ScopedCurrent current(*priv->egl);
-      priv->renderer.reset();  // GL objects go with their context current
-    } catch (const std::exception &e) {
-      GST_WARNING_OBJECT(self, "releasing GL objects: %s", e.what());
-    }
-    priv->egl.reset();
-  }
-  priv->renderer.reset();
-  priv->volumes.clear();
-  priv->image.clear();
+  drop_stream(self->priv);
   return TRUE;
 }
 
@@ -805,17 +792,26 @@ static GstCaps *gst_volray_src_fixate(GstBaseSrc *bsrc, GstCaps *caps) {
   return GST_BASE_SRC_CLASS(parent_class)->fixate(bsrc, caps);
 }
 
+// Streaming thread (GstBaseSrc negotiates under the pad's stream lock).
 static gboolean gst_volray_src_set_caps(GstBaseSrc *bsrc, GstCaps *caps) {
   GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  VolraySrcPrivate *priv = self->priv;
   GstVideoInfo info;
   if (!gst_video_info_from_caps(&info, caps)) {
     GST_ELEMENT_ERROR(self, CORE, NEGOTIATION, ("Invalid caps."), ("%" GST_PTR_FORMAT, caps));
     return FALSE;
   }
-  self->priv->info = info;
-  self->priv->resize_pending = true;
-  self->priv->frame_done = true;
-  self->priv->frame_valid = false;
+  VolrayStream *stream = priv->stream.get();
+  if (!stream) {
+    GST_DEBUG_OBJECT(self, "caps without a stream (not started)");
+    return FALSE;
+  }
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    stream->info = info;
+  }
+  stream->resize_pending = true;
+  stream->scheduler.caps_changed(info);
   return TRUE;
 }
 
@@ -852,36 +848,17 @@ static void apply_navigation(GstVolraySrc *self, GstEvent *event) {
   if (changed) bump_request(priv);
 }
 
+// A plan from the controller (upstream thread): kept when it answers the
+// iteration the streaming thread awaits (volray_frame_scheduler.h).
 static void store_plan(GstVolraySrc *self, GstEvent *event) {
   VolraySrcPrivate *priv = self->priv;
-  const GstStructure *st = gst_event_get_structure(event);
-  Plan plan;
-  gboolean done = FALSE;
-  GBytes *bytes = nullptr;
-  if (!gst_structure_get_uint64(st, "request-id", &plan.request_id) ||
-      !gst_structure_get_uint(st, "iteration", &plan.iteration) ||
-      !gst_structure_get_boolean(st, "done", &done)) {
-    GST_WARNING_OBJECT(self, "ignoring malformed plan %" GST_PTR_FORMAT, st);
+  SteeringPlan plan;
+  if (!parse_plan_event(event, plan)) {
+    GST_WARNING_OBJECT(self, "ignoring malformed plan %" GST_PTR_FORMAT, gst_event_get_structure(event));
     return;
-  }
-  plan.done = done;
-  gst_structure_get_uint64(st, "ray-budget", &plan.ray_budget);
-  if (gst_structure_get(st, "blocks", G_TYPE_BYTES, &bytes, nullptr) && bytes) {
-    gsize size = 0;
-    const auto *data = static_cast<const guint8 *>(g_bytes_get_data(bytes, &size));
-    for (gsize i = 0; i + 4 <= size; i += 4) plan.blocks.push_back(static_cast<int>(GST_READ_UINT32_LE(data + i)));
-    g_bytes_unref(bytes);
   }
   std::lock_guard<std::mutex> guard(priv->lock);
-  if (!priv->awaiting_plan || plan.request_id != priv->frame_request ||
-      plan.iteration + 1 != priv->iteration) {
-    GST_DEBUG_OBJECT(self, "ignoring stale plan for request %" G_GUINT64_FORMAT " iteration %u",
-                     plan.request_id, plan.iteration);
-    return;
-  }
-  priv->plan = std::move(plan);
-  priv->plan_ready = true;
-  priv->plan_cond.notify_all();
+  if (priv->stream) priv->stream->scheduler.store_plan_locked(std::move(plan));
 }
 
 static gboolean gst_volray_src_event(GstBaseSrc *bsrc, GstEvent *event) {
@@ -900,289 +877,209 @@ static gboolean gst_volray_src_event(GstBaseSrc *bsrc, GstEvent *event) {
 
 static gboolean gst_volray_src_query(GstBaseSrc *bsrc, GstQuery *query) {
   GstVolraySrc *self = GST_VOLRAY_SRC(bsrc);
+  VolraySrcPrivate *priv = self->priv;
   if (GST_QUERY_TYPE(query) == GST_QUERY_LATENCY && gst_base_src_is_live(bsrc)) {
     guint ms;
+    GstClockTime frame = 0;  // before caps: unknown
     {
-      std::lock_guard<std::mutex> guard(self->priv->lock);
-      ms = self->priv->settings.frame_time_ms;
+      std::lock_guard<std::mutex> guard(priv->lock);
+      ms = priv->settings.frame_time_ms;
+      if (priv->stream) {
+        const GstClockTime d = frame_duration(priv->stream->info);
+        if (GST_CLOCK_TIME_IS_VALID(d)) frame = d;
+      }
     }
     // A frame is rendered within frame-time of its request (one frame when unbounded).
-    const GstVideoInfo &info = self->priv->info;
-    GstClockTime frame = info.fps_n > 0 ? gst_util_uint64_scale(GST_SECOND, info.fps_d, info.fps_n) : 0;
-    GstClockTime min = ms > 0 ? ms * GST_MSECOND : frame;
+    const GstClockTime min = ms > 0 ? ms * GST_MSECOND : frame;
     gst_query_set_latency(query, TRUE, min, GST_CLOCK_TIME_NONE);
     return TRUE;
   }
   return GST_BASE_SRC_CLASS(parent_class)->query(bsrc, query);
 }
 
+// unlock / unlock_stop: end and allow again the waits of create() (a plan, the
+// clock before a repeat).
 static gboolean gst_volray_src_unlock(GstBaseSrc *bsrc) {
   VolraySrcPrivate *priv = GST_VOLRAY_SRC(bsrc)->priv;
   std::lock_guard<std::mutex> guard(priv->lock);
-  priv->flushing = true;
-  priv->plan_cond.notify_all();
-  if (priv->clock_id) gst_clock_id_unschedule(priv->clock_id);
+  if (priv->stream) priv->stream->scheduler.set_flushing_locked(true);
   return TRUE;
 }
 
 static gboolean gst_volray_src_unlock_stop(GstBaseSrc *bsrc) {
   VolraySrcPrivate *priv = GST_VOLRAY_SRC(bsrc)->priv;
   std::lock_guard<std::mutex> guard(priv->lock);
-  priv->flushing = false;
+  if (priv->stream) priv->stream->scheduler.set_flushing_locked(false);
   return TRUE;
 }
 
 // ---- streaming -------------------------------------------------------------
 
-// Running time of the element's clock now (live mode), or NONE.
-static GstClockTime running_time_now(GstVolraySrc *self) {
-  GstClock *clock = gst_element_get_clock(GST_ELEMENT(self));
-  if (!clock) return GST_CLOCK_TIME_NONE;
-  const GstClockTime now = gst_clock_get_time(clock);
-  gst_object_unref(clock);
-  const GstClockTime base = gst_element_get_base_time(GST_ELEMENT(self));
-  return now > base ? now - base : 0;
+namespace {
+
+// What a frame is asked with: the settings and the newest request, copied
+// under the lock.
+struct Request {
+  Settings settings;
+  guint64 serial = 0;
+  guint64 remote_tag = 0;
+};
+
+}  // namespace
+
+static Request current_request(VolraySrcPrivate *priv) {
+  std::lock_guard<std::mutex> guard(priv->lock);
+  return Request{priv->settings, priv->request_serial, priv->remote_tag};
 }
 
-enum class WaitResult { kReached, kWoken, kFlushing };
+static guint plan_timeout_ms(VolraySrcPrivate *priv) {
+  std::lock_guard<std::mutex> guard(priv->lock);
+  return priv->settings.plan_timeout_ms;
+}
 
-// Waits on the clock until running time `target` (live mode).  A new request
-// ends the wait early (kWoken), a flush too (kFlushing).
-static WaitResult wait_until(GstVolraySrc *self, GstClockTime target) {
-  VolraySrcPrivate *priv = self->priv;
-  GstClock *clock = gst_element_get_clock(GST_ELEMENT(self));
-  if (!clock) return WaitResult::kReached;
-  GstClockID id = gst_clock_new_single_shot_id(clock, gst_element_get_base_time(GST_ELEMENT(self)) + target);
-  gst_object_unref(clock);
+// A camera path turns time into requests: when a new frame may start, the
+// camera takes the path's pose at the output time.  TRUE when that moved it
+// away from the frame's camera.
+static bool follow_camera_path(VolrayStream &stream, Settings &s) {
+  if (!stream.camera_path || !stream.scheduler.frame_done()) return false;
+  const GstClockTime t = stream.scheduler.next_output_time();
+  const CameraPose pose = stream.camera_path->at(GST_CLOCK_TIME_IS_VALID(t) ? t / double(GST_SECOND) : 0.0);
+  s.camera.azimuth = pose.azimuth;
+  s.camera.elevation = pose.elevation;
+  s.camera.distance = pose.distance;
+  s.camera.fov = pose.fov;
+  return s.camera != stream.frame_camera;
+}
+
+// New caps take effect here, with the context current: a new size, a new frame.
+static void apply_resize(VolrayStream &stream) {
+  if (!stream.resize_pending) return;
+  const int w = GST_VIDEO_INFO_WIDTH(&stream.info), h = GST_VIDEO_INFO_HEIGHT(&stream.info);
+  stream.renderer->resize(w, h);
+  stream.image.assign(static_cast<size_t>(w) * h * 4, 0);
+  stream.resize_pending = false;
+  stream.scheduler.invalidate();
+}
+
+// Starts the frame of `req`: the newest request wins, everything asked since
+// the last frame is in it.  Uploads what changed, with the context current.
+static void start_frame(VolraySrcPrivate *priv, VolrayStream &stream, const Request &req, bool path_moved) {
+  RendererTarget target(*stream.renderer);
+  const Scene scene = stream.scenes.prepare(req.settings, target);
+  stream.renderer->begin_frame(scene);
+  stream.frame_camera = scene.camera;
+  guint64 request_time;
   {
     std::lock_guard<std::mutex> guard(priv->lock);
-    if (priv->flushing) {
-      gst_clock_id_unref(id);
-      return WaitResult::kFlushing;
-    }
-    priv->clock_id = id;
-    priv->woken = false;
+    // A moving camera path asks for its frame now; otherwise the newest request did.
+    request_time = path_moved ? static_cast<guint64>(g_get_monotonic_time()) * 1000 : priv->request_time;
   }
-  const GstClockReturn ret = gst_clock_id_wait(id, nullptr);
-  WaitResult result = WaitResult::kReached;
-  {
-    std::lock_guard<std::mutex> guard(priv->lock);
-    priv->clock_id = nullptr;
-    if (ret == GST_CLOCK_UNSCHEDULED) result = priv->flushing || !priv->woken ? WaitResult::kFlushing : WaitResult::kWoken;
-  }
-  gst_clock_id_unref(id);
-  return result;
+  stream.scheduler.begin_frame(req.serial, request_time, req.remote_tag);
 }
 
-static GstClockTime frame_duration(const GstVideoInfo &info) {
-  return info.fps_n > 0 ? gst_util_uint64_scale(GST_SECOND, info.fps_d, info.fps_n) : GST_CLOCK_TIME_NONE;
-}
-
-// Builds the scene for a new request, uploading volume and TF when they changed.
-static void prepare_frame(GstVolraySrc *self, const Settings &s, Scene &scene) {
-  VolraySrcPrivate *priv = self->priv;
-  int t = s.timestep;
-  const Volume &vol = volume_for_step(priv, s, t);
-  if (t != priv->uploaded_step) {
-    priv->renderer->set_volume(vol);
-    priv->uploaded_step = t;
-  }
-  const std::string tf_key = s.transfer_function + "|" + auto_tf_name(s);
-  if (tf_key != priv->uploaded_tf) {
-    priv->renderer->set_transfer_function(resolve_tf(s));
-    priv->uploaded_tf = tf_key;
-  }
-  scene.camera = s.camera;
-  scene.features = s.features;
-  scene.clip_lo = s.clip_lo;
-  scene.clip_hi = s.clip_hi;
-  const bool user_window = s.window_min < s.window_max;
-  scene.window_low = user_window ? static_cast<float>(s.window_min) : priv->series_window_low;
-  scene.window_high = user_window ? static_cast<float>(s.window_max) : priv->series_window_high;
-  scene.step_voxels = s.step;
-  scene.background = glm::vec3(((s.background >> 16) & 0xff) / 255.0f, ((s.background >> 8) & 0xff) / 255.0f,
-                               (s.background & 0xff) / 255.0f);
-}
-
-static GstBuffer *make_output(GstVolraySrc *self, const IterationStats &it, bool final) {
-  VolraySrcPrivate *priv = self->priv;
-  const GstVideoInfo &info = priv->info;
+// The output buffer of the current iteration: the image and its GstVolrayMeta
+// (which request and iteration, the block levels, what casting cost), stamped.
+static GstBuffer *output_buffer(VolrayStream &stream, const IterationStats &it, bool final) {
+  const GstVideoInfo &info = stream.info;
+  const FrameScheduler &sched = stream.scheduler;
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
   {
     BufferMap map(buf, GST_MAP_WRITE);
-    if (!map) throw std::runtime_error("cannot map an output buffer");
+    if (!map) {
+      gst_buffer_unref(buf);
+      throw std::runtime_error("cannot map an output buffer");
+    }
     const int w = GST_VIDEO_INFO_WIDTH(&info), h = GST_VIDEO_INFO_HEIGHT(&info);
     const int stride = GST_VIDEO_INFO_PLANE_STRIDE(&info, 0);
     for (int y = 0; y < h; ++y)
-      std::memcpy(map.data() + static_cast<size_t>(y) * stride, priv->image.data() + static_cast<size_t>(y) * w * 4,
+      std::memcpy(map.data() + static_cast<size_t>(y) * stride, stream.image.data() + static_cast<size_t>(y) * w * 4,
                   static_cast<size_t>(w) * 4);
   }
-  const BlockGrid &grid = priv->renderer->grid();
+  const BlockGrid &grid = stream.renderer->grid();
   GstVolrayMeta *meta = gst_buffer_add_volray_meta(buf, grid.blocks_x(), grid.blocks_y());
-  meta->request_id = priv->frame_request;
-  meta->iteration = priv->iteration;
+  meta->request_id = sched.frame_request();
+  meta->iteration = sched.iteration();
   meta->final = final;
-  meta->request_time = priv->frame_request_time;
-  meta->client_request = priv->frame_remote_tag;  // the remote request this frame answers
+  meta->request_time = sched.request_time();
+  meta->client_request = sched.remote_tag();  // the remote request this frame answers
   for (int b = 0; b < grid.block_count(); ++b) meta->levels[b] = static_cast<guint8>(std::max(0, grid.level(b)));
   meta->rays = it.rays;
   meta->samples = it.samples;
   meta->render_time = static_cast<GstClockTime>(it.seconds * GST_SECOND);
-  const IterationStats &tot = priv->renderer->frame_totals();
+  const IterationStats &tot = stream.renderer->frame_totals();
   meta->total_rays = tot.rays;
   meta->total_samples = tot.samples;
   meta->total_render_time = static_cast<GstClockTime>(tot.seconds * GST_SECOND);
-
-  // Timestamps: live -- the running time now; otherwise a virtual timeline on
-  // which a frame lasts one frame duration and an iteration its render time.
-  const GstClockTime dur = frame_duration(info);
-  if (gst_base_src_is_live(GST_BASE_SRC(self))) {
-    const GstClockTime now = running_time_now(self);
-    GST_BUFFER_PTS(buf) = GST_CLOCK_TIME_IS_VALID(now) ? std::max(now, priv->next_pts) : priv->next_pts;
-    priv->next_pts = GST_BUFFER_PTS(buf) + 1;
-  } else {
-    GST_BUFFER_PTS(buf) = priv->next_pts;
-    const GstClockTime step = final ? (GST_CLOCK_TIME_IS_VALID(dur) ? dur : GST_MSECOND)
-                                    : std::max<GstClockTime>(meta->render_time, GST_USECOND);
-    priv->next_pts += step;
-  }
-  GST_BUFFER_DURATION(buf) = final ? dur : GST_CLOCK_TIME_NONE;
-  GST_BUFFER_OFFSET(buf) = priv->buffers_out;
-  GST_BUFFER_OFFSET_END(buf) = ++priv->buffers_out;
-  if (priv->iteration == 0) GST_BUFFER_FLAG_SET(buf, GST_BUFFER_FLAG_DISCONT);
-  priv->iteration++;
+  stream.scheduler.stamp(buf, final, meta->render_time);
   return buf;
 }
 
-static void check_steering(GstVolraySrc *self) {
-  VolraySrcPrivate *priv = self->priv;
-  if (priv->steering_checked) return;
-  priv->steering_checked = true;
-  GstQuery *q = volray_steering_query_new();
-  priv->steered = gst_pad_peer_query(GST_BASE_SRC_PAD(self), q) && volray_steering_query_parse(q);
-  gst_query_unref(q);
-  GST_INFO_OBJECT(self, "downstream %s refinement", priv->steered ? "steers" : "does not steer");
+// One refinement iteration of the frame, the per-iteration path: cast (as the
+// controller's plan says, or on our own within frame-time), resolve the image,
+// and its output buffer.
+static GstBuffer *render_iteration(VolrayStream &stream, const Settings &s, const std::optional<SteeringPlan> &plan) {
+  ProgressiveRenderer &renderer = *stream.renderer;
+  IterationStats it;
+  bool final;
+  if (stream.scheduler.steered() && (plan || stream.scheduler.iteration() == 0)) {
+    it = plan ? renderer.advance(plan->blocks, plan->ray_budget) : renderer.advance({}, 0);
+    final = renderer.frame_complete();
+  } else {
+    // Nobody steers (or the plan did not come): finish the frame in our budget.
+    it = renderer.refine_within(s.frame_time_ms / 1000.0);
+    final = true;
+  }
+  renderer.resolve(stream.image.data());
+  GstBuffer *buf = output_buffer(stream, it, final);
+  stream.scheduler.iteration_done(final);
+  return buf;
+}
+
+// The finished frame once more: the same image under its last iteration's index.
+static GstBuffer *repeat_frame(VolrayStream &stream) {
+  stream.scheduler.repeat();
+  return output_buffer(stream, IterationStats(), true);
 }
 
 static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf) {
   GstVolraySrc *self = GST_VOLRAY_SRC(psrc);
   VolraySrcPrivate *priv = self->priv;
-  if (!priv->renderer) return GST_FLOW_FLUSHING;
-  const bool live = gst_base_src_is_live(GST_BASE_SRC(self));
-  check_steering(self);
+  VolrayStream *stream = priv->stream.get();  // start() and stop() never run meanwhile
+  if (!stream) return GST_FLOW_FLUSHING;
+  FrameScheduler &sched = stream->scheduler;
+  sched.query_steering();
 
-  // A steered frame in progress: wait for the controller's plan.
-  std::optional<Plan> plan;
-  if (priv->awaiting_plan) {
-    std::unique_lock<std::mutex> guard(priv->lock);
-    const auto timeout = std::chrono::milliseconds(priv->settings.plan_timeout_ms);
-    priv->plan_cond.wait_for(guard, timeout, [priv] { return priv->plan_ready || priv->flushing; });
-    if (priv->flushing) return GST_FLOW_FLUSHING;
-    priv->awaiting_plan = false;
-    if (priv->plan_ready) plan = priv->plan;
-    priv->plan_ready = false;
-    if (!plan) GST_INFO_OBJECT(self, "no plan within %u ms: refining on our own", priv->settings.plan_timeout_ms);
-    if (plan && plan->done) {
-      priv->frame_done = true;   // the controller sent the last iteration
-      priv->frame_valid = true;
-    }
-  }
+  // A steered frame in progress: the controller's plan for its next iteration.
+  std::optional<SteeringPlan> plan;
+  if (!sched.wait_for_plan(plan_timeout_ms(priv), plan)) return GST_FLOW_FLUSHING;
 
-  Settings s;
-  guint64 serial, remote_tag;
-  {
-    std::lock_guard<std::mutex> guard(priv->lock);
-    s = priv->settings;
-    serial = priv->request_serial;
-    remote_tag = priv->remote_tag;
-  }
-  const GstVideoInfo &info = priv->info;
-  const GstClockTime dur = frame_duration(info);
-
-  // A camera path turns time into requests: the pose at the output time.
-  bool path_moved = false;
-  if (priv->camera_path && priv->frame_done) {
-    const GstClockTime t = live ? running_time_now(self) : priv->next_pts;
-    const CameraPose pose = priv->camera_path->at(GST_CLOCK_TIME_IS_VALID(t) ? t / double(GST_SECOND) : 0.0);
-    s.camera.azimuth = pose.azimuth;
-    s.camera.elevation = pose.elevation;
-    s.camera.distance = pose.distance;
-    s.camera.fov = pose.fov;
-    path_moved = s.camera != priv->frame_scene.camera;
-  }
-
+  Request req = current_request(priv);
+  const bool path_moved = follow_camera_path(*stream, req.settings);
   try {
-    EglContext::ScopedCurrent current(*priv->egl);
-    if (priv->resize_pending) {
-      priv->renderer->resize(GST_VIDEO_INFO_WIDTH(&info), GST_VIDEO_INFO_HEIGHT(&info));
-      priv->image.assign(static_cast<size_t>(GST_VIDEO_INFO_WIDTH(&info)) * GST_VIDEO_INFO_HEIGHT(&info) * 4, 0);
-      priv->resize_pending = false;
-      priv->frame_valid = false;
-      priv->frame_done = true;
-    }
-
-    if (priv->frame_done) {
-      if (priv->frame_valid && serial == priv->frame_serial && !path_moved) {
+    EglContext::ScopedCurrent current(*stream->egl);
+    apply_resize(*stream);
+    if (sched.frame_done()) {
+      if (sched.shows(req.serial) && !path_moved) {
         // Nothing new was asked for: show the finished frame again, at the frame
         // rate -- unless a request arrives meanwhile, which renders at once.
-        if (live && GST_CLOCK_TIME_IS_VALID(dur)) {
-          const WaitResult w = wait_until(self, priv->next_pts + dur - 1);
-          if (w == WaitResult::kFlushing) return GST_FLOW_FLUSHING;
-          if (w == WaitResult::kWoken) {
-            std::lock_guard<std::mutex> guard(priv->lock);
-            const OrbitCamera cam = priv->camera_path ? s.camera : priv->settings.camera;
-            s = priv->settings;
-            s.camera = cam;  // a camera path's pose stays in charge
-            serial = priv->request_serial;
-            remote_tag = priv->remote_tag;
-          }
+        const WaitResult w = sched.wait_for_repeat();
+        if (w == WaitResult::kFlushing) return GST_FLOW_FLUSHING;
+        if (w == WaitResult::kWoken) {
+          const OrbitCamera path_camera = req.settings.camera;
+          req = current_request(priv);
+          if (stream->camera_path) req.settings.camera = path_camera;  // the path's pose stays in charge
         }
-        if (serial == priv->frame_serial) {
-          IterationStats none;
-          priv->iteration = std::max(priv->iteration, 1u) - 1;  // a repeat keeps the last index
-          *outbuf = make_output(self, none, true);
+        if (sched.shows(req.serial)) {
+          *outbuf = repeat_frame(*stream);
           return GST_FLOW_OK;
         }
       }
-      // The newest request wins: everything asked since the last frame is in `s`.
-      Scene scene;
-      prepare_frame(self, s, scene);
-      priv->renderer->begin_frame(scene);
-      priv->frame_scene = scene;
-      priv->frame_request++;
-      priv->frame_serial = serial;
-      {
-        std::lock_guard<std::mutex> guard(priv->lock);
-        priv->frame_request_time = path_moved ? static_cast<guint64>(g_get_monotonic_time()) * 1000 : priv->request_time;
-      }
-      priv->frame_remote_tag = remote_tag;
-      priv->iteration = 0;
-      priv->frame_done = false;
-      priv->frame_valid = false;
+      start_frame(priv, *stream, req, path_moved);
     }
-
-    IterationStats it;
-    bool final;
-    if (priv->steered && (plan || priv->iteration == 0)) {
-      it = plan ? priv->renderer->advance(plan->blocks, plan->ray_budget) : priv->renderer->advance({}, 0);
-      final = priv->renderer->frame_complete();
-    } else {
-      // Nobody steers (or the plan did not come): finish the frame in our budget.
-      it = priv->renderer->refine_within(s.frame_time_ms / 1000.0);
-      final = true;
-    }
-    priv->renderer->resolve(priv->image.data());
-    *outbuf = make_output(self, it, final);
-    if (final) {
-      priv->frame_done = true;
-      priv->frame_valid = true;
-    } else {
-      std::lock_guard<std::mutex> guard(priv->lock);
-      priv->awaiting_plan = true;
-      priv->plan_ready = false;
-    }
+    *outbuf = render_iteration(*stream, req.settings, plan);
   } catch (const VolumeError &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", s.timestep), ("%s", e.what()));
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", req.settings.timestep),
+                      ("%s", e.what()));
     return GST_FLOW_ERROR;
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Rendering failed."), ("%s", e.what()));

@@ -12,7 +12,7 @@ gstbalance_common_dep = declare_dependency(link_with : gstbalance_common,
 plugin_sources = files('plugin.cpp')
 plugin_args = []
 # volraysrc (render work):
-plugin_sources += files('gstvolraysrc.cpp')
+plugin_sources += files('gstvolraysrc.cpp', 'volray_frame_scheduler.cpp')
 # balanceenc / balancedec (codec work):
 plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
 # Their RTP payloader and depayloader (slices, gst/rtp_balance_format.h):
