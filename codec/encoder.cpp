@@ -33,23 +33,34 @@ Encoder::Encoder(int width, int height) : width_(width), height_(height) {
 }
 
 void Encoder::analyze(const uint8_t *rgba, size_t stride, const uint8_t *levels) {
+  analyze_blocks(rgba, stride, levels, nullptr);
+}
+
+void Encoder::analyze_changed(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed) {
+  if (changed == nullptr) throw std::invalid_argument("analyze_changed: no change flags");
+  analyze_blocks(rgba, stride, levels, changed);
+}
+
+// Colour conversion per strip of 8 rows (only the strips holding a block to
+// transform), then the DCT of each block to transform at its level.  The same
+// arithmetic for every block whichever way it is reached, so a block analysed
+// incrementally has exactly the coefficients of a full analysis.
+void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed) {
   if (rgba == nullptr || stride < static_cast<size_t>(width_) * 4)
     throw std::invalid_argument("bad frame buffer");
-  const size_t n_blocks = block_count();
-  if (levels)
-    for (size_t b = 0; b < n_blocks; ++b) levels_[b] = std::min<uint8_t>(levels[b], kMaxLevel);
-  else
-    std::fill(levels_.begin(), levels_.end(), kMaxLevel);
-
   const SparseDct &sparse = SparseDct::get();
   const auto &order = level_pixel_order();
   const int pw = padded_width_;
   float *planes[3] = {strip_.data(), strip_.data() + pw * 8, strip_.data() + 2 * pw * 8};
   for (int byi = 0; byi < by_; ++byi) {
+    const size_t row = static_cast<size_t>(byi) * bx_;
+    if (changed && std::find(changed + row, changed + row + bx_, 1) == changed + row + bx_) continue;
     rgba_to_ycbcr_strip(rgba, stride, width_, height_, byi * 8, pw, planes[0], planes[1], planes[2]);
     for (int bxi = 0; bxi < bx_; ++bxi) {
-      const size_t b = static_cast<size_t>(byi) * bx_ + bxi;
-      const int level = levels_[b];
+      const size_t b = row + bxi;
+      if (changed && !changed[b]) continue;
+      const int level = levels ? std::min<uint8_t>(levels[b], kMaxLevel) : kMaxLevel;
+      levels_[b] = static_cast<uint8_t>(level);
       for (int c = 0; c < 3; ++c) {
         const float *origin = planes[c] + bxi * 8;
         float *F = &coef_[(b * 3 + c) * 64];

@@ -51,6 +51,14 @@ class Encoder {
   // values above 7 are treated as 7) or is null: every block at full level.
   // Pixels a block's level does not sample are not read.
   void analyze(const uint8_t *rgba, size_t stride, const uint8_t *levels);
+  // Transforms only the blocks whose flag in `changed` (block_count() bytes,
+  // 1 = changed) is set, at their levels in `levels` (null: full level); every
+  // other block keeps the coefficients and level of the analysis before.  The
+  // result equals analyze() of the frame when only the flagged blocks' pixels
+  // or levels changed since -- how a progressive frame grows: the cost follows
+  // the refined blocks, not the frame size.  Throws std::invalid_argument for
+  // a null `changed`.
+  void analyze_changed(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed);
 
   // The orthonormal DCT coefficients F of the analysed frame, block b, channel c,
   // natural order (v * 8 + u); frequencies the block's level lacks are 0.
@@ -92,6 +100,7 @@ class Encoder {
   void reset() { has_reference_ = false; }
 
  private:
+  void analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed);
   // Builds the frame into `out`; writes the new reference into `ref_out` if set.
   size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out) const;
   // Codes block b as a residual (same level and alpha as in the reference)?

@@ -40,12 +40,16 @@ constexpr size_t kHeaderBytes = 8 + 4 * 4 + 8 * kNumAlphas;
 // Per target level: the unquantized fit, 16 quantized fits, 16 RMS factors.
 constexpr size_t kTargetBytes = (1 + kNumAlphas) * kCubicTerms * 8 + kNumAlphas * 8;
 constexpr size_t level_bytes(int l) { return 8 + 4 * 8 + (kNumLevels - l) * kTargetBytes; }
-constexpr size_t file_size() {
-  size_t n = kHeaderBytes + 8;
+constexpr size_t kTargetPairs = kNumLevels * (kNumLevels + 1) / 2;  // (l, m) with m >= l
+constexpr size_t kSizeBytes = 8 + kTargetPairs * kNumAlphas * 8;
+constexpr size_t file_size(size_t sizes) {
+  size_t n = kHeaderBytes + 4 + sizes * kSizeBytes + 8;
   for (int l = 0; l < kNumLevels; ++l) n += level_bytes(l);
   return n;
 }
-constexpr size_t kFileBytes = file_size();
+constexpr size_t kMaxFileBytes = file_size(ErrorModel::kMaxSizes);
+
+bool valid_factor(double g) { return g >= ErrorModel::kMinRmsFactor && g <= ErrorModel::kMaxRmsFactor; }
 
 uint64_t fnv1a(const uint8_t* p, size_t n) {
   uint64_t h = 1469598103934665603ull;
@@ -213,7 +217,39 @@ ErrorModel ErrorModel::heuristic() {
   return model;
 }
 
-size_t ErrorModel::file_bytes() { return kFileBytes; }
+size_t ErrorModel::file_bytes(size_t sizes) { return file_size(sizes); }
+
+void ErrorModel::set_sizes(std::vector<SizeCalibration> sizes) {
+  if (sizes.size() > kMaxSizes) throw std::invalid_argument("error model: too many calibrated frame sizes");
+  for (size_t i = 0; i < sizes.size(); ++i) {
+    const double p = sizes[i].pixels;
+    if (!(std::isfinite(p) && p > 0.0) || (i > 0 && !(p > sizes[i - 1].pixels)))
+      throw std::invalid_argument("error model: calibrated frame sizes must be positive and increasing");
+    for (int l = 0; l < kNumLevels; ++l)
+      for (int t = l; t < kNumLevels; ++t)
+        for (double g : sizes[i].rms[l][t])
+          if (!valid_factor(g)) throw std::invalid_argument("error model: RMS factor out of range");
+  }
+  sizes_ = std::move(sizes);
+}
+
+ErrorModel ErrorModel::for_frame(double pixels) const {
+  ErrorModel m = *this;
+  if (sizes_.empty() || !(std::isfinite(pixels) && pixels > 0.0)) return m;
+  // Bracket in log(pixels); outside the calibrated range the nearest size.
+  size_t hi = 0;
+  while (hi < sizes_.size() && sizes_[hi].pixels < pixels) ++hi;
+  const size_t lo = hi == 0 ? 0 : hi - 1;
+  hi = std::min(hi, sizes_.size() - 1);
+  double w = 0.0;
+  if (hi != lo) w = std::log(pixels / sizes_[lo].pixels) / std::log(sizes_[hi].pixels / sizes_[lo].pixels);
+  w = std::clamp(w, 0.0, 1.0);
+  for (int l = 0; l < kNumLevels; ++l)
+    for (int t = l; t < kNumLevels; ++t)
+      for (int k = 0; k < kNumAlphas; ++k)
+        m.levels_[l].rms[t][k] = (1.0 - w) * sizes_[lo].rms[l][t][k] + w * sizes_[hi].rms[l][t][k];
+  return m;
+}
 
 std::vector<uint8_t> ErrorModel::serialize() const {
   Writer w;
@@ -235,6 +271,13 @@ std::vector<uint8_t> ErrorModel::serialize() const {
       for (const auto& f : m.q_ahead[t]) write_fit(w, f);
       for (double g : m.rms[t]) w.f64(g);
     }
+  }
+  w.u32(static_cast<uint32_t>(sizes_.size()));
+  for (const SizeCalibration& c : sizes_) {
+    w.f64(c.pixels);
+    for (int l = 0; l < kNumLevels; ++l)
+      for (int t = l; t < kNumLevels; ++t)
+        for (double g : c.rms[l][t]) w.f64(g);
   }
   w.u64(fnv1a(w.out.data(), w.out.size()));
   return std::move(w.out);
@@ -261,8 +304,15 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
       << kCubicTerms << ")";
     throw ModelFileError(s.str());
   }
-  if (size < kFileBytes) throw ModelFileError("error model file: truncated");
-  if (size > kFileBytes) throw ModelFileError("error model file: unexpected trailing data");
+  if (size < file_size(0)) throw ModelFileError("error model file: truncated");
+  // The size count sits at a fixed offset (after the levels): the exact size
+  // is known before the hash is checked.
+  const size_t count_at = file_size(0) - 12;
+  uint32_t count = 0;
+  for (int i = 0; i < 4; ++i) count |= static_cast<uint32_t>(data[count_at + i]) << (8 * i);
+  if (count > kMaxSizes) throw ModelFileError("error model file: too many calibrated frame sizes");
+  if (size < file_size(count)) throw ModelFileError("error model file: truncated");
+  if (size > file_size(count)) throw ModelFileError("error model file: unexpected trailing data");
   uint64_t stored = 0;
   for (int i = 0; i < 8; ++i) stored |= static_cast<uint64_t>(data[size - 8 + i]) << (8 * i);
   if (stored != fnv1a(data, size - 8))
@@ -289,10 +339,23 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
       for (auto& f : m.q_ahead[t]) read_fit(r, f);
       for (double& g : m.rms[t]) {
         g = r.f64("RMS factors");
-        if (!(g >= ErrorModel::kMinRmsFactor && g <= ErrorModel::kMaxRmsFactor))
+        if (!valid_factor(g))
           throw ModelFileError("error model file: RMS factor out of range at level " + std::to_string(l));
       }
     }
+  }
+  r.u32();  // the size count, read above
+  std::vector<SizeCalibration> sizes(count);
+  for (SizeCalibration& c : sizes) {
+    c.pixels = r.f64("calibrated frame sizes");
+    for (int l = 0; l < kNumLevels; ++l)
+      for (int t = l; t < kNumLevels; ++t)
+        for (double& g : c.rms[l][t]) g = r.f64("RMS factors");
+  }
+  try {
+    model.set_sizes(std::move(sizes));
+  } catch (const std::invalid_argument& e) {
+    throw ModelFileError(std::string("error model file: ") + e.what());
   }
   return model;
 }
@@ -313,7 +376,7 @@ ErrorModel ErrorModel::load(const std::string& path) {
   f.seekg(0, std::ios::end);
   const std::streamoff length = f.tellg();
   if (length < 0) throw ModelFileError("cannot read error model file '" + path + "'");
-  if (static_cast<size_t>(length) > kFileBytes)
+  if (static_cast<size_t>(length) > kMaxFileBytes)
     throw ModelFileError("error model file: unexpected trailing data (file too large): '" + path +
                          "'");
   f.seekg(0, std::ios::beg);

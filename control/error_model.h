@@ -50,6 +50,17 @@
 // E = sqrt(mean_b frame_term_b^2), frame_term = f pred.  Between grid alphas f
 // is interpolated like the fits.
 //
+// Per frame size.  The fits are shared by all frame sizes, but how the frame
+// error is calibrated is not: at 1920x1080 the RMS of the predictions of
+// levels 3..5 falls short of the truth by a factor 1.4-1.8, at 256x150 it
+// exceeds it (0.55-0.85 at levels 4, 5), since the image-space levels resolve
+// more of a small frame's error (docs/error-model-fit.md, per-size table).  So
+// the model carries RMS factors per calibrated frame size as well, and
+// for_frame(pixels) makes the model of a frame size: its factors interpolated
+// linearly in log(pixels) between the two nearest calibrated sizes (the
+// nearest one outside their range).  The fits, and so every guarantee above,
+// are unchanged by it.
+//
 // The model file (save/load) is binary, little endian, format version 3:
 //   char[8]  magic "BALERRMD"
 //   u32      version (3), levels (8), alphas (16), terms (10)
@@ -57,6 +68,8 @@
 //   per level l: u64 training samples; f64 x_lo, x_hi, y_lo, y_hi;
 //                per target level m = l..7: f64[10] unquantized fit,
 //                f64[10] x 16 quantized fits, f64[16] RMS factors
+//   u32      calibrated frame sizes K (0..16); per size: f64 pixels
+//            (increasing), then per level l and target m = l..7 f64[16] RMS factors
 //   u64      FNV-1a 64 hash of every byte before it
 // (Versions 1 and 2 looked one level ahead only; they are rejected: retrain
 // with tools/train-model.)  Loading rejects, with a ModelFileError naming the
@@ -92,6 +105,13 @@ struct LevelModel {
   LevelModel() {
     for (auto& r : rms) r.fill(1.0);
   }
+};
+
+// RMS factors measured on frames of one size.
+struct SizeCalibration {
+  double pixels = 0.0;
+  // [level][target][alpha]; entries with target < level unused.
+  std::array<std::array<std::array<double, kNumAlphas>, kNumLevels>, kNumLevels> rms{};
 };
 
 // One block's inputs, prepared once for all its predictions.
@@ -133,6 +153,15 @@ class ErrorModel {
   // The RMS factor f(level, target, alpha).
   double rms_factor(int level, int target, double alpha) const;
 
+  // The model for frames of `pixels` pixels (header comment); itself when no
+  // size is calibrated or pixels is not a positive number.
+  ErrorModel for_frame(double pixels) const;
+  const std::vector<SizeCalibration>& sizes() const { return sizes_; }
+  // Throws std::invalid_argument unless the pixels increase, are positive and
+  // finite, there are at most kMaxSizes, and every factor is in range.
+  void set_sizes(std::vector<SizeCalibration> sizes);
+  static constexpr size_t kMaxSizes = 16;
+
   LevelModel& level(int l) { return levels_.at(l); }
   const LevelModel& level(int l) const { return levels_.at(l); }
 
@@ -140,10 +169,11 @@ class ErrorModel {
   static ErrorModel deserialize(const uint8_t* data, size_t size);
   void save(const std::string& path) const;         // throws ModelFileError on I/O errors
   static ErrorModel load(const std::string& path);  // throws ModelFileError
-  static size_t file_bytes();
+  static size_t file_bytes(size_t sizes = 0);
 
  private:
   std::array<LevelModel, kNumLevels> levels_{};
+  std::vector<SizeCalibration> sizes_;
 };
 
 }  // namespace balance

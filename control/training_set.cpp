@@ -193,4 +193,32 @@ FitResult TrainingSet::fit(const FitOptions& options) const {
   return result;
 }
 
+SizeCalibration calibrate_size(const ErrorModel& model, double pixels, const TrainingSet& set) {
+  SizeCalibration c;
+  c.pixels = pixels;
+  for (auto& level : c.rms)
+    for (auto& target : level) target.fill(1.0);
+  for (int l = 0; l < kNumLevels; ++l) {
+    const auto& samples = set.samples(l);
+    const LevelModel& m = model.level(l);
+    std::vector<BlockFeatures> features(samples.size());
+    for (size_t i = 0; i < samples.size(); ++i) features[i] = model.features(l, samples[i].sigma_l, samples[i].sigma_lm1);
+    for (int t = l; t < kNumLevels; ++t)
+      for (int k = 0; k < kNumAlphas; ++k) {
+        double t2 = 0, p2 = 0;
+        for (size_t i = 0; i < samples.size(); ++i) {
+          const BlockFeatures& f = features[i];
+          double p = 0.0;
+          for (int c = 0; c < kCubicTerms; ++c) p += m.q_ahead[t][k].coef[c] * f.terms[c];
+          p = p > 0.0 ? f.scale * p : 0.0;
+          const double y = samples[i].sigma_r_q_at[t][k];
+          t2 += y * y, p2 += p * p;
+        }
+        if (p2 > 0.0)
+          c.rms[l][t][k] = std::clamp(std::sqrt(t2 / p2), ErrorModel::kMinRmsFactor, ErrorModel::kMaxRmsFactor);
+      }
+  }
+  return c;
+}
+
 }  // namespace balance

@@ -79,6 +79,13 @@ struct FitResult {
   std::array<LevelFitStats, kNumLevels> stats;
 };
 
+// RMS factors of `model`'s fits measured on the samples of one frame size
+// (error_model.h, per frame size): per level, target level and grid alpha,
+// sqrt(sum true^2 / sum predicted^2) over the samples of that level, clamped
+// like the pooled factors; 1 where a level has no samples or predictions.
+class TrainingSet;
+SizeCalibration calibrate_size(const ErrorModel& model, double pixels, const TrainingSet& samples);
+
 class TrainingSet {
  public:
   explicit TrainingSet(size_t max_per_level = 0, uint64_t seed = 0x5eed);

@@ -19,7 +19,6 @@
 #include <stdexcept>
 
 #include "codec/encoder.h"
-#include "codec/level_deviation.h"
 #include "control/bandwidth_estimator.h"
 #include "control/frame_controller.h"
 #include "control/sigma_tracker.h"
@@ -77,10 +76,13 @@ struct ControllerGlue::Impl {
   GstElement *owner;
   ControlSettings settings;
   std::optional<FrameController> ctl;
+  ErrorModel model;           // as loaded; the controller gets model.for_frame(pixels)
+  double model_pixels = 0.0;  // the frame size the controller's model is for
 
   // The frame in progress (steered).
   SigmaTracker tracker;
-  std::vector<int8_t> applied;  // level the tracker has per block, -1 none
+  std::vector<int8_t> applied;  // level the tracker and the encoder's analysis have per block, -1 none
+  std::vector<uint8_t> changed;  // per block: its level changed in this iteration
   std::atomic<bool> steering{false};  // we answered volraysrc's steering query (its thread)
   bool in_frame = false;
   guint64 request = 0;
@@ -144,17 +146,21 @@ struct ControllerGlue::Impl {
                        meta->request_id, meta->iteration);
   }
 
-  // Tracker update for the blocks whose level rose (luma of the 192 weighted
-  // frequencies, as the training tool computes them).
-  void update_sigmas(const GstVolrayMeta *meta, const FrameInput &in, const Encoder &enc) {
-    const ImageView view{in.rgba, in.stride, in.width, in.height};
-    float f[192];
-    const int bx = enc.blocks_x();
+  // The blocks whose level changed since the last iteration are analysed again
+  // (the rest keep their coefficients: a block's pixels change only with its
+  // level), and their luma weighted frequencies -- what tools/train-model fits
+  // on -- update the tracker.  The cost follows the refined blocks, not the
+  // frame size.
+  void analyse_refined(const GstVolrayMeta *meta, const FrameInput &in, Encoder &enc) {
+    changed.assign(applied.size(), 0);
+    for (size_t b = 0; b < applied.size(); ++b) changed[b] = std::min<int>(meta->levels[b], 7) != applied[b];
+    enc.analyze_changed(in.rgba, in.stride, meta->levels, changed.data());
+    float f[64];
     for (size_t b = 0; b < applied.size(); ++b) {
+      if (!changed[b]) continue;
       const int level = std::min<int>(meta->levels[b], 7);
-      if (level <= applied[b]) continue;
-      block_weighted_frequencies(view, static_cast<int>(b % bx), static_cast<int>(b / bx), level, f);
-      tracker.update(b, level, f);
+      enc.weighted_frequencies(b, 0, f);
+      if (level > applied[b]) tracker.update(b, level, f);
       applied[b] = static_cast<int8_t>(level);
     }
   }
@@ -398,7 +404,9 @@ std::string ControllerGlue::default_model_path() {
 
 void ControllerGlue::load_model(const std::string &path) {
   try {
-    impl_->ctl.emplace(ErrorModel::load(path), impl_->config());
+    impl_->model = ErrorModel::load(path);
+    impl_->model_pixels = 0.0;
+    impl_->ctl.emplace(impl_->model, impl_->config());
     impl_->in_frame = false;
   } catch (const std::exception &e) {
     throw std::runtime_error("error model \"" + path + "\": " + e.what());
@@ -439,6 +447,12 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   Impl &m = *impl_;
   if (!m.ctl) throw std::runtime_error("no error model loaded");
   const size_t n = enc.block_count();
+  // The error model's RMS factors depend on the frame size (control/error_model.h).
+  const double pixels = static_cast<double>(enc.width()) * enc.height();
+  if (pixels != m.model_pixels) {
+    m.ctl->set_model(m.model.for_frame(pixels));
+    m.model_pixels = pixels;
+  }
   GstVolrayMeta *meta = in.buffer ? gst_buffer_get_volray_meta(in.buffer) : nullptr;
   if (meta && (meta->levels == nullptr || meta->blocks_x != static_cast<guint>(enc.blocks_x()) ||
                meta->blocks_y != static_cast<guint>(enc.blocks_y()))) {
@@ -505,7 +519,8 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
         m.applied.size() != n)
       m.begin_steered(meta, n, now);
     const double t_sigma = monotonic_s();
-    m.update_sigmas(meta, in, enc);
+    m.analyse_refined(meta, in, enc);
+    analysed = true;
     IterationInput it;
     it.now_s = now = monotonic_s();
     cost.sigma = now - t_sigma;

@@ -209,7 +209,13 @@ struct VolrayStream {
   bool resize_pending = true;
   OrbitCamera frame_camera;   // camera of the frame being refined or shown
   std::vector<guint8> image;  // the latest resolved image
+  // Cost parts of the iteration being built (GstVolrayMeta, docs/iteration-cost.md).
+  GstClockTime plan_wait = 0, resolve_time = 0;
 };
+
+static GstClockTime since(gint64 start_us) {
+  return static_cast<GstClockTime>(std::max<gint64>(0, g_get_monotonic_time() - start_us)) * GST_USECOND;
+}
 
 VolrayStream::~VolrayStream() {
   if (!egl || !renderer) return;
@@ -980,6 +986,7 @@ static void start_frame(VolraySrcPrivate *priv, VolrayStream &stream, const Requ
 // The output buffer of the current iteration: the image and its GstVolrayMeta
 // (which request and iteration, the block levels, what casting cost), stamped.
 static GstBuffer *output_buffer(VolrayStream &stream, const IterationStats &it, bool final) {
+  const gint64 start = g_get_monotonic_time();
   const GstVideoInfo &info = stream.info;
   const FrameScheduler &sched = stream.scheduler;
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
@@ -1011,6 +1018,11 @@ static GstBuffer *output_buffer(VolrayStream &stream, const IterationStats &it, 
   meta->total_samples = tot.samples;
   meta->total_render_time = static_cast<GstClockTime>(tot.seconds * GST_SECOND);
   stream.scheduler.stamp(buf, final, meta->render_time);
+  meta->resolve_time = stream.resolve_time;
+  meta->plan_wait_time = stream.plan_wait;
+  meta->output_time = since(start);
+  meta->pushed_at = static_cast<guint64>(g_get_monotonic_time()) * 1000;  // create() returns, the push follows
+  stream.resolve_time = stream.plan_wait = 0;
   return buf;
 }
 
@@ -1029,7 +1041,9 @@ static GstBuffer *render_iteration(VolrayStream &stream, const Settings &s, cons
     it = renderer.refine_within(s.frame_time_ms / 1000.0);
     final = true;
   }
-  renderer.resolve(stream.image.data());
+  const gint64 resolve_start = g_get_monotonic_time();
+  renderer.resolve_changed(stream.image.data());  // stream.image holds the previous iteration
+  stream.resolve_time = since(resolve_start);
   GstBuffer *buf = output_buffer(stream, it, final);
   stream.scheduler.iteration_done(final);
   return buf;
@@ -1051,7 +1065,9 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
 
   // A steered frame in progress: the controller's plan for its next iteration.
   std::optional<SteeringPlan> plan;
+  const gint64 wait_start = g_get_monotonic_time();
   if (!sched.wait_for_plan(plan_timeout_ms(priv), plan)) return GST_FLOW_FLUSHING;
+  stream->plan_wait = since(wait_start);
 
   Request req = current_request(priv);
   const bool path_moved = follow_camera_path(*stream, req.settings);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include "codec/block_levels.h"
 #include "render/egl_context.h"
@@ -52,6 +53,10 @@ std::string Raycaster::variant_source(const RenderFeatures &features) {
 Raycaster::Raycaster() {
   resolve_program_ = build_compute_program(std::string("#version 430 core\n") + stage("resolve.comp.glsl"),
                                            "resolve");
+  resolve_list_program_ = build_compute_program(
+      std::string("#version 430 core\n#define RESOLVE_BLOCK_LIST 1\n") + stage("resolve.comp.glsl"), "resolve (block list)");
+  list_buf_ = make_buffer();
+  list_out_buf_ = make_buffer();
   task_buf_ = make_buffer();
   counter_buf_ = make_buffer();
   glNamedBufferData(counter_buf_.get(), sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
@@ -211,13 +216,15 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   return stats;
 }
 
-void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba) {
+// Uploads the level map and binds what both resolve programs read.
+void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene) {
   if (!accum_tex_) throw GlError("raycaster used before resize");
   if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
-  std::vector<GLuint> lv(levels.size());
-  for (size_t i = 0; i < levels.size(); ++i) lv[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
-  glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(lv.size() * sizeof(GLuint)), lv.data());
-  const GLuint prog = resolve_program_.get();
+  level_upload_.resize(levels.size());
+  for (size_t i = 0; i < levels.size(); ++i)
+    level_upload_[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
+  glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(level_upload_.size() * sizeof(GLuint)),
+                       level_upload_.data());
   glUseProgram(prog);
   glUniform2i(glGetUniformLocation(prog, "u_blocks"), bx_, by_);
   glUniform2i(glGetUniformLocation(prog, "u_size"), width_, height_);
@@ -226,11 +233,54 @@ void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, u
   glBindImageTexture(0, accum_tex_.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, recon_buf_.get());
+}
+
+void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba) {
+  const GLuint prog = resolve_program_.get();
+  bind_resolve(prog, levels, scene);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
   glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   glGetNamedBufferSubData(out_buf_.get(), 0, static_cast<GLsizeiptr>(width_) * height_ * 4, rgba);
   check_gl("resolve");
+}
+
+void Raycaster::resolve_blocks(const std::vector<int8_t> &levels, const std::vector<uint32_t> &blocks,
+                               const Scene &scene, uint8_t *rgba) {
+  if (blocks.empty()) return;
+  const size_t n = blocks.size();
+  for (uint32_t b : blocks)
+    if (b >= static_cast<uint32_t>(bx_ * by_)) throw GlError("resolve_blocks: block index out of range");
+  const GLuint prog = resolve_list_program_.get();
+  bind_resolve(prog, levels, scene);
+  glNamedBufferData(list_buf_.get(), static_cast<GLsizeiptr>(n * sizeof(uint32_t)), blocks.data(), GL_STREAM_DRAW);
+  glNamedBufferData(list_out_buf_.get(), static_cast<GLsizeiptr>(n * 64 * sizeof(uint32_t)), nullptr, GL_STREAM_READ);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, list_out_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, list_buf_.get());
+  // Workgroup counts stay within GL's guaranteed 65535 per dispatch; the output
+  // index restarts per dispatch, so each chunk has its own output range.
+  constexpr size_t kChunk = 65535;
+  for (size_t first = 0; first < n; first += kChunk) {
+    const size_t count = std::min(kChunk, n - first);
+    glUniform1ui(glGetUniformLocation(prog, "u_list_offset"), static_cast<GLuint>(first));
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 4, list_out_buf_.get(),
+                      static_cast<GLintptr>(first * 64 * sizeof(uint32_t)),
+                      static_cast<GLsizeiptr>(count * 64 * sizeof(uint32_t)));
+    glDispatchCompute(static_cast<GLuint>(count), 1, 1);
+  }
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  list_pixels_.resize(n * 64);
+  glGetNamedBufferSubData(list_out_buf_.get(), 0, static_cast<GLsizeiptr>(n * 64 * sizeof(uint32_t)),
+                          list_pixels_.data());
+  check_gl("resolve_blocks");
+  // Scatter the blocks' rows into the image, clipped at its right and bottom edge.
+  for (size_t i = 0; i < n; ++i) {
+    const int bx = static_cast<int>(blocks[i]) % bx_, by = static_cast<int>(blocks[i]) / bx_;
+    const int w = std::min(8, width_ - bx * 8), h = std::min(8, height_ - by * 8);
+    for (int y = 0; y < h; ++y)
+      std::memcpy(rgba + (static_cast<size_t>(by * 8 + y) * width_ + bx * 8) * 4, &list_pixels_[i * 64 + y * 8],
+                  static_cast<size_t>(w) * 4);
+  }
 }
 
 }  // namespace balance

@@ -41,6 +41,10 @@ class Raycaster {
   CastStats cast(const std::vector<uint32_t> &tasks, const Scene &scene);
   // Writes the width * height RGBA8 image for the given block levels (-1 = none).
   void resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba);
+  // Writes only the listed blocks' pixels into `rgba` (the same image layout),
+  // reading back 256 bytes per block instead of the whole image.
+  void resolve_blocks(const std::vector<int8_t> &levels, const std::vector<uint32_t> &blocks, const Scene &scene,
+                      uint8_t *rgba);
 
   // The GLSL source of the variant for `features` (for tests and docs).
   static std::string variant_source(const RenderFeatures &features);
@@ -54,9 +58,12 @@ class Raycaster {
   glm::vec3 box_half_{0.5f};
   float voxel_world_ = 1.0f;  // shortest voxel edge in world units
   GlTexture volume_tex_, tf_tex_, accum_tex_;
-  GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_;
+  GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
   std::map<int, GlProgram> programs_;
-  GlProgram resolve_program_;
+  GlProgram resolve_program_, resolve_list_program_;
+  std::vector<GLuint> level_upload_;
+  std::vector<uint32_t> list_pixels_;
+  void bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene);
   int recon_offsets_[5] = {0, 0, 0, 0, 0};
 };
 

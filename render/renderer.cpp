@@ -11,6 +11,7 @@ void ProgressiveRenderer::resize(int width, int height) {
   raycaster_.resize(width, height);
   if (grid_.width() != width || grid_.height() != height) grid_ = BlockGrid(width, height);
   started_ = false;
+  mark_all_changed();
 }
 
 void ProgressiveRenderer::begin_frame(const Scene &scene) {
@@ -18,6 +19,34 @@ void ProgressiveRenderer::begin_frame(const Scene &scene) {
   grid_.reset();
   started_ = true;
   totals_ = IterationStats{};
+  mark_all_changed();
+}
+
+void ProgressiveRenderer::mark_all_changed() {
+  is_changed_.assign(static_cast<size_t>(grid_.block_count()), 0);
+  changed_.clear();
+  all_changed_ = true;
+}
+
+void ProgressiveRenderer::mark_changed(int block) {
+  if (all_changed_ || is_changed_[block]) return;
+  is_changed_[block] = 1;
+  changed_.push_back(static_cast<uint32_t>(block));
+}
+
+void ProgressiveRenderer::resolve(uint8_t *rgba) {
+  raycaster_.resolve(grid_.levels(), scene_, rgba);
+  for (uint32_t b : changed_) is_changed_[b] = 0;
+  changed_.clear();
+  all_changed_ = false;
+}
+
+void ProgressiveRenderer::resolve_changed(uint8_t *rgba) {
+  // Reading back a list of most blocks costs more than the image (the scatter).
+  if (all_changed_ || changed_.size() * 2 > static_cast<size_t>(grid_.block_count())) return resolve(rgba);
+  raycaster_.resolve_blocks(grid_.levels(), changed_, scene_, rgba);
+  for (uint32_t b : changed_) is_changed_[b] = 0;
+  changed_.clear();
 }
 
 IterationStats ProgressiveRenderer::run(std::vector<uint32_t> &tasks, int blocks) {
@@ -44,7 +73,7 @@ IterationStats ProgressiveRenderer::advance(const std::vector<int> &blocks, uint
   int advanced = 0;
   if (grid_.min_level() < 0) {
     for (int b = 0; b < grid_.block_count(); ++b)
-      if (grid_.level(b) < 0) advanced += grid_.advance(b, tasks) > 0;
+      if (grid_.level(b) < 0 && grid_.advance(b, tasks) > 0) mark_changed(b), ++advanced;
     return run(tasks, advanced);
   }
   for (int b : blocks) {
@@ -52,6 +81,7 @@ IterationStats ProgressiveRenderer::advance(const std::vector<int> &blocks, uint
     const uint64_t need = rays_to_advance(grid_.level(b));
     if (ray_budget && advanced > 0 && tasks.size() + need > ray_budget) break;
     grid_.advance(b, tasks);
+    mark_changed(b);
     ++advanced;
   }
   return run(tasks, advanced);

@@ -39,7 +39,14 @@ class ProgressiveRenderer {
   // Refines on its own until level 7 or until the next step would overrun
   // `seconds` of render time for this frame (0 = no limit).
   IterationStats refine_within(double seconds);
-  void resolve(uint8_t *rgba) { raycaster_.resolve(grid_.levels(), scene_, rgba); }
+  // Writes the whole width x height RGBA8 image.
+  void resolve(uint8_t *rgba);
+  // Updates `rgba`, which must hold this renderer's previous resolve, where
+  // blocks changed level since: only those are resolved and read back (all of
+  // them after begin_frame or resize; the whole image when most changed).
+  void resolve_changed(uint8_t *rgba);
+  // Blocks whose level changed since the last resolve.
+  size_t changed_blocks() const { return changed_.size(); }
 
   const BlockGrid &grid() const { return grid_; }
   const Scene &scene() const { return scene_; }
@@ -53,8 +60,14 @@ class ProgressiveRenderer {
  private:
   IterationStats run(std::vector<uint32_t> &tasks, int blocks);
 
+  void mark_all_changed();
+  void mark_changed(int block);
+
   Raycaster raycaster_;
   BlockGrid grid_;
+  std::vector<uint8_t> is_changed_;  // per block
+  std::vector<uint32_t> changed_;    // the blocks flagged in is_changed_
+  bool all_changed_ = true;
   Scene scene_;
   bool started_ = false;
   double rays_per_second_ = 0.0;

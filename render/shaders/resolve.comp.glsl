@@ -3,12 +3,20 @@
 // Levels 0..4: the sparse samples expanded through the level's reconstruction
 // matrix R_l = IDCT * B_l^-1 (the same sparse DCT the codec applies, so the
 // source shows what an unquantized transmission would show).
+// Built twice: for the whole image (one workgroup per block, written in place)
+// and, with RESOLVE_BLOCK_LIST defined, for listed blocks only (workgroup i
+// resolves block_list[u_list_offset + i] into 64 packed pixels at i * 64), so
+// that an iteration reads back only the blocks it refined.
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba32f, binding = 0) uniform readonly image2DArray u_accum;
 layout(std430, binding = 2) readonly buffer Levels { uint levels[]; };  // per block, 255 = empty
 // Per level l < 5: n_l pixel indices, then 64 x n_l matrix rows; offsets below.
 layout(std430, binding = 3) readonly buffer Recon { float recon[]; };
 layout(std430, binding = 4) writeonly buffer Out { uint out_rgba[]; };
+#ifdef RESOLVE_BLOCK_LIST
+layout(std430, binding = 5) readonly buffer BlockList { uint block_list[]; };
+uniform uint u_list_offset;
+#endif
 uniform ivec2 u_blocks;
 uniform ivec2 u_size;
 uniform vec3 u_background;
@@ -17,7 +25,12 @@ const int kCount[5] = int[5](1, 4, 8, 16, 32);
 shared vec4 s_samples[32];
 
 void main() {
+#ifdef RESOLVE_BLOCK_LIST
+  uint index = block_list[u_list_offset + gl_WorkGroupID.x];
+  ivec2 blk = ivec2(int(index) % u_blocks.x, int(index) / u_blocks.x);
+#else
   ivec2 blk = ivec2(gl_WorkGroupID.xy);
+#endif
   ivec2 local = ivec2(gl_LocalInvocationID.xy);
   int li = local.y * 8 + local.x;
   ivec2 px = blk * 8 + local;
@@ -39,8 +52,10 @@ void main() {
     if (level == 7u) c += imageLoad(u_accum, ivec3(px, 1)) + imageLoad(u_accum, ivec3(px, 3));
     c *= level == 7u ? 0.25 : (level == 6u ? 0.5 : 1.0);
   }
-  if (px.x < u_size.x && px.y < u_size.y) {
-    vec3 rgb = clamp(c.rgb + (1.0 - clamp(c.a, 0.0, 1.0)) * u_background, 0.0, 1.0);
-    out_rgba[px.y * u_size.x + px.x] = packUnorm4x8(vec4(rgb, 1.0));
-  }
+  vec3 rgb = clamp(c.rgb + (1.0 - clamp(c.a, 0.0, 1.0)) * u_background, 0.0, 1.0);
+#ifdef RESOLVE_BLOCK_LIST
+  out_rgba[gl_WorkGroupID.x * 64u + uint(li)] = packUnorm4x8(vec4(rgb, 1.0));
+#else
+  if (px.x < u_size.x && px.y < u_size.y) out_rgba[px.y * u_size.x + px.x] = packUnorm4x8(vec4(rgb, 1.0));
+#endif
 }

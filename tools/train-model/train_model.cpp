@@ -62,10 +62,11 @@ struct Size {
   int w = 0, h = 0;
 };
 
-// Per frame size: the samples held out of the fit.
+// Per frame size: its training samples (for its RMS factors) and the samples
+// held out of the fit (for the report).
 struct SizeReport {
   Size size;
-  TrainingSet held_out{0};
+  TrainingSet training{30000}, held_out{20000};
 };
 
 // Adds the samples of every `stride`-th block of `images` (one per level 0..7).
@@ -232,7 +233,7 @@ int main(int argc, char **argv) {
     EglContext egl(o.device);
     EglContext::ScopedCurrent current(egl);
     ProgressiveRenderer r;
-    TrainingSet set(60000);
+    TrainingSet set(60000);  // the fit: every size's training samples
     std::vector<SizeReport> reports;
     // A short orbit standing for a user's interaction: around and a little up.
     std::vector<CameraKey> keys;
@@ -246,7 +247,7 @@ int main(int argc, char **argv) {
     size_t frames = 0;
     for (const Size &sz : sizes) {
       r.resize(sz.w, sz.h);
-      reports.push_back({sz, TrainingSet(20000)});
+      reports.push_back({sz});
       for (const auto &[name, vol] : sources) {
         r.set_volume(vol);
         for (const auto &tf_name : o.tfs) {
@@ -273,7 +274,8 @@ int main(int argc, char **argv) {
             // The last pose of each source is held out for the per-size report
             // (with a single pose it is used for both).
             const bool held_out = o.poses > 1 && p == o.poses - 1;
-            collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), held_out ? reports.back().held_out : set);
+            collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame),
+                    held_out ? reports.back().held_out : reports.back().training);
             if (o.poses == 1) collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), reports.back().held_out);
             ++frames;
           }
@@ -281,9 +283,18 @@ int main(int argc, char **argv) {
         std::fprintf(stderr, "train-model: %s %s done\n", sz.name.c_str(), name.c_str());
       }
     }
+    for (const auto &rep : reports)
+      for (int l = 0; l < kNumLevels; ++l)
+        for (const BlockSample &x : rep.training.samples(l)) set.add(x);
     FitOptions fo;
     fo.lambda_rel = o.lambda_rel;
-    const FitResult fit = set.fit(fo);
+    FitResult fit = set.fit(fo);
+    std::vector<SizeCalibration> calibrations;
+    for (const auto &rep : reports)
+      calibrations.push_back(calibrate_size(fit.model, double(rep.size.w) * rep.size.h, rep.training));
+    std::sort(calibrations.begin(), calibrations.end(),
+              [](const SizeCalibration &a, const SizeCalibration &b) { return a.pixels < b.pixels; });
+    fit.model.set_sizes(std::move(calibrations));
     fit.model.save(o.out);
     // What balanceenc will read: the file, not the model in memory.
     const ErrorModel loaded = ErrorModel::load(o.out);
@@ -298,7 +309,7 @@ int main(int argc, char **argv) {
     std::printf("# Error model fit (%s)\n\n%s.\n\n%zu frames: sizes", o.out.c_str(), egl.description().c_str(), frames);
     for (const auto &s : sizes) std::printf(" %s", s.name.c_str());
     std::printf("; sources %s; transfer functions %s; %d poses each (the last held out); at most %d blocks per "
-                "frame; %zu training samples per level (at most 60000 kept).\n\n",
+                "frame; %zu training samples per level (at most 30000 per size kept, 60000 fitted).\n\n",
                 sources_text.c_str(), tfs_text.c_str(), o.poses, o.blocks_per_frame, set.offered(0));
 
     std::printf("## The fit (training samples)\n\n| level | samples | R^2 sigma_r | RMSE | p90 abs | R^2 sigma_r-> | "
@@ -336,14 +347,15 @@ int main(int argc, char **argv) {
 
     std::printf("\n## Per frame size (held-out poses)\n\nR^2 of sigma_r at the block's level, unquantized and at "
                 "alpha 1; R^2 of the level-7 error at alpha 0.02 predicted from level l (the outlook's farthest "
-                "prediction); calibration of the frame error, RMS true / RMS predicted frame term at alpha 0.02 "
-                "and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above the training box "
+                "prediction); calibration of the frame error with the size's RMS factors, RMS true / RMS "
+                "predicted frame term at alpha 0.02 and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above the training box "
                 "(predicted by the homogeneous extension, control/error_model.h).\n\n");
     std::printf("| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
                 "|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto &rep : reports)
       for (int l = 0; l < kNumLevels; ++l) {
-        const LevelQuality q = level_quality(fit.model, rep.held_out.samples(l), l);
+        const ErrorModel sized = fit.model.for_frame(double(rep.size.w) * rep.size.h);
+        const LevelQuality q = level_quality(sized, rep.held_out.samples(l), l);
         std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n", rep.size.name.c_str(),
                     l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true, q.mean_pred,
                     100.0 * q.outside);

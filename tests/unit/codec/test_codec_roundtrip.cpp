@@ -186,6 +186,39 @@ TEST(SizeProbe, MatchesEmitAndChangesNothing) {
   EXPECT_EQ(a, b);  // the probes left no trace
 }
 
+// Incremental analysis (the progressive frame): re-analysing only the blocks
+// whose level and pixels changed gives exactly the coefficients, and so the
+// bitstream, of a full analysis of the new frame.
+TEST(Encoder, AnalyzeChangedEqualsAFullAnalysis) {
+  const std::vector<uint8_t> before = balance::test::noise_frame(W, H, 5);
+  std::vector<uint8_t> after = before;
+  const size_t n = static_cast<size_t>(W / 8) * (H / 8);
+  std::vector<uint8_t> levels(n), levels2(n), changed(n, 0);
+  for (size_t b = 0; b < n; ++b) levels[b] = levels2[b] = static_cast<uint8_t>(b % 7);
+  // Some blocks rise a level and get new pixels, as a refinement iteration does.
+  for (size_t b = 3; b < n; b += 5) {
+    levels2[b] = static_cast<uint8_t>(levels[b] + 1);
+    changed[b] = 1;
+    const int bx = static_cast<int>(b % (W / 8)), by = static_cast<int>(b / (W / 8));
+    for (int y = 0; y < 8; ++y)
+      for (int x = 0; x < 32; ++x) after[((by * 8 + y) * W + bx * 8) * 4 + x] ^= 0x5a;
+  }
+  Encoder incremental(W, H), full(W, H);
+  incremental.analyze(before.data(), W * 4, levels.data());
+  incremental.analyze_changed(after.data(), W * 4, levels2.data(), changed.data());
+  full.analyze(after.data(), W * 4, levels2.data());
+  for (size_t b = 0; b < n; ++b) {
+    ASSERT_EQ(incremental.block_level(b), full.block_level(b)) << b;
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(std::memcmp(incremental.frequencies(b, c), full.frequencies(b, c), 64 * sizeof(float)), 0) << b;
+  }
+  std::vector<uint8_t> a, f;
+  incremental.emit(0.5f, true, a);
+  full.emit(0.5f, true, f);
+  EXPECT_EQ(a, f);
+  EXPECT_THROW(incremental.analyze_changed(after.data(), W * 4, levels2.data(), nullptr), std::invalid_argument);
+}
+
 TEST(Encoder, RejectsBadSizesAndForcesFirstKey) {
   EXPECT_THROW(Encoder(0, 10), std::invalid_argument);
   EXPECT_THROW(Encoder(10, kMaxDimension + 1), std::invalid_argument);

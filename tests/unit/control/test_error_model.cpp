@@ -248,10 +248,53 @@ TEST(ErrorModel, RmsFactorsCalibrateTheFrameError) {
   EXPECT_EQ(ErrorModel::heuristic().rms_factor(3, 3, 1.0), 1.0);
 }
 
+// Per frame size RMS factors: interpolated in log(pixels), the nearest
+// outside the calibrated range; they survive the file; bad ones are refused.
+TEST(ErrorModel, RmsFactorsPerFrameSize) {
+  ErrorModel m = noisy_set(0.2, 200).fit().model;
+  SizeCalibration small, large;
+  small.pixels = 1e4;
+  large.pixels = 1e6;
+  for (auto& l : small.rms)
+    for (auto& t : l) t.fill(1.0);
+  for (auto& l : large.rms)
+    for (auto& t : l) t.fill(2.0);
+  m.set_sizes({small, large});
+  EXPECT_NEAR(m.for_frame(1e5).rms_factor(3, 4, 0.5), 1.5, 1e-12);
+  EXPECT_NEAR(m.for_frame(1e3).rms_factor(3, 4, 0.5), 1.0, 1e-12);
+  EXPECT_NEAR(m.for_frame(1e8).rms_factor(3, 4, 0.5), 2.0, 1e-12);
+  EXPECT_EQ(m.for_frame(std::nan("")).rms_factor(3, 4, 0.5), m.rms_factor(3, 4, 0.5));  // unchanged
+  // The fits are the same at every size: only the frame terms scale.
+  const BlockFeatures f = m.features(2, 3.0, 4.0);
+  EXPECT_EQ(m.for_frame(1e6).predict_quantized(f, 5, 1.0), m.predict_quantized(f, 5, 1.0));
+  const double base = m.for_frame(1e4).frame_term(f, 2, 1.0);
+  EXPECT_NEAR(m.for_frame(1e6).frame_term(f, 2, 1.0), 2.0 * base, 1e-12);
+
+  const std::vector<uint8_t> bytes = m.serialize();
+  EXPECT_EQ(bytes.size(), ErrorModel::file_bytes(2));
+  const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
+  ASSERT_EQ(back.sizes().size(), 2u);
+  EXPECT_EQ(back.for_frame(1e5).rms_factor(3, 4, 0.5), m.for_frame(1e5).rms_factor(3, 4, 0.5));
+
+  EXPECT_THROW(m.set_sizes({large, small}), std::invalid_argument);  // not increasing
+  SizeCalibration bad = small;
+  bad.rms[1][2][3] = 100.0;
+  EXPECT_THROW(m.set_sizes({bad}), std::invalid_argument);
+  // A size count beyond the limit in the file.
+  auto b = bytes;
+  const size_t count_at = bytes.size() - 8 - ErrorModel::file_bytes(2) + ErrorModel::file_bytes(0) - 4;
+  b[count_at] = 17;
+  rehash(b);
+  EXPECT_NE(error_of(b).find("too many"), std::string::npos);
+  b[count_at] = 3;  // more sizes than the file holds
+  rehash(b);
+  EXPECT_NE(error_of(b).find("truncated"), std::string::npos);
+}
+
 TEST(ModelFile, RoundTrip) {
   const FitResult r = noisy_set(0.2, 200).fit();
   const std::vector<uint8_t> bytes = r.model.serialize();
-  EXPECT_EQ(bytes.size(), 54048u);  // error_model.h's layout
+  EXPECT_EQ(bytes.size(), 54052u);  // error_model.h's layout, no calibrated sizes
   EXPECT_EQ(bytes.size(), ErrorModel::file_bytes());
   const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
   EXPECT_EQ(back.serialize(), bytes);

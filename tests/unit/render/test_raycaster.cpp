@@ -184,12 +184,46 @@ TEST_F(RaycasterTest, LevelsRefineTowardsReference) {
   for (int level = 0; level <= 7; ++level) {
     r.resolve(img.data());
     const double p = psnr_rgb(img, ref);
-    if (level == 7) EXPECT_TRUE(std::isinf(p));
-    if (level >= 2) EXPECT_GE(p, last - 0.5) << "level " << level;
+    if (level == 7) {
+      EXPECT_TRUE(std::isinf(p));
+    }
+    if (level >= 2) {
+      EXPECT_GE(p, last - 0.5) << "level " << level;
+    }
     last = p;
     if (level < 7) r.advance_uniform(0);
     EXPECT_EQ(r.grid().min_level(), std::min(level + 1, 7));
   }
+}
+
+// Resolving only the blocks that changed level (what volraysrc does per
+// iteration) gives the image a full resolve gives, byte for byte, on a frame
+// size that is not a multiple of 8 (clipped edge blocks).
+TEST_F(RaycasterTest, ResolvingChangedBlocksEqualsAFullResolve) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const int w = 53, h = 37;  // 7 x 5 blocks, the last column and row partial
+  r.resize(w, h);
+  r.begin_frame(test_scene());
+  r.advance({}, 0);
+  std::vector<uint8_t> incremental(static_cast<size_t>(w) * h * 4, 0), full(incremental.size());
+  r.resolve_changed(incremental.data());
+  int partial = 0;
+  for (int it = 0; it < 12; ++it) {
+    // A few blocks each time, some of them on the clipped edge.
+    std::vector<int> blocks;
+    for (int b = it % 5; b < r.grid().block_count(); b += 4 + it % 3) blocks.push_back(b);
+    r.advance(blocks, 0);
+    EXPECT_LE(r.changed_blocks(), blocks.size());
+    partial += r.changed_blocks() * 2 <= static_cast<size_t>(r.grid().block_count());
+    r.resolve_changed(incremental.data());
+    EXPECT_EQ(r.changed_blocks(), 0u);
+    r.resolve(full.data());
+    ASSERT_EQ(incremental, full) << "iteration " << it;
+  }
+  EXPECT_GT(partial, 5);  // the block-list path ran, not only the full one
 }
 
 TEST_F(RaycasterTest, RayBudgetIsRespected) {
