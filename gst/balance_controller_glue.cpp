@@ -428,6 +428,8 @@ void ControllerGlue::set_settings(const ControlSettings &s) {
 bool ControllerGlue::answer_steering_query(GstQuery *query) {
   if (!volray_steering_query_is(query)) return false;
   volray_steering_query_set_steering(query, TRUE);
+  // The encoder's sparse DCT reads a sparse block's samples only (codec/encoder.h).
+  volray_steering_query_set_samples_only(query, TRUE);
   impl_->steering = true;  // the source asks once per stream, before its first buffer
   return true;
 }

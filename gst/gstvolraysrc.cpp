@@ -1062,6 +1062,7 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
   if (!stream) return GST_FLOW_FLUSHING;
   FrameScheduler &sched = stream->scheduler;
   sched.query_steering();
+  stream->renderer->set_samples_only(sched.samples_only());
 
   // A steered frame in progress: the controller's plan for its next iteration.
   std::optional<SteeringPlan> plan;

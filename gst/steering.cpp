@@ -26,6 +26,18 @@ void volray_steering_query_set_steering(GstQuery *query, gboolean steering) {
   gst_structure_set(s, "steering", G_TYPE_BOOLEAN, steering, nullptr);
 }
 
+gboolean volray_steering_query_samples_only(GstQuery *query) {
+  gboolean samples_only = FALSE;
+  if (!volray_steering_query_is(query)) return FALSE;
+  gst_structure_get_boolean(gst_query_get_structure(query), "samples-only", &samples_only);
+  return samples_only;
+}
+
+void volray_steering_query_set_samples_only(GstQuery *query, gboolean samples_only) {
+  GstStructure *s = gst_query_writable_structure(query);
+  gst_structure_set(s, "samples-only", G_TYPE_BOOLEAN, samples_only, nullptr);
+}
+
 GstEvent *volray_plan_event_new(guint64 request_id, guint iteration, gboolean done,
                                 const guint32 *blocks, gsize n_blocks, guint64 ray_budget) {
   std::vector<guint8> le(n_blocks * 4);

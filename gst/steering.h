@@ -15,6 +15,12 @@
 //      ray-budget  guint64  rays the next iteration may cast (0 = no limit)
 //    A plan for an older request or iteration is ignored.  If no plan arrives
 //    within `plan-timeout`, volraysrc stops waiting and refines on its own.
+// 3. A controller that reads only the sampled pixels of blocks at levels 0..4
+//    (the codec's sparse DCT takes the samples, not the reconstruction) also
+//    sets the boolean "samples-only" of the query to TRUE: volraysrc then
+//    leaves the unsampled pixels of those blocks unreconstructed (background)
+//    in the iteration buffers, which saves the reconstruction (most of the
+//    resolve time at large frames, docs/iteration-cost.md).
 #pragma once
 
 #include <gst/gst.h>
@@ -29,6 +35,8 @@ GstQuery *volray_steering_query_new(void);
 gboolean volray_steering_query_parse(GstQuery *query);  // TRUE if somebody steers
 gboolean volray_steering_query_is(GstQuery *query);
 void volray_steering_query_set_steering(GstQuery *query, gboolean steering);
+gboolean volray_steering_query_samples_only(GstQuery *query);  // TRUE if the controller set it
+void volray_steering_query_set_samples_only(GstQuery *query, gboolean samples_only);
 
 // Plan event helpers.  `blocks` may be NULL when n_blocks is 0.
 GstEvent *volray_plan_event_new(guint64 request_id, guint iteration, gboolean done,

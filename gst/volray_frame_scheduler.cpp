@@ -41,8 +41,10 @@ void FrameScheduler::query_steering() {
   steering_checked_ = true;
   GstQuery *q = volray_steering_query_new();
   steered_ = gst_pad_peer_query(GST_BASE_SRC_PAD(src_), q) && volray_steering_query_parse(q);
+  samples_only_ = steered_ && volray_steering_query_samples_only(q);
   gst_query_unref(q);
-  GST_INFO_OBJECT(src_, "downstream %s refinement", steered_ ? "steers" : "does not steer");
+  GST_INFO_OBJECT(src_, "downstream %s refinement%s", steered_ ? "steers" : "does not steer",
+                  samples_only_ ? " and reads only the samples of sparse blocks" : "");
 }
 
 bool FrameScheduler::wait_for_plan(guint timeout_ms, std::optional<SteeringPlan> &plan) {

@@ -57,6 +57,8 @@ class FrameScheduler {
   // Asks downstream whether it steers, on the first call of a stream.
   void query_steering();
   bool steered() const { return steered_; }
+  // The controller reads only the samples of blocks at levels 0..4 (gst/steering.h).
+  bool samples_only() const { return samples_only_; }
   // If the last iteration awaits a plan, waits up to `timeout_ms` for it.
   // FALSE: flushing.  Otherwise `plan` holds the plan, or nothing when none was
   // awaited or none came in time.  A done plan finishes the frame.
@@ -119,7 +121,7 @@ class FrameScheduler {
 
   // Streaming thread only.  store_plan_locked() reads frame_request_ and
   // iteration_ too, but only while a plan is awaited, when they do not change.
-  bool steering_checked_ = false, steered_ = false;
+  bool steering_checked_ = false, steered_ = false, samples_only_ = false;
   GstClockTime frame_duration_ = GST_CLOCK_TIME_NONE;
   guint64 frame_request_ = 0;  // id of the frame being refined or shown
   guint64 frame_serial_ = 0;   // request serial the frame was built from

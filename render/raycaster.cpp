@@ -51,10 +51,13 @@ std::string Raycaster::variant_source(const RenderFeatures &features) {
 }
 
 Raycaster::Raycaster() {
-  resolve_program_ = build_compute_program(std::string("#version 430 core\n") + stage("resolve.comp.glsl"),
-                                           "resolve");
-  resolve_list_program_ = build_compute_program(
-      std::string("#version 430 core\n#define RESOLVE_BLOCK_LIST 1\n") + stage("resolve.comp.glsl"), "resolve (block list)");
+  for (int list = 0; list < 2; ++list)
+    for (int samples = 0; samples < 2; ++samples)
+      resolve_programs_[list][samples] = build_compute_program(
+          std::string("#version 430 core\n") + (list ? "#define RESOLVE_BLOCK_LIST 1\n" : "") +
+              (samples ? "#define RESOLVE_SAMPLES_ONLY 1\n" : "") + stage("resolve.comp.glsl"),
+          std::string("resolve") + (list ? " (block list)" : "") + (samples ? " (samples only)" : ""));
+  for (int i = 0; i < 64; ++i) rank_[level_pixel_order()[i]] = i;
   list_buf_ = make_buffer();
   list_out_buf_ = make_buffer();
   task_buf_ = make_buffer();
@@ -230,13 +233,14 @@ void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, con
   glUniform2i(glGetUniformLocation(prog, "u_size"), width_, height_);
   glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
   glUniform1iv(glGetUniformLocation(prog, "u_recon_offset"), 5, recon_offsets_);
+  if (samples_only_) glUniform1iv(glGetUniformLocation(prog, "u_rank"), 64, rank_);
   glBindImageTexture(0, accum_tex_.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, recon_buf_.get());
 }
 
 void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba) {
-  const GLuint prog = resolve_program_.get();
+  const GLuint prog = resolve_programs_[0][samples_only_].get();
   bind_resolve(prog, levels, scene);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
   glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
@@ -251,7 +255,7 @@ void Raycaster::resolve_blocks(const std::vector<int8_t> &levels, const std::vec
   const size_t n = blocks.size();
   for (uint32_t b : blocks)
     if (b >= static_cast<uint32_t>(bx_ * by_)) throw GlError("resolve_blocks: block index out of range");
-  const GLuint prog = resolve_list_program_.get();
+  const GLuint prog = resolve_programs_[1][samples_only_].get();
   bind_resolve(prog, levels, scene);
   glNamedBufferData(list_buf_.get(), static_cast<GLsizeiptr>(n * sizeof(uint32_t)), blocks.data(), GL_STREAM_DRAW);
   glNamedBufferData(list_out_buf_.get(), static_cast<GLsizeiptr>(n * 64 * sizeof(uint32_t)), nullptr, GL_STREAM_READ);

@@ -46,6 +46,11 @@ class Raycaster {
   void resolve_blocks(const std::vector<int8_t> &levels, const std::vector<uint32_t> &blocks, const Scene &scene,
                       uint8_t *rgba);
 
+  // Blocks at levels 0..4 resolve to their samples only, the other pixels to
+  // the background (for a consumer that reads only the samples: the codec).
+  void set_samples_only(bool on) { samples_only_ = on; }
+  bool samples_only() const { return samples_only_; }
+
   // The GLSL source of the variant for `features` (for tests and docs).
   static std::string variant_source(const RenderFeatures &features);
   size_t compiled_variants() const { return programs_.size(); }
@@ -60,7 +65,9 @@ class Raycaster {
   GlTexture volume_tex_, tf_tex_, accum_tex_;
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
   std::map<int, GlProgram> programs_;
-  GlProgram resolve_program_, resolve_list_program_;
+  GlProgram resolve_programs_[2][2];  // [block list][samples only]
+  bool samples_only_ = false;
+  int rank_[64] = {};
   std::vector<GLuint> level_upload_;
   std::vector<uint32_t> list_pixels_;
   void bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene);

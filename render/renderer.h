@@ -45,6 +45,8 @@ class ProgressiveRenderer {
   // blocks changed level since: only those are resolved and read back (all of
   // them after begin_frame or resize; the whole image when most changed).
   void resolve_changed(uint8_t *rgba);
+  // Raycaster::set_samples_only; takes effect for the blocks resolved from now on.
+  void set_samples_only(bool on) { raycaster_.set_samples_only(on); }
   // Blocks whose level changed since the last resolve.
   size_t changed_blocks() const { return changed_.size(); }
 

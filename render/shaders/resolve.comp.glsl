@@ -3,10 +3,13 @@
 // Levels 0..4: the sparse samples expanded through the level's reconstruction
 // matrix R_l = IDCT * B_l^-1 (the same sparse DCT the codec applies, so the
 // source shows what an unquantized transmission would show).
-// Built twice: for the whole image (one workgroup per block, written in place)
-// and, with RESOLVE_BLOCK_LIST defined, for listed blocks only (workgroup i
+// Built in variants: for the whole image (one workgroup per block, written in
+// place) and, with RESOLVE_BLOCK_LIST defined, for listed blocks only (workgroup i
 // resolves block_list[u_list_offset + i] into 64 packed pixels at i * 64), so
-// that an iteration reads back only the blocks it refined.
+// that an iteration reads back only the blocks it refined.  With
+// RESOLVE_SAMPLES_ONLY, blocks at levels 0..4 show their samples only and the
+// other pixels the background: the codec reads nothing else of them, and the
+// reconstruction (up to 32 multiply-adds per pixel) is most of the resolve.
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(rgba32f, binding = 0) uniform readonly image2DArray u_accum;
 layout(std430, binding = 2) readonly buffer Levels { uint levels[]; };  // per block, 255 = empty
@@ -21,6 +24,9 @@ uniform ivec2 u_blocks;
 uniform ivec2 u_size;
 uniform vec3 u_background;
 uniform int u_recon_offset[5];
+#ifdef RESOLVE_SAMPLES_ONLY
+uniform int u_rank[64];  // a pixel's place in the sample order (codec/block_levels.h)
+#endif
 const int kCount[5] = int[5](1, 4, 8, 16, 32);
 shared vec4 s_samples[32];
 
@@ -38,6 +44,9 @@ void main() {
   vec4 c = vec4(0.0);
   if (level < 5u) {
     int n = kCount[level];
+#ifdef RESOLVE_SAMPLES_ONLY
+    if (u_rank[li] < n) c = imageLoad(u_accum, ivec3(px, 0));
+#else
     int off = u_recon_offset[level];
     if (li < n) {
       int sp = int(recon[off + li]);
@@ -46,6 +55,7 @@ void main() {
     barrier();
     int row = off + n + li * n;
     for (int i = 0; i < n; ++i) c += recon[row + i] * s_samples[i];
+#endif
   } else if (level <= 7u) {
     c = imageLoad(u_accum, ivec3(px, 0));
     if (level >= 6u) c += imageLoad(u_accum, ivec3(px, 2));

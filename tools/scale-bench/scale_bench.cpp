@@ -16,7 +16,7 @@
 //     a camera path) steered by balanceenc with latency T = latency-factor x
 //     T_full, iteration-time T / 15, bandwidth 3.9 bytes per pixel per frame
 //     (the cpu scale's middle bandwidth).  From the balanceenc-iteration
-//     messages, the median time per iteration of each part (render, resolve,
+//     messages, the mean time per iteration of each part (render, resolve,
 //     output buffer, hand-off, sigma update, size probes, decision, plan
 //     event, the source's wait for the plan); from the balanceenc-frame
 //     messages the overhead share of a frame, median over the steered frames
@@ -60,6 +60,14 @@ double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double mean(const std::vector<double> &v) {
+  double s = 0.0;
+  size_t n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, ++n;
+  return n ? s / n : NAN;
 }
 
 struct Image {
@@ -256,7 +264,7 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   constexpr size_t kParts = sizeof parts / sizeof parts[0];
   balance::JsonOut json;
   json.begin_object().key("title").str("Per-iteration cost by part").key("volume").str(src.name).key("rows").begin_array();
-  std::printf("Median per iteration (ms), %s along tests/data/orbit.cam:\n\n| part |", src.name.c_str());
+  std::printf("Mean per iteration (ms), %s along tests/data/orbit.cam:\n\n| part |", src.name.c_str());
   std::vector<std::vector<double>> table(kParts + 3, std::vector<double>(sizes.size(), NAN));
   std::vector<std::string> notes;
   for (size_t si = 0; si < sizes.size(); ++si) {
@@ -300,7 +308,8 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
         iterations.push_back(it);
       }
     }
-    for (size_t p = 0; p < kParts; ++p) table[p][si] = 1e3 * median(values[p]);
+    // Means: the parts add up to the iteration (probes run every third one).
+    for (size_t p = 0; p < kParts; ++p) table[p][si] = 1e3 * mean(values[p]);
     table[kParts][si] = 100.0 * median(share);
     table[kParts + 1][si] = median(iterations);
     table[kParts + 2][si] = static_cast<double>(share.size());

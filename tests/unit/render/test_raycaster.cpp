@@ -226,6 +226,55 @@ TEST_F(RaycasterTest, ResolvingChangedBlocksEqualsAFullResolve) {
   EXPECT_GT(partial, 5);  // the block-list path ran, not only the full one
 }
 
+// Samples-only resolve (for the codec, which reads only the samples of blocks
+// at levels 0..4): sampled pixels as in the full resolve (the reconstruction
+// interpolates its samples; at most 1 of 255 apart from float rounding), the
+// other pixels of those blocks the background, levels 5..7 unchanged.
+TEST_F(RaycasterTest, SamplesOnlyResolveKeepsTheSamples) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const int w = 48, h = 32;
+  r.resize(w, h);
+  Scene scene = test_scene();
+  scene.background = glm::vec3(0.0f, 0.0f, 1.0f);
+  r.begin_frame(scene);
+  r.advance({}, 0);
+  // Blocks spread over the levels 0..7.
+  for (int step = 1; step <= 7; ++step) {
+    std::vector<int> blocks;
+    for (int b = 0; b < r.grid().block_count(); ++b)
+      if (b % 8 >= step) blocks.push_back(b);
+    r.advance(blocks, 0);
+  }
+  std::vector<uint8_t> full(static_cast<size_t>(w) * h * 4), samples(full.size());
+  r.resolve(full.data());
+  r.set_samples_only(true);
+  r.resolve(samples.data());
+  const auto &order = level_pixel_order();
+  size_t sampled = 0, equal = 0;
+  for (int b = 0; b < r.grid().block_count(); ++b) {
+    const int level = r.grid().level(b), bx = b % (w / 8), by = b / (w / 8);
+    std::vector<bool> is_sample(64, level >= kFirstFullLevel);
+    for (int i = 0; level < kFirstFullLevel && i < level_sample_count(level); ++i) is_sample[order[i]] = true;
+    for (int q = 0; q < 64; ++q) {
+      const size_t o = ((by * 8 + q / 8) * w + bx * 8 + q % 8) * 4;
+      if (is_sample[q]) {
+        ++sampled;
+        int d = 0;
+        for (int c = 0; c < 4; ++c) d = std::max(d, std::abs(int(full[o + c]) - int(samples[o + c])));
+        ASSERT_LE(d, 1) << "block " << b << " pixel " << q;
+        equal += d == 0;
+      } else {
+        ASSERT_EQ(samples[o + 0], 0);  // the background, blue
+        ASSERT_EQ(samples[o + 2], 255);
+      }
+    }
+  }
+  EXPECT_GT(equal, sampled * 95 / 100);
+}
+
 TEST_F(RaycasterTest, RayBudgetIsRespected) {
   ProgressiveRenderer r;
   r.set_volume(analytic_volume());
