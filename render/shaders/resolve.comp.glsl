@@ -41,18 +41,21 @@ void main() {
   int li = local.y * 8 + local.x;
   ivec2 px = blk * 8 + local;
   uint level = levels[blk.y * u_blocks.x + blk.x];
+  int n = level < 5u ? kCount[level] : 0;
+#ifndef RESOLVE_SAMPLES_ONLY
+  // The samples into shared memory (the barrier outside any branch).
+  int off = level < 5u ? u_recon_offset[level] : 0;
+  if (li < n) {
+    int sp = int(recon[off + li]);
+    s_samples[li] = imageLoad(u_accum, ivec3(blk * 8 + ivec2(sp & 7, sp >> 3), 0));
+  }
+  barrier();
+#endif
   vec4 c = vec4(0.0);
   if (level < 5u) {
-    int n = kCount[level];
 #ifdef RESOLVE_SAMPLES_ONLY
     if (u_rank[li] < n) c = imageLoad(u_accum, ivec3(px, 0));
 #else
-    int off = u_recon_offset[level];
-    if (li < n) {
-      int sp = int(recon[off + li]);
-      s_samples[li] = imageLoad(u_accum, ivec3(blk * 8 + ivec2(sp & 7, sp >> 3), 0));
-    }
-    barrier();
     int row = off + n + li * n;
     for (int i = 0; i < n; ++i) c += recon[row + i] * s_samples[i];
 #endif

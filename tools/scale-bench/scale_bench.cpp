@@ -265,7 +265,7 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   balance::JsonOut json;
   json.begin_object().key("title").str("Per-iteration cost by part").key("volume").str(src.name).key("rows").begin_array();
   std::printf("Mean per iteration (ms), %s along tests/data/orbit.cam:\n\n| part |", src.name.c_str());
-  std::vector<std::vector<double>> table(kParts + 3, std::vector<double>(sizes.size(), NAN));
+  std::vector<std::vector<double>> table(kParts + 5, std::vector<double>(sizes.size(), NAN));
   std::vector<std::string> notes;
   for (size_t si = 0; si < sizes.size(); ++si) {
     const Size &sz = sizes[si];
@@ -313,6 +313,8 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
     table[kParts][si] = 100.0 * median(share);
     table[kParts + 1][si] = median(iterations);
     table[kParts + 2][si] = static_cast<double>(share.size());
+    table[kParts + 3][si] = 1e3 * T;
+    table[kParts + 4][si] = 1e3 * ref.seconds;
     json.begin_object().key("size").str(sz.name).key("pixels").num(double(sz.w) * sz.h).key("latency_s").num(T)
         .key("full_render_s").num(ref.seconds).key("frames").num(double(share.size()))
         .key("overhead_share_median").num(median(share)).key("iterations_median").num(median(iterations))
@@ -324,10 +326,10 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   std::printf("\n|---|");
   for (size_t si = 0; si < sizes.size(); ++si) std::printf("---|");
   std::printf("\n");
-  for (size_t p = 0; p < kParts + 3; ++p) {
-    const char *name = p < kParts ? parts[p][1]
-                                  : (p == kParts ? "**overhead share of a frame (%, median)**"
-                                                 : (p == kParts + 1 ? "iterations per frame (median)" : "frames"));
+  static const char *extra[] = {"**overhead share of a frame (%, median)**", "iterations per frame (median)", "frames",
+                                 "latency target T (ms)", "full level-7 render (ms)"};
+  for (size_t p = 0; p < kParts + 5; ++p) {
+    const char *name = p < kParts ? parts[p][1] : extra[p - kParts];
     std::printf("| %s |", name);
     for (size_t si = 0; si < sizes.size(); ++si) std::printf(p < kParts ? " %.2f |" : " %.0f |", table[p][si]);
     std::printf("\n");
