@@ -127,7 +127,7 @@ void Raycaster::set_transfer_function(const TransferFunction &tf) {
 }
 
 void Raycaster::resize(int width, int height) {
-  if (width == width_ && height == height_ && accum_tex_) return;
+  if (width == width_ && height == height_ && accum_buf_) return;
   if (width < 1 || height < 1 || width > 0x7fff || height > 0x7fff)
     throw GlError("image size " + std::to_string(width) + "x" + std::to_string(height) +
                   " out of range (1..32767)");
@@ -135,10 +135,11 @@ void Raycaster::resize(int width, int height) {
   height_ = height;
   bx_ = (width + 7) / 8;
   by_ = (height + 7) / 8;
-  accum_tex_ = make_texture(GL_TEXTURE_2D_ARRAY);
-  glTextureStorage3D(accum_tex_.get(), 1, GL_RGBA32F, bx_ * 8, by_ * 8, kRayPasses);
-  const float zero[4] = {0, 0, 0, 0};
-  glClearTexImage(accum_tex_.get(), 0, GL_RGBA, GL_FLOAT, zero);
+  accum_buf_ = make_buffer();
+  glNamedBufferData(accum_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * kRayPasses * 64 * 4 * sizeof(float), nullptr,
+                    GL_DYNAMIC_COPY);
+  const float zero = 0.0f;
+  glClearNamedBufferData(accum_buf_.get(), GL_R32F, GL_RED, GL_FLOAT, &zero);
   glNamedBufferData(level_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * sizeof(GLuint), nullptr,
                     GL_DYNAMIC_DRAW);
   glNamedBufferData(out_buf_.get(), static_cast<GLsizeiptr>(width) * height * 4, nullptr,
@@ -160,7 +161,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   CastStats stats;
   stats.rays = tasks.size();
   if (tasks.empty()) return stats;
-  if (!volume_tex_ || !tf_tex_ || !accum_tex_) throw GlError("raycaster used before setup");
+  if (!volume_tex_ || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
   const GLuint prog = program_for(scene.features);
   glUseProgram(prog);
@@ -188,7 +189,8 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   }
   glBindTextureUnit(0, volume_tex_.get());
   glBindTextureUnit(1, tf_tex_.get());
-  glBindImageTexture(0, accum_tex_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  glUniform1i(glGetUniformLocation(prog, "u_blocks_x"), bx_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
   glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(tasks.size() * sizeof(uint32_t)),
                     tasks.data(), GL_STREAM_DRAW);
   const GLuint zero = 0;
@@ -212,7 +214,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
     stats.samples += n;
     glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
   }
-  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   glFinish();
   check_gl("cast");
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -221,7 +223,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
 
 // Uploads the level map and binds what both resolve programs read.
 void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene) {
-  if (!accum_tex_) throw GlError("raycaster used before resize");
+  if (!accum_buf_) throw GlError("raycaster used before resize");
   if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
   level_upload_.resize(levels.size());
   for (size_t i = 0; i < levels.size(); ++i)
@@ -234,7 +236,7 @@ void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, con
   glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
   glUniform1iv(glGetUniformLocation(prog, "u_recon_offset"), 5, recon_offsets_);
   if (samples_only_) glUniform1iv(glGetUniformLocation(prog, "u_rank"), 64, rank_);
-  glBindImageTexture(0, accum_tex_.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_RGBA32F);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, recon_buf_.get());
 }

@@ -62,7 +62,8 @@ class Raycaster {
   glm::ivec3 dims_{0};
   glm::vec3 box_half_{0.5f};
   float voxel_world_ = 1.0f;  // shortest voxel edge in world units
-  GlTexture volume_tex_, tf_tex_, accum_tex_;
+  GlTexture volume_tex_, tf_tex_;
+  GlBuffer accum_buf_;  // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
   std::map<int, GlProgram> programs_;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]

@@ -5,8 +5,17 @@ layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tasks { uint tasks[]; };
 // Samples taken by this dispatch (statistics for the controller).
 layout(std430, binding = 1) buffer Counters { uint sample_count; };
-// Composited ray passes, premultiplied RGBA, one layer per pass.
-layout(rgba32f, binding = 0) uniform writeonly image2DArray u_accum;
+// Composited ray passes, premultiplied RGBA: per 8x8 block its four passes of
+// 64 pixels, block after block (a storage buffer: on llvmpipe an image load or
+// store costs about twice a buffer access, and the resolve reads a block's
+// passes as one run).
+layout(std430, binding = 6) writeonly buffer Accum { vec4 accum[]; };
+uniform int u_blocks_x;  // blocks per row
+
+uint accum_index(uvec2 pixel, uint pass) {
+  uint block = (pixel.y >> 3) * uint(u_blocks_x) + (pixel.x >> 3);
+  return (block * 4u + pass) * 64u + (pixel.y & 7u) * 8u + (pixel.x & 7u);
+}
 
 layout(binding = 0) uniform sampler3D u_volume;  // raw values, trilinear
 layout(binding = 1) uniform sampler1D u_tf;      // RGBA, alpha per voxel length

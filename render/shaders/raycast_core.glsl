@@ -31,6 +31,6 @@ void main() {
       }
     }
   }
-  imageStore(u_accum, ivec3(pixel, int(pass)), acc);
+  accum[accum_index(pixel, pass)] = acc;
   atomicAdd(sample_count, samples);
 }

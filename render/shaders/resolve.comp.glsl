@@ -11,7 +11,7 @@
 // other pixels the background: the codec reads nothing else of them, and the
 // reconstruction (up to 32 multiply-adds per pixel) is most of the resolve.
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(rgba32f, binding = 0) uniform readonly image2DArray u_accum;
+layout(std430, binding = 6) readonly buffer Accum { vec4 accum[]; };  // common.glsl's layout
 layout(std430, binding = 2) readonly buffer Levels { uint levels[]; };  // per block, 255 = empty
 // Per level l < 5: n_l pixel indices, then 64 x n_l matrix rows; offsets below.
 layout(std430, binding = 3) readonly buffer Recon { float recon[]; };
@@ -40,29 +40,31 @@ void main() {
   ivec2 local = ivec2(gl_LocalInvocationID.xy);
   int li = local.y * 8 + local.x;
   ivec2 px = blk * 8 + local;
-  uint level = levels[blk.y * u_blocks.x + blk.x];
+  uint block = uint(blk.y * u_blocks.x + blk.x);
+  uint level = levels[block];
+  uint base = block * 256u;  // the block's pass p, pixel q: base + p * 64 + q
   int n = level < 5u ? kCount[level] : 0;
 #ifndef RESOLVE_SAMPLES_ONLY
   // The samples into shared memory (the barrier outside any branch).
   int off = level < 5u ? u_recon_offset[level] : 0;
   if (li < n) {
     int sp = int(recon[off + li]);
-    s_samples[li] = imageLoad(u_accum, ivec3(blk * 8 + ivec2(sp & 7, sp >> 3), 0));
+    s_samples[li] = accum[base + uint(sp)];
   }
   barrier();
 #endif
   vec4 c = vec4(0.0);
   if (level < 5u) {
 #ifdef RESOLVE_SAMPLES_ONLY
-    if (u_rank[li] < n) c = imageLoad(u_accum, ivec3(px, 0));
+    if (u_rank[li] < n) c = accum[base + uint(li)];
 #else
     int row = off + n + li * n;
     for (int i = 0; i < n; ++i) c += recon[row + i] * s_samples[i];
 #endif
   } else if (level <= 7u) {
-    c = imageLoad(u_accum, ivec3(px, 0));
-    if (level >= 6u) c += imageLoad(u_accum, ivec3(px, 2));
-    if (level == 7u) c += imageLoad(u_accum, ivec3(px, 1)) + imageLoad(u_accum, ivec3(px, 3));
+    c = accum[base + uint(li)];
+    if (level >= 6u) c += accum[base + 128u + uint(li)];
+    if (level == 7u) c += accum[base + 64u + uint(li)] + accum[base + 192u + uint(li)];
     c *= level == 7u ? 0.25 : (level == 6u ? 0.5 : 1.0);
   }
   vec3 rgb = clamp(c.rgb + (1.0 - clamp(c.a, 0.0, 1.0)) * u_background, 0.0, 1.0);
