@@ -9,7 +9,7 @@ shader_files = files(
   'shaders/classify.glsl',
   'shaders/shade_none.glsl', 'shaders/shade_phong.glsl',
   'shaders/raycast_core.glsl',
-  'shaders/resolve.comp.glsl')
+  'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl')
 python = find_program('python3')
 shader_cpp = custom_target('shader_sources',
   input : ['shaders/embed_shaders.py'] + shader_files,

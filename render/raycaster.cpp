@@ -58,6 +58,8 @@ Raycaster::Raycaster() {
               (samples ? "#define RESOLVE_SAMPLES_ONLY 1\n" : "") + stage("resolve.comp.glsl"),
           std::string("resolve") + (list ? " (block list)" : "") + (samples ? " (samples only)" : ""));
   for (int i = 0; i < 64; ++i) rank_[level_pixel_order()[i]] = i;
+  resolve_pixels_program_ =
+      build_compute_program(std::string("#version 430 core\n") + stage("resolve_pixels.comp.glsl"), "resolve pixels");
   list_buf_ = make_buffer();
   list_out_buf_ = make_buffer();
   task_buf_ = make_buffer();
@@ -286,6 +288,45 @@ void Raycaster::resolve_blocks(const std::vector<int8_t> &levels, const std::vec
     for (int y = 0; y < h; ++y)
       std::memcpy(rgba + (static_cast<size_t>(by * 8 + y) * width_ + bx * 8) * 4, &list_pixels_[i * 64 + y * 8],
                   static_cast<size_t>(w) * 4);
+  }
+}
+
+void Raycaster::resolve_pixels(const std::vector<int8_t> &levels, const std::vector<uint32_t> &pixels,
+                               const Scene &scene, uint8_t *rgba) {
+  if (pixels.empty()) return;
+  if (!accum_buf_) throw GlError("raycaster used before resize");
+  if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
+  level_upload_.resize(levels.size());
+  for (size_t i = 0; i < levels.size(); ++i)
+    level_upload_[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
+  glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(level_upload_.size() * sizeof(GLuint)),
+                       level_upload_.data());
+  const size_t n = pixels.size();
+  const GLuint prog = resolve_pixels_program_.get();
+  glUseProgram(prog);
+  glUniform2i(glGetUniformLocation(prog, "u_blocks"), bx_, by_);
+  glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
+  glUniform1ui(glGetUniformLocation(prog, "u_count"), static_cast<GLuint>(n));
+  glNamedBufferData(list_buf_.get(), static_cast<GLsizeiptr>(n * sizeof(uint32_t)), pixels.data(), GL_STREAM_DRAW);
+  glNamedBufferData(list_out_buf_.get(), static_cast<GLsizeiptr>(n * sizeof(uint32_t)), nullptr, GL_STREAM_READ);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, list_out_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, list_buf_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
+  // One pixel per invocation, in dispatches of at most 65535 workgroups.
+  constexpr size_t kChunk = 65535 * 64;
+  for (size_t first = 0; first < n; first += kChunk) {
+    glUniform1ui(glGetUniformLocation(prog, "u_first"), static_cast<GLuint>(first));
+    glDispatchCompute(static_cast<GLuint>((std::min(kChunk, n - first) + 63) / 64), 1, 1);
+  }
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  list_pixels_.resize(n);
+  glGetNamedBufferSubData(list_out_buf_.get(), 0, static_cast<GLsizeiptr>(n * sizeof(uint32_t)), list_pixels_.data());
+  check_gl("resolve_pixels");
+  for (size_t i = 0; i < n; ++i) {
+    const uint32_t x = pixels[i] & 0x7fffu, y = (pixels[i] >> 15) & 0x7fffu;
+    if (x < static_cast<uint32_t>(width_) && y < static_cast<uint32_t>(height_))
+      std::memcpy(rgba + (static_cast<size_t>(y) * width_ + x) * 4, &list_pixels_[i], 4);
   }
 }
 

@@ -46,6 +46,12 @@ class Raycaster {
   void resolve_blocks(const std::vector<int8_t> &levels, const std::vector<uint32_t> &blocks, const Scene &scene,
                       uint8_t *rgba);
 
+  // Writes the listed pixels (packed x | y << 15) into `rgba`, each the value
+  // render/shaders/resolve_pixels.comp.glsl gives it: a sample for blocks at
+  // levels 0..5, the mean of the passes at 6 and 7 (samples-only consumers).
+  void resolve_pixels(const std::vector<int8_t> &levels, const std::vector<uint32_t> &pixels, const Scene &scene,
+                      uint8_t *rgba);
+
   // Blocks at levels 0..4 resolve to their samples only, the other pixels to
   // the background (for a consumer that reads only the samples: the codec).
   void set_samples_only(bool on) { samples_only_ = on; }
@@ -67,6 +73,7 @@ class Raycaster {
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
   std::map<int, GlProgram> programs_;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]
+  GlProgram resolve_pixels_program_;
   bool samples_only_ = false;
   int rank_[64] = {};
   std::vector<GLuint> level_upload_;

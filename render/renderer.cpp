@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "codec/block_levels.h"
 
 namespace balance {
 
@@ -36,12 +39,48 @@ void ProgressiveRenderer::mark_changed(int block) {
 
 void ProgressiveRenderer::resolve(uint8_t *rgba) {
   raycaster_.resolve(grid_.levels(), scene_, rgba);
+  resolved_ = grid_.levels();
+  for (uint32_t b : changed_) is_changed_[b] = 0;
+  changed_.clear();
+  all_changed_ = false;
+}
+
+// Samples-only: the pixels whose value changed since the caller's image was
+// resolved, one invocation each.
+void ProgressiveRenderer::resolve_new_samples(uint8_t *rgba) {
+  const int w = grid_.width(), h = grid_.height(), bx = grid_.blocks_x();
+  if (all_changed_ || resolved_.size() != static_cast<size_t>(grid_.block_count())) {
+    // A new frame: every pixel the background, then only what has been cast.
+    const glm::vec3 bg = glm::clamp(scene_.background, 0.0f, 1.0f) * 255.0f;
+    const uint8_t px[4] = {static_cast<uint8_t>(std::lround(bg.r)), static_cast<uint8_t>(std::lround(bg.g)),
+                           static_cast<uint8_t>(std::lround(bg.b)), 255};
+    for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) std::memcpy(rgba + 4 * i, px, 4);
+    resolved_.assign(static_cast<size_t>(grid_.block_count()), static_cast<int8_t>(kNoLevel));
+    changed_.clear();
+    for (int b = 0; b < grid_.block_count(); ++b)
+      if (grid_.level(b) >= 0) changed_.push_back(static_cast<uint32_t>(b));
+  }
+  const auto &order = level_pixel_order();
+  pixels_.clear();
+  for (uint32_t b : changed_) {
+    const int from = resolved_[b], to = grid_.level(static_cast<int>(b));
+    const uint32_t x0 = (b % bx) * 8, y0 = (b / bx) * 8;
+    if (to <= kFirstFullLevel) {
+      for (int i = from < 0 ? 0 : level_sample_count(from); i < level_sample_count(to); ++i)
+        pixels_.push_back(pack_task(x0 + order[i] % 8, y0 + order[i] / 8, 0));
+    } else {
+      for (uint32_t q = 0; q < 64; ++q) pixels_.push_back(pack_task(x0 + q % 8, y0 + q / 8, 0));
+    }
+    resolved_[b] = static_cast<int8_t>(to);
+  }
+  raycaster_.resolve_pixels(grid_.levels(), pixels_, scene_, rgba);
   for (uint32_t b : changed_) is_changed_[b] = 0;
   changed_.clear();
   all_changed_ = false;
 }
 
 void ProgressiveRenderer::resolve_changed(uint8_t *rgba) {
+  if (raycaster_.samples_only()) return resolve_new_samples(rgba);
   // Reading back a list of most blocks costs more than the image (the scatter).
   if (all_changed_ || changed_.size() * 2 > static_cast<size_t>(grid_.block_count())) return resolve(rgba);
   raycaster_.resolve_blocks(grid_.levels(), changed_, scene_, rgba);

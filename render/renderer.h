@@ -45,7 +45,10 @@ class ProgressiveRenderer {
   // blocks changed level since: only those are resolved and read back (all of
   // them after begin_frame or resize; the whole image when most changed).
   void resolve_changed(uint8_t *rgba);
-  // Raycaster::set_samples_only; takes effect for the blocks resolved from now on.
+  // Raycaster::set_samples_only; takes effect for the blocks resolved from now
+  // on.  Then resolve_changed() resolves pixels, not blocks: the new samples of
+  // blocks at levels up to 5 (their other pixels show the background), all of
+  // a block reaching 6 or 7 (render/shaders/resolve_pixels.comp.glsl).
   void set_samples_only(bool on) { raycaster_.set_samples_only(on); }
   // Blocks whose level changed since the last resolve.
   size_t changed_blocks() const { return changed_.size(); }
@@ -69,6 +72,9 @@ class ProgressiveRenderer {
   BlockGrid grid_;
   std::vector<uint8_t> is_changed_;  // per block
   std::vector<uint32_t> changed_;    // the blocks flagged in is_changed_
+  std::vector<int8_t> resolved_;     // per block: its level in the caller's image (samples only)
+  std::vector<uint32_t> pixels_;     // scratch: the pixels to resolve
+  void resolve_new_samples(uint8_t *rgba);
   bool all_changed_ = true;
   Scene scene_;
   bool started_ = false;

@@ -275,6 +275,57 @@ TEST_F(RaycasterTest, SamplesOnlyResolveKeepsTheSamples) {
   EXPECT_GT(equal, sampled * 95 / 100);
 }
 
+// The samples-only incremental resolve (volraysrc when balanceenc steers):
+// pixel by pixel what SamplesOnlyResolveKeepsTheSamples checks for the block
+// resolve -- the sampled pixels as the full resolve shows them (within one of
+// 255), the others the background -- after every iteration of a frame, and
+// the blocks at levels 5..7 exactly as the full resolve.
+TEST_F(RaycasterTest, SamplesOnlyIncrementalResolveMatchesTheFullOne) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const int w = 53, h = 37;
+  r.resize(w, h);
+  Scene scene = test_scene();
+  scene.background = glm::vec3(1.0f, 0.0f, 0.0f);
+  r.set_samples_only(true);
+  std::vector<uint8_t> inc(static_cast<size_t>(w) * h * 4, 7), full(inc.size());
+  const auto &order = level_pixel_order();
+  for (int frame = 0; frame < 2; ++frame) {  // the second frame starts from the first's image
+    r.begin_frame(scene);
+    r.advance({}, 0);
+    r.resolve_changed(inc.data());
+    for (int it = 0; it < 16 && !r.frame_complete(); ++it) {
+      std::vector<int> blocks;
+      for (int b = (it + frame) % 3; b < r.grid().block_count(); b += 2 + it % 2) blocks.push_back(b);
+      r.advance(blocks, 0);
+      r.resolve_changed(inc.data());
+      r.set_samples_only(false);
+      r.resolve(full.data());  // the reconstruction, for comparison
+      r.set_samples_only(true);
+      for (int b = 0; b < r.grid().block_count(); ++b) {
+        const int level = r.grid().level(b), bx = b % 7, by = b / 7;
+        std::vector<bool> is_sample(64, level >= kFirstFullLevel);
+        for (int i = 0; level < kFirstFullLevel && i < level_sample_count(level); ++i) is_sample[order[i]] = true;
+        for (int q = 0; q < 64; ++q) {
+          const int x = bx * 8 + q % 8, y = by * 8 + q / 8;
+          if (x >= w || y >= h) continue;
+          const size_t o = (static_cast<size_t>(y) * w + x) * 4;
+          if (is_sample[q]) {
+            for (int c = 0; c < 4; ++c)
+              ASSERT_LE(std::abs(int(inc[o + c]) - int(full[o + c])), level >= kFirstFullLevel ? 0 : 1)
+                  << "frame " << frame << " iteration " << it << " block " << b << " pixel " << q;
+          } else {
+            ASSERT_EQ(inc[o + 0], 255);
+            ASSERT_EQ(inc[o + 1], 0);
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST_F(RaycasterTest, RayBudgetIsRespected) {
   ProgressiveRenderer r;
   r.set_volume(analytic_volume());
