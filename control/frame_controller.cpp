@@ -96,9 +96,13 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   const double elapsed = std::max(0.0, now - t0_);
   const double time_left = cfg_.target_latency_s - elapsed;
 
-  // 2. Sampling plan for the next iteration.
+  // 2. Sampling plan for the next iteration; one set of model inputs per
+  // block serves the plan and the predicted errors.
+  features_.resize(v.count);
+  for (size_t i = 0; i < v.count; ++i)
+    features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
   const uint64_t budget = throughput_.ray_budget(cfg_.iteration_time_s);
-  SamplingPlan plan = plan_sampling(v, model_, cfg_.sampling, budget);
+  SamplingPlan plan = plan_sampling(v, model_, cfg_.sampling, budget, features_.data());
   uint64_t freq_now = 0;
   for (size_t i = 0; i < v.count; ++i)
     freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
@@ -130,10 +134,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   d.budget_now = bb.now;
   d.budget_next = bb.next;
 
-  // 4. Predicted errors and the decision.  One set of model inputs per block.
-  features_.resize(v.count);
-  for (size_t i = 0; i < v.count; ++i)
-    features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
+  // 4. Predicted errors and the decision.
   std::vector<uint8_t> advanced(v.count, 0);
   for (uint32_t b : plan.blocks) advanced[b] = 1;
   auto decide = [&] {

@@ -70,7 +70,7 @@ double block_score(SamplingCriterion criterion, const ErrorModel& model, int lev
 }
 
 SamplingPlan plan_sampling(const BlockView& view, const ErrorModel& model,
-                           SamplingCriterion criterion, uint64_t budget) {
+                           SamplingCriterion criterion, uint64_t budget, const BlockFeatures* features) {
   if (view.count > 0 && (!view.levels || !view.sigma_l || !view.sigma_lm1))
     throw std::invalid_argument("plan_sampling: null block arrays");
   SamplingPlan plan;
@@ -84,13 +84,20 @@ SamplingPlan plan_sampling(const BlockView& view, const ErrorModel& model,
     const int l = std::min<int>(view.levels[i], kMaxLevel);
     plan.frequencies_after += level_sample_count(l);
     if (l >= kMaxLevel) continue;
-    ranked.push_back({block_score(criterion, model, l, view.sigma_l[i], view.sigma_lm1[i]),
-                      static_cast<uint32_t>(i)});
+    const double score = features && criterion == SamplingCriterion::PredictedError
+                             ? model.predict(features[i], l)
+                             : block_score(criterion, model, l, view.sigma_l[i], view.sigma_lm1[i]);
+    ranked.push_back({score, static_cast<uint32_t>(i)});
   }
-  std::sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) {
-    return a.score != b.score ? a.score > b.score : a.index < b.index;
-  });
-  for (const Ranked& r : ranked) {
+  // Rank order (higher score first, ties by the lower index) from a heap: a
+  // plan takes the top blocks only, often a small part of the frame.
+  const auto later = [](const Ranked& a, const Ranked& b) {
+    return a.score != b.score ? a.score < b.score : a.index > b.index;
+  };
+  std::make_heap(ranked.begin(), ranked.end(), later);
+  for (auto end = ranked.end(); end != ranked.begin(); --end) {
+    std::pop_heap(ranked.begin(), end, later);
+    const Ranked& r = *(end - 1);
     const int l = std::min<int>(view.levels[r.index], kMaxLevel);
     const uint64_t cost = advance_cost_rays(l);
     if (!plan.blocks.empty() && plan.rays + cost > budget) {

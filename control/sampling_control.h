@@ -83,9 +83,12 @@ struct SamplingPlan {
   uint64_t frequencies_after = 0;  // sum of level_sample_count over all blocks after the plan
 };
 
-// Throws std::invalid_argument if count > 0 and an array is null.
+// Throws std::invalid_argument if count > 0 and an array is null.  With
+// `features` (model.features() of every block, as the controller has them
+// anyway) the predicted-error scores need no input preparation of their own.
 SamplingPlan plan_sampling(const BlockView& blocks, const ErrorModel& model,
-                           SamplingCriterion criterion, uint64_t ray_budget);
+                           SamplingCriterion criterion, uint64_t ray_budget,
+                           const BlockFeatures* features = nullptr);
 
 // Score of one block under a criterion (exposed for tests and tools).
 double block_score(SamplingCriterion criterion, const ErrorModel& model, int level, float sigma_l,
