@@ -28,24 +28,50 @@ Encoder::Encoder(int width, int height) : width_(width), height_(height) {
   padded_width_ = bx_ * 8;
   coef_.assign(block_count() * 3 * 64, 0.0f);
   levels_.assign(block_count(), kMaxLevel);
+  chroma_stale_.assign(block_count(), 0);
   strip_.assign(static_cast<size_t>(3) * padded_width_ * 8, 0.0f);
   SparseDct::get();  // builds (and checks) the level matrices now, not mid-stream
 }
 
 void Encoder::analyze(const uint8_t *rgba, size_t stride, const uint8_t *levels) {
-  analyze_blocks(rgba, stride, levels, nullptr);
+  analyze_blocks(rgba, stride, levels, nullptr, 0, 3);
+  std::fill(chroma_stale_.begin(), chroma_stale_.end(), 0);
+  chroma_pending_ = false;
 }
 
-void Encoder::analyze_changed(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed) {
+void Encoder::analyze_changed(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed,
+                              bool luma_only) {
   if (changed == nullptr) throw std::invalid_argument("analyze_changed: no change flags");
-  analyze_blocks(rgba, stride, levels, changed);
+  if (!luma_only) {
+    analyze_blocks(rgba, stride, levels, changed, 0, 3);
+    for (size_t b = 0; b < block_count(); ++b)
+      if (changed[b]) chroma_stale_[b] = 0;
+    chroma_pending_ = std::find(chroma_stale_.begin(), chroma_stale_.end(), 1) != chroma_stale_.end();
+    return;
+  }
+  analyze_blocks(rgba, stride, levels, changed, 0, 1);
+  for (size_t b = 0; b < block_count(); ++b)
+    if (changed[b]) chroma_stale_[b] = 1, chroma_pending_ = true;
+}
+
+void Encoder::complete_analysis(const uint8_t *rgba, size_t stride) {
+  if (!chroma_pending_) return;
+  // The stale blocks at the levels their luma was analysed at.
+  analyze_blocks(rgba, stride, levels_.data(), chroma_stale_.data(), 1, 3);
+  std::fill(chroma_stale_.begin(), chroma_stale_.end(), 0);
+  chroma_pending_ = false;
+}
+
+void Encoder::require_complete() const {
+  if (chroma_pending_) throw std::logic_error("Encoder: luma-only analysis not completed (complete_analysis)");
 }
 
 // Colour conversion per strip of 8 rows (only the strips holding a block to
 // transform), then the DCT of each block to transform at its level.  The same
 // arithmetic for every block whichever way it is reached, so a block analysed
 // incrementally has exactly the coefficients of a full analysis.
-void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed) {
+void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed,
+                             int c0, int c1) {
   if (rgba == nullptr || stride < static_cast<size_t>(width_) * 4)
     throw std::invalid_argument("bad frame buffer");
   const SparseDct &sparse = SparseDct::get();
@@ -61,7 +87,7 @@ void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *
       if (changed && !changed[b]) continue;
       const int level = levels ? std::min<uint8_t>(levels[b], kMaxLevel) : kMaxLevel;
       levels_[b] = static_cast<uint8_t>(level);
-      for (int c = 0; c < 3; ++c) {
+      for (int c = c0; c < c1; ++c) {
         const float *origin = planes[c] + bxi * 8;
         float *F = &coef_[(b * 3 + c) * 64];
         if (level >= kFirstFullLevel) {
@@ -184,11 +210,13 @@ void Encoder::update_block_size_estimates(size_t intra, size_t residual, size_t 
 }
 
 size_t Encoder::compressed_size(float alpha, bool key) const {
+  require_complete();
   alpha = std::clamp(alpha, kAlphaMin, kAlphaMax);
   return build(alpha, key || !has_reference_, probe_, nullptr);
 }
 
 EncodedFrameInfo Encoder::emit(float alpha, bool key, std::vector<uint8_t> &out) {
+  require_complete();
   alpha = std::clamp(alpha, kAlphaMin, kAlphaMax);
   key = key || !has_reference_;
   std::vector<int16_t> next_ref;

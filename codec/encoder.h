@@ -58,7 +58,17 @@ class Encoder {
   // or levels changed since -- how a progressive frame grows: the cost follows
   // the refined blocks, not the frame size.  Throws std::invalid_argument for
   // a null `changed`.
-  void analyze_changed(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed);
+  // With `luma_only`, the flagged blocks' chroma is left for complete_analysis():
+  // a controller that reads the luma of every refined block each iteration (its
+  // error signal) and sizes or emits the frame only every few iterations does
+  // the chroma of a block once, not at every level it passes.
+  void analyze_changed(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed,
+                       bool luma_only = false);
+  // Transforms the chroma left out by luma-only analyses, from `rgba`, which
+  // must hold those blocks' current pixels (a progressive frame's latest image
+  // does).  compressed_size() and emit() throw std::logic_error until then.
+  void complete_analysis(const uint8_t *rgba, size_t stride);
+  bool analysis_complete() const { return !chroma_pending_; }
 
   // The orthonormal DCT coefficients F of the analysed frame, block b, channel c,
   // natural order (v * 8 + u); frequencies the block's level lacks are 0.
@@ -100,7 +110,10 @@ class Encoder {
   void reset() { has_reference_ = false; }
 
  private:
-  void analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed);
+  // Transforms channels [c0, c1) of the flagged blocks (all when changed is null).
+  void analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed, int c0,
+                      int c1);
+  void require_complete() const;
   // Builds the frame into `out`; writes the new reference into `ref_out` if set.
   size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out) const;
   // Codes block b as a residual (same level and alpha as in the reference)?
@@ -111,6 +124,8 @@ class Encoder {
   int width_, height_, bx_, by_, padded_width_;
   std::vector<float> coef_;       // block_count * 3 * 64, natural order
   std::vector<uint8_t> levels_;   // of the analysed frame
+  std::vector<uint8_t> chroma_stale_;  // per block: chroma not yet transformed at its level
+  bool chroma_pending_ = false;
   std::vector<float> strip_;      // 3 * padded_width * 8
 
   // Reference: the last emitted frame.

@@ -154,7 +154,8 @@ struct ControllerGlue::Impl {
   void analyse_refined(const GstVolrayMeta *meta, const FrameInput &in, Encoder &enc) {
     changed.assign(applied.size(), 0);
     for (size_t b = 0; b < applied.size(); ++b) changed[b] = std::min<int>(meta->levels[b], 7) != applied[b];
-    enc.analyze_changed(in.rgba, in.stride, meta->levels, changed.data());
+    // Luma now (the error signal); chroma when the frame is sized or sent.
+    enc.analyze_changed(in.rgba, in.stride, meta->levels, changed.data(), true);
     float f[64];
     for (size_t b = 0; b < applied.size(); ++b) {
       if (!changed[b]) continue;
@@ -467,6 +468,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   auto analyse = [&]() {
     if (!analysed) enc.analyze(in.rgba, in.stride, levels);
     analysed = true;
+    enc.complete_analysis(in.rgba, in.stride);  // the chroma a luma-only analysis left
   };
   const bool key = in.key;
   double now = monotonic_s();

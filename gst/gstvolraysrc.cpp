@@ -211,6 +211,9 @@ struct VolrayStream {
   std::vector<guint8> image;  // the latest resolved image
   // Cost parts of the iteration being built (GstVolrayMeta, docs/iteration-cost.md).
   GstClockTime plan_wait = 0, resolve_time = 0;
+  // Output buffers of the negotiated size, reused: a fresh 2.4 MB allocation per
+  // iteration of a 1024x600 frame costs its page faults every time.
+  GstBufferPool *pool = nullptr;
 };
 
 static GstClockTime since(gint64 start_us) {
@@ -218,6 +221,10 @@ static GstClockTime since(gint64 start_us) {
 }
 
 VolrayStream::~VolrayStream() {
+  if (pool) {
+    gst_buffer_pool_set_active(pool, FALSE);
+    gst_object_unref(pool);
+  }
   if (!egl || !renderer) return;
   try {
     EglContext::ScopedCurrent current(*egl);
@@ -963,6 +970,19 @@ static void apply_resize(VolrayStream &stream) {
   const int w = GST_VIDEO_INFO_WIDTH(&stream.info), h = GST_VIDEO_INFO_HEIGHT(&stream.info);
   stream.renderer->resize(w, h);
   stream.image.assign(static_cast<size_t>(w) * h * 4, 0);
+  if (stream.pool) {
+    gst_buffer_pool_set_active(stream.pool, FALSE);
+    gst_object_unref(stream.pool);
+  }
+  stream.pool = gst_buffer_pool_new();
+  GstStructure *config = gst_buffer_pool_get_config(stream.pool);
+  GstCaps *caps = gst_video_info_to_caps(&stream.info);
+  gst_buffer_pool_config_set_params(config, caps, static_cast<guint>(GST_VIDEO_INFO_SIZE(&stream.info)), 2, 0);
+  gst_caps_unref(caps);
+  if (!gst_buffer_pool_set_config(stream.pool, config) || !gst_buffer_pool_set_active(stream.pool, TRUE)) {
+    gst_object_unref(stream.pool);
+    stream.pool = nullptr;  // output_buffer() allocates each buffer then
+  }
   stream.resize_pending = false;
   stream.scheduler.invalidate();
 }
@@ -989,7 +1009,9 @@ static GstBuffer *output_buffer(VolrayStream &stream, const IterationStats &it, 
   const gint64 start = g_get_monotonic_time();
   const GstVideoInfo &info = stream.info;
   const FrameScheduler &sched = stream.scheduler;
-  GstBuffer *buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
+  GstBuffer *buf = nullptr;
+  if (!stream.pool || gst_buffer_pool_acquire_buffer(stream.pool, &buf, nullptr) != GST_FLOW_OK || !buf)
+    buf = gst_buffer_new_allocate(nullptr, GST_VIDEO_INFO_SIZE(&info), nullptr);
   {
     BufferMap map(buf, GST_MAP_WRITE);
     if (!map) {

@@ -217,6 +217,22 @@ TEST(Encoder, AnalyzeChangedEqualsAFullAnalysis) {
   full.emit(0.5f, true, f);
   EXPECT_EQ(a, f);
   EXPECT_THROW(incremental.analyze_changed(after.data(), W * 4, levels2.data(), nullptr), std::invalid_argument);
+
+  // Luma first, chroma when the frame is sized or sent: the same coefficients
+  // in the end, and no size or output before the chroma is there.
+  Encoder lazy(W, H);
+  lazy.analyze(before.data(), W * 4, levels.data());
+  lazy.analyze_changed(after.data(), W * 4, levels2.data(), changed.data(), true);
+  EXPECT_FALSE(lazy.analysis_complete());
+  for (size_t b = 0; b < n; ++b)
+    ASSERT_EQ(std::memcmp(lazy.frequencies(b, 0), full.frequencies(b, 0), 64 * sizeof(float)), 0) << b;
+  std::vector<uint8_t> l;
+  EXPECT_THROW(lazy.compressed_size(0.5f, true), std::logic_error);
+  EXPECT_THROW(lazy.emit(0.5f, true, l), std::logic_error);
+  lazy.complete_analysis(after.data(), W * 4);
+  EXPECT_TRUE(lazy.analysis_complete());
+  lazy.emit(0.5f, true, l);
+  EXPECT_EQ(l, f);
 }
 
 TEST(Encoder, RejectsBadSizesAndForcesFirstKey) {
