@@ -142,8 +142,8 @@ std::vector<SliceEntry> Encoder::plan_slices(bool same_alpha) const {
   return slices;
 }
 
-size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
-                      std::vector<int16_t> *ref_out) const {
+size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out,
+                      int slice_step) const {
   const QuantSteps steps = quant_steps(alpha);
   float inv[3][64];
   for (int c = 0; c < 3; ++c)
@@ -163,7 +163,10 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
   // has no frequency), so the storage needs no clearing.
   if (ref_out) ref_out->resize(block_count() * 3 * 64);
 
-  for (SliceEntry &slice : h.slices) {
+  size_t coded = 0, coded_bytes = 0;
+  for (size_t si = 0; si < h.slices.size(); ++si) {
+    SliceEntry &slice = h.slices[si];
+    if (slice_step > 1 && si % static_cast<size_t>(slice_step) != 0) continue;  // estimated_size()
     // One slice: its block map, then its blocks' coefficient bits, then LZ4.
     const size_t b_begin = static_cast<size_t>(slice.first_row) * bx_;
     const size_t b_end = b_begin + static_cast<size_t>(slice.rows) * bx_;
@@ -194,7 +197,12 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out,
     out.resize(at + static_cast<size_t>(packed));
     slice.raw_size = static_cast<uint32_t>(raw_size);
     slice.packed_size = static_cast<uint32_t>(packed);
+    ++coded;
+    coded_bytes += static_cast<size_t>(packed);
   }
+  if (slice_step > 1)  // an estimate: nothing to write, the header's size is exact
+    return h.header_size() + static_cast<size_t>(std::llround(static_cast<double>(coded_bytes) * h.slices.size() /
+                                                              std::max<size_t>(coded, 1)));
   write_header(h, out.data());
   return out.size();
 }
@@ -213,6 +221,15 @@ size_t Encoder::compressed_size(float alpha, bool key) const {
   require_complete();
   alpha = std::clamp(alpha, kAlphaMin, kAlphaMax);
   return build(alpha, key || !has_reference_, probe_, nullptr);
+}
+
+size_t Encoder::estimated_size(float alpha, bool key, int step) const {
+  require_complete();
+  alpha = std::clamp(alpha, kAlphaMin, kAlphaMax);
+  key = key || !has_reference_;
+  const size_t slices = step > 1 ? plan_slices(!key && alpha == ref_alpha_).size() : 0;
+  if (step <= 1 || slices < 2 * static_cast<size_t>(step)) return build(alpha, key, probe_, nullptr);
+  return build(alpha, key, probe_, nullptr, step);
 }
 
 EncodedFrameInfo Encoder::emit(float alpha, bool key, std::vector<uint8_t> &out) {

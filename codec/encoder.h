@@ -80,6 +80,11 @@ class Encoder {
 
   // Bytes emit(alpha, key) would produce now, header included.
   size_t compressed_size(float alpha, bool key) const;
+  // An estimate of compressed_size() from every `step`-th slice only (the
+  // header exact, the slices' bytes scaled by slices / coded slices): slices
+  // are coded independently, so this is the size of an evenly spaced sample of
+  // the frame's rows.  step <= 1, or fewer than 2 step slices: exact.
+  size_t estimated_size(float alpha, bool key, int step) const;
 
   // Emits the analysed frame.  A delta frame is only possible with a reference;
   // without one (first frame, after reset() or a size change) the frame is key.
@@ -115,7 +120,8 @@ class Encoder {
                       int c1);
   void require_complete() const;
   // Builds the frame into `out`; writes the new reference into `ref_out` if set.
-  size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out) const;
+  size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out,
+               int slice_step = 1) const;
   // Codes block b as a residual (same level and alpha as in the reference)?
   bool residual_block(size_t b, bool same_alpha) const;
   std::vector<SliceEntry> plan_slices(bool same_alpha) const;

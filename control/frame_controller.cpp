@@ -64,7 +64,7 @@ void FrameController::begin_frame(double request_time_s) {
   predicted_wall_s_ = 0.0;  // the first iteration includes the wait for the renderer
 }
 
-Decision FrameController::iterate(const IterationInput& in, const SizeProbe& probe) {
+Decision FrameController::iterate(const IterationInput& in, const SizeProbe& probe, const SizeProbe& estimate) {
   const BlockView& v = in.blocks;
   if (v.count > 0 && (!v.levels || !v.sigma_l || !v.sigma_lm1))
     throw std::invalid_argument("FrameController::iterate: null block arrays");
@@ -113,10 +113,11 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   // 3. Sizes, budgets, alphas.
   const bool adaptive = cfg_.fixed_alpha <= 0.0;
   const double fn = static_cast<double>(freq_now), fx = static_cast<double>(plan.frequencies_after);
+  const SizeProbe& pair_probe = estimate ? estimate : probe;
   auto run_probe = [&](double centre) {
     double a, b;
     SizeModel::probe_alphas(centre, &a, &b);
-    const double sa = probe(a), sb = probe(b);
+    const double sa = pair_probe(a), sb = pair_probe(b);
     sizes_.observe(a, sa, b, sb, fn);
     d.probed = true;
     probe_hi_ = b;

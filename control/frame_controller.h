@@ -130,7 +130,10 @@ class FrameController {
   // Throws std::invalid_argument if the block count changes within a frame
   // or the arrays are null.  Calling it without begin_frame starts a frame
   // at input.now_s.
-  Decision iterate(const IterationInput& input, const SizeProbe& probe);
+  // `estimate`, when given, serves the periodic probe pairs (a cheaper, close
+  // size, e.g. from a sample of the frame's slices); the final size check,
+  // whose alpha the frame is sent with, always asks `probe`.
+  Decision iterate(const IterationInput& input, const SizeProbe& probe, const SizeProbe& estimate = {});
 
   // After the final encode: the frame's actual compressed size at the chosen
   // alpha.  A free measurement at the frame's largest frequency count; it

@@ -42,6 +42,7 @@ struct SentRecord {
   size_t bytes = 0;
 };
 constexpr size_t kSentRecords = 64;
+constexpr int kProbeSliceStep = 4;  // estimated_size() codes 1 slice in 4 (with >= 8 slices)
 
 // RMS over blocks of the luma quantization error alpha round(W / alpha) - W in
 // table-weighted units (the error model's quantizer, docs/control.md section 1).
@@ -481,6 +482,16 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     cost.probe += monotonic_s() - t0;
     return bytes;
   };
+  // The periodic probe pairs size an evenly spaced quarter of the slices
+  // (codec/encoder.h estimated_size; the final size check stays exact): a probe
+  // pair of a 1024x600 frame cost 5 ms of the iteration.
+  SizeProbe estimate = [&](double alpha) {
+    const double t0 = monotonic_s();
+    analyse();
+    const double bytes = static_cast<double>(enc.estimated_size(static_cast<float>(alpha), key, kProbeSliceStep));
+    cost.probe += monotonic_s() - t0;
+    return bytes;
+  };
 
   Decision d;
   bool repeat = false;
@@ -533,7 +544,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     it.render_s = ns_to_s(meta->render_time);
     it.source_final = meta->final || !steered;
     it.link = m.link(now);
-    d = m.ctl->iterate(it, probe);
+    d = m.ctl->iterate(it, probe, estimate);
     cost.decide = std::max(0.0, monotonic_s() - now - cost.probe);
     GST_LOG_OBJECT(m.owner,
                    "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT

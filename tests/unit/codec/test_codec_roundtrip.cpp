@@ -235,6 +235,23 @@ TEST(Encoder, AnalyzeChangedEqualsAFullAnalysis) {
   EXPECT_EQ(l, f);
 }
 
+// The size estimate from a sample of the slices (the controller's periodic
+// probes): exact with step 1 or too few slices, close with a sample.
+TEST(SizeProbe, SliceSampleEstimate) {
+  const int w = 256, h = 240;  // 30 block rows
+  const std::vector<uint8_t> img = balance::test::noise_frame(w, h, 9);
+  Encoder enc(w, h);
+  enc.set_slice_rows(1);
+  enc.analyze(img.data(), w * 4, nullptr);
+  for (float alpha : {0.05f, 0.5f, 4.0f}) {
+    const size_t exact = enc.compressed_size(alpha, true);
+    EXPECT_EQ(enc.estimated_size(alpha, true, 1), exact);
+    EXPECT_EQ(enc.estimated_size(alpha, true, 16), exact);  // 30 slices < 2 x 16: exact
+    const double est = static_cast<double>(enc.estimated_size(alpha, true, 4));
+    EXPECT_NEAR(est / exact, 1.0, 0.05) << alpha;
+  }
+}
+
 TEST(Encoder, RejectsBadSizesAndForcesFirstKey) {
   EXPECT_THROW(Encoder(0, 10), std::invalid_argument);
   EXPECT_THROW(Encoder(10, kMaxDimension + 1), std::invalid_argument);
