@@ -1,6 +1,11 @@
 # eval-bench: the paper's Table 5 on a shaped link, with x264 and JPEG baselines
 # (docs/results.md).  The quick mode is the CI smoke test (suite 'bench').
 gstapp_dep = dependency('gstreamer-app-1.0')
+
+# The parts without GStreamer, unit-tested in tests/check/eval.
+eval_bench_util_lib = static_library('evalbenchutil', 'json_writer.cpp', include_directories : top_inc)
+eval_bench_util_dep = declare_dependency(link_with : eval_bench_util_lib, include_directories : top_inc)
+
 eval_bench_exe = executable('eval-bench', 'eval_bench.cpp', 'fig1.cpp', 'netns_link.cpp', 'plot.cpp',
   dependencies : [gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep, png_write_dep],
   include_directories : top_inc)

@@ -3,3 +3,8 @@ test('balanceshaper',
   executable('check_balanceshaper', 'test_shaper.cpp', dependencies : check_deps),
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'balanceshaper.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
+
+# eval-bench's JSON writer (tools/eval-bench/json_writer.h), which results.json goes through.
+test('eval_json_writer',
+  executable('test_eval_json_writer', 'test_json_writer.cpp', dependencies : [eval_bench_util_dep, gtest_dep]),
+  suite : ['unit', 'bench'], timeout : test_timeout)
