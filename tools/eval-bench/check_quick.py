@@ -2,24 +2,50 @@
 """CI smoke test: eval-bench --quick must finish and its JSON must hold every
 configuration; each available one with finite numbers and frames shown, each
 unavailable one with a reason (only allowed while balanceenc lacks its controller);
-and Fig. 1's frame with finite predicted and measured errors per iteration."""
+and Fig. 1's frame with finite predicted and measured errors per iteration.  The
+output directory does not exist beforehand (the bench makes it).  The plots are
+checked where /usr/bin/python3 has matplotlib; elsewhere the bench must say that
+it drew none."""
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 
+BANDWIDTHS = ("low", "mid", "high")
 EXPECTED = (["a:predicted-error", "a:level-error", "a:error-gradient", "a:level-only"]
-            + [f"b:{q}@{b}" for b in ("low", "mid", "high") for q in ("adaptive", "q10", "q20", "q90")]
+            + [f"b:{q}@{b}" for b in BANDWIDTHS for q in ("adaptive", "q10", "q20", "q90")]
             + ["c:standard", "c:bias-0.5", "c:bias-2", "c:half-time"]
-            + [f"{m}@{b}" for b in ("low", "mid", "high") for m in ("x264", "jpeg-q50")]
+            + [f"{m}@{b}" for b in BANDWIDTHS for m in ("x264", "jpeg-q50")]
             + ["budget:x0.5", "budget:x2.0"])
 FIELDS = ["ms_ssim", "psnr", "sigma_r", "render_s", "transfer_s", "within_target", "latency_s", "bytes"]
+PLOTS = ["quality-vs-bandwidth.png", "quality-vs-latency.png", "fig1-errors.png"]
+
+
+def reject_constant(name):
+    raise ValueError(f"non-JSON number {name}")
+
+
+def has_matplotlib():
+    python = "/usr/bin/python3"
+    return os.access(python, os.X_OK) and subprocess.run([python, "-c", "import matplotlib"],
+                                                         capture_output=True).returncode == 0
+
+
+def check_numbers(name, c, bad):
+    for k in FIELDS:
+        v = c.get(k)
+        if v is None or not math.isfinite(v):
+            bad.append(f"{name}.{k} = {v}")
+    if c["shown"] < 1:
+        bad.append(f"{name}: no frame shown")
 
 
 def main():
     exe, out = sys.argv[1], sys.argv[2]
-    os.makedirs(out, exist_ok=True)
+    shutil.rmtree(out, ignore_errors=True)
+    out = os.path.join(out, "made-by-the-bench")
     run = subprocess.run([exe, "--quick", "--out", out], capture_output=True, text=True, timeout=280)
     sys.stdout.write(run.stdout)
     sys.stderr.write(run.stderr)
@@ -27,7 +53,7 @@ def main():
         print(f"eval-bench exited with {run.returncode}")
         return 1
     with open(os.path.join(out, "results.json")) as f:
-        data = json.load(f)
+        data = json.load(f, parse_constant=reject_constant)
     configs = {c["name"]: c for c in data["configurations"]}
     bad = [n for n in EXPECTED if n not in configs]
     for name in EXPECTED:
@@ -38,12 +64,7 @@ def main():
             if data["controller"] or c["method"] != "balance" or not c.get("reason"):
                 bad.append(f"{name} unavailable: {c.get('reason')}")
             continue
-        for k in FIELDS:
-            v = c[k]
-            if v is None or not math.isfinite(v):
-                bad.append(f"{name}.{k} = {v}")
-        if c["shown"] < 1:
-            bad.append(f"{name}: no frame shown")
+        check_numbers(name, c, bad)
     fig1 = data["fig1"]
     if data["controller"]:
         its = fig1["iterations"]
@@ -53,11 +74,14 @@ def main():
             for k in ("predicted_now", "predicted_next", "measured_now", "unquantized"):
                 if it[k] is None or not math.isfinite(it[k]):
                     bad.append(f"fig1 iteration {it['iteration']}.{k} = {it[k]}")
-        if os.path.getsize(os.path.join(out, "fig1-errors.png")) < 100:
-            bad.append("fig1-errors.png missing")
-    for png in ("quality-vs-bandwidth.png", "quality-vs-latency.png"):
-        if os.path.getsize(os.path.join(out, png)) < 100:
-            bad.append(f"{png} missing")
+    if has_matplotlib():
+        plots = PLOTS if data["controller"] else PLOTS[:2]
+        for png in plots:
+            path = os.path.join(out, png)
+            if not os.path.exists(path) or os.path.getsize(path) < 1000:
+                bad.append(f"{png} missing")
+    elif "plots: not drawn" not in run.stdout:
+        bad.append("no matplotlib, and the bench did not say that it drew no plots")
     if bad:
         print("FAILED:", *bad, sep="\n  ")
         return 1

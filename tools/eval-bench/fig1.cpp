@@ -17,7 +17,6 @@
 #include "codec/encoder.h"
 #include "control/block_deviation.h"
 #include "gst/gstvolraymeta.h"
-#include "tools/eval-bench/plot.h"
 
 namespace balance::eval {
 namespace {
@@ -205,27 +204,6 @@ Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azi
   }
   if (res.iterations.empty()) res.error = "no balanceenc-iteration messages for request " + std::to_string(res.request);
   return res;
-}
-
-std::string write_fig1(const std::string &path, const Fig1Result &r) {
-  // Drawn in order: the unquantized curve under the measured ones.
-  std::vector<Series> s = {{"unquantized", 0x9ab0c8, {}},  {"measured-now", 0x1f77b4, {}},
-                           {"measured-next", 0x2ca02c, {}}, {"predicted-now", 0xd62728, {}},
-                           {"predicted-next", 0xff7f0e, {}}};
-  double lo = INFINITY, hi = -INFINITY;
-  for (const Fig1Iteration &it : r.iterations) {
-    const double x = it.iteration;
-    s[0].xy.push_back({x, it.unquantized});
-    s[1].xy.push_back({x, it.measured_now});
-    s[2].xy.push_back({x, it.measured_next});
-    s[3].xy.push_back({x, it.predicted_now});
-    s[4].xy.push_back({x, it.predicted_next});
-    for (double v : {it.predicted_now, it.predicted_next, it.measured_now, it.measured_next, it.unquantized})
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  }
-  if (r.sent_iteration >= 0 && std::isfinite(lo))
-    s.push_back({"sent", 0x7f7f7f, {{double(r.sent_iteration), lo}, {double(r.sent_iteration), hi}}});
-  return write_plot(path, s, false);
 }
 
 }  // namespace balance::eval

@@ -12,6 +12,8 @@
 //   measured_now(i)  = RMS_b sigma_q(W_i,b, W_7,b, alpha_i)
 //   measured_next(i) = RMS_b sigma_q(W_i+1,b, W_7,b, alpha->_i)   (none after the stop)
 //   unquantized(i)   = RMS_b sigma(W_i,b, W_7,b)
+// The series go into results.json ("fig1", report_json.h), from which
+// tools/plots/plot_results.py draws fig1-errors.png.
 #pragma once
 
 #include <cstdint>
@@ -39,10 +41,5 @@ struct Fig1Result {
 // iterations against `ref_rgba` (w x h RGBA, the level-7 render of that pose).
 Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azimuth, const uint8_t *ref_rgba,
                        int w, int h);
-
-// The plot (x: iteration; y: error; predicted now red, predicted next orange,
-// measured now blue, measured next green, unquantized grey-blue, the sent
-// iteration a grey vertical line); returns write_plot's legend line.
-std::string write_fig1(const std::string &path, const Fig1Result &r);
 
 }  // namespace balance::eval

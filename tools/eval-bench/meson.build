@@ -1,13 +1,23 @@
 # eval-bench: the paper's Table 5 on a shaped link, with x264 and JPEG baselines
 # (docs/results.md).  The quick mode is the CI smoke test (suite 'bench').
 gstapp_dep = dependency('gstreamer-app-1.0')
+# Where the bench finds the plot script and the real volumes of tests/data/cache.
+eval_bench_args = ['-DEVAL_BENCH_SOURCE_ROOT="' + meson.project_source_root() + '"']
 
 # The parts without GStreamer, unit-tested in tests/check/eval.
 eval_bench_util_lib = static_library('evalbenchutil', 'json_writer.cpp', include_directories : top_inc)
 eval_bench_util_dep = declare_dependency(link_with : eval_bench_util_lib, include_directories : top_inc)
 
-eval_bench_exe = executable('eval-bench', 'eval_bench.cpp', 'fig1.cpp', 'netns_link.cpp', 'plot.cpp',
-  dependencies : [gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep, png_write_dep],
+eval_bench_exe = executable('eval-bench',
+  'main.cpp',
+  'calibration.cpp', 'configurations.cpp', 'scales.cpp',        # what runs
+  'pipelines.cpp', 'frame_capture.cpp', 'references.cpp', 'scoring.cpp',
+  'run.cpp', 'run_inprocess.cpp', 'run_netns.cpp', 'netns_link.cpp', 'netns_roles.cpp',
+  'fig1.cpp',
+  'summary.cpp', 'report_table.cpp', 'report_json.cpp', 'plot_script.cpp',  # what it reports
+  cpp_args : eval_bench_args,
+  dependencies : [gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep,
+                  eval_bench_util_dep],
   include_directories : top_inc)
 
 if get_option('tests').allowed()

@@ -8,3 +8,9 @@ test('balanceshaper',
 test('eval_json_writer',
   executable('test_eval_json_writer', 'test_json_writer.cpp', dependencies : [eval_bench_util_dep, gtest_dep]),
   suite : ['unit', 'bench'], timeout : test_timeout)
+
+# tools/plots/plot_results.py's three subcommands on small documents;
+# skipped (77) where /usr/bin/python3 has no matplotlib.
+test('plot_results_script', find_program('check_plot_script.py'),
+  args : [meson.project_source_root() / 'tools' / 'plots' / 'plot_results.py', meson.current_build_dir() / 'plots'],
+  suite : 'bench', timeout : test_timeout)

@@ -1,0 +1,80 @@
+// The data eval-bench passes between its parts: the scale, a configuration,
+// one dataset's calibration and references, and what a run recorded.
+#pragma once
+
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace balance::eval {
+
+inline double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+struct Scale {
+  std::string name;
+  int width = 0, height = 0;
+  int volume_size = 64;  // edge of the built-in procedural datasets, in voxels
+  int poses = 0;         // requests per dataset and configuration
+  double latency_s = 0;  // 0: derived from the measured full-render time (150 / 128 of it)
+  std::vector<std::string> datasets;
+};
+
+struct Config {
+  std::string name, group, method;  // method: balance | x264 | jpeg
+  int bw = 1;                       // index into the bandwidths
+  int quality = 0;                  // balance: 0 adaptive; jpeg: its quality
+  std::string sampling = "predicted-error", interrupt = "standard";
+  double latency_factor = 1.0;      // latency budget relative to the scale's
+  bool needs_controller = true;
+};
+
+// An RGBA frame, rows packed.
+struct Image {
+  int w = 0, h = 0;
+  std::vector<uint8_t> rgba;
+};
+
+// A dataset as the runs see it: `name` as the user gave it (the key of the
+// calibration and of the results), `source` the volraysrc properties that load it.
+struct Dataset {
+  std::string name, source;
+  double full_render_s = 0;      // the calibration in use (file or this run)
+  double measured_full_s = 0;    // this run's measurement
+  bool from_file = false;        // full_render_s came from --calibration
+  double latency_s = 0;          // T
+  std::vector<double> bandwidths;  // B/s: low, mid, high
+  std::vector<Image> refs;       // level-7 reference per pose
+};
+
+// What balanceenc's `balanceenc-frame` message says about a sent frame.
+struct EncInfo {
+  double quality = NAN, alpha = NAN, budget = NAN;
+  int iterations = 0;
+  std::string reason;
+};
+
+struct FrameRecord {
+  double latency = 0, render = 0, transfer = 0, psnr = 0, msssim = 0, sigma = 0, quality = NAN;
+  size_t bytes = 0;
+  unsigned long long request = 0;  // volraysrc's request id
+  int pose = -1;
+  EncInfo enc;  // balanceenc only
+};
+
+struct RunResult {
+  std::string config, dataset;
+  int repetition = 0;
+  bool available = true;
+  std::string reason;
+  int requested = 0;
+  std::vector<FrameRecord> frames;
+  double bandwidth = 0, latency_target = 0;
+  unsigned long long lost_packets = 0;  // netns link: RTP sequence gaps at the client
+};
+
+}  // namespace balance::eval

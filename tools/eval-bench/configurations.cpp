@@ -1,0 +1,62 @@
+// See configurations.h.
+#include "tools/eval-bench/configurations.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace balance::eval {
+
+const char *const kBandwidthNames[3] = {"low", "mid", "high"};
+
+std::vector<Config> configurations() {
+  std::vector<Config> c;
+  // (a) sampling criteria, adaptive alpha, standard interrupt, middle bandwidth.
+  for (const char *s : {"predicted-error", "level-error", "error-gradient", "level-only"}) {
+    Config k;
+    k.name = std::string("a:") + s, k.group = "a", k.method = "balance", k.sampling = s;
+    c.push_back(k);
+  }
+  // (b) fixed quality 10, 20, 90 against adaptive, three bandwidths.
+  for (int b = 0; b < 3; ++b)
+    for (int q : {0, 10, 20, 90}) {
+      Config k;
+      k.name = std::string("b:") + (q ? "q" + std::to_string(q) : "adaptive") + "@" + kBandwidthNames[b];
+      k.group = "b", k.method = "balance", k.quality = q, k.bw = b;
+      c.push_back(k);
+    }
+  // (c) interrupt variants at the middle bandwidth.
+  for (const char *i : {"standard", "bias-0.5", "bias-2", "half-time"}) {
+    Config k;
+    k.name = std::string("c:") + i, k.group = "c", k.method = "balance", k.interrupt = i;
+    c.push_back(k);
+  }
+  // Baselines over the same link, volraysrc rendering for T/2.
+  for (int b = 0; b < 3; ++b) {
+    Config x;
+    x.name = std::string("x264@") + kBandwidthNames[b], x.group = "baseline", x.method = "x264", x.bw = b;
+    x.needs_controller = false;
+    c.push_back(x);
+    Config j = x;
+    j.name = std::string("jpeg-q50@") + kBandwidthNames[b], j.method = "jpeg", j.quality = 50;
+    c.push_back(j);
+  }
+  // Quality against the latency budget (adaptive, middle bandwidth).
+  for (double f : {0.5, 2.0}) {
+    Config k;
+    char n[32];
+    std::snprintf(n, sizeof n, "budget:x%.1f", f);
+    k.name = n, k.group = "budget", k.method = "balance", k.latency_factor = f;
+    c.push_back(k);
+  }
+  return c;
+}
+
+bool selected(const std::string &name, const std::string &only) {
+  if (only.empty()) return true;
+  std::istringstream in(only);
+  for (std::string part; std::getline(in, part, ',');)
+    if (!part.empty() && name.find(part) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace balance::eval

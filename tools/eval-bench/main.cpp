@@ -1,0 +1,285 @@
+// eval-bench: the paper's Table 5 (Frey, Sadlo, Ertl) on a shaped link, against
+// volraysrc + x264enc and volraysrc + jpegenc.  docs/results.md shows its output.
+//
+// Per dataset and configuration one live pipeline runs (run.h), in this process
+// over balanceshaper or split in two over the kernel link (netns_link.h), and the
+// program plays the user (play_user.h).  This file: the options, the scale and
+// its calibration, the loop over repetitions, datasets and configurations, then
+// the report (summary.h, report_table.h, report_json.h) and the plots
+// (plot_script.h).
+#include <gst/gst.h>
+#include <glib/gstdio.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tools/eval-bench/calibration.h"
+#include "tools/eval-bench/configurations.h"
+#include "tools/eval-bench/fig1.h"
+#include "tools/eval-bench/netns_link.h"
+#include "tools/eval-bench/netns_roles.h"
+#include "tools/eval-bench/pipelines.h"
+#include "tools/eval-bench/plot_script.h"
+#include "tools/eval-bench/references.h"
+#include "tools/eval-bench/report_json.h"
+#include "tools/eval-bench/report_table.h"
+#include "tools/eval-bench/run.h"
+#include "tools/eval-bench/scales.h"
+#include "tools/eval-bench/summary.h"
+
+namespace {
+
+using namespace balance::eval;
+
+struct Options {
+  std::string scale = "cpu", out = ".", only, link, calibration;
+  int repeats = 1;
+  std::vector<std::string> datasets;
+  // The children of the netns link (not for users).
+  std::string role, role_pipeline, role_frames;
+  double role_T = 0.1;
+  int role_poses = 0;
+};
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: eval-bench [--quick | --scale %s] [--link shaper|netns|auto] [--out DIR]\n"
+               "                  [--dataset NAME]... [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE]\n"
+               "                  [--repeat N] [VOLUME]...\n"
+               "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
+               "  (root); auto (default; --quick: shaper) takes netns where it works.  --only A,B: configurations\n"
+               "  whose name contains A or B.  Exit status 77: --link netns asked for but unavailable.\n"
+               "  --calibration FILE: full-render times per dataset (T and the bandwidths of the cpu scale\n"
+               "  follow from them); read if present, entries it lacks are measured and added.\n"
+               "  --repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
+               "  means.\n"
+               "  writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
+               "  plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
+               "  fig1-errors.png\n",
+               scale_names().c_str());
+}
+
+// 0: parsed; otherwise the exit status (usage printed).
+int parse_options(int argc, char **argv, Options &o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--quick") o.scale = "quick";
+    else if (a == "--scale" && has_value) o.scale = argv[++i];
+    else if (a == "--out" && has_value) o.out = argv[++i];
+    else if (a == "--dataset" && has_value) o.datasets.push_back(argv[++i]);
+    else if (a == "--only" && has_value) o.only = argv[++i];
+    else if (a == "--link" && has_value) o.link = argv[++i];
+    else if (a == "--calibration" && has_value) o.calibration = argv[++i];
+    else if (a == "--repeat" && has_value) o.repeats = std::atoi(argv[++i]);
+    else if (a == "--role" && has_value) o.role = argv[++i];
+    else if (a == "--pipeline" && has_value) o.role_pipeline = argv[++i];
+    else if (a == "--T" && has_value) o.role_T = std::atof(argv[++i]);
+    else if (a == "--poses" && has_value) o.role_poses = std::atoi(argv[++i]);
+    else if (a == "--frames" && has_value) o.role_frames = argv[++i];
+    else if (a == "-h" || a == "--help") return usage(), -1;
+    else if (!a.empty() && a[0] == '-') return usage(), 2;
+    else o.datasets.push_back(a);
+  }
+  if (o.repeats < 1 || o.repeats > 100) return usage(), 2;
+  return 0;
+}
+
+// --out: made if it is not there; false with a message if it cannot be, or
+// cannot be written to.
+bool prepare_out_dir(const std::string &dir) {
+  if (g_mkdir_with_parents(dir.c_str(), 0755) != 0) {
+    std::fprintf(stderr, "eval-bench: cannot create the output directory %s: %s\n", dir.c_str(), std::strerror(errno));
+    return false;
+  }
+  if (g_access(dir.c_str(), W_OK) != 0) {
+    std::fprintf(stderr, "eval-bench: cannot write to the output directory %s: %s\n", dir.c_str(),
+                 std::strerror(errno));
+    return false;
+  }
+  return true;
+}
+
+// The link the runs use: netns where asked for (or auto) and possible.
+// Returns false (exit 77) if --link netns cannot be had.
+bool open_link(const Options &o, const Scale &sc, std::unique_ptr<NetnsLink> &netns, std::string &desc) {
+  // The quick mode (CI) stays on the in-process shaper unless netns is asked for.
+  const std::string mode = !o.link.empty() ? o.link : sc.name == "quick" ? "shaper" : "auto";
+  desc = "balanceshaper (in-process)";
+  if (mode == "shaper") return true;
+  std::string why;
+  netns = NetnsLink::create(why);
+  if (!netns && mode == "netns") {
+    std::fprintf(stderr, "eval-bench: --link netns unavailable: %s\n", why.c_str());
+    return false;
+  }
+  if (netns)
+    desc = std::string("netns (veth ") + NetnsLink::kServerAddress + " -> " + NetnsLink::kClientAddress +
+           ", RTP/UDP, tc tbf at each bandwidth)";
+  else
+    desc = "balanceshaper (in-process; kernel shaping unavailable: " + why + ")";
+  return true;
+}
+
+// References, the calibration in use, T and the bandwidths of every dataset;
+// entries the calibration file lacks are added to it.  False on failure.
+bool calibrate(const Options &o, const Scale &sc, std::vector<Dataset> &datasets) {
+  Calibration calib;
+  if (!o.calibration.empty()) {
+    try {
+      calib = read_calibration(o.calibration);
+    } catch (const std::exception &e) {
+      std::fprintf(stderr, "eval-bench: %s\n", e.what());
+      return false;
+    }
+  }
+  bool added = false;
+  for (Dataset &ds : datasets) {
+    std::string err;
+    if (!render_references(ds, sc, err)) {
+      std::fprintf(stderr, "eval-bench: references for %s failed: %s\n", ds.name.c_str(), err.c_str());
+      return false;
+    }
+    const std::string &key = ds.name;
+    ds.from_file = calib.count(key) > 0;
+    ds.full_render_s = ds.from_file ? calib[key] : ds.measured_full_s;
+    if (!o.calibration.empty() && !ds.from_file) calib[key] = ds.measured_full_s, added = true;
+    derive_targets(ds, sc);
+    char how[256];
+    if (ds.from_file)
+      std::snprintf(how, sizeof how, "from %s; measured now %.1f ms", o.calibration.c_str(), ds.measured_full_s * 1000);
+    else
+      std::snprintf(how, sizeof how, "measured");
+    std::printf("dataset %s: full render %.1f ms (%s), latency target %.1f ms, bandwidths %.0f / %.0f / %.0f B/s\n",
+                ds.name.c_str(), ds.full_render_s * 1000, how, ds.latency_s * 1000, ds.bandwidths[0], ds.bandwidths[1],
+                ds.bandwidths[2]);
+    std::fflush(stdout);
+  }
+  if (added) {
+    if (!write_calibration(o.calibration, calib)) {
+      std::fprintf(stderr, "eval-bench: cannot write the calibration file %s\n", o.calibration.c_str());
+      return false;
+    }
+    std::printf("calibration written to %s\n", o.calibration.c_str());
+  }
+  return true;
+}
+
+// Fig. 1: one frame of b:adaptive@mid (first dataset, pose 1), in this process
+// without a link (the controller gets no feedback from either link).
+Fig1Info record_fig1_frame(const Dataset &ds, const Scale &sc) {
+  Fig1Info f;
+  f.recorded = true, f.dataset = ds.name;
+  f.pose = sc.poses > 1 ? 1 : 0;
+  Config c;
+  c.method = "balance", c.bw = 1;
+  const PipelineParts pp = pipeline_parts(c, ds, sc, ds.latency_s, ds.bandwidths[1]);
+  f.result = record_fig1(fig1_pipeline(pp), ds.latency_s, pose_azimuth(f.pose), ds.refs[f.pose].rgba.data(), sc.width,
+                         sc.height);
+  return f;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  gst_init(&argc, &argv);
+  Options o;
+  if (const int rc = parse_options(argc, argv, o)) return rc < 0 ? 0 : rc;
+  if (o.role == "server") return server_role(o.role_pipeline, o.role_T);
+  if (o.role == "client") return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_frames);
+  if (!o.role.empty()) return usage(), 2;
+  Scale sc;
+  if (!scale_named(o.scale, sc)) return usage(), 2;
+  if (!o.datasets.empty()) sc.datasets = o.datasets;
+  if (!o.link.empty() && o.link != "shaper" && o.link != "netns" && o.link != "auto") return usage(), 2;
+  std::vector<Dataset> datasets;
+  for (const std::string &name : sc.datasets) {
+    Dataset ds;
+    std::string err;
+    if (!resolve_dataset(name, sc, ds, err)) {
+      std::fprintf(stderr, "eval-bench: %s\n", err.c_str());
+      return 1;
+    }
+    datasets.push_back(std::move(ds));
+  }
+  // Before the runs, so that a long table does not end on an unwritable directory.
+  if (!prepare_out_dir(o.out)) return 1;
+
+  std::unique_ptr<NetnsLink> netns;
+  std::string link_desc;
+  if (!open_link(o, sc, netns, link_desc)) return 77;  // meson's "skipped"
+  RunContext ctx;
+  ctx.scale = &sc, ctx.netns = netns.get(), ctx.controller = has_controller();
+  if (netns) {
+    char self[4096];
+    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    if (n <= 0) {
+      std::fprintf(stderr, "eval-bench: cannot find its own executable for the netns children\n");
+      return 1;
+    }
+    ctx.self.assign(self, static_cast<size_t>(n));
+  }
+
+  const double t_start = now_s();
+  std::printf("eval-bench: scale %s, %dx%d, link %s, controller %s, %d repetition%s\n", sc.name.c_str(), sc.width,
+              sc.height, link_desc.c_str(), ctx.controller ? "available" : "NOT available", o.repeats,
+              o.repeats == 1 ? "" : "s (medians of the per-repetition means)");
+  if (!calibrate(o, sc, datasets)) return 1;
+
+  const std::vector<Config> configs = configurations();
+  std::vector<RunResult> results;
+  // Repetitions run the whole table again, so that every configuration sees the
+  // machine's load of its repetition (interleaved, not one configuration N times).
+  for (int rep = 0; rep < o.repeats; ++rep) {
+    if (o.repeats > 1) std::printf("repetition %d of %d\n", rep + 1, o.repeats);
+    for (const Dataset &ds : datasets)
+      for (const Config &c : configs) {
+        if (!selected(c.name, o.only)) continue;
+        const double t0 = now_s();
+        results.push_back(run_config(c, ds, ctx));
+        RunResult &r = results.back();
+        r.repetition = rep;
+        char took[32];
+        std::snprintf(took, sizeof took, " (%.1f s)", now_s() - t0);
+        const std::string shown = r.available ? std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) +
+                                                    " shown" + took
+                                              : "unavailable: " + r.reason;
+        const std::string link_note =
+            netns ? ", " + std::to_string(r.lost_packets) + " RTP packets lost; tc " + netns->qdisc() : "";
+        std::printf("  %-14s %-22s %s%s\n", ds.name.c_str(), c.name.c_str(), shown.c_str(), link_note.c_str());
+        std::fflush(stdout);
+      }
+  }
+  Fig1Info fig1;
+  fig1.dataset = datasets.front().name;
+  if ((o.only.empty() || selected("fig1", o.only)) && ctx.controller) fig1 = record_fig1_frame(datasets.front(), sc);
+  const double elapsed = now_s() - t_start;
+
+  const std::vector<Row> rows = build_rows(configs, results, o.repeats);
+  print_table(stdout, rows, o.repeats);
+  if (fig1.recorded) print_fig1(stdout, fig1.result, fig1.dataset);
+
+  BenchInfo info;
+  info.scale = &sc, info.link = netns ? "netns" : "balanceshaper", info.controller = ctx.controller;
+  info.seconds = elapsed, info.repeats = o.repeats;
+  const std::string json_path = o.out + "/results.json";
+  {
+    std::ofstream f(json_path);
+    write_results_json(f, info, datasets, rows, fig1);
+    if (!f) {
+      std::fprintf(stderr, "eval-bench: cannot write %s\n", json_path.c_str());
+      return 1;
+    }
+  }
+  std::printf("\ntotal %.1f s; JSON in %s\n", elapsed, json_path.c_str());
+  std::fflush(stdout);
+  return draw_result_plots(json_path, o.out) == PlotOutcome::failed ? 1 : 0;
+}

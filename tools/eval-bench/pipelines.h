@@ -1,0 +1,54 @@
+// The gst-launch descriptions of every pipeline eval-bench runs, per method:
+//
+//   server: volraysrc (live) ! ENCODER          (balanceenc, x264enc or jpegenc)
+//   client: DECODER ! videoconvert ! appsink    (balancedec, avdec_h264 or jpegdec)
+//
+// joined by balanceshaper in one process, or by RTP/UDP across the veth pair of
+// the netns link (two processes); plus the offline level-7 references and the
+// Fig. 1 pipeline.  Only strings here: nothing is run.
+#pragma once
+
+#include <string>
+
+#include "tools/eval-bench/bench_types.h"
+
+namespace balance::eval {
+
+// The orbit of the user: pose k's azimuth (degrees); the warm-up request is at
+// pose_azimuth(0) - 12.  Elevation and distance are fixed.
+double pose_azimuth(int k);
+
+// volraysrc's properties that load `name` (a volume file if the name looks like
+// a path, `path` its location; otherwise a built-in dataset of `volume_size`).
+std::string volume_source(const std::string &name, const std::string &path, int volume_size);
+
+// Level-7 frames (frame-time=0) into an appsink named sink; volraysrc is named src.
+std::string reference_pipeline(const Dataset &ds, const Scale &sc);
+
+// The two halves of a configuration: the server up to the encoder's output, and
+// the client's decoder.  The link goes in between.
+struct PipelineParts {
+  std::string server, decoder;
+  int T_ms = 1;
+  int frame_time_ms = 0;  // the baselines' volraysrc render budget; 0 for balanceenc
+};
+
+// `source_extra` is appended to volraysrc's properties (the netns link's request port).
+PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &sc, double T, double bandwidth,
+                             const std::string &source_extra = "");
+
+// In one process: server ! balanceshaper name=link rate=BANDWIDTH ! client.
+std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth);
+
+// The netns link: ports, the server's volraysrc request properties, and the two
+// pipelines (server in 192.0.2.1's namespace, client in 192.0.2.2's).
+constexpr int kVideoPort = 5000, kRequestPort = 5010;
+std::string netns_request_properties();
+std::string netns_server_pipeline(const PipelineParts &pp);
+std::string netns_client_pipeline(const PipelineParts &pp);
+
+// Fig. 1: balanceenc's output into a fakesink (no link: the controller gets no
+// feedback from either link, so the link does not change its decisions).
+std::string fig1_pipeline(const PipelineParts &pp);
+
+}  // namespace balance::eval

@@ -1,0 +1,41 @@
+// The user of every run, in this process or in the netns client child: a
+// warm-up request (start-up is not measured), then pose after pose along the
+// orbit, the next request when the previous frame was shown but not before one
+// latency target after the previous request.
+#pragma once
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "tools/eval-bench/bench_types.h"
+
+namespace balance::eval {
+
+// `await_frame(deadline, img, rec, shown_at)` waits for the first frame of a
+// request newer than the last one shown; `request(k)` asks for pose k;
+// `on_frame(k, img, rec)` gets each shown frame with its latency set.  A
+// request whose frame never comes counts in res.requested only.  False if the
+// warm-up frame never came.
+template <class Await, class Request, class OnFrame>
+bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame) {
+  Image img;
+  FrameRecord warm;
+  double shown = now_s();
+  if (!await_frame(now_s() + 10.0, img, warm, shown)) return false;
+  double last_request = shown - T;
+  for (int k = 0; k < poses; ++k) {
+    const double at = std::max(last_request + T, shown);
+    while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    last_request = now_s();
+    request(k);
+    res.requested++;
+    FrameRecord rec;
+    if (!await_frame(last_request + 20 * T + 5.0, img, rec, shown)) continue;  // never shown
+    rec.latency = shown - last_request;
+    on_frame(k, img, rec);
+  }
+  return true;
+}
+
+}  // namespace balance::eval

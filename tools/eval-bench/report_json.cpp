@@ -1,0 +1,122 @@
+// See report_json.h.
+#include "tools/eval-bench/report_json.h"
+
+#include <sys/utsname.h>
+
+#include <fstream>
+#include <thread>
+
+#include "tools/eval-bench/json_writer.h"
+#include "tools/eval-bench/scales.h"
+
+namespace balance::eval {
+namespace {
+
+void write_summary(JsonWriter &w, const Summary &s) {
+  w.field("ms_ssim", s.msssim, 4).field("psnr", s.psnr, 4).field("sigma_r", s.sigma, 4);
+  w.field("render_s", s.render, 4).field("transfer_s", s.transfer, 4).field("within_target", s.within, 4);
+  w.field("latency_s", s.latency, 4).field("quality", s.quality, 1).field("bytes", s.bytes, 0);
+  w.field("shown", s.shown).field("requested", s.requested).field("packets_lost", s.lost);
+}
+
+void write_frames(JsonWriter &w, const Row &r) {
+  w.key("frames").begin_array();
+  for (const RunResult *run : r.runs)
+    for (const FrameRecord &f : run->frames) {
+      w.begin_object().field("dataset", run->dataset).field("repetition", run->repetition).field("pose", f.pose);
+      w.field("latency_s", f.latency, 4).field("render_s", f.render, 4).field("transfer_s", f.transfer, 4);
+      w.field("bytes", f.bytes).field("ms_ssim", f.msssim, 4).field("psnr", f.psnr, 4).field("sigma_r", f.sigma, 4);
+      w.field("alpha", f.enc.alpha, 4).field("budget_bytes", f.enc.budget, 0).field("iterations", f.enc.iterations);
+      w.field("stop_reason", f.enc.reason).end_object();
+    }
+  w.end_array();
+}
+
+// One configuration as an object.
+void write_row(JsonWriter &w, const Row &r) {
+  const Config &c = *r.config;
+  w.begin_object().field("name", r.name).field("group", c.group).field("method", c.method);
+  w.field("bandwidth_index", c.bw).field("quality_setting", c.quality).field("latency_factor", c.latency_factor, 2);
+  w.field("available", r.available);
+  if (!r.available) w.field("reason", r.reason);
+  write_summary(w, r.summary);
+  w.key("repetitions").begin_array();
+  for (const Summary &s : r.per_rep)
+    w.begin_object()
+        .field("ms_ssim", s.msssim, 4)
+        .field("psnr", s.psnr, 4)
+        .field("within_target", s.within, 4)
+        .field("latency_s", s.latency, 4)
+        .field("bytes", s.bytes, 0)
+        .end_object();
+  w.end_array();
+  write_frames(w, r);
+  w.end_object();
+}
+
+void write_fig1(JsonWriter &w, const Fig1Info &f) {
+  w.key("fig1").begin_object();
+  w.field("dataset", f.dataset).field("configuration", "b:adaptive@mid").field("pose", f.pose);
+  w.field("recorded", f.recorded).field("request", f.result.request);
+  w.field("sent_iteration", f.result.sent_iteration).field("stop_reason", f.result.stop_reason);
+  w.field("error", f.result.error);
+  w.key("iterations").begin_array();
+  for (const Fig1Iteration &it : f.result.iterations)
+    w.begin_object()
+        .field("iteration", it.iteration)
+        .field("decision", it.decision)
+        .field("predicted_now", it.predicted_now, 4)
+        .field("predicted_next", it.predicted_next, 4)
+        .field("alpha", it.alpha, 4)
+        .field("alpha_next", it.alpha_next, 4)
+        .field("measured_now", it.measured_now, 4)
+        .field("measured_next", it.measured_next, 4)
+        .field("unquantized", it.unquantized, 4)
+        .end_object();
+  w.end_array().end_object();
+}
+
+}  // namespace
+
+void write_results_json(std::ostream &out, const BenchInfo &info, const std::vector<Dataset> &datasets,
+                        const std::vector<Row> &rows, const Fig1Info &fig1) {
+  JsonWriter w(out, 2);
+  const Scale &sc = *info.scale;
+  w.begin_object().field("scale", sc.name).field("width", sc.width).field("height", sc.height);
+  w.field("link", info.link).field("controller", info.controller).field("machine", machine_description());
+  w.field("seconds", info.seconds, 1).field("repetitions", info.repeats).field("poses", sc.poses);
+  w.key("paper_bandwidths_mb_s").begin_array(true);
+  for (double b : paper_bandwidths()) w.value(b / 1e6, 0);
+  w.end_array().key("bytes_per_pixel_per_frame").begin_array(true);
+  for (double b : bytes_per_pixel_per_frame()) w.value(b, 4);
+  w.end_array();
+  w.key("datasets").begin_array();
+  for (const Dataset &ds : datasets) {
+    w.begin_object().field("name", ds.name).field("full_render_s", ds.full_render_s, 4);
+    w.field("measured_full_render_s", ds.measured_full_s, 4).field("calibration", ds.from_file ? "file" : "measured");
+    w.field("latency_target_s", ds.latency_s, 4).key("bandwidths").begin_array();
+    for (double b : ds.bandwidths) w.value(b, 0);
+    w.end_array().end_object();
+  }
+  w.end_array();
+  w.key("configurations").begin_array();
+  for (const Row &r : rows) write_row(w, r);
+  w.end_array();
+  write_fig1(w, fig1);
+  w.end_object();
+}
+
+std::string machine_description() {
+  struct utsname u;
+  uname(&u);
+  std::string cpu = "unknown CPU";
+  std::ifstream f("/proc/cpuinfo");
+  for (std::string line; std::getline(f, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads, " + u.sysname + " " + u.release;
+}
+
+}  // namespace balance::eval

@@ -1,0 +1,17 @@
+// The text report on stdout: the table (docs/results.md explains its columns)
+// and Fig. 1's numbers.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "tools/eval-bench/fig1.h"
+#include "tools/eval-bench/summary.h"
+
+namespace balance::eval {
+
+void print_table(std::FILE *out, const std::vector<Row> &rows, int repeats);
+void print_fig1(std::FILE *out, const Fig1Result &fig1, const std::string &dataset);
+
+}  // namespace balance::eval

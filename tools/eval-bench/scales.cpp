@@ -1,0 +1,71 @@
+// See scales.h.
+#include "tools/eval-bench/scales.h"
+
+#include <glib.h>
+
+#include <algorithm>
+
+#include "tools/eval-bench/pipelines.h"
+
+#ifndef EVAL_BENCH_SOURCE_ROOT
+#define EVAL_BENCH_SOURCE_ROOT "."
+#endif
+
+namespace balance::eval {
+namespace {
+
+constexpr double kPaperT = 0.150;
+constexpr int kPaperPixels = 1024 * 600;
+// Below this the per-iteration overhead of the pipeline (a round trip per
+// refinement step) would dominate the budget.
+constexpr double kMinLatency = 0.040;
+
+}  // namespace
+
+bool scale_named(const std::string &name, Scale &sc) {
+  const std::vector<std::string> three = {"supernova", "marschner-lobb", "rayleigh-taylor"};
+  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}};
+  else if (name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, three};
+  else if (name == "paper") sc = {"paper", 1024, 600, 128, 20, kPaperT, three};
+  else return false;
+  return true;
+}
+
+std::string scale_names() { return "quick|cpu|paper"; }
+
+const std::vector<double> &paper_bandwidths() {
+  static const std::vector<double> b = {2e6, 16e6, 64e6};
+  return b;
+}
+
+std::vector<double> bytes_per_pixel_per_frame() {
+  std::vector<double> v;
+  for (double b : paper_bandwidths()) v.push_back(b * kPaperT / kPaperPixels);
+  return v;
+}
+
+void derive_targets(Dataset &ds, const Scale &sc) {
+  ds.latency_s = sc.latency_s > 0 ? sc.latency_s : std::max(kMinLatency, ds.full_render_s * 150.0 / 128.0);
+  ds.bandwidths.clear();
+  for (double bpp : bytes_per_pixel_per_frame())
+    ds.bandwidths.push_back(sc.latency_s > 0 ? bpp * kPaperPixels / kPaperT
+                                             : bpp * sc.width * sc.height / ds.latency_s);
+}
+
+bool resolve_dataset(const std::string &name, const Scale &sc, Dataset &ds, std::string &err) {
+  ds.name = name;
+  const bool is_file = name.find('.') != std::string::npos || name.find('/') != std::string::npos;
+  std::string path = name;
+  if (is_file && !g_file_test(path.c_str(), G_FILE_TEST_EXISTS) && !g_path_is_absolute(name.c_str())) {
+    const std::string in_tree = std::string(EVAL_BENCH_SOURCE_ROOT) + "/" + name;
+    if (g_file_test(in_tree.c_str(), G_FILE_TEST_EXISTS)) path = in_tree;
+  }
+  if (is_file && !g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
+    err = "volume file " + name + " not found (here or in " EVAL_BENCH_SOURCE_ROOT ")";
+    return false;
+  }
+  ds.source = volume_source(name, path, sc.volume_size);
+  return true;
+}
+
+}  // namespace balance::eval

@@ -1,0 +1,16 @@
+// A shown frame against its level-7 reference: PSNR over RGB, MS-SSIM of the
+// luma (codec/metrics/) and sigma_r, the RMS difference of the JPEG-weighted DCT
+// frequencies (the error model's unit, codec/level_deviation.h).
+#pragma once
+
+#include "tools/eval-bench/bench_types.h"
+
+namespace balance::eval {
+
+double sigma_r(const Image &shown, const Image &ref);
+
+// Fills r.psnr (capped at 100 dB: identical frames have infinite PSNR and the
+// averages would be too), r.msssim and r.sigma.
+void score(FrameRecord &r, const Image &shown, const Image &ref);
+
+}  // namespace balance::eval

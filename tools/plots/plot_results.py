@@ -1,0 +1,313 @@
+#!/usr/bin/python3
+"""Figures of gst-balance's benches, drawn with matplotlib from their JSON.
+
+  plot_results.py results RESULTS.json [--out DIR]
+      eval-bench's results.json (tools/eval-bench/report_json.h) ->
+      DIR/quality-vs-bandwidth.png  MS-SSIM and PSNR against the link bandwidth
+      DIR/quality-vs-latency.png    MS-SSIM and PSNR against the latency budget
+      DIR/fig1-errors.png           the paper's Fig. 1: one frame's predicted and
+                                    measured error per refinement iteration
+  plot_results.py fit FIT.json --out FILE.png
+      an error-model fit: one panel per level, the training blocks as points
+      (x sigma_l, y sigma_r, colour sigma_l-1) and the fitted curves on top.
+      {"title": str, "levels": [{"level": int, "points": [[sigma_l, sigma_lm1, sigma_r], ...],
+                                 "curves": [{"label": str, "x": [...], "y": [...]}]}]}
+  plot_results.py series SERIES.json --out FILE.png
+      line series: {"title", "xlabel", "ylabel", "logx"?: bool,
+                    "series": [{"label", "x": [...], "y": [...]}]}
+
+Only matplotlib, json and argparse.  Run it with /usr/bin/python3 (Debian's
+python3-matplotlib); exit status 3 when matplotlib cannot be imported.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+NO_MATPLOTLIB = 3
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")  # files only, no display
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+except ImportError as e:  # the caller (eval-bench) reports this status
+    sys.stderr.write(f"plot_results.py: matplotlib is not available to {sys.executable}: {e}\n")
+    sys.exit(NO_MATPLOTLIB)
+
+DPI = 120
+# One colour per method, the same in every figure.
+COLOURS = {"adaptive": "#d62728", "q10": "#1f77b4", "q20": "#2ca02c", "q90": "#9467bd",
+           "x264": "#ff7f0e", "jpeg-q50": "#7f7f7f"}
+
+
+def finite(v):
+    return isinstance(v, (int, float)) and math.isfinite(v)
+
+
+def log_ticks(ax, values, fmt):
+    """Ticks exactly at `values` on a log x axis, labelled with fmt(v)."""
+    ax.xaxis.set_major_locator(FixedLocator(values))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xticklabels([fmt(v) for v in values])
+
+
+def save(fig, path):
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    print(f"plot {path}")
+
+
+# --- results --------------------------------------------------------------------------
+
+
+def describe_run(data):
+    names = ", ".join(os.path.basename(d["name"]) for d in data["datasets"])
+    reps = data.get("repetitions", 1)
+    return (f"scale {data['scale']}, {data['width']}x{data['height']}, link {data['link']}; "
+            f"{names} x {data.get('poses', '?')} poses"
+            + (f", median of {reps} repetitions" if reps > 1 else ""))
+
+
+def per_dataset(data, key, scale=1.0, unit=""):
+    return " / ".join(f"{d[key] * scale:.3g}" for d in data["datasets"] if finite(d.get(key))) + unit
+
+
+def repetition_range(row, key):
+    vals = [r[key] for r in row.get("repetitions", []) if finite(r.get(key))]
+    return (min(vals), max(vals)) if len(vals) > 1 else None
+
+
+def draw_points(ax, xs, rows, key, label, colour, note=None, style="-", marker="o"):
+    """One line per method; error bars over the repetitions' range; hollow
+    markers where fewer than the target share of frames were within T."""
+    pts = [(x, r) for x, r in zip(xs, rows) if r and r.get("available") and finite(r.get(key))]
+    if not pts:
+        return
+    x = [p[0] for p in pts]
+    y = [p[1][key] for p in pts]
+    lo, hi = [], []
+    for xv, r in pts:
+        rng = repetition_range(r, key)
+        lo.append(r[key] - rng[0] if rng else 0)
+        hi.append(rng[1] - r[key] if rng else 0)
+    ax.errorbar(x, y, yerr=[lo, hi] if any(lo) or any(hi) else None, color=colour, marker=marker, ms=5,
+                capsize=3, lw=1.5, ls=style, label=label)
+    for xv, r in pts:
+        if r.get("target_share_met") is False:
+            ax.plot([xv], [r[key]], marker, ms=9, mfc="white", mec=colour, zorder=5)
+        if note:
+            ax.annotate(note(r), (xv, r[key]), textcoords="offset points", xytext=(4, -11), fontsize=7,
+                        color=colour)
+
+
+def plot_bandwidth(data, rows, path):
+    mbs = data.get("paper_bandwidths_mb_s", [2, 16, 64])
+    bpp = data.get("bytes_per_pixel_per_frame")
+    bw = ("low", "mid", "high")
+    methods = [("adaptive", "b:adaptive@{}", "balanceenc adaptive"),
+               ("q10", "b:q10@{}", "balanceenc q10"),
+               ("q20", "b:q20@{}", "balanceenc q20"),
+               ("q90", "b:q90@{}", "balanceenc q90"),
+               ("x264", "x264@{}", "x264, render T/2"),
+               ("jpeg-q50", "jpeg-q50@{}", "JPEG q50, render T/2")]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 6.2))
+    for ax, key, ylabel in ((axes[0], "ms_ssim", "MS-SSIM of the luma (1 = the level-7 reference)"),
+                            (axes[1], "psnr", "PSNR over RGB (dB)")):
+        for colour_key, pattern, label in methods:
+            rs = [rows.get(pattern.format(b)) for b in bw]
+            draw_points(ax, mbs, rs, key, label, COLOURS[colour_key])
+        ax.set_xscale("log")
+        log_ticks(ax, mbs, lambda v: f"{v:g}")
+        ax.set_xlim(mbs[0] / 1.5, mbs[-1] * 1.5)
+        ax.set_xlabel("link bandwidth, paper-equivalent (MB/s = 10^6 B/s at 1024x600, T = 150 ms)")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        if bpp and len(bpp) == len(mbs):
+            top = ax.secondary_xaxis("top", functions=(lambda x: x * bpp[0] / mbs[0], lambda b: b * mbs[0] / bpp[0]))
+            top.set_xlabel("bytes per pixel per frame")
+            top.xaxis.set_major_locator(FixedLocator(bpp))
+            top.xaxis.set_minor_locator(NullLocator())
+            top.set_xticklabels([f"{b:.2f}" for b in bpp])
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
+    fig.suptitle("Quality against link bandwidth\n" + describe_run(data), fontsize=10)
+    fig.text(0.5, 0.105, "T/2: volraysrc renders for half the latency target T, the other half is left for the "
+             "transfer.", ha="center", fontsize=8)
+    fig.tight_layout(rect=(0, 0.13, 1, 1))
+    save(fig, path)
+
+
+def plot_latency(data, rows, path):
+    factors = [0.5, 1.0, 2.0]
+    names = ["budget:x0.5", "b:adaptive@mid", "budget:x2.0"]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
+    drawn = False
+    for ax, key, ylabel in ((axes[0], "ms_ssim", "MS-SSIM of the luma (1 = the level-7 reference)"),
+                            (axes[1], "psnr", "PSNR over RGB (dB)")):
+        rs = [rows.get(n) for n in names]
+        draw_points(ax, factors, rs, key, "balanceenc adaptive, middle bandwidth", COLOURS["adaptive"])
+        drawn = drawn or any(r and r.get("available") for r in rs)
+        ax.set_xscale("log")
+        log_ticks(ax, factors, lambda v: f"{v:g} T")
+        ax.set_xlim(0.35, 2.9)
+        ax.set_xlabel("latency budget (multiple of T; T = " + per_dataset(data, "latency_target_s", 1000, " ms") + ")")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    fig.suptitle("Quality against the latency budget\n" + describe_run(data), fontsize=10)
+    fig.tight_layout()
+    if drawn:
+        save(fig, path)
+    else:
+        plt.close(fig)
+        print(f"plot {path}: not drawn, no adaptive or budget configuration in the results")
+
+
+def plot_fig1(data, path):
+    f = data.get("fig1") or {}
+    its = f.get("iterations") or []
+    if not its:
+        print(f"plot {path}: not drawn, no Fig. 1 frame in the results" + (f" ({f['error']})" if f.get("error") else ""))
+        return
+    x = [it["iteration"] for it in its]
+    fig, ax = plt.subplots(figsize=(8, 5))
+    lines = [("unquantized", "measured, iteration i unquantized", "#9ab0c8", "-", "s"),
+             ("measured_now", "measured, iteration i at alpha_i", "#1f77b4", "-", "o"),
+             ("measured_next", "measured, iteration i+1 at alpha->_i", "#2ca02c", "--", "o"),
+             ("predicted_now", "predicted E_now (send now, alpha_i)", "#d62728", "-", "^"),
+             ("predicted_next", "predicted E_next (after one more iteration, alpha->_i)", "#ff7f0e", "--", "^")]
+    for key, label, colour, style, marker in lines:
+        pts = [(xi, it[key]) for xi, it in zip(x, its) if finite(it.get(key))]
+        # The unquantized curve is drawn first and wider: where the frame fits at a
+        # small alpha it lies under the measured one.
+        wide = key == "unquantized"
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], style, color=colour, marker=marker, ms=9 if wide else 5,
+                    lw=4 if wide else 1.5, label=label)
+    sent = f.get("sent_iteration", -1)
+    if sent is not None and sent >= 0:
+        ax.axvline(sent, color="#7f7f7f", lw=1.5, label=f"sent: iteration {sent} (stop: {f.get('stop_reason') or '?'})")
+    ax.set_xticks(x)
+    ax.set_xlabel("refinement iteration i (one controller decision each)")
+    ax.set_ylabel("frame error sigma (RMS over blocks, weighted-DCT luma)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ds = os.path.basename(f.get("dataset", "?"))
+    ax.set_title(f"Fig. 1: predicted and measured error per iteration\n{f.get('configuration', 'b:adaptive@mid')}, "
+                 f"{ds}, pose {f.get('pose', '?')}, request {f.get('request', '?')}; "
+                 f"{data['scale']} scale {data['width']}x{data['height']}", fontsize=10)
+    fig.tight_layout()
+    save(fig, path)
+
+
+def cmd_results(args):
+    with open(args.json) as fh:
+        data = json.load(fh)
+    out = args.out or os.path.dirname(os.path.abspath(args.json))
+    os.makedirs(out, exist_ok=True)
+    rows = {c["name"]: c for c in data["configurations"]}
+    plot_bandwidth(data, rows, os.path.join(out, "quality-vs-bandwidth.png"))
+    plot_latency(data, rows, os.path.join(out, "quality-vs-latency.png"))
+    plot_fig1(data, os.path.join(out, "fig1-errors.png"))
+
+
+# --- fit ------------------------------------------------------------------------------
+
+
+def percentile(values, q):
+    if not values:
+        return 0.0
+    s = sorted(values)
+    return s[min(len(s) - 1, int(q * (len(s) - 1) + 0.5))]
+
+
+def cmd_fit(args):
+    with open(args.json) as fh:
+        data = json.load(fh)
+    levels = data["levels"]
+    if not levels:
+        raise ValueError("no levels in " + args.json)
+    n = len(levels)
+    cols = min(n, 4)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.2, 3.4 * rows + 0.8), squeeze=False)
+    all_lm1 = [p[1] for lv in levels for p in lv["points"] if finite(p[1])]
+    cmax = percentile(all_lm1, 0.99) or 1.0
+    scatter = None
+    for i, lv in enumerate(levels):
+        ax = axes[i // cols][i % cols]
+        pts = [p for p in lv["points"] if all(finite(v) for v in p[:3])]
+        if pts:
+            scatter = ax.scatter([p[0] for p in pts], [p[2] for p in pts], c=[p[1] for p in pts], cmap="coolwarm",
+                                 vmin=0, vmax=cmax, s=3, alpha=0.5, linewidths=0, rasterized=True)
+        for k, curve in enumerate(lv.get("curves", [])):
+            ax.plot(curve["x"], curve["y"], color="black" if k == 0 else "#606060", lw=1.8 if k == 0 else 1.2,
+                    label=curve.get("label", ""))
+        xs = [p[0] for p in pts]
+        ys = [p[2] for p in pts]
+        ax.set_xlim(0, (percentile(xs, 0.99) or 1.0) * 1.05)
+        ax.set_ylim(0, (percentile(ys, 0.99) or 1.0) * 1.05)
+        ax.set_title(f"level {lv['level']} ({len(pts)} blocks)", fontsize=9)
+        ax.set_xlabel("sigma_l (level l against l-1)")
+        ax.set_ylabel("sigma_r (against level 7)")
+        ax.grid(True, alpha=0.3)
+        if lv.get("curves"):
+            ax.legend(fontsize=7, loc="upper left")
+    for j in range(n, rows * cols):
+        axes[j // cols][j % cols].set_visible(False)
+    fig.suptitle(data.get("title", "error-model fit") + "\n(axes to the 99th percentile)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 0.92, 1))
+    if scatter is not None:
+        cax = fig.add_axes((0.935, 0.12, 0.015, 0.72))
+        fig.colorbar(scatter, cax=cax).set_label("sigma_l-1 (level l-1 against l-2)")
+    save(fig, args.out)
+
+
+# --- series ---------------------------------------------------------------------------
+
+
+def cmd_series(args):
+    with open(args.json) as fh:
+        data = json.load(fh)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for s in data["series"]:
+        pts = [(x, y) for x, y in zip(s["x"], s["y"]) if finite(x) and finite(y)]
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=4, label=s.get("label", ""))
+    if data.get("logx"):
+        ax.set_xscale("log")
+    ax.set_xlabel(data.get("xlabel", "x"))
+    ax.set_ylabel(data.get("ylabel", "y"))
+    ax.set_title(data.get("title", ""), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    if data["series"]:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    save(fig, args.out)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("results", help="eval-bench's results.json: quality plots and Fig. 1")
+    r.add_argument("json")
+    r.add_argument("--out", help="directory for the PNGs (default: beside the JSON)")
+    f = sub.add_parser("fit", help="an error-model fit, one panel per level")
+    f.add_argument("json")
+    f.add_argument("--out", required=True, help="the PNG to write")
+    s = sub.add_parser("series", help="generic line series")
+    s.add_argument("json")
+    s.add_argument("--out", required=True, help="the PNG to write")
+    args = p.parse_args()
+    try:
+        {"results": cmd_results, "fit": cmd_fit, "series": cmd_series}[args.command](args)
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        sys.stderr.write(f"plot_results.py {args.command}: {type(e).__name__}: {e}\n")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
