@@ -22,6 +22,8 @@ struct Scale {
   int poses = 0;         // requests per dataset and configuration
   double latency_s = 0;  // 0: derived from the measured full-render time (150 / 128 of it)
   std::vector<std::string> datasets;
+  // The frame-time fractions of T the -best baseline rows sweep (--frame-time-fractions).
+  std::vector<double> frame_time_fractions;
 };
 
 struct Config {
@@ -31,6 +33,12 @@ struct Config {
   std::string sampling = "predicted-error", interrupt = "standard";
   double latency_factor = 1.0;      // latency budget relative to the scale's
   bool needs_controller = true;
+  // x264 / jpeg: volraysrc's own render budget (frame-time) as a fraction of T;
+  // the rest of T is left for the transfer.
+  double frame_time_fraction = 0.5;
+  // A member of a baseline sweep ("x264-best@low"): the name of the row it
+  // competes for; empty for an ordinary configuration.
+  std::string sweep;
 };
 
 // An RGBA frame, rows packed.

@@ -2,7 +2,8 @@
 """CI smoke test: eval-bench --quick must finish and its JSON must hold every
 configuration; each available one with finite numbers and frames shown, each
 unavailable one with a reason (only allowed while balanceenc lacks its controller);
-and Fig. 1's frame with finite predicted and measured errors per iteration.  The
+the -best baseline rows with their whole sweep and the split they chose; and
+Fig. 1's frame with finite predicted and measured errors per iteration.  The
 output directory does not exist beforehand (the bench makes it).  The plots are
 checked where /usr/bin/python3 has matplotlib; elsewhere the bench must say that
 it drew none."""
@@ -18,6 +19,7 @@ EXPECTED = (["a:predicted-error", "a:level-error", "a:error-gradient", "a:level-
             + [f"b:{q}@{b}" for b in BANDWIDTHS for q in ("adaptive", "q10", "q20", "q90")]
             + ["c:standard", "c:bias-0.5", "c:bias-2", "c:half-time"]
             + [f"{m}@{b}" for b in BANDWIDTHS for m in ("x264", "jpeg-q50")]
+            + [f"{m}-best@{b}" for b in BANDWIDTHS for m in ("x264", "jpeg")]
             + ["budget:x0.5", "budget:x2.0"])
 FIELDS = ["ms_ssim", "psnr", "sigma_r", "render_s", "transfer_s", "within_target", "latency_s", "bytes"]
 PLOTS = ["quality-vs-bandwidth.png", "quality-vs-latency.png", "fig1-errors.png"]
@@ -40,6 +42,30 @@ def check_numbers(name, c, bad):
             bad.append(f"{name}.{k} = {v}")
     if c["shown"] < 1:
         bad.append(f"{name}: no frame shown")
+
+
+def check_sweep(name, c, fractions, bad):
+    sweep = c.get("sweep", [])
+    got = [s.get("frame_time_fraction") for s in sweep]
+    if got != fractions:
+        bad.append(f"{name}: sweep fractions {got}, expected {fractions}")
+    best = c.get("best_split")
+    if not isinstance(best, int) or not 0 <= best < len(sweep):
+        bad.append(f"{name}: best_split {best}")
+        return
+    if not isinstance(c.get("target_share_met"), bool):
+        bad.append(f"{name}: target_share_met {c.get('target_share_met')}")
+    if c.get("frame_time_fraction") != sweep[best]["frame_time_fraction"] or c["ms_ssim"] != sweep[best]["ms_ssim"]:
+        bad.append(f"{name}: row is not its best split {best}")
+    for s in sweep:
+        check_numbers(s["name"], s, bad)
+        if not s.get("frames"):
+            bad.append(f"{s['name']}: no frames")
+    if c.get("target_share_met"):
+        better = [s["name"] for s in sweep
+                  if s["within_target"] >= 0.95 and s["ms_ssim"] > sweep[best]["ms_ssim"]]
+        if better:
+            bad.append(f"{name}: {better} better than the chosen split")
 
 
 def main():
@@ -65,6 +91,10 @@ def main():
                 bad.append(f"{name} unavailable: {c.get('reason')}")
             continue
         check_numbers(name, c, bad)
+        if "-best@" in name:
+            check_sweep(name, c, data["frame_time_fractions"], bad)
+        elif c["method"] != "balance" and c.get("frame_time_fraction") != 0.5:
+            bad.append(f"{name}: frame_time_fraction {c.get('frame_time_fraction')}, expected 0.5")
     fig1 = data["fig1"]
     if data["controller"]:
         its = fig1["iterations"]

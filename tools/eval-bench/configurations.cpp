@@ -8,7 +8,9 @@ namespace balance::eval {
 
 const char *const kBandwidthNames[3] = {"low", "mid", "high"};
 
-std::vector<Config> configurations() {
+std::vector<double> default_frame_time_fractions() { return {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}; }
+
+std::vector<Config> configurations(const std::vector<double> &fractions) {
   std::vector<Config> c;
   // (a) sampling criteria, adaptive alpha, standard interrupt, middle bandwidth.
   for (const char *s : {"predicted-error", "level-error", "error-gradient", "level-only"}) {
@@ -40,6 +42,20 @@ std::vector<Config> configurations() {
     j.name = std::string("jpeg-q50@") + kBandwidthNames[b], j.method = "jpeg", j.quality = 50;
     c.push_back(j);
   }
+  // The same baselines at their best split of T between rendering and transfer.
+  for (int b = 0; b < 3; ++b)
+    for (const char *m : {"x264", "jpeg"}) {
+      const std::string row = std::string(m) + "-best@" + kBandwidthNames[b];
+      for (double f : fractions) {
+        Config k;
+        char ft[16];
+        std::snprintf(ft, sizeof ft, "/ft%.2f", f);
+        k.name = row + ft, k.sweep = row, k.group = "baseline-best", k.method = m, k.bw = b;
+        k.quality = k.method == "jpeg" ? 50 : 0;
+        k.needs_controller = false, k.frame_time_fraction = f;
+        c.push_back(k);
+      }
+    }
   // Quality against the latency budget (adaptive, middle bandwidth).
   for (double f : {0.5, 2.0}) {
     Config k;

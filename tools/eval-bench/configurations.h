@@ -1,7 +1,8 @@
 // The rows of Table 5 that eval-bench runs (docs/results.md, "Configurations"):
 //   (a) sampling criteria, (b) fixed quality against adaptive at three
 //   bandwidths, (c) interrupt rules, the baselines x264 / JPEG with volraysrc's
-//   own budget at T/2, and adaptive at 0.5 T and 2 T.
+//   own budget at T/2, their -best rows (the frame-time fraction swept per
+//   bandwidth, see baseline_sweep.h), and adaptive at 0.5 T and 2 T.
 #pragma once
 
 #include <string>
@@ -14,8 +15,12 @@ namespace balance::eval {
 // The bandwidth names, index = Config::bw.
 extern const char *const kBandwidthNames[3];
 
-// Every configuration.
-std::vector<Config> configurations();
+// The default frame-time fractions of the -best sweeps: 0.3, 0.4, ..., 0.9.
+std::vector<double> default_frame_time_fractions();
+
+// Every configuration, the -best sweeps expanded into one member per fraction
+// ("x264-best@low/ft0.30", Config::sweep = "x264-best@low").
+std::vector<Config> configurations(const std::vector<double> &frame_time_fractions);
 
 // --only A,B: true if `only` is empty or `name` contains A or B.
 bool selected(const std::string &name, const std::string &only);

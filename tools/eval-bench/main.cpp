@@ -43,6 +43,7 @@ struct Options {
   std::string scale = "cpu", out = ".", only, link, calibration;
   int repeats = 1;
   std::vector<std::string> datasets;
+  std::vector<double> fractions;  // empty: the scale's
   // The children of the netns link (not for users).
   std::string role, role_pipeline, role_frames;
   double role_T = 0.1;
@@ -53,18 +54,32 @@ void usage() {
   std::fprintf(stderr,
                "usage: eval-bench [--quick | --scale %s] [--link shaper|netns|auto] [--out DIR]\n"
                "                  [--dataset NAME]... [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE]\n"
-               "                  [--repeat N] [VOLUME]...\n"
+               "                  [--repeat N] [--frame-time-fractions F,F,...] [VOLUME]...\n"
                "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
                "  (root); auto (default; --quick: shaper) takes netns where it works.  --only A,B: configurations\n"
                "  whose name contains A or B.  Exit status 77: --link netns asked for but unavailable.\n"
                "  --calibration FILE: full-render times per dataset (T and the bandwidths of the cpu scale\n"
                "  follow from them); read if present, entries it lacks are measured and added.\n"
                "  --repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
-               "  means.\n"
+               "  means.  --frame-time-fractions: the splits of T the x264-best / jpeg-best rows sweep\n"
+               "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9).\n"
                "  writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
                "  plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
                "  fig1-errors.png\n",
                scale_names().c_str());
+}
+
+// "0.3,0.5": fractions in (0, 1]; false on anything else.
+bool parse_fractions(const std::string &text, std::vector<double> &out) {
+  out.clear();
+  std::istringstream in(text);
+  for (std::string part; std::getline(in, part, ',');) {
+    char *end = nullptr;
+    const double f = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != 0 || !(f > 0 && f <= 1)) return false;
+    out.push_back(f);
+  }
+  return !out.empty();
 }
 
 // 0: parsed; otherwise the exit status (usage printed).
@@ -80,7 +95,12 @@ int parse_options(int argc, char **argv, Options &o) {
     else if (a == "--link" && has_value) o.link = argv[++i];
     else if (a == "--calibration" && has_value) o.calibration = argv[++i];
     else if (a == "--repeat" && has_value) o.repeats = std::atoi(argv[++i]);
-    else if (a == "--role" && has_value) o.role = argv[++i];
+    else if (a == "--frame-time-fractions" && has_value) {
+      if (!parse_fractions(argv[++i], o.fractions)) {
+        std::fprintf(stderr, "eval-bench: --frame-time-fractions wants fractions in (0, 1], comma-separated\n");
+        return 2;
+      }
+    } else if (a == "--role" && has_value) o.role = argv[++i];
     else if (a == "--pipeline" && has_value) o.role_pipeline = argv[++i];
     else if (a == "--T" && has_value) o.role_T = std::atof(argv[++i]);
     else if (a == "--poses" && has_value) o.role_poses = std::atoi(argv[++i]);
@@ -199,6 +219,7 @@ int main(int argc, char **argv) {
   Scale sc;
   if (!scale_named(o.scale, sc)) return usage(), 2;
   if (!o.datasets.empty()) sc.datasets = o.datasets;
+  if (!o.fractions.empty()) sc.frame_time_fractions = o.fractions;
   if (!o.link.empty() && o.link != "shaper" && o.link != "netns" && o.link != "auto") return usage(), 2;
   std::vector<Dataset> datasets;
   for (const std::string &name : sc.datasets) {
@@ -234,7 +255,7 @@ int main(int argc, char **argv) {
               o.repeats == 1 ? "" : "s (medians of the per-repetition means)");
   if (!calibrate(o, sc, datasets)) return 1;
 
-  const std::vector<Config> configs = configurations();
+  const std::vector<Config> configs = configurations(sc.frame_time_fractions);
   std::vector<RunResult> results;
   // Repetitions run the whole table again, so that every configuration sees the
   // machine's load of its repetition (interleaved, not one configuration N times).
@@ -265,11 +286,12 @@ int main(int argc, char **argv) {
 
   const std::vector<Row> rows = build_rows(configs, results, o.repeats);
   print_table(stdout, rows, o.repeats);
+  print_sweeps(stdout, rows);
   if (fig1.recorded) print_fig1(stdout, fig1.result, fig1.dataset);
 
   BenchInfo info;
   info.scale = &sc, info.link = netns ? "netns" : "balanceshaper", info.controller = ctx.controller;
-  info.seconds = elapsed, info.repeats = o.repeats;
+  info.seconds = elapsed, info.repeats = o.repeats, info.frame_time_fractions = sc.frame_time_fractions;
   const std::string json_path = o.out + "/results.json";
   {
     std::ofstream f(json_path);

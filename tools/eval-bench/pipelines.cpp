@@ -52,9 +52,10 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
       << " interrupt=" << cfg.interrupt;
     pp.decoder = "balancedec";
   } else {
-    // The baselines render in volraysrc's own budget mode: half the latency
-    // target, the other half is left for the transfer.
-    pp.frame_time_ms = std::max(1, pp.T_ms / 2);
+    // The baselines render in volraysrc's own budget mode, a fraction of the
+    // latency target (T/2 for the plain rows, swept for the -best rows); the rest
+    // is left for the transfer.  Rounded down, as T_ms / 2 always was.
+    pp.frame_time_ms = std::max(1, static_cast<int>(std::floor(cfg.frame_time_fraction * pp.T_ms + 1e-9)));
     d << " frame-time=" << pp.frame_time_ms << raw << " ! videoconvert";
     if (cfg.method == "x264") {
       // The bitrate is the link rate: the bench has no bandwidth estimate to give it.

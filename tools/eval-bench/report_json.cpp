@@ -6,6 +6,7 @@
 #include <fstream>
 #include <thread>
 
+#include "tools/eval-bench/baseline_sweep.h"
 #include "tools/eval-bench/json_writer.h"
 #include "tools/eval-bench/scales.h"
 
@@ -32,11 +33,12 @@ void write_frames(JsonWriter &w, const Row &r) {
   w.end_array();
 }
 
-// One configuration as an object.
+// One configuration (or one split of a sweep) as an object.
 void write_row(JsonWriter &w, const Row &r) {
   const Config &c = *r.config;
   w.begin_object().field("name", r.name).field("group", c.group).field("method", c.method);
   w.field("bandwidth_index", c.bw).field("quality_setting", c.quality).field("latency_factor", c.latency_factor, 2);
+  if (c.method != "balance") w.field("frame_time_fraction", c.frame_time_fraction, 2);
   w.field("available", r.available);
   if (!r.available) w.field("reason", r.reason);
   write_summary(w, r.summary);
@@ -50,7 +52,14 @@ void write_row(JsonWriter &w, const Row &r) {
         .field("bytes", s.bytes, 0)
         .end_object();
   w.end_array();
-  write_frames(w, r);
+  if (r.is_sweep()) {
+    w.field("best_split", r.best).field("target_share_met", r.target_met);
+    w.key("sweep").begin_array();
+    for (const Row &s : r.sweep) write_row(w, s);
+    w.end_array();
+  } else {
+    write_frames(w, r);
+  }
   w.end_object();
 }
 
@@ -89,7 +98,9 @@ void write_results_json(std::ostream &out, const BenchInfo &info, const std::vec
   for (double b : paper_bandwidths()) w.value(b / 1e6, 0);
   w.end_array().key("bytes_per_pixel_per_frame").begin_array(true);
   for (double b : bytes_per_pixel_per_frame()) w.value(b, 4);
-  w.end_array();
+  w.end_array().key("frame_time_fractions").begin_array(true);
+  for (double f : info.frame_time_fractions) w.value(f, 2);
+  w.end_array().field("target_share", kTargetShare, 2);
   w.key("datasets").begin_array();
   for (const Dataset &ds : datasets) {
     w.begin_object().field("name", ds.name).field("full_render_s", ds.full_render_s, 4);

@@ -2,11 +2,13 @@
 // the figures from it):
 //
 //   scale, width, height, link, controller, machine, seconds, repetitions,
-//   paper_bandwidths_mb_s, bytes_per_pixel_per_frame,
+//   paper_bandwidths_mb_s, bytes_per_pixel_per_frame, frame_time_fractions, target_share,
 //   datasets: [{name, full_render_s, measured_full_render_s, calibration, latency_target_s, bandwidths}],
 //   configurations: [{name, group, method, bandwidth_index, quality_setting, latency_factor,
-//                     available, reason?, the summary (ms_ssim ... packets_lost),
-//                     repetitions: [...], frames: [...]}],
+//                     frame_time_fraction (x264 / jpeg), available, reason?, the summary
+//                     (ms_ssim ... packets_lost), repetitions: [...], frames: [...]}
+//                    -best rows instead of frames: best_split (index into sweep, -1: none),
+//                    target_share_met, sweep: [every split as an entry of its own]],
 //   fig1: {dataset, configuration, pose, request, sent_iteration, stop_reason, error, iterations: [...]}
 #pragma once
 
@@ -26,6 +28,7 @@ struct BenchInfo {
   bool controller = false;
   double seconds = 0;
   int repeats = 1;
+  std::vector<double> frame_time_fractions;
 };
 
 struct Fig1Info {

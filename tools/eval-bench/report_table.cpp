@@ -1,6 +1,8 @@
 // See report_table.h.
 #include "tools/eval-bench/report_table.h"
 
+#include "tools/eval-bench/baseline_sweep.h"
+
 namespace balance::eval {
 
 void print_table(std::FILE *out, const std::vector<Row> &rows, int repeats) {
@@ -13,15 +15,42 @@ void print_table(std::FILE *out, const std::vector<Row> &rows, int repeats) {
       continue;
     }
     const Summary &s = r.summary;
-    std::string range;
+    std::string range, split;
     if (repeats > 1) {
       char b[48];
       std::snprintf(b, sizeof b, "   %.4f..%.4f", r.msssim_lo, r.msssim_hi);
       range = b;
     }
-    std::fprintf(out, "%-22s %7.4f %7.2f %7.3f %8.4f %8.4f %6.1f%% %8.4f %6.1f %8.0f %2d/%-2d%s\n", r.name.c_str(),
+    if (r.is_sweep()) {
+      char b[96];
+      std::snprintf(b, sizeof b, "   frame-time %.2f T%s", r.config->frame_time_fraction,
+                    r.target_met ? "" : " (no split kept 95 % in T: most in T)");
+      split = b;
+    }
+    std::fprintf(out, "%-22s %7.4f %7.2f %7.3f %8.4f %8.4f %6.1f%% %8.4f %6.1f %8.0f %2d/%-2d%s%s\n", r.name.c_str(),
                  s.msssim, s.psnr, s.sigma, s.render, s.transfer, 100 * s.within, s.latency, s.quality, s.bytes,
-                 s.shown, s.requested, range.c_str());
+                 s.shown, s.requested, range.c_str(), split.c_str());
+  }
+}
+
+void print_sweeps(std::FILE *out, const std::vector<Row> &rows) {
+  bool header = false;
+  for (const Row &r : rows) {
+    if (!r.is_sweep()) continue;
+    if (!header)
+      std::fprintf(out, "\nbaseline sweeps: frame-time / T, MS-SSIM, share within T (* the split in the table; "
+                        "a split needs %.0f %% within T)\n", 100 * kTargetShare);
+    header = true;
+    std::fprintf(out, "%-16s", r.name.c_str());
+    for (size_t i = 0; i < r.sweep.size(); ++i) {
+      const Row &s = r.sweep[i];
+      if (!s.available || s.per_rep.empty())
+        std::fprintf(out, "  %.2f unavailable", s.config->frame_time_fraction);
+      else
+        std::fprintf(out, "  %.2f%s %.4f %3.0f%%", s.config->frame_time_fraction,
+                     static_cast<int>(i) == r.best ? "*" : " ", s.summary.msssim, 100 * s.summary.within);
+    }
+    std::fprintf(out, "\n");
   }
 }
 

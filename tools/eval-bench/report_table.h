@@ -1,5 +1,5 @@
-// The text report on stdout: the table (docs/results.md explains its columns)
-// and Fig. 1's numbers.
+// The text report on stdout: the table (docs/results.md explains its columns),
+// each baseline sweep split by split, and Fig. 1's numbers.
 #pragma once
 
 #include <cstdio>
@@ -12,6 +12,8 @@
 namespace balance::eval {
 
 void print_table(std::FILE *out, const std::vector<Row> &rows, int repeats);
+// One line per -best row: every split's MS-SSIM and share within T.
+void print_sweeps(std::FILE *out, const std::vector<Row> &rows);
 void print_fig1(std::FILE *out, const Fig1Result &fig1, const std::string &dataset);
 
 }  // namespace balance::eval

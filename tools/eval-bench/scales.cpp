@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "tools/eval-bench/configurations.h"
 #include "tools/eval-bench/pipelines.h"
 
 #ifndef EVAL_BENCH_SOURCE_ROOT
@@ -24,9 +25,9 @@ constexpr double kMinLatency = 0.040;
 
 bool scale_named(const std::string &name, Scale &sc) {
   const std::vector<std::string> three = {"supernova", "marschner-lobb", "rayleigh-taylor"};
-  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}};
-  else if (name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, three};
-  else if (name == "paper") sc = {"paper", 1024, 600, 128, 20, kPaperT, three};
+  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions()};
+  else if (name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
+  else if (name == "paper") sc = {"paper", 1024, 600, 128, 20, kPaperT, three, default_frame_time_fractions()};
   else return false;
   return true;
 }

@@ -2,6 +2,9 @@
 #include "tools/eval-bench/summary.h"
 
 #include <algorithm>
+#include <map>
+
+#include "tools/eval-bench/baseline_sweep.h"
 
 namespace balance::eval {
 namespace {
@@ -36,6 +39,34 @@ Row config_row(const Config &c, const std::vector<RunResult> &results, int repea
     row.msssim_hi = std::isnan(row.msssim_hi) ? m : std::max(row.msssim_hi, m);
   }
   if (!row.per_rep.empty()) row.summary = median_summary(row.per_rep);
+  return row;
+}
+
+// The -best row from its splits: their summaries, and the best split's numbers
+// as the row's own.
+Row sweep_row(const std::string &name, std::vector<Row> splits) {
+  std::vector<SplitScore> scores;
+  bool any = false;
+  for (const Row &s : splits) {
+    // A split with an unavailable run covers fewer datasets: it does not compete.
+    const bool usable = s.available && !s.per_rep.empty();
+    scores.push_back(usable ? SplitScore{s.summary.msssim, s.summary.within} : SplitScore{NAN, NAN});
+    any = any || usable;
+  }
+  const BestSplit best = choose_best_split(scores);
+  const Row &chosen = splits[any && best.index >= 0 ? best.index : 0];
+  Row row = chosen;
+  row.name = name;
+  row.best = any ? best.index : -1;
+  row.target_met = any && best.meets_share;
+  if (!any) {
+    row.available = false;
+    for (const Row &s : splits)
+      if (!s.reason.empty()) row.reason = s.reason;
+  } else {
+    row.available = true, row.reason.clear();
+  }
+  row.sweep = std::move(splits);
   return row;
 }
 
@@ -82,11 +113,23 @@ Summary median_summary(const std::vector<Summary> &reps) {
 
 std::vector<Row> build_rows(const std::vector<Config> &configs, const std::vector<RunResult> &results, int repeats) {
   std::vector<Row> rows;
+  std::map<std::string, size_t> sweep_at;  // -best row name -> its index in rows
+  std::map<std::string, std::vector<Row>> splits;
   for (const Config &c : configs) {
     bool ran = false;
     Row row = config_row(c, results, repeats, ran);
-    if (ran) rows.push_back(std::move(row));  // else not run (--only)
+    if (!ran) continue;  // not run (--only)
+    if (c.sweep.empty()) {
+      rows.push_back(std::move(row));
+      continue;
+    }
+    if (!sweep_at.count(c.sweep)) {
+      sweep_at[c.sweep] = rows.size();
+      rows.emplace_back();  // filled in below, once every split is known
+    }
+    splits[c.sweep].push_back(std::move(row));
   }
+  for (auto &[name, at] : sweep_at) rows[at] = sweep_row(name, std::move(splits[name]));
   return rows;
 }
 

@@ -39,7 +39,7 @@ except ImportError as e:  # the caller (eval-bench) reports this status
 DPI = 120
 # One colour per method, the same in every figure.
 COLOURS = {"adaptive": "#d62728", "q10": "#1f77b4", "q20": "#2ca02c", "q90": "#9467bd",
-           "x264": "#ff7f0e", "jpeg-q50": "#7f7f7f"}
+           "x264": "#ff7f0e", "jpeg-q50": "#7f7f7f", "x264-best": "#8c564b", "jpeg-best": "#17becf"}
 
 
 def finite(v):
@@ -112,13 +112,18 @@ def plot_bandwidth(data, rows, path):
                ("q20", "b:q20@{}", "balanceenc q20"),
                ("q90", "b:q90@{}", "balanceenc q90"),
                ("x264", "x264@{}", "x264, render T/2"),
-               ("jpeg-q50", "jpeg-q50@{}", "JPEG q50, render T/2")]
+               ("jpeg-q50", "jpeg-q50@{}", "JPEG q50, render T/2"),
+               ("x264-best", "x264-best@{}", "x264, best render split"),
+               ("jpeg-best", "jpeg-best@{}", "JPEG q50, best render split")]
     fig, axes = plt.subplots(1, 2, figsize=(12, 6.2))
     for ax, key, ylabel in ((axes[0], "ms_ssim", "MS-SSIM of the luma (1 = the level-7 reference)"),
                             (axes[1], "psnr", "PSNR over RGB (dB)")):
         for colour_key, pattern, label in methods:
             rs = [rows.get(pattern.format(b)) for b in bw]
-            draw_points(ax, mbs, rs, key, label, COLOURS[colour_key])
+            best = "best" in colour_key
+            note = (lambda r: f"{r['frame_time_fraction']:.1f}T") if best else None
+            draw_points(ax, mbs, rs, key, label, COLOURS[colour_key], note, "--" if best else "-",
+                        "s" if best else "o")
         ax.set_xscale("log")
         log_ticks(ax, mbs, lambda v: f"{v:g}")
         ax.set_xlim(mbs[0] / 1.5, mbs[-1] * 1.5)
@@ -134,8 +139,9 @@ def plot_bandwidth(data, rows, path):
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
     fig.suptitle("Quality against link bandwidth\n" + describe_run(data), fontsize=10)
-    fig.text(0.5, 0.105, "T/2: volraysrc renders for half the latency target T, the other half is left for the "
-             "transfer.", ha="center", fontsize=8)
+    fig.text(0.5, 0.105, "T/2: volraysrc renders for half the latency target T.  Best split: the frame-time (label, "
+             "fraction of T) with the highest MS-SSIM that keeps 95 % of frames within T; hollow: no split did.",
+             ha="center", fontsize=8)
     fig.tight_layout(rect=(0, 0.13, 1, 1))
     save(fig, path)
 

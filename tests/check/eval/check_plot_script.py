@@ -31,7 +31,9 @@ def results_doc():
     for i, b in enumerate(bw):
         configs.append(row(f"b:adaptive@{b}", "balance", i, 0.99 + 0.002 * i, 38 + i))
         configs.append(row(f"b:q20@{b}", "balance", i, 0.985, 33.0))
-        configs.append(row(f"x264@{b}", "x264", i, 0.995, None))
+        configs.append(row(f"x264@{b}", "x264", i, 0.995, None, frame_time_fraction=0.5))
+        configs.append(row(f"x264-best@{b}", "x264", i, 0.996, 39.0, frame_time_fraction=0.3 + 0.2 * i,
+                           target_share_met=i != 0, best_split=0, sweep=[]))
     configs.append({"name": "jpeg-q50@mid", "method": "jpeg", "available": False,
                     "reason": 'no element "jpegenc"', "ms_ssim": None, "psnr": None})
     configs.append(row("budget:x0.5", "balance", 1, 0.96, 29.0))

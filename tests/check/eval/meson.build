@@ -4,10 +4,13 @@ test('balanceshaper',
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'balanceshaper.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
-# eval-bench's JSON writer (tools/eval-bench/json_writer.h), which results.json goes through.
-test('eval_json_writer',
-  executable('test_eval_json_writer', 'test_json_writer.cpp', dependencies : [eval_bench_util_dep, gtest_dep]),
-  suite : ['unit', 'bench'], timeout : test_timeout)
+# eval-bench's parts without GStreamer (tools/eval-bench): the JSON writer of
+# results.json and the choice of the baselines' best split.
+foreach t : ['json_writer', 'baseline_sweep']
+  test('eval_' + t,
+    executable('test_eval_' + t, 'test_' + t + '.cpp', dependencies : [eval_bench_util_dep, gtest_dep]),
+    suite : ['unit', 'bench'], timeout : test_timeout)
+endforeach
 
 # tools/plots/plot_results.py's three subcommands on small documents;
 # skipped (77) where /usr/bin/python3 has no matplotlib.
