@@ -1,9 +1,11 @@
-// The calibration file (--calibration): the full level-7 render time per
-// dataset, from which T and the bandwidths of the cpu scale follow.
+// The calibration file (--calibration): the full level-7 render time per dataset
+// and frame size, from which T and the bandwidths of the derived scales follow.
 // Runs that share one file share T and the bandwidths, however loaded the
 // machine is when each of them runs.
 //
-// One line per entry, "NAME SECONDS"; '#' starts a comment.
+// One line per entry, "NAME@WIDTHxHEIGHT SECONDS"; '#' starts a comment.  A
+// name without "@WxH" (files of earlier benches, which had only the cpu scale)
+// is read as 256x150.
 #pragma once
 
 #include <map>
@@ -11,7 +13,9 @@
 
 namespace balance::eval {
 
-using Calibration = std::map<std::string, double>;  // dataset -> full render seconds
+using Calibration = std::map<std::string, double>;  // key -> full render seconds
+
+std::string calibration_key(const std::string &dataset, int width, int height);
 
 // The entries of `path` (none if it does not exist); throws std::runtime_error
 // on a line it cannot read.

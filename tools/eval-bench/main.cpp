@@ -58,11 +58,11 @@ void usage() {
                "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
                "  (root); auto (default; --quick: shaper) takes netns where it works.  --only A,B: configurations\n"
                "  whose name contains A or B.  Exit status 77: --link netns asked for but unavailable.\n"
-               "  --calibration FILE: full-render times per dataset (T and the bandwidths of the cpu scale\n"
-               "  follow from them); read if present, entries it lacks are measured and added.\n"
+               "  --calibration FILE: full-render times per dataset and frame size (T and the bandwidths of the\n"
+               "  derived scales follow from them); read if present, entries it lacks are measured and added.\n"
                "  --repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
                "  means.  --frame-time-fractions: the splits of T the x264-best / jpeg-best rows sweep\n"
-               "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9).\n"
+               "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9, cpu1024: 0.3,0.5,0.7,0.9).\n"
                "  writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
                "  plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
                "  fig1-errors.png\n",
@@ -168,7 +168,7 @@ bool calibrate(const Options &o, const Scale &sc, std::vector<Dataset> &datasets
       std::fprintf(stderr, "eval-bench: references for %s failed: %s\n", ds.name.c_str(), err.c_str());
       return false;
     }
-    const std::string &key = ds.name;
+    const std::string key = calibration_key(ds.name, sc.width, sc.height);
     ds.from_file = calib.count(key) > 0;
     ds.full_render_s = ds.from_file ? calib[key] : ds.measured_full_s;
     if (!o.calibration.empty() && !ds.from_file) calib[key] = ds.measured_full_s, added = true;

@@ -28,11 +28,19 @@ bool scale_named(const std::string &name, Scale &sc) {
   if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions()};
   else if (name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
   else if (name == "paper") sc = {"paper", 1024, 600, 128, 20, kPaperT, three, default_frame_time_fractions()};
+  // The paper's frame on this CPU: T follows the measured full render at 1024x600
+  // (0.7-1.5 s here, not 128 ms), so that the table finishes within 20 minutes
+  // on 2 cores it has 4 poses and sweeps the baselines' split in steps of 0.2 T
+  // (0.5 T, the plain rows' split, among them); built-in volumes at the cpu
+  // scale's 64^3, the MRI head at its own 128x128x84.
+  else if (name == "cpu1024")
+    sc = {"cpu1024", 1024, 600, 64, 4, 0.0, {"tests/data/cache/brainsmall.nhdr", "supernova", "marschner-lobb"},
+          {0.3, 0.5, 0.7, 0.9}};
   else return false;
   return true;
 }
 
-std::string scale_names() { return "quick|cpu|paper"; }
+std::string scale_names() { return "quick|cpu|cpu1024|paper"; }
 
 const std::vector<double> &paper_bandwidths() {
   static const std::vector<double> b = {2e6, 16e6, 64e6};
@@ -62,7 +70,8 @@ bool resolve_dataset(const std::string &name, const Scale &sc, Dataset &ds, std:
     if (g_file_test(in_tree.c_str(), G_FILE_TEST_EXISTS)) path = in_tree;
   }
   if (is_file && !g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
-    err = "volume file " + name + " not found (here or in " EVAL_BENCH_SOURCE_ROOT ")";
+    err = "volume file " + name + " not found (here or in " EVAL_BENCH_SOURCE_ROOT
+          "); the real volumes come with `sh tests/data/fetch.sh`";
     return false;
   }
   ds.source = volume_source(name, path, sc.volume_size);
