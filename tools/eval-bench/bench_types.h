@@ -24,6 +24,8 @@ struct Scale {
   std::vector<std::string> datasets;
   // The frame-time fractions of T the -best baseline rows sweep (--frame-time-fractions).
   std::vector<double> frame_time_fractions;
+  // The link without --link: "auto" (netns where it works) or "shaper".
+  std::string default_link = "auto";
 };
 
 struct Config {

@@ -56,8 +56,9 @@ void usage() {
                "                  [--dataset NAME]... [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE]\n"
                "                  [--repeat N] [--frame-time-fractions F,F,...] [VOLUME]...\n"
                "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
-               "  (root); auto (default; --quick: shaper) takes netns where it works.  --only A,B: configurations\n"
-               "  whose name contains A or B.  Exit status 77: --link netns asked for but unavailable.\n"
+               "  (root); auto (the default; quick and cpu1024: shaper) takes netns where it works.\n"
+               "  --only A,B: configurations whose name contains A or B.  Exit status 77: --link netns asked for\n"
+               "  but unavailable.\n"
                "  --calibration FILE: full-render times per dataset and frame size (T and the bandwidths of the\n"
                "  derived scales follow from them); read if present, entries it lacks are measured and added.\n"
                "  --repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
@@ -131,8 +132,7 @@ bool prepare_out_dir(const std::string &dir) {
 // The link the runs use: netns where asked for (or auto) and possible.
 // Returns false (exit 77) if --link netns cannot be had.
 bool open_link(const Options &o, const Scale &sc, std::unique_ptr<NetnsLink> &netns, std::string &desc) {
-  // The quick mode (CI) stays on the in-process shaper unless netns is asked for.
-  const std::string mode = !o.link.empty() ? o.link : sc.name == "quick" ? "shaper" : "auto";
+  const std::string mode = !o.link.empty() ? o.link : sc.default_link;
   desc = "balanceshaper (in-process)";
   if (mode == "shaper") return true;
   std::string why;

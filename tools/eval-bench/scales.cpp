@@ -25,17 +25,20 @@ constexpr double kMinLatency = 0.040;
 
 bool scale_named(const std::string &name, Scale &sc) {
   const std::vector<std::string> three = {"supernova", "marschner-lobb", "rayleigh-taylor"};
-  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions()};
+  // The CI smoke test stays on the in-process shaper unless netns is asked for.
+  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions(), "shaper"};
   else if (name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
   else if (name == "paper") sc = {"paper", 1024, 600, 128, 20, kPaperT, three, default_frame_time_fractions()};
   // The paper's frame on this CPU: T follows the measured full render at 1024x600
   // (0.7-1.5 s here, not 128 ms), so that the table finishes within 20 minutes
-  // on 2 cores it has 4 poses and sweeps the baselines' split in steps of 0.2 T
-  // (0.5 T, the plain rows' split, among them); built-in volumes at the cpu
-  // scale's 64^3, the MRI head at its own 128x128x84.
+  // on 2 cores it has 4 poses, sweeps the baselines' split in steps of 0.2 T
+  // (0.5 T, the plain rows' split, among them) and runs on the in-process link
+  // unless --link says otherwise (the netns link's two child pipelines per run
+  // cost ~4 s more each: 23 instead of ~15 minutes).  Built-in volumes at the
+  // cpu scale's 64^3, the MRI head at its own 128x128x84.
   else if (name == "cpu1024")
     sc = {"cpu1024", 1024, 600, 64, 4, 0.0, {"tests/data/cache/brainsmall.nhdr", "supernova", "marschner-lobb"},
-          {0.3, 0.5, 0.7, 0.9}};
+          {0.3, 0.5, 0.7, 0.9}, "shaper"};
   else return false;
   return true;
 }

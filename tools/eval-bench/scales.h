@@ -5,7 +5,7 @@
 //   cpu      256x150, the paper's two ratios (below), 20 poses x 3 datasets
 //   cpu1024  1024x600 (the paper's frame) with the cpu ratios, 4 poses x 3
 //            datasets, one of them a real MRI head (tests/data/cache/brainsmall.nhdr),
-//            the baselines' split swept at 0.3 / 0.5 / 0.7 / 0.9 T
+//            the baselines' split swept at 0.3 / 0.5 / 0.7 / 0.9 T, link shaper by default
 //   quick    128x72, 3 poses x 1 dataset: the CI smoke test
 //
 // The ratios the derived scales keep: T / full level-7 render time = 150 / 128

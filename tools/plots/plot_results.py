@@ -176,7 +176,8 @@ def plot_fig1(data, path):
     f = data.get("fig1") or {}
     its = f.get("iterations") or []
     if not its:
-        print(f"plot {path}: not drawn, no Fig. 1 frame in the results" + (f" ({f['error']})" if f.get("error") else ""))
+        why = f" ({f['error']})" if f.get("error") else ""
+        print(f"plot {path}: not drawn, no Fig. 1 frame in the results{why}")
         return
     x = [it["iteration"] for it in its]
     fig, ax = plt.subplots(figsize=(8, 5))
