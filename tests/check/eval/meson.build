@@ -3,3 +3,17 @@ test('balanceshaper',
   executable('check_balanceshaper', 'test_shaper.cpp', dependencies : check_deps),
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'balanceshaper.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
+
+# eval-bench's parts without GStreamer (tools/eval-bench): the JSON writer of
+# results.json and the choice of the baselines' best split.
+foreach t : ['json_writer', 'baseline_sweep']
+  test('eval_' + t,
+    executable('test_eval_' + t, 'test_' + t + '.cpp', dependencies : [eval_bench_util_dep, gtest_dep]),
+    suite : ['unit', 'bench'], timeout : test_timeout)
+endforeach
+
+# tools/plots/plot_results.py's three subcommands on small documents;
+# skipped (77) where /usr/bin/python3 has no matplotlib.
+test('plot_results_script', find_program('check_plot_script.py'),
+  args : [meson.project_source_root() / 'tools' / 'plots' / 'plot_results.py', meson.current_build_dir() / 'plots'],
+  suite : 'bench', timeout : test_timeout)
