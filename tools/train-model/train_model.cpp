@@ -162,8 +162,14 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
   j.key("levels").begin_array();
   for (int l = 0; l < kMaxLevel; ++l) {
     const auto &ss = set.samples(l);
+    // Percentiles over the blocks that changed at all: most blocks of a frame are
+    // empty space (every sigma 0), and their percentiles would all be 0.
     std::vector<float> xs, ys;
-    for (const auto &s : ss) xs.push_back(s.sigma_l), ys.push_back(s.sigma_lm1);
+    for (const auto &s : ss) {
+      xs.push_back(s.sigma_l);
+      if (s.sigma_lm1 > 1e-4f) ys.push_back(s.sigma_lm1);
+    }
+    if (ys.empty()) ys.push_back(0.0f);
     const double xmax = std::max(pct(xs, 0.99), 1e-6f);
     j.begin_object().key("level").num(l).key("points").begin_array();
     const size_t step = std::max<size_t>(1, ss.size() / 3000);
@@ -173,7 +179,7 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
     for (double q : {0.25, 0.5, 0.75}) {
       const double y = pct(ys, q);
       char label[64];
-      std::snprintf(label, sizeof label, "fit at sigma_l-1 = %.3g (p%d)", y, static_cast<int>(q * 100));
+      std::snprintf(label, sizeof label, "fit at sigma_l-1 = %.3g (p%d of changed blocks)", y, static_cast<int>(q * 100));
       j.begin_object().key("label").str(label).key("x").begin_array();
       for (int i = 0; i <= 40; ++i) j.num(xmax * i / 40);
       j.end_array().key("y").begin_array();
@@ -363,7 +369,7 @@ int main(int argc, char **argv) {
     if (!o.report_json.empty()) {
       write_fit_json(set, fit.model, "Error model fit: " + sources_text, o.report_json);
       if (!o.plot.empty()) {
-        const std::string cmd = "/usr/bin/python3 tools/plots/plot_results.py fit '" + o.report_json + "' '" + o.plot + "'";
+        const std::string cmd = "/usr/bin/python3 " BALANCE_SOURCE_ROOT "/tools/plots/plot_results.py fit '" + o.report_json + "' --out '" + o.plot + "'";
         if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "train-model: plotting failed (%s)\n", cmd.c_str());
       }
     }
