@@ -17,6 +17,9 @@
 
 namespace balance {
 
+// The range of alpha, as the bitstream's float32 carries it: quality 99 to 5
+// (the paper's alpha_0 and alpha_15).  The one set of these constants: the
+// controller (control/alpha_grid.h) uses them too.
 constexpr float kAlphaMin = 0.02f;  // quality 99
 constexpr float kAlphaMax = 10.0f;  // quality 5
 
@@ -24,9 +27,13 @@ constexpr float kAlphaMax = 10.0f;  // quality 5
 extern const std::array<int, 64> kLumaTable;
 extern const std::array<int, 64> kChromaTable;
 
-// Field-notes mapping, with libjpeg's integer scale S (alpha = S / 100, so
-// q < 50 gives floor(5000 / q) / 100, which is 50 / q where q divides 5000).
-// quality is clamped to 1..100, alpha to [kAlphaMin, kAlphaMax].
+// The mapping from JPEG quality to alpha, for everything that takes a quality
+// (balanceenc's `quality`, the tools): libjpeg's integer scale S (alpha =
+// S / 100, so q < 50 gives floor(5000 / q) / 100, which is 50 / q where q
+// divides 5000), so that "quality q" quantizes with jpegenc's steps at q
+// (tests/unit/codec/test_quant_libjpeg.cpp checks every quality against
+// libjpeg itself).  quality is clamped to 1..100, alpha to [kAlphaMin,
+// kAlphaMax]: qualities 1..4 quantize as 5, quality 100 as 99.
 float alpha_from_quality(int quality);
 int quality_from_alpha(float alpha);  // nearest quality with that scale (inverse)
 

@@ -4,26 +4,20 @@
 
 namespace balance {
 
-double quality_to_alpha(double quality) {
-  if (std::isnan(quality)) return kAlphaMax;
-  if (quality < 1.0) quality = 1.0;
-  if (quality > 100.0) quality = 100.0;
-  return quality >= 50.0 ? (200.0 - 2.0 * quality) / 100.0 : 50.0 / quality;
-}
-
-double alpha_to_quality(double alpha) {
-  alpha = clamp_alpha(alpha);
-  return alpha <= 1.0 ? (200.0 - 100.0 * alpha) / 2.0 : 50.0 / alpha;
-}
+namespace {
+// The continuous scale the grid samples (alpha_grid.h); not a user-facing mapping.
+double grid_alpha(double quality) { return quality >= 50.0 ? (200.0 - 2.0 * quality) / 100.0 : 50.0 / quality; }
+}  // namespace
 
 const std::array<double, kNumAlphas>& alpha_grid() {
   static const std::array<double, kNumAlphas> grid = [] {
     std::array<double, kNumAlphas> g{};
     for (int k = 0; k < kNumAlphas; ++k)
-      g[k] = quality_to_alpha(99.0 - k * (99.0 - 5.0) / (kNumAlphas - 1));
-    // Pin the ends exactly (floating rounding of the formula).
-    g[0] = kAlphaMin;
-    g[kNumAlphas - 1] = kAlphaMax;
+      g[k] = grid_alpha(99.0 - k * (99.0 - 5.0) / (kNumAlphas - 1));
+    // The paper's ends exactly (floating rounding of the formula); the range
+    // clamp_alpha() keeps to is the codec's float32 one, which holds them.
+    g[0] = 0.02;
+    g[kNumAlphas - 1] = 10.0;
     return g;
   }();
   return grid;

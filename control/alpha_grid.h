@@ -6,31 +6,30 @@
 // points are evenly spaced in JPEG quality,
 //
 //   q_k = 99 - k * (99 - 5) / 15,            k = 0..15 (not rounded),
-//   alpha(q) = (200 - 2 q) / 100  for q >= 50,   50 / q  for q < 50
+//   alpha(q) = (200 - 2 q) / 100  for q >= 50,   50 / q  for q < 50,
 //
-// (JPEG's libjpeg quality scaling divided by 100; alpha(99) = 0.02,
-// alpha(50) = 1, alpha(5) = 10).  This gives 0.020, 0.145, 0.271, 0.396,
-// 0.521, 0.647, 0.772, 0.897, 1.023, 1.174, 1.376, 1.663, 2.101, 2.852,
-// 4.438, 10.  Spacing evenly in alpha instead would put 14 of the 16 fits
-// above alpha 0.68 (quality 66) and leave the high-quality half, where the
-// paper's adaptive runs spend most frames (mean quality 58 and 82 at 16 and
-// 64 MB/s), with two fits; spacing in quality follows the perceptual scale
-// the paper names and is denser where the error changes fastest with alpha.
-// Between grid points the prediction is interpolated linearly in alpha, as
-// the paper does; outside [0.02, 10] alpha is clamped.
+// the continuous form of libjpeg's quality scaling divided by 100 (which
+// codec/quant_tables.h applies to the integer qualities a user gives, with
+// libjpeg's truncated 5000 / q: the one mapping from quality to alpha; this
+// file only samples the same scale between integers).  This gives 0.020,
+// 0.145, 0.271, 0.396, 0.521, 0.647, 0.772, 0.897, 1.023, 1.174, 1.376,
+// 1.663, 2.101, 2.852, 4.438, 10.  Spacing evenly in alpha instead would put
+// 14 of the 16 fits above alpha 0.68 (quality 66) and leave the high-quality
+// half, where the paper's adaptive runs spend most frames (mean quality 58
+// and 82 at 16 and 64 MB/s), with two fits; spacing in quality follows the
+// perceptual scale the paper names and is denser where the error changes
+// fastest with alpha.  Between grid points the prediction is interpolated
+// linearly in alpha, as the paper does; outside [kAlphaMin, kAlphaMax]
+// (codec/quant_tables.h: the range the bitstream carries) alpha is clamped.
 #pragma once
 
 #include <array>
 
+#include "codec/quant_tables.h"
+
 namespace balance {
 
 constexpr int kNumAlphas = 16;
-constexpr double kAlphaMin = 0.02;
-constexpr double kAlphaMax = 10.0;
-
-// JPEG quality (1..100, fractional allowed) to alpha and back.
-double quality_to_alpha(double quality);
-double alpha_to_quality(double alpha);
 
 // The 16 grid values, increasing.
 const std::array<double, kNumAlphas>& alpha_grid();

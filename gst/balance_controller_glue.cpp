@@ -129,7 +129,7 @@ struct ControllerGlue::Impl {
     c.encode_time_s = encode_s;
     c.sampling = static_cast<SamplingCriterion>(std::clamp(settings.sampling, 0, 3));
     c.interrupt = static_cast<InterruptRule>(std::clamp(settings.interrupt, 0, 3));
-    c.fixed_alpha = settings.quality > 0 ? quality_to_alpha(settings.quality) : 0.0;
+    c.fixed_alpha = settings.quality > 0 ? alpha_from_quality(settings.quality) : 0.0;
     return c;
   }
 
@@ -194,7 +194,7 @@ struct ControllerGlue::Impl {
         G_TYPE_BOOLEAN, meta != nullptr && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, key,
         "iterations", G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason",
         G_TYPE_STRING, repeat ? "repeat" : stop_reason_name(d.reason), "alpha", G_TYPE_DOUBLE, alpha,
-        "quality", G_TYPE_DOUBLE, alpha_to_quality(alpha), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
+        "quality", G_TYPE_DOUBLE, static_cast<double>(quality_from_alpha(static_cast<float>(alpha))), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
         "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next,
         "error-quantization", G_TYPE_DOUBLE, qerr, "bytes", G_TYPE_UINT64, static_cast<guint64>(bytes),
         "budget-bytes", G_TYPE_DOUBLE, d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
@@ -502,7 +502,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     m.request_time = now;
     d.done = true;
     d.reason = StopReason::SourceFinal;
-    d.alpha = d.alpha_next = quality_to_alpha(m.settings.quality);
+    d.alpha = d.alpha_next = alpha_from_quality(m.settings.quality);
   } else if (meta == nullptr) {
     // A finished image per buffer: only the alpha for the byte budget.
     m.in_frame = false;

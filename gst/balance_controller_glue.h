@@ -23,10 +23,8 @@
 // property is its start value and fallback.
 //
 // One element message "balanceenc-frame" per sent frame (fields in
-// docs/balanceenc-control.md).  This header deliberately exposes no control/
-// or codec/ types besides the Encoder forward declaration: the two headers
-// define constants of the same name (kAlphaMin) and must not meet in one
-// translation unit.
+// docs/balanceenc-control.md).  This header exposes no control/ or codec/
+// types besides the Encoder forward declaration.
 #pragma once
 
 #include <gst/gst.h>

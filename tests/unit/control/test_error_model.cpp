@@ -79,11 +79,19 @@ TEST(AlphaGrid, EvenlySpacedInJpegQuality) {
   EXPECT_DOUBLE_EQ(g[0], 0.02);
   EXPECT_DOUBLE_EQ(g[15], 10.0);
   for (int k = 1; k < kNumAlphas; ++k) EXPECT_GT(g[k], g[k - 1]);
-  for (int k = 0; k < kNumAlphas; ++k)
-    EXPECT_NEAR(alpha_to_quality(g[k]), 99.0 - k * 94.0 / 15.0, 1e-9) << k;
-  EXPECT_DOUBLE_EQ(quality_to_alpha(50), 1.0);
-  EXPECT_DOUBLE_EQ(quality_to_alpha(90), 0.2);
-  EXPECT_DOUBLE_EQ(quality_to_alpha(10), 5.0);
+  // Evenly spaced in quality on the continuous scale: q_k = 99 - 94 k / 15.
+  for (int k = 1; k + 1 < kNumAlphas; ++k) {
+    const double q = 99.0 - k * 94.0 / 15.0;
+    EXPECT_NEAR(g[k], q >= 50 ? (200 - 2 * q) / 100 : 50 / q, 1e-12) << k;
+  }
+  EXPECT_NEAR(g[8], 1.023, 5e-4);
+  // The paper's ends; the clamp is the codec's float32 range around them.
+  EXPECT_EQ(g[0], 0.02);
+  EXPECT_EQ(g[15], 10.0);
+  EXPECT_NEAR(kAlphaMin, 0.02, 1e-9);
+  EXPECT_EQ(clamp_alpha(0.0), static_cast<double>(kAlphaMin));
+  EXPECT_EQ(alpha_bracket(kAlphaMin).k, 0);
+  EXPECT_EQ(alpha_bracket(kAlphaMin).t, 0.0);
   EXPECT_EQ(clamp_alpha(std::nan("")), kAlphaMax);
   EXPECT_EQ(clamp_alpha(1e9), kAlphaMax);
   EXPECT_EQ(clamp_alpha(-1), kAlphaMin);

@@ -168,7 +168,7 @@ TEST(FrameController, AlphaFallsAsBandwidthRises) {
     const auto frames = constant(mb * 1e6, 5);
     const double a = frames.back().alpha;
     std::printf("%5.0f MB/s: alpha %.3f (quality %.1f), error %.3f, latency %.1f ms\n", mb, a,
-                alpha_to_quality(a), frames.back().true_error, frames.back().latency_s * 1e3);
+                quality_from_alpha(static_cast<float>(a)) * 1.0, frames.back().true_error, frames.back().latency_s * 1e3);
     EXPECT_LE(a, previous * 1.02) << mb;
     previous = a;
     alphas.push_back(a);
@@ -396,18 +396,19 @@ TEST(FrameController, InterruptVariantsOrderRenderTime) {
 
 TEST(FrameController, FixedQualityBaselineKeepsItsAlpha) {
   ControllerConfig cfg = config();
-  cfg.fixed_alpha = quality_to_alpha(90);
+  const double q90 = alpha_from_quality(90);  // the codec's float32 0.2
+  cfg.fixed_alpha = q90;
   const auto frames = constant(64e6, 3, cfg);
   for (const auto& f : frames) {
-    EXPECT_EQ(f.alpha, 0.2);
-    for (const Decision& d : f.decisions) EXPECT_EQ(d.alpha_next, 0.2);
+    EXPECT_EQ(f.alpha, q90);
+    for (const Decision& d : f.decisions) EXPECT_EQ(d.alpha_next, q90);
     EXPECT_LE(f.latency_s, kTarget);
   }
   // Too slow a link for quality 90: the frame stops refining as soon as the
   // next iteration could not be sent in time, and ends up coarser than the
   // adaptive controller's frame.
   const auto slow = constant(2e6, 3, cfg);
-  EXPECT_EQ(slow.back().alpha, 0.2);
+  EXPECT_EQ(slow.back().alpha, q90);
   EXPECT_EQ(slow.back().decisions.back().reason, StopReason::TimeUp);
   EXPECT_LE(slow.back().decisions.size(), 4u);
   EXPECT_LE(slow.back().latency_s, kTarget);
