@@ -101,14 +101,23 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   features_.resize(v.count);
   for (size_t i = 0; i < v.count; ++i)
     features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
-  const uint64_t budget = throughput_.ray_budget(cfg_.iteration_time_s);
-  SamplingPlan plan = plan_sampling(v, model_, cfg_.sampling, budget, features_.data());
   uint64_t freq_now = 0;
   for (size_t i = 0; i < v.count; ++i)
     freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
-  d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
   d.timing_margin = std::clamp(timing_ratio_ + 3.0 * timing_dev_, 1.0, kMaxTimingRatio);
-  const double next_planned_s = d.next_iteration_s * d.timing_margin;
+  uint64_t budget = 0;
+  SamplingPlan plan;
+  double next_planned_s = 0.0;
+  std::vector<uint8_t> advanced(v.count, 0);
+  auto make_plan = [&](uint64_t rays) {
+    budget = rays;
+    for (uint32_t b : plan.blocks) advanced[b] = 0;
+    plan = plan_sampling(v, model_, cfg_.sampling, budget, features_.data());
+    for (uint32_t b : plan.blocks) advanced[b] = 1;
+    d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
+    next_planned_s = d.next_iteration_s * d.timing_margin;
+  };
+  make_plan(throughput_.ray_budget(cfg_.iteration_time_s));
 
   // 3. Sizes, budgets, alphas.
   const bool adaptive = cfg_.fixed_alpha <= 0.0;
@@ -130,14 +139,15 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   // stop needs the frame's size at it.
   if (probe && (iteration_ % cfg_.probe_interval == 0 || !sizes_.valid()))
     run_probe(adaptive ? probe_centre_ : cfg_.fixed_alpha);
-  const ByteBudgets bb = byte_budgets(time_left, next_planned_s, cfg_.encode_time_s, in.link,
-                                      cfg_.bandwidth_safety);
-  d.budget_now = bb.now;
-  d.budget_next = bb.next;
+  ByteBudgets bb;
+  auto set_budgets = [&] {
+    bb = byte_budgets(time_left, next_planned_s, cfg_.encode_time_s, in.link, cfg_.bandwidth_safety);
+    d.budget_now = bb.now;
+    d.budget_next = bb.next;
+  };
+  set_budgets();
 
   // 4. Predicted errors and the decision.
-  std::vector<uint8_t> advanced(v.count, 0);
-  for (uint32_t b : plan.blocks) advanced[b] = 1;
   auto decide = [&] {
     d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
     d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, fx) : cfg_.fixed_alpha;
@@ -196,6 +206,27 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   if (d.reason == StopReason::TimeUp && adaptive && probe && probe_hi_ < kAlphaMax) {
     run_probe(std::sqrt(d.alpha * kAlphaMax));
     decide();
+  }
+  // delta-t is a target, not a quantum: when an iteration of delta-t would leave
+  // no time to send the frame, a shorter one may still fit before the deadline
+  // (without this a frame stops one planned iteration, margin included, before
+  // its deadline: at 256x150 with T = 50 ms about 10 ms, a fifth of T, went
+  // unused).  The iteration is cut to what fits with the timing margin and the
+  // frame sent at the largest alpha afterwards; the error rule then judges it
+  // like any other (at its alpha->).
+  if (d.reason == StopReason::TimeUp && sizes_.valid() && plan.rays > kMinRayBudget) {
+    const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
+    double bw = std::isfinite(in.link.bandwidth_Bps) ? in.link.bandwidth_Bps : 1e13;
+    bw = std::min(std::max(bw, 1.0), 1e13) * cfg_.bandwidth_safety;
+    const double latency = std::isfinite(in.link.latency_s) ? std::max(0.0, in.link.latency_s) : 0.0;
+    const double send_s = sizes_.predict(alpha_cap, fn) / bw + cfg_.encode_time_s + latency;
+    const double usable = (time_left - send_s) / d.timing_margin - overhead_s_;
+    const uint64_t rays = usable > 0.0 ? throughput_.ray_budget(usable) : 0;
+    if (rays >= kMinRayBudget && rays < plan.rays) {
+      make_plan(rays);
+      set_budgets();
+      decide();
+    }
   }
   if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);
   alpha_ = d.alpha;
