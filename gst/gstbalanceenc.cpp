@@ -360,8 +360,8 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_QUALITY,
       g_param_spec_int("quality", "Quality",
-                       "0: alpha chosen per frame by the controller; 1..100: fixed JPEG-like quality "
-                       "(alpha = (200 - 2q)/100 for q >= 50, 50/q below), the baselines",
+                       "0: alpha chosen per frame by the controller; 1..100: a fixed JPEG quality, quantized "
+                       "with libjpeg's (jpegenc's) steps at that quality (1..4 as 5, 100 as 99), the baselines",
                        MIN_QUALITY, 100, DEFAULT_QUALITY,
                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
                                                 GST_PARAM_MUTABLE_PLAYING)));
