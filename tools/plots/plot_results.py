@@ -13,7 +13,7 @@
       {"title": str, "levels": [{"level": int, "points": [[sigma_l, sigma_lm1, sigma_r], ...],
                                  "curves": [{"label": str, "x": [...], "y": [...]}]}]}
   plot_results.py series SERIES.json --out FILE.png
-      line series: {"title", "xlabel", "ylabel", "logx"?: bool,
+      line series: {"title", "xlabel", "ylabel", "logx"?: bool, "logy"?: bool,
                     "series": [{"label", "x": [...], "y": [...]}]}
 
 Only matplotlib, json and argparse.  Run it with /usr/bin/python3 (Debian's
@@ -285,6 +285,8 @@ def cmd_series(args):
         ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=4, label=s.get("label", ""))
     if data.get("logx"):
         ax.set_xscale("log")
+    if data.get("logy"):
+        ax.set_yscale("log")
     ax.set_xlabel(data.get("xlabel", "x"))
     ax.set_ylabel(data.get("ylabel", "y"))
     ax.set_title(data.get("title", ""), fontsize=10)

@@ -33,6 +33,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 #include <vector>
@@ -193,6 +194,34 @@ Direct direct_render(const Source &src, const Size &sz, const std::string &pose)
   return d;
 }
 
+// A figure through tools/plots/plot_results.py series (where /usr/bin/python3
+// has matplotlib; the JSON is written either way).
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+};
+
+void plot_series(const std::string &path_stem, const std::string &title, const std::string &xlabel,
+                 const std::string &ylabel, bool logx, const std::vector<Series> &series, bool logy = false) {
+  balance::JsonOut j;
+  j.begin_object().key("title").str(title).key("xlabel").str(xlabel).key("ylabel").str(ylabel).key("logx").boolean(logx);
+  j.key("logy").boolean(logy);
+  j.key("series").begin_array();
+  for (const Series &s : series) {
+    j.begin_object().key("label").str(s.label).key("x").begin_array();
+    for (double v : s.x) j.num(v);
+    j.end_array().key("y").begin_array();
+    for (double v : s.y) j.num(v);
+    j.end_array().end_object();
+  }
+  j.end_array().end_object();
+  j.write_file(path_stem + ".json");
+  const std::string cmd = "/usr/bin/python3 " BALANCE_SOURCE_ROOT "/tools/plots/plot_results.py series '" + path_stem +
+                          ".json' --out '" + path_stem + ".png' > /dev/null";
+  if (std::system(cmd.c_str()) != 0)
+    std::fprintf(stderr, "scale-bench: no plot %s.png (needs /usr/bin/python3 with matplotlib)\n", path_stem.c_str());
+}
+
 int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, double factor,
            const std::string &out_dir) {
   const std::string pose = "azimuth=30 elevation=10";
@@ -202,6 +231,7 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
   json.begin_object().key("title").str("Refinement at scale: PSNR of the sent frame against the direct level-7 render")
       .key("budget_factor").num(factor).key("rows").begin_array();
   int failures = 0;
+  std::map<std::string, std::vector<std::pair<double, double>>> psnr_by_volume;
   for (const Size &sz : sizes)
     for (const Source &src : sources) {
       const Direct ref = direct_render(src, sz, pose);
@@ -243,6 +273,7 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
                   ref.seconds, budget, iterations, reason ? reason : "?", alpha, render, psnr);
       std::fflush(stdout);
       failures += !(psnr >= 40.0);
+      psnr_by_volume[src.name].push_back({double(sz.w) * sz.h, psnr});
       json.begin_object().key("size").str(sz.name).key("pixels").num(double(sz.w) * sz.h).key("volume").str(src.name)
           .key("full_render_s").num(ref.seconds).key("budget_s").num(budget).key("iterations").num(iterations)
           .key("stop_reason").str(reason ? reason : "").key("alpha").num(alpha).key("render_s").num(render)
@@ -250,6 +281,14 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
     }
   json.end_array().end_object();
   json.write_file(out_dir + "/scale-refine.json");
+  std::vector<Series> per_volume;
+  for (const auto &[name, points] : psnr_by_volume) {
+    per_volume.push_back({name, {}, {}});
+    for (const auto &[px, db] : points) per_volume.back().x.push_back(px), per_volume.back().y.push_back(db);
+  }
+  plot_series(out_dir + "/scale-refine", "Refinement at scale: the sent frame against the direct level-7 render (budget " +
+                  std::to_string(factor).substr(0, 4) + "x the full render)",
+              "frame size (pixels)", "PSNR (dB)", true, per_volume);
   std::printf("\n%d of %zu below 40 dB or failed\n", failures, sizes.size() * sources.size());
   return failures ? 1 : 0;
 }
@@ -337,6 +376,22 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   for (const auto &n : notes) std::printf("\nnote: %s\n", n.c_str());
   json.end_array().end_object();
   json.write_file(out_dir + "/scale-overhead.json");
+  std::vector<Series> per_part;
+  for (size_t p = 0; p < kParts; ++p) {
+    if (p + 1 == kParts) continue;  // the plan wait: 0 without a queue
+    per_part.push_back({parts[p][1], {}, {}});
+    for (size_t si = 0; si < sizes.size(); ++si)
+      if (std::isfinite(table[p][si]))
+        per_part.back().x.push_back(double(sizes[si].w) * sizes[si].h), per_part.back().y.push_back(table[p][si]);
+  }
+  plot_series(out_dir + "/scale-overhead-parts", "Time per refinement iteration by part (" + src.name + ", mean)",
+              "frame size (pixels)", "ms per iteration", true, per_part, true);
+  Series share{"overhead share of a frame (median)", {}, {}};
+  for (size_t si = 0; si < sizes.size(); ++si)
+    if (std::isfinite(table[kParts][si]))
+      share.x.push_back(double(sizes[si].w) * sizes[si].h), share.y.push_back(table[kParts][si]);
+  plot_series(out_dir + "/scale-overhead-share", "Share of a frame's time not rendering (" + src.name + ")",
+              "frame size (pixels)", "% of request-to-send time", true, {share});
   return notes.empty() ? 0 : 1;
 }
 
