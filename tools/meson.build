@@ -3,6 +3,9 @@ png_write_lib = static_library('pngwrite', 'common/png_write.cpp',
   include_directories : top_inc, dependencies : [png_dep])
 png_write_dep = declare_dependency(link_with : png_write_lib, include_directories : top_inc,
   dependencies : [png_dep])
+# The tools' JSON (escaped strings, null for non-finite numbers).
+json_writer_lib = static_library('jsonwriter', 'common/json_writer.cpp', include_directories : top_inc)
+json_writer_dep = declare_dependency(link_with : json_writer_lib, include_directories : top_inc)
 
 subdir('level-patterns')
 subdir('render-bench')

@@ -5,9 +5,9 @@ gstapp_dep = dependency('gstreamer-app-1.0')
 eval_bench_args = ['-DEVAL_BENCH_SOURCE_ROOT="' + meson.project_source_root() + '"']
 
 # The parts without GStreamer, unit-tested in tests/check/eval.
-eval_bench_util_lib = static_library('evalbenchutil', 'json_writer.cpp', 'baseline_sweep.cpp',
-  include_directories : top_inc)
-eval_bench_util_dep = declare_dependency(link_with : eval_bench_util_lib, include_directories : top_inc)
+eval_bench_util_lib = static_library('evalbenchutil', 'baseline_sweep.cpp', include_directories : top_inc)
+eval_bench_util_dep = declare_dependency(link_with : eval_bench_util_lib, include_directories : top_inc,
+  dependencies : [json_writer_dep])
 
 eval_bench_exe = executable('eval-bench',
   'main.cpp',

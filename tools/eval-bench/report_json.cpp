@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "tools/eval-bench/baseline_sweep.h"
-#include "tools/eval-bench/json_writer.h"
+#include "tools/common/json_writer.h"
 #include "tools/eval-bench/scales.h"
 
 namespace balance::eval {

@@ -35,13 +35,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "codec/metrics/image_metrics.h"
 #include "gst/gstvolraymeta.h"
 #include "tools/common/cli.h"
-#include "tools/common/json_out.h"
+#include "tools/common/json_writer.h"
 
 namespace {
 
@@ -203,19 +204,20 @@ struct Series {
 
 void plot_series(const std::string &path_stem, const std::string &title, const std::string &xlabel,
                  const std::string &ylabel, bool logx, const std::vector<Series> &series, bool logy = false) {
-  balance::JsonOut j;
-  j.begin_object().key("title").str(title).key("xlabel").str(xlabel).key("ylabel").str(ylabel).key("logx").boolean(logx);
-  j.key("logy").boolean(logy);
+  std::ostringstream text;
+  balance::JsonWriter j(text, 0);
+  j.begin_object().key("title").value(title).key("xlabel").value(xlabel).key("ylabel").value(ylabel).key("logx").value(logx);
+  j.key("logy").value(logy);
   j.key("series").begin_array();
   for (const Series &s : series) {
-    j.begin_object().key("label").str(s.label).key("x").begin_array();
-    for (double v : s.x) j.num(v);
+    j.begin_object().key("label").value(s.label).key("x").begin_array();
+    for (double v : s.x) j.value(v);
     j.end_array().key("y").begin_array();
-    for (double v : s.y) j.num(v);
+    for (double v : s.y) j.value(v);
     j.end_array().end_object();
   }
   j.end_array().end_object();
-  j.write_file(path_stem + ".json");
+  balance::write_text_file(path_stem + ".json", text.str());
   const std::string cmd = "/usr/bin/python3 " BALANCE_SOURCE_ROOT "/tools/plots/plot_results.py series '" + path_stem +
                           ".json' --out '" + path_stem + ".png' > /dev/null";
   if (std::system(cmd.c_str()) != 0)
@@ -227,9 +229,10 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
   const std::string pose = "azimuth=30 elevation=10";
   std::printf("| size | volume | full render (s) | budget (s) | iterations | stop | alpha | render (s) | PSNR (dB) |\n"
               "|---|---|---|---|---|---|---|---|---|\n");
-  balance::JsonOut json;
-  json.begin_object().key("title").str("Refinement at scale: PSNR of the sent frame against the direct level-7 render")
-      .key("budget_factor").num(factor).key("rows").begin_array();
+  std::ostringstream text;
+  balance::JsonWriter json(text, 0);
+  json.begin_object().key("title").value("Refinement at scale: PSNR of the sent frame against the direct level-7 render")
+      .key("budget_factor").value(factor).key("rows").begin_array();
   int failures = 0;
   std::map<std::string, std::vector<std::pair<double, double>>> psnr_by_volume;
   for (const Size &sz : sizes)
@@ -274,13 +277,13 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
       std::fflush(stdout);
       failures += !(psnr >= 40.0);
       psnr_by_volume[src.name].push_back({double(sz.w) * sz.h, psnr});
-      json.begin_object().key("size").str(sz.name).key("pixels").num(double(sz.w) * sz.h).key("volume").str(src.name)
-          .key("full_render_s").num(ref.seconds).key("budget_s").num(budget).key("iterations").num(iterations)
-          .key("stop_reason").str(reason ? reason : "").key("alpha").num(alpha).key("render_s").num(render)
-          .key("psnr_db").num(psnr).end_object();
+      json.begin_object().key("size").value(sz.name).key("pixels").value(double(sz.w) * sz.h).key("volume").value(src.name)
+          .key("full_render_s").value(ref.seconds).key("budget_s").value(budget).key("iterations").value(iterations)
+          .key("stop_reason").value(reason ? reason : "").key("alpha").value(alpha).key("render_s").value(render)
+          .key("psnr_db").value(psnr).end_object();
     }
   json.end_array().end_object();
-  json.write_file(out_dir + "/scale-refine.json");
+  balance::write_text_file(out_dir + "/scale-refine.json", text.str());
   std::vector<Series> per_volume;
   for (const auto &[name, points] : psnr_by_volume) {
     per_volume.push_back({name, {}, {}});
@@ -301,8 +304,9 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
                                    {"time-decide", "planning"},      {"time-plan", "plan event"},
                                    {"time-plan-wait", "source's wait for the plan"}};
   constexpr size_t kParts = sizeof parts / sizeof parts[0];
-  balance::JsonOut json;
-  json.begin_object().key("title").str("Per-iteration cost by part").key("volume").str(src.name).key("rows").begin_array();
+  std::ostringstream text;
+  balance::JsonWriter json(text, 0);
+  json.begin_object().key("title").value("Per-iteration cost by part").key("volume").value(src.name).key("rows").begin_array();
   std::printf("Mean per iteration (ms), %s along tests/data/orbit.cam:\n\n| part |", src.name.c_str());
   std::vector<std::vector<double>> table(kParts + 5, std::vector<double>(sizes.size(), NAN));
   std::vector<std::string> notes;
@@ -354,11 +358,11 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
     table[kParts + 2][si] = static_cast<double>(share.size());
     table[kParts + 3][si] = 1e3 * T;
     table[kParts + 4][si] = 1e3 * ref.seconds;
-    json.begin_object().key("size").str(sz.name).key("pixels").num(double(sz.w) * sz.h).key("latency_s").num(T)
-        .key("full_render_s").num(ref.seconds).key("frames").num(double(share.size()))
-        .key("overhead_share_median").num(median(share)).key("iterations_median").num(median(iterations))
+    json.begin_object().key("size").value(sz.name).key("pixels").value(double(sz.w) * sz.h).key("latency_s").value(T)
+        .key("full_render_s").value(ref.seconds).key("frames").value(double(share.size()))
+        .key("overhead_share_median").value(median(share)).key("iterations_median").value(median(iterations))
         .key("parts_ms").begin_object();
-    for (size_t p = 0; p < kParts; ++p) json.key(parts[p][1]).num(table[p][si]);
+    for (size_t p = 0; p < kParts; ++p) json.key(parts[p][1]).value(table[p][si]);
     json.end_object().end_object();
     if (!o.error.empty()) notes.push_back(sz.name + ": " + o.error);
   }
@@ -375,7 +379,7 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   }
   for (const auto &n : notes) std::printf("\nnote: %s\n", n.c_str());
   json.end_array().end_object();
-  json.write_file(out_dir + "/scale-overhead.json");
+  balance::write_text_file(out_dir + "/scale-overhead.json", text.str());
   std::vector<Series> per_part;
   for (size_t p = 0; p < kParts; ++p) {
     if (p + 1 == kParts) continue;  // the plan wait: 0 without a queue

@@ -1,6 +1,6 @@
 train_model_exe = executable('train-model', 'train_model.cpp',
   cpp_args : ['-DBALANCE_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
-  dependencies : [render_dep, codec_dep, control_dep])
+  dependencies : [render_dep, codec_dep, control_dep, json_writer_dep])
 
 # Smoke test: a tiny training run must produce a model file balanceenc can load.
 if get_option('tests').allowed()

@@ -28,6 +28,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,7 @@
 #include "render/io/volume.h"
 #include "render/renderer.h"
 #include "tools/common/cli.h"
-#include "tools/common/json_out.h"
+#include "tools/common/json_writer.h"
 
 using namespace balance;
 
@@ -157,8 +158,9 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1)))];
   };
-  JsonOut j;
-  j.begin_object().key("title").str(title).key("xlabel").str("sigma_l").key("ylabel").str("sigma_r");
+  std::ostringstream text;
+  JsonWriter j(text, 0);
+  j.begin_object().key("title").value(title).key("xlabel").value("sigma_l").key("ylabel").value("sigma_r");
   j.key("levels").begin_array();
   for (int l = 0; l < kMaxLevel; ++l) {
     const auto &ss = set.samples(l);
@@ -171,25 +173,25 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
     }
     if (ys.empty()) ys.push_back(0.0f);
     const double xmax = std::max(pct(xs, 0.99), 1e-6f);
-    j.begin_object().key("level").num(l).key("points").begin_array();
+    j.begin_object().key("level").value(l).key("points").begin_array();
     const size_t step = std::max<size_t>(1, ss.size() / 3000);
     for (size_t i = 0; i < ss.size(); i += step)
-      j.begin_array().num(ss[i].sigma_l).num(ss[i].sigma_lm1).num(ss[i].sigma_r()).end_array();
+      j.begin_array().value(ss[i].sigma_l).value(ss[i].sigma_lm1).value(ss[i].sigma_r()).end_array();
     j.end_array().key("curves").begin_array();
     for (double q : {0.25, 0.5, 0.75}) {
       const double y = pct(ys, q);
       char label[64];
       std::snprintf(label, sizeof label, "fit at sigma_l-1 = %.3g (p%d of changed blocks)", y, static_cast<int>(q * 100));
-      j.begin_object().key("label").str(label).key("x").begin_array();
-      for (int i = 0; i <= 40; ++i) j.num(xmax * i / 40);
+      j.begin_object().key("label").value(label).key("x").begin_array();
+      for (int i = 0; i <= 40; ++i) j.value(xmax * i / 40);
       j.end_array().key("y").begin_array();
-      for (int i = 0; i <= 40; ++i) j.num(model.sigma_r(l, xmax * i / 40, y));
+      for (int i = 0; i <= 40; ++i) j.value(model.sigma_r(l, xmax * i / 40, y));
       j.end_array().end_object();
     }
     j.end_array().end_object();
   }
   j.end_array().end_object();
-  j.write_file(path);
+  write_text_file(path, text.str());
 }
 
 int usage(const char *argv0) {

@@ -2,7 +2,7 @@
 // characters, invalid UTF-8), non-finite numbers as null, commas and nesting
 // placed by the writer, misuse rejected.  Documents are checked as text; that
 // they parse is checked by the bench test (check_quick.py reads results.json).
-#include "tools/eval-bench/json_writer.h"
+#include "tools/common/json_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -11,9 +11,9 @@
 #include <sstream>
 #include <stdexcept>
 
-using balance::eval::json_number;
-using balance::eval::json_quote;
-using balance::eval::JsonWriter;
+using balance::json_number;
+using balance::json_quote;
+using balance::JsonWriter;
 
 TEST(JsonQuote, PlainTextIsQuoted) {
   EXPECT_EQ(json_quote(""), "\"\"");

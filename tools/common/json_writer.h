@@ -1,5 +1,6 @@
-// A small streaming JSON writer for eval-bench's results.json.  Every string
-// (keys included) goes through json_quote(), so an error message from
+// A small streaming JSON writer for the tools' result files (eval-bench's
+// results.json, scale-bench, train-model).  Every string (keys included) goes
+// through json_quote(), so an error message from
 // GStreamer or a file name cannot break the document; numbers that are not
 // finite are written as null (JSON has no NaN or Infinity).
 //
@@ -20,7 +21,7 @@
 #include <string_view>
 #include <vector>
 
-namespace balance::eval {
+namespace balance {
 
 // `s` as a JSON string literal, quotes included: '"' and '\' escaped, control
 // characters as \n, \t, ... or \u00XX, bytes that are not valid UTF-8 as
@@ -85,4 +86,8 @@ class JsonWriter {
   bool wrote_root_ = false;
 };
 
-}  // namespace balance::eval
+// Writes `text` to `path`; throws std::runtime_error naming the file when it
+// cannot be written.
+void write_text_file(const std::string &path, const std::string &text);
+
+}  // namespace balance

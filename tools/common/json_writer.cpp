@@ -1,12 +1,15 @@
 // See json_writer.h.
-#include "tools/eval-bench/json_writer.h"
+#include "tools/common/json_writer.h"
+
+#include <fstream>
+#include <stdexcept>
 
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
-namespace balance::eval {
+namespace balance {
 namespace {
 
 // Length of the valid UTF-8 sequence starting at s[i], or 0 if there is none
@@ -165,4 +168,12 @@ JsonWriter &JsonWriter::null() { return raw("null"); }
 JsonWriter &JsonWriter::integer(long long v) { return raw(std::to_string(v)); }
 JsonWriter &JsonWriter::unsigned_integer(unsigned long long v) { return raw(std::to_string(v)); }
 
-}  // namespace balance::eval
+void write_text_file(const std::string &path, const std::string &text) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw std::runtime_error("cannot write " + path);
+  f << text << '\n';
+  f.close();
+  if (!f) throw std::runtime_error("writing " + path + " failed");
+}
+
+}  // namespace balance
