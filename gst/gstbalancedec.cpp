@@ -1,3 +1,25 @@
+/**
+ * SECTION:element-balancedec
+ * @title: balancedec
+ *
+ * Decodes balanceenc's frames (video/x-balance, docs/codec.md) to RGBA; it needs
+ * no GPU and no OpenGL.  A delta frame whose reference never arrived is not
+ * shown, and a key unit is requested upstream (rtpbin turns the request into
+ * RTCP PLI).  A frame with slices that rtpbalancedepay marked missing is shown
+ * with the old pixels there, flagged corrupted (`discard-corrupted-frames` drops
+ * such frames), and a key unit is requested.  Corrupt input is dropped and
+ * counted against the base class's `max-errors`.  The request echo of the frame
+ * header is attached to the output as a GstVolrayEcho meta, which volraynav reads
+ * to measure the response latency (docs/usage.md, "Response latency").
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 filesrc location=session.gdp ! gdpdepay ! balancedec ! videoconvert ! autovideosink
+ * ]| plays back a stream recorded as in balanceenc's example.
+ * |[
+ * gst-launch-1.0 filesrc location=session.gdp ! gdpdepay ! balancedec ! videoconvert ! pngenc ! multifilesink location=frame-%05d.png
+ * ]| writes its frames as PNG files instead.
+ */
 // balancedec: a GstVideoDecoder around balance::Decoder (codec/decoder.h).
 //
 // Error policy:

@@ -1,3 +1,34 @@
+/**
+ * SECTION:element-balanceenc
+ * @title: balanceenc
+ *
+ * Encodes RGBA frames with the balance codec (docs/codec.md): 8x8 blocks, each
+ * transformed at its sampling level (a sparse DCT of the samples at levels 0..4,
+ * the full DCT above), quantized with the JPEG tables scaled by alpha, coded as a
+ * residual against the previous frame and LZ4-compressed, in slices of whole
+ * block rows (`slice-size`) so that a lost RTP packet of rtpbalancepay costs only
+ * its slices.  The block levels come from the GstVolrayMeta of volraysrc; without
+ * one every block is coded at full level.
+ *
+ * balanceenc is also the controller of the paper's loop
+ * (docs/balanceenc-control.md): it answers volraysrc's steering query
+ * (docs/steering-protocol.md), decides after every refinement iteration whether
+ * to refine on or to send the frame, and with `quality` 0 (the default) chooses
+ * alpha per frame from the bandwidth estimate (QoS, TWCC and RTCP feedback) and
+ * the `latency` target; `quality` 1..100 fixes alpha: jpegenc's quantizer steps
+ * at that quality.  It posts one "balanceenc-frame" element message per sent frame.
+ * Key frames: the first, after a flush or caps change, on a force-key-unit
+ * request (RTCP PLI/FIR) and every `key-int-max` frames.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 -e volraysrc is-live=true num-buffers=300 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! gdppay ! filesink location=session.gdp
+ * ]| renders and codes 10 s of the built-in dataset, steered by balanceenc, into
+ * a file that balancedec plays back (see balancedec).
+ * |[
+ * gst-launch-1.0 videotestsrc num-buffers=100 ! video/x-raw,format=RGBA,width=320,height=240 ! balanceenc quality=60 ! balancedec ! videoconvert ! autovideosink
+ * ]| codes a test pattern at the fixed quality 60 and shows it decoded.
+ */
 // balanceenc: a GstVideoEncoder around balance::Encoder (codec/encoder.h).
 //
 // Each input frame is coded at the block levels of its GstVolrayMeta (all blocks

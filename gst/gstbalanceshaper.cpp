@@ -1,3 +1,22 @@
+/**
+ * SECTION:element-balanceshaper
+ * @title: balanceshaper
+ *
+ * Delays buffers like a bottleneck link of `rate` bytes per second and a fixed
+ * propagation `delay`, without dropping any: the evaluation's link model where
+ * kernel traffic shaping is not available (tools/eval-bench, docs/results.md).
+ * Upstream is held while the link is busy, as by a full socket; placed between
+ * the sending rtpbin and its udpsink it makes balanceenc's TWCC bandwidth
+ * estimate follow the link (docs/balanceenc-control.md).  `bytes` and `buffers`
+ * count what was sent; `rate` and `delay` may change while playing.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 volraysrc is-live=true num-buffers=150 ! video/x-raw,width=320,height=200,framerate=30/1 ! balanceenc bandwidth=200000 ! balanceshaper rate=200000 delay=20000000 ! balancedec ! videoconvert ! autovideosink sync=false
+ * ]| codes the stream for a 200 kB/s link (balanceenc's start value of the
+ * estimate, as no feedback comes back here), sends it through such a link with
+ * 20 ms of delay and shows it.
+ */
 // balanceshaper: link model for the evaluation when kernel traffic shaping is not
 // available (tools/eval-bench).
 //

@@ -1,3 +1,24 @@
+/**
+ * SECTION:element-rtpbalancedepay
+ * @title: rtpbalancedepay
+ *
+ * Depayloads rtpbalancepay's RTP packets (encoding-name X-BALANCE) into
+ * balanceenc's frames for balancedec.  Width, height and the stream version
+ * travel in band, so the receiving caps need nothing else.  Slices with a
+ * missing fragment become missing entries of the frame's slice table, which
+ * balancedec shows with the old pixels; late and duplicated packets are dropped.
+ * balancedec's key-unit requests pass upstream to rtpbin, which sends RTCP PLI.
+ * docs/codec.md ("Transport and pipelines") has the packet format and the loss
+ * figures, docs/usage.md the remote session.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
+ * ]| receives and shows the stream of rtpbalancepay's example, which sends it:
+ * |[
+ * gst-launch-1.0 volraysrc is-live=true ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * ]|
+ */
 // rtpbalancedepay: reassembles the slices of rtpbalancepay's packets
 // (gst/rtp_balance_format.h) and pushes one version-3 balance frame per RTP
 // frame when its marker packet arrives, or when a packet of a later frame

@@ -1,3 +1,25 @@
+/**
+ * SECTION:element-rtpbalancepay
+ * @title: rtpbalancepay
+ *
+ * Payloads balanceenc's frames as RTP packets (encoding-name X-BALANCE, clock
+ * rate 90000, a dynamic payload type, 96 by default): whole slices, as many as
+ * fit the `mtu`, or one fragment of a larger slice per packet, every packet
+ * with the frame's fields, so that rtpbalancedepay rebuilds a frame from any of
+ * its packets and a lost packet costs only the slices it carried.  The packet
+ * format is in gst/rtp_balance_format.h and docs/codec.md ("Transport and
+ * pipelines"); a remote session with it is in docs/usage.md.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 volraysrc is-live=true ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * ]| sends the rendered stream over RTP/UDP to port 5000; the receiving end:
+ * |[
+ * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
+ * ]| Without RTCP feedback a lost packet is repaired by the next key frame
+ * (`key-int-max`); pipelines/server-udp.sh and pipelines/client-udp.sh add rtpbin
+ * with PLI and retransmission.
+ */
 // rtpbalancepay: packs each balance frame (codec/frame_header.h, version 3) into
 // RTP packets so that a lost packet costs only the slices it carried
 // (gst/rtp_balance_format.h).  Slices are packed whole, as many as fit the MTU

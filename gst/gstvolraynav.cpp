@@ -1,3 +1,26 @@
+/**
+ * SECTION:element-volraynav
+ * @title: volraynav
+ *
+ * The client side of a remote session (docs/usage.md, "A remote session"): put
+ * before the video sink, it turns the window's navigation events (drag, scroll,
+ * arrow keys, +/-, r) and changes of its camera properties into frame requests
+ * and sends them to volraysrc's `request-port` over UDP or TCP (the message:
+ * docs/usage.md, "The frame request protocol").  It passes the buffers on
+ * unchanged and measures the response latency from a request to the first frame
+ * that answers it: "volraynav-latency" element messages and the `stats`
+ * property.  It needs no GPU and no OpenGL.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 -m udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! volraynav host=127.0.0.1 port=5010 ! videoconvert ! autovideosink sync=false
+ * ]| shows the server's stream; dragging in the window turns the server's camera.
+ * The server, with volraysrc receiving the requests on port 5010:
+ * |[
+ * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * ]| pipelines/session-server-udp.sh and pipelines/session-client-udp.sh run the
+ * same over the network.
+ */
 // volraynav: the client side of a remote session.  A passthrough element placed
 // before the video sink: it turns GstNavigation events from the window into
 // absolute frame requests (control/frame_request.h) and sends them to the
