@@ -6,6 +6,19 @@ test('volraysrc',
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
+# docs/usage.md's property tables against gst-inspect-1.0 of the built plugin
+# (tools/gen-property-docs.py); `ninja -C build property-docs` rewrites them.
+gen_property_docs = meson.project_source_root() / 'tools' / 'gen-property-docs.py'
+usage_md = meson.project_source_root() / 'docs' / 'usage.md'
+gst_inspect = find_program('gst-inspect-1.0')
+property_docs_env = base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'property_docs.registry'}
+test('property_docs', python,
+  args : [gen_property_docs, '--gst-inspect', gst_inspect.full_path(), '--check', usage_md],
+  env : property_docs_env, suite : 'check', timeout : test_timeout, depends : gstbalance)
+run_target('property-docs',
+  command : [python, gen_property_docs, '--gst-inspect', gst_inspect.full_path(), '--update', usage_md],
+  env : property_docs_env, depends : gstbalance)
+
 subdir('codec')
 
 subdir('remote')
