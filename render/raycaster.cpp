@@ -224,7 +224,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
 }
 
 // Uploads the level map and binds what both resolve programs read.
-void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene) {
+void Raycaster::upload_levels(const std::vector<int8_t> &levels) {
   if (!accum_buf_) throw GlError("raycaster used before resize");
   if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
   level_upload_.resize(levels.size());
@@ -232,6 +232,10 @@ void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, con
     level_upload_[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
   glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(level_upload_.size() * sizeof(GLuint)),
                        level_upload_.data());
+}
+
+void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene) {
+  upload_levels(levels);
   glUseProgram(prog);
   glUniform2i(glGetUniformLocation(prog, "u_blocks"), bx_, by_);
   glUniform2i(glGetUniformLocation(prog, "u_size"), width_, height_);
@@ -294,13 +298,7 @@ void Raycaster::resolve_blocks(const std::vector<int8_t> &levels, const std::vec
 void Raycaster::resolve_pixels(const std::vector<int8_t> &levels, const std::vector<uint32_t> &pixels,
                                const Scene &scene, uint8_t *rgba) {
   if (pixels.empty()) return;
-  if (!accum_buf_) throw GlError("raycaster used before resize");
-  if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
-  level_upload_.resize(levels.size());
-  for (size_t i = 0; i < levels.size(); ++i)
-    level_upload_[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
-  glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(level_upload_.size() * sizeof(GLuint)),
-                       level_upload_.data());
+  upload_levels(levels);
   const size_t n = pixels.size();
   const GLuint prog = resolve_pixels_program_.get();
   glUseProgram(prog);

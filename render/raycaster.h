@@ -78,6 +78,7 @@ class Raycaster {
   int rank_[64] = {};
   std::vector<GLuint> level_upload_;
   std::vector<uint32_t> list_pixels_;
+  void upload_levels(const std::vector<int8_t> &levels);  // per block, -1 as 255
   void bind_resolve(GLuint prog, const std::vector<int8_t> &levels, const Scene &scene);
   int recon_offsets_[5] = {0, 0, 0, 0, 0};
 };
