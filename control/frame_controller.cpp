@@ -121,7 +121,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
 
   // 3. Sizes, budgets, alphas.
   const bool adaptive = cfg_.fixed_alpha <= 0.0;
-  const double fn = static_cast<double>(freq_now), fx = static_cast<double>(plan.frequencies_after);
+  const double fn = static_cast<double>(freq_now);
   const SizeProbe& pair_probe = estimate ? estimate : probe;
   auto run_probe = [&](double centre) {
     double a, b;
@@ -150,7 +150,8 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   // 4. Predicted errors and the decision.
   auto decide = [&] {
     d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
-    d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, fx) : cfg_.fixed_alpha;
+    // The plan may have been cut (below): its frequency count, not the first one's.
+    d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, static_cast<double>(plan.frequencies_after)) : cfg_.fixed_alpha;
     d.predicted_bytes = sizes_.valid() ? sizes_.predict(d.alpha, fn) : 0.0;
     const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
     // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
