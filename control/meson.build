@@ -7,6 +7,7 @@ control_sources = files(
   'block_deviation.cpp',
   'compression_control.cpp',
   'cubic_ridge.cpp',
+  'delay_gradient.cpp',
   'error_model.cpp',
   'frame_controller.cpp',
   'frame_request.cpp',
