@@ -1,4 +1,4 @@
-// See bandwidth_estimator.h for the math.
+// See bandwidth_estimator.h for the math and its sources.
 #include "control/bandwidth_estimator.h"
 
 #include <algorithm>
@@ -7,12 +7,32 @@
 namespace balance {
 
 namespace {
-constexpr double kLossThreshold = 0.1;
+constexpr double kLossThreshold = 0.1;   // GCC: above, the loss limit falls
+constexpr double kLossFree = 0.02;       // GCC: below, it is lifted
 constexpr double kPacedMargin = 1.1;
+// A burst whose span is off by more than this fraction (and two clock ticks)
+// from what the capacity estimate predicts is a receiver hiccup (a thread
+// that woke late stretches a burst; one that woke late for its first packet
+// compresses it), unless kOutlierRun bursts in a row are off the same way.
+constexpr double kOutlierFraction = 0.5;
+constexpr int kOutlierRun = 3;
 bool finite(double v) { return std::isfinite(v); }
 }  // namespace
 
-BandwidthEstimator::BandwidthEstimator(const BandwidthConfig& config) : cfg_(config) {
+// One send burst of a report (received packets only; see the header).
+struct BandwidthEstimator::Group {
+  size_t received = 0;
+  double send_first = 0.0, send_last = 0.0;  // send times of its first and last packet
+  double recv_first = 0.0, recv_last = 0.0;  // its first and last arrival
+  double owd_first = 0.0;                    // arrival - send of the first packet sent
+  double first_sent_bytes = 0.0;             // its size
+  double bytes = 0.0;                        // after the first arrival, lost ones inside included
+  double recv_span() const { return recv_last - recv_first; }
+  double send_span() const { return send_last - send_first; }
+};
+
+BandwidthEstimator::BandwidthEstimator(const BandwidthConfig& config)
+    : cfg_(config), gradient_(config.delay) {
   if (!(cfg_.min_bandwidth_Bps > 0.0) || !finite(cfg_.min_bandwidth_Bps))
     cfg_.min_bandwidth_Bps = 100.0;
   if (!(cfg_.max_bandwidth_Bps >= cfg_.min_bandwidth_Bps) || !finite(cfg_.max_bandwidth_Bps))
@@ -22,6 +42,12 @@ BandwidthEstimator::BandwidthEstimator(const BandwidthConfig& config) : cfg_(con
   if (!(cfg_.decay_tau_s > 0.0)) cfg_.decay_tau_s = 1e-3;
   if (!(cfg_.train_gap_s >= 0.0)) cfg_.train_gap_s = 0.0;
   if (!(cfg_.clock_resolution_s > 0.0)) cfg_.clock_resolution_s = 1e-6;
+  if (!(cfg_.min_sample_span_s >= 0.0)) cfg_.min_sample_span_s = 0.0;
+  if (cfg_.max_sample_groups < 1) cfg_.max_sample_groups = 1;
+  if (!(cfg_.max_sample_age_s >= 0.0)) cfg_.max_sample_age_s = 0.0;
+  if (!(cfg_.decrease_factor > 0.0 && cfg_.decrease_factor <= 1.0)) cfg_.decrease_factor = 0.85;
+  if (!(cfg_.base_window_s > 0.0)) cfg_.base_window_s = 10.0;
+  if (!(cfg_.stream_timeout_s > 0.0)) cfg_.stream_timeout_s = 2.0;
   if (!(cfg_.start_latency_s >= 0.0) || !finite(cfg_.start_latency_s)) cfg_.start_latency_s = 0.0;
   set_start_bandwidth(cfg_.start_bandwidth_Bps);
 }
@@ -36,7 +62,8 @@ double BandwidthEstimator::clamp_bw(double b) const {
   return std::min(std::max(b, cfg_.min_bandwidth_Bps), cfg_.max_bandwidth_Bps);
 }
 
-double BandwidthEstimator::median() const {
+double BandwidthEstimator::capacity() const {
+  if (window_.empty()) return 0.0;
   std::vector<double> v(window_.begin(), window_.end());
   const size_t m = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + m, v.end());
@@ -46,25 +73,96 @@ double BandwidthEstimator::median() const {
   return 0.5 * (lo + hi);
 }
 
-void BandwidthEstimator::add_rate(double rate, bool lower_bound, double now) {
-  if (!(rate > 0.0)) return;
-  rate = clamp_bw(rate);
-  if (lower_bound && rate <= bandwidth(now)) return;
-  window_.push_back(rate);
+double BandwidthEstimator::rate_estimate() const {
+  double b = have_rate_ ? rate_ : cfg_.start_bandwidth_Bps;
+  if (have_loss_limit_) b = std::min(b, loss_limit_);
+  return clamp_bw(b);
+}
+
+void BandwidthEstimator::push_sample(double rate) {
+  window_.push_back(clamp_bw(rate));
   while (window_.size() > static_cast<size_t>(cfg_.window)) window_.pop_front();
   ++samples_;
 }
 
-void BandwidthEstimator::add_loss(double p, bool sample_present, double now) {
-  const double capped = bandwidth(now) * (p >= 1.0 ? 0.5 : 1.0 - 0.5 * p);
-  if (!window_.empty() && sample_present) {
-    // The report's own sample is capped.
-    window_.back() = std::min(window_.back(), clamp_bw(capped));
-    return;
+void BandwidthEstimator::add_rate(double rate, bool lower_bound, double) {
+  if (!(rate > 0.0)) return;
+  // An application-limited sample says "at least this much" (BBR's rule).
+  if (lower_bound && clamp_bw(rate) <= rate_estimate()) return;
+  push_sample(rate);
+}
+
+void BandwidthEstimator::apply_loss(double p) {
+  if (!finite(p) || p < 0.0) return;
+  p = std::min(p, 1.0);
+  if (p > kLossThreshold) {
+    loss_limit_ = clamp_bw(rate_estimate() * (1.0 - 0.5 * p));
+    have_loss_limit_ = true;
+    ++samples_;
+  } else if (p < kLossFree) {
+    have_loss_limit_ = false;
   }
-  window_.push_back(clamp_bw(capped));
-  while (window_.size() > static_cast<size_t>(cfg_.window)) window_.pop_front();
-  ++samples_;
+}
+
+void BandwidthEstimator::note_base_delay(double owd, double now) {
+  // Sliding minimum over base_window_s: a deque of increasing delays.
+  while (!owd_.empty() && owd_.back().second >= owd) owd_.pop_back();
+  owd_.emplace_back(now, owd);
+  while (owd_.size() > 1 && owd_.front().first < now - cfg_.base_window_s) owd_.pop_front();
+  last_owd_ = owd;
+  have_owd_ = true;
+}
+
+void BandwidthEstimator::observe_delay(const Group& g, double ref) {
+  const double owd_last = g.recv_last - g.send_last;
+  if (have_prev_ && g.send_last > prev_send_) {
+    const double send_delta = g.send_last - prev_send_;
+    if (send_delta > cfg_.stream_timeout_s) {
+      gradient_.reset();  // a pause: the old trend says nothing about now
+    } else {
+      // Both groups corrected with the same rate, so that a new estimate
+      // does not itself read as a delay change.
+      const double d = (owd_last - prev_owd_last_) - (g.bytes - prev_bytes_) / ref;
+      gradient_.update(d, g.recv_last, send_delta);
+    }
+  }
+  if (!have_prev_ || g.send_last > prev_send_) {  // a reordered older group is not a reference
+    have_prev_ = true;
+    prev_owd_last_ = owd_last;
+    prev_bytes_ = g.bytes;
+    prev_send_ = g.send_last;
+  }
+}
+
+bool BandwidthEstimator::outlier(double bytes, double span, double ref, double now) {
+  const double expected = bytes / ref;
+  // Only a burst long enough to time (2 ticks at the capacity estimate) can
+  // be judged; shorter ones are the pooling's job.
+  if (window_.empty() || expected < 2.0 * cfg_.clock_resolution_s) return false;
+  const double band = std::max(kOutlierFraction * expected, 2.0 * cfg_.clock_resolution_s);
+  const int dir = span > expected + band ? -1 : span < expected - band ? 1 : 0;
+  if (dir == 0) {
+    outlier_run_ = 0;
+    return false;
+  }
+  if (dir != outlier_dir_ || outlier_run_ == 0) {
+    outlier_dir_ = dir;
+    outlier_run_ = 0;
+    outlier_bytes_ = outlier_span_ = 0.0;
+  }
+  outlier_bytes_ += bytes;
+  outlier_span_ += span;
+  if (++outlier_run_ >= kOutlierRun) {
+    // Not a hiccup: the link changed by more than the factor.  Its samples
+    // replace the old ones, and the pool of the old link is dropped.
+    window_.assign(1, clamp_bw(outlier_bytes_ / std::max(outlier_span_, cfg_.clock_resolution_s)));
+    ++samples_;
+    pool_bytes_ = pool_span_ = 0.0;
+    pool_groups_ = 0;
+    outlier_run_ = 0;
+  }
+  (void)now;
+  return true;
 }
 
 void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count, double now) {
@@ -85,55 +183,135 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
   // The link answered: the silence clock restarts before anything is compared.
   heard_ = true;
   last_heard_s_ = now;
-  auto by_send = [](const PacketFeedback& a, const PacketFeedback& b) {
-    return a.send_s < b.send_s;
-  };
+  auto by_send = [](const PacketFeedback& a, const PacketFeedback& b) { return a.send_s < b.send_s; };
   std::sort(rx.begin(), rx.end(), by_send);
   std::sort(lost_pk.begin(), lost_pk.end(), by_send);
-  const uint64_t before = samples_;
+
+  const double res = cfg_.clock_resolution_s;
+  // The rate a burst's own transmission time is measured against: the
+  // capacity estimate, or the estimate B while there is none.  Not B itself:
+  // after a decrease B sits below the link on purpose, and bursts measured
+  // against it would read as early, a pause in the stream as a growing queue.
+  const double ref = window_.empty() ? rate_estimate() : capacity();
+  const double gamma = gradient_.threshold_ms() * 1e-3;
+  double report_bytes = 0.0, report_span = 0.0;  // link-paced groups of this report
+  bool burst_overuse = false;
   size_t start = 0;
   for (size_t i = 1; i <= rx.size(); ++i) {
     if (i < rx.size() && rx[i].send_s - rx[i - 1].send_s <= cfg_.train_gap_s) continue;
-    // Train rx[start, i).
-    if (i - start >= 2) {
-      double send_lo = rx[start].send_s, send_hi = rx[i - 1].send_s;
-      double recv_lo = INFINITY, recv_hi = -INFINITY, bytes = 0.0, first_bytes = 0.0;
-      for (size_t j = start; j < i; ++j) {
-        if (rx[j].recv_s < recv_lo) {
-          recv_lo = rx[j].recv_s;
-          first_bytes = rx[j].bytes;
-        }
-        recv_hi = std::max(recv_hi, rx[j].recv_s);
-        bytes += rx[j].bytes;
+    // Group rx[start, i).
+    Group g;
+    g.received = i - start;
+    g.send_first = rx[start].send_s;
+    g.send_last = rx[i - 1].send_s;
+    g.owd_first = rx[start].recv_s - rx[start].send_s;
+    g.first_sent_bytes = rx[start].bytes;
+    g.recv_first = INFINITY;
+    g.recv_last = -INFINITY;
+    double total = 0.0, first_bytes = 0.0;
+    for (size_t j = start; j < i; ++j) {
+      if (rx[j].recv_s < g.recv_first) {
+        g.recv_first = rx[j].recv_s;
+        first_bytes = rx[j].bytes;
       }
-      // Packets lost in the middle of the train occupied the link too (a
-      // random loss after the bottleneck); congestion loss is handled by
-      // the loss rule below.
-      auto it = std::upper_bound(lost_pk.begin(), lost_pk.end(), rx[start], by_send);
-      for (; it != lost_pk.end() && it->send_s < send_hi; ++it) bytes += it->bytes;
-      const double recv_span = recv_hi - recv_lo, send_span = send_hi - send_lo;
-      const double span = std::max({recv_span, send_span, cfg_.clock_resolution_s});
-      // The link set the pace only if it spread the train visibly more than
-      // the sender did; otherwise the sample says "at least this much".
-      const bool lower =
-          recv_span < kPacedMargin * send_span || recv_span < cfg_.clock_resolution_s;
-      if (bytes - first_bytes > 0.0) add_rate((bytes - first_bytes) / span, lower, now);
+      g.recv_last = std::max(g.recv_last, rx[j].recv_s);
+      total += rx[j].bytes;
     }
+    // Packets lost in the middle of the group occupied the link too.
+    auto it = std::upper_bound(lost_pk.begin(), lost_pk.end(), rx[start], by_send);
+    for (; it != lost_pk.end() && it->send_s < g.send_last; ++it) total += it->bytes;
+    g.bytes = total - first_bytes;
     start = i;
+
+    // The first packet's own transmission is no queue (frames of one small
+    // packet would otherwise set a base below the full-size ones); measured
+    // only, a start value may be far off.
+    note_base_delay(g.owd_first - (window_.empty() ? 0.0 : g.first_sent_bytes / ref), now);
+    observe_delay(g, ref);
+    if (g.received < 2 || !(g.bytes > 0.0)) continue;
+    const double R = g.recv_span(), S = g.send_span();
+    const double span = std::max(R, S);
+    if (S >= res && R + res < kPacedMargin * S) {
+      // The link did not visibly spread what the sender spread.
+      add_rate(g.bytes / std::max(span, res), true, now);
+      continue;
+    }
+    report_bytes += g.bytes;
+    report_span += span;
+    // The burst ran late by more than the threshold: the link is narrower
+    // than measured, now (see the header, 2.).
+    if (R - std::max(S, g.bytes / ref) > gamma) burst_overuse = true;
+    // A burst that arrived within one tick says only C > b / tick (the old
+    // rule for an unlimited link); it is pooled too, as the tick quantizes
+    // short bursts on a slower link the same way.
+    if (R < res) add_rate(g.bytes / res, true, now);
+    if (outlier(g.bytes, span, ref, now)) continue;
+    if (pool_groups_ == 0) pool_since_ = now;
+    pool_bytes_ += g.bytes;
+    pool_span_ += span;
+    ++pool_groups_;
+    if (pool_span_ >= cfg_.min_sample_span_s || pool_groups_ >= cfg_.max_sample_groups) {
+      add_rate(pool_bytes_ / std::max(pool_span_, res), pool_span_ < res, now);
+      pool_bytes_ = pool_span_ = 0.0;
+      pool_groups_ = 0;
+    }
   }
-  if (p_loss > kLossThreshold) add_loss(p_loss, samples_ > before, now);
+
+  state_ = gradient_.state();
+  // The trendline lags (20 groups are a second at frame rate): once the
+  // standing queue it saw growing is gone, there is nothing left to drain.
+  if (state_ == DelayState::Overuse && !(queue_delay(now) > gamma)) state_ = DelayState::Normal;
+  if (burst_overuse) state_ = DelayState::Overuse;
+  if (state_ == DelayState::Overuse) {
+    // Multiplicative decrease from what the link delivered in this report
+    // (or, with no burst to measure in it, from the capacity estimate: the
+    // decrease must not compound report after report of single packets).
+    const double current = have_rate_ ? rate_ : cfg_.start_bandwidth_Bps;  // B, the loss limit apart
+    if (report_span > 0.0 && report_bytes > 0.0) {
+      const double delivered = clamp_bw(report_bytes / std::max(report_span, res));
+      rate_ = clamp_bw(std::min(current, cfg_.decrease_factor * delivered));
+      window_.assign(1, delivered);
+    } else {
+      rate_ = clamp_bw(std::min(current, cfg_.decrease_factor * (window_.empty() ? current : capacity())));
+    }
+    have_rate_ = true;
+    pool_bytes_ = pool_span_ = 0.0;
+    pool_groups_ = 0;
+    ++overuse_events_;
+    ++samples_;
+  } else {
+    // A pool that waited long enough, or the very first sample (a noisy
+    // measurement beats the configured guess), closes with the report.
+    if (pool_groups_ > 0 && (window_.empty() || now - pool_since_ >= cfg_.max_sample_age_s)) {
+      add_rate(pool_bytes_ / std::max(pool_span_, res), pool_span_ < res, now);
+      pool_bytes_ = pool_span_ = 0.0;
+      pool_groups_ = 0;
+    }
+    if (!window_.empty()) {
+      const double c = capacity();
+      // Underuse while a queue stands: it drains; hold (no increase) until it
+      // is gone.  Without one, a falling delay only says the link got wider.
+      const bool hold = state_ == DelayState::Underuse && queue_delay(now) > gamma;
+      rate_ = hold && have_rate_ ? std::min(rate_, c) : c;
+      have_rate_ = true;
+    }
+  }
+  apply_loss(p_loss);
 }
 
 void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, double now) {
   if (!finite(bytes) || !finite(sent) || !finite(arrival) || !finite(now)) return;
   heard_ = true;
   last_heard_s_ = now;
-  if (bytes >= 1.0) {
-    const double transfer = arrival - sent - latency(now);
-    if (transfer > cfg_.clock_resolution_s)
-      add_rate(bytes / transfer, false, now);
-    else
-      add_rate(bytes / cfg_.clock_resolution_s, true, now);
+  if (bytes < 1.0) return;
+  const double transfer = arrival - sent - latency(now);
+  if (transfer > cfg_.clock_resolution_s)
+    add_rate(bytes / transfer, false, now);
+  else
+    add_rate(bytes / cfg_.clock_resolution_s, true, now);
+  if (!window_.empty()) {
+    rate_ = capacity();
+    have_rate_ = true;
   }
 }
 
@@ -145,28 +323,33 @@ void BandwidthEstimator::on_rtcp(double rtt, double fraction_lost, double now) {
     srtt_ = have_rtt_ ? srtt_ + (rtt - srtt_) / 8.0 : rtt;
     have_rtt_ = true;
   }
-  if (finite(fraction_lost) && fraction_lost > kLossThreshold)
-    add_loss(std::min(fraction_lost, 1.0), false, now);
+  apply_loss(fraction_lost);
 }
 
 double BandwidthEstimator::confidence(double now) const {
-  if (!heard_ || window_.empty()) return 0.0;
+  if (!heard_ || !(have_rate_ || have_loss_limit_)) return 0.0;
   const double age = finite(now) ? now - last_heard_s_ : 0.0;
   if (age <= cfg_.hold_s) return 1.0;
   return std::exp(-(age - cfg_.hold_s) / cfg_.decay_tau_s);
 }
 
 double BandwidthEstimator::bandwidth(double now) const {
-  if (window_.empty()) return cfg_.start_bandwidth_Bps;
+  if (!(have_rate_ || have_loss_limit_)) return cfg_.start_bandwidth_Bps;
   const double w = confidence(now);
-  // Down at once, up by majority (see the header).
-  const double m = std::min(median(), window_.back());
-  if (w >= 1.0) return clamp_bw(m);
+  const double m = rate_estimate();
+  if (w >= 1.0) return m;
   return clamp_bw(std::exp(w * std::log(m) + (1.0 - w) * std::log(cfg_.start_bandwidth_Bps)));
 }
 
-double BandwidthEstimator::latency(double) const {
-  return have_rtt_ ? 0.5 * srtt_ : cfg_.start_latency_s;
+double BandwidthEstimator::queue_delay(double now) const {
+  if (!have_owd_ || owd_.empty()) return 0.0;
+  const double q = last_owd_ - owd_.front().second;
+  if (!(q > 0.0) || !finite(q)) return 0.0;
+  return q * confidence(now);
+}
+
+double BandwidthEstimator::latency(double now) const {
+  return (have_rtt_ ? 0.5 * srtt_ : cfg_.start_latency_s) + queue_delay(now);
 }
 
 }  // namespace balance

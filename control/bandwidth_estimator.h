@@ -1,4 +1,4 @@
-// Bandwidth and latency estimation from abstract network feedback.
+// Bandwidth and latency estimation from abstract network feedback (version 2).
 //
 // Observations (each carries the caller's clock "now", in seconds):
 //  (a) packet feedback as RTP transport-wide congestion control (TWCC)
@@ -10,52 +10,92 @@
 //      jitter, in the sender's clock domain);
 //  (c) RTCP receiver reports: round trip time and fraction lost;
 //  and a configured start value used until feedback arrives.
+// Only differences within one clock are used, so sender and receiver clocks
+// need not agree.
 //
-// Delivery-rate samples (as BBR, Cardwell et al. 2016, and the packet-train
-// dispersion method): the received packets of one feedback report are
-// ordered by send time and cut into trains wherever the send times are more
-// than train_gap_s apart (idle time between frames must not count).  For a
-// train of at least two received packets,
-//   rate = (bytes received - bytes of the first received packet)
-//          / max(recv_span, send_span, clock_resolution),
-// taking the larger span as BBR does so that neither ack compression nor a
-// bursty receiver clock overestimates.  Packets lost between the train's
-// first and last received packet count as sent through the link (random
-// loss must not read as less capacity; congestion loss is the loss rule's).  Only differences
-// within one clock are used, so sender and receiver clocks need not agree.  A sample is a lower
-// bound on the capacity when the sender, not the link, set the pace (recv_span < 1.1 send_span: the
-// link did not visibly spread the train) or when the span is below the clock resolution; a lower
-// bound only enters when it exceeds the current estimate (BBR's rule for application-limited
-// samples).
+// Groups.  The received packets of a report, ordered by send time, are cut
+// into groups wherever two send times are more than train_gap_s (2 ms) apart:
+// a video frame leaves as one burst, so a group is a frame (GCC's "packet
+// group", draft-ietf-rmcat-gcc-02 section 5.1, whose 5 ms burst time plays
+// the same part).  Per group: b = its bytes after the first arrival (packets
+// lost between its first and last send time count as sent through the link:
+// random loss after the bottleneck must not read as less capacity), the
+// receive span R (first to last arrival), the send span S.
 //
-// Estimate: min(median of the last `window` samples (default 5), the latest
-// sample).  Asymmetric on purpose, like the multiplicative decrease of
-// TCP/GCC: overestimating the link breaks the latency target of every frame
-// sent until the estimate drops (a frame of 1.5 MB planned for 64 MB/s takes
-// 0.75 s at 2 MB/s), underestimating costs one frame some quality.  So a
-// drop is followed with the first sample that shows it, while an increase
-// needs a majority: with one report per frame it takes over after
-// ceil(window / 2) = 3 frames, and a single high outlier is ignored.
-// Loss: with a loss fraction p > 0.1 in a report (or an RTCP report) the
-// sample is capped at estimate (1 - p / 2) (GCC's loss-based rule, Carlucci
-// et al. 2016); a report with every packet lost adds estimate / 2.  Latency:
-// one way = smoothed RTT / 2, SRTT <- SRTT + (RTT - SRTT) / 8 (RFC 6298);
-// from (b) nothing is learned about latency.
-// Silence: with no feedback the estimate is held for hold_s, then drifts
-// geometrically back to the start value,
-//   B(now) = B_med^w B_start^(1 - w),  w = exp(-(age - hold_s) / decay_tau_s),
-// so it never collapses to zero (nor explodes) and returns to the configured
-// value only slowly.  Everything is clamped to [min, max] bandwidth, so a
-// start value of 0 or infinity, or feedback of one byte in a nanosecond,
-// still gives a usable finite number.
+// 1. Capacity from burst dispersion (packet-pair / train dispersion; BBR's
+//    delivery rate, Cardwell et al. 2016).  A burst sent faster than the
+//    bottleneck leaves it spaced by packet size / capacity, whatever the
+//    stream's average rate, so  C = b / max(R, S).  Two corrections of v1:
+//    * TWCC quantizes receive times to 250 us, so a 14 kB frame at 20 MB/s
+//      (0.7 ms) reads anywhere from 0.5 to 1 ms.  The rounding error of a
+//      difference is unbiased, so samples are ratios of sums: groups are
+//      pooled until their spans add up to min_sample_span_s (5 ms, 20 ticks:
+//      about 2 % noise), C_j = sum b / sum max(R, S); pooling also stops
+//      after max_sample_groups groups or max_sample_age_s.  The v1 ratio per
+//      frame, with spans below one tick read as lower bounds, threw away the
+//      frames that quantized short and kept those that quantized long: on a
+//      wide link the estimate read low.
+//    * A group is a lower bound (the sender, not the link, set its pace: an
+//      application-limited sample, BBR's rule) only when the link visibly
+//      did not spread it: S >= 1 tick and R + 1 tick < 1.1 S.  A lower bound
+//      enters only when it exceeds the estimate.
+//    The capacity estimate is the median of the last `window` (5) samples.
+//    v1 took min(median, latest): every low sample (a receiver thread that
+//    read one packet late) pulled the estimate down, so it sat in the lower
+//    tail of its own noise; drops are now the delay detector's job (2.).
+// 2. Delay gradient (GCC: Carlucci et al. 2016; draft-ietf-rmcat-gcc-02;
+//    control/delay_gradient.h).  Group i's delay is that of its last packet
+//    less the time its own burst needs at the current estimate B:
+//      q_i = (t_last - T_last) - b_i / B,     d_i = q_i - q_{i-1}
+//    (GCC times a group by its last packet; its pacer spreads a frame, ours
+//    does not, and without the correction a larger frame would read as a
+//    growing queue).  With B = C, d is the change of the queue the groups
+//    found; with C < B the burst itself runs late by b (1/C - 1/B).  The
+//    trendline filter and adaptive threshold gamma of delay_gradient.h give
+//    overuse / normal / underuse.  Besides, a single burst that took more
+//    than gamma longer than planned, R - max(S, b / B) > gamma, is overuse at
+//    once: the report of the first frame sent into a narrower link shows it,
+//    where the trendline over frame-rate groups needs several.
+// 3. Rate control (GCC's AIMD, draft section 5.5, with the measured capacity
+//    as the ceiling of the increase):
+//    * overuse: B <- min(B, beta R_r), beta = 0.85, R_r the delivery rate
+//      of the report's link-paced groups (sum b / sum max(R, S)); the
+//      capacity samples are replaced by R_r (the link changed; older samples
+//      describe the old one) and the pooled sample is dropped;
+//    * underuse (the queue drains): hold, B <- min(B, capacity);
+//    * normal: B <- capacity estimate (up or down).
+//    So a queue building in a router shows as a rising delay before any
+//    packet is lost, and the estimate returns to the measured capacity once
+//    the queue is gone.
+// 4. Loss (GCC's loss-based controller, draft section 6): a report (or RTCP
+//    receiver report) with fraction lost p > 0.1 sets the loss limit
+//    L <- min(L, B) (1 - p / 2); a report with p < 0.02 lifts it (the delay
+//    and capacity measurements govern again); in between L holds.  The
+//    estimate is min(B, L).
+// 5. Latency (one way): SRTT / 2 from RTCP, SRTT <- SRTT + (RTT - SRTT) / 8
+//    (RFC 6298), or the start value; plus the standing queue: the latest
+//    group's first-packet delay above the least one of the last base_window_s
+//    (the base delay, as LEDBAT and BBR take it), so frames planned while a
+//    queue drains leave room for it.  Nothing is learned about latency from (b).
+// 6. Silence: with no feedback the estimate is held for hold_s, then drifts
+//    geometrically back to the start value,
+//      B(now) = B^w B_start^(1 - w),  w = exp(-(age - hold_s) / decay_tau_s),
+//    so it never collapses to zero (nor explodes) and returns to the
+//    configured value only slowly; the standing queue fades with w.
+// Everything is clamped to [min, max] bandwidth, so a start value of 0 or
+// infinity, or feedback of one byte in a nanosecond, still gives a usable
+// finite number.  Lateness samples (b): bytes / (arrival - sent - latency)
+// is a capacity sample (a lower bound below the clock resolution).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <utility>
 #include <vector>
 
 #include "control/compression_control.h"
+#include "control/delay_gradient.h"
 
 namespace balance {
 
@@ -74,8 +114,15 @@ struct BandwidthConfig {
   int window = 5;
   double hold_s = 2.0;
   double decay_tau_s = 20.0;
-  double train_gap_s = 0.002;
+  double train_gap_s = 0.002;          // a send gap that ends a group
   double clock_resolution_s = 250e-6;  // TWCC's receive delta unit
+  double min_sample_span_s = 0.0025;   // pooled spans of one capacity sample (10 ticks)
+  int max_sample_groups = 16;
+  double max_sample_age_s = 0.5;
+  double decrease_factor = 0.85;       // GCC's beta
+  double base_window_s = 10.0;         // of the base delay
+  double stream_timeout_s = 2.0;       // a longer pause restarts the delay trend
+  DelayGradientConfig delay;
 };
 
 class BandwidthEstimator {
@@ -97,16 +144,52 @@ class BandwidthEstimator {
   // 1 while feedback is recent, falling to 0 through silence; 0 before any.
   double confidence(double now_s) const;
   LinkEstimate estimate(double now_s) const { return {bandwidth(now_s), latency(now_s)}; }
+  // Feedback that moved the estimate's basis: capacity samples, entered lower
+  // bounds, overuse decreases and loss limits.
   uint64_t samples() const { return samples_; }
 
+  // Diagnostics: the delay detector's state after the latest report, how
+  // often it signalled overuse, the capacity estimate (median of the
+  // samples; 0 before any) and the standing queue (s) of the latest group.
+  DelayState delay_state() const { return state_; }
+  uint64_t overuse_events() const { return overuse_events_; }
+  double capacity() const;
+  double queue_delay(double now_s) const;
+
  private:
+  struct Group;
   double clamp_bw(double b) const;
-  double median() const;
+  double rate_estimate() const;  // min(B, L) before the silence drift
+  void push_sample(double rate);
   void add_rate(double rate, bool lower_bound, double now_s);
-  void add_loss(double fraction, bool sample_present, double now_s);
+  void apply_loss(double fraction);
+  void observe_delay(const Group& g, double ref_rate);
+  void note_base_delay(double owd, double now_s);
+  bool outlier(double bytes, double span, double ref_rate, double now_s);
 
   BandwidthConfig cfg_;
-  std::deque<double> window_;
+  DelayGradient gradient_;
+  std::deque<double> window_;  // capacity samples
+  double rate_ = 0.0;          // B; meaningful once have_rate_
+  bool have_rate_ = false;
+  double loss_limit_ = 0.0;    // L; meaningful while have_loss_limit_
+  bool have_loss_limit_ = false;
+  // The pooled capacity sample in progress.
+  double pool_bytes_ = 0.0, pool_span_ = 0.0, pool_since_ = 0.0;
+  int pool_groups_ = 0;
+  // Bursts far off the capacity estimate, in a row and the same way.
+  int outlier_run_ = 0, outlier_dir_ = 0;
+  double outlier_bytes_ = 0.0, outlier_span_ = 0.0;
+  // The previous group of the delay gradient.
+  bool have_prev_ = false;
+  double prev_owd_last_ = 0.0, prev_bytes_ = 0.0, prev_send_ = 0.0;
+  DelayState state_ = DelayState::Normal;
+  uint64_t overuse_events_ = 0;
+  // Base (least) one-way delay of recent groups' first packets, and the latest.
+  std::deque<std::pair<double, double>> owd_;  // (now, owd), increasing owd
+  double last_owd_ = 0.0;
+  bool have_owd_ = false;
+
   uint64_t samples_ = 0;
   bool heard_ = false;
   double last_heard_s_ = 0.0;

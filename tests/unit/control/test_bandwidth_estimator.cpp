@@ -1,12 +1,15 @@
 // Bandwidth / latency estimation from packet feedback, lateness and RTCP.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "control/bandwidth_estimator.h"
+#include "tests/unit/control/link_sim.h"
 
 using namespace balance;
 
@@ -59,14 +62,18 @@ TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   double t = 0;
   for (int f = 0; f < 6; ++f, t += 0.1) e.on_packets(burst(t, 300000, 64e6), t + 0.05);
   EXPECT_NEAR(e.bandwidth(t), 64e6, 0.02 * 64e6);
+  // Down: the first report of the narrower link is overuse (its burst ran
+  // 48 ms late), a multiplicative decrease to 0.85 of what it delivered; the
+  // next normal report returns to the measured rate.
+  e.on_packets(burst(t, 100000, 2e6), t + 0.05);
+  t += 0.1;
+  EXPECT_EQ(e.overuse_events(), 1u);
+  EXPECT_LE(e.bandwidth(t), 2e6);
+  EXPECT_GE(e.bandwidth(t), 0.84 * 2e6);
+  e.on_packets(burst(t, 100000, 2e6), t + 0.05);
+  t += 0.1;
+  EXPECT_NEAR(e.bandwidth(t), 2e6, 0.05 * 2e6);
   int frames = 0;
-  while (std::fabs(e.bandwidth(t) - 2e6) > 0.05 * 2e6 && frames < 10) {
-    e.on_packets(burst(t, 100000, 2e6), t + 0.05);
-    t += 0.1;
-    ++frames;
-  }
-  EXPECT_LE(frames, 1);  // down at once
-  frames = 0;
   while (std::fabs(e.bandwidth(t) - 16e6) > 0.05 * 16e6 && frames < 10) {
     e.on_packets(burst(t, 100000, 16e6), t + 0.05);
     t += 0.1;
@@ -74,14 +81,22 @@ TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   }
   EXPECT_LE(frames, 3);  // up by majority
   for (int f = 0; f < 5; ++f, t += 0.1) e.on_packets(burst(t, 100000, 16e6), t + 0.05);
-  // A single high outlier does not move the estimate; a low one does, for
-  // as long as it is the latest sample.
+  // A single high outlier does not move the estimate; a low one is followed
+  // at once (a frame planned above the link's rate is late, one planned
+  // below only a little coarser), and the majority restores it.
   e.on_packets(burst(t, 100000, 500e6), t + 0.05);
   EXPECT_NEAR(e.bandwidth(t), 16e6, 0.05 * 16e6);
   e.on_packets(burst(t + 0.1, 100000, 4e6), t + 0.15);
-  EXPECT_NEAR(e.bandwidth(t + 0.15), 4e6, 0.05 * 4e6);
-  e.on_packets(burst(t + 0.2, 100000, 16e6), t + 0.25);
-  EXPECT_NEAR(e.bandwidth(t + 0.25), 16e6, 0.05 * 16e6);
+  EXPECT_LE(e.bandwidth(t + 0.15), 4e6);
+  EXPECT_GE(e.bandwidth(t + 0.15), 0.84 * 4e6);
+  t += 0.2;
+  frames = 0;
+  while (std::fabs(e.bandwidth(t) - 16e6) > 0.05 * 16e6 && frames < 10) {
+    e.on_packets(burst(t, 100000, 16e6), t + 0.05);
+    t += 0.1;
+    ++frames;
+  }
+  EXPECT_LE(frames, 3);
 }
 
 TEST(BandwidthEstimator, IdleGapsAndPacedSendersDoNotUnderestimate) {
@@ -205,4 +220,92 @@ TEST(BandwidthEstimator, ExtremeValuesStayFinite) {
   e.on_packets(junk, 6);
   e.on_packets(nullptr, 5, 6);
   EXPECT_TRUE(std::isfinite(e.bandwidth(6)));
+}
+
+// ---------------------------------------------------------------------------
+// On a simulated bottleneck (link_sim.h): 250 us receive-time grid, receiver
+// jitter and hiccups, a queue that builds when the sender exceeds the link.
+
+namespace {
+
+using linksim::Frame;
+using linksim::Link;
+using linksim::Session;
+
+// The cpu-scale bandwidths of docs/results.md (about 0.4, 3 and 12 MB/s at
+// 256x150), and 4 and 20 MB/s.
+const double kRates[] = {0.4e6, 3e6, 12e6, 4e6, 20e6};
+
+// Frames "well below capacity": 256x150 frames as eval-bench sends them
+// (3..14.5 kB), a quarter of the link at most, +-30 % from frame to frame.
+double bursty_bytes(double capacity, std::mt19937& rng) {
+  const double mean = std::min(0.25 * capacity * 0.05, 14500.0);
+  return mean * std::uniform_real_distribution<double>(0.7, 1.3)(rng);
+}
+
+struct Errors {
+  double median = 0.0, worst = 0.0, within = 0.0;  // of planned / capacity - 1
+};
+
+Errors errors(const std::vector<Frame>& frames, size_t from) {
+  std::vector<double> e;
+  size_t ok = 0;
+  for (size_t i = from; i < frames.size(); ++i) {
+    const double x = frames[i].planned / frames[i].capacity - 1.0;
+    e.push_back(x);
+    if (std::fabs(x) <= 0.15) ++ok;
+  }
+  Errors r;
+  std::vector<double> s = e;
+  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+  r.median = s[s.size() / 2];
+  for (double x : e) r.worst = std::max(r.worst, std::fabs(x));
+  r.within = static_cast<double>(ok) / e.size();
+  return r;
+}
+
+}  // namespace
+
+TEST(BandwidthEstimatorOnALink, SteadyStateWithinFifteenPercentBelowCapacity) {
+  for (double c : kRates) {
+    BandwidthEstimator e;  // starts at 2 MB/s
+    Link link;
+    link.capacity = c;
+    Session s(e, link);
+    std::mt19937 rng(3);
+    for (int f = 0; f < 300; ++f) s.send(bursty_bytes(c, rng));
+    const Errors r = errors(s.frames(), 100);
+    std::printf("below capacity %5.1f MB/s (frames %.1f kB): median error %+.1f %%, worst %.1f %%, "
+                "%.0f %% of frames within 15 %%, %llu overuse events\n",
+                c / 1e6, std::min(0.25 * c * 0.05, 14500.0) / 1e3, 100 * r.median, 100 * r.worst,
+                100 * r.within, static_cast<unsigned long long>(e.overuse_events()));
+    EXPECT_LE(std::fabs(r.median), 0.15) << c;
+    EXPECT_GE(r.within, 0.9) << c;
+  }
+}
+
+TEST(BandwidthEstimatorOnALink, SteadyStateWithinFifteenPercentAtCapacity) {
+  for (double c : kRates) {
+    BandwidthEstimator e;
+    Link link;
+    link.capacity = c;
+    Session s(e, link);
+    for (int f = 0; f < 100; ++f) s.send_at_capacity();
+    // (The frames sent before the first report came back were planned at the
+    // 2 MB/s start value: at 0.4 MB/s they overflow the queue.)
+    const uint64_t lost_at_start = link.lost;
+    for (int f = 100; f < 300; ++f) s.send_at_capacity();
+    const Errors r = errors(s.frames(), 100);
+    double worst_queue = 0.0;
+    for (size_t i = 100; i < s.frames().size(); ++i) worst_queue = std::max(worst_queue, s.frames()[i].queue_s);
+    std::printf("at capacity    %5.1f MB/s: median error %+.1f %%, worst %.1f %%, %.0f %% of frames within "
+                "15 %%, worst queue %.1f ms, %llu lost, %llu overuse events\n",
+                c / 1e6, 100 * r.median, 100 * r.worst, 100 * r.within, 1e3 * worst_queue,
+                static_cast<unsigned long long>(link.lost - lost_at_start),
+                static_cast<unsigned long long>(e.overuse_events()));
+    EXPECT_LE(std::fabs(r.median), 0.15) << c;
+    EXPECT_GE(r.within, 0.9) << c;
+    EXPECT_EQ(link.lost, lost_at_start) << c;
+    EXPECT_LT(worst_queue, 0.25 * 0.05) << c;  // no standing queue
+  }
 }

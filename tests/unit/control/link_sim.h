@@ -1,0 +1,170 @@
+// A simulated bottleneck link and a TWCC sender on a virtual clock, for the
+// bandwidth estimator's tests (tests/unit/control/test_bandwidth_estimator.cpp).
+//
+// Link: one FIFO of `capacity` bytes/s behind a drop-tail queue that holds at
+// most max_queue_s of transmission (a router's queue): packet i starts when
+// it arrives or when the link is free, whichever is later, and leaves
+// bytes / capacity later, plus prop_s.  So the packets of a burst are spaced
+// by size / capacity at the receiver, and a queue builds while the sender
+// sends faster than the capacity.  Independent random loss after the queue
+// (`random_loss`) models a lossy hop.
+//
+// Receiver: a thread that sleeps until a packet arrives wakes up to jitter_s
+// late, or with probability hiccup_p hiccup_s late (a loaded machine); while
+// it works through a backlog it reads a packet every read_s.  It takes the
+// arrival time when it reads (as udpsrc does).  Its clock is offset by
+// 1000.000123 s and TWCC reports it on a 250 us grid, as GStreamer's
+// rtptwcc does (receive deltas in 250 us units).
+//
+// Sender: a frame of B bytes leaves as one burst of 1200-byte packets, 10 us
+// apart (rtpsession and udpsink per packet), up to send_jitter_s after its
+// slot of the frame interval (render and encode times vary; without this the
+// frames would keep one phase against the 250 us grid, which real ones do not); its TWCC report reaches the
+// sender back_s after the frame's last packet arrived (feedback on the RTP
+// marker bit, GStreamer's default), and is applied to the estimator before
+// the first frame sent after it.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <random>
+#include <vector>
+
+#include "control/bandwidth_estimator.h"
+
+namespace linksim {
+
+struct Link {
+  double capacity = 4e6;  // bytes/s; may change between frames
+  double prop_s = 0.010;
+  double max_queue_s = 0.5;
+  double random_loss = 0.0;
+  double jitter_s = 100e-6;
+  double hiccup_p = 0.01;
+  double hiccup_s = 0.002;
+  double read_s = 5e-6;
+  double resolution_s = 250e-6;
+  double link_free = 0.0, last_read = 0.0;
+  uint64_t lost = 0;
+  std::mt19937 rng{7};
+
+  double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng); }
+
+  // The queue (s of transmission) a packet arriving at t would find.
+  double queue_s(double t) const { return std::max(0.0, link_free - t); }
+
+  // Sends one packet at t; `arrival` gets the true arrival time (NaN when lost).
+  balance::PacketFeedback send(double t, uint32_t bytes, double* arrival) {
+    balance::PacketFeedback p;
+    p.bytes = bytes;
+    p.send_s = t;
+    *arrival = NAN;
+    if (queue_s(t) > max_queue_s) {  // drop-tail
+      p.lost = true;
+      ++lost;
+      return p;
+    }
+    link_free = std::max(t, link_free) + bytes / capacity;
+    if (uniform() < random_loss) {
+      p.lost = true;
+      return p;
+    }
+    const double at = link_free + prop_s;
+    double read;
+    if (at > last_read) {  // asleep: it wakes up late
+      read = at + jitter_s * uniform() + (uniform() < hiccup_p ? hiccup_s : 0.0);
+    } else {  // still reading the backlog
+      read = last_read + read_s;
+    }
+    last_read = read;
+    *arrival = read;
+    p.recv_s = std::floor((1000.000123 + read) / resolution_s) * resolution_s;
+    return p;
+  }
+};
+
+struct Frame {
+  double t = 0.0;          // send time
+  double planned = 0.0;    // the estimate it was planned with (bytes/s)
+  double capacity = 0.0;   // the link's rate when it left
+  double bytes = 0.0;
+  double queue_s = 0.0;    // the queue it found
+  double latency_s = 0.0;  // send to last arrival
+  uint64_t lost_before = 0;
+  uint64_t overuse_before = 0;
+};
+
+class Session {
+ public:
+  Session(balance::BandwidthEstimator& est, Link& link, double interval_s = 0.05)
+      : est_(est), link_(link), interval_(interval_s) {}
+
+  // Applies the reports that have arrived by t.
+  void deliver(double t) {
+    while (!reports_.empty() && reports_.front().at <= t) {
+      est_.on_packets(reports_.front().packets, reports_.front().at);
+      reports_.pop_front();
+    }
+  }
+
+  // Sends the next frame of `bytes` (after delivering the feedback due).
+  const Frame& send(double bytes) {
+    const double t = next_t_ + send_jitter_s * std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+    next_t_ += interval_;
+    deliver(t);
+    Frame f;
+    f.t = t;
+    f.planned = est_.bandwidth(t);
+    f.capacity = link_.capacity;
+    f.queue_s = link_.queue_s(t);
+    f.lost_before = link_.lost;
+    f.overuse_before = est_.overuse_events();
+    Report r;
+    double last = t, sent = 0.0;
+    bytes = std::max(bytes, 1.0);
+    for (int i = 0; sent < bytes; ++i) {
+      const uint32_t b = static_cast<uint32_t>(std::min(1200.0, std::ceil(bytes - sent)));
+      double arrival;
+      r.packets.push_back(link_.send(t + i * 10e-6, b, &arrival));
+      if (std::isfinite(arrival)) last = std::max(last, arrival);
+      sent += b;
+    }
+    f.bytes = sent;
+    f.latency_s = last - t;
+    r.at = last + back_s;
+    // Reports travel in order (a later frame's report cannot overtake).
+    if (!reports_.empty()) r.at = std::max(r.at, reports_.back().at);
+    reports_.push_back(std::move(r));
+    frames_.push_back(f);
+    return frames_.back();
+  }
+
+  // A frame that fills the interval at the planned rate, leaving room for the
+  // queue the estimator reports (what balanceenc's byte budget does).
+  const Frame& send_at_capacity() {
+    const double t = next_t_;  // feedback that is due by the frame's slot
+    deliver(t);
+    const double room = std::max(0.0, interval_ - est_.queue_delay(t));
+    return send(est_.bandwidth(t) * room);
+  }
+
+  const std::vector<Frame>& frames() const { return frames_; }
+  double back_s = 0.010;
+  double send_jitter_s = 0.002;
+
+ private:
+  struct Report {
+    double at = 0.0;
+    std::vector<balance::PacketFeedback> packets;
+  };
+  balance::BandwidthEstimator& est_;
+  Link& link_;
+  double interval_;
+  double next_t_ = 0.0;
+  std::mt19937 rng_{11};
+  std::deque<Report> reports_;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace linksim
