@@ -13,6 +13,7 @@ constexpr int kDeltaCounterMax = 1000;
 constexpr double kMaxAdaptOffsetMs = 15.0;
 constexpr double kMaxTimeDeltaMs = 100.0;
 constexpr double kMinThresholdMs = 6.0;
+constexpr double kGroupMs = 5.0;  // libwebrtc's burst time: its smoothing is per group of this length
 constexpr double kMaxThresholdMs = 600.0;
 }  // namespace
 
@@ -28,6 +29,7 @@ void DelayGradient::reset() {
   points_.clear();
   deltas_ = 0;
   have_first_ = false;
+  have_last_arrival_ = false;
   accumulated_ = smoothed_ = 0.0;
   trend_ = prev_trend_ = modified_trend_ = 0.0;
   time_over_ms_ = -1.0;
@@ -59,7 +61,14 @@ void DelayGradient::update(double d_s, double arrival_s, double send_delta_s) {
     have_first_ = true;
   }
   accumulated_ += d;
-  smoothed_ = cfg_.smoothing * smoothed_ + (1.0 - cfg_.smoothing) * accumulated_;
+  // libwebrtc smooths by 0.9 per group at its ~5 ms groups; per 5 ms of
+  // arrival time here, so that one group per video frame (50 ms) is not
+  // smoothed ten times as long.
+  const double dt = have_last_arrival_ ? std::max(0.0, arrival - last_arrival_ms_) : kGroupMs;
+  const double a = std::pow(cfg_.smoothing, std::max(dt, 1e-3) / kGroupMs);
+  smoothed_ = a * smoothed_ + (1.0 - a) * accumulated_;
+  last_arrival_ms_ = arrival;
+  have_last_arrival_ = true;
   points_.emplace_back(arrival - first_arrival_ms_, smoothed_);
   while (points_.size() > static_cast<size_t>(cfg_.window)) points_.pop_front();
   if (points_.size() >= static_cast<size_t>(kMinPoints)) trend_ = fit_slope();

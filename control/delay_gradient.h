@@ -83,6 +83,8 @@ class DelayGradient {
   int deltas_ = 0;
   bool have_first_ = false;
   double first_arrival_ms_ = 0.0;
+  bool have_last_arrival_ = false;
+  double last_arrival_ms_ = 0.0;
   double accumulated_ = 0.0, smoothed_ = 0.0;
   double trend_ = 0.0, prev_trend_ = 0.0, modified_trend_ = 0.0;
   double threshold_;

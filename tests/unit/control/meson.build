@@ -5,6 +5,7 @@ control_tests = {
   'control_sampling' : 'test_sampling_control.cpp',
   'control_compression' : 'test_compression_control.cpp',
   'control_bandwidth' : 'test_bandwidth_estimator.cpp',
+  'control_delay_gradient' : 'test_delay_gradient.cpp',
   'control_frame_controller' : 'test_frame_controller.cpp',
 }
 foreach name, src : control_tests
