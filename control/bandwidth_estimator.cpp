@@ -9,6 +9,7 @@ namespace balance {
 namespace {
 constexpr double kLossThreshold = 0.1;   // GCC: above, the loss limit falls
 constexpr double kLossFree = 0.02;       // GCC: below, it is lifted
+constexpr double kLossInterval_s = 0.3;
 constexpr double kPacedMargin = 1.1;
 // A burst whose span is off by more than this fraction (and two clock ticks)
 // from what the capacity estimate predicts is a receiver hiccup (a thread
@@ -92,23 +93,41 @@ void BandwidthEstimator::add_rate(double rate, bool lower_bound, double) {
   push_sample(rate);
 }
 
-void BandwidthEstimator::apply_loss(double p) {
+void BandwidthEstimator::apply_loss(double p, double now) {
   if (!finite(p) || p < 0.0) return;
   p = std::min(p, 1.0);
   if (p > kLossThreshold) {
-    loss_limit_ = clamp_bw(rate_estimate() * (1.0 - 0.5 * p));
+    // At most one decrease per kLossInterval_s (libwebrtc's
+    // kBweDecreaseInterval): reports come once per frame, and 20 reports a
+    // second compounding (1 - p/2) would take any lossy link to the floor
+    // within a second.
+    if (!have_loss_limit_ || !(now - loss_since_ < kLossInterval_s)) {
+      loss_limit_ = clamp_bw(rate_estimate() * (1.0 - 0.5 * p));
+      loss_since_ = now;
+      ++samples_;
+    }
     have_loss_limit_ = true;
-    ++samples_;
   } else if (p < kLossFree) {
     have_loss_limit_ = false;
   }
 }
 
-void BandwidthEstimator::note_base_delay(double owd, double now) {
-  // Sliding minimum over base_window_s: a deque of increasing delays.
-  while (!owd_.empty() && owd_.back().second >= owd) owd_.pop_back();
-  owd_.emplace_back(now, owd);
-  while (owd_.size() > 1 && owd_.front().first < now - cfg_.base_window_s) owd_.pop_front();
+void BandwidthEstimator::note_base_delay(double owd, double first_bytes, double now) {
+  // Sliding minimum over base_window_s (a deque of increasing delays) of the
+  // larger of two consecutive groups' delays: a real fall of the base (a
+  // queue gone) lasts, one corrupt receive time does not set it.  Only
+  // groups that start with a full-size packet set it: a frame of one small
+  // packet spends less time on the link, which is no shorter queue.
+  largest_first_ = std::max(largest_first_, first_bytes);
+  if (have_owd_ && first_bytes >= 0.9 * largest_first_) {
+    const double confirmed = std::max(owd, last_owd_);
+    // A "queue" beyond the stream timeout is a clock that jumped, or a base
+    // set by corrupt times: the base starts over.
+    if (!owd_.empty() && confirmed - owd_.front().second > cfg_.stream_timeout_s) owd_.clear();
+    while (!owd_.empty() && owd_.back().second >= confirmed) owd_.pop_back();
+    owd_.emplace_back(now, confirmed);
+    while (owd_.size() > 1 && owd_.front().first < now - cfg_.base_window_s) owd_.pop_front();
+  }
   last_owd_ = owd;
   have_owd_ = true;
 }
@@ -123,7 +142,12 @@ void BandwidthEstimator::observe_delay(const Group& g, double ref) {
       // Both groups corrected with the same rate, so that a new estimate
       // does not itself read as a delay change.
       const double d = (owd_last - prev_owd_last_) - (g.bytes - prev_bytes_) / ref;
-      gradient_.update(d, g.recv_last, send_delta);
+      // A jump beyond any queue is a clock that jumped (libwebrtc's
+      // InterArrival resets at 3 s): start the trend over.
+      if (std::fabs(d) > cfg_.stream_timeout_s)
+        gradient_.reset();
+      else
+        gradient_.update(d, g.recv_last, send_delta);
     }
   }
   if (!have_prev_ || g.send_last > prev_send_) {  // a reordered older group is not a reference
@@ -223,10 +247,7 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
     g.bytes = total - first_bytes;
     start = i;
 
-    // The first packet's own transmission is no queue (frames of one small
-    // packet would otherwise set a base below the full-size ones); measured
-    // only, a start value may be far off.
-    note_base_delay(g.owd_first - (window_.empty() ? 0.0 : g.first_sent_bytes / ref), now);
+    note_base_delay(g.owd_first, g.first_sent_bytes, now);
     observe_delay(g, ref);
     if (g.received < 2 || !(g.bytes > 0.0)) continue;
     const double R = g.recv_span(), S = g.send_span();
@@ -243,8 +264,10 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
     if (R - std::max(S, g.bytes / ref) > gamma) burst_overuse = true;
     // A burst that arrived within one tick says only C > b / tick (the old
     // rule for an unlimited link); it is pooled too, as the tick quantizes
-    // short bursts on a slower link the same way.
-    if (R < res) add_rate(g.bytes / res, true, now);
+    // short bursts on a slower link the same way.  One that should have
+    // taken two ticks or more at the capacity estimate is rather a receiver
+    // that read it late and all at once (the outlier rule's case).
+    if (R < res && (window_.empty() || g.bytes / ref < 2.0 * res)) add_rate(g.bytes / res, true, now);
     if (outlier(g.bytes, span, ref, now)) continue;
     if (pool_groups_ == 0) pool_since_ = now;
     pool_bytes_ += g.bytes;
@@ -296,7 +319,7 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
       have_rate_ = true;
     }
   }
-  apply_loss(p_loss);
+  apply_loss(p_loss, now);
 }
 
 void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, double now) {
@@ -323,7 +346,7 @@ void BandwidthEstimator::on_rtcp(double rtt, double fraction_lost, double now) {
     srtt_ = have_rtt_ ? srtt_ + (rtt - srtt_) / 8.0 : rtt;
     have_rtt_ = true;
   }
-  apply_loss(fraction_lost);
+  apply_loss(fraction_lost, now);
 }
 
 double BandwidthEstimator::confidence(double now) const {

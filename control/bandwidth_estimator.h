@@ -69,9 +69,10 @@
 //    the queue is gone.
 // 4. Loss (GCC's loss-based controller, draft section 6): a report (or RTCP
 //    receiver report) with fraction lost p > 0.1 sets the loss limit
-//    L <- min(L, B) (1 - p / 2); a report with p < 0.02 lifts it (the delay
-//    and capacity measurements govern again); in between L holds.  The
-//    estimate is min(B, L).
+//    L <- min(L, B) (1 - p / 2), at most once per 0.3 s (libwebrtc's
+//    decrease interval; one report per frame would compound 20 times a
+//    second); a report with p < 0.02 lifts it (the delay and capacity
+//    measurements govern again); in between L holds.  The estimate is min(B, L).
 // 5. Latency (one way): SRTT / 2 from RTCP, SRTT <- SRTT + (RTT - SRTT) / 8
 //    (RFC 6298), or the start value; plus the standing queue: the latest
 //    group's first-packet delay above the least one of the last base_window_s
@@ -162,9 +163,9 @@ class BandwidthEstimator {
   double rate_estimate() const;  // min(B, L) before the silence drift
   void push_sample(double rate);
   void add_rate(double rate, bool lower_bound, double now_s);
-  void apply_loss(double fraction);
+  void apply_loss(double fraction, double now_s);
   void observe_delay(const Group& g, double ref_rate);
-  void note_base_delay(double owd, double now_s);
+  void note_base_delay(double owd, double first_bytes, double now_s);
   bool outlier(double bytes, double span, double ref_rate, double now_s);
 
   BandwidthConfig cfg_;
@@ -174,6 +175,7 @@ class BandwidthEstimator {
   bool have_rate_ = false;
   double loss_limit_ = 0.0;    // L; meaningful while have_loss_limit_
   bool have_loss_limit_ = false;
+  double loss_since_ = 0.0;    // its last decrease
   // The pooled capacity sample in progress.
   double pool_bytes_ = 0.0, pool_span_ = 0.0, pool_since_ = 0.0;
   int pool_groups_ = 0;
@@ -189,6 +191,7 @@ class BandwidthEstimator {
   std::deque<std::pair<double, double>> owd_;  // (now, owd), increasing owd
   double last_owd_ = 0.0;
   bool have_owd_ = false;
+  double largest_first_ = 0.0;  // bytes of the largest first packet of a group
 
   uint64_t samples_ = 0;
   bool heard_ = false;
