@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -93,6 +94,7 @@ struct Frame {
   double latency_s = 0.0;  // send to last arrival
   uint64_t lost_before = 0;
   uint64_t overuse_before = 0;
+  size_t reports_before = 0;  // reports applied when it was planned (frame k sends report k)
 };
 
 class Session {
@@ -100,17 +102,23 @@ class Session {
   Session(balance::BandwidthEstimator& est, Link& link, double interval_s = 0.05)
       : est_(est), link_(link), interval_(interval_s) {}
 
-  // Applies the reports that have arrived by t.
+  // Applies the reports that have arrived by t (after `mangle`, and with
+  // probability swap_p a report swapped with the next one: reordering).
   void deliver(double t) {
     while (!reports_.empty() && reports_.front().at <= t) {
-      est_.on_packets(reports_.front().packets, reports_.front().at);
+      if (reports_.size() > 1 && reports_[1].at <= t && uniform() < swap_p)
+        std::swap(reports_[0], reports_[1]);
+      Report& r = reports_.front();
+      if (mangle) mangle(r.packets, rng_);
+      est_.on_packets(r.packets, r.at);
+      ++reports_applied_;
       reports_.pop_front();
     }
   }
 
   // Sends the next frame of `bytes` (after delivering the feedback due).
   const Frame& send(double bytes) {
-    const double t = next_t_ + send_jitter_s * std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+    const double t = next_t_ + send_jitter_s * uniform();
     next_t_ += interval_;
     deliver(t);
     Frame f;
@@ -119,6 +127,7 @@ class Session {
     f.capacity = link_.capacity;
     f.queue_s = link_.queue_s(t);
     f.lost_before = link_.lost;
+    f.reports_before = reports_applied_;
     f.overuse_before = est_.overuse_events();
     Report r;
     double last = t, sent = 0.0;
@@ -152,6 +161,8 @@ class Session {
   const std::vector<Frame>& frames() const { return frames_; }
   double back_s = 0.010;
   double send_jitter_s = 0.002;
+  double swap_p = 0.0;
+  std::function<void(std::vector<balance::PacketFeedback>&, std::mt19937&)> mangle;
 
  private:
   struct Report {
@@ -161,7 +172,10 @@ class Session {
   balance::BandwidthEstimator& est_;
   Link& link_;
   double interval_;
+  double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+
   double next_t_ = 0.0;
+  size_t reports_applied_ = 0;
   std::mt19937 rng_{11};
   std::deque<Report> reports_;
   std::vector<Frame> frames_;

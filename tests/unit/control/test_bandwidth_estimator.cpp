@@ -267,19 +267,31 @@ Errors errors(const std::vector<Frame>& frames, size_t from) {
 }  // namespace
 
 TEST(BandwidthEstimatorOnALink, SteadyStateWithinFifteenPercentBelowCapacity) {
+  // Five runs per rate (frame sizes and link noise seeded apart); frames
+  // 100..299 of each.
   for (double c : kRates) {
-    BandwidthEstimator e;  // starts at 2 MB/s
-    Link link;
-    link.capacity = c;
-    Session s(e, link);
-    std::mt19937 rng(3);
-    for (int f = 0; f < 300; ++f) s.send(bursty_bytes(c, rng));
-    const Errors r = errors(s.frames(), 100);
-    std::printf("below capacity %5.1f MB/s (frames %.1f kB): median error %+.1f %%, worst %.1f %%, "
-                "%.0f %% of frames within 15 %%, %llu overuse events\n",
-                c / 1e6, std::min(0.25 * c * 0.05, 14500.0) / 1e3, 100 * r.median, 100 * r.worst,
-                100 * r.within, static_cast<unsigned long long>(e.overuse_events()));
-    EXPECT_LE(std::fabs(r.median), 0.15) << c;
+    std::vector<Frame> all;
+    double worst_median = 0.0;
+    uint64_t overuse = 0;
+    for (unsigned run = 1; run <= 5; ++run) {
+      BandwidthEstimator e;  // starts at 2 MB/s
+      Link link;
+      link.capacity = c;
+      link.rng.seed(100 + run);
+      Session s(e, link);
+      std::mt19937 rng(run);
+      for (int f = 0; f < 300; ++f) s.send(bursty_bytes(c, rng));
+      const Errors r = errors(s.frames(), 100);
+      EXPECT_LE(std::fabs(r.median), 0.15) << c << " run " << run;
+      if (std::fabs(r.median) > std::fabs(worst_median)) worst_median = r.median;
+      all.insert(all.end(), s.frames().begin() + 100, s.frames().end());
+      overuse += e.overuse_events();
+    }
+    const Errors r = errors(all, 0);
+    std::printf("below capacity %5.1f MB/s (frames %.1f kB): median error %+.1f %% (worst run %+.1f %%), "
+                "worst frame %.1f %%, %.1f %% of frames within 15 %%, %llu overuse events\n",
+                c / 1e6, std::min(0.25 * c * 0.05, 14500.0) / 1e3, 100 * r.median, 100 * worst_median,
+                100 * r.worst, 100 * r.within, static_cast<unsigned long long>(overuse));
     EXPECT_GE(r.within, 0.9) << c;
   }
 }
@@ -307,5 +319,214 @@ TEST(BandwidthEstimatorOnALink, SteadyStateWithinFifteenPercentAtCapacity) {
     EXPECT_GE(r.within, 0.9) << c;
     EXPECT_EQ(link.lost, lost_at_start) << c;
     EXPECT_LT(worst_queue, 0.25 * 0.05) << c;  // no standing queue
+  }
+}
+
+namespace {
+
+// A drop to a quarter of the capacity at frame `drop`, frames at capacity.
+struct DropResult {
+  int in_flight = 0;       // frames planned before the first report about the drop
+  int reports = -1;        // reports after that one until the estimate fits (0: that one)
+  int frames_to_fit = -1;  // frames from the drop until one is planned within 15 % of the new rate
+  int frames_to_latency = -1;  // ... until frames arrive within 2 intervals again
+  double after = 0.0;      // median error over frames drop+40 ..
+};
+
+DropResult rate_drop(double c1, double c2, bool at_capacity) {
+  const int drop = 100, n = 200;
+  BandwidthConfig bc;
+  bc.start_bandwidth_Bps = c1;
+  BandwidthEstimator e(bc);
+  Link link;
+  link.capacity = c1;
+  Session s(e, link);
+  std::mt19937 rng(5);
+  for (int f = 0; f < n; ++f) {
+    if (f == drop) link.capacity = c2;
+    if (at_capacity)
+      s.send_at_capacity();
+    else
+      s.send(bursty_bytes(c1, rng));
+  }
+  const std::vector<Frame>& fr = s.frames();
+  DropResult r;
+  for (int f = drop; f < n; ++f) {
+    if (fr[f].reports_before <= static_cast<size_t>(drop)) ++r.in_flight;
+    const bool fits = fr[f].planned <= 1.15 * c2;
+    if (fits && r.frames_to_fit < 0) r.frames_to_fit = f - drop;
+    if (fits && r.reports < 0 && fr[f].reports_before > static_cast<size_t>(drop))
+      r.reports = static_cast<int>(fr[f].reports_before) - drop - 1;
+    if (r.frames_to_latency < 0 && fr[f].latency_s <= 2 * 0.05 + link.prop_s) r.frames_to_latency = f - drop;
+  }
+  r.after = errors(fr, drop + 40).median;
+  return r;
+}
+
+}  // namespace
+
+TEST(BandwidthEstimatorOnALink, RateDropFollowedWithinThreeReports) {
+  // At capacity every frame fills the interval: the frames sent before the
+  // first report of the narrower link came back (in flight: a frame there
+  // takes 4 intervals) are planned at the old rate whatever the estimator
+  // does; the bound is on the reports after that one.
+  for (double c1 : {1.6e6, 12e6, 16e6}) {
+    const DropResult r = rate_drop(c1, c1 / 4, true);
+    std::printf("at capacity %.1f -> %.1f MB/s: %d frames in flight, fits %d reports after the first "
+                "about the drop (frame %d of the drop), frames within 2 intervals again from frame %d, "
+                "then median error %+.1f %%\n",
+                c1 / 1e6, c1 / 4e6, r.in_flight, r.reports, r.frames_to_fit, r.frames_to_latency,
+                100 * r.after);
+    EXPECT_GE(r.reports, 0) << c1;
+    EXPECT_LE(r.reports, 2) << c1;
+    EXPECT_LE(r.frames_to_fit, r.in_flight + 2) << c1;
+    EXPECT_LE(std::fabs(r.after), 0.15) << c1;
+  }
+  // Below capacity (bursty 256x150 frames) the frames fit the new rate
+  // anyway; the estimate follows within 3 reports.
+  for (double c1 : {4e6, 20e6}) {
+    const DropResult r = rate_drop(c1, c1 / 4, false);
+    std::printf("below capacity %.1f -> %.1f MB/s: follows %d reports after the first about the drop, "
+                "then median error %+.1f %%\n",
+                c1 / 1e6, c1 / 4e6, r.reports, 100 * r.after);
+    EXPECT_GE(r.reports, 0) << c1;
+    EXPECT_LE(r.reports, 2) << c1;
+    EXPECT_LE(std::fabs(r.after), 0.15) << c1;
+  }
+}
+
+TEST(BandwidthEstimatorOnALink, StartGuessesFourTimesOffConverge) {
+  for (double c : kRates) {
+    for (double guess : {4.0, 0.25}) {
+      for (bool at_capacity : {false, true}) {
+        BandwidthConfig bc;
+        bc.start_bandwidth_Bps = guess * c;
+        BandwidthEstimator e(bc);
+        Link link;
+        link.capacity = c;
+        Session s(e, link);
+        std::mt19937 rng(9);
+        for (int f = 0; f < 200; ++f) at_capacity ? s.send_at_capacity() : s.send(bursty_bytes(c, rng));
+        // The first frame within 15 %, and how the rest keep to it.
+        int first = -1;
+        for (size_t f = 0; f < s.frames().size() && first < 0; ++f)
+          if (std::fabs(s.frames()[f].planned / c - 1.0) <= 0.15) first = static_cast<int>(f);
+        const Errors r = errors(s.frames(), 30);
+        std::printf("%5.1f MB/s, start %4.2fx, %s: first within 15 %% at frame %d; from frame 30 "
+                    "median error %+.1f %%, %.0f %% within 15 %%\n",
+                    c / 1e6, guess, at_capacity ? "at capacity   " : "below capacity", first, 100 * r.median,
+                    100 * r.within);
+        EXPECT_GE(first, 0) << c << " " << guess << " " << at_capacity;
+        EXPECT_LE(first, 25) << c << " " << guess << " " << at_capacity;
+        EXPECT_LE(std::fabs(r.median), 0.15) << c << " " << guess << " " << at_capacity;
+      }
+    }
+  }
+}
+
+TEST(BandwidthEstimatorOnALink, DelayGradientFiresOnABuildingQueueBeforeLoss) {
+  for (double c : {0.4e6, 4e6, 20e6}) {
+    // An open-loop sender (its own rate, not the estimate's) at 90 % of the
+    // link for 5 s: no queue, and no overuse; then 10 % above it, so that
+    // the queue grows by 5 ms a frame and the drop-tail queue of 0.5 s
+    // would overflow after 100 frames.
+    BandwidthConfig bc;
+    bc.start_bandwidth_Bps = c;
+    BandwidthEstimator e(bc);
+    Link link;
+    link.capacity = c;
+    Session s(e, link);
+    const int over = 100;
+    int fired = -1;
+    for (int f = 0; f < over + 100 && fired < 0; ++f) {
+      s.send((f < over ? 0.9 : 1.1) * c * 0.05);
+      if (f < over) {
+        EXPECT_EQ(e.overuse_events(), 0u) << c << " frame " << f;
+      } else if (e.overuse_events() > 0) {
+        fired = f;
+      }
+    }
+    ASSERT_GE(fired, 0) << c;
+    const Frame& at = s.frames()[fired];
+    std::printf("%5.1f MB/s, 10 %% over from frame %d: overuse at frame %d (queue %.0f ms, %llu packets lost "
+                "before); estimate then %.2f of the link\n",
+                c / 1e6, over, fired, 1e3 * at.queue_s, static_cast<unsigned long long>(at.lost_before),
+                e.bandwidth(at.t + 0.05) / c);
+    EXPECT_EQ(at.lost_before, 0u) << c;
+    EXPECT_LT(at.queue_s, 0.25) << c;
+    EXPECT_LE(e.bandwidth(at.t + 0.05), 0.9 * c) << c;
+  }
+}
+
+TEST(BandwidthEstimatorOnALink, LossAndReorderingStayFinite) {
+  const double c = 4e6;
+  // 5 % random loss after the bottleneck, packets shuffled within reports,
+  // one report in five swapped with the next: the estimate holds.
+  {
+    BandwidthEstimator e;
+    Link link;
+    link.capacity = c;
+    link.random_loss = 0.05;
+    Session s(e, link);
+    s.swap_p = 0.2;
+    s.mangle = [](std::vector<PacketFeedback>& p, std::mt19937& rng) { std::shuffle(p.begin(), p.end(), rng); };
+    std::mt19937 rng(4);
+    for (int f = 0; f < 200; ++f) s.send(bursty_bytes(c, rng));
+    const Errors r = errors(s.frames(), 50);
+    std::printf("5 %% loss, reordered: median error %+.1f %%, worst %.1f %%\n", 100 * r.median, 100 * r.worst);
+    EXPECT_LE(std::fabs(r.median), 0.15);
+    for (const Frame& f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
+  }
+  // 40 % loss (GCC's loss limit falls every 0.3 s), duplicated packets and
+  // half the reports swapped; then the loss stops and the estimate recovers.
+  {
+    BandwidthEstimator e;
+    Link link;
+    link.capacity = c;
+    link.random_loss = 0.4;
+    Session s(e, link);
+    s.swap_p = 0.5;
+    s.mangle = [](std::vector<PacketFeedback>& p, std::mt19937& rng) {
+      if (!p.empty()) p.push_back(p[rng() % p.size()]);
+      std::shuffle(p.begin(), p.end(), rng);
+    };
+    std::mt19937 rng(6);
+    for (int f = 0; f < 100; ++f) s.send(bursty_bytes(c, rng));
+    const double lossy = e.bandwidth(5.0);
+    EXPECT_TRUE(std::isfinite(lossy));
+    EXPECT_GE(lossy, 100.0);
+    EXPECT_LT(lossy, 0.5 * c);
+    link.random_loss = 0.0;
+    s.mangle = nullptr;
+    s.swap_p = 0.0;
+    for (int f = 0; f < 60; ++f) s.send(bursty_bytes(c, rng));
+    const Errors r = errors(s.frames(), 130);
+    std::printf("40 %% loss: estimate %.3g B/s; after it stops: median error %+.1f %%\n", lossy, 100 * r.median);
+    EXPECT_LE(std::fabs(r.median), 0.15);
+    for (const Frame& f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
+  }
+  // A receiver clock gone wrong: one packet in every report 10 s early.  The
+  // numbers stay finite and positive, and once the clock is right again the
+  // estimate and the latency come back (the base delay needs two groups to
+  // fall, the delay trend restarts at a jump).
+  {
+    BandwidthEstimator e;
+    Link link;
+    link.capacity = c;
+    Session s(e, link);
+    s.mangle = [](std::vector<PacketFeedback>& p, std::mt19937& rng) {
+      if (!p.empty()) p[rng() % p.size()].recv_s -= 10.0;
+    };
+    std::mt19937 rng(8);
+    for (int f = 0; f < 60; ++f) s.send(bursty_bytes(c, rng));
+    for (const Frame& f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
+    EXPECT_TRUE(std::isfinite(e.latency(3.0)) && e.latency(3.0) >= 0.0);
+    s.mangle = nullptr;
+    for (int f = 0; f < 60; ++f) s.send(bursty_bytes(c, rng));
+    const Errors r = errors(s.frames(), 90);
+    std::printf("corrupt receive times: then median error %+.1f %%, latency %.1f ms\n", 100 * r.median,
+                1e3 * e.latency(6.0));
+    EXPECT_LE(std::fabs(r.median), 0.15);
+    EXPECT_LT(e.latency(6.0), 0.02);
   }
 }
