@@ -16,8 +16,11 @@
 // as the constants below are in libwebrtc.
 //
 // Trendline: accumulated delay D_i = sum_{j<=i} d_j, smoothed
-//   S_i = a S_{i-1} + (1 - a) D_i            (a = 0.9)
-// and the least-squares slope over the last N = 20 points (x, y) =
+//   S_i = a S_{i-1} + (1 - a) D_i,   a = 0.9^(dt_i / 5 ms)
+// (libwebrtc: a = 0.9 per group, its groups ~5 ms apart; dt_i is the arrival
+// time since the previous group, so one group per video frame is smoothed
+// over the same time, not ten times as long), and the least-squares slope
+// over the last N = 20 points (x, y) =
 // (t_i - t_first, S_i):
 //   k = sum (x - mean x)(y - mean y) / sum (x - mean x)^2.
 // libwebrtc waits for a full window; here a slope is fitted from 3 points on,
@@ -49,7 +52,7 @@ enum class DelayState { Normal = 0, Overuse, Underuse };
 
 struct DelayGradientConfig {
   int window = 20;             // N groups in the least-squares fit
-  double smoothing = 0.9;      // a
+  double smoothing = 0.9;      // a per 5 ms
   double threshold_gain = 4.0; // g
   double initial_threshold_ms = 12.5;
   double k_up = 0.0087;
