@@ -10,6 +10,7 @@ namespace {
 constexpr double kLossThreshold = 0.1;   // GCC: above, the loss limit falls
 constexpr double kLossFree = 0.02;       // GCC: below, it is lifted
 constexpr double kLossInterval_s = 0.3;
+constexpr double kDrainFloor = 0.1;  // of the rate, however long the queue
 constexpr double kPacedMargin = 1.1;
 // A burst whose span is off by more than this fraction (and two clock ticks)
 // from what the capacity estimate predicts is a receiver hiccup (a thread
@@ -49,6 +50,7 @@ BandwidthEstimator::BandwidthEstimator(const BandwidthConfig& config)
   if (!(cfg_.decrease_factor > 0.0 && cfg_.decrease_factor <= 1.0)) cfg_.decrease_factor = 0.85;
   if (!(cfg_.base_window_s > 0.0)) cfg_.base_window_s = 10.0;
   if (!(cfg_.stream_timeout_s > 0.0)) cfg_.stream_timeout_s = 2.0;
+  if (!(cfg_.drain_horizon_s > 0.0)) cfg_.drain_horizon_s = 0.5;
   if (!(cfg_.start_latency_s >= 0.0) || !finite(cfg_.start_latency_s)) cfg_.start_latency_s = 0.0;
   set_start_bandwidth(cfg_.start_bandwidth_Bps);
 }
@@ -119,8 +121,10 @@ void BandwidthEstimator::note_base_delay(double owd, double first_bytes, double 
   // groups that start with a full-size packet set it: a frame of one small
   // packet spends less time on the link, which is no shorter queue.
   largest_first_ = std::max(largest_first_, first_bytes);
-  if (have_owd_ && first_bytes >= 0.9 * largest_first_) {
-    const double confirmed = std::max(owd, last_owd_);
+  if (first_bytes >= 0.9 * largest_first_) {
+    // (The very first group counts alone: the stream may never be without a
+    // queue again; a corrupt one is undone by the reset below.)
+    const double confirmed = have_owd_ ? std::max(owd, last_owd_) : owd;
     // A "queue" beyond the stream timeout is a clock that jumped, or a base
     // set by corrupt times: the base starts over.
     if (!owd_.empty() && confirmed - owd_.front().second > cfg_.stream_timeout_s) owd_.clear();
@@ -359,7 +363,10 @@ double BandwidthEstimator::confidence(double now) const {
 double BandwidthEstimator::bandwidth(double now) const {
   if (!(have_rate_ || have_loss_limit_)) return cfg_.start_bandwidth_Bps;
   const double w = confidence(now);
-  const double m = rate_estimate();
+  // What is left for new frames while a standing queue q drains: the backlog
+  // goes first, so over the drain horizon H only C (1 - q / H) (see the header, 5.).
+  const double drain = std::max(kDrainFloor, 1.0 - queue_delay(now) / cfg_.drain_horizon_s);
+  const double m = clamp_bw(rate_estimate() * drain);
   if (w >= 1.0) return m;
   return clamp_bw(std::exp(w * std::log(m) + (1.0 - w) * std::log(cfg_.start_bandwidth_Bps)));
 }
@@ -371,8 +378,6 @@ double BandwidthEstimator::queue_delay(double now) const {
   return q * confidence(now);
 }
 
-double BandwidthEstimator::latency(double now) const {
-  return (have_rtt_ ? 0.5 * srtt_ : cfg_.start_latency_s) + queue_delay(now);
-}
+double BandwidthEstimator::latency(double) const { return have_rtt_ ? 0.5 * srtt_ : cfg_.start_latency_s; }
 
 }  // namespace balance

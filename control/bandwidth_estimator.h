@@ -73,16 +73,24 @@
 //    decrease interval; one report per frame would compound 20 times a
 //    second); a report with p < 0.02 lifts it (the delay and capacity
 //    measurements govern again); in between L holds.  The estimate is min(B, L).
-// 5. Latency (one way): SRTT / 2 from RTCP, SRTT <- SRTT + (RTT - SRTT) / 8
-//    (RFC 6298), or the start value; plus the standing queue: the latest
-//    group's first-packet delay above the least one of the last base_window_s
-//    (the base delay, as LEDBAT and BBR take it), so frames planned while a
-//    queue drains leave room for it.  Nothing is learned about latency from (b).
+// 5. Latency and the standing queue.  Latency (one way) is SRTT / 2 from RTCP,
+//    SRTT <- SRTT + (RTT - SRTT) / 8 (RFC 6298), or the start value; nothing
+//    is learned about it from (b).  The standing queue q is the latest
+//    group's first-packet delay above the base delay, the least one of the
+//    last base_window_s (as LEDBAT and BBR take it; from two groups in a row
+//    and full-size first packets only, and restarted when q would exceed the
+//    stream timeout, which is a clock that jumped).  The frames already in
+//    flight when a link narrows leave such a queue, and at exactly the
+//    capacity it would never drain; so the rate offered for new frames is
+//      bandwidth = B (1 - q / H),  H = drain_horizon_s (0.5 s), at least 0.1 B,
+//    which drains it with time constant H.  (q is not added to the latency:
+//    a latency above the target makes the controller send at once, and a
+//    source that then renders the next frame at once floods the queue.)
 // 6. Silence: with no feedback the estimate is held for hold_s, then drifts
 //    geometrically back to the start value,
 //      B(now) = B^w B_start^(1 - w),  w = exp(-(age - hold_s) / decay_tau_s),
 //    so it never collapses to zero (nor explodes) and returns to the
-//    configured value only slowly; the standing queue fades with w.
+//    configured value only slowly; q fades with w.
 // Everything is clamped to [min, max] bandwidth, so a start value of 0 or
 // infinity, or feedback of one byte in a nanosecond, still gives a usable
 // finite number.  Lateness samples (b): bytes / (arrival - sent - latency)
@@ -123,6 +131,7 @@ struct BandwidthConfig {
   double decrease_factor = 0.85;       // GCC's beta
   double base_window_s = 10.0;         // of the base delay
   double stream_timeout_s = 2.0;       // a longer pause restarts the delay trend
+  double drain_horizon_s = 0.5;        // a standing queue drains with this time constant
   DelayGradientConfig delay;
 };
 
@@ -151,7 +160,7 @@ class BandwidthEstimator {
 
   // Diagnostics: the delay detector's state after the latest report, how
   // often it signalled overuse, the capacity estimate (median of the
-  // samples; 0 before any) and the standing queue (s) of the latest group.
+  // samples; 0 before any) and the standing queue q (s; see 5.).
   DelayState delay_state() const { return state_; }
   uint64_t overuse_events() const { return overuse_events_; }
   double capacity() const;

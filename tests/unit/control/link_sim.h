@@ -149,13 +149,12 @@ class Session {
     return frames_.back();
   }
 
-  // A frame that fills the interval at the planned rate, leaving room for the
-  // queue the estimator reports (what balanceenc's byte budget does).
+  // A frame that fills the interval at the planned rate (balanceenc's byte
+  // budget is bandwidth x the time left).
   const Frame& send_at_capacity() {
     const double t = next_t_;  // feedback that is due by the frame's slot
     deliver(t);
-    const double room = std::max(0.0, interval_ - est_.queue_delay(t));
-    return send(est_.bandwidth(t) * room);
+    return send(est_.bandwidth(t) * interval_);
   }
 
   const std::vector<Frame>& frames() const { return frames_; }
