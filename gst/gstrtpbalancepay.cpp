@@ -8,9 +8,17 @@
 //
 // Upstream force-key-unit events (RTCP PLI/FIR from rtpbin) pass through to the
 // encoder as in every GstRTPBasePayload.
+//
+// RTP header extensions (TWCC's transport-wide sequence number for the bandwidth
+// estimate, docs/balanceenc-control.md) are added by GstRTPBasePayload when the
+// downstream caps carry `extmap-N`, after the payloader sized the packet; so the
+// packets here leave room for them, or an MTU-sized packet would come out larger
+// than the MTU (with mtu=548 on a 576-byte link: 556 bytes, every packet
+// fragmented in two).
 #include "gst/gstrtpbalancepay.h"
 
 #include <gst/rtp/gstrtpbuffer.h>
+#include <gst/rtp/gstrtphdrext.h>
 
 #include <cstring>
 #include <string>
@@ -35,6 +43,8 @@ static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
 
 struct _GstRtpBalancePay {
   GstRTPBasePayload parent;
+  GstCaps *ext_caps;  // the src caps ext_room was computed for (streaming thread)
+  guint ext_room;     // bytes the header extensions take in each packet
 };
 
 G_DEFINE_TYPE(GstRtpBalancePay, gst_rtp_balance_pay, GST_TYPE_RTP_BASE_PAYLOAD);
@@ -76,6 +86,44 @@ void append_chunk(std::vector<uint8_t> &p, const balance::SliceEntry &s, const u
 }
 }  // namespace
 
+// What the header extensions of `caps` add to a packet (RFC 8285): per
+// extmap-N one element, a 1-byte header and the extension's data (2 bytes of
+// header where it supports only the two-byte form), then the 4-byte extension
+// header, the whole padded to 32 bits.  An extension GStreamer has no
+// implementation of is not written, and takes nothing.
+static guint header_extension_room(const GstCaps *caps, GstBuffer *input) {
+  if (caps == nullptr || gst_caps_get_size(caps) == 0) return 0;
+  const GstStructure *s = gst_caps_get_structure(caps, 0);
+  guint count = 0, data = 0;
+  bool two_byte = false;
+  for (gint i = 0; i < gst_structure_n_fields(s); ++i) {
+    const gchar *name = gst_structure_nth_field_name(s, i);
+    if (!g_str_has_prefix(name, "extmap-")) continue;
+    const GValue *v = gst_structure_get_value(s, name);
+    const gchar *uri = nullptr;
+    if (G_VALUE_HOLDS_STRING(v)) {
+      uri = g_value_get_string(v);
+    } else if (GST_VALUE_HOLDS_ARRAY(v) && gst_value_array_get_size(v) >= 2) {  // (direction, uri, attributes)
+      const GValue *u = gst_value_array_get_value(v, 1);
+      if (G_VALUE_HOLDS_STRING(u)) uri = g_value_get_string(u);
+    }
+    if (uri == nullptr) continue;
+    GstRTPHeaderExtension *ext = gst_rtp_header_extension_create_from_uri(uri);
+    if (ext == nullptr) continue;
+    const gsize size = gst_rtp_header_extension_get_max_size(ext, input);
+    const bool one_byte = (gst_rtp_header_extension_get_supported_flags(ext) & GST_RTP_HEADER_EXTENSION_ONE_BYTE) &&
+                          size >= 1 && size <= 16;
+    // One element in the two-byte form makes the whole extension two-byte.
+    two_byte = two_byte || !one_byte;
+    data += static_cast<guint>(size);
+    ++count;
+    gst_object_unref(ext);
+  }
+  if (count == 0) return 0;
+  const guint elements = data + count * (two_byte ? 2 : 1);
+  return 4 + (elements + 3) / 4 * 4;
+}
+
 static gboolean gst_rtp_balance_pay_set_caps(GstRTPBasePayload *pay, GstCaps *caps) {
   (void)caps;  // the frame describes itself in band
   gst_rtp_base_payload_set_options(pay, "video", TRUE, "X-BALANCE", 90000);
@@ -83,8 +131,18 @@ static gboolean gst_rtp_balance_pay_set_caps(GstRTPBasePayload *pay, GstCaps *ca
 }
 
 static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, GstBuffer *buffer) {
+  GstRtpBalancePay *self = GST_RTP_BALANCE_PAY(pay);
   const guint mtu = GST_RTP_BASE_PAYLOAD_MTU(pay);
-  const guint room = gst_rtp_buffer_calc_payload_len(mtu, 0, 0);
+  if (GstCaps *caps = gst_pad_get_current_caps(GST_RTP_BASE_PAYLOAD_SRCPAD(pay))) {
+    if (self->ext_caps == nullptr || !gst_caps_is_equal(caps, self->ext_caps)) {
+      self->ext_room = header_extension_room(caps, buffer);
+      gst_caps_replace(&self->ext_caps, caps);
+      GST_DEBUG_OBJECT(pay, "%u bytes of header extensions per packet", self->ext_room);
+    }
+    gst_caps_unref(caps);
+  }
+  const guint full = gst_rtp_buffer_calc_payload_len(mtu, 0, 0);
+  const guint room = full > self->ext_room ? full - self->ext_room : 0;
   if (room < balance::kPacketHeaderSize + balance::kChunkHeaderSize + 1) {
     GST_ELEMENT_ERROR(pay, STREAM, ENCODE, ("MTU %u too small for a balance RTP packet", mtu), (nullptr));
     gst_buffer_unref(buffer);
@@ -158,11 +216,21 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
   return gst_rtp_base_payload_push_list(pay, list);
 }
 
-static void gst_rtp_balance_pay_init(GstRtpBalancePay *) {}
+static void gst_rtp_balance_pay_init(GstRtpBalancePay *self) {
+  self->ext_caps = nullptr;
+  self->ext_room = 0;
+}
+
+static void gst_rtp_balance_pay_finalize(GObject *object) {
+  gst_caps_replace(&GST_RTP_BALANCE_PAY(object)->ext_caps, nullptr);
+  G_OBJECT_CLASS(gst_rtp_balance_pay_parent_class)->finalize(object);
+}
 
 static void gst_rtp_balance_pay_class_init(GstRtpBalancePayClass *klass) {
+  GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
   GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
   GstRTPBasePayloadClass *pay_class = GST_RTP_BASE_PAYLOAD_CLASS(klass);
+  gobject_class->finalize = gst_rtp_balance_pay_finalize;
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "RTP balance payloader", "Codec/Payloader/Network/RTP",

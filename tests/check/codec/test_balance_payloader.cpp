@@ -180,6 +180,44 @@ static int key_requests(GstHarness *h) {
 // it carried are missing in the depayloader's frame and only there does
 // balancedec show frame 0's pixels, in frame 1 and (residuals on lost blocks)
 // in frame 2.
+// With the TWCC header extension negotiated downstream (extmap-1, as
+// balanceenc's bandwidth estimate needs it), every packet carries the
+// transport-wide sequence number and still fits the MTU: the extension's
+// 8 bytes are left free by the payloader, which GstRTPBasePayload fills after it.
+GST_START_TEST(test_twcc_extension_fits_the_mtu) {
+  const auto frames = encode(2, 1);
+  for (guint mtu : {548u, 300u}) {
+    // Downstream's caps first: the payloader negotiates with the first frame's caps.
+    GstHarness *p = gst_harness_new("rtpbalancepay"), *d = new_depay();
+    g_object_set(p->element, "mtu", mtu, nullptr);
+    gst_harness_set_sink_caps_str(p,
+                                  "application/x-rtp, extmap-1=(string)"
+                                  "\"http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01\"");
+    gst_harness_set_src_caps_str(p, BALANCE_CAPS);
+    for (int i = 0; i < 2; ++i) {
+      auto packets = pay(p, frames[i], i);
+      for (GstBuffer *b : packets) {
+        fail_unless(gst_buffer_get_size(b) <= mtu, "packet of %zu bytes, mtu %u", gst_buffer_get_size(b), mtu);
+        GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+        fail_unless(gst_rtp_buffer_map(b, GST_MAP_READ, &rtp));
+        gpointer data = nullptr;
+        guint size = 0;
+        fail_unless(gst_rtp_buffer_get_extension_onebyte_header(&rtp, 1, 0, &data, &size),
+                    "a packet without the TWCC extension (mtu %u)", mtu);
+        fail_unless_equals_int(size, 2);
+        gst_rtp_buffer_unmap(&rtp);
+      }
+      push_packets(d, packets);
+      GstBuffer *out = gst_harness_pull(d);
+      fail_unless(buffer_bytes(out) == frames[i], "frame %d not rebuilt byte for byte (mtu %u)", i, mtu);
+      gst_buffer_unref(out);
+    }
+    gst_harness_teardown(p);
+    gst_harness_teardown(d);
+  }
+}
+GST_END_TEST;
+
 static void dropped_packet_case(guint mtu, int rows, bool fragment) {
   const auto frames = encode(3, rows);
   const auto ref = decode_all(frames);
@@ -526,6 +564,7 @@ static Suite *balance_payloader_suite(void) {
   tcase_set_timeout(tc, 90);
   suite_add_tcase(s, tc);
   tcase_add_test(tc, test_packets_fit_mtu_and_rebuild_the_frame);
+  tcase_add_test(tc, test_twcc_extension_fits_the_mtu);
   tcase_add_test(tc, test_dropped_slice_packet);
   tcase_add_test(tc, test_dropped_fragment);
   tcase_add_test(tc, test_lost_marker_packet);
