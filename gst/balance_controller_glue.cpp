@@ -1,10 +1,9 @@
 // balanceenc's controller glue (see the header and docs/balanceenc-control.md).
 //
-// Clocks: the controller and the bandwidth estimator run on g_get_monotonic_time()
-// in seconds ("now").  TWCC send / receive times and QoS running times only enter
-// as differences within their own clock (control/bandwidth_estimator.h), so they
-// need not share it.  A steered frame's request time is the arrival of its
-// iteration 0 minus that iteration's render time (when volraysrc began it).
+// Clocks: the controller runs on g_get_monotonic_time() in seconds ("now"), as
+// the link estimate does (gst/balance_link_feedback.h).  A steered frame's
+// request time is the arrival of its iteration 0 minus that iteration's render
+// time (when volraysrc began it).
 #include "gst/balance_controller_glue.h"
 
 #include "control/frame_request.h"
@@ -13,13 +12,10 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
-#include <deque>
-#include <mutex>
 #include <optional>
 #include <stdexcept>
 
 #include "codec/encoder.h"
-#include "control/bandwidth_estimator.h"
 #include "control/frame_controller.h"
 #include "control/sigma_tracker.h"
 #include "gst/gstvolraymeta.h"
@@ -35,13 +31,6 @@ double monotonic_s() { return static_cast<double>(g_get_monotonic_time()) / 1e6;
 
 double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast<double>(t) / 1e9 : 0.0; }
 
-// A sent frame, remembered for QoS: its running time and size, and when it left.
-struct SentRecord {
-  GstClockTime pts_rt = GST_CLOCK_TIME_NONE;
-  GstClockTime push_rt = GST_CLOCK_TIME_NONE;
-  size_t bytes = 0;
-};
-constexpr size_t kSentRecords = 64;
 constexpr int kProbeSliceStep = 4;  // estimated_size() codes 1 slice in 4 (with >= 8 slices)
 
 // RMS over blocks of the luma quantization error alpha round(W / alpha) - W in
@@ -101,25 +90,12 @@ struct ControllerGlue::Impl {
   double encode_s = 0.005;  // smoothed emit + hand-off time (transfer excluded)
   size_t pending_bytes = 0;
 
-  // Feedback, under `feedback_lock` (upstream events come on other threads).
-  std::mutex feedback_lock;
-  BandwidthEstimator estimator;
-  double start_bandwidth = -1.0;
-  const char *source = "property";
-  std::deque<SentRecord> sent;
-  uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0;
+  // The link estimate (balanceenc's LinkFeedback).
+  LinkSource link_source;
 
-  // RTCP: the rtpbin downstream, polled for receiver reports.
-  GstElement *rtpbin = nullptr;
-  guint rtp_session = 0;
-  double next_rtpbin_search = 0.0, next_rtcp_poll = 0.0;
-  guint last_rb_lsr = 0, last_rb_seq = 0;
-  bool rtpbin_searched_once = false;
-
-  explicit Impl(GstElement *o) : owner(o) {}
+  Impl(GstElement *o, LinkSource l) : owner(o), link_source(std::move(l)) {}
   ~Impl() {
     if (pending) gst_structure_free(pending);
-    if (rtpbin) gst_object_unref(rtpbin);
   }
 
   ControllerConfig config() const {
@@ -133,9 +109,16 @@ struct ControllerGlue::Impl {
     return c;
   }
 
-  LinkEstimate link(double now) {
-    std::lock_guard<std::mutex> g(feedback_lock);
-    return estimator.estimate(now);
+  LinkReport report(double now) const {
+    if (link_source) return link_source(now);
+    LinkReport r;  // no link at all: balanceenc's defaults
+    r.bandwidth_Bps = 2e6;
+    r.latency_s = 0.005;
+    return r;
+  }
+  LinkEstimate link(double now) const {
+    const LinkReport r = report(now);
+    return {r.bandwidth_Bps, r.latency_s};
   }
 
   void send_plan(GstPad *sinkpad, const GstVolrayMeta *meta, const Decision &d) {
@@ -181,14 +164,7 @@ struct ControllerGlue::Impl {
   }
 
   GstStructure *message(const Decision &d, const GstVolrayMeta *meta, bool repeat, bool key, size_t bytes,
-                        double alpha, double qerr, double now, const LinkEstimate &l) {
-    const char *src;
-    double confidence;
-    {
-      std::lock_guard<std::mutex> g(feedback_lock);
-      src = source;
-      confidence = estimator.confidence(now);
-    }
+                        double alpha, double qerr, const LinkReport &l) {
     return gst_structure_new(
         "balanceenc-frame", "request-id", G_TYPE_UINT64, meta ? meta->request_id : (guint64)0, "steered",
         G_TYPE_BOOLEAN, meta != nullptr && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, key,
@@ -200,7 +176,7 @@ struct ControllerGlue::Impl {
         "budget-bytes", G_TYPE_DOUBLE, d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
         "render-time", G_TYPE_DOUBLE, meta ? ns_to_s(meta->total_render_time) : 0.0, "rays", G_TYPE_UINT64,
         meta ? meta->total_rays : (guint64)0, "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps,
-        "bandwidth-source", G_TYPE_STRING, src, "bandwidth-confidence", G_TYPE_DOUBLE, confidence,
+        "bandwidth-source", G_TYPE_STRING, l.source, "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence,
         "latency-estimate", G_TYPE_DOUBLE, l.latency_s, "target-latency", G_TYPE_DOUBLE, settings.latency_s,
         "transfer-time", G_TYPE_DOUBLE, static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s,
         "request-time", G_TYPE_DOUBLE, request_time, nullptr);
@@ -232,151 +208,10 @@ struct ControllerGlue::Impl {
                       nullptr);
     gst_element_post_message(owner, gst_message_new_element(GST_OBJECT(owner), s));
   }
-
-  // --- RTCP receiver reports from the rtpbin downstream ---------------------
-  GstElement *find_rtpbin(guint *session) {
-    GstPad *pad = gst_element_get_static_pad(owner, "src");
-    for (int hop = 0; pad != nullptr && hop < 8; ++hop) {
-      GstPad *peer = gst_pad_get_peer(pad);
-      gst_object_unref(pad);
-      pad = nullptr;
-      if (peer == nullptr) break;
-      GstElement *el = gst_pad_get_parent_element(peer);
-      gchar *peer_name = gst_pad_get_name(peer);
-      gst_object_unref(peer);
-      if (el == nullptr) {
-        g_free(peer_name);
-        break;
-      }
-      GstElementFactory *f = gst_element_get_factory(el);
-      if (f && g_strcmp0(GST_OBJECT_NAME(f), "rtpbin") == 0) {
-        guint id = 0;
-        if (sscanf(peer_name, "send_rtp_sink_%u", &id) == 1) {
-          g_free(peer_name);
-          *session = id;
-          return el;
-        }
-      }
-      g_free(peer_name);
-      // Follow an element with exactly one src pad (payloader, queue, ...).
-      if (el->numsrcpads == 1) {
-        GST_OBJECT_LOCK(el);
-        pad = GST_PAD(gst_object_ref(el->srcpads->data));
-        GST_OBJECT_UNLOCK(el);
-      }
-      gst_object_unref(el);
-    }
-    if (pad) gst_object_unref(pad);
-    return nullptr;
-  }
-
-  void poll_rtcp(double now) {
-    if (rtpbin == nullptr) {
-      if (now < next_rtpbin_search) return;
-      next_rtpbin_search = now + 2.0;
-      rtpbin = find_rtpbin(&rtp_session);
-      if (rtpbin == nullptr) return;
-      GST_INFO_OBJECT(owner, "RTCP receiver reports from %s session %u", GST_OBJECT_NAME(rtpbin), rtp_session);
-    }
-    if (now < next_rtcp_poll) return;
-    next_rtcp_poll = now + 0.1;
-    GObject *session = nullptr;
-    g_signal_emit_by_name(rtpbin, "get-internal-session", rtp_session, &session);
-    if (session == nullptr) return;
-    GValueArray *arr = nullptr;
-    g_object_get(session, "sources", &arr, nullptr);
-    g_object_unref(session);
-    if (arr == nullptr) return;
-    G_GNUC_BEGIN_IGNORE_DEPRECATIONS
-    for (guint i = 0; i < arr->n_values; ++i) {
-      GObject *src = static_cast<GObject *>(g_value_get_object(g_value_array_get_nth(arr, i)));
-      if (src == nullptr) continue;
-      GstStructure *st = nullptr;
-      g_object_get(src, "stats", &st, nullptr);
-      if (st == nullptr) continue;
-      gboolean have_rb = FALSE;
-      guint rtt = 0, lost = 0, lsr = 0, seq = 0;
-      if (gst_structure_get_boolean(st, "have-rb", &have_rb) && have_rb &&
-          gst_structure_get_uint(st, "rb-round-trip", &rtt) && gst_structure_get_uint(st, "rb-fractionlost", &lost) &&
-          gst_structure_get_uint(st, "rb-lsr", &lsr) && gst_structure_get_uint(st, "rb-exthighestseq", &seq) &&
-          rtt > 0 && (lsr != last_rb_lsr || seq != last_rb_seq)) {
-        last_rb_lsr = lsr;
-        last_rb_seq = seq;
-        std::lock_guard<std::mutex> g(feedback_lock);
-        estimator.on_rtcp(rtt / 65536.0, lost / 256.0, now);
-        ++rtcp_reports;
-      }
-      gst_structure_free(st);
-    }
-    g_value_array_free(arr);
-    G_GNUC_END_IGNORE_DEPRECATIONS
-  }
-
-  // --- TWCC -----------------------------------------------------------------
-  void on_twcc(const GstStructure *s, double now) {
-    const GValue *v = gst_structure_get_value(s, "packets");
-    if (v == nullptr) return;
-    std::vector<const GValue *> items;
-    G_GNUC_BEGIN_IGNORE_DEPRECATIONS
-    if (G_VALUE_HOLDS(v, g_value_array_get_type())) {
-      GValueArray *a = static_cast<GValueArray *>(g_value_get_boxed(v));
-      for (guint i = 0; a && i < a->n_values; ++i) items.push_back(g_value_array_get_nth(a, i));
-    } else if (GST_VALUE_HOLDS_ARRAY(v)) {
-      for (guint i = 0; i < gst_value_array_get_size(v); ++i) items.push_back(gst_value_array_get_value(v, i));
-    } else if (GST_VALUE_HOLDS_LIST(v)) {
-      for (guint i = 0; i < gst_value_list_get_size(v); ++i) items.push_back(gst_value_list_get_value(v, i));
-    }
-    G_GNUC_END_IGNORE_DEPRECATIONS
-    std::vector<PacketFeedback> fb;
-    fb.reserve(items.size());
-    for (const GValue *item : items) {
-      if (item == nullptr || !GST_VALUE_HOLDS_STRUCTURE(item)) continue;
-      const GstStructure *p = gst_value_get_structure(item);
-      guint size = 0;
-      guint64 local = GST_CLOCK_TIME_NONE, remote = GST_CLOCK_TIME_NONE;
-      gboolean lost = FALSE;
-      if (!gst_structure_get_uint(p, "size", &size) || !gst_structure_get_uint64(p, "local-ts", &local) ||
-          !GST_CLOCK_TIME_IS_VALID(local))
-        continue;  // not a packet we sent with a known time
-      gst_structure_get_uint64(p, "remote-ts", &remote);
-      gst_structure_get_boolean(p, "lost", &lost);
-      PacketFeedback f;
-      f.bytes = size;
-      f.send_s = ns_to_s(local);
-      f.lost = lost || !GST_CLOCK_TIME_IS_VALID(remote);
-      f.recv_s = f.lost ? 0.0 : ns_to_s(remote);
-      fb.push_back(f);
-    }
-    if (fb.empty()) return;
-    std::lock_guard<std::mutex> g(feedback_lock);
-    const uint64_t before = estimator.samples();
-    estimator.on_packets(fb, now);
-    ++twcc_reports;
-    if (estimator.samples() != before) source = "twcc";
-  }
-
-  void on_qos(GstEvent *event, double now) {
-    GstQOSType type;
-    gdouble proportion;
-    GstClockTimeDiff diff;
-    GstClockTime ts;
-    gst_event_parse_qos(event, &type, &proportion, &diff, &ts);
-    if (!GST_CLOCK_TIME_IS_VALID(ts)) return;
-    std::lock_guard<std::mutex> g(feedback_lock);
-    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
-      if (it->pts_rt != ts) continue;
-      if (!GST_CLOCK_TIME_IS_VALID(it->push_rt)) return;
-      const double arrival = ns_to_s(ts) + static_cast<double>(diff) / 1e9;
-      const uint64_t before = estimator.samples();
-      estimator.on_lateness(static_cast<double>(it->bytes), ns_to_s(it->push_rt), arrival, now);
-      ++qos_events;
-      if (estimator.samples() != before) source = "qos";
-      return;
-    }
-  }
 };
 
-ControllerGlue::ControllerGlue(GstElement *owner) : impl_(std::make_unique<Impl>(owner)) {
+ControllerGlue::ControllerGlue(GstElement *owner, LinkSource link)
+    : impl_(std::make_unique<Impl>(owner, std::move(link))) {
   static gsize once = 0;
   if (g_once_init_enter(&once)) {
     GST_DEBUG_CATEGORY_INIT(balance_glue_debug, "balancecontrol", 0, "balanceenc controller");
@@ -417,15 +252,7 @@ void ControllerGlue::load_model(const std::string &path) {
 
 bool ControllerGlue::has_model() const { return impl_->ctl.has_value(); }
 
-void ControllerGlue::set_settings(const ControlSettings &s) {
-  Impl &m = *impl_;
-  m.settings = s;
-  if (s.bandwidth_Bps != m.start_bandwidth) {
-    std::lock_guard<std::mutex> g(m.feedback_lock);
-    m.estimator.set_start_bandwidth(s.bandwidth_Bps);
-    m.start_bandwidth = s.bandwidth_Bps;
-  }
-}
+void ControllerGlue::set_settings(const ControlSettings &s) { impl_->settings = s; }
 
 bool ControllerGlue::answer_steering_query(GstQuery *query) {
   if (!volray_steering_query_is(query)) return false;
@@ -434,16 +261,6 @@ bool ControllerGlue::answer_steering_query(GstQuery *query) {
   volray_steering_query_set_samples_only(query, TRUE);
   impl_->steering = true;  // the source asks once per stream, before its first buffer
   return true;
-}
-
-void ControllerGlue::observe_upstream_event(GstEvent *event) {
-  const double now = monotonic_s();
-  if (GST_EVENT_TYPE(event) == GST_EVENT_QOS) {
-    impl_->on_qos(event, now);
-  } else if (GST_EVENT_TYPE(event) == GST_EVENT_CUSTOM_UPSTREAM) {
-    const GstStructure *s = gst_event_get_structure(event);
-    if (s && gst_structure_has_name(s, "RTPTWCCPackets")) impl_->on_twcc(s, now);
-  }
 }
 
 FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vector<uint8_t> &out,
@@ -575,7 +392,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     m.last_sent_request = meta->request_id;
   }
   if (m.pending) gst_structure_free(m.pending);
-  m.pending = m.message(d, meta, repeat, info.key, info.size, d.alpha, qerr, now, m.link(now));
+  m.pending = m.message(d, meta, repeat, info.key, info.size, d.alpha, qerr, m.report(now));
   m.pending_bytes = info.size;
   FrameResult r;
   r.send = true;
@@ -584,7 +401,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   return r;
 }
 
-void ControllerGlue::frame_pushed(GstClockTime pts_running_time) {
+void ControllerGlue::frame_pushed() {
   Impl &m = *impl_;
   const double now = monotonic_s();
   const double handoff = std::max(0.0, now - m.encode_start);
@@ -601,34 +418,17 @@ void ControllerGlue::frame_pushed(GstClockTime pts_running_time) {
   const double cost = m.emit_s + std::max(0.0, push - on_link);
   m.encode_s = std::clamp(0.8 * m.encode_s + 0.2 * cost, 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
 
-  GstClockTime push_rt = GST_CLOCK_TIME_NONE;
-  if (GstClock *clock = gst_element_get_clock(m.owner)) {
-    const GstClockTime base = gst_element_get_base_time(m.owner);
-    const GstClockTime t = gst_clock_get_time(clock);
-    if (GST_CLOCK_TIME_IS_VALID(base) && t >= base) push_rt = t - base;
-    gst_object_unref(clock);
-  }
-  {
-    std::lock_guard<std::mutex> g(m.feedback_lock);
-    m.sent.push_back({pts_running_time, push_rt, m.pending_bytes});
-    if (m.sent.size() > kSentRecords) m.sent.pop_front();
-  }
-  m.poll_rtcp(now);
-
   if (m.pending) {
     const double elapsed = now - m.request_time;
     double transfer = 0.0;
     gst_structure_get_double(m.pending, "transfer-time", &transfer);
-    guint64 twcc, qos, rtcp;
-    {
-      std::lock_guard<std::mutex> g(m.feedback_lock);
-      twcc = m.twcc_reports;
-      qos = m.qos_events;
-      rtcp = m.rtcp_reports;
-    }
+    // The counters as of the push (the frame's own feedback comes later).
+    const LinkReport l = m.report(now);
     gst_structure_set(m.pending, "encode-time", G_TYPE_DOUBLE, handoff, "elapsed", G_TYPE_DOUBLE, elapsed,
-                      "frame-latency", G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64, twcc,
-                      "qos-events", G_TYPE_UINT64, qos, "rtcp-reports", G_TYPE_UINT64, rtcp, nullptr);
+                      "frame-latency", G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64,
+                      static_cast<guint64>(l.twcc_reports), "qos-events", G_TYPE_UINT64,
+                      static_cast<guint64>(l.qos_events), "rtcp-reports", G_TYPE_UINT64,
+                      static_cast<guint64>(l.rtcp_reports), nullptr);
     GstStructure *s = m.pending;
     m.pending = nullptr;
     gst_element_post_message(m.owner, gst_message_new_element(GST_OBJECT(m.owner), s));
@@ -641,9 +441,6 @@ void ControllerGlue::reset() {
   m.have_sent = false;
   if (m.pending) gst_structure_free(m.pending);
   m.pending = nullptr;
-  if (m.rtpbin) gst_object_unref(m.rtpbin);
-  m.rtpbin = nullptr;
-  m.next_rtpbin_search = 0.0;
 }
 
 void ControllerGlue::stop() {

@@ -16,11 +16,9 @@
 // Size probes call the codec's Encoder::compressed_size() on the analysed
 // frame; the final frame is Encoder::emit() at the decided alpha.
 //
-// Feedback (any thread, under an internal mutex): QoS events (lateness of a
-// frame of known size), RTPTWCCPackets upstream events (rtpbin's TWCC
-// feedback), RTCP receiver reports (polled from the rtpbin session found
-// downstream), all into one balance::BandwidthEstimator; the `bandwidth`
-// property is its start value and fallback.
+// The link estimate (bandwidth, latency, where it came from) is not made
+// here: balanceenc's LinkFeedback (gst/balance_link_feedback.h) turns TWCC,
+// QoS and RTCP into it, and the glue asks for it through a LinkSource.
 //
 // One element message "balanceenc-frame" per sent frame (fields in
 // docs/balanceenc-control.md).  This header deliberately exposes no control/
@@ -33,9 +31,12 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
+
+#include "gst/balance_link_feedback.h"
 
 namespace balance {
 
@@ -49,7 +50,6 @@ enum GlueInterrupt { kInterruptStandard = 0, kInterruptBias05, kInterruptBias2, 
 struct ControlSettings {
   double latency_s = 0.150;         // target frame latency t-bar
   double iteration_time_s = 0.010;  // delta-t
-  double bandwidth_Bps = 2e6;       // start value / fallback of the estimate
   int sampling = kSamplingPredicted;
   int interrupt = kInterruptStandard;
   int quality = 0;  // 0: adaptive alpha; 1..100: fixed baseline
@@ -70,9 +70,14 @@ struct FrameResult {
   size_t bytes = 0;   // coded size (in the encoder's output vector)
 };
 
+// The link estimate at a time (g_get_monotonic_time() in seconds); called on
+// the streaming thread.
+using LinkSource = std::function<LinkReport(double now_s)>;
+
 class ControllerGlue {
  public:
-  explicit ControllerGlue(GstElement *owner);
+  // Without a `link` the glue plans for 2 MB/s and 5 ms (balanceenc's defaults).
+  ControllerGlue(GstElement *owner, LinkSource link);
   ~ControllerGlue();
   ControllerGlue(const ControllerGlue &) = delete;
   ControllerGlue &operator=(const ControllerGlue &) = delete;
@@ -92,20 +97,16 @@ class ControllerGlue {
   // Answers the volray-steering query (TRUE: we steer).  FALSE for other queries.
   bool answer_steering_query(GstQuery *query);
 
-  // Upstream events reaching the encoder's src pad: QoS, RTPTWCCPackets.
-  // Never consumes the event.  Thread-safe.
-  void observe_upstream_event(GstEvent *event);
-
   // The frame decision; codes into `out` when it is sent.  Sends volray-plan
   // events upstream through `sinkpad`.  Throws what the codec throws.
   FrameResult process(const FrameInput &in, Encoder &encoder, std::vector<uint8_t> &out,
                       GstPad *sinkpad);
 
-  // After a sent frame was pushed: `pts_running_time` of the frame (for QoS),
-  // measures the hand-off time, polls RTCP and posts the element message.
-  void frame_pushed(GstClockTime pts_running_time);
+  // After a sent frame was pushed: measures the hand-off time and posts the
+  // element message.
+  void frame_pushed();
 
-  // Flush: forget the frame in progress (not the link estimate).
+  // Flush: forget the frame in progress.
   void reset();
   // Stop: also forget that we steer (the source asks again when it restarts).
   void stop();

@@ -10,8 +10,10 @@
 // volray-steering query, decides per iteration (plan events upstream, the
 // intermediate buffers dropped), probes sizes with Encoder::compressed_size(),
 // codes the final frame at the chosen alpha (`quality` 0, the default) or the
-// fixed one (1..100), keeps the bandwidth estimate from QoS / TWCC / RTCP
-// feedback and posts one "balanceenc-frame" element message per sent frame.
+// fixed one (1..100) and posts one "balanceenc-frame" element message per sent
+// frame.  The link estimate it plans with comes from gst/balance_link_feedback.h
+// (TWCC and QoS events from downstream, RTCP receiver reports of the rtpbin set
+// in `rtpbin` / `rtp-session` or found downstream).
 #include "gst/gstbalanceenc.h"
 
 #include "gst/gst_raii.h"
@@ -25,6 +27,7 @@
 #include "codec/frame_header.h"
 #include "codec/quant_tables.h"
 #include "gst/balance_controller_glue.h"
+#include "gst/balance_link_feedback.h"
 #include "gst/gstbalanceelements.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_balance_enc_debug);
@@ -42,6 +45,8 @@ enum {
   PROP_MODEL,
   PROP_POST_ITERATIONS,
   PROP_SLICE_SIZE,
+  PROP_RTPBIN,
+  PROP_RTP_SESSION,
 };
 
 // quality 0: the adaptive alpha of the controller; 1..100 the fixed baselines.
@@ -99,6 +104,7 @@ struct EncPrivate {
   GstVideoCodecState *input_state = nullptr;
   std::vector<uint8_t> bits;
   guint frames_since_key = 0;
+  std::unique_ptr<balance::LinkFeedback> feedback;  // before the glue, which asks it
   std::unique_ptr<balance::ControllerGlue> glue;
   bool key_pending = false;  // a forced key unit arrived with a dropped iteration
 };
@@ -114,6 +120,7 @@ struct _GstBalanceEnc {
   gint sampling, interrupt;
   gboolean post_iterations;
   guint slice_size;    // under the object lock
+  guint rtp_session;   // under the object lock; the rtpbin itself lives in the LinkFeedback
   gchar *model;        // NULL: the shipped model
   EncPrivate *priv;
 };
@@ -139,6 +146,18 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
       g_free(self->model);
       self->model = g_value_dup_string(value);
       break;
+    case PROP_RTPBIN:
+      self->priv->feedback->set_rtpbin(GST_ELEMENT(g_value_get_object(value)), self->rtp_session);
+      break;
+    case PROP_RTP_SESSION: {
+      self->rtp_session = g_value_get_uint(value);
+      // Re-aim an rtpbin that is already set at the new session.
+      if (GstElement *rtpbin = self->priv->feedback->rtpbin()) {
+        self->priv->feedback->set_rtpbin(rtpbin, self->rtp_session);
+        gst_object_unref(rtpbin);
+      }
+      break;
+    }
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -159,6 +178,8 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
     case PROP_POST_ITERATIONS: g_value_set_boolean(value, self->post_iterations); break;
     case PROP_SLICE_SIZE: g_value_set_uint(value, self->slice_size); break;
     case PROP_MODEL: g_value_set_string(value, self->model); break;
+    case PROP_RTPBIN: g_value_take_object(value, self->priv->feedback->rtpbin()); break;
+    case PROP_RTP_SESSION: g_value_set_uint(value, self->rtp_session); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -171,6 +192,7 @@ static void clear_state(GstBalanceEnc *self) {
   p->frames_since_key = 0;
   p->key_pending = false;
   if (p->glue) p->glue->stop();
+  if (p->feedback) p->feedback->reset();
 }
 
 // Loads the error model (the `model` property or the shipped one) for the stream.
@@ -196,9 +218,9 @@ static gboolean gst_balance_enc_sink_query(GstVideoEncoder *enc, GstQuery *query
   return GST_VIDEO_ENCODER_CLASS(gst_balance_enc_parent_class)->sink_query(enc, query);
 }
 
-// Network feedback (QoS, TWCC) feeds the bandwidth estimate, then goes on as usual.
+// Network feedback (QoS, TWCC) feeds the link estimate, then goes on as usual.
 static gboolean gst_balance_enc_src_event(GstVideoEncoder *enc, GstEvent *event) {
-  GST_BALANCE_ENC(enc)->priv->glue->observe_upstream_event(event);
+  GST_BALANCE_ENC(enc)->priv->feedback->observe_upstream_event(event);
   return GST_VIDEO_ENCODER_CLASS(gst_balance_enc_parent_class)->src_event(enc, event);
 }
 
@@ -211,6 +233,7 @@ static gboolean gst_balance_enc_flush(GstVideoEncoder *enc) {
   GstBalanceEnc *self = GST_BALANCE_ENC(enc);
   if (self->priv->encoder) self->priv->encoder->reset();  // the decoder lost its reference too
   self->priv->glue->reset();
+  self->priv->feedback->reset();
   return TRUE;
 }
 
@@ -264,13 +287,14 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   const guint key_int_max = self->key_int_max;
   cs.latency_s = self->latency_ms / 1000.0;
   cs.iteration_time_s = self->iteration_time_ms / 1000.0;
-  cs.bandwidth_Bps = self->bandwidth;
+  const double start_bandwidth = self->bandwidth;
   cs.sampling = self->sampling;
   cs.interrupt = self->interrupt;
   cs.post_iterations = self->post_iterations;
   const guint slice_size = self->slice_size;
   GST_OBJECT_UNLOCK(self);
   p->encoder->set_slice_bytes(slice_size);
+  p->feedback->set_start_bandwidth(start_bandwidth);
   p->glue->set_settings(cs);
 
   const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame);
@@ -319,8 +343,10 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   GST_LOG_OBJECT(self, "%s frame, %zu bytes", res.key ? "key" : "delta", res.bytes);
   const GstClockTime rt =
       gst_segment_to_running_time(&enc->output_segment, GST_FORMAT_TIME, frame->pts);
+  const size_t bytes = res.bytes;
   const GstFlowReturn ret = gst_video_encoder_finish_frame(enc, frame);
-  p->glue->frame_pushed(rt);
+  p->feedback->frame_sent(rt, bytes);
+  p->glue->frame_pushed();
   return ret;
 }
 
@@ -334,7 +360,10 @@ static void gst_balance_enc_finalize(GObject *object) {
 
 static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->priv = new EncPrivate();
-  self->priv->glue = std::make_unique<balance::ControllerGlue>(GST_ELEMENT(self));
+  self->priv->feedback = std::make_unique<balance::LinkFeedback>(GST_ELEMENT(self));
+  balance::LinkFeedback *feedback = self->priv->feedback.get();
+  self->priv->glue = std::make_unique<balance::ControllerGlue>(
+      GST_ELEMENT(self), [feedback](double now) { return feedback->report(now); });
   self->quality = DEFAULT_QUALITY;
   self->key_int_max = DEFAULT_KEY_INT_MAX;
   self->latency_ms = DEFAULT_LATENCY;
@@ -344,6 +373,7 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->interrupt = DEFAULT_INTERRUPT;
   self->post_iterations = DEFAULT_POST_ITERATIONS;
   self->slice_size = DEFAULT_SLICE_SIZE;
+  self->rtp_session = 0;
   self->model = nullptr;
   GST_PAD_SET_ACCEPT_TEMPLATE(GST_VIDEO_ENCODER_SINK_PAD(self));
 }
@@ -388,7 +418,7 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
       gobject_class, PROP_BANDWIDTH,
       g_param_spec_double("bandwidth", "Bandwidth",
                           "Start value and fallback of the bandwidth estimate (bytes/s) until network "
-                          "feedback (TWCC, QoS) arrives",
+                          "feedback (TWCC, QoS) arrives, and what it returns to through silence",
                           0.0, 1e13, DEFAULT_BANDWIDTH, live));
   g_object_class_install_property(
       gobject_class, PROP_SAMPLING,
@@ -411,6 +441,17 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                         "slices to an RTP packet of MTU 1400 with rtpbalancepay, so a lost packet costs "
                         "only its slices); 0: one slice per frame (smallest output, for TCP or files)",
                         0, G_MAXINT32, DEFAULT_SLICE_SIZE, live));
+  g_object_class_install_property(
+      gobject_class, PROP_RTPBIN,
+      g_param_spec_object("rtpbin", "RTP bin",
+                          "The rtpbin that sends this stream: its RTCP receiver reports (on-ssrc-active) feed the "
+                          "latency and loss estimate.  NULL: look for an rtpbin send_rtp_sink pad downstream",
+                          GST_TYPE_ELEMENT, live));
+  g_object_class_install_property(
+      gobject_class, PROP_RTP_SESSION,
+      g_param_spec_uint("rtp-session", "RTP session",
+                        "The session (the N of send_rtp_sink_N) of this stream in `rtpbin`", 0, G_MAXUINT, 0,
+                        live));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_string("model", "Model",

@@ -25,10 +25,10 @@ plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp')
 # Evaluation (eval work): the bottleneck-link shaper.
 plugin_sources += files('gstbalanceshaper.cpp')
 
-# Control (steer work): balanceenc's controller glue and the shipped error model,
+# Control (steer work): balanceenc's controller glue, its link feedback and the shipped error model,
 # read from the source tree when the plugin runs from this build tree and from
 # the installed data directory otherwise.
-plugin_sources += files('balance_controller_glue.cpp')
+plugin_sources += files('balance_controller_glue.cpp', 'balance_link_feedback.cpp')
 balance_model_file = 'default-error-model.bin'
 balance_model_install_dir = get_option('datadir') / 'gst-balance'
 install_data('../control/models' / balance_model_file, install_dir : balance_model_install_dir)
