@@ -3,8 +3,11 @@
 // rtpgstdepay ! balancedec ! fakesink, RTCP both ways.  The receiver's TWCC
 // feedback comes back to the sender's rtpbin, which sends RTPTWCCPackets
 // upstream to balanceenc: its frame messages must name "twcc" as the source of
-// the bandwidth estimate.  Sockets are bound by the test (port 0), so parallel
-// runs cannot collide.
+// the bandwidth estimate.  The same through the project's payloader
+// (rtpbalancepay / rtpbalancedepay) with balanceenc's `rtpbin` property set and
+// a tee the fallback walk cannot pass, and on a balanceshaper link wider than
+// the stream, at a fixed and at the adaptive quality.  Sockets are bound by the
+// test (port 0), so parallel runs cannot collide.
 #include <gio/gio.h>
 #include <gst/check/gstcheck.h>
 #include <unistd.h>
@@ -58,30 +61,48 @@ struct LoopbackResult {
   int twcc_frames = 0, received = 0;
 };
 
+// The sending side of a loopback run.
+struct Sender {
+  // Source up to the encoder's caps; empty: volraysrc 64x48, steered by balanceenc.
+  std::string source;
+  std::string encoder_props;
+  bool balance_payloader = false;  // rtpbalancepay / rtpbalancedepay instead of rtpgstpay
+  bool tee = false;                // a tee with a second branch between encoder and payloader
+  bool set_rtpbin = false;         // balanceenc's `rtpbin` property instead of the walk
+};
+
 // Runs the loopback pipeline until `done(result)` holds (or 40 s).  `link` goes
 // between the sending rtpbin and its udpsink (e.g. a bottleneck).
 template <typename Done>
-static LoopbackResult run_loopback(const std::string &link, double start_bandwidth, Done done) {
+static LoopbackResult run_loopback(const std::string &link, double start_bandwidth, Done done,
+                                   const Sender &sender = {}) {
   guint rtp_port, rtcp_port, back_port;
   GSocket *rtp_sock = bound_socket(&rtp_port), *rtcp_sock = bound_socket(&rtcp_port),
           *back_sock = bound_socket(&back_port);
   const std::string path = camera_path_file();
   const std::string ext = std::string("extmap-1=(string)\"") + kTwccUri + "\"";
+  const std::string source = !sender.source.empty() ? sender.source
+                                                    : "volraysrc is-live=true dataset-size=16 camera-path=" + path +
+                                                          " ! video/x-raw,width=64,height=48,framerate=20/1";
+  const bool bal = sender.balance_payloader;
+  const std::string pay = bal ? "rtpbalancepay pt=96 mtu=1400" : "rtpgstpay pt=96 mtu=400";
+  const std::string depay = bal ? "rtpbalancedepay" : "rtpgstdepay";
+  const std::string rtp_caps = bal ? "media=(string)video,clock-rate=(int)90000,encoding-name=(string)X-BALANCE"
+                                   : "media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST";
+  const std::string tee = sender.tee ? " ! tee name=t t. ! queue ! fakesink sync=false async=false t." : "";
   const std::string desc =
       // sender
-      "rtpbin name=rbs rtp-profile=avpf "
-      "volraysrc is-live=true dataset-size=16 camera-path=" + path +
-      " ! video/x-raw,width=64,height=48,framerate=20/1 ! balanceenc name=enc bandwidth=" +
-      std::to_string(start_bandwidth) + " ! rtpgstpay pt=96 mtu=400 ! application/x-rtp," + ext +
-      " ! rbs.send_rtp_sink_0 "
+      "rtpbin name=rbs rtp-profile=avpf " + source + " ! balanceenc name=enc bandwidth=" +
+      std::to_string(start_bandwidth) + " " + sender.encoder_props + tee + " ! " + pay + " ! application/x-rtp," +
+      ext + " ! rbs.send_rtp_sink_0 "
       "rbs.send_rtp_src_0 ! " + link + " udpsink name=rtp_out sync=false async=false "
       "rbs.send_rtcp_src_0 ! udpsink name=rtcp_out sync=false async=false "
       "udpsrc name=back_in caps=application/x-rtcp ! rbs.recv_rtcp_sink_0 "
       // receiver
       "rtpbin name=rbr rtp-profile=avpf "
-      "udpsrc name=rtp_in caps=\"application/x-rtp,media=(string)application,clock-rate=(int)90000,"
-      "encoding-name=(string)X-GST,payload=(int)96," + ext + "\" ! rbr.recv_rtp_sink_0 "
-      "rbr. ! rtpgstdepay ! balancedec ! fakesink name=sink sync=false "
+      "udpsrc name=rtp_in caps=\"application/x-rtp," + rtp_caps + ",payload=(int)96," + ext +
+      "\" ! rbr.recv_rtp_sink_0 "
+      "rbr. ! " + depay + " ! balancedec ! fakesink name=sink sync=false "
       "udpsrc name=rtcp_in caps=application/x-rtcp ! rbr.recv_rtcp_sink_0 "
       "rbr.send_rtcp_src_0 ! udpsink name=back_out sync=false async=false";
   GError *err = nullptr;
@@ -93,6 +114,17 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
   set_port(p, "rtp_out", rtp_port);
   set_port(p, "rtcp_out", rtcp_port);
   set_port(p, "back_out", back_port);
+  if (sender.set_rtpbin) {
+    GstElement *enc = gst_bin_get_by_name(GST_BIN(p), "enc");
+    GstElement *rbs = gst_bin_get_by_name(GST_BIN(p), "rbs");
+    g_object_set(enc, "rtpbin", rbs, "rtp-session", 0u, nullptr);
+    GstElement *back = nullptr;
+    g_object_get(enc, "rtpbin", &back, nullptr);
+    fail_unless(back == rbs, "the rtpbin property does not read back");
+    gst_object_unref(back);
+    gst_object_unref(rbs);
+    gst_object_unref(enc);
+  }
   // RTCP every 100 ms instead of rtpbin's 5 s minimum, so that receiver reports
   // (round trip) arrive within the test.
   for (const char *bin : {"rbs", "rbr"}) {
@@ -205,6 +237,78 @@ GST_START_TEST(test_twcc_bottleneck) {
 }
 GST_END_TEST;
 
+static const char *kSnow =
+    "videotestsrc is-live=true pattern=snow ! video/x-raw,format=RGBA,width=256,height=150,framerate=20/1";
+
+// rtpbalancepay carries the TWCC extension (extmap-1 downstream of it), the
+// feedback reaches balanceenc through a tee, and RTCP receiver reports come
+// from the rtpbin set in the `rtpbin` property: the walk downstream for an
+// rtpbin stops at the tee's two src pads.
+GST_START_TEST(test_twcc_rtpbalancepay_explicit_rtpbin) {
+  Sender s;
+  s.source = kSnow;
+  s.encoder_props = "quality=50";
+  s.balance_payloader = true;
+  s.tee = true;
+  s.set_rtpbin = true;
+  LoopbackResult r = run_loopback("", 1e9, [](const LoopbackResult &r) {
+    return r.twcc_frames >= 5 && r.received >= 5 && r.msgs.back().rtcp > 0;
+  }, s);
+  const FrameMsg &last = r.msgs.back();
+  fail_unless(r.twcc_frames >= 5 && last.source == "twcc", "%d frames planned with a TWCC estimate",
+              r.twcc_frames);
+  fail_unless(last.rtcp > 0, "no RTCP receiver report reached balanceenc through its rtpbin property");
+  fail_unless(last.latency < 0.005, "latency estimate %g s", last.latency);
+  fail_unless(std::isfinite(last.bandwidth) && last.bandwidth > 0);
+  fail_unless(r.received >= 5);
+  g_print("twcc rtpbalancepay, rtpbin property: %zu frames, %d with the TWCC estimate, last %.3g B/s, "
+          "%" G_GUINT64_FORMAT " RTCP reports (latency %.2g s), %d decoded\n",
+          r.msgs.size(), r.twcc_frames, last.bandwidth, last.rtcp, last.latency, r.received);
+}
+GST_END_TEST;
+
+// A 1 MB/s balanceshaper link (a queue in front) through rtpbalancepay: once
+// with 22 kB frames at 20 fps (about 0.45 MB/s, a link twice as wide as the
+// stream: the bursts' dispersion must still read the link) and once with the
+// adaptive alpha (latency 50 ms, one frame interval, so that frames do not
+// overlap on the link), from a start value 4x too high.  balanceshaper's own rate is below `rate` for back-to-back
+// packets (each waits out the shaper thread's wake-up): about 0.85 MB/s of
+// payload for 1400-byte packets on the loaded 2-core test machine, so the range
+// is 0.6 .. 1.1 of `rate` for 5 frames in a row.
+static void shaped_rtpbalancepay(const char *props, double start, const char *what) {
+  const double rate = 1e6;
+  const std::string link = "queue max-size-buffers=0 max-size-bytes=0 max-size-time=0 ! balanceshaper rate=" +
+                           std::to_string(static_cast<guint64>(rate)) + " !";
+  Sender s;
+  s.source = kSnow;
+  s.encoder_props = props;
+  s.balance_payloader = true;
+  s.set_rtpbin = true;
+  int in_range = 0;
+  LoopbackResult r = run_loopback(link, start, [&](const LoopbackResult &r) {
+    const FrameMsg &f = r.msgs.back();
+    in_range = (f.source == "twcc" && f.bandwidth > 0.6 * rate && f.bandwidth < 1.1 * rate) ? in_range + 1 : 0;
+    return in_range >= 5 && r.received >= 5;
+  }, s);
+  const FrameMsg &last = r.msgs.back();
+  fail_unless(in_range >= 5, "%s: estimate %.3g B/s (%s) for a %.3g B/s link after %zu frames", what,
+              last.bandwidth, last.source.c_str(), rate, r.msgs.size());
+  for (const FrameMsg &f : r.msgs) fail_unless(f.finite());
+  double bytes = 0;
+  for (size_t i = r.msgs.size() - 5; i < r.msgs.size(); ++i) bytes += r.msgs[i].bytes;
+  g_print("twcc rtpbalancepay %s, %.3g B/s link: estimate %.3g B/s after %zu frames (last 5 frames %.0f B "
+          "each), %d decoded\n",
+          what, rate, last.bandwidth, r.msgs.size(), bytes / 5, r.received);
+}
+
+GST_START_TEST(test_twcc_rtpbalancepay_wider_link) { shaped_rtpbalancepay("quality=50", 2e6, "below the link"); }
+GST_END_TEST;
+
+GST_START_TEST(test_twcc_rtpbalancepay_adaptive) {
+  shaped_rtpbalancepay("quality=0 latency=50", 4e6, "adaptive");
+}
+GST_END_TEST;
+
 static Suite *twcc_suite(void) {
   Suite *s = suite_create("twcc_loopback");
   TCase *tc = tcase_create("general");
@@ -212,6 +316,9 @@ static Suite *twcc_suite(void) {
   suite_add_tcase(s, tc);
   tcase_add_test(tc, test_twcc_loopback);
   tcase_add_test(tc, test_twcc_bottleneck);
+  tcase_add_test(tc, test_twcc_rtpbalancepay_explicit_rtpbin);
+  tcase_add_test(tc, test_twcc_rtpbalancepay_wider_link);
+  tcase_add_test(tc, test_twcc_rtpbalancepay_adaptive);
   return s;
 }
 
