@@ -131,6 +131,22 @@ GST_ELEMENT_REGISTER_DEFINE(balanceenc, "balanceenc", GST_RANK_NONE, GST_TYPE_BA
 static void gst_balance_enc_set_property(GObject *object, guint prop_id, const GValue *value,
                                          GParamSpec *pspec) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
+  if (prop_id == PROP_RTPBIN || prop_id == PROP_RTP_SESSION) {
+    // Outside the object lock: the LinkFeedback logs with the element (which
+    // takes that lock for its name) and has its own lock.
+    GST_OBJECT_LOCK(self);
+    if (prop_id == PROP_RTP_SESSION) self->rtp_session = g_value_get_uint(value);
+    const guint session = self->rtp_session;
+    GST_OBJECT_UNLOCK(self);
+    balance::LinkFeedback &feedback = *self->priv->feedback;
+    if (prop_id == PROP_RTPBIN) {
+      feedback.set_rtpbin(GST_ELEMENT(g_value_get_object(value)), session);
+    } else if (GstElement *rtpbin = feedback.rtpbin()) {  // re-aim an rtpbin already set
+      feedback.set_rtpbin(rtpbin, session);
+      gst_object_unref(rtpbin);
+    }
+    return;
+  }
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
     case PROP_QUALITY: self->quality = g_value_get_int(value); break;
@@ -146,18 +162,6 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
       g_free(self->model);
       self->model = g_value_dup_string(value);
       break;
-    case PROP_RTPBIN:
-      self->priv->feedback->set_rtpbin(GST_ELEMENT(g_value_get_object(value)), self->rtp_session);
-      break;
-    case PROP_RTP_SESSION: {
-      self->rtp_session = g_value_get_uint(value);
-      // Re-aim an rtpbin that is already set at the new session.
-      if (GstElement *rtpbin = self->priv->feedback->rtpbin()) {
-        self->priv->feedback->set_rtpbin(rtpbin, self->rtp_session);
-        gst_object_unref(rtpbin);
-      }
-      break;
-    }
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
   GST_OBJECT_UNLOCK(self);
@@ -166,6 +170,10 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
 static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue *value,
                                          GParamSpec *pspec) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
+  if (prop_id == PROP_RTPBIN) {
+    g_value_take_object(value, self->priv->feedback->rtpbin());
+    return;
+  }
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
     case PROP_QUALITY: g_value_set_int(value, self->quality); break;
@@ -178,7 +186,6 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
     case PROP_POST_ITERATIONS: g_value_set_boolean(value, self->post_iterations); break;
     case PROP_SLICE_SIZE: g_value_set_uint(value, self->slice_size); break;
     case PROP_MODEL: g_value_set_string(value, self->model); break;
-    case PROP_RTPBIN: g_value_take_object(value, self->priv->feedback->rtpbin()); break;
     case PROP_RTP_SESSION: g_value_set_uint(value, self->rtp_session); break;
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
