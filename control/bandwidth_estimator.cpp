@@ -88,7 +88,7 @@ void BandwidthEstimator::push_sample(double rate) {
   ++samples_;
 }
 
-void BandwidthEstimator::add_rate(double rate, bool lower_bound, double) {
+void BandwidthEstimator::add_rate(double rate, bool lower_bound) {
   if (!(rate > 0.0)) return;
   // An application-limited sample says "at least this much" (BBR's rule).
   if (lower_bound && clamp_bw(rate) <= rate_estimate()) return;
@@ -162,7 +162,7 @@ void BandwidthEstimator::observe_delay(const Group& g, double ref) {
   }
 }
 
-bool BandwidthEstimator::outlier(double bytes, double span, double ref, double now) {
+bool BandwidthEstimator::outlier(double bytes, double span, double ref) {
   const double expected = bytes / ref;
   // Only a burst long enough to time (2 ticks at the capacity estimate) can
   // be judged; shorter ones are the pooling's job.
@@ -189,7 +189,6 @@ bool BandwidthEstimator::outlier(double bytes, double span, double ref, double n
     pool_groups_ = 0;
     outlier_run_ = 0;
   }
-  (void)now;
   return true;
 }
 
@@ -258,7 +257,7 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
     const double span = std::max(R, S);
     if (S >= res && R + res < kPacedMargin * S) {
       // The link did not visibly spread what the sender spread.
-      add_rate(g.bytes / std::max(span, res), true, now);
+      add_rate(g.bytes / std::max(span, res), true);
       continue;
     }
     report_bytes += g.bytes;
@@ -271,14 +270,14 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
     // short bursts on a slower link the same way.  One that should have
     // taken two ticks or more at the capacity estimate is rather a receiver
     // that read it late and all at once (the outlier rule's case).
-    if (R < res && (window_.empty() || g.bytes / ref < 2.0 * res)) add_rate(g.bytes / res, true, now);
-    if (outlier(g.bytes, span, ref, now)) continue;
+    if (R < res && (window_.empty() || g.bytes / ref < 2.0 * res)) add_rate(g.bytes / res, true);
+    if (outlier(g.bytes, span, ref)) continue;
     if (pool_groups_ == 0) pool_since_ = now;
     pool_bytes_ += g.bytes;
     pool_span_ += span;
     ++pool_groups_;
     if (pool_span_ >= cfg_.min_sample_span_s || pool_groups_ >= cfg_.max_sample_groups) {
-      add_rate(pool_bytes_ / std::max(pool_span_, res), pool_span_ < res, now);
+      add_rate(pool_bytes_ / std::max(pool_span_, res), pool_span_ < res);
       pool_bytes_ = pool_span_ = 0.0;
       pool_groups_ = 0;
     }
@@ -310,7 +309,7 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
     // A pool that waited long enough, or the very first sample (a noisy
     // measurement beats the configured guess), closes with the report.
     if (pool_groups_ > 0 && (window_.empty() || now - pool_since_ >= cfg_.max_sample_age_s)) {
-      add_rate(pool_bytes_ / std::max(pool_span_, res), pool_span_ < res, now);
+      add_rate(pool_bytes_ / std::max(pool_span_, res), pool_span_ < res);
       pool_bytes_ = pool_span_ = 0.0;
       pool_groups_ = 0;
     }
@@ -333,9 +332,9 @@ void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, 
   if (bytes < 1.0) return;
   const double transfer = arrival - sent - latency(now);
   if (transfer > cfg_.clock_resolution_s)
-    add_rate(bytes / transfer, false, now);
+    add_rate(bytes / transfer, false);
   else
-    add_rate(bytes / cfg_.clock_resolution_s, true, now);
+    add_rate(bytes / cfg_.clock_resolution_s, true);
   if (!window_.empty()) {
     rate_ = capacity();
     have_rate_ = true;

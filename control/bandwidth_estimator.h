@@ -25,45 +25,62 @@
 // 1. Capacity from burst dispersion (packet-pair / train dispersion; BBR's
 //    delivery rate, Cardwell et al. 2016).  A burst sent faster than the
 //    bottleneck leaves it spaced by packet size / capacity, whatever the
-//    stream's average rate, so  C = b / max(R, S).  Two corrections of v1:
+//    stream's average rate, so  C = b / max(R, S).  Corrections of v1:
 //    * TWCC quantizes receive times to 250 us, so a 14 kB frame at 20 MB/s
 //      (0.7 ms) reads anywhere from 0.5 to 1 ms.  The rounding error of a
 //      difference is unbiased, so samples are ratios of sums: groups are
-//      pooled until their spans add up to min_sample_span_s (5 ms, 20 ticks:
-//      about 2 % noise), C_j = sum b / sum max(R, S); pooling also stops
-//      after max_sample_groups groups or max_sample_age_s.  The v1 ratio per
-//      frame, with spans below one tick read as lower bounds, threw away the
-//      frames that quantized short and kept those that quantized long: on a
-//      wide link the estimate read low.
+//      pooled until their spans add up to min_sample_span_s (2.5 ms, 10
+//      ticks), C_j = sum b / sum max(R, S); pooling also stops after
+//      max_sample_groups groups or max_sample_age_s, and the first sample
+//      closes with its report.  The v1 ratio per frame, with spans below one
+//      tick read as lower bounds, threw away the frames that quantized short
+//      and kept those that quantized long.
+//    * A receiver thread that woke up late stretches a burst (it read the
+//      last packets late) or compresses it (it read the first one late and
+//      the rest at once).  A burst whose span is off from b / C (the capacity
+//      estimate) by more than half, and two ticks, stays out of the pool;
+//      three in a row off the same way are a link that changed, and their
+//      pooled rate replaces the samples.
 //    * A group is a lower bound (the sender, not the link, set its pace: an
 //      application-limited sample, BBR's rule) only when the link visibly
-//      did not spread it: S >= 1 tick and R + 1 tick < 1.1 S.  A lower bound
-//      enters only when it exceeds the estimate.
+//      did not spread it: S >= 1 tick and R + 1 tick < 1.1 S; so is b / tick
+//      for a burst that arrived within one tick (and should have, at the
+//      capacity estimate).  A lower bound enters only when it exceeds the
+//      estimate.
 //    The capacity estimate is the median of the last `window` (5) samples.
 //    v1 took min(median, latest): every low sample (a receiver thread that
 //    read one packet late) pulled the estimate down, so it sat in the lower
 //    tail of its own noise; drops are now the delay detector's job (2.).
 // 2. Delay gradient (GCC: Carlucci et al. 2016; draft-ietf-rmcat-gcc-02;
 //    control/delay_gradient.h).  Group i's delay is that of its last packet
-//    less the time its own burst needs at the current estimate B:
-//      q_i = (t_last - T_last) - b_i / B,     d_i = q_i - q_{i-1}
-//    (GCC times a group by its last packet; its pacer spreads a frame, ours
-//    does not, and without the correction a larger frame would read as a
-//    growing queue).  With B = C, d is the change of the queue the groups
-//    found; with C < B the burst itself runs late by b (1/C - 1/B).  The
-//    trendline filter and adaptive threshold gamma of delay_gradient.h give
-//    overuse / normal / underuse.  Besides, a single burst that took more
-//    than gamma longer than planned, R - max(S, b / B) > gamma, is overuse at
-//    once: the report of the first frame sent into a narrower link shows it,
-//    where the trendline over frame-rate groups needs several.
+//    less the time its own burst needs at the capacity estimate C^ (the
+//    estimate B before there is one):
+//      q_i = (t_last - T_last) - b_i / C^,     d_i = q_i - q_{i-1}
+//    with the same C^ for both groups, so that a new estimate does not read
+//    as a delay change (GCC times a group by its last packet; its pacer
+//    spreads a frame, ours does not, and without the correction a larger
+//    frame would read as a growing queue).  With C^ = C, d is the change of
+//    the queue the groups found; with C < C^ the burst itself runs late by
+//    b (1/C - 1/C^).  The trendline filter and adaptive threshold gamma of
+//    delay_gradient.h give overuse / normal / underuse; trendline overuse
+//    counts only while a standing queue above gamma is measured (5.: the
+//    trend lags by up to 20 groups), and a jump of d beyond the stream
+//    timeout restarts it (a clock that jumped, as libwebrtc's InterArrival
+//    resets).  Besides, a single burst that took more than gamma longer than
+//    the capacity predicts, R - max(S, b / C^) > gamma, is overuse at once:
+//    the report of the first frame sent into a narrower link shows it, where
+//    the trendline over frame-rate groups needs several.
 // 3. Rate control (GCC's AIMD, draft section 5.5, with the measured capacity
 //    as the ceiling of the increase):
 //    * overuse: B <- min(B, beta R_r), beta = 0.85, R_r the delivery rate
-//      of the report's link-paced groups (sum b / sum max(R, S)); the
-//      capacity samples are replaced by R_r (the link changed; older samples
-//      describe the old one) and the pooled sample is dropped;
-//    * underuse (the queue drains): hold, B <- min(B, capacity);
-//    * normal: B <- capacity estimate (up or down).
+//      of the report's link-paced groups (sum b / sum max(R, S); without
+//      one, the capacity estimate, so that the decrease does not compound
+//      over reports of single packets); the capacity samples are replaced by
+//      R_r (the link changed; older samples describe the old one) and the
+//      pooled sample is dropped;
+//    * underuse while a standing queue stands (it drains): hold,
+//      B <- min(B, capacity);
+//    * otherwise: B <- capacity estimate (up or down).
 //    So a queue building in a router shows as a rising delay before any
 //    packet is lost, and the estimate returns to the measured capacity once
 //    the queue is gone.
@@ -171,11 +188,11 @@ class BandwidthEstimator {
   double clamp_bw(double b) const;
   double rate_estimate() const;  // min(B, L) before the silence drift
   void push_sample(double rate);
-  void add_rate(double rate, bool lower_bound, double now_s);
+  void add_rate(double rate, bool lower_bound);
   void apply_loss(double fraction, double now_s);
   void observe_delay(const Group& g, double ref_rate);
   void note_base_delay(double owd, double first_bytes, double now_s);
-  bool outlier(double bytes, double span, double ref_rate, double now_s);
+  bool outlier(double bytes, double span, double ref_rate);
 
   BandwidthConfig cfg_;
   DelayGradient gradient_;
