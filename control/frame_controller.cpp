@@ -40,6 +40,7 @@ double rms(size_t n, F&& sigma) {
 // stall must not freeze the controller for many frames) and averaged with
 // this gain (about the last 5 iterations).
 constexpr double kMinTimingRatio = 0.2, kMaxTimingRatio = 4.0, kTimingGain = 0.2;
+constexpr double kStartTimingDev = 0.25;  // the deviation the margin starts from
 
 }  // namespace
 
@@ -54,6 +55,15 @@ FrameController::FrameController(ErrorModel model, const ControllerConfig& confi
 void FrameController::set_config(const ControllerConfig& config) { next_cfg_ = sanitize(config); }
 
 void FrameController::begin_frame(double request_time_s) {
+  // A frame that learned nothing of its iteration times (it stopped before a
+  // second measured iteration) counts as one nominal observation: the margin
+  // relaxes towards its start value, so a margin raised by a stall cannot keep
+  // every later frame from refining (they would never measure an iteration).
+  if (!margin_updated_) {
+    timing_ratio_ += kTimingGain * (1.0 - timing_ratio_);
+    timing_dev_ += kTimingGain * (kStartTimingDev - timing_dev_);
+  }
+  margin_updated_ = false;
   cfg_ = next_cfg_;
   t0_ = std::isfinite(request_time_s) ? request_time_s : 0.0;
   last_now_ = t0_;
@@ -84,12 +94,23 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
     const double wall = now - last_now_;
     const double render = std::isfinite(in.render_s) && in.render_s > 0 ? in.render_s : 0.0;
     const double extra = wall - render;
-    if (std::isfinite(extra) && extra >= 0.0 && extra < cfg_.target_latency_s + 1.0)
-      overhead_s_ += 0.5 * (extra - overhead_s_);
+    // The median of the last few: one stall of the machine (hundreds of ms in
+    // one iteration) must not become every later iteration's expected cost --
+    // with an average it did, and every later frame stopped at its first
+    // iteration for lack of time (FrameController.RecoversFromAStall...).
+    if (std::isfinite(extra) && extra >= 0.0) {
+      overheads_[overhead_next_++ % kOverheadSamples] = extra;
+      const size_t n = std::min(overhead_next_, kOverheadSamples);
+      double sorted[kOverheadSamples];
+      std::copy(overheads_, overheads_ + n, sorted);
+      std::nth_element(sorted, sorted + n / 2, sorted + n);
+      overhead_s_ = sorted[n / 2];
+    }
     if (prediction_trusted_ && predicted_wall_s_ > 1e-6 && std::isfinite(wall) && wall >= 0.0) {
       const double r = std::clamp(wall / predicted_wall_s_, kMinTimingRatio, kMaxTimingRatio);
       timing_ratio_ += kTimingGain * (r - timing_ratio_);
       timing_dev_ += kTimingGain * (std::fabs(r - timing_ratio_) - timing_dev_);
+      margin_updated_ = true;
     }
   }
   last_now_ = now;

@@ -161,7 +161,11 @@ class FrameController {
   double final_alpha_ = 1.0;        // the previous frame's alpha
   double final_frequencies_ = 0.0;  // frequency count of the frame just finished
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
-  double overhead_s_ = 0.0;
+  double overhead_s_ = 0.0;  // per-iteration time beyond rendering: median of the last samples
+  static constexpr size_t kOverheadSamples = 7;
+  double overheads_[kOverheadSamples] = {};
+  size_t overhead_next_ = 0;
+  bool margin_updated_ = false;  // the current frame measured an iteration against its prediction
   // Iteration wall time measured / predicted: mean and mean absolute deviation.
   double timing_ratio_ = 1.0, timing_dev_ = 0.25;
   double predicted_wall_s_ = 0.0;  // the previous decision's next_iteration_s

@@ -87,7 +87,10 @@ struct ControllerGlue::Impl {
   GstStructure *pending = nullptr;
   double encode_start = 0.0;
   double emit_s = 0.0;      // the final emit of the frame being pushed
-  double encode_s = 0.005;  // smoothed emit + hand-off time (transfer excluded)
+  double encode_s = 0.005;  // emit + hand-off time (transfer excluded): median of the last frames
+  static constexpr size_t kEncodeCosts = 5;
+  double encode_costs[kEncodeCosts] = {};
+  size_t encode_cost_next = 0;
   size_t pending_bytes = 0;
 
   // The link estimate (balanceenc's LinkFeedback).
@@ -416,7 +419,14 @@ void ControllerGlue::frame_pushed() {
   const double bw = m.link(now).bandwidth_Bps;
   const double on_link = bw > 0.0 && std::isfinite(bw) ? static_cast<double>(m.pending_bytes) / bw : 0.0;
   const double cost = m.emit_s + std::max(0.0, push - on_link);
-  m.encode_s = std::clamp(0.8 * m.encode_s + 0.2 * cost, 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
+  // The median of the last frames' costs: one stalled push must not shrink the
+  // next frames' byte budgets for many frames (a mean took a dozen to forget it).
+  m.encode_costs[m.encode_cost_next++ % Impl::kEncodeCosts] = cost;
+  const size_t n = std::min(m.encode_cost_next, Impl::kEncodeCosts);
+  double sorted[Impl::kEncodeCosts];
+  std::copy(m.encode_costs, m.encode_costs + n, sorted);
+  std::nth_element(sorted, sorted + n / 2, sorted + n);
+  m.encode_s = std::clamp(sorted[n / 2], 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
 
   if (m.pending) {
     const double elapsed = now - m.request_time;

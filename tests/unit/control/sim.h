@@ -188,6 +188,11 @@ struct Setup {
   // than its ray cost (seeded by jitter_seed; 0 = exact).
   double jitter = 0.0;
   unsigned jitter_seed = 1;
+  // A stall of the machine: the iteration `stall_iteration` of the frame
+  // takes `stall_s` longer than it should (a preempted process, a page-cache
+  // flush); 0 = none.
+  double stall_s = 0.0;
+  int stall_iteration = 1;
 };
 
 // Runs one frame from request time t0 and delivers the network feedback.
@@ -203,6 +208,7 @@ inline FrameResult run_frame(FrameController& ctl, BandwidthEstimator& est, cons
   for (;;) {
     const double render = rays / setup.throughput * (slow(rng) ? 1.0 + std::max(setup.jitter, 0.0) : 1.0);
     t += render + setup.iteration_overhead;
+    if (static_cast<int>(r.decisions.size()) == setup.stall_iteration) t += setup.stall_s;
     r.render_s += render;
     IterationInput in;
     in.now_s = t;

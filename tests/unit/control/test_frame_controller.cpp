@@ -225,6 +225,40 @@ TEST(FrameController, JitteryRenderTimesNeitherMissTheTargetNorCrushTheFrame) {
   }
 }
 
+// One stall of the machine in the middle of a frame (300 ms in a 150 ms
+// target) must not latch the controller: its learned per-iteration overhead
+// and timing margin come back, and frames refine as before within a few
+// frames.  (Seen in eval-bench: after one stall every later frame stopped at
+// its first iteration, time-up, since a frame that stops there measures no
+// iteration to unlearn the stall with.)
+TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
+  FrameController ctl(model(), config());
+  BandwidthConfig bc;
+  bc.start_bandwidth_Bps = 16e6;
+  BandwidthEstimator est(bc);
+  Link link;
+  link.bandwidth_Bps = 16e6;
+  double t = 0.0;
+  std::vector<FrameResult> frames;
+  for (int i = 0; i < 20; ++i) {
+    sim::Setup setup;
+    if (i == 5) {
+      setup.stall_s = 0.300;
+      setup.stall_iteration = 3;
+    }
+    frames.push_back(run_frame(ctl, est, scene(), t, link, setup));
+    t = frames.back().end_s;
+  }
+  const size_t before = frames[4].decisions.size();
+  std::printf("stall: iterations per frame");
+  for (const auto& f : frames) std::printf(" %zu", f.decisions.size());
+  std::printf("\n");
+  for (int i = 12; i < 20; ++i) {
+    EXPECT_GE(frames[i].decisions.size() + 2, before) << "frame " << i;
+    EXPECT_LE(frames[i].latency_s, kTarget) << "frame " << i;
+  }
+}
+
 TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
   const int drop = 6;
   const auto frames = run_stream(scene(), 14, [](int i) { return i < drop ? 64e6 : 2e6; });
