@@ -10,6 +10,7 @@ codec_sources = files(
   'frame_header.cpp',
   'level_deviation.cpp',
   'quant_tables.cpp',
+  'rtp_depacketizer.cpp',
   'simd_dispatch.cpp',
   'sparse_dct.cpp',
 )

@@ -1,5 +1,5 @@
 // rtpbalancedepay: RTP packets of rtpbalancepay -> balance frames, a frame's
-// lost slices marked missing in its slice table (gst/rtp_balance_format.h).
+// lost slices marked missing in its slice table (codec/rtp_format.h).
 #pragma once
 
 #include <gst/rtp/gstrtpbasedepayload.h>

@@ -7,7 +7,7 @@
  * fit the `mtu`, or one fragment of a larger slice per packet, every packet
  * with the frame's fields, so that rtpbalancedepay rebuilds a frame from any of
  * its packets and a lost packet costs only the slices it carried.  The packet
- * format is in gst/rtp_balance_format.h and docs/codec.md ("Transport and
+ * format is in codec/rtp_format.h and docs/codec.md ("Transport and
  * pipelines"); a remote session with it is in docs/usage.md.
  *
  * ## Example launch line
@@ -22,7 +22,7 @@
  */
 // rtpbalancepay: packs each balance frame (codec/frame_header.h, version 3) into
 // RTP packets so that a lost packet costs only the slices it carried
-// (gst/rtp_balance_format.h).  Slices are packed whole, as many as fit the MTU
+// (codec/rtp_format.h).  Slices are packed whole, as many as fit the MTU
 // into one packet; a slice larger than a packet is split into fragments, one
 // per packet.  Every packet repeats the frame's fields (size, number, key flag,
 // alpha, request echo), so the depayloader can rebuild the frame from any subset
@@ -48,9 +48,9 @@
 
 #include "codec/codec_error.h"
 #include "codec/frame_header.h"
+#include "codec/rtp_format.h"
 #include "gst/gst_raii.h"
 #include "gst/gstbalanceelements.h"
-#include "gst/rtp_balance_format.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_rtp_balance_pay_debug);
 #define GST_CAT_DEFAULT gst_rtp_balance_pay_debug

@@ -1,5 +1,5 @@
 // rtpbalancepay: balance frames (video/x-balance, version 3) -> RTP packets of
-// whole slices or slice fragments (gst/rtp_balance_format.h).
+// whole slices or slice fragments (codec/rtp_format.h).
 #pragma once
 
 #include <gst/rtp/gstrtpbasepayload.h>

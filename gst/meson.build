@@ -15,7 +15,7 @@ plugin_args = []
 plugin_sources += files('gstvolraysrc.cpp', 'volray_frame_scheduler.cpp')
 # balanceenc / balancedec (codec work):
 plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
-# Their RTP payloader and depayloader (slices, gst/rtp_balance_format.h):
+# Their RTP payloader and depayloader (slices, codec/rtp_format.h):
 plugin_sources += files('gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp')
 
 # Remote sessions: volraysrc's request receiver and the client-side volraynav

@@ -21,7 +21,7 @@
 #include "codec/decoder.h"
 #include "codec/encoder.h"
 #include "codec/frame_header.h"
-#include "gst/rtp_balance_format.h"
+#include "codec/rtp_format.h"
 #include "tests/check/codec/check_util.h"
 
 using namespace balance::test;
@@ -75,7 +75,7 @@ static GstHarness *new_depay() {
   return d;
 }
 
-// Chunks (first row, whole slice?) of a packet (gst/rtp_balance_format.h).
+// Chunks (first row, whole slice?) of a packet (codec/rtp_format.h).
 static std::vector<std::pair<int, bool>> chunks(GstBuffer *packet) {
   GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
   fail_unless(gst_rtp_buffer_map(packet, GST_MAP_READ, &rtp));

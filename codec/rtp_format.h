@@ -1,5 +1,6 @@
 // The RTP payload format of the balance codec (encoding-name X-BALANCE,
-// media video, clock-rate 90000), shared by rtpbalancepay and rtpbalancedepay.
+// media video, clock-rate 90000), shared by rtpbalancepay and by
+// codec/rtp_depacketizer.h, which does rtpbalancedepay's parsing and reassembly.
 // Network byte order.  Each RTP packet carries one frame's
 //
 //   packet header (kPacketHeaderSize = 20 bytes, repeated in every packet so
