@@ -23,6 +23,7 @@
 #include <memory>
 
 #include "render/io/io_internal.h"
+#include "render/io/nifti_header.h"
 
 namespace balance::io_detail {
 namespace {
@@ -40,17 +41,11 @@ uint32_t bswap32(uint32_t v) {
   return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
 }
 
-// Reads the fixed 348-byte header (through zlib, which also reads plain files)
-// and rejects what nifticlib would reject, with a message that says why.
-void check_header(const std::string& path, bool is_pair_header) {
-  gzFile gz = gzopen(path.c_str(), "rb");
-  if (!gz) throw VolumeError(path + ": cannot open");
-  unsigned char hdr[348];
-  int got = gzread(gz, hdr, sizeof hdr);
-  gzclose(gz);
-  if (got < 0) throw VolumeError(path + ": cannot read (corrupt gzip data?)");
-  if (got < int(sizeof hdr))
-    throw VolumeError(path + ": " + std::to_string(got) +
+}  // namespace
+
+void check_nifti1_header(const uint8_t* hdr, size_t size, const std::string& path, bool is_pair_header) {
+  if (size < kNifti1HeaderBytes)
+    throw VolumeError(path + ": " + std::to_string(size) +
                       " bytes, too short for a NIfTI-1 header (348 bytes)");
   uint32_t sizeof_hdr;
   std::memcpy(&sizeof_hdr, hdr, 4);
@@ -85,6 +80,20 @@ void check_header(const std::string& path, bool is_pair_header) {
       shown += std::isprint(static_cast<unsigned char>(magic[i])) ? magic[i] : '?';
     throw VolumeError(path + ": bad NIfTI-1 magic '" + shown + "', expected 'n+1'");
   }
+}
+
+namespace {
+
+// Reads the fixed 348-byte header (through zlib, which also reads plain files)
+// and checks it.
+void check_header(const std::string& path, bool is_pair_header) {
+  gzFile gz = gzopen(path.c_str(), "rb");
+  if (!gz) throw VolumeError(path + ": cannot open");
+  unsigned char hdr[kNifti1HeaderBytes];
+  int got = gzread(gz, hdr, sizeof hdr);
+  gzclose(gz);
+  if (got < 0) throw VolumeError(path + ": cannot read (corrupt gzip data?)");
+  check_nifti1_header(hdr, size_t(got), path, is_pair_header);
 }
 
 VoxelType voxel_type_of(const std::string& path, int datatype) {

@@ -22,27 +22,10 @@
 #include <sstream>
 
 #include "render/io/io_internal.h"
+#include "render/io/nrrd_header.h"
 
 namespace balance::io_detail {
 namespace {
-
-constexpr uint64_t kMaxHeaderBytes = 1 << 20;
-
-struct NrrdHeader {
-  std::string path;
-  std::optional<VoxelType> type;
-  int dimension = 0;
-  std::vector<int64_t> sizes;
-  std::vector<double> spacings;    // per axis; NaN where unknown
-  std::vector<double> directions;  // lengths of the space direction vectors
-  std::string endian;              // "", "little", "big"
-  std::string encoding;            // "raw", "gzip", "text"
-  std::string data_file;
-  int64_t byte_skip = 0;
-  uint64_t line_skip = 0;
-  bool has_data_after_header = false;
-  uint64_t header_end = 0;  // offset of the first byte after the blank line
-};
 
 [[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
   throw VolumeError(path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
@@ -162,11 +145,9 @@ std::vector<double> parse_directions(const std::string& path, int line, const st
   return out;
 }
 
-NrrdHeader read_header(const std::string& path) {
-  const uint64_t size = file_size(path);
-  const std::vector<uint8_t> bytes = read_file_range(path, 0, std::min(size, kMaxHeaderBytes));
-  const std::string text(bytes.begin(), bytes.end());
+}  // namespace
 
+NrrdHeader parse_nrrd_header(const std::string& text, uint64_t size, const std::string& path) {
   NrrdHeader h;
   h.path = path;
   bool seen_blank = false;
@@ -177,7 +158,7 @@ NrrdHeader read_header(const std::string& path) {
   while (pos < text.size()) {
     size_t nl = text.find('\n', pos);
     if (nl == std::string::npos) {
-      if (size > kMaxHeaderBytes)
+      if (size > kMaxNrrdHeaderBytes)
         fail(path, 0, "no blank line ending the header within the first 1 MiB (not a NRRD file?)");
       nl = text.size();
     }
@@ -302,6 +283,14 @@ NrrdHeader read_header(const std::string& path) {
     fail(path, 0, "byte skip -1 (data at the end of the file) needs raw encoding, not " +
                       h.encoding);
   return h;
+}
+
+namespace {
+
+NrrdHeader read_header(const std::string& path) {
+  const uint64_t size = file_size(path);
+  const std::vector<uint8_t> bytes = read_file_range(path, 0, std::min(size, kMaxNrrdHeaderBytes));
+  return parse_nrrd_header(std::string(bytes.begin(), bytes.end()), size, path);
 }
 
 std::string resolve_data_file(const NrrdHeader& h) {

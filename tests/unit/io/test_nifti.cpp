@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "io_test_util.h"
+#include "render/io/nifti_header.h"
 #include "render/io/volume.h"
 
 using balance::load_volume;
@@ -201,4 +202,20 @@ TEST(Nifti, HeaderImagePair) {
   std::filesystem::remove(tmp.file("pair.img"));
   iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("pair.hdr")); },
                                     {"pair.hdr", "image file", "pair.img", "no such file"});
+}
+
+// The header checks on bytes in memory (what fuzz/fuzz_nifti.cpp drives).
+TEST(Nifti, HeaderChecksFromMemory) {
+  const Bytes good = iotest::nifti_header(spec_3d(2, 2, 2, 2, 8));
+  EXPECT_NO_THROW(balance::io_detail::check_nifti1_header(good.data(), good.size(), "m.nii", false));
+  iotest::expect_error<VolumeError>(
+      [&] { balance::io_detail::check_nifti1_header(good.data(), 100, "m.nii", false); },
+      {"m.nii", "100 bytes, too short"});
+  NiftiSpec big = spec_3d(2, 2, 2, 2, 8);
+  big.big_endian = true;
+  big.dim[2] = 0;
+  const Bytes bad = iotest::nifti_header(big);
+  iotest::expect_error<VolumeError>(
+      [&] { balance::io_detail::check_nifti1_header(bad.data(), bad.size(), "m.nii", false); },
+      {"m.nii", "dim[2] is 0"});
 }

@@ -1,6 +1,7 @@
 // NRRD reader on synthetic files: encodings, byte/line skip, detached headers,
 // spacing fields, and each kind of broken header or data.
 #include "io_test_util.h"
+#include "render/io/nrrd_header.h"
 #include "render/io/volume.h"
 
 using balance::load_volume;
@@ -262,4 +263,21 @@ TEST(Nrrd, BinaryFileWithoutHeaderEnd) {
   b.resize(2 << 20, 'a');
   iotest::write_file(tmp.file("big.nrrd"), b);
   iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("big.nrrd")); }, {"big.nrrd", "1 MiB"});
+}
+
+// The header parser on bytes in memory (what fuzz/fuzz_nrrd.cpp drives): the
+// same fields and errors as through a file, and the data offset.
+TEST(Nrrd, HeaderFromMemory) {
+  const std::string text = header(std::string(kU16Fields) + "endian: big\nencoding: raw\nbyte skip: 4\n\n") + "data";
+  const balance::io_detail::NrrdHeader h = balance::io_detail::parse_nrrd_header(text, text.size() + 100, "m.nrrd");
+  ASSERT_TRUE(h.type.has_value());
+  EXPECT_EQ(*h.type, balance::VoxelType::u16);
+  EXPECT_EQ(h.sizes, (std::vector<int64_t>{3, 2, 2}));
+  EXPECT_EQ(h.endian, "big");
+  EXPECT_EQ(h.byte_skip, 4);
+  EXPECT_EQ(h.header_end, text.size() - 4);
+  EXPECT_TRUE(h.has_data_after_header);
+  iotest::expect_error<VolumeError>(
+      [] { balance::io_detail::parse_nrrd_header("NRRD0004\ntype: uchar\n", 21, "m.nrrd"); },
+      {"m.nrrd", "missing 'dimension' field"});
 }
