@@ -11,6 +11,7 @@ codec_sources = files(
   'level_deviation.cpp',
   'quant_tables.cpp',
   'rtp_depacketizer.cpp',
+  'rtp_packetizer.cpp',
   'simd_dispatch.cpp',
   'sparse_dct.cpp',
 )

@@ -26,7 +26,8 @@
 // into one packet; a slice larger than a packet is split into fragments, one
 // per packet.  Every packet repeats the frame's fields (size, number, key flag,
 // alpha, request echo), so the depayloader can rebuild the frame from any subset
-// of its packets.  The marker bit ends the frame.
+// of its packets.  The marker bit ends the frame.  The packing itself is
+// codec/rtp_packetizer.h; this file sizes the packets and makes the buffers.
 //
 // Upstream force-key-unit events (RTCP PLI/FIR from rtpbin) pass through to the
 // encoder as in every GstRTPBasePayload.
@@ -49,6 +50,7 @@
 #include "codec/codec_error.h"
 #include "codec/frame_header.h"
 #include "codec/rtp_format.h"
+#include "codec/rtp_packetizer.h"
 #include "gst/gst_raii.h"
 #include "gst/gstbalanceelements.h"
 
@@ -71,42 +73,6 @@ struct _GstRtpBalancePay {
 
 G_DEFINE_TYPE(GstRtpBalancePay, gst_rtp_balance_pay, GST_TYPE_RTP_BASE_PAYLOAD);
 GST_ELEMENT_REGISTER_DEFINE(rtpbalancepay, "rtpbalancepay", GST_RANK_SECONDARY, GST_TYPE_RTP_BALANCE_PAY);
-
-namespace {
-void put16be(std::vector<uint8_t> &v, uint16_t x) {
-  v.push_back(static_cast<uint8_t>(x >> 8));
-  v.push_back(static_cast<uint8_t>(x));
-}
-void put32be(std::vector<uint8_t> &v, uint32_t x) {
-  for (int s = 24; s >= 0; s -= 8) v.push_back(static_cast<uint8_t>(x >> s));
-}
-
-std::vector<uint8_t> packet_header(const balance::FrameHeader &h) {
-  std::vector<uint8_t> p;
-  p.reserve(balance::kPacketHeaderSize);
-  p.push_back(static_cast<uint8_t>(h.version));
-  p.push_back(h.key ? balance::kPacketFlagKey : 0);
-  put16be(p, h.width);
-  put16be(p, h.height);
-  put16be(p, 0);
-  put32be(p, h.frame_number);
-  uint32_t a;
-  std::memcpy(&a, &h.alpha, 4);
-  put32be(p, a);
-  put32be(p, h.request_echo);
-  return p;
-}
-
-void append_chunk(std::vector<uint8_t> &p, const balance::SliceEntry &s, const uint8_t *slice, uint32_t offset,
-                  uint32_t length) {
-  put16be(p, s.first_row);
-  put16be(p, s.rows);
-  put32be(p, s.raw_size);
-  put32be(p, s.packed_size);
-  put32be(p, offset);
-  p.insert(p.end(), slice + offset, slice + offset + length);
-}
-}  // namespace
 
 // What the header extensions of `caps` add to a packet (RFC 8285): per
 // extmap-N one element, a 1-byte header and the extension's data (2 bytes of
@@ -187,34 +153,7 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
       gst_buffer_unref(buffer);
       return GST_FLOW_ERROR;
     }
-    const std::vector<uint8_t> head = packet_header(h);
-    std::vector<uint8_t> packet = head;
-    bool has_chunks = false;
-    const uint8_t *slice = in.data() + h.header_size();
-    for (const balance::SliceEntry &s : h.slices) {
-      if (s.missing()) continue;  // nothing to send (an encoder never writes one)
-      const size_t whole = balance::kChunkHeaderSize + s.packed_size;
-      if (has_chunks && packet.size() + whole > room) {  // start a new packet
-        packets.push_back(std::move(packet));
-        packet = head;
-        has_chunks = false;
-      }
-      if (packet.size() + whole <= room) {
-        append_chunk(packet, s, slice, 0, s.packed_size);
-        has_chunks = true;
-      } else {  // fragments, one per packet
-        const uint32_t step = room - balance::kPacketHeaderSize - balance::kChunkHeaderSize;
-        for (uint32_t off = 0; off < s.packed_size; off += step) {
-          const uint32_t len = std::min(step, s.packed_size - off);
-          append_chunk(packet, s, slice, off, len);
-          packets.push_back(std::move(packet));
-          packet = head;
-        }
-        has_chunks = false;
-      }
-      slice += s.packed_size;
-    }
-    if (has_chunks) packets.push_back(std::move(packet));
+    packets = balance::rtp_packetize(h, in.data(), room);
   }
 
   GstBufferList *list = gst_buffer_list_new_sized(packets.size());
