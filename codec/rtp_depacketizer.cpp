@@ -76,7 +76,14 @@ bool RtpDepacketizer::add_packet(const uint8_t *payload, size_t size, uint32_t r
     return true;
 
   const bool key = (flags & kPacketFlagKey) != 0;
-  if (open_ && (number != frame_.header.frame_number || rtptime != frame_.rtptime)) {
+  const bool other = open_ && (number != frame_.header.frame_number || rtptime != frame_.rtptime);
+  // A packet of an earlier frame than the open one (reordered behind its
+  // packets; its own frame was never pushed) is as late: taking it would push
+  // the open frame unfinished, then the older frame after it.
+  if (other && static_cast<int32_t>(number - frame_.header.frame_number) <= 0 &&
+      static_cast<int32_t>(rtptime - frame_.rtptime) <= 0)
+    return true;
+  if (other) {
     end_open();  // a later frame: the marker of the open one was lost
     if (open_) drop();
   }

@@ -14,8 +14,11 @@
 // stay in the frame.
 //
 // Packets of a frame already pushed (no later frame number and no later RTP
-// timestamp than the last frame finished) are ignored; a restarted encoder
-// counts frames from 0 again, but its timestamps go on.  A packet of a later
+// timestamp than the last frame finished) are ignored, and so are packets of a
+// frame earlier than the open one in the same sense (fuzz_rtp_depay found that
+// one reordered packet of a lost frame pushed the open frame unfinished and an
+// older frame after it); a restarted encoder counts frames from 0 again, but
+// its timestamps go on.  A packet of a later
 // frame while one is open means the open frame's marker packet was lost: the
 // caller's end_open is called first, to finish() or drop() it.
 #pragma once

@@ -27,7 +27,8 @@
 // slice table (codec/frame_header.h): balancedec decodes the rest and keeps the
 // old pixels there.  A frame none of whose packets arrived is not pushed
 // (balancedec sees the frame-number gap).  Packets of a frame already pushed
-// (late or duplicated) are dropped.  The packet parsing and the reassembly are
+// (late or duplicated), or of a frame earlier than the one being assembled,
+// are dropped.  The packet parsing and the reassembly are
 // codec/rtp_depacketizer.h (no GStreamer types there, so they are fuzzed on
 // their own); this file maps the RTP buffers, sets caps and pushes.
 //
