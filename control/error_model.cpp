@@ -115,7 +115,15 @@ void write_fit(Writer& w, const CubicFit& f) {
 }
 
 void read_fit(Reader& r, CubicFit& f) {
-  for (double& c : f.coef) c = r.f64("coefficients");
+  for (double& c : f.coef) {
+    c = r.f64("coefficients");
+    if (std::fabs(c) > ErrorModel::kMaxCoefficient) {
+      std::ostringstream s;
+      s << "error model file: implausible fit coefficient " << c << " (above " << ErrorModel::kMaxCoefficient
+        << " in magnitude)";
+      throw ModelFileError(s.str());
+    }
+  }
 }
 
 }  // namespace

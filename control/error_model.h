@@ -75,7 +75,8 @@
 // with tools/train-model.)  Loading rejects, with a ModelFileError naming the
 // problem, a wrong magic, another version, other counts, a size that is not
 // exactly right (truncated or trailing data), a hash mismatch, another alpha
-// grid, non-finite numbers, inverted ranges and RMS factors out of range.
+// grid, non-finite numbers, fit coefficients above kMaxCoefficient in magnitude,
+// inverted ranges and RMS factors out of range.
 #pragma once
 
 #include <array>
@@ -126,6 +127,12 @@ class ErrorModel {
   static constexpr uint32_t kFileVersion = 3;
   static constexpr double kMinRmsFactor = 0.25, kMaxRmsFactor = 4.0;
   static constexpr double kMaxScale = 1e6;
+  // The fits predict sigmas of 8-bit pixel frequencies (a few thousand at
+  // most; the shipped model's coefficients stay below 5).  A file with larger
+  // coefficients is corrupt, and the bound keeps every prediction finite:
+  // kMaxScale * kMaxRmsFactor * kCubicTerms * kMaxCoefficient = 4e16
+  // (fuzz_error_model found a file whose prediction overflowed to infinity).
+  static constexpr double kMaxCoefficient = 1e9;
 
   // A model that predicts 0 everywhere.
   ErrorModel() = default;

@@ -365,6 +365,16 @@ TEST(ModelFile, CorruptTruncatedAndMismatchedFilesAreRejected) {
   rehash(b);
   EXPECT_NE(error_of(b).find("non-finite"), std::string::npos);
 
+  // Finite but absurd: predictions above the training box would overflow to
+  // infinity (found by fuzz_error_model).
+  b = good;
+  const double huge = 1e300;
+  uint64_t huge_bits;
+  std::memcpy(&huge_bits, &huge, 8);
+  for (int i = 0; i < 8; ++i) b[coef0 + i] = static_cast<uint8_t>(huge_bits >> (8 * i));
+  rehash(b);
+  EXPECT_NE(error_of(b).find("implausible fit coefficient"), std::string::npos);
+
   b = good;
   const size_t x_lo = 24 + 8 * kNumAlphas + 8;
   const double big = 1e9;
