@@ -46,18 +46,31 @@ double component(const CameraPose& p, int c) {
 
 void check_key(const CameraKey& k, const std::string& where) {
   const CameraPose& p = k.pose;
-  if (!std::isfinite(k.t) || k.t < 0)
-    throw CameraPathError(where + ": time must be a finite number of seconds >= 0");
+  if (!std::isfinite(k.t) || k.t < 0 || k.t > kMaxPathTime)
+    throw CameraPathError(where + ": time must be a finite number of seconds in [0, " + num(kMaxPathTime) + "]");
   if (!std::isfinite(p.azimuth)) throw CameraPathError(where + ": azimuth is not a finite number");
+  if (std::fabs(p.azimuth) > kMaxPathAzimuth)
+    throw CameraPathError(where + ": azimuth " + num(p.azimuth) + " is outside [-" + num(kMaxPathAzimuth) + ", " +
+                          num(kMaxPathAzimuth) + "] degrees");
   if (!std::isfinite(p.elevation) || p.elevation < -90.0 || p.elevation > 90.0)
     throw CameraPathError(where + ": elevation " + num(p.elevation) +
                           " is outside [-90, 90] degrees");
-  if (!std::isfinite(p.distance) || p.distance <= 0.0)
-    throw CameraPathError(where + ": distance " + num(p.distance) +
-                          " must be > 0 (units of the volume's largest side)");
+  if (!std::isfinite(p.distance) || p.distance <= 0.0 || p.distance > kMaxPathDistance)
+    throw CameraPathError(where + ": distance " + num(p.distance) + " must be > 0 and <= " +
+                          num(kMaxPathDistance) + " (units of the volume's largest side)");
   if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
     throw CameraPathError(where + ": field of view " + num(p.fov) +
                           " is outside (0, 180) degrees");
+}
+
+// A key frame at time t after one at `previous` (both checked by check_key).
+void check_interval(double t, double previous, const std::string& where, const std::string& shown) {
+  if (!(t > previous))
+    throw CameraPathError(where + ": time " + shown + " s is not after the previous key frame's " +
+                          num(previous) + " s (times must increase)");
+  if (t - previous < kMinKeyInterval)
+    throw CameraPathError(where + ": time " + shown + " s is less than " + num(kMinKeyInterval) +
+                          " s after the previous key frame's " + num(previous) + " s");
 }
 
 using io_detail::parse_number;
@@ -69,10 +82,7 @@ CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string&
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string where = name + ": key frame " + std::to_string(i + 1);
     check_key(keys[i], where);
-    if (i > 0 && !(keys[i].t > keys[i - 1].t))
-      throw CameraPathError(where + ": time " + num(keys[i].t) +
-                            " s is not after the previous key's " + num(keys[i - 1].t) +
-                            " s (times must increase)");
+    if (i > 0) check_interval(keys[i].t, keys[i - 1].t, where, num(keys[i].t));
   }
   CameraPath path;
   path.keys_ = std::move(keys);
@@ -143,9 +153,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
     if (toks.size() == 5) fov = v[4];
     CameraKey key{v[0], CameraPose{v[1], v[2], v[3], fov}};
     check_key(key, where);
-    if (!keys.empty() && !(key.t > keys.back().t))
-      throw CameraPathError(where + ": time " + toks[0] + " s is not after the previous key frame's " +
-                            num(keys.back().t) + " s (times must increase)");
+    if (!keys.empty()) check_interval(key.t, keys.back().t, where, toks[0]);
     keys.push_back(key);
   }
   if (keys.empty()) throw CameraPathError(name + ": no key frames (lines 't azimuth elevation distance [fov]')");

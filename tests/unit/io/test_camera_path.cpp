@@ -137,6 +137,12 @@ TEST(CameraPath, ErrorsNameTheLine) {
   bad("0 nan 0 2\n", {"c.cam:1", "azimuth is not a finite number"});
   bad("-1 0 0 2\n", {"c.cam:1", "time"});
   bad("# nothing\n", {"c.cam", "no key frames"});
+  // Bounds that keep the interpolation finite (fuzz_camera_path: -90 then 1e308
+  // degrees, or keys 1e-320 s apart, gave a NaN pose).
+  bad("0 -90 0 1\n1 1e308 0 1\n", {"c.cam:2", "azimuth 1e+308 is outside [-1e+06, 1e+06]"});
+  bad("0 0 0 1e7\n", {"c.cam:1", "distance", "<= 1e+06"});
+  bad("2e9 0 0 1\n", {"c.cam:1", "time must be", "[0, 1e+09]"});
+  bad("0 0 0 1\n1e-320 1 0 1\n", {"c.cam:2", "less than 1e-06 s after the previous"});
   iotest::expect_error<CameraPathError>([] { CameraPath::from_keys({}); }, {"no key frames"});
   iotest::expect_error<CameraPathError>(
       [] { CameraPath::from_keys({CameraKey{1, CameraPose{}}, CameraKey{1, CameraPose{}}}); }, {"key frame 2", "not after"});
