@@ -6,7 +6,8 @@
 // the high end that of rank ceil(0.995 (n-1)) (0-based).  They are found
 // exactly in O(n) without sorting: a 65536-bin histogram over [min, max]
 // locates the bin of each rank, a second pass collects that bin's values and
-// nth_element picks the rank inside it.
+// nth_element picks the rank inside it (volumes of at most 65536 finite voxels
+// skip the histogram: nth_element on all of them).
 // Degenerate cases: when the percentiles coincide (a volume that is >99% one
 // value, e.g. a small object in empty space) the window is the full range; a
 // constant volume gets [v - d, v + d] with d = 0.5*max(1, |v|) so the window
@@ -21,6 +22,17 @@ namespace balance {
 
 namespace {
 
+// The percentiles as the window, or the full range where they coincide.
+void set_window(Volume& vol, float p_low, float p_high) {
+  if (p_high > p_low) {
+    vol.window_low = p_low;
+    vol.window_high = p_high;
+  } else {
+    vol.window_low = vol.min_value;
+    vol.window_high = vol.max_value;
+  }
+}
+
 // Sets the window from the finite voxels of vol.data (min/max already known).
 void compute_window(Volume& vol, size_t finite) {
   const float lo = vol.min_value, hi = vol.max_value;
@@ -30,7 +42,23 @@ void compute_window(Volume& vol, size_t finite) {
     vol.window_high = lo + d;
     return;
   }
+  const double last = double(finite - 1);
+  const uint64_t rank_low = uint64_t(std::floor(0.005 * last));
+  const uint64_t rank_high = uint64_t(std::ceil(0.995 * last));
   constexpr int kBins = 65536;
+  if (finite <= size_t(kBins)) {
+    // Few voxels: their order statistics directly, which costs less than
+    // clearing the histogram (and is the same exact answer).
+    std::vector<float> v;
+    v.reserve(finite);
+    for (float x : vol.data)
+      if (std::isfinite(x)) v.push_back(x);
+    std::nth_element(v.begin(), v.begin() + long(rank_low), v.end());
+    const float p_low = v[size_t(rank_low)];
+    std::nth_element(v.begin(), v.begin() + long(rank_high), v.end());
+    set_window(vol, p_low, v[size_t(rank_high)]);
+    return;
+  }
   // Scale in double: (hi - lo) may overflow float for extreme float data.
   const double scale = double(kBins) / (double(hi) - double(lo));
   auto bin_of = [&](float v) {
@@ -40,10 +68,6 @@ void compute_window(Volume& vol, size_t finite) {
   std::vector<uint64_t> count(kBins, 0);
   for (float v : vol.data)
     if (std::isfinite(v)) ++count[size_t(bin_of(v))];
-
-  const double last = double(finite - 1);
-  const uint64_t rank_low = uint64_t(std::floor(0.005 * last));
-  const uint64_t rank_high = uint64_t(std::ceil(0.995 * last));
   // Bins holding the two ranks, and the ranks within them.
   int bin_low = -1, bin_high = -1;
   uint64_t in_low = 0, in_high = 0, seen = 0;
@@ -73,14 +97,7 @@ void compute_window(Volume& vol, size_t finite) {
   std::nth_element(low_vals.begin(), low_vals.begin() + long(in_low), low_vals.end());
   const float p_low = low_vals[size_t(in_low)];
   std::nth_element(hv.begin(), hv.begin() + long(in_high), hv.end());
-  const float p_high = hv[size_t(in_high)];
-  if (p_high > p_low) {
-    vol.window_low = p_low;
-    vol.window_high = p_high;
-  } else {
-    vol.window_low = lo;
-    vol.window_high = hi;
-  }
+  set_window(vol, p_low, hv[size_t(in_high)]);
 }
 
 }  // namespace

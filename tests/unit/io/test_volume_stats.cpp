@@ -61,6 +61,22 @@ TEST(VolumeStats, FloatDataWindowIsExactPercentile) {
   EXPECT_EQ(v.window_high, ref.second);
 }
 
+// Above 65536 finite voxels finalize_volume finds the ranks through its
+// histogram (below, by nth_element on all of them): the same exact answer.
+TEST(VolumeStats, HistogramPathIsExactPercentile) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> dist(100.0f, 30.0f);
+  std::vector<float> d(200000);
+  for (float& x : d) x = std::round(dist(rng) * 4.0f) / 4.0f;  // ties in every bin
+  d[17] = -5e7f;
+  d[99] = std::nanf("");
+  const auto ref = reference_window(d);
+  Volume v = make(d);
+  finalize_volume(v);
+  EXPECT_EQ(v.window_low, ref.first);
+  EXPECT_EQ(v.window_high, ref.second);
+}
+
 TEST(VolumeStats, SparseVolumeFallsBackToFullRange) {
   std::vector<float> d(10000, 0.0f);
   d[10] = 4.0f;  // 0.01 % of the voxels: both percentiles are 0
