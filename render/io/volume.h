@@ -33,7 +33,8 @@ struct Volume {
   float max_value = 0.0f;
   // Automatic value window (what maps to the transfer function's 0..1):
   // the 0.5 / 99.5 percentiles of the finite voxels, widened to the full range
-  // when they coincide, and to +-0.5*max(1,|v|) around a constant volume.
+  // when they coincide, and to +-0.5*max(1,|v|) around a constant volume
+  // (clamped to the float range: the window is always finite).
   float window_low = 0.0f;
   float window_high = 1.0f;
   // NaN/Inf voxels found in the source.  They are replaced by min_value, so they

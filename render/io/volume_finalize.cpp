@@ -10,8 +10,8 @@
 // skip the histogram: nth_element on all of them).
 // Degenerate cases: when the percentiles coincide (a volume that is >99% one
 // value, e.g. a small object in empty space) the window is the full range; a
-// constant volume gets [v - d, v + d] with d = 0.5*max(1, |v|) so the window
-// never has zero width.
+// constant volume gets [v - d, v + d] with d = 0.5*max(1, |v|), clamped to the
+// float range, so the window never has zero width and stays finite.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -37,9 +37,12 @@ void set_window(Volume& vol, float p_low, float p_high) {
 void compute_window(Volume& vol, size_t finite) {
   const float lo = vol.min_value, hi = vol.max_value;
   if (!(hi > lo)) {
-    const float d = 0.5f * std::max(1.0f, std::fabs(lo));
-    vol.window_low = lo - d;
-    vol.window_high = lo + d;
+    // In double and clamped to the float range: around +-FLT_MAX the window's
+    // far end overflowed to infinity (found by fuzz_nifti).
+    const double v = lo, d = 0.5 * std::max(1.0, std::fabs(v));
+    const double top = std::numeric_limits<float>::max();
+    vol.window_low = float(std::max(v - d, -top));
+    vol.window_high = float(std::min(v + d, top));
     return;
   }
   const double last = double(finite - 1);

@@ -100,6 +100,17 @@ TEST(VolumeStats, ConstantVolumeGetsNonZeroWindow) {
   Volume one = make({-3.0f});
   finalize_volume(one);
   EXPECT_LT(one.window_low, one.window_high);
+  // At the ends of the float range the window stays finite (fuzz_nifti found
+  // a scaled NIfTI file whose window ended at -infinity).
+  const float top = std::numeric_limits<float>::max();
+  Volume low = make(std::vector<float>(4, -top));
+  finalize_volume(low);
+  EXPECT_EQ(low.window_low, -top);
+  EXPECT_FLOAT_EQ(low.window_high, -top / 2);
+  Volume high = make({top});
+  finalize_volume(high);
+  EXPECT_FLOAT_EQ(high.window_low, top / 2);
+  EXPECT_EQ(high.window_high, top);
 }
 
 TEST(VolumeStats, NonFiniteExcludedFromStatisticsThenReplaced) {
