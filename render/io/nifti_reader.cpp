@@ -41,6 +41,25 @@ uint32_t bswap32(uint32_t v) {
   return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
 }
 
+VoxelType voxel_type_of(const std::string& path, int datatype) {
+  switch (datatype) {
+    case DT_UINT8: return VoxelType::u8;
+    case DT_INT8: return VoxelType::i8;
+    case DT_INT16: return VoxelType::i16;
+    case DT_UINT16: return VoxelType::u16;
+    case DT_INT32: return VoxelType::i32;
+    case DT_UINT32: return VoxelType::u32;
+    case DT_FLOAT32: return VoxelType::f32;
+    case DT_FLOAT64: return VoxelType::f64;
+    default: break;
+  }
+  const char* name = nifti_datatype_to_string(datatype);
+  throw VolumeError(path + ": NIfTI datatype " + std::to_string(datatype) + " (" +
+                    (name ? name : "unknown") +
+                    ") is not supported; expected a scalar type: uint8, int8, int16, uint16, "
+                    "int32, uint32, float32 or float64");
+}
+
 }  // namespace
 
 void check_nifti1_header(const uint8_t* hdr, size_t size, const std::string& path, bool is_pair_header) {
@@ -80,6 +99,12 @@ void check_nifti1_header(const uint8_t* hdr, size_t size, const std::string& pat
       shown += std::isprint(static_cast<unsigned char>(magic[i])) ? magic[i] : '?';
     throw VolumeError(path + ": bad NIfTI-1 magic '" + shown + "', expected 'n+1'");
   }
+  // The datatype before nifticlib sees it: it rejects unknown codes only with a
+  // line on stderr (once per file; a flood while fuzzing) and a NULL.
+  uint16_t datatype;
+  std::memcpy(&datatype, hdr + 70, 2);
+  if (swap) datatype = uint16_t((datatype >> 8) | (datatype << 8));
+  voxel_type_of(path, int16_t(datatype));
 }
 
 namespace {
@@ -94,25 +119,6 @@ void check_header(const std::string& path, bool is_pair_header) {
   gzclose(gz);
   if (got < 0) throw VolumeError(path + ": cannot read (corrupt gzip data?)");
   check_nifti1_header(hdr, size_t(got), path, is_pair_header);
-}
-
-VoxelType voxel_type_of(const std::string& path, int datatype) {
-  switch (datatype) {
-    case DT_UINT8: return VoxelType::u8;
-    case DT_INT8: return VoxelType::i8;
-    case DT_INT16: return VoxelType::i16;
-    case DT_UINT16: return VoxelType::u16;
-    case DT_INT32: return VoxelType::i32;
-    case DT_UINT32: return VoxelType::u32;
-    case DT_FLOAT32: return VoxelType::f32;
-    case DT_FLOAT64: return VoxelType::f64;
-    default: break;
-  }
-  const char* name = nifti_datatype_to_string(datatype);
-  throw VolumeError(path + ": NIfTI datatype " + std::to_string(datatype) + " (" +
-                    (name ? name : "unknown") +
-                    ") is not supported; expected a scalar type: uint8, int8, int16, uint16, "
-                    "int32, uint32, float32 or float64");
 }
 
 float positive_or_one(float v) {

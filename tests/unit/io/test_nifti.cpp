@@ -170,6 +170,9 @@ TEST(Nifti, UnsupportedTypeAndBadDims) {
   // DT_RGB24 = 128.
   iotest::write_file(tmp.file("rgb.nii"), iotest::concat(iotest::nifti_header(spec_3d(2, 1, 1, 128, 24)), Bytes(6, 0)));
   iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("rgb.nii")); }, {"rgb.nii", "datatype 128"});
+  // A code nifticlib does not know: the same message, not nifticlib's NULL.
+  iotest::write_file(tmp.file("u.nii"), iotest::concat(iotest::nifti_header(spec_3d(2, 1, 1, 3333, 8)), Bytes(2, 0)));
+  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("u.nii")); }, {"u.nii", "datatype 3333", "not supported"});
 
   NiftiSpec z = spec_3d(2, 0, 1, 2, 8);
   iotest::write_file(tmp.file("z.nii"), iotest::concat(iotest::nifti_header(z), Bytes(2, 0)));
