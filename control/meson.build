@@ -1,16 +1,16 @@
 # Control: error model, training fit, sampling / compression / interrupt
 # control, bandwidth estimation and the per-frame controller (docs/control.md).
 # Plain C++ with Eigen; no GStreamer or GL here.
-control_sources = files(
-  'alpha_grid.cpp',
+# The readers of outside bytes (the model file, the back-channel message) by
+# themselves, for the fuzz targets (fuzz/meson.build).
+error_model_sources = files('alpha_grid.cpp', 'cubic_ridge.cpp', 'error_model.cpp')
+frame_request_sources = files('frame_request.cpp')
+control_sources = error_model_sources + frame_request_sources + files(
   'bandwidth_estimator.cpp',
   'block_deviation.cpp',
   'compression_control.cpp',
-  'cubic_ridge.cpp',
   'delay_gradient.cpp',
-  'error_model.cpp',
   'frame_controller.cpp',
-  'frame_request.cpp',
   'interrupt_control.cpp',
   'refinement_outlook.cpp',
   'sampling_control.cpp',

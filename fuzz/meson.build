@@ -1,22 +1,67 @@
-# libFuzzer target for the decoder's bitstream parser; only with -Dfuzzing=true
-# and clang (libclang-rt-14-dev).  `meson test --suite fuzz` seeds a corpus and
-# fuzzes for a bounded time.
+# libFuzzer targets for every parser of outside bytes; only with -Dfuzzing=true
+# and clang (libclang-rt-14-dev).  docs/reliability.md lists them with their
+# figures.  `meson test --suite fuzz` fuzzes each for a bounded time, starting
+# from its seeds (fuzz/corpus/NAME, committed; the decoder's are made by
+# make_corpus) and its dictionary (fuzz/NAME.dict).
 if get_option('fuzzing')
   if meson.get_compiler('cpp').get_id() != 'clang'
     error('-Dfuzzing=true needs clang: CXX=clang++ meson setup ...')
   endif
+  # The libraries are instrumented too, and UBSan stops at its first report
+  # there as well: a report that recovers is no crash to libFuzzer.
+  fuzz_lib_args = ['-fsanitize=fuzzer-no-link,address,undefined', '-fno-sanitize-recover=undefined']
   fuzz_args = ['-fsanitize=fuzzer,address,undefined', '-fno-sanitize-recover=undefined']
+  fuzz_opts = ['b_lundef=false']
   fuzz_codec = static_library('balancecodec_fuzz', codec_sources,
     include_directories : top_inc, dependencies : [eigen_dep, lz4_dep],
-    cpp_args : ['-fsanitize=fuzzer-no-link,address,undefined'], override_options : ['b_lundef=false'])
-  fuzz_decoder = executable('fuzz_decoder', 'fuzz_decoder.cpp',
-    include_directories : top_inc, dependencies : [lz4_dep], link_with : fuzz_codec,
-    cpp_args : fuzz_args, link_args : fuzz_args, override_options : ['b_lundef=false'])
+    cpp_args : fuzz_lib_args, override_options : fuzz_opts)
+  fuzz_control = static_library('balancecontrol_fuzz', error_model_sources + frame_request_sources,
+    include_directories : top_inc, dependencies : [eigen_dep],
+    cpp_args : fuzz_lib_args, override_options : fuzz_opts)
+  fuzz_volio = static_library('balancevolio_fuzz', volio_parser_sources,
+    include_directories : top_inc, dependencies : [glm_dep, nifti_dep, zlib_dep],
+    cpp_args : fuzz_lib_args, override_options : fuzz_opts)
+
+  # name: [libraries, dependencies, seed directories (read only; new inputs go
+  # to the build directory's corpus/NAME)]
+  corpus_src = meson.current_source_dir() / 'corpus'
+  fuzz_targets = {
+    'fuzz_decoder' : [fuzz_codec, [lz4_dep], []],
+    'fuzz_rtp_depay' : [fuzz_codec, [lz4_dep], [corpus_src / 'rtp_depay']],
+    'fuzz_frame_request' : [fuzz_control, [], [corpus_src / 'frame_request']],
+    'fuzz_error_model' : [fuzz_control, [eigen_dep], [meson.project_source_root() / 'control' / 'models']],
+    'fuzz_nrrd' : [fuzz_volio, [glm_dep, nifti_dep, zlib_dep], [corpus_src / 'nrrd']],
+    'fuzz_nifti' : [fuzz_volio, [glm_dep, nifti_dep, zlib_dep], [corpus_src / 'nifti']],
+    'fuzz_transfer_function' : [fuzz_volio, [glm_dep], [corpus_src / 'transfer_function']],
+    'fuzz_camera_path' : [fuzz_volio, [], [corpus_src / 'camera_path']],
+  }
   make_corpus = executable('make_corpus', 'make_corpus.cpp', dependencies : [codec_dep])
-  corpus_dir = meson.current_build_dir() / 'corpus'
-  test('fuzz_decoder', find_program('sh'),
-    args : ['-c', 'mkdir -p "$1" && "$2" "$1" && "$3" -max_total_time=30 -timeout=10 -rss_limit_mb=2048 -dict="$4" "$1"',
-            'fuzz', corpus_dir, make_corpus.full_path(), fuzz_decoder.full_path(),
-            meson.current_source_dir() / 'balance.dict'],
-    depends : [fuzz_decoder, make_corpus], suite : 'fuzz', timeout : 180)
+  # Writes the committed binary seeds (rtp_depay, frame_request, nifti); run by
+  # hand when their format changes: make_seeds fuzz/corpus.
+  executable('make_seeds', ['make_seeds.cpp'] + frame_request_sources, include_directories : top_inc,
+    dependencies : [codec_dep, zlib_dep])
+
+  # 12 s each: the eight take at most 96 s of CPU, about 55 s on two cores.
+  # libFuzzer reports a finding with exit status 77, which meson counts as a
+  # skipped test: -error_exitcode and -timeout_exitcode make it a failure.
+  fuzz_seconds = '12'
+  fuzz_exes = [make_corpus]
+  foreach name, t : fuzz_targets
+    exe = executable(name, name + '.cpp',
+      include_directories : top_inc, dependencies : t[1], link_with : t[0],
+      cpp_args : fuzz_args, link_args : fuzz_args, override_options : fuzz_opts)
+    fuzz_exes += exe
+    corpus = meson.current_build_dir() / 'corpus' / name
+    dict = meson.current_source_dir() / name.substring(5) + '.dict'
+    prepare = name == 'fuzz_decoder' ? '"$4" "$1" && ' : ''
+    # A finding's input is left next to the corpus, as corpus/NAME-crash-...
+    test(name, find_program('sh'),
+      args : ['-c', 'mkdir -p "$1" && ' + prepare + '"$2" -max_total_time="$5" -timeout=10 ' +
+              '-rss_limit_mb=2048 -error_exitcode=1 -timeout_exitcode=1 -print_final_stats=1 ' +
+              '-artifact_prefix="$1-" -dict="$3" "$1" ${6:+"$6"}',
+              'fuzz', corpus, exe.full_path(), dict, make_corpus.full_path(), fuzz_seconds] + t[2],
+      depends : [exe, make_corpus], suite : 'fuzz', timeout : 120)
+  endforeach
+  # What tools/run-tests.sh builds: `ninja -C build-fuzz fuzz-targets`.
+  alias_target('fuzz-targets', fuzz_exes)
 endif

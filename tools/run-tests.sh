@@ -1,8 +1,8 @@
 #!/bin/sh
 # The test command (README.md, and what CI runs): installs what is missing,
-# fetches the real test volumes, builds, runs every test, fuzzes the decoder's
-# bitstream parser for a bounded time (clang + libFuzzer), and ends with
-# "N passed, N failed".
+# fetches the real test volumes, builds, runs every test, fuzzes every parser
+# of outside bytes for a bounded time (clang + libFuzzer, 12 s per target,
+# fuzz/meson.build), and ends with "N passed, N failed".
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
 cd "$top"
@@ -14,10 +14,10 @@ status=0
 meson test -C build --print-errorlogs --num-processes 2 || status=$?
 logs=build/meson-logs/testlog.json
 
-# The fuzz target lives in its own clang build; only its targets are built.
+# The fuzz targets live in their own clang build; only they are built.
 if command -v clang++ >/dev/null 2>&1; then
   [ -d build-fuzz ] || CXX=clang++ CC=clang meson setup build-fuzz -Dfuzzing=true -Dtests=disabled
-  ninja -C build-fuzz fuzz/fuzz_decoder fuzz/make_corpus
+  ninja -C build-fuzz fuzz-targets
   meson test -C build-fuzz --no-rebuild --suite fuzz --print-errorlogs || status=$?
   logs="$logs build-fuzz/meson-logs/testlog.json"
 fi

@@ -1,16 +1,20 @@
 # Volume I/O, procedural datasets, transfer functions and camera paths:
 # plain C++ (no GStreamer, no GL), used by volraysrc and the tools.
-volio_sources = files(
+# The parsers of files (volume headers and data, transfer functions, camera
+# paths) with what they need, by themselves for the fuzz targets (fuzz/meson.build).
+volio_parser_sources = files(
   'camera_path.cpp',
-  'datasets.cpp',
   'file_io.cpp',
   'nifti_reader.cpp',
   'nrrd_reader.cpp',
-  'raw_reader.cpp',
   'transfer_function.cpp',
   'volume_finalize.cpp',
-  'volume_load.cpp',
   'voxel_types.cpp',
+)
+volio_sources = volio_parser_sources + files(
+  'datasets.cpp',
+  'raw_reader.cpp',
+  'volume_load.cpp',
 )
 volio_lib = static_library('balancevolio', volio_sources,
   include_directories : top_inc,

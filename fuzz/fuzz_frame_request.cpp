@@ -1,0 +1,41 @@
+// libFuzzer target for the frame-request message (control/frame_request.h):
+// decode_frame_request and frame_request_prefix_ok on the input as one message.
+// A RequestError is the right answer for bad bytes.  A message that decodes must
+// have a good prefix, pass validate_frame_request and encode back to the same
+// 88 bytes (the format has one encoding per request, so the check is exact).
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "control/frame_request.h"
+
+namespace {
+[[noreturn]] void finding(const char *what) {
+  std::fprintf(stderr, "fuzz_frame_request: %s\n", what);
+  std::abort();
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+  const bool prefix = balance::frame_request_prefix_ok(data, size);
+  balance::FrameRequest r;
+  try {
+    r = balance::decode_frame_request(data, size);
+  } catch (const balance::RequestError &e) {
+    if (balance::request_reject_name(e.reason())[0] == '\0') finding("reject without a name");
+    return 0;
+  }
+  if (!prefix) finding("decoded a message whose prefix is rejected");
+  try {
+    balance::validate_frame_request(r);
+  } catch (const balance::RequestError &) {
+    finding("decoded a request that does not validate");
+  }
+  const auto bytes = balance::encode_frame_request(r);
+  if (size != bytes.size() || std::memcmp(bytes.data(), data, size) != 0)
+    finding("decoded request does not encode to the same bytes");
+  if (balance::request_echo(balance::request_tag(r.client_id, r.sequence)) == 0) finding("zero echo for a request");
+  return 0;
+}

@@ -1,0 +1,251 @@
+// Writes the committed binary seeds of three fuzz targets under DIR (run by hand
+// when a format changes; the outputs are committed in fuzz/corpus):
+//   rtp_depay/      key and delta frames of the real encoder, packed by
+//                   rtpbalancepay's packer (whole slices, or fragments when a
+//                   slice does not fit), in fuzz_rtp_depay's input format; also
+//                   with a packet lost, the marker lost, and reordered
+//   frame_request/  valid requests with each flag
+//   nifti/          small .nii files of several types and byte orders, scaled,
+//                   4-D, with an extension, and one .nii.gz
+//   usage: make_seeds DIR
+#include <zlib.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <initializer_list>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "codec/block_levels.h"
+#include "codec/encoder.h"
+#include "codec/frame_header.h"
+#include "codec/rtp_format.h"
+#include "codec/rtp_packetizer.h"
+#include "control/frame_request.h"
+
+namespace {
+using Bytes = std::vector<uint8_t>;
+
+void write(const std::string &path, const Bytes &bytes) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  FILE *f = std::fopen(path.c_str(), "wb");
+  if (!f || std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) {
+    std::perror(path.c_str());
+    std::exit(1);
+  }
+  std::fclose(f);
+}
+
+// One frame's payloads as rtpbalancepay makes them for `room` bytes.
+std::vector<Bytes> packetize(const Bytes &frame, size_t room) {
+  return balance::rtp_packetize(balance::parse_header(frame.data(), frame.size()), frame.data(), room);
+}
+
+// fuzz_rtp_depay's input: per packet a control byte (bit 0 marker, bits 3..5
+// the timestamp step), its length, its payload.
+struct Session {
+  Bytes bytes;
+  void add(const Bytes &payload, bool marker, int step) {
+    bytes.push_back(static_cast<uint8_t>((marker ? 1 : 0) | (step << 3)));
+    bytes.push_back(static_cast<uint8_t>(payload.size()));
+    bytes.push_back(static_cast<uint8_t>(payload.size() >> 8));
+    bytes.insert(bytes.end(), payload.begin(), payload.end());
+  }
+  // A frame's packets; `lose` drops one (-1: none), `last_marker` false loses the marker.
+  void frame(const std::vector<Bytes> &packets, int lose = -1, bool last_marker = true) {
+    for (size_t i = 0; i < packets.size(); ++i)
+      if (static_cast<int>(i) != lose) add(packets[i], last_marker && i + 1 == packets.size(), i == 0 ? 1 : 0);
+  }
+};
+
+Bytes pattern(int w, int h, int phase) {
+  Bytes img(static_cast<size_t>(w) * h * 4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      uint8_t *p = &img[(static_cast<size_t>(y) * w + x) * 4];
+      p[0] = static_cast<uint8_t>(x * 7 + phase);
+      p[1] = static_cast<uint8_t>(y * 5 + x * x / 3);
+      p[2] = static_cast<uint8_t>((x ^ y) * 3 + phase);
+      p[3] = 255;
+    }
+  return img;
+}
+
+void rtp_seeds(const std::string &dir) {
+  int n = 0;
+  for (auto [w, h] : {std::pair{8, 8}, {17, 9}, {32, 24}, {64, 48}}) {
+    balance::Encoder enc(w, h);
+    enc.set_slice_rows(1);
+    Bytes levels(enc.block_count());
+    for (size_t b = 0; b < levels.size(); ++b) levels[b] = static_cast<uint8_t>((b + n) % balance::kNumLevels);
+    std::vector<Bytes> frames(3);
+    for (int i = 0; i < 3; ++i)
+      enc.encode(pattern(w, h, 3 * i).data(), static_cast<size_t>(w) * 4, levels.data(), 0.5f, i == 0, frames[i]);
+    // Whole slices in few packets, and fragments of every slice.
+    for (size_t room : {size_t{1400}, balance::kPacketHeaderSize + balance::kChunkHeaderSize + 24}) {
+      Session clean, lossy, reordered;
+      for (int i = 0; i < 3; ++i) {
+        const std::vector<Bytes> packets = packetize(frames[i], room);
+        clean.frame(packets);
+        lossy.frame(packets, i == 1 ? 0 : -1, i != 2);
+      }
+      const std::vector<Bytes> first = packetize(frames[0], room), second = packetize(frames[1], room);
+      reordered.frame(first);
+      if (second.size() > 1) reordered.add(second.back(), true, 1);
+      reordered.frame(second);
+      reordered.add(first.front(), false, 0);  // late: dropped
+      const std::string base = dir + "/" + std::to_string(w) + "x" + std::to_string(h) + "-" + std::to_string(room);
+      write(base + "-clean", clean.bytes);
+      write(base + "-lossy", lossy.bytes);
+      write(base + "-reordered", reordered.bytes);
+    }
+    ++n;
+  }
+}
+
+void request_seeds(const std::string &dir) {
+  balance::FrameRequest r;
+  r.client_id = 0x1234567u;
+  r.sequence = 1;
+  r.flags = balance::kRequestCamera;
+  auto emit = [&](const char *name) {
+    const auto bytes = balance::encode_frame_request(r);
+    write(dir + "/" + name, Bytes(bytes.begin(), bytes.end()));
+  };
+  emit("camera");
+  r.sequence = 2;
+  r.flags = balance::kRequestTransferFunction;
+  r.transfer_function = "cool-warm";
+  emit("transfer-function");
+  r.sequence = 3;
+  r.flags = balance::kRequestFlagsMask;
+  r.azimuth = -719.5;
+  r.elevation = -90.0;
+  r.distance = 100.0;
+  r.fov = 170.0;
+  r.timestep = balance::kMaxTimestep;
+  r.transfer_function = "a.b_c-0123456789012345678901234";
+  emit("all-fields");
+}
+
+// A NIfTI-1 header (348 bytes) with the fields the reader uses, then the
+// 4-byte extension flag, an optional extension, and the voxels.
+struct Nifti {
+  int16_t dim[8] = {3, 3, 2, 2, 1, 1, 1, 1};
+  int16_t datatype = 2, bitpix = 8;
+  float pixdim[8] = {1, 1, 1.5f, 2, 1, 1, 1, 1};
+  float slope = 0, inter = 0;
+  bool big = false, extension = false;
+
+  template <typename T>
+  void put(Bytes &b, T v) const {
+    uint8_t raw[sizeof(T)];
+    std::memcpy(raw, &v, sizeof(T));
+    for (size_t i = 0; i < sizeof(T); ++i) b.push_back(raw[big ? sizeof(T) - 1 - i : i]);
+  }
+  Bytes file(const Bytes &voxels_le, size_t sample) const {
+    Bytes b;
+    put<int32_t>(b, 348);
+    b.resize(40, 0);
+    for (int16_t d : dim) put(b, d);
+    b.resize(70, 0);
+    put(b, datatype);
+    put(b, bitpix);
+    put<int16_t>(b, 0);
+    for (float p : pixdim) put(b, p);
+    const float vox_offset = extension ? 352 + 32 : 352;
+    put(b, vox_offset);
+    put(b, slope);
+    put(b, inter);
+    b.resize(344, 0);
+    for (char c : {'n', '+', '1', '\0'}) b.push_back(static_cast<uint8_t>(c));
+    b.push_back(extension ? 1 : 0);
+    b.resize(352, 0);
+    if (extension) {
+      put<int32_t>(b, 32);  // esize
+      put<int32_t>(b, 6);   // ecode: comment
+      const char text[] = "fuzz seed extension\0\0\0\0";
+      b.insert(b.end(), text, text + 24);
+    }
+    for (size_t i = 0; i < voxels_le.size(); i += sample)
+      for (size_t k = 0; k < sample; ++k) b.push_back(voxels_le[i + (big ? sample - 1 - k : k)]);
+    return b;
+  }
+};
+
+Bytes gzip(const Bytes &data) {
+  z_stream zs{};
+  deflateInit2(&zs, 9, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);
+  Bytes out(deflateBound(&zs, static_cast<uLong>(data.size())) + 64);
+  zs.next_in = const_cast<Bytef *>(data.data());
+  zs.avail_in = static_cast<uInt>(data.size());
+  zs.next_out = out.data();
+  zs.avail_out = static_cast<uInt>(out.size());
+  deflate(&zs, Z_FINISH);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  return out;
+}
+
+template <typename T>
+Bytes samples(std::initializer_list<T> values) {
+  Bytes b;
+  for (T v : values) {
+    uint8_t raw[sizeof(T)];
+    std::memcpy(raw, &v, sizeof(T));
+    b.insert(b.end(), raw, raw + sizeof(T));
+  }
+  return b;
+}
+
+void nifti_seeds(const std::string &dir) {
+  Nifti u8;
+  const Bytes v8 = samples<uint8_t>({0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 255});
+  write(dir + "/u8.nii", u8.file(v8, 1));
+  Nifti ext = u8;
+  ext.extension = true;
+  write(dir + "/u8-extension.nii", ext.file(v8, 1));
+  Nifti i16;
+  i16.datatype = 4;
+  i16.bitpix = 16;
+  i16.big = true;
+  i16.slope = 0.5f;
+  i16.inter = -100;
+  write(dir + "/i16-big-scaled.nii",
+        i16.file(samples<int16_t>({-1024, -500, 0, 1, 2, 300, 400, 900, 1200, 2000, 3000, 32767}), 2));
+  Nifti f32;
+  f32.datatype = 16;
+  f32.bitpix = 32;
+  f32.dim[0] = 4;
+  f32.dim[4] = 2;
+  const float nan = std::nanf("");
+  write(dir + "/f32-4d-nan.nii", f32.file(samples<float>({0.f, 1.f, nan, -3.f, 4.f, 5.f, 6.f, 7.f, 8.f, 9.f, 10.f,
+                                                          11.f, 12.f, 13.f, 14.f, 15.f, 16.f, 17.f, 18.f, 19.f,
+                                                          20.f, 21.f, 22.f, 23.f}),
+                                           4));
+  Nifti f64;
+  f64.datatype = 64;
+  f64.bitpix = 64;
+  f64.dim[1] = 2;
+  f64.dim[2] = 1;
+  f64.dim[3] = 1;
+  write(dir + "/f64.nii", f64.file(samples<double>({-1.5, 1e300}), 8));
+  write(dir + "/u8.nii.gz", gzip(u8.file(v8, 1)));
+}
+}  // namespace
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s DIR\n", argv[0]);
+    return 2;
+  }
+  const std::string dir = argv[1];
+  rtp_seeds(dir + "/rtp_depay");
+  request_seeds(dir + "/frame_request");
+  nifti_seeds(dir + "/nifti");
+  return 0;
+}
