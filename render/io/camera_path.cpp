@@ -10,8 +10,9 @@
 //                                                 w2 = h_k + 2 h_{k-1};
 // end tangents are the end secants.  The curve is C1, passes through each key
 // and never leaves the range of its two neighbouring keys, so distances stay
-// positive and elevations within [-90, 90] without clamping; equal secants
-// give a constant rate (a steady orbit stays steady).  m_k <= 3 min(d) keeps
+// positive and elevations within [-90, 90]; at() clamps each component to its
+// segment's two keys, which only rounding could leave.  Equal secants give a
+// constant rate (a steady orbit stays steady).  m_k <= 3 min(d) keeps
 // the Fritsch-Carlson condition alpha, beta <= 3 at the ends too.
 #include "render/io/camera_path.h"
 #include "render/io/io_internal.h"
@@ -125,9 +126,13 @@ CameraPose CameraPath::at(double t) const {
     const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
     const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
     double v[4];
-    for (int c = 0; c < 4; ++c)
-      v[c] = h00 * component(keys_[k].pose, c) + h10 * h * slopes_[c][k] +
-             h01 * component(keys_[k + 1].pose, c) + h11 * h * slopes_[c][k + 1];
+    for (int c = 0; c < 4; ++c) {
+      const double a = component(keys_[k].pose, c), b = component(keys_[k + 1].pose, c);
+      const double p = h00 * a + h10 * h * slopes_[c][k] + h01 * b + h11 * h * slopes_[c][k + 1];
+      // The curve stays within its two keys; rounding need not (it gave a field
+      // of view of 0 between keys of 30 and 4.9e-324: fuzz_camera_path).
+      v[c] = std::clamp(p, std::min(a, b), std::max(a, b));
+    }
     out = CameraPose{v[0], v[1], v[2], v[3]};
   }
   out.azimuth = std::fmod(out.azimuth, 360.0);
@@ -148,7 +153,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
     double v[5];
     for (size_t i = 0; i < toks.size(); ++i)
       if (!parse_number(toks[i], v[i]))
-        throw CameraPathError(where + ": '" + toks[i] + "' is not a number");
+        throw CameraPathError(where + ": '" + io_detail::shown(toks[i]) + "' is not a number");
     // An omitted field of view keeps the previous key frame's.
     if (toks.size() == 5) fov = v[4];
     CameraKey key{v[0], CameraPose{v[1], v[2], v[3], fov}};

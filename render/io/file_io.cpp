@@ -162,7 +162,14 @@ std::vector<FieldLine> split_field_lines(const std::string& text, const std::str
 bool parse_number(const std::string& tok, double& out) {
   char* end = nullptr;
   out = std::strtod(tok.c_str(), &end);
-  return !tok.empty() && *end == '\0';
+  return !tok.empty() && end == tok.c_str() + tok.size();
+}
+
+std::string shown(const std::string& s) {
+  std::string out = s;
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return out;
 }
 
 }  // namespace balance::io_detail

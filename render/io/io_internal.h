@@ -59,7 +59,13 @@ struct FieldLine {
 };
 std::vector<FieldLine> split_field_lines(const std::string& text, const std::string& name);
 
-// A whole token as a number (strtod syntax); false for anything else.
+// A whole token as a number (strtod syntax); false for anything else, a token
+// with a NUL inside included (strtod stops there: fuzz_camera_path read "1\0" "3"
+// as 1).
 bool parse_number(const std::string& tok, double& out);
+
+// `s` for an error message: control bytes (a NUL included, which would end the
+// message's what()) shown as '?'; other bytes, UTF-8 included, as they are.
+std::string shown(const std::string& s);
 
 }  // namespace balance::io_detail

@@ -18,6 +18,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -28,7 +29,8 @@ namespace balance::io_detail {
 namespace {
 
 [[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
-  throw VolumeError(path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + what);
+  // `what` quotes header bytes: control bytes (a NUL would end what()) as '?'.
+  throw VolumeError(path + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " + shown(what));
 }
 
 std::vector<std::string> split_ws(const std::string& s) {
@@ -39,21 +41,16 @@ std::vector<std::string> split_ws(const std::string& s) {
   return out;
 }
 
+// A whole token as an integer.  The end is checked against the token's size,
+// not for a NUL: "3\0junk" is no number.
 bool parse_int(const std::string& tok, int64_t& out) {
   if (tok.empty()) return false;
   char* end = nullptr;
   errno = 0;
   long long v = std::strtoll(tok.c_str(), &end, 10);
-  if (errno != 0 || *end != '\0') return false;
+  if (errno != 0 || end != tok.c_str() + tok.size()) return false;
   out = v;
   return true;
-}
-
-bool parse_double(const std::string& tok, double& out) {
-  if (tok.empty()) return false;
-  char* end = nullptr;
-  out = std::strtod(tok.c_str(), &end);
-  return *end == '\0';
 }
 
 std::string collapse_spaces(const std::string& s) {
@@ -124,7 +121,7 @@ std::vector<double> parse_directions(const std::string& path, int line, const st
       std::string comp;
       while (std::getline(in, comp, ',')) {
         double v;
-        if (!parse_double(trim(comp), v) || !std::isfinite(v))
+        if (!parse_number(trim(comp), v) || !std::isfinite(v))
           fail(path, line, "space directions: bad component '" + trim(comp) + "'");
         sum += v * v;
         ++comps;
@@ -169,9 +166,9 @@ NrrdHeader parse_nrrd_header(const std::string& text, uint64_t size, const std::
 
     if (line_no == 1) {
       if (line.compare(0, 4, "NRRD") != 0) {
-        std::string shown;
-        for (char c : line.substr(0, 16)) shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
-        fail(path, 1, "not a NRRD file: first line is '" + shown + "', expected the magic 'NRRD0004'");
+        std::string first;
+        for (char c : line.substr(0, 16)) first += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+        fail(path, 1, "not a NRRD file: first line is '" + first + "', expected the magic 'NRRD0004'");
       }
       const std::string ver = line.substr(4);
       if (!(ver == "0001" || ver == "0002" || ver == "0003" || ver == "0004" || ver == "0005" ||
@@ -216,7 +213,7 @@ NrrdHeader parse_nrrd_header(const std::string& text, uint64_t size, const std::
       for (const std::string& tok : split_ws(desc)) {
         double s;
         if (to_lower(tok) == "nan") s = std::nan("");
-        else if (!parse_double(tok, s)) fail(path, line_no, "spacings: '" + tok + "' is not a number");
+        else if (!parse_number(tok, s)) fail(path, line_no, "spacings: '" + tok + "' is not a number");
         h.spacings.push_back(s);
       }
     } else if (field == "spacedirections") {
@@ -317,8 +314,8 @@ void parse_text_samples(const std::string& data_path, const std::vector<uint8_t>
       ++end;
     double v;
     const std::string tok = text.substr(i, end - i);
-    if (!parse_double(tok, v))
-      throw VolumeError(data_path + ": text data: '" + tok.substr(0, 20) + "' (value " +
+    if (!parse_number(tok, v))
+      throw VolumeError(data_path + ": text data: '" + shown(tok.substr(0, 20)) + "' (value " +
                         std::to_string(got + 1) + ") is not a number");
     dst[got++] = float(v);
     i = end;
@@ -403,8 +400,10 @@ Volume load_nrrd(const std::string& path) {
     double s = 1.0;
     if (!h.directions.empty()) s = h.directions[a];
     else if (!h.spacings.empty()) s = std::fabs(h.spacings[a]);
-    // Unknown ("nan", "none") or zero spacing: take unit spacing.
-    sp[a] = (std::isfinite(s) && s > 0) ? float(s) : 1.0f;
+    // Unknown ("nan", "none"), zero, or no positive float (1e300 became an
+    // infinite spacing, 1e-300 a zero one: fuzz_nrrd): take unit spacing.
+    const bool fits = std::isfinite(s) && s > 0 && s <= std::numeric_limits<float>::max() && float(s) > 0.0f;
+    sp[a] = fits ? float(s) : 1.0f;
   }
   vol.spacing = glm::vec3(sp[0], sp[1], sp[2]);
   finalize_volume(vol);

@@ -163,7 +163,7 @@ TransferFunction tf_parse(const std::string& text, const std::string& name) {
     float v[5];
     for (int i = 0; i < 5; ++i)
       if (!parse_number(toks[size_t(i)], v[i]))
-        throw TransferFunctionError(where + ": '" + toks[size_t(i)] + "' is not a number");
+        throw TransferFunctionError(where + ": '" + io_detail::shown(toks[size_t(i)]) + "' is not a number");
     TfControlPoint p{v[0], {v[1], v[2], v[3], v[4]}};
     check_point(p, where);
     points.push_back(p);

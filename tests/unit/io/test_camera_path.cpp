@@ -110,6 +110,27 @@ TEST(CameraPath, SmoothThroughInteriorKeys) {
   EXPECT_NEAR(q.at(1.5).distance, 2.5, 1e-12);
 }
 
+// Regression (fuzz_camera_path): the Hermite basis cancels near a key, and
+// around a key with a tiny value and a zero tangent rounding left the range
+// of the two keys: a field of view of -6.7e-15 at t = 1 - 1e-9 between keys
+// of 30 and 4.9e-324.  Every component stays within its segment's two keys.
+TEST(CameraPath, RoundingStaysWithinTheKeys) {
+  const CameraPath p =
+      CameraPath::parse("0 0 -90 1 30\n1 0 -90 4.9e-324 4.9e-324\n2 0 -89 1 30\n", "tiny");
+  for (int e = 1; e <= 16; ++e)
+    for (int k = 1; k < 10; ++k)
+      for (double t : {1 - k * std::pow(10.0, -e), 1 + k * std::pow(10.0, -e)}) {
+        const CameraPose c = p.at(t);
+        EXPECT_GT(c.fov, 0.0) << t;
+        EXPECT_LE(c.fov, 30.0) << t;
+        EXPECT_GT(c.distance, 0.0) << t;
+        EXPECT_LE(c.distance, 1.0) << t;
+        EXPECT_GE(c.elevation, -90.0) << t;
+        EXPECT_LE(c.elevation, -89.0) << t;
+      }
+  EXPECT_GT(p.at(1 - 1e-9).fov, 0.0);  // the input fuzz_camera_path reported
+}
+
 TEST(CameraPath, LoadsFromFile) {
   iotest::TempDir tmp;
   iotest::write_text(tmp.file("p.cam"), "0 0 0 2 30\r\n10 180 0 2 30\r\n");
@@ -143,6 +164,11 @@ TEST(CameraPath, ErrorsNameTheLine) {
   bad("0 0 0 1e7\n", {"c.cam:1", "distance", "<= 1e+06"});
   bad("2e9 0 0 1\n", {"c.cam:1", "time must be", "[0, 1e+09]"});
   bad("0 0 0 1\n1e-320 1 0 1\n", {"c.cam:2", "less than 1e-06 s after the previous"});
+  // A NUL inside a token ends strtod, not the token: "2\0" "5" is no number
+  // (it was read as 2; fuzz_camera_path).  The message shows it as '?' (a NUL
+  // would end what()).
+  bad(std::string("0 0 0 2\0" "5\n", 10), {"c.cam:1", "'2?5' is not a number"});
+  bad(std::string("0\0 0 0 2\n", 9), {"c.cam:1", "'0?' is not a number"});
   iotest::expect_error<CameraPathError>([] { CameraPath::from_keys({}); }, {"no key frames"});
   iotest::expect_error<CameraPathError>(
       [] { CameraPath::from_keys({CameraKey{1, CameraPose{}}, CameraKey{1, CameraPose{}}}); }, {"key frame 2", "not after"});

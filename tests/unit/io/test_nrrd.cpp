@@ -159,6 +159,39 @@ TEST(Nrrd, SpacingsAndSpaceDirections) {
   EXPECT_EQ(load_volume(write_attached(tmp, "n.nrrd", f, data)).spacing, glm::vec3(1, 1, 1));
 }
 
+// Regression (fuzz_nrrd): a spacing that is a positive double but no positive
+// float (1e300 became an infinite spacing, 1e-300 a zero one; a direction of
+// length 1e39 too) takes unit spacing, as "nan" and 0 do.
+TEST(Nrrd, SpacingsBeyondTheFloatRangeAreUnit) {
+  iotest::TempDir tmp;
+  const Bytes data(12, 1);
+  const std::string f = "type: uchar\ndimension: 3\nsizes: 3 2 2\nencoding: raw\n";
+  EXPECT_EQ(load_volume(write_attached(tmp, "s.nrrd", f + "spacings: 1e300 1e-300 0\n", data)).spacing,
+            glm::vec3(1, 1, 1));
+  EXPECT_EQ(load_volume(write_attached(tmp, "m.nrrd", f + "spacings: -1e300 3e38 -2\n", data)).spacing,
+            glm::vec3(1, 3e38f, 2));
+  EXPECT_EQ(load_volume(write_attached(tmp, "d.nrrd", f + "space directions: (1e39,0,0) (0,1e-50,0) (0,0,2)\n", data))
+                .spacing,
+            glm::vec3(1, 1, 2));
+}
+
+// Regression (fuzz_nrrd): a NUL inside a number ends strtol / strtod, not the
+// token: "3\0" "9" is no size (it was read as 3), nor "2\0" "7" a spacing; the
+// message shows the NUL as '?'.
+TEST(Nrrd, NulInsideANumberIsNoNumber) {
+  const std::string nul(1, '\0');
+  const std::string sizes =
+      header("type: uchar\ndimension: 3\nsizes: 3" + nul + "9 2 2\nencoding: raw\n\n") + std::string(12, 'x');
+  iotest::expect_error<VolumeError>(
+      [&] { balance::io_detail::parse_nrrd_header(sizes, sizes.size(), "z.nrrd"); }, {"z.nrrd:4", "sizes: '3?9' is not a positive integer"});
+  const std::string spacing =
+      header("type: uchar\ndimension: 3\nsizes: 3 2 2\nspacings: 2" + nul + "7 1 1\nencoding: raw\n\n") +
+      std::string(12, 'x');
+  iotest::expect_error<VolumeError>(
+      [&] { balance::io_detail::parse_nrrd_header(spacing, spacing.size(), "z.nrrd"); },
+      {"z.nrrd:5", "spacings: '2?7' is not a number"});
+}
+
 TEST(Nrrd, TruncatedData) {
   iotest::TempDir tmp;
   const std::string raw = std::string(kU16Fields) + "encoding: raw\nendian: little\n";

@@ -92,6 +92,9 @@ TEST(TransferFunction, ParseErrorsNameTheLine) {
   bad("0 0 0 0 0 0\n", {"f.tf:1", "found 6"});
   bad("0 0 0 0 0\n1 1 1 one 1\n", {"f.tf:2", "'one' is not a number"});
   bad("0 0 0 0 0\n1 1 1 1 inf\n", {"f.tf:2", "alpha", "not a finite number"});
+  // A NUL ends strtod, not the token (fuzzing found it in the camera paths,
+  // which share the number parser): "1\0" "5" is no number.
+  bad(std::string("0 0 0 0 0\n1 1 1 1 1\0" "5\n", 22), {"f.tf:2", "'1?5' is not a number"});
   iotest::expect_error<TransferFunctionError>([] { tf_from_points({{0.0f, {0, 0, 0, 0}}}, "p"); },
                                               {"at least 2"});
 }
