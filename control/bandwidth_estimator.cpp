@@ -341,6 +341,29 @@ void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, 
   }
 }
 
+void BandwidthEstimator::on_transport(const TransportReport& r, double now) {
+  if (!finite(now)) return;
+  heard_ = true;
+  last_heard_s_ = now;
+  const double rate = r.delivery_rate_Bps;
+  if (finite(rate) && rate > 0.0 && !r.app_limited) {
+    push_sample(rate);
+    rate_ = capacity();
+    have_rate_ = true;
+  }
+  const double rtt = r.min_rtt_s;
+  const bool rtt_known = finite(rtt) && rtt > 0.0 && rtt < 60.0;
+  if (rtt_known) {
+    srtt_ = have_rtt_ ? srtt_ + (rtt - srtt_) / 8.0 : rtt;
+    have_rtt_ = true;
+  }
+  const double c = clamp_bw(have_rate_ ? rate_ : cfg_.start_bandwidth_Bps);
+  const double backlog = finite(r.backlog_bytes) ? std::max(0.0, r.backlog_bytes) : 0.0;
+  const double q = backlog / c - (rtt_known ? rtt : 0.0);
+  // Bounded like the delay trend's: a longer one is a stall, not a queue to drain.
+  transport_queue_s_ = std::clamp(q, 0.0, cfg_.stream_timeout_s);
+}
+
 void BandwidthEstimator::on_rtcp(double rtt, double fraction_lost, double now) {
   if (!finite(now)) return;
   heard_ = true;
@@ -364,7 +387,8 @@ double BandwidthEstimator::bandwidth(double now) const {
   const double w = confidence(now);
   // What is left for new frames while a standing queue q drains: the backlog
   // goes first, so over the drain horizon H only C (1 - q / H) (see the header, 5.).
-  const double drain = std::max(kDrainFloor, 1.0 - queue_delay(now) / cfg_.drain_horizon_s);
+  const double q = std::max(queue_delay(now), transport_queue(now));
+  const double drain = std::max(kDrainFloor, 1.0 - q / cfg_.drain_horizon_s);
   const double m = clamp_bw(rate_estimate() * drain);
   if (w >= 1.0) return m;
   return clamp_bw(std::exp(w * std::log(m) + (1.0 - w) * std::log(cfg_.start_bandwidth_Bps)));
@@ -376,6 +400,8 @@ double BandwidthEstimator::queue_delay(double now) const {
   if (!(q > 0.0) || !finite(q)) return 0.0;
   return q * confidence(now);
 }
+
+double BandwidthEstimator::transport_queue(double now) const { return transport_queue_s_ * confidence(now); }
 
 double BandwidthEstimator::latency(double) const { return have_rtt_ ? 0.5 * srtt_ : cfg_.start_latency_s; }
 

@@ -9,6 +9,10 @@
 //      `arrival` (for a QoS event: the buffer's running time plus its
 //      jitter, in the sender's clock domain);
 //  (c) RTCP receiver reports: round trip time and fraction lost;
+//  (d) what a transport with its own congestion control reports about its
+//      connection (TCP_INFO on Linux: the latest delivery-rate sample and
+//      whether it was application-limited, the least round trip, the bytes
+//      written but not yet acknowledged);
 //  and a configured start value used until feedback arrives.
 // Only differences within one clock are used, so sender and receiver clocks
 // need not agree.
@@ -108,6 +112,19 @@
 //      B(now) = B^w B_start^(1 - w),  w = exp(-(age - hold_s) / decay_tau_s),
 //    so it never collapses to zero (nor explodes) and returns to the
 //    configured value only slowly; q fades with w.
+// 7. Transport reports (d).  A delivery-rate sample taken while the sender
+//    was backlogged (not application-limited) is the connection's throughput
+//    at the bottleneck: a capacity sample, as a TWCC one.  Application-limited
+//    samples are ignored, not taken as lower bounds: a frame leaves as a
+//    burst into an idle connection, a token-bucket link lets the head of the
+//    burst through at line rate, and those samples read 5 to 30 times the
+//    bucket's rate (docs/balanceenc-control.md, measured on netns / tc tbf).
+//    So the TCP estimate follows a narrower link within a few reports but
+//    does not rise while the stream fits the link.  The least round trip
+//    gives the latency (as (c), the propagation part only), and the backlog
+//    is a standing queue of its own: a byte written now waits
+//    backlog / C - min_rtt (the part of the backlog that is the link's own
+//    pipe does not wait), drained through the rate as in 5.
 // Everything is clamped to [min, max] bandwidth, so a start value of 0 or
 // infinity, or feedback of one byte in a nanosecond, still gives a usable
 // finite number.  Lateness samples (b): bytes / (arrival - sent - latency)
@@ -130,6 +147,14 @@ struct PacketFeedback {
   double send_s = 0.0;  // sender clock
   double recv_s = 0.0;  // receiver clock; ignored when lost
   bool lost = false;
+};
+
+// One transport report (d); zeros where the transport does not say.
+struct TransportReport {
+  double delivery_rate_Bps = 0.0;  // the latest rate sample; 0: none new since the last report
+  bool app_limited = true;         // the sender ran out of data while the sample was taken
+  double min_rtt_s = 0.0;          // least round trip of the connection
+  double backlog_bytes = 0.0;      // written, not yet acknowledged (send buffer and in flight)
 };
 
 struct BandwidthConfig {
@@ -165,6 +190,7 @@ class BandwidthEstimator {
   }
   void on_lateness(double bytes, double sent_s, double arrival_s, double now_s);
   void on_rtcp(double rtt_s, double fraction_lost, double now_s);
+  void on_transport(const TransportReport& report, double now_s);
 
   double bandwidth(double now_s) const;
   double latency(double now_s) const;
@@ -182,6 +208,8 @@ class BandwidthEstimator {
   uint64_t overuse_events() const { return overuse_events_; }
   double capacity() const;
   double queue_delay(double now_s) const;
+  // The standing queue from the latest transport report (s; see 7.).
+  double transport_queue(double now_s) const;
 
  private:
   struct Group;
@@ -224,6 +252,7 @@ class BandwidthEstimator {
   double last_heard_s_ = 0.0;
   bool have_rtt_ = false;
   double srtt_ = 0.0;
+  double transport_queue_s_ = 0.0;  // from the latest transport report
 };
 
 }  // namespace balance

@@ -192,6 +192,77 @@ TEST(BandwidthEstimator, RtcpRoundTripAndLoss) {
   EXPECT_GT(e.bandwidth(5.0), 0.0);
 }
 
+// TCP_INFO-like transport reports: only backlogged (not application-limited)
+// delivery-rate samples measure the link; the backlog drains through the rate.
+TEST(BandwidthEstimator, TransportReportsOfABackloggedSender) {
+  BandwidthEstimator e;  // starts at 2 MB/s
+  TransportReport r;
+  r.min_rtt_s = 0.010;
+  for (int i = 0; i < 5; ++i) {
+    r.delivery_rate_Bps = 1e6 * (1.0 + 0.01 * (i - 2));
+    r.app_limited = false;
+    e.on_transport(r, 0.05 * i);
+  }
+  EXPECT_NEAR(e.bandwidth(0.25), 1e6, 0.011e6);
+  EXPECT_NEAR(e.latency(0.25), 0.005, 1e-12);  // half the least round trip
+  EXPECT_EQ(e.confidence(0.25), 1.0);
+  // The head of a burst through a token bucket: application-limited, far too
+  // high, and ignored.
+  r.delivery_rate_Bps = 3e7;
+  r.app_limited = true;
+  for (int i = 0; i < 10; ++i) e.on_transport(r, 0.3 + 0.01 * i);
+  EXPECT_NEAR(e.bandwidth(0.4), 1e6, 0.011e6);
+  // A report without a new sample only refreshes the backlog.
+  r.delivery_rate_Bps = 0.0;
+  r.app_limited = false;
+  e.on_transport(r, 0.5);
+  EXPECT_NEAR(e.bandwidth(0.5), 1e6, 0.011e6);
+}
+
+TEST(BandwidthEstimator, TransportBacklogIsAStandingQueue) {
+  BandwidthEstimator e;
+  TransportReport r;
+  r.min_rtt_s = 0.020;
+  r.delivery_rate_Bps = 1e6;
+  r.app_limited = false;
+  for (int i = 0; i < 5; ++i) e.on_transport(r, 0.05 * i);
+  // 270 kB not yet acknowledged at 1 MB/s: 20 ms of it is the pipe, 250 ms a
+  // queue; over the 0.5 s drain horizon half the rate is left for new frames.
+  r.delivery_rate_Bps = 0.0;
+  r.backlog_bytes = 270000;
+  e.on_transport(r, 0.3);
+  EXPECT_NEAR(e.transport_queue(0.3), 0.25, 1e-9);
+  EXPECT_NEAR(e.bandwidth(0.3), 0.5e6, 1e3);
+  // Drained: the full rate again.  A backlog within the pipe is no queue.
+  r.backlog_bytes = 15000;
+  e.on_transport(r, 0.4);
+  EXPECT_EQ(e.transport_queue(0.4), 0.0);
+  EXPECT_NEAR(e.bandwidth(0.4), 1e6, 1e3);
+  // A stall of minutes is bounded (a queue of at most the stream timeout).
+  r.backlog_bytes = 1e12;
+  e.on_transport(r, 0.5);
+  EXPECT_LE(e.transport_queue(0.5), 2.0);
+  EXPECT_GT(e.bandwidth(0.5), 0.0);
+}
+
+TEST(BandwidthEstimator, TransportRateDropFollowedWithinThreeReports) {
+  BandwidthEstimator e;
+  TransportReport r;
+  r.app_limited = false;
+  r.delivery_rate_Bps = 4e6;
+  for (int i = 0; i < 5; ++i) e.on_transport(r, 0.05 * i);
+  r.delivery_rate_Bps = 1e6;
+  for (int i = 0; i < 3; ++i) e.on_transport(r, 0.3 + 0.05 * i);
+  EXPECT_NEAR(e.bandwidth(0.4), 1e6, 1e3);
+  // Garbage stays finite.
+  r.delivery_rate_Bps = std::nan("");
+  r.min_rtt_s = -1.0;
+  r.backlog_bytes = std::nan("");
+  e.on_transport(r, 0.5);
+  EXPECT_NEAR(e.bandwidth(0.5), 1e6, 1e3);
+  EXPECT_TRUE(std::isfinite(e.latency(0.5)));
+}
+
 TEST(BandwidthEstimator, ExtremeValuesStayFinite) {
   const double inf = std::numeric_limits<double>::infinity();
   BandwidthConfig c;
