@@ -428,7 +428,8 @@ void ControllerGlue::frame_pushed() {
                       "frame-latency", G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64,
                       static_cast<guint64>(l.twcc_reports), "qos-events", G_TYPE_UINT64,
                       static_cast<guint64>(l.qos_events), "rtcp-reports", G_TYPE_UINT64,
-                      static_cast<guint64>(l.rtcp_reports), nullptr);
+                      static_cast<guint64>(l.rtcp_reports), "tcp-reports", G_TYPE_UINT64,
+                      static_cast<guint64>(l.tcp_reports), nullptr);
     GstStructure *s = m.pending;
     m.pending = nullptr;
     gst_element_post_message(m.owner, gst_message_new_element(GST_OBJECT(m.owner), s));

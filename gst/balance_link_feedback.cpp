@@ -5,6 +5,7 @@
 // their own clock (control/bandwidth_estimator.h), so they need not share it.
 #include "gst/balance_link_feedback.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <mutex>
@@ -41,10 +42,16 @@ struct LinkFeedback::State {
   double start_bandwidth = -1.0;
   const char *source = "property";
   std::deque<SentRecord> sent;
-  uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0;
+  uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0, tcp_reports = 0;
   guint last_rb_lsr = 0, last_rb_seq = 0;
 
+  // TCP: the backlogged rate samples of the frame interval so far, and the
+  // latest reading.
+  std::vector<double> tcp_rates;
+  TransportReport tcp_last;
+
   void on_twcc(const GstStructure *s, double now);
+  void close_tcp_frame(double now);
   void on_qos(GstEvent *event, double now);
   void on_report_block(const GstStructure *stats, double now);
 };
@@ -164,7 +171,7 @@ void LinkFeedback::on_ssrc_active(GstElement *rtpbin, guint session, guint ssrc,
 
 void LinkFeedback::free_handler(gpointer data, GClosure *) { delete static_cast<Handler *>(data); }
 
-LinkFeedback::LinkFeedback(GstElement *owner) : owner_(owner), state_(std::make_shared<State>()) {
+LinkFeedback::LinkFeedback(GstElement *owner) : owner_(owner), state_(std::make_shared<State>()), tcp_(owner) {
   static gsize once = 0;
   if (g_once_init_enter(&once)) {
     GST_DEBUG_CATEGORY_INIT(balance_link_debug, "balancelink", 0, "balanceenc link feedback");
@@ -235,6 +242,41 @@ guint LinkFeedback::rtp_session() const {
   return conn_ && conn_->explicit_ ? conn_->session : 0;
 }
 
+void LinkFeedback::set_tcp_sink(GstElement *sink) { tcp_.set_sink(sink); }
+
+GstElement *LinkFeedback::tcp_sink() const { return tcp_.sink(); }
+
+void LinkFeedback::poll_transport(double now) {
+  TransportReport r;
+  if (!tcp_.read(&r)) return;
+  std::lock_guard<std::mutex> g(state_->lock);
+  // The backlog and round trip now; the rate samples wait for the frame's end.
+  if (r.delivery_rate_Bps > 0.0) {
+    ++state_->tcp_reports;
+    if (!r.app_limited) state_->tcp_rates.push_back(r.delivery_rate_Bps);
+  }
+  r.delivery_rate_Bps = 0.0;
+  state_->estimator.on_transport(r, now);
+  state_->tcp_last = r;
+}
+
+// Under the state's lock.  The kernel's rate samples of one frame interval
+// are one sample, their median: the reads of a frame's decisions see several
+// acknowledgements of the same burst, and a burst whose samples all read high
+// would otherwise fill the estimator's median window on its own (measured:
+// single backlogged samples up to 35 times a 300 kB/s tbf link).
+void LinkFeedback::State::close_tcp_frame(double now) {
+  if (tcp_rates.empty()) return;
+  std::nth_element(tcp_rates.begin(), tcp_rates.begin() + tcp_rates.size() / 2, tcp_rates.end());
+  TransportReport r = tcp_last;
+  r.delivery_rate_Bps = tcp_rates[tcp_rates.size() / 2];
+  r.app_limited = false;
+  tcp_rates.clear();
+  const uint64_t before = estimator.samples();
+  estimator.on_transport(r, now);
+  if (estimator.samples() != before) source = "tcp";
+}
+
 void LinkFeedback::observe_upstream_event(GstEvent *event) {
   const double now = monotonic_s();
   if (GST_EVENT_TYPE(event) == GST_EVENT_QOS) {
@@ -288,12 +330,13 @@ void LinkFeedback::frame_sent(GstClockTime pts_rt, size_t bytes) {
     if (GST_CLOCK_TIME_IS_VALID(base) && t >= base) push_rt = t - base;
     gst_object_unref(clock);
   }
+  const double now = monotonic_s();
   {
     std::lock_guard<std::mutex> g(state_->lock);
     state_->sent.push_back({pts_rt, push_rt, bytes});
     if (state_->sent.size() > kSentRecords) state_->sent.pop_front();
+    state_->close_tcp_frame(now);
   }
-  const double now = monotonic_s();
   std::lock_guard<std::mutex> g(conn_lock_);
   if (conn_ || now < next_walk_) return;  // connected (or explicitly set), or not yet due
   next_walk_ = now + kWalkInterval_s;
@@ -311,6 +354,7 @@ LinkReport LinkFeedback::report(double now) const {
   r.twcc_reports = state_->twcc_reports;
   r.qos_events = state_->qos_events;
   r.rtcp_reports = state_->rtcp_reports;
+  r.tcp_reports = state_->tcp_reports;
   return r;
 }
 

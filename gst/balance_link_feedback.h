@@ -22,6 +22,13 @@
 //    that source's stats; a new report block (changed rb-lsr or
 //    rb-exthighestseq) becomes on_rtcp(rb-round-trip / 65536,
 //    rb-fractionlost / 256).  No polling.
+//  * TCP (RTP over TCP, no TWCC and no RTCP): TCP_INFO of the clients of the
+//    tcpserversink set explicitly (balanceenc's `tcp-sink` property), read
+//    by poll_transport() whenever balanceenc asks for the estimate
+//    (gst/balance_tcp_feedback.h): the least round trip and the
+//    unacknowledged backlog at once, the backlogged delivery-rate samples as
+//    one sample per frame interval (their median, when frame_sent() closes
+//    the interval).
 //
 // Thread-safe: events arrive on the src pad's upstream threads, RTCP on
 // rtpbin's, frames on the streaming thread.  The signal handler holds its own
@@ -35,6 +42,8 @@
 #include <memory>
 #include <mutex>
 
+#include "gst/balance_tcp_feedback.h"
+
 namespace balance {
 
 // The estimate and where it came from (the balanceenc-frame message fields).
@@ -42,8 +51,8 @@ struct LinkReport {
   double bandwidth_Bps = 0.0;
   double latency_s = 0.0;
   double confidence = 0.0;
-  const char *source = "property";  // "property" (no sample yet), "twcc" or "qos"
-  uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0;
+  const char *source = "property";  // "property" (no sample yet), "twcc", "qos" or "tcp"
+  uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0, tcp_reports = 0;
 };
 
 class LinkFeedback {
@@ -62,6 +71,14 @@ class LinkFeedback {
   // The explicit rtpbin (a new reference, or nullptr) and session.
   GstElement *rtpbin() const;
   guint rtp_session() const;
+
+  // The tcpserversink that sends the stream over TCP (a new reference is
+  // taken); nullptr: none.  And the one set (a new reference, or nullptr).
+  void set_tcp_sink(GstElement *sink);
+  GstElement *tcp_sink() const;
+  // Reads the TCP clients' state into the estimate (nothing without a
+  // tcp-sink); call before report().
+  void poll_transport(double now_s);
 
   // Upstream events at the encoder's src pad: QoS and RTPTWCCPackets; other
   // events are ignored.  Never consumes the event.
@@ -91,6 +108,7 @@ class LinkFeedback {
 
   GstElement *owner_;
   std::shared_ptr<State> state_;
+  TcpFeedback tcp_;
   mutable std::mutex conn_lock_;      // guards conn_ and next_walk_
   std::unique_ptr<Connection> conn_;
   double next_walk_ = 0.0;

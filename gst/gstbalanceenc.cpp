@@ -44,7 +44,8 @@
 // fixed one (1..100) and posts one "balanceenc-frame" element message per sent
 // frame.  The link estimate it plans with comes from gst/balance_link_feedback.h
 // (TWCC and QoS events from downstream, RTCP receiver reports of the rtpbin set
-// in `rtpbin` / `rtp-session` or found downstream).
+// in `rtpbin` / `rtp-session` or found downstream, TCP_INFO of the clients of
+// the tcpserversink set in `tcp-sink`).
 #include "gst/gstbalanceenc.h"
 
 #include "gst/gst_raii.h"
@@ -78,6 +79,7 @@ enum {
   PROP_SLICE_SIZE,
   PROP_RTPBIN,
   PROP_RTP_SESSION,
+  PROP_TCP_SINK,
 };
 
 // quality 0: the adaptive alpha of the controller; 1..100 the fixed baselines.
@@ -178,6 +180,10 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     }
     return;
   }
+  if (prop_id == PROP_TCP_SINK) {  // outside the object lock, as the rtpbin
+    self->priv->feedback->set_tcp_sink(GST_ELEMENT(g_value_get_object(value)));
+    return;
+  }
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
     case PROP_QUALITY: self->quality = g_value_get_int(value); break;
@@ -203,6 +209,10 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
   if (prop_id == PROP_RTPBIN) {
     g_value_take_object(value, self->priv->feedback->rtpbin());
+    return;
+  }
+  if (prop_id == PROP_TCP_SINK) {
+    g_value_take_object(value, self->priv->feedback->tcp_sink());
     return;
   }
   GST_OBJECT_LOCK(self);
@@ -401,7 +411,10 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->priv->feedback = std::make_unique<balance::LinkFeedback>(GST_ELEMENT(self));
   balance::LinkFeedback *feedback = self->priv->feedback.get();
   self->priv->glue = std::make_unique<balance::ControllerGlue>(
-      GST_ELEMENT(self), [feedback](double now) { return feedback->report(now); });
+      GST_ELEMENT(self), [feedback](double now) {
+        feedback->poll_transport(now);  // TCP's state is read, not pushed
+        return feedback->report(now);
+      });
   self->quality = DEFAULT_QUALITY;
   self->key_int_max = DEFAULT_KEY_INT_MAX;
   self->latency_ms = DEFAULT_LATENCY;
@@ -490,6 +503,13 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
       g_param_spec_uint("rtp-session", "RTP session",
                         "The session (the N of send_rtp_sink_N) of this stream in `rtpbin`", 0, G_MAXUINT, 0,
                         live));
+  g_object_class_install_property(
+      gobject_class, PROP_TCP_SINK,
+      g_param_spec_object("tcp-sink", "TCP sink",
+                          "The tcpserversink that sends this stream over TCP (rtpstreampay): TCP_INFO of its "
+                          "clients (delivery rate, round trip, backlog) feeds the bandwidth and latency "
+                          "estimate.  NULL: none",
+                          GST_TYPE_ELEMENT, live));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
       g_param_spec_string("model", "Model",

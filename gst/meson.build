@@ -28,7 +28,7 @@ plugin_sources += files('gstbalanceshaper.cpp')
 # Control (steer work): balanceenc's controller glue, its link feedback and the shipped error model,
 # read from the source tree when the plugin runs from this build tree and from
 # the installed data directory otherwise.
-plugin_sources += files('balance_controller_glue.cpp', 'balance_link_feedback.cpp')
+plugin_sources += files('balance_controller_glue.cpp', 'balance_link_feedback.cpp', 'balance_tcp_feedback.cpp')
 balance_model_file = 'default-error-model.bin'
 balance_model_install_dir = get_option('datadir') / 'gst-balance'
 install_data('../control/models' / balance_model_file, install_dir : balance_model_install_dir)
