@@ -343,10 +343,12 @@ void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, 
 
 void BandwidthEstimator::on_transport(const TransportReport& r, double now) {
   if (!finite(now)) return;
-  heard_ = true;
-  last_heard_s_ = now;
   const double rate = r.delivery_rate_Bps;
   if (finite(rate) && rate > 0.0 && !r.app_limited) {
+    // Only a backlogged sample says something about the link; reports of a
+    // stream that fits count as silence (see the header, 7.).
+    heard_ = true;
+    last_heard_s_ = now;
     push_sample(rate);
     rate_ = capacity();
     have_rate_ = true;

@@ -119,8 +119,12 @@
 //    burst into an idle connection, a token-bucket link lets the head of the
 //    burst through at line rate, and those samples read 5 to 30 times the
 //    bucket's rate (docs/balanceenc-control.md, measured on netns / tc tbf).
-//    So the TCP estimate follows a narrower link within a few reports but
-//    does not rise while the stream fits the link.  The least round trip
+//    So the TCP estimate follows a narrower link within a few reports, and
+//    reports without a backlogged sample count as silence (6.): an estimate
+//    that a slow receiver or a narrow moment pulled down drifts back towards
+//    the start value until frames fill the link again and are measured, a
+//    slow probe (after hold_s, some 7 % per second at first for a start
+//    value 4 times the estimate).  The least round trip
 //    gives the latency (as (c), the propagation part only), and the backlog
 //    is a standing queue of its own: a byte written now waits
 //    backlog / C - min_rtt (the part of the backlog that is the link's own

@@ -219,6 +219,26 @@ TEST(BandwidthEstimator, TransportReportsOfABackloggedSender) {
   EXPECT_NEAR(e.bandwidth(0.5), 1e6, 0.011e6);
 }
 
+// A stream that fits the link is measured by nothing: an estimate pulled
+// down (a slow receiver) drifts back towards the start value as in silence.
+TEST(BandwidthEstimator, ApplicationLimitedTransportReportsAreSilence) {
+  BandwidthConfig c;
+  c.start_bandwidth_Bps = 2e6;
+  BandwidthEstimator e(c);
+  TransportReport r;
+  r.app_limited = false;
+  r.delivery_rate_Bps = 5e5;
+  for (int i = 0; i < 5; ++i) e.on_transport(r, 0.05 * i);
+  EXPECT_NEAR(e.bandwidth(0.3), 5e5, 1.0);
+  r.app_limited = true;
+  r.delivery_rate_Bps = 6e5;
+  for (int i = 0; i < 100; ++i) e.on_transport(r, 0.3 + 0.1 * i);
+  EXPECT_NEAR(e.bandwidth(2.0), 5e5, 1.0);  // held through hold_s
+  EXPECT_GT(e.bandwidth(10.0), 5e5 * 1.1);  // then drifting up
+  EXPECT_LT(e.bandwidth(10.0), 2e6);
+  EXPECT_LT(e.confidence(10.0), 1.0);
+}
+
 TEST(BandwidthEstimator, TransportBacklogIsAStandingQueue) {
   BandwidthEstimator e;
   TransportReport r;
