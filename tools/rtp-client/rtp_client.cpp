@@ -2,8 +2,9 @@
 // gst-launch cannot give rtpbin its rtprtxreceive (request-aux-receiver) nor
 // set the session's RTCP bandwidth; this program builds the same pipeline in
 // code (receiver_pipeline.h) and runs it until EOS, an error, --frames decoded
-// frames or SIGINT/SIGTERM.  Exit status: 0 on a clean end, 1 on an error, 2 on
-// bad options.
+// frames or SIGINT/SIGTERM.  With --print-latency it prints volraynav's
+// volraynav-latency messages (when the sink description has a volraynav) on
+// stdout.  Exit status: 0 on a clean end, 1 on an error, 2 on bad options.
 #include <gst/gst.h>
 #include <glib-unix.h>
 
@@ -19,6 +20,7 @@ struct App {
   GMainLoop *loop = nullptr;
   balance::ReceiverPipeline *receiver = nullptr;
   guint max_frames = 0;
+  bool print_latency = false;
   bool error = false;
   bool eos_sent = false;
   guint frame_check = 0, eos_timeout = 0;  // source ids, 0 when gone
@@ -59,6 +61,14 @@ gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
     }
     case GST_MESSAGE_EOS:
       g_main_loop_quit(app->loop);
+      break;
+    case GST_MESSAGE_ELEMENT:
+      if (app->print_latency && gst_message_has_name(msg, "volraynav-latency")) {
+        gchar *str = gst_structure_to_string(gst_message_get_structure(msg));
+        std::printf("element message from %s: %s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), str);
+        std::fflush(stdout);
+        g_free(str);
+      }
       break;
     default:
       break;
@@ -103,7 +113,7 @@ int main(int argc, char **argv) {
   gint port = 5000, latency = static_cast<gint>(config.latency_ms), pt = 96, rtx_pt = 97, frames = 0;
   gint min_interval_ms = 50;
   gdouble bandwidth = config.session_bandwidth;
-  gboolean no_rtx = FALSE;
+  gboolean no_rtx = FALSE, print_latency = FALSE;
   const GOptionEntry entries[] = {
       {"host", 0, 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
       {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTP port (RTCP on PORT+1), default 5000", "PORT"},
@@ -121,6 +131,8 @@ int main(int argc, char **argv) {
       {"sink", 0, 0, G_OPTION_ARG_STRING, &sink, "gst-launch description after balancedec (overrides --output)",
        "DESC"},
       {"frames", 'n', 0, G_OPTION_ARG_INT, &frames, "stop after this many decoded frames", "N"},
+      {"print-latency", 0, 0, G_OPTION_ARG_NONE, &print_latency, "print volraynav's latency messages on stdout",
+       nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP/UDP client with retransmission");
   g_option_context_add_main_entries(ctx, entries, nullptr);
@@ -160,6 +172,7 @@ int main(int argc, char **argv) {
 
   App app;
   app.max_frames = static_cast<guint>(frames);
+  app.print_latency = print_latency;
   int status = 0;
   try {
     balance::ReceiverPipeline receiver(config);

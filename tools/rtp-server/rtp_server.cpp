@@ -1,0 +1,223 @@
+// rtp-server: the server of pipelines/server-udp.sh and server-tcp.sh.
+// gst-launch can neither give balanceenc the rtpbin or tcpserversink that
+// carries its stream (an element-valued property) nor give rtpbin its
+// rtprtxsend (request-aux-sender) or set the session's RTCP interval; this
+// program builds the pipeline in code (sender_pipeline.h) around a
+// gst-launch description of the source, and runs it until EOS, an error or
+// SIGINT/SIGTERM.  It prints a status line every --status seconds (frames,
+// the bandwidth estimate and where it comes from) and, with --print-frames,
+// every balanceenc-frame message.  Exit status: 0 on a clean end, 1 on an
+// error, 2 on bad options.
+#include <gst/gst.h>
+#include <glib-unix.h>
+
+#include <csignal>
+#include <cstdio>
+#include <string>
+
+#include "tools/rtp-server/sender_pipeline.h"
+
+namespace {
+
+struct App {
+  GMainLoop *loop = nullptr;
+  balance::SenderPipeline *sender = nullptr;
+  bool print_frames = false;
+  bool error = false;
+  bool eos_sent = false;
+  guint eos_timeout = 0;
+  guint64 frames = 0, bytes = 0;
+  std::string last;  // the latest frame, summarised for the status line
+};
+
+void finish(App *app) {
+  if (app->eos_sent) return;
+  app->eos_sent = true;
+  gst_element_send_event(app->sender->pipeline(), gst_event_new_eos());
+  app->eos_timeout = g_timeout_add_seconds(
+      2,
+      [](gpointer data) -> gboolean {
+        auto *a = static_cast<App *>(data);
+        std::fprintf(stderr, "rtp-server: no EOS after 2 s, stopping anyway\n");
+        a->eos_timeout = 0;
+        g_main_loop_quit(a->loop);
+        return G_SOURCE_REMOVE;
+      },
+      app);
+}
+
+void on_frame(App *app, const GstStructure *s) {
+  guint64 bytes = 0;
+  gdouble bw = 0, latency = 0, alpha = 0;
+  const gchar *source = gst_structure_get_string(s, "bandwidth-source");
+  gst_structure_get_uint64(s, "bytes", &bytes);
+  gst_structure_get_double(s, "bandwidth", &bw);
+  gst_structure_get_double(s, "frame-latency", &latency);
+  gst_structure_get_double(s, "alpha", &alpha);
+  ++app->frames;
+  app->bytes += bytes;
+  gchar *line = g_strdup_printf("last %" G_GUINT64_FORMAT " B at alpha %.3g, estimated latency %.0f ms; "
+                                "bandwidth %.3g MB/s (%s)",
+                                bytes, alpha, latency * 1e3, bw / 1e6, source ? source : "?");
+  app->last = line;
+  g_free(line);
+  if (app->print_frames) {
+    gchar *str = gst_structure_to_string(s);
+    std::printf("%s\n", str);
+    std::fflush(stdout);
+    g_free(str);
+  }
+}
+
+gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
+  auto *app = static_cast<App *>(data);
+  switch (GST_MESSAGE_TYPE(msg)) {
+    case GST_MESSAGE_ERROR: {
+      GError *err = nullptr;
+      gchar *dbg = nullptr;
+      gst_message_parse_error(msg, &err, &dbg);
+      std::fprintf(stderr, "rtp-server: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)),
+                   err->message, dbg ? dbg : "");
+      g_error_free(err);
+      g_free(dbg);
+      app->error = true;
+      g_main_loop_quit(app->loop);
+      break;
+    }
+    case GST_MESSAGE_EOS:
+      g_main_loop_quit(app->loop);
+      break;
+    case GST_MESSAGE_ELEMENT: {
+      const GstStructure *s = gst_message_get_structure(msg);
+      if (s && gst_structure_has_name(s, "balanceenc-frame")) on_frame(app, s);
+      break;
+    }
+    default:
+      break;
+  }
+  return G_SOURCE_CONTINUE;
+}
+
+gboolean on_signal(gpointer data) {
+  auto *app = static_cast<App *>(data);
+  std::fprintf(stderr, "rtp-server: interrupted, stopping\n");
+  if (app->eos_sent) g_main_loop_quit(app->loop);  // a second signal: now
+  finish(app);
+  return G_SOURCE_CONTINUE;
+}
+
+gboolean print_status(gpointer data) {
+  auto *app = static_cast<App *>(data);
+  std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB; %s\n", app->frames,
+               app->bytes / 1e6, app->last.empty() ? "waiting for the first frame" : app->last.c_str());
+  return G_SOURCE_CONTINUE;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  balance::SenderConfig config;
+  gchar *transport = nullptr, *host = nullptr, *source = nullptr;
+  gint port = config.port, rtcp_port = -1, pt = 96, rtx_pt = 97, min_interval_ms = 100, status_s = 5;
+  gdouble bandwidth = config.session_bandwidth, loss = 0.0;
+  gboolean no_rtx = FALSE, print_frames = FALSE;
+  const GOptionEntry entries[] = {
+      {"transport", 't', 0, G_OPTION_ARG_STRING, &transport, "udp (default) or tcp", "T"},
+      {"host", 0, 0, G_OPTION_ARG_STRING, &host, "UDP: the client's host; TCP: the address to listen on", "HOST"},
+      {"port", 'p', 0, G_OPTION_ARG_INT, &port,
+       "UDP: RTP to PORT, RTCP to PORT+1; TCP: listen on PORT (default 5000)", "PORT"},
+      {"rtcp-port", 0, 0, G_OPTION_ARG_INT, &rtcp_port, "UDP: receive the client's RTCP here (default PORT+5)",
+       "PORT"},
+      {"source", 's', 0, G_OPTION_ARG_STRING, &source,
+       "gst-launch description up to the RTP payloader, with a balanceenc named enc", "DESC"},
+      {"pt", 0, 0, G_OPTION_ARG_INT, &pt, "payload type, default 96", "PT"},
+      {"rtx-pt", 0, 0, G_OPTION_ARG_INT, &rtx_pt, "retransmission payload type, default 97", "PT"},
+      {"no-rtx", 0, 0, G_OPTION_ARG_NONE, &no_rtx, "UDP: no retransmission", nullptr},
+      {"loss", 0, 0, G_OPTION_ARG_DOUBLE, &loss, "UDP: drop outgoing RTP packets with this probability (netsim)",
+       "P"},
+      {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "UDP: session bandwidth for the RTCP interval, bit/s",
+       "BPS"},
+      {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "UDP: minimum RTCP interval in ms, default 100",
+       "MS"},
+      {"print-frames", 0, 0, G_OPTION_ARG_NONE, &print_frames, "print every balanceenc-frame message on stdout",
+       nullptr},
+      {"status", 0, 0, G_OPTION_ARG_INT, &status_s, "seconds between status lines on stderr (0: none), default 5",
+       "S"},
+      {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
+  GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP server (UDP with TWCC and RTX, or TCP)");
+  g_option_context_add_main_entries(ctx, entries, nullptr);
+  g_option_context_add_group(ctx, gst_init_get_option_group());
+  GError *err = nullptr;
+  if (!g_option_context_parse(ctx, &argc, &argv, &err)) {
+    std::fprintf(stderr, "rtp-server: %s\n", err->message);
+    g_error_free(err);
+    g_option_context_free(ctx);
+    return 2;
+  }
+  g_option_context_free(ctx);
+  const std::string t = transport ? transport : "udp";
+  if ((t != "udp" && t != "tcp") || source == nullptr || port < 0 || port > 65530 || rtcp_port > 65535 ||
+      pt < 0 || pt > 127 || rtx_pt < 0 || rtx_pt > 127 || pt == rtx_pt || min_interval_ms < 0 || bandwidth <= 0 ||
+      loss < 0 || loss > 1 || status_s < 0) {
+    std::fprintf(stderr, "rtp-server: bad or missing option (see --help; --source is required)\n");
+    return 2;
+  }
+  config.tcp = t == "tcp";
+  config.host = host ? host : (config.tcp ? "0.0.0.0" : "127.0.0.1");
+  config.port = port;
+  config.rtcp_port = rtcp_port;
+  config.source = source;
+  config.pt = static_cast<guint>(pt);
+  config.rtx_pt = static_cast<guint>(rtx_pt);
+  config.rtx = !no_rtx;
+  config.loss = loss;
+  config.session_bandwidth = bandwidth;
+  config.rtcp_min_interval = static_cast<GstClockTime>(min_interval_ms) * GST_MSECOND;
+  g_free(transport);
+  g_free(host);
+  g_free(source);
+
+  App app;
+  app.print_frames = print_frames;
+  int status = 0;
+  try {
+    balance::SenderPipeline sender(config);
+    app.sender = &sender;
+    app.loop = g_main_loop_new(nullptr, FALSE);
+    GstBus *bus = gst_element_get_bus(sender.pipeline());
+    const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
+    gst_object_unref(bus);
+    const guint sigint = g_unix_signal_add(SIGINT, on_signal, &app);
+    const guint sigterm = g_unix_signal_add(SIGTERM, on_signal, &app);
+    const guint status_timer = status_s > 0 ? g_timeout_add_seconds(status_s, print_status, &app) : 0;
+    if (config.tcp)
+      std::fprintf(stderr, "rtp-server: RTP over TCP, listening on %s:%d\n", config.host.c_str(), config.port);
+    else
+      std::fprintf(stderr, "rtp-server: RTP/UDP to %s:%d (RTCP to %d), client RTCP on %d, retransmission %s\n",
+                   config.host.c_str(), config.port, config.port + 1,
+                   config.rtcp_port >= 0 ? config.rtcp_port : config.port + 5, config.rtx ? "on" : "off");
+    if (gst_element_set_state(sender.pipeline(), GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
+      std::fprintf(stderr, "rtp-server: the pipeline does not start (a port in use?)\n");
+      app.error = true;
+    } else {
+      g_main_loop_run(app.loop);
+    }
+    const balance::RtxSendStats rtx = sender.rtx_stats();
+    sender.stop();
+    g_source_remove(bus_watch);
+    g_source_remove(sigint);
+    g_source_remove(sigterm);
+    for (guint id : {status_timer, app.eos_timeout})
+      if (id != 0) g_source_remove(id);
+    std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB", app.frames, app.bytes / 1e6);
+    if (!config.tcp) std::fprintf(stderr, "; retransmission requests %u, packets resent %u", rtx.requests, rtx.packets);
+    std::fprintf(stderr, "\n");
+    g_main_loop_unref(app.loop);
+    status = app.error ? 1 : 0;
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "rtp-server: %s\n", e.what());
+    status = 1;
+  }
+  gst_deinit();
+  return status;
+}
