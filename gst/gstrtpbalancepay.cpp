@@ -18,7 +18,7 @@
  * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
  * ]| Without RTCP feedback a lost packet is repaired by the next key frame
  * (`key-int-max`); pipelines/server-udp.sh and pipelines/client-udp.sh add rtpbin
- * with PLI and retransmission.
+ * with TWCC, PLI and retransmission.
  */
 // rtpbalancepay: packs each balance frame (codec/frame_header.h, version 3) into
 // RTP packets so that a lost packet costs only the slices it carried

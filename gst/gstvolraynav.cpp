@@ -18,8 +18,8 @@
  * The server, with volraysrc receiving the requests on port 5010:
  * |[
  * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
- * ]| pipelines/session-server-udp.sh and pipelines/session-client-udp.sh run the
- * same over the network.
+ * ]| pipelines/server-udp.sh and pipelines/client-udp.sh run the same over the
+ * network, with RTCP feedback (TWCC, PLI, retransmission).
  */
 // volraynav: the client side of a remote session.  A passthrough element placed
 // before the video sink: it turns GstNavigation events from the window into

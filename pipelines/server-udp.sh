@@ -1,25 +1,33 @@
 #!/bin/sh
-# RTP/UDP server: SOURCE -> balanceenc -> PAYLOADER -> rtprtxsend -> rtpbin (AVPF).
-# Sends RTP to CLIENT_HOST:PORT and RTCP to CLIENT_HOST:PORT+1; listens for the
-# client's RTCP (receiver reports, NACK, PLI) on PORT+5.  A PLI from the client
-# reaches balanceenc as a force-key-unit event and the next frame is a key frame;
-# a NACK makes rtprtxsend resend the packet as payload type RTX_PT (97) on its
-# own SSRC (RFC 4588), from the last second of packets it keeps.
-# LOSS=P drops each outgoing RTP packet (retransmissions too) with probability
-# P (netsim, gst-plugins-bad), to try the repair on loopback.
-#   usage: server-udp.sh CLIENT_HOST PORT
+# The server of an interactive session over RTP/UDP.  With client-udp.sh that
+# is the whole session, two commands:
+#   server$ pipelines/server-udp.sh CLIENT_HOST
+#   client$ pipelines/client-udp.sh SERVER_HOST
+# volraysrc renders what the client asks for (frame requests, UDP, on
+# REQUEST_PORT); balanceenc, adaptive by default, refines and codes each frame
+# for the bandwidth the network reports; rtpbalancepay sends it in
+# independently decodable slices with the TWCC header extension through
+# rtpbin (AVPF).  The client's RTCP comes back: TWCC feedback (the bandwidth
+# estimate), receiver reports (round trip, loss), NACK (rtprtxsend, rtpbin's
+# aux sender, resends the packet as payload type 97) and PLI (the next frame
+# is a key frame).  tools/rtp-server builds this pipeline; gst-launch cannot
+# hook balanceenc to its rtpbin nor give rtpbin an aux sender.
+# Ports: RTP to CLIENT_HOST:PORT, RTCP to CLIENT_HOST:PORT+1, the client's
+# RTCP arrives on PORT+5, frame requests on REQUEST_PORT (default PORT+10).
+#   usage: server-udp.sh CLIENT_HOST [PORT [REQUEST_PORT]]     (PORT: 5000)
+#   env:   NACK=0 no retransmission; LOSS=P drop outgoing RTP packets with
+#          probability P (netsim), to try the repair; the rest in common.sh
 set -eu
+KEY_INT_MAX=${KEY_INT_MAX:-0}
+SLICE_SIZE=${SLICE_SIZE:-600}
 . "$(dirname "$0")/common.sh"
-[ $# -ge 2 ] || { echo "usage: $(basename "$0") CLIENT_HOST PORT" >&2; exit 2; }
+[ $# -ge 1 ] || { echo "usage: $(basename "$0") CLIENT_HOST [PORT [REQUEST_PORT]]" >&2; exit 2; }
 host=$1
-port=$2
-lossy=""
-[ -n "${LOSS:-}" ] && lossy="netsim drop-probability=$LOSS !"
-exec gst-launch-1.0 -e rtpbin name=rtpbin rtp-profile=avpf \
-  $SOURCE ! "$RAW_CAPS" ! balanceenc quality="$QUALITY" key-int-max="$KEY_INT_MAX" slice-size="$SLICE_SIZE" \
-  ! $PAYLOADER pt=$PT mtu=1400 $PAYLOADER_OPTS \
-  ! rtprtxsend payload-type-map="$RTX_PT_MAP" max-size-time=1000 \
-  ! rtpbin.send_rtp_sink_0 \
-  rtpbin.send_rtp_src_0 ! $lossy udpsink host="$host" port="$port" \
-  rtpbin.send_rtcp_src_0 ! udpsink host="$host" port=$((port + 1)) sync=false async=false \
-  udpsrc port=$((port + 5)) ! rtpbin.recv_rtcp_sink_0
+port=${2:-5000}
+REQUEST_PORT=${3:-${REQUEST_PORT:-$((port + 10))}}
+need_program "$RTP_SERVER"
+rtx=""
+[ "${NACK:-1}" = 1 ] || rtx=--no-rtx
+exec "$RTP_SERVER" --transport udp --host "$host" --port "$port" --pt $PT --rtx-pt $RTX_PT $rtx \
+  ${LOSS:+--loss "$LOSS"} $(server_flags) \
+  --source "$(source_desc "request-port=$REQUEST_PORT request-protocol=udp") ! $RAW_CAPS ! $(encoder_desc) ! rtpbalancepay pt=$PT mtu=1400"

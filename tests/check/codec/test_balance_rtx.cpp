@@ -96,7 +96,8 @@ static void run_once(bool rtx, Run *run) {
   fail_unless(gst_element_set_state(rpipe, GST_STATE_PAUSED) != GST_STATE_CHANGE_FAILURE);
   probe(rpipe, "rtp_src", "src", GST_PAD_PROBE_TYPE_BUFFER, lossy_link, run);
 
-  // The server of pipelines/server-udp.sh, small and finite.
+  // A small, finite server with retransmission, rtprtxsend in front of rtpbin
+  // (pipelines/server-udp.sh has it as rtpbin's aux sender, tools/rtp-server).
   gchar *sdesc = g_strdup_printf(
       "rtpbin name=rb rtp-profile=avpf "
       "videotestsrc is-live=true pattern=ball num-buffers=%d "

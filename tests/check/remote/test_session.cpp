@@ -1,5 +1,6 @@
 // Whole remote sessions on loopback (127.0.0.1), server and clients as separate
-// pipelines in one process, as pipelines/session-*.sh run them on two machines:
+// pipelines in one process, the frame request path of pipelines/server-*.sh and
+// client-*.sh without their RTCP (test_session_scripts.py runs the scripts):
 //   server: volraysrc (request-port) ! balanceenc ! rtpgstpay ! multiudpsink / tcpserversink
 //   client: udpsrc / tcpclientsrc ! rtpgstdepay ! balancedec ! volraynav ! appsink
 // Navigation events pushed upstream from the client's sink (as a window does)
