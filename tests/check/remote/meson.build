@@ -9,3 +9,17 @@ foreach t : ['requests', 'session']
     env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'remote_' + t + '.registry'},
     suite : 'check', timeout : test_timeout, depends : gstbalance, is_parallel : false)
 endforeach
+
+# The session scripts themselves (pipelines/server-*.sh, client-*.sh) as
+# subprocesses: UDP on loopback, TCP through a tc-shaped veth pair between two
+# network namespaces (skipped, 77, where they cannot be made).
+session_scripts_test = files('test_session_scripts.py')
+foreach t : ['udp', 'tcp']
+  test('session_scripts_' + t, python, args : [session_scripts_test, t],
+    env : base_test_env + {
+      'GST_REGISTRY' : meson.current_build_dir() / 'session_scripts_' + t + '.registry',
+      'BALANCE_SOURCE_ROOT' : meson.project_source_root(),
+      'BALANCE_BUILD_ROOT' : meson.project_build_root(),
+    },
+    suite : 'check', timeout : 240, depends : [gstbalance, rtp_server_exe, rtp_client_exe], is_parallel : false)
+endforeach
