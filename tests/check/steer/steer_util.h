@@ -25,7 +25,7 @@ struct FrameMsg {
   std::string stop, source;
   double alpha = 0, error = 0, error_next = 0, qerror = 0, budget = 0, bandwidth = 0, transfer = 0,
          elapsed = 0, encode = 0, render = 0, latency = 0;
-  guint64 bytes = 0, twcc = 0, rtcp = 0;
+  guint64 bytes = 0, twcc = 0, rtcp = 0, tcp = 0;
 
   bool finite() const {
     for (double v : {alpha, error, error_next, qerror, budget, bandwidth, transfer, elapsed, encode, render, latency})
@@ -59,6 +59,7 @@ inline bool parse_frame_msg(GstMessage *m, FrameMsg *out) {
   fail_unless(gst_structure_get_uint64(s, "bytes", &f.bytes));
   fail_unless(gst_structure_get_uint64(s, "twcc-reports", &f.twcc));
   fail_unless(gst_structure_get_uint64(s, "rtcp-reports", &f.rtcp));
+  fail_unless(gst_structure_get_uint64(s, "tcp-reports", &f.tcp));
   *out = f;
   return true;
 }
