@@ -142,7 +142,15 @@ bool TcpFeedback::read(TransportReport *out) {
     const bool fresh = ti.tcpi_delivered != entry.second.delivered && ti.tcpi_delivery_rate != entry.second.rate;
     entry.second.delivered = ti.tcpi_delivered;
     entry.second.rate = ti.tcpi_delivery_rate;
-    const double rate = static_cast<double>(ti.tcpi_delivery_rate);
+    // The kernel counts delivered segments at the full MSS; a stream of
+    // RTP packets and frame ends fills them less (measured 1402 of 1448
+    // bytes, and partial last segments): scaled to the bytes a segment
+    // carried on average.
+    double rate = static_cast<double>(ti.tcpi_delivery_rate);
+    if (ti.tcpi_data_segs_out > 0 && ti.tcpi_snd_mss > 0) {
+      const double per_segment = static_cast<double>(ti.tcpi_bytes_sent) / ti.tcpi_data_segs_out;
+      rate *= std::min(1.0, per_segment / ti.tcpi_snd_mss);
+    }
     if (fresh && rate > 0.0) {
       const bool limited = ti.tcpi_delivery_rate_app_limited != 0;
       // The slowest backlogged client; an application-limited sample only
@@ -159,10 +167,12 @@ bool TcpFeedback::read(TransportReport *out) {
                            static_cast<double>(ti.tcpi_unacked) * static_cast<double>(ti.tcpi_snd_mss);
     r.backlog_bytes = std::max(r.backlog_bytes, backlog);
     GST_LOG_OBJECT(owner_,
-                   "fd %d: rate %u B/s%s%s, rtt %u us (min %u), notsent %u, unacked %u x %u, delivered %u",
+                   "fd %d: rate %u B/s%s%s, rtt %u us (min %u), notsent %u, unacked %u x %u, delivered %u, "
+                   "%" G_GUINT64_FORMAT " B in %u segments",
                    g_socket_get_fd(entry.first), static_cast<guint>(ti.tcpi_delivery_rate),
                    ti.tcpi_delivery_rate_app_limited ? " (app-limited)" : "", fresh ? "" : " (seen)", ti.tcpi_rtt,
-                   ti.tcpi_min_rtt, ti.tcpi_notsent_bytes, ti.tcpi_unacked, ti.tcpi_snd_mss, ti.tcpi_delivered);
+                   ti.tcpi_min_rtt, ti.tcpi_notsent_bytes, ti.tcpi_unacked, ti.tcpi_snd_mss, ti.tcpi_delivered,
+                   static_cast<guint64>(ti.tcpi_bytes_sent), ti.tcpi_data_segs_out);
   }
   if (any) *out = r;
   return any;
