@@ -469,7 +469,7 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
       gobject_class, PROP_BANDWIDTH,
       g_param_spec_double("bandwidth", "Bandwidth",
                           "Start value and fallback of the bandwidth estimate (bytes/s) until network "
-                          "feedback (TWCC, QoS) arrives, and what it returns to through silence",
+                          "feedback (TWCC, QoS, TCP) arrives, and what it returns to through silence",
                           0.0, 1e13, DEFAULT_BANDWIDTH, live));
   g_object_class_install_property(
       gobject_class, PROP_SAMPLING,
