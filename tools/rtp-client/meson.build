@@ -1,6 +1,6 @@
 # rtp-client: the RTP/UDP client with retransmission (rtpbin's aux receiver),
-# used by pipelines/client-udp.sh when built.  The glue library is shared with
-# tests/check/codec/test_balance_rtx.cpp.
+# run by pipelines/client-udp.sh.  The glue library is shared with
+# tools/rtp-server and tests/check/codec/test_balance_rtx.cpp.
 rtp_client_glue = static_library('rtpclientglue', 'rtx_receive.cpp', 'receiver_pipeline.cpp',
   include_directories : top_inc, dependencies : [gst_dep])
 rtp_client_glue_dep = declare_dependency(link_with : rtp_client_glue, include_directories : top_inc,
