@@ -26,6 +26,9 @@ struct Scale {
   std::vector<double> frame_time_fractions;
   // The link without --link: "auto" (netns where it works) or "shaper".
   std::string default_link = "auto";
+  // The ablation rows (a: sampling criteria, c: interrupt variants, budget:
+  // the latency factor); cpu1024 leaves them to the cpu scale for time.
+  bool ablations = true;
 };
 
 struct Config {

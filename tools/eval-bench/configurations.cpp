@@ -10,10 +10,11 @@ const char *const kBandwidthNames[3] = {"low", "mid", "high"};
 
 std::vector<double> default_frame_time_fractions() { return {0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9}; }
 
-std::vector<Config> configurations(const std::vector<double> &fractions) {
+std::vector<Config> configurations(const std::vector<double> &fractions, bool ablations) {
   std::vector<Config> c;
   // (a) sampling criteria, adaptive alpha, standard interrupt, middle bandwidth.
   for (const char *s : {"predicted-error", "level-error", "error-gradient", "level-only"}) {
+    if (!ablations) break;
     Config k;
     k.name = std::string("a:") + s, k.group = "a", k.method = "balance", k.sampling = s;
     c.push_back(k);
@@ -28,6 +29,7 @@ std::vector<Config> configurations(const std::vector<double> &fractions) {
     }
   // (c) interrupt variants at the middle bandwidth.
   for (const char *i : {"standard", "bias-0.5", "bias-2", "half-time"}) {
+    if (!ablations) break;
     Config k;
     k.name = std::string("c:") + i, k.group = "c", k.method = "balance", k.interrupt = i;
     c.push_back(k);
@@ -58,6 +60,7 @@ std::vector<Config> configurations(const std::vector<double> &fractions) {
     }
   // Quality against the latency budget (adaptive, middle bandwidth).
   for (double f : {0.5, 2.0}) {
+    if (!ablations) break;
     Config k;
     char n[32];
     std::snprintf(n, sizeof n, "budget:x%.1f", f);

@@ -20,7 +20,7 @@ std::vector<double> default_frame_time_fractions();
 
 // Every configuration, the -best sweeps expanded into one member per fraction
 // ("x264-best@low/ft0.30", Config::sweep = "x264-best@low").
-std::vector<Config> configurations(const std::vector<double> &frame_time_fractions);
+std::vector<Config> configurations(const std::vector<double> &frame_time_fractions, bool ablations = true);
 
 // --only A,B: true if `only` is empty or `name` contains A or B.
 bool selected(const std::string &name, const std::string &only);
