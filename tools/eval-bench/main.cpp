@@ -63,7 +63,7 @@ void usage() {
                "  derived scales follow from them); read if present, entries it lacks are measured and added.\n"
                "  --repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
                "  means.  --frame-time-fractions: the splits of T the x264-best / jpeg-best rows sweep\n"
-               "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9, cpu1024: 0.4,0.6,0.8).\n"
+               "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9, cpu1024: 0.4,0.5,...,0.8).\n"
                "  writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
                "  plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
                "  fig1-errors.png\n",

@@ -32,14 +32,14 @@ bool scale_named(const std::string &name, Scale &sc) {
   // The paper's frame on this CPU: T follows the measured full render at 1024x600
   // (2.4-2.8 s here, not 128 ms).  A run costs about its poses times T plus
   // 2.5 s, so that the table finishes within 20 minutes on 2 cores it has 3
-  // poses, sweeps the baselines' split at 0.4, 0.6 and 0.8 T (the T/2 rows are
-  // reported beside), leaves the ablation rows (a:, c:, budget:) to the cpu
+  // poses, sweeps the baselines' split at 0.4 .. 0.8 T in steps of 0.1 (the
+  // range where their best splits lie at the cpu scale), leaves the ablation rows (a:, c:, budget:) to the cpu
   // scale, and runs on the in-process link unless --link says otherwise (the
   // netns link's two child pipelines cost ~4 s more per run).  Built-in volumes
   // at the cpu scale's 64^3, the MRI head at its own 128x128x84.
   else if (name == "cpu1024") {
     sc = {"cpu1024", 1024, 600, 64, 3, 0.0, {"tests/data/cache/brainsmall.nhdr", "supernova", "marschner-lobb"},
-          {0.4, 0.6, 0.8}, "shaper"};
+          {0.4, 0.5, 0.6, 0.7, 0.8}, "shaper"};
     sc.ablations = false;
   }
   else return false;
