@@ -4,7 +4,9 @@
 // parses must give, at any time (at, between, before and after its keys, NaN
 // and infinities included), a pose that camera_path.h promises: finite, azimuth
 // in [0, 360), elevation in [-90, 90], distance > 0 and field of view in
-// (0, 180) (the interpolation never leaves the range of its two keys).
+// (0, 180) (the interpolation never leaves the range of its two keys).  And
+// an accepted file has NUL bytes only in comments: no token with a NUL is a
+// number (strtod stopped at one, which read "2\0" "5" as 2).
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include <limits>
 #include <string>
 
+#include "fuzz/fuzz_text_file.h"
 #include "render/io/camera_path.h"
 
 namespace {
@@ -32,6 +35,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const std::string text(reinterpret_cast<const char *>(data), size);
   try {
     const balance::CameraPath path = balance::CameraPath::parse(text, "fuzz.cam");
+    if (fuzztext::nul_outside_comments(text)) {
+      std::fprintf(stderr, "fuzz_camera_path: accepted a NUL outside a comment\n");
+      std::abort();
+    }
     const auto &keys = path.keys();
     const double inf = std::numeric_limits<double>::infinity();
     for (double t : {-1.0, std::nan(""), inf, -inf, path.duration() + 1.0}) check_pose(path.at(t));
