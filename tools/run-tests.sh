@@ -14,12 +14,18 @@ status=0
 meson test -C build --print-errorlogs --num-processes 2 || status=$?
 logs=build/meson-logs/testlog.json
 
-# The fuzz targets live in their own clang build; only they are built.
+# The fuzz targets live in their own clang build; only they are built.  All
+# eight run, two at a time, 12 s each (about 50 s); a finding (crash, sanitizer
+# report, leak, timeout, out-of-memory) fails its test and this command, and
+# leaves its input as build-fuzz/fuzz/corpus/fuzz_NAME-crash-... (docs/reliability.md).
 if command -v clang++ >/dev/null 2>&1; then
   [ -d build-fuzz ] || CXX=clang++ CC=clang meson setup build-fuzz -Dfuzzing=true -Dtests=disabled
   ninja -C build-fuzz fuzz-targets
-  meson test -C build-fuzz --no-rebuild --suite fuzz --print-errorlogs || status=$?
+  meson test -C build-fuzz --no-rebuild --suite fuzz --print-errorlogs --num-processes 2 || status=$?
   logs="$logs build-fuzz/meson-logs/testlog.json"
+else
+  echo "run-tests.sh: clang++ missing (tools/deps.sh installs clang): the fuzz targets did not run" >&2
+  status=1
 fi
 # shellcheck disable=SC2086
 python3 tools/test-summary.py $logs
