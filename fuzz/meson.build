@@ -1,8 +1,10 @@
 # libFuzzer targets for every parser of outside bytes; only with -Dfuzzing=true
 # and clang (libclang-rt-14-dev).  docs/reliability.md lists them with their
 # figures.  `meson test --suite fuzz` fuzzes each for a bounded time, starting
-# from its seeds (fuzz/corpus/NAME, committed; the decoder's are made by
-# make_corpus) and its dictionary (fuzz/NAME.dict).
+# from its committed corpus (fuzz/corpus/NAME: the named seeds, and the
+# hash-named inputs of the 1 M-run campaigns, minimized with -merge=1; the
+# decoder also starts from what make_corpus writes, the error model from the
+# shipped model file) and its dictionary (fuzz/NAME.dict).
 if get_option('fuzzing')
   if meson.get_compiler('cpp').get_id() != 'clang'
     error('-Dfuzzing=true needs clang: CXX=clang++ meson setup ...')
@@ -26,7 +28,7 @@ if get_option('fuzzing')
   # to the build directory's corpus/NAME)]
   corpus_src = meson.current_source_dir() / 'corpus'
   fuzz_targets = {
-    'fuzz_decoder' : [fuzz_codec, [lz4_dep], []],
+    'fuzz_decoder' : [fuzz_codec, [lz4_dep], [corpus_src / 'decoder']],
     'fuzz_rtp_depay' : [fuzz_codec, [lz4_dep], [corpus_src / 'rtp_depay']],
     'fuzz_frame_request' : [fuzz_control, [], [corpus_src / 'frame_request']],
     'fuzz_error_model' : [fuzz_control, [eigen_dep], [meson.project_source_root() / 'control' / 'models']],

@@ -23,7 +23,7 @@ for t in $targets; do
   rm -rf "$corpus"
   mkdir -p "$corpus/new"
   case $t in
-    decoder) "$bin/make_corpus" "$corpus/new"; seeds= ;;
+    decoder) "$bin/make_corpus" "$corpus/new"; seeds=$top/fuzz/corpus/decoder ;;
     error_model) seeds=$top/control/models ;;
     *) seeds=$top/fuzz/corpus/$t ;;
   esac
