@@ -3,10 +3,12 @@
 //   rtp_depay/      key and delta frames of the real encoder, packed by
 //                   rtpbalancepay's packer (whole slices, or fragments when a
 //                   slice does not fit), in fuzz_rtp_depay's input format; also
-//                   with a packet lost, the marker lost, and reordered
+//                   with a packet lost, the marker lost, and reordered; and
+//                   regress-lost-frame-reordered (fuzz_rtp_depay's finding)
 //   frame_request/  valid requests with each flag
 //   nifti/          small .nii files of several types and byte orders, scaled,
-//                   4-D, with an extension, and one .nii.gz
+//                   4-D, with an extension, and one .nii.gz; and
+//                   regress-constant-flt-max.nii (fuzz_nifti's finding)
 //   usage: make_seeds DIR
 #include <zlib.h>
 
@@ -16,6 +18,7 @@
 #include <cstring>
 #include <filesystem>
 #include <initializer_list>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -102,6 +105,18 @@ void rtp_seeds(const std::string &dir) {
       write(base + "-clean", clean.bytes);
       write(base + "-lossy", lossy.bytes);
       write(base + "-reordered", reordered.bytes);
+      // Frame 1 lost but for one packet, which comes after frame 2's first (at
+      // its RTP time): the depayloader pushed frame 2 unfinished, then frame 1
+      // (fuzz_rtp_depay; fixed in 7c3cc6c).
+      if (w == 32 && room != 1400) {
+        const std::vector<Bytes> third = packetize(frames[2], room);
+        Session s;
+        s.frame(first);
+        s.add(third.front(), false, 1);
+        s.add(second.back(), false, 0);
+        for (size_t i = 1; i < third.size(); ++i) s.add(third[i], i + 1 == third.size(), 0);
+        write(dir + "/regress-lost-frame-reordered", s.bytes);
+      }
     }
     ++n;
   }
@@ -235,6 +250,11 @@ void nifti_seeds(const std::string &dir) {
   f64.dim[3] = 1;
   write(dir + "/f64.nii", f64.file(samples<double>({-1.5, 1e300}), 8));
   write(dir + "/u8.nii.gz", gzip(u8.file(v8, 1)));
+  // A constant volume at -FLT_MAX (scl_slope): its window ended at -infinity
+  // (fuzz_nifti; fixed in a93fe2c).
+  Nifti flat = u8;
+  flat.slope = -std::numeric_limits<float>::max();
+  write(dir + "/regress-constant-flt-max.nii", flat.file(Bytes(12, 1), 1));
 }
 }  // namespace
 

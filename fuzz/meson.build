@@ -31,7 +31,8 @@ if get_option('fuzzing')
     'fuzz_decoder' : [fuzz_codec, [lz4_dep], [corpus_src / 'decoder']],
     'fuzz_rtp_depay' : [fuzz_codec, [lz4_dep], [corpus_src / 'rtp_depay']],
     'fuzz_frame_request' : [fuzz_control, [], [corpus_src / 'frame_request']],
-    'fuzz_error_model' : [fuzz_control, [eigen_dep], [meson.project_source_root() / 'control' / 'models']],
+    'fuzz_error_model' : [fuzz_control, [eigen_dep],
+                          [meson.project_source_root() / 'control' / 'models', corpus_src / 'error_model']],
     'fuzz_nrrd' : [fuzz_volio, [glm_dep, nifti_dep, zlib_dep], [corpus_src / 'nrrd']],
     'fuzz_nifti' : [fuzz_volio, [glm_dep, nifti_dep, zlib_dep], [corpus_src / 'nifti']],
     'fuzz_transfer_function' : [fuzz_volio, [glm_dep], [corpus_src / 'transfer_function']],
@@ -57,10 +58,12 @@ if get_option('fuzzing')
     dict = meson.current_source_dir() / name.substring(5) + '.dict'
     prepare = name == 'fuzz_decoder' ? '"$4" "$1" && ' : ''
     # A finding's input is left next to the corpus, as corpus/NAME-crash-...
+    # The script's arguments: corpus, target, dictionary, make_corpus, seconds,
+    # then the seed directories.
     test(name, find_program('sh'),
-      args : ['-c', 'mkdir -p "$1" && ' + prepare + '"$2" -max_total_time="$5" -timeout=10 ' +
-              '-rss_limit_mb=2048 -error_exitcode=1 -timeout_exitcode=1 -print_final_stats=1 ' +
-              '-artifact_prefix="$1-" -dict="$3" "$1" ${6:+"$6"}',
+      args : ['-c', 'mkdir -p "$1" && ' + prepare + 'c=$1 t=$2 d=$3 s=$5 && shift 5 && "$t" -max_total_time="$s" ' +
+              '-timeout=10 -rss_limit_mb=2048 -error_exitcode=1 -timeout_exitcode=1 -print_final_stats=1 ' +
+              '-artifact_prefix="$c-" -dict="$d" "$c" "$@"',
               'fuzz', corpus, exe.full_path(), dict, make_corpus.full_path(), fuzz_seconds] + t[2],
       depends : [exe, make_corpus], suite : 'fuzz', timeout : 120)
   endforeach

@@ -24,7 +24,7 @@ for t in $targets; do
   mkdir -p "$corpus/new"
   case $t in
     decoder) "$bin/make_corpus" "$corpus/new"; seeds=$top/fuzz/corpus/decoder ;;
-    error_model) seeds=$top/control/models ;;
+    error_model) seeds="$top/control/models $top/fuzz/corpus/error_model" ;;
     *) seeds=$top/fuzz/corpus/$t ;;
   esac
   start=$(date +%s)

@@ -128,7 +128,16 @@ TEST(CameraPath, RoundingStaysWithinTheKeys) {
         EXPECT_GE(c.elevation, -90.0) << t;
         EXPECT_LE(c.elevation, -89.0) << t;
       }
-  EXPECT_GT(p.at(1 - 1e-9).fov, 0.0);  // the input fuzz_camera_path reported
+  EXPECT_GT(p.at(1 - 1e-9).fov, 0.0);
+  // The input fuzz_camera_path reported (fuzz/corpus/camera_path/
+  // regress-rounding-fov.cam): a field of view of 0 within its first segment.
+  const CameraPath q = CameraPath::parse("00 350 -90  1\n1 1 85 90 0x1p-1074\n1e3 -720 0 1e1\n", "fuzz");
+  for (size_t k = 0; k + 1 < q.keys().size(); ++k)
+    for (double s : {0.25, 0.5, 0.999}) {
+      const double t = q.keys()[k].t + s * (q.keys()[k + 1].t - q.keys()[k].t);
+      EXPECT_GT(q.at(t).fov, 0.0) << t;
+      EXPECT_GT(q.at(t).distance, 0.0) << t;
+    }
 }
 
 TEST(CameraPath, LoadsFromFile) {
