@@ -44,10 +44,11 @@ if get_option('fuzzing')
   executable('make_seeds', ['make_seeds.cpp'] + frame_request_sources, include_directories : top_inc,
     dependencies : [codec_dep, zlib_dep])
 
-  # 12 s each: the eight take at most 96 s of CPU, about 55 s on two cores.
+  # 8 s each from the committed corpora (the campaigns' coverage): the eight
+  # take at most 64 s of CPU, about 40 s on two cores (tools/run-tests.sh).
   # libFuzzer reports a finding with exit status 77, which meson counts as a
   # skipped test: -error_exitcode and -timeout_exitcode make it a failure.
-  fuzz_seconds = '12'
+  fuzz_seconds = '8'
   fuzz_exes = [make_corpus]
   foreach name, t : fuzz_targets
     exe = executable(name, name + '.cpp',

@@ -1,7 +1,7 @@
 #!/bin/sh
 # The test command (README.md, and what CI runs): installs what is missing,
 # fetches the real test volumes, builds, runs every test, fuzzes every parser
-# of outside bytes for a bounded time (clang + libFuzzer, 12 s per target,
+# of outside bytes for a bounded time (clang + libFuzzer, 8 s per target,
 # fuzz/meson.build), and ends with "N passed, N failed".
 set -eu
 top=$(cd "$(dirname "$0")/.." && pwd)
@@ -15,7 +15,7 @@ meson test -C build --print-errorlogs --num-processes 2 || status=$?
 logs=build/meson-logs/testlog.json
 
 # The fuzz targets live in their own clang build; only they are built.  All
-# eight run, two at a time, 12 s each (about 50 s); a finding (crash, sanitizer
+# eight run, two at a time, 8 s each (about 40 s); a finding (crash, sanitizer
 # report, leak, timeout, out-of-memory) fails its test and this command, and
 # leaves its input as build-fuzz/fuzz/corpus/fuzz_NAME-crash-... (docs/reliability.md).
 if command -v clang++ >/dev/null 2>&1; then
