@@ -15,6 +15,10 @@
   plot_results.py series SERIES.json --out FILE.png
       line series: {"title", "xlabel", "ylabel", "logx"?: bool, "logy"?: bool,
                     "series": [{"label", "x": [...], "y": [...]}]}
+  plot_results.py steps STEPS.json --out FILE.png [--dataset NAME]
+      eval-bench --steps' steps.json (tools/eval-bench/steps_report.h): one column
+      per method, rows latency, MS-SSIM, and link rate with balanceenc's estimate
+      against the time of the request; the rate changes marked
 
 Only matplotlib, json and argparse.  Run it with /usr/bin/python3 (Debian's
 python3-matplotlib); exit status 3 when matplotlib cannot be imported.
@@ -31,7 +35,7 @@ try:
     import matplotlib
     matplotlib.use("Agg")  # files only, no display
     import matplotlib.pyplot as plt
-    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLocator
 except ImportError as e:  # the caller (eval-bench) reports this status
     sys.stderr.write(f"plot_results.py: matplotlib is not available to {sys.executable}: {e}\n")
     sys.exit(NO_MATPLOTLIB)
@@ -273,6 +277,98 @@ def cmd_fit(args):
     save(fig, args.out)
 
 
+# --- steps ----------------------------------------------------------------------------
+
+STEP_METHODS = [("balance", "adaptive", "balanceenc adaptive (TWCC estimate)"),
+                ("x264", "x264", "x264, fixed bitrate"),
+                ("jpeg", "jpeg-q50", "JPEG q50")]
+
+
+def mark_steps(ax, steps, label_rates=False):
+    """A dotted line where the link's rate changed; with label_rates each step's
+    rate written above it (the rate panel)."""
+    for st in steps[1:]:
+        ax.axvline(st["at_s"], color="#555555", ls=":", lw=1)
+    if label_rates:
+        for st in steps:
+            ax.annotate(f"{st['rate_bps'] / 1e6:.3g}", (st["at_s"], st["rate_bps"] / 1e6), xytext=(3, 3),
+                        textcoords="offset points", fontsize=7, color="#333333")
+
+
+def plain_log_axis(axis):
+    """Log axis ticks as plain numbers (20, 50, 100), not powers of ten; of the
+    minor ticks only the 2s and 5s are labelled."""
+    def label(v, _):
+        mantissa = v / 10 ** math.floor(math.log10(v) + 1e-9) if v > 0 else 0
+        return f"{v:g}" if any(abs(mantissa - m) < 1e-6 for m in (1, 2, 5)) else ""
+    axis.set_major_formatter(FuncFormatter(label))
+    axis.set_minor_formatter(FuncFormatter(label))
+
+
+def cmd_steps(args):
+    with open(args.json) as fh:
+        data = json.load(fh)
+    runs = [r for r in data["runs"] if r.get("available")]
+    datasets = [r["dataset"] for r in runs]
+    dataset = args.dataset or (datasets[0] if datasets else None)
+    chosen = []
+    for method, key, label in STEP_METHODS:
+        mine = [r for r in runs if r["method"] == method and r["dataset"] == dataset]
+        if mine:
+            chosen.append((mine[0], key, label))
+    if not chosen:
+        raise ValueError(f"no available run{' of ' + dataset if dataset else ''} in {args.json}")
+    fig, axes = plt.subplots(3, len(chosen), figsize=(5.2 * len(chosen), 9), sharex="col", sharey="row",
+                             squeeze=False)
+    for col, (run, key, label) in enumerate(chosen):
+        colour = COLOURS[key]
+        frames = [f for f in run["frames"] if finite(f.get("time_s"))]
+        t = [f["time_s"] for f in frames]
+        T_ms = run["latency_target_s"] * 1000
+        steps = run["steps"]
+        ax = axes[0][col]
+        ax.plot(t, [f["latency_s"] * 1000 for f in frames], "o-", ms=3, lw=1, color=colour, label=label)
+        ax.axhline(T_ms, color="black", ls="--", lw=1, label=f"T = {T_ms:.0f} ms")
+        ax.axhline(2 * T_ms, color="black", ls=":", lw=1, label="2 T")
+        ax.set_yscale("log")
+        plain_log_axis(ax.yaxis)
+        ax.set_ylabel("latency (ms, log)")
+        ax.set_title(label, fontsize=10)
+        mark_steps(ax, steps)
+        ax.legend(fontsize=7, loc="upper right")
+        ax = axes[1][col]
+        ax.plot(t, [f["ms_ssim"] for f in frames], "o-", ms=3, lw=1, color=colour, label=label)
+        ax.set_ylabel("MS-SSIM (1 = the reference)")
+        mark_steps(ax, steps)
+        ax.legend(fontsize=7, loc="lower right")
+        ax = axes[2][col]
+        end = max(t + [steps[-1]["at_s"]]) if t else steps[-1]["at_s"]
+        st_x = [st["at_s"] for st in steps] + [end]
+        st_y = [st["rate_bps"] / 1e6 for st in steps] + [steps[-1]["rate_bps"] / 1e6]
+        ax.step(st_x, st_y, where="post", color="black", lw=1.5, label="tc tbf rate")
+        est = [(f["time_s"], f["estimate_bps"] / 1e6) for f in frames if finite(f.get("estimate_bps"))]
+        if est:
+            ax.plot([e[0] for e in est], [e[1] for e in est], "o", ms=3, color=colour,
+                    label="balanceenc's estimate (payload B/s)")
+        if finite(run.get("fixed_bitrate_bps")):
+            ax.axhline(run["fixed_bitrate_bps"] / 1e6, color=colour, ls="--", lw=1.2, label="x264 bitrate (fixed)")
+        ax.set_yscale("log")
+        plain_log_axis(ax.yaxis)
+        ax.set_ylabel("rate (MB/s, log)")
+        ax.set_xlabel("time of the request since the run's first (s)")
+        mark_steps(ax, steps, label_rates=True)
+        ax.legend(fontsize=7, loc="best")
+        for row in axes:
+            row[col].grid(True, alpha=0.3)
+    first = chosen[0][0]
+    fig.suptitle(f"Latency and quality while the link's rate steps ({data['step_requests']} requests per step; "
+                 f"dotted: the rate changes), {dataset}, scale {data['scale']} {data['width']}x{data['height']}, "
+                 f"link {data['link']} with TWCC feedback, T = {first['latency_target_s'] * 1000:.0f} ms",
+                 fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    save(fig, args.out)
+
+
 # --- series ---------------------------------------------------------------------------
 
 
@@ -309,9 +405,13 @@ def main():
     s = sub.add_parser("series", help="generic line series")
     s.add_argument("json")
     s.add_argument("--out", required=True, help="the PNG to write")
+    t = sub.add_parser("steps", help="eval-bench --steps' steps.json: latency, quality and rate against time")
+    t.add_argument("json")
+    t.add_argument("--out", required=True, help="the PNG to write")
+    t.add_argument("--dataset", help="the dataset to draw (default: the first run's)")
     args = p.parse_args()
     try:
-        {"results": cmd_results, "fit": cmd_fit, "series": cmd_series}[args.command](args)
+        {"results": cmd_results, "fit": cmd_fit, "series": cmd_series, "steps": cmd_steps}[args.command](args)
     except (OSError, ValueError, KeyError, TypeError) as e:
         sys.stderr.write(f"plot_results.py {args.command}: {type(e).__name__}: {e}\n")
         return 1

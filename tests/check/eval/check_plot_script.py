@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """tools/plots/plot_results.py on small documents: `results` (a results.json as
 eval-bench writes it, with missing values as null and an unavailable
-configuration), `fit` and `series` must each write a PNG.  Run with
+configuration), `fit`, `series` and `steps` (a steps.json with a frame never
+shown and x264's fixed bitrate) must each write a PNG.  Run with
 /usr/bin/python3 (Debian's matplotlib); skipped (77) where it has none.  Where
 the interpreter running this test lacks matplotlib, the script must say so with
 exit status 3 (what eval-bench reports as "no matplotlib")."""
@@ -67,6 +68,24 @@ def series_doc():
                        {"label": "with a gap", "x": [128, 256, 512], "y": [1, None, 20]}]}
 
 
+def steps_doc():
+    rates = [4e6, 1.3e5, 1e6, 4e5, 4e6]
+    runs = []
+    for method in ("balance", "x264", "jpeg"):
+        steps = [{"index": i, "rate_bps": r, "at_s": 0.5 * i} for i, r in enumerate(rates)]
+        frames = [{"pose": k, "step": k // 4, "time_s": 0.125 * k, "latency_s": 0.05 + 0.2 * (k % 4 == 0),
+                   "ms_ssim": 0.99 - 0.001 * (k % 3), "estimate_bps": rates[k // 4] * 0.9 if method == "balance"
+                   else None} for k in range(20) if k != 9]
+        run = {"configuration": "steps:" + method, "method": method, "dataset": "supernova", "available": True,
+               "latency_target_s": 0.051, "steps": steps, "frames": frames}
+        if method == "x264":
+            run["fixed_bitrate_bps"] = 4e6
+        runs.append(run)
+    runs.append({"configuration": "steps:jpeg-q50", "method": "jpeg", "dataset": "supernova", "available": False,
+                 "reason": "no jpegenc"})
+    return {"scale": "quick", "width": 128, "height": 72, "link": "netns", "step_requests": 4, "runs": runs}
+
+
 def main():
     script, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
@@ -81,14 +100,16 @@ def main():
             print("FAILED:", *bad, sep="\n  ")
             return 1
         return 77
-    docs = {"results.json": results_doc(), "fit.json": fit_doc(), "series.json": series_doc()}
+    docs = {"results.json": results_doc(), "fit.json": fit_doc(), "series.json": series_doc(),
+            "steps.json": steps_doc()}
     for name, doc in docs.items():
         with open(os.path.join(out, name), "w") as f:
             json.dump(doc, f)
     runs = [(["results", os.path.join(out, "results.json"), "--out", out],
              ["quality-vs-bandwidth.png", "quality-vs-latency.png", "fig1-errors.png"]),
             (["fit", os.path.join(out, "fit.json"), "--out", os.path.join(out, "fit.png")], ["fit.png"]),
-            (["series", os.path.join(out, "series.json"), "--out", os.path.join(out, "series.png")], ["series.png"])]
+            (["series", os.path.join(out, "series.json"), "--out", os.path.join(out, "series.png")], ["series.png"]),
+            (["steps", os.path.join(out, "steps.json"), "--out", os.path.join(out, "steps.png")], ["steps.png"])]
     for args, pngs in runs:
         for p in pngs:
             if os.path.exists(os.path.join(out, p)):
@@ -105,7 +126,7 @@ def main():
     if bad:
         print("FAILED:", *bad, sep="\n  ")
         return 1
-    print("ok: results, fit and series plots written")
+    print("ok: results, fit, series and steps plots written")
     return 0
 
 

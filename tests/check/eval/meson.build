@@ -12,7 +12,7 @@ foreach t : ['json_writer', 'baseline_sweep']
     suite : ['unit', 'bench'], timeout : test_timeout)
 endforeach
 
-# tools/plots/plot_results.py's three subcommands on small documents;
+# tools/plots/plot_results.py's four subcommands on small documents;
 # skipped (77) where /usr/bin/python3 has no matplotlib.
 test('plot_results_script', find_program('check_plot_script.py'),
   args : [meson.project_source_root() / 'tools' / 'plots' / 'plot_results.py', meson.current_build_dir() / 'plots'],
