@@ -41,6 +41,19 @@ struct Config {
   // A member of a baseline sweep ("x264-best@low"): the name of the row it
   // competes for; empty for an ordinary configuration.
   std::string sweep;
+  // balanceenc's `bandwidth` property (its start estimate) as a multiple of the
+  // link rate: 1 without feedback (the link rate is all it knows); --feedback
+  // starts it wrong (4, 0.25) so that the rate must come from TWCC.
+  double start_factor = 1.0;
+  // The steps scenario (steps.h): the link rate changes every `step_requests`
+  // requests to bandwidths[index] x factor of each entry; empty: one rate.
+  struct RateStep {
+    int bw = 0;
+    double factor = 1.0;
+  };
+  std::vector<RateStep> steps;
+  int step_requests = 0;
+  int requests() const { return static_cast<int>(steps.size()) * step_requests; }  // 0: the scale's poses
 };
 
 // An RGBA frame, rows packed.
@@ -66,6 +79,9 @@ struct EncInfo {
   double quality = NAN, alpha = NAN, budget = NAN;
   int iterations = 0;
   std::string reason;
+  double bandwidth = NAN;  // the estimate the frame was planned with (B/s)
+  std::string source;      // where its latest sample came from: property, twcc, qos
+  unsigned long long twcc_reports = 0;  // TWCC reports balanceenc had received by then
 };
 
 struct FrameRecord {
@@ -73,11 +89,13 @@ struct FrameRecord {
   size_t bytes = 0;
   unsigned long long request = 0;  // volraysrc's request id
   int pose = -1;
+  double requested_at = NAN;  // steady-clock s when the user made the request
   EncInfo enc;  // balanceenc only
 };
 
 struct RunResult {
-  std::string config, dataset;
+  std::string config, dataset, method;
+  double start_factor = 1.0;  // balanceenc's start estimate / the link rate
   int repetition = 0;
   bool available = true;
   std::string reason;
@@ -85,6 +103,14 @@ struct RunResult {
   std::vector<FrameRecord> frames;
   double bandwidth = 0, latency_target = 0;
   unsigned long long lost_packets = 0;  // netns link: RTP sequence gaps at the client
+  bool feedback = false;               // netns with RTCP / TWCC back to balanceenc
+  // The link's rate over the run: (steady-clock s it took effect, B/s, the first
+  // request at that rate); one entry unless the configuration has steps.
+  struct LinkRate {
+    double at = 0, rate = 0;
+    int first_request = 0;
+  };
+  std::vector<LinkRate> rates;
 };
 
 }  // namespace balance::eval

@@ -67,6 +67,24 @@ std::vector<Config> configurations(const std::vector<double> &fractions) {
   return c;
 }
 
+std::vector<Config> with_start_guesses(const std::vector<Config> &configs, const std::vector<double> &factors) {
+  std::vector<Config> out;
+  for (const Config &c : configs) {
+    if (c.method != "balance") {
+      out.push_back(c);
+      continue;
+    }
+    for (double f : factors) {
+      Config k = c;
+      char suffix[32];
+      std::snprintf(suffix, sizeof suffix, "/start%gx", f);
+      k.name += suffix, k.start_factor = f;
+      out.push_back(k);
+    }
+  }
+  return out;
+}
+
 bool selected(const std::string &name, const std::string &only) {
   if (only.empty()) return true;
   std::istringstream in(only);

@@ -22,6 +22,11 @@ std::vector<double> default_frame_time_fractions();
 // ("x264-best@low/ft0.30", Config::sweep = "x264-best@low").
 std::vector<Config> configurations(const std::vector<double> &frame_time_fractions);
 
+// --feedback: every balanceenc configuration once per start guess of its
+// bandwidth estimate (`factors` x the link rate, "b:adaptive@mid/start4x"),
+// so that the rate must come from TWCC; the baselines as they are.
+std::vector<Config> with_start_guesses(const std::vector<Config> &configs, const std::vector<double> &factors);
+
 // --only A,B: true if `only` is empty or `name` contains A or B.
 bool selected(const std::string &name, const std::string &only);
 

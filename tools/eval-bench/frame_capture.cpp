@@ -60,6 +60,10 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
   gst_structure_get_double(s, "budget-bytes", &info.budget);
   if (gst_structure_get_uint(s, "iterations", &it)) info.iterations = static_cast<int>(it);
   if (const char *r = gst_structure_get_string(s, "stop-reason")) info.reason = r;
+  gst_structure_get_double(s, "bandwidth", &info.bandwidth);
+  if (const char *b = gst_structure_get_string(s, "bandwidth-source")) info.source = b;
+  guint64 twcc = 0;
+  if (gst_structure_get_uint64(s, "twcc-reports", &twcc)) info.twcc_reports = twcc;
   return true;
 }
 

@@ -23,6 +23,7 @@
 
 #include "tools/eval-bench/calibration.h"
 #include "tools/eval-bench/configurations.h"
+#include "tools/eval-bench/estimation.h"
 #include "tools/eval-bench/fig1.h"
 #include "tools/eval-bench/netns_link.h"
 #include "tools/eval-bench/netns_roles.h"
@@ -33,6 +34,8 @@
 #include "tools/eval-bench/report_table.h"
 #include "tools/eval-bench/run.h"
 #include "tools/eval-bench/scales.h"
+#include "tools/eval-bench/steps.h"
+#include "tools/eval-bench/steps_report.h"
 #include "tools/eval-bench/summary.h"
 
 namespace {
@@ -44,7 +47,12 @@ struct Options {
   int repeats = 1;
   std::vector<std::string> datasets;
   std::vector<double> fractions;  // empty: the scale's
-  // The children of the netns link (not for users).
+  // --feedback: RTCP / TWCC back to balanceenc, which starts from these
+  // multiples of the link rate.  --steps: the steps scenario instead of the table.
+  bool feedback = false, steps = false;
+  std::vector<double> start_guesses = {4.0, 0.25};
+  int step_requests = 10;
+  // The children of the netns link (not for users; --step-requests is theirs too).
   std::string role, role_pipeline, role_frames;
   double role_T = 0.1;
   int role_poses = 0;
@@ -55,6 +63,7 @@ void usage() {
                "usage: eval-bench [--quick | --scale %s] [--link shaper|netns|auto] [--out DIR]\n"
                "                  [--dataset NAME]... [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE]\n"
                "                  [--repeat N] [--frame-time-fractions F,F,...] [VOLUME]...\n"
+               "                  [--feedback [--start-guess F,F,...]] [--steps [--step-requests N]]\n"
                "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
                "  (root); auto (the default; quick and cpu1024: shaper) takes netns where it works.\n"
                "  --only A,B: configurations whose name contains A or B.  Exit status 77: --link netns asked for\n"
@@ -66,7 +75,12 @@ void usage() {
                "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9, cpu1024: 0.3,0.5,0.7,0.9).\n"
                "  writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
                "  plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
-               "  fig1-errors.png\n",
+               "  fig1-errors.png\n"
+               "  --feedback (netns): an RTP session with RTCP and TWCC back to balanceenc, whose bandwidth\n"
+               "  property starts at F x the link rate, one row per F (default 4,0.25); x264 still gets the rate.\n"
+               "  --steps (netns, with feedback): instead of the table, one run per method while tc tbf's rate\n"
+               "  steps high, low, middle, 10 %% of high, high, N requests per step (default 10), on the first\n"
+               "  dataset (or those given); writes DIR/steps.json and DIR/steps.png.\n",
                scale_names().c_str());
 }
 
@@ -78,6 +92,19 @@ bool parse_fractions(const std::string &text, std::vector<double> &out) {
     char *end = nullptr;
     const double f = std::strtod(part.c_str(), &end);
     if (part.empty() || *end != 0 || !(f > 0 && f <= 1)) return false;
+    out.push_back(f);
+  }
+  return !out.empty();
+}
+
+// "4,0.25": positive factors; false on anything else.
+bool parse_factors(const std::string &text, std::vector<double> &out) {
+  out.clear();
+  std::istringstream in(text);
+  for (std::string part; std::getline(in, part, ',');) {
+    char *end = nullptr;
+    const double f = std::strtod(part.c_str(), &end);
+    if (part.empty() || *end != 0 || !(f > 0 && f < 1e6)) return false;
     out.push_back(f);
   }
   return !out.empty();
@@ -101,7 +128,15 @@ int parse_options(int argc, char **argv, Options &o) {
         std::fprintf(stderr, "eval-bench: --frame-time-fractions wants fractions in (0, 1], comma-separated\n");
         return 2;
       }
-    } else if (a == "--role" && has_value) o.role = argv[++i];
+    } else if (a == "--feedback") o.feedback = true;
+    else if (a == "--steps") o.steps = true;
+    else if (a == "--start-guess" && has_value) {
+      if (!parse_factors(argv[++i], o.start_guesses)) {
+        std::fprintf(stderr, "eval-bench: --start-guess wants positive factors, comma-separated\n");
+        return 2;
+      }
+    } else if (a == "--step-requests" && has_value) o.step_requests = std::atoi(argv[++i]);
+    else if (a == "--role" && has_value) o.role = argv[++i];
     else if (a == "--pipeline" && has_value) o.role_pipeline = argv[++i];
     else if (a == "--T" && has_value) o.role_T = std::atof(argv[++i]);
     else if (a == "--poses" && has_value) o.role_poses = std::atoi(argv[++i]);
@@ -111,6 +146,12 @@ int parse_options(int argc, char **argv, Options &o) {
     else o.datasets.push_back(a);
   }
   if (o.repeats < 1 || o.repeats > 100) return usage(), 2;
+  if (o.step_requests < 0 || (o.steps && o.step_requests < 1)) return usage(), 2;
+  // Feedback travels over the RTP session of the netns link; the in-process link has none.
+  if ((o.feedback || o.steps) && o.link == "shaper") {
+    std::fprintf(stderr, "eval-bench: --feedback and --steps need --link netns\n");
+    return 2;
+  }
   return 0;
 }
 
@@ -132,7 +173,7 @@ bool prepare_out_dir(const std::string &dir) {
 // The link the runs use: netns where asked for (or auto) and possible.
 // Returns false (exit 77) if --link netns cannot be had.
 bool open_link(const Options &o, const Scale &sc, std::unique_ptr<NetnsLink> &netns, std::string &desc) {
-  const std::string mode = !o.link.empty() ? o.link : sc.default_link;
+  const std::string mode = o.feedback || o.steps ? "netns" : !o.link.empty() ? o.link : sc.default_link;
   desc = "balanceshaper (in-process)";
   if (mode == "shaper") return true;
   std::string why;
@@ -207,6 +248,44 @@ Fig1Info record_fig1_frame(const Dataset &ds, const Scale &sc) {
   return f;
 }
 
+// The steps scenario (steps.h): its runs, the table, DIR/steps.json and the plot.
+int run_steps(const Options &o, const Scale &sc, const std::vector<Dataset> &datasets, const RunContext &ctx,
+              double t_start) {
+  std::vector<RunResult> results;
+  const std::vector<Config> configs = steps_configurations(o.step_requests);
+  for (int rep = 0; rep < o.repeats; ++rep)
+    for (const Dataset &ds : datasets)
+      for (const Config &c : configs) {
+        if (!selected(c.name, o.only)) continue;
+        const double t0 = now_s();
+        results.push_back(run_config(c, ds, ctx));
+        RunResult &r = results.back();
+        r.repetition = rep;
+        const std::string shown = r.available ? std::to_string(r.frames.size()) + "/" +
+                                                    std::to_string(r.requested) + " shown"
+                                              : "unavailable: " + r.reason;
+        std::printf("  %-14s %-16s %s (%.1f s), %llu RTP packets lost\n", ds.name.c_str(), c.name.c_str(),
+                    shown.c_str(), now_s() - t0, r.lost_packets);
+        std::fflush(stdout);
+      }
+  print_steps(stdout, results, o.step_requests);
+  BenchInfo info;
+  info.scale = &sc, info.link = "netns", info.controller = ctx.controller, info.seconds = now_s() - t_start;
+  info.repeats = o.repeats, info.feedback = true;
+  const std::string json_path = o.out + "/steps.json";
+  {
+    std::ofstream f(json_path);
+    write_steps_json(f, info, results, o.step_requests);
+    if (!f) {
+      std::fprintf(stderr, "eval-bench: cannot write %s\n", json_path.c_str());
+      return 1;
+    }
+  }
+  std::printf("\ntotal %.1f s; JSON in %s\n", info.seconds, json_path.c_str());
+  std::fflush(stdout);
+  return draw_result_plots(json_path, o.out + "/steps.png", "steps") == PlotOutcome::failed ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -214,11 +293,18 @@ int main(int argc, char **argv) {
   Options o;
   if (const int rc = parse_options(argc, argv, o)) return rc < 0 ? 0 : rc;
   if (o.role == "server") return server_role(o.role_pipeline, o.role_T);
-  if (o.role == "client") return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_frames);
+  if (o.role == "client")
+    return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_frames, o.step_requests);
   if (!o.role.empty()) return usage(), 2;
   Scale sc;
   if (!scale_named(o.scale, sc)) return usage(), 2;
   if (!o.datasets.empty()) sc.datasets = o.datasets;
+  // The steps scenario: one dataset unless others are asked for, and a reference
+  // for every request of the five steps.
+  if (o.steps) {
+    if (o.datasets.empty()) sc.datasets.resize(1);
+    sc.poses = 5 * o.step_requests;
+  }
   if (!o.fractions.empty()) sc.frame_time_fractions = o.fractions;
   if (!o.link.empty() && o.link != "shaper" && o.link != "netns" && o.link != "auto") return usage(), 2;
   std::vector<Dataset> datasets;
@@ -239,6 +325,7 @@ int main(int argc, char **argv) {
   if (!open_link(o, sc, netns, link_desc)) return 77;  // meson's "skipped"
   RunContext ctx;
   ctx.scale = &sc, ctx.netns = netns.get(), ctx.controller = has_controller();
+  ctx.feedback = o.feedback || o.steps;
   if (netns) {
     char self[4096];
     const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
@@ -250,12 +337,15 @@ int main(int argc, char **argv) {
   }
 
   const double t_start = now_s();
-  std::printf("eval-bench: scale %s, %dx%d, link %s, controller %s, %d repetition%s\n", sc.name.c_str(), sc.width,
-              sc.height, link_desc.c_str(), ctx.controller ? "available" : "NOT available", o.repeats,
+  std::printf("eval-bench: scale %s, %dx%d, link %s%s, controller %s, %d repetition%s\n", sc.name.c_str(), sc.width,
+              sc.height, link_desc.c_str(), ctx.feedback ? " with RTCP / TWCC feedback" : "",
+              ctx.controller ? "available" : "NOT available", o.repeats,
               o.repeats == 1 ? "" : "s (medians of the per-repetition means)");
   if (!calibrate(o, sc, datasets)) return 1;
+  if (o.steps) return run_steps(o, sc, datasets, ctx, t_start);
 
-  const std::vector<Config> configs = configurations(sc.frame_time_fractions);
+  std::vector<Config> configs = configurations(sc.frame_time_fractions);
+  if (o.feedback) configs = with_start_guesses(configs, o.start_guesses);
   std::vector<RunResult> results;
   // Repetitions run the whole table again, so that every configuration sees the
   // machine's load of its repetition (interleaved, not one configuration N times).
@@ -288,10 +378,13 @@ int main(int argc, char **argv) {
   print_table(stdout, rows, o.repeats);
   print_sweeps(stdout, rows);
   if (fig1.recorded) print_fig1(stdout, fig1.result, fig1.dataset);
+  if (o.feedback) print_estimates(stdout, rows);
 
   BenchInfo info;
   info.scale = &sc, info.link = netns ? "netns" : "balanceshaper", info.controller = ctx.controller;
   info.seconds = elapsed, info.repeats = o.repeats, info.frame_time_fractions = sc.frame_time_fractions;
+  info.feedback = o.feedback;
+  if (o.feedback) info.start_guesses = o.start_guesses;
   const std::string json_path = o.out + "/results.json";
   {
     std::ofstream f(json_path);

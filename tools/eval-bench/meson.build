@@ -14,8 +14,9 @@ eval_bench_exe = executable('eval-bench',
   'calibration.cpp', 'configurations.cpp', 'scales.cpp',        # what runs
   'pipelines.cpp', 'frame_capture.cpp', 'references.cpp', 'scoring.cpp',
   'run.cpp', 'run_inprocess.cpp', 'run_netns.cpp', 'netns_link.cpp', 'netns_roles.cpp',
-  'fig1.cpp',
+  'fig1.cpp', 'steps.cpp',
   'summary.cpp', 'report_table.cpp', 'report_json.cpp', 'plot_script.cpp',  # what it reports
+  'estimation.cpp', 'steps_report.cpp',
   cpp_args : eval_bench_args,
   dependencies : [gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep,
                   eval_bench_util_dep],
@@ -35,5 +36,12 @@ if get_option('tests').allowed()
     env : {'GST_PLUGIN_SYSTEM_PATH_1_0' : '',
            'GST_PLUGIN_PATH_1_0' : plugin_build_dir + ':' + gst_dep.get_variable(pkgconfig : 'pluginsdir'),
            'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench-netns.registry', 'GST_DEBUG' : '*:1'},
+    depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300, is_parallel : false)
+  # The same link with RTCP / TWCC back to balanceenc (--feedback) and the steps scenario.
+  test('eval_bench_feedback', find_program('check_feedback.py'),
+    args : [eval_bench_exe.full_path(), meson.current_build_dir() / 'feedback'],
+    env : {'GST_PLUGIN_SYSTEM_PATH_1_0' : '',
+           'GST_PLUGIN_PATH_1_0' : plugin_build_dir + ':' + gst_dep.get_variable(pkgconfig : 'pluginsdir'),
+           'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench-feedback.registry', 'GST_DEBUG' : '*:1'},
     depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300, is_parallel : false)
 endif

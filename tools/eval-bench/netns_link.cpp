@@ -224,10 +224,12 @@ pid_t NetnsLink::spawn(bool server_side, const std::vector<std::string> &argv, i
   return pid;
 }
 
-std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status) {
+std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status,
+                          const std::function<void(const std::string &)> &on_line) {
   std::string text;
   char buf[4096];
   bool open_fd = stdout_fd >= 0;
+  size_t seen = 0;  // text before this has been passed to on_line
   status = -1;
   while (now_s() < deadline) {
     if (open_fd) {
@@ -238,6 +240,8 @@ std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status
         const ssize_t n = read(stdout_fd, buf, sizeof buf);
         if (n > 0) text.append(buf, static_cast<size_t>(n));
         else if (n == 0 || errno != EINTR) open_fd = false;
+        for (size_t nl; on_line && (nl = text.find('\n', seen)) != std::string::npos; seen = nl + 1)
+          on_line(text.substr(seen, nl - seen));
       }
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));

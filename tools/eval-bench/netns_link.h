@@ -13,6 +13,7 @@
 
 #include <sys/types.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -52,6 +53,9 @@ class NetnsLink {
 // A child: reads its stdout until it exits or `deadline` (steady-clock seconds)
 // passes, then SIGKILLs it.  Returns the text read; `status` the wait status
 // (-1 when it had to be killed).
-std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status);
+// `on_line`, if set, gets every complete line as it arrives (the steps scenario
+// answers the client's "step" lines while it runs).
+std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status,
+                          const std::function<void(const std::string &)> &on_line = {});
 
 }  // namespace balance::eval

@@ -6,8 +6,10 @@
 #include <gst/rtp/gstrtpbuffer.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -20,9 +22,51 @@
 namespace balance::eval {
 namespace {
 
+// The frame number of a balance frame (codec/frame_header.h: magic "BLNC",
+// number little endian at byte 12); false for anything else.
+bool balance_frame_number(GstBuffer *buf, guint64 &number) {
+  guint8 h[16];
+  if (gst_buffer_extract(buf, 0, h, sizeof h) != sizeof h || std::memcmp(h, "BLNC", 4) != 0) return false;
+  number = static_cast<guint64>(h[12]) | static_cast<guint64>(h[13]) << 8 | static_cast<guint64>(h[14]) << 16 |
+           static_cast<guint64>(h[15]) << 24;
+  return true;
+}
+
+// Whether `e` was made by the factory `name`.
+bool made_by(GstElement *e, const char *name) {
+  GstElementFactory *f = gst_element_get_factory(e);
+  return f && std::strcmp(GST_OBJECT_NAME(f), name) == 0;
+}
+
+// The RTP session of a feedback pipeline (rtpbin rb, session 0).  RTCP every
+// rtcp_interval_s(T) at least, instead of rtpbin's 5 s minimum and its batched
+// AVPF feedback, with an RTCP budget that allows it: rtpsession spaces its
+// packets so that they stay within rtcp-fraction of the session's bandwidth
+// (by default 5 % of what it measures), which for the receiver of a 60 kB/s
+// stream meant one compound packet with five frames' TWCC feedback every
+// 0.2 s; 100 kB/s of RTCP is a packet of ~100 bytes per millisecond.  No
+// probation of a new sender: rtpsession holds a new source's packets until
+// two in sequence arrived, and a balance frame of one packet (the warm-up
+// frame can be) would wait there until the next frame, which volraysrc
+// renders only when the client asks for it.  Returns the rtpbin (a reference)
+// or nullptr without one.
+GstElement *tune_rtp_session(GstElement *pipe, double T) {
+  GstElement *rb = gst_bin_get_by_name(GST_BIN(pipe), "rb");
+  if (!rb) return nullptr;
+  GObject *session = nullptr;
+  g_signal_emit_by_name(rb, "get-internal-session", 0u, &session);
+  if (session) {
+    g_object_set(session, "rtcp-min-interval", static_cast<guint64>(rtcp_interval_s(T) * GST_SECOND),
+                 "rtcp-fraction", 1e5, "probation", 0u, nullptr);
+    g_object_unref(session);
+  }
+  return rb;
+}
+
 struct ServerState {
   Probes probes;
   GstClockTime tol = GST_MSECOND;
+  bool header_key = false;  // rtpbalancepay: the key is the frame number
   std::mutex out;
 };
 
@@ -30,6 +74,7 @@ GstPadProbeReturn pay_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
   auto *st = static_cast<ServerState *>(data);
   GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER(info);
   const GstClockTime rt = running_time(pad, GST_BUFFER_PTS(buf));
+  const double sent = now_s();
   guint64 request;
   double render;
   {
@@ -38,10 +83,17 @@ GstPadProbeReturn pay_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
     if (it == st->probes.src.end()) return GST_PAD_PROBE_OK;  // untagged: the client shows it as nothing new
     request = it->second.first, render = it->second.second;
   }
-  GstStructure *s = gst_structure_new("eval-frame", "request", G_TYPE_UINT64, request, "render", G_TYPE_DOUBLE, render,
-                                      "sent", G_TYPE_DOUBLE, now_s(), "bytes", G_TYPE_UINT64,
-                                      static_cast<guint64>(gst_buffer_get_size(buf)), nullptr);
-  gst_pad_send_event(pad, gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM, s));
+  guint64 key = request;
+  if (st->header_key) {
+    if (!balance_frame_number(buf, key)) return GST_PAD_PROBE_OK;
+  } else {
+    GstStructure *s = gst_structure_new("eval-frame", "request", G_TYPE_UINT64, request, nullptr);
+    gst_pad_send_event(pad, gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM, s));
+  }
+  std::lock_guard<std::mutex> g(st->out);
+  std::printf("sent %" G_GUINT64_FORMAT " %" G_GUINT64_FORMAT " %.9f %.9f %zu\n", key, request, render, sent,
+              gst_buffer_get_size(buf));
+  std::fflush(stdout);
   return GST_PAD_PROBE_OK;
 }
 
@@ -52,22 +104,24 @@ GstBusSyncReply server_bus_sync(GstBus *bus, GstMessage *msg, gpointer data) {
   EncInfo info;
   if (parse_enc_message(msg, req, info)) {
     std::lock_guard<std::mutex> g(st->out);
-    std::printf("quality %" G_GUINT64_FORMAT " %.17g %.17g %.17g %d %s\n", req, info.quality, info.alpha,
-                info.budget, info.iterations, info.reason.empty() ? "-" : info.reason.c_str());
+    std::printf("quality %" G_GUINT64_FORMAT " %.17g %.17g %.17g %d %s %.17g %s %llu\n", req, info.quality, info.alpha,
+                info.budget, info.iterations, info.reason.empty() ? "-" : info.reason.c_str(), info.bandwidth,
+                info.source.empty() ? "-" : info.source.c_str(), info.twcc_reports);
     std::fflush(stdout);
   }
   return GST_BUS_PASS;
 }
 
 struct FrameTag {
-  guint64 request = 0, bytes = 0;
-  double render = 0, sent = 0, arrived = 0;
+  guint64 key = 0;
+  double arrived = 0;
 };
 
 struct ClientProbes {
   std::mutex lock;
+  bool header_key = false;  // rtpbalancedepay: the key is the frame number
   bool pending = false;
-  FrameTag next;
+  guint64 next_key = 0;
   std::map<GstClockTime, FrameTag> frames;  // depayloaded frame's running time -> its tag
   bool have_seq = false;
   guint16 seq = 0;
@@ -81,19 +135,19 @@ GstPadProbeReturn depay_src_probe(GstPad *pad, GstPadProbeInfo *info, gpointer d
     const GstStructure *s = gst_event_get_structure(ev);
     if (GST_EVENT_TYPE(ev) != GST_EVENT_CUSTOM_DOWNSTREAM || !s || !gst_structure_has_name(s, "eval-frame"))
       return GST_PAD_PROBE_OK;
-    FrameTag t;
-    if (gst_structure_get_uint64(s, "request", &t.request) && gst_structure_get_double(s, "render", &t.render) &&
-        gst_structure_get_double(s, "sent", &t.sent) && gst_structure_get_uint64(s, "bytes", &t.bytes)) {
+    guint64 request;
+    if (gst_structure_get_uint64(s, "request", &request)) {
       std::lock_guard<std::mutex> g(p->lock);
-      p->next = t, p->pending = true;
+      p->next_key = request, p->pending = true;
     }
     return GST_PAD_PROBE_DROP;  // the bench's, not the decoder's
   }
   GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER(info);
   std::lock_guard<std::mutex> g(p->lock);
+  if (p->header_key) p->pending = balance_frame_number(buf, p->next_key);
   if (!p->pending) return GST_PAD_PROBE_OK;
-  p->next.arrived = now_s();  // its last packet is in
-  p->frames[running_time(pad, GST_BUFFER_PTS(buf))] = p->next;
+  // Its last packet is in.
+  p->frames[running_time(pad, GST_BUFFER_PTS(buf))] = FrameTag{p->next_key, now_s()};
   p->pending = false;
   return GST_PAD_PROBE_OK;
 }
@@ -121,6 +175,8 @@ GstPadProbeReturn depay_sink_probe(GstPad *, GstPadProbeInfo *info, gpointer dat
 
 }  // namespace
 
+double rtcp_interval_s(double T) { return std::clamp(T / 4, 0.005, 0.1); }
+
 int server_role(const std::string &desc, double T) {
   GError *e = nullptr;
   GstElement *pipe = gst_parse_launch(desc.c_str(), &e);
@@ -132,6 +188,15 @@ int server_role(const std::string &desc, double T) {
   st.tol = static_cast<GstClockTime>(T * GST_SECOND / 8);
   GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), "src");
   GstElement *pay = gst_bin_get_by_name(GST_BIN(pipe), "pay");
+  st.header_key = made_by(pay, "rtpbalancepay");
+  if (GstElement *rb = tune_rtp_session(pipe, T)) {
+    // The feedback goes to balanceenc through the rtpbin it is given, not found by walking pads.
+    GstElement *enc = gst_bin_get_by_name(GST_BIN(pipe), "enc");
+    if (enc && g_object_class_find_property(G_OBJECT_GET_CLASS(enc), "rtpbin"))
+      g_object_set(enc, "rtpbin", rb, "rtp-session", 0u, nullptr);
+    if (enc) gst_object_unref(enc);
+    gst_object_unref(rb);
+  }
   GstPad *sp = gst_element_get_static_pad(src, "src");
   gst_pad_add_probe(sp, GST_PAD_PROBE_TYPE_BUFFER, src_probe, &st.probes, nullptr);
   gst_object_unref(sp);
@@ -174,15 +239,17 @@ int server_role(const std::string &desc, double T) {
   return rc;
 }
 
-int client_role(const std::string &desc, double T, int poses, const std::string &frames_dir) {
+int client_role(const std::string &desc, double T, int poses, const std::string &frames_dir, int step_requests) {
   GError *e = nullptr;
   GstElement *pipe = gst_parse_launch(desc.c_str(), &e);
   if (!pipe) {
     std::printf("error pipeline: %s\n", e ? e->message : "parse error");
     return 1;
   }
+  if (GstElement *rb = tune_rtp_session(pipe, T)) gst_object_unref(rb);
   ClientProbes probes;
   GstElement *depay = gst_bin_get_by_name(GST_BIN(pipe), "depay");
+  probes.header_key = made_by(depay, "rtpbalancedepay");
   GstElement *nav = gst_bin_get_by_name(GST_BIN(pipe), "nav");
   GstAppSink *app = GST_APP_SINK(gst_bin_get_by_name(GST_BIN(pipe), "sink"));
   GstPad *ds = gst_element_get_static_pad(depay, "src");
@@ -199,21 +266,28 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
   std::fflush(stdout);
 
   guint64 last_shown = G_MAXUINT64;
+  double arrived = 0;
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
     GstClockTime pts;
     for (double t; pull_image(app, deadline, img, pts, t);) {
       std::lock_guard<std::mutex> g(probes.lock);
       auto it = nearest(probes.frames, pts, static_cast<GstClockTime>(T * GST_SECOND / 8));
-      if (it == probes.frames.end() || (last_shown != G_MAXUINT64 && it->second.request <= last_shown)) continue;
-      last_shown = it->second.request;
-      rec.render = it->second.render;
-      rec.transfer = it->second.arrived - it->second.sent;
-      rec.bytes = it->second.bytes;
-      rec.request = it->second.request;
+      if (it == probes.frames.end() || (last_shown != G_MAXUINT64 && it->second.key <= last_shown)) continue;
+      last_shown = it->second.key;
+      rec.request = it->second.key;  // the bench replaces it with the request when it joins the server's lines
+      arrived = it->second.arrived;
       shown_at = t;
       return true;
     }
     return false;
+  };
+  // The bench changes the link's rate between two requests, while nothing is in flight.
+  auto before_request = [&](int k) {
+    if (step_requests <= 0 || k == 0 || k % step_requests != 0) return;
+    std::printf("step %d\n", k);
+    std::fflush(stdout);
+    char line[64];
+    if (!std::fgets(line, sizeof line, stdin)) return;  // the bench is gone: go on, it kills us
   };
   RunResult res;
   int rc = 0;
@@ -223,10 +297,10 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
         const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
         std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char *>(img.rgba.data()),
                                                     static_cast<std::streamsize>(img.rgba.size()));
-        std::printf("frame %d %llu %.9f %.9f %.9f %zu\n", k, rec.request, rec.latency, rec.render, rec.transfer,
-                    rec.bytes);
+        std::printf("frame %d %llu %.9f %.9f %.9f\n", k, rec.request, rec.latency, rec.requested_at, arrived);
         std::fflush(stdout);
-      });
+      },
+      before_request);
   if (!warm) {
     std::printf("error no frame shown: %s\n", bus_error(pipe).c_str());
     rc = 1;
@@ -245,3 +319,4 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
 }
 
 }  // namespace balance::eval
+

@@ -14,6 +14,15 @@ const char *kCamera = " elevation=20 distance=2.2";
 const char *kSink = " ! videoconvert ! video/x-raw,format=RGBA ! appsink name=sink sync=false";
 const char *kRtpCaps =
     "application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST,payload=(int)96";
+const char *kBalanceRtpCaps =
+    "application/x-rtp,media=(string)video,clock-rate=(int)90000,encoding-name=(string)X-BALANCE,payload=(int)96";
+// The TWCC header extension takes 8 bytes of every packet (a 4-byte extension
+// header, the element's byte, its 2-byte sequence number, padding to 4).
+// rtpbalancepay leaves room for it; rtpgstpay does not, so its mtu is that much
+// smaller, or every MTU-sized packet would be fragmented.
+constexpr int kTwccRoom = 8;
+
+std::string twcc_extmap() { return std::string("extmap-1=(string)") + kTwccUri; }
 
 std::string raw_caps(const Scale &sc) {
   return " ! video/x-raw,format=RGBA,width=" + std::to_string(sc.width) + ",height=" + std::to_string(sc.height);
@@ -48,9 +57,10 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
   const std::string raw = raw_caps(sc) + ",framerate=4000/" + std::to_string(pp.T_ms);
   if (cfg.method == "balance") {
     d << raw << " ! balanceenc name=enc quality=" << cfg.quality << " latency=" << pp.T_ms
-      << " iteration-time=" << T * 1000 / 15 << " bandwidth=" << bandwidth << " sampling=" << cfg.sampling
-      << " interrupt=" << cfg.interrupt;
+      << " iteration-time=" << T * 1000 / 15 << " bandwidth=" << bandwidth * cfg.start_factor
+      << " sampling=" << cfg.sampling << " interrupt=" << cfg.interrupt;
     pp.decoder = "balancedec";
+    pp.balance = true;
   } else {
     // The baselines render in volraysrc's own budget mode, a fraction of the
     // latency target (T/2 for the plain rows, swept for the -best rows); the rest
@@ -81,16 +91,41 @@ std::string netns_request_properties() {
          NetnsLink::kServerAddress + " request-protocol=udp";
 }
 
-std::string netns_server_pipeline(const PipelineParts &pp) {
-  return pp.server + " ! rtpgstpay name=pay pt=96 config-interval=1 mtu=" + std::to_string(NetnsLink::kRtpMtu) +
-         " ! udpsink host=" + NetnsLink::kClientAddress + " port=" + std::to_string(kVideoPort) +
-         " sync=false async=false";
+std::string netns_server_pipeline(const PipelineParts &pp, bool feedback) {
+  const std::string host = NetnsLink::kClientAddress;
+  if (!feedback)
+    return pp.server + " ! rtpgstpay name=pay pt=96 config-interval=1 mtu=" + std::to_string(NetnsLink::kRtpMtu) +
+           " ! udpsink host=" + host + " port=" + std::to_string(kVideoPort) + " sync=false async=false";
+  std::ostringstream d;
+  d << "rtpbin name=rb rtp-profile=avpf " << pp.server << " ! ";
+  if (pp.balance) d << "rtpbalancepay name=pay pt=96 mtu=" << NetnsLink::kRtpMtu;
+  else d << "rtpgstpay name=pay pt=96 config-interval=1 mtu=" << NetnsLink::kRtpMtu - kTwccRoom;
+  // The extmap capsfilter also splits rtpbalancepay's buffer lists, so that
+  // every packet gets its own TWCC send time (docs/balanceenc-control.md).
+  d << " ! application/x-rtp," << twcc_extmap() << " ! rb.send_rtp_sink_0"
+    << " rb.send_rtp_src_0 ! udpsink host=" << host << " port=" << kVideoPort << " sync=false async=false"
+    << " rb.send_rtcp_src_0 ! udpsink host=" << host << " port=" << kRtcpPort << " sync=false async=false"
+    << " udpsrc port=" << kRtcpBackPort << " caps=application/x-rtcp ! rb.recv_rtcp_sink_0";
+  return d.str();
 }
 
-std::string netns_client_pipeline(const PipelineParts &pp) {
+std::string netns_client_pipeline(const PipelineParts &pp, bool feedback) {
   std::ostringstream c;
-  c << "udpsrc port=" << kVideoPort << " buffer-size=4194304 caps=\"" << kRtpCaps << "\" ! rtpgstdepay name=depay ! "
-    << pp.decoder << " ! volraynav name=nav protocol=udp host=" << NetnsLink::kServerAddress
+  const std::string video = std::string("udpsrc port=") + std::to_string(kVideoPort) + " buffer-size=4194304";
+  if (!feedback) {
+    c << video << " caps=\"" << kRtpCaps << "\" ! rtpgstdepay name=depay ! ";
+  } else {
+    // The receiving session sends the transport-wide feedback because its caps
+    // carry the extmap.  In-order packets leave rtpbin's jitterbuffer at once;
+    // its latency only bounds the wait for a missing one.
+    c << "rtpbin name=rb rtp-profile=avpf latency=" << std::max(20, 2 * pp.T_ms) << " " << video << " caps=\""
+      << (pp.balance ? kBalanceRtpCaps : kRtpCaps) << "," << twcc_extmap() << "\" ! rb.recv_rtp_sink_0"
+      << " udpsrc port=" << kRtcpPort << " caps=application/x-rtcp ! rb.recv_rtcp_sink_0"
+      << " rb.send_rtcp_src_0 ! udpsink host=" << NetnsLink::kServerAddress << " port=" << kRtcpBackPort
+      << " sync=false async=false"
+      << " rb. ! " << (pp.balance ? "rtpbalancedepay" : "rtpgstdepay") << " name=depay ! ";
+  }
+  c << pp.decoder << " ! volraynav name=nav protocol=udp host=" << NetnsLink::kServerAddress
     << " port=" << kRequestPort << " azimuth=" << pose_azimuth(0) - 12 << kCamera << kSink;
   return c.str();
 }

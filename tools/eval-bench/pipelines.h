@@ -31,9 +31,11 @@ struct PipelineParts {
   std::string server, decoder;
   int T_ms = 1;
   int frame_time_ms = 0;  // the baselines' volraysrc render budget; 0 for balanceenc
+  bool balance = false;   // balanceenc's stream (rtpbalancepay where the link has feedback)
 };
 
 // `source_extra` is appended to volraysrc's properties (the netns link's request port).
+// balanceenc starts from `bandwidth` x cfg.start_factor; x264's bitrate is `bandwidth`.
 PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &sc, double T, double bandwidth,
                              const std::string &source_extra = "");
 
@@ -41,11 +43,16 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
 std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth);
 
 // The netns link: ports, the server's volraysrc request properties, and the two
-// pipelines (server in 192.0.2.1's namespace, client in 192.0.2.2's).
-constexpr int kVideoPort = 5000, kRequestPort = 5010;
+// pipelines (server in 192.0.2.1's namespace, client in 192.0.2.2's).  Video on
+// kVideoPort; with `feedback` an RTP session on both ends (rtpbin named rb,
+// AVPF, the TWCC header extension on the payloader's caps), RTCP server ->
+// client on kRtcpPort and client -> server (receiver reports, transport-wide
+// feedback) on kRtcpBackPort, and balanceenc's stream through rtpbalancepay.
+constexpr int kVideoPort = 5000, kRtcpPort = 5001, kRtcpBackPort = 5005, kRequestPort = 5010;
+constexpr const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
 std::string netns_request_properties();
-std::string netns_server_pipeline(const PipelineParts &pp);
-std::string netns_client_pipeline(const PipelineParts &pp);
+std::string netns_server_pipeline(const PipelineParts &pp, bool feedback);
+std::string netns_client_pipeline(const PipelineParts &pp, bool feedback);
 
 // Fig. 1: balanceenc's output into a fakesink (no link: the controller gets no
 // feedback from either link, so the link does not change its decisions).

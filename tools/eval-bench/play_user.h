@@ -13,12 +13,15 @@
 namespace balance::eval {
 
 // `await_frame(deadline, img, rec, shown_at)` waits for the first frame of a
-// request newer than the last one shown; `request(k)` asks for pose k;
-// `on_frame(k, img, rec)` gets each shown frame with its latency set.  A
-// request whose frame never comes counts in res.requested only.  False if the
-// warm-up frame never came.
-template <class Await, class Request, class OnFrame>
-bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame) {
+// request newer than the last one shown; `before_request(k)` runs when pose k
+// is due, before the request is made and timed (the steps scenario changes the
+// link there); `request(k)` asks for pose k; `on_frame(k, img, rec)` gets each
+// shown frame with its latency and request time set.  A request whose frame
+// never comes counts in res.requested only.  False if the warm-up frame never
+// came.
+template <class Await, class Request, class OnFrame, class BeforeRequest>
+bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame,
+               BeforeRequest before_request) {
   Image img;
   FrameRecord warm;
   double shown = now_s();
@@ -27,15 +30,22 @@ bool play_user(int poses, double T, RunResult &res, Await await_frame, Request r
   for (int k = 0; k < poses; ++k) {
     const double at = std::max(last_request + T, shown);
     while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    before_request(k);
     last_request = now_s();
     request(k);
     res.requested++;
     FrameRecord rec;
     if (!await_frame(last_request + 20 * T + 5.0, img, rec, shown)) continue;  // never shown
     rec.latency = shown - last_request;
+    rec.requested_at = last_request;
     on_frame(k, img, rec);
   }
   return true;
+}
+
+template <class Await, class Request, class OnFrame>
+bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame) {
+  return play_user(poses, T, res, await_frame, request, on_frame, [](int) {});
 }
 
 }  // namespace balance::eval

@@ -21,17 +21,17 @@ constexpr int kNoMatplotlib = 3;
 
 std::string plot_script_path() { return EVAL_BENCH_SOURCE_ROOT "/tools/plots/plot_results.py"; }
 
-PlotOutcome draw_result_plots(const std::string &results_json, const std::string &out_dir) {
+PlotOutcome draw_result_plots(const std::string &json, const std::string &out_path, const std::string &subcommand) {
   const std::string script = plot_script_path();
   if (!g_file_test(kPython, G_FILE_TEST_IS_EXECUTABLE)) {
-    std::printf("plots: not drawn, no %s (results.json is the output; apt-get install python3-matplotlib)\n", kPython);
+    std::printf("plots: not drawn, no %s (the JSON is the output; apt-get install python3-matplotlib)\n", kPython);
     return PlotOutcome::unavailable;
   }
   if (!g_file_test(script.c_str(), G_FILE_TEST_EXISTS)) {
     std::printf("plots: not drawn, no plot script at %s\n", script.c_str());
     return PlotOutcome::unavailable;
   }
-  const gchar *argv[] = {kPython, script.c_str(), "results", results_json.c_str(), "--out", out_dir.c_str(), nullptr};
+  const gchar *argv[] = {kPython, script.c_str(), subcommand.c_str(), json.c_str(), "--out", out_path.c_str(), nullptr};
   gchar *out = nullptr, *err = nullptr;
   gint status = 0;
   GError *e = nullptr;
@@ -46,7 +46,7 @@ PlotOutcome draw_result_plots(const std::string &results_json, const std::string
   const int code = exited ? WEXITSTATUS(status) : -1;
   PlotOutcome outcome = PlotOutcome::drawn;
   if (code == kNoMatplotlib) {
-    std::printf("plots: not drawn, %s has no matplotlib (apt-get install python3-matplotlib); results.json is the "
+    std::printf("plots: not drawn, %s has no matplotlib (apt-get install python3-matplotlib); the JSON is the "
                 "output\n", kPython);
     outcome = PlotOutcome::unavailable;
   } else if (code != 0) {

@@ -10,9 +10,11 @@ namespace balance::eval {
 
 enum class PlotOutcome { drawn, unavailable, failed };
 
-// Runs `plot_results.py results RESULTS_JSON --out OUT_DIR`, printing what it
-// says (the files it wrote) or why no plot was drawn.
-PlotOutcome draw_result_plots(const std::string &results_json, const std::string &out_dir);
+// Runs `plot_results.py SUBCOMMAND JSON --out OUT`, printing what it says (the
+// files it wrote) or why no plot was drawn.  `results`: OUT is a directory;
+// `steps` (the steps scenario's steps.json): OUT is the PNG.
+PlotOutcome draw_result_plots(const std::string &json, const std::string &out,
+                              const std::string &subcommand = "results");
 
 // The script's path: in the source tree this bench was built from.
 std::string plot_script_path();

@@ -8,7 +8,9 @@
 
 #include "tools/eval-bench/baseline_sweep.h"
 #include "tools/common/json_writer.h"
+#include "tools/eval-bench/estimation.h"
 #include "tools/eval-bench/scales.h"
+#include "tools/eval-bench/steps.h"
 
 namespace balance::eval {
 namespace {
@@ -22,23 +24,38 @@ void write_summary(JsonWriter &w, const Summary &s) {
 
 void write_frames(JsonWriter &w, const Row &r) {
   w.key("frames").begin_array();
-  for (const RunResult *run : r.runs)
+  for (const RunResult *run : r.runs) {
+    const double t0 = run_start(*run);
     for (const FrameRecord &f : run->frames) {
       w.begin_object().field("dataset", run->dataset).field("repetition", run->repetition).field("pose", f.pose);
+      w.field("time_s", f.requested_at - t0, 4);
       w.field("latency_s", f.latency, 4).field("render_s", f.render, 4).field("transfer_s", f.transfer, 4);
       w.field("bytes", f.bytes).field("ms_ssim", f.msssim, 4).field("psnr", f.psnr, 4).field("sigma_r", f.sigma, 4);
       w.field("alpha", f.enc.alpha, 4).field("budget_bytes", f.enc.budget, 0).field("iterations", f.enc.iterations);
-      w.field("stop_reason", f.enc.reason).end_object();
+      w.field("stop_reason", f.enc.reason).field("estimate_bps", f.enc.bandwidth, 0);
+      w.field("estimate_source", f.enc.source).end_object();
     }
+  }
   w.end_array();
 }
 
+void write_estimate(JsonWriter &w, const Row &r) {
+  const EstimateStats e = estimate_stats(r);
+  w.key("estimate").begin_object(true).field("warmup_requests", kEstimateWarmup).field("frames", e.frames);
+  w.field("median_ratio", e.median_ratio, 4).field("p10_ratio", e.p10, 4).field("p90_ratio", e.p90, 4);
+  w.field("within_15_percent", e.within15, 4).field("twcc_share", e.twcc_share, 4);
+  w.field("first_request_within_15_percent", e.first_within15, 1);
+  w.field("twcc_reports_per_frame", e.reports_per_frame, 3).end_object();
+}
+
 // One configuration (or one split of a sweep) as an object.
-void write_row(JsonWriter &w, const Row &r) {
+void write_row(JsonWriter &w, const Row &r, bool feedback) {
   const Config &c = *r.config;
   w.begin_object().field("name", r.name).field("group", c.group).field("method", c.method);
   w.field("bandwidth_index", c.bw).field("quality_setting", c.quality).field("latency_factor", c.latency_factor, 2);
   if (c.method != "balance") w.field("frame_time_fraction", c.frame_time_fraction, 2);
+  if (c.method == "balance") w.field("start_factor", c.start_factor, 4);
+  if (c.method == "balance" && feedback) write_estimate(w, r);
   w.field("available", r.available);
   if (!r.available) w.field("reason", r.reason);
   write_summary(w, r.summary);
@@ -55,7 +72,7 @@ void write_row(JsonWriter &w, const Row &r) {
   if (r.is_sweep()) {
     w.field("best_split", r.best).field("target_share_met", r.target_met);
     w.key("sweep").begin_array();
-    for (const Row &s : r.sweep) write_row(w, s);
+    for (const Row &s : r.sweep) write_row(w, s, feedback);
     w.end_array();
   } else {
     write_frames(w, r);
@@ -94,6 +111,9 @@ void write_results_json(std::ostream &out, const BenchInfo &info, const std::vec
   w.begin_object().field("scale", sc.name).field("width", sc.width).field("height", sc.height);
   w.field("link", info.link).field("controller", info.controller).field("machine", machine_description());
   w.field("seconds", info.seconds, 1).field("repetitions", info.repeats).field("poses", sc.poses);
+  w.field("feedback", info.feedback).key("start_guesses").begin_array(true);
+  for (double f : info.start_guesses) w.value(f, 4);
+  w.end_array();
   w.key("paper_bandwidths_mb_s").begin_array(true);
   for (double b : paper_bandwidths()) w.value(b / 1e6, 0);
   w.end_array().key("bytes_per_pixel_per_frame").begin_array(true);
@@ -111,7 +131,7 @@ void write_results_json(std::ostream &out, const BenchInfo &info, const std::vec
   }
   w.end_array();
   w.key("configurations").begin_array();
-  for (const Row &r : rows) write_row(w, r);
+  for (const Row &r : rows) write_row(w, r, info.feedback);
   w.end_array();
   write_fig1(w, fig1);
   w.end_object();

@@ -1,12 +1,15 @@
 // results.json, the bench's primary output (tools/plots/plot_results.py draws
 // the figures from it):
 //
-//   scale, width, height, link, controller, machine, seconds, repetitions,
+//   scale, width, height, link, controller, machine, seconds, repetitions, poses,
+//   feedback, start_guesses (--feedback: balanceenc's start estimates / the link rate),
 //   paper_bandwidths_mb_s, bytes_per_pixel_per_frame, frame_time_fractions, target_share,
 //   datasets: [{name, full_render_s, measured_full_render_s, calibration, latency_target_s, bandwidths}],
 //   configurations: [{name, group, method, bandwidth_index, quality_setting, latency_factor,
-//                     frame_time_fraction (x264 / jpeg), available, reason?, the summary
-//                     (ms_ssim ... packets_lost), repetitions: [...], frames: [...]}
+//                     frame_time_fraction (x264 / jpeg), start_factor and with feedback
+//                     estimate (estimation.h) (balanceenc), available, reason?, the summary
+//                     (ms_ssim ... packets_lost), repetitions: [...], frames: [{..., time_s
+//                     (the request, from the run's first), estimate_bps, estimate_source}]}
 //                    -best rows instead of frames: best_split (index into sweep, -1: none),
 //                    target_share_met, sweep: [every split as an entry of its own]],
 //   fig1: {dataset, configuration, pose, request, sent_iteration, stop_reason, error, iterations: [...]}
@@ -29,6 +32,8 @@ struct BenchInfo {
   double seconds = 0;
   int repeats = 1;
   std::vector<double> frame_time_fractions;
+  bool feedback = false;              // --feedback: RTCP / TWCC back to balanceenc
+  std::vector<double> start_guesses;  // its start estimates / the link rate
 };
 
 struct Fig1Info {

@@ -1,17 +1,22 @@
 // See report_table.h.
 #include "tools/eval-bench/report_table.h"
 
+#include <algorithm>
+
 #include "tools/eval-bench/baseline_sweep.h"
 
 namespace balance::eval {
 
 void print_table(std::FILE *out, const std::vector<Row> &rows, int repeats) {
-  std::fprintf(out, "\n%-22s %7s %7s %7s %8s %8s %7s %8s %6s %8s %5s%s\n", "configuration", "MS-SSIM", "PSNR",
+  // As wide as the longest name (--feedback's "b:adaptive@high/start0.25x").
+  int w = 22;
+  for (const Row &r : rows) w = std::max(w, static_cast<int>(r.name.size()));
+  std::fprintf(out, "\n%-*s %7s %7s %7s %8s %8s %7s %8s %6s %8s %5s%s\n", w, "configuration", "MS-SSIM", "PSNR",
                "sigma_r", "render s", "trans. s", "in tgt", "lat. s", "qual.", "bytes", "shown",
                repeats > 1 ? "   MS-SSIM min..max" : "");
   for (const Row &r : rows) {
     if (!r.available) {
-      std::fprintf(out, "%-22s unavailable: %s\n", r.name.c_str(), r.reason.c_str());
+      std::fprintf(out, "%-*s unavailable: %s\n", w, r.name.c_str(), r.reason.c_str());
       continue;
     }
     const Summary &s = r.summary;
@@ -27,7 +32,7 @@ void print_table(std::FILE *out, const std::vector<Row> &rows, int repeats) {
                     r.target_met ? "" : " (no split kept 95 % in T: most in T)");
       split = b;
     }
-    std::fprintf(out, "%-22s %7.4f %7.2f %7.3f %8.4f %8.4f %6.1f%% %8.4f %6.1f %8.0f %2d/%-2d%s%s\n", r.name.c_str(),
+    std::fprintf(out, "%-*s %7.4f %7.2f %7.3f %8.4f %8.4f %6.1f%% %8.4f %6.1f %8.0f %2d/%-2d%s%s\n", w, r.name.c_str(),
                  s.msssim, s.psnr, s.sigma, s.render, s.transfer, 100 * s.within, s.latency, s.quality, s.bytes,
                  s.shown, s.requested, range.c_str(), split.c_str());
   }

@@ -24,6 +24,7 @@ bool has_controller() {
 RunResult run_config(const Config &cfg, const Dataset &ds, const RunContext &ctx) {
   RunResult res;
   res.config = cfg.name, res.dataset = ds.name, res.bandwidth = ds.bandwidths.at(cfg.bw);
+  res.method = cfg.method, res.start_factor = cfg.start_factor;
   res.latency_target = ds.latency_s * cfg.latency_factor;
   if (cfg.needs_controller && !ctx.controller) {
     res.available = false;
@@ -31,6 +32,7 @@ RunResult run_config(const Config &cfg, const Dataset &ds, const RunContext &ctx
     return res;
   }
   if (ctx.netns) run_netns(cfg, ds, ctx, res);
+  else if (!cfg.steps.empty() || ctx.feedback) res.available = false, res.reason = "feedback and steps need the netns link";
   else run_inprocess(cfg, ds, ctx, res);
   return res;
 }

@@ -14,6 +14,7 @@ namespace balance::eval {
 
 void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunResult &res) {
   const double T = res.latency_target;
+  res.rates.push_back({now_s(), res.bandwidth, 0});
   const PipelineParts pp = pipeline_parts(cfg, ds, *ctx.scale, T, res.bandwidth);
   GError *e = nullptr;
   GstElement *pipe = gst_parse_launch(inprocess_pipeline(pp, res.bandwidth).c_str(), &e);

@@ -1,11 +1,13 @@
-// A configuration over the kernel link: tc tbf at the configuration's bandwidth,
-// the client child started in its namespace first (it binds the video port),
-// then the server child; their stdout (netns_roles.h's protocol) gives the shown
+// A configuration over the kernel link: tc tbf at the configuration's bandwidth
+// (changed at each step of the steps scenario), the client child started in its
+// namespace first (it binds the video port), then the server child; their
+// stdout (netns_roles.h's protocol), joined by frame key, gives the shown
 // frames, which are scored here against the references (see run_links.h).
 #include <glib/gstdio.h>
 #include <poll.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -33,23 +35,34 @@ bool await_line(int fd, const std::string &line, double deadline, std::string &t
   return false;
 }
 
-// The server's "quality ..." lines by request; "error ..." lines appended to `errors`.
-std::map<guint64, EncInfo> parse_server(const std::string &text, std::string &errors) {
-  std::map<guint64, EncInfo> quality;
+// What the server child said about a sent frame ("sent ..." lines).
+struct SentFrame {
+  guint64 request = 0;
+  double render = NAN, sent = NAN;
+  size_t bytes = 0;
+};
+
+// The server's lines: "sent ..." by key, "quality ..." by request; "error ..."
+// lines appended to `errors`.
+void parse_server(const std::string &text, std::map<guint64, SentFrame> &sent, std::map<guint64, EncInfo> &quality,
+                  std::string &errors) {
   std::istringstream sl(text);
   for (std::string line; std::getline(sl, line);) {
-    guint64 r;
+    guint64 r, key;
     EncInfo e;
-    char reason[64] = "";
-    if (std::sscanf(line.c_str(), "quality %" G_GUINT64_FORMAT " %lf %lf %lf %d %63s", &r, &e.quality, &e.alpha,
-                    &e.budget, &e.iterations, reason) == 6) {
-      e.reason = reason;
+    SentFrame f;
+    char reason[64] = "", source[32] = "";
+    if (std::sscanf(line.c_str(), "quality %" G_GUINT64_FORMAT " %lf %lf %lf %d %63s %lf %31s %llu", &r, &e.quality,
+                    &e.alpha, &e.budget, &e.iterations, reason, &e.bandwidth, source, &e.twcc_reports) == 9) {
+      e.reason = reason, e.source = source;
       quality[r] = e;
+    } else if (std::sscanf(line.c_str(), "sent %" G_GUINT64_FORMAT " %" G_GUINT64_FORMAT " %lf %lf %zu", &key,
+                           &f.request, &f.render, &f.sent, &f.bytes) == 5) {
+      sent[key] = f;
     } else if (line.rfind("error", 0) == 0) {
       errors += line + "; ";
     }
   }
-  return quality;
 }
 
 }  // namespace
@@ -58,11 +71,14 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   const Scale &sc = *ctx.scale;
   const double T = res.latency_target;
   NetnsLink &link = *ctx.netns;
+  res.feedback = ctx.feedback;
   std::string err;
   if (!link.shape(res.bandwidth, err)) {
     res.available = false, res.reason = "tc: " + err;
     return;
   }
+  res.rates.push_back({now_s(), res.bandwidth, 0});
+  const int poses = cfg.requests() > 0 ? cfg.requests() : sc.poses;
   const PipelineParts pp = pipeline_parts(cfg, ds, sc, T, res.bandwidth, netns_request_properties());
   gchar *dir = g_dir_make_tmp("eval-bench-XXXXXX", nullptr);
   if (!dir) {
@@ -74,43 +90,71 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   char tbuf[32];
   std::snprintf(tbuf, sizeof tbuf, "%.9f", T);
   int cin = -1, cout = -1, sin = -1, sout = -1;
-  const pid_t cpid = link.spawn(false, {ctx.self, "--role", "client", "--pipeline", netns_client_pipeline(pp), "--T",
-                                        tbuf, "--poses", std::to_string(sc.poses), "--frames", frames_dir},
+  const pid_t cpid = link.spawn(false, {ctx.self, "--role", "client", "--pipeline",
+                                        netns_client_pipeline(pp, ctx.feedback), "--T", tbuf, "--poses",
+                                        std::to_string(poses), "--frames", frames_dir, "--step-requests",
+                                        std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
                                 cin, cout);
   std::string ctext, stext;
   pid_t spid = -1;
   if (cpid > 0 && await_line(cout, "ready", now_s() + 20, ctext))
-    spid = link.spawn(true, {ctx.self, "--role", "server", "--pipeline", netns_server_pipeline(pp), "--T", tbuf},
+    spid = link.spawn(true, {ctx.self, "--role", "server", "--pipeline", netns_server_pipeline(pp, ctx.feedback),
+                             "--T", tbuf},
                       sin, sout);
+  // The steps scenario: the client stops before the first request of each step
+  // ("step K"); the link gets the step's rate, then the client goes on.
+  auto on_client_line = [&](const std::string &line) {
+    int k = 0;
+    if (cfg.steps.empty() || std::sscanf(line.c_str(), "step %d", &k) != 1 || cfg.step_requests <= 0) return;
+    const size_t s = static_cast<size_t>(k / cfg.step_requests);
+    if (s < cfg.steps.size()) {
+      const double rate = ds.bandwidths.at(cfg.steps[s].bw) * cfg.steps[s].factor;
+      std::string tc_err;
+      if (link.shape(rate, tc_err)) res.rates.push_back({now_s(), rate, k});
+      else err += "tc at step " + std::to_string(s) + ": " + tc_err + "; ";
+    }
+    const char go[] = "go\n";
+    if (write(cin, go, sizeof go - 1) < 0) err += "cannot resume the client; ";
+  };
   int cst = -1, sst = -1;
   if (cpid > 0) {
     // The client gives up on its own (10 s warm-up, 20 T + 5 s per request); this is the backstop.
-    ctext += collect_child(cpid, cout, now_s() + 20 + sc.poses * (20 * T + 6), cst);
+    ctext += collect_child(cpid, cout, now_s() + 20 + poses * (20 * T + 6), cst, on_client_line);
     close(cin);
   }
   if (spid > 0) {
     close(sin);  // the server stops when its stdin closes
     stext = collect_child(spid, sout, now_s() + 10, sst);
   }
-  std::string errors;
-  const std::map<guint64, EncInfo> quality = parse_server(stext, errors);
+  std::string errors = err;
+  std::map<guint64, SentFrame> sent;
+  std::map<guint64, EncInfo> quality;
+  parse_server(stext, sent, quality, errors);
   bool done = false;
   std::istringstream cl(ctext);
   for (std::string line; std::getline(cl, line);) {
     int k;
+    guint64 key;
+    double arrived;
     FrameRecord rec;
     unsigned long long lost;
-    if (std::sscanf(line.c_str(), "frame %d %llu %lf %lf %lf %zu", &k, &rec.request, &rec.latency, &rec.render,
-                    &rec.transfer, &rec.bytes) == 6 && k >= 0 && k < static_cast<int>(ds.refs.size())) {
-      auto q = quality.find(rec.request);
+    if (std::sscanf(line.c_str(), "frame %d %" G_GUINT64_FORMAT " %lf %lf %lf", &k, &key, &rec.latency,
+                    &rec.requested_at, &arrived) == 5 && k >= 0 && k < static_cast<int>(ds.refs.size())) {
+      // Joined with what the server said about the frame of that key.
+      auto f = sent.find(key);
+      rec.render = NAN, rec.transfer = NAN;
+      if (f != sent.end())
+        rec.request = f->second.request, rec.render = f->second.render, rec.transfer = arrived - f->second.sent,
+        rec.bytes = f->second.bytes;
+      auto q = f != sent.end() ? quality.find(rec.request) : quality.end();
       if (q != quality.end()) rec.enc = q->second, rec.quality = q->second.quality;
       rec.pose = k;
       Image img;
       img.w = sc.width, img.h = sc.height;
       img.rgba.resize(static_cast<size_t>(img.w) * img.h * 4);
       const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
-      std::ifstream f(path, std::ios::binary);
-      if (f.read(reinterpret_cast<char *>(img.rgba.data()), static_cast<std::streamsize>(img.rgba.size()))) {
+      std::ifstream in(path, std::ios::binary);
+      if (in.read(reinterpret_cast<char *>(img.rgba.data()), static_cast<std::streamsize>(img.rgba.size()))) {
         score(rec, img, ds.refs[k]);
         res.frames.push_back(rec);
       }
@@ -124,7 +168,7 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
     }
   }
   g_rmdir(frames_dir.c_str());
-  res.requested = done ? sc.poses : static_cast<int>(res.frames.size());
+  res.requested = done ? poses : static_cast<int>(res.frames.size());
   if (!done) errors += "client did not finish (status " + std::to_string(cst) + "); ";
   if (cpid <= 0 || spid <= 0) errors += "could not start the client/server in the namespaces; ";
   if (res.frames.empty() || !done) {
@@ -134,3 +178,4 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
 }
 
 }  // namespace balance::eval
+
