@@ -15,45 +15,14 @@
 #include <string>
 #include <vector>
 
+#include "tests/check/steer/rtp_loopback_util.h"
 #include "tests/check/steer/steer_util.h"
 
 using namespace steer_test;
 
-static const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
-
-static GSocket *bound_socket(guint *port) {
-  GError *err = nullptr;
-  GSocket *s = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, &err);
-  fail_unless(s != nullptr, "%s", err ? err->message : "");
-  GInetAddress *lo = g_inet_address_new_loopback(G_SOCKET_FAMILY_IPV4);
-  GSocketAddress *addr = g_inet_socket_address_new(lo, 0);
-  fail_unless(g_socket_bind(s, addr, TRUE, &err), "%s", err ? err->message : "");
-  g_object_unref(addr);
-  g_object_unref(lo);
-  GSocketAddress *local = g_socket_get_local_address(s, &err);
-  fail_unless(local != nullptr);
-  *port = g_inet_socket_address_get_port(G_INET_SOCKET_ADDRESS(local));
-  g_object_unref(local);
-  return s;
-}
-
 static GstPadProbeReturn count_buffers(GstPad *, GstPadProbeInfo *, gpointer data) {
   g_atomic_int_inc(static_cast<gint *>(data));
   return GST_PAD_PROBE_OK;
-}
-
-static void set_socket(GstElement *bin, const char *name, GSocket *socket) {
-  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
-  fail_unless(e != nullptr, "%s", name);
-  g_object_set(e, "socket", socket, "close-socket", FALSE, nullptr);
-  gst_object_unref(e);
-}
-
-static void set_port(GstElement *bin, const char *name, guint port) {
-  GstElement *e = gst_bin_get_by_name(GST_BIN(bin), name);
-  fail_unless(e != nullptr, "%s", name);
-  g_object_set(e, "host", "127.0.0.1", "port", static_cast<gint>(port), nullptr);
-  gst_object_unref(e);
 }
 
 struct LoopbackResult {
