@@ -1,5 +1,5 @@
 # GstCheck tests of balanceenc's controller (docs/balanceenc-control.md).
-foreach t : ['steer', 'twcc_loopback', 'refine_at_scale']
+foreach t : ['steer', 'twcc_loopback', 'refine_at_scale', 'rate_change']
   env = base_test_env + {
     'GST_REGISTRY' : meson.current_build_dir() / t + '.registry',
     'BALANCE_MODEL_FILE' : meson.project_source_root() / 'control' / 'models' / 'default-error-model.bin',
