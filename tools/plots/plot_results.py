@@ -362,10 +362,10 @@ def cmd_steps(args):
             row[col].grid(True, alpha=0.3)
     first = chosen[0][0]
     fig.suptitle(f"Latency and quality while the link's rate steps ({data['step_requests']} requests per step; "
-                 f"dotted: the rate changes), {dataset}, scale {data['scale']} {data['width']}x{data['height']}, "
+                 f"dotted: the rate changes)\n{dataset}, scale {data['scale']} {data['width']}x{data['height']}, "
                  f"link {data['link']} with TWCC feedback, T = {first['latency_target_s'] * 1000:.0f} ms",
                  fontsize=10)
-    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
     save(fig, args.out)
 
 
