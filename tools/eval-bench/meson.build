@@ -5,7 +5,7 @@ gstapp_dep = dependency('gstreamer-app-1.0')
 eval_bench_args = ['-DEVAL_BENCH_SOURCE_ROOT="' + meson.project_source_root() + '"']
 
 # The parts without GStreamer, unit-tested in tests/check/eval.
-eval_bench_util_lib = static_library('evalbenchutil', 'baseline_sweep.cpp', include_directories : top_inc)
+eval_bench_util_lib = static_library('evalbenchutil', 'baseline_sweep.cpp', 'steps.cpp', include_directories : top_inc)
 eval_bench_util_dep = declare_dependency(link_with : eval_bench_util_lib, include_directories : top_inc,
   dependencies : [json_writer_dep])
 
@@ -14,7 +14,7 @@ eval_bench_exe = executable('eval-bench',
   'calibration.cpp', 'configurations.cpp', 'scales.cpp',        # what runs
   'pipelines.cpp', 'frame_capture.cpp', 'references.cpp', 'scoring.cpp',
   'run.cpp', 'run_inprocess.cpp', 'run_netns.cpp', 'netns_link.cpp', 'netns_roles.cpp',
-  'fig1.cpp', 'steps.cpp',
+  'fig1.cpp',
   'summary.cpp', 'report_table.cpp', 'report_json.cpp', 'plot_script.cpp',  # what it reports
   'estimation.cpp', 'steps_report.cpp',
   cpp_args : eval_bench_args,

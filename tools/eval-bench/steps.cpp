@@ -63,11 +63,16 @@ std::vector<StepStats> step_stats(const RunResult &r, int step_requests) {
       if (f && k >= first + step_requests / 2) second_half_estimates.push_back(f->enc.bandwidth);
     }
     st.requested = static_cast<int>(lat.size());
+    bool settled = false;
     for (size_t i = 0; i < lat.size(); ++i) {
       st.shown += std::isfinite(lat[i]) ? 1 : 0;
       st.over_T += lat[i] > T ? 1 : 0;
       st.over_2T += lat[i] > 2 * T ? 1 : 0;
       if (st.frames_to_2T < 0 && lat[i] <= 2 * T) st.frames_to_2T = static_cast<int>(i);
+      // A request never shown has no request time of its own; it counts as
+      // settled where the shown request before it was (requests are in time order).
+      if (std::isfinite(requested_at[i])) settled = requested_at[i] - t0 >= st.at_s + kSettleS;
+      if (settled) st.settled++, st.settled_in_T += lat[i] <= T ? 1 : 0;
     }
     for (size_t i = 0; i < lat.size() && std::isnan(st.recovery_s); ++i) {
       const size_t run_end = std::min(lat.size(), i + kRecoveryRun);

@@ -12,7 +12,10 @@
 // Per step: requests not shown within T and within 2 T, the frames before the
 // first within 2 T, and the time to recover: from the rate change to the
 // request of the first frame that begins kRecoveryRun frames in a row within T
-// (or the rest of the step, if shorter); none if no such frame.
+// (or the rest of the step, if shorter); none if no such frame.  And the
+// share within T of the step's requests made kSettleS or later after the rate
+// change (issue 11: at least 95 % within T again within 1 s), where the step
+// lasts that long.
 #pragma once
 
 #include <cstdio>
@@ -23,6 +26,7 @@
 namespace balance::eval {
 
 constexpr int kRecoveryRun = 5;
+constexpr double kSettleS = 1.0;
 
 std::vector<Config> steps_configurations(int step_requests);
 
@@ -33,6 +37,8 @@ struct StepStats {
   int requested = 0, shown = 0, over_T = 0, over_2T = 0;
   int frames_to_2T = -1;    // frames of the step shown before the first within 2 T; -1: none
   double recovery_s = NAN;  // NaN: not recovered within the step
+  // Requests made kSettleS or later after the change, and those shown within T.
+  int settled = 0, settled_in_T = 0;
   double msssim = NAN, latency_median = NAN;  // mean MS-SSIM and median latency of the shown frames
   // balanceenc: the median estimate over the step's second half, and against the rate.
   double estimate = NAN, estimate_ratio = NAN;

@@ -9,8 +9,10 @@
 namespace balance::eval {
 
 void print_steps(std::FILE *out, const std::vector<RunResult> &runs, int step_requests) {
-  std::fprintf(out, "\nsteps: %d requests per step; recovered = the first of %d frames in a row within T\n",
-               step_requests, kRecoveryRun);
+  std::fprintf(out,
+               "\nsteps: %d requests per step; recovered = the first of %d frames in a row within T; "
+               "in T after %gs = the requests made %g s or later after the change, shown within T\n",
+               step_requests, kRecoveryRun, kSettleS, kSettleS);
   for (const RunResult &r : runs) {
     if (!r.available) {
       std::fprintf(out, "%-16s %-14s unavailable: %s\n", r.config.c_str(), r.dataset.c_str(), r.reason.c_str());
@@ -18,17 +20,19 @@ void print_steps(std::FILE *out, const std::vector<RunResult> &runs, int step_re
     }
     std::fprintf(out, "%s, %s, T %.1f ms, %llu RTP packets lost\n", r.config.c_str(), r.dataset.c_str(),
                  r.latency_target * 1000, r.lost_packets);
-    std::fprintf(out, "  %4s %10s %8s %7s %7s %7s %9s %11s %8s %9s %11s %7s\n", "step", "rate B/s", "at s", "shown",
-                 ">T", ">2T", "to <=2T", "recovery s", "MS-SSIM", "lat. med", "estimate", "/rate");
+    std::fprintf(out, "  %4s %10s %8s %7s %7s %7s %9s %11s %10s %8s %9s %11s %7s\n", "step", "rate B/s", "at s",
+                 "shown", ">T", ">2T", "to <=2T", "recovery s", "in T >1s", "MS-SSIM", "lat. med", "estimate", "/rate");
     for (const StepStats &s : step_stats(r, step_requests)) {
       char rec[32], to2[16];
       if (std::isnan(s.recovery_s)) std::snprintf(rec, sizeof rec, "never");
       else std::snprintf(rec, sizeof rec, "%.3f", s.recovery_s);
       if (s.frames_to_2T < 0) std::snprintf(to2, sizeof to2, "never");
       else std::snprintf(to2, sizeof to2, "%d", s.frames_to_2T);
-      std::fprintf(out, "  %4d %10.0f %8.3f %3d/%-3d %7d %7d %9s %11s %8.4f %9.4f %11.0f %7.3f\n", s.index, s.rate,
-                   s.at_s, s.shown, s.requested, s.over_T, s.over_2T, to2, rec, s.msssim, s.latency_median, s.estimate,
-                   s.estimate_ratio);
+      char settled[24] = "-";  // the step was shorter than kSettleS
+      if (s.settled > 0) std::snprintf(settled, sizeof settled, "%d/%d", s.settled_in_T, s.settled);
+      std::fprintf(out, "  %4d %10.0f %8.3f %3d/%-3d %7d %7d %9s %11s %10s %8.4f %9.4f %11.0f %7.3f\n", s.index,
+                   s.rate, s.at_s, s.shown, s.requested, s.over_T, s.over_2T, to2, rec, settled, s.msssim,
+                   s.latency_median, s.estimate, s.estimate_ratio);
     }
   }
 }
@@ -39,6 +43,7 @@ void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vecto
   w.begin_object().field("scale", info.scale->name).field("width", info.scale->width);
   w.field("height", info.scale->height).field("link", info.link).field("machine", machine_description());
   w.field("seconds", info.seconds, 1).field("step_requests", step_requests).field("recovery_run", kRecoveryRun);
+  w.field("settle_s", kSettleS, 2);
   w.key("runs").begin_array();
   for (const RunResult &r : runs) {
     w.begin_object().field("configuration", r.config).field("method", r.method).field("dataset", r.dataset);
@@ -61,6 +66,8 @@ void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vecto
           .field("over_2T", s.over_2T)
           .field("frames_to_2T", s.frames_to_2T)
           .field("recovery_s", s.recovery_s, 4)
+          .field("settled_requests", s.settled)
+          .field("settled_in_T", s.settled_in_T)
           .field("ms_ssim", s.msssim, 4)
           .field("latency_median_s", s.latency_median, 4)
           .field("estimate_bps", s.estimate, 0)

@@ -5,8 +5,9 @@ test('balanceshaper',
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
 # eval-bench's parts without GStreamer (tools/eval-bench): the JSON writer of
-# results.json and the choice of the baselines' best split.
-foreach t : ['json_writer', 'baseline_sweep']
+# results.json, the choice of the baselines' best split and the steps
+# scenario's per-step figures.
+foreach t : ['json_writer', 'baseline_sweep', 'steps']
   test('eval_' + t,
     executable('test_eval_' + t, 'test_' + t + '.cpp', dependencies : [eval_bench_util_dep, gtest_dep]),
     suite : ['unit', 'bench'], timeout : test_timeout)
