@@ -14,7 +14,9 @@ foreach t : ['json_writer', 'baseline_sweep', 'steps']
 endforeach
 
 # tools/plots/plot_results.py's four subcommands on small documents;
-# skipped (77) where /usr/bin/python3 has no matplotlib.
+# skipped (77) where /usr/bin/python3 has no matplotlib.  Five matplotlib
+# processes: 8 s of CPU, but 67 s alone and over 120 s beside another test
+# on the 2 shared cores at load 12, hence its own timeout.
 test('plot_results_script', find_program('check_plot_script.py'),
   args : [meson.project_source_root() / 'tools' / 'plots' / 'plot_results.py', meson.current_build_dir() / 'plots'],
-  suite : 'bench', timeout : test_timeout)
+  suite : 'bench', timeout : 300)
