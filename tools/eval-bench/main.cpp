@@ -51,7 +51,9 @@ struct Options {
   // multiples of the link rate.  --steps: the steps scenario instead of the table.
   bool feedback = false, steps = false;
   std::vector<double> start_guesses = {4.0, 0.25};
-  int step_requests = 10;
+  // 40 requests at the cpu scale's T of 40-51 ms: a step of 2 s or more, so
+  // that the requests 1 s after a change are half of it (steps.h).
+  int step_requests = 40;
   // The children of the netns link (not for users; --step-requests is theirs too).
   std::string role, role_pipeline, role_frames;
   double role_T = 0.1;
@@ -79,7 +81,7 @@ void usage() {
                "  --feedback (netns): an RTP session with RTCP and TWCC back to balanceenc, whose bandwidth\n"
                "  property starts at F x the link rate, one row per F (default 4,0.25); x264 still gets the rate.\n"
                "  --steps (netns, with feedback): instead of the table, one run per method while tc tbf's rate\n"
-               "  steps high, low, middle, 10 %% of high, high, N requests per step (default 10), on the first\n"
+               "  steps high, low, middle, 10 %% of high, high, N requests per step (default 40), on the first\n"
                "  dataset (or those given); writes DIR/steps.json and DIR/steps.png.\n",
                scale_names().c_str());
 }
