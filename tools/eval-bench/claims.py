@@ -1,0 +1,29 @@
+#!/usr/bin/env python3
+"""The claims of docs/results.md from an eval-bench results.json: per bandwidth,
+adaptive against the best baseline (in MS-SSIM and in PSNR) among those that keep
+at least 95 % of the requests within T, the margin and the repetition ranges.
+
+Usage: claims.py DIR/results.json"""
+import json, sys
+d = json.load(open(sys.argv[1]))
+cfg = {c['name']: c for c in d['configurations'] if c.get('available', True)}
+def rng(c, k):
+    v = [r[k] for r in c.get('repetitions', [])] or [c[k]]
+    return min(v), max(v)
+print(f"{d['scale']} {d['width']}x{d['height']} link {d['link']} reps {d['repetitions']} {d['seconds']:.0f} s")
+for bw in ('low', 'mid', 'high'):
+    a = cfg.get(f'b:adaptive@{bw}')
+    if not a: continue
+    base = [n for n in cfg if n.endswith('@' + bw) and n != f'b:adaptive@{bw}' and '/ft' not in n]
+    print(f"  {bw}: adaptive MS-SSIM {a['ms_ssim']:.4f} ({rng(a,'ms_ssim')[0]:.4f}..{rng(a,'ms_ssim')[1]:.4f}) PSNR {a['psnr']:.2f} "
+          f"({rng(a,'psnr')[0]:.2f}..{rng(a,'psnr')[1]:.2f}) within T {100*a['within_target']:.1f}%")
+    for k in ('ms_ssim', 'psnr'):
+        ok = [n for n in base if cfg[n]['within_target'] >= 0.95] or base
+        best = max(ok, key=lambda n: cfg[n][k])
+        over = max(base, key=lambda n: cfg[n][k])
+        if over != best: print(f"     ({k}: {over} {cfg[over][k]:.4f} is higher but holds T for {100*cfg[over]['within_target']:.0f}%)")
+        b = cfg[best]
+        m = a[k] - b[k]
+        lo, hi = rng(b, k)
+        extra = f" frame-time {b.get('frame_time_fraction', '')}" if 'best' in best else ''
+        print(f"     {k:8s} best baseline {best:18s} {b[k]:.4f} ({lo:.4f}..{hi:.4f}) in-T {100*b['within_target']:.0f}%{extra}  margin {m:+.4f}  {'HOLDS' if m >= 0 else 'FAILS'}")
