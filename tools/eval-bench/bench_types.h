@@ -105,6 +105,10 @@ struct RunResult {
   int requested = 0;
   std::vector<FrameRecord> frames;
   double bandwidth = 0, latency_target = 0;
+  // The share of the link's rate (`bandwidth`, the steps' rates) left to RTP
+  // payload, which the encoders are told and TWCC measures: 1 on balanceshaper
+  // (it counts payload), below 1 on tbf (it counts the headers too).
+  double payload_share = 1.0;
   unsigned long long lost_packets = 0;  // netns link: RTP sequence gaps at the client
   bool feedback = false;               // netns with RTCP / TWCC back to balanceenc
   // The link's rate over the run: (steady-clock s it took effect, B/s, the first

@@ -24,13 +24,14 @@ EstimateStats estimate_stats(const Row &row) {
   int within = 0, twcc = 0;
   for (const RunResult *run : row.runs) {
     if (run->method != "balance" || !(run->bandwidth > 0)) continue;
+    st.payload_share = run->payload_share;
     const int warmup = std::min(kEstimateWarmup, run->requested / 4);  // --quick has 3 requests
     int first = std::numeric_limits<int>::max();
     unsigned long long reports_lo = std::numeric_limits<unsigned long long>::max(), reports_hi = 0;
     int with_reports = 0;
     for (const FrameRecord &f : run->frames) {
       if (!std::isfinite(f.enc.bandwidth)) continue;
-      const double r = f.enc.bandwidth / run->bandwidth;
+      const double r = f.enc.bandwidth / (run->bandwidth * run->payload_share);
       if (std::fabs(r - 1) <= 0.15) first = std::min(first, f.pose);
       reports_lo = std::min(reports_lo, f.enc.twcc_reports), reports_hi = std::max(reports_hi, f.enc.twcc_reports);
       ++with_reports;
@@ -59,10 +60,11 @@ void print_estimates(std::FILE *out, const std::vector<Row> &rows) {
     const EstimateStats s = estimate_stats(r);
     if (s.frames == 0) continue;
     if (!header)
-      std::fprintf(out, "\nbandwidth estimate after %d warm-up requests, against the tbf rate (TWCC counts payload: "
-                        "0.895 of a full packet's bytes on the link)\n%-30s %6s %7s %7s %7s %8s %6s %9s %9s\n",
-                   kEstimateWarmup, "configuration", "frames", "median", "p10", "p90", "in 15%", "twcc",
-                   "1st in15%", "rep/frame");
+      std::fprintf(out,
+                   "\nbandwidth estimate after %d warm-up requests, against the link's payload rate (tbf's rate x "
+                   "%.3f: tbf counts the headers, TWCC the RTP payload)\n%-30s %6s %7s %7s %7s %8s %6s %9s %9s\n",
+                   kEstimateWarmup, s.payload_share, "configuration", "frames", "median", "p10", "p90", "in 15%",
+                   "twcc", "1st in15%", "rep/frame");
     header = true;
     std::fprintf(out, "%-30s %6d %7.3f %7.3f %7.3f %7.1f%% %5.0f%% %9.1f %9.2f\n", r.name.c_str(), s.frames,
                  s.median_ratio, s.p10, s.p90, 100 * s.within15, 100 * s.twcc_share, s.first_within15,

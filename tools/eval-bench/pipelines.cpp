@@ -16,12 +16,6 @@ const char *kRtpCaps =
     "application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST,payload=(int)96";
 const char *kBalanceRtpCaps =
     "application/x-rtp,media=(string)video,clock-rate=(int)90000,encoding-name=(string)X-BALANCE,payload=(int)96";
-// The TWCC header extension takes 8 bytes of every packet (a 4-byte extension
-// header, the element's byte, its 2-byte sequence number, padding to 4).
-// rtpbalancepay leaves room for it; rtpgstpay does not, so its mtu is that much
-// smaller, or every MTU-sized packet would be fragmented.
-constexpr int kTwccRoom = 8;
-
 std::string twcc_extmap() { return std::string("extmap-1=(string)") + kTwccUri; }
 
 std::string raw_caps(const Scale &sc) {
@@ -84,6 +78,11 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
 std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth) {
   return pp.server + " ! balanceshaper name=link rate=" + std::to_string(static_cast<unsigned long long>(bandwidth)) +
          " ! " + pp.decoder + kSink;
+}
+
+double netns_payload_share(bool feedback) {
+  if (!feedback) return NetnsLink::kPayloadShare;
+  return static_cast<double>(NetnsLink::kRtpMtu - 12 - kTwccRoom) / (NetnsLink::kMtu + 14);
 }
 
 std::string netns_request_properties() {

@@ -50,6 +50,15 @@ std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth);
 // feedback) on kRtcpBackPort, and balanceenc's stream through rtpbalancepay.
 constexpr int kVideoPort = 5000, kRtcpPort = 5001, kRtcpBackPort = 5005, kRequestPort = 5010;
 constexpr const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
+// The TWCC header extension takes 8 bytes of every packet (a 4-byte extension
+// header, the element's byte, its 2-byte sequence number, padding to 4).
+// rtpbalancepay leaves room for it; rtpgstpay does not, so with feedback its
+// mtu is that much smaller, or every MTU-sized packet would be fragmented.
+constexpr int kTwccRoom = 8;
+// The share of tbf's rate that full packets leave to the RTP payload: tbf
+// counts the Ethernet, IP, UDP and RTP headers, with feedback also the TWCC
+// extension (NetnsLink::kPayloadShare, 0.908; with feedback 528 of 590 bytes, 0.895).
+double netns_payload_share(bool feedback);
 std::string netns_request_properties();
 std::string netns_server_pipeline(const PipelineParts &pp, bool feedback);
 std::string netns_client_pipeline(const PipelineParts &pp, bool feedback);

@@ -42,6 +42,7 @@ void write_frames(JsonWriter &w, const Row &r) {
 void write_estimate(JsonWriter &w, const Row &r) {
   const EstimateStats e = estimate_stats(r);
   w.key("estimate").begin_object(true).field("warmup_requests", kEstimateWarmup).field("frames", e.frames);
+  w.field("payload_share", e.payload_share, 4);
   w.field("median_ratio", e.median_ratio, 4).field("p10_ratio", e.p10, 4).field("p90_ratio", e.p90, 4);
   w.field("within_15_percent", e.within15, 4).field("twcc_share", e.twcc_share, 4);
   w.field("first_request_within_15_percent", e.first_within15, 1);

@@ -83,7 +83,8 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   // balanceshaper's rate is (it counts payload only): a frame that fills a
   // budget computed from tbf's rate arrives ~10 % of its transfer time late
   // (one of nine cpu1024 frames at the low bandwidth, 14 ms after T).
-  const double payload_rate = res.bandwidth * NetnsLink::kPayloadShare;
+  res.payload_share = netns_payload_share(ctx.feedback);
+  const double payload_rate = res.bandwidth * res.payload_share;
   const PipelineParts pp = pipeline_parts(cfg, ds, sc, T, payload_rate, netns_request_properties());
   gchar *dir = g_dir_make_tmp("eval-bench-XXXXXX", nullptr);
   if (!dir) {

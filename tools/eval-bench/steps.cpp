@@ -86,7 +86,7 @@ std::vector<StepStats> step_stats(const RunResult &r, int step_requests) {
     st.latency_median = median(finite_lat);
     st.msssim = st.shown > 0 ? ssim_sum / st.shown : NAN;
     st.estimate = median(second_half_estimates);
-    st.estimate_ratio = st.estimate / st.rate;
+    st.estimate_ratio = st.estimate / (st.rate * r.payload_share);
     out.push_back(st);
   }
   return out;

@@ -40,7 +40,8 @@ struct StepStats {
   // Requests made kSettleS or later after the change, and those shown within T.
   int settled = 0, settled_in_T = 0;
   double msssim = NAN, latency_median = NAN;  // mean MS-SSIM and median latency of the shown frames
-  // balanceenc: the median estimate over the step's second half, and against the rate.
+  // balanceenc: the median estimate over the step's second half, and against
+  // the rate's payload share (RunResult::payload_share).
   double estimate = NAN, estimate_ratio = NAN;
 };
 

@@ -18,10 +18,10 @@ void print_steps(std::FILE *out, const std::vector<RunResult> &runs, int step_re
       std::fprintf(out, "%-16s %-14s unavailable: %s\n", r.config.c_str(), r.dataset.c_str(), r.reason.c_str());
       continue;
     }
-    std::fprintf(out, "%s, %s, T %.1f ms, %llu RTP packets lost\n", r.config.c_str(), r.dataset.c_str(),
-                 r.latency_target * 1000, r.lost_packets);
-    std::fprintf(out, "  %4s %10s %8s %7s %7s %7s %9s %11s %10s %8s %9s %11s %7s\n", "step", "rate B/s", "at s",
-                 "shown", ">T", ">2T", "to <=2T", "recovery s", "in T >1s", "MS-SSIM", "lat. med", "estimate", "/rate");
+    std::fprintf(out, "%s, %s, T %.1f ms, %llu RTP packets lost; rate: tc tbf's, payload %.3f of it\n",
+                 r.config.c_str(), r.dataset.c_str(), r.latency_target * 1000, r.lost_packets, r.payload_share);
+    std::fprintf(out, "  %4s %10s %8s %7s %7s %7s %9s %11s %10s %8s %9s %11s %8s\n", "step", "rate B/s", "at s",
+                 "shown", ">T", ">2T", "to <=2T", "recovery s", "in T >1s", "MS-SSIM", "lat. med", "estimate", "/payload");
     for (const StepStats &s : step_stats(r, step_requests)) {
       char rec[32], to2[16];
       if (std::isnan(s.recovery_s)) std::snprintf(rec, sizeof rec, "never");
@@ -30,7 +30,7 @@ void print_steps(std::FILE *out, const std::vector<RunResult> &runs, int step_re
       else std::snprintf(to2, sizeof to2, "%d", s.frames_to_2T);
       char settled[24] = "-";  // the step was shorter than kSettleS
       if (s.settled > 0) std::snprintf(settled, sizeof settled, "%d/%d", s.settled_in_T, s.settled);
-      std::fprintf(out, "  %4d %10.0f %8.3f %3d/%-3d %7d %7d %9s %11s %10s %8.4f %9.4f %11.0f %7.3f\n", s.index,
+      std::fprintf(out, "  %4d %10.0f %8.3f %3d/%-3d %7d %7d %9s %11s %10s %8.4f %9.4f %11.0f %8.3f\n", s.index,
                    s.rate, s.at_s, s.shown, s.requested, s.over_T, s.over_2T, to2, rec, settled, s.msssim,
                    s.latency_median, s.estimate, s.estimate_ratio);
     }
@@ -50,8 +50,10 @@ void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vecto
     w.field("repetition", r.repetition).field("latency_target_s", r.latency_target, 4);
     w.field("available", r.available);
     if (!r.available) w.field("reason", r.reason);
-    if (r.method == "x264") w.field("fixed_bitrate_bps", r.bandwidth, 0);
-    if (r.method == "balance") w.field("start_bandwidth_bps", r.bandwidth * r.start_factor, 0);
+    // What the encoder was told: the payload share of the first rate.
+    w.field("payload_share", r.payload_share, 4);
+    if (r.method == "x264") w.field("fixed_bitrate_bps", r.bandwidth * r.payload_share, 0);
+    if (r.method == "balance") w.field("start_bandwidth_bps", r.bandwidth * r.payload_share * r.start_factor, 0);
     w.field("packets_lost", r.lost_packets);
     const double t0 = run_start(r);
     w.key("steps").begin_array();

@@ -3,7 +3,8 @@
 //
 //   scale, link, machine, seconds, step_requests, recovery_run, settle_s,
 //   runs: [{configuration, method, dataset, repetition, latency_target_s,
-//           available, reason?, fixed_bitrate_bps (x264), start_bandwidth_bps
+//           available, reason?, payload_share (of the rates, left to RTP
+//           payload), fixed_bitrate_bps (x264), start_bandwidth_bps
 //           (balanceenc), packets_lost,
 //           steps: [{index, rate_bps, at_s, requested, shown, over_T, over_2T,
 //                    frames_to_2T, recovery_s, settled_requests, settled_in_T,

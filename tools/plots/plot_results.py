@@ -17,8 +17,9 @@
                     "series": [{"label", "x": [...], "y": [...]}]}
   plot_results.py steps STEPS.json --out FILE.png [--dataset NAME]
       eval-bench --steps' steps.json (tools/eval-bench/steps_report.h): one column
-      per method, rows latency, MS-SSIM, and link rate with balanceenc's estimate
-      against the time of the request; the rate changes marked
+      per method, rows latency, MS-SSIM, and link rate (tbf's and its payload
+      share) with balanceenc's estimate against the time of the request; the
+      rate changes marked
 
 Only matplotlib, json and argparse.  Run it with /usr/bin/python3 (Debian's
 python3-matplotlib); exit status 3 when matplotlib cannot be imported.
@@ -346,10 +347,15 @@ def cmd_steps(args):
         st_x = [st["at_s"] for st in steps] + [end]
         st_y = [st["rate_bps"] / 1e6 for st in steps] + [steps[-1]["rate_bps"] / 1e6]
         ax.step(st_x, st_y, where="post", color="black", lw=1.5, label="tc tbf rate")
+        share = run.get("payload_share")
+        if finite(share) and share < 1:
+            # What TWCC measures and the encoders are told: the payload tbf leaves.
+            ax.step(st_x, [y * share for y in st_y], where="post", color="#777777", lw=1, ls="--",
+                    label=f"payload rate (x {share:.3f})")
         est = [(f["time_s"], f["estimate_bps"] / 1e6) for f in frames if finite(f.get("estimate_bps"))]
         if est:
             ax.plot([e[0] for e in est], [e[1] for e in est], "o", ms=3, color=colour,
-                    label="balanceenc's estimate (payload B/s)")
+                    label="balanceenc's estimate")
         if finite(run.get("fixed_bitrate_bps")):
             ax.axhline(run["fixed_bitrate_bps"] / 1e6, color=colour, ls="--", lw=1.2, label="x264 bitrate (fixed)")
         ax.set_yscale("log")

@@ -77,7 +77,7 @@ def steps_doc():
                    "ms_ssim": 0.99 - 0.001 * (k % 3), "estimate_bps": rates[k // 4] * 0.9 if method == "balance"
                    else None} for k in range(20) if k != 9]
         run = {"configuration": "steps:" + method, "method": method, "dataset": "supernova", "available": True,
-               "latency_target_s": 0.051, "steps": steps, "frames": frames}
+               "latency_target_s": 0.051, "payload_share": 0.895, "steps": steps, "frames": frames}
         if method == "x264":
             run["fixed_bitrate_bps"] = 4e6
         runs.append(run)

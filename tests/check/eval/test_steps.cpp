@@ -1,8 +1,9 @@
 // The steps scenario's per-step figures (tools/eval-bench/steps.h): requests
 // over T and 2 T, the frames before the first within 2 T, the time to recover
 // (the first of kRecoveryRun frames in a row within T) and the share within T
-// of the requests made kSettleS or later after the rate change, on a made-up
-// run whose requests are 0.1 s apart.
+// of the requests made kSettleS or later after the rate change, and the
+// estimate against the payload share of the rate, on a made-up run whose
+// requests are 0.1 s apart.
 #include "tools/eval-bench/steps.h"
 
 #include <gtest/gtest.h>
@@ -61,7 +62,8 @@ TEST(Steps, LateFramesAfterADropAndTheRecovery) {
   // never shown, then all within T.
   std::vector<double> lat(30, 0.04);
   lat[15] = 0.2, lat[16] = 0.08, lat[17] = -1;
-  const RunResult r = run_with(lat, 15, {2e6, 5e5});
+  RunResult r = run_with(lat, 15, {2e6, 5e5});
+  r.payload_share = 0.9;  // tbf's rates, the estimate against their payload share
   const std::vector<StepStats> st = step_stats(r, 15);
   ASSERT_EQ(st.size(), 2u);
   EXPECT_EQ(st[0].over_T, 0);
@@ -78,7 +80,7 @@ TEST(Steps, LateFramesAfterADropAndTheRecovery) {
   // Requests 25..29 were made 1 s or later after the change (2.5 s on), all within T.
   EXPECT_EQ(st[1].settled, 5);
   EXPECT_EQ(st[1].settled_in_T, 5);
-  EXPECT_NEAR(st[1].estimate_ratio, 1000 / 5e5, 1e-12);
+  EXPECT_NEAR(st[1].estimate_ratio, 1000 / (0.9 * 5e5), 1e-12);
 }
 
 TEST(Steps, NeverRecoveredAndUnshownRequestsWhenSettled) {
