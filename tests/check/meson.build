@@ -6,6 +6,12 @@ test('volraysrc',
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
+# On the real MRI head of tests/data/fetch.sh; exits 77 (skipped) without it.
+test('volraysrc_real_volume',
+  executable('check_volraysrc_real_volume', 'volraysrc_real_volume.cpp', dependencies : check_deps),
+  env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc_real_volume.registry'},
+  suite : 'check', timeout : test_timeout, depends : gstbalance)
+
 # docs/usage.md's property tables against gst-inspect-1.0 of the built plugin
 # (tools/gen-property-docs.py); `ninja -C build property-docs` rewrites them.
 gen_property_docs = meson.project_source_root() / 'tools' / 'gen-property-docs.py'

@@ -348,18 +348,56 @@ GST_START_TEST(test_bad_input_errors) {
 }
 GST_END_TEST;
 
-GST_START_TEST(test_nan_voxels_render) {
-  // Documented: NaN voxels are replaced by the lowest finite value (empty).
-  std::string data(4 * 4 * 4 * 4, '\0');
-  float *f = reinterpret_cast<float *>(&data[0]);
-  for (int i = 0; i < 64; ++i) f[i] = (i % 7 == 0) ? NAN : static_cast<float>(i);
-  std::string raw = write_temp("nan.raw", data);
-  std::string desc = "volraysrc frame-time=0 num-buffers=1 location=" + raw +
-                     " raw-width=4 raw-height=4 raw-depth=4 raw-type=f32 ! video/x-raw,width=16,height=16 ! fakesink";
-  GstMessage *msg = run_pipeline(desc.c_str(), GST_STATE_PLAYING, 20 * GST_SECOND);
-  fail_unless(msg && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_EOS);
-  gst_message_unref(msg);
+// One finished frame (32x24) of a 4x4x4 f32 raw volume with the given voxels.
+static std::vector<guint8> render_raw_f32(const std::vector<float> &voxels, const char *tag, const std::string &extra) {
+  std::string data(reinterpret_cast<const char *>(voxels.data()), voxels.size() * sizeof(float));
+  std::string raw = write_temp(tag, data);
+  GstHarness *h = new_harness("frame-time=0 location=" + raw +
+                              " raw-width=4 raw-height=4 raw-depth=4 raw-type=f32 " + extra);
+  gst_harness_set_sink_caps_str(h, kSmallCaps);
+  gst_harness_play(h);
+  GstBuffer *b = gst_harness_pull(h);
+  fail_unless(b != nullptr);
+  auto px = pixels(b);
+  gst_buffer_unref(b);
+  gst_harness_teardown(h);
   unlink(raw.c_str());
+  return px;
+}
+
+GST_START_TEST(test_nan_voxels_render) {
+  // docs/volumes.md: NaN / +-Inf voxels are replaced by the lowest finite value
+  // (min_value), so they render as the emptiest material: with every preset
+  // transfer function transparent, i.e. the background.
+  const std::string window = "window-min=0 window-max=63 background=0x336699";
+  // (a) Only NaN and the minimum: the whole frame is the background colour.
+  std::vector<float> empty(64, 0.0f);
+  for (int i = 0; i < 64; ++i)
+    if (i % 3 != 1) empty[i] = (i % 3 == 0) ? NAN : (i % 2 ? INFINITY : -INFINITY);
+  for (const char *tf : {"grayscale", "bone", "fire", "cool-warm", "supernova", "iso", "interface", "ct-soft"}) {
+    const auto px = render_raw_f32(empty, "nan-empty.raw", window + " transfer-function=" + tf);
+    for (size_t i = 0; i < px.size(); i += 4)
+      fail_unless(px[i] == 0x33 && px[i + 1] == 0x66 && px[i + 2] == 0x99,
+                  "%s: pixel %zu is %02x%02x%02x, not the background 336699", tf, i / 4, px[i], px[i + 1], px[i + 2]);
+  }
+  // (b) NaN among finite values renders exactly as the minimum finite value
+  // there (the window fixed, so the automatic window cannot differ), and not
+  // as the maximum (the comparison can tell the ends apart).
+  std::vector<float> with_nan(64), with_min(64), with_max(64);
+  for (int i = 0; i < 64; ++i) {
+    const bool bad = i % 7 == 0;  // voxel 0 too: the minimum finite value is 1
+    with_nan[i] = bad ? NAN : static_cast<float>(i);
+    with_min[i] = bad ? 1.0f : static_cast<float>(i);
+    with_max[i] = bad ? 63.0f : static_cast<float>(i);
+  }
+  const auto a = render_raw_f32(with_nan, "nan.raw", window);
+  const auto b = render_raw_f32(with_min, "min.raw", window);
+  const auto c = render_raw_f32(with_max, "max.raw", window);
+  fail_unless(a == b, "NaN voxels do not render as the minimum value");
+  fail_unless(a != c);
+  int lit = 0;  // and the volume is visible at all
+  for (size_t i = 0; i < a.size(); i += 4) lit += a[i] != 0x33 || a[i + 1] != 0x66 || a[i + 2] != 0x99;
+  fail_unless(lit > 32 * 24 / 10, "only %d pixels show the volume", lit);
 }
 GST_END_TEST;
 
@@ -402,26 +440,6 @@ GST_START_TEST(test_camera_path) {
 }
 GST_END_TEST;
 
-GST_START_TEST(test_real_volume) {
-  const gchar *cache = g_getenv("BALANCE_TEST_CACHE");
-  std::string nhdr = std::string(cache ? cache : "") + "/brainsmall.nhdr";  // beside the .den
-  std::string den = std::string(cache ? cache : "") + "/brainsmall.den";
-  if (!cache || !g_file_test(den.c_str(), G_FILE_TEST_EXISTS) || !g_file_test(nhdr.c_str(), G_FILE_TEST_EXISTS)) {
-    GST_WARNING("brainsmall not fetched (tests/data/fetch.sh): skipped");
-    return;
-  }
-  std::string props = "location=" + nhdr + " frame-time=0";
-  GstHarness *h = small_harness(props.c_str());
-  GstBuffer *a = gst_harness_pull(h);
-  auto px = pixels(a);
-  int lit = 0;
-  for (size_t i = 0; i < px.size(); i += 4) lit += px[i] > 30;
-  fail_unless(lit > 32 * 24 / 10, "MRI head rendered nearly empty (%d lit)", lit);
-  gst_buffer_unref(a);
-  gst_harness_teardown(h);
-}
-GST_END_TEST;
-
 static Suite *volraysrc_suite(void) {
   Suite *s = suite_create("volraysrc");
   TCase *tc = tcase_create("general");
@@ -440,7 +458,6 @@ static Suite *volraysrc_suite(void) {
   tcase_add_test(tc, test_nan_voxels_render);
   tcase_add_test(tc, test_time_series);
   tcase_add_test(tc, test_camera_path);
-  tcase_add_test(tc, test_real_volume);
   return s;
 }
 

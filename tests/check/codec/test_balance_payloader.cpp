@@ -162,6 +162,23 @@ static std::vector<std::vector<uint8_t>> decode_all(const std::vector<std::vecto
   return out;
 }
 
+// The independent reference: each frame's content encoded on its own as a key
+// frame (a fresh encoder and decoder each), as encode() would have it.
+static std::vector<std::vector<uint8_t>> key_only_pictures(int n, int rows) {
+  std::vector<std::vector<uint8_t>> out;
+  for (int i = 0; i < n; ++i) {
+    balance::Encoder enc(W, H);
+    enc.set_slice_rows(rows);
+    balance::Decoder dec;
+    const auto img = smooth_frame(W, H, 3 * i);
+    std::vector<uint8_t> bits;
+    enc.encode(img.data(), W * 4, nullptr, 0.2f, true, bits);
+    out.emplace_back(static_cast<size_t>(W) * H * 4);
+    dec.decode(bits.data(), bits.size(), out.back().data(), W * 4);
+  }
+  return out;
+}
+
 static bool rows_equal(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b, int y0, int y1) {
   const size_t row = static_cast<size_t>(W) * 4;
   return memcmp(a.data() + y0 * row, b.data() + y0 * row, (y1 - y0) * row) == 0;
@@ -220,7 +237,11 @@ GST_END_TEST;
 
 static void dropped_packet_case(guint mtu, int rows, bool fragment) {
   const auto frames = encode(3, rows);
-  const auto ref = decode_all(frames);
+  // The pictures to expect come from key-only encodes of the same content, not
+  // from decoding the same stream: the decoder's residual path is under test.
+  const auto ref = key_only_pictures(3, rows);
+  const auto chain = decode_all(frames);
+  for (int i = 0; i < 3; ++i) fail_unless(chain[i] == ref[i], "frame %d: the delta chain differs from key-only", i);
   GstHarness *p = new_pay(mtu), *d = new_depay(), *dec = gst_harness_new("balancedec");
   gst_harness_set_src_caps_str(dec, BALANCE_CAPS);
   std::vector<std::vector<uint8_t>> shown;

@@ -91,16 +91,34 @@ TEST(Roundtrip, MixedLevelsAndOddSize) {
   for (size_t i = 3; i < out.size(); i += 4) ASSERT_EQ(out[i], 255);
 }
 
+// A 0/255 checkerboard ((x + y) odd = 255, or the opposite phase) at the
+// smallest alpha.  Levels 0 and 4 sample only pixels with x + y even (level 0:
+// (5,5); level 4: the checkerboard itself), so every sample is one extreme and
+// the block must decode flat at that extreme: an overflow in the colour
+// conversion, the IDCT or the final clamp would wrap 255 to 0 or 0 to 255.
+// Level 7 codes the full pattern (the highest frequencies at full contrast).
 TEST(Roundtrip, ExtremeValuesDoNotWrap) {
-  std::vector<uint8_t> img(W * H * 4);
-  for (size_t i = 0; i < img.size(); ++i) img[i] = ((i / 4 + i / (4 * W)) % 2) ? 255 : 0;  // checkerboard
-  for (int l : {0, 4, 7}) {
-    Encoder enc(W, H);
-    Decoder dec;
-    std::vector<uint8_t> levels(enc.block_count(), static_cast<uint8_t>(l));
-    const auto out = roundtrip(enc, dec, img, levels.data(), kAlphaMin, true);
-    if (l == 7) {
-      EXPECT_GE(psnr_rgb(img, out), 40.0);
+  for (int phase : {0, 1}) {
+    std::vector<uint8_t> img(W * H * 4);
+    for (size_t i = 0; i < img.size(); ++i)
+      img[i] = i % 4 == 3 ? 255 : (((i / 4) % W + i / (4 * W) + phase) % 2 ? 255 : 0);
+    const int sampled = phase ? 255 : 0;  // the value at every pixel with x + y even
+    for (int l : {0, 4, 7}) {
+      Encoder enc(W, H);
+      Decoder dec;
+      std::vector<uint8_t> levels(enc.block_count(), static_cast<uint8_t>(l));
+      const auto out = roundtrip(enc, dec, img, levels.data(), kAlphaMin, true);
+      if (l == 7) {
+        // Measured: identical (psnr_rgb's 99 dB); bound: identical.
+        EXPECT_EQ(out, img) << "phase " << phase;
+        continue;
+      }
+      // Measured: every pixel exactly the sampled extreme; bound 2.
+      int worst = 0;
+      for (size_t i = 0; i < out.size(); ++i)
+        if (i % 4 != 3) worst = std::max(worst, std::abs(int(out[i]) - sampled));
+      std::printf("phase %d level %d: largest distance from %d: %d\n", phase, l, sampled, worst);
+      EXPECT_LE(worst, 2) << "level " << l << " phase " << phase;
     }
   }
 }

@@ -237,3 +237,91 @@ TEST(Slices, OverheadAgainstOneSlice) {
   EXPECT_LT(per_3, one + one / 10);
   EXPECT_GT(per_row, one);
 }
+
+// Delta-frame decoding against an independent reference: every frame of the
+// chain encoded again on its own as a key frame (fresh encoder, fresh decoder,
+// the same content, levels, alpha and slicing).  Residual coding is lossless on
+// the quantized values, so a complete chain decodes to exactly the key-only
+// pictures.  With slice 1 of frame 2 dropped, each block shows the key-only
+// picture of the last frame that reached it validly, by the rule of decoder.h:
+// a missing slice keeps its blocks' pixels and makes them invalid, a residual
+// on an invalid block is not applied, an intra block (key frame, level or alpha
+// change) makes it valid.  Frames 3 and 4 carry residuals onto the lost blocks
+// (and intra blocks among them), frame 5 changes alpha (all intra), frame 6 is
+// a residual frame again, frame 7 a key frame.
+TEST(Slices, DeltaChainMatchesKeyOnlyEncodeWithDroppedSlice) {
+  constexpr int kFrames = 8, kBlocks = 12 * 9;
+  const float alphas[kFrames] = {0.3f, 0.3f, 0.3f, 0.3f, 0.3f, 0.45f, 0.45f, 0.45f};
+  std::vector<std::vector<uint8_t>> levels(kFrames, std::vector<uint8_t>(kBlocks));
+  for (int i = 0; i < kFrames; ++i)
+    for (int b = 0; b < kBlocks; ++b)
+      levels[i][b] = static_cast<uint8_t>((b * 5 + (b % 9 < i ? b % 9 : 0)) % 8);  // a few change each frame
+  std::vector<std::vector<uint8_t>> images, key_only;
+  for (int i = 0; i < kFrames; ++i) {
+    images.push_back(smooth_frame(W, H, 3 * i));
+    Encoder enc(W, H);
+    enc.set_slice_rows(kRowsPerSlice);
+    Decoder dec;
+    std::vector<uint8_t> bits;
+    enc.encode(images[i].data(), W * 4, levels[i].data(), alphas[i], true, bits);
+    key_only.push_back(decode(dec, bits));
+  }
+  Chain c;
+  for (int i = 0; i < kFrames; ++i) {
+    const auto img = images[i];
+    c.frames.emplace_back();
+    c.enc.encode(img.data(), W * 4, levels[i].data(), alphas[i], i == 0 || i == 7, c.frames.back());
+  }
+  // Deltas really are deltas: frames 1..4 and 6 hold residual blocks.
+  for (int i : {1, 2, 3, 4, 6}) EXPECT_FALSE(parse_header(c.frames[i].data(), c.frames[i].size()).key) << i;
+
+  auto block_equals = [](const std::vector<uint8_t> &a, const std::vector<uint8_t> &b, int block) {
+    const int x0 = (block % 12) * 8, y0 = (block / 12) * 8;
+    for (int y = y0; y < y0 + 8; ++y)
+      if (std::memcmp(&a[(static_cast<size_t>(y) * W + x0) * 4], &b[(static_cast<size_t>(y) * W + x0) * 4], 32))
+        return false;
+    return true;
+  };
+
+  // The complete chain: exactly the key-only pictures.
+  Decoder whole;
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(decode(whole, c.frames[i]), key_only[i]) << "frame " << i;
+    EXPECT_EQ(whole.invalid_blocks(), 0u);
+  }
+
+  // Slice 1 (block rows 3..5) of frame 2 dropped.
+  Decoder part;
+  std::vector<int> shown_from(kBlocks, -1);
+  std::vector<bool> valid(kBlocks, false);
+  size_t stale_residual_blocks = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    const bool drop = i == 2;
+    const auto shown = decode(part, drop ? drop_slice(c.frames[i], 1) : c.frames[i]);
+    size_t invalid = 0;
+    for (int b = 0; b < kBlocks; ++b) {
+      const bool key = i == 0 || i == 7;
+      const bool intra = key || levels[i][b] != levels[i - 1][b] || alphas[i] != alphas[i - 1];
+      if (drop && b / 12 >= 3 && b / 12 < 6) {
+        valid[b] = false;
+      } else if (intra) {
+        valid[b] = true;
+        shown_from[b] = i;
+      } else if (valid[b]) {
+        shown_from[b] = i;
+      } else {
+        ++stale_residual_blocks;  // a residual onto a lost block: not applied
+      }
+      invalid += !valid[b];
+      ASSERT_TRUE(block_equals(shown, key_only[shown_from[b]], b))
+          << "frame " << i << " block " << b << " should show frame " << shown_from[b];
+      EXPECT_EQ(part.block_valid(b), valid[b]) << "frame " << i << " block " << b;
+    }
+    EXPECT_EQ(part.invalid_blocks(), invalid) << "frame " << i;
+    if (i == 3) EXPECT_GT(invalid, 20u);      // most of the lost slice still stale
+    if (i >= 5) EXPECT_EQ(invalid, 0u);       // the alpha change made every block intra
+  }
+  EXPECT_GT(stale_residual_blocks, 40u);  // the case is exercised
+  // The lost blocks do differ between the frames they show and the frames sent.
+  EXPECT_NE(key_only[1], key_only[3]);
+}

@@ -12,7 +12,8 @@ foreach name, src : control_tests
   test(name,
     executable('test_' + name, src, dependencies : [control_dep, gtest_dep]),
     suite : 'unit', timeout : test_timeout,
-    env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / name + '.registry'})
+    env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / name + '.registry',
+      'BALANCE_MODEL_FILE' : meson.project_source_root() / 'control' / 'models' / 'default-error-model.bin'})
 endforeach
 
 # The remote-session back channel message (remote work; library in gst/meson.build).

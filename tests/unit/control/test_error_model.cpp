@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -456,6 +457,66 @@ TEST(ErrorModel, OutsideTheTrainingBoxAndNonFiniteInputs) {
     // And the low end is not the high end: a planted NaN -> hi would fail here.
     EXPECT_NE(m.sigma_r(l, nan, y), m.sigma_r(l, hx, y));
   }
+}
+
+// The same on the shipped model (control/models/default-error-model.bin, what
+// balanceenc loads) at every level 0..7 and through every entry point: NaN
+// gives exactly the prediction at the low end of the input's training range,
+// +infinity the high end, -infinity the low end, for each target level and
+// alpha and the frame term.  Where the ends predict differently (the range is
+// not degenerate and the fit not flat there) the NaN result must differ from
+// the high end's: NaN sent to the wrong end fails.
+TEST(ErrorModel, ShippedModelNonFiniteInputsAtTheDocumentedEnds) {
+  const char *path = std::getenv("BALANCE_MODEL_FILE");
+  if (!path) GTEST_SKIP() << "BALANCE_MODEL_FILE not set";
+  const ErrorModel m = ErrorModel::load(path);
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  int told_apart = 0;
+  for (int l = 0; l < kNumLevels; ++l) {
+    const LevelModel& lm = m.level(l);
+    const double lx = lm.x.lo, hx = lm.x.hi, ly = lm.y.lo, hy = lm.y.hi;
+    const double mx = 0.5 * (lx + hx), my = 0.5 * (ly + hy);
+    // Each input alone and both together.
+    struct Case { double x, y, ex, ey; };
+    const Case cases[] = {
+        {nan, my, lx, my}, {mx, nan, mx, ly}, {nan, nan, lx, ly},
+        {inf, my, hx, my}, {mx, inf, mx, hy}, {inf, inf, hx, hy},
+        {-inf, my, lx, my}, {mx, -inf, mx, ly}, {nan, inf, lx, hy},
+    };
+    for (const Case& c : cases) {
+      const BlockFeatures f = m.features(l, c.x, c.y), e = m.features(l, c.ex, c.ey);
+      EXPECT_EQ(f.scale, 1.0) << l;
+      for (int t = 0; t < kCubicTerms; ++t) EXPECT_EQ(f.terms[t], e.terms[t]) << "level " << l << " term " << t;
+      for (int target = l; target < kNumLevels; ++target) {
+        EXPECT_EQ(m.predict(f, target), m.predict(e, target)) << l << " " << target;
+        for (double a : {0.02, 0.3, 1.0, 4.0, 10.0}) {
+          EXPECT_EQ(m.predict_quantized(f, target, a), m.predict_quantized(e, target, a)) << l << " " << target;
+          EXPECT_EQ(m.frame_term(f, target, a), m.frame_term(e, target, a)) << l << " " << target;
+        }
+      }
+      EXPECT_EQ(m.sigma_r(l, c.x, c.y), m.sigma_r(l, c.ex, c.ey));
+      EXPECT_EQ(m.sigma_r_next(l, c.x, c.y), m.sigma_r_next(l, c.ex, c.ey));
+      EXPECT_EQ(m.sigma_r_quantized(l, c.x, c.y, 0.5), m.sigma_r_quantized(l, c.ex, c.ey, 0.5));
+      EXPECT_EQ(m.sigma_r_next_quantized(l, c.x, c.y, 2.0), m.sigma_r_next_quantized(l, c.ex, c.ey, 2.0));
+    }
+    if (hx > lx && m.sigma_r(l, lx, my) != m.sigma_r(l, hx, my)) {
+      EXPECT_NE(m.sigma_r(l, nan, my), m.sigma_r(l, hx, my)) << "level " << l;
+      ++told_apart;
+    } else {
+      std::printf("level %d: sigma_l's ends [%g, %g] predict alike\n", l, lx, hx);
+    }
+    if (hy > ly && m.sigma_r(l, mx, ly) != m.sigma_r(l, mx, hy)) {
+      EXPECT_NE(m.sigma_r(l, mx, nan), m.sigma_r(l, mx, hy)) << "level " << l;
+      ++told_apart;
+    } else {
+      std::printf("level %d: sigma_{l-1}'s ends [%g, %g] predict alike\n", l, ly, hy);
+    }
+  }
+  // Measured: 13 of the 16 inputs; the other three cannot differ (level 0 has
+  // no sigma_{l-1}, its range is [0, 0]; level 7 is the reference and predicts
+  // 0 everywhere).  Bound: all 13.
+  std::printf("non-finite inputs: the ends told apart for %d of 16 inputs\n", told_apart);
+  EXPECT_GE(told_apart, 13);
 }
 
 TEST(BlockDeviation, RmsOverSixtyFourFrequencies) {

@@ -40,8 +40,8 @@ glm::dvec4 tf_lookup(const TransferFunction &tf, double u) {
 
 }  // namespace
 
-std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction &tf,
-                                      const Scene &scene, int width, int height) {
+std::vector<glm::dvec4> reference_passes(const Volume &vol, const TransferFunction &tf,
+                                         const Scene &scene, int width, int height) {
   const dvec3 dims(vol.nx, vol.ny, vol.nz);
   const dvec3 extent = dims * dvec3(vol.spacing);
   const double largest = std::max(extent.x, std::max(extent.y, extent.z));
@@ -70,7 +70,7 @@ std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction 
     hi = -half + 2.0 * half * dvec3(scene.clip_hi);
   }
 
-  std::vector<uint8_t> out(static_cast<size_t>(width) * height * 4);
+  std::vector<glm::dvec4> out(static_cast<size_t>(width) * height * 4, glm::dvec4(0.0));
   for (int py = 0; py < height; ++py)
     for (int px = 0; px < width; ++px) {
       const double nx = (2.0 * (px + 0.5) / width - 1.0) * ta;
@@ -82,7 +82,7 @@ std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction 
         t0 = std::max(t0, std::min(ta0, ta1));
         t1 = std::min(t1, std::max(ta0, ta1));
       }
-      glm::dvec4 mean(0.0);
+      glm::dvec4 *passes = &out[(static_cast<size_t>(py) * width + px) * 4];
       if (t1 > t0) {
         double offset = 0.0;
         if (scene.features.jitter) {
@@ -120,16 +120,38 @@ std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction 
             acc += (1.0 - acc.a) * glm::dvec4(c.a * rgb, c.a);
             if (acc.a >= scene.termination) break;
           }
-          mean += 0.25 * acc;
+          passes[pass] = acc;
         }
       }
-      const dvec3 bg(scene.background);
-      const dvec3 rgb = glm::clamp(dvec3(mean) + (1.0 - std::clamp(mean.a, 0.0, 1.0)) * bg, 0.0, 1.0);
-      uint8_t *o = &out[(static_cast<size_t>(py) * width + px) * 4];
-      for (int c = 0; c < 3; ++c) o[c] = static_cast<uint8_t>(std::lround(rgb[c] * 255.0));
-      o[3] = 255;
     }
   return out;
+}
+
+void composite_rgba8(const glm::dvec4 &c, const Scene &scene, uint8_t *o) {
+  const dvec3 bg(scene.background);
+  const dvec3 rgb = glm::clamp(dvec3(c) + (1.0 - std::clamp(c.a, 0.0, 1.0)) * bg, 0.0, 1.0);
+  for (int k = 0; k < 3; ++k) o[k] = static_cast<uint8_t>(std::lround(rgb[k] * 255.0));
+  o[3] = 255;
+}
+
+std::vector<uint8_t> reference_render_passes(const Volume &vol, const TransferFunction &tf,
+                                             const Scene &scene, int width, int height, unsigned pass_mask) {
+  const auto passes = reference_passes(vol, tf, scene, width, height);
+  int count = 0;
+  for (int p = 0; p < 4; ++p) count += (pass_mask >> p) & 1;
+  std::vector<uint8_t> out(static_cast<size_t>(width) * height * 4);
+  for (size_t i = 0; i < out.size() / 4; ++i) {
+    glm::dvec4 mean(0.0);
+    for (int p = 0; p < 4; ++p)
+      if ((pass_mask >> p) & 1) mean += passes[i * 4 + p];
+    composite_rgba8(count ? mean / static_cast<double>(count) : mean, scene, &out[i * 4]);
+  }
+  return out;
+}
+
+std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction &tf,
+                                      const Scene &scene, int width, int height) {
+  return reference_render_passes(vol, tf, scene, width, height, 0xf);
 }
 
 double psnr_rgb(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {

@@ -5,9 +5,16 @@
 #include <cmath>
 #include <memory>
 #include <numeric>
+#include <random>
+#include <set>
 
 #include "codec/block_levels.h"
+#include "codec/decoder.h"
+#include "codec/encoder.h"
+#include "codec/quant_tables.h"
+#include "codec/sparse_dct.h"
 #include "reference_raycaster.h"
+#include "sparse_dct_oracle.h"
 #include "render/egl_context.h"
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
@@ -15,8 +22,11 @@
 #include "render/renderer.h"
 
 using namespace balance;
+using balance::testing::composite_rgba8;
 using balance::testing::psnr_rgb;
+using balance::testing::reference_passes;
 using balance::testing::reference_render;
+using balance::testing::reference_render_passes;
 
 namespace {
 
@@ -62,6 +72,71 @@ Scene test_scene() {
   return s;
 }
 
+// How far two RGBA8 images are apart (RGB channels).
+struct ImageDiff {
+  double psnr = 0.0;
+  int max_diff = 0;
+  size_t off = 0;  // channels more than 3 apart
+  size_t channels = 0;
+};
+
+ImageDiff compare(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
+  ImageDiff d;
+  d.psnr = psnr_rgb(a, b);
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const int e = std::abs(int(a[i]) - int(b[i]));
+    d.max_diff = std::max(d.max_diff, e);
+    d.off += e > 3;
+    ++d.channels;
+  }
+  return d;
+}
+
+// How close the GL renderer must come to a CPU oracle.  On llvmpipe (Mesa's
+// software rasterizer, what CI and this machine run) the renderer and the CPU
+// reference compute the same double-checked estimator in float and agree
+// exactly: every comparison below measured PSNR inf (max difference 0), so the
+// bound is "identical up to one unit of rounding": max difference 1 and
+// PSNR >= 60 dB.  On other drivers (hardware texture filtering has 8-bit
+// sub-texel weights, and a grazing ray may gain or lose one sample at the box's
+// edge) the bound is the earlier PSNR > 40 dB with at most 1 % of the channels
+// more than 3 apart.
+struct Tolerance {
+  bool exact = true;
+  const char *why = "";
+};
+
+Tolerance device_tolerance(const std::string &description) {
+  Tolerance t;
+  t.exact = description.find("llvmpipe") != std::string::npos;
+  t.why = t.exact ? "llvmpipe: identical up to 1" : "hardware driver: PSNR > 40 dB, <= 1 % off by > 3";
+  return t;
+}
+
+void expect_close(const ImageDiff &d, const Tolerance &t, const std::string &what) {
+  if (t.exact) {
+    EXPECT_LE(d.max_diff, 1) << what << " (" << t.why << ")";
+    EXPECT_GE(d.psnr, 60.0) << what << " (" << t.why << ")";
+  } else {
+    EXPECT_GT(d.psnr, 40.0) << what << " (" << t.why << ")";
+    EXPECT_LE(d.off, d.channels / 100) << what << " (" << t.why << ")";
+  }
+}
+
+// The renderer's image with block b at levels[b]: every block to level 0, then
+// the blocks below their target one level per iteration.
+void refine_to(ProgressiveRenderer &r, const Scene &scene, const std::vector<int> &levels) {
+  r.begin_frame(scene);
+  r.advance({}, 0);
+  for (int step = 1; step <= 7; ++step) {
+    std::vector<int> blocks;
+    for (int b = 0; b < r.grid().block_count(); ++b)
+      if (levels[b] >= step) blocks.push_back(b);
+    if (!blocks.empty()) r.advance(blocks, 0);
+  }
+}
+
 class RaycasterTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -75,6 +150,7 @@ class RaycasterTest : public ::testing::Test {
   void SetUp() override {
     if (!egl_) GTEST_SKIP() << "no EGL context: " << skip_reason_;
     current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+    tolerance_ = device_tolerance(egl_->description());
   }
   void TearDown() override { current_.reset(); }
 
@@ -108,6 +184,7 @@ class RaycasterTest : public ::testing::Test {
   static std::unique_ptr<EglContext> egl_;
   static std::string skip_reason_;
   std::unique_ptr<EglContext::ScopedCurrent> current_;
+  Tolerance tolerance_;
 };
 
 std::unique_ptr<EglContext> RaycasterTest::egl_;
@@ -129,21 +206,14 @@ TEST_F(RaycasterTest, MatchesCpuReference) {
     const int w = 40, h = 24;
     const auto gpu = render(r, scene, false, nullptr, w, h);
     const auto cpu = reference_render(vol, tf, scene, w, h);
-    int max_diff = 0;
-    size_t off = 0;
-    for (size_t i = 0; i < gpu.size(); ++i) {
-      const int d = std::abs(int(gpu[i]) - int(cpu[i]));
-      max_diff = std::max(max_diff, d);
-      off += d > 3;
-    }
-    const double psnr = psnr_rgb(gpu, cpu);
+    const ImageDiff d = compare(gpu, cpu);
     std::printf("variant %d (shading %d jitter %d clip %d): PSNR %.2f dB vs CPU, max diff %d, "
-                "%zu of %zu channels off by more than 3\n", variant, scene.features.shading,
-                scene.features.jitter, scene.features.clip, psnr, max_diff, off, gpu.size());
-    // Tolerance: llvmpipe filters with reduced sub-texel precision and a grazing
-    // ray may gain or lose one sample at the box's edge.
-    EXPECT_GT(psnr, 40.0) << "variant " << variant;
-    EXPECT_LE(off, gpu.size() / 100) << "variant " << variant << " max diff " << max_diff;
+                "%zu of %zu channels off by more than 3 [%s]\n", variant, scene.features.shading,
+                scene.features.jitter, scene.features.clip, d.psnr, d.max_diff, d.off, d.channels,
+                egl_->description().c_str());
+    // Measured on llvmpipe: PSNR inf, max diff 0 for all four variants
+    // (device_tolerance above).
+    expect_close(d, tolerance_, "variant " + std::to_string(variant));
     // The image is not trivially empty.
     // The image is not trivially empty: most pixels show the volume.
     int lit = 0;
@@ -326,6 +396,129 @@ TEST_F(RaycasterTest, SamplesOnlyIncrementalResolveMatchesTheFullOne) {
   }
 }
 
+// Levels 5 and 6 against the CPU reference: the mean of ray passes {0} and
+// {0, 2} (docs/sampling-levels.md), and level 7 (all four) for comparison.
+// Measured (llvmpipe, this scene, 48x32): PSNR inf, max diff 0 at levels 5, 6
+// and 7; bound device_tolerance (llvmpipe: max diff 1).
+TEST_F(RaycasterTest, PassLevelsMatchTheMeanOfTheReferencePasses) {
+  const Volume vol = analytic_volume();
+  const TransferFunction tf = test_tf();
+  const Scene scene = test_scene();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(tf);
+  const int w = 48, h = 32;
+  r.resize(w, h);
+  std::vector<uint8_t> img(static_cast<size_t>(w) * h * 4);
+  for (int level : {5, 6, 7}) {
+    refine_to(r, scene, std::vector<int>(r.grid().block_count(), level));
+    ASSERT_EQ(r.grid().min_level(), level);
+    r.resolve(img.data());
+    const auto cpu = reference_render_passes(vol, tf, scene, w, h, level_pass_mask(level));
+    const ImageDiff d = compare(img, cpu);
+    std::printf("level %d: PSNR %.2f dB vs the CPU passes, max diff %d, %zu of %zu channels off by more than 3\n",
+                level, d.psnr, d.max_diff, d.off, d.channels);
+    expect_close(d, tolerance_, "level " + std::to_string(level));
+    // And the levels differ from each other (the oracle can tell them apart).
+    if (level < 7) {
+      EXPECT_LT(psnr_rgb(img, reference_render(vol, tf, scene, w, h)), 60.0) << "level " << level;
+    }
+  }
+}
+
+// Levels 0..4 against an independent sparse-DCT solve (sparse_dct_oracle.h)
+// of the CPU reference's pass-0 samples, per premultiplied RGBA channel,
+// composited over the background as the resolve does.
+TEST_F(RaycasterTest, SparseLevelsMatchAnIndependentReconstruction) {
+  const Volume vol = analytic_volume();
+  const TransferFunction tf = test_tf();
+  const Scene scene = test_scene();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(tf);
+  const int w = 48, h = 32, bx = w / 8;
+  r.resize(w, h);
+  const auto passes = reference_passes(vol, tf, scene, w, h);
+  const auto &order = level_pixel_order();
+  std::vector<uint8_t> img(static_cast<size_t>(w) * h * 4), cpu(img.size());
+  for (int level = 0; level < kFirstFullLevel; ++level) {
+    refine_to(r, scene, std::vector<int>(r.grid().block_count(), level));
+    ASSERT_EQ(r.grid().min_level(), level);
+    r.resolve(img.data());
+    const int n = level_sample_count(level);
+    for (int b = 0; b < r.grid().block_count(); ++b) {
+      const int x0 = (b % bx) * 8, y0 = (b / bx) * 8;
+      std::array<std::array<double, 64>, 4> rec;
+      for (int c = 0; c < 4; ++c) {
+        Eigen::VectorXd s(n);
+        for (int i = 0; i < n; ++i)
+          s(i) = passes[(static_cast<size_t>(y0 + order[i] / 8) * w + x0 + order[i] % 8) * 4][c];
+        rec[c] = oracle::reconstruct(level, s);
+      }
+      for (int q = 0; q < 64; ++q)
+        composite_rgba8(glm::dvec4(rec[0][q], rec[1][q], rec[2][q], rec[3][q]), scene,
+                        &cpu[(static_cast<size_t>(y0 + q / 8) * w + x0 + q % 8) * 4]);
+    }
+    const ImageDiff d = compare(img, cpu);
+    std::printf("level %d: PSNR %.2f dB vs the independent reconstruction, max diff %d, "
+                "%zu of %zu channels off by more than 3\n", level, d.psnr, d.max_diff, d.off, d.channels);
+    // Measured (llvmpipe): PSNR inf, max diff 0 at every level 0..4; bound
+    // device_tolerance (llvmpipe: max diff 1).
+    expect_close(d, tolerance_, "level " + std::to_string(level));
+  }
+}
+
+// Levels 0..4 against the decoder: the renderer shows what an unquantized
+// transmission shows (docs/sampling-levels.md).  The samples-only resolve (what
+// balanceenc reads) encoded as a key frame at the smallest alpha and decoded
+// equals the full resolve up to the codec's 8-bit YCbCr rounding and the
+// quantization at alpha 0.02 (steps 1 for the low frequencies).
+TEST_F(RaycasterTest, SparseLevelsMatchTheDecoderAtTheSmallestAlpha) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const Scene scene = test_scene();
+  const int w = 48, h = 32;
+  r.resize(w, h);
+  std::vector<int> target(r.grid().block_count());
+  for (int b = 0; b < r.grid().block_count(); ++b) target[b] = (b * 3 + b / 6) % 5;  // levels 0..4, mixed
+  for (int pass = 0; pass < 2; ++pass) {
+    // Pass 0: mixed levels; pass 1: every block at level 4 (most pixels reconstructed).
+    if (pass == 1) std::fill(target.begin(), target.end(), 4);
+    refine_to(r, scene, target);
+    std::vector<uint8_t> full(static_cast<size_t>(w) * h * 4), samples(full.size()), decoded(full.size());
+    r.set_samples_only(false);
+    r.resolve(full.data());
+    r.set_samples_only(true);
+    r.resolve(samples.data());
+    r.set_samples_only(false);
+    std::vector<uint8_t> levels(r.grid().block_count());
+    for (int b = 0; b < r.grid().block_count(); ++b) levels[b] = static_cast<uint8_t>(r.grid().level(b));
+    Encoder enc(w, h);
+    Decoder dec;
+    std::vector<uint8_t> bits;
+    enc.encode(samples.data(), w * 4, levels.data(), kAlphaMin, true, bits);
+    dec.decode(bits.data(), bits.size(), decoded.data(), w * 4);
+    ASSERT_EQ(dec.levels(), levels);
+    const ImageDiff d = compare(full, decoded);
+    std::printf("%s: decoder at alpha %.2f vs the renderer: PSNR %.2f dB, max diff %d, "
+                "%zu of %zu channels off by more than 3\n", pass ? "level 4" : "levels 0..4", kAlphaMin, d.psnr,
+                d.max_diff, d.off, d.channels);
+    // Measured (llvmpipe): 53.7 dB, max diff 7, 4 of 4608 channels more than 3
+    // apart (mixed levels); 52.2 dB, max diff 7, 8 of 4608 (all at level 4).
+    // The largest differences are where the reconstructed opacity overshoots
+    // 1: the resolve clamps it before compositing over the background, the
+    // decoder reconstructs the composited samples (up to 0.2 x 255 x the
+    // overshoot on this background).  Bounds: >= 50 dB (1.6x the measured
+    // squared error at most), max diff <= 10, <= 0.5 % of the channels more
+    // than 3 apart.  A wrong basis gives 25-35 dB (docs/test-claims.md).
+    EXPECT_GE(d.psnr, 50.0);
+    EXPECT_LE(d.max_diff, 10);
+    EXPECT_LE(d.off, d.channels / 200);
+  }
+}
+
 TEST_F(RaycasterTest, RayBudgetIsRespected) {
   ProgressiveRenderer r;
   r.set_volume(analytic_volume());
@@ -377,6 +570,47 @@ TEST(Reconstruction, InterpolatesTheSamples) {
       EXPECT_NEAR(sum, 1.0, 1e-5);
     }
   }
+}
+
+// The reconstruction matrices against the independent solve of
+// sparse_dct_oracle.h on random samples, and the codec's sparse DCT
+// coefficients against the same solve: a wrong basis, sample set or frequency
+// anywhere in render/ or codec/ shows here (InterpolatesTheSamples accepts
+// any interpolating matrix).  Measured: largest difference 8.6e-8 (pixels) and
+// 8e-7 (coefficients, which reach about 8 for samples in [0, 1]), float
+// rounding; bounds 1e-5 and 8e-5 (100x: float32 matrices on other compilers).
+TEST(Reconstruction, MatchesAnIndependentSparseDctSolve) {
+  const auto &order = level_pixel_order();
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  double worst_pixel = 0.0, worst_coef = 0.0;
+  for (int l = 0; l < kFirstFullLevel; ++l) {
+    const int n = level_sample_count(l);
+    // The documented sample sets.
+    EXPECT_EQ(std::set<int>(order.begin(), order.begin() + n), oracle::documented_samples(l)) << "level " << l;
+    const auto r = reconstruction_matrix(l);
+    ASSERT_EQ(r.size(), static_cast<size_t>(64) * n);
+    for (int trial = 0; trial < 20; ++trial) {
+      Eigen::VectorXd s(n);
+      std::vector<float> sf(n), coef(n);
+      for (int i = 0; i < n; ++i) sf[i] = static_cast<float>(s(i) = u01(rng));
+      const auto expected = oracle::reconstruct(l, s);
+      for (int q = 0; q < 64; ++q) {
+        double got = 0.0;
+        for (int i = 0; i < n; ++i) got += r[q * n + i] * s(i);
+        worst_pixel = std::max(worst_pixel, std::abs(got - expected[q]));
+        ASSERT_NEAR(got, expected[q], 1e-5) << "level " << l << " pixel " << q;
+      }
+      const Eigen::VectorXd f = oracle::sparse_coefficients(l, s);
+      SparseDct::get().forward(l, sf.data(), coef.data());
+      for (int k = 0; k < n; ++k) {
+        worst_coef = std::max(worst_coef, std::abs(coef[k] - f(k)));
+        ASSERT_NEAR(coef[k], f(k), 8e-5) << "level " << l << " frequency " << k;
+      }
+    }
+  }
+  std::printf("largest difference from the independent solve: %.2g (pixels), %.2g (coefficients)\n",
+              worst_pixel, worst_coef);
 }
 
 TEST(ShaderVariants, PayOnlyForUsedEffects) {
