@@ -156,9 +156,13 @@ GST_START_TEST(test_enc_uses_volray_meta) {
 GST_END_TEST;
 
 GST_START_TEST(test_roundtrip_quality) {
-  const int qualities[] = {10, 50, 90};
+  // Measured (smooth_frame 64x48, 4 moving frames, worst frame): quality 10
+  // 26.00 dB, 50 30.43 dB, 90 36.88 dB; deterministic (the codec is float
+  // but bit-exact across runs).  Bounds 0.5 dB under each.
+  const struct { int quality; double min_psnr; } cases[] = {{10, 25.5}, {50, 29.9}, {90, 36.4}};
   double last = 0.0;
-  for (int q : qualities) {
+  for (const auto &c : cases) {
+    const int q = c.quality;
     gchar *desc = g_strdup_printf("balanceenc quality=%d ! balancedec", q);
     GstHarness *h = gst_harness_new_parse(desc);
     g_free(desc);
@@ -172,8 +176,9 @@ GST_START_TEST(test_roundtrip_quality) {
       fail_unless_equals_uint64(GST_BUFFER_PTS(b), i * DUR);
       gst_buffer_unref(b);
     }
+    std::printf("quality %d: worst of 4 frames %.2f dB\n", q, worst);
     fail_unless(worst > last, "quality %d: %.2f dB not above %.2f", q, worst, last);
-    fail_unless(worst > 20.0);
+    fail_unless(worst >= c.min_psnr, "quality %d: %.2f dB, bound %.1f", q, worst, c.min_psnr);
     last = worst;
     gst_harness_teardown(h);
   }

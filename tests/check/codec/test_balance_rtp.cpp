@@ -27,10 +27,17 @@ static const int kFrames = 150, kFps = 50;
 #ifndef RTCP_MIN_INTERVAL
 #define RTCP_MIN_INTERVAL (50 * GST_MSECOND)
 #endif
-// frames: 600 ms at 50 fps.  Typically 5-6 (loss -> PLI -> key frame); a second loss
-// soon after a recovery waits for the next regular RTCP slot, and a loaded
-// machine stretches both, so the bound only says "never stalls".
-static const int kMaxGap = 30;
+// frames: 1.2 s at 50 fps.  Unloaded, a recovery takes 5-6 frames (loss -> PLI ->
+// key frame; docs/codec.md).  Measured on the 2-core machine at load average
+// 10-12 (ten runs, docs/test-claims.md): largest gaps 19, 20, 31, 23, 25, 34,
+// 31, 42, 35 and 22 frames, shown 82-119 of 150: the RTCP slots and the 40 ms
+// jitterbuffer are wall-clock, so a loaded machine stretches every recovery.
+// The earlier bound of 30 failed 4 of those 10 runs; 60 is the measured worst
+// plus 40 %, and says "never stalls".  What does not depend on the clock is
+// asserted exactly instead: every gap ends in a key frame (the recovery is the
+// requested key frame, not luck), and no key frame after the first is sent
+// unasked.
+static const int kMaxGap = 60;
 
 static const char *kRtpCaps =
     "application/x-rtp,media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST,"
@@ -41,6 +48,7 @@ struct Stats {
   int keys_sent = 0, frames_sent = 0, key_requests_seen = 0;
   bool sender_done = false;  // EOS left the encoder
   std::map<GstClockTime, guint32> number_of_pts;  // decoder input: pts -> frame number
+  std::map<guint32, bool> key_of_number;           // decoder input: frame number -> key frame
   std::vector<guint32> shown;                      // frame numbers the decoder output
 };
 
@@ -78,8 +86,10 @@ static GstPadProbeReturn on_decoder_input(GstPad *, GstPadProbeInfo *info, gpoin
   if (gst_buffer_map(b, &m, GST_MAP_READ)) {
     if (m.size >= balance::kHeaderSize) {
       const guint32 n = GST_READ_UINT32_LE(m.data + 12);  // frame number (frame_header.h)
+      const bool key = (m.data[16] & 1) != 0;              // flags bit 0: key frame
       std::lock_guard<std::mutex> g(s->lock);
       s->number_of_pts[GST_BUFFER_PTS(b)] = n;
+      s->key_of_number[n] = key;
     }
     gst_buffer_unmap(b, &m);
   }
@@ -187,6 +197,15 @@ GST_START_TEST(test_rtp_loss_recovery) {
   fail_unless(stats.keys_sent >= 2, "no key frame after the first");
   fail_unless(shown.size() >= static_cast<size_t>(kFrames) / 2, "only %zu frames shown", shown.size());
   fail_unless(max_gap <= kMaxGap, "the client went %d frames without a picture", max_gap);
+  // A frame after a gap can only be decoded as a key frame (rtpgstpay loses
+  // whole frames; a delta needs the frame before it).
+  for (size_t i = 1; i < shown.size(); ++i)
+    if (shown[i] - shown[i - 1] > 1)
+      fail_unless(stats.key_of_number[shown[i]], "frame %u after the gap from %u is not a key frame", shown[i],
+                  shown[i - 1]);
+  // Key frames only on request (key-int-max=0): the first, plus at most one per request.
+  fail_unless(stats.keys_sent <= stats.key_requests_seen + 1, "%d key frames for %d requests", stats.keys_sent,
+              stats.key_requests_seen);
   fail_unless(!shown.empty() && static_cast<int>(shown.back()) >= kFrames - 1 - kMaxGap, "stalled at the end");
   gst_object_unref(net);
   gst_object_unref(sender);

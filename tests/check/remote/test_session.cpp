@@ -219,13 +219,18 @@ GST_START_TEST(test_latency_measured) {
     fail_unless(gst_structure_get_uint64(gst_message_get_structure(m), "latency", &latency));
     fail_unless(gst_structure_get_uint(gst_message_get_structure(m), "sequence", &seq));
     fail_unless_equals_int(seq, i);
-    fail_unless(latency > 0 && latency < 30 * GST_SECOND);
+    // Measured (64x48, dataset-size 16, llvmpipe) at load average 10-11, three
+    // runs of three requests: 8.7 to 371 ms, means 17-147 ms.  Bound 2 s per
+    // request (5x the worst), 1 s for the mean (below); the old 30 s accepted
+    // a frame that answers nothing for half a minute.
+    fail_unless(latency > 0 && latency < 2 * GST_SECOND, "latency %.1f ms", latency / 1e6);
     g_print("request %u: latency %.1f ms\n", seq, latency / 1e6);
     gst_message_unref(m);
   }
   fail_unless(frame_changes(p, before));
   fail_unless_equals_uint64(stat(p.nav, "stats", "answered"), 3);
   g_print("mean latency %.1f ms (64x48, dataset-size 16)\n", stat(p.nav, "stats", "latency-mean") / 1e6);
+  fail_unless(stat(p.nav, "stats", "latency-mean") < GST_SECOND);
   close_pipeline(p);
 }
 GST_END_TEST;
