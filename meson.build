@@ -42,6 +42,10 @@ subdir('tools')
 subdir('fuzz')
 if get_option('tests').allowed()
   subdir('tests')
+  # The default `meson test` leaves out the long runs (tools/soak): the
+  # 10-minute soak and the state cycles for the leak checker.  `--suite soak`
+  # or `--suite leak` runs them.
+  add_test_setup('default', exclude_suites : ['soak', 'leak'], is_default : true)
 endif
 
 # `meson devenv -C build` puts the uninstalled plugin on GStreamer's path, so

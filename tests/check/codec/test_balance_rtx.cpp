@@ -154,12 +154,12 @@ GST_START_TEST(test_rtx_repairs_loss) {
   fail_unless(on.rtx.associated > 0, "rtprtxreceive associated no retransmission");
   // Every drop repaired: each is requested and answered at least once (a
   // request is repeated when its answer is slow).  Measured at load average
-  // 10-11: 15, 45 and 32 retransmissions associated for 10 drops each.
+  // 10-11 (five runs): 11 to 45 retransmissions associated for 10 drops each.
   fail_unless(static_cast<int>(on.rtx.associated) >= on.dropped.load(), "only %u retransmissions for %d drops",
               on.rtx.associated, on.dropped.load());
   // docs/codec.md: unloaded, retransmission shows 150 of 150 frames without a
-  // key request, against 69-81 without it.  At load average 10-11 (three runs)
-  // it showed 130, 90 and 84 (without: 50, 46, 67): a repair arriving after the
+  // key request, against 69-81 without it.  At load average 10-11 (five runs)
+  // it showed 130, 90, 84, 112, 119 (without: 50, 46, 67, 77, 72): a repair after the
   // 250 ms jitterbuffer wait is a loss again.  Asserted: more frames than
   // without in every run, and at least half of them (measured worst 84).
   fail_unless(on.shown > off.shown, "retransmission showed %u frames, without %u", on.shown, off.shown);
