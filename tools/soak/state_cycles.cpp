@@ -147,6 +147,7 @@ int main(int argc, char **argv) {
     else return usage();
   }
   if (cycles < 1 || !(wait > 0)) return usage();
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible in a log
   gst_init(&argc, &argv);
   bool all_ok = true;
   {

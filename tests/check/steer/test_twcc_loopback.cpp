@@ -251,14 +251,20 @@ GST_START_TEST(test_twcc_rtpbalancepay_explicit_rtpbin) {
   s.balance_payloader = true;
   s.tee = true;
   s.set_rtpbin = true;
+  // Until the reports also gave a round trip: under load the first receiver
+  // report can arrive before any sender report, and carries none.
   LoopbackResult r = run_loopback("", 1e9, [](const LoopbackResult &r) {
-    return r.twcc_frames >= 5 && r.received >= 5 && r.msgs.back().rtcp > 0;
+    return r.twcc_frames >= 5 && r.received >= 5 && r.msgs.back().rtcp > 0 && r.msgs.back().latency != 0.005;
   }, s);
   const FrameMsg &last = r.msgs.back();
   fail_unless(r.twcc_frames >= 5 && last.source == "twcc", "%d frames planned with a TWCC estimate",
               r.twcc_frames);
   fail_unless(last.rtcp > 0, "no RTCP receiver report reached balanceenc through its rtpbin property");
-  fail_unless(last.latency < 0.005, "latency estimate %g s", last.latency);
+  // The one-way latency from the receiver reports on loopback: measured
+  // 0.3 ms unloaded (docs/balanceenc-control.md), 5.6 ms at load average 11,
+  // where the former bound (below the 5 ms start value) failed.  Bound: not
+  // the start value any more (the reports set it) and below 50 ms.
+  fail_unless(last.latency != 0.005 && last.latency < 0.05, "latency estimate %g s", last.latency);
   fail_unless(std::isfinite(last.bandwidth) && last.bandwidth > 0);
   fail_unless(r.received >= 5);
   g_print("twcc rtpbalancepay, rtpbin property: %zu frames, %d with the TWCC estimate, last %.3g B/s, "

@@ -512,7 +512,8 @@ TEST_F(RaycasterTest, SparseLevelsMatchTheDecoderAtTheSmallestAlpha) {
     // decoder reconstructs the composited samples (up to 0.2 x 255 x the
     // overshoot on this background).  Bounds: >= 50 dB (1.6x the measured
     // squared error at most), max diff <= 10, <= 0.5 % of the channels more
-    // than 3 apart.  A wrong basis gives 25-35 dB (docs/test-claims.md).
+    // than 3 apart.  A planted wrong basis gave 42.2 / 43.9 dB, max diff 64 / 34
+    // (docs/test-claims.md).
     EXPECT_GE(d.psnr, 50.0);
     EXPECT_LE(d.max_diff, 10);
     EXPECT_LE(d.off, d.channels / 200);
