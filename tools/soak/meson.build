@@ -22,15 +22,22 @@ if get_option('tests').allowed()
     env : soak_env, depends : [gstbalance], suite : 'soak', timeout : 900, is_parallel : false)
   # In an ASan build (meson setup build-asan -Db_sanitize=address) the leak
   # checker runs at exit with tools/soak/lsan.supp; GST_REGISTRY_FORK=no keeps
-  # the plugin scan in this process.
+  # the plugin scan in this process, and the plugin path holds only the two
+  # system plugins the chains use (every system plugin loaded under ASan costs
+  # minutes and brings its own one-time allocations).  The slow unwinder
+  # (fast_unwind_on_malloc=0) deadlocks in libgcc's unwinder inside llvmpipe's
+  # threads: the default fast one is used.
+  leak_plugins = custom_target('leak-plugins', output : 'leak-plugins', build_by_default : false,
+    command : ['sh', '-c', 'mkdir -p "$1" && ln -sf "$2/libgstcoreelements.so" "$2/libgstvideotestsrc.so" "$1/"',
+               'sh', '@OUTPUT@', gst_dep.get_variable(pkgconfig : 'pluginsdir')])
   test('state_cycles', state_cycles_exe,
     args : ['--cycles', '100'],
     env : soak_env + {
+      'GST_PLUGIN_PATH_1_0' : plugin_build_dir + ':' + leak_plugins.full_path(),
       'GST_REGISTRY' : meson.current_build_dir() / 'state-cycles.registry',
       'GST_REGISTRY_FORK' : 'no',
-      'ASAN_OPTIONS' : 'detect_leaks=1:fast_unwind_on_malloc=0:malloc_context_size=30',
+      'ASAN_OPTIONS' : 'detect_leaks=1:malloc_context_size=30',
       'LSAN_OPTIONS' : 'suppressions=' + meson.current_source_dir() / 'lsan.supp' + ':print_suppressions=1',
-      'LIBGL_ALWAYS_SOFTWARE' : '1',
     },
-    depends : [gstbalance], suite : 'leak', timeout : 1800, is_parallel : false)
+    depends : [gstbalance, state_cycles_exe, leak_plugins], suite : 'leak', timeout : 1800, is_parallel : false)
 endif
