@@ -9,6 +9,8 @@ gst_dep       = dependency('gstreamer-1.0', version : gst_req)
 gstbase_dep   = dependency('gstreamer-base-1.0', version : gst_req)
 gstvideo_dep  = dependency('gstreamer-video-1.0', version : gst_req)
 gstrtp_dep    = dependency('gstreamer-rtp-1.0', version : gst_req)
+# gst-rtsp-server: tools/volray-server and its tests, built only where it is.
+rtspserver_dep = dependency('gstreamer-rtsp-server-1.0', version : gst_req, required : get_option('rtsp_server'))
 gstcheck_dep  = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
 glib_dep      = dependency('glib-2.0')
 egl_dep       = dependency('egl')

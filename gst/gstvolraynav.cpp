@@ -50,6 +50,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -82,7 +83,7 @@ enum {
   PROP_STATS,
 };
 
-enum { PROTOCOL_UDP, PROTOCOL_TCP };
+enum { PROTOCOL_UDP, PROTOCOL_TCP, PROTOCOL_RTSP };
 
 #define DEFAULT_HOST "127.0.0.1"
 #define DEFAULT_PORT 0
@@ -109,6 +110,7 @@ struct Pending {
   guint32 sequence;
   guint32 echo;
   gint64 sent_us;
+  balance::OrbitCamera camera;  // what the request asked for
 };
 
 struct NavPrivate {
@@ -128,6 +130,7 @@ struct NavPrivate {
   guint32 sequence = 0;
   bool dirty = false;     // the state changed since the last request was sent
   bool running = false;
+  std::atomic<bool> running_flag{false};  // `running` for waits outside the lock
   std::condition_variable wake;
   std::thread sender;
   std::deque<Pending> pending;
@@ -158,6 +161,7 @@ static GType volray_nav_protocol_get_type(void) {
   static GType type = 0;
   static const GEnumValue values[] = {{PROTOCOL_UDP, "One request per UDP datagram", "udp"},
                                       {PROTOCOL_TCP, "Requests on one TCP connection", "tcp"},
+                                      {PROTOCOL_RTSP, "RTSP SET_PARAMETER through the pipeline's rtspsrc", "rtsp"},
                                       {0, nullptr, nullptr}};
   if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstVolrayNavProtocol", values));
   return type;
@@ -242,6 +246,112 @@ class Connection {
   bool tcp_ = false;
 };
 
+// The RTSP back channel: the request as an RTSP SET_PARAMETER
+// ("volray-request: <base64>", text/parameters) in the session of the
+// pipeline's rtspsrc, which sends it on its own connection with the session
+// header (tools/volray-server binds it to that session).  One request in
+// flight: the next is sent when the server answered or after kReplyTimeoutUs.
+class RtspChannel {
+ public:
+  static constexpr gint64 kReplyTimeoutUs = 2 * G_USEC_PER_SEC;
+  explicit RtspChannel(GstElement *self) : self_(self) {}
+  ~RtspChannel() { g_clear_object(&rtspsrc_); }
+
+  bool send(const guint8 *data, gsize size, std::string &error, const std::atomic<bool> &running) {
+    if (!rtspsrc_ && !(rtspsrc_ = find_rtspsrc())) {
+      error = "no rtspsrc in the pipeline";
+      return false;
+    }
+    gchar *b64 = g_base64_encode(data, size);
+    auto reply = std::make_shared<Reply>();
+    GstPromise *promise = gst_promise_new_with_change_func(
+        [](GstPromise *pr, gpointer user) {
+          auto &r = *static_cast<std::shared_ptr<Reply> *>(user);
+          std::lock_guard<std::mutex> guard(r->lock);
+          r->done = true;
+          if (gst_promise_wait(pr) == GST_PROMISE_RESULT_REPLIED) {
+            if (const GstStructure *st = gst_promise_get_reply(pr)) {
+              gint code = 0;
+              guint ucode = 0;
+              if (gst_structure_get_int(st, "rtsp-code", &code)) r->code = code;
+              else if (gst_structure_get_uint(st, "rtsp-code", &ucode)) r->code = static_cast<int>(ucode);
+              gint result = 0;
+              if (gst_structure_get_int(st, "rtsp-result", &result)) r->result = result;
+            }
+          }
+          r->cond.notify_all();
+        },
+        new std::shared_ptr<Reply>(reply), [](gpointer user) { delete static_cast<std::shared_ptr<Reply> *>(user); });
+    gboolean queued = FALSE;
+    g_signal_emit_by_name(rtspsrc_, "set-parameter", "volray-request", b64, nullptr, promise, &queued);
+    g_free(b64);
+    bool ok = false;
+    if (!queued) {
+      error = "rtspsrc refused the SET_PARAMETER (not connected yet?)";
+    } else {
+      std::unique_lock<std::mutex> guard(reply->lock);
+      const gint64 until = g_get_monotonic_time() + kReplyTimeoutUs;
+      while (!reply->done && running.load() && g_get_monotonic_time() < until)
+        reply->cond.wait_for(guard, std::chrono::milliseconds(50));
+      if (!reply->done)
+        error = "no answer to the SET_PARAMETER";
+      else if (reply->result != 0 || (reply->code != 0 && reply->code != 200))
+        error = "the server answered " + std::to_string(reply->code) + " (result " + std::to_string(reply->result) + ")";
+      else
+        ok = true;
+    }
+    gst_promise_interrupt(promise);  // unanswered: never mind now
+    gst_promise_unref(promise);
+    return ok;
+  }
+
+ private:
+  struct Reply {
+    std::mutex lock;
+    std::condition_variable cond;
+    bool done = false;
+    int code = 0, result = 0;
+  };
+
+  // The first rtspsrc in the top-level bin around self (a new reference).
+  GstElement *find_rtspsrc() {
+    GstObject *top = GST_OBJECT(gst_object_ref(self_));
+    while (GstObject *parent = gst_object_get_parent(top)) {
+      gst_object_unref(top);
+      top = parent;
+    }
+    GstElement *found = nullptr;
+    if (GST_IS_BIN(top)) {
+      GstIterator *it = gst_bin_iterate_recurse(GST_BIN(top));
+      GValue item = G_VALUE_INIT;
+      bool done = false;
+      while (!done) {
+        switch (gst_iterator_next(it, &item)) {
+          case GST_ITERATOR_OK: {
+            auto *e = GST_ELEMENT(g_value_get_object(&item));
+            GstElementFactory *f = gst_element_get_factory(e);
+            if (f && g_strcmp0(GST_OBJECT_NAME(f), "rtspsrc") == 0) {
+              found = GST_ELEMENT(gst_object_ref(e));
+              done = true;
+            }
+            g_value_reset(&item);
+            break;
+          }
+          case GST_ITERATOR_RESYNC: gst_iterator_resync(it); break;
+          default: done = true; break;
+        }
+      }
+      g_value_unset(&item);
+      gst_iterator_free(it);
+    }
+    gst_object_unref(top);
+    return found;
+  }
+
+  GstElement *self_;
+  GstElement *rtspsrc_ = nullptr;
+};
+
 }  // namespace
 
 // Builds the request for the current state (under the lock).
@@ -268,6 +378,7 @@ static FrameRequest current_request(NavPrivate *p) {
 static void sender_loop(GstVolrayNav *self) {
   NavPrivate *p = self->priv;
   Connection conn;
+  RtspChannel rtsp(GST_ELEMENT(self));
   gint64 retry_after = 0;
   std::unique_lock<std::mutex> guard(p->lock);
   while (p->running) {
@@ -280,7 +391,8 @@ static void sender_loop(GstVolrayNav *self) {
       continue;
     }
     p->dirty = false;
-    if (p->port == 0) continue;
+    const bool over_rtsp = p->protocol == PROTOCOL_RTSP;
+    if (p->port == 0 && !over_rtsp) continue;
     FrameRequest r;
     std::array<uint8_t, kFrameRequestSize> bytes;
     try {
@@ -295,12 +407,13 @@ static void sender_loop(GstVolrayNav *self) {
     const guint port = p->port;
     const bool tcp = p->protocol == PROTOCOL_TCP;
     const gint64 sent_us = g_get_monotonic_time();
-    p->pending.push_back(Pending{r.sequence, request_echo(request_tag(r.client_id, r.sequence)), sent_us});
+    p->pending.push_back(Pending{r.sequence, request_echo(request_tag(r.client_id, r.sequence)), sent_us, p->camera});
     while (p->pending.size() > kPendingMax) p->pending.pop_front();
     guard.unlock();
     std::string error;
     bool connected_now = false;
-    const bool ok = conn.send(host, port, tcp, bytes.data(), bytes.size(), error, connected_now);
+    const bool ok = over_rtsp ? rtsp.send(bytes.data(), bytes.size(), error, p->running_flag)
+                              : conn.send(host, port, tcp, bytes.data(), bytes.size(), error, connected_now);
     guard.lock();
     if (connected_now) p->connects++;
     if (ok) {
@@ -409,6 +522,7 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
     if (it == p->pending.end()) return GST_FLOW_OK;  // another client's request, or an old one
     const GstClockTime latency = static_cast<GstClockTime>(now - it->sent_us) * GST_USECOND;
     const guint32 seq = it->sequence;
+    const Camera cam = it->camera;
     const auto coalesced = static_cast<guint>(it - p->pending.begin());
     p->coalesced += coalesced;
     p->pending.erase(p->pending.begin(), it + 1);
@@ -420,7 +534,9 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
     p->latency_max = std::max(p->latency_max, latency);
     msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, seq, "latency", G_TYPE_UINT64,
                             latency, "coalesced", G_TYPE_UINT, coalesced, "pts", G_TYPE_UINT64,
-                            GST_BUFFER_PTS(buf), nullptr);
+                            GST_BUFFER_PTS(buf), "azimuth", G_TYPE_DOUBLE, cam.azimuth, "elevation", G_TYPE_DOUBLE,
+                            cam.elevation, "distance", G_TYPE_DOUBLE, cam.distance, "fov", G_TYPE_DOUBLE, cam.fov,
+                            nullptr);
   }
   GST_DEBUG_OBJECT(self, "%" GST_PTR_FORMAT, msg);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), msg));
@@ -437,13 +553,16 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   // server's replay filter does not hold its restarted sequence against it.
   p->client_id = p->client_id_setting ? p->client_id_setting : (g_random_int() | 1u);
   p->sequence = 0;
-  p->dirty = false;
+  // Over RTSP the session is this client's own: its first request asks for
+  // the camera of the properties (sent once the session plays; retried).
+  p->dirty = p->protocol == PROTOCOL_RTSP;
   p->pending.clear();
   p->last_echo = 0;
   p->sent = p->send_errors = p->answered = p->coalesced = p->connects = 0;
   p->latency_last = p->latency_min = GST_CLOCK_TIME_NONE;
   p->latency_max = p->latency_sum = 0;
   p->running = true;
+  p->running_flag = true;
   p->sender = std::thread(sender_loop, self);
   GST_INFO_OBJECT(self, "client %08x sends requests to %s:%u", p->client_id, p->host.c_str(), p->port);
   return TRUE;
@@ -454,6 +573,7 @@ static gboolean gst_volray_nav_stop(GstBaseTransform *trans) {
   {
     std::lock_guard<std::mutex> guard(p->lock);
     p->running = false;
+    p->running_flag = false;
     p->wake.notify_all();
   }
   if (p->sender.joinable()) p->sender.join();
@@ -552,9 +672,12 @@ static void gst_volray_nav_class_init(GstVolrayNavClass *klass) {
       g_param_spec_string("host", "Host", "Server (volraysrc request-address) to send requests to",
           DEFAULT_HOST, live));
   g_object_class_install_property(gobject_class, PROP_PORT,
-      g_param_spec_uint("port", "Port", "Server's request-port; 0: send nothing", 0, 65535, DEFAULT_PORT, live));
+      g_param_spec_uint("port", "Port", "Server's request-port; 0: send nothing (unless protocol=rtsp)", 0, 65535,
+          DEFAULT_PORT, live));
   g_object_class_install_property(gobject_class, PROP_PROTOCOL,
-      g_param_spec_enum("protocol", "Protocol", "Transport of the requests (the server's request-protocol)",
+      g_param_spec_enum("protocol", "Protocol",
+          "Transport of the requests (the server's request-protocol; rtsp: SET_PARAMETER in the session of the "
+          "pipeline's rtspsrc, tools/volray-server)",
           volray_nav_protocol_get_type(), DEFAULT_PROTOCOL, live));
   g_object_class_install_property(gobject_class, PROP_CLIENT_ID,
       g_param_spec_uint("client-id", "Client id",

@@ -52,6 +52,7 @@
 #include "render/io/volume.h"
 #include "render/renderer.h"
 #include "render/scene_cache.h"
+#include "render/volume_cache.h"
 
 // Not static: gst/volray_frame_scheduler.cpp logs in it too.
 GST_DEBUG_CATEGORY(gst_volray_src_debug);
@@ -95,6 +96,7 @@ enum {
   PROP_REQUEST_ADDRESS,
   PROP_REQUEST_PROTOCOL,
   PROP_REQUEST_STATS,
+  PROP_VOLUME_CACHE,
 };
 
 #define DEFAULT_LOCATION nullptr
@@ -247,7 +249,8 @@ struct VolraySrcPrivate {
   guint request_port = DEFAULT_REQUEST_PORT;
   std::string request_address = DEFAULT_REQUEST_ADDRESS;
   gint request_protocol = DEFAULT_REQUEST_PROTOCOL;
-  std::unique_ptr<RequestReceiver> receiver;
+  // Shared: submit-request uses it outside the lock while stop() lets go of it.
+  std::shared_ptr<RequestReceiver> receiver;
   guint64 remote_tag = 0;
 
   // After `lock`: the scheduler in it shares the lock.  Only start() and stop()
@@ -297,6 +300,7 @@ static gboolean gst_volray_src_unlock_stop(GstBaseSrc *bsrc);
 static gboolean gst_volray_src_is_seekable(GstBaseSrc *) { return FALSE; }
 static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **buf);
 static GstStructure *remote_stats(VolraySrcPrivate *priv);
+static gboolean gst_volray_src_submit_request(GstVolraySrc *self, GBytes *request, const gchar *peer);
 
 static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   GObjectClass *gobject_class = G_OBJECT_CLASS(klass);
@@ -425,6 +429,11 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
           "Frame requests accepted and dropped (malformed, replayed, rejected), TCP connections, "
           "the bound port and the newest applied request tag",
           GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(gobject_class, PROP_VOLUME_CACHE,
+      g_param_spec_boxed("volume-cache", "Volume cache",
+          "The process-wide cache of loaded volumes all volraysrc share: volumes held now, their voxel bytes, "
+          "loads since the start, requests answered from the cache",
+          GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
   gst_element_class_set_static_metadata(element_class, "Progressive volume raycaster",
       "Source/Video", "Renders a volume progressively with GLSL raycasting (headless EGL)",
@@ -441,6 +450,23 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   basesrc_class->unlock_stop = GST_DEBUG_FUNCPTR(gst_volray_src_unlock_stop);
   basesrc_class->is_seekable = GST_DEBUG_FUNCPTR(gst_volray_src_is_seekable);
   pushsrc_class->create = GST_DEBUG_FUNCPTR(gst_volray_src_create);
+
+  /**
+   * GstVolraySrc::submit-request:
+   * @src: the volraysrc
+   * @request: one frame request message (control/frame_request.h, 88 bytes)
+   * @peer: who sent it, for log messages (may be NULL)
+   *
+   * A frame request from a back channel of the application's own (the RTSP
+   * server's SET_PARAMETER, tools/volray-server), checked, replay-filtered and
+   * counted in request-stats exactly like one arriving on request-port.  Only
+   * while the element is started (READY to PAUSED and on).
+   *
+   * Returns: TRUE when the request was applied.
+   */
+  g_signal_new_class_handler("submit-request", G_TYPE_FROM_CLASS(klass),
+      static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION), G_CALLBACK(gst_volray_src_submit_request),
+      nullptr, nullptr, nullptr, G_TYPE_BOOLEAN, 2, G_TYPE_BYTES, G_TYPE_STRING);
 
   GST_DEBUG_CATEGORY_INIT(gst_volray_src_debug, "volraysrc", 0, "volume raycasting source");
 }
@@ -615,6 +641,14 @@ static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *
     case PROP_REQUEST_ADDRESS: g_value_set_string(value, priv->request_address.c_str()); break;
     case PROP_REQUEST_PROTOCOL: g_value_set_enum(value, priv->request_protocol); break;
     case PROP_REQUEST_STATS: g_value_take_boxed(value, remote_stats(priv)); break;
+    case PROP_VOLUME_CACHE: {
+      const VolumeCache::Stats st = VolumeCache::stats();
+      g_value_take_boxed(value, gst_structure_new("application/x-volray-volume-cache", "live", G_TYPE_UINT64,
+          static_cast<guint64>(st.live), "live-bytes", G_TYPE_UINT64, static_cast<guint64>(st.live_bytes),
+          "loads", G_TYPE_UINT64, static_cast<guint64>(st.loads), "hits", G_TYPE_UINT64,
+          static_cast<guint64>(st.hits), nullptr));
+      break;
+    }
     default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
   }
 }
@@ -677,11 +711,11 @@ static bool remote_start(GstVolraySrc *self) {
     protocol = priv->request_protocol == GST_VOLRAY_REQUEST_TCP ? RequestProtocol::Tcp : RequestProtocol::Udp;
     priv->remote_tag = 0;
   }
-  if (port == 0) return true;
-  auto receiver = std::make_unique<RequestReceiver>(
+  // Always a receiver: submit-request goes through it without a socket.
+  auto receiver = std::make_shared<RequestReceiver>(
       G_OBJECT(self), [self](const FrameRequest &r) { return apply_remote_request(self, r); });
   try {
-    receiver->start(address, static_cast<guint16>(port), protocol);
+    if (port != 0) receiver->start(address, static_cast<guint16>(port), protocol);
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, OPEN_READ, ("Could not receive frame requests."), ("%s", e.what()));
     return false;
@@ -691,9 +725,22 @@ static bool remote_start(GstVolraySrc *self) {
   return true;
 }
 
+static gboolean gst_volray_src_submit_request(GstVolraySrc *self, GBytes *request, const gchar *peer) {
+  VolraySrcPrivate *priv = self->priv;
+  std::shared_ptr<RequestReceiver> receiver;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    receiver = priv->receiver;
+  }
+  if (!receiver || !request) return FALSE;
+  gsize size = 0;
+  const auto *data = static_cast<const guint8 *>(g_bytes_get_data(request, &size));
+  return receiver->submit(data, size, peer) ? TRUE : FALSE;  // the callback takes the lock
+}
+
 static void remote_stop(GstVolraySrc *self) {
   VolraySrcPrivate *priv = self->priv;
-  std::unique_ptr<RequestReceiver> receiver;
+  std::shared_ptr<RequestReceiver> receiver;
   {
     std::lock_guard<std::mutex> guard(priv->lock);
     receiver = std::move(priv->receiver);

@@ -92,7 +92,10 @@ void RequestReceiver::start(const std::string &address, guint16 port, RequestPro
   bound_port_ = local ? g_inet_socket_address_get_port(G_INET_SOCKET_ADDRESS(local)) : port;
   if (local) g_object_unref(local);
   cancel_ = g_cancellable_new();
-  filter_ = SequenceFilter();
+  {
+    std::lock_guard<std::mutex> decide(filter_lock_);
+    filter_ = SequenceFilter();
+  }
   {
     std::lock_guard<std::mutex> guard(stats_lock_);
     stats_ = RequestReceiverStats();
@@ -119,7 +122,12 @@ void RequestReceiver::count(guint64 RequestReceiverStats::*field, guint delta) {
   stats_.*field += delta;
 }
 
-void RequestReceiver::handle_message(const guint8 *data, gsize size, const char *peer) {
+bool RequestReceiver::submit(const guint8 *data, gsize size, const char *peer) {
+  return handle_message(data, size, peer ? peer : "?");
+}
+
+bool RequestReceiver::handle_message(const guint8 *data, gsize size, const char *peer) {
+  std::lock_guard<std::mutex> decide(filter_lock_);
   FrameRequest r;
   try {
     r = decode_frame_request(data, size);
@@ -127,19 +135,20 @@ void RequestReceiver::handle_message(const guint8 *data, gsize size, const char 
     count(&RequestReceiverStats::malformed);
     GST_WARNING_OBJECT(owner_, "dropping frame request from %s (%s): %s", peer,
                        request_reject_name(e.reason()), e.what());
-    return;
+    return false;
   }
   if (!filter_.accept(r.client_id, r.sequence)) {
     count(&RequestReceiverStats::replayed);
     GST_WARNING_OBJECT(owner_, "dropping replayed or late frame request %u of client %08x from %s",
                        r.sequence, r.client_id, peer);
-    return;
+    return false;
   }
   if (!callback_(r)) {
     count(&RequestReceiverStats::rejected);
-    return;
+    return false;
   }
   count(&RequestReceiverStats::accepted);
+  return true;
 }
 
 void RequestReceiver::run() {

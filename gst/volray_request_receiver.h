@@ -51,6 +51,12 @@ class RequestReceiver {
   void start(const std::string &address, guint16 port, RequestProtocol protocol);
   void stop();  // idempotent; joins the thread
 
+  // One whole message from a channel of the caller's (volraysrc's
+  // submit-request action: the RTSP server's SET_PARAMETER): validated,
+  // filtered and counted like one from the socket.  Works without start();
+  // thread safe.  TRUE when the request was applied.
+  bool submit(const guint8 *data, gsize size, const char *peer);
+
   guint16 port() const { return bound_port_; }
   RequestReceiverStats stats() const;
 
@@ -59,7 +65,7 @@ class RequestReceiver {
   void run_udp();
   void run_tcp();
   // Decodes one whole message and delivers it; counts the outcome.
-  void handle_message(const guint8 *data, gsize size, const char *peer);
+  bool handle_message(const guint8 *data, gsize size, const char *peer);
   void count(guint64 RequestReceiverStats::*field, guint delta = 1);
 
   GObject *owner_;
@@ -69,7 +75,8 @@ class RequestReceiver {
   GCancellable *cancel_ = nullptr;
   std::thread thread_;
   guint16 bound_port_ = 0;
-  SequenceFilter filter_;  // only touched by the thread
+  std::mutex filter_lock_;  // the thread and submit() decide one message at a time
+  SequenceFilter filter_;
   mutable std::mutex stats_lock_;
   RequestReceiverStats stats_;
 };

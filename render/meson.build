@@ -19,7 +19,8 @@ shader_cpp = custom_target('shader_sources',
 # Progressive bookkeeping, reconstruction and the scene (volume and transfer
 # function) cache need no GL: a library of their own.
 render_core_lib = static_library('balancerendercore',
-  files('camera_navigation.cpp', 'progressive.cpp', 'reconstruction.cpp', 'scene.cpp', 'scene_cache.cpp'),
+  files('camera_navigation.cpp', 'progressive.cpp', 'reconstruction.cpp', 'scene.cpp', 'scene_cache.cpp',
+        'volume_cache.cpp'),
   include_directories : top_inc, dependencies : [codec_dep, volio_dep, glm_dep, eigen_dep], pic : true)
 render_core_dep = declare_dependency(link_with : render_core_lib, include_directories : top_inc,
   dependencies : [codec_dep, volio_dep, glm_dep, eigen_dep])

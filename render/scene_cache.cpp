@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "render/io/datasets.h"
+#include "render/volume_cache.h"
 
 namespace balance {
 
@@ -32,12 +33,17 @@ std::vector<std::string> SceneCache::series_of(const SceneSettings &s) {
 const Volume &SceneCache::volume(const SceneSettings &s, int &t) {
   t = std::clamp(t, 0, static_cast<int>(series_.size()) - 1);
   auto it = volumes_.find(t);
-  if (it != volumes_.end()) return it->second;
-  Volume v = s.location.empty() ? make_dataset(s.dataset, s.dataset_size) : load_volume(series_[t], s.raw);
+  if (it != volumes_.end()) return *it->second;
+  std::shared_ptr<const Volume> v;
+  if (s.location.empty())
+    v = VolumeCache::get(VolumeCache::dataset_key(s.dataset, s.dataset_size),
+                         [&] { return make_dataset(s.dataset, s.dataset_size); });
+  else
+    v = VolumeCache::get(VolumeCache::file_key(series_[t], s.raw), [&] { return load_volume(series_[t], s.raw); });
   ++loads_;
   if (!have_series_window_) {
-    series_window_low_ = v.window_low;
-    series_window_high_ = v.window_high;
+    series_window_low_ = v->window_low;
+    series_window_high_ = v->window_high;
     have_series_window_ = true;
   }
   while (volumes_.size() >= kMaxLoadedSteps) {
@@ -45,7 +51,7 @@ const Volume &SceneCache::volume(const SceneSettings &s, int &t) {
     if (victim->first == uploaded_step_ && volumes_.size() > 1) ++victim;
     volumes_.erase(victim);
   }
-  return volumes_.emplace(t, std::move(v)).first->second;
+  return *volumes_.emplace(t, std::move(v)).first->second;
 }
 
 Scene SceneCache::prepare(const SceneSettings &s, SceneTarget &target) {

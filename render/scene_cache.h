@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -79,12 +80,15 @@ class SceneCache {
   size_t series_length() const { return series_.size(); }
   size_t loaded_steps() const { return volumes_.size(); }
   bool is_loaded(int t) const { return volumes_.count(t) != 0; }
-  size_t loads() const { return loads_; }  // volumes read or built so far
+  // Volumes this cache took in so far (read, built, or shared by another cache).
+  size_t loads() const { return loads_; }
   int uploaded_step() const { return uploaded_step_; }  // -1: none yet
 
  private:
   std::vector<std::string> series_;
-  std::map<int, Volume> volumes_;  // the loaded steps, at most kMaxLoadedSteps
+  // The loaded steps, at most kMaxLoadedSteps, shared with the other caches
+  // of the process through VolumeCache (render/volume_cache.h).
+  std::map<int, std::shared_ptr<const Volume>> volumes_;
   size_t loads_ = 0;
   bool have_series_window_ = false;
   float series_window_low_ = 0.0f, series_window_high_ = 1.0f;

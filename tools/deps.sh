@@ -4,7 +4,7 @@
 set -eu
 
 packages="meson ninja-build pkg-config g++ python3 python3-matplotlib
-  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev gstreamer1.0-tools
+  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev libgstrtspserver-1.0-dev gstreamer1.0-tools
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad
   gstreamer1.0-plugins-ugly gstreamer1.0-libav
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri

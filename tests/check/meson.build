@@ -25,3 +25,5 @@ subdir('remote')
 subdir('eval')
 
 subdir('steer')
+
+subdir('rtsp')

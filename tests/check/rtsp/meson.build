@@ -1,0 +1,13 @@
+# tools/volray-server with rtspsrc clients in the same process (small frames):
+# separate views, requests bound to their session, 401, bad requests counted,
+# a client leaving, 20 connect/disconnect cycles at flat memory.  Only where
+# gst-rtsp-server is installed.
+if rtspserver_dep.found()
+  test('rtsp_server',
+    executable('test_rtsp_server', 'test_rtsp_server.cpp',
+      dependencies : check_deps + [volray_server_dep, frame_request_dep,
+        dependency('gstreamer-app-1.0'), dependency('gstreamer-rtsp-1.0')],
+      include_directories : top_inc),
+    env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'rtsp_server.registry'},
+    suite : 'check', timeout : 300, depends : gstbalance, is_parallel : false)
+endif

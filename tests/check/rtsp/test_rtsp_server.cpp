@@ -1,0 +1,490 @@
+// tools/volray-server (VolrayServer) with real RTSP clients in this process:
+// rtspsrc ! rtpbalancedepay ! balancedec ! volraynav protocol=rtsp ! appsink,
+// small frames.  Two clients with different cameras get different frames; one
+// session's requests never change another's frames (not even with its
+// session id on another connection); a client without valid credentials gets
+// 401; bad, oversized and replayed requests are refused and counted; a client
+// leaving keeps the others running; connect/disconnect cycles leave memory flat.
+#include <gst/app/gstappsink.h>
+#include <gst/check/gstcheck.h>
+#include <gst/rtsp/gstrtspconnection.h>
+
+#include <glib/gstdio.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "control/frame_request.h"
+#include "tools/volray-server/volray_server.h"
+
+using balance::VolrayServer;
+
+namespace {
+
+const char *kUsers = "# test users\nalice:wonderland\nbob:builder\nmallory:evil\n";
+
+long rss_kib() {
+  FILE *f = std::fopen("/proc/self/status", "r");
+  if (!f) return -1;
+  char line[256];
+  long kib = -1;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmRSS: %ld kB", &kib) == 1) break;
+  std::fclose(f);
+  return kib;
+}
+
+// The server on a main loop of its own thread.
+class ServerThread {
+ public:
+  ServerThread(bool login = true, int quality = 90) {
+    gchar *dir = g_dir_make_tmp("volray-server-XXXXXX", nullptr);
+    dir_ = dir;
+    g_free(dir);
+    users_ = dir_ + "/users";
+    fail_unless(g_file_set_contents(users_.c_str(), kUsers, -1, nullptr));
+    balance::ServerConfig c;
+    c.address = "127.0.0.1";
+    c.port = 0;
+    c.mounts.push_back(balance::parse_mount("lobb=dataset:marschner-lobb"));
+    c.width = 96;
+    c.height = 64;
+    c.fps = 15;
+    c.latency_ms = 400;
+    c.quality = quality;
+    c.source_options = "dataset-size=32";
+    if (login) c.users_file = users_;
+    server_ = new VolrayServer(c);
+    context_ = g_main_context_new();
+    loop_ = g_main_loop_new(context_, FALSE);
+    server_->attach(context_);
+    thread_ = std::thread([this] { g_main_loop_run(loop_); });
+  }
+  ~ServerThread() {
+    g_main_loop_quit(loop_);
+    thread_.join();
+    delete server_;
+    g_main_loop_unref(loop_);
+    g_main_context_unref(context_);
+    g_unlink(users_.c_str());
+    g_rmdir(dir_.c_str());
+  }
+  VolrayServer &server() { return *server_; }
+  std::string url(const char *mount = "lobb") const {
+    return "rtsp://127.0.0.1:" + std::to_string(server_->port()) + "/" + mount;
+  }
+  size_t media_count() {
+    auto s = server_->sessions();
+    const size_t n = s.size();
+    VolrayServer::release(s);
+    return n;
+  }
+
+ private:
+  std::string dir_, users_;
+  VolrayServer *server_ = nullptr;
+  GMainContext *context_ = nullptr;
+  GMainLoop *loop_ = nullptr;
+  std::thread thread_;
+};
+
+// One viewer: its pipeline and what came out of it.
+class Client {
+ public:
+  // steer: volraynav protocol=rtsp (its first request asks for `azimuth`);
+  // otherwise a volraynav that sends nothing.
+  Client(const std::string &url, const char *user, const char *password, double azimuth, bool steer = true) {
+    gchar *desc = g_strdup_printf(
+        "rtspsrc name=rtsp location=%s %s%s %s%s protocols=tcp latency=0 ! rtpbalancedepay ! balancedec ! "
+        "volraynav name=nav %s azimuth=%g ! videoconvert ! video/x-raw,format=RGB ! "
+        "appsink name=sink sync=false max-buffers=1 drop=true emit-signals=false",
+        url.c_str(), user ? "user-id=" : "", user ? user : "", password ? "user-pw=" : "", password ? password : "",
+        steer ? "protocol=rtsp" : "protocol=udp port=0", azimuth);
+    GError *err = nullptr;
+    pipeline_ = gst_parse_launch(desc, &err);
+    g_free(desc);
+    fail_unless(pipeline_ != nullptr, "pipeline: %s", err ? err->message : "");
+    nav_ = gst_bin_get_by_name(GST_BIN(pipeline_), "nav");
+    sink_ = gst_bin_get_by_name(GST_BIN(pipeline_), "sink");
+    rtsp_ = gst_bin_get_by_name(GST_BIN(pipeline_), "rtsp");
+    gst_element_set_state(pipeline_, GST_STATE_PLAYING);
+  }
+  ~Client() { stop(); }
+  void stop() {
+    if (!pipeline_) return;
+    gst_element_set_state(pipeline_, GST_STATE_NULL);
+    for (GstElement *e : {nav_, sink_, rtsp_, pipeline_}) gst_object_unref(e);
+    pipeline_ = nullptr;
+  }
+  // The error on the bus so far, or "".
+  std::string error() {
+    GstBus *bus = gst_element_get_bus(pipeline_);
+    std::string out;
+    while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+      GError *err = nullptr;
+      gst_message_parse_error(m, &err, nullptr);
+      if (out.empty()) out = err->message;
+      g_error_free(err);
+      gst_message_unref(m);
+    }
+    gst_object_unref(bus);
+    return out;
+  }
+  // The next frame (RGB bytes), waiting at most `seconds`; empty on timeout.
+  std::vector<guint8> frame(double seconds = 20.0) {
+    GstSample *s = gst_app_sink_try_pull_sample(GST_APP_SINK(sink_), static_cast<GstClockTime>(seconds * GST_SECOND));
+    if (!s) return {};
+    GstBuffer *b = gst_sample_get_buffer(s);
+    GstMapInfo map;
+    std::vector<guint8> out;
+    if (gst_buffer_map(b, &map, GST_MAP_READ)) {
+      out.assign(map.data, map.data + map.size);
+      gst_buffer_unmap(b, &map);
+    }
+    gst_sample_unref(s);
+    ++frames_;
+    return out;
+  }
+  // The camera this client asks for from now on (a request over RTSP).
+  void look(double azimuth) { g_object_set(nav_, "azimuth", azimuth, nullptr); }
+  guint64 nav_stat(const char *field) {
+    GstStructure *st = nullptr;
+    g_object_get(nav_, "stats", &st, nullptr);
+    guint64 v = 0;
+    gst_structure_get_uint64(st, field, &v);
+    gst_structure_free(st);
+    return v;
+  }
+  // Waits until the server answered `n` of this client's requests with a frame.
+  bool wait_answered(guint64 n, double seconds = 30.0) {
+    const gint64 until = g_get_monotonic_time() + static_cast<gint64>(seconds * G_USEC_PER_SEC);
+    while (g_get_monotonic_time() < until) {
+      frame(0.2);  // keep the frames flowing through volraynav
+      if (nav_stat("answered") >= n) return true;
+    }
+    return false;
+  }
+  // SET_PARAMETER through rtspsrc in this client's session; the RTSP status.
+  int set_parameter(const char *name, const char *value) {
+    GstPromise *p = gst_promise_new();
+    gboolean ok = FALSE;
+    g_signal_emit_by_name(rtsp_, "set-parameter", name, value, nullptr, p, &ok);
+    fail_unless(ok);
+    int code = -1;
+    if (gst_promise_wait(p) == GST_PROMISE_RESULT_REPLIED) {
+      const GstStructure *st = gst_promise_get_reply(p);
+      guint ucode = 0;
+      if (!gst_structure_get_int(st, "rtsp-code", &code) && gst_structure_get_uint(st, "rtsp-code", &ucode))
+        code = static_cast<int>(ucode);
+    }
+    gst_promise_unref(p);
+    return code;
+  }
+  guint64 frames() const { return frames_; }
+
+ private:
+  GstElement *pipeline_ = nullptr, *nav_ = nullptr, *sink_ = nullptr, *rtsp_ = nullptr;
+  guint64 frames_ = 0;
+};
+
+double mean_abs_diff(const std::vector<guint8> &a, const std::vector<guint8> &b) {
+  fail_unless(!a.empty() && a.size() == b.size());
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += std::abs(int(a[i]) - int(b[i]));
+  return sum / a.size();
+}
+
+// The newest frame after `settle` seconds of frames (a finished view).
+std::vector<guint8> settled_frame(Client &c, double settle = 1.0) {
+  std::vector<guint8> last;
+  const gint64 until = g_get_monotonic_time() + static_cast<gint64>(settle * G_USEC_PER_SEC);
+  while (g_get_monotonic_time() < until || last.empty()) {
+    auto f = c.frame(10.0);
+    if (f.empty()) break;
+    last = std::move(f);
+  }
+  return last;
+}
+
+double source_azimuth(GstElement *src) {
+  gdouble a = 0;
+  g_object_get(src, "azimuth", &a, nullptr);
+  return a;
+}
+
+guint64 request_stat(GstElement *src, const char *field) {
+  GstStructure *st = nullptr;
+  g_object_get(src, "request-stats", &st, nullptr);
+  guint64 v = 0;
+  gst_structure_get_uint64(st, field, &v);
+  gst_structure_free(st);
+  return v;
+}
+
+// A raw RTSP request on a connection of its own; returns the status code.
+int raw_request(const std::string &url, GstRTSPMethod method, const char *user, const char *password,
+                const char *session = nullptr, const std::string &body = "") {
+  GstRTSPUrl *u = nullptr;
+  fail_unless(gst_rtsp_url_parse(url.c_str(), &u) == GST_RTSP_OK);
+  GstRTSPConnection *conn = nullptr;
+  fail_unless(gst_rtsp_connection_create(u, &conn) == GST_RTSP_OK);
+  fail_unless(gst_rtsp_connection_connect_usec(conn, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+  GstRTSPMessage msg = {};
+  gst_rtsp_message_init_request(&msg, method, url.c_str());
+  gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CSEQ, "1");
+  if (user) {
+    gchar *basic = g_strdup_printf("%s:%s", user, password);
+    gchar *b64 = g_base64_encode(reinterpret_cast<const guchar *>(basic), strlen(basic));
+    gchar *hdr = g_strdup_printf("Basic %s", b64);
+    gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_AUTHORIZATION, hdr);
+    g_free(hdr);
+    g_free(b64);
+    g_free(basic);
+  }
+  if (session) gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_SESSION, session);
+  if (!body.empty()) {
+    gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CONTENT_TYPE, "text/parameters");
+    gst_rtsp_message_set_body(&msg, reinterpret_cast<const guint8 *>(body.data()), static_cast<guint>(body.size()));
+  }
+  fail_unless(gst_rtsp_connection_send_usec(conn, &msg, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+  gst_rtsp_message_unset(&msg);
+  GstRTSPMessage resp = {};
+  int code = -1;
+  if (gst_rtsp_connection_receive_usec(conn, &resp, 10 * G_USEC_PER_SEC) == GST_RTSP_OK) {
+    GstRTSPStatusCode c;
+    gst_rtsp_message_parse_response(&resp, &c, nullptr, nullptr);
+    code = c;
+  }
+  gst_rtsp_message_unset(&resp);
+  gst_rtsp_connection_close(conn);
+  gst_rtsp_connection_free(conn);
+  gst_rtsp_url_free(u);
+  return code;
+}
+
+std::string encoded_request(guint32 client, guint32 seq, double azimuth) {
+  balance::FrameRequest r;
+  r.client_id = client;
+  r.sequence = seq;
+  r.flags = balance::kRequestCamera;
+  r.azimuth = azimuth;
+  const auto bytes = balance::encode_frame_request(r);
+  gchar *b64 = g_base64_encode(bytes.data(), bytes.size());
+  std::string s = b64;
+  g_free(b64);
+  return s;
+}
+
+// The session of the server whose volraysrc has this azimuth (a new reference).
+GstElement *source_at(VolrayServer &server, double azimuth, std::string *session_id = nullptr) {
+  auto sessions = server.sessions();
+  GstElement *found = nullptr;
+  for (auto &s : sessions)
+    if (!found && std::fabs(source_azimuth(s.source) - azimuth) < 1e-9) {
+      found = GST_ELEMENT(gst_object_ref(s.source));
+      if (session_id) *session_id = s.session_id;
+    }
+  VolrayServer::release(sessions);
+  return found;
+}
+
+// Waits until a session's volraysrc shows `azimuth`, then for `c`'s next
+// answered request (a frame of that view on its way); FALSE on timeout.
+bool wait_view(VolrayServer &server, Client &c, double azimuth) {
+  for (int i = 0; i < 1500; ++i) {
+    if (GstElement *src = source_at(server, azimuth)) {
+      gst_object_unref(src);
+      const guint64 answered = c.nav_stat("answered");
+      return c.wait_answered(answered + 1, 10.0) || c.nav_stat("answered") > 0;
+    }
+    c.frame(0.02);
+  }
+  return false;
+}
+
+}  // namespace
+
+GST_START_TEST(test_two_views) {
+  ServerThread server;
+  Client a(server.url(), "alice", "wonderland", 10.0), b(server.url(), "bob", "builder", 120.0);
+  fail_if(a.frame().empty(), "no frame for alice: %s", a.error().c_str());
+  fail_if(b.frame().empty(), "no frame for bob: %s", b.error().c_str());
+  fail_unless_equals_int(2, static_cast<int>(server.media_count()));
+  fail_unless(wait_view(server.server(), a, 10.0), "alice's view never came");
+  fail_unless(wait_view(server.server(), b, 120.0), "bob's view never came");
+  // Each session's renderer has its own client's camera.
+  GstElement *sa = source_at(server.server(), 10.0), *sb = source_at(server.server(), 120.0);
+  fail_unless(sa && sb && sa != sb, "the sessions do not have the cameras asked for");
+  gst_object_unref(sa);
+  gst_object_unref(sb);
+  const auto fa = settled_frame(a), fb = settled_frame(b);
+  const double d = mean_abs_diff(fa, fb);
+  GST_INFO("two views differ by %.2f per channel", d);
+  fail_unless(d > 2.0, "two cameras, but nearly the same frames (%.2f)", d);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_requests_stay_in_their_session) {
+  ServerThread server;
+  Client a(server.url(), "alice", "wonderland", 30.0), b(server.url(), "bob", "builder", 75.0);
+  fail_if(a.frame().empty(), "no frame for alice: %s", a.error().c_str());
+  fail_if(b.frame().empty(), "no frame for bob: %s", b.error().c_str());
+  fail_unless(wait_view(server.server(), b, 75.0), "bob's view never came");
+  fail_unless(wait_view(server.server(), a, 30.0), "alice's view never came");
+  const auto before = settled_frame(b);
+  std::string b_session;
+  GstElement *src_b = source_at(server.server(), 75.0, &b_session);
+  fail_unless(src_b != nullptr);
+  fail_if(b_session.empty());
+  const guint64 b_accepted = request_stat(src_b, "accepted");
+  // Alice turns her camera many times; bob's view stays.
+  const guint64 a_answered = a.nav_stat("answered");
+  for (int i = 1; i <= 12; ++i) {
+    a.look(30.0 + 15.0 * i);
+    a.frame(0.1);
+  }
+  fail_unless(a.wait_answered(a_answered + 1));
+  // Mallory, logged in, sends a request with bob's session id on her own
+  // connection: refused with 454, and nothing moves.
+  const int code = raw_request(server.url(), GST_RTSP_SET_PARAMETER, "mallory", "evil", b_session.c_str(),
+                               "volray-request: " + encoded_request(0xbad, 1, 200.0) + "\r\n");
+  fail_unless_equals_int(GST_RTSP_STS_SESSION_NOT_FOUND, code);
+  fail_unless(server.server().counters().foreign_session >= 1);
+  const auto after = settled_frame(b);
+  fail_unless(std::fabs(source_azimuth(src_b) - 75.0) < 1e-9, "bob's camera moved to %g", source_azimuth(src_b));
+  fail_unless_equals_int(static_cast<int>(b_accepted), static_cast<int>(request_stat(src_b, "accepted")));
+  const auto fa = settled_frame(a);
+  const double same = mean_abs_diff(before, after), other = mean_abs_diff(after, fa);
+  GST_INFO("bob before/after %.3f, bob/alice %.3f", same, other);
+  fail_unless(same < 0.25 * other, "bob's frames changed (%.3f) against alice's (%.3f)", same, other);
+  gst_object_unref(src_b);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_unauthorized) {
+  ServerThread server;
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
+                         raw_request(server.url(), GST_RTSP_DESCRIBE, nullptr, nullptr));
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
+                         raw_request(server.url(), GST_RTSP_DESCRIBE, "alice", "wrong"));
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
+                         raw_request(server.url(), GST_RTSP_DESCRIBE, "nobody", "wonderland"));
+  fail_unless_equals_int(GST_RTSP_STS_OK, raw_request(server.url(), GST_RTSP_DESCRIBE, "alice", "wonderland"));
+  // rtspsrc without credentials: an error, no frame.
+  Client c(server.url(), nullptr, nullptr, 0.0);
+  fail_unless(c.frame(5.0).empty());
+  const std::string err = c.error();
+  GST_INFO("rtspsrc without credentials: %s", err.c_str());
+  fail_if(err.empty());
+}
+GST_END_TEST;
+
+GST_START_TEST(test_bad_requests_counted) {
+  ServerThread server;
+  Client a(server.url(), "alice", "wonderland", 0.0, false);  // no volraynav requests
+  fail_if(a.frame().empty(), "no frame: %s", a.error().c_str());
+  auto sessions = server.server().sessions();
+  fail_unless_equals_int(1, static_cast<int>(sessions.size()));
+  GstElement *src = GST_ELEMENT(gst_object_ref(sessions[0].source));
+  VolrayServer::release(sessions);
+  const std::string good = encoded_request(0x1234, 5, 44.0);
+  fail_unless_equals_int(200, a.set_parameter("volray-request", good.c_str()));
+  fail_unless_equals_int(400, a.set_parameter("volray-request", good.c_str()));  // replayed
+  fail_unless_equals_int(400, a.set_parameter("volray-request", "bm90IGEgcmVxdWVzdA=="));  // 12 bytes
+  fail_unless_equals_int(400, a.set_parameter("volray-request", "!!not base64!!"));
+  fail_unless_equals_int(451, a.set_parameter("something-else", "1"));
+  const std::string big(3000, 'A');
+  fail_unless_equals_int(413, a.set_parameter("volray-request", big.c_str()));
+  fail_unless_equals_int(1, static_cast<int>(request_stat(src, "accepted")));
+  fail_unless_equals_int(1, static_cast<int>(request_stat(src, "replayed")));
+  fail_unless_equals_int(3, static_cast<int>(request_stat(src, "malformed")));
+  fail_unless(std::fabs(source_azimuth(src) - 44.0) < 1e-9);
+  fail_unless(server.server().counters().oversized == 1);
+  // The session still works.
+  fail_if(a.frame().empty());
+  gst_object_unref(src);
+}
+GST_END_TEST;
+
+GST_START_TEST(test_one_leaves_the_others_stay) {
+  ServerThread server;
+  Client a(server.url(), "alice", "wonderland", 0.0), b(server.url(), "bob", "builder", 0.0);
+  Client c(server.url(), "mallory", "evil", 0.0);
+  for (Client *x : {&a, &b, &c}) fail_if(x->frame().empty(), "no frame: %s", x->error().c_str());
+  fail_unless_equals_int(3, static_cast<int>(server.media_count()));
+  b.stop();
+  for (int i = 0; i < 500 && server.media_count() != 2; ++i) g_usleep(20000);
+  fail_unless_equals_int(2, static_cast<int>(server.media_count()));
+  const guint64 fa = a.frames(), fc = c.frames();
+  for (int i = 0; i < 5; ++i) {
+    fail_if(a.frame().empty(), "alice stopped getting frames");
+    fail_if(c.frame().empty(), "mallory stopped getting frames");
+  }
+  fail_unless(a.frames() >= fa + 5 && c.frames() >= fc + 5);
+  a.look(99.0);
+  fail_unless(wait_view(server.server(), a, 99.0), "alice cannot steer after bob left");
+}
+GST_END_TEST;
+
+GST_START_TEST(test_cycles_memory_flat) {
+  ServerThread server;
+  Client keep(server.url(), "alice", "wonderland", 0.0);  // one viewer all along
+  fail_if(keep.frame().empty(), "no frame: %s", keep.error().c_str());
+  long rss_after_warmup = 0;
+  const int cycles = 20;
+  for (int i = 0; i < cycles; ++i) {
+    {
+      Client c(server.url(), "bob", "builder", 10.0 * i);
+      fail_if(c.frame().empty(), "cycle %d: no frame: %s", i, c.error().c_str());
+    }
+    for (int k = 0; k < 500 && server.media_count() != 1; ++k) g_usleep(20000);
+    fail_unless_equals_int(1, static_cast<int>(server.media_count()));
+    keep.frame(0.1);
+    if (i == 4) rss_after_warmup = rss_kib();
+  }
+  const long rss_end = rss_kib();
+  const double per_cycle = (rss_end - rss_after_warmup) / double(cycles - 5);
+  GST_INFO("RSS after 5 cycles %ld kB, after %d %ld kB: %.1f kB per cycle", rss_after_warmup, cycles, rss_end,
+           per_cycle);
+  std::printf("RSS after 5 cycles %ld kB, after %d %ld kB: %.1f kB per cycle\n", rss_after_warmup, cycles, rss_end,
+              per_cycle);
+  // A leaked session (GL context, frame buffers, encoder) is megabytes.
+  fail_unless(per_cycle < 256.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
+  fail_if(keep.frame().empty(), "the first viewer lost its stream");
+  // The shared volume: one copy while a session shows it.
+  auto sessions = server.server().sessions();
+  fail_unless_equals_int(1, static_cast<int>(sessions.size()));
+  GstStructure *st = nullptr;
+  g_object_get(sessions[0].source, "volume-cache", &st, nullptr);
+  guint64 live = 0, loads = 0, hits = 0;
+  gst_structure_get_uint64(st, "live", &live);
+  gst_structure_get_uint64(st, "loads", &loads);
+  gst_structure_get_uint64(st, "hits", &hits);
+  gst_structure_free(st);
+  VolrayServer::release(sessions);
+  GST_INFO("volume cache: %" G_GUINT64_FORMAT " live, %" G_GUINT64_FORMAT " loads, %" G_GUINT64_FORMAT " hits",
+           live, loads, hits);
+  fail_unless_equals_int(1, static_cast<int>(live));
+  fail_unless_equals_int(1, static_cast<int>(loads));  // the staying viewer held it all along
+  fail_unless(hits >= static_cast<guint64>(cycles));
+}
+GST_END_TEST;
+
+static Suite *rtsp_server_suite() {
+  Suite *s = suite_create("rtsp_server");
+  TCase *tc = tcase_create("general");
+  tcase_set_timeout(tc, 180);
+  suite_add_tcase(s, tc);
+  tcase_add_test(tc, test_two_views);
+  tcase_add_test(tc, test_requests_stay_in_their_session);
+  tcase_add_test(tc, test_unauthorized);
+  tcase_add_test(tc, test_bad_requests_counted);
+  tcase_add_test(tc, test_one_leaves_the_others_stay);
+  tcase_add_test(tc, test_cycles_memory_flat);
+  return s;
+}
+
+GST_CHECK_MAIN(rtsp_server)
