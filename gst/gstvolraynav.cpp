@@ -20,6 +20,11 @@
  * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
  * ]| pipelines/server-udp.sh and pipelines/client-udp.sh run the same over the
  * network, with RTCP feedback (TWCC, PLI, retransmission).
+ * |[
+ * gst-launch-1.0 rtspsrc location=rtsp://SERVER:8554/head user-id=alice user-pw=secret ! rtpbalancedepay ! balancedec ! volraynav protocol=rtsp ! videoconvert ! autovideosink sync=false
+ * ]| a session of its own on tools/volray-server: protocol=rtsp sends each request
+ * as an RTSP SET_PARAMETER through the pipeline's rtspsrc (host and port unused),
+ * starting with the camera of the properties.
  */
 // volraynav: the client side of a remote session.  A passthrough element placed
 // before the video sink: it turns GstNavigation events from the window into

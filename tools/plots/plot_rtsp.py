@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Figures of tools/rtsp-bench (N viewers of one volray-server), from its JSON.
 
-  plot_rtsp.py RTSP-BENCH.json --out FILE.png
+  plot_rtsp.py bench RTSP-BENCH.json --out FILE.png
       three panels against the number of clients: each client's share of
       requests answered within T (dots, one per client; line: the mean),
       each client's MS-SSIM against the level-7 view, and the server's CPU

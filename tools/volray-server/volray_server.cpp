@@ -172,6 +172,25 @@ static bool client_owns(VolrayRtspClient *self, GstRTSPSession *session) {
   return self->sessions->count(gst_rtsp_session_get_sessionid(session)) != 0;
 }
 
+// gst-rtsp-server finds a session by its id from any connection and then
+// watches it from that connection too: closing that connection would tear the
+// session down, a TEARDOWN or PAUSE on it would stop it.  Every request that
+// names a session this connection did not set up is refused (454) and the
+// session is unwatched again, so the owner's session goes on untouched.
+static GstRTSPFilterResult unwatch_foreign(GstRTSPClient *client, GstRTSPSession *session, gpointer) {
+  return client_owns(VOLRAY_RTSP_CLIENT(client), session) ? GST_RTSP_FILTER_KEEP : GST_RTSP_FILTER_REMOVE;
+}
+
+static GstRTSPStatusCode volray_rtsp_client_check_session(GstRTSPClient *client, GstRTSPContext *ctx) {
+  VolrayRtspClient *self = VOLRAY_RTSP_CLIENT(client);
+  if (ctx->session == nullptr || client_owns(self, ctx->session)) return GST_RTSP_STS_OK;
+  GST_WARNING("request for session %s from a connection that did not set it up: 454",
+              gst_rtsp_session_get_sessionid(ctx->session));
+  self->impl->count(&VolrayServer::Counters::foreign_session);
+  gst_rtsp_client_session_filter(client, unwatch_foreign, nullptr);
+  return GST_RTSP_STS_SESSION_NOT_FOUND;
+}
+
 static GstRTSPFilterResult collect_media(GstRTSPSession *, GstRTSPSessionMedia *sm, gpointer) {
   (void)sm;
   return GST_RTSP_FILTER_REF;
@@ -198,14 +217,9 @@ static GstRTSPResult volray_rtsp_client_params_set(GstRTSPClient *client, GstRTS
   guint8 *data = nullptr;
   guint size = 0;
   gst_rtsp_message_get_body(ctx->request, &data, &size);
-  if (ctx->session == nullptr) return respond(ctx, GST_RTSP_STS_SESSION_NOT_FOUND);
-  if (!client_owns(self, ctx->session)) {
-    // Someone else's session id: nothing moves, and the session's owner is not told.
-    impl->count(&VolrayServer::Counters::foreign_session);
-    GST_WARNING("SET_PARAMETER for session %s from a connection that did not set it up",
-                gst_rtsp_session_get_sessionid(ctx->session));
+  // (A session of another connection was refused before: check_session.)
+  if (ctx->session == nullptr || !client_owns(self, ctx->session))
     return respond(ctx, GST_RTSP_STS_SESSION_NOT_FOUND);
-  }
   GstElement *src = session_source(impl, ctx->session);
   if (src == nullptr) return respond(ctx, GST_RTSP_STS_METHOD_NOT_VALID_IN_THIS_STATE);
   const std::string peer = std::string("rtsp session ") + gst_rtsp_session_get_sessionid(ctx->session);
@@ -285,6 +299,16 @@ static void volray_rtsp_client_class_init(VolrayRtspClientClass *klass) {
   GstRTSPClientClass *client_class = GST_RTSP_CLIENT_CLASS(klass);
   client_class->params_set = volray_rtsp_client_params_set;
   client_class->new_session = volray_rtsp_client_new_session;
+  client_class->pre_options_request = volray_rtsp_client_check_session;
+  client_class->pre_describe_request = volray_rtsp_client_check_session;
+  client_class->pre_setup_request = volray_rtsp_client_check_session;
+  client_class->pre_play_request = volray_rtsp_client_check_session;
+  client_class->pre_pause_request = volray_rtsp_client_check_session;
+  client_class->pre_teardown_request = volray_rtsp_client_check_session;
+  client_class->pre_set_parameter_request = volray_rtsp_client_check_session;
+  client_class->pre_get_parameter_request = volray_rtsp_client_check_session;
+  client_class->pre_announce_request = volray_rtsp_client_check_session;
+  client_class->pre_record_request = volray_rtsp_client_check_session;
 }
 
 static void volray_rtsp_client_init(VolrayRtspClient *self) {
@@ -438,6 +462,11 @@ VolrayServer::VolrayServer(const ServerConfig &config) : impl_(std::make_shared<
   GstRTSPSessionPool *pool = gst_rtsp_server_get_session_pool(impl_->server);
   gst_rtsp_session_pool_set_max_sessions(pool, static_cast<guint>(config_.max_sessions));
   g_object_unref(pool);
+  // A thread per client connection (the default is one for all): preparing a
+  // media (EGL context, shaders, the volume) must not hold up the others.
+  GstRTSPThreadPool *threads = gst_rtsp_server_get_thread_pool(impl_->server);
+  gst_rtsp_thread_pool_set_max_threads(threads, config_.max_sessions + 2);
+  g_object_unref(threads);
 
   const bool login = !config_.users_file.empty();
   tls_ = !config_.cert_file.empty();

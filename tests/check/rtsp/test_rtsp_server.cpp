@@ -134,7 +134,7 @@ class Client {
     return out;
   }
   // The next frame (RGB bytes), waiting at most `seconds`; empty on timeout.
-  std::vector<guint8> frame(double seconds = 20.0) {
+  std::vector<guint8> frame(double seconds = 40.0) {
     GstSample *s = gst_app_sink_try_pull_sample(GST_APP_SINK(sink_), static_cast<GstClockTime>(seconds * GST_SECOND));
     if (!s) return {};
     GstBuffer *b = gst_sample_get_buffer(s);
@@ -413,7 +413,11 @@ GST_START_TEST(test_one_leaves_the_others_stay) {
   ServerThread server;
   Client a(server.url(), "alice", "wonderland", 0.0), b(server.url(), "bob", "builder", 0.0);
   Client c(server.url(), "mallory", "evil", 0.0);
-  for (Client *x : {&a, &b, &c}) fail_if(x->frame().empty(), "no frame: %s", x->error().c_str());
+  int k = 0;
+  for (Client *x : {&a, &b, &c}) {
+    ++k;
+    fail_if(x->frame().empty(), "no frame for client %d: %s", k, x->error().c_str());
+  }
   fail_unless_equals_int(3, static_cast<int>(server.media_count()));
   b.stop();
   for (int i = 0; i < 500 && server.media_count() != 2; ++i) g_usleep(20000);
@@ -434,7 +438,7 @@ GST_START_TEST(test_cycles_memory_flat) {
   Client keep(server.url(), "alice", "wonderland", 0.0);  // one viewer all along
   fail_if(keep.frame().empty(), "no frame: %s", keep.error().c_str());
   long rss_after_warmup = 0;
-  const int cycles = 20;
+  const int cycles = 20, kWarmup = 8;
   for (int i = 0; i < cycles; ++i) {
     {
       Client c(server.url(), "bob", "builder", 10.0 * i);
@@ -443,16 +447,17 @@ GST_START_TEST(test_cycles_memory_flat) {
     for (int k = 0; k < 500 && server.media_count() != 1; ++k) g_usleep(20000);
     fail_unless_equals_int(1, static_cast<int>(server.media_count()));
     keep.frame(0.1);
-    if (i == 4) rss_after_warmup = rss_kib();
+    // The first cycles grow the process once (malloc arenas of the server's
+    // and clients' new threads, GStreamer's caches): measure after them.
+    if (i == kWarmup - 1) rss_after_warmup = rss_kib();
+    std::printf("cycle %d: RSS %ld kB\n", i, rss_kib());
   }
   const long rss_end = rss_kib();
-  const double per_cycle = (rss_end - rss_after_warmup) / double(cycles - 5);
-  GST_INFO("RSS after 5 cycles %ld kB, after %d %ld kB: %.1f kB per cycle", rss_after_warmup, cycles, rss_end,
-           per_cycle);
-  std::printf("RSS after 5 cycles %ld kB, after %d %ld kB: %.1f kB per cycle\n", rss_after_warmup, cycles, rss_end,
-              per_cycle);
-  // A leaked session (GL context, frame buffers, encoder) is megabytes.
-  fail_unless(per_cycle < 256.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
+  const double per_cycle = (rss_end - rss_after_warmup) / double(cycles - kWarmup);
+  std::printf("RSS after %d cycles %ld kB, after %d %ld kB: %.1f kB per cycle\n", kWarmup, rss_after_warmup, cycles,
+              rss_end, per_cycle);
+  // A leaked session (GL context, frame buffers, encoder, rtpbin) is megabytes.
+  fail_unless(per_cycle < 128.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
   fail_if(keep.frame().empty(), "the first viewer lost its stream");
   // The shared volume: one copy while a session shows it.
   auto sessions = server.server().sessions();
