@@ -46,6 +46,7 @@ struct Options {
   double seconds = 20.0;
   int width = 384, height = 224, fps = 30, latency_ms = 200, interval_ms = 150, port = 18554;
   std::string dataset = "supernova";
+  int dataset_size = 64;  // volraysrc's default
   std::string out = ".";
   int samples = 8;  // answering frames per client scored against a reference
 };
@@ -153,10 +154,10 @@ GstFlowReturn on_sample(GstAppSink *sink, gpointer data) {
 // The view rendered to level 7 (RGB), or empty.
 std::vector<guint8> reference(const Options &o, const Camera &cam) {
   gchar *desc = g_strdup_printf(
-      "volraysrc dataset=%s frame-time=0 num-buffers=1 azimuth=%.17g elevation=%.17g distance=%.17g fov=%.17g "
+      "volraysrc dataset=%s dataset-size=%d frame-time=0 num-buffers=1 azimuth=%.17g elevation=%.17g distance=%.17g fov=%.17g "
       "! video/x-raw,format=RGBA,width=%d,height=%d ! videoconvert ! video/x-raw,format=RGB ! appsink name=sink "
       "sync=false",
-      o.dataset.c_str(), cam.azimuth, cam.elevation, cam.distance, cam.fov, o.width, o.height);
+      o.dataset.c_str(), o.dataset_size, cam.azimuth, cam.elevation, cam.distance, cam.fov, o.width, o.height);
   GstElement *p = gst_parse_launch(desc, nullptr);
   g_free(desc);
   if (!p) return {};
@@ -195,11 +196,12 @@ pid_t start_server(const Options &o) {
   const std::string port = std::to_string(o.port), w = std::to_string(o.width), h = std::to_string(o.height),
                     fps = std::to_string(o.fps), lat = std::to_string(o.latency_ms);
   const std::string mount = "vol=dataset:" + o.dataset;
+  const std::string size = "dataset-size=" + std::to_string(o.dataset_size);
   pid_t pid = fork();
   if (pid == 0) {
     execl(o.server.c_str(), o.server.c_str(), "--address", "127.0.0.1", "--port", port.c_str(), "--width", w.c_str(),
           "--height", h.c_str(), "--fps", fps.c_str(), "--latency", lat.c_str(), "--max-sessions", "32", "--status",
-          "0", mount.c_str(), static_cast<char *>(nullptr));
+          "0", "--source-options", size.c_str(), mount.c_str(), static_cast<char *>(nullptr));
     std::perror("rtsp-bench: exec volray-server");
     _exit(127);
   }
@@ -356,6 +358,7 @@ int main(int argc, char **argv) {
       else if (a == "--interval") o.interval_ms = std::stoi(next());
       else if (a == "--port") o.port = std::stoi(next());
       else if (a == "--dataset") o.dataset = next();
+      else if (a == "--dataset-size") o.dataset_size = std::stoi(next());
       else if (a == "--out") o.out = next();
       else {
         std::fprintf(stderr, "rtsp-bench: unknown option %s (see the head of rtsp_bench.cpp)\n", a.c_str());
@@ -387,7 +390,7 @@ int main(int argc, char **argv) {
   std::ofstream js(path);
   js << "{\"width\": " << o.width << ", \"height\": " << o.height << ", \"latency_ms\": " << o.latency_ms
      << ", \"interval_ms\": " << o.interval_ms << ", \"seconds\": " << o.seconds << ", \"dataset\": \""
-     << o.dataset << "\", \"runs\": [";
+     << o.dataset << "\", \"dataset_size\": " << o.dataset_size << ", \"runs\": [";
   std::printf("| clients | share within T (min / mean / max) | fps per client (min / max) | median latency ms "
               "(max) | MS-SSIM (min / mean) | server CPU (cores) | RSS MB (idle + per session) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");

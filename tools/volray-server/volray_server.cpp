@@ -92,6 +92,9 @@ struct MediaEntry {
   GstRTSPMedia *media;  // not a reference: removed at "unprepared" / finalize
   GstElement *src;      // references
   GstElement *enc;
+  uint64_t frames = 0;
+  double render_time = 0, bandwidth = 0;
+  std::string bandwidth_source;
 };
 
 struct VolrayServer::Impl {
@@ -120,6 +123,24 @@ struct VolrayServer::Impl {
     for (const auto &e : medias)
       if (e.media == media) return GST_ELEMENT(gst_object_ref(e.src));
     return nullptr;
+  }
+  // A balanceenc-frame message of `media`'s pipeline (any thread).
+  void frame(GstRTSPMedia *media, const GstStructure *s) {
+    gboolean repeat = FALSE;
+    gdouble render = 0, bw = 0;
+    gst_structure_get_boolean(s, "repeat", &repeat);
+    gst_structure_get_double(s, "render-time", &render);
+    gst_structure_get_double(s, "bandwidth", &bw);
+    const gchar *source = gst_structure_get_string(s, "bandwidth-source");
+    std::lock_guard<std::mutex> guard(lock);
+    for (auto &e : medias) {
+      if (e.media != media) continue;
+      e.frames++;
+      if (!repeat) e.render_time += render;
+      e.bandwidth = bw;
+      if (source) e.bandwidth_source = source;
+      return;
+    }
   }
   void forget(GstRTSPMedia *media) {
     std::lock_guard<std::mutex> guard(lock);
@@ -379,10 +400,37 @@ void on_media_configure(GstRTSPMediaFactory *, GstRTSPMedia *media, gpointer dat
     }
   }
   gst_object_unref(pay);
+  // balanceenc's per-frame messages, read as they are posted (the media's own
+  // bus watch sees them afterwards as before).
+  if (GstObject *pipeline = gst_object_get_parent(GST_OBJECT(bin))) {
+    GstBus *bus = gst_element_get_bus(GST_ELEMENT(pipeline));
+    struct Tap {
+      VolrayServer::Impl *impl;
+      GstRTSPMedia *media;
+    };
+    gst_bus_set_sync_handler(
+        bus,
+        [](GstBus *, GstMessage *msg, gpointer d) -> GstBusSyncReply {
+          auto *t = static_cast<Tap *>(d);
+          if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ELEMENT) {
+            const GstStructure *st = gst_message_get_structure(msg);
+            if (st && gst_structure_has_name(st, "balanceenc-frame")) t->impl->frame(t->media, st);
+          }
+          return GST_BUS_PASS;
+        },
+        new Tap{cd->impl, media}, [](gpointer d) { delete static_cast<Tap *>(d); });
+    gst_object_unref(bus);
+    gst_object_unref(pipeline);
+  }
   gst_object_unref(bin);
   {
     std::lock_guard<std::mutex> guard(cd->impl->lock);
-    cd->impl->medias.push_back(MediaEntry{cd->mount.name, media, src, enc});
+    MediaEntry e;
+    e.mount = cd->mount.name;
+    e.media = media;
+    e.src = src;
+    e.enc = enc;
+    cd->impl->medias.push_back(e);
     cd->impl->counters.medias_made++;
   }
   ImplRef self = cd->impl->self.lock();
@@ -614,6 +662,10 @@ std::vector<SessionInfo> VolrayServer::sessions() const {
     if (it != ids.end()) s.session_id = it->second;
     s.source = GST_ELEMENT(gst_object_ref(e.src));
     s.encoder = GST_ELEMENT(gst_object_ref(e.enc));
+    s.frames = e.frames;
+    s.render_time = e.render_time;
+    s.bandwidth = e.bandwidth;
+    s.bandwidth_source = e.bandwidth_source;
     out.push_back(s);
   }
   return out;

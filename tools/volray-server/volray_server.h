@@ -77,6 +77,11 @@ struct SessionInfo {
   std::string session_id;   // RTSP session id, empty before SETUP
   GstElement *source = nullptr;   // the session's volraysrc (a new reference)
   GstElement *encoder = nullptr;  // its balanceenc (a new reference)
+  // From its balanceenc-frame messages (the media's bus):
+  uint64_t frames = 0;            // frames sent (repeats included)
+  double render_time = 0;         // seconds of rendering of those frames
+  double bandwidth = 0;           // the controller's latest estimate, bytes/s
+  std::string bandwidth_source;   // where it came from: twcc, qos, property
 };
 
 class VolrayServer {

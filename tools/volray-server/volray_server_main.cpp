@@ -56,6 +56,10 @@ gboolean print_status(gpointer data) {
                sessions.size(), rss_kib() / 1024.0, static_cast<unsigned long long>(live), live_bytes / 1e6,
                static_cast<unsigned long long>(c.requests_applied), static_cast<unsigned long long>(c.requests_refused),
                static_cast<unsigned long long>(c.foreign_session));
+  for (const auto &s : sessions)
+    std::fprintf(stderr, "  /%s session %s: %llu frames, render %.1f s, bandwidth %.3g MB/s (%s)\n", s.mount.c_str(),
+                 s.session_id.empty() ? "-" : s.session_id.c_str(), static_cast<unsigned long long>(s.frames),
+                 s.render_time, s.bandwidth / 1e6, s.bandwidth_source.empty() ? "?" : s.bandwidth_source.c_str());
   balance::VolrayServer::release(sessions);
   return G_SOURCE_CONTINUE;
 }

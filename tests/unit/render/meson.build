@@ -16,3 +16,9 @@ test('scene_cache',
   executable('test_scene_cache', 'test_scene_cache.cpp',
     dependencies : [render_core_dep, zlib_dep, gtest_dep]),
   suite : 'unit', timeout : test_timeout)
+
+# The process-wide volume cache the scene caches share (sessions of volray-server).
+test('volume_cache',
+  executable('test_volume_cache', 'test_volume_cache.cpp',
+    dependencies : [render_core_dep, gtest_dep]),
+  suite : 'unit', timeout : test_timeout)
