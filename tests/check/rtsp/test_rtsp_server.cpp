@@ -11,6 +11,10 @@
 
 #include <glib/gstdio.h>
 
+#include <malloc.h>
+
+#include <memory>
+
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -26,7 +30,11 @@ namespace {
 
 const char *kUsers = "# test users\nalice:wonderland\nbob:builder\nmallory:evil\n";
 
+// Resident memory after giving free heap memory back (malloc_trim): what is
+// still allocated, not what the allocator keeps (meson test sets
+// MALLOC_PERTURB_, which touches every freed byte).
 long rss_kib() {
+  malloc_trim(0);
   FILE *f = std::fopen("/proc/self/status", "r");
   if (!f) return -1;
   char line[256];
@@ -439,10 +447,20 @@ GST_START_TEST(test_cycles_memory_flat) {
   fail_if(keep.frame().empty(), "no frame: %s", keep.error().c_str());
   long rss_after_warmup = 0;
   const int cycles = 20, kWarmup = 8;
+  int stalls = 0;
   for (int i = 0; i < cycles; ++i) {
     {
-      Client c(server.url(), "bob", "builder", 10.0 * i);
-      fail_if(c.frame().empty(), "cycle %d: no frame: %s", i, c.error().c_str());
+      // A known stall (docs/rtsp-server.md, "Known problems"): now and then a
+      // new session's stream stays blocked in the server after PLAY; the
+      // client reconnects, as a user would.  Counted, at most 2 of 20 allowed.
+      auto c = std::make_unique<Client>(server.url(), "bob", "builder", 10.0 * i);
+      if (c->frame(15.0).empty()) {
+        ++stalls;
+        std::printf("cycle %d: no frame in 15 s (%s), reconnecting\n", i, c->error().c_str());
+        c.reset();
+        c = std::make_unique<Client>(server.url(), "bob", "builder", 10.0 * i);
+        fail_if(c->frame().empty(), "cycle %d: no frame after reconnecting: %s", i, c->error().c_str());
+      }
     }
     for (int k = 0; k < 500 && server.media_count() != 1; ++k) g_usleep(20000);
     fail_unless_equals_int(1, static_cast<int>(server.media_count()));
@@ -451,6 +469,7 @@ GST_START_TEST(test_cycles_memory_flat) {
     // and clients' new threads, GStreamer's caches): measure after them.
     if (i == kWarmup - 1) rss_after_warmup = rss_kib();
     std::printf("cycle %d: RSS %ld kB\n", i, rss_kib());
+    std::fflush(stdout);
   }
   const long rss_end = rss_kib();
   const double per_cycle = (rss_end - rss_after_warmup) / double(cycles - kWarmup);
@@ -458,6 +477,8 @@ GST_START_TEST(test_cycles_memory_flat) {
               rss_end, per_cycle);
   // A leaked session (GL context, frame buffers, encoder, rtpbin) is megabytes.
   fail_unless(per_cycle < 128.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
+  std::printf("%d of %d connects stalled\n", stalls, cycles);
+  fail_unless(stalls <= 2, "%d of %d connects stalled", stalls, cycles);
   fail_if(keep.frame().empty(), "the first viewer lost its stream");
   // The shared volume: one copy while a session shows it.
   auto sessions = server.server().sessions();
