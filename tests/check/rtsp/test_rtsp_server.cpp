@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <thread>
 #include <vector>
@@ -48,12 +49,20 @@ long rss_kib() {
 // The server on a main loop of its own thread.
 class ServerThread {
  public:
-  ServerThread(bool login = true, int quality = 90) {
+  // tls: a self-signed certificate made with openssl (rtsps://).
+  explicit ServerThread(bool login = true, int quality = 90, bool tls = false) {
     gchar *dir = g_dir_make_tmp("volray-server-XXXXXX", nullptr);
     dir_ = dir;
     g_free(dir);
     users_ = dir_ + "/users";
     fail_unless(g_file_set_contents(users_.c_str(), kUsers, -1, nullptr));
+    if (tls) {
+      cert_ = dir_ + "/cert.pem";
+      key_ = dir_ + "/key.pem";
+      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost -keyout " +
+                              key_ + " -out " + cert_ + " 2>/dev/null";
+      fail_unless(std::system(cmd.c_str()) == 0, "openssl failed");
+    }
     balance::ServerConfig c;
     c.address = "127.0.0.1";
     c.port = 0;
@@ -65,6 +74,8 @@ class ServerThread {
     c.quality = quality;
     c.source_options = "dataset-size=32";
     if (login) c.users_file = users_;
+    c.cert_file = cert_;
+    c.key_file = key_;
     server_ = new VolrayServer(c);
     context_ = g_main_context_new();
     loop_ = g_main_loop_new(context_, FALSE);
@@ -77,12 +88,13 @@ class ServerThread {
     delete server_;
     g_main_loop_unref(loop_);
     g_main_context_unref(context_);
-    g_unlink(users_.c_str());
+    for (const std::string &f : {users_, cert_, key_})
+      if (!f.empty()) g_unlink(f.c_str());
     g_rmdir(dir_.c_str());
   }
   VolrayServer &server() { return *server_; }
-  std::string url(const char *mount = "lobb") const {
-    return "rtsp://127.0.0.1:" + std::to_string(server_->port()) + "/" + mount;
+  std::string url(const char *mount = "lobb", const char *scheme = "rtsp") const {
+    return std::string(scheme) + "://127.0.0.1:" + std::to_string(server_->port()) + "/" + mount;
   }
   size_t media_count() {
     auto s = server_->sessions();
@@ -92,7 +104,7 @@ class ServerThread {
   }
 
  private:
-  std::string dir_, users_;
+  std::string dir_, users_, cert_, key_;
   VolrayServer *server_ = nullptr;
   GMainContext *context_ = nullptr;
   GMainLoop *loop_ = nullptr;
@@ -106,7 +118,8 @@ class Client {
   // otherwise a volraynav that sends nothing.
   Client(const std::string &url, const char *user, const char *password, double azimuth, bool steer = true) {
     gchar *desc = g_strdup_printf(
-        "rtspsrc name=rtsp location=%s %s%s %s%s protocols=tcp latency=0 ! rtpbalancedepay ! balancedec ! "
+        "rtspsrc name=rtsp location=%s %s%s %s%s protocols=tcp latency=0 tls-validation-flags=0 ! rtpbalancedepay ! "
+        "balancedec ! "
         "volraynav name=nav %s azimuth=%g ! videoconvert ! video/x-raw,format=RGB ! "
         "appsink name=sink sync=false max-buffers=1 drop=true emit-signals=false",
         url.c_str(), user ? "user-id=" : "", user ? user : "", password ? "user-pw=" : "", password ? password : "",
@@ -499,6 +512,24 @@ GST_START_TEST(test_cycles_memory_flat) {
 }
 GST_END_TEST;
 
+GST_START_TEST(test_tls) {
+  gchar *openssl = g_find_program_in_path("openssl");
+  if (!openssl) {
+    std::printf("test_tls: no openssl to make a certificate, skipped\n");
+    return;
+  }
+  g_free(openssl);
+  ServerThread server(true, 90, true);
+  fail_unless(server.server().tls());
+  Client c(server.url("lobb", "rtsps"), "alice", "wonderland", 40.0);
+  fail_if(c.frame().empty(), "no frame over rtsps: %s", c.error().c_str());
+  fail_unless(wait_view(server.server(), c, 40.0), "no steering over rtsps");
+  // Plain RTSP to the TLS port: no session.
+  Client plain(server.url("lobb", "rtsp"), "alice", "wonderland", 0.0);
+  fail_unless(plain.frame(5.0).empty());
+}
+GST_END_TEST;
+
 static Suite *rtsp_server_suite() {
   Suite *s = suite_create("rtsp_server");
   TCase *tc = tcase_create("general");
@@ -510,6 +541,7 @@ static Suite *rtsp_server_suite() {
   tcase_add_test(tc, test_bad_requests_counted);
   tcase_add_test(tc, test_one_leaves_the_others_stay);
   tcase_add_test(tc, test_cycles_memory_flat);
+  tcase_add_test(tc, test_tls);
   return s;
 }
 
