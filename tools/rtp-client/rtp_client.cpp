@@ -4,12 +4,18 @@
 // code (receiver_pipeline.h) and runs it until EOS, an error, --frames decoded
 // frames or SIGINT/SIGTERM.  With --print-latency it prints volraynav's
 // volraynav-latency messages (when the sink description has a volraynav) on
-// stdout.  Exit status: 0 on a clean end, 1 on an error, 2 on bad options.
+// stdout.  With --rtsp URL it is an RTSP client of tools/volray-server instead:
+// rtspsrc (--user/--password; rtsps:// accepts a self-signed certificate with
+// --insecure-tls) ! rtpbalancedepay ! balancedec ! SINK, where the default SINK
+// starts with volraynav protocol=rtsp (the requests go in the RTSP session).
+// Exit status: 0 on a clean end, 1 on an error, 2 on bad options.
 #include <gst/gst.h>
 #include <glib-unix.h>
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 #include "tools/rtp-client/receiver_pipeline.h"
@@ -18,6 +24,8 @@ namespace {
 
 struct App {
   GMainLoop *loop = nullptr;
+  GstElement *pipeline = nullptr;           // the receiver's, or the RTSP one
+  std::function<guint()> frames_decoded;
   balance::ReceiverPipeline *receiver = nullptr;
   guint max_frames = 0;
   bool print_latency = false;
@@ -31,7 +39,7 @@ struct App {
 void finish(App *app) {
   if (app->eos_sent) return;
   app->eos_sent = true;
-  gst_element_send_event(app->receiver->pipeline(), gst_event_new_eos());
+  gst_element_send_event(app->pipeline, gst_event_new_eos());
   app->eos_timeout = g_timeout_add_seconds(
       2,
       [](gpointer data) -> gboolean {
@@ -86,7 +94,7 @@ gboolean on_signal(gpointer data) {
 
 gboolean check_frames(gpointer data) {
   auto *app = static_cast<App *>(data);
-  if (app->max_frames > 0 && app->receiver->frames_decoded() >= app->max_frames) {
+  if (app->max_frames > 0 && app->frames_decoded() >= app->max_frames) {
     app->frame_check = 0;
     finish(app);
     return G_SOURCE_REMOVE;
@@ -105,6 +113,64 @@ std::string sink_for(const std::string &output) {
   return sink;
 }
 
+// --rtsp: rtspsrc ! rtpbalancedepay ! balancedec ! SINK, frames counted at
+// balancedec's src pad.  Returns the exit status.
+int run_rtsp(App &app, const std::string &url, const char *user, const char *password, bool insecure, guint latency,
+             const std::string &sink) {
+  std::string desc = "rtspsrc name=rtsp latency=" + std::to_string(latency) + " ! rtpbalancedepay ! balancedec name=dec ! " + sink;
+  GError *err = nullptr;
+  GstElement *pipeline = gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
+  if (!pipeline) {
+    std::fprintf(stderr, "rtp-client: cannot build \"%s\": %s\n", desc.c_str(), err ? err->message : "?");
+    g_clear_error(&err);
+    return 1;
+  }
+  GstElement *rtsp = gst_bin_get_by_name(GST_BIN(pipeline), "rtsp");
+  g_object_set(rtsp, "location", url.c_str(), nullptr);  // no quoting in a launch line
+  if (user) g_object_set(rtsp, "user-id", user, nullptr);
+  if (password) g_object_set(rtsp, "user-pw", password, nullptr);
+  if (insecure) g_object_set(rtsp, "tls-validation-flags", 0, nullptr);
+  gst_object_unref(rtsp);
+  auto *count = new std::atomic<guint>(0);
+  GstElement *dec = gst_bin_get_by_name(GST_BIN(pipeline), "dec");
+  GstPad *pad = gst_element_get_static_pad(dec, "src");
+  gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER,
+                    [](GstPad *, GstPadProbeInfo *, gpointer c) {
+                      ++*static_cast<std::atomic<guint> *>(c);
+                      return GST_PAD_PROBE_OK;
+                    },
+                    count, nullptr);
+  gst_object_unref(pad);
+  gst_object_unref(dec);
+  app.pipeline = pipeline;
+  app.frames_decoded = [count] { return count->load(); };
+  app.loop = g_main_loop_new(nullptr, FALSE);
+  GstBus *bus = gst_element_get_bus(pipeline);
+  const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
+  gst_object_unref(bus);
+  const guint sigint = g_unix_signal_add(SIGINT, on_signal, &app);
+  const guint sigterm = g_unix_signal_add(SIGTERM, on_signal, &app);
+  app.frame_check = g_timeout_add(50, check_frames, &app);
+  std::fprintf(stderr, "rtp-client: RTSP session at %s\n", url.c_str());
+  if (gst_element_set_state(pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
+    std::fprintf(stderr, "rtp-client: the pipeline does not start\n");
+    app.error = true;
+  } else {
+    g_main_loop_run(app.loop);
+  }
+  gst_element_set_state(pipeline, GST_STATE_NULL);
+  g_source_remove(bus_watch);
+  g_source_remove(sigint);
+  g_source_remove(sigterm);
+  for (guint id : {app.frame_check, app.eos_timeout})
+    if (id != 0) g_source_remove(id);
+  std::fprintf(stderr, "rtp-client: %u frames decoded\n", count->load());
+  gst_object_unref(pipeline);
+  g_main_loop_unref(app.loop);
+  delete count;
+  return app.error ? 1 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -113,7 +179,8 @@ int main(int argc, char **argv) {
   gint port = 5000, latency = static_cast<gint>(config.latency_ms), pt = 96, rtx_pt = 97, frames = 0;
   gint min_interval_ms = 50;
   gdouble bandwidth = config.session_bandwidth;
-  gboolean no_rtx = FALSE, print_latency = FALSE;
+  gboolean no_rtx = FALSE, print_latency = FALSE, insecure_tls = FALSE;
+  gchar *rtsp_url = nullptr, *user = nullptr, *password = nullptr;
   const GOptionEntry entries[] = {
       {"host", 0, 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
       {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTP port (RTCP on PORT+1), default 5000", "PORT"},
@@ -133,6 +200,11 @@ int main(int argc, char **argv) {
       {"frames", 'n', 0, G_OPTION_ARG_INT, &frames, "stop after this many decoded frames", "N"},
       {"print-latency", 0, 0, G_OPTION_ARG_NONE, &print_latency, "print volraynav's latency messages on stdout",
        nullptr},
+      {"rtsp", 0, 0, G_OPTION_ARG_STRING, &rtsp_url,
+       "an RTSP client of tools/volray-server (rtsp:// or rtsps://) instead of RTP/UDP", "URL"},
+      {"user", 0, 0, G_OPTION_ARG_STRING, &user, "RTSP user name", "NAME"},
+      {"password", 0, 0, G_OPTION_ARG_STRING, &password, "RTSP password", "PW"},
+      {"insecure-tls", 0, 0, G_OPTION_ARG_NONE, &insecure_tls, "rtsps: accept any certificate (self-signed)", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP/UDP client with retransmission");
   g_option_context_add_main_entries(ctx, entries, nullptr);
@@ -149,6 +221,20 @@ int main(int argc, char **argv) {
       pt == rtx_pt || frames < 0 || min_interval_ms < 0 || bandwidth <= 0) {
     std::fprintf(stderr, "rtp-client: bad option value (see --help)\n");
     return 2;
+  }
+  if (rtsp_url) {
+    if (std::string(rtsp_url).rfind("rtsp", 0) != 0) {
+      std::fprintf(stderr, "rtp-client: --rtsp wants an rtsp:// or rtsps:// URL\n");
+      return 2;
+    }
+    const std::string out_sink = sink ? sink : "volraynav protocol=rtsp ! " + sink_for(output ? output : "fake");
+    App app;
+    app.max_frames = static_cast<guint>(frames);
+    app.print_latency = print_latency;
+    const int status = run_rtsp(app, rtsp_url, user, password, insecure_tls, static_cast<guint>(latency), out_sink);
+    for (gchar *p : {rtsp_url, user, password, host, caps, output, sink, depay}) g_free(p);
+    gst_deinit();
+    return status;
   }
   if (host) config.server_host = host;
   config.rtp_port = port;
@@ -177,6 +263,8 @@ int main(int argc, char **argv) {
   try {
     balance::ReceiverPipeline receiver(config);
     app.receiver = &receiver;
+    app.pipeline = receiver.pipeline();
+    app.frames_decoded = [&receiver] { return receiver.frames_decoded(); };
     app.loop = g_main_loop_new(nullptr, FALSE);
     GstBus *bus = gst_element_get_bus(receiver.pipeline());
     const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
