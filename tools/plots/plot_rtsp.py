@@ -2,10 +2,11 @@
 """Figures of tools/rtsp-bench (N viewers of one volray-server), from its JSON.
 
   plot_rtsp.py bench RTSP-BENCH.json --out FILE.png
-      three panels against the number of clients: each client's share of
+      four panels against the number of clients: each client's share of
       requests answered within T (dots, one per client; line: the mean),
       each client's MS-SSIM against the level-7 view, and the server's CPU
-      time per wall second (cores) with the frames per second per client.
+      time per wall second (cores) with the frames per second per client, and
+      each client's median request-to-frame latency against T.
   plot_rtsp.py views A.png B.png --out FILE.png [--titles "A" "B"]
       two client frames side by side (docs/usage.md's screenshot).
 
@@ -42,7 +43,7 @@ def bench(args):
         data = json.load(f)
     runs = data["runs"]
     ns = [r["clients"] for r in runs]
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.6))
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4.6))
     for ax, key, label in ((axes[0], "share_within", f"share of requests answered within T = {data['latency_ms']} ms"),
                            (axes[1], "ms_ssim", "MS-SSIM of answering frames (1 = level-7 view)")):
         for r in runs:
@@ -70,9 +71,26 @@ def bench(args):
     ax2.plot(ns, [min(c["fps"] for c in r["per_client"]) for r in runs], color=COLOUR_2, marker="s", ls="--",
              label="frames/s, slowest client")
     ax2.set_ylabel("frames per second per client", color=COLOUR_2)
+    ax2.set_ylim(0, max(1.0, 1.2 * max(c["fps"] for r in runs for c in r["per_client"])))
+    ax.set_ylim(0, max(0.5, 1.2 * max(r["server_cpu_cores"] for r in runs)))
     h1, l1 = ax.get_legend_handles_labels()
     h2, l2 = ax2.get_legend_handles_labels()
     ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper left")
+    ax = axes[3]
+    for r in runs:
+        ys = [1e3 * c["latency_median_s"] for c in r["per_client"]]
+        ax.scatter([r["clients"]] * len(ys), ys, s=18, color=COLOUR, alpha=0.6)
+    ax.plot(ns, [1e3 * sum(c["latency_median_s"] for c in r["per_client"]) / len(r["per_client"]) for r in runs],
+            color=COLOUR, lw=1.5, marker="o", label="median latency per client (mean)")
+    ax.axhline(data["latency_ms"], color="#7f7f7f", ls=":", label=f"T = {data['latency_ms']} ms")
+    ax.set_xscale("log", base=2)
+    ax.set_xticks(ns)
+    ax.set_xticklabels([str(n) for n in ns])
+    ax.set_xlabel("clients (sessions) on one server")
+    ax.set_ylabel("request sent to answering frame shown (ms)")
+    ax.set_ylim(0, None)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
     fig.suptitle(f"volray-server, {data['dataset']} {data['width']}x{data['height']}, a request every "
                  f"{data['interval_ms']} ms per client for {data['seconds']:.0f} s (llvmpipe, this machine)",
                  fontsize=10)

@@ -318,8 +318,13 @@ RunResult run(const Options &o, int n) {
       if (ref.size() != c.samples[k].rgb.size()) continue;
       balance::metrics::ImageView a{c.samples[k].rgb.data(), o.width, o.height, o.width * 3, 3};
       balance::metrics::ImageView b{ref.data(), o.width, o.height, o.width * 3, 3};
-      sum += balance::metrics::ms_ssim(a, b);
-      cr.scored++;
+      try {
+        sum += balance::metrics::ms_ssim(a, b);
+        cr.scored++;
+      } catch (const std::exception &e) {
+        std::fprintf(stderr, "rtsp-bench: MS-SSIM: %s\n", e.what());
+        break;
+      }
     }
     cr.ms_ssim = cr.scored ? sum / cr.scored : 0;
   }
