@@ -288,6 +288,7 @@ class RtspChannel {
         },
         new std::shared_ptr<Reply>(reply), [](gpointer user) { delete static_cast<std::shared_ptr<Reply> *>(user); });
     gboolean queued = FALSE;
+    GST_LOG_OBJECT(self_, "SET_PARAMETER volray-request (%" G_GSIZE_FORMAT " bytes)", size);
     g_signal_emit_by_name(rtspsrc_, "set-parameter", "volray-request", b64, nullptr, promise, &queued);
     g_free(b64);
     bool ok = false;
