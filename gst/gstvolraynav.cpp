@@ -105,6 +105,9 @@ enum { PROTOCOL_UDP, PROTOCOL_TCP, PROTOCOL_RTSP };
 // never show them).
 static constexpr gint64 kPendingMaxAgeUs = 10 * G_USEC_PER_SEC;
 static constexpr size_t kPendingMax = 256;
+// Over RTSP the first request waits this long after the first buffer: rtspsrc
+// may still be finishing its PLAY exchange when data already flows.
+static constexpr gint64 kRtspSettleUs = 300 * 1000;
 
 namespace {
 
@@ -136,6 +139,12 @@ struct NavPrivate {
   bool dirty = false;     // the state changed since the last request was sent
   bool running = false;
   std::atomic<bool> running_flag{false};  // `running` for waits outside the lock
+  // A buffer has passed: over RTSP the session plays.  rtspsrc's command loop
+  // can lose a PLAY when a SET_PARAMETER is queued during its PLAY exchange
+  // (the stream then never starts and its NULL state change hangs), so no
+  // request goes out before.
+  std::atomic<bool> flowing{false};
+  std::atomic<gint64> flowing_since{0};  // monotonic us of the first buffer
   std::condition_variable wake;
   std::thread sender;
   std::deque<Pending> pending;
@@ -396,8 +405,12 @@ static void sender_loop(GstVolrayNav *self) {
         p->wake.wait(guard);
       continue;
     }
-    p->dirty = false;
     const bool over_rtsp = p->protocol == PROTOCOL_RTSP;
+    if (over_rtsp && (!p->flowing.load() || g_get_monotonic_time() - p->flowing_since.load() < kRtspSettleUs)) {
+      p->wake.wait_for(guard, std::chrono::milliseconds(50));  // still dirty: sent once frames come
+      continue;
+    }
+    p->dirty = false;
     if (p->port == 0 && !over_rtsp) continue;
     FrameRequest r;
     std::array<uint8_t, kFrameRequestSize> bytes;
@@ -516,6 +529,10 @@ static guint32 buffer_echo(GstBuffer *buf) {
 static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
   GstVolrayNav *self = GST_VOLRAY_NAV(trans);
   NavPrivate *p = self->priv;
+  if (!p->flowing.load()) {
+    p->flowing_since = g_get_monotonic_time();
+    p->flowing = true;
+  }
   const guint32 echo = buffer_echo(buf);
   if (echo == 0) return GST_FLOW_OK;
   const gint64 now = g_get_monotonic_time();
@@ -569,6 +586,7 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   p->latency_max = p->latency_sum = 0;
   p->running = true;
   p->running_flag = true;
+  p->flowing = false;
   p->sender = std::thread(sender_loop, self);
   GST_INFO_OBJECT(self, "client %08x sends requests to %s:%u", p->client_id, p->host.c_str(), p->port);
   return TRUE;

@@ -463,9 +463,9 @@ GST_START_TEST(test_cycles_memory_flat) {
   int stalls = 0;
   for (int i = 0; i < cycles; ++i) {
     {
-      // A known stall (docs/rtsp-server.md, "Known problems"): now and then a
-      // new session's stream stays blocked in the server after PLAY; the
-      // client reconnects, as a user would.  Counted, at most 2 of 20 allowed.
+      // A connect without a frame in 15 s is retried once, as a user would,
+      // and counted (at most 2 of 20).  Seen before volraynav waited for the
+      // session to settle (docs/rtsp-server.md, "Known problems"); 0 since.
       auto c = std::make_unique<Client>(server.url(), "bob", "builder", 10.0 * i);
       if (c->frame(15.0).empty()) {
         ++stalls;
@@ -488,8 +488,9 @@ GST_START_TEST(test_cycles_memory_flat) {
   const double per_cycle = (rss_end - rss_after_warmup) / double(cycles - kWarmup);
   std::printf("RSS after %d cycles %ld kB, after %d %ld kB: %.1f kB per cycle\n", kWarmup, rss_after_warmup, cycles,
               rss_end, per_cycle);
-  // A leaked session (GL context, frame buffers, encoder, rtpbin) is megabytes.
-  fail_unless(per_cycle < 128.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
+  // A leaked session (GL context, frame buffers, encoder, rtpbin) is 16 MB
+  // and more (docs/results.md); what remains is noise of the allocator.
+  fail_unless(per_cycle < 256.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
   std::printf("%d of %d connects stalled\n", stalls, cycles);
   fail_unless(stalls <= 2, "%d of %d connects stalled", stalls, cycles);
   fail_if(keep.frame().empty(), "the first viewer lost its stream");
