@@ -31,3 +31,5 @@ subdir('remote')
 subdir('eval')
 
 subdir('steer')
+
+subdir('rtsp')
