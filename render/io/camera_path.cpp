@@ -10,8 +10,9 @@
 //                                                 w2 = h_k + 2 h_{k-1};
 // end tangents are the end secants.  The curve is C1, passes through each key
 // and never leaves the range of its two neighbouring keys, so distances stay
-// positive and elevations within [-90, 90] without clamping; equal secants
-// give a constant rate (a steady orbit stays steady).  m_k <= 3 min(d) keeps
+// positive and elevations within [-90, 90]; at() clamps each component to its
+// segment's two keys, which only rounding could leave.  Equal secants give a
+// constant rate (a steady orbit stays steady).  m_k <= 3 min(d) keeps
 // the Fritsch-Carlson condition alpha, beta <= 3 at the ends too.
 #include "render/io/camera_path.h"
 #include "render/io/io_internal.h"
@@ -46,18 +47,31 @@ double component(const CameraPose& p, int c) {
 
 void check_key(const CameraKey& k, const std::string& where) {
   const CameraPose& p = k.pose;
-  if (!std::isfinite(k.t) || k.t < 0)
-    throw CameraPathError(where + ": time must be a finite number of seconds >= 0");
+  if (!std::isfinite(k.t) || k.t < 0 || k.t > kMaxPathTime)
+    throw CameraPathError(where + ": time must be a finite number of seconds in [0, " + num(kMaxPathTime) + "]");
   if (!std::isfinite(p.azimuth)) throw CameraPathError(where + ": azimuth is not a finite number");
+  if (std::fabs(p.azimuth) > kMaxPathAzimuth)
+    throw CameraPathError(where + ": azimuth " + num(p.azimuth) + " is outside [-" + num(kMaxPathAzimuth) + ", " +
+                          num(kMaxPathAzimuth) + "] degrees");
   if (!std::isfinite(p.elevation) || p.elevation < -90.0 || p.elevation > 90.0)
     throw CameraPathError(where + ": elevation " + num(p.elevation) +
                           " is outside [-90, 90] degrees");
-  if (!std::isfinite(p.distance) || p.distance <= 0.0)
-    throw CameraPathError(where + ": distance " + num(p.distance) +
-                          " must be > 0 (units of the volume's largest side)");
+  if (!std::isfinite(p.distance) || p.distance <= 0.0 || p.distance > kMaxPathDistance)
+    throw CameraPathError(where + ": distance " + num(p.distance) + " must be > 0 and <= " +
+                          num(kMaxPathDistance) + " (units of the volume's largest side)");
   if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
     throw CameraPathError(where + ": field of view " + num(p.fov) +
                           " is outside (0, 180) degrees");
+}
+
+// A key frame at time t after one at `previous` (both checked by check_key).
+void check_interval(double t, double previous, const std::string& where, const std::string& shown) {
+  if (!(t > previous))
+    throw CameraPathError(where + ": time " + shown + " s is not after the previous key frame's " +
+                          num(previous) + " s (times must increase)");
+  if (t - previous < kMinKeyInterval)
+    throw CameraPathError(where + ": time " + shown + " s is less than " + num(kMinKeyInterval) +
+                          " s after the previous key frame's " + num(previous) + " s");
 }
 
 using io_detail::parse_number;
@@ -69,10 +83,7 @@ CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string&
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string where = name + ": key frame " + std::to_string(i + 1);
     check_key(keys[i], where);
-    if (i > 0 && !(keys[i].t > keys[i - 1].t))
-      throw CameraPathError(where + ": time " + num(keys[i].t) +
-                            " s is not after the previous key's " + num(keys[i - 1].t) +
-                            " s (times must increase)");
+    if (i > 0) check_interval(keys[i].t, keys[i - 1].t, where, num(keys[i].t));
   }
   CameraPath path;
   path.keys_ = std::move(keys);
@@ -115,9 +126,13 @@ CameraPose CameraPath::at(double t) const {
     const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
     const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
     double v[4];
-    for (int c = 0; c < 4; ++c)
-      v[c] = h00 * component(keys_[k].pose, c) + h10 * h * slopes_[c][k] +
-             h01 * component(keys_[k + 1].pose, c) + h11 * h * slopes_[c][k + 1];
+    for (int c = 0; c < 4; ++c) {
+      const double a = component(keys_[k].pose, c), b = component(keys_[k + 1].pose, c);
+      const double p = h00 * a + h10 * h * slopes_[c][k] + h01 * b + h11 * h * slopes_[c][k + 1];
+      // The curve stays within its two keys; rounding need not (it gave a field
+      // of view of 0 between keys of 30 and 4.9e-324: fuzz_camera_path).
+      v[c] = std::clamp(p, std::min(a, b), std::max(a, b));
+    }
     out = CameraPose{v[0], v[1], v[2], v[3]};
   }
   out.azimuth = std::fmod(out.azimuth, 360.0);
@@ -138,14 +153,12 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
     double v[5];
     for (size_t i = 0; i < toks.size(); ++i)
       if (!parse_number(toks[i], v[i]))
-        throw CameraPathError(where + ": '" + toks[i] + "' is not a number");
+        throw CameraPathError(where + ": '" + io_detail::shown(toks[i]) + "' is not a number");
     // An omitted field of view keeps the previous key frame's.
     if (toks.size() == 5) fov = v[4];
     CameraKey key{v[0], CameraPose{v[1], v[2], v[3], fov}};
     check_key(key, where);
-    if (!keys.empty() && !(key.t > keys.back().t))
-      throw CameraPathError(where + ": time " + toks[0] + " s is not after the previous key frame's " +
-                            num(keys.back().t) + " s (times must increase)");
+    if (!keys.empty()) check_interval(key.t, keys.back().t, where, toks[0]);
     keys.push_back(key);
   }
   if (keys.empty()) throw CameraPathError(name + ": no key frames (lines 't azimuth elevation distance [fov]')");

@@ -110,6 +110,36 @@ TEST(CameraPath, SmoothThroughInteriorKeys) {
   EXPECT_NEAR(q.at(1.5).distance, 2.5, 1e-12);
 }
 
+// Regression (fuzz_camera_path): the Hermite basis cancels near a key, and
+// around a key with a tiny value and a zero tangent rounding left the range
+// of the two keys: a field of view of -6.7e-15 at t = 1 - 1e-9 between keys
+// of 30 and 4.9e-324.  Every component stays within its segment's two keys.
+TEST(CameraPath, RoundingStaysWithinTheKeys) {
+  const CameraPath p =
+      CameraPath::parse("0 0 -90 1 30\n1 0 -90 4.9e-324 4.9e-324\n2 0 -89 1 30\n", "tiny");
+  for (int e = 1; e <= 16; ++e)
+    for (int k = 1; k < 10; ++k)
+      for (double t : {1 - k * std::pow(10.0, -e), 1 + k * std::pow(10.0, -e)}) {
+        const CameraPose c = p.at(t);
+        EXPECT_GT(c.fov, 0.0) << t;
+        EXPECT_LE(c.fov, 30.0) << t;
+        EXPECT_GT(c.distance, 0.0) << t;
+        EXPECT_LE(c.distance, 1.0) << t;
+        EXPECT_GE(c.elevation, -90.0) << t;
+        EXPECT_LE(c.elevation, -89.0) << t;
+      }
+  EXPECT_GT(p.at(1 - 1e-9).fov, 0.0);
+  // The input fuzz_camera_path reported (fuzz/corpus/camera_path/
+  // regress-rounding-fov.cam): a field of view of 0 within its first segment.
+  const CameraPath q = CameraPath::parse("00 350 -90  1\n1 1 85 90 0x1p-1074\n1e3 -720 0 1e1\n", "fuzz");
+  for (size_t k = 0; k + 1 < q.keys().size(); ++k)
+    for (double s : {0.25, 0.5, 0.999}) {
+      const double t = q.keys()[k].t + s * (q.keys()[k + 1].t - q.keys()[k].t);
+      EXPECT_GT(q.at(t).fov, 0.0) << t;
+      EXPECT_GT(q.at(t).distance, 0.0) << t;
+    }
+}
+
 TEST(CameraPath, LoadsFromFile) {
   iotest::TempDir tmp;
   iotest::write_text(tmp.file("p.cam"), "0 0 0 2 30\r\n10 180 0 2 30\r\n");
@@ -137,6 +167,17 @@ TEST(CameraPath, ErrorsNameTheLine) {
   bad("0 nan 0 2\n", {"c.cam:1", "azimuth is not a finite number"});
   bad("-1 0 0 2\n", {"c.cam:1", "time"});
   bad("# nothing\n", {"c.cam", "no key frames"});
+  // Bounds that keep the interpolation finite (fuzz_camera_path: -90 then 1e308
+  // degrees, or keys 1e-320 s apart, gave a NaN pose).
+  bad("0 -90 0 1\n1 1e308 0 1\n", {"c.cam:2", "azimuth 1e+308 is outside [-1e+06, 1e+06]"});
+  bad("0 0 0 1e7\n", {"c.cam:1", "distance", "<= 1e+06"});
+  bad("2e9 0 0 1\n", {"c.cam:1", "time must be", "[0, 1e+09]"});
+  bad("0 0 0 1\n1e-320 1 0 1\n", {"c.cam:2", "less than 1e-06 s after the previous"});
+  // A NUL inside a token ends strtod, not the token: "2\0" "5" is no number
+  // (it was read as 2; fuzz_camera_path).  The message shows it as '?' (a NUL
+  // would end what()).
+  bad(std::string("0 0 0 2\0" "5\n", 10), {"c.cam:1", "'2?5' is not a number"});
+  bad(std::string("0\0 0 0 2\n", 9), {"c.cam:1", "'0?' is not a number"});
   iotest::expect_error<CameraPathError>([] { CameraPath::from_keys({}); }, {"no key frames"});
   iotest::expect_error<CameraPathError>(
       [] { CameraPath::from_keys({CameraKey{1, CameraPose{}}, CameraKey{1, CameraPose{}}}); }, {"key frame 2", "not after"});

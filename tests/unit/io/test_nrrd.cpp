@@ -1,6 +1,7 @@
 // NRRD reader on synthetic files: encodings, byte/line skip, detached headers,
 // spacing fields, and each kind of broken header or data.
 #include "io_test_util.h"
+#include "render/io/nrrd_header.h"
 #include "render/io/volume.h"
 
 using balance::load_volume;
@@ -158,6 +159,39 @@ TEST(Nrrd, SpacingsAndSpaceDirections) {
   EXPECT_EQ(load_volume(write_attached(tmp, "n.nrrd", f, data)).spacing, glm::vec3(1, 1, 1));
 }
 
+// Regression (fuzz_nrrd): a spacing that is a positive double but no positive
+// float (1e300 became an infinite spacing, 1e-300 a zero one; a direction of
+// length 1e39 too) takes unit spacing, as "nan" and 0 do.
+TEST(Nrrd, SpacingsBeyondTheFloatRangeAreUnit) {
+  iotest::TempDir tmp;
+  const Bytes data(12, 1);
+  const std::string f = "type: uchar\ndimension: 3\nsizes: 3 2 2\nencoding: raw\n";
+  EXPECT_EQ(load_volume(write_attached(tmp, "s.nrrd", f + "spacings: 1e300 1e-300 0\n", data)).spacing,
+            glm::vec3(1, 1, 1));
+  EXPECT_EQ(load_volume(write_attached(tmp, "m.nrrd", f + "spacings: -1e300 3e38 -2\n", data)).spacing,
+            glm::vec3(1, 3e38f, 2));
+  EXPECT_EQ(load_volume(write_attached(tmp, "d.nrrd", f + "space directions: (1e39,0,0) (0,1e-50,0) (0,0,2)\n", data))
+                .spacing,
+            glm::vec3(1, 1, 2));
+}
+
+// Regression (fuzz_nrrd): a NUL inside a number ends strtol / strtod, not the
+// token: "3\0" "9" is no size (it was read as 3), nor "2\0" "7" a spacing; the
+// message shows the NUL as '?'.
+TEST(Nrrd, NulInsideANumberIsNoNumber) {
+  const std::string nul(1, '\0');
+  const std::string sizes =
+      header("type: uchar\ndimension: 3\nsizes: 3" + nul + "9 2 2\nencoding: raw\n\n") + std::string(12, 'x');
+  iotest::expect_error<VolumeError>(
+      [&] { balance::io_detail::parse_nrrd_header(sizes, sizes.size(), "z.nrrd"); }, {"z.nrrd:4", "sizes: '3?9' is not a positive integer"});
+  const std::string spacing =
+      header("type: uchar\ndimension: 3\nsizes: 3 2 2\nspacings: 2" + nul + "7 1 1\nencoding: raw\n\n") +
+      std::string(12, 'x');
+  iotest::expect_error<VolumeError>(
+      [&] { balance::io_detail::parse_nrrd_header(spacing, spacing.size(), "z.nrrd"); },
+      {"z.nrrd:5", "spacings: '2?7' is not a number"});
+}
+
 TEST(Nrrd, TruncatedData) {
   iotest::TempDir tmp;
   const std::string raw = std::string(kU16Fields) + "encoding: raw\nendian: little\n";
@@ -262,4 +296,21 @@ TEST(Nrrd, BinaryFileWithoutHeaderEnd) {
   b.resize(2 << 20, 'a');
   iotest::write_file(tmp.file("big.nrrd"), b);
   iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("big.nrrd")); }, {"big.nrrd", "1 MiB"});
+}
+
+// The header parser on bytes in memory (what fuzz/fuzz_nrrd.cpp drives): the
+// same fields and errors as through a file, and the data offset.
+TEST(Nrrd, HeaderFromMemory) {
+  const std::string text = header(std::string(kU16Fields) + "endian: big\nencoding: raw\nbyte skip: 4\n\n") + "data";
+  const balance::io_detail::NrrdHeader h = balance::io_detail::parse_nrrd_header(text, text.size() + 100, "m.nrrd");
+  ASSERT_TRUE(h.type.has_value());
+  EXPECT_EQ(*h.type, balance::VoxelType::u16);
+  EXPECT_EQ(h.sizes, (std::vector<int64_t>{3, 2, 2}));
+  EXPECT_EQ(h.endian, "big");
+  EXPECT_EQ(h.byte_skip, 4);
+  EXPECT_EQ(h.header_end, text.size() - 4);
+  EXPECT_TRUE(h.has_data_after_header);
+  iotest::expect_error<VolumeError>(
+      [] { balance::io_detail::parse_nrrd_header("NRRD0004\ntype: uchar\n", 21, "m.nrrd"); },
+      {"m.nrrd", "missing 'dimension' field"});
 }

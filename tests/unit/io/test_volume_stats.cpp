@@ -61,6 +61,22 @@ TEST(VolumeStats, FloatDataWindowIsExactPercentile) {
   EXPECT_EQ(v.window_high, ref.second);
 }
 
+// Above 65536 finite voxels finalize_volume finds the ranks through its
+// histogram (below, by nth_element on all of them): the same exact answer.
+TEST(VolumeStats, HistogramPathIsExactPercentile) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> dist(100.0f, 30.0f);
+  std::vector<float> d(200000);
+  for (float& x : d) x = std::round(dist(rng) * 4.0f) / 4.0f;  // ties in every bin
+  d[17] = -5e7f;
+  d[99] = std::nanf("");
+  const auto ref = reference_window(d);
+  Volume v = make(d);
+  finalize_volume(v);
+  EXPECT_EQ(v.window_low, ref.first);
+  EXPECT_EQ(v.window_high, ref.second);
+}
+
 TEST(VolumeStats, SparseVolumeFallsBackToFullRange) {
   std::vector<float> d(10000, 0.0f);
   d[10] = 4.0f;  // 0.01 % of the voxels: both percentiles are 0
@@ -84,6 +100,17 @@ TEST(VolumeStats, ConstantVolumeGetsNonZeroWindow) {
   Volume one = make({-3.0f});
   finalize_volume(one);
   EXPECT_LT(one.window_low, one.window_high);
+  // At the ends of the float range the window stays finite (fuzz_nifti found
+  // a scaled NIfTI file whose window ended at -infinity).
+  const float top = std::numeric_limits<float>::max();
+  Volume low = make(std::vector<float>(4, -top));
+  finalize_volume(low);
+  EXPECT_EQ(low.window_low, -top);
+  EXPECT_FLOAT_EQ(low.window_high, -top / 2);
+  Volume high = make({top});
+  finalize_volume(high);
+  EXPECT_FLOAT_EQ(high.window_low, top / 2);
+  EXPECT_EQ(high.window_high, top);
 }
 
 TEST(VolumeStats, NonFiniteExcludedFromStatisticsThenReplaced) {
