@@ -32,7 +32,7 @@ std::array<uint8_t, kBlockPixels> make_pixel_order() {
   return order;
 }
 
-#define F(u, v) static_cast<uint8_t>((v) * 8 + (u))
+#define F(u, v) static_cast<uint8_t>((v)*8 + (u))
 // See the header: grid frequencies for levels 1 and 2, the zig-zag rule for 3 and 4.
 const uint8_t kFreq0[] = {F(0, 0)};
 const uint8_t kFreq1[] = {F(0, 0), F(1, 0), F(0, 1), F(1, 1)};
@@ -47,10 +47,10 @@ const uint8_t kFreq4[] = {F(0, 0), F(1, 0), F(0, 1), F(0, 2), F(1, 1), F(2, 0), 
 
 }  // namespace
 
-const std::array<uint8_t, kBlockPixels> kZigzag = {
-    0,  1,  8,  16, 9,  2,  3,  10, 17, 24, 32, 25, 18, 11, 4,  5,  12, 19, 26, 33, 40, 48,
-    41, 34, 27, 20, 13, 6,  7,  14, 21, 28, 35, 42, 49, 56, 57, 50, 43, 36, 29, 22, 15, 23,
-    30, 37, 44, 51, 58, 59, 52, 45, 38, 31, 39, 46, 53, 60, 61, 54, 47, 55, 62, 63};
+const std::array<uint8_t, kBlockPixels> kZigzag = {0,  1,  8,  16, 9,  2,  3,  10, 17, 24, 32, 25, 18, 11, 4,  5,
+                                                   12, 19, 26, 33, 40, 48, 41, 34, 27, 20, 13, 6,  7,  14, 21, 28,
+                                                   35, 42, 49, 56, 57, 50, 43, 36, 29, 22, 15, 23, 30, 37, 44, 51,
+                                                   58, 59, 52, 45, 38, 31, 39, 46, 53, 60, 61, 54, 47, 55, 62, 63};
 
 int level_sample_count(int level) {
   if (level < 0) return 0;
@@ -58,21 +58,27 @@ int level_sample_count(int level) {
   return kSampleCount[level];
 }
 
-const std::array<uint8_t, kBlockPixels>& level_pixel_order() {
+const std::array<uint8_t, kBlockPixels> &level_pixel_order() {
   static const std::array<uint8_t, kBlockPixels> order = make_pixel_order();
   return order;
 }
 
 int pixel_first_level(int x, int y) { return first_level_of(x, y); }
 
-const uint8_t* level_frequencies(int level) {
+const uint8_t *level_frequencies(int level) {
   switch (level) {
-    case 0: return kFreq0;
-    case 1: return kFreq1;
-    case 2: return kFreq2;
-    case 3: return kFreq3;
-    case 4: return kFreq4;
-    default: return kZigzag.data();
+    case 0:
+      return kFreq0;
+    case 1:
+      return kFreq1;
+    case 2:
+      return kFreq2;
+    case 3:
+      return kFreq3;
+    case 4:
+      return kFreq4;
+    default:
+      return kZigzag.data();
   }
 }
 

@@ -39,14 +39,14 @@ int level_sample_count(int level);
 
 // Pixel index (y * 8 + x) of the i-th sample of a block.  The first
 // level_sample_count(l) entries are the pixels sampled at level l (l <= 5).
-const std::array<uint8_t, kBlockPixels>& level_pixel_order();
+const std::array<uint8_t, kBlockPixels> &level_pixel_order();
 
 // First level at which pixel (x, y) of a block is sampled (0..5).
 int pixel_first_level(int x, int y);
 
 // Frequency index (v * 8 + u; u horizontal) of the k-th frequency of level l,
 // k < level_sample_count(l).  Levels >= 5 use all 64 in zig-zag order.
-const uint8_t* level_frequencies(int level);
+const uint8_t *level_frequencies(int level);
 
 // Ray passes that a block at level l has composited, as a bit mask (bit p = pass p).
 unsigned level_pass_mask(int level);

@@ -27,8 +27,8 @@ class ByteReader {
   }
   uint32_t u32le(const char *what) {
     const uint8_t *p = take(4, what);
-    return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) |
-           (static_cast<uint32_t>(p[2]) << 16) | (static_cast<uint32_t>(p[3]) << 24);
+    return static_cast<uint32_t>(p[0]) | (static_cast<uint32_t>(p[1]) << 8) | (static_cast<uint32_t>(p[2]) << 16) |
+           (static_cast<uint32_t>(p[3]) << 24);
   }
   float f32le(const char *what) {
     const uint32_t u = u32le(what);

@@ -125,8 +125,8 @@ inline int bit_length(uint32_t x) { return 32 - __builtin_clz(x); }  // x > 0
 
 }  // namespace
 
-void encode_block(BitWriter &w, const float *F, const float *inv, int level, const int16_t *R,
-                  int16_t *ref_out, int32_t &pred) {
+void encode_block(BitWriter &w, const float *F, const float *inv, int level, const int16_t *R, int16_t *ref_out,
+                  int32_t &pred) {
   alignas(32) int16_t scratch[64];
   int16_t *q = ref_out ? ref_out : scratch;
   const int16_t *ref = R ? R : kZeroReference;  // intra values are q - 0

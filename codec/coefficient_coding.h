@@ -35,8 +35,8 @@ namespace balance {
 // stores q into ref_out (64 values, natural order) unless it is null, and codes
 // the level's values: q - R if the reference R (natural order) is given, else
 // q with the DC coded as the difference to `pred`, which becomes q_0.
-void encode_block(BitWriter &w, const float *F, const float *inv, int level, const int16_t *R,
-                  int16_t *ref_out, int32_t &pred);
+void encode_block(BitWriter &w, const float *F, const float *inv, int level, const int16_t *R, int16_t *ref_out,
+                  int32_t &pred);
 
 // The inverse into Q (64 values in TRANSPOSED order, u * 8 + v: the order
 // inverse_dct_8x8() reads, fast_dct.h).  residual: the coded values

@@ -31,8 +31,8 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "RGBA word packing assu
 
 namespace {
 
-void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int height, int row0,
-                            int padded_width, float *y, float *cb, float *cr) {
+void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
+                            float *y, float *cb, float *cr) {
   std::vector<uint32_t> &row = scratch_row(width);
   for (int r = 0; r < 8; ++r) {
     const int src_row = std::min(row0 + r, height - 1);
@@ -52,7 +52,8 @@ void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int h
       const __m128 G = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(p, 8), byte));
       const __m128 B = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(p, 16), byte));
       // Same operation order as the scalar loop below, so both give the same floats.
-      _mm_storeu_ps(yr + x, _mm_sub_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(yr_, R), _mm_mul_ps(yg, G)), _mm_mul_ps(yb, B)), shift));
+      _mm_storeu_ps(
+          yr + x, _mm_sub_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(yr_, R), _mm_mul_ps(yg, G)), _mm_mul_ps(yb, B)), shift));
       _mm_storeu_ps(cbr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(br, R), _mm_mul_ps(bg, G)), _mm_mul_ps(half, B)));
       _mm_storeu_ps(crr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(half, R), _mm_mul_ps(cg, G)), _mm_mul_ps(cb_, B)));
     }
@@ -75,8 +76,8 @@ void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int h
 // +128.5 and truncation after the clamp: round half up, always in range.
 inline uint32_t to_byte(float v) { return static_cast<uint32_t>(std::min(std::max(v + 128.5f, 0.0f), 255.0f)); }
 
-void ycbcr_to_rgba_baseline(const float *y, const float *cb, const float *cr, int padded_width,
-                            int width, int height, int row0, uint8_t *rgba, size_t stride) {
+void ycbcr_to_rgba_baseline(const float *y, const float *cb, const float *cr, int padded_width, int width, int height,
+                            int row0, uint8_t *rgba, size_t stride) {
   const int rows = std::min(8, height - row0);
   std::vector<uint32_t> &row = scratch_row(width);
   uint32_t *px = row.data();
@@ -103,8 +104,8 @@ void ycbcr_to_rgba_baseline(const float *y, const float *cb, const float *cr, in
                    _mm_sub_ps(_mm_sub_ps(y1, _mm_mul_ps(kgb, cb1)), _mm_mul_ps(kgr, cr1)));
         b16 = conv(_mm_add_ps(y0, _mm_mul_ps(kb, cb0)), _mm_add_ps(y1, _mm_mul_ps(kb, cb1)));
       }
-      const __m128i rg = _mm_packus_epi16(r16, g16);    // r0..r7 g0..g7
-      const __m128i ba = _mm_packus_epi16(b16, alpha);  // b0..b7 a0..a7
+      const __m128i rg = _mm_packus_epi16(r16, g16);                      // r0..r7 g0..g7
+      const __m128i ba = _mm_packus_epi16(b16, alpha);                    // b0..b7 a0..a7
       const __m128i rg_i = _mm_unpacklo_epi8(rg, _mm_srli_si128(rg, 8));  // r0 g0 r1 g1 ...
       const __m128i ba_i = _mm_unpacklo_epi8(ba, _mm_srli_si128(ba, 8));
       _mm_storeu_si128(reinterpret_cast<__m128i *>(px + x), _mm_unpacklo_epi16(rg_i, ba_i));
@@ -120,7 +121,6 @@ void ycbcr_to_rgba_baseline(const float *y, const float *cb, const float *cr, in
   }
 }
 
-
 #if BALANCE_HAVE_AVX2_PATH
 // The AVX2 path: 8 pixels per step, straight from and to the image rows (no row
 // copy; unaligned loads and stores), the same float expressions as above, and
@@ -129,8 +129,8 @@ void ycbcr_to_rgba_baseline(const float *y, const float *cb, const float *cr, in
 #pragma GCC push_options
 #pragma GCC target("avx2")
 
-void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int height, int row0,
-                        int padded_width, float *y, float *cb, float *cr) {
+void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width, float *y,
+                        float *cb, float *cr) {
   const __m256i byte = _mm256_set1_epi32(0xFF);
   const __m256 yr_ = _mm256_set1_ps(0.299f), yg = _mm256_set1_ps(0.587f), yb = _mm256_set1_ps(0.114f);
   const __m256 br = _mm256_set1_ps(-0.168736f), bg = _mm256_set1_ps(-0.331264f), half = _mm256_set1_ps(0.5f);
@@ -146,11 +146,12 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
       const __m256 G = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 8), byte));
       const __m256 B = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 16), byte));
       _mm256_storeu_ps(yr + x, _mm256_sub_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(yr_, R), _mm256_mul_ps(yg, G)),
-                                                           _mm256_mul_ps(yb, B)), shift));
-      _mm256_storeu_ps(cbr + x, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(br, R), _mm256_mul_ps(bg, G)),
-                                              _mm256_mul_ps(half, B)));
-      _mm256_storeu_ps(crr + x, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(half, R), _mm256_mul_ps(cg, G)),
-                                              _mm256_mul_ps(cb_, B)));
+                                                           _mm256_mul_ps(yb, B)),
+                                             shift));
+      _mm256_storeu_ps(
+          cbr + x, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(br, R), _mm256_mul_ps(bg, G)), _mm256_mul_ps(half, B)));
+      _mm256_storeu_ps(
+          crr + x, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(half, R), _mm256_mul_ps(cg, G)), _mm256_mul_ps(cb_, B)));
     }
     for (; x < width; ++x) {
       const float R = px[4 * x], G = px[4 * x + 1], B = px[4 * x + 2];
@@ -166,15 +167,15 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
   }
 }
 
-void ycbcr_to_rgba_avx2(const float *y, const float *cb, const float *cr, int padded_width, int width,
-                        int height, int row0, uint8_t *rgba, size_t stride) {
+void ycbcr_to_rgba_avx2(const float *y, const float *cb, const float *cr, int padded_width, int width, int height,
+                        int row0, uint8_t *rgba, size_t stride) {
   const int rows = height - row0 < 8 ? height - row0 : 8;
   const __m256 off = _mm256_set1_ps(128.5f), kr = _mm256_set1_ps(1.402f), kgb = _mm256_set1_ps(0.344136f),
                kgr = _mm256_set1_ps(0.714136f), kb = _mm256_set1_ps(1.772f);
   const __m256i alpha = _mm256_set1_epi32(255);
   // Per lane: bytes r0..r3 g0..g3 b0..b3 a0..a3 -> r0 g0 b0 a0 r1 ...
-  const __m256i interleave = _mm256_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15,
-                                              0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+  const __m256i interleave = _mm256_setr_epi8(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15, 0, 4, 8, 12, 1, 5,
+                                              9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
   for (int r = 0; r < rows; ++r) {
     const float *yr = y + r * padded_width, *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
     uint8_t *px = rgba + static_cast<size_t>(row0 + r) * stride;
@@ -185,8 +186,8 @@ void ycbcr_to_rgba_avx2(const float *y, const float *cb, const float *cr, int pa
       const __m256i G = _mm256_cvttps_epi32(
           _mm256_add_ps(_mm256_sub_ps(_mm256_sub_ps(Y, _mm256_mul_ps(kgb, Cb)), _mm256_mul_ps(kgr, Cr)), off));
       const __m256i B = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_add_ps(Y, _mm256_mul_ps(kb, Cb)), off));
-      const __m256i rg = _mm256_packs_epi32(R, G);      // lane: r0..3 g0..3 (int16)
-      const __m256i ba = _mm256_packs_epi32(B, alpha);  // lane: b0..3 a0..3
+      const __m256i rg = _mm256_packs_epi32(R, G);        // lane: r0..3 g0..3 (int16)
+      const __m256i ba = _mm256_packs_epi32(B, alpha);    // lane: b0..3 a0..3
       const __m256i bytes = _mm256_packus_epi16(rg, ba);  // lane: r g b a, 4 each
       _mm256_storeu_si256(reinterpret_cast<__m256i *>(px + 4 * x), _mm256_shuffle_epi8(bytes, interleave));
     }
@@ -205,16 +206,16 @@ void ycbcr_to_rgba_avx2(const float *y, const float *cb, const float *cr, int pa
 
 }  // namespace
 
-void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int height, int row0,
-                         int padded_width, float *y, float *cb, float *cr) {
+void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
+                         float *y, float *cb, float *cr) {
 #if BALANCE_HAVE_AVX2_PATH
   if (simd_avx2()) return rgba_to_ycbcr_avx2(rgba, stride, width, height, row0, padded_width, y, cb, cr);
 #endif
   rgba_to_ycbcr_baseline(rgba, stride, width, height, row0, padded_width, y, cb, cr);
 }
 
-void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int padded_width,
-                         int width, int height, int row0, uint8_t *rgba, size_t stride) {
+void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int padded_width, int width, int height,
+                         int row0, uint8_t *rgba, size_t stride) {
 #if BALANCE_HAVE_AVX2_PATH
   if (simd_avx2()) return ycbcr_to_rgba_avx2(y, cb, cr, padded_width, width, height, row0, rgba, stride);
 #endif

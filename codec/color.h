@@ -17,12 +17,12 @@ namespace balance {
 // Converts rows [row0, row0 + 8) of an RGBA image into three float planes of
 // padded_width x 8 (row stride padded_width).  Rows past `height` repeat the
 // last row, columns past `width` the last column.
-void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int height, int row0,
-                         int padded_width, float *y, float *cb, float *cr);
+void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
+                         float *y, float *cb, float *cr);
 
 // The inverse for the rows of the strip that lie inside the image; alpha = 255.
 // The planes hold level-shifted values (value - 128).
-void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int padded_width,
-                         int width, int height, int row0, uint8_t *rgba, size_t stride);
+void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int padded_width, int width, int height,
+                         int row0, uint8_t *rgba, size_t stride);
 
 }  // namespace balance

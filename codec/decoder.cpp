@@ -15,7 +15,6 @@
 
 namespace balance {
 
-
 void Decoder::resize(int width, int height) {
   if (width == width_ && height == height_) return;
   width_ = width;
@@ -122,12 +121,11 @@ FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, siz
     throw std::invalid_argument("output buffer too small");
   if (!h.key) {
     if (!has_reference_)
-      throw MissingReference("delta frame " + std::to_string(h.frame_number) +
-                             " without a decoded frame before it");
+      throw MissingReference("delta frame " + std::to_string(h.frame_number) + " without a decoded frame before it");
     if (h.frame_number != ref_number_ + 1u)
-      throw MissingReference("delta frame " + std::to_string(h.frame_number) +
-                             " refers to a frame this decoder did not get (last decoded: " +
-                             std::to_string(ref_number_) + ")");
+      throw MissingReference(
+          "delta frame " + std::to_string(h.frame_number) +
+          " refers to a frame this decoder did not get (last decoded: " + std::to_string(ref_number_) + ")");
     if (h.width != width_ || h.height != height_)
       throw MissingReference("delta frame of a different size than its reference");
   }

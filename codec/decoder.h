@@ -48,8 +48,7 @@ class Decoder {
   const float *multipliers(float alpha);
   // Reconstructs block b of the current strip from its stored coefficients.
   void reconstruct_stored(size_t b, int bxi);
-  void decode_slice(const FrameHeader &h, const SliceEntry &s, const uint8_t *packed, uint8_t *rgba,
-                    size_t stride);
+  void decode_slice(const FrameHeader &h, const SliceEntry &s, const uint8_t *packed, uint8_t *rgba, size_t stride);
   void show_stored_rows(const SliceEntry &s, uint8_t *rgba, size_t stride);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;

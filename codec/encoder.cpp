@@ -20,9 +20,8 @@ namespace balance {
 
 Encoder::Encoder(int width, int height) : width_(width), height_(height) {
   if (width < 1 || height < 1 || width > kMaxDimension || height > kMaxDimension)
-    throw std::invalid_argument("frame size " + std::to_string(width) + "x" +
-                                std::to_string(height) + " out of range 1.." +
-                                std::to_string(kMaxDimension));
+    throw std::invalid_argument("frame size " + std::to_string(width) + "x" + std::to_string(height) +
+                                " out of range 1.." + std::to_string(kMaxDimension));
   bx_ = (width + 7) / 8;
   by_ = (height + 7) / 8;
   padded_width_ = bx_ * 8;
@@ -70,10 +69,9 @@ void Encoder::require_complete() const {
 // transform), then the DCT of each block to transform at its level.  The same
 // arithmetic for every block whichever way it is reached, so a block analysed
 // incrementally has exactly the coefficients of a full analysis.
-void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed,
-                             int c0, int c1) {
-  if (rgba == nullptr || stride < static_cast<size_t>(width_) * 4)
-    throw std::invalid_argument("bad frame buffer");
+void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed, int c0,
+                             int c1) {
+  if (rgba == nullptr || stride < static_cast<size_t>(width_) * 4) throw std::invalid_argument("bad frame buffer");
   const SparseDct &sparse = SparseDct::get();
   const auto &order = level_pixel_order();
   const int pw = padded_width_;

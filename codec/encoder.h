@@ -91,8 +91,8 @@ class Encoder {
   // alpha is clamped to [kAlphaMin, kAlphaMax].
   EncodedFrameInfo emit(float alpha, bool key, std::vector<uint8_t> &out);
 
-  EncodedFrameInfo encode(const uint8_t *rgba, size_t stride, const uint8_t *levels, float alpha,
-                          bool key, std::vector<uint8_t> &out) {
+  EncodedFrameInfo encode(const uint8_t *rgba, size_t stride, const uint8_t *levels, float alpha, bool key,
+                          std::vector<uint8_t> &out) {
     analyze(rgba, stride, levels);
     return emit(alpha, key, out);
   }
@@ -128,11 +128,11 @@ class Encoder {
   void update_block_size_estimates(size_t intra, size_t residual, size_t bytes);
 
   int width_, height_, bx_, by_, padded_width_;
-  std::vector<float> coef_;       // block_count * 3 * 64, natural order
-  std::vector<uint8_t> levels_;   // of the analysed frame
+  std::vector<float> coef_;            // block_count * 3 * 64, natural order
+  std::vector<uint8_t> levels_;        // of the analysed frame
   std::vector<uint8_t> chroma_stale_;  // per block: chroma not yet transformed at its level
   bool chroma_pending_ = false;
-  std::vector<float> strip_;      // 3 * padded_width * 8
+  std::vector<float> strip_;  // 3 * padded_width * 8
 
   // Reference: the last emitted frame.
   bool has_reference_ = false;
@@ -140,7 +140,7 @@ class Encoder {
   uint32_t frame_number_ = 0;
   uint32_t request_echo_ = 0;
   std::vector<uint8_t> ref_levels_;
-  std::vector<int16_t> ref_coef_;  // quantized, natural order
+  std::vector<int16_t> ref_coef_;          // quantized, natural order
   std::vector<int16_t> ref_coef_scratch_;  // the previous reference's storage, reused
 
   // Slicing.  Start values of the estimates: about what a smooth frame at
@@ -149,7 +149,7 @@ class Encoder {
   size_t slice_bytes_ = kDefaultSliceBytes;
   double intra_block_bytes_ = 6.0, residual_block_bytes_ = 1.0;
 
-  mutable std::vector<uint8_t> raw_;   // scratch payload
+  mutable std::vector<uint8_t> raw_;    // scratch payload
   mutable std::vector<uint8_t> probe_;  // scratch output of compressed_size
 };
 

@@ -43,8 +43,7 @@ inline void transpose(const float *in, float *out) {
 inline void fdct_cols_strided(const float *in, int stride, float *out) {
   for (int x = 0; x < 8; ++x) {
     const float d0 = in[x], d1 = in[stride + x], d2 = in[2 * stride + x], d3 = in[3 * stride + x];
-    const float d4 = in[4 * stride + x], d5 = in[5 * stride + x], d6 = in[6 * stride + x],
-                d7 = in[7 * stride + x];
+    const float d4 = in[4 * stride + x], d5 = in[5 * stride + x], d6 = in[6 * stride + x], d7 = in[7 * stride + x];
     const float tmp0 = d0 + d7, tmp7 = d0 - d7;
     const float tmp1 = d1 + d6, tmp6 = d1 - d6;
     const float tmp2 = d2 + d5, tmp5 = d2 - d5;

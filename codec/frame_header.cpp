@@ -85,14 +85,13 @@ FrameHeader parse_header(const uint8_t *data, size_t size) {
   FrameHeader h;
   h.version = r.u16le("version");
   if (h.version != kStreamVersion)
-    throw BitstreamError("unsupported stream version " + std::to_string(h.version) +
-                         " (this decoder reads version " + std::to_string(kStreamVersion) + ")");
+    throw BitstreamError("unsupported stream version " + std::to_string(h.version) + " (this decoder reads version " +
+                         std::to_string(kStreamVersion) + ")");
   const uint16_t header_size = r.u16le("header size");
   h.width = r.u16le("width");
   h.height = r.u16le("height");
   if (h.width == 0 || h.height == 0 || h.width > kMaxDimension || h.height > kMaxDimension)
-    throw BitstreamError("frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) +
-                         " out of range");
+    throw BitstreamError("frame size " + std::to_string(h.width) + "x" + std::to_string(h.height) + " out of range");
   h.frame_number = r.u32le("frame number");
   const uint8_t flags = r.u8("flags");
   if ((flags & ~kFlagKey) != 0 || r.u8("reserved byte") != 0) throw BitstreamError("reserved header bits set");
@@ -102,11 +101,10 @@ FrameHeader parse_header(const uint8_t *data, size_t size) {
   if (count < 1 || count > rows_total)
     throw BitstreamError("slice count " + std::to_string(count) + " not in 1.." + std::to_string(rows_total));
   if (header_size != kFixedHeaderSize + kSliceEntrySize * count)
-    throw BitstreamError("header size " + std::to_string(header_size) + " does not match " +
-                         std::to_string(count) + " slices");
+    throw BitstreamError("header size " + std::to_string(header_size) + " does not match " + std::to_string(count) +
+                         " slices");
   h.alpha = r.f32le("alpha");
-  if (!std::isfinite(h.alpha) || h.alpha < kAlphaMin || h.alpha > kAlphaMax)
-    throw BitstreamError("alpha out of range");
+  if (!std::isfinite(h.alpha) || h.alpha < kAlphaMin || h.alpha > kAlphaMax) throw BitstreamError("alpha out of range");
   h.request_echo = r.u32le("request echo");
   if (r.u32le("reserved word") != 0) throw BitstreamError("reserved header bits set");
 
@@ -121,15 +119,14 @@ FrameHeader parse_header(const uint8_t *data, size_t size) {
     s.packed_size = r.u32le("slice packed size");
     if (s.first_row != next_row || s.rows == 0 || s.first_row + s.rows > rows_total)
       throw BitstreamError("slice " + std::to_string(i) + " (rows " + std::to_string(s.first_row) + "+" +
-                           std::to_string(s.rows) + ") does not continue the tiling of " +
-                           std::to_string(rows_total) + " block rows at row " + std::to_string(next_row));
+                           std::to_string(s.rows) + ") does not continue the tiling of " + std::to_string(rows_total) +
+                           " block rows at row " + std::to_string(next_row));
     next_row = s.first_row + s.rows;
     check_slice_sizes(s, static_cast<size_t>(s.rows) * h.blocks_x(), i);
     packed_total += s.packed_size;
   }
   if (next_row != static_cast<unsigned>(rows_total))
-    throw BitstreamError("slices end at block row " + std::to_string(next_row) + " of " +
-                         std::to_string(rows_total));
+    throw BitstreamError("slices end at block row " + std::to_string(next_row) + " of " + std::to_string(rows_total));
   if (packed_total != r.remaining())
     throw BitstreamError("slice sizes add up to " + std::to_string(packed_total) + " bytes, " +
                          std::to_string(r.remaining()) + " present after the header");

@@ -12,8 +12,8 @@
 namespace balance {
 
 void block_weighted_frequencies(const ImageView &image, int bx, int by, int level, float *out192) {
-  if (image.rgba == nullptr || image.width < 1 || image.height < 1 || bx < 0 || by < 0 ||
-      bx * 8 >= image.width || by * 8 >= image.height)
+  if (image.rgba == nullptr || image.width < 1 || image.height < 1 || bx < 0 || by < 0 || bx * 8 >= image.width ||
+      by * 8 >= image.height)
     throw std::invalid_argument("block outside the image");
   level = std::clamp(level, 0, kMaxLevel);
   float plane[3][64];  // level-shifted YCbCr, edge pixels repeated
@@ -46,8 +46,7 @@ void block_weighted_frequencies(const ImageView &image, int bx, int by, int leve
   }
 }
 
-double block_level_deviation(const ImageView &image, int bx, int by, int level,
-                             const ImageView *lower) {
+double block_level_deviation(const ImageView &image, int bx, int by, int level, const ImageView *lower) {
   level = std::clamp(level, 0, kMaxLevel);
   float hi[192], lo[192];
   block_weighted_frequencies(image, bx, by, level, hi);

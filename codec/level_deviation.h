@@ -34,7 +34,6 @@ void block_weighted_frequencies(const ImageView &image, int bx, int by, int leve
 
 // sigma_l of block (bx, by) as defined above; `lower` is required for l >= 6
 // (std::invalid_argument otherwise) and ignored for l <= 5.
-double block_level_deviation(const ImageView &image, int bx, int by, int level,
-                             const ImageView *lower = nullptr);
+double block_level_deviation(const ImageView &image, int bx, int by, int level, const ImageView *lower = nullptr);
 
 }  // namespace balance

@@ -30,8 +30,7 @@ SparseDct::SparseDct() {
       throw std::logic_error("sparse DCT level " + std::to_string(l) +
                              " is ill-conditioned: cond = " + std::to_string(cond_[l]));
     if (l >= kFirstFullLevel) continue;  // full levels use the fast DCT
-    const Eigen::MatrixXd inv =
-        svd.matrixV() * sv.cwiseInverse().asDiagonal() * svd.matrixU().transpose();
+    const Eigen::MatrixXd inv = svd.matrixV() * sv.cwiseInverse().asDiagonal() * svd.matrixU().transpose();
     inverse_[l].resize(static_cast<size_t>(n) * n);
     for (int k = 0; k < n; ++k)
       for (int i = 0; i < n; ++i) inverse_[l][k * n + i] = static_cast<float>(inv(k, i));

@@ -32,7 +32,7 @@ namespace balance {
 constexpr int kNumAlphas = 16;
 
 // The 16 grid values, increasing.
-const std::array<double, kNumAlphas>& alpha_grid();
+const std::array<double, kNumAlphas> &alpha_grid();
 
 // Index k and weight t with alpha = (1 - t) alpha_k + t alpha_{k+1}
 // (alpha clamped to [kAlphaMin, kAlphaMax]; k + 1 < kNumAlphas).

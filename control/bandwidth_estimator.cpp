@@ -7,8 +7,8 @@
 namespace balance {
 
 namespace {
-constexpr double kLossThreshold = 0.1;   // GCC: above, the loss limit falls
-constexpr double kLossFree = 0.02;       // GCC: below, it is lifted
+constexpr double kLossThreshold = 0.1;  // GCC: above, the loss limit falls
+constexpr double kLossFree = 0.02;      // GCC: below, it is lifted
 constexpr double kLossInterval_s = 0.3;
 constexpr double kDrainFloor = 0.1;  // of the rate, however long the queue
 constexpr double kPacedMargin = 1.1;
@@ -33,10 +33,8 @@ struct BandwidthEstimator::Group {
   double send_span() const { return send_last - send_first; }
 };
 
-BandwidthEstimator::BandwidthEstimator(const BandwidthConfig& config)
-    : cfg_(config), gradient_(config.delay) {
-  if (!(cfg_.min_bandwidth_Bps > 0.0) || !finite(cfg_.min_bandwidth_Bps))
-    cfg_.min_bandwidth_Bps = 100.0;
+BandwidthEstimator::BandwidthEstimator(const BandwidthConfig &config) : cfg_(config), gradient_(config.delay) {
+  if (!(cfg_.min_bandwidth_Bps > 0.0) || !finite(cfg_.min_bandwidth_Bps)) cfg_.min_bandwidth_Bps = 100.0;
   if (!(cfg_.max_bandwidth_Bps >= cfg_.min_bandwidth_Bps) || !finite(cfg_.max_bandwidth_Bps))
     cfg_.max_bandwidth_Bps = std::max(1e13, cfg_.min_bandwidth_Bps);
   if (cfg_.window < 1) cfg_.window = 1;
@@ -136,7 +134,7 @@ void BandwidthEstimator::note_base_delay(double owd, double first_bytes, double 
   have_owd_ = true;
 }
 
-void BandwidthEstimator::observe_delay(const Group& g, double ref) {
+void BandwidthEstimator::observe_delay(const Group &g, double ref) {
   const double owd_last = g.recv_last - g.send_last;
   if (have_prev_ && g.send_last > prev_send_) {
     const double send_delta = g.send_last - prev_send_;
@@ -192,13 +190,13 @@ bool BandwidthEstimator::outlier(double bytes, double span, double ref) {
   return true;
 }
 
-void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count, double now) {
+void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count, double now) {
   if (!packets || count == 0 || !finite(now)) return;
   std::vector<PacketFeedback> rx, lost_pk;
   rx.reserve(count);
   size_t lost = 0;
   for (size_t i = 0; i < count; ++i) {
-    const PacketFeedback& p = packets[i];
+    const PacketFeedback &p = packets[i];
     if (p.lost || !finite(p.recv_s) || !finite(p.send_s)) {
       ++lost;
       if (finite(p.send_s)) lost_pk.push_back(p);
@@ -210,7 +208,7 @@ void BandwidthEstimator::on_packets(const PacketFeedback* packets, size_t count,
   // The link answered: the silence clock restarts before anything is compared.
   heard_ = true;
   last_heard_s_ = now;
-  auto by_send = [](const PacketFeedback& a, const PacketFeedback& b) { return a.send_s < b.send_s; };
+  auto by_send = [](const PacketFeedback &a, const PacketFeedback &b) { return a.send_s < b.send_s; };
   std::sort(rx.begin(), rx.end(), by_send);
   std::sort(lost_pk.begin(), lost_pk.end(), by_send);
 
@@ -341,7 +339,7 @@ void BandwidthEstimator::on_lateness(double bytes, double sent, double arrival, 
   }
 }
 
-void BandwidthEstimator::on_transport(const TransportReport& r, double now) {
+void BandwidthEstimator::on_transport(const TransportReport &r, double now) {
   if (!finite(now)) return;
   const double rate = r.delivery_rate_Bps;
   if (finite(rate) && rate > 0.0 && !r.app_limited) {

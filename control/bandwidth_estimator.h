@@ -174,27 +174,25 @@ struct BandwidthConfig {
   double min_sample_span_s = 0.0025;   // pooled spans of one capacity sample (10 ticks)
   int max_sample_groups = 16;
   double max_sample_age_s = 0.5;
-  double decrease_factor = 0.85;       // GCC's beta
-  double base_window_s = 10.0;         // of the base delay
-  double stream_timeout_s = 2.0;       // a longer pause restarts the delay trend
-  double drain_horizon_s = 0.5;        // a standing queue drains with this time constant
+  double decrease_factor = 0.85;  // GCC's beta
+  double base_window_s = 10.0;    // of the base delay
+  double stream_timeout_s = 2.0;  // a longer pause restarts the delay trend
+  double drain_horizon_s = 0.5;   // a standing queue drains with this time constant
   DelayGradientConfig delay;
 };
 
 class BandwidthEstimator {
  public:
-  explicit BandwidthEstimator(const BandwidthConfig& config = {});
+  explicit BandwidthEstimator(const BandwidthConfig &config = {});
 
   // The configured start / fallback value (e.g. a property changed live).
   void set_start_bandwidth(double bytes_per_s);
 
-  void on_packets(const PacketFeedback* packets, size_t count, double now_s);
-  void on_packets(const std::vector<PacketFeedback>& p, double now_s) {
-    on_packets(p.data(), p.size(), now_s);
-  }
+  void on_packets(const PacketFeedback *packets, size_t count, double now_s);
+  void on_packets(const std::vector<PacketFeedback> &p, double now_s) { on_packets(p.data(), p.size(), now_s); }
   void on_lateness(double bytes, double sent_s, double arrival_s, double now_s);
   void on_rtcp(double rtt_s, double fraction_lost, double now_s);
-  void on_transport(const TransportReport& report, double now_s);
+  void on_transport(const TransportReport &report, double now_s);
 
   double bandwidth(double now_s) const;
   double latency(double now_s) const;
@@ -222,7 +220,7 @@ class BandwidthEstimator {
   void push_sample(double rate);
   void add_rate(double rate, bool lower_bound);
   void apply_loss(double fraction, double now_s);
-  void observe_delay(const Group& g, double ref_rate);
+  void observe_delay(const Group &g, double ref_rate);
   void note_base_delay(double owd, double first_bytes, double now_s);
   bool outlier(double bytes, double span, double ref_rate);
 
@@ -231,9 +229,9 @@ class BandwidthEstimator {
   std::deque<double> window_;  // capacity samples
   double rate_ = 0.0;          // B; meaningful once have_rate_
   bool have_rate_ = false;
-  double loss_limit_ = 0.0;    // L; meaningful while have_loss_limit_
+  double loss_limit_ = 0.0;  // L; meaningful while have_loss_limit_
   bool have_loss_limit_ = false;
-  double loss_since_ = 0.0;    // its last decrease
+  double loss_since_ = 0.0;  // its last decrease
   // The pooled capacity sample in progress.
   double pool_bytes_ = 0.0, pool_span_ = 0.0, pool_since_ = 0.0;
   int pool_groups_ = 0;

@@ -7,7 +7,7 @@
 
 namespace balance {
 
-double block_deviation(const float* a, const float* b) {
+double block_deviation(const float *a, const float *b) {
   double s = 0.0;
   for (int k = 0; k < kBlockPixels; ++k) {
     const double d = static_cast<double>(a[k]) - b[k];
@@ -16,7 +16,7 @@ double block_deviation(const float* a, const float* b) {
   return std::sqrt(s / kBlockPixels);
 }
 
-double quantized_block_deviation(const float* a, const float* b, double alpha) {
+double quantized_block_deviation(const float *a, const float *b, double alpha) {
   alpha = clamp_alpha(alpha);
   double s = 0.0;
   for (int k = 0; k < kBlockPixels; ++k) {

@@ -15,10 +15,10 @@
 namespace balance {
 
 // sigma over 64 frequencies; a and b must each point at 64 floats.
-double block_deviation(const float* a, const float* b);
+double block_deviation(const float *a, const float *b);
 
 // sigma between a quantized then dequantized a (round half away from zero)
 // and the reference b.  alpha is clamped to [0.02, 10].
-double quantized_block_deviation(const float* a, const float* b, double alpha);
+double quantized_block_deviation(const float *a, const float *b, double alpha);
 
 }  // namespace balance

@@ -18,8 +18,8 @@ double log_size(double bytes) { return std::log(std::max(finite_or(bytes, 1.0), 
 double log_count(double n) { return std::log(std::max(finite_or(n, 1.0), 1.0)); }
 }  // namespace
 
-ByteBudgets byte_budgets(double time_left, double next_iteration, double encode,
-                         const LinkEstimate& link, double safety) {
+ByteBudgets byte_budgets(double time_left, double next_iteration, double encode, const LinkEstimate &link,
+                         double safety) {
   double bw = finite_or(link.bandwidth_Bps, link.bandwidth_Bps > 0 ? 1e13 : 0.0);
   bw = std::min(std::max(bw, 1.0), 1e13);
   const double lat = std::max(finite_or(link.latency_s, 0.0), 0.0);
@@ -86,7 +86,7 @@ double SizeModel::alpha_for(double budget, double n) const {
   return clamp_alpha(std::exp(std::max(std::min(la, 50.0), -50.0)));
 }
 
-void SizeModel::probe_alphas(double alpha, double* lo, double* hi) {
+void SizeModel::probe_alphas(double alpha, double *lo, double *hi) {
   alpha = clamp_alpha(alpha);
   double a = alpha / kProbeFactor, b = alpha * kProbeFactor;
   if (a < kAlphaMin) {

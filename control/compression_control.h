@@ -55,8 +55,8 @@ struct ByteBudgets {
   double next = 0.0;
 };
 
-ByteBudgets byte_budgets(double time_left_s, double next_iteration_s, double encode_s,
-                         const LinkEstimate& link, double safety = 0.9);
+ByteBudgets byte_budgets(double time_left_s, double next_iteration_s, double encode_s, const LinkEstimate &link,
+                         double safety = 0.9);
 
 class SizeModel {
  public:
@@ -77,7 +77,7 @@ class SizeModel {
   double alpha_for(double budget_bytes, double frequencies) const;
 
   // The two alphas to probe with around a current alpha.
-  static void probe_alphas(double alpha, double* lo, double* hi);
+  static void probe_alphas(double alpha, double *lo, double *hi);
 
   // A new frame: its first probe must not be compared with the last frame's
   // for the growth exponent.  The fit itself stays usable until then.

@@ -37,7 +37,7 @@ void cubic_terms(double u, double v, double out[kCubicTerms]) {
   out[9] = v * v * v;
 }
 
-double CubicFit::eval(const AxisRange& rx, const AxisRange& ry, double x, double y) const {
+double CubicFit::eval(const AxisRange &rx, const AxisRange &ry, double x, double y) const {
   double t[kCubicTerms];
   cubic_terms(rx.normalize(x), ry.normalize(y), t);
   double s = 0.0;
@@ -45,7 +45,7 @@ double CubicFit::eval(const AxisRange& rx, const AxisRange& ry, double x, double
   return s;
 }
 
-RidgeSolution ridge_solve(const Gram& gram, const GramRhs& rhs, double lambda_rel) {
+RidgeSolution ridge_solve(const Gram &gram, const GramRhs &rhs, double lambda_rel) {
   if (!(lambda_rel >= 0.0) || !std::isfinite(lambda_rel))
     throw std::invalid_argument("ridge_solve: lambda_rel must be a finite value >= 0");
   if (!gram.allFinite() || !rhs.allFinite())
@@ -69,7 +69,7 @@ RidgeSolution ridge_solve(const Gram& gram, const GramRhs& rhs, double lambda_re
     // For a symmetric positive definite matrix the singular values are the
     // eigenvalues; one-sided Jacobi SVD is the most accurate choice at 10x10.
     Eigen::JacobiSVD<Gram> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const auto& ev = svd.singularValues();
+    const auto &ev = svd.singularValues();
     const double emin = ev.minCoeff(), emax = ev.maxCoeff();
     const double condition = emin > 0.0 ? emax / emin : INFINITY;
     if (condition <= kMaxCondition) {

@@ -59,7 +59,7 @@ void cubic_terms(double u, double v, double out[kCubicTerms]);
 struct CubicFit {
   CubicCoefs coef{};
   // Value at raw (x, y): inputs clamped to the ranges, result not clamped.
-  double eval(const AxisRange& rx, const AxisRange& ry, double x, double y) const;
+  double eval(const AxisRange &rx, const AxisRange &ry, double x, double y) const;
 };
 
 struct RidgeSolution {
@@ -71,6 +71,6 @@ struct RidgeSolution {
 // Solves (G + lambda P) c = rhs as described above.  Throws
 // std::invalid_argument for a non-finite system or lambda_rel < 0, and
 // std::runtime_error if no penalty up to 1e12 * trace makes it solvable.
-RidgeSolution ridge_solve(const Gram& gram, const GramRhs& rhs, double lambda_rel);
+RidgeSolution ridge_solve(const Gram &gram, const GramRhs &rhs, double lambda_rel);
 
 }  // namespace balance

@@ -8,7 +8,7 @@ namespace balance {
 
 namespace {
 constexpr int kMinPoints = 3;
-constexpr int kMaxDeltas = 60;       // libwebrtc kMinNumDeltas: the trend's weight saturates here
+constexpr int kMaxDeltas = 60;  // libwebrtc kMinNumDeltas: the trend's weight saturates here
 constexpr int kDeltaCounterMax = 1000;
 constexpr double kMaxAdaptOffsetMs = 15.0;
 constexpr double kMaxTimeDeltaMs = 100.0;

@@ -51,9 +51,9 @@ namespace balance {
 enum class DelayState { Normal = 0, Overuse, Underuse };
 
 struct DelayGradientConfig {
-  int window = 20;             // N groups in the least-squares fit
-  double smoothing = 0.9;      // a per 5 ms
-  double threshold_gain = 4.0; // g
+  int window = 20;              // N groups in the least-squares fit
+  double smoothing = 0.9;       // a per 5 ms
+  double threshold_gain = 4.0;  // g
   double initial_threshold_ms = 12.5;
   double k_up = 0.0087;
   double k_down = 0.039;

@@ -14,24 +14,24 @@ int clamp_level(int level) { return level < 0 ? 0 : (level > kMaxLevel ? kMaxLev
 
 double non_negative(double v) { return std::isfinite(v) && v > 0.0 ? v : 0.0; }
 
-double dot(const CubicFit& f, const double* terms) {
+double dot(const CubicFit &f, const double *terms) {
   double s = 0.0;
   for (int i = 0; i < kCubicTerms; ++i) s += f.coef[i] * terms[i];
   return non_negative(s);
 }
 
 // A fit family over the alpha grid at alpha, interpolated linearly.
-double at_alpha(const std::array<CubicFit, kNumAlphas>& fits, const double* terms, const AlphaBracket& b) {
+double at_alpha(const std::array<CubicFit, kNumAlphas> &fits, const double *terms, const AlphaBracket &b) {
   const double lo = dot(fits[b.k], terms);
   if (b.t <= 0.0) return lo;
   return (1.0 - b.t) * lo + b.t * dot(fits[b.k + 1], terms);
 }
 
-double factor_at(const std::array<double, kNumAlphas>& g, const AlphaBracket& b) {
+double factor_at(const std::array<double, kNumAlphas> &g, const AlphaBracket &b) {
   return b.t <= 0.0 ? g[b.k] : (1.0 - b.t) * g[b.k] + b.t * g[b.k + 1];
 }
 
-int clamp_target(const BlockFeatures& f, int target) {
+int clamp_target(const BlockFeatures &f, int target) {
   return target < f.level ? f.level : (target > kMaxLevel ? kMaxLevel : target);
 }
 
@@ -51,7 +51,7 @@ constexpr size_t kMaxFileBytes = file_size(ErrorModel::kMaxSizes);
 
 bool valid_factor(double g) { return g >= ErrorModel::kMinRmsFactor && g <= ErrorModel::kMaxRmsFactor; }
 
-uint64_t fnv1a(const uint8_t* p, size_t n) {
+uint64_t fnv1a(const uint8_t *p, size_t n) {
   uint64_t h = 1469598103934665603ull;
   for (size_t i = 0; i < n; ++i) {
     h ^= p[i];
@@ -78,7 +78,7 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const uint8_t* p, size_t n) : p_(p), n_(n) {}
+  Reader(const uint8_t *p, size_t n) : p_(p), n_(n) {}
   uint32_t u32() {
     need(4);
     uint32_t v = 0;
@@ -93,12 +93,11 @@ class Reader {
     pos_ += 8;
     return v;
   }
-  double f64(const char* what) {
+  double f64(const char *what) {
     const uint64_t v = u64();
     double d;
     std::memcpy(&d, &v, 8);
-    if (!std::isfinite(d))
-      throw ModelFileError(std::string("error model file: non-finite value in ") + what);
+    if (!std::isfinite(d)) throw ModelFileError(std::string("error model file: non-finite value in ") + what);
     return d;
   }
 
@@ -106,16 +105,16 @@ class Reader {
   void need(size_t k) {
     if (pos_ + k > n_) throw ModelFileError("error model file: truncated");
   }
-  const uint8_t* p_;
+  const uint8_t *p_;
   size_t n_, pos_ = 0;
 };
 
-void write_fit(Writer& w, const CubicFit& f) {
+void write_fit(Writer &w, const CubicFit &f) {
   for (double c : f.coef) w.f64(c);
 }
 
-void read_fit(Reader& r, CubicFit& f) {
-  for (double& c : f.coef) {
+void read_fit(Reader &r, CubicFit &f) {
+  for (double &c : f.coef) {
     c = r.f64("coefficients");
     if (std::fabs(c) > ErrorModel::kMaxCoefficient) {
       std::ostringstream s;
@@ -131,7 +130,7 @@ void read_fit(Reader& r, CubicFit& f) {
 BlockFeatures ErrorModel::features(int level, double sl, double slm1) const {
   BlockFeatures f;
   f.level = clamp_level(level);
-  const LevelModel& m = levels_[f.level];
+  const LevelModel &m = levels_[f.level];
   // Above the training box: back onto it along the ray through the origin
   // (header comment); infinities and NaN are left to AxisRange's clamping.
   double s = 1.0;
@@ -145,16 +144,15 @@ BlockFeatures ErrorModel::features(int level, double sl, double slm1) const {
 
 // Each of the three: the minimum over the fits of levels f.level..target, so
 // the prediction never rises with the target level.
-double ErrorModel::predict(const BlockFeatures& f, int target) const {
-  const LevelModel& m = levels_[f.level];
+double ErrorModel::predict(const BlockFeatures &f, int target) const {
+  const LevelModel &m = levels_[f.level];
   double best = dot(m.ahead[f.level], f.terms);
-  for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
-    best = std::min(best, dot(m.ahead[j], f.terms));
+  for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j) best = std::min(best, dot(m.ahead[j], f.terms));
   return f.scale * best;
 }
 
-double ErrorModel::predict_quantized(const BlockFeatures& f, int target, double alpha) const {
-  const LevelModel& m = levels_[f.level];
+double ErrorModel::predict_quantized(const BlockFeatures &f, int target, double alpha) const {
+  const LevelModel &m = levels_[f.level];
   const AlphaBracket b = alpha_bracket(clamp_alpha(alpha) / f.scale);
   double best = at_alpha(m.q_ahead[f.level], f.terms, b);
   for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
@@ -162,8 +160,8 @@ double ErrorModel::predict_quantized(const BlockFeatures& f, int target, double 
   return f.scale * best;
 }
 
-double ErrorModel::frame_term(const BlockFeatures& f, int target, double alpha) const {
-  const LevelModel& m = levels_[f.level];
+double ErrorModel::frame_term(const BlockFeatures &f, int target, double alpha) const {
+  const LevelModel &m = levels_[f.level];
   const AlphaBracket b = alpha_bracket(clamp_alpha(alpha) / f.scale);
   double best = factor_at(m.rms[f.level], b) * at_alpha(m.q_ahead[f.level], f.terms, b);
   for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
@@ -207,9 +205,9 @@ ErrorModel ErrorModel::heuristic() {
     return f;
   };
   ErrorModel model;
-  const auto& grid = alpha_grid();
+  const auto &grid = alpha_grid();
   for (int l = 0; l < kNumLevels; ++l) {
-    LevelModel& m = model.levels_[l];
+    LevelModel &m = model.levels_[l];
     m.x = {0.0, 255.0};
     m.y = {0.0, 255.0};
     for (int t = l; t < kNumLevels; ++t) {
@@ -268,7 +266,7 @@ std::vector<uint8_t> ErrorModel::serialize() const {
   w.u32(kCubicTerms);
   for (double a : alpha_grid()) w.f64(a);
   for (int l = 0; l < kNumLevels; ++l) {
-    const LevelModel& m = levels_[l];
+    const LevelModel &m = levels_[l];
     w.u64(m.samples);
     w.f64(m.x.lo);
     w.f64(m.x.hi);
@@ -276,12 +274,12 @@ std::vector<uint8_t> ErrorModel::serialize() const {
     w.f64(m.y.hi);
     for (int t = l; t < kNumLevels; ++t) {
       write_fit(w, m.ahead[t]);
-      for (const auto& f : m.q_ahead[t]) write_fit(w, f);
+      for (const auto &f : m.q_ahead[t]) write_fit(w, f);
       for (double g : m.rms[t]) w.f64(g);
     }
   }
   w.u32(static_cast<uint32_t>(sizes_.size()));
-  for (const SizeCalibration& c : sizes_) {
+  for (const SizeCalibration &c : sizes_) {
     w.f64(c.pixels);
     for (int l = 0; l < kNumLevels; ++l)
       for (int t = l; t < kNumLevels; ++t)
@@ -291,25 +289,22 @@ std::vector<uint8_t> ErrorModel::serialize() const {
   return std::move(w.out);
 }
 
-ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
-  if (size < 8 || std::memcmp(data, kMagic, 8) != 0)
-    throw ModelFileError("not a balance error model file (bad magic)");
+ErrorModel ErrorModel::deserialize(const uint8_t *data, size_t size) {
+  if (size < 8 || std::memcmp(data, kMagic, 8) != 0) throw ModelFileError("not a balance error model file (bad magic)");
   Reader r(data, size);
   r.u64();  // magic, checked above
   const uint32_t version = r.u32();
   if (version != kFileVersion) {
     std::ostringstream s;
     s << "error model file: unsupported version " << version << " (this build reads " << kFileVersion
-      << (version < kFileVersion ? "; older models look one level ahead only: retrain with tools/train-model)"
-                                 : ")");
+      << (version < kFileVersion ? "; older models look one level ahead only: retrain with tools/train-model)" : ")");
     throw ModelFileError(s.str());
   }
   const uint32_t levels = r.u32(), alphas = r.u32(), terms = r.u32();
   if (levels != kNumLevels || alphas != kNumAlphas || terms != kCubicTerms) {
     std::ostringstream s;
-    s << "error model file: mismatched layout (" << levels << " levels, " << alphas << " alphas, "
-      << terms << " terms; this build needs " << kNumLevels << ", " << kNumAlphas << ", "
-      << kCubicTerms << ")";
+    s << "error model file: mismatched layout (" << levels << " levels, " << alphas << " alphas, " << terms
+      << " terms; this build needs " << kNumLevels << ", " << kNumAlphas << ", " << kCubicTerms << ")";
     throw ModelFileError(s.str());
   }
   if (size < file_size(0)) throw ModelFileError("error model file: truncated");
@@ -323,10 +318,9 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
   if (size > file_size(count)) throw ModelFileError("error model file: unexpected trailing data");
   uint64_t stored = 0;
   for (int i = 0; i < 8; ++i) stored |= static_cast<uint64_t>(data[size - 8 + i]) << (8 * i);
-  if (stored != fnv1a(data, size - 8))
-    throw ModelFileError("error model file: corrupt (checksum mismatch)");
+  if (stored != fnv1a(data, size - 8)) throw ModelFileError("error model file: corrupt (checksum mismatch)");
 
-  const auto& grid = alpha_grid();
+  const auto &grid = alpha_grid();
   for (int k = 0; k < kNumAlphas; ++k) {
     const double a = r.f64("alpha grid");
     if (std::fabs(a - grid[k]) > 1e-9 * grid[k])
@@ -334,7 +328,7 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
   }
   ErrorModel model;
   for (int l = 0; l < kNumLevels; ++l) {
-    LevelModel& m = model.levels_[l];
+    LevelModel &m = model.levels_[l];
     m.samples = r.u64();
     m.x.lo = r.f64("ranges");
     m.x.hi = r.f64("ranges");
@@ -344,8 +338,8 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
       throw ModelFileError("error model file: inverted training range at level " + std::to_string(l));
     for (int t = l; t < kNumLevels; ++t) {
       read_fit(r, m.ahead[t]);
-      for (auto& f : m.q_ahead[t]) read_fit(r, f);
-      for (double& g : m.rms[t]) {
+      for (auto &f : m.q_ahead[t]) read_fit(r, f);
+      for (double &g : m.rms[t]) {
         g = r.f64("RMS factors");
         if (!valid_factor(g))
           throw ModelFileError("error model file: RMS factor out of range at level " + std::to_string(l));
@@ -354,30 +348,30 @@ ErrorModel ErrorModel::deserialize(const uint8_t* data, size_t size) {
   }
   r.u32();  // the size count, read above
   std::vector<SizeCalibration> sizes(count);
-  for (SizeCalibration& c : sizes) {
+  for (SizeCalibration &c : sizes) {
     c.pixels = r.f64("calibrated frame sizes");
     for (int l = 0; l < kNumLevels; ++l)
       for (int t = l; t < kNumLevels; ++t)
-        for (double& g : c.rms[l][t]) g = r.f64("RMS factors");
+        for (double &g : c.rms[l][t]) g = r.f64("RMS factors");
   }
   try {
     model.set_sizes(std::move(sizes));
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument &e) {
     throw ModelFileError(std::string("error model file: ") + e.what());
   }
   return model;
 }
 
-void ErrorModel::save(const std::string& path) const {
+void ErrorModel::save(const std::string &path) const {
   const std::vector<uint8_t> bytes = serialize();
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   if (!f) throw ModelFileError("cannot write error model file '" + path + "'");
-  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  f.write(reinterpret_cast<const char *>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   f.close();
   if (!f) throw ModelFileError("writing error model file '" + path + "' failed");
 }
 
-ErrorModel ErrorModel::load(const std::string& path) {
+ErrorModel ErrorModel::load(const std::string &path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ModelFileError("cannot open error model file '" + path + "'");
   // A file larger than any model is rejected before it is read into memory.
@@ -385,15 +379,14 @@ ErrorModel ErrorModel::load(const std::string& path) {
   const std::streamoff length = f.tellg();
   if (length < 0) throw ModelFileError("cannot read error model file '" + path + "'");
   if (static_cast<size_t>(length) > kMaxFileBytes)
-    throw ModelFileError("error model file: unexpected trailing data (file too large): '" + path +
-                         "'");
+    throw ModelFileError("error model file: unexpected trailing data (file too large): '" + path + "'");
   f.seekg(0, std::ios::beg);
   std::vector<uint8_t> bytes(static_cast<size_t>(length));
-  f.read(reinterpret_cast<char*>(bytes.data()), length);
+  f.read(reinterpret_cast<char *>(bytes.data()), length);
   if (!f) throw ModelFileError("reading error model file '" + path + "' failed");
   try {
     return deserialize(bytes.data(), bytes.size());
-  } catch (const ModelFileError& e) {
+  } catch (const ModelFileError &e) {
     throw ModelFileError(std::string(e.what()) + ": '" + path + "'");
   }
 }

@@ -104,7 +104,7 @@ struct LevelModel {
   std::array<std::array<CubicFit, kNumAlphas>, kNumLevels> q_ahead;  // quantized at alpha_k
   std::array<std::array<double, kNumAlphas>, kNumLevels> rms;        // RMS factors (1: none)
   LevelModel() {
-    for (auto& r : rms) r.fill(1.0);
+    for (auto &r : rms) r.fill(1.0);
   }
 };
 
@@ -145,12 +145,12 @@ class ErrorModel {
 
   BlockFeatures features(int level, double sigma_l, double sigma_lm1) const;
   // sigma_r after refining the block to `target` (clamped to level..7).
-  double predict(const BlockFeatures& f, int target) const;
+  double predict(const BlockFeatures &f, int target) const;
   // The same quantized with alpha.
-  double predict_quantized(const BlockFeatures& f, int target, double alpha) const;
+  double predict_quantized(const BlockFeatures &f, int target, double alpha) const;
   // The block's term of the frame error E: the quantized prediction scaled by
   // the RMS factor of its fit.
-  double frame_term(const BlockFeatures& f, int target, double alpha) const;
+  double frame_term(const BlockFeatures &f, int target, double alpha) const;
 
   // The paper's four predictions (current and next level) for one block.
   double sigma_r(int level, double sigma_l, double sigma_lm1) const;
@@ -163,19 +163,19 @@ class ErrorModel {
   // The model for frames of `pixels` pixels (header comment); itself when no
   // size is calibrated or pixels is not a positive number.
   ErrorModel for_frame(double pixels) const;
-  const std::vector<SizeCalibration>& sizes() const { return sizes_; }
+  const std::vector<SizeCalibration> &sizes() const { return sizes_; }
   // Throws std::invalid_argument unless the pixels increase, are positive and
   // finite, there are at most kMaxSizes, and every factor is in range.
   void set_sizes(std::vector<SizeCalibration> sizes);
   static constexpr size_t kMaxSizes = 16;
 
-  LevelModel& level(int l) { return levels_.at(l); }
-  const LevelModel& level(int l) const { return levels_.at(l); }
+  LevelModel &level(int l) { return levels_.at(l); }
+  const LevelModel &level(int l) const { return levels_.at(l); }
 
   std::vector<uint8_t> serialize() const;
-  static ErrorModel deserialize(const uint8_t* data, size_t size);
-  void save(const std::string& path) const;         // throws ModelFileError on I/O errors
-  static ErrorModel load(const std::string& path);  // throws ModelFileError
+  static ErrorModel deserialize(const uint8_t *data, size_t size);
+  void save(const std::string &path) const;         // throws ModelFileError on I/O errors
+  static ErrorModel load(const std::string &path);  // throws ModelFileError
   static size_t file_bytes(size_t sizes = 0);
 
  private:

@@ -17,8 +17,7 @@ ControllerConfig sanitize(ControllerConfig c) {
   c.iteration_time_s = sane_time(c.iteration_time_s, d.iteration_time_s);
   c.encode_time_s = sane_time(c.encode_time_s, d.encode_time_s);
   if (!(c.bandwidth_safety > 0.0 && c.bandwidth_safety <= 1.0)) c.bandwidth_safety = 1.0;
-  c.fixed_alpha =
-      std::isfinite(c.fixed_alpha) && c.fixed_alpha > 0.0 ? clamp_alpha(c.fixed_alpha) : 0.0;
+  c.fixed_alpha = std::isfinite(c.fixed_alpha) && c.fixed_alpha > 0.0 ? clamp_alpha(c.fixed_alpha) : 0.0;
   c.probe_interval = std::max(c.probe_interval, 1);
   c.max_iterations = std::max(c.max_iterations, 1);
   return c;
@@ -26,7 +25,7 @@ ControllerConfig sanitize(ControllerConfig c) {
 
 // Root mean square of per-block predictions.
 template <typename F>
-double rms(size_t n, F&& sigma) {
+double rms(size_t n, F &&sigma) {
   if (n == 0) return 0.0;
   double s = 0.0;
   for (size_t i = 0; i < n; ++i) {
@@ -44,15 +43,12 @@ constexpr double kStartTimingDev = 0.25;  // the deviation the margin starts fro
 
 }  // namespace
 
-FrameController::FrameController(ErrorModel model, const ControllerConfig& config)
-    : model_(std::move(model)),
-      cfg_(sanitize(config)),
-      next_cfg_(cfg_),
-      throughput_(cfg_.start_throughput_rays_per_s) {
+FrameController::FrameController(ErrorModel model, const ControllerConfig &config)
+    : model_(std::move(model)), cfg_(sanitize(config)), next_cfg_(cfg_), throughput_(cfg_.start_throughput_rays_per_s) {
   if (cfg_.fixed_alpha > 0.0) alpha_ = probe_centre_ = final_alpha_ = cfg_.fixed_alpha;
 }
 
-void FrameController::set_config(const ControllerConfig& config) { next_cfg_ = sanitize(config); }
+void FrameController::set_config(const ControllerConfig &config) { next_cfg_ = sanitize(config); }
 
 void FrameController::begin_frame(double request_time_s) {
   // A frame that learned nothing of its iteration times (it stopped before a
@@ -74,8 +70,8 @@ void FrameController::begin_frame(double request_time_s) {
   predicted_wall_s_ = 0.0;  // the first iteration includes the wait for the renderer
 }
 
-Decision FrameController::iterate(const IterationInput& in, const SizeProbe& probe, const SizeProbe& estimate) {
-  const BlockView& v = in.blocks;
+Decision FrameController::iterate(const IterationInput &in, const SizeProbe &probe, const SizeProbe &estimate) {
+  const BlockView &v = in.blocks;
   if (v.count > 0 && (!v.levels || !v.sigma_l || !v.sigma_lm1))
     throw std::invalid_argument("FrameController::iterate: null block arrays");
   const double now = std::isfinite(in.now_s) ? in.now_s : last_now_;
@@ -123,8 +119,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   for (size_t i = 0; i < v.count; ++i)
     features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
   uint64_t freq_now = 0;
-  for (size_t i = 0; i < v.count; ++i)
-    freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
+  for (size_t i = 0; i < v.count; ++i) freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
   d.timing_margin = std::clamp(timing_ratio_ + 3.0 * timing_dev_, 1.0, kMaxTimingRatio);
   uint64_t budget = 0;
   SamplingPlan plan;
@@ -143,7 +138,7 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
   // 3. Sizes, budgets, alphas.
   const bool adaptive = cfg_.fixed_alpha <= 0.0;
   const double fn = static_cast<double>(freq_now);
-  const SizeProbe& pair_probe = estimate ? estimate : probe;
+  const SizeProbe &pair_probe = estimate ? estimate : probe;
   auto run_probe = [&](double centre) {
     double a, b;
     SizeModel::probe_alphas(centre, &a, &b);
@@ -273,8 +268,8 @@ Decision FrameController::iterate(const IterationInput& in, const SizeProbe& pro
 // slope b, alpha' = alpha (target / size)^(1 / b): down if the frame is too
 // big for the budget (it would be late), or up in quality if it leaves more
 // than 20 % of the budget unused and one more encode still fits in time.
-void FrameController::final_check(Decision& d, const SizeProbe& probe, double budget,
-                                  double frequencies, const LinkEstimate& link) {
+void FrameController::final_check(Decision &d, const SizeProbe &probe, double budget, double frequencies,
+                                  const LinkEstimate &link) {
   const double size = probe(d.alpha);
   d.probed = true;
   d.measured_bytes = size;

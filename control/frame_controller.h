@@ -117,14 +117,14 @@ struct Decision {
 
 class FrameController {
  public:
-  explicit FrameController(ErrorModel model, const ControllerConfig& config = {});
+  explicit FrameController(ErrorModel model, const ControllerConfig &config = {});
 
   // Takes effect at the next begin_frame (values are sanitized: negative
   // times become 0, probe_interval and max_iterations at least 1).
-  void set_config(const ControllerConfig& config);
-  const ControllerConfig& config() const { return next_cfg_; }
+  void set_config(const ControllerConfig &config);
+  const ControllerConfig &config() const { return next_cfg_; }
   void set_model(ErrorModel model) { model_ = std::move(model); }
-  const ErrorModel& model() const { return model_; }
+  const ErrorModel &model() const { return model_; }
 
   void begin_frame(double request_time_s);
   // Throws std::invalid_argument if the block count changes within a frame
@@ -133,7 +133,7 @@ class FrameController {
   // `estimate`, when given, serves the periodic probe pairs (a cheaper, close
   // size, e.g. from a sample of the frame's slices); the final size check,
   // whose alpha the frame is sent with, always asks `probe`.
-  Decision iterate(const IterationInput& input, const SizeProbe& probe, const SizeProbe& estimate = {});
+  Decision iterate(const IterationInput &input, const SizeProbe &probe, const SizeProbe &estimate = {});
 
   // After the final encode: the frame's actual compressed size at the chosen
   // alpha.  A free measurement at the frame's largest frequency count; it
@@ -144,12 +144,11 @@ class FrameController {
 
   bool in_frame() const { return in_frame_; }
   double last_alpha() const { return alpha_; }
-  const ThroughputEstimator& throughput() const { return throughput_; }
-  const SizeModel& size_model() const { return sizes_; }
+  const ThroughputEstimator &throughput() const { return throughput_; }
+  const SizeModel &size_model() const { return sizes_; }
 
  private:
-  void final_check(Decision& d, const SizeProbe& probe, double budget, double frequencies,
-                   const LinkEstimate& link);
+  void final_check(Decision &d, const SizeProbe &probe, double budget, double frequencies, const LinkEstimate &link);
 
   ErrorModel model_;
   ControllerConfig cfg_, next_cfg_;
@@ -161,7 +160,7 @@ class FrameController {
   double final_alpha_ = 1.0;        // the previous frame's alpha
   double final_frequencies_ = 0.0;  // frequency count of the frame just finished
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
-  double overhead_s_ = 0.0;  // per-iteration time beyond rendering: median of the last samples
+  double overhead_s_ = 0.0;         // per-iteration time beyond rendering: median of the last samples
   static constexpr size_t kOverheadSamples = 7;
   double overheads_[kOverheadSamples] = {};
   size_t overhead_next_ = 0;

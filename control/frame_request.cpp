@@ -49,13 +49,11 @@ double get_double(const uint8_t *p) {
 
 void check_range(const char *name, double v, double lo, double hi) {
   // !(lo <= v && v <= hi) also rejects NaN.
-  if (!std::isfinite(v) || !(lo <= v && v <= hi))
-    reject(RequestReject::Range, std::string(name) + " out of range");
+  if (!std::isfinite(v) || !(lo <= v && v <= hi)) reject(RequestReject::Range, std::string(name) + " out of range");
 }
 
 bool name_char_ok(char c) {
-  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-         c == '_' || c == '-';
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
 }
 
 }  // namespace
@@ -68,13 +66,20 @@ bool FrameRequest::operator==(const FrameRequest &o) const {
 
 const char *request_reject_name(RequestReject r) {
   switch (r) {
-    case RequestReject::Size: return "size";
-    case RequestReject::Magic: return "magic";
-    case RequestReject::Version: return "version";
-    case RequestReject::Range: return "range";
-    case RequestReject::Name: return "name";
-    case RequestReject::Flags: return "flags";
-    case RequestReject::Replay: return "replay";
+    case RequestReject::Size:
+      return "size";
+    case RequestReject::Magic:
+      return "magic";
+    case RequestReject::Version:
+      return "version";
+    case RequestReject::Range:
+      return "range";
+    case RequestReject::Name:
+      return "name";
+    case RequestReject::Flags:
+      return "flags";
+    case RequestReject::Replay:
+      return "replay";
   }
   return "unknown";
 }

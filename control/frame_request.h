@@ -66,8 +66,7 @@ const char *request_reject_name(RequestReject r);
 
 class RequestError : public std::runtime_error {
  public:
-  RequestError(RequestReject reason, const std::string &what)
-      : std::runtime_error(what), reason_(reason) {}
+  RequestError(RequestReject reason, const std::string &what) : std::runtime_error(what), reason_(reason) {}
   RequestReject reason() const { return reason_; }
 
  private:

@@ -5,7 +5,7 @@
 
 namespace balance {
 
-const char* stop_reason_name(StopReason r) {
+const char *stop_reason_name(StopReason r) {
   switch (r) {
     case StopReason::Continue:
       return "continue";
@@ -25,7 +25,7 @@ const char* stop_reason_name(StopReason r) {
   return "unknown";
 }
 
-const char* interrupt_rule_name(InterruptRule r) {
+const char *interrupt_rule_name(InterruptRule r) {
   switch (r) {
     case InterruptRule::Standard:
       return "standard";
@@ -50,7 +50,7 @@ double interrupt_bias(InterruptRule r) {
   }
 }
 
-StopReason interrupt_decision(InterruptRule rule, const InterruptInputs& in) {
+StopReason interrupt_decision(InterruptRule rule, const InterruptInputs &in) {
   if (in.source_final) return StopReason::SourceFinal;
   if (!in.can_advance) return StopReason::AllMaxLevel;
   if (in.iteration_limit) return StopReason::IterationLimit;
@@ -58,8 +58,7 @@ StopReason interrupt_decision(InterruptRule rule, const InterruptInputs& in) {
   if (rule == InterruptRule::HalfTime)
     return in.elapsed_s < 0.5 * in.target_s ? StopReason::Continue : StopReason::HalfTime;
   // Non-finite errors cannot justify more work.
-  if (!std::isfinite(in.error_now) || !std::isfinite(in.error_next))
-    return StopReason::ErrorCrossing;
+  if (!std::isfinite(in.error_now) || !std::isfinite(in.error_next)) return StopReason::ErrorCrossing;
   const double beta = interrupt_bias(rule);
   if (beta * in.error_next < in.error_now) return StopReason::Continue;
   if (std::isfinite(in.error_far) && beta * in.error_far < (1.0 - kOutlookMinGain) * in.error_now)

@@ -62,8 +62,8 @@ enum class StopReason {
   IterationLimit,
 };
 
-const char* stop_reason_name(StopReason reason);
-const char* interrupt_rule_name(InterruptRule rule);
+const char *stop_reason_name(StopReason reason);
+const char *interrupt_rule_name(InterruptRule rule);
 // The bias factor beta of a rule (1 for Standard and HalfTime).
 double interrupt_bias(InterruptRule rule);
 
@@ -82,6 +82,6 @@ struct InterruptInputs {
   bool iteration_limit = false;
 };
 
-StopReason interrupt_decision(InterruptRule rule, const InterruptInputs& in);
+StopReason interrupt_decision(InterruptRule rule, const InterruptInputs &in);
 
 }  // namespace balance

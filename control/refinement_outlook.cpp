@@ -47,7 +47,8 @@ Outlook refinement_outlook(const OutlookInput &in) {
   for (size_t i = 0; i < v.count; ++i) {
     level[i] = static_cast<uint8_t>(std::min<int>(v.levels[i], kMaxLevel));
     frequencies += level_sample_count(level[i]);
-    if (level[i] < kMaxLevel) heap_storage.push_back({score_of(in, static_cast<uint32_t>(i), level[i]), static_cast<uint32_t>(i)});
+    if (level[i] < kMaxLevel)
+      heap_storage.push_back({score_of(in, static_cast<uint32_t>(i), level[i]), static_cast<uint32_t>(i)});
   }
   std::priority_queue<Candidate> heap(std::less<Candidate>(), std::move(heap_storage));
 

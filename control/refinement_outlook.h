@@ -49,12 +49,12 @@ struct OutlookInput {
   const BlockFeatures *features = nullptr;  // blocks.count entries
   const ErrorModel *model = nullptr;
   SamplingCriterion criterion = SamplingCriterion::PredictedError;
-  uint64_t first_rays = 0;           // rays of the next iteration's plan
-  uint64_t rays_per_iteration = 0;   // the ray budget of an iteration
-  double rays_per_s = 1e6;           // throughput
+  uint64_t first_rays = 0;          // rays of the next iteration's plan
+  uint64_t rays_per_iteration = 0;  // the ray budget of an iteration
+  double rays_per_s = 1e6;          // throughput
   double overhead_per_iteration_s = 0.0;
   double timing_margin = 1.0;
-  double time_left_s = 0.0;          // of the latency target
+  double time_left_s = 0.0;  // of the latency target
   double encode_s = 0.0;
   LinkEstimate link;
   double safety = 0.9;
@@ -63,12 +63,12 @@ struct OutlookInput {
 };
 
 struct OutlookPoint {
-  uint64_t rays = 0;      // refinement beyond the current state
+  uint64_t rays = 0;  // refinement beyond the current state
   int iterations = 0;
-  double seconds = 0.0;   // time it takes (margin included)
+  double seconds = 0.0;  // time it takes (margin included)
   double alpha = 0.0;
-  double bytes = 0.0;     // the byte budget then
-  double error = 0.0;     // predicted E of the frame sent then
+  double bytes = 0.0;  // the byte budget then
+  double error = 0.0;  // predicted E of the frame sent then
 };
 
 struct Outlook {

@@ -23,8 +23,7 @@ uint64_t advance_cost_rays(int level) {
   if (level < 0) level = 0;
   if (level >= kMaxLevel) return 0;
   const int next = level + 1;
-  if (next <= kFirstFullLevel)
-    return static_cast<uint64_t>(level_sample_count(next) - level_sample_count(level));
+  if (next <= kFirstFullLevel) return static_cast<uint64_t>(level_sample_count(next) - level_sample_count(level));
   return next == 6 ? 64u : 128u;
 }
 
@@ -48,12 +47,9 @@ uint64_t ThroughputEstimator::ray_budget(double delta_t) const {
   return std::max(b, kMinRayBudget);
 }
 
-double ThroughputEstimator::seconds_for(uint64_t rays) const {
-  return static_cast<double>(rays) / rate_;
-}
+double ThroughputEstimator::seconds_for(uint64_t rays) const { return static_cast<double>(rays) / rate_; }
 
-double block_score(SamplingCriterion criterion, const ErrorModel& model, int level, float sl,
-                   float slm1) {
+double block_score(SamplingCriterion criterion, const ErrorModel &model, int level, float sl, float slm1) {
   sl = finite_or_zero(sl);
   slm1 = finite_or_zero(slm1);
   switch (criterion) {
@@ -69,8 +65,8 @@ double block_score(SamplingCriterion criterion, const ErrorModel& model, int lev
   return 0.0;
 }
 
-SamplingPlan plan_sampling(const BlockView& view, const ErrorModel& model,
-                           SamplingCriterion criterion, uint64_t budget, const BlockFeatures* features) {
+SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, SamplingCriterion criterion, uint64_t budget,
+                           const BlockFeatures *features) {
   if (view.count > 0 && (!view.levels || !view.sigma_l || !view.sigma_lm1))
     throw std::invalid_argument("plan_sampling: null block arrays");
   SamplingPlan plan;
@@ -91,13 +87,13 @@ SamplingPlan plan_sampling(const BlockView& view, const ErrorModel& model,
   }
   // Rank order (higher score first, ties by the lower index) from a heap: a
   // plan takes the top blocks only, often a small part of the frame.
-  const auto later = [](const Ranked& a, const Ranked& b) {
+  const auto later = [](const Ranked &a, const Ranked &b) {
     return a.score != b.score ? a.score < b.score : a.index > b.index;
   };
   std::make_heap(ranked.begin(), ranked.end(), later);
   for (auto end = ranked.end(); end != ranked.begin(); --end) {
     std::pop_heap(ranked.begin(), end, later);
-    const Ranked& r = *(end - 1);
+    const Ranked &r = *(end - 1);
     const int l = std::min<int>(view.levels[r.index], kMaxLevel);
     const uint64_t cost = advance_cost_rays(l);
     if (!plan.blocks.empty() && plan.rays + cost > budget) {

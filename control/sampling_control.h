@@ -71,9 +71,9 @@ enum class SamplingCriterion { PredictedError, LevelError, ErrorGradient, LevelO
 // Per-block state as the encoder measures it; arrays of `count` entries.
 struct BlockView {
   size_t count = 0;
-  const uint8_t* levels = nullptr;   // 0..7
-  const float* sigma_l = nullptr;    // sigma_l of each block at its level
-  const float* sigma_lm1 = nullptr;  // sigma_{l-1}
+  const uint8_t *levels = nullptr;   // 0..7
+  const float *sigma_l = nullptr;    // sigma_l of each block at its level
+  const float *sigma_lm1 = nullptr;  // sigma_{l-1}
 };
 
 struct SamplingPlan {
@@ -86,12 +86,10 @@ struct SamplingPlan {
 // Throws std::invalid_argument if count > 0 and an array is null.  With
 // `features` (model.features() of every block, as the controller has them
 // anyway) the predicted-error scores need no input preparation of their own.
-SamplingPlan plan_sampling(const BlockView& blocks, const ErrorModel& model,
-                           SamplingCriterion criterion, uint64_t ray_budget,
-                           const BlockFeatures* features = nullptr);
+SamplingPlan plan_sampling(const BlockView &blocks, const ErrorModel &model, SamplingCriterion criterion,
+                           uint64_t ray_budget, const BlockFeatures *features = nullptr);
 
 // Score of one block under a criterion (exposed for tests and tools).
-double block_score(SamplingCriterion criterion, const ErrorModel& model, int level, float sigma_l,
-                   float sigma_lm1);
+double block_score(SamplingCriterion criterion, const ErrorModel &model, int level, float sigma_l, float sigma_lm1);
 
 }  // namespace balance

@@ -15,13 +15,11 @@ void SigmaTracker::reset(size_t blocks) {
   freqs_.assign(blocks * kBlockPixels, 0.0f);
 }
 
-bool SigmaTracker::update(size_t block, int level, const float* freqs) {
-  if (!freqs || block >= levels_.size() || level < 0 || level > kMaxLevel ||
-      level <= current_[block])
-    return false;
+bool SigmaTracker::update(size_t block, int level, const float *freqs) {
+  if (!freqs || block >= levels_.size() || level < 0 || level > kMaxLevel || level <= current_[block]) return false;
   float clean[kBlockPixels];
   for (int k = 0; k < kBlockPixels; ++k) clean[k] = std::isfinite(freqs[k]) ? freqs[k] : 0.0f;
-  float* prev = &freqs_[block * kBlockPixels];
+  float *prev = &freqs_[block * kBlockPixels];
   sigma_lm1_[block] = sigma_l_[block];
   sigma_l_[block] = static_cast<float>(block_deviation(clean, prev));
   for (int k = 0; k < kBlockPixels; ++k) prev[k] = clean[k];
@@ -30,8 +28,6 @@ bool SigmaTracker::update(size_t block, int level, const float* freqs) {
   return true;
 }
 
-BlockView SigmaTracker::view() const {
-  return {levels_.size(), levels_.data(), sigma_l_.data(), sigma_lm1_.data()};
-}
+BlockView SigmaTracker::view() const { return {levels_.size(), levels_.data(), sigma_l_.data(), sigma_lm1_.data()}; }
 
 }  // namespace balance

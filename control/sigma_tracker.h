@@ -31,7 +31,7 @@ class SigmaTracker {
   // Returns false (and changes nothing) for a block index out of range, a
   // level outside 0..7, a level not above the block's current one, or a
   // null pointer.  Non-finite frequencies count as 0.
-  bool update(size_t block, int level, const float* freqs);
+  bool update(size_t block, int level, const float *freqs);
 
   size_t size() const { return levels_.size(); }
   // Level of each block; a block never updated reports 0 (volraysrc renders

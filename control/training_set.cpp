@@ -22,27 +22,27 @@ int targets_at(int l) { return (kNumLevels - l) * kTargetsPerLevel; }
 int target_level(int l, int t) { return l + t / kTargetsPerLevel; }
 int target_alpha(int t) { return t % kTargetsPerLevel - 1; }  // -1: unquantized
 
-float target(const BlockSample& s, int t) {
+float target(const BlockSample &s, int t) {
   const int m = target_level(s.level, t), k = target_alpha(t);
   return k < 0 ? s.sigma_r_at[m] : s.sigma_r_q_at[m][k];
 }
 
-CubicFit& fit_of(LevelModel& m, int l, int t) {
+CubicFit &fit_of(LevelModel &m, int l, int t) {
   const int lv = target_level(l, t), k = target_alpha(t);
   return k < 0 ? m.ahead[lv] : m.q_ahead[lv][k];
 }
 
 // The model's prediction for target t of a training sample (monotone chain included).
-double predicted(const ErrorModel& model, const BlockFeatures& f, int t) {
+double predicted(const ErrorModel &model, const BlockFeatures &f, int t) {
   const int m = target_level(f.level, t), k = target_alpha(t);
   return k < 0 ? model.predict(f, m) : model.predict_quantized(f, m, alpha_grid()[k]);
 }
 
-TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const std::vector<double>& pred) {
+TargetStats target_stats(const std::vector<BlockSample> &samples, int t, const std::vector<double> &pred) {
   TargetStats st;
   const size_t n = samples.size();
   double mean = 0.0;
-  for (const auto& s : samples) mean += target(s, t);
+  for (const auto &s : samples) mean += target(s, t);
   mean /= n;
   std::vector<double> abs_res(n);
   double ss_res = 0.0, ss_tot = 0.0, sum_abs = 0.0;
@@ -69,11 +69,11 @@ TargetStats target_stats(const std::vector<BlockSample>& samples, int t, const s
 
 }  // namespace
 
-std::array<BlockSample, kNumLevels> block_samples(const std::array<const float*, kNumLevels>& freqs) {
-  for (const float* f : freqs)
+std::array<BlockSample, kNumLevels> block_samples(const std::array<const float *, kNumLevels> &freqs) {
+  for (const float *f : freqs)
     if (!f) throw std::invalid_argument("block_samples: null frequency array");
   const float zero[kBlockPixels] = {};
-  const auto& grid = alpha_grid();
+  const auto &grid = alpha_grid();
   // The targets of level m are the same for every sample of the block.
   std::array<float, kNumLevels> at{};
   std::array<std::array<float, kNumAlphas>, kNumLevels> q_at{};
@@ -84,7 +84,7 @@ std::array<BlockSample, kNumLevels> block_samples(const std::array<const float*,
   }
   std::array<BlockSample, kNumLevels> out{};
   for (int l = 0; l < kNumLevels; ++l) {
-    BlockSample& s = out[l];
+    BlockSample &s = out[l];
     s.level = l;
     s.sigma_l = static_cast<float>(block_deviation(freqs[l], l > 0 ? freqs[l - 1] : zero));
     s.sigma_lm1 = l == 0 ? 0.0f : out[l - 1].sigma_l;
@@ -94,10 +94,9 @@ std::array<BlockSample, kNumLevels> block_samples(const std::array<const float*,
   return out;
 }
 
-TrainingSet::TrainingSet(size_t max_per_level, uint64_t seed)
-    : max_per_level_(max_per_level), rng_(seed) {}
+TrainingSet::TrainingSet(size_t max_per_level, uint64_t seed) : max_per_level_(max_per_level), rng_(seed) {}
 
-void TrainingSet::add(const BlockSample& s) {
+void TrainingSet::add(const BlockSample &s) {
   if (s.level < 0 || s.level > kMaxLevel)
     throw std::invalid_argument("TrainingSet: level " + std::to_string(s.level) + " outside 0..7");
   bool ok = valid_sigma(s.sigma_l) && valid_sigma(s.sigma_lm1);
@@ -107,7 +106,7 @@ void TrainingSet::add(const BlockSample& s) {
   }
   if (!ok) throw std::invalid_argument("TrainingSet: sigma values must be finite and >= 0");
 
-  auto& v = samples_[s.level];
+  auto &v = samples_[s.level];
   const size_t seen = offered_[s.level]++;
   if (max_per_level_ == 0 || v.size() < max_per_level_) {
     v.push_back(s);
@@ -121,19 +120,18 @@ void TrainingSet::add(const BlockSample& s) {
 
 size_t TrainingSet::size(int level) const { return samples_.at(level).size(); }
 size_t TrainingSet::offered(int level) const { return offered_.at(level); }
-const std::vector<BlockSample>& TrainingSet::samples(int level) const { return samples_.at(level); }
+const std::vector<BlockSample> &TrainingSet::samples(int level) const { return samples_.at(level); }
 
-FitResult TrainingSet::fit(const FitOptions& options) const {
+FitResult TrainingSet::fit(const FitOptions &options) const {
   FitResult result;
   for (int l = 0; l < kNumLevels; ++l) {
-    const auto& samples = samples_[l];
-    if (samples.empty())
-      throw std::runtime_error("TrainingSet::fit: no samples at level " + std::to_string(l));
-    LevelModel& m = result.model.level(l);
+    const auto &samples = samples_[l];
+    if (samples.empty()) throw std::runtime_error("TrainingSet::fit: no samples at level " + std::to_string(l));
+    LevelModel &m = result.model.level(l);
     m.samples = offered_[l];
     m.x = {samples[0].sigma_l, samples[0].sigma_l};
     m.y = {samples[0].sigma_lm1, samples[0].sigma_lm1};
-    for (const auto& s : samples) {
+    for (const auto &s : samples) {
       m.x.lo = std::min<double>(m.x.lo, s.sigma_l);
       m.x.hi = std::max<double>(m.x.hi, s.sigma_l);
       m.y.lo = std::min<double>(m.y.lo, s.sigma_lm1);
@@ -144,14 +142,14 @@ FitResult TrainingSet::fit(const FitOptions& options) const {
     Gram gram = Gram::Zero();
     Eigen::Matrix<double, kCubicTerms, Eigen::Dynamic> rhs =
         Eigen::Matrix<double, kCubicTerms, Eigen::Dynamic>::Zero(kCubicTerms, nt);
-    for (const auto& s : samples) {
+    for (const auto &s : samples) {
       double t[kCubicTerms];
       cubic_terms(m.x.normalize(s.sigma_l), m.y.normalize(s.sigma_lm1), t);
       Eigen::Map<const GramRhs> row(t);
       gram.noalias() += row * row.transpose();
       for (int k = 0; k < nt; ++k) rhs.col(k) += row * static_cast<double>(target(s, k));
     }
-    LevelFitStats& st = result.stats[l];
+    LevelFitStats &st = result.stats[l];
     st.samples = samples.size();
     for (int k = 0; k < nt; ++k) {
       const RidgeSolution sol = ridge_solve(gram, rhs.col(k), options.lambda_rel);
@@ -175,8 +173,8 @@ FitResult TrainingSet::fit(const FitOptions& options) const {
           const double y = samples[i].sigma_r_q_at[t][k];
           t2 += y * y, p2 += p * p;
         }
-        m.rms[t][k] = p2 > 0.0 ? std::clamp(std::sqrt(t2 / p2), ErrorModel::kMinRmsFactor, ErrorModel::kMaxRmsFactor)
-                               : 1.0;
+        m.rms[t][k] =
+            p2 > 0.0 ? std::clamp(std::sqrt(t2 / p2), ErrorModel::kMinRmsFactor, ErrorModel::kMaxRmsFactor) : 1.0;
       }
     // Fit statistics of the final predictions.
     for (int k = 0; k < nt; ++k) {
@@ -193,21 +191,22 @@ FitResult TrainingSet::fit(const FitOptions& options) const {
   return result;
 }
 
-SizeCalibration calibrate_size(const ErrorModel& model, double pixels, const TrainingSet& set) {
+SizeCalibration calibrate_size(const ErrorModel &model, double pixels, const TrainingSet &set) {
   SizeCalibration c;
   c.pixels = pixels;
-  for (auto& level : c.rms)
-    for (auto& target : level) target.fill(1.0);
+  for (auto &level : c.rms)
+    for (auto &target : level) target.fill(1.0);
   for (int l = 0; l < kNumLevels; ++l) {
-    const auto& samples = set.samples(l);
-    const LevelModel& m = model.level(l);
+    const auto &samples = set.samples(l);
+    const LevelModel &m = model.level(l);
     std::vector<BlockFeatures> features(samples.size());
-    for (size_t i = 0; i < samples.size(); ++i) features[i] = model.features(l, samples[i].sigma_l, samples[i].sigma_lm1);
+    for (size_t i = 0; i < samples.size(); ++i)
+      features[i] = model.features(l, samples[i].sigma_l, samples[i].sigma_lm1);
     for (int t = l; t < kNumLevels; ++t)
       for (int k = 0; k < kNumAlphas; ++k) {
         double t2 = 0, p2 = 0;
         for (size_t i = 0; i < samples.size(); ++i) {
-          const BlockFeatures& f = features[i];
+          const BlockFeatures &f = features[i];
           double p = 0.0;
           for (int c = 0; c < kCubicTerms; ++c) p += m.q_ahead[t][k].coef[c] * f.terms[c];
           p = p > 0.0 ? f.scale * p : 0.0;

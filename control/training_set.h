@@ -46,8 +46,7 @@ struct BlockSample {
 // (round half away from zero).  A trainer whose codec quantizes otherwise
 // fills the quantized targets itself.  Throws std::invalid_argument for a
 // null pointer.
-std::array<BlockSample, kNumLevels> block_samples(
-    const std::array<const float*, kNumLevels>& freqs);
+std::array<BlockSample, kNumLevels> block_samples(const std::array<const float *, kNumLevels> &freqs);
 
 // Fit quality of one target at one level, on the training samples.
 struct TargetStats {
@@ -84,7 +83,7 @@ struct FitResult {
 // sqrt(sum true^2 / sum predicted^2) over the samples of that level, clamped
 // like the pooled factors; 1 where a level has no samples or predictions.
 class TrainingSet;
-SizeCalibration calibrate_size(const ErrorModel& model, double pixels, const TrainingSet& samples);
+SizeCalibration calibrate_size(const ErrorModel &model, double pixels, const TrainingSet &samples);
 
 class TrainingSet {
  public:
@@ -92,16 +91,16 @@ class TrainingSet {
 
   // Throws std::invalid_argument for a level outside 0..7 or any sigma that
   // is negative or not finite.
-  void add(const BlockSample& sample);
+  void add(const BlockSample &sample);
 
   size_t size(int level) const;     // samples kept at a level
   size_t offered(int level) const;  // samples ever added at a level
-  const std::vector<BlockSample>& samples(int level) const;
+  const std::vector<BlockSample> &samples(int level) const;
 
   // Throws std::runtime_error if a level has no samples.  Predictions of
   // the fitted model are clamped as ErrorModel documents; the stats are of
   // those clamped predictions.
-  FitResult fit(const FitOptions& options = {}) const;
+  FitResult fit(const FitOptions &options = {}) const;
 
  private:
   size_t max_per_level_;

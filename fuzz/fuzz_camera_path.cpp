@@ -21,8 +21,7 @@
 namespace {
 void check_pose(const balance::CameraPose &p) {
   const bool ok = std::isfinite(p.azimuth) && p.azimuth >= 0.0 && p.azimuth < 360.0 && p.elevation >= -90.0 &&
-                  p.elevation <= 90.0 && std::isfinite(p.distance) && p.distance > 0.0 && p.fov > 0.0 &&
-                  p.fov < 180.0;
+                  p.elevation <= 90.0 && std::isfinite(p.distance) && p.distance > 0.0 && p.fov > 0.0 && p.fov < 180.0;
   if (!ok) {
     std::fprintf(stderr, "fuzz_camera_path: pose out of range: %g %g %g %g\n", p.azimuth, p.elevation, p.distance,
                  p.fov);

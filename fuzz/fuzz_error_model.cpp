@@ -78,8 +78,8 @@ void check_predictions(const balance::ErrorModel &m) {
 void check_model(const balance::ErrorModel &m, const uint8_t *data, size_t size) {
   const std::vector<uint8_t> saved = m.serialize();
   if (saved.size() != size || std::memcmp(saved.data(), data, kGridAt) != 0 ||
-      std::memcmp(saved.data() + kGridAt + kGridBytes, data + kGridAt + kGridBytes,
-                  size - kGridAt - kGridBytes - 8) != 0)
+      std::memcmp(saved.data() + kGridAt + kGridBytes, data + kGridAt + kGridBytes, size - kGridAt - kGridBytes - 8) !=
+          0)
     finding("a loaded model does not save to the bytes it was loaded from");
   check_predictions(m);
   // Between and beyond the calibrated sizes (the factors there are interpolated).

@@ -12,9 +12,12 @@ namespace fuzztext {
 inline bool nul_outside_comments(const std::string &text) {
   bool comment = false;
   for (char c : text) {
-    if (c == '\n') comment = false;
-    else if (c == '#') comment = true;
-    else if (c == '\0' && !comment) return true;
+    if (c == '\n')
+      comment = false;
+    else if (c == '#')
+      comment = true;
+    else if (c == '\0' && !comment)
+      return true;
   }
   return false;
 }

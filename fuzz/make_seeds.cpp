@@ -238,10 +238,10 @@ void nifti_seeds(const std::string &dir) {
   f32.dim[0] = 4;
   f32.dim[4] = 2;
   const float nan = std::nanf("");
-  write(dir + "/f32-4d-nan.nii", f32.file(samples<float>({0.f, 1.f, nan, -3.f, 4.f, 5.f, 6.f, 7.f, 8.f, 9.f, 10.f,
-                                                          11.f, 12.f, 13.f, 14.f, 15.f, 16.f, 17.f, 18.f, 19.f,
-                                                          20.f, 21.f, 22.f, 23.f}),
-                                           4));
+  write(dir + "/f32-4d-nan.nii",
+        f32.file(samples<float>({0.f,  1.f,  nan,  -3.f, 4.f,  5.f,  6.f,  7.f,  8.f,  9.f,  10.f, 11.f,
+                                 12.f, 13.f, 14.f, 15.f, 16.f, 17.f, 18.f, 19.f, 20.f, 21.f, 22.f, 23.f}),
+                 4));
   Nifti f64;
   f64.datatype = 64;
   f64.bitpix = 64;

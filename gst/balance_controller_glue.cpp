@@ -71,8 +71,8 @@ struct ControllerGlue::Impl {
 
   // The frame in progress (steered).
   SigmaTracker tracker;
-  std::vector<int8_t> applied;  // level the tracker and the encoder's analysis have per block, -1 none
-  std::vector<uint8_t> changed;  // per block: its level changed in this iteration
+  std::vector<int8_t> applied;        // level the tracker and the encoder's analysis have per block, -1 none
+  std::vector<uint8_t> changed;       // per block: its level changed in this iteration
   std::atomic<bool> steering{false};  // we answered volraysrc's steering query (its thread)
   bool in_frame = false;
   guint64 request = 0;
@@ -159,30 +159,30 @@ struct ControllerGlue::Impl {
     ctl->set_config(config());
     // The latency budget counts from when the request was made (volraysrc's
     // monotonic timestamp); without one, from when rendering began.
-    request_time = meta->request_time ? static_cast<double>(meta->request_time) / 1e9
-                                      : now - ns_to_s(meta->total_render_time);
+    request_time =
+        meta->request_time ? static_cast<double>(meta->request_time) / 1e9 : now - ns_to_s(meta->total_render_time);
     ctl->begin_frame(request_time);
     in_frame = true;
     request = meta->request_id;
   }
 
-  GstStructure *message(const Decision &d, const GstVolrayMeta *meta, bool repeat, bool key, size_t bytes,
-                        double alpha, double qerr, const LinkReport &l) {
+  GstStructure *message(const Decision &d, const GstVolrayMeta *meta, bool repeat, bool key, size_t bytes, double alpha,
+                        double qerr, const LinkReport &l) {
     return gst_structure_new(
         "balanceenc-frame", "request-id", G_TYPE_UINT64, meta ? meta->request_id : (guint64)0, "steered",
         G_TYPE_BOOLEAN, meta != nullptr && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, key,
-        "iterations", G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason",
-        G_TYPE_STRING, repeat ? "repeat" : stop_reason_name(d.reason), "alpha", G_TYPE_DOUBLE, alpha,
-        "quality", G_TYPE_DOUBLE, static_cast<double>(quality_from_alpha(static_cast<float>(alpha))), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
-        "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next,
-        "error-quantization", G_TYPE_DOUBLE, qerr, "bytes", G_TYPE_UINT64, static_cast<guint64>(bytes),
-        "budget-bytes", G_TYPE_DOUBLE, d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
-        "render-time", G_TYPE_DOUBLE, meta ? ns_to_s(meta->total_render_time) : 0.0, "rays", G_TYPE_UINT64,
-        meta ? meta->total_rays : (guint64)0, "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps,
-        "bandwidth-source", G_TYPE_STRING, l.source, "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence,
-        "latency-estimate", G_TYPE_DOUBLE, l.latency_s, "target-latency", G_TYPE_DOUBLE, settings.latency_s,
-        "transfer-time", G_TYPE_DOUBLE, static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s,
-        "request-time", G_TYPE_DOUBLE, request_time, nullptr);
+        "iterations", G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason", G_TYPE_STRING,
+        repeat ? "repeat" : stop_reason_name(d.reason), "alpha", G_TYPE_DOUBLE, alpha, "quality", G_TYPE_DOUBLE,
+        static_cast<double>(quality_from_alpha(static_cast<float>(alpha))), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
+        "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next, "error-quantization",
+        G_TYPE_DOUBLE, qerr, "bytes", G_TYPE_UINT64, static_cast<guint64>(bytes), "budget-bytes", G_TYPE_DOUBLE,
+        d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes, "render-time", G_TYPE_DOUBLE,
+        meta ? ns_to_s(meta->total_render_time) : 0.0, "rays", G_TYPE_UINT64, meta ? meta->total_rays : (guint64)0,
+        "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps, "bandwidth-source", G_TYPE_STRING, l.source,
+        "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence, "latency-estimate", G_TYPE_DOUBLE, l.latency_s,
+        "target-latency", G_TYPE_DOUBLE, settings.latency_s, "transfer-time", G_TYPE_DOUBLE,
+        static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s, "request-time", G_TYPE_DOUBLE, request_time,
+        nullptr);
   }
 
   // Where an iteration's time went on this side (seconds), for post-iterations.
@@ -197,18 +197,17 @@ struct ControllerGlue::Impl {
         "balanceenc-iteration", "request-id", G_TYPE_UINT64, meta->request_id, "iteration", G_TYPE_UINT,
         meta->iteration, "decision", G_TYPE_STRING, stop_reason_name(d.reason), "done", G_TYPE_BOOLEAN, d.done,
         "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next, "alpha",
-        G_TYPE_DOUBLE, d.alpha, "alpha-next", G_TYPE_DOUBLE, d.alpha_next, "budget-bytes", G_TYPE_DOUBLE,
-        d.budget_now, "budget-next", G_TYPE_DOUBLE, d.budget_next, "predicted-bytes", G_TYPE_DOUBLE,
-        d.predicted_bytes, "planned-blocks", G_TYPE_UINT, static_cast<guint>(d.blocks.size()), "ray-budget",
-        G_TYPE_UINT64, static_cast<guint64>(d.ray_budget), "next-iteration-time", G_TYPE_DOUBLE,
-        d.next_iteration_s, "timing-margin", G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE,
-        ns_to_s(meta->render_time), "error-far", G_TYPE_DOUBLE, d.error_far, "far-time", G_TYPE_DOUBLE, d.far_s,
-        nullptr);
+        G_TYPE_DOUBLE, d.alpha, "alpha-next", G_TYPE_DOUBLE, d.alpha_next, "budget-bytes", G_TYPE_DOUBLE, d.budget_now,
+        "budget-next", G_TYPE_DOUBLE, d.budget_next, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
+        "planned-blocks", G_TYPE_UINT, static_cast<guint>(d.blocks.size()), "ray-budget", G_TYPE_UINT64,
+        static_cast<guint64>(d.ray_budget), "next-iteration-time", G_TYPE_DOUBLE, d.next_iteration_s, "timing-margin",
+        G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE, ns_to_s(meta->render_time), "error-far",
+        G_TYPE_DOUBLE, d.error_far, "far-time", G_TYPE_DOUBLE, d.far_s, nullptr);
     gst_structure_set(s, "time-resolve", G_TYPE_DOUBLE, ns_to_s(meta->resolve_time), "time-output", G_TYPE_DOUBLE,
                       ns_to_s(meta->output_time), "time-plan-wait", G_TYPE_DOUBLE, ns_to_s(meta->plan_wait_time),
                       "time-handoff", G_TYPE_DOUBLE, c.handoff, "time-sigma", G_TYPE_DOUBLE, c.sigma, "time-probe",
-                      G_TYPE_DOUBLE, c.probe, "time-decide", G_TYPE_DOUBLE, c.decide, "time-plan", G_TYPE_DOUBLE, c.plan,
-                      nullptr);
+                      G_TYPE_DOUBLE, c.probe, "time-decide", G_TYPE_DOUBLE, c.decide, "time-plan", G_TYPE_DOUBLE,
+                      c.plan, nullptr);
     gst_element_post_message(owner, gst_message_new_element(GST_OBJECT(owner), s));
   }
 };
@@ -266,8 +265,7 @@ bool ControllerGlue::answer_steering_query(GstQuery *query) {
   return true;
 }
 
-FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vector<uint8_t> &out,
-                                    GstPad *sinkpad) {
+FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vector<uint8_t> &out, GstPad *sinkpad) {
   Impl &m = *impl_;
   if (!m.ctl) throw std::runtime_error("no error model loaded");
   const size_t n = enc.block_count();
@@ -350,8 +348,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     // Without our answer to the steering query a meta buffer is a finished
     // frame at its levels: one decision, like a frame without a meta.
     const bool steered = m.steering;
-    if (!steered || !m.in_frame || m.request != meta->request_id || meta->iteration == 0 ||
-        m.applied.size() != n)
+    if (!steered || !m.in_frame || m.request != meta->request_id || meta->iteration == 0 || m.applied.size() != n)
       m.begin_steered(meta, n, now);
     const double t_sigma = monotonic_s();
     m.analyse_refined(meta, in, enc);

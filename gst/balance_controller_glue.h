@@ -50,7 +50,7 @@ struct ControlSettings {
   double iteration_time_s = 0.010;  // delta-t
   int sampling = kSamplingPredicted;
   int interrupt = kInterruptStandard;
-  int quality = 0;  // 0: adaptive alpha; 1..100: fixed baseline
+  int quality = 0;               // 0: adaptive alpha; 1..100: fixed baseline
   bool post_iterations = false;  // a balanceenc-iteration message per decision
 };
 
@@ -97,8 +97,7 @@ class ControllerGlue {
 
   // The frame decision; codes into `out` when it is sent.  Sends volray-plan
   // events upstream through `sinkpad`.  Throws what the codec throws.
-  FrameResult process(const FrameInput &in, Encoder &encoder, std::vector<uint8_t> &out,
-                      GstPad *sinkpad);
+  FrameResult process(const FrameInput &in, Encoder &encoder, std::vector<uint8_t> &out, GstPad *sinkpad);
 
   // After a sent frame was pushed: measures the hand-off time and posts the
   // element message.

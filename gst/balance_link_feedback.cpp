@@ -25,7 +25,7 @@ double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast
 constexpr size_t kSentRecords = 64;
 constexpr double kWalkInterval_s = 2.0;
 constexpr int kWalkHops = 8;
-constexpr size_t kTcpPool = 3;       // TCP rate samples pooled into one
+constexpr size_t kTcpPool = 3;  // TCP rate samples pooled into one
 constexpr double kTcpPoolAge_s = 0.5;
 
 // A sent frame, remembered for QoS: its running time and size, and when it left.
@@ -142,8 +142,7 @@ void LinkFeedback::State::on_report_block(const GstStructure *st, double now) {
   guint rtt = 0, lost = 0, lsr = 0, seq = 0;
   if (!gst_structure_get_boolean(st, "have-rb", &have_rb) || !have_rb ||
       !gst_structure_get_uint(st, "rb-round-trip", &rtt) || !gst_structure_get_uint(st, "rb-fractionlost", &lost) ||
-      !gst_structure_get_uint(st, "rb-lsr", &lsr) || !gst_structure_get_uint(st, "rb-exthighestseq", &seq) ||
-      rtt == 0)
+      !gst_structure_get_uint(st, "rb-lsr", &lsr) || !gst_structure_get_uint(st, "rb-exthighestseq", &seq) || rtt == 0)
     return;
   std::lock_guard<std::mutex> g(lock);
   if (lsr == last_rb_lsr && seq == last_rb_seq) return;  // seen
@@ -213,8 +212,7 @@ void LinkFeedback::connect(GstElement *rtpbin, guint session, bool explicit_) {
   if (rtpbin == nullptr) return;
   conn_->rtpbin = GST_ELEMENT(gst_object_ref(rtpbin));
   if (g_signal_lookup("on-ssrc-active", G_OBJECT_TYPE(rtpbin)) == 0) {
-    GST_WARNING_OBJECT(owner_, "%s has no on-ssrc-active signal: no RTCP receiver reports",
-                       GST_OBJECT_NAME(rtpbin));
+    GST_WARNING_OBJECT(owner_, "%s has no on-ssrc-active signal: no RTCP receiver reports", GST_OBJECT_NAME(rtpbin));
     return;
   }
   Handler *h = new Handler{state_, session};

@@ -109,7 +109,7 @@ class LinkFeedback {
   GstElement *owner_;
   std::shared_ptr<State> state_;
   TcpFeedback tcp_;
-  mutable std::mutex conn_lock_;      // guards conn_ and next_walk_
+  mutable std::mutex conn_lock_;  // guards conn_ and next_walk_
   std::unique_ptr<Connection> conn_;
   double next_walk_ = 0.0;
 };

@@ -107,7 +107,8 @@ void TcpFeedback::set_sink(GstElement *sink) {
   removed_ = connect(sink, "client-removed", G_CALLBACK(on_client_removed), sockets_);
   socket_removed_ = connect(sink, "client-socket-removed", G_CALLBACK(on_client_socket_removed), sockets_);
   if (added_ == 0)
-    GST_WARNING_OBJECT(owner_, "%s has no client-added signal (not a tcpserversink or multisocketsink): no TCP feedback",
+    GST_WARNING_OBJECT(owner_,
+                       "%s has no client-added signal (not a tcpserversink or multisocketsink): no TCP feedback",
                        GST_OBJECT_NAME(sink));
   else
     GST_INFO_OBJECT(owner_, "TCP feedback from the clients of %s", GST_OBJECT_NAME(sink));

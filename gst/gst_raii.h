@@ -8,9 +8,7 @@ namespace balance {
 
 class BufferMap {
  public:
-  BufferMap(GstBuffer *buffer, GstMapFlags flags) : buffer_(buffer) {
-    ok_ = gst_buffer_map(buffer_, &info_, flags);
-  }
+  BufferMap(GstBuffer *buffer, GstMapFlags flags) : buffer_(buffer) { ok_ = gst_buffer_map(buffer_, &info_, flags); }
   ~BufferMap() {
     if (ok_) gst_buffer_unmap(buffer_, &info_);
   }

@@ -17,7 +17,8 @@
  * gst-launch-1.0 filesrc location=session.gdp ! gdpdepay ! balancedec ! videoconvert ! autovideosink
  * ]| plays back a stream recorded as in balanceenc's example.
  * |[
- * gst-launch-1.0 filesrc location=session.gdp ! gdpdepay ! balancedec ! videoconvert ! pngenc ! multifilesink location=frame-%05d.png
+ * gst-launch-1.0 filesrc location=session.gdp ! gdpdepay ! balancedec ! videoconvert ! pngenc ! multifilesink
+ * location=frame-%05d.png
  * ]| writes its frames as PNG files instead.
  */
 // balancedec: a GstVideoDecoder around balance::Decoder (codec/decoder.h).
@@ -56,21 +57,21 @@ GST_DEBUG_CATEGORY_STATIC(gst_balance_dec_debug);
 static const GstClockTime kKeyRequestInterval = 100 * GST_MSECOND;
 #define GST_CAT_DEFAULT gst_balance_dec_debug
 
-static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
-    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("video/x-balance, width = (int) [ 1, 8192 ], height = (int) [ 1, 8192 ]"));
+static GstStaticPadTemplate sink_template =
+    GST_STATIC_PAD_TEMPLATE("sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+                            GST_STATIC_CAPS("video/x-balance, width = (int) [ 1, 8192 ], height = (int) [ 1, 8192 ]"));
 
-static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
-    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, width = (int) [ 1, 8192 ], "
-                    "height = (int) [ 1, 8192 ], framerate = (fraction) [ 0/1, MAX ]"));
+static GstStaticPadTemplate src_template =
+    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
+                            GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, width = (int) [ 1, 8192 ], "
+                                            "height = (int) [ 1, 8192 ], framerate = (fraction) [ 0/1, MAX ]"));
 
 namespace {
 struct DecPrivate {
   std::unique_ptr<balance::Decoder> decoder;
   GstVideoCodecState *output_state = nullptr;
-  guint missing_reference = 0;  // frames not shown for lack of a reference (stats)
-  guint partial = 0;            // frames shown with invalid blocks (stats)
+  guint missing_reference = 0;                      // frames not shown for lack of a reference (stats)
+  guint partial = 0;                                // frames shown with invalid blocks (stats)
   GstClockTime last_request = GST_CLOCK_TIME_NONE;  // running time of the last key request for invalid blocks
 };
 }  // namespace
@@ -113,7 +114,8 @@ static gboolean gst_balance_dec_set_format(GstVideoDecoder *dec, GstVideoCodecSt
     GST_ELEMENT_ERROR(self, STREAM, FORMAT, (nullptr), ("caps without width/height: %" GST_PTR_FORMAT, state->caps));
     return FALSE;
   }
-  if (gst_structure_has_field(s, "stream-version") && !gst_structure_get_int(s, "stream-version", &version)) version = -1;
+  if (gst_structure_has_field(s, "stream-version") && !gst_structure_get_int(s, "stream-version", &version))
+    version = -1;
   if (version != balance::kStreamVersion) {
     GST_ELEMENT_ERROR(self, STREAM, WRONG_TYPE, ("Unsupported balance stream version %d", version),
                       ("this decoder reads version %d", balance::kStreamVersion));
@@ -253,8 +255,7 @@ static void gst_balance_dec_class_init(GstBalanceDecClass *klass) {
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "Balanced block-DCT decoder", "Codec/Decoder/Video",
-                                        "Decodes balanceenc's sparse block-DCT residual frames to RGBA",
-                                        "gst-balance");
+                                        "Decodes balanceenc's sparse block-DCT residual frames to RGBA", "gst-balance");
   vdec_class->start = gst_balance_dec_start;
   vdec_class->stop = gst_balance_dec_stop;
   vdec_class->flush = gst_balance_dec_flush;

@@ -22,11 +22,13 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 -e volraysrc is-live=true num-buffers=300 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! gdppay ! filesink location=session.gdp
+ * gst-launch-1.0 -e volraysrc is-live=true num-buffers=300 ! video/x-raw,width=640,height=360,framerate=30/1 !
+ * balanceenc key-int-max=30 ! gdppay ! filesink location=session.gdp
  * ]| renders and codes 10 s of the built-in dataset, steered by balanceenc, into
  * a file that balancedec plays back (see balancedec).
  * |[
- * gst-launch-1.0 videotestsrc num-buffers=100 ! video/x-raw,format=RGBA,width=320,height=240 ! balanceenc quality=60 ! balancedec ! videoconvert ! autovideosink
+ * gst-launch-1.0 videotestsrc num-buffers=100 ! video/x-raw,format=RGBA,width=320,height=240 ! balanceenc quality=60 !
+ * balancedec ! videoconvert ! autovideosink
  * ]| codes a test pattern at the fixed quality 60 and shows it decoded.
  */
 // balanceenc: a GstVideoEncoder around balance::Encoder (codec/encoder.h).
@@ -111,12 +113,11 @@ static GType gst_balance_sampling_get_type(void) {
 #define GST_TYPE_BALANCE_INTERRUPT (gst_balance_interrupt_get_type())
 static GType gst_balance_interrupt_get_type(void) {
   static GType type = 0;
-  static const GEnumValue values[] = {
-      {balance::kInterruptStandard, "Continue while E_next < E_now", "standard"},
-      {balance::kInterruptBias05, "Continue while 0.5 E_next < E_now", "bias-0.5"},
-      {balance::kInterruptBias2, "Continue while 2 E_next < E_now", "bias-2"},
-      {balance::kInterruptHalfTime, "Continue while t < 0.5 latency", "half-time"},
-      {0, nullptr, nullptr}};
+  static const GEnumValue values[] = {{balance::kInterruptStandard, "Continue while E_next < E_now", "standard"},
+                                      {balance::kInterruptBias05, "Continue while 0.5 E_next < E_now", "bias-0.5"},
+                                      {balance::kInterruptBias2, "Continue while 2 E_next < E_now", "bias-2"},
+                                      {balance::kInterruptHalfTime, "Continue while t < 0.5 latency", "half-time"},
+                                      {0, nullptr, nullptr}};
   if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstBalanceInterrupt", values));
   return type;
 }
@@ -124,8 +125,7 @@ static GType gst_balance_interrupt_get_type(void) {
 #define BALANCE_CAPS_RANGE "width = (int) [ 1, 8192 ], height = (int) [ 1, 8192 ], framerate = (fraction) [ 0/1, MAX ]"
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
-    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, " BALANCE_CAPS_RANGE));
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, " BALANCE_CAPS_RANGE));
 
 static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
@@ -145,24 +145,23 @@ struct EncPrivate {
 
 struct _GstBalanceEnc {
   GstVideoEncoder parent;
-  gint quality;        // under the object lock
-  guint key_int_max;   // under the object lock
-  guint latency_ms;    // control settings, under the object lock
+  gint quality;       // under the object lock
+  guint key_int_max;  // under the object lock
+  guint latency_ms;   // control settings, under the object lock
   gdouble iteration_time_ms;
   gdouble bandwidth;
   gint sampling, interrupt;
   gboolean post_iterations;
-  guint slice_size;    // under the object lock
-  guint rtp_session;   // under the object lock; the rtpbin itself lives in the LinkFeedback
-  gchar *model;        // NULL: the shipped model
+  guint slice_size;   // under the object lock
+  guint rtp_session;  // under the object lock; the rtpbin itself lives in the LinkFeedback
+  gchar *model;       // NULL: the shipped model
   EncPrivate *priv;
 };
 
 G_DEFINE_TYPE(GstBalanceEnc, gst_balance_enc, GST_TYPE_VIDEO_ENCODER);
 GST_ELEMENT_REGISTER_DEFINE(balanceenc, "balanceenc", GST_RANK_NONE, GST_TYPE_BALANCE_ENC);
 
-static void gst_balance_enc_set_property(GObject *object, guint prop_id, const GValue *value,
-                                         GParamSpec *pspec) {
+static void gst_balance_enc_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
   if (prop_id == PROP_RTPBIN || prop_id == PROP_RTP_SESSION) {
     // Outside the object lock: the LinkFeedback logs with the element (which
@@ -186,26 +185,45 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
   }
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
-    case PROP_QUALITY: self->quality = g_value_get_int(value); break;
-    case PROP_KEY_INT_MAX: self->key_int_max = g_value_get_uint(value); break;
-    case PROP_LATENCY: self->latency_ms = g_value_get_uint(value); break;
-    case PROP_ITERATION_TIME: self->iteration_time_ms = g_value_get_double(value); break;
-    case PROP_BANDWIDTH: self->bandwidth = g_value_get_double(value); break;
-    case PROP_SAMPLING: self->sampling = g_value_get_enum(value); break;
-    case PROP_INTERRUPT: self->interrupt = g_value_get_enum(value); break;
-    case PROP_POST_ITERATIONS: self->post_iterations = g_value_get_boolean(value); break;
-    case PROP_SLICE_SIZE: self->slice_size = g_value_get_uint(value); break;
+    case PROP_QUALITY:
+      self->quality = g_value_get_int(value);
+      break;
+    case PROP_KEY_INT_MAX:
+      self->key_int_max = g_value_get_uint(value);
+      break;
+    case PROP_LATENCY:
+      self->latency_ms = g_value_get_uint(value);
+      break;
+    case PROP_ITERATION_TIME:
+      self->iteration_time_ms = g_value_get_double(value);
+      break;
+    case PROP_BANDWIDTH:
+      self->bandwidth = g_value_get_double(value);
+      break;
+    case PROP_SAMPLING:
+      self->sampling = g_value_get_enum(value);
+      break;
+    case PROP_INTERRUPT:
+      self->interrupt = g_value_get_enum(value);
+      break;
+    case PROP_POST_ITERATIONS:
+      self->post_iterations = g_value_get_boolean(value);
+      break;
+    case PROP_SLICE_SIZE:
+      self->slice_size = g_value_get_uint(value);
+      break;
     case PROP_MODEL:
       g_free(self->model);
       self->model = g_value_dup_string(value);
       break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }
 
-static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue *value,
-                                         GParamSpec *pspec) {
+static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue *value, GParamSpec *pspec) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
   if (prop_id == PROP_RTPBIN) {
     g_value_take_object(value, self->priv->feedback->rtpbin());
@@ -217,18 +235,42 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
   }
   GST_OBJECT_LOCK(self);
   switch (prop_id) {
-    case PROP_QUALITY: g_value_set_int(value, self->quality); break;
-    case PROP_KEY_INT_MAX: g_value_set_uint(value, self->key_int_max); break;
-    case PROP_LATENCY: g_value_set_uint(value, self->latency_ms); break;
-    case PROP_ITERATION_TIME: g_value_set_double(value, self->iteration_time_ms); break;
-    case PROP_BANDWIDTH: g_value_set_double(value, self->bandwidth); break;
-    case PROP_SAMPLING: g_value_set_enum(value, self->sampling); break;
-    case PROP_INTERRUPT: g_value_set_enum(value, self->interrupt); break;
-    case PROP_POST_ITERATIONS: g_value_set_boolean(value, self->post_iterations); break;
-    case PROP_SLICE_SIZE: g_value_set_uint(value, self->slice_size); break;
-    case PROP_MODEL: g_value_set_string(value, self->model); break;
-    case PROP_RTP_SESSION: g_value_set_uint(value, self->rtp_session); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    case PROP_QUALITY:
+      g_value_set_int(value, self->quality);
+      break;
+    case PROP_KEY_INT_MAX:
+      g_value_set_uint(value, self->key_int_max);
+      break;
+    case PROP_LATENCY:
+      g_value_set_uint(value, self->latency_ms);
+      break;
+    case PROP_ITERATION_TIME:
+      g_value_set_double(value, self->iteration_time_ms);
+      break;
+    case PROP_BANDWIDTH:
+      g_value_set_double(value, self->bandwidth);
+      break;
+    case PROP_SAMPLING:
+      g_value_set_enum(value, self->sampling);
+      break;
+    case PROP_INTERRUPT:
+      g_value_set_enum(value, self->interrupt);
+      break;
+    case PROP_POST_ITERATIONS:
+      g_value_set_boolean(value, self->post_iterations);
+      break;
+    case PROP_SLICE_SIZE:
+      g_value_set_uint(value, self->slice_size);
+      break;
+    case PROP_MODEL:
+      g_value_set_string(value, self->model);
+      break;
+    case PROP_RTP_SESSION:
+      g_value_set_uint(value, self->rtp_session);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }
@@ -299,11 +341,10 @@ static gboolean gst_balance_enc_set_format(GstVideoEncoder *enc, GstVideoCodecSt
   p->input_state = gst_video_codec_state_ref(state);
   p->frames_since_key = 0;
 
-  GstCaps *caps = gst_caps_new_simple("video/x-balance", "width", G_TYPE_INT, GST_VIDEO_INFO_WIDTH(info),
-                                      "height", G_TYPE_INT, GST_VIDEO_INFO_HEIGHT(info), "framerate",
-                                      GST_TYPE_FRACTION, GST_VIDEO_INFO_FPS_N(info), GST_VIDEO_INFO_FPS_D(info),
-                                      "stream-version", G_TYPE_INT, static_cast<int>(balance::kStreamVersion),
-                                      nullptr);
+  GstCaps *caps = gst_caps_new_simple("video/x-balance", "width", G_TYPE_INT, GST_VIDEO_INFO_WIDTH(info), "height",
+                                      G_TYPE_INT, GST_VIDEO_INFO_HEIGHT(info), "framerate", GST_TYPE_FRACTION,
+                                      GST_VIDEO_INFO_FPS_N(info), GST_VIDEO_INFO_FPS_D(info), "stream-version",
+                                      G_TYPE_INT, static_cast<int>(balance::kStreamVersion), nullptr);
   GstVideoCodecState *out = gst_video_encoder_set_output_state(enc, caps, state);
   gst_video_codec_state_unref(out);
 
@@ -389,8 +430,7 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   else
     GST_VIDEO_CODEC_FRAME_UNSET_SYNC_POINT(frame);
   GST_LOG_OBJECT(self, "%s frame, %zu bytes", res.key ? "key" : "delta", res.bytes);
-  const GstClockTime rt =
-      gst_segment_to_running_time(&enc->output_segment, GST_FORMAT_TIME, frame->pts);
+  const GstClockTime rt = gst_segment_to_running_time(&enc->output_segment, GST_FORMAT_TIME, frame->pts);
   const size_t bytes = res.bytes;
   const GstFlowReturn ret = gst_video_encoder_finish_frame(enc, frame);
   p->feedback->frame_sent(rt, bytes);
@@ -410,11 +450,10 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->priv = new EncPrivate();
   self->priv->feedback = std::make_unique<balance::LinkFeedback>(GST_ELEMENT(self));
   balance::LinkFeedback *feedback = self->priv->feedback.get();
-  self->priv->glue = std::make_unique<balance::ControllerGlue>(
-      GST_ELEMENT(self), [feedback](double now) {
-        feedback->poll_transport(now);  // TCP's state is read, not pushed
-        return feedback->report(now);
-      });
+  self->priv->glue = std::make_unique<balance::ControllerGlue>(GST_ELEMENT(self), [feedback](double now) {
+    feedback->poll_transport(now);  // TCP's state is read, not pushed
+    return feedback->report(now);
+  });
   self->quality = DEFAULT_QUALITY;
   self->key_int_max = DEFAULT_KEY_INT_MAX;
   self->latency_ms = DEFAULT_LATENCY;
@@ -440,31 +479,31 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
 
   g_object_class_install_property(
       gobject_class, PROP_QUALITY,
-      g_param_spec_int("quality", "Quality",
-                       "0: alpha chosen per frame by the controller; 1..100: a fixed JPEG quality, quantized "
-                       "with libjpeg's (jpegenc's) steps at that quality (1..4 as 5, 100 as 99), the baselines",
-                       MIN_QUALITY, 100, DEFAULT_QUALITY,
-                       static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_int(
+          "quality", "Quality",
+          "0: alpha chosen per frame by the controller; 1..100: a fixed JPEG quality, quantized "
+          "with libjpeg's (jpegenc's) steps at that quality (1..4 as 5, 100 as 99), the baselines",
+          MIN_QUALITY, 100, DEFAULT_QUALITY,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
   g_object_class_install_property(
       gobject_class, PROP_KEY_INT_MAX,
-      g_param_spec_uint("key-int-max", "Key frame interval",
-                        "Code a key frame at least every this many frames (0 = only the first "
-                        "and on request)",
-                        0, G_MAXUINT, DEFAULT_KEY_INT_MAX,
-                        static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                 GST_PARAM_MUTABLE_PLAYING)));
+      g_param_spec_uint(
+          "key-int-max", "Key frame interval",
+          "Code a key frame at least every this many frames (0 = only the first "
+          "and on request)",
+          0, G_MAXUINT, DEFAULT_KEY_INT_MAX,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
 
   const GParamFlags live =
       static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
   g_object_class_install_property(
       gobject_class, PROP_LATENCY,
-      g_param_spec_uint("latency", "Latency", "Target frame latency (ms), request to arrival at the client", 1,
-                        60000, DEFAULT_LATENCY, live));
+      g_param_spec_uint("latency", "Latency", "Target frame latency (ms), request to arrival at the client", 1, 60000,
+                        DEFAULT_LATENCY, live));
   g_object_class_install_property(
       gobject_class, PROP_ITERATION_TIME,
-      g_param_spec_double("iteration-time", "Iteration time", "Render time per refinement iteration (ms)", 0.1,
-                          10000.0, DEFAULT_ITERATION_TIME, live));
+      g_param_spec_double("iteration-time", "Iteration time", "Render time per refinement iteration (ms)", 0.1, 10000.0,
+                          DEFAULT_ITERATION_TIME, live));
   g_object_class_install_property(
       gobject_class, PROP_BANDWIDTH,
       g_param_spec_double("bandwidth", "Bandwidth",
@@ -501,8 +540,7 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
   g_object_class_install_property(
       gobject_class, PROP_RTP_SESSION,
       g_param_spec_uint("rtp-session", "RTP session",
-                        "The session (the N of send_rtp_sink_N) of this stream in `rtpbin`", 0, G_MAXUINT, 0,
-                        live));
+                        "The session (the N of send_rtp_sink_N) of this stream in `rtpbin`", 0, G_MAXUINT, 0, live));
   g_object_class_install_property(
       gobject_class, PROP_TCP_SINK,
       g_param_spec_object("tcp-sink", "TCP sink",
@@ -512,10 +550,9 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                           GST_TYPE_ELEMENT, live));
   g_object_class_install_property(
       gobject_class, PROP_MODEL,
-      g_param_spec_string("model", "Model",
-                          "Error model file (tools/train-model); NULL: the shipped default model", nullptr,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                   GST_PARAM_MUTABLE_READY)));
+      g_param_spec_string(
+          "model", "Model", "Error model file (tools/train-model); NULL: the shipped default model", nullptr,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);

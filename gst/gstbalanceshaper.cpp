@@ -12,7 +12,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 volraysrc is-live=true num-buffers=150 ! video/x-raw,width=320,height=200,framerate=30/1 ! balanceenc bandwidth=200000 ! balanceshaper rate=200000 delay=20000000 ! balancedec ! videoconvert ! autovideosink sync=false
+ * gst-launch-1.0 volraysrc is-live=true num-buffers=150 ! video/x-raw,width=320,height=200,framerate=30/1 ! balanceenc
+ * bandwidth=200000 ! balanceshaper rate=200000 delay=20000000 ! balancedec ! videoconvert ! autovideosink sync=false
  * ]| codes the stream for a 200 kB/s link (balanceenc's start value of the
  * estimate, as no feedback comes back here), sends it through such a link with
  * 20 ms of delay and shows it.
@@ -119,9 +120,10 @@ static GstFlowReturn gst_balance_shaper_chain(GstPad *, GstObject *parent, GstBu
   }
   const Clock::time_point now = Clock::now();
   const Clock::time_point start = std::max(now, priv->link_free);
-  const auto busy = rate == 0 ? Clock::duration::zero()
-                              : std::chrono::duration_cast<Clock::duration>(
-                                    std::chrono::duration<double>(double(size) / double(rate)));
+  const auto busy =
+      rate == 0
+          ? Clock::duration::zero()
+          : std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(double(size) / double(rate)));
   const Clock::time_point finish = start + busy;
   priv->link_free = finish;
   priv->cond.wait_until(guard, finish, [priv] { return priv->flushing; });
@@ -239,8 +241,7 @@ static gboolean gst_balance_shaper_src_query(GstPad *pad, GstObject *parent, Gst
   return gst_pad_query_default(pad, parent, query);
 }
 
-static gboolean gst_balance_shaper_src_activate_mode(GstPad *pad, GstObject *parent, GstPadMode mode,
-                                                     gboolean active) {
+static gboolean gst_balance_shaper_src_activate_mode(GstPad *pad, GstObject *parent, GstPadMode mode, gboolean active) {
   GstBalanceShaper *self = GST_BALANCE_SHAPER(parent);
   if (mode != GST_PAD_MODE_PUSH) return FALSE;
   if (active) {
@@ -255,9 +256,15 @@ static void gst_balance_shaper_set_property(GObject *object, guint id, const GVa
   GstBalanceShaper *self = GST_BALANCE_SHAPER(object);
   GST_OBJECT_LOCK(self);
   switch (id) {
-    case PROP_RATE: self->rate = g_value_get_uint64(value); break;
-    case PROP_DELAY: self->delay = g_value_get_uint64(value); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec); break;
+    case PROP_RATE:
+      self->rate = g_value_get_uint64(value);
+      break;
+    case PROP_DELAY:
+      self->delay = g_value_get_uint64(value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+      break;
   }
   GST_OBJECT_UNLOCK(self);
 }
@@ -285,7 +292,9 @@ static void gst_balance_shaper_get_property(GObject *object, guint id, GValue *v
       g_value_set_uint64(value, self->priv->buffers);
       break;
     }
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec); break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, id, pspec);
+      break;
   }
 }
 
@@ -305,19 +314,22 @@ static void gst_balance_shaper_class_init(GstBalanceShaperClass *klass) {
   const auto live = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
   const auto ro = static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
   g_object_class_install_property(gobject_class, PROP_RATE,
-      g_param_spec_uint64("rate", "Rate", "Link rate in bytes per second (0 = unlimited)", 0,
-                          G_MAXUINT64, DEFAULT_RATE, live));
+                                  g_param_spec_uint64("rate", "Rate", "Link rate in bytes per second (0 = unlimited)",
+                                                      0, G_MAXUINT64, DEFAULT_RATE, live));
   g_object_class_install_property(gobject_class, PROP_DELAY,
-      g_param_spec_uint64("delay", "Delay", "Fixed propagation delay in nanoseconds", 0,
-                          G_MAXUINT64 / 2, DEFAULT_DELAY, live));
-  g_object_class_install_property(gobject_class, PROP_BYTES,
+                                  g_param_spec_uint64("delay", "Delay", "Fixed propagation delay in nanoseconds", 0,
+                                                      G_MAXUINT64 / 2, DEFAULT_DELAY, live));
+  g_object_class_install_property(
+      gobject_class, PROP_BYTES,
       g_param_spec_uint64("bytes", "Bytes", "Bytes sent over the link so far", 0, G_MAXUINT64, 0, ro));
-  g_object_class_install_property(gobject_class, PROP_BUFFERS,
+  g_object_class_install_property(
+      gobject_class, PROP_BUFFERS,
       g_param_spec_uint64("buffers", "Buffers", "Buffers sent over the link so far", 0, G_MAXUINT64, 0, ro));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "Bandwidth shaper", "Filter/Network",
-      "Delays buffers like a bottleneck link of a given rate (never drops)", "gst-balance");
+                                        "Delays buffers like a bottleneck link of a given rate (never drops)",
+                                        "gst-balance");
   GST_DEBUG_CATEGORY_INIT(gst_balance_shaper_debug, "balanceshaper", 0, "link shaper");
 }
 

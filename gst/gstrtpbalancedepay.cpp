@@ -13,10 +13,13 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
+ * gst-launch-1.0 udpsrc port=5000
+ * caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20
+ * ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
  * ]| receives and shows the stream of rtpbalancepay's example, which sends it:
  * |[
- * gst-launch-1.0 volraysrc is-live=true ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * gst-launch-1.0 volraysrc is-live=true ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 !
+ * rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
  * ]|
  */
 // rtpbalancedepay: reassembles the slices of rtpbalancepay's packets
@@ -48,10 +51,10 @@
 GST_DEBUG_CATEGORY_STATIC(gst_rtp_balance_depay_debug);
 #define GST_CAT_DEFAULT gst_rtp_balance_depay_debug
 
-static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
-    "sink", GST_PAD_SINK, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("application/x-rtp, media = (string) video, clock-rate = (int) 90000, "
-                    "encoding-name = (string) X-BALANCE"));
+static GstStaticPadTemplate sink_template =
+    GST_STATIC_PAD_TEMPLATE("sink", GST_PAD_SINK, GST_PAD_ALWAYS,
+                            GST_STATIC_CAPS("application/x-rtp, media = (string) video, clock-rate = (int) 90000, "
+                                            "encoding-name = (string) X-BALANCE"));
 
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
@@ -81,9 +84,9 @@ static GstFlowReturn push_frame(GstRtpBalanceDepay *self) {
   GstRTPBaseDepayload *depay = GST_RTP_BASE_DEPAYLOAD(self);
   const balance::FrameHeader &open = p->frames.open_header();
   if (open.width != p->caps_width || open.height != p->caps_height) {
-    GstCaps *caps = gst_caps_new_simple("video/x-balance", "width", G_TYPE_INT, static_cast<int>(open.width),
-                                        "height", G_TYPE_INT, static_cast<int>(open.height), "stream-version",
-                                        G_TYPE_INT, static_cast<int>(balance::kStreamVersion), nullptr);
+    GstCaps *caps = gst_caps_new_simple("video/x-balance", "width", G_TYPE_INT, static_cast<int>(open.width), "height",
+                                        G_TYPE_INT, static_cast<int>(open.height), "stream-version", G_TYPE_INT,
+                                        static_cast<int>(balance::kStreamVersion), nullptr);
     const gboolean ok = gst_pad_set_caps(GST_RTP_BASE_DEPAYLOAD_SRCPAD(depay), caps);
     gst_caps_unref(caps);
     if (!ok) {
@@ -100,9 +103,9 @@ static GstFlowReturn push_frame(GstRtpBalanceDepay *self) {
                     frame.header.slices.size());
   // The buffer takes the frame's bytes without a copy.
   auto *bytes = new std::vector<uint8_t>(std::move(frame.bytes));
-  GstBuffer *out = gst_buffer_new_wrapped_full(static_cast<GstMemoryFlags>(0), bytes->data(), bytes->size(), 0,
-                                               bytes->size(), bytes,
-                                               [](gpointer v) { delete static_cast<std::vector<uint8_t> *>(v); });
+  GstBuffer *out =
+      gst_buffer_new_wrapped_full(static_cast<GstMemoryFlags>(0), bytes->data(), bytes->size(), 0, bytes->size(), bytes,
+                                  [](gpointer v) { delete static_cast<std::vector<uint8_t> *>(v); });
   GST_BUFFER_PTS(out) = frame.pts;
   if (!frame.header.key) GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DELTA_UNIT);
   return gst_rtp_base_depayload_push(depay, out);
@@ -111,13 +114,13 @@ static GstFlowReturn push_frame(GstRtpBalanceDepay *self) {
 static GstBuffer *gst_rtp_balance_depay_process(GstRTPBaseDepayload *depay, GstRTPBuffer *rtp) {
   GstRtpBalanceDepay *self = GST_RTP_BALANCE_DEPAY(depay);
   GstFlowReturn ret = GST_FLOW_OK;
-  const bool ok = self->priv->frames.add_packet(
-      static_cast<const uint8_t *>(gst_rtp_buffer_get_payload(rtp)), gst_rtp_buffer_get_payload_len(rtp),
-      gst_rtp_buffer_get_timestamp(rtp), GST_BUFFER_PTS(rtp->buffer), [&] { ret = push_frame(self); });
+  const bool ok = self->priv->frames.add_packet(static_cast<const uint8_t *>(gst_rtp_buffer_get_payload(rtp)),
+                                                gst_rtp_buffer_get_payload_len(rtp), gst_rtp_buffer_get_timestamp(rtp),
+                                                GST_BUFFER_PTS(rtp->buffer), [&] { ret = push_frame(self); });
   if (!ok) {
-    GST_ELEMENT_WARNING(self, STREAM, DECODE, ("Malformed balance RTP packet dropped"),
-                        ("seqnum %u, %u payload bytes", gst_rtp_buffer_get_seq(rtp),
-                         gst_rtp_buffer_get_payload_len(rtp)));
+    GST_ELEMENT_WARNING(
+        self, STREAM, DECODE, ("Malformed balance RTP packet dropped"),
+        ("seqnum %u, %u payload bytes", gst_rtp_buffer_get_seq(rtp), gst_rtp_buffer_get_payload_len(rtp)));
     return nullptr;
   }
   if (ret == GST_FLOW_OK && self->priv->frames.open() && gst_rtp_buffer_get_marker(rtp)) push_frame(self);
@@ -131,9 +134,14 @@ static gboolean gst_rtp_balance_depay_set_caps(GstRTPBaseDepayload *, GstCaps *)
 static gboolean gst_rtp_balance_depay_handle_event(GstRTPBaseDepayload *depay, GstEvent *event) {
   GstRtpBalanceDepay *self = GST_RTP_BALANCE_DEPAY(depay);
   switch (GST_EVENT_TYPE(event)) {
-    case GST_EVENT_EOS: push_frame(self); break;  // a frame whose marker was lost
-    case GST_EVENT_FLUSH_STOP: self->priv->frames.reset(); break;
-    default: break;
+    case GST_EVENT_EOS:
+      push_frame(self);
+      break;  // a frame whose marker was lost
+    case GST_EVENT_FLUSH_STOP:
+      self->priv->frames.reset();
+      break;
+    default:
+      break;
   }
   return GST_RTP_BASE_DEPAYLOAD_CLASS(gst_rtp_balance_depay_parent_class)->handle_event(depay, event);
 }

@@ -12,10 +12,13 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 volraysrc is-live=true ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * gst-launch-1.0 volraysrc is-live=true ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 !
+ * rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
  * ]| sends the rendered stream over RTP/UDP to port 5000; the receiving end:
  * |[
- * gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
+ * gst-launch-1.0 udpsrc port=5000
+ * caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20
+ * ! rtpbalancedepay ! balancedec ! videoconvert ! autovideosink sync=false
  * ]| Without RTCP feedback a lost packet is repaired by the next key frame
  * (`key-int-max`); pipelines/server-udp.sh and pipelines/client-udp.sh add rtpbin
  * with TWCC, PLI and retransmission.
@@ -60,10 +63,10 @@ GST_DEBUG_CATEGORY_STATIC(gst_rtp_balance_pay_debug);
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
     "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-balance, stream-version = (int) 3"));
 
-static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
-    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("application/x-rtp, media = (string) video, payload = (int) [ 96, 127 ], "
-                    "clock-rate = (int) 90000, encoding-name = (string) X-BALANCE"));
+static GstStaticPadTemplate src_template =
+    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
+                            GST_STATIC_CAPS("application/x-rtp, media = (string) video, payload = (int) [ 96, 127 ], "
+                                            "clock-rate = (int) 90000, encoding-name = (string) X-BALANCE"));
 
 struct _GstRtpBalancePay {
   GstRTPBasePayload parent;
@@ -168,7 +171,8 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
     }
     GST_BUFFER_PTS(out) = GST_BUFFER_PTS(buffer);
     GST_BUFFER_DTS(out) = GST_BUFFER_DTS(buffer);
-    if (GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DELTA_UNIT)) GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DELTA_UNIT);
+    if (GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DELTA_UNIT))
+      GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DELTA_UNIT);
     gst_buffer_list_add(list, out);
   }
   GST_LOG_OBJECT(pay, "frame of %zu bytes in %zu packets", static_cast<size_t>(gst_buffer_get_size(buffer)),

@@ -39,8 +39,7 @@ static void volray_meta_free(GstMeta *meta, GstBuffer *) {
   m->levels = nullptr;
 }
 
-static gboolean volray_meta_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *,
-                                      GQuark type, gpointer) {
+static gboolean volray_meta_transform(GstBuffer *dest, GstMeta *meta, GstBuffer *, GQuark type, gpointer) {
   auto *src = reinterpret_cast<GstVolrayMeta *>(meta);
   // Level maps describe pixel positions: only plain copies keep them valid.
   if (!GST_META_TRANSFORM_IS_COPY(type)) return FALSE;
@@ -51,8 +50,7 @@ static gboolean volray_meta_transform(GstBuffer *dest, GstMeta *meta, GstBuffer 
   *d = *src;
   d->meta = header;
   d->levels = levels;
-  if (src->levels)
-    std::memcpy(d->levels, src->levels, static_cast<size_t>(src->blocks_x) * src->blocks_y);
+  if (src->levels) std::memcpy(d->levels, src->levels, static_cast<size_t>(src->blocks_x) * src->blocks_y);
   return TRUE;
 }
 
@@ -60,9 +58,9 @@ const GstMetaInfo *gst_volray_meta_get_info(void) {
   static const GstMetaInfo *info = nullptr;
   if (g_once_init_enter(&info)) {
     const GstMetaInfo *mi = gst_meta_get_info("GstVolrayMeta");
-    if (!mi) mi = gst_meta_register(
-        GST_VOLRAY_META_API_TYPE, "GstVolrayMeta", sizeof(GstVolrayMeta), volray_meta_init,
-        volray_meta_free, volray_meta_transform);
+    if (!mi)
+      mi = gst_meta_register(GST_VOLRAY_META_API_TYPE, "GstVolrayMeta", sizeof(GstVolrayMeta), volray_meta_init,
+                             volray_meta_free, volray_meta_transform);
     g_once_init_leave(&info, mi);
   }
   return info;
@@ -70,8 +68,7 @@ const GstMetaInfo *gst_volray_meta_get_info(void) {
 
 GstVolrayMeta *gst_buffer_add_volray_meta(GstBuffer *buffer, guint blocks_x, guint blocks_y) {
   g_return_val_if_fail(GST_IS_BUFFER(buffer), nullptr);
-  auto *m = reinterpret_cast<GstVolrayMeta *>(
-      gst_buffer_add_meta(buffer, GST_VOLRAY_META_INFO, nullptr));
+  auto *m = reinterpret_cast<GstVolrayMeta *>(gst_buffer_add_meta(buffer, GST_VOLRAY_META_INFO, nullptr));
   if (!m) return nullptr;
   m->blocks_x = blocks_x;
   m->blocks_y = blocks_y;

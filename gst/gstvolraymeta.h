@@ -49,7 +49,6 @@ const GstMetaInfo *gst_volray_meta_get_info(void);
 // Adds a meta with room for blocks_x * blocks_y levels (zeroed).
 GstVolrayMeta *gst_buffer_add_volray_meta(GstBuffer *buffer, guint blocks_x, guint blocks_y);
 
-#define gst_buffer_get_volray_meta(b) \
-  ((GstVolrayMeta *)gst_buffer_get_meta((b), GST_VOLRAY_META_API_TYPE))
+#define gst_buffer_get_volray_meta(b) ((GstVolrayMeta *)gst_buffer_get_meta((b), GST_VOLRAY_META_API_TYPE))
 
 G_END_DECLS

@@ -13,15 +13,19 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 -m udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! volraynav host=127.0.0.1 port=5010 ! videoconvert ! autovideosink sync=false
+ * gst-launch-1.0 -m udpsrc port=5000
+ * caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20
+ * ! rtpbalancedepay ! balancedec ! volraynav host=127.0.0.1 port=5010 ! videoconvert ! autovideosink sync=false
  * ]| shows the server's stream; dragging in the window turns the server's camera.
  * The server, with volraysrc receiving the requests on port 5010:
  * |[
- * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 !
+ * balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
  * ]| pipelines/server-udp.sh and pipelines/client-udp.sh run the same over the
  * network, with RTCP feedback (TWCC, PLI, retransmission).
  * |[
- * gst-launch-1.0 rtspsrc location=rtsp://SERVER:8554/head user-id=alice user-pw=secret ! rtpbalancedepay ! balancedec ! volraynav protocol=rtsp ! videoconvert ! autovideosink sync=false
+ * gst-launch-1.0 rtspsrc location=rtsp://SERVER:8554/head user-id=alice user-pw=secret ! rtpbalancedepay ! balancedec !
+ * volraynav protocol=rtsp ! videoconvert ! autovideosink sync=false
  * ]| a session of its own on tools/volray-server: protocol=rtsp sends each request
  * as an RTSP SET_PARAMETER through the pipeline's rtspsrc (host and port unused),
  * starting with the camera of the properties.
@@ -136,7 +140,7 @@ struct NavPrivate {
   // Session.
   guint32 client_id = 0;
   guint32 sequence = 0;
-  bool dirty = false;     // the state changed since the last request was sent
+  bool dirty = false;  // the state changed since the last request was sent
   bool running = false;
   std::atomic<bool> running_flag{false};  // `running` for waits outside the lock
   // A buffer has passed: over RTSP the session plays.  rtspsrc's command loop
@@ -195,8 +199,8 @@ class Connection {
     g_clear_object(&address_);
   }
   // Sends one message; FALSE (with `error`) on failure.  TCP (re)connects here.
-  bool send(const std::string &host, guint port, bool tcp, const guint8 *data, gsize size,
-            std::string &error, bool &connected_now) {
+  bool send(const std::string &host, guint port, bool tcp, const guint8 *data, gsize size, std::string &error,
+            bool &connected_now) {
     connected_now = false;
     if (!socket_ || host != host_ || port != port_ || tcp != tcp_) {
       close();
@@ -206,9 +210,10 @@ class Connection {
     GError *err = nullptr;
     gsize done = 0;
     while (done < size) {
-      const gssize n = tcp ? g_socket_send(socket_, reinterpret_cast<const gchar *>(data + done), size - done, nullptr, &err)
-                           : g_socket_send_to(socket_, address_, reinterpret_cast<const gchar *>(data + done),
-                                              size - done, nullptr, &err);
+      const gssize n =
+          tcp ? g_socket_send(socket_, reinterpret_cast<const gchar *>(data + done), size - done, nullptr, &err)
+              : g_socket_send_to(socket_, address_, reinterpret_cast<const gchar *>(data + done), size - done, nullptr,
+                                 &err);
       if (n <= 0) {
         error = err ? err->message : "connection closed";
         g_clear_error(&err);
@@ -287,8 +292,10 @@ class RtspChannel {
             if (const GstStructure *st = gst_promise_get_reply(pr)) {
               gint code = 0;
               guint ucode = 0;
-              if (gst_structure_get_int(st, "rtsp-code", &code)) r->code = code;
-              else if (gst_structure_get_uint(st, "rtsp-code", &ucode)) r->code = static_cast<int>(ucode);
+              if (gst_structure_get_int(st, "rtsp-code", &code))
+                r->code = code;
+              else if (gst_structure_get_uint(st, "rtsp-code", &ucode))
+                r->code = static_cast<int>(ucode);
               gint result = 0;
               if (gst_structure_get_int(st, "rtsp-result", &result)) r->result = result;
             }
@@ -311,7 +318,8 @@ class RtspChannel {
       if (!reply->done)
         error = "no answer to the SET_PARAMETER";
       else if (reply->result != 0 || (reply->code != 0 && reply->code != 200))
-        error = "the server answered " + std::to_string(reply->code) + " (result " + std::to_string(reply->result) + ")";
+        error =
+            "the server answered " + std::to_string(reply->code) + " (result " + std::to_string(reply->result) + ")";
       else
         ok = true;
     }
@@ -352,8 +360,12 @@ class RtspChannel {
             g_value_reset(&item);
             break;
           }
-          case GST_ITERATOR_RESYNC: gst_iterator_resync(it); break;
-          default: done = true; break;
+          case GST_ITERATOR_RESYNC:
+            gst_iterator_resync(it);
+            break;
+          default:
+            done = true;
+            break;
         }
       }
       g_value_unset(&item);
@@ -482,9 +494,12 @@ static bool apply_navigation(NavPrivate *p, GstEvent *event) {
         cam.azimuth = std::fmod(cam.azimuth, 360.0);
         return true;
       }
-      if (k == "Page_Up") p->timestep = std::min(std::max(p->timestep, 0) + 1, kMaxTimestep);
-      else if (k == "Page_Down") p->timestep = std::max(p->timestep - 1, 0);
-      else return false;
+      if (k == "Page_Up")
+        p->timestep = std::min(std::max(p->timestep, 0) + 1, kMaxTimestep);
+      else if (k == "Page_Down")
+        p->timestep = std::max(p->timestep - 1, 0);
+      else
+        return false;
       return true;
     }
     default:
@@ -555,11 +570,10 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
     p->latency_sum += latency;
     p->latency_min = GST_CLOCK_TIME_IS_VALID(p->latency_min) ? std::min(p->latency_min, latency) : latency;
     p->latency_max = std::max(p->latency_max, latency);
-    msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, seq, "latency", G_TYPE_UINT64,
-                            latency, "coalesced", G_TYPE_UINT, coalesced, "pts", G_TYPE_UINT64,
-                            GST_BUFFER_PTS(buf), "azimuth", G_TYPE_DOUBLE, cam.azimuth, "elevation", G_TYPE_DOUBLE,
-                            cam.elevation, "distance", G_TYPE_DOUBLE, cam.distance, "fov", G_TYPE_DOUBLE, cam.fov,
-                            nullptr);
+    msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, seq, "latency", G_TYPE_UINT64, latency,
+                            "coalesced", G_TYPE_UINT, coalesced, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth",
+                            G_TYPE_DOUBLE, cam.azimuth, "elevation", G_TYPE_DOUBLE, cam.elevation, "distance",
+                            G_TYPE_DOUBLE, cam.distance, "fov", G_TYPE_DOUBLE, cam.fov, nullptr);
   }
   GST_DEBUG_OBJECT(self, "%" GST_PTR_FORMAT, msg);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), msg));
@@ -606,13 +620,12 @@ static gboolean gst_volray_nav_stop(GstBaseTransform *trans) {
 
 static GstStructure *nav_stats(NavPrivate *p) {
   const GstClockTime mean = p->answered ? p->latency_sum / p->answered : GST_CLOCK_TIME_NONE;
-  return gst_structure_new("application/x-volraynav-stats", "client-id", G_TYPE_UINT, p->client_id, "sent",
-                           G_TYPE_UINT64, p->sent, "send-errors", G_TYPE_UINT64, p->send_errors, "connects",
-                           G_TYPE_UINT64, p->connects, "answered", G_TYPE_UINT64, p->answered, "coalesced",
-                           G_TYPE_UINT64, p->coalesced, "latency-last", G_TYPE_UINT64, p->latency_last,
-                           "latency-min", G_TYPE_UINT64, p->latency_min, "latency-max", G_TYPE_UINT64,
-                           p->answered ? p->latency_max : GST_CLOCK_TIME_NONE, "latency-mean", G_TYPE_UINT64,
-                           mean, nullptr);
+  return gst_structure_new(
+      "application/x-volraynav-stats", "client-id", G_TYPE_UINT, p->client_id, "sent", G_TYPE_UINT64, p->sent,
+      "send-errors", G_TYPE_UINT64, p->send_errors, "connects", G_TYPE_UINT64, p->connects, "answered", G_TYPE_UINT64,
+      p->answered, "coalesced", G_TYPE_UINT64, p->coalesced, "latency-last", G_TYPE_UINT64, p->latency_last,
+      "latency-min", G_TYPE_UINT64, p->latency_min, "latency-max", G_TYPE_UINT64,
+      p->answered ? p->latency_max : GST_CLOCK_TIME_NONE, "latency-mean", G_TYPE_UINT64, mean, nullptr);
 }
 
 static void gst_volray_nav_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
@@ -626,19 +639,38 @@ static void gst_volray_nav_set_property(GObject *object, guint prop_id, const GV
       send = false;
       break;
     }
-    case PROP_PORT: p->port = g_value_get_uint(value); send = false; break;
-    case PROP_PROTOCOL: p->protocol = g_value_get_enum(value); send = false; break;
-    case PROP_CLIENT_ID: p->client_id_setting = g_value_get_uint(value); send = false; break;
-    case PROP_AZIMUTH: p->camera.azimuth = g_value_get_double(value); break;
-    case PROP_ELEVATION: p->camera.elevation = g_value_get_double(value); break;
-    case PROP_DISTANCE: p->camera.distance = g_value_get_double(value); break;
-    case PROP_FOV: p->camera.fov = g_value_get_double(value); break;
+    case PROP_PORT:
+      p->port = g_value_get_uint(value);
+      send = false;
+      break;
+    case PROP_PROTOCOL:
+      p->protocol = g_value_get_enum(value);
+      send = false;
+      break;
+    case PROP_CLIENT_ID:
+      p->client_id_setting = g_value_get_uint(value);
+      send = false;
+      break;
+    case PROP_AZIMUTH:
+      p->camera.azimuth = g_value_get_double(value);
+      break;
+    case PROP_ELEVATION:
+      p->camera.elevation = g_value_get_double(value);
+      break;
+    case PROP_DISTANCE:
+      p->camera.distance = g_value_get_double(value);
+      break;
+    case PROP_FOV:
+      p->camera.fov = g_value_get_double(value);
+      break;
     case PROP_TRANSFER_FUNCTION: {
       const gchar *v = g_value_get_string(value);
       p->transfer_function = v ? v : "";
       break;
     }
-    case PROP_TIMESTEP: p->timestep = g_value_get_int(value); break;
+    case PROP_TIMESTEP:
+      p->timestep = g_value_get_int(value);
+      break;
     default:
       send = false;
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -651,18 +683,42 @@ static void gst_volray_nav_get_property(GObject *object, guint prop_id, GValue *
   NavPrivate *p = GST_VOLRAY_NAV(object)->priv;
   std::lock_guard<std::mutex> guard(p->lock);
   switch (prop_id) {
-    case PROP_HOST: g_value_set_string(value, p->host.c_str()); break;
-    case PROP_PORT: g_value_set_uint(value, p->port); break;
-    case PROP_PROTOCOL: g_value_set_enum(value, p->protocol); break;
-    case PROP_CLIENT_ID: g_value_set_uint(value, p->running ? p->client_id : p->client_id_setting); break;
-    case PROP_AZIMUTH: g_value_set_double(value, p->camera.azimuth); break;
-    case PROP_ELEVATION: g_value_set_double(value, p->camera.elevation); break;
-    case PROP_DISTANCE: g_value_set_double(value, p->camera.distance); break;
-    case PROP_FOV: g_value_set_double(value, p->camera.fov); break;
-    case PROP_TRANSFER_FUNCTION: g_value_set_string(value, p->transfer_function.c_str()); break;
-    case PROP_TIMESTEP: g_value_set_int(value, p->timestep); break;
-    case PROP_STATS: g_value_take_boxed(value, nav_stats(p)); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    case PROP_HOST:
+      g_value_set_string(value, p->host.c_str());
+      break;
+    case PROP_PORT:
+      g_value_set_uint(value, p->port);
+      break;
+    case PROP_PROTOCOL:
+      g_value_set_enum(value, p->protocol);
+      break;
+    case PROP_CLIENT_ID:
+      g_value_set_uint(value, p->running ? p->client_id : p->client_id_setting);
+      break;
+    case PROP_AZIMUTH:
+      g_value_set_double(value, p->camera.azimuth);
+      break;
+    case PROP_ELEVATION:
+      g_value_set_double(value, p->camera.elevation);
+      break;
+    case PROP_DISTANCE:
+      g_value_set_double(value, p->camera.distance);
+      break;
+    case PROP_FOV:
+      g_value_set_double(value, p->camera.fov);
+      break;
+    case PROP_TRANSFER_FUNCTION:
+      g_value_set_string(value, p->transfer_function.c_str());
+      break;
+    case PROP_TIMESTEP:
+      g_value_set_int(value, p->timestep);
+      break;
+    case PROP_STATS:
+      g_value_take_boxed(value, nav_stats(p));
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
 }
 
@@ -692,46 +748,59 @@ static void gst_volray_nav_class_init(GstVolrayNavClass *klass) {
   const auto rw = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS);
   const auto live = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_PLAYING);
   const auto ready = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_READY);
-  g_object_class_install_property(gobject_class, PROP_HOST,
-      g_param_spec_string("host", "Host", "Server (volraysrc request-address) to send requests to",
-          DEFAULT_HOST, live));
-  g_object_class_install_property(gobject_class, PROP_PORT,
+  g_object_class_install_property(
+      gobject_class, PROP_HOST,
+      g_param_spec_string("host", "Host", "Server (volraysrc request-address) to send requests to", DEFAULT_HOST,
+                          live));
+  g_object_class_install_property(
+      gobject_class, PROP_PORT,
       g_param_spec_uint("port", "Port", "Server's request-port; 0: send nothing (unless protocol=rtsp)", 0, 65535,
-          DEFAULT_PORT, live));
-  g_object_class_install_property(gobject_class, PROP_PROTOCOL,
-      g_param_spec_enum("protocol", "Protocol",
+                        DEFAULT_PORT, live));
+  g_object_class_install_property(
+      gobject_class, PROP_PROTOCOL,
+      g_param_spec_enum(
+          "protocol", "Protocol",
           "Transport of the requests (the server's request-protocol; rtsp: SET_PARAMETER in the session of the "
           "pipeline's rtspsrc, tools/volray-server)",
           volray_nav_protocol_get_type(), DEFAULT_PROTOCOL, live));
-  g_object_class_install_property(gobject_class, PROP_CLIENT_ID,
-      g_param_spec_uint("client-id", "Client id",
-          "Identifies this client's requests; 0: a random id per session (reads the id in use while running)",
-          0, G_MAXUINT32, DEFAULT_CLIENT_ID, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_CLIENT_ID,
+      g_param_spec_uint(
+          "client-id", "Client id",
+          "Identifies this client's requests; 0: a random id per session (reads the id in use while running)", 0,
+          G_MAXUINT32, DEFAULT_CLIENT_ID, ready));
   g_object_class_install_property(gobject_class, PROP_AZIMUTH,
-      g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)", -kMaxAzimuth, kMaxAzimuth,
-          DEFAULT_AZIMUTH, live));
+                                  g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)",
+                                                      -kMaxAzimuth, kMaxAzimuth, DEFAULT_AZIMUTH, live));
   g_object_class_install_property(gobject_class, PROP_ELEVATION,
-      g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)", -90.0, 90.0,
-          DEFAULT_ELEVATION, live));
-  g_object_class_install_property(gobject_class, PROP_DISTANCE,
-      g_param_spec_double("distance", "Distance", "Eye to volume centre, in units of the volume's largest side",
-          0.01, 100.0, DEFAULT_DISTANCE, live));
-  g_object_class_install_property(gobject_class, PROP_FOV,
-      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0, 170.0, DEFAULT_FOV,
-          live));
-  g_object_class_install_property(gobject_class, PROP_TRANSFER_FUNCTION,
+                                  g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)",
+                                                      -90.0, 90.0, DEFAULT_ELEVATION, live));
+  g_object_class_install_property(
+      gobject_class, PROP_DISTANCE,
+      g_param_spec_double("distance", "Distance", "Eye to volume centre, in units of the volume's largest side", 0.01,
+                          100.0, DEFAULT_DISTANCE, live));
+  g_object_class_install_property(
+      gobject_class, PROP_FOV,
+      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0, 170.0, DEFAULT_FOV, live));
+  g_object_class_install_property(
+      gobject_class, PROP_TRANSFER_FUNCTION,
       g_param_spec_string("transfer-function", "Transfer function",
-          "Preset name to request (see volraysrc); empty: leave the server's", DEFAULT_TRANSFER_FUNCTION, live));
-  g_object_class_install_property(gobject_class, PROP_TIMESTEP,
+                          "Preset name to request (see volraysrc); empty: leave the server's",
+                          DEFAULT_TRANSFER_FUNCTION, live));
+  g_object_class_install_property(
+      gobject_class, PROP_TIMESTEP,
       g_param_spec_int("timestep", "Time step", "Time step to request; -1: leave the server's", -1, kMaxTimestep,
-          DEFAULT_TIMESTEP, live));
-  g_object_class_install_property(gobject_class, PROP_STATS,
-      g_param_spec_boxed("stats", "Statistics",
+                       DEFAULT_TIMESTEP, live));
+  g_object_class_install_property(
+      gobject_class, PROP_STATS,
+      g_param_spec_boxed(
+          "stats", "Statistics",
           "Requests sent, send errors, TCP connects, requests answered by a frame, coalesced requests, and "
           "the response latency (ns: last, min, max, mean; request sent to answering frame here)",
           GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
-  gst_element_class_set_static_metadata(element_class, "Remote volume navigation", "Filter/Video",
+  gst_element_class_set_static_metadata(
+      element_class, "Remote volume navigation", "Filter/Video",
       "Turns navigation events into frame requests for a remote volraysrc and measures the response latency",
       "gst-balance developers");
   gst_element_class_add_static_pad_template(element_class, &sink_template);

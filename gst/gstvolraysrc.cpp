@@ -14,7 +14,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 volraysrc is-live=true dataset=supernova ! video/x-raw,width=640,height=360,framerate=30/1 ! videoconvert ! autovideosink
+ * gst-launch-1.0 volraysrc is-live=true dataset=supernova ! video/x-raw,width=640,height=360,framerate=30/1 !
+ * videoconvert ! autovideosink
  * ]| renders the built-in supernova dataset live; drag in the window to orbit it,
  * scroll to zoom.
  */
@@ -260,10 +261,9 @@ struct VolraySrcPrivate {
 
 static GType gst_volray_request_protocol_get_type(void) {
   static GType type = 0;
-  static const GEnumValue values[] = {
-      {GST_VOLRAY_REQUEST_UDP, "One request per UDP datagram", "udp"},
-      {GST_VOLRAY_REQUEST_TCP, "Requests back to back on TCP connections", "tcp"},
-      {0, nullptr, nullptr}};
+  static const GEnumValue values[] = {{GST_VOLRAY_REQUEST_UDP, "One request per UDP datagram", "udp"},
+                                      {GST_VOLRAY_REQUEST_TCP, "Requests back to back on TCP connections", "tcp"},
+                                      {0, nullptr, nullptr}};
   if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstVolrayRequestProtocol", values));
   return type;
 }
@@ -277,17 +277,15 @@ struct _GstVolraySrc {
 G_DEFINE_TYPE(GstVolraySrc, gst_volray_src, GST_TYPE_PUSH_SRC);
 GST_ELEMENT_REGISTER_DEFINE(volraysrc, "volraysrc", GST_RANK_NONE, GST_TYPE_VOLRAY_SRC);
 
-static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
-    "src", GST_PAD_SRC, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, width = (int) [ 8, 16384 ], "
-                    "height = (int) [ 8, 16384 ], framerate = (fraction) [ 0/1, 1000/1 ]"));
+static GstStaticPadTemplate src_template =
+    GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
+                            GST_STATIC_CAPS("video/x-raw, format = (string) RGBA, width = (int) [ 8, 16384 ], "
+                                            "height = (int) [ 8, 16384 ], framerate = (fraction) [ 0/1, 1000/1 ]"));
 
 static GParamSpec *request_id_pspec = nullptr;
 
-static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value,
-                                        GParamSpec *pspec);
-static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *value,
-                                        GParamSpec *pspec);
+static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec);
+static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *value, GParamSpec *pspec);
 static void gst_volray_src_finalize(GObject *object);
 static gboolean gst_volray_src_start(GstBaseSrc *bsrc);
 static gboolean gst_volray_src_stop(GstBaseSrc *bsrc);
@@ -316,128 +314,154 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   const auto live = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_PLAYING);
   const auto ready = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_READY);
 
-  g_object_class_install_property(gobject_class, PROP_LOCATION,
+  g_object_class_install_property(
+      gobject_class, PROP_LOCATION,
       g_param_spec_string("location", "Location",
-          "Volume file (.nii, .nii.gz, .nrrd, .nhdr, .raw); a %d in the name loads a time "
-          "series. Unset: the built-in dataset",
-          DEFAULT_LOCATION, ready));
-  g_object_class_install_property(gobject_class, PROP_DATASET,
+                          "Volume file (.nii, .nii.gz, .nrrd, .nhdr, .raw); a %d in the name loads a time "
+                          "series. Unset: the built-in dataset",
+                          DEFAULT_LOCATION, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_DATASET,
       g_param_spec_string("dataset", "Dataset",
-          "Built-in procedural dataset used when location is unset (marschner-lobb, supernova, "
-          "rayleigh-taylor, sphere)",
-          DEFAULT_DATASET, ready));
-  g_object_class_install_property(gobject_class, PROP_DATASET_SIZE,
-      g_param_spec_int("dataset-size", "Dataset size", "Edge length in voxels of the built-in dataset",
-          4, 1024, DEFAULT_DATASET_SIZE, ready));
-  g_object_class_install_property(gobject_class, PROP_RAW_WIDTH,
+                          "Built-in procedural dataset used when location is unset (marschner-lobb, supernova, "
+                          "rayleigh-taylor, sphere)",
+                          DEFAULT_DATASET, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_DATASET_SIZE,
+      g_param_spec_int("dataset-size", "Dataset size", "Edge length in voxels of the built-in dataset", 4, 1024,
+                       DEFAULT_DATASET_SIZE, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_RAW_WIDTH,
       g_param_spec_int("raw-width", "Raw width", "X size of a headerless .raw volume", 0, 65535, 0, ready));
-  g_object_class_install_property(gobject_class, PROP_RAW_HEIGHT,
+  g_object_class_install_property(
+      gobject_class, PROP_RAW_HEIGHT,
       g_param_spec_int("raw-height", "Raw height", "Y size of a headerless .raw volume", 0, 65535, 0, ready));
-  g_object_class_install_property(gobject_class, PROP_RAW_DEPTH,
+  g_object_class_install_property(
+      gobject_class, PROP_RAW_DEPTH,
       g_param_spec_int("raw-depth", "Raw depth", "Z size of a headerless .raw volume", 0, 65535, 0, ready));
-  g_object_class_install_property(gobject_class, PROP_RAW_TYPE,
-      g_param_spec_string("raw-type", "Raw type",
-          "Sample type of a headerless .raw volume (u8, i16, u16, f32)", DEFAULT_RAW_TYPE, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_RAW_TYPE,
+      g_param_spec_string("raw-type", "Raw type", "Sample type of a headerless .raw volume (u8, i16, u16, f32)",
+                          DEFAULT_RAW_TYPE, ready));
   g_object_class_install_property(gobject_class, PROP_RAW_BIG_ENDIAN,
-      g_param_spec_boolean("raw-big-endian", "Raw big endian",
-          "Samples of the .raw volume are big endian", FALSE, ready));
-  g_object_class_install_property(gobject_class, PROP_RAW_SKIP,
-      g_param_spec_uint64("raw-skip", "Raw header skip", "Bytes to skip before the .raw samples",
-          0, G_MAXUINT64, 0, ready));
-  g_object_class_install_property(gobject_class, PROP_RAW_SPACING,
+                                  g_param_spec_boolean("raw-big-endian", "Raw big endian",
+                                                       "Samples of the .raw volume are big endian", FALSE, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_RAW_SKIP,
+      g_param_spec_uint64("raw-skip", "Raw header skip", "Bytes to skip before the .raw samples", 0, G_MAXUINT64, 0,
+                          ready));
+  g_object_class_install_property(
+      gobject_class, PROP_RAW_SPACING,
       g_param_spec_string("raw-spacing", "Raw spacing", "Voxel spacing \"x,y,z\" of the .raw volume",
-          DEFAULT_RAW_SPACING, ready));
-  g_object_class_install_property(gobject_class, PROP_TIMESTEP,
-      g_param_spec_int("timestep", "Time step", "Time step of a series location (%d); clamped",
-          0, G_MAXINT, DEFAULT_TIMESTEP, live));
-  g_object_class_install_property(gobject_class, PROP_WINDOW_MIN,
+                          DEFAULT_RAW_SPACING, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_TIMESTEP,
+      g_param_spec_int("timestep", "Time step", "Time step of a series location (%d); clamped", 0, G_MAXINT,
+                       DEFAULT_TIMESTEP, live));
+  g_object_class_install_property(
+      gobject_class, PROP_WINDOW_MIN,
       g_param_spec_double("window-min", "Window minimum",
-          "Value mapped to the start of the transfer function (window-min >= window-max: automatic)",
-          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
-  g_object_class_install_property(gobject_class, PROP_WINDOW_MAX,
+                          "Value mapped to the start of the transfer function (window-min >= window-max: automatic)",
+                          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
+  g_object_class_install_property(
+      gobject_class, PROP_WINDOW_MAX,
       g_param_spec_double("window-max", "Window maximum",
-          "Value mapped to the end of the transfer function (window-min >= window-max: automatic)",
-          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
-  g_object_class_install_property(gobject_class, PROP_TRANSFER_FUNCTION,
+                          "Value mapped to the end of the transfer function (window-min >= window-max: automatic)",
+                          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_WINDOW, live));
+  g_object_class_install_property(
+      gobject_class, PROP_TRANSFER_FUNCTION,
       g_param_spec_string("transfer-function", "Transfer function",
-          "A preset name (grayscale, bone, fire, cool-warm, supernova, iso, interface, ct-soft), "
-          "a control point file, or auto (chosen by dataset)",
-          DEFAULT_TRANSFER_FUNCTION, live));
-  g_object_class_install_property(gobject_class, PROP_SHADING,
+                          "A preset name (grayscale, bone, fire, cool-warm, supernova, iso, interface, ct-soft), "
+                          "a control point file, or auto (chosen by dataset)",
+                          DEFAULT_TRANSFER_FUNCTION, live));
+  g_object_class_install_property(
+      gobject_class, PROP_SHADING,
       g_param_spec_boolean("shading", "Shading",
-          "Local lighting from on-the-fly gradients (off: no gradient is fetched)",
-          DEFAULT_SHADING, live));
-  g_object_class_install_property(gobject_class, PROP_JITTER,
-      g_param_spec_boolean("jitter", "Jitter", "Deterministic per-pixel ray start offset",
-          DEFAULT_JITTER, live));
-  g_object_class_install_property(gobject_class, PROP_CLIP_BOX,
+                           "Local lighting from on-the-fly gradients (off: no gradient is fetched)", DEFAULT_SHADING,
+                           live));
+  g_object_class_install_property(
+      gobject_class, PROP_JITTER,
+      g_param_spec_boolean("jitter", "Jitter", "Deterministic per-pixel ray start offset", DEFAULT_JITTER, live));
+  g_object_class_install_property(
+      gobject_class, PROP_CLIP_BOX,
       g_param_spec_string("clip-box", "Clip box",
-          "\"x0,y0,z0,x1,y1,z1\" in [0,1] of the volume box; empty: no clipping",
-          DEFAULT_CLIP_BOX, live));
+                          "\"x0,y0,z0,x1,y1,z1\" in [0,1] of the volume box; empty: no clipping", DEFAULT_CLIP_BOX,
+                          live));
   g_object_class_install_property(gobject_class, PROP_STEP,
-      g_param_spec_double("step", "Step", "Reference (level 7) ray step in voxel lengths",
-          0.05, 8.0, DEFAULT_STEP, live));
+                                  g_param_spec_double("step", "Step", "Reference (level 7) ray step in voxel lengths",
+                                                      0.05, 8.0, DEFAULT_STEP, live));
   g_object_class_install_property(gobject_class, PROP_AZIMUTH,
-      g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)",
-          -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_AZIMUTH, live));
+                                  g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)",
+                                                      -G_MAXDOUBLE, G_MAXDOUBLE, DEFAULT_AZIMUTH, live));
   g_object_class_install_property(gobject_class, PROP_ELEVATION,
-      g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)",
-          -90.0, 90.0, DEFAULT_ELEVATION, live));
-  g_object_class_install_property(gobject_class, PROP_DISTANCE,
-      g_param_spec_double("distance", "Distance",
-          "Eye to volume centre, in units of the volume's largest side", 0.01, 100.0,
-          DEFAULT_DISTANCE, live));
-  g_object_class_install_property(gobject_class, PROP_FOV,
-      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0,
-          170.0, DEFAULT_FOV, live));
-  g_object_class_install_property(gobject_class, PROP_CAMERA_PATH,
+                                  g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)",
+                                                      -90.0, 90.0, DEFAULT_ELEVATION, live));
+  g_object_class_install_property(
+      gobject_class, PROP_DISTANCE,
+      g_param_spec_double("distance", "Distance", "Eye to volume centre, in units of the volume's largest side", 0.01,
+                          100.0, DEFAULT_DISTANCE, live));
+  g_object_class_install_property(
+      gobject_class, PROP_FOV,
+      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0, 170.0, DEFAULT_FOV, live));
+  g_object_class_install_property(
+      gobject_class, PROP_CAMERA_PATH,
       g_param_spec_string("camera-path", "Camera path",
-          "Key frame file (t azimuth elevation distance [fov]) driving the camera", nullptr, ready));
-  g_object_class_install_property(gobject_class, PROP_FRAME_TIME,
+                          "Key frame file (t azimuth elevation distance [fov]) driving the camera", nullptr, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_FRAME_TIME,
       g_param_spec_uint("frame-time", "Frame time",
-          "Render budget (ms) per frame when refining on its own; 0: always refine to level 7",
-          0, 60000, DEFAULT_FRAME_TIME, live));
-  g_object_class_install_property(gobject_class, PROP_PLAN_TIMEOUT,
+                        "Render budget (ms) per frame when refining on its own; 0: always refine to level 7", 0, 60000,
+                        DEFAULT_FRAME_TIME, live));
+  g_object_class_install_property(
+      gobject_class, PROP_PLAN_TIMEOUT,
       g_param_spec_uint("plan-timeout", "Plan timeout",
-          "How long (ms) to wait for a steering plan before refining on its own", 1, 60000,
-          DEFAULT_PLAN_TIMEOUT, live));
-  g_object_class_install_property(gobject_class, PROP_IS_LIVE,
+                        "How long (ms) to wait for a steering plan before refining on its own", 1, 60000,
+                        DEFAULT_PLAN_TIMEOUT, live));
+  g_object_class_install_property(
+      gobject_class, PROP_IS_LIVE,
       g_param_spec_boolean("is-live", "Is live", "Act as a live source", DEFAULT_IS_LIVE, ready));
-  g_object_class_install_property(gobject_class, PROP_EGL_DEVICE,
+  g_object_class_install_property(
+      gobject_class, PROP_EGL_DEVICE,
       g_param_spec_int("egl-device", "EGL device",
-          "Index of the EGL device to render on (-1: a GPU if present, else Mesa surfaceless)",
-          -1, 64, DEFAULT_EGL_DEVICE, ready));
+                       "Index of the EGL device to render on (-1: a GPU if present, else Mesa surfaceless)", -1, 64,
+                       DEFAULT_EGL_DEVICE, ready));
   g_object_class_install_property(gobject_class, PROP_BACKGROUND,
-      g_param_spec_uint("background", "Background", "Background colour 0xRRGGBB", 0, 0xffffff,
-          DEFAULT_BACKGROUND, live));
-  request_id_pspec = g_param_spec_uint64("request-id", "Request id",
-      "Serial of the newest frame request (read-only)", 0, G_MAXUINT64, 1,
-      static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS));
+                                  g_param_spec_uint("background", "Background", "Background colour 0xRRGGBB", 0,
+                                                    0xffffff, DEFAULT_BACKGROUND, live));
+  request_id_pspec =
+      g_param_spec_uint64("request-id", "Request id", "Serial of the newest frame request (read-only)", 0, G_MAXUINT64,
+                          1, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS));
   g_object_class_install_property(gobject_class, PROP_REQUEST_ID, request_id_pspec);
-  g_object_class_install_property(gobject_class, PROP_REQUEST_PORT,
+  g_object_class_install_property(
+      gobject_class, PROP_REQUEST_PORT,
       g_param_spec_uint("request-port", "Request port",
-          "Port on which to receive frame requests from remote clients (volraynav); 0: off",
-          0, 65535, DEFAULT_REQUEST_PORT, ready));
-  g_object_class_install_property(gobject_class, PROP_REQUEST_ADDRESS,
-      g_param_spec_string("request-address", "Request address",
-          "Local address to receive frame requests on", DEFAULT_REQUEST_ADDRESS, ready));
-  g_object_class_install_property(gobject_class, PROP_REQUEST_PROTOCOL,
+                        "Port on which to receive frame requests from remote clients (volraynav); 0: off", 0, 65535,
+                        DEFAULT_REQUEST_PORT, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_REQUEST_ADDRESS,
+      g_param_spec_string("request-address", "Request address", "Local address to receive frame requests on",
+                          DEFAULT_REQUEST_ADDRESS, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_REQUEST_PROTOCOL,
       g_param_spec_enum("request-protocol", "Request protocol", "Transport of the frame requests",
-          gst_volray_request_protocol_get_type(), DEFAULT_REQUEST_PROTOCOL, ready));
-  g_object_class_install_property(gobject_class, PROP_REQUEST_STATS,
+                        gst_volray_request_protocol_get_type(), DEFAULT_REQUEST_PROTOCOL, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_REQUEST_STATS,
       g_param_spec_boxed("request-stats", "Request statistics",
-          "Frame requests accepted and dropped (malformed, replayed, rejected), TCP connections, "
-          "the bound port and the newest applied request tag",
-          GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
-  g_object_class_install_property(gobject_class, PROP_VOLUME_CACHE,
-      g_param_spec_boxed("volume-cache", "Volume cache",
+                         "Frame requests accepted and dropped (malformed, replayed, rejected), TCP connections, "
+                         "the bound port and the newest applied request tag",
+                         GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_VOLUME_CACHE,
+      g_param_spec_boxed(
+          "volume-cache", "Volume cache",
           "The process-wide cache of loaded volumes all volraysrc share: volumes held now, their voxel bytes, "
           "loads since the start, requests answered from the cache",
           GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
-  gst_element_class_set_static_metadata(element_class, "Progressive volume raycaster",
-      "Source/Video", "Renders a volume progressively with GLSL raycasting (headless EGL)",
-      "gst-balance developers");
+  gst_element_class_set_static_metadata(element_class, "Progressive volume raycaster", "Source/Video",
+                                        "Renders a volume progressively with GLSL raycasting (headless EGL)",
+                                        "gst-balance developers");
   gst_element_class_add_static_pad_template(element_class, &src_template);
 
   basesrc_class->start = GST_DEBUG_FUNCPTR(gst_volray_src_start);
@@ -465,8 +489,9 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
    * Returns: TRUE when the request was applied.
    */
   g_signal_new_class_handler("submit-request", G_TYPE_FROM_CLASS(klass),
-      static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION), G_CALLBACK(gst_volray_src_submit_request),
-      nullptr, nullptr, nullptr, G_TYPE_BOOLEAN, 2, G_TYPE_BYTES, G_TYPE_STRING);
+                             static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+                             G_CALLBACK(gst_volray_src_submit_request), nullptr, nullptr, nullptr, G_TYPE_BOOLEAN, 2,
+                             G_TYPE_BYTES, G_TYPE_STRING);
 
   GST_DEBUG_CATEGORY_INIT(gst_volray_src_debug, "volraysrc", 0, "volume raycasting source");
 }
@@ -492,8 +517,7 @@ static void bump_request(VolraySrcPrivate *priv) {
   if (priv->stream) priv->stream->scheduler.wake_locked();
 }
 
-static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value,
-                                        GParamSpec *pspec) {
+static void gst_volray_src_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
   GstVolraySrc *self = GST_VOLRAY_SRC(object);
   VolraySrcPrivate *priv = self->priv;
   bool changed = true;
@@ -511,10 +535,18 @@ static void gst_volray_src_set_property(GObject *object, guint prop_id, const GV
         s.dataset = v ? v : DEFAULT_DATASET;
         break;
       }
-      case PROP_DATASET_SIZE: s.dataset_size = g_value_get_int(value); break;
-      case PROP_RAW_WIDTH: s.raw.nx = g_value_get_int(value); break;
-      case PROP_RAW_HEIGHT: s.raw.ny = g_value_get_int(value); break;
-      case PROP_RAW_DEPTH: s.raw.nz = g_value_get_int(value); break;
+      case PROP_DATASET_SIZE:
+        s.dataset_size = g_value_get_int(value);
+        break;
+      case PROP_RAW_WIDTH:
+        s.raw.nx = g_value_get_int(value);
+        break;
+      case PROP_RAW_HEIGHT:
+        s.raw.ny = g_value_get_int(value);
+        break;
+      case PROP_RAW_DEPTH:
+        s.raw.nz = g_value_get_int(value);
+        break;
       case PROP_RAW_TYPE: {
         const gchar *v = g_value_get_string(value);
         try {
@@ -524,8 +556,12 @@ static void gst_volray_src_set_property(GObject *object, guint prop_id, const GV
         }
         break;
       }
-      case PROP_RAW_BIG_ENDIAN: s.raw.big_endian = g_value_get_boolean(value); break;
-      case PROP_RAW_SKIP: s.raw.header_skip = g_value_get_uint64(value); break;
+      case PROP_RAW_BIG_ENDIAN:
+        s.raw.big_endian = g_value_get_boolean(value);
+        break;
+      case PROP_RAW_SKIP:
+        s.raw.header_skip = g_value_get_uint64(value);
+        break;
       case PROP_RAW_SPACING: {
         const gchar *v = g_value_get_string(value);
         std::vector<float> f;
@@ -537,16 +573,26 @@ static void gst_volray_src_set_property(GObject *object, guint prop_id, const GV
         }
         break;
       }
-      case PROP_TIMESTEP: s.timestep = g_value_get_int(value); break;
-      case PROP_WINDOW_MIN: s.window_min = g_value_get_double(value); break;
-      case PROP_WINDOW_MAX: s.window_max = g_value_get_double(value); break;
+      case PROP_TIMESTEP:
+        s.timestep = g_value_get_int(value);
+        break;
+      case PROP_WINDOW_MIN:
+        s.window_min = g_value_get_double(value);
+        break;
+      case PROP_WINDOW_MAX:
+        s.window_max = g_value_get_double(value);
+        break;
       case PROP_TRANSFER_FUNCTION: {
         const gchar *v = g_value_get_string(value);
         s.transfer_function = v ? v : DEFAULT_TRANSFER_FUNCTION;
         break;
       }
-      case PROP_SHADING: s.features.shading = g_value_get_boolean(value); break;
-      case PROP_JITTER: s.features.jitter = g_value_get_boolean(value); break;
+      case PROP_SHADING:
+        s.features.shading = g_value_get_boolean(value);
+        break;
+      case PROP_JITTER:
+        s.features.jitter = g_value_get_boolean(value);
+        break;
       case PROP_CLIP_BOX: {
         const gchar *v = g_value_get_string(value);
         std::vector<float> f;
@@ -559,38 +605,65 @@ static void gst_volray_src_set_property(GObject *object, guint prop_id, const GV
           s.clip_hi = glm::clamp(glm::vec3(f[3], f[4], f[5]), 0.0f, 1.0f);
           s.features.clip = true;
         } else {
-          GST_WARNING_OBJECT(self, "clip-box must be \"x0,y0,z0,x1,y1,z1\" with x0<x1, y0<y1, "
-                                   "z0<z1; keeping the previous box");
+          GST_WARNING_OBJECT(self,
+                             "clip-box must be \"x0,y0,z0,x1,y1,z1\" with x0<x1, y0<y1, "
+                             "z0<z1; keeping the previous box");
           changed = false;
         }
         break;
       }
-      case PROP_STEP: s.step = g_value_get_double(value); break;
-      case PROP_AZIMUTH: s.camera.azimuth = g_value_get_double(value); break;
-      case PROP_ELEVATION: s.camera.elevation = g_value_get_double(value); break;
-      case PROP_DISTANCE: s.camera.distance = g_value_get_double(value); break;
-      case PROP_FOV: s.camera.fov = g_value_get_double(value); break;
+      case PROP_STEP:
+        s.step = g_value_get_double(value);
+        break;
+      case PROP_AZIMUTH:
+        s.camera.azimuth = g_value_get_double(value);
+        break;
+      case PROP_ELEVATION:
+        s.camera.elevation = g_value_get_double(value);
+        break;
+      case PROP_DISTANCE:
+        s.camera.distance = g_value_get_double(value);
+        break;
+      case PROP_FOV:
+        s.camera.fov = g_value_get_double(value);
+        break;
       case PROP_CAMERA_PATH: {
         const gchar *v = g_value_get_string(value);
         s.camera_path = v ? v : "";
         break;
       }
-      case PROP_FRAME_TIME: s.frame_time_ms = g_value_get_uint(value); changed = false; break;
-      case PROP_PLAN_TIMEOUT: s.plan_timeout_ms = g_value_get_uint(value); changed = false; break;
+      case PROP_FRAME_TIME:
+        s.frame_time_ms = g_value_get_uint(value);
+        changed = false;
+        break;
+      case PROP_PLAN_TIMEOUT:
+        s.plan_timeout_ms = g_value_get_uint(value);
+        changed = false;
+        break;
       case PROP_IS_LIVE:
         gst_base_src_set_live(GST_BASE_SRC(self), g_value_get_boolean(value));
         changed = false;
         break;
-      case PROP_EGL_DEVICE: s.egl_device = g_value_get_int(value); break;
-      case PROP_BACKGROUND: s.background = g_value_get_uint(value); break;
-      case PROP_REQUEST_PORT: priv->request_port = g_value_get_uint(value); changed = false; break;
+      case PROP_EGL_DEVICE:
+        s.egl_device = g_value_get_int(value);
+        break;
+      case PROP_BACKGROUND:
+        s.background = g_value_get_uint(value);
+        break;
+      case PROP_REQUEST_PORT:
+        priv->request_port = g_value_get_uint(value);
+        changed = false;
+        break;
       case PROP_REQUEST_ADDRESS: {
         const gchar *v = g_value_get_string(value);
         priv->request_address = v ? v : DEFAULT_REQUEST_ADDRESS;
         changed = false;
         break;
       }
-      case PROP_REQUEST_PROTOCOL: priv->request_protocol = g_value_get_enum(value); changed = false; break;
+      case PROP_REQUEST_PROTOCOL:
+        priv->request_protocol = g_value_get_enum(value);
+        changed = false;
+        break;
       default:
         changed = false;
         G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -601,55 +674,123 @@ static void gst_volray_src_set_property(GObject *object, guint prop_id, const GV
   if (changed) g_object_notify_by_pspec(object, request_id_pspec);
 }
 
-static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *value,
-                                        GParamSpec *pspec) {
+static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *value, GParamSpec *pspec) {
   GstVolraySrc *self = GST_VOLRAY_SRC(object);
   VolraySrcPrivate *priv = self->priv;
   std::lock_guard<std::mutex> guard(priv->lock);
   const Settings &s = priv->settings;
   switch (prop_id) {
-    case PROP_LOCATION: g_value_set_string(value, s.location.empty() ? nullptr : s.location.c_str()); break;
-    case PROP_DATASET: g_value_set_string(value, s.dataset.c_str()); break;
-    case PROP_DATASET_SIZE: g_value_set_int(value, s.dataset_size); break;
-    case PROP_RAW_WIDTH: g_value_set_int(value, s.raw.nx); break;
-    case PROP_RAW_HEIGHT: g_value_set_int(value, s.raw.ny); break;
-    case PROP_RAW_DEPTH: g_value_set_int(value, s.raw.nz); break;
-    case PROP_RAW_TYPE: g_value_set_string(value, voxel_type_name(s.raw.type)); break;
-    case PROP_RAW_BIG_ENDIAN: g_value_set_boolean(value, s.raw.big_endian); break;
-    case PROP_RAW_SKIP: g_value_set_uint64(value, s.raw.header_skip); break;
-    case PROP_RAW_SPACING: g_value_set_string(value, s.raw_spacing.c_str()); break;
-    case PROP_TIMESTEP: g_value_set_int(value, s.timestep); break;
-    case PROP_WINDOW_MIN: g_value_set_double(value, s.window_min); break;
-    case PROP_WINDOW_MAX: g_value_set_double(value, s.window_max); break;
-    case PROP_TRANSFER_FUNCTION: g_value_set_string(value, s.transfer_function.c_str()); break;
-    case PROP_SHADING: g_value_set_boolean(value, s.features.shading); break;
-    case PROP_JITTER: g_value_set_boolean(value, s.features.jitter); break;
-    case PROP_CLIP_BOX: g_value_set_string(value, s.clip_box.c_str()); break;
-    case PROP_STEP: g_value_set_double(value, s.step); break;
-    case PROP_AZIMUTH: g_value_set_double(value, s.camera.azimuth); break;
-    case PROP_ELEVATION: g_value_set_double(value, s.camera.elevation); break;
-    case PROP_DISTANCE: g_value_set_double(value, s.camera.distance); break;
-    case PROP_FOV: g_value_set_double(value, s.camera.fov); break;
-    case PROP_CAMERA_PATH: g_value_set_string(value, s.camera_path.empty() ? nullptr : s.camera_path.c_str()); break;
-    case PROP_FRAME_TIME: g_value_set_uint(value, s.frame_time_ms); break;
-    case PROP_PLAN_TIMEOUT: g_value_set_uint(value, s.plan_timeout_ms); break;
-    case PROP_IS_LIVE: g_value_set_boolean(value, gst_base_src_is_live(GST_BASE_SRC(self))); break;
-    case PROP_EGL_DEVICE: g_value_set_int(value, s.egl_device); break;
-    case PROP_BACKGROUND: g_value_set_uint(value, s.background); break;
-    case PROP_REQUEST_ID: g_value_set_uint64(value, priv->request_serial); break;
-    case PROP_REQUEST_PORT: g_value_set_uint(value, priv->request_port); break;
-    case PROP_REQUEST_ADDRESS: g_value_set_string(value, priv->request_address.c_str()); break;
-    case PROP_REQUEST_PROTOCOL: g_value_set_enum(value, priv->request_protocol); break;
-    case PROP_REQUEST_STATS: g_value_take_boxed(value, remote_stats(priv)); break;
+    case PROP_LOCATION:
+      g_value_set_string(value, s.location.empty() ? nullptr : s.location.c_str());
+      break;
+    case PROP_DATASET:
+      g_value_set_string(value, s.dataset.c_str());
+      break;
+    case PROP_DATASET_SIZE:
+      g_value_set_int(value, s.dataset_size);
+      break;
+    case PROP_RAW_WIDTH:
+      g_value_set_int(value, s.raw.nx);
+      break;
+    case PROP_RAW_HEIGHT:
+      g_value_set_int(value, s.raw.ny);
+      break;
+    case PROP_RAW_DEPTH:
+      g_value_set_int(value, s.raw.nz);
+      break;
+    case PROP_RAW_TYPE:
+      g_value_set_string(value, voxel_type_name(s.raw.type));
+      break;
+    case PROP_RAW_BIG_ENDIAN:
+      g_value_set_boolean(value, s.raw.big_endian);
+      break;
+    case PROP_RAW_SKIP:
+      g_value_set_uint64(value, s.raw.header_skip);
+      break;
+    case PROP_RAW_SPACING:
+      g_value_set_string(value, s.raw_spacing.c_str());
+      break;
+    case PROP_TIMESTEP:
+      g_value_set_int(value, s.timestep);
+      break;
+    case PROP_WINDOW_MIN:
+      g_value_set_double(value, s.window_min);
+      break;
+    case PROP_WINDOW_MAX:
+      g_value_set_double(value, s.window_max);
+      break;
+    case PROP_TRANSFER_FUNCTION:
+      g_value_set_string(value, s.transfer_function.c_str());
+      break;
+    case PROP_SHADING:
+      g_value_set_boolean(value, s.features.shading);
+      break;
+    case PROP_JITTER:
+      g_value_set_boolean(value, s.features.jitter);
+      break;
+    case PROP_CLIP_BOX:
+      g_value_set_string(value, s.clip_box.c_str());
+      break;
+    case PROP_STEP:
+      g_value_set_double(value, s.step);
+      break;
+    case PROP_AZIMUTH:
+      g_value_set_double(value, s.camera.azimuth);
+      break;
+    case PROP_ELEVATION:
+      g_value_set_double(value, s.camera.elevation);
+      break;
+    case PROP_DISTANCE:
+      g_value_set_double(value, s.camera.distance);
+      break;
+    case PROP_FOV:
+      g_value_set_double(value, s.camera.fov);
+      break;
+    case PROP_CAMERA_PATH:
+      g_value_set_string(value, s.camera_path.empty() ? nullptr : s.camera_path.c_str());
+      break;
+    case PROP_FRAME_TIME:
+      g_value_set_uint(value, s.frame_time_ms);
+      break;
+    case PROP_PLAN_TIMEOUT:
+      g_value_set_uint(value, s.plan_timeout_ms);
+      break;
+    case PROP_IS_LIVE:
+      g_value_set_boolean(value, gst_base_src_is_live(GST_BASE_SRC(self)));
+      break;
+    case PROP_EGL_DEVICE:
+      g_value_set_int(value, s.egl_device);
+      break;
+    case PROP_BACKGROUND:
+      g_value_set_uint(value, s.background);
+      break;
+    case PROP_REQUEST_ID:
+      g_value_set_uint64(value, priv->request_serial);
+      break;
+    case PROP_REQUEST_PORT:
+      g_value_set_uint(value, priv->request_port);
+      break;
+    case PROP_REQUEST_ADDRESS:
+      g_value_set_string(value, priv->request_address.c_str());
+      break;
+    case PROP_REQUEST_PROTOCOL:
+      g_value_set_enum(value, priv->request_protocol);
+      break;
+    case PROP_REQUEST_STATS:
+      g_value_take_boxed(value, remote_stats(priv));
+      break;
     case PROP_VOLUME_CACHE: {
       const VolumeCache::Stats st = VolumeCache::stats();
       g_value_take_boxed(value, gst_structure_new("application/x-volray-volume-cache", "live", G_TYPE_UINT64,
-          static_cast<guint64>(st.live), "live-bytes", G_TYPE_UINT64, static_cast<guint64>(st.live_bytes),
-          "loads", G_TYPE_UINT64, static_cast<guint64>(st.loads), "hits", G_TYPE_UINT64,
-          static_cast<guint64>(st.hits), nullptr));
+                                                  static_cast<guint64>(st.live), "live-bytes", G_TYPE_UINT64,
+                                                  static_cast<guint64>(st.live_bytes), "loads", G_TYPE_UINT64,
+                                                  static_cast<guint64>(st.loads), "hits", G_TYPE_UINT64,
+                                                  static_cast<guint64>(st.hits), nullptr));
       break;
     }
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
 }
 
@@ -660,12 +801,11 @@ static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *
 // The stats structure of the request-stats property (called under priv->lock).
 static GstStructure *remote_stats(VolraySrcPrivate *priv) {
   const RequestReceiverStats st = priv->receiver ? priv->receiver->stats() : RequestReceiverStats();
-  return gst_structure_new("application/x-volray-request-stats",
-      "accepted", G_TYPE_UINT64, st.accepted, "malformed", G_TYPE_UINT64, st.malformed,
-      "replayed", G_TYPE_UINT64, st.replayed, "rejected", G_TYPE_UINT64, st.rejected,
-      "connections", G_TYPE_UINT64, st.connections, "connected", G_TYPE_UINT, st.connected,
-      "port", G_TYPE_UINT, priv->receiver ? guint(priv->receiver->port()) : 0u,
-      "last-request", G_TYPE_UINT64, priv->remote_tag, nullptr);
+  return gst_structure_new(
+      "application/x-volray-request-stats", "accepted", G_TYPE_UINT64, st.accepted, "malformed", G_TYPE_UINT64,
+      st.malformed, "replayed", G_TYPE_UINT64, st.replayed, "rejected", G_TYPE_UINT64, st.rejected, "connections",
+      G_TYPE_UINT64, st.connections, "connected", G_TYPE_UINT, st.connected, "port", G_TYPE_UINT,
+      priv->receiver ? guint(priv->receiver->port()) : 0u, "last-request", G_TYPE_UINT64, priv->remote_tag, nullptr);
 }
 
 static bool apply_remote_request(GstVolraySrc *self, const FrameRequest &r) {
@@ -675,8 +815,8 @@ static bool apply_remote_request(GstVolraySrc *self, const FrameRequest &r) {
     const auto presets = tf_preset_names();
     if (r.transfer_function != "auto" &&
         std::find(presets.begin(), presets.end(), r.transfer_function) == presets.end()) {
-      GST_WARNING_OBJECT(self, "dropping frame request %u: unknown transfer function preset \"%s\"",
-                         r.sequence, r.transfer_function.c_str());
+      GST_WARNING_OBJECT(self, "dropping frame request %u: unknown transfer function preset \"%s\"", r.sequence,
+                         r.transfer_function.c_str());
       return false;
     }
   }
@@ -775,8 +915,8 @@ static std::unique_ptr<VolrayStream> open_stream(GstVolraySrc *self, const Setti
   try {
     resolve_transfer_function(s);
   } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Bad transfer function \"%s\".",
-                      s.transfer_function.c_str()), ("%s", e.what()));
+    GST_ELEMENT_ERROR(self, RESOURCE, SETTINGS, ("Bad transfer function \"%s\".", s.transfer_function.c_str()),
+                      ("%s", e.what()));
     return nullptr;
   }
   if (!s.camera_path.empty()) {
@@ -896,8 +1036,8 @@ static void apply_navigation(GstVolraySrc *self, GstEvent *event) {
       changed = gst_navigation_event_parse_mouse_move_event(event, &x, &y) && priv->navigator.move(x, y, cam);
       break;
     case GST_NAVIGATION_EVENT_MOUSE_SCROLL:
-      changed = gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) &&
-                CameraNavigator::scroll(dy, cam);
+      changed =
+          gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) && CameraNavigator::scroll(dy, cam);
       break;
     case GST_NAVIGATION_EVENT_KEY_PRESS:
       changed = gst_navigation_event_parse_key_event(event, &key) && key && CameraNavigator::key(key, cam);
@@ -1164,8 +1304,7 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
     }
     *outbuf = render_iteration(*stream, req.settings, plan);
   } catch (const VolumeError &e) {
-    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", req.settings.timestep),
-                      ("%s", e.what()));
+    GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", req.settings.timestep), ("%s", e.what()));
     return GST_FLOW_ERROR;
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR(self, LIBRARY, FAILED, ("Rendering failed."), ("%s", e.what()));

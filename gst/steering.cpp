@@ -3,9 +3,8 @@
 #include <vector>
 
 GstQuery *volray_steering_query_new(void) {
-  return gst_query_new_custom(
-      GST_QUERY_CUSTOM,
-      gst_structure_new(VOLRAY_STEERING_QUERY, "steering", G_TYPE_BOOLEAN, FALSE, nullptr));
+  return gst_query_new_custom(GST_QUERY_CUSTOM,
+                              gst_structure_new(VOLRAY_STEERING_QUERY, "steering", G_TYPE_BOOLEAN, FALSE, nullptr));
 }
 
 gboolean volray_steering_query_is(GstQuery *query) {
@@ -38,15 +37,14 @@ void volray_steering_query_set_samples_only(GstQuery *query, gboolean samples_on
   gst_structure_set(s, "samples-only", G_TYPE_BOOLEAN, samples_only, nullptr);
 }
 
-GstEvent *volray_plan_event_new(guint64 request_id, guint iteration, gboolean done,
-                                const guint32 *blocks, gsize n_blocks, guint64 ray_budget) {
+GstEvent *volray_plan_event_new(guint64 request_id, guint iteration, gboolean done, const guint32 *blocks,
+                                gsize n_blocks, guint64 ray_budget) {
   std::vector<guint8> le(n_blocks * 4);
   for (gsize i = 0; i < n_blocks; ++i) GST_WRITE_UINT32_LE(le.data() + 4 * i, blocks[i]);
   GBytes *bytes = g_bytes_new(le.data(), le.size());
-  GstStructure *s = gst_structure_new(
-      VOLRAY_PLAN_EVENT, "request-id", G_TYPE_UINT64, request_id, "iteration", G_TYPE_UINT,
-      iteration, "done", G_TYPE_BOOLEAN, done, "blocks", G_TYPE_BYTES, bytes, "ray-budget",
-      G_TYPE_UINT64, ray_budget, nullptr);
+  GstStructure *s = gst_structure_new(VOLRAY_PLAN_EVENT, "request-id", G_TYPE_UINT64, request_id, "iteration",
+                                      G_TYPE_UINT, iteration, "done", G_TYPE_BOOLEAN, done, "blocks", G_TYPE_BYTES,
+                                      bytes, "ray-budget", G_TYPE_UINT64, ray_budget, nullptr);
   g_bytes_unref(bytes);
   return gst_event_new_custom(GST_EVENT_CUSTOM_UPSTREAM, s);
 }

@@ -39,8 +39,8 @@ gboolean volray_steering_query_samples_only(GstQuery *query);  // TRUE if the co
 void volray_steering_query_set_samples_only(GstQuery *query, gboolean samples_only);
 
 // Plan event helpers.  `blocks` may be NULL when n_blocks is 0.
-GstEvent *volray_plan_event_new(guint64 request_id, guint iteration, gboolean done,
-                                const guint32 *blocks, gsize n_blocks, guint64 ray_budget);
+GstEvent *volray_plan_event_new(guint64 request_id, guint iteration, gboolean done, const guint32 *blocks,
+                                gsize n_blocks, guint64 ray_budget);
 gboolean volray_plan_event_is(GstEvent *event);
 
 G_END_DECLS

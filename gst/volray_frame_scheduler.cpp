@@ -177,8 +177,8 @@ void FrameScheduler::stamp(GstBuffer *buf, bool final, GstClockTime render_time)
     next_pts_ = GST_BUFFER_PTS(buf) + 1;
   } else {
     GST_BUFFER_PTS(buf) = next_pts_;
-    const GstClockTime step = final ? (GST_CLOCK_TIME_IS_VALID(dur) ? dur : GST_MSECOND)
-                                    : std::max<GstClockTime>(render_time, GST_USECOND);
+    const GstClockTime step =
+        final ? (GST_CLOCK_TIME_IS_VALID(dur) ? dur : GST_MSECOND) : std::max<GstClockTime>(render_time, GST_USECOND);
     next_pts_ += step;
   }
   GST_BUFFER_DURATION(buf) = final ? dur : GST_CLOCK_TIME_NONE;

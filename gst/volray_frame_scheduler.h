@@ -126,8 +126,8 @@ class FrameScheduler {
   guint64 frame_request_ = 0;  // id of the frame being refined or shown
   guint64 frame_serial_ = 0;   // request serial the frame was built from
   bool frame_done_ = true;
-  bool frame_valid_ = false;   // the image holds a finished frame of frame_request_
-  guint iteration_ = 0;        // iterations pushed for frame_request_
+  bool frame_valid_ = false;        // the image holds a finished frame of frame_request_
+  guint iteration_ = 0;             // iterations pushed for frame_request_
   guint64 frame_request_time_ = 0;  // time of the frame's newest request (ns, monotonic)
   guint64 frame_remote_tag_ = 0;    // the remote request the frame answers
   guint64 buffers_out_ = 0;

@@ -44,8 +44,7 @@ struct TcpClient {
 
 }  // namespace
 
-RequestReceiver::RequestReceiver(GObject *owner, Callback callback)
-    : owner_(owner), callback_(std::move(callback)) {
+RequestReceiver::RequestReceiver(GObject *owner, Callback callback) : owner_(owner), callback_(std::move(callback)) {
   init_debug();
 }
 
@@ -82,8 +81,8 @@ void RequestReceiver::start(const std::string &address, guint16 port, RequestPro
   }
   g_object_unref(sa);
   if (!ok) {
-    std::string msg = "cannot listen on " + address + ":" + std::to_string(port) + " (" +
-                      (tcp ? "tcp" : "udp") + "): " + (err ? err->message : "unknown error");
+    std::string msg = "cannot listen on " + address + ":" + std::to_string(port) + " (" + (tcp ? "tcp" : "udp") +
+                      "): " + (err ? err->message : "unknown error");
     g_clear_error(&err);
     g_clear_object(&socket_);
     throw std::runtime_error(msg);
@@ -133,14 +132,14 @@ bool RequestReceiver::handle_message(const guint8 *data, gsize size, const char 
     r = decode_frame_request(data, size);
   } catch (const RequestError &e) {
     count(&RequestReceiverStats::malformed);
-    GST_WARNING_OBJECT(owner_, "dropping frame request from %s (%s): %s", peer,
-                       request_reject_name(e.reason()), e.what());
+    GST_WARNING_OBJECT(owner_, "dropping frame request from %s (%s): %s", peer, request_reject_name(e.reason()),
+                       e.what());
     return false;
   }
   if (!filter_.accept(r.client_id, r.sequence)) {
     count(&RequestReceiverStats::replayed);
-    GST_WARNING_OBJECT(owner_, "dropping replayed or late frame request %u of client %08x from %s",
-                       r.sequence, r.client_id, peer);
+    GST_WARNING_OBJECT(owner_, "dropping replayed or late frame request %u of client %08x from %s", r.sequence,
+                       r.client_id, peer);
     return false;
   }
   if (!callback_(r)) {

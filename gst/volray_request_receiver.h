@@ -27,9 +27,9 @@ enum class RequestProtocol { Udp, Tcp };
 
 struct RequestReceiverStats {
   guint64 accepted = 0;
-  guint64 malformed = 0;  // wrong size, magic, version, range, name, flags
-  guint64 replayed = 0;   // sequence number not newer than the client's last
-  guint64 rejected = 0;   // valid, but refused by the callback (e.g. unknown preset)
+  guint64 malformed = 0;    // wrong size, magic, version, range, name, flags
+  guint64 replayed = 0;     // sequence number not newer than the client's last
+  guint64 rejected = 0;     // valid, but refused by the callback (e.g. unknown preset)
   guint64 connections = 0;  // TCP connections accepted so far
   guint connected = 0;      // TCP connections open now
 };

@@ -32,14 +32,22 @@ bool CameraNavigator::scroll(double dy, OrbitCamera &cam) {
 }
 
 bool CameraNavigator::key(const std::string &k, OrbitCamera &cam) {
-  if (k == "Left") cam.azimuth += 5.0;
-  else if (k == "Right") cam.azimuth -= 5.0;
-  else if (k == "Up") cam.elevation = std::min(cam.elevation + 5.0, 89.5);
-  else if (k == "Down") cam.elevation = std::max(cam.elevation - 5.0, -89.5);
-  else if (k == "plus" || k == "KP_Add" || k == "equal") cam.distance = std::max(cam.distance / 1.1, 0.05);
-  else if (k == "minus" || k == "KP_Subtract") cam.distance = std::min(cam.distance * 1.1, 100.0);
-  else if (k == "r" || k == "Home") cam = OrbitCamera{};
-  else return false;
+  if (k == "Left")
+    cam.azimuth += 5.0;
+  else if (k == "Right")
+    cam.azimuth -= 5.0;
+  else if (k == "Up")
+    cam.elevation = std::min(cam.elevation + 5.0, 89.5);
+  else if (k == "Down")
+    cam.elevation = std::max(cam.elevation - 5.0, -89.5);
+  else if (k == "plus" || k == "KP_Add" || k == "equal")
+    cam.distance = std::max(cam.distance / 1.1, 0.05);
+  else if (k == "minus" || k == "KP_Subtract")
+    cam.distance = std::min(cam.distance * 1.1, 100.0);
+  else if (k == "r" || k == "Home")
+    cam = OrbitCamera{};
+  else
+    return false;
   return true;
 }
 

@@ -36,13 +36,13 @@ EglContext::EglContext(int device) {
   const char *client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   auto get_platform_display = egl_proc<PFNEGLGETPLATFORMDISPLAYEXTPROC>("eglGetPlatformDisplayEXT");
   if (!client_ext || !get_platform_display)
-    throw GlError("EGL has no client extensions (EGL_EXT_platform_base): cannot open a headless "
-                  "display. Install Mesa's EGL (libegl-mesa0) or an NVIDIA driver with EGL.");
+    throw GlError(
+        "EGL has no client extensions (EGL_EXT_platform_base): cannot open a headless "
+        "display. Install Mesa's EGL (libegl-mesa0) or an NVIDIA driver with EGL.");
 
   std::string why;
   // 1. EGL devices (NVIDIA's headless path; Mesa lists its software device too).
-  if (has_extension(client_ext, "EGL_EXT_platform_device") &&
-      has_extension(client_ext, "EGL_EXT_device_enumeration")) {
+  if (has_extension(client_ext, "EGL_EXT_platform_device") && has_extension(client_ext, "EGL_EXT_device_enumeration")) {
     auto query_devices = egl_proc<PFNEGLQUERYDEVICESEXTPROC>("eglQueryDevicesEXT");
     auto query_device_string = egl_proc<PFNEGLQUERYDEVICESTRINGEXTPROC>("eglQueryDeviceStringEXT");
     EGLint n = 0;
@@ -50,9 +50,8 @@ EglContext::EglContext(int device) {
       std::vector<EGLDeviceEXT> devices(n);
       query_devices(n, devices.data(), &n);
       if (device >= n)
-        throw GlError("EGL device " + std::to_string(device) + " requested but only " +
-                      std::to_string(n) + " device(s) exist (indices 0.." +
-                      std::to_string(n - 1) + ").");
+        throw GlError("EGL device " + std::to_string(device) + " requested but only " + std::to_string(n) +
+                      " device(s) exist (indices 0.." + std::to_string(n - 1) + ").");
       // Hardware devices first: Mesa's software device reports the extension
       // EGL_MESA_device_software.
       std::vector<int> order;
@@ -78,8 +77,7 @@ EglContext::EglContext(int device) {
     EGLDisplay d = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (d != EGL_NO_DISPLAY && try_display(d, "surfaceless", why)) return;
   }
-  throw GlError("No EGL display could give an OpenGL 4.3 core context" +
-                (why.empty() ? std::string(".") : ": " + why) +
+  throw GlError("No EGL display could give an OpenGL 4.3 core context" + (why.empty() ? std::string(".") : ": " + why) +
                 " Check the GPU driver (NVIDIA: EGL device platform) or Mesa (libegl-mesa0, "
                 "libgl1-mesa-dri).");
 }
@@ -105,14 +103,12 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
     eglTerminate(display);
     return false;
   }
-  const EGLint ctx_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, 4, EGL_CONTEXT_MINOR_VERSION, 3,
-                                EGL_CONTEXT_OPENGL_PROFILE_MASK,
-                                EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
-  EGLContext ctx = eglCreateContext(display, no_config ? EGL_NO_CONFIG_KHR : config,
-                                    EGL_NO_CONTEXT, ctx_attribs);
+  const EGLint ctx_attribs[] = {
+      EGL_CONTEXT_MAJOR_VERSION,           4,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+      EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  EGLContext ctx = eglCreateContext(display, no_config ? EGL_NO_CONFIG_KHR : config, EGL_NO_CONTEXT, ctx_attribs);
   if (ctx == EGL_NO_CONTEXT) {
-    why = platform + ": eglCreateContext(OpenGL 4.3 core) failed (" +
-          egl_error_string(eglGetError()) + ")";
+    why = platform + ": eglCreateContext(OpenGL 4.3 core) failed (" + egl_error_string(eglGetError()) + ")";
     eglTerminate(display);
     return false;
   }
@@ -122,8 +118,8 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
   const char *vendor = reinterpret_cast<const char *>(glGetString(GL_VENDOR));
   const char *renderer = reinterpret_cast<const char *>(glGetString(GL_RENDERER));
   const char *version = reinterpret_cast<const char *>(glGetString(GL_VERSION));
-  description_ = "EGL " + platform + ": " + (vendor ? vendor : "?") + ", " +
-                 (renderer ? renderer : "?") + ", GL " + (version ? version : "?");
+  description_ = "EGL " + platform + ": " + (vendor ? vendor : "?") + ", " + (renderer ? renderer : "?") + ", GL " +
+                 (version ? version : "?");
   software_ = renderer && (std::strstr(renderer, "llvmpipe") || std::strstr(renderer, "softpipe"));
   release_current();
   return true;
@@ -143,8 +139,6 @@ void EglContext::make_current() {
     throw GlError("eglMakeCurrent failed (" + egl_error_string(eglGetError()) + ")");
 }
 
-void EglContext::release_current() {
-  eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-}
+void EglContext::release_current() { eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT); }
 
 }  // namespace balance

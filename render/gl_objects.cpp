@@ -15,11 +15,15 @@ GlProgram build_compute_program(const std::string &source, const std::string &na
   glGetShaderiv(shader.get(), GL_COMPILE_STATUS, &ok);
   auto log_of = [](GLuint obj, bool is_program) {
     GLint len = 0;
-    if (is_program) glGetProgramiv(obj, GL_INFO_LOG_LENGTH, &len);
-    else glGetShaderiv(obj, GL_INFO_LOG_LENGTH, &len);
+    if (is_program)
+      glGetProgramiv(obj, GL_INFO_LOG_LENGTH, &len);
+    else
+      glGetShaderiv(obj, GL_INFO_LOG_LENGTH, &len);
     std::vector<char> log(static_cast<size_t>(len > 1 ? len : 1));
-    if (is_program) glGetProgramInfoLog(obj, len, nullptr, log.data());
-    else glGetShaderInfoLog(obj, len, nullptr, log.data());
+    if (is_program)
+      glGetProgramInfoLog(obj, len, nullptr, log.data());
+    else
+      glGetShaderInfoLog(obj, len, nullptr, log.data());
     return std::string(log.data());
   };
   if (!ok) throw GlError("compiling shader '" + name + "' failed: " + log_of(shader.get(), false));

@@ -10,12 +10,14 @@ uint64_t rays_to_advance(int level) {
   if (level < kNoLevel || level >= kMaxLevel) return 0;
   if (level + 1 <= kFirstFullLevel)
     return static_cast<uint64_t>(level_sample_count(level + 1) - level_sample_count(level));
-  return static_cast<uint64_t>(kBlockPixels) *
-         __builtin_popcount(level_pass_mask(level + 1) & ~level_pass_mask(level));
+  return static_cast<uint64_t>(kBlockPixels) * __builtin_popcount(level_pass_mask(level + 1) & ~level_pass_mask(level));
 }
 
 BlockGrid::BlockGrid(int width, int height)
-    : width_(width), height_(height), bx_((width + 7) / 8), by_((height + 7) / 8),
+    : width_(width),
+      height_(height),
+      bx_((width + 7) / 8),
+      by_((height + 7) / 8),
       levels_(static_cast<size_t>(bx_) * by_, static_cast<int8_t>(kNoLevel)) {}
 
 void BlockGrid::reset() { std::fill(levels_.begin(), levels_.end(), static_cast<int8_t>(kNoLevel)); }

@@ -9,9 +9,7 @@
 namespace balance {
 
 // A task: pixel (x, y) and ray pass p, packed as x | y << 15 | p << 30.
-inline uint32_t pack_task(uint32_t x, uint32_t y, uint32_t pass) {
-  return x | (y << 15) | (pass << 30);
-}
+inline uint32_t pack_task(uint32_t x, uint32_t y, uint32_t pass) { return x | (y << 15) | (pass << 30); }
 
 constexpr int kNoLevel = -1;  // a block with no sample yet
 

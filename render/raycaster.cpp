@@ -22,9 +22,7 @@ std::string stage(const char *name) {
   return std::string("// ---- ") + name + "\n" + s + "\n";
 }
 
-int feature_key(const RenderFeatures &f) {
-  return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0);
-}
+int feature_key(const RenderFeatures &f) { return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0); }
 
 void check_gl(const char *what) {
   const GLenum e = glGetError();
@@ -79,21 +77,18 @@ Raycaster::Raycaster() {
     table.insert(table.end(), r.begin(), r.end());
   }
   recon_buf_ = make_buffer();
-  glNamedBufferStorage(recon_buf_.get(), static_cast<GLsizeiptr>(table.size() * sizeof(float)),
-                       table.data(), 0);
+  glNamedBufferStorage(recon_buf_.get(), static_cast<GLsizeiptr>(table.size() * sizeof(float)), table.data(), 0);
   check_gl("Raycaster()");
 }
 
 void Raycaster::set_volume(const Volume &v) {
-  if (v.nx < 1 || v.ny < 1 || v.nz < 1 ||
-      v.data.size() != static_cast<size_t>(v.nx) * v.ny * v.nz)
+  if (v.nx < 1 || v.ny < 1 || v.nz < 1 || v.data.size() != static_cast<size_t>(v.nx) * v.ny * v.nz)
     throw GlError("volume has inconsistent dimensions");
   GLint max3d = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
   if (v.nx > max3d || v.ny > max3d || v.nz > max3d)
-    throw GlError("volume " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" +
-                  std::to_string(v.nz) + " exceeds the GL 3D texture limit of " +
-                  std::to_string(max3d));
+    throw GlError("volume " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" + std::to_string(v.nz) +
+                  " exceeds the GL 3D texture limit of " + std::to_string(max3d));
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
   if (!volume_tex_ || dims != dims_) {
     volume_tex_ = make_texture(GL_TEXTURE_3D);
@@ -105,8 +100,7 @@ void Raycaster::set_volume(const Volume &v) {
     dims_ = dims;
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTextureSubImage3D(volume_tex_.get(), 0, 0, 0, 0, v.nx, v.ny, v.nz, GL_RED, GL_FLOAT,
-                      v.data.data());
+  glTextureSubImage3D(volume_tex_.get(), 0, 0, 0, 0, v.nx, v.ny, v.nz, GL_RED, GL_FLOAT, v.data.data());
   // World box: physical extent (dims x spacing) scaled so the largest side is 1.
   const glm::vec3 extent = glm::vec3(dims) * glm::max(v.spacing, glm::vec3(1e-12f));
   const float largest = std::max(extent.x, std::max(extent.y, extent.z));
@@ -131,8 +125,7 @@ void Raycaster::set_transfer_function(const TransferFunction &tf) {
 void Raycaster::resize(int width, int height) {
   if (width == width_ && height == height_ && accum_buf_) return;
   if (width < 1 || height < 1 || width > 0x7fff || height > 0x7fff)
-    throw GlError("image size " + std::to_string(width) + "x" + std::to_string(height) +
-                  " out of range (1..32767)");
+    throw GlError("image size " + std::to_string(width) + "x" + std::to_string(height) + " out of range (1..32767)");
   width_ = width;
   height_ = height;
   bx_ = (width + 7) / 8;
@@ -142,10 +135,8 @@ void Raycaster::resize(int width, int height) {
                     GL_DYNAMIC_COPY);
   const float zero = 0.0f;
   glClearNamedBufferData(accum_buf_.get(), GL_R32F, GL_RED, GL_FLOAT, &zero);
-  glNamedBufferData(level_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * sizeof(GLuint), nullptr,
-                    GL_DYNAMIC_DRAW);
-  glNamedBufferData(out_buf_.get(), static_cast<GLsizeiptr>(width) * height * 4, nullptr,
-                    GL_DYNAMIC_READ);
+  glNamedBufferData(level_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * sizeof(GLuint), nullptr, GL_DYNAMIC_DRAW);
+  glNamedBufferData(out_buf_.get(), static_cast<GLsizeiptr>(width) * height * 4, nullptr, GL_DYNAMIC_READ);
   check_gl("resize");
 }
 
@@ -153,8 +144,8 @@ GLuint Raycaster::program_for(const RenderFeatures &features) {
   const int key = feature_key(features);
   auto it = programs_.find(key);
   if (it == programs_.end())
-    it = programs_.emplace(key, build_compute_program(variant_source(features),
-                                                      "raycast variant " + std::to_string(key)))
+    it = programs_
+             .emplace(key, build_compute_program(variant_source(features), "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
 }
@@ -173,13 +164,11 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   glUniform3fv(glGetUniformLocation(prog, "u_eye"), 1, &cam.eye.x);
   glUniformMatrix3fv(glGetUniformLocation(prog, "u_cam_rot"), 1, GL_FALSE, &cam.rotation[0][0]);
   glUniform2fv(glGetUniformLocation(prog, "u_tan_half_fov"), 1, &cam.tan_half_fov.x);
-  glUniform2f(glGetUniformLocation(prog, "u_image_size"), static_cast<float>(width_),
-              static_cast<float>(height_));
+  glUniform2f(glGetUniformLocation(prog, "u_image_size"), static_cast<float>(width_), static_cast<float>(height_));
   glUniform3fv(glGetUniformLocation(prog, "u_box_half"), 1, &box_half_.x);
   glUniform1f(glGetUniformLocation(prog, "u_step"), h);
   glUniform1f(glGetUniformLocation(prog, "u_pass_voxels"), 4.0f * h / voxel_world_);
-  glUniform2f(glGetUniformLocation(prog, "u_window"), scene.window_low,
-              span > 0.0f ? 1.0f / span : 1e30f);
+  glUniform2f(glGetUniformLocation(prog, "u_window"), scene.window_low, span > 0.0f ? 1.0f / span : 1e30f);
   glUniform1f(glGetUniformLocation(prog, "u_termination"), scene.termination);
   if (scene.features.shading) {
     const glm::vec3 voxel = 1.0f / glm::vec3(dims_);
@@ -193,8 +182,8 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   glBindTextureUnit(1, tf_tex_.get());
   glUniform1i(glGetUniformLocation(prog, "u_blocks_x"), bx_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
-  glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(tasks.size() * sizeof(uint32_t)),
-                    tasks.data(), GL_STREAM_DRAW);
+  glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(tasks.size() * sizeof(uint32_t)), tasks.data(),
+                    GL_STREAM_DRAW);
   const GLuint zero = 0;
   glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get());
@@ -205,8 +194,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   constexpr size_t kChunk = 64 * 16384;
   for (size_t first = 0; first < tasks.size(); first += kChunk) {
     const size_t count = std::min(kChunk, tasks.size() - first);
-    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(),
-                      static_cast<GLintptr>(first * sizeof(uint32_t)),
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
                       static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
     glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
     glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
@@ -228,8 +216,7 @@ void Raycaster::upload_levels(const std::vector<int8_t> &levels) {
   if (!accum_buf_) throw GlError("raycaster used before resize");
   if (levels.size() != static_cast<size_t>(bx_) * by_) throw GlError("level map size mismatch");
   level_upload_.resize(levels.size());
-  for (size_t i = 0; i < levels.size(); ++i)
-    level_upload_[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
+  for (size_t i = 0; i < levels.size(); ++i) level_upload_[i] = levels[i] < 0 ? 255u : static_cast<GLuint>(levels[i]);
   glNamedBufferSubData(level_buf_.get(), 0, static_cast<GLsizeiptr>(level_upload_.size() * sizeof(GLuint)),
                        level_upload_.data());
 }

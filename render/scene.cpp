@@ -9,8 +9,7 @@ CameraFrame camera_frame(const OrbitCamera &cam, int width, int height) {
   const double az = glm::radians(cam.azimuth);
   const double el = glm::radians(std::clamp(cam.elevation, -89.5, 89.5));
   const double dist = std::max(cam.distance, 1e-3);
-  const glm::dvec3 eye(dist * std::cos(el) * std::sin(az), dist * std::sin(el),
-                       dist * std::cos(el) * std::cos(az));
+  const glm::dvec3 eye(dist * std::cos(el) * std::sin(az), dist * std::sin(el), dist * std::cos(el) * std::cos(az));
   const glm::dvec3 forward = glm::normalize(-eye);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0)));
   const glm::dvec3 up = glm::cross(right, forward);

@@ -10,13 +10,12 @@
 namespace balance {
 
 struct OrbitCamera {
-  double azimuth = 30.0;   // degrees about the vertical axis
-  double elevation = 20.0; // degrees above the horizontal plane (clamped to +-89.5)
-  double distance = 2.2;   // eye to box centre, in units of the box's largest side
-  double fov = 35.0;       // vertical field of view, degrees
+  double azimuth = 30.0;    // degrees about the vertical axis
+  double elevation = 20.0;  // degrees above the horizontal plane (clamped to +-89.5)
+  double distance = 2.2;    // eye to box centre, in units of the box's largest side
+  double fov = 35.0;        // vertical field of view, degrees
   bool operator==(const OrbitCamera &o) const {
-    return azimuth == o.azimuth && elevation == o.elevation && distance == o.distance &&
-           fov == o.fov;
+    return azimuth == o.azimuth && elevation == o.elevation && distance == o.distance && fov == o.fov;
   }
   bool operator!=(const OrbitCamera &o) const { return !(*this == o); }
 };
@@ -33,11 +32,11 @@ struct RenderFeatures {
 struct Scene {
   OrbitCamera camera;
   RenderFeatures features;
-  glm::vec3 clip_lo{0.0f}, clip_hi{1.0f};  // fractions of the volume box
+  glm::vec3 clip_lo{0.0f}, clip_hi{1.0f};       // fractions of the volume box
   float window_low = 0.0f, window_high = 1.0f;  // value window mapped to [0,1] of the TF
-  double step_voxels = 0.5;                 // reference step h, in voxel lengths
+  double step_voxels = 0.5;                     // reference step h, in voxel lengths
   glm::vec3 background{0.0f};
-  float termination = 0.99f;                // early ray termination opacity
+  float termination = 0.99f;  // early ray termination opacity
 };
 
 // Camera frame derived from an OrbitCamera for a w x h image.

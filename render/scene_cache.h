@@ -31,8 +31,8 @@ struct SceneSettings {
   std::string location;  // volume file or %d series; empty: the built-in dataset
   std::string dataset;   // built-in dataset (make_dataset) when location is empty
   int dataset_size = 0;
-  RawParams raw;         // how to read a headerless file
-  int timestep = 0;      // clamped to the series
+  RawParams raw;                              // how to read a headerless file
+  int timestep = 0;                           // clamped to the series
   double window_min = 0.0, window_max = 0.0;  // min >= max: the series' automatic window
   std::string transfer_function;              // preset, control point file, or "auto" / empty
   RenderFeatures features;

@@ -32,10 +32,10 @@ class VolumeCache {
   static std::string dataset_key(const std::string &name, int size);
 
   struct Stats {
-    size_t live = 0;       // volumes held by someone now
-    size_t live_bytes = 0; // their voxel bytes
-    size_t loads = 0;      // volumes read or built since the start of the process
-    size_t hits = 0;       // requests answered from the cache
+    size_t live = 0;        // volumes held by someone now
+    size_t live_bytes = 0;  // their voxel bytes
+    size_t loads = 0;       // volumes read or built since the start of the process
+    size_t hits = 0;        // requests answered from the cache
   };
   static Stats stats();
 };

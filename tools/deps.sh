@@ -9,7 +9,7 @@ packages="meson ninja-build pkg-config g++ python3 python3-matplotlib
   gstreamer1.0-plugins-ugly gstreamer1.0-libav
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libeigen3-dev liblz4-dev libglm-dev libnifti2-dev libniftiio-dev zlib1g-dev libpng-dev
-  libgtest-dev libjpeg-dev ffmpeg clang libclang-rt-14-dev"
+  libgtest-dev libjpeg-dev ffmpeg clang clang-format libclang-rt-14-dev"
 
 missing=""
 for p in $packages; do

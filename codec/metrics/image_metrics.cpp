@@ -21,16 +21,14 @@ void check_pair(const ImageView &a, const ImageView &b) {
   check_image(a);
   check_image(b);
   if (a.width != b.width || a.height != b.height)
-    throw MetricError("metrics: image sizes differ (" + std::to_string(a.width) + "x" +
-                      std::to_string(a.height) + " vs " + std::to_string(b.width) + "x" +
-                      std::to_string(b.height) + ")");
+    throw MetricError("metrics: image sizes differ (" + std::to_string(a.width) + "x" + std::to_string(a.height) +
+                      " vs " + std::to_string(b.width) + "x" + std::to_string(b.height) + ")");
   if ((a.channels == 1) != (b.channels == 1))
     throw MetricError("metrics: cannot compare a gray image with a colour image");
 }
 
 void check_planes(const Plane &a, const Plane &b) {
-  if (a.width <= 0 || a.height <= 0 ||
-      a.v.size() != static_cast<std::size_t>(a.width) * a.height)
+  if (a.width <= 0 || a.height <= 0 || a.v.size() != static_cast<std::size_t>(a.width) * a.height)
     throw MetricError("metrics: malformed plane");
   if (a.width != b.width || a.height != b.height || a.v.size() != b.v.size())
     throw MetricError("metrics: plane sizes differ");
@@ -52,8 +50,7 @@ std::vector<double> gaussian(int n) {
 }
 
 // "Valid" separable filtering: output (w - n + 1) x (h - n + 1).
-std::vector<double> filter_valid(const std::vector<double> &in, int w, int h,
-                                 const std::vector<double> &g) {
+std::vector<double> filter_valid(const std::vector<double> &in, int w, int h, const std::vector<double> &g) {
   const int n = static_cast<int>(g.size());
   const int ow = w - n + 1, oh = h - n + 1;
   std::vector<double> tmp(static_cast<std::size_t>(ow) * h);
@@ -77,8 +74,7 @@ std::vector<double> filter_valid(const std::vector<double> &in, int w, int h,
 }
 
 double channel_value(const ImageView &img, int x, int y, int c) {
-  return img.data[static_cast<std::ptrdiff_t>(y) * img.stride +
-                  static_cast<std::ptrdiff_t>(x) * img.channels + c];
+  return img.data[static_cast<std::ptrdiff_t>(y) * img.stride + static_cast<std::ptrdiff_t>(x) * img.channels + c];
 }
 
 }  // namespace
@@ -87,8 +83,7 @@ void check_image(const ImageView &img) {
   if (!img.data) throw MetricError("metrics: image has no data");
   if (img.width <= 0 || img.height <= 0) throw MetricError("metrics: empty image");
   if (img.channels != 1 && img.channels != 3 && img.channels != 4)
-    throw MetricError("metrics: channels must be 1, 3 or 4, got " +
-                      std::to_string(img.channels));
+    throw MetricError("metrics: channels must be 1, 3 or 4, got " + std::to_string(img.channels));
   if (img.stride < static_cast<std::ptrdiff_t>(img.width) * img.channels)
     throw MetricError("metrics: stride smaller than a row");
 }
@@ -101,11 +96,9 @@ Plane luma(const ImageView &img) {
   p.v.resize(static_cast<std::size_t>(img.width) * img.height);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
-      const double l = img.channels == 1
-                           ? channel_value(img, x, y, 0)
-                           : 0.299 * channel_value(img, x, y, 0) +
-                                 0.587 * channel_value(img, x, y, 1) +
-                                 0.114 * channel_value(img, x, y, 2);
+      const double l = img.channels == 1 ? channel_value(img, x, y, 0)
+                                         : 0.299 * channel_value(img, x, y, 0) + 0.587 * channel_value(img, x, y, 1) +
+                                               0.114 * channel_value(img, x, y, 2);
       p.v[static_cast<std::size_t>(y) * img.width + x] = l;
     }
   return p;
@@ -246,12 +239,10 @@ double ssim_blockwise(const Plane &a, const Plane &b) {
       std::array<double, 4> s{0, 0, 0, 0};
       for (int dy = 0; dy < 2; ++dy)
         for (int dx = 0; dx < 2; ++dx)
-          for (int k = 0; k < 4; ++k)
-            s[k] += sums[static_cast<std::size_t>(by + dy) * bw + bx + dx][k];
+          for (int k = 0; k < 4; ++k) s[k] += sums[static_cast<std::size_t>(by + dy) * bw + bx + dx][k];
       const double vars = s[2] * 64 - s[0] * s[0] - s[1] * s[1];
       const double covar = s[3] * 64 - s[0] * s[1];
-      total += (2 * s[0] * s[1] + c1) * (2 * covar + c2) /
-               ((s[0] * s[0] + s[1] * s[1] + c1) * (vars + c2));
+      total += (2 * s[0] * s[1] + c1) * (2 * covar + c2) / ((s[0] * s[0] + s[1] * s[1] + c1) * (vars + c2));
     }
   return total / (static_cast<double>(bw - 1) * (bh - 1));
 }

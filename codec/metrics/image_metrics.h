@@ -62,7 +62,7 @@ void check_image(const ImageView &img);
 Plane luma(const ImageView &img);
 
 double psnr_from_mse(double mse, double peak = 255.0);
-double mse_rgb(const ImageView &a, const ImageView &b);   // over R, G, B (gray: the one channel)
+double mse_rgb(const ImageView &a, const ImageView &b);  // over R, G, B (gray: the one channel)
 double psnr_rgb(const ImageView &a, const ImageView &b);
 double psnr_luma(const ImageView &a, const ImageView &b);
 

@@ -36,17 +36,21 @@ std::string num(double v) {
   return o.str();
 }
 
-double component(const CameraPose& p, int c) {
+double component(const CameraPose &p, int c) {
   switch (c) {
-    case 0: return p.azimuth;
-    case 1: return p.elevation;
-    case 2: return p.distance;
-    default: return p.fov;
+    case 0:
+      return p.azimuth;
+    case 1:
+      return p.elevation;
+    case 2:
+      return p.distance;
+    default:
+      return p.fov;
   }
 }
 
-void check_key(const CameraKey& k, const std::string& where) {
-  const CameraPose& p = k.pose;
+void check_key(const CameraKey &k, const std::string &where) {
+  const CameraPose &p = k.pose;
   if (!std::isfinite(k.t) || k.t < 0 || k.t > kMaxPathTime)
     throw CameraPathError(where + ": time must be a finite number of seconds in [0, " + num(kMaxPathTime) + "]");
   if (!std::isfinite(p.azimuth)) throw CameraPathError(where + ": azimuth is not a finite number");
@@ -54,21 +58,19 @@ void check_key(const CameraKey& k, const std::string& where) {
     throw CameraPathError(where + ": azimuth " + num(p.azimuth) + " is outside [-" + num(kMaxPathAzimuth) + ", " +
                           num(kMaxPathAzimuth) + "] degrees");
   if (!std::isfinite(p.elevation) || p.elevation < -90.0 || p.elevation > 90.0)
-    throw CameraPathError(where + ": elevation " + num(p.elevation) +
-                          " is outside [-90, 90] degrees");
+    throw CameraPathError(where + ": elevation " + num(p.elevation) + " is outside [-90, 90] degrees");
   if (!std::isfinite(p.distance) || p.distance <= 0.0 || p.distance > kMaxPathDistance)
-    throw CameraPathError(where + ": distance " + num(p.distance) + " must be > 0 and <= " +
-                          num(kMaxPathDistance) + " (units of the volume's largest side)");
+    throw CameraPathError(where + ": distance " + num(p.distance) + " must be > 0 and <= " + num(kMaxPathDistance) +
+                          " (units of the volume's largest side)");
   if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
-    throw CameraPathError(where + ": field of view " + num(p.fov) +
-                          " is outside (0, 180) degrees");
+    throw CameraPathError(where + ": field of view " + num(p.fov) + " is outside (0, 180) degrees");
 }
 
 // A key frame at time t after one at `previous` (both checked by check_key).
-void check_interval(double t, double previous, const std::string& where, const std::string& shown) {
+void check_interval(double t, double previous, const std::string &where, const std::string &shown) {
   if (!(t > previous))
-    throw CameraPathError(where + ": time " + shown + " s is not after the previous key frame's " +
-                          num(previous) + " s (times must increase)");
+    throw CameraPathError(where + ": time " + shown + " s is not after the previous key frame's " + num(previous) +
+                          " s (times must increase)");
   if (t - previous < kMinKeyInterval)
     throw CameraPathError(where + ": time " + shown + " s is less than " + num(kMinKeyInterval) +
                           " s after the previous key frame's " + num(previous) + " s");
@@ -78,7 +80,7 @@ using io_detail::parse_number;
 
 }  // namespace
 
-CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string& name) {
+CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string &name) {
   if (keys.empty()) throw CameraPathError(name + ": no key frames");
   for (size_t i = 0; i < keys.size(); ++i) {
     const std::string where = name + ": key frame " + std::to_string(i + 1);
@@ -89,7 +91,7 @@ CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string&
   path.keys_ = std::move(keys);
   const size_t n = path.keys_.size();
   for (int c = 0; c < 4; ++c) {
-    std::vector<double>& m = path.slopes_[c];
+    std::vector<double> &m = path.slopes_[c];
     m.assign(n, 0.0);
     if (n < 2) continue;
     std::vector<double> h(n - 1), d(n - 1);
@@ -117,8 +119,8 @@ CameraPose CameraPath::at(double t) const {
     out = keys_.back().pose;
   } else {
     // Segment k: keys_[k].t <= t < keys_[k + 1].t.
-    auto next = std::upper_bound(keys_.begin(), keys_.end(), t,
-                                 [](double v, const CameraKey& key) { return v < key.t; });
+    auto next =
+        std::upper_bound(keys_.begin(), keys_.end(), t, [](double v, const CameraKey &key) { return v < key.t; });
     const size_t k = size_t(next - keys_.begin()) - 1;
     const double h = keys_[k + 1].t - keys_[k].t;
     const double s = (t - keys_[k].t) / h;
@@ -141,12 +143,12 @@ CameraPose CameraPath::at(double t) const {
   return out;
 }
 
-CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
+CameraPath CameraPath::parse(const std::string &text, const std::string &name) {
   std::vector<CameraKey> keys;
   double fov = kDefaultFov;
-  for (const io_detail::FieldLine& fl : io_detail::split_field_lines(text, name)) {
-    const std::string& where = fl.where;
-    const std::vector<std::string>& toks = fl.tokens;
+  for (const io_detail::FieldLine &fl : io_detail::split_field_lines(text, name)) {
+    const std::string &where = fl.where;
+    const std::vector<std::string> &toks = fl.tokens;
     if (toks.size() < 4 || toks.size() > 5)
       throw CameraPathError(where + ": expected 't azimuth elevation distance [fov]', found " +
                             std::to_string(toks.size()) + " fields");
@@ -165,7 +167,7 @@ CameraPath CameraPath::parse(const std::string& text, const std::string& name) {
   return from_keys(std::move(keys), name);
 }
 
-CameraPath CameraPath::load(const std::string& path) {
+CameraPath CameraPath::load(const std::string &path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw CameraPathError(path + ": cannot open camera path: " + std::strerror(errno));

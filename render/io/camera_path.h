@@ -20,15 +20,15 @@ constexpr double kDefaultFov = 30.0;  // degrees, when the first key frame has n
 // Bounds on key frames beyond the ranges of the pose.  They keep the
 // interpolation finite: with unbounded values or key times a hair apart, the
 // secants overflow and the pose becomes NaN (fuzz_camera_path found both).
-constexpr double kMaxPathAzimuth = 1e6;    // |azimuth|, degrees (as frame requests)
-constexpr double kMaxPathDistance = 1e6;   // volume sides
-constexpr double kMaxPathTime = 1e9;       // seconds
-constexpr double kMinKeyInterval = 1e-6;   // seconds between two key frames
+constexpr double kMaxPathAzimuth = 1e6;   // |azimuth|, degrees (as frame requests)
+constexpr double kMaxPathDistance = 1e6;  // volume sides
+constexpr double kMaxPathTime = 1e9;      // seconds
+constexpr double kMinKeyInterval = 1e-6;  // seconds between two key frames
 
 struct CameraPose {
-  double azimuth = 0.0;    // degrees around the vertical axis
-  double elevation = 0.0;  // degrees above the horizontal plane, [-90, 90]
-  double distance = 2.0;   // from the box centre, > 0
+  double azimuth = 0.0;      // degrees around the vertical axis
+  double elevation = 0.0;    // degrees above the horizontal plane, [-90, 90]
+  double distance = 2.0;     // from the box centre, > 0
   double fov = kDefaultFov;  // vertical field of view, degrees, (0, 180)
 };
 
@@ -40,11 +40,11 @@ struct CameraKey {
 class CameraPath {
  public:
   // Reads a key-frame file.  Throws CameraPathError naming file and line.
-  static CameraPath load(const std::string& path);
-  static CameraPath parse(const std::string& text, const std::string& name);
+  static CameraPath load(const std::string &path);
+  static CameraPath parse(const std::string &text, const std::string &name);
   // Validates keys (times finite, in [0, kMaxPathTime], increasing by at least
   // kMinKeyInterval; poses in range, |azimuth| and distance within the bounds).
-  static CameraPath from_keys(std::vector<CameraKey> keys, const std::string& name = "camera path");
+  static CameraPath from_keys(std::vector<CameraKey> keys, const std::string &name = "camera path");
 
   // Pose at time t: the keys' values at the key times, a monotone C1 cubic
   // (PCHIP) between them, the first/last key before/after the ends.  Azimuth is
@@ -53,7 +53,7 @@ class CameraPath {
   CameraPose at(double t_seconds) const;
   // Time of the last key frame.
   double duration() const { return keys_.back().t; }
-  const std::vector<CameraKey>& keys() const { return keys_; }
+  const std::vector<CameraKey> &keys() const { return keys_; }
 
  private:
   std::vector<CameraKey> keys_;

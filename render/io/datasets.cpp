@@ -79,7 +79,7 @@ float fbm(float x, float y, float z, int octaves, uint32_t seed) {
 
 // --- datasets ------------------------------------------------------------------
 
-Volume blank(const std::string& name, int nx, int ny, int nz) {
+Volume blank(const std::string &name, int nx, int ny, int nz) {
   Volume v;
   v.nx = nx;
   v.ny = ny;
@@ -153,13 +153,12 @@ Volume rayleigh_taylor(int n) {
     float kx, ky, phx, phy, amp;
   };
   static const Mode modes[] = {
-      {1, 1, 0.0f, 0.3f, 1.0f},  {2, 1, 1.1f, 0.2f, 0.6f},  {1, 3, 2.3f, 1.7f, 0.5f},
-      {3, 2, 0.7f, 2.9f, 0.45f}, {4, 4, 1.9f, 0.4f, 0.3f},  {5, 3, 2.6f, 1.2f, 0.25f},
-      {6, 7, 0.3f, 2.2f, 0.2f},  {8, 5, 1.4f, 0.9f, 0.15f},
+      {1, 1, 0.0f, 0.3f, 1.0f}, {2, 1, 1.1f, 0.2f, 0.6f},  {1, 3, 2.3f, 1.7f, 0.5f}, {3, 2, 0.7f, 2.9f, 0.45f},
+      {4, 4, 1.9f, 0.4f, 0.3f}, {5, 3, 2.6f, 1.2f, 0.25f}, {6, 7, 0.3f, 2.2f, 0.2f}, {8, 5, 1.4f, 0.9f, 0.15f},
   };
   auto modes_at = [&](float px, float py) {
     float s = 0.0f;
-    for (const Mode& m : modes)
+    for (const Mode &m : modes)
       s += m.amp * std::cos(float(kPi) * m.kx * px + m.phx) * std::cos(float(kPi) * m.ky * py + m.phy);
     return s;
   };
@@ -199,7 +198,7 @@ Volume rayleigh_taylor(int n) {
 }
 
 struct Entry {
-  const char* name;
+  const char *name;
   Volume (*make)(int);
 };
 const Entry kDatasets[] = {
@@ -213,12 +212,12 @@ const Entry kDatasets[] = {
 
 std::vector<std::string> dataset_names() {
   std::vector<std::string> names;
-  for (const Entry& e : kDatasets) names.push_back(e.name);
+  for (const Entry &e : kDatasets) names.push_back(e.name);
   return names;
 }
 
-Volume make_dataset(const std::string& name, int size) {
-  for (const Entry& e : kDatasets) {
+Volume make_dataset(const std::string &name, int size) {
+  for (const Entry &e : kDatasets) {
     if (name != e.name) continue;
     if (size < kMinDatasetSize || size > kMaxDatasetSize)
       throw VolumeError("dataset '" + name + "': size " + std::to_string(size) + " is outside " +
@@ -231,11 +230,11 @@ Volume make_dataset(const std::string& name, int size) {
     return v;
   }
   std::string list;
-  for (const Entry& e : kDatasets) list += std::string(list.empty() ? "" : ", ") + e.name;
+  for (const Entry &e : kDatasets) list += std::string(list.empty() ? "" : ", ") + e.name;
   throw VolumeError("unknown dataset '" + name + "'; expected one of " + list);
 }
 
-std::string dataset_default_tf(const std::string& name) {
+std::string dataset_default_tf(const std::string &name) {
   if (name == "supernova") return "supernova";
   if (name == "rayleigh-taylor") return "interface";
   if (name == "marschner-lobb") return "iso";

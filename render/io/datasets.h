@@ -21,10 +21,10 @@ std::vector<std::string> dataset_names();
 // Builds dataset `name` at resolution `size` (size^3 voxels; rayleigh-taylor is
 // size x size x 2*size).  Throws VolumeError for an unknown name or a size
 // outside [kMinDatasetSize, kMaxDatasetSize].
-Volume make_dataset(const std::string& name, int size);
+Volume make_dataset(const std::string &name, int size);
 
 // The transfer-function preset that shows a dataset well ("ct-soft" for any
 // name that is not a built-in dataset, e.g. a file).
-std::string dataset_default_tf(const std::string& name);
+std::string dataset_default_tf(const std::string &name);
 
 }  // namespace balance

@@ -17,6 +17,6 @@ constexpr size_t kNifti1HeaderBytes = 348;
 // the eight scalar types, and (unless the file is the .hdr of a pair, which may
 // be ANALYZE 7.5) a magic other than "n+1".
 // `size` is the number of bytes at `hdr`.
-void check_nifti1_header(const uint8_t* hdr, size_t size, const std::string& path, bool is_pair_header);
+void check_nifti1_header(const uint8_t *hdr, size_t size, const std::string &path, bool is_pair_header);
 
 }  // namespace balance::io_detail

@@ -29,7 +29,7 @@ namespace balance::io_detail {
 namespace {
 
 struct NiftiImageDeleter {
-  void operator()(nifti_image* nim) const { nifti_image_free(nim); }
+  void operator()(nifti_image *nim) const { nifti_image_free(nim); }
 };
 using NiftiImagePtr = std::unique_ptr<nifti_image, NiftiImageDeleter>;
 
@@ -37,44 +37,50 @@ using NiftiImagePtr = std::unique_ptr<nifti_image, NiftiImageDeleter>;
 // only for the library's own compilation unit).
 constexpr int kMsbFirst = 2;
 
-uint32_t bswap32(uint32_t v) {
-  return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24);
-}
+uint32_t bswap32(uint32_t v) { return (v >> 24) | ((v >> 8) & 0xff00u) | ((v << 8) & 0xff0000u) | (v << 24); }
 
-VoxelType voxel_type_of(const std::string& path, int datatype) {
+VoxelType voxel_type_of(const std::string &path, int datatype) {
   switch (datatype) {
-    case DT_UINT8: return VoxelType::u8;
-    case DT_INT8: return VoxelType::i8;
-    case DT_INT16: return VoxelType::i16;
-    case DT_UINT16: return VoxelType::u16;
-    case DT_INT32: return VoxelType::i32;
-    case DT_UINT32: return VoxelType::u32;
-    case DT_FLOAT32: return VoxelType::f32;
-    case DT_FLOAT64: return VoxelType::f64;
-    default: break;
+    case DT_UINT8:
+      return VoxelType::u8;
+    case DT_INT8:
+      return VoxelType::i8;
+    case DT_INT16:
+      return VoxelType::i16;
+    case DT_UINT16:
+      return VoxelType::u16;
+    case DT_INT32:
+      return VoxelType::i32;
+    case DT_UINT32:
+      return VoxelType::u32;
+    case DT_FLOAT32:
+      return VoxelType::f32;
+    case DT_FLOAT64:
+      return VoxelType::f64;
+    default:
+      break;
   }
-  const char* name = nifti_datatype_to_string(datatype);
-  throw VolumeError(path + ": NIfTI datatype " + std::to_string(datatype) + " (" +
-                    (name ? name : "unknown") +
+  const char *name = nifti_datatype_to_string(datatype);
+  throw VolumeError(path + ": NIfTI datatype " + std::to_string(datatype) + " (" + (name ? name : "unknown") +
                     ") is not supported; expected a scalar type: uint8, int8, int16, uint16, "
                     "int32, uint32, float32 or float64");
 }
 
 }  // namespace
 
-void check_nifti1_header(const uint8_t* hdr, size_t size, const std::string& path, bool is_pair_header) {
+void check_nifti1_header(const uint8_t *hdr, size_t size, const std::string &path, bool is_pair_header) {
   if (size < kNifti1HeaderBytes)
-    throw VolumeError(path + ": " + std::to_string(size) +
-                      " bytes, too short for a NIfTI-1 header (348 bytes)");
+    throw VolumeError(path + ": " + std::to_string(size) + " bytes, too short for a NIfTI-1 header (348 bytes)");
   uint32_t sizeof_hdr;
   std::memcpy(&sizeof_hdr, hdr, 4);
   const uint32_t swapped = bswap32(sizeof_hdr);
   if (sizeof_hdr == 540 || swapped == 540)
-    throw VolumeError(path + ": is a NIfTI-2 file; only NIfTI-1 is supported "
-                             "(convert it, e.g. with nibabel or nifti_tool)");
+    throw VolumeError(path +
+                      ": is a NIfTI-2 file; only NIfTI-1 is supported "
+                      "(convert it, e.g. with nibabel or nifti_tool)");
   if (sizeof_hdr != 348 && swapped != 348)
-    throw VolumeError(path + ": not a NIfTI-1 file: header size field is " +
-                      std::to_string(sizeof_hdr) + ", expected 348");
+    throw VolumeError(path + ": not a NIfTI-1 file: header size field is " + std::to_string(sizeof_hdr) +
+                      ", expected 348");
   // dim[0] and dim[1..3], in the file's byte order (found from sizeof_hdr).
   const bool swap = sizeof_hdr != 348;
   int16_t dim[4];
@@ -91,12 +97,11 @@ void check_nifti1_header(const uint8_t* hdr, size_t size, const std::string& pat
     if (dim[i] < 1)
       throw VolumeError(path + ": NIfTI dim[" + std::to_string(i) + "] is " + std::to_string(dim[i]) +
                         ", expected a size of at least 1");
-  const char* magic = reinterpret_cast<const char*>(hdr + 344);
+  const char *magic = reinterpret_cast<const char *>(hdr + 344);
   // A .hdr may be "ni1" or ANALYZE 7.5 (no magic); nifticlib reads both.
   if (!is_pair_header && std::memcmp(magic, "n+1", 4) != 0) {
     std::string shown;
-    for (int i = 0; i < 3; ++i)
-      shown += std::isprint(static_cast<unsigned char>(magic[i])) ? magic[i] : '?';
+    for (int i = 0; i < 3; ++i) shown += std::isprint(static_cast<unsigned char>(magic[i])) ? magic[i] : '?';
     throw VolumeError(path + ": bad NIfTI-1 magic '" + shown + "', expected 'n+1'");
   }
   // The datatype before nifticlib sees it: it rejects unknown codes only with a
@@ -111,7 +116,7 @@ namespace {
 
 // Reads the fixed 348-byte header (through zlib, which also reads plain files)
 // and checks it.
-void check_header(const std::string& path, bool is_pair_header) {
+void check_header(const std::string &path, bool is_pair_header) {
   gzFile gz = gzopen(path.c_str(), "rb");
   if (!gz) throw VolumeError(path + ": cannot open");
   unsigned char hdr[kNifti1HeaderBytes];
@@ -128,7 +133,7 @@ float positive_or_one(float v) {
 
 }  // namespace
 
-Volume load_nifti(const std::string& path) {
+Volume load_nifti(const std::string &path) {
   file_size(path);  // missing file / directory: clear message before nifticlib
   const bool is_pair_header = ends_with_ci(path, ".hdr") || ends_with_ci(path, ".hdr.gz");
   check_header(path, is_pair_header);
@@ -140,8 +145,8 @@ Volume load_nifti(const std::string& path) {
 
   const VoxelType type = voxel_type_of(path, nim->datatype);
   if (nim->nbyper != int(voxel_type_size(type)))
-    throw VolumeError(path + ": bitpix/datatype mismatch (" + std::to_string(nim->nbyper) +
-                      " bytes per voxel for " + voxel_type_name(type) + ")");
+    throw VolumeError(path + ": bitpix/datatype mismatch (" + std::to_string(nim->nbyper) + " bytes per voxel for " +
+                      voxel_type_name(type) + ")");
   const uint64_t voxels = checked_voxel_count(nim->nx, nim->ny, nim->nz, path);
   const uint64_t bytes = voxels * voxel_type_size(type);
 
@@ -149,29 +154,28 @@ Volume load_nifti(const std::string& path) {
   if (image != path) {
     try {
       file_size(image);
-    } catch (const VolumeError& e) {
+    } catch (const VolumeError &e) {
       throw VolumeError(path + ": image file of the header pair: " + e.what());
     }
   }
   const uint64_t offset = nim->iname_offset > 0 ? uint64_t(nim->iname_offset) : 0;
-  const std::string dims = std::to_string(nim->nx) + "x" + std::to_string(nim->ny) + "x" +
-                           std::to_string(nim->nz) + " " + voxel_type_name(type);
+  const std::string dims = std::to_string(nim->nx) + "x" + std::to_string(nim->ny) + "x" + std::to_string(nim->nz) +
+                           " " + voxel_type_name(type);
   // The first 3-D volume (t = 0, u = 0, ...) of a file with more dimensions.
   std::vector<uint8_t> raw;
   if (ends_with_ci(image, ".gz")) {
     try {
       raw = inflate_file_range(image, 0, offset + bytes);
-    } catch (const VolumeError& e) {
-      throw VolumeError(std::string(e.what()) + "; cannot read " + std::to_string(bytes) +
-                        " bytes of voxel data (" + dims + ") from offset " + std::to_string(offset));
+    } catch (const VolumeError &e) {
+      throw VolumeError(std::string(e.what()) + "; cannot read " + std::to_string(bytes) + " bytes of voxel data (" +
+                        dims + ") from offset " + std::to_string(offset));
     }
     raw.erase(raw.begin(), raw.begin() + long(offset));
   } else {
     const uint64_t size = file_size(image);
     if (size < offset + bytes)
-      throw VolumeError(image + ": file is " + std::to_string(size) + " bytes, but " + dims +
-                        " needs " + std::to_string(bytes) + " bytes from offset " +
-                        std::to_string(offset) + " (file truncated?)");
+      throw VolumeError(image + ": file is " + std::to_string(size) + " bytes, but " + dims + " needs " +
+                        std::to_string(bytes) + " bytes from offset " + std::to_string(offset) + " (file truncated?)");
     raw = read_file_range(image, offset, bytes);
   }
 
@@ -179,8 +183,7 @@ Volume load_nifti(const std::string& path) {
   vol.nx = nim->nx;
   vol.ny = nim->ny;
   vol.nz = nim->nz;
-  vol.spacing = glm::vec3(positive_or_one(nim->dx), positive_or_one(nim->dy),
-                          positive_or_one(nim->dz));
+  vol.spacing = glm::vec3(positive_or_one(nim->dx), positive_or_one(nim->dy), positive_or_one(nim->dz));
   vol.source = path;
   vol.data.resize(voxels);
   convert_samples(raw.data(), voxels, type, nim->byteorder == kMsbFirst, vol.data.data());
@@ -189,7 +192,7 @@ Volume load_nifti(const std::string& path) {
   if (std::isfinite(slope) && slope != 0.0f) {
     const float off = std::isfinite(inter) ? inter : 0.0f;
     if (slope != 1.0f || off != 0.0f)
-      for (float& v : vol.data) v = slope * v + off;
+      for (float &v : vol.data) v = slope * v + off;
   }
   finalize_volume(vol);
   return vol;

@@ -33,6 +33,6 @@ struct NrrdHeader {
 // Parses and checks the header at the start of a file of `size` bytes; `text`
 // is the file's first min(size, kMaxNrrdHeaderBytes) bytes and `path` names it
 // in messages (and is the base of a relative data file).  Throws VolumeError.
-NrrdHeader parse_nrrd_header(const std::string& text, uint64_t size, const std::string& path);
+NrrdHeader parse_nrrd_header(const std::string &text, uint64_t size, const std::string &path);
 
 }  // namespace balance::io_detail

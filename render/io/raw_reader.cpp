@@ -6,11 +6,10 @@
 
 namespace balance::io_detail {
 
-Volume load_raw(const std::string& path, const RawParams& raw) {
+Volume load_raw(const std::string &path, const RawParams &raw) {
   if (!raw.has_dims())
-    throw VolumeError(path + ": a headerless volume needs its dimensions; got " +
-                      std::to_string(raw.nx) + "x" + std::to_string(raw.ny) + "x" +
-                      std::to_string(raw.nz) + " (set nx, ny, nz and the voxel type)");
+    throw VolumeError(path + ": a headerless volume needs its dimensions; got " + std::to_string(raw.nx) + "x" +
+                      std::to_string(raw.ny) + "x" + std::to_string(raw.nz) + " (set nx, ny, nz and the voxel type)");
   if (!(raw.spacing.x > 0 && raw.spacing.y > 0 && raw.spacing.z > 0))
     throw VolumeError(path + ": voxel spacing must be positive");
 
@@ -18,13 +17,11 @@ Volume load_raw(const std::string& path, const RawParams& raw) {
   const uint64_t data_bytes = checked_data_bytes(raw.nx, raw.ny, raw.nz, raw.type, path);
   const uint64_t expected = raw.header_skip + data_bytes;
   if (size != expected) {
-    const std::string dims = std::to_string(raw.nx) + "x" + std::to_string(raw.ny) + "x" +
-                             std::to_string(raw.nz) + " " + voxel_type_name(raw.type);
-    throw VolumeError(path + ": file is " + std::to_string(size) + " bytes, but " + dims +
-                      " after a " + std::to_string(raw.header_skip) + "-byte header needs " +
-                      std::to_string(expected) + " bytes (" +
-                      (size < expected ? "file truncated, or" : "") +
-                      " wrong dimensions, type or header skip?)");
+    const std::string dims = std::to_string(raw.nx) + "x" + std::to_string(raw.ny) + "x" + std::to_string(raw.nz) +
+                             " " + voxel_type_name(raw.type);
+    throw VolumeError(path + ": file is " + std::to_string(size) + " bytes, but " + dims + " after a " +
+                      std::to_string(raw.header_skip) + "-byte header needs " + std::to_string(expected) + " bytes (" +
+                      (size < expected ? "file truncated, or" : "") + " wrong dimensions, type or header skip?)");
   }
 
   const std::vector<uint8_t> bytes = read_file_range(path, raw.header_skip, data_bytes);

@@ -20,28 +20,29 @@
 namespace balance {
 namespace {
 
-void check_point(const TfControlPoint& p, const std::string& where) {
+void check_point(const TfControlPoint &p, const std::string &where) {
   const float c[5] = {p.value, p.rgba.r, p.rgba.g, p.rgba.b, p.rgba.a};
-  static const char* names[5] = {"value", "red", "green", "blue", "alpha"};
+  static const char *names[5] = {"value", "red", "green", "blue", "alpha"};
   for (int i = 0; i < 5; ++i) {
-    if (!std::isfinite(c[i]))
-      throw TransferFunctionError(where + ": " + names[i] + " is not a finite number");
+    if (!std::isfinite(c[i])) throw TransferFunctionError(where + ": " + names[i] + " is not a finite number");
     if (c[i] < 0.0f || c[i] > 1.0f) {
       std::ostringstream msg;
       msg << where << ": " << names[i] << " " << c[i] << " is outside [0, 1]";
-      if (i == 0) msg << " (values are fractions of the value window)";
-      else if (c[i] > 1.0f) msg << " (components are fractions; divide 0..255 colours by 255)";
+      if (i == 0)
+        msg << " (values are fractions of the value window)";
+      else if (c[i] > 1.0f)
+        msg << " (components are fractions; divide 0..255 colours by 255)";
       throw TransferFunctionError(msg.str());
     }
   }
 }
 
 struct Preset {
-  const char* name;
+  const char *name;
   std::vector<TfControlPoint> points;
 };
 
-const std::vector<Preset>& presets() {
+const std::vector<Preset> &presets() {
   static const std::vector<Preset> list = {
       {"grayscale", {{0.0f, {0, 0, 0, 0}}, {1.0f, {1, 1, 1, 0.2f}}}},
       {"bone",
@@ -99,7 +100,7 @@ const std::vector<Preset>& presets() {
   return list;
 }
 
-bool parse_number(const std::string& tok, float& out) {
+bool parse_number(const std::string &tok, float &out) {
   double v = 0.0;
   if (!io_detail::parse_number(tok, v)) return false;
   out = float(v);
@@ -108,13 +109,13 @@ bool parse_number(const std::string& tok, float& out) {
 
 }  // namespace
 
-TransferFunction tf_from_points(std::vector<TfControlPoint> points, const std::string& name) {
+TransferFunction tf_from_points(std::vector<TfControlPoint> points, const std::string &name) {
   if (points.size() < 2)
     throw TransferFunctionError(name + ": a transfer function needs at least 2 control points, found " +
                                 std::to_string(points.size()));
   for (size_t i = 0; i < points.size(); ++i) check_point(points[i], name + ": point " + std::to_string(i + 1));
   std::stable_sort(points.begin(), points.end(),
-                   [](const TfControlPoint& a, const TfControlPoint& b) { return a.value < b.value; });
+                   [](const TfControlPoint &a, const TfControlPoint &b) { return a.value < b.value; });
   TransferFunction tf;
   tf.name = name;
   for (int i = 0; i < kTransferFunctionSize; ++i) {
@@ -128,10 +129,10 @@ TransferFunction tf_from_points(std::vector<TfControlPoint> points, const std::s
       continue;
     }
     // Last point at or below x: at equal values the later one (right side of a step).
-    auto hi = std::upper_bound(points.begin(), points.end(), x,
-                               [](float v, const TfControlPoint& p) { return v < p.value; });
-    const TfControlPoint& b = *hi;
-    const TfControlPoint& a = *(hi - 1);
+    auto hi =
+        std::upper_bound(points.begin(), points.end(), x, [](float v, const TfControlPoint &p) { return v < p.value; });
+    const TfControlPoint &b = *hi;
+    const TfControlPoint &a = *(hi - 1);
     const float t = (x - a.value) / (b.value - a.value);  // b.value > x >= a.value
     tf.table[i] = a.rgba + (b.rgba - a.rgba) * t;
   }
@@ -140,26 +141,26 @@ TransferFunction tf_from_points(std::vector<TfControlPoint> points, const std::s
 
 std::vector<std::string> tf_preset_names() {
   std::vector<std::string> names;
-  for (const Preset& p : presets()) names.push_back(p.name);
+  for (const Preset &p : presets()) names.push_back(p.name);
   return names;
 }
 
-TransferFunction tf_preset(const std::string& name) {
-  for (const Preset& p : presets())
+TransferFunction tf_preset(const std::string &name) {
+  for (const Preset &p : presets())
     if (name == p.name) return tf_from_points(p.points, p.name);
   std::string list;
-  for (const Preset& p : presets()) list += std::string(list.empty() ? "" : ", ") + p.name;
+  for (const Preset &p : presets()) list += std::string(list.empty() ? "" : ", ") + p.name;
   throw TransferFunctionError("unknown transfer function preset '" + name + "'; expected one of " + list);
 }
 
-TransferFunction tf_parse(const std::string& text, const std::string& name) {
+TransferFunction tf_parse(const std::string &text, const std::string &name) {
   std::vector<TfControlPoint> points;
-  for (const io_detail::FieldLine& fl : io_detail::split_field_lines(text, name)) {
-    const std::string& where = fl.where;
-    const std::vector<std::string>& toks = fl.tokens;
+  for (const io_detail::FieldLine &fl : io_detail::split_field_lines(text, name)) {
+    const std::string &where = fl.where;
+    const std::vector<std::string> &toks = fl.tokens;
     if (toks.size() != 5)
-      throw TransferFunctionError(where + ": expected 5 numbers 'value r g b a', found " +
-                                  std::to_string(toks.size()) + " fields");
+      throw TransferFunctionError(where + ": expected 5 numbers 'value r g b a', found " + std::to_string(toks.size()) +
+                                  " fields");
     float v[5];
     for (int i = 0; i < 5; ++i)
       if (!parse_number(toks[size_t(i)], v[i]))
@@ -174,7 +175,7 @@ TransferFunction tf_parse(const std::string& text, const std::string& name) {
   return tf_from_points(std::move(points), name);
 }
 
-TransferFunction tf_load(const std::string& path) {
+TransferFunction tf_load(const std::string &path) {
   struct stat st {};
   if (::stat(path.c_str(), &st) != 0)
     throw TransferFunctionError(path + ": cannot open transfer function file: " + std::strerror(errno));

@@ -38,17 +38,17 @@ struct TfControlPoint {
 // values so that two points at one value make a step), constant beyond the
 // first and last point.  Throws TransferFunctionError for fewer than 2 points
 // or components outside [0, 1] / non-finite.
-TransferFunction tf_from_points(std::vector<TfControlPoint> points, const std::string& name);
+TransferFunction tf_from_points(std::vector<TfControlPoint> points, const std::string &name);
 
 // Built-in presets, in a stable order.
 std::vector<std::string> tf_preset_names();
 // Throws TransferFunctionError listing the names for an unknown one.
-TransferFunction tf_preset(const std::string& name);
+TransferFunction tf_preset(const std::string &name);
 
 // Reads a control-point file: lines "value r g b a", '#' starts a comment.
 // Errors name the file and line.
-TransferFunction tf_load(const std::string& path);
+TransferFunction tf_load(const std::string &path);
 // The same from text; `name` is used in messages and as the TF's name.
-TransferFunction tf_parse(const std::string& text, const std::string& name);
+TransferFunction tf_parse(const std::string &text, const std::string &name);
 
 }  // namespace balance

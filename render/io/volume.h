@@ -43,9 +43,7 @@ struct Volume {
   std::string source;  // file name or "dataset:<name>"
 
   size_t voxel_count() const { return size_t(nx) * size_t(ny) * size_t(nz); }
-  float at(int x, int y, int z) const {
-    return data[(size_t(z) * size_t(ny) + size_t(y)) * size_t(nx) + size_t(x)];
-  }
+  float at(int x, int y, int z) const { return data[(size_t(z) * size_t(ny) + size_t(y)) * size_t(nx) + size_t(x)]; }
 };
 
 // Sample types of raw data.  The first four are what the renderer's users ask
@@ -55,17 +53,17 @@ enum class VoxelType { u8, i16, u16, f32, i8, i32, u32, f64 };
 // Bytes per sample of `type`.
 size_t voxel_type_size(VoxelType type);
 // "u8", "i16", ... (the names voxel_type_from_string accepts).
-const char* voxel_type_name(VoxelType type);
+const char *voxel_type_name(VoxelType type);
 // Parses "u8", "uint8", "i16", "int16", "u16", "uint16", "f32", "float", ...;
 // throws VolumeError listing the accepted names.
-VoxelType voxel_type_from_string(const std::string& name);
+VoxelType voxel_type_from_string(const std::string &name);
 
 // How to read a headerless file: its dimensions and sample type.
 struct RawParams {
   int nx = 0, ny = 0, nz = 0;
   VoxelType type = VoxelType::u8;
   bool big_endian = false;
-  uint64_t header_skip = 0;        // bytes before the first sample
+  uint64_t header_skip = 0;  // bytes before the first sample
   glm::vec3 spacing{1.0f, 1.0f, 1.0f};
 
   bool has_dims() const { return nx > 0 && ny > 0 && nz > 0; }
@@ -80,26 +78,26 @@ constexpr uint64_t kMaxVolumeVoxels = uint64_t(1) << 31;
 //   .nrrd, .nhdr              NRRD (attached or detached header)
 //   .raw, or any other name when `raw` has dimensions: headerless, per `raw`
 // Throws VolumeError on any problem.
-Volume load_volume(const std::string& path, const RawParams& raw = RawParams{});
+Volume load_volume(const std::string &path, const RawParams &raw = RawParams{});
 
 // True if `location` contains a printf-style %d or %0Nd conversion.
-bool is_series_pattern(const std::string& location);
+bool is_series_pattern(const std::string &location);
 
 // Expands a %d / %0Nd pattern into the names of the existing files, in order:
 // index 0 (or 1 when 0 does not exist) and on while consecutive files exist.
 // A location without a conversion expands to itself.  Throws VolumeError when
 // no file matches, or for a malformed pattern (several conversions, %s, ...).
-std::vector<std::string> expand_series(const std::string& pattern);
+std::vector<std::string> expand_series(const std::string &pattern);
 
 // Loads every file of a series (see expand_series).  All time steps must have
 // the same dimensions; their windows are unified (lowest low, highest high) so
 // one transfer function means the same values in every step.
-std::vector<Volume> load_series(const std::string& pattern, const RawParams& raw = RawParams{});
+std::vector<Volume> load_series(const std::string &pattern, const RawParams &raw = RawParams{});
 
 // Computes min/max, the automatic window and the non-finite count of `vol.data`
 // and replaces non-finite voxels by min_value.  Throws VolumeError when no voxel
 // is finite.  Every loader and dataset ends with it; exposed for tests and for
 // code that builds volumes itself.
-void finalize_volume(Volume& vol);
+void finalize_volume(Volume &vol);
 
 }  // namespace balance

@@ -23,7 +23,7 @@ namespace balance {
 namespace {
 
 // The percentiles as the window, or the full range where they coincide.
-void set_window(Volume& vol, float p_low, float p_high) {
+void set_window(Volume &vol, float p_low, float p_high) {
   if (p_high > p_low) {
     vol.window_low = p_low;
     vol.window_high = p_high;
@@ -34,7 +34,7 @@ void set_window(Volume& vol, float p_low, float p_high) {
 }
 
 // Sets the window from the finite voxels of vol.data (min/max already known).
-void compute_window(Volume& vol, size_t finite) {
+void compute_window(Volume &vol, size_t finite) {
   const float lo = vol.min_value, hi = vol.max_value;
   if (!(hi > lo)) {
     // In double and clamped to the float range: around +-FLT_MAX the window's
@@ -93,10 +93,12 @@ void compute_window(Volume& vol, size_t finite) {
   for (float v : vol.data) {
     if (!std::isfinite(v)) continue;
     const int b = bin_of(v);
-    if (b == bin_low) low_vals.push_back(v);
-    else if (b == bin_high) high_vals.push_back(v);
+    if (b == bin_low)
+      low_vals.push_back(v);
+    else if (b == bin_high)
+      high_vals.push_back(v);
   }
-  std::vector<float>& hv = bin_high == bin_low ? low_vals : high_vals;
+  std::vector<float> &hv = bin_high == bin_low ? low_vals : high_vals;
   std::nth_element(low_vals.begin(), low_vals.begin() + long(in_low), low_vals.end());
   const float p_low = low_vals[size_t(in_low)];
   std::nth_element(hv.begin(), hv.begin() + long(in_high), hv.end());
@@ -105,12 +107,11 @@ void compute_window(Volume& vol, size_t finite) {
 
 }  // namespace
 
-void finalize_volume(Volume& vol) {
+void finalize_volume(Volume &vol) {
   const size_t n = vol.data.size();
   if (n == 0 || n != vol.voxel_count())
-    throw VolumeError(vol.source + ": volume holds " + std::to_string(n) + " values for " +
-                      std::to_string(vol.nx) + "x" + std::to_string(vol.ny) + "x" +
-                      std::to_string(vol.nz) + " voxels");
+    throw VolumeError(vol.source + ": volume holds " + std::to_string(n) + " values for " + std::to_string(vol.nx) +
+                      "x" + std::to_string(vol.ny) + "x" + std::to_string(vol.nz) + " voxels");
 
   float lo = std::numeric_limits<float>::infinity();
   float hi = -std::numeric_limits<float>::infinity();
@@ -124,17 +125,15 @@ void finalize_volume(Volume& vol) {
     hi = std::max(hi, v);
   }
   if (bad == n)
-    throw VolumeError(vol.source + ": no finite voxel (all " + std::to_string(n) +
-                      " values are NaN or Inf)");
+    throw VolumeError(vol.source + ": no finite voxel (all " + std::to_string(n) + " values are NaN or Inf)");
   vol.non_finite = bad;
   vol.min_value = lo;
   vol.max_value = hi;
 
   compute_window(vol, n - bad);
   if (bad > 0)
-    for (float& v : vol.data)
+    for (float &v : vol.data)
       if (!std::isfinite(v)) v = lo;
 }
 
 }  // namespace balance
-

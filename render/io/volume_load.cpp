@@ -10,7 +10,7 @@
 namespace balance {
 namespace {
 
-bool exists(const std::string& path) {
+bool exists(const std::string &path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
@@ -24,15 +24,14 @@ struct SeriesPattern {
 
   std::string format(int index) const {
     std::string digits = std::to_string(index);
-    if (int(digits.size()) < width)
-      digits = std::string(size_t(width) - digits.size(), zero_pad ? '0' : ' ') + digits;
+    if (int(digits.size()) < width) digits = std::string(size_t(width) - digits.size(), zero_pad ? '0' : ' ') + digits;
     return prefix + digits + suffix;
   }
 };
 
-SeriesPattern parse_pattern(const std::string& pattern) {
+SeriesPattern parse_pattern(const std::string &pattern) {
   SeriesPattern p;
-  std::string* out = &p.prefix;
+  std::string *out = &p.prefix;
   for (size_t i = 0; i < pattern.size(); ++i) {
     if (pattern[i] != '%') {
       *out += pattern[i];
@@ -55,8 +54,7 @@ SeriesPattern parse_pattern(const std::string& pattern) {
     if (j >= pattern.size() || pattern[j] != 'd')
       throw VolumeError(pattern + ": unsupported conversion '" + pattern.substr(i, j - i + 1) +
                         "' in the location; use %d or %0Nd (e.g. %03d), and %% for a literal %");
-    if (p.has_conversion)
-      throw VolumeError(pattern + ": more than one %d in the location; a series has one index");
+    if (p.has_conversion) throw VolumeError(pattern + ": more than one %d in the location; a series has one index");
     if (width > 9) throw VolumeError(pattern + ": field width " + std::to_string(width) + " is too wide");
     p.has_conversion = true;
     p.zero_pad = zero;
@@ -69,7 +67,7 @@ SeriesPattern parse_pattern(const std::string& pattern) {
 
 }  // namespace
 
-bool is_series_pattern(const std::string& location) {
+bool is_series_pattern(const std::string &location) {
   for (size_t i = 0; i + 1 < location.size(); ++i) {
     if (location[i] != '%') continue;
     if (location[i + 1] == '%') {
@@ -83,15 +81,16 @@ bool is_series_pattern(const std::string& location) {
   return false;
 }
 
-std::vector<std::string> expand_series(const std::string& pattern) {
+std::vector<std::string> expand_series(const std::string &pattern) {
   const SeriesPattern p = parse_pattern(pattern);
   if (!p.has_conversion) return {p.prefix};
   int start;
-  if (exists(p.format(0))) start = 0;
-  else if (exists(p.format(1))) start = 1;
+  if (exists(p.format(0)))
+    start = 0;
+  else if (exists(p.format(1)))
+    start = 1;
   else
-    throw VolumeError(pattern + ": no file of the series exists (tried " + p.format(0) + " and " +
-                      p.format(1) + ")");
+    throw VolumeError(pattern + ": no file of the series exists (tried " + p.format(0) + " and " + p.format(1) + ")");
   constexpr int kMaxSteps = 100000;
   std::vector<std::string> files;
   for (int i = start; i < start + kMaxSteps && exists(p.format(i)); ++i) files.push_back(p.format(i));
@@ -100,7 +99,7 @@ std::vector<std::string> expand_series(const std::string& pattern) {
 
 namespace {
 
-Volume load_by_name(const std::string& path, const RawParams& raw) {
+Volume load_by_name(const std::string &path, const RawParams &raw) {
   using namespace io_detail;
   if (path.empty()) throw VolumeError("no volume file given (empty location)");
   file_size(path);  // "no such file" / "is a directory" before any format guess
@@ -109,38 +108,39 @@ Volume load_by_name(const std::string& path, const RawParams& raw) {
     return load_nifti(path);
   if (ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr")) return load_nrrd(path);
   if (ends_with_ci(path, ".raw") || raw.has_dims()) return load_raw(path, raw);
-  throw VolumeError(path + ": unknown volume format; expected .nii, .nii.gz, .hdr (NIfTI-1), "
-                           ".nrrd, .nhdr (NRRD), or .raw / any name with raw dimensions set");
+  throw VolumeError(path +
+                    ": unknown volume format; expected .nii, .nii.gz, .hdr (NIfTI-1), "
+                    ".nrrd, .nhdr (NRRD), or .raw / any name with raw dimensions set");
 }
 
 }  // namespace
 
-Volume load_volume(const std::string& path, const RawParams& raw) {
+Volume load_volume(const std::string &path, const RawParams &raw) {
   try {
     return load_by_name(path, raw);
-  } catch (const std::bad_alloc&) {
+  } catch (const std::bad_alloc &) {
     throw VolumeError(path + ": not enough memory to load the volume");
   }
 }
 
-std::vector<Volume> load_series(const std::string& pattern, const RawParams& raw) {
+std::vector<Volume> load_series(const std::string &pattern, const RawParams &raw) {
   std::vector<Volume> steps;
-  for (const std::string& file : expand_series(pattern)) {
+  for (const std::string &file : expand_series(pattern)) {
     steps.push_back(load_volume(file, raw));
-    const Volume& a = steps.front();
-    const Volume& b = steps.back();
+    const Volume &a = steps.front();
+    const Volume &b = steps.back();
     if (a.nx != b.nx || a.ny != b.ny || a.nz != b.nz)
       throw VolumeError(b.source + ": " + std::to_string(b.nx) + "x" + std::to_string(b.ny) + "x" +
-                        std::to_string(b.nz) + " differs from the first time step " + a.source +
-                        " (" + std::to_string(a.nx) + "x" + std::to_string(a.ny) + "x" +
-                        std::to_string(a.nz) + "); all steps of a series need the same size");
+                        std::to_string(b.nz) + " differs from the first time step " + a.source + " (" +
+                        std::to_string(a.nx) + "x" + std::to_string(a.ny) + "x" + std::to_string(a.nz) +
+                        "); all steps of a series need the same size");
   }
   float low = steps.front().window_low, high = steps.front().window_high;
-  for (const Volume& v : steps) {
+  for (const Volume &v : steps) {
     low = std::min(low, v.window_low);
     high = std::max(high, v.window_high);
   }
-  for (Volume& v : steps) {
+  for (Volume &v : steps) {
     v.window_low = low;
     v.window_high = high;
   }

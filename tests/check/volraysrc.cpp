@@ -95,8 +95,10 @@ GST_START_TEST(test_deterministic) {
     GstHarness *h = small_harness("frame-time=0 dataset=supernova jitter=true");
     GstBuffer *buf = gst_harness_pull(h);
     auto px = pixels(buf);
-    if (run == 0) first = px;
-    else fail_unless(px == first, "two runs gave different pixels");
+    if (run == 0)
+      first = px;
+    else
+      fail_unless(px == first, "two runs gave different pixels");
     gst_buffer_unref(buf);
     gst_harness_teardown(h);
   }
@@ -110,8 +112,8 @@ static GstMessage *run_pipeline(const char *desc, GstState target, GstClockTime 
   g_clear_error(&err);
   gst_element_set_state(pipe, target);
   GstBus *bus = gst_element_get_bus(pipe);
-  GstMessage *msg = gst_bus_timed_pop_filtered(bus, timeout,
-      static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  GstMessage *msg =
+      gst_bus_timed_pop_filtered(bus, timeout, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(bus);
   gst_object_unref(pipe);
@@ -119,9 +121,9 @@ static GstMessage *run_pipeline(const char *desc, GstState target, GstClockTime 
 }
 
 GST_START_TEST(test_eos) {
-  GstMessage *msg = run_pipeline(
-      "volraysrc num-buffers=3 dataset-size=8 frame-time=0 ! video/x-raw,width=16,height=16 ! fakesink",
-      GST_STATE_PLAYING, 20 * GST_SECOND);
+  GstMessage *msg =
+      run_pipeline("volraysrc num-buffers=3 dataset-size=8 frame-time=0 ! video/x-raw,width=16,height=16 ! fakesink",
+                   GST_STATE_PLAYING, 20 * GST_SECOND);
   fail_unless(msg != nullptr && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_EOS);
   gst_message_unref(msg);
 }
@@ -135,8 +137,7 @@ GST_START_TEST(test_state_changes) {
     fail_unless(gst_element_set_state(pipe, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
     fail_unless(gst_element_get_state(pipe, nullptr, nullptr, 10 * GST_SECOND) == GST_STATE_CHANGE_SUCCESS);
     if (i % 2) g_usleep(20000);
-    fail_unless(gst_element_set_state(pipe, i % 3 == 0 ? GST_STATE_READY : GST_STATE_NULL) ==
-                GST_STATE_CHANGE_SUCCESS);
+    fail_unless(gst_element_set_state(pipe, i % 3 == 0 ? GST_STATE_READY : GST_STATE_NULL) == GST_STATE_CHANGE_SUCCESS);
   }
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(pipe);
@@ -190,13 +191,16 @@ GST_START_TEST(test_navigation_changes_frame) {
   GstBuffer *a = gst_harness_pull(h);
   GstBuffer *same = gst_harness_pull(h);
   fail_unless_equals_uint64(request_of(a), request_of(same));  // still scene: a repeat
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("Left", GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(
+      gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("Left", GST_NAVIGATION_MODIFIER_NONE)));
   GstBuffer *b = pull_newer(h, request_of(a));
   fail_unless(pixels(a) != pixels(b), "rotating did not change the image");
   // Drag with button 1: press, move, release.
-  gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_button_press(1, 10, 10, GST_NAVIGATION_MODIFIER_NONE));
+  gst_harness_push_upstream_event(h,
+                                  gst_navigation_event_new_mouse_button_press(1, 10, 10, GST_NAVIGATION_MODIFIER_NONE));
   gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(30, 14, GST_NAVIGATION_MODIFIER_NONE));
-  gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_button_release(1, 30, 14, GST_NAVIGATION_MODIFIER_NONE));
+  gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_button_release(1, 30, 14, GST_NAVIGATION_MODIFIER_NONE));
   double az = 0;
   g_object_get(h->element, "azimuth", &az, nullptr);
   fail_unless(std::abs(az - (30.0 + 5.0 - 10.0)) < 1e-9, "azimuth %f", az);
@@ -315,8 +319,8 @@ static void expect_error(const std::string &props, const char *needle) {
   gchar *dbg = nullptr;
   gst_message_parse_error(msg, &err, &dbg);
   std::string text = std::string(err->message) + " " + (dbg ? dbg : "");
-  fail_unless(text.find(needle) != std::string::npos, "error for %s: '%s' lacks '%s'",
-              props.c_str(), text.c_str(), needle);
+  fail_unless(text.find(needle) != std::string::npos, "error for %s: '%s' lacks '%s'", props.c_str(), text.c_str(),
+              needle);
   g_error_free(err);
   g_free(dbg);
   gst_message_unref(msg);
@@ -340,7 +344,8 @@ GST_START_TEST(test_bad_input_errors) {
   // Raw without dimensions.
   expect_error("location=" + raw, "short.raw");
   // NRRD with an unknown type.
-  std::string nrrd = write_temp("bad.nrrd", "NRRD0004\ntype: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" + std::string(8, '\0'));
+  std::string nrrd = write_temp(
+      "bad.nrrd", "NRRD0004\ntype: complex\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\n" + std::string(8, '\0'));
   expect_error("location=" + nrrd, "complex");
   expect_error("dataset-size=8 camera-path=/nonexistent.path", "nonexistent.path");
   unlink(raw.c_str());
@@ -352,8 +357,8 @@ GST_END_TEST;
 static std::vector<guint8> render_raw_f32(const std::vector<float> &voxels, const char *tag, const std::string &extra) {
   std::string data(reinterpret_cast<const char *>(voxels.data()), voxels.size() * sizeof(float));
   std::string raw = write_temp(tag, data);
-  GstHarness *h = new_harness("frame-time=0 location=" + raw +
-                              " raw-width=4 raw-height=4 raw-depth=4 raw-type=f32 " + extra);
+  GstHarness *h =
+      new_harness("frame-time=0 location=" + raw + " raw-width=4 raw-height=4 raw-depth=4 raw-type=f32 " + extra);
   gst_harness_set_sink_caps_str(h, kSmallCaps);
   gst_harness_play(h);
   GstBuffer *b = gst_harness_pull(h);
@@ -411,7 +416,8 @@ GST_START_TEST(test_time_series) {
     fwrite(data.data(), 1, data.size(), f);
     fclose(f);
   }
-  std::string props = "location=" + base + "%d.raw raw-width=8 raw-height=8 raw-depth=8 frame-time=0 window-min=0 window-max=255";
+  std::string props =
+      "location=" + base + "%d.raw raw-width=8 raw-height=8 raw-depth=8 frame-time=0 window-min=0 window-max=255";
   GstHarness *h = small_harness(props.c_str());
   GstBuffer *a = gst_harness_pull(h);
   g_object_set(h->element, "timestep", 1, nullptr);

@@ -40,9 +40,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -99,8 +97,8 @@ std::vector<std::vector<uint8_t>> run_element(const char *desc, const std::strin
 // RGBA -> Y444 (JPEG full range) with videoconvert, outside any timing.
 std::vector<std::vector<uint8_t>> to_y444(const std::vector<std::vector<uint8_t>> &rgba, const std::string &caps) {
   std::vector<double> unused;
-  return run_element("videoconvert ! capsfilter caps=\"video/x-raw,format=Y444,colorimetry=1:4:0:0\"", caps,
-                     rgba, unused);
+  return run_element("videoconvert ! capsfilter caps=\"video/x-raw,format=Y444,colorimetry=1:4:0:0\"", caps, rgba,
+                     unused);
 }
 
 }  // namespace
@@ -121,12 +119,12 @@ int main(int argc, char **argv) {
 
   std::printf("codec-bench: %d frames per case, medians in ms per frame, one thread, %s kernels\n", frames,
               balance::simd_avx2() ? "AVX2" : "baseline (SSE2)");
-  std::printf("%-9s %3s | %7s %7s %6s | %7s %6s %6s %6s | %7s %7s %6s | %7s %6s %6s | %7s %7s %6s\n", "size",
-              "q", "jpegenc", "bal.enc", "ratio", "lib.enc", "ratio", "analyz", "emit", "jpegdec", "bal.dec",
-              "ratio", "lib.dec", "ratio", "lz4dec", "jpeg B", "bal. B", "ratio");
+  std::printf("%-9s %3s | %7s %7s %6s | %7s %6s %6s %6s | %7s %7s %6s | %7s %6s %6s | %7s %7s %6s\n", "size", "q",
+              "jpegenc", "bal.enc", "ratio", "lib.enc", "ratio", "analyz", "emit", "jpegdec", "bal.dec", "ratio",
+              "lib.dec", "ratio", "lz4dec", "jpeg B", "bal. B", "ratio");
   for (auto [w, h] : sizes) {
-    const std::string raw = "video/x-raw,format=RGBA,width=" + std::to_string(w) + ",height=" + std::to_string(h) +
-                            ",framerate=30/1";
+    const std::string raw =
+        "video/x-raw,format=RGBA,width=" + std::to_string(w) + ",height=" + std::to_string(h) + ",framerate=30/1";
     const std::string y444 = "video/x-raw,format=Y444,colorimetry=1:4:0:0,width=" + std::to_string(w) +
                              ",height=" + std::to_string(h) + ",framerate=30/1";
     const std::string dims = ",width=" + std::to_string(w) + ",height=" + std::to_string(h) + ",framerate=30/1";
@@ -175,10 +173,11 @@ int main(int argc, char **argv) {
       std::vector<double> le(an.size());
       for (size_t i = 0; i < an.size(); ++i) le[i] = an[i] + em[i];
       const double mle = median(le), mld = median(de);
-      std::printf("%4dx%-4d %3d | %7.3f %7.3f %6.2f | %7.3f %6.2f %6.3f %6.3f | %7.3f %7.3f %6.2f | %7.3f %6.2f "
-                  "%6.3f | %7.0f %7.0f %6.2f\n",
-                  w, h, q, mje, mbe, mbe / mje, mle, mle / mje, median(an), median(em), mjd, mbd, mbd / mjd, mld,
-                  mld / mjd, median(lz), mjs, mbs, mbs / mjs);
+      std::printf(
+          "%4dx%-4d %3d | %7.3f %7.3f %6.2f | %7.3f %6.2f %6.3f %6.3f | %7.3f %7.3f %6.2f | %7.3f %6.2f "
+          "%6.3f | %7.0f %7.0f %6.2f\n",
+          w, h, q, mje, mbe, mbe / mje, mle, mle / mje, median(an), median(em), mjd, mbd, mbd / mjd, mld, mld / mjd,
+          median(lz), mjs, mbs, mbs / mjs);
       std::fflush(stdout);
     }
   }

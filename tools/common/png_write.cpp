@@ -9,8 +9,7 @@
 
 namespace balance {
 
-void write_png(const std::string &path, const uint8_t *pixels, int width, int height,
-               int channels) {
+void write_png(const std::string &path, const uint8_t *pixels, int width, int height, int channels) {
   if (channels != 3 && channels != 4) throw std::runtime_error("write_png: channels must be 3 or 4");
   std::unique_ptr<FILE, int (*)(FILE *)> f(std::fopen(path.c_str(), "wb"), &std::fclose);
   if (!f) throw std::runtime_error("cannot write " + path);

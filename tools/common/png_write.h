@@ -7,7 +7,6 @@
 namespace balance {
 
 // Throws std::runtime_error naming the file on failure.  channels: 3 or 4.
-void write_png(const std::string &path, const uint8_t *pixels, int width, int height,
-               int channels);
+void write_png(const std::string &path, const uint8_t *pixels, int width, int height, int channels);
 
 }  // namespace balance

@@ -36,7 +36,7 @@ struct Config {
   int bw = 1;                       // index into the bandwidths
   int quality = 0;                  // balance: 0 adaptive; jpeg: its quality
   std::string sampling = "predicted-error", interrupt = "standard";
-  double latency_factor = 1.0;      // latency budget relative to the scale's
+  double latency_factor = 1.0;  // latency budget relative to the scale's
   bool needs_controller = true;
   // x264 / jpeg: volraysrc's own render budget (frame-time) as a fraction of T;
   // the rest of T is left for the transfer.
@@ -69,12 +69,12 @@ struct Image {
 // calibration and of the results), `source` the volraysrc properties that load it.
 struct Dataset {
   std::string name, source;
-  double full_render_s = 0;      // the calibration in use (file or this run)
-  double measured_full_s = 0;    // this run's measurement
-  bool from_file = false;        // full_render_s came from --calibration
-  double latency_s = 0;          // T
+  double full_render_s = 0;        // the calibration in use (file or this run)
+  double measured_full_s = 0;      // this run's measurement
+  bool from_file = false;          // full_render_s came from --calibration
+  double latency_s = 0;            // T
   std::vector<double> bandwidths;  // B/s: low, mid, high
-  std::vector<Image> refs;       // level-7 reference per pose
+  std::vector<Image> refs;         // level-7 reference per pose
 };
 
 // What balanceenc's `balanceenc-frame` message says about a sent frame.
@@ -82,8 +82,8 @@ struct EncInfo {
   double quality = NAN, alpha = NAN, budget = NAN;
   int iterations = 0;
   std::string reason;
-  double bandwidth = NAN;  // the estimate the frame was planned with (B/s)
-  std::string source;      // where its latest sample came from: property, twcc, qos
+  double bandwidth = NAN;               // the estimate the frame was planned with (B/s)
+  std::string source;                   // where its latest sample came from: property, twcc, qos
   unsigned long long twcc_reports = 0;  // TWCC reports balanceenc had received by then
 };
 
@@ -93,7 +93,7 @@ struct FrameRecord {
   unsigned long long request = 0;  // volraysrc's request id
   int pose = -1;
   double requested_at = NAN;  // steady-clock s when the user made the request
-  EncInfo enc;  // balanceenc only
+  EncInfo enc;                // balanceenc only
 };
 
 struct RunResult {
@@ -110,7 +110,7 @@ struct RunResult {
   // (it counts payload), below 1 on tbf (it counts the headers too).
   double payload_share = 1.0;
   unsigned long long lost_packets = 0;  // netns link: RTP sequence gaps at the client
-  bool feedback = false;               // netns with RTCP / TWCC back to balanceenc
+  bool feedback = false;                // netns with RTCP / TWCC back to balanceenc
   // The link's rate over the run: (steady-clock s it took effect, B/s, the first
   // request at that rate); one entry unless the configuration has steps.
   struct LinkRate {

@@ -7,7 +7,6 @@
 #include <sstream>
 #include <stdexcept>
 
-
 namespace balance::eval {
 
 std::string calibration_key(const std::string &dataset, int width, int height) {

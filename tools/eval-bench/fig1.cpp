@@ -33,7 +33,7 @@ struct Captured {
 
 struct Recorder {
   std::mutex lock;
-  std::map<std::pair<guint64, guint>, Logged> log;      // (request, iteration)
+  std::map<std::pair<guint64, guint>, Logged> log;       // (request, iteration)
   std::map<std::pair<guint64, guint>, Captured> images;  // (request, iteration)
   int w = 0, h = 0;
 };
@@ -83,8 +83,8 @@ GstPadProbeReturn enc_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
 }
 
 // The first balanceenc-frame message (not a repeat) of a request above `after`.
-bool await_sent(GstBus *bus, guint64 after, double timeout_s, guint64 &request, guint &iterations,
-                std::string &reason, std::string &error) {
+bool await_sent(GstBus *bus, guint64 after, double timeout_s, guint64 &request, guint &iterations, std::string &reason,
+                std::string &error) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < end) {
     GstMessage *m = gst_bus_timed_pop_filtered(bus, 50 * GST_MSECOND,
@@ -131,8 +131,8 @@ double rms_blocks(const Encoder &a, const Encoder &ref, double alpha, bool quant
 
 }  // namespace
 
-Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azimuth, const uint8_t *ref_rgba,
-                       int w, int h) {
+Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azimuth, const uint8_t *ref_rgba, int w,
+                       int h) {
   Fig1Result res;
   GError *e = nullptr;
   GstElement *pipe = gst_parse_launch(pipeline.c_str(), &e);

@@ -39,7 +39,7 @@ struct Fig1Result {
 // Runs `pipeline` (volraysrc name=src ... ! balanceenc name=enc ... ! fakesink),
 // waits for the warm-up frame, requests `azimuth` and records that request's
 // iterations against `ref_rgba` (w x h RGBA, the level-7 render of that pose).
-Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azimuth, const uint8_t *ref_rgba,
-                       int w, int h);
+Fig1Result record_fig1(const std::string &pipeline, double latency_s, double azimuth, const uint8_t *ref_rgba, int w,
+                       int h);
 
 }  // namespace balance::eval

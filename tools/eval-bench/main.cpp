@@ -117,35 +117,54 @@ int parse_options(int argc, char **argv, Options &o) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has_value = i + 1 < argc;
-    if (a == "--quick") o.scale = "quick";
-    else if (a == "--scale" && has_value) o.scale = argv[++i];
-    else if (a == "--out" && has_value) o.out = argv[++i];
-    else if (a == "--dataset" && has_value) o.datasets.push_back(argv[++i]);
-    else if (a == "--only" && has_value) o.only = argv[++i];
-    else if (a == "--link" && has_value) o.link = argv[++i];
-    else if (a == "--calibration" && has_value) o.calibration = argv[++i];
-    else if (a == "--repeat" && has_value) o.repeats = std::atoi(argv[++i]);
+    if (a == "--quick")
+      o.scale = "quick";
+    else if (a == "--scale" && has_value)
+      o.scale = argv[++i];
+    else if (a == "--out" && has_value)
+      o.out = argv[++i];
+    else if (a == "--dataset" && has_value)
+      o.datasets.push_back(argv[++i]);
+    else if (a == "--only" && has_value)
+      o.only = argv[++i];
+    else if (a == "--link" && has_value)
+      o.link = argv[++i];
+    else if (a == "--calibration" && has_value)
+      o.calibration = argv[++i];
+    else if (a == "--repeat" && has_value)
+      o.repeats = std::atoi(argv[++i]);
     else if (a == "--frame-time-fractions" && has_value) {
       if (!parse_fractions(argv[++i], o.fractions)) {
         std::fprintf(stderr, "eval-bench: --frame-time-fractions wants fractions in (0, 1], comma-separated\n");
         return 2;
       }
-    } else if (a == "--feedback") o.feedback = true;
-    else if (a == "--steps") o.steps = true;
+    } else if (a == "--feedback")
+      o.feedback = true;
+    else if (a == "--steps")
+      o.steps = true;
     else if (a == "--start-guess" && has_value) {
       if (!parse_factors(argv[++i], o.start_guesses)) {
         std::fprintf(stderr, "eval-bench: --start-guess wants positive factors, comma-separated\n");
         return 2;
       }
-    } else if (a == "--step-requests" && has_value) o.step_requests = std::atoi(argv[++i]);
-    else if (a == "--role" && has_value) o.role = argv[++i];
-    else if (a == "--pipeline" && has_value) o.role_pipeline = argv[++i];
-    else if (a == "--T" && has_value) o.role_T = std::atof(argv[++i]);
-    else if (a == "--poses" && has_value) o.role_poses = std::atoi(argv[++i]);
-    else if (a == "--frames" && has_value) o.role_frames = argv[++i];
-    else if (a == "-h" || a == "--help") return usage(), -1;
-    else if (!a.empty() && a[0] == '-') return usage(), 2;
-    else o.datasets.push_back(a);
+    } else if (a == "--step-requests" && has_value)
+      o.step_requests = std::atoi(argv[++i]);
+    else if (a == "--role" && has_value)
+      o.role = argv[++i];
+    else if (a == "--pipeline" && has_value)
+      o.role_pipeline = argv[++i];
+    else if (a == "--T" && has_value)
+      o.role_T = std::atof(argv[++i]);
+    else if (a == "--poses" && has_value)
+      o.role_poses = std::atoi(argv[++i]);
+    else if (a == "--frames" && has_value)
+      o.role_frames = argv[++i];
+    else if (a == "-h" || a == "--help")
+      return usage(), -1;
+    else if (!a.empty() && a[0] == '-')
+      return usage(), 2;
+    else
+      o.datasets.push_back(a);
   }
   if (o.repeats < 1 || o.repeats > 100) return usage(), 2;
   if (o.step_requests < 0 || (o.steps && o.step_requests < 1)) return usage(), 2;
@@ -263,9 +282,9 @@ int run_steps(const Options &o, const Scale &sc, const std::vector<Dataset> &dat
         results.push_back(run_config(c, ds, ctx));
         RunResult &r = results.back();
         r.repetition = rep;
-        const std::string shown = r.available ? std::to_string(r.frames.size()) + "/" +
-                                                    std::to_string(r.requested) + " shown"
-                                              : "unavailable: " + r.reason;
+        const std::string shown = r.available
+                                      ? std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown"
+                                      : "unavailable: " + r.reason;
         std::printf("  %-14s %-16s %s (%.1f s), %llu RTP packets lost\n", ds.name.c_str(), c.name.c_str(),
                     shown.c_str(), now_s() - t0, r.lost_packets);
         std::fflush(stdout);
@@ -295,8 +314,7 @@ int main(int argc, char **argv) {
   Options o;
   if (const int rc = parse_options(argc, argv, o)) return rc < 0 ? 0 : rc;
   if (o.role == "server") return server_role(o.role_pipeline, o.role_T);
-  if (o.role == "client")
-    return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_frames, o.step_requests);
+  if (o.role == "client") return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_frames, o.step_requests);
   if (!o.role.empty()) return usage(), 2;
   Scale sc;
   if (!scale_named(o.scale, sc)) return usage(), 2;
@@ -362,9 +380,9 @@ int main(int argc, char **argv) {
         r.repetition = rep;
         char took[32];
         std::snprintf(took, sizeof took, " (%.1f s)", now_s() - t0);
-        const std::string shown = r.available ? std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) +
-                                                    " shown" + took
-                                              : "unavailable: " + r.reason;
+        const std::string shown =
+            r.available ? std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown" + took
+                        : "unavailable: " + r.reason;
         const std::string link_note =
             netns ? ", " + std::to_string(r.lost_packets) + " RTP packets lost; tc " + netns->qdisc() : "";
         std::printf("  %-14s %-22s %s%s\n", ds.name.c_str(), c.name.c_str(), shown.c_str(), link_note.c_str());

@@ -27,9 +27,7 @@ constexpr int kMaxNs = 2, kMaxChildren = 8;
 char g_ns[kMaxNs][32];  // namespaces to delete at exit / on a signal ("" = none)
 volatile pid_t g_children[kMaxChildren];
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 // Async-signal-safe: `ip netns del NAME`, waited for.
 void delete_ns(const char *name) {
@@ -182,10 +180,25 @@ bool NetnsLink::shape(double bytes_per_s, std::string &err) {
   const long long bits = std::llround(bytes_per_s * 8);
   const long long burst = std::max(2LL * (kMtu + 14), std::llround(bytes_per_s * 0.0002));
   const long long peak_bits = std::llround(bytes_per_s * 8 * 1.02);
-  const std::vector<std::string> cmd = {"tc", "-n", server_ns_, "qdisc", "replace", "dev", dev_, "root", "tbf",
-                                        "rate", std::to_string(bits) + "bit", "burst", std::to_string(burst),
-                                        "peakrate", std::to_string(peak_bits) + "bit", "mtu",
-                                        std::to_string(kMtu + 14), "latency", "2s"};
+  const std::vector<std::string> cmd = {"tc",
+                                        "-n",
+                                        server_ns_,
+                                        "qdisc",
+                                        "replace",
+                                        "dev",
+                                        dev_,
+                                        "root",
+                                        "tbf",
+                                        "rate",
+                                        std::to_string(bits) + "bit",
+                                        "burst",
+                                        std::to_string(burst),
+                                        "peakrate",
+                                        std::to_string(peak_bits) + "bit",
+                                        "mtu",
+                                        std::to_string(kMtu + 14),
+                                        "latency",
+                                        "2s"};
   if (!run(cmd, err)) return false;
   qdisc_.clear();
   for (size_t i = 3; i < cmd.size(); ++i) qdisc_ += (qdisc_.empty() ? "" : " ") + cmd[i];
@@ -238,8 +251,10 @@ std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status
       const int r = poll(&p, 1, std::min(timeout_ms, 100));
       if (r > 0) {
         const ssize_t n = read(stdout_fd, buf, sizeof buf);
-        if (n > 0) text.append(buf, static_cast<size_t>(n));
-        else if (n == 0 || errno != EINTR) open_fd = false;
+        if (n > 0)
+          text.append(buf, static_cast<size_t>(n));
+        else if (n == 0 || errno != EINTR)
+          open_fd = false;
         for (size_t nl; on_line && (nl = text.find('\n', seen)) != std::string::npos; seen = nl + 1)
           on_line(text.substr(seen, nl - seen));
       }

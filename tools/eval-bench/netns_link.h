@@ -24,8 +24,8 @@ class NetnsLink {
  public:
   static constexpr const char *kServerAddress = "192.0.2.1";
   static constexpr const char *kClientAddress = "192.0.2.2";
-  static constexpr int kMtu = 576;            // of the veth pair (the IPv4 minimum)
-  static constexpr int kRtpMtu = kMtu - 28;   // rtpgstpay's mtu: the packet less IP and UDP headers
+  static constexpr int kMtu = 576;           // of the veth pair (the IPv4 minimum)
+  static constexpr int kRtpMtu = kMtu - 28;  // rtpgstpay's mtu: the packet less IP and UDP headers
   // The share of tbf's rate that full packets leave to the RTP payload: tbf
   // counts the Ethernet, IP, UDP and RTP headers (54 of every kMtu + 14 bytes).
   static constexpr double kPayloadShare = static_cast<double>(kRtpMtu - 12) / (kMtu + 14);

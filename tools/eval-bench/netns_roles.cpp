@@ -56,8 +56,8 @@ GstElement *tune_rtp_session(GstElement *pipe, double T) {
   GObject *session = nullptr;
   g_signal_emit_by_name(rb, "get-internal-session", 0u, &session);
   if (session) {
-    g_object_set(session, "rtcp-min-interval", static_cast<guint64>(rtcp_interval_s(T) * GST_SECOND),
-                 "rtcp-fraction", 1e5, "probation", 0u, nullptr);
+    g_object_set(session, "rtcp-min-interval", static_cast<guint64>(rtcp_interval_s(T) * GST_SECOND), "rtcp-fraction",
+                 1e5, "probation", 0u, nullptr);
     g_object_unref(session);
   }
   return rb;
@@ -167,7 +167,8 @@ void count_seq(ClientProbes *p, GstBuffer *buf) {
 GstPadProbeReturn depay_sink_probe(GstPad *, GstPadProbeInfo *info, gpointer data) {
   auto *p = static_cast<ClientProbes *>(data);
   std::lock_guard<std::mutex> g(p->lock);
-  if (info->type & GST_PAD_PROBE_TYPE_BUFFER) count_seq(p, GST_PAD_PROBE_INFO_BUFFER(info));
+  if (info->type & GST_PAD_PROBE_TYPE_BUFFER)
+    count_seq(p, GST_PAD_PROBE_INFO_BUFFER(info));
   else if (GstBufferList *l = GST_PAD_PROBE_INFO_BUFFER_LIST(info))
     for (guint i = 0; i < gst_buffer_list_length(l); ++i) count_seq(p, gst_buffer_list_get(l, i));
   return GST_PAD_PROBE_OK;
@@ -295,8 +296,8 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
       poses, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
       [&](int k, const Image &img, FrameRecord &rec) {
         const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
-        std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char *>(img.rgba.data()),
-                                                    static_cast<std::streamsize>(img.rgba.size()));
+        std::ofstream(path, std::ios::binary)
+            .write(reinterpret_cast<const char *>(img.rgba.data()), static_cast<std::streamsize>(img.rgba.size()));
         std::printf("frame %d %llu %.9f %.9f %.9f\n", k, rec.request, rec.latency, rec.requested_at, arrived);
         std::fflush(stdout);
       },
@@ -319,4 +320,3 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
 }
 
 }  // namespace balance::eval
-

@@ -27,8 +27,7 @@ std::string raw_caps(const Scale &sc) {
 double pose_azimuth(int k) { return 10.0 + 12.0 * k; }
 
 std::string volume_source(const std::string &name, const std::string &path, int volume_size) {
-  if (name.find('.') != std::string::npos || name.find('/') != std::string::npos)
-    return "location=\"" + path + "\"";
+  if (name.find('.') != std::string::npos || name.find('/') != std::string::npos) return "location=\"" + path + "\"";
   return "dataset=" + name + " dataset-size=" + std::to_string(volume_size);
 }
 
@@ -86,8 +85,8 @@ double netns_payload_share(bool feedback) {
 }
 
 std::string netns_request_properties() {
-  return std::string(" request-port=") + std::to_string(kRequestPort) + " request-address=" +
-         NetnsLink::kServerAddress + " request-protocol=udp";
+  return std::string(" request-port=") + std::to_string(kRequestPort) +
+         " request-address=" + NetnsLink::kServerAddress + " request-protocol=udp";
 }
 
 std::string netns_server_pipeline(const PipelineParts &pp, bool feedback) {
@@ -97,8 +96,10 @@ std::string netns_server_pipeline(const PipelineParts &pp, bool feedback) {
            " ! udpsink host=" + host + " port=" + std::to_string(kVideoPort) + " sync=false async=false";
   std::ostringstream d;
   d << "rtpbin name=rb rtp-profile=avpf " << pp.server << " ! ";
-  if (pp.balance) d << "rtpbalancepay name=pay pt=96 mtu=" << NetnsLink::kRtpMtu;
-  else d << "rtpgstpay name=pay pt=96 config-interval=1 mtu=" << NetnsLink::kRtpMtu - kTwccRoom;
+  if (pp.balance)
+    d << "rtpbalancepay name=pay pt=96 mtu=" << NetnsLink::kRtpMtu;
+  else
+    d << "rtpgstpay name=pay pt=96 config-interval=1 mtu=" << NetnsLink::kRtpMtu - kTwccRoom;
   // The extmap capsfilter also splits rtpbalancepay's buffer lists, so that
   // every packet gets its own TWCC send time (docs/balanceenc-control.md).
   d << " ! application/x-rtp," << twcc_extmap() << " ! rb.send_rtp_sink_0"
@@ -124,8 +125,8 @@ std::string netns_client_pipeline(const PipelineParts &pp, bool feedback) {
       << " sync=false async=false"
       << " rb. ! " << (pp.balance ? "rtpbalancedepay" : "rtpgstdepay") << " name=depay ! ";
   }
-  c << pp.decoder << " ! volraynav name=nav protocol=udp host=" << NetnsLink::kServerAddress
-    << " port=" << kRequestPort << " azimuth=" << pose_azimuth(0) - 12 << kCamera << kSink;
+  c << pp.decoder << " ! volraynav name=nav protocol=udp host=" << NetnsLink::kServerAddress << " port=" << kRequestPort
+    << " azimuth=" << pose_azimuth(0) - 12 << kCamera << kSink;
   return c.str();
 }
 

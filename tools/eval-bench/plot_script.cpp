@@ -46,8 +46,10 @@ PlotOutcome draw_result_plots(const std::string &json, const std::string &out_pa
   const int code = exited ? WEXITSTATUS(status) : -1;
   PlotOutcome outcome = PlotOutcome::drawn;
   if (code == kNoMatplotlib) {
-    std::printf("plots: not drawn, %s has no matplotlib (apt-get install python3-matplotlib); the JSON is the "
-                "output\n", kPython);
+    std::printf(
+        "plots: not drawn, %s has no matplotlib (apt-get install python3-matplotlib); the JSON is the "
+        "output\n",
+        kPython);
     outcome = PlotOutcome::unavailable;
   } else if (code != 0) {
     std::printf("plots: %s failed (status %d): %s\n", script.c_str(), code, err ? err : "");

@@ -43,8 +43,10 @@ void print_sweeps(std::FILE *out, const std::vector<Row> &rows) {
   for (const Row &r : rows) {
     if (!r.is_sweep()) continue;
     if (!header)
-      std::fprintf(out, "\nbaseline sweeps: frame-time / T, MS-SSIM, share within T (* the split in the table; "
-                        "a split needs %.0f %% within T)\n", 100 * kTargetShare);
+      std::fprintf(out,
+                   "\nbaseline sweeps: frame-time / T, MS-SSIM, share within T (* the split in the table; "
+                   "a split needs %.0f %% within T)\n",
+                   100 * kTargetShare);
     header = true;
     std::fprintf(out, "%-16s", r.name.c_str());
     for (size_t i = 0; i < r.sweep.size(); ++i) {

@@ -31,9 +31,12 @@ RunResult run_config(const Config &cfg, const Dataset &ds, const RunContext &ctx
     res.reason = "balanceenc has no controller properties (latency, iteration-time, bandwidth, sampling, interrupt)";
     return res;
   }
-  if (ctx.netns) run_netns(cfg, ds, ctx, res);
-  else if (!cfg.steps.empty() || ctx.feedback) res.available = false, res.reason = "feedback and steps need the netns link";
-  else run_inprocess(cfg, ds, ctx, res);
+  if (ctx.netns)
+    run_netns(cfg, ds, ctx, res);
+  else if (!cfg.steps.empty() || ctx.feedback)
+    res.available = false, res.reason = "feedback and steps need the netns link";
+  else
+    run_inprocess(cfg, ds, ctx, res);
   return res;
 }
 

@@ -14,10 +14,10 @@ class NetnsLink;
 
 struct RunContext {
   const Scale *scale = nullptr;
-  bool controller = false;      // balanceenc has the controller's properties
-  NetnsLink *netns = nullptr;   // the kernel link; nullptr: balanceshaper in this process
-  bool feedback = false;        // netns: an RTP session with RTCP / TWCC back to balanceenc (--feedback)
-  std::string self;             // this executable, which the netns children exec
+  bool controller = false;     // balanceenc has the controller's properties
+  NetnsLink *netns = nullptr;  // the kernel link; nullptr: balanceshaper in this process
+  bool feedback = false;       // netns: an RTP session with RTCP / TWCC back to balanceenc (--feedback)
+  std::string self;            // this executable, which the netns children exec
 };
 
 // balanceenc has every property the balance configurations set (checked with

@@ -96,17 +96,17 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   char tbuf[32];
   std::snprintf(tbuf, sizeof tbuf, "%.9f", T);
   int cin = -1, cout = -1, sin = -1, sout = -1;
-  const pid_t cpid = link.spawn(false, {ctx.self, "--role", "client", "--pipeline",
-                                        netns_client_pipeline(pp, ctx.feedback), "--T", tbuf, "--poses",
-                                        std::to_string(poses), "--frames", frames_dir, "--step-requests",
-                                        std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
+  const pid_t cpid = link.spawn(false,
+                                {ctx.self, "--role", "client", "--pipeline", netns_client_pipeline(pp, ctx.feedback),
+                                 "--T", tbuf, "--poses", std::to_string(poses), "--frames", frames_dir,
+                                 "--step-requests", std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
                                 cin, cout);
   std::string ctext, stext;
   pid_t spid = -1;
   if (cpid > 0 && await_line(cout, "ready", now_s() + 20, ctext))
-    spid = link.spawn(true, {ctx.self, "--role", "server", "--pipeline", netns_server_pipeline(pp, ctx.feedback),
-                             "--T", tbuf},
-                      sin, sout);
+    spid = link.spawn(
+        true, {ctx.self, "--role", "server", "--pipeline", netns_server_pipeline(pp, ctx.feedback), "--T", tbuf}, sin,
+        sout);
   // The steps scenario: the client stops before the first request of each step
   // ("step K"); the link gets the step's rate, then the client goes on.
   auto on_client_line = [&](const std::string &line) {
@@ -116,8 +116,10 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
     if (s < cfg.steps.size()) {
       const double rate = ds.bandwidths.at(cfg.steps[s].bw) * cfg.steps[s].factor;
       std::string tc_err;
-      if (link.shape(rate, tc_err)) res.rates.push_back({now_s(), rate, k});
-      else err += "tc at step " + std::to_string(s) + ": " + tc_err + "; ";
+      if (link.shape(rate, tc_err))
+        res.rates.push_back({now_s(), rate, k});
+      else
+        err += "tc at step " + std::to_string(s) + ": " + tc_err + "; ";
     }
     const char go[] = "go\n";
     if (write(cin, go, sizeof go - 1) < 0) err += "cannot resume the client; ";
@@ -145,7 +147,8 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
     FrameRecord rec;
     unsigned long long lost;
     if (std::sscanf(line.c_str(), "frame %d %" G_GUINT64_FORMAT " %lf %lf %lf", &k, &key, &rec.latency,
-                    &rec.requested_at, &arrived) == 5 && k >= 0 && k < static_cast<int>(ds.refs.size())) {
+                    &rec.requested_at, &arrived) == 5 &&
+        k >= 0 && k < static_cast<int>(ds.refs.size())) {
       // Joined with what the server said about the frame of that key.
       auto f = sent.find(key);
       rec.render = NAN, rec.transfer = NAN;
@@ -184,4 +187,3 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
 }
 
 }  // namespace balance::eval
-

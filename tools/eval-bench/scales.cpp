@@ -26,9 +26,12 @@ constexpr double kMinLatency = 0.040;
 bool scale_named(const std::string &name, Scale &sc) {
   const std::vector<std::string> three = {"supernova", "marschner-lobb", "rayleigh-taylor"};
   // The CI smoke test stays on the in-process shaper unless netns is asked for.
-  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions(), "shaper"};
-  else if (name == "cpu") sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
-  else if (name == "paper") sc = {"paper", 1024, 600, 128, 20, kPaperT, three, default_frame_time_fractions()};
+  if (name == "quick")
+    sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions(), "shaper"};
+  else if (name == "cpu")
+    sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
+  else if (name == "paper")
+    sc = {"paper", 1024, 600, 128, 20, kPaperT, three, default_frame_time_fractions()};
   // The paper's frame on this CPU: T follows the measured full render at 1024x600
   // (2.4-2.8 s here, not 128 ms).  A run costs about its poses times T plus
   // 2.5 s, so that the table finishes within 20 minutes on 2 cores it has 3
@@ -38,11 +41,18 @@ bool scale_named(const std::string &name, Scale &sc) {
   // netns link's two child pipelines cost ~4 s more per run).  Built-in volumes
   // at the cpu scale's 64^3, the MRI head at its own 128x128x84.
   else if (name == "cpu1024") {
-    sc = {"cpu1024", 1024, 600, 64, 3, 0.0, {"tests/data/cache/brainsmall.nhdr", "supernova", "marschner-lobb"},
-          {0.4, 0.5, 0.6, 0.7, 0.8}, "shaper"};
+    sc = {"cpu1024",
+          1024,
+          600,
+          64,
+          3,
+          0.0,
+          {"tests/data/cache/brainsmall.nhdr", "supernova", "marschner-lobb"},
+          {0.4, 0.5, 0.6, 0.7, 0.8},
+          "shaper"};
     sc.ablations = false;
-  }
-  else return false;
+  } else
+    return false;
   return true;
 }
 
@@ -76,8 +86,8 @@ bool resolve_dataset(const std::string &name, const Scale &sc, Dataset &ds, std:
     if (g_file_test(in_tree.c_str(), G_FILE_TEST_EXISTS)) path = in_tree;
   }
   if (is_file && !g_file_test(path.c_str(), G_FILE_TEST_EXISTS)) {
-    err = "volume file " + name + " not found (here or in " EVAL_BENCH_SOURCE_ROOT
-          "); the real volumes come with `sh tests/data/fetch.sh`";
+    err = "volume file " + name +
+          " not found (here or in " EVAL_BENCH_SOURCE_ROOT "); the real volumes come with `sh tests/data/fetch.sh`";
     return false;
   }
   ds.source = volume_source(name, path, sc.volume_size);

@@ -32,8 +32,8 @@ std::vector<Config> steps_configurations(int step_requests);
 
 struct StepStats {
   int index = 0;
-  double rate = 0;   // B/s
-  double at_s = 0;   // the rate change, s after the run's first request
+  double rate = 0;  // B/s
+  double at_s = 0;  // the rate change, s after the run's first request
   int requested = 0, shown = 0, over_T = 0, over_2T = 0;
   int frames_to_2T = -1;    // frames of the step shown before the first within 2 T; -1: none
   double recovery_s = NAN;  // NaN: not recovered within the step

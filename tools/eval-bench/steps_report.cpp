@@ -21,24 +21,28 @@ void print_steps(std::FILE *out, const std::vector<RunResult> &runs, int step_re
     std::fprintf(out, "%s, %s, T %.1f ms, %llu RTP packets lost; rate: tc tbf's, payload %.3f of it\n",
                  r.config.c_str(), r.dataset.c_str(), r.latency_target * 1000, r.lost_packets, r.payload_share);
     std::fprintf(out, "  %4s %10s %8s %7s %7s %7s %9s %11s %10s %8s %9s %11s %8s\n", "step", "rate B/s", "at s",
-                 "shown", ">T", ">2T", "to <=2T", "recovery s", "in T >1s", "MS-SSIM", "lat. med", "estimate", "/payload");
+                 "shown", ">T", ">2T", "to <=2T", "recovery s", "in T >1s", "MS-SSIM", "lat. med", "estimate",
+                 "/payload");
     for (const StepStats &s : step_stats(r, step_requests)) {
       char rec[32], to2[16];
-      if (std::isnan(s.recovery_s)) std::snprintf(rec, sizeof rec, "never");
-      else std::snprintf(rec, sizeof rec, "%.3f", s.recovery_s);
-      if (s.frames_to_2T < 0) std::snprintf(to2, sizeof to2, "never");
-      else std::snprintf(to2, sizeof to2, "%d", s.frames_to_2T);
+      if (std::isnan(s.recovery_s))
+        std::snprintf(rec, sizeof rec, "never");
+      else
+        std::snprintf(rec, sizeof rec, "%.3f", s.recovery_s);
+      if (s.frames_to_2T < 0)
+        std::snprintf(to2, sizeof to2, "never");
+      else
+        std::snprintf(to2, sizeof to2, "%d", s.frames_to_2T);
       char settled[24] = "-";  // the step was shorter than kSettleS
       if (s.settled > 0) std::snprintf(settled, sizeof settled, "%d/%d", s.settled_in_T, s.settled);
-      std::fprintf(out, "  %4d %10.0f %8.3f %3d/%-3d %7d %7d %9s %11s %10s %8.4f %9.4f %11.0f %8.3f\n", s.index,
-                   s.rate, s.at_s, s.shown, s.requested, s.over_T, s.over_2T, to2, rec, settled, s.msssim,
-                   s.latency_median, s.estimate, s.estimate_ratio);
+      std::fprintf(out, "  %4d %10.0f %8.3f %3d/%-3d %7d %7d %9s %11s %10s %8.4f %9.4f %11.0f %8.3f\n", s.index, s.rate,
+                   s.at_s, s.shown, s.requested, s.over_T, s.over_2T, to2, rec, settled, s.msssim, s.latency_median,
+                   s.estimate, s.estimate_ratio);
     }
   }
 }
 
-void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vector<RunResult> &runs,
-                      int step_requests) {
+void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vector<RunResult> &runs, int step_requests) {
   JsonWriter w(out, 3);
   w.begin_object().field("scale", info.scale->name).field("width", info.scale->width);
   w.field("height", info.scale->height).field("link", info.link).field("machine", machine_description());

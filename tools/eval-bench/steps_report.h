@@ -25,7 +25,6 @@
 namespace balance::eval {
 
 void print_steps(std::FILE *out, const std::vector<RunResult> &runs, int step_requests);
-void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vector<RunResult> &runs,
-                      int step_requests);
+void write_steps_json(std::ostream &out, const BenchInfo &info, const std::vector<RunResult> &runs, int step_requests);
 
 }  // namespace balance::eval

@@ -25,8 +25,10 @@ Row config_row(const Config &c, const std::vector<RunResult> &results, int repea
   for (const RunResult &r : results)
     if (r.config == c.name) {
       ran = true;
-      if (r.available) row.runs.push_back(&r);
-      else row.available = false, row.reason = r.reason;
+      if (r.available)
+        row.runs.push_back(&r);
+      else
+        row.available = false, row.reason = r.reason;
     }
   for (int rep = 0; rep < repeats; ++rep) {
     std::vector<const RunResult *> these;

@@ -28,10 +28,10 @@ struct Row {
   std::string name;
   const Config *config = nullptr;  // a -best row: its best split's configuration (or the first split's)
   bool available = true;
-  std::string reason;                   // why a run was unavailable
-  std::vector<const RunResult *> runs;  // the available runs
-  std::vector<Summary> per_rep;         // one per repetition that has runs
-  Summary summary;                      // the median of per_rep
+  std::string reason;                       // why a run was unavailable
+  std::vector<const RunResult *> runs;      // the available runs
+  std::vector<Summary> per_rep;             // one per repetition that has runs
+  Summary summary;                          // the median of per_rep
   double msssim_lo = NAN, msssim_hi = NAN;  // range of the per-repetition MS-SSIM
   // A -best row: every split, the chosen one, and whether it kept the target share.
   std::vector<Row> sweep;

@@ -77,13 +77,19 @@ int main(int argc, char **argv) {
       }
       return argv[++i];
     };
-    if (!std::strcmp(argv[i], "--sizes")) sizes = next("--sizes");
-    else if (!std::strcmp(argv[i], "--datasets")) datasets = next("--datasets");
-    else if (!std::strcmp(argv[i], "--volume-size")) volume_size = std::stoi(next("--volume-size"));
-    else if (!std::strcmp(argv[i], "--repeat")) repeat = std::max(1, std::stoi(next("--repeat")));
-    else if (!std::strcmp(argv[i], "--device")) device = std::stoi(next("--device"));
+    if (!std::strcmp(argv[i], "--sizes"))
+      sizes = next("--sizes");
+    else if (!std::strcmp(argv[i], "--datasets"))
+      datasets = next("--datasets");
+    else if (!std::strcmp(argv[i], "--volume-size"))
+      volume_size = std::stoi(next("--volume-size"));
+    else if (!std::strcmp(argv[i], "--repeat"))
+      repeat = std::max(1, std::stoi(next("--repeat")));
+    else if (!std::strcmp(argv[i], "--device"))
+      device = std::stoi(next("--device"));
     else {
-      std::fprintf(stderr, "usage: %s [--sizes WxH,...] [--datasets a,b] [--volume-size N] [--repeat N] [--device N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--sizes WxH,...] [--datasets a,b] [--volume-size N] [--repeat N] [--device N]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -109,15 +115,29 @@ int main(int argc, char **argv) {
 
         std::printf("## %s, %dx%d\n\n", ds.c_str(), w, h);
         // Effects.
-        struct Variant { const char *name; Scene scene; };
+        struct Variant {
+          const char *name;
+          Scene scene;
+        };
         std::vector<Variant> variants;
         variants.push_back({"plain (step 0.5)", base});
-        Scene s = base; s.features.shading = true; variants.push_back({"+ shading", s});
-        s = base; s.features.jitter = true; variants.push_back({"+ jitter", s});
-        s = base; s.features.clip = true; s.clip_lo = glm::vec3(0.0f); s.clip_hi = glm::vec3(1.0f, 1.0f, 0.5f);
+        Scene s = base;
+        s.features.shading = true;
+        variants.push_back({"+ shading", s});
+        s = base;
+        s.features.jitter = true;
+        variants.push_back({"+ jitter", s});
+        s = base;
+        s.features.clip = true;
+        s.clip_lo = glm::vec3(0.0f);
+        s.clip_hi = glm::vec3(1.0f, 1.0f, 0.5f);
         variants.push_back({"+ clip box (half)", s});
-        s = base; s.step_voxels = 1.0; variants.push_back({"step 1.0", s});
-        s = base; s.step_voxels = 0.25; variants.push_back({"step 0.25", s});
+        s = base;
+        s.step_voxels = 1.0;
+        variants.push_back({"step 1.0", s});
+        s = base;
+        s.step_voxels = 0.25;
+        variants.push_back({"step 0.25", s});
         std::printf("| variant | render ms | ratio | Msamples/s | Mrays/s |\n|---|---|---|---|---|\n");
         // Round-robin over the variants, so machine noise hits them alike.
         std::vector<std::vector<double>> t(variants.size());
@@ -150,7 +170,8 @@ int main(int argc, char **argv) {
             quality[l] = psnr(img, ref);
           }
         }
-        std::printf("\n| level | cumulative render ms | share of level 7 | PSNR vs level 7 (dB) |\n|---|---|---|---|\n");
+        std::printf(
+            "\n| level | cumulative render ms | share of level 7 | PSNR vs level 7 (dB) |\n|---|---|---|---|\n");
         const double full = median(cum[7]);
         for (int l = 0; l <= 7; ++l)
           std::printf("| %d | %.1f | %.3f | %s |\n", l, 1e3 * median(cum[l]), median(cum[l]) / full,

@@ -16,8 +16,7 @@ namespace {
 
 void link_or_fail(GstElement *a, const char *a_pad, GstElement *b, const char *b_pad) {
   if (!gst_element_link_pads(a, a_pad, b, b_pad))
-    fail(std::string("cannot link ") + GST_ELEMENT_NAME(a) + "." + a_pad + " to " + GST_ELEMENT_NAME(b) + "." +
-         b_pad);
+    fail(std::string("cannot link ") + GST_ELEMENT_NAME(a) + "." + a_pad + " to " + GST_ELEMENT_NAME(b) + "." + b_pad);
 }
 
 }  // namespace
@@ -106,9 +105,7 @@ ReceiverPipeline::~ReceiverPipeline() {
   rtx_.reset();  // after NULL: no signal can arrive any more
 }
 
-GstElement *ReceiverPipeline::element(const char *name) const {
-  return gst_bin_get_by_name(GST_BIN(pipeline_), name);
-}
+GstElement *ReceiverPipeline::element(const char *name) const { return gst_bin_get_by_name(GST_BIN(pipeline_), name); }
 
 int ReceiverPipeline::bound_port(const char *udpsrc_name) const {
   GstElement *e = element(udpsrc_name);

@@ -22,13 +22,13 @@ namespace balance {
 
 struct ReceiverConfig {
   std::string server_host = "127.0.0.1";
-  int rtp_port = 5000;       // 0: any free port (read it back with bound_port)
-  int rtcp_port = -1;        // -1: rtp_port + 1 (0 when rtp_port is 0)
-  int feedback_port = -1;    // where the server reads our RTCP; -1: rtp_port + 5
-  std::string rtp_caps;      // application/x-rtp caps of payload type pt
+  int rtp_port = 5000;     // 0: any free port (read it back with bound_port)
+  int rtcp_port = -1;      // -1: rtp_port + 1 (0 when rtp_port is 0)
+  int feedback_port = -1;  // where the server reads our RTCP; -1: rtp_port + 5
+  std::string rtp_caps;    // application/x-rtp caps of payload type pt
   guint pt = 96, rtx_pt = 97;
-  bool rtx = true;           // NACKs and rtprtxreceive
-  guint latency_ms = 200;    // jitterbuffer: must cover loss detection + one round trip
+  bool rtx = true;         // NACKs and rtprtxreceive
+  guint latency_ms = 200;  // jitterbuffer: must cover loss detection + one round trip
   std::string depayloader = "rtpgstdepay";
   std::string sink = "fakesink sync=false";  // gst-launch description after balancedec
   double session_bandwidth = 5e6;            // bit/s, for the RTCP interval

@@ -24,7 +24,7 @@ namespace {
 
 struct App {
   GMainLoop *loop = nullptr;
-  GstElement *pipeline = nullptr;           // the receiver's, or the RTSP one
+  GstElement *pipeline = nullptr;  // the receiver's, or the RTSP one
   std::function<guint()> frames_decoded;
   balance::ReceiverPipeline *receiver = nullptr;
   guint max_frames = 0;
@@ -59,8 +59,8 @@ gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
       GError *err = nullptr;
       gchar *dbg = nullptr;
       gst_message_parse_error(msg, &err, &dbg);
-      std::fprintf(stderr, "rtp-client: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)),
-                   err->message, dbg ? dbg : "");
+      std::fprintf(stderr, "rtp-client: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), err->message,
+                   dbg ? dbg : "");
       g_error_free(err);
       g_free(dbg);
       app->error = true;
@@ -117,7 +117,8 @@ std::string sink_for(const std::string &output) {
 // balancedec's src pad.  Returns the exit status.
 int run_rtsp(App &app, const std::string &url, const char *user, const char *password, bool insecure, guint latency,
              const std::string &sink) {
-  std::string desc = "rtspsrc name=rtsp latency=" + std::to_string(latency) + " ! rtpbalancedepay ! balancedec name=dec ! " + sink;
+  std::string desc =
+      "rtspsrc name=rtsp latency=" + std::to_string(latency) + " ! rtpbalancedepay ! balancedec name=dec ! " + sink;
   GError *err = nullptr;
   GstElement *pipeline = gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
   if (!pipeline) {
@@ -134,12 +135,13 @@ int run_rtsp(App &app, const std::string &url, const char *user, const char *pas
   auto *count = new std::atomic<guint>(0);
   GstElement *dec = gst_bin_get_by_name(GST_BIN(pipeline), "dec");
   GstPad *pad = gst_element_get_static_pad(dec, "src");
-  gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER,
-                    [](GstPad *, GstPadProbeInfo *, gpointer c) {
-                      ++*static_cast<std::atomic<guint> *>(c);
-                      return GST_PAD_PROBE_OK;
-                    },
-                    count, nullptr);
+  gst_pad_add_probe(
+      pad, GST_PAD_PROBE_TYPE_BUFFER,
+      [](GstPad *, GstPadProbeInfo *, gpointer c) {
+        ++*static_cast<std::atomic<guint> *>(c);
+        return GST_PAD_PROBE_OK;
+      },
+      count, nullptr);
   gst_object_unref(pad);
   gst_object_unref(dec);
   app.pipeline = pipeline;
@@ -189,10 +191,8 @@ int main(int argc, char **argv) {
       {"rtx-pt", 0, 0, G_OPTION_ARG_INT, &rtx_pt, "retransmission payload type, default 97", "PT"},
       {"no-rtx", 0, 0, G_OPTION_ARG_NONE, &no_rtx, "no NACKs, no retransmission (PLI only)", nullptr},
       {"latency", 'l', 0, G_OPTION_ARG_INT, &latency, "jitterbuffer latency in ms, default 200", "MS"},
-      {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "session bandwidth for the RTCP interval, bit/s",
-       "BPS"},
-      {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "minimum RTCP interval in ms, default 50",
-       "MS"},
+      {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "session bandwidth for the RTCP interval, bit/s", "BPS"},
+      {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "minimum RTCP interval in ms, default 50", "MS"},
       {"depayloader", 0, 0, G_OPTION_ARG_STRING, &depay, "depayloader element, default rtpgstdepay", "NAME"},
       {"output", 'o', 0, G_OPTION_ARG_STRING, &output, "window, fake or a PNG directory (default fake)", "OUT"},
       {"sink", 0, 0, G_OPTION_ARG_STRING, &sink, "gst-launch description after balancedec (overrides --output)",
@@ -217,8 +217,8 @@ int main(int argc, char **argv) {
     return 2;
   }
   g_option_context_free(ctx);
-  if (port <= 0 || port > 65530 || latency < 0 || pt < 0 || pt > 127 || rtx_pt < 0 || rtx_pt > 127 ||
-      pt == rtx_pt || frames < 0 || min_interval_ms < 0 || bandwidth <= 0) {
+  if (port <= 0 || port > 65530 || latency < 0 || pt < 0 || pt > 127 || rtx_pt < 0 || rtx_pt > 127 || pt == rtx_pt ||
+      frames < 0 || min_interval_ms < 0 || bandwidth <= 0) {
     std::fprintf(stderr, "rtp-client: bad option value (see --help)\n");
     return 2;
   }

@@ -33,17 +33,15 @@ GstElement *make_aux_bin(guint session, guint pt, guint rtx_pt, GstElement **rtx
 }  // namespace
 
 RtxReceive::RtxReceive(GstElement *rtpbin, guint pt, guint rtx_pt, const GstCaps *media_caps)
-    : rtpbin_(GST_ELEMENT(gst_object_ref(rtpbin))), pt_(pt), rtx_pt_(rtx_pt),
-      media_caps_(gst_caps_copy(media_caps)) {
+    : rtpbin_(GST_ELEMENT(gst_object_ref(rtpbin))), pt_(pt), rtx_pt_(rtx_pt), media_caps_(gst_caps_copy(media_caps)) {
   // RFC 4588 section 8.6: the retransmission type carries the clock rate of
   // its original and names it in apt.
   gint clock_rate = 90000;
   if (!gst_caps_is_empty(media_caps_))
     gst_structure_get_int(gst_caps_get_structure(media_caps_, 0), "clock-rate", &clock_rate);
-  rtx_caps_ = gst_caps_new_simple("application/x-rtp", "media", G_TYPE_STRING, "application", "clock-rate",
-                                  G_TYPE_INT, clock_rate, "encoding-name", G_TYPE_STRING, "RTX", "payload",
-                                  G_TYPE_INT, static_cast<gint>(rtx_pt), "apt", G_TYPE_INT,
-                                  static_cast<gint>(pt), nullptr);
+  rtx_caps_ = gst_caps_new_simple("application/x-rtp", "media", G_TYPE_STRING, "application", "clock-rate", G_TYPE_INT,
+                                  clock_rate, "encoding-name", G_TYPE_STRING, "RTX", "payload", G_TYPE_INT,
+                                  static_cast<gint>(rtx_pt), "apt", G_TYPE_INT, static_cast<gint>(pt), nullptr);
   aux_handler_ = g_signal_connect(rtpbin_, "request-aux-receiver", G_CALLBACK(on_request_aux), this);
   pt_map_handler_ = g_signal_connect(rtpbin_, "request-pt-map", G_CALLBACK(on_request_pt_map), this);
   jitterbuffer_handler_ = g_signal_connect(rtpbin_, "new-jitterbuffer", G_CALLBACK(on_new_jitterbuffer), this);

@@ -56,7 +56,8 @@ void on_frame(App *app, const GstStructure *s) {
   gst_structure_get_double(s, "alpha", &alpha);
   ++app->frames;
   app->bytes += bytes;
-  gchar *line = g_strdup_printf("last %" G_GUINT64_FORMAT " B at alpha %.3g, estimated latency %.0f ms; "
+  gchar *line = g_strdup_printf("last %" G_GUINT64_FORMAT
+                                " B at alpha %.3g, estimated latency %.0f ms; "
                                 "bandwidth %.3g MB/s (%s)",
                                 bytes, alpha, latency * 1e3, bw / 1e6, source ? source : "?");
   app->last = line;
@@ -76,8 +77,8 @@ gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
       GError *err = nullptr;
       gchar *dbg = nullptr;
       gst_message_parse_error(msg, &err, &dbg);
-      std::fprintf(stderr, "rtp-server: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)),
-                   err->message, dbg ? dbg : "");
+      std::fprintf(stderr, "rtp-server: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), err->message,
+                   dbg ? dbg : "");
       g_error_free(err);
       g_free(dbg);
       app->error = true;
@@ -108,8 +109,8 @@ gboolean on_signal(gpointer data) {
 
 gboolean print_status(gpointer data) {
   auto *app = static_cast<App *>(data);
-  std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB; %s\n", app->frames,
-               app->bytes / 1e6, app->last.empty() ? "waiting for the first frame" : app->last.c_str());
+  std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB; %s\n", app->frames, app->bytes / 1e6,
+               app->last.empty() ? "waiting for the first frame" : app->last.c_str());
   return G_SOURCE_CONTINUE;
 }
 
@@ -124,25 +125,22 @@ int main(int argc, char **argv) {
   const GOptionEntry entries[] = {
       {"transport", 't', 0, G_OPTION_ARG_STRING, &transport, "udp (default) or tcp", "T"},
       {"host", 0, 0, G_OPTION_ARG_STRING, &host, "UDP: the client's host; TCP: the address to listen on", "HOST"},
-      {"port", 'p', 0, G_OPTION_ARG_INT, &port,
-       "UDP: RTP to PORT, RTCP to PORT+1; TCP: listen on PORT (default 5000)", "PORT"},
-      {"rtcp-port", 0, 0, G_OPTION_ARG_INT, &rtcp_port, "UDP: receive the client's RTCP here (default PORT+5)",
+      {"port", 'p', 0, G_OPTION_ARG_INT, &port, "UDP: RTP to PORT, RTCP to PORT+1; TCP: listen on PORT (default 5000)",
        "PORT"},
+      {"rtcp-port", 0, 0, G_OPTION_ARG_INT, &rtcp_port, "UDP: receive the client's RTCP here (default PORT+5)", "PORT"},
       {"source", 's', 0, G_OPTION_ARG_STRING, &source,
        "gst-launch description up to the RTP payloader, with a balanceenc named enc", "DESC"},
       {"pt", 0, 0, G_OPTION_ARG_INT, &pt, "payload type, default 96", "PT"},
       {"rtx-pt", 0, 0, G_OPTION_ARG_INT, &rtx_pt, "retransmission payload type, default 97", "PT"},
       {"no-rtx", 0, 0, G_OPTION_ARG_NONE, &no_rtx, "UDP: no retransmission", nullptr},
-      {"loss", 0, 0, G_OPTION_ARG_DOUBLE, &loss, "UDP: drop outgoing RTP packets with this probability (netsim)",
-       "P"},
+      {"loss", 0, 0, G_OPTION_ARG_DOUBLE, &loss, "UDP: drop outgoing RTP packets with this probability (netsim)", "P"},
       {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "UDP: session bandwidth for the RTCP interval, bit/s",
        "BPS"},
       {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "UDP: minimum RTCP interval in ms, default 100",
        "MS"},
       {"print-frames", 0, 0, G_OPTION_ARG_NONE, &print_frames, "print every balanceenc-frame message on stdout",
        nullptr},
-      {"status", 0, 0, G_OPTION_ARG_INT, &status_s, "seconds between status lines on stderr (0: none), default 5",
-       "S"},
+      {"status", 0, 0, G_OPTION_ARG_INT, &status_s, "seconds between status lines on stderr (0: none), default 5", "S"},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
   GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP server (UDP with TWCC and RTX, or TCP)");
   g_option_context_add_main_entries(ctx, entries, nullptr);
@@ -156,9 +154,9 @@ int main(int argc, char **argv) {
   }
   g_option_context_free(ctx);
   const std::string t = transport ? transport : "udp";
-  if ((t != "udp" && t != "tcp") || source == nullptr || port < 0 || port > 65530 || rtcp_port > 65535 ||
-      pt < 0 || pt > 127 || rtx_pt < 0 || rtx_pt > 127 || pt == rtx_pt || min_interval_ms < 0 || bandwidth <= 0 ||
-      loss < 0 || loss > 1 || status_s < 0) {
+  if ((t != "udp" && t != "tcp") || source == nullptr || port < 0 || port > 65530 || rtcp_port > 65535 || pt < 0 ||
+      pt > 127 || rtx_pt < 0 || rtx_pt > 127 || pt == rtx_pt || min_interval_ms < 0 || bandwidth <= 0 || loss < 0 ||
+      loss > 1 || status_s < 0) {
     std::fprintf(stderr, "rtp-server: bad or missing option (see --help; --source is required)\n");
     return 2;
   }

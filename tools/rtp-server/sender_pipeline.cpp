@@ -22,8 +22,7 @@ const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide
 
 void link_or_fail(GstElement *a, const char *a_pad, GstElement *b, const char *b_pad) {
   if (!gst_element_link_pads(a, a_pad, b, b_pad))
-    fail(std::string("cannot link ") + GST_ELEMENT_NAME(a) + "." + a_pad + " to " + GST_ELEMENT_NAME(b) + "." +
-         b_pad);
+    fail(std::string("cannot link ") + GST_ELEMENT_NAME(a) + "." + a_pad + " to " + GST_ELEMENT_NAME(b) + "." + b_pad);
 }
 
 }  // namespace
@@ -134,9 +133,7 @@ SenderPipeline::~SenderPipeline() {
   rtx_.reset();  // after NULL: rtpbin asks for nothing any more
 }
 
-GstElement *SenderPipeline::element(const char *name) const {
-  return gst_bin_get_by_name(GST_BIN(pipeline_), name);
-}
+GstElement *SenderPipeline::element(const char *name) const { return gst_bin_get_by_name(GST_BIN(pipeline_), name); }
 
 void SenderPipeline::stop() {
   if (stopped_) return;

@@ -26,15 +26,15 @@ namespace balance {
 
 struct SenderConfig {
   bool tcp = false;
-  std::string source;                // see above
-  std::string host = "127.0.0.1";    // UDP: the client; TCP: the address to listen on
-  int port = 5000;                   // UDP: RTP to HOST:PORT, RTCP to PORT+1; TCP: listen here (0: any)
-  int rtcp_port = -1;                // UDP: the client's RTCP arrives here; -1: PORT+5
+  std::string source;              // see above
+  std::string host = "127.0.0.1";  // UDP: the client; TCP: the address to listen on
+  int port = 5000;                 // UDP: RTP to HOST:PORT, RTCP to PORT+1; TCP: listen here (0: any)
+  int rtcp_port = -1;              // UDP: the client's RTCP arrives here; -1: PORT+5
   guint pt = 96, rtx_pt = 97;
-  bool rtx = true;                   // UDP: retransmission on NACK
-  guint rtx_keep_ms = 1000;          // how long rtprtxsend keeps a packet
-  double loss = 0.0;                 // UDP: netsim drop probability of outgoing RTP packets
-  double session_bandwidth = 5e6;    // UDP: bit/s, for the RTCP interval
+  bool rtx = true;                                     // UDP: retransmission on NACK
+  guint rtx_keep_ms = 1000;                            // how long rtprtxsend keeps a packet
+  double loss = 0.0;                                   // UDP: netsim drop probability of outgoing RTP packets
+  double session_bandwidth = 5e6;                      // UDP: bit/s, for the RTCP interval
   GstClockTime rtcp_min_interval = 100 * GST_MSECOND;  // UDP: sender reports for the round trip
 };
 

@@ -154,7 +154,8 @@ GstFlowReturn on_sample(GstAppSink *sink, gpointer data) {
 // The view rendered to level 7 (RGB), or empty.
 std::vector<guint8> reference(const Options &o, const Camera &cam) {
   gchar *desc = g_strdup_printf(
-      "volraysrc dataset=%s dataset-size=%d frame-time=0 num-buffers=1 azimuth=%.17g elevation=%.17g distance=%.17g fov=%.17g "
+      "volraysrc dataset=%s dataset-size=%d frame-time=0 num-buffers=1 azimuth=%.17g elevation=%.17g distance=%.17g "
+      "fov=%.17g "
       "! video/x-raw,format=RGBA,width=%d,height=%d ! videoconvert ! video/x-raw,format=RGB ! appsink name=sink "
       "sync=false",
       o.dataset.c_str(), o.dataset_size, cam.azimuth, cam.elevation, cam.distance, cam.fov, o.width, o.height);
@@ -354,17 +355,28 @@ int main(int argc, char **argv) {
       return argv[++i];
     };
     try {
-      if (a == "--server") o.server = next();
-      else if (a == "--clients") o.clients = parse_list(next());
-      else if (a == "--seconds") o.seconds = std::stod(next());
-      else if (a == "--width") o.width = std::stoi(next());
-      else if (a == "--height") o.height = std::stoi(next());
-      else if (a == "--latency") o.latency_ms = std::stoi(next());
-      else if (a == "--interval") o.interval_ms = std::stoi(next());
-      else if (a == "--port") o.port = std::stoi(next());
-      else if (a == "--dataset") o.dataset = next();
-      else if (a == "--dataset-size") o.dataset_size = std::stoi(next());
-      else if (a == "--out") o.out = next();
+      if (a == "--server")
+        o.server = next();
+      else if (a == "--clients")
+        o.clients = parse_list(next());
+      else if (a == "--seconds")
+        o.seconds = std::stod(next());
+      else if (a == "--width")
+        o.width = std::stoi(next());
+      else if (a == "--height")
+        o.height = std::stoi(next());
+      else if (a == "--latency")
+        o.latency_ms = std::stoi(next());
+      else if (a == "--interval")
+        o.interval_ms = std::stoi(next());
+      else if (a == "--port")
+        o.port = std::stoi(next());
+      else if (a == "--dataset")
+        o.dataset = next();
+      else if (a == "--dataset-size")
+        o.dataset_size = std::stoi(next());
+      else if (a == "--out")
+        o.out = next();
       else {
         std::fprintf(stderr, "rtsp-bench: unknown option %s (see the head of rtsp_bench.cpp)\n", a.c_str());
         return 2;
@@ -394,10 +406,11 @@ int main(int argc, char **argv) {
   const std::string path = o.out + "/rtsp-bench.json";
   std::ofstream js(path);
   js << "{\"width\": " << o.width << ", \"height\": " << o.height << ", \"latency_ms\": " << o.latency_ms
-     << ", \"interval_ms\": " << o.interval_ms << ", \"seconds\": " << o.seconds << ", \"dataset\": \""
-     << o.dataset << "\", \"dataset_size\": " << o.dataset_size << ", \"runs\": [";
-  std::printf("| clients | share within T (min / mean / max) | fps per client (min / max) | median latency ms "
-              "(max) | MS-SSIM (min / mean) | server CPU (cores) | RSS MB (idle + per session) |\n");
+     << ", \"interval_ms\": " << o.interval_ms << ", \"seconds\": " << o.seconds << ", \"dataset\": \"" << o.dataset
+     << "\", \"dataset_size\": " << o.dataset_size << ", \"runs\": [";
+  std::printf(
+      "| clients | share within T (min / mean / max) | fps per client (min / max) | median latency ms "
+      "(max) | MS-SSIM (min / mean) | server CPU (cores) | RSS MB (idle + per session) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (size_t k = 0; k < results.size(); ++k) {
     const RunResult &r = results[k];

@@ -206,7 +206,8 @@ void plot_series(const std::string &path_stem, const std::string &title, const s
                  const std::string &ylabel, bool logx, const std::vector<Series> &series, bool logy = false) {
   std::ostringstream text;
   balance::JsonWriter j(text, 0);
-  j.begin_object().key("title").value(title).key("xlabel").value(xlabel).key("ylabel").value(ylabel).key("logx").value(logx);
+  j.begin_object().key("title").value(title).key("xlabel").value(xlabel).key("ylabel").value(ylabel).key("logx").value(
+      logx);
   j.key("logy").value(logy);
   j.key("series").begin_array();
   for (const Series &s : series) {
@@ -227,12 +228,18 @@ void plot_series(const std::string &path_stem, const std::string &title, const s
 int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, double factor,
            const std::string &out_dir) {
   const std::string pose = "azimuth=30 elevation=10";
-  std::printf("| size | volume | full render (s) | budget (s) | iterations | stop | alpha | render (s) | PSNR (dB) |\n"
-              "|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| size | volume | full render (s) | budget (s) | iterations | stop | alpha | render (s) | PSNR (dB) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n");
   std::ostringstream text;
   balance::JsonWriter json(text, 0);
-  json.begin_object().key("title").value("Refinement at scale: PSNR of the sent frame against the direct level-7 render")
-      .key("budget_factor").value(factor).key("rows").begin_array();
+  json.begin_object()
+      .key("title")
+      .value("Refinement at scale: PSNR of the sent frame against the direct level-7 render")
+      .key("budget_factor")
+      .value(factor)
+      .key("rows")
+      .begin_array();
   int failures = 0;
   std::map<std::string, std::vector<std::pair<double, double>>> psnr_by_volume;
   for (const Size &sz : sizes)
@@ -277,10 +284,28 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
       std::fflush(stdout);
       failures += !(psnr >= 40.0);
       psnr_by_volume[src.name].push_back({double(sz.w) * sz.h, psnr});
-      json.begin_object().key("size").value(sz.name).key("pixels").value(double(sz.w) * sz.h).key("volume").value(src.name)
-          .key("full_render_s").value(ref.seconds).key("budget_s").value(budget).key("iterations").value(iterations)
-          .key("stop_reason").value(reason ? reason : "").key("alpha").value(alpha).key("render_s").value(render)
-          .key("psnr_db").value(psnr).end_object();
+      json.begin_object()
+          .key("size")
+          .value(sz.name)
+          .key("pixels")
+          .value(double(sz.w) * sz.h)
+          .key("volume")
+          .value(src.name)
+          .key("full_render_s")
+          .value(ref.seconds)
+          .key("budget_s")
+          .value(budget)
+          .key("iterations")
+          .value(iterations)
+          .key("stop_reason")
+          .value(reason ? reason : "")
+          .key("alpha")
+          .value(alpha)
+          .key("render_s")
+          .value(render)
+          .key("psnr_db")
+          .value(psnr)
+          .end_object();
     }
   json.end_array().end_object();
   balance::write_text_file(out_dir + "/scale-refine.json", text.str());
@@ -289,7 +314,8 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
     per_volume.push_back({name, {}, {}});
     for (const auto &[px, db] : points) per_volume.back().x.push_back(px), per_volume.back().y.push_back(db);
   }
-  plot_series(out_dir + "/scale-refine", "Refinement at scale: the sent frame against the direct level-7 render (budget " +
+  plot_series(out_dir + "/scale-refine",
+              "Refinement at scale: the sent frame against the direct level-7 render (budget " +
                   std::to_string(factor).substr(0, 4) + "x the full render)",
               "frame size (pixels)", "PSNR (dB)", true, per_volume);
   std::printf("\n%d of %zu below 40 dB or failed\n", failures, sizes.size() * sources.size());
@@ -298,15 +324,25 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
 
 int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, double latency_factor,
              const std::string &out_dir) {
-  static const char *parts[][2] = {{"render-time", "render"},       {"time-resolve", "resolve + read-back"},
-                                   {"time-output", "output buffer"}, {"time-handoff", "push / hand-off"},
-                                   {"time-sigma", "sigma update"},   {"time-probe", "size probes"},
-                                   {"time-decide", "planning"},      {"time-plan", "plan event"},
+  static const char *parts[][2] = {{"render-time", "render"},
+                                   {"time-resolve", "resolve + read-back"},
+                                   {"time-output", "output buffer"},
+                                   {"time-handoff", "push / hand-off"},
+                                   {"time-sigma", "sigma update"},
+                                   {"time-probe", "size probes"},
+                                   {"time-decide", "planning"},
+                                   {"time-plan", "plan event"},
                                    {"time-plan-wait", "source's wait for the plan"}};
   constexpr size_t kParts = sizeof parts / sizeof parts[0];
   std::ostringstream text;
   balance::JsonWriter json(text, 0);
-  json.begin_object().key("title").value("Per-iteration cost by part").key("volume").value(src.name).key("rows").begin_array();
+  json.begin_object()
+      .key("title")
+      .value("Per-iteration cost by part")
+      .key("volume")
+      .value(src.name)
+      .key("rows")
+      .begin_array();
   std::printf("Mean per iteration (ms), %s along tests/data/orbit.cam:\n\n| part |", src.name.c_str());
   std::vector<std::vector<double>> table(kParts + 5, std::vector<double>(sizes.size(), NAN));
   std::vector<std::string> notes;
@@ -326,8 +362,8 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
     char rate[64];
     std::snprintf(rate, sizeof rate, ",framerate=%d/1", std::max(1, static_cast<int>(std::floor(1.0 / T))));
     RunOutput o;
-    run_pipeline("volraysrc is-live=true camera-path=" BALANCE_SOURCE_ROOT "/tests/data/orbit.cam " + src.props + " ! " +
-                     caps(sz, rate) + " ! balanceenc " + props + " ! fakesink sync=false",
+    run_pipeline("volraysrc is-live=true camera-path=" BALANCE_SOURCE_ROOT "/tests/data/orbit.cam " + src.props +
+                     " ! " + caps(sz, rate) + " ! balanceenc " + props + " ! fakesink sync=false",
                  0, std::max(seconds, 4.0 * T), o);
     std::vector<std::vector<double>> values(kParts);
     std::vector<double> share, iterations;
@@ -358,10 +394,23 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
     table[kParts + 2][si] = static_cast<double>(share.size());
     table[kParts + 3][si] = 1e3 * T;
     table[kParts + 4][si] = 1e3 * ref.seconds;
-    json.begin_object().key("size").value(sz.name).key("pixels").value(double(sz.w) * sz.h).key("latency_s").value(T)
-        .key("full_render_s").value(ref.seconds).key("frames").value(double(share.size()))
-        .key("overhead_share_median").value(median(share)).key("iterations_median").value(median(iterations))
-        .key("parts_ms").begin_object();
+    json.begin_object()
+        .key("size")
+        .value(sz.name)
+        .key("pixels")
+        .value(double(sz.w) * sz.h)
+        .key("latency_s")
+        .value(T)
+        .key("full_render_s")
+        .value(ref.seconds)
+        .key("frames")
+        .value(double(share.size()))
+        .key("overhead_share_median")
+        .value(median(share))
+        .key("iterations_median")
+        .value(median(iterations))
+        .key("parts_ms")
+        .begin_object();
     for (size_t p = 0; p < kParts; ++p) json.key(parts[p][1]).value(table[p][si]);
     json.end_object().end_object();
     if (!o.error.empty()) notes.push_back(sz.name + ": " + o.error);
@@ -370,7 +419,7 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   for (size_t si = 0; si < sizes.size(); ++si) std::printf("---|");
   std::printf("\n");
   static const char *extra[] = {"**overhead share of a frame (%, median)**", "iterations per frame (median)", "frames",
-                                 "latency target T (ms)", "full level-7 render (ms)"};
+                                "latency target T (ms)", "full level-7 render (ms)"};
   for (size_t p = 0; p < kParts + 5; ++p) {
     const char *name = p < kParts ? parts[p][1] : extra[p - kParts];
     std::printf("| %s |", name);
@@ -424,15 +473,24 @@ int main(int argc, char **argv) {
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--sizes") size_names = split_list(next(), ',');
-    else if (a == "--datasets") datasets = split_list(next(), ',');
-    else if (a == "--dataset") single_dataset = next();
-    else if (a == "--volume") volumes.push_back(next());
-    else if (a == "--budget-factor") factor = std::atof(next().c_str());
-    else if (a == "--seconds") seconds = std::atof(next().c_str());
-    else if (a == "--latency-factor") latency_factor = std::atof(next().c_str());
-    else if (a == "--out") out = next();
-    else return usage();
+    if (a == "--sizes")
+      size_names = split_list(next(), ',');
+    else if (a == "--datasets")
+      datasets = split_list(next(), ',');
+    else if (a == "--dataset")
+      single_dataset = next();
+    else if (a == "--volume")
+      volumes.push_back(next());
+    else if (a == "--budget-factor")
+      factor = std::atof(next().c_str());
+    else if (a == "--seconds")
+      seconds = std::atof(next().c_str());
+    else if (a == "--latency-factor")
+      latency_factor = std::atof(next().c_str());
+    else if (a == "--out")
+      out = next();
+    else
+      return usage();
   }
   if (g_mkdir_with_parents(out.c_str(), 0755) != 0) {
     std::fprintf(stderr, "scale-bench: cannot create %s\n", out.c_str());
@@ -452,11 +510,11 @@ int main(int argc, char **argv) {
     return refine(sizes, sources, factor, out);
   }
   if (mode == "overhead") {
-    Source src = !volumes.empty() ? sources.back()
-                                  : Source{single_dataset.empty() ? "marschner-lobb" : single_dataset,
-                                           "dataset=" + (single_dataset.empty() ? std::string("marschner-lobb")
-                                                                                : single_dataset) +
-                                               " dataset-size=96"};
+    Source src = !volumes.empty()
+                     ? sources.back()
+                     : Source{single_dataset.empty() ? "marschner-lobb" : single_dataset,
+                              "dataset=" + (single_dataset.empty() ? std::string("marschner-lobb") : single_dataset) +
+                                  " dataset-size=96"};
     return overhead(sizes, src, seconds, latency_factor, out);
   }
   return usage();

@@ -177,12 +177,15 @@ void probe(GstElement *e, const char *pad, GstPadProbeType type, GstPadProbeCall
 // Errors and warnings of a pipeline's bus, drained by the main loop below.
 void drain_bus(GstElement *pipe, Counters &c, const char *side) {
   GstBus *bus = gst_element_get_bus(pipe);
-  while (GstMessage *m = gst_bus_pop_filtered(bus, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING))) {
+  while (GstMessage *m =
+             gst_bus_pop_filtered(bus, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING))) {
     GError *err = nullptr;
     gchar *dbg = nullptr;
     const bool error = GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR;
-    if (error) gst_message_parse_error(m, &err, &dbg);
-    else gst_message_parse_warning(m, &err, &dbg);
+    if (error)
+      gst_message_parse_error(m, &err, &dbg);
+    else
+      gst_message_parse_warning(m, &err, &dbg);
     char text[512];
     std::snprintf(text, sizeof text, "%s %s from %s: %s", side, error ? "ERROR" : "warning",
                   GST_OBJECT_NAME(GST_MESSAGE_SRC(m)), err ? err->message : "?");
@@ -238,17 +241,26 @@ int main(int argc, char **argv) {
     const std::string a = argv[i];
     auto next = [&]() -> const char * { return i + 1 < argc ? argv[++i] : nullptr; };
     const char *v = nullptr;
-    if (a == "--duration" && (v = next())) o.duration = std::atof(v);
-    else if (a == "--warmup" && (v = next())) o.warmup = std::atof(v);
-    else if (a == "--sample" && (v = next())) o.sample = std::atof(v);
-    else if (a == "--stall" && (v = next())) o.stall = std::atof(v);
-    else if (a == "--loss" && (v = next())) o.loss = std::atof(v);
-    else if (a == "--fps" && (v = next())) o.fps = std::atoi(v);
-    else if (a == "--drag-every" && (v = next())) o.drag_every = std::atof(v);
-    else if (a == "--json" && (v = next())) o.json = v;
+    if (a == "--duration" && (v = next()))
+      o.duration = std::atof(v);
+    else if (a == "--warmup" && (v = next()))
+      o.warmup = std::atof(v);
+    else if (a == "--sample" && (v = next()))
+      o.sample = std::atof(v);
+    else if (a == "--stall" && (v = next()))
+      o.stall = std::atof(v);
+    else if (a == "--loss" && (v = next()))
+      o.loss = std::atof(v);
+    else if (a == "--fps" && (v = next()))
+      o.fps = std::atoi(v);
+    else if (a == "--drag-every" && (v = next()))
+      o.drag_every = std::atof(v);
+    else if (a == "--json" && (v = next()))
+      o.json = v;
     else if (a == "--size" && (v = next())) {
       if (std::sscanf(v, "%dx%d", &o.width, &o.height) != 2) return usage();
-    } else return usage();
+    } else
+      return usage();
   }
   if (!(o.duration > 0) || !(o.sample > 0) || o.warmup < 0 || o.warmup >= o.duration) return usage();
 
@@ -334,12 +346,12 @@ int main(int argc, char **argv) {
         const long kb = rss_kb();
         rss.emplace_back(t, kb);
         std::lock_guard<std::mutex> g(c.lock);
-        std::printf("t %6.0f s  RSS %7ld kB  sent %6llu frames  shown %6llu (%llu corrupted)  packets %7llu  "
-                    "dropped %5llu  largest gap %.3f s\n",
-                    t, kb, static_cast<unsigned long long>(c.frames_sent.load()),
-                    static_cast<unsigned long long>(c.shown), static_cast<unsigned long long>(c.corrupted),
-                    static_cast<unsigned long long>(c.packets_sent.load()),
-                    static_cast<unsigned long long>(c.loss_in.load() - c.loss_out.load()), c.max_gap);
+        std::printf(
+            "t %6.0f s  RSS %7ld kB  sent %6llu frames  shown %6llu (%llu corrupted)  packets %7llu  "
+            "dropped %5llu  largest gap %.3f s\n",
+            t, kb, static_cast<unsigned long long>(c.frames_sent.load()), static_cast<unsigned long long>(c.shown),
+            static_cast<unsigned long long>(c.corrupted), static_cast<unsigned long long>(c.packets_sent.load()),
+            static_cast<unsigned long long>(c.loss_in.load() - c.loss_out.load()), c.max_gap);
         std::fflush(stdout);
       }
       if (t >= o.duration) break;
@@ -381,10 +393,10 @@ int main(int argc, char **argv) {
         static_cast<unsigned long long>(c.frames_sent.load()), static_cast<unsigned long long>(c.keys_sent.load()),
         static_cast<unsigned long long>(c.shown), static_cast<unsigned long long>(c.corrupted), c.shown / elapsed,
         static_cast<unsigned long long>(c.packets_sent.load()), static_cast<unsigned long long>(c.loss_in.load()),
-        static_cast<unsigned long long>(dropped), c.loss_in ? 100.0 * dropped / c.loss_in.load() : 0.0,
-        rtx.requests, rtx.packets, static_cast<unsigned long long>(sent_req),
-        static_cast<unsigned long long>(answered), max_gap, c.max_gap_at,
-        static_cast<unsigned long long>(c.errors.load()), static_cast<unsigned long long>(c.warnings.load()));
+        static_cast<unsigned long long>(dropped), c.loss_in ? 100.0 * dropped / c.loss_in.load() : 0.0, rtx.requests,
+        rtx.packets, static_cast<unsigned long long>(sent_req), static_cast<unsigned long long>(answered), max_gap,
+        c.max_gap_at, static_cast<unsigned long long>(c.errors.load()),
+        static_cast<unsigned long long>(c.warnings.load()));
     const bool mem_ok = growth < 0.05, stall_ok = max_gap <= o.stall && c.shown > 0, err_ok = c.errors.load() == 0;
     if (!mem_ok) std::printf("soak: FAIL: RSS grew %.2f %% after the warm-up (bound 5 %%)\n", 100 * growth);
     if (!stall_ok) std::printf("soak: FAIL: %.3f s without a frame (bound %g s)\n", max_gap, o.stall);
@@ -395,25 +407,24 @@ int main(int argc, char **argv) {
     if (!o.json.empty()) {
       FILE *f = std::fopen(o.json.c_str(), "w");
       if (f) {
-        std::fprintf(f,
-                     "{\"duration_s\": %.1f, \"warmup_s\": %g, \"size\": \"%dx%d\", \"fps\": %d, \"loss\": %g,\n"
-                     " \"rss_kb\": {\"start\": %ld, \"after_warmup\": %.0f, \"end\": %.0f, \"peak\": %ld, "
-                     "\"growth_pct\": %.3f},\n"
-                     " \"frames_sent\": %llu, \"keys_sent\": %llu, \"frames_shown\": %llu, \"frames_corrupted\": %llu,\n"
-                     " \"packets_sent\": %llu, \"packets_through_loss\": %llu, \"packets_dropped\": %llu,\n"
-                     " \"rtx_requests\": %u, \"rtx_packets\": %u, \"requests_sent\": %llu, \"requests_answered\": "
-                     "%llu,\n"
-                     " \"max_gap_s\": %.3f, \"errors\": %llu, \"warnings\": %llu, \"pass\": %s,\n \"rss_samples\": [",
-                     elapsed, o.warmup, o.width, o.height, o.fps, o.loss, rss.front().second, after_warmup, end, peak,
-                     100 * growth, static_cast<unsigned long long>(c.frames_sent.load()),
-                     static_cast<unsigned long long>(c.keys_sent.load()), static_cast<unsigned long long>(c.shown),
-                     static_cast<unsigned long long>(c.corrupted),
-                     static_cast<unsigned long long>(c.packets_sent.load()),
-                     static_cast<unsigned long long>(c.loss_in.load()), static_cast<unsigned long long>(dropped),
-                     rtx.requests, rtx.packets, static_cast<unsigned long long>(sent_req),
-                     static_cast<unsigned long long>(answered), max_gap,
-                     static_cast<unsigned long long>(c.errors.load()),
-                     static_cast<unsigned long long>(c.warnings.load()), status == 0 ? "true" : "false");
+        std::fprintf(
+            f,
+            "{\"duration_s\": %.1f, \"warmup_s\": %g, \"size\": \"%dx%d\", \"fps\": %d, \"loss\": %g,\n"
+            " \"rss_kb\": {\"start\": %ld, \"after_warmup\": %.0f, \"end\": %.0f, \"peak\": %ld, "
+            "\"growth_pct\": %.3f},\n"
+            " \"frames_sent\": %llu, \"keys_sent\": %llu, \"frames_shown\": %llu, \"frames_corrupted\": %llu,\n"
+            " \"packets_sent\": %llu, \"packets_through_loss\": %llu, \"packets_dropped\": %llu,\n"
+            " \"rtx_requests\": %u, \"rtx_packets\": %u, \"requests_sent\": %llu, \"requests_answered\": "
+            "%llu,\n"
+            " \"max_gap_s\": %.3f, \"errors\": %llu, \"warnings\": %llu, \"pass\": %s,\n \"rss_samples\": [",
+            elapsed, o.warmup, o.width, o.height, o.fps, o.loss, rss.front().second, after_warmup, end, peak,
+            100 * growth, static_cast<unsigned long long>(c.frames_sent.load()),
+            static_cast<unsigned long long>(c.keys_sent.load()), static_cast<unsigned long long>(c.shown),
+            static_cast<unsigned long long>(c.corrupted), static_cast<unsigned long long>(c.packets_sent.load()),
+            static_cast<unsigned long long>(c.loss_in.load()), static_cast<unsigned long long>(dropped), rtx.requests,
+            rtx.packets, static_cast<unsigned long long>(sent_req), static_cast<unsigned long long>(answered), max_gap,
+            static_cast<unsigned long long>(c.errors.load()), static_cast<unsigned long long>(c.warnings.load()),
+            status == 0 ? "true" : "false");
         for (size_t i = 0; i < rss.size(); ++i)
           std::fprintf(f, "%s[%.1f, %ld]", i ? ", " : "", rss[i].first, rss[i].second);
         std::fprintf(f, "]}\n");

@@ -113,7 +113,8 @@ bool cycle_chain(const std::string &factory, const std::string &desc, int cycles
   bool error = false;
   for (int i = 0; i < cycles && !error; ++i) {
     g_handoffs = 0;
-    if (gst_element_set_state(pipe, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE && wait_state(pipe, GST_STATE_PLAYING, wait))
+    if (gst_element_set_state(pipe, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE &&
+        wait_state(pipe, GST_STATE_PLAYING, wait))
       ++playing;
     const gint64 end = g_get_monotonic_time() + static_cast<gint64>(wait * 1e6);
     while (g_handoffs.load() == 0 && g_get_monotonic_time() < end) g_usleep(2000);
@@ -141,10 +142,14 @@ int main(int argc, char **argv) {
   std::string only;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--cycles" && i + 1 < argc) cycles = std::atoi(argv[++i]);
-    else if (a == "--wait" && i + 1 < argc) wait = std::atof(argv[++i]);
-    else if (a == "--only" && i + 1 < argc) only = argv[++i];
-    else return usage();
+    if (a == "--cycles" && i + 1 < argc)
+      cycles = std::atoi(argv[++i]);
+    else if (a == "--wait" && i + 1 < argc)
+      wait = std::atof(argv[++i]);
+    else if (a == "--only" && i + 1 < argc)
+      only = argv[++i];
+    else
+      return usage();
   }
   if (cycles < 1 || !(wait > 0)) return usage();
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible in a log

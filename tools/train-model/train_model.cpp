@@ -105,8 +105,8 @@ double r2(double ss_res, double ss_tot) { return ss_tot > 0.0 ? 1.0 - ss_res / s
 struct LevelQuality {
   size_t n = 0;
   double r2_now = 1, r2_q1 = 1, cal_fine = 1, cal_q1 = 1, mean_true = 0, mean_pred = 0;
-  double r2_far = 1;        // sigma_r at level 7 (quantized at 0.02) predicted from this level
-  double outside = 0;       // share of inputs above the training box
+  double r2_far = 1;   // sigma_r at level 7 (quantized at 0.02) predicted from this level
+  double outside = 0;  // share of inputs above the training box
 };
 
 LevelQuality level_quality(const ErrorModel &model, const std::vector<BlockSample> &ss, int l) {
@@ -181,7 +181,8 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
     for (double q : {0.25, 0.5, 0.75}) {
       const double y = pct(ys, q);
       char label[64];
-      std::snprintf(label, sizeof label, "fit at sigma_l-1 = %.3g (p%d of changed blocks)", y, static_cast<int>(q * 100));
+      std::snprintf(label, sizeof label, "fit at sigma_l-1 = %.3g (p%d of changed blocks)", y,
+                    static_cast<int>(q * 100));
       j.begin_object().key("label").value(label).key("x").begin_array();
       for (int i = 0; i <= 40; ++i) j.value(xmax * i / 40);
       j.end_array().key("y").begin_array();
@@ -216,20 +217,34 @@ int main(int argc, char **argv) {
       return argv[++i];
     };
     const std::string a = argv[i];
-    if (a == "--out") o.out = next();
-    else if (a == "--report-json") o.report_json = next();
-    else if (a == "--plot") o.plot = next();
-    else if (a == "--datasets") o.datasets = split_list(next(), ',');
-    else if (a == "--volume") o.volumes.push_back(next());
-    else if (a == "--sizes") o.sizes = split_list(next(), ',');
-    else if (a == "--size") o.sizes = {next()};
-    else if (a == "--tfs") o.tfs = split_list(next(), ',');
-    else if (a == "--volume-size") o.volume_size = std::stoi(next());
-    else if (a == "--poses") o.poses = std::max(1, std::stoi(next()));
-    else if (a == "--blocks-per-frame") o.blocks_per_frame = std::max(0, std::stoi(next()));
-    else if (a == "--device") o.device = std::stoi(next());
-    else if (a == "--lambda") o.lambda_rel = std::stod(next());
-    else return usage(argv[0]);
+    if (a == "--out")
+      o.out = next();
+    else if (a == "--report-json")
+      o.report_json = next();
+    else if (a == "--plot")
+      o.plot = next();
+    else if (a == "--datasets")
+      o.datasets = split_list(next(), ',');
+    else if (a == "--volume")
+      o.volumes.push_back(next());
+    else if (a == "--sizes")
+      o.sizes = split_list(next(), ',');
+    else if (a == "--size")
+      o.sizes = {next()};
+    else if (a == "--tfs")
+      o.tfs = split_list(next(), ',');
+    else if (a == "--volume-size")
+      o.volume_size = std::stoi(next());
+    else if (a == "--poses")
+      o.poses = std::max(1, std::stoi(next()));
+    else if (a == "--blocks-per-frame")
+      o.blocks_per_frame = std::max(0, std::stoi(next()));
+    else if (a == "--device")
+      o.device = std::stoi(next());
+    else if (a == "--lambda")
+      o.lambda_rel = std::stod(next());
+    else
+      return usage(argv[0]);
   }
   try {
     std::vector<Size> sizes;
@@ -284,7 +299,8 @@ int main(int argc, char **argv) {
             const bool held_out = o.poses > 1 && p == o.poses - 1;
             collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame),
                     held_out ? reports.back().held_out : reports.back().training);
-            if (o.poses == 1) collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), reports.back().held_out);
+            if (o.poses == 1)
+              collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), reports.back().held_out);
             ++frames;
           }
         }
@@ -316,12 +332,14 @@ int main(int argc, char **argv) {
     for (const auto &t : o.tfs) tfs_text += (tfs_text.empty() ? "" : ", ") + t;
     std::printf("# Error model fit (%s)\n\n%s.\n\n%zu frames: sizes", o.out.c_str(), egl.description().c_str(), frames);
     for (const auto &s : sizes) std::printf(" %s", s.name.c_str());
-    std::printf("; sources %s; transfer functions %s; %d poses each (the last held out); at most %d blocks per "
-                "frame; %zu training samples per level (at most 30000 per size kept, 60000 fitted).\n\n",
-                sources_text.c_str(), tfs_text.c_str(), o.poses, o.blocks_per_frame, set.offered(0));
+    std::printf(
+        "; sources %s; transfer functions %s; %d poses each (the last held out); at most %d blocks per "
+        "frame; %zu training samples per level (at most 30000 per size kept, 60000 fitted).\n\n",
+        sources_text.c_str(), tfs_text.c_str(), o.poses, o.blocks_per_frame, set.offered(0));
 
-    std::printf("## The fit (training samples)\n\n| level | samples | R^2 sigma_r | RMSE | p90 abs | R^2 sigma_r-> | "
-                "R^2 sigma_r at alpha 1.0 | condition |\n|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "## The fit (training samples)\n\n| level | samples | R^2 sigma_r | RMSE | p90 abs | R^2 sigma_r-> | "
+        "R^2 sigma_r at alpha 1.0 | condition |\n|---|---|---|---|---|---|---|---|\n");
     const int k1 = grid_index(1.0);
     for (int l = 0; l < kNumLevels; ++l) {
       const LevelFitStats &s = fit.stats[l];
@@ -330,8 +348,9 @@ int main(int argc, char **argv) {
     }
     // Consistency along refinement: the mean true and predicted sigma_r at
     // every level a block of level l can reach.
-    std::printf("\nMean sigma_r (true / predicted) at target level m of blocks measured at level l "
-                "(the controller's outlook reads these; monotone in m by construction):\n\n| l \\ m |");
+    std::printf(
+        "\nMean sigma_r (true / predicted) at target level m of blocks measured at level l "
+        "(the controller's outlook reads these; monotone in m by construction):\n\n| l \\ m |");
     for (int m = 0; m < kNumLevels; ++m) std::printf(" %d |", m);
     std::printf("\n|---|---|---|---|---|---|---|---|---|\n");
     for (int l = 0; l < kNumLevels; ++l) {
@@ -353,25 +372,29 @@ int main(int argc, char **argv) {
       std::printf("\n");
     }
 
-    std::printf("\n## Per frame size (held-out poses)\n\nR^2 of sigma_r at the block's level, unquantized and at "
-                "alpha 1; R^2 of the level-7 error at alpha 0.02 predicted from level l (the outlook's farthest "
-                "prediction); calibration of the frame error with the size's RMS factors, RMS true / RMS "
-                "predicted frame term at alpha 0.02 and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above the training box "
-                "(predicted by the homogeneous extension, control/error_model.h).\n\n");
-    std::printf("| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
-                "|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "\n## Per frame size (held-out poses)\n\nR^2 of sigma_r at the block's level, unquantized and at "
+        "alpha 1; R^2 of the level-7 error at alpha 0.02 predicted from level l (the outlook's farthest "
+        "prediction); calibration of the frame error with the size's RMS factors, RMS true / RMS "
+        "predicted frame term at alpha 0.02 and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above "
+        "the training box "
+        "(predicted by the homogeneous extension, control/error_model.h).\n\n");
+    std::printf(
+        "| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n");
     for (const auto &rep : reports)
       for (int l = 0; l < kNumLevels; ++l) {
         const ErrorModel sized = fit.model.for_frame(double(rep.size.w) * rep.size.h);
         const LevelQuality q = level_quality(sized, rep.held_out.samples(l), l);
-        std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n", rep.size.name.c_str(),
-                    l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true, q.mean_pred,
-                    100.0 * q.outside);
+        std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n",
+                    rep.size.name.c_str(), l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true,
+                    q.mean_pred, 100.0 * q.outside);
       }
     if (!o.report_json.empty()) {
       write_fit_json(set, fit.model, "Error model fit: " + sources_text, o.report_json);
       if (!o.plot.empty()) {
-        const std::string cmd = "/usr/bin/python3 " BALANCE_SOURCE_ROOT "/tools/plots/plot_results.py fit '" + o.report_json + "' --out '" + o.plot + "'";
+        const std::string cmd = "/usr/bin/python3 " BALANCE_SOURCE_ROOT "/tools/plots/plot_results.py fit '" +
+                                o.report_json + "' --out '" + o.plot + "'";
         if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "train-model: plotting failed (%s)\n", cmd.c_str());
       }
     }

@@ -239,8 +239,7 @@ static GstRTSPResult volray_rtsp_client_params_set(GstRTSPClient *client, GstRTS
   guint size = 0;
   gst_rtsp_message_get_body(ctx->request, &data, &size);
   // (A session of another connection was refused before: check_session.)
-  if (ctx->session == nullptr || !client_owns(self, ctx->session))
-    return respond(ctx, GST_RTSP_STS_SESSION_NOT_FOUND);
+  if (ctx->session == nullptr || !client_owns(self, ctx->session)) return respond(ctx, GST_RTSP_STS_SESSION_NOT_FOUND);
   GstElement *src = session_source(impl, ctx->session);
   if (src == nullptr) return respond(ctx, GST_RTSP_STS_METHOD_NOT_VALID_IN_THIS_STATE);
   const std::string peer = std::string("rtsp session ") + gst_rtsp_session_get_sessionid(ctx->session);
@@ -434,9 +433,9 @@ void on_media_configure(GstRTSPMediaFactory *, GstRTSPMedia *media, gpointer dat
     cd->impl->counters.medias_made++;
   }
   ImplRef self = cd->impl->self.lock();
-  g_signal_connect_data(media, "unprepared", G_CALLBACK(on_unprepared), new ImplRef(self),
-                        [](gpointer d, GClosure *) { delete static_cast<ImplRef *>(d); },
-                        static_cast<GConnectFlags>(0));
+  g_signal_connect_data(
+      media, "unprepared", G_CALLBACK(on_unprepared), new ImplRef(self),
+      [](gpointer d, GClosure *) { delete static_cast<ImplRef *>(d); }, static_cast<GConnectFlags>(0));
   // A media that is never prepared (a failed DESCRIBE) goes with its object.
   g_object_weak_ref(
       G_OBJECT(media),
@@ -568,9 +567,9 @@ VolrayServer::VolrayServer(const ServerConfig &config) : impl_(std::make_shared<
     if (tls_)
       gst_rtsp_media_factory_set_protocols(
           f, static_cast<GstRTSPLowerTrans>(GST_RTSP_LOWER_TRANS_TCP | GST_RTSP_LOWER_TRANS_UDP));
-    g_signal_connect_data(f, "media-configure", G_CALLBACK(on_media_configure), new ConfigureData{impl_.get(), m},
-                          [](gpointer d, GClosure *) { delete static_cast<ConfigureData *>(d); },
-                          static_cast<GConnectFlags>(0));
+    g_signal_connect_data(
+        f, "media-configure", G_CALLBACK(on_media_configure), new ConfigureData{impl_.get(), m},
+        [](gpointer d, GClosure *) { delete static_cast<ConfigureData *>(d); }, static_cast<GConnectFlags>(0));
     gst_rtsp_mount_points_add_factory(mounts, ("/" + m.name).c_str(), f);  // takes f
   }
   g_object_unref(mounts);
@@ -588,7 +587,8 @@ VolrayServer::~VolrayServer() {
   if (impl_->server) {
     // Close every connection: their sessions and media go.
     gst_rtsp_server_client_filter(
-        impl_->server, [](GstRTSPServer *, GstRTSPClient *c, gpointer) {
+        impl_->server,
+        [](GstRTSPServer *, GstRTSPClient *c, gpointer) {
           gst_rtsp_client_close(c);
           return GST_RTSP_FILTER_REMOVE;
         },
@@ -598,7 +598,8 @@ VolrayServer::~VolrayServer() {
         pool, [](GstRTSPSessionPool *, GstRTSPSession *, gpointer) { return GST_RTSP_FILTER_REMOVE; }, nullptr);
     g_object_unref(pool);
     GstRTSPMountPoints *mounts = gst_rtsp_server_get_mount_points(impl_->server);
-    for (const ServerMount &m : impl_->config.mounts) gst_rtsp_mount_points_remove_factory(mounts, ("/" + m.name).c_str());
+    for (const ServerMount &m : impl_->config.mounts)
+      gst_rtsp_mount_points_remove_factory(mounts, ("/" + m.name).c_str());
     g_object_unref(mounts);
   }
   g_clear_object(&impl_->auth);

@@ -52,16 +52,16 @@ struct ServerConfig {
   int port = 8554;  // 0: any free port (see VolrayServer::port())
   std::vector<ServerMount> mounts;
   int width = 1024, height = 600, fps = 30;
-  int latency_ms = 150;          // balanceenc latency
-  int quality = 0;               // balanceenc quality (0: adaptive)
-  double bandwidth = 2e6;        // balanceenc's start estimate, bytes/s
-  int key_int_max = 30;          // a key frame at least this often (a joining client)
-  int slice_size = 600;          // balanceenc slice-size
-  std::string source_options;    // more volraysrc properties ("shading=true ...")
-  std::string users_file;        // "user:password" lines; empty: no login
+  int latency_ms = 150;             // balanceenc latency
+  int quality = 0;                  // balanceenc quality (0: adaptive)
+  double bandwidth = 2e6;           // balanceenc's start estimate, bytes/s
+  int key_int_max = 30;             // a key frame at least this often (a joining client)
+  int slice_size = 600;             // balanceenc slice-size
+  std::string source_options;       // more volraysrc properties ("shading=true ...")
+  std::string users_file;           // "user:password" lines; empty: no login
   std::string cert_file, key_file;  // PEM; both or none: TLS (rtsps)
-  int max_sessions = 16;         // more get 503
-  bool twcc = true;              // transport-wide congestion control feedback
+  int max_sessions = 16;            // more get 503
+  bool twcc = true;                 // transport-wide congestion control feedback
 };
 
 // "user:password" lines ('#' comments, blank lines); throws ServerError naming
@@ -74,14 +74,14 @@ ServerMount parse_mount(const std::string &arg);
 
 struct SessionInfo {
   std::string mount;
-  std::string session_id;   // RTSP session id, empty before SETUP
+  std::string session_id;         // RTSP session id, empty before SETUP
   GstElement *source = nullptr;   // the session's volraysrc (a new reference)
   GstElement *encoder = nullptr;  // its balanceenc (a new reference)
   // From its balanceenc-frame messages (the media's bus):
-  uint64_t frames = 0;            // frames sent (repeats included)
-  double render_time = 0;         // seconds of rendering of those frames
-  double bandwidth = 0;           // the controller's latest estimate, bytes/s
-  std::string bandwidth_source;   // where it came from: twcc, qos, property
+  uint64_t frames = 0;           // frames sent (repeats included)
+  double render_time = 0;        // seconds of rendering of those frames
+  double bandwidth = 0;          // the controller's latest estimate, bytes/s
+  std::string bandwidth_source;  // where it came from: twcc, qos, property
 };
 
 class VolrayServer {
@@ -106,8 +106,8 @@ class VolrayServer {
   struct Counters {
     uint64_t medias_made = 0, medias_gone = 0;
     uint64_t requests_applied = 0, requests_refused = 0;  // SET_PARAMETER volray-request
-    uint64_t foreign_session = 0;                          // a session id of another connection
-    uint64_t oversized = 0;                                // bodies over kMaxBody
+    uint64_t foreign_session = 0;                         // a session id of another connection
+    uint64_t oversized = 0;                               // bodies over kMaxBody
   };
   Counters counters() const;
 

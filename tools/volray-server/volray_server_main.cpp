@@ -69,8 +69,8 @@ gboolean print_status(gpointer data) {
 int main(int argc, char **argv) {
   balance::ServerConfig config;
   gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr;
-  gint port = config.port, width = config.width, height = config.height, fps = config.fps,
-       latency = config.latency_ms, quality = config.quality, max_sessions = config.max_sessions, status_s = 10;
+  gint port = config.port, width = config.width, height = config.height, fps = config.fps, latency = config.latency_ms,
+       quality = config.quality, max_sessions = config.max_sessions, status_s = 10;
   gdouble bandwidth = config.bandwidth;
   gboolean no_twcc = FALSE;
   gchar **volumes = nullptr;
@@ -146,14 +146,20 @@ int main(int argc, char **argv) {
                    m.location.empty() ? "dataset " : "", m.location.empty() ? m.dataset.c_str() : m.location.c_str());
     if (config.users_file.empty())
       std::fprintf(stderr, "volray-server: no --users: anyone who reaches the port may watch and steer\n");
-    const guint sigint = g_unix_signal_add(SIGINT, [](gpointer l) -> gboolean {
-      g_main_loop_quit(static_cast<GMainLoop *>(l));
-      return G_SOURCE_CONTINUE;
-    }, app.loop);
-    const guint sigterm = g_unix_signal_add(SIGTERM, [](gpointer l) -> gboolean {
-      g_main_loop_quit(static_cast<GMainLoop *>(l));
-      return G_SOURCE_CONTINUE;
-    }, app.loop);
+    const guint sigint = g_unix_signal_add(
+        SIGINT,
+        [](gpointer l) -> gboolean {
+          g_main_loop_quit(static_cast<GMainLoop *>(l));
+          return G_SOURCE_CONTINUE;
+        },
+        app.loop);
+    const guint sigterm = g_unix_signal_add(
+        SIGTERM,
+        [](gpointer l) -> gboolean {
+          g_main_loop_quit(static_cast<GMainLoop *>(l));
+          return G_SOURCE_CONTINUE;
+        },
+        app.loop);
     const guint timer = status_s > 0 ? g_timeout_add_seconds(static_cast<guint>(status_s), print_status, &app) : 0;
     g_main_loop_run(app.loop);
     std::fprintf(stderr, "volray-server: stopping\n");

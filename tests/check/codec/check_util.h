@@ -20,8 +20,8 @@ inline GstElement *by_name(GstElement *bin, const char *name) {
 }
 
 // A pad probe on the static pad `pad` of the element `element` of a pipeline.
-inline void probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type,
-                  GstPadProbeCallback cb, gpointer data) {
+inline void probe(GstElement *bin, const char *element, const char *pad, GstPadProbeType type, GstPadProbeCallback cb,
+                  gpointer data) {
   GstElement *e = by_name(bin, element);
   GstPad *p = gst_element_get_static_pad(e, pad);
   gst_pad_add_probe(p, type, cb, data, nullptr);

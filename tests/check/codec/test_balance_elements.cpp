@@ -118,8 +118,8 @@ GST_START_TEST(test_enc_force_key_unit) {
     gst_buffer_unref(gst_harness_pull(h));
   }
   // What rtpbin sends upstream on RTCP PLI.
-  fail_unless(gst_harness_push_upstream_event(
-      h, gst_video_event_new_upstream_force_key_unit(GST_CLOCK_TIME_NONE, TRUE, 1)));
+  fail_unless(
+      gst_harness_push_upstream_event(h, gst_video_event_new_upstream_force_key_unit(GST_CLOCK_TIME_NONE, TRUE, 1)));
   gst_harness_push(h, frame(3));
   GstBuffer *b = gst_harness_pull(h);
   fail_unless(is_key(b));
@@ -159,7 +159,10 @@ GST_START_TEST(test_roundtrip_quality) {
   // Measured (smooth_frame 64x48, 4 moving frames, worst frame): quality 10
   // 26.00 dB, 50 30.43 dB, 90 36.88 dB; deterministic (the codec is float
   // but bit-exact across runs).  Bounds 0.5 dB under each.
-  const struct { int quality; double min_psnr; } cases[] = {{10, 25.5}, {50, 29.9}, {90, 36.4}};
+  const struct {
+    int quality;
+    double min_psnr;
+  } cases[] = {{10, 25.5}, {50, 29.9}, {90, 36.4}};
   double last = 0.0;
   for (const auto &c : cases) {
     const int q = c.quality;
@@ -185,7 +188,8 @@ GST_START_TEST(test_roundtrip_quality) {
 }
 GST_END_TEST;
 
-static GstHarness *new_decoder(const char *caps = "video/x-balance,width=64,height=48,framerate=30/1,stream-version=3") {
+static GstHarness *new_decoder(
+    const char *caps = "video/x-balance,width=64,height=48,framerate=30/1,stream-version=3") {
   GstHarness *h = gst_harness_new("balancedec");
   gst_harness_set_src_caps_str(h, caps);
   return h;

@@ -115,7 +115,7 @@ static void push_packets(GstHarness *d, std::vector<GstBuffer *> &packets, int s
 
 GST_START_TEST(test_packets_fit_mtu_and_rebuild_the_frame) {
   const auto frames = encode(2, 1);  // 15 slices of one block row
-  for (guint mtu : {1400u, 300u}) {   // whole slices several to a packet; fragments
+  for (guint mtu : {1400u, 300u}) {  // whole slices several to a packet; fragments
     GstHarness *p = new_pay(mtu), *d = new_depay();
     for (int i = 0; i < 2; ++i) {
       auto packets = pay(p, frames[i], i);
@@ -461,11 +461,12 @@ GST_START_TEST(test_two_percent_loss_against_rtpgstpay) {
   run_lossy("rtpbalancepay", "rtpbalancedepay", &ours);
   run_lossy("rtpgstpay config-interval=1", "rtpgstdepay", &gst);
   for (auto [name, s] : {std::pair{"rtpbalancepay", &ours}, std::pair{"rtpgstpay", &gst}}) {
-    std::printf("%-14s %d frames sent (%d key), %d packets, %d dropped; shown %d (%d intact, %d with old blocks), "
-                "not shown %d; %.0f B/frame coded, transport overhead %.1f B/frame (RTP headers included)\n",
-                name, s->frames_sent, s->keys_sent, s->packets, s->dropped, s->shown, s->shown_intact,
-                s->shown - s->shown_intact, s->frames_sent - s->shown,
-                static_cast<double>(s->frame_bytes) / s->frames_sent, static_cast<double>(s->rtp_bytes - s->frame_bytes) / s->frames_sent);
+    std::printf(
+        "%-14s %d frames sent (%d key), %d packets, %d dropped; shown %d (%d intact, %d with old blocks), "
+        "not shown %d; %.0f B/frame coded, transport overhead %.1f B/frame (RTP headers included)\n",
+        name, s->frames_sent, s->keys_sent, s->packets, s->dropped, s->shown, s->shown_intact,
+        s->shown - s->shown_intact, s->frames_sent - s->shown, static_cast<double>(s->frame_bytes) / s->frames_sent,
+        static_cast<double>(s->rtp_bytes - s->frame_bytes) / s->frames_sent);
   }
   std::fflush(stdout);
   fail_unless_equals_int(ours.frames_sent, kFrames);
@@ -555,8 +556,8 @@ GST_START_TEST(test_rtpbin_loopback_pli) {
   gst_object_unref(fb_sink);
   probe(sender, "enc", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_encoded, &stats);
   probe(sender, "enc", "src",
-             static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_EVENT_UPSTREAM | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
-             loop_event, &stats);
+        static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_EVENT_UPSTREAM | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        loop_event, &stats);
   probe(receiver, "dec", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_shown, &stats);
   fail_unless(gst_element_set_state(receiver, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
   fail_unless(gst_element_set_state(sender, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);

@@ -46,10 +46,10 @@ static const char *kRtpCaps =
 struct Stats {
   std::mutex lock;
   int keys_sent = 0, frames_sent = 0, key_requests_seen = 0;
-  bool sender_done = false;  // EOS left the encoder
+  bool sender_done = false;                       // EOS left the encoder
   std::map<GstClockTime, guint32> number_of_pts;  // decoder input: pts -> frame number
-  std::map<guint32, bool> key_of_number;           // decoder input: frame number -> key frame
-  std::vector<guint32> shown;                      // frame numbers the decoder output
+  std::map<guint32, bool> key_of_number;          // decoder input: frame number -> key frame
+  std::vector<guint32> shown;                     // frame numbers the decoder output
 };
 
 static GstPadProbeReturn on_encoded(GstPad *, GstPadProbeInfo *info, gpointer data) {
@@ -86,7 +86,7 @@ static GstPadProbeReturn on_decoder_input(GstPad *, GstPadProbeInfo *info, gpoin
   if (gst_buffer_map(b, &m, GST_MAP_READ)) {
     if (m.size >= balance::kHeaderSize) {
       const guint32 n = GST_READ_UINT32_LE(m.data + 12);  // frame number (frame_header.h)
-      const bool key = (m.data[16] & 1) != 0;              // flags bit 0: key frame
+      const bool key = (m.data[16] & 1) != 0;             // flags bit 0: key frame
       std::lock_guard<std::mutex> g(s->lock);
       s->number_of_pts[GST_BUFFER_PTS(b)] = n;
       s->key_of_number[n] = key;
@@ -185,10 +185,11 @@ GST_START_TEST(test_rtp_loss_recovery) {
   std::sort(shown.begin(), shown.end());
   int max_gap = 0;
   for (size_t i = 1; i < shown.size(); ++i) max_gap = std::max(max_gap, static_cast<int>(shown[i] - shown[i - 1]));
-  std::printf("sent %d frames (%d key), %d key requests reached the encoder; shown %zu, "
-              "largest gap %d frames, last shown %u\n",
-              stats.frames_sent, stats.keys_sent, stats.key_requests_seen, shown.size(), max_gap,
-              shown.empty() ? 0u : shown.back());
+  std::printf(
+      "sent %d frames (%d key), %d key requests reached the encoder; shown %zu, "
+      "largest gap %d frames, last shown %u\n",
+      stats.frames_sent, stats.keys_sent, stats.key_requests_seen, shown.size(), max_gap,
+      shown.empty() ? 0u : shown.back());
   for (size_t i = 1; i < shown.size(); ++i)
     if (shown[i] - shown[i - 1] > 1) std::printf("  gap %u -> %u\n", shown[i - 1], shown[i]);
   std::fflush(stdout);

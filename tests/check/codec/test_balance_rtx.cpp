@@ -133,11 +133,11 @@ static void run_once(bool rtx, Run *run) {
   gst_object_unref(sender);
   run->shown = receiver.frames_decoded();
   run->rtx = receiver.rtx_stats();
-  std::printf("rtx %-3s: sent %d frames, %d original packets, %d dropped, %d retransmissions arrived; "
-              "rtprtxreceive: %u requests, %u packets, %u associated; %d key requests; shown %u\n",
-              rtx ? "on" : "off", run->frames_sent.load(), run->originals.load(), run->dropped.load(),
-              run->rtx_seen.load(), run->rtx.requests, run->rtx.packets, run->rtx.associated,
-              run->key_requests.load(), run->shown);
+  std::printf(
+      "rtx %-3s: sent %d frames, %d original packets, %d dropped, %d retransmissions arrived; "
+      "rtprtxreceive: %u requests, %u packets, %u associated; %d key requests; shown %u\n",
+      rtx ? "on" : "off", run->frames_sent.load(), run->originals.load(), run->dropped.load(), run->rtx_seen.load(),
+      run->rtx.requests, run->rtx.packets, run->rtx.associated, run->key_requests.load(), run->shown);
   std::fflush(stdout);
   fail_unless_equals_int(run->frames_sent.load(), kFrames);
   fail_unless(run->dropped.load() >= 5, "the lossy link dropped only %d packets", run->dropped.load());
@@ -157,8 +157,8 @@ GST_START_TEST(test_rtx_repairs_loss) {
   // 45 retransmissions associated for 10 drops each (a request the
   // jitterbuffer gives up on before it leaves is not sent).  Bound 70 % of the
   // drops (was half).
-  fail_unless(static_cast<int>(on.rtx.associated) * 10 >= on.dropped.load() * 7,
-              "only %u retransmissions for %d drops", on.rtx.associated, on.dropped.load());
+  fail_unless(static_cast<int>(on.rtx.associated) * 10 >= on.dropped.load() * 7, "only %u retransmissions for %d drops",
+              on.rtx.associated, on.dropped.load());
   // docs/codec.md: unloaded, retransmission shows 150 of 150 frames without a
   // key request, against 69-81 without it.  At load average 10-11 (five runs)
   // it showed 130, 90, 84, 112, 119 (without: 50, 46, 67, 77, 72): a repair after the

@@ -36,8 +36,7 @@ static std::vector<uint8_t> decode_jpeg(const std::vector<uint8_t> &jpg) {
   fail_unless_equals_int(jpeg_read_header(&cinfo, TRUE), JPEG_HEADER_OK);
   fail_unless_equals_int(cinfo.num_components, 3);
   for (int c = 0; c < 3; ++c)
-    fail_unless(cinfo.comp_info[c].h_samp_factor == 1 && cinfo.comp_info[c].v_samp_factor == 1,
-                "JPEG is not 4:4:4");
+    fail_unless(cinfo.comp_info[c].h_samp_factor == 1 && cinfo.comp_info[c].v_samp_factor == 1, "JPEG is not 4:4:4");
   cinfo.out_color_space = JCS_EXT_RGBA;
   jpeg_start_decompress(&cinfo);
   std::vector<uint8_t> out(static_cast<size_t>(W) * H * 4);
@@ -53,8 +52,7 @@ static std::vector<uint8_t> decode_jpeg(const std::vector<uint8_t> &jpg) {
 static Result run_jpeg(int quality, const std::vector<uint8_t> &img) {
   gchar *caps = g_strdup_printf("video/x-raw,format=RGBA,width=%d,height=%d,framerate=30/1", W, H);
   gchar *desc = g_strdup_printf(
-      "videoconvert ! capsfilter caps=\"video/x-raw,format=Y444,colorimetry=1:4:0:0\" ! jpegenc quality=%d",
-      quality);
+      "videoconvert ! capsfilter caps=\"video/x-raw,format=Y444,colorimetry=1:4:0:0\" ! jpegenc quality=%d", quality);
   GstHarness *enc = gst_harness_new_parse(desc);
   gst_harness_set_src_caps_str(enc, caps);
   fail_unless_equals_int(gst_harness_push(enc, rgba_buffer(img, 0, GST_SECOND / 30)), GST_FLOW_OK);
@@ -67,8 +65,7 @@ static Result run_jpeg(int quality, const std::vector<uint8_t> &img) {
   return {psnr_rgb(img, decode_jpeg(bytes)), bytes.size()};
 }
 
-static Result run(const char *enc_desc, const char *dec_desc, const char *coded_caps,
-                  const std::vector<uint8_t> &img) {
+static Result run(const char *enc_desc, const char *dec_desc, const char *coded_caps, const std::vector<uint8_t> &img) {
   gchar *caps = g_strdup_printf("video/x-raw,format=RGBA,width=%d,height=%d,framerate=30/1", W, H);
   GstHarness *enc = gst_harness_new_parse(enc_desc);
   gst_harness_set_src_caps_str(enc, caps);
@@ -111,8 +108,8 @@ GST_START_TEST(test_against_jpeg) {
       const Result b = run(be, "balancedec", "video/x-balance,stream-version=3", f.img);
       g_free(be);
       const double size_ratio = static_cast<double>(b.bytes) / j.bytes;
-      std::printf("%-8s q=%2d  jpeg %6zu B %6.2f dB | balance %6zu B %6.2f dB | size x%.3f, %+.2f dB\n",
-                  f.name, q, j.bytes, j.psnr, b.bytes, b.psnr, size_ratio, b.psnr - j.psnr);
+      std::printf("%-8s q=%2d  jpeg %6zu B %6.2f dB | balance %6zu B %6.2f dB | size x%.3f, %+.2f dB\n", f.name, q,
+                  j.bytes, j.psnr, b.bytes, b.psnr, size_ratio, b.psnr - j.psnr);
       fail_unless(b.psnr >= j.psnr - 1.0, "%s q=%d: %.2f dB vs jpeg %.2f dB", f.name, q, b.psnr, j.psnr);
       fail_unless(size_ratio <= 1.5, "%s q=%d: %zu B vs jpeg %zu B", f.name, q, b.bytes, j.bytes);
     }

@@ -45,6 +45,4 @@ TEST(BestSplit, EmptyAndAllNan) {
   EXPECT_FALSE(b.meets_share);
 }
 
-TEST(BestSplit, OtherShare) {
-  EXPECT_EQ(choose_best_split({{0.99, 1.0}, {0.999, 0.6}}, 0.5).index, 1);
-}
+TEST(BestSplit, OtherShare) { EXPECT_EQ(choose_best_split({{0.99, 1.0}, {0.999, 0.6}}, 0.5).index, 1); }

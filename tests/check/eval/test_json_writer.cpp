@@ -37,10 +37,12 @@ TEST(JsonQuote, ControlCharactersAreEscaped) {
 TEST(JsonQuote, Utf8PassesInvalidBytesAreReplaced) {
   const std::string text = "\xc3\xa9t\xc3\xa9 \xe2\x86\x92 \xf0\x9f\x99\x82";  // 2-, 3- and 4-byte sequences
   EXPECT_EQ(json_quote(text), "\"" + text + "\"");
-  EXPECT_EQ(json_quote("a\xff" "b"), "\"a\\ufffdb\"");           // not a UTF-8 byte
-  EXPECT_EQ(json_quote("\x80"), "\"\\ufffd\"");                   // stray continuation byte
-  EXPECT_EQ(json_quote("\xc3"), "\"\\ufffd\"");                   // truncated sequence
-  EXPECT_EQ(json_quote("\xc0\xaf"), "\"\\ufffd\\ufffd\"");        // overlong '/'
+  EXPECT_EQ(json_quote("a\xff"
+                       "b"),
+            "\"a\\ufffdb\"");                                          // not a UTF-8 byte
+  EXPECT_EQ(json_quote("\x80"), "\"\\ufffd\"");                        // stray continuation byte
+  EXPECT_EQ(json_quote("\xc3"), "\"\\ufffd\"");                        // truncated sequence
+  EXPECT_EQ(json_quote("\xc0\xaf"), "\"\\ufffd\\ufffd\"");             // overlong '/'
   EXPECT_EQ(json_quote("\xed\xa0\x80"), "\"\\ufffd\\ufffd\\ufffd\"");  // a UTF-16 surrogate
 }
 

@@ -9,9 +9,7 @@
 
 using Clock = std::chrono::steady_clock;
 
-static double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+static double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 static GstBuffer *numbered_buffer(gsize size, guint8 tag) {
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, size, nullptr);

@@ -72,7 +72,7 @@ TEST(Steps, LateFramesAfterADropAndTheRecovery) {
   EXPECT_NEAR(st[1].at_s, 1.499, 1e-9);
   EXPECT_EQ(st[1].requested, 15);
   EXPECT_EQ(st[1].shown, 14);
-  EXPECT_EQ(st[1].over_T, 3);   // the never shown one counts
+  EXPECT_EQ(st[1].over_T, 3);  // the never shown one counts
   EXPECT_EQ(st[1].over_2T, 2);
   EXPECT_EQ(st[1].frames_to_2T, 1);
   // Request 18 (1.8 s) begins five in a row within T.
@@ -98,6 +98,6 @@ TEST(Steps, NeverRecoveredAndUnshownRequestsWhenSettled) {
   // One step of 30 requests: request 23, never shown, counts as settled as 22 was, and not within T.
   const std::vector<StepStats> one = step_stats(run_with(lat, 30, {1e6}), 30);
   ASSERT_EQ(one.size(), 1u);
-  EXPECT_EQ(one[0].settled, 20);       // requests 10..29 from 1 s after the start
-  EXPECT_EQ(one[0].settled_in_T, 8);   // the odd ones but 19 and 23
+  EXPECT_EQ(one[0].settled, 20);      // requests 10..29 from 1 s after the start
+  EXPECT_EQ(one[0].settled_in_T, 8);  // the odd ones but 19 and 23
 }

@@ -36,8 +36,8 @@ static inline GSocketAddress *loopback(guint port) {
 static inline void send_udp(guint port, const void *data, gsize size) {
   GSocket *s = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, nullptr);
   GSocketAddress *sa = loopback(port);
-  fail_unless_equals_int(static_cast<int>(size),
-                         static_cast<int>(g_socket_send_to(s, sa, static_cast<const gchar *>(data), size, nullptr, nullptr)));
+  fail_unless_equals_int(static_cast<int>(size), static_cast<int>(g_socket_send_to(
+                                                     s, sa, static_cast<const gchar *>(data), size, nullptr, nullptr)));
   g_object_unref(sa);
   g_socket_close(s, nullptr);
   g_object_unref(s);

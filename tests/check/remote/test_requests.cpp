@@ -19,8 +19,8 @@ static const char *kCaps = "video/x-raw,format=RGBA,width=64,height=48,framerate
 static GstHarness *remote_src(const char *protocol, guint port) {
   GstElement *src = gst_element_factory_make("volraysrc", nullptr);
   fail_unless(src != nullptr);
-  g_object_set(src, "dataset-size", 16, "frame-time", 0, "is-live", TRUE, "request-port", port,
-               "request-address", "127.0.0.1", nullptr);
+  g_object_set(src, "dataset-size", 16, "frame-time", 0, "is-live", TRUE, "request-port", port, "request-address",
+               "127.0.0.1", nullptr);
   gst_util_set_object_arg(G_OBJECT(src), "request-protocol", protocol);
   GstHarness *h = gst_harness_new_with_element(src, nullptr, "src");
   gst_object_unref(src);
@@ -205,8 +205,9 @@ GST_START_TEST(test_port_in_use_is_an_error) {
   fail_unless(g_socket_bind(holder, sa, FALSE, nullptr));
   g_object_unref(sa);
   GstElement *pipe = gst_parse_launch(
-      ("volraysrc dataset-size=8 request-address=127.0.0.1 request-port=" + std::to_string(port) +
-       " ! fakesink").c_str(), nullptr);
+      ("volraysrc dataset-size=8 request-address=127.0.0.1 request-port=" + std::to_string(port) + " ! fakesink")
+          .c_str(),
+      nullptr);
   fail_unless(pipe != nullptr);
   fail_unless_equals_int(gst_element_set_state(pipe, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
   GstMessage *msg = gst_bus_timed_pop_filtered(GST_ELEMENT_BUS(pipe), 0, GST_MESSAGE_ERROR);
@@ -243,8 +244,10 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
   gst_harness_play(h);
 
   // Drag 20 px right: azimuth 30 - 10 = 20 (half a degree per pixel).
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_button_press(1, 100, 50, GST_NAVIGATION_MODIFIER_NONE)));
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(120, 50, GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_button_press(1, 100, 50, GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(
+      gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(120, 50, GST_NAVIGATION_MODIFIER_NONE)));
   FrameRequest r = receive_request(server);
   fail_unless_equals_int(r.client_id, 0x1234);
   fail_unless_equals_int(r.sequence, 1);
@@ -252,8 +255,10 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
   fail_unless_equals_float(r.azimuth, 20.0);
   fail_unless_equals_float(r.elevation, 20.0);
   // Scroll (zoom in by 1.1) and a key (5 degrees left): the last request has both.
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_scroll(0, 0, 0, 1, GST_NAVIGATION_MODIFIER_NONE)));
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("Left", GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_scroll(0, 0, 0, 1, GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(
+      gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("Left", GST_NAVIGATION_MODIFIER_NONE)));
   do {
     r = receive_request(server);
   } while (r.azimuth != 25.0);
@@ -263,9 +268,12 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
   g_object_get(nav, "azimuth", &az, nullptr);
   fail_unless_equals_float(az, 25.0);
   // Keys that mean nothing send nothing; a release ends the drag.
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("q", GST_NAVIGATION_MODIFIER_NONE)));
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_button_release(1, 120, 50, GST_NAVIGATION_MODIFIER_NONE)));
-  fail_unless(gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(200, 50, GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(
+      gst_harness_push_upstream_event(h, gst_navigation_event_new_key_press("q", GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_button_release(1, 120, 50, GST_NAVIGATION_MODIFIER_NONE)));
+  fail_unless(
+      gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(200, 50, GST_NAVIGATION_MODIFIER_NONE)));
   // A property change while playing is a request too.
   g_object_set(nav, "transfer-function", "fire", nullptr);
   FrameRequest t = receive_request(server);

@@ -56,11 +56,12 @@ static void close_pipeline(Pipeline &p) {
 }
 
 static std::string server_desc(bool tcp, guint request_port, const std::vector<guint> &video_ports) {
-  std::string d = "volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
-                  "request-protocol=" + std::string(tcp ? "tcp" : "udp") + " request-port=" +
-                  std::to_string(request_port) +
-                  " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! balanceenc key-int-max=1"
-                  " ! rtpgstpay config-interval=1 ! ";
+  std::string d =
+      "volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
+      "request-protocol=" +
+      std::string(tcp ? "tcp" : "udp") + " request-port=" + std::to_string(request_port) +
+      " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! balanceenc key-int-max=1"
+      " ! rtpgstpay config-interval=1 ! ";
   if (tcp) return d + "rtpstreampay ! tcpserversink host=127.0.0.1 sync=false port=" + std::to_string(video_ports[0]);
   std::string clients;
   for (guint v : video_ports) clients += (clients.empty() ? "" : ",") + std::string("127.0.0.1:") + std::to_string(v);
@@ -197,10 +198,11 @@ GST_END_TEST;
 // the latency of each request is measured and posted on the bus.
 GST_START_TEST(test_latency_measured) {
   const guint req = free_port(G_SOCKET_TYPE_DATAGRAM);
-  Pipeline p = launch("volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
-                      "request-port=" + std::to_string(req) +
-                      " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! volraynav name=nav port=" +
-                      std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
+  Pipeline p = launch(
+      "volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
+      "request-port=" +
+      std::to_string(req) + " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! volraynav name=nav port=" +
+      std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
   const auto before = settled(p);
   for (int i = 1; i <= 3; ++i) {
     drag(p, 10.0 * i);

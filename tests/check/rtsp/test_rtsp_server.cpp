@@ -59,8 +59,8 @@ class ServerThread {
     if (tls) {
       cert_ = dir_ + "/cert.pem";
       key_ = dir_ + "/key.pem";
-      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost -keyout " +
-                              key_ + " -out " + cert_ + " 2>/dev/null";
+      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost -keyout " + key_ +
+                              " -out " + cert_ + " 2>/dev/null";
       fail_unless(std::system(cmd.c_str()) == 0, "openssl failed");
     }
     balance::ServerConfig c;
@@ -387,10 +387,8 @@ GST_END_TEST;
 
 GST_START_TEST(test_unauthorized) {
   ServerThread server;
-  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
-                         raw_request(server.url(), GST_RTSP_DESCRIBE, nullptr, nullptr));
-  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
-                         raw_request(server.url(), GST_RTSP_DESCRIBE, "alice", "wrong"));
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, raw_request(server.url(), GST_RTSP_DESCRIBE, nullptr, nullptr));
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, raw_request(server.url(), GST_RTSP_DESCRIBE, "alice", "wrong"));
   fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
                          raw_request(server.url(), GST_RTSP_DESCRIBE, "nobody", "wonderland"));
   fail_unless_equals_int(GST_RTSP_STS_OK, raw_request(server.url(), GST_RTSP_DESCRIBE, "alice", "wonderland"));
@@ -413,7 +411,7 @@ GST_START_TEST(test_bad_requests_counted) {
   VolrayServer::release(sessions);
   const std::string good = encoded_request(0x1234, 5, 44.0);
   fail_unless_equals_int(200, a.set_parameter("volray-request", good.c_str()));
-  fail_unless_equals_int(400, a.set_parameter("volray-request", good.c_str()));  // replayed
+  fail_unless_equals_int(400, a.set_parameter("volray-request", good.c_str()));            // replayed
   fail_unless_equals_int(400, a.set_parameter("volray-request", "bm90IGEgcmVxdWVzdA=="));  // 12 bytes
   fail_unless_equals_int(400, a.set_parameter("volray-request", "!!not base64!!"));
   fail_unless_equals_int(451, a.set_parameter("something-else", "1"));
@@ -505,8 +503,8 @@ GST_START_TEST(test_cycles_memory_flat) {
   gst_structure_get_uint64(st, "hits", &hits);
   gst_structure_free(st);
   VolrayServer::release(sessions);
-  GST_INFO("volume cache: %" G_GUINT64_FORMAT " live, %" G_GUINT64_FORMAT " loads, %" G_GUINT64_FORMAT " hits",
-           live, loads, hits);
+  GST_INFO("volume cache: %" G_GUINT64_FORMAT " live, %" G_GUINT64_FORMAT " loads, %" G_GUINT64_FORMAT " hits", live,
+           loads, hits);
   fail_unless_equals_int(1, static_cast<int>(live));
   fail_unless_equals_int(1, static_cast<int>(loads));  // the staying viewer held it all along
   fail_unless(hits >= static_cast<guint64>(cycles));

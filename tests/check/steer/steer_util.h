@@ -23,8 +23,8 @@ struct FrameMsg {
   gboolean steered = FALSE, repeat = FALSE;
   guint iterations = 0;
   std::string stop, source;
-  double alpha = 0, error = 0, error_next = 0, qerror = 0, budget = 0, bandwidth = 0, transfer = 0,
-         elapsed = 0, encode = 0, render = 0, latency = 0;
+  double alpha = 0, error = 0, error_next = 0, qerror = 0, budget = 0, bandwidth = 0, transfer = 0, elapsed = 0,
+         encode = 0, render = 0, latency = 0;
   guint64 bytes = 0, twcc = 0, rtcp = 0, tcp = 0;
 
   bool finite() const {
@@ -88,8 +88,7 @@ inline std::vector<FrameMsg> run_to_eos(GstElement *pipeline, double timeout_s, 
   bool done = false;
   while (!done && g_get_monotonic_time() < end) {
     GstMessage *m = gst_bus_timed_pop_filtered(
-        bus, 100 * GST_MSECOND,
-        static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+        bus, 100 * GST_MSECOND, static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
     if (!m) continue;
     FrameMsg f;
     if (parse_frame_msg(m, &f)) {

@@ -99,9 +99,9 @@ GstPadProbeReturn note_arrival(GstPad *, GstPadProbeInfo *info, gpointer data) {
 
 // One request of the user and what became of it.
 struct Outcome {
-  double made = 0;          // when the pose was set (s)
+  double made = 0;            // when the pose was set (s)
   double latency = INFINITY;  // its frame's arrival less the request time; infinity: never arrived
-  double bandwidth = NAN;   // the estimate the frame was planned with
+  double bandwidth = NAN;     // the estimate the frame was planned with
   std::string source;
   guint64 bytes = 0;
 };
@@ -109,27 +109,37 @@ struct Outcome {
 class RateSession {
  public:
   RateSession(double rate, double start_bandwidth) {
-    rtp_sock_ = bound_socket(&rtp_port_), rtcp_sock_ = bound_socket(&rtcp_port_), back_sock_ = bound_socket(&back_port_);
+    rtp_sock_ = bound_socket(&rtp_port_), rtcp_sock_ = bound_socket(&rtcp_port_),
+    back_sock_ = bound_socket(&back_port_);
     const std::string ext = std::string("extmap-1=(string)") + kTwccUri;
     const int T_ms = static_cast<int>(std::lround(kT * 1000));
     const std::string desc =
         // sender
         "rtpbin name=rbs rtp-profile=avpf "
         "volraysrc name=src is-live=true dataset=supernova dataset-size=32 azimuth=-2 elevation=20 distance=2.2 ! "
-        "video/x-raw,format=RGBA,width=256,height=150,framerate=" + std::to_string(4000 / T_ms) + "/1 ! "
-        "balanceenc name=enc quality=0 latency=" + std::to_string(T_ms) + " iteration-time=" +
-        std::to_string(kT * 1000 / 15) + " bandwidth=" + std::to_string(start_bandwidth) + " ! "
-        "rtpbalancepay name=pay pt=96 mtu=" + std::to_string(kMtu) + " ! application/x-rtp," + ext +
+        "video/x-raw,format=RGBA,width=256,height=150,framerate=" +
+        std::to_string(4000 / T_ms) +
+        "/1 ! "
+        "balanceenc name=enc quality=0 latency=" +
+        std::to_string(T_ms) + " iteration-time=" + std::to_string(kT * 1000 / 15) +
+        " bandwidth=" + std::to_string(start_bandwidth) +
+        " ! "
+        "rtpbalancepay name=pay pt=96 mtu=" +
+        std::to_string(kMtu) + " ! application/x-rtp," + ext +
         " ! rbs.send_rtp_sink_0 "
         "rbs.send_rtp_src_0 ! queue max-size-buffers=0 max-size-bytes=0 max-size-time=0 ! "
-        "balanceshaper name=link rate=" + std::to_string(static_cast<guint64>(rate)) + " ! "
+        "balanceshaper name=link rate=" +
+        std::to_string(static_cast<guint64>(rate)) +
+        " ! "
         "udpsink name=rtp_out sync=false async=false "
         "rbs.send_rtcp_src_0 ! udpsink name=rtcp_out sync=false async=false "
         "udpsrc name=back_in caps=application/x-rtcp ! rbs.recv_rtcp_sink_0 "
         // receiver
         "rtpbin name=rbr rtp-profile=avpf latency=500 "
         "udpsrc name=rtp_in caps=\"application/x-rtp,media=(string)video,clock-rate=(int)90000,"
-        "encoding-name=(string)X-BALANCE,payload=(int)96," + ext + "\" ! rbr.recv_rtp_sink_0 "
+        "encoding-name=(string)X-BALANCE,payload=(int)96," +
+        ext +
+        "\" ! rbr.recv_rtp_sink_0 "
         "rbr. ! rtpbalancedepay name=depay ! balancedec ! fakesink sync=false async=false "
         "udpsrc name=rtcp_in caps=application/x-rtcp ! rbr.recv_rtcp_sink_0 "
         "rbr.send_rtcp_src_0 ! udpsink name=back_out sync=false async=false";
@@ -184,8 +194,9 @@ class RateSession {
 
   // The user: after the warm-up frame, request after request while
   // `more(k, outcomes so far)`; `before_request(k)` runs when request k is due.
-  std::vector<Outcome> play(const std::function<bool(int, const std::vector<Outcome> &)> &more,
-                            const std::function<void(int)> &before_request = [](int) {}) {
+  std::vector<Outcome> play(
+      const std::function<bool(int, const std::vector<Outcome> &)> &more,
+      const std::function<void(int)> &before_request = [](int) {}) {
     std::vector<Outcome> out;
     double shown = 0;
     fail_unless(await_frame(0, now_s() + 10, shown, nullptr), "no warm-up frame: %s", error_.c_str());
@@ -301,9 +312,10 @@ GST_START_TEST(test_rate_drop) {
                   out[i].latency * 1000, out[i].bytes, out[i].bandwidth, out[i].source.c_str());
     trace += b;
   }
-  g_print("rate drop %.3g -> %.3g B/s, T %.0f ms: back within 2 T after %d frames; %d of %d requests from 1 s "
-          "after the drop within T; last estimate %.3g B/s\n  %s\n",
-          kHigh, kLow, kT * 1000, to_2T, in_T, after_1s, out.back().bandwidth, trace.c_str());
+  g_print(
+      "rate drop %.3g -> %.3g B/s, T %.0f ms: back within 2 T after %d frames; %d of %d requests from 1 s "
+      "after the drop within T; last estimate %.3g B/s\n  %s\n",
+      kHigh, kLow, kT * 1000, to_2T, in_T, after_1s, out.back().bandwidth, trace.c_str());
   fail_unless(to_2T >= 0 && to_2T <= kMaxFramesTo2T, "back within 2 T after %d frames (at most %d): %s", to_2T,
               kMaxFramesTo2T, trace.c_str());
   fail_unless(after_1s >= 20 && in_T >= kMinShareInT * after_1s, "%d of %d requests within T from 1 s after the drop",
@@ -324,7 +336,9 @@ static void converges_from(double factor) {
   const double rate = kHigh;
   RateSession s(rate, factor * rate);
   const std::vector<Outcome> out = s.play([](int k, const std::vector<Outcome> &) { return k < 20; });
-  auto near = [&](const Outcome &o) { return o.source == "twcc" && o.bandwidth > 0.6 * rate && o.bandwidth < 1.3 * rate; };
+  auto near = [&](const Outcome &o) {
+    return o.source == "twcc" && o.bandwidth > 0.6 * rate && o.bandwidth < 1.3 * rate;
+  };
   int first = -1, in_T = 0, in_2T = 0;
   bool stays = true;
   for (size_t i = 0; i < out.size(); ++i) {
@@ -339,9 +353,10 @@ static void converges_from(double factor) {
     std::snprintf(b, sizeof b, "%s%.3g/%.0fms", i ? " " : "", out[i].bandwidth, out[i].latency * 1000);
     trace += b;
   }
-  g_print("start %gx of %.3g B/s: estimate within [0.6, 1.3] of the rate from request %d; last 10: %d within T; "
-          "estimate/latency per request: %s\n",
-          factor, rate, first, in_T, trace.c_str());
+  g_print(
+      "start %gx of %.3g B/s: estimate within [0.6, 1.3] of the rate from request %d; last 10: %d within T; "
+      "estimate/latency per request: %s\n",
+      factor, rate, first, in_T, trace.c_str());
   fail_unless(first >= 0 && first < 5, "start %gx: first estimate near the rate at request %d: %s", factor, first,
               trace.c_str());
   fail_unless(stays, "start %gx: the estimate left [0.6, 1.3] of the rate in the last 10 requests: %s", factor,

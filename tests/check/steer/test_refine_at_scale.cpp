@@ -72,12 +72,15 @@ double psnr(const Frame &a, const Frame &b) {
 void check_refines(int w, int h) {
   const std::string src = "volraysrc dataset=supernova dataset-size=32 azimuth=30 elevation=10 ";
   const std::string caps = "video/x-raw,format=RGBA,width=" + std::to_string(w) + ",height=" + std::to_string(h);
-  const Frame direct = first_frame(src + "frame-time=0 num-buffers=1 ! " + caps + " ! appsink name=out sync=false", nullptr);
+  const Frame direct =
+      first_frame(src + "frame-time=0 num-buffers=1 ! " + caps + " ! appsink name=out sync=false", nullptr);
   std::vector<GstStructure *> msgs;
-  const Frame sent = first_frame(src + "num-buffers=100000 ! " + caps +
-                                     " ! balanceenc latency=60000 iteration-time=40 bandwidth=1000000000 post-iterations=true"
-                                     " ! balancedec ! " + caps + " ! appsink name=out sync=false",
-                                 &msgs);
+  const Frame sent =
+      first_frame(src + "num-buffers=100000 ! " + caps +
+                      " ! balanceenc latency=60000 iteration-time=40 bandwidth=1000000000 post-iterations=true"
+                      " ! balancedec ! " +
+                      caps + " ! appsink name=out sync=false",
+                  &msgs);
   fail_unless(sent.w == w && sent.h == h);
   const GstStructure *frame = nullptr;
   for (const GstStructure *s : msgs)

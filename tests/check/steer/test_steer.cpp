@@ -39,8 +39,8 @@ struct LoopRun {
 static LoopRun run_steering_loop(const std::string &enc_props, size_t frames = 5) {
   const std::string path = camera_path_file();
   const std::string desc = "volraysrc name=src dataset-size=16 camera-path=" + path +
-                           " ! video/x-raw,width=64,height=48,framerate=10/1 ! balanceenc name=enc latency=2000 " + enc_props +
-                           " ! fakesink name=sink sync=false";
+                           " ! video/x-raw,width=64,height=48,framerate=10/1 ! balanceenc name=enc latency=2000 " +
+                           enc_props + " ! fakesink name=sink sync=false";
   GError *err = nullptr;
   GstElement *p = gst_parse_launch(desc.c_str(), &err);
   fail_unless(p != nullptr && err == nullptr, "%s", err ? err->message : "");
@@ -78,8 +78,7 @@ GST_START_TEST(test_steering_loop) {
   }
   fail_unless(requests.size() >= 4);
   // Every iteration but a source-final last one was answered with a plan.
-  fail_unless(static_cast<guint>(r.plans) >= iteration_plans, "%d plans for %u iterations", r.plans,
-              iteration_plans);
+  fail_unless(static_cast<guint>(r.plans) >= iteration_plans, "%d plans for %u iterations", r.plans, iteration_plans);
 }
 GST_END_TEST;
 
@@ -156,8 +155,8 @@ GST_START_TEST(test_alpha_falls_as_bandwidth_rises) {
     teardown(h, bus);
   }
   for (size_t i = 1; i < alphas.size(); ++i) {
-    fail_unless(alphas[i] <= alphas[i - 1] + 1e-9, "alpha %f at %g B/s above %f at %g B/s", alphas[i],
-                bandwidths[i], alphas[i - 1], bandwidths[i - 1]);
+    fail_unless(alphas[i] <= alphas[i - 1] + 1e-9, "alpha %f at %g B/s above %f at %g B/s", alphas[i], bandwidths[i],
+                alphas[i - 1], bandwidths[i - 1]);
     fail_unless(sizes[i] >= sizes[i - 1]);
   }
   fail_unless(alphas.front() > 4 * alphas.back(), "alpha %f .. %f", alphas.front(), alphas.back());
@@ -186,11 +185,11 @@ static GstEvent *twcc_event(double rate, guint64 t0, int n = 12, guint size = 12
   for (int i = 0; i < n; ++i) {
     GValue v = G_VALUE_INIT;
     g_value_init(&v, GST_TYPE_STRUCTURE);
-    GstStructure *p = gst_structure_new(
-        "RTPTWCCPacket", "seqnum", G_TYPE_UINT, static_cast<guint>(i), "local-ts", G_TYPE_UINT64,
-        static_cast<guint64>(t0 + i * 100 * GST_USECOND), "remote-ts", G_TYPE_UINT64,
-        static_cast<guint64>(5 * GST_SECOND + t0 + i * size / rate * 1e9), "payload-type", G_TYPE_UCHAR, 96,
-        "size", G_TYPE_UINT, size, "lost", G_TYPE_BOOLEAN, FALSE, nullptr);
+    GstStructure *p =
+        gst_structure_new("RTPTWCCPacket", "seqnum", G_TYPE_UINT, static_cast<guint>(i), "local-ts", G_TYPE_UINT64,
+                          static_cast<guint64>(t0 + i * 100 * GST_USECOND), "remote-ts", G_TYPE_UINT64,
+                          static_cast<guint64>(5 * GST_SECOND + t0 + i * size / rate * 1e9), "payload-type",
+                          G_TYPE_UCHAR, 96, "size", G_TYPE_UINT, size, "lost", G_TYPE_BOOLEAN, FALSE, nullptr);
     gst_value_set_structure(&v, p);
     gst_structure_free(p);
     g_value_array_append(arr, &v);
@@ -216,15 +215,16 @@ GST_START_TEST(test_twcc_bandwidth_drop) {
     t += 100 * GST_MSECOND;
     frames.push_back(push_frame(h, bus, textured(i), i));
   }
-  for (int i = 0; i < 12; ++i) fail_unless(frames[i].source == "twcc", "frame %d: source %s", i, frames[i].source.c_str());
+  for (int i = 0; i < 12; ++i)
+    fail_unless(frames[i].source == "twcc", "frame %d: source %s", i, frames[i].source.c_str());
   // Before the drop the estimate follows the feedback up to ~4 MB/s.
   fail_unless(frames[5].bandwidth > 2e6, "%f", frames[5].bandwidth);
   // The drop is followed within a few frames: bandwidth and alpha.
   int followed = -1;
   for (int i = 6; i < 12 && followed < 0; ++i)
     if (frames[i].bandwidth < 1e5 && frames[i].alpha > 2 * frames[5].alpha) followed = i;
-  fail_unless(followed >= 6 && followed <= 8, "drop followed at frame %d (alpha %f -> %f)", followed,
-              frames[5].alpha, frames[11].alpha);
+  fail_unless(followed >= 6 && followed <= 8, "drop followed at frame %d (alpha %f -> %f)", followed, frames[5].alpha,
+              frames[11].alpha);
   fail_unless(frames[11].bytes < frames[5].bytes);
   teardown(h, bus);
 }
@@ -239,8 +239,8 @@ GST_START_TEST(test_qos_lateness_feeds_estimate) {
   for (int i = 0; i < 8; ++i) {
     gst_harness_set_time(h, i * kDur);  // pushed at its own running time
     frames.push_back(push_frame(h, bus, textured(i), i));
-    fail_unless(gst_harness_push_upstream_event(
-        h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.0, 50 * GST_MSECOND, i * kDur)));
+    fail_unless(
+        gst_harness_push_upstream_event(h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.0, 50 * GST_MSECOND, i * kDur)));
   }
   const FrameMsg &last = frames.back();
   fail_unless(last.source == "qos", "source %s", last.source.c_str());
@@ -249,8 +249,8 @@ GST_START_TEST(test_qos_lateness_feeds_estimate) {
     lo = std::min(lo, frames[i].bytes / 0.045);
     hi = std::max(hi, frames[i].bytes / 0.045);
   }
-  fail_unless(last.bandwidth >= 0.5 * lo && last.bandwidth <= 2 * hi, "estimate %.3g for %.3g .. %.3g",
-              last.bandwidth, lo, hi);
+  fail_unless(last.bandwidth >= 0.5 * lo && last.bandwidth <= 2 * hi, "estimate %.3g for %.3g .. %.3g", last.bandwidth,
+              lo, hi);
   fail_unless(frames[0].bandwidth > 1e8);  // before any QoS: the start value
   teardown(h, bus);
 }
@@ -258,8 +258,8 @@ GST_END_TEST;
 
 // Drives balanceenc as volraysrc would: answers its plans by raising the
 // planned blocks one level, until the encoder sends the frame.
-static FrameMsg steer_until_sent(GstHarness *h, GstBus *bus, const std::vector<uint8_t> &px, guint64 request,
-                                 int index, int *iterations) {
+static FrameMsg steer_until_sent(GstHarness *h, GstBus *bus, const std::vector<uint8_t> &px, guint64 request, int index,
+                                 int *iterations) {
   const guint bx = (kW + 7) / 8, by = (kH + 7) / 8;
   std::vector<guint8> levels(bx * by, 0);
   for (guint it = 0; it < 64; ++it) {
@@ -372,8 +372,9 @@ GST_START_TEST(test_degenerate_frames_and_links) {
 GST_END_TEST;
 
 static std::string model_error(const std::string &model_path) {
-  const std::string desc = "videotestsrc num-buffers=2 ! video/x-raw,format=RGBA,width=64,height=48 ! balanceenc model=\"" +
-                           model_path + "\" ! fakesink";
+  const std::string desc =
+      "videotestsrc num-buffers=2 ! video/x-raw,format=RGBA,width=64,height=48 ! balanceenc model=\"" + model_path +
+      "\" ! fakesink";
   GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
   fail_unless(p != nullptr);
   std::string error;

@@ -59,8 +59,8 @@ static FrameMsg wait_frames(GstBus *bus, const Client &c, int frames, Ok ok) {
   bool seen = false;
   const gint64 end = g_get_monotonic_time() + 30 * G_USEC_PER_SEC;
   while (g_get_monotonic_time() < end) {
-    GstMessage *m = gst_bus_timed_pop_filtered(
-        bus, 100 * GST_MSECOND, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+    GstMessage *m = gst_bus_timed_pop_filtered(bus, 100 * GST_MSECOND,
+                                               static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
     if (!m) continue;
     if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
       GError *e = nullptr;
@@ -110,8 +110,8 @@ GST_START_TEST(test_tcp_feedback_loopback) {
   // TCP_INFO of the client's socket replaced the 5 ms start latency with
   // half the loopback round trip.
   FrameMsg f = wait_frames(bus, c, 5, [](const FrameMsg &m) { return m.tcp > 0 && m.latency < 0.004; });
-  g_print("tcp loopback: %" G_GUINT64_FORMAT " TCP reports, latency estimate %.3g s, bandwidth %.3g B/s (%s)\n",
-          f.tcp, f.latency, f.bandwidth, f.source.c_str());
+  g_print("tcp loopback: %" G_GUINT64_FORMAT " TCP reports, latency estimate %.3g s, bandwidth %.3g B/s (%s)\n", f.tcp,
+          f.latency, f.bandwidth, f.source.c_str());
   const guint64 reports = f.tcp;
 
   // The client leaves (its socket is dropped) and another one connects.

@@ -61,17 +61,23 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
   const std::string tee = sender.tee ? " ! tee name=t t. ! queue ! fakesink sync=false async=false t." : "";
   const std::string desc =
       // sender
-      "rtpbin name=rbs rtp-profile=avpf " + source + " ! balanceenc name=enc bandwidth=" +
-      std::to_string(start_bandwidth) + " " + sender.encoder_props + tee + " ! " + pay + " ! application/x-rtp," +
-      ext + " ! rbs.send_rtp_sink_0 "
-      "rbs.send_rtp_src_0 ! " + link + " udpsink name=rtp_out sync=false async=false "
+      "rtpbin name=rbs rtp-profile=avpf " + source +
+      " ! balanceenc name=enc bandwidth=" + std::to_string(start_bandwidth) + " " + sender.encoder_props + tee + " ! " +
+      pay + " ! application/x-rtp," + ext +
+      " ! rbs.send_rtp_sink_0 "
+      "rbs.send_rtp_src_0 ! " +
+      link +
+      " udpsink name=rtp_out sync=false async=false "
       "rbs.send_rtcp_src_0 ! udpsink name=rtcp_out sync=false async=false "
       "udpsrc name=back_in caps=application/x-rtcp ! rbs.recv_rtcp_sink_0 "
       // receiver
       "rtpbin name=rbr rtp-profile=avpf "
-      "udpsrc name=rtp_in caps=\"application/x-rtp," + rtp_caps + ",payload=(int)96," + ext +
+      "udpsrc name=rtp_in caps=\"application/x-rtp," +
+      rtp_caps + ",payload=(int)96," + ext +
       "\" ! rbr.recv_rtp_sink_0 "
-      "rbr. ! " + depay + " ! balancedec ! fakesink name=sink sync=false "
+      "rbr. ! " +
+      depay +
+      " ! balancedec ! fakesink name=sink sync=false "
       "udpsrc name=rtcp_in caps=application/x-rtcp ! rbr.recv_rtcp_sink_0 "
       "rbr.send_rtcp_src_0 ! udpsink name=back_out sync=false async=false";
   GError *err = nullptr;
@@ -119,8 +125,8 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
   const gint64 end = g_get_monotonic_time() + 40 * G_USEC_PER_SEC;
   bool finished = false;
   while (!finished && error.empty() && g_get_monotonic_time() < end) {
-    GstMessage *m = gst_bus_timed_pop_filtered(
-        bus, 100 * GST_MSECOND, static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
+    GstMessage *m = gst_bus_timed_pop_filtered(bus, 100 * GST_MSECOND,
+                                               static_cast<GstMessageType>(GST_MESSAGE_ERROR | GST_MESSAGE_ELEMENT));
     if (!m) continue;
     FrameMsg f;
     if (parse_frame_msg(m, &f)) {
@@ -172,12 +178,10 @@ GST_START_TEST(test_twcc_loopback) {
   fail_unless(r.received > 0, "the receiver decoded nothing");
   GST_INFO("%zu frames, %d with the TWCC estimate; last: %.3g B/s, %" G_GUINT64_FORMAT
            " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports, alpha %.3f, %d frames decoded",
-           msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha,
-           r.received);
+           msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.alpha, r.received);
   g_print("twcc loopback: %zu frames, %d with the TWCC estimate; last estimate %.3g B/s, %" G_GUINT64_FORMAT
           " TWCC reports, %" G_GUINT64_FORMAT " RTCP reports (latency %.2g s), alpha %.3f, %d frames decoded\n",
-          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.latency, last.alpha,
-          r.received);
+          msgs.size(), twcc_frames, last.bandwidth, last.twcc, last.rtcp, last.latency, last.alpha, r.received);
 }
 GST_END_TEST;
 
@@ -222,12 +226,14 @@ GST_START_TEST(test_twcc_rtpbalancepay_explicit_rtpbin) {
   s.set_rtpbin = true;
   // Until the reports also gave a round trip: under load the first receiver
   // report can arrive before any sender report, and carries none.
-  LoopbackResult r = run_loopback("", 1e9, [](const LoopbackResult &r) {
-    return r.twcc_frames >= 5 && r.received >= 5 && r.msgs.back().rtcp > 0 && r.msgs.back().latency != 0.005;
-  }, s);
+  LoopbackResult r = run_loopback(
+      "", 1e9,
+      [](const LoopbackResult &r) {
+        return r.twcc_frames >= 5 && r.received >= 5 && r.msgs.back().rtcp > 0 && r.msgs.back().latency != 0.005;
+      },
+      s);
   const FrameMsg &last = r.msgs.back();
-  fail_unless(r.twcc_frames >= 5 && last.source == "twcc", "%d frames planned with a TWCC estimate",
-              r.twcc_frames);
+  fail_unless(r.twcc_frames >= 5 && last.source == "twcc", "%d frames planned with a TWCC estimate", r.twcc_frames);
   fail_unless(last.rtcp > 0, "no RTCP receiver report reached balanceenc through its rtpbin property");
   // The one-way latency from the receiver reports on loopback: measured
   // 0.3 ms unloaded (docs/balanceenc-control.md), 5.6 ms at load average 11,
@@ -236,9 +242,10 @@ GST_START_TEST(test_twcc_rtpbalancepay_explicit_rtpbin) {
   fail_unless(last.latency != 0.005 && last.latency < 0.05, "latency estimate %g s", last.latency);
   fail_unless(std::isfinite(last.bandwidth) && last.bandwidth > 0);
   fail_unless(r.received >= 5);
-  g_print("twcc rtpbalancepay, rtpbin property: %zu frames, %d with the TWCC estimate, last %.3g B/s, "
-          "%" G_GUINT64_FORMAT " RTCP reports (latency %.2g s), %d decoded\n",
-          r.msgs.size(), r.twcc_frames, last.bandwidth, last.rtcp, last.latency, r.received);
+  g_print(
+      "twcc rtpbalancepay, rtpbin property: %zu frames, %d with the TWCC estimate, last %.3g B/s, "
+      "%" G_GUINT64_FORMAT " RTCP reports (latency %.2g s), %d decoded\n",
+      r.msgs.size(), r.twcc_frames, last.bandwidth, last.rtcp, last.latency, r.received);
 }
 GST_END_TEST;
 
@@ -260,28 +267,30 @@ static void shaped_rtpbalancepay(const char *props, double start, const char *wh
   s.balance_payloader = true;
   s.set_rtpbin = true;
   int in_range = 0;
-  LoopbackResult r = run_loopback(link, start, [&](const LoopbackResult &r) {
-    const FrameMsg &f = r.msgs.back();
-    in_range = (f.source == "twcc" && f.bandwidth > 0.6 * rate && f.bandwidth < 1.1 * rate) ? in_range + 1 : 0;
-    return in_range >= 5 && r.received >= 5;
-  }, s);
+  LoopbackResult r = run_loopback(
+      link, start,
+      [&](const LoopbackResult &r) {
+        const FrameMsg &f = r.msgs.back();
+        in_range = (f.source == "twcc" && f.bandwidth > 0.6 * rate && f.bandwidth < 1.1 * rate) ? in_range + 1 : 0;
+        return in_range >= 5 && r.received >= 5;
+      },
+      s);
   const FrameMsg &last = r.msgs.back();
-  fail_unless(in_range >= 5, "%s: estimate %.3g B/s (%s) for a %.3g B/s link after %zu frames", what,
-              last.bandwidth, last.source.c_str(), rate, r.msgs.size());
+  fail_unless(in_range >= 5, "%s: estimate %.3g B/s (%s) for a %.3g B/s link after %zu frames", what, last.bandwidth,
+              last.source.c_str(), rate, r.msgs.size());
   for (const FrameMsg &f : r.msgs) fail_unless(f.finite());
   double bytes = 0;
   for (size_t i = r.msgs.size() - 5; i < r.msgs.size(); ++i) bytes += r.msgs[i].bytes;
-  g_print("twcc rtpbalancepay %s, %.3g B/s link: estimate %.3g B/s after %zu frames (last 5 frames %.0f B "
-          "each), %d decoded\n",
-          what, rate, last.bandwidth, r.msgs.size(), bytes / 5, r.received);
+  g_print(
+      "twcc rtpbalancepay %s, %.3g B/s link: estimate %.3g B/s after %zu frames (last 5 frames %.0f B "
+      "each), %d decoded\n",
+      what, rate, last.bandwidth, r.msgs.size(), bytes / 5, r.received);
 }
 
 GST_START_TEST(test_twcc_rtpbalancepay_wider_link) { shaped_rtpbalancepay("quality=50", 2e6, "below the link"); }
 GST_END_TEST;
 
-GST_START_TEST(test_twcc_rtpbalancepay_adaptive) {
-  shaped_rtpbalancepay("quality=0 latency=50", 4e6, "adaptive");
-}
+GST_START_TEST(test_twcc_rtpbalancepay_adaptive) { shaped_rtpbalancepay("quality=0 latency=50", 4e6, "adaptive"); }
 GST_END_TEST;
 
 static Suite *twcc_suite(void) {

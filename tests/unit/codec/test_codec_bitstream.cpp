@@ -63,7 +63,7 @@ TEST(Header, RoundTripAndLayout) {
   std::vector<uint8_t> buf(h.header_size() + 100);
   write_header(h, buf.data());
   EXPECT_EQ(std::memcmp(buf.data(), "BLNC", 4), 0);
-  EXPECT_EQ(buf[4], 3);  // version, little endian
+  EXPECT_EQ(buf[4], 3);            // version, little endian
   EXPECT_EQ(buf[6], 32 + 2 * 12);  // header size
   EXPECT_EQ(buf[12], 0x04);
   EXPECT_EQ(buf[18], 2);     // slice count
@@ -111,34 +111,70 @@ TEST(Header, RejectsBadFields) {
   expect_bad([](auto &f) { f[16] = 0x3; }, "unknown flag");
   expect_bad([](auto &f) { f[17] = 1; }, "reserved byte");
   expect_bad([](auto &f) { f[29] = 1; }, "reserved word");
-  expect_bad([](auto &f) { const float a = NAN; uint32_t u; std::memcpy(&u, &a, 4); put32(f, 20, u); }, "alpha NaN");
-  expect_bad([](auto &f) { const float a = 11.0f; uint32_t u; std::memcpy(&u, &a, 4); put32(f, 20, u); }, "alpha");
+  expect_bad(
+      [](auto &f) {
+        const float a = NAN;
+        uint32_t u;
+        std::memcpy(&u, &a, 4);
+        put32(f, 20, u);
+      },
+      "alpha NaN");
+  expect_bad(
+      [](auto &f) {
+        const float a = 11.0f;
+        uint32_t u;
+        std::memcpy(&u, &a, 4);
+        put32(f, 20, u);
+      },
+      "alpha");
   // The slice table.
   expect_bad([](auto &f) { put16(f, 18, 0); }, "no slice");
-  expect_bad([](auto &f) { put16(f, 18, 4); put16(f, 6, 32 + 4 * 12); }, "more slices than block rows");
-  expect_bad([](auto &f) { put16(f, 18, 2); put16(f, 6, 32 + 2 * 12); }, "count disagrees with the table");
+  expect_bad(
+      [](auto &f) {
+        put16(f, 18, 4);
+        put16(f, 6, 32 + 4 * 12);
+      },
+      "more slices than block rows");
+  expect_bad(
+      [](auto &f) {
+        put16(f, 18, 2);
+        put16(f, 6, 32 + 2 * 12);
+      },
+      "count disagrees with the table");
   expect_bad([](auto &f) { put16(f, entry(0, 0), 1); }, "first slice not at row 0");
   expect_bad([](auto &f) { put16(f, entry(1, 0), 2); }, "gap in the tiling");
   expect_bad([](auto &f) { put16(f, entry(1, 0), 0); }, "overlap in the tiling");
-  expect_bad([](auto &f) { put16(f, entry(0, 2), 0); put16(f, entry(1, 0), 0); }, "slice of no rows");
+  expect_bad(
+      [](auto &f) {
+        put16(f, entry(0, 2), 0);
+        put16(f, entry(1, 0), 0);
+      },
+      "slice of no rows");
   expect_bad([](auto &f) { put16(f, entry(2, 2), 2); }, "last slice beyond the frame");
-  expect_bad([](auto &f) { put16(f, entry(0, 2), 2); put16(f, entry(1, 0), 2); put16(f, entry(2, 0), 3); },
-             "tiling past the last row");
+  expect_bad(
+      [](auto &f) {
+        put16(f, entry(0, 2), 2);
+        put16(f, entry(1, 0), 2);
+        put16(f, entry(2, 0), 3);
+      },
+      "tiling past the last row");
   expect_bad([](auto &f) { put32(f, entry(0, 4), 0xFFFFFFF0u); }, "raw size huge");
   expect_bad([](auto &f) { put32(f, entry(0, 4), 3); }, "raw size below the slice's block map");
   expect_bad([&](auto &f) { put32(f, entry(0, 4), 255 * packed0 + 65); }, "raw size beyond LZ4's ratio");
   expect_bad([&](auto &f) { put32(f, entry(0, 8), packed0 + 1); }, "packed sizes exceed the bytes present");
   expect_bad([&](auto &f) { put32(f, entry(0, 8), packed0 - 1); }, "packed sizes short of the bytes present");
-  expect_bad([&](auto &f) {
-    // Consistent byte count, but the packed size is more than LZ4 makes of the raw size.
-    const uint32_t small_raw = 5;  // the slice's 5 blocks
-    const uint32_t bound = static_cast<uint32_t>(LZ4_compressBound(static_cast<int>(small_raw)));
-    put32(f, entry(0, 4), small_raw);
-    if (packed0 <= bound) {
-      f.insert(f.begin() + static_cast<long>(entry(3, 0)), bound + 1 - packed0, 0);
-      put32(f, entry(0, 8), bound + 1);
-    }
-  }, "packed size above LZ4_compressBound");
+  expect_bad(
+      [&](auto &f) {
+        // Consistent byte count, but the packed size is more than LZ4 makes of the raw size.
+        const uint32_t small_raw = 5;  // the slice's 5 blocks
+        const uint32_t bound = static_cast<uint32_t>(LZ4_compressBound(static_cast<int>(small_raw)));
+        put32(f, entry(0, 4), small_raw);
+        if (packed0 <= bound) {
+          f.insert(f.begin() + static_cast<long>(entry(3, 0)), bound + 1 - packed0, 0);
+          put32(f, entry(0, 8), bound + 1);
+        }
+      },
+      "packed size above LZ4_compressBound");
   expect_bad([&](auto &f) { put32(f, entry(1, 8), 0); }, "missing slice with a raw size");
   expect_bad([](auto &f) { f.push_back(0); }, "trailing byte");
   expect_bad([](auto &f) { f.resize(10); }, "short header");
@@ -181,8 +217,7 @@ TEST(Decoder, CorruptPayloadsNeverCrash) {
     }
     const size_t header = f[6] | (f[7] << 8);  // the slices' bytes only
     const int flips = 1 + static_cast<int>(rng() % 4);
-    for (int i = 0; i < flips; ++i)
-      f[header + rng() % (f.size() - header)] ^= static_cast<uint8_t>(1u << (rng() % 8));
+    for (int i = 0; i < flips; ++i) f[header + rng() % (f.size() - header)] ^= static_cast<uint8_t>(1u << (rng() % 8));
     try {
       dec.decode(f.data(), f.size(), out.data(), W * 4);
       ++accepted;  // flips that keep a valid stream decode to some picture

@@ -109,8 +109,7 @@ TEST(Avx2Path, KernelsEqualBaselineOnExtremes) {
       inverse_dct_8x8(Q, mult.data(), db + 8, 24);
     }
     EXPECT_EQ(0, std::memcmp(fa, fb, sizeof fa)) << trial;
-    for (int y = 0; y < 8; ++y)
-      EXPECT_EQ(0, std::memcmp(da + y * 24 + 8, db + y * 24 + 8, 8 * sizeof(float))) << trial;
+    for (int y = 0; y < 8; ++y) EXPECT_EQ(0, std::memcmp(da + y * 24 + 8, db + y * 24 + 8, 8 * sizeof(float))) << trial;
   }
   // Colour both ways on an odd width, with out-of-range YCbCr.
   const int w = 45, h = 5, pw = 48;
@@ -126,8 +125,7 @@ TEST(Avx2Path, KernelsEqualBaselineOnExtremes) {
   {
     BaselineScope scope;
     rgba_to_ycbcr_strip(rgba.data(), w * 4, w, h, 0, pw, yb.data(), yb.data() + pw * 8, yb.data() + pw * 16);
-    ycbcr_strip_to_rgba(planes.data(), planes.data() + pw * 8, planes.data() + pw * 16, pw, w, h, 0, ob.data(),
-                        w * 4);
+    ycbcr_strip_to_rgba(planes.data(), planes.data() + pw * 8, planes.data() + pw * 16, pw, w, h, 0, ob.data(), w * 4);
   }
   for (int r = 0; r < h; ++r)  // rows past the image are not written by the decoder side
     for (int c = 0; c < 3; ++c)

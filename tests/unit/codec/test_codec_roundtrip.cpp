@@ -20,8 +20,8 @@ using balance::test::smooth_frame;
 namespace {
 constexpr int W = 96, H = 72;  // 12 x 9 blocks
 
-std::vector<uint8_t> roundtrip(Encoder &enc, Decoder &dec, const std::vector<uint8_t> &img,
-                               const uint8_t *levels, float alpha, bool key, size_t *bytes = nullptr) {
+std::vector<uint8_t> roundtrip(Encoder &enc, Decoder &dec, const std::vector<uint8_t> &img, const uint8_t *levels,
+                               float alpha, bool key, size_t *bytes = nullptr) {
   std::vector<uint8_t> bits;
   enc.encode(img.data(), W * 4, levels, alpha, key, bits);
   if (bytes) *bytes = bits.size();
@@ -35,7 +35,11 @@ std::vector<uint8_t> roundtrip(Encoder &enc, Decoder &dec, const std::vector<uin
 // Thresholds sit 0.5-1 dB under the figures measured when this was written.
 TEST(Roundtrip, PsnrPerLevelAndAlpha) {
   const auto img = smooth_frame(W, H);
-  struct Case { int level; float alpha; double min_psnr; };
+  struct Case {
+    int level;
+    float alpha;
+    double min_psnr;
+  };
   // Measured (this file's smooth_frame, 96x72): l0 22.19, l1 25.39, l2 26.15,
   // l3 27.59, l4 31.55, l5/l7 53.06 dB at alpha 0.02; l7 38.81 / 32.75 / 27.34 /
   // 24.56 dB at alpha 0.2 / 1 / 5 / 10; l3 27.18 at alpha 1; l0 21.28 at alpha 10.

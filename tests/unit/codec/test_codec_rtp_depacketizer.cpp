@@ -124,7 +124,7 @@ TEST(RtpDepacketizer, MalformedPacketsAreRejected) {
   };
   std::vector<uint8_t> p = ps[0];
   EXPECT_TRUE(bad(std::vector<uint8_t>(p.begin(), p.begin() + kPacketHeaderSize - 1)));  // short header
-  p[0] = 2;  // another stream version
+  p[0] = 2;                                                                              // another stream version
   EXPECT_TRUE(bad(p));
   p = ps[0];
   p[1] = 0x03;  // unknown flag

@@ -18,7 +18,7 @@ using namespace balance;
 using balance::test::smooth_frame;
 
 namespace {
-constexpr int W = 96, H = 72;  // 12 x 9 blocks
+constexpr int W = 96, H = 72;     // 12 x 9 blocks
 constexpr int kRowsPerSlice = 3;  // 3 slices
 
 // The frame with slice `index` marked missing: table entry zeroed, bytes cut.
@@ -128,7 +128,7 @@ TEST(Slices, DroppedSliceKeepsPreviousPixelsOthersExact) {
   const auto shown1 = decode(part, drop_slice(c.frames[1], 1));
   EXPECT_TRUE(rows_equal(shown1, ref[1], 0, y0));
   EXPECT_TRUE(rows_equal(shown1, ref[1], y1, H));
-  EXPECT_TRUE(rows_equal(shown1, ref[0], y0, y1));  // the previous frame there
+  EXPECT_TRUE(rows_equal(shown1, ref[0], y0, y1));   // the previous frame there
   EXPECT_FALSE(rows_equal(ref[1], ref[0], y0, y1));  // (which differs from this one)
   EXPECT_EQ(part.invalid_blocks(), static_cast<size_t>(kRowsPerSlice * 12));
   for (size_t b = 0; b < part.levels().size(); ++b) EXPECT_EQ(part.block_valid(b), b / 12 < 3 || b / 12 >= 6) << b;
@@ -222,7 +222,10 @@ TEST(Slices, OverheadAgainstOneSlice) {
   size_t one = 0, per_row = 0, per_3 = 0;
   for (int rows : {0, 1, 3}) {
     Encoder enc(w, h);
-    if (rows == 0) enc.set_slice_bytes(0); else enc.set_slice_rows(rows);
+    if (rows == 0)
+      enc.set_slice_bytes(0);
+    else
+      enc.set_slice_rows(rows);
     std::vector<uint8_t> bits;
     size_t total = 0;
     for (int i = 0; i < 4; ++i) {
@@ -318,8 +321,8 @@ TEST(Slices, DeltaChainMatchesKeyOnlyEncodeWithDroppedSlice) {
       EXPECT_EQ(part.block_valid(b), valid[b]) << "frame " << i << " block " << b;
     }
     EXPECT_EQ(part.invalid_blocks(), invalid) << "frame " << i;
-    if (i == 3) EXPECT_GT(invalid, 20u);      // most of the lost slice still stale
-    if (i >= 5) EXPECT_EQ(invalid, 0u);       // the alpha change made every block intra
+    if (i == 3) EXPECT_GT(invalid, 20u);  // most of the lost slice still stale
+    if (i >= 5) EXPECT_EQ(invalid, 0u);   // the alpha change made every block intra
   }
   EXPECT_GT(stale_residual_blocks, 40u);  // the case is exercised
   // The lost blocks do differ between the frames they show and the frames sent.

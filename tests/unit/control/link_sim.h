@@ -56,7 +56,7 @@ struct Link {
   double queue_s(double t) const { return std::max(0.0, link_free - t); }
 
   // Sends one packet at t; `arrival` gets the true arrival time (NaN when lost).
-  balance::PacketFeedback send(double t, uint32_t bytes, double* arrival) {
+  balance::PacketFeedback send(double t, uint32_t bytes, double *arrival) {
     balance::PacketFeedback p;
     p.bytes = bytes;
     p.send_s = t;
@@ -86,9 +86,9 @@ struct Link {
 };
 
 struct Frame {
-  double t = 0.0;          // send time
-  double planned = 0.0;    // the estimate it was planned with (bytes/s)
-  double capacity = 0.0;   // the link's rate when it left
+  double t = 0.0;         // send time
+  double planned = 0.0;   // the estimate it was planned with (bytes/s)
+  double capacity = 0.0;  // the link's rate when it left
   double bytes = 0.0;
   double queue_s = 0.0;    // the queue it found
   double latency_s = 0.0;  // send to last arrival
@@ -99,16 +99,15 @@ struct Frame {
 
 class Session {
  public:
-  Session(balance::BandwidthEstimator& est, Link& link, double interval_s = 0.05)
+  Session(balance::BandwidthEstimator &est, Link &link, double interval_s = 0.05)
       : est_(est), link_(link), interval_(interval_s) {}
 
   // Applies the reports that have arrived by t (after `mangle`, and with
   // probability swap_p a report swapped with the next one: reordering).
   void deliver(double t) {
     while (!reports_.empty() && reports_.front().at <= t) {
-      if (reports_.size() > 1 && reports_[1].at <= t && uniform() < swap_p)
-        std::swap(reports_[0], reports_[1]);
-      Report& r = reports_.front();
+      if (reports_.size() > 1 && reports_[1].at <= t && uniform() < swap_p) std::swap(reports_[0], reports_[1]);
+      Report &r = reports_.front();
       if (mangle) mangle(r.packets, rng_);
       est_.on_packets(r.packets, r.at);
       ++reports_applied_;
@@ -117,7 +116,7 @@ class Session {
   }
 
   // Sends the next frame of `bytes` (after delivering the feedback due).
-  const Frame& send(double bytes) {
+  const Frame &send(double bytes) {
     const double t = next_t_ + send_jitter_s * uniform();
     next_t_ += interval_;
     deliver(t);
@@ -151,25 +150,25 @@ class Session {
 
   // A frame that fills the interval at the planned rate (balanceenc's byte
   // budget is bandwidth x the time left).
-  const Frame& send_at_capacity() {
+  const Frame &send_at_capacity() {
     const double t = next_t_;  // feedback that is due by the frame's slot
     deliver(t);
     return send(est_.bandwidth(t) * interval_);
   }
 
-  const std::vector<Frame>& frames() const { return frames_; }
+  const std::vector<Frame> &frames() const { return frames_; }
   double back_s = 0.010;
   double send_jitter_s = 0.002;
   double swap_p = 0.0;
-  std::function<void(std::vector<balance::PacketFeedback>&, std::mt19937&)> mangle;
+  std::function<void(std::vector<balance::PacketFeedback> &, std::mt19937 &)> mangle;
 
  private:
   struct Report {
     double at = 0.0;
     std::vector<balance::PacketFeedback> packets;
   };
-  balance::BandwidthEstimator& est_;
-  Link& link_;
+  balance::BandwidthEstimator &est_;
+  Link &link_;
   double interval_;
   double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
 

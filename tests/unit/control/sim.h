@@ -52,7 +52,7 @@ inline Scene random_scene(size_t blocks, unsigned seed, double lo = 2.0, double 
     s.detail.push_back(u(rng));
     s.dc.push_back(c(rng));
     std::array<double, kNumLevels> n;
-    for (auto& f : n) f = std::exp(g(rng));
+    for (auto &f : n) f = std::exp(g(rng));
     s.noise.push_back(n);
   }
   return s;
@@ -67,29 +67,27 @@ inline Scene flat_scene(size_t blocks, double detail, double dc) {
 }
 
 // Unquantized error of block b at level l against level 7.
-inline double err(const Scene& s, size_t b, int l) {
+inline double err(const Scene &s, size_t b, int l) {
   if (l >= kMaxLevel) return 0.0;
   return s.detail[b] * s.profile[l] * s.noise[b][l];
 }
-inline double sigma_l(const Scene& s, size_t b, int l) {
+inline double sigma_l(const Scene &s, size_t b, int l) {
   if (l <= 0) return s.dc[b] + s.detail[b];
   return std::fabs(err(s, b, l - 1) - err(s, b, l));
 }
-inline double sigma_lm1(const Scene& s, size_t b, int l) {
-  return l <= 0 ? 0.0 : sigma_l(s, b, l - 1);
-}
-inline double quant_err(const Scene& s, size_t b, double alpha) {
+inline double sigma_lm1(const Scene &s, size_t b, int l) { return l <= 0 ? 0.0 : sigma_l(s, b, l - 1); }
+inline double quant_err(const Scene &s, size_t b, double alpha) {
   const double m = s.detail[b] + s.dc[b];
   return 0.29 * alpha * m / (m + alpha);
 }
-inline double err_q(const Scene& s, size_t b, int l, double alpha) {
+inline double err_q(const Scene &s, size_t b, int l, double alpha) {
   const double e = err(s, b, l), q = quant_err(s, b, alpha);
   return std::sqrt(e * e + q * q);
 }
 
 // Training samples of every block at every level of a scene.
-inline void add_training(TrainingSet& set, const Scene& s) {
-  const auto& grid = alpha_grid();
+inline void add_training(TrainingSet &set, const Scene &s) {
+  const auto &grid = alpha_grid();
   for (size_t b = 0; b < s.detail.size(); ++b)
     for (int l = 0; l < kNumLevels; ++l) {
       BlockSample x;
@@ -104,7 +102,7 @@ inline void add_training(TrainingSet& set, const Scene& s) {
     }
 }
 
-inline ErrorModel trained_model(const std::array<double, kNumLevels>& profile = Scene::geometric_profile()) {
+inline ErrorModel trained_model(const std::array<double, kNumLevels> &profile = Scene::geometric_profile()) {
   TrainingSet set;
   for (unsigned seed = 1; seed <= 3; ++seed) {
     Scene s = random_scene(400, seed);
@@ -117,11 +115,11 @@ inline ErrorModel trained_model(const std::array<double, kNumLevels>& profile = 
 
 // The progressive frame as the encoder sees it.
 struct Frame {
-  const Scene* scene;
+  const Scene *scene;
   std::vector<uint8_t> levels;
   std::vector<float> sl, slm1;
 
-  explicit Frame(const Scene& s) : scene(&s), levels(s.detail.size(), 0) { measure(); }
+  explicit Frame(const Scene &s) : scene(&s), levels(s.detail.size(), 0) { measure(); }
   void measure() {
     sl.resize(levels.size());
     slm1.resize(levels.size());
@@ -130,7 +128,7 @@ struct Frame {
       slm1[b] = static_cast<float>(sigma_lm1(*scene, b, levels[b]));
     }
   }
-  uint64_t advance(const std::vector<uint32_t>& blocks) {
+  uint64_t advance(const std::vector<uint32_t> &blocks) {
     uint64_t rays = 0;
     for (uint32_t b : blocks) {
       rays += advance_cost_rays(levels[b]);
@@ -196,8 +194,8 @@ struct Setup {
 };
 
 // Runs one frame from request time t0 and delivers the network feedback.
-inline FrameResult run_frame(FrameController& ctl, BandwidthEstimator& est, const Scene& scene,
-                             double t0, const Link& link, const Setup& setup = {}) {
+inline FrameResult run_frame(FrameController &ctl, BandwidthEstimator &est, const Scene &scene, double t0,
+                             const Link &link, const Setup &setup = {}) {
   FrameResult r;
   Frame f(scene);
   ctl.begin_frame(t0);

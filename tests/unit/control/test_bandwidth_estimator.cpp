@@ -18,8 +18,7 @@ namespace {
 // A frame of `bytes` sent as one burst of 1200-byte packets at time t over a
 // bottleneck of `rate` bytes/s with 20 ms one-way delay; the receiver clock
 // is offset by 1000 s (clocks need not agree).
-std::vector<PacketFeedback> burst(double t, double bytes, double rate, double loss = 0.0,
-                                  unsigned seed = 1) {
+std::vector<PacketFeedback> burst(double t, double bytes, double rate, double loss = 0.0, unsigned seed = 1) {
   std::vector<PacketFeedback> p;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
@@ -103,7 +102,7 @@ TEST(BandwidthEstimator, IdleGapsAndPacedSendersDoNotUnderestimate) {
   BandwidthEstimator e;
   // Two frames in one report, 50 ms apart.
   std::vector<PacketFeedback> two = burst(0.0, 100000, 8e6);
-  for (const auto& p : burst(0.05, 100000, 8e6)) two.push_back(p);
+  for (const auto &p : burst(0.05, 100000, 8e6)) two.push_back(p);
   for (int i = 0; i < 3; ++i) e.on_packets(two, 0.1 + i * 0.1);
   EXPECT_NEAR(e.bandwidth(0.4), 8e6, 0.05 * 8e6);
   // A sender pacing at 1 MB/s over an 8 MB/s link: application limited,
@@ -130,8 +129,7 @@ TEST(BandwidthEstimator, SurvivesLoss) {
   for (int f = 0; f < 10; ++f, t += 0.1) e.on_packets(burst(t, 200000, 16e6, 0.05, f), t + 0.05);
   EXPECT_NEAR(e.bandwidth(t), 16e6, 0.1 * 16e6);
   // Heavy loss: the estimate drops, but stays positive.
-  for (int f = 0; f < 5; ++f, t += 0.1)
-    e.on_packets(burst(t, 200000, 16e6, 0.5, 100 + f), t + 0.05);
+  for (int f = 0; f < 5; ++f, t += 0.1) e.on_packets(burst(t, 200000, 16e6, 0.5, 100 + f), t + 0.05);
   EXPECT_LT(e.bandwidth(t), 16e6);
   EXPECT_GT(e.bandwidth(t), 1e6);
   // Everything lost, many times over: falls, never below the floor.
@@ -329,7 +327,7 @@ const double kRates[] = {0.4e6, 3e6, 12e6, 4e6, 20e6};
 
 // Frames "well below capacity": 256x150 frames as eval-bench sends them
 // (3..14.5 kB), a quarter of the link at most, +-30 % from frame to frame.
-double bursty_bytes(double capacity, std::mt19937& rng) {
+double bursty_bytes(double capacity, std::mt19937 &rng) {
   const double mean = std::min(0.25 * capacity * 0.05, 14500.0);
   return mean * std::uniform_real_distribution<double>(0.7, 1.3)(rng);
 }
@@ -338,7 +336,7 @@ struct Errors {
   double median = 0.0, worst = 0.0, within = 0.0;  // of planned / capacity - 1
 };
 
-Errors errors(const std::vector<Frame>& frames, size_t from) {
+Errors errors(const std::vector<Frame> &frames, size_t from) {
   std::vector<double> e;
   size_t ok = 0;
   for (size_t i = from; i < frames.size(); ++i) {
@@ -379,10 +377,11 @@ TEST(BandwidthEstimatorOnALink, SteadyStateWithinFifteenPercentBelowCapacity) {
       overuse += e.overuse_events();
     }
     const Errors r = errors(all, 0);
-    std::printf("below capacity %5.1f MB/s (frames %.1f kB): median error %+.1f %% (worst run %+.1f %%), "
-                "worst frame %.1f %%, %.1f %% of frames within 15 %%, %llu overuse events\n",
-                c / 1e6, std::min(0.25 * c * 0.05, 14500.0) / 1e3, 100 * r.median, 100 * worst_median,
-                100 * r.worst, 100 * r.within, static_cast<unsigned long long>(overuse));
+    std::printf(
+        "below capacity %5.1f MB/s (frames %.1f kB): median error %+.1f %% (worst run %+.1f %%), "
+        "worst frame %.1f %%, %.1f %% of frames within 15 %%, %llu overuse events\n",
+        c / 1e6, std::min(0.25 * c * 0.05, 14500.0) / 1e3, 100 * r.median, 100 * worst_median, 100 * r.worst,
+        100 * r.within, static_cast<unsigned long long>(overuse));
     EXPECT_GE(r.within, 0.9) << c;
   }
 }
@@ -401,11 +400,12 @@ TEST(BandwidthEstimatorOnALink, SteadyStateWithinFifteenPercentAtCapacity) {
     const Errors r = errors(s.frames(), 100);
     double worst_queue = 0.0;
     for (size_t i = 100; i < s.frames().size(); ++i) worst_queue = std::max(worst_queue, s.frames()[i].queue_s);
-    std::printf("at capacity    %5.1f MB/s: median error %+.1f %%, worst %.1f %%, %.0f %% of frames within "
-                "15 %%, worst queue %.1f ms, %llu lost, %llu overuse events\n",
-                c / 1e6, 100 * r.median, 100 * r.worst, 100 * r.within, 1e3 * worst_queue,
-                static_cast<unsigned long long>(link.lost - lost_at_start),
-                static_cast<unsigned long long>(e.overuse_events()));
+    std::printf(
+        "at capacity    %5.1f MB/s: median error %+.1f %%, worst %.1f %%, %.0f %% of frames within "
+        "15 %%, worst queue %.1f ms, %llu lost, %llu overuse events\n",
+        c / 1e6, 100 * r.median, 100 * r.worst, 100 * r.within, 1e3 * worst_queue,
+        static_cast<unsigned long long>(link.lost - lost_at_start),
+        static_cast<unsigned long long>(e.overuse_events()));
     EXPECT_LE(std::fabs(r.median), 0.15) << c;
     EXPECT_GE(r.within, 0.9) << c;
     EXPECT_EQ(link.lost, lost_at_start) << c;
@@ -417,11 +417,11 @@ namespace {
 
 // A drop to a quarter of the capacity at frame `drop`, frames at capacity.
 struct DropResult {
-  int in_flight = 0;       // frames planned before the first report about the drop
-  int reports = -1;        // reports after that one until the estimate fits (0: that one)
-  int frames_to_fit = -1;  // frames from the drop until one is planned within 15 % of the new rate
+  int in_flight = 0;           // frames planned before the first report about the drop
+  int reports = -1;            // reports after that one until the estimate fits (0: that one)
+  int frames_to_fit = -1;      // frames from the drop until one is planned within 15 % of the new rate
   int frames_to_latency = -1;  // ... until frames arrive within 2 intervals again
-  double after = 0.0;      // median error over frames drop+40 ..
+  double after = 0.0;          // median error over frames drop+40 ..
 };
 
 DropResult rate_drop(double c1, double c2, bool at_capacity) {
@@ -440,7 +440,7 @@ DropResult rate_drop(double c1, double c2, bool at_capacity) {
     else
       s.send(bursty_bytes(c1, rng));
   }
-  const std::vector<Frame>& fr = s.frames();
+  const std::vector<Frame> &fr = s.frames();
   DropResult r;
   for (int f = drop; f < n; ++f) {
     if (fr[f].reports_before <= static_cast<size_t>(drop)) ++r.in_flight;
@@ -463,11 +463,11 @@ TEST(BandwidthEstimatorOnALink, RateDropFollowedWithinThreeReports) {
   // does; the bound is on the reports after that one.
   for (double c1 : {1.6e6, 12e6, 16e6}) {
     const DropResult r = rate_drop(c1, c1 / 4, true);
-    std::printf("at capacity %.1f -> %.1f MB/s: %d frames in flight, fits %d reports after the first "
-                "about the drop (frame %d of the drop), frames within 2 intervals again from frame %d, "
-                "then median error %+.1f %%\n",
-                c1 / 1e6, c1 / 4e6, r.in_flight, r.reports, r.frames_to_fit, r.frames_to_latency,
-                100 * r.after);
+    std::printf(
+        "at capacity %.1f -> %.1f MB/s: %d frames in flight, fits %d reports after the first "
+        "about the drop (frame %d of the drop), frames within 2 intervals again from frame %d, "
+        "then median error %+.1f %%\n",
+        c1 / 1e6, c1 / 4e6, r.in_flight, r.reports, r.frames_to_fit, r.frames_to_latency, 100 * r.after);
     EXPECT_GE(r.reports, 0) << c1;
     EXPECT_LE(r.reports, 2) << c1;
     EXPECT_LE(r.frames_to_fit, r.in_flight + 2) << c1;
@@ -477,9 +477,10 @@ TEST(BandwidthEstimatorOnALink, RateDropFollowedWithinThreeReports) {
   // anyway; the estimate follows within 3 reports.
   for (double c1 : {4e6, 20e6}) {
     const DropResult r = rate_drop(c1, c1 / 4, false);
-    std::printf("below capacity %.1f -> %.1f MB/s: follows %d reports after the first about the drop, "
-                "then median error %+.1f %%\n",
-                c1 / 1e6, c1 / 4e6, r.reports, 100 * r.after);
+    std::printf(
+        "below capacity %.1f -> %.1f MB/s: follows %d reports after the first about the drop, "
+        "then median error %+.1f %%\n",
+        c1 / 1e6, c1 / 4e6, r.reports, 100 * r.after);
     EXPECT_GE(r.reports, 0) << c1;
     EXPECT_LE(r.reports, 2) << c1;
     EXPECT_LE(std::fabs(r.after), 0.15) << c1;
@@ -503,10 +504,10 @@ TEST(BandwidthEstimatorOnALink, StartGuessesFourTimesOffConverge) {
         for (size_t f = 0; f < s.frames().size() && first < 0; ++f)
           if (std::fabs(s.frames()[f].planned / c - 1.0) <= 0.15) first = static_cast<int>(f);
         const Errors r = errors(s.frames(), 30);
-        std::printf("%5.1f MB/s, start %4.2fx, %s: first within 15 %% at frame %d; from frame 30 "
-                    "median error %+.1f %%, %.0f %% within 15 %%\n",
-                    c / 1e6, guess, at_capacity ? "at capacity   " : "below capacity", first, 100 * r.median,
-                    100 * r.within);
+        std::printf(
+            "%5.1f MB/s, start %4.2fx, %s: first within 15 %% at frame %d; from frame 30 "
+            "median error %+.1f %%, %.0f %% within 15 %%\n",
+            c / 1e6, guess, at_capacity ? "at capacity   " : "below capacity", first, 100 * r.median, 100 * r.within);
         EXPECT_GE(first, 0) << c << " " << guess << " " << at_capacity;
         EXPECT_LE(first, 25) << c << " " << guess << " " << at_capacity;
         EXPECT_LE(std::fabs(r.median), 0.15) << c << " " << guess << " " << at_capacity;
@@ -538,11 +539,12 @@ TEST(BandwidthEstimatorOnALink, DelayGradientFiresOnABuildingQueueBeforeLoss) {
       }
     }
     ASSERT_GE(fired, 0) << c;
-    const Frame& at = s.frames()[fired];
-    std::printf("%5.1f MB/s, 10 %% over from frame %d: overuse at frame %d (queue %.0f ms, %llu packets lost "
-                "before); estimate then %.2f of the link\n",
-                c / 1e6, over, fired, 1e3 * at.queue_s, static_cast<unsigned long long>(at.lost_before),
-                e.bandwidth(at.t + 0.05) / c);
+    const Frame &at = s.frames()[fired];
+    std::printf(
+        "%5.1f MB/s, 10 %% over from frame %d: overuse at frame %d (queue %.0f ms, %llu packets lost "
+        "before); estimate then %.2f of the link\n",
+        c / 1e6, over, fired, 1e3 * at.queue_s, static_cast<unsigned long long>(at.lost_before),
+        e.bandwidth(at.t + 0.05) / c);
     EXPECT_EQ(at.lost_before, 0u) << c;
     EXPECT_LT(at.queue_s, 0.25) << c;
     EXPECT_LE(e.bandwidth(at.t + 0.05), 0.9 * c) << c;
@@ -560,13 +562,13 @@ TEST(BandwidthEstimatorOnALink, LossAndReorderingStayFinite) {
     link.random_loss = 0.05;
     Session s(e, link);
     s.swap_p = 0.2;
-    s.mangle = [](std::vector<PacketFeedback>& p, std::mt19937& rng) { std::shuffle(p.begin(), p.end(), rng); };
+    s.mangle = [](std::vector<PacketFeedback> &p, std::mt19937 &rng) { std::shuffle(p.begin(), p.end(), rng); };
     std::mt19937 rng(4);
     for (int f = 0; f < 200; ++f) s.send(bursty_bytes(c, rng));
     const Errors r = errors(s.frames(), 50);
     std::printf("5 %% loss, reordered: median error %+.1f %%, worst %.1f %%\n", 100 * r.median, 100 * r.worst);
     EXPECT_LE(std::fabs(r.median), 0.15);
-    for (const Frame& f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
+    for (const Frame &f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
   }
   // 40 % loss (GCC's loss limit falls every 0.3 s), duplicated packets and
   // half the reports swapped; then the loss stops and the estimate recovers.
@@ -577,7 +579,7 @@ TEST(BandwidthEstimatorOnALink, LossAndReorderingStayFinite) {
     link.random_loss = 0.4;
     Session s(e, link);
     s.swap_p = 0.5;
-    s.mangle = [](std::vector<PacketFeedback>& p, std::mt19937& rng) {
+    s.mangle = [](std::vector<PacketFeedback> &p, std::mt19937 &rng) {
       if (!p.empty()) p.push_back(p[rng() % p.size()]);
       std::shuffle(p.begin(), p.end(), rng);
     };
@@ -594,7 +596,7 @@ TEST(BandwidthEstimatorOnALink, LossAndReorderingStayFinite) {
     const Errors r = errors(s.frames(), 130);
     std::printf("40 %% loss: estimate %.3g B/s; after it stops: median error %+.1f %%\n", lossy, 100 * r.median);
     EXPECT_LE(std::fabs(r.median), 0.15);
-    for (const Frame& f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
+    for (const Frame &f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
   }
   // A receiver clock gone wrong: one packet in every report 10 s early.  The
   // numbers stay finite and positive, and once the clock is right again the
@@ -605,12 +607,12 @@ TEST(BandwidthEstimatorOnALink, LossAndReorderingStayFinite) {
     Link link;
     link.capacity = c;
     Session s(e, link);
-    s.mangle = [](std::vector<PacketFeedback>& p, std::mt19937& rng) {
+    s.mangle = [](std::vector<PacketFeedback> &p, std::mt19937 &rng) {
       if (!p.empty()) p[rng() % p.size()].recv_s -= 10.0;
     };
     std::mt19937 rng(8);
     for (int f = 0; f < 60; ++f) s.send(bursty_bytes(c, rng));
-    for (const Frame& f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
+    for (const Frame &f : s.frames()) EXPECT_TRUE(std::isfinite(f.planned) && f.planned >= 100.0);
     EXPECT_TRUE(std::isfinite(e.latency(3.0)) && e.latency(3.0) >= 0.0);
     s.mangle = nullptr;
     for (int f = 0; f < 60; ++f) s.send(bursty_bytes(c, rng));

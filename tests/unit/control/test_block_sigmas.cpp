@@ -22,7 +22,7 @@ std::vector<std::array<float, 64>> block_levels(unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.0f, 10.0f);
   std::array<float, 64> ref;
-  for (auto& f : ref) f = g(rng);
+  for (auto &f : ref) f = g(rng);
   std::vector<std::array<float, 64>> out(kNumLevels);
   for (int l = 0; l < kNumLevels; ++l) {
     const int n = level_sample_count(l);
@@ -53,8 +53,7 @@ TEST(SigmaTracker, FollowsTheLevelsOfEachBlock) {
     ASSERT_TRUE(t.update(1, l, f[l].data()));
     v = t.view();
     EXPECT_EQ(v.levels[1], l);
-    EXPECT_FLOAT_EQ(v.sigma_l[1],
-                    static_cast<float>(block_deviation(f[l].data(), f[l - 1].data())));
+    EXPECT_FLOAT_EQ(v.sigma_l[1], static_cast<float>(block_deviation(f[l].data(), f[l - 1].data())));
     EXPECT_EQ(v.sigma_lm1[1], before);
   }
   // Other blocks untouched; bad updates rejected without changes.
@@ -69,7 +68,7 @@ TEST(SigmaTracker, FollowsTheLevelsOfEachBlock) {
   EXPECT_EQ(t.view().sigma_l[1], s);
   // Non-finite frequencies count as zero.
   float bad[64];
-  for (auto& x : bad) x = std::nanf("");
+  for (auto &x : bad) x = std::nanf("");
   ASSERT_TRUE(t.update(2, 0, bad));
   EXPECT_EQ(t.view().sigma_l[2], 0.0f);
   t.reset(0);
@@ -78,14 +77,14 @@ TEST(SigmaTracker, FollowsTheLevelsOfEachBlock) {
 
 TEST(BlockSamples, AgreeWithTheTrackerAndTheConventions) {
   const auto f = block_levels(5);
-  std::array<const float*, kNumLevels> p;
+  std::array<const float *, kNumLevels> p;
   for (int l = 0; l < kNumLevels; ++l) p[l] = f[l].data();
   const auto samples = block_samples(p);
   SigmaTracker t;
   t.reset(1);
   for (int l = 0; l < kNumLevels; ++l) {
     t.update(0, l, p[l]);
-    const BlockSample& s = samples[l];
+    const BlockSample &s = samples[l];
     EXPECT_EQ(s.level, l);
     EXPECT_FLOAT_EQ(s.sigma_l, t.view().sigma_l[0]) << l;
     EXPECT_FLOAT_EQ(s.sigma_lm1, t.view().sigma_lm1[0]) << l;
@@ -107,7 +106,7 @@ TEST(BlockSamples, AgreeWithTheTrackerAndTheConventions) {
   EXPECT_GT(samples[kMaxLevel].sigma_r_q_at[kMaxLevel][kNumAlphas - 1], 1.0f);
   EXPECT_GT(samples[0].sigma_r(), samples[5].sigma_r());
   TrainingSet set;
-  for (const auto& s : samples) EXPECT_NO_THROW(set.add(s));
+  for (const auto &s : samples) EXPECT_NO_THROW(set.add(s));
   p[3] = nullptr;
   EXPECT_THROW(block_samples(p), std::invalid_argument);
 }

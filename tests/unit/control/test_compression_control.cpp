@@ -30,8 +30,7 @@ TEST(ByteBudgets, FromBandwidthLatencyAndTimeLeft) {
   b = byte_budgets(0.1, 0.02, 0.005, {kInf, 0.0});
   EXPECT_TRUE(std::isfinite(b.now));
   EXPECT_GT(b.now, 1e11);
-  b = byte_budgets(std::nan(""), std::nan(""), std::nan(""), {std::nan(""), std::nan("")},
-                   std::nan(""));
+  b = byte_budgets(std::nan(""), std::nan(""), std::nan(""), {std::nan(""), std::nan("")}, std::nan(""));
   EXPECT_TRUE(std::isfinite(b.now) && std::isfinite(b.next));
 }
 
@@ -136,8 +135,7 @@ TEST(InterruptControl, HardStopsComeFirst) {
   InterruptInputs in;
   in.error_now = 10.0;
   in.error_next = 1.0;
-  for (auto rule : {InterruptRule::Standard, InterruptRule::Bias05, InterruptRule::Bias2,
-                    InterruptRule::HalfTime}) {
+  for (auto rule : {InterruptRule::Standard, InterruptRule::Bias05, InterruptRule::Bias2, InterruptRule::HalfTime}) {
     InterruptInputs a = in;
     a.next_fits = false;
     EXPECT_EQ(interrupt_decision(rule, a), StopReason::TimeUp);

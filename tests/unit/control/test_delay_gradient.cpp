@@ -11,8 +11,7 @@ using namespace balance;
 namespace {
 // Groups every `interval` s whose queue grows by `d` s each; their delays
 // jitter by +-noise (so the variations d_i = d + e_i - e_{i-1}).
-DelayState feed(DelayGradient &g, int n, double d, double interval, double *t, double noise = 0.0,
-                unsigned seed = 1) {
+DelayState feed(DelayGradient &g, int n, double d, double interval, double *t, double noise = 0.0, unsigned seed = 1) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-noise, noise);
   double prev = 0.0;

@@ -32,8 +32,8 @@ BlockSample sample(int level, double x, double y, double target) {
 }
 
 double known_cubic(double x, double y) {
-  return 2.0 + 0.8 * x + 0.3 * y + 0.04 * x * x + 0.02 * x * y - 0.01 * y * y + 0.002 * x * x * x -
-         0.001 * x * x * y + 0.0005 * x * y * y + 0.0003 * y * y * y;
+  return 2.0 + 0.8 * x + 0.3 * y + 0.04 * x * x + 0.02 * x * y - 0.01 * y * y + 0.002 * x * x * x - 0.001 * x * x * y +
+         0.0005 * x * y * y + 0.0003 * y * y * y;
 }
 
 // Fills every level with the same cloud of samples of f plus noise.
@@ -50,7 +50,7 @@ TrainingSet noisy_set(double noise, int n) {
   return set;
 }
 
-uint64_t fnv1a(const uint8_t* p, size_t n) {
+uint64_t fnv1a(const uint8_t *p, size_t n) {
   uint64_t h = 1469598103934665603ull;
   for (size_t i = 0; i < n; ++i) {
     h ^= p[i];
@@ -59,15 +59,15 @@ uint64_t fnv1a(const uint8_t* p, size_t n) {
   return h;
 }
 
-void rehash(std::vector<uint8_t>& b) {
+void rehash(std::vector<uint8_t> &b) {
   const uint64_t h = fnv1a(b.data(), b.size() - 8);
   for (int i = 0; i < 8; ++i) b[b.size() - 8 + i] = static_cast<uint8_t>(h >> (8 * i));
 }
 
-std::string error_of(const std::vector<uint8_t>& b) {
+std::string error_of(const std::vector<uint8_t> &b) {
   try {
     ErrorModel::deserialize(b.data(), b.size());
-  } catch (const ModelFileError& e) {
+  } catch (const ModelFileError &e) {
     return e.what();
   }
   return "";
@@ -76,7 +76,7 @@ std::string error_of(const std::vector<uint8_t>& b) {
 }  // namespace
 
 TEST(AlphaGrid, EvenlySpacedInJpegQuality) {
-  const auto& g = alpha_grid();
+  const auto &g = alpha_grid();
   EXPECT_DOUBLE_EQ(g[0], 0.02);
   EXPECT_DOUBLE_EQ(g[15], 10.0);
   for (int k = 1; k < kNumAlphas; ++k) EXPECT_GT(g[k], g[k - 1]);
@@ -117,7 +117,7 @@ TEST(Ridge, RecoversKnownCubicFromNoisySamples) {
 
 TEST(Ridge, AlphaInterpolationIsLinearBetweenGridPoints) {
   const FitResult r = noisy_set(0.0, 500).fit();
-  const auto& g = alpha_grid();
+  const auto &g = alpha_grid();
   const double base = r.model.sigma_r(2, 10, 10);
   for (int k = 0; k + 1 < kNumAlphas; ++k) {
     const double mid = 0.5 * (g[k] + g[k + 1]);
@@ -186,7 +186,7 @@ TEST(Ridge, ReservoirKeepsAtMostTheCap) {
   EXPECT_EQ(set.size(2), 100u);
   EXPECT_EQ(set.offered(2), 1000u);
   double mean = 0.0;
-  for (const auto& s : set.samples(2)) mean += s.sigma_l / 100.0;
+  for (const auto &s : set.samples(2)) mean += s.sigma_l / 100.0;
   EXPECT_NEAR(mean, 500.0, 120.0);  // a spread subset, not the first 100
 }
 
@@ -194,15 +194,14 @@ TEST(ErrorModel, PredictionsFiniteAndNonNegativeForAnyInput) {
   const FitResult r = noisy_set(0.5, 300).fit();
   const double inf = std::numeric_limits<double>::infinity();
   const double odd[] = {0.0, -1.0, 1e-300, 1e30, -1e30, inf, -inf, std::nan(""), 7.5};
-  for (const ErrorModel* m : {&r.model}) {
+  for (const ErrorModel *m : {&r.model}) {
     ErrorModel h = ErrorModel::heuristic();
-    for (const ErrorModel* mm : {m, static_cast<const ErrorModel*>(&h)})
+    for (const ErrorModel *mm : {m, static_cast<const ErrorModel *>(&h)})
       for (int l : {-3, 0, 4, 7, 99})
         for (double x : odd)
           for (double y : odd)
             for (double a : {std::nan(""), -1.0, 0.02, 0.5, 10.0, 1e9}) {
-              const double p[] = {mm->sigma_r(l, x, y), mm->sigma_r_next(l, x, y),
-                                  mm->sigma_r_quantized(l, x, y, a),
+              const double p[] = {mm->sigma_r(l, x, y), mm->sigma_r_next(l, x, y), mm->sigma_r_quantized(l, x, y, a),
                                   mm->sigma_r_next_quantized(l, x, y, a)};
               for (double v : p) {
                 ASSERT_TRUE(std::isfinite(v)) << l << " " << x << " " << y << " " << a;
@@ -238,7 +237,7 @@ TEST(ErrorModel, RmsFactorsCalibrateTheFrameError) {
     for (int k = 0; k < kNumAlphas; ++k) {
       const double a = alpha_grid()[k];
       double t2 = 0, p2 = 0, q2 = 0;
-      for (const auto& s : set.samples(l)) {
+      for (const auto &s : set.samples(l)) {
         const double p = r.model.sigma_r_quantized(l, s.sigma_l, s.sigma_lm1, a);
         const double q = p * r.model.rms_factor(l, l, a);
         EXPECT_NEAR(q, r.model.frame_term(r.model.features(l, s.sigma_l, s.sigma_lm1), l, a), 1e-12);
@@ -252,8 +251,7 @@ TEST(ErrorModel, RmsFactorsCalibrateTheFrameError) {
   EXPECT_GT(corrected, 0);  // the noisy set needs the correction somewhere
   const std::vector<uint8_t> bytes = r.model.serialize();
   const ErrorModel back = ErrorModel::deserialize(bytes.data(), bytes.size());
-  for (int l = 0; l < kNumLevels; ++l)
-    EXPECT_EQ(back.rms_factor(l, l + 1, 0.7), r.model.rms_factor(l, l + 1, 0.7));
+  for (int l = 0; l < kNumLevels; ++l) EXPECT_EQ(back.rms_factor(l, l + 1, 0.7), r.model.rms_factor(l, l + 1, 0.7));
   EXPECT_EQ(ErrorModel::heuristic().rms_factor(3, 3, 1.0), 1.0);
 }
 
@@ -264,10 +262,10 @@ TEST(ErrorModel, RmsFactorsPerFrameSize) {
   SizeCalibration small, large;
   small.pixels = 1e4;
   large.pixels = 1e6;
-  for (auto& l : small.rms)
-    for (auto& t : l) t.fill(1.0);
-  for (auto& l : large.rms)
-    for (auto& t : l) t.fill(2.0);
+  for (auto &l : small.rms)
+    for (auto &t : l) t.fill(1.0);
+  for (auto &l : large.rms)
+    for (auto &t : l) t.fill(2.0);
   m.set_sizes({small, large});
   EXPECT_NEAR(m.for_frame(1e5).rms_factor(3, 4, 0.5), 1.5, 1e-12);
   EXPECT_NEAR(m.for_frame(1e3).rms_factor(3, 4, 0.5), 1.0, 1e-12);
@@ -388,7 +386,7 @@ TEST(ModelFile, CorruptTruncatedAndMismatchedFilesAreRejected) {
   try {
     ErrorModel::load("/nonexistent/dir/model.bem");
     FAIL();
-  } catch (const ModelFileError& e) {
+  } catch (const ModelFileError &e) {
     EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
   }
 }
@@ -439,7 +437,7 @@ TEST(ErrorModel, PredictionsNeverRiseWithTheLevel) {
 // alpha / s; NaN counts as the low end, +-infinity as the ends of the range.
 TEST(ErrorModel, OutsideTheTrainingBoxAndNonFiniteInputs) {
   const FitResult r = noisy_set(0.1, 2000).fit();  // inputs in [0, 20)
-  const ErrorModel& m = r.model;
+  const ErrorModel &m = r.model;
   for (int l = 1; l < kNumLevels; ++l) {
     const double hx = m.level(l).x.hi, hy = m.level(l).y.hi, lx = m.level(l).x.lo, ly = m.level(l).y.lo;
     ASSERT_GT(hx, 19.0);
@@ -483,17 +481,18 @@ TEST(ErrorModel, ShippedModelNonFiniteInputsAtTheDocumentedEnds) {
   const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
   int told_apart = 0;
   for (int l = 0; l < kNumLevels; ++l) {
-    const LevelModel& lm = m.level(l);
+    const LevelModel &lm = m.level(l);
     const double lx = lm.x.lo, hx = lm.x.hi, ly = lm.y.lo, hy = lm.y.hi;
     const double mx = 0.5 * (lx + hx), my = 0.5 * (ly + hy);
     // Each input alone and both together.
-    struct Case { double x, y, ex, ey; };
-    const Case cases[] = {
-        {nan, my, lx, my}, {mx, nan, mx, ly}, {nan, nan, lx, ly},
-        {inf, my, hx, my}, {mx, inf, mx, hy}, {inf, inf, hx, hy},
-        {-inf, my, lx, my}, {mx, -inf, mx, ly}, {nan, inf, lx, hy},
+    struct Case {
+      double x, y, ex, ey;
     };
-    for (const Case& c : cases) {
+    const Case cases[] = {
+        {nan, my, lx, my},  {mx, nan, mx, ly},  {nan, nan, lx, ly}, {inf, my, hx, my},  {mx, inf, mx, hy},
+        {inf, inf, hx, hy}, {-inf, my, lx, my}, {mx, -inf, mx, ly}, {nan, inf, lx, hy},
+    };
+    for (const Case &c : cases) {
       const BlockFeatures f = m.features(l, c.x, c.y), e = m.features(l, c.ex, c.ey);
       EXPECT_EQ(f.scale, 1.0) << l;
       for (int t = 0; t < kCubicTerms; ++t) EXPECT_EQ(f.terms[t], e.terms[t]) << "level " << l << " term " << t;

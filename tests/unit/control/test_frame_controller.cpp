@@ -18,7 +18,7 @@ namespace {
 constexpr size_t kBlocks = 600;
 constexpr double kTarget = 0.150;
 
-const ErrorModel& model() {
+const ErrorModel &model() {
   static const ErrorModel m = trained_model();
   return m;
 }
@@ -32,14 +32,14 @@ ControllerConfig config(InterruptRule rule = InterruptRule::Standard) {
   return c;
 }
 
-const Scene& scene() {
+const Scene &scene() {
   static const Scene s = random_scene(kBlocks, 42);
   return s;
 }
 
 // n frames through one controller and estimator, bandwidth per frame.
-std::vector<FrameResult> run_stream(const Scene& sc, int n, const std::function<double(int)>& bw,
-                                    const ControllerConfig& cfg = config(), double start_bw = 2e6) {
+std::vector<FrameResult> run_stream(const Scene &sc, int n, const std::function<double(int)> &bw,
+                                    const ControllerConfig &cfg = config(), double start_bw = 2e6) {
   FrameController ctl(model(), cfg);
   BandwidthConfig bc;
   bc.start_bandwidth_Bps = start_bw;
@@ -55,18 +55,18 @@ std::vector<FrameResult> run_stream(const Scene& sc, int n, const std::function<
   return frames;
 }
 
-std::vector<FrameResult> constant(double bw, int n = 6, const ControllerConfig& cfg = config()) {
+std::vector<FrameResult> constant(double bw, int n = 6, const ControllerConfig &cfg = config()) {
   return run_stream(
       scene(), n, [bw](int) { return bw; }, cfg);
 }
 
-void expect_sane(const FrameResult& f, const char* what) {
+void expect_sane(const FrameResult &f, const char *what) {
   ASSERT_FALSE(f.decisions.empty()) << what;
   EXPECT_TRUE(f.decisions.back().done) << what;
   EXPECT_NE(f.decisions.back().reason, StopReason::IterationLimit) << what;
   EXPECT_TRUE(f.alpha >= kAlphaMin && f.alpha <= kAlphaMax) << what << " alpha " << f.alpha;
   EXPECT_TRUE(std::isfinite(f.latency_s) && std::isfinite(f.true_error)) << what;
-  for (const Decision& d : f.decisions) {
+  for (const Decision &d : f.decisions) {
     EXPECT_TRUE(std::isfinite(d.error_now) && d.error_now >= 0.0) << what;
     EXPECT_TRUE(std::isfinite(d.error_next) && d.error_next >= 0.0) << what;
     EXPECT_TRUE(std::isfinite(d.budget_now) && std::isfinite(d.budget_next)) << what;
@@ -96,8 +96,7 @@ TEST(FrameController, RefinementStopsWhereThePredictedErrorCurvesCross) {
   ASSERT_EQ(f.decisions.back().reason, StopReason::ErrorCrossing);
   const size_t stop = f.decisions.size() - 1;
   EXPECT_GE(stop, 3u);  // an interior crossing, neither the start nor level 7
-  for (size_t i = 0; i < stop; ++i)
-    EXPECT_LT(f.decisions[i].error_next, f.decisions[i].error_now) << i;
+  for (size_t i = 0; i < stop; ++i) EXPECT_LT(f.decisions[i].error_next, f.decisions[i].error_now) << i;
   EXPECT_GE(f.decisions[stop].error_next, f.decisions[stop].error_now);
   ASSERT_GT(g.decisions.size(), f.decisions.size());
   for (size_t i = 0; i < stop; ++i) {
@@ -110,8 +109,8 @@ TEST(FrameController, RefinementStopsWhereThePredictedErrorCurvesCross) {
   size_t best = 0;
   for (size_t i = 0; i < g.if_sent_error.size(); ++i)
     if (g.if_sent_latency[i] <= kTarget && g.if_sent_error[i] < g.if_sent_error[best]) best = i;
-  std::printf("stop at iteration %zu (true error %.4f), best %zu (%.4f)\n", stop,
-              f.if_sent_error[stop], best, g.if_sent_error[best]);
+  std::printf("stop at iteration %zu (true error %.4f), best %zu (%.4f)\n", stop, f.if_sent_error[stop], best,
+              g.if_sent_error[best]);
   EXPECT_LE(std::abs(static_cast<long>(best) - static_cast<long>(stop)), 1);
   EXPECT_LE(f.true_error, 1.1 * g.if_sent_error[best]);
 }
@@ -139,20 +138,20 @@ TEST(FrameController, APlateauDoesNotStopAFrameWithTimeToSpare) {
     bc.start_bandwidth_Bps = link.bandwidth_Bps;
     BandwidthEstimator est(bc);
     double t = 0.0;
-    FrameResult& f = result[outlook ? 0 : 1];
+    FrameResult &f = result[outlook ? 0 : 1];
     for (int i = 0; i < 3; ++i) {
       f = run_frame(ctl, est, sc, t, link);
       t = f.end_s;
     }
-    const Decision& last = f.decisions.back();
+    const Decision &last = f.decisions.back();
     std::printf("outlook %s: %zu iterations, %s, E_now %.4f, true error %.4f, render %.0f ms, latency %.0f ms\n",
                 outlook ? "on" : "off", f.decisions.size(), stop_reason_name(last.reason), last.error_now, f.true_error,
                 f.render_s * 1e3, f.latency_s * 1e3);
     EXPECT_LE(f.latency_s, cfg.target_latency_s);
     if (outlook) {
       // Refined to the end, or stopped where nothing reachable beats sending now.
-      EXPECT_TRUE(last.reason == StopReason::AllMaxLevel ||
-                  (last.reason == StopReason::ErrorCrossing && last.error_far >= (1 - kOutlookMinGain) * last.error_now))
+      EXPECT_TRUE(last.reason == StopReason::AllMaxLevel || (last.reason == StopReason::ErrorCrossing &&
+                                                             last.error_far >= (1 - kOutlookMinGain) * last.error_now))
           << stop_reason_name(last.reason);
     } else {
       EXPECT_EQ(last.reason, StopReason::ErrorCrossing);  // the plateau stops the one-step rule
@@ -168,7 +167,8 @@ TEST(FrameController, AlphaFallsAsBandwidthRises) {
     const auto frames = constant(mb * 1e6, 5);
     const double a = frames.back().alpha;
     std::printf("%5.0f MB/s: alpha %.3f (quality %.1f), error %.3f, latency %.1f ms\n", mb, a,
-                quality_from_alpha(static_cast<float>(a)) * 1.0, frames.back().true_error, frames.back().latency_s * 1e3);
+                quality_from_alpha(static_cast<float>(a)) * 1.0, frames.back().true_error,
+                frames.back().latency_s * 1e3);
     EXPECT_LE(a, previous * 1.02) << mb;
     previous = a;
     alphas.push_back(a);
@@ -205,7 +205,7 @@ TEST(FrameController, JitteryRenderTimesNeitherMissTheTargetNorCrushTheFrame) {
     Link link;
     link.bandwidth_Bps = mb * 1e6;
     sim::Setup setup;
-    setup.jitter = 1.5;  // one iteration in four takes 2.5 times as long
+    setup.jitter = 1.5;        // one iteration in four takes 2.5 times as long
     setup.throughput = 1.0e6;  // a full refinement takes about the whole target
     setup.iteration_overhead = 0.002;
     double t = 0.0;
@@ -251,7 +251,7 @@ TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
   }
   const size_t before = frames[4].decisions.size();
   std::printf("stall: iterations per frame");
-  for (const auto& f : frames) std::printf(" %zu", f.decisions.size());
+  for (const auto &f : frames) std::printf(" %zu", f.decisions.size());
   std::printf("\n");
   for (int i = 12; i < 20; ++i) {
     EXPECT_GE(frames[i].decisions.size() + 2, before) << "frame " << i;
@@ -262,11 +262,10 @@ TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
 TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
   const int drop = 6;
   const auto frames = run_stream(scene(), 14, [](int i) { return i < drop ? 64e6 : 2e6; });
-  for (const auto& f : frames) expect_sane(f, "drop");
+  for (const auto &f : frames) expect_sane(f, "drop");
   int late_after_drop = 0;
   for (int i = drop; i < 14; ++i) {
-    std::printf("frame %d: alpha %.3f latency %.1f ms\n", i, frames[i].alpha,
-                frames[i].latency_s * 1e3);
+    std::printf("frame %d: alpha %.3f latency %.1f ms\n", i, frames[i].alpha, frames[i].latency_s * 1e3);
     if (frames[i].latency_s > kTarget) {
       EXPECT_EQ(i, drop) << "still late " << i - drop << " frames after the drop";
       ++late_after_drop;
@@ -285,7 +284,7 @@ TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
 
 TEST(FrameController, DegenerateFramesFinishWithFiniteValues) {
   struct Case {
-    const char* name;
+    const char *name;
     Scene scene;
   };
   Scene spike = flat_scene(kBlocks, 0.0, 0.0);
@@ -297,10 +296,10 @@ TEST(FrameController, DegenerateFramesFinishWithFiniteValues) {
       {"opaque", flat_scene(kBlocks, 20.0, 200.0)},
       {"single bright voxel", spike},
   };
-  for (const Case& c : cases) {
+  for (const Case &c : cases) {
     for (double bw : {2e6, 64e6}) {
       const auto frames = run_stream(c.scene, 3, [bw](int) { return bw; });
-      for (const auto& f : frames) {
+      for (const auto &f : frames) {
         expect_sane(f, c.name);
         EXPECT_LE(f.latency_s, kTarget) << c.name;
       }
@@ -329,8 +328,8 @@ TEST(FrameController, ExtremeBandwidthsDoNotStall) {
     for (double start : {0.0, 2e6, inf}) {
       const auto frames = run_stream(
           scene(), 3, [bw](int) { return bw; }, config(), start);
-      for (const auto& f : frames) expect_sane(f, "extreme");
-      const FrameResult& f = frames.back();
+      for (const auto &f : frames) expect_sane(f, "extreme");
+      const FrameResult &f = frames.back();
       if (bw < 1e6) {  // braces: EXPECT_* are if/else macros
         EXPECT_EQ(f.alpha, kAlphaMax);
         EXPECT_EQ(f.decisions.back().reason, StopReason::TimeUp);
@@ -401,14 +400,14 @@ TEST(FrameController, FrozenClockAndBrokenMeasurementsStillTerminate) {
 
 TEST(FrameController, ProbesEveryThirdIterationAndChecksTheFinalSize) {
   const auto frames = constant(16e6, 3);
-  const FrameResult& f = frames.back();
-  for (const Decision& d : f.decisions) {
+  const FrameResult &f = frames.back();
+  for (const Decision &d : f.decisions) {
     if (!d.done) {
       EXPECT_EQ(d.probed, d.iteration % 3 == 0) << d.iteration;
     }
   }
   // The final size is measured, not extrapolated, and fits the budget.
-  const Decision& last = f.decisions.back();
+  const Decision &last = f.decisions.back();
   EXPECT_TRUE(last.probed);
   EXPECT_DOUBLE_EQ(last.measured_bytes, f.bytes);
   EXPECT_LE(last.measured_bytes, last.budget_now);
@@ -420,8 +419,8 @@ TEST(FrameController, InterruptVariantsOrderRenderTime) {
   const double bias05 = render(InterruptRule::Bias05);
   const double bias2 = render(InterruptRule::Bias2);
   const auto half = constant(16e6, 4, config(InterruptRule::HalfTime)).back();
-  std::printf("render ms: standard %.1f, bias 0.5 %.1f, bias 2 %.1f, half time %.1f\n",
-              standard * 1e3, bias05 * 1e3, bias2 * 1e3, half.render_s * 1e3);
+  std::printf("render ms: standard %.1f, bias 0.5 %.1f, bias 2 %.1f, half time %.1f\n", standard * 1e3, bias05 * 1e3,
+              bias2 * 1e3, half.render_s * 1e3);
   EXPECT_GT(bias05, standard);
   EXPECT_LT(bias2, standard);
   EXPECT_EQ(half.decisions.back().reason, StopReason::HalfTime);
@@ -433,9 +432,9 @@ TEST(FrameController, FixedQualityBaselineKeepsItsAlpha) {
   const double q90 = alpha_from_quality(90);  // the codec's float32 0.2
   cfg.fixed_alpha = q90;
   const auto frames = constant(64e6, 3, cfg);
-  for (const auto& f : frames) {
+  for (const auto &f : frames) {
     EXPECT_EQ(f.alpha, q90);
-    for (const Decision& d : f.decisions) EXPECT_EQ(d.alpha_next, q90);
+    for (const Decision &d : f.decisions) EXPECT_EQ(d.alpha_next, q90);
     EXPECT_LE(f.latency_s, kTarget);
   }
   // Too slow a link for quality 90: the frame stops refining as soon as the
@@ -484,9 +483,8 @@ TEST(FrameController, UntrainedHeuristicModelStillMeetsTheLatency) {
       expect_sane(f, "heuristic");
       EXPECT_LE(f.latency_s, kTarget) << bw << " frame " << i;
       if (i == 3) {
-        std::printf("heuristic model, %.0f MB/s: alpha %.3f, error %.3f, %zu iterations, %s\n",
-                    bw / 1e6, f.alpha, f.true_error, f.decisions.size(),
-                    stop_reason_name(f.decisions.back().reason));
+        std::printf("heuristic model, %.0f MB/s: alpha %.3f, error %.3f, %zu iterations, %s\n", bw / 1e6, f.alpha,
+                    f.true_error, f.decisions.size(), stop_reason_name(f.decisions.back().reason));
       }
     }
   }

@@ -105,8 +105,8 @@ TEST(FrameRequest, RejectsNonFiniteAndOutOfRange) {
   struct Case {
     size_t offset;
     double value;
-  } cases[] = {{16, nan}, {16, inf}, {16, 2e6}, {24, 90.5}, {24, -91}, {24, nan},
-               {32, 0.0}, {32, 101}, {32, -inf}, {40, 0.5}, {40, 171}, {40, nan}};
+  } cases[] = {{16, nan}, {16, inf}, {16, 2e6},  {24, 90.5}, {24, -91}, {24, nan},
+               {32, 0.0}, {32, 101}, {32, -inf}, {40, 0.5},  {40, 171}, {40, nan}};
   for (const Case &c : cases) {
     auto bad = encode_frame_request(sample());
     put_double(bad.data() + c.offset, c.value);

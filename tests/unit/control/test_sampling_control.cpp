@@ -63,9 +63,7 @@ TEST(SamplingControl, CriteriaRankAsSpecified) {
   b.levels = {0, 1, 2, 3, 7};
   b.sl = {1.0f, 4.0f, 2.0f, 3.0f, 9.0f};
   b.slm1 = {9.0f, 4.5f, 2.5f, 8.0f, 9.0f};
-  auto order = [&](SamplingCriterion c) {
-    return plan_sampling(b.view(), model, c, 1000000).blocks;
-  };
+  auto order = [&](SamplingCriterion c) { return plan_sampling(b.view(), model, c, 1000000).blocks; };
   EXPECT_EQ(order(SamplingCriterion::PredictedError), (std::vector<uint32_t>{1, 3, 2, 0}));
   EXPECT_EQ(order(SamplingCriterion::LevelError), (std::vector<uint32_t>{1, 3, 2, 0}));
   EXPECT_EQ(order(SamplingCriterion::ErrorGradient), (std::vector<uint32_t>{0, 3, 1, 2}));
@@ -102,17 +100,15 @@ TEST(SamplingControl, DegenerateBlocks) {
   b.levels = {7, 7};
   b.sl = {1, 1};
   b.slm1 = {1, 1};
-  EXPECT_TRUE(
-      plan_sampling(b.view(), model, SamplingCriterion::PredictedError, 100).blocks.empty());
+  EXPECT_TRUE(plan_sampling(b.view(), model, SamplingCriterion::PredictedError, 100).blocks.empty());
   // All-equal scores: ties by index; NaN and infinite sigmas count as 0.
   b.levels = {3, 3, 3, 3};
   const float nan = std::nanf(""), inf = std::numeric_limits<float>::infinity();
   b.sl = {0, nan, inf, 0};
   b.slm1 = {0, 0, -inf, nan};
-  for (auto c : {SamplingCriterion::PredictedError, SamplingCriterion::LevelError,
-                 SamplingCriterion::ErrorGradient, SamplingCriterion::LevelOnly})
+  for (auto c : {SamplingCriterion::PredictedError, SamplingCriterion::LevelError, SamplingCriterion::ErrorGradient,
+                 SamplingCriterion::LevelOnly})
     EXPECT_EQ(plan_sampling(b.view(), model, c, 1000).blocks, (std::vector<uint32_t>{0, 1, 2, 3}));
   BlockView null_view{3, nullptr, nullptr, nullptr};
-  EXPECT_THROW(plan_sampling(null_view, model, SamplingCriterion::LevelOnly, 10),
-               std::invalid_argument);
+  EXPECT_THROW(plan_sampling(null_view, model, SamplingCriterion::LevelOnly, 10), std::invalid_argument);
 }

@@ -25,7 +25,7 @@ using Bytes = std::vector<uint8_t>;
 class TempDir {
  public:
   TempDir() {
-    const char* base = std::getenv("TMPDIR");
+    const char *base = std::getenv("TMPDIR");
     std::string tmpl = std::string(base && *base ? base : "/tmp") + "/balance-io-XXXXXX";
     std::vector<char> buf(tmpl.begin(), tmpl.end());
     buf.push_back('\0');
@@ -36,38 +36,38 @@ class TempDir {
     std::error_code ec;
     std::filesystem::remove_all(path_, ec);
   }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return path_ + "/" + name; }
-  const std::string& path() const { return path_; }
+  TempDir(const TempDir &) = delete;
+  TempDir &operator=(const TempDir &) = delete;
+  std::string file(const std::string &name) const { return path_ + "/" + name; }
+  const std::string &path() const { return path_; }
 
  private:
   std::string path_;
 };
 
-inline void write_file(const std::string& path, const Bytes& bytes) {
+inline void write_file(const std::string &path, const Bytes &bytes) {
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  f.write(reinterpret_cast<const char *>(bytes.data()), std::streamsize(bytes.size()));
   if (!f) throw std::runtime_error("cannot write " + path);
 }
 
-inline void write_text(const std::string& path, const std::string& text) {
+inline void write_text(const std::string &path, const std::string &text) {
   write_file(path, Bytes(text.begin(), text.end()));
 }
 
-inline Bytes read_file(const std::string& path) {
+inline Bytes read_file(const std::string &path) {
   std::ifstream f(path, std::ios::binary);
   return Bytes(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
 }
 
-inline Bytes concat(Bytes a, const Bytes& b) {
+inline Bytes concat(Bytes a, const Bytes &b) {
   a.insert(a.end(), b.begin(), b.end());
   return a;
 }
 
 // Appends value `v` of type T in the given byte order.
 template <typename T>
-void put(Bytes& out, T v, bool big_endian) {
+void put(Bytes &out, T v, bool big_endian) {
   uint8_t b[sizeof(T)];
   std::memcpy(b, &v, sizeof(T));
   if (big_endian)
@@ -77,18 +77,18 @@ void put(Bytes& out, T v, bool big_endian) {
 }
 
 template <typename T>
-Bytes pack(const std::vector<T>& values, bool big_endian = false) {
+Bytes pack(const std::vector<T> &values, bool big_endian = false) {
   Bytes out;
   for (T v : values) put(out, v, big_endian);
   return out;
 }
 
 // gzip-format stream of `data` (what `gzip` writes).
-inline Bytes gzip_bytes(const Bytes& data) {
+inline Bytes gzip_bytes(const Bytes &data) {
   z_stream zs{};
   deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);
   Bytes out(deflateBound(&zs, uLong(data.size())) + 64);
-  zs.next_in = const_cast<Bytef*>(data.data());
+  zs.next_in = const_cast<Bytef *>(data.data());
   zs.avail_in = uInt(data.size());
   zs.next_out = out.data();
   zs.avail_out = uInt(out.size());
@@ -99,7 +99,7 @@ inline Bytes gzip_bytes(const Bytes& data) {
 }
 
 // zlib-format stream (what some NRRD writers produce for "gzip").
-inline Bytes zlib_bytes(const Bytes& data) {
+inline Bytes zlib_bytes(const Bytes &data) {
   uLongf len = compressBound(uLong(data.size()));
   Bytes out(len);
   compress2(out.data(), &len, data.data(), uLong(data.size()), 6);
@@ -121,37 +121,37 @@ struct NiftiSpec {
   bool big_endian = false;
 };
 
-inline Bytes nifti_header(const NiftiSpec& s) {
+inline Bytes nifti_header(const NiftiSpec &s) {
   Bytes h;
   const bool be = s.big_endian;
   put<int32_t>(h, s.sizeof_hdr, be);
   h.resize(40, 0);
-  for (int16_t d : s.dim) put<int16_t>(h, d, be);       // 40..55
-  h.resize(70, 0);                                      // intent_p1..3, intent_code
-  put<int16_t>(h, s.datatype, be);                      // 70
-  put<int16_t>(h, s.bitpix, be);                        // 72
-  put<int16_t>(h, 0, be);                               // 74 slice_start
-  for (float p : s.pixdim) put<float>(h, p, be);        // 76..107
-  put<float>(h, s.vox_offset, be);                      // 108
-  put<float>(h, s.scl_slope, be);                       // 112
-  put<float>(h, s.scl_inter, be);                       // 116
+  for (int16_t d : s.dim) put<int16_t>(h, d, be);  // 40..55
+  h.resize(70, 0);                                 // intent_p1..3, intent_code
+  put<int16_t>(h, s.datatype, be);                 // 70
+  put<int16_t>(h, s.bitpix, be);                   // 72
+  put<int16_t>(h, 0, be);                          // 74 slice_start
+  for (float p : s.pixdim) put<float>(h, p, be);   // 76..107
+  put<float>(h, s.vox_offset, be);                 // 108
+  put<float>(h, s.scl_slope, be);                  // 112
+  put<float>(h, s.scl_inter, be);                  // 116
   h.resize(344, 0);
-  h.insert(h.end(), s.magic, s.magic + 4);              // 344
-  h.resize(352, 0);                                     // no extensions
+  h.insert(h.end(), s.magic, s.magic + 4);  // 344
+  h.resize(352, 0);                         // no extensions
   return h;
 }
 
 // Runs `fn`, expects it to throw E, and checks what() contains every part.
 template <typename E>
-void expect_error(const std::function<void()>& fn, std::initializer_list<std::string> parts) {
+void expect_error(const std::function<void()> &fn, std::initializer_list<std::string> parts) {
   try {
     fn();
-  } catch (const E& e) {
+  } catch (const E &e) {
     const std::string msg = e.what();
-    for (const std::string& p : parts)
+    for (const std::string &p : parts)
       EXPECT_NE(msg.find(p), std::string::npos) << "message '" << msg << "' lacks '" << p << "'";
     return;
-  } catch (const std::exception& e) {
+  } catch (const std::exception &e) {
     ADD_FAILURE() << "threw the wrong exception type: " << e.what();
     return;
   }
@@ -159,8 +159,8 @@ void expect_error(const std::function<void()>& fn, std::initializer_list<std::st
 }
 
 // Path of a file fetched by tests/data/fetch.sh, or "" when it is absent.
-inline std::string cache_file(const std::string& name) {
-  const char* dir = std::getenv("BALANCE_TEST_CACHE");
+inline std::string cache_file(const std::string &name) {
+  const char *dir = std::getenv("BALANCE_TEST_CACHE");
   if (!dir || !*dir) return "";
   const std::string path = std::string(dir) + "/" + name;
   return std::filesystem::exists(path) ? path : "";
@@ -169,7 +169,6 @@ inline std::string cache_file(const std::string& name) {
 }  // namespace iotest
 
 // Skips the test when a real volume is not in the cache.
-#define REQUIRE_CACHE_FILE(var, name)                                                   \
-  const std::string var = iotest::cache_file(name);                                     \
-  if (var.empty())                                                                      \
-  GTEST_SKIP() << name << " not found in BALANCE_TEST_CACHE; run tests/data/fetch.sh"
+#define REQUIRE_CACHE_FILE(var, name)               \
+  const std::string var = iotest::cache_file(name); \
+  if (var.empty()) GTEST_SKIP() << name << " not found in BALANCE_TEST_CACHE; run tests/data/fetch.sh"

@@ -25,7 +25,7 @@ TEST(CameraPath, PassesThroughKeysAndClampsEnds) {
   const CameraPath p = CameraPath::parse(
       "# t az el dist fov\n"
       "1   10  20  2.0  40\n"
-      "3   80 -10  1.5\n"   // fov omitted: keeps 40
+      "3   80 -10  1.5\n"  // fov omitted: keeps 40
       "4  100   5  3.0  25\n",
       "p");
   EXPECT_DOUBLE_EQ(p.duration(), 4.0);
@@ -115,8 +115,7 @@ TEST(CameraPath, SmoothThroughInteriorKeys) {
 // of the two keys: a field of view of -6.7e-15 at t = 1 - 1e-9 between keys
 // of 30 and 4.9e-324.  Every component stays within its segment's two keys.
 TEST(CameraPath, RoundingStaysWithinTheKeys) {
-  const CameraPath p =
-      CameraPath::parse("0 0 -90 1 30\n1 0 -90 4.9e-324 4.9e-324\n2 0 -89 1 30\n", "tiny");
+  const CameraPath p = CameraPath::parse("0 0 -90 1 30\n1 0 -90 4.9e-324 4.9e-324\n2 0 -89 1 30\n", "tiny");
   for (int e = 1; e <= 16; ++e)
     for (int k = 1; k < 10; ++k)
       for (double t : {1 - k * std::pow(10.0, -e), 1 + k * std::pow(10.0, -e)}) {
@@ -145,13 +144,12 @@ TEST(CameraPath, LoadsFromFile) {
   iotest::write_text(tmp.file("p.cam"), "0 0 0 2 30\r\n10 180 0 2 30\r\n");
   const CameraPath p = CameraPath::load(tmp.file("p.cam"));
   EXPECT_NEAR(p.at(5).azimuth, 90.0, 1e-9);
-  iotest::expect_error<CameraPathError>([&] { CameraPath::load(tmp.file("none.cam")); },
-                                        {"none.cam", "cannot open"});
+  iotest::expect_error<CameraPathError>([&] { CameraPath::load(tmp.file("none.cam")); }, {"none.cam", "cannot open"});
   iotest::expect_error<CameraPathError>([&] { CameraPath::load(tmp.path()); }, {"not a regular file"});
 }
 
 TEST(CameraPath, ErrorsNameTheLine) {
-  auto bad = [](const std::string& text, std::initializer_list<std::string> parts) {
+  auto bad = [](const std::string &text, std::initializer_list<std::string> parts) {
     iotest::expect_error<CameraPathError>([&] { CameraPath::parse(text, "c.cam"); }, parts);
   };
   bad("0 0 0 2\n0 10 0 2\n", {"c.cam:2", "not after the previous", "times must increase"});
@@ -176,21 +174,27 @@ TEST(CameraPath, ErrorsNameTheLine) {
   // A NUL inside a token ends strtod, not the token: "2\0" "5" is no number
   // (it was read as 2; fuzz_camera_path).  The message shows it as '?' (a NUL
   // would end what()).
-  bad(std::string("0 0 0 2\0" "5\n", 10), {"c.cam:1", "'2?5' is not a number"});
+  bad(std::string("0 0 0 2\0"
+                  "5\n",
+                  10),
+      {"c.cam:1", "'2?5' is not a number"});
   bad(std::string("0\0 0 0 2\n", 9), {"c.cam:1", "'0?' is not a number"});
   iotest::expect_error<CameraPathError>([] { CameraPath::from_keys({}); }, {"no key frames"});
   iotest::expect_error<CameraPathError>(
-      [] { CameraPath::from_keys({CameraKey{1, CameraPose{}}, CameraKey{1, CameraPose{}}}); }, {"key frame 2", "not after"});
+      [] {
+        CameraPath::from_keys({CameraKey{1, CameraPose{}}, CameraKey{1, CameraPose{}}});
+      },
+      {"key frame 2", "not after"});
 }
 
 TEST(CameraPath, CommittedExampleFileFromTheDocs) {
-  const char* dir = std::getenv("BALANCE_TEST_DATA");
+  const char *dir = std::getenv("BALANCE_TEST_DATA");
   if (!dir) GTEST_SKIP() << "BALANCE_TEST_DATA not set (run through meson test)";
   const CameraPath p = CameraPath::load(std::string(dir) + "/orbit.cam");
   EXPECT_DOUBLE_EQ(p.duration(), 8.0);
   EXPECT_NEAR(p.at(2).azimuth, 90.0, 1e-9);  // steady orbit: 45 degrees per second
   EXPECT_NEAR(p.at(6).azimuth, 270.0, 1e-9);
-  EXPECT_DOUBLE_EQ(p.at(4).fov, 30.0);       // inherited
+  EXPECT_DOUBLE_EQ(p.at(4).fov, 30.0);  // inherited
   EXPECT_DOUBLE_EQ(p.at(8).fov, 25.0);
-  EXPECT_NEAR(p.at(8).azimuth, 0.0, 1e-9);   // 360 wraps
+  EXPECT_NEAR(p.at(8).azimuth, 0.0, 1e-9);  // 360 wraps
 }

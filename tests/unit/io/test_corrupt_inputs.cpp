@@ -18,11 +18,11 @@ namespace {
 // 300 rounds per format by default; BALANCE_CORRUPT_ROUNDS raises it for a
 // longer local run under the sanitizers.
 const int kRounds = [] {
-  const char* env = std::getenv("BALANCE_CORRUPT_ROUNDS");
+  const char *env = std::getenv("BALANCE_CORRUPT_ROUNDS");
   return env && std::atoi(env) > 0 ? std::atoi(env) : 300;
 }();
 
-Bytes mutate(Bytes b, std::mt19937& rng, size_t region) {
+Bytes mutate(Bytes b, std::mt19937 &rng, size_t region) {
   if (b.empty()) return b;
   region = std::min(region, b.size());
   std::uniform_int_distribution<int> kind(0, 5), byte(0, 255);
@@ -30,26 +30,40 @@ Bytes mutate(Bytes b, std::mt19937& rng, size_t region) {
   for (int e = 0; e < edits; ++e) {
     const size_t at = rng() % region;
     switch (kind(rng)) {
-      case 0: b[at] = uint8_t(byte(rng)); break;                         // random byte
-      case 1: b[at] = uint8_t('0' + rng() % 10); break;                  // digit
-      case 2: b[at] ^= uint8_t(1u << (rng() % 8)); break;                // bit flip
-      case 3: b.erase(b.begin() + long(at)); region = std::min(region, b.size()); break;
-      case 4: b.insert(b.begin() + long(at), uint8_t("9 -\n:#"[rng() % 6])); break;
-      default: b.resize(at + 1); region = std::min(region, b.size()); break;  // truncate
+      case 0:
+        b[at] = uint8_t(byte(rng));
+        break;  // random byte
+      case 1:
+        b[at] = uint8_t('0' + rng() % 10);
+        break;  // digit
+      case 2:
+        b[at] ^= uint8_t(1u << (rng() % 8));
+        break;  // bit flip
+      case 3:
+        b.erase(b.begin() + long(at));
+        region = std::min(region, b.size());
+        break;
+      case 4:
+        b.insert(b.begin() + long(at), uint8_t("9 -\n:#"[rng() % 6]));
+        break;
+      default:
+        b.resize(at + 1);
+        region = std::min(region, b.size());
+        break;  // truncate
     }
     if (b.empty()) break;
   }
   return b;
 }
 
-void load_or_volume_error(const std::string& path) {
+void load_or_volume_error(const std::string &path) {
   try {
     const Volume v = balance::load_volume(path);
     ASSERT_EQ(v.data.size(), v.voxel_count());
     for (float x : v.data) ASSERT_TRUE(std::isfinite(x));
     ASSERT_LE(v.min_value, v.max_value);
     ASSERT_LT(v.window_low, v.window_high);
-  } catch (const VolumeError&) {
+  } catch (const VolumeError &) {
   }
 }
 
@@ -104,7 +118,7 @@ TEST(CorruptInputs, TextFormats) {
     const Bytes a = mutate(Bytes(tf.begin(), tf.end()), rng, tf.size());
     try {
       balance::tf_parse(std::string(a.begin(), a.end()), "m.tf");
-    } catch (const balance::TransferFunctionError&) {
+    } catch (const balance::TransferFunctionError &) {
     }
     const Bytes c = mutate(Bytes(cam.begin(), cam.end()), rng, cam.size());
     try {
@@ -114,7 +128,7 @@ TEST(CorruptInputs, TextFormats) {
         const balance::CameraPose q = p.at(t);
         ASSERT_TRUE(q.distance > 0 && q.elevation >= -90 && q.elevation <= 90 && q.fov > 0 && q.fov < 180);
       }
-    } catch (const balance::CameraPathError&) {
+    } catch (const balance::CameraPathError &) {
     }
   }
 }

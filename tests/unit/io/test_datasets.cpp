@@ -12,14 +12,14 @@ namespace {
 
 double coord(int i, int n) { return -1.0 + 2.0 * i / (n - 1); }
 
-double sum(const Volume& v) {
+double sum(const Volume &v) {
   double s = 0;
   for (float x : v.data) s += x;
   return s;
 }
 
 // Mean value of the voxels whose distance from the centre is in [r0, r1).
-double shell_mean(const Volume& v, double r0, double r1) {
+double shell_mean(const Volume &v, double r0, double r1) {
   double s = 0;
   size_t n = 0;
   for (int z = 0; z < v.nz; ++z)
@@ -39,9 +39,9 @@ double shell_mean(const Volume& v, double r0, double r1) {
 
 TEST(Datasets, NamesAndCommonProperties) {
   const std::vector<std::string> names = balance::dataset_names();
-  for (const char* want : {"marschner-lobb", "supernova", "rayleigh-taylor", "sphere"})
+  for (const char *want : {"marschner-lobb", "supernova", "rayleigh-taylor", "sphere"})
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
-  for (const std::string& name : names) {
+  for (const std::string &name : names) {
     const Volume v = make_dataset(name, 24);
     EXPECT_EQ(v.nx, 24) << name;
     EXPECT_EQ(v.ny, 24) << name;

@@ -27,8 +27,8 @@ NiftiSpec spec_3d(int nx, int ny, int nz, int16_t datatype, int16_t bitpix) {
 }
 
 template <typename T>
-std::string write_nifti(const iotest::TempDir& tmp, const std::string& name, const NiftiSpec& s,
-                        const std::vector<T>& values) {
+std::string write_nifti(const iotest::TempDir &tmp, const std::string &name, const NiftiSpec &s,
+                        const std::vector<T> &values) {
   const std::string path = tmp.file(name);
   iotest::write_file(path, iotest::concat(iotest::nifti_header(s), iotest::pack(values, s.big_endian)));
   return path;
@@ -39,7 +39,7 @@ std::string write_nifti(const iotest::TempDir& tmp, const std::string& name, con
 TEST(Nifti, EachTypeConvertsToFloat) {
   iotest::TempDir tmp;
   const std::vector<float> expect = {0, 1, 2, 3, 4, 5, 6, 7};
-  auto check = [&](const std::string& path) {
+  auto check = [&](const std::string &path) {
     const Volume v = load_volume(path);
     EXPECT_EQ(v.nx, 2);
     EXPECT_EQ(v.ny, 2);
@@ -70,8 +70,7 @@ TEST(Nifti, BigEndianFloatAndInt16) {
             (std::vector<float>{1.5f, -2.25f, 1e6f}));
   NiftiSpec t = spec_3d(2, 1, 1, 4, 16);
   t.big_endian = true;
-  EXPECT_EQ(load_volume(write_nifti<int16_t>(tmp, "be16.nii", t, {258, -2})).data,
-            (std::vector<float>{258, -2}));
+  EXPECT_EQ(load_volume(write_nifti<int16_t>(tmp, "be16.nii", t, {258, -2})).data, (std::vector<float>{258, -2}));
 }
 
 TEST(Nifti, SclSlopeAndInterApplied) {
@@ -79,13 +78,11 @@ TEST(Nifti, SclSlopeAndInterApplied) {
   NiftiSpec s = spec_3d(3, 1, 1, 4, 16);
   s.scl_slope = 0.5f;
   s.scl_inter = -10.0f;
-  EXPECT_EQ(load_volume(write_nifti<int16_t>(tmp, "s.nii", s, {0, 4, 100})).data,
-            (std::vector<float>{-10, -8, 40}));
+  EXPECT_EQ(load_volume(write_nifti<int16_t>(tmp, "s.nii", s, {0, 4, 100})).data, (std::vector<float>{-10, -8, 40}));
   // scl_slope 0 means "no scaling" in NIfTI-1.
   s.scl_slope = 0.0f;
   s.scl_inter = 5.0f;
-  EXPECT_EQ(load_volume(write_nifti<int16_t>(tmp, "z.nii", s, {0, 4, 100})).data,
-            (std::vector<float>{0, 4, 100}));
+  EXPECT_EQ(load_volume(write_nifti<int16_t>(tmp, "z.nii", s, {0, 4, 100})).data, (std::vector<float>{0, 4, 100}));
 }
 
 TEST(Nifti, SpacingFromPixdimWithFallback) {
@@ -124,7 +121,9 @@ TEST(Nifti, NanVoxelsReplacedByMinimumAndCounted) {
   EXPECT_EQ(v.max_value, 7.0f);
   EXPECT_EQ(v.data, (std::vector<float>{3, 3, 7, 3, 3}));
   iotest::expect_error<VolumeError>(
-      [&] { load_volume(write_nifti<float>(tmp, "all.nii", spec_3d(2, 1, 1, 16, 32), {nan, nan})); },
+      [&] {
+        load_volume(write_nifti<float>(tmp, "all.nii", spec_3d(2, 1, 1, 16, 32), {nan, nan}));
+      },
       {"all.nii", "no finite voxel"});
 }
 
@@ -165,14 +164,14 @@ TEST(Nifti, UnsupportedTypeAndBadDims) {
   iotest::TempDir tmp;
   // DT_COMPLEX64 = 32.
   iotest::write_file(tmp.file("c.nii"), iotest::concat(iotest::nifti_header(spec_3d(2, 1, 1, 32, 64)), Bytes(16, 0)));
-  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("c.nii")); },
-                                    {"c.nii", "datatype 32", "not supported"});
+  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("c.nii")); }, {"c.nii", "datatype 32", "not supported"});
   // DT_RGB24 = 128.
   iotest::write_file(tmp.file("rgb.nii"), iotest::concat(iotest::nifti_header(spec_3d(2, 1, 1, 128, 24)), Bytes(6, 0)));
   iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("rgb.nii")); }, {"rgb.nii", "datatype 128"});
   // A code nifticlib does not know: the same message, not nifticlib's NULL.
   iotest::write_file(tmp.file("u.nii"), iotest::concat(iotest::nifti_header(spec_3d(2, 1, 1, 3333, 8)), Bytes(2, 0)));
-  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("u.nii")); }, {"u.nii", "datatype 3333", "not supported"});
+  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("u.nii")); },
+                                    {"u.nii", "datatype 3333", "not supported"});
 
   NiftiSpec z = spec_3d(2, 0, 1, 2, 8);
   iotest::write_file(tmp.file("z.nii"), iotest::concat(iotest::nifti_header(z), Bytes(2, 0)));
@@ -211,9 +210,8 @@ TEST(Nifti, HeaderImagePair) {
 TEST(Nifti, HeaderChecksFromMemory) {
   const Bytes good = iotest::nifti_header(spec_3d(2, 2, 2, 2, 8));
   EXPECT_NO_THROW(balance::io_detail::check_nifti1_header(good.data(), good.size(), "m.nii", false));
-  iotest::expect_error<VolumeError>(
-      [&] { balance::io_detail::check_nifti1_header(good.data(), 100, "m.nii", false); },
-      {"m.nii", "100 bytes, too short"});
+  iotest::expect_error<VolumeError>([&] { balance::io_detail::check_nifti1_header(good.data(), 100, "m.nii", false); },
+                                    {"m.nii", "100 bytes, too short"});
   NiftiSpec big = spec_3d(2, 2, 2, 2, 8);
   big.big_endian = true;
   big.dim[2] = 0;

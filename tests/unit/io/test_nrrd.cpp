@@ -13,12 +13,12 @@ namespace {
 
 const std::vector<float> kRamp = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};  // 3x2x2
 
-Bytes text_bytes(const std::string& s) { return Bytes(s.begin(), s.end()); }
+Bytes text_bytes(const std::string &s) { return Bytes(s.begin(), s.end()); }
 
-std::string header(const std::string& fields) { return "NRRD0004\n" + fields; }
+std::string header(const std::string &fields) { return "NRRD0004\n" + fields; }
 
-std::string write_attached(const iotest::TempDir& tmp, const std::string& name, const std::string& fields,
-                           const Bytes& data) {
+std::string write_attached(const iotest::TempDir &tmp, const std::string &name, const std::string &fields,
+                           const Bytes &data) {
   const std::string path = tmp.file(name);
   iotest::write_file(path, iotest::concat(text_bytes(header(fields) + "\n"), data));
   return path;
@@ -36,17 +36,16 @@ std::vector<float> ramp_times(float k) {
   return v;
 }
 
-const char* kU16Fields = "type: unsigned short\ndimension: 3\nsizes: 3 2 2\n";
+const char *kU16Fields = "type: unsigned short\ndimension: 3\nsizes: 3 2 2\n";
 
 }  // namespace
 
 TEST(Nrrd, AttachedRawBothEndians) {
   iotest::TempDir tmp;
   for (bool big : {false, true}) {
-    const std::string p = write_attached(tmp, big ? "b.nrrd" : "l.nrrd",
-                                         std::string(kU16Fields) + "encoding: raw\nendian: " +
-                                             (big ? "big" : "little") + "\n",
-                                         ramp_u16(big));
+    const std::string p = write_attached(
+        tmp, big ? "b.nrrd" : "l.nrrd",
+        std::string(kU16Fields) + "encoding: raw\nendian: " + (big ? "big" : "little") + "\n", ramp_u16(big));
     const Volume v = load_volume(p);
     EXPECT_EQ(v.nx, 3);
     EXPECT_EQ(v.ny, 2);
@@ -58,18 +57,17 @@ TEST(Nrrd, AttachedRawBothEndians) {
 TEST(Nrrd, GzipAndZlibStreams) {
   iotest::TempDir tmp;
   const std::string f = std::string(kU16Fields) + "encoding: gzip\nendian: little\n";
-  EXPECT_EQ(load_volume(write_attached(tmp, "g.nrrd", f, iotest::gzip_bytes(ramp_u16(false)))).data,
-            ramp_times(1000));
-  EXPECT_EQ(load_volume(write_attached(tmp, "z.nrrd", f, iotest::zlib_bytes(ramp_u16(false)))).data,
-            ramp_times(1000));
+  EXPECT_EQ(load_volume(write_attached(tmp, "g.nrrd", f, iotest::gzip_bytes(ramp_u16(false)))).data, ramp_times(1000));
+  EXPECT_EQ(load_volume(write_attached(tmp, "z.nrrd", f, iotest::zlib_bytes(ramp_u16(false)))).data, ramp_times(1000));
 }
 
 TEST(Nrrd, ByteSkipAppliesAfterDecompressionForGzip) {
   iotest::TempDir tmp;
   const Bytes junk(10, 0xAB);
   const std::string f = std::string(kU16Fields) + "encoding: gzip\nendian: little\nbyte skip: 10\n";
-  EXPECT_EQ(load_volume(write_attached(tmp, "g.nrrd", f, iotest::gzip_bytes(iotest::concat(junk, ramp_u16(false))))).data,
-            ramp_times(1000));
+  EXPECT_EQ(
+      load_volume(write_attached(tmp, "g.nrrd", f, iotest::gzip_bytes(iotest::concat(junk, ramp_u16(false))))).data,
+      ramp_times(1000));
 }
 
 TEST(Nrrd, ByteSkipMinusOneReadsTheTail) {
@@ -86,27 +84,27 @@ TEST(Nrrd, DetachedHeaderWithRelativeDataFileLineAndByteSkip) {
   iotest::TempDir tmp;
   std::filesystem::create_directory(tmp.file("sub"));
   // Two text lines, then 5 bytes, then the samples.
-  iotest::write_file(tmp.file("sub/data.bin"),
-                     iotest::concat(text_bytes("line one\nline two\nxxxxx"), ramp_u16(true)));
-  iotest::write_text(tmp.file("d.nhdr"), header(std::string(kU16Fields) +
-                                                "encoding: raw\nendian: big\n"
-                                                "data file: sub/data.bin\nline skip: 2\nbyte skip: 5\n"));
+  iotest::write_file(tmp.file("sub/data.bin"), iotest::concat(text_bytes("line one\nline two\nxxxxx"), ramp_u16(true)));
+  iotest::write_text(tmp.file("d.nhdr"),
+                     header(std::string(kU16Fields) + "encoding: raw\nendian: big\n"
+                                                      "data file: sub/data.bin\nline skip: 2\nbyte skip: 5\n"));
   EXPECT_EQ(load_volume(tmp.file("d.nhdr")).data, ramp_times(1000));
   // Absolute data file, Windows line endings, ignorable fields and comments.
-  iotest::write_text(tmp.file("a.nhdr"),
-                     "NRRD0005\r\n# a comment\r\ncontent: test\r\n" + std::string("type: uint16\r\n") +
-                         "dimension: 3\r\nsizes: 3 2 2\r\nkinds: domain domain domain\r\n"
-                         "space origin: (0,0,0)\r\nkey:=value with: colon\r\n"
-                         "encoding: raw\r\nendian: big\r\nlineskip: 2\r\nbyteskip: 5\r\n"
-                         "data file: " + tmp.file("sub/data.bin") + "\r\n");
+  iotest::write_text(tmp.file("a.nhdr"), "NRRD0005\r\n# a comment\r\ncontent: test\r\n" +
+                                             std::string("type: uint16\r\n") +
+                                             "dimension: 3\r\nsizes: 3 2 2\r\nkinds: domain domain domain\r\n"
+                                             "space origin: (0,0,0)\r\nkey:=value with: colon\r\n"
+                                             "encoding: raw\r\nendian: big\r\nlineskip: 2\r\nbyteskip: 5\r\n"
+                                             "data file: " +
+                                             tmp.file("sub/data.bin") + "\r\n");
   EXPECT_EQ(load_volume(tmp.file("a.nhdr")).data, ramp_times(1000));
 }
 
 TEST(Nrrd, DetachedGzipDataFile) {
   iotest::TempDir tmp;
   iotest::write_file(tmp.file("data.raw.gz"), iotest::gzip_bytes(ramp_u16(false)));
-  iotest::write_text(tmp.file("g.nhdr"), header(std::string(kU16Fields) +
-                                                "encoding: gz\nendian: little\ndata file: ./data.raw.gz\n"));
+  iotest::write_text(tmp.file("g.nhdr"),
+                     header(std::string(kU16Fields) + "encoding: gz\nendian: little\ndata file: ./data.raw.gz\n"));
   EXPECT_EQ(load_volume(tmp.file("g.nhdr")).data, ramp_times(1000));
 }
 
@@ -118,11 +116,13 @@ TEST(Nrrd, TextEncodingAndTypes) {
   const std::string q = write_attached(tmp, "s.nrrd", "type: signed char\ndimension: 3\nsizes: 2 1 1\nencoding: raw\n",
                                        Bytes{0xFF, 0x7F});
   EXPECT_EQ(load_volume(q).data, (std::vector<float>{-1, 127}));
-  const std::string d = write_attached(tmp, "d.nrrd", "type: double\ndimension: 3\nsizes: 2 1 1\nencoding: raw\nendian: little\n",
-                                       iotest::pack<double>({0.25, -8}));
+  const std::string d =
+      write_attached(tmp, "d.nrrd", "type: double\ndimension: 3\nsizes: 2 1 1\nencoding: raw\nendian: little\n",
+                     iotest::pack<double>({0.25, -8}));
   EXPECT_EQ(load_volume(d).data, (std::vector<float>{0.25f, -8.0f}));
-  const std::string i = write_attached(tmp, "i.nrrd", "type: int\ndimension: 3\nsizes: 2 1 1\nencoding: raw\nendian: big\n",
-                                       iotest::pack<int32_t>({-70000, 5}, true));
+  const std::string i =
+      write_attached(tmp, "i.nrrd", "type: int\ndimension: 3\nsizes: 2 1 1\nencoding: raw\nendian: big\n",
+                     iotest::pack<int32_t>({-70000, 5}, true));
   EXPECT_EQ(load_volume(i).data, (std::vector<float>{-70000, 5}));
   iotest::expect_error<VolumeError>(
       [&] {
@@ -147,7 +147,7 @@ TEST(Nrrd, TextEncodingAndTypes) {
 TEST(Nrrd, SpacingsAndSpaceDirections) {
   iotest::TempDir tmp;
   const Bytes data(12, 1);
-  const char* f = "type: uchar\ndimension: 3\nsizes: 3 2 2\nencoding: raw\n";
+  const char *f = "type: uchar\ndimension: 3\nsizes: 3 2 2\nencoding: raw\n";
   EXPECT_EQ(load_volume(write_attached(tmp, "s.nrrd", std::string(f) + "spacings: 0.5 2 nan\n", data)).spacing,
             glm::vec3(0.5f, 2.0f, 1.0f));
   EXPECT_EQ(load_volume(write_attached(tmp, "d.nrrd",
@@ -182,14 +182,13 @@ TEST(Nrrd, NulInsideANumberIsNoNumber) {
   const std::string nul(1, '\0');
   const std::string sizes =
       header("type: uchar\ndimension: 3\nsizes: 3" + nul + "9 2 2\nencoding: raw\n\n") + std::string(12, 'x');
-  iotest::expect_error<VolumeError>(
-      [&] { balance::io_detail::parse_nrrd_header(sizes, sizes.size(), "z.nrrd"); }, {"z.nrrd:4", "sizes: '3?9' is not a positive integer"});
+  iotest::expect_error<VolumeError>([&] { balance::io_detail::parse_nrrd_header(sizes, sizes.size(), "z.nrrd"); },
+                                    {"z.nrrd:4", "sizes: '3?9' is not a positive integer"});
   const std::string spacing =
       header("type: uchar\ndimension: 3\nsizes: 3 2 2\nspacings: 2" + nul + "7 1 1\nencoding: raw\n\n") +
       std::string(12, 'x');
-  iotest::expect_error<VolumeError>(
-      [&] { balance::io_detail::parse_nrrd_header(spacing, spacing.size(), "z.nrrd"); },
-      {"z.nrrd:5", "spacings: '2?7' is not a number"});
+  iotest::expect_error<VolumeError>([&] { balance::io_detail::parse_nrrd_header(spacing, spacing.size(), "z.nrrd"); },
+                                    {"z.nrrd:5", "spacings: '2?7' is not a number"});
 }
 
 TEST(Nrrd, TruncatedData) {
@@ -229,25 +228,27 @@ TEST(Nrrd, WrongDimensionsAgainstFile) {
       {"c.nrrd", "'sizes' has 2 entries, expected 3"});
   iotest::expect_error<VolumeError>(
       [&] {
-        load_volume(write_attached(tmp, "4d.nrrd", "type: uchar\ndimension: 4\nsizes: 1 2 2 2\nencoding: raw\n", Bytes(8)));
+        load_volume(
+            write_attached(tmp, "4d.nrrd", "type: uchar\ndimension: 4\nsizes: 1 2 2 2\nencoding: raw\n", Bytes(8)));
       },
       {"4d.nrrd", "dimension is 4, expected 3"});
   iotest::expect_error<VolumeError>(
       [&] {
-        load_volume(write_attached(tmp, "0.nrrd", "type: uchar\ndimension: 3\nsizes: 3 0 2\nencoding: raw\n", Bytes(8)));
+        load_volume(
+            write_attached(tmp, "0.nrrd", "type: uchar\ndimension: 3\nsizes: 3 0 2\nencoding: raw\n", Bytes(8)));
       },
       {"0.nrrd", "'0' is not a positive integer"});
   iotest::expect_error<VolumeError>(
       [&] {
-        load_volume(write_attached(tmp, "huge.nrrd",
-                                   "type: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n", Bytes(8)));
+        load_volume(write_attached(
+            tmp, "huge.nrrd", "type: uchar\ndimension: 3\nsizes: 100000 100000 100000\nencoding: raw\n", Bytes(8)));
       },
       {"huge.nrrd", "exceed the limit"});
 }
 
 TEST(Nrrd, BadHeaders) {
   iotest::TempDir tmp;
-  auto expect_header_error = [&](const std::string& name, const std::string& text,
+  auto expect_header_error = [&](const std::string &name, const std::string &text,
                                  std::initializer_list<std::string> parts) {
     iotest::write_text(tmp.file(name), text);
     iotest::expect_error<VolumeError>([&] { load_volume(tmp.file(name)); }, parts);
@@ -278,13 +279,15 @@ TEST(Nrrd, BadHeaders) {
   expect_header_error("list.nhdr",
                       header("type: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\ndata file: LIST\na.raw\n"),
                       {"list.nhdr", "LIST", "not supported"});
-  expect_header_error("dirs.nrrd",
-                      header("type: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\nspace directions: (1,0,0) (0,1,0)\n\nx"),
-                      {"dirs.nrrd", "'space directions' has 2 entries"});
+  expect_header_error(
+      "dirs.nrrd",
+      header("type: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\nspace directions: (1,0,0) (0,1,0)\n\nx"),
+      {"dirs.nrrd", "'space directions' has 2 entries"});
   expect_header_error("skip.nrrd", header("type: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\nbyte skip: -5\n\nx"),
                       {"skip.nrrd:6", "byte skip '-5'"});
-  expect_header_error("lines.nhdr", header("type: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n"
-                                           "line skip: 30\ndata file: lines.nhdr\n"),
+  expect_header_error("lines.nhdr",
+                      header("type: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n"
+                             "line skip: 30\ndata file: lines.nhdr\n"),
                       {"lines.nhdr", "line skip 30 goes past the end"});
   expect_header_error("empty.nrrd", "", {"empty.nrrd", "empty file"});
 }

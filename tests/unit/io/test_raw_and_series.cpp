@@ -41,8 +41,7 @@ TEST(Raw, TypesEndiannessSkipAndSpacing) {
   EXPECT_EQ(load_volume(tmp.file("b.dat"), q).data, (std::vector<float>{0.5f, 2.5f}));
 
   iotest::write_file(tmp.file("c.raw"), iotest::pack<uint16_t>({65535, 1}));
-  EXPECT_EQ(load_volume(tmp.file("c.raw"), params(2, 1, 1, VoxelType::u16)).data,
-            (std::vector<float>{65535, 1}));
+  EXPECT_EQ(load_volume(tmp.file("c.raw"), params(2, 1, 1, VoxelType::u16)).data, (std::vector<float>{65535, 1}));
   iotest::write_file(tmp.file("d.raw"), Bytes{0, 255});
   EXPECT_EQ(load_volume(tmp.file("d.raw"), params(2, 1, 1, VoxelType::u8)).data, (std::vector<float>{0, 255}));
 }
@@ -82,8 +81,8 @@ TEST(Raw, NanInFloatData) {
 }
 
 TEST(VoxelTypes, NamesRoundTrip) {
-  for (VoxelType t : {VoxelType::u8, VoxelType::i16, VoxelType::u16, VoxelType::f32, VoxelType::i8,
-                      VoxelType::i32, VoxelType::u32, VoxelType::f64})
+  for (VoxelType t : {VoxelType::u8, VoxelType::i16, VoxelType::u16, VoxelType::f32, VoxelType::i8, VoxelType::i32,
+                      VoxelType::u32, VoxelType::f64})
     EXPECT_EQ(balance::voxel_type_from_string(balance::voxel_type_name(t)), t);
   EXPECT_EQ(balance::voxel_type_from_string("Float"), VoxelType::f32);
   EXPECT_EQ(balance::voxel_type_from_string("uint16"), VoxelType::u16);
@@ -128,7 +127,7 @@ TEST(Series, LoadsStepsWithCommonWindow) {
   const std::vector<Volume> steps = load_series(tmp.file("v%d.raw"), params(2, 1, 1, VoxelType::u8));
   ASSERT_EQ(steps.size(), 2u);
   EXPECT_EQ(steps[1].data, (std::vector<float>{5, 50}));
-  for (const Volume& v : steps) {
+  for (const Volume &v : steps) {
     EXPECT_EQ(v.window_low, 0.0f);
     EXPECT_EQ(v.window_high, 50.0f);
   }

@@ -16,7 +16,7 @@ using balance::VoxelType;
 
 namespace {
 
-double sum(const Volume& v) {
+double sum(const Volume &v) {
   double s = 0;
   for (float x : v.data) s += x;
   return s;
@@ -66,11 +66,9 @@ TEST(RealVolumes, BrainsmallAsAttachedGzipNrrd) {
   iotest::TempDir tmp;
   const iotest::Bytes all = iotest::read_file(den);
   const iotest::Bytes samples(all.begin() + 62, all.end());
-  const std::string header =
-      "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 128 128 84\nencoding: gzip\n\n";
+  const std::string header = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 128 128 84\nencoding: gzip\n\n";
   const std::string path = tmp.file("brain.nrrd");
-  iotest::write_file(path, iotest::concat(iotest::Bytes(header.begin(), header.end()),
-                                          iotest::gzip_bytes(samples)));
+  iotest::write_file(path, iotest::concat(iotest::Bytes(header.begin(), header.end()), iotest::gzip_bytes(samples)));
   const Volume v = load_volume(path);
   ASSERT_EQ(v.data.size(), samples.size());
   for (size_t i = 0; i < samples.size(); ++i) ASSERT_EQ(v.data[i], float(samples[i])) << i;
@@ -156,6 +154,5 @@ TEST(RealVolumes, TruncatedCopiesFailClearly) {
   iotest::Bytes g = iotest::read_file(t1);
   g.resize(g.size() / 2);
   iotest::write_file(tmp.file("half.nii.gz"), g);
-  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("half.nii.gz")); },
-                                    {"half.nii.gz", "voxel data"});
+  iotest::expect_error<VolumeError>([&] { load_volume(tmp.file("half.nii.gz")); }, {"half.nii.gz", "voxel data"});
 }

@@ -11,7 +11,7 @@ using balance::TransferFunctionError;
 
 namespace {
 
-void expect_rgba(const glm::vec4& got, const glm::vec4& want, float tol = 1e-6f) {
+void expect_rgba(const glm::vec4 &got, const glm::vec4 &want, float tol = 1e-6f) {
   for (int c = 0; c < 4; ++c) EXPECT_NEAR(got[c], want[c], tol) << "component " << c;
 }
 
@@ -19,13 +19,13 @@ void expect_rgba(const glm::vec4& got, const glm::vec4& want, float tol = 1e-6f)
 
 TEST(TransferFunction, PresetsExistAndAreValid) {
   const std::vector<std::string> names = balance::tf_preset_names();
-  for (const char* want : {"grayscale", "bone", "fire", "cool-warm", "supernova", "ct-soft"})
+  for (const char *want : {"grayscale", "bone", "fire", "cool-warm", "supernova", "ct-soft"})
     EXPECT_NE(std::find(names.begin(), names.end(), want), names.end()) << want;
-  for (const std::string& name : names) {
+  for (const std::string &name : names) {
     const TransferFunction tf = tf_preset(name);
     EXPECT_EQ(tf.name, name);
     float max_alpha = 0;
-    for (const glm::vec4& e : tf.table) {
+    for (const glm::vec4 &e : tf.table) {
       for (int c = 0; c < 4; ++c) {
         ASSERT_GE(e[c], 0.0f) << name;
         ASSERT_LE(e[c], 1.0f) << name;
@@ -55,7 +55,7 @@ TEST(TransferFunction, PiecewiseLinearUnsortedWithConstantEnds) {
       "   0.2 0 0 1 0\n",
       "t.tf");
   expect_rgba(tf.table[0], {0, 0, 1, 0});
-  expect_rgba(tf.table[51], {0, 0, 1, 0});  // 0.2
+  expect_rgba(tf.table[51], {0, 0, 1, 0});                   // 0.2
   expect_rgba(tf.table[102], {0.5f, 0, 0.5f, 0.5f}, 1e-5f);  // 0.4
   expect_rgba(tf.table[153], {1, 0, 0, 1}, 1e-5f);           // 0.6
   expect_rgba(tf.table[255], {1, 0, 0, 1});
@@ -79,7 +79,7 @@ TEST(TransferFunction, LoadsFromFile) {
 }
 
 TEST(TransferFunction, ParseErrorsNameTheLine) {
-  auto bad = [](const std::string& text, std::initializer_list<std::string> parts) {
+  auto bad = [](const std::string &text, std::initializer_list<std::string> parts) {
     iotest::expect_error<TransferFunctionError>([&] { tf_parse(text, "f.tf"); }, parts);
   };
   bad("0 0 0 0 0\n# c\n0.5 nan 0 0 1\n", {"f.tf:3", "red", "not a finite number"});
@@ -94,13 +94,15 @@ TEST(TransferFunction, ParseErrorsNameTheLine) {
   bad("0 0 0 0 0\n1 1 1 1 inf\n", {"f.tf:2", "alpha", "not a finite number"});
   // A NUL ends strtod, not the token (fuzzing found it in the camera paths,
   // which share the number parser): "1\0" "5" is no number.
-  bad(std::string("0 0 0 0 0\n1 1 1 1 1\0" "5\n", 22), {"f.tf:2", "'1?5' is not a number"});
-  iotest::expect_error<TransferFunctionError>([] { tf_from_points({{0.0f, {0, 0, 0, 0}}}, "p"); },
-                                              {"at least 2"});
+  bad(std::string("0 0 0 0 0\n1 1 1 1 1\0"
+                  "5\n",
+                  22),
+      {"f.tf:2", "'1?5' is not a number"});
+  iotest::expect_error<TransferFunctionError>([] { tf_from_points({{0.0f, {0, 0, 0, 0}}}, "p"); }, {"at least 2"});
 }
 
 TEST(TransferFunction, CommittedExampleFileFromTheDocs) {
-  const char* dir = std::getenv("BALANCE_TEST_DATA");
+  const char *dir = std::getenv("BALANCE_TEST_DATA");
   if (!dir) GTEST_SKIP() << "BALANCE_TEST_DATA not set (run through meson test)";
   const TransferFunction tf = tf_load(std::string(dir) + "/example.tf");
   expect_rgba(tf.table[0], {0, 0, 0, 0});

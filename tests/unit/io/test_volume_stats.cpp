@@ -37,9 +37,9 @@ TEST(VolumeStats, IntegerDataWindowIsExactPercentile) {
   std::mt19937 rng(7);
   std::uniform_int_distribution<int> dist(-1000, 3000);
   std::vector<float> d(20000);
-  for (float& x : d) x = float(dist(rng));
+  for (float &x : d) x = float(dist(rng));
   d[5] = 1e6f;  // one hot voxel: must not stretch the window (and puts many
-               // distinct values into each histogram bin)
+                // distinct values into each histogram bin)
   const auto ref = reference_window(d);
   Volume v = make(d);
   finalize_volume(v);
@@ -53,7 +53,7 @@ TEST(VolumeStats, FloatDataWindowIsExactPercentile) {
   std::mt19937 rng(3);
   std::normal_distribution<float> dist(0.0f, 1.0f);
   std::vector<float> d(50000);
-  for (float& x : d) x = dist(rng);
+  for (float &x : d) x = dist(rng);
   const auto ref = reference_window(d);
   Volume v = make(d);
   finalize_volume(v);
@@ -67,7 +67,7 @@ TEST(VolumeStats, HistogramPathIsExactPercentile) {
   std::mt19937 rng(11);
   std::normal_distribution<float> dist(100.0f, 30.0f);
   std::vector<float> d(200000);
-  for (float& x : d) x = std::round(dist(rng) * 4.0f) / 4.0f;  // ties in every bin
+  for (float &x : d) x = std::round(dist(rng) * 4.0f) / 4.0f;  // ties in every bin
   d[17] = -5e7f;
   d[99] = std::nanf("");
   const auto ref = reference_window(d);

@@ -36,8 +36,8 @@ Image make_image(int w, int h, int c, unsigned seed) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int k = 0; k < c; ++k) {
-        double v = 40 + 150 * std::exp(-((x - w * 0.4) * (x - w * 0.4) + (y - h * 0.5) * (y - h * 0.5)) /
-                                       (0.05 * w * w));
+        double v =
+            40 + 150 * std::exp(-((x - w * 0.4) * (x - w * 0.4) + (y - h * 0.5) * (y - h * 0.5)) / (0.05 * w * w));
         v += 30 * std::sin(0.3 * x + k) * std::cos(0.2 * y);
         if (x > w * 0.7) v += 50;
         img.px[(static_cast<std::size_t>(y) * w + x) * c + k] = clamp8(v + noise(rng));
@@ -90,8 +90,8 @@ std::string run_ffmpeg(const Image &a, const Image &b, const std::string &filter
   const std::string fmt = a.c == 1 ? "gray" : "rgb24";
   const std::string size = std::to_string(a.w) + "x" + std::to_string(a.h);
   const std::string in = " -f rawvideo -pix_fmt " + fmt + " -s " + size + " -i ";
-  const std::string cmd = "ffmpeg -hide_banner -nostats -loglevel info" + in + fa + in + fb +
-                          " -lavfi '[0:v][1:v]" + filter + "' -f null - 2>&1";
+  const std::string cmd = "ffmpeg -hide_banner -nostats -loglevel info" + in + fa + in + fb + " -lavfi '[0:v][1:v]" +
+                          filter + "' -f null - 2>&1";
   std::string out;
   FILE *p = popen(cmd.c_str(), "r");
   if (!p) return out;
@@ -143,8 +143,7 @@ TEST(Psnr, RgbaIgnoresAlphaAndHonoursStride) {
   EXPECT_DOUBLE_EQ(bm::psnr_rgb(a.view(), b.view()), bm::psnr_rgb(a3.view(), b3.view()));
   // A padded stride reads the same pixels.
   std::vector<std::uint8_t> pad(static_cast<std::size_t>(6) * 50, 7);
-  for (int y = 0; y < 6; ++y)
-    std::copy(a.px.begin() + y * 40, a.px.begin() + (y + 1) * 40, pad.begin() + y * 50);
+  for (int y = 0; y < 6; ++y) std::copy(a.px.begin() + y * 40, a.px.begin() + (y + 1) * 40, pad.begin() + y * 50);
   bm::ImageView padded{pad.data(), 10, 6, 50, 4};
   EXPECT_TRUE(std::isinf(bm::psnr_rgb(padded, a.view())));
 }

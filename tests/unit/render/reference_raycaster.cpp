@@ -40,8 +40,8 @@ glm::dvec4 tf_lookup(const TransferFunction &tf, double u) {
 
 }  // namespace
 
-std::vector<glm::dvec4> reference_passes(const Volume &vol, const TransferFunction &tf,
-                                         const Scene &scene, int width, int height) {
+std::vector<glm::dvec4> reference_passes(const Volume &vol, const TransferFunction &tf, const Scene &scene, int width,
+                                         int height) {
   const dvec3 dims(vol.nx, vol.ny, vol.nz);
   const dvec3 extent = dims * dvec3(vol.spacing);
   const double largest = std::max(extent.x, std::max(extent.y, extent.z));
@@ -56,8 +56,8 @@ std::vector<glm::dvec4> reference_passes(const Volume &vol, const TransferFuncti
   // Camera, as documented: eye on the orbit sphere, looking at the origin.
   const double az = glm::radians(scene.camera.azimuth);
   const double el = glm::radians(std::clamp(scene.camera.elevation, -89.5, 89.5));
-  const dvec3 eye = scene.camera.distance * dvec3(std::cos(el) * std::sin(az), std::sin(el),
-                                                  std::cos(el) * std::cos(az));
+  const dvec3 eye =
+      scene.camera.distance * dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
   const dvec3 fwd = glm::normalize(-eye);
   const dvec3 right = glm::normalize(glm::cross(fwd, dvec3(0, 1, 0)));
   const dvec3 up = glm::cross(right, fwd);
@@ -134,8 +134,8 @@ void composite_rgba8(const glm::dvec4 &c, const Scene &scene, uint8_t *o) {
   o[3] = 255;
 }
 
-std::vector<uint8_t> reference_render_passes(const Volume &vol, const TransferFunction &tf,
-                                             const Scene &scene, int width, int height, unsigned pass_mask) {
+std::vector<uint8_t> reference_render_passes(const Volume &vol, const TransferFunction &tf, const Scene &scene,
+                                             int width, int height, unsigned pass_mask) {
   const auto passes = reference_passes(vol, tf, scene, width, height);
   int count = 0;
   for (int p = 0; p < 4; ++p) count += (pass_mask >> p) & 1;
@@ -149,8 +149,8 @@ std::vector<uint8_t> reference_render_passes(const Volume &vol, const TransferFu
   return out;
 }
 
-std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction &tf,
-                                      const Scene &scene, int width, int height) {
+std::vector<uint8_t> reference_render(const Volume &vol, const TransferFunction &tf, const Scene &scene, int width,
+                                      int height) {
   return reference_render_passes(vol, tf, scene, width, height, 0xf);
 }
 

@@ -42,11 +42,21 @@ inline std::set<int> documented_samples(int level) {
       const bool odd = x % 2 == 1 && y % 2 == 1;
       bool in = false;
       switch (level) {
-        case 0: in = x == 5 && y == 5; break;
-        case 1: in = (x == 1 || x == 5) && (y == 1 || y == 5); break;
-        case 2: in = odd && (y == 1 || y == 5); break;
-        case 3: in = odd; break;
-        case 4: in = (x + y) % 2 == 0; break;
+        case 0:
+          in = x == 5 && y == 5;
+          break;
+        case 1:
+          in = (x == 1 || x == 5) && (y == 1 || y == 5);
+          break;
+        case 2:
+          in = odd && (y == 1 || y == 5);
+          break;
+        case 3:
+          in = odd;
+          break;
+        case 4:
+          in = (x + y) % 2 == 0;
+          break;
       }
       if (in) s.insert(y * 8 + x);
     }

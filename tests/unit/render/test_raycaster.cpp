@@ -155,8 +155,8 @@ class RaycasterTest : public ::testing::Test {
   void TearDown() override { current_.reset(); }
 
   // Renders to level 7: direct (all passes at once) or one level per iteration.
-  std::vector<uint8_t> render(ProgressiveRenderer &r, const Scene &scene, bool progressive,
-                              uint64_t *samples, int w, int h) {
+  std::vector<uint8_t> render(ProgressiveRenderer &r, const Scene &scene, bool progressive, uint64_t *samples, int w,
+                              int h) {
     r.resize(w, h);
     r.begin_frame(scene);
     uint64_t total = 0;
@@ -207,10 +207,11 @@ TEST_F(RaycasterTest, MatchesCpuReference) {
     const auto gpu = render(r, scene, false, nullptr, w, h);
     const auto cpu = reference_render(vol, tf, scene, w, h);
     const ImageDiff d = compare(gpu, cpu);
-    std::printf("variant %d (shading %d jitter %d clip %d): PSNR %.2f dB vs CPU, max diff %d, "
-                "%zu of %zu channels off by more than 3 [%s]\n", variant, scene.features.shading,
-                scene.features.jitter, scene.features.clip, d.psnr, d.max_diff, d.off, d.channels,
-                egl_->description().c_str());
+    std::printf(
+        "variant %d (shading %d jitter %d clip %d): PSNR %.2f dB vs CPU, max diff %d, "
+        "%zu of %zu channels off by more than 3 [%s]\n",
+        variant, scene.features.shading, scene.features.jitter, scene.features.clip, d.psnr, d.max_diff, d.off,
+        d.channels, egl_->description().c_str());
     // Measured on llvmpipe: PSNR inf, max diff 0 for all four variants
     // (device_tolerance above).
     expect_close(d, tolerance_, "variant " + std::to_string(variant));
@@ -460,8 +461,10 @@ TEST_F(RaycasterTest, SparseLevelsMatchAnIndependentReconstruction) {
                         &cpu[(static_cast<size_t>(y0 + q / 8) * w + x0 + q % 8) * 4]);
     }
     const ImageDiff d = compare(img, cpu);
-    std::printf("level %d: PSNR %.2f dB vs the independent reconstruction, max diff %d, "
-                "%zu of %zu channels off by more than 3\n", level, d.psnr, d.max_diff, d.off, d.channels);
+    std::printf(
+        "level %d: PSNR %.2f dB vs the independent reconstruction, max diff %d, "
+        "%zu of %zu channels off by more than 3\n",
+        level, d.psnr, d.max_diff, d.off, d.channels);
     // Measured (llvmpipe): PSNR inf, max diff 0 at every level 0..4; bound
     // device_tolerance (llvmpipe: max diff 1).
     expect_close(d, tolerance_, "level " + std::to_string(level));
@@ -502,9 +505,10 @@ TEST_F(RaycasterTest, SparseLevelsMatchTheDecoderAtTheSmallestAlpha) {
     dec.decode(bits.data(), bits.size(), decoded.data(), w * 4);
     ASSERT_EQ(dec.levels(), levels);
     const ImageDiff d = compare(full, decoded);
-    std::printf("%s: decoder at alpha %.2f vs the renderer: PSNR %.2f dB, max diff %d, "
-                "%zu of %zu channels off by more than 3\n", pass ? "level 4" : "levels 0..4", kAlphaMin, d.psnr,
-                d.max_diff, d.off, d.channels);
+    std::printf(
+        "%s: decoder at alpha %.2f vs the renderer: PSNR %.2f dB, max diff %d, "
+        "%zu of %zu channels off by more than 3\n",
+        pass ? "level 4" : "levels 0..4", kAlphaMin, d.psnr, d.max_diff, d.off, d.channels);
     // Measured (llvmpipe): 53.7 dB, max diff 7, 4 of 4608 channels more than 3
     // apart (mixed levels); 52.2 dB, max diff 7, 8 of 4608 (all at level 4).
     // The largest differences are where the reconstructed opacity overshoots
@@ -551,8 +555,10 @@ TEST_F(RaycasterTest, EmptyAndOpaqueVolumesStayFinite) {
     const auto img = render(r, s, true, nullptr, 16, 16);
     // Centre pixel: background for the empty volume, white for the opaque one.
     const uint8_t *c = &img[(8 * 16 + 8) * 4];
-    if (value == 0.0f) EXPECT_EQ(c[2], 51);
-    else EXPECT_EQ(c[0], 255);
+    if (value == 0.0f)
+      EXPECT_EQ(c[2], 51);
+    else
+      EXPECT_EQ(c[0], 255);
   }
 }
 
@@ -562,8 +568,7 @@ TEST(Reconstruction, InterpolatesTheSamples) {
     const int n = level_sample_count(l);
     const auto r = reconstruction_matrix(l);
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < n; ++j)
-        EXPECT_NEAR(r[order[i] * n + j], i == j ? 1.0 : 0.0, 1e-5) << "level " << l;
+      for (int j = 0; j < n; ++j) EXPECT_NEAR(r[order[i] * n + j], i == j ? 1.0 : 0.0, 1e-5) << "level " << l;
     // A constant block reconstructs as the constant.
     for (int q = 0; q < 64; ++q) {
       double sum = 0;
@@ -610,8 +615,8 @@ TEST(Reconstruction, MatchesAnIndependentSparseDctSolve) {
       }
     }
   }
-  std::printf("largest difference from the independent solve: %.2g (pixels), %.2g (coefficients)\n",
-              worst_pixel, worst_coef);
+  std::printf("largest difference from the independent solve: %.2g (pixels), %.2g (coefficients)\n", worst_pixel,
+              worst_coef);
 }
 
 TEST(ShaderVariants, PayOnlyForUsedEffects) {
