@@ -9,6 +9,8 @@ gst_dep       = dependency('gstreamer-1.0', version : gst_req)
 gstbase_dep   = dependency('gstreamer-base-1.0', version : gst_req)
 gstvideo_dep  = dependency('gstreamer-video-1.0', version : gst_req)
 gstrtp_dep    = dependency('gstreamer-rtp-1.0', version : gst_req)
+# gst-rtsp-server: tools/volray-server and its tests, built only where it is.
+rtspserver_dep = dependency('gstreamer-rtsp-server-1.0', version : gst_req, required : get_option('rtsp_server'))
 gstcheck_dep  = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
 glib_dep      = dependency('glib-2.0')
 egl_dep       = dependency('egl')
@@ -42,6 +44,10 @@ subdir('tools')
 subdir('fuzz')
 if get_option('tests').allowed()
   subdir('tests')
+  # The default `meson test` leaves out the long runs (tools/soak): the
+  # 10-minute soak and the state cycles for the leak checker.  `--suite soak`
+  # or `--suite leak` runs them.
+  add_test_setup('default', exclude_suites : ['soak', 'leak'], is_default : true)
 endif
 
 # `meson devenv -C build` puts the uninstalled plugin on GStreamer's path, so

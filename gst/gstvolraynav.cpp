@@ -13,13 +13,22 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 -m udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20 ! rtpbalancedepay ! balancedec ! volraynav host=127.0.0.1 port=5010 ! videoconvert ! autovideosink sync=false
+ * gst-launch-1.0 -m udpsrc port=5000
+ * caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96" ! rtpjitterbuffer latency=20
+ * ! rtpbalancedepay ! balancedec ! volraynav host=127.0.0.1 port=5010 ! videoconvert ! autovideosink sync=false
  * ]| shows the server's stream; dragging in the window turns the server's camera.
  * The server, with volraysrc receiving the requests on port 5010:
  * |[
- * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 ! balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
+ * gst-launch-1.0 volraysrc is-live=true request-port=5010 ! video/x-raw,width=640,height=360,framerate=30/1 !
+ * balanceenc key-int-max=30 ! rtpbalancepay pt=96 mtu=1400 ! udpsink host=127.0.0.1 port=5000
  * ]| pipelines/server-udp.sh and pipelines/client-udp.sh run the same over the
  * network, with RTCP feedback (TWCC, PLI, retransmission).
+ * |[
+ * gst-launch-1.0 rtspsrc location=rtsp://SERVER:8554/head user-id=alice user-pw=secret ! rtpbalancedepay ! balancedec !
+ * volraynav protocol=rtsp ! videoconvert ! autovideosink sync=false
+ * ]| a session of its own on tools/volray-server: protocol=rtsp sends each request
+ * as an RTSP SET_PARAMETER through the pipeline's rtspsrc (host and port unused),
+ * starting with the camera of the properties.
  */
 // volraynav: the client side of a remote session.  A passthrough element placed
 // before the video sink: it turns GstNavigation events from the window into
@@ -50,6 +59,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <memory>
 #include <cmath>
 #include <condition_variable>
 #include <deque>
@@ -82,7 +92,7 @@ enum {
   PROP_STATS,
 };
 
-enum { PROTOCOL_UDP, PROTOCOL_TCP };
+enum { PROTOCOL_UDP, PROTOCOL_TCP, PROTOCOL_RTSP };
 
 #define DEFAULT_HOST "127.0.0.1"
 #define DEFAULT_PORT 0
@@ -99,6 +109,9 @@ enum { PROTOCOL_UDP, PROTOCOL_TCP };
 // never show them).
 static constexpr gint64 kPendingMaxAgeUs = 10 * G_USEC_PER_SEC;
 static constexpr size_t kPendingMax = 256;
+// Over RTSP the first request waits this long after the first buffer: rtspsrc
+// may still be finishing its PLAY exchange when data already flows.
+static constexpr gint64 kRtspSettleUs = 300 * 1000;
 
 namespace {
 
@@ -109,6 +122,7 @@ struct Pending {
   guint32 sequence;
   guint32 echo;
   gint64 sent_us;
+  balance::OrbitCamera camera;  // what the request asked for
 };
 
 struct NavPrivate {
@@ -126,8 +140,15 @@ struct NavPrivate {
   // Session.
   guint32 client_id = 0;
   guint32 sequence = 0;
-  bool dirty = false;     // the state changed since the last request was sent
+  bool dirty = false;  // the state changed since the last request was sent
   bool running = false;
+  std::atomic<bool> running_flag{false};  // `running` for waits outside the lock
+  // A buffer has passed: over RTSP the session plays.  rtspsrc's command loop
+  // can lose a PLAY when a SET_PARAMETER is queued during its PLAY exchange
+  // (the stream then never starts and its NULL state change hangs), so no
+  // request goes out before.
+  std::atomic<bool> flowing{false};
+  std::atomic<gint64> flowing_since{0};  // monotonic us of the first buffer
   std::condition_variable wake;
   std::thread sender;
   std::deque<Pending> pending;
@@ -158,6 +179,7 @@ static GType volray_nav_protocol_get_type(void) {
   static GType type = 0;
   static const GEnumValue values[] = {{PROTOCOL_UDP, "One request per UDP datagram", "udp"},
                                       {PROTOCOL_TCP, "Requests on one TCP connection", "tcp"},
+                                      {PROTOCOL_RTSP, "RTSP SET_PARAMETER through the pipeline's rtspsrc", "rtsp"},
                                       {0, nullptr, nullptr}};
   if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstVolrayNavProtocol", values));
   return type;
@@ -177,8 +199,8 @@ class Connection {
     g_clear_object(&address_);
   }
   // Sends one message; FALSE (with `error`) on failure.  TCP (re)connects here.
-  bool send(const std::string &host, guint port, bool tcp, const guint8 *data, gsize size,
-            std::string &error, bool &connected_now) {
+  bool send(const std::string &host, guint port, bool tcp, const guint8 *data, gsize size, std::string &error,
+            bool &connected_now) {
     connected_now = false;
     if (!socket_ || host != host_ || port != port_ || tcp != tcp_) {
       close();
@@ -188,9 +210,10 @@ class Connection {
     GError *err = nullptr;
     gsize done = 0;
     while (done < size) {
-      const gssize n = tcp ? g_socket_send(socket_, reinterpret_cast<const gchar *>(data + done), size - done, nullptr, &err)
-                           : g_socket_send_to(socket_, address_, reinterpret_cast<const gchar *>(data + done),
-                                              size - done, nullptr, &err);
+      const gssize n =
+          tcp ? g_socket_send(socket_, reinterpret_cast<const gchar *>(data + done), size - done, nullptr, &err)
+              : g_socket_send_to(socket_, address_, reinterpret_cast<const gchar *>(data + done), size - done, nullptr,
+                                 &err);
       if (n <= 0) {
         error = err ? err->message : "connection closed";
         g_clear_error(&err);
@@ -242,6 +265,120 @@ class Connection {
   bool tcp_ = false;
 };
 
+// The RTSP back channel: the request as an RTSP SET_PARAMETER
+// ("volray-request: <base64>", text/parameters) in the session of the
+// pipeline's rtspsrc, which sends it on its own connection with the session
+// header (tools/volray-server binds it to that session).  One request in
+// flight: the next is sent when the server answered or after kReplyTimeoutUs.
+class RtspChannel {
+ public:
+  static constexpr gint64 kReplyTimeoutUs = 2 * G_USEC_PER_SEC;
+  explicit RtspChannel(GstElement *self) : self_(self) {}
+  ~RtspChannel() { g_clear_object(&rtspsrc_); }
+
+  bool send(const guint8 *data, gsize size, std::string &error, const std::atomic<bool> &running) {
+    if (!rtspsrc_ && !(rtspsrc_ = find_rtspsrc())) {
+      error = "no rtspsrc in the pipeline";
+      return false;
+    }
+    gchar *b64 = g_base64_encode(data, size);
+    auto reply = std::make_shared<Reply>();
+    GstPromise *promise = gst_promise_new_with_change_func(
+        [](GstPromise *pr, gpointer user) {
+          auto &r = *static_cast<std::shared_ptr<Reply> *>(user);
+          std::lock_guard<std::mutex> guard(r->lock);
+          r->done = true;
+          if (gst_promise_wait(pr) == GST_PROMISE_RESULT_REPLIED) {
+            if (const GstStructure *st = gst_promise_get_reply(pr)) {
+              gint code = 0;
+              guint ucode = 0;
+              if (gst_structure_get_int(st, "rtsp-code", &code))
+                r->code = code;
+              else if (gst_structure_get_uint(st, "rtsp-code", &ucode))
+                r->code = static_cast<int>(ucode);
+              gint result = 0;
+              if (gst_structure_get_int(st, "rtsp-result", &result)) r->result = result;
+            }
+          }
+          r->cond.notify_all();
+        },
+        new std::shared_ptr<Reply>(reply), [](gpointer user) { delete static_cast<std::shared_ptr<Reply> *>(user); });
+    gboolean queued = FALSE;
+    GST_LOG_OBJECT(self_, "SET_PARAMETER volray-request (%" G_GSIZE_FORMAT " bytes)", size);
+    g_signal_emit_by_name(rtspsrc_, "set-parameter", "volray-request", b64, nullptr, promise, &queued);
+    g_free(b64);
+    bool ok = false;
+    if (!queued) {
+      error = "rtspsrc refused the SET_PARAMETER (not connected yet?)";
+    } else {
+      std::unique_lock<std::mutex> guard(reply->lock);
+      const gint64 until = g_get_monotonic_time() + kReplyTimeoutUs;
+      while (!reply->done && running.load() && g_get_monotonic_time() < until)
+        reply->cond.wait_for(guard, std::chrono::milliseconds(50));
+      if (!reply->done)
+        error = "no answer to the SET_PARAMETER";
+      else if (reply->result != 0 || (reply->code != 0 && reply->code != 200))
+        error =
+            "the server answered " + std::to_string(reply->code) + " (result " + std::to_string(reply->result) + ")";
+      else
+        ok = true;
+    }
+    gst_promise_interrupt(promise);  // unanswered: never mind now
+    gst_promise_unref(promise);
+    return ok;
+  }
+
+ private:
+  struct Reply {
+    std::mutex lock;
+    std::condition_variable cond;
+    bool done = false;
+    int code = 0, result = 0;
+  };
+
+  // The first rtspsrc in the top-level bin around self (a new reference).
+  GstElement *find_rtspsrc() {
+    GstObject *top = GST_OBJECT(gst_object_ref(self_));
+    while (GstObject *parent = gst_object_get_parent(top)) {
+      gst_object_unref(top);
+      top = parent;
+    }
+    GstElement *found = nullptr;
+    if (GST_IS_BIN(top)) {
+      GstIterator *it = gst_bin_iterate_recurse(GST_BIN(top));
+      GValue item = G_VALUE_INIT;
+      bool done = false;
+      while (!done) {
+        switch (gst_iterator_next(it, &item)) {
+          case GST_ITERATOR_OK: {
+            auto *e = GST_ELEMENT(g_value_get_object(&item));
+            GstElementFactory *f = gst_element_get_factory(e);
+            if (f && g_strcmp0(GST_OBJECT_NAME(f), "rtspsrc") == 0) {
+              found = GST_ELEMENT(gst_object_ref(e));
+              done = true;
+            }
+            g_value_reset(&item);
+            break;
+          }
+          case GST_ITERATOR_RESYNC:
+            gst_iterator_resync(it);
+            break;
+          default:
+            done = true;
+            break;
+        }
+      }
+      g_value_unset(&item);
+      gst_iterator_free(it);
+    }
+    gst_object_unref(top);
+    return found;
+  }
+
+  GstElement *self_;
+  GstElement *rtspsrc_ = nullptr;
+};
+
 }  // namespace
 
 // Builds the request for the current state (under the lock).
@@ -268,6 +405,7 @@ static FrameRequest current_request(NavPrivate *p) {
 static void sender_loop(GstVolrayNav *self) {
   NavPrivate *p = self->priv;
   Connection conn;
+  RtspChannel rtsp(GST_ELEMENT(self));
   gint64 retry_after = 0;
   std::unique_lock<std::mutex> guard(p->lock);
   while (p->running) {
@@ -279,8 +417,13 @@ static void sender_loop(GstVolrayNav *self) {
         p->wake.wait(guard);
       continue;
     }
+    const bool over_rtsp = p->protocol == PROTOCOL_RTSP;
+    if (over_rtsp && (!p->flowing.load() || g_get_monotonic_time() - p->flowing_since.load() < kRtspSettleUs)) {
+      p->wake.wait_for(guard, std::chrono::milliseconds(50));  // still dirty: sent once frames come
+      continue;
+    }
     p->dirty = false;
-    if (p->port == 0) continue;
+    if (p->port == 0 && !over_rtsp) continue;
     FrameRequest r;
     std::array<uint8_t, kFrameRequestSize> bytes;
     try {
@@ -295,12 +438,13 @@ static void sender_loop(GstVolrayNav *self) {
     const guint port = p->port;
     const bool tcp = p->protocol == PROTOCOL_TCP;
     const gint64 sent_us = g_get_monotonic_time();
-    p->pending.push_back(Pending{r.sequence, request_echo(request_tag(r.client_id, r.sequence)), sent_us});
+    p->pending.push_back(Pending{r.sequence, request_echo(request_tag(r.client_id, r.sequence)), sent_us, p->camera});
     while (p->pending.size() > kPendingMax) p->pending.pop_front();
     guard.unlock();
     std::string error;
     bool connected_now = false;
-    const bool ok = conn.send(host, port, tcp, bytes.data(), bytes.size(), error, connected_now);
+    const bool ok = over_rtsp ? rtsp.send(bytes.data(), bytes.size(), error, p->running_flag)
+                              : conn.send(host, port, tcp, bytes.data(), bytes.size(), error, connected_now);
     guard.lock();
     if (connected_now) p->connects++;
     if (ok) {
@@ -350,9 +494,12 @@ static bool apply_navigation(NavPrivate *p, GstEvent *event) {
         cam.azimuth = std::fmod(cam.azimuth, 360.0);
         return true;
       }
-      if (k == "Page_Up") p->timestep = std::min(std::max(p->timestep, 0) + 1, kMaxTimestep);
-      else if (k == "Page_Down") p->timestep = std::max(p->timestep - 1, 0);
-      else return false;
+      if (k == "Page_Up")
+        p->timestep = std::min(std::max(p->timestep, 0) + 1, kMaxTimestep);
+      else if (k == "Page_Down")
+        p->timestep = std::max(p->timestep - 1, 0);
+      else
+        return false;
       return true;
     }
     default:
@@ -397,6 +544,10 @@ static guint32 buffer_echo(GstBuffer *buf) {
 static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuffer *buf) {
   GstVolrayNav *self = GST_VOLRAY_NAV(trans);
   NavPrivate *p = self->priv;
+  if (!p->flowing.load()) {
+    p->flowing_since = g_get_monotonic_time();
+    p->flowing = true;
+  }
   const guint32 echo = buffer_echo(buf);
   if (echo == 0) return GST_FLOW_OK;
   const gint64 now = g_get_monotonic_time();
@@ -409,6 +560,7 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
     if (it == p->pending.end()) return GST_FLOW_OK;  // another client's request, or an old one
     const GstClockTime latency = static_cast<GstClockTime>(now - it->sent_us) * GST_USECOND;
     const guint32 seq = it->sequence;
+    const Camera cam = it->camera;
     const auto coalesced = static_cast<guint>(it - p->pending.begin());
     p->coalesced += coalesced;
     p->pending.erase(p->pending.begin(), it + 1);
@@ -418,9 +570,10 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
     p->latency_sum += latency;
     p->latency_min = GST_CLOCK_TIME_IS_VALID(p->latency_min) ? std::min(p->latency_min, latency) : latency;
     p->latency_max = std::max(p->latency_max, latency);
-    msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, seq, "latency", G_TYPE_UINT64,
-                            latency, "coalesced", G_TYPE_UINT, coalesced, "pts", G_TYPE_UINT64,
-                            GST_BUFFER_PTS(buf), nullptr);
+    msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, seq, "latency", G_TYPE_UINT64, latency,
+                            "coalesced", G_TYPE_UINT, coalesced, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth",
+                            G_TYPE_DOUBLE, cam.azimuth, "elevation", G_TYPE_DOUBLE, cam.elevation, "distance",
+                            G_TYPE_DOUBLE, cam.distance, "fov", G_TYPE_DOUBLE, cam.fov, nullptr);
   }
   GST_DEBUG_OBJECT(self, "%" GST_PTR_FORMAT, msg);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), msg));
@@ -437,13 +590,17 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   // server's replay filter does not hold its restarted sequence against it.
   p->client_id = p->client_id_setting ? p->client_id_setting : (g_random_int() | 1u);
   p->sequence = 0;
-  p->dirty = false;
+  // Over RTSP the session is this client's own: its first request asks for
+  // the camera of the properties (sent once the session plays; retried).
+  p->dirty = p->protocol == PROTOCOL_RTSP;
   p->pending.clear();
   p->last_echo = 0;
   p->sent = p->send_errors = p->answered = p->coalesced = p->connects = 0;
   p->latency_last = p->latency_min = GST_CLOCK_TIME_NONE;
   p->latency_max = p->latency_sum = 0;
   p->running = true;
+  p->running_flag = true;
+  p->flowing = false;
   p->sender = std::thread(sender_loop, self);
   GST_INFO_OBJECT(self, "client %08x sends requests to %s:%u", p->client_id, p->host.c_str(), p->port);
   return TRUE;
@@ -454,6 +611,7 @@ static gboolean gst_volray_nav_stop(GstBaseTransform *trans) {
   {
     std::lock_guard<std::mutex> guard(p->lock);
     p->running = false;
+    p->running_flag = false;
     p->wake.notify_all();
   }
   if (p->sender.joinable()) p->sender.join();
@@ -462,13 +620,12 @@ static gboolean gst_volray_nav_stop(GstBaseTransform *trans) {
 
 static GstStructure *nav_stats(NavPrivate *p) {
   const GstClockTime mean = p->answered ? p->latency_sum / p->answered : GST_CLOCK_TIME_NONE;
-  return gst_structure_new("application/x-volraynav-stats", "client-id", G_TYPE_UINT, p->client_id, "sent",
-                           G_TYPE_UINT64, p->sent, "send-errors", G_TYPE_UINT64, p->send_errors, "connects",
-                           G_TYPE_UINT64, p->connects, "answered", G_TYPE_UINT64, p->answered, "coalesced",
-                           G_TYPE_UINT64, p->coalesced, "latency-last", G_TYPE_UINT64, p->latency_last,
-                           "latency-min", G_TYPE_UINT64, p->latency_min, "latency-max", G_TYPE_UINT64,
-                           p->answered ? p->latency_max : GST_CLOCK_TIME_NONE, "latency-mean", G_TYPE_UINT64,
-                           mean, nullptr);
+  return gst_structure_new(
+      "application/x-volraynav-stats", "client-id", G_TYPE_UINT, p->client_id, "sent", G_TYPE_UINT64, p->sent,
+      "send-errors", G_TYPE_UINT64, p->send_errors, "connects", G_TYPE_UINT64, p->connects, "answered", G_TYPE_UINT64,
+      p->answered, "coalesced", G_TYPE_UINT64, p->coalesced, "latency-last", G_TYPE_UINT64, p->latency_last,
+      "latency-min", G_TYPE_UINT64, p->latency_min, "latency-max", G_TYPE_UINT64,
+      p->answered ? p->latency_max : GST_CLOCK_TIME_NONE, "latency-mean", G_TYPE_UINT64, mean, nullptr);
 }
 
 static void gst_volray_nav_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
@@ -482,19 +639,38 @@ static void gst_volray_nav_set_property(GObject *object, guint prop_id, const GV
       send = false;
       break;
     }
-    case PROP_PORT: p->port = g_value_get_uint(value); send = false; break;
-    case PROP_PROTOCOL: p->protocol = g_value_get_enum(value); send = false; break;
-    case PROP_CLIENT_ID: p->client_id_setting = g_value_get_uint(value); send = false; break;
-    case PROP_AZIMUTH: p->camera.azimuth = g_value_get_double(value); break;
-    case PROP_ELEVATION: p->camera.elevation = g_value_get_double(value); break;
-    case PROP_DISTANCE: p->camera.distance = g_value_get_double(value); break;
-    case PROP_FOV: p->camera.fov = g_value_get_double(value); break;
+    case PROP_PORT:
+      p->port = g_value_get_uint(value);
+      send = false;
+      break;
+    case PROP_PROTOCOL:
+      p->protocol = g_value_get_enum(value);
+      send = false;
+      break;
+    case PROP_CLIENT_ID:
+      p->client_id_setting = g_value_get_uint(value);
+      send = false;
+      break;
+    case PROP_AZIMUTH:
+      p->camera.azimuth = g_value_get_double(value);
+      break;
+    case PROP_ELEVATION:
+      p->camera.elevation = g_value_get_double(value);
+      break;
+    case PROP_DISTANCE:
+      p->camera.distance = g_value_get_double(value);
+      break;
+    case PROP_FOV:
+      p->camera.fov = g_value_get_double(value);
+      break;
     case PROP_TRANSFER_FUNCTION: {
       const gchar *v = g_value_get_string(value);
       p->transfer_function = v ? v : "";
       break;
     }
-    case PROP_TIMESTEP: p->timestep = g_value_get_int(value); break;
+    case PROP_TIMESTEP:
+      p->timestep = g_value_get_int(value);
+      break;
     default:
       send = false;
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
@@ -507,18 +683,42 @@ static void gst_volray_nav_get_property(GObject *object, guint prop_id, GValue *
   NavPrivate *p = GST_VOLRAY_NAV(object)->priv;
   std::lock_guard<std::mutex> guard(p->lock);
   switch (prop_id) {
-    case PROP_HOST: g_value_set_string(value, p->host.c_str()); break;
-    case PROP_PORT: g_value_set_uint(value, p->port); break;
-    case PROP_PROTOCOL: g_value_set_enum(value, p->protocol); break;
-    case PROP_CLIENT_ID: g_value_set_uint(value, p->running ? p->client_id : p->client_id_setting); break;
-    case PROP_AZIMUTH: g_value_set_double(value, p->camera.azimuth); break;
-    case PROP_ELEVATION: g_value_set_double(value, p->camera.elevation); break;
-    case PROP_DISTANCE: g_value_set_double(value, p->camera.distance); break;
-    case PROP_FOV: g_value_set_double(value, p->camera.fov); break;
-    case PROP_TRANSFER_FUNCTION: g_value_set_string(value, p->transfer_function.c_str()); break;
-    case PROP_TIMESTEP: g_value_set_int(value, p->timestep); break;
-    case PROP_STATS: g_value_take_boxed(value, nav_stats(p)); break;
-    default: G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec); break;
+    case PROP_HOST:
+      g_value_set_string(value, p->host.c_str());
+      break;
+    case PROP_PORT:
+      g_value_set_uint(value, p->port);
+      break;
+    case PROP_PROTOCOL:
+      g_value_set_enum(value, p->protocol);
+      break;
+    case PROP_CLIENT_ID:
+      g_value_set_uint(value, p->running ? p->client_id : p->client_id_setting);
+      break;
+    case PROP_AZIMUTH:
+      g_value_set_double(value, p->camera.azimuth);
+      break;
+    case PROP_ELEVATION:
+      g_value_set_double(value, p->camera.elevation);
+      break;
+    case PROP_DISTANCE:
+      g_value_set_double(value, p->camera.distance);
+      break;
+    case PROP_FOV:
+      g_value_set_double(value, p->camera.fov);
+      break;
+    case PROP_TRANSFER_FUNCTION:
+      g_value_set_string(value, p->transfer_function.c_str());
+      break;
+    case PROP_TIMESTEP:
+      g_value_set_int(value, p->timestep);
+      break;
+    case PROP_STATS:
+      g_value_take_boxed(value, nav_stats(p));
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
   }
 }
 
@@ -548,43 +748,59 @@ static void gst_volray_nav_class_init(GstVolrayNavClass *klass) {
   const auto rw = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS);
   const auto live = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_PLAYING);
   const auto ready = static_cast<GParamFlags>(rw | GST_PARAM_MUTABLE_READY);
-  g_object_class_install_property(gobject_class, PROP_HOST,
-      g_param_spec_string("host", "Host", "Server (volraysrc request-address) to send requests to",
-          DEFAULT_HOST, live));
-  g_object_class_install_property(gobject_class, PROP_PORT,
-      g_param_spec_uint("port", "Port", "Server's request-port; 0: send nothing", 0, 65535, DEFAULT_PORT, live));
-  g_object_class_install_property(gobject_class, PROP_PROTOCOL,
-      g_param_spec_enum("protocol", "Protocol", "Transport of the requests (the server's request-protocol)",
+  g_object_class_install_property(
+      gobject_class, PROP_HOST,
+      g_param_spec_string("host", "Host", "Server (volraysrc request-address) to send requests to", DEFAULT_HOST,
+                          live));
+  g_object_class_install_property(
+      gobject_class, PROP_PORT,
+      g_param_spec_uint("port", "Port", "Server's request-port; 0: send nothing (unless protocol=rtsp)", 0, 65535,
+                        DEFAULT_PORT, live));
+  g_object_class_install_property(
+      gobject_class, PROP_PROTOCOL,
+      g_param_spec_enum(
+          "protocol", "Protocol",
+          "Transport of the requests (the server's request-protocol; rtsp: SET_PARAMETER in the session of the "
+          "pipeline's rtspsrc, tools/volray-server)",
           volray_nav_protocol_get_type(), DEFAULT_PROTOCOL, live));
-  g_object_class_install_property(gobject_class, PROP_CLIENT_ID,
-      g_param_spec_uint("client-id", "Client id",
-          "Identifies this client's requests; 0: a random id per session (reads the id in use while running)",
-          0, G_MAXUINT32, DEFAULT_CLIENT_ID, ready));
+  g_object_class_install_property(
+      gobject_class, PROP_CLIENT_ID,
+      g_param_spec_uint(
+          "client-id", "Client id",
+          "Identifies this client's requests; 0: a random id per session (reads the id in use while running)", 0,
+          G_MAXUINT32, DEFAULT_CLIENT_ID, ready));
   g_object_class_install_property(gobject_class, PROP_AZIMUTH,
-      g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)", -kMaxAzimuth, kMaxAzimuth,
-          DEFAULT_AZIMUTH, live));
+                                  g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)",
+                                                      -kMaxAzimuth, kMaxAzimuth, DEFAULT_AZIMUTH, live));
   g_object_class_install_property(gobject_class, PROP_ELEVATION,
-      g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)", -90.0, 90.0,
-          DEFAULT_ELEVATION, live));
-  g_object_class_install_property(gobject_class, PROP_DISTANCE,
-      g_param_spec_double("distance", "Distance", "Eye to volume centre, in units of the volume's largest side",
-          0.01, 100.0, DEFAULT_DISTANCE, live));
-  g_object_class_install_property(gobject_class, PROP_FOV,
-      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0, 170.0, DEFAULT_FOV,
-          live));
-  g_object_class_install_property(gobject_class, PROP_TRANSFER_FUNCTION,
+                                  g_param_spec_double("elevation", "Elevation", "Orbit camera elevation (degrees)",
+                                                      -90.0, 90.0, DEFAULT_ELEVATION, live));
+  g_object_class_install_property(
+      gobject_class, PROP_DISTANCE,
+      g_param_spec_double("distance", "Distance", "Eye to volume centre, in units of the volume's largest side", 0.01,
+                          100.0, DEFAULT_DISTANCE, live));
+  g_object_class_install_property(
+      gobject_class, PROP_FOV,
+      g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0, 170.0, DEFAULT_FOV, live));
+  g_object_class_install_property(
+      gobject_class, PROP_TRANSFER_FUNCTION,
       g_param_spec_string("transfer-function", "Transfer function",
-          "Preset name to request (see volraysrc); empty: leave the server's", DEFAULT_TRANSFER_FUNCTION, live));
-  g_object_class_install_property(gobject_class, PROP_TIMESTEP,
+                          "Preset name to request (see volraysrc); empty: leave the server's",
+                          DEFAULT_TRANSFER_FUNCTION, live));
+  g_object_class_install_property(
+      gobject_class, PROP_TIMESTEP,
       g_param_spec_int("timestep", "Time step", "Time step to request; -1: leave the server's", -1, kMaxTimestep,
-          DEFAULT_TIMESTEP, live));
-  g_object_class_install_property(gobject_class, PROP_STATS,
-      g_param_spec_boxed("stats", "Statistics",
+                       DEFAULT_TIMESTEP, live));
+  g_object_class_install_property(
+      gobject_class, PROP_STATS,
+      g_param_spec_boxed(
+          "stats", "Statistics",
           "Requests sent, send errors, TCP connects, requests answered by a frame, coalesced requests, and "
           "the response latency (ns: last, min, max, mean; request sent to answering frame here)",
           GST_TYPE_STRUCTURE, static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS)));
 
-  gst_element_class_set_static_metadata(element_class, "Remote volume navigation", "Filter/Video",
+  gst_element_class_set_static_metadata(
+      element_class, "Remote volume navigation", "Filter/Video",
       "Turns navigation events into frame requests for a remote volraysrc and measures the response latency",
       "gst-balance developers");
   gst_element_class_add_static_pad_template(element_class, &sink_template);

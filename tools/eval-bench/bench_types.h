@@ -36,7 +36,7 @@ struct Config {
   int bw = 1;                       // index into the bandwidths
   int quality = 0;                  // balance: 0 adaptive; jpeg: its quality
   std::string sampling = "predicted-error", interrupt = "standard";
-  double latency_factor = 1.0;      // latency budget relative to the scale's
+  double latency_factor = 1.0;  // latency budget relative to the scale's
   bool needs_controller = true;
   // x264 / jpeg: volraysrc's own render budget (frame-time) as a fraction of T;
   // the rest of T is left for the transfer.
@@ -44,6 +44,19 @@ struct Config {
   // A member of a baseline sweep ("x264-best@low"): the name of the row it
   // competes for; empty for an ordinary configuration.
   std::string sweep;
+  // balanceenc's `bandwidth` property (its start estimate) as a multiple of the
+  // link rate: 1 without feedback (the link rate is all it knows); --feedback
+  // starts it wrong (4, 0.25) so that the rate must come from TWCC.
+  double start_factor = 1.0;
+  // The steps scenario (steps.h): the link rate changes every `step_requests`
+  // requests to bandwidths[index] x factor of each entry; empty: one rate.
+  struct RateStep {
+    int bw = 0;
+    double factor = 1.0;
+  };
+  std::vector<RateStep> steps;
+  int step_requests = 0;
+  int requests() const { return static_cast<int>(steps.size()) * step_requests; }  // 0: the scale's poses
 };
 
 // An RGBA frame, rows packed.
@@ -56,12 +69,12 @@ struct Image {
 // calibration and of the results), `source` the volraysrc properties that load it.
 struct Dataset {
   std::string name, source;
-  double full_render_s = 0;      // the calibration in use (file or this run)
-  double measured_full_s = 0;    // this run's measurement
-  bool from_file = false;        // full_render_s came from --calibration
-  double latency_s = 0;          // T
+  double full_render_s = 0;        // the calibration in use (file or this run)
+  double measured_full_s = 0;      // this run's measurement
+  bool from_file = false;          // full_render_s came from --calibration
+  double latency_s = 0;            // T
   std::vector<double> bandwidths;  // B/s: low, mid, high
-  std::vector<Image> refs;       // level-7 reference per pose
+  std::vector<Image> refs;         // level-7 reference per pose
 };
 
 // What balanceenc's `balanceenc-frame` message says about a sent frame.
@@ -69,6 +82,9 @@ struct EncInfo {
   double quality = NAN, alpha = NAN, budget = NAN;
   int iterations = 0;
   std::string reason;
+  double bandwidth = NAN;               // the estimate the frame was planned with (B/s)
+  std::string source;                   // where its latest sample came from: property, twcc, qos
+  unsigned long long twcc_reports = 0;  // TWCC reports balanceenc had received by then
 };
 
 struct FrameRecord {
@@ -76,18 +92,32 @@ struct FrameRecord {
   size_t bytes = 0;
   unsigned long long request = 0;  // volraysrc's request id
   int pose = -1;
-  EncInfo enc;  // balanceenc only
+  double requested_at = NAN;  // steady-clock s when the user made the request
+  EncInfo enc;                // balanceenc only
 };
 
 struct RunResult {
-  std::string config, dataset;
+  std::string config, dataset, method;
+  double start_factor = 1.0;  // balanceenc's start estimate / the link rate
   int repetition = 0;
   bool available = true;
   std::string reason;
   int requested = 0;
   std::vector<FrameRecord> frames;
   double bandwidth = 0, latency_target = 0;
+  // The share of the link's rate (`bandwidth`, the steps' rates) left to RTP
+  // payload, which the encoders are told and TWCC measures: 1 on balanceshaper
+  // (it counts payload), below 1 on tbf (it counts the headers too).
+  double payload_share = 1.0;
   unsigned long long lost_packets = 0;  // netns link: RTP sequence gaps at the client
+  bool feedback = false;                // netns with RTCP / TWCC back to balanceenc
+  // The link's rate over the run: (steady-clock s it took effect, B/s, the first
+  // request at that rate); one entry unless the configuration has steps.
+  struct LinkRate {
+    double at = 0, rate = 0;
+    int first_request = 0;
+  };
+  std::vector<LinkRate> rates;
 };
 
 }  // namespace balance::eval

@@ -13,6 +13,7 @@
 
 #include <sys/types.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,8 +24,11 @@ class NetnsLink {
  public:
   static constexpr const char *kServerAddress = "192.0.2.1";
   static constexpr const char *kClientAddress = "192.0.2.2";
-  static constexpr int kMtu = 576;            // of the veth pair (the IPv4 minimum)
-  static constexpr int kRtpMtu = kMtu - 28;   // rtpgstpay's mtu: the packet less IP and UDP headers
+  static constexpr int kMtu = 576;           // of the veth pair (the IPv4 minimum)
+  static constexpr int kRtpMtu = kMtu - 28;  // rtpgstpay's mtu: the packet less IP and UDP headers
+  // The share of tbf's rate that full packets leave to the RTP payload: tbf
+  // counts the Ethernet, IP, UDP and RTP headers (54 of every kMtu + 14 bytes).
+  static constexpr double kPayloadShare = static_cast<double>(kRtpMtu - 12) / (kMtu + 14);
 
   // Root, `ip netns add`, a veth pair and a tbf qdisc all work: the link;
   // otherwise nullptr and `why_not` says what failed (everything made so far is
@@ -52,6 +56,9 @@ class NetnsLink {
 // A child: reads its stdout until it exits or `deadline` (steady-clock seconds)
 // passes, then SIGKILLs it.  Returns the text read; `status` the wait status
 // (-1 when it had to be killed).
-std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status);
+// `on_line`, if set, gets every complete line as it arrives (the steps scenario
+// answers the client's "step" lines while it runs).
+std::string collect_child(pid_t pid, int stdout_fd, double deadline, int &status,
+                          const std::function<void(const std::string &)> &on_line = {});
 
 }  // namespace balance::eval

@@ -115,7 +115,7 @@ static void push_packets(GstHarness *d, std::vector<GstBuffer *> &packets, int s
 
 GST_START_TEST(test_packets_fit_mtu_and_rebuild_the_frame) {
   const auto frames = encode(2, 1);  // 15 slices of one block row
-  for (guint mtu : {1400u, 300u}) {   // whole slices several to a packet; fragments
+  for (guint mtu : {1400u, 300u}) {  // whole slices several to a packet; fragments
     GstHarness *p = new_pay(mtu), *d = new_depay();
     for (int i = 0; i < 2; ++i) {
       auto packets = pay(p, frames[i], i);
@@ -158,6 +158,23 @@ static std::vector<std::vector<uint8_t>> decode_all(const std::vector<std::vecto
   for (const auto &f : frames) {
     out.emplace_back(static_cast<size_t>(W) * H * 4);
     dec.decode(f.data(), f.size(), out.back().data(), W * 4);
+  }
+  return out;
+}
+
+// The independent reference: each frame's content encoded on its own as a key
+// frame (a fresh encoder and decoder each), as encode() would have it.
+static std::vector<std::vector<uint8_t>> key_only_pictures(int n, int rows) {
+  std::vector<std::vector<uint8_t>> out;
+  for (int i = 0; i < n; ++i) {
+    balance::Encoder enc(W, H);
+    enc.set_slice_rows(rows);
+    balance::Decoder dec;
+    const auto img = smooth_frame(W, H, 3 * i);
+    std::vector<uint8_t> bits;
+    enc.encode(img.data(), W * 4, nullptr, 0.2f, true, bits);
+    out.emplace_back(static_cast<size_t>(W) * H * 4);
+    dec.decode(bits.data(), bits.size(), out.back().data(), W * 4);
   }
   return out;
 }
@@ -220,7 +237,11 @@ GST_END_TEST;
 
 static void dropped_packet_case(guint mtu, int rows, bool fragment) {
   const auto frames = encode(3, rows);
-  const auto ref = decode_all(frames);
+  // The pictures to expect come from key-only encodes of the same content, not
+  // from decoding the same stream: the decoder's residual path is under test.
+  const auto ref = key_only_pictures(3, rows);
+  const auto chain = decode_all(frames);
+  for (int i = 0; i < 3; ++i) fail_unless(chain[i] == ref[i], "frame %d: the delta chain differs from key-only", i);
   GstHarness *p = new_pay(mtu), *d = new_depay(), *dec = gst_harness_new("balancedec");
   gst_harness_set_src_caps_str(dec, BALANCE_CAPS);
   std::vector<std::vector<uint8_t>> shown;
@@ -440,11 +461,12 @@ GST_START_TEST(test_two_percent_loss_against_rtpgstpay) {
   run_lossy("rtpbalancepay", "rtpbalancedepay", &ours);
   run_lossy("rtpgstpay config-interval=1", "rtpgstdepay", &gst);
   for (auto [name, s] : {std::pair{"rtpbalancepay", &ours}, std::pair{"rtpgstpay", &gst}}) {
-    std::printf("%-14s %d frames sent (%d key), %d packets, %d dropped; shown %d (%d intact, %d with old blocks), "
-                "not shown %d; %.0f B/frame coded, transport overhead %.1f B/frame (RTP headers included)\n",
-                name, s->frames_sent, s->keys_sent, s->packets, s->dropped, s->shown, s->shown_intact,
-                s->shown - s->shown_intact, s->frames_sent - s->shown,
-                static_cast<double>(s->frame_bytes) / s->frames_sent, static_cast<double>(s->rtp_bytes - s->frame_bytes) / s->frames_sent);
+    std::printf(
+        "%-14s %d frames sent (%d key), %d packets, %d dropped; shown %d (%d intact, %d with old blocks), "
+        "not shown %d; %.0f B/frame coded, transport overhead %.1f B/frame (RTP headers included)\n",
+        name, s->frames_sent, s->keys_sent, s->packets, s->dropped, s->shown, s->shown_intact,
+        s->shown - s->shown_intact, s->frames_sent - s->shown, static_cast<double>(s->frame_bytes) / s->frames_sent,
+        static_cast<double>(s->rtp_bytes - s->frame_bytes) / s->frames_sent);
   }
   std::fflush(stdout);
   fail_unless_equals_int(ours.frames_sent, kFrames);
@@ -534,8 +556,8 @@ GST_START_TEST(test_rtpbin_loopback_pli) {
   gst_object_unref(fb_sink);
   probe(sender, "enc", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_encoded, &stats);
   probe(sender, "enc", "src",
-             static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_EVENT_UPSTREAM | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
-             loop_event, &stats);
+        static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_EVENT_UPSTREAM | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM),
+        loop_event, &stats);
   probe(receiver, "dec", "src", GST_PAD_PROBE_TYPE_BUFFER, loop_shown, &stats);
   fail_unless(gst_element_set_state(receiver, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);
   fail_unless(gst_element_set_state(sender, GST_STATE_PLAYING) != GST_STATE_CHANGE_FAILURE);

@@ -56,11 +56,12 @@ static void close_pipeline(Pipeline &p) {
 }
 
 static std::string server_desc(bool tcp, guint request_port, const std::vector<guint> &video_ports) {
-  std::string d = "volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
-                  "request-protocol=" + std::string(tcp ? "tcp" : "udp") + " request-port=" +
-                  std::to_string(request_port) +
-                  " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! balanceenc key-int-max=1"
-                  " ! rtpgstpay config-interval=1 ! ";
+  std::string d =
+      "volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
+      "request-protocol=" +
+      std::string(tcp ? "tcp" : "udp") + " request-port=" + std::to_string(request_port) +
+      " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! balanceenc key-int-max=1"
+      " ! rtpgstpay config-interval=1 ! ";
   if (tcp) return d + "rtpstreampay ! tcpserversink host=127.0.0.1 sync=false port=" + std::to_string(video_ports[0]);
   std::string clients;
   for (guint v : video_ports) clients += (clients.empty() ? "" : ",") + std::string("127.0.0.1:") + std::to_string(v);
@@ -197,10 +198,11 @@ GST_END_TEST;
 // the latency of each request is measured and posted on the bus.
 GST_START_TEST(test_latency_measured) {
   const guint req = free_port(G_SOCKET_TYPE_DATAGRAM);
-  Pipeline p = launch("volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
-                      "request-port=" + std::to_string(req) +
-                      " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! volraynav name=nav port=" +
-                      std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
+  Pipeline p = launch(
+      "volraysrc name=src is-live=true dataset-size=16 frame-time=0 request-address=127.0.0.1 "
+      "request-port=" +
+      std::to_string(req) + " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! volraynav name=nav port=" +
+      std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
   const auto before = settled(p);
   for (int i = 1; i <= 3; ++i) {
     drag(p, 10.0 * i);
@@ -219,13 +221,18 @@ GST_START_TEST(test_latency_measured) {
     fail_unless(gst_structure_get_uint64(gst_message_get_structure(m), "latency", &latency));
     fail_unless(gst_structure_get_uint(gst_message_get_structure(m), "sequence", &seq));
     fail_unless_equals_int(seq, i);
-    fail_unless(latency > 0 && latency < 30 * GST_SECOND);
+    // Measured (64x48, dataset-size 16, llvmpipe) at load average 10-11, three
+    // runs of three requests: 8.7 to 371 ms, means 17-147 ms.  Bound 2 s per
+    // request (5x the worst), 1 s for the mean (below); the old 30 s accepted
+    // a frame that answers nothing for half a minute.
+    fail_unless(latency > 0 && latency < 2 * GST_SECOND, "latency %.1f ms", latency / 1e6);
     g_print("request %u: latency %.1f ms\n", seq, latency / 1e6);
     gst_message_unref(m);
   }
   fail_unless(frame_changes(p, before));
   fail_unless_equals_uint64(stat(p.nav, "stats", "answered"), 3);
   g_print("mean latency %.1f ms (64x48, dataset-size 16)\n", stat(p.nav, "stats", "latency-mean") / 1e6);
+  fail_unless(stat(p.nav, "stats", "latency-mean") < GST_SECOND);
   close_pipeline(p);
 }
 GST_END_TEST;
