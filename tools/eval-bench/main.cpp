@@ -269,12 +269,18 @@ Fig1Info record_fig1_frame(const Dataset &ds, const Scale &sc) {
   return f;
 }
 
-// The steps scenario (steps.h): its runs, the table, DIR/steps.json and the plot.
-int run_steps(const Options &o, const Scale &sc, const std::vector<Dataset> &datasets, const RunContext &ctx,
-              double t_start) {
+// How run_configurations reports each run: the table's runs in-process or over
+// netns (lost packets and the qdisc), the steps' runs (lost packets).
+enum class RunLines { kInProcess, kNetns, kSteps };
+
+// Every selected configuration on every dataset; repetitions run the whole set
+// again, so that every configuration sees the machine's load of its repetition
+// (interleaved, not one configuration N times).  One progress line per run.
+std::vector<RunResult> run_configurations(const std::vector<Config> &configs, const std::vector<Dataset> &datasets,
+                                          const Options &o, const RunContext &ctx, RunLines lines) {
   std::vector<RunResult> results;
-  const std::vector<Config> configs = steps_configurations(o.step_requests);
-  for (int rep = 0; rep < o.repeats; ++rep)
+  for (int rep = 0; rep < o.repeats; ++rep) {
+    if (o.repeats > 1 && lines != RunLines::kSteps) std::printf("repetition %d of %d\n", rep + 1, o.repeats);
     for (const Dataset &ds : datasets)
       for (const Config &c : configs) {
         if (!selected(c.name, o.only)) continue;
@@ -282,13 +288,32 @@ int run_steps(const Options &o, const Scale &sc, const std::vector<Dataset> &dat
         results.push_back(run_config(c, ds, ctx));
         RunResult &r = results.back();
         r.repetition = rep;
-        const std::string shown = r.available
-                                      ? std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown"
-                                      : "unavailable: " + r.reason;
-        std::printf("  %-14s %-16s %s (%.1f s), %llu RTP packets lost\n", ds.name.c_str(), c.name.c_str(),
-                    shown.c_str(), now_s() - t0, r.lost_packets);
+        const double took = now_s() - t0;
+        const std::string runs = std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown";
+        if (lines == RunLines::kSteps) {
+          const std::string shown = r.available ? runs : "unavailable: " + r.reason;
+          std::printf("  %-14s %-16s %s (%.1f s), %llu RTP packets lost\n", ds.name.c_str(), c.name.c_str(),
+                      shown.c_str(), took, r.lost_packets);
+        } else {
+          char t[32];
+          std::snprintf(t, sizeof t, " (%.1f s)", took);
+          const std::string shown = r.available ? runs + t : "unavailable: " + r.reason;
+          const std::string link_note = lines == RunLines::kNetns ? ", " + std::to_string(r.lost_packets) +
+                                                                        " RTP packets lost; tc " + ctx.netns->qdisc()
+                                                                  : "";
+          std::printf("  %-14s %-22s %s%s\n", ds.name.c_str(), c.name.c_str(), shown.c_str(), link_note.c_str());
+        }
         std::fflush(stdout);
       }
+  }
+  return results;
+}
+
+// The steps scenario (steps.h): its runs, the table, DIR/steps.json and the plot.
+int run_steps(const Options &o, const Scale &sc, const std::vector<Dataset> &datasets, const RunContext &ctx,
+              double t_start) {
+  const std::vector<Config> configs = steps_configurations(o.step_requests);
+  const std::vector<RunResult> results = run_configurations(configs, datasets, o, ctx, RunLines::kSteps);
   print_steps(stdout, results, o.step_requests);
   BenchInfo info;
   info.scale = &sc, info.link = "netns", info.controller = ctx.controller, info.seconds = now_s() - t_start;
@@ -366,29 +391,8 @@ int main(int argc, char **argv) {
 
   std::vector<Config> configs = configurations(sc.frame_time_fractions, sc.ablations);
   if (o.feedback) configs = with_start_guesses(configs, o.start_guesses);
-  std::vector<RunResult> results;
-  // Repetitions run the whole table again, so that every configuration sees the
-  // machine's load of its repetition (interleaved, not one configuration N times).
-  for (int rep = 0; rep < o.repeats; ++rep) {
-    if (o.repeats > 1) std::printf("repetition %d of %d\n", rep + 1, o.repeats);
-    for (const Dataset &ds : datasets)
-      for (const Config &c : configs) {
-        if (!selected(c.name, o.only)) continue;
-        const double t0 = now_s();
-        results.push_back(run_config(c, ds, ctx));
-        RunResult &r = results.back();
-        r.repetition = rep;
-        char took[32];
-        std::snprintf(took, sizeof took, " (%.1f s)", now_s() - t0);
-        const std::string shown =
-            r.available ? std::to_string(r.frames.size()) + "/" + std::to_string(r.requested) + " shown" + took
-                        : "unavailable: " + r.reason;
-        const std::string link_note =
-            netns ? ", " + std::to_string(r.lost_packets) + " RTP packets lost; tc " + netns->qdisc() : "";
-        std::printf("  %-14s %-22s %s%s\n", ds.name.c_str(), c.name.c_str(), shown.c_str(), link_note.c_str());
-        std::fflush(stdout);
-      }
-  }
+  const std::vector<RunResult> results =
+      run_configurations(configs, datasets, o, ctx, netns ? RunLines::kNetns : RunLines::kInProcess);
   Fig1Info fig1;
   fig1.dataset = datasets.front().name;
   if ((o.only.empty() || selected("fig1", o.only)) && ctx.controller) fig1 = record_fig1_frame(datasets.front(), sc);
