@@ -18,6 +18,7 @@
 #include <functional>
 #include <string>
 
+#include "tools/common/bus_error.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 
 namespace {
@@ -56,13 +57,7 @@ gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
   auto *app = static_cast<App *>(data);
   switch (GST_MESSAGE_TYPE(msg)) {
     case GST_MESSAGE_ERROR: {
-      GError *err = nullptr;
-      gchar *dbg = nullptr;
-      gst_message_parse_error(msg, &err, &dbg);
-      std::fprintf(stderr, "rtp-client: error from %s: %s\n%s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), err->message,
-                   dbg ? dbg : "");
-      g_error_free(err);
-      g_free(dbg);
+      std::fprintf(stderr, "rtp-client: %s\n", balance::bus_error_text(msg).c_str());
       app->error = true;
       g_main_loop_quit(app->loop);
       break;
