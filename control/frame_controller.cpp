@@ -164,7 +164,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   set_budgets();
 
   // 4. Predicted errors and the decision.
-  auto decide = [&] {
+  auto decide = [&](bool use_outlook) {
     d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
     // The plan may have been cut (below): its frequency count, not the first one's.
     d.alpha_next = adaptive ? sizes_.alpha_for(bb.next, static_cast<double>(plan.frequencies_after)) : cfg_.fixed_alpha;
@@ -189,7 +189,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     ii.next_fits = sizes_.valid() ? sizes_.predict(alpha_cap, fn) <= bb.next : bb.next > 0.0;
     ii.iteration_limit = iteration_ + 1 >= cfg_.max_iterations;
     d.reason = interrupt_decision(cfg_.interrupt, ii);
-    if (d.reason == StopReason::ErrorCrossing && cfg_.outlook) {
+    if (d.reason == StopReason::ErrorCrossing && cfg_.outlook && use_outlook) {
       OutlookInput oi;
       oi.blocks = v;
       oi.features = features_.data();
@@ -216,13 +216,13 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     }
     d.done = d.reason != StopReason::Continue;
   };
-  decide();
+  decide(true);
   // Running out of time is decided on the size at alpha 10, extrapolated
   // unless the last probe pair reached it; before giving up on the frame,
   // measure it (one extra probe pair near alpha 10, in the last iteration).
   if (d.reason == StopReason::TimeUp && adaptive && probe && probe_hi_ < kAlphaMax) {
     run_probe(std::sqrt(d.alpha * kAlphaMax));
-    decide();
+    decide(true);
   }
   // delta-t is a target, not a quantum: when an iteration of delta-t would leave
   // no time to send the frame, a shorter one may still fit before the deadline
@@ -242,7 +242,51 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     if (rays >= kMinRayBudget && rays < plan.rays) {
       make_plan(rays);
       set_budgets();
-      decide();
+      decide(true);
+    }
+  }
+  // The same near the end of the budget for an error crossing: when the
+  // next iteration of delta-t would leave so little of the budget that only
+  // a much larger alpha fits (E_next jumps above E_now), a shorter one may
+  // leave the frame a moderate alpha and still lower the error.  Without
+  // this the frame spends its last milliseconds on quantization alone
+  // (256x150: stops with 7-9 ms of 40-62 ms left at alpha 0.02, where a
+  // fixed q90 renders two more iterations: docs/results.md).  The plan is
+  // halved up to kShorterSteps times and the halving with the lowest
+  // predicted E_next taken if the one-step rule continues with it (the
+  // outlook has already said of the full plan that nothing further beats
+  // sending now, so only the one-step comparison is asked).
+  if (d.reason == StopReason::ErrorCrossing && adaptive && cfg_.shorter_iterations && sizes_.valid() &&
+      plan.rays > kMinRayBudget) {
+    const Decision full_d = d;
+    const SamplingPlan full_plan = plan;
+    const uint64_t full_budget = budget;
+    const double full_planned = next_planned_s;
+    const ByteBudgets full_bb = bb;
+    uint64_t best_rays = 0;
+    double best_error = d.error_now;
+    uint64_t rays = plan.rays / 2;
+    for (int step = 0; step < kShorterSteps && rays >= kMinRayBudget; ++step, rays /= 2) {
+      make_plan(rays);
+      set_budgets();
+      decide(false);
+      if (!d.done && d.error_next < best_error) {
+        best_error = d.error_next;
+        best_rays = rays;
+      }
+    }
+    if (best_rays > 0) {
+      make_plan(best_rays);
+      set_budgets();
+      decide(false);
+    } else {
+      for (uint32_t b : plan.blocks) advanced[b] = 0;
+      plan = full_plan;
+      for (uint32_t b : plan.blocks) advanced[b] = 1;
+      budget = full_budget;
+      next_planned_s = full_planned;
+      bb = full_bb;
+      d = full_d;
     }
   }
   if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);

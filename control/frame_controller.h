@@ -43,7 +43,11 @@
 //   4. E_now, E_next (interrupt_control.h) and the decision; where the
 //      one-step rule would stop on an error crossing, the refinement
 //      outlook (refinement_outlook.h) says whether any later state the time
-//      left can reach is predicted to be better.  A stop for
+//      left can reach is predicted to be better; where it is not, and
+//      shorter_iterations is set, the plan is halved up to 6 times and the
+//      frame goes on with the halving of lowest E_next if the one-step rule
+//      continues with it (near the deadline a full iteration would leave
+//      only a much larger alpha; a shorter one may still pay).  A stop for
 //      lack of time rests on the size at alpha 10: unless the last probe
 //      pair reached alpha 10, the controller probes once more (near alpha
 //      10) and decides again.
@@ -81,6 +85,9 @@ struct ControllerConfig {
   // Consult the refinement outlook where the one-step rule would stop
   // (interrupt_control.h); false: the paper's rule alone.
   bool outlook = true;
+  // Near the end of the budget, where the next iteration of delta-t would
+  // stop the frame on an error crossing, try shorter ones (frame_controller.cpp).
+  bool shorter_iterations = true;
   double start_throughput_rays_per_s = 2e6;
 };
 
@@ -162,6 +169,7 @@ class FrameController {
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
   double overhead_s_ = 0.0;         // per-iteration time beyond rendering: median of the last samples
   static constexpr size_t kOverheadSamples = 7;
+  static constexpr int kShorterSteps = 6;  // halvings of the plan tried before an error-crossing stop
   double overheads_[kOverheadSamples] = {};
   size_t overhead_next_ = 0;
   bool margin_updated_ = false;  // the current frame measured an iteration against its prediction

@@ -109,6 +109,7 @@ struct ControllerGlue::Impl {
     c.sampling = static_cast<SamplingCriterion>(std::clamp(settings.sampling, 0, 3));
     c.interrupt = static_cast<InterruptRule>(std::clamp(settings.interrupt, 0, 3));
     c.fixed_alpha = settings.quality > 0 ? alpha_from_quality(settings.quality) : 0.0;
+    c.shorter_iterations = settings.shorter_iterations;
     return c;
   }
 

@@ -50,8 +50,9 @@ struct ControlSettings {
   double iteration_time_s = 0.010;  // delta-t
   int sampling = kSamplingPredicted;
   int interrupt = kInterruptStandard;
-  int quality = 0;               // 0: adaptive alpha; 1..100: fixed baseline
-  bool post_iterations = false;  // a balanceenc-iteration message per decision
+  int quality = 0;                 // 0: adaptive alpha; 1..100: fixed baseline
+  bool post_iterations = false;    // a balanceenc-iteration message per decision
+  bool shorter_iterations = true;  // ControllerConfig::shorter_iterations
 };
 
 struct FrameInput {

@@ -78,6 +78,7 @@ enum {
   PROP_INTERRUPT,
   PROP_MODEL,
   PROP_POST_ITERATIONS,
+  PROP_SHORTER_ITERATIONS,
   PROP_SLICE_SIZE,
   PROP_RTPBIN,
   PROP_RTP_SESSION,
@@ -94,6 +95,7 @@ enum {
 #define DEFAULT_SAMPLING balance::kSamplingPredicted
 #define DEFAULT_INTERRUPT balance::kInterruptStandard
 #define DEFAULT_POST_ITERATIONS FALSE
+#define DEFAULT_SHORTER_ITERATIONS TRUE
 #define DEFAULT_SLICE_SIZE 600  // bytes
 static_assert(DEFAULT_SLICE_SIZE == balance::Encoder::kDefaultSliceBytes, "one default slice size");
 
@@ -152,6 +154,7 @@ struct _GstBalanceEnc {
   gdouble bandwidth;
   gint sampling, interrupt;
   gboolean post_iterations;
+  gboolean shorter_iterations;
   guint slice_size;   // under the object lock
   guint rtp_session;  // under the object lock; the rtpbin itself lives in the LinkFeedback
   gchar *model;       // NULL: the shipped model
@@ -209,6 +212,9 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     case PROP_POST_ITERATIONS:
       self->post_iterations = g_value_get_boolean(value);
       break;
+    case PROP_SHORTER_ITERATIONS:
+      self->shorter_iterations = g_value_get_boolean(value);
+      break;
     case PROP_SLICE_SIZE:
       self->slice_size = g_value_get_uint(value);
       break;
@@ -258,6 +264,9 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
       break;
     case PROP_POST_ITERATIONS:
       g_value_set_boolean(value, self->post_iterations);
+      break;
+    case PROP_SHORTER_ITERATIONS:
+      g_value_set_boolean(value, self->shorter_iterations);
       break;
     case PROP_SLICE_SIZE:
       g_value_set_uint(value, self->slice_size);
@@ -380,6 +389,7 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   cs.sampling = self->sampling;
   cs.interrupt = self->interrupt;
   cs.post_iterations = self->post_iterations;
+  cs.shorter_iterations = self->shorter_iterations;
   const guint slice_size = self->slice_size;
   GST_OBJECT_UNLOCK(self);
   p->encoder->set_slice_bytes(slice_size);
@@ -462,6 +472,7 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->sampling = DEFAULT_SAMPLING;
   self->interrupt = DEFAULT_INTERRUPT;
   self->post_iterations = DEFAULT_POST_ITERATIONS;
+  self->shorter_iterations = DEFAULT_SHORTER_ITERATIONS;
   self->slice_size = DEFAULT_SLICE_SIZE;
   self->rtp_session = 0;
   self->model = nullptr;
@@ -524,6 +535,13 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                            "Post a balanceenc-iteration element message for every controller decision "
                            "(predicted errors, alphas, budgets), for plots like the paper's Fig. 1",
                            DEFAULT_POST_ITERATIONS, live));
+  g_object_class_install_property(
+      gobject_class, PROP_SHORTER_ITERATIONS,
+      g_param_spec_boolean("shorter-iterations", "Shorter iterations",
+                           "Near the end of the latency budget, where a refinement iteration of iteration-time "
+                           "would leave the frame only a much coarser quantization, try shorter ones before "
+                           "sending (false: every iteration is planned for iteration-time, as in the paper)",
+                           DEFAULT_SHORTER_ITERATIONS, live));
   g_object_class_install_property(
       gobject_class, PROP_SLICE_SIZE,
       g_param_spec_uint("slice-size", "Slice size",

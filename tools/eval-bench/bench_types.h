@@ -36,7 +36,8 @@ struct Config {
   int bw = 1;                       // index into the bandwidths
   int quality = 0;                  // balance: 0 adaptive; jpeg: its quality
   std::string sampling = "predicted-error", interrupt = "standard";
-  double latency_factor = 1.0;  // latency budget relative to the scale's
+  double latency_factor = 1.0;     // latency budget relative to the scale's
+  bool shorter_iterations = true;  // balanceenc's shorter-iterations
   bool needs_controller = true;
   // x264 / jpeg: volraysrc's own render budget (frame-time) as a fraction of T;
   // the rest of T is left for the transfer.

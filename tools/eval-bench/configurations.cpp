@@ -34,6 +34,16 @@ std::vector<Config> configurations(const std::vector<double> &fractions, bool ab
     k.name = std::string("c:") + i, k.group = "c", k.method = "balance", k.interrupt = i;
     c.push_back(k);
   }
+  // (d) adaptive without shorter last iterations (balanceenc
+  // shorter-iterations=false: every iteration planned for delta-t, as in the
+  // paper), three bandwidths: what the extension buys.
+  for (int b = 0; b < 3; ++b) {
+    if (!ablations) break;
+    Config k;
+    k.name = std::string("d:full-iterations@") + kBandwidthNames[b];
+    k.group = "d", k.method = "balance", k.bw = b, k.shorter_iterations = false;
+    c.push_back(k);
+  }
   // Baselines over the same link, volraysrc rendering for T/2.
   for (int b = 0; b < 3; ++b) {
     Config x;

@@ -52,6 +52,7 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
     d << raw << " ! balanceenc name=enc quality=" << cfg.quality << " latency=" << pp.T_ms
       << " iteration-time=" << T * 1000 / 15 << " bandwidth=" << bandwidth * cfg.start_factor
       << " sampling=" << cfg.sampling << " interrupt=" << cfg.interrupt;
+    if (!cfg.shorter_iterations) d << " shorter-iterations=false";
     pp.decoder = "balancedec";
     pp.balance = true;
   } else {

@@ -80,8 +80,12 @@ TEST(FrameController, RefinementStopsWhereThePredictedErrorCurvesCross) {
   // Two frames to warm up, then the same third frame twice from identical
   // state: with the standard rule and with bias 0.5, which runs further
   // along the same trajectory (plans and alphas do not depend on the rule)
-  // and so shows what sending later would have given.
-  FrameController ctl(model(), config());
+  // and so shows what sending later would have given.  The paper's rule:
+  // no shorter last iterations (ShorterLastIterations... below), which
+  // change the plan where the full one would stop.
+  ControllerConfig paper = config(), paper05 = config(InterruptRule::Bias05);
+  paper.shorter_iterations = paper05.shorter_iterations = false;
+  FrameController ctl(model(), paper);
   BandwidthEstimator est;
   Link link;
   link.bandwidth_Bps = 16e6;
@@ -89,7 +93,7 @@ TEST(FrameController, RefinementStopsWhereThePredictedErrorCurvesCross) {
   for (int i = 0; i < 2; ++i) t = run_frame(ctl, est, scene(), t, link).end_s;
   FrameController later = ctl;
   BandwidthEstimator later_est = est;
-  later.set_config(config(InterruptRule::Bias05));
+  later.set_config(paper05);
   const FrameResult f = run_frame(ctl, est, scene(), t, link);
   const FrameResult g = run_frame(later, later_est, scene(), t, link);
 
@@ -133,6 +137,7 @@ TEST(FrameController, APlateauDoesNotStopAFrameWithTimeToSpare) {
     ControllerConfig cfg = config();
     cfg.target_latency_s = 3.0;
     cfg.outlook = outlook;
+    cfg.shorter_iterations = outlook;  // off: the paper's one-step rule alone
     FrameController ctl(m, cfg);
     BandwidthConfig bc;
     bc.start_bandwidth_Bps = link.bandwidth_Bps;
@@ -158,6 +163,47 @@ TEST(FrameController, APlateauDoesNotStopAFrameWithTimeToSpare) {
     }
   }
   EXPECT_LT(result[0].true_error, 0.1 * result[1].true_error);
+}
+
+// Near the end of the budget, the next full iteration would leave time for
+// the frame only at a much larger alpha, so the one-step rule stops with
+// time left; a shorter last iteration still lowers the error.
+// Near the end of the budget the next iteration of delta-t would leave the
+// frame only a much larger alpha, so the one-step rule stops with time left
+// (at 64 MB/s here, and at 256x150 in eval-bench with 7-9 ms of 40-62 ms).
+// With shorter last iterations the frame goes on with a cut plan where that
+// is predicted to pay.  Measured over 10 frames after 2 of warm-up (mean
+// true error, on / off): 2 MB/s 1.969 / 1.969, 4 MB/s 1.229 / 1.299,
+// 8 MB/s 0.292 / 0.292, 16 MB/s 0.146 / 0.147, 32 MB/s 0.076 / 0.075,
+// 64 MB/s 0.037 / 0.043.
+TEST(FrameController, ShorterLastIterationsUseTheTimeLeft) {
+  double sum[2] = {0.0, 0.0};
+  for (double bw : {2e6, 4e6, 8e6, 16e6, 32e6, 64e6}) {
+    double mean[2];
+    for (bool shorter : {true, false}) {
+      ControllerConfig cfg = config();
+      cfg.shorter_iterations = shorter;
+      const auto frames = constant(bw, 12, cfg);
+      double e = 0.0;
+      bool cut = false;
+      for (size_t i = 2; i < frames.size(); ++i) {
+        const FrameResult &f = frames[i];
+        expect_sane(f, "shorter iterations");
+        EXPECT_LE(f.latency_s, kTarget) << bw << " frame " << i;
+        e += f.true_error;
+        // A cut plan: a continuing decision with at most half the rays of the one before.
+        for (size_t k = 1; k + 1 < f.decisions.size(); ++k)
+          cut = cut || 2 * f.decisions[k].ray_budget <= f.decisions[k - 1].ray_budget;
+      }
+      mean[shorter ? 0 : 1] = e / (frames.size() - 2);
+      sum[shorter ? 0 : 1] += mean[shorter ? 0 : 1];
+      if (shorter && bw == 64e6) EXPECT_TRUE(cut);  // (at 64 MB/s: 12000, ..., 11968, 5952 rays, then sent)
+    }
+    std::printf("%4.0f MB/s: mean true error %.4f with shorter iterations, %.4f without\n", bw / 1e6, mean[0], mean[1]);
+    EXPECT_LE(mean[0], 1.05 * mean[1]) << bw;           // never much worse
+    if (bw == 64e6) EXPECT_LT(mean[0], 0.9 * mean[1]);  // at the quantization floor: better
+  }
+  EXPECT_LT(sum[0], sum[1]);
 }
 
 TEST(FrameController, AlphaFallsAsBandwidthRises) {
