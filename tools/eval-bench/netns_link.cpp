@@ -170,16 +170,22 @@ bool NetnsLink::shape(double bytes_per_s, std::string &err) {
   if (!(bytes_per_s >= 1000) || !std::isfinite(bytes_per_s))
     return err = "link rate " + std::to_string(bytes_per_s) + " B/s out of range", false;
   // A frame finds the rate bucket full (burst: two packets, or 0.2 ms at the rate
-  // where that is more: the watchdog's timer resolution).  The peak bucket (one
-  // packet, refilled at 1.02 x the rate) spaces its packets at nearly the rate,
-  // so a frame takes (bytes - one packet) / rate, close to balanceshaper's
-  // bytes / rate.  tbf counts the Ethernet, IP, UDP and RTP headers (~10 % at
-  // this MTU); balanceshaper counts payload bytes only.
+  // where that is more: the watchdog's timer resolution) and then gets the rate:
+  // it takes (bytes - burst) / rate, close to balanceshaper's bytes / rate.  No
+  // peakrate: a peak bucket of one packet paces every packet by the qdisc
+  // watchdog, and on this 2-core VM each wake-up comes late by some 20 us, so
+  // at high rates bursts got well below the configured rate (kernel receive
+  // timestamps, tools/eval-bench/tbf-burst-probe.sh, 23-packet bursts: 0.91 of
+  // the payload rate at 2.41 MB/s, 0.72 at 9.64, 0.63 at 15, 0.54 at 22); the
+  // rate bucket alone releases whatever tokens a late wake-up finds, 1.04 /
+  // 1.09 / 1.16 at 2.41 / 9.64 / 22 MB/s (above 1 by the burst).  The TWCC
+  // estimate read the link right (0.74 at 9.64 MB/s, docs/results.md).
+  // tbf counts the Ethernet, IP, UDP and RTP headers (~10 % at this MTU);
+  // balanceshaper counts payload bytes only.
   // latency 2 s: the queue may hold more than the sender's socket buffer
   // (~200 kB), so the sender blocks before tbf would drop anything.
   const long long bits = std::llround(bytes_per_s * 8);
   const long long burst = std::max(2LL * (kMtu + 14), std::llround(bytes_per_s * 0.0002));
-  const long long peak_bits = std::llround(bytes_per_s * 8 * 1.02);
   const std::vector<std::string> cmd = {"tc",
                                         "-n",
                                         server_ns_,
@@ -193,8 +199,6 @@ bool NetnsLink::shape(double bytes_per_s, std::string &err) {
                                         std::to_string(bits) + "bit",
                                         "burst",
                                         std::to_string(burst),
-                                        "peakrate",
-                                        std::to_string(peak_bits) + "bit",
                                         "mtu",
                                         std::to_string(kMtu + 14),
                                         "latency",
