@@ -46,7 +46,8 @@ struct Options {
   std::string scale = "cpu", out = ".", only, link, calibration;
   int repeats = 1;
   std::vector<std::string> datasets;
-  std::vector<double> fractions;  // empty: the scale's
+  std::vector<double> fractions;   // empty: the scale's
+  std::vector<double> bandwidths;  // --bandwidths: low, mid, high link rates for every dataset; empty: derived
   // --feedback: RTCP / TWCC back to balanceenc, which starts from these
   // multiples of the link rate.  --steps: the steps scenario instead of the table.
   bool feedback = false, steps = false;
@@ -66,6 +67,7 @@ void usage() {
                "                  [--dataset NAME]... [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE]\n"
                "                  [--repeat N] [--frame-time-fractions F,F,...] [VOLUME]...\n"
                "                  [--feedback [--start-guess F,F,...]] [--steps [--step-requests N]]\n"
+               "                  [--bandwidths LOW,MID,HIGH]\n"
                "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
                "  (root); auto (the default; quick and cpu1024: shaper) takes netns where it works.\n"
                "  --only A,B: configurations whose name contains A or B.  Exit status 77: --link netns asked for\n"
@@ -82,7 +84,10 @@ void usage() {
                "  property starts at F x the link rate, one row per F (default 4,0.25); x264 still gets the rate.\n"
                "  --steps (netns, with feedback): instead of the table, one run per method while tc tbf's rate\n"
                "  steps high, low, middle, 10 %% of high, high, N requests per step (default 40), on the first\n"
-               "  dataset (or those given); writes DIR/steps.json and DIR/steps.png.\n",
+               "  dataset (or those given); writes DIR/steps.json and DIR/steps.png.\n"
+               "  --bandwidths LOW,MID,HIGH: the three link rates (bytes/s; tbf's rate over netns) for every\n"
+               "  dataset instead of the scale's (which follow the paper's bytes per pixel and frame), e.g. to\n"
+               "  measure the estimate at 4 and 20 MB/s.\n",
                scale_names().c_str());
 }
 
@@ -100,13 +105,13 @@ bool parse_fractions(const std::string &text, std::vector<double> &out) {
 }
 
 // "4,0.25": positive factors; false on anything else.
-bool parse_factors(const std::string &text, std::vector<double> &out) {
+bool parse_factors(const std::string &text, std::vector<double> &out, double max = 1e6) {
   out.clear();
   std::istringstream in(text);
   for (std::string part; std::getline(in, part, ',');) {
     char *end = nullptr;
     const double f = std::strtod(part.c_str(), &end);
-    if (part.empty() || *end != 0 || !(f > 0 && f < 1e6)) return false;
+    if (part.empty() || *end != 0 || !(f > 0 && f < max)) return false;
     out.push_back(f);
   }
   return !out.empty();
@@ -147,6 +152,16 @@ int parse_options(int argc, char **argv, Options &o) {
         std::fprintf(stderr, "eval-bench: --start-guess wants positive factors, comma-separated\n");
         return 2;
       }
+    } else if (a == "--bandwidths" && has_value) {
+      if (!parse_factors(argv[++i], o.bandwidths, 1e12) || o.bandwidths.size() != 3) {
+        std::fprintf(stderr, "eval-bench: --bandwidths wants three rates in bytes/s, comma-separated\n");
+        return 2;
+      }
+      for (double b : o.bandwidths)
+        if (b < 1000) {
+          std::fprintf(stderr, "eval-bench: --bandwidths: %g B/s is below the link's 1000 B/s\n", b);
+          return 2;
+        }
     } else if (a == "--step-requests" && has_value)
       o.step_requests = std::atoi(argv[++i]);
     else if (a == "--role" && has_value)
@@ -235,6 +250,7 @@ bool calibrate(const Options &o, const Scale &sc, std::vector<Dataset> &datasets
     ds.full_render_s = ds.from_file ? calib[key] : ds.measured_full_s;
     if (!o.calibration.empty() && !ds.from_file) calib[key] = ds.measured_full_s, added = true;
     derive_targets(ds, sc);
+    if (!o.bandwidths.empty()) ds.bandwidths = o.bandwidths;
     char how[256];
     if (ds.from_file)
       std::snprintf(how, sizeof how, "from %s; measured now %.1f ms", o.calibration.c_str(), ds.measured_full_s * 1000);
