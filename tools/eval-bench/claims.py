@@ -14,7 +14,10 @@ print(f"{d['scale']} {d['width']}x{d['height']} link {d['link']} reps {d['repeti
 for bw in ('low', 'mid', 'high'):
     a = cfg.get(f'b:adaptive@{bw}')
     if not a: continue
-    base = [n for n in cfg if n.endswith('@' + bw) and n != f'b:adaptive@{bw}' and '/ft' not in n]
+    # Baselines: the fixed qualities (b:qN) and x264 / JPEG; not the method's own
+    # ablation rows (d:, the adaptive controller with a part switched off).
+    base = [n for n in cfg if n.endswith('@' + bw) and n != f'b:adaptive@{bw}' and '/ft' not in n
+            and not n.startswith('d:')]
     print(f"  {bw}: adaptive MS-SSIM {a['ms_ssim']:.4f} ({rng(a,'ms_ssim')[0]:.4f}..{rng(a,'ms_ssim')[1]:.4f}) PSNR {a['psnr']:.2f} "
           f"({rng(a,'psnr')[0]:.2f}..{rng(a,'psnr')[1]:.2f}) within T {100*a['within_target']:.1f}%")
     for k in ('ms_ssim', 'psnr'):
@@ -27,3 +30,8 @@ for bw in ('low', 'mid', 'high'):
         lo, hi = rng(b, k)
         extra = f" frame-time {b.get('frame_time_fraction', '')}" if 'best' in best else ''
         print(f"     {k:8s} best baseline {best:18s} {b[k]:.4f} ({lo:.4f}..{hi:.4f}) in-T {100*b['within_target']:.0f}%{extra}  margin {m:+.4f}  {'HOLDS' if m >= 0 else 'FAILS'}")
+    d_row = cfg.get(f'd:full-iterations@{bw}')
+    if d_row:
+        print(f"     ablation d:full-iterations@{bw} (shorter-iterations=false): MS-SSIM {d_row['ms_ssim']:.4f} "
+              f"({rng(d_row,'ms_ssim')[0]:.4f}..{rng(d_row,'ms_ssim')[1]:.4f}) PSNR {d_row['psnr']:.2f} "
+              f"in-T {100*d_row['within_target']:.0f}%")
