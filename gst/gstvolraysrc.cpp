@@ -181,7 +181,8 @@ bool parse_floats(const std::string &text, std::vector<float> &out, size_t count
 class RendererTarget : public SceneTarget {
  public:
   explicit RendererTarget(ProgressiveRenderer &renderer) : renderer_(renderer) {}
-  void set_volume(const Volume &volume) override { renderer_.set_volume(volume); }
+  // One texture per volume for all sessions of the process (render/volume_texture_cache.h).
+  void set_volume(const std::shared_ptr<const Volume> &volume) override { renderer_.set_volume(volume); }
   void set_transfer_function(const TransferFunction &tf) override { renderer_.set_transfer_function(tf); }
 
  private:

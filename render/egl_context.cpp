@@ -5,6 +5,8 @@
 #include <GL/glcorearb.h>
 
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <vector>
 
 namespace balance {
@@ -22,6 +24,21 @@ bool has_extension(const char *list, const char *name) {
 template <typename T>
 T egl_proc(const char *name) {
   return reinterpret_cast<T>(eglGetProcAddress(name));
+}
+
+// The share roots, per display; created under the lock, never destroyed.
+std::mutex &roots_lock() {
+  static std::mutex m;
+  return m;
+}
+std::map<EGLDisplay, EGLContext> &roots() {
+  static std::map<EGLDisplay, EGLContext> r;
+  return r;
+}
+// Serializes the use of a root as a current context.
+std::mutex &root_current_lock() {
+  static std::mutex m;
+  return m;
 }
 
 std::string egl_error_string(EGLint e) {
@@ -106,7 +123,18 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
   const EGLint ctx_attribs[] = {
       EGL_CONTEXT_MAJOR_VERSION,           4,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
       EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
-  EGLContext ctx = eglCreateContext(display, no_config ? EGL_NO_CONFIG_KHR : config, EGL_NO_CONTEXT, ctx_attribs);
+  const EGLConfig cfg = no_config ? EGL_NO_CONFIG_KHR : config;
+  EGLContext ctx = EGL_NO_CONTEXT;
+  {
+    // Into the display's share group: the root first, made on first use.
+    std::lock_guard<std::mutex> lock(roots_lock());
+    EGLContext &root = roots()[display];
+    if (root == EGL_NO_CONTEXT) root = eglCreateContext(display, cfg, EGL_NO_CONTEXT, ctx_attribs);
+    if (root != EGL_NO_CONTEXT) ctx = eglCreateContext(display, cfg, root, ctx_attribs);
+    shared_ = ctx != EGL_NO_CONTEXT;
+    if (root == EGL_NO_CONTEXT) roots().erase(display);
+  }
+  if (ctx == EGL_NO_CONTEXT) ctx = eglCreateContext(display, cfg, EGL_NO_CONTEXT, ctx_attribs);
   if (ctx == EGL_NO_CONTEXT) {
     why = platform + ": eglCreateContext(OpenGL 4.3 core) failed (" + egl_error_string(eglGetError()) + ")";
     eglTerminate(display);
@@ -140,5 +168,29 @@ void EglContext::make_current() {
 }
 
 void EglContext::release_current() { eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT); }
+
+EGLContext EglContext::share_root(EGLDisplay display) {
+  std::lock_guard<std::mutex> lock(roots_lock());
+  auto it = roots().find(display);
+  return it == roots().end() ? EGL_NO_CONTEXT : it->second;
+}
+
+EglContext::RootScope::RootScope(EGLDisplay display) : display_(display) {
+  if (eglGetCurrentContext() != EGL_NO_CONTEXT) {
+    current_ = true;
+    return;
+  }
+  const EGLContext root = share_root(display);
+  if (root == EGL_NO_CONTEXT) return;
+  root_current_lock().lock();
+  made_ = current_ = eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, root) == EGL_TRUE;
+  if (!made_) root_current_lock().unlock();
+}
+
+EglContext::RootScope::~RootScope() {
+  if (!made_) return;
+  eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  root_current_lock().unlock();
+}
 
 }  // namespace balance

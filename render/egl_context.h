@@ -6,6 +6,16 @@
 // The context has no surface (EGL_KHR_surfaceless_context): all rendering goes to
 // textures and buffers.  A context is current in at most one thread at a time;
 // ScopedCurrent binds it for a scope (the streaming thread binds it per buffer).
+//
+// Share groups.  Every context of a process on one EGL display shares its
+// objects (textures, buffers) with the others: each is created with
+// share_context = the display's share root, a context made once per display
+// and never made current except to delete a shared object that lost its last
+// holder when no context is current (share_root_current).  So volraysrc
+// sessions that show the same volume hold one texture of it
+// (render/volume_texture_cache.h).  The root lives as long as the process, as
+// the displays do (they are not terminated either).  A driver that refuses a
+// shared context gets an unshared one (shares_objects() false).
 #pragma once
 
 #include <EGL/egl.h>
@@ -34,6 +44,28 @@ class EglContext {
   // A one-line description: platform, vendor, renderer, GL version.
   const std::string &description() const { return description_; }
   bool is_software() const { return software_; }
+  // Whether this context is in its display's share group (see above).
+  bool shares_objects() const { return shared_; }
+  EGLDisplay display() const { return display_; }
+
+  // The share root of the display current in this thread (EGL_NO_CONTEXT
+  // before any EglContext was made on it).
+  static EGLContext share_root(EGLDisplay display);
+  // Makes the share root of `display` current in this thread for a scope
+  // unless a context is current already; serialized process-wide (the root
+  // may be current in one thread at a time).  For deleting shared objects.
+  class RootScope {
+   public:
+    explicit RootScope(EGLDisplay display);
+    ~RootScope();
+    RootScope(const RootScope &) = delete;
+    RootScope &operator=(const RootScope &) = delete;
+    bool current() const { return current_; }  // some context of the group is current
+
+   private:
+    EGLDisplay display_;
+    bool made_ = false, current_ = false;
+  };
 
   class ScopedCurrent {
    public:
@@ -53,6 +85,7 @@ class EglContext {
   EGLContext context_ = EGL_NO_CONTEXT;
   std::string description_;
   bool software_ = false;
+  bool shared_ = false;
 };
 
 }  // namespace balance

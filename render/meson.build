@@ -26,7 +26,7 @@ render_core_dep = declare_dependency(link_with : render_core_lib, include_direct
   dependencies : [codec_dep, volio_dep, glm_dep, eigen_dep])
 
 render_lib = static_library('balancerender',
-  files('egl_context.cpp', 'gl_objects.cpp', 'raycaster.cpp', 'renderer.cpp') + [shader_cpp],
+  files('egl_context.cpp', 'gl_objects.cpp', 'raycaster.cpp', 'renderer.cpp', 'volume_texture_cache.cpp') + [shader_cpp],
   include_directories : top_inc,
   dependencies : [render_core_dep, volio_dep, egl_dep, opengl_dep], pic : true)
 render_dep = declare_dependency(link_with : render_lib, include_directories : top_inc,

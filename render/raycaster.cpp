@@ -101,13 +101,27 @@ void Raycaster::set_volume(const Volume &v) {
   }
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTextureSubImage3D(volume_tex_.get(), 0, 0, 0, 0, v.nx, v.ny, v.nz, GL_RED, GL_FLOAT, v.data.data());
+  shared_tex_.reset();
+  set_geometry(v);
+  check_gl("set_volume");
+}
+
+void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
+  shared_tex_ = VolumeTextureCache::get(volume);  // throws GlError as set_volume(const Volume &)
+  volume_tex_.reset();                            // a private texture of an earlier volume
+  dims_ = shared_tex_->dims();
+  set_geometry(*volume);
+  check_gl("set_volume (shared)");
+}
+
+void Raycaster::set_geometry(const Volume &v) {
+  const glm::ivec3 dims(v.nx, v.ny, v.nz);
   // World box: physical extent (dims x spacing) scaled so the largest side is 1.
   const glm::vec3 extent = glm::vec3(dims) * glm::max(v.spacing, glm::vec3(1e-12f));
   const float largest = std::max(extent.x, std::max(extent.y, extent.z));
   box_half_ = 0.5f * extent / largest;
   const glm::vec3 voxel = 2.0f * box_half_ / glm::vec3(dims);
   voxel_world_ = std::min(voxel.x, std::min(voxel.y, voxel.z));
-  check_gl("set_volume");
 }
 
 void Raycaster::set_transfer_function(const TransferFunction &tf) {
@@ -154,7 +168,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
   CastStats stats;
   stats.rays = tasks.size();
   if (tasks.empty()) return stats;
-  if (!volume_tex_ || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
+  if (!volume_texture() || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
   const GLuint prog = program_for(scene.features);
   glUseProgram(prog);
@@ -178,7 +192,7 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
     glUniform3fv(glGetUniformLocation(prog, "u_clip_lo"), 1, &scene.clip_lo.x);
     glUniform3fv(glGetUniformLocation(prog, "u_clip_hi"), 1, &scene.clip_hi.x);
   }
-  glBindTextureUnit(0, volume_tex_.get());
+  glBindTextureUnit(0, volume_texture());
   glBindTextureUnit(1, tf_tex_.get());
   glUniform1i(glGetUniformLocation(prog, "u_blocks_x"), bx_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 
 #include "render/gl_objects.h"
 #include "render/scene.h"
+#include "render/volume_texture_cache.h"
 
 namespace balance {
 
@@ -31,8 +33,15 @@ class Raycaster {
   Raycaster(const Raycaster &) = delete;
   Raycaster &operator=(const Raycaster &) = delete;
 
-  // Uploads the volume as a 32-bit float 3D texture (trilinear, clamped).
+  // Uploads the volume as a 32-bit float 3D texture (trilinear, clamped) of
+  // this raycaster's own.
   void set_volume(const Volume &volume);
+  // The same texture shared with every other raycaster of the share group
+  // that shows this Volume (render/volume_texture_cache.h): uploaded only by
+  // the first.
+  void set_volume(const std::shared_ptr<const Volume> &volume);
+  // The GL name of the volume texture in use (0: none), for tests.
+  GLuint volume_texture() const { return shared_tex_ ? shared_tex_->name() : volume_tex_.get(); }
   void set_transfer_function(const TransferFunction &tf);
   // Allocates the accumulation layers for a width x height image (padded to 8).
   void resize(int width, int height);
@@ -68,8 +77,10 @@ class Raycaster {
   glm::ivec3 dims_{0};
   glm::vec3 box_half_{0.5f};
   float voxel_world_ = 1.0f;  // shortest voxel edge in world units
+  void set_geometry(const Volume &volume);
   GlTexture volume_tex_, tf_tex_;
-  GlBuffer accum_buf_;  // the ray passes, block-major (render/shaders/common.glsl)
+  std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
+  GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
   std::map<int, GlProgram> programs_;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]

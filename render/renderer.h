@@ -26,6 +26,7 @@ class ProgressiveRenderer {
  public:
   ProgressiveRenderer();  // the GL context must be current for every call
   void set_volume(const Volume &volume) { raycaster_.set_volume(volume); }
+  void set_volume(const std::shared_ptr<const Volume> &volume) { raycaster_.set_volume(volume); }  // shared texture
   void set_transfer_function(const TransferFunction &tf) { raycaster_.set_transfer_function(tf); }
   void resize(int width, int height);
 

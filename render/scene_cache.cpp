@@ -56,9 +56,9 @@ const Volume &SceneCache::volume(const SceneSettings &s, int &t) {
 
 Scene SceneCache::prepare(const SceneSettings &s, SceneTarget &target) {
   int t = s.timestep;
-  const Volume &vol = volume(s, t);
+  volume(s, t);
   if (t != uploaded_step_) {
-    target.set_volume(vol);
+    target.set_volume(volumes_.at(t));
     uploaded_step_ = t;
   }
   // "auto" means another preset when the dataset changes: the key holds both.

@@ -47,7 +47,9 @@ struct SceneSettings {
 class SceneTarget {
  public:
   virtual ~SceneTarget() = default;
-  virtual void set_volume(const Volume &volume) = 0;
+  // The volume of the step to show; shared with the other caches of the
+  // process (render/volume_cache.h), so a target can share its upload too.
+  virtual void set_volume(const std::shared_ptr<const Volume> &volume) = 0;
   virtual void set_transfer_function(const TransferFunction &tf) = 0;
 };
 

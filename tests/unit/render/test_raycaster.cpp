@@ -7,6 +7,7 @@
 #include <numeric>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "codec/block_levels.h"
 #include "codec/decoder.h"
@@ -20,6 +21,7 @@
 #include "render/io/volume.h"
 #include "render/reconstruction.h"
 #include "render/renderer.h"
+#include "render/volume_texture_cache.h"
 
 using namespace balance;
 using balance::testing::composite_rgba8;
@@ -223,6 +225,83 @@ TEST_F(RaycasterTest, MatchesCpuReference) {
     std::printf("  %d of %d pixels differ from the background\n", lit, w * h);
     EXPECT_GT(lit, w * h / 5);
   }
+}
+
+// Sessions of one process showing the same Volume share one volume texture
+// (render/volume_texture_cache.h): the second context's renderer uploads
+// nothing, samples the first one's texture from another thread, and renders
+// the same pixels as a renderer with a private upload; the texture goes with
+// its last holder, also when no context is current then.
+TEST_F(RaycasterTest, SessionsShareOneVolumeTexture) {
+  if (!egl_->shares_objects()) GTEST_SKIP() << "this EGL gave no shared context: " << egl_->description();
+  const auto vol = std::make_shared<const Volume>(analytic_volume());
+  const TransferFunction tf = test_tf();
+  const Scene scene = test_scene();
+  const int w = 40, h = 24;
+  const auto before = VolumeTextureCache::stats();
+  auto a = std::make_unique<ProgressiveRenderer>();
+  a->set_volume(vol);
+  a->set_transfer_function(tf);
+  const auto image_a = render(*a, scene, false, nullptr, w, h);
+  const GLuint name_a = a->raycaster().volume_texture();
+  auto after_a = VolumeTextureCache::stats();
+  EXPECT_EQ(after_a.uploads, before.uploads + 1);
+  EXPECT_EQ(after_a.live, before.live + 1);
+  EXPECT_EQ(after_a.live_bytes, before.live_bytes + vol->data.size() * sizeof(float));
+  {
+    ProgressiveRenderer own;  // the private upload of before
+    own.set_volume(*vol);
+    own.set_transfer_function(tf);
+    EXPECT_NE(own.raycaster().volume_texture(), name_a);
+    EXPECT_EQ(render(own, scene, false, nullptr, w, h), image_a);
+  }
+  current_.reset();  // context A is free; B renders in a thread of its own
+
+  std::vector<uint8_t> image_b;
+  GLuint name_b = 0;
+  VolumeTextureCache::Stats during{};
+  std::string error;
+  std::thread session_b([&] {
+    try {
+      EglContext b(-1);
+      EXPECT_TRUE(b.shares_objects());
+      EglContext::ScopedCurrent cb(b);
+      ProgressiveRenderer rb;
+      rb.set_volume(vol);
+      rb.set_transfer_function(tf);
+      name_b = rb.raycaster().volume_texture();
+      during = VolumeTextureCache::stats();
+      image_b = render(rb, scene, false, nullptr, w, h);
+      // A second volume, released with no context current: the share root
+      // deletes it.
+      auto other = std::make_shared<Volume>(analytic_volume());
+      auto t = VolumeTextureCache::get(other);
+      EXPECT_EQ(VolumeTextureCache::stats().live, before.live + 2);
+      b.release_current();
+      t.reset();
+      EXPECT_EQ(VolumeTextureCache::stats().live, before.live + 1);
+      b.make_current();  // for rb's destructor (cb releases it afterwards)
+    } catch (const std::exception &e) {
+      error = e.what();
+    }
+  });
+  session_b.join();
+  ASSERT_TRUE(error.empty()) << error;
+  EXPECT_EQ(name_b, name_a);
+  EXPECT_EQ(during.uploads, after_a.uploads);  // nothing uploaded again
+  EXPECT_EQ(during.hits, after_a.hits + 1);
+  EXPECT_EQ(during.live, after_a.live);
+  EXPECT_EQ(image_b, image_a);
+  EXPECT_EQ(VolumeTextureCache::stats().live, before.live + 1);  // A still holds it
+
+  current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+  a.reset();
+  EXPECT_EQ(VolumeTextureCache::stats().live, before.live);
+  EXPECT_EQ(VolumeTextureCache::stats().live_bytes, before.live_bytes);
+  // The same Volume again: uploaded anew (the entry went with its texture).
+  ProgressiveRenderer again;
+  again.set_volume(vol);
+  EXPECT_EQ(VolumeTextureCache::stats().uploads, before.uploads + 3);
 }
 
 TEST_F(RaycasterTest, ProgressiveEqualsDirectAndCostsNoMore) {

@@ -24,9 +24,9 @@ namespace {
 struct Recorder : balance::SceneTarget {
   int volume_uploads = 0, tf_uploads = 0;
   std::string volume_source, tf_name;
-  void set_volume(const Volume &v) override {
+  void set_volume(const std::shared_ptr<const Volume> &v) override {
     ++volume_uploads;
-    volume_source = v.source;
+    volume_source = v->source;
   }
   void set_transfer_function(const TransferFunction &tf) override {
     ++tf_uploads;
