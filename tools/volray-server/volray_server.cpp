@@ -1,6 +1,7 @@
 // volray-server's core (see volray_server.h).
 #include "tools/volray-server/volray_server.h"
 
+#include <gst/base/gstbasesink.h>
 #include <gst/rtp/gstrtphdrext.h>
 #include <gst/rtsp-server/rtsp-server.h>
 
@@ -379,6 +380,32 @@ struct ConfigureData {
 
 void on_unprepared(GstRTSPMedia *media, gpointer data) { (*static_cast<ImplRef *>(data))->forget(media); }
 
+// gst-rtsp-server leaves its RTP sinks (multiudpsink, appsink for TCP) at
+// basesink's sync=true, so every packet would wait for the clock until its
+// running time plus the pipeline latency.  volraysrc stamps a buffer with the
+// running time it leaves at, and volraysrc and balanceenc report 100 + 33 ms of
+// latency (and more upstream): measured with tools/rtsp-bench/rtsp-trace, a
+// frame waited 152 ms in the sink, and the one streaming thread with it, so the
+// next request's frame began up to as late again.  A frame here is due when it
+// is coded (balanceenc plans its arrival), as tools/rtp-server's udpsinks
+// (sync=false): no sink of a media syncs.  Kept off: PLAY's rate control
+// (gst_rtsp_stream_set_rate_control, "Rate-Control: yes" by default) sets the
+// TCP appsink's sync again after the sink was added.
+void on_sync_notify(GObject *sink, GParamSpec *, gpointer) {
+  if (!gst_base_sink_get_sync(GST_BASE_SINK(sink))) return;
+  gst_base_sink_set_sync(GST_BASE_SINK(sink), FALSE);
+  GST_DEBUG_OBJECT(sink, "sync off again");
+}
+
+void unsync_sink(GstElement *element) {
+  if (!GST_IS_BASE_SINK(element)) return;
+  gst_base_sink_set_sync(GST_BASE_SINK(element), FALSE);
+  g_signal_connect(element, "notify::sync", G_CALLBACK(on_sync_notify), nullptr);
+  GST_DEBUG_OBJECT(element, "sync off");
+}
+
+void on_deep_element_added(GstBin *, GstBin *, GstElement *element, gpointer) { unsync_sink(element); }
+
 void on_media_configure(GstRTSPMediaFactory *, GstRTSPMedia *media, gpointer data) {
   auto *cd = static_cast<ConfigureData *>(data);
   GstElement *bin = gst_rtsp_media_get_element(media);
@@ -419,6 +446,12 @@ void on_media_configure(GstRTSPMediaFactory *, GstRTSPMedia *media, gpointer dat
         },
         new Tap{cd->impl, media}, [](gpointer d) { delete static_cast<Tap *>(d); });
     gst_object_unref(bus);
+    // The sinks come with the streams' transports (SETUP), after this.
+    g_signal_connect(pipeline, "deep-element-added", G_CALLBACK(on_deep_element_added), nullptr);
+    GstIterator *it = gst_bin_iterate_sinks(GST_BIN(pipeline));
+    gst_iterator_foreach(
+        it, [](const GValue *v, gpointer) { unsync_sink(GST_ELEMENT(g_value_get_object(v))); }, nullptr);
+    gst_iterator_free(it);
     gst_object_unref(pipeline);
   }
   gst_object_unref(bin);

@@ -6,6 +6,7 @@
 // 401; bad, oversized and replayed requests are refused and counted; a client
 // leaving keeps the others running; connect/disconnect cycles leave memory flat.
 #include <gst/app/gstappsink.h>
+#include <gst/base/gstbasesink.h>
 #include <gst/check/gstcheck.h>
 #include <gst/rtsp/gstrtspconnection.h>
 
@@ -116,14 +117,16 @@ class Client {
  public:
   // steer: volraynav protocol=rtsp (its first request asks for `azimuth`);
   // otherwise a volraynav that sends nothing.
-  Client(const std::string &url, const char *user, const char *password, double azimuth, bool steer = true) {
+  // protocols: rtspsrc's lower transports ("tcp": RTP interleaved, "udp").
+  Client(const std::string &url, const char *user, const char *password, double azimuth, bool steer = true,
+         const char *protocols = "tcp") {
     gchar *desc = g_strdup_printf(
-        "rtspsrc name=rtsp location=%s %s%s %s%s protocols=tcp latency=0 tls-validation-flags=0 ! rtpbalancedepay ! "
+        "rtspsrc name=rtsp location=%s %s%s %s%s protocols=%s latency=0 tls-validation-flags=0 ! rtpbalancedepay ! "
         "balancedec ! "
         "volraynav name=nav %s azimuth=%g ! videoconvert ! video/x-raw,format=RGB ! "
         "appsink name=sink sync=false max-buffers=1 drop=true emit-signals=false",
         url.c_str(), user ? "user-id=" : "", user ? user : "", password ? "user-pw=" : "", password ? password : "",
-        steer ? "protocol=rtsp" : "protocol=udp port=0", azimuth);
+        protocols, steer ? "protocol=rtsp" : "protocol=udp port=0", azimuth);
     GError *err = nullptr;
     pipeline_ = gst_parse_launch(desc, &err);
     g_free(desc);
@@ -324,6 +327,39 @@ bool wait_view(VolrayServer &server, Client &c, double azimuth) {
     c.frame(0.02);
   }
   return false;
+}
+
+// The top-level pipeline of a media, from its volraysrc (a new reference).
+GstElement *media_pipeline(GstElement *src) {
+  GstObject *o = GST_OBJECT(gst_object_ref(src));
+  while (GstObject *p = gst_object_get_parent(o)) {
+    gst_object_unref(o);
+    o = p;
+  }
+  return GST_ELEMENT(o);
+}
+
+// The sinks of a media's pipeline (its bins' too): how many, and how many sync.
+void count_sinks(GstElement *pipeline, int &sinks, int &syncing, int &rtp_sinks) {
+  sinks = syncing = rtp_sinks = 0;
+  GstIterator *it = gst_bin_iterate_recurse(GST_BIN(pipeline));
+  GValue v = G_VALUE_INIT;
+  while (gst_iterator_next(it, &v) == GST_ITERATOR_OK) {
+    GstElement *e = GST_ELEMENT(g_value_get_object(&v));
+    if (GST_IS_BASE_SINK(e)) {
+      ++sinks;
+      if (gst_base_sink_get_sync(GST_BASE_SINK(e))) {
+        GST_INFO("%s syncs on the clock", GST_OBJECT_NAME(e));
+        ++syncing;
+      }
+      // What the RTP goes out by: multiudpsink for UDP, appsink for interleaved TCP.
+      GstElementFactory *f = gst_element_get_factory(e);
+      const char *name = f ? gst_plugin_feature_get_name(GST_PLUGIN_FEATURE(f)) : "";
+      if (g_str_equal(name, "multiudpsink") || g_str_equal(name, "appsink")) ++rtp_sinks;
+    }
+    g_value_reset(&v);
+  }
+  gst_iterator_free(it);
 }
 
 }  // namespace
@@ -529,6 +565,44 @@ GST_START_TEST(test_tls) {
 }
 GST_END_TEST;
 
+// A request's frame leaves the server when balanceenc has coded it, not when
+// the clock reaches its running time plus the pipeline latency: no sink of a
+// media syncs (gst-rtsp-server's RTP sinks would: basesink's default), over
+// UDP and over TCP.  Not a timing: the media's pipeline latency is then set to
+// an hour, and both clients must still get the answers to new requests (a
+// syncing sink would hold each frame for that hour).
+GST_START_TEST(test_frames_do_not_wait_for_the_clock) {
+  ServerThread server;
+  Client u(server.url(), "alice", "wonderland", 10.0, true, "udp"),
+      t(server.url(), "bob", "builder", 20.0, true, "tcp");
+  fail_if(u.frame().empty(), "no frame over UDP: %s", u.error().c_str());
+  fail_if(t.frame().empty(), "no frame over TCP: %s", t.error().c_str());
+  auto sessions = server.server().sessions();
+  fail_unless_equals_int(2, static_cast<int>(sessions.size()));
+  for (auto &s : sessions) {
+    GstElement *pipeline = media_pipeline(s.source);
+    fail_unless(GST_IS_PIPELINE(pipeline));
+    int sinks = 0, syncing = 0, rtp_sinks = 0;
+    count_sinks(pipeline, sinks, syncing, rtp_sinks);
+    GST_INFO("media of session %s: %d sinks, %d syncing, %d for RTP", s.session_id.c_str(), sinks, syncing, rtp_sinks);
+    fail_unless(rtp_sinks >= 1, "no RTP sink in the media (%d sinks)", sinks);
+    fail_unless_equals_int(0, syncing);
+    gst_pipeline_set_latency(GST_PIPELINE(pipeline), 3600 * GST_SECOND);
+    fail_unless(gst_bin_recalculate_latency(GST_BIN(pipeline)));
+    gst_object_unref(pipeline);
+  }
+  VolrayServer::release(sessions);
+  for (Client *c : {&u, &t}) {
+    for (int k = 1; k <= 2; ++k) {
+      const guint64 answered = c->nav_stat("answered");
+      c->look(40.0 + 25.0 * k + (c == &t ? 100.0 : 0.0));
+      fail_unless(c->wait_answered(answered + 1), "a request after the latency of an hour is not answered (%s)",
+                  c == &u ? "UDP" : "TCP");
+    }
+  }
+}
+GST_END_TEST;
+
 static Suite *rtsp_server_suite() {
   Suite *s = suite_create("rtsp_server");
   TCase *tc = tcase_create("general");
@@ -541,6 +615,7 @@ static Suite *rtsp_server_suite() {
   tcase_add_test(tc, test_one_leaves_the_others_stay);
   tcase_add_test(tc, test_cycles_memory_flat);
   tcase_add_test(tc, test_tls);
+  tcase_add_test(tc, test_frames_do_not_wait_for_the_clock);
   return s;
 }
 
