@@ -289,6 +289,80 @@ int raw_request(const std::string &url, GstRTSPMethod method, const char *user, 
   return code;
 }
 
+// MD5 as lowercase hex (GChecksum, independent of GStreamer's digest code).
+std::string md5_hex(const std::string &text) {
+  gchar *h = g_compute_checksum_for_string(G_CHECKSUM_MD5, text.c_str(), -1);
+  std::string r = h;
+  g_free(h);
+  return r;
+}
+
+// The value of `name="..."` in a WWW-Authenticate header, or "".
+std::string auth_param(const std::string &header, const std::string &name) {
+  const std::string key = name + "=\"";
+  const size_t at = header.find(key);
+  if (at == std::string::npos) return "";
+  const size_t start = at + key.size(), end = header.find('"', start);
+  return end == std::string::npos ? "" : header.substr(start, end - start);
+}
+
+struct DigestResult {
+  int challenge = -1, answer = -1;  // status of the bare request, then of the authorized one
+  std::string realm, nonce;
+};
+
+// DESCRIBE with RFC 2617 digest authentication (no qop, as gst-rtsp-server
+// offers it) on one connection: the bare request, the Digest challenge from the
+// 401, then the request with response = MD5(MD5(user:realm:pw):nonce:MD5(DESCRIBE:uri)).
+// `nonce` given: that nonce instead of the challenge's (a replay).
+DigestResult digest_describe(const std::string &url, const char *user, const char *password,
+                             const std::string &nonce = "") {
+  DigestResult r;
+  GstRTSPUrl *u = nullptr;
+  fail_unless(gst_rtsp_url_parse(url.c_str(), &u) == GST_RTSP_OK);
+  GstRTSPConnection *conn = nullptr;
+  fail_unless(gst_rtsp_connection_create(u, &conn) == GST_RTSP_OK);
+  fail_unless(gst_rtsp_connection_connect_usec(conn, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+  for (int round = 0; round < 2; ++round) {
+    GstRTSPMessage msg = {};
+    gst_rtsp_message_init_request(&msg, GST_RTSP_DESCRIBE, url.c_str());
+    gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CSEQ, round ? "2" : "1");
+    if (round == 1) {
+      const std::string use = nonce.empty() ? r.nonce : nonce;
+      const std::string ha1 = md5_hex(std::string(user) + ":" + r.realm + ":" + password);
+      const std::string ha2 = md5_hex("DESCRIBE:" + url);
+      const std::string response = md5_hex(ha1 + ":" + use + ":" + ha2);
+      const std::string hdr = "Digest username=\"" + std::string(user) + "\", realm=\"" + r.realm + "\", nonce=\"" +
+                              use + "\", uri=\"" + url + "\", response=\"" + response + "\"";
+      gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_AUTHORIZATION, hdr.c_str());
+    }
+    fail_unless(gst_rtsp_connection_send_usec(conn, &msg, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+    gst_rtsp_message_unset(&msg);
+    GstRTSPMessage resp = {};
+    int code = -1;
+    if (gst_rtsp_connection_receive_usec(conn, &resp, 10 * G_USEC_PER_SEC) == GST_RTSP_OK) {
+      GstRTSPStatusCode c;
+      gst_rtsp_message_parse_response(&resp, &c, nullptr, nullptr);
+      code = c;
+      gchar *value = nullptr;
+      for (gint i = 0;
+           round == 0 && gst_rtsp_message_get_header(&resp, GST_RTSP_HDR_WWW_AUTHENTICATE, &value, i) == GST_RTSP_OK;
+           ++i)
+        if (g_str_has_prefix(value, "Digest")) {
+          r.realm = auth_param(value, "realm");
+          r.nonce = auth_param(value, "nonce");
+        }
+    }
+    gst_rtsp_message_unset(&resp);
+    (round ? r.answer : r.challenge) = code;
+    if (round == 0 && r.nonce.empty()) break;
+  }
+  gst_rtsp_connection_close(conn);
+  gst_rtsp_connection_free(conn);
+  gst_rtsp_url_free(u);
+  return r;
+}
+
 std::string encoded_request(guint32 client, guint32 seq, double azimuth) {
   balance::FrameRequest r;
   r.client_id = client;
@@ -434,6 +508,25 @@ GST_START_TEST(test_unauthorized) {
   const std::string err = c.error();
   GST_INFO("rtspsrc without credentials: %s", err.c_str());
   fail_if(err.empty());
+}
+GST_END_TEST;
+
+// Digest authentication as such (rtspsrc picks the strongest method offered,
+// so the other tests' clients use it too): the 401 carries a Digest challenge
+// of the server's realm; the right response is let in, a wrong password and a
+// nonce replayed on another connection are refused.
+GST_START_TEST(test_digest_auth) {
+  ServerThread server;
+  const DigestResult ok = digest_describe(server.url(), "alice", "wonderland");
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, ok.challenge);
+  fail_unless_equals_string("volray-server", ok.realm.c_str());
+  fail_if(ok.nonce.empty());
+  fail_unless_equals_int(GST_RTSP_STS_OK, ok.answer);
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, digest_describe(server.url(), "alice", "wrong").answer);
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, digest_describe(server.url(), "nobody", "wonderland").answer);
+  // The first connection's nonce, now bound to that client, from a new connection.
+  fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
+                         digest_describe(server.url(), "alice", "wonderland", ok.nonce).answer);
 }
 GST_END_TEST;
 
@@ -611,6 +704,7 @@ static Suite *rtsp_server_suite() {
   tcase_add_test(tc, test_two_views);
   tcase_add_test(tc, test_requests_stay_in_their_session);
   tcase_add_test(tc, test_unauthorized);
+  tcase_add_test(tc, test_digest_auth);
   tcase_add_test(tc, test_bad_requests_counted);
   tcase_add_test(tc, test_one_leaves_the_others_stay);
   tcase_add_test(tc, test_cycles_memory_flat);
