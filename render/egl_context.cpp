@@ -7,6 +7,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <set>
 #include <vector>
 
 namespace balance {
@@ -34,6 +35,11 @@ std::mutex &roots_lock() {
 std::map<EGLDisplay, EGLContext> &roots() {
   static std::map<EGLDisplay, EGLContext> r;
   return r;
+}
+// The live contexts made in a share group (under roots_lock).
+std::set<EGLContext> &grouped() {
+  static std::set<EGLContext> g;
+  return g;
 }
 // Serializes the use of a root as a current context.
 std::mutex &root_current_lock() {
@@ -132,6 +138,7 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
     if (root == EGL_NO_CONTEXT) root = eglCreateContext(display, cfg, EGL_NO_CONTEXT, ctx_attribs);
     if (root != EGL_NO_CONTEXT) ctx = eglCreateContext(display, cfg, root, ctx_attribs);
     shared_ = ctx != EGL_NO_CONTEXT;
+    if (shared_) grouped().insert(ctx);
     if (root == EGL_NO_CONTEXT) roots().erase(display);
   }
   if (ctx == EGL_NO_CONTEXT) ctx = eglCreateContext(display, cfg, EGL_NO_CONTEXT, ctx_attribs);
@@ -156,7 +163,13 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
 EglContext::~EglContext() {
   if (display_ != EGL_NO_DISPLAY) {
     eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
-    if (context_ != EGL_NO_CONTEXT) eglDestroyContext(display_, context_);
+    if (context_ != EGL_NO_CONTEXT) {
+      {
+        std::lock_guard<std::mutex> lock(roots_lock());
+        grouped().erase(context_);
+      }
+      eglDestroyContext(display_, context_);
+    }
     // Displays are shared per platform and device within a process; terminating
     // would pull the display from under other elements' contexts, so leave it.
   }
@@ -173,6 +186,11 @@ EGLContext EglContext::share_root(EGLDisplay display) {
   std::lock_guard<std::mutex> lock(roots_lock());
   auto it = roots().find(display);
   return it == roots().end() ? EGL_NO_CONTEXT : it->second;
+}
+
+bool EglContext::in_share_group(EGLContext context) {
+  std::lock_guard<std::mutex> lock(roots_lock());
+  return grouped().count(context) != 0;
 }
 
 EglContext::RootScope::RootScope(EGLDisplay display) : display_(display) {

@@ -48,9 +48,11 @@ class EglContext {
   bool shares_objects() const { return shared_; }
   EGLDisplay display() const { return display_; }
 
-  // The share root of the display current in this thread (EGL_NO_CONTEXT
-  // before any EglContext was made on it).
+  // The share root of `display` (EGL_NO_CONTEXT before any EglContext was
+  // made on it).
   static EGLContext share_root(EGLDisplay display);
+  // Whether `context` is a live EglContext in its display's share group.
+  static bool in_share_group(EGLContext context);
   // Makes the share root of `display` current in this thread for a scope
   // unless a context is current already; serialized process-wide (the root
   // may be current in one thread at a time).  For deleting shared objects.

@@ -15,6 +15,7 @@ namespace {
 
 struct Entry {
   EGLDisplay display;
+  EGLContext group;                    // the display's share root, or the context itself outside the group
   std::weak_ptr<const Volume> volume;  // compared by owner, not by address
   std::weak_ptr<const VolumeTexture> texture;
 };
@@ -39,6 +40,11 @@ bool same_owner(const std::weak_ptr<const Volume> &a, const std::shared_ptr<cons
 VolumeTexture::~VolumeTexture() {
   // With the holder's context current (the Raycaster's destructor), or with
   // the share root made current for this call.
+  if (!shared_) {
+    // Only its own context can delete it; with none current it is left.
+    if (eglGetCurrentContext() != EGL_NO_CONTEXT) glDeleteTextures(1, &name_);
+    return;
+  }
   EglContext::RootScope scope(display_);
   if (scope.current()) glDeleteTextures(1, &name_);
 }
@@ -51,13 +57,16 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
   const EGLDisplay display = eglGetCurrentDisplay();
   if (display == EGL_NO_DISPLAY || eglGetCurrentContext() == EGL_NO_CONTEXT)
     throw GlError("VolumeTextureCache::get: no current GL context");
+  const EGLContext current = eglGetCurrentContext();
+  const bool shared = EglContext::in_share_group(current);
+  const EGLContext group = shared ? EglContext::share_root(display) : current;
   State &s = state();
   std::lock_guard<std::mutex> lock(s.lock);
   s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(),
                                  [](const Entry &e) { return e.texture.expired() || e.volume.expired(); }),
                   s.entries.end());
   for (const Entry &e : s.entries)
-    if (e.display == display && same_owner(e.volume, volume))
+    if (e.display == display && e.group == group && same_owner(e.volume, volume))
       if (auto t = e.texture.lock()) {
         ++s.hits;
         return t;
@@ -69,7 +78,7 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
                   " exceeds the GL 3D texture limit of " + std::to_string(max3d));
   GLuint name = 0;
   glCreateTextures(GL_TEXTURE_3D, 1, &name);
-  auto texture = std::make_shared<const VolumeTexture>(display, name, glm::ivec3(v.nx, v.ny, v.nz));
+  auto texture = std::make_shared<const VolumeTexture>(display, shared, name, glm::ivec3(v.nx, v.ny, v.nz));
   glTextureStorage3D(name, 1, GL_R32F, v.nx, v.ny, v.nz);
   glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -86,7 +95,7 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
     throw GlError(buf);  // the texture is deleted with `texture`
   }
   ++s.uploads;
-  s.entries.push_back({display, volume, texture});
+  s.entries.push_back({display, group, volume, texture});
   return texture;
 }
 

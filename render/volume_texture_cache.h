@@ -6,6 +6,10 @@
 // it instead of one each.  At 192^3 voxels that is 28 MB of GPU (on llvmpipe:
 // system) memory per further session; at 512^3, 512 MB.
 //
+// A context outside the share group (a driver that refused a shared context:
+// EglContext::shares_objects() false) gets textures of its own: the key's group
+// is then the context itself.
+//
 // Entries are weak, as in VolumeCache: a texture lives while a Raycaster holds
 // it and is deleted with the last holder (then with that holder's context
 // current -- the Raycaster is destroyed with its context current -- or, when
@@ -35,7 +39,10 @@ namespace balance {
 
 class VolumeTexture {
  public:
-  VolumeTexture(EGLDisplay display, GLuint name, glm::ivec3 dims) : display_(display), name_(name), dims_(dims) {}
+  // `shared`: made in a context of the display's share group (else only its
+  // own context may use and delete it).
+  VolumeTexture(EGLDisplay display, bool shared, GLuint name, glm::ivec3 dims)
+      : display_(display), shared_(shared), name_(name), dims_(dims) {}
   ~VolumeTexture();
   VolumeTexture(const VolumeTexture &) = delete;
   VolumeTexture &operator=(const VolumeTexture &) = delete;
@@ -45,6 +52,7 @@ class VolumeTexture {
 
  private:
   EGLDisplay display_;
+  bool shared_;
   GLuint name_;
   glm::ivec3 dims_;
 };
