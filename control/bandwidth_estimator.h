@@ -196,6 +196,9 @@ class BandwidthEstimator {
 
   double bandwidth(double now_s) const;
   double latency(double now_s) const;
+  // Whether latency() is measured (RTCP or a transport's round trip) rather
+  // than the start value.
+  bool latency_measured() const { return have_rtt_; }
   // 1 while feedback is recent, falling to 0 through silence; 0 before any.
   double confidence(double now_s) const;
   LinkEstimate estimate(double now_s) const { return {bandwidth(now_s), latency(now_s)}; }

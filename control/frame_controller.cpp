@@ -268,6 +268,14 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     uint64_t rays = plan.rays / 2;
     for (int step = 0; step < kShorterSteps && rays >= kMinRayBudget; ++step, rays /= 2) {
       make_plan(rays);
+      // Judged as if the iteration took twice its planned time (margin
+      // included): so close to the deadline an overrun leaves the frame only
+      // a coarse alpha (at time-up), a loss far larger than the small gain a
+      // short iteration is predicted to bring, so it must still pay then.
+      // Without this, 37 % of the frames at the cpu scale's high bandwidth
+      // ended at time-up and 1.7 % of them with MS-SSIM below 0.995
+      // (eval-bench, 8 repetitions; 0.2 % without shorter iterations).
+      next_planned_s *= kShorterPessimism;
       set_budgets();
       decide(false);
       if (!d.done && d.error_next < best_error) {

@@ -169,7 +169,8 @@ class FrameController {
   double probe_hi_ = 0.0;           // larger alpha of the last probe pair
   double overhead_s_ = 0.0;         // per-iteration time beyond rendering: median of the last samples
   static constexpr size_t kOverheadSamples = 7;
-  static constexpr int kShorterSteps = 6;  // halvings of the plan tried before an error-crossing stop
+  static constexpr int kShorterSteps = 6;           // halvings of the plan tried before an error-crossing stop
+  static constexpr double kShorterPessimism = 2.0;  // a shorter iteration must pay at this multiple of its time
   double overheads_[kOverheadSamples] = {};
   size_t overhead_next_ = 0;
   bool margin_updated_ = false;  // the current frame measured an iteration against its prediction

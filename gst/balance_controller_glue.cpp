@@ -114,7 +114,21 @@ struct ControllerGlue::Impl {
   }
 
   LinkReport report(double now) const {
-    if (link_source) return link_source(now);
+    if (link_source) {
+      LinkReport r = link_source(now);
+      // The client's receive path.  A measured latency (RTCP's or TCP's round
+      // trip, halved) is the network's one-way time between the two
+      // transports only; the frame is shown after the client's rtpbin,
+      // depayloader and decoder have handled it too, which mirror the
+      // sender's rtpbin, payloader and the final encode: planned as one more
+      // encode_s.  Without it the frames planned to arrive at T arrived up to
+      // a few ms after it: eval-bench --feedback over netns, 50-83 % within T
+      // with a median lateness of 0.25-0.6 ms per late frame
+      // (docs/results.md, "Bandwidth from the network").  The configured
+      // start value (no round trip measured yet) stands for the whole path.
+      if (r.latency_measured) r.latency_s += encode_s;
+      return r;
+    }
     LinkReport r;  // no link at all: balanceenc's defaults
     r.bandwidth_Bps = 2e6;
     r.latency_s = 0.005;

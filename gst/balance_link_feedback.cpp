@@ -357,6 +357,7 @@ LinkReport LinkFeedback::report(double now) const {
   const LinkEstimate e = state_->estimator.estimate(now);
   r.bandwidth_Bps = e.bandwidth_Bps;
   r.latency_s = e.latency_s;
+  r.latency_measured = state_->estimator.latency_measured();
   r.confidence = state_->estimator.confidence(now);
   r.source = state_->source;
   r.twcc_reports = state_->twcc_reports;

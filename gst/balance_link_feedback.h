@@ -50,6 +50,7 @@ namespace balance {
 struct LinkReport {
   double bandwidth_Bps = 0.0;
   double latency_s = 0.0;
+  bool latency_measured = false;  // latency_s from RTCP or TCP's round trip, not the start value
   double confidence = 0.0;
   const char *source = "property";  // "property" (no sample yet), "twcc", "qos" or "tcp"
   uint64_t twcc_reports = 0, qos_events = 0, rtcp_reports = 0, tcp_reports = 0;
