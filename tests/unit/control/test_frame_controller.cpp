@@ -200,7 +200,7 @@ TEST(FrameController, ShorterLastIterationsUseTheTimeLeft) {
       if (shorter && bw == 64e6) EXPECT_TRUE(cut);  // (at 64 MB/s: 12000, ..., 11968, 5952 rays, then sent)
     }
     std::printf("%4.0f MB/s: mean true error %.4f with shorter iterations, %.4f without\n", bw / 1e6, mean[0], mean[1]);
-    EXPECT_LE(mean[0], 1.05 * mean[1]) << bw;           // never much worse
+    EXPECT_LE(mean[0], 1.05 * mean[1]) << bw;            // never much worse
     if (bw == 64e6) EXPECT_LT(mean[0], 0.95 * mean[1]);  // at the quantization floor: better
   }
   EXPECT_LT(sum[0], sum[1]);
