@@ -82,13 +82,7 @@ Raycaster::Raycaster() {
 }
 
 void Raycaster::set_volume(const Volume &v) {
-  if (v.nx < 1 || v.ny < 1 || v.nz < 1 || v.data.size() != static_cast<size_t>(v.nx) * v.ny * v.nz)
-    throw GlError("volume has inconsistent dimensions");
-  GLint max3d = 0;
-  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-  if (v.nx > max3d || v.ny > max3d || v.nz > max3d)
-    throw GlError("volume " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" + std::to_string(v.nz) +
-                  " exceeds the GL 3D texture limit of " + std::to_string(max3d));
+  check_volume_texture(v);
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
   if (!volume_tex_ || dims != dims_) {
     volume_tex_ = make_texture(GL_TEXTURE_3D);

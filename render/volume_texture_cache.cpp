@@ -37,6 +37,16 @@ bool same_owner(const std::weak_ptr<const Volume> &a, const std::shared_ptr<cons
 
 }  // namespace
 
+void check_volume_texture(const Volume &v) {
+  if (v.nx < 1 || v.ny < 1 || v.nz < 1 || v.data.size() != static_cast<size_t>(v.nx) * v.ny * v.nz)
+    throw GlError("volume has inconsistent dimensions");
+  GLint max3d = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  if (v.nx > max3d || v.ny > max3d || v.nz > max3d)
+    throw GlError("volume " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" + std::to_string(v.nz) +
+                  " exceeds the GL 3D texture limit of " + std::to_string(max3d));
+}
+
 VolumeTexture::~VolumeTexture() {
   // With the holder's context current (the Raycaster's destructor), or with
   // the share root made current for this call.
@@ -52,8 +62,7 @@ VolumeTexture::~VolumeTexture() {
 std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_ptr<const Volume> &volume) {
   if (!volume) throw GlError("VolumeTextureCache::get: no volume");
   const Volume &v = *volume;
-  if (v.nx < 1 || v.ny < 1 || v.nz < 1 || v.data.size() != static_cast<size_t>(v.nx) * v.ny * v.nz)
-    throw GlError("volume has inconsistent dimensions");
+  check_volume_texture(v);
   const EGLDisplay display = eglGetCurrentDisplay();
   if (display == EGL_NO_DISPLAY || eglGetCurrentContext() == EGL_NO_CONTEXT)
     throw GlError("VolumeTextureCache::get: no current GL context");
@@ -71,11 +80,6 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
         ++s.hits;
         return t;
       }
-  GLint max3d = 0;
-  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
-  if (v.nx > max3d || v.ny > max3d || v.nz > max3d)
-    throw GlError("volume " + std::to_string(v.nx) + "x" + std::to_string(v.ny) + "x" + std::to_string(v.nz) +
-                  " exceeds the GL 3D texture limit of " + std::to_string(max3d));
   GLuint name = 0;
   glCreateTextures(GL_TEXTURE_3D, 1, &name);
   auto texture = std::make_shared<const VolumeTexture>(display, shared, name, glm::ivec3(v.nx, v.ny, v.nz));

@@ -57,6 +57,10 @@ class VolumeTexture {
   glm::ivec3 dims_;
 };
 
+// Throws GlError for a volume whose dimensions do not match its data or exceed
+// GL_MAX_3D_TEXTURE_SIZE of the current context (every volume upload checks).
+void check_volume_texture(const Volume &volume);
+
 class VolumeTextureCache {
  public:
   // The R32F texture of `volume` (trilinear, clamped to edge) for the share

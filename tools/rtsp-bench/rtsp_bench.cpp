@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "codec/metrics/image_metrics.h"
+#include "tools/common/proc_status.h"
 
 namespace {
 
@@ -77,14 +78,6 @@ struct ClientRun {
   std::string error;
   double azimuth = 0;
 };
-
-long proc_rss_kib(pid_t pid) {
-  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  return -1;
-}
 
 double proc_cpu_s(pid_t pid) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
@@ -214,7 +207,7 @@ RunResult run(const Options &o, int n) {
   r.clients = n;
   const pid_t server = start_server(o);
   g_usleep(1500 * 1000);  // the server listens
-  r.rss_idle_kib = proc_rss_kib(server);
+  r.rss_idle_kib = balance::proc_rss_kib(std::to_string(server));
   std::vector<std::unique_ptr<ClientRun>> clients;
   const std::string url = "rtsp://127.0.0.1:" + std::to_string(o.port) + "/vol";
   for (int i = 0; i < n; ++i) {
@@ -270,7 +263,7 @@ RunResult run(const Options &o, int n) {
       g_object_set(c->nav, "azimuth", c->azimuth, nullptr);
     }
     g_usleep(o.interval_ms * 1000);
-    rss_sum += proc_rss_kib(server);
+    rss_sum += balance::proc_rss_kib(std::to_string(server));
     ++rss_n;
   }
   // The last requests' answers.

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <string>
 
+#include "tools/common/proc_status.h"
 #include "tools/volray-server/volray_server.h"
 
 namespace {
@@ -23,17 +24,6 @@ struct App {
   GMainLoop *loop = nullptr;
   balance::VolrayServer *server = nullptr;
 };
-
-long rss_kib() {
-  FILE *f = std::fopen("/proc/self/status", "r");
-  if (!f) return -1;
-  char line[256];
-  long kib = -1;
-  while (std::fgets(line, sizeof line, f))
-    if (std::sscanf(line, "VmRSS: %ld kB", &kib) == 1) break;
-  std::fclose(f);
-  return kib;
-}
 
 gboolean print_status(gpointer data) {
   auto *app = static_cast<App *>(data);
@@ -53,9 +43,9 @@ gboolean print_status(gpointer data) {
   std::fprintf(stderr,
                "volray-server: %zu media, RSS %.1f MB, %llu volumes loaded (%.1f MB); requests applied %llu, "
                "refused %llu, foreign session %llu\n",
-               sessions.size(), rss_kib() / 1024.0, static_cast<unsigned long long>(live), live_bytes / 1e6,
-               static_cast<unsigned long long>(c.requests_applied), static_cast<unsigned long long>(c.requests_refused),
-               static_cast<unsigned long long>(c.foreign_session));
+               sessions.size(), balance::proc_rss_kib() / 1024.0, static_cast<unsigned long long>(live),
+               live_bytes / 1e6, static_cast<unsigned long long>(c.requests_applied),
+               static_cast<unsigned long long>(c.requests_refused), static_cast<unsigned long long>(c.foreign_session));
   for (const auto &s : sessions)
     std::fprintf(stderr, "  /%s session %s: %llu frames, render %.1f s, bandwidth %.3g MB/s (%s)\n", s.mount.c_str(),
                  s.session_id.empty() ? "-" : s.session_id.c_str(), static_cast<unsigned long long>(s.frames),

@@ -19,11 +19,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "control/frame_request.h"
+#include "tools/common/proc_status.h"
 #include "tools/volray-server/volray_server.h"
 
 using balance::VolrayServer;
@@ -37,14 +39,7 @@ const char *kUsers = "# test users\nalice:wonderland\nbob:builder\nmallory:evil\
 // MALLOC_PERTURB_, which touches every freed byte).
 long rss_kib() {
   malloc_trim(0);
-  FILE *f = std::fopen("/proc/self/status", "r");
-  if (!f) return -1;
-  char line[256];
-  long kib = -1;
-  while (std::fgets(line, sizeof line, f))
-    if (std::sscanf(line, "VmRSS: %ld kB", &kib) == 1) break;
-  std::fclose(f);
-  return kib;
+  return balance::proc_rss_kib();
 }
 
 // The server on a main loop of its own thread.
@@ -248,14 +243,48 @@ guint64 request_stat(GstElement *src, const char *field) {
   return v;
 }
 
+// One RTSP connection to the server (RAII), for requests the test writes itself.
+class RtspConnection {
+ public:
+  explicit RtspConnection(const std::string &url) {
+    fail_unless(gst_rtsp_url_parse(url.c_str(), &url_) == GST_RTSP_OK);
+    fail_unless(gst_rtsp_connection_create(url_, &conn_) == GST_RTSP_OK);
+    fail_unless(gst_rtsp_connection_connect_usec(conn_, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+  }
+  ~RtspConnection() {
+    gst_rtsp_connection_close(conn_);
+    gst_rtsp_connection_free(conn_);
+    gst_rtsp_url_free(url_);
+  }
+  RtspConnection(const RtspConnection &) = delete;
+  RtspConnection &operator=(const RtspConnection &) = delete;
+
+  // Sends `msg` (unset afterwards) and returns the response's status code (-1:
+  // none); `on_response`, when given, sees the response before it is unset.
+  int exchange(GstRTSPMessage &msg, const std::function<void(GstRTSPMessage &)> &on_response = {}) {
+    fail_unless(gst_rtsp_connection_send_usec(conn_, &msg, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+    gst_rtsp_message_unset(&msg);
+    GstRTSPMessage resp = {};
+    int code = -1;
+    if (gst_rtsp_connection_receive_usec(conn_, &resp, 10 * G_USEC_PER_SEC) == GST_RTSP_OK) {
+      GstRTSPStatusCode c;
+      gst_rtsp_message_parse_response(&resp, &c, nullptr, nullptr);
+      code = c;
+      if (on_response) on_response(resp);
+    }
+    gst_rtsp_message_unset(&resp);
+    return code;
+  }
+
+ private:
+  GstRTSPUrl *url_ = nullptr;
+  GstRTSPConnection *conn_ = nullptr;
+};
+
 // A raw RTSP request on a connection of its own; returns the status code.
 int raw_request(const std::string &url, GstRTSPMethod method, const char *user, const char *password,
                 const char *session = nullptr, const std::string &body = "") {
-  GstRTSPUrl *u = nullptr;
-  fail_unless(gst_rtsp_url_parse(url.c_str(), &u) == GST_RTSP_OK);
-  GstRTSPConnection *conn = nullptr;
-  fail_unless(gst_rtsp_connection_create(u, &conn) == GST_RTSP_OK);
-  fail_unless(gst_rtsp_connection_connect_usec(conn, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
+  RtspConnection conn(url);
   GstRTSPMessage msg = {};
   gst_rtsp_message_init_request(&msg, method, url.c_str());
   gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CSEQ, "1");
@@ -273,20 +302,7 @@ int raw_request(const std::string &url, GstRTSPMethod method, const char *user, 
     gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CONTENT_TYPE, "text/parameters");
     gst_rtsp_message_set_body(&msg, reinterpret_cast<const guint8 *>(body.data()), static_cast<guint>(body.size()));
   }
-  fail_unless(gst_rtsp_connection_send_usec(conn, &msg, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
-  gst_rtsp_message_unset(&msg);
-  GstRTSPMessage resp = {};
-  int code = -1;
-  if (gst_rtsp_connection_receive_usec(conn, &resp, 10 * G_USEC_PER_SEC) == GST_RTSP_OK) {
-    GstRTSPStatusCode c;
-    gst_rtsp_message_parse_response(&resp, &c, nullptr, nullptr);
-    code = c;
-  }
-  gst_rtsp_message_unset(&resp);
-  gst_rtsp_connection_close(conn);
-  gst_rtsp_connection_free(conn);
-  gst_rtsp_url_free(u);
-  return code;
+  return conn.exchange(msg);
 }
 
 // MD5 as lowercase hex (GChecksum, independent of GStreamer's digest code).
@@ -318,48 +334,29 @@ struct DigestResult {
 DigestResult digest_describe(const std::string &url, const char *user, const char *password,
                              const std::string &nonce = "") {
   DigestResult r;
-  GstRTSPUrl *u = nullptr;
-  fail_unless(gst_rtsp_url_parse(url.c_str(), &u) == GST_RTSP_OK);
-  GstRTSPConnection *conn = nullptr;
-  fail_unless(gst_rtsp_connection_create(u, &conn) == GST_RTSP_OK);
-  fail_unless(gst_rtsp_connection_connect_usec(conn, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
-  for (int round = 0; round < 2; ++round) {
-    GstRTSPMessage msg = {};
-    gst_rtsp_message_init_request(&msg, GST_RTSP_DESCRIBE, url.c_str());
-    gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CSEQ, round ? "2" : "1");
-    if (round == 1) {
-      const std::string use = nonce.empty() ? r.nonce : nonce;
-      const std::string ha1 = md5_hex(std::string(user) + ":" + r.realm + ":" + password);
-      const std::string ha2 = md5_hex("DESCRIBE:" + url);
-      const std::string response = md5_hex(ha1 + ":" + use + ":" + ha2);
-      const std::string hdr = "Digest username=\"" + std::string(user) + "\", realm=\"" + r.realm + "\", nonce=\"" +
-                              use + "\", uri=\"" + url + "\", response=\"" + response + "\"";
-      gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_AUTHORIZATION, hdr.c_str());
-    }
-    fail_unless(gst_rtsp_connection_send_usec(conn, &msg, 5 * G_USEC_PER_SEC) == GST_RTSP_OK);
-    gst_rtsp_message_unset(&msg);
-    GstRTSPMessage resp = {};
-    int code = -1;
-    if (gst_rtsp_connection_receive_usec(conn, &resp, 10 * G_USEC_PER_SEC) == GST_RTSP_OK) {
-      GstRTSPStatusCode c;
-      gst_rtsp_message_parse_response(&resp, &c, nullptr, nullptr);
-      code = c;
-      gchar *value = nullptr;
-      for (gint i = 0;
-           round == 0 && gst_rtsp_message_get_header(&resp, GST_RTSP_HDR_WWW_AUTHENTICATE, &value, i) == GST_RTSP_OK;
-           ++i)
-        if (g_str_has_prefix(value, "Digest")) {
-          r.realm = auth_param(value, "realm");
-          r.nonce = auth_param(value, "nonce");
-        }
-    }
-    gst_rtsp_message_unset(&resp);
-    (round ? r.answer : r.challenge) = code;
-    if (round == 0 && r.nonce.empty()) break;
-  }
-  gst_rtsp_connection_close(conn);
-  gst_rtsp_connection_free(conn);
-  gst_rtsp_url_free(u);
+  RtspConnection conn(url);
+  GstRTSPMessage msg = {};
+  gst_rtsp_message_init_request(&msg, GST_RTSP_DESCRIBE, url.c_str());
+  gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CSEQ, "1");
+  r.challenge = conn.exchange(msg, [&](GstRTSPMessage &resp) {
+    gchar *value = nullptr;
+    for (gint i = 0; gst_rtsp_message_get_header(&resp, GST_RTSP_HDR_WWW_AUTHENTICATE, &value, i) == GST_RTSP_OK; ++i)
+      if (g_str_has_prefix(value, "Digest")) {
+        r.realm = auth_param(value, "realm");
+        r.nonce = auth_param(value, "nonce");
+      }
+  });
+  if (r.nonce.empty()) return r;
+  const std::string use = nonce.empty() ? r.nonce : nonce;
+  const std::string ha1 = md5_hex(std::string(user) + ":" + r.realm + ":" + password);
+  const std::string ha2 = md5_hex("DESCRIBE:" + url);
+  const std::string response = md5_hex(ha1 + ":" + use + ":" + ha2);
+  const std::string hdr = "Digest username=\"" + std::string(user) + "\", realm=\"" + r.realm + "\", nonce=\"" + use +
+                          "\", uri=\"" + url + "\", response=\"" + response + "\"";
+  gst_rtsp_message_init_request(&msg, GST_RTSP_DESCRIBE, url.c_str());
+  gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_CSEQ, "2");
+  gst_rtsp_message_add_header(&msg, GST_RTSP_HDR_AUTHORIZATION, hdr.c_str());
+  r.answer = conn.exchange(msg);
   return r;
 }
 
