@@ -149,7 +149,15 @@ struct NavPrivate {
   // request goes out before.
   std::atomic<bool> flowing{false};
   std::atomic<gint64> flowing_since{0};  // monotonic us of the first buffer
-  std::condition_variable wake;
+  // Over RTSP, requests go out only while PLAYING, and PLAYING -> PAUSED waits
+  // for the one in flight: rtspsrc loses its CMD_WAIT when a SET_PARAMETER is
+  // still queued as it leaves PLAYING (gst_rtspsrc_loop_send_cmd keeps the
+  // pending parameter command, yet flushes the loop and waits on the stream
+  // lock for a pause that never comes), so the pipeline's NULL hangs.  This
+  // element leaves PLAYING before the rtspsrc upstream of it.
+  bool playing = false;
+  bool in_flight = false;  // a SET_PARAMETER sent and not yet answered (or timed out)
+  std::condition_variable wake, idle;
   std::thread sender;
   std::deque<Pending> pending;
   // Stats.
@@ -418,6 +426,10 @@ static void sender_loop(GstVolrayNav *self) {
       continue;
     }
     const bool over_rtsp = p->protocol == PROTOCOL_RTSP;
+    if (over_rtsp && !p->playing) {
+      p->wake.wait(guard);  // still dirty: sent once PLAYING again
+      continue;
+    }
     if (over_rtsp && (!p->flowing.load() || g_get_monotonic_time() - p->flowing_since.load() < kRtspSettleUs)) {
       p->wake.wait_for(guard, std::chrono::milliseconds(50));  // still dirty: sent once frames come
       continue;
@@ -440,12 +452,15 @@ static void sender_loop(GstVolrayNav *self) {
     const gint64 sent_us = g_get_monotonic_time();
     p->pending.push_back(Pending{r.sequence, request_echo(request_tag(r.client_id, r.sequence)), sent_us, p->camera});
     while (p->pending.size() > kPendingMax) p->pending.pop_front();
+    p->in_flight = over_rtsp;
     guard.unlock();
     std::string error;
     bool connected_now = false;
     const bool ok = over_rtsp ? rtsp.send(bytes.data(), bytes.size(), error, p->running_flag)
                               : conn.send(host, port, tcp, bytes.data(), bytes.size(), error, connected_now);
     guard.lock();
+    p->in_flight = false;
+    p->idle.notify_all();
     if (connected_now) p->connects++;
     if (ok) {
       p->sent++;
@@ -600,6 +615,7 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   p->latency_max = p->latency_sum = 0;
   p->running = true;
   p->running_flag = true;
+  p->playing = p->in_flight = false;
   p->flowing = false;
   p->sender = std::thread(sender_loop, self);
   GST_INFO_OBJECT(self, "client %08x sends requests to %s:%u", p->client_id, p->host.c_str(), p->port);
@@ -616,6 +632,25 @@ static gboolean gst_volray_nav_stop(GstBaseTransform *trans) {
   }
   if (p->sender.joinable()) p->sender.join();
   return TRUE;
+}
+
+// Requests over RTSP only while PLAYING; leaving PLAYING waits (at most
+// RtspChannel::kReplyTimeoutUs) for the SET_PARAMETER in flight, so rtspsrc,
+// which changes state after this element, has no parameter command queued.
+static GstStateChangeReturn gst_volray_nav_change_state(GstElement *element, GstStateChange transition) {
+  NavPrivate *p = GST_VOLRAY_NAV(element)->priv;
+  if (transition == GST_STATE_CHANGE_PLAYING_TO_PAUSED) {
+    std::unique_lock<std::mutex> guard(p->lock);
+    p->playing = false;
+    p->idle.wait(guard, [p] { return !p->in_flight; });
+  }
+  const GstStateChangeReturn ret = GST_ELEMENT_CLASS(parent_class)->change_state(element, transition);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_PLAYING && ret != GST_STATE_CHANGE_FAILURE) {
+    std::lock_guard<std::mutex> guard(p->lock);
+    p->playing = true;
+    p->wake.notify_all();
+  }
+  return ret;
 }
 
 static GstStructure *nav_stats(NavPrivate *p) {
@@ -741,6 +776,7 @@ static void gst_volray_nav_class_init(GstVolrayNavClass *klass) {
   GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
   GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS(klass);
 
+  element_class->change_state = gst_volray_nav_change_state;
   gobject_class->set_property = gst_volray_nav_set_property;
   gobject_class->get_property = gst_volray_nav_get_property;
   gobject_class->finalize = gst_volray_nav_finalize;

@@ -16,6 +16,7 @@
 
 #include <memory>
 
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -132,6 +133,8 @@ class Client {
     gst_element_set_state(pipeline_, GST_STATE_PLAYING);
   }
   ~Client() { stop(); }
+  // The pipeline to NULL, its elements kept (others may still use them).
+  void halt() { gst_element_set_state(pipeline_, GST_STATE_NULL); }
   void stop() {
     if (!pipeline_) return;
     gst_element_set_state(pipeline_, GST_STATE_NULL);
@@ -693,6 +696,41 @@ GST_START_TEST(test_frames_do_not_wait_for_the_clock) {
 }
 GST_END_TEST;
 
+// A client that stops while it steers: its rtspsrc leaves PLAYING with
+// volraynav's SET_PARAMETERs coming (rtspsrc 1.22 loses its CMD_WAIT when one
+// is still queued then, and the pipeline's NULL used to hang for good; one
+// stop in about 20 hung under load).  Each stop must return, over UDP and TCP.
+GST_START_TEST(test_stop_while_steering) {
+  ServerThread server;
+  for (int round = 0; round < 8; ++round) {
+    const char *protocols = round % 2 ? "tcp" : "udp";
+    auto c = std::make_unique<Client>(server.url(), "alice", "wonderland", 5.0 * round, true, protocols);
+    fail_if(c->frame().empty(), "round %d: no frame: %s", round, c->error().c_str());
+    std::atomic<bool> steering{true};
+    std::thread steer([&] {
+      for (int i = 0; steering.load(); ++i) {
+        c->look(std::fmod(7.0 * i, 360.0));
+        g_usleep(1000);
+      }
+    });
+    c->wait_answered(1, 5.0);
+    // Stop while the requests go on; the stop must end (tests run with a
+    // 180 s case timeout, so a hang waits here for 20 s, then fails).
+    std::atomic<bool> stopped{false};
+    std::thread stopper([&] {
+      c->halt();
+      stopped = true;
+    });
+    for (int i = 0; i < 2000 && !stopped.load(); ++i) g_usleep(10000);
+    steering = false;
+    steer.join();
+    fail_unless(stopped.load(), "round %d (%s): the client's stop hangs", round, protocols);
+    stopper.join();
+    c.reset();
+  }
+}
+GST_END_TEST;
+
 static Suite *rtsp_server_suite() {
   Suite *s = suite_create("rtsp_server");
   TCase *tc = tcase_create("general");
@@ -707,6 +745,7 @@ static Suite *rtsp_server_suite() {
   tcase_add_test(tc, test_cycles_memory_flat);
   tcase_add_test(tc, test_tls);
   tcase_add_test(tc, test_frames_do_not_wait_for_the_clock);
+  tcase_add_test(tc, test_stop_while_steering);
   return s;
 }
 
