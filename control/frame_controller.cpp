@@ -61,6 +61,17 @@ void FrameController::begin_frame(double request_time_s) {
   }
   margin_updated_ = false;
   cfg_ = next_cfg_;
+  margin_s_ = 0.0;
+  const size_t misses = std::min(miss_next_, kDeliverySamples);
+  if (cfg_.delivery_margin && misses >= kMinDeliverySamples) {
+    double sorted[kDeliverySamples];
+    std::copy(misses_, misses_ + misses, sorted);
+    // The kDeliveryQuantile-th order statistic, rounded up (with 5 to 19
+    // samples: the largest, with 32: the second largest).
+    const size_t k = std::min(misses - 1, static_cast<size_t>(std::ceil(kDeliveryQuantile * misses)) - 1);
+    std::nth_element(sorted, sorted + k, sorted + misses);
+    margin_s_ = std::clamp(sorted[k], 0.0, kMaxDeliveryShare * cfg_.target_latency_s);
+  }
   t0_ = std::isfinite(request_time_s) ? request_time_s : 0.0;
   last_now_ = t0_;
   iteration_ = 0;
@@ -111,7 +122,9 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   }
   last_now_ = now;
   const double elapsed = std::max(0.0, now - t0_);
-  const double time_left = cfg_.target_latency_s - elapsed;
+  const double target = cfg_.target_latency_s - margin_s_;
+  const double time_left = target - elapsed;
+  d.delivery_margin = margin_s_;
 
   // 2. Sampling plan for the next iteration; one set of model inputs per
   // block serves the plan and the predicted errors.
@@ -180,7 +193,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     ii.error_now = d.error_now;
     ii.error_next = d.error_next;
     ii.elapsed_s = elapsed;
-    ii.target_s = cfg_.target_latency_s;
+    ii.target_s = target;
     ii.source_final = in.source_final;
     ii.can_advance = !plan.blocks.empty();
     // Lower bound of the next frame's size: the current one at the largest
@@ -354,6 +367,14 @@ void FrameController::final_check(Decision &d, const SizeProbe &probe, double bu
       d.measured_bytes = s;
     }
   }
+}
+
+void FrameController::observe_delivery(double miss_s) {
+  if (!std::isfinite(miss_s)) return;
+  // Bounded: a client that was suspended must not hold the margin at its cap
+  // for kDeliverySamples frames (the cap bounds the margin anyway).
+  const double bound = std::max(next_cfg_.target_latency_s, 1e-3);
+  misses_[miss_next_++ % kDeliverySamples] = std::clamp(miss_s, -bound, bound);
 }
 
 void FrameController::report_sent(double bytes) {

@@ -58,6 +58,19 @@
 //      returned alpha is always the alpha of one of the last two probe calls,
 //      so an encoder that keeps its last two probe outputs sends the frame
 //      without encoding it again.
+//
+// The delivery margin (the latency loop closed end to end).  The plan counts
+// what the controller can see: the time since the request reached the
+// renderer, the encode, the link's bytes / bandwidth and latency.  What it
+// cannot see -- the request's own trip to the renderer, the client's decode,
+// a queue it does not model -- only the client measures.  The caller reports,
+// per answered frame, the client's measured latency against the arrival this
+// controller planned for it (observe_delivery); every frame then plans for
+//   T' = T - m,   m = clamp(q95 of the last kDeliverySamples misses, 0, T / 4)
+// once kMinDeliverySamples arrived.  The quantile (not the mean) because T is
+// a deadline: a frame that fills its budget lands at T' + miss, and 95 % of
+// them then land by T.  A miss does not depend on m (it is measured against
+// the plan, not against T), so the margin does not feed back on itself.
 #pragma once
 
 #include <cstdint>
@@ -88,6 +101,8 @@ struct ControllerConfig {
   // Near the end of the budget, where the next iteration of delta-t would
   // stop the frame on an error crossing, try shorter ones (frame_controller.cpp).
   bool shorter_iterations = true;
+  // Plan for T less the delivery margin (see above); false: for T.
+  bool delivery_margin = true;
   double start_throughput_rays_per_s = 2e6;
 };
 
@@ -118,6 +133,7 @@ struct Decision {
   double measured_bytes = 0.0;                 // when done: the probed size at alpha
   double next_iteration_s = 0.0;               // expected duration of the next iteration
   double timing_margin = 1.0;                  // factor on it that the budgets plan with
+  double delivery_margin = 0.0;                // seconds of T held back (see above)
   bool probed = false;                         // the size probe ran this iteration
   int iteration = 0;                           // 0-based, within the frame
 };
@@ -148,6 +164,16 @@ class FrameController {
   // compression_control.h) for the next frame.  Optional; ignored unless
   // the last iterate() returned done.
   void report_sent(double bytes);
+
+  // A frame's delivery: what the client measured, request sent to frame
+  // shown, less the arrival planned for it (seconds after the request
+  // reached the renderer: the elapsed time at the final decision, plus the
+  // encode time, the link latency and the sent size over the bandwidth the
+  // decision used).  Non-finite values are ignored.  Takes effect at the next
+  // begin_frame.
+  void observe_delivery(double miss_s);
+  // The margin the current frame plans with (0 without enough reports).
+  double delivery_margin() const { return margin_s_; }
 
   bool in_frame() const { return in_frame_; }
   double last_alpha() const { return alpha_; }
@@ -181,6 +207,12 @@ class FrameController {
   // The start-up value of the throughput (before two measured iterations) is a
   // guess: misses of predictions made with it teach the margin nothing.
   bool prediction_trusted_ = false;
+  // Delivery misses (observe_delivery), a ring, and the margin of this frame.
+  static constexpr size_t kDeliverySamples = 32, kMinDeliverySamples = 5;
+  static constexpr double kDeliveryQuantile = 0.95, kMaxDeliveryShare = 0.25;
+  double misses_[kDeliverySamples] = {};
+  size_t miss_next_ = 0;
+  double margin_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;
   int iteration_ = 0;

@@ -61,7 +61,8 @@ bool name_char_ok(char c) {
 bool FrameRequest::operator==(const FrameRequest &o) const {
   return client_id == o.client_id && sequence == o.sequence && flags == o.flags && azimuth == o.azimuth &&
          elevation == o.elevation && distance == o.distance && fov == o.fov && timestep == o.timestep &&
-         transfer_function == o.transfer_function;
+         transfer_function == o.transfer_function && answered_sequence == o.answered_sequence &&
+         answered_latency_us == o.answered_latency_us;
 }
 
 const char *request_reject_name(RequestReject r) {
@@ -98,6 +99,13 @@ void validate_frame_request(const FrameRequest &r) {
     if (!name_char_ok(c)) reject(RequestReject::Name, "preset name has a character outside [A-Za-z0-9._-]");
   if ((r.flags & kRequestTransferFunction) && r.transfer_function.empty())
     reject(RequestReject::Name, "transfer function flag set without a name");
+  if (r.flags & kRequestLatencyReport) {
+    if (r.answered_sequence == 0 || r.answered_sequence >= r.sequence)
+      reject(RequestReject::Range, "latency report for a sequence number that is not an earlier request");
+    if (r.answered_latency_us > kMaxReportedLatencyUs) reject(RequestReject::Range, "reported latency out of range");
+  } else if (r.answered_sequence != 0 || r.answered_latency_us != 0) {
+    reject(RequestReject::Flags, "latency report fields set without the flag");
+  }
 }
 
 std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &r) {
@@ -116,21 +124,33 @@ std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &
   put32(out.data() + 52, r.flags);
   out[56] = static_cast<uint8_t>(r.transfer_function.size());
   std::memcpy(out.data() + 57, r.transfer_function.data(), r.transfer_function.size());
+  put32(out.data() + 88, r.answered_sequence);
+  put32(out.data() + 92, r.answered_latency_us);
   return out;
 }
 
-bool frame_request_prefix_ok(const uint8_t *data, size_t size) {
-  return data && size >= kFrameRequestPrefix && std::memcmp(data, kMagic, 4) == 0 &&
-         get16(data + 4) == kFrameRequestVersion && get16(data + 6) == kFrameRequestSize;
+namespace {
+// The message size of a version, 0 for an unknown one.
+size_t size_of_version(uint16_t version) {
+  return version == 1 ? kFrameRequestV1Size : version == 2 ? kFrameRequestSize : 0;
+}
+}  // namespace
+
+size_t frame_request_message_size(const uint8_t *data, size_t size) {
+  if (!data || size < kFrameRequestPrefix || std::memcmp(data, kMagic, 4) != 0) return 0;
+  const size_t expected = size_of_version(get16(data + 4));
+  return expected != 0 && get16(data + 6) == expected ? expected : 0;
 }
 
 FrameRequest decode_frame_request(const uint8_t *data, size_t size) {
-  if (!data || size != kFrameRequestSize)
-    reject(RequestReject::Size, std::to_string(size) + " bytes, expected " + std::to_string(kFrameRequestSize));
+  if (!data || (size != kFrameRequestSize && size != kFrameRequestV1Size))
+    reject(RequestReject::Size, std::to_string(size) + " bytes, expected " + std::to_string(kFrameRequestSize) +
+                                    " (or " + std::to_string(kFrameRequestV1Size) + " for version 1)");
   if (std::memcmp(data, kMagic, 4) != 0) reject(RequestReject::Magic, "bad magic");
-  if (get16(data + 4) != kFrameRequestVersion)
-    reject(RequestReject::Version, "version " + std::to_string(get16(data + 4)));
-  if (get16(data + 6) != kFrameRequestSize) reject(RequestReject::Size, "size field does not match");
+  const uint16_t version = get16(data + 4);
+  const size_t expected = size_of_version(version);
+  if (expected == 0) reject(RequestReject::Version, "version " + std::to_string(version));
+  if (get16(data + 6) != expected || size != expected) reject(RequestReject::Size, "size field does not match");
   FrameRequest r;
   r.client_id = get32(data + 8);
   r.sequence = get32(data + 12);
@@ -142,9 +162,15 @@ FrameRequest decode_frame_request(const uint8_t *data, size_t size) {
   r.flags = get32(data + 52);
   const size_t len = data[56];
   if (len > kMaxPresetName) reject(RequestReject::Name, "preset name length " + std::to_string(len));
-  for (size_t i = 57 + len; i < kFrameRequestSize; ++i)
+  for (size_t i = 57 + len; i < kFrameRequestV1Size; ++i)
     if (data[i] != 0) reject(RequestReject::Name, "nonzero padding after the preset name");
   r.transfer_function.assign(reinterpret_cast<const char *>(data + 57), len);
+  if (version >= 2) {
+    r.answered_sequence = get32(data + 88);
+    r.answered_latency_us = get32(data + 92);
+  } else if (r.flags & kRequestLatencyReport) {
+    reject(RequestReject::Flags, "latency report flag in a version-1 request");
+  }
   validate_frame_request(r);
   return r;
 }

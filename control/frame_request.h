@@ -1,12 +1,12 @@
 // Frame requests: the back-channel message a remote client (volraynav) sends to
 // the renderer (volraysrc) over UDP or TCP.  docs/usage.md describes it in prose.
 //
-// Wire format, version 1: exactly kFrameRequestSize (88) bytes, little endian.
+// Wire format, version 2: exactly kFrameRequestSize (96) bytes, little endian.
 //
 //   offset size  field
 //        0    4  magic "BLRQ"
 //        4    2  version (kFrameRequestVersion)
-//        6    2  message size in bytes (must equal kFrameRequestSize)
+//        6    2  message size in bytes (96 for version 2, 88 for version 1)
 //        8    4  client id (nonzero; random per client session)
 //       12    4  sequence number (nonzero; strictly increasing per client)
 //       16    8  azimuth, IEEE-754 float64, degrees, |azimuth| <= kMaxAzimuth
@@ -15,15 +15,27 @@
 //       40    8  fov, float64, degrees, [1, 170]
 //       48    4  time step, int32, [0, kMaxTimestep]
 //       52    4  flags: bit 0 camera, bit 1 transfer function, bit 2 time step
-//                (which fields the request sets); other bits must be 0
+//                (which fields the request sets), bit 3 latency report; other
+//                bits must be 0
 //       56    1  transfer-function preset name length (0..kMaxPresetName)
 //       57   31  the name ([A-Za-z0-9._-]), then zero padding
+//       88    4  latency report: the sequence number of an earlier request of
+//                this client that a frame answered (nonzero with bit 3, else 0)
+//       92    4  and the client's measured latency of it: request sent to the
+//                answering frame decoded, microseconds (<= kMaxReportedLatencyUs
+//                with bit 3, else 0)
+//
+// Version 1 is the first 88 bytes (no latency report) and still decodes.  The
+// report closes the latency loop: the server learns what its plan of a frame's
+// arrival missed end to end (the request's own trip, the client's decode, a
+// queue it does not model) and keeps that much of the target in reserve
+// (frame_controller.h, the delivery margin).
 //
 // Every field is validated even when its flag is clear (a clear field must still
 // be in range), so a message either passes whole or is rejected whole.  The
 // camera is absolute: a lost request changes nothing, and the next one carries
-// the whole camera again.  The fixed size makes TCP framing trivial: a reader
-// checks the 8-byte prefix (frame_request_prefix_ok) and reads the rest.
+// the whole camera again.  The size in the prefix makes TCP framing simple: a
+// reader checks the 8-byte prefix (frame_request_message_size) and reads the rest.
 #pragma once
 
 #include <array>
@@ -36,8 +48,10 @@
 
 namespace balance {
 
-constexpr uint16_t kFrameRequestVersion = 1;
-constexpr size_t kFrameRequestSize = 88;
+constexpr uint16_t kFrameRequestVersion = 2;
+constexpr size_t kFrameRequestSize = 96;    // what encode_frame_request writes (version 2)
+constexpr size_t kFrameRequestV1Size = 88;  // version 1, still accepted
+constexpr size_t kFrameRequestMaxSize = kFrameRequestSize;
 constexpr size_t kFrameRequestPrefix = 8;  // magic, version, size
 constexpr size_t kMaxPresetName = 31;
 constexpr double kMaxAzimuth = 1.0e6;
@@ -46,7 +60,10 @@ constexpr int32_t kMaxTimestep = 1 << 24;
 constexpr uint32_t kRequestCamera = 1u << 0;
 constexpr uint32_t kRequestTransferFunction = 1u << 1;
 constexpr uint32_t kRequestTimestep = 1u << 2;
-constexpr uint32_t kRequestFlagsMask = kRequestCamera | kRequestTransferFunction | kRequestTimestep;
+constexpr uint32_t kRequestLatencyReport = 1u << 3;
+constexpr uint32_t kRequestFlagsMask =
+    kRequestCamera | kRequestTransferFunction | kRequestTimestep | kRequestLatencyReport;
+constexpr uint32_t kMaxReportedLatencyUs = 600u * 1000u * 1000u;  // 10 minutes
 
 struct FrameRequest {
   uint32_t client_id = 0;
@@ -56,6 +73,10 @@ struct FrameRequest {
   double azimuth = 30.0, elevation = 20.0, distance = 2.2, fov = 35.0;
   int32_t timestep = 0;
   std::string transfer_function;  // a preset name, or empty
+  // With kRequestLatencyReport: an earlier request of this client that a frame
+  // answered, and the latency the client measured for it.
+  uint32_t answered_sequence = 0;
+  uint32_t answered_latency_us = 0;
 
   bool operator==(const FrameRequest &o) const;
 };
@@ -82,10 +103,13 @@ std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &
 // Decodes and validates `size` bytes (which must be one whole message).
 FrameRequest decode_frame_request(const uint8_t *data, size_t size);
 
-// For stream framing: TRUE when the first kFrameRequestPrefix bytes are a
-// version-1 prefix (magic, version, size).  A stream with a bad prefix has lost
-// its framing and should be closed.
-bool frame_request_prefix_ok(const uint8_t *data, size_t size);
+// For stream framing: the size of the message whose first kFrameRequestPrefix
+// bytes are at `data` (magic, then version 1 with 88 or version 2 with 96), or
+// 0 for a bad prefix: the stream has lost its framing and should be closed.
+size_t frame_request_message_size(const uint8_t *data, size_t size);
+inline bool frame_request_prefix_ok(const uint8_t *data, size_t size) {
+  return frame_request_message_size(data, size) != 0;
+}
 
 // The 64-bit tag of a request (client id high, sequence low): what volraysrc
 // puts into GstVolrayMeta.client_request, 0 meaning "none".

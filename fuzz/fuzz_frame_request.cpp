@@ -2,7 +2,9 @@
 // decode_frame_request and frame_request_prefix_ok on the input as one message.
 // A RequestError is the right answer for bad bytes.  A message that decodes must
 // have a good prefix, pass validate_frame_request and encode back to the same
-// 88 bytes (the format has one encoding per request, so the check is exact).
+// 96 bytes (the format has one encoding per request, so the check is exact); a
+// version-1 message (88 bytes) to the same first 88 bytes, but for the version
+// and size fields (the encoder writes version 2).
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -34,8 +36,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     finding("decoded a request that does not validate");
   }
   const auto bytes = balance::encode_frame_request(r);
-  if (size != bytes.size() || std::memcmp(bytes.data(), data, size) != 0)
-    finding("decoded request does not encode to the same bytes");
+  if (size == balance::kFrameRequestSize) {
+    if (std::memcmp(bytes.data(), data, size) != 0) finding("decoded request does not encode to the same bytes");
+  } else if (size == balance::kFrameRequestV1Size) {
+    if (std::memcmp(bytes.data(), data, 4) != 0 || std::memcmp(bytes.data() + 8, data + 8, size - 8) != 0)
+      finding("decoded version-1 request does not encode to the same fields");
+    if (bytes[88] | bytes[89] | bytes[90] | bytes[91] | bytes[92] | bytes[93] | bytes[94] | bytes[95])
+      finding("a version-1 request encodes with a latency report");
+  } else {
+    finding("decoded a message of neither size");
+  }
   if (balance::request_echo(balance::request_tag(r.client_id, r.sequence)) == 0) finding("zero echo for a request");
   return 0;
 }

@@ -5,7 +5,7 @@
 //                   slice does not fit), in fuzz_rtp_depay's input format; also
 //                   with a packet lost, the marker lost, and reordered; and
 //                   regress-lost-frame-reordered (fuzz_rtp_depay's finding)
-//   frame_request/  valid requests with each flag
+//   frame_request/  valid requests with each flag, and one of version 1
 //   nifti/          small .nii files of several types and byte orders, scaled,
 //                   4-D, with an extension, and one .nii.gz; and
 //                   regress-constant-flt-max.nii (fuzz_nifti's finding)
@@ -144,7 +144,19 @@ void request_seeds(const std::string &dir) {
   r.fov = 170.0;
   r.timestep = balance::kMaxTimestep;
   r.transfer_function = "a.b_c-0123456789012345678901234";
+  r.answered_sequence = 2;
+  r.answered_latency_us = 61234;
   emit("all-fields");
+  // A version-1 client's request: 88 bytes, no latency report.
+  r = balance::FrameRequest();
+  r.client_id = 0x1234567u;
+  r.sequence = 4;
+  r.flags = balance::kRequestCamera;
+  const auto v2 = balance::encode_frame_request(r);
+  Bytes v1(v2.begin(), v2.begin() + balance::kFrameRequestV1Size);
+  v1[4] = 1;
+  v1[6] = static_cast<uint8_t>(balance::kFrameRequestV1Size);
+  write(dir + "/camera-v1", v1);
 }
 
 // A NIfTI-1 header (348 bytes) with the fields the reader uses, then the

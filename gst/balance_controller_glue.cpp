@@ -96,6 +96,19 @@ struct ControllerGlue::Impl {
   // The link estimate (balanceenc's LinkFeedback).
   LinkSource link_source;
 
+  // The delivery loop (frame_controller.h, the delivery margin): the arrival
+  // planned for the last frames that answered a remote request, by request
+  // tag, and the newest client report already taken.
+  struct PlannedArrival {
+    guint64 tag = 0;
+    double arrival_s = 0.0;  // after the request reached the renderer
+  };
+  static constexpr size_t kPlannedArrivals = 16;
+  PlannedArrival planned[kPlannedArrivals];
+  size_t planned_next = 0;
+  guint64 last_report = 0;
+  double last_miss = NAN;  // the newest miss taken, for the frame message
+
   Impl(GstElement *o, LinkSource l) : owner(o), link_source(std::move(l)) {}
   ~Impl() {
     if (pending) gst_structure_free(pending);
@@ -110,6 +123,7 @@ struct ControllerGlue::Impl {
     c.interrupt = static_cast<InterruptRule>(std::clamp(settings.interrupt, 0, 3));
     c.fixed_alpha = settings.quality > 0 ? alpha_from_quality(settings.quality) : 0.0;
     c.shorter_iterations = settings.shorter_iterations;
+    c.delivery_margin = settings.latency_feedback;
     return c;
   }
 
@@ -168,6 +182,31 @@ struct ControllerGlue::Impl {
     }
   }
 
+  // The client's newest latency report (GstVolrayMeta, from its requests):
+  // once per report, its miss against the arrival planned for that frame.
+  void take_report(const GstVolrayMeta *meta) {
+    if (!meta || meta->reported_request == 0 || meta->reported_request == last_report) return;
+    last_report = meta->reported_request;
+    for (const PlannedArrival &p : planned)
+      if (p.tag == meta->reported_request) {
+        last_miss = ns_to_s(meta->reported_latency) - p.arrival_s;
+        ctl->observe_delivery(last_miss);
+        GST_LOG_OBJECT(owner, "request %016" G_GINT64_MODIFIER "x: client measured %.2f ms, planned %.2f ms",
+                       meta->reported_request, ns_to_s(meta->reported_latency) * 1e3, p.arrival_s * 1e3);
+        return;
+      }
+  }
+
+  // What the frame about to be sent is planned to take, request to client.
+  void plan_arrival(const GstVolrayMeta *meta, double decided_at, size_t bytes) {
+    if (!meta || meta->client_request == 0) return;
+    const LinkEstimate l = link(decided_at);
+    const double bw = std::isfinite(l.bandwidth_Bps) && l.bandwidth_Bps > 0.0 ? l.bandwidth_Bps : 1e13;
+    const double latency = std::isfinite(l.latency_s) ? std::max(0.0, l.latency_s) : 0.0;
+    planned[planned_next++ % kPlannedArrivals] = {
+        meta->client_request, (decided_at - request_time) + encode_s + latency + static_cast<double>(bytes) / bw};
+  }
+
   void begin_steered(const GstVolrayMeta *meta, size_t blocks, double now) {
     tracker.reset(blocks);
     applied.assign(blocks, -1);
@@ -197,6 +236,7 @@ struct ControllerGlue::Impl {
         "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence, "latency-estimate", G_TYPE_DOUBLE, l.latency_s,
         "target-latency", G_TYPE_DOUBLE, settings.latency_s, "transfer-time", G_TYPE_DOUBLE,
         static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s, "request-time", G_TYPE_DOUBLE, request_time,
+        "delivery-margin", G_TYPE_DOUBLE, ctl ? ctl->delivery_margin() : 0.0, "delivery-miss", G_TYPE_DOUBLE, last_miss,
         nullptr);
   }
 
@@ -298,6 +338,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     meta = nullptr;
   }
   const uint8_t *levels = meta ? meta->levels : nullptr;
+  m.take_report(meta);
   bool analysed = false;
   auto analyse = [&]() {
     if (!analysed) enc.analyze(in.rgba, in.stride, levels);
@@ -399,6 +440,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
   const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
   m.emit_s = monotonic_s() - m.encode_start;
+  if (!repeat) m.plan_arrival(meta, now, info.size);  // `now`: what the decision counted from
   if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
   const double qerr = quantization_error(enc, d.alpha);
   m.last_alpha = d.alpha;

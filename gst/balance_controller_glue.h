@@ -53,6 +53,7 @@ struct ControlSettings {
   int quality = 0;                 // 0: adaptive alpha; 1..100: fixed baseline
   bool post_iterations = false;    // a balanceenc-iteration message per decision
   bool shorter_iterations = true;  // ControllerConfig::shorter_iterations
+  bool latency_feedback = true;    // ControllerConfig::delivery_margin
 };
 
 struct FrameInput {

@@ -79,6 +79,7 @@ enum {
   PROP_MODEL,
   PROP_POST_ITERATIONS,
   PROP_SHORTER_ITERATIONS,
+  PROP_LATENCY_FEEDBACK,
   PROP_SLICE_SIZE,
   PROP_RTPBIN,
   PROP_RTP_SESSION,
@@ -96,6 +97,7 @@ enum {
 #define DEFAULT_INTERRUPT balance::kInterruptStandard
 #define DEFAULT_POST_ITERATIONS FALSE
 #define DEFAULT_SHORTER_ITERATIONS TRUE
+#define DEFAULT_LATENCY_FEEDBACK TRUE
 #define DEFAULT_SLICE_SIZE 600  // bytes
 static_assert(DEFAULT_SLICE_SIZE == balance::Encoder::kDefaultSliceBytes, "one default slice size");
 
@@ -155,6 +157,7 @@ struct _GstBalanceEnc {
   gint sampling, interrupt;
   gboolean post_iterations;
   gboolean shorter_iterations;
+  gboolean latency_feedback;
   guint slice_size;   // under the object lock
   guint rtp_session;  // under the object lock; the rtpbin itself lives in the LinkFeedback
   gchar *model;       // NULL: the shipped model
@@ -212,6 +215,9 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     case PROP_POST_ITERATIONS:
       self->post_iterations = g_value_get_boolean(value);
       break;
+    case PROP_LATENCY_FEEDBACK:
+      self->latency_feedback = g_value_get_boolean(value);
+      break;
     case PROP_SHORTER_ITERATIONS:
       self->shorter_iterations = g_value_get_boolean(value);
       break;
@@ -264,6 +270,9 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
       break;
     case PROP_POST_ITERATIONS:
       g_value_set_boolean(value, self->post_iterations);
+      break;
+    case PROP_LATENCY_FEEDBACK:
+      g_value_set_boolean(value, self->latency_feedback);
       break;
     case PROP_SHORTER_ITERATIONS:
       g_value_set_boolean(value, self->shorter_iterations);
@@ -390,6 +399,7 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   cs.interrupt = self->interrupt;
   cs.post_iterations = self->post_iterations;
   cs.shorter_iterations = self->shorter_iterations;
+  cs.latency_feedback = self->latency_feedback;
   const guint slice_size = self->slice_size;
   GST_OBJECT_UNLOCK(self);
   p->encoder->set_slice_bytes(slice_size);
@@ -473,6 +483,7 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->interrupt = DEFAULT_INTERRUPT;
   self->post_iterations = DEFAULT_POST_ITERATIONS;
   self->shorter_iterations = DEFAULT_SHORTER_ITERATIONS;
+  self->latency_feedback = DEFAULT_LATENCY_FEEDBACK;
   self->slice_size = DEFAULT_SLICE_SIZE;
   self->rtp_session = 0;
   self->model = nullptr;
@@ -542,6 +553,13 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                            "would leave the frame only a much coarser quantization, try shorter ones before "
                            "sending (false: every iteration is planned for iteration-time, as in the paper)",
                            DEFAULT_SHORTER_ITERATIONS, live));
+  g_object_class_install_property(
+      gobject_class, PROP_LATENCY_FEEDBACK,
+      g_param_spec_boolean("latency-feedback", "Latency feedback",
+                           "Hold back as much of the latency target as the client's latency reports (volraynav, in "
+                           "its frame requests) say the plan misses for 95 % of the frames: the request's trip, the "
+                           "client's decode, queues not modelled (false: plan every frame for the target)",
+                           DEFAULT_LATENCY_FEEDBACK, live));
   g_object_class_install_property(
       gobject_class, PROP_SLICE_SIZE,
       g_param_spec_uint("slice-size", "Slice size",

@@ -24,6 +24,7 @@ static gboolean volray_meta_init(GstMeta *meta, gpointer, GstBuffer *) {
   m->final = FALSE;
   m->client_request = 0;
   m->request_time = 0;
+  m->reported_request = m->reported_latency = 0;
   m->blocks_x = m->blocks_y = 0;
   m->levels = nullptr;
   m->rays = m->samples = m->total_rays = m->total_samples = 0;

@@ -23,6 +23,13 @@ typedef struct _GstVolrayMeta {
   // in nanoseconds (0 = unknown, e.g. the first frame).  A controller counts its
   // latency budget from here, including the wait before rendering began.
   guint64 request_time;
+  // The client's newest latency report (frame_request.h, version 2): the tag
+  // (as client_request) of a request of its that a frame answered, 0 = none
+  // yet, and the latency it measured for it, request sent to the answering
+  // frame decoded, in ns.  The same report rides on every buffer until a newer
+  // one comes; balanceenc matches it with the arrival it planned for that frame.
+  guint64 reported_request;
+  guint64 reported_latency;
 
   guint blocks_x, blocks_y;  // ceil(width / 8), ceil(height / 8)
   guint8 *levels;            // blocks_x * blocks_y levels 0..7, row-major, owned

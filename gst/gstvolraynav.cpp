@@ -165,6 +165,10 @@ struct NavPrivate {
   GstClockTime latency_last = GST_CLOCK_TIME_NONE, latency_min = GST_CLOCK_TIME_NONE, latency_max = 0;
   GstClockTime latency_sum = 0;
   guint32 last_echo = 0;
+  // The newest answered request and its latency: every request carries it to
+  // the server (frame_request.h, the latency report), which learns from it
+  // what its plan of the frame's arrival missed.
+  guint32 report_sequence = 0, report_latency_us = 0;
 };
 
 }  // namespace
@@ -407,6 +411,11 @@ static FrameRequest current_request(NavPrivate *p) {
     r.flags |= kRequestTimestep;
     r.timestep = std::min(p->timestep, kMaxTimestep);
   }
+  if (p->report_sequence != 0 && p->report_sequence < r.sequence) {
+    r.flags |= kRequestLatencyReport;
+    r.answered_sequence = p->report_sequence;
+    r.answered_latency_us = p->report_latency_us;
+  }
   return r;
 }
 
@@ -585,6 +594,8 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
     p->latency_sum += latency;
     p->latency_min = GST_CLOCK_TIME_IS_VALID(p->latency_min) ? std::min(p->latency_min, latency) : latency;
     p->latency_max = std::max(p->latency_max, latency);
+    p->report_sequence = seq;
+    p->report_latency_us = static_cast<guint32>(std::min<GstClockTime>(latency / GST_USECOND, kMaxReportedLatencyUs));
     msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, seq, "latency", G_TYPE_UINT64, latency,
                             "coalesced", G_TYPE_UINT, coalesced, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth",
                             G_TYPE_DOUBLE, cam.azimuth, "elevation", G_TYPE_DOUBLE, cam.elevation, "distance",
@@ -610,6 +621,7 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   p->dirty = p->protocol == PROTOCOL_RTSP;
   p->pending.clear();
   p->last_echo = 0;
+  p->report_sequence = p->report_latency_us = 0;
   p->sent = p->send_errors = p->answered = p->coalesced = p->connects = 0;
   p->latency_last = p->latency_min = GST_CLOCK_TIME_NONE;
   p->latency_max = p->latency_sum = 0;

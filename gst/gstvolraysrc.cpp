@@ -254,6 +254,9 @@ struct VolraySrcPrivate {
   // Shared: submit-request uses it outside the lock while stop() lets go of it.
   std::shared_ptr<RequestReceiver> receiver;
   guint64 remote_tag = 0;
+  // The newest latency report of a remote client (under lock): the tag of the
+  // request it answers for, and the latency in ns (GstVolrayMeta).
+  guint64 reported_tag = 0, reported_latency = 0;
 
   // After `lock`: the scheduler in it shares the lock.  Only start() and stop()
   // set it, under the lock; they never run during create().
@@ -479,7 +482,7 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   /**
    * GstVolraySrc::submit-request:
    * @src: the volraysrc
-   * @request: one frame request message (control/frame_request.h, 88 bytes)
+   * @request: one frame request message (control/frame_request.h, 96 bytes; 88 for version 1)
    * @peer: who sent it, for log messages (may be NULL)
    *
    * A frame request from a back channel of the application's own (the RTSP
@@ -833,6 +836,10 @@ static bool apply_remote_request(GstVolraySrc *self, const FrameRequest &r) {
     if (r.flags & kRequestTransferFunction) s.transfer_function = r.transfer_function;
     if (r.flags & kRequestTimestep) s.timestep = r.timestep;
     priv->remote_tag = request_tag(r.client_id, r.sequence);
+    if (r.flags & kRequestLatencyReport) {
+      priv->reported_tag = request_tag(r.client_id, r.answered_sequence);
+      priv->reported_latency = static_cast<guint64>(r.answered_latency_us) * 1000;
+    }
     bump_request(priv);
   }
   GST_LOG_OBJECT(self, "applied frame request %u of client %08x", r.sequence, r.client_id);
@@ -851,6 +858,7 @@ static bool remote_start(GstVolraySrc *self) {
     address = priv->request_address;
     protocol = priv->request_protocol == GST_VOLRAY_REQUEST_TCP ? RequestProtocol::Tcp : RequestProtocol::Udp;
     priv->remote_tag = 0;
+    priv->reported_tag = priv->reported_latency = 0;
   }
   // Always a receiver: submit-request goes through it without a socket.
   auto receiver = std::make_shared<RequestReceiver>(
@@ -1126,11 +1134,21 @@ struct Request {
   guint64 remote_tag = 0;
 };
 
+// The newest latency report, under the lock.
+struct LatencyReport {
+  guint64 tag = 0, latency_ns = 0;
+};
+
 }  // namespace
 
 static Request current_request(VolraySrcPrivate *priv) {
   std::lock_guard<std::mutex> guard(priv->lock);
   return Request{priv->settings, priv->request_serial, priv->remote_tag};
+}
+
+static LatencyReport current_report(VolraySrcPrivate *priv) {
+  std::lock_guard<std::mutex> guard(priv->lock);
+  return LatencyReport{priv->reported_tag, priv->reported_latency};
 }
 
 static guint plan_timeout_ms(VolraySrcPrivate *priv) {
@@ -1265,6 +1283,15 @@ static GstBuffer *repeat_frame(VolrayStream &stream) {
   return output_buffer(stream, IterationStats(), true);
 }
 
+// The client's newest latency report on the buffer's meta (GstVolrayMeta).
+static void stamp_report(VolraySrcPrivate *priv, GstBuffer *buf) {
+  GstVolrayMeta *meta = buf ? gst_buffer_get_volray_meta(buf) : nullptr;
+  if (!meta) return;
+  const LatencyReport report = current_report(priv);
+  meta->reported_request = report.tag;
+  meta->reported_latency = report.latency_ns;
+}
+
 static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf) {
   GstVolraySrc *self = GST_VOLRAY_SRC(psrc);
   VolraySrcPrivate *priv = self->priv;
@@ -1298,12 +1325,14 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
         }
         if (sched.shows(req.serial)) {
           *outbuf = repeat_frame(*stream);
+          stamp_report(priv, *outbuf);
           return GST_FLOW_OK;
         }
       }
       start_frame(priv, *stream, req, path_moved);
     }
     *outbuf = render_iteration(*stream, req.settings, plan);
+    stamp_report(priv, *outbuf);
   } catch (const VolumeError &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", req.settings.timestep), ("%s", e.what()));
     return GST_FLOW_ERROR;

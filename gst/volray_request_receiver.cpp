@@ -164,7 +164,7 @@ void RequestReceiver::run_udp() {
   fds[0].events = G_IO_IN;
   // One byte more than a message: a longer datagram arrives truncated to this
   // and is rejected by its size.
-  guint8 buf[kFrameRequestSize + 1];
+  guint8 buf[kFrameRequestMaxSize + 1];
   while (!g_cancellable_is_cancelled(cancel_)) {
     fds[0].revents = fds[1].revents = 0;
     if (g_poll(fds, 2, -1) < 0) continue;  // EINTR
@@ -240,16 +240,17 @@ void RequestReceiver::run_tcp() {
         c.pending.insert(c.pending.end(), buf, buf + n);
         size_t used = 0;
         while (!closed && c.pending.size() - used >= kFrameRequestPrefix) {
-          if (!frame_request_prefix_ok(c.pending.data() + used, c.pending.size() - used)) {
+          const size_t message = frame_request_message_size(c.pending.data() + used, c.pending.size() - used);
+          if (message == 0) {
             count(&RequestReceiverStats::malformed);
             GST_WARNING_OBJECT(owner_, "closing request connection %s: bad message prefix (framing lost)",
                                c.peer.c_str());
             closed = true;
             break;
           }
-          if (c.pending.size() - used < kFrameRequestSize) break;
-          handle_message(c.pending.data() + used, kFrameRequestSize, c.peer.c_str());
-          used += kFrameRequestSize;
+          if (c.pending.size() - used < message) break;
+          handle_message(c.pending.data() + used, message, c.peer.c_str());
+          used += message;
         }
         c.pending.erase(c.pending.begin(), c.pending.begin() + static_cast<long>(used));
         if (closed) break;

@@ -11,6 +11,7 @@
 #include <gst/check/gstcheck.h>
 #include <gst/video/navigation.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -237,6 +238,70 @@ GST_START_TEST(test_latency_measured) {
 }
 GST_END_TEST;
 
+// The latency loop closed end to end: volraynav's requests carry its measured
+// latency of the last answered one, volraysrc hands it to balanceenc in the
+// meta, and balanceenc holds back what the plan missed (frame_controller.h,
+// the delivery margin).  A client that sleeps 30 ms per frame before volraynav
+// (a slow decode the server cannot see) makes every frame 30 ms later than
+// planned: after five reports the encoder's margin covers it; with
+// latency-feedback=false it stays 0.
+static double newest_margin(const Pipeline &server, double *miss) {
+  double margin = -1.0;
+  while (GstMessage *m = gst_bus_pop_filtered(GST_ELEMENT_BUS(server.pipe), GST_MESSAGE_ELEMENT)) {
+    const GstStructure *st = gst_message_get_structure(m);
+    if (gst_structure_has_name(st, "balanceenc-frame")) {
+      gst_structure_get_double(st, "delivery-margin", &margin);
+      double x = NAN;
+      if (gst_structure_get_double(st, "delivery-miss", &x) && std::isfinite(x)) *miss = x;
+    }
+    gst_message_unref(m);
+  }
+  return margin;
+}
+
+static void check_latency_reports(bool feedback) {
+  const guint req = free_port(G_SOCKET_TYPE_DATAGRAM), video = free_port(G_SOCKET_TYPE_DATAGRAM);
+  Pipeline client = launch("udpsrc port=" + std::to_string(video) + " caps=\"" + kRtpCaps +
+                           "\" ! rtpgstdepay ! balancedec ! identity sleep-time=30000 ! volraynav name=nav "
+                           "host=127.0.0.1 protocol=udp port=" +
+                           std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
+  std::string server_line = server_desc(false, req, {video});
+  const std::string enc = "balanceenc key-int-max=1";
+  server_line.replace(server_line.find(enc), enc.size(),
+                      enc + " latency=400 latency-feedback=" + (feedback ? "true" : "false"));
+  Pipeline server = launch(server_line);
+  settled(client);
+  double margin = -1.0, miss = NAN;
+  for (int i = 1; i <= 8; ++i) {
+    const guint64 answered = stat(client.nav, "stats", "answered");
+    drag(client, 7.0);
+    for (int k = 0; k < 300 && stat(client.nav, "stats", "answered") <= answered; ++k) pull_pixels(client);
+    fail_unless(stat(client.nav, "stats", "answered") > answered, "request %d not answered", i);
+    const double m = newest_margin(server, &miss);
+    if (m >= 0) margin = m;
+  }
+  // One more request carries the eighth report.
+  drag(client, 7.0);
+  for (int k = 0; k < 20; ++k) pull_pixels(client);
+  const double m = newest_margin(server, &miss);
+  if (m >= 0) margin = m;
+  g_print("latency-feedback=%d: newest miss %.1f ms, margin %.1f ms\n", feedback, miss * 1e3, margin * 1e3);
+  fail_unless(std::isfinite(miss), "no client report reached balanceenc");
+  fail_unless(miss > 0.015 && miss < 0.4, "miss %.1f ms: the 30 ms the client adds are not in it", miss * 1e3);
+  if (feedback)
+    fail_unless(margin > 0.015 && margin <= 0.1 + 1e-9, "margin %.1f ms", margin * 1e3);
+  else
+    fail_unless(margin == 0.0, "margin %.1f ms with latency-feedback=false", margin * 1e3);
+  close_pipeline(client);
+  close_pipeline(server);
+}
+
+GST_START_TEST(test_latency_reports_set_the_margin) { check_latency_reports(true); }
+GST_END_TEST;
+
+GST_START_TEST(test_latency_feedback_off) { check_latency_reports(false); }
+GST_END_TEST;
+
 static Suite *remote_session_suite(void) {
   Suite *s = suite_create("remote_session");
   TCase *tc = tcase_create("general");
@@ -246,6 +311,8 @@ static Suite *remote_session_suite(void) {
   tcase_add_test(tc, test_session_rtp_tcp);
   tcase_add_test(tc, test_two_clients_share_a_view);
   tcase_add_test(tc, test_latency_measured);
+  tcase_add_test(tc, test_latency_reports_set_the_margin);
+  tcase_add_test(tc, test_latency_feedback_off);
   return s;
 }
 

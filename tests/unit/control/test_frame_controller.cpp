@@ -305,6 +305,97 @@ TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
   }
 }
 
+// The delivery margin: a delay the plan cannot see (the request's trip and
+// the client's decode, 12 to 18 ms here) makes frames that fill their budget
+// late at the client.  With the client's reports of what the plan missed, the
+// frames after the fifth report plan for T less the 95th percentile of the
+// misses and arrive by T, and the margin stays near the delay, not at its cap.
+TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
+  auto run = [](FrameController &ctl, int n, std::vector<double> &shown) {
+    BandwidthConfig bc;
+    bc.start_bandwidth_Bps = 16e6;
+    BandwidthEstimator est(bc);
+    Link link;
+    link.bandwidth_Bps = 16e6;
+    double t = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const FrameResult f = run_frame(ctl, est, scene(), t, link);
+      const double hidden = 0.012 + 0.006 * ((i * 7) % 10) / 9.0;  // 12..18 ms
+      shown.push_back(f.latency_s + hidden);
+      // What the glue reports: shown less the planned arrival, which counts
+      // the configured encode time (3 ms; the simulated encode takes 2).
+      const double planned = f.latency_s - 0.002 + config().encode_time_s;
+      ctl.observe_delivery(shown.back() - planned);
+      t = f.end_s + 0.004;
+    }
+  };
+  ControllerConfig off = config();
+  off.delivery_margin = false;
+  FrameController open_ctl(model(), off), closed_ctl(model(), config());
+  std::vector<double> open_loop, closed;
+  run(open_ctl, 20, open_loop);
+  run(closed_ctl, 20, closed);
+  const FrameController *ctl = &closed_ctl;
+  int late_open = 0, late_closed = 0;
+  for (int i = 6; i < 20; ++i) {
+    late_open += open_loop[i] > kTarget;
+    late_closed += closed[i] > kTarget;
+    EXPECT_LE(closed[i], kTarget) << "frame " << i << " with reports";
+  }
+  std::printf("delivery: late without reports %d of 14, with %d; margin %.2f ms\n", late_open, late_closed,
+              ctl->delivery_margin() * 1e3);
+  EXPECT_GE(late_open, 7);  // the case is real: the frames fill the budget
+  EXPECT_EQ(0, late_closed);
+  EXPECT_NEAR(0.017, ctl->delivery_margin(), 1e-6);  // the largest hidden delay less the encode's slack
+}
+
+// The margin's degenerate inputs: fewer than five reports, NaN and infinities,
+// early frames (negative misses), a suspended client (a miss of minutes), and
+// the switch.
+TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
+  auto margin_after = [](const std::vector<double> &misses, bool enabled = true) {
+    ControllerConfig cfg = config();
+    cfg.delivery_margin = enabled;
+    FrameController ctl(model(), cfg);
+    for (double m : misses) ctl.observe_delivery(m);
+    ctl.begin_frame(0.0);
+    return ctl.delivery_margin();
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(0.0, margin_after({0.01, 0.01, 0.01, 0.01}));  // 4: not yet
+  EXPECT_DOUBLE_EQ(0.01, margin_after({0.01, 0.01, 0.01, 0.01, 0.01}));
+  EXPECT_EQ(0.0, margin_after({nan, inf, -inf, nan, nan, nan}));
+  EXPECT_DOUBLE_EQ(0.002, margin_after({nan, 0.001, 0.002, inf, 0.001, 0.001, 0.0015}));
+  EXPECT_EQ(0.0, margin_after({-0.02, -0.01, -0.03, -0.01, -0.02}));  // early: no negative margin
+  EXPECT_DOUBLE_EQ(0.25 * kTarget, margin_after({600.0, 0.0, 0.0, 0.0, 0.0}));
+  EXPECT_EQ(0.0, margin_after({0.01, 0.01, 0.01, 0.01, 0.01}, false));
+  // 32 kept: one old outlier ages out, and with 32 the second largest counts.
+  std::vector<double> many(40, 0.001);
+  many[0] = 0.03;
+  EXPECT_DOUBLE_EQ(0.001, margin_after(many));
+  many[39] = 0.03;
+  EXPECT_DOUBLE_EQ(0.001, margin_after(many));
+  many[38] = 0.02;
+  EXPECT_DOUBLE_EQ(0.02, margin_after(many));
+  // A frame plans with it: the budget is the one of T less the margin.
+  FrameController ctl(model(), config());
+  for (int i = 0; i < 5; ++i) ctl.observe_delivery(0.02);
+  ctl.begin_frame(0.0);
+  Frame f(scene());
+  IterationInput in;
+  in.now_s = 0.01;
+  in.blocks = f.view();
+  in.rays = f.levels.size();
+  in.render_s = 0.009;
+  in.link = {16e6, 0.005};
+  const Decision d = ctl.iterate(in, [&](double a) { return f.bytes(a); });
+  EXPECT_DOUBLE_EQ(0.02, d.delivery_margin);
+  FrameController plain(model(), config());
+  plain.begin_frame(0.0);
+  const Decision p = plain.iterate(in, [&](double a) { return f.bytes(a); });
+  EXPECT_LT(d.budget_now, p.budget_now);
+}
+
 TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
   const int drop = 6;
   const auto frames = run_stream(scene(), 14, [](int i) { return i < drop ? 64e6 : 2e6; });

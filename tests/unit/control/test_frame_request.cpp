@@ -48,14 +48,69 @@ void put_double(uint8_t *p, double d) {
 TEST(FrameRequest, RoundTripAndLayout) {
   const auto bytes = encode_frame_request(sample());
   EXPECT_EQ(0, std::memcmp(bytes.data(), "BLRQ", 4));
-  EXPECT_EQ(1, bytes[4] | (bytes[5] << 8));
+  EXPECT_EQ(2, bytes[4] | (bytes[5] << 8));
+  EXPECT_EQ(96u, kFrameRequestSize);
   EXPECT_EQ(kFrameRequestSize, size_t(bytes[6] | (bytes[7] << 8)));
   EXPECT_EQ(0x78, bytes[8]);  // little endian client id
   EXPECT_EQ(7, bytes[12]);
   EXPECT_EQ(4, bytes[56]);
   EXPECT_EQ(0, std::memcmp(bytes.data() + 57, "bone", 4));
   EXPECT_TRUE(frame_request_prefix_ok(bytes.data(), bytes.size()));
+  EXPECT_EQ(kFrameRequestSize, frame_request_message_size(bytes.data(), bytes.size()));
   EXPECT_EQ(sample(), decode_frame_request(bytes.data(), bytes.size()));
+}
+
+TEST(FrameRequest, LatencyReportRoundTrip) {
+  FrameRequest r = sample();
+  r.flags |= kRequestLatencyReport;
+  r.answered_sequence = 5;
+  r.answered_latency_us = 61234;
+  const auto bytes = encode_frame_request(r);
+  EXPECT_EQ(5, bytes[88]);
+  EXPECT_EQ(61234u, uint32_t(bytes[92] | (bytes[93] << 8) | (bytes[94] << 16) | (bytes[95] << 24)));
+  EXPECT_EQ(r, decode_frame_request(bytes.data(), bytes.size()));
+}
+
+TEST(FrameRequest, RejectsBadLatencyReports) {
+  FrameRequest r = sample();
+  r.flags |= kRequestLatencyReport;
+  r.answered_sequence = 0;  // no request answered
+  EXPECT_THROW(encode_frame_request(r), RequestError);
+  r.answered_sequence = r.sequence;  // not an earlier one
+  EXPECT_THROW(encode_frame_request(r), RequestError);
+  r.answered_sequence = 1;
+  r.answered_latency_us = kMaxReportedLatencyUs + 1;
+  EXPECT_THROW(encode_frame_request(r), RequestError);
+  // Fields without the flag, on the wire.
+  auto bad = encode_frame_request(sample());
+  bad[88] = 3;
+  EXPECT_EQ(RequestReject::Flags, reason_of(bad.data(), bad.size()));
+  bad = encode_frame_request(sample());
+  bad[95] = 1;
+  EXPECT_EQ(RequestReject::Flags, reason_of(bad.data(), bad.size()));
+}
+
+// A version-1 message (88 bytes, no report) from an older client still decodes;
+// a version-1 prefix with the report flag or a mismatched size does not.
+TEST(FrameRequest, DecodesVersionOne) {
+  auto v2 = encode_frame_request(sample());
+  std::vector<uint8_t> v1(v2.begin(), v2.begin() + kFrameRequestV1Size);
+  v1[4] = 1;
+  v1[6] = static_cast<uint8_t>(kFrameRequestV1Size);
+  EXPECT_EQ(kFrameRequestV1Size, frame_request_message_size(v1.data(), v1.size()));
+  EXPECT_EQ(sample(), decode_frame_request(v1.data(), v1.size()));
+  auto flagged = v1;
+  flagged[52] |= kRequestLatencyReport;
+  EXPECT_EQ(RequestReject::Flags, reason_of(flagged.data(), flagged.size()));
+  auto lying = v1;
+  lying[6] = static_cast<uint8_t>(kFrameRequestSize);  // says 96, is 88
+  EXPECT_EQ(RequestReject::Size, reason_of(lying.data(), lying.size()));
+  EXPECT_EQ(0u, frame_request_message_size(lying.data(), 3));
+  // 96 bytes that call themselves version 1.
+  auto long_v1 = v2;
+  long_v1[4] = 1;
+  EXPECT_EQ(RequestReject::Size, reason_of(long_v1.data(), long_v1.size()));
+  EXPECT_FALSE(frame_request_prefix_ok(long_v1.data(), long_v1.size()));
 }
 
 TEST(FrameRequest, EmptyNameAndNoFlags) {
@@ -91,11 +146,11 @@ TEST(FrameRequest, RejectsMagicVersionFlags) {
   bad[0] = 'X';
   EXPECT_EQ(RequestReject::Magic, reason_of(bad.data(), bad.size()));
   bad = encode_frame_request(sample());
-  bad[4] = 2;
+  bad[4] = 3;
   EXPECT_EQ(RequestReject::Version, reason_of(bad.data(), bad.size()));
   EXPECT_FALSE(frame_request_prefix_ok(bad.data(), bad.size()));
   bad = encode_frame_request(sample());
-  bad[52] |= 0x08;
+  bad[52] |= 0x10;
   EXPECT_EQ(RequestReject::Flags, reason_of(bad.data(), bad.size()));
 }
 
