@@ -15,7 +15,10 @@
 // server).  Writes DIR/rtsp-bench.json and prints a Markdown table.
 //
 //   rtsp-bench --server build/tools/volray-server/volray-server [--clients 1,2,4,8]
-//              [--seconds 20] [--width 384 --height 224] [--latency 200] [--out DIR]
+//              [--seconds 20] [--width 384 --height 224] [--latency 200]
+//              [--encoder-options "latency-feedback=false ..."] [--out DIR]
+//
+// --out DIR is made when missing.
 //
 // A bench, not a test: run it alone (flock /tmp/bench.lock rtsp-bench ...).
 #include <gst/app/gstappsink.h>
@@ -27,6 +30,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -49,6 +53,7 @@ struct Options {
   std::string dataset = "supernova";
   int dataset_size = 64;  // volraysrc's default
   std::string out = ".";
+  std::string encoder_options;  // volray-server --encoder-options
   int samples = 8;  // answering frames per client scored against a reference
 };
 
@@ -195,7 +200,8 @@ pid_t start_server(const Options &o) {
   if (pid == 0) {
     execl(o.server.c_str(), o.server.c_str(), "--address", "127.0.0.1", "--port", port.c_str(), "--width", w.c_str(),
           "--height", h.c_str(), "--fps", fps.c_str(), "--latency", lat.c_str(), "--max-sessions", "32", "--status",
-          "0", "--source-options", size.c_str(), mount.c_str(), static_cast<char *>(nullptr));
+          "0", "--source-options", size.c_str(), "--encoder-options", o.encoder_options.c_str(), mount.c_str(),
+          static_cast<char *>(nullptr));
     std::perror("rtsp-bench: exec volray-server");
     _exit(127);
   }
@@ -370,6 +376,8 @@ int main(int argc, char **argv) {
         o.dataset_size = std::stoi(next());
       else if (a == "--out")
         o.out = next();
+      else if (a == "--encoder-options")
+        o.encoder_options = next();
       else {
         std::fprintf(stderr, "rtsp-bench: unknown option %s (see the head of rtsp_bench.cpp)\n", a.c_str());
         return 2;
@@ -397,6 +405,10 @@ int main(int argc, char **argv) {
   }
   // JSON for tools/plots/plot_rtsp.py, and the table.
   const std::string path = o.out + "/rtsp-bench.json";
+  if (g_mkdir_with_parents(o.out.c_str(), 0755) != 0) {
+    std::fprintf(stderr, "rtsp-bench: cannot make %s: %s\n", o.out.c_str(), g_strerror(errno));
+    return 1;
+  }
   std::ofstream js(path);
   js << "{\"width\": " << o.width << ", \"height\": " << o.height << ", \"latency_ms\": " << o.latency_ms
      << ", \"interval_ms\": " << o.interval_ms << ", \"seconds\": " << o.seconds << ", \"dataset\": \"" << o.dataset
@@ -435,6 +447,11 @@ int main(int argc, char **argv) {
                 r.server_cpu / r.wall, r.rss_idle_kib / 1024.0, (r.rss_kib - r.rss_idle_kib) / 1024.0 / n);
   }
   js << "]}\n";
+  js.close();
+  if (!js) {
+    std::fprintf(stderr, "rtsp-bench: cannot write %s\n", path.c_str());
+    return 1;
+  }
   std::fprintf(stderr, "rtsp-bench: wrote %s\n", path.c_str());
   return 0;
 }

@@ -486,7 +486,7 @@ std::string launch_line(const ServerConfig &c) {
   l << "( volraysrc name=src is-live=true request-port=0 " << c.source_options
     << " ! video/x-raw,format=RGBA,width=" << c.width << ",height=" << c.height << ",framerate=" << c.fps << "/1"
     << " ! balanceenc name=enc quality=" << c.quality << " latency=" << c.latency_ms << " bandwidth=" << c.bandwidth
-    << " key-int-max=" << c.key_int_max << " slice-size=" << c.slice_size
+    << " key-int-max=" << c.key_int_max << " slice-size=" << c.slice_size << " " << c.encoder_options
     << " ! rtpbalancepay name=pay0 pt=96 mtu=1400 )";
   return l.str();
 }

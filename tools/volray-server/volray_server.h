@@ -58,6 +58,7 @@ struct ServerConfig {
   int key_int_max = 30;             // a key frame at least this often (a joining client)
   int slice_size = 600;             // balanceenc slice-size
   std::string source_options;       // more volraysrc properties ("shading=true ...")
+  std::string encoder_options;      // more balanceenc properties ("iteration-time=20 ...")
   std::string users_file;           // "user:password" lines; empty: no login
   std::string cert_file, key_file;  // PEM; both or none: TLS (rtsps)
   int max_sessions = 16;            // more get 503

@@ -58,7 +58,7 @@ gboolean print_status(gpointer data) {
 
 int main(int argc, char **argv) {
   balance::ServerConfig config;
-  gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr;
+  gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr, *encoder_opts = nullptr;
   gint port = config.port, width = config.width, height = config.height, fps = config.fps, latency = config.latency_ms,
        quality = config.quality, max_sessions = config.max_sessions, status_s = 10;
   gdouble bandwidth = config.bandwidth;
@@ -78,6 +78,8 @@ int main(int argc, char **argv) {
       {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "start bandwidth estimate, bytes/s (2e6)", "BPS"},
       {"source-options", 0, 0, G_OPTION_ARG_STRING, &source_opts,
        "more volraysrc properties, e.g. \"transfer-function=bone shading=true\"", "PROPS"},
+      {"encoder-options", 0, 0, G_OPTION_ARG_STRING, &encoder_opts,
+       "more balanceenc properties, e.g. \"iteration-time=20 latency-feedback=false\"", "PROPS"},
       {"max-sessions", 0, 0, G_OPTION_ARG_INT, &max_sessions, "sessions at once (16); more get 503", "N"},
       {"no-twcc", 0, 0, G_OPTION_ARG_NONE, &no_twcc, "no transport-wide congestion control feedback", nullptr},
       {"status", 0, 0, G_OPTION_ARG_INT, &status_s, "seconds between status lines (10; 0: none)", "S"},
@@ -105,6 +107,7 @@ int main(int argc, char **argv) {
     if (cert) config.cert_file = cert;
     if (key) config.key_file = key;
     if (source_opts) config.source_options = source_opts;
+    if (encoder_opts) config.encoder_options = encoder_opts;
     config.width = width;
     config.height = height;
     config.fps = fps;
