@@ -54,7 +54,7 @@ struct Options {
   int dataset_size = 64;  // volraysrc's default
   std::string out = ".";
   std::string encoder_options;  // volray-server --encoder-options
-  int samples = 8;  // answering frames per client scored against a reference
+  int samples = 8;              // answering frames per client scored against a reference
 };
 
 struct Camera {
