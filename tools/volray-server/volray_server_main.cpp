@@ -58,7 +58,8 @@ gboolean print_status(gpointer data) {
 
 int main(int argc, char **argv) {
   balance::ServerConfig config;
-  gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr, *encoder_opts = nullptr;
+  gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr,
+        *encoder_opts = nullptr;
   gint port = config.port, width = config.width, height = config.height, fps = config.fps, latency = config.latency_ms,
        quality = config.quality, max_sessions = config.max_sessions, status_s = 10;
   gdouble bandwidth = config.bandwidth;
