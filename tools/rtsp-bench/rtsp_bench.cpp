@@ -180,6 +180,7 @@ std::vector<guint8> reference(const Options &o, const Camera &cam) {
 struct ClientResult {
   guint64 sent = 0, answered = 0, within = 0;
   double fps = 0, latency_median = 0, ms_ssim = 0;
+  std::vector<double> latencies;  // of the answers, in the order they came
   int scored = 0;
 };
 
@@ -290,6 +291,7 @@ RunResult run(const Options &o, int n) {
     std::vector<double> lat;
     for (const auto &a : c.answers) {
       lat.push_back(a.latency_s);
+      cr.latencies.push_back(a.latency_s);
       if (a.latency_s <= o.latency_ms / 1000.0) cr.within++;
     }
     std::sort(lat.begin(), lat.end());
@@ -438,7 +440,9 @@ int main(int argc, char **argv) {
       js << (i ? ", " : "") << "{\"sent\": " << c.sent << ", \"answered\": " << c.answered
          << ", \"within\": " << c.within << ", \"share_within\": " << share << ", \"fps\": " << c.fps
          << ", \"latency_median_s\": " << c.latency_median << ", \"ms_ssim\": " << c.ms_ssim
-         << ", \"scored\": " << c.scored << "}";
+         << ", \"scored\": " << c.scored << ", \"latencies_s\": [";
+      for (size_t k = 0; k < c.latencies.size(); ++k) js << (k ? ", " : "") << c.latencies[k];
+      js << "]}";
     }
     js << "]}";
     const double n = static_cast<double>(r.per_client.size());
