@@ -246,6 +246,25 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
     auto it = std::upper_bound(lost_pk.begin(), lost_pk.end(), rx[start], by_send);
     for (; it != lost_pk.end() && it->send_s < g.send_last; ++it) total += it->bytes;
     g.bytes = total - first_bytes;
+    // A token bucket's burst (a router's or tc tbf's `burst`): the packets
+    // that arrive in the first arrival's clock tick while the rest of the
+    // group comes spaced by more than two ticks a packet passed on tokens,
+    // ahead of the link's pace, and say nothing of its rate.  Counted, they
+    // made the dispersion of a small frame read (n - 1) / (n - k) of the rate
+    // (k packets in the burst): 1.17 for the 8 packets of a 4.7 kB frame
+    // behind tbf's two-packet bucket at 0.3 MB/s (docs/results.md, "Bandwidth
+    // from the network").  On a link that the tick cannot resolve packet by
+    // packet (two ticks a packet or less) nothing is taken out.
+    double lead_bytes = 0.0;
+    size_t lead = 1;  // the first arrival, already out of b
+    for (size_t j = start; j < i; ++j)
+      if (rx[j].recv_s - g.recv_first < 0.5 * res) lead_bytes += rx[j].bytes, ++lead;
+    lead_bytes -= first_bytes;
+    --lead;  // the loop counted the first arrival again
+    const size_t rest = g.received - lead;
+    const double r_span = g.recv_last - g.recv_first;
+    const bool bucket = lead >= 2 && rest >= 2 && r_span > 2.0 * res * static_cast<double>(rest);
+    if (bucket) g.bytes -= lead_bytes;
     start = i;
 
     note_base_delay(g.owd_first, g.first_sent_bytes, now);

@@ -45,6 +45,11 @@
 //      estimate) by more than half, and two ticks, stays out of the pool;
 //      three in a row off the same way are a link that changed, and their
 //      pooled rate replaces the samples.
+//    * A token bucket in front of the link (a router's burst, tc tbf's
+//      `burst`) passes the first packets of a burst at once: packets that
+//      arrive in the first arrival's tick while the rest come spaced by more
+//      than two ticks a packet are left out of b as well (v2.1).  They read
+//      (n - 1) / (n - k) of the rate for n packets with k in the bucket.
 //    * A group is a lower bound (the sender, not the link, set its pace: an
 //      application-limited sample, BBR's rule) only when the link visibly
 //      did not spread it: S >= 1 tick and R + 1 tick < 1.1 S; so is b / tick

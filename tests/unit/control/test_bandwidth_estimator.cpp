@@ -56,6 +56,32 @@ TEST(BandwidthEstimator, PacketTrainsMeasureTheBottleneck) {
   EXPECT_EQ(e.confidence(0.5), 1.0);
 }
 
+// A token bucket in front of a slow link (tc tbf rate 0.3 MB/s, burst 1180 B,
+// as eval-bench's netns link): the first two packets of every frame pass at
+// once on the bucket's tokens, the rest at the rate.  The burst says nothing
+// of the rate, so the estimate is the rate (before: 7/6 of it for 8-packet
+// frames); receive times on TWCC's 250 us grid.
+TEST(BandwidthEstimator, ATokenBucketBurstIsNotTheRate) {
+  const double rate = 300000.0, packet = 590.0, grid = 250e-6;
+  BandwidthEstimator e;
+  for (int f = 0; f < 30; ++f) {
+    const double t0 = 0.05 * f;
+    std::vector<PacketFeedback> pk;
+    double last = 0.0;
+    for (int k = 0; k < 8; ++k) {
+      PacketFeedback p;
+      p.bytes = static_cast<uint32_t>(packet);
+      p.send_s = t0 + 10e-6 * k;
+      const double arrival = t0 + 0.002 + (k < 2 ? 0.0 : (k - 1) * packet / rate);
+      p.recv_s = 100.0 + grid * std::floor(arrival / grid);
+      last = arrival;
+      pk.push_back(p);
+    }
+    e.on_packets(pk, last + 0.002);
+  }
+  EXPECT_NEAR(e.bandwidth(2.0), rate, 0.05 * rate);
+}
+
 TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   BandwidthEstimator e;
   double t = 0;
