@@ -264,13 +264,22 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
     const size_t rest = g.received - lead;
     const double r_span = g.recv_last - g.recv_first;
     const bool bucket = lead >= 2 && rest >= 2 && r_span > 2.0 * res * static_cast<double>(rest);
-    if (bucket) g.bytes -= lead_bytes;
+    // Where the tick cannot resolve the packets (a fast link), the burst
+    // hides among the first tick's paced packets: the whole first tick is
+    // left out, b counting what arrived after it and the span running from
+    // its end, t_last - t_first - tick / 2 (the expected time between the
+    // first tick's end and the last arrival, for receive times rounded or
+    // truncated to the tick).  Groups of at least 2.5 ticks only.
+    const bool fast_burst = !bucket && lead >= 2 && r_span >= 2.5 * res;
+    double span_cut = 0.0;
+    if (bucket || fast_burst) g.bytes -= lead_bytes;
+    if (fast_burst) span_cut = 0.5 * res;
     start = i;
 
     note_base_delay(g.owd_first, g.first_sent_bytes, now);
     observe_delay(g, ref);
     if (g.received < 2 || !(g.bytes > 0.0)) continue;
-    const double R = g.recv_span(), S = g.send_span();
+    const double R = g.recv_span() - span_cut, S = g.send_span();
     const double span = std::max(R, S);
     if (S >= res && R + res < kPacedMargin * S) {
       // The link did not visibly spread what the sender spread.

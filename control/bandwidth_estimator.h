@@ -46,10 +46,15 @@
 //      three in a row off the same way are a link that changed, and their
 //      pooled rate replaces the samples.
 //    * A token bucket in front of the link (a router's burst, tc tbf's
-//      `burst`) passes the first packets of a burst at once: packets that
-//      arrive in the first arrival's tick while the rest come spaced by more
-//      than two ticks a packet are left out of b as well (v2.1).  They read
-//      (n - 1) / (n - k) of the rate for n packets with k in the bucket.
+//      `burst`) passes the first packets of a burst at once: they read
+//      (n - 1) / (n - k) of the rate for n packets with k in the bucket
+//      (1.12-1.17 on eval-bench's netns link).  So the packets that arrive in
+//      the first arrival's tick are left out of b as well (v2.1): where the
+//      rest come more than two ticks a packet apart, with the span as it is;
+//      where the tick cannot resolve the packets (a fast link) and the group
+//      spans at least 2.5 ticks, with the span from the first tick's end,
+//      R - tick / 2 (its expectation for receive times rounded or truncated
+//      to the tick).
 //    * A group is a lower bound (the sender, not the link, set its pace: an
 //      application-limited sample, BBR's rule) only when the link visibly
 //      did not spread it: S >= 1 tick and R + 1 tick < 1.1 S; so is b / tick

@@ -82,6 +82,35 @@ TEST(BandwidthEstimator, ATokenBucketBurstIsNotTheRate) {
   EXPECT_NEAR(e.bandwidth(2.0), rate, 0.05 * rate);
 }
 
+// The same bucket in front of a fast link (tbf rate 9.6 MB/s, burst 1928 B):
+// a packet takes 61 us, so the 250 us tick cannot tell the burst from the
+// pace.  The first tick is left out as a whole (before: (22 - 1) / (22 - 3.3)
+// = 1.12 of the rate for 22-packet frames).  Frames start at random phases of
+// the tick, as real ones do.
+TEST(BandwidthEstimator, ATokenBucketBurstOnAFastLinkIsNotTheRate) {
+  const double rate = 9.6e6, packet = 590.0, bucket = 1928.0, grid = 250e-6;
+  BandwidthEstimator e;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> phase(0.0, grid);
+  for (int f = 0; f < 60; ++f) {
+    const double t0 = 0.05 * f + phase(rng);
+    std::vector<PacketFeedback> pk;
+    double last = 0.0, sent = 0.0;
+    for (int k = 0; k < 22; ++k) {
+      PacketFeedback p;
+      p.bytes = static_cast<uint32_t>(packet);
+      p.send_s = t0 + 10e-6 * k;
+      sent += packet;
+      const double arrival = t0 + 0.002 + std::max(0.0, sent - bucket) / rate;
+      p.recv_s = 100.0 + grid * std::floor(arrival / grid);
+      last = arrival;
+      pk.push_back(p);
+    }
+    e.on_packets(pk, last + 0.002);
+  }
+  EXPECT_NEAR(e.bandwidth(3.0), rate, 0.06 * rate);
+}
+
 TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   BandwidthEstimator e;
   double t = 0;
