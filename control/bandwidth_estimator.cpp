@@ -255,14 +255,12 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
     // behind tbf's two-packet bucket at 0.3 MB/s (docs/results.md, "Bandwidth
     // from the network").  On a link that the tick cannot resolve packet by
     // packet (two ticks a packet or less) nothing is taken out.
-    double lead_bytes = 0.0;
-    size_t lead = 1;  // the first arrival, already out of b
+    double lead_bytes = -first_bytes;  // the first tick's bytes beyond the first arrival (already out of b)
+    size_t lead = 0;                   // packets in the first tick, the first arrival included
     for (size_t j = start; j < i; ++j)
       if (rx[j].recv_s - g.recv_first < 0.5 * res) lead_bytes += rx[j].bytes, ++lead;
-    lead_bytes -= first_bytes;
-    --lead;  // the loop counted the first arrival again
     const size_t rest = g.received - lead;
-    const double r_span = g.recv_last - g.recv_first;
+    const double r_span = g.recv_span();
     const bool bucket = lead >= 2 && rest >= 2 && r_span > 2.0 * res * static_cast<double>(rest);
     // Where the tick cannot resolve the packets (a fast link), the burst
     // hides among the first tick's paced packets: the whole first tick is

@@ -52,6 +52,11 @@ void check_range(const char *name, double v, double lo, double hi) {
   if (!std::isfinite(v) || !(lo <= v && v <= hi)) reject(RequestReject::Range, std::string(name) + " out of range");
 }
 
+// The message size of a version, 0 for an unknown one.
+size_t size_of_version(uint16_t version) {
+  return version == 1 ? kFrameRequestV1Size : version == 2 ? kFrameRequestSize : 0;
+}
+
 bool name_char_ok(char c) {
   return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
 }
@@ -128,13 +133,6 @@ std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &
   put32(out.data() + 92, r.answered_latency_us);
   return out;
 }
-
-namespace {
-// The message size of a version, 0 for an unknown one.
-size_t size_of_version(uint16_t version) {
-  return version == 1 ? kFrameRequestV1Size : version == 2 ? kFrameRequestSize : 0;
-}
-}  // namespace
 
 size_t frame_request_message_size(const uint8_t *data, size_t size) {
   if (!data || size < kFrameRequestPrefix || std::memcmp(data, kMagic, 4) != 0) return 0;

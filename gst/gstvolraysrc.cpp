@@ -1132,23 +1132,14 @@ struct Request {
   Settings settings;
   guint64 serial = 0;
   guint64 remote_tag = 0;
-};
-
-// The newest latency report, under the lock.
-struct LatencyReport {
-  guint64 tag = 0, latency_ns = 0;
+  guint64 reported_tag = 0, reported_latency = 0;  // the newest latency report
 };
 
 }  // namespace
 
 static Request current_request(VolraySrcPrivate *priv) {
   std::lock_guard<std::mutex> guard(priv->lock);
-  return Request{priv->settings, priv->request_serial, priv->remote_tag};
-}
-
-static LatencyReport current_report(VolraySrcPrivate *priv) {
-  std::lock_guard<std::mutex> guard(priv->lock);
-  return LatencyReport{priv->reported_tag, priv->reported_latency};
+  return Request{priv->settings, priv->request_serial, priv->remote_tag, priv->reported_tag, priv->reported_latency};
 }
 
 static guint plan_timeout_ms(VolraySrcPrivate *priv) {
@@ -1283,13 +1274,12 @@ static GstBuffer *repeat_frame(VolrayStream &stream) {
   return output_buffer(stream, IterationStats(), true);
 }
 
-// The client's newest latency report on the buffer's meta (GstVolrayMeta).
-static void stamp_report(VolraySrcPrivate *priv, GstBuffer *buf) {
+// The client's newest latency report (as of `req`) on the buffer's meta.
+static void stamp_report(const Request &req, GstBuffer *buf) {
   GstVolrayMeta *meta = buf ? gst_buffer_get_volray_meta(buf) : nullptr;
   if (!meta) return;
-  const LatencyReport report = current_report(priv);
-  meta->reported_request = report.tag;
-  meta->reported_latency = report.latency_ns;
+  meta->reported_request = req.reported_tag;
+  meta->reported_latency = req.reported_latency;
 }
 
 static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf) {
@@ -1325,14 +1315,14 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
         }
         if (sched.shows(req.serial)) {
           *outbuf = repeat_frame(*stream);
-          stamp_report(priv, *outbuf);
+          stamp_report(req, *outbuf);
           return GST_FLOW_OK;
         }
       }
       start_frame(priv, *stream, req, path_moved);
     }
     *outbuf = render_iteration(*stream, req.settings, plan);
-    stamp_report(priv, *outbuf);
+    stamp_report(req, *outbuf);
   } catch (const VolumeError &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", req.settings.timestep), ("%s", e.what()));
     return GST_FLOW_ERROR;

@@ -288,12 +288,11 @@ RunResult run(const Options &o, int n) {
     cr.sent -= sent_at_start[i];
     std::lock_guard<std::mutex> guard(c.lock);
     cr.answered = c.answers.size();
-    std::vector<double> lat;
     for (const auto &a : c.answers) {
-      lat.push_back(a.latency_s);
       cr.latencies.push_back(a.latency_s);
       if (a.latency_s <= o.latency_ms / 1000.0) cr.within++;
     }
+    std::vector<double> lat = cr.latencies;
     std::sort(lat.begin(), lat.end());
     cr.latency_median = lat.empty() ? 0 : lat[lat.size() / 2];
     cr.fps = (c.frames - c.frames_at_start) / r.wall;

@@ -35,6 +35,27 @@ std::vector<PacketFeedback> burst(double t, double bytes, double rate, double lo
   return p;
 }
 
+// A frame of `packets` packets of `packet` bytes sent at t0 (10 us apart)
+// through a token bucket of `bucket` bytes, full at t0, in front of a link of
+// `rate` (tc tbf): what the bucket holds passes at once, the rest at the rate.
+// Receive times on TWCC's 250 us grid; *last gets the last true arrival.
+std::vector<PacketFeedback> tbf_frame(double t0, int packets, double packet, double bucket, double rate, double *last) {
+  const double grid = 250e-6;
+  std::vector<PacketFeedback> pk;
+  double sent = 0.0;
+  for (int k = 0; k < packets; ++k) {
+    PacketFeedback p;
+    p.bytes = static_cast<uint32_t>(packet);
+    p.send_s = t0 + 10e-6 * k;
+    sent += packet;
+    const double arrival = t0 + 0.002 + std::max(0.0, sent - bucket) / rate;
+    p.recv_s = 100.0 + grid * std::floor(arrival / grid);
+    *last = arrival;
+    pk.push_back(p);
+  }
+  return pk;
+}
+
 }  // namespace
 
 TEST(BandwidthEstimator, StartValueUntilFeedback) {
@@ -60,23 +81,13 @@ TEST(BandwidthEstimator, PacketTrainsMeasureTheBottleneck) {
 // as eval-bench's netns link): the first two packets of every frame pass at
 // once on the bucket's tokens, the rest at the rate.  The burst says nothing
 // of the rate, so the estimate is the rate (before: 7/6 of it for 8-packet
-// frames); receive times on TWCC's 250 us grid.
+// frames).
 TEST(BandwidthEstimator, ATokenBucketBurstIsNotTheRate) {
-  const double rate = 300000.0, packet = 590.0, grid = 250e-6;
+  const double rate = 300000.0;
   BandwidthEstimator e;
   for (int f = 0; f < 30; ++f) {
-    const double t0 = 0.05 * f;
-    std::vector<PacketFeedback> pk;
     double last = 0.0;
-    for (int k = 0; k < 8; ++k) {
-      PacketFeedback p;
-      p.bytes = static_cast<uint32_t>(packet);
-      p.send_s = t0 + 10e-6 * k;
-      const double arrival = t0 + 0.002 + (k < 2 ? 0.0 : (k - 1) * packet / rate);
-      p.recv_s = 100.0 + grid * std::floor(arrival / grid);
-      last = arrival;
-      pk.push_back(p);
-    }
+    const auto pk = tbf_frame(0.05 * f, 8, 590.0, 1180.0, rate, &last);
     e.on_packets(pk, last + 0.002);
   }
   EXPECT_NEAR(e.bandwidth(2.0), rate, 0.05 * rate);
@@ -88,24 +99,13 @@ TEST(BandwidthEstimator, ATokenBucketBurstIsNotTheRate) {
 // = 1.12 of the rate for 22-packet frames).  Frames start at random phases of
 // the tick, as real ones do.
 TEST(BandwidthEstimator, ATokenBucketBurstOnAFastLinkIsNotTheRate) {
-  const double rate = 9.6e6, packet = 590.0, bucket = 1928.0, grid = 250e-6;
+  const double rate = 9.6e6;
   BandwidthEstimator e;
   std::mt19937 rng(3);
-  std::uniform_real_distribution<double> phase(0.0, grid);
+  std::uniform_real_distribution<double> phase(0.0, 250e-6);
   for (int f = 0; f < 60; ++f) {
-    const double t0 = 0.05 * f + phase(rng);
-    std::vector<PacketFeedback> pk;
-    double last = 0.0, sent = 0.0;
-    for (int k = 0; k < 22; ++k) {
-      PacketFeedback p;
-      p.bytes = static_cast<uint32_t>(packet);
-      p.send_s = t0 + 10e-6 * k;
-      sent += packet;
-      const double arrival = t0 + 0.002 + std::max(0.0, sent - bucket) / rate;
-      p.recv_s = 100.0 + grid * std::floor(arrival / grid);
-      last = arrival;
-      pk.push_back(p);
-    }
+    double last = 0.0;
+    const auto pk = tbf_frame(0.05 * f + phase(rng), 22, 590.0, 1928.0, rate, &last);
     e.on_packets(pk, last + 0.002);
   }
   EXPECT_NEAR(e.bandwidth(3.0), rate, 0.06 * rate);
