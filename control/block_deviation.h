@@ -21,4 +21,11 @@ double block_deviation(const float *a, const float *b);
 // and the reference b.  alpha is clamped to [0.02, 10].
 double quantized_block_deviation(const float *a, const float *b, double alpha);
 
+// The block's own quantization error at every grid alpha (alpha_grid.h):
+// out[k] = quantized_block_deviation(a, a, alpha_k).  For a block at level 7
+// (its own reference) this is its quantized sigma_r exactly: the quantization
+// floor, measured rather than predicted (error_model.h, measured floor).
+// out must hold kNumAlphas floats.
+void quantization_floor(const float *a, float *out);
+
 }  // namespace balance

@@ -37,6 +37,10 @@
 //    which is what a brighter transfer function or a higher-contrast volume
 //    produces.  s is capped at 1e6 so predictions stay finite.
 //
+// The controller uses the level-7 fits only for blocks not yet at level 7:
+// a block at level 7 counts its measured quantization error instead
+// (frame_error.h, the measured floor).
+//
 // RMS factors.  A fit of the conditional mean E[sigma | inputs] loses the
 // spread the inputs cannot explain, so the root mean square of the predictions
 // over a frame underestimates the frame's true RMS error (by 2-27 %, most at

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "control/frame_error.h"
+
 namespace balance {
 
 namespace {
@@ -126,6 +128,11 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   const double time_left = target - elapsed;
   d.delivery_margin = margin_s_;
 
+  // The blocks as the errors see them: without measured floors when the
+  // config says so (the model's level-7 fits instead, for comparison).
+  BlockView ev = v;
+  if (!cfg_.measured_floor) ev.floor = nullptr;
+
   // 2. Sampling plan for the next iteration; one set of model inputs per
   // block serves the plan and the predicted errors.
   features_.resize(v.count);
@@ -185,9 +192,11 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
     // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
     // of the mean prediction (error_model.h, RMS factors).
-    d.error_now = rms(v.count, [&](size_t i) { return model_.frame_term(features_[i], v.levels[i], d.alpha); });
+    // (frame_error.h: a level-7 block's term is its measured floor.)
+    d.error_now =
+        rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], d.alpha); });
     d.error_next = rms(v.count, [&](size_t i) {
-      return model_.frame_term(features_[i], v.levels[i] + (advanced[i] ? 1 : 0), d.alpha_next);
+      return block_frame_term(model_, ev, features_[i], i, v.levels[i] + (advanced[i] ? 1 : 0), d.alpha_next);
     });
     InterruptInputs ii;
     ii.error_now = d.error_now;
@@ -204,7 +213,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     d.reason = interrupt_decision(cfg_.interrupt, ii);
     if (d.reason == StopReason::ErrorCrossing && cfg_.outlook && use_outlook) {
       OutlookInput oi;
-      oi.blocks = v;
+      oi.blocks = ev;
       oi.features = features_.data();
       oi.model = &model_;
       oi.criterion = cfg_.sampling;

@@ -40,7 +40,9 @@
 //      fast link -- and one late iteration leaves no budget at all, so the
 //      frame goes out at alpha 10);
 //      alpha, alpha-> from the size model, or the fixed alpha;
-//   4. E_now, E_next (interrupt_control.h) and the decision; where the
+//   4. E_now, E_next (interrupt_control.h; frame_error.h: per block the
+//      model's prediction, or a level-7 block's measured quantization
+//      floor) and the decision; where the
 //      one-step rule would stop on an error crossing, the refinement
 //      outlook (refinement_outlook.h) says whether any later state the time
 //      left can reach is predicted to be better; where it is not, and
@@ -103,6 +105,9 @@ struct ControllerConfig {
   bool shorter_iterations = true;
   // Plan for T less the delivery margin (see above); false: for T.
   bool delivery_margin = true;
+  // A level-7 block's error term is its measured quantization floor where the
+  // view carries one (frame_error.h); false: the model's level-7 fits.
+  bool measured_floor = true;
   double start_throughput_rays_per_s = 2e6;
 };
 

@@ -11,6 +11,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'compression_control.cpp',
   'delay_gradient.cpp',
   'frame_controller.cpp',
+  'frame_error.cpp',
   'interrupt_control.cpp',
   'refinement_outlook.cpp',
   'sampling_control.cpp',

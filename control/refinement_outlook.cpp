@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "codec/block_levels.h"
+#include "control/frame_error.h"
 
 namespace balance {
 
@@ -99,7 +100,7 @@ Outlook refinement_outlook(const OutlookInput &in) {
     p.alpha = !adaptive ? alpha_cap : (sized ? in.sizes->alpha_for(p.bytes, n) : 1.0);
     double sum = 0.0;
     for (size_t i = 0; i < v.count; ++i) {
-      const double t = in.model->frame_term(in.features[i], level[i], p.alpha);
+      const double t = block_frame_term(*in.model, v, in.features[i], i, level[i], p.alpha);
       sum += t * t;
     }
     p.error = v.count ? std::sqrt(sum / static_cast<double>(v.count)) : 0.0;

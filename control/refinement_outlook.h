@@ -26,7 +26,9 @@
 //   bytes = the byte budget after t (compression_control.h),
 //   alpha = the size model's alpha for bytes at the frame's frequency count
 //           then (or the fixed alpha),
-//   E     = sqrt(mean_b frame_term(b, simulated level_b, alpha)^2).
+//   E     = sqrt(mean_b term_b(simulated level_b, alpha)^2) (frame_error.h:
+//           a block at level 7 now counts its measured floor, if the view
+//           has one; a block that only reaches 7 in the simulation, the model).
 // A horizon whose frame would not fit even at alpha 10 (or the fixed alpha)
 // ends the outlook: later ones are later still.  Cost: one priority-queue
 // pass over at most 7 steps per block, and one prediction per block and

@@ -74,6 +74,11 @@ struct BlockView {
   const uint8_t *levels = nullptr;   // 0..7
   const float *sigma_l = nullptr;    // sigma_l of each block at its level
   const float *sigma_lm1 = nullptr;  // sigma_{l-1}
+  // Optional: kNumAlphas floats per block, a level-7 block's measured
+  // quantization error at each grid alpha (block_deviation.h,
+  // quantization_floor; entries of blocks below level 7 unused).  Null: the
+  // model predicts it (frame_error.h).
+  const float *floor = nullptr;
 };
 
 struct SamplingPlan {

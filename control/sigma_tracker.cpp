@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "codec/block_levels.h"
+#include "control/alpha_grid.h"
 #include "control/block_deviation.h"
 
 namespace balance {
@@ -13,6 +14,7 @@ void SigmaTracker::reset(size_t blocks) {
   sigma_l_.assign(blocks, 0.0f);
   sigma_lm1_.assign(blocks, 0.0f);
   freqs_.assign(blocks * kBlockPixels, 0.0f);
+  floors_.assign(blocks * kNumAlphas, 0.0f);
 }
 
 bool SigmaTracker::update(size_t block, int level, const float *freqs) {
@@ -23,11 +25,14 @@ bool SigmaTracker::update(size_t block, int level, const float *freqs) {
   sigma_lm1_[block] = sigma_l_[block];
   sigma_l_[block] = static_cast<float>(block_deviation(clean, prev));
   for (int k = 0; k < kBlockPixels; ++k) prev[k] = clean[k];
+  if (level == kMaxLevel) quantization_floor(clean, &floors_[block * kNumAlphas]);
   current_[block] = static_cast<int8_t>(level);
   levels_[block] = static_cast<uint8_t>(level);
   return true;
 }
 
-BlockView SigmaTracker::view() const { return {levels_.size(), levels_.data(), sigma_l_.data(), sigma_lm1_.data()}; }
+BlockView SigmaTracker::view() const {
+  return {levels_.size(), levels_.data(), sigma_l_.data(), sigma_lm1_.data(), floors_.data()};
+}
 
 }  // namespace balance

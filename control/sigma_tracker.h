@@ -10,8 +10,10 @@
 //
 // Conventions (the training set's, training_set.h): before its first update
 // a block is "level -1" with all-zero frequencies, so at level 0 sigma_l is
-// the deviation from an empty block and sigma_{l-1} = 0.  Memory: 264 bytes
-// per block (9600 blocks of a 1024x600 frame: 2.5 MB).
+// the deviation from an empty block and sigma_{l-1} = 0.  A block reaching
+// level 7 also gets its measured quantization floor (16 deviations,
+// block_deviation.h; BlockView::floor), once per block and frame.  Memory:
+// 328 bytes per block (9600 blocks of a 1024x600 frame: 3.1 MB).
 #pragma once
 
 #include <cstddef>
@@ -42,7 +44,8 @@ class SigmaTracker {
   std::vector<uint8_t> levels_;
   std::vector<int8_t> current_;  // -1 before the first update
   std::vector<float> sigma_l_, sigma_lm1_;
-  std::vector<float> freqs_;  // 64 per block
+  std::vector<float> freqs_;   // 64 per block
+  std::vector<float> floors_;  // kNumAlphas per block, set at level 7
 };
 
 }  // namespace balance

@@ -124,6 +124,7 @@ struct ControllerGlue::Impl {
     c.fixed_alpha = settings.quality > 0 ? alpha_from_quality(settings.quality) : 0.0;
     c.shorter_iterations = settings.shorter_iterations;
     c.delivery_margin = settings.latency_feedback;
+    c.measured_floor = settings.measured_floor;
     return c;
   }
 

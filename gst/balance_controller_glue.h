@@ -54,6 +54,7 @@ struct ControlSettings {
   bool post_iterations = false;    // a balanceenc-iteration message per decision
   bool shorter_iterations = true;  // ControllerConfig::shorter_iterations
   bool latency_feedback = true;    // ControllerConfig::delivery_margin
+  bool measured_floor = true;      // ControllerConfig::measured_floor
 };
 
 struct FrameInput {

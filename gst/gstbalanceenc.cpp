@@ -80,6 +80,7 @@ enum {
   PROP_POST_ITERATIONS,
   PROP_SHORTER_ITERATIONS,
   PROP_LATENCY_FEEDBACK,
+  PROP_MEASURED_FLOOR,
   PROP_SLICE_SIZE,
   PROP_RTPBIN,
   PROP_RTP_SESSION,
@@ -98,6 +99,7 @@ enum {
 #define DEFAULT_POST_ITERATIONS FALSE
 #define DEFAULT_SHORTER_ITERATIONS TRUE
 #define DEFAULT_LATENCY_FEEDBACK TRUE
+#define DEFAULT_MEASURED_FLOOR TRUE
 #define DEFAULT_SLICE_SIZE 600  // bytes
 static_assert(DEFAULT_SLICE_SIZE == balance::Encoder::kDefaultSliceBytes, "one default slice size");
 
@@ -158,6 +160,7 @@ struct _GstBalanceEnc {
   gboolean post_iterations;
   gboolean shorter_iterations;
   gboolean latency_feedback;
+  gboolean measured_floor;
   guint slice_size;   // under the object lock
   guint rtp_session;  // under the object lock; the rtpbin itself lives in the LinkFeedback
   gchar *model;       // NULL: the shipped model
@@ -218,6 +221,9 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     case PROP_LATENCY_FEEDBACK:
       self->latency_feedback = g_value_get_boolean(value);
       break;
+    case PROP_MEASURED_FLOOR:
+      self->measured_floor = g_value_get_boolean(value);
+      break;
     case PROP_SHORTER_ITERATIONS:
       self->shorter_iterations = g_value_get_boolean(value);
       break;
@@ -273,6 +279,9 @@ static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue 
       break;
     case PROP_LATENCY_FEEDBACK:
       g_value_set_boolean(value, self->latency_feedback);
+      break;
+    case PROP_MEASURED_FLOOR:
+      g_value_set_boolean(value, self->measured_floor);
       break;
     case PROP_SHORTER_ITERATIONS:
       g_value_set_boolean(value, self->shorter_iterations);
@@ -400,6 +409,7 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   cs.post_iterations = self->post_iterations;
   cs.shorter_iterations = self->shorter_iterations;
   cs.latency_feedback = self->latency_feedback;
+  cs.measured_floor = self->measured_floor;
   const guint slice_size = self->slice_size;
   GST_OBJECT_UNLOCK(self);
   p->encoder->set_slice_bytes(slice_size);
@@ -484,6 +494,7 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
   self->post_iterations = DEFAULT_POST_ITERATIONS;
   self->shorter_iterations = DEFAULT_SHORTER_ITERATIONS;
   self->latency_feedback = DEFAULT_LATENCY_FEEDBACK;
+  self->measured_floor = DEFAULT_MEASURED_FLOOR;
   self->slice_size = DEFAULT_SLICE_SIZE;
   self->rtp_session = 0;
   self->model = nullptr;
@@ -560,6 +571,13 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
                            "its frame requests) say the plan misses for 95 % of the frames: the request's trip, the "
                            "client's decode, queues not modelled (false: plan every frame for the target)",
                            DEFAULT_LATENCY_FEEDBACK, live));
+  g_object_class_install_property(
+      gobject_class, PROP_MEASURED_FLOOR,
+      g_param_spec_boolean("measured-floor", "Measured floor",
+                           "Count a fully refined block's error as its measured quantization error at the alpha "
+                           "considered, not the error model's prediction of it (false: the model's level-7 fits, "
+                           "as in the paper)",
+                           DEFAULT_MEASURED_FLOOR, live));
   g_object_class_install_property(
       gobject_class, PROP_SLICE_SIZE,
       g_param_spec_uint("slice-size", "Slice size",

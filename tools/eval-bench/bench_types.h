@@ -38,6 +38,7 @@ struct Config {
   std::string sampling = "predicted-error", interrupt = "standard";
   double latency_factor = 1.0;     // latency budget relative to the scale's
   bool shorter_iterations = true;  // balanceenc's shorter-iterations
+  bool measured_floor = true;      // balanceenc's measured-floor
   bool needs_controller = true;
   // x264 / jpeg: volraysrc's own render budget (frame-time) as a fraction of T;
   // the rest of T is left for the transfer.

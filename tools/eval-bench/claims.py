@@ -30,8 +30,9 @@ for bw in ('low', 'mid', 'high'):
         lo, hi = rng(b, k)
         extra = f" frame-time {b.get('frame_time_fraction', '')}" if 'best' in best else ''
         print(f"     {k:8s} best baseline {best:18s} {b[k]:.4f} ({lo:.4f}..{hi:.4f}) in-T {100*b['within_target']:.0f}%{extra}  margin {m:+.4f}  {'HOLDS' if m >= 0 else 'FAILS'}")
-    d_row = cfg.get(f'd:full-iterations@{bw}')
-    if d_row:
-        print(f"     ablation d:full-iterations@{bw} (shorter-iterations=false): MS-SSIM {d_row['ms_ssim']:.4f} "
-              f"({rng(d_row,'ms_ssim')[0]:.4f}..{rng(d_row,'ms_ssim')[1]:.4f}) PSNR {d_row['psnr']:.2f} "
-              f"in-T {100*d_row['within_target']:.0f}%")
+    for name, prop in (('full-iterations', 'shorter-iterations=false'), ('model-floor', 'measured-floor=false')):
+        d_row = cfg.get(f'd:{name}@{bw}')
+        if d_row:
+            print(f"     ablation d:{name}@{bw} ({prop}): MS-SSIM {d_row['ms_ssim']:.4f} "
+                  f"({rng(d_row,'ms_ssim')[0]:.4f}..{rng(d_row,'ms_ssim')[1]:.4f}) PSNR {d_row['psnr']:.2f} "
+                  f"in-T {100*d_row['within_target']:.0f}%")

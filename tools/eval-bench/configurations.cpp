@@ -44,6 +44,15 @@ std::vector<Config> configurations(const std::vector<double> &fractions, bool ab
     k.group = "d", k.method = "balance", k.bw = b, k.shorter_iterations = false;
     c.push_back(k);
   }
+  // (d) adaptive with the model's level-7 fits in place of the measured
+  // quantization floor (balanceenc measured-floor=false, control/frame_error.h).
+  for (int b = 0; b < 3; ++b) {
+    if (!ablations) break;
+    Config k;
+    k.name = std::string("d:model-floor@") + kBandwidthNames[b];
+    k.group = "d", k.method = "balance", k.bw = b, k.measured_floor = false;
+    c.push_back(k);
+  }
   // Baselines over the same link, volraysrc rendering for T/2.
   for (int b = 0; b < 3; ++b) {
     Config x;

@@ -53,6 +53,7 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
       << " iteration-time=" << T * 1000 / 15 << " bandwidth=" << bandwidth * cfg.start_factor
       << " sampling=" << cfg.sampling << " interrupt=" << cfg.interrupt;
     if (!cfg.shorter_iterations) d << " shorter-iterations=false";
+    if (!cfg.measured_floor) d << " measured-floor=false";
     pp.decoder = "balancedec";
     pp.balance = true;
   } else {

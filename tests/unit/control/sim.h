@@ -28,6 +28,9 @@ struct Scene {
   std::vector<std::array<double, kNumLevels>> noise;  // per-block, per-level factor
   // Error of a block at level l relative to its detail; geometric by default.
   std::array<double, kNumLevels> profile = geometric_profile();
+  // Quantization error relative to quant_err's default: a scene whose blocks
+  // quantize with more (> 1) or less error than the model was trained on.
+  double quant_scale = 1.0;
   static std::array<double, kNumLevels> geometric_profile() {
     std::array<double, kNumLevels> p{};
     for (int l = 0; l < kNumLevels; ++l) p[l] = std::pow(kDecay, l) - std::pow(kDecay, kMaxLevel);
@@ -78,7 +81,7 @@ inline double sigma_l(const Scene &s, size_t b, int l) {
 inline double sigma_lm1(const Scene &s, size_t b, int l) { return l <= 0 ? 0.0 : sigma_l(s, b, l - 1); }
 inline double quant_err(const Scene &s, size_t b, double alpha) {
   const double m = s.detail[b] + s.dc[b];
-  return 0.29 * alpha * m / (m + alpha);
+  return s.quant_scale * 0.29 * alpha * m / (m + alpha);
 }
 inline double err_q(const Scene &s, size_t b, int l, double alpha) {
   const double e = err(s, b, l), q = quant_err(s, b, alpha);
@@ -118,14 +121,21 @@ struct Frame {
   const Scene *scene;
   std::vector<uint8_t> levels;
   std::vector<float> sl, slm1;
+  // The measured quantization floor of level-7 blocks (BlockView::floor), as
+  // the encoder's SigmaTracker has it.
+  std::vector<float> floor;
 
   explicit Frame(const Scene &s) : scene(&s), levels(s.detail.size(), 0) { measure(); }
   void measure() {
     sl.resize(levels.size());
     slm1.resize(levels.size());
+    floor.resize(levels.size() * kNumAlphas);
     for (size_t b = 0; b < levels.size(); ++b) {
       sl[b] = static_cast<float>(sigma_l(*scene, b, levels[b]));
       slm1[b] = static_cast<float>(sigma_lm1(*scene, b, levels[b]));
+      if (levels[b] >= kMaxLevel)
+        for (int k = 0; k < kNumAlphas; ++k)
+          floor[b * kNumAlphas + k] = static_cast<float>(quant_err(*scene, b, alpha_grid()[k]));
     }
   }
   uint64_t advance(const std::vector<uint32_t> &blocks) {
@@ -137,7 +147,7 @@ struct Frame {
     measure();
     return rays;
   }
-  BlockView view() const { return {levels.size(), levels.data(), sl.data(), slm1.data()}; }
+  BlockView view() const { return {levels.size(), levels.data(), sl.data(), slm1.data(), floor.data()}; }
   // Entropy-coder-like size: per frequency k of a block, log2(1 + 4 s_k /
   // alpha) bits for a coefficient of scale s_k = m e^(-k/8), three channels;
   // each simulated block stands for 16 blocks of a 1024x600 frame.

@@ -110,3 +110,68 @@ TEST(BlockSamples, AgreeWithTheTrackerAndTheConventions) {
   p[3] = nullptr;
   EXPECT_THROW(block_samples(p), std::invalid_argument);
 }
+
+// The measured quantization floor (block_deviation.h, frame_error.h): a
+// level-7 block's own quantization error at every grid alpha.  It is the
+// quantized sigma_r the trainer records for that block at level 7, exactly.
+TEST(SigmaTracker, ALevel7BlockCarriesItsMeasuredFloor) {
+  const auto f = block_levels(5);
+  SigmaTracker t;
+  t.reset(2);
+  for (int l = 0; l < kMaxLevel; ++l) ASSERT_TRUE(t.update(0, l, f[l].data()));
+  ASSERT_NE(t.view().floor, nullptr);
+  for (int k = 0; k < kNumAlphas; ++k) EXPECT_EQ(t.view().floor[k], 0.0f) << "set before level 7";
+  ASSERT_TRUE(t.update(0, kMaxLevel, f[kMaxLevel].data()));
+  std::array<const float *, kNumLevels> ptr;
+  for (int l = 0; l < kNumLevels; ++l) ptr[l] = f[l].data();
+  const BlockSample top = block_samples(ptr)[kMaxLevel];
+  const BlockView v = t.view();
+  for (int k = 0; k < kNumAlphas; ++k) {
+    const double a = alpha_grid()[k];
+    // (in float, vectorized: within 1e-5 of the double reference)
+    const double ref = quantized_block_deviation(f[kMaxLevel].data(), f[kMaxLevel].data(), a);
+    EXPECT_NEAR(v.floor[k], ref, 1e-5 * ref + 1e-9) << k;
+    EXPECT_NEAR(v.floor[k], top.sigma_r_q_at[kMaxLevel][k], 1e-5 * ref + 1e-9) << k;
+    // A uniform quantizer's error is at most half a step per frequency.
+    EXPECT_LE(v.floor[k], 0.5 * a + 1e-6) << k;
+  }
+  for (int k = 0; k < kNumAlphas; ++k) EXPECT_EQ(v.floor[kNumAlphas + k], 0.0f) << "block 1 untouched";
+  t.reset(2);
+  for (int k = 0; k < 2 * kNumAlphas; ++k) EXPECT_EQ(t.view().floor[k], 0.0f) << "reset clears it";
+}
+
+TEST(QuantizationFloor, DegenerateBlocks) {
+  float out[kNumAlphas];
+  const float zero[64] = {};
+  quantization_floor(zero, out);
+  for (float v : out) EXPECT_EQ(v, 0.0f);
+  // Frequencies on the finest grid step quantize without error there.
+  float grid[64];
+  for (int k = 0; k < 64; ++k) grid[k] = static_cast<float>(kAlphaMin * (k - 32));
+  quantization_floor(grid, out);
+  EXPECT_NEAR(out[0], 0.0, 1e-6);
+  // Huge and non-finite frequencies stay finite.
+  float big[64];
+  for (float &v : big) v = 1e30f;
+  big[1] = INFINITY, big[2] = NAN, big[3] = -INFINITY;
+  quantization_floor(big, out);
+  for (float v : out) EXPECT_TRUE(std::isfinite(v) && v >= 0.0f);
+  // Ties: half a step is half a step away whichever way it rounds.
+  float tie[64] = {};
+  tie[0] = static_cast<float>(0.5 * alpha_grid()[15]);
+  tie[1] = -tie[0];
+  quantization_floor(tie, out);
+  EXPECT_NEAR(out[15], quantized_block_deviation(tie, tie, alpha_grid()[15]), 1e-6);
+  // Random blocks: the scalar double reference at every grid alpha.
+  std::mt19937 rng(11);
+  std::normal_distribution<float> g(0.0f, 3.0f);
+  for (int n = 0; n < 50; ++n) {
+    float w[64];
+    for (float &v : w) v = g(rng);
+    quantization_floor(w, out);
+    for (int k = 0; k < kNumAlphas; ++k) {
+      const double ref = quantized_block_deviation(w, w, alpha_grid()[k]);
+      EXPECT_NEAR(out[k], ref, 1e-5 * ref + 1e-7) << n << " " << k;
+    }
+  }
+}

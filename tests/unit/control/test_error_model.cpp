@@ -12,6 +12,7 @@
 
 #include "control/block_deviation.h"
 #include "control/error_model.h"
+#include "control/frame_error.h"
 #include "control/training_set.h"
 
 using namespace balance;
@@ -538,4 +539,46 @@ TEST(BlockDeviation, RmsOverSixtyFourFrequencies) {
   EXPECT_GT(quantized_block_deviation(a, b, 1.0), 0.0);
   EXPECT_LE(quantized_block_deviation(a, b, 1.0), 0.5 + 1e-9);  // at most half a step
   EXPECT_LT(quantized_block_deviation(a, b, 0.02), 0.011);
+}
+
+// frame_error.h: a level-7 block with a measured floor counts that floor
+// (interpolated like the fits, no RMS factor); every other block, and every
+// block of a view without floors, the model's frame_term.
+TEST(FrameError, Level7BlocksCountTheirMeasuredFloor) {
+  const ErrorModel m = ErrorModel::heuristic();
+  const uint8_t levels[3] = {7, 6, 7};
+  const float sl[3] = {0.5f, 2.0f, 0.0f}, slm1[3] = {1.0f, 3.0f, 0.0f};
+  std::vector<float> floor(3 * kNumAlphas);
+  for (int k = 0; k < kNumAlphas; ++k) {
+    floor[k] = static_cast<float>(0.1 * alpha_grid()[k]);
+    floor[kNumAlphas + k] = 99.0f;  // a level-6 block's entries are not read
+    floor[2 * kNumAlphas + k] = k == 3 ? NAN : -1.0f;
+  }
+  BlockView v{3, levels, sl, slm1, floor.data()};
+  BlockView none = v;
+  none.floor = nullptr;
+  for (size_t i = 0; i < 3; ++i) {
+    const BlockFeatures f = m.features(levels[i], sl[i], slm1[i]);
+    for (double a : {0.02, 0.3, 1.0, 4.0, 10.0}) {
+      EXPECT_EQ(block_frame_term(m, none, f, i, levels[i], a), m.frame_term(f, levels[i], a)) << i << " " << a;
+      if (i == 1) {
+        EXPECT_EQ(block_frame_term(m, v, f, i, 7, a), m.frame_term(f, 7, a)) << a;
+      }
+    }
+  }
+  const BlockFeatures f0 = m.features(7, sl[0], slm1[0]);
+  for (int k = 0; k < kNumAlphas; ++k)
+    EXPECT_NEAR(block_frame_term(m, v, f0, 0, 7, alpha_grid()[k]), 0.1 * alpha_grid()[k], 1e-6) << k;
+  // Linear in alpha between grid points, clamped outside the grid, NaN alpha at alpha 10.
+  const double mid = 0.5 * (alpha_grid()[4] + alpha_grid()[5]);
+  EXPECT_NEAR(block_frame_term(m, v, f0, 0, 7, mid), 0.1 * mid, 1e-6);
+  EXPECT_NEAR(block_frame_term(m, v, f0, 0, 7, 1e-9), 0.1 * kAlphaMin, 1e-6);
+  EXPECT_NEAR(block_frame_term(m, v, f0, 0, 7, 1e9), 0.1 * kAlphaMax, 1e-5);
+  EXPECT_NEAR(block_frame_term(m, v, f0, 0, 7, NAN), 0.1 * kAlphaMax, 1e-5);
+  // Negative or NaN floors (a corrupt view) count as 0, never as NaN.
+  const BlockFeatures f2 = m.features(7, 0.0, 0.0);
+  for (double a : {0.02, alpha_grid()[3], 0.5 * (alpha_grid()[3] + alpha_grid()[4]), 10.0}) {
+    const double t = block_frame_term(m, v, f2, 2, 7, a);
+    EXPECT_TRUE(std::isfinite(t) && t == 0.0) << a;
+  }
 }

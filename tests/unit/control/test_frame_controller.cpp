@@ -206,6 +206,56 @@ TEST(FrameController, ShorterLastIterationsUseTheTimeLeft) {
   EXPECT_LT(sum[0], sum[1]);
 }
 
+// The measured floor (frame_error.h).  A scene whose blocks quantize with a
+// fifth (0.2) or five times (5) the error of the blocks the model was trained
+// on: at the quantization floor the model's level-7 fits over- or
+// under-predict (marschner-lobb at 256x150 is the first kind for the shipped
+// model: 0.011 predicted against 0.0023 measured, docs/results.md).  With the
+// blocks' measured floors the frame error the controller compares is the
+// scene's own; on the scene the model was trained on (1) nothing changes.
+// Mean true error over 10 frames, measured / model floor (render ms):
+//   0.2:  16 MB/s 0.102 / 0.132 (86 / 76),  64 MB/s 0.023 / 0.038 (116 / 108)
+//   5:    16 MB/s 0.240 / 0.343 (66 / 76),  64 MB/s 0.052 / 0.069 (106 / 108)
+//   1:    16 MB/s 0.146 / 0.146,            64 MB/s 0.039 / 0.039
+// An over-predicted floor made every step to a larger alpha look costlier
+// than it is (the frame stopped refining early); an under-predicted one made
+// refinement look better than a finer alpha.
+TEST(FrameController, AMeasuredFloorCorrectsAMispredictedOne) {
+  for (double scale : {0.2, 5.0, 1.0}) {
+    Scene sc = random_scene(kBlocks, 42);
+    sc.quant_scale = scale;
+    for (double bw : {16e6, 64e6}) {
+      double mean[2], render[2];
+      for (bool measured : {true, false}) {
+        ControllerConfig cfg = config();
+        cfg.measured_floor = measured;
+        const auto frames = run_stream(
+            sc, 12, [bw](int) { return bw; }, cfg);
+        double e = 0.0, r = 0.0;
+        for (size_t i = 2; i < frames.size(); ++i) {
+          const FrameResult &f = frames[i];
+          expect_sane(f, "measured floor");
+          EXPECT_LE(f.latency_s, kTarget) << scale << " " << bw << " frame " << i;
+          e += f.true_error;
+          r += f.render_s;
+        }
+        mean[measured ? 0 : 1] = e / (frames.size() - 2);
+        render[measured ? 0 : 1] = r / (frames.size() - 2);
+      }
+      std::printf(
+          "quantization x%.1f, %2.0f MB/s: mean true error %.4f measured floor, %.4f model floor; "
+          "render %.1f / %.1f ms\n",
+          scale, bw / 1e6, mean[0], mean[1], 1e3 * render[0], 1e3 * render[1]);
+      if (scale == 1.0) {
+        EXPECT_NEAR(mean[0], mean[1], 0.02 * mean[1]) << bw;
+      } else {
+        EXPECT_LT(mean[0], 0.9 * mean[1]) << scale << " " << bw;
+        if (scale < 1.0) EXPECT_GT(render[0], render[1]) << bw;
+      }
+    }
+  }
+}
+
 TEST(FrameController, AlphaFallsAsBandwidthRises) {
   double previous = kAlphaMax + 1.0;
   std::vector<double> alphas;

@@ -1,0 +1,41 @@
+// The frame error E the controller compares (paper, sec. 3: E_now, E_next),
+// block by block:
+//
+//   E = sqrt( (1/N) sum_b term_b^2 ),
+//   term_b = the model's frame_term (error_model.h: RMS factor x predicted
+//            quantized sigma_r at the block's target level and alpha),
+//            except for a block already at level 7 whose floor was measured:
+//            term_b = its own quantization error at alpha.
+//
+// Why the exception (the measured floor).  A level-7 block is its own
+// reference, so its quantized sigma_r is exactly its quantization error,
+// sigma(alpha round(W / alpha), W) over its weighted frequencies
+// (block_deviation.h): nothing is left to predict.  The model's level-7 fits
+// predict it from (sigma_7, sigma_6), the change of the last ray pass, which
+// says little about the block's content: R^2 0.71 at alpha 0.02 over the
+// training set (docs/error-model-fit.md), and on marschner-lobb at 256x150
+// about 5x the measured floor (0.011 against 0.0023, docs/results.md).  At
+// the floor the frame's E is mostly such blocks, so that bias made every step
+// to a slightly larger alpha look costlier than it is, and frames stopped by
+// error crossing with budget left.  The measured value needs no RMS factor
+// (it is the block's value, not a conditional mean).  Between grid alphas it
+// is interpolated linearly, like the fits.  A block below level 7 keeps the
+// model's prediction (its content at level 7 is not known yet).
+#pragma once
+
+#include <cstddef>
+
+#include "control/error_model.h"
+#include "control/sampling_control.h"
+
+namespace balance {
+
+// term_b of block i of v (above), with f = model.features() of that block.
+double block_frame_term(const ErrorModel &model, const BlockView &v, const BlockFeatures &f, size_t i, int target,
+                        double alpha);
+
+// The measured floor of a block interpolated at alpha (clamped to the grid):
+// floor points at kNumAlphas floats.
+double floor_at(const float *floor, double alpha);
+
+}  // namespace balance
