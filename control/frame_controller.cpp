@@ -63,7 +63,7 @@ void FrameController::begin_frame(double request_time_s) {
   }
   margin_updated_ = false;
   cfg_ = next_cfg_;
-  margin_s_ = 0.0;
+  margin_s_ = median_miss_s_ = 0.0;
   const size_t misses = std::min(miss_next_, kDeliverySamples);
   if (cfg_.delivery_margin && misses >= kMinDeliverySamples) {
     double sorted[kDeliverySamples];
@@ -73,6 +73,9 @@ void FrameController::begin_frame(double request_time_s) {
     const size_t k = std::min(misses - 1, static_cast<size_t>(std::ceil(kDeliveryQuantile * misses)) - 1);
     std::nth_element(sorted, sorted + k, sorted + misses);
     margin_s_ = std::clamp(sorted[k], 0.0, kMaxDeliveryShare * cfg_.target_latency_s);
+    // The median (upper), for a frame that runs out of time (iterate()).
+    std::nth_element(sorted, sorted + misses / 2, sorted + misses);
+    median_miss_s_ = std::clamp(sorted[misses / 2], 0.0, margin_s_);
   }
   t0_ = std::isfinite(request_time_s) ? request_time_s : 0.0;
   last_now_ = t0_;
@@ -317,6 +320,28 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
       next_planned_s = full_planned;
       bb = full_bb;
       d = full_d;
+    }
+  }
+  // A frame stopped for lack of time gets no more refinement; only its alpha
+  // is still open, and the byte budget left for it may be near zero (its
+  // last iteration overran the plan).  The delivery margin m (q95 of the
+  // misses) is what every frame's plan leaves so that 95 % of frames land by
+  // T; this one frame may spend it down to the median miss: it still lands
+  // by T at least as often as not, where the alpha of the planned budget was
+  // often 10 (eval-bench, cpu scale over netns, 8 repetitions: 6 of 960
+  // adaptive frames at alpha 10, MS-SSIM 0.94-0.98 where q90's were
+  // 0.997-1.000, and they decided the mean).  At most the few frames that
+  // reach time-up (1-2 % there) take this risk.
+  const double release = margin_s_ - median_miss_s_;
+  if (d.done && d.reason == StopReason::TimeUp && adaptive && release > 0.0) {
+    bb.now = byte_budgets(time_left + release, 0.0, cfg_.encode_time_s, in.link, cfg_.bandwidth_safety).now;
+    d.budget_now = bb.now;
+    d.released_margin = release;
+    if (sizes_.valid()) {
+      d.alpha = sizes_.alpha_for(bb.now, fn);
+      d.predicted_bytes = sizes_.predict(d.alpha, fn);
+      d.error_now =
+          rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], d.alpha); });
     }
   }
   if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);

@@ -73,6 +73,8 @@
 // a deadline: a frame that fills its budget lands at T' + miss, and 95 % of
 // them then land by T.  A miss does not depend on m (it is measured against
 // the plan, not against T), so the margin does not feed back on itself.
+// A frame that stops for lack of time may spend the margin down to the
+// median miss on its alpha (released_margin; frame_controller.cpp).
 #pragma once
 
 #include <cstdint>
@@ -139,6 +141,7 @@ struct Decision {
   double next_iteration_s = 0.0;               // expected duration of the next iteration
   double timing_margin = 1.0;                  // factor on it that the budgets plan with
   double delivery_margin = 0.0;                // seconds of T held back (see above)
+  double released_margin = 0.0;                // of it, given to a time-up frame's alpha
   bool probed = false;                         // the size probe ran this iteration
   int iteration = 0;                           // 0-based, within the frame
 };
@@ -217,7 +220,7 @@ class FrameController {
   static constexpr double kDeliveryQuantile = 0.95, kMaxDeliveryShare = 0.25;
   double misses_[kDeliverySamples] = {};
   size_t miss_next_ = 0;
-  double margin_s_ = 0.0;
+  double margin_s_ = 0.0, median_miss_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;
   int iteration_ = 0;

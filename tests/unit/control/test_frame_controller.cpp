@@ -250,7 +250,9 @@ TEST(FrameController, AMeasuredFloorCorrectsAMispredictedOne) {
         EXPECT_NEAR(mean[0], mean[1], 0.02 * mean[1]) << bw;
       } else {
         EXPECT_LT(mean[0], 0.9 * mean[1]) << scale << " " << bw;
-        if (scale < 1.0) EXPECT_GT(render[0], render[1]) << bw;
+        if (scale < 1.0) {
+          EXPECT_GT(render[0], render[1]) << bw;
+        }
       }
     }
   }
@@ -402,6 +404,47 @@ TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
 // The margin's degenerate inputs: fewer than five reports, NaN and infinities,
 // early frames (negative misses), a suspended client (a miss of minutes), and
 // the switch.
+// A frame whose last iteration overruns (a stall of the machine) stops for
+// lack of time with almost no byte budget left: at the planned T - m only a
+// coarse alpha fits.  It may spend the delivery margin down to the median
+// miss on its alpha (frame_controller.cpp): with misses mostly 0 and a few
+// of 10 ms (m = 10 ms, median 0) it is sent finer than with misses all
+// 10 ms (the same m, nothing to release), and still arrives by T.
+// Measured (16 MB/s, 40 ms stall in iteration 10): alpha 10, true error 2.32,
+// 141.5 ms, against alpha 4.5, 1.18, 146.9 ms.
+TEST(FrameController, ATimeUpFrameSpendsTheMarginDownToTheMedianMiss) {
+  auto run = [](bool spread) {
+    FrameController ctl(model(), config());
+    BandwidthConfig bc;
+    bc.start_bandwidth_Bps = 16e6;
+    BandwidthEstimator est(bc);
+    Link link;
+    link.bandwidth_Bps = 16e6;
+    double t = 0.0;
+    for (int i = 0; i < 3; ++i) t = run_frame(ctl, est, scene(), t, link).end_s;
+    for (int i = 0; i < 32; ++i) ctl.observe_delivery(spread && i % 6 != 0 ? 0.0 : 0.010);
+    sim::Setup stall;
+    stall.stall_s = 0.040;
+    stall.stall_iteration = 10;
+    return run_frame(ctl, est, scene(), t, link, stall);
+  };
+  const FrameResult kept = run(false), spent = run(true);
+  for (const FrameResult *f : {&kept, &spent}) {
+    expect_sane(*f, "time-up");
+    EXPECT_EQ(f->decisions.back().reason, StopReason::TimeUp);
+    EXPECT_NEAR(f->decisions.back().delivery_margin, 0.010, 1e-9);
+    EXPECT_LE(f->latency_s, kTarget);
+  }
+  std::printf(
+      "time-up frame: alpha %.3f (true error %.3f, %.1f ms) with the margin kept, %.3f (%.3f, %.1f ms) "
+      "with 10 ms of it spent\n",
+      kept.alpha, kept.true_error, 1e3 * kept.latency_s, spent.alpha, spent.true_error, 1e3 * spent.latency_s);
+  EXPECT_EQ(kept.decisions.back().released_margin, 0.0);
+  EXPECT_NEAR(spent.decisions.back().released_margin, 0.010, 1e-9);
+  EXPECT_LT(spent.alpha, 0.8 * kept.alpha);
+  EXPECT_LT(spent.true_error, kept.true_error);
+}
+
 TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
   auto margin_after = [](const std::vector<double> &misses, bool enabled = true) {
     ControllerConfig cfg = config();
