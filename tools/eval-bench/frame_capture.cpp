@@ -61,6 +61,9 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
   if (gst_structure_get_uint(s, "iterations", &it)) info.iterations = static_cast<int>(it);
   if (const char *r = gst_structure_get_string(s, "stop-reason")) info.reason = r;
   gst_structure_get_double(s, "bandwidth", &info.bandwidth);
+  gst_structure_get_double(s, "delivery-margin", &info.delivery_margin);
+  gst_structure_get_double(s, "released-margin", &info.released_margin);
+  gst_structure_get_double(s, "delivery-miss", &info.delivery_miss);
   if (const char *b = gst_structure_get_string(s, "bandwidth-source")) info.source = b;
   guint64 twcc = 0;
   if (gst_structure_get_uint64(s, "twcc-reports", &twcc)) info.twcc_reports = twcc;

@@ -33,7 +33,9 @@ void write_frames(JsonWriter &w, const Row &r) {
       w.field("bytes", f.bytes).field("ms_ssim", f.msssim, 4).field("psnr", f.psnr, 4).field("sigma_r", f.sigma, 4);
       w.field("alpha", f.enc.alpha, 4).field("budget_bytes", f.enc.budget, 0).field("iterations", f.enc.iterations);
       w.field("stop_reason", f.enc.reason).field("estimate_bps", f.enc.bandwidth, 0);
-      w.field("estimate_source", f.enc.source).end_object();
+      w.field("estimate_source", f.enc.source).field("delivery_margin_s", f.enc.delivery_margin, 5);
+      w.field("released_margin_s", f.enc.released_margin, 5).field("delivery_miss_s", f.enc.delivery_miss, 5);
+      w.end_object();
     }
   }
   w.end_array();
