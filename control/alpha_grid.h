@@ -46,4 +46,12 @@ AlphaBracket alpha_bracket(double alpha);
 // for a byte budget).
 double clamp_alpha(double alpha);
 
+// A quantity tabulated at the 16 grid alphas (values[k] at alpha_k),
+// interpolated linearly at the bracket, as the fits are.
+template <typename T>
+double at_grid(const T *values, const AlphaBracket &b) {
+  const double lo = values[b.k];
+  return b.t <= 0.0 ? lo : (1.0 - b.t) * lo + b.t * values[b.k + 1];
+}
+
 }  // namespace balance

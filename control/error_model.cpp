@@ -27,9 +27,7 @@ double at_alpha(const std::array<CubicFit, kNumAlphas> &fits, const double *term
   return (1.0 - b.t) * lo + b.t * dot(fits[b.k + 1], terms);
 }
 
-double factor_at(const std::array<double, kNumAlphas> &g, const AlphaBracket &b) {
-  return b.t <= 0.0 ? g[b.k] : (1.0 - b.t) * g[b.k] + b.t * g[b.k + 1];
-}
+double factor_at(const std::array<double, kNumAlphas> &g, const AlphaBracket &b) { return at_grid(g.data(), b); }
 
 int clamp_target(const BlockFeatures &f, int target) {
   return target < f.level ? f.level : (target > kMaxLevel ? kMaxLevel : target);

@@ -186,7 +186,11 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   };
   set_budgets();
 
-  // 4. Predicted errors and the decision.
+  // 4. Predicted errors and the decision.  E of sending now at alpha
+  // (frame_error.h: a level-7 block's term is its measured floor).
+  auto error_now_at = [&](double alpha) {
+    return rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], alpha); });
+  };
   auto decide = [&](bool use_outlook) {
     d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
     // The plan may have been cut (below): its frequency count, not the first one's.
@@ -195,9 +199,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     const double alpha_cap = adaptive ? kAlphaMax : cfg_.fixed_alpha;
     // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
     // of the mean prediction (error_model.h, RMS factors).
-    // (frame_error.h: a level-7 block's term is its measured floor.)
-    d.error_now =
-        rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], d.alpha); });
+    d.error_now = error_now_at(d.alpha);
     d.error_next = rms(v.count, [&](size_t i) {
       return block_frame_term(model_, ev, features_[i], i, v.levels[i] + (advanced[i] ? 1 : 0), d.alpha_next);
     });
@@ -341,8 +343,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     if (sizes_.valid()) {
       d.alpha = sizes_.alpha_for(bb.now, fn);
       d.predicted_bytes = sizes_.predict(d.alpha, fn);
-      d.error_now =
-          rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], d.alpha); });
+      d.error_now = error_now_at(d.alpha);
     }
   }
   if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);

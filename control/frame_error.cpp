@@ -9,9 +9,7 @@
 namespace balance {
 
 double floor_at(const float *floor, double alpha) {
-  const AlphaBracket b = alpha_bracket(clamp_alpha(alpha));
-  const double lo = floor[b.k];
-  const double v = b.t <= 0.0 ? lo : (1.0 - b.t) * lo + b.t * floor[b.k + 1];
+  const double v = at_grid(floor, alpha_bracket(clamp_alpha(alpha)));
   return std::isfinite(v) && v > 0.0 ? v : 0.0;
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 namespace balance::eval {
 
@@ -34,25 +35,22 @@ std::vector<Config> configurations(const std::vector<double> &fractions, bool ab
     k.name = std::string("c:") + i, k.group = "c", k.method = "balance", k.interrupt = i;
     c.push_back(k);
   }
-  // (d) adaptive without shorter last iterations (balanceenc
-  // shorter-iterations=false: every iteration planned for delta-t, as in the
-  // paper), three bandwidths: what the extension buys.
-  for (int b = 0; b < 3; ++b) {
-    if (!ablations) break;
-    Config k;
-    k.name = std::string("d:full-iterations@") + kBandwidthNames[b];
-    k.group = "d", k.method = "balance", k.bw = b, k.shorter_iterations = false;
-    c.push_back(k);
-  }
-  // (d) adaptive with the model's level-7 fits in place of the measured
-  // quantization floor (balanceenc measured-floor=false, control/frame_error.h).
-  for (int b = 0; b < 3; ++b) {
-    if (!ablations) break;
-    Config k;
-    k.name = std::string("d:model-floor@") + kBandwidthNames[b];
-    k.group = "d", k.method = "balance", k.bw = b, k.measured_floor = false;
-    c.push_back(k);
-  }
+  // (d) ablations of the method's extensions, three bandwidths each: what each
+  // buys.  full-iterations: balanceenc shorter-iterations=false (every
+  // iteration planned for delta-t, as in the paper); model-floor:
+  // measured-floor=false (the model's level-7 fits in place of the measured
+  // quantization floor, control/frame_error.h).
+  const std::pair<const char *, bool Config::*> extensions[] = {{"full-iterations", &Config::shorter_iterations},
+                                                                {"model-floor", &Config::measured_floor}};
+  for (const auto &[name, on] : extensions)
+    for (int b = 0; b < 3; ++b) {
+      if (!ablations) break;
+      Config k;
+      k.name = std::string("d:") + name + "@" + kBandwidthNames[b];
+      k.group = "d", k.method = "balance", k.bw = b;
+      k.*on = false;
+      c.push_back(k);
+    }
   // Baselines over the same link, volraysrc rendering for T/2.
   for (int b = 0; b < 3; ++b) {
     Config x;

@@ -179,6 +179,20 @@ struct Link {
   double latency_s = 0.005;
 };
 
+// A link of one rate and an estimator that starts from that rate.
+struct FixedLink {
+  explicit FixedLink(double bw) : est(start_at(bw)) { link.bandwidth_Bps = bw; }
+  BandwidthEstimator est;
+  Link link;
+
+ private:
+  static BandwidthConfig start_at(double bw) {
+    BandwidthConfig c;
+    c.start_bandwidth_Bps = bw;
+    return c;
+  }
+};
+
 struct FrameResult {
   std::vector<Decision> decisions;
   std::vector<double> if_sent_error, if_sent_latency;  // per iteration

@@ -331,11 +331,7 @@ TEST(FrameController, JitteryRenderTimesNeitherMissTheTargetNorCrushTheFrame) {
 // iteration to unlearn the stall with.)
 TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
   FrameController ctl(model(), config());
-  BandwidthConfig bc;
-  bc.start_bandwidth_Bps = 16e6;
-  BandwidthEstimator est(bc);
-  Link link;
-  link.bandwidth_Bps = 16e6;
+  FixedLink l(16e6);
   double t = 0.0;
   std::vector<FrameResult> frames;
   for (int i = 0; i < 20; ++i) {
@@ -344,7 +340,7 @@ TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
       setup.stall_s = 0.300;
       setup.stall_iteration = 3;
     }
-    frames.push_back(run_frame(ctl, est, scene(), t, link, setup));
+    frames.push_back(run_frame(ctl, l.est, scene(), t, l.link, setup));
     t = frames.back().end_s;
   }
   const size_t before = frames[4].decisions.size();
@@ -364,14 +360,10 @@ TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
 // misses and arrive by T, and the margin stays near the delay, not at its cap.
 TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
   auto run = [](FrameController &ctl, int n, std::vector<double> &shown) {
-    BandwidthConfig bc;
-    bc.start_bandwidth_Bps = 16e6;
-    BandwidthEstimator est(bc);
-    Link link;
-    link.bandwidth_Bps = 16e6;
+    FixedLink l(16e6);
     double t = 0.0;
     for (int i = 0; i < n; ++i) {
-      const FrameResult f = run_frame(ctl, est, scene(), t, link);
+      const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link);
       const double hidden = 0.012 + 0.006 * ((i * 7) % 10) / 9.0;  // 12..18 ms
       shown.push_back(f.latency_s + hidden);
       // What the glue reports: shown less the planned arrival, which counts
@@ -415,18 +407,14 @@ TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
 TEST(FrameController, ATimeUpFrameSpendsTheMarginDownToTheMedianMiss) {
   auto run = [](bool spread) {
     FrameController ctl(model(), config());
-    BandwidthConfig bc;
-    bc.start_bandwidth_Bps = 16e6;
-    BandwidthEstimator est(bc);
-    Link link;
-    link.bandwidth_Bps = 16e6;
+    FixedLink l(16e6);
     double t = 0.0;
-    for (int i = 0; i < 3; ++i) t = run_frame(ctl, est, scene(), t, link).end_s;
+    for (int i = 0; i < 3; ++i) t = run_frame(ctl, l.est, scene(), t, l.link).end_s;
     for (int i = 0; i < 32; ++i) ctl.observe_delivery(spread && i % 6 != 0 ? 0.0 : 0.010);
     sim::Setup stall;
     stall.stall_s = 0.040;
     stall.stall_iteration = 10;
-    return run_frame(ctl, est, scene(), t, link, stall);
+    return run_frame(ctl, l.est, scene(), t, l.link, stall);
   };
   const FrameResult kept = run(false), spent = run(true);
   for (const FrameResult *f : {&kept, &spent}) {
