@@ -72,10 +72,17 @@ void FrameController::begin_frame(double request_time_s) {
     // samples: the largest, with 32: the second largest).
     const size_t k = std::min(misses - 1, static_cast<size_t>(std::ceil(kDeliveryQuantile * misses)) - 1);
     std::nth_element(sorted, sorted + k, sorted + misses);
-    margin_s_ = std::clamp(sorted[k], 0.0, kMaxDeliveryShare * cfg_.target_latency_s);
+    // Signed: frames that land early by a steady amount (the plan counts a
+    // link latency the path does not have -- without a measured round trip
+    // it is the estimator's 5 ms start value) give that time back, down to
+    // their own q95, so 95 % still land by T.  Clamped at 0 instead, the
+    // cpu scale over netns kept 3.4-4.9 ms of its 60 ms unused in every
+    // frame (eval-bench, misses -2.0 .. -5.0 ms, docs/results.md).
+    const double cap = kMaxDeliveryShare * cfg_.target_latency_s;
+    margin_s_ = std::clamp(sorted[k], -cap, cap);
     // The median (upper), for a frame that runs out of time (iterate()).
     std::nth_element(sorted, sorted + misses / 2, sorted + misses);
-    median_miss_s_ = std::clamp(sorted[misses / 2], 0.0, margin_s_);
+    median_miss_s_ = std::clamp(sorted[misses / 2], -cap, margin_s_);
   }
   t0_ = std::isfinite(request_time_s) ? request_time_s : 0.0;
   last_now_ = t0_;

@@ -68,10 +68,11 @@
 // a queue it does not model -- only the client measures.  The caller reports,
 // per answered frame, the client's measured latency against the arrival this
 // controller planned for it (observe_delivery); every frame then plans for
-//   T' = T - m,   m = clamp(q95 of the last kDeliverySamples misses, 0, T / 4)
+//   T' = T - m,   m = clamp(q95 of the last kDeliverySamples misses, -T / 4, T / 4)
 // once kMinDeliverySamples arrived.  The quantile (not the mean) because T is
 // a deadline: a frame that fills its budget lands at T' + miss, and 95 % of
-// them then land by T.  A miss does not depend on m (it is measured against
+// them then land by T.  Signed: where the plan over-counts the path (frames
+// land early by a steady amount), m < 0 gives the time back.  A miss does not depend on m (it is measured against
 // the plan, not against T), so the margin does not feed back on itself.
 // A frame that stops for lack of time may spend the margin down to the
 // median miss on its alpha (released_margin; frame_controller.cpp).
@@ -140,7 +141,7 @@ struct Decision {
   double measured_bytes = 0.0;                 // when done: the probed size at alpha
   double next_iteration_s = 0.0;               // expected duration of the next iteration
   double timing_margin = 1.0;                  // factor on it that the budgets plan with
-  double delivery_margin = 0.0;                // seconds of T held back (see above)
+  double delivery_margin = 0.0;                // seconds of T held back (see above; < 0: given)
   double released_margin = 0.0;                // of it, given to a time-up frame's alpha
   bool probed = false;                         // the size probe ran this iteration
   int iteration = 0;                           // 0-based, within the frame

@@ -90,6 +90,11 @@ struct EncInfo {
   // The latency loop (docs/control.md section 8): seconds of T held back, of
   // them spent on a time-up frame's alpha, and the newest report's miss.
   double delivery_margin = NAN, released_margin = NAN, delivery_miss = NAN;
+  // The encoder's own timeline of the frame: request to push (its `elapsed`),
+  // the latency it expected (elapsed + bytes / bandwidth + link latency) and
+  // the link latency in that; against the client's measured latency they
+  // show where the time the controller cannot see went.
+  double elapsed = NAN, planned_latency = NAN, latency_estimate = NAN;
 };
 
 struct FrameRecord {

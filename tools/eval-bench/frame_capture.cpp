@@ -64,6 +64,9 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
   gst_structure_get_double(s, "delivery-margin", &info.delivery_margin);
   gst_structure_get_double(s, "released-margin", &info.released_margin);
   gst_structure_get_double(s, "delivery-miss", &info.delivery_miss);
+  gst_structure_get_double(s, "elapsed", &info.elapsed);
+  gst_structure_get_double(s, "frame-latency", &info.planned_latency);
+  gst_structure_get_double(s, "latency-estimate", &info.latency_estimate);
   if (const char *b = gst_structure_get_string(s, "bandwidth-source")) info.source = b;
   guint64 twcc = 0;
   if (gst_structure_get_uint64(s, "twcc-reports", &twcc)) info.twcc_reports = twcc;

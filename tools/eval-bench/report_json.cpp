@@ -35,6 +35,8 @@ void write_frames(JsonWriter &w, const Row &r) {
       w.field("stop_reason", f.enc.reason).field("estimate_bps", f.enc.bandwidth, 0);
       w.field("estimate_source", f.enc.source).field("delivery_margin_s", f.enc.delivery_margin, 5);
       w.field("released_margin_s", f.enc.released_margin, 5).field("delivery_miss_s", f.enc.delivery_miss, 5);
+      w.field("encoder_elapsed_s", f.enc.elapsed, 5).field("planned_latency_s", f.enc.planned_latency, 5);
+      w.field("latency_estimate_s", f.enc.latency_estimate, 5);
       w.end_object();
     }
   }

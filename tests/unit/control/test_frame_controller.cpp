@@ -393,9 +393,50 @@ TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
   EXPECT_NEAR(0.017, ctl->delivery_margin(), 1e-6);  // the largest hidden delay less the encode's slack
 }
 
+// The other direction: the plan counts more path than there is (without a
+// measured round trip the link latency is the estimator's 5 ms start value;
+// eval-bench over netns measured misses of -2 to -5 ms, frames landing that
+// much before T).  The reports then make the margin negative, down to the q95
+// of the misses: the frames plan for more than T, land closer to it and
+// still by it, and spend the time on the image.
+TEST(FrameController, EarlyArrivalsGiveTheirTimeBackAndStillLandByT) {
+  auto run = [](FrameController &ctl, int n, std::vector<double> &shown, std::vector<double> &error) {
+    FixedLink l(16e6);
+    double t = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link);
+      const double over = 0.004 - 0.002 * ((i * 7) % 10) / 9.0;  // the plan over-counts 2..4 ms
+      shown.push_back(f.latency_s - over);
+      error.push_back(f.true_error);
+      const double planned = f.latency_s - 0.002 + config().encode_time_s;
+      ctl.observe_delivery(shown.back() - planned);
+      t = f.end_s + 0.004;
+    }
+  };
+  ControllerConfig off = config();
+  off.delivery_margin = false;
+  FrameController open_ctl(model(), off), closed_ctl(model(), config());
+  std::vector<double> open_loop, closed, open_error, closed_error;
+  run(open_ctl, 20, open_loop, open_error);
+  run(closed_ctl, 20, closed, closed_error);
+  double open_slack = 0, closed_slack = 0, open_e = 0, closed_e = 0;
+  for (int i = 6; i < 20; ++i) {
+    EXPECT_LE(closed[i], kTarget) << "frame " << i << " with reports";
+    open_slack += (kTarget - open_loop[i]) / 14, closed_slack += (kTarget - closed[i]) / 14;
+    open_e += open_error[i] / 14, closed_e += closed_error[i] / 14;
+  }
+  std::printf("early arrivals: mean slack %.2f ms without reports, %.2f with (margin %.2f ms); true error %.4f, %.4f\n",
+              1e3 * open_slack, 1e3 * closed_slack, 1e3 * closed_ctl.delivery_margin(), open_e, closed_e);
+  // The q95 of the misses: the least over-count (2 ms) and the encode's 1 ms of slack.
+  EXPECT_NEAR(-0.003, closed_ctl.delivery_margin(), 1e-6);
+  EXPECT_GT(open_slack, 0.002);  // the case is real: the time is left unused
+  EXPECT_LT(closed_slack, open_slack - 0.0009);
+  EXPECT_LT(closed_e, open_e);
+}
+
 // The margin's degenerate inputs: fewer than five reports, NaN and infinities,
-// early frames (negative misses), a suspended client (a miss of minutes), and
-// the switch.
+// early frames (negative misses: a negative margin), a suspended client (a
+// miss of minutes, either way), and the switch.
 // A frame whose last iteration overruns (a stall of the machine) stops for
 // lack of time with almost no byte budget left: at the planned T - m only a
 // coarse alpha fits.  It may spend the delivery margin down to the median
@@ -447,8 +488,9 @@ TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
   EXPECT_DOUBLE_EQ(0.01, margin_after({0.01, 0.01, 0.01, 0.01, 0.01}));
   EXPECT_EQ(0.0, margin_after({nan, inf, -inf, nan, nan, nan}));
   EXPECT_DOUBLE_EQ(0.002, margin_after({nan, 0.001, 0.002, inf, 0.001, 0.001, 0.0015}));
-  EXPECT_EQ(0.0, margin_after({-0.02, -0.01, -0.03, -0.01, -0.02}));  // early: no negative margin
+  EXPECT_DOUBLE_EQ(-0.01, margin_after({-0.02, -0.01, -0.03, -0.01, -0.02}));  // early: the q95 given back
   EXPECT_DOUBLE_EQ(0.25 * kTarget, margin_after({600.0, 0.0, 0.0, 0.0, 0.0}));
+  EXPECT_DOUBLE_EQ(-0.25 * kTarget, margin_after({-600.0, -600.0, -600.0, -600.0, -600.0}));
   EXPECT_EQ(0.0, margin_after({0.01, 0.01, 0.01, 0.01, 0.01}, false));
   // 32 kept: one old outlier ages out, and with 32 the second largest counts.
   std::vector<double> many(40, 0.001);
