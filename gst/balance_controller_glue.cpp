@@ -86,8 +86,14 @@ struct ControllerGlue::Impl {
   // The sent frame whose message is pending until it was pushed.
   GstStructure *pending = nullptr;
   double encode_start = 0.0;
-  double emit_s = 0.0;      // the final emit of the frame being pushed
-  double encode_s = 0.005;  // emit + hand-off time (transfer excluded): median of the last frames
+  // The clock the frame's final decision counted from (the `now` it passed
+  // the controller): what happens after it -- the decision's own work (the
+  // outlook, shorter plans, the final size checks' encodes) and the emit --
+  // is time the plan did not see, so it belongs to the encode cost.
+  double decided_at = 0.0;
+  bool pending_repeat = false;  // the frame being pushed repeats a finished one
+  double emit_s = 0.0;          // the final emit of the frame being pushed
+  double encode_s = 0.005;      // emit + hand-off time (transfer excluded): median of the last frames
   static constexpr size_t kEncodeCosts = 5;
   double encode_costs[kEncodeCosts] = {};
   size_t encode_cost_next = 0;
@@ -437,6 +443,8 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   // Send: the analysed frame at the decided alpha.
   analyse();
   m.encode_start = monotonic_s();
+  m.decided_at = std::min(now, m.encode_start);
+  m.pending_repeat = repeat;
   // Which remote request (back channel) this frame answers, for the client's latency.
   enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
   const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
@@ -463,25 +471,33 @@ void ControllerGlue::frame_pushed() {
   Impl &m = *impl_;
   const double now = monotonic_s();
   const double handoff = std::max(0.0, now - m.encode_start);
-  // The controller's encode time is what the frame costs besides its transfer:
-  // the emit, plus the push beyond the frame's expected time on the link.  A
-  // link that blocks the push while it carries the frame (balanceshaper, a
-  // full socket buffer) would otherwise count the transfer twice, once in the
-  // byte budget and once here, and the larger a frame the earlier the next
-  // one would stop refining.  Smoothed, bounded so a stalled sink cannot eat
-  // the whole latency budget.
+  // The controller's encode time is what the frame costs besides its transfer
+  // after the decision's clock: the decision's own work and the final size
+  // checks (decided_at), the emit, plus the push beyond the frame's expected
+  // time on the link.  A link that blocks the push while it carries the frame
+  // (balanceshaper, a full socket buffer) would otherwise count the transfer
+  // twice, once in the byte budget and once here, and the larger a frame the
+  // earlier the next one would stop refining.  Smoothed, bounded so a stalled
+  // sink cannot eat the whole latency budget.  Counted from the emit only,
+  // the 10 ms decision and 3.5 ms size check of a 1024x600 frame were in no
+  // plan, and repeats of a finished frame (a few hundred bytes, 0.6 ms)
+  // outnumbered the real frames in the median: the 20 ms encode of a 250 kB
+  // frame planned as 0.6-5 ms, frames 8-27 ms late (eval-bench cpu1024 over
+  // netns).  So repeats, which no plan waits for, are not counted.
   const double push = std::max(0.0, handoff - m.emit_s);
   const double bw = m.link(now).bandwidth_Bps;
   const double on_link = bw > 0.0 && std::isfinite(bw) ? static_cast<double>(m.pending_bytes) / bw : 0.0;
-  const double cost = m.emit_s + std::max(0.0, push - on_link);
-  // The median of the last frames' costs: one stalled push must not shrink the
-  // next frames' byte budgets for many frames (a mean took a dozen to forget it).
-  m.encode_costs[m.encode_cost_next++ % Impl::kEncodeCosts] = cost;
-  const size_t n = std::min(m.encode_cost_next, Impl::kEncodeCosts);
-  double sorted[Impl::kEncodeCosts];
-  std::copy(m.encode_costs, m.encode_costs + n, sorted);
-  std::nth_element(sorted, sorted + n / 2, sorted + n);
-  m.encode_s = std::clamp(sorted[n / 2], 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
+  const double cost = std::max(0.0, m.encode_start - m.decided_at) + m.emit_s + std::max(0.0, push - on_link);
+  if (!m.pending_repeat) {
+    // The median of the last frames' costs: one stalled push must not shrink the
+    // next frames' byte budgets for many frames (a mean took a dozen to forget it).
+    m.encode_costs[m.encode_cost_next++ % Impl::kEncodeCosts] = cost;
+    const size_t n = std::min(m.encode_cost_next, Impl::kEncodeCosts);
+    double sorted[Impl::kEncodeCosts];
+    std::copy(m.encode_costs, m.encode_costs + n, sorted);
+    std::nth_element(sorted, sorted + n / 2, sorted + n);
+    m.encode_s = std::clamp(sorted[n / 2], 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
+  }
 
   if (m.pending) {
     const double elapsed = now - m.request_time;

@@ -76,9 +76,16 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
   return pp;
 }
 
+std::string loopback_request_properties() {
+  return std::string(" request-port=") + std::to_string(kLoopbackRequestPort) +
+         " request-address=127.0.0.1 request-protocol=udp";
+}
+
 std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth) {
   return pp.server + " ! balanceshaper name=link rate=" + std::to_string(static_cast<unsigned long long>(bandwidth)) +
-         " ! " + pp.decoder + kSink;
+         " ! " + pp.decoder +
+         " ! volraynav name=nav protocol=udp host=127.0.0.1 port=" + std::to_string(kLoopbackRequestPort) +
+         " azimuth=" + std::to_string(pose_azimuth(0) - 12) + kCamera + kSink;
 }
 
 double netns_payload_share(bool feedback) {

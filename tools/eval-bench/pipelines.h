@@ -40,6 +40,13 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
                              const std::string &source_extra = "");
 
 // In one process: server ! balanceshaper name=link rate=BANDWIDTH ! client.
+// The client is the netns one's user: volraynav (name=nav) asks for each pose
+// over loopback UDP on kLoopbackRequestPort (volraysrc's properties:
+// loopback_request_properties() as pipeline_parts' source_extra) and reports
+// each answered frame's latency in the next request, so balanceenc's delivery
+// loop runs here as it does over the network.
+constexpr int kLoopbackRequestPort = 5110;
+std::string loopback_request_properties();
 std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth);
 
 // The netns link: ports, the server's volraysrc request properties, and the two

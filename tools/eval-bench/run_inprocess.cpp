@@ -1,6 +1,7 @@
 // A configuration in this process: server ! balanceshaper ! client, one
 // pipeline; pad probes give each shown frame's request, render time, and time
-// on the link (see run_links.h).
+// on the link (see run_links.h).  The user asks through volraynav over
+// loopback (pipelines.h), as the netns client does.
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 
@@ -15,7 +16,7 @@ namespace balance::eval {
 void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunResult &res) {
   const double T = res.latency_target;
   res.rates.push_back({now_s(), res.bandwidth, 0});
-  const PipelineParts pp = pipeline_parts(cfg, ds, *ctx.scale, T, res.bandwidth);
+  const PipelineParts pp = pipeline_parts(cfg, ds, *ctx.scale, T, res.bandwidth, loopback_request_properties());
   GError *e = nullptr;
   GstElement *pipe = gst_parse_launch(inprocess_pipeline(pp, res.bandwidth).c_str(), &e);
   if (!pipe) {
@@ -27,6 +28,7 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
   Probes probes;
   GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), "src");
   GstElement *lnk = gst_bin_get_by_name(GST_BIN(pipe), "link");
+  GstElement *nav = gst_bin_get_by_name(GST_BIN(pipe), "nav");
   GstAppSink *app = GST_APP_SINK(gst_bin_get_by_name(GST_BIN(pipe), "sink"));
   GstPad *sp = gst_element_get_static_pad(src, "src");
   gst_pad_add_probe(sp, GST_PAD_PROBE_TYPE_BUFFER, src_probe, &probes, nullptr);
@@ -62,7 +64,7 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
     return false;
   };
   const bool warm = play_user(
-      ctx.scale->poses, T, res, await_frame, [&](int k) { g_object_set(src, "azimuth", pose_azimuth(k), nullptr); },
+      ctx.scale->poses, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
       [&](int k, const Image &img, FrameRecord &rec) {
         score(rec, img, ds.refs[k]);
         rec.pose = k;
@@ -89,6 +91,7 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
   gst_object_unref(bus);
   gst_object_unref(app);
   gst_object_unref(lnk);
+  gst_object_unref(nav);
   gst_object_unref(src);
   gst_object_unref(pipe);
 }
