@@ -339,9 +339,8 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   // by T at least as often as not, where the alpha of the planned budget was
   // often 10 (eval-bench, cpu scale over netns, 8 repetitions: 4-6 of 960
   // adaptive frames at alpha 10, MS-SSIM 0.94-0.98 where q90's were
-  // 0.997-1.000; there without latency reports, so m = 0 and nothing to
-  // release).  At most the few frames that reach time-up (1-2 %) take this
-  // risk.
+  // 0.997-1.000; there every miss was negative, so nothing to release).
+  // At most the few frames that reach time-up (1-2 %) take this risk.
   const double release = margin_s_ - median_miss_s_;
   if (d.done && d.reason == StopReason::TimeUp && adaptive && release > 0.0) {
     bb.now = byte_budgets(time_left + release, 0.0, cfg_.encode_time_s, in.link, cfg_.bandwidth_safety).now;

@@ -93,7 +93,7 @@ namespace balance {
 struct ControllerConfig {
   double target_latency_s = 0.150;  // t-bar, request to arrival at the client
   double iteration_time_s = 0.010;  // delta-t
-  double encode_time_s = 0.005;     // final encode + hand-off to the network
+  double encode_time_s = 0.005;     // from the final decision to the network: its own work, the encode, the hand-off
   double bandwidth_safety = 0.9;    // share of the estimated bandwidth to plan with
   SamplingCriterion sampling = SamplingCriterion::PredictedError;
   InterruptRule interrupt = InterruptRule::Standard;

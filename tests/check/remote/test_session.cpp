@@ -245,8 +245,9 @@ GST_END_TEST;
 // (a slow decode the server cannot see) makes every frame 30 ms later than
 // planned: after five reports the encoder's margin covers it; with
 // latency-feedback=false it stays 0.
+// NaN when no frame message came (a margin may be negative: frame_controller.h).
 static double newest_margin(const Pipeline &server, double *miss) {
-  double margin = -1.0;
+  double margin = NAN;
   while (GstMessage *m = gst_bus_pop_filtered(GST_ELEMENT_BUS(server.pipe), GST_MESSAGE_ELEMENT)) {
     const GstStructure *st = gst_message_get_structure(m);
     if (gst_structure_has_name(st, "balanceenc-frame")) {
@@ -271,20 +272,20 @@ static void check_latency_reports(bool feedback) {
                       enc + " latency=400 latency-feedback=" + (feedback ? "true" : "false"));
   Pipeline server = launch(server_line);
   settled(client);
-  double margin = -1.0, miss = NAN;
+  double margin = NAN, miss = NAN;
   for (int i = 1; i <= 8; ++i) {
     const guint64 answered = stat(client.nav, "stats", "answered");
     drag(client, 7.0);
     for (int k = 0; k < 300 && stat(client.nav, "stats", "answered") <= answered; ++k) pull_pixels(client);
     fail_unless(stat(client.nav, "stats", "answered") > answered, "request %d not answered", i);
     const double m = newest_margin(server, &miss);
-    if (m >= 0) margin = m;
+    if (std::isfinite(m)) margin = m;
   }
   // One more request carries the eighth report.
   drag(client, 7.0);
   for (int k = 0; k < 20; ++k) pull_pixels(client);
   const double m = newest_margin(server, &miss);
-  if (m >= 0) margin = m;
+  if (std::isfinite(m)) margin = m;
   g_print("latency-feedback=%d: newest miss %.1f ms, margin %.1f ms\n", feedback, miss * 1e3, margin * 1e3);
   fail_unless(std::isfinite(miss), "no client report reached balanceenc");
   fail_unless(miss > 0.015 && miss < 0.4, "miss %.1f ms: the 30 ms the client adds are not in it", miss * 1e3);
