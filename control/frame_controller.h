@@ -72,8 +72,9 @@
 // once kMinDeliverySamples arrived.  The quantile (not the mean) because T is
 // a deadline: a frame that fills its budget lands at T' + miss, and 95 % of
 // them then land by T.  Signed: where the plan over-counts the path (frames
-// land early by a steady amount), m < 0 gives the time back.  A miss does not depend on m (it is measured against
-// the plan, not against T), so the margin does not feed back on itself.
+// land early by a steady amount), m < 0 gives the time back.  A miss does
+// not depend on m (it is measured against the plan, not against T), so the
+// margin does not feed back on itself.
 // A frame that stops for lack of time may spend the margin down to the
 // median miss on its alpha (released_margin; frame_controller.cpp).
 #pragma once

@@ -93,7 +93,7 @@ struct ControllerGlue::Impl {
   double decided_at = 0.0;
   bool pending_repeat = false;  // the frame being pushed repeats a finished one
   double emit_s = 0.0;          // the final emit of the frame being pushed
-  double encode_s = 0.005;      // emit + hand-off time (transfer excluded): median of the last frames
+  double encode_s = 0.005;      // decision to hand-off (transfer excluded): median of the last sent frames
   static constexpr size_t kEncodeCosts = 5;
   double encode_costs[kEncodeCosts] = {};
   size_t encode_cost_next = 0;

@@ -26,6 +26,28 @@ std::string raw_caps(const Scale &sc) {
 
 double pose_azimuth(int k) { return 10.0 + 12.0 * k; }
 
+namespace {
+
+// The warm-up request's pose, one step before pose 0: the server starts there
+// and so does the user.
+double warm_up_azimuth() { return pose_azimuth(0) - 12; }
+
+// volraysrc's properties for frame requests over UDP on address:port.
+std::string request_properties(const std::string &address, int port) {
+  return " request-port=" + std::to_string(port) + " request-address=" + address + " request-protocol=udp";
+}
+
+// The client's end: the user (volraynav, name=nav) asking host:port for each
+// pose, then the appsink.
+std::string user_and_sink(const std::string &host, int port) {
+  std::ostringstream c;
+  c << " ! volraynav name=nav protocol=udp host=" << host << " port=" << port << " azimuth=" << warm_up_azimuth()
+    << kCamera << kSink;
+  return c.str();
+}
+
+}  // namespace
+
 std::string volume_source(const std::string &name, const std::string &path, int volume_size) {
   if (name.find('.') != std::string::npos || name.find('/') != std::string::npos) return "location=\"" + path + "\"";
   return "dataset=" + name + " dataset-size=" + std::to_string(volume_size);
@@ -43,8 +65,7 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
   PipelineParts pp;
   pp.T_ms = std::max(1, static_cast<int>(std::lround(T * 1000)));
   std::ostringstream d;
-  d << "volraysrc name=src is-live=true azimuth=" << pose_azimuth(0) - 12 << " " << ds.source << kCamera
-    << source_extra;
+  d << "volraysrc name=src is-live=true azimuth=" << warm_up_azimuth() << " " << ds.source << kCamera << source_extra;
   // Frames come per request (repeats are dropped); the caps rate, four per latency
   // target, bounds how long a request waits for volraysrc to pick it up (T / 4).
   const std::string raw = raw_caps(sc) + ",framerate=4000/" + std::to_string(pp.T_ms);
@@ -76,16 +97,11 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
   return pp;
 }
 
-std::string loopback_request_properties() {
-  return std::string(" request-port=") + std::to_string(kLoopbackRequestPort) +
-         " request-address=127.0.0.1 request-protocol=udp";
-}
+std::string loopback_request_properties() { return request_properties("127.0.0.1", kLoopbackRequestPort); }
 
 std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth) {
   return pp.server + " ! balanceshaper name=link rate=" + std::to_string(static_cast<unsigned long long>(bandwidth)) +
-         " ! " + pp.decoder +
-         " ! volraynav name=nav protocol=udp host=127.0.0.1 port=" + std::to_string(kLoopbackRequestPort) +
-         " azimuth=" + std::to_string(pose_azimuth(0) - 12) + kCamera + kSink;
+         " ! " + pp.decoder + user_and_sink("127.0.0.1", kLoopbackRequestPort);
 }
 
 double netns_payload_share(bool feedback) {
@@ -93,10 +109,7 @@ double netns_payload_share(bool feedback) {
   return static_cast<double>(NetnsLink::kRtpMtu - 12 - kTwccRoom) / (NetnsLink::kMtu + 14);
 }
 
-std::string netns_request_properties() {
-  return std::string(" request-port=") + std::to_string(kRequestPort) +
-         " request-address=" + NetnsLink::kServerAddress + " request-protocol=udp";
-}
+std::string netns_request_properties() { return request_properties(NetnsLink::kServerAddress, kRequestPort); }
 
 std::string netns_server_pipeline(const PipelineParts &pp, bool feedback) {
   const std::string host = NetnsLink::kClientAddress;
@@ -134,8 +147,7 @@ std::string netns_client_pipeline(const PipelineParts &pp, bool feedback) {
       << " sync=false async=false"
       << " rb. ! " << (pp.balance ? "rtpbalancedepay" : "rtpgstdepay") << " name=depay ! ";
   }
-  c << pp.decoder << " ! volraynav name=nav protocol=udp host=" << NetnsLink::kServerAddress << " port=" << kRequestPort
-    << " azimuth=" << pose_azimuth(0) - 12 << kCamera << kSink;
+  c << pp.decoder << user_and_sink(NetnsLink::kServerAddress, kRequestPort);
   return c.str();
 }
 

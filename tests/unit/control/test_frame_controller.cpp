@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 
 #include "sim.h"
@@ -358,27 +359,39 @@ TEST(FrameController, RecoversFromAStallWithinAFewFrames) {
 // late at the client.  With the client's reports of what the plan missed, the
 // frames after the fifth report plan for T less the 95th percentile of the
 // misses and arrive by T, and the margin stays near the delay, not at its cap.
+// n frames through ctl on a 16 MB/s link, each shown `offset(i)` after the
+// arrival the simulation gives it (a delay the plan cannot see, or < 0 one it
+// counts too much), with the client's report of each: the latency shown and
+// the true error per frame.
+namespace {
+struct Reported {
+  std::vector<double> shown, error;
+};
+Reported run_reported(FrameController &ctl, int n, const std::function<double(int)> &offset) {
+  FixedLink l(16e6);
+  Reported r;
+  double t = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link);
+    r.shown.push_back(f.latency_s + offset(i));
+    r.error.push_back(f.true_error);
+    // What the glue reports: shown less the planned arrival, which counts
+    // the configured encode time (3 ms; the simulated encode takes 2).
+    const double planned = f.latency_s - 0.002 + config().encode_time_s;
+    ctl.observe_delivery(r.shown.back() - planned);
+    t = f.end_s + 0.004;
+  }
+  return r;
+}
+}  // namespace
+
 TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
-  auto run = [](FrameController &ctl, int n, std::vector<double> &shown) {
-    FixedLink l(16e6);
-    double t = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link);
-      const double hidden = 0.012 + 0.006 * ((i * 7) % 10) / 9.0;  // 12..18 ms
-      shown.push_back(f.latency_s + hidden);
-      // What the glue reports: shown less the planned arrival, which counts
-      // the configured encode time (3 ms; the simulated encode takes 2).
-      const double planned = f.latency_s - 0.002 + config().encode_time_s;
-      ctl.observe_delivery(shown.back() - planned);
-      t = f.end_s + 0.004;
-    }
-  };
+  auto hidden = [](int i) { return 0.012 + 0.006 * ((i * 7) % 10) / 9.0; };  // 12..18 ms
   ControllerConfig off = config();
   off.delivery_margin = false;
   FrameController open_ctl(model(), off), closed_ctl(model(), config());
-  std::vector<double> open_loop, closed;
-  run(open_ctl, 20, open_loop);
-  run(closed_ctl, 20, closed);
+  const std::vector<double> open_loop = run_reported(open_ctl, 20, hidden).shown;
+  const std::vector<double> closed = run_reported(closed_ctl, 20, hidden).shown;
   const FrameController *ctl = &closed_ctl;
   int late_open = 0, late_closed = 0;
   for (int i = 6; i < 20; ++i) {
@@ -400,25 +413,13 @@ TEST(FrameController, ClientLatencyReportsHoldTheTargetEndToEnd) {
 // of the misses: the frames plan for more than T, land closer to it and
 // still by it, and spend the time on the image.
 TEST(FrameController, EarlyArrivalsGiveTheirTimeBackAndStillLandByT) {
-  auto run = [](FrameController &ctl, int n, std::vector<double> &shown, std::vector<double> &error) {
-    FixedLink l(16e6);
-    double t = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link);
-      const double over = 0.004 - 0.002 * ((i * 7) % 10) / 9.0;  // the plan over-counts 2..4 ms
-      shown.push_back(f.latency_s - over);
-      error.push_back(f.true_error);
-      const double planned = f.latency_s - 0.002 + config().encode_time_s;
-      ctl.observe_delivery(shown.back() - planned);
-      t = f.end_s + 0.004;
-    }
-  };
+  auto over = [](int i) { return -(0.004 - 0.002 * ((i * 7) % 10) / 9.0); };  // the plan over-counts 2..4 ms
   ControllerConfig off = config();
   off.delivery_margin = false;
   FrameController open_ctl(model(), off), closed_ctl(model(), config());
-  std::vector<double> open_loop, closed, open_error, closed_error;
-  run(open_ctl, 20, open_loop, open_error);
-  run(closed_ctl, 20, closed, closed_error);
+  const Reported open_run = run_reported(open_ctl, 20, over), closed_run = run_reported(closed_ctl, 20, over);
+  const std::vector<double> &open_loop = open_run.shown, &closed = closed_run.shown;
+  const std::vector<double> &open_error = open_run.error, &closed_error = closed_run.error;
   double open_slack = 0, closed_slack = 0, open_e = 0, closed_e = 0;
   for (int i = 6; i < 20; ++i) {
     EXPECT_LE(closed[i], kTarget) << "frame " << i << " with reports";
