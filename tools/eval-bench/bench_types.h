@@ -29,6 +29,10 @@ struct Scale {
   // The ablation rows (a: sampling criteria, c: interrupt variants, budget:
   // the latency factor); cpu1024 leaves them to the cpu scale for time.
   bool ablations = true;
+  // Requests answered before pose 0 and not scored (play_user.h), after the
+  // source's own first frame: the session's start-up, balanceenc's delivery
+  // loop included, which needs 5 client reports before it plans with them.
+  int warm_up_requests = 0;
 };
 
 struct Config {

@@ -58,7 +58,7 @@ struct Options {
   // The children of the netns link (not for users; --step-requests is theirs too).
   std::string role, role_pipeline, role_frames;
   double role_T = 0.1;
-  int role_poses = 0;
+  int role_poses = 0, role_warm_up = 0;
 };
 
 void usage() {
@@ -172,6 +172,8 @@ int parse_options(int argc, char **argv, Options &o) {
       o.role_T = std::atof(argv[++i]);
     else if (a == "--poses" && has_value)
       o.role_poses = std::atoi(argv[++i]);
+    else if (a == "--warm-up" && has_value)
+      o.role_warm_up = std::atoi(argv[++i]);
     else if (a == "--frames" && has_value)
       o.role_frames = argv[++i];
     else if (a == "-h" || a == "--help")
@@ -355,7 +357,8 @@ int main(int argc, char **argv) {
   Options o;
   if (const int rc = parse_options(argc, argv, o)) return rc < 0 ? 0 : rc;
   if (o.role == "server") return server_role(o.role_pipeline, o.role_T);
-  if (o.role == "client") return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_frames, o.step_requests);
+  if (o.role == "client")
+    return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_warm_up, o.role_frames, o.step_requests);
   if (!o.role.empty()) return usage(), 2;
   Scale sc;
   if (!scale_named(o.scale, sc)) return usage(), 2;

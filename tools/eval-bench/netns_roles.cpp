@@ -242,7 +242,8 @@ int server_role(const std::string &desc, double T) {
   return rc;
 }
 
-int client_role(const std::string &desc, double T, int poses, const std::string &frames_dir, int step_requests) {
+int client_role(const std::string &desc, double T, int poses, int warm_up, const std::string &frames_dir,
+                int step_requests) {
   GError *e = nullptr;
   GstElement *pipe = gst_parse_launch(desc.c_str(), &e);
   if (!pipe) {
@@ -295,7 +296,7 @@ int client_role(const std::string &desc, double T, int poses, const std::string 
   RunResult res;
   int rc = 0;
   const bool warm = play_user(
-      poses, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
+      poses, warm_up, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
       [&](int k, const Image &img, FrameRecord &rec) {
         const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
         std::ofstream(path, std::ios::binary)

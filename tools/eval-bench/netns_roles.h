@@ -43,6 +43,7 @@ int server_role(const std::string &desc, double T);
 // requests, writing the shown frames to `frames_dir`; with step_requests > 0
 // it hands over to the bench before every step_requests-th request.  Returns
 // the exit status.
-int client_role(const std::string &desc, double T, int poses, const std::string &frames_dir, int step_requests);
+int client_role(const std::string &desc, double T, int poses, int warm_up, const std::string &frames_dir,
+                int step_requests);
 
 }  // namespace balance::eval

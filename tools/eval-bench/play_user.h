@@ -1,7 +1,8 @@
-// The user of every run, in this process or in the netns client child: a
-// warm-up request (start-up is not measured), then pose after pose along the
-// orbit, the next request when the previous frame was shown but not before one
-// latency target after the previous request.
+// The user of every run, in this process or in the netns client child: the
+// source's first frame and `warm_up` requests for poses -warm_up .. -1 of the
+// same orbit, paced like the rest (start-up is not measured), then pose after
+// pose along the orbit, the next request when the previous frame was shown but
+// not before one latency target after the previous request.
 #pragma once
 
 #include <algorithm>
@@ -20,13 +21,20 @@ namespace balance::eval {
 // never comes counts in res.requested only.  False if the warm-up frame never
 // came.
 template <class Await, class Request, class OnFrame, class BeforeRequest>
-bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame,
+bool play_user(int poses, int warm_up, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame,
                BeforeRequest before_request) {
   Image img;
   FrameRecord warm;
   double shown = now_s();
   if (!await_frame(now_s() + 10.0, img, warm, shown)) return false;
   double last_request = shown - T;
+  for (int k = -warm_up; k < 0; ++k) {
+    const double at = std::max(last_request + T, shown);
+    while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    last_request = now_s();
+    request(k);
+    if (!await_frame(last_request + 20 * T + 5.0, img, warm, shown)) return false;
+  }
   for (int k = 0; k < poses; ++k) {
     const double at = std::max(last_request + T, shown);
     while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
@@ -44,8 +52,8 @@ bool play_user(int poses, double T, RunResult &res, Await await_frame, Request r
 }
 
 template <class Await, class Request, class OnFrame>
-bool play_user(int poses, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame) {
-  return play_user(poses, T, res, await_frame, request, on_frame, [](int) {});
+bool play_user(int poses, int warm_up, double T, RunResult &res, Await await_frame, Request request, OnFrame on_frame) {
+  return play_user(poses, warm_up, T, res, await_frame, request, on_frame, [](int) {});
 }
 
 }  // namespace balance::eval

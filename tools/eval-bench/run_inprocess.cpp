@@ -64,7 +64,8 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
     return false;
   };
   const bool warm = play_user(
-      ctx.scale->poses, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
+      ctx.scale->poses, ctx.scale->warm_up_requests, T, res, await_frame,
+      [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
       [&](int k, const Image &img, FrameRecord &rec) {
         score(rec, img, ds.refs[k]);
         rec.pose = k;

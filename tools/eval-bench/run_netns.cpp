@@ -99,11 +99,12 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   char tbuf[32];
   std::snprintf(tbuf, sizeof tbuf, "%.9f", T);
   int cin = -1, cout = -1, sin = -1, sout = -1;
-  const pid_t cpid = link.spawn(false,
-                                {ctx.self, "--role", "client", "--pipeline", netns_client_pipeline(pp, ctx.feedback),
-                                 "--T", tbuf, "--poses", std::to_string(poses), "--frames", frames_dir,
-                                 "--step-requests", std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
-                                cin, cout);
+  const pid_t cpid =
+      link.spawn(false,
+                 {ctx.self, "--role", "client", "--pipeline", netns_client_pipeline(pp, ctx.feedback), "--T", tbuf,
+                  "--poses", std::to_string(poses), "--warm-up", std::to_string(sc.warm_up_requests), "--frames",
+                  frames_dir, "--step-requests", std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
+                 cin, cout);
   std::string ctext, stext;
   pid_t spid = -1;
   if (cpid > 0 && await_line(cout, "ready", now_s() + 20, ctext))

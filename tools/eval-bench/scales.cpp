@@ -26,12 +26,20 @@ constexpr double kMinLatency = 0.040;
 bool scale_named(const std::string &name, Scale &sc) {
   const std::vector<std::string> three = {"supernova", "marschner-lobb", "rayleigh-taylor"};
   // The CI smoke test stays on the in-process shaper unless netns is asked for.
-  if (name == "quick")
-    sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions(), "shaper"};
-  else if (name == "cpu")
+  if (name == "quick") sc = {"quick", 128, 72, 32, 3, 0.0, {"supernova"}, default_frame_time_fractions(), "shaper"};
+  // The scales of 20 poses answer 5 warm-up requests first, so that the
+  // delivery loop (5 reports) is running from pose 0 on, as it is in a
+  // session past its first frames; with the source's first frame alone a
+  // quarter of the scored frames (the first 5 of each run) planned without
+  // it (docs/results.md).  About 5 T more per run.  cpu1024 (3 poses, T over
+  // a second) has no time for it within its 20 minutes.
+  else if (name == "cpu") {
     sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
-  else if (name == "paper")
+    sc.warm_up_requests = 5;
+  } else if (name == "paper") {
     sc = {"paper", 1024, 600, 128, 20, kPaperT, three, default_frame_time_fractions()};
+    sc.warm_up_requests = 5;
+  }
   // The paper's frame on this CPU: T follows the measured full render at 1024x600
   // (2.4-2.8 s here, not 128 ms).  A run costs about its poses times T plus
   // 2.5 s, so that the table finishes within 20 minutes on 2 cores it has 3
