@@ -99,6 +99,13 @@ struct EncInfo {
   // the link latency in that; against the client's measured latency they
   // show where the time the controller cannot see went.
   double elapsed = NAN, planned_latency = NAN, latency_estimate = NAN;
+  // The controller's predicted frame error E of the frame sent, and the
+  // measured quantization error of its frequencies (both in the model's sigma
+  // units); against the client's sigma_r and MS-SSIM they show how the
+  // controller's objective relates to the scores.
+  double error_predicted = NAN, error_quantization = NAN;
+  // Rays volraysrc cast for the frame (with its render time: the throughput).
+  double rays = NAN;
 };
 
 struct FrameRecord {

@@ -3,10 +3,44 @@
 adaptive against the best baseline (in MS-SSIM and in PSNR) among those that keep
 at least 95 % of the requests within T, the margin and the repetition ranges.
 
+A margin below 0 is judged against the run-to-run noise: the renderer's
+throughput differs between pipeline runs of the same row (llvmpipe on two cores,
+docs/results.md), and it moves every frame of a run together.  So the verdict
+comes with a 95 % bootstrap interval of the mean per-frame difference that
+resamples whole runs (the frames of one repetition and dataset, paired by pose
+with the baseline's; 2000 resamples, fixed seed):
+  HOLDS  margin >= 0,
+  TIE    margin < 0 but the interval reaches above 0 (not distinguishable from
+         equal at this number of runs),
+  FAILS  the whole interval is below 0.
+
 Usage: claims.py DIR/results.json"""
-import json, sys
+import json, random, sys
 d = json.load(open(sys.argv[1]))
 cfg = {c['name']: c for c in d['configurations'] if c.get('available', True)}
+def run_interval(a, b, k):
+    """95 % interval of the mean per-frame a - b in k, resampling runs; None without frames."""
+    fb = {(f['repetition'], f['dataset'], f['pose']): f for f in b.get('frames', [])}
+    runs = {}
+    for f in a.get('frames', []):
+        g = fb.get((f['repetition'], f['dataset'], f['pose']))
+        if g is not None:
+            r = runs.setdefault((f['repetition'], f['dataset']), [0.0, 0])
+            r[0] += f[k] - g[k]
+            r[1] += 1
+    if len(runs) < 2: return None
+    rnd = random.Random(1)
+    sums = list(runs.values())
+    boot = []
+    for _ in range(2000):
+        pick = rnd.choices(sums, k=len(sums))
+        boot.append(sum(x for x, _ in pick) / sum(n for _, n in pick))
+    boot.sort()
+    return boot[50], boot[1950], len(sums)
+def verdict(m, ci):
+    if m >= 0: return 'HOLDS'
+    if ci and ci[1] > 0: return 'TIE'
+    return 'FAILS'
 def rng(c, k):
     v = [r[k] for r in c.get('repetitions', [])] or [c[k]]
     return min(v), max(v)
@@ -29,7 +63,9 @@ for bw in ('low', 'mid', 'high'):
         m = a[k] - b[k]
         lo, hi = rng(b, k)
         extra = f" frame-time {b.get('frame_time_fraction', '')}" if 'best' in best else ''
-        print(f"     {k:8s} best baseline {best:18s} {b[k]:.4f} ({lo:.4f}..{hi:.4f}) in-T {100*b['within_target']:.0f}%{extra}  margin {m:+.4f}  {'HOLDS' if m >= 0 else 'FAILS'}")
+        ci = run_interval(a, b, k)
+        cis = f" (runs {ci[0]:+.4f}..{ci[1]:+.4f} over {ci[2]})" if ci else ''
+        print(f"     {k:8s} best baseline {best:18s} {b[k]:.4f} ({lo:.4f}..{hi:.4f}) in-T {100*b['within_target']:.0f}%{extra}  margin {m:+.4f}{cis}  {verdict(m, ci)}")
     for name, prop in (('full-iterations', 'shorter-iterations=false'), ('model-floor', 'measured-floor=false')):
         d_row = cfg.get(f'd:{name}@{bw}')
         if d_row:

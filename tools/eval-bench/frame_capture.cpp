@@ -3,6 +3,7 @@
 
 #include <gst/video/video.h>
 
+#include <cstdio>
 #include <cstring>
 
 #include "gst/gstvolraymeta.h"
@@ -67,6 +68,10 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
   gst_structure_get_double(s, "elapsed", &info.elapsed);
   gst_structure_get_double(s, "frame-latency", &info.planned_latency);
   gst_structure_get_double(s, "latency-estimate", &info.latency_estimate);
+  gst_structure_get_double(s, "error-predicted", &info.error_predicted);
+  gst_structure_get_double(s, "error-quantization", &info.error_quantization);
+  guint64 rays = 0;
+  if (gst_structure_get_uint64(s, "rays", &rays)) info.rays = static_cast<double>(rays);
   if (const char *b = gst_structure_get_string(s, "bandwidth-source")) info.source = b;
   guint64 twcc = 0;
   if (gst_structure_get_uint64(s, "twcc-reports", &twcc)) info.twcc_reports = twcc;
@@ -75,6 +80,21 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
 
 GstBusSyncReply bus_sync(GstBus *, GstMessage *msg, gpointer data) {
   auto *p = static_cast<Probes *>(data);
+  // Diagnostics (docs/usage.md): with EVAL_BENCH_ITERATION_LOG=FILE every
+  // balanceenc message (per iteration with post-iterations, per frame) is
+  // appended to FILE as "<monotonic s> <structure>", server side for netns.
+  if (const char *log = g_getenv("EVAL_BENCH_ITERATION_LOG"); log && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ELEMENT) {
+    if (const GstStructure *st = gst_message_get_structure(msg)) {
+      if (g_str_has_prefix(gst_structure_get_name(st), "balanceenc-")) {
+        gchar *str = gst_structure_to_string(st);
+        if (FILE *f = std::fopen(log, "a")) {
+          std::fprintf(f, "%.6f %s\n", now_s(), str);
+          std::fclose(f);
+        }
+        g_free(str);
+      }
+    }
+  }
   guint64 req;
   EncInfo info;
   if (parse_enc_message(msg, req, info)) {

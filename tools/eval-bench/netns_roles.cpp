@@ -104,11 +104,13 @@ GstBusSyncReply server_bus_sync(GstBus *bus, GstMessage *msg, gpointer data) {
   EncInfo info;
   if (parse_enc_message(msg, req, info)) {
     std::lock_guard<std::mutex> g(st->out);
-    std::printf(
-        "quality %" G_GUINT64_FORMAT " %.17g %.17g %.17g %d %s %.17g %s %llu %.17g %.17g %.17g %.17g %.17g %.17g\n",
-        req, info.quality, info.alpha, info.budget, info.iterations, info.reason.empty() ? "-" : info.reason.c_str(),
-        info.bandwidth, info.source.empty() ? "-" : info.source.c_str(), info.twcc_reports, info.delivery_margin,
-        info.released_margin, info.delivery_miss, info.elapsed, info.planned_latency, info.latency_estimate);
+    std::printf("quality %" G_GUINT64_FORMAT
+                " %.17g %.17g %.17g %d %s %.17g %s %llu %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                req, info.quality, info.alpha, info.budget, info.iterations,
+                info.reason.empty() ? "-" : info.reason.c_str(), info.bandwidth,
+                info.source.empty() ? "-" : info.source.c_str(), info.twcc_reports, info.delivery_margin,
+                info.released_margin, info.delivery_miss, info.elapsed, info.planned_latency, info.latency_estimate,
+                info.error_predicted, info.error_quantization, info.rays);
     std::fflush(stdout);
   }
   return GST_BUS_PASS;

@@ -10,6 +10,13 @@ adaptive is higher / lower, and the median PSNR difference; then, per adaptive, 
 and ablation row, its time-up stops and frames below MS-SSIM 0.995. Used for the
 8-repetition A/Bs of docs/results.md ("What the runs show"): a table mean over 60
 frames is decided by one to three of them, the pairs show where adaptive is better.
+
+The frame interval treats frames as independent; they are not.  Each (repetition,
+dataset) is one pipeline run, and the renderer's throughput differs from run to run
+(llvmpipe's two threads on the VM's two cores: 1.1-2.0 Mrays/s for the same row six
+times over, docs/results.md), which moves every frame of the run together.  So the
+second interval resamples whole runs (cluster bootstrap over the pairs of runs of
+the same repetition and dataset, 2000 resamples): the one to judge a table's claim by.
 """
 import json
 import random
@@ -39,9 +46,19 @@ def main(path):
                 continue
             m = [fa[k]['ms_ssim'] - fb[k]['ms_ssim'] for k in ks]
             boot = sorted(st.mean(random.choices(m, k=len(m))) for _ in range(2000))
+            runs = {}
+            for k, x in zip(ks, m):
+                runs.setdefault(k[:2], []).append(x)
+            sums = [(sum(v), len(v)) for v in runs.values()]
+            rboot = []
+            for _ in range(2000):
+                pick = random.choices(sums, k=len(sums))
+                rboot.append(sum(a for a, _ in pick) / sum(b for _, b in pick))
+            rboot.sort()
             dpsnr = st.median(fa[k]['psnr'] - fb[k]['psnr'] for k in ks)
             print(f"{bw:4s} adaptive - {n:22s} n {len(m):3d} MS-SSIM per frame: median {st.median(m):+.5f} "
-                  f"mean {st.mean(m):+.5f} (95% CI {boot[50]:+.5f}..{boot[1950]:+.5f}) "
+                  f"mean {st.mean(m):+.5f} (95% CI frames {boot[50]:+.5f}..{boot[1950]:+.5f}, "
+                  f"runs {rboot[50]:+.5f}..{rboot[1950]:+.5f} over {len(sums)}) "
                   f"adaptive higher in {sum(x > 0 for x in m)}, lower in {sum(x < 0 for x in m)}; "
                   f"PSNR median {dpsnr:+.2f} dB")
     for n in sorted(c):

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <glib.h>
+
 #include "tools/eval-bench/netns_link.h"
 
 namespace balance::eval {
@@ -75,6 +77,7 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
       << " sampling=" << cfg.sampling << " interrupt=" << cfg.interrupt;
     if (!cfg.shorter_iterations) d << " shorter-iterations=false";
     if (!cfg.measured_floor) d << " measured-floor=false";
+    if (g_getenv("EVAL_BENCH_ITERATION_LOG")) d << " post-iterations=true";
     pp.decoder = "balancedec";
     pp.balance = true;
   } else {

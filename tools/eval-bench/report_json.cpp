@@ -37,6 +37,8 @@ void write_frames(JsonWriter &w, const Row &r) {
       w.field("released_margin_s", f.enc.released_margin, 5).field("delivery_miss_s", f.enc.delivery_miss, 5);
       w.field("encoder_elapsed_s", f.enc.elapsed, 5).field("planned_latency_s", f.enc.planned_latency, 5);
       w.field("latency_estimate_s", f.enc.latency_estimate, 5);
+      w.field("error_predicted", f.enc.error_predicted, 6).field("error_quantization", f.enc.error_quantization, 6);
+      w.field("rays", f.enc.rays, 0);
       w.end_object();
     }
   }

@@ -53,10 +53,11 @@ void parse_server(const std::string &text, std::map<guint64, SentFrame> &sent, s
     SentFrame f;
     char reason[64] = "", source[32] = "";
     if (std::sscanf(line.c_str(),
-                    "quality %" G_GUINT64_FORMAT " %lf %lf %lf %d %63s %lf %31s %llu %lf %lf %lf %lf %lf %lf", &r,
-                    &e.quality, &e.alpha, &e.budget, &e.iterations, reason, &e.bandwidth, source, &e.twcc_reports,
+                    "quality %" G_GUINT64_FORMAT
+                    " %lf %lf %lf %d %63s %lf %31s %llu %lf %lf %lf %lf %lf %lf %lf %lf %lf",
+                    &r, &e.quality, &e.alpha, &e.budget, &e.iterations, reason, &e.bandwidth, source, &e.twcc_reports,
                     &e.delivery_margin, &e.released_margin, &e.delivery_miss, &e.elapsed, &e.planned_latency,
-                    &e.latency_estimate) == 15) {
+                    &e.latency_estimate, &e.error_predicted, &e.error_quantization, &e.rays) == 18) {
       e.reason = reason, e.source = source;
       quality[r] = e;
     } else if (std::sscanf(line.c_str(), "sent %" G_GUINT64_FORMAT " %" G_GUINT64_FORMAT " %lf %lf %zu", &key,
