@@ -76,7 +76,8 @@
 // not depend on m (it is measured against the plan, not against T), so the
 // margin does not feed back on itself.
 // A frame that stops for lack of time may spend the margin down to the
-// median miss on its alpha (released_margin; frame_controller.cpp).
+// median miss on its alpha (released_margin; frame_controller.cpp); one that
+// cannot land by T' at any alpha, up to kLateGrace x T more (late_grace).
 #pragma once
 
 #include <cstdint>
@@ -144,12 +145,17 @@ struct Decision {
   double timing_margin = 1.0;                  // factor on it that the budgets plan with
   double delivery_margin = 0.0;                // seconds of T held back (see above; < 0: given)
   double released_margin = 0.0;                // of it, given to a time-up frame's alpha
+  double late_grace = 0.0;                     // transfer time past T' given to a frame late at any alpha
   bool probed = false;                         // the size probe ran this iteration
   int iteration = 0;                           // 0-based, within the frame
 };
 
 class FrameController {
  public:
+  // The share of T a frame that cannot land by T' at any alpha may add, as
+  // transfer time, for its alpha (Decision::late_grace).
+  static constexpr double kLateGrace = 0.05;
+
   explicit FrameController(ErrorModel model, const ControllerConfig &config = {});
 
   // Takes effect at the next begin_frame (values are sanitized: negative

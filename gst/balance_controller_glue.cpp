@@ -244,7 +244,8 @@ struct ControllerGlue::Impl {
         "target-latency", G_TYPE_DOUBLE, settings.latency_s, "transfer-time", G_TYPE_DOUBLE,
         static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s, "request-time", G_TYPE_DOUBLE, request_time,
         "delivery-margin", G_TYPE_DOUBLE, ctl ? ctl->delivery_margin() : 0.0, "delivery-miss", G_TYPE_DOUBLE, last_miss,
-        "released-margin", G_TYPE_DOUBLE, repeat ? 0.0 : d.released_margin, nullptr);
+        "released-margin", G_TYPE_DOUBLE, repeat ? 0.0 : d.released_margin, "late-grace", G_TYPE_DOUBLE,
+        repeat ? 0.0 : d.late_grace, nullptr);
   }
 
   // Where an iteration's time went on this side (seconds), for post-iterations.

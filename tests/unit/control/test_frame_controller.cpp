@@ -444,8 +444,10 @@ TEST(FrameController, EarlyArrivalsGiveTheirTimeBackAndStillLandByT) {
 // miss on its alpha (frame_controller.cpp): with misses mostly 0 and a few
 // of 10 ms (m = 10 ms, median 0) it is sent finer than with misses all
 // 10 ms (the same m, nothing to release), and still arrives by T.
-// Measured (16 MB/s, 40 ms stall in iteration 10): alpha 10, true error 2.32,
-// 141.5 ms, against alpha 4.5, 1.18, 146.9 ms.
+// Measured (16 MB/s, 40 ms stall in iteration 10): alpha 6.09, true error
+// 1.53, 144.7 ms (the kept frame cannot land by T' at any alpha, so it gets
+// the late-frame grace below; alpha 10 and 2.32 without it), against alpha
+// 4.5, 1.18, 146.9 ms.
 TEST(FrameController, ATimeUpFrameSpendsTheMarginDownToTheMedianMiss) {
   auto run = [](bool spread) {
     FrameController ctl(model(), config());
@@ -473,6 +475,38 @@ TEST(FrameController, ATimeUpFrameSpendsTheMarginDownToTheMedianMiss) {
   EXPECT_NEAR(spent.decisions.back().released_margin, 0.010, 1e-9);
   EXPECT_LT(spent.alpha, 0.8 * kept.alpha);
   EXPECT_LT(spent.true_error, kept.true_error);
+}
+
+// A frame that cannot land by T at any alpha (a stall of 100 ms in its
+// eighth iteration, of a 150 ms target) is late whatever it is sent with;
+// at alpha 10 it would arrive a few milliseconds sooner as an image of JPEG
+// quality 1.  It takes up to kLateGrace x T (7.5 ms) more transfer for its
+// alpha instead (frame_controller.cpp).  Frames that can land in time get no
+// grace.  Measured (64 MB/s): alpha 1.59, true error 0.49, 175.8 ms (its
+// bytes take 6.3 ms); without the grace alpha 10, 2.33, 172.1 ms.
+TEST(FrameController, ALateFrameIsNotCrushed) {
+  FrameController ctl(model(), config());
+  FixedLink l(64e6);
+  double t = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link);
+    for (const Decision &d : f.decisions) EXPECT_EQ(d.late_grace, 0.0) << "frame " << i;
+    t = f.end_s;
+  }
+  sim::Setup stall;
+  stall.stall_s = 0.100;
+  stall.stall_iteration = 8;
+  const FrameResult f = run_frame(ctl, l.est, scene(), t, l.link, stall);
+  expect_sane(f, "late frame");
+  std::printf("late frame: alpha %.3f, true error %.3f, %.1f ms, transfer %.1f ms\n", f.alpha, f.true_error,
+              1e3 * f.latency_s, 1e3 * f.bytes / 64e6);
+  const Decision &d = f.decisions.back();
+  EXPECT_EQ(d.reason, StopReason::TimeUp);
+  EXPECT_GT(f.latency_s, kTarget);  // late at any alpha
+  EXPECT_NEAR(d.late_grace, FrameController::kLateGrace * kTarget, 1e-12);
+  EXPECT_LT(f.alpha, 0.25 * kAlphaMax);            // not crushed
+  EXPECT_LT(f.true_error, 1.0);                    // (2.33 at alpha 10)
+  EXPECT_LE(f.bytes / 64e6, d.late_grace + 1e-4);  // and later by at most the grace
 }
 
 TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
