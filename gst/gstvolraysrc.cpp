@@ -1306,13 +1306,15 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
       if (sched.shows(req.serial) && !path_moved) {
         // Nothing new was asked for: show the finished frame again, at the frame
         // rate -- unless a request arrives meanwhile, which renders at once.
-        const WaitResult w = sched.wait_for_repeat();
+        // One made since `req` was read counts too (the wait does not begin).
+        const guint64 seen = req.serial;
+        const WaitResult w = sched.wait_for_repeat([priv, seen] { return priv->request_serial != seen; });
         if (w == WaitResult::kFlushing) return GST_FLOW_FLUSHING;
-        if (w == WaitResult::kWoken) {
-          const OrbitCamera path_camera = req.settings.camera;
-          req = current_request(priv);
-          if (stream->camera_path) req.settings.camera = path_camera;  // the path's pose stays in charge
-        }
+        // Read again after any wait: a request may also have come just after
+        // the frame period ended, and then renders now instead of after a repeat.
+        const OrbitCamera path_camera = req.settings.camera;
+        req = current_request(priv);
+        if (stream->camera_path) req.settings.camera = path_camera;  // the path's pose stays in charge
         if (sched.shows(req.serial)) {
           *outbuf = repeat_frame(*stream);
           stamp_report(req, *outbuf);

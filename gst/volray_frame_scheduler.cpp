@@ -110,9 +110,9 @@ void FrameScheduler::iteration_done(bool final) {
 
 // ---- showing a finished frame again ------------------------------------------
 
-WaitResult FrameScheduler::wait_for_repeat() {
+WaitResult FrameScheduler::wait_for_repeat(const std::function<bool()> &requested) {
   if (!gst_base_src_is_live(src_) || !GST_CLOCK_TIME_IS_VALID(frame_duration_)) return WaitResult::kReached;
-  return wait_until(next_pts_ + frame_duration_ - 1);
+  return wait_until(next_pts_ + frame_duration_ - 1, requested);
 }
 
 void FrameScheduler::wake_locked() {
@@ -137,7 +137,7 @@ GstClockTime FrameScheduler::running_time_now() const {
   return now > base ? now - base : 0;
 }
 
-WaitResult FrameScheduler::wait_until(GstClockTime target) {
+WaitResult FrameScheduler::wait_until(GstClockTime target, const std::function<bool()> &requested) {
   GstClock *clock = gst_element_get_clock(GST_ELEMENT(src_));
   if (!clock) return WaitResult::kReached;
   GstClockID id = gst_clock_new_single_shot_id(clock, gst_element_get_base_time(GST_ELEMENT(src_)) + target);
@@ -147,6 +147,12 @@ WaitResult FrameScheduler::wait_until(GstClockTime target) {
     if (flushing_) {
       gst_clock_id_unref(id);
       return WaitResult::kFlushing;
+    }
+    // Under the lock a request bumps its serial under: one that came before
+    // this point is seen here, one after it finds clock_id_ and ends the wait.
+    if (requested && requested()) {
+      gst_clock_id_unref(id);
+      return WaitResult::kWoken;
     }
     clock_id_ = id;
     woken_ = false;

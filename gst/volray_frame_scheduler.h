@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <vector>
@@ -86,7 +87,12 @@ class FrameScheduler {
   // ---- showing a finished frame again -------------------------------------
   // Live with a frame rate: waits until the finished frame is due again.
   // kWoken: a request came meanwhile; otherwise returns kReached at once.
-  WaitResult wait_for_repeat();
+  // `requested` is asked under the lock just before the wait begins: true (a
+  // request came after the caller last read the requests) returns kWoken at
+  // once.  Without it, a request made between the caller's read and the wait
+  // found no wait to end (wake_locked() ends only a wait in progress): it
+  // waited a whole frame period and a repeat of the old frame went out first.
+  WaitResult wait_for_repeat(const std::function<bool()> &requested = {});
   // The next buffer repeats the finished frame: it keeps the last iteration's index.
   void repeat() { iteration_ = std::max(iteration_, 1u) - 1; }
   // A new request: ends a repeat wait.
@@ -105,7 +111,7 @@ class FrameScheduler {
   GstClockTime running_time_now() const;  // NONE without a clock
   // Waits on the clock until running time `target`; a request ends it early
   // (kWoken), a flush too (kFlushing).
-  WaitResult wait_until(GstClockTime target);
+  WaitResult wait_until(GstClockTime target, const std::function<bool()> &requested);
 
   GstBaseSrc *src_;
   std::mutex &lock_;

@@ -6,6 +6,13 @@ test('volraysrc',
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
+# volraysrc's frame schedule alone (its repeat wait on a test clock).
+test('frame_scheduler',
+  executable('check_frame_scheduler', 'frame_scheduler.cpp',
+    meson.project_source_root() / 'gst' / 'volray_frame_scheduler.cpp', dependencies : check_deps),
+  env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'frame_scheduler.registry'},
+  suite : 'check', timeout : test_timeout)
+
 # On the real MRI head of tests/data/fetch.sh; exits 77 (skipped) without it.
 test('volraysrc_real_volume',
   executable('check_volraysrc_real_volume', 'volraysrc_real_volume.cpp', dependencies : check_deps),

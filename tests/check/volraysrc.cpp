@@ -186,6 +186,32 @@ static GstBuffer *pull_newer(GstHarness *h, guint64 than) {
   return nullptr;
 }
 
+// A live source showing its finished frame again waits for the frame period
+// on the pipeline clock; a request ends that wait.  Here the clock is the
+// harness's test clock, which never advances: a wait that no request ends
+// never returns (gst_harness_pull gives up after 60 s).  Each request is made
+// right after the previous frame is pulled, while the source heads into that
+// wait; one that lands between its read of the requests and the wait's start
+// used to find no wait to end.  That window is narrow and this test hits it
+// by chance only; frame_scheduler.cpp checks it deterministically.
+GST_START_TEST(test_live_request_ends_repeat_wait) {
+  GstHarness *h = new_harness("dataset-size=8 is-live=true frame-time=0");
+  gst_harness_set_sink_caps_str(h, kSmallCaps);
+  gst_harness_play(h);
+  GstBuffer *prev = gst_harness_pull(h);
+  fail_unless(prev != nullptr);
+  for (int i = 1; i <= 40; ++i) {
+    g_object_set(h->element, "azimuth", 9.0 * i, nullptr);
+    GstBuffer *b = pull_newer(h, request_of(prev));
+    fail_unless(request_of(b) > request_of(prev), "request %d", i);
+    gst_buffer_unref(prev);
+    prev = b;
+  }
+  gst_buffer_unref(prev);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
 GST_START_TEST(test_navigation_changes_frame) {
   GstHarness *h = small_harness("frame-time=0");
   GstBuffer *a = gst_harness_pull(h);
@@ -457,6 +483,7 @@ static Suite *volraysrc_suite(void) {
   tcase_add_test(tc, test_eos);
   tcase_add_test(tc, test_state_changes);
   tcase_add_test(tc, test_live);
+  tcase_add_test(tc, test_live_request_ends_repeat_wait);
   tcase_add_test(tc, test_navigation_changes_frame);
   tcase_add_test(tc, test_property_changes_frame);
   tcase_add_test(tc, test_steering_protocol);
