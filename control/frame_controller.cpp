@@ -342,38 +342,40 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   // 0.997-1.000; there every miss was negative, so nothing to release).
   // At most the few frames that reach time-up (1-2 %) take this risk.
   const double release = margin_s_ - median_miss_s_;
-  if (d.done && d.reason == StopReason::TimeUp && adaptive && release > 0.0) {
-    bb.now = byte_budgets(time_left + release, 0.0, cfg_.encode_time_s, in.link, cfg_.bandwidth_safety).now;
-    d.budget_now = bb.now;
-    d.released_margin = release;
-    if (sizes_.valid()) {
-      d.alpha = sizes_.alpha_for(bb.now, fn);
-      d.predicted_bytes = sizes_.predict(d.alpha, fn);
-      d.error_now = error_now_at(d.alpha);
+  if (d.done && d.reason == StopReason::TimeUp && adaptive) {
+    bool rebudgeted = false;
+    if (release > 0.0) {
+      bb.now = byte_budgets(time_left + release, 0.0, cfg_.encode_time_s, in.link, cfg_.bandwidth_safety).now;
+      d.released_margin = release;
+      rebudgeted = true;
     }
-  }
-  // A late frame is not crushed.  A frame stopped for lack of time whose
-  // budget does not hold it even at alpha 10 cannot land by T' at any alpha:
-  // its last iteration overran (a stall, a slow iteration near the deadline).
-  // Sent at alpha 10 it is a JPEG-quality-1 image that arrives a fraction of a
-  // millisecond sooner than a moderate alpha would (eval-bench, cpu scale
-  // over netns at the high bandwidth, 16 repetitions: 1 of 960 adaptive
-  // frames at alpha 10, MS-SSIM 0.985; 5, at 0.957-0.983, in a variant that
-  // judged shorter iterations at their planned time; every one of them late
-  // anyway, by 0.1-12.5 ms).  Such a frame
-  // takes up to kLateGrace x T more transfer time for its alpha instead: it
-  // lands at most that much later than the fastest send could.  A frame that
-  // can still land by T' at some alpha keeps the alpha that does.
-  if (d.done && d.reason == StopReason::TimeUp && adaptive && sizes_.valid() &&
-      bb.now < sizes_.predict(kAlphaMax, fn)) {
-    LinkEstimate transfer = in.link;
-    transfer.latency_s = 0.0;  // the grace is transfer time only
-    d.late_grace = kLateGrace * cfg_.target_latency_s;
-    bb.now += byte_budgets(d.late_grace, 0.0, 0.0, transfer, cfg_.bandwidth_safety).now;
-    d.budget_now = bb.now;
-    d.alpha = sizes_.alpha_for(bb.now, fn);
-    d.predicted_bytes = sizes_.predict(d.alpha, fn);
-    d.error_now = error_now_at(d.alpha);
+    // A late frame is not crushed.  A frame stopped for lack of time whose
+    // budget does not hold it even at alpha 10 cannot land by T' at any alpha:
+    // its last iteration overran (a stall, a slow iteration near the deadline).
+    // Sent at alpha 10 it is a JPEG-quality-1 image that arrives a fraction of
+    // a millisecond sooner than a moderate alpha would (eval-bench, cpu scale
+    // over netns at the high bandwidth, 16 repetitions: 1 of 960 adaptive
+    // frames at alpha 10, MS-SSIM 0.985; 5, at 0.957-0.983, in a variant that
+    // judged shorter iterations at their planned time; every one of them late
+    // anyway, by 0.1-12.5 ms).  Such a frame takes up to kLateGrace x T more
+    // transfer time for its alpha instead: it lands at most that much later
+    // than the fastest send could.  A frame that can still land by T' at some
+    // alpha keeps the alpha that does.
+    if (sizes_.valid() && bb.now < sizes_.predict(kAlphaMax, fn)) {
+      LinkEstimate transfer = in.link;
+      transfer.latency_s = 0.0;  // the grace is transfer time only
+      d.late_grace = kLateGrace * cfg_.target_latency_s;
+      bb.now += byte_budgets(d.late_grace, 0.0, 0.0, transfer, cfg_.bandwidth_safety).now;
+      rebudgeted = true;
+    }
+    if (rebudgeted) {
+      d.budget_now = bb.now;
+      if (sizes_.valid()) {
+        d.alpha = sizes_.alpha_for(bb.now, fn);
+        d.predicted_bytes = sizes_.predict(d.alpha, fn);
+        d.error_now = error_now_at(d.alpha);
+      }
+    }
   }
   if (d.done && adaptive && probe) final_check(d, probe, bb.now, fn, in.link);
   alpha_ = d.alpha;

@@ -92,7 +92,7 @@ class FrameScheduler {
   // once.  Without it, a request made between the caller's read and the wait
   // found no wait to end (wake_locked() ends only a wait in progress): it
   // waited a whole frame period and a repeat of the old frame went out first.
-  WaitResult wait_for_repeat(const std::function<bool()> &requested = {});
+  WaitResult wait_for_repeat(const std::function<bool()> &requested);
   // The next buffer repeats the finished frame: it keeps the last iteration's index.
   void repeat() { iteration_ = std::max(iteration_, 1u) - 1; }
   // A new request: ends a repeat wait.

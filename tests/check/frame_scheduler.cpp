@@ -23,16 +23,28 @@ using balance::WaitResult;
 
 namespace {
 
+GstElement *live_fakesrc() {
+  GstElement *src = gst_element_factory_make("fakesrc", nullptr);
+  fail_unless(src != nullptr);
+  g_object_set(src, "is-live", TRUE, nullptr);
+  return src;
+}
+
+// A scheduler on a live fakesrc with a test clock at 0, at 10 frames per
+// second: the first repeat is due at 100 ms.
 struct LiveSource {
-  GstElement *src = nullptr;
-  GstClock *clock = nullptr;
+  GstElement *src = live_fakesrc();
+  GstClock *clock = gst_test_clock_new();
+  std::mutex lock;
+  FrameScheduler sched{GST_BASE_SRC(src), lock};
   LiveSource() {
-    src = gst_element_factory_make("fakesrc", nullptr);
-    fail_unless(src != nullptr);
-    g_object_set(src, "is-live", TRUE, nullptr);
-    clock = gst_test_clock_new();
     gst_element_set_clock(src, clock);
     gst_element_set_base_time(src, 0);
+    GstVideoInfo info;
+    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_RGBA, 8, 8);
+    info.fps_n = 10;
+    info.fps_d = 1;
+    sched.caps_changed(info);
   }
   ~LiveSource() {
     gst_object_unref(clock);
@@ -44,15 +56,6 @@ struct LiveSource {
     if (GstClockID id = gst_test_clock_process_next_clock_id(GST_TEST_CLOCK(clock))) gst_clock_id_unref(id);
   }
 };
-
-// 10 frames per second: the first repeat is due at 100 ms.
-void set_rate(FrameScheduler &s) {
-  GstVideoInfo info;
-  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_RGBA, 8, 8);
-  info.fps_n = 10;
-  info.fps_d = 1;
-  s.caps_changed(info);
-}
 
 // The wait's result if it comes within 5 s; otherwise releases it and fails.
 WaitResult result_of(LiveSource &live, std::future<WaitResult> &f, const char *what) {
@@ -68,9 +71,7 @@ WaitResult result_of(LiveSource &live, std::future<WaitResult> &f, const char *w
 
 GST_START_TEST(test_request_before_the_wait_ends_it_at_once) {
   LiveSource live;
-  std::mutex lock;
-  FrameScheduler s(GST_BASE_SRC(live.src), lock);
-  set_rate(s);
+  FrameScheduler &s = live.sched;
   bool requested = false;
   auto f = std::async(std::launch::async, [&] {
     return s.wait_for_repeat([&] {
@@ -85,16 +86,14 @@ GST_END_TEST;
 
 GST_START_TEST(test_request_during_the_wait_ends_it) {
   LiveSource live;
-  std::mutex lock;
-  FrameScheduler s(GST_BASE_SRC(live.src), lock);
-  set_rate(s);
+  FrameScheduler &s = live.sched;
   auto f = std::async(std::launch::async, [&] { return s.wait_for_repeat([] { return false; }); });
   GstClockID pending = nullptr;
   gst_test_clock_wait_for_next_pending_id(GST_TEST_CLOCK(live.clock), &pending);  // the wait began
   fail_unless_equals_uint64(gst_clock_id_get_time(pending), 100 * GST_MSECOND - 1);
   gst_clock_id_unref(pending);
   {
-    std::lock_guard<std::mutex> g(lock);
+    std::lock_guard<std::mutex> g(live.lock);
     s.wake_locked();
   }
   fail_unless(result_of(live, f, "request during the wait") == WaitResult::kWoken);
@@ -103,9 +102,7 @@ GST_END_TEST;
 
 GST_START_TEST(test_without_a_request_the_frame_is_due_again) {
   LiveSource live;
-  std::mutex lock;
-  FrameScheduler s(GST_BASE_SRC(live.src), lock);
-  set_rate(s);
+  FrameScheduler &s = live.sched;
   auto f = std::async(std::launch::async, [&] { return s.wait_for_repeat([] { return false; }); });
   // Advance to the wait's time and release it.
   fail_unless(gst_test_clock_crank(GST_TEST_CLOCK(live.clock)));

@@ -16,27 +16,18 @@ with the baseline's; 2000 resamples, fixed seed):
 
 Usage: claims.py DIR/results.json"""
 import json, random, sys
+from run_interval import run_interval
 d = json.load(open(sys.argv[1]))
 cfg = {c['name']: c for c in d['configurations'] if c.get('available', True)}
-def run_interval(a, b, k):
+def run_interval_of(a, b, k):
     """95 % interval of the mean per-frame a - b in k, resampling runs; None without frames."""
     fb = {(f['repetition'], f['dataset'], f['pose']): f for f in b.get('frames', [])}
     runs = {}
     for f in a.get('frames', []):
         g = fb.get((f['repetition'], f['dataset'], f['pose']))
         if g is not None:
-            r = runs.setdefault((f['repetition'], f['dataset']), [0.0, 0])
-            r[0] += f[k] - g[k]
-            r[1] += 1
-    if len(runs) < 2: return None
-    rnd = random.Random(1)
-    sums = list(runs.values())
-    boot = []
-    for _ in range(2000):
-        pick = rnd.choices(sums, k=len(sums))
-        boot.append(sum(x for x, _ in pick) / sum(n for _, n in pick))
-    boot.sort()
-    return boot[50], boot[1950], len(sums)
+            runs.setdefault((f['repetition'], f['dataset']), []).append(f[k] - g[k])
+    return run_interval(runs, random.Random(1))
 def verdict(m, ci):
     if m >= 0: return 'HOLDS'
     if ci and ci[1] > 0: return 'TIE'
@@ -63,7 +54,7 @@ for bw in ('low', 'mid', 'high'):
         m = a[k] - b[k]
         lo, hi = rng(b, k)
         extra = f" frame-time {b.get('frame_time_fraction', '')}" if 'best' in best else ''
-        ci = run_interval(a, b, k)
+        ci = run_interval_of(a, b, k)
         cis = f" (runs {ci[0]:+.4f}..{ci[1]:+.4f} over {ci[2]})" if ci else ''
         print(f"     {k:8s} best baseline {best:18s} {b[k]:.4f} ({lo:.4f}..{hi:.4f}) in-T {100*b['within_target']:.0f}%{extra}  margin {m:+.4f}{cis}  {verdict(m, ci)}")
     for name, prop in (('full-iterations', 'shorter-iterations=false'), ('model-floor', 'measured-floor=false')):

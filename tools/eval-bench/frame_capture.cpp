@@ -78,23 +78,38 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
   return true;
 }
 
+namespace {
+
+// Diagnostics (docs/results.md, "Commands"): with EVAL_BENCH_ITERATION_LOG=FILE
+// every balanceenc message (per iteration with post-iterations, per frame) is
+// appended to FILE as "<monotonic s> <structure>", server side for netns.
+// Opened once and line-buffered: the bus sync handler runs in balanceenc's
+// streaming thread, which must not open and close a file per message.
+FILE *iteration_log() {
+  static FILE *const f = [] {
+    const char *path = g_getenv("EVAL_BENCH_ITERATION_LOG");
+    FILE *file = path ? std::fopen(path, "a") : nullptr;
+    if (file) std::setvbuf(file, nullptr, _IOLBF, 0);
+    return file;
+  }();
+  return f;
+}
+
+void log_message(GstMessage *msg) {
+  FILE *f = iteration_log();
+  if (!f || GST_MESSAGE_TYPE(msg) != GST_MESSAGE_ELEMENT) return;
+  const GstStructure *st = gst_message_get_structure(msg);
+  if (!st || !g_str_has_prefix(gst_structure_get_name(st), "balanceenc-")) return;
+  gchar *str = gst_structure_to_string(st);
+  std::fprintf(f, "%.6f %s\n", now_s(), str);
+  g_free(str);
+}
+
+}  // namespace
+
 GstBusSyncReply bus_sync(GstBus *, GstMessage *msg, gpointer data) {
   auto *p = static_cast<Probes *>(data);
-  // Diagnostics (docs/usage.md): with EVAL_BENCH_ITERATION_LOG=FILE every
-  // balanceenc message (per iteration with post-iterations, per frame) is
-  // appended to FILE as "<monotonic s> <structure>", server side for netns.
-  if (const char *log = g_getenv("EVAL_BENCH_ITERATION_LOG"); log && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ELEMENT) {
-    if (const GstStructure *st = gst_message_get_structure(msg)) {
-      if (g_str_has_prefix(gst_structure_get_name(st), "balanceenc-")) {
-        gchar *str = gst_structure_to_string(st);
-        if (FILE *f = std::fopen(log, "a")) {
-          std::fprintf(f, "%.6f %s\n", now_s(), str);
-          std::fclose(f);
-        }
-        g_free(str);
-      }
-    }
-  }
+  log_message(msg);
   guint64 req;
   EncInfo info;
   if (parse_enc_message(msg, req, info)) {

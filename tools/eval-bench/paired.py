@@ -21,6 +21,8 @@ the same repetition and dataset, 2000 resamples): the one to judge a table's cla
 import json
 import random
 import statistics as st
+
+from run_interval import run_interval
 import sys
 
 OTHERS = ['b:q90', 'd:full-iterations', 'd:model-floor', 'x264-best', 'jpeg-best']
@@ -49,16 +51,11 @@ def main(path):
             runs = {}
             for k, x in zip(ks, m):
                 runs.setdefault(k[:2], []).append(x)
-            sums = [(sum(v), len(v)) for v in runs.values()]
-            rboot = []
-            for _ in range(2000):
-                pick = random.choices(sums, k=len(sums))
-                rboot.append(sum(a for a, _ in pick) / sum(b for _, b in pick))
-            rboot.sort()
+            rlo, rhi, nruns = run_interval(runs, random) or (float('nan'), float('nan'), len(runs))
             dpsnr = st.median(fa[k]['psnr'] - fb[k]['psnr'] for k in ks)
             print(f"{bw:4s} adaptive - {n:22s} n {len(m):3d} MS-SSIM per frame: median {st.median(m):+.5f} "
                   f"mean {st.mean(m):+.5f} (95% CI frames {boot[50]:+.5f}..{boot[1950]:+.5f}, "
-                  f"runs {rboot[50]:+.5f}..{rboot[1950]:+.5f} over {len(sums)}) "
+                  f"runs {rlo:+.5f}..{rhi:+.5f} over {nruns}) "
                   f"adaptive higher in {sum(x > 0 for x in m)}, lower in {sum(x < 0 for x in m)}; "
                   f"PSNR median {dpsnr:+.2f} dB")
     for n in sorted(c):

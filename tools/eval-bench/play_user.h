@@ -28,19 +28,16 @@ bool play_user(int poses, int warm_up, double T, RunResult &res, Await await_fra
   double shown = now_s();
   if (!await_frame(now_s() + 10.0, img, warm, shown)) return false;
   double last_request = shown - T;
-  for (int k = -warm_up; k < 0; ++k) {
+  for (int k = -warm_up; k < poses; ++k) {
     const double at = std::max(last_request + T, shown);
     while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
+    if (k >= 0) before_request(k);
     last_request = now_s();
     request(k);
-    if (!await_frame(last_request + 20 * T + 5.0, img, warm, shown)) return false;
-  }
-  for (int k = 0; k < poses; ++k) {
-    const double at = std::max(last_request + T, shown);
-    while (now_s() < at) std::this_thread::sleep_for(std::chrono::microseconds(500));
-    before_request(k);
-    last_request = now_s();
-    request(k);
+    if (k < 0) {  // warm-up: not scored; a warm-up frame that never comes ends the run
+      if (!await_frame(last_request + 20 * T + 5.0, img, warm, shown)) return false;
+      continue;
+    }
     res.requested++;
     FrameRecord rec;
     if (!await_frame(last_request + 20 * T + 5.0, img, rec, shown)) continue;  // never shown
