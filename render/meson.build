@@ -8,6 +8,7 @@ shader_files = files(
   'shaders/ray_offset_none.glsl', 'shaders/ray_offset_jitter.glsl',
   'shaders/classify.glsl',
   'shaders/shade_none.glsl', 'shaders/shade_phong.glsl',
+  'shaders/output_passes.glsl', 'shaders/output_displayed.glsl',
   'shaders/raycast_core.glsl',
   'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl')
 python = find_program('python3')

@@ -22,7 +22,9 @@ std::string stage(const char *name) {
   return std::string("// ---- ") + name + "\n" + s + "\n";
 }
 
-int feature_key(const RenderFeatures &f) { return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0); }
+int feature_key(const RenderFeatures &f, bool shown) {
+  return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0);
+}
 
 void check_gl(const char *what) {
   const GLenum e = glGetError();
@@ -35,7 +37,7 @@ void check_gl(const char *what) {
 
 }  // namespace
 
-std::string Raycaster::variant_source(const RenderFeatures &features) {
+std::string Raycaster::variant_source(const RenderFeatures &features, bool shown) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
@@ -44,6 +46,7 @@ std::string Raycaster::variant_source(const RenderFeatures &features) {
   src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
   src += stage("classify.glsl");
   src += stage(features.shading ? "shade_phong.glsl" : "shade_none.glsl");
+  src += stage(shown ? "output_displayed.glsl" : "output_passes.glsl");
   src += stage("raycast_core.glsl");
   return src;
 }
@@ -65,6 +68,8 @@ Raycaster::Raycaster() {
   glNamedBufferData(counter_buf_.get(), sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
   level_buf_ = make_buffer();
   out_buf_ = make_buffer();
+  shown_buf_ = make_buffer();
+  pending_buf_ = make_buffer();
 
   // Reconstruction table: per level 0..4 the sample pixels, then R_l.
   std::vector<float> table;
@@ -145,27 +150,56 @@ void Raycaster::resize(int width, int height) {
   glClearNamedBufferData(accum_buf_.get(), GL_R32F, GL_RED, GL_FLOAT, &zero);
   glNamedBufferData(level_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * sizeof(GLuint), nullptr, GL_DYNAMIC_DRAW);
   glNamedBufferData(out_buf_.get(), static_cast<GLsizeiptr>(width) * height * 4, nullptr, GL_DYNAMIC_READ);
+  glNamedBufferData(pending_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * 64 * sizeof(GLuint), nullptr,
+                    GL_DYNAMIC_COPY);
+  const GLuint none = 0;
+  glClearNamedBufferData(pending_buf_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &none);
   check_gl("resize");
 }
 
-GLuint Raycaster::program_for(const RenderFeatures &features) {
-  const int key = feature_key(features);
+GLuint Raycaster::program_for(const RenderFeatures &features, bool shown) {
+  const int key = feature_key(features, shown);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
-             .emplace(key, build_compute_program(variant_source(features), "raycast variant " + std::to_string(key)))
+             .emplace(key,
+                      build_compute_program(variant_source(features, shown), "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
 }
 
 CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene) {
+  return run_cast(tasks, scene, nullptr);
+}
+
+CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene &scene,
+                                const std::vector<int8_t> &levels, std::vector<uint32_t> &shown) {
+  shown.resize(tasks.size());
+  if (tasks.empty()) return CastStats{};
+  upload_levels(levels);
+  // Grown, not reallocated per cast (a new buffer store per iteration costs
+  // more than the copy on llvmpipe).
+  if (tasks.size() > shown_capacity_) {
+    shown_capacity_ = std::max(tasks.size(), 2 * shown_capacity_);
+    glNamedBufferData(shown_buf_.get(), static_cast<GLsizeiptr>(shown_capacity_ * sizeof(GLuint)), nullptr,
+                      GL_DYNAMIC_READ);
+  }
+  return run_cast(tasks, scene, shown.data());
+}
+
+CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown) {
   CastStats stats;
   stats.rays = tasks.size();
   if (tasks.empty()) return stats;
   if (!volume_texture() || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
-  const GLuint prog = program_for(scene.features);
+  const GLuint prog = program_for(scene.features, shown != nullptr);
   glUseProgram(prog);
+  if (shown) {
+    glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 7, pending_buf_.get());
+  }
   const CameraFrame cam = camera_frame(scene.camera, width_, height_);
   const float h = static_cast<float>(std::max(scene.step_voxels, 1e-3)) * voxel_world_;
   const float span = scene.window_high - scene.window_low;
@@ -204,6 +238,9 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
     const size_t count = std::min(kChunk, tasks.size() - first);
     glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
                       static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
+    if (shown)
+      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 4, shown_buf_.get(), static_cast<GLintptr>(first * sizeof(GLuint)),
+                        static_cast<GLsizeiptr>(count * sizeof(GLuint)));
     glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
     glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
@@ -213,6 +250,10 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
     glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
   }
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  if (shown) {
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(shown_buf_.get(), 0, static_cast<GLsizeiptr>(tasks.size() * sizeof(GLuint)), shown);
+  }
   glFinish();
   check_gl("cast");
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

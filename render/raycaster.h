@@ -48,6 +48,15 @@ class Raycaster {
 
   // Casts the ray passes in `tasks` (render/progressive.h encoding).
   CastStats cast(const std::vector<uint32_t> &tasks, const Scene &scene);
+  // The same, for a samples-only consumer (set_samples_only): also writes per
+  // task into `shown` the packed RGBA8 value its pixel now shows at the block's
+  // level in `levels` (the levels after this cast; each block one level above
+  // its level before), exactly what resolve_pixels() would write, or 0 where
+  // the task leaves that to its partner pass (output_displayed.glsl).  No
+  // resolve dispatch is needed after it: at 256x150 the resolve was the largest
+  // part of an iteration outside rendering (docs/iteration-cost.md).
+  CastStats cast_shown(const std::vector<uint32_t> &tasks, const Scene &scene, const std::vector<int8_t> &levels,
+                       std::vector<uint32_t> &shown);
   // Writes the width * height RGBA8 image for the given block levels (-1 = none).
   void resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba);
   // Writes only the listed blocks' pixels into `rgba` (the same image layout),
@@ -66,12 +75,14 @@ class Raycaster {
   void set_samples_only(bool on) { samples_only_ = on; }
   bool samples_only() const { return samples_only_; }
 
-  // The GLSL source of the variant for `features` (for tests and docs).
-  static std::string variant_source(const RenderFeatures &features);
+  // The GLSL source of the variant for `features` (for tests and docs); with
+  // `shown`, the variant of cast_shown().
+  static std::string variant_source(const RenderFeatures &features, bool shown = false);
   size_t compiled_variants() const { return programs_.size(); }
 
  private:
-  GLuint program_for(const RenderFeatures &features);
+  GLuint program_for(const RenderFeatures &features, bool shown);
+  CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
   glm::ivec3 dims_{0};
@@ -82,6 +93,9 @@ class Raycaster {
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
+  GlBuffer shown_buf_;    // cast_shown's per-task values
+  GlBuffer pending_buf_;  // cast_shown's per-pixel count of level-7 passes cast (0 between casts)
+  size_t shown_capacity_ = 0;
   std::map<int, GlProgram> programs_;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]
   GlProgram resolve_pixels_program_;

@@ -15,6 +15,8 @@ void ProgressiveRenderer::resize(int width, int height) {
   if (grid_.width() != width || grid_.height() != height) grid_ = BlockGrid(width, height);
   started_ = false;
   mark_all_changed();
+  advanced_in_.assign(static_cast<size_t>(grid_.block_count()), 0);
+  clear_shown(false);
 }
 
 void ProgressiveRenderer::begin_frame(const Scene &scene) {
@@ -23,6 +25,13 @@ void ProgressiveRenderer::begin_frame(const Scene &scene) {
   started_ = true;
   totals_ = IterationStats{};
   mark_all_changed();
+  clear_shown(true);  // the new frame's image is the background and what its casts show
+}
+
+void ProgressiveRenderer::clear_shown(bool complete) {
+  shown_tasks_.clear();
+  shown_values_.clear();
+  shown_complete_ = complete;
 }
 
 void ProgressiveRenderer::mark_all_changed() {
@@ -43,18 +52,50 @@ void ProgressiveRenderer::resolve(uint8_t *rgba) {
   for (uint32_t b : changed_) is_changed_[b] = 0;
   changed_.clear();
   all_changed_ = false;
+  clear_shown(true);
+}
+
+// What the samples-only casts since the last resolve showed, in cast order (a
+// later value of a pixel is a later level of its block).
+void ProgressiveRenderer::copy_shown(uint8_t *rgba) {
+  const uint32_t w = static_cast<uint32_t>(grid_.width()), h = static_cast<uint32_t>(grid_.height());
+  for (size_t i = 0; i < shown_tasks_.size(); ++i) {
+    if (shown_values_[i] == 0) continue;
+    const uint32_t x = shown_tasks_[i] & 0x7fffu, y = (shown_tasks_[i] >> 15) & 0x7fffu;
+    if (x < w && y < h) std::memcpy(rgba + (static_cast<size_t>(y) * w + x) * 4, &shown_values_[i], 4);
+  }
 }
 
 // Samples-only: the pixels whose value changed since the caller's image was
 // resolved, one invocation each.
 void ProgressiveRenderer::resolve_new_samples(uint8_t *rgba) {
   const int w = grid_.width(), h = grid_.height(), bx = grid_.blocks_x();
-  if (all_changed_ || resolved_.size() != static_cast<size_t>(grid_.block_count())) {
-    // A new frame: every pixel the background, then only what has been cast.
+  const bool new_image = all_changed_ || resolved_.size() != static_cast<size_t>(grid_.block_count());
+  auto fill_background = [&] {
     const glm::vec3 bg = glm::clamp(scene_.background, 0.0f, 1.0f) * 255.0f;
     const uint8_t px[4] = {static_cast<uint8_t>(std::lround(bg.r)), static_cast<uint8_t>(std::lround(bg.g)),
                            static_cast<uint8_t>(std::lround(bg.b)), 255};
     for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i) std::memcpy(rgba + 4 * i, px, 4);
+  };
+  // Every cast since the last resolve showed its pixels (since begin_frame, for
+  // a new frame): copy them, no dispatch.
+  if (shown_complete_ && (!new_image || all_changed_)) {
+    if (new_image) {
+      fill_background();
+      resolved_ = grid_.levels();
+    } else {
+      for (uint32_t b : changed_) resolved_[b] = grid_.level(static_cast<int>(b));
+    }
+    copy_shown(rgba);
+    for (uint32_t b : changed_) is_changed_[b] = 0;
+    changed_.clear();
+    all_changed_ = false;
+    clear_shown(true);
+    return;
+  }
+  if (new_image) {
+    // A new frame: every pixel the background, then only what has been cast.
+    fill_background();
     resolved_.assign(static_cast<size_t>(grid_.block_count()), static_cast<int8_t>(kNoLevel));
     changed_.clear();
     for (int b = 0; b < grid_.block_count(); ++b)
@@ -77,6 +118,7 @@ void ProgressiveRenderer::resolve_new_samples(uint8_t *rgba) {
   for (uint32_t b : changed_) is_changed_[b] = 0;
   changed_.clear();
   all_changed_ = false;
+  clear_shown(true);
 }
 
 void ProgressiveRenderer::resolve_changed(uint8_t *rgba) {
@@ -86,10 +128,19 @@ void ProgressiveRenderer::resolve_changed(uint8_t *rgba) {
   raycaster_.resolve_blocks(grid_.levels(), changed_, scene_, rgba);
   for (uint32_t b : changed_) is_changed_[b] = 0;
   changed_.clear();
+  clear_shown(true);
 }
 
 IterationStats ProgressiveRenderer::run(std::vector<uint32_t> &tasks, int blocks) {
-  const CastStats c = raycaster_.cast(tasks, scene_);
+  CastStats c;
+  if (raycaster_.samples_only() && !tasks.empty()) {
+    c = raycaster_.cast_shown(tasks, scene_, grid_.levels(), cast_values_);
+    shown_tasks_.insert(shown_tasks_.end(), tasks.begin(), tasks.end());
+    shown_values_.insert(shown_values_.end(), cast_values_.begin(), cast_values_.end());
+  } else {
+    c = raycaster_.cast(tasks, scene_);
+    if (!tasks.empty()) shown_complete_ = false;
+  }
   IterationStats s;
   s.rays = c.rays;
   s.samples = c.samples;
@@ -115,11 +166,18 @@ IterationStats ProgressiveRenderer::advance(const std::vector<int> &blocks, uint
       if (grid_.level(b) < 0 && grid_.advance(b, tasks) > 0) mark_changed(b), ++advanced;
     return run(tasks, advanced);
   }
+  // One level per block and call: Raycaster::cast_shown relies on it (and a
+  // plan asks for one level).
+  if (++advance_calls_ == 0) {
+    std::fill(advanced_in_.begin(), advanced_in_.end(), 0);
+    advance_calls_ = 1;
+  }
   for (int b : blocks) {
-    if (b < 0 || b >= grid_.block_count() || grid_.level(b) >= 7) continue;
+    if (b < 0 || b >= grid_.block_count() || grid_.level(b) >= 7 || advanced_in_[b] == advance_calls_) continue;
     const uint64_t need = rays_to_advance(grid_.level(b));
     if (ray_budget && advanced > 0 && tasks.size() + need > ray_budget) break;
     grid_.advance(b, tasks);
+    advanced_in_[b] = advance_calls_;
     mark_changed(b);
     ++advanced;
   }

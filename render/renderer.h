@@ -33,7 +33,8 @@ class ProgressiveRenderer {
   void begin_frame(const Scene &scene);
   // Advances `blocks` (indices, in priority order) one level each, stopping
   // before the ray budget is exceeded (0 = no budget); the first iteration of a
-  // frame takes every block to level 0 instead.
+  // frame takes every block to level 0 instead.  A block listed twice
+  // advances once.
   IterationStats advance(const std::vector<int> &blocks, uint64_t ray_budget);
   // Advances the lowest-level blocks, in raster order, within the ray budget.
   IterationStats advance_uniform(uint64_t ray_budget);
@@ -47,9 +48,13 @@ class ProgressiveRenderer {
   // them after begin_frame or resize; the whole image when most changed).
   void resolve_changed(uint8_t *rgba);
   // Raycaster::set_samples_only; takes effect for the blocks resolved from now
-  // on.  Then resolve_changed() resolves pixels, not blocks: the new samples of
+  // on.  Then resolve_changed() updates pixels, not blocks: the new samples of
   // blocks at levels up to 5 (their other pixels show the background), all of
-  // a block reaching 6 or 7 (render/shaders/resolve_pixels.comp.glsl).
+  // a block reaching 6 or 7 (render/shaders/resolve_pixels.comp.glsl).  The
+  // casts made in this mode write those values themselves
+  // (Raycaster::cast_shown), so resolve_changed() only copies them into the
+  // image; where a cast since the last resolve was not (the mode was switched
+  // on meanwhile), it resolves the changed pixels in a dispatch of their own.
   void set_samples_only(bool on) { raycaster_.set_samples_only(on); }
   // Blocks whose level changed since the last resolve.
   size_t changed_blocks() const { return changed_.size(); }
@@ -75,7 +80,16 @@ class ProgressiveRenderer {
   std::vector<uint32_t> changed_;    // the blocks flagged in is_changed_
   std::vector<int8_t> resolved_;     // per block: its level in the caller's image (samples only)
   std::vector<uint32_t> pixels_;     // scratch: the pixels to resolve
+  // Samples-only casts since the last resolve: their tasks and the values
+  // they showed (0: none), in cast order, and whether every cast since then
+  // was one (then the image needs nothing else).
+  std::vector<uint32_t> shown_tasks_, shown_values_, cast_values_;
+  bool shown_complete_ = false;
+  std::vector<uint32_t> advanced_in_;  // per block: the advance() call that last raised it
+  uint32_t advance_calls_ = 0;
   void resolve_new_samples(uint8_t *rgba);
+  void copy_shown(uint8_t *rgba);
+  void clear_shown(bool complete);
   bool all_changed_ = true;
   Scene scene_;
   bool started_ = false;

@@ -5,11 +5,11 @@ layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer Tasks { uint tasks[]; };
 // Samples taken by this dispatch (statistics for the controller).
 layout(std430, binding = 1) buffer Counters { uint sample_count; };
-// Composited ray passes, premultiplied RGBA: per 8x8 block its four passes of
-// 64 pixels, block after block (a storage buffer: on llvmpipe an image load or
-// store costs about twice a buffer access, and the resolve reads a block's
-// passes as one run).
-layout(std430, binding = 6) writeonly buffer Accum { vec4 accum[]; };
+// The composited ray passes (binding 6, premultiplied RGBA) are declared by
+// the output stage (output_passes.glsl or output_displayed.glsl): per 8x8
+// block its four passes of 64 pixels, block after block (a storage buffer: on
+// llvmpipe an image load or store costs about twice a buffer access, and the
+// resolve reads a block's passes as one run).  This is their index.
 uniform int u_blocks_x;  // blocks per row
 
 uint accum_index(uvec2 pixel, uint pass) {

@@ -31,6 +31,6 @@ void main() {
       }
     }
   }
-  accum[accum_index(pixel, pass)] = acc;
+  emit(id, pixel, pass, acc);
   atomicAdd(sample_count, samples);
 }

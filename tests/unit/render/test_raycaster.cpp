@@ -476,6 +476,52 @@ TEST_F(RaycasterTest, SamplesOnlyIncrementalResolveMatchesTheFullOne) {
   }
 }
 
+// The samples-only casts show their own pixels (Raycaster::cast_shown,
+// output_displayed.glsl), so resolve_changed() only copies them: byte for byte
+// what the whole-image samples-only resolve (resolve.comp.glsl, another
+// shader) shows, after every iteration -- one advance or several between two
+// resolves -- through every level to 7 (the two passes of 6 -> 7 cast in one
+// dispatch, in either order), over three frames (the per-pixel pending counts
+// of level 7 must be back at 0 after each).  A block listed twice in one
+// advance rises one level.
+TEST_F(RaycasterTest, SamplesOnlyCastsShowWhatTheResolveShows) {
+  const Volume vol = analytic_volume();
+  ProgressiveRenderer r;
+  r.set_volume(vol);
+  r.set_transfer_function(test_tf());
+  const int w = 45, h = 30;
+  r.resize(w, h);
+  Scene scene = test_scene();
+  scene.background = glm::vec3(0.2f, 0.9f, 0.4f);
+  r.set_samples_only(true);
+  std::vector<uint8_t> inc(static_cast<size_t>(w) * h * 4, 3), ref(inc.size());
+  for (int frame = 0; frame < 3; ++frame) {
+    r.begin_frame(scene);
+    r.advance({}, 0);
+    if (frame != 1) r.resolve_changed(inc.data());  // frame 1: iteration 0's cast and the next in one resolve
+    int it = 0;
+    while (!r.frame_complete()) {
+      ASSERT_LT(it, 64);
+      std::vector<int> blocks;
+      for (int b = (it + frame) % 3; b < r.grid().block_count(); b += 1 + (it + frame) % 2) blocks.push_back(b);
+      if (it == 2 && !blocks.empty()) {
+        const int once = blocks.front(), before = r.grid().level(once);
+        blocks.push_back(once);
+        r.advance(blocks, 0);
+        ASSERT_EQ(r.grid().level(once), std::min(before + 1, int(kMaxLevel)));
+      } else {
+        r.advance(blocks, 0);
+      }
+      ++it;
+      if (frame == 2 && it % 3 != 0 && !r.frame_complete()) continue;  // several casts, one resolve
+      r.resolve_changed(inc.data());
+      r.resolve(ref.data());
+      ASSERT_EQ(inc, ref) << "frame " << frame << " iteration " << it;
+    }
+    ASSERT_GT(it, 7);
+  }
+}
+
 // Levels 5 and 6 against the CPU reference: the mean of ray passes {0} and
 // {0, 2} (docs/sampling-levels.md), and level 7 (all four) for comparison.
 // Measured (llvmpipe, this scene, 48x32): PSNR inf, max diff 0 at levels 5, 6
