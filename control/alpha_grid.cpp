@@ -38,4 +38,9 @@ AlphaBracket alpha_bracket(double alpha) {
   return {k, t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t)};
 }
 
+AlphaPoint alpha_point(double alpha) {
+  const double a = clamp_alpha(alpha);
+  return {a, alpha_bracket(a)};
+}
+
 }  // namespace balance

@@ -42,6 +42,14 @@ struct AlphaBracket {
 };
 AlphaBracket alpha_bracket(double alpha);
 
+// An alpha with its bracket, found once for a loop over many blocks (the
+// bracket search was the largest part of a frame-error sum over 9600 blocks).
+struct AlphaPoint {
+  double alpha;       // clamp_alpha of the alpha asked for
+  AlphaBracket grid;  // alpha_bracket(alpha)
+};
+AlphaPoint alpha_point(double alpha);
+
 // Clamps alpha to [kAlphaMin, kAlphaMax]; NaN gives kAlphaMax (the safe side
 // for a byte budget).
 double clamp_alpha(double alpha);

@@ -159,8 +159,13 @@ double ErrorModel::predict_quantized(const BlockFeatures &f, int target, double 
 }
 
 double ErrorModel::frame_term(const BlockFeatures &f, int target, double alpha) const {
+  return frame_term(f, target, alpha_point(alpha));
+}
+
+double ErrorModel::frame_term(const BlockFeatures &f, int target, const AlphaPoint &alpha) const {
   const LevelModel &m = levels_[f.level];
-  const AlphaBracket b = alpha_bracket(clamp_alpha(alpha) / f.scale);
+  // Most blocks are inside the training box (scale 1): the point's own bracket.
+  const AlphaBracket b = f.scale == 1.0 ? alpha.grid : alpha_bracket(alpha.alpha / f.scale);
   double best = factor_at(m.rms[f.level], b) * at_alpha(m.q_ahead[f.level], f.terms, b);
   for (int j = f.level + 1, t = clamp_target(f, target); j <= t; ++j)
     best = std::min(best, factor_at(m.rms[j], b) * at_alpha(m.q_ahead[j], f.terms, b));

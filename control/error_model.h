@@ -155,6 +155,7 @@ class ErrorModel {
   // The block's term of the frame error E: the quantized prediction scaled by
   // the RMS factor of its fit.
   double frame_term(const BlockFeatures &f, int target, double alpha) const;
+  double frame_term(const BlockFeatures &f, int target, const AlphaPoint &alpha) const;  // the same, bit for bit
 
   // The paper's four predictions (current and next level) for one block.
   double sigma_r(int level, double sigma_l, double sigma_lm1) const;

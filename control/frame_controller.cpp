@@ -196,7 +196,8 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   // 4. Predicted errors and the decision.  E of sending now at alpha
   // (frame_error.h: a level-7 block's term is its measured floor).
   auto error_now_at = [&](double alpha) {
-    return rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], alpha); });
+    const AlphaPoint at = alpha_point(alpha);
+    return rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], at); });
   };
   auto decide = [&](bool use_outlook) {
     d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;
@@ -207,8 +208,9 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     // E = sqrt(mean_b (f pred_b)^2): the expected mean square, not the square
     // of the mean prediction (error_model.h, RMS factors).
     d.error_now = error_now_at(d.alpha);
+    const AlphaPoint next = alpha_point(d.alpha_next);
     d.error_next = rms(v.count, [&](size_t i) {
-      return block_frame_term(model_, ev, features_[i], i, v.levels[i] + (advanced[i] ? 1 : 0), d.alpha_next);
+      return block_frame_term(model_, ev, features_[i], i, v.levels[i] + (advanced[i] ? 1 : 0), next);
     });
     InterruptInputs ii;
     ii.error_now = d.error_now;

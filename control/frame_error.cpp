@@ -15,7 +15,15 @@ double floor_at(const float *floor, double alpha) {
 
 double block_frame_term(const ErrorModel &model, const BlockView &v, const BlockFeatures &f, size_t i, int target,
                         double alpha) {
-  if (v.floor && v.levels[i] >= kMaxLevel) return floor_at(v.floor + i * kNumAlphas, alpha);
+  return block_frame_term(model, v, f, i, target, alpha_point(alpha));
+}
+
+double block_frame_term(const ErrorModel &model, const BlockView &v, const BlockFeatures &f, size_t i, int target,
+                        const AlphaPoint &alpha) {
+  if (v.floor && v.levels[i] >= kMaxLevel) {
+    const double x = at_grid(v.floor + i * kNumAlphas, alpha.grid);  // floor_at, the bracket found once
+    return std::isfinite(x) && x > 0.0 ? x : 0.0;
+  }
   return model.frame_term(f, target, alpha);
 }
 

@@ -33,6 +33,9 @@ namespace balance {
 // term_b of block i of v (above), with f = model.features() of that block.
 double block_frame_term(const ErrorModel &model, const BlockView &v, const BlockFeatures &f, size_t i, int target,
                         double alpha);
+// The same with the alpha's bracket found once (alpha_grid.h), bit for bit.
+double block_frame_term(const ErrorModel &model, const BlockView &v, const BlockFeatures &f, size_t i, int target,
+                        const AlphaPoint &alpha);
 
 // The measured floor of a block interpolated at alpha (clamped to the grid):
 // floor points at kNumAlphas floats.

@@ -99,8 +99,9 @@ Outlook refinement_outlook(const OutlookInput &in) {
     if (!fits) break;
     p.alpha = !adaptive ? alpha_cap : (sized ? in.sizes->alpha_for(p.bytes, n) : 1.0);
     double sum = 0.0;
+    const AlphaPoint at = alpha_point(p.alpha);
     for (size_t i = 0; i < v.count; ++i) {
-      const double t = block_frame_term(*in.model, v, in.features[i], i, level[i], p.alpha);
+      const double t = block_frame_term(*in.model, v, in.features[i], i, level[i], at);
       sum += t * t;
     }
     p.error = v.count ? std::sqrt(sum / static_cast<double>(v.count)) : 0.0;

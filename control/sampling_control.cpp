@@ -76,10 +76,12 @@ SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, Sampl
   };
   std::vector<Ranked> ranked;
   ranked.reserve(view.count);
+  int unranked[kMaxLevel] = {};  // candidates per level not taken from the heap yet
   for (size_t i = 0; i < view.count; ++i) {
     const int l = std::min<int>(view.levels[i], kMaxLevel);
     plan.frequencies_after += level_sample_count(l);
     if (l >= kMaxLevel) continue;
+    ++unranked[std::max(l, 0)];
     const double score = features && criterion == SamplingCriterion::PredictedError
                              ? model.predict(features[i], l)
                              : block_score(criterion, model, l, view.sigma_l[i], view.sigma_lm1[i]);
@@ -95,9 +97,16 @@ SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, Sampl
     std::pop_heap(ranked.begin(), end, later);
     const Ranked &r = *(end - 1);
     const int l = std::min<int>(view.levels[r.index], kMaxLevel);
+    --unranked[std::max(l, 0)];
     const uint64_t cost = advance_cost_rays(l);
     if (!plan.blocks.empty() && plan.rays + cost > budget) {
-      if (plan.rays >= budget) break;  // nothing, however cheap, fits any more
+      // Look further down only while a block of some level left could still
+      // fit: without this the heap was emptied whenever a costly block met a
+      // nearly spent budget (at 1024x600 the largest part of planning).
+      const uint64_t room = budget > plan.rays ? budget - plan.rays : 0;
+      bool any = false;
+      for (int k = 0; k < kMaxLevel && !any; ++k) any = unranked[k] > 0 && advance_cost_rays(k) <= room;
+      if (!any) break;
       continue;
     }
     plan.blocks.push_back(r.index);

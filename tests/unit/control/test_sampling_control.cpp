@@ -1,6 +1,7 @@
 // Sampling control: ray costs, throughput smoothing, ranking and selection.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -111,4 +112,46 @@ TEST(SamplingControl, DegenerateBlocks) {
     EXPECT_EQ(plan_sampling(b.view(), model, c, 1000).blocks, (std::vector<uint32_t>{0, 1, 2, 3}));
   BlockView null_view{3, nullptr, nullptr, nullptr};
   EXPECT_THROW(plan_sampling(null_view, model, SamplingCriterion::LevelOnly, 10), std::invalid_argument);
+}
+
+// The plan is the greedy walk down the whole ranking (score, then index): a
+// block that does not fit is skipped and cheaper ones below it still taken.
+// plan_sampling stops the walk once no block left could fit; the plans must
+// be those of the full walk, over mixed levels and budgets from tight to loose.
+TEST(SamplingControl, PlanIsTheGreedyWalkOfTheWholeRanking) {
+  const ErrorModel model = ErrorModel::heuristic();
+  uint32_t seed = 12345;
+  auto next = [&seed] { return seed = seed * 1664525u + 1013904223u; };
+  for (int round = 0; round < 200; ++round) {
+    Blocks b;
+    const int n = 1 + static_cast<int>(next() % 300);
+    for (int i = 0; i < n; ++i) {
+      b.levels.push_back(static_cast<uint8_t>(next() % 8));
+      b.sl.push_back(static_cast<float>(next() % 1000) / 10.0f);
+      b.slm1.push_back(static_cast<float>(next() % 1000) / 10.0f);
+    }
+    const uint64_t budget = 1 + next() % (round % 2 ? 200 : 20000);
+    struct R {
+      double score;
+      uint32_t i;
+    };
+    std::vector<R> all;
+    for (int i = 0; i < n; ++i)
+      if (b.levels[i] < kMaxLevel)
+        all.push_back({block_score(SamplingCriterion::PredictedError, model, b.levels[i], b.sl[i], b.slm1[i]),
+                       static_cast<uint32_t>(i)});
+    std::sort(all.begin(), all.end(),
+              [](const R &x, const R &y) { return x.score != y.score ? x.score > y.score : x.i < y.i; });
+    std::vector<uint32_t> want;
+    uint64_t rays = 0;
+    for (const R &r : all) {
+      const uint64_t c = advance_cost_rays(b.levels[r.i]);
+      if (!want.empty() && rays + c > budget) continue;
+      want.push_back(r.i);
+      rays += c;
+    }
+    const SamplingPlan plan = plan_sampling(b.view(), model, SamplingCriterion::PredictedError, budget);
+    ASSERT_EQ(plan.blocks, want) << "round " << round;
+    ASSERT_EQ(plan.rays, rays);
+  }
 }
