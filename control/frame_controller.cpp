@@ -155,10 +155,11 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   SamplingPlan plan;
   double next_planned_s = 0.0;
   std::vector<uint8_t> advanced(v.count, 0);
+  PlanRanking ranking(v, model_, cfg_.sampling, features_.data());  // one ranking for every budget tried below
   auto make_plan = [&](uint64_t rays) {
     budget = rays;
     for (uint32_t b : plan.blocks) advanced[b] = 0;
-    plan = plan_sampling(v, model_, cfg_.sampling, budget, features_.data());
+    plan = ranking.plan(budget);
     for (uint32_t b : plan.blocks) advanced[b] = 1;
     d.next_iteration_s = throughput_.seconds_for(plan.rays) + overhead_s_;
     next_planned_s = d.next_iteration_s * d.timing_margin;

@@ -67,49 +67,64 @@ double block_score(SamplingCriterion criterion, const ErrorModel &model, int lev
 
 SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, SamplingCriterion criterion, uint64_t budget,
                            const BlockFeatures *features) {
+  return PlanRanking(view, model, criterion, features).plan(budget);
+}
+
+namespace {
+// Rank order: higher score first, ties by the lower index.
+bool ranks_later(double sa, uint32_t ia, double sb, uint32_t ib) { return sa != sb ? sa < sb : ia > ib; }
+}  // namespace
+
+PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, SamplingCriterion criterion,
+                         const BlockFeatures *features)
+    : view_(view) {
   if (view.count > 0 && (!view.levels || !view.sigma_l || !view.sigma_lm1))
     throw std::invalid_argument("plan_sampling: null block arrays");
-  SamplingPlan plan;
-  struct Ranked {
-    double score;
-    uint32_t index;
-  };
-  std::vector<Ranked> ranked;
-  ranked.reserve(view.count);
-  int unranked[kMaxLevel] = {};  // candidates per level not taken from the heap yet
+  heap_.reserve(view.count);
   for (size_t i = 0; i < view.count; ++i) {
     const int l = std::min<int>(view.levels[i], kMaxLevel);
-    plan.frequencies_after += level_sample_count(l);
+    frequencies_ += level_sample_count(l);
     if (l >= kMaxLevel) continue;
-    ++unranked[std::max(l, 0)];
+    ++candidates_[std::max(l, 0)];
     const double score = features && criterion == SamplingCriterion::PredictedError
                              ? model.predict(features[i], l)
                              : block_score(criterion, model, l, view.sigma_l[i], view.sigma_lm1[i]);
-    ranked.push_back({score, static_cast<uint32_t>(i)});
+    heap_.push_back({score, static_cast<uint32_t>(i)});
   }
-  // Rank order (higher score first, ties by the lower index) from a heap: a
-  // plan takes the top blocks only, often a small part of the frame.
-  const auto later = [](const Ranked &a, const Ranked &b) {
-    return a.score != b.score ? a.score < b.score : a.index > b.index;
-  };
-  std::make_heap(ranked.begin(), ranked.end(), later);
-  for (auto end = ranked.end(); end != ranked.begin(); --end) {
-    std::pop_heap(ranked.begin(), end, later);
-    const Ranked &r = *(end - 1);
-    const int l = std::min<int>(view.levels[r.index], kMaxLevel);
-    --unranked[std::max(l, 0)];
+  // A heap: a plan takes the top blocks only, often a small part of the frame.
+  std::make_heap(heap_.begin(), heap_.end(),
+                 [](const Ranked &a, const Ranked &b) { return ranks_later(a.score, a.index, b.score, b.index); });
+  order_.reserve(heap_.size());
+}
+
+SamplingPlan PlanRanking::plan(uint64_t budget) {
+  const auto later = [](const Ranked &a, const Ranked &b) { return ranks_later(a.score, a.index, b.score, b.index); };
+  SamplingPlan plan;
+  plan.frequencies_after = frequencies_;
+  int unvisited[kMaxLevel];  // candidates per level this walk has not reached yet
+  std::copy(candidates_, candidates_ + kMaxLevel, unvisited);
+  for (size_t pos = 0;; ++pos) {
+    if (pos == order_.size()) {
+      if (heap_.empty()) break;
+      std::pop_heap(heap_.begin(), heap_.end(), later);
+      order_.push_back(heap_.back().index);
+      heap_.pop_back();
+    }
+    const uint32_t index = order_[pos];
+    const int l = std::min<int>(view_.levels[index], kMaxLevel);
+    --unvisited[std::max(l, 0)];
     const uint64_t cost = advance_cost_rays(l);
     if (!plan.blocks.empty() && plan.rays + cost > budget) {
-      // Look further down only while a block of some level left could still
-      // fit: without this the heap was emptied whenever a costly block met a
-      // nearly spent budget (at 1024x600 the largest part of planning).
+      // Walk further only while a block of some level left could still fit:
+      // without this a costly block meeting a nearly spent budget ranked the
+      // whole frame (at 1024x600 the largest part of planning).
       const uint64_t room = budget > plan.rays ? budget - plan.rays : 0;
       bool any = false;
-      for (int k = 0; k < kMaxLevel && !any; ++k) any = unranked[k] > 0 && advance_cost_rays(k) <= room;
+      for (int k = 0; k < kMaxLevel && !any; ++k) any = unvisited[k] > 0 && advance_cost_rays(k) <= room;
       if (!any) break;
       continue;
     }
-    plan.blocks.push_back(r.index);
+    plan.blocks.push_back(index);
     plan.rays += cost;
     plan.frequencies_after += level_sample_count(l + 1) - level_sample_count(l);
   }

@@ -42,6 +42,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "codec/block_levels.h"
+
 #include "control/error_model.h"
 
 namespace balance {
@@ -93,6 +95,31 @@ struct SamplingPlan {
 // anyway) the predicted-error scores need no input preparation of their own.
 SamplingPlan plan_sampling(const BlockView &blocks, const ErrorModel &model, SamplingCriterion criterion,
                            uint64_t ray_budget, const BlockFeatures *features = nullptr);
+
+// The rank order of one iteration's blocks, made once and walked for any
+// number of budgets: the controller plans the same blocks at up to 8 budgets
+// in one iteration (the full iteration, a cut at time-up, six halvings), and
+// building the ranking was the largest part of planning at 256x150.  The
+// order is taken from a heap as far as the walks need it.  plan(b) equals
+// plan_sampling(blocks, model, criterion, b, features); `blocks` (and
+// `features`) must outlive the ranking.
+class PlanRanking {
+ public:
+  PlanRanking(const BlockView &blocks, const ErrorModel &model, SamplingCriterion criterion,
+              const BlockFeatures *features = nullptr);
+  SamplingPlan plan(uint64_t ray_budget);
+
+ private:
+  struct Ranked {
+    double score;
+    uint32_t index;
+  };
+  BlockView view_;
+  std::vector<Ranked> heap_;     // blocks not ranked yet
+  std::vector<uint32_t> order_;  // ranked so far, best first
+  int candidates_[kMaxLevel] = {};
+  uint64_t frequencies_ = 0;  // sum of level_sample_count over all blocks as they are
+};
 
 // Score of one block under a criterion (exposed for tests and tools).
 double block_score(SamplingCriterion criterion, const ErrorModel &model, int level, float sigma_l, float sigma_lm1);

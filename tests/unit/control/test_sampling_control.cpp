@@ -117,7 +117,8 @@ TEST(SamplingControl, DegenerateBlocks) {
 // The plan is the greedy walk down the whole ranking (score, then index): a
 // block that does not fit is skipped and cheaper ones below it still taken.
 // plan_sampling stops the walk once no block left could fit; the plans must
-// be those of the full walk, over mixed levels and budgets from tight to loose.
+// be those of the full walk, over mixed levels and budgets from tight to loose,
+// and a PlanRanking walked again for other budgets must give the same plans.
 TEST(SamplingControl, PlanIsTheGreedyWalkOfTheWholeRanking) {
   const ErrorModel model = ErrorModel::heuristic();
   uint32_t seed = 12345;
@@ -130,28 +131,34 @@ TEST(SamplingControl, PlanIsTheGreedyWalkOfTheWholeRanking) {
       b.sl.push_back(static_cast<float>(next() % 1000) / 10.0f);
       b.slm1.push_back(static_cast<float>(next() % 1000) / 10.0f);
     }
-    const uint64_t budget = 1 + next() % (round % 2 ? 200 : 20000);
-    struct R {
-      double score;
-      uint32_t i;
-    };
-    std::vector<R> all;
-    for (int i = 0; i < n; ++i)
-      if (b.levels[i] < kMaxLevel)
-        all.push_back({block_score(SamplingCriterion::PredictedError, model, b.levels[i], b.sl[i], b.slm1[i]),
-                       static_cast<uint32_t>(i)});
-    std::sort(all.begin(), all.end(),
-              [](const R &x, const R &y) { return x.score != y.score ? x.score > y.score : x.i < y.i; });
-    std::vector<uint32_t> want;
-    uint64_t rays = 0;
-    for (const R &r : all) {
-      const uint64_t c = advance_cost_rays(b.levels[r.i]);
-      if (!want.empty() && rays + c > budget) continue;
-      want.push_back(r.i);
-      rays += c;
+    PlanRanking ranking(b.view(), model, SamplingCriterion::PredictedError);  // reused for three budgets
+    for (int walk = 0; walk < 3; ++walk) {
+      const uint64_t budget = 1 + next() % (round % 2 ? 200 : 20000);
+      struct R {
+        double score;
+        uint32_t i;
+      };
+      std::vector<R> all;
+      for (int i = 0; i < n; ++i)
+        if (b.levels[i] < kMaxLevel)
+          all.push_back({block_score(SamplingCriterion::PredictedError, model, b.levels[i], b.sl[i], b.slm1[i]),
+                         static_cast<uint32_t>(i)});
+      std::sort(all.begin(), all.end(),
+                [](const R &x, const R &y) { return x.score != y.score ? x.score > y.score : x.i < y.i; });
+      std::vector<uint32_t> want;
+      uint64_t rays = 0;
+      for (const R &r : all) {
+        const uint64_t c = advance_cost_rays(b.levels[r.i]);
+        if (!want.empty() && rays + c > budget) continue;
+        want.push_back(r.i);
+        rays += c;
+      }
+      const SamplingPlan plan = plan_sampling(b.view(), model, SamplingCriterion::PredictedError, budget);
+      ASSERT_EQ(plan.blocks, want) << "round " << round;
+      ASSERT_EQ(plan.rays, rays);
+      const SamplingPlan again = ranking.plan(budget);
+      ASSERT_EQ(again.blocks, want) << "round " << round << " walk " << walk;
+      ASSERT_EQ(again.frequencies_after, plan.frequencies_after);
     }
-    const SamplingPlan plan = plan_sampling(b.view(), model, SamplingCriterion::PredictedError, budget);
-    ASSERT_EQ(plan.blocks, want) << "round " << round;
-    ASSERT_EQ(plan.rays, rays);
   }
 }
