@@ -264,8 +264,9 @@ struct ControllerGlue::Impl {
         "budget-next", G_TYPE_DOUBLE, d.budget_next, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
         "planned-blocks", G_TYPE_UINT, static_cast<guint>(d.blocks.size()), "ray-budget", G_TYPE_UINT64,
         static_cast<guint64>(d.ray_budget), "next-iteration-time", G_TYPE_DOUBLE, d.next_iteration_s, "timing-margin",
-        G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE, ns_to_s(meta->render_time), "error-far",
-        G_TYPE_DOUBLE, d.error_far, "far-time", G_TYPE_DOUBLE, d.far_s, nullptr);
+        G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE, ns_to_s(meta->render_time), "rays", G_TYPE_UINT64,
+        meta->rays, "samples", G_TYPE_UINT64, meta->samples, "error-far", G_TYPE_DOUBLE, d.error_far, "far-time",
+        G_TYPE_DOUBLE, d.far_s, nullptr);
     gst_structure_set(s, "time-resolve", G_TYPE_DOUBLE, ns_to_s(meta->resolve_time), "time-output", G_TYPE_DOUBLE,
                       ns_to_s(meta->output_time), "time-plan-wait", G_TYPE_DOUBLE, ns_to_s(meta->plan_wait_time),
                       "time-handoff", G_TYPE_DOUBLE, c.handoff, "time-sigma", G_TYPE_DOUBLE, c.sigma, "time-probe",
