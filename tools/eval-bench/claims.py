@@ -45,7 +45,8 @@ for bw in ('low', 'mid', 'high'):
             and not n.startswith('d:')]
     print(f"  {bw}: adaptive MS-SSIM {a['ms_ssim']:.4f} ({rng(a,'ms_ssim')[0]:.4f}..{rng(a,'ms_ssim')[1]:.4f}) PSNR {a['psnr']:.2f} "
           f"({rng(a,'psnr')[0]:.2f}..{rng(a,'psnr')[1]:.2f}) within T {100*a['within_target']:.1f}%")
-    for k in ('ms_ssim', 'psnr'):
+    if not base: print("     no baseline at this bandwidth in this run (--only?)")
+    for k in ('ms_ssim', 'psnr') if base else ():
         ok = [n for n in base if cfg[n]['within_target'] >= 0.95] or base
         best = max(ok, key=lambda n: cfg[n][k])
         over = max(base, key=lambda n: cfg[n][k])
