@@ -8,8 +8,10 @@
 
 namespace balance {
 
-double floor_at(const float *floor, double alpha) {
-  const double v = at_grid(floor, alpha_bracket(clamp_alpha(alpha)));
+double floor_at(const float *floor, double alpha) { return floor_at(floor, alpha_point(alpha).grid); }
+
+double floor_at(const float *floor, const AlphaBracket &alpha) {
+  const double v = at_grid(floor, alpha);
   return std::isfinite(v) && v > 0.0 ? v : 0.0;
 }
 
@@ -20,10 +22,7 @@ double block_frame_term(const ErrorModel &model, const BlockView &v, const Block
 
 double block_frame_term(const ErrorModel &model, const BlockView &v, const BlockFeatures &f, size_t i, int target,
                         const AlphaPoint &alpha) {
-  if (v.floor && v.levels[i] >= kMaxLevel) {
-    const double x = at_grid(v.floor + i * kNumAlphas, alpha.grid);  // floor_at, the bracket found once
-    return std::isfinite(x) && x > 0.0 ? x : 0.0;
-  }
+  if (v.floor && v.levels[i] >= kMaxLevel) return floor_at(v.floor + i * kNumAlphas, alpha.grid);
   return model.frame_term(f, target, alpha);
 }
 

@@ -40,5 +40,6 @@ double block_frame_term(const ErrorModel &model, const BlockView &v, const Block
 // The measured floor of a block interpolated at alpha (clamped to the grid):
 // floor points at kNumAlphas floats.
 double floor_at(const float *floor, double alpha);
+double floor_at(const float *floor, const AlphaBracket &alpha);  // the bracket found already
 
 }  // namespace balance

@@ -70,10 +70,10 @@ SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, Sampl
   return PlanRanking(view, model, criterion, features).plan(budget);
 }
 
-namespace {
-// Rank order: higher score first, ties by the lower index.
-bool ranks_later(double sa, uint32_t ia, double sb, uint32_t ib) { return sa != sb ? sa < sb : ia > ib; }
-}  // namespace
+// Rank order: higher score first, ties by the lower index (the heap's "less").
+bool PlanRanking::later(const Ranked &a, const Ranked &b) {
+  return a.score != b.score ? a.score < b.score : a.index > b.index;
+}
 
 PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, SamplingCriterion criterion,
                          const BlockFeatures *features)
@@ -92,13 +92,11 @@ PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, Samplin
     heap_.push_back({score, static_cast<uint32_t>(i)});
   }
   // A heap: a plan takes the top blocks only, often a small part of the frame.
-  std::make_heap(heap_.begin(), heap_.end(),
-                 [](const Ranked &a, const Ranked &b) { return ranks_later(a.score, a.index, b.score, b.index); });
+  std::make_heap(heap_.begin(), heap_.end(), later);
   order_.reserve(heap_.size());
 }
 
 SamplingPlan PlanRanking::plan(uint64_t budget) {
-  const auto later = [](const Ranked &a, const Ranked &b) { return ranks_later(a.score, a.index, b.score, b.index); };
   SamplingPlan plan;
   plan.frequencies_after = frequencies_;
   int unvisited[kMaxLevel];  // candidates per level this walk has not reached yet

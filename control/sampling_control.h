@@ -114,6 +114,7 @@ class PlanRanking {
     double score;
     uint32_t index;
   };
+  static bool later(const Ranked &a, const Ranked &b);
   BlockView view_;
   std::vector<Ranked> heap_;     // blocks not ranked yet
   std::vector<uint32_t> order_;  // ranked so far, best first

@@ -174,8 +174,9 @@ CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene
 
 CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene &scene,
                                 const std::vector<int8_t> &levels, std::vector<uint32_t> &shown) {
-  shown.resize(tasks.size());
   if (tasks.empty()) return CastStats{};
+  const size_t first = shown.size();
+  shown.resize(first + tasks.size());
   upload_levels(levels);
   // Grown, not reallocated per cast (a new buffer store per iteration costs
   // more than the copy on llvmpipe).
@@ -184,7 +185,7 @@ CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene 
     glNamedBufferData(shown_buf_.get(), static_cast<GLsizeiptr>(shown_capacity_ * sizeof(GLuint)), nullptr,
                       GL_DYNAMIC_READ);
   }
-  return run_cast(tasks, scene, shown.data());
+  return run_cast(tasks, scene, shown.data() + first);
 }
 
 CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown) {
@@ -250,10 +251,8 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
   }
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  if (shown) {
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  if (shown)  // each dispatch above ended with a buffer-update barrier
     glGetNamedBufferSubData(shown_buf_.get(), 0, static_cast<GLsizeiptr>(tasks.size() * sizeof(GLuint)), shown);
-  }
   glFinish();
   check_gl("cast");
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

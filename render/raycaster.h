@@ -48,8 +48,8 @@ class Raycaster {
 
   // Casts the ray passes in `tasks` (render/progressive.h encoding).
   CastStats cast(const std::vector<uint32_t> &tasks, const Scene &scene);
-  // The same, for a samples-only consumer (set_samples_only): also writes per
-  // task into `shown` the packed RGBA8 value its pixel now shows at the block's
+  // The same, for a samples-only consumer (set_samples_only): also appends per
+  // task to `shown` the packed RGBA8 value its pixel now shows at the block's
   // level in `levels` (the levels after this cast; each block one level above
   // its level before), exactly what resolve_pixels() would write, or 0 where
   // the task leaves that to its partner pass (output_displayed.glsl).  No

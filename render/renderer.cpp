@@ -134,9 +134,8 @@ void ProgressiveRenderer::resolve_changed(uint8_t *rgba) {
 IterationStats ProgressiveRenderer::run(std::vector<uint32_t> &tasks, int blocks) {
   CastStats c;
   if (raycaster_.samples_only() && !tasks.empty()) {
-    c = raycaster_.cast_shown(tasks, scene_, grid_.levels(), cast_values_);
+    c = raycaster_.cast_shown(tasks, scene_, grid_.levels(), shown_values_);
     shown_tasks_.insert(shown_tasks_.end(), tasks.begin(), tasks.end());
-    shown_values_.insert(shown_values_.end(), cast_values_.begin(), cast_values_.end());
   } else {
     c = raycaster_.cast(tasks, scene_);
     if (!tasks.empty()) shown_complete_ = false;

@@ -83,7 +83,7 @@ class ProgressiveRenderer {
   // Samples-only casts since the last resolve: their tasks and the values
   // they showed (0: none), in cast order, and whether every cast since then
   // was one (then the image needs nothing else).
-  std::vector<uint32_t> shown_tasks_, shown_values_, cast_values_;
+  std::vector<uint32_t> shown_tasks_, shown_values_;
   bool shown_complete_ = false;
   std::vector<uint32_t> advanced_in_;  // per block: the advance() call that last raised it
   uint32_t advance_calls_ = 0;
