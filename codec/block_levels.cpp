@@ -4,8 +4,6 @@ namespace balance {
 
 namespace {
 
-constexpr int kSampleCount[kNumLevels] = {1, 4, 8, 16, 32, 64, 64, 64};
-
 // Pixels by the level that first samples them.  l0: (5,5); l1: {1,5}^2, a
 // stride-4 grid; l2: {1,3,5,7} x {1,5}, the grid refined horizontally; l3:
 // {1,3,5,7}^2, a stride-2 grid; l4: the checkerboard x + y even; l5: the rest.
@@ -51,12 +49,6 @@ const std::array<uint8_t, kBlockPixels> kZigzag = {0,  1,  8,  16, 9,  2,  3,  1
                                                    12, 19, 26, 33, 40, 48, 41, 34, 27, 20, 13, 6,  7,  14, 21, 28,
                                                    35, 42, 49, 56, 57, 50, 43, 36, 29, 22, 15, 23, 30, 37, 44, 51,
                                                    58, 59, 52, 45, 38, 31, 39, 46, 53, 60, 61, 54, 47, 55, 62, 63};
-
-int level_sample_count(int level) {
-  if (level < 0) return 0;
-  if (level > kMaxLevel) level = kMaxLevel;
-  return kSampleCount[level];
-}
 
 const std::array<uint8_t, kBlockPixels> &level_pixel_order() {
   static const std::array<uint8_t, kBlockPixels> order = make_pixel_order();

@@ -34,8 +34,13 @@ constexpr int kMaxLevel = 7;
 constexpr int kFirstFullLevel = 5;  // first level at which every pixel is sampled
 constexpr int kRayPasses = 4;       // interleaved ray passes (levels 5..7)
 
-// Number of image-space samples (= frequencies) of a block at level l.
-int level_sample_count(int level);
+// Number of image-space samples (= frequencies) of a block at level l (0 below
+// level 0, 64 above 7).  Inline: the planner and the frame-error sums ask it
+// per block and iteration (a call each was 1.6 % of the controller's time).
+inline constexpr int kLevelSampleCount[kNumLevels] = {1, 4, 8, 16, 32, 64, 64, 64};
+inline int level_sample_count(int level) {
+  return level < 0 ? 0 : kLevelSampleCount[level > kMaxLevel ? kMaxLevel : level];
+}
 
 // Pixel index (y * 8 + x) of the i-th sample of a block.  The first
 // level_sample_count(l) entries are the pixels sampled at level l (l <= 5).

@@ -31,22 +31,35 @@ static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "RGBA word packing assu
 
 namespace {
 
+// Columns [x0, x1) of the strip; x0 < width.  Without cb and cr, luma only.
 void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
-                            float *y, float *cb, float *cr) {
+                            int x0, int x1, float *y, float *cb, float *cr) {
+  const int end = std::min(x1, width);
   std::vector<uint32_t> &row = scratch_row(width);
   for (int r = 0; r < 8; ++r) {
     const int src_row = std::min(row0 + r, height - 1);
-    std::memcpy(row.data(), rgba + static_cast<size_t>(src_row) * stride, static_cast<size_t>(width) * 4);
-    float *yr = y + r * padded_width, *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
+    std::memcpy(row.data() + x0, rgba + static_cast<size_t>(src_row) * stride + static_cast<size_t>(x0) * 4,
+                static_cast<size_t>(end - x0) * 4);
+    float *yr = y + r * padded_width;
     const uint32_t *px = row.data();
-    int x = 0;
+    int x = x0;
+    if (!cb) {
+      for (; x < end; ++x) {
+        const float R = static_cast<float>(px[x] & 0xFF), G = static_cast<float>((px[x] >> 8) & 0xFF),
+                    B = static_cast<float>((px[x] >> 16) & 0xFF);
+        yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
+      }
+      for (x = width; x < x1; ++x) yr[x] = yr[width - 1];
+      continue;
+    }
+    float *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
 #ifdef __SSE2__
     // 4 pixels per step: the bytes of each 32-bit pixel masked out as int32 lanes.
     const __m128i byte = _mm_set1_epi32(0xFF);
     const __m128 yr_ = _mm_set1_ps(0.299f), yg = _mm_set1_ps(0.587f), yb = _mm_set1_ps(0.114f);
     const __m128 br = _mm_set1_ps(-0.168736f), bg = _mm_set1_ps(-0.331264f), half = _mm_set1_ps(0.5f);
     const __m128 cg = _mm_set1_ps(-0.418688f), cb_ = _mm_set1_ps(-0.081312f), shift = _mm_set1_ps(128.0f);
-    for (; x + 4 <= width; x += 4) {
+    for (; x + 4 <= end; x += 4) {
       const __m128i p = _mm_loadu_si128(reinterpret_cast<const __m128i *>(px + x));
       const __m128 R = _mm_cvtepi32_ps(_mm_and_si128(p, byte));
       const __m128 G = _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(p, 8), byte));
@@ -58,14 +71,14 @@ void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int h
       _mm_storeu_ps(crr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(half, R), _mm_mul_ps(cg, G)), _mm_mul_ps(cb_, B)));
     }
 #endif
-    for (; x < width; ++x) {
+    for (; x < end; ++x) {
       const float R = static_cast<float>(px[x] & 0xFF), G = static_cast<float>((px[x] >> 8) & 0xFF),
                   B = static_cast<float>((px[x] >> 16) & 0xFF);
       yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
       cbr[x] = -0.168736f * R - 0.331264f * G + 0.5f * B;
       crr[x] = 0.5f * R - 0.418688f * G - 0.081312f * B;
     }
-    for (int x = width; x < padded_width; ++x) {
+    for (int x = width; x < x1; ++x) {
       yr[x] = yr[width - 1];
       cbr[x] = cbr[width - 1];
       crr[x] = crr[width - 1];
@@ -129,8 +142,9 @@ void ycbcr_to_rgba_baseline(const float *y, const float *cb, const float *cr, in
 #pragma GCC push_options
 #pragma GCC target("avx2")
 
-void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width, float *y,
-                        float *cb, float *cr) {
+void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width, int x0,
+                        int x1, float *y, float *cb, float *cr) {
+  const int end = x1 < width ? x1 : width;
   const __m256i byte = _mm256_set1_epi32(0xFF);
   const __m256 yr_ = _mm256_set1_ps(0.299f), yg = _mm256_set1_ps(0.587f), yb = _mm256_set1_ps(0.114f);
   const __m256 br = _mm256_set1_ps(-0.168736f), bg = _mm256_set1_ps(-0.331264f), half = _mm256_set1_ps(0.5f);
@@ -138,9 +152,27 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
   for (int r = 0; r < 8; ++r) {
     const int src_row = row0 + r < height ? row0 + r : height - 1;
     const uint8_t *px = rgba + static_cast<size_t>(src_row) * stride;
-    float *yr = y + r * padded_width, *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
-    int x = 0;
-    for (; x + 8 <= width; x += 8) {
+    float *yr = y + r * padded_width;
+    int x = x0;
+    if (!cb) {
+      for (; x + 8 <= end; x += 8) {
+        const __m256i p = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(px + 4 * x));
+        const __m256 R = _mm256_cvtepi32_ps(_mm256_and_si256(p, byte));
+        const __m256 G = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 8), byte));
+        const __m256 B = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 16), byte));
+        _mm256_storeu_ps(yr + x, _mm256_sub_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(yr_, R), _mm256_mul_ps(yg, G)),
+                                                             _mm256_mul_ps(yb, B)),
+                                               shift));
+      }
+      for (; x < end; ++x) {
+        const float R = px[4 * x], G = px[4 * x + 1], B = px[4 * x + 2];
+        yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
+      }
+      for (x = width; x < x1; ++x) yr[x] = yr[width - 1];
+      continue;
+    }
+    float *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
+    for (; x + 8 <= end; x += 8) {
       const __m256i p = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(px + 4 * x));
       const __m256 R = _mm256_cvtepi32_ps(_mm256_and_si256(p, byte));
       const __m256 G = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 8), byte));
@@ -153,13 +185,13 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
       _mm256_storeu_ps(
           crr + x, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(half, R), _mm256_mul_ps(cg, G)), _mm256_mul_ps(cb_, B)));
     }
-    for (; x < width; ++x) {
+    for (; x < end; ++x) {
       const float R = px[4 * x], G = px[4 * x + 1], B = px[4 * x + 2];
       yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
       cbr[x] = -0.168736f * R - 0.331264f * G + 0.5f * B;
       crr[x] = 0.5f * R - 0.418688f * G - 0.081312f * B;
     }
-    for (x = width; x < padded_width; ++x) {
+    for (x = width; x < x1; ++x) {
       yr[x] = yr[width - 1];
       cbr[x] = cbr[width - 1];
       crr[x] = crr[width - 1];
@@ -208,10 +240,17 @@ void ycbcr_to_rgba_avx2(const float *y, const float *cb, const float *cr, int pa
 
 void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
                          float *y, float *cb, float *cr) {
+  rgba_to_ycbcr_columns(rgba, stride, width, height, row0, padded_width, 0, padded_width, y, cb, cr);
+}
+
+void rgba_to_ycbcr_columns(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
+                           int x0, int x1, float *y, float *cb, float *cr) {
+  x1 = std::min(x1, padded_width);
+  if (x0 < 0 || x0 >= width || x1 <= x0 || (cb == nullptr) != (cr == nullptr)) return;
 #if BALANCE_HAVE_AVX2_PATH
-  if (simd_avx2()) return rgba_to_ycbcr_avx2(rgba, stride, width, height, row0, padded_width, y, cb, cr);
+  if (simd_avx2()) return rgba_to_ycbcr_avx2(rgba, stride, width, height, row0, padded_width, x0, x1, y, cb, cr);
 #endif
-  rgba_to_ycbcr_baseline(rgba, stride, width, height, row0, padded_width, y, cb, cr);
+  rgba_to_ycbcr_baseline(rgba, stride, width, height, row0, padded_width, x0, x1, y, cb, cr);
 }
 
 void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int padded_width, int width, int height,

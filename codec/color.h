@@ -20,6 +20,14 @@ namespace balance {
 void rgba_to_ycbcr_strip(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
                          float *y, float *cb, float *cr);
 
+// The same for columns [x0, x1) of the strip only (x0 < width; the planes'
+// other columns are left as they are), and for luma alone when cb and cr are
+// null: the encoder's incremental analysis converts just the blocks it
+// transforms, and its luma-only pass no chroma.  Each value is the one the
+// whole-strip conversion gives.
+void rgba_to_ycbcr_columns(const uint8_t *rgba, size_t stride, int width, int height, int row0, int padded_width,
+                           int x0, int x1, float *y, float *cb, float *cr);
+
 // The inverse for the rows of the strip that lie inside the image; alpha = 255.
 // The planes hold level-shifted values (value - 128).
 void ycbcr_strip_to_rgba(const float *y, const float *cb, const float *cr, int padded_width, int width, int height,

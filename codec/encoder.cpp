@@ -65,10 +65,13 @@ void Encoder::require_complete() const {
   if (chroma_pending_) throw std::logic_error("Encoder: luma-only analysis not completed (complete_analysis)");
 }
 
-// Colour conversion per strip of 8 rows (only the strips holding a block to
-// transform), then the DCT of each block to transform at its level.  The same
-// arithmetic for every block whichever way it is reached, so a block analysed
-// incrementally has exactly the coefficients of a full analysis.
+// Colour conversion of the blocks to transform (runs of them along each strip
+// of 8 rows; luma alone for a luma-only pass), then the DCT of each at its
+// level.  The same arithmetic for every block whichever way it is reached, so
+// a block analysed incrementally has exactly the coefficients of a full
+// analysis.  (Whole strips in all three channels cost a sixth of the
+// controller's time at 256x150, most of it for blocks that had not changed
+// and for chroma that a luma pass discards.)
 void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed, int c0,
                              int c1) {
   if (rgba == nullptr || stride < static_cast<size_t>(width_) * 4) throw std::invalid_argument("bad frame buffer");
@@ -76,10 +79,26 @@ void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *
   const auto &order = level_pixel_order();
   const int pw = padded_width_;
   float *planes[3] = {strip_.data(), strip_.data() + pw * 8, strip_.data() + 2 * pw * 8};
+  float *cb = c1 > 1 ? planes[1] : nullptr, *cr = c1 > 1 ? planes[2] : nullptr;
   for (int byi = 0; byi < by_; ++byi) {
     const size_t row = static_cast<size_t>(byi) * bx_;
-    if (changed && std::find(changed + row, changed + row + bx_, 1) == changed + row + bx_) continue;
-    rgba_to_ycbcr_strip(rgba, stride, width_, height_, byi * 8, pw, planes[0], planes[1], planes[2]);
+    if (!changed) {
+      rgba_to_ycbcr_columns(rgba, stride, width_, height_, byi * 8, pw, 0, pw, planes[0], cb, cr);
+    } else {
+      bool any = false;
+      for (int b0 = 0; b0 < bx_;) {
+        if (!changed[row + b0]) {
+          ++b0;
+          continue;
+        }
+        int b1 = b0 + 1;
+        while (b1 < bx_ && changed[row + b1]) ++b1;
+        rgba_to_ycbcr_columns(rgba, stride, width_, height_, byi * 8, pw, b0 * 8, b1 * 8, planes[0], cb, cr);
+        any = true;
+        b0 = b1;
+      }
+      if (!any) continue;
+    }
     for (int bxi = 0; bxi < bx_; ++bxi) {
       const size_t b = row + bxi;
       if (changed && !changed[b]) continue;

@@ -38,7 +38,10 @@ class SparseDct {
   SparseDct();  // public for tests; use get()
 
  private:
-  std::array<std::vector<float>, kFirstFullLevel> inverse_;  // row-major n x n
+  // B^{-1} column by column: inverse_[l][i * n + k] = (B^{-1})_ki, so forward()
+  // adds one sample's column to all n coefficients at a time (vectorizes; each
+  // coefficient's sum keeps the order i = 0..n-1 of a row-by-row product).
+  std::array<std::vector<float>, kFirstFullLevel> inverse_;
   std::array<double, kNumLevels> cond_{};
 };
 

@@ -8,13 +8,18 @@
 
 namespace balance {
 
+// Four partial sums (frequencies k = j mod 4), so that the compiler can keep
+// four additions in flight instead of waiting on one chain of 64: the sum is
+// the same up to the rounding of a double, far below the float sigma the
+// tracker keeps.
 double block_deviation(const float *a, const float *b) {
-  double s = 0.0;
-  for (int k = 0; k < kBlockPixels; ++k) {
-    const double d = static_cast<double>(a[k]) - b[k];
-    s += d * d;
-  }
-  return std::sqrt(s / kBlockPixels);
+  double s[4] = {0.0, 0.0, 0.0, 0.0};
+  for (int k = 0; k < kBlockPixels; k += 4)
+    for (int j = 0; j < 4; ++j) {
+      const double d = static_cast<double>(a[k + j]) - b[k + j];
+      s[j] += d * d;
+    }
+  return std::sqrt(((s[0] + s[1]) + (s[2] + s[3])) / kBlockPixels);
 }
 
 double quantized_block_deviation(const float *a, const float *b, double alpha) {

@@ -20,11 +20,18 @@ double dot(const CubicFit &f, const double *terms) {
   return non_negative(s);
 }
 
-// A fit family over the alpha grid at alpha, interpolated linearly.
+// A fit family over the alpha grid at alpha, interpolated linearly.  The two
+// neighbours' dot products in one loop: two independent chains of additions
+// (each in the order of dot()), so the same values in about half the time.
 double at_alpha(const std::array<CubicFit, kNumAlphas> &fits, const double *terms, const AlphaBracket &b) {
-  const double lo = dot(fits[b.k], terms);
-  if (b.t <= 0.0) return lo;
-  return (1.0 - b.t) * lo + b.t * dot(fits[b.k + 1], terms);
+  if (b.t <= 0.0) return dot(fits[b.k], terms);
+  const double *c0 = fits[b.k].coef.data(), *c1 = fits[b.k + 1].coef.data();
+  double s0 = 0.0, s1 = 0.0;
+  for (int i = 0; i < kCubicTerms; ++i) {
+    s0 += c0[i] * terms[i];
+    s1 += c1[i] * terms[i];
+  }
+  return (1.0 - b.t) * non_negative(s0) + b.t * non_negative(s1);
 }
 
 double factor_at(const std::array<double, kNumAlphas> &g, const AlphaBracket &b) { return at_grid(g.data(), b); }

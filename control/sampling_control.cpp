@@ -70,11 +70,6 @@ SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, Sampl
   return PlanRanking(view, model, criterion, features).plan(budget);
 }
 
-// Rank order: higher score first, ties by the lower index (the heap's "less").
-bool PlanRanking::later(const Ranked &a, const Ranked &b) {
-  return a.score != b.score ? a.score < b.score : a.index > b.index;
-}
-
 PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, SamplingCriterion criterion,
                          const BlockFeatures *features)
     : view_(view) {
@@ -92,7 +87,7 @@ PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, Samplin
     heap_.push_back({score, static_cast<uint32_t>(i)});
   }
   // A heap: a plan takes the top blocks only, often a small part of the frame.
-  std::make_heap(heap_.begin(), heap_.end(), later);
+  std::make_heap(heap_.begin(), heap_.end(), Later());
   order_.reserve(heap_.size());
 }
 
@@ -104,7 +99,7 @@ SamplingPlan PlanRanking::plan(uint64_t budget) {
   for (size_t pos = 0;; ++pos) {
     if (pos == order_.size()) {
       if (heap_.empty()) break;
-      std::pop_heap(heap_.begin(), heap_.end(), later);
+      std::pop_heap(heap_.begin(), heap_.end(), Later());
       order_.push_back(heap_.back().index);
       heap_.pop_back();
     }

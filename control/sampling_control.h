@@ -114,7 +114,14 @@ class PlanRanking {
     double score;
     uint32_t index;
   };
-  static bool later(const Ranked &a, const Ranked &b);
+  // Rank order as the heap's "less": higher score first, ties by the lower
+  // index.  A function object, so that the heap operations inline it (through
+  // a function pointer the comparisons were a third of the ranking's time).
+  struct Later {
+    bool operator()(const Ranked &a, const Ranked &b) const {
+      return a.score != b.score ? a.score < b.score : a.index > b.index;
+    }
+  };
   BlockView view_;
   std::vector<Ranked> heap_;     // blocks not ranked yet
   std::vector<uint32_t> order_;  // ranked so far, best first

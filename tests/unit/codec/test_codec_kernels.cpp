@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -131,6 +132,43 @@ TEST(Avx2Path, KernelsEqualBaselineOnExtremes) {
     for (int c = 0; c < 3; ++c)
       EXPECT_EQ(0, std::memcmp(&ya[c * pw * 8 + r * pw], &yb[c * pw * 8 + r * pw], pw * sizeof(float))) << r;
   EXPECT_EQ(oa, ob);
+}
+
+// The column-range conversion (the encoder's incremental analysis) gives each
+// value of the whole-strip conversion, for runs ending inside and past an odd
+// width, luma alone or all three channels, on both paths; columns outside the
+// run stay untouched.
+TEST(Colour, ColumnRunsEqualTheWholeStrip) {
+  std::mt19937 rng(11);
+  const int w = 45, h = 13, pw = 48;
+  std::vector<uint8_t> rgba(w * h * 4);
+  for (auto &b : rgba) b = static_cast<uint8_t>(rng());
+  for (int baseline = 0; baseline < 2; ++baseline) {
+    std::unique_ptr<BaselineScope> scope(baseline ? new BaselineScope : nullptr);
+    for (int row0 : {0, 8}) {
+      std::vector<float> whole(pw * 24);
+      rgba_to_ycbcr_strip(rgba.data(), w * 4, w, h, row0, pw, whole.data(), whole.data() + pw * 8,
+                          whole.data() + pw * 16);
+      for (int b0 = 0; b0 < pw / 8; ++b0)
+        for (int b1 = b0 + 1; b1 <= pw / 8; ++b1)
+          for (int luma_only = 0; luma_only < 2; ++luma_only) {
+            std::vector<float> part(pw * 24, -999.0f);
+            float *y = part.data(), *cb = luma_only ? nullptr : y + pw * 8, *cr = luma_only ? nullptr : y + pw * 16;
+            rgba_to_ycbcr_columns(rgba.data(), w * 4, w, h, row0, pw, b0 * 8, b1 * 8, y, cb, cr);
+            for (int c = 0; c < 3; ++c)
+              for (int r = 0; r < 8; ++r)
+                for (int x = 0; x < pw; ++x) {
+                  const size_t at = static_cast<size_t>(c) * pw * 8 + r * pw + x;
+                  const bool inside = x >= b0 * 8 && x < b1 * 8 && (c == 0 || !luma_only);
+                  if (inside)
+                    ASSERT_EQ(0, std::memcmp(&part[at], &whole[at], sizeof(float)))
+                        << baseline << " " << row0 << " " << b0 << ".." << b1 << " c" << c << " r" << r << " x" << x;
+                  else
+                    ASSERT_EQ(part[at], -999.0f) << "wrote outside the run at c" << c << " x" << x;
+                }
+          }
+    }
+  }
 }
 
 namespace {
