@@ -75,6 +75,7 @@ void Encoder::require_complete() const {
 void Encoder::analyze_blocks(const uint8_t *rgba, size_t stride, const uint8_t *levels, const uint8_t *changed, int c0,
                              int c1) {
   if (rgba == nullptr || stride < static_cast<size_t>(width_) * 4) throw std::invalid_argument("bad frame buffer");
+  kept_valid_ = false;
   const SparseDct &sparse = SparseDct::get();
   const auto &order = level_pixel_order();
   const int pw = padded_width_;
@@ -159,8 +160,8 @@ std::vector<SliceEntry> Encoder::plan_slices(bool same_alpha) const {
   return slices;
 }
 
-size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out,
-                      int slice_step) const {
+size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out, int slice_step,
+                      FrameHeader *header) const {
   const QuantSteps steps = quant_steps(alpha);
   float inv[3][64];
   for (int c = 0; c < 3; ++c)
@@ -221,6 +222,7 @@ size_t Encoder::build(float alpha, bool key, std::vector<uint8_t> &out, std::vec
     return h.header_size() + static_cast<size_t>(std::llround(static_cast<double>(coded_bytes) * h.slices.size() /
                                                               std::max<size_t>(coded, 1)));
   write_header(h, out.data());
+  if (header) *header = h;
   return out.size();
 }
 
@@ -237,13 +239,19 @@ void Encoder::update_block_size_estimates(size_t intra, size_t residual, size_t 
 size_t Encoder::compressed_size(float alpha, bool key) const {
   require_complete();
   alpha = std::clamp(alpha, kAlphaMin, kAlphaMax);
-  return build(alpha, key || !has_reference_, probe_, nullptr);
+  key = key || !has_reference_;
+  const size_t size = build(alpha, key, probe_, &kept_ref_, 1, &kept_header_);
+  kept_valid_ = true;
+  kept_alpha_ = alpha;
+  kept_key_ = key;
+  return size;
 }
 
 size_t Encoder::estimated_size(float alpha, bool key, int step) const {
   require_complete();
   alpha = std::clamp(alpha, kAlphaMin, kAlphaMax);
   key = key || !has_reference_;
+  kept_valid_ = false;  // probe_ is overwritten
   const size_t slices = step > 1 ? plan_slices(!key && alpha == ref_alpha_).size() : 0;
   if (step <= 1 || slices < 2 * static_cast<size_t>(step)) return build(alpha, key, probe_, nullptr);
   return build(alpha, key, probe_, nullptr, step);
@@ -259,7 +267,18 @@ EncodedFrameInfo Encoder::emit(float alpha, bool key, std::vector<uint8_t> &out)
   const bool same_alpha = !key && alpha == ref_alpha_;
   size_t residual = 0;
   for (size_t b = 0; b < block_count(); ++b) residual += residual_block(b, same_alpha) ? 1 : 0;
-  info.size = build(alpha, key, out, &next_ref);
+  if (kept_valid_ && kept_alpha_ == alpha && kept_key_ == key) {
+    // The frame compressed_size() built: the same bytes but for the header's
+    // request echo, which may have been set since.
+    out.swap(probe_);
+    next_ref.swap(kept_ref_);
+    kept_header_.request_echo = request_echo_;
+    write_header(kept_header_, out.data());
+    info.size = out.size();
+  } else {
+    info.size = build(alpha, key, out, &next_ref);
+  }
+  kept_valid_ = false;
   update_block_size_estimates(block_count() - residual, residual, info.size);
   info.key = key;
   info.frame_number = frame_number_;

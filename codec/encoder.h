@@ -78,7 +78,10 @@ class Encoder {
   void weighted_frequencies(size_t block, int channel, float *out64) const;
   int block_level(size_t block) const { return levels_[block]; }
 
-  // Bytes emit(alpha, key) would produce now, header included.
+  // Bytes emit(alpha, key) would produce now, header included.  The frame
+  // built for it is kept: an emit at the same alpha and key with no analysis
+  // in between sends it instead of building it again (a controller's final
+  // size check is at the alpha it then sends).
   size_t compressed_size(float alpha, bool key) const;
   // An estimate of compressed_size() from every `step`-th slice only (the
   // header exact, the slices' bytes scaled by slices / coded slices): slices
@@ -101,18 +104,27 @@ class Encoder {
   void set_request_echo(uint32_t echo) { request_echo_ = echo; }
 
   // Block rows per slice; 0 (default): chosen from slice_bytes().
-  void set_slice_rows(int rows) { slice_rows_ = rows < 0 ? 0 : rows; }
+  void set_slice_rows(int rows) {
+    if ((rows < 0 ? 0 : rows) != slice_rows_) kept_valid_ = false;
+    slice_rows_ = rows < 0 ? 0 : rows;
+  }
   // Target bytes per slice when the rows are chosen automatically (default
   // kDefaultSliceBytes: about two slices to an RTP packet at the usual MTU of
   // 1400, which packs whole slices; larger targets leave packets half empty
   // when the next slice does not fit, smaller ones cost table entries and LZ4
   // restarts); 0: one slice per frame.
-  void set_slice_bytes(size_t bytes) { slice_bytes_ = bytes; }
+  void set_slice_bytes(size_t bytes) {
+    if (bytes != slice_bytes_) kept_valid_ = false;
+    slice_bytes_ = bytes;
+  }
   size_t slice_bytes() const { return slice_bytes_; }
   static constexpr size_t kDefaultSliceBytes = 600;
 
   bool has_reference() const { return has_reference_; }
-  void reset() { has_reference_ = false; }
+  void reset() {
+    has_reference_ = false;
+    kept_valid_ = false;
+  }
 
  private:
   // Transforms channels [c0, c1) of the flagged blocks (all when changed is null).
@@ -120,8 +132,8 @@ class Encoder {
                       int c1);
   void require_complete() const;
   // Builds the frame into `out`; writes the new reference into `ref_out` if set.
-  size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out,
-               int slice_step = 1) const;
+  size_t build(float alpha, bool key, std::vector<uint8_t> &out, std::vector<int16_t> *ref_out, int slice_step = 1,
+               FrameHeader *header = nullptr) const;
   // Codes block b as a residual (same level and alpha as in the reference)?
   bool residual_block(size_t b, bool same_alpha) const;
   std::vector<SliceEntry> plan_slices(bool same_alpha) const;
@@ -151,6 +163,14 @@ class Encoder {
 
   mutable std::vector<uint8_t> raw_;    // scratch payload
   mutable std::vector<uint8_t> probe_;  // scratch output of compressed_size
+
+  // compressed_size()'s last frame, for emit(): valid until the analysis, the
+  // reference or the slicing changes (or a size estimate reuses probe_).
+  mutable bool kept_valid_ = false;
+  mutable float kept_alpha_ = 0.0f;
+  mutable bool kept_key_ = false;
+  mutable FrameHeader kept_header_;
+  mutable std::vector<int16_t> kept_ref_;
 };
 
 }  // namespace balance

@@ -196,9 +196,16 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
 
   // 4. Predicted errors and the decision.  E of sending now at alpha
   // (frame_error.h: a level-7 block's term is its measured floor).
+  // E of the blocks as they are depends on alpha only, and the decisions below
+  // (a time-up cut, up to kShorterSteps shorter plans) ask it at the same
+  // alpha again and again: the last one is kept.
+  double memo_alpha = NAN, memo_error = NAN;
   auto error_now_at = [&](double alpha) {
+    if (alpha == memo_alpha) return memo_error;
     const AlphaPoint at = alpha_point(alpha);
-    return rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], at); });
+    memo_error = rms(v.count, [&](size_t i) { return block_frame_term(model_, ev, features_[i], i, v.levels[i], at); });
+    memo_alpha = alpha;
+    return memo_error;
   };
   auto decide = [&](bool use_outlook) {
     d.alpha = adaptive ? sizes_.alpha_for(bb.now, fn) : cfg_.fixed_alpha;

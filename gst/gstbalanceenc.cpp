@@ -145,8 +145,33 @@ struct EncPrivate {
   guint frames_since_key = 0;
   std::unique_ptr<balance::LinkFeedback> feedback;  // before the glue, which asks it
   std::unique_ptr<balance::ControllerGlue> glue;
-  bool key_pending = false;  // a forced key unit arrived with a dropped iteration
+  bool key_pending = false;     // a forced key unit arrived with an absorbed iteration
+  bool discont_pending = true;  // the first frame sent after start or flush
 };
+
+// An intermediate iteration is absorbed into the next one, not dropped: it is
+// no frame of the stream (the sent frame replaces it), so it posts no QoS drop
+// message, which GstVideoEncoder's drop path does for every frame finished
+// without data: a bus message per iteration, 33 of the 40 us that finishing an
+// iteration took at 256x150, and 1.2 % of a 3 ms iteration (docs/iteration-cost.md).
+// So the iteration is finished with an empty output buffer that pre_push holds
+// back (pre_push's documented way not to push): the base class still pushes
+// the events queued before it and releases it.  (GStreamer 1.26's
+// gst_video_encoder_release_frame() would skip the events' push too.)
+static constexpr GstFlowReturn kAbsorbed = GST_FLOW_CUSTOM_SUCCESS;
+
+static GstFlowReturn absorb_iteration(GstVideoEncoder *enc, GstVideoCodecFrame *frame) {
+  frame->output_buffer = gst_buffer_new();
+  frame->duration = 0;  // the base class's bitrate estimate counts the sent frames' time only
+  GST_VIDEO_CODEC_FRAME_UNSET_SYNC_POINT(frame);
+  const GstFlowReturn ret = gst_video_encoder_finish_frame(enc, frame);
+  return ret == kAbsorbed ? GST_FLOW_OK : ret;
+}
+
+static GstFlowReturn gst_balance_enc_pre_push(GstVideoEncoder *, GstVideoCodecFrame *frame) {
+  // An encoded frame has a header at least: only an absorbed iteration is empty.
+  return frame->output_buffer && gst_buffer_get_size(frame->output_buffer) == 0 ? kAbsorbed : GST_FLOW_OK;
+}
 }  // namespace
 
 struct _GstBalanceEnc {
@@ -327,6 +352,7 @@ static gboolean gst_balance_enc_start(GstVideoEncoder *enc) {
     return FALSE;
   }
   GST_INFO_OBJECT(self, "error model %s", path.c_str());
+  self->priv->discont_pending = true;
   return TRUE;
 }
 
@@ -349,6 +375,7 @@ static gboolean gst_balance_enc_stop(GstVideoEncoder *enc) {
 static gboolean gst_balance_enc_flush(GstVideoEncoder *enc) {
   GstBalanceEnc *self = GST_BALANCE_ENC(enc);
   if (self->priv->encoder) self->priv->encoder->reset();  // the decoder lost its reference too
+  self->priv->discont_pending = true;
   self->priv->glue->reset();
   self->priv->feedback->reset();
   return TRUE;
@@ -449,12 +476,16 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   if (!res.send) {
     // An intermediate iteration: the controller asked volraysrc for another one.
     p->key_pending = key;
-    return gst_video_encoder_finish_frame(enc, frame);  // no output buffer: dropped
+    return absorb_iteration(enc, frame);
   }
   p->key_pending = false;
   p->frames_since_key = res.key ? 0 : p->frames_since_key + 1;
   frame->output_buffer = gst_video_encoder_allocate_output_buffer(enc, p->bits.size());
   gst_buffer_fill(frame->output_buffer, 0, p->bits.data(), p->bits.size());
+  // The base class marks its first frame discontinuous; that may have been an
+  // absorbed iteration.
+  if (p->discont_pending) GST_BUFFER_FLAG_SET(frame->output_buffer, GST_BUFFER_FLAG_DISCONT);
+  p->discont_pending = false;
   if (res.key)
     GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
   else
@@ -623,6 +654,7 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
   venc_class->set_format = gst_balance_enc_set_format;
   venc_class->propose_allocation = gst_balance_enc_propose_allocation;
   venc_class->handle_frame = gst_balance_enc_handle_frame;
+  venc_class->pre_push = gst_balance_enc_pre_push;
 
   GST_DEBUG_CATEGORY_INIT(gst_balance_enc_debug, "balanceenc", 0, "balance encoder");
 }

@@ -3,6 +3,7 @@
 // Assertions are on structure and trends, never on how fast this machine is.
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
+#include <gst/video/video.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -31,7 +32,23 @@ static GstPadProbeReturn count_buffers(GstPad *, GstPadProbeInfo *, gpointer dat
 struct LoopRun {
   std::vector<FrameMsg> msgs;
   int plans = 0, outputs = 0;
+  int qos = 0;                  // QoS messages of balanceenc (a drop posts one)
+  int empty = 0, discont = -1;  // empty output buffers; DISCONT flag of the first
 };
+
+static GstBusSyncReply count_qos(GstBus *, GstMessage *m, gpointer data) {
+  if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_QOS && GST_IS_VIDEO_ENCODER(GST_MESSAGE_SRC(m)))
+    g_atomic_int_inc(&static_cast<LoopRun *>(data)->qos);
+  return GST_BUS_PASS;
+}
+
+static GstPadProbeReturn check_output(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  LoopRun *r = static_cast<LoopRun *>(data);
+  GstBuffer *b = GST_PAD_PROBE_INFO_BUFFER(info);
+  if (gst_buffer_get_size(b) == 0) ++r->empty;
+  if (r->discont < 0) r->discont = GST_BUFFER_IS_DISCONT(b) ? 1 : 0;
+  return GST_PAD_PROBE_OK;
+}
 
 // volraysrc ! balanceenc ! fakesink, non-live, a camera path: a new request per
 // frame, until `frames` frames were sent.  A target latency of 2 s leaves time
@@ -49,9 +66,14 @@ static LoopRun run_steering_loop(const std::string &enc_props, size_t frames = 5
   GstPad *sp = gst_element_get_static_pad(src, "src"), *kp = gst_element_get_static_pad(sink, "sink");
   gst_pad_add_probe(sp, GST_PAD_PROBE_TYPE_EVENT_UPSTREAM, count_plans, &r.plans, nullptr);
   gst_pad_add_probe(kp, GST_PAD_PROBE_TYPE_BUFFER, count_buffers, &r.outputs, nullptr);
+  gst_pad_add_probe(kp, GST_PAD_PROBE_TYPE_BUFFER, check_output, &r, nullptr);
+  GstBus *bus = gst_element_get_bus(p);
+  gst_bus_set_sync_handler(bus, count_qos, &r, nullptr);
   std::string error;
   r.msgs = run_to_eos(p, 90, &error, frames);
   fail_unless(error.empty(), "%s", error.c_str());
+  gst_bus_set_sync_handler(bus, nullptr, nullptr, nullptr);
+  gst_object_unref(bus);
   gst_object_unref(sp);
   gst_object_unref(kp);
   gst_object_unref(src);
@@ -79,6 +101,12 @@ GST_START_TEST(test_steering_loop) {
   fail_unless(requests.size() >= 4);
   // Every iteration but a source-final last one was answered with a plan.
   fail_unless(static_cast<guint>(r.plans) >= iteration_plans, "%d plans for %u iterations", r.plans, iteration_plans);
+  // The iterations in between are absorbed, not dropped frames: no QoS drop
+  // message for any of them, nothing empty downstream, and the stream still
+  // starts discontinuous although its first finished frame was an iteration.
+  fail_unless_equals_int(r.qos, 0);
+  fail_unless_equals_int(r.empty, 0);
+  fail_unless_equals_int(r.discont, 1);
 }
 GST_END_TEST;
 

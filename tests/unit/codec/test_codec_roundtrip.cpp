@@ -208,6 +208,36 @@ TEST(SizeProbe, MatchesEmitAndChangesNothing) {
   EXPECT_EQ(a, b);  // the probes left no trace
 }
 
+// The frame an exact size check built is what emit() then sends at the same
+// alpha and key: byte for byte what a fresh build gives, with the request echo
+// set after the check, and a reference that codes the next (delta) frame the
+// same.  An analysis, an estimate, another key or alpha after the check build
+// anew.
+TEST(SizeProbe, KeptFrameIsTheFreshBuild) {
+  const auto f0 = smooth_frame(W, H, 1), f1 = smooth_frame(W, H, 2), f2 = smooth_frame(W, H, 4);
+  for (int variant = 0; variant < 5; ++variant) {
+    Encoder enc(W, H), twin(W, H);
+    std::vector<uint8_t> a, b;
+    enc.encode(f0.data(), W * 4, nullptr, 0.8f, true, a);
+    twin.encode(f0.data(), W * 4, nullptr, 0.8f, true, b);
+    enc.analyze(f1.data(), W * 4, nullptr);
+    twin.analyze(f1.data(), W * 4, nullptr);
+    const size_t checked = enc.compressed_size(variant == 3 ? 0.6f : 0.8f, variant == 4);
+    if (variant == 1) enc.analyze(f1.data(), W * 4, nullptr);  // the same pixels, analysed again
+    if (variant == 2) (void)enc.estimated_size(0.8f, false, 4);
+    enc.set_request_echo(77);
+    twin.set_request_echo(77);
+    const auto ia = enc.emit(0.8f, false, a);
+    const auto ib = twin.emit(0.8f, false, b);
+    EXPECT_EQ(a, b) << variant;
+    EXPECT_EQ(ia.size, ib.size) << variant;
+    if (variant == 0) EXPECT_EQ(ia.size, checked);
+    enc.encode(f2.data(), W * 4, nullptr, 0.8f, false, a);  // residual blocks against the reference
+    twin.encode(f2.data(), W * 4, nullptr, 0.8f, false, b);
+    EXPECT_EQ(a, b) << variant;
+  }
+}
+
 // Incremental analysis (the progressive frame): re-analysing only the blocks
 // whose level and pixels changed gives exactly the coefficients, and so the
 // bitstream, of a full analysis of the new frame.
