@@ -83,8 +83,22 @@ struct ControllerGlue::Impl {
   std::vector<uint8_t> full_levels;  // all 7, for frames without a meta
   std::vector<float> zeros;
 
-  // The sent frame whose message is pending until it was pushed.
-  GstStructure *pending = nullptr;
+  // The sent frame whose message is pending until it was pushed: what it
+  // reports, kept as values.  The message (a structure of 35 fields and a
+  // quantization-error sample, 90 us at 256x150) is built after the push, off
+  // the frame's time.
+  struct PendingFrame {
+    Decision d;  // a sent frame's: it plans no blocks
+    bool have_meta = false;
+    guint64 request_id = 0, total_rays = 0;
+    GstClockTime total_render_time = 0;
+    bool repeat = false, key = false;
+    size_t bytes = 0;
+    double alpha = 0.0;
+    LinkReport link;               // as of the decision
+    const Encoder *enc = nullptr;  // its coefficients, for the quantization error
+  };
+  std::optional<PendingFrame> pending;
   double encode_start = 0.0;
   // The clock the frame's final decision counted from (the `now` it passed
   // the controller): what happens after it -- the decision's own work (the
@@ -116,9 +130,6 @@ struct ControllerGlue::Impl {
   double last_miss = NAN;  // the newest miss taken, for the frame message
 
   Impl(GstElement *o, LinkSource l) : owner(o), link_source(std::move(l)) {}
-  ~Impl() {
-    if (pending) gst_structure_free(pending);
-  }
 
   ControllerConfig config() const {
     ControllerConfig c;
@@ -227,25 +238,28 @@ struct ControllerGlue::Impl {
     request = meta->request_id;
   }
 
-  GstStructure *message(const Decision &d, const GstVolrayMeta *meta, bool repeat, bool key, size_t bytes, double alpha,
-                        double qerr, const LinkReport &l) {
+  GstStructure *message(const PendingFrame &p, double qerr) {
+    const Decision &d = p.d;
+    const LinkReport &l = p.link;
+    const bool repeat = p.repeat;
+    const double alpha = p.alpha;
+    const size_t bytes = p.bytes;
     return gst_structure_new(
-        "balanceenc-frame", "request-id", G_TYPE_UINT64, meta ? meta->request_id : (guint64)0, "steered",
-        G_TYPE_BOOLEAN, meta != nullptr && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, key,
-        "iterations", G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason", G_TYPE_STRING,
+        "balanceenc-frame", "request-id", G_TYPE_UINT64, p.request_id, "steered", G_TYPE_BOOLEAN,
+        p.have_meta && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, p.key, "iterations",
+        G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason", G_TYPE_STRING,
         repeat ? "repeat" : stop_reason_name(d.reason), "alpha", G_TYPE_DOUBLE, alpha, "quality", G_TYPE_DOUBLE,
         static_cast<double>(quality_from_alpha(static_cast<float>(alpha))), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
         "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next, "error-quantization",
         G_TYPE_DOUBLE, qerr, "bytes", G_TYPE_UINT64, static_cast<guint64>(bytes), "budget-bytes", G_TYPE_DOUBLE,
         d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes, "render-time", G_TYPE_DOUBLE,
-        meta ? ns_to_s(meta->total_render_time) : 0.0, "rays", G_TYPE_UINT64, meta ? meta->total_rays : (guint64)0,
-        "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps, "bandwidth-source", G_TYPE_STRING, l.source,
-        "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence, "latency-estimate", G_TYPE_DOUBLE, l.latency_s,
-        "target-latency", G_TYPE_DOUBLE, settings.latency_s, "transfer-time", G_TYPE_DOUBLE,
-        static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s, "request-time", G_TYPE_DOUBLE, request_time,
-        "delivery-margin", G_TYPE_DOUBLE, ctl ? ctl->delivery_margin() : 0.0, "delivery-miss", G_TYPE_DOUBLE, last_miss,
-        "released-margin", G_TYPE_DOUBLE, repeat ? 0.0 : d.released_margin, "late-grace", G_TYPE_DOUBLE,
-        repeat ? 0.0 : d.late_grace, nullptr);
+        ns_to_s(p.total_render_time), "rays", G_TYPE_UINT64, p.total_rays, "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps,
+        "bandwidth-source", G_TYPE_STRING, l.source, "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence,
+        "latency-estimate", G_TYPE_DOUBLE, l.latency_s, "target-latency", G_TYPE_DOUBLE, settings.latency_s,
+        "transfer-time", G_TYPE_DOUBLE, static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s, "request-time",
+        G_TYPE_DOUBLE, request_time, "delivery-margin", G_TYPE_DOUBLE, ctl ? ctl->delivery_margin() : 0.0,
+        "delivery-miss", G_TYPE_DOUBLE, last_miss, "released-margin", G_TYPE_DOUBLE, repeat ? 0.0 : d.released_margin,
+        "late-grace", G_TYPE_DOUBLE, repeat ? 0.0 : d.late_grace, nullptr);
   }
 
   // Where an iteration's time went on this side (seconds), for post-iterations.
@@ -453,14 +467,26 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   m.emit_s = monotonic_s() - m.encode_start;
   if (!repeat) m.plan_arrival(meta, now, info.size);  // `now`: what the decision counted from
   if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
-  const double qerr = quantization_error(enc, d.alpha);
   m.last_alpha = d.alpha;
   if (meta) {
     m.have_sent = true;
     m.last_sent_request = meta->request_id;
   }
-  if (m.pending) gst_structure_free(m.pending);
-  m.pending = m.message(d, meta, repeat, info.key, info.size, d.alpha, qerr, m.report(now));
+  Impl::PendingFrame p;
+  p.d = std::move(d);
+  p.have_meta = meta != nullptr;
+  if (meta) {
+    p.request_id = meta->request_id;
+    p.total_rays = meta->total_rays;
+    p.total_render_time = meta->total_render_time;
+  }
+  p.repeat = repeat;
+  p.key = info.key;
+  p.bytes = info.size;
+  p.alpha = p.d.alpha;
+  p.link = m.report(now);
+  p.enc = &enc;
+  m.pending = std::move(p);
   m.pending_bytes = info.size;
   FrameResult r;
   r.send = true;
@@ -503,18 +529,18 @@ void ControllerGlue::frame_pushed() {
 
   if (m.pending) {
     const double elapsed = now - m.request_time;
+    GstStructure *s = m.message(*m.pending, quantization_error(*m.pending->enc, m.pending->alpha));
+    m.pending.reset();
     double transfer = 0.0;
-    gst_structure_get_double(m.pending, "transfer-time", &transfer);
+    gst_structure_get_double(s, "transfer-time", &transfer);
     // The counters as of the push (the frame's own feedback comes later).
     const LinkReport l = m.report(now);
-    gst_structure_set(m.pending, "encode-time", G_TYPE_DOUBLE, handoff, "elapsed", G_TYPE_DOUBLE, elapsed,
-                      "frame-latency", G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64,
+    gst_structure_set(s, "encode-time", G_TYPE_DOUBLE, handoff, "elapsed", G_TYPE_DOUBLE, elapsed, "frame-latency",
+                      G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64,
                       static_cast<guint64>(l.twcc_reports), "qos-events", G_TYPE_UINT64,
                       static_cast<guint64>(l.qos_events), "rtcp-reports", G_TYPE_UINT64,
                       static_cast<guint64>(l.rtcp_reports), "tcp-reports", G_TYPE_UINT64,
                       static_cast<guint64>(l.tcp_reports), nullptr);
-    GstStructure *s = m.pending;
-    m.pending = nullptr;
     gst_element_post_message(m.owner, gst_message_new_element(GST_OBJECT(m.owner), s));
   }
 }
@@ -523,8 +549,7 @@ void ControllerGlue::reset() {
   Impl &m = *impl_;
   m.in_frame = false;
   m.have_sent = false;
-  if (m.pending) gst_structure_free(m.pending);
-  m.pending = nullptr;
+  m.pending.reset();
 }
 
 void ControllerGlue::stop() {

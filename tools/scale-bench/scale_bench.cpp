@@ -11,10 +11,11 @@
 //     refining while the budget lasts: the issue asks for >= 40 dB.
 //
 //   scale-bench overhead [--sizes 256x150,512x300,1024x600] [--dataset NAME | --volume FILE]
-//                        [--seconds 8] [--latency-factor 1.17] [--out DIR]
+//                        [--seconds 8] [--latency-factor 1.17 | --latency-ms T] [--out DIR]
 //     Per size: a live session along tests/data/orbit.cam (volraysrc is-live,
 //     a camera path) steered by balanceenc with latency T = latency-factor x
-//     T_full, iteration-time T / 15, bandwidth 3.9 bytes per pixel per frame
+//     T_full (or T itself: the same T for runs compared side by side, which a
+//     measured T_full varies), iteration-time T / 15, bandwidth 3.9 bytes per pixel per frame
 //     (the cpu scale's middle bandwidth).  From the balanceenc-iteration
 //     messages, the mean time per iteration of each part (render, resolve,
 //     output buffer, hand-off, sigma update, size probes, decision, plan
@@ -323,7 +324,7 @@ int refine(const std::vector<Size> &sizes, const std::vector<Source> &sources, d
 }
 
 int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, double latency_factor,
-             const std::string &out_dir) {
+             double latency_ms, const std::string &out_dir) {
   static const char *parts[][2] = {{"render-time", "render"},
                                    {"time-resolve", "resolve + read-back"},
                                    {"time-output", "output buffer"},
@@ -354,7 +355,7 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
       notes.push_back(sz.name + ": " + ref.error);
       continue;
     }
-    const double T = std::max(latency_factor * ref.seconds, 0.02);
+    const double T = latency_ms > 0.0 ? latency_ms / 1e3 : std::max(latency_factor * ref.seconds, 0.02);
     const double bw = 3.9 * sz.w * sz.h / 0.15 * (0.15 / T);  // 3.9 bytes per pixel per frame of T
     char props[256];
     std::snprintf(props, sizeof props, "latency=%u iteration-time=%u bandwidth=%.0f post-iterations=true",
@@ -453,7 +454,7 @@ int usage() {
                "usage: scale-bench refine [--sizes WxH,...] [--budget-factor F] [--datasets a,b] [--volume FILE]... "
                "[--out DIR]\n"
                "       scale-bench overhead [--sizes WxH,...] [--dataset NAME | --volume FILE] [--seconds S] "
-               "[--latency-factor F] [--out DIR]\n");
+               "[--latency-factor F | --latency-ms T] [--out DIR]\n");
   return 2;
 }
 
@@ -469,7 +470,7 @@ int main(int argc, char **argv) {
   std::vector<std::string> datasets = {"marschner-lobb", "supernova", "rayleigh-taylor"};
   std::vector<std::string> volumes;
   std::string out = ".", single_dataset;
-  double factor = 2.5, seconds = 8.0, latency_factor = 150.0 / 128.0;
+  double factor = 2.5, seconds = 8.0, latency_factor = 150.0 / 128.0, latency_ms = 0.0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
@@ -487,6 +488,8 @@ int main(int argc, char **argv) {
       seconds = std::atof(next().c_str());
     else if (a == "--latency-factor")
       latency_factor = std::atof(next().c_str());
+    else if (a == "--latency-ms")
+      latency_ms = std::atof(next().c_str());
     else if (a == "--out")
       out = next();
     else
@@ -515,7 +518,7 @@ int main(int argc, char **argv) {
                      : Source{single_dataset.empty() ? "marschner-lobb" : single_dataset,
                               "dataset=" + (single_dataset.empty() ? std::string("marschner-lobb") : single_dataset) +
                                   " dataset-size=96"};
-    return overhead(sizes, src, seconds, latency_factor, out);
+    return overhead(sizes, src, seconds, latency_factor, latency_ms, out);
   }
   return usage();
 }
