@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "control/frame_error.h"
@@ -146,8 +147,19 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   // 2. Sampling plan for the next iteration; one set of model inputs per
   // block serves the plan and the predicted errors.
   features_.resize(v.count);
-  for (size_t i = 0; i < v.count; ++i)
+  scores_.resize(v.count);
+  if (feature_inputs_.size() != v.count) feature_inputs_.assign(v.count, FeatureInputs{});
+  for (size_t i = 0; i < v.count; ++i) {
+    FeatureInputs k;
+    k.level = v.levels[i];
+    std::memcpy(&k.sl, &v.sigma_l[i], sizeof k.sl);
+    std::memcpy(&k.slm1, &v.sigma_lm1[i], sizeof k.slm1);
+    FeatureInputs &was = feature_inputs_[i];
+    if (k.level == was.level && k.sl == was.sl && k.slm1 == was.slm1) continue;
     features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
+    scores_[i] = model_.predict(features_[i], std::min<int>(v.levels[i], kMaxLevel));
+    was = k;
+  }
   uint64_t freq_now = 0;
   for (size_t i = 0; i < v.count; ++i) freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
   d.timing_margin = std::clamp(timing_ratio_ + 3.0 * timing_dev_, 1.0, kMaxTimingRatio);
@@ -155,7 +167,9 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   SamplingPlan plan;
   double next_planned_s = 0.0;
   std::vector<uint8_t> advanced(v.count, 0);
-  PlanRanking ranking(v, model_, cfg_.sampling, features_.data());  // one ranking for every budget tried below
+  // One ranking for every budget tried below.
+  PlanRanking ranking(v, model_, cfg_.sampling, features_.data(),
+                      cfg_.sampling == SamplingCriterion::PredictedError ? scores_.data() : nullptr);
   auto make_plan = [&](uint64_t rays) {
     budget = rays;
     for (uint32_t b : plan.blocks) advanced[b] = 0;

@@ -162,7 +162,10 @@ class FrameController {
   // times become 0, probe_interval and max_iterations at least 1).
   void set_config(const ControllerConfig &config);
   const ControllerConfig &config() const { return next_cfg_; }
-  void set_model(ErrorModel model) { model_ = std::move(model); }
+  void set_model(ErrorModel model) {
+    model_ = std::move(model);
+    feature_inputs_.clear();  // the features depend on the model's ranges
+  }
   const ErrorModel &model() const { return model_; }
 
   void begin_frame(double request_time_s);
@@ -202,6 +205,14 @@ class FrameController {
   ErrorModel model_;
   ControllerConfig cfg_, next_cfg_;
   std::vector<BlockFeatures> features_;  // of the current iteration's blocks
+  // What each block's features were computed from (level, sigma_l, sigma_l-1
+  // as bits): a block that did not change keeps them (the logs of 600 blocks
+  // were a tenth of the decision at 256x150).
+  struct FeatureInputs {
+    uint32_t level = 0xFFFFFFFFu, sl = 0, slm1 = 0;
+  };
+  std::vector<FeatureInputs> feature_inputs_;
+  std::vector<double> scores_;  // each block's predicted-error score, with its features
   ThroughputEstimator throughput_;
   SizeModel sizes_;
   double alpha_ = 1.0;

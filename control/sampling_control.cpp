@@ -71,7 +71,7 @@ SamplingPlan plan_sampling(const BlockView &view, const ErrorModel &model, Sampl
 }
 
 PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, SamplingCriterion criterion,
-                         const BlockFeatures *features)
+                         const BlockFeatures *features, const double *scores)
     : view_(view) {
   if (view.count > 0 && (!view.levels || !view.sigma_l || !view.sigma_lm1))
     throw std::invalid_argument("plan_sampling: null block arrays");
@@ -81,7 +81,8 @@ PlanRanking::PlanRanking(const BlockView &view, const ErrorModel &model, Samplin
     frequencies_ += level_sample_count(l);
     if (l >= kMaxLevel) continue;
     ++candidates_[std::max(l, 0)];
-    const double score = features && criterion == SamplingCriterion::PredictedError
+    const double score = scores ? scores[i]
+                         : features && criterion == SamplingCriterion::PredictedError
                              ? model.predict(features[i], l)
                              : block_score(criterion, model, l, view.sigma_l[i], view.sigma_lm1[i]);
     heap_.push_back({score, static_cast<uint32_t>(i)});

@@ -105,8 +105,10 @@ SamplingPlan plan_sampling(const BlockView &blocks, const ErrorModel &model, Sam
 // `features`) must outlive the ranking.
 class PlanRanking {
  public:
+  // `scores`, when given, are the blocks' scores under `criterion` (a caller
+  // that keeps them for unchanged blocks; see FrameController).
   PlanRanking(const BlockView &blocks, const ErrorModel &model, SamplingCriterion criterion,
-              const BlockFeatures *features = nullptr);
+              const BlockFeatures *features = nullptr, const double *scores = nullptr);
   SamplingPlan plan(uint64_t ray_budget);
 
  private:
