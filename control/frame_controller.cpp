@@ -278,19 +278,15 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   // Running out of time is decided on the size at alpha 10, extrapolated
   // unless the last probe pair reached it; before giving up on the frame,
   // measure it (one extra probe pair near alpha 10, in the last iteration).
-  // When the next iteration leaves no bytes at all, no size fits it: then the
-  // pair waits until the shorter iteration below has been tried, and runs only
-  // if the frame still stops for time (for the alpha it is sent at).  Run
-  // first, 9 in 10 of these pairs came before a shorter iteration that went
-  // on, about two per frame of 72 us each at 256x150 with T = 40 ms
-  // (docs/iteration-cost.md).
-  const auto time_up_probe = [&] {
-    if (d.reason != StopReason::TimeUp || !adaptive || !probe || probe_hi_ >= kAlphaMax) return;
+  // Also when the next iteration leaves no bytes at all (9 in 10 of these
+  // pairs at 256x150 with T = 40 ms, 72 us each, most before a shorter
+  // iteration that goes on): the pair also refreshes the size model near the
+  // frame's end, which the sent alpha depends on.  Deferring it was tried and
+  // not kept (docs/iteration-cost.md, "Short T, part by part").
+  if (d.reason == StopReason::TimeUp && adaptive && probe && probe_hi_ < kAlphaMax) {
     run_probe(std::sqrt(d.alpha * kAlphaMax));
     decide(true);
-  };
-  const bool probe_later = bb.next <= 0.0;
-  if (!probe_later) time_up_probe();
+  }
   // delta-t is a target, not a quantum: when an iteration of delta-t would leave
   // no time to send the frame, a shorter one may still fit before the deadline
   // (without this a frame stops one planned iteration, margin included, before
@@ -312,7 +308,6 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
       decide(true);
     }
   }
-  if (probe_later) time_up_probe();
   // The same near the end of the budget for an error crossing: when the
   // next iteration of delta-t would leave so little of the budget that only
   // a much larger alpha fits (E_next jumps above E_now), a shorter one may
