@@ -153,25 +153,9 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
     const int src_row = row0 + r < height ? row0 + r : height - 1;
     const uint8_t *px = rgba + static_cast<size_t>(src_row) * stride;
     float *yr = y + r * padded_width;
+    // Without chroma planes, luma only (the branch is the same for the whole strip).
+    float *cbr = cb ? cb + r * padded_width : nullptr, *crr = cr ? cr + r * padded_width : nullptr;
     int x = x0;
-    if (!cb) {
-      for (; x + 8 <= end; x += 8) {
-        const __m256i p = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(px + 4 * x));
-        const __m256 R = _mm256_cvtepi32_ps(_mm256_and_si256(p, byte));
-        const __m256 G = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 8), byte));
-        const __m256 B = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 16), byte));
-        _mm256_storeu_ps(yr + x, _mm256_sub_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(yr_, R), _mm256_mul_ps(yg, G)),
-                                                             _mm256_mul_ps(yb, B)),
-                                               shift));
-      }
-      for (; x < end; ++x) {
-        const float R = px[4 * x], G = px[4 * x + 1], B = px[4 * x + 2];
-        yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
-      }
-      for (x = width; x < x1; ++x) yr[x] = yr[width - 1];
-      continue;
-    }
-    float *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
     for (; x + 8 <= end; x += 8) {
       const __m256i p = _mm256_loadu_si256(reinterpret_cast<const __m256i *>(px + 4 * x));
       const __m256 R = _mm256_cvtepi32_ps(_mm256_and_si256(p, byte));
@@ -180,6 +164,7 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
       _mm256_storeu_ps(yr + x, _mm256_sub_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(yr_, R), _mm256_mul_ps(yg, G)),
                                                            _mm256_mul_ps(yb, B)),
                                              shift));
+      if (!cbr) continue;
       _mm256_storeu_ps(
           cbr + x, _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(br, R), _mm256_mul_ps(bg, G)), _mm256_mul_ps(half, B)));
       _mm256_storeu_ps(
@@ -188,11 +173,13 @@ void rgba_to_ycbcr_avx2(const uint8_t *rgba, size_t stride, int width, int heigh
     for (; x < end; ++x) {
       const float R = px[4 * x], G = px[4 * x + 1], B = px[4 * x + 2];
       yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
+      if (!cbr) continue;
       cbr[x] = -0.168736f * R - 0.331264f * G + 0.5f * B;
       crr[x] = 0.5f * R - 0.418688f * G - 0.081312f * B;
     }
     for (x = width; x < x1; ++x) {
       yr[x] = yr[width - 1];
+      if (!cbr) continue;
       cbr[x] = cbr[width - 1];
       crr[x] = crr[width - 1];
     }
