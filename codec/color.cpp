@@ -41,18 +41,9 @@ void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int h
     std::memcpy(row.data() + x0, rgba + static_cast<size_t>(src_row) * stride + static_cast<size_t>(x0) * 4,
                 static_cast<size_t>(end - x0) * 4);
     float *yr = y + r * padded_width;
+    float *cbr = cb ? cb + r * padded_width : nullptr, *crr = cr ? cr + r * padded_width : nullptr;
     const uint32_t *px = row.data();
     int x = x0;
-    if (!cb) {
-      for (; x < end; ++x) {
-        const float R = static_cast<float>(px[x] & 0xFF), G = static_cast<float>((px[x] >> 8) & 0xFF),
-                    B = static_cast<float>((px[x] >> 16) & 0xFF);
-        yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
-      }
-      for (x = width; x < x1; ++x) yr[x] = yr[width - 1];
-      continue;
-    }
-    float *cbr = cb + r * padded_width, *crr = cr + r * padded_width;
 #ifdef __SSE2__
     // 4 pixels per step: the bytes of each 32-bit pixel masked out as int32 lanes.
     const __m128i byte = _mm_set1_epi32(0xFF);
@@ -67,6 +58,7 @@ void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int h
       // Same operation order as the scalar loop below, so both give the same floats.
       _mm_storeu_ps(
           yr + x, _mm_sub_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(yr_, R), _mm_mul_ps(yg, G)), _mm_mul_ps(yb, B)), shift));
+      if (!cbr) continue;  // luma only
       _mm_storeu_ps(cbr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(br, R), _mm_mul_ps(bg, G)), _mm_mul_ps(half, B)));
       _mm_storeu_ps(crr + x, _mm_add_ps(_mm_add_ps(_mm_mul_ps(half, R), _mm_mul_ps(cg, G)), _mm_mul_ps(cb_, B)));
     }
@@ -75,11 +67,13 @@ void rgba_to_ycbcr_baseline(const uint8_t *rgba, size_t stride, int width, int h
       const float R = static_cast<float>(px[x] & 0xFF), G = static_cast<float>((px[x] >> 8) & 0xFF),
                   B = static_cast<float>((px[x] >> 16) & 0xFF);
       yr[x] = 0.299f * R + 0.587f * G + 0.114f * B - 128.0f;
+      if (!cbr) continue;
       cbr[x] = -0.168736f * R - 0.331264f * G + 0.5f * B;
       crr[x] = 0.5f * R - 0.418688f * G - 0.081312f * B;
     }
     for (int x = width; x < x1; ++x) {
       yr[x] = yr[width - 1];
+      if (!cbr) continue;
       cbr[x] = cbr[width - 1];
       crr[x] = crr[width - 1];
     }

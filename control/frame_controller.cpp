@@ -157,7 +157,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
     FeatureInputs &was = feature_inputs_[i];
     if (k.level == was.level && k.sl == was.sl && k.slm1 == was.slm1) continue;
     features_[i] = model_.features(v.levels[i], v.sigma_l[i], v.sigma_lm1[i]);  // NaN: error_model.h
-    scores_[i] = model_.predict(features_[i], std::min<int>(v.levels[i], kMaxLevel));
+    scores_[i] = model_.predict(features_[i], features_[i].level);              // as PlanRanking scores it
     was = k;
   }
   uint64_t freq_now = 0;

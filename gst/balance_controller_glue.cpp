@@ -94,7 +94,6 @@ struct ControllerGlue::Impl {
     GstClockTime total_render_time = 0;
     bool repeat = false, key = false;
     size_t bytes = 0;
-    double alpha = 0.0;
     LinkReport link;               // as of the decision
     const Encoder *enc = nullptr;  // its coefficients, for the quantization error
   };
@@ -242,7 +241,7 @@ struct ControllerGlue::Impl {
     const Decision &d = p.d;
     const LinkReport &l = p.link;
     const bool repeat = p.repeat;
-    const double alpha = p.alpha;
+    const double alpha = d.alpha;
     const size_t bytes = p.bytes;
     return gst_structure_new(
         "balanceenc-frame", "request-id", G_TYPE_UINT64, p.request_id, "steered", G_TYPE_BOOLEAN,
@@ -483,7 +482,6 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
   p.repeat = repeat;
   p.key = info.key;
   p.bytes = info.size;
-  p.alpha = p.d.alpha;
   p.link = m.report(now);
   p.enc = &enc;
   m.pending = std::move(p);
@@ -529,7 +527,7 @@ void ControllerGlue::frame_pushed() {
 
   if (m.pending) {
     const double elapsed = now - m.request_time;
-    GstStructure *s = m.message(*m.pending, quantization_error(*m.pending->enc, m.pending->alpha));
+    GstStructure *s = m.message(*m.pending, quantization_error(*m.pending->enc, m.pending->d.alpha));
     m.pending.reset();
     double transfer = 0.0;
     gst_structure_get_double(s, "transfer-time", &transfer);
