@@ -53,6 +53,18 @@ std::string egl_error_string(EGLint e) {
   return buf;
 }
 
+// Leaves this thread with no context current and no EGL thread state.  The
+// thread state matters at exit: libglvnd frees it in a thread-exit destructor,
+// and a streaming thread of GStreamer's pool that exits while the process runs
+// its exit handlers (libEGL's own teardown among them) crashed there in that
+// destructor (check_volraysrc, about 1 run in 6).  Released here, nothing is
+// left for it; eglReleaseThread costs well under a microsecond on Mesa, and the
+// next eglMakeCurrent makes the state again.
+void unbind_thread(EGLDisplay display) {
+  eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  eglReleaseThread();
+}
+
 }  // namespace
 
 EglContext::EglContext(int device) {
@@ -162,7 +174,7 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
 
 EglContext::~EglContext() {
   if (display_ != EGL_NO_DISPLAY) {
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    unbind_thread(display_);
     if (context_ != EGL_NO_CONTEXT) {
       {
         std::lock_guard<std::mutex> lock(roots_lock());
@@ -180,7 +192,7 @@ void EglContext::make_current() {
     throw GlError("eglMakeCurrent failed (" + egl_error_string(eglGetError()) + ")");
 }
 
-void EglContext::release_current() { eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT); }
+void EglContext::release_current() { unbind_thread(display_); }
 
 EGLContext EglContext::share_root(EGLDisplay display) {
   std::lock_guard<std::mutex> lock(roots_lock());
@@ -207,7 +219,7 @@ EglContext::RootScope::RootScope(EGLDisplay display) : display_(display) {
 
 EglContext::RootScope::~RootScope() {
   if (!made_) return;
-  eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  unbind_thread(display_);
   root_current_lock().unlock();
 }
 
