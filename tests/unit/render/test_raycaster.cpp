@@ -760,3 +760,28 @@ TEST(ShaderVariants, PayOnlyForUsedEffects) {
 }
 
 }  // namespace
+
+// A thread that leaves a ScopedCurrent keeps no EGL thread state (egl_context.cpp,
+// unbind_thread): a pool thread exiting during the process's exit handlers
+// crashed in libglvnd's thread-state destructor.  eglQueryAPI() is back at its
+// initial EGL_OPENGL_ES_API only when the state was released.
+TEST_F(RaycasterTest, LeavingAScopeReleasesTheThreadsEglState) {
+  current_.reset();  // the context is free for the thread below
+  bool inside = false;
+  EGLContext after = EGL_NO_CONTEXT;
+  EGLenum api = 0;
+  std::thread t([&] {
+    eglBindAPI(EGL_OPENGL_API);
+    {
+      EglContext::ScopedCurrent in(*egl_);
+      inside = eglGetCurrentContext() != EGL_NO_CONTEXT;
+    }
+    after = eglGetCurrentContext();
+    api = eglQueryAPI();
+  });
+  t.join();
+  EXPECT_TRUE(inside);
+  EXPECT_EQ(after, EGL_NO_CONTEXT);
+  EXPECT_EQ(api, static_cast<EGLenum>(EGL_OPENGL_ES_API));
+  current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+}
