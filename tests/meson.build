@@ -21,6 +21,7 @@ base_test_env = {
 
 subdir('unit')
 subdir('check')
+subdir('docs')
 
 # The C++ style of the tree (.clang-format), checked rather than hoped for.
 test('clang_format', find_program('sh'), args : [meson.project_source_root() / 'tools' / 'check-format.sh'],

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes docs/usage.md's element property tables from gst-inspect-1.0.
+"""Writes docs/user/elements.md's element property tables from gst-inspect-1.0.
 
 For every element of the plugin (`gst-inspect-1.0 balance` lists them) this runs
 `gst-inspect-1.0 ELEMENT` and prints one markdown section:
@@ -20,8 +20,7 @@ with none of them, `no (construct only)`, and `read-only`.
 Which properties: the ones the element's own class installs.  Left out are
 GstObject's `name` and `parent` and every property of the GStreamer base classes
 in the element's type hierarchy (BASE_CLASS_PROPERTIES below: `num-buffers`,
-`qos`, `max-errors`, `mtu`, `pt`, ...); docs/usage.md listed none of them before
-this script, and `gst-inspect-1.0 ELEMENT` shows them.  gst-inspect does not say
+`qos`, `max-errors`, `mtu`, `pt`, ...), which `gst-inspect-1.0 ELEMENT` shows.  gst-inspect does not say
 which class installed a property, so the base classes' properties are named here
 (as GStreamer 1.22 installs them; `automatic-eos` is GstBaseSrc's since 1.24).
 An element deriving from a class not in that table is an error: decide what to

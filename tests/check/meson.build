@@ -19,10 +19,10 @@ test('volraysrc_real_volume',
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc_real_volume.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
-# docs/usage.md's property tables against gst-inspect-1.0 of the built plugin
+# docs/user/elements.md's property tables against gst-inspect-1.0 of the built plugin
 # (tools/gen-property-docs.py); `ninja -C build property-docs` rewrites them.
 gen_property_docs = meson.project_source_root() / 'tools' / 'gen-property-docs.py'
-usage_md = meson.project_source_root() / 'docs' / 'usage.md'
+usage_md = meson.project_source_root() / 'docs' / 'user' / 'elements.md'
 gst_inspect = find_program('gst-inspect-1.0')
 property_docs_env = base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'property_docs.registry'}
 test('property_docs', python,

@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""Fails when the tree speaks of the work that made it instead of what it is.
+
+The docs and comments describe the software; the history of how it got there is in
+git. Searched: every file git tracks (README.md, docs/, sources, scripts, build files),
+text files only, for the phrases below: "this session", "the eighth session", "session
+of 2026-...", "issue 12", "issue #12", "the issue's ...", "before this work" and the
+like. (A "session" alone is a word of the domain: RTP, RTSP and client sessions.)
+
+usage: check_process_words.py [SOURCE_ROOT]   (default: two directories above this file)
+"""
+import os
+import re
+import subprocess
+import sys
+
+ORDINALS = r'(first|second|third|fourth|fifth|sixth|seventh|eighth|ninth|tenth|previous|last|earlier|next)'
+PATTERNS = [
+    (re.compile(r'\bthis session\b', re.I), 'this session'),
+    (re.compile(r'\b' + ORDINALS + r" session(?:'s)?\b(?! (?:of|per|at|with|for) (?:a|the|each|one|this|its) (?:client|viewer|server|stream))", re.I),
+     'an ordinal session'),
+    (re.compile(r'\bsessions? (?:of |on )?(?:\(?20\d\d)', re.I), 'a dated session'),
+    (re.compile(r'\bissues? #?\d+', re.I), 'an issue number'),
+    (re.compile(r"\bthe issue(?:'s)?\b", re.I), 'the issue'),
+    (re.compile(r'\b(?:this|the) work (?:started|began)\b', re.I), 'the work process'),
+    (re.compile(r'\bfield notes\b', re.I), 'field notes'),
+]
+
+# Paths not searched yet: being edited elsewhere, or sources whose comments are
+# rewritten separately. Empty this list once they are clean.
+ALLOWLIST = (
+    'docs/control.md',
+    'docs/rendering.md',
+    'docs/render-bench.md',
+    'docs/volumes.md',
+    'gst/',
+    'control/',
+    'render/',
+    'codec/',
+    'tools/',
+)
+
+# This test's own patterns and its description name the phrases it looks for.
+SELF = ('tests/docs/check_process_words.py',)
+
+
+def tracked_files(root):
+    out = subprocess.run(['git', '-C', root, 'ls-files', '-z'], check=True, capture_output=True).stdout
+    return [p for p in out.decode('utf-8', 'replace').split('\0') if p]
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), '..', '..')
+    try:
+        files = tracked_files(root)
+    except (OSError, subprocess.CalledProcessError) as err:
+        print(f'check_process_words: not a git checkout ({err}); skipped')
+        return 77
+    hits = []
+    searched = 0
+    for rel in files:
+        if rel in SELF or any(rel == a or (a.endswith('/') and rel.startswith(a)) for a in ALLOWLIST):
+            continue
+        path = os.path.join(root, rel)
+        if not os.path.isfile(path):
+            continue
+        with open(path, 'rb') as f:
+            data = f.read()
+        if b'\0' in data[:8192]:
+            continue  # binary
+        searched += 1
+        for number, line in enumerate(data.decode('utf-8', 'replace').splitlines(), 1):
+            for pattern, what in PATTERNS:
+                m = pattern.search(line)
+                if m:
+                    hits.append(f'{rel}:{number}: {what}: "{m.group(0)}"')
+    for h in hits:
+        print(h)
+    if hits:
+        print(f'check_process_words: {len(hits)} lines in the tree speak of the work process', file=sys.stderr)
+        return 1
+    print(f'check_process_words: {searched} files, none speaks of the work process')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
