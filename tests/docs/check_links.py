@@ -78,7 +78,9 @@ def check(root):
             if inside.startswith('..'):
                 problems.append(f'{rel}:{number}: {target} points outside the repository')
             elif not os.path.exists(resolved) and inside not in PENDING_TARGETS:
-                problems.append(f'{rel}:{number}: {target} ({inside}) does not exist')
+                problem = f'{rel}:{number}: {target} ({inside}) does not exist'
+                if problem not in problems:  # a link whose text names its own target
+                    problems.append(problem)
     return checked, problems
 
 
