@@ -4,6 +4,12 @@
 // the link estimate does (gst/balance_link_feedback.h).  A steered frame's
 // request time is the arrival of its iteration 0 minus that iteration's render
 // time (when volraysrc began it).
+//
+// process() picks one of four modes per buffer (the header's list) and one
+// short function decides it; the sent frame's emit and bookkeeping are shared
+// (send()).  The delivery tracker, the encode cost and the quantization-error
+// sample are control/ classes; the messages are built by
+// gst/balance_enc_messages.h.
 #include "gst/balance_controller_glue.h"
 
 #include "control/frame_request.h"
@@ -11,13 +17,17 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstring>
 #include <optional>
 #include <stdexcept>
 
 #include "codec/encoder.h"
+#include "codec/quant_tables.h"
+#include "control/delivery_tracker.h"
+#include "control/encode_cost.h"
 #include "control/frame_controller.h"
+#include "control/quantization_error.h"
 #include "control/sigma_tracker.h"
+#include "gst/balance_enc_messages.h"
 #include "gst/gstvolraymeta.h"
 #include "gst/steering.h"
 
@@ -33,32 +43,47 @@ double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast
 
 constexpr int kProbeSliceStep = 4;  // estimated_size() codes 1 slice in 4 (with >= 8 slices)
 
-// RMS over blocks of the luma quantization error alpha round(W / alpha) - W in
-// table-weighted units (the error model's quantizer, docs/control.md section 1).
-// RMS of the luma quantization error in weighted frequencies,
-// sqrt(1/64N sum (alpha round(W/alpha) - W)^2), estimated over about
-// kQerrBlocks evenly spaced blocks (a diagnostic in the frame message: a full
-// pass over a 1024x600 frame costs as much as a third of the encode).
-constexpr size_t kQerrBlocks = 256;
-double quantization_error(const Encoder &enc, double alpha) {
-  const size_t n = enc.block_count();
-  if (n == 0) return 0.0;
-  const size_t stride = std::max<size_t>(1, n / kQerrBlocks);
-  double sum = 0.0;
-  size_t used = 0;
-  const float inv = static_cast<float>(1.0 / alpha);
-  float w[64];
-  for (size_t b = 0; b < n; b += stride, ++used) {
-    enc.weighted_frequencies(b, 0, w);
-    for (float v : w) {
-      const float x = v * inv;
-      const float e = static_cast<float>(static_cast<int32_t>(x + (x >= 0.0f ? 0.5f : -0.5f))) - x;
-      sum += static_cast<double>(e) * e;
-    }
+// How a buffer is handled (the header's list).
+enum class Mode {
+  kFixed,      // no meta, `quality` 1..100: a plain encoder
+  kUnsteered,  // no meta, adaptive: one decision per frame, the alpha only
+  kRepeat,     // volraysrc repeating a frame already sent
+  kIteration,  // a meta frame: a refinement iteration (or, unsteered, a finished frame)
+};
+
+// One buffer's analysis (luma first, chroma when the frame is sized or sent)
+// and its size probes, timed for the iteration's cost.
+struct FrameWork {
+  const FrameInput &in;
+  Encoder &enc;
+  const uint8_t *levels;  // the meta's, or nullptr: all at full level
+  bool analysed = false;
+  IterationCost cost;
+
+  void analyse() {
+    if (!analysed) enc.analyze(in.rgba, in.stride, levels);
+    analysed = true;
+    enc.complete_analysis(in.rgba, in.stride);  // the chroma a luma-only analysis left
   }
-  const double r = alpha * std::sqrt(sum / (64.0 * static_cast<double>(used)));
-  return std::isfinite(r) ? r : 0.0;
-}
+  // The exact size at alpha.
+  double probe(double alpha) {
+    const double t0 = monotonic_s();
+    analyse();
+    const double bytes = static_cast<double>(enc.compressed_size(static_cast<float>(alpha), in.key));
+    cost.probe += monotonic_s() - t0;
+    return bytes;
+  }
+  // The periodic probe pairs size an evenly spaced quarter of the slices
+  // (codec/encoder.h estimated_size; the final size check stays exact): a probe
+  // pair of a 1024x600 frame cost 5 ms of the iteration.
+  double estimate(double alpha) {
+    const double t0 = monotonic_s();
+    analyse();
+    const double bytes = static_cast<double>(enc.estimated_size(static_cast<float>(alpha), in.key, kProbeSliceStep));
+    cost.probe += monotonic_s() - t0;
+    return bytes;
+  }
+};
 
 }  // namespace
 
@@ -100,33 +125,19 @@ struct ControllerGlue::Impl {
   std::optional<PendingFrame> pending;
   double encode_start = 0.0;
   // The clock the frame's final decision counted from (the `now` it passed
-  // the controller): what happens after it -- the decision's own work (the
-  // outlook, shorter plans, the final size checks' encodes) and the emit --
-  // is time the plan did not see, so it belongs to the encode cost.
+  // the controller): what happens after it belongs to the encode cost
+  // (control/encode_cost.h).
   double decided_at = 0.0;
   bool pending_repeat = false;  // the frame being pushed repeats a finished one
   double emit_s = 0.0;          // the final emit of the frame being pushed
-  double encode_s = 0.005;      // decision to hand-off (transfer excluded): median of the last sent frames
-  static constexpr size_t kEncodeCosts = 5;
-  double encode_costs[kEncodeCosts] = {};
-  size_t encode_cost_next = 0;
   size_t pending_bytes = 0;
+  EncodeCostEstimate encode_cost;  // decision to hand-off, transfer excluded
 
   // The link estimate (balanceenc's LinkFeedback).
   LinkSource link_source;
 
-  // The delivery loop (frame_controller.h, the delivery margin): the arrival
-  // planned for the last frames that answered a remote request, by request
-  // tag, and the newest client report already taken.
-  struct PlannedArrival {
-    guint64 tag = 0;
-    double arrival_s = 0.0;  // after the request reached the renderer
-  };
-  static constexpr size_t kPlannedArrivals = 16;
-  PlannedArrival planned[kPlannedArrivals];
-  size_t planned_next = 0;
-  guint64 last_report = 0;
-  double last_miss = NAN;  // the newest miss taken, for the frame message
+  // The delivery loop (frame_controller.h, the delivery margin).
+  DeliveryTracker delivery;
 
   Impl(GstElement *o, LinkSource l) : owner(o), link_source(std::move(l)) {}
 
@@ -134,7 +145,7 @@ struct ControllerGlue::Impl {
     ControllerConfig c;
     c.target_latency_s = std::max(0.0, settings.latency_s);
     c.iteration_time_s = std::max(0.0, settings.iteration_time_s);
-    c.encode_time_s = encode_s;
+    c.encode_time_s = encode_cost.seconds();
     c.sampling = static_cast<SamplingCriterion>(std::clamp(settings.sampling, 0, 3));
     c.interrupt = static_cast<InterruptRule>(std::clamp(settings.interrupt, 0, 3));
     c.fixed_alpha = settings.quality > 0 ? alpha_from_quality(settings.quality) : 0.0;
@@ -152,12 +163,12 @@ struct ControllerGlue::Impl {
       // transports only; the frame is shown after the client's rtpbin,
       // depayloader and decoder have handled it too, which mirror the
       // sender's rtpbin, payloader and the final encode: planned as one more
-      // encode_s.  Without it the frames planned to arrive at T arrived up to
-      // a few ms after it: eval-bench --feedback over netns, 50-83 % within T
-      // with a median lateness of 0.25-0.6 ms per late frame
+      // encode cost.  Without it the frames planned to arrive at T arrived up
+      // to a few ms after it: eval-bench --feedback over netns, 50-83 % within
+      // T with a median lateness of 0.25-0.6 ms per late frame
       // (docs/results.md, "Bandwidth from the network").  The configured
       // start value (no round trip measured yet) stands for the whole path.
-      if (r.latency_measured) r.latency_s += encode_s;
+      if (r.latency_measured) r.latency_s += encode_cost.seconds();
       return r;
     }
     LinkReport r;  // no link at all: balanceenc's defaults
@@ -168,6 +179,25 @@ struct ControllerGlue::Impl {
   LinkEstimate link(double now) const {
     const LinkReport r = report(now);
     return {r.bandwidth_Bps, r.latency_s};
+  }
+
+  // The meta of a buffer, where it fits the frame's block grid.
+  GstVolrayMeta *usable_meta(GstBuffer *buffer, const Encoder &enc) const {
+    GstVolrayMeta *meta = buffer ? gst_buffer_get_volray_meta(buffer) : nullptr;
+    if (meta && (meta->levels == nullptr || meta->blocks_x != static_cast<guint>(enc.blocks_x()) ||
+                 meta->blocks_y != static_cast<guint>(enc.blocks_y()))) {
+      GST_WARNING_OBJECT(owner, "volray meta has %ux%u blocks, frame %dx%d blocks: ignoring it", meta->blocks_x,
+                         meta->blocks_y, enc.blocks_x(), enc.blocks_y());
+      return nullptr;
+    }
+    return meta;
+  }
+
+  Mode mode(const GstVolrayMeta *meta) const {
+    if (meta == nullptr) return settings.quality > 0 ? Mode::kFixed : Mode::kUnsteered;
+    if (meta->final && have_sent && meta->request_id == last_sent_request && !(in_frame && request == meta->request_id))
+      return Mode::kRepeat;
+    return Mode::kIteration;
   }
 
   void send_plan(GstPad *sinkpad, const GstVolrayMeta *meta, const Decision &d) {
@@ -202,26 +232,22 @@ struct ControllerGlue::Impl {
   // The client's newest latency report (GstVolrayMeta, from its requests):
   // once per report, its miss against the arrival planned for that frame.
   void take_report(const GstVolrayMeta *meta) {
-    if (!meta || meta->reported_request == 0 || meta->reported_request == last_report) return;
-    last_report = meta->reported_request;
-    for (const PlannedArrival &p : planned)
-      if (p.tag == meta->reported_request) {
-        last_miss = ns_to_s(meta->reported_latency) - p.arrival_s;
-        ctl->observe_delivery(last_miss);
-        GST_LOG_OBJECT(owner, "request %016" G_GINT64_MODIFIER "x: client measured %.2f ms, planned %.2f ms",
-                       meta->reported_request, ns_to_s(meta->reported_latency) * 1e3, p.arrival_s * 1e3);
-        return;
-      }
+    if (!meta) return;
+    const double measured = ns_to_s(meta->reported_latency);
+    if (const std::optional<double> miss = delivery.take_report(meta->reported_request, measured)) {
+      ctl->observe_delivery(*miss);
+      GST_LOG_OBJECT(owner, "request %016" G_GINT64_MODIFIER "x: client measured %.2f ms, planned %.2f ms",
+                     meta->reported_request, measured * 1e3, (measured - *miss) * 1e3);
+    }
   }
 
   // What the frame about to be sent is planned to take, request to client.
   void plan_arrival(const GstVolrayMeta *meta, double decided_at, size_t bytes) {
     if (!meta || meta->client_request == 0) return;
     const LinkEstimate l = link(decided_at);
-    const double bw = std::isfinite(l.bandwidth_Bps) && l.bandwidth_Bps > 0.0 ? l.bandwidth_Bps : 1e13;
-    const double latency = std::isfinite(l.latency_s) ? std::max(0.0, l.latency_s) : 0.0;
-    planned[planned_next++ % kPlannedArrivals] = {
-        meta->client_request, (decided_at - request_time) + encode_s + latency + static_cast<double>(bytes) / bw};
+    delivery.plan(meta->client_request,
+                  DeliveryTracker::planned_arrival(decided_at - request_time, encode_cost.seconds(), l.latency_s,
+                                                   l.bandwidth_Bps, static_cast<double>(bytes)));
   }
 
   void begin_steered(const GstVolrayMeta *meta, size_t blocks, double now) {
@@ -237,55 +263,151 @@ struct ControllerGlue::Impl {
     request = meta->request_id;
   }
 
-  GstStructure *message(const PendingFrame &p, double qerr) {
-    const Decision &d = p.d;
-    const LinkReport &l = p.link;
-    const bool repeat = p.repeat;
-    const double alpha = d.alpha;
-    const size_t bytes = p.bytes;
-    return gst_structure_new(
-        "balanceenc-frame", "request-id", G_TYPE_UINT64, p.request_id, "steered", G_TYPE_BOOLEAN,
-        p.have_meta && steering, "repeat", G_TYPE_BOOLEAN, repeat, "key", G_TYPE_BOOLEAN, p.key, "iterations",
-        G_TYPE_UINT, repeat ? 0u : static_cast<guint>(d.iteration + 1), "stop-reason", G_TYPE_STRING,
-        repeat ? "repeat" : stop_reason_name(d.reason), "alpha", G_TYPE_DOUBLE, alpha, "quality", G_TYPE_DOUBLE,
-        static_cast<double>(quality_from_alpha(static_cast<float>(alpha))), "alpha-next", G_TYPE_DOUBLE, d.alpha_next,
-        "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next, "error-quantization",
-        G_TYPE_DOUBLE, qerr, "bytes", G_TYPE_UINT64, static_cast<guint64>(bytes), "budget-bytes", G_TYPE_DOUBLE,
-        d.budget_now, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes, "render-time", G_TYPE_DOUBLE,
-        ns_to_s(p.total_render_time), "rays", G_TYPE_UINT64, p.total_rays, "bandwidth", G_TYPE_DOUBLE, l.bandwidth_Bps,
-        "bandwidth-source", G_TYPE_STRING, l.source, "bandwidth-confidence", G_TYPE_DOUBLE, l.confidence,
-        "latency-estimate", G_TYPE_DOUBLE, l.latency_s, "target-latency", G_TYPE_DOUBLE, settings.latency_s,
-        "transfer-time", G_TYPE_DOUBLE, static_cast<double>(bytes) / l.bandwidth_Bps + l.latency_s, "request-time",
-        G_TYPE_DOUBLE, request_time, "delivery-margin", G_TYPE_DOUBLE, ctl ? ctl->delivery_margin() : 0.0,
-        "delivery-miss", G_TYPE_DOUBLE, last_miss, "released-margin", G_TYPE_DOUBLE, repeat ? 0.0 : d.released_margin,
-        "late-grace", G_TYPE_DOUBLE, repeat ? 0.0 : d.late_grace, nullptr);
+  // kFixed: a finished image at a fixed quality: nothing to decide, so no size
+  // probes and no error predictions (balanceenc used as a plain encoder).
+  Decision decide_fixed(double now) {
+    in_frame = false;
+    request_time = now;
+    Decision d;
+    d.done = true;
+    d.reason = StopReason::SourceFinal;
+    d.alpha = d.alpha_next = alpha_from_quality(settings.quality);
+    return d;
   }
 
-  // Where an iteration's time went on this side (seconds), for post-iterations.
-  struct IterationCost {
-    double handoff = 0, sigma = 0, probe = 0, decide = 0, plan = 0;
-  };
+  // kUnsteered: a finished image per buffer: only the alpha for the byte budget.
+  Decision decide_unsteered(FrameWork &w, double now) {
+    const size_t n = w.enc.block_count();
+    in_frame = false;
+    if (full_levels.size() != n) {
+      full_levels.assign(n, 7);
+      zeros.assign(n, 0.0f);
+    }
+    ctl->set_config(config());
+    request_time = now;
+    ctl->begin_frame(now);
+    IterationInput it;
+    it.now_s = now;
+    it.blocks = BlockView{n, full_levels.data(), zeros.data(), zeros.data()};
+    it.source_final = true;
+    it.link = link(now);
+    return ctl->iterate(it, [&w](double a) { return w.probe(a); });
+  }
 
-  // One controller decision (post-iterations): what Fig. 1 of the paper plots,
-  // and the iteration's cost by part (docs/iteration-cost.md).
-  void post_iteration(const GstVolrayMeta *meta, const Decision &d, const IterationCost &c) {
-    GstStructure *s = gst_structure_new(
-        "balanceenc-iteration", "request-id", G_TYPE_UINT64, meta->request_id, "iteration", G_TYPE_UINT,
-        meta->iteration, "decision", G_TYPE_STRING, stop_reason_name(d.reason), "done", G_TYPE_BOOLEAN, d.done,
-        "error-predicted", G_TYPE_DOUBLE, d.error_now, "error-next", G_TYPE_DOUBLE, d.error_next, "alpha",
-        G_TYPE_DOUBLE, d.alpha, "alpha-next", G_TYPE_DOUBLE, d.alpha_next, "budget-bytes", G_TYPE_DOUBLE, d.budget_now,
-        "budget-next", G_TYPE_DOUBLE, d.budget_next, "predicted-bytes", G_TYPE_DOUBLE, d.predicted_bytes,
-        "planned-blocks", G_TYPE_UINT, static_cast<guint>(d.blocks.size()), "ray-budget", G_TYPE_UINT64,
-        static_cast<guint64>(d.ray_budget), "next-iteration-time", G_TYPE_DOUBLE, d.next_iteration_s, "timing-margin",
-        G_TYPE_DOUBLE, d.timing_margin, "render-time", G_TYPE_DOUBLE, ns_to_s(meta->render_time), "rays", G_TYPE_UINT64,
-        meta->rays, "samples", G_TYPE_UINT64, meta->samples, "error-far", G_TYPE_DOUBLE, d.error_far, "far-time",
-        G_TYPE_DOUBLE, d.far_s, nullptr);
-    gst_structure_set(s, "time-resolve", G_TYPE_DOUBLE, ns_to_s(meta->resolve_time), "time-output", G_TYPE_DOUBLE,
-                      ns_to_s(meta->output_time), "time-plan-wait", G_TYPE_DOUBLE, ns_to_s(meta->plan_wait_time),
-                      "time-handoff", G_TYPE_DOUBLE, c.handoff, "time-sigma", G_TYPE_DOUBLE, c.sigma, "time-probe",
-                      G_TYPE_DOUBLE, c.probe, "time-decide", G_TYPE_DOUBLE, c.decide, "time-plan", G_TYPE_DOUBLE,
-                      c.plan, nullptr);
-    gst_element_post_message(owner, gst_message_new_element(GST_OBJECT(owner), s));
+  // kRepeat: volraysrc shows the finished frame again: same picture, same alpha.
+  Decision decide_repeat(double now) {
+    Decision d;
+    d.done = true;
+    d.alpha = last_alpha;
+    request_time = now;  // answers no request: its latency counts from its arrival
+    return d;
+  }
+
+  // kIteration: one refinement iteration of a steered frame; the plan goes
+  // upstream.  Without our answer to the steering query a meta buffer is a
+  // finished frame at its levels: one decision, like a frame without a meta.
+  // Nothing when the frame refines on; `now` becomes the decision's clock.
+  std::optional<Decision> decide_iteration(FrameWork &w, const GstVolrayMeta *meta, GstPad *sinkpad, double &now) {
+    const bool steered = steering;
+    const size_t n = w.enc.block_count();
+    if (!steered || !in_frame || request != meta->request_id || meta->iteration == 0 || applied.size() != n)
+      begin_steered(meta, n, now);
+    const double t_sigma = monotonic_s();
+    analyse_refined(meta, w.in, w.enc);
+    w.analysed = true;
+    IterationInput it;
+    it.now_s = now = monotonic_s();
+    w.cost.sigma = now - t_sigma;
+    it.blocks = tracker.view();
+    it.rays = meta->rays;
+    it.render_s = ns_to_s(meta->render_time);
+    it.source_final = meta->final || !steered;
+    it.link = link(now);
+    Decision d = ctl->iterate(
+        it, [&w](double a) { return w.probe(a); }, [&w](double a) { return w.estimate(a); });
+    w.cost.decide = std::max(0.0, monotonic_s() - now - w.cost.probe);
+    GST_LOG_OBJECT(owner,
+                   "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT
+                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms",
+                   meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
+                   d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
+                   d.next_iteration_s * 1e3);
+    const double t_plan = monotonic_s();
+    if (!d.done || (!meta->final && steered)) send_plan(sinkpad, meta, d);
+    w.cost.plan = monotonic_s() - t_plan;
+    if (settings.post_iterations) gst_element_post_message(owner, iteration_message(owner, *meta, d, w.cost));
+    if (!d.done) return std::nullopt;
+    in_frame = false;
+    return d;
+  }
+
+  // The analysed frame at the decided alpha, into `out`; what its message and
+  // the encode cost need is kept until it was pushed.  `now`: what the
+  // decision counted from.
+  FrameResult send(FrameWork &w, const GstVolrayMeta *meta, Decision d, bool repeat, double now,
+                   std::vector<uint8_t> &out) {
+    Encoder &enc = w.enc;
+    w.analyse();
+    encode_start = monotonic_s();
+    decided_at = std::min(now, encode_start);
+    pending_repeat = repeat;
+    // Which remote request (back channel) this frame answers, for the client's latency.
+    enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
+    const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), w.in.key, out);
+    emit_s = monotonic_s() - encode_start;
+    if (!repeat) plan_arrival(meta, now, info.size);
+    if (!repeat) ctl->report_sent(static_cast<double>(info.size));
+    last_alpha = d.alpha;
+    if (meta) {
+      have_sent = true;
+      last_sent_request = meta->request_id;
+    }
+    PendingFrame p;
+    p.d = std::move(d);
+    p.have_meta = meta != nullptr;
+    if (meta) {
+      p.request_id = meta->request_id;
+      p.total_rays = meta->total_rays;
+      p.total_render_time = meta->total_render_time;
+    }
+    p.repeat = repeat;
+    p.key = info.key;
+    p.bytes = info.size;
+    p.link = report(now);
+    p.enc = &enc;
+    pending = std::move(p);
+    pending_bytes = info.size;
+    FrameResult r;
+    r.send = true;
+    r.key = info.key;
+    r.bytes = info.size;
+    return r;
+  }
+
+  // The pending frame's message, with its times as of the push at `now`.
+  void post_frame_message(double now, double handoff) {
+    const PendingFrame &p = *pending;
+    SentFrameReport r;
+    r.decision = &p.d;
+    r.steered = p.have_meta && steering;
+    r.repeat = p.repeat;
+    r.key = p.key;
+    r.request_id = p.request_id;
+    r.total_rays = p.total_rays;
+    r.total_render_time = p.total_render_time;
+    r.bytes = p.bytes;
+    r.link = p.link;
+    r.quantization_error = sampled_quantization_error(*p.enc, p.d.alpha);
+    r.target_latency_s = settings.latency_s;
+    r.request_time_s = request_time;
+    r.delivery_margin_s = ctl ? ctl->delivery_margin() : 0.0;
+    r.delivery_miss_s = delivery.last_miss();
+    r.encode_time_s = handoff;
+    r.elapsed_s = now - request_time;
+    r.counters = report(now);
+    GstMessage *msg = frame_message(owner, r);
+    pending.reset();
+    gst_element_post_message(owner, msg);
   }
 };
 
@@ -345,202 +467,44 @@ bool ControllerGlue::answer_steering_query(GstQuery *query) {
 FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vector<uint8_t> &out, GstPad *sinkpad) {
   Impl &m = *impl_;
   if (!m.ctl) throw std::runtime_error("no error model loaded");
-  const size_t n = enc.block_count();
   // The error model's RMS factors depend on the frame size (control/error_model.h).
   const double pixels = static_cast<double>(enc.width()) * enc.height();
   if (pixels != m.model_pixels) {
     m.ctl->set_model(m.model.for_frame(pixels));
     m.model_pixels = pixels;
   }
-  GstVolrayMeta *meta = in.buffer ? gst_buffer_get_volray_meta(in.buffer) : nullptr;
-  if (meta && (meta->levels == nullptr || meta->blocks_x != static_cast<guint>(enc.blocks_x()) ||
-               meta->blocks_y != static_cast<guint>(enc.blocks_y()))) {
-    GST_WARNING_OBJECT(m.owner, "volray meta has %ux%u blocks, frame %dx%d blocks: ignoring it", meta->blocks_x,
-                       meta->blocks_y, enc.blocks_x(), enc.blocks_y());
-    meta = nullptr;
-  }
-  const uint8_t *levels = meta ? meta->levels : nullptr;
+  const GstVolrayMeta *meta = m.usable_meta(in.buffer, enc);
   m.take_report(meta);
-  bool analysed = false;
-  auto analyse = [&]() {
-    if (!analysed) enc.analyze(in.rgba, in.stride, levels);
-    analysed = true;
-    enc.complete_analysis(in.rgba, in.stride);  // the chroma a luma-only analysis left
-  };
-  const bool key = in.key;
+  FrameWork w{in, enc, meta ? meta->levels : nullptr, false, {}};
   double now = monotonic_s();
-  Impl::IterationCost cost;
-  if (meta && meta->pushed_at) cost.handoff = std::max(0.0, now - static_cast<double>(meta->pushed_at) / 1e9);
-  SizeProbe probe = [&](double alpha) {
-    const double t0 = monotonic_s();
-    analyse();
-    const double bytes = static_cast<double>(enc.compressed_size(static_cast<float>(alpha), key));
-    cost.probe += monotonic_s() - t0;
-    return bytes;
-  };
-  // The periodic probe pairs size an evenly spaced quarter of the slices
-  // (codec/encoder.h estimated_size; the final size check stays exact): a probe
-  // pair of a 1024x600 frame cost 5 ms of the iteration.
-  SizeProbe estimate = [&](double alpha) {
-    const double t0 = monotonic_s();
-    analyse();
-    const double bytes = static_cast<double>(enc.estimated_size(static_cast<float>(alpha), key, kProbeSliceStep));
-    cost.probe += monotonic_s() - t0;
-    return bytes;
-  };
-
-  Decision d;
-  bool repeat = false;
-  if (meta == nullptr && m.settings.quality > 0) {
-    // A finished image at a fixed quality: nothing to decide, so no size probes
-    // and no error predictions (this is balanceenc used as a plain encoder).
-    m.in_frame = false;
-    m.request_time = now;
-    d.done = true;
-    d.reason = StopReason::SourceFinal;
-    d.alpha = d.alpha_next = alpha_from_quality(m.settings.quality);
-  } else if (meta == nullptr) {
-    // A finished image per buffer: only the alpha for the byte budget.
-    m.in_frame = false;
-    if (m.full_levels.size() != n) {
-      m.full_levels.assign(n, 7);
-      m.zeros.assign(n, 0.0f);
-    }
-    m.ctl->set_config(m.config());
-    m.request_time = now;
-    m.ctl->begin_frame(now);
-    IterationInput it;
-    it.now_s = now;
-    it.blocks = BlockView{n, m.full_levels.data(), m.zeros.data(), m.zeros.data()};
-    it.source_final = true;
-    it.link = m.link(now);
-    d = m.ctl->iterate(it, probe);
-  } else if (meta->final && m.have_sent && meta->request_id == m.last_sent_request &&
-             !(m.in_frame && m.request == meta->request_id)) {
-    // volraysrc shows the finished frame again: same picture, same alpha.
-    repeat = true;
-    d.done = true;
-    d.alpha = m.last_alpha;
-    m.request_time = now;  // answers no request: its latency counts from its arrival
-  } else {
-    // Without our answer to the steering query a meta buffer is a finished
-    // frame at its levels: one decision, like a frame without a meta.
-    const bool steered = m.steering;
-    if (!steered || !m.in_frame || m.request != meta->request_id || meta->iteration == 0 || m.applied.size() != n)
-      m.begin_steered(meta, n, now);
-    const double t_sigma = monotonic_s();
-    m.analyse_refined(meta, in, enc);
-    analysed = true;
-    IterationInput it;
-    it.now_s = now = monotonic_s();
-    cost.sigma = now - t_sigma;
-    it.blocks = m.tracker.view();
-    it.rays = meta->rays;
-    it.render_s = ns_to_s(meta->render_time);
-    it.source_final = meta->final || !steered;
-    it.link = m.link(now);
-    d = m.ctl->iterate(it, probe, estimate);
-    cost.decide = std::max(0.0, monotonic_s() - now - cost.probe);
-    GST_LOG_OBJECT(m.owner,
-                   "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT
-                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms",
-                   meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
-                   d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
-                   d.next_iteration_s * 1e3);
-    const double t_plan = monotonic_s();
-    if (!d.done || (!meta->final && steered)) m.send_plan(sinkpad, meta, d);
-    cost.plan = monotonic_s() - t_plan;
-    if (m.settings.post_iterations) m.post_iteration(meta, d, cost);
-    if (!d.done) return {};
-    m.in_frame = false;
+  if (meta && meta->pushed_at) w.cost.handoff = std::max(0.0, now - static_cast<double>(meta->pushed_at) / 1e9);
+  const Mode mode = m.mode(meta);
+  switch (mode) {
+    case Mode::kFixed:
+      return m.send(w, meta, m.decide_fixed(now), false, now, out);
+    case Mode::kUnsteered:
+      return m.send(w, meta, m.decide_unsteered(w, now), false, now, out);
+    case Mode::kRepeat:
+      return m.send(w, meta, m.decide_repeat(now), true, now, out);
+    case Mode::kIteration:
+      break;
   }
-
-  // Send: the analysed frame at the decided alpha.
-  analyse();
-  m.encode_start = monotonic_s();
-  m.decided_at = std::min(now, m.encode_start);
-  m.pending_repeat = repeat;
-  // Which remote request (back channel) this frame answers, for the client's latency.
-  enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
-  const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), key, out);
-  m.emit_s = monotonic_s() - m.encode_start;
-  if (!repeat) m.plan_arrival(meta, now, info.size);  // `now`: what the decision counted from
-  if (!repeat) m.ctl->report_sent(static_cast<double>(info.size));
-  m.last_alpha = d.alpha;
-  if (meta) {
-    m.have_sent = true;
-    m.last_sent_request = meta->request_id;
-  }
-  Impl::PendingFrame p;
-  p.d = std::move(d);
-  p.have_meta = meta != nullptr;
-  if (meta) {
-    p.request_id = meta->request_id;
-    p.total_rays = meta->total_rays;
-    p.total_render_time = meta->total_render_time;
-  }
-  p.repeat = repeat;
-  p.key = info.key;
-  p.bytes = info.size;
-  p.link = m.report(now);
-  p.enc = &enc;
-  m.pending = std::move(p);
-  m.pending_bytes = info.size;
-  FrameResult r;
-  r.send = true;
-  r.key = info.key;
-  r.bytes = info.size;
-  return r;
+  std::optional<Decision> d = m.decide_iteration(w, meta, sinkpad, now);
+  if (!d) return {};  // refining on: an intermediate iteration
+  return m.send(w, meta, std::move(*d), false, now, out);
 }
 
 void ControllerGlue::frame_pushed() {
   Impl &m = *impl_;
   const double now = monotonic_s();
   const double handoff = std::max(0.0, now - m.encode_start);
-  // The controller's encode time is what the frame costs besides its transfer
-  // after the decision's clock: the decision's own work and the final size
-  // checks (decided_at), the emit, plus the push beyond the frame's expected
-  // time on the link.  A link that blocks the push while it carries the frame
-  // (balanceshaper, a full socket buffer) would otherwise count the transfer
-  // twice, once in the byte budget and once here, and the larger a frame the
-  // earlier the next one would stop refining.  Smoothed, bounded so a stalled
-  // sink cannot eat the whole latency budget.  Counted from the emit only,
-  // the 10 ms decision and 3.5 ms size check of a 1024x600 frame were in no
-  // plan, and repeats of a finished frame (a few hundred bytes, 0.6 ms)
-  // outnumbered the real frames in the median: the 20 ms encode of a 250 kB
-  // frame planned as 0.6-5 ms, frames 8-27 ms late (eval-bench cpu1024 over
-  // netns).  So repeats, which no plan waits for, are not counted.
-  const double push = std::max(0.0, handoff - m.emit_s);
+  // Read even for a repeat: the link source polls the transport.
   const double bw = m.link(now).bandwidth_Bps;
-  const double on_link = bw > 0.0 && std::isfinite(bw) ? static_cast<double>(m.pending_bytes) / bw : 0.0;
-  const double cost = std::max(0.0, m.encode_start - m.decided_at) + m.emit_s + std::max(0.0, push - on_link);
-  if (!m.pending_repeat) {
-    // The median of the last frames' costs: one stalled push must not shrink the
-    // next frames' byte budgets for many frames (a mean took a dozen to forget it).
-    m.encode_costs[m.encode_cost_next++ % Impl::kEncodeCosts] = cost;
-    const size_t n = std::min(m.encode_cost_next, Impl::kEncodeCosts);
-    double sorted[Impl::kEncodeCosts];
-    std::copy(m.encode_costs, m.encode_costs + n, sorted);
-    std::nth_element(sorted, sorted + n / 2, sorted + n);
-    m.encode_s = std::clamp(sorted[n / 2], 0.0005, std::max(0.0005, 0.5 * m.settings.latency_s));
-  }
-
-  if (m.pending) {
-    const double elapsed = now - m.request_time;
-    GstStructure *s = m.message(*m.pending, quantization_error(*m.pending->enc, m.pending->d.alpha));
-    m.pending.reset();
-    double transfer = 0.0;
-    gst_structure_get_double(s, "transfer-time", &transfer);
-    // The counters as of the push (the frame's own feedback comes later).
-    const LinkReport l = m.report(now);
-    gst_structure_set(s, "encode-time", G_TYPE_DOUBLE, handoff, "elapsed", G_TYPE_DOUBLE, elapsed, "frame-latency",
-                      G_TYPE_DOUBLE, elapsed + transfer, "twcc-reports", G_TYPE_UINT64,
-                      static_cast<guint64>(l.twcc_reports), "qos-events", G_TYPE_UINT64,
-                      static_cast<guint64>(l.qos_events), "rtcp-reports", G_TYPE_UINT64,
-                      static_cast<guint64>(l.rtcp_reports), "tcp-reports", G_TYPE_UINT64,
-                      static_cast<guint64>(l.tcp_reports), nullptr);
-    gst_element_post_message(m.owner, gst_message_new_element(GST_OBJECT(m.owner), s));
-  }
+  if (!m.pending_repeat)
+    m.encode_cost.observe(EncodeCostEstimate::frame_cost(m.encode_start - m.decided_at, m.emit_s, handoff - m.emit_s,
+                                                         static_cast<double>(m.pending_bytes), bw),
+                          m.settings.latency_s);
+  if (m.pending) m.post_frame_message(now, handoff);
 }
 
 void ControllerGlue::reset() {

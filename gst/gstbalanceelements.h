@@ -1,13 +1,17 @@
+// The elements of the project's plugins, by plugin (gst/plugin_*.cpp).
 #pragma once
 
 #include <gst/gst.h>
 
 G_BEGIN_DECLS
-GST_ELEMENT_REGISTER_DECLARE(volraysrc);
+// "balance" (gst/plugin_balance.cpp): the codec and RTP elements, no EGL or GL.
 GST_ELEMENT_REGISTER_DECLARE(balanceenc);
 GST_ELEMENT_REGISTER_DECLARE(balancedec);
 GST_ELEMENT_REGISTER_DECLARE(rtpbalancepay);
 GST_ELEMENT_REGISTER_DECLARE(rtpbalancedepay);
+// "volray" (gst/plugin_volray.cpp): rendering and its client-side navigation.
+GST_ELEMENT_REGISTER_DECLARE(volraysrc);
 GST_ELEMENT_REGISTER_DECLARE(volraynav);
-G_END_DECLS
+// "balanceshaper" (gst/plugin_balanceshaper.cpp): the test-only link model.
 GST_ELEMENT_REGISTER_DECLARE(balanceshaper);
+G_END_DECLS

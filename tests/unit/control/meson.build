@@ -7,6 +7,9 @@ control_tests = {
   'control_bandwidth' : 'test_bandwidth_estimator.cpp',
   'control_delay_gradient' : 'test_delay_gradient.cpp',
   'control_frame_controller' : 'test_frame_controller.cpp',
+  'control_delivery_tracker' : 'test_delivery_tracker.cpp',
+  'control_encode_cost' : 'test_encode_cost.cpp',
+  'control_quantization_error' : 'test_quantization_error.cpp',
 }
 foreach name, src : control_tests
   test(name,

@@ -1,0 +1,26 @@
+// The RMS luma quantization error of an analysed frame at alpha, sampled: a
+// diagnostic of the sent frame (balanceenc's frame message), in the error
+// model's table-weighted units (docs/control.md section 1):
+//
+//   e = alpha sqrt( 1/(64 n) sum_{b in S} sum_k (round(W_bk / alpha) - W_bk / alpha)^2 )
+//
+// over the luma weighted frequencies W_bk (Encoder::weighted_frequencies) of
+// the blocks S, every stride-th block with stride = max(1, N / max_blocks)
+// (n = |S|, about max_blocks of the N blocks): a full pass over a 1024x600
+// frame costs as much as a third of the encode.  Rounding is half away from
+// zero in float, as the codec's quantizer rounds.  0 for a frame without
+// blocks, for an alpha that is not finite and positive, and wherever the
+// result is not finite.
+#pragma once
+
+#include <cstddef>
+
+namespace balance {
+
+class Encoder;
+
+constexpr size_t kQuantizationErrorBlocks = 256;
+
+double sampled_quantization_error(const Encoder &enc, double alpha, size_t max_blocks = kQuantizationErrorBlocks);
+
+}  // namespace balance
