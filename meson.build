@@ -50,7 +50,7 @@ if get_option('tests').allowed()
   add_test_setup('default', exclude_suites : ['soak', 'leak'], is_default : true)
 endif
 
-# `meson devenv -C build` puts the uninstalled plugin on GStreamer's path, so
+# `meson devenv -C build` puts the uninstalled plugins on GStreamer's path, so
 # gst-inspect-1.0 and gst-launch-1.0 find volraysrc, balanceenc and balancedec.
 devenv = environment()
 devenv.prepend('GST_PLUGIN_PATH', meson.current_build_dir() / 'gst')

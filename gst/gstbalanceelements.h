@@ -12,6 +12,6 @@ GST_ELEMENT_REGISTER_DECLARE(rtpbalancedepay);
 // "volray" (gst/plugin_volray.cpp): rendering and its client-side navigation.
 GST_ELEMENT_REGISTER_DECLARE(volraysrc);
 GST_ELEMENT_REGISTER_DECLARE(volraynav);
-// "balanceshaper" (gst/plugin_balanceshaper.cpp): the test-only link model.
+// "balanceeval" (gst/plugin_balanceeval.cpp): the test-only link model.
 GST_ELEMENT_REGISTER_DECLARE(balanceshaper);
 G_END_DECLS

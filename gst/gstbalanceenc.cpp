@@ -20,6 +20,12 @@
  * Key frames: the first, after a flush or caps change, on a force-key-unit
  * request (RTCP PLI/FIR) and every `key-int-max` frames.
  *
+ * The properties whose description begins with "Tuning:" (`iteration-time`,
+ * `sampling`, `interrupt`, `shorter-iterations`, `latency-feedback`,
+ * `measured-floor`, `post-iterations`) are the research switches the
+ * evaluation compares (docs/results.md), not user options: their defaults are
+ * the measured choice.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 -e volraysrc is-live=true num-buffers=300 ! video/x-raw,width=640,height=360,framerate=30/1 !
@@ -61,72 +67,12 @@
 #include "codec/frame_header.h"
 #include "codec/quant_tables.h"
 #include "gst/balance_controller_glue.h"
+#include "gst/balance_enc_settings.h"
 #include "gst/balance_link_feedback.h"
 #include "gst/gstbalanceelements.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_balance_enc_debug);
 #define GST_CAT_DEFAULT gst_balance_enc_debug
-
-enum {
-  PROP_0,
-  PROP_QUALITY,
-  PROP_KEY_INT_MAX,
-  PROP_LATENCY,
-  PROP_ITERATION_TIME,
-  PROP_BANDWIDTH,
-  PROP_SAMPLING,
-  PROP_INTERRUPT,
-  PROP_MODEL,
-  PROP_POST_ITERATIONS,
-  PROP_SHORTER_ITERATIONS,
-  PROP_LATENCY_FEEDBACK,
-  PROP_MEASURED_FLOOR,
-  PROP_SLICE_SIZE,
-  PROP_RTPBIN,
-  PROP_RTP_SESSION,
-  PROP_TCP_SINK,
-};
-
-// quality 0: the adaptive alpha of the controller; 1..100 the fixed baselines.
-#define DEFAULT_QUALITY 0
-#define MIN_QUALITY 0
-#define DEFAULT_KEY_INT_MAX 0
-#define DEFAULT_LATENCY 150          // ms, target frame latency
-#define DEFAULT_ITERATION_TIME 10.0  // ms, delta-t
-#define DEFAULT_BANDWIDTH 2e6        // bytes/s, start value and fallback
-#define DEFAULT_SAMPLING balance::kSamplingPredicted
-#define DEFAULT_INTERRUPT balance::kInterruptStandard
-#define DEFAULT_POST_ITERATIONS FALSE
-#define DEFAULT_SHORTER_ITERATIONS TRUE
-#define DEFAULT_LATENCY_FEEDBACK TRUE
-#define DEFAULT_MEASURED_FLOOR TRUE
-#define DEFAULT_SLICE_SIZE 600  // bytes
-static_assert(DEFAULT_SLICE_SIZE == balance::Encoder::kDefaultSliceBytes, "one default slice size");
-
-#define GST_TYPE_BALANCE_SAMPLING (gst_balance_sampling_get_type())
-static GType gst_balance_sampling_get_type(void) {
-  static GType type = 0;
-  static const GEnumValue values[] = {
-      {balance::kSamplingPredicted, "Rank blocks by the predicted error sigma_r", "predicted-error"},
-      {balance::kSamplingLevel, "Rank blocks by sigma_l", "level-error"},
-      {balance::kSamplingGradient, "Rank blocks by sigma_{l-1} - sigma_l", "error-gradient"},
-      {balance::kSamplingLevelOnly, "Rank blocks by level only (l_max - l)", "level-only"},
-      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstBalanceSampling", values));
-  return type;
-}
-
-#define GST_TYPE_BALANCE_INTERRUPT (gst_balance_interrupt_get_type())
-static GType gst_balance_interrupt_get_type(void) {
-  static GType type = 0;
-  static const GEnumValue values[] = {{balance::kInterruptStandard, "Continue while E_next < E_now", "standard"},
-                                      {balance::kInterruptBias05, "Continue while 0.5 E_next < E_now", "bias-0.5"},
-                                      {balance::kInterruptBias2, "Continue while 2 E_next < E_now", "bias-2"},
-                                      {balance::kInterruptHalfTime, "Continue while t < 0.5 latency", "half-time"},
-                                      {0, nullptr, nullptr}};
-  if (g_once_init_enter(&type)) g_once_init_leave(&type, g_enum_register_static("GstBalanceInterrupt", values));
-  return type;
-}
 
 #define BALANCE_CAPS_RANGE "width = (int) [ 1, 8192 ], height = (int) [ 1, 8192 ], framerate = (fraction) [ 0/1, MAX ]"
 
@@ -139,6 +85,7 @@ static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
 
 namespace {
 struct EncPrivate {
+  balance::EncSettings settings;  // the properties, under the object lock
   std::unique_ptr<balance::Encoder> encoder;
   GstVideoCodecState *input_state = nullptr;
   std::vector<uint8_t> bits;
@@ -176,19 +123,6 @@ static GstFlowReturn gst_balance_enc_pre_push(GstVideoEncoder *, GstVideoCodecFr
 
 struct _GstBalanceEnc {
   GstVideoEncoder parent;
-  gint quality;       // under the object lock
-  guint key_int_max;  // under the object lock
-  guint latency_ms;   // control settings, under the object lock
-  gdouble iteration_time_ms;
-  gdouble bandwidth;
-  gint sampling, interrupt;
-  gboolean post_iterations;
-  gboolean shorter_iterations;
-  gboolean latency_feedback;
-  gboolean measured_floor;
-  guint slice_size;   // under the object lock
-  guint rtp_session;  // under the object lock; the rtpbin itself lives in the LinkFeedback
-  gchar *model;       // NULL: the shipped model
   EncPrivate *priv;
 };
 
@@ -197,15 +131,15 @@ GST_ELEMENT_REGISTER_DEFINE(balanceenc, "balanceenc", GST_RANK_NONE, GST_TYPE_BA
 
 static void gst_balance_enc_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
-  if (prop_id == PROP_RTPBIN || prop_id == PROP_RTP_SESSION) {
+  if (prop_id == balance::PROP_RTPBIN || prop_id == balance::PROP_RTP_SESSION) {
     // Outside the object lock: the LinkFeedback logs with the element (which
     // takes that lock for its name) and has its own lock.
     GST_OBJECT_LOCK(self);
-    if (prop_id == PROP_RTP_SESSION) self->rtp_session = g_value_get_uint(value);
-    const guint session = self->rtp_session;
+    if (prop_id == balance::PROP_RTP_SESSION) self->priv->settings.set(prop_id, value);
+    const guint session = self->priv->settings.rtp_session;
     GST_OBJECT_UNLOCK(self);
     balance::LinkFeedback &feedback = *self->priv->feedback;
-    if (prop_id == PROP_RTPBIN) {
+    if (prop_id == balance::PROP_RTPBIN) {
       feedback.set_rtpbin(GST_ELEMENT(g_value_get_object(value)), session);
     } else if (GstElement *rtpbin = feedback.rtpbin()) {  // re-aim an rtpbin already set
       feedback.set_rtpbin(rtpbin, session);
@@ -213,118 +147,30 @@ static void gst_balance_enc_set_property(GObject *object, guint prop_id, const G
     }
     return;
   }
-  if (prop_id == PROP_TCP_SINK) {  // outside the object lock, as the rtpbin
+  if (prop_id == balance::PROP_TCP_SINK) {  // outside the object lock, as the rtpbin
     self->priv->feedback->set_tcp_sink(GST_ELEMENT(g_value_get_object(value)));
     return;
   }
   GST_OBJECT_LOCK(self);
-  switch (prop_id) {
-    case PROP_QUALITY:
-      self->quality = g_value_get_int(value);
-      break;
-    case PROP_KEY_INT_MAX:
-      self->key_int_max = g_value_get_uint(value);
-      break;
-    case PROP_LATENCY:
-      self->latency_ms = g_value_get_uint(value);
-      break;
-    case PROP_ITERATION_TIME:
-      self->iteration_time_ms = g_value_get_double(value);
-      break;
-    case PROP_BANDWIDTH:
-      self->bandwidth = g_value_get_double(value);
-      break;
-    case PROP_SAMPLING:
-      self->sampling = g_value_get_enum(value);
-      break;
-    case PROP_INTERRUPT:
-      self->interrupt = g_value_get_enum(value);
-      break;
-    case PROP_POST_ITERATIONS:
-      self->post_iterations = g_value_get_boolean(value);
-      break;
-    case PROP_LATENCY_FEEDBACK:
-      self->latency_feedback = g_value_get_boolean(value);
-      break;
-    case PROP_MEASURED_FLOOR:
-      self->measured_floor = g_value_get_boolean(value);
-      break;
-    case PROP_SHORTER_ITERATIONS:
-      self->shorter_iterations = g_value_get_boolean(value);
-      break;
-    case PROP_SLICE_SIZE:
-      self->slice_size = g_value_get_uint(value);
-      break;
-    case PROP_MODEL:
-      g_free(self->model);
-      self->model = g_value_dup_string(value);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
-      break;
-  }
+  const bool known = self->priv->settings.set(prop_id, value);
   GST_OBJECT_UNLOCK(self);
+  if (!known) G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
 }
 
 static void gst_balance_enc_get_property(GObject *object, guint prop_id, GValue *value, GParamSpec *pspec) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
-  if (prop_id == PROP_RTPBIN) {
+  if (prop_id == balance::PROP_RTPBIN) {
     g_value_take_object(value, self->priv->feedback->rtpbin());
     return;
   }
-  if (prop_id == PROP_TCP_SINK) {
+  if (prop_id == balance::PROP_TCP_SINK) {
     g_value_take_object(value, self->priv->feedback->tcp_sink());
     return;
   }
   GST_OBJECT_LOCK(self);
-  switch (prop_id) {
-    case PROP_QUALITY:
-      g_value_set_int(value, self->quality);
-      break;
-    case PROP_KEY_INT_MAX:
-      g_value_set_uint(value, self->key_int_max);
-      break;
-    case PROP_LATENCY:
-      g_value_set_uint(value, self->latency_ms);
-      break;
-    case PROP_ITERATION_TIME:
-      g_value_set_double(value, self->iteration_time_ms);
-      break;
-    case PROP_BANDWIDTH:
-      g_value_set_double(value, self->bandwidth);
-      break;
-    case PROP_SAMPLING:
-      g_value_set_enum(value, self->sampling);
-      break;
-    case PROP_INTERRUPT:
-      g_value_set_enum(value, self->interrupt);
-      break;
-    case PROP_POST_ITERATIONS:
-      g_value_set_boolean(value, self->post_iterations);
-      break;
-    case PROP_LATENCY_FEEDBACK:
-      g_value_set_boolean(value, self->latency_feedback);
-      break;
-    case PROP_MEASURED_FLOOR:
-      g_value_set_boolean(value, self->measured_floor);
-      break;
-    case PROP_SHORTER_ITERATIONS:
-      g_value_set_boolean(value, self->shorter_iterations);
-      break;
-    case PROP_SLICE_SIZE:
-      g_value_set_uint(value, self->slice_size);
-      break;
-    case PROP_MODEL:
-      g_value_set_string(value, self->model);
-      break;
-    case PROP_RTP_SESSION:
-      g_value_set_uint(value, self->rtp_session);
-      break;
-    default:
-      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
-      break;
-  }
+  const bool known = self->priv->settings.get(prop_id, value);
   GST_OBJECT_UNLOCK(self);
+  if (!known) G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
 }
 
 static void clear_state(GstBalanceEnc *self) {
@@ -341,7 +187,7 @@ static void clear_state(GstBalanceEnc *self) {
 static gboolean gst_balance_enc_start(GstVideoEncoder *enc) {
   GstBalanceEnc *self = GST_BALANCE_ENC(enc);
   GST_OBJECT_LOCK(self);
-  std::string path = self->model ? self->model : "";
+  std::string path = self->priv->settings.model.value_or("");
   GST_OBJECT_UNLOCK(self);
   if (path.empty()) path = balance::ControllerGlue::default_model_path();
   try {
@@ -424,24 +270,13 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
     gst_video_codec_frame_unref(frame);
     return GST_FLOW_NOT_NEGOTIATED;
   }
-  balance::ControlSettings cs;
   GST_OBJECT_LOCK(self);
-  cs.quality = self->quality;
-  const guint key_int_max = self->key_int_max;
-  cs.latency_s = self->latency_ms / 1000.0;
-  cs.iteration_time_s = self->iteration_time_ms / 1000.0;
-  const double start_bandwidth = self->bandwidth;
-  cs.sampling = self->sampling;
-  cs.interrupt = self->interrupt;
-  cs.post_iterations = self->post_iterations;
-  cs.shorter_iterations = self->shorter_iterations;
-  cs.latency_feedback = self->latency_feedback;
-  cs.measured_floor = self->measured_floor;
-  const guint slice_size = self->slice_size;
+  const balance::EncSettings settings = self->priv->settings;
   GST_OBJECT_UNLOCK(self);
-  p->encoder->set_slice_bytes(slice_size);
-  p->feedback->set_start_bandwidth(start_bandwidth);
-  p->glue->set_settings(cs);
+  const guint key_int_max = settings.key_int_max;
+  p->encoder->set_slice_bytes(settings.slice_size);
+  p->feedback->set_start_bandwidth(settings.bandwidth_Bps);
+  p->glue->set_settings(settings.control());
 
   const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame);
   const bool key = forced || p->key_pending || (key_int_max > 0 && p->frames_since_key + 1 >= key_int_max);
@@ -502,7 +337,6 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
 static void gst_balance_enc_finalize(GObject *object) {
   GstBalanceEnc *self = GST_BALANCE_ENC(object);
   clear_state(self);
-  g_free(self->model);
   delete self->priv;
   G_OBJECT_CLASS(gst_balance_enc_parent_class)->finalize(object);
 }
@@ -515,20 +349,6 @@ static void gst_balance_enc_init(GstBalanceEnc *self) {
     feedback->poll_transport(now);  // TCP's state is read, not pushed
     return feedback->report(now);
   });
-  self->quality = DEFAULT_QUALITY;
-  self->key_int_max = DEFAULT_KEY_INT_MAX;
-  self->latency_ms = DEFAULT_LATENCY;
-  self->iteration_time_ms = DEFAULT_ITERATION_TIME;
-  self->bandwidth = DEFAULT_BANDWIDTH;
-  self->sampling = DEFAULT_SAMPLING;
-  self->interrupt = DEFAULT_INTERRUPT;
-  self->post_iterations = DEFAULT_POST_ITERATIONS;
-  self->shorter_iterations = DEFAULT_SHORTER_ITERATIONS;
-  self->latency_feedback = DEFAULT_LATENCY_FEEDBACK;
-  self->measured_floor = DEFAULT_MEASURED_FLOOR;
-  self->slice_size = DEFAULT_SLICE_SIZE;
-  self->rtp_session = 0;
-  self->model = nullptr;
   GST_PAD_SET_ACCEPT_TEMPLATE(GST_VIDEO_ENCODER_SINK_PAD(self));
 }
 
@@ -541,103 +361,7 @@ static void gst_balance_enc_class_init(GstBalanceEncClass *klass) {
   gobject_class->get_property = gst_balance_enc_get_property;
   gobject_class->finalize = gst_balance_enc_finalize;
 
-  g_object_class_install_property(
-      gobject_class, PROP_QUALITY,
-      g_param_spec_int(
-          "quality", "Quality",
-          "0: alpha chosen per frame by the controller; 1..100: a fixed JPEG quality, quantized "
-          "with libjpeg's (jpegenc's) steps at that quality (1..4 as 5, 100 as 99), the baselines",
-          MIN_QUALITY, 100, DEFAULT_QUALITY,
-          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
-  g_object_class_install_property(
-      gobject_class, PROP_KEY_INT_MAX,
-      g_param_spec_uint(
-          "key-int-max", "Key frame interval",
-          "Code a key frame at least every this many frames (0 = only the first "
-          "and on request)",
-          0, G_MAXUINT, DEFAULT_KEY_INT_MAX,
-          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING)));
-
-  const GParamFlags live =
-      static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
-  g_object_class_install_property(
-      gobject_class, PROP_LATENCY,
-      g_param_spec_uint("latency", "Latency", "Target frame latency (ms), request to arrival at the client", 1, 60000,
-                        DEFAULT_LATENCY, live));
-  g_object_class_install_property(
-      gobject_class, PROP_ITERATION_TIME,
-      g_param_spec_double("iteration-time", "Iteration time", "Render time per refinement iteration (ms)", 0.1, 10000.0,
-                          DEFAULT_ITERATION_TIME, live));
-  g_object_class_install_property(
-      gobject_class, PROP_BANDWIDTH,
-      g_param_spec_double("bandwidth", "Bandwidth",
-                          "Start value and fallback of the bandwidth estimate (bytes/s) until network "
-                          "feedback (TWCC, QoS, TCP) arrives, and what it returns to through silence",
-                          0.0, 1e13, DEFAULT_BANDWIDTH, live));
-  g_object_class_install_property(
-      gobject_class, PROP_SAMPLING,
-      g_param_spec_enum("sampling", "Sampling", "Block ranking criterion of the sampling control",
-                        GST_TYPE_BALANCE_SAMPLING, DEFAULT_SAMPLING, live));
-  g_object_class_install_property(
-      gobject_class, PROP_INTERRUPT,
-      g_param_spec_enum("interrupt", "Interrupt", "When to stop refining and send the frame",
-                        GST_TYPE_BALANCE_INTERRUPT, DEFAULT_INTERRUPT, live));
-  g_object_class_install_property(
-      gobject_class, PROP_POST_ITERATIONS,
-      g_param_spec_boolean("post-iterations", "Post iterations",
-                           "Post a balanceenc-iteration element message for every controller decision "
-                           "(predicted errors, alphas, budgets), for plots like the paper's Fig. 1",
-                           DEFAULT_POST_ITERATIONS, live));
-  g_object_class_install_property(
-      gobject_class, PROP_SHORTER_ITERATIONS,
-      g_param_spec_boolean("shorter-iterations", "Shorter iterations",
-                           "Near the end of the latency budget, where a refinement iteration of iteration-time "
-                           "would leave the frame only a much coarser quantization, try shorter ones before "
-                           "sending (false: every iteration is planned for iteration-time, as in the paper)",
-                           DEFAULT_SHORTER_ITERATIONS, live));
-  g_object_class_install_property(
-      gobject_class, PROP_LATENCY_FEEDBACK,
-      g_param_spec_boolean("latency-feedback", "Latency feedback",
-                           "Hold back as much of the latency target as the client's latency reports (volraynav, in "
-                           "its frame requests) say the plan misses for 95 % of the frames: the request's trip, the "
-                           "client's decode, queues not modelled (false: plan every frame for the target)",
-                           DEFAULT_LATENCY_FEEDBACK, live));
-  g_object_class_install_property(
-      gobject_class, PROP_MEASURED_FLOOR,
-      g_param_spec_boolean("measured-floor", "Measured floor",
-                           "Count a fully refined block's error as its measured quantization error at the alpha "
-                           "considered, not the error model's prediction of it (false: the model's level-7 fits, "
-                           "as in the paper)",
-                           DEFAULT_MEASURED_FLOOR, live));
-  g_object_class_install_property(
-      gobject_class, PROP_SLICE_SIZE,
-      g_param_spec_uint("slice-size", "Slice size",
-                        "Target bytes per independently decodable slice of whole block rows (about two "
-                        "slices to an RTP packet of MTU 1400 with rtpbalancepay, so a lost packet costs "
-                        "only its slices); 0: one slice per frame (smallest output, for TCP or files)",
-                        0, G_MAXINT32, DEFAULT_SLICE_SIZE, live));
-  g_object_class_install_property(
-      gobject_class, PROP_RTPBIN,
-      g_param_spec_object("rtpbin", "RTP bin",
-                          "The rtpbin that sends this stream: its RTCP receiver reports (on-ssrc-active) feed the "
-                          "latency and loss estimate.  NULL: look for an rtpbin send_rtp_sink pad downstream",
-                          GST_TYPE_ELEMENT, live));
-  g_object_class_install_property(
-      gobject_class, PROP_RTP_SESSION,
-      g_param_spec_uint("rtp-session", "RTP session",
-                        "The session (the N of send_rtp_sink_N) of this stream in `rtpbin`", 0, G_MAXUINT, 0, live));
-  g_object_class_install_property(
-      gobject_class, PROP_TCP_SINK,
-      g_param_spec_object("tcp-sink", "TCP sink",
-                          "The tcpserversink that sends this stream over TCP (rtpstreampay): TCP_INFO of its "
-                          "clients (delivery rate, round trip, backlog) feeds the bandwidth and latency "
-                          "estimate.  NULL: none",
-                          GST_TYPE_ELEMENT, live));
-  g_object_class_install_property(
-      gobject_class, PROP_MODEL,
-      g_param_spec_string(
-          "model", "Model", "Error model file (tools/train-model); NULL: the shipped default model", nullptr,
-          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
+  balance::install_enc_properties(gobject_class);
 
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);

@@ -1,7 +1,7 @@
 # The plugins: element glue only.  The algorithms live in render/, codec/, control/.
 # Split by what they need: "balance" (the codec and RTP elements) no EGL or GL,
-# "volray" (volraysrc, volraynav) the renderer, "balanceshaper" (the test-only
-# link model) nothing of the project and is not installed.  All are built into
+# "volray" (volraysrc, volraynav) the renderer, "balanceeval" (balanceshaper, the
+# test-only link model) nothing of the project and is not installed.  All are built into
 # this directory, which the tests, `meson devenv` and the scripts put on
 # GST_PLUGIN_PATH (plugin_build_dir).
 gio_dep = dependency('gio-2.0')
@@ -22,10 +22,10 @@ plugin_args = ['-DPACKAGE="gst-balance"', '-DVERSION="@0@"'.format(meson.project
 # depayloader (slices, codec/rtp_format.h).
 balance_plugin_sources = files('plugin_balance.cpp', 'gstbalanceenc.cpp', 'gstbalancedec.cpp',
   'gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp')
-# Control (steer work): balanceenc's controller glue, its messages, its link
+# Control (steer work): balanceenc's properties, its controller glue, its messages, its link
 # feedback and the shipped error model, read from the source tree when the
 # plugin runs from this build tree and from the installed data directory otherwise.
-balance_plugin_sources += files('balance_controller_glue.cpp', 'balance_enc_messages.cpp',
+balance_plugin_sources += files('balance_enc_settings.cpp', 'balance_controller_glue.cpp', 'balance_enc_messages.cpp',
   'balance_link_feedback.cpp', 'balance_tcp_feedback.cpp')
 balance_model_file = 'default-error-model.bin'
 balance_model_install_dir = get_option('datadir') / 'gst-balance'
@@ -53,14 +53,14 @@ gstvolray_plugin = library('gstvolray', volray_plugin_sources,
   dependencies : [gstbalance_common_dep, render_dep, codec_dep, control_dep, gio_dep],
   install : true, install_dir : plugins_install_dir)
 
-# "balanceshaper" (eval work): the bottleneck-link shaper, for tests and
+# "balanceeval" (eval work): balanceshaper, the bottleneck-link shaper, for tests and
 # benches only.
-gstbalanceshaper_plugin = library('gstbalanceshaper', files('plugin_balanceshaper.cpp', 'gstbalanceshaper.cpp'),
+gstbalanceeval_plugin = library('gstbalanceeval', files('plugin_balanceeval.cpp', 'gstbalanceshaper.cpp'),
   cpp_args : plugin_args,
   include_directories : top_inc,
   dependencies : gst_plugin_deps,
   install : false)
 
 # What `depends :` of a test or tool that loads the plugins names: all of them.
-gstbalance = [gstbalance_plugin, gstvolray_plugin, gstbalanceshaper_plugin]
+gstbalance = [gstbalance_plugin, gstvolray_plugin, gstbalanceeval_plugin]
 plugin_build_dir = meson.current_build_dir()

@@ -1,5 +1,5 @@
 # Shared settings of the pipeline scripts (sourced, not run).  All optional:
-#   BUILD_DIR    meson build directory with gst/libgstbalance.so and the
+#   BUILD_DIR    meson build directory with the plugins in gst/ and the
 #                programs tools/rtp-server, tools/rtp-client (default: ../build)
 #   VOLUME       a volume file for volraysrc (location=...; .nhdr, .nrrd, .nii,
 #                .nii.gz, .raw); unset: the built-in supernova

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Writes docs/usage.md's element property tables from gst-inspect-1.0.
 
-For every element of the plugin (`gst-inspect-1.0 balance` lists them) this runs
+For every element of the project's plugins (`gst-inspect-1.0 balance`, `volray` and
+`balanceeval` list them) this runs
 `gst-inspect-1.0 ELEMENT` and prints one markdown section:
 
     ### ELEMENT
@@ -9,7 +10,8 @@ For every element of the plugin (`gst-inspect-1.0 balance` lists them) this runs
     | property | type, range, default | changeable while playing | description |
 
 with one row per property the element itself defines, in gst-inspect's
-(alphabetical) order.  The columns are gst-inspect's own text: the type line
+(alphabetical) order; the properties whose blurb begins with "Tuning:" (research
+switches, not user options) follow in a second table.  The columns are gst-inspect's own text: the type line
 ("Double. Range: 0.01 - 100 Default: 2.2", runs of blanks made one), the nicks of an
 enum or flags type appended in parentheses, the blurb as the description.
 "changeable while playing" is read from the flags line: `yes` for
@@ -28,7 +30,7 @@ An element deriving from a class not in that table is an error: decide what to
 leave out and add the class.  Should a newer GStreamer add a property to a base
 class, it shows up as a new row and the check below fails with it in the diff.
 
-Usage (the plugin must be the one gst-inspect-1.0 finds; `ninja -C build
+Usage (the plugins must be the ones gst-inspect-1.0 finds; `ninja -C build
 property-docs` runs --update with the test environment of tests/meson.build):
 
     gen-property-docs.py                  print the sections
@@ -48,11 +50,11 @@ import re
 import subprocess
 import sys
 
-PLUGIN = 'balance'
+PLUGINS = ['balance', 'volray', 'balanceeval']
 
 # The order of the sections: the elements along a session's pipeline.  An element
-# of the plugin not named here is added at the end (so none is left out); one
-# named here that the plugin lacks is an error.
+# of the plugins not named here is added at the end (so none is left out); one
+# named here that the plugins lack is an error.
 ELEMENT_ORDER = [
     'volraysrc', 'balanceenc', 'rtpbalancepay', 'balanceshaper', 'rtpbalancedepay', 'balancedec',
     'volraynav',
@@ -80,6 +82,11 @@ BASE_CLASS_PROPERTIES = {
 BEGIN_MARKER = '<!-- BEGIN tools/gen-property-docs.py: generated from gst-inspect-1.0, do not edit -->'
 END_MARKER = '<!-- END tools/gen-property-docs.py -->'
 
+# A property whose blurb begins so is a research switch, listed in a table of its own.
+TUNING_PREFIX = 'Tuning:'
+TUNING_HEAD = ('Tuning: the research switches the evaluation compares, not user options; their '
+               'defaults are the measured choice.\n\n')
+
 TABLE_HEAD = ('| property | type, range, default | changeable while playing | description |\n'
               '|---|---|---|---|\n')
 
@@ -101,23 +108,27 @@ def inspect(gst_inspect, what):
 
 
 def plugin_elements(gst_inspect):
-    """The element names of the plugin, from `gst-inspect-1.0 PLUGIN`."""
-    text = inspect(gst_inspect, PLUGIN)
+    """The element names of the plugins, from `gst-inspect-1.0 PLUGIN` of each."""
     names = []
-    # "  volraysrc: Progressive volume raycaster" under the plugin details.
-    for line in text.splitlines():
-        m = re.match(r'^  ([a-z0-9][a-z0-9_-]*): ', line)
-        if m and m.group(1) not in names:
-            names.append(m.group(1))
-        m = re.match(r'^  Filename\s+(\S.*)$', line)
-        if m:
-            print(f'gen-property-docs: plugin {PLUGIN} from {m.group(1)}', file=sys.stderr)
-    if not names:
-        raise GenError(f'gst-inspect-1.0 {PLUGIN} lists no elements:\n{text}')
+    for plugin in PLUGINS:
+        text = inspect(gst_inspect, plugin)
+        found = False
+        # "  volraysrc: Progressive volume raycaster" under the plugin details.
+        for line in text.splitlines():
+            m = re.match(r'^  ([a-z0-9][a-z0-9_-]*): ', line)
+            if m:
+                found = True
+                if m.group(1) not in names:
+                    names.append(m.group(1))
+            m = re.match(r'^  Filename\s+(\S.*)$', line)
+            if m:
+                print(f'gen-property-docs: plugin {plugin} from {m.group(1)}', file=sys.stderr)
+        if not found:
+            raise GenError(f'gst-inspect-1.0 {plugin} lists no elements:\n{text}')
     order = [n for n in ELEMENT_ORDER if n in names]
     missing = [n for n in ELEMENT_ORDER if n not in names]
     if missing:
-        raise GenError(f'plugin {PLUGIN} has no element {", ".join(missing)} (see ELEMENT_ORDER)')
+        raise GenError(f'plugins {", ".join(PLUGINS)} have no element {", ".join(missing)} (see ELEMENT_ORDER)')
     return order + sorted(n for n in names if n not in ELEMENT_ORDER)
 
 
@@ -197,16 +208,19 @@ def element_section(gst_inspect, element):
             raise GenError(f'{element} derives from {base}, which BASE_CLASS_PROPERTIES does not know: '
                            'name the properties of it to leave out')
         skip |= BASE_CLASS_PROPERTIES[base]
-    rows = []
+    rows, tuning = [], []
     for p in properties(text):
         if p['name'] in skip:
             continue
         kind = p['type'] + (f' ({", ".join(p["nicks"])})' if p['nicks'] else '')
-        rows.append(f'| `{p["name"]}` | {cell(kind)} | {changeable(p["flags"], p["name"])} | {cell(p["blurb"])} |\n')
+        row = f'| `{p["name"]}` | {cell(kind)} | {changeable(p["flags"], p["name"])} | {cell(p["blurb"])} |\n'
+        (tuning if p['blurb'].startswith(TUNING_PREFIX) else rows).append(row)
     out = f'### {element}\n\n'
     if rows:
         out += TABLE_HEAD + ''.join(rows)
-    else:
+    if tuning:
+        out += ('\n' if rows else '') + TUNING_HEAD + TABLE_HEAD + ''.join(tuning)
+    if not rows and not tuning:
         out += (f'No properties of its own; those of its base class {types[-2]} are listed by '
                 f'`gst-inspect-1.0 {element}`.\n')
     return out

@@ -1,10 +1,10 @@
 // state-cycles: NULL -> PLAYING -> NULL, N times (default 100), on every
-// element the balance plugin registers (issue 13, item 6), for a leak checker
+// element the project's plugins register (balance, volray, balanceeval), for a leak checker
 // to watch: built with -Db_sanitize=address, LeakSanitizer reports what is
 // left at exit (tools/soak/lsan.supp holds the suppressions of GLib's,
 // GStreamer's and Mesa's one-time allocations); or under valgrind.
 //
-// Per element factory of the plugin:
+// Per element factory of the plugins:
 //   alone    the element by itself, no pads linked, cycled N times;
 //   chain    the element in a small working pipeline (a recipe below: a
 //            source, what it needs upstream, a fakesink), cycled N times, each
@@ -156,19 +156,21 @@ int main(int argc, char **argv) {
   gst_init(&argc, &argv);
   bool all_ok = true;
   {
-    GstPlugin *plugin = gst_registry_find_plugin(gst_registry_get(), "balance");
-    if (!plugin) {
-      std::fprintf(stderr, "state-cycles: the balance plugin is not on GST_PLUGIN_PATH\n");
-      return 1;
-    }
     std::vector<std::string> factories;
-    GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(), "balance");
-    for (GList *l = features; l; l = l->next)
-      if (GST_IS_ELEMENT_FACTORY(l->data)) factories.push_back(GST_OBJECT_NAME(l->data));
-    gst_plugin_feature_list_free(features);
-    gst_object_unref(plugin);
+    for (const char *name : {"balance", "volray", "balanceeval"}) {
+      GstPlugin *plugin = gst_registry_find_plugin(gst_registry_get(), name);
+      if (!plugin) {
+        std::fprintf(stderr, "state-cycles: the %s plugin is not on GST_PLUGIN_PATH\n", name);
+        return 1;
+      }
+      GList *features = gst_registry_get_feature_list_by_plugin(gst_registry_get(), name);
+      for (GList *l = features; l; l = l->next)
+        if (GST_IS_ELEMENT_FACTORY(l->data)) factories.push_back(GST_OBJECT_NAME(l->data));
+      gst_plugin_feature_list_free(features);
+      gst_object_unref(plugin);
+    }
     const auto rec = recipes();
-    std::printf("state-cycles: %zu elements in the balance plugin, %d cycles each\n", factories.size(), cycles);
+    std::printf("state-cycles: %zu elements in the project's plugins, %d cycles each\n", factories.size(), cycles);
     for (const std::string &f : factories) {
       if (!only.empty() && f != only) continue;
       all_ok &= cycle_alone(f, cycles);

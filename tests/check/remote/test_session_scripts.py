@@ -307,7 +307,8 @@ def main():
     ap.add_argument("--keep", help="keep the outputs in this directory")
     ap.add_argument("--in-netns", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
-    for prog in ("tools/rtp-server/rtp-server", "tools/rtp-client/rtp-client", "gst/libgstbalance.so"):
+    for prog in ("tools/rtp-server/rtp-server", "tools/rtp-client/rtp-client", "gst/libgstbalance.so",
+                 "gst/libgstvolray.so"):
         if not os.path.exists(os.path.join(BUILD, prog)):
             skip("%s is not built" % prog)
     for el in ("rtpbin", "rtprtxsend", "rtprtxreceive", "rtpstreampay", "tcpserversink", "pngenc"):

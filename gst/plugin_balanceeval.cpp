@@ -1,4 +1,5 @@
-// The "balanceshaper" plugin: the test-only link model, built for the tests and benches, not installed.
+// The "balanceeval" plugin: balanceshaper, the test-only link model, built for the tests and
+// benches, not installed.
 // Registers its elements; nothing else lives here (cf. ext/jpeg/gstjpeg.c).
 #include <gst/gst.h>
 
@@ -11,6 +12,6 @@ static gboolean plugin_init(GstPlugin *plugin) {
 }
 
 // "LGPL" is GStreamer's name for the LGPL-2.1-or-later of meson.build.
-GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, balanceshaper,
+GST_PLUGIN_DEFINE(GST_VERSION_MAJOR, GST_VERSION_MINOR, balanceeval,
                   "Bottleneck-link model for tests and evaluation (not installed)", plugin_init, VERSION, "LGPL",
                   PACKAGE, GST_PACKAGE_ORIGIN)
