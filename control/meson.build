@@ -16,6 +16,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'frame_error.cpp',
   'interrupt_control.cpp',
   'quantization_error.cpp',
+  'rate_sample_pool.cpp',
   'refinement_outlook.cpp',
   'sampling_control.cpp',
   'sigma_tracker.cpp',

@@ -27,6 +27,7 @@
 #include "control/frame_controller.h"
 #include "control/quantization_error.h"
 #include "control/sigma_tracker.h"
+#include "gst/balance_clock.h"
 #include "gst/balance_enc_messages.h"
 #include "gst/gstvolraymeta.h"
 #include "gst/steering.h"
@@ -36,10 +37,6 @@ GST_DEBUG_CATEGORY_STATIC(balance_glue_debug);
 
 namespace balance {
 namespace {
-
-double monotonic_s() { return static_cast<double>(g_get_monotonic_time()) / 1e6; }
-
-double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast<double>(t) / 1e9 : 0.0; }
 
 constexpr int kProbeSliceStep = 4;  // estimated_size() codes 1 slice in 4 (with >= 8 slices)
 

@@ -4,12 +4,9 @@
 #include "codec/quant_tables.h"
 #include "control/interrupt_control.h"
 #include "control/link_rate.h"
+#include "gst/balance_clock.h"
 
 namespace balance {
-namespace {
-double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast<double>(t) / 1e9 : 0.0; }
-}  // namespace
-
 GstMessage *frame_message(GstElement *owner, const SentFrameReport &r) {
   const Decision &d = *r.decision;
   const LinkReport &l = r.link;

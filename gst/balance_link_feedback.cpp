@@ -5,13 +5,15 @@
 // their own clock (control/bandwidth_estimator.h), so they need not share it.
 #include "gst/balance_link_feedback.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 #include "control/bandwidth_estimator.h"
+#include "control/rate_sample_pool.h"
+#include "gst/balance_clock.h"
 
 GST_DEBUG_CATEGORY_STATIC(balance_link_debug);
 #define GST_CAT_DEFAULT balance_link_debug
@@ -19,14 +21,9 @@ GST_DEBUG_CATEGORY_STATIC(balance_link_debug);
 namespace balance {
 namespace {
 
-double monotonic_s() { return static_cast<double>(g_get_monotonic_time()) / 1e6; }
-double ns_to_s(GstClockTime t) { return GST_CLOCK_TIME_IS_VALID(t) ? static_cast<double>(t) / 1e9 : 0.0; }
-
 constexpr size_t kSentRecords = 64;
 constexpr double kWalkInterval_s = 2.0;
 constexpr int kWalkHops = 8;
-constexpr size_t kTcpPool = 3;  // TCP rate samples pooled into one
-constexpr double kTcpPoolAge_s = 0.5;
 
 // A sent frame, remembered for QoS: its running time and size, and when it left.
 struct SentRecord {
@@ -49,8 +46,7 @@ struct LinkFeedback::State {
 
   // TCP: the backlogged rate samples of the frame interval so far, and the
   // latest reading.
-  std::vector<double> tcp_rates;
-  double tcp_pool_since = 0.0;  // when its first sample came
+  RateSamplePool tcp_rates;
   TransportReport tcp_last;
 
   void on_twcc(const GstStructure *s, double now);
@@ -254,10 +250,7 @@ void LinkFeedback::poll_transport(double now) {
   // The backlog and round trip now; the rate samples wait for the frame's end.
   if (r.delivery_rate_Bps > 0.0) {
     ++state_->tcp_reports;
-    if (!r.app_limited) {
-      if (state_->tcp_rates.empty()) state_->tcp_pool_since = now;
-      state_->tcp_rates.push_back(r.delivery_rate_Bps);
-    }
+    if (!r.app_limited) state_->tcp_rates.add(r.delivery_rate_Bps, now);
   }
   r.delivery_rate_Bps = 0.0;
   state_->estimator.on_transport(r, now);
@@ -265,21 +258,13 @@ void LinkFeedback::poll_transport(double now) {
 }
 
 // Under the state's lock.  The kernel's rate samples of a frame interval
-// are one sample, their median: the reads of a frame's decisions see several
-// acknowledgements of the same burst, and a burst whose samples all read high
-// would otherwise fill the estimator's median window on its own (measured:
-// single backlogged samples up to 35 times a 300 kB/s tbf link).  On a slow
-// link a frame brings one sample or none, each from two or three segments
-// (quartiles 1.0 and 1.5 of a 150 kB/s link), so the pool spans frames until it
-// holds kTcpPool samples or its first is kTcpPoolAge_s old.
+// are one sample (control/rate_sample_pool.h says why).
 void LinkFeedback::State::close_tcp_frame(double now) {
-  if (tcp_rates.empty()) return;
-  if (tcp_rates.size() < kTcpPool && now - tcp_pool_since < kTcpPoolAge_s) return;
-  std::nth_element(tcp_rates.begin(), tcp_rates.begin() + tcp_rates.size() / 2, tcp_rates.end());
+  const std::optional<double> pooled = tcp_rates.close(now);
+  if (!pooled) return;
   TransportReport r = tcp_last;
-  r.delivery_rate_Bps = tcp_rates[tcp_rates.size() / 2];
+  r.delivery_rate_Bps = *pooled;
   r.app_limited = false;
-  tcp_rates.clear();
   const uint64_t before = estimator.samples();
   estimator.on_transport(r, now);
   if (estimator.samples() != before) source = "tcp";

@@ -27,8 +27,9 @@
 //    by poll_transport() whenever balanceenc asks for the estimate
 //    (gst/balance_tcp_feedback.h): the least round trip and the
 //    unacknowledged backlog at once, the backlogged delivery-rate samples
-//    pooled into one (their median) when frame_sent() closes a frame
-//    interval with three of them, or with the first 0.5 s old.
+//    pooled into one (their median, control/rate_sample_pool.h) when
+//    frame_sent() closes a frame interval with three of them, or with the
+//    first 0.5 s old.
 //
 // Thread-safe: events arrive on the src pad's upstream threads, RTCP on
 // rtpbin's, frames on the streaming thread.  The signal handler holds its own

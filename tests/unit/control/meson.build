@@ -10,6 +10,7 @@ control_tests = {
   'control_delivery_tracker' : 'test_delivery_tracker.cpp',
   'control_encode_cost' : 'test_encode_cost.cpp',
   'control_quantization_error' : 'test_quantization_error.cpp',
+  'control_rate_sample_pool' : 'test_rate_sample_pool.cpp',
 }
 foreach name, src : control_tests
   test(name,
