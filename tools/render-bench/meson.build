@@ -1,1 +1,5 @@
-executable('render-bench', 'render_bench.cpp', dependencies : [render_dep])
+# render-bench: the renderer's costs; `render-bench peer` against VTK's mappers
+# (vtk_peer.py, run from the source tree).
+render_bench = executable('render-bench', 'render_bench.cpp', 'peer_bench.cpp',
+  cpp_args : ['-DRENDER_BENCH_PEER_SCRIPT="' + meson.current_source_dir() / 'vtk_peer.py' + '"'],
+  dependencies : [render_dep, png_write_dep, json_writer_dep])

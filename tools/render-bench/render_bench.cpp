@@ -11,6 +11,7 @@
 //
 //   render-bench [--sizes 128x96,256x192] [--datasets a,b] [--volume-size 64]
 //                [--repeat 3] [--device -1]
+//   render-bench peer [...]   against VTK's volume mappers (peer_bench.h)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +26,7 @@
 #include "render/io/transfer_function.h"
 #include "render/renderer.h"
 #include "tools/common/cli.h"
+#include "tools/render-bench/peer_bench.h"
 
 using namespace balance;
 
@@ -66,7 +68,16 @@ Timing direct(ProgressiveRenderer &r, const Scene &scene) {
 
 }  // namespace
 
+void print_usage(FILE *out, const char *argv0) {
+  std::fprintf(out,
+               "usage: %s [--sizes WxH,...] [--datasets a,b] [--volume-size N] [--repeat N] [--device N]\n"
+               "       %s peer [options]   (%s peer --help)\n",
+               argv0, argv0, argv0);
+}
+
 int main(int argc, char **argv) {
+  if (argc > 1 && (!std::strcmp(argv[1], "peer") || !std::strcmp(argv[1], "--peer")))
+    return run_peer_bench(argc - 1, argv + 1);
   std::string sizes = "128x96,256x192", datasets = "marschner-lobb,supernova,rayleigh-taylor";
   int volume_size = 64, repeat = 5, device = -1;
   for (int i = 1; i < argc; ++i) {
@@ -87,9 +98,11 @@ int main(int argc, char **argv) {
       repeat = std::max(1, std::stoi(next("--repeat")));
     else if (!std::strcmp(argv[i], "--device"))
       device = std::stoi(next("--device"));
-    else {
-      std::fprintf(stderr, "usage: %s [--sizes WxH,...] [--datasets a,b] [--volume-size N] [--repeat N] [--device N]\n",
-                   argv[0]);
+    else if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      print_usage(stdout, argv[0]);
+      return 0;
+    } else {
+      print_usage(stderr, argv[0]);
       return 2;
     }
   }

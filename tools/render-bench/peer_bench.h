@@ -1,0 +1,16 @@
+// render-bench peer: volraysrc's renderer against VTK's volume mappers on the
+// same volume, frame size, step, transfer function, window, shading and camera
+// (vtk_peer.py beside this file renders the VTK side).  peer_bench.cpp says how.
+#pragma once
+
+namespace balance {
+
+// argv[0] is the mode's name ("peer"); the options follow.  Returns the exit
+// status: 0, 2 for bad usage, 1 on failure, 77 when VTK (python3-vtk9) or a
+// display (xvfb-run) is missing.
+int run_peer_bench(int argc, char **argv);
+
+// The mode's usage text.
+const char *peer_bench_usage();
+
+}  // namespace balance
