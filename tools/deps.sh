@@ -1,6 +1,8 @@
 #!/bin/sh
 # Installs the Debian 12 packages the project needs, only those missing
 # (idempotent: nothing is downloaded when everything is there).
+# python3-vtk9, xvfb, xauth and python3-numpy are for `render-bench peer` (VTK's
+# volume mappers under xvfb-run) and its test only; the build does not need them.
 set -eu
 
 packages="meson ninja-build pkg-config g++ python3 python3-matplotlib
@@ -9,7 +11,8 @@ packages="meson ninja-build pkg-config g++ python3 python3-matplotlib
   gstreamer1.0-plugins-ugly gstreamer1.0-libav
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libeigen3-dev liblz4-dev libglm-dev libnifti2-dev libniftiio-dev zlib1g-dev libpng-dev
-  libgtest-dev libjpeg-dev ffmpeg clang clang-format libclang-rt-14-dev"
+  libgtest-dev libjpeg-dev ffmpeg clang clang-format libclang-rt-14-dev
+  python3-vtk9 xvfb xauth python3-numpy"
 
 missing=""
 for p in $packages; do

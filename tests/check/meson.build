@@ -40,3 +40,10 @@ subdir('eval')
 subdir('steer')
 
 subdir('rtsp')
+
+# render-bench peer (tools/render-bench/vtk_peer.py) on a tiny volume: images
+# produced, at the right sizes, alike to volraysrc's; skipped (77) without
+# python3-vtk9 or xvfb-run.
+test('render_peer', find_program('check_render_peer.py'),
+  args : [render_bench.full_path(), meson.current_build_dir() / 'render_peer'],
+  suite : ['check', 'bench'], timeout : test_timeout, depends : render_bench)

@@ -397,7 +397,7 @@ const char *peer_bench_usage() {
          "  --shading on|off   Blinn-Phong shading (default on)\n"
          "  --camera AZ,EL,DIST,FOV  orbit camera as volraysrc's properties (default 30,20,2.2,35)\n"
          "  --repeat N         timed renders per renderer, medians (default 5)\n"
-         "  --warmup N         untimed renders first (default 1)\n"
+         "  --warmup N         untimed renders first (default 1; VTK at least 1)\n"
          "  --threads N        vtkFixedPointVolumeRayCastMapper threads (default: VTK's, one per core)\n"
          "  --volume-size N    edge of built-in datasets (default 64)\n"
          "  --device N         EGL device for volraysrc's renderer (default -1: the default display)\n"
