@@ -106,8 +106,9 @@ std::string default_python() {
 
 // The two transfer functions of the comparison, over the value window:
 // "sparse" is transparent up to a quarter of the window, then ramps to 0.6
-// (the surfaces of the head); "dense" is faintly opaque from 5 % of the window
-// on, so most of the volume is seen.  Any preset name or control-point file works too.
+// (the surfaces of the head); "dense" is faint from 3 % of the window on
+// (above the noise of an MRI's air), so rays cross most of the head and see
+// its inside.  Any preset name or control-point file works too.
 TransferFunction peer_tf(const std::string &name) {
   if (name == "sparse")
     return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
@@ -117,10 +118,10 @@ TransferFunction peer_tf(const std::string &name) {
                           "sparse");
   if (name == "dense")
     return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
-                           {0.05f, {0.3f, 0.1f, 0.05f, 0.0f}},
-                           {0.1f, {0.6f, 0.3f, 0.2f, 0.01f}},
-                           {0.5f, {0.9f, 0.7f, 0.5f, 0.04f}},
-                           {1.0f, {1.0f, 1.0f, 0.95f, 0.12f}}},
+                           {0.03f, {0.3f, 0.1f, 0.05f, 0.0f}},
+                           {0.04f, {0.4f, 0.15f, 0.1f, 0.002f}},
+                           {0.3f, {0.8f, 0.5f, 0.3f, 0.01f}},
+                           {1.0f, {1.0f, 1.0f, 0.95f, 0.05f}}},
                           "dense");
   if (fs::exists(name)) return tf_load(name);
   return tf_preset(name);
@@ -484,10 +485,11 @@ int run_peer_bench(int argc, char **argv) {
         }
       }
     }
-    std::printf("# render-bench peer\n\nvolraysrc's renderer: %s.\n%sStep %.2f voxel, shading %s, camera %g,%g,%g,%g; "
-                "median of %d renders after %d warm-up.  Times in seconds; volraysrc / X > 1: X is faster.\n\n",
-                egl.description().c_str(), info.c_str(), o.step, o.shading ? "on" : "off", o.camera.azimuth,
-                o.camera.elevation, o.camera.distance, o.camera.fov, o.repeat, o.warmup);
+    std::printf(
+        "# render-bench peer\n\nvolraysrc's renderer: %s.\n%sStep %.2f voxel, shading %s, camera %g,%g,%g,%g; "
+        "median of %d renders after %d warm-up.  Times in seconds; volraysrc / X > 1: X is faster.\n\n",
+        egl.description().c_str(), info.c_str(), o.step, o.shading ? "on" : "off", o.camera.azimuth, o.camera.elevation,
+        o.camera.distance, o.camera.fov, o.repeat, o.warmup);
     print_table(cases, split_list(o.mappers, ','));
     if (!o.json_path.empty()) write_json(o.json_path, egl.description(), info, cases);
   } catch (const std::exception &e) {
