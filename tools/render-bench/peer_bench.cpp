@@ -230,8 +230,9 @@ void read_results(const std::string &path, CaseResult &c, std::string &info) {
       c.peers.push_back(r);
     } else if (kind == "reference") {
       ls >> c.nonblank;
-    } else if (kind == "info" && info.find(line) == std::string::npos) {
-      info += line.substr(5) + "\n";
+    } else if (kind == "info") {
+      const std::string text = line.substr(std::min(line.size(), size_t(5))) + "\n";
+      if (info.find(text) == std::string::npos) info += text;  // the same for every case
     }
   }
 }
