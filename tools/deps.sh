@@ -20,12 +20,59 @@ for p in $packages; do
   esac
 done
 
-if [ -z "$missing" ]; then
-  echo "deps.sh: all packages present"
-  exit 0
-fi
-echo "deps.sh: installing:$missing"
 SUDO=""
 [ "$(id -u)" = 0 ] || SUDO=sudo
-$SUDO apt-get update
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $missing
+if [ -z "$missing" ]; then
+  echo "deps.sh: all packages present"
+else
+  echo "deps.sh: installing:$missing"
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $missing
+fi
+
+# The browser viewer (web/, docs/design/web-viewer.md), optional: the
+# WebAssembly toolchain, LZ4's C sources from Debian's source package
+# (unpacked into subprojects/lz4-debian, git-ignored), Chromium and
+# puppeteer-core for the browser tests.  `tools/deps.sh --no-web` (or
+# BALANCE_NO_WEB=1) leaves it out; a failure here only warns, since the build
+# and the tests skip what is absent.
+web=1
+for a in "$@"; do [ "$a" = --no-web ] && web=0; done
+[ "${BALANCE_NO_WEB:-0}" = 1 ] && web=0
+[ "$web" = 1 ] || exit 0
+top=$(cd "$(dirname "$0")/.." && pwd)
+web_step() {
+  web_missing=""
+  for p in wasi-libc libc++-dev-wasm32 libc++abi-14-dev-wasm32 libclang-rt-dev-wasm32 lld dpkg-dev chromium npm; do
+    status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
+    case "$status" in *"install ok installed"*) ;; *) web_missing="$web_missing $p" ;; esac
+  done
+  command -v node >/dev/null 2>&1 && command -v npm >/dev/null 2>&1 && web_missing=$(echo "$web_missing" | sed 's/ npm//')
+  if [ -n "$web_missing" ]; then
+    echo "deps.sh: web: installing:$web_missing"
+    $SUDO apt-get update
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $web_missing || return 1
+  fi
+  lz4dir="$top/subprojects/lz4-debian"
+  if [ ! -f "$lz4dir/lib/lz4.c" ]; then
+    # The source of the very liblz4 the native build links.
+    if ! grep -rqs '^Types:.*deb-src\|^deb-src' /etc/apt/sources.list /etc/apt/sources.list.d/; then
+      echo "deps.sh: web: adding a deb-src entry for Debian's sources"
+      printf 'Types: deb-src\nURIs: http://deb.debian.org/debian\nSuites: bookworm bookworm-updates\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' |
+        $SUDO tee /etc/apt/sources.list.d/balance-deb-src.sources >/dev/null
+      $SUDO apt-get update
+    fi
+    tmp=$(mktemp -d)
+    (cd "$tmp" && apt-get source --download-only lz4 >/dev/null && dpkg-source --no-check -x lz4_*.dsc lz4 >/dev/null) || { rm -rf "$tmp"; return 1; }
+    mkdir -p "$top/subprojects"
+    rm -rf "$lz4dir"
+    mv "$tmp/lz4" "$lz4dir"
+    rm -rf "$tmp"
+  fi
+  if [ ! -d "$top/tests/web/node_modules/puppeteer-core" ]; then
+    # No browser download: puppeteer-core drives Debian's /usr/bin/chromium.
+    (cd "$top/tests/web" && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund) || return 1
+  fi
+  echo "deps.sh: web parts present"
+}
+web_step || echo "deps.sh: web: setup incomplete; the web build and tests skip what is missing" >&2
