@@ -7,7 +7,8 @@
 # of Debian's lz4 source package, which tools/deps.sh unpacks into
 # subprojects/lz4-debian.  Without the toolchain or those sources the module is
 # left out with a message, and the tests that need it are not registered.
-web_files = files('decoder.js', 'frame_request.js', 'package.json')
+web_files = files('index.html', 'viewer.css', 'viewer.js', 'decoder.js', 'frame_request.js', 'request_loop.js',
+                  'camera.js', 'session.js', 'stats.js', 'package.json')
 web_install_dir = get_option('datadir') / 'gst-balance' / 'web'
 
 wasm_decoder = disabler()
@@ -84,6 +85,8 @@ if get_option('tests').allowed() and not get_option('fuzzing')
   if not node.found()
     message('web: node not found: the web tests are left out')
   else
+    test('web_page_logic', node, args : ['--test', web_tests_dir / 'page_logic_test.mjs'],
+      suite : 'web', timeout : 60)
     test('web_frame_request', node, args : [web_tests_dir / 'frame_request_test.mjs', web_request_fixture],
       suite : 'web', timeout : 60)
     if wasm_why == ''

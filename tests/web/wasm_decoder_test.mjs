@@ -43,6 +43,22 @@ for (let i = 0; i < stream.length; ++i) {
   if (diff) fail(i, `${diff} of ${a.length} bytes differ, first at ${first}: ${a[first]} vs ${b[first]}`);
   decoded += 1;
 }
+// Malformed frames by the hundred: the shadow stack pointer comes back after
+// each trap, the instance is replaced after a run of them, and the decoder
+// goes on with the next key frame.
+const sp = dec.x.__stack_pointer.value;
+let restarting = 0;
+for (let i = 0; i < 100; ++i) {
+  const got = dec.decode(stream[7]);  // the truncated message
+  if (got.kind === 'restarting') ++restarting;
+  else if (got.status !== 'error') fail(-1, `a malformed frame gave ${got.status}`);
+  else if (dec.x.__stack_pointer.value !== sp) fail(-1, 'the stack pointer moved after a trap');
+}
+await dec.pending;
+if (dec.restarts !== 1 || restarting === 0) fail(-1, `${dec.restarts} restarts, ${restarting} refusals while restarting`);
+const again = dec.decode(stream[0]);
+if (again.status !== 'ok' || Buffer.compare(Buffer.from(again.rgba), Buffer.from(expected[0].rgba)) !== 0)
+  fail(-1, 'the key frame after a restart did not decode as natively');
 const statuses = expected.map((e) => e.status);
 for (const s of ['ok', 'missing-reference', 'error'])
   if (!statuses.includes(s)) fail(-1, `the stream has no message with status ${s}`);
