@@ -93,6 +93,10 @@ if get_option('tests').allowed() and not get_option('fuzzing')
       test('web_wasm_decoder', node,
         args : [web_tests_dir / 'wasm_decoder_test.mjs', web_codec_fixture, wasm_decoder, meson.current_build_dir()],
         suite : 'web', timeout : 60)
+      # Exit 77 (skipped) without Chromium or puppeteer-core.
+      test('web_browser', node,
+        args : [web_tests_dir / 'browser_test.mjs', web_codec_fixture, wasm_decoder, meson.current_build_dir()],
+        suite : 'web', timeout : 120)
     endif
   endif
 endif
