@@ -51,18 +51,24 @@ web_step() {
   if [ -n "$web_missing" ]; then
     echo "deps.sh: web: installing:$web_missing"
     $SUDO apt-get update
+    # shellcheck disable=SC2086
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends $web_missing || return 1
   fi
   lz4dir="$top/subprojects/lz4-debian"
   if [ ! -f "$lz4dir/lib/lz4.c" ]; then
     # The source of the very liblz4 the native build links.
     if ! grep -rqs '^Types:.*deb-src\|^deb-src' /etc/apt/sources.list /etc/apt/sources.list.d/; then
-      echo "deps.sh: web: adding a deb-src entry for Debian's sources"
-      printf 'Types: deb-src\nURIs: http://deb.debian.org/debian\nSuites: bookworm bookworm-updates\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' |
-        $SUDO tee /etc/apt/sources.list.d/balance-deb-src.sources >/dev/null
+      # deb-src twins of the machine's own Debian entries (the same mirrors).
+      echo "deps.sh: web: adding deb-src entries beside the Debian ones"
+      for f in /etc/apt/sources.list.d/*.sources; do
+        grep -qs debian-archive-keyring "$f" && sed 's/^Types: deb$/Types: deb-src/' "$f" && echo
+      done | $SUDO tee /etc/apt/sources.list.d/balance-deb-src.sources >/dev/null
+      lines=$(grep -s '^deb .*/debian' /etc/apt/sources.list | sed 's/^deb /deb-src /' || true)
+      [ -z "$lines" ] || echo "$lines" | $SUDO tee /etc/apt/sources.list.d/balance-deb-src.list >/dev/null
       $SUDO apt-get update
     fi
     tmp=$(mktemp -d)
+    chmod 755 "$tmp"  # apt's download user writes there
     (cd "$tmp" && apt-get source --download-only lz4 >/dev/null && dpkg-source --no-check -x lz4_*.dsc lz4 >/dev/null) || { rm -rf "$tmp"; return 1; }
     mkdir -p "$top/subprojects"
     rm -rf "$lz4dir"
