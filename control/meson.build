@@ -14,6 +14,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'frame_error.cpp',
   'interrupt_control.cpp',
   'refinement_outlook.cpp',
+  'request_latency.cpp',
   'sampling_control.cpp',
   'sigma_tracker.cpp',
   'training_set.cpp',

@@ -12,7 +12,8 @@ gstbalance_common_dep = declare_dependency(link_with : gstbalance_common,
 plugin_sources = files('plugin.cpp')
 plugin_args = []
 # volraysrc (render work):
-plugin_sources += files('gstvolraysrc.cpp', 'volray_frame_scheduler.cpp')
+plugin_sources += files('gstvolraysrc.cpp', 'volraysrc_settings.cpp', 'volraysrc_stream.cpp', 'volraysrc_remote.cpp',
+  'volray_frame_scheduler.cpp')
 # balanceenc / balancedec (codec work):
 plugin_sources += files('gstbalanceenc.cpp', 'gstbalancedec.cpp')
 # Their RTP payloader and depayloader (slices, codec/rtp_format.h):
@@ -20,7 +21,8 @@ plugin_sources += files('gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp')
 
 # Remote sessions: volraysrc's request receiver and the client-side volraynav
 # element (the back-channel message is control/frame_request).
-plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp')
+plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp', 'volraynav_sender.cpp',
+  'volraynav_socket.cpp', 'volraynav_rtsp.cpp', 'volray_camera_props.cpp')
 
 # Evaluation (eval work): the bottleneck-link shaper.
 plugin_sources += files('gstbalanceshaper.cpp')

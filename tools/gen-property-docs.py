@@ -178,6 +178,9 @@ def properties(text):
             raise GenError(f'{p["name"]}: unexpected gst-inspect lines {rest}')
         p['flags'] = rest[0][len('flags: '):]
         p['type'] = ' '.join(rest[1].split())
+        # A GstValueArray property: gst-inspect prints its default before its type.
+        if p['type'].startswith('Default: ') and len(rest) > 2 and rest[2].startswith('GstValueArray'):
+            p['type'] = ' '.join(rest[2].split()) + '. ' + p['type']
         # Enum and flags values: "(0): udp              - One request per UDP datagram".
         p['nicks'] = [m.group(1) for m in (re.match(r'^\((?:-?\d+|0x[0-9a-fA-F]+)\): (\S+)\s+- ', r)
                                            for r in rest[2:]) if m]

@@ -6,6 +6,12 @@ test('volraysrc',
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc.registry'},
   suite : 'check', timeout : test_timeout, depends : gstbalance)
 
+# volraysrc's typed properties (enums, GstValueArray vectors, the shared camera).
+test('volraysrc_properties',
+  executable('check_volraysrc_properties', 'volraysrc_properties.cpp', dependencies : check_deps),
+  env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'volraysrc_properties.registry'},
+  suite : 'check', timeout : test_timeout, depends : gstbalance)
+
 # volraysrc's frame schedule alone (its repeat wait on a test clock).
 test('frame_scheduler',
   executable('check_frame_scheduler', 'frame_scheduler.cpp',

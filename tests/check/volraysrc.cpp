@@ -362,7 +362,6 @@ static std::string write_temp(const char *name, const std::string &content) {
 
 GST_START_TEST(test_bad_input_errors) {
   expect_error("location=/nonexistent/head.nii", "/nonexistent/head.nii");
-  expect_error("dataset=teapot", "teapot");
   expect_error("dataset-size=8 transfer-function=/nonexistent.tf", "nonexistent.tf");
   // Truncated raw: 4x4x4 u16 needs 128 bytes.
   std::string raw = write_temp("short.raw", std::string(100, '\0'));

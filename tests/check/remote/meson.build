@@ -2,7 +2,7 @@
 # whole sessions between pipelines on loopback.
 remote_check_deps = check_deps + [frame_request_dep, gio_dep,
   dependency('gstreamer-app-1.0')]
-foreach t : ['requests', 'session']
+foreach t : ['requests', 'session', 'rtsp_source']
   test('remote_' + t,
     executable('test_remote_' + t, 'test_' + t + '.cpp', dependencies : remote_check_deps,
       include_directories : top_inc),
