@@ -111,7 +111,7 @@ GST_START_TEST(test_vectors_round_trip) {
   // raw-spacing: three positive numbers, else the previous spacing stays.
   gst_util_set_object_arg(G_OBJECT(src), "raw-spacing", "<0.5, 0.5, 2>");
   fail_unless(doubles(src, "raw-spacing") == std::vector<double>({0.5, 0.5, 2}));
-  gst_util_set_object_arg(G_OBJECT(src), "raw-spacing", "<1, -1, 1>");
+  gst_util_set_object_arg(G_OBJECT(src), "raw-spacing", "<1, 0, 1>");
   gst_util_set_object_arg(G_OBJECT(src), "raw-spacing", "<1, 1>");
   fail_unless(doubles(src, "raw-spacing") == std::vector<double>({0.5, 0.5, 2}));
   gst_object_unref(src);

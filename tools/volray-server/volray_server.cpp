@@ -415,7 +415,7 @@ void on_media_configure(GstRTSPMediaFactory *, GstRTSPMedia *media, gpointer dat
   if (!cd->mount.location.empty())
     g_object_set(src, "location", cd->mount.location.c_str(), nullptr);
   else
-    g_object_set(src, "dataset", cd->mount.dataset.c_str(), nullptr);
+    gst_util_set_object_arg(G_OBJECT(src), "dataset", cd->mount.dataset.c_str());  // an enum, by its nick
   if (cd->impl->config.twcc) {
     // The transport-wide sequence number: its extmap goes into the SDP, so
     // the client's rtpbin sends TWCC feedback for balanceenc's estimate.
