@@ -275,11 +275,11 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
   }
   if (!a) return GST_FLOW_OK;
   const FrameRequest &r = a->request;
-  GstStructure *msg = gst_structure_new(
-      "volraynav-latency", "sequence", G_TYPE_UINT, r.sequence, "latency", G_TYPE_UINT64,
-      static_cast<guint64>(a->latency_us) * GST_USECOND, "coalesced", G_TYPE_UINT, a->coalesced, "pts",
-      G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth", G_TYPE_DOUBLE, r.azimuth, "elevation", G_TYPE_DOUBLE,
-      r.elevation, "distance", G_TYPE_DOUBLE, r.distance, "fov", G_TYPE_DOUBLE, r.fov, nullptr);
+  GstStructure *msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, r.sequence, "latency",
+                                        G_TYPE_UINT64, static_cast<guint64>(a->latency_us) * GST_USECOND, "coalesced",
+                                        G_TYPE_UINT, a->coalesced, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth",
+                                        G_TYPE_DOUBLE, r.azimuth, "elevation", G_TYPE_DOUBLE, r.elevation, "distance",
+                                        G_TYPE_DOUBLE, r.distance, "fov", G_TYPE_DOUBLE, r.fov, nullptr);
   GST_DEBUG_OBJECT(self, "%" GST_PTR_FORMAT, msg);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), msg));
   return GST_FLOW_OK;
@@ -333,14 +333,17 @@ static GstStateChangeReturn gst_volray_nav_change_state(GstElement *element, Gst
 static GstStructure *nav_stats(NavPrivate *p) {
   const RequestLatency::Stats &l = p->latency.stats();
   const RequestSenderStats &s = p->sender.stats_locked();
-  const auto ns = [&l](int64_t us) { return l.answered ? static_cast<guint64>(us) * GST_USECOND : GST_CLOCK_TIME_NONE; };
-  const GstClockTime mean = l.answered ? static_cast<guint64>(l.sum_us) * GST_USECOND / l.answered : GST_CLOCK_TIME_NONE;
+  const auto ns = [&l](int64_t us) {
+    return l.answered ? static_cast<guint64>(us) * GST_USECOND : GST_CLOCK_TIME_NONE;
+  };
+  const GstClockTime mean =
+      l.answered ? static_cast<guint64>(l.sum_us) * GST_USECOND / l.answered : GST_CLOCK_TIME_NONE;
   return gst_structure_new("application/x-volraynav-stats", "client-id", G_TYPE_UINT, p->client_id, "sent",
                            G_TYPE_UINT64, s.sent, "send-errors", G_TYPE_UINT64, s.send_errors, "connects",
-                           G_TYPE_UINT64, s.connects, "answered", G_TYPE_UINT64, l.answered, "coalesced",
-                           G_TYPE_UINT64, l.coalesced, "latency-last", G_TYPE_UINT64, ns(l.last_us), "latency-min",
-                           G_TYPE_UINT64, ns(l.min_us), "latency-max", G_TYPE_UINT64, ns(l.max_us), "latency-mean",
-                           G_TYPE_UINT64, mean, nullptr);
+                           G_TYPE_UINT64, s.connects, "answered", G_TYPE_UINT64, l.answered, "coalesced", G_TYPE_UINT64,
+                           l.coalesced, "latency-last", G_TYPE_UINT64, ns(l.last_us), "latency-min", G_TYPE_UINT64,
+                           ns(l.min_us), "latency-max", G_TYPE_UINT64, ns(l.max_us), "latency-mean", G_TYPE_UINT64,
+                           mean, nullptr);
 }
 
 static void gst_volray_nav_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
@@ -422,12 +425,12 @@ static void gst_volray_nav_class_init(GstVolrayNavClass *klass) {
   // for an element with rtspsrc's set-parameter action signal.
   g_object_class_install_property(
       gobject_class, PROP_RTSP_SOURCE,
-      g_param_spec_object("rtsp-source", "RTSP source",
-                          "protocol=rtsp: the element whose set-parameter action signal sends the requests "
-                          "(an rtspsrc); unset: the first such element upstream",
-                          GST_TYPE_ELEMENT,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                   GST_PARAM_MUTABLE_READY)));
+      g_param_spec_object(
+          "rtsp-source", "RTSP source",
+          "protocol=rtsp: the element whose set-parameter action signal sends the requests "
+          "(an rtspsrc); unset: the first such element upstream",
+          GST_TYPE_ELEMENT,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
 
   gst_element_class_set_static_metadata(
       element_class, "Remote volume navigation", "Filter/Video",

@@ -56,8 +56,8 @@ using namespace balance;
 struct VolraySrcPrivate {
   std::mutex lock;  // guards settings, the request state, `stream` for other threads
   VolraySrcSettings settings;
-  guint64 request_serial = 1;  // bumped by every change that needs a new frame
-  guint64 request_time = 0;    // g_get_monotonic_time() in ns of the newest request
+  guint64 request_serial = 1;   // bumped by every change that needs a new frame
+  guint64 request_time = 0;     // g_get_monotonic_time() in ns of the newest request
   CameraNavigation navigation;  // mouse and keyboard bindings of the camera (under lock)
   RemoteTags remote;            // the newest applied remote request (under lock)
   RemoteRequests requests;      // the receiver (start / stop)
@@ -113,9 +113,9 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   const auto read_only = static_cast<GParamFlags>(G_PARAM_READABLE | G_PARAM_STATIC_STRINGS);
   g_object_class_install_property(
       gobject_class, PROP_IS_LIVE,
-      g_param_spec_boolean("is-live", "Is live", "Act as a live source", DEFAULT_IS_LIVE,
-                           static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS |
-                                                    GST_PARAM_MUTABLE_READY)));
+      g_param_spec_boolean(
+          "is-live", "Is live", "Act as a live source", DEFAULT_IS_LIVE,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_READY)));
   request_id_pspec = g_param_spec_uint64("request-id", "Request id", "Serial of the newest frame request (read-only)",
                                          0, G_MAXUINT64, 1, read_only);
   g_object_class_install_property(gobject_class, PROP_REQUEST_ID, request_id_pspec);

@@ -28,8 +28,7 @@ double *member(guint index, OrbitCamera &cam) {
 }  // namespace
 
 void CameraProps::install(GObjectClass *klass, guint first_id) {
-  const auto live =
-      static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
+  const auto live = static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
   // The azimuth's bound is the frame request's: any value set here can be sent.
   g_object_class_install_property(klass, first_id,
                                   g_param_spec_double("azimuth", "Azimuth", "Orbit camera azimuth (degrees)",
@@ -76,8 +75,8 @@ bool CameraNavigation::apply(GstEvent *event, OrbitCamera &cam, std::string *oth
       moved = gst_navigation_event_parse_mouse_move_event(event, &x, &y) && navigator_.move(x, y, cam);
       break;
     case GST_NAVIGATION_EVENT_MOUSE_SCROLL:
-      moved = gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) &&
-              CameraNavigator::scroll(dy, cam);
+      moved =
+          gst_navigation_event_parse_mouse_scroll_event(event, &x, &y, &dx, &dy) && CameraNavigator::scroll(dy, cam);
       break;
     case GST_NAVIGATION_EVENT_KEY_PRESS:
       if (!gst_navigation_event_parse_key_event(event, &key) || !key) break;

@@ -17,8 +17,8 @@ bool can_set_rtsp_parameter(GstElement *element) {
   GSignalQuery q;
   g_signal_query(id, &q);
   return (q.signal_flags & G_SIGNAL_ACTION) && q.return_type == G_TYPE_BOOLEAN && q.n_params == 4 &&
-         q.param_types[0] == G_TYPE_STRING && q.param_types[1] == G_TYPE_STRING &&
-         q.param_types[2] == G_TYPE_STRING && q.param_types[3] == GST_TYPE_PROMISE;
+         q.param_types[0] == G_TYPE_STRING && q.param_types[1] == G_TYPE_STRING && q.param_types[2] == G_TYPE_STRING &&
+         q.param_types[3] == GST_TYPE_PROMISE;
 }
 
 namespace {
@@ -132,8 +132,9 @@ bool RtspTransport::send(const RequestRoute &route, const guint8 *data, gsize si
   }
   gchar *b64 = g_base64_encode(data, size);
   auto reply = std::make_shared<Reply>();
-  GstPromise *promise = gst_promise_new_with_change_func(
-      on_reply, new std::shared_ptr<Reply>(reply), [](gpointer user) { delete static_cast<std::shared_ptr<Reply> *>(user); });
+  GstPromise *promise =
+      gst_promise_new_with_change_func(on_reply, new std::shared_ptr<Reply>(reply),
+                                       [](gpointer user) { delete static_cast<std::shared_ptr<Reply> *>(user); });
   gboolean queued = FALSE;
   GST_LOG_OBJECT(owner_, "SET_PARAMETER volray-request (%" G_GSIZE_FORMAT " bytes)", size);
   g_signal_emit_by_name(source.get(), "set-parameter", "volray-request", b64, nullptr, promise, &queued);

@@ -77,7 +77,7 @@ class RequestSender {
   RequestSource &source_;
   bool running_ = false;
   std::atomic<bool> running_flag_{false};  // `running_` for waits outside the lock
-  bool dirty_ = false;                      // the state changed since the last request was sent
+  bool dirty_ = false;                     // the state changed since the last request was sent
   bool playing_ = false;
   bool in_flight_ = false;  // a SET_PARAMETER sent and not yet answered (or timed out)
   std::atomic<bool> flowing_{false};

@@ -54,8 +54,8 @@ bool SocketTransport::open(const std::string &host, guint port, bool tcp, std::s
     if (tcp && !g_socket_connect(socket_, address_, nullptr, &err)) g_clear_object(&socket_);
   }
   if (!socket_) {
-    error = std::string("cannot ") + (tcp ? "connect to " : "open a socket for ") + host + ":" +
-            std::to_string(port) + ": " + (err ? err->message : "unknown error");
+    error = std::string("cannot ") + (tcp ? "connect to " : "open a socket for ") + host + ":" + std::to_string(port) +
+            ": " + (err ? err->message : "unknown error");
     g_clear_error(&err);
     g_clear_object(&address_);
     return false;

@@ -76,8 +76,8 @@ GstStructure *RemoteRequests::stats(guint64 last) const {
   return gst_structure_new("application/x-volray-request-stats", "accepted", G_TYPE_UINT64, st.accepted, "malformed",
                            G_TYPE_UINT64, st.malformed, "replayed", G_TYPE_UINT64, st.replayed, "rejected",
                            G_TYPE_UINT64, st.rejected, "connections", G_TYPE_UINT64, st.connections, "connected",
-                           G_TYPE_UINT, st.connected, "port", G_TYPE_UINT,
-                           receiver_ ? guint(receiver_->port()) : 0u, "last-request", G_TYPE_UINT64, last, nullptr);
+                           G_TYPE_UINT, st.connected, "port", G_TYPE_UINT, receiver_ ? guint(receiver_->port()) : 0u,
+                           "last-request", G_TYPE_UINT64, last, nullptr);
 }
 
 }  // namespace balance

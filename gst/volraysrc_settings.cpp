@@ -122,7 +122,7 @@ void get_clip_box(const VolraySrcSettings &s, GValue *v) {
 using Row = VolraySrcRow;
 using S = VolraySrcSettings;
 #define FIELD(type, member) VOLRAY_PROP_FIELD(S, type, member)
-constexpr bool kLive = true, kReady = false;      // changeable while PLAYING, or up to READY
+constexpr bool kLive = true, kReady = false;     // changeable while PLAYING, or up to READY
 constexpr bool kFrame = true, kNoFrame = false;  // a change asks for a new frame
 
 }  // namespace
@@ -160,8 +160,8 @@ const VolraySrcRow kVolraySrcRows[] = {
         PropKind::String, kReady, kFrame}
         .string(DEFAULT_LOCATION)
         .at(FIELD(std::string, location)),
-    Row{PROP_DATASET, "dataset", "Dataset", "Built-in procedural dataset used when location is unset",
-        PropKind::Enum, kReady, kFrame}
+    Row{PROP_DATASET, "dataset", "Dataset", "Built-in procedural dataset used when location is unset", PropKind::Enum,
+        kReady, kFrame}
         .enumerated(volray_dataset_get_type, 0)
         .convert(set_dataset, get_dataset),
     Row{PROP_DATASET_SIZE, "dataset-size", "Dataset size", "Edge length in voxels of the built-in dataset",

@@ -138,8 +138,7 @@ void VolrayStream::apply_resize() {
 
 // The newest request wins: everything asked since the last frame is in it.
 // Uploads what changed, with the context current.
-void VolrayStream::start_frame(const VolraySrcSettings &s, guint64 serial, guint64 request_time,
-                               guint64 remote_tag) {
+void VolrayStream::start_frame(const VolraySrcSettings &s, guint64 serial, guint64 request_time, guint64 remote_tag) {
   RendererTarget target(*renderer);
   const Scene scene = scenes.prepare(s, target);
   renderer->begin_frame(scene);

@@ -41,7 +41,8 @@ G_DEFINE_TYPE(FakeRtspSrc, fake_rtsp_src, GST_TYPE_BIN)
 
 static void fake_rtsp_src_class_init(FakeRtspSrcClass *klass) {
   klass->set_parameter = fake_set_parameter;
-  g_signal_new("set-parameter", G_TYPE_FROM_CLASS(klass), static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
+  g_signal_new("set-parameter", G_TYPE_FROM_CLASS(klass),
+               static_cast<GSignalFlags>(G_SIGNAL_RUN_LAST | G_SIGNAL_ACTION),
                G_STRUCT_OFFSET(FakeRtspSrcClass, set_parameter), nullptr, nullptr, nullptr, G_TYPE_BOOLEAN, 4,
                G_TYPE_STRING, G_TYPE_STRING, G_TYPE_STRING, GST_TYPE_PROMISE);
 }

@@ -61,7 +61,7 @@ TEST(RequestLatency, NewerAnswerCoalescesOlderRequests) {
 TEST(RequestLatency, RepeatsAndStrangersAnswerNothing) {
   RequestLatency m;
   m.sent(request(1), 0);
-  EXPECT_FALSE(m.frame(0, 10));                       // a frame without an echo
+  EXPECT_FALSE(m.frame(0, 10));                        // a frame without an echo
   EXPECT_FALSE(m.frame(echo_of(1, kClient + 2), 10));  // another client's request
   ASSERT_TRUE(m.frame(echo_of(1), 20));
   EXPECT_FALSE(m.frame(echo_of(1), 30));  // the same frame shown again
