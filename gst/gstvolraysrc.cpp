@@ -54,13 +54,14 @@ using namespace balance;
 #define DEFAULT_HEIGHT 360
 
 struct VolraySrcPrivate {
+  explicit VolraySrcPrivate(GstVolraySrc *self);
+
   std::mutex lock;  // guards settings, the request state, `stream` for other threads
   VolraySrcSettings settings;
   guint64 request_serial = 1;   // bumped by every change that needs a new frame
   guint64 request_time = 0;     // g_get_monotonic_time() in ns of the newest request
   CameraNavigation navigation;  // mouse and keyboard bindings of the camera (under lock)
-  RemoteTags remote;            // the newest applied remote request (under lock)
-  RemoteRequests requests;      // the receiver (start / stop)
+  RemoteRequests requests;      // remote frame requests (started with the stream)
 
   // After `lock`: the scheduler in it shares the lock.  Only start() and stop()
   // set it, under the lock; they never run during create().
@@ -170,8 +171,15 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   GST_DEBUG_CATEGORY_INIT(gst_volray_src_debug, "volraysrc", 0, "volume raycasting source");
 }
 
+static void bump_request(VolraySrcPrivate *priv);
+
+// A remote request changes the settings like a property does.
+VolraySrcPrivate::VolraySrcPrivate(GstVolraySrc *self)
+    : requests(GST_ELEMENT(self), {lock, settings, [this] { bump_request(this); },
+                                   [self] { g_object_notify_by_pspec(G_OBJECT(self), request_id_pspec); }}) {}
+
 static void gst_volray_src_init(GstVolraySrc *self) {
-  self->priv = new VolraySrcPrivate();
+  self->priv = new VolraySrcPrivate(self);
   gst_base_src_set_format(GST_BASE_SRC(self), GST_FORMAT_TIME);
   gst_base_src_set_live(GST_BASE_SRC(self), DEFAULT_IS_LIVE);
 }
@@ -235,7 +243,7 @@ static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *
       g_value_set_uint64(value, priv->request_serial);
       break;
     case PROP_REQUEST_STATS:
-      g_value_take_boxed(value, priv->requests.stats(priv->remote.request));
+      g_value_take_boxed(value, priv->requests.stats_locked());
       break;
     case PROP_VOLUME_CACHE:
       g_value_take_boxed(value, volume_cache_stats());
@@ -244,38 +252,6 @@ static void gst_volray_src_get_property(GObject *object, guint prop_id, GValue *
       G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
       break;
   }
-}
-
-// ---- remote frame requests (gst/volraysrc_remote.h) ------------------------
-
-// From the receiver's thread: applied like a property change, the newest wins.
-static bool apply_remote(GstVolraySrc *self, const FrameRequest &r) {
-  VolraySrcPrivate *priv = self->priv;
-  if (!remote_request_acceptable(G_OBJECT(self), r)) return false;
-  {
-    std::lock_guard<std::mutex> guard(priv->lock);
-    apply_remote_request(r, priv->settings, priv->remote);
-    bump_request(priv);
-  }
-  GST_LOG_OBJECT(self, "applied frame request %u of client %08x", r.sequence, r.client_id);
-  g_object_notify_by_pspec(G_OBJECT(self), request_id_pspec);
-  return true;
-}
-
-static bool remote_start(GstVolraySrc *self) {
-  VolraySrcPrivate *priv = self->priv;
-  guint port;
-  std::string address;
-  int protocol;
-  {
-    std::lock_guard<std::mutex> guard(priv->lock);
-    port = priv->settings.request_port;
-    address = priv->settings.request_address;
-    protocol = priv->settings.request_protocol;
-    priv->remote = RemoteTags();
-  }
-  return priv->requests.start(GST_ELEMENT(self), port, address, protocol,
-                              [self](const FrameRequest &r) { return apply_remote(self, r); });
 }
 
 static gboolean gst_volray_src_submit_request(GstVolraySrc *self, GBytes *request, const gchar *peer) {
@@ -312,7 +288,7 @@ static gboolean gst_volray_src_start(GstBaseSrc *bsrc) {
     std::lock_guard<std::mutex> guard(priv->lock);
     priv->stream = std::move(stream);
   }
-  if (remote_start(self)) return TRUE;
+  if (priv->requests.start()) return TRUE;
   drop_stream(priv);  // GstBaseSrc calls no stop() after a failed start()
   return FALSE;
 }
@@ -445,7 +421,7 @@ struct Request {
 
 static Request current_request(VolraySrcPrivate *priv) {
   std::lock_guard<std::mutex> guard(priv->lock);
-  return Request{priv->settings, priv->request_serial, priv->remote};
+  return Request{priv->settings, priv->request_serial, priv->requests.tags_locked()};
 }
 
 static guint plan_timeout_ms(VolraySrcPrivate *priv) {

@@ -28,28 +28,42 @@ struct RemoteTags {
   guint64 reported = 0, reported_latency = 0;
 };
 
-// FALSE when `r` names a transfer function that is no preset (logged).
-bool remote_request_acceptable(GObject *owner, const FrameRequest &r);
-// Applies `r` to the settings and tags (the element's lock held).
-void apply_remote_request(const FrameRequest &r, VolraySrcSettings &s, RemoteTags &tags);
-
+// Receives and applies the requests of one element: start() to stop().
 class RemoteRequests {
  public:
-  // Applies an acceptable request to the element (takes its lock); FALSE refuses it.
-  using Apply = std::function<bool(const FrameRequest &)>;
+  // Where requests go: the element's settings under its lock; `changed_locked`
+  // runs with the lock held after a request changed them, `notify` after it
+  // is released.
+  struct Target {
+    std::mutex &lock;
+    VolraySrcSettings &settings;
+    std::function<void()> changed_locked, notify;
+  };
+  RemoteRequests(GstElement *owner, Target target) : owner_(owner), target_(std::move(target)) {}
+  ~RemoteRequests() { stop(); }
+  RemoteRequests(const RemoteRequests &) = delete;
+  RemoteRequests &operator=(const RemoteRequests &) = delete;
 
-  // The receiver for the session: always one (submit-request goes through it
-  // without a socket), listening when `port` is not 0.  FALSE after posting
-  // the error on `owner`.
-  bool start(GstElement *owner, guint port, const std::string &address, int protocol, Apply apply);
+  // The receiver for the session, with the settings' request-port, -address
+  // and -protocol: always one (submit-request goes through it without a
+  // socket), listening when the port is not 0.  FALSE after posting the error.
+  // Not under the element's lock.
+  bool start();
   void stop();  // not under the element's lock: the callback takes it
   // A whole message from the application's own channel; FALSE unless applied.
   bool submit(GBytes *request, const gchar *peer);
-  // The request-stats structure; `last` is the newest applied request's tag.
-  GstStructure *stats(guint64 last) const;
+
+  // With the element's lock held:
+  const RemoteTags &tags_locked() const { return tags_; }
+  GstStructure *stats_locked() const;  // the request-stats structure
 
  private:
-  mutable std::mutex lock_;
+  bool apply(const FrameRequest &r);  // from the receiver's thread
+
+  GstElement *owner_;
+  Target target_;
+  RemoteTags tags_;  // under the element's lock
+  mutable std::mutex receiver_lock_;
   // Shared: submit() uses it outside the lock while stop() lets go of it.
   std::shared_ptr<RequestReceiver> receiver_;
 };
