@@ -10,7 +10,8 @@
  * iteration, otherwise one finished frame within frame-time.  Each buffer
  * carries a GstVolrayMeta (gst/gstvolraymeta.h) with the level of every block.
  * A finished frame is shown again at the frame rate until something new is
- * asked for.
+ * asked for.  num-buffers counts frames (finished ones and their repeats), not
+ * the refinement iterations of a steered frame.
  *
  * ## Example launch line
  * |[
@@ -448,6 +449,15 @@ static void stamp_report(const Request &req, GstBuffer *buf) {
   meta->reported_latency = req.remote.reported_latency;
 }
 
+// num-buffers counts the frames a user sees (finished frames and their
+// repeats), not refinement iterations: GstBaseSrc took one from
+// num_buffers_left before create(), an iteration that leaves its frame
+// unfinished gives it back.  Same thread as GstBaseSrc's count.
+static void count_frames_not_iterations(GstBaseSrc *src, GstBuffer *buf) {
+  const GstVolrayMeta *meta = gst_buffer_get_volray_meta(buf);
+  if (meta && !meta->final && src->num_buffers_left >= 0) src->num_buffers_left++;
+}
+
 static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf) {
   GstVolraySrc *self = GST_VOLRAY_SRC(psrc);
   VolraySrcPrivate *priv = self->priv;
@@ -491,6 +501,7 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
     }
     *outbuf = stream->render_iteration(req.settings, plan);
     stamp_report(req, *outbuf);
+    count_frames_not_iterations(GST_BASE_SRC(self), *outbuf);
   } catch (const VolumeError &e) {
     GST_ELEMENT_ERROR(self, RESOURCE, READ, ("Could not load time step %d.", req.settings.timestep), ("%s", e.what()));
     return GST_FLOW_ERROR;

@@ -129,6 +129,56 @@ GST_START_TEST(test_eos) {
 }
 GST_END_TEST;
 
+// num-buffers counts frames, not the refinement iterations of a steered
+// frame: behind balanceenc, num-buffers=3 gives three finished frames (in more
+// iterations) and at least three decoded pictures.
+struct FrameCount {
+  int iterations = 0, finals = 0, decoded = 0;
+};
+
+static GstPadProbeReturn count_source(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *c = static_cast<FrameCount *>(data);
+  GstVolrayMeta *meta = gst_buffer_get_volray_meta(GST_PAD_PROBE_INFO_BUFFER(info));
+  c->iterations++;
+  if (meta && meta->final) c->finals++;
+  return GST_PAD_PROBE_OK;
+}
+
+static GstPadProbeReturn count_decoded(GstPad *, GstPadProbeInfo *, gpointer data) {
+  static_cast<FrameCount *>(data)->decoded++;
+  return GST_PAD_PROBE_OK;
+}
+
+GST_START_TEST(test_num_buffers_counts_frames) {
+  GstElement *pipe = gst_parse_launch(
+      "volraysrc name=src num-buffers=3 dataset-size=16 ! video/x-raw,width=64,height=48,framerate=30/1 ! "
+      "balanceenc ! balancedec ! fakesink name=sink",
+      nullptr);
+  fail_unless(pipe != nullptr);
+  FrameCount count;
+  GstElement *src = gst_bin_get_by_name(GST_BIN(pipe), "src"), *sink = gst_bin_get_by_name(GST_BIN(pipe), "sink");
+  GstPad *src_pad = gst_element_get_static_pad(src, "src"), *sink_pad = gst_element_get_static_pad(sink, "sink");
+  gst_pad_add_probe(src_pad, GST_PAD_PROBE_TYPE_BUFFER, count_source, &count, nullptr);
+  gst_pad_add_probe(sink_pad, GST_PAD_PROBE_TYPE_BUFFER, count_decoded, &count, nullptr);
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(pipe);
+  GstMessage *msg = gst_bus_timed_pop_filtered(bus, 60 * GST_SECOND,
+                                               static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  fail_unless(msg != nullptr && GST_MESSAGE_TYPE(msg) == GST_MESSAGE_EOS);
+  gst_message_unref(msg);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  fail_unless_equals_int(count.finals, 3);
+  fail_unless(count.iterations > count.finals, "steered frames refine in several iterations (%d)", count.iterations);
+  fail_unless(count.decoded >= 3, "%d decoded pictures", count.decoded);
+  gst_object_unref(src_pad);
+  gst_object_unref(sink_pad);
+  gst_object_unref(src);
+  gst_object_unref(sink);
+  gst_object_unref(bus);
+  gst_object_unref(pipe);
+}
+GST_END_TEST;
+
 GST_START_TEST(test_state_changes) {
   GstElement *pipe = gst_parse_launch(
       "volraysrc dataset-size=8 frame-time=0 ! video/x-raw,width=16,height=16 ! fakesink sync=false", nullptr);
@@ -480,6 +530,7 @@ static Suite *volraysrc_suite(void) {
   tcase_add_test(tc, test_default_caps);
   tcase_add_test(tc, test_deterministic);
   tcase_add_test(tc, test_eos);
+  tcase_add_test(tc, test_num_buffers_counts_frames);
   tcase_add_test(tc, test_state_changes);
   tcase_add_test(tc, test_live);
   tcase_add_test(tc, test_live_request_ends_repeat_wait);
