@@ -290,6 +290,7 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
 static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   GstVolrayNav *self = GST_VOLRAY_NAV(trans);
   NavPrivate *p = self->priv;
+  bool over_rtsp;
   {
     std::lock_guard<std::mutex> guard(p->lock);
     // A random id per session: a client that returns is a new client, so the
@@ -297,12 +298,13 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
     p->client_id = p->settings.client_id ? p->settings.client_id : (g_random_int() | 1u);
     p->sequence = 0;
     p->latency.reset();
+    over_rtsp = p->settings.protocol == static_cast<int>(NavProtocol::Rtsp);
     GST_INFO_OBJECT(self, "client %08x sends requests to %s:%u", p->client_id, p->settings.host.c_str(),
                     p->settings.port);
   }
-  // The first request asks for the camera of the properties, on every
-  // transport (over RTSP once the session plays; retried).
-  p->sender.start();
+  // Over RTSP the session is this client's own: its first request asks for
+  // the camera of the properties (sent once the session plays; retried).
+  p->sender.start(over_rtsp);
   return TRUE;
 }
 

@@ -11,10 +11,9 @@ GST_DEBUG_CATEGORY_EXTERN(gst_volray_nav_debug);
 
 namespace balance {
 
-void RequestSender::start() {
+void RequestSender::start(bool send_now) {
   std::lock_guard<std::mutex> guard(lock_);
-  dirty_ = false;
-  first_pending_ = true;
+  dirty_ = send_now;
   stats_ = RequestSenderStats();
   running_ = true;
   running_flag_ = true;
@@ -50,7 +49,6 @@ void RequestSender::buffer_passed() {
   if (flowing_.load()) return;
   flowing_since_ = g_get_monotonic_time();
   flowing_ = true;
-  wake_.notify_all();  // the first request may go now
 }
 
 // Over RTSP: PLAYING, and buffers flowing for kRtspSettleUs.  Otherwise waits
@@ -74,12 +72,9 @@ void RequestSender::loop() {
   std::unique_lock<std::mutex> guard(lock_);
   while (running_) {
     const gint64 now = g_get_monotonic_time();
-    if (first_pending_ && flowing_.load()) dirty_ = true;
     if (!dirty_ || now < retry_after) {
       if (dirty_)
         wake_.wait_for(guard, std::chrono::microseconds(retry_after - now));
-      else if (first_pending_)
-        wake_.wait_for(guard, std::chrono::milliseconds(50));  // buffer_passed() notifies without the lock
       else
         wake_.wait(guard);
       continue;
@@ -88,7 +83,6 @@ void RequestSender::loop() {
     const bool over_rtsp = route.protocol == NavProtocol::Rtsp;
     if (over_rtsp && !may_send_rtsp_locked(guard)) continue;
     dirty_ = false;
-    first_pending_ = false;
     if (route.port == 0 && !over_rtsp) continue;
     FrameRequest r;
     std::array<uint8_t, kFrameRequestSize> bytes;

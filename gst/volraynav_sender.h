@@ -57,10 +57,8 @@ class RequestSender {
   RequestSender(const RequestSender &) = delete;
   RequestSender &operator=(const RequestSender &) = delete;
 
-  // Lock not held.  The first request, the camera of the properties, goes out
-  // once buffers flow (the server is streaming, so it listens), on every
-  // transport; a change before that goes out at once and stands for it.
-  void start();
+  // Lock not held.  `send_now`: send the current state once it can go.
+  void start(bool send_now);
   void stop();  // joins the thread; idempotent
 
   void request_locked();  // the state changed: send the newest
@@ -80,7 +78,6 @@ class RequestSender {
   bool running_ = false;
   std::atomic<bool> running_flag_{false};  // `running_` for waits outside the lock
   bool dirty_ = false;                     // the state changed since the last request was sent
-  bool first_pending_ = false;             // nothing sent yet: send the state once buffers flow
   bool playing_ = false;
   bool in_flight_ = false;  // a SET_PARAMETER sent and not yet answered (or timed out)
   std::atomic<bool> flowing_{false};

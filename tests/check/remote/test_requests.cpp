@@ -307,62 +307,6 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
 }
 GST_END_TEST;
 
-// volraynav's properties steer on every transport: with azimuth=120 its first
-// request, sent once buffers flow, asks for that camera over UDP and TCP (as
-// over RTSP), without a navigation event.
-static void check_properties_steer(bool tcp) {
-  const guint port = free_port(tcp ? G_SOCKET_TYPE_STREAM : G_SOCKET_TYPE_DATAGRAM);
-  GSocket *server = g_socket_new(G_SOCKET_FAMILY_IPV4, tcp ? G_SOCKET_TYPE_STREAM : G_SOCKET_TYPE_DATAGRAM,
-                                 tcp ? G_SOCKET_PROTOCOL_TCP : G_SOCKET_PROTOCOL_UDP, nullptr);
-  GSocketAddress *sa = loopback(port);
-  fail_unless(g_socket_bind(server, sa, TRUE, nullptr));
-  g_object_unref(sa);
-  if (tcp) fail_unless(g_socket_listen(server, nullptr));
-  g_socket_set_timeout(server, 5);
-
-  GstElement *nav = gst_element_factory_make("volraynav", nullptr);
-  fail_unless(nav != nullptr);
-  gst_util_set_object_arg(G_OBJECT(nav), "protocol", tcp ? "tcp" : "udp");
-  g_object_set(nav, "port", port, "azimuth", 120.0, "elevation", -15.0, nullptr);
-  GstHarness *h = gst_harness_new_with_element(nav, "sink", "src");
-  gst_harness_set_src_caps_str(h, kCaps);
-  gst_harness_play(h);
-  gst_buffer_unref(gst_harness_push_and_pull(h, gst_buffer_new_allocate(nullptr, 64 * 48 * 4, nullptr)));
-
-  GSocket *conn = tcp ? g_socket_accept(server, nullptr, nullptr) : nullptr;
-  if (tcp) {
-    fail_unless(conn != nullptr, "volraynav did not connect");
-    g_socket_set_timeout(conn, 5);
-  }
-  GSocket *from = tcp ? conn : server;
-  guint8 buf[kFrameRequestSize];
-  gsize got = 0;
-  while (got < sizeof buf) {
-    const gssize n = g_socket_receive(from, reinterpret_cast<gchar *>(buf) + got, sizeof buf - got, nullptr, nullptr);
-    fail_unless(n > 0, "no request arrived");
-    got += static_cast<gsize>(n);
-  }
-  const FrameRequest r = decode_frame_request(buf, got);
-  fail_unless_equals_int(r.sequence, 1);
-  fail_unless(r.flags & kRequestCamera);
-  fail_unless_equals_float(r.azimuth, 120.0);
-  fail_unless_equals_float(r.elevation, -15.0);
-  gst_harness_teardown(h);
-  gst_object_unref(nav);
-  if (conn) {
-    g_socket_close(conn, nullptr);
-    g_object_unref(conn);
-  }
-  g_socket_close(server, nullptr);
-  g_object_unref(server);
-}
-
-GST_START_TEST(test_volraynav_properties_steer_udp) { check_properties_steer(false); }
-GST_END_TEST;
-
-GST_START_TEST(test_volraynav_properties_steer_tcp) { check_properties_steer(true); }
-GST_END_TEST;
-
 static Suite *remote_requests_suite(void) {
   Suite *s = suite_create("remote_requests");
   TCase *tc = tcase_create("general");
@@ -374,8 +318,6 @@ static Suite *remote_requests_suite(void) {
   tcase_add_test(tc, test_bad_tcp_streams_dropped);
   tcase_add_test(tc, test_port_in_use_is_an_error);
   tcase_add_test(tc, test_volraynav_navigation_and_latency);
-  tcase_add_test(tc, test_volraynav_properties_steer_udp);
-  tcase_add_test(tc, test_volraynav_properties_steer_tcp);
   return s;
 }
 

@@ -205,10 +205,6 @@ GST_START_TEST(test_latency_measured) {
       std::to_string(req) + " ! video/x-raw,format=RGBA,width=64,height=48,framerate=30/1 ! volraynav name=nav port=" +
       std::to_string(req) + " ! appsink name=sink sync=false max-buffers=2 drop=true");
   const auto before = settled(p);
-  // The first request asks for the camera of the properties once frames flow;
-  // its answer comes first.
-  fail_unless_equals_uint64(wait_stat(p.nav, "stats", "answered", 1), 1);
-  while (GstMessage *old = gst_bus_pop_filtered(GST_ELEMENT_BUS(p.pipe), GST_MESSAGE_ELEMENT)) gst_message_unref(old);
   for (int i = 1; i <= 3; ++i) {
     drag(p, 10.0 * i);
     GstMessage *m = nullptr;
@@ -225,7 +221,7 @@ GST_START_TEST(test_latency_measured) {
     guint seq = 0;
     fail_unless(gst_structure_get_uint64(gst_message_get_structure(m), "latency", &latency));
     fail_unless(gst_structure_get_uint(gst_message_get_structure(m), "sequence", &seq));
-    fail_unless_equals_int(seq, i + 1);
+    fail_unless_equals_int(seq, i);
     // Measured (64x48, dataset-size 16, llvmpipe) at load average 10-11, three
     // runs of three requests: 8.7 to 371 ms, means 17-147 ms.  Bound 2 s per
     // request (5x the worst), 1 s for the mean (below); the old 30 s accepted
@@ -235,7 +231,7 @@ GST_START_TEST(test_latency_measured) {
     gst_message_unref(m);
   }
   fail_unless(frame_changes(p, before));
-  fail_unless_equals_uint64(stat(p.nav, "stats", "answered"), 4);
+  fail_unless_equals_uint64(stat(p.nav, "stats", "answered"), 3);
   g_print("mean latency %.1f ms (64x48, dataset-size 16)\n", stat(p.nav, "stats", "latency-mean") / 1e6);
   fail_unless(stat(p.nav, "stats", "latency-mean") < GST_SECOND);
   close_pipeline(p);
