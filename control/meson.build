@@ -18,6 +18,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'quantization_error.cpp',
   'rate_sample_pool.cpp',
   'refinement_outlook.cpp',
+  'request_latency.cpp',
   'sampling_control.cpp',
   'sigma_tracker.cpp',
   'training_set.cpp',

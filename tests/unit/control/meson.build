@@ -11,6 +11,7 @@ control_tests = {
   'control_encode_cost' : 'test_encode_cost.cpp',
   'control_quantization_error' : 'test_quantization_error.cpp',
   'control_rate_sample_pool' : 'test_rate_sample_pool.cpp',
+  'control_request_latency' : 'test_request_latency.cpp',
 }
 foreach name, src : control_tests
   test(name,
