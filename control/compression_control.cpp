@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/rate_clamp.h"
+
 namespace balance {
 
 namespace {
@@ -20,8 +22,8 @@ double log_count(double n) { return std::log(std::max(finite_or(n, 1.0), 1.0)); 
 
 ByteBudgets byte_budgets(double time_left, double next_iteration, double encode, const LinkEstimate &link,
                          double safety) {
-  double bw = finite_or(link.bandwidth_Bps, link.bandwidth_Bps > 0 ? 1e13 : 0.0);
-  bw = std::min(std::max(bw, 1.0), 1e13);
+  // +inf: unlimited; NaN and -inf: nothing.
+  const double bw = planning_bandwidth(link.bandwidth_Bps, link.bandwidth_Bps > 0 ? kMaxPlanningBandwidth_Bps : 0.0);
   const double lat = std::max(finite_or(link.latency_s, 0.0), 0.0);
   safety = std::min(std::max(finite_or(safety, 1.0), 0.0), 1.0);
   time_left = finite_or(time_left, 0.0);

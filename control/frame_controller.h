@@ -27,7 +27,8 @@
 // Per iteration:
 //   1. throughput <- the iteration's rays / render seconds (sampling_control.h);
 //      the wall-time overhead per iteration beyond rendering (encode, DCT,
-//      transfers between elements) is averaged from successive `now_s`;
+//      transfers between elements) is the median of the last 7 differences
+//      of successive `now_s` less the render time (quantile.h);
 //   2. the sampling plan for the next iteration: budget = throughput x
 //      iteration_time, blocks ranked by the configured criterion;
 //   3. probe sizes if due; byte budgets for now and after the next iteration
@@ -87,6 +88,7 @@
 #include "control/compression_control.h"
 #include "control/error_model.h"
 #include "control/interrupt_control.h"
+#include "control/quantile.h"
 #include "control/refinement_outlook.h"
 #include "control/sampling_control.h"
 
@@ -200,7 +202,35 @@ class FrameController {
   const SizeModel &size_model() const { return sizes_; }
 
  private:
+  // The state of one iterate() call, which the passes below read and refine
+  // (frame_controller.cpp).
+  struct Iteration;
+
+  // begin_frame: the delivery margin of the frame (config delivery_margin).
+  void plan_delivery_margin();
+  // Step 1: throughput, the overhead per iteration, the timing margin.
+  void observe_timing(const IterationInput &in, double now);
+  // Step 2: the blocks' model inputs (kept for blocks that did not change) and the plan.
+  void update_features(const BlockView &v);
+  void make_plan(Iteration &it, uint64_t rays) const;
+  // Step 3: size probes and byte budgets.
+  void run_probe(Iteration &it, double centre);
+  void set_budgets(Iteration &it) const;
+  // Step 4: predicted errors and the stop rule (config outlook).
+  double error_now_at(Iteration &it, double alpha) const;
+  void decide(Iteration &it, bool use_outlook) const;
+  void consult_outlook(Iteration &it, InterruptInputs &ii) const;
+  // The passes that revise a stop: measure the size at alpha 10 before a
+  // time-up; cut the iteration to what still fits at a time-up; shorter
+  // iterations at an error crossing (config shorter_iterations); a time-up
+  // frame's share of the delivery margin and late grace.
+  void probe_before_time_up(Iteration &it);
+  void cut_for_time_up(Iteration &it) const;
+  void try_shorter_iterations(Iteration &it) const;
+  void rebudget_time_up(Iteration &it) const;
+  // Step 5 and the state the next iteration or frame starts from.
   void final_check(Decision &d, const SizeProbe &probe, double budget, double frequencies, const LinkEstimate &link);
+  void finish(Iteration &it);
 
   ErrorModel model_;
   ControllerConfig cfg_, next_cfg_;
@@ -224,8 +254,7 @@ class FrameController {
   static constexpr size_t kOverheadSamples = 7;
   static constexpr int kShorterSteps = 6;           // halvings of the plan tried before an error-crossing stop
   static constexpr double kShorterPessimism = 2.0;  // a shorter iteration must pay at this multiple of its time
-  double overheads_[kOverheadSamples] = {};
-  size_t overhead_next_ = 0;
+  RecentSamples<kOverheadSamples> overheads_;
   bool margin_updated_ = false;  // the current frame measured an iteration against its prediction
   // Iteration wall time measured / predicted: mean and mean absolute deviation.
   double timing_ratio_ = 1.0, timing_dev_ = 0.25;
@@ -234,11 +263,10 @@ class FrameController {
   // The start-up value of the throughput (before two measured iterations) is a
   // guess: misses of predictions made with it teach the margin nothing.
   bool prediction_trusted_ = false;
-  // Delivery misses (observe_delivery), a ring, and the margin of this frame.
+  // Delivery misses (observe_delivery) and the margin of this frame.
   static constexpr size_t kDeliverySamples = 32, kMinDeliverySamples = 5;
   static constexpr double kDeliveryQuantile = 0.95, kMaxDeliveryShare = 0.25;
-  double misses_[kDeliverySamples] = {};
-  size_t miss_next_ = 0;
+  RecentSamples<kDeliverySamples> misses_;
   double margin_s_ = 0.0, median_miss_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "codec/block_levels.h"
+#include "control/rate_clamp.h"
 
 namespace balance {
 
@@ -13,8 +14,6 @@ namespace {
 constexpr double kMinRate = 1e2, kMaxRate = 1e13;
 constexpr double kMaxStep = 8.0;
 constexpr double kWeight = 0.5;
-
-double clamp_rate(double r) { return r < kMinRate ? kMinRate : (r > kMaxRate ? kMaxRate : r); }
 
 float finite_or_zero(float v) { return std::isfinite(v) ? v : 0.0f; }
 }  // namespace
@@ -28,14 +27,14 @@ uint64_t advance_cost_rays(int level) {
 }
 
 ThroughputEstimator::ThroughputEstimator(double start)
-    : rate_(std::isfinite(start) && start > 0.0 ? clamp_rate(start) : 2e6) {}
+    : rate_(std::isfinite(start) && start > 0.0 ? clamp_rate(start, kMinRate, kMaxRate) : 2e6) {}
 
 bool ThroughputEstimator::observe(uint64_t rays, double seconds) {
   if (rays < kMinMeasuredRays || !std::isfinite(seconds) || !(seconds > 0.0)) return false;
   double r = static_cast<double>(rays) / seconds;
   if (!std::isfinite(r)) return false;
   r = std::min(std::max(r, rate_ / kMaxStep), rate_ * kMaxStep);
-  rate_ = clamp_rate(rate_ + kWeight * (r - rate_));
+  rate_ = clamp_rate(rate_ + kWeight * (r - rate_), kMinRate, kMaxRate);
   return true;
 }
 
