@@ -1,5 +1,5 @@
 # Control: error model, training fit, sampling / compression / interrupt
-# control, bandwidth estimation and the per-frame controller (docs/control.md).
+# control, bandwidth estimation and the per-frame controller (docs/design/control.md).
 # Plain C++ with Eigen; no GStreamer or GL here.
 # The readers of outside bytes (the model file, the back-channel message) by
 # themselves, for the fuzz targets (fuzz/meson.build).
@@ -7,12 +7,17 @@ error_model_sources = files('alpha_grid.cpp', 'cubic_ridge.cpp', 'error_model.cp
 frame_request_sources = files('frame_request.cpp')
 control_sources = error_model_sources + frame_request_sources + files(
   'bandwidth_estimator.cpp',
+  'base_delay.cpp',
   'block_deviation.cpp',
+  'capacity_sampler.cpp',
   'compression_control.cpp',
   'delay_gradient.cpp',
   'frame_controller.cpp',
   'frame_error.cpp',
+  'group_delay.cpp',
   'interrupt_control.cpp',
+  'packet_groups.cpp',
+  'rate_control.cpp',
   'refinement_outlook.cpp',
   'sampling_control.cpp',
   'sigma_tracker.cpp',

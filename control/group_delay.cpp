@@ -1,0 +1,30 @@
+// See group_delay.h.
+#include "control/group_delay.h"
+
+#include <cmath>
+
+namespace balance {
+
+void GroupDelay::observe(const PacketGroup &g, double ref) {
+  const double owd_last = g.recv_last - g.send_last;
+  if (have_prev_ && g.send_last > prev_send_) {
+    const double send_delta = g.send_last - prev_send_;
+    if (send_delta > timeout_s_) {
+      gradient_.reset();  // a pause: the old trend says nothing about now
+    } else {
+      const double d = (owd_last - prev_owd_last_) - (g.bytes - prev_bytes_) / ref;
+      if (std::fabs(d) > timeout_s_)
+        gradient_.reset();
+      else
+        gradient_.update(d, g.recv_last, send_delta);
+    }
+  }
+  if (!have_prev_ || g.send_last > prev_send_) {
+    have_prev_ = true;
+    prev_owd_last_ = owd_last;
+    prev_bytes_ = g.bytes;
+    prev_send_ = g.send_last;
+  }
+}
+
+}  // namespace balance

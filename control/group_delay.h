@@ -1,0 +1,36 @@
+// The delay signal of consecutive packet groups for the delay-gradient
+// detector (delay_gradient.h; GCC: Carlucci et al. 2016,
+// draft-ietf-rmcat-gcc-02).  Group i's delay is that of its last packet
+// less the time its own burst needs at a reference rate C^ (the capacity
+// estimate):
+//   q_i = (t_last - T_last) - b_i / C^,     d_i = q_i - q_{i-1}
+// with the same C^ for both groups, so that a new estimate does not read as
+// a delay change (GCC times a group by its last packet; its pacer spreads a
+// frame, ours does not, and without the correction a larger frame would
+// read as a growing queue).  A send gap beyond the stream timeout, or a jump
+// of d beyond it (a clock that jumped, as libwebrtc's InterArrival resets),
+// restarts the trend; a reordered older group is no reference.
+#pragma once
+
+#include "control/delay_gradient.h"
+#include "control/packet_groups.h"
+
+namespace balance {
+
+class GroupDelay {
+ public:
+  GroupDelay(const DelayGradientConfig &config, double timeout_s) : gradient_(config), timeout_s_(timeout_s) {}
+
+  void observe(const PacketGroup &g, double ref_rate_Bps);
+  DelayState state() const { return gradient_.state(); }
+  // The detector's adaptive threshold gamma, in seconds.
+  double threshold_s() const { return gradient_.threshold_ms() * 1e-3; }
+
+ private:
+  DelayGradient gradient_;
+  double timeout_s_;
+  bool have_prev_ = false;
+  double prev_owd_last_ = 0.0, prev_bytes_ = 0.0, prev_send_ = 0.0;
+};
+
+}  // namespace balance

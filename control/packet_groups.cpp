@@ -1,0 +1,95 @@
+// See packet_groups.h.
+#include "control/packet_groups.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace balance {
+
+namespace {
+
+bool by_send(const PacketFeedback &a, const PacketFeedback &b) { return a.send_s < b.send_s; }
+
+// Group rx[start, end) of the received packets sorted by send time; `lost`
+// the lost ones with a send time, sorted the same way.
+PacketGroup make_group(const std::vector<PacketFeedback> &rx, size_t start, size_t end,
+                       const std::vector<PacketFeedback> &lost, double res) {
+  PacketGroup g;
+  g.received = end - start;
+  g.send_first = rx[start].send_s;
+  g.send_last = rx[end - 1].send_s;
+  g.owd_first = rx[start].recv_s - rx[start].send_s;
+  g.first_sent_bytes = rx[start].bytes;
+  g.recv_first = INFINITY;
+  g.recv_last = -INFINITY;
+  double total = 0.0, first_bytes = 0.0;
+  for (size_t j = start; j < end; ++j) {
+    if (rx[j].recv_s < g.recv_first) {
+      g.recv_first = rx[j].recv_s;
+      first_bytes = rx[j].bytes;
+    }
+    g.recv_last = std::max(g.recv_last, rx[j].recv_s);
+    total += rx[j].bytes;
+  }
+  // Packets lost in the middle of the group occupied the link too: random
+  // loss after the bottleneck must not read as less capacity.
+  auto it = std::upper_bound(lost.begin(), lost.end(), rx[start], by_send);
+  for (; it != lost.end() && it->send_s < g.send_last; ++it) total += it->bytes;
+  g.bytes = total - first_bytes;
+  // A token bucket's burst (a router's or tc tbf's `burst`): the packets
+  // that arrive in the first arrival's clock tick while the rest of the
+  // group comes spaced by more than two ticks a packet passed on tokens,
+  // ahead of the link's pace, and say nothing of its rate.  Counted, they
+  // made the dispersion of a small frame read (n - 1) / (n - k) of the rate
+  // (k packets in the burst): 1.17 for the 8 packets of a 4.7 kB frame
+  // behind tbf's two-packet bucket at 0.3 MB/s (docs/results.md, "Bandwidth
+  // from the network").  On a link that the tick cannot resolve packet by
+  // packet (two ticks a packet or less) nothing is taken out.
+  double lead_bytes = -first_bytes;  // the first tick's bytes beyond the first arrival (already out of b)
+  size_t lead = 0;                   // packets in the first tick, the first arrival included
+  for (size_t j = start; j < end; ++j)
+    if (rx[j].recv_s - g.recv_first < 0.5 * res) lead_bytes += rx[j].bytes, ++lead;
+  const size_t rest = g.received - lead;
+  const double r_span = g.recv_span();
+  const bool bucket = lead >= 2 && rest >= 2 && r_span > 2.0 * res * static_cast<double>(rest);
+  // Where the tick cannot resolve the packets (a fast link), the burst
+  // hides among the first tick's paced packets: the whole first tick is
+  // left out, b counting what arrived after it and the span running from
+  // its end, t_last - t_first - tick / 2 (the expected time between the
+  // first tick's end and the last arrival, for receive times rounded or
+  // truncated to the tick).  Groups of at least 2.5 ticks only.
+  const bool fast_burst = !bucket && lead >= 2 && r_span >= 2.5 * res;
+  if (bucket || fast_burst) g.bytes -= lead_bytes;
+  if (fast_burst) g.span_cut = 0.5 * res;
+  return g;
+}
+
+}  // namespace
+
+PacketReport group_packets(const PacketFeedback *packets, size_t count, double train_gap_s, double res) {
+  std::vector<PacketFeedback> rx, lost_pk;
+  rx.reserve(count);
+  size_t lost = 0;
+  for (size_t i = 0; i < count; ++i) {
+    const PacketFeedback &p = packets[i];
+    if (p.lost || !std::isfinite(p.recv_s) || !std::isfinite(p.send_s)) {
+      ++lost;
+      if (std::isfinite(p.send_s)) lost_pk.push_back(p);
+      continue;
+    }
+    rx.push_back(p);
+  }
+  PacketReport r;
+  r.loss_fraction = static_cast<double>(lost) / count;
+  std::sort(rx.begin(), rx.end(), by_send);
+  std::sort(lost_pk.begin(), lost_pk.end(), by_send);
+  size_t start = 0;
+  for (size_t i = 1; i <= rx.size(); ++i) {
+    if (i < rx.size() && rx[i].send_s - rx[i - 1].send_s <= train_gap_s) continue;
+    r.groups.push_back(make_group(rx, start, i, lost_pk, res));
+    start = i;
+  }
+  return r;
+}
+
+}  // namespace balance
