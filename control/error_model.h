@@ -12,7 +12,7 @@
 // image-space levels 1..5 improve a block little (mean sigma_r 0.120, 0.115,
 // 0.106, 0.097, 0.095 at 1024x600) and the ray-step levels 6 and 7 a lot
 // (0.040, 0), so a rule that looks one level ahead sees a plateau and stops
-// long before the frame is good (docs/control.md, section 6).
+// long before the frame is good (docs/design/control.md, section 6).
 //
 // Guarantees (tests/unit/control/test_error_model.cpp):
 //  * Monotone in the level.  At a fixed alpha the prediction for level m is the

@@ -4,7 +4,7 @@
 // next iteration only (E_next).  That one-step view is a hill climb: it stops
 // at the first plateau.  At large frame sizes the image-space levels 1..5 are
 // such a plateau (a block's error falls little from level 1 to 5 and most at
-// the ray-step levels 6 and 7, docs/control.md section 6), so a frame with
+// the ray-step levels 6 and 7, docs/design/control.md section 6), so a frame with
 // seconds of budget stopped after 2 iterations at 1024x600.  The outlook
 // extends the lookahead to the end of the budget; the controller consults it
 // when the one-step rule would stop (interrupt_control.h), and refinement

@@ -1,4 +1,4 @@
-# Unit tests of control/ (docs/control.md).
+# Unit tests of control/ (docs/design/control.md).
 control_tests = {
   'control_error_model' : 'test_error_model.cpp',
   'control_block_sigmas' : 'test_block_sigmas.cpp',
