@@ -8,6 +8,7 @@
 #include <string>
 
 #include "control/block_deviation.h"
+#include "control/quantile.h"
 
 namespace balance {
 
@@ -57,9 +58,7 @@ TargetStats target_stats(const std::vector<BlockSample> &samples, int t, const s
   st.target_mean = mean;
   st.rmse = std::sqrt(ss_res / n);
   st.mean_abs = sum_abs / n;
-  const size_t k = std::min(n - 1, static_cast<size_t>(std::ceil(0.9 * n)) - 1);
-  std::nth_element(abs_res.begin(), abs_res.begin() + k, abs_res.end());
-  st.p90_abs = abs_res[k];
+  st.p90_abs = order_statistic_in_place(abs_res.data(), n, upper_quantile_rank(0.9, n));
   // A constant target has no variance to explain: it is either met (R^2 = 1)
   // or not (0).
   const double tiny = 1e-12 * (1.0 + mean * mean) * n;

@@ -7,6 +7,7 @@ control_tests = {
   'control_bandwidth' : 'test_bandwidth_estimator.cpp',
   'control_delay_gradient' : 'test_delay_gradient.cpp',
   'control_frame_controller' : 'test_frame_controller.cpp',
+  'control_quantile' : 'test_quantile.cpp',
 }
 foreach name, src : control_tests
   test(name,
