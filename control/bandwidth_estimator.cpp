@@ -85,8 +85,8 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
 
 // Per group: the base delay, the delay trend, and the group as a capacity
 // sample (a lower bound where the sender set its pace).
-BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketReport &report, double ref,
-                                                                double gamma, double now, bool *burst_overuse) {
+BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketReport &report, double ref, double gamma,
+                                                                double now, bool *burst_overuse) {
   const double res = cfg_.clock_resolution_s;
   // Constant through the report: B and L change only in decide_rate.
   const double estimate = rate_.estimate();

@@ -36,8 +36,7 @@ void CapacitySampler::add(double rate, bool lower_bound, double estimate) {
   push(rate);
 }
 
-void CapacitySampler::add_burst(double bytes, double recv_span, double span, double ref, double estimate,
-                                double now) {
+void CapacitySampler::add_burst(double bytes, double recv_span, double span, double ref, double estimate, double now) {
   const double res = cfg_.resolution_s;
   // A burst that arrived within one tick says only C > b / tick; it is
   // pooled too, as the tick quantizes short bursts on a slower link the same

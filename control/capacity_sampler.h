@@ -24,12 +24,12 @@
 namespace balance {
 
 struct CapacitySamplerConfig {
-  RateRange range;              // every sample is clamped to it
-  size_t window = 5;            // samples the median is taken of, >= 1
-  double resolution_s = 250e-6; // the receive clock's tick, > 0
-  double min_span_s = 0.0025;   // pooled spans of one sample
-  int max_groups = 16;          // groups of one sample
-  double max_age_s = 0.5;       // a pool this old closes with its report
+  RateRange range;               // every sample is clamped to it
+  size_t window = 5;             // samples the median is taken of, >= 1
+  double resolution_s = 250e-6;  // the receive clock's tick, > 0
+  double min_span_s = 0.0025;    // pooled spans of one sample
+  int max_groups = 16;           // groups of one sample
+  double max_age_s = 0.5;        // a pool this old closes with its report
 };
 
 class CapacitySampler {

@@ -152,9 +152,8 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   for (size_t i = 0; i < v.count; ++i) freq_now += level_sample_count(std::min<int>(v.levels[i], kMaxLevel));
   d.timing_margin = std::clamp(timing_ratio_ + 3.0 * timing_dev_, 1.0, kMaxTimingRatio);
   it.advanced.assign(v.count, 0);
-  it.ranking.emplace(
-      v, model_, cfg_.sampling, features_.data(),
-      cfg_.sampling == SamplingCriterion::PredictedError ? scores_.data() : nullptr);
+  it.ranking.emplace(v, model_, cfg_.sampling, features_.data(),
+                     cfg_.sampling == SamplingCriterion::PredictedError ? scores_.data() : nullptr);
   make_plan(it, throughput_.ray_budget(cfg_.iteration_time_s));
 
   // 3. Sizes, budgets, alphas.
