@@ -66,6 +66,12 @@ void BandwidthEstimator::heard(double now) {
   last_heard_s_ = now;
 }
 
+// SRTT <- SRTT + (RTT - SRTT) / 8 (RFC 6298).
+void BandwidthEstimator::observe_rtt(double rtt) {
+  srtt_ = have_rtt_ ? srtt_ + (rtt - srtt_) / 8.0 : rtt;
+  have_rtt_ = true;
+}
+
 void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count, double now) {
   if (!packets || count == 0 || !finite(now)) return;
   const PacketReport report = group_packets(packets, count, cfg_.train_gap_s, cfg_.clock_resolution_s);
@@ -165,10 +171,7 @@ void BandwidthEstimator::on_transport(const TransportReport &r, double now) {
   }
   const double rtt = r.min_rtt_s;
   const bool rtt_known = finite(rtt) && rtt > 0.0 && rtt < 60.0;
-  if (rtt_known) {
-    srtt_ = have_rtt_ ? srtt_ + (rtt - srtt_) / 8.0 : rtt;
-    have_rtt_ = true;
-  }
+  if (rtt_known) observe_rtt(rtt);
   // A byte written now waits backlog / C less the part of the backlog that
   // is the link's own pipe.
   const double c = range_.clamp(rate_.base());
@@ -181,10 +184,7 @@ void BandwidthEstimator::on_transport(const TransportReport &r, double now) {
 void BandwidthEstimator::on_rtcp(double rtt, double fraction_lost, double now) {
   if (!finite(now)) return;
   heard(now);
-  if (finite(rtt) && rtt >= 0.0 && rtt < 60.0) {
-    srtt_ = have_rtt_ ? srtt_ + (rtt - srtt_) / 8.0 : rtt;
-    have_rtt_ = true;
-  }
+  if (finite(rtt) && rtt >= 0.0 && rtt < 60.0) observe_rtt(rtt);
   rate_.apply_loss(fraction_lost, now);
 }
 

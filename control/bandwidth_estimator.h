@@ -115,6 +115,7 @@ class BandwidthEstimator {
     double bytes = 0.0, span = 0.0;
   };
   void heard(double now_s);
+  void observe_rtt(double rtt_s);
   Delivered sample_groups(const PacketReport &report, double ref_Bps, double gamma_s, double now_s,
                           bool *burst_overuse);
   void decide_rate(const Delivered &delivered, bool burst_overuse, double gamma_s, double now_s);
