@@ -1,4 +1,4 @@
-# Unit tests of control/ (docs/control.md).
+# Unit tests of control/ (docs/design/control.md).
 control_tests = {
   'control_error_model' : 'test_error_model.cpp',
   'control_block_sigmas' : 'test_block_sigmas.cpp',
@@ -12,6 +12,7 @@ control_tests = {
   'control_quantization_error' : 'test_quantization_error.cpp',
   'control_rate_sample_pool' : 'test_rate_sample_pool.cpp',
   'control_request_latency' : 'test_request_latency.cpp',
+  'control_quantile' : 'test_quantile.cpp',
 }
 foreach name, src : control_tests
   test(name,
