@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "control/link_rate.h"
+#include "control/rate_clamp.h"
 
 namespace balance {
 

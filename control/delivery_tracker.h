@@ -10,7 +10,7 @@
 // renderer (seconds):
 //   arrival = (t_decision - t_request) + t_encode + latency + bytes / B
 // with the link's one-way latency clamped to >= 0 (0 when not finite) and B
-// through usable_bandwidth() (control/link_rate.h).  A report's miss is the
+// through usable_bandwidth() (control/rate_clamp.h).  A report's miss is the
 // client's measured latency minus that plan: > 0 when the frame came late.
 //
 // A ring of the last kCapacity plans: a report names a frame at most a few

@@ -12,7 +12,7 @@
 //   emit           the final Encoder::emit();
 //   push           the hand-off downstream after the emit, less the frame's
 //                  expected time on the link (B through usable_bandwidth(),
-//                  control/link_rate.h): a sink that blocks while the link
+//                  control/rate_clamp.h): a sink that blocks while the link
 //                  carries the frame (balanceshaper, a full socket buffer)
 //                  would otherwise count the transfer twice, once in the byte
 //                  budget and once here.

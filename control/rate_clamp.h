@@ -7,6 +7,11 @@
 //                             as u first: "unlimited" stays finite, so a byte
 //                             budget B x time is finite, and a zero bandwidth
 //                             still divides
+//   usable_bandwidth(B)       B where finite and positive, else "unlimited"
+//                             (kMaxPlanningBandwidth_Bps): a missing, broken or
+//                             unbounded estimate as a rate to divide by, so a
+//                             transfer time stays finite and a frame on an
+//                             unlimited link takes no time worth planning for
 #pragma once
 
 #include <cmath>
@@ -27,5 +32,15 @@ inline double planning_bandwidth(double bandwidth_Bps, double if_not_finite) {
   return clamp_rate(std::isfinite(bandwidth_Bps) ? bandwidth_Bps : if_not_finite, kMinPlanningBandwidth_Bps,
                     kMaxPlanningBandwidth_Bps);
 }
+
+// bytes/s: the largest rate any estimate is taken at.
+constexpr double kUnlimitedBandwidth_Bps = kMaxPlanningBandwidth_Bps;
+
+inline double usable_bandwidth(double bytes_per_s) {
+  return std::isfinite(bytes_per_s) && bytes_per_s > 0.0 ? bytes_per_s : kUnlimitedBandwidth_Bps;
+}
+
+// Seconds `bytes` take on a link of `bytes_per_s` (usable_bandwidth()).
+inline double transfer_time_s(double bytes, double bytes_per_s) { return bytes / usable_bandwidth(bytes_per_s); }
 
 }  // namespace balance

@@ -3,7 +3,7 @@
 
 #include "codec/quant_tables.h"
 #include "control/interrupt_control.h"
-#include "control/link_rate.h"
+#include "control/rate_clamp.h"
 #include "gst/balance_clock.h"
 
 namespace balance {

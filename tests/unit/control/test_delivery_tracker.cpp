@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "control/delivery_tracker.h"
-#include "control/link_rate.h"
+#include "control/rate_clamp.h"
 
 using namespace balance;
 

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "control/encode_cost.h"
-#include "control/link_rate.h"
+#include "control/rate_clamp.h"
 
 using namespace balance;
 
