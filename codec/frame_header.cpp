@@ -7,6 +7,7 @@
 #include <string>
 
 #include "codec/byte_reader.h"
+#include "codec/byte_writer.h"
 #include "codec/codec_error.h"
 #include "codec/quant_tables.h"
 
@@ -14,14 +15,6 @@ namespace balance {
 
 namespace {
 const uint8_t kMagic[4] = {'B', 'L', 'N', 'C'};
-
-void put16(uint8_t *p, uint16_t v) {
-  p[0] = static_cast<uint8_t>(v);
-  p[1] = static_cast<uint8_t>(v >> 8);
-}
-void put32(uint8_t *p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
 
 // A present slice of `blocks` blocks: raw size plausible for its blocks and for
 // its packed size (LZ4 expands at most ~255:1, so the decoder never allocates
@@ -56,25 +49,25 @@ size_t FrameHeader::missing_slices() const {
 
 void write_header(const FrameHeader &h, uint8_t *out) {
   std::memcpy(out, kMagic, 4);
-  put16(out + 4, h.version);
-  put16(out + 6, static_cast<uint16_t>(h.header_size()));
-  put16(out + 8, h.width);
-  put16(out + 10, h.height);
-  put32(out + 12, h.frame_number);
+  put_u16le(out + 4, h.version);
+  put_u16le(out + 6, static_cast<uint16_t>(h.header_size()));
+  put_u16le(out + 8, h.width);
+  put_u16le(out + 10, h.height);
+  put_u32le(out + 12, h.frame_number);
   out[16] = h.key ? kFlagKey : 0;
   out[17] = 0;
-  put16(out + 18, static_cast<uint16_t>(h.slices.size()));
+  put_u16le(out + 18, static_cast<uint16_t>(h.slices.size()));
   uint32_t a;
   std::memcpy(&a, &h.alpha, 4);
-  put32(out + 20, a);
-  put32(out + 24, h.request_echo);
-  put32(out + 28, 0);
+  put_u32le(out + 20, a);
+  put_u32le(out + 24, h.request_echo);
+  put_u32le(out + 28, 0);
   uint8_t *e = out + kFixedHeaderSize;
   for (const SliceEntry &s : h.slices) {
-    put16(e, s.first_row);
-    put16(e + 2, s.rows);
-    put32(e + 4, s.raw_size);
-    put32(e + 8, s.packed_size);
+    put_u16le(e, s.first_row);
+    put_u16le(e + 2, s.rows);
+    put_u32le(e + 4, s.raw_size);
+    put_u32le(e + 8, s.packed_size);
     e += kSliceEntrySize;
   }
 }

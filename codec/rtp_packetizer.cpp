@@ -4,42 +4,35 @@
 #include <algorithm>
 #include <cstring>
 
+#include "codec/byte_writer.h"
 #include "codec/rtp_format.h"
 
 namespace balance {
 
 namespace {
-void put16be(std::vector<uint8_t> &v, uint16_t x) {
-  v.push_back(static_cast<uint8_t>(x >> 8));
-  v.push_back(static_cast<uint8_t>(x));
-}
-void put32be(std::vector<uint8_t> &v, uint32_t x) {
-  for (int s = 24; s >= 0; s -= 8) v.push_back(static_cast<uint8_t>(x >> s));
-}
-
 std::vector<uint8_t> packet_header(const FrameHeader &h) {
   std::vector<uint8_t> p;
   p.reserve(kPacketHeaderSize);
   p.push_back(static_cast<uint8_t>(h.version));
   p.push_back(h.key ? kPacketFlagKey : 0);
-  put16be(p, h.width);
-  put16be(p, h.height);
-  put16be(p, 0);
-  put32be(p, h.frame_number);
+  append_u16be(p, h.width);
+  append_u16be(p, h.height);
+  append_u16be(p, 0);
+  append_u32be(p, h.frame_number);
   uint32_t a;
   std::memcpy(&a, &h.alpha, 4);
-  put32be(p, a);
-  put32be(p, h.request_echo);
+  append_u32be(p, a);
+  append_u32be(p, h.request_echo);
   return p;
 }
 
 void append_chunk(std::vector<uint8_t> &p, const SliceEntry &s, const uint8_t *slice, uint32_t offset,
                   uint32_t length) {
-  put16be(p, s.first_row);
-  put16be(p, s.rows);
-  put32be(p, s.raw_size);
-  put32be(p, s.packed_size);
-  put32be(p, offset);
+  append_u16be(p, s.first_row);
+  append_u16be(p, s.rows);
+  append_u32be(p, s.raw_size);
+  append_u32be(p, s.packed_size);
+  append_u32be(p, offset);
   p.insert(p.end(), slice + offset, slice + offset + length);
 }
 }  // namespace

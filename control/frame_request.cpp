@@ -4,22 +4,14 @@
 #include <cmath>
 #include <cstring>
 
+#include "codec/byte_writer.h"
+
 namespace balance {
 
 namespace {
 
 constexpr uint8_t kMagic[4] = {'B', 'L', 'R', 'Q'};
 
-void put16(uint8_t *p, uint16_t v) {
-  p[0] = static_cast<uint8_t>(v);
-  p[1] = static_cast<uint8_t>(v >> 8);
-}
-void put32(uint8_t *p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
-void put64(uint8_t *p, uint64_t v) {
-  for (int i = 0; i < 8; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
-}
 uint16_t get16(const uint8_t *p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
 uint32_t get32(const uint8_t *p) {
   uint32_t v = 0;
@@ -34,7 +26,7 @@ uint64_t get64(const uint8_t *p) {
 void put_double(uint8_t *p, double d) {
   uint64_t bits;
   std::memcpy(&bits, &d, sizeof bits);
-  put64(p, bits);
+  put_u64le(p, bits);
 }
 double get_double(const uint8_t *p) {
   const uint64_t bits = get64(p);
@@ -117,20 +109,20 @@ std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &
   validate_frame_request(r);
   std::array<uint8_t, kFrameRequestSize> out{};
   std::memcpy(out.data(), kMagic, 4);
-  put16(out.data() + 4, kFrameRequestVersion);
-  put16(out.data() + 6, static_cast<uint16_t>(kFrameRequestSize));
-  put32(out.data() + 8, r.client_id);
-  put32(out.data() + 12, r.sequence);
+  put_u16le(out.data() + 4, kFrameRequestVersion);
+  put_u16le(out.data() + 6, static_cast<uint16_t>(kFrameRequestSize));
+  put_u32le(out.data() + 8, r.client_id);
+  put_u32le(out.data() + 12, r.sequence);
   put_double(out.data() + 16, r.azimuth);
   put_double(out.data() + 24, r.elevation);
   put_double(out.data() + 32, r.distance);
   put_double(out.data() + 40, r.fov);
-  put32(out.data() + 48, static_cast<uint32_t>(r.timestep));
-  put32(out.data() + 52, r.flags);
+  put_u32le(out.data() + 48, static_cast<uint32_t>(r.timestep));
+  put_u32le(out.data() + 52, r.flags);
   out[56] = static_cast<uint8_t>(r.transfer_function.size());
   std::memcpy(out.data() + 57, r.transfer_function.data(), r.transfer_function.size());
-  put32(out.data() + 88, r.answered_sequence);
-  put32(out.data() + 92, r.answered_latency_us);
+  put_u32le(out.data() + 88, r.answered_sequence);
+  put_u32le(out.data() + 92, r.answered_latency_us);
   return out;
 }
 
