@@ -19,6 +19,7 @@
 #include <string>
 
 #include "tools/common/bus_error.h"
+#include "tools/common/tool_options.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 
 namespace {
@@ -201,17 +202,12 @@ int main(int argc, char **argv) {
       {"password", 0, 0, G_OPTION_ARG_STRING, &password, "RTSP password", "PW"},
       {"insecure-tls", 0, 0, G_OPTION_ARG_NONE, &insecure_tls, "rtsps: accept any certificate (self-signed)", nullptr},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
-  GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP/UDP client with retransmission");
-  g_option_context_add_main_entries(ctx, entries, nullptr);
-  g_option_context_add_group(ctx, gst_init_get_option_group());
-  GError *err = nullptr;
-  if (!g_option_context_parse(ctx, &argc, &argv, &err)) {
-    std::fprintf(stderr, "rtp-client: %s\n", err->message);
-    g_error_free(err);
-    g_option_context_free(ctx);
+  std::string option_error;
+  if (!balance::parse_tool_options(argc, argv, "- balanced-sampling RTP/UDP client with retransmission", entries,
+                                   nullptr, &option_error)) {
+    std::fprintf(stderr, "rtp-client: %s\n", option_error.c_str());
     return 2;
   }
-  g_option_context_free(ctx);
   if (port <= 0 || port > 65530 || latency < 0 || pt < 0 || pt > 127 || rtx_pt < 0 || rtx_pt > 127 || pt == rtx_pt ||
       frames < 0 || min_interval_ms < 0 || bandwidth <= 0) {
     std::fprintf(stderr, "rtp-client: bad option value (see --help)\n");

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "tools/common/bus_error.h"
+#include "tools/common/tool_options.h"
 #include "tools/rtp-server/sender_pipeline.h"
 
 namespace {
@@ -137,17 +138,12 @@ int main(int argc, char **argv) {
        nullptr},
       {"status", 0, 0, G_OPTION_ARG_INT, &status_s, "seconds between status lines on stderr (0: none), default 5", "S"},
       {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
-  GOptionContext *ctx = g_option_context_new("- balanced-sampling RTP server (UDP with TWCC and RTX, or TCP)");
-  g_option_context_add_main_entries(ctx, entries, nullptr);
-  g_option_context_add_group(ctx, gst_init_get_option_group());
-  GError *err = nullptr;
-  if (!g_option_context_parse(ctx, &argc, &argv, &err)) {
-    std::fprintf(stderr, "rtp-server: %s\n", err->message);
-    g_error_free(err);
-    g_option_context_free(ctx);
+  std::string option_error;
+  if (!balance::parse_tool_options(argc, argv, "- balanced-sampling RTP server (UDP with TWCC and RTX, or TCP)",
+                                   entries, nullptr, &option_error)) {
+    std::fprintf(stderr, "rtp-server: %s\n", option_error.c_str());
     return 2;
   }
-  g_option_context_free(ctx);
   const std::string t = transport ? transport : "udp";
   if ((t != "udp" && t != "tcp") || source == nullptr || port < 0 || port > 65530 || rtcp_port > 65535 || pt < 0 ||
       pt > 127 || rtx_pt < 0 || rtx_pt > 127 || pt == rtx_pt || min_interval_ms < 0 || bandwidth <= 0 || loss < 0 ||

@@ -20,58 +20,26 @@
 // Access control: users from a file (basic and digest), TLS (rtsps://) with
 // a certificate; without credentials a client gets 401.
 //
-// Plain C++ interface; the GObject subclasses of GstRTSPServer and
-// GstRTSPClient it needs live in the .cpp.  Runs on a GMainContext the caller
-// iterates (attach()).
+// Plain C++ interface over its parts: server_config.h (what to serve, to
+// whom), media_factory.h (a media per client, built element by element),
+// rtsp_client.h (a connection, its sessions, SET_PARAMETER),
+// set_parameter_body.h (what a SET_PARAMETER body asks for) and
+// session_registry.h (the media while they live, the counters).  Runs on a
+// GMainContext the caller iterates (attach()).
 #pragma once
 
 #include <gst/gst.h>
 
 #include <cstdint>
-#include <map>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "tools/volray-server/server_config.h"
+#include "tools/volray-server/session_registry.h"
+#include "tools/volray-server/set_parameter_body.h"
+
 namespace balance {
-
-class ServerError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-struct ServerMount {
-  std::string name;      // rtsp://HOST:PORT/NAME
-  std::string location;  // a volume file for volraysrc, or empty
-  std::string dataset;   // a built-in dataset when location is empty
-};
-
-struct ServerConfig {
-  std::string address = "0.0.0.0";
-  int port = 8554;  // 0: any free port (see VolrayServer::port())
-  std::vector<ServerMount> mounts;
-  int width = 1024, height = 600, fps = 30;
-  int latency_ms = 150;             // balanceenc latency
-  int quality = 0;                  // balanceenc quality (0: adaptive)
-  double bandwidth = 2e6;           // balanceenc's start estimate, bytes/s
-  int key_int_max = 30;             // a key frame at least this often (a joining client)
-  int slice_size = 600;             // balanceenc slice-size
-  std::string source_options;       // more volraysrc properties ("shading=true ...")
-  std::string encoder_options;      // more balanceenc properties ("iteration-time=20 ...")
-  std::string users_file;           // "user:password" lines; empty: no login
-  std::string cert_file, key_file;  // PEM; both or none: TLS (rtsps)
-  int max_sessions = 16;            // more get 503
-  bool twcc = true;                 // transport-wide congestion control feedback
-};
-
-// "user:password" lines ('#' comments, blank lines); throws ServerError naming
-// the line for anything else (no colon, empty name, duplicate user).
-std::vector<std::pair<std::string, std::string>> parse_users(const std::string &text, const std::string &file);
-
-// NAME=LOCATION (a file), NAME=dataset:SET, or a bare built-in dataset name
-// (mounted under its own name).  Throws ServerError.
-ServerMount parse_mount(const std::string &arg);
 
 struct SessionInfo {
   std::string mount;
@@ -87,7 +55,8 @@ struct SessionInfo {
 
 class VolrayServer {
  public:
-  // Builds the server; throws ServerError (bad users file, certificate, ...).
+  // Builds the server; throws ServerError (bad configuration, users file,
+  // certificate, element options, ...).
   explicit VolrayServer(const ServerConfig &config);
   ~VolrayServer();
   VolrayServer(const VolrayServer &) = delete;
@@ -104,22 +73,15 @@ class VolrayServer {
   std::vector<SessionInfo> sessions() const;
   static void release(std::vector<SessionInfo> &sessions);
 
-  struct Counters {
-    uint64_t medias_made = 0, medias_gone = 0;
-    uint64_t requests_applied = 0, requests_refused = 0;  // SET_PARAMETER volray-request
-    uint64_t foreign_session = 0;                         // a session id of another connection
-    uint64_t oversized = 0;                               // bodies over kMaxBody
-  };
+  using Counters = ServerCounters;
   Counters counters() const;
 
-  static constexpr size_t kMaxBody = 1024;  // SET_PARAMETER body, bytes
-
-  struct Impl;  // the GObject side (public for the .cpp's callbacks)
+  static constexpr size_t kMaxBody = kMaxSetParameterBody;  // SET_PARAMETER body, bytes
 
  private:
+  struct Impl;  // the GObject side
   bool tls_ = false;
-  // Shared with the media callbacks: a media may go after the server.
-  std::shared_ptr<Impl> impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace balance

@@ -57,76 +57,16 @@ gboolean print_status(gpointer data) {
 }  // namespace
 
 int main(int argc, char **argv) {
-  balance::ServerConfig config;
-  gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr,
-        *encoder_opts = nullptr;
-  gint port = config.port, width = config.width, height = config.height, fps = config.fps, latency = config.latency_ms,
-       quality = config.quality, max_sessions = config.max_sessions, status_s = 10;
-  gdouble bandwidth = config.bandwidth;
-  gboolean no_twcc = FALSE;
-  gchar **volumes = nullptr;
-  const GOptionEntry entries[] = {
-      {"address", 'a', 0, G_OPTION_ARG_STRING, &address, "address to listen on (default 0.0.0.0)", "ADDR"},
-      {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTSP port (default 8554; 0: any, printed)", "PORT"},
-      {"users", 'u', 0, G_OPTION_ARG_FILENAME, &users, "\"user:password\" lines: only they may connect", "FILE"},
-      {"cert", 0, 0, G_OPTION_ARG_FILENAME, &cert, "TLS certificate (PEM): rtsps://", "FILE"},
-      {"key", 0, 0, G_OPTION_ARG_FILENAME, &key, "its private key (PEM)", "FILE"},
-      {"width", 0, 0, G_OPTION_ARG_INT, &width, "frame width (1024)", "W"},
-      {"height", 0, 0, G_OPTION_ARG_INT, &height, "frame height (600)", "H"},
-      {"fps", 0, 0, G_OPTION_ARG_INT, &fps, "frame rate (30)", "N"},
-      {"latency", 0, 0, G_OPTION_ARG_INT, &latency, "balanceenc's target latency in ms (150)", "MS"},
-      {"quality", 0, 0, G_OPTION_ARG_INT, &quality, "0: adaptive (default); 1..100 fixed", "Q"},
-      {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "start bandwidth estimate, bytes/s (2e6)", "BPS"},
-      {"source-options", 0, 0, G_OPTION_ARG_STRING, &source_opts,
-       "more volraysrc properties, e.g. \"transfer-function=bone shading=true\"", "PROPS"},
-      {"encoder-options", 0, 0, G_OPTION_ARG_STRING, &encoder_opts,
-       "more balanceenc properties, e.g. \"iteration-time=20 latency-feedback=false\"", "PROPS"},
-      {"max-sessions", 0, 0, G_OPTION_ARG_INT, &max_sessions, "sessions at once (16); more get 503", "N"},
-      {"no-twcc", 0, 0, G_OPTION_ARG_NONE, &no_twcc, "no transport-wide congestion control feedback", nullptr},
-      {"status", 0, 0, G_OPTION_ARG_INT, &status_s, "seconds between status lines (10; 0: none)", "S"},
-      {G_OPTION_REMAINING, 0, 0, G_OPTION_ARG_STRING_ARRAY, &volumes, nullptr, "NAME=FILE|NAME=dataset:SET|DATASET"},
-      {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
-  GOptionContext *ctx = g_option_context_new("NAME=FILE... - an RTSP server with a view per client");
-  g_option_context_add_main_entries(ctx, entries, nullptr);
-  g_option_context_add_group(ctx, gst_init_get_option_group());
-  GError *err = nullptr;
-  if (!g_option_context_parse(ctx, &argc, &argv, &err)) {
-    std::fprintf(stderr, "volray-server: %s\n", err->message);
-    g_error_free(err);
-    g_option_context_free(ctx);
-    return 2;
-  }
-  g_option_context_free(ctx);
-  int status = 0;
+  balance::CommandLine cl;
   try {
-    if (!volumes || !volumes[0])
-      throw balance::ServerError("no volume to serve (e.g. head=/data/head.nii.gz or supernova)");
-    for (gchar **v = volumes; *v; ++v) config.mounts.push_back(balance::parse_mount(*v));
-    if (address) config.address = address;
-    config.port = port;
-    if (users) config.users_file = users;
-    if (cert) config.cert_file = cert;
-    if (key) config.key_file = key;
-    if (source_opts) config.source_options = source_opts;
-    if (encoder_opts) config.encoder_options = encoder_opts;
-    config.width = width;
-    config.height = height;
-    config.fps = fps;
-    config.latency_ms = latency;
-    config.quality = quality;
-    config.bandwidth = bandwidth;
-    config.max_sessions = max_sessions;
-    config.twcc = !no_twcc;
-    if (quality < 0 || quality > 100 || bandwidth <= 0 || status_s < 0)
-      throw balance::ServerError("bad --quality, --bandwidth or --status");
+    cl = balance::parse_command_line(argc, argv);
   } catch (const std::exception &e) {
     std::fprintf(stderr, "volray-server: %s\n", e.what());
-    status = 2;
+    return 2;
   }
-  g_strfreev(volumes);
-  for (gchar *s : {address, users, cert, key, source_opts}) g_free(s);
-  if (status != 0) return status;
-
+  const balance::ServerConfig &config = cl.config;
+  const int status_s = cl.status_s;
+  int status = 0;
   try {
     balance::VolrayServer server(config);
     App app;

@@ -11,3 +11,12 @@ if rtspserver_dep.found()
     env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'rtsp_server.registry'},
     suite : 'check', timeout : 300, depends : gstbalance, is_parallel : false)
 endif
+
+# volray-server's SET_PARAMETER body parser alone: decoded requests, other
+# parameters named back, truncated, NUL-cut, oversized and garbage bodies.
+if rtspserver_dep.found()
+  test('set_parameter_body',
+    executable('test_set_parameter_body', 'test_set_parameter_body.cpp',
+      dependencies : [set_parameter_body_dep, gtest_dep], include_directories : top_inc),
+    suite : 'unit', timeout : test_timeout)
+endif
