@@ -6,7 +6,7 @@
 // program plays the user (play_user.h).  This file: the options, the scale and
 // its calibration, the loop over repetitions, datasets and configurations, then
 // the report (summary.h, report_table.h, report_json.h) and the plots
-// (plot_script.h).
+// (plot_script.h).  The command line: options.h.
 #include <gst/gst.h>
 #include <glib/gstdio.h>
 #include <unistd.h>
@@ -27,6 +27,7 @@
 #include "tools/eval-bench/fig1.h"
 #include "tools/eval-bench/netns_link.h"
 #include "tools/eval-bench/netns_roles.h"
+#include "tools/eval-bench/options.h"
 #include "tools/eval-bench/pipelines.h"
 #include "tools/eval-bench/plot_script.h"
 #include "tools/eval-bench/references.h"
@@ -41,157 +42,6 @@
 namespace {
 
 using namespace balance::eval;
-
-struct Options {
-  std::string scale = "cpu", out = ".", only, link, calibration;
-  int repeats = 1;
-  std::vector<std::string> datasets;
-  std::vector<double> fractions;   // empty: the scale's
-  std::vector<double> bandwidths;  // --bandwidths: low, mid, high link rates for every dataset; empty: derived
-  // --feedback: RTCP / TWCC back to balanceenc, which starts from these
-  // multiples of the link rate.  --steps: the steps scenario instead of the table.
-  bool feedback = false, steps = false;
-  std::vector<double> start_guesses = {4.0, 0.25};
-  // 40 requests at the cpu scale's T of 40-51 ms: a step of 2 s or more, so
-  // that the requests 1 s after a change are half of it (steps.h).
-  int step_requests = 40;
-  // The children of the netns link (not for users; --step-requests is theirs too).
-  std::string role, role_pipeline, role_frames;
-  double role_T = 0.1;
-  int role_poses = 0, role_warm_up = 0;
-};
-
-void usage() {
-  std::fprintf(stderr,
-               "usage: eval-bench [--quick | --scale %s] [--link shaper|netns|auto] [--out DIR]\n"
-               "                  [--dataset NAME]... [--only SUBSTRING[,SUBSTRING...]] [--calibration FILE]\n"
-               "                  [--repeat N] [--frame-time-fractions F,F,...] [VOLUME]...\n"
-               "                  [--feedback [--start-guess F,F,...]] [--steps [--step-requests N]]\n"
-               "                  [--bandwidths LOW,MID,HIGH]\n"
-               "  --link shaper|netns|auto: in-process balanceshaper, or tc tbf between two network namespaces\n"
-               "  (root); auto (the default; quick and cpu1024: shaper) takes netns where it works.\n"
-               "  --only A,B: configurations whose name contains A or B.  Exit status 77: --link netns asked for\n"
-               "  but unavailable.\n"
-               "  --calibration FILE: full-render times per dataset and frame size (T and the bandwidths of the\n"
-               "  derived scales follow from them); read if present, entries it lacks are measured and added.\n"
-               "  --repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
-               "  means.  --frame-time-fractions: the splits of T the x264-best / jpeg-best rows sweep\n"
-               "  (volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9, cpu1024: 0.4,0.5,...,0.8).\n"
-               "  writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
-               "  plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
-               "  fig1-errors.png\n"
-               "  --feedback (netns): an RTP session with RTCP and TWCC back to balanceenc, whose bandwidth\n"
-               "  property starts at F x the link rate, one row per F (default 4,0.25); x264 still gets the rate.\n"
-               "  --steps (netns, with feedback): instead of the table, one run per method while tc tbf's rate\n"
-               "  steps high, low, middle, 10 %% of high, high, N requests per step (default 40), on the first\n"
-               "  dataset (or those given); writes DIR/steps.json and DIR/steps.png.\n"
-               "  --bandwidths LOW,MID,HIGH: the three link rates (bytes/s; tbf's rate over netns) for every\n"
-               "  dataset instead of the scale's (which follow the paper's bytes per pixel and frame), e.g. to\n"
-               "  measure the estimate at 4 and 20 MB/s.\n",
-               scale_names().c_str());
-}
-
-// "0.3,0.5": fractions in (0, 1]; false on anything else.
-bool parse_fractions(const std::string &text, std::vector<double> &out) {
-  out.clear();
-  std::istringstream in(text);
-  for (std::string part; std::getline(in, part, ',');) {
-    char *end = nullptr;
-    const double f = std::strtod(part.c_str(), &end);
-    if (part.empty() || *end != 0 || !(f > 0 && f <= 1)) return false;
-    out.push_back(f);
-  }
-  return !out.empty();
-}
-
-// "4,0.25": positive factors; false on anything else.
-bool parse_factors(const std::string &text, std::vector<double> &out, double max = 1e6) {
-  out.clear();
-  std::istringstream in(text);
-  for (std::string part; std::getline(in, part, ',');) {
-    char *end = nullptr;
-    const double f = std::strtod(part.c_str(), &end);
-    if (part.empty() || *end != 0 || !(f > 0 && f < max)) return false;
-    out.push_back(f);
-  }
-  return !out.empty();
-}
-
-// 0: parsed; otherwise the exit status (usage printed).
-int parse_options(int argc, char **argv, Options &o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--quick")
-      o.scale = "quick";
-    else if (a == "--scale" && has_value)
-      o.scale = argv[++i];
-    else if (a == "--out" && has_value)
-      o.out = argv[++i];
-    else if (a == "--dataset" && has_value)
-      o.datasets.push_back(argv[++i]);
-    else if (a == "--only" && has_value)
-      o.only = argv[++i];
-    else if (a == "--link" && has_value)
-      o.link = argv[++i];
-    else if (a == "--calibration" && has_value)
-      o.calibration = argv[++i];
-    else if (a == "--repeat" && has_value)
-      o.repeats = std::atoi(argv[++i]);
-    else if (a == "--frame-time-fractions" && has_value) {
-      if (!parse_fractions(argv[++i], o.fractions)) {
-        std::fprintf(stderr, "eval-bench: --frame-time-fractions wants fractions in (0, 1], comma-separated\n");
-        return 2;
-      }
-    } else if (a == "--feedback")
-      o.feedback = true;
-    else if (a == "--steps")
-      o.steps = true;
-    else if (a == "--start-guess" && has_value) {
-      if (!parse_factors(argv[++i], o.start_guesses)) {
-        std::fprintf(stderr, "eval-bench: --start-guess wants positive factors, comma-separated\n");
-        return 2;
-      }
-    } else if (a == "--bandwidths" && has_value) {
-      if (!parse_factors(argv[++i], o.bandwidths, 1e12) || o.bandwidths.size() != 3) {
-        std::fprintf(stderr, "eval-bench: --bandwidths wants three rates in bytes/s, comma-separated\n");
-        return 2;
-      }
-      for (double b : o.bandwidths)
-        if (b < 1000) {
-          std::fprintf(stderr, "eval-bench: --bandwidths: %g B/s is below the link's 1000 B/s\n", b);
-          return 2;
-        }
-    } else if (a == "--step-requests" && has_value)
-      o.step_requests = std::atoi(argv[++i]);
-    else if (a == "--role" && has_value)
-      o.role = argv[++i];
-    else if (a == "--pipeline" && has_value)
-      o.role_pipeline = argv[++i];
-    else if (a == "--T" && has_value)
-      o.role_T = std::atof(argv[++i]);
-    else if (a == "--poses" && has_value)
-      o.role_poses = std::atoi(argv[++i]);
-    else if (a == "--warm-up" && has_value)
-      o.role_warm_up = std::atoi(argv[++i]);
-    else if (a == "--frames" && has_value)
-      o.role_frames = argv[++i];
-    else if (a == "-h" || a == "--help")
-      return usage(), -1;
-    else if (!a.empty() && a[0] == '-')
-      return usage(), 2;
-    else
-      o.datasets.push_back(a);
-  }
-  if (o.repeats < 1 || o.repeats > 100) return usage(), 2;
-  if (o.step_requests < 0 || (o.steps && o.step_requests < 1)) return usage(), 2;
-  // Feedback travels over the RTP session of the netns link; the in-process link has none.
-  if ((o.feedback || o.steps) && o.link == "shaper") {
-    std::fprintf(stderr, "eval-bench: --feedback and --steps need --link netns\n");
-    return 2;
-  }
-  return 0;
-}
 
 // --out: made if it is not there; false with a message if it cannot be, or
 // cannot be written to.
@@ -353,15 +203,15 @@ int run_steps(const Options &o, const Scale &sc, const std::vector<Dataset> &dat
 }  // namespace
 
 int main(int argc, char **argv) {
-  gst_init(&argc, &argv);
+  // The netns link's children: an internal command line (netns_roles.h).
+  if (argc > 1 && std::strcmp(argv[1], kNetnsRoleOption) == 0) return netns_role_main(argc, argv);
   Options o;
-  if (const int rc = parse_options(argc, argv, o)) return rc < 0 ? 0 : rc;
-  if (o.role == "server") return server_role(o.role_pipeline, o.role_T);
-  if (o.role == "client")
-    return client_role(o.role_pipeline, o.role_T, o.role_poses, o.role_warm_up, o.role_frames, o.step_requests);
-  if (!o.role.empty()) return usage(), 2;
+  if (const int rc = parse_options(argc, argv, o)) return rc;
   Scale sc;
-  if (!scale_named(o.scale, sc)) return usage(), 2;
+  if (!scale_named(o.scale, sc)) {
+    std::fprintf(stderr, "eval-bench: no scale %s (%s)\n", o.scale.c_str(), scale_names().c_str());
+    return 2;
+  }
   if (!o.datasets.empty()) sc.datasets = o.datasets;
   // The steps scenario: one dataset unless others are asked for, and a reference
   // for every request of the five steps.
@@ -370,7 +220,10 @@ int main(int argc, char **argv) {
     sc.poses = 5 * o.step_requests;
   }
   if (!o.fractions.empty()) sc.frame_time_fractions = o.fractions;
-  if (!o.link.empty() && o.link != "shaper" && o.link != "netns" && o.link != "auto") return usage(), 2;
+  if (!o.link.empty() && o.link != "shaper" && o.link != "netns" && o.link != "auto") {
+    std::fprintf(stderr, "eval-bench: --link wants shaper, netns or auto\n");
+    return 2;
+  }
   std::vector<Dataset> datasets;
   for (const std::string &name : sc.datasets) {
     Dataset ds;

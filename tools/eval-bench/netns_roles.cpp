@@ -15,6 +15,7 @@
 #include <mutex>
 #include <thread>
 
+#include "tools/common/tool_options.h"
 #include "tools/eval-bench/frame_capture.h"
 #include "tools/eval-bench/pipelines.h"
 #include "tools/eval-bench/play_user.h"
@@ -321,6 +322,43 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
   gst_object_unref(nav);
   gst_object_unref(depay);
   gst_object_unref(pipe);
+  return rc;
+}
+
+int netns_role_main(int argc, char **argv) {
+  // argv[1] (kNetnsRoleOption) and argv[2] (the role) are not options.
+  if (argc < 3) {
+    std::fprintf(stderr, "eval-bench %s: no role\n", kNetnsRoleOption);
+    return 2;
+  }
+  const std::string role = argv[2];
+  gchar *pipeline = nullptr, *frames = nullptr;
+  gdouble T = 0.1;
+  gint poses = 0, warm_up = 0, step_requests = 0;
+  const GOptionEntry entries[] = {
+      {"pipeline", 0, 0, G_OPTION_ARG_STRING, &pipeline, "the child's pipeline", "DESC"},
+      {"T", 0, 0, G_OPTION_ARG_DOUBLE, &T, "the latency target, seconds", "S"},
+      {"poses", 0, 0, G_OPTION_ARG_INT, &poses, "client: requests", "N"},
+      {"warm-up", 0, 0, G_OPTION_ARG_INT, &warm_up, "client: warm-up requests", "N"},
+      {"frames", 0, 0, G_OPTION_ARG_FILENAME, &frames, "client: where the shown frames go", "DIR"},
+      {"step-requests", 0, 0, G_OPTION_ARG_INT, &step_requests, "client: requests per step (0: no steps)", "N"},
+      {nullptr, 0, 0, G_OPTION_ARG_NONE, nullptr, nullptr, nullptr}};
+  int rest_argc = argc - 2;
+  char **rest_argv = argv + 2;  // the role stands in for the program name
+  std::string error;
+  int rc = 2;
+  if (!parse_tool_options(rest_argc, rest_argv, nullptr, entries, nullptr, &error))
+    std::fprintf(stderr, "eval-bench %s: %s\n", kNetnsRoleOption, error.c_str());
+  else if (!pipeline)
+    std::fprintf(stderr, "eval-bench %s: no --pipeline\n", kNetnsRoleOption);
+  else if (role == "server")
+    rc = server_role(pipeline, T);
+  else if (role == "client")
+    rc = client_role(pipeline, T, poses, warm_up, frames ? frames : "", step_requests);
+  else
+    std::fprintf(stderr, "eval-bench %s: no role %s (server or client)\n", kNetnsRoleOption, role.c_str());
+  g_free(pipeline);
+  g_free(frames);
   return rc;
 }
 

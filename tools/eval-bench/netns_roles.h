@@ -1,5 +1,7 @@
 // The two child processes of the netns link (run_netns.cpp starts them: the
-// bench execs itself with the hidden option --role server|client).
+// bench execs itself as `eval-bench --netns-role server|client ...`, an
+// internal command line of its own that eval-bench's options and --help do
+// not show).
 //
 // Protocol.  Every frame the server sends has a key that the client can read
 // too: with rtpgstpay (x264, JPEG, and balanceenc without feedback) the server
@@ -45,5 +47,11 @@ int server_role(const std::string &desc, double T);
 // the exit status.
 int client_role(const std::string &desc, double T, int poses, int warm_up, const std::string &frames_dir,
                 int step_requests);
+
+// The children's command line: argv[1] is kNetnsRoleOption, then ROLE and
+// --pipeline DESC --T SECONDS, and for the client --poses N --warm-up N
+// --frames DIR --step-requests N.  Returns the exit status (2: bad arguments).
+constexpr const char *kNetnsRoleOption = "--netns-role";
+int netns_role_main(int argc, char **argv);
 
 }  // namespace balance::eval

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "tools/eval-bench/netns_link.h"
+#include "tools/eval-bench/netns_roles.h"
 #include "tools/eval-bench/pipelines.h"
 #include "tools/eval-bench/run_links.h"
 #include "tools/eval-bench/scoring.h"
@@ -102,15 +103,16 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   int cin = -1, cout = -1, sin = -1, sout = -1;
   const pid_t cpid =
       link.spawn(false,
-                 {ctx.self, "--role", "client", "--pipeline", netns_client_pipeline(pp, ctx.feedback), "--T", tbuf,
-                  "--poses", std::to_string(poses), "--warm-up", std::to_string(sc.warm_up_requests), "--frames",
+                 {ctx.self, kNetnsRoleOption, "client", "--pipeline", netns_client_pipeline(pp, ctx.feedback), "--T",
+                  tbuf, "--poses", std::to_string(poses), "--warm-up", std::to_string(sc.warm_up_requests), "--frames",
                   frames_dir, "--step-requests", std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
                  cin, cout);
   std::string ctext, stext;
   pid_t spid = -1;
   if (cpid > 0 && await_line(cout, "ready", now_s() + 20, ctext))
     spid = link.spawn(
-        true, {ctx.self, "--role", "server", "--pipeline", netns_server_pipeline(pp, ctx.feedback), "--T", tbuf}, sin,
+        true,
+        {ctx.self, kNetnsRoleOption, "server", "--pipeline", netns_server_pipeline(pp, ctx.feedback), "--T", tbuf}, sin,
         sout);
   // The steps scenario: the client stops before the first request of each step
   // ("step K"); the link gets the step's rate, then the client goes on.

@@ -11,6 +11,8 @@ import os
 import subprocess
 import sys
 
+from bench_check import verdict
+
 PYTHON = "/usr/bin/python3"
 
 
@@ -123,11 +125,7 @@ def main():
             path = os.path.join(out, p)
             if not os.path.exists(path) or os.path.getsize(path) < 1000:
                 bad.append(f"{args[0]}: {p} missing")
-    if bad:
-        print("FAILED:", *bad, sep="\n  ")
-        return 1
-    print("ok: results, fit, series and steps plots written")
-    return 0
+    return verdict(bad, "results, fit, series and steps plots written")
 
 
 if __name__ == "__main__":

@@ -20,3 +20,22 @@ endforeach
 test('plot_results_script', find_program('check_plot_script.py'),
   args : [meson.project_source_root() / 'tools' / 'plots' / 'plot_results.py', meson.current_build_dir() / 'plots'],
   suite : 'bench', timeout : 300)
+
+# eval-bench itself (tools/eval-bench), checked by the Python scripts here on
+# its results.json / steps.json.  The quick mode is the CI smoke test.
+eval_bench_env = {'GST_PLUGIN_SYSTEM_PATH_1_0' : '',
+                  'GST_PLUGIN_PATH_1_0' : plugin_build_dir + ':' + gst_pluginsdir, 'GST_DEBUG' : '*:1'}
+test('eval_bench_quick', find_program('check_quick.py'),
+  args : [eval_bench_exe.full_path(), meson.current_build_dir() / 'quick'],
+  env : eval_bench_env + {'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench.registry'},
+  depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300)
+# The kernel-shaped link (network namespaces, tc tbf); skipped (77) unless root.
+test('eval_bench_netns', find_program('check_netns.py'),
+  args : [eval_bench_exe.full_path(), meson.current_build_dir() / 'netns'],
+  env : eval_bench_env + {'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench-netns.registry'},
+  depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300, is_parallel : false)
+# The same link with RTCP / TWCC back to balanceenc (--feedback) and the steps scenario.
+test('eval_bench_feedback', find_program('check_feedback.py'),
+  args : [eval_bench_exe.full_path(), meson.current_build_dir() / 'feedback'],
+  env : eval_bench_env + {'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench-feedback.registry'},
+  depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300, is_parallel : false)

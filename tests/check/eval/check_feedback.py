@@ -9,25 +9,20 @@ high and high rate, and frames in time order; no namespace of the bench left."""
 import json
 import math
 import os
-import subprocess
 import sys
+
+from bench_check import namespaces_left, run_bench, verdict
 
 
 def run(exe, args, out):
     os.makedirs(out, exist_ok=True)
-    proc = subprocess.Popen([exe] + args + ["--out", out], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        stdout, stderr = proc.communicate(timeout=240)
-    except subprocess.TimeoutExpired:
-        proc.terminate()  # the bench deletes its namespaces on SIGTERM
-        stdout, stderr = proc.communicate()
+    status, pid = run_bench(exe, args + ["--out", out], 240)
+    if status is None:
         return None, f"eval-bench {' '.join(args)} timed out"
-    sys.stdout.write(stdout)
-    sys.stderr.write(stderr)
-    left = [n for n in os.listdir("/run/netns") if n.endswith(f"-{proc.pid}")] if os.path.isdir("/run/netns") else []
+    left = namespaces_left(pid)
     if left:
-        return proc.returncode, f"namespaces left behind: {left}"
-    return proc.returncode, None
+        return status, f"namespaces left behind: {left}"
+    return status, None
 
 
 def check_feedback(out, bad):
@@ -86,11 +81,7 @@ def main():
         bad.append(f"--steps: status {rc} {err or ''}")
     else:
         check_steps(os.path.join(out, "steps"), bad)
-    if bad:
-        print("FAILED:", *bad, sep="\n  ")
-        return 1
-    print("ok: --feedback and --steps over netns")
-    return 0
+    return verdict(bad, "--feedback and --steps over netns")
 
 
 if __name__ == "__main__":

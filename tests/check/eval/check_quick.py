@@ -14,6 +14,8 @@ import shutil
 import subprocess
 import sys
 
+from bench_check import check_numbers, verdict
+
 BANDWIDTHS = ("low", "mid", "high")
 EXPECTED = (["a:predicted-error", "a:level-error", "a:error-gradient", "a:level-only"]
             + [f"b:{q}@{b}" for b in BANDWIDTHS for q in ("adaptive", "q10", "q20", "q90")]
@@ -21,7 +23,6 @@ EXPECTED = (["a:predicted-error", "a:level-error", "a:error-gradient", "a:level-
             + [f"{m}@{b}" for b in BANDWIDTHS for m in ("x264", "jpeg-q50")]
             + [f"{m}-best@{b}" for b in BANDWIDTHS for m in ("x264", "jpeg")]
             + ["budget:x0.5", "budget:x2.0"])
-FIELDS = ["ms_ssim", "psnr", "sigma_r", "render_s", "transfer_s", "within_target", "latency_s", "bytes"]
 PLOTS = ["quality-vs-bandwidth.png", "quality-vs-latency.png", "fig1-errors.png"]
 
 
@@ -33,15 +34,6 @@ def has_matplotlib():
     python = "/usr/bin/python3"
     return os.access(python, os.X_OK) and subprocess.run([python, "-c", "import matplotlib"],
                                                          capture_output=True).returncode == 0
-
-
-def check_numbers(name, c, bad):
-    for k in FIELDS:
-        v = c.get(k)
-        if v is None or not math.isfinite(v):
-            bad.append(f"{name}.{k} = {v}")
-    if c["shown"] < 1:
-        bad.append(f"{name}: no frame shown")
 
 
 def check_sweep(name, c, fractions, bad):
@@ -112,11 +104,7 @@ def main():
                 bad.append(f"{png} missing")
     elif "plots: not drawn" not in run.stdout:
         bad.append("no matplotlib, and the bench did not say that it drew no plots")
-    if bad:
-        print("FAILED:", *bad, sep="\n  ")
-        return 1
-    print(f"ok: {len(EXPECTED)} configurations, controller {data['controller']}, {data['seconds']} s")
-    return 0
+    return verdict(bad, f"{len(EXPECTED)} configurations, controller {data['controller']}, {data['seconds']} s")
 
 
 if __name__ == "__main__":
