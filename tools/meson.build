@@ -7,6 +7,16 @@ png_write_dep = declare_dependency(link_with : png_write_lib, include_directorie
 json_writer_lib = static_library('jsonwriter', 'common/json_writer.cpp', include_directories : top_inc)
 json_writer_dep = declare_dependency(link_with : json_writer_lib, include_directories : top_inc)
 
+# The RTP glue of rtp-client and rtp-server in one library: what both ends of
+# an rtpbin session need (common/rtp_session.h), the live run of a tool
+# (common/live_run.h), the receiver and the sender (also run by tools/soak and
+# tests/check/codec/test_balance_rtx.cpp).
+rtp_glue_lib = static_library('rtpglue', 'common/rtp_session.cpp', 'common/live_run.cpp',
+  'rtp-client/rtx_receive.cpp', 'rtp-client/receiver_pipeline.cpp',
+  'rtp-server/rtx_send.cpp', 'rtp-server/sender_pipeline.cpp',
+  include_directories : top_inc, dependencies : [gst_dep])
+rtp_glue_dep = declare_dependency(link_with : rtp_glue_lib, include_directories : top_inc, dependencies : [gst_dep])
+
 subdir('level-patterns')
 subdir('render-bench')
 subdir('train-model')

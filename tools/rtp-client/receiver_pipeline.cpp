@@ -1,25 +1,9 @@
 #include "tools/rtp-client/receiver_pipeline.h"
 
+#include "tools/common/pipeline_build.h"
+#include "tools/common/rtp_session.h"
+
 namespace balance {
-
-namespace {
-
-[[noreturn]] void fail(const std::string &what, GError *err = nullptr) {
-  std::string msg = what;
-  if (err != nullptr) {
-    msg += ": ";
-    msg += err->message;
-    g_error_free(err);
-  }
-  throw std::runtime_error(msg);
-}
-
-void link_or_fail(GstElement *a, const char *a_pad, GstElement *b, const char *b_pad) {
-  if (!gst_element_link_pads(a, a_pad, b, b_pad))
-    fail(std::string("cannot link ") + GST_ELEMENT_NAME(a) + "." + a_pad + " to " + GST_ELEMENT_NAME(b) + "." + b_pad);
-}
-
-}  // namespace
 
 ReceiverPipeline::ReceiverPipeline(const ReceiverConfig &c) {
   const int rtcp_port = c.rtcp_port >= 0 ? c.rtcp_port : (c.rtp_port == 0 ? 0 : c.rtp_port + 1);
@@ -28,13 +12,13 @@ ReceiverPipeline::ReceiverPipeline(const ReceiverConfig &c) {
   if (caps == nullptr || gst_caps_get_size(caps) != 1 ||
       !gst_structure_has_name(gst_caps_get_structure(caps, 0), "application/x-rtp")) {
     if (caps) gst_caps_unref(caps);
-    fail("the RTP caps \"" + c.rtp_caps + "\" are not one application/x-rtp structure");
+    pipeline_fail("the RTP caps \"" + c.rtp_caps + "\" are not one application/x-rtp structure");
   }
 
   GstElement *rb = gst_element_factory_make("rtpbin", "rb");
   if (rb == nullptr) {
     gst_caps_unref(caps);
-    fail("rtpbin is not installed (gst-plugins-good)");
+    pipeline_fail("rtpbin is not installed (gst-plugins-good)");
   }
   gst_object_ref_sink(rb);
 
@@ -51,7 +35,7 @@ ReceiverPipeline::ReceiverPipeline(const ReceiverConfig &c) {
   if (pipeline_ == nullptr) {
     gst_object_unref(rb);
     gst_caps_unref(caps);
-    fail("cannot build the client pipeline", err);
+    pipeline_fail("cannot build the client pipeline", err);
   }
   gst_object_ref_sink(pipeline_);
   GstElement *rtp_src = element("rtp_src");
@@ -69,10 +53,10 @@ ReceiverPipeline::ReceiverPipeline(const ReceiverConfig &c) {
   g_signal_connect(rb, "pad-added", G_CALLBACK(on_pad_added), this);
   GstElement *rtcp_src = element("rtcp_src"), *fb_sink = element("fb_sink"), *dec = element("dec");
   try {
-    link_or_fail(rtp_src, "src", rb, "recv_rtp_sink_0");
-    link_or_fail(rtcp_src, "src", rb, "recv_rtcp_sink_0");
-    link_or_fail(rb, "send_rtcp_src_0", fb_sink, "sink");
-    if (!tune_rtcp_feedback(rb, 0, c.session_bandwidth, c.rtcp_min_interval)) fail("rtpbin has no session 0");
+    link_pads_or_fail(rtp_src, "src", rb, "recv_rtp_sink_0");
+    link_pads_or_fail(rtcp_src, "src", rb, "recv_rtcp_sink_0");
+    link_pads_or_fail(rb, "send_rtcp_src_0", fb_sink, "sink");
+    if (!tune_rtcp_feedback(rb, 0, c.session_bandwidth, c.rtcp_min_interval)) pipeline_fail("rtpbin has no session 0");
   } catch (...) {
     for (GstElement *e : {rtp_src, rtcp_src, fb_sink, dec}) gst_object_unref(e);
     gst_element_set_state(pipeline_, GST_STATE_NULL);

@@ -10,92 +10,35 @@
 // starts with volraynav protocol=rtsp (the requests go in the RTSP session).
 // Exit status: 0 on a clean end, 1 on an error, 2 on bad options.
 #include <gst/gst.h>
-#include <glib-unix.h>
 
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <functional>
 #include <string>
 
-#include "tools/common/bus_error.h"
+#include "tools/common/live_run.h"
 #include "tools/common/tool_options.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 
 namespace {
 
-struct App {
-  GMainLoop *loop = nullptr;
-  GstElement *pipeline = nullptr;  // the receiver's, or the RTSP one
-  std::function<guint()> frames_decoded;
-  balance::ReceiverPipeline *receiver = nullptr;
-  guint max_frames = 0;
-  bool print_latency = false;
-  bool error = false;
-  bool eos_sent = false;
-  guint frame_check = 0, eos_timeout = 0;  // source ids, 0 when gone
-};
-
-// A live receiver never ends by itself: an EOS lets the sinks finish (the last
-// PNG written, the window closed); if it does not come back, give up.
-void finish(App *app) {
-  if (app->eos_sent) return;
-  app->eos_sent = true;
-  gst_element_send_event(app->pipeline, gst_event_new_eos());
-  app->eos_timeout = g_timeout_add_seconds(
-      2,
-      [](gpointer data) -> gboolean {
-        auto *a = static_cast<App *>(data);
-        std::fprintf(stderr, "rtp-client: no EOS after 2 s, stopping anyway\n");
-        a->eos_timeout = 0;
-        g_main_loop_quit(a->loop);
-        return G_SOURCE_REMOVE;
-      },
-      app);
+// volraynav's latency messages on stdout (--print-latency).
+void print_latency_message(GstMessage *msg) {
+  if (!gst_message_has_name(msg, "volraynav-latency")) return;
+  gchar *str = gst_structure_to_string(gst_message_get_structure(msg));
+  std::printf("element message from %s: %s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), str);
+  std::fflush(stdout);
+  g_free(str);
 }
 
-gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
-  auto *app = static_cast<App *>(data);
-  switch (GST_MESSAGE_TYPE(msg)) {
-    case GST_MESSAGE_ERROR: {
-      std::fprintf(stderr, "rtp-client: %s\n", balance::bus_error_text(msg).c_str());
-      app->error = true;
-      g_main_loop_quit(app->loop);
-      break;
-    }
-    case GST_MESSAGE_EOS:
-      g_main_loop_quit(app->loop);
-      break;
-    case GST_MESSAGE_ELEMENT:
-      if (app->print_latency && gst_message_has_name(msg, "volraynav-latency")) {
-        gchar *str = gst_structure_to_string(gst_message_get_structure(msg));
-        std::printf("element message from %s: %s\n", GST_OBJECT_NAME(GST_MESSAGE_SRC(msg)), str);
-        std::fflush(stdout);
-        g_free(str);
-      }
-      break;
-    default:
-      break;
-  }
-  return G_SOURCE_CONTINUE;
-}
-
-gboolean on_signal(gpointer data) {
-  auto *app = static_cast<App *>(data);
-  std::fprintf(stderr, "rtp-client: interrupted, stopping\n");
-  if (app->eos_sent) g_main_loop_quit(app->loop);  // a second signal: now
-  finish(app);
-  return G_SOURCE_CONTINUE;
-}
-
-gboolean check_frames(gpointer data) {
-  auto *app = static_cast<App *>(data);
-  if (app->max_frames > 0 && app->frames_decoded() >= app->max_frames) {
-    app->frame_check = 0;
-    finish(app);
-    return G_SOURCE_REMOVE;
-  }
-  return G_SOURCE_CONTINUE;
+// Runs `pipeline` until EOS, an error, `max_frames` decoded frames (0: no
+// limit) or a signal.  False on an error.
+bool run_live(GstElement *pipeline, guint max_frames, bool print_latency, std::function<guint()> frames_decoded,
+              const std::string &start_failure) {
+  balance::LiveRun run("rtp-client", pipeline);
+  if (print_latency) run.on_element(print_latency_message);
+  if (max_frames > 0) run.finish_when(50, [&] { return frames_decoded() >= max_frames; });
+  return run.run(start_failure);
 }
 
 // --output: "window", "fake" or a directory for numbered PNGs.
@@ -111,8 +54,8 @@ std::string sink_for(const std::string &output) {
 
 // --rtsp: rtspsrc ! rtpbalancedepay ! balancedec ! SINK, frames counted at
 // balancedec's src pad.  Returns the exit status.
-int run_rtsp(App &app, const std::string &url, const char *user, const char *password, bool insecure, guint latency,
-             const std::string &sink) {
+int run_rtsp(guint max_frames, bool print_latency, const std::string &url, const char *user, const char *password,
+             bool insecure, guint latency, const std::string &sink) {
   std::string desc =
       "rtspsrc name=rtsp latency=" + std::to_string(latency) + " ! rtpbalancedepay ! balancedec name=dec ! " + sink;
   GError *err = nullptr;
@@ -140,33 +83,14 @@ int run_rtsp(App &app, const std::string &url, const char *user, const char *pas
       count, nullptr);
   gst_object_unref(pad);
   gst_object_unref(dec);
-  app.pipeline = pipeline;
-  app.frames_decoded = [count] { return count->load(); };
-  app.loop = g_main_loop_new(nullptr, FALSE);
-  GstBus *bus = gst_element_get_bus(pipeline);
-  const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
-  gst_object_unref(bus);
-  const guint sigint = g_unix_signal_add(SIGINT, on_signal, &app);
-  const guint sigterm = g_unix_signal_add(SIGTERM, on_signal, &app);
-  app.frame_check = g_timeout_add(50, check_frames, &app);
   std::fprintf(stderr, "rtp-client: RTSP session at %s\n", url.c_str());
-  if (gst_element_set_state(pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
-    std::fprintf(stderr, "rtp-client: the pipeline does not start\n");
-    app.error = true;
-  } else {
-    g_main_loop_run(app.loop);
-  }
+  const bool ok = run_live(
+      pipeline, max_frames, print_latency, [count] { return count->load(); }, "the pipeline does not start");
   gst_element_set_state(pipeline, GST_STATE_NULL);
-  g_source_remove(bus_watch);
-  g_source_remove(sigint);
-  g_source_remove(sigterm);
-  for (guint id : {app.frame_check, app.eos_timeout})
-    if (id != 0) g_source_remove(id);
   std::fprintf(stderr, "rtp-client: %u frames decoded\n", count->load());
   gst_object_unref(pipeline);
-  g_main_loop_unref(app.loop);
   delete count;
-  return app.error ? 1 : 0;
+  return ok ? 0 : 1;
 }
 
 }  // namespace
@@ -219,10 +143,8 @@ int main(int argc, char **argv) {
       return 2;
     }
     const std::string out_sink = sink ? sink : "volraynav protocol=rtsp ! " + sink_for(output ? output : "fake");
-    App app;
-    app.max_frames = static_cast<guint>(frames);
-    app.print_latency = print_latency;
-    const int status = run_rtsp(app, rtsp_url, user, password, insecure_tls, static_cast<guint>(latency), out_sink);
+    const int status = run_rtsp(static_cast<guint>(frames), print_latency, rtsp_url, user, password, insecure_tls,
+                                static_cast<guint>(latency), out_sink);
     for (gchar *p : {rtsp_url, user, password, host, caps, output, sink, depay}) g_free(p);
     gst_deinit();
     return status;
@@ -247,43 +169,22 @@ int main(int argc, char **argv) {
   g_free(sink);
   g_free(depay);
 
-  App app;
-  app.max_frames = static_cast<guint>(frames);
-  app.print_latency = print_latency;
   int status = 0;
   try {
     balance::ReceiverPipeline receiver(config);
-    app.receiver = &receiver;
-    app.pipeline = receiver.pipeline();
-    app.frames_decoded = [&receiver] { return receiver.frames_decoded(); };
-    app.loop = g_main_loop_new(nullptr, FALSE);
-    GstBus *bus = gst_element_get_bus(receiver.pipeline());
-    const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
-    gst_object_unref(bus);
-    const guint sigint = g_unix_signal_add(SIGINT, on_signal, &app);
-    const guint sigterm = g_unix_signal_add(SIGTERM, on_signal, &app);
-    app.frame_check = g_timeout_add(50, check_frames, &app);
     std::fprintf(stderr, "rtp-client: listening on port %d, feedback to %s:%d, retransmission %s\n", config.rtp_port,
                  config.server_host.c_str(), config.rtp_port + 5, config.rtx ? "on" : "off");
-    if (gst_element_set_state(receiver.pipeline(), GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
-      std::fprintf(stderr, "rtp-client: the pipeline does not start (port %d in use?)\n", config.rtp_port);
-      app.error = true;
-    } else {
-      g_main_loop_run(app.loop);
-    }
+    const bool ok = run_live(
+        receiver.pipeline(), static_cast<guint>(frames), print_latency,
+        [&receiver] { return receiver.frames_decoded(); },
+        "the pipeline does not start (port " + std::to_string(config.rtp_port) + " in use?)");
     receiver.stop();
-    g_source_remove(bus_watch);
-    g_source_remove(sigint);
-    g_source_remove(sigterm);
-    for (guint id : {app.frame_check, app.eos_timeout})
-      if (id != 0) g_source_remove(id);
     const balance::RtxStats s = receiver.rtx_stats();
     std::fprintf(stderr,
                  "rtp-client: %u frames decoded; retransmission requests %u, packets received %u, "
                  "associated %u\n",
                  receiver.frames_decoded(), s.requests, s.packets, s.associated);
-    g_main_loop_unref(app.loop);
-    status = app.error ? 1 : 0;
+    status = ok ? 0 : 1;
   } catch (const std::exception &e) {
     std::fprintf(stderr, "rtp-client: %s\n", e.what());
     status = 1;

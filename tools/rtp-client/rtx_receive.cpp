@@ -1,36 +1,8 @@
 #include "tools/rtp-client/rtx_receive.h"
 
-#include <string>
+#include "tools/common/rtp_session.h"
 
 namespace balance {
-
-namespace {
-
-// rtpbin wants a bin whose pads are named after the session: sink_N and src_N.
-GstElement *make_aux_bin(guint session, guint pt, guint rtx_pt, GstElement **rtx_out) {
-  GstElement *rtx = gst_element_factory_make("rtprtxreceive", nullptr);
-  if (rtx == nullptr) return nullptr;
-  // Maps the original payload type to its retransmission type, like rtprtxsend's.
-  GstStructure *map = gst_structure_new_empty("application/x-rtp-pt-map");
-  gst_structure_set(map, std::to_string(pt).c_str(), G_TYPE_UINT, rtx_pt, nullptr);
-  g_object_set(rtx, "payload-type-map", map, nullptr);
-  gst_structure_free(map);
-
-  GstElement *bin = gst_bin_new(nullptr);
-  gst_bin_add(GST_BIN(bin), rtx);
-  const std::pair<const char *, const char *> pads[] = {{"sink", "sink_%u"}, {"src", "src_%u"}};
-  for (const auto &p : pads) {
-    GstPad *target = gst_element_get_static_pad(rtx, p.first);
-    gchar *name = g_strdup_printf(p.second, session);
-    gst_element_add_pad(bin, gst_ghost_pad_new(name, target));
-    g_free(name);
-    gst_object_unref(target);
-  }
-  *rtx_out = GST_ELEMENT(gst_object_ref(rtx));
-  return bin;
-}
-
-}  // namespace
 
 RtxReceive::RtxReceive(GstElement *rtpbin, guint pt, guint rtx_pt, const GstCaps *media_caps)
     : rtpbin_(GST_ELEMENT(gst_object_ref(rtpbin))), pt_(pt), rtx_pt_(rtx_pt), media_caps_(gst_caps_copy(media_caps)) {
@@ -60,7 +32,7 @@ RtxReceive::~RtxReceive() {
 GstElement *RtxReceive::on_request_aux(GstElement *, guint session, gpointer self_ptr) {
   auto *self = static_cast<RtxReceive *>(self_ptr);
   GstElement *rtx = nullptr;
-  GstElement *bin = make_aux_bin(session, self->pt_, self->rtx_pt_, &rtx);
+  GstElement *bin = make_rtx_aux_bin("rtprtxreceive", session, self->pt_, self->rtx_pt_, &rtx);
   if (bin == nullptr) {
     GST_ELEMENT_ERROR(self->rtpbin_, CORE, MISSING_PLUGIN, ("rtprtxreceive is not installed"),
                       ("needed for retransmission in session %u", session));
@@ -102,15 +74,6 @@ RtxStats RtxReceive::stats() const {
     s.associated += associated;
   }
   return s;
-}
-
-bool tune_rtcp_feedback(GstElement *rtpbin, guint session, double bandwidth, GstClockTime min_interval) {
-  GObject *internal = nullptr;
-  g_signal_emit_by_name(rtpbin, "get-internal-session", session, &internal);
-  if (internal == nullptr) return false;
-  g_object_set(internal, "bandwidth", bandwidth, "rtcp-min-interval", static_cast<guint64>(min_interval), nullptr);
-  g_object_unref(internal);
-  return true;
 }
 
 }  // namespace balance

@@ -52,10 +52,4 @@ class RtxReceive {
   std::map<guint, GstElement *> receivers_;  // session id -> its rtprtxreceive (ref held)
 };
 
-// AVPF sends one early RTCP packet (NACK, PLI) per regular interval, and the
-// regular interval follows from the session bandwidth, which rtpsession takes
-// as 64 kbit/s unless told (~250 ms).  Sets the internal session's bandwidth
-// (bit/s) and minimum RTCP interval; false if rtpbin has no such session yet.
-bool tune_rtcp_feedback(GstElement *rtpbin, guint session, double bandwidth, GstClockTime min_interval);
-
 }  // namespace balance

@@ -9,44 +9,22 @@
 // every balanceenc-frame message.  Exit status: 0 on a clean end, 1 on an
 // error, 2 on bad options.
 #include <gst/gst.h>
-#include <glib-unix.h>
 
-#include <csignal>
 #include <cstdio>
 #include <string>
 
-#include "tools/common/bus_error.h"
+#include "tools/common/live_run.h"
 #include "tools/common/tool_options.h"
 #include "tools/rtp-server/sender_pipeline.h"
 
 namespace {
 
+// What the status line says, from balanceenc's frame messages.
 struct App {
-  GMainLoop *loop = nullptr;
-  balance::SenderPipeline *sender = nullptr;
   bool print_frames = false;
-  bool error = false;
-  bool eos_sent = false;
-  guint eos_timeout = 0;
   guint64 frames = 0, bytes = 0;
   std::string last;  // the latest frame, summarised for the status line
 };
-
-void finish(App *app) {
-  if (app->eos_sent) return;
-  app->eos_sent = true;
-  gst_element_send_event(app->sender->pipeline(), gst_event_new_eos());
-  app->eos_timeout = g_timeout_add_seconds(
-      2,
-      [](gpointer data) -> gboolean {
-        auto *a = static_cast<App *>(data);
-        std::fprintf(stderr, "rtp-server: no EOS after 2 s, stopping anyway\n");
-        a->eos_timeout = 0;
-        g_main_loop_quit(a->loop);
-        return G_SOURCE_REMOVE;
-      },
-      app);
-}
 
 void on_frame(App *app, const GstStructure *s) {
   guint64 bytes = 0;
@@ -72,42 +50,9 @@ void on_frame(App *app, const GstStructure *s) {
   }
 }
 
-gboolean on_bus(GstBus *, GstMessage *msg, gpointer data) {
-  auto *app = static_cast<App *>(data);
-  switch (GST_MESSAGE_TYPE(msg)) {
-    case GST_MESSAGE_ERROR: {
-      std::fprintf(stderr, "rtp-server: %s\n", balance::bus_error_text(msg).c_str());
-      app->error = true;
-      g_main_loop_quit(app->loop);
-      break;
-    }
-    case GST_MESSAGE_EOS:
-      g_main_loop_quit(app->loop);
-      break;
-    case GST_MESSAGE_ELEMENT: {
-      const GstStructure *s = gst_message_get_structure(msg);
-      if (s && gst_structure_has_name(s, "balanceenc-frame")) on_frame(app, s);
-      break;
-    }
-    default:
-      break;
-  }
-  return G_SOURCE_CONTINUE;
-}
-
-gboolean on_signal(gpointer data) {
-  auto *app = static_cast<App *>(data);
-  std::fprintf(stderr, "rtp-server: interrupted, stopping\n");
-  if (app->eos_sent) g_main_loop_quit(app->loop);  // a second signal: now
-  finish(app);
-  return G_SOURCE_CONTINUE;
-}
-
-gboolean print_status(gpointer data) {
-  auto *app = static_cast<App *>(data);
-  std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB; %s\n", app->frames, app->bytes / 1e6,
-               app->last.empty() ? "waiting for the first frame" : app->last.c_str());
-  return G_SOURCE_CONTINUE;
+void print_status(const App &app) {
+  std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB; %s\n", app.frames, app.bytes / 1e6,
+               app.last.empty() ? "waiting for the first frame" : app.last.c_str());
 }
 
 }  // namespace
@@ -171,38 +116,29 @@ int main(int argc, char **argv) {
   int status = 0;
   try {
     balance::SenderPipeline sender(config);
-    app.sender = &sender;
-    app.loop = g_main_loop_new(nullptr, FALSE);
-    GstBus *bus = gst_element_get_bus(sender.pipeline());
-    const guint bus_watch = gst_bus_add_watch(bus, on_bus, &app);
-    gst_object_unref(bus);
-    const guint sigint = g_unix_signal_add(SIGINT, on_signal, &app);
-    const guint sigterm = g_unix_signal_add(SIGTERM, on_signal, &app);
-    const guint status_timer = status_s > 0 ? g_timeout_add_seconds(status_s, print_status, &app) : 0;
-    if (config.tcp)
-      std::fprintf(stderr, "rtp-server: RTP over TCP, listening on %s:%d\n", config.host.c_str(), config.port);
-    else
-      std::fprintf(stderr, "rtp-server: RTP/UDP to %s:%d (RTCP to %d), client RTCP on %d, retransmission %s\n",
-                   config.host.c_str(), config.port, config.port + 1,
-                   config.rtcp_port >= 0 ? config.rtcp_port : config.port + 5, config.rtx ? "on" : "off");
-    if (gst_element_set_state(sender.pipeline(), GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
-      std::fprintf(stderr, "rtp-server: the pipeline does not start (a port in use?)\n");
-      app.error = true;
-    } else {
-      g_main_loop_run(app.loop);
+    bool ok = false;
+    balance::RtxSendStats rtx;
+    {
+      balance::LiveRun run("rtp-server", sender.pipeline());
+      run.on_element([&app](GstMessage *msg) {
+        const GstStructure *s = gst_message_get_structure(msg);
+        if (s && gst_structure_has_name(s, "balanceenc-frame")) on_frame(&app, s);
+      });
+      if (status_s > 0) run.every_seconds(static_cast<guint>(status_s), [&app] { print_status(app); });
+      if (config.tcp)
+        std::fprintf(stderr, "rtp-server: RTP over TCP, listening on %s:%d\n", config.host.c_str(), config.port);
+      else
+        std::fprintf(stderr, "rtp-server: RTP/UDP to %s:%d (RTCP to %d), client RTCP on %d, retransmission %s\n",
+                     config.host.c_str(), config.port, config.port + 1,
+                     config.rtcp_port >= 0 ? config.rtcp_port : config.port + 5, config.rtx ? "on" : "off");
+      ok = run.run("the pipeline does not start (a port in use?)");
+      rtx = sender.rtx_stats();
     }
-    const balance::RtxSendStats rtx = sender.rtx_stats();
     sender.stop();
-    g_source_remove(bus_watch);
-    g_source_remove(sigint);
-    g_source_remove(sigterm);
-    for (guint id : {status_timer, app.eos_timeout})
-      if (id != 0) g_source_remove(id);
     std::fprintf(stderr, "rtp-server: %" G_GUINT64_FORMAT " frames sent, %.3g MB", app.frames, app.bytes / 1e6);
     if (!config.tcp) std::fprintf(stderr, "; retransmission requests %u, packets resent %u", rtx.requests, rtx.packets);
     std::fprintf(stderr, "\n");
-    g_main_loop_unref(app.loop);
-    status = app.error ? 1 : 0;
+    status = ok ? 0 : 1;
   } catch (const std::exception &e) {
     std::fprintf(stderr, "rtp-server: %s\n", e.what());
     status = 1;

@@ -2,28 +2,14 @@
 
 #include <stdexcept>
 
-#include "tools/rtp-client/rtx_receive.h"  // tune_rtcp_feedback
+#include "tools/common/pipeline_build.h"
+#include "tools/common/rtp_session.h"
 
 namespace balance {
 
 namespace {
 
 const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
-
-[[noreturn]] void fail(const std::string &what, GError *err = nullptr) {
-  std::string msg = what;
-  if (err != nullptr) {
-    msg += ": ";
-    msg += err->message;
-    g_error_free(err);
-  }
-  throw std::runtime_error(msg);
-}
-
-void link_or_fail(GstElement *a, const char *a_pad, GstElement *b, const char *b_pad) {
-  if (!gst_element_link_pads(a, a_pad, b, b_pad))
-    fail(std::string("cannot link ") + GST_ELEMENT_NAME(a) + "." + a_pad + " to " + GST_ELEMENT_NAME(b) + "." + b_pad);
-}
 
 }  // namespace
 
@@ -56,11 +42,11 @@ SenderPipeline::SenderPipeline(const SenderConfig &c) {
   }
   GError *err = nullptr;
   pipeline_ = gst_parse_launch_full(desc.c_str(), nullptr, GST_PARSE_FLAG_FATAL_ERRORS, &err);
-  if (pipeline_ == nullptr) fail("cannot build the server pipeline \"" + desc + "\"", err);
+  if (pipeline_ == nullptr) pipeline_fail("cannot build the server pipeline \"" + desc + "\"", err);
   gst_object_ref_sink(pipeline_);
   GstElement *enc = element("enc");
   try {
-    if (enc == nullptr) fail("the source description has no element named enc (balanceenc)");
+    if (enc == nullptr) pipeline_fail("the source description has no element named enc (balanceenc)");
     if (c.tcp)
       build_tcp(c, enc);
     else
@@ -94,7 +80,7 @@ void SenderPipeline::build_udp(const SenderConfig &c, GstElement *enc) {
   GstElement *rb = gst_element_factory_make("rtpbin", "rb");
   if (rb == nullptr) {
     gst_object_unref(twcc);
-    fail("rtpbin is not installed (gst-plugins-good)");
+    pipeline_fail("rtpbin is not installed (gst-plugins-good)");
   }
   gst_util_set_object_arg(G_OBJECT(rb), "rtp-profile", "avpf");
   // Before send_rtp_sink_0 is requested: rtpbin asks for its aux sender then.
@@ -104,18 +90,18 @@ void SenderPipeline::build_udp(const SenderConfig &c, GstElement *enc) {
   GstElement *rtp_sink = element("rtp_sink"), *rtcp_sink = element("rtcp_sink"), *rtcp_src = element("rtcp_src");
   GstElement *loss = element("loss");
   try {
-    link_or_fail(twcc, "src", rb, "send_rtp_sink_0");
+    link_pads_or_fail(twcc, "src", rb, "send_rtp_sink_0");
     if (loss) {
-      link_or_fail(rb, "send_rtp_src_0", loss, "sink");
-      link_or_fail(loss, "src", rtp_sink, "sink");
+      link_pads_or_fail(rb, "send_rtp_src_0", loss, "sink");
+      link_pads_or_fail(loss, "src", rtp_sink, "sink");
     } else {
-      link_or_fail(rb, "send_rtp_src_0", rtp_sink, "sink");
+      link_pads_or_fail(rb, "send_rtp_src_0", rtp_sink, "sink");
     }
-    link_or_fail(rb, "send_rtcp_src_0", rtcp_sink, "sink");
-    link_or_fail(rtcp_src, "src", rb, "recv_rtcp_sink_0");
+    link_pads_or_fail(rb, "send_rtcp_src_0", rtcp_sink, "sink");
+    link_pads_or_fail(rtcp_src, "src", rb, "recv_rtcp_sink_0");
     // Sender reports often enough that receiver reports carry a round trip
     // within the first second, not after rtpbin's 5 s minimum.
-    if (!tune_rtcp_feedback(rb, 0, c.session_bandwidth, c.rtcp_min_interval)) fail("rtpbin has no session 0");
+    if (!tune_rtcp_feedback(rb, 0, c.session_bandwidth, c.rtcp_min_interval)) pipeline_fail("rtpbin has no session 0");
   } catch (...) {
     for (GstElement *e : {twcc, rtp_sink, rtcp_sink, rtcp_src, loss})
       if (e) gst_object_unref(e);

@@ -11,6 +11,6 @@ endforeach
 # Retransmission over loopback UDP, receiver from tools/rtp-client.
 test('balance_rtx',
   executable('test_balance_rtx', 'test_balance_rtx.cpp',
-    dependencies : check_deps + [rtp_client_glue_dep], include_directories : top_inc),
+    dependencies : check_deps + [rtp_glue_dep], include_directories : top_inc),
   env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'balance_rtx.registry'},
   suite : 'check', timeout : test_timeout)
