@@ -1,11 +1,20 @@
 // Small helpers shared by the command-line tools.
 #pragma once
 
+#include <cctype>
 #include <sstream>
 #include <string>
 #include <vector>
 
 namespace balance {
+
+// `s` without the blanks (isspace) at either end.
+inline std::string trim(const std::string &s) {
+  size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
 
 // "a,b,,c" -> {"a", "b", "c"} (empty items dropped).
 inline std::vector<std::string> split_list(const std::string &s, char sep) {

@@ -44,6 +44,7 @@
 
 #include <gio/gio.h>
 
+#include "tools/common/proc_status.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 #include "tools/rtp-server/sender_pipeline.h"
 
@@ -56,13 +57,7 @@ struct Options {
 };
 
 // VmRSS of this process in kB (0 if unreadable).
-long rss_kb() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
-  return 0;
-}
+long rss_kb() { return std::max(0L, balance::proc_rss_kib()); }
 
 guint free_udp_port() {
   GSocket *s = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_DEFAULT, nullptr);

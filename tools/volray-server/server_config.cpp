@@ -7,18 +7,12 @@
 #include <cctype>
 #include <sstream>
 
+#include "tools/common/cli.h"
 #include "tools/common/tool_options.h"
 
 namespace balance {
 
 namespace {
-
-std::string trim(const std::string &s) {
-  size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
 
 bool valid_name(const std::string &n) {
   if (n.empty() || n.size() > 64) return false;

@@ -7,16 +7,11 @@
 #include <cctype>
 #include <sstream>
 
+#include "tools/common/cli.h"
+
 namespace balance {
 
 namespace {
-
-std::string trim(const std::string &s) {
-  size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
 
 // Only base64's alphabet, and no longer than a body's worth of bytes encoded.
 bool looks_base64(const std::string &v) {

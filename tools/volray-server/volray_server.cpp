@@ -262,17 +262,10 @@ std::vector<SessionInfo> VolrayServer::sessions() const {
   g_object_unref(pool);
   std::vector<SessionInfo> out;
   for (auto &entry : impl_->registry->snapshot()) {
-    const MediaFigures &f = entry.second;
     SessionInfo s;
-    s.mount = f.mount;
+    static_cast<MediaFigures &>(s) = entry.second;  // the snapshot's references
     auto it = ids.find(entry.first);
     if (it != ids.end()) s.session_id = it->second;
-    s.source = f.source;  // the snapshot's references
-    s.encoder = f.encoder;
-    s.frames = f.frames;
-    s.render_time = f.render_time;
-    s.bandwidth = f.bandwidth;
-    s.bandwidth_source = f.bandwidth_source;
     out.push_back(s);
   }
   return out;

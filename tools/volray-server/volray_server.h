@@ -41,16 +41,11 @@
 
 namespace balance {
 
-struct SessionInfo {
-  std::string mount;
-  std::string session_id;         // RTSP session id, empty before SETUP
-  GstElement *source = nullptr;   // the session's volraysrc (a new reference)
-  GstElement *encoder = nullptr;  // its balanceenc (a new reference)
-  // From its balanceenc-frame messages (the media's bus):
-  uint64_t frames = 0;           // frames sent (repeats included)
-  double render_time = 0;        // seconds of rendering of those frames
-  double bandwidth = 0;          // the controller's latest estimate, bytes/s
-  std::string bandwidth_source;  // where it came from: twcc, qos, property
+// A media's figures (session_registry.h: its mount, its volraysrc and
+// balanceenc as new references, what its balanceenc-frame messages said) and
+// the RTSP session showing it.
+struct SessionInfo : MediaFigures {
+  std::string session_id;  // RTSP session id, empty before SETUP
 };
 
 class VolrayServer {
