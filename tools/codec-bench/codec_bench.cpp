@@ -34,6 +34,7 @@
 #include "codec/frame_header.h"
 #include "codec/quant_tables.h"
 #include "codec/simd_dispatch.h"
+#include "control/quantile.h"
 #include "tests/unit/codec/test_images.h"
 
 namespace {
@@ -42,11 +43,8 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+// (Timings: finite, never empty.)
+double median(std::vector<double> v) { return balance::finite_median(std::move(v)); }
 
 GstBuffer *wrap(const std::vector<uint8_t> &bytes, int i) {
   GstBuffer *b = gst_buffer_new_memdup(bytes.data(), bytes.size());

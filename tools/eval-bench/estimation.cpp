@@ -4,20 +4,9 @@
 #include <algorithm>
 #include <limits>
 
+#include "control/quantile.h"
+
 namespace balance::eval {
-namespace {
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
-
-}  // namespace
-
 EstimateStats estimate_stats(const Row &row) {
   EstimateStats st;
   std::vector<double> ratios, firsts, per_frame;
@@ -45,11 +34,12 @@ EstimateStats estimate_stats(const Row &row) {
   }
   st.frames = static_cast<int>(ratios.size());
   if (st.frames == 0) return st;
-  st.median_ratio = quantile(ratios, 0.5), st.p10 = quantile(ratios, 0.1), st.p90 = quantile(ratios, 0.9);
+  st.median_ratio = linear_quantile(ratios, 0.5), st.p10 = linear_quantile(ratios, 0.1),
+  st.p90 = linear_quantile(ratios, 0.9);
   st.within15 = static_cast<double>(within) / st.frames;
   st.twcc_share = static_cast<double>(twcc) / st.frames;
-  st.first_within15 = quantile(firsts, 0.5);
-  st.reports_per_frame = quantile(per_frame, 0.5);
+  st.first_within15 = linear_quantile(firsts, 0.5);
+  st.reports_per_frame = linear_quantile(per_frame, 0.5);
   return st;
 }
 

@@ -5,19 +5,9 @@
 #include <cmath>
 #include <map>
 
+#include "control/quantile.h"
+
 namespace balance::eval {
-namespace {
-
-double median(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-}  // namespace
-
 std::vector<Config> steps_configurations(int step_requests) {
   // Indices into the bandwidths: low 0, middle 1, high 2.
   const std::vector<Config::RateStep> steps = {{2, 1.0}, {0, 1.0}, {1, 1.0}, {2, 0.1}, {2, 1.0}};
@@ -83,9 +73,9 @@ std::vector<StepStats> step_stats(const RunResult &r, int step_requests) {
     std::vector<double> finite_lat;
     for (double l : lat)
       if (std::isfinite(l)) finite_lat.push_back(l);
-    st.latency_median = median(finite_lat);
+    st.latency_median = finite_median(finite_lat);
     st.msssim = st.shown > 0 ? ssim_sum / st.shown : NAN;
-    st.estimate = median(second_half_estimates);
+    st.estimate = finite_median(second_half_estimates);
     st.estimate_ratio = st.estimate / (st.rate * r.payload_share);
     out.push_back(st);
   }

@@ -4,18 +4,11 @@
 #include <algorithm>
 #include <map>
 
+#include "control/quantile.h"
 #include "tools/eval-bench/baseline_sweep.h"
 
 namespace balance::eval {
 namespace {
-
-double median_of(std::vector<double> v) {
-  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // One configuration's row; `ran` false if it has no run at all.
 Row config_row(const Config &c, const std::vector<RunResult> &results, int repeats, bool &ran) {
@@ -104,7 +97,7 @@ Summary median_summary(const std::vector<Summary> &reps) {
   auto med = [&](double Summary::*f) {
     std::vector<double> v;
     for (const Summary &r : reps) v.push_back(r.*f);
-    return median_of(v);
+    return finite_median(v);
   };
   m.msssim = med(&Summary::msssim), m.psnr = med(&Summary::psnr), m.sigma = med(&Summary::sigma);
   m.render = med(&Summary::render), m.transfer = med(&Summary::transfer), m.within = med(&Summary::within);

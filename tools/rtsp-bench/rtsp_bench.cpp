@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "codec/metrics/image_metrics.h"
+#include "control/quantile.h"
 #include "tools/common/proc_status.h"
 
 namespace {
@@ -292,9 +293,7 @@ RunResult run(const Options &o, int n) {
       cr.latencies.push_back(a.latency_s);
       if (a.latency_s <= o.latency_ms / 1000.0) cr.within++;
     }
-    std::vector<double> lat = cr.latencies;
-    std::sort(lat.begin(), lat.end());
-    cr.latency_median = lat.empty() ? 0 : lat[lat.size() / 2];
+    cr.latency_median = cr.latencies.empty() ? 0 : balance::upper_median(cr.latencies.data(), cr.latencies.size());
     cr.fps = (c.frames - c.frames_at_start) / r.wall;
     if (!c.error.empty() && r.error.empty()) r.error = c.error;
     r.per_client.push_back(cr);

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "control/frame_request.h"
+#include "control/quantile.h"
 #include "gst/gstvolraymeta.h"
 #include "tools/volray-server/volray_server.h"
 
@@ -367,9 +368,8 @@ int main(int argc, char **argv) {
                 v.size());
     prev = med;
   }
-  auto median = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? NAN : v[v.size() / 2];
+  auto median = [](const std::vector<double> &v) {
+    return v.empty() ? NAN : balance::upper_median(v.data(), v.size());
   };
   std::printf(
       "per frame (median): %.0f iterations, %.1f ms casting, %.1f ms plan waits; first iteration began %.1f ms after "

@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "codec/metrics/image_metrics.h"
+#include "control/quantile.h"
 #include "gst/gstvolraymeta.h"
 #include "tools/common/cli.h"
 #include "tools/common/json_writer.h"
@@ -58,12 +59,7 @@ struct Source {
   std::string name, props;  // volraysrc properties selecting it
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+double median(std::vector<double> v) { return balance::finite_median(std::move(v)); }
 
 double mean(const std::vector<double> &v) {
   double s = 0.0;
