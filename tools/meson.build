@@ -7,6 +7,11 @@ png_write_dep = declare_dependency(link_with : png_write_lib, include_directorie
 json_writer_lib = static_library('jsonwriter', 'common/json_writer.cpp', include_directories : top_inc)
 json_writer_dep = declare_dependency(link_with : json_writer_lib, include_directories : top_inc)
 
+# Finding this project's plugin from the build tree without GST_PLUGIN_PATH.
+plugin_find_lib = static_library('pluginfind', 'common/plugin_find.cpp', include_directories : top_inc,
+  cpp_args : ['-DBALANCE_PLUGIN_BUILD_DIR="' + plugin_build_dir + '"'], dependencies : [gst_dep])
+plugin_find_dep = declare_dependency(link_with : plugin_find_lib, include_directories : top_inc)
+
 # The RTP glue of rtp-client and rtp-server in one library: what both ends of
 # an rtpbin session need (common/rtp_session.h), the live run of a tool
 # (common/live_run.h), the receiver and the sender (also run by tools/soak and
@@ -14,8 +19,9 @@ json_writer_dep = declare_dependency(link_with : json_writer_lib, include_direct
 rtp_glue_lib = static_library('rtpglue', 'common/rtp_session.cpp', 'common/live_run.cpp',
   'rtp-client/rtx_receive.cpp', 'rtp-client/receiver_pipeline.cpp',
   'rtp-server/rtx_send.cpp', 'rtp-server/sender_pipeline.cpp',
-  include_directories : top_inc, dependencies : [gst_dep])
-rtp_glue_dep = declare_dependency(link_with : rtp_glue_lib, include_directories : top_inc, dependencies : [gst_dep])
+  include_directories : top_inc, dependencies : [gst_dep, plugin_find_dep])
+rtp_glue_dep = declare_dependency(link_with : rtp_glue_lib, include_directories : top_inc,
+  dependencies : [gst_dep, plugin_find_dep])
 
 subdir('level-patterns')
 subdir('render-bench')

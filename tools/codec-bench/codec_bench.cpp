@@ -17,7 +17,7 @@
 // baseline in the environment times the SSE2 kernels instead of AVX2.
 //
 //   usage: codec-bench [frames] [WxH ...]      (default: 30 1024x600 640x360 320x240)
-//   env:   GST_PLUGIN_PATH must include the build's gst/ directory.
+//   env:   without GST_PLUGIN_PATH the build's plugin is found (tools/common/plugin_find.h).
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
 #include <lz4.h>
@@ -36,6 +36,8 @@
 #include "codec/simd_dispatch.h"
 #include "control/quantile.h"
 #include "tests/unit/codec/test_images.h"
+#include "tools/common/cli.h"
+#include "tools/common/plugin_find.h"
 
 namespace {
 
@@ -101,17 +103,27 @@ std::vector<std::vector<uint8_t>> to_y444(const std::vector<std::vector<uint8_t>
 
 }  // namespace
 
+const char *kUsage =
+    "usage: codec-bench [FRAMES] [WxH ...]   (default: 30 1024x600 640x360 320x240)\n"
+    "  balanceenc/balancedec against jpegenc/jpegdec, ms per frame; BALANCE_SIMD=baseline: the SSE2 kernels\n";
+
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return std::fputs(kUsage, stdout), 0;
   gst_init(&argc, &argv);
   int frames = 30;
   std::vector<std::pair<int, int>> sizes;
   for (int i = 1; i < argc; ++i) {
     int w, h;
+    char *end = nullptr;
+    const long n = std::strtol(argv[i], &end, 10);
     if (std::sscanf(argv[i], "%dx%d", &w, &h) == 2)
       sizes.emplace_back(w, h);
+    else if (*argv[i] && *end == 0)
+      frames = std::max(3, static_cast<int>(n));
     else
-      frames = std::max(3, std::atoi(argv[i]));
+      return std::fputs(kUsage, stderr), 2;
   }
+  if (!balance::find_project_plugin("codec-bench", "balanceenc")) return 1;
   if (sizes.empty()) sizes = {{1024, 600}, {640, 360}, {320, 240}};
   const int qualities[] = {25, 50, 75, 90};
 

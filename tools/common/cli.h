@@ -8,6 +8,18 @@
 
 namespace balance {
 
+// -h or --help among the arguments (before a "--"): for the tools that read
+// their command line by hand, which then print their usage on stdout and exit
+// 0, as the GOption tools do.
+inline bool help_asked(int argc, char **argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--") return false;
+    if (a == "-h" || a == "--help") return true;
+  }
+  return false;
+}
+
 // `s` without the blanks (isspace) at either end.
 inline std::string trim(const std::string &s) {
   size_t a = 0, b = s.size();

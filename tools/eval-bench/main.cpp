@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/plugin_find.h"
 #include "tools/eval-bench/calibration.h"
 #include "tools/eval-bench/configurations.h"
 #include "tools/eval-bench/estimation.h"
@@ -207,6 +208,7 @@ int main(int argc, char **argv) {
   if (argc > 1 && std::strcmp(argv[1], kNetnsRoleOption) == 0) return netns_role_main(argc, argv);
   Options o;
   if (const int rc = parse_options(argc, argv, o)) return rc;
+  if (!balance::find_project_plugin("eval-bench")) return 1;
   Scale sc;
   if (!scale_named(o.scale, sc)) {
     std::fprintf(stderr, "eval-bench: no scale %s (%s)\n", o.scale.c_str(), scale_names().c_str());

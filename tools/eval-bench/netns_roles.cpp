@@ -15,6 +15,7 @@
 #include <mutex>
 #include <thread>
 
+#include "tools/common/plugin_find.h"
 #include "tools/common/tool_options.h"
 #include "tools/eval-bench/frame_capture.h"
 #include "tools/eval-bench/pipelines.h"
@@ -349,6 +350,8 @@ int netns_role_main(int argc, char **argv) {
   int rc = 2;
   if (!parse_tool_options(rest_argc, rest_argv, nullptr, entries, nullptr, &error))
     std::fprintf(stderr, "eval-bench %s: %s\n", kNetnsRoleOption, error.c_str());
+  else if (!find_project_plugin("eval-bench"))
+    rc = 1;
   else if (!pipeline)
     std::fprintf(stderr, "eval-bench %s: no --pipeline\n", kNetnsRoleOption);
   else if (role == "server")

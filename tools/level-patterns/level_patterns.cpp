@@ -4,6 +4,7 @@
 //
 //   level-patterns OUT.png
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "codec/block_levels.h"
@@ -12,6 +13,10 @@
 using namespace balance;
 
 int main(int argc, char **argv) {
+  if (argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help")) {
+    std::printf("usage: %s OUT.png\n", argv[0]);
+    return 0;
+  }
   if (argc != 2) {
     std::fprintf(stderr, "usage: %s OUT.png\n", argv[0]);
     return 2;

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "tools/common/live_run.h"
+#include "tools/common/plugin_find.h"
 #include "tools/common/tool_options.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 
@@ -137,6 +138,7 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "rtp-client: bad option value (see --help)\n");
     return 2;
   }
+  if (!balance::find_project_plugin("rtp-client", "balancedec")) return 1;
   if (rtsp_url) {
     if (std::string(rtsp_url).rfind("rtsp", 0) != 0) {
       std::fprintf(stderr, "rtp-client: --rtsp wants an rtsp:// or rtsps:// URL\n");

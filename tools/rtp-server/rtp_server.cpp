@@ -14,6 +14,7 @@
 #include <string>
 
 #include "tools/common/live_run.h"
+#include "tools/common/plugin_find.h"
 #include "tools/common/tool_options.h"
 #include "tools/rtp-server/sender_pipeline.h"
 
@@ -96,6 +97,7 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "rtp-server: bad or missing option (see --help; --source is required)\n");
     return 2;
   }
+  if (!balance::find_project_plugin("rtp-server", "balanceenc")) return 1;
   config.tcp = t == "tcp";
   config.host = host ? host : (config.tcp ? "0.0.0.0" : "127.0.0.1");
   config.port = port;

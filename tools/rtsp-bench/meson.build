@@ -2,12 +2,12 @@
 # "Many viewers").  A bench, not a test.
 if rtspserver_dep.found()
   executable('rtsp-bench', 'rtsp_bench.cpp',
-    dependencies : [gst_dep, dependency('gstreamer-app-1.0'), metrics_dep], include_directories : top_inc)
+    dependencies : [gst_dep, dependency('gstreamer-app-1.0'), metrics_dep, plugin_find_dep], include_directories : top_inc)
 endif
 # rtsp-trace: a request's frame timed stage by stage, server and client in one
 # process (docs/results.md, "Many viewers").  A bench, not a test.
 if rtspserver_dep.found()
   executable('rtsp-trace', 'rtsp_trace.cpp',
-    dependencies : [volray_server_dep, frame_request_dep, gstbalance_common_dep, gstrtp_dep],
+    dependencies : [volray_server_dep, plugin_find_dep, frame_request_dep, gstbalance_common_dep, gstrtp_dep],
     include_directories : top_inc)
 endif

@@ -42,6 +42,8 @@
 
 #include "codec/metrics/image_metrics.h"
 #include "control/quantile.h"
+#include "tools/common/cli.h"
+#include "tools/common/plugin_find.h"
 #include "tools/common/proc_status.h"
 
 namespace {
@@ -341,7 +343,14 @@ std::vector<int> parse_list(const std::string &s) {
 
 }  // namespace
 
+const char *kUsage =
+    "usage: rtsp-bench --server build/tools/volray-server/volray-server [--clients 1,2,4,8] [--seconds 20]\n"
+    "                  [--width 384 --height 224] [--latency 200] [--interval MS] [--port P]\n"
+    "                  [--dataset NAME] [--dataset-size N] [--encoder-options \"...\"] [--out DIR]\n"
+    "  N clients in this process steering one volray-server each round (see the head of rtsp_bench.cpp)\n";
+
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return std::fputs(kUsage, stdout), 0;
   gst_init(&argc, &argv);
   Options o;
   for (int i = 1; i < argc; ++i) {
@@ -379,7 +388,7 @@ int main(int argc, char **argv) {
       else if (a == "--encoder-options")
         o.encoder_options = next();
       else {
-        std::fprintf(stderr, "rtsp-bench: unknown option %s (see the head of rtsp_bench.cpp)\n", a.c_str());
+        std::fprintf(stderr, "rtsp-bench: unknown option %s\n%s", a.c_str(), kUsage);
         return 2;
       }
     } catch (const std::exception &) {
@@ -396,6 +405,7 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "rtsp-bench: %s is not an executable (--server)\n", o.server.c_str());
     return 2;
   }
+  if (!balance::find_project_plugin("rtsp-bench")) return 1;
   std::vector<RunResult> results;
   for (int n : o.clients) {
     std::fprintf(stderr, "rtsp-bench: %d client(s), %.0f s\n", n, o.seconds);

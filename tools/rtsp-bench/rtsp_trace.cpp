@@ -32,6 +32,8 @@
 #include "control/frame_request.h"
 #include "control/quantile.h"
 #include "gst/gstvolraymeta.h"
+#include "tools/common/cli.h"
+#include "tools/common/plugin_find.h"
 #include "tools/volray-server/volray_server.h"
 
 namespace {
@@ -234,8 +236,14 @@ GstElement *top(GstElement *e) {
 
 }  // namespace
 
+const char *kUsage =
+    "usage: rtsp-trace [--width 384 --height 224] [--latency 200] [--seconds 10] [--interval 150]\n"
+    "  where a request's frame spends its time between volraynav and the screen (see the head of rtsp_trace.cpp)\n";
+
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return std::fputs(kUsage, stdout), 0;
   gst_init(&argc, &argv);
+  if (!balance::find_project_plugin("rtsp-trace")) return 1;
   int width = 384, height = 224, latency = 200, interval = 150;
   double seconds = 10;
   for (int i = 1; i + 1 < argc; i += 2) {

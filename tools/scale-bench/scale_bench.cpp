@@ -45,6 +45,7 @@
 #include "gst/gstvolraymeta.h"
 #include "tools/common/cli.h"
 #include "tools/common/json_writer.h"
+#include "tools/common/plugin_find.h"
 
 namespace {
 
@@ -445,20 +446,23 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   return notes.empty() ? 0 : 1;
 }
 
-int usage() {
-  std::fprintf(stderr,
+// On stdout for --help (exit 0), else on stderr (exit 2).
+int usage(std::FILE *to = stderr) {
+  std::fprintf(to,
                "usage: scale-bench refine [--sizes WxH,...] [--budget-factor F] [--datasets a,b] [--volume FILE]... "
                "[--out DIR]\n"
                "       scale-bench overhead [--sizes WxH,...] [--dataset NAME | --volume FILE] [--seconds S] "
                "[--latency-factor F | --latency-ms T] [--out DIR]\n");
-  return 2;
+  return to == stdout ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return usage(stdout);
   gst_init(&argc, &argv);
   if (argc < 2) return usage();
+  if (!balance::find_project_plugin("scale-bench")) return 1;
   const std::string mode = argv[1];
   std::vector<std::string> size_names = mode == "refine"
                                             ? std::vector<std::string>{"256x150", "512x300", "1024x600", "1920x1080"}

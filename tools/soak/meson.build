@@ -7,7 +7,7 @@ gio_soak_dep = dependency('gio-2.0')
 gstapp_soak_dep = dependency('gstreamer-app-1.0')
 soak_exe = executable('soak', 'soak.cpp',
   dependencies : [rtp_glue_dep, gstapp_soak_dep, gstvideo_dep, gio_soak_dep], include_directories : top_inc)
-state_cycles_exe = executable('state-cycles', 'state_cycles.cpp', dependencies : [gst_dep])
+state_cycles_exe = executable('state-cycles', 'state_cycles.cpp', dependencies : [gst_dep, plugin_find_dep])
 
 if get_option('tests').allowed()
   soak_env = {

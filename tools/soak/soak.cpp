@@ -44,6 +44,8 @@
 
 #include <gio/gio.h>
 
+#include "tools/common/cli.h"
+#include "tools/common/plugin_find.h"
 #include "tools/common/proc_status.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 #include "tools/rtp-server/sender_pipeline.h"
@@ -220,16 +222,18 @@ double mean_between(const std::vector<std::pair<double, long>> &s, double t0, do
   return n ? sum / n : 0.0;
 }
 
-int usage() {
-  std::fprintf(stderr,
+// On stdout for --help (exit 0), else on stderr (exit 2).
+int usage(std::FILE *to = stderr) {
+  std::fprintf(to,
                "usage: soak [--duration S] [--warmup S] [--sample S] [--stall S] [--loss P] [--size WxH] "
                "[--fps N] [--drag-every S] [--json FILE]\n");
-  return 2;
+  return to == stdout ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return usage(stdout);
   gst_init(&argc, &argv);
   Options o;
   for (int i = 1; i < argc; ++i) {
@@ -258,6 +262,7 @@ int main(int argc, char **argv) {
       return usage();
   }
   if (!(o.duration > 0) || !(o.sample > 0) || o.warmup < 0 || o.warmup >= o.duration) return usage();
+  if (!balance::find_project_plugin("soak")) return 1;
 
   Counters c;
   const std::string cam = write_camera_path(o.duration);

@@ -27,6 +27,9 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/cli.h"
+#include "tools/common/plugin_find.h"
+
 namespace {
 
 const char *kRaw = "video/x-raw,format=RGBA,width=32,height=24,framerate=30/1";
@@ -129,14 +132,16 @@ bool cycle_chain(const std::string &factory, const std::string &desc, int cycles
   return playing == cycles && flowed == cycles && !error;
 }
 
-int usage() {
-  std::fprintf(stderr, "usage: state-cycles [--cycles N] [--wait S] [--only FACTORY]\n");
-  return 2;
+// On stdout for --help (exit 0), else on stderr (exit 2).
+int usage(std::FILE *to = stderr) {
+  std::fprintf(to, "usage: state-cycles [--cycles N] [--wait S] [--only FACTORY]\n");
+  return to == stdout ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return usage(stdout);
   int cycles = 100;
   double wait = 10.0;
   std::string only;
@@ -154,6 +159,7 @@ int main(int argc, char **argv) {
   if (cycles < 1 || !(wait > 0)) return usage();
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // progress visible in a log
   gst_init(&argc, &argv);
+  if (!balance::find_project_plugin("state-cycles")) return 1;
   bool all_ok = true;
   {
     GstPlugin *plugin = gst_registry_find_plugin(gst_registry_get(), "balance");

@@ -195,18 +195,20 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
   write_text_file(path, text.str());
 }
 
-int usage(const char *argv0) {
-  std::fprintf(stderr,
+// On stdout for --help (exit 0), else on stderr (exit 2).
+int usage(const char *argv0, std::FILE *to = stderr) {
+  std::fprintf(to,
                "usage: %s [--out F] [--report-json F.json] [--plot F.png] [--sizes WxH,...] [--size WxH]\n"
                "          [--datasets a,b] [--volume FILE]... [--tfs auto,bone,...] [--volume-size N]\n"
                "          [--poses N] [--blocks-per-frame N] [--device N] [--lambda X]\n",
                argv0);
-  return 2;
+  return to == stdout ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (help_asked(argc, argv)) return usage(argv[0], stdout);
   Options o;
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> std::string {

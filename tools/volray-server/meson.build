@@ -2,7 +2,7 @@
 # per client (gst-rtsp-server; optional: without libgstrtspserver-1.0-dev
 # neither it nor its tests are built).
 if rtspserver_dep.found()
-  volray_server_deps = [rtspserver_dep, gstrtp_dep, gst_dep, gstbase_dep, gio_dep, dependency('gstreamer-rtsp-1.0')]
+  volray_server_deps = [plugin_find_dep, volio_dep, rtspserver_dep, gstrtp_dep, gst_dep, gstbase_dep, gio_dep, dependency('gstreamer-rtsp-1.0')]
   # What a SET_PARAMETER body asks for, alone (unit-tested without a server).
   set_parameter_body_lib = static_library('setparameterbody', 'set_parameter_body.cpp',
     include_directories : top_inc, dependencies : [glib_dep])

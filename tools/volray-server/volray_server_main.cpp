@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <string>
 
+#include "tools/common/plugin_find.h"
 #include "tools/common/proc_status.h"
 #include "tools/volray-server/volray_server.h"
 
@@ -64,6 +65,7 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "volray-server: %s\n", e.what());
     return 2;
   }
+  if (!balance::find_project_plugin("volray-server")) return 1;
   const balance::ServerConfig &config = cl.config;
   const int status_s = cl.status_s;
   int status = 0;
