@@ -40,3 +40,5 @@ subdir('eval')
 subdir('steer')
 
 subdir('rtsp')
+
+subdir('tools')

@@ -6,6 +6,11 @@
 
 namespace balance {
 
+// The transport-wide sequence number header extension (RFC 8888's predecessor,
+// draft-holmer-rmcat-transport-wide-cc-extensions-01): with it in the caps or
+// the SDP, the receiving rtpbin sends TWCC feedback.
+constexpr const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
+
 // An RFC 4588 retransmission element (`factory`: rtprtxsend or rtprtxreceive)
 // mapping payload type pt to rtx_pt, in the bin rtpbin's request-aux-sender /
 // request-aux-receiver signals want: pads named after the session, sink_N and

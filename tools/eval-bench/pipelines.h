@@ -10,6 +10,7 @@
 
 #include <string>
 
+#include "tools/common/rtp_session.h"
 #include "tools/eval-bench/bench_types.h"
 
 namespace balance::eval {
@@ -56,7 +57,7 @@ std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth);
 // client on kRtcpPort and client -> server (receiver reports, transport-wide
 // feedback) on kRtcpBackPort, and balanceenc's stream through rtpbalancepay.
 constexpr int kVideoPort = 5000, kRtcpPort = 5001, kRtcpBackPort = 5005, kRequestPort = 5010;
-constexpr const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
+// kTwccUri: tools/common/rtp_session.h.
 // The TWCC header extension takes 8 bytes of every packet (a 4-byte extension
 // header, the element's byte, its 2-byte sequence number, padding to 4).
 // rtpbalancepay leaves room for it; rtpgstpay does not, so with feedback its

@@ -8,6 +8,9 @@
 // rtspsrc (--user/--password; rtsps:// accepts a self-signed certificate with
 // --insecure-tls) ! rtpbalancedepay ! balancedec ! SINK, where the default SINK
 // starts with volraynav protocol=rtsp (the requests go in the RTSP session).
+// Its defaults receive this project's stream as pipelines/server-udp.sh sends
+// it (rtpbalancepay's X-BALANCE caps with the transport-wide sequence number,
+// rtpbalancedepay), so that `rtp-client` by hand shows that server's frames.
 // Exit status: 0 on a clean end, 1 on an error, 2 on bad options.
 #include <gst/gst.h>
 
@@ -18,6 +21,7 @@
 
 #include "tools/common/live_run.h"
 #include "tools/common/plugin_find.h"
+#include "tools/common/rtp_session.h"
 #include "tools/common/tool_options.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 
@@ -107,14 +111,15 @@ int main(int argc, char **argv) {
   const GOptionEntry entries[] = {
       {"host", 0, 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
       {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTP port (RTCP on PORT+1), default 5000", "PORT"},
-      {"caps", 0, 0, G_OPTION_ARG_STRING, &caps, "application/x-rtp caps of the stream", "CAPS"},
+      {"caps", 0, 0, G_OPTION_ARG_STRING, &caps,
+       "application/x-rtp caps of the stream (default: rtpbalancepay's, X-BALANCE with TWCC)", "CAPS"},
       {"pt", 0, 0, G_OPTION_ARG_INT, &pt, "payload type, default 96", "PT"},
       {"rtx-pt", 0, 0, G_OPTION_ARG_INT, &rtx_pt, "retransmission payload type, default 97", "PT"},
       {"no-rtx", 0, 0, G_OPTION_ARG_NONE, &no_rtx, "no NACKs, no retransmission (PLI only)", nullptr},
       {"latency", 'l', 0, G_OPTION_ARG_INT, &latency, "jitterbuffer latency in ms, default 200", "MS"},
       {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "session bandwidth for the RTCP interval, bit/s", "BPS"},
       {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "minimum RTCP interval in ms, default 50", "MS"},
-      {"depayloader", 0, 0, G_OPTION_ARG_STRING, &depay, "depayloader element, default rtpgstdepay", "NAME"},
+      {"depayloader", 0, 0, G_OPTION_ARG_STRING, &depay, "depayloader element, default rtpbalancedepay", "NAME"},
       {"output", 'o', 0, G_OPTION_ARG_STRING, &output, "window, fake or a PNG directory (default fake)", "OUT"},
       {"sink", 0, 0, G_OPTION_ARG_STRING, &sink, "gst-launch description after balancedec (overrides --output)",
        "DESC"},
@@ -155,15 +160,18 @@ int main(int argc, char **argv) {
   config.rtp_port = port;
   config.pt = static_cast<guint>(pt);
   config.rtx_pt = static_cast<guint>(rtx_pt);
+  // pipelines/common.sh's RTP_CAPS: the extmap makes rtpbin send TWCC feedback.
   config.rtp_caps = caps ? caps
-                         : "application/x-rtp,media=(string)application,clock-rate=(int)90000,"
-                           "encoding-name=(string)X-GST,payload=(int)" +
-                               std::to_string(pt) + ",rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true";
+                         : "application/x-rtp,media=(string)video,clock-rate=(int)90000,"
+                           "encoding-name=(string)X-BALANCE,payload=(int)" +
+                               std::to_string(pt) +
+                               ",rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true,extmap-1=(string)\"" +
+                               balance::kTwccUri + "\"";
   config.rtx = !no_rtx;
   config.latency_ms = static_cast<guint>(latency);
   config.session_bandwidth = bandwidth;
   config.rtcp_min_interval = static_cast<GstClockTime>(min_interval_ms) * GST_MSECOND;
-  if (depay) config.depayloader = depay;
+  config.depayloader = depay ? depay : "rtpbalancedepay";
   config.sink = sink ? sink : sink_for(output ? output : "fake");
   g_free(host);
   g_free(caps);

@@ -7,12 +7,6 @@
 
 namespace balance {
 
-namespace {
-
-const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
-
-}  // namespace
-
 SenderPipeline::SenderPipeline(const SenderConfig &c) {
   std::string desc = c.source;
   if (c.tcp) {

@@ -4,6 +4,8 @@
 #include <gst/base/gstbasesink.h>
 #include <gst/rtp/gstrtphdrext.h>
 
+#include "tools/common/rtp_session.h"
+
 GST_DEBUG_CATEGORY_EXTERN(volray_server_debug);
 #define GST_CAT_DEFAULT volray_server_debug
 
@@ -12,8 +14,6 @@ using balance::ServerError;
 using balance::SessionRegistry;
 
 namespace {
-
-const char *kTwccUri = "http://www.ietf.org/id/draft-holmer-rmcat-transport-wide-cc-extensions-01";
 
 struct FactoryPrivate {
   balance::ServerConfig config;
@@ -198,7 +198,7 @@ void volray_media_factory_configure(GstRTSPMediaFactory *factory, GstRTSPMedia *
     // The transport-wide sequence number: its extmap goes into the SDP, so
     // the client's rtpbin sends TWCC feedback for balanceenc's estimate.
     GstElement *pay = gst_bin_get_by_name(GST_BIN(bin), "pay0");
-    if (GstRTPHeaderExtension *ext = gst_rtp_header_extension_create_from_uri(kTwccUri)) {
+    if (GstRTPHeaderExtension *ext = gst_rtp_header_extension_create_from_uri(balance::kTwccUri)) {
       gst_rtp_header_extension_set_id(ext, 1);
       g_signal_emit_by_name(pay, "add-extension", ext);
       gst_object_unref(ext);

@@ -7,6 +7,8 @@
 #include <cctype>
 #include <sstream>
 
+#include "render/io/datasets.h"
+#include "render/io/volume.h"
 #include "tools/common/cli.h"
 #include "tools/common/tool_options.h"
 
@@ -80,6 +82,26 @@ void check_config(const ServerConfig &c) {
     throw ServerError("bad frame size, rate, latency, session limit or port");
   if (c.cert_file.empty() != c.key_file.empty())
     throw ServerError("TLS needs both a certificate (--cert) and its key (--key)");
+  for (const ServerMount &m : c.mounts) check_mount_volume(m);
+}
+
+void check_mount_volume(const ServerMount &m) {
+  const std::string where = "mount /" + m.name + ": ";
+  if (m.location.empty()) {
+    const auto names = dataset_names();
+    if (std::find(names.begin(), names.end(), m.dataset) != names.end()) return;
+    std::string list;
+    for (const auto &n : names) list += (list.empty() ? "" : ", ") + n;
+    throw ServerError(where + "no built-in dataset \"" + m.dataset + "\" (" + list + ")");
+  }
+  std::vector<std::string> files;
+  try {
+    files = expand_series(m.location);  // the location itself when it is no series
+  } catch (const std::exception &e) {
+    throw ServerError(where + e.what());
+  }
+  for (const std::string &f : files)
+    if (!g_file_test(f.c_str(), G_FILE_TEST_IS_REGULAR)) throw ServerError(where + "no volume file " + f);
 }
 
 std::string read_text_file(const std::string &path) {

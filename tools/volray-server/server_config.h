@@ -51,8 +51,15 @@ ServerMount parse_mount(const std::string &arg);
 
 // Throws ServerError for what no server can be built from: no mounts, a mount
 // name twice, a frame size, rate, latency, session limit or port out of range,
-// a certificate without its key.
+// a certificate without its key, a mount that cannot show anything
+// (check_mount_volume).
 void check_config(const ServerConfig &config);
+
+// A mount's volume is there: its file exists (every file of a %d series), or
+// its dataset is one of the built-in ones (render/io/datasets.h).  Otherwise
+// every client of it would get 503 with nothing said; throws ServerError
+// naming the mount and why.
+void check_mount_volume(const ServerMount &mount);
 
 // The whole of a file (the users file); throws ServerError naming it.
 std::string read_text_file(const std::string &path);
