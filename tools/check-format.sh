@@ -1,5 +1,5 @@
 #!/bin/sh
-# The tree follows .clang-format (issue 13): every tracked C++ file is as
+# The tree follows .clang-format: every tracked C++ file is as
 # clang-format writes it.  Exit 77 (skipped) without clang-format or git.
 # Reformat with: git ls-files '*.cpp' '*.h' | xargs clang-format -i
 top=$(cd "$(dirname "$0")/.." && pwd)

@@ -14,7 +14,7 @@
 // request of the first frame that begins kRecoveryRun frames in a row within T
 // (or the rest of the step, if shorter); none if no such frame.  And the
 // share within T of the step's requests made kSettleS or later after the rate
-// change (issue 11: at least 95 % within T again within 1 s), where the step
+// change (the target: at least 95 % within T again within 1 s), where the step
 // lasts that long.
 #pragma once
 

@@ -1,4 +1,4 @@
-// scale-bench: the method at several frame sizes (issue 10), two benchmarks
+// scale-bench: the method at several frame sizes, two benchmarks
 // (not tests: they time real rendering on whatever machine runs them).
 //
 //   scale-bench refine   [--sizes 256x150,512x300,1024x600,1920x1080] [--budget-factor 2.5]

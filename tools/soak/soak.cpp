@@ -1,6 +1,6 @@
 // soak: a long loopback session in one process, the way pipelines/server-udp.sh
 // and client-udp.sh run one (tools/rtp-server's and tools/rtp-client's
-// pipelines), watched for memory growth, stalls and errors (issue 13, item 6):
+// pipelines), watched for memory growth, stalls and errors:
 //
 //   volraysrc (supernova, camera path, frame requests on UDP)
 //     ! balanceenc (adaptive: quality 0, latency 150 ms) ! rtpbalancepay

@@ -1,5 +1,5 @@
 // state-cycles: NULL -> PLAYING -> NULL, N times (default 100), on every
-// element the balance plugin registers (issue 13, item 6), for a leak checker
+// element the balance plugin registers, for a leak checker
 // to watch: built with -Db_sanitize=address, LeakSanitizer reports what is
 // left at exit (tools/soak/lsan.supp holds the suppressions of GLib's,
 // GStreamer's and Mesa's one-time allocations); or under valgrind.
