@@ -53,3 +53,4 @@ subdir('rtsp')
 test('render_peer', find_program('check_render_peer.py'),
   args : [render_bench.full_path(), meson.current_build_dir() / 'render_peer'],
   suite : ['check', 'bench'], timeout : test_timeout, depends : render_bench)
+subdir('tools')

@@ -1,4 +1,4 @@
-// scale-bench: the method at several frame sizes (issue 10), two benchmarks
+// scale-bench: the method at several frame sizes, two benchmarks
 // (not tests: they time real rendering on whatever machine runs them).
 //
 //   scale-bench refine   [--sizes 256x150,512x300,1024x600,1920x1080] [--budget-factor 2.5]
@@ -41,9 +41,11 @@
 #include <vector>
 
 #include "codec/metrics/image_metrics.h"
+#include "control/quantile.h"
 #include "gst/gstvolraymeta.h"
 #include "tools/common/cli.h"
 #include "tools/common/json_writer.h"
+#include "tools/common/plugin_find.h"
 
 namespace {
 
@@ -58,12 +60,7 @@ struct Source {
   std::string name, props;  // volraysrc properties selecting it
 };
 
-double median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+double median(std::vector<double> v) { return balance::finite_median(std::move(v)); }
 
 double mean(const std::vector<double> &v) {
   double s = 0.0;
@@ -449,20 +446,23 @@ int overhead(const std::vector<Size> &sizes, const Source &src, double seconds, 
   return notes.empty() ? 0 : 1;
 }
 
-int usage() {
-  std::fprintf(stderr,
+// On stdout for --help (exit 0), else on stderr (exit 2).
+int usage(std::FILE *to = stderr) {
+  std::fprintf(to,
                "usage: scale-bench refine [--sizes WxH,...] [--budget-factor F] [--datasets a,b] [--volume FILE]... "
                "[--out DIR]\n"
                "       scale-bench overhead [--sizes WxH,...] [--dataset NAME | --volume FILE] [--seconds S] "
                "[--latency-factor F | --latency-ms T] [--out DIR]\n");
-  return 2;
+  return to == stdout ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return usage(stdout);
   gst_init(&argc, &argv);
   if (argc < 2) return usage();
+  if (!balance::find_project_plugin("scale-bench")) return 1;
   const std::string mode = argv[1];
   std::vector<std::string> size_names = mode == "refine"
                                             ? std::vector<std::string>{"256x150", "512x300", "1024x600", "1920x1080"}

@@ -1,4 +1,4 @@
-# The soak (issue 13, item 6; docs/test-claims.md, "Soak"): a 10-minute
+# The soak (docs/test-claims.md, "Soak"): a 10-minute
 # loopback session with 2 % loss and a moving camera (soak), and the
 # NULL -> PLAYING -> NULL cycles of every element for a leak checker
 # (state-cycles).  Suites `soak` and `leak`; the default test setup leaves
@@ -6,8 +6,8 @@
 gio_soak_dep = dependency('gio-2.0')
 gstapp_soak_dep = dependency('gstreamer-app-1.0')
 soak_exe = executable('soak', 'soak.cpp',
-  dependencies : [rtp_server_glue_dep, gstapp_soak_dep, gstvideo_dep, gio_soak_dep], include_directories : top_inc)
-state_cycles_exe = executable('state-cycles', 'state_cycles.cpp', dependencies : [gst_dep])
+  dependencies : [rtp_glue_dep, gstapp_soak_dep, gstvideo_dep, gio_soak_dep], include_directories : top_inc)
+state_cycles_exe = executable('state-cycles', 'state_cycles.cpp', dependencies : [gst_dep, plugin_find_dep])
 
 if get_option('tests').allowed()
   soak_env = {

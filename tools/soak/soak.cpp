@@ -1,6 +1,6 @@
 // soak: a long loopback session in one process, the way pipelines/server-udp.sh
 // and client-udp.sh run one (tools/rtp-server's and tools/rtp-client's
-// pipelines), watched for memory growth, stalls and errors (issue 13, item 6):
+// pipelines), watched for memory growth, stalls and errors:
 //
 //   volraysrc (supernova, camera path, frame requests on UDP)
 //     ! balanceenc (adaptive: quality 0, latency 150 ms) ! rtpbalancepay
@@ -44,6 +44,9 @@
 
 #include <gio/gio.h>
 
+#include "tools/common/cli.h"
+#include "tools/common/plugin_find.h"
+#include "tools/common/proc_status.h"
 #include "tools/rtp-client/receiver_pipeline.h"
 #include "tools/rtp-server/sender_pipeline.h"
 
@@ -56,13 +59,7 @@ struct Options {
 };
 
 // VmRSS of this process in kB (0 if unreadable).
-long rss_kb() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::atol(line.c_str() + 6);
-  return 0;
-}
+long rss_kb() { return std::max(0L, balance::proc_rss_kib()); }
 
 guint free_udp_port() {
   GSocket *s = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_DEFAULT, nullptr);
@@ -225,16 +222,18 @@ double mean_between(const std::vector<std::pair<double, long>> &s, double t0, do
   return n ? sum / n : 0.0;
 }
 
-int usage() {
-  std::fprintf(stderr,
+// On stdout for --help (exit 0), else on stderr (exit 2).
+int usage(std::FILE *to = stderr) {
+  std::fprintf(to,
                "usage: soak [--duration S] [--warmup S] [--sample S] [--stall S] [--loss P] [--size WxH] "
                "[--fps N] [--drag-every S] [--json FILE]\n");
-  return 2;
+  return to == stdout ? 0 : 2;
 }
 
 }  // namespace
 
 int main(int argc, char **argv) {
+  if (balance::help_asked(argc, argv)) return usage(stdout);
   gst_init(&argc, &argv);
   Options o;
   for (int i = 1; i < argc; ++i) {
@@ -263,6 +262,7 @@ int main(int argc, char **argv) {
       return usage();
   }
   if (!(o.duration > 0) || !(o.sample > 0) || o.warmup < 0 || o.warmup >= o.duration) return usage();
+  if (!balance::find_project_plugin("soak")) return 1;
 
   Counters c;
   const std::string cam = write_camera_path(o.duration);
