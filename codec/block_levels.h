@@ -1,6 +1,6 @@
 // Block resolution levels: the one definition of which samples a block holds at
 // each level, shared by the renderer (what to cast) and the codec (which sparse
-// DCT to apply).  See docs/sampling-levels.md for the picture and the rationale.
+// DCT to apply).  See docs/design/codec.md for the picture and the rationale.
 //
 // An image is cut into 8x8 blocks.  A block at level l holds:
 //   l = 0..4  image-space subsets of the block's pixels, all cast with ray pass 0
@@ -19,7 +19,7 @@
 // frequencies those grids resolve ({0,1}^2, {0..3} x {0,1}); levels 3 and 4 take
 // the frequencies in zig-zag order, skipping any that would raise the condition
 // number of the level's sample matrix above 3.25.  test_block_levels checks the
-// bound with an SVD for every level; docs/sampling-levels.md has the picture.
+// bound with an SVD for every level; docs/design/codec.md has the picture.
 #pragma once
 
 #include <array>

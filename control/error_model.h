@@ -19,7 +19,7 @@
 //    minimum of the fits for levels l..m, so it never rises with m: refining a
 //    block never predicts a larger error.  (Independently fitted cubics can
 //    cross near the edges of the training data; the true mean falls at every
-//    level, docs/error-model-fit.md.)  The same holds for the RMS-scaled frame
+//    level, docs/results/error-model-fit.md.)  The same holds for the RMS-scaled frame
 //    terms (the minimum is taken after scaling).
 //  * Finite and >= 0 for every input.  The level is clamped to 0..7 and the
 //    target to level..7, alpha to [0.02, 10]; a NaN input counts as the low end
@@ -58,7 +58,7 @@
 // error is calibrated is not: at 1920x1080 the RMS of the predictions of
 // levels 3..5 falls short of the truth by a factor 1.4-1.8, at 256x150 it
 // exceeds it (0.55-0.85 at levels 4, 5), since the image-space levels resolve
-// more of a small frame's error (docs/error-model-fit.md, per-size table).  So
+// more of a small frame's error (docs/results/error-model-fit.md, per-size table).  So
 // the model carries RMS factors per calibrated frame size as well, and
 // for_frame(pixels) makes the model of a frame size: its factors interpolated
 // linearly in log(pixels) between the two nearest calibrated sizes (the

@@ -112,7 +112,7 @@ void FrameController::plan_delivery_margin() {
   // it is the estimator's 5 ms start value) give that time back, down to
   // their own q95, so 95 % still land by T.  Clamped at 0 instead, the
   // cpu scale over netns kept 3.4-4.9 ms of its 60 ms unused in every
-  // frame (eval-bench, misses -2.0 .. -5.0 ms, docs/results.md).
+  // frame (eval-bench, misses -2.0 .. -5.0 ms, docs/results/evaluation.md).
   const double cap = kMaxDeliveryShare * cfg_.target_latency_s;
   margin_s_ = std::clamp(misses_.upper_quantile(kDeliveryQuantile), -cap, cap);
   // The median (upper), for a frame that runs out of time (rebudget_time_up).
@@ -328,7 +328,7 @@ void FrameController::consult_outlook(Iteration &it, InterruptInputs &ii) const 
 // pairs at 256x150 with T = 40 ms, 72 us each, most before a shorter
 // iteration that goes on): the pair also refreshes the size model near the
 // frame's end, which the sent alpha depends on.  Deferring it was tried and
-// not kept (docs/iteration-cost.md, "Short T, part by part").
+// not kept (docs/results/iteration-cost.md, "Short T, part by part").
 void FrameController::probe_before_time_up(Iteration &it) {
   if (it.d.reason == StopReason::TimeUp && it.adaptive && it.probe && probe_hi_ < kAlphaMax) {
     run_probe(it, std::sqrt(it.d.alpha * kAlphaMax));
@@ -364,7 +364,7 @@ void FrameController::cut_for_time_up(Iteration &it) const {
 // leave the frame a moderate alpha and still lower the error.  Without
 // this the frame spends its last milliseconds on quantization alone
 // (256x150: stops with 7-9 ms of 40-62 ms left at alpha 0.02, where a
-// fixed q90 renders two more iterations: docs/results.md).  The plan is
+// fixed q90 renders two more iterations: docs/results/evaluation.md).  The plan is
 // halved up to kShorterSteps times and the halving with the lowest
 // predicted E_next taken if the one-step rule continues with it (the
 // outlook has already said of the full plan that nothing further beats

@@ -13,8 +13,8 @@
 // (block_deviation.h): nothing is left to predict.  The model's level-7 fits
 // predict it from (sigma_7, sigma_6), the change of the last ray pass, which
 // says little about the block's content: R^2 0.71 at alpha 0.02 over the
-// training set (docs/error-model-fit.md), and on marschner-lobb at 256x150
-// about 5x the measured floor (0.011 against 0.0023, docs/results.md).  At
+// training set (docs/results/error-model-fit.md), and on marschner-lobb at 256x150
+// about 5x the measured floor (0.011 against 0.0023, docs/results/evaluation.md).  At
 // the floor the frame's E is mostly such blocks, so that bias made every step
 // to a slightly larger alpha look costlier than it is, and frames stopped by
 // error crossing with budget left.  The measured value needs no RMS factor

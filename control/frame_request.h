@@ -1,5 +1,5 @@
 // Frame requests: the back-channel message a remote client (volraynav) sends to
-// the renderer (volraysrc) over UDP or TCP.  docs/usage.md describes it in prose.
+// the renderer (volraysrc) over UDP or TCP.  docs/user/remote-sessions.md describes it in prose.
 //
 // Wire format, version 2: exactly kFrameRequestSize (96) bytes, little endian.
 //

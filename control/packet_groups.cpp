@@ -42,7 +42,7 @@ PacketGroup make_group(const std::vector<PacketFeedback> &rx, size_t start, size
   // ahead of the link's pace, and say nothing of its rate.  Counted, they
   // made the dispersion of a small frame read (n - 1) / (n - k) of the rate
   // (k packets in the burst): 1.17 for the 8 packets of a 4.7 kB frame
-  // behind tbf's two-packet bucket at 0.3 MB/s (docs/results.md, "Bandwidth
+  // behind tbf's two-packet bucket at 0.3 MB/s (docs/results/bandwidth.md, "Bandwidth
   // from the network").  On a link that the tick cannot resolve packet by
   // packet (two ticks a packet or less) nothing is taken out.
   double lead_bytes = -first_bytes;  // the first tick's bytes beyond the first arrival (already out of b)

@@ -1,6 +1,6 @@
 // The RMS luma quantization error of an analysed frame at alpha, sampled: a
 // diagnostic of the sent frame (balanceenc's frame message), in the error
-// model's table-weighted units (docs/control.md section 1):
+// model's table-weighted units (docs/design/control.md section 1):
 //
 //   e = alpha sqrt( 1/(64 n) sum_{b in S} sum_k (round(W_bk / alpha) - W_bk / alpha)^2 )
 //

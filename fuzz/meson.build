@@ -1,5 +1,5 @@
 # libFuzzer targets for every parser of outside bytes; only with -Dfuzzing=true
-# and clang (libclang-rt-14-dev).  docs/reliability.md lists them with their
+# and clang (libclang-rt-14-dev).  docs/dev/reliability.md lists them with their
 # figures.  `meson test --suite fuzz` fuzzes each for a bounded time, starting
 # from its committed corpus (fuzz/corpus/NAME: the named seeds, and the
 # hash-named inputs of the 1 M-run campaigns, minimized with -merge=1; the

@@ -1,4 +1,4 @@
-// balanceenc's controller glue (see the header and docs/balanceenc-control.md).
+// balanceenc's controller glue (see the header and docs/design/balanceenc.md).
 //
 // Clocks: the controller runs on g_get_monotonic_time() in seconds ("now"), as
 // the link estimate does (gst/balance_link_feedback.h).  A steered frame's
@@ -163,7 +163,7 @@ struct ControllerGlue::Impl {
       // encode cost.  Without it the frames planned to arrive at T arrived up
       // to a few ms after it: eval-bench --feedback over netns, 50-83 % within
       // T with a median lateness of 0.25-0.6 ms per late frame
-      // (docs/results.md, "Bandwidth from the network").  The configured
+      // (docs/results/bandwidth.md).  The configured
       // start value (no round trip measured yet) stands for the whole path.
       if (r.latency_measured) r.latency_s += encode_cost.seconds();
       return r;

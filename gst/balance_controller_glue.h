@@ -1,5 +1,5 @@
 // The controller side of balanceenc: the paper's Alg. 1 (control/frame_controller.h)
-// wired to GStreamer.  docs/balanceenc-control.md describes it in prose.
+// wired to GStreamer.  docs/design/balanceenc.md describes it in prose.
 //
 // Per input buffer (streaming thread):
 //   * with a GstVolrayMeta that is not final (volraysrc steered by us): the
@@ -21,7 +21,7 @@
 // QoS and RTCP into it, and the glue asks for it through a LinkSource.
 //
 // One element message "balanceenc-frame" per sent frame (fields in
-// docs/balanceenc-control.md).  This header exposes no control/ or codec/
+// docs/design/balanceenc.md).  This header exposes no control/ or codec/
 // types besides the Encoder forward declaration.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The element messages balanceenc posts (fields in docs/balanceenc-control.md):
+// The element messages balanceenc posts (fields in docs/design/balanceenc.md):
 //   "balanceenc-frame"      one per sent frame, after it was pushed;
 //   "balanceenc-iteration"  one per controller decision (`post-iterations`).
 // Built here from values the controller glue collected; nothing is decided here.
@@ -43,7 +43,7 @@ struct IterationCost {
 GstMessage *frame_message(GstElement *owner, const SentFrameReport &r);
 
 // "balanceenc-iteration": what Fig. 1 of the paper plots, and the iteration's
-// cost by part (docs/iteration-cost.md).
+// cost by part (docs/results/iteration-cost.md).
 GstMessage *iteration_message(GstElement *owner, const GstVolrayMeta &meta, const Decision &d, const IterationCost &c);
 
 }  // namespace balance

@@ -6,8 +6,8 @@
 // (`rtpbin`, `rtp-session`, `tcp-sink`).  The tuning switches are the
 // research knobs the evaluation compares (the paper's delta-t, sampling
 // criteria and interrupt rules, and the refinements measured against the
-// paper's algorithm, docs/results.md): their defaults are the measured
-// choice, their blurbs begin with "Tuning:", and docs/usage.md lists them in a
+// paper's algorithm, docs/results/evaluation.md): their defaults are the measured
+// choice, their blurbs begin with "Tuning:", and docs/user/elements.md lists them in a
 // table of their own.  Units are in the blurbs, as GStreamer's elements state
 // them ("in milliseconds", "in bytes per second").
 //

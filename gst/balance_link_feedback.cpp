@@ -1,4 +1,4 @@
-// balanceenc's link feedback (see the header and docs/balanceenc-control.md).
+// balanceenc's link feedback (see the header and docs/design/balanceenc.md).
 //
 // Clock: the estimator runs on g_get_monotonic_time() in seconds ("now").  TWCC
 // send / receive times and QoS running times only enter as differences within

@@ -1,7 +1,7 @@
 // balanceenc's link feedback: what the network says about the link, into one
 // balance::BandwidthEstimator (control/bandwidth_estimator.h), under one mutex.
 // No controller logic here (gst/balance_controller_glue.h plans the frames);
-// docs/balanceenc-control.md describes it in prose.
+// docs/design/balanceenc.md describes it in prose.
 //
 //  * TWCC: the RTPTWCCPackets custom upstream event rtpbin's sending session
 //    sends when the receiver returns transport-wide feedback: per packet

@@ -14,7 +14,7 @@
 // The push into tcpserversink never blocks (the sink queues per client and
 // writes from its own thread) and the kernel's send buffer grows to
 // megabytes, so neither the push time nor the send buffer's back-pressure
-// shows the link; the acknowledgements do (docs/balanceenc-control.md has the
+// shows the link; the acknowledgements do (docs/design/balanceenc.md has the
 // measurement).
 //
 // Several clients share one stream, so the slowest one bounds it: the least

@@ -2,7 +2,7 @@
  * SECTION:element-balancedec
  * @title: balancedec
  *
- * Decodes balanceenc's frames (video/x-balance, docs/codec.md) to RGBA; it needs
+ * Decodes balanceenc's frames (video/x-balance, docs/design/codec.md) to RGBA; it needs
  * no GPU and no OpenGL.  A delta frame whose reference never arrived is not
  * shown, and a key unit is requested upstream (rtpbin turns the request into
  * RTCP PLI).  A frame with slices that rtpbalancedepay marked missing is shown
@@ -10,7 +10,7 @@
  * such frames), and a key unit is requested.  Corrupt input is dropped and
  * counted against the base class's `max-errors`.  The request echo of the frame
  * header is attached to the output as a GstVolrayEcho meta, which volraynav reads
- * to measure the response latency (docs/usage.md, "Response latency").
+ * to measure the response latency (docs/user/remote-sessions.md, "Response latency").
  *
  * ## Example launch line
  * |[

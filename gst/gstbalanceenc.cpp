@@ -2,7 +2,7 @@
  * SECTION:element-balanceenc
  * @title: balanceenc
  *
- * Encodes RGBA frames with the balance codec (docs/codec.md): 8x8 blocks, each
+ * Encodes RGBA frames with the balance codec (docs/design/codec.md): 8x8 blocks, each
  * transformed at its sampling level (a sparse DCT of the samples at levels 0..4,
  * the full DCT above), quantized with the JPEG tables scaled by alpha, coded as a
  * residual against the previous frame and LZ4-compressed, in slices of whole
@@ -11,8 +11,8 @@
  * one every block is coded at full level.
  *
  * balanceenc is also the controller of the paper's loop
- * (docs/balanceenc-control.md): it answers volraysrc's steering query
- * (docs/steering-protocol.md), decides after every refinement iteration whether
+ * (docs/design/balanceenc.md): it answers volraysrc's steering query
+ * (docs/design/protocols.md), decides after every refinement iteration whether
  * to refine on or to send the frame, and with `quality` 0 (the default) chooses
  * alpha per frame from the bandwidth estimate (QoS, TWCC and RTCP feedback) and
  * the `latency` target; `quality` 1..100 fixes alpha: jpegenc's quantizer steps
@@ -23,7 +23,7 @@
  * The properties whose description begins with "Tuning:" (`iteration-time`,
  * `sampling`, `interrupt`, `shorter-iterations`, `latency-feedback`,
  * `measured-floor`, `post-iterations`) are the research switches the
- * evaluation compares (docs/results.md), not user options: their defaults are
+ * evaluation compares (docs/results/evaluation.md), not user options: their defaults are
  * the measured choice.
  *
  * ## Example launch line
@@ -45,7 +45,7 @@
 // upstream or downstream force-key-unit request (RTCP PLI/FIR arrive that way)
 // and every `key-int-max` frames.
 //
-// Control (docs/balanceenc-control.md): gst/balance_controller_glue.h answers the
+// Control (docs/design/balanceenc.md): gst/balance_controller_glue.h answers the
 // volray-steering query, decides per iteration (plan events upstream, the
 // intermediate buffers dropped), probes sizes with Encoder::compressed_size(),
 // codes the final frame at the chosen alpha (`quality` 0, the default) or the
@@ -100,7 +100,7 @@ struct EncPrivate {
 // no frame of the stream (the sent frame replaces it), so it posts no QoS drop
 // message, which GstVideoEncoder's drop path does for every frame finished
 // without data: a bus message per iteration, 33 of the 40 us that finishing an
-// iteration took at 256x150, and 1.2 % of a 3 ms iteration (docs/iteration-cost.md).
+// iteration took at 256x150, and 1.2 % of a 3 ms iteration (docs/results/iteration-cost.md).
 // So the iteration is finished with an empty output buffer that pre_push holds
 // back (pre_push's documented way not to push): the base class still pushes
 // the events queued before it and releases it.  (GStreamer 1.26's

@@ -4,10 +4,10 @@
  *
  * Delays buffers like a bottleneck link of `rate` bytes per second and a fixed
  * propagation `delay`, without dropping any: the evaluation's link model where
- * kernel traffic shaping is not available (tools/eval-bench, docs/results.md).
+ * kernel traffic shaping is not available (tools/eval-bench, docs/results/evaluation.md).
  * Upstream is held while the link is busy, as by a full socket; placed between
  * the sending rtpbin and its udpsink it makes balanceenc's TWCC bandwidth
- * estimate follow the link (docs/balanceenc-control.md).  `bytes` and `buffers`
+ * estimate follow the link (docs/design/balanceenc.md).  `bytes` and `buffers`
  * count what was sent; `rate` and `delay` may change while playing.
  *
  * ## Example launch line

@@ -8,8 +8,8 @@
  * missing fragment become missing entries of the frame's slice table, which
  * balancedec shows with the old pixels; late and duplicated packets are dropped.
  * balancedec's key-unit requests pass upstream to rtpbin, which sends RTCP PLI.
- * docs/codec.md ("Transport and pipelines") has the packet format and the loss
- * figures, docs/usage.md the remote session.
+ * docs/design/codec.md ("Transport and pipelines") has the packet format and the loss
+ * figures, docs/user/remote-sessions.md the remote session.
  *
  * ## Example launch line
  * |[

@@ -7,8 +7,8 @@
  * fit the `mtu`, or one fragment of a larger slice per packet, every packet
  * with the frame's fields, so that rtpbalancedepay rebuilds a frame from any of
  * its packets and a lost packet costs only the slices it carried.  The packet
- * format is in codec/rtp_format.h and docs/codec.md ("Transport and
- * pipelines"); a remote session with it is in docs/usage.md.
+ * format is in codec/rtp_format.h and docs/design/codec.md ("Transport and
+ * pipelines"); a remote session with it is in docs/user/remote-sessions.md.
  *
  * ## Example launch line
  * |[
@@ -36,7 +36,7 @@
 // encoder as in every GstRTPBasePayload.
 //
 // RTP header extensions (TWCC's transport-wide sequence number for the bandwidth
-// estimate, docs/balanceenc-control.md) are added by GstRTPBasePayload when the
+// estimate, docs/design/balanceenc.md) are added by GstRTPBasePayload when the
 // downstream caps carry `extmap-N`, after the payloader sized the packet; so the
 // packets here leave room for them, or an MTU-sized packet would come out larger
 // than the MTU (with mtu=548 on a 576-byte link: 556 bytes, every packet

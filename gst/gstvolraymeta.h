@@ -41,7 +41,7 @@ typedef struct _GstVolrayMeta {
   GstClockTime total_render_time;
 
   // Where the rest of the iteration's time went on the source's side (for the
-  // per-iteration cost table, docs/iteration-cost.md): resolving and reading
+  // per-iteration cost table, docs/results/iteration-cost.md): resolving and reading
   // back the image, building this buffer (copy, meta), and how long the
   // source waited for the plan of the previous iteration after pushing it.
   GstClockTime resolve_time, output_time, plan_wait_time;

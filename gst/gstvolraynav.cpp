@@ -2,11 +2,11 @@
  * SECTION:element-volraynav
  * @title: volraynav
  *
- * The client side of a remote session (docs/usage.md, "A remote session"): put
+ * The client side of a remote session (docs/user/remote-sessions.md, "A remote session"): put
  * before the video sink, it turns the window's navigation events (drag, scroll,
  * arrow keys, +/-, r) and changes of its camera properties into frame requests
  * and sends them to volraysrc's `request-port` over UDP or TCP (the message:
- * docs/usage.md, "The frame request protocol").  It passes the buffers on
+ * docs/design/protocols.md).  It passes the buffers on
  * unchanged and measures the response latency from a request to the first frame
  * that answers it: "volraynav-latency" element messages and the `stats`
  * property.  It needs no GPU and no OpenGL.

@@ -1,4 +1,4 @@
-// volraynav: the client side of a remote session (docs/usage.md).
+// volraynav: the client side of a remote session (docs/user/remote-sessions.md).
 #pragma once
 
 #include <gst/base/gstbasetransform.h>

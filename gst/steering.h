@@ -1,5 +1,5 @@
 // The steering protocol between volraysrc and a downstream controller
-// (balanceenc).  docs/steering-protocol.md describes it in prose.
+// (balanceenc).  docs/design/protocols.md describes it in prose.
 //
 // 1. Once per stream (after caps), volraysrc sends the custom downstream query
 //    "volray-steering".  A controller answers it by setting the boolean field
@@ -20,7 +20,7 @@
 //    sets the boolean "samples-only" of the query to TRUE: volraysrc then
 //    leaves the unsampled pixels of those blocks unreconstructed (background)
 //    in the iteration buffers, which saves the reconstruction (most of the
-//    resolve time at large frames, docs/iteration-cost.md).
+//    resolve time at large frames, docs/results/iteration-cost.md).
 #pragma once
 
 #include <gst/gst.h>

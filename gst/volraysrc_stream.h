@@ -58,7 +58,7 @@ struct VolrayStream {
   bool resize_pending = true;
   OrbitCamera frame_camera;   // camera of the frame being refined or shown
   std::vector<guint8> image;  // the latest resolved image
-  // Cost parts of the iteration being built (GstVolrayMeta, docs/iteration-cost.md).
+  // Cost parts of the iteration being built (GstVolrayMeta, docs/results/iteration-cost.md).
   GstClockTime plan_wait = 0, resolve_time = 0;
 
  private:

@@ -54,7 +54,7 @@ class Raycaster {
   // its level before), exactly what resolve_pixels() would write, or 0 where
   // the task leaves that to its partner pass (output_displayed.glsl).  No
   // resolve dispatch is needed after it: at 256x150 the resolve was the largest
-  // part of an iteration outside rendering (docs/iteration-cost.md).
+  // part of an iteration outside rendering (docs/results/iteration-cost.md).
   CastStats cast_shown(const std::vector<uint32_t> &tasks, const Scene &scene, const std::vector<int8_t> &levels,
                        std::vector<uint32_t> &shown);
   // Writes the width * height RGBA8 image for the given block levels (-1 = none).

@@ -4,7 +4,7 @@
 # corpus under OUT, and prints per target the runs, the seconds, the
 # executions per second, the coverage (cov: edges, ft: features, from
 # libFuzzer's last status line), the final corpus (inputs/size, as libFuzzer
-# counts it) and whether it found anything: the figures of docs/reliability.md.
+# counts it) and whether it found anything: the figures of docs/dev/reliability.md.
 # Run it niced on a shared machine: nice -n 19 tools/fuzz-campaign.sh.
 #   usage: tools/fuzz-campaign.sh [RUNS [OUT [TARGET...]]]
 # Needs the fuzz build: CXX=clang++ CC=clang meson setup build-fuzz -Dfuzzing=true

@@ -17,7 +17,7 @@ logs=build/meson-logs/testlog.json
 # The fuzz targets live in their own clang build; only they are built.  All
 # eight run, two at a time, 8 s each (about 40 s); a finding (crash, sanitizer
 # report, leak, timeout, out-of-memory) fails its test and this command, and
-# leaves its input as build-fuzz/fuzz/corpus/fuzz_NAME-crash-... (docs/reliability.md).
+# leaves its input as build-fuzz/fuzz/corpus/fuzz_NAME-crash-... (docs/dev/reliability.md).
 if command -v clang++ >/dev/null 2>&1; then
   [ -d build-fuzz ] || CXX=clang++ CC=clang meson setup build-fuzz -Dfuzzing=true -Dtests=disabled
   ninja -C build-fuzz fuzz-targets

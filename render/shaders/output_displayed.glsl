@@ -1,6 +1,6 @@
 // stage: output_displayed -- a cast that also writes, per task, the value its
 // pixel now shows to a consumer that reads only the samples (gst/steering.h
-// "samples-only"), so that no resolve pass follows (docs/iteration-cost.md):
+// "samples-only"), so that no resolve pass follows (docs/results/iteration-cost.md):
 // the same values as resolve_pixels.comp.glsl, the same operations in the same
 // order.  A block advances one level per cast, so at its new level:
 //   0..5  the task is the pixel's pass-0 sample: shown as it is;

@@ -24,7 +24,7 @@ PENDING_TARGETS = {
 # Documents whose own links are not checked yet: they are being edited elsewhere and
 # move into the layout afterwards. Empty this once they have.
 UNCHECKED_SOURCES = {
-    'docs/control.md',
+    'docs/design/control.md',
     'docs/rendering.md',
     'docs/render-bench.md',
     'docs/volumes.md',

@@ -29,7 +29,7 @@ PATTERNS = [
 # Paths not searched yet: being edited elsewhere, or sources whose comments are
 # rewritten separately. Empty this list once they are clean.
 ALLOWLIST = (
-    'docs/control.md',
+    'docs/design/control.md',
     'docs/rendering.md',
     'docs/render-bench.md',
     'docs/volumes.md',

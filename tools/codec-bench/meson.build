@@ -1,4 +1,4 @@
-# codec-bench: balance codec vs jpegenc/jpegdec timings (docs/codec.md).  Needs
+# codec-bench: balance codec vs jpegenc/jpegdec timings (docs/design/codec.md).  Needs
 # the GstCheck library for GstHarness; not built without it.
 if gstcheck_dep.found()
   codec_bench_exe = executable('codec-bench', 'codec_bench.cpp',

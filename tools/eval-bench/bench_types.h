@@ -91,7 +91,7 @@ struct EncInfo {
   double bandwidth = NAN;               // the estimate the frame was planned with (B/s)
   std::string source;                   // where its latest sample came from: property, twcc, qos
   unsigned long long twcc_reports = 0;  // TWCC reports balanceenc had received by then
-  // The latency loop (docs/control.md section 8): seconds of T held back, of
+  // The latency loop (docs/design/control.md section 8): seconds of T held back, of
   // them spent on a time-up frame's alpha, and the newest report's miss.
   double delivery_margin = NAN, released_margin = NAN, delivery_miss = NAN;
   // The encoder's own timeline of the frame: request to push (its `elapsed`),

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""The claims of docs/results.md from an eval-bench results.json: per bandwidth,
+"""The claims of docs/results/evaluation.md from an eval-bench results.json: per bandwidth,
 adaptive against the best baseline (in MS-SSIM and in PSNR) among those that keep
 at least 95 % of the requests within T, the margin and the repetition ranges.
 
 A margin below 0 is judged against the run-to-run noise: the renderer's
 throughput differs between pipeline runs of the same row (llvmpipe on two cores,
-docs/results.md), and it moves every frame of a run together.  So the verdict
+docs/results/evaluation.md), and it moves every frame of a run together.  So the verdict
 comes with a 95 % bootstrap interval of the mean per-frame difference that
 resamples whole runs (the frames of one repetition and dataset, paired by pose
 with the baseline's; 2000 resamples, fixed seed):

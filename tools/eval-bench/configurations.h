@@ -1,4 +1,4 @@
-// The rows of Table 5 that eval-bench runs (docs/results.md, "Configurations"):
+// The rows of Table 5 that eval-bench runs (docs/results/evaluation.md, "Configurations"):
 //   (a) sampling criteria, (b) fixed quality against adaptive at three
 //   bandwidths, (c) interrupt rules, the baselines x264 / JPEG with volraysrc's
 //   own budget at T/2, their -best rows (the frame-time fraction swept per

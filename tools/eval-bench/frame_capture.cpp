@@ -80,7 +80,7 @@ bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info) {
 
 namespace {
 
-// Diagnostics (docs/results.md, "Commands"): with EVAL_BENCH_ITERATION_LOG=FILE
+// Diagnostics (docs/results/evaluation.md, "Commands"): with EVAL_BENCH_ITERATION_LOG=FILE
 // every balanceenc message (per iteration with post-iterations, per frame) is
 // appended to FILE as "<monotonic s> <structure>", server side for netns.
 // Opened once and line-buffered: the bus sync handler runs in balanceenc's

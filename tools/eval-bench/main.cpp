@@ -1,5 +1,5 @@
 // eval-bench: the paper's Table 5 (Frey, Sadlo, Ertl) on a shaped link, against
-// volraysrc + x264enc and volraysrc + jpegenc.  docs/results.md shows its output.
+// volraysrc + x264enc and volraysrc + jpegenc.  docs/results/evaluation.md shows its output.
 //
 // Per dataset and configuration one live pipeline runs (run.h), in this process
 // over balanceshaper or split in two over the kernel link (netns_link.h), and the

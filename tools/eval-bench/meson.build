@@ -1,5 +1,5 @@
 # eval-bench: the paper's Table 5 on a shaped link, with x264 and JPEG baselines
-# (docs/results.md).  The quick mode is the CI smoke test (suite 'bench').
+# (docs/results/evaluation.md).  The quick mode is the CI smoke test (suite 'bench').
 gstapp_dep = dependency('gstreamer-app-1.0')
 # Where the bench finds the plot script and the real volumes of tests/data/cache.
 eval_bench_args = ['-DEVAL_BENCH_SOURCE_ROOT="' + meson.project_source_root() + '"']

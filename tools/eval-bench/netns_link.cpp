@@ -179,7 +179,7 @@ bool NetnsLink::shape(double bytes_per_s, std::string &err) {
   // the payload rate at 2.41 MB/s, 0.72 at 9.64, 0.63 at 15, 0.54 at 22); the
   // rate bucket alone releases whatever tokens a late wake-up finds, 1.04 /
   // 1.09 / 1.16 at 2.41 / 9.64 / 22 MB/s (above 1 by the burst).  The TWCC
-  // estimate read the link right (0.74 at 9.64 MB/s, docs/results.md).
+  // estimate read the link right (0.74 at 9.64 MB/s, docs/results/evaluation.md).
   // tbf counts the Ethernet, IP, UDP and RTP headers (~10 % at this MTU);
   // balanceshaper counts payload bytes only.
   // latency 2 s: the queue may hold more than the sender's socket buffer

@@ -8,13 +8,13 @@ bandwidth by (repetition, dataset, pose) and prints the per-frame MS-SSIM differ
 median, mean with a 95 % bootstrap interval (2000 resamples, fixed seed), how often
 adaptive is higher / lower, and the median PSNR difference; then, per adaptive, q90
 and ablation row, its time-up stops and frames below MS-SSIM 0.995. Used for the
-8-repetition A/Bs of docs/results.md ("What the runs show"): a table mean over 60
+8-repetition A/Bs of docs/results/evaluation.md ("What the runs show"): a table mean over 60
 frames is decided by one to three of them, the pairs show where adaptive is better.
 
 The frame interval treats frames as independent; they are not.  Each (repetition,
 dataset) is one pipeline run, and the renderer's throughput differs from run to run
 (llvmpipe's two threads on the VM's two cores: 1.1-2.0 Mrays/s for the same row six
-times over, docs/results.md), which moves every frame of the run together.  So the
+times over, docs/results/evaluation.md), which moves every frame of the run together.  So the
 second interval resamples whole runs (cluster bootstrap over the pairs of runs of
 the same repetition and dataset, 2000 resamples): the one to judge a table's claim by.
 """

@@ -126,7 +126,7 @@ std::string netns_server_pipeline(const PipelineParts &pp, bool feedback) {
   else
     d << "rtpgstpay name=pay pt=96 config-interval=1 mtu=" << NetnsLink::kRtpMtu - kTwccRoom;
   // The extmap capsfilter also splits rtpbalancepay's buffer lists, so that
-  // every packet gets its own TWCC send time (docs/balanceenc-control.md).
+  // every packet gets its own TWCC send time (docs/design/balanceenc.md).
   d << " ! application/x-rtp," << twcc_extmap() << " ! rb.send_rtp_sink_0"
     << " rb.send_rtp_src_0 ! udpsink host=" << host << " port=" << kVideoPort << " sync=false async=false"
     << " rb.send_rtcp_src_0 ! udpsink host=" << host << " port=" << kRtcpPort << " sync=false async=false"

@@ -1,4 +1,4 @@
-// The text report on stdout: the table (docs/results.md explains its columns),
+// The text report on stdout: the table (docs/results/evaluation.md explains its columns),
 // each baseline sweep split by split, and Fig. 1's numbers.
 #pragma once
 

@@ -2,7 +2,7 @@
 
 The frames of one pipeline run (one repetition and dataset) are not independent:
 the renderer's throughput differs from run to run and moves them together
-(docs/results.md), so the resampling unit is the run.  Shared by claims.py and
+(docs/results/evaluation.md), so the resampling unit is the run.  Shared by claims.py and
 paired.py."""
 
 

@@ -9,7 +9,7 @@
 //   quick    128x72, 3 poses x 1 dataset: the CI smoke test
 //
 // The ratios the derived scales keep: T / full level-7 render time = 150 / 128
-// (the control simulation's calibration, docs/control.md), and the bytes per
+// (the control simulation's calibration, docs/design/control.md), and the bytes per
 // pixel per frame of the paper's bandwidths, B x 0.15 s / (1024 x 600).
 #pragma once
 

@@ -1,4 +1,4 @@
-// The steps scenario (--steps, docs/results.md "Bandwidth from the network"):
+// The steps scenario (--steps, docs/results/evaluation.md "Bandwidth from the network"):
 // one run per method over the netns link with feedback while tc tbf's rate
 // changes every `step_requests` requests, before a request, while nothing is in
 // flight: the scale's high, low and middle bandwidth, a collapse to 10 % of the

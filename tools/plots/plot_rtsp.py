@@ -8,7 +8,7 @@
       time per wall second (cores) with the frames per second per client, and
       each client's median request-to-frame latency against T.
   plot_rtsp.py views A.png B.png --out FILE.png [--titles "A" "B"]
-      two client frames side by side (docs/usage.md's screenshot).
+      two client frames side by side (docs/user/remote-sessions.md's screenshot).
 
 Only matplotlib, json and argparse.  Run with /usr/bin/python3; exit status 3
 when matplotlib cannot be imported (the style of plot_results.py).

@@ -63,7 +63,7 @@ void SenderPipeline::build_tcp(const SenderConfig &, GstElement *enc) {
 void SenderPipeline::build_udp(const SenderConfig &c, GstElement *enc) {
   // The payloader adds the transport-wide sequence number extension when its
   // downstream caps carry the extmap; the capsfilter also splits its buffer
-  // lists, so each packet is stamped on its own (docs/balanceenc-control.md).
+  // lists, so each packet is stamped on its own (docs/design/balanceenc.md).
   GstElement *twcc = element("twcc_caps");
   gchar *caps_str = g_strdup_printf("application/x-rtp,extmap-1=(string)\"%s\"", kTwccUri);
   GstCaps *caps = gst_caps_from_string(caps_str);

@@ -1,4 +1,4 @@
-// rtsp-bench: N viewers of one volray-server on this machine (docs/results.md,
+// rtsp-bench: N viewers of one volray-server on this machine (docs/results/evaluation.md,
 // "Many viewers").  For each N in --clients it starts tools/volray-server as a
 // child process (no login, loopback), connects N clients in this process
 //

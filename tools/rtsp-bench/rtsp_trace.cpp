@@ -1,5 +1,5 @@
 // rtsp-trace: where a request's frame spends its time between volraynav and
-// the client's frame (docs/results.md, "Many viewers", the latency split).  One
+// the client's frame (docs/results/evaluation.md, "Many viewers", the latency split).  One
 // volray-server (VolrayServer) and one client in this process, so that every
 // stage is timed on one clock (g_get_monotonic_time) by pad probes:
 //

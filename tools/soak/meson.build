@@ -1,4 +1,4 @@
-# The soak (docs/test-claims.md, "Soak"): a 10-minute
+# The soak (docs/dev/testing.md, "Soak"): a 10-minute
 # loopback session with 2 % loss and a moving camera (soak), and the
 # NULL -> PLAYING -> NULL cycles of every element for a leak checker
 # (state-cycles).  Suites `soak` and `leak`; the default test setup leaves

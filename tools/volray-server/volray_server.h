@@ -1,4 +1,4 @@
-// volray-server's core (docs/usage.md, "Many viewers: volray-server"): an RTSP
+// volray-server's core (docs/user/remote-sessions.md, "Many viewers: volray-server"): an RTSP
 // server on gst-rtsp-server that gives every client a session of its own,
 //
 //   volraysrc name=src ! video/x-raw,... ! balanceenc name=enc ! rtpbalancepay name=pay0

@@ -1,5 +1,5 @@
 // volray-server: many viewers, each with a view of their own, over RTSP
-// (docs/usage.md, "Many viewers: volray-server").
+// (docs/user/remote-sessions.md, "Many viewers: volray-server").
 //
 //   volray-server [--port 8554] [--users FILE] [--cert PEM --key PEM] NAME=VOLUME... | DATASET...
 //

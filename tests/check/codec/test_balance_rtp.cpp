@@ -28,8 +28,8 @@ static const int kFrames = 150, kFps = 50;
 #define RTCP_MIN_INTERVAL (50 * GST_MSECOND)
 #endif
 // frames: 1.2 s at 50 fps.  Unloaded, a recovery takes 5-6 frames (loss -> PLI ->
-// key frame; docs/codec.md).  Measured on the 2-core machine at load average
-// 10-12 (ten runs, docs/test-claims.md): largest gaps 19, 20, 31, 23, 25, 34,
+// key frame; docs/design/codec.md).  Measured on the 2-core machine at load average
+// 10-12 (ten runs, docs/dev/testing.md): largest gaps 19, 20, 31, 23, 25, 34,
 // 31, 42, 35 and 22 frames, shown 82-119 of 150: the RTCP slots and the 40 ms
 // jitterbuffer are wall-clock, so a loaded machine stretches every recovery.
 // The earlier bound of 30 failed 4 of those 10 runs; 60 is the measured worst

@@ -159,7 +159,7 @@ GST_START_TEST(test_rtx_repairs_loss) {
   // drops (was half).
   fail_unless(static_cast<int>(on.rtx.associated) * 10 >= on.dropped.load() * 7, "only %u retransmissions for %d drops",
               on.rtx.associated, on.dropped.load());
-  // docs/codec.md: unloaded, retransmission shows 150 of 150 frames without a
+  // docs/design/codec.md: unloaded, retransmission shows 150 of 150 frames without a
   // key request, against 69-81 without it.  At load average 10-11 (five runs)
   // it showed 130, 90, 84, 112, 119 (without: 50, 46, 67, 77, 72): a repair after the
   // 250 ms jitterbuffer wait is a loss again.  Asserted: more frames than

@@ -4,7 +4,7 @@
 // always outputs I420 for YCbCr JPEGs, which would halve the chroma and charge
 // that to JPEG, so the JPEG is decoded here with libjpeg itself (the library
 // jpegdec wraps) straight to RGB.  Asserted: PSNR within 1 dB, size at most
-// 1.5x.  The figures are printed (docs/codec.md quotes them).
+// 1.5x.  The figures are printed (docs/design/codec.md quotes them).
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>

@@ -1,4 +1,4 @@
-# Remote sessions (docs/usage.md): frame requests at volraysrc and volraynav, and
+# Remote sessions (docs/user/remote-sessions.md): frame requests at volraysrc and volraynav, and
 # whole sessions between pipelines on loopback.
 remote_check_deps = check_deps + [frame_request_dep, gio_dep,
   dependency('gstreamer-app-1.0')]

@@ -592,7 +592,7 @@ GST_START_TEST(test_cycles_memory_flat) {
     {
       // A connect without a frame in 15 s is retried once, as a user would,
       // and counted (at most 2 of 20).  Seen before volraynav waited for the
-      // session to settle (docs/rtsp-server.md, "Known problems"); 0 since.
+      // session to settle (docs/design/servers.md, "Known problems"); 0 since.
       auto c = std::make_unique<Client>(server.url(), "bob", "builder", 10.0 * i);
       if (c->frame(15.0).empty()) {
         ++stalls;
@@ -616,7 +616,7 @@ GST_START_TEST(test_cycles_memory_flat) {
   std::printf("RSS after %d cycles %ld kB, after %d %ld kB: %.1f kB per cycle\n", kWarmup, rss_after_warmup, cycles,
               rss_end, per_cycle);
   // A leaked session (GL context, frame buffers, encoder, rtpbin) is 16 MB
-  // and more (docs/results.md); what remains is noise of the allocator.
+  // and more (docs/results/evaluation.md); what remains is noise of the allocator.
   fail_unless(per_cycle < 256.0, "RSS grows %.1f kB per connect/disconnect cycle", per_cycle);
   std::printf("%d of %d connects stalled\n", stalls, cycles);
   fail_unless(stalls <= 2, "%d of %d connects stalled", stalls, cycles);

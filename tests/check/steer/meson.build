@@ -1,4 +1,4 @@
-# GstCheck tests of balanceenc's controller (docs/balanceenc-control.md).
+# GstCheck tests of balanceenc's controller (docs/design/balanceenc.md).
 foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change']
   env = base_test_env + {
     'GST_REGISTRY' : meson.current_build_dir() / t + '.registry',

@@ -236,7 +236,7 @@ GST_START_TEST(test_twcc_rtpbalancepay_explicit_rtpbin) {
   fail_unless(r.twcc_frames >= 5 && last.source == "twcc", "%d frames planned with a TWCC estimate", r.twcc_frames);
   fail_unless(last.rtcp > 0, "no RTCP receiver report reached balanceenc through its rtpbin property");
   // The one-way latency from the receiver reports on loopback: measured
-  // 0.3 ms unloaded (docs/balanceenc-control.md), 5.6 ms at load average 11,
+  // 0.3 ms unloaded (docs/design/balanceenc.md), 5.6 ms at load average 11,
   // where the former bound (below the 5 ms start value) failed.  Bound: not
   // the start value any more (the reports set it) and below 50 ms.
   fail_unless(last.latency != 0.005 && last.latency < 0.05, "latency estimate %g s", last.latency);

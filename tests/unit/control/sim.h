@@ -41,7 +41,7 @@ struct Scene {
 // The shape of frames at 1024x600, taken to its extreme: the image-space
 // levels 1..5 do not improve a block at all (measured: mean sigma_r 0.120,
 // 0.115, 0.106, 0.097, 0.095 for supernova and brainsmall,
-// docs/error-model-fit.md), the ray-step levels 6 and 7 do.
+// docs/results/error-model-fit.md), the ray-step levels 6 and 7 do.
 inline std::array<double, kNumLevels> plateau_profile() {
   return {0.164, 0.120, 0.120, 0.120, 0.120, 0.120, 0.040, 0.0};
 }

@@ -376,7 +376,7 @@ using linksim::Frame;
 using linksim::Link;
 using linksim::Session;
 
-// The cpu-scale bandwidths of docs/results.md (about 0.4, 3 and 12 MB/s at
+// The cpu-scale bandwidths of docs/results/evaluation.md (about 0.4, 3 and 12 MB/s at
 // 256x150), and 4 and 20 MB/s.
 const double kRates[] = {0.4e6, 3e6, 12e6, 4e6, 20e6};
 

@@ -211,7 +211,7 @@ TEST(FrameController, ShorterLastIterationsUseTheTimeLeft) {
 // fifth (0.2) or five times (5) the error of the blocks the model was trained
 // on: at the quantization floor the model's level-7 fits over- or
 // under-predict (marschner-lobb at 256x150 is the first kind for the shipped
-// model: 0.011 predicted against 0.0023 measured, docs/results.md).  With the
+// model: 0.011 predicted against 0.0023 measured, docs/results/evaluation.md).  With the
 // blocks' measured floors the frame error the controller compares is the
 // scene's own; on the scene the model was trained on (1) nothing changes.
 // Mean true error over 10 frames, measured / model floor (render ms):

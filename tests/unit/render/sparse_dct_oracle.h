@@ -1,5 +1,5 @@
 // An independent sparse-DCT reconstruction for tests, written from the
-// definition in docs/sampling-levels.md rather than from render/ or codec/:
+// definition in docs/design/codec.md rather than from render/ or codec/:
 //
 //   a block at level l <= 4 has n samples s_i at pixels p_i and n frequencies
 //   f_k; B_ik = phi_{f_k}(p_i) with the orthonormal 2-D DCT-II basis

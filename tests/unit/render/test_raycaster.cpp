@@ -523,7 +523,7 @@ TEST_F(RaycasterTest, SamplesOnlyCastsShowWhatTheResolveShows) {
 }
 
 // Levels 5 and 6 against the CPU reference: the mean of ray passes {0} and
-// {0, 2} (docs/sampling-levels.md), and level 7 (all four) for comparison.
+// {0, 2} (docs/design/codec.md), and level 7 (all four) for comparison.
 // Measured (llvmpipe, this scene, 48x32): PSNR inf, max diff 0 at levels 5, 6
 // and 7; bound device_tolerance (llvmpipe: max diff 1).
 TEST_F(RaycasterTest, PassLevelsMatchTheMeanOfTheReferencePasses) {
@@ -597,7 +597,7 @@ TEST_F(RaycasterTest, SparseLevelsMatchAnIndependentReconstruction) {
 }
 
 // Levels 0..4 against the decoder: the renderer shows what an unquantized
-// transmission shows (docs/sampling-levels.md).  The samples-only resolve (what
+// transmission shows (docs/design/codec.md).  The samples-only resolve (what
 // balanceenc reads) encoded as a key frame at the smallest alpha and decoded
 // equals the full resolve up to the codec's 8-bit YCbCr rounding and the
 // quantization at alpha 0.02 (steps 1 for the low frequencies).
@@ -642,7 +642,7 @@ TEST_F(RaycasterTest, SparseLevelsMatchTheDecoderAtTheSmallestAlpha) {
     // overshoot on this background).  Bounds: >= 50 dB (1.6x the measured
     // squared error at most), max diff <= 10, <= 0.5 % of the channels more
     // than 3 apart.  A planted wrong basis gave 42.2 / 43.9 dB, max diff 64 / 34
-    // (docs/test-claims.md).
+    // (docs/dev/testing.md).
     EXPECT_GE(d.psnr, 50.0);
     EXPECT_LE(d.max_diff, 10);
     EXPECT_LE(d.off, d.channels / 200);
