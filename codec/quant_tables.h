@@ -4,7 +4,7 @@
 // libjpeg's jpeg_quality_scaling()/jpeg_add_quant_table():
 //   JPEG quality q -> scale S = 5000 / q (q < 50), 200 - 2 q (q >= 50);
 //   step Q_k = clamp(floor((T_k * S + 50) / 100), 1, 255)   (baseline).
-// Here alpha = S / 100 (field notes: alpha 1 = quality 50, 0.02 = 99, 10 = 5) and
+// Here alpha = S / 100 (alpha 1 = quality 50, 0.02 = 99, 10 = 5) and
 //   Q_k(alpha) = clamp(floor(alpha * T_k + 0.5), 1, 255),
 // which equals libjpeg's step for every integer quality, so "equal quality" with
 // jpegenc means identical quantization steps.  A coefficient F_k (orthonormal DCT,

@@ -29,15 +29,10 @@ PATTERNS = [
 # Paths not searched yet: being edited elsewhere, or sources whose comments are
 # rewritten separately. Empty this list once they are clean.
 ALLOWLIST = (
-    'docs/design/control.md',
     'docs/rendering.md',
     'docs/render-bench.md',
     'docs/volumes.md',
-    'gst/',
-    'control/',
     'render/',
-    'codec/',
-    'tools/',
 )
 
 # This test's own patterns and its description name the phrases it looks for.

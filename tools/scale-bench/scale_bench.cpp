@@ -8,7 +8,7 @@
 //     latency budget of budget-factor x T_full and a link far wider than the
 //     frame needs (20 bytes per pixel over the budget), decoded by balancedec,
 //     against the direct render in PSNR.  A controller that works keeps
-//     refining while the budget lasts: the issue asks for >= 40 dB.
+//     refining while the budget lasts: the target is >= 40 dB.
 //
 //   scale-bench overhead [--sizes 256x150,512x300,1024x600] [--dataset NAME | --volume FILE]
 //                        [--seconds 8] [--latency-factor 1.17 | --latency-ms T] [--out DIR]
@@ -509,7 +509,7 @@ int main(int argc, char **argv) {
   for (const auto &d : datasets) sources.push_back({d, "dataset=" + d + " dataset-size=96"});
   for (const auto &v : volumes) sources.push_back({v, "location=\"" + v + "\""});
   if (mode == "refine") {
-    if (factor < 2.0) std::fprintf(stderr, "scale-bench: note: the issue asks for a budget of at least 2x\n");
+    if (factor < 2.0) std::fprintf(stderr, "scale-bench: note: the 40 dB target assumes a budget of at least 2x\n");
     return refine(sizes, sources, factor, out);
   }
   if (mode == "overhead") {
