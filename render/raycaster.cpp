@@ -22,8 +22,9 @@ std::string stage(const char *name) {
   return std::string("// ---- ") + name + "\n" + s + "\n";
 }
 
-int feature_key(const RenderFeatures &f, bool shown) {
-  return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0);
+int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume) {
+  return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) |
+         (f.shading && gradient_volume ? 32 : 0);
 }
 
 void check_gl(const char *what) {
@@ -38,14 +39,24 @@ void check_gl(const char *what) {
 }  // namespace
 
 std::string Raycaster::variant_source(const RenderFeatures &features, bool shown) {
+  return variant_source(features, shown, false, false);
+}
+
+std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
   src += stage("common.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
   src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
+  src += stage(skip ? "skip_cells.glsl" : "skip_none.glsl");
   src += stage("classify.glsl");
-  src += stage(features.shading ? "shade_phong.glsl" : "shade_none.glsl");
+  if (features.shading) {
+    src += stage(gradient_volume ? "gradient_volume.glsl" : "gradient_differences.glsl");
+    src += stage("shade_phong.glsl");
+  } else {
+    src += stage("shade_none.glsl");
+  }
   src += stage(shown ? "output_displayed.glsl" : "output_passes.glsl");
   src += stage("raycast_core.glsl");
   return src;
@@ -114,6 +125,11 @@ void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
 }
 
 void Raycaster::set_geometry(const Volume &v) {
+  // The volume's derived data: its min/max grid now, its gradients at the
+  // first shaded cast.
+  skip_.set_volume(v);
+  gradient_.reset();
+  gradient_failed_ = false;
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
   // World box: physical extent (dims x spacing) scaled so the largest side is 1.
   const glm::vec3 extent = glm::vec3(dims) * glm::max(v.spacing, glm::vec3(1e-12f));
@@ -132,6 +148,7 @@ void Raycaster::set_transfer_function(const TransferFunction &tf) {
     glTextureParameteri(tf_tex_.get(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   }
   glTextureSubImage1D(tf_tex_.get(), 0, 0, 256, GL_RGBA, GL_FLOAT, tf.table.data());
+  skip_.set_transfer_function(tf);
   check_gl("set_transfer_function");
 }
 
@@ -157,15 +174,36 @@ void Raycaster::resize(int width, int height) {
   check_gl("resize");
 }
 
-GLuint Raycaster::program_for(const RenderFeatures &features, bool shown) {
-  const int key = feature_key(features, shown);
+GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume) {
+  const int key = feature_key(features, shown, skip, gradient_volume);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
-             .emplace(key,
-                      build_compute_program(variant_source(features, shown), "raycast variant " + std::to_string(key)))
+             .emplace(key, build_compute_program(variant_source(features, shown, skip, gradient_volume),
+                                                 "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
+}
+
+void Raycaster::set_gradient_budget(size_t bytes) {
+  gradient_budget_ = bytes;
+  if (!gradient_volume_fits(dims_, bytes)) gradient_.reset();
+  gradient_failed_ = false;
+}
+
+// Shaded scenes of a volume whose gradients fit the budget read the gradient
+// volume, made here on first use.
+bool Raycaster::use_gradient_volume(const Scene &scene) {
+  if (!scene.features.shading || gradient_failed_ || !gradient_volume_fits(dims_, gradient_budget_)) return false;
+  if (!gradient_) {
+    try {
+      gradient_.compute(volume_texture(), dims_);
+    } catch (const GlError &) {
+      gradient_failed_ = true;  // out of memory for it: differences on the fly
+      return false;
+    }
+  }
+  return true;
 }
 
 CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene) {
@@ -194,7 +232,9 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   if (tasks.empty()) return stats;
   if (!volume_texture() || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
-  const GLuint prog = program_for(scene.features, shown != nullptr);
+  const bool skip = skipping_ && skip_.update(scene.window_low, scene.window_high);
+  const bool gradient_volume = use_gradient_volume(scene);
+  const GLuint prog = program_for(scene.features, shown != nullptr, skip, gradient_volume);
   glUseProgram(prog);
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
@@ -213,9 +253,17 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   glUniform1f(glGetUniformLocation(prog, "u_pass_voxels"), 4.0f * h / voxel_world_);
   glUniform2f(glGetUniformLocation(prog, "u_window"), scene.window_low, span > 0.0f ? 1.0f / span : 1e30f);
   glUniform1f(glGetUniformLocation(prog, "u_termination"), scene.termination);
-  if (scene.features.shading) {
+  if (scene.features.shading && !gradient_volume) {
     const glm::vec3 voxel = 1.0f / glm::vec3(dims_);
     glUniform3fv(glGetUniformLocation(prog, "u_voxel"), 1, &voxel.x);
+  }
+  if (gradient_volume) glBindTextureUnit(3, gradient_.texture());
+  if (skip) {
+    const glm::vec3 voxels(dims_);
+    const glm::ivec3 cells = skip_.cells();
+    glUniform3fv(glGetUniformLocation(prog, "u_voxels"), 1, &voxels.x);
+    glUniform3i(glGetUniformLocation(prog, "u_cells"), cells.x, cells.y, cells.z);
+    glBindTextureUnit(2, skip_.texture());
   }
   if (scene.features.clip) {
     glUniform3fv(glGetUniformLocation(prog, "u_clip_lo"), 1, &scene.clip_lo.x);

@@ -12,7 +12,9 @@
 #include <glm/glm.hpp>
 
 #include "render/gl_objects.h"
+#include "render/gradient_volume.h"
 #include "render/scene.h"
+#include "render/skip_map.h"
 #include "render/volume_texture_cache.h"
 
 namespace balance {
@@ -75,13 +77,33 @@ class Raycaster {
   void set_samples_only(bool on) { samples_only_ = on; }
   bool samples_only() const { return samples_only_; }
 
+  // Empty-space skipping (render/empty_space.h, on by default): rays leap over
+  // macro cells where the transfer function and window give every sample
+  // opacity 0.  The image is the same either way; off, every sample is taken.
+  void set_skipping(bool on) { skipping_ = on; }
+  bool skipping() const { return skipping_; }
+  const SkipMap &skip_map() const { return skip_; }
+
+  // Shaded samples read a precomputed gradient volume when the volume's
+  // gradients fit `bytes` (render/gradient_volume.h; default
+  // kDefaultGradientBudget), else difference six voxels on the fly.  0: always
+  // on the fly.  Takes effect at the next cast.
+  void set_gradient_budget(size_t bytes);
+  size_t gradient_budget() const { return gradient_budget_; }
+  // Whether a gradient volume exists now (made at the first shaded cast).
+  bool has_gradient_volume() const { return bool(gradient_); }
+
   // The GLSL source of the variant for `features` (for tests and docs); with
   // `shown`, the variant of cast_shown().
   static std::string variant_source(const RenderFeatures &features, bool shown = false);
+  // The same with empty-space skipping and, for shading, the gradient volume
+  // instead of differences on the fly.
+  static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume);
   size_t compiled_variants() const { return programs_.size(); }
 
  private:
-  GLuint program_for(const RenderFeatures &features, bool shown);
+  GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume);
+  bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
@@ -90,6 +112,11 @@ class Raycaster {
   float voxel_world_ = 1.0f;  // shortest voxel edge in world units
   void set_geometry(const Volume &volume);
   GlTexture volume_tex_, tf_tex_;
+  SkipMap skip_;
+  bool skipping_ = true;
+  GradientVolume gradient_;
+  size_t gradient_budget_ = kDefaultGradientBudget;
+  bool gradient_failed_ = false;  // the budget allowed it but GL could not make it: on the fly
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;

@@ -15,9 +15,15 @@ void main() {
   float t0, t1;
   if (ray_bounds(u_eye, dir, t0, t1)) {
     float base = ray_offset(pixel) + float(pass);
+    skip_begin(u_eye, dir);
     for (uint m = 0u;; ++m) {
       float t = t0 + (base + 4.0 * float(m)) * u_step;
       if (t >= t1) break;
+      uint next = skip_to(m, t, t0, base);  // m, or a later sample past empty cells
+      if (next != m) {
+        m = next - 1u;
+        continue;
+      }
       vec3 p = u_eye + t * dir;
       vec3 tex = p / (2.0 * u_box_half) + 0.5;
       float v = texture(u_volume, tex).r;

@@ -203,6 +203,7 @@ TEST_F(RaycasterTest, MatchesCpuReference) {
     scene.clip_lo = glm::vec3(0.2f, 0.0f, 0.1f);
     scene.clip_hi = glm::vec3(0.9f, 0.7f, 1.0f);
     ProgressiveRenderer r;
+    r.raycaster().set_gradient_budget(0);  // the CPU reference differences on the fly
     r.set_volume(vol);
     r.set_transfer_function(tf);
     const int w = 40, h = 24;
@@ -531,6 +532,7 @@ TEST_F(RaycasterTest, PassLevelsMatchTheMeanOfTheReferencePasses) {
   const TransferFunction tf = test_tf();
   const Scene scene = test_scene();
   ProgressiveRenderer r;
+  r.raycaster().set_gradient_budget(0);  // the CPU reference differences on the fly
   r.set_volume(vol);
   r.set_transfer_function(tf);
   const int w = 48, h = 32;
@@ -560,6 +562,7 @@ TEST_F(RaycasterTest, SparseLevelsMatchAnIndependentReconstruction) {
   const TransferFunction tf = test_tf();
   const Scene scene = test_scene();
   ProgressiveRenderer r;
+  r.raycaster().set_gradient_budget(0);  // the CPU reference differences on the fly
   r.set_volume(vol);
   r.set_transfer_function(tf);
   const int w = 48, h = 32, bx = w / 8;

@@ -1,0 +1,39 @@
+// Gradients fetched once: the per-voxel central differences of a volume as an
+// RGBA16F 3D texture (render/shaders/gradient.comp.glsl), computed on the GPU
+// from the volume texture, so that a shaded sample reads one texel instead of
+// six (render/shaders/gradient_volume.glsl).
+//
+// The rule: a volume gets a gradient volume when its 8 bytes per voxel fit the
+// raycaster's gradient budget (kDefaultGradientBudget, 256 MiB: up to 33.5 M
+// voxels, 322^3), else shaded samples difference on the fly.  It is made at the
+// first shaded cast of a volume, so a scene without shading never has one.
+#pragma once
+
+#include <cstddef>
+#include <glm/vec3.hpp>
+
+#include "render/gl_objects.h"
+
+namespace balance {
+
+constexpr size_t kGradientBytesPerVoxel = 8;  // RGBA16F
+constexpr size_t kDefaultGradientBudget = size_t(256) << 20;
+
+// Whether a dims volume gets a gradient volume under `budget_bytes`.
+bool gradient_volume_fits(glm::ivec3 dims, size_t budget_bytes);
+
+class GradientVolume {
+ public:
+  // Computes the gradient volume of the R32F texture `volume` (dims voxels).
+  // Needs a current context; throws GlError when the texture cannot be made.
+  void compute(GLuint volume, glm::ivec3 dims);
+  void reset() { tex_.reset(); }
+  GLuint texture() const { return tex_.get(); }
+  explicit operator bool() const { return bool(tex_); }
+
+ private:
+  GlTexture tex_;
+  GlProgram program_;
+};
+
+}  // namespace balance

@@ -1,0 +1,47 @@
+// stage: skip -- leaps over macro cells that no visible sample can lie in
+// (render/empty_space.h: cells of B voxels, their distance map for this
+// transfer function and window).  Exact: samples stay at t0 + (base + 4 m) h
+// for whole m; only samples inside an empty cube of cells are left out, and
+// those classify to opacity 0.
+layout(binding = 2) uniform usampler3D u_cell_distance;  // Chebyshev distance to the nearest occupied cell
+uniform vec3 u_voxels;  // volume dimensions
+uniform ivec3 u_cells;  // cells per axis
+const float kCellVoxels = 8.0;  // kSkipCellVoxels
+
+vec3 g_x0, g_dx;       // the ray in voxel coordinates (x = tex n - 0.5): x(t) = g_x0 + t g_dx
+float g_next_check;    // no cell lookup before this t: the samples there lie in an occupied cell
+
+void skip_begin(vec3 o, vec3 d) {
+  vec3 s = u_voxels / (2.0 * u_box_half);
+  g_x0 = (o / (2.0 * u_box_half) + 0.5) * u_voxels - 0.5;
+  g_dx = d * s;
+  // An axis the ray runs parallel to: 1/0 and 0 * inf would make the exit NaN.
+  g_dx = mix(g_dx, vec3(1e-20), lessThan(abs(g_dx), vec3(1e-20)));
+  g_next_check = -3.0e38;
+}
+
+// The index of the next sample to take: m itself when the sample at t (index
+// m) may be visible, else the first whole step the empty cube around it does
+// not surely hold.  The samples left out, m + 1 .. next - 1, lie at least one
+// pass step (4 h) before the cube's exit, far more than rounding moves them;
+// sample m itself lies in the empty cell its position names (a sample on a
+// cell face by a rounding hair: the one-voxel overlap of the cells' ranges
+// and the one-entry widening of their opacity lookup cover it).
+uint skip_to(uint m, float t, float t0, float base) {
+  if (t < g_next_check) return m;
+  vec3 x = g_x0 + t * g_dx;
+  ivec3 cell = clamp(ivec3(floor(x / kCellVoxels)), ivec3(0), u_cells - 1);
+  uint dist = texelFetch(u_cell_distance, cell, 0).r;
+  float k = float(max(dist, 1u) - 1u);  // half-width of the empty cube, in cells
+  vec3 lo = (vec3(cell) - k) * kCellVoxels, hi = (vec3(cell) + k + 1.0) * kCellVoxels;
+  vec3 ta = (lo - g_x0) / g_dx, tb = (hi - g_x0) / g_dx;
+  vec3 tmax = max(ta, tb);
+  float t_exit = min(min(tmax.x, tmax.y), tmax.z);
+  if (dist == 0u) {
+    g_next_check = t_exit;
+    return m;
+  }
+  float mf = ((t_exit - t0) / u_step - base) * 0.25;
+  uint next = uint(clamp(floor(mf), 0.0, 16777216.0));
+  return max(m + 1u, next);
+}
