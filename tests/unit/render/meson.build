@@ -22,3 +22,9 @@ test('volume_cache',
   executable('test_volume_cache', 'test_volume_cache.cpp',
     dependencies : [render_core_dep, gtest_dep]),
   suite : 'unit', timeout : test_timeout)
+
+# Empty-space skipping and the gradient volume (the GL part needs EGL).
+test('render_fast_paths',
+  executable('test_fast_paths', 'test_fast_paths.cpp', 'reference_raycaster.cpp',
+    dependencies : [render_dep, gtest_dep]),
+  env : base_test_env, suite : 'unit', timeout : test_timeout)

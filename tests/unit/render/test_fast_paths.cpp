@@ -1,0 +1,294 @@
+// Empty-space skipping and precomputed gradients: the min/max grid, the
+// occupancy and the distance map against brute force, the gradient rule, and
+// the GL renderer with skipping on against off (the same image, byte for byte,
+// at every level) and with the gradient volume against differences on the fly.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+
+#include "reference_raycaster.h"
+#include "render/egl_context.h"
+#include "render/empty_space.h"
+#include "render/gradient_volume.h"
+#include "render/io/transfer_function.h"
+#include "render/io/volume.h"
+#include "render/renderer.h"
+
+using namespace balance;
+using balance::testing::psnr_rgb;
+
+namespace {
+
+// A blob in the middle of a box of air with faint noise, on an anisotropic
+// grid that is no multiple of the cell size: much empty space for a sparse
+// transfer function.
+Volume blob_volume(bool with_nan = false) {
+  Volume v;
+  v.nx = 37;
+  v.ny = 30;
+  v.nz = 21;
+  v.spacing = glm::vec3(1.0f, 1.0f, 1.4f);
+  v.data.resize(v.voxel_count());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> noise(0.0f, 3.0f);
+  for (int z = 0; z < v.nz; ++z)
+    for (int y = 0; y < v.ny; ++y)
+      for (int x = 0; x < v.nx; ++x) {
+        const double fx = (x + 0.5) / v.nx - 0.55, fy = (y + 0.5) / v.ny - 0.45, fz = (z + 0.5) / v.nz - 0.5;
+        const double r2 = fx * fx + 1.5 * fy * fy + fz * fz;  // half-width about 0.2 of the box
+        v.data[(static_cast<size_t>(z) * v.ny + y) * v.nx + x] =
+            static_cast<float>(100.0 * std::exp(-r2 / 0.06)) + noise(rng);
+      }
+  if (with_nan) {
+    // NaN voxels in the air (they sample as NaN) and one in the blob.
+    v.data[(static_cast<size_t>(3) * v.ny + 4) * v.nx + 5] = std::nanf("");
+    v.data[(static_cast<size_t>(15) * v.ny + 25) * v.nx + 30] = std::nanf("");
+    v.data[(static_cast<size_t>(10) * v.ny + 14) * v.nx + 20] = std::nanf("");
+  }
+  v.min_value = 0.0f;
+  v.max_value = 103.0f;
+  v.window_low = 0.0f;
+  v.window_high = 100.0f;
+  return v;
+}
+
+// Opacity 0 up to a quarter of the window, then a ramp to 0.6.
+TransferFunction sparse_tf() {
+  return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
+                         {0.25f, {0.8f, 0.5f, 0.3f, 0.0f}},
+                         {1.0f, {1.0f, 1.0f, 0.9f, 0.6f}}},
+                        "sparse");
+}
+
+TransferFunction dense_tf() {
+  return tf_from_points({{0.0f, {0.1f, 0.2f, 0.6f, 0.01f}}, {1.0f, {1.0f, 0.8f, 0.6f, 0.3f}}}, "dense");
+}
+
+Scene skip_scene() {
+  Scene s;
+  s.camera.azimuth = 40.0;
+  s.camera.elevation = 25.0;
+  s.camera.distance = 2.0;
+  s.window_low = 0.0f;
+  s.window_high = 100.0f;
+  s.step_voxels = 0.5;
+  s.background = glm::vec3(0.1f, 0.1f, 0.2f);
+  return s;
+}
+
+}  // namespace
+
+// The grid's ranges are those of the voxels a sample in the cell can touch:
+// brute force over voxels k B .. k B + B per axis (clamped), NaN as +-inf.
+TEST(EmptySpace, MinMaxGridCoversTheVoxelsACellsSamplesTouch) {
+  const Volume v = blob_volume(true);
+  const MinMaxGrid g = build_min_max_grid(v, 8);
+  ASSERT_EQ(g.cells, glm::ivec3(5, 4, 3));
+  for (int cz = 0; cz < g.cells.z; ++cz)
+    for (int cy = 0; cy < g.cells.y; ++cy)
+      for (int cx = 0; cx < g.cells.x; ++cx) {
+        float lo = INFINITY, hi = -INFINITY;
+        for (int z = cz * 8; z <= std::min(cz * 8 + 8, v.nz - 1); ++z)
+          for (int y = cy * 8; y <= std::min(cy * 8 + 8, v.ny - 1); ++y)
+            for (int x = cx * 8; x <= std::min(cx * 8 + 8, v.nx - 1); ++x) {
+              const float s = v.at(x, y, z);
+              lo = std::isnan(s) ? -INFINITY : std::min(lo, s);
+              hi = std::isnan(s) ? INFINITY : std::max(hi, s);
+              if (std::isnan(s)) break;
+            }
+        const size_t i = (static_cast<size_t>(cz) * g.cells.y + cy) * g.cells.x + cx;
+        if (std::isinf(lo) && lo < 0) {
+          EXPECT_EQ(g.lo[i], -INFINITY);
+          EXPECT_EQ(g.hi[i], INFINITY);
+        } else {
+          EXPECT_EQ(g.lo[i], lo) << cx << " " << cy << " " << cz;
+          EXPECT_EQ(g.hi[i], hi) << cx << " " << cy << " " << cz;
+        }
+      }
+}
+
+TEST(EmptySpace, OccupancyFollowsTheTransferFunctionAndWindow) {
+  MinMaxGrid g;
+  g.cells = glm::ivec3(5, 1, 1);
+  g.lo = {0.0f, 10.0f, 24.0f, 30.0f, -INFINITY};
+  g.hi = {5.0f, 20.0f, 26.0f, 90.0f, INFINITY};
+  const TransferFunction tf = sparse_tf();  // entries up to 0.25 * 255 = 63.75 have opacity 0
+  EXPECT_EQ(cell_occupancy(g, tf, 0.0f, 100.0f), (std::vector<uint8_t>{0, 0, 1, 1, 1}));
+  // A narrower window moves the threshold to value 5: everything but the first cell.
+  EXPECT_EQ(cell_occupancy(g, tf, 0.0f, 20.0f), (std::vector<uint8_t>{1, 1, 1, 1, 1}));
+  EXPECT_EQ(cell_occupancy(g, tf, 0.0f, 40.0f), (std::vector<uint8_t>{0, 1, 1, 1, 1}));
+  TransferFunction none = tf;
+  for (auto &e : none.table) e.a = 0.0f;
+  EXPECT_EQ(cell_occupancy(g, none, 0.0f, 100.0f), (std::vector<uint8_t>(5, 0)));  // NaN cell too
+  // Range maxima against brute force.
+  const OpacityRangeMax range(dense_tf());
+  for (int i0 = 0; i0 < 256; i0 += 7)
+    for (int i1 = i0; i1 < 256; i1 += 5) {
+      float m = 0.0f;
+      for (int i = i0; i <= i1; ++i) m = std::max(m, dense_tf().table[i].a);
+      EXPECT_EQ(range.max(i0, i1), m);
+    }
+}
+
+TEST(EmptySpace, DistanceMapIsTheChebyshevDistanceToAnOccupiedCell) {
+  const glm::ivec3 c(9, 7, 5);
+  std::vector<uint8_t> occ(static_cast<size_t>(c.x) * c.y * c.z, 0);
+  std::mt19937 rng(3);
+  for (int k = 0; k < 4; ++k) occ[rng() % occ.size()] = 1;
+  const std::vector<uint8_t> d = cell_distance_map(occ, c);
+  for (int z = 0; z < c.z; ++z)
+    for (int y = 0; y < c.y; ++y)
+      for (int x = 0; x < c.x; ++x) {
+        int best = 255;
+        for (int qz = 0; qz < c.z; ++qz)
+          for (int qy = 0; qy < c.y; ++qy)
+            for (int qx = 0; qx < c.x; ++qx)
+              if (occ[(static_cast<size_t>(qz) * c.y + qy) * c.x + qx])
+                best = std::min(best, std::max({std::abs(x - qx), std::abs(y - qy), std::abs(z - qz)}));
+        EXPECT_EQ(d[(static_cast<size_t>(z) * c.y + y) * c.x + x], best);
+      }
+  EXPECT_EQ(cell_distance_map(std::vector<uint8_t>(occ.size(), 0), c), std::vector<uint8_t>(occ.size(), 255));
+}
+
+TEST(GradientVolume, TheRuleIsEightBytesPerVoxelWithinTheBudget) {
+  EXPECT_TRUE(gradient_volume_fits(glm::ivec3(322, 322, 322), kDefaultGradientBudget));
+  EXPECT_FALSE(gradient_volume_fits(glm::ivec3(323, 323, 323), kDefaultGradientBudget));
+  EXPECT_TRUE(gradient_volume_fits(glm::ivec3(16, 16, 16), 16 * 16 * 16 * 8));
+  EXPECT_FALSE(gradient_volume_fits(glm::ivec3(16, 16, 16), 16 * 16 * 16 * 8 - 1));
+  EXPECT_FALSE(gradient_volume_fits(glm::ivec3(16, 16, 16), 0));
+  EXPECT_FALSE(gradient_volume_fits(glm::ivec3(0, 16, 16), kDefaultGradientBudget));
+}
+
+class FastPathTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    try {
+      egl_ = std::make_unique<EglContext>(-1);
+    } catch (const std::exception &e) {
+      skip_reason_ = e.what();
+    }
+  }
+  static void TearDownTestSuite() { egl_.reset(); }
+  void SetUp() override {
+    if (!egl_) GTEST_SKIP() << "no EGL context: " << skip_reason_;
+    current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+  }
+  void TearDown() override { current_.reset(); }
+
+  // The image at every level 0..7 of uniform refinement, and the samples taken.
+  static std::vector<std::vector<uint8_t>> levels(ProgressiveRenderer &r, const Scene &scene, uint64_t *samples) {
+    std::vector<std::vector<uint8_t>> out;
+    r.begin_frame(scene);
+    uint64_t n = r.advance({}, 0).samples;
+    for (int level = 0; level <= 7; ++level) {
+      out.emplace_back(static_cast<size_t>(r.grid().width()) * r.grid().height() * 4);
+      r.resolve(out.back().data());
+      if (level < 7) n += r.advance_uniform(0).samples;
+    }
+    if (samples) *samples = n;
+    return out;
+  }
+
+  static std::unique_ptr<EglContext> egl_;
+  static std::string skip_reason_;
+  std::unique_ptr<EglContext::ScopedCurrent> current_;
+};
+
+std::unique_ptr<EglContext> FastPathTest::egl_;
+std::string FastPathTest::skip_reason_;
+
+// Skipping leaves out only samples of opacity 0: every level's image is the
+// same byte for byte, with shading, jitter, a clip box and NaN voxels, while
+// fewer samples are taken.
+TEST_F(FastPathTest, SkippingChangesNoPixelAtAnyLevel) {
+  for (int variant = 0; variant < 5; ++variant) {
+    const Volume vol = blob_volume(variant == 4);
+    Scene scene = skip_scene();
+    scene.features.shading = variant != 0;
+    scene.features.jitter = variant == 2 || variant == 4;
+    scene.features.clip = variant == 3;
+    scene.clip_lo = glm::vec3(0.1f, 0.0f, 0.2f);
+    scene.clip_hi = glm::vec3(0.8f, 0.6f, 1.0f);
+    ProgressiveRenderer on, off;
+    for (ProgressiveRenderer *r : {&on, &off}) {
+      r->set_volume(vol);
+      r->set_transfer_function(sparse_tf());
+      r->resize(45, 38);
+    }
+    off.raycaster().set_skipping(false);
+    uint64_t n_on = 0, n_off = 0;
+    const auto a = levels(on, scene, &n_on);
+    const auto b = levels(off, scene, &n_off);
+    for (int l = 0; l <= 7; ++l) EXPECT_EQ(a[l], b[l]) << "variant " << variant << " level " << l;
+    EXPECT_GT(on.raycaster().skip_map().empty_cells(), 0u);
+    EXPECT_LT(n_on, n_off * 3 / 4) << "variant " << variant;
+    size_t lit = 0;  // pixels unlike the corner's background
+    for (size_t i = 0; i < a[7].size(); i += 4) lit += std::abs(int(a[7][i]) - int(a[7][0])) > 2;
+    EXPECT_GT(lit, a[7].size() / 4 / 20) << "variant " << variant << ": the blob is in the image";
+    std::printf("variant %d: %zu of %zu pixels lit, %llu of %llu samples taken with skipping\n", variant, lit,
+                a[7].size() / 4, static_cast<unsigned long long>(n_on), static_cast<unsigned long long>(n_off));
+  }
+}
+
+// The distance map follows the transfer function and the window between
+// frames; a dense transfer function leaves no cell to skip.
+TEST_F(FastPathTest, SkippingFollowsTransferFunctionAndWindowChanges) {
+  const Volume vol = blob_volume();
+  ProgressiveRenderer on, off;
+  for (ProgressiveRenderer *r : {&on, &off}) {
+    r->set_volume(vol);
+    r->set_transfer_function(sparse_tf());
+    r->resize(40, 32);
+  }
+  off.raycaster().set_skipping(false);
+  Scene scene = skip_scene();
+  EXPECT_EQ(levels(on, scene, nullptr), levels(off, scene, nullptr));
+  const size_t first = on.raycaster().skip_map().rebuilds();
+  EXPECT_EQ(levels(on, scene, nullptr), levels(off, scene, nullptr));
+  EXPECT_EQ(on.raycaster().skip_map().rebuilds(), first) << "same TF and window: no rebuild";
+  const size_t empty_wide = on.raycaster().skip_map().empty_cells();
+  scene.window_high = 30.0f;  // most of the noise now above a quarter of the window
+  EXPECT_EQ(levels(on, scene, nullptr), levels(off, scene, nullptr));
+  EXPECT_LT(on.raycaster().skip_map().empty_cells(), empty_wide);
+  EXPECT_EQ(on.raycaster().skip_map().rebuilds(), first + 1);
+  for (ProgressiveRenderer *r : {&on, &off}) r->set_transfer_function(dense_tf());
+  uint64_t n_on = 0, n_off = 0;
+  EXPECT_EQ(levels(on, scene, &n_on), levels(off, scene, &n_off));
+  EXPECT_EQ(on.raycaster().skip_map().empty_cells(), 0u);
+  EXPECT_EQ(n_on, n_off);
+}
+
+// The gradient volume shades as the differences on the fly do, up to its
+// half-float rounding and the half voxel at the faces where the two clamp
+// differently: PSNR >= 45 dB at every level.  It exists only once a shaded
+// scene was cast and only within the budget.
+TEST_F(FastPathTest, GradientVolumeShadesLikeDifferencesOnTheFly) {
+  const Volume vol = blob_volume();
+  ProgressiveRenderer pre, fly;
+  for (ProgressiveRenderer *r : {&pre, &fly}) {
+    r->set_volume(vol);
+    r->set_transfer_function(dense_tf());
+    r->resize(45, 38);
+  }
+  fly.raycaster().set_gradient_budget(0);
+  Scene scene = skip_scene();
+  scene.features.shading = false;
+  levels(pre, scene, nullptr);
+  EXPECT_FALSE(pre.raycaster().has_gradient_volume()) << "shading off: no gradient volume";
+  scene.features.shading = true;
+  const auto a = levels(pre, scene, nullptr);
+  const auto b = levels(fly, scene, nullptr);
+  EXPECT_TRUE(pre.raycaster().has_gradient_volume());
+  EXPECT_FALSE(fly.raycaster().has_gradient_volume());
+  for (int l = 0; l <= 7; ++l) {
+    const double p = psnr_rgb(a[l], b[l]);
+    EXPECT_GE(p, 45.0) << "level " << l;
+    if (l == 7) std::printf("gradient volume vs on the fly, level 7: PSNR %.1f dB\n", p);
+  }
+  pre.raycaster().set_gradient_budget(vol.voxel_count() * kGradientBytesPerVoxel - 1);
+  EXPECT_FALSE(pre.raycaster().has_gradient_volume()) << "over the budget: on the fly";
+  EXPECT_EQ(levels(pre, scene, nullptr), b);
+}
