@@ -90,7 +90,9 @@ std::vector<uint8_t> cell_occupancy(const MinMaxGrid &g, const TransferFunction 
 }
 
 std::vector<uint8_t> cell_distance_map(const std::vector<uint8_t> &occupied, glm::ivec3 c) {
-  constexpr int kCap = 255;
+  // Capped at 32 cells (256 voxels): a leap that long is rare and cheap to
+  // repeat, and the cap bounds the passes' work per cell.
+  constexpr int kCap = kSkipDistanceCap;
   std::vector<int> d(occupied.size());
   for (size_t i = 0; i < d.size(); ++i) d[i] = occupied[i] ? 0 : kCap;
   // One 1-D pass along `axis`: d'(p) = min over q on the line of max(|p - q|, d(q)).

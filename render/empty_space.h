@@ -24,7 +24,7 @@
 // entry range is a lookup in a sparse table (range-maximum in O(1)).
 //
 // Distance map.  Per cell its Chebyshev distance in cells to the nearest
-// non-empty cell (0 for a non-empty cell, capped at 255): every cell of the
+// non-empty cell (0 for a non-empty cell, capped at kSkipDistanceCap): every cell of the
 // cube of half-width d - 1 around a cell with distance d is empty, so a ray
 // inside it may leap to where it leaves that cube.  Computed with three 1-D
 // passes (the L-infinity distance transform is separable).
@@ -40,7 +40,8 @@
 
 namespace balance {
 
-constexpr int kSkipCellVoxels = 8;  // B: macro cell edge in voxels
+constexpr int kSkipCellVoxels = 8;     // B: macro cell edge in voxels
+constexpr int kSkipDistanceCap = 32;  // distance map entries are at most this
 
 struct MinMaxGrid {
   glm::ivec3 cells{0};      // ceil(n / B) per axis
@@ -66,7 +67,7 @@ std::vector<uint8_t> cell_occupancy(const MinMaxGrid &grid, const TransferFuncti
                                     float window_high);
 
 // Per cell the Chebyshev distance in cells to the nearest occupied cell, 0 for
-// an occupied one, at most 255 (also where no cell is occupied).
+// an occupied one, at most kSkipDistanceCap (also where no cell is occupied).
 std::vector<uint8_t> cell_distance_map(const std::vector<uint8_t> &occupied, glm::ivec3 cells);
 
 }  // namespace balance

@@ -179,7 +179,9 @@ GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool s
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
-             .emplace(key, build_compute_program(variant_source(features, shown, skip, gradient_volume),
+             .emplace(key, build_compute_program(variant_edit_ ? variant_edit_(variant_source(features, shown, skip,
+                                                                                           gradient_volume))
+                                                               : variant_source(features, shown, skip, gradient_volume),
                                                  "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -100,6 +101,13 @@ class Raycaster {
   // instead of differences on the fly.
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume);
   size_t compiled_variants() const { return programs_.size(); }
+  // For measurements of alternatives in the hot loop (render-sample-cost): an
+  // edit applied to each raycasting variant's source before it is compiled;
+  // the compiled variants are dropped.  Empty: none.
+  void set_variant_edit(std::function<std::string(const std::string &)> edit) {
+    variant_edit_ = std::move(edit);
+    programs_.clear();
+  }
 
  private:
   GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume);
@@ -124,6 +132,7 @@ class Raycaster {
   GlBuffer pending_buf_;  // cast_shown's per-pixel count of level-7 passes cast (0 between casts)
   size_t shown_capacity_ = 0;
   std::map<int, GlProgram> programs_;
+  std::function<std::string(const std::string &)> variant_edit_;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]
   GlProgram resolve_pixels_program_;
   bool samples_only_ = false;

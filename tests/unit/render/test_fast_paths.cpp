@@ -142,7 +142,7 @@ TEST(EmptySpace, DistanceMapIsTheChebyshevDistanceToAnOccupiedCell) {
   for (int z = 0; z < c.z; ++z)
     for (int y = 0; y < c.y; ++y)
       for (int x = 0; x < c.x; ++x) {
-        int best = 255;
+        int best = kSkipDistanceCap;
         for (int qz = 0; qz < c.z; ++qz)
           for (int qy = 0; qy < c.y; ++qy)
             for (int qx = 0; qx < c.x; ++qx)
@@ -150,7 +150,7 @@ TEST(EmptySpace, DistanceMapIsTheChebyshevDistanceToAnOccupiedCell) {
                 best = std::min(best, std::max({std::abs(x - qx), std::abs(y - qy), std::abs(z - qz)}));
         EXPECT_EQ(d[(static_cast<size_t>(z) * c.y + y) * c.x + x], best);
       }
-  EXPECT_EQ(cell_distance_map(std::vector<uint8_t>(occ.size(), 0), c), std::vector<uint8_t>(occ.size(), 255));
+  EXPECT_EQ(cell_distance_map(std::vector<uint8_t>(occ.size(), 0), c), std::vector<uint8_t>(occ.size(), kSkipDistanceCap));
 }
 
 TEST(GradientVolume, TheRuleIsEightBytesPerVoxelWithinTheBudget) {

@@ -1,0 +1,247 @@
+// render-sample-cost: what one sample costs, and what empty-space skipping and
+// the gradient volume save, on real volumes at a real frame size.
+//
+// For each volume file and transfer function (sparse: opacity 0 up to a
+// quarter of the window, then a ramp to 0.6; dense: opacity from the bottom
+// of the window) it renders the direct level-7 image at the orbit camera's
+// default pose with shading on, in these variants, round-robin, --repeat
+// times each:
+//   baseline      every sample taken, gradients differenced on the fly (six reads)
+//   skip          empty-space skipping
+//   gradient      the precomputed gradient volume (one read)
+//   skip+gradient both (the default)
+//   unshaded      shading off, without and with skipping
+//   termination   early ray termination at 0.95 and 0.999 instead of 0.99
+// and with --experiments edits of the shader (no sample counter, trilinear
+// interpolation by hand); --tf none (no opacity anywhere) gives the cost of
+// the rays alone.
+// and prints per variant the median render time, the ratio to the baseline,
+// the samples taken, the time per sample and the PSNR against the baseline's
+// image.  Markdown on stdout.
+//
+//   render-sample-cost --volumes a.nhdr,b.nii.gz [--size 1024x600] [--repeat 5] [--tf sparse,dense]
+//                      [--experiments]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "render/egl_context.h"
+#include "render/io/transfer_function.h"
+#include "render/io/volume.h"
+#include "render/renderer.h"
+#include "tools/common/cli.h"
+
+using namespace balance;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
+  double se = 0;
+  size_t n = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (i % 4 == 3) continue;
+    const double d = double(a[i]) - b[i];
+    se += d * d;
+    ++n;
+  }
+  return se == 0 ? INFINITY : 10 * std::log10(255.0 * 255.0 * n / se);
+}
+
+TransferFunction named_tf(const std::string &name) {
+  if (name == "sparse")
+    return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
+                           {0.25f, {0.9f, 0.6f, 0.4f, 0.0f}},
+                           {1.0f, {1.0f, 1.0f, 0.95f, 0.6f}}},
+                          "sparse");
+  if (name == "none") {  // every sample transparent: what a ray costs without samples
+    TransferFunction tf = tf_preset("grayscale");
+    for (auto &e : tf.table) e.a = 0.0f;
+    return tf;
+  }
+  if (name == "dense")
+    return tf_from_points({{0.0f, {0.1f, 0.2f, 0.6f, 0.0f}},
+                           {0.02f, {0.2f, 0.3f, 0.6f, 0.01f}},
+                           {1.0f, {1.0f, 0.9f, 0.7f, 0.3f}}},
+                          "dense");
+  return tf_preset(name);
+}
+
+struct Variant {
+  const char *name;
+  bool skip, gradient_volume, shading;
+  float termination;
+  const char *find = nullptr, *replace = nullptr;  // an edit of the shader source (--experiments)
+};
+
+// Trilinear interpolation written out over texelFetch: the eight voxels and
+// seven lerps the sampler does, in the same clamp-to-edge convention.
+const char *kByHand =
+    "vec3 xv = tex * vec3(textureSize(u_volume, 0)) - 0.5; ivec3 i0 = ivec3(floor(xv)); vec3 f = xv - vec3(i0);\n"
+    "      ivec3 hi = textureSize(u_volume, 0) - 1; ivec3 a = clamp(i0, ivec3(0), hi), b = clamp(i0 + 1, ivec3(0), hi);\n"
+    "      float v = mix(mix(mix(texelFetch(u_volume, a, 0).r, texelFetch(u_volume, ivec3(b.x, a.y, a.z), 0).r, f.x),\n"
+    "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, a.z), 0).r, texelFetch(u_volume, ivec3(b.x, b.y, a.z), 0).r, f.x), f.y),\n"
+    "                    mix(mix(texelFetch(u_volume, ivec3(a.x, a.y, b.z), 0).r, texelFetch(u_volume, ivec3(b.x, a.y, b.z), 0).r, f.x),\n"
+    "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, b.z), 0).r, texelFetch(u_volume, b, 0).r, f.x), f.y), f.z);";
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  std::string volumes, size = "1024x600", tfs = "sparse,dense";
+  int repeat = 5;
+  bool experiments = false;
+  for (int i = 1; i < argc; ++i) {
+    auto next = [&](const char *name) -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "render-sample-cost: %s needs a value\n", name);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (!std::strcmp(argv[i], "--volumes"))
+      volumes = next("--volumes");
+    else if (!std::strcmp(argv[i], "--size"))
+      size = next("--size");
+    else if (!std::strcmp(argv[i], "--repeat"))
+      repeat = std::max(1, std::stoi(next("--repeat")));
+    else if (!std::strcmp(argv[i], "--tf"))
+      tfs = next("--tf");
+    else if (!std::strcmp(argv[i], "--experiments"))
+      experiments = true;
+    else {
+      std::fprintf(stderr, "usage: %s --volumes a,b [--size WxH] [--repeat N] [--tf sparse,dense,none] [--experiments]\n", argv[0]);
+      return 2;
+    }
+  }
+  const auto wh = split_list(size, 'x');
+  if (volumes.empty() || wh.size() != 2) {
+    std::fprintf(stderr, "render-sample-cost: --volumes and a WxH --size needed\n");
+    return 2;
+  }
+  const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
+  std::vector<Variant> variants = {
+      {"baseline (all samples, differences)", false, false, true, 0.99f},
+      {"skip", true, false, true, 0.99f},
+      {"gradient volume", false, true, true, 0.99f},
+      {"skip + gradient volume", true, true, true, 0.99f},
+      {"unshaded", false, false, false, 0.99f},
+      {"unshaded + skip", true, false, false, 0.99f},
+      {"skip + gradient, termination 0.95", true, true, true, 0.95f},
+      {"skip + gradient, termination 0.999", true, true, true, 0.999f},
+  };
+  if (experiments) {
+    variants.push_back({"skip + gradient, no sample counter", true, true, true, 0.99f,
+                        "atomicAdd(sample_count, samples);", ""});
+    variants.push_back({"skip + gradient, trilinear by hand", true, true, true, 0.99f,
+                        "float v = texture(u_volume, tex).r;", kByHand});
+    variants.push_back({"unshaded, trilinear by hand", false, false, false, 0.99f,
+                        "float v = texture(u_volume, tex).r;", kByHand});
+  }
+  try {
+    EglContext egl(-1);
+    EglContext::ScopedCurrent current(egl);
+    std::printf("# render-sample-cost\n\nDevice: %s. %dx%d, direct level-7 render, step 0.5 voxel, median of %d.\n\n",
+                egl.description().c_str(), w, h, repeat);
+    // Variants with a shader edit have a renderer of their own (its programs
+    // compiled once); the others share one with the gradient volume and one
+    // without (a budget of 0 frees it).
+    ProgressiveRenderer base_renderer, fly_renderer;
+    ProgressiveRenderer &r = base_renderer;
+    r.resize(w, h);
+    fly_renderer.resize(w, h);
+    fly_renderer.raycaster().set_gradient_budget(0);
+    std::vector<std::unique_ptr<ProgressiveRenderer>> edited(variants.size());
+    for (size_t v = 0; v < variants.size(); ++v)
+      if (variants[v].find) {
+        edited[v] = std::make_unique<ProgressiveRenderer>();
+        edited[v]->resize(w, h);
+        const std::string find = variants[v].find, repl = variants[v].replace;
+        edited[v]->raycaster().set_variant_edit([find, repl](const std::string &src) {
+          std::string out = src;
+          const size_t at = out.find(find);
+          if (at == std::string::npos) throw std::runtime_error("edit not found: " + find);
+          return out.replace(at, find.size(), repl);
+        });
+      }
+    std::vector<uint32_t> tasks;
+    for (int y = 0; y < ((h + 7) / 8) * 8; ++y)
+      for (int x = 0; x < ((w + 7) / 8) * 8; ++x)
+        for (uint32_t p = 0; p < 4; ++p) tasks.push_back(pack_task(x, y, p));
+    const std::vector<int8_t> levels(static_cast<size_t>(r.grid().block_count()), 7);
+    for (const std::string &file : split_list(volumes, ',')) {
+      const Volume vol = load_volume(file);
+      const auto t_up = std::chrono::steady_clock::now();
+      r.set_volume(vol);  // includes the min/max grid
+      glFinish();
+      fly_renderer.set_volume(vol);
+      for (auto &e : edited)
+        if (e) e->set_volume(vol);
+      const double upload_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_up).count();
+      for (const std::string &tf_name : split_list(tfs, ',')) {
+        r.set_transfer_function(named_tf(tf_name));
+        fly_renderer.set_transfer_function(named_tf(tf_name));
+        for (auto &e : edited)
+          if (e) e->set_transfer_function(named_tf(tf_name));
+        Scene scene;
+        scene.window_low = vol.window_low;
+        scene.window_high = vol.window_high;
+        std::vector<std::vector<double>> times(variants.size());
+        std::vector<uint64_t> samples(variants.size());
+        std::vector<std::vector<uint8_t>> images(variants.size(), std::vector<uint8_t>(size_t(w) * h * 4));
+        double grad_ms = 0.0;
+        for (int rep = 0; rep <= repeat; ++rep)  // round 0 warms up (compiles, gradient volume)
+          for (size_t v = 0; v < variants.size(); ++v) {
+            const Variant &var = variants[v];
+            ProgressiveRenderer &r = var.find ? *edited[v] : (var.gradient_volume ? base_renderer : fly_renderer);
+            r.raycaster().set_skipping(var.skip);
+            if (var.find) r.raycaster().set_gradient_budget(var.gradient_volume ? kDefaultGradientBudget : 0);
+            Scene s = scene;
+            s.features.shading = var.shading;
+            s.termination = var.termination;
+            const bool first_gradient = var.gradient_volume && !r.raycaster().has_gradient_volume();
+            r.begin_frame(s);
+            const CastStats st = r.raycaster().cast(tasks, s);
+            if (first_gradient) grad_ms = st.seconds * 1e3;  // includes the gradient volume's computation
+            if (rep == 0) {
+              r.raycaster().resolve(levels, s, images[v].data());
+              samples[v] = st.samples;
+              continue;
+            }
+            times[v].push_back(st.seconds);
+          }
+        std::printf("## %s (%dx%dx%d), %s transfer function\n\n", file.c_str(), vol.nx, vol.ny, vol.nz,
+                    tf_name.c_str());
+        const glm::ivec3 c = r.raycaster().skip_map().cells();
+        std::printf("Volume upload with its min/max grid %.0f ms; first cast with the gradient volume (made in it) "
+                    "%.0f ms; %zu of %zu cells (%d^3 voxels) empty.\n\n",
+                    upload_ms, grad_ms, r.raycaster().skip_map().empty_cells(), size_t(c.x) * c.y * c.z,
+                    kSkipCellVoxels);
+        std::printf("| variant | ms | ratio to baseline | Msamples | ns/sample | PSNR vs baseline (dB) |\n"
+                    "|---|---|---|---|---|---|\n");
+        const double base = median(times[0]);
+        for (size_t v = 0; v < variants.size(); ++v) {
+          const double t = median(times[v]);
+          std::printf("| %s | %.0f | %.2f | %.1f | %.1f | %.1f |\n", variants[v].name, t * 1e3, t / base,
+                      samples[v] / 1e6, samples[v] ? t * 1e9 / samples[v] : 0.0, psnr(images[v], images[0]));
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+      }
+    }
+  } catch (const std::exception &e) {
+    std::fprintf(stderr, "render-sample-cost: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
