@@ -22,9 +22,9 @@ std::string stage(const char *name) {
   return std::string("// ---- ") + name + "\n" + s + "\n";
 }
 
-int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume) {
+int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings) {
   return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) |
-         (f.shading && gradient_volume ? 32 : 0);
+         (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6);
 }
 
 void check_gl(const char *what) {
@@ -42,13 +42,22 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   return variant_source(features, shown, false, false);
 }
 
-std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume) {
+int Raycaster::pass_squarings(double step_voxels) {
+  for (int k = 0; k <= 3; ++k)
+    if (4.0 * step_voxels == static_cast<double>(1 << k)) return k;
+  return -1;
+}
+
+std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
+                                      int squarings) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
+  if (squarings >= 0) src += "#define PASS_SQUARINGS " + std::to_string(squarings) + "\n";
   src += stage("common.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
   src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
+  if (skip) src += "const float kCellVoxels = " + std::to_string(kSkipCellVoxels) + ".0;\n";
   src += stage(skip ? "skip_cells.glsl" : "skip_none.glsl");
   src += stage("classify.glsl");
   if (features.shading) {
@@ -174,14 +183,16 @@ void Raycaster::resize(int width, int height) {
   check_gl("resize");
 }
 
-GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume) {
-  const int key = feature_key(features, shown, skip, gradient_volume);
+GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
+                               int squarings) {
+  const int key = feature_key(features, shown, skip, gradient_volume, squarings);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
              .emplace(key, build_compute_program(variant_edit_ ? variant_edit_(variant_source(features, shown, skip,
-                                                                                           gradient_volume))
-                                                               : variant_source(features, shown, skip, gradient_volume),
+                                                                                           gradient_volume, squarings))
+                                                               : variant_source(features, shown, skip, gradient_volume,
+                                                                                squarings),
                                                  "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
@@ -236,7 +247,8 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   const auto start = std::chrono::steady_clock::now();
   const bool skip = skipping_ && skip_.update(scene.window_low, scene.window_high);
   const bool gradient_volume = use_gradient_volume(scene);
-  const GLuint prog = program_for(scene.features, shown != nullptr, skip, gradient_volume);
+  const GLuint prog = program_for(scene.features, shown != nullptr, skip, gradient_volume,
+                                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1);
   glUseProgram(prog);
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);

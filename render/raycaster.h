@@ -43,6 +43,9 @@ class Raycaster {
   // that shows this Volume (render/volume_texture_cache.h): uploaded only by
   // the first.
   void set_volume(const std::shared_ptr<const Volume> &volume);
+  // The opacity correction by squaring where the pass step is a power of two
+  // voxels (on by default); off: always pow (for measurements).
+  void set_power_by_squaring(bool on) { squaring_ = on; }
   // The GL name of the volume texture in use (0: none), for tests.
   GLuint volume_texture() const { return shared_tex_ ? shared_tex_->name() : volume_tex_.get(); }
   void set_transfer_function(const TransferFunction &tf);
@@ -98,8 +101,13 @@ class Raycaster {
   // `shown`, the variant of cast_shown().
   static std::string variant_source(const RenderFeatures &features, bool shown = false);
   // The same with empty-space skipping and, for shading, the gradient volume
-  // instead of differences on the fly.
-  static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume);
+  // instead of differences on the fly; `squarings` >= 0: the pass step is
+  // 2^squarings voxels, the opacity correction a power by squaring.
+  static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
+                                    int squarings = -1);
+  // 0..3 when 4 x step_voxels is 1, 2, 4 or 8 (the opacity correction's
+  // exponent), else -1.
+  static int pass_squarings(double step_voxels);
   size_t compiled_variants() const { return programs_.size(); }
   // For measurements of alternatives in the hot loop (render-sample-cost): an
   // edit applied to each raycasting variant's source before it is compiled;
@@ -110,7 +118,7 @@ class Raycaster {
   }
 
  private:
-  GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume);
+  GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings);
   bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 
@@ -124,7 +132,8 @@ class Raycaster {
   bool skipping_ = true;
   GradientVolume gradient_;
   size_t gradient_budget_ = kDefaultGradientBudget;
-  bool gradient_failed_ = false;  // the budget allowed it but GL could not make it: on the fly
+  bool gradient_failed_ = false;
+  bool squaring_ = true;  // the budget allowed it but GL could not make it: on the fly
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;

@@ -7,6 +7,12 @@ vec3 shade(vec3 tex, vec3 rgb, vec3 view_dir) {
   vec3 n = -g / len;
   vec3 l = -view_dir;  // headlight
   float diff = abs(dot(n, l));
-  float spec = pow(abs(dot(n, normalize(l - view_dir))), 32.0);
+  // A headlight's half vector normalize(l - view_dir) is l itself, so the
+  // specular term is diff^32: five squarings (a pow costs a log2 and an exp2).
+  float s = diff * diff;
+  s *= s;
+  s *= s;
+  s *= s;
+  float spec = s * s;
   return rgb * (0.3 + 0.7 * diff) + vec3(0.25 * spec);
 }

@@ -6,7 +6,7 @@
 layout(binding = 2) uniform usampler3D u_cell_distance;  // Chebyshev distance to the nearest occupied cell
 uniform vec3 u_voxels;  // volume dimensions
 uniform ivec3 u_cells;  // cells per axis
-const float kCellVoxels = 8.0;  // kSkipCellVoxels
+// kCellVoxels (render/empty_space.h's kSkipCellVoxels) is defined before this stage.
 
 vec3 g_x0, g_dx;       // the ray in voxel coordinates (x = tex n - 0.5): x(t) = g_x0 + t g_dx
 float g_next_check;    // no cell lookup before this t: the samples there lie in an occupied cell

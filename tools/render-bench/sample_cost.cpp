@@ -6,7 +6,10 @@
 // of the window) it renders the direct level-7 image at the orbit camera's
 // default pose with shading on, in these variants, round-robin, --repeat
 // times each:
-//   baseline      every sample taken, gradients differenced on the fly (six reads)
+//   baseline      the shader as it was: every sample taken, gradients differenced
+//                 on the fly (six reads), pow for the opacity correction and the
+//                 specular term
+//   all samples   the same with the cheaper opacity correction and specular term
 //   skip          empty-space skipping
 //   gradient      the precomputed gradient volume (one read)
 //   skip+gradient both (the default)
@@ -20,8 +23,10 @@
 // image.  Markdown on stdout.
 //
 //   render-sample-cost --volumes a.nhdr,b.nii.gz [--size 1024x600] [--repeat 5] [--tf sparse,dense]
-//                      [--experiments]
+//                      [--experiments] [--save DIR]
+// --save writes the baseline's and the default's images as PPM into DIR.
 #include <algorithm>
+#include <fstream>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -86,6 +91,10 @@ struct Variant {
 
 // Trilinear interpolation written out over texelFetch: the eight voxels and
 // seven lerps the sampler does, in the same clamp-to-edge convention.
+// The specular term as it was: pow and the half vector.
+const char *kTodaySpecFind = "float spec = s * s;";
+const char *kTodaySpec = "float spec = pow(abs(dot(n, normalize(l - view_dir))), 32.0);";
+
 const char *kByHand =
     "vec3 xv = tex * vec3(textureSize(u_volume, 0)) - 0.5; ivec3 i0 = ivec3(floor(xv)); vec3 f = xv - vec3(i0);\n"
     "      ivec3 hi = textureSize(u_volume, 0) - 1; ivec3 a = clamp(i0, ivec3(0), hi), b = clamp(i0 + 1, ivec3(0), hi);\n"
@@ -100,6 +109,7 @@ int main(int argc, char **argv) {
   std::string volumes, size = "1024x600", tfs = "sparse,dense";
   int repeat = 5;
   bool experiments = false;
+  std::string save;
   for (int i = 1; i < argc; ++i) {
     auto next = [&](const char *name) -> std::string {
       if (i + 1 >= argc) {
@@ -116,10 +126,12 @@ int main(int argc, char **argv) {
       repeat = std::max(1, std::stoi(next("--repeat")));
     else if (!std::strcmp(argv[i], "--tf"))
       tfs = next("--tf");
+    else if (!std::strcmp(argv[i], "--save"))
+      save = next("--save");
     else if (!std::strcmp(argv[i], "--experiments"))
       experiments = true;
     else {
-      std::fprintf(stderr, "usage: %s --volumes a,b [--size WxH] [--repeat N] [--tf sparse,dense,none] [--experiments]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s --volumes a,b [--size WxH] [--repeat N] [--tf sparse,dense,none] [--experiments] [--save DIR]\n", argv[0]);
       return 2;
     }
   }
@@ -130,7 +142,8 @@ int main(int argc, char **argv) {
   }
   const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
   std::vector<Variant> variants = {
-      {"baseline (all samples, differences)", false, false, true, 0.99f},
+      {"baseline: the shader before these changes", false, false, true, 0.99f, kTodaySpecFind, kTodaySpec},
+      {"all samples, differences", false, false, true, 0.99f},
       {"skip", true, false, true, 0.99f},
       {"gradient volume", false, true, true, 0.99f},
       {"skip + gradient volume", true, true, true, 0.99f},
@@ -166,6 +179,7 @@ int main(int argc, char **argv) {
         edited[v] = std::make_unique<ProgressiveRenderer>();
         edited[v]->resize(w, h);
         const std::string find = variants[v].find, repl = variants[v].replace;
+        if (variants[v].replace == std::string(kTodaySpec)) edited[v]->raycaster().set_power_by_squaring(false);
         edited[v]->raycaster().set_variant_edit([find, repl](const std::string &src) {
           std::string out = src;
           const size_t at = out.find(find);
@@ -237,6 +251,14 @@ int main(int argc, char **argv) {
         }
         std::printf("\n");
         std::fflush(stdout);
+        if (!save.empty()) {  // the baseline's and the default's (skip + gradient volume) images, as PPM
+          const std::string stem = save + "/" + file.substr(file.find_last_of('/') + 1) + "-" + tf_name;
+          for (size_t v : {size_t(0), size_t(4)}) {
+            std::ofstream out(stem + (v == 0 ? "-baseline.ppm" : "-default.ppm"), std::ios::binary);
+            out << "P6\n" << w << " " << h << "\n255\n";
+            for (size_t i = 0; i < images[v].size(); i += 4) out.write(reinterpret_cast<const char *>(&images[v][i]), 3);
+          }
+        }
       }
     }
   } catch (const std::exception &e) {

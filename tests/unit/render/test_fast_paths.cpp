@@ -292,3 +292,58 @@ TEST_F(FastPathTest, GradientVolumeShadesLikeDifferencesOnTheFly) {
   EXPECT_FALSE(pre.raycaster().has_gradient_volume()) << "over the budget: on the fly";
   EXPECT_EQ(levels(pre, scene, nullptr), b);
 }
+
+// The scene picks the variant: with shading off neither gradient stage
+// exists, with the gradient volume no differences are taken, without
+// skipping no cell lookup; the opacity correction squares where the pass step
+// is a power of two voxels.
+TEST(FastPathVariants, TheSceneChoosesTheStages) {
+  RenderFeatures shaded, flat;
+  flat.shading = false;
+  const std::string none = Raycaster::variant_source(flat, false, true, true);
+  EXPECT_EQ(none.find("u_gradient"), std::string::npos);
+  EXPECT_EQ(none.find("u_voxel;"), std::string::npos);
+  EXPECT_NE(none.find("u_cell_distance"), std::string::npos);
+  const std::string volume = Raycaster::variant_source(shaded, false, false, true);
+  EXPECT_NE(volume.find("u_gradient"), std::string::npos);
+  EXPECT_EQ(volume.find("u_voxel;"), std::string::npos);
+  EXPECT_EQ(volume.find("u_cell_distance"), std::string::npos);
+  const std::string fly = Raycaster::variant_source(shaded, false, false, false);
+  EXPECT_EQ(fly.find("u_gradient"), std::string::npos);
+  EXPECT_NE(fly.find("u_voxel;"), std::string::npos);
+  EXPECT_EQ(Raycaster::pass_squarings(0.5), 1);
+  EXPECT_EQ(Raycaster::pass_squarings(0.25), 0);
+  EXPECT_EQ(Raycaster::pass_squarings(1.0), 2);
+  EXPECT_EQ(Raycaster::pass_squarings(2.0), 3);
+  EXPECT_EQ(Raycaster::pass_squarings(0.3), -1);
+  EXPECT_NE(Raycaster::variant_source(shaded, false, false, false, 1).find("#define PASS_SQUARINGS 1"),
+            std::string::npos);
+  EXPECT_EQ(Raycaster::variant_source(shaded).find("#define PASS_SQUARINGS"), std::string::npos);
+}
+
+// A step that is no power of two (pow) and one that is (squaring) both match
+// the CPU reference, which uses pow in double.
+TEST_F(FastPathTest, OpacityCorrectionBySquaringMatchesPow) {
+  const Volume vol = blob_volume();
+  for (double step : {0.5, 0.3, 1.0}) {
+    Scene scene = skip_scene();
+    scene.step_voxels = step;
+    scene.features.shading = false;
+    ProgressiveRenderer squared, plain;
+    for (ProgressiveRenderer *r : {&squared, &plain}) {
+      r->set_volume(vol);
+      r->set_transfer_function(dense_tf());
+      r->resize(32, 24);
+    }
+    plain.raycaster().set_power_by_squaring(false);
+    const auto a = levels(squared, scene, nullptr)[7];
+    const auto b = levels(plain, scene, nullptr)[7];
+    const auto ref = balance::testing::reference_render(vol, dense_tf(), scene, 32, 24);
+    int worst = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      worst = std::max(worst, std::abs(int(a[i]) - int(b[i])));
+      EXPECT_LE(std::abs(int(a[i]) - int(ref[i])), 1) << "step " << step;
+    }
+    EXPECT_LE(worst, 1) << "step " << step;
+  }
+}
