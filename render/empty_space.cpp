@@ -9,6 +9,7 @@ namespace balance {
 
 MinMaxGrid build_min_max_grid(const Volume &v, int b) {
   MinMaxGrid g;
+  g.cell_voxels = b;
   const glm::ivec3 n(v.nx, v.ny, v.nz);
   g.cells = (n + b - 1) / b;
   g.lo.assign(static_cast<size_t>(g.cells.x) * g.cells.y * g.cells.z, std::numeric_limits<float>::infinity());

@@ -44,6 +44,7 @@ constexpr int kSkipCellVoxels = 8;     // B: macro cell edge in voxels
 constexpr int kSkipDistanceCap = 32;  // distance map entries are at most this
 
 struct MinMaxGrid {
+  int cell_voxels = kSkipCellVoxels;  // B
   glm::ivec3 cells{0};      // ceil(n / B) per axis
   std::vector<float> lo, hi;  // per cell, x fastest
   size_t cell_count() const { return lo.size(); }

@@ -15,22 +15,26 @@ bool gradient_volume_fits(glm::ivec3 dims, size_t budget_bytes) {
   return voxels <= budget_bytes / kGradientBytesPerVoxel;
 }
 
-void GradientVolume::compute(GLuint volume, glm::ivec3 dims) {
-  if (!program_) {
+void GradientVolume::compute(GLuint volume, glm::ivec3 dims, bool float32) {
+  GlProgram &program = program_[float32 ? 1 : 0];
+  if (!program) {
     const char *src = shader_source("gradient.comp.glsl");
     if (!src) throw GlError("shader stage missing from the build: gradient.comp.glsl");
-    program_ = build_compute_program(std::string("#version 430 core\n") + src, "gradient volume");
+    program = build_compute_program(
+        std::string("#version 430 core\n#define GRADIENT_FORMAT ") + (float32 ? "rgba32f" : "rgba16f") + "\n" + src,
+        "gradient volume");
   }
+  const GLenum format = float32 ? GL_RGBA32F : GL_RGBA16F;
   tex_ = make_texture(GL_TEXTURE_3D);
-  glTextureStorage3D(tex_.get(), 1, GL_RGBA16F, dims.x, dims.y, dims.z);
+  glTextureStorage3D(tex_.get(), 1, format, dims.x, dims.y, dims.z);
   glTextureParameteri(tex_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(tex_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
     glTextureParameteri(tex_.get(), w, GL_CLAMP_TO_EDGE);
-  glUseProgram(program_.get());
-  glUniform3i(glGetUniformLocation(program_.get(), "u_dims"), dims.x, dims.y, dims.z);
+  glUseProgram(program.get());
+  glUniform3i(glGetUniformLocation(program.get(), "u_dims"), dims.x, dims.y, dims.z);
   glBindTextureUnit(0, volume);
-  glBindImageTexture(0, tex_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  glBindImageTexture(0, tex_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, format);
   glDispatchCompute(static_cast<GLuint>((dims.x + 7) / 8), static_cast<GLuint>((dims.y + 7) / 8),
                     static_cast<GLuint>(dims.z));
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);

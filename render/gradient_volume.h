@@ -26,14 +26,15 @@ class GradientVolume {
  public:
   // Computes the gradient volume of the R32F texture `volume` (dims voxels).
   // Needs a current context; throws GlError when the texture cannot be made.
-  void compute(GLuint volume, glm::ivec3 dims);
+  // `float32`: RGBA32F instead of RGBA16F (for measurements).
+  void compute(GLuint volume, glm::ivec3 dims, bool float32 = false);
   void reset() { tex_.reset(); }
   GLuint texture() const { return tex_.get(); }
   explicit operator bool() const { return bool(tex_); }
 
  private:
   GlTexture tex_;
-  GlProgram program_;
+  GlProgram program_[2];  // [float32]
 };
 
 }  // namespace balance

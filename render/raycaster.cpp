@@ -22,9 +22,9 @@ std::string stage(const char *name) {
   return std::string("// ---- ") + name + "\n" + s + "\n";
 }
 
-int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings) {
+int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings, int cell_voxels) {
   return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) |
-         (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6);
+         (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6) | (skip ? cell_voxels << 9 : 0);
 }
 
 void check_gl(const char *what) {
@@ -49,7 +49,7 @@ int Raycaster::pass_squarings(double step_voxels) {
 }
 
 std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                      int squarings) {
+                                      int squarings, int cell_voxels) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
@@ -57,7 +57,7 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   src += stage("common.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
   src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
-  if (skip) src += "const float kCellVoxels = " + std::to_string(kSkipCellVoxels) + ".0;\n";
+  if (skip) src += "const float kCellVoxels = " + std::to_string(cell_voxels) + ".0;\n";
   src += stage(skip ? "skip_cells.glsl" : "skip_none.glsl");
   src += stage("classify.glsl");
   if (features.shading) {
@@ -136,7 +136,7 @@ void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
 void Raycaster::set_geometry(const Volume &v) {
   // The volume's derived data: its min/max grid now, its gradients at the
   // first shaded cast.
-  skip_.set_volume(v);
+  skip_.set_volume(v, cell_voxels_);
   gradient_.reset();
   gradient_failed_ = false;
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
@@ -185,14 +185,16 @@ void Raycaster::resize(int width, int height) {
 
 GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
                                int squarings) {
-  const int key = feature_key(features, shown, skip, gradient_volume, squarings);
+  const int cells = skip_.cell_voxels();
+  const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
              .emplace(key, build_compute_program(variant_edit_ ? variant_edit_(variant_source(features, shown, skip,
-                                                                                           gradient_volume, squarings))
+                                                                                           gradient_volume, squarings,
+                                                                                           cells))
                                                                : variant_source(features, shown, skip, gradient_volume,
-                                                                                squarings),
+                                                                                squarings, cells),
                                                  "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
@@ -210,7 +212,7 @@ bool Raycaster::use_gradient_volume(const Scene &scene) {
   if (!scene.features.shading || gradient_failed_ || !gradient_volume_fits(dims_, gradient_budget_)) return false;
   if (!gradient_) {
     try {
-      gradient_.compute(volume_texture(), dims_);
+      gradient_.compute(volume_texture(), dims_, gradient_float32_);
     } catch (const GlError &) {
       gradient_failed_ = true;  // out of memory for it: differences on the fly
       return false;

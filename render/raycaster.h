@@ -87,6 +87,9 @@ class Raycaster {
   void set_skipping(bool on) { skipping_ = on; }
   bool skipping() const { return skipping_; }
   const SkipMap &skip_map() const { return skip_; }
+  // The macro cell edge in voxels (for measurements; default
+  // kSkipCellVoxels, 4..32), taking effect at the next set_volume.
+  void set_skip_cell_voxels(int voxels) { cell_voxels_ = voxels < 4 ? 4 : (voxels > 32 ? 32 : voxels); }
 
   // Shaded samples read a precomputed gradient volume when the volume's
   // gradients fit `bytes` (render/gradient_volume.h; default
@@ -96,6 +99,9 @@ class Raycaster {
   size_t gradient_budget() const { return gradient_budget_; }
   // Whether a gradient volume exists now (made at the first shaded cast).
   bool has_gradient_volume() const { return bool(gradient_); }
+  // The gradient volume in RGBA32F instead of RGBA16F (for measurements:
+  // twice the memory, no half-float rounding); takes effect at its next making.
+  void set_gradient_float32(bool on) { gradient_float32_ = on; }
 
   // The GLSL source of the variant for `features` (for tests and docs); with
   // `shown`, the variant of cast_shown().
@@ -104,7 +110,7 @@ class Raycaster {
   // instead of differences on the fly; `squarings` >= 0: the pass step is
   // 2^squarings voxels, the opacity correction a power by squaring.
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                    int squarings = -1);
+                                    int squarings = -1, int cell_voxels = kSkipCellVoxels);
   // 0..3 when 4 x step_voxels is 1, 2, 4 or 8 (the opacity correction's
   // exponent), else -1.
   static int pass_squarings(double step_voxels);
@@ -119,6 +125,7 @@ class Raycaster {
 
  private:
   GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings);
+  int cell_voxels_ = kSkipCellVoxels;
   bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 
@@ -133,7 +140,8 @@ class Raycaster {
   GradientVolume gradient_;
   size_t gradient_budget_ = kDefaultGradientBudget;
   bool gradient_failed_ = false;
-  bool squaring_ = true;  // the budget allowed it but GL could not make it: on the fly
+  bool squaring_ = true;
+  bool gradient_float32_ = false;  // the budget allowed it but GL could not make it: on the fly
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;

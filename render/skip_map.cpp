@@ -5,8 +5,8 @@
 
 namespace balance {
 
-void SkipMap::set_volume(const Volume &volume) {
-  grid_ = build_min_max_grid(volume);
+void SkipMap::set_volume(const Volume &volume, int cell_voxels) {
+  grid_ = build_min_max_grid(volume, cell_voxels);
   tex_ = make_texture(GL_TEXTURE_3D);
   glTextureStorage3D(tex_.get(), 1, GL_R8UI, grid_.cells.x, grid_.cells.y, grid_.cells.z);
   glTextureParameteri(tex_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);

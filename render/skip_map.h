@@ -16,7 +16,7 @@ namespace balance {
 
 class SkipMap {
  public:
-  void set_volume(const Volume &volume);
+  void set_volume(const Volume &volume, int cell_voxels = kSkipCellVoxels);
   void set_transfer_function(const TransferFunction &tf);
   // Brings the distance map up to date for the window; false when no cell is
   // empty (then skipping cannot help and the cast uses the variant without it).
@@ -24,6 +24,7 @@ class SkipMap {
 
   GLuint texture() const { return tex_.get(); }
   glm::ivec3 cells() const { return grid_.cells; }
+  int cell_voxels() const { return grid_.cell_voxels; }
   size_t empty_cells() const { return empty_; }
   size_t rebuilds() const { return rebuilds_; }  // distance maps computed so far (tests)
 

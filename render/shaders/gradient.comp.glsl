@@ -5,7 +5,7 @@
 // gradient the on-the-fly variant computes; gradient_volume.glsl).
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 layout(binding = 0) uniform sampler3D u_volume;
-layout(rgba16f, binding = 0) writeonly uniform image3D u_out;
+layout(GRADIENT_FORMAT, binding = 0) writeonly uniform image3D u_out;  // rgba16f (rgba32f for measurements)
 uniform ivec3 u_dims;
 float at(ivec3 p) { return texelFetch(u_volume, clamp(p, ivec3(0), u_dims - 1), 0).r; }
 void main() {

@@ -16,7 +16,7 @@
 //   unshaded      shading off, without and with skipping
 //   termination   early ray termination at 0.95 and 0.999 instead of 0.99
 // and with --experiments edits of the shader (no sample counter, trilinear
-// interpolation by hand); --tf none (no opacity anywhere) gives the cost of
+// interpolation by hand), cells of 4 and 16 voxels, an RGBA32F gradient volume; --tf none (no opacity anywhere) gives the cost of
 // the rays alone.
 // and prints per variant the median render time, the ratio to the baseline,
 // the samples taken, the time per sample and the PSNR against the baseline's
@@ -87,6 +87,9 @@ struct Variant {
   bool skip, gradient_volume, shading;
   float termination;
   const char *find = nullptr, *replace = nullptr;  // an edit of the shader source (--experiments)
+  int cell_voxels = 0;     // another macro cell size (--experiments)
+  bool gradient32 = false;  // an RGBA32F gradient volume (--experiments)
+  bool own() const { return find || cell_voxels || gradient32; }
 };
 
 // Trilinear interpolation written out over texelFetch: the eight voxels and
@@ -159,6 +162,9 @@ int main(int argc, char **argv) {
                         "float v = texture(u_volume, tex).r;", kByHand});
     variants.push_back({"unshaded, trilinear by hand", false, false, false, 0.99f,
                         "float v = texture(u_volume, tex).r;", kByHand});
+    variants.push_back({"skip (cells of 4 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 4});
+    variants.push_back({"skip (cells of 16 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 16});
+    variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
   }
   try {
     EglContext egl(-1);
@@ -175,9 +181,12 @@ int main(int argc, char **argv) {
     fly_renderer.raycaster().set_gradient_budget(0);
     std::vector<std::unique_ptr<ProgressiveRenderer>> edited(variants.size());
     for (size_t v = 0; v < variants.size(); ++v)
-      if (variants[v].find) {
+      if (variants[v].own()) {
         edited[v] = std::make_unique<ProgressiveRenderer>();
         edited[v]->resize(w, h);
+        if (variants[v].cell_voxels) edited[v]->raycaster().set_skip_cell_voxels(variants[v].cell_voxels);
+        edited[v]->raycaster().set_gradient_float32(variants[v].gradient32);
+        if (!variants[v].find) continue;
         const std::string find = variants[v].find, repl = variants[v].replace;
         if (variants[v].replace == std::string(kTodaySpec)) edited[v]->raycaster().set_power_by_squaring(false);
         edited[v]->raycaster().set_variant_edit([find, repl](const std::string &src) {
@@ -217,9 +226,9 @@ int main(int argc, char **argv) {
         for (int rep = 0; rep <= repeat; ++rep)  // round 0 warms up (compiles, gradient volume)
           for (size_t v = 0; v < variants.size(); ++v) {
             const Variant &var = variants[v];
-            ProgressiveRenderer &r = var.find ? *edited[v] : (var.gradient_volume ? base_renderer : fly_renderer);
+            ProgressiveRenderer &r = var.own() ? *edited[v] : (var.gradient_volume ? base_renderer : fly_renderer);
             r.raycaster().set_skipping(var.skip);
-            if (var.find) r.raycaster().set_gradient_budget(var.gradient_volume ? kDefaultGradientBudget : 0);
+            if (var.own()) r.raycaster().set_gradient_budget(var.gradient_volume ? kDefaultGradientBudget : 0);
             Scene s = scene;
             s.features.shading = var.shading;
             s.termination = var.termination;
