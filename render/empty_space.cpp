@@ -7,6 +7,11 @@
 
 namespace balance {
 
+int skip_cell_voxels_for(glm::ivec3 n) {
+  const glm::ivec3 c = (n + 3) / 4;
+  return static_cast<size_t>(c.x) * c.y * c.z <= kSkipFineCells ? 4 : kSkipCellVoxels;
+}
+
 MinMaxGrid build_min_max_grid(const Volume &v, int b) {
   MinMaxGrid g;
   g.cell_voxels = b;

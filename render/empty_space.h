@@ -40,8 +40,16 @@
 
 namespace balance {
 
-constexpr int kSkipCellVoxels = 8;     // B: macro cell edge in voxels
+constexpr int kSkipCellVoxels = 8;     // B: macro cell edge in voxels, for volumes over kSkipFineCells cells of 4
 constexpr int kSkipDistanceCap = 32;  // distance map entries are at most this
+constexpr size_t kSkipFineCells = size_t(1) << 18;
+
+// The cell edge for a volume: 4 voxels while that makes at most 2^18 cells
+// (up to 256^3 voxels), else kSkipCellVoxels.  Finer cells leave fewer
+// transparent samples in occupied cells (a quarter fewer samples than cells of
+// 8 on the heads in docs/rendering.md, and faster); the cap keeps the
+// distance map's rebuild on a transfer function or window change short.
+int skip_cell_voxels_for(glm::ivec3 dims);
 
 struct MinMaxGrid {
   int cell_voxels = kSkipCellVoxels;  // B

@@ -136,7 +136,7 @@ void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
 void Raycaster::set_geometry(const Volume &v) {
   // The volume's derived data: its min/max grid now, its gradients at the
   // first shaded cast.
-  skip_.set_volume(v, cell_voxels_);
+  skip_.set_volume(v, cell_voxels_ ? cell_voxels_ : skip_cell_voxels_for(glm::ivec3(v.nx, v.ny, v.nz)));
   gradient_.reset();
   gradient_failed_ = false;
   const glm::ivec3 dims(v.nx, v.ny, v.nz);

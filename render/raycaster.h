@@ -87,9 +87,9 @@ class Raycaster {
   void set_skipping(bool on) { skipping_ = on; }
   bool skipping() const { return skipping_; }
   const SkipMap &skip_map() const { return skip_; }
-  // The macro cell edge in voxels (for measurements; default
-  // kSkipCellVoxels, 4..32), taking effect at the next set_volume.
-  void set_skip_cell_voxels(int voxels) { cell_voxels_ = voxels < 4 ? 4 : (voxels > 32 ? 32 : voxels); }
+  // The macro cell edge in voxels (for measurements, 4..32; 0, the default:
+  // skip_cell_voxels_for the volume), taking effect at the next set_volume.
+  void set_skip_cell_voxels(int voxels) { cell_voxels_ = voxels <= 0 ? 0 : (voxels < 4 ? 4 : (voxels > 32 ? 32 : voxels)); }
 
   // Shaded samples read a precomputed gradient volume when the volume's
   // gradients fit `bytes` (render/gradient_volume.h; default
@@ -125,7 +125,7 @@ class Raycaster {
 
  private:
   GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings);
-  int cell_voxels_ = kSkipCellVoxels;
+  int cell_voxels_ = 0;  // 0: skip_cell_voxels_for the volume
   bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 

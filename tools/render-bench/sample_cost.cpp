@@ -14,10 +14,11 @@
 //   gradient      the precomputed gradient volume (one read)
 //   skip+gradient both (the default)
 //   unshaded      shading off, without and with skipping
+//   cells of 8    skipping over cells of 8 voxels (the default for these sizes: 4)
 //   termination   early ray termination at 0.95 and 0.999 instead of 0.99
-// and with --experiments edits of the shader (no sample counter, trilinear
-// interpolation by hand), cells of 4 and 16 voxels, an RGBA32F gradient volume; --tf none (no opacity anywhere) gives the cost of
-// the rays alone.
+// (with --experiments also edits of the shader: no sample counter, trilinear
+// interpolation by hand; cells of 16 voxels, an RGBA32F gradient volume;
+// --tf none, no opacity anywhere, gives the cost of the rays alone)
 // and prints per variant the median render time, the ratio to the baseline,
 // the samples taken, the time per sample and the PSNR against the baseline's
 // image.  Markdown on stdout.
@@ -152,6 +153,7 @@ int main(int argc, char **argv) {
       {"skip + gradient volume", true, true, true, 0.99f},
       {"unshaded", false, false, false, 0.99f},
       {"unshaded + skip", true, false, false, 0.99f},
+      {"skip (cells of 8 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 8},
       {"skip + gradient, termination 0.95", true, true, true, 0.95f},
       {"skip + gradient, termination 0.999", true, true, true, 0.999f},
   };
@@ -162,7 +164,6 @@ int main(int argc, char **argv) {
                         "float v = texture(u_volume, tex).r;", kByHand});
     variants.push_back({"unshaded, trilinear by hand", false, false, false, 0.99f,
                         "float v = texture(u_volume, tex).r;", kByHand});
-    variants.push_back({"skip (cells of 4 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 4});
     variants.push_back({"skip (cells of 16 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 16});
     variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
   }
@@ -211,6 +212,19 @@ int main(int argc, char **argv) {
         if (e) e->set_volume(vol);
       const double upload_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_up).count();
+      // The volume's derived data on their own: the min/max grid (CPU) and
+      // the gradient volume (a compute dispatch), medians of three.
+      std::vector<double> grid_ms, gradient_ms;
+      for (int k = 0; k < 3; ++k) {
+        auto t = std::chrono::steady_clock::now();
+        const MinMaxGrid g = build_min_max_grid(vol);
+        grid_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+        GradientVolume gv;
+        t = std::chrono::steady_clock::now();
+        gv.compute(r.raycaster().volume_texture(), glm::ivec3(vol.nx, vol.ny, vol.nz));
+        glFinish();
+        gradient_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+      }
       for (const std::string &tf_name : split_list(tfs, ',')) {
         r.set_transfer_function(named_tf(tf_name));
         fly_renderer.set_transfer_function(named_tf(tf_name));
@@ -246,10 +260,10 @@ int main(int argc, char **argv) {
         std::printf("## %s (%dx%dx%d), %s transfer function\n\n", file.c_str(), vol.nx, vol.ny, vol.nz,
                     tf_name.c_str());
         const glm::ivec3 c = r.raycaster().skip_map().cells();
-        std::printf("Volume upload with its min/max grid %.0f ms; first cast with the gradient volume (made in it) "
-                    "%.0f ms; %zu of %zu cells (%d^3 voxels) empty.\n\n",
-                    upload_ms, grad_ms, r.raycaster().skip_map().empty_cells(), size_t(c.x) * c.y * c.z,
-                    kSkipCellVoxels);
+        std::printf("Volume upload with its min/max grid %.0f ms (the grid alone %.1f ms); the gradient volume %.1f ms "
+                    "(first cast with it, made in it, %.0f ms); %zu of %zu cells (%d^3 voxels) empty.\n\n",
+                    upload_ms, median(grid_ms), median(gradient_ms), grad_ms, r.raycaster().skip_map().empty_cells(),
+                    size_t(c.x) * c.y * c.z, r.raycaster().skip_map().cell_voxels());
         std::printf("| variant | ms | ratio to baseline | Msamples | ns/sample | PSNR vs baseline (dB) |\n"
                     "|---|---|---|---|---|---|\n");
         const double base = median(times[0]);
@@ -262,7 +276,7 @@ int main(int argc, char **argv) {
         std::fflush(stdout);
         if (!save.empty()) {  // the baseline's and the default's (skip + gradient volume) images, as PPM
           const std::string stem = save + "/" + file.substr(file.find_last_of('/') + 1) + "-" + tf_name;
-          for (size_t v : {size_t(0), size_t(4)}) {
+          for (size_t v : {size_t(0), size_t(4)}) {  // variants[4]: skip + gradient volume
             std::ofstream out(stem + (v == 0 ? "-baseline.ppm" : "-default.ppm"), std::ios::binary);
             out << "P6\n" << w << " " << h << "\n255\n";
             for (size_t i = 0; i < images[v].size(); i += 4) out.write(reinterpret_cast<const char *>(&images[v][i]), 3);

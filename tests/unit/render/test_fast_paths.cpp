@@ -153,6 +153,13 @@ TEST(EmptySpace, DistanceMapIsTheChebyshevDistanceToAnOccupiedCell) {
   EXPECT_EQ(cell_distance_map(std::vector<uint8_t>(occ.size(), 0), c), std::vector<uint8_t>(occ.size(), kSkipDistanceCap));
 }
 
+TEST(EmptySpace, CellsOfFourUpTo256Cubed) {
+  EXPECT_EQ(skip_cell_voxels_for(glm::ivec3(256, 256, 256)), 4);
+  EXPECT_EQ(skip_cell_voxels_for(glm::ivec3(37, 30, 21)), 4);
+  EXPECT_EQ(skip_cell_voxels_for(glm::ivec3(257, 256, 256)), 8);
+  EXPECT_EQ(skip_cell_voxels_for(glm::ivec3(512, 512, 512)), 8);
+}
+
 TEST(GradientVolume, TheRuleIsEightBytesPerVoxelWithinTheBudget) {
   EXPECT_TRUE(gradient_volume_fits(glm::ivec3(322, 322, 322), kDefaultGradientBudget));
   EXPECT_FALSE(gradient_volume_fits(glm::ivec3(323, 323, 323), kDefaultGradientBudget));
@@ -201,10 +208,10 @@ std::unique_ptr<EglContext> FastPathTest::egl_;
 std::string FastPathTest::skip_reason_;
 
 // Skipping leaves out only samples of opacity 0: every level's image is the
-// same byte for byte, with shading, jitter, a clip box and NaN voxels, while
-// fewer samples are taken.
+// same byte for byte, with shading, jitter, a clip box and NaN voxels, over
+// cells of 4 and of 8 voxels, while fewer samples are taken.
 TEST_F(FastPathTest, SkippingChangesNoPixelAtAnyLevel) {
-  for (int variant = 0; variant < 5; ++variant) {
+  for (int variant = 0; variant < 6; ++variant) {
     const Volume vol = blob_volume(variant == 4);
     Scene scene = skip_scene();
     scene.features.shading = variant != 0;
@@ -219,11 +226,17 @@ TEST_F(FastPathTest, SkippingChangesNoPixelAtAnyLevel) {
       r->resize(45, 38);
     }
     off.raycaster().set_skipping(false);
+    if (variant == 5) {  // cells of 8 voxels (this volume's own are 4) with every effect
+      on.raycaster().set_skip_cell_voxels(8);
+      on.set_volume(vol);
+      scene.features.jitter = scene.features.clip = true;
+    }
     uint64_t n_on = 0, n_off = 0;
     const auto a = levels(on, scene, &n_on);
     const auto b = levels(off, scene, &n_off);
     for (int l = 0; l <= 7; ++l) EXPECT_EQ(a[l], b[l]) << "variant " << variant << " level " << l;
     EXPECT_GT(on.raycaster().skip_map().empty_cells(), 0u);
+    EXPECT_EQ(on.raycaster().skip_map().cell_voxels(), variant == 5 ? 8 : 4);
     EXPECT_LT(n_on, n_off * 3 / 4) << "variant " << variant;
     size_t lit = 0;  // pixels unlike the corner's background
     for (size_t i = 0; i < a[7].size(); i += 4) lit += std::abs(int(a[7][i]) - int(a[7][0])) > 2;
