@@ -111,9 +111,12 @@ std::vector<uint8_t> cell_distance_map(const std::vector<uint8_t> &occupied, glm
     for (int a = 0; a < o1; ++a)
       for (int bb = 0; bb < o2; ++bb) {
         size_t start;
-        if (axis == 0) start = (static_cast<size_t>(bb) * c.y + a) * c.x;
-        else if (axis == 1) start = static_cast<size_t>(bb) * c.x * c.y + a;
-        else start = static_cast<size_t>(bb) * c.x + a;
+        if (axis == 0)
+          start = (static_cast<size_t>(bb) * c.y + a) * c.x;
+        else if (axis == 1)
+          start = static_cast<size_t>(bb) * c.x * c.y + a;
+        else
+          start = static_cast<size_t>(bb) * c.x + a;
         std::vector<int> in(len), out(len);
         for (int i = 0; i < len; ++i) in[i] = d[start + i * stride];
         // out(p) = min_q max(|p - q|, in(q)): brute force over the capped window.

@@ -40,7 +40,7 @@
 
 namespace balance {
 
-constexpr int kSkipCellVoxels = 8;     // B: macro cell edge in voxels, for volumes over kSkipFineCells cells of 4
+constexpr int kSkipCellVoxels = 8;    // B: macro cell edge in voxels, for volumes over kSkipFineCells cells of 4
 constexpr int kSkipDistanceCap = 32;  // distance map entries are at most this
 constexpr size_t kSkipFineCells = size_t(1) << 18;
 
@@ -53,8 +53,8 @@ int skip_cell_voxels_for(glm::ivec3 dims);
 
 struct MinMaxGrid {
   int cell_voxels = kSkipCellVoxels;  // B
-  glm::ivec3 cells{0};      // ceil(n / B) per axis
-  std::vector<float> lo, hi;  // per cell, x fastest
+  glm::ivec3 cells{0};                // ceil(n / B) per axis
+  std::vector<float> lo, hi;          // per cell, x fastest
   size_t cell_count() const { return lo.size(); }
 };
 

@@ -184,18 +184,17 @@ void Raycaster::resize(int width, int height) {
 }
 
 GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                               int squarings) {
+                              int squarings) {
   const int cells = skip_.cell_voxels();
   const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
-             .emplace(key, build_compute_program(variant_edit_ ? variant_edit_(variant_source(features, shown, skip,
-                                                                                           gradient_volume, squarings,
-                                                                                           cells))
-                                                               : variant_source(features, shown, skip, gradient_volume,
-                                                                                squarings, cells),
-                                                 "raycast variant " + std::to_string(key)))
+             .emplace(key, build_compute_program(
+                               variant_edit_ ? variant_edit_(variant_source(features, shown, skip, gradient_volume,
+                                                                            squarings, cells))
+                                             : variant_source(features, shown, skip, gradient_volume, squarings, cells),
+                               "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
 }

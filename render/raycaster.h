@@ -89,7 +89,9 @@ class Raycaster {
   const SkipMap &skip_map() const { return skip_; }
   // The macro cell edge in voxels (for measurements, 4..32; 0, the default:
   // skip_cell_voxels_for the volume), taking effect at the next set_volume.
-  void set_skip_cell_voxels(int voxels) { cell_voxels_ = voxels <= 0 ? 0 : (voxels < 4 ? 4 : (voxels > 32 ? 32 : voxels)); }
+  void set_skip_cell_voxels(int voxels) {
+    cell_voxels_ = voxels <= 0 ? 0 : (voxels < 4 ? 4 : (voxels > 32 ? 32 : voxels));
+  }
 
   // Shaded samples read a precomputed gradient volume when the volume's
   // gradients fit `bytes` (render/gradient_volume.h; default
@@ -141,7 +143,7 @@ class Raycaster {
   size_t gradient_budget_ = kDefaultGradientBudget;
   bool gradient_failed_ = false;
   bool squaring_ = true;
-  bool gradient_float32_ = false;  // the budget allowed it but GL could not make it: on the fly
+  bool gradient_float32_ = false;                    // the budget allowed it but GL could not make it: on the fly
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;

@@ -66,20 +66,18 @@ double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
 
 TransferFunction named_tf(const std::string &name) {
   if (name == "sparse")
-    return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
-                           {0.25f, {0.9f, 0.6f, 0.4f, 0.0f}},
-                           {1.0f, {1.0f, 1.0f, 0.95f, 0.6f}}},
-                          "sparse");
+    return tf_from_points(
+        {{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}}, {0.25f, {0.9f, 0.6f, 0.4f, 0.0f}}, {1.0f, {1.0f, 1.0f, 0.95f, 0.6f}}},
+        "sparse");
   if (name == "none") {  // every sample transparent: what a ray costs without samples
     TransferFunction tf = tf_preset("grayscale");
     for (auto &e : tf.table) e.a = 0.0f;
     return tf;
   }
   if (name == "dense")
-    return tf_from_points({{0.0f, {0.1f, 0.2f, 0.6f, 0.0f}},
-                           {0.02f, {0.2f, 0.3f, 0.6f, 0.01f}},
-                           {1.0f, {1.0f, 0.9f, 0.7f, 0.3f}}},
-                          "dense");
+    return tf_from_points(
+        {{0.0f, {0.1f, 0.2f, 0.6f, 0.0f}}, {0.02f, {0.2f, 0.3f, 0.6f, 0.01f}}, {1.0f, {1.0f, 0.9f, 0.7f, 0.3f}}},
+        "dense");
   return tf_preset(name);
 }
 
@@ -88,8 +86,8 @@ struct Variant {
   bool skip, gradient_volume, shading;
   float termination;
   const char *find = nullptr, *replace = nullptr;  // an edit of the shader source (--experiments)
-  int cell_voxels = 0;     // another macro cell size (--experiments)
-  bool gradient32 = false;  // an RGBA32F gradient volume (--experiments)
+  int cell_voxels = 0;                             // another macro cell size (--experiments)
+  bool gradient32 = false;                         // an RGBA32F gradient volume (--experiments)
   bool own() const { return find || cell_voxels || gradient32; }
 };
 
@@ -101,11 +99,15 @@ const char *kTodaySpec = "float spec = pow(abs(dot(n, normalize(l - view_dir))),
 
 const char *kByHand =
     "vec3 xv = tex * vec3(textureSize(u_volume, 0)) - 0.5; ivec3 i0 = ivec3(floor(xv)); vec3 f = xv - vec3(i0);\n"
-    "      ivec3 hi = textureSize(u_volume, 0) - 1; ivec3 a = clamp(i0, ivec3(0), hi), b = clamp(i0 + 1, ivec3(0), hi);\n"
+    "      ivec3 hi = textureSize(u_volume, 0) - 1; ivec3 a = clamp(i0, ivec3(0), hi), b = clamp(i0 + 1, ivec3(0), "
+    "hi);\n"
     "      float v = mix(mix(mix(texelFetch(u_volume, a, 0).r, texelFetch(u_volume, ivec3(b.x, a.y, a.z), 0).r, f.x),\n"
-    "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, a.z), 0).r, texelFetch(u_volume, ivec3(b.x, b.y, a.z), 0).r, f.x), f.y),\n"
-    "                    mix(mix(texelFetch(u_volume, ivec3(a.x, a.y, b.z), 0).r, texelFetch(u_volume, ivec3(b.x, a.y, b.z), 0).r, f.x),\n"
-    "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, b.z), 0).r, texelFetch(u_volume, b, 0).r, f.x), f.y), f.z);";
+    "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, a.z), 0).r, texelFetch(u_volume, ivec3(b.x, b.y, "
+    "a.z), 0).r, f.x), f.y),\n"
+    "                    mix(mix(texelFetch(u_volume, ivec3(a.x, a.y, b.z), 0).r, texelFetch(u_volume, ivec3(b.x, a.y, "
+    "b.z), 0).r, f.x),\n"
+    "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, b.z), 0).r, texelFetch(u_volume, b, 0).r, f.x), "
+    "f.y), f.z);";
 
 }  // namespace
 
@@ -135,7 +137,10 @@ int main(int argc, char **argv) {
     else if (!std::strcmp(argv[i], "--experiments"))
       experiments = true;
     else {
-      std::fprintf(stderr, "usage: %s --volumes a,b [--size WxH] [--repeat N] [--tf sparse,dense,none] [--experiments] [--save DIR]\n", argv[0]);
+      std::fprintf(
+          stderr,
+          "usage: %s --volumes a,b [--size WxH] [--repeat N] [--tf sparse,dense,none] [--experiments] [--save DIR]\n",
+          argv[0]);
       return 2;
     }
   }
@@ -158,12 +163,12 @@ int main(int argc, char **argv) {
       {"skip + gradient, termination 0.999", true, true, true, 0.999f},
   };
   if (experiments) {
-    variants.push_back({"skip + gradient, no sample counter", true, true, true, 0.99f,
-                        "atomicAdd(sample_count, samples);", ""});
+    variants.push_back(
+        {"skip + gradient, no sample counter", true, true, true, 0.99f, "atomicAdd(sample_count, samples);", ""});
     variants.push_back({"skip + gradient, trilinear by hand", true, true, true, 0.99f,
                         "float v = texture(u_volume, tex).r;", kByHand});
-    variants.push_back({"unshaded, trilinear by hand", false, false, false, 0.99f,
-                        "float v = texture(u_volume, tex).r;", kByHand});
+    variants.push_back(
+        {"unshaded, trilinear by hand", false, false, false, 0.99f, "float v = texture(u_volume, tex).r;", kByHand});
     variants.push_back({"skip (cells of 16 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 16});
     variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
   }
@@ -260,12 +265,14 @@ int main(int argc, char **argv) {
         std::printf("## %s (%dx%dx%d), %s transfer function\n\n", file.c_str(), vol.nx, vol.ny, vol.nz,
                     tf_name.c_str());
         const glm::ivec3 c = r.raycaster().skip_map().cells();
-        std::printf("Volume upload with its min/max grid %.0f ms (the grid alone %.1f ms); the gradient volume %.1f ms "
-                    "(first cast with it, made in it, %.0f ms); %zu of %zu cells (%d^3 voxels) empty.\n\n",
-                    upload_ms, median(grid_ms), median(gradient_ms), grad_ms, r.raycaster().skip_map().empty_cells(),
-                    size_t(c.x) * c.y * c.z, r.raycaster().skip_map().cell_voxels());
-        std::printf("| variant | ms | ratio to baseline | Msamples | ns/sample | PSNR vs baseline (dB) |\n"
-                    "|---|---|---|---|---|---|\n");
+        std::printf(
+            "Volume upload with its min/max grid %.0f ms (the grid alone %.1f ms); the gradient volume %.1f ms "
+            "(first cast with it, made in it, %.0f ms); %zu of %zu cells (%d^3 voxels) empty.\n\n",
+            upload_ms, median(grid_ms), median(gradient_ms), grad_ms, r.raycaster().skip_map().empty_cells(),
+            size_t(c.x) * c.y * c.z, r.raycaster().skip_map().cell_voxels());
+        std::printf(
+            "| variant | ms | ratio to baseline | Msamples | ns/sample | PSNR vs baseline (dB) |\n"
+            "|---|---|---|---|---|---|\n");
         const double base = median(times[0]);
         for (size_t v = 0; v < variants.size(); ++v) {
           const double t = median(times[v]);
@@ -279,7 +286,8 @@ int main(int argc, char **argv) {
           for (size_t v : {size_t(0), size_t(4)}) {  // variants[4]: skip + gradient volume
             std::ofstream out(stem + (v == 0 ? "-baseline.ppm" : "-default.ppm"), std::ios::binary);
             out << "P6\n" << w << " " << h << "\n255\n";
-            for (size_t i = 0; i < images[v].size(); i += 4) out.write(reinterpret_cast<const char *>(&images[v][i]), 3);
+            for (size_t i = 0; i < images[v].size(); i += 4)
+              out.write(reinterpret_cast<const char *>(&images[v][i]), 3);
           }
         }
       }

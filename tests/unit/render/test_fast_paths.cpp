@@ -57,10 +57,9 @@ Volume blob_volume(bool with_nan = false) {
 
 // Opacity 0 up to a quarter of the window, then a ramp to 0.6.
 TransferFunction sparse_tf() {
-  return tf_from_points({{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}},
-                         {0.25f, {0.8f, 0.5f, 0.3f, 0.0f}},
-                         {1.0f, {1.0f, 1.0f, 0.9f, 0.6f}}},
-                        "sparse");
+  return tf_from_points(
+      {{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}}, {0.25f, {0.8f, 0.5f, 0.3f, 0.0f}}, {1.0f, {1.0f, 1.0f, 0.9f, 0.6f}}},
+      "sparse");
 }
 
 TransferFunction dense_tf() {
@@ -150,7 +149,8 @@ TEST(EmptySpace, DistanceMapIsTheChebyshevDistanceToAnOccupiedCell) {
                 best = std::min(best, std::max({std::abs(x - qx), std::abs(y - qy), std::abs(z - qz)}));
         EXPECT_EQ(d[(static_cast<size_t>(z) * c.y + y) * c.x + x], best);
       }
-  EXPECT_EQ(cell_distance_map(std::vector<uint8_t>(occ.size(), 0), c), std::vector<uint8_t>(occ.size(), kSkipDistanceCap));
+  EXPECT_EQ(cell_distance_map(std::vector<uint8_t>(occ.size(), 0), c),
+            std::vector<uint8_t>(occ.size(), kSkipDistanceCap));
 }
 
 TEST(EmptySpace, CellsOfFourUpTo256Cubed) {
