@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <glm/gtc/packing.hpp>
+
 #include "codec/block_levels.h"
 #include "render/egl_context.h"
 #include "render/io/transfer_function.h"
@@ -109,9 +111,13 @@ Raycaster::Raycaster() {
 void Raycaster::set_volume(const Volume &v) {
   check_volume_texture(v);
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
-  if (!volume_tex_ || dims != dims_) {
+  bool half = half_volume_;
+  for (size_t i = 0; half && i < v.data.size(); ++i)
+    half = glm::unpackHalf1x16(glm::packHalf1x16(v.data[i])) == v.data[i];
+  if (!volume_tex_ || dims != dims_ || half != half_in_use_) {
     volume_tex_ = make_texture(GL_TEXTURE_3D);
-    glTextureStorage3D(volume_tex_.get(), 1, GL_R32F, v.nx, v.ny, v.nz);
+    half_in_use_ = half;
+    glTextureStorage3D(volume_tex_.get(), 1, half ? GL_R16F : GL_R32F, v.nx, v.ny, v.nz);
     glTextureParameteri(volume_tex_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
     glTextureParameteri(volume_tex_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
@@ -126,6 +132,7 @@ void Raycaster::set_volume(const Volume &v) {
 }
 
 void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
+  half_in_use_ = false;
   shared_tex_ = VolumeTextureCache::get(volume);  // throws GlError as set_volume(const Volume &)
   volume_tex_.reset();                            // a private texture of an earlier volume
   dims_ = shared_tex_->dims();

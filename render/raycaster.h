@@ -46,6 +46,11 @@ class Raycaster {
   // The opacity correction by squaring where the pass step is a power of two
   // voxels (on by default); off: always pow (for measurements).
   void set_power_by_squaring(bool on) { squaring_ = on; }
+  // For measurements: set_volume(const Volume &) stores the volume as R16F
+  // when every voxel is a half float exactly (8-bit data, small integers),
+  // else R32F as always.  Takes effect at the next set_volume.
+  void set_half_float_volume(bool on) { half_volume_ = on; }
+  bool half_float_volume() const { return half_in_use_; }
   // The GL name of the volume texture in use (0: none), for tests.
   GLuint volume_texture() const { return shared_tex_ ? shared_tex_->name() : volume_tex_.get(); }
   void set_transfer_function(const TransferFunction &tf);
@@ -143,7 +148,8 @@ class Raycaster {
   size_t gradient_budget_ = kDefaultGradientBudget;
   bool gradient_failed_ = false;
   bool squaring_ = true;
-  bool gradient_float32_ = false;                    // the budget allowed it but GL could not make it: on the fly
+  bool gradient_float32_ = false;
+  bool half_volume_ = false, half_in_use_ = false;   // the budget allowed it but GL could not make it: on the fly
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;

@@ -17,7 +17,8 @@
 //   cells of 8    skipping over cells of 8 voxels (the default for these sizes: 4)
 //   termination   early ray termination at 0.95 and 0.999 instead of 0.99
 // (with --experiments also edits of the shader: no sample counter, trilinear
-// interpolation by hand; cells of 16 voxels, an RGBA32F gradient volume;
+// interpolation by hand; cells of 16 voxels, an RGBA32F gradient volume, an
+// R16F volume texture;
 // --tf none, no opacity anywhere, gives the cost of the rays alone)
 // and prints per variant the median render time, the ratio to the baseline,
 // the samples taken, the time per sample and the PSNR against the baseline's
@@ -88,7 +89,8 @@ struct Variant {
   const char *find = nullptr, *replace = nullptr;  // an edit of the shader source (--experiments)
   int cell_voxels = 0;                             // another macro cell size (--experiments)
   bool gradient32 = false;                         // an RGBA32F gradient volume (--experiments)
-  bool own() const { return find || cell_voxels || gradient32; }
+  bool half_volume = false;                        // an R16F volume texture where exact (--experiments)
+  bool own() const { return find || cell_voxels || gradient32 || half_volume; }
 };
 
 // Trilinear interpolation written out over texelFetch: the eight voxels and
@@ -171,6 +173,8 @@ int main(int argc, char **argv) {
         {"unshaded, trilinear by hand", false, false, false, 0.99f, "float v = texture(u_volume, tex).r;", kByHand});
     variants.push_back({"skip (cells of 16 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 16});
     variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
+    variants.push_back({"skip + gradient, R16F volume", true, true, true, 0.99f, nullptr, nullptr, 0, false, true});
+    variants.push_back({"unshaded, R16F volume", false, false, false, 0.99f, nullptr, nullptr, 0, false, true});
   }
   try {
     EglContext egl(-1);
@@ -192,6 +196,7 @@ int main(int argc, char **argv) {
         edited[v]->resize(w, h);
         if (variants[v].cell_voxels) edited[v]->raycaster().set_skip_cell_voxels(variants[v].cell_voxels);
         edited[v]->raycaster().set_gradient_float32(variants[v].gradient32);
+        edited[v]->raycaster().set_half_float_volume(variants[v].half_volume);
         if (!variants[v].find) continue;
         const std::string find = variants[v].find, repl = variants[v].replace;
         if (variants[v].replace == std::string(kTodaySpec)) edited[v]->raycaster().set_power_by_squaring(false);

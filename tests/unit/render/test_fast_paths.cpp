@@ -360,3 +360,22 @@ TEST_F(FastPathTest, OpacityCorrectionBySquaringMatchesPow) {
     EXPECT_LE(worst, 1) << "step " << step;
   }
 }
+
+// The R16F volume texture (a measurement knob) holds integer-valued voxels
+// exactly, so it renders the R32F image; a volume with other values stays R32F.
+TEST_F(FastPathTest, HalfFloatVolumeOnlyWhereExact) {
+  Volume vol = blob_volume();
+  for (float &v : vol.data) v = std::round(v);
+  Scene scene = skip_scene();
+  ProgressiveRenderer half, full;
+  half.raycaster().set_half_float_volume(true);
+  for (ProgressiveRenderer *r : {&half, &full}) {
+    r->set_volume(vol);
+    r->set_transfer_function(sparse_tf());
+    r->resize(32, 24);
+  }
+  EXPECT_TRUE(half.raycaster().half_float_volume());
+  EXPECT_EQ(levels(half, scene, nullptr)[7], levels(full, scene, nullptr)[7]);
+  half.set_volume(blob_volume());  // noise is not a half float exactly
+  EXPECT_FALSE(half.raycaster().half_float_volume());
+}
