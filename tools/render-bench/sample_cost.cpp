@@ -6,7 +6,7 @@
 // of the window) it renders the direct level-7 image at the orbit camera's
 // default pose with shading on, in these variants, round-robin, --repeat
 // times each:
-//   baseline      the shader as it was: every sample taken, gradients differenced
+//   baseline      the plain raycaster: every sample taken, gradients differenced
 //                 on the fly (six reads), pow for the opacity correction and the
 //                 specular term
 //   all samples   the same with the cheaper opacity correction and specular term
@@ -95,7 +95,7 @@ struct Variant {
 
 // Trilinear interpolation written out over texelFetch: the eight voxels and
 // seven lerps the sampler does, in the same clamp-to-edge convention.
-// The specular term as it was: pow and the half vector.
+// The plain specular term: pow and the half vector.
 const char *kTodaySpecFind = "float spec = s * s;";
 const char *kTodaySpec = "float spec = pow(abs(dot(n, normalize(l - view_dir))), 32.0);";
 
@@ -153,7 +153,7 @@ int main(int argc, char **argv) {
   }
   const int w = std::stoi(wh[0]), h = std::stoi(wh[1]);
   std::vector<Variant> variants = {
-      {"baseline: the shader before these changes", false, false, true, 0.99f, kTodaySpecFind, kTodaySpec},
+      {"baseline: every sample, six reads, pow", false, false, true, 0.99f, kTodaySpecFind, kTodaySpec},
       {"all samples, differences", false, false, true, 0.99f},
       {"skip", true, false, true, 0.99f},
       {"gradient volume", false, true, true, 0.99f},
