@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -12,7 +13,9 @@
 #include <glm/glm.hpp>
 
 #include "render/gl_objects.h"
+#include "render/gradient_volume.h"
 #include "render/scene.h"
+#include "render/skip_map.h"
 #include "render/volume_texture_cache.h"
 
 namespace balance {
@@ -40,6 +43,14 @@ class Raycaster {
   // that shows this Volume (render/volume_texture_cache.h): uploaded only by
   // the first.
   void set_volume(const std::shared_ptr<const Volume> &volume);
+  // The opacity correction by squaring where the pass step is a power of two
+  // voxels (on by default); off: always pow (for measurements).
+  void set_power_by_squaring(bool on) { squaring_ = on; }
+  // For measurements: set_volume(const Volume &) stores the volume as R16F
+  // when every voxel is a half float exactly (8-bit data, small integers),
+  // else R32F as always.  Takes effect at the next set_volume.
+  void set_half_float_volume(bool on) { half_volume_ = on; }
+  bool half_float_volume() const { return half_in_use_; }
   // The GL name of the volume texture in use (0: none), for tests.
   GLuint volume_texture() const { return shared_tex_ ? shared_tex_->name() : volume_tex_.get(); }
   void set_transfer_function(const TransferFunction &tf);
@@ -75,13 +86,54 @@ class Raycaster {
   void set_samples_only(bool on) { samples_only_ = on; }
   bool samples_only() const { return samples_only_; }
 
+  // Empty-space skipping (render/empty_space.h, on by default): rays leap over
+  // macro cells where the transfer function and window give every sample
+  // opacity 0.  The image is the same either way; off, every sample is taken.
+  void set_skipping(bool on) { skipping_ = on; }
+  bool skipping() const { return skipping_; }
+  const SkipMap &skip_map() const { return skip_; }
+  // The macro cell edge in voxels (for measurements, 4..32; 0, the default:
+  // skip_cell_voxels_for the volume), taking effect at the next set_volume.
+  void set_skip_cell_voxels(int voxels) {
+    cell_voxels_ = voxels <= 0 ? 0 : (voxels < 4 ? 4 : (voxels > 32 ? 32 : voxels));
+  }
+
+  // Shaded samples read a precomputed gradient volume when the volume's
+  // gradients fit `bytes` (render/gradient_volume.h; default
+  // kDefaultGradientBudget), else difference six voxels on the fly.  0: always
+  // on the fly.  Takes effect at the next cast.
+  void set_gradient_budget(size_t bytes);
+  size_t gradient_budget() const { return gradient_budget_; }
+  // Whether a gradient volume exists now (made at the first shaded cast).
+  bool has_gradient_volume() const { return bool(gradient_); }
+  // The gradient volume in RGBA32F instead of RGBA16F (for measurements:
+  // twice the memory, no half-float rounding); takes effect at its next making.
+  void set_gradient_float32(bool on) { gradient_float32_ = on; }
+
   // The GLSL source of the variant for `features` (for tests and docs); with
   // `shown`, the variant of cast_shown().
   static std::string variant_source(const RenderFeatures &features, bool shown = false);
+  // The same with empty-space skipping and, for shading, the gradient volume
+  // instead of differences on the fly; `squarings` >= 0: the pass step is
+  // 2^squarings voxels, the opacity correction a power by squaring.
+  static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
+                                    int squarings = -1, int cell_voxels = kSkipCellVoxels);
+  // 0..3 when 4 x step_voxels is 1, 2, 4 or 8 (the opacity correction's
+  // exponent), else -1.
+  static int pass_squarings(double step_voxels);
   size_t compiled_variants() const { return programs_.size(); }
+  // For measurements of alternatives in the hot loop (render-sample-cost): an
+  // edit applied to each raycasting variant's source before it is compiled;
+  // the compiled variants are dropped.  Empty: none.
+  void set_variant_edit(std::function<std::string(const std::string &)> edit) {
+    variant_edit_ = std::move(edit);
+    programs_.clear();
+  }
 
  private:
-  GLuint program_for(const RenderFeatures &features, bool shown);
+  GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings);
+  int cell_voxels_ = 0;  // 0: skip_cell_voxels_for the volume
+  bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
@@ -90,6 +142,14 @@ class Raycaster {
   float voxel_world_ = 1.0f;  // shortest voxel edge in world units
   void set_geometry(const Volume &volume);
   GlTexture volume_tex_, tf_tex_;
+  SkipMap skip_;
+  bool skipping_ = true;
+  GradientVolume gradient_;
+  size_t gradient_budget_ = kDefaultGradientBudget;
+  bool gradient_failed_ = false;
+  bool squaring_ = true;
+  bool gradient_float32_ = false;
+  bool half_volume_ = false, half_in_use_ = false;   // the budget allowed it but GL could not make it: on the fly
   std::shared_ptr<const VolumeTexture> shared_tex_;  // when set, instead of volume_tex_
   GlBuffer accum_buf_;                               // the ray passes, block-major (render/shaders/common.glsl)
   GlBuffer task_buf_, counter_buf_, level_buf_, recon_buf_, out_buf_, list_buf_, list_out_buf_;
@@ -97,6 +157,7 @@ class Raycaster {
   GlBuffer pending_buf_;  // cast_shown's per-pixel count of level-7 passes cast (0 between casts)
   size_t shown_capacity_ = 0;
   std::map<int, GlProgram> programs_;
+  std::function<std::string(const std::string &)> variant_edit_;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]
   GlProgram resolve_pixels_program_;
   bool samples_only_ = false;
