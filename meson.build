@@ -30,6 +30,10 @@ niftiio_dep = cxx.find_library('niftiio', has_headers : ['nifti/nifti1_io.h'])
 znz_dep     = cxx.find_library('znz')
 nifti_dep   = declare_dependency(dependencies : [niftiio_dep, znz_dep, zlib_dep],
                                  include_directories : include_directories('/usr/include/nifti'))
+# GDCM reads DICOM series, and is optional: without it a DICOM location is an
+# error that says so (render/io/dicom_reader.cpp).  Debian 12's libgdcm-dev
+# ships a CMake package and no pkg-config file, so meson finds it through cmake.
+gdcm_dep = dependency('GDCM', method : 'cmake', modules : ['gdcmMSFF'], required : false)
 
 add_project_arguments('-DGLM_FORCE_CXX17', '-DGST_USE_UNSTABLE_API', language : 'cpp')
 

@@ -4,6 +4,9 @@
 # paths) with what they need, by themselves for the fuzz targets (fuzz/meson.build).
 volio_parser_sources = files(
   'camera_path.cpp',
+  'dicom_preflight.cpp',
+  'dicom_reader.cpp',
+  'dicom_slices.cpp',
   'file_io.cpp',
   'nifti_reader.cpp',
   'nrrd_reader.cpp',
@@ -16,9 +19,17 @@ volio_sources = volio_parser_sources + files(
   'raw_reader.cpp',
   'volume_load.cpp',
 )
+# dicom_reader.cpp is built either way: without GDCM it reports that DICOM is
+# not supported.
+volio_cpp_args = ['-DBALANCE_HAVE_GDCM=' + (gdcm_dep.found() ? '1' : '0')]
+volio_deps = [glm_dep, nifti_dep, zlib_dep]
+if gdcm_dep.found()
+  volio_deps += gdcm_dep
+endif
 volio_lib = static_library('balancevolio', volio_sources,
   include_directories : top_inc,
-  dependencies : [glm_dep, nifti_dep, zlib_dep],
+  dependencies : volio_deps,
+  cpp_args : volio_cpp_args,
   pic : true)
 volio_dep = declare_dependency(link_with : volio_lib, include_directories : top_inc,
-  dependencies : [glm_dep, nifti_dep, zlib_dep])
+  dependencies : volio_deps)

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <new>
 
+#include "render/io/dicom_reader.h"
 #include "render/io/io_internal.h"
 
 namespace balance {
@@ -13,6 +14,11 @@ namespace {
 bool exists(const std::string &path) {
   struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+bool is_directory(const std::string &path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
 // A pattern split around its single integer conversion.
@@ -102,15 +108,21 @@ namespace {
 Volume load_by_name(const std::string &path, const RawParams &raw) {
   using namespace io_detail;
   if (path.empty()) throw VolumeError("no volume file given (empty location)");
-  file_size(path);  // "no such file" / "is a directory" before any format guess
+  // A directory is a DICOM series: scanners write one file per slice.
+  if (is_directory(path)) return load_dicom(path);
+  file_size(path);  // "no such file" before any format guess
+  if (ends_with_ci(path, ".dcm") || ends_with_ci(path, ".dicom")) return load_dicom(path);
   if (ends_with_ci(path, ".nii") || ends_with_ci(path, ".nii.gz") || ends_with_ci(path, ".hdr") ||
       ends_with_ci(path, ".hdr.gz"))
     return load_nifti(path);
   if (ends_with_ci(path, ".nrrd") || ends_with_ci(path, ".nhdr")) return load_nrrd(path);
   if (ends_with_ci(path, ".raw") || raw.has_dims()) return load_raw(path, raw);
+  // Scanners often name slice files without an extension (IM0001, 1.2.840...).
+  if (has_dicom_preamble(path)) return load_dicom(path);
   throw VolumeError(path +
                     ": unknown volume format; expected .nii, .nii.gz, .hdr (NIfTI-1), "
-                    ".nrrd, .nhdr (NRRD), or .raw / any name with raw dimensions set");
+                    ".nrrd, .nhdr (NRRD), a DICOM file (.dcm, or the DICM preamble) or a directory "
+                    "of a DICOM series, or .raw / any name with raw dimensions set");
 }
 
 }  // namespace

@@ -12,6 +12,10 @@ io_tests = {
   'io_camera_path' : 'test_camera_path.cpp',
   'io_corrupt_inputs' : 'test_corrupt_inputs.cpp',
 }
+# The DICOM reader's tests write their series with GDCM.
+if gdcm_dep.found()
+  io_tests += {'io_dicom' : 'test_dicom.cpp'}
+endif
 foreach name, src : io_tests
   test(name,
     executable('test_' + name, src, dependencies : [volio_dep, zlib_dep, gtest_dep]),
