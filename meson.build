@@ -33,7 +33,7 @@ nifti_dep   = declare_dependency(dependencies : [niftiio_dep, znz_dep, zlib_dep]
 # GDCM reads DICOM series, and is optional: without it a DICOM location is an
 # error that says so (render/io/dicom_reader.cpp).  Debian 12's libgdcm-dev
 # ships a CMake package and no pkg-config file, so meson finds it through cmake.
-gdcm_dep = dependency('GDCM', method : 'cmake', modules : ['gdcmMSFF'], required : false)
+gdcm_dep = dependency('GDCM', method : 'cmake', modules : ['gdcmMSFF'], required : false).as_system()
 
 add_project_arguments('-DGLM_FORCE_CXX17', '-DGST_USE_UNSTABLE_API', language : 'cpp')
 

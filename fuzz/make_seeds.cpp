@@ -1,4 +1,4 @@
-// Writes the committed binary seeds of three fuzz targets under DIR (run by hand
+// Writes the committed binary seeds of four fuzz targets under DIR (run by hand
 // when a format changes; the outputs are committed in fuzz/corpus):
 //   rtp_depay/      key and delta frames of the real encoder, packed by
 //                   rtpbalancepay's packer (whole slices, or fragments when a
@@ -9,6 +9,9 @@
 //   nifti/          small .nii files of several types and byte orders, scaled,
 //                   4-D, with an extension, and one .nii.gz; and
 //                   regress-constant-flt-max.nii (fuzz_nifti's finding)
+//   dicom/          fuzz_dicom inputs: a 3-slice int16 series (12 bits stored,
+//                   rescaled, files in reverse order), one uint8 slice, an
+//                   implicit-VR series, and two series in one directory
 //   usage: make_seeds DIR
 #include <zlib.h>
 
@@ -268,6 +271,131 @@ void nifti_seeds(const std::string &dir) {
   flat.slope = -std::numeric_limits<float>::max();
   write(dir + "/regress-constant-flt-max.nii", flat.file(Bytes(12, 1), 1));
 }
+// DICOM slices written byte by byte (PS3.10 preamble and file meta
+// information, then the data set in the transfer syntax), independently of
+// GDCM; elements in ascending tag order.
+struct DicomWriter {
+  bool implicit = false;
+  Bytes out;
+  void element(uint16_t group, uint16_t elem, const char *vr, const Bytes &value, bool explicit_vr) {
+    Bytes v = value;
+    if (v.size() % 2) v.push_back(std::strcmp(vr, "UI") == 0 || std::strcmp(vr, "OB") == 0 ? 0 : ' ');
+    const uint8_t tag[4] = {uint8_t(group), uint8_t(group >> 8), uint8_t(elem), uint8_t(elem >> 8)};
+    out.insert(out.end(), tag, tag + 4);
+    const uint32_t n = static_cast<uint32_t>(v.size());
+    if (!explicit_vr) {
+      for (int i = 0; i < 4; ++i) out.push_back(uint8_t(n >> (8 * i)));
+    } else {
+      out.push_back(uint8_t(vr[0]));
+      out.push_back(uint8_t(vr[1]));
+      if (!std::strcmp(vr, "OB") || !std::strcmp(vr, "OW")) {
+        out.push_back(0);
+        out.push_back(0);
+        for (int i = 0; i < 4; ++i) out.push_back(uint8_t(n >> (8 * i)));
+      } else {
+        out.push_back(uint8_t(n));
+        out.push_back(uint8_t(n >> 8));
+      }
+    }
+    out.insert(out.end(), v.begin(), v.end());
+  }
+  void text(uint16_t g, uint16_t e, const char *vr, const std::string &s) { element(g, e, vr, Bytes(s.begin(), s.end()), !implicit); }
+  void us(uint16_t g, uint16_t e, uint16_t v) { element(g, e, "US", Bytes{uint8_t(v), uint8_t(v >> 8)}, !implicit); }
+};
+
+struct DicomSlice {
+  int columns = 4, rows = 4, bits = 16, is_signed = 1;
+  double z = 0;
+  std::string series = "1.2.3.4.5", rescale_slope = "2", rescale_intercept = "-1024";
+  bool implicit = false;
+  Bytes pixels;
+
+  Bytes file() const {
+    DicomWriter meta;
+    const std::string ts = implicit ? "1.2.840.10008.1.2" : "1.2.840.10008.1.2.1";
+    meta.element(0x0002, 0x0001, "OB", Bytes{0, 1}, true);
+    meta.text(0x0002, 0x0002, "UI", "1.2.840.10008.5.1.4.1.1.2");
+    meta.text(0x0002, 0x0003, "UI", "1.2.3.9." + std::to_string(int(z * 10)));
+    meta.text(0x0002, 0x0010, "UI", ts);
+    DicomWriter head;
+    head.element(0x0002, 0x0000, "UL", Bytes{uint8_t(meta.out.size()), uint8_t(meta.out.size() >> 8), 0, 0}, true);
+    Bytes f(128, 0);
+    for (char c : std::string("DICM")) f.push_back(uint8_t(c));
+    f.insert(f.end(), head.out.begin(), head.out.end());
+    f.insert(f.end(), meta.out.begin(), meta.out.end());
+    DicomWriter ds;
+    ds.implicit = implicit;
+    ds.text(0x0008, 0x0016, "UI", "1.2.840.10008.5.1.4.1.1.2");
+    ds.text(0x0008, 0x0018, "UI", "1.2.3.9." + std::to_string(int(z * 10)));
+    ds.text(0x0020, 0x000e, "UI", series);
+    ds.text(0x0020, 0x0032, "DS", "-1.5\\2\\" + std::to_string(z));
+    ds.text(0x0020, 0x0037, "DS", "1\\0\\0\\0\\1\\0");
+    ds.us(0x0028, 0x0002, 1);
+    ds.text(0x0028, 0x0004, "CS", "MONOCHROME2");
+    ds.us(0x0028, 0x0010, uint16_t(rows));
+    ds.us(0x0028, 0x0011, uint16_t(columns));
+    ds.text(0x0028, 0x0030, "DS", "0.5\\0.75");
+    ds.us(0x0028, 0x0100, uint16_t(bits));
+    ds.us(0x0028, 0x0101, uint16_t(bits == 16 ? 12 : bits));
+    ds.us(0x0028, 0x0102, uint16_t(bits == 16 ? 11 : bits - 1));
+    ds.us(0x0028, 0x0103, uint16_t(is_signed));
+    ds.text(0x0028, 0x1052, "DS", rescale_intercept);
+    ds.text(0x0028, 0x1053, "DS", rescale_slope);
+    ds.element(0x7fe0, 0x0010, bits == 8 ? "OB" : "OW", pixels, !implicit);
+    f.insert(f.end(), ds.out.begin(), ds.out.end());
+    return f;
+  }
+};
+
+// fuzz_dicom's input: the files of one directory, each as a 16-bit
+// little-endian length and its bytes.
+Bytes dicom_input(const std::vector<Bytes> &files) {
+  Bytes in;
+  for (const Bytes &f : files) {
+    in.push_back(uint8_t(f.size()));
+    in.push_back(uint8_t(f.size() >> 8));
+    in.insert(in.end(), f.begin(), f.end());
+  }
+  return in;
+}
+
+void dicom_seeds(const std::string &dir) {
+  std::vector<Bytes> ct;
+  for (int k = 0; k < 3; ++k) {
+    DicomSlice s;
+    s.z = 2.5 * (2 - k);  // written in reverse order
+    Bytes px;
+    for (int i = 0; i < 16; ++i) {
+      const int v = i * 100 - 800 + k * 7;
+      px.push_back(uint8_t(v));
+      px.push_back(uint8_t((v >> 8) | (i % 3 == 0 ? 0xf0 : 0)));  // garbage above bit 12 on some
+    }
+    s.pixels = px;
+    ct.push_back(s.file());
+  }
+  write(dir + "/ct-i16-3-slices", dicom_input(ct));
+  DicomSlice u8;
+  u8.bits = 8;
+  u8.is_signed = 0;
+  u8.rescale_slope = "1";
+  u8.rescale_intercept = "0";
+  for (int i = 0; i < 16; ++i) u8.pixels.push_back(uint8_t(i * 16));
+  write(dir + "/u8-one-slice", dicom_input({u8.file()}));
+  std::vector<Bytes> implicit;
+  for (int k = 0; k < 2; ++k) {
+    DicomSlice s = u8;
+    s.implicit = true;
+    s.z = 1.25 * k;
+    implicit.push_back(s.file());
+  }
+  write(dir + "/u8-implicit-2-slices", dicom_input(implicit));
+  std::vector<Bytes> two = {ct[0], u8.file()};
+  DicomSlice other = u8;
+  other.series = "1.2.3.4.6";
+  two.push_back(other.file());
+  write(dir + "/two-series", dicom_input(two));
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -279,5 +407,6 @@ int main(int argc, char **argv) {
   rtp_seeds(dir + "/rtp_depay");
   request_seeds(dir + "/frame_request");
   nifti_seeds(dir + "/nifti");
+  dicom_seeds(dir + "/dicom");
   return 0;
 }

@@ -20,9 +20,11 @@ if get_option('fuzzing')
   fuzz_control = static_library('balancecontrol_fuzz', error_model_sources + frame_request_sources,
     include_directories : top_inc, dependencies : [eigen_dep],
     cpp_args : fuzz_lib_args, override_options : fuzz_opts)
+  # GDCM itself is Debian's uninstrumented build: only our side of the DICOM
+  # reader gives coverage.
   fuzz_volio = static_library('balancevolio_fuzz', volio_parser_sources,
-    include_directories : top_inc, dependencies : [glm_dep, nifti_dep, zlib_dep],
-    cpp_args : fuzz_lib_args, override_options : fuzz_opts)
+    include_directories : top_inc, dependencies : volio_deps,
+    cpp_args : fuzz_lib_args + volio_cpp_args, override_options : fuzz_opts)
 
   # name: [libraries, dependencies, seed directories (read only; new inputs go
   # to the build directory's corpus/NAME)]
@@ -33,19 +35,23 @@ if get_option('fuzzing')
     'fuzz_frame_request' : [fuzz_control, [], [corpus_src / 'frame_request']],
     'fuzz_error_model' : [fuzz_control, [eigen_dep],
                           [meson.project_source_root() / 'control' / 'models', corpus_src / 'error_model']],
-    'fuzz_nrrd' : [fuzz_volio, [glm_dep, nifti_dep, zlib_dep], [corpus_src / 'nrrd']],
-    'fuzz_nifti' : [fuzz_volio, [glm_dep, nifti_dep, zlib_dep], [corpus_src / 'nifti']],
-    'fuzz_transfer_function' : [fuzz_volio, [glm_dep], [corpus_src / 'transfer_function']],
-    'fuzz_camera_path' : [fuzz_volio, [], [corpus_src / 'camera_path']],
+    'fuzz_nrrd' : [fuzz_volio, volio_deps, [corpus_src / 'nrrd']],
+    'fuzz_nifti' : [fuzz_volio, volio_deps, [corpus_src / 'nifti']],
+    'fuzz_transfer_function' : [fuzz_volio, volio_deps, [corpus_src / 'transfer_function']],
+    'fuzz_camera_path' : [fuzz_volio, volio_deps, [corpus_src / 'camera_path']],
   }
+  if gdcm_dep.found()
+    fuzz_targets += {'fuzz_dicom' : [fuzz_volio, volio_deps, [corpus_src / 'dicom']]}
+  endif
   make_corpus = executable('make_corpus', 'make_corpus.cpp', dependencies : [codec_dep])
-  # Writes the committed binary seeds (rtp_depay, frame_request, nifti); run by
-  # hand when their format changes: make_seeds fuzz/corpus.
+  # Writes the committed binary seeds (rtp_depay, frame_request, nifti, dicom);
+  # run by hand when their format changes: make_seeds fuzz/corpus.
   executable('make_seeds', ['make_seeds.cpp'] + frame_request_sources, include_directories : top_inc,
     dependencies : [codec_dep, zlib_dep])
 
-  # 8 s each from the committed corpora (the campaigns' coverage): the eight
-  # take at most 64 s of CPU, about 40 s on two cores (tools/run-tests.sh).
+  # 8 s each from the committed corpora (the campaigns' coverage): the nine
+  # (eight without GDCM) take at most 72 s of CPU, about 45 s on two cores
+  # (tools/run-tests.sh).
   # libFuzzer reports a finding with exit status 77, which meson counts as a
   # skipped test: -error_exitcode and -timeout_exitcode make it a failure.
   fuzz_seconds = '8'

@@ -21,9 +21,9 @@
 // (masked to BitsStored and sign-extended for signed data), then the
 // modality rescale of PS3.3 C.11.1, v = RescaleSlope * stored +
 // RescaleIntercept, per slice (PET slices have their own slope), so CT is in
-// Hounsfield units.  A slope that is absent, 0 or not finite counts as 1, an
-// intercept that is absent or not finite as 0.  Then finalize_volume: the
-// window and NaN policy of every format.
+// Hounsfield units.  Absent, the slope is 1 and the intercept 0; present,
+// they must be numbers and the slope non-zero (else an error).  Then
+// finalize_volume: the window and NaN policy of every format.
 #include "render/io/dicom_reader.h"
 
 #include <sys/stat.h>
@@ -43,9 +43,13 @@
 #include "render/io/io_internal.h"
 
 #if BALANCE_HAVE_GDCM
+#include <gdcmDicts.h>
+#include <gdcmGlobal.h>
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
+#include <gdcmReader.h>
 #include <gdcmScanner.h>
+#include <gdcmSequenceOfItems.h>
 #include <gdcmTrace.h>
 #endif
 
@@ -77,9 +81,13 @@ namespace {
 const gdcm::Tag kSeriesUid(0x0020, 0x000e), kSeriesNumber(0x0020, 0x0011), kSeriesDescription(0x0008, 0x103e),
     kPosition(0x0020, 0x0032), kOrientation(0x0020, 0x0037), kPixelSpacing(0x0028, 0x0030),
     kSliceThickness(0x0018, 0x0050), kRows(0x0028, 0x0010), kColumns(0x0028, 0x0011),
-    kFrames(0x0028, 0x0008), kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053);
+    kFrames(0x0028, 0x0008), kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053), kSamples(0x0028, 0x0002),
+    kPhotometric(0x0028, 0x0004), kBitsAllocated(0x0028, 0x0100), kBitsStored(0x0028, 0x0101),
+    kHighBit(0x0028, 0x0102), kPixelRepresentation(0x0028, 0x0103), kTransferSyntax(0x0002, 0x0010);
 
 constexpr size_t kMaxFiles = 100000;
+// Largest slice accepted (stored bytes): 4096 x 4096 x 32 bits.
+constexpr uint64_t kMaxSliceBytes = uint64_t(64) << 20;
 
 // GDCM reports problems on its own streams; ours are the exceptions.
 void quiet_gdcm() {
@@ -152,16 +160,10 @@ std::vector<std::string> list_files(const std::string &dir) {
 // look like DICOM (no DICM prefix, no .dcm name) is skipped (false); one that
 // does but fails the check is an error.
 bool passes_preflight(const std::string &file) {
-  const uint64_t size = file_size(file);
-  std::vector<uint8_t> head = read_file_range(file, 0, std::min<uint64_t>(size, 65536));
-  size_t needed = 0;
-  std::string problem = dicom_meta_problem(head.data(), head.size(), size, needed);
-  if (problem.empty() && needed > 0) {
-    head = read_file_range(file, 0, size);
-    problem = dicom_meta_problem(head.data(), head.size(), size, needed);
-  }
+  const std::vector<uint8_t> bytes = read_file_range(file, 0, file_size(file));
+  const std::string problem = dicom_file_problem(bytes.data(), bytes.size());
   if (problem.empty()) return true;
-  const bool prefix = head.size() >= 132 && std::memcmp(head.data() + 128, "DICM", 4) == 0;
+  const bool prefix = bytes.size() >= 132 && std::memcmp(bytes.data() + 128, "DICM", 4) == 0;
   if (prefix || ends_with_ci(file, ".dcm") || ends_with_ci(file, ".dicom"))
     throw VolumeError(file + ": not a readable DICOM file: " + problem);
   return false;
@@ -274,12 +276,96 @@ void clean_unused_bits(std::vector<char> &buf, VoxelType type, const gdcm::Pixel
   }
 }
 
+// The Image Pixel module (PS3.3 C.7.6.3) of `file` as the scanner read it,
+// checked before GDCM's image reader sees it: that asserts on some values
+// (more than 4 samples per pixel, ...), and these are the messages a user
+// gets for images that are not one scalar per pixel.
+void check_image_header(const gdcm::Scanner &scanner, const std::string &file) {
+  const char *f = file.c_str();
+  const auto value = [&](const gdcm::Tag &t, const char *name, double fallback) {
+    const char *v = scanner.GetValue(f, t);
+    if (!v) {
+      if (fallback >= 0) return fallback;
+      throw VolumeError(file + ": no " + name + " (required for an image)");
+    }
+    const std::vector<double> n = numbers(v);
+    if (n.size() != 1 || n[0] != std::floor(n[0]))
+      throw VolumeError(file + ": " + name + " is not one integer ('" + shown(trimmed(v)) + "')");
+    return n[0];
+  };
+  const double samples = value(kSamples, "SamplesPerPixel (0028,0002)", 1);
+  if (samples != 1)
+    throw VolumeError(file + ": " + std::to_string(long(samples)) +
+                      " samples per pixel (colour); a volume needs one value per voxel");
+  const std::string pi = trimmed(scanner.GetValue(f, kPhotometric));
+  if (!pi.empty() && pi != "MONOCHROME1" && pi != "MONOCHROME2")
+    throw VolumeError(file + ": photometric interpretation " + shown(pi) +
+                      " is not supported (expected MONOCHROME2 or MONOCHROME1)");
+  const double rows = value(kRows, "Rows (0028,0010)", -1), columns = value(kColumns, "Columns (0028,0011)", -1);
+  if (rows < 1 || columns < 1 || rows > 65535 || columns > 65535)
+    throw VolumeError(file + ": " + std::to_string(long(columns)) + "x" + std::to_string(long(rows)) +
+                      " pixels; expected 1 to 65535 each");
+  // GDCM asserts on a zero slope; a slope or intercept that is no number
+  // would give no meaningful values.
+  for (const auto &[tag, name] : {std::pair{kSlope, "RescaleSlope (0028,1053)"},
+                                  std::pair{kIntercept, "RescaleIntercept (0028,1052)"}}) {
+    const char *v = scanner.GetValue(f, tag);
+    if (!v) continue;
+    const std::vector<double> n = numbers(v);
+    if (n.size() != 1 || (tag == kSlope && n[0] == 0))
+      throw VolumeError(file + ": " + name + " '" + shown(trimmed(v)) + "' is not " +
+                        (tag == kSlope ? "a non-zero number" : "a number"));
+  }
+  if (scanner.GetValue(f, kIntercept) && !scanner.GetValue(f, kSlope))
+    throw VolumeError(file + ": RescaleIntercept (0028,1052) without RescaleSlope (0028,1053)");
+  const double allocated = value(kBitsAllocated, "BitsAllocated (0028,0100)", -1);
+  const double stored = value(kBitsStored, "BitsStored (0028,0101)", allocated);
+  const double high = value(kHighBit, "HighBit (0028,0102)", stored - 1);
+  const double representation = value(kPixelRepresentation, "PixelRepresentation (0028,0103)", 0);
+  if ((allocated != 8 && allocated != 16 && allocated != 32) || stored < 1 || stored > allocated ||
+      high != stored - 1 || (representation != 0 && representation != 1))
+    throw VolumeError(file + ": pixel layout BitsAllocated " + std::to_string(long(allocated)) + ", BitsStored " +
+                      std::to_string(long(stored)) + ", HighBit " + std::to_string(long(high)) +
+                      ", PixelRepresentation " + std::to_string(long(representation)) +
+                      " is not supported (expected 8, 16 or 32 bits allocated, HighBit = BitsStored - 1, "
+                      "PixelRepresentation 0 or 1)");
+}
+
+// Every public element's VR against the dictionary's, through the nested
+// data sets: GDCM's image reader asserts when an attribute it reads has an
+// incompatible VR in an explicit-VR file.
+void check_vrs(const gdcm::DataSet &ds, const std::string &file, int depth) {
+  static const gdcm::Dicts &dicts = gdcm::Global::GetInstance().GetDicts();
+  for (const gdcm::DataElement &de : ds.GetDES()) {
+    const gdcm::Tag &t = de.GetTag();
+    if (t.IsPublic()) {
+      const gdcm::VR expected = dicts.GetDictEntry(t).GetVR();
+      if (expected != gdcm::VR::INVALID && de.GetVR() != gdcm::VR::INVALID && !expected.Compatible(de.GetVR()))
+        throw VolumeError(file + ": element " + t.PrintAsPipeSeparatedString() + " has VR " +
+                          gdcm::VR::GetVRString(de.GetVR()) + ", the standard's is " +
+                          gdcm::VR::GetVRString(expected) + " (corrupt file?)");
+    }
+    if (de.IsEmpty()) continue;
+    if (const auto *sq = dynamic_cast<const gdcm::SequenceOfItems *>(&de.GetValue())) {
+      if (depth >= 16) throw VolumeError(file + ": sequences nested deeper than 16");
+      for (gdcm::SequenceOfItems::SizeType i = 1; i <= sq->GetNumberOfItems(); ++i)
+        check_vrs(sq->GetItem(i).GetNestedDataSet(), file, depth + 1);
+    }
+  }
+}
+
 struct SliceLayout {
   unsigned columns = 0, rows = 0;
 };
 
 // Decodes one slice into `out` (columns * rows floats), rescaled.
 void read_slice(const std::string &file, const SliceLayout &layout, double slope, double intercept, float *out) {
+  {
+    gdcm::Reader elements;
+    elements.SetFileName(file.c_str());
+    if (!elements.Read()) throw VolumeError(file + ": GDCM cannot parse the file (truncated or corrupt)");
+    check_vrs(elements.GetFile().GetDataSet(), file, 0);
+  }
   gdcm::ImageReader reader;
   reader.SetFileName(file.c_str());
   if (!reader.Read())
@@ -306,18 +392,13 @@ void read_slice(const std::string &file, const SliceLayout &layout, double slope
     throw VolumeError(file + ": GDCM gives " + std::to_string(img.GetBufferLength()) + " bytes of pixels, expected " +
                       std::to_string(bytes));
   if (!img.GetTransferSyntax().IsEncapsulated()) {
-    // Checked here: GDCM decodes a short native pixel element without a word.
+    // A pixel element shorter than the image (the preflight saw it inside the file).
     const gdcm::ByteValue *bv = img.GetDataElement().GetByteValue();
     const size_t have = bv ? size_t(uint32_t(bv->GetLength())) : 0;
     if (have < bytes)
       throw VolumeError(file + ": pixel data holds " + std::to_string(have) + " bytes, but " +
                         std::to_string(layout.columns) + "x" + std::to_string(layout.rows) + " " +
                         voxel_type_name(type) + " needs " + std::to_string(bytes) + " (file truncated?)");
-    const std::vector<uint8_t> whole = read_file_range(file, 0, file_size(file));
-    if (!native_pixel_data_whole(whole.data(), whole.size(), uint32_t(have),
-                                 img.GetTransferSyntax().GetSwapCode() == gdcm::SwapCode::BigEndian))
-      throw VolumeError(file + ": the pixel data (" + std::to_string(have) +
-                        " bytes) run past the end of the file (file truncated?)");
   }
   std::vector<char> buf(bytes);
   if (!img.GetBuffer(buf.data()))
@@ -340,6 +421,7 @@ Volume load_series_files(const std::string &location, const std::string &what, c
   std::vector<DicomSlice> slices(files.size());
   for (size_t i = 0; i < files.size(); ++i) {
     const char *f = files[i].c_str();
+    check_image_header(scanner, files[i]);
     const double frames = one_number(scanner.GetValue(f, kFrames), 1.0);
     if (frames > 1 && files.size() > 1)
       throw VolumeError(files[i] + ": a multi-frame image in a series of " + std::to_string(files.size()) +
@@ -369,14 +451,34 @@ Volume load_series_files(const std::string &location, const std::string &what, c
   for (int a = 0; a < 3; ++a)
     if (!(vol.spacing[a] > 0) || !std::isfinite(vol.spacing[a])) vol.spacing[a] = 1.0f;
   vol.source = location;
-  vol.data.resize(size_t(voxels));
+  // Sizes against the files before the volume is allocated: a native slice
+  // must fit in its file; a compressed one is bounded by kMaxSliceBytes, and
+  // the volume is allocated once the first slice has decoded.
   const size_t per_slice = size_t(layout.columns) * layout.rows;
+  const uint64_t slice_bytes = uint64_t(per_slice) * (uint64_t(one_number(scanner.GetValue(first, kBitsAllocated), 8)) / 8);
+  if (slice_bytes > kMaxSliceBytes)
+    throw VolumeError(files.front() + ": " + std::to_string(layout.columns) + "x" + std::to_string(layout.rows) +
+                      " pixels, " + std::to_string(slice_bytes) + " bytes per slice; more than " +
+                      std::to_string(kMaxSliceBytes >> 20) + " MiB is taken as a corrupt header");
+  for (const std::string &file : files) {
+    const std::string ts = trimmed(scanner.GetValue(file.c_str(), kTransferSyntax));
+    const bool native = ts == "1.2.840.10008.1.2" || ts == "1.2.840.10008.1.2.1" || ts == "1.2.840.10008.1.2.2";
+    if (native && file_size(file) < slice_bytes)
+      throw VolumeError(file + ": " + std::to_string(file_size(file)) + " bytes, but its " +
+                        std::to_string(layout.columns) + "x" + std::to_string(layout.rows) + " pixels need " +
+                        std::to_string(slice_bytes) + " (file truncated?)");
+  }
+  std::vector<float> slice(per_slice);
   for (size_t k = 0; k < stack.order.size(); ++k) {
     const char *f = files[stack.order[k]].c_str();
-    double slope = one_number(scanner.GetValue(f, kSlope), 1.0);
-    if (!std::isfinite(slope) || slope == 0.0) slope = 1.0;
+    const double slope = one_number(scanner.GetValue(f, kSlope), 1.0);  // checked: finite, non-zero
     const double intercept = one_number(scanner.GetValue(f, kIntercept), 0.0);
-    read_slice(files[stack.order[k]], layout, slope, intercept, vol.data.data() + k * per_slice);
+    read_slice(files[stack.order[k]], layout, slope, intercept, k == 0 ? slice.data() : vol.data.data() + k * per_slice);
+    if (k == 0) {
+      vol.data.resize(size_t(voxels));
+      std::copy(slice.begin(), slice.end(), vol.data.begin());
+      std::vector<float>().swap(slice);
+    }
   }
   finalize_volume(vol);
   return vol;
@@ -397,7 +499,8 @@ Volume load(const std::string &location) {
 
   gdcm::Scanner scanner;
   for (const gdcm::Tag &t : {kSeriesUid, kSeriesNumber, kSeriesDescription, kPosition, kOrientation, kPixelSpacing,
-                             kSliceThickness, kRows, kColumns, kFrames, kIntercept, kSlope})
+                             kSliceThickness, kRows, kColumns, kFrames, kIntercept, kSlope, kSamples, kPhotometric,
+                             kBitsAllocated, kBitsStored, kHighBit, kPixelRepresentation, kTransferSyntax})
     scanner.AddTag(t);
   scanner.Scan(candidates);
   size_t without_image = 0;

@@ -2,11 +2,13 @@
 // values after the rescale, spacing, slice order by position (not by name or
 // InstanceNumber), the window, and the errors for gaps, duplicates, truncated
 // and corrupt files, several series in a directory, and what is not supported.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include "dicom_test_util.h"
 #include "io_test_util.h"
+#include "render/io/dicom_preflight.h"
 #include "render/io/dicom_reader.h"
 #include "render/io/dicom_slices.h"
 #include "render/io/volume.h"
@@ -313,4 +315,56 @@ TEST(DicomSlices, RoundedPositionsPassAndTheMeanIsTheSpacing) {
 
   slices.resize(1);
   EXPECT_EQ(order_slices(slices, 0.5, 4.0, "test").spacing, 4.0);
+}
+
+TEST(Dicom, HeadersGdcmWouldAbortOnAreErrors) {
+  // Debian's GDCM asserts on these; the reader must answer with a message.
+  iotest::TempDir zero;
+  Slice s = ct_slice(0);
+  s.slope = 0.0;
+  dicomtest::write_slice(zero.file("a.dcm"), s);
+  iotest::expect_error<VolumeError>([&] { load_volume(zero.path()); }, {"a.dcm", "RescaleSlope", "non-zero"});
+
+  iotest::TempDir half;
+  s = ct_slice(0);
+  s.slope.reset();
+  dicomtest::write_slice(half.file("a.dcm"), s);
+  iotest::expect_error<VolumeError>([&] { load_volume(half.path()); }, {"RescaleIntercept", "without RescaleSlope"});
+
+  iotest::TempDir bits;
+  s = ct_slice(0);
+  s.bits_allocated = 12;
+  dicomtest::write_slice(bits.file("a.dcm"), s);
+  iotest::expect_error<VolumeError>([&] { load_volume(bits.path()); }, {"BitsAllocated 12", "not supported"});
+}
+
+TEST(DicomPreflight, LengthsVrsAndPrefix) {
+  using balance::io_detail::dicom_file_problem;
+  iotest::TempDir tmp;
+  dicomtest::write_slice(tmp.file("a.dcm"), ct_slice(0));
+  const iotest::Bytes good = iotest::read_file(tmp.file("a.dcm"));
+  EXPECT_EQ(dicom_file_problem(good.data(), good.size()), "");
+
+  // Find (0028,0010) Rows (explicit VR little endian: tag, "US", length 2).
+  const uint8_t rows_tag[] = {0x28, 0x00, 0x10, 0x00, 'U', 'S'};
+  const auto at = std::search(good.begin(), good.end(), std::begin(rows_tag), std::end(rows_tag)) - good.begin();
+  ASSERT_LT(size_t(at), good.size());
+
+  iotest::Bytes bad = good;
+  bad[size_t(at) + 4] = 'L';  // "LS" is no VR: GDCM would guess a 4-byte length
+  EXPECT_NE(dicom_file_problem(bad.data(), bad.size()).find("no valid VR"), std::string::npos);
+
+  bad = good;
+  bad[size_t(at) + 6] = 0xff;  // a length past the end of the file
+  bad[size_t(at) + 7] = 0xff;
+  EXPECT_NE(dicom_file_problem(bad.data(), bad.size()).find("past the end of the file"), std::string::npos);
+
+  bad = good;
+  bad.resize(bad.size() - 10);  // the pixel data cut short
+  EXPECT_NE(dicom_file_problem(bad.data(), bad.size()).find("(7FE0,0010) claims 512 bytes"), std::string::npos);
+
+  bad = good;
+  bad[128] = 'X';
+  EXPECT_NE(dicom_file_problem(bad.data(), bad.size()).find("no DICM prefix"), std::string::npos);
+  EXPECT_NE(dicom_file_problem(good.data(), 100).find("shorter than"), std::string::npos);
 }
