@@ -158,13 +158,13 @@ std::vector<std::string> list_files(const std::string &dir) {
 
 // Whether GDCM may read `file` (dicom_preflight.h).  A file that does not
 // look like DICOM (no DICM prefix, no .dcm name) is skipped (false); one that
-// does but fails the check is an error.
-bool passes_preflight(const std::string &file) {
+// does but fails the check is an error when `strict`, else skipped too.
+bool passes_preflight(const std::string &file, bool strict) {
   const std::vector<uint8_t> bytes = read_file_range(file, 0, file_size(file));
   const std::string problem = dicom_file_problem(bytes.data(), bytes.size());
   if (problem.empty()) return true;
   const bool prefix = bytes.size() >= 132 && std::memcmp(bytes.data() + 128, "DICM", 4) == 0;
-  if (prefix || ends_with_ci(file, ".dcm") || ends_with_ci(file, ".dicom"))
+  if (strict && (prefix || ends_with_ci(file, ".dcm") || ends_with_ci(file, ".dicom")))
     throw VolumeError(file + ": not a readable DICOM file: " + problem);
   return false;
 }
@@ -492,9 +492,14 @@ Volume load(const std::string &location) {
   const std::vector<std::string> files = list_files(dir);
   if (files.empty()) throw VolumeError(dir + ": no files (a DICOM series is read from the directory holding it)");
 
+  // A directory's files are all meant to be its series: an unreadable one is
+  // an error.  Given one file, its series is what counts: other unreadable
+  // files of the directory are skipped (a slice missing inside the series
+  // is still found by the spacing check).
+  if (!is_dir) passes_preflight(location, true);
   std::vector<std::string> candidates;
   for (const std::string &f : files)
-    if (passes_preflight(f)) candidates.push_back(f);
+    if (passes_preflight(f, is_dir)) candidates.push_back(f);
   const size_t skipped = files.size() - candidates.size();
 
   gdcm::Scanner scanner;
