@@ -368,3 +368,58 @@ TEST(DicomPreflight, LengthsVrsAndPrefix) {
   EXPECT_NE(dicom_file_problem(bad.data(), bad.size()).find("no DICM prefix"), std::string::npos);
   EXPECT_NE(dicom_file_problem(good.data(), 100).find("shorter than"), std::string::npos);
 }
+
+// Real files from python3-pydicom (tests/data/fetch.sh).  The expected figures
+// were computed independently (a few lines of Python reading the elements and
+// samples, sorting by ImagePositionPatient along the normal).
+TEST(DicomReal, CtSeriesInPositionNotNameOrder) {
+  REQUIRE_CACHE_FILE(dir, "pydicom-ct5n");
+  const Volume v = load_volume(dir);
+  ASSERT_EQ(v.nx, 16);
+  ASSERT_EQ(v.ny, 16);
+  ASSERT_EQ(v.nz, 5);
+  EXPECT_FLOAT_EQ(v.spacing.x, 0.488281f);
+  EXPECT_FLOAT_EQ(v.spacing.y, 0.488281f);
+  EXPECT_NEAR(v.spacing.z, 2.5f, 1e-3f);
+  EXPECT_EQ(v.min_value, -888.0f);  // HU: stored values with RescaleIntercept -1024
+  EXPECT_EQ(v.max_value, 85.0f);
+  double sum = 0;
+  for (float x : v.data) sum += x;
+  EXPECT_EQ(sum, -177320.0);
+  // File 3353 is the lowest slice, 2062 (the first name) the highest.
+  EXPECT_EQ(v.at(0, 0, 0), -33.0f);
+  EXPECT_EQ(v.at(3, 5, 2), 50.0f);
+  EXPECT_EQ(v.at(15, 15, 4), -729.0f);
+  EXPECT_EQ(load_volume(dir + "/2693").data, v.data);
+}
+
+TEST(DicomReal, EveryEncodingGivesTheSameVoxels) {
+  REQUIRE_CACHE_FILE(native, "pydicom-mr");
+  const Volume ref = load_volume(native);
+  ASSERT_EQ(ref.nx, 64);
+  ASSERT_EQ(ref.ny, 64);
+  ASSERT_EQ(ref.nz, 1);
+  EXPECT_FLOAT_EQ(ref.spacing.x, 0.3125f);
+  EXPECT_EQ(ref.min_value, 127.0f);
+  EXPECT_EQ(ref.max_value, 2145.0f);
+  EXPECT_EQ(ref.at(0, 0, 0), 905.0f);
+  double sum = 0;
+  for (float x : ref.data) sum += x;
+  EXPECT_EQ(sum, 2125338.0);
+  for (const char *name : {"pydicom-mr-bigendian", "pydicom-mr-rle", "pydicom-mr-jpeg-ls", "pydicom-mr-jpeg2000"}) {
+    REQUIRE_CACHE_FILE(dir, name);
+    const Volume v = load_volume(dir);
+    EXPECT_EQ(v.data, ref.data) << name;
+    EXPECT_EQ(v.window_low, ref.window_low) << name;
+    EXPECT_EQ(v.window_high, ref.window_high) << name;
+  }
+
+  REQUIRE_CACHE_FILE(ct, "pydicom-ct-small/CT_small.dcm");
+  const Volume c = load_volume(ct);
+  EXPECT_EQ(c.nx * c.ny * c.nz, 128 * 128);
+  EXPECT_EQ(c.min_value, -896.0f);
+  EXPECT_EQ(c.max_value, 1167.0f);
+  sum = 0;
+  for (float x : c.data) sum += x;
+  EXPECT_EQ(sum, -1950906.0);
+}
