@@ -3,13 +3,15 @@
 # (idempotent: nothing is downloaded when everything is there).
 set -eu
 
+# cmake: meson finds GDCM (libgdcm-dev, DICOM) through its CMake package.
 packages="meson ninja-build pkg-config g++ python3 python3-matplotlib
   libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev libgstrtspserver-1.0-dev gstreamer1.0-tools
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad
   gstreamer1.0-plugins-ugly gstreamer1.0-libav
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libeigen3-dev liblz4-dev libglm-dev libnifti2-dev libniftiio-dev zlib1g-dev libpng-dev
-  libgtest-dev libjpeg-dev ffmpeg clang clang-format libclang-rt-14-dev"
+  libgtest-dev libjpeg-dev ffmpeg clang clang-format libclang-rt-14-dev
+  libgdcm-dev cmake"
 
 missing=""
 for p in $packages; do
