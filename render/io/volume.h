@@ -77,6 +77,8 @@ constexpr uint64_t kMaxVolumeVoxels = uint64_t(1) << 31;
 //   .nii, .nii.gz, .hdr/.img  NIfTI-1 through nifticlib
 //   .nrrd, .nhdr              NRRD (attached or detached header)
 //   .raw, or any other name when `raw` has dimensions: headerless, per `raw`
+//   a directory, .dcm, .dicom, or a file with the DICOM preamble: the DICOM
+//                             series (dicom_reader.h; needs GDCM at build time)
 // Throws VolumeError on any problem.
 Volume load_volume(const std::string &path, const RawParams &raw = RawParams{});
 
