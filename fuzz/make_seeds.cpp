@@ -299,7 +299,9 @@ struct DicomWriter {
     }
     out.insert(out.end(), v.begin(), v.end());
   }
-  void text(uint16_t g, uint16_t e, const char *vr, const std::string &s) { element(g, e, vr, Bytes(s.begin(), s.end()), !implicit); }
+  void text(uint16_t g, uint16_t e, const char *vr, const std::string &s) {
+    element(g, e, vr, Bytes(s.begin(), s.end()), !implicit);
+  }
   void us(uint16_t g, uint16_t e, uint16_t v) { element(g, e, "US", Bytes{uint8_t(v), uint8_t(v >> 8)}, !implicit); }
 };
 

@@ -14,8 +14,12 @@ namespace balance::io_detail {
 namespace {
 
 uint16_t le16(const uint8_t *p) { return uint16_t(p[0] | (p[1] << 8)); }
-uint32_t le32(const uint8_t *p) { return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24); }
-uint32_t be32(const uint8_t *p) { return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]); }
+uint32_t le32(const uint8_t *p) {
+  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
+}
+uint32_t be32(const uint8_t *p) {
+  return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
+}
 
 bool long_length_vr(const uint8_t *vr) {
   static const char *const kLong[] = {"OB", "OD", "OF", "OL", "OV", "OW", "SQ", "SV", "UC", "UN", "UR", "UT", "UV"};
@@ -24,12 +28,11 @@ bool long_length_vr(const uint8_t *vr) {
   return false;
 }
 
-
 // The VRs of PS3.5 6.2 (GDCM reads others with a guessed length layout).
 bool known_vr(const uint8_t *vr) {
-  static const char *const kVrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FD", "FL", "IS", "LO",
-                                     "LT", "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ",
-                                     "SS", "ST", "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
+  static const char *const kVrs[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT", "FD", "FL", "IS", "LO", "LT",
+                                     "OB", "OD", "OF", "OL", "OV", "OW", "PN", "SH", "SL", "SQ", "SS", "ST",
+                                     "SV", "TM", "UC", "UI", "UL", "UN", "UR", "US", "UT", "UV"};
   for (const char *v : kVrs)
     if (vr[0] == uint8_t(v[0]) && vr[1] == uint8_t(v[1])) return true;
   return false;
@@ -67,8 +70,7 @@ class Walker {
       bool sequence = false;
       if (explicit_) {
         const uint8_t *vr = d_ + pos + 4;
-        if (!known_vr(vr))
-          return "element " + tag_name(group, element) + " has no valid VR (wrong transfer syntax?)";
+        if (!known_vr(vr)) return "element " + tag_name(group, element) + " has no valid VR (wrong transfer syntax?)";
         if (long_length_vr(vr)) {
           if (pos + 12 > end) return "an element header is cut off at byte " + std::to_string(pos);
           header = 12;
@@ -101,8 +103,8 @@ class Walker {
         continue;
       }
       if (pos + length > end)
-        return "element " + tag_name(group, element) + " claims " + std::to_string(length) + " bytes, past the end of " +
-               (end == size_ ? "the file (file truncated?)" : "its sequence");
+        return "element " + tag_name(group, element) + " claims " + std::to_string(length) +
+               " bytes, past the end of " + (end == size_ ? "the file (file truncated?)" : "its sequence");
       if ((sequence || (!explicit_ && length >= 8 && u16(pos) == 0xfffe && u16(pos + 2) == 0xe000)) &&
           group != 0x7fe0) {
         uint64_t inner = pos;

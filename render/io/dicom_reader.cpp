@@ -80,10 +80,10 @@ namespace {
 
 const gdcm::Tag kSeriesUid(0x0020, 0x000e), kSeriesNumber(0x0020, 0x0011), kSeriesDescription(0x0008, 0x103e),
     kPosition(0x0020, 0x0032), kOrientation(0x0020, 0x0037), kPixelSpacing(0x0028, 0x0030),
-    kSliceThickness(0x0018, 0x0050), kRows(0x0028, 0x0010), kColumns(0x0028, 0x0011),
-    kFrames(0x0028, 0x0008), kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053), kSamples(0x0028, 0x0002),
-    kPhotometric(0x0028, 0x0004), kBitsAllocated(0x0028, 0x0100), kBitsStored(0x0028, 0x0101),
-    kHighBit(0x0028, 0x0102), kPixelRepresentation(0x0028, 0x0103), kTransferSyntax(0x0002, 0x0010);
+    kSliceThickness(0x0018, 0x0050), kRows(0x0028, 0x0010), kColumns(0x0028, 0x0011), kFrames(0x0028, 0x0008),
+    kIntercept(0x0028, 0x1052), kSlope(0x0028, 0x1053), kSamples(0x0028, 0x0002), kPhotometric(0x0028, 0x0004),
+    kBitsAllocated(0x0028, 0x0100), kBitsStored(0x0028, 0x0101), kHighBit(0x0028, 0x0102),
+    kPixelRepresentation(0x0028, 0x0103), kTransferSyntax(0x0002, 0x0010);
 
 constexpr size_t kMaxFiles = 100000;
 // Largest slice accepted (stored bytes): 4096 x 4096 x 32 bits.
@@ -149,8 +149,7 @@ std::vector<std::string> list_files(const std::string &dir) {
     if (!it->is_regular_file(type_ec)) continue;
     files.push_back(it->path().string());
     if (files.size() > kMaxFiles)
-      throw VolumeError(dir + ": more than " + std::to_string(kMaxFiles) +
-                        " files; give the directory of one series");
+      throw VolumeError(dir + ": more than " + std::to_string(kMaxFiles) + " files; give the directory of one series");
   }
   std::sort(files.begin(), files.end());  // a deterministic order for ties and messages
   return files;
@@ -232,8 +231,7 @@ VoxelType voxel_type_of(const std::string &file, const gdcm::PixelFormat &pf) {
       break;
   }
   throw VolumeError(file + ": pixel format " + pf.GetScalarTypeAsString() + " (" +
-                    std::to_string(pf.GetBitsAllocated()) + " bits allocated, " +
-                    std::to_string(pf.GetBitsStored()) +
+                    std::to_string(pf.GetBitsAllocated()) + " bits allocated, " + std::to_string(pf.GetBitsStored()) +
                     " stored) is not supported; expected 8, 16 or 32-bit integers or floats");
 }
 
@@ -307,8 +305,8 @@ void check_image_header(const gdcm::Scanner &scanner, const std::string &file) {
                       " pixels; expected 1 to 65535 each");
   // GDCM asserts on a zero slope; a slope or intercept that is no number
   // would give no meaningful values.
-  for (const auto &[tag, name] : {std::pair{kSlope, "RescaleSlope (0028,1053)"},
-                                  std::pair{kIntercept, "RescaleIntercept (0028,1052)"}}) {
+  for (const auto &[tag, name] :
+       {std::pair{kSlope, "RescaleSlope (0028,1053)"}, std::pair{kIntercept, "RescaleIntercept (0028,1052)"}}) {
     const char *v = scanner.GetValue(f, tag);
     if (!v) continue;
     const std::vector<double> n = numbers(v);
@@ -342,8 +340,8 @@ void check_vrs(const gdcm::DataSet &ds, const std::string &file, int depth) {
       const gdcm::VR expected = dicts.GetDictEntry(t).GetVR();
       if (expected != gdcm::VR::INVALID && de.GetVR() != gdcm::VR::INVALID && !expected.Compatible(de.GetVR()))
         throw VolumeError(file + ": element " + t.PrintAsPipeSeparatedString() + " has VR " +
-                          gdcm::VR::GetVRString(de.GetVR()) + ", the standard's is " +
-                          gdcm::VR::GetVRString(expected) + " (corrupt file?)");
+                          gdcm::VR::GetVRString(de.GetVR()) + ", the standard's is " + gdcm::VR::GetVRString(expected) +
+                          " (corrupt file?)");
     }
     if (de.IsEmpty()) continue;
     if (const auto *sq = dynamic_cast<const gdcm::SequenceOfItems *>(&de.GetValue())) {
@@ -384,8 +382,8 @@ void read_slice(const std::string &file, const SliceLayout &layout, double slope
                       " samples per pixel (colour); a volume needs one value per voxel");
   const gdcm::PhotometricInterpretation::PIType pi = img.GetPhotometricInterpretation();
   if (pi != gdcm::PhotometricInterpretation::MONOCHROME1 && pi != gdcm::PhotometricInterpretation::MONOCHROME2)
-    throw VolumeError(file + ": photometric interpretation " +
-                      gdcm::PhotometricInterpretation::GetPIString(pi) + " is not supported (expected MONOCHROME2)");
+    throw VolumeError(file + ": photometric interpretation " + gdcm::PhotometricInterpretation::GetPIString(pi) +
+                      " is not supported (expected MONOCHROME2)");
   const VoxelType type = voxel_type_of(file, pf);
   const size_t count = size_t(layout.columns) * layout.rows, bytes = count * voxel_type_size(type);
   if (img.GetBufferLength() != bytes)
@@ -455,7 +453,8 @@ Volume load_series_files(const std::string &location, const std::string &what, c
   // must fit in its file; a compressed one is bounded by kMaxSliceBytes, and
   // the volume is allocated once the first slice has decoded.
   const size_t per_slice = size_t(layout.columns) * layout.rows;
-  const uint64_t slice_bytes = uint64_t(per_slice) * (uint64_t(one_number(scanner.GetValue(first, kBitsAllocated), 8)) / 8);
+  const uint64_t slice_bytes =
+      uint64_t(per_slice) * (uint64_t(one_number(scanner.GetValue(first, kBitsAllocated), 8)) / 8);
   if (slice_bytes > kMaxSliceBytes)
     throw VolumeError(files.front() + ": " + std::to_string(layout.columns) + "x" + std::to_string(layout.rows) +
                       " pixels, " + std::to_string(slice_bytes) + " bytes per slice; more than " +
@@ -473,7 +472,8 @@ Volume load_series_files(const std::string &location, const std::string &what, c
     const char *f = files[stack.order[k]].c_str();
     const double slope = one_number(scanner.GetValue(f, kSlope), 1.0);  // checked: finite, non-zero
     const double intercept = one_number(scanner.GetValue(f, kIntercept), 0.0);
-    read_slice(files[stack.order[k]], layout, slope, intercept, k == 0 ? slice.data() : vol.data.data() + k * per_slice);
+    read_slice(files[stack.order[k]], layout, slope, intercept,
+               k == 0 ? slice.data() : vol.data.data() + k * per_slice);
     if (k == 0) {
       vol.data.resize(size_t(voxels));
       std::copy(slice.begin(), slice.end(), vol.data.begin());

@@ -75,8 +75,7 @@ SliceStack order_slices(const std::vector<DicomSlice> &slices, double pixel_spac
   }
   const std::vector<double> &o = slices[0].orientation;
   const Vec3 row{o[0], o[1], o[2]}, col{o[3], o[4], o[5]};
-  if (std::fabs(length(row) - 1) > 1e-2 || std::fabs(length(col) - 1) > 1e-2 ||
-      std::fabs(dot(row, col)) > 1e-2)
+  if (std::fabs(length(row) - 1) > 1e-2 || std::fabs(length(col) - 1) > 1e-2 || std::fabs(dot(row, col)) > 1e-2)
     throw VolumeError(slices[0].file +
                       ": ImageOrientationPatient is not two orthogonal unit vectors (corrupt header?)");
   for (const DicomSlice &s : slices)
@@ -119,8 +118,8 @@ SliceStack order_slices(const std::vector<DicomSlice> &slices, double pixel_spac
                         (missing >= 1 ? "about " + std::to_string(missing) + " slice(s) missing" : "uneven spacing") +
                         ")" + kRegularHint);
     }
-    throw VolumeError(what + ": uneven slice spacing: " + mm(gaps[k]) + " between " + file(k) + " and " +
-                      file(k + 1) + ", median " + mm(median) + kRegularHint);
+    throw VolumeError(what + ": uneven slice spacing: " + mm(gaps[k]) + " between " + file(k) + " and " + file(k + 1) +
+                      ", median " + mm(median) + kRegularHint);
   }
   stack.spacing = (at(n - 1) - at(0)) / double(n - 1);
   for (size_t k = 0; k < n; ++k)

@@ -119,8 +119,7 @@ TEST(Dicom, OrderFollowsTheSliceNormal) {
     Slice s = ct_slice(k);
     s.orientation = std::vector<double>{1, 0, 0, 0, c, s30};
     const double d = 1.25 * k;
-    s.position = std::vector<double>{5.0, std::round(100 * (-s30 * d)) / 100,
-                                     std::round(100 * (c * d)) / 100};
+    s.position = std::vector<double>{5.0, std::round(100 * (-s30 * d)) / 100, std::round(100 * (c * d)) / 100};
     dicomtest::write_slice(oblique.file("b" + std::to_string((k + 2) % 5)), s);
   }
   v = load_volume(oblique.path());
@@ -234,8 +233,7 @@ TEST(Dicom, TruncatedCorruptAndUnreadableFiles) {
   iotest::TempDir empty;
   iotest::expect_error<VolumeError>([&] { load_volume(empty.path()); }, {empty.path(), "no files"});
   iotest::write_text(empty.file("notes.txt"), "nothing here\n");
-  iotest::expect_error<VolumeError>([&] { load_volume(empty.path()); },
-                                    {"no DICOM image series", "1 not DICOM"});
+  iotest::expect_error<VolumeError>([&] { load_volume(empty.path()); }, {"no DICOM image series", "1 not DICOM"});
   iotest::expect_error<VolumeError>([&] { load_volume(empty.file("missing.dcm")); }, {"missing.dcm", "no such file"});
 }
 
