@@ -173,14 +173,20 @@ struct Series {
   std::string number, description;
 };
 
-// The series of the scanned image files, by SeriesInstanceUID.  Throws for a
-// file GDCM cannot parse (it passed the preflight: it is meant to be DICOM).
+// The series of the scanned image files, by SeriesInstanceUID.  A file GDCM
+// cannot parse (it passed the preflight: it is meant to be DICOM) is an error
+// when `strict`, else skipped.
 std::map<std::string, Series> group_series(const gdcm::Scanner &scanner, const std::vector<std::string> &files,
-                                           size_t &skipped) {
+                                           bool strict, size_t &skipped) {
   std::map<std::string, Series> series;
   for (const std::string &f : files) {
-    if (!scanner.IsKey(f.c_str()))
+    if (!scanner.IsKey(f.c_str())) {
+      if (!strict) {
+        ++skipped;
+        continue;
+      }
       throw VolumeError(f + ": GDCM cannot parse the DICOM header (corrupt or truncated file); remove or restore it");
+    }
     const std::string uid = trimmed(scanner.GetValue(f.c_str(), kSeriesUid));
     if (uid.empty() || numbers(scanner.GetValue(f.c_str(), kRows)).empty() ||
         numbers(scanner.GetValue(f.c_str(), kColumns)).empty()) {
@@ -200,7 +206,7 @@ std::map<std::string, Series> group_series(const gdcm::Scanner &scanner, const s
 std::string several_series_message(const std::string &dir, const std::map<std::string, Series> &series) {
   std::string msg = dir + ": " + std::to_string(series.size()) + " DICOM series in one directory:";
   for (const auto &[uid, s] : series) {
-    msg += " " + uid + " (" + std::to_string(s.files.size()) + " files";
+    msg += " " + shown(uid) + " (" + std::to_string(s.files.size()) + " files";
     if (!s.number.empty()) msg += ", number " + shown(s.number);
     if (!s.description.empty()) msg += ", \"" + shown(s.description) + "\"";
     msg += ", e.g. " + s.files.front() + ");";
@@ -509,7 +515,7 @@ Volume load(const std::string &location) {
     scanner.AddTag(t);
   scanner.Scan(candidates);
   size_t without_image = 0;
-  const std::map<std::string, Series> series = group_series(scanner, candidates, without_image);
+  const std::map<std::string, Series> series = group_series(scanner, candidates, is_dir, without_image);
 
   std::string uid;
   if (!is_dir) {
@@ -529,7 +535,7 @@ Volume load(const std::string &location) {
   } else {
     uid = series.begin()->first;
   }
-  return load_series_files(location, dir + " (series " + uid + ")", scanner, series.at(uid).files);
+  return load_series_files(location, dir + " (series " + shown(uid) + ")", scanner, series.at(uid).files);
 }
 
 }  // namespace

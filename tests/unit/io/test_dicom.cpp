@@ -223,6 +223,8 @@ TEST(Dicom, TruncatedCorruptAndUnreadableFiles) {
   for (int i = 0; i < 300; ++i) junk.push_back(uint8_t(i * 37 + 11));
   iotest::write_file(garbage.file("junk.dcm"), junk);
   iotest::expect_error<VolumeError>([&] { load_volume(garbage.path()); }, {"junk.dcm"});
+  // Given one file of the series, the junk beside it does not matter.
+  expect_ct_volume(load_volume(garbage.file(shuffled_name(0))), 3);
 
   // Other files in the directory are skipped.
   iotest::TempDir extra;
