@@ -335,14 +335,23 @@ void check_image_header(const gdcm::Scanner &scanner, const std::string &file) {
                       "PixelRepresentation 0 or 1)");
 }
 
-// Every public element's VR against the dictionary's, through the nested
-// data sets: GDCM's image reader asserts when an attribute it reads has an
-// incompatible VR in an explicit-VR file.
+// The groups GDCM's image reader takes attributes from: meta, identification,
+// acquisition, position, image pixel, PET/NM, icon, RT image, curves,
+// functional groups, overlays, pixel data.  Other groups are not checked, so
+// a sloppy VR in, say, the patient module does not refuse a file.
+bool read_by_image_reader(uint16_t g) {
+  return g == 0x0002 || g == 0x0008 || g == 0x0018 || g == 0x0020 || g == 0x0028 || g == 0x0054 || g == 0x0088 ||
+         g == 0x3002 || (g >= 0x5000 && g <= 0x50ff) || g == 0x5200 || (g >= 0x6000 && g <= 0x60ff) || g == 0x7fe0;
+}
+
+// The VRs of those groups' public elements against the dictionary's, through
+// the nested data sets: GDCM's image reader asserts when an attribute it
+// reads has an incompatible VR in an explicit-VR file.
 void check_vrs(const gdcm::DataSet &ds, const std::string &file, int depth) {
   static const gdcm::Dicts &dicts = gdcm::Global::GetInstance().GetDicts();
   for (const gdcm::DataElement &de : ds.GetDES()) {
     const gdcm::Tag &t = de.GetTag();
-    if (t.IsPublic()) {
+    if (t.IsPublic() && read_by_image_reader(t.GetGroup())) {
       const gdcm::VR expected = dicts.GetDictEntry(t).GetVR();
       if (expected != gdcm::VR::INVALID && de.GetVR() != gdcm::VR::INVALID && !expected.Compatible(de.GetVR()))
         throw VolumeError(file + ": element " + t.PrintAsPipeSeparatedString() + " has VR " +

@@ -32,6 +32,12 @@ struct Slice {
   std::optional<std::vector<double>> orientation = std::vector<double>{1, 0, 0, 0, 1, 0};
   std::optional<std::vector<double>> pixel_spacing = std::vector<double>{0.8, 0.7};  // row \ column
   std::optional<double> slice_thickness, slope, intercept;
+  struct Extra {
+    uint16_t group, element;
+    gdcm::VR::VRType vr;
+    std::string value;
+  };
+  std::vector<Extra> extra;  // more elements, any VR (a wrong one too)
 };
 
 template <typename T>
@@ -91,6 +97,7 @@ inline void write_slice(const std::string &path, const Slice &s) {
   put_us(ds, 0x0028, 0x0103, uint16_t(s.pixel_representation));
   if (s.intercept) put_string(ds, 0x0028, 0x1052, gdcm::VR::DS, ds_list({*s.intercept}));
   if (s.slope) put_string(ds, 0x0028, 0x1053, gdcm::VR::DS, ds_list({*s.slope}));
+  for (const Slice::Extra &e : s.extra) put_string(ds, e.group, e.element, e.vr, e.value);
   gdcm::DataElement pixels(gdcm::Tag(0x7fe0, 0x0010));
   pixels.SetVR(s.bits_allocated > 8 ? gdcm::VR::OW : gdcm::VR::OB);
   std::vector<uint8_t> bytes = s.pixels;

@@ -331,6 +331,19 @@ TEST(Dicom, HeadersGdcmWouldAbortOnAreErrors) {
   dicomtest::write_slice(half.file("a.dcm"), s);
   iotest::expect_error<VolumeError>([&] { load_volume(half.path()); }, {"RescaleIntercept", "without RescaleSlope"});
 
+  // A VR the image reader's attributes cannot take (PlanarConfiguration is
+  // US) is an error; one in a module it does not read (PatientName) is not.
+  iotest::TempDir vr;
+  s = ct_slice(0);
+  s.extra = {{0x0028, 0x0006, gdcm::VR::LO, "0"}};
+  dicomtest::write_slice(vr.file("a.dcm"), s);
+  iotest::expect_error<VolumeError>([&] { load_volume(vr.path()); }, {"a.dcm", "0028|0006", "VR LO", "US"});
+  iotest::TempDir sloppy;
+  s = ct_slice(0);
+  s.extra = {{0x0010, 0x0010, gdcm::VR::CS, "ANON"}};
+  dicomtest::write_slice(sloppy.file("a.dcm"), s);
+  EXPECT_EQ(load_volume(sloppy.path()).nz, 1);
+
   iotest::TempDir bits;
   s = ct_slice(0);
   s.bits_allocated = 12;
