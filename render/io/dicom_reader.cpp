@@ -326,13 +326,14 @@ void check_image_header(const gdcm::Scanner &scanner, const std::string &file) {
   const double stored = value(kBitsStored, "BitsStored (0028,0101)", allocated);
   const double high = value(kHighBit, "HighBit (0028,0102)", stored - 1);
   const double representation = value(kPixelRepresentation, "PixelRepresentation (0028,0103)", 0);
+  // 8 bits allocated with fewer stored: another assertion in GDCM's decoder.
   if ((allocated != 8 && allocated != 16 && allocated != 32) || stored < 1 || stored > allocated ||
-      high != stored - 1 || (representation != 0 && representation != 1))
+      (allocated == 8 && stored != 8) || high != stored - 1 || (representation != 0 && representation != 1))
     throw VolumeError(file + ": pixel layout BitsAllocated " + std::to_string(long(allocated)) + ", BitsStored " +
                       std::to_string(long(stored)) + ", HighBit " + std::to_string(long(high)) +
                       ", PixelRepresentation " + std::to_string(long(representation)) +
-                      " is not supported (expected 8, 16 or 32 bits allocated, HighBit = BitsStored - 1, "
-                      "PixelRepresentation 0 or 1)");
+                      " is not supported (expected 8 bits stored in 8, or up to 16 or 32 in 16 or 32, HighBit = "
+                      "BitsStored - 1, PixelRepresentation 0 or 1)");
 }
 
 // The groups GDCM's image reader takes attributes from: meta, identification,

@@ -349,6 +349,15 @@ TEST(Dicom, HeadersGdcmWouldAbortOnAreErrors) {
   s.bits_allocated = 12;
   dicomtest::write_slice(bits.file("a.dcm"), s);
   iotest::expect_error<VolumeError>([&] { load_volume(bits.path()); }, {"BitsAllocated 12", "not supported"});
+
+  iotest::TempDir seven;  // fuzz_dicom's regress-8-bits-7-stored
+  s = ct_slice(0);
+  s.bits_allocated = 8;
+  s.bits_stored = 7;
+  s.pixel_representation = 0;
+  s.pixels.resize(kN * kN);
+  dicomtest::write_slice(seven.file("a.dcm"), s);
+  iotest::expect_error<VolumeError>([&] { load_volume(seven.path()); }, {"BitsAllocated 8, BitsStored 7"});
 }
 
 TEST(DicomPreflight, LengthsVrsAndPrefix) {
