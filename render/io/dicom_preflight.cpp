@@ -56,6 +56,8 @@ class Walker {
   // delimitation (an undefined-length item), whose end `pos` is then past.
   std::string elements(uint64_t &pos, uint64_t end, bool item_end, int depth) {
     if (depth > kMaxDepth) return "sequences nested deeper than " + std::to_string(kMaxDepth);
+    uint32_t last = 0;
+    bool first = true;
     while (pos < end) {
       if (pos + 8 > end) return "an element header is cut off at byte " + std::to_string(pos);
       const uint16_t group = u16(pos), element = u16(pos + 2);
@@ -66,6 +68,15 @@ class Walker {
         }
         return "an item tag outside a sequence at byte " + std::to_string(pos);
       }
+      // Ascending order (PS3.5 7.1): GDCM's scanner stops at the first tag
+      // past the last one it wants, so an element out of order would be seen
+      // by the image reader and not by the checks made on the scan.
+      const uint32_t tag = (uint32_t(group) << 16) | element;
+      if (!first && tag <= last)
+        return "element " + tag_name(group, element) + " after " + tag_name(uint16_t(last >> 16), uint16_t(last)) +
+               ": not in ascending order";
+      last = tag;
+      first = false;
       uint64_t header = 8, length = u32(pos + 4);
       bool sequence = false;
       if (explicit_) {

@@ -21,7 +21,9 @@ namespace balance::io_detail {
 // them; then every element of the data set in that transfer syntax (GDCM
 // allocates what a length field claims before it reads): each inside the
 // file, or inside its sequence or item, undefined lengths closed by their
-// delimiters, sequences nested at most 16 deep.  The deflated transfer
+// delimiters, sequences nested at most 16 deep, tags ascending at each level
+// (the reader's checks use GDCM's scan, which stops at the first tag past
+// the ones it wants).  The deflated transfer
 // syntax, which the walk cannot see into, is refused.
 std::string dicom_file_problem(const uint8_t *data, size_t size);
 
