@@ -26,14 +26,26 @@ VolraySrcSettings::VolraySrcSettings() {
 namespace {
 
 // A GEnum registered once from names the render library owns; nick = name.
-GType register_enum(const char *type_name, const std::vector<std::string> &names, const char *what) {
-  auto *values = new GEnumValue[names.size() + 1];  // GLib keeps them for the process
+// `aliases` are further nicks of those values (the spellings a string property
+// took before), listed after them so that a value reads back as its own name.
+GType register_enum(const char *type_name, const std::vector<std::string> &names, const char *what,
+                    const std::vector<std::pair<std::string, gint>> &aliases = {}) {
+  const size_t n = names.size() + aliases.size();
+  auto *values = new GEnumValue[n + 1];  // GLib keeps them for the process
   for (size_t i = 0; i < names.size(); ++i) {
     values[i].value = static_cast<gint>(i);
     values[i].value_nick = g_intern_string(names[i].c_str());
     values[i].value_name = g_intern_string((std::string(what) + " " + names[i]).c_str());
   }
-  values[names.size()] = {0, nullptr, nullptr};
+  for (size_t k = 0; k < aliases.size(); ++k) {
+    GEnumValue &e = values[names.size() + k];
+    e.value = aliases[k].second;
+    e.value_nick = g_intern_string(aliases[k].first.c_str());
+    e.value_name = g_intern_string((std::string(what) + " " + names[static_cast<size_t>(aliases[k].second)] +
+                                    " (also spelt " + aliases[k].first + ")")
+                                       .c_str());
+  }
+  values[n] = {0, nullptr, nullptr};
   return g_enum_register_static(type_name, values);
 }
 
@@ -139,7 +151,14 @@ GType volray_raw_type_get_type() {
   if (g_once_init_enter(&type)) {
     std::vector<std::string> names;
     for (VoxelType t : kVoxelTypes) names.emplace_back(voxel_type_name(t));
-    g_once_init_leave(&type, register_enum("GstVolrayRawType", names, "Samples of type"));
+    // uint8, float, short, ...: the other spellings the file readers accept.
+    std::vector<std::pair<std::string, gint>> aliases;
+    for (const VoxelTypeSpelling &s : voxel_type_spellings()) {
+      if (s.name == std::string(voxel_type_name(s.type))) continue;
+      for (size_t i = 0; i < G_N_ELEMENTS(kVoxelTypes); ++i)
+        if (kVoxelTypes[i] == s.type) aliases.emplace_back(s.name, static_cast<gint>(i));
+    }
+    g_once_init_leave(&type, register_enum("GstVolrayRawType", names, "Samples of type", aliases));
   }
   return type;
 }

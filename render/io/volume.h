@@ -57,6 +57,13 @@ const char *voxel_type_name(VoxelType type);
 // Parses "u8", "uint8", "i16", "int16", "u16", "uint16", "f32", "float", ...;
 // throws VolumeError listing the accepted names.
 VoxelType voxel_type_from_string(const std::string &name);
+// Every spelling voxel_type_from_string accepts (lower case), the short names
+// first: "u8", "uint8", "uchar", "i8", ...
+struct VoxelTypeSpelling {
+  const char *name;
+  VoxelType type;
+};
+const std::vector<VoxelTypeSpelling> &voxel_type_spellings();
 
 // How to read a headerless file: its dimensions and sample type.
 struct RawParams {

@@ -48,13 +48,8 @@ const char *voxel_type_name(VoxelType type) {
   return "?";
 }
 
-VoxelType voxel_type_from_string(const std::string &name) {
-  const std::string n = io_detail::to_lower(io_detail::trim(name));
-  struct Alias {
-    const char *name;
-    VoxelType type;
-  };
-  static const Alias aliases[] = {
+const std::vector<VoxelTypeSpelling> &voxel_type_spellings() {
+  static const std::vector<VoxelTypeSpelling> spellings = {
       {"u8", VoxelType::u8},       {"uint8", VoxelType::u8},    {"uchar", VoxelType::u8},   {"i8", VoxelType::i8},
       {"int8", VoxelType::i8},     {"i16", VoxelType::i16},     {"int16", VoxelType::i16},  {"short", VoxelType::i16},
       {"u16", VoxelType::u16},     {"uint16", VoxelType::u16},  {"ushort", VoxelType::u16}, {"i32", VoxelType::i32},
@@ -62,8 +57,13 @@ VoxelType voxel_type_from_string(const std::string &name) {
       {"float", VoxelType::f32},   {"float32", VoxelType::f32}, {"f64", VoxelType::f64},    {"double", VoxelType::f64},
       {"float64", VoxelType::f64},
   };
-  for (const Alias &a : aliases)
-    if (n == a.name) return a.type;
+  return spellings;
+}
+
+VoxelType voxel_type_from_string(const std::string &name) {
+  const std::string n = io_detail::to_lower(io_detail::trim(name));
+  for (const VoxelTypeSpelling &s : voxel_type_spellings())
+    if (n == s.name) return s.type;
   throw VolumeError("unknown voxel type '" + name + "'; expected one of u8, i8, i16, u16, i32, u32, f32, f64");
 }
 

@@ -62,6 +62,16 @@ GST_START_TEST(test_enums_take_the_old_names) {
     gst_util_set_object_arg(G_OBJECT(src), "raw-type", name);
     fail_unless_equals_string(enum_nick(src, "raw-type").c_str(), name);
   }
+  // The readers' other spellings are nicks too, and read back as the short name.
+  const struct {
+    const char *spelt, *reads;
+  } aliases[] = {{"uint8", "u8"}, {"uchar", "u8"}, {"short", "i16"}, {"ushort", "u16"},
+                 {"float", "f32"}, {"double", "f64"}, {"int32", "i32"}, {"uint32", "u32"}};
+  for (const auto &a : aliases) {
+    gst_util_set_object_arg(G_OBJECT(src), "raw-type", "u8");
+    gst_util_set_object_arg(G_OBJECT(src), "raw-type", a.spelt);
+    fail_unless_equals_string(enum_nick(src, "raw-type").c_str(), a.reads);
+  }
   gst_object_unref(src);
 }
 GST_END_TEST;
