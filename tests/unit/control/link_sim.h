@@ -11,7 +11,12 @@
 //
 // Receiver: a thread that sleeps until a packet arrives wakes up to jitter_s
 // late, or with probability hiccup_p hiccup_s late (a loaded machine); while
-// it works through a backlog it reads a packet every read_s.  It takes the
+// it works through a backlog it reads a packet every read_s.  A busy
+// receiver (busy_hz > 0) is also off the CPU for stalls of up to busy_s
+// (uniform), busy_hz of them a second at random (a Poisson process): what
+// arrives during a stall is read, and stamped, all at once when it ends, so
+// a burst's receive span stretches or collapses and a frame reads as late
+// (another process on its cores, a renderer's thread at the same priority).  It takes the
 // arrival time when it reads (as udpsrc does).  Its clock is offset by
 // 1000.000123 s and TWCC reports it on a 250 us grid, as GStreamer's
 // rtptwcc does (receive deltas in 250 us units).
@@ -46,11 +51,18 @@ struct Link {
   double hiccup_s = 0.002;
   double read_s = 5e-6;
   double resolution_s = 250e-6;
+  double busy_hz = 0.0, busy_s = 0.0;
   double link_free = 0.0, last_read = 0.0;
+  double stall_start = -1.0, stall_end = -1.0;  // the stall in progress or next
   uint64_t lost = 0;
   std::mt19937 rng{7};
 
   double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng); }
+
+  void next_stall(double after) {
+    stall_start = after - std::log(1.0 - uniform()) / busy_hz;
+    stall_end = stall_start + busy_s * uniform();
+  }
 
   // The queue (s of transmission) a packet arriving at t would find.
   double queue_s(double t) const { return std::max(0.0, link_free - t); }
@@ -77,6 +89,11 @@ struct Link {
       read = at + jitter_s * uniform() + (uniform() < hiccup_p ? hiccup_s : 0.0);
     } else {  // still reading the backlog
       read = last_read + read_s;
+    }
+    if (busy_hz > 0.0) {
+      if (stall_start < 0.0) next_stall(0.0);
+      while (stall_end < read) next_stall(stall_end);
+      if (read >= stall_start) read = std::max(stall_end, last_read + read_s);
     }
     last_read = read;
     *arrival = read;

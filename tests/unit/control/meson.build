@@ -5,6 +5,7 @@ control_tests = {
   'control_sampling' : 'test_sampling_control.cpp',
   'control_compression' : 'test_compression_control.cpp',
   'control_bandwidth' : 'test_bandwidth_estimator.cpp',
+  'control_bandwidth_jitter' : 'test_bandwidth_under_jitter.cpp',
   'control_delay_gradient' : 'test_delay_gradient.cpp',
   'control_frame_controller' : 'test_frame_controller.cpp',
   'control_delivery_tracker' : 'test_delivery_tracker.cpp',
