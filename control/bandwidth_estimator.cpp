@@ -13,6 +13,8 @@ constexpr double kDrainFloor = 0.1;  // of the rate, however long the queue
 // A group whose receive span is below this multiple of its send span (less
 // a tick) was not visibly spread by the link: the sender set its pace.
 constexpr double kPacedMargin = 1.1;
+// Per second, of the probe of a stream whose frames are single packets.
+constexpr double kProbeGain = 2.0;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -86,6 +88,8 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
   bool burst_overuse = false;
   const Delivered delivered = sample_groups(report, ref, gamma, now, &burst_overuse);
   decide_rate(delivered, burst_overuse, gamma, now);
+  have_report_ = true;
+  last_report_s_ = now;
   rate_.apply_loss(report.loss_fraction, now);
 }
 
@@ -101,6 +105,7 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     base_.observe(g.owd_first, g.first_sent_bytes, now);
     delay_.observe(g, ref);
     if (g.received < 2 || !(g.bytes > 0.0)) continue;
+    delivered.multi = true;
     const double R = g.paced_span(), S = g.send_span();
     const double span = std::max(R, S);
     if (S >= res && R + res < kPacedMargin * S) {
@@ -110,9 +115,11 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     }
     delivered.bytes += g.bytes;
     delivered.span += span;
-    // The burst ran late by more than the threshold: the link is narrower
-    // than measured, now.
-    if (R - std::max(S, g.bytes / ref) > gamma) *burst_overuse = true;
+    // The burst ran later than a busy receiver's stamps run (J): the link
+    // is narrower than measured, now.
+    const double late = R - std::max(S, g.bytes / ref);
+    if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
+    jitter_.observe(late);
     capacity_.add_burst(g.bytes, R, span, ref, estimate, now);
   }
   return delivered;
@@ -122,13 +129,15 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   state_ = delay_.state();
   // The trendline lags (20 groups are a second at frame rate): once the
   // standing queue it saw growing is gone, there is nothing left to drain.
-  if (state_ == DelayState::Overuse && !(queue_delay(now) > gamma)) state_ = DelayState::Normal;
+  // (A queue within a busy receiver's lateness J may be its stamps.)
+  if (state_ == DelayState::Overuse && !(queue_delay(now) > gamma + jitter_.jitter_s())) state_ = DelayState::Normal;
   if (burst_overuse) state_ = DelayState::Overuse;
   if (state_ == DelayState::Overuse) {
     // Multiplicative decrease from what the link delivered in this report
     // (or, with no burst to measure in it, from the capacity estimate: the
     // decrease must not compound report after report of single packets).
     // The link changed: older capacity samples describe the old one.
+    if (!capacity_.empty()) probe_ceiling_ = capacity_.capacity();
     if (delivered.span > 0.0 && delivered.bytes > 0.0) {
       const double rate = range_.clamp(delivered.bytes / std::max(delivered.span, cfg_.clock_resolution_s));
       rate_.decrease(rate);
@@ -139,6 +148,13 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
     }
     return;
   }
+  // Frames of one packet each carry no dispersion: after a decrease the
+  // stream could stay below the link for good, its frames too small to
+  // show the link is wider.  While no queue stands, B probes back towards
+  // the capacity measured before the decrease (GCC's multiplicative
+  // increase, draft-ietf-rmcat-gcc-02 section 5.5, here at kProbeGain).
+  if (!delivered.multi && have_report_ && !(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
+    rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
   capacity_.close_stale_pool(now, rate_.estimate());
   if (!capacity_.empty()) {
     // Underuse while a queue stands: it drains; hold (no increase) until it

@@ -43,6 +43,7 @@
 #include "control/group_delay.h"
 #include "control/packet_groups.h"
 #include "control/rate_control.h"
+#include "control/receive_jitter.h"
 
 namespace balance {
 
@@ -113,6 +114,7 @@ class BandwidthEstimator {
   // Links the report's groups paced; their delivery rate is what an overuse decreases from.
   struct Delivered {
     double bytes = 0.0, span = 0.0;
+    bool multi = false;  // the report had a group of two packets or more
   };
   void heard(double now_s);
   void observe_rtt(double rtt_s);
@@ -126,12 +128,16 @@ class BandwidthEstimator {
   GroupDelay delay_;
   BaseDelay base_;
   RateControl rate_;
+  ReceiveJitter jitter_;
   DelayState state_ = DelayState::Normal;  // the detector's, after the report's own rules
   bool heard_ = false;
   double last_heard_s_ = 0.0;
   bool have_rtt_ = false;
   double srtt_ = 0.0;
   double transport_queue_s_ = 0.0;  // from the latest transport report
+  bool have_report_ = false;
+  double last_report_s_ = 0.0;
+  double probe_ceiling_ = 0.0;  // the capacity estimate before the latest overuse decrease
 };
 
 }  // namespace balance

@@ -44,6 +44,10 @@ void CapacitySampler::add_burst(double bytes, double recv_span, double span, dou
   // estimate is rather a receiver that read it late and all at once (the
   // outlier rule's case).
   if (recv_span < res && (window_.empty() || bytes / ref < 2.0 * res)) add(bytes / res, true, estimate);
+  // Read all at once by a receiver that woke late (a stall batches what
+  // arrived during it): no dispersion to measure, and no evidence of a
+  // wider link however many come in a row.
+  if (recv_span < res && !window_.empty() && bytes / ref >= 2.0 * res) return;
   if (outlier(bytes, span, ref)) return;
   if (pool_groups_ == 0) pool_since_ = now;
   pool_bytes_ += bytes;

@@ -10,6 +10,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'base_delay.cpp',
   'block_deviation.cpp',
   'capacity_sampler.cpp',
+  'receive_jitter.cpp',
   'compression_control.cpp',
   'delay_gradient.cpp',
   'delivery_tracker.cpp',

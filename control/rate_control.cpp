@@ -34,6 +34,11 @@ void RateControl::decrease(double from) {
   ++decreases_;
 }
 
+void RateControl::probe(double gain, double dt, double ceiling) {
+  if (!have_rate_ || !(dt > 0.0) || !(gain > 1.0) || !(rate_ < ceiling)) return;
+  rate_ = range_.clamp(std::min(ceiling, rate_ * std::pow(gain, std::min(dt, 0.2))));
+}
+
 void RateControl::apply_loss(double p, double now) {
   if (!std::isfinite(p) || p < 0.0) return;
   p = std::min(p, 1.0);

@@ -36,6 +36,9 @@ class RateControl {
   void follow(double capacity_Bps, bool hold = false);
   // Overuse: B <- min(B, beta from).
   void decrease(double from_Bps);
+  // No measurement of the link in a report, no queue: B <- min(ceiling,
+  // B g^dt), dt at most 0.2 s (a probe back towards what the link gave).
+  void probe(double gain_per_s, double dt_s, double ceiling_Bps);
   void apply_loss(double fraction_lost, double now_s);
 
   uint64_t overuse_events() const { return overuse_events_; }
