@@ -15,6 +15,7 @@ constexpr double kDrainFloor = 0.1;  // of the rate, however long the queue
 constexpr double kPacedMargin = 1.1;
 // Per second, of the probe of a stream whose frames are single packets.
 constexpr double kProbeGain = 2.0;
+constexpr double kProbeMemory_s = 10.0;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -84,6 +85,10 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
   // after a decrease B sits below the link on purpose, and bursts measured
   // against it would read as early, a pause in the stream as a growing queue.
   const double ref = capacity_.empty() ? rate_.estimate() : capacity_.capacity();
+  // What a probe may return to: the capacity estimate's recent peak,
+  // forgotten with the time constant kProbeMemory_s.
+  if (have_report_) probe_ceiling_ *= std::exp(-std::max(0.0, now - last_report_s_) / kProbeMemory_s);
+  if (!capacity_.empty()) probe_ceiling_ = std::max(probe_ceiling_, capacity_.capacity());
   const double gamma = delay_.threshold_s();
   bool burst_overuse = false;
   const Delivered delivered = sample_groups(report, ref, gamma, now, &burst_overuse);
@@ -120,7 +125,7 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     const double late = R - std::max(S, g.bytes / ref);
     if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
     jitter_.observe(late);
-    capacity_.add_burst(g.bytes, R, span, ref, estimate, now);
+    capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s());
   }
   return delivered;
 }
@@ -137,7 +142,6 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
     // (or, with no burst to measure in it, from the capacity estimate: the
     // decrease must not compound report after report of single packets).
     // The link changed: older capacity samples describe the old one.
-    if (!capacity_.empty()) probe_ceiling_ = capacity_.capacity();
     if (delivered.span > 0.0 && delivered.bytes > 0.0) {
       const double rate = range_.clamp(delivered.bytes / std::max(delivered.span, cfg_.clock_resolution_s));
       rate_.decrease(rate);
@@ -153,8 +157,14 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   // show the link is wider.  While no queue stands, B probes back towards
   // the capacity measured before the decrease (GCC's multiplicative
   // increase, draft-ietf-rmcat-gcc-02 section 5.5, here at kProbeGain).
-  if (!delivered.multi && have_report_ && !(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
-    rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
+  // A report without such a group says nothing new of the link: B is not
+  // lowered to C again (that would undo the probe).
+  if (!delivered.multi && have_report_ && rate_.measured()) {
+    if (!(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
+      rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
+    if (!capacity_.empty() && rate_.base() < capacity_.capacity()) rate_.follow(capacity_.capacity());
+    return;
+  }
   capacity_.close_stale_pool(now, rate_.estimate());
   if (!capacity_.empty()) {
     // Underuse while a queue stands: it drains; hold (no increase) until it

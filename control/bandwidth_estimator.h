@@ -137,7 +137,7 @@ class BandwidthEstimator {
   double transport_queue_s_ = 0.0;  // from the latest transport report
   bool have_report_ = false;
   double last_report_s_ = 0.0;
-  double probe_ceiling_ = 0.0;  // the capacity estimate before the latest overuse decrease
+  double probe_ceiling_ = 0.0;  // the capacity estimate's recent peak
 };
 
 }  // namespace balance

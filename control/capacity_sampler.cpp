@@ -36,7 +36,8 @@ void CapacitySampler::add(double rate, bool lower_bound, double estimate) {
   push(rate);
 }
 
-void CapacitySampler::add_burst(double bytes, double recv_span, double span, double ref, double estimate, double now) {
+void CapacitySampler::add_burst(double bytes, double recv_span, double span, double ref, double estimate, double now,
+                                bool queued) {
   const double res = cfg_.resolution_s;
   // A burst that arrived within one tick says only C > b / tick; it is
   // pooled too, as the tick quantizes short bursts on a slower link the same
@@ -48,7 +49,7 @@ void CapacitySampler::add_burst(double bytes, double recv_span, double span, dou
   // arrived during it): no dispersion to measure, and no evidence of a
   // wider link however many come in a row.
   if (recv_span < res && !window_.empty() && bytes / ref >= 2.0 * res) return;
-  if (outlier(bytes, span, ref)) return;
+  if (outlier(bytes, span, ref, queued)) return;
   if (pool_groups_ == 0) pool_since_ = now;
   pool_bytes_ += bytes;
   pool_span_ += span;
@@ -75,7 +76,7 @@ void CapacitySampler::drop_pool() {
   pool_groups_ = 0;
 }
 
-bool CapacitySampler::outlier(double bytes, double span, double ref) {
+bool CapacitySampler::outlier(double bytes, double span, double ref, bool queued) {
   const double res = cfg_.resolution_s;
   const double expected = bytes / ref;
   // Only a burst long enough to time (2 ticks at the capacity estimate) can
@@ -87,6 +88,7 @@ bool CapacitySampler::outlier(double bytes, double span, double ref) {
     outlier_run_ = 0;
     return false;
   }
+  if (dir == 1 && queued) return true;  // batched reads behind a queue: no evidence of a wider link
   if (dir != outlier_dir_ || outlier_run_ == 0) {
     outlier_dir_ = dir;
     outlier_run_ = 0;

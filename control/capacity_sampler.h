@@ -9,7 +9,9 @@
 // the last `window` samples.  A burst whose span is off from b / C by more
 // than half (and two ticks) is a receiver hiccup and stays out of the pool,
 // unless three in a row are off the same way: then the link changed and
-// their pooled rate replaces the samples.  Lower bounds ("at least this
+// their pooled rate replaces the samples (a wider link only while no queue
+// stands in front of it).  A burst read within one tick that should have
+// taken two or more is a receiver's batched read: no sample.  Lower bounds ("at least this
 // much": an application-limited group, a burst within one tick) enter only
 // above the current rate estimate.  The rules' measurements:
 // docs/design/control.md, section 7.
@@ -49,7 +51,11 @@ class CapacitySampler {
   void push(double rate_Bps);
   // A link-paced group: b bytes delivered over the receive span R, span =
   // max(R, S); ref the rate its own burst is timed against.
-  void add_burst(double bytes, double recv_span, double span, double ref_Bps, double estimate_Bps, double now);
+  // `queued`: a standing queue is in front of the link, so it cannot have
+  // got wider (a wider one would drain it): bursts read faster than the
+  // estimate are then a receiver's batched reads and stay out.
+  void add_burst(double bytes, double recv_span, double span, double ref_Bps, double estimate_Bps, double now,
+                 bool queued = false);
   // Closes the pool in progress if it is older than max_age_s or there is
   // no sample yet (a noisy measurement beats the configured guess).
   void close_stale_pool(double now, double estimate_Bps);
@@ -58,7 +64,7 @@ class CapacitySampler {
   void drop_pool();
 
  private:
-  bool outlier(double bytes, double span, double ref);
+  bool outlier(double bytes, double span, double ref, bool queued);
   void close_pool(double estimate);
 
   CapacitySamplerConfig cfg_;
