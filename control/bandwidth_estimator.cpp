@@ -155,8 +155,8 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   // Frames of one packet each carry no dispersion: after a decrease the
   // stream could stay below the link for good, its frames too small to
   // show the link is wider.  While no queue stands, B probes back towards
-  // the capacity measured before the decrease (GCC's multiplicative
-  // increase, draft-ietf-rmcat-gcc-02 section 5.5, here at kProbeGain).
+  // the capacity estimate's recent peak (GCC's multiplicative increase,
+  // draft-ietf-rmcat-gcc-02 section 5.5, here at kProbeGain).
   // A report without such a group says nothing new of the link: B is not
   // lowered to C again (that would undo the probe).
   if (!delivered.multi && have_report_ && rate_.measured()) {

@@ -19,8 +19,12 @@
 //   delay       d_i = q_i - q_{i-1}, q_i = (t_last - T_last) - b_i / C, into GCC's
 //               trendline detector (group_delay.h, delay_gradient.h; Carlucci et
 //               al. 2016, draft-ietf-rmcat-gcc-02); a single burst later than
-//               R - max(S, b / C) > gamma is overuse at once
-//   rate        GCC's AIMD with C as the ceiling and its loss limit (rate_control.h)
+//               R - max(S, b / C) > gamma + J is overuse at once, J a busy
+//               receiver's lateness (receive_jitter.h: the third largest of
+//               the last 40 bursts' lateness)
+//   rate        GCC's AIMD with C as the ceiling and its loss limit (rate_control.h);
+//               a report with no group of two packets leaves B and, with no
+//               queue, probes B <- min(P, B 2^dt), P the recent peak of C
 //   queue       q = first-packet delay above the base delay (base_delay.h; LEDBAT,
 //               BBR), and from (d) backlog / C - min_rtt; it drains through
 //               bandwidth = B (1 - q / H), at least 0.1 B, H = drain_horizon_s

@@ -4,6 +4,7 @@
 //   overuse:                          B <- min(B, beta R)   (R: what the link delivered)
 //   underuse while a queue stands:    B <- min(B, C)        (it drains; hold)
 //   otherwise:                        B <- C                (the capacity estimate)
+//   no dispersion in a report, no queue: B <- min(P, B g^dt) (a probe; the caller's P, g)
 //   fraction lost p > 0.1:            L <- min(L, B) (1 - p / 2), at most once per 0.3 s
 //   p < 0.02:                         L lifted
 // The estimate is min(B, L), clamped; before any feedback B is the start

@@ -112,7 +112,8 @@ TEST(BandwidthUnderJitter, ApplicationLimitedOnAWideLink) {
       Session s(e, link, kInterval);
       std::mt19937 rng(seed);
       double sent = 0.0;
-      for (int f = 0; f < kFrames; ++f) sent += s.send(12e3 * std::uniform_real_distribution<double>(0.5, 1.5)(rng)).bytes;
+      for (int f = 0; f < kFrames; ++f)
+        sent += s.send(12e3 * std::uniform_real_distribution<double>(0.5, 1.5)(rng)).bytes;
       const double stream = sent / (kFrames * kInterval);
       const std::vector<double> r = ratios(s.frames());
       char what[96];
