@@ -13,6 +13,9 @@ constexpr double kDrainFloor = 0.1;  // of the rate, however long the queue
 // A group whose receive span is below this multiple of its send span (less
 // a tick) was not visibly spread by the link: the sender set its pace.
 constexpr double kPacedMargin = 1.1;
+// Per second, of the probe of a stream whose frames are single packets.
+constexpr double kProbeGain = 2.0;
+constexpr double kProbeMemory_s = 10.0;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -82,10 +85,16 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
   // after a decrease B sits below the link on purpose, and bursts measured
   // against it would read as early, a pause in the stream as a growing queue.
   const double ref = capacity_.empty() ? rate_.estimate() : capacity_.capacity();
+  // What a probe may return to: the capacity estimate's recent peak,
+  // forgotten with the time constant kProbeMemory_s.
+  if (have_report_) probe_ceiling_ *= std::exp(-std::max(0.0, now - last_report_s_) / kProbeMemory_s);
+  if (!capacity_.empty()) probe_ceiling_ = std::max(probe_ceiling_, capacity_.capacity());
   const double gamma = delay_.threshold_s();
   bool burst_overuse = false;
   const Delivered delivered = sample_groups(report, ref, gamma, now, &burst_overuse);
   decide_rate(delivered, burst_overuse, gamma, now);
+  have_report_ = true;
+  last_report_s_ = now;
   rate_.apply_loss(report.loss_fraction, now);
 }
 
@@ -101,6 +110,7 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     base_.observe(g.owd_first, g.first_sent_bytes, now);
     delay_.observe(g, ref);
     if (g.received < 2 || !(g.bytes > 0.0)) continue;
+    delivered.multi = true;
     const double R = g.paced_span(), S = g.send_span();
     const double span = std::max(R, S);
     if (S >= res && R + res < kPacedMargin * S) {
@@ -110,10 +120,12 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     }
     delivered.bytes += g.bytes;
     delivered.span += span;
-    // The burst ran late by more than the threshold: the link is narrower
-    // than measured, now.
-    if (R - std::max(S, g.bytes / ref) > gamma) *burst_overuse = true;
-    capacity_.add_burst(g.bytes, R, span, ref, estimate, now);
+    // The burst ran later than a busy receiver's stamps run (J): the link
+    // is narrower than measured, now.
+    const double late = R - std::max(S, g.bytes / ref);
+    if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
+    jitter_.observe(late);
+    capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s());
   }
   return delivered;
 }
@@ -122,7 +134,8 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   state_ = delay_.state();
   // The trendline lags (20 groups are a second at frame rate): once the
   // standing queue it saw growing is gone, there is nothing left to drain.
-  if (state_ == DelayState::Overuse && !(queue_delay(now) > gamma)) state_ = DelayState::Normal;
+  // (A queue within a busy receiver's lateness J may be its stamps.)
+  if (state_ == DelayState::Overuse && !(queue_delay(now) > gamma + jitter_.jitter_s())) state_ = DelayState::Normal;
   if (burst_overuse) state_ = DelayState::Overuse;
   if (state_ == DelayState::Overuse) {
     // Multiplicative decrease from what the link delivered in this report
@@ -137,6 +150,19 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
       rate_.decrease(capacity_.empty() ? rate_.base() : capacity_.capacity());
       capacity_.drop_pool();
     }
+    return;
+  }
+  // Frames of one packet each carry no dispersion: after a decrease the
+  // stream could stay below the link for good, its frames too small to
+  // show the link is wider.  While no queue stands, B probes back towards
+  // the capacity estimate's recent peak (GCC's multiplicative increase,
+  // draft-ietf-rmcat-gcc-02 section 5.5, here at kProbeGain).
+  // A report without such a group says nothing new of the link: B is not
+  // lowered to C again (that would undo the probe).
+  if (!delivered.multi && have_report_ && rate_.measured()) {
+    if (!(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
+      rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
+    if (!capacity_.empty() && rate_.base() < capacity_.capacity()) rate_.follow(capacity_.capacity());
     return;
   }
   capacity_.close_stale_pool(now, rate_.estimate());

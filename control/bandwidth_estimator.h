@@ -19,8 +19,12 @@
 //   delay       d_i = q_i - q_{i-1}, q_i = (t_last - T_last) - b_i / C, into GCC's
 //               trendline detector (group_delay.h, delay_gradient.h; Carlucci et
 //               al. 2016, draft-ietf-rmcat-gcc-02); a single burst later than
-//               R - max(S, b / C) > gamma is overuse at once
-//   rate        GCC's AIMD with C as the ceiling and its loss limit (rate_control.h)
+//               R - max(S, b / C) > gamma + J is overuse at once, J a busy
+//               receiver's lateness (receive_jitter.h: the third largest of
+//               the last 40 bursts' lateness)
+//   rate        GCC's AIMD with C as the ceiling and its loss limit (rate_control.h);
+//               a report with no group of two packets leaves B and, with no
+//               queue, probes B <- min(P, B 2^dt), P the recent peak of C
 //   queue       q = first-packet delay above the base delay (base_delay.h; LEDBAT,
 //               BBR), and from (d) backlog / C - min_rtt; it drains through
 //               bandwidth = B (1 - q / H), at least 0.1 B, H = drain_horizon_s
@@ -43,6 +47,7 @@
 #include "control/group_delay.h"
 #include "control/packet_groups.h"
 #include "control/rate_control.h"
+#include "control/receive_jitter.h"
 
 namespace balance {
 
@@ -113,6 +118,7 @@ class BandwidthEstimator {
   // Links the report's groups paced; their delivery rate is what an overuse decreases from.
   struct Delivered {
     double bytes = 0.0, span = 0.0;
+    bool multi = false;  // the report had a group of two packets or more
   };
   void heard(double now_s);
   void observe_rtt(double rtt_s);
@@ -126,12 +132,16 @@ class BandwidthEstimator {
   GroupDelay delay_;
   BaseDelay base_;
   RateControl rate_;
+  ReceiveJitter jitter_;
   DelayState state_ = DelayState::Normal;  // the detector's, after the report's own rules
   bool heard_ = false;
   double last_heard_s_ = 0.0;
   bool have_rtt_ = false;
   double srtt_ = 0.0;
   double transport_queue_s_ = 0.0;  // from the latest transport report
+  bool have_report_ = false;
+  double last_report_s_ = 0.0;
+  double probe_ceiling_ = 0.0;  // the capacity estimate's recent peak
 };
 
 }  // namespace balance

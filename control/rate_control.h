@@ -4,6 +4,7 @@
 //   overuse:                          B <- min(B, beta R)   (R: what the link delivered)
 //   underuse while a queue stands:    B <- min(B, C)        (it drains; hold)
 //   otherwise:                        B <- C                (the capacity estimate)
+//   no dispersion in a report, no queue: B <- min(P, B g^dt) (a probe; the caller's P, g)
 //   fraction lost p > 0.1:            L <- min(L, B) (1 - p / 2), at most once per 0.3 s
 //   p < 0.02:                         L lifted
 // The estimate is min(B, L), clamped; before any feedback B is the start
@@ -36,6 +37,9 @@ class RateControl {
   void follow(double capacity_Bps, bool hold = false);
   // Overuse: B <- min(B, beta from).
   void decrease(double from_Bps);
+  // No measurement of the link in a report, no queue: B <- min(ceiling,
+  // B g^dt), dt at most 0.2 s (a probe back towards what the link gave).
+  void probe(double gain_per_s, double dt_s, double ceiling_Bps);
   void apply_loss(double fraction_lost, double now_s);
 
   uint64_t overuse_events() const { return overuse_events_; }
