@@ -65,7 +65,7 @@ GST_START_TEST(test_enums_take_the_old_names) {
   // The readers' other spellings are nicks too, and read back as the short name.
   const struct {
     const char *spelt, *reads;
-  } aliases[] = {{"uint8", "u8"}, {"uchar", "u8"}, {"short", "i16"}, {"ushort", "u16"},
+  } aliases[] = {{"uint8", "u8"},  {"uchar", "u8"},   {"short", "i16"}, {"ushort", "u16"},
                  {"float", "f32"}, {"double", "f64"}, {"int32", "i32"}, {"uint32", "u32"}};
   for (const auto &a : aliases) {
     gst_util_set_object_arg(G_OBJECT(src), "raw-type", "u8");
