@@ -11,6 +11,8 @@ gstvideo_dep  = dependency('gstreamer-video-1.0', version : gst_req)
 gstrtp_dep    = dependency('gstreamer-rtp-1.0', version : gst_req)
 # gst-rtsp-server: tools/volray-server and its tests, built only where it is.
 rtspserver_dep = dependency('gstreamer-rtsp-server-1.0', version : gst_req, required : get_option('rtsp_server'))
+# libsoup 3: volray-server's browser viewer (--http), built only where it is.
+soup_dep      = dependency('libsoup-3.0', required : false)
 gstcheck_dep  = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
 glib_dep      = dependency('glib-2.0')
 egl_dep       = dependency('egl')

@@ -1,12 +1,13 @@
 #!/bin/sh
 # Installs the Debian 12 packages the project needs, only those missing
 # (idempotent: nothing is downloaded when everything is there).
+# libsoup-3.0-dev is for volray-server's browser viewer (--http).
 # python3-vtk9, xvfb, xauth and python3-numpy are for `render-bench peer` (VTK's
 # volume mappers under xvfb-run) and its test only; the build does not need them.
 set -eu
 
 packages="meson ninja-build pkg-config g++ python3 python3-matplotlib
-  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev libgstrtspserver-1.0-dev gstreamer1.0-tools
+  libgstreamer1.0-dev libgstreamer-plugins-base1.0-dev libgstrtspserver-1.0-dev libsoup-3.0-dev gstreamer1.0-tools
   gstreamer1.0-plugins-base gstreamer1.0-plugins-good gstreamer1.0-plugins-bad
   gstreamer1.0-plugins-ugly gstreamer1.0-libav
   libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri

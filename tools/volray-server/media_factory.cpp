@@ -33,6 +33,21 @@ struct _VolrayMediaFactory {
 
 G_DEFINE_TYPE(VolrayMediaFactory, volray_media_factory, GST_TYPE_RTSP_MEDIA_FACTORY)
 
+namespace {
+
+// A property from its text, as gst-launch-1.0 sets it.
+void set(GstElement *element, const std::string &name, const std::string &value) {
+  gst_util_set_object_arg(G_OBJECT(element), name.c_str(), value.c_str());
+}
+
+GstElement *make(const char *factory, const char *name) {
+  GstElement *e = gst_element_factory_make(factory, name);
+  if (!e) GST_ERROR("no element %s", factory);
+  return e;
+}
+
+}  // namespace
+
 namespace balance {
 
 ElementOptions parse_element_options(const std::string &factory_name, const std::string &text,
@@ -84,41 +99,25 @@ ElementOptions parse_element_options(const std::string &factory_name, const std:
   return out;
 }
 
-}  // namespace balance
-
-namespace {
-
-// A property from its text, as gst-launch-1.0 sets it.
-void set(GstElement *element, const std::string &name, const std::string &value) {
-  gst_util_set_object_arg(G_OBJECT(element), name.c_str(), value.c_str());
-}
-
-GstElement *make(const char *factory, const char *name) {
-  GstElement *e = gst_element_factory_make(factory, name);
-  if (!e) GST_ERROR("no element %s", factory);
-  return e;
-}
-
-GstElement *volray_media_factory_create_element(GstRTSPMediaFactory *factory, const GstRTSPUrl *) {
-  const FactoryPrivate &p = *VOLRAY_MEDIA_FACTORY(factory)->priv;
-  const balance::ServerConfig &c = p.config;
+GstElement *add_render_chain(GstBin *bin, const ServerConfig &c, const ServerMount &mount,
+                             const ElementOptions &source_options, const ElementOptions &encoder_options,
+                             int slice_size) {
   GstElement *src = make("volraysrc", "src");
   GstElement *filter = make("capsfilter", nullptr);
   GstElement *enc = make("balanceenc", "enc");
-  GstElement *pay = make("rtpbalancepay", "pay0");
-  if (!src || !filter || !enc || !pay) {
-    for (GstElement *e : {src, filter, enc, pay})
+  if (!src || !filter || !enc) {
+    for (GstElement *e : {src, filter, enc})
       if (e) gst_object_unref(gst_object_ref_sink(e));
     return nullptr;
   }
   set(src, "is-live", "true");
   set(src, "request-port", "0");
-  for (const auto &o : p.source_options) set(src, o.first, o.second);
+  for (const auto &o : source_options) set(src, o.first, o.second);
   // The mount's volume over any the options name.
-  if (!p.mount.location.empty())
-    set(src, "location", p.mount.location);
+  if (!mount.location.empty())
+    set(src, "location", mount.location);
   else
-    set(src, "dataset", p.mount.dataset);
+    set(src, "dataset", mount.dataset);
   GstCaps *caps =
       gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, "RGBA", "width", G_TYPE_INT, c.width, "height",
                           G_TYPE_INT, c.height, "framerate", GST_TYPE_FRACTION, c.fps, 1, nullptr);
@@ -129,15 +128,33 @@ GstElement *volray_media_factory_create_element(GstRTSPMediaFactory *factory, co
   gchar bandwidth[G_ASCII_DTOSTR_BUF_SIZE];
   set(enc, "bandwidth", g_ascii_dtostr(bandwidth, sizeof bandwidth, c.bandwidth));
   set(enc, "key-int-max", std::to_string(c.key_int_max));
-  set(enc, "slice-size", std::to_string(c.slice_size));
-  for (const auto &o : p.encoder_options) set(enc, o.first, o.second);
+  set(enc, "slice-size", std::to_string(slice_size));
+  for (const auto &o : encoder_options) set(enc, o.first, o.second);
+  gst_bin_add_many(bin, src, filter, enc, nullptr);
+  if (!gst_element_link_many(src, filter, enc, nullptr)) {
+    GST_ERROR("cannot link volraysrc ! video/x-raw,format=RGBA,width=%d,height=%d,framerate=%d/1 ! balanceenc", c.width,
+              c.height, c.fps);
+    return nullptr;
+  }
+  return enc;
+}
+
+}  // namespace balance
+
+namespace {
+
+GstElement *volray_media_factory_create_element(GstRTSPMediaFactory *factory, const GstRTSPUrl *) {
+  const FactoryPrivate &p = *VOLRAY_MEDIA_FACTORY(factory)->priv;
+  GstElement *pay = make("rtpbalancepay", "pay0");
+  if (!pay) return nullptr;
   set(pay, "pt", "96");
   set(pay, "mtu", "1400");
   GstElement *bin = gst_bin_new(nullptr);
-  gst_bin_add_many(GST_BIN(bin), src, filter, enc, pay, nullptr);
-  if (!gst_element_link_many(src, filter, enc, pay, nullptr)) {
-    GST_ERROR("cannot link volraysrc ! video/x-raw,format=RGBA,width=%d,height=%d,framerate=%d/1 ! balanceenc", c.width,
-              c.height, c.fps);
+  GstElement *enc = balance::add_render_chain(GST_BIN(bin), p.config, p.mount, p.source_options, p.encoder_options,
+                                              p.config.slice_size);
+  gst_bin_add(GST_BIN(bin), pay);
+  if (!enc || !gst_element_link(enc, pay)) {
+    GST_ERROR("cannot build volraysrc ! capsfilter ! balanceenc ! rtpbalancepay");
     gst_object_unref(gst_object_ref_sink(bin));
     return nullptr;
   }

@@ -30,6 +30,16 @@ using ElementOptions = std::vector<std::pair<std::string, std::string>>;
 ElementOptions parse_element_options(const std::string &factory_name, const std::string &text,
                                      const std::string &option);
 
+// Adds volraysrc name=src ! video/x-raw,format=RGBA,WIDTHxHEIGHT,FPS !
+// balanceenc name=enc to `bin`, set up as every session's (the mount's
+// volume, the configuration's frame size and encoder start values, then the
+// user's options, with `slice_size`), and returns the balanceenc (owned by the
+// bin), or nullptr when an element is missing or they do not link.  The RTSP
+// media put rtpbalancepay after it, the web sessions an appsink.
+GstElement *add_render_chain(GstBin *bin, const ServerConfig &config, const ServerMount &mount,
+                             const ElementOptions &source_options, const ElementOptions &encoder_options,
+                             int slice_size);
+
 }  // namespace balance
 
 G_BEGIN_DECLS

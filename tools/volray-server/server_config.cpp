@@ -78,7 +78,7 @@ void check_config(const ServerConfig &c) {
     for (size_t j = 0; j < i; ++j)
       if (c.mounts[i].name == c.mounts[j].name) throw ServerError("mount /" + c.mounts[i].name + " given twice");
   if (c.width < 8 || c.height < 8 || c.fps < 1 || c.latency_ms < 1 || c.max_sessions < 1 || c.port < 0 ||
-      c.port > 65535)
+      c.port > 65535 || c.http_port < -1 || c.http_port > 65535)
     throw ServerError("bad frame size, rate, latency, session limit or port");
   if (c.cert_file.empty() != c.key_file.empty())
     throw ServerError("TLS needs both a certificate (--cert) and its key (--key)");
@@ -124,13 +124,15 @@ CommandLine parse_command_line(int &argc, char **&argv) {
   gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr,
         *encoder_opts = nullptr;
   gint port = config.port, width = config.width, height = config.height, fps = config.fps, latency = config.latency_ms,
-       quality = config.quality, max_sessions = config.max_sessions, status_s = cl.status_s;
+       quality = config.quality, http_port = config.http_port, max_sessions = config.max_sessions, status_s = cl.status_s;
   gdouble bandwidth = config.bandwidth;
   gboolean no_twcc = FALSE;
   gchar **volumes = nullptr;
   const GOptionEntry entries[] = {
       {"address", 'a', 0, G_OPTION_ARG_STRING, &address, "address to listen on (default 0.0.0.0)", "ADDR"},
       {"port", 'p', 0, G_OPTION_ARG_INT, &port, "RTSP port (default 8554; 0: any, printed)", "PORT"},
+      {"http", 0, 0, G_OPTION_ARG_INT, &http_port,
+       "the browser viewer on this port: http(s)://HOST:PORT/view/NAME (0: any, printed)", "PORT"},
       {"users", 'u', 0, G_OPTION_ARG_FILENAME, &users, "\"user:password\" lines: only they may connect", "FILE"},
       {"cert", 0, 0, G_OPTION_ARG_FILENAME, &cert, "TLS certificate (PEM): rtsps://", "FILE"},
       {"key", 0, 0, G_OPTION_ARG_FILENAME, &key, "its private key (PEM)", "FILE"},
@@ -166,6 +168,7 @@ CommandLine parse_command_line(int &argc, char **&argv) {
   for (gchar **v = volumes; *v; ++v) config.mounts.push_back(parse_mount(*v));
   if (address) config.address = address;
   config.port = port;
+  config.http_port = http_port;
   if (users) config.users_file = users;
   if (cert) config.cert_file = cert;
   if (key) config.key_file = key;

@@ -39,6 +39,7 @@ struct ServerConfig {
   std::string cert_file, key_file;  // PEM; both or none: TLS (rtsps)
   int max_sessions = 16;            // more get 503
   bool twcc = true;                 // transport-wide congestion control feedback
+  int http_port = -1;               // the browser viewer (HTTP, HTTPS with the certificate); -1: none, 0: any
 };
 
 // "user:password" lines ('#' comments, blank lines); throws ServerError naming

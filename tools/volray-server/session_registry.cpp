@@ -3,10 +3,12 @@
 
 namespace balance {
 
-void SessionRegistry::add(const void *media, const std::string &mount, GstElement *source, GstElement *encoder) {
+void SessionRegistry::add(const void *media, const std::string &mount, GstElement *source, GstElement *encoder,
+                          const std::string &peer) {
   Entry e;
   e.media = media;
   e.figures.mount = mount;
+  e.figures.peer = peer;
   e.figures.source = GST_ELEMENT(gst_object_ref(source));
   e.figures.encoder = GST_ELEMENT(gst_object_ref(encoder));
   std::lock_guard<std::mutex> guard(lock_);

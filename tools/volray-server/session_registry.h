@@ -20,6 +20,8 @@ struct ServerCounters {
   uint64_t requests_applied = 0, requests_refused = 0;  // SET_PARAMETER volray-request
   uint64_t foreign_session = 0;                         // a session id of another connection
   uint64_t oversized = 0;                               // bodies over kMaxSetParameterBody
+  uint64_t web_sessions = 0, web_refused = 0;           // WebSocket sessions made; logins refused (401)
+  uint64_t web_dropped = 0;                             // page messages dropped (malformed, unknown, refused)
 };
 
 struct MediaFigures {
@@ -30,6 +32,7 @@ struct MediaFigures {
   double render_time = 0;         // seconds of rendering of those frames
   double bandwidth = 0;           // the controller's latest estimate, bytes/s
   std::string bandwidth_source;   // where it came from: twcc, qos, property
+  std::string peer;               // a web session's page, ADDRESS:PORT; empty for RTSP media
 };
 
 class SessionRegistry {
@@ -39,8 +42,10 @@ class SessionRegistry {
   SessionRegistry(const SessionRegistry &) = delete;
   SessionRegistry &operator=(const SessionRegistry &) = delete;
 
-  // A new media of `mount`: takes a reference to each element.
-  void add(const void *media, const std::string &mount, GstElement *source, GstElement *encoder);
+  // A new media of `mount`: takes a reference to each element.  `peer`
+  // names a web session (MediaFigures::peer).
+  void add(const void *media, const std::string &mount, GstElement *source, GstElement *encoder,
+           const std::string &peer = std::string());
   // The media is gone (unprepared, or finalized unprepared): its references go.
   void forget(const void *media);
   // Every entry's references go (the server stops).

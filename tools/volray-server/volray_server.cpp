@@ -8,6 +8,9 @@
 
 #include "tools/volray-server/media_factory.h"
 #include "tools/volray-server/rtsp_client.h"
+#ifdef VOLRAY_HAVE_WEB
+#include "tools/volray-server/web_server.h"
+#endif
 
 GST_DEBUG_CATEGORY(volray_server_debug);
 #define GST_CAT_DEFAULT volray_server_debug
@@ -78,6 +81,9 @@ struct VolrayServer::Impl {
   GSource *cleanup_source = nullptr;
   // Shared with the clients and the media callbacks: a media may go after the server.
   std::shared_ptr<SessionRegistry> registry = std::make_shared<SessionRegistry>();
+#ifdef VOLRAY_HAVE_WEB
+  std::unique_ptr<WebServer> web;  // --http
+#endif
   ~Impl() {
     g_clear_object(&auth);
     g_clear_object(&server);
@@ -167,6 +173,14 @@ VolrayServer::VolrayServer(const ServerConfig &config) : impl_(new Impl) {
     gst_rtsp_server_set_auth(impl_->server, impl_->auth);
   }
 
+  if (c.http_port >= 0) {
+#ifdef VOLRAY_HAVE_WEB
+    impl_->web.reset(new WebServer(c, impl_->registry));
+#else
+    throw ServerError("--http: this volray-server was built without web support (libsoup-3.0-dev)");
+#endif
+  }
+
   GstRTSPMountPoints *mounts = gst_rtsp_server_get_mount_points(impl_->server);
   try {
     for (const ServerMount &m : c.mounts) {
@@ -195,6 +209,9 @@ VolrayServer::~VolrayServer() {
     GSource *s = g_main_context_find_source_by_id(impl_->context, impl_->server_source);
     if (s) g_source_destroy(s);
   }
+#ifdef VOLRAY_HAVE_WEB
+  impl_->web.reset();  // its sessions end, their sockets close
+#endif
   if (impl_->server) {
     // Close every connection: their sessions and media go.
     gst_rtsp_server_client_filter(
@@ -241,6 +258,16 @@ void VolrayServer::attach(GMainContext *context) {
       },
       gst_rtsp_server_get_session_pool(impl_->server), g_object_unref);
   g_source_attach(impl_->cleanup_source, impl_->context);
+#ifdef VOLRAY_HAVE_WEB
+  if (impl_->web) impl_->web->listen(impl_->context);
+#endif
+}
+
+int VolrayServer::http_port() const {
+#ifdef VOLRAY_HAVE_WEB
+  if (impl_->web) return impl_->web->port();
+#endif
+  return -1;
 }
 
 int VolrayServer::port() const { return gst_rtsp_server_get_bound_port(impl_->server); }

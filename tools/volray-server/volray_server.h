@@ -20,6 +20,10 @@
 // Access control: users from a file (basic and digest), TLS (rtsps://) with
 // a certificate; without credentials a client gets 401.
 //
+// With --http (and libsoup 3) a browser viewer beside it on a port of its
+// own (web_server.h): the viewer page and a WebSocket session per page
+// (web_session.h), with the same users, certificate and registry.
+//
 // Plain C++ interface over its parts: server_config.h (what to serve, to
 // whom), media_factory.h (a media per client, built element by element),
 // rtsp_client.h (a connection, its sessions, SET_PARAMETER),
@@ -57,10 +61,13 @@ class VolrayServer {
   VolrayServer(const VolrayServer &) = delete;
   VolrayServer &operator=(const VolrayServer &) = delete;
 
-  // Starts listening on `context` (nullptr: the default one); throws
+  // Starts listening on `context` (nullptr: the default one; with --http,
+  // it must be the thread-default context of the thread iterating it); throws
   // ServerError when the port cannot be bound.
   void attach(GMainContext *context = nullptr);
   int port() const;
+  // The browser viewer's port (--http; web_server.h), -1 without one.
+  int http_port() const;
   bool tls() const { return tls_; }
   const ServerConfig &config() const;
 

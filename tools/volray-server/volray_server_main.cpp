@@ -1,7 +1,7 @@
 // volray-server: many viewers, each with a view of their own, over RTSP
 // (docs/user/remote-sessions.md, "Many viewers: volray-server").
 //
-//   volray-server [--port 8554] [--users FILE] [--cert PEM --key PEM] NAME=VOLUME... | DATASET...
+//   volray-server [--port 8554] [--http 8080] [--users FILE] [--cert PEM --key PEM] NAME=VOLUME... | DATASET...
 //
 // serves rtsp://HOST:PORT/NAME (rtsps:// with a certificate); every client
 // gets its own volraysrc ! balanceenc ! rtpbalancepay, steered by its own
@@ -43,13 +43,15 @@ gboolean print_status(gpointer data) {
   }
   std::fprintf(stderr,
                "volray-server: %zu media, RSS %.1f MB, %llu volumes loaded (%.1f MB); requests applied %llu, "
-               "refused %llu, foreign session %llu\n",
+               "refused %llu, foreign session %llu; web sessions %llu, logins refused %llu, page messages dropped %llu\n",
                sessions.size(), balance::proc_rss_kib() / 1024.0, static_cast<unsigned long long>(live),
                live_bytes / 1e6, static_cast<unsigned long long>(c.requests_applied),
-               static_cast<unsigned long long>(c.requests_refused), static_cast<unsigned long long>(c.foreign_session));
+               static_cast<unsigned long long>(c.requests_refused), static_cast<unsigned long long>(c.foreign_session),
+               static_cast<unsigned long long>(c.web_sessions), static_cast<unsigned long long>(c.web_refused),
+               static_cast<unsigned long long>(c.web_dropped));
   for (const auto &s : sessions)
-    std::fprintf(stderr, "  /%s session %s: %llu frames, render %.1f s, bandwidth %.3g MB/s (%s)\n", s.mount.c_str(),
-                 s.session_id.empty() ? "-" : s.session_id.c_str(), static_cast<unsigned long long>(s.frames),
+    std::fprintf(stderr, "  /%s %s %s: %llu frames, render %.1f s, bandwidth %.3g MB/s (%s)\n", s.mount.c_str(),
+                 s.peer.empty() ? "session" : "web", !s.peer.empty() ? s.peer.c_str() : s.session_id.empty() ? "-" : s.session_id.c_str(), static_cast<unsigned long long>(s.frames),
                  s.render_time, s.bandwidth / 1e6, s.bandwidth_source.empty() ? "?" : s.bandwidth_source.c_str());
   balance::VolrayServer::release(sessions);
   return G_SOURCE_CONTINUE;
@@ -80,6 +82,11 @@ int main(int argc, char **argv) {
       std::fprintf(stderr, "volray-server: %s://%s:%d/%s  (%s%s)\n", scheme,
                    config.address == "0.0.0.0" ? "HOST" : config.address.c_str(), server.port(), m.name.c_str(),
                    m.location.empty() ? "dataset " : "", m.location.empty() ? m.dataset.c_str() : m.location.c_str());
+    if (server.http_port() >= 0)
+      for (const auto &m : config.mounts)
+        std::fprintf(stderr, "volray-server: %s://%s:%d/view/%s  (the browser viewer)\n", server.tls() ? "https" : "http",
+                     config.address == "0.0.0.0" ? "HOST" : config.address.c_str(), server.http_port(),
+                     m.name.c_str());
     if (config.users_file.empty())
       std::fprintf(stderr, "volray-server: no --users: anyone who reaches the port may watch and steer\n");
     const guint sigint = g_unix_signal_add(

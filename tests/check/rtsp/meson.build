@@ -20,3 +20,16 @@ if rtspserver_dep.found()
       dependencies : [set_parameter_body_dep, gtest_dep], include_directories : top_inc),
     suite : 'unit', timeout : test_timeout)
 endif
+
+# volray-server's browser side (--http) with libsoup clients in the same
+# process: logins (401), the listing, WebSocket sessions whose frames decode,
+# steering, two views, malformed messages counted, sessions ending with their
+# sockets.  Only where libsoup 3 is installed.
+if rtspserver_dep.found() and soup_dep.found()
+  test('web_server',
+    executable('test_web_server', 'test_web_server.cpp',
+      dependencies : check_deps + [volray_server_dep, frame_request_dep, codec_dep, soup_dep],
+      include_directories : top_inc),
+    env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'web_server.registry'},
+    suite : ['check', 'web'], timeout : 180, is_parallel : false, depends : gstbalance)
+endif

@@ -1,0 +1,183 @@
+// The page from the real server: volray-server --http with a users file,
+// Debian's Chromium headless (puppeteer-core), the login in the URL as a
+// script would give it (http://USER:PASSWORD@HOST:PORT/view/NAME).  Frames
+// arrive and decode, the canvas holds a non-empty image, a drag changes it
+// (the server rendered the new camera), a second tab has a view of its own,
+// a malformed message from the page is dropped and counted (the server's
+// status line) while frames go on, and a wrong password gets 401 and no
+// frame.
+//   node server_browser_test.mjs VOLRAY_SERVER_EXE
+// BALANCE_BROWSER_SCREENSHOT=FILE.png keeps a screenshot of the page.
+// Exit 77 (skipped) without /usr/bin/chromium or puppeteer-core.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+const chromium = process.env.BALANCE_CHROMIUM || '/usr/bin/chromium';
+if (!existsSync(chromium)) {
+  console.log(`${chromium} missing (tools/deps.sh installs chromium): skipped`);
+  process.exit(77);
+}
+let puppeteer;
+try {
+  puppeteer = (await import('puppeteer-core')).default;
+} catch {
+  console.log('puppeteer-core missing (tools/deps.sh runs npm install in tests/web): skipped');
+  process.exit(77);
+}
+
+let failed = 0;
+const fail = (what) => {
+  console.error('FAIL: ' + what);
+  failed += 1;
+};
+const sleep = (ms) => new Promise((ok) => setTimeout(ok, ms));
+const waitFor = async (what, f, ms = 20000) => {
+  for (const t0 = Date.now(); Date.now() - t0 < ms;) {
+    if (await f()) return true;
+    await sleep(50);
+  }
+  fail('timed out waiting for ' + what);
+  return false;
+};
+
+const work = mkdtempSync(join(tmpdir(), 'balance-web-server-'));
+const users = join(work, 'users');
+writeFileSync(users, 'alice:wonderland\n');
+const server = spawn(process.argv[2], ['--address', '127.0.0.1', '--port', '0', '--http', '0', '--users', users,
+  '--width', '160', '--height', '96', '--fps', '15', '--status', '1', '--source-options', 'dataset-size=48',
+  'supernova'], { stdio: ['ignore', 'ignore', 'pipe'] });
+let log = '';
+server.stderr.on('data', (d) => { log += d.toString(); });
+const lastCount = (name) => {
+  const all = [...log.matchAll(new RegExp(name + ' (\\d+)', 'g'))];
+  return all.length ? Number(all[all.length - 1][1]) : -1;
+};
+
+const profile = mkdtempSync(join(tmpdir(), 'balance-chromium-'));
+let browser = null;
+try {
+  if (!await waitFor('the server', () => /http:\/\/127\.0\.0\.1:\d+\/view\//.test(log), 10000))
+    throw new Error('no server: ' + log);
+  const port = /http:\/\/127\.0\.0\.1:(\d+)\/view\//.exec(log)[1];
+  const url = (login) => `http://${login}@127.0.0.1:${port}/view/supernova`;
+  browser = await puppeteer.launch({
+    executablePath: chromium,
+    headless: true,
+    userDataDir: profile,
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--no-first-run',
+           '--disable-component-update', '--disable-sync'],
+  });
+  const open = async (login) => {
+    const page = await browser.newPage();
+    page.logs = [];
+    page.on('console', (m) => page.logs.push(m.text()));
+    page.on('pageerror', (e) => page.logs.push('page error: ' + e.message));
+    await page.setViewport({ width: 320, height: 240 });
+    page.response = await page.goto(url(login));
+    return page;
+  };
+  const frames = (page) => page.evaluate(() => (window.balanceViewer ? window.balanceViewer.state.frames : 0));
+  const pixels = (page) => page.evaluate(() => {
+    const c = document.getElementById('view');
+    return Array.from(c.getContext('2d').getImageData(0, 0, c.width, c.height).data);
+  });
+  const lit = (p) => {
+    let n = 0;
+    for (let i = 0; i < p.length; i += 4) if (p[i] + p[i + 1] + p[i + 2] > 30) n += 1;
+    return n / (p.length / 4);
+  };
+  const diff = (a, b) => {
+    if (a.length !== b.length) return Infinity;
+    let s = 0;
+    for (let i = 0; i < a.length; i += 1) s += Math.abs(a[i] - b[i]);
+    return s / a.length;
+  };
+  // Frames decoded after the newest `n` settle the view.
+  const settle = async (page, n = 8) => {
+    const from = await frames(page);
+    await waitFor(`${n} more frames`, async () => (await frames(page)) >= from + n);
+  };
+
+  const page = await open('alice:wonderland');
+  if (page.response.status() !== 200) fail(`the page: HTTP ${page.response.status()}`);
+  await waitFor('frames', async () => (await frames(page)) > 3);
+  await settle(page);
+  const size = await page.evaluate(() => [document.getElementById('view').width, document.getElementById('view').height]);
+  if (size[0] !== 160 || size[1] !== 96) fail(`canvas ${size}, not the frames' 160x96`);
+  const before = await pixels(page);
+  if (lit(before) < 0.02) fail(`the canvas is empty (${(100 * lit(before)).toFixed(1)} % lit)`);
+  const errors = await page.evaluate(() => window.balanceViewer.stats.decodeErrors);
+  if (errors !== 0) fail(`${errors} frames did not decode`);
+
+  // A drag: the server renders the new camera.
+  const box = await (await page.$('#view')).boundingBox();
+  const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k += 1) {
+    await page.mouse.move(cx - 15 * k, cy);
+    await sleep(20);
+  }
+  await page.mouse.up();
+  const azimuth = await page.evaluate(() => window.balanceViewer.camera.azimuth);
+  await sleep(300);
+  await settle(page);
+  const after = await pixels(page);
+  const moved = diff(before, after);
+  if (!(moved > 2)) fail(`a drag (azimuth ${azimuth}) left the image as it was (mean difference ${moved})`);
+  const latency = await page.evaluate(() => window.balanceViewer.stats.latencies?.length ?? null);
+
+  // A second tab: a session of its own, at the default camera.
+  const second = await open('alice:wonderland');
+  await waitFor('frames in the second tab', async () => (await frames(second)) > 3);
+  await settle(second);
+  const other = diff(await pixels(second), await pixels(page));
+  if (!(other > 2)) fail(`two tabs, one view (mean difference ${other})`);
+  await waitFor('two sessions in the status line', () => / 2 media/.test(log.slice(-400)), 5000);
+
+  // A malformed request from the page: dropped, counted, frames go on.
+  const dropped = lastCount('page messages dropped');
+  await page.evaluate(() => window.balanceViewer.session.send(new Uint8Array([1, 2, 3, 4])));
+  await waitFor('the dropped message in the status line', () => lastCount('page messages dropped') > dropped, 5000);
+  await settle(page, 3);
+
+  if (process.env.BALANCE_BROWSER_SCREENSHOT) await page.screenshot({ path: process.env.BALANCE_BROWSER_SCREENSHOT });
+
+  // A wrong password: 401, no page, no frame.
+  const ctx = await browser.createBrowserContext();
+  const intruder = await ctx.newPage();
+  // Chromium answers the challenge once with the URL's credentials and then
+  // gives up (net::ERR_INVALID_AUTH_CREDENTIALS) or shows the 401.
+  let status = 'refused';
+  try {
+    status = (await intruder.goto(url('alice:guess'))).status();
+  } catch (e) {
+    if (!/ERR_INVALID_AUTH_CREDENTIALS/.test(e.message)) throw e;
+  }
+  if (status !== 'refused' && status !== 401) fail(`a wrong password: HTTP ${status}`);
+  await sleep(1000);
+  if ((await frames(intruder)) !== 0) fail('a wrong password got frames');
+  await ctx.close();
+
+  for (const p of [page, second])
+    for (const l of p.logs) if (/error|fail/i.test(l)) console.log('page: ' + l);
+  await second.close();
+  await page.close();
+  console.log(`drag difference ${moved.toFixed(1)}, tabs ${other.toFixed(1)}` +
+              (latency === null ? '' : `, latencies ${latency}`));
+} catch (e) {
+  fail(e.stack || String(e));
+} finally {
+  if (browser) await browser.close();
+  server.kill('SIGTERM');
+  await new Promise((ok) => { if (server.exitCode !== null) ok(); else server.on('exit', ok); });
+  if (server.exitCode !== 0 && server.signalCode === null && server.exitCode !== null && server.exitCode !== 0)
+    fail(`volray-server exited with ${server.exitCode}`);
+  rmSync(profile, { recursive: true, force: true });
+  rmSync(work, { recursive: true, force: true });
+}
+if (failed) console.error(log.split('\n').slice(-20).join('\n'));
+console.log(failed ? `${failed} failed` : 'ok');
+process.exit(failed ? 1 : 0);
