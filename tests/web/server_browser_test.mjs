@@ -101,8 +101,11 @@ try {
     await waitFor(`${n} more frames`, async () => (await frames(page)) >= from + n);
   };
 
+  const opened = Date.now();
   const page = await open('alice:wonderland');
   if (page.response.status() !== 200) fail(`the page: HTTP ${page.response.status()}`);
+  await waitFor('a frame', async () => (await frames(page)) > 0);
+  const firstFrameMs = Date.now() - opened;  // printed, not asserted
   await waitFor('frames', async () => (await frames(page)) > 3);
   await settle(page);
   const size = await page.evaluate(() => [document.getElementById('view').width, document.getElementById('view').height]);
@@ -166,7 +169,7 @@ try {
     for (const l of p.logs) if (/error|fail/i.test(l)) console.log('page: ' + l);
   await second.close();
   await page.close();
-  console.log(`drag difference ${moved.toFixed(1)}, tabs ${other.toFixed(1)}` +
+  console.log(`first frame ${firstFrameMs} ms after opening the page; drag difference ${moved.toFixed(1)}, tabs ${other.toFixed(1)}` +
               (latency === null ? '' : `, latencies ${latency}`));
 } catch (e) {
   fail(e.stack || String(e));

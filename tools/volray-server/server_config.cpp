@@ -124,7 +124,8 @@ CommandLine parse_command_line(int &argc, char **&argv) {
   gchar *address = nullptr, *users = nullptr, *cert = nullptr, *key = nullptr, *source_opts = nullptr,
         *encoder_opts = nullptr;
   gint port = config.port, width = config.width, height = config.height, fps = config.fps, latency = config.latency_ms,
-       quality = config.quality, http_port = config.http_port, max_sessions = config.max_sessions, status_s = cl.status_s;
+       quality = config.quality, http_port = config.http_port, max_sessions = config.max_sessions,
+       status_s = cl.status_s;
   gdouble bandwidth = config.bandwidth;
   gboolean no_twcc = FALSE;
   gchar **volumes = nullptr;

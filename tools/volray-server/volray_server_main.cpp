@@ -41,18 +41,22 @@ gboolean print_status(gpointer data) {
       gst_structure_free(st);
     }
   }
-  std::fprintf(stderr,
-               "volray-server: %zu media, RSS %.1f MB, %llu volumes loaded (%.1f MB); requests applied %llu, "
-               "refused %llu, foreign session %llu; web sessions %llu, logins refused %llu, page messages dropped %llu\n",
-               sessions.size(), balance::proc_rss_kib() / 1024.0, static_cast<unsigned long long>(live),
-               live_bytes / 1e6, static_cast<unsigned long long>(c.requests_applied),
-               static_cast<unsigned long long>(c.requests_refused), static_cast<unsigned long long>(c.foreign_session),
-               static_cast<unsigned long long>(c.web_sessions), static_cast<unsigned long long>(c.web_refused),
-               static_cast<unsigned long long>(c.web_dropped));
+  std::fprintf(
+      stderr,
+      "volray-server: %zu media, RSS %.1f MB, %llu volumes loaded (%.1f MB); requests applied %llu, "
+      "refused %llu, foreign session %llu; web sessions %llu, logins refused %llu, page messages dropped %llu\n",
+      sessions.size(), balance::proc_rss_kib() / 1024.0, static_cast<unsigned long long>(live), live_bytes / 1e6,
+      static_cast<unsigned long long>(c.requests_applied), static_cast<unsigned long long>(c.requests_refused),
+      static_cast<unsigned long long>(c.foreign_session), static_cast<unsigned long long>(c.web_sessions),
+      static_cast<unsigned long long>(c.web_refused), static_cast<unsigned long long>(c.web_dropped));
   for (const auto &s : sessions)
     std::fprintf(stderr, "  /%s %s %s: %llu frames, render %.1f s, bandwidth %.3g MB/s (%s)\n", s.mount.c_str(),
-                 s.peer.empty() ? "session" : "web", !s.peer.empty() ? s.peer.c_str() : s.session_id.empty() ? "-" : s.session_id.c_str(), static_cast<unsigned long long>(s.frames),
-                 s.render_time, s.bandwidth / 1e6, s.bandwidth_source.empty() ? "?" : s.bandwidth_source.c_str());
+                 s.peer.empty() ? "session" : "web",
+                 !s.peer.empty()        ? s.peer.c_str()
+                 : s.session_id.empty() ? "-"
+                                        : s.session_id.c_str(),
+                 static_cast<unsigned long long>(s.frames), s.render_time, s.bandwidth / 1e6,
+                 s.bandwidth_source.empty() ? "?" : s.bandwidth_source.c_str());
   balance::VolrayServer::release(sessions);
   return G_SOURCE_CONTINUE;
 }
@@ -84,9 +88,9 @@ int main(int argc, char **argv) {
                    m.location.empty() ? "dataset " : "", m.location.empty() ? m.dataset.c_str() : m.location.c_str());
     if (server.http_port() >= 0)
       for (const auto &m : config.mounts)
-        std::fprintf(stderr, "volray-server: %s://%s:%d/view/%s  (the browser viewer)\n", server.tls() ? "https" : "http",
-                     config.address == "0.0.0.0" ? "HOST" : config.address.c_str(), server.http_port(),
-                     m.name.c_str());
+        std::fprintf(stderr, "volray-server: %s://%s:%d/view/%s  (the browser viewer)\n",
+                     server.tls() ? "https" : "http", config.address == "0.0.0.0" ? "HOST" : config.address.c_str(),
+                     server.http_port(), m.name.c_str());
     if (config.users_file.empty())
       std::fprintf(stderr, "volray-server: no --users: anyone who reaches the port may watch and steer\n");
     const guint sigint = g_unix_signal_add(

@@ -29,10 +29,12 @@ bool uninstalled() {
 }
 
 const char *content_type(const std::string &name) {
-  static const std::pair<const char *, const char *> types[] = {
-      {".html", "text/html; charset=utf-8"}, {".js", "text/javascript; charset=utf-8"},
-      {".mjs", "text/javascript; charset=utf-8"}, {".css", "text/css; charset=utf-8"},
-      {".json", "application/json"},          {".wasm", "application/wasm"}};
+  static const std::pair<const char *, const char *> types[] = {{".html", "text/html; charset=utf-8"},
+                                                                {".js", "text/javascript; charset=utf-8"},
+                                                                {".mjs", "text/javascript; charset=utf-8"},
+                                                                {".css", "text/css; charset=utf-8"},
+                                                                {".json", "application/json"},
+                                                                {".wasm", "application/wasm"}};
   for (const auto &t : types)
     if (g_str_has_suffix(name.c_str(), t.first)) return t.second;
   return "application/octet-stream";
@@ -181,7 +183,8 @@ void WebServer::Impl::on_websocket(SoupServerMessage *msg, const char *path, Sou
       socket = g_socket_connection_get_socket(G_SOCKET_CONNECTION(io));
     }
   }
-  // Frames are large and frequent: no per-message deflate, no keepalive ping.
+  // The page sends 96-byte requests and short texts; libsoup closes the
+  // socket (1009) on a message over this, rather than buffering megabytes.
   soup_websocket_connection_set_max_incoming_payload_size(ws, 64 * 1024);
   WebSession::Setup setup{&config, m, &source_options, &encoder_options, registry, context, peer_of(msg)};
   auto holder = std::make_shared<WebSession *>(nullptr);
@@ -240,8 +243,8 @@ void WebServer::listen(GMainContext *context) {
   Impl &p = *impl_;
   p.context = g_main_context_ref(context);
   g_main_context_push_thread_default(context);
-  p.server = SOUP_SERVER(g_object_new(SOUP_TYPE_SERVER, "server-header", "volray-server", "tls-certificate", p.cert,
-                                      nullptr));
+  p.server =
+      SOUP_SERVER(g_object_new(SOUP_TYPE_SERVER, "server-header", "volray-server", "tls-certificate", p.cert, nullptr));
   if (!p.users.empty()) {
     // Basic (what a script puts in the URL) and Digest (what a browser
     // prefers) from the same users file, on every path.

@@ -44,7 +44,7 @@ class WebServer {
   static std::string page_dir();
   static std::string wasm_path();
 
- struct Impl;
+  struct Impl;
 
  private:
   std::unique_ptr<Impl> impl_;

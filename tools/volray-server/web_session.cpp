@@ -104,10 +104,10 @@ GstFlowReturn on_new_sample(GstAppSink *sink, gpointer data) {
   gst_sample_unref(sample);
   GSource *s = g_idle_source_new();
   g_source_set_priority(s, G_PRIORITY_DEFAULT);
-  g_source_set_callback(s, send_frame,
-                        new Outgoing{c->session, SOUP_WEBSOCKET_CONNECTION(g_object_ref(c->ws)),
-                                     g_bytes_new_take(bytes, size)},
-                        free_outgoing);
+  g_source_set_callback(
+      s, send_frame,
+      new Outgoing{c->session, SOUP_WEBSOCKET_CONNECTION(g_object_ref(c->ws)), g_bytes_new_take(bytes, size)},
+      free_outgoing);
   g_source_attach(s, c->context);
   g_source_unref(s);
   return GST_FLOW_OK;
@@ -274,7 +274,7 @@ bool WebSession::start() {
   g_object_set(sink, "sync", FALSE, "max-buffers", 0, "emit-signals", FALSE, nullptr);
   GstAppSinkCallbacks callbacks = {};
   callbacks.new_sample = on_new_sample;
-  gst_app_sink_set_callbacks(GST_APP_SINK(sink),  &callbacks,
+  gst_app_sink_set_callbacks(GST_APP_SINK(sink), &callbacks,
                              new SinkContext{p.self, SOUP_WEBSOCKET_CONNECTION(g_object_ref(p.ws)), s.context},
                              [](gpointer d) {
                                auto *c = static_cast<SinkContext *>(d);
@@ -295,12 +295,11 @@ bool WebSession::start() {
   gst_object_unref(bus);
   s.registry->add(this, s.mount->name, p.src, p.enc, s.peer);
 
-  p.message_id = g_signal_connect(p.ws, "message",
-                                  G_CALLBACK(+[](SoupWebsocketConnection *, gint type, GBytes *message, gpointer d) {
-                                    static_cast<Impl *>(d)->on_message(static_cast<SoupWebsocketDataType>(type),
-                                                                       message);
-                                  }),
-                                  &p);
+  p.message_id = g_signal_connect(
+      p.ws, "message", G_CALLBACK(+[](SoupWebsocketConnection *, gint type, GBytes *message, gpointer d) {
+        static_cast<Impl *>(d)->on_message(static_cast<SoupWebsocketDataType>(type), message);
+      }),
+      &p);
   p.closed_id = g_signal_connect(
       p.ws, "closed", G_CALLBACK(+[](SoupWebsocketConnection *, gpointer d) { static_cast<Impl *>(d)->end(); }), &p);
   p.stats_source = g_timeout_source_new_seconds(1);

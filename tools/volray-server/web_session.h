@@ -63,7 +63,7 @@ class WebSession : public std::enable_shared_from_this<WebSession> {
   // On the context: an encoded frame to the page (the appsink's, handed over).
   void deliver(GBytes *frame);
 
- struct Impl;
+  struct Impl;
 
  private:
   std::unique_ptr<Impl> impl_;

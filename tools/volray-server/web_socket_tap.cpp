@@ -22,8 +22,7 @@ static void volray_web_socket_tap_class_init(VolrayWebSocketTapClass *klass) {
       g_signal_new("client-socket-removed", G_TYPE_FROM_CLASS(klass), G_SIGNAL_RUN_LAST, 0, nullptr, nullptr, nullptr,
                    G_TYPE_NONE, 1, G_TYPE_SOCKET);
   gst_element_class_set_static_metadata(GST_ELEMENT_CLASS(klass), "WebSocket TCP tap", "Sink/Network",
-                                        "Announces a web session's socket to balanceenc's TCP feedback",
-                                        "gst-balance");
+                                        "Announces a web session's socket to balanceenc's TCP feedback", "gst-balance");
 }
 
 static void volray_web_socket_tap_init(VolrayWebSocketTap *) {}

@@ -182,9 +182,7 @@ class Viewer {
       iterate_until([this] { return closed_; }, 5);
     }
   }
-  void send_binary(const void *data, size_t size) {
-    soup_websocket_connection_send_binary(ws_, data, size);
-  }
+  void send_binary(const void *data, size_t size) { soup_websocket_connection_send_binary(ws_, data, size); }
   void send_text(const char *text) { soup_websocket_connection_send_text(ws_, text); }
   // A request for the whole camera at `azimuth`; returns its echo.
   uint32_t steer(double azimuth) {
