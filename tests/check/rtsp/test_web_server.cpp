@@ -6,7 +6,7 @@
 // is echoed, two sessions get different views, a key-frame request brings a
 // key frame, malformed messages are dropped and counted while the session
 // goes on, and a closed socket ends its session (pipeline and registry entry
-// gone).
+// gone); the same over https:// and wss:// with a self-signed certificate.
 #include <gst/check/gstcheck.h>
 #include <libsoup/soup.h>
 
@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <string>
 #include <thread>
@@ -34,12 +35,20 @@ constexpr int kWidth = 96, kHeight = 64;
 // The server on a main loop of its own thread.
 class ServerThread {
  public:
-  ServerThread() {
+  // tls: a self-signed certificate made with openssl (https://, wss://).
+  explicit ServerThread(bool tls = false) {
     gchar *dir = g_dir_make_tmp("volray-web-XXXXXX", nullptr);
     dir_ = dir;
     g_free(dir);
     users_ = dir_ + "/users";
     fail_unless(g_file_set_contents(users_.c_str(), kUsers, -1, nullptr));
+    if (tls) {
+      cert_ = dir_ + "/cert.pem";
+      key_ = dir_ + "/key.pem";
+      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost -keyout " + key_ +
+                              " -out " + cert_ + " 2>/dev/null";
+      fail_unless(std::system(cmd.c_str()) == 0, "openssl failed");
+    }
     balance::ServerConfig c;
     c.address = "127.0.0.1";
     c.port = 0;
@@ -52,6 +61,8 @@ class ServerThread {
     c.quality = 90;
     c.source_options = "dataset-size=32";
     c.users_file = users_;
+    c.cert_file = cert_;
+    c.key_file = key_;
     server_ = new VolrayServer(c);
     context_ = g_main_context_new();
     loop_ = g_main_loop_new(context_, FALSE);
@@ -69,7 +80,8 @@ class ServerThread {
     delete server_;
     g_main_loop_unref(loop_);
     g_main_context_unref(context_);
-    g_unlink(users_.c_str());
+    for (const std::string &f : {users_, cert_, key_})
+      if (!f.empty()) g_unlink(f.c_str());
     g_rmdir(dir_.c_str());
   }
   VolrayServer &server() { return *server_; }
@@ -84,7 +96,7 @@ class ServerThread {
   }
 
  private:
-  std::string dir_, users_;
+  std::string dir_, users_, cert_, key_;
   VolrayServer *server_ = nullptr;
   GMainContext *context_ = nullptr;
   GMainLoop *loop_ = nullptr;
@@ -108,6 +120,14 @@ std::string uri_with_login(const std::string &url, const char *user, const char 
   return url.substr(0, at) + user + ":" + password + "@" + url.substr(at);
 }
 
+// The test's self-signed certificate.
+void accept_any_certificate(SoupMessage *msg) {
+  g_signal_connect(
+      msg, "accept-certificate",
+      G_CALLBACK(+[](SoupMessage *, GTlsCertificate *, GTlsCertificateFlags, gpointer) -> gboolean { return TRUE; }),
+      nullptr);
+}
+
 // One GET; the status and the body.  With `basic`, the credentials go into
 // an Authorization header at once (a wrong one gets no second try); otherwise
 // into the URL, where libsoup answers the server's challenge (Digest first).
@@ -115,6 +135,7 @@ std::pair<guint, std::string> get(const std::string &url, const char *user = nul
                                   bool basic = false) {
   SoupSession *session = soup_session_new();
   SoupMessage *msg = soup_message_new("GET", uri_with_login(url, basic ? nullptr : user, password).c_str());
+  accept_any_certificate(msg);
   if (basic && user) {
     const std::string plain = std::string(user) + ":" + password;
     gchar *b64 = g_base64_encode(reinterpret_cast<const guchar *>(plain.data()), plain.size());
@@ -147,6 +168,7 @@ class Viewer {
   Viewer(const std::string &url, const char *user, const char *password) {
     session_ = soup_session_new();
     SoupMessage *msg = soup_message_new("GET", uri_with_login(url, user, password).c_str());
+    accept_any_certificate(msg);
     soup_session_websocket_connect_async(
         session_, msg, nullptr, nullptr, G_PRIORITY_DEFAULT, nullptr,
         [](GObject *source, GAsyncResult *res, gpointer d) {
@@ -388,6 +410,23 @@ GST_START_TEST(test_connect_cycles) {
 }
 GST_END_TEST;
 
+GST_START_TEST(test_tls) {
+  if (std::system("command -v openssl >/dev/null 2>&1") != 0) {
+    GST_INFO("no openssl: skipped");
+    return;
+  }
+  ServerThread s(true);
+  fail_unless(s.server().tls());
+  fail_unless_equals_int(get(s.url("/", "https")).first, 401);
+  fail_unless_equals_int(get(s.url("/", "https"), "alice", "wonderland", true).first, 200);
+  fail_unless_equals_int(get(s.url("/")).first, 0);  // plain HTTP to the TLS port: no answer
+  Viewer v(s.url("/ws/lobb", "wss"), "alice", "wonderland");
+  fail_unless(v.connected(), "wss: %s", v.error().c_str());
+  const uint32_t e = v.steer(40.0);
+  fail_unless(v.wait_frame([e](const balance::FrameHeader &h) { return h.request_echo == e; }), "no frame over wss");
+}
+GST_END_TEST;
+
 static Suite *web_server_suite() {
   Suite *s = suite_create("web_server");
   TCase *tc = tcase_create("general");
@@ -398,6 +437,7 @@ static Suite *web_server_suite() {
   tcase_add_test(tc, test_session_frames_steering_and_end);
   tcase_add_test(tc, test_two_sessions_two_views);
   tcase_add_test(tc, test_connect_cycles);
+  tcase_add_test(tc, test_tls);
   return s;
 }
 
