@@ -20,3 +20,27 @@ if rtspserver_dep.found()
       dependencies : [set_parameter_body_dep, gtest_dep], include_directories : top_inc),
     suite : 'unit', timeout : test_timeout)
 endif
+
+# volray-server's browser side (--http) with libsoup clients in the same
+# process: logins (401), the listing, WebSocket sessions whose frames decode,
+# steering, two views, malformed messages counted, sessions ending with their
+# sockets.  Only where libsoup 3 is installed.
+if rtspserver_dep.found() and soup_dep.found()
+  test('web_server',
+    executable('test_web_server', 'test_web_server.cpp',
+      dependencies : check_deps + [volray_server_dep, frame_request_dep, codec_dep, soup_dep],
+      include_directories : top_inc),
+    env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'web_server.registry'},
+    suite : ['check', 'web'], timeout : 180, is_parallel : false, depends : gstbalance)
+endif
+
+# The page from the real server in headless Chromium (tests/web): frames,
+# a drag, two tabs, a malformed message, a wrong password.  Exit 77
+# (skipped) without Chromium or tests/web/node_modules.
+web_node = find_program('node', required : false)
+if rtspserver_dep.found() and soup_dep.found() and web_node.found() and wasm_why == ''
+  test('web_server_browser', web_node,
+    args : [meson.project_source_root() / 'tests' / 'web' / 'server_browser_test.mjs', volray_server_exe],
+    env : base_test_env, depends : [gstbalance, wasm_decoder],
+    suite : ['check', 'web'], timeout : 120, is_parallel : false)
+endif
