@@ -174,8 +174,8 @@ GType volray_request_protocol_get_type() {
 
 const VolraySrcRow kVolraySrcRows[] = {
     Row{PROP_LOCATION, "location", "Location",
-        "Volume file (.nii, .nii.gz, .nrrd, .nhdr, .raw); a %d in the name loads a time series. Unset: the built-in "
-        "dataset",
+        "Volume file (.nii, .nii.gz, .nrrd, .nhdr, .raw, .dcm) or a directory holding one DICOM series; a %d in "
+        "the name loads a time series. Unset: the built-in dataset",
         PropKind::String, kReady, kFrame}
         .string(DEFAULT_LOCATION)
         .at(FIELD(std::string, location)),

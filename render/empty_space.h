@@ -11,7 +11,7 @@
 // the volume.  A sample's interpolated value is a convex combination of those
 // voxels, hence inside [min, max] of its cell.  A cell holding a NaN voxel gets
 // the range [-inf, +inf] (never empty while the transfer function has any
-// opacity); loaders replace NaN already (docs/volumes.md), this covers a
+// opacity); loaders replace NaN already (docs/user/volumes.md), this covers a
 // Volume made by other code.
 //
 // Occupancy.  The renderer maps value v to u = clamp((v - low) / (high - low),

@@ -14,8 +14,8 @@ status=0
 meson test -C build --print-errorlogs --num-processes 2 || status=$?
 logs=build/meson-logs/testlog.json
 
-# The fuzz targets live in their own clang build; only they are built.  All
-# eight run, two at a time, 8 s each (about 40 s); a finding (crash, sanitizer
+# The fuzz targets live in their own clang build; only they are built.  Every
+# target (nine with GDCM) runs, two at a time, 8 s each (about 40 s); a finding (crash, sanitizer
 # report, leak, timeout, out-of-memory) fails its test and this command, and
 # leaves its input as build-fuzz/fuzz/corpus/fuzz_NAME-crash-... (docs/dev/reliability.md).
 if command -v clang++ >/dev/null 2>&1; then

@@ -1,5 +1,5 @@
 // Scripted orbit-camera sessions: key frames interpolated over time.
-// The file format (docs/volumes.md): lines "t azimuth elevation distance [fov]",
+// The file format (docs/user/volumes.md): lines "t azimuth elevation distance [fov]",
 // '#' comments.  Angles in degrees, t in seconds (strictly increasing), distance
 // from the volume centre in units of the normalised volume box (largest side 1).
 #pragma once

@@ -2,7 +2,7 @@
 // All are deterministic (fixed seeds, integer hashing), sampled vertex-centred
 // (sample i of n at -1 + 2 i / (n - 1) on an axis spanning [-1, 1]) with unit
 // spacing, and have values in [0, 1]; the window is the full value range.
-// docs/volumes.md gives the formulas.
+// docs/user/volumes.md gives the formulas.
 #pragma once
 
 #include <string>

@@ -1,5 +1,5 @@
 // DICOM series reader (through GDCM when the build found it).  dicom_reader.cpp
-// and docs/volumes.md state what is read, the slice order and the errors.
+// and docs/user/volumes.md state what is read, the slice order and the errors.
 #pragma once
 
 #include <string>

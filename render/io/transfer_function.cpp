@@ -1,5 +1,5 @@
 // Transfer functions: piecewise-linear tables from control points, presets,
-// and the control-point text format (see docs/volumes.md).
+// and the control-point text format (see docs/user/volumes.md).
 //
 // Preset opacities are per unit voxel distance and kept low (<= 0.8, most
 // below 0.3): through 100 voxels of material alpha = 0.05 already accumulates

@@ -4,7 +4,7 @@
 // value window [window_low, window_high] maps to [0, 1].  Colours are
 // straight (not premultiplied) in [0, 1].  Alpha is the opacity of one unit
 // voxel distance of material; the renderer corrects it for its step h (in
-// voxels): alpha_h = 1 - (1 - alpha)^h.  docs/volumes.md gives the file format.
+// voxels): alpha_h = 1 - (1 - alpha)^h.  docs/user/volumes.md gives the file format.
 #pragma once
 
 #include <array>

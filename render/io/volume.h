@@ -4,7 +4,7 @@
 // file's value scaling already applied (NIfTI scl_slope/scl_inter).  Axis order
 // is the storage order of the file; orientation matrices (NIfTI qform/sform,
 // NRRD space directions' signs) are not applied, only their lengths (spacing).
-// docs/volumes.md describes the formats, the NaN policy and the default window.
+// docs/user/volumes.md describes the formats, the NaN policy and the default window.
 #pragma once
 
 #include <cstddef>

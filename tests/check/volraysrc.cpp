@@ -446,7 +446,7 @@ static std::vector<guint8> render_raw_f32(const std::vector<float> &voxels, cons
 }
 
 GST_START_TEST(test_nan_voxels_render) {
-  // docs/volumes.md: NaN / +-Inf voxels are replaced by the lowest finite value
+  // docs/user/volumes.md: NaN / +-Inf voxels are replaced by the lowest finite value
   // (min_value), so they render as the emptiest material: with every preset
   // transfer function transparent, i.e. the background.
   const std::string window = "window-min=0 window-max=63 background=0x336699";

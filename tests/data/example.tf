@@ -1,4 +1,4 @@
-# Transfer function control points (docs/volumes.md): value r g b a,
+# Transfer function control points (docs/user/volumes.md): value r g b a,
 # value as a fraction of the value window, alpha per unit voxel distance.
 # value  r     g     b     a
 0.0      0     0     0     0

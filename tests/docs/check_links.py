@@ -16,18 +16,12 @@ import sys
 
 # Documents that other work creates in the same layout; a link to one of them is not
 # reported while it is missing. Empty this once they are in the tree.
-PENDING_TARGETS = {
-    'docs/design/control.md',
-    'docs/results/render-peers.md',
-}
+PENDING_TARGETS = set()
 
 # Documents whose own links are not checked yet: they are being edited elsewhere and
 # move into the layout afterwards. Empty this once they have.
 UNCHECKED_SOURCES = {
-    'docs/design/control.md',
     'docs/rendering.md',
-    'docs/render-bench.md',
-    'docs/volumes.md',
 }
 
 LINK = re.compile(r'!?\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+"[^"]*")?\s*\)')

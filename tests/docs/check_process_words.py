@@ -30,8 +30,6 @@ PATTERNS = [
 # rewritten separately. Empty this list once they are clean.
 ALLOWLIST = (
     'docs/rendering.md',
-    'docs/render-bench.md',
-    'docs/volumes.md',
     'render/',
 )
 

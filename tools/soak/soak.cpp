@@ -99,7 +99,7 @@ guint free_port_triple() {
   throw std::runtime_error("no free UDP ports");
 }
 
-// A camera path of `seconds` (docs/volumes.md's format): a key every 2 s, an
+// A camera path of `seconds` (docs/user/volumes.md's format): a key every 2 s, an
 // orbit every 16 s, elevation between -25 and 45, distance 1.6 .. 2.6.
 std::string write_camera_path(double seconds) {
   const std::string path = std::string(g_get_tmp_dir()) + "/soak-" + std::to_string(getpid()) + ".cam";

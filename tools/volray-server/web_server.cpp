@@ -170,7 +170,7 @@ void WebServer::Impl::on_websocket(SoupServerMessage *msg, const char *path, Sou
     return;
   }
   // The TCP socket under the connection (under TLS too): its TCP_INFO is
-  // this session's link.
+  // the session's own link.
   GSocket *socket = soup_server_message_get_socket(msg);
   if (!socket) {
     GIOStream *io = soup_websocket_connection_get_io_stream(ws);

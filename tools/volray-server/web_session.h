@@ -6,7 +6,7 @@
 // (media_factory.h's add_render_chain, the volume shared through volraysrc's
 // process-wide cache as for the RTSP media).  Each encoded frame goes to the
 // page as one binary message; each binary message from the page is a frame
-// request handed to this session's volraysrc (its `submit-request` action
+// request handed to the session's own volraysrc (its `submit-request` action
 // signal, as SET_PARAMETER does for RTSP); the text message
 // {"type":"key-frame"} becomes a force-key-unit event upstream into
 // balanceenc.  balanceenc's bandwidth estimate reads TCP_INFO of this

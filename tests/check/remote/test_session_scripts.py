@@ -123,7 +123,7 @@ def pngs(out_dir):
 
 def orbit_file(tmp):
     """A camera path that keeps turning for 10 minutes (tests/data/orbit.cam
-    stops after 8 s); docs/volumes.md has the format."""
+    stops after 8 s); docs/user/volumes.md has the format."""
     path = os.path.join(tmp, "orbit.cam")
     with open(path, "w") as f:
         for i in range(301):
