@@ -11,7 +11,9 @@
 #include "codec/coefficient_coding.h"
 #include "codec/color.h"
 #include "codec/fast_dct.h"
+#include "codec/lossless_residual.h"
 #include "codec/quant_tables.h"
+#include "codec/reconstruct.h"
 
 namespace balance {
 
@@ -27,6 +29,9 @@ void Decoder::resize(int width, int height) {
   block_alpha_.assign(n, 1.0f);
   valid_.assign(n, 0);
   strip_.assign(static_cast<size_t>(3) * bx_ * 8 * 8, 0.0f);
+  base_.assign(static_cast<size_t>(width) * height * 4, 0);
+  corr_.assign(static_cast<size_t>(width) * height * 4, 0);
+  corrected_.assign(by_, 0);
   has_reference_ = false;
 }
 
@@ -35,11 +40,7 @@ const float *Decoder::multipliers(float alpha) {
     if (mult_alpha_[i] == alpha) return &mult_[i][0][0];
   const int i = mult_next_;
   mult_next_ ^= 1;
-  const QuantSteps steps = quant_steps(alpha);
-  // Dequantization with the AAN factors and the 1/8 folded in, transposed
-  // (u * 8 + v) like the stored coefficients (fast_dct.h: inverse_dct_8x8).
-  for (int c = 0; c < 3; ++c)
-    for (int k = 0; k < 64; ++k) mult_[i][c][(k % 8) * 8 + k / 8] = steps.channel(c)[k] * aan_scale()[k] / 8.0f;
+  dequant_multipliers(alpha, &mult_[i][0][0]);  // shared with the encoder's mirror (reconstruct.h)
   mult_alpha_[i] = alpha;
   return &mult_[i][0][0];
 }
@@ -115,6 +116,56 @@ void Decoder::decode_slice(const FrameHeader &h, const SliceEntry &s, const uint
     throw BitstreamError("coefficient data does not end where the slice does");
 }
 
+// A lossless slice (frame_header.h, lossless_residual.h): its rows' correction
+// replaced (or kept: kUnchanged), then shown as base + correction.
+void Decoder::decode_lossless_slice(const SliceEntry &s, const uint8_t *packed) {
+  raw_.resize(s.raw_size);
+  const int got = LZ4_decompress_safe(reinterpret_cast<const char *>(packed), reinterpret_cast<char *>(raw_.data()),
+                                      static_cast<int>(s.packed_size), static_cast<int>(s.raw_size));
+  if (got < 0 || static_cast<uint32_t>(got) != s.raw_size) throw BitstreamError("corrupt LZ4 payload");
+  const uint8_t mode = raw_[0];
+  if (mode >= kLosslessModeCount) throw BitstreamError("unknown lossless residual mode " + std::to_string(mode));
+  const bool unchanged = mode == static_cast<uint8_t>(LosslessMode::kUnchanged);
+  if (unchanged != (s.raw_size == 1)) throw BitstreamError("lossless slice size does not match its mode");
+  if (unchanged) return;
+  const int y0 = s.first_row * 8, rows = std::min(height_ - y0, s.rows * 8);
+  const size_t n = lossless_residual_bytes(width_, rows);
+  planes_.resize(n);
+  lossless_unpredict(static_cast<LosslessMode>(mode), raw_.data() + 1, width_, rows, planes_.data());
+  // Stored interleaved (RGBA per pixel) like the picture, for the output.
+  const size_t plane = static_cast<size_t>(width_) * rows;
+  uint8_t *c = corr_.data() + static_cast<size_t>(y0) * width_ * 4;
+  for (size_t i = 0; i < plane; ++i)
+    for (int ch = 0; ch < 4; ++ch) c[i * 4 + ch] = planes_[ch * plane + i];
+  for (int r = s.first_row; r < s.first_row + s.rows; ++r) corrected_[r] = 1;
+}
+
+void Decoder::decode_lossless(const FrameHeader &h, const uint8_t *data, uint8_t *rgba, size_t stride) {
+  const uint8_t *packed = data + h.header_size();
+  for (const SliceEntry &s : h.slices) {
+    if (s.missing()) {
+      // Lost: those rows are not what the encoder believes they are.
+      for (int r = s.first_row; r < s.first_row + s.rows; ++r) {
+        corrected_[r] = 0;
+        for (int bxi = 0; bxi < bx_; ++bxi) valid_[static_cast<size_t>(r) * bx_ + bxi] = 0;
+      }
+      continue;
+    }
+    decode_lossless_slice(s, packed);
+    packed += s.packed_size;
+  }
+  for (int y = 0; y < height_; ++y) {
+    const uint8_t *b = base_.data() + static_cast<size_t>(y) * width_ * 4;
+    uint8_t *o = rgba + y * stride;
+    if (!corrected_[y / 8]) {
+      std::copy(b, b + static_cast<size_t>(width_) * 4, o);
+      continue;
+    }
+    const uint8_t *c = corr_.data() + static_cast<size_t>(y) * width_ * 4;
+    for (int i = 0; i < width_ * 4; ++i) o[i] = static_cast<uint8_t>(b[i] + c[i]);
+  }
+}
+
 FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, size_t stride) {
   const FrameHeader h = parse_header(data, size);
   if (rgba == nullptr || stride < static_cast<size_t>(h.width) * 4)
@@ -134,16 +185,29 @@ FrameHeader Decoder::decode(const uint8_t *data, size_t size, uint8_t *rgba, siz
   // From here on the reference is overwritten in place: it is valid again only
   // if the whole frame decodes.
   has_reference_ = false;
-  const uint8_t *packed = data + h.header_size();
-  for (const SliceEntry &s : h.slices) {
-    if (s.missing()) {
-      show_stored_rows(s, rgba, stride);
-      continue;
+  exact_ = false;
+  if (h.lossless) {
+    decode_lossless(h, data, rgba, stride);
+  } else {
+    const uint8_t *packed = data + h.header_size();
+    for (const SliceEntry &s : h.slices) {
+      if (s.missing()) {
+        show_stored_rows(s, rgba, stride);
+        continue;
+      }
+      decode_slice(h, s, packed, rgba, stride);
+      packed += s.packed_size;
     }
-    decode_slice(h, s, packed, rgba, stride);
-    packed += s.packed_size;
+    // The base of lossless frames: these pixels, without correction.
+    for (int y = 0; y < height_; ++y)
+      std::copy(rgba + y * stride, rgba + y * stride + static_cast<size_t>(width_) * 4,
+                base_.data() + static_cast<size_t>(y) * width_ * 4);
+    std::fill(corrected_.begin(), corrected_.end(), 0);
   }
   invalid_count_ = static_cast<size_t>(std::count(valid_.begin(), valid_.end(), 0));
+  // Exact only when every block is what the encoder coded and the pixels hash
+  // to the encoder's source: never on a frame that differs from it.
+  exact_ = h.exact && invalid_count_ == 0 && image_hash(rgba, stride, width_, height_) == h.exact_hash;
   ref_number_ = h.frame_number;
   has_reference_ = true;
   return h;

@@ -16,6 +16,14 @@
 // applied (old pixels, still invalid); an intra block makes its block valid.
 // Every block is reconstructed into the output, so the output is a full picture
 // even when slices are missing.
+//
+// A lossless frame (frame_header.h) leaves the coefficients as they are: its
+// slices replace (or keep) a per-pixel correction of their rows, added mod 256
+// to the reconstruction of the last coefficient frame (the "base"); a missing
+// lossless slice drops its rows' correction and makes their blocks invalid.
+// Any coefficient frame drops every correction.  exact() says the frame just
+// decoded is the encoder's source byte for byte: the header says so, no block
+// is invalid and the pixels match the header's hash.
 #pragma once
 
 #include <cstddef>
@@ -33,6 +41,8 @@ class Decoder {
   FrameHeader decode(const uint8_t *data, size_t size, uint8_t *rgba, size_t stride);
 
   bool has_reference() const { return has_reference_; }
+  // The last decoded frame equals the encoder's source (see above).
+  bool exact() const { return exact_; }
   void reset() { has_reference_ = false; }
 
   // Levels of the coefficients each block holds (raster order).
@@ -50,9 +60,12 @@ class Decoder {
   void reconstruct_stored(size_t b, int bxi);
   void decode_slice(const FrameHeader &h, const SliceEntry &s, const uint8_t *packed, uint8_t *rgba, size_t stride);
   void show_stored_rows(const SliceEntry &s, uint8_t *rgba, size_t stride);
+  void decode_lossless(const FrameHeader &h, const uint8_t *data, uint8_t *rgba, size_t stride);
+  void decode_lossless_slice(const SliceEntry &s, const uint8_t *packed);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
   bool has_reference_ = false;
+  bool exact_ = false;
   uint32_t ref_number_ = 0;
   size_t invalid_count_ = 0;
   std::vector<uint8_t> ref_levels_;
@@ -61,6 +74,10 @@ class Decoder {
   std::vector<uint8_t> valid_;
   std::vector<uint8_t> raw_;
   std::vector<float> strip_;
+  std::vector<uint8_t> base_;             // RGBA of the last coefficient frame (tight rows)
+  std::vector<uint8_t> corr_;             // RGBA correction of lossless frames
+  std::vector<uint8_t> corrected_;        // per block row: corr_ applies
+  std::vector<uint8_t> planes_;           // scratch
   float mult_alpha_[2] = {-1.0f, -1.0f};  // a two-entry cache: the frame's alpha and one other
   float mult_[2][3][64];
   int mult_next_ = 0;

@@ -13,7 +13,9 @@
 #include "codec/coefficient_coding.h"
 #include "codec/color.h"
 #include "codec/fast_dct.h"
+#include "codec/lossless_residual.h"
 #include "codec/quant_tables.h"
+#include "codec/reconstruct.h"
 #include "codec/sparse_dct.h"
 
 namespace balance {
@@ -287,6 +289,153 @@ EncodedFrameInfo Encoder::emit(float alpha, bool key, std::vector<uint8_t> &out)
   ref_levels_ = levels_;
   ref_alpha_ = alpha;
   has_reference_ = true;
+  base_valid_ = false;  // the decoder drops its lossless correction
+  ++frame_number_;
+  return info;
+}
+
+bool Encoder::reference_full_level() const {
+  return has_reference_ &&
+         std::all_of(ref_levels_.begin(), ref_levels_.end(), [](uint8_t l) { return l >= kMaxLevel; });
+}
+
+size_t Encoder::code_lossless_row(const uint8_t *target, size_t stride, int r, std::vector<uint8_t> &packed,
+                                  uint32_t &raw_size) {
+  const int y0 = r * 8, rows = std::min(height_ - y0, 8);
+  const size_t n = lossless_residual_bytes(width_, rows);
+  planes_.resize(n);
+  lossless_residual(target + y0 * stride, stride, base_.data() + static_cast<size_t>(y0) * width_ * 4,
+                    static_cast<size_t>(width_) * 4, width_, rows, planes_.data());
+  errors_.resize(n + 1);
+  const int bound = LZ4_compressBound(static_cast<int>(n + 1));
+  size_t best = 0;
+  for (uint8_t m = 1; m < kLosslessModeCount; ++m) {
+    errors_[0] = m;
+    lossless_predict(static_cast<LosslessMode>(m), planes_.data(), width_, rows, errors_.data() + 1);
+    best_.resize(static_cast<size_t>(bound));
+    const int got = LZ4_compress_default(reinterpret_cast<const char *>(errors_.data()),
+                                         reinterpret_cast<char *>(best_.data()), static_cast<int>(n + 1), bound);
+    if (got <= 0) throw std::runtime_error("LZ4 compression failed");
+    if (best == 0 || static_cast<size_t>(got) < packed.size()) {
+      packed.assign(best_.begin(), best_.begin() + got);
+      best = m;
+    }
+  }
+  ++mode_wins_[best];
+  raw_size = static_cast<uint32_t>(n + 1);
+  // What the decoder holds for these rows from now on.
+  const size_t plane = static_cast<size_t>(width_) * rows;
+  uint8_t *c = corr_.data() + static_cast<size_t>(y0) * width_ * 4;
+  for (size_t i = 0; i < plane; ++i)
+    for (int ch = 0; ch < 4; ++ch) c[i * 4 + ch] = planes_[ch * plane + i];
+  row_corrected_[r] = 1;
+  return packed.size();
+}
+
+EncodedFrameInfo Encoder::emit_lossless(const uint8_t *target, size_t stride, size_t max_bytes,
+                                        std::vector<uint8_t> &out) {
+  if (!has_reference_) throw std::logic_error("Encoder: a lossless frame needs a reference");
+  if (target == nullptr || stride < static_cast<size_t>(width_) * 4) throw std::invalid_argument("bad frame buffer");
+  const size_t row_bytes = static_cast<size_t>(width_) * 4;
+  if (!base_valid_) {
+    base_.resize(row_bytes * height_);
+    corr_.assign(row_bytes * height_, 0);
+    row_corrected_.assign(by_, 0);
+    reconstruct_frame(width_, height_, ref_coef_.data(), ref_alpha_, base_.data(), row_bytes);
+    base_valid_ = true;
+    lossless_cursor_ = 0;
+  }
+  // Which block rows the decoder shows differently from the target.
+  std::vector<uint8_t> differs(by_, 0);
+  for (int r = 0; r < by_; ++r) {
+    for (int y = r * 8; y < std::min(height_, r * 8 + 8) && !differs[r]; ++y) {
+      const uint8_t *t = target + y * stride, *b = base_.data() + y * row_bytes, *c = corr_.data() + y * row_bytes;
+      for (size_t i = 0; i < row_bytes; ++i)
+        if (static_cast<uint8_t>(b[i] + (row_corrected_[r] ? c[i] : 0)) != t[i]) {
+          differs[r] = 1;
+          break;
+        }
+    }
+  }
+  // Rows to code: from the cursor on, wrapping, while the budget lasts.
+  std::vector<std::vector<uint8_t>> coded(by_);
+  std::vector<uint32_t> raw(by_, 0);
+  size_t bytes = kFixedHeaderSize + 2 * kSliceEntrySize, rows_coded = 0;
+  const int start = lossless_cursor_;
+  for (int k = 0; k < by_; ++k) {
+    const int r = (start + k) % by_;
+    if (!differs[r]) continue;
+    // The row's size is known only once coded; a row that does not fit waits.
+    std::vector<uint8_t> packed;
+    uint32_t raw_size = 0;
+    std::vector<uint8_t> keep_corr(corr_.begin() + r * 8 * row_bytes,
+                                   corr_.begin() + std::min<size_t>(height_, r * 8 + 8) * row_bytes);
+    const uint8_t keep_flag = row_corrected_[r];
+    const size_t n = code_lossless_row(target, stride, r, packed, raw_size);
+    if (rows_coded > 0 && bytes + n + 2 * kSliceEntrySize > max_bytes) {
+      std::copy(keep_corr.begin(), keep_corr.end(), corr_.begin() + r * 8 * row_bytes);
+      row_corrected_[r] = keep_flag;
+      break;
+    }
+    bytes += n + 2 * kSliceEntrySize;
+    coded[r] = std::move(packed);
+    raw[r] = raw_size;
+    differs[r] = 0;
+    ++rows_coded;
+    lossless_cursor_ = (r + 1) % by_;
+  }
+  const size_t pending = static_cast<size_t>(std::count(differs.begin(), differs.end(), 1));
+
+  FrameHeader h;
+  h.width = static_cast<uint16_t>(width_);
+  h.height = static_cast<uint16_t>(height_);
+  h.frame_number = frame_number_;
+  h.request_echo = request_echo_;
+  h.lossless = true;
+  h.alpha = ref_alpha_;
+  h.exact = pending == 0;
+  if (h.exact) h.exact_hash = image_hash(target, stride, width_, height_);
+  // One slice per coded row, one per run of rows between them (kept).
+  static const uint8_t kUnchanged = static_cast<uint8_t>(LosslessMode::kUnchanged);
+  std::vector<uint8_t> unchanged_packed(static_cast<size_t>(LZ4_compressBound(1)));
+  const int up = LZ4_compress_default(reinterpret_cast<const char *>(&kUnchanged),
+                                      reinterpret_cast<char *>(unchanged_packed.data()), 1,
+                                      static_cast<int>(unchanged_packed.size()));
+  if (up <= 0) throw std::runtime_error("LZ4 compression failed");
+  unchanged_packed.resize(static_cast<size_t>(up));
+  std::vector<const std::vector<uint8_t> *> payloads;
+  for (int r = 0; r < by_;) {
+    SliceEntry e;
+    e.first_row = static_cast<uint16_t>(r);
+    if (!coded[r].empty()) {
+      e.rows = 1;
+      e.raw_size = raw[r];
+      e.packed_size = static_cast<uint32_t>(coded[r].size());
+      payloads.push_back(&coded[r]);
+      ++r;
+    } else {
+      int r1 = r + 1;
+      while (r1 < by_ && coded[r1].empty()) ++r1;
+      e.rows = static_cast<uint16_t>(r1 - r);
+      e.raw_size = 1;
+      e.packed_size = static_cast<uint32_t>(unchanged_packed.size());
+      payloads.push_back(&unchanged_packed);
+      r = r1;
+    }
+    h.slices.push_back(e);
+  }
+  out.resize(h.header_size());
+  write_header(h, out.data());
+  for (const std::vector<uint8_t> *p : payloads) out.insert(out.end(), p->begin(), p->end());
+  kept_valid_ = false;
+
+  EncodedFrameInfo info;
+  info.lossless = true;
+  info.exact = h.exact;
+  info.rows_coded = rows_coded;
+  info.rows_pending = pending;
+  info.frame_number = frame_number_;
+  info.size = out.size();
   ++frame_number_;
   return info;
 }

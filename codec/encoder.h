@@ -16,6 +16,12 @@
 // block of the frames before (a function of the state only, so that
 // compressed_size() and emit() agree).
 //
+// Lossless frames (frame_header.h): emit_lossless() codes what still differs
+// between a target image and the decoder's reconstruction of the reference
+// (mirrored with reconstruct.h), as many block rows per frame as a byte budget
+// allows, until the decoder's image equals the target; then it marks the frame
+// exact, and further calls cost a header and one kept slice.
+//
 // Use: analyze() a frame once, then compressed_size() for any number of alphas
 // (no state change; the controller's size probe), and emit() once, which makes
 // the emitted quantized coefficients the reference of the next frame.  encode()
@@ -32,6 +38,10 @@ namespace balance {
 
 struct EncodedFrameInfo {
   bool key = false;
+  bool lossless = false;
+  bool exact = false;       // lossless: the decoder's image equals the target after it
+  size_t rows_coded = 0;    // lossless: block rows whose residual it carries
+  size_t rows_pending = 0;  // lossless: block rows still differing after it
   uint32_t frame_number = 0;
   size_t size = 0;  // bytes, header included
 };
@@ -100,6 +110,19 @@ class Encoder {
     return emit(alpha, key, out);
   }
 
+  // A lossless frame towards `target` (RGBA, width x height): the block rows
+  // whose pixels at the decoder differ from it, in row order from where the
+  // last lossless frame stopped, as many as fit `max_bytes` (at least one);
+  // the predictor of each row is the one that codes it smallest.  Exact (and a
+  // header plus one slice when nothing differs) once no row differs.  Needs a
+  // reference (throws std::logic_error); changes neither the reference's
+  // coefficients nor the analysis.  Per predictor (LosslessMode), how many
+  // rows it won: lossless_mode_counts().
+  EncodedFrameInfo emit_lossless(const uint8_t *target, size_t stride, size_t max_bytes, std::vector<uint8_t> &out);
+  // The reference was coded with every block at full level.
+  bool reference_full_level() const;
+  const size_t *lossless_mode_counts() const { return mode_wins_; }
+
   // Written into the header of every frame emitted from now on (0 = none).
   void set_request_echo(uint32_t echo) { request_echo_ = echo; }
 
@@ -138,6 +161,9 @@ class Encoder {
   bool residual_block(size_t b, bool same_alpha) const;
   std::vector<SliceEntry> plan_slices(bool same_alpha) const;
   void update_block_size_estimates(size_t intra, size_t residual, size_t bytes);
+  // Codes block row r's residual against base_ into `out` (LZ4 of mode + errors).
+  size_t code_lossless_row(const uint8_t *target, size_t stride, int r, std::vector<uint8_t> &packed,
+                           uint32_t &raw_size);
 
   int width_, height_, bx_, by_, padded_width_;
   std::vector<float> coef_;            // block_count * 3 * 64, natural order
@@ -160,6 +186,15 @@ class Encoder {
   int slice_rows_ = 0;
   size_t slice_bytes_ = kDefaultSliceBytes;
   double intra_block_bytes_ = 6.0, residual_block_bytes_ = 1.0;
+
+  // Lossless mirror of the decoder: base_ the reconstruction of the
+  // reference (valid until the next emit()), corr_ the correction the decoder
+  // holds per block row (row_corrected_), mode_wins_ the predictor statistics.
+  bool base_valid_ = false;
+  std::vector<uint8_t> base_, corr_, row_corrected_;
+  int lossless_cursor_ = 0;
+  size_t mode_wins_[4] = {0, 0, 0, 0};
+  std::vector<uint8_t> planes_, errors_, best_;
 
   mutable std::vector<uint8_t> raw_;    // scratch payload
   mutable std::vector<uint8_t> probe_;  // scratch output of compressed_size

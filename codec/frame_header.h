@@ -1,21 +1,24 @@
-// The bitstream of one frame (version 3: slices).  All integers little endian.
+// The bitstream of one frame (version 4: slices, lossless frames).  All
+// integers little endian.
 //
 // Fixed part (kFixedHeaderSize = 32 bytes):
 //
 //   offset size  field
 //        0    4  magic "BLNC"
-//        4    2  version (kStreamVersion = 3)
+//        4    2  version (kStreamVersion = 4; 3 is read too)
 //        6    2  header size in bytes: 32 + 12 * slice count (must match)
 //        8    2  width in pixels  (1..kMaxDimension)
 //       10    2  height in pixels (1..kMaxDimension)
 //       12    4  frame number (increments by one per emitted frame, wraps)
-//       16    1  flags: bit 0 = key frame; other bits must be 0
+//       16    1  flags: bit 0 = key frame, bit 1 = lossless frame, bit 2 = exact
+//                (bits 1 and 2 version 4 only; other bits must be 0)
 //       17    1  reserved, must be 0
 //       18    2  slice count (1..blocks_y)
 //       20    4  alpha, IEEE-754 float32, in [kAlphaMin, kAlphaMax]
 //       24    4  request echo: which remote frame request this frame answers
 //                (control/frame_request.h request_echo(); 0 = none)
-//       28    4  reserved, must be 0
+//       28    4  exact frames: the FNV-1a hash (lossless_residual.h) of the
+//                image the decoder shows after this frame; otherwise 0
 //
 // Slice table (slice count entries of kSliceEntrySize = 12 bytes, in row order):
 //
@@ -41,6 +44,15 @@
 // codes q, its DC predicted from the previous intra block *of the slice* (the
 // prediction starts from 0 at every slice).  A key frame has no residual block.
 //
+// A lossless frame (version 4, never a key frame, numbered like a delta frame)
+// carries no coefficients: each slice holds a lossless residual for its pixel
+// rows (lossless_residual.h): the exact RGBA difference, mod 256, between the
+// image the encoder wants shown and the decoder's reconstruction of the
+// coefficients it holds.  Its alpha is the reference's.  The exact flag says
+// the image shown after this frame equals the encoder's source byte for byte;
+// the decoder confirms it with the hash before it reports an exact frame.
+//
+// Version 3 is version 4 without bits 1 and 2 of the flags.
 // Version 1 (32-byte header) and 2 (36-byte header, request echo, one LZ4 block
 // per frame, implicit residual decision) are no longer read.
 #pragma once
@@ -51,12 +63,15 @@
 
 namespace balance {
 
-constexpr uint16_t kStreamVersion = 3;
+constexpr uint16_t kStreamVersion = 4;
+constexpr uint16_t kOldestStreamVersion = 3;
 constexpr size_t kFixedHeaderSize = 32;
 constexpr size_t kSliceEntrySize = 12;
 // The fixed part; fields below it (frame number at 12) are where they were in v2.
 constexpr size_t kHeaderSize = kFixedHeaderSize;
 constexpr uint8_t kFlagKey = 0x01;
+constexpr uint8_t kFlagLossless = 0x02;
+constexpr uint8_t kFlagExact = 0x04;
 // Block map byte: level in bits 0..2, the residual flag in bit 3.
 constexpr uint8_t kBlockLevelMask = 0x07;
 constexpr uint8_t kBlockResidual = 0x08;
@@ -76,6 +91,9 @@ struct FrameHeader {
   uint16_t width = 0, height = 0;
   uint32_t frame_number = 0;
   bool key = false;
+  bool lossless = false;
+  bool exact = false;
+  uint32_t exact_hash = 0;  // exact frames only
   float alpha = 1.0f;
   uint32_t request_echo = 0;
   std::vector<SliceEntry> slices;

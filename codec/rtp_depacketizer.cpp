@@ -63,11 +63,12 @@ bool RtpDepacketizer::add_packet(const uint8_t *payload, size_t size, uint32_t r
   BeReader r(payload, size);
   uint8_t version = 0, flags = 0;
   uint16_t width = 0, height = 0, reserved = 0;
-  uint32_t number = 0, alpha_bits = 0, echo = 0;
+  uint32_t number = 0, alpha_bits = 0, echo = 0, hash = 0;
   if (!r.u8(version) || !r.u8(flags) || !r.u16(width) || !r.u16(height) || !r.u16(reserved) || !r.u32(number) ||
-      !r.u32(alpha_bits) || !r.u32(echo))
+      !r.u32(alpha_bits) || !r.u32(echo) || !r.u32(hash))
     return false;
-  if (version != kStreamVersion || (flags & ~kPacketFlagKey) || reserved || width == 0 || height == 0 ||
+  constexpr uint8_t kKnown = kPacketFlagKey | kPacketFlagLossless | kPacketFlagExact;
+  if (version != kStreamVersion || (flags & ~kKnown) || reserved || width == 0 || height == 0 ||
       width > kMaxDimension || height > kMaxDimension)
     return false;
   // Late or repeated packets of a frame already pushed.
@@ -94,11 +95,16 @@ bool RtpDepacketizer::add_packet(const uint8_t *payload, size_t size, uint32_t r
     frame_.header.height = height;
     frame_.header.frame_number = number;
     frame_.header.key = key;
+    frame_.header.lossless = (flags & kPacketFlagLossless) != 0;
+    frame_.header.exact = (flags & kPacketFlagExact) != 0;
+    frame_.header.exact_hash = hash;
     std::memcpy(&frame_.header.alpha, &alpha_bits, 4);
     frame_.header.request_echo = echo;
     frame_.pts = pts;
     frame_.rtptime = rtptime;
-  } else if (width != frame_.header.width || height != frame_.header.height || key != frame_.header.key) {
+  } else if (width != frame_.header.width || height != frame_.header.height || key != frame_.header.key ||
+             ((flags & kPacketFlagLossless) != 0) != frame_.header.lossless ||
+             ((flags & kPacketFlagExact) != 0) != frame_.header.exact || hash != frame_.header.exact_hash) {
     return false;  // disagrees with the frame's other packets
   }
   return add_chunks(payload + kPacketHeaderSize, size - kPacketHeaderSize);

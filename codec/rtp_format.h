@@ -3,16 +3,17 @@
 // codec/rtp_depacketizer.h, which does rtpbalancedepay's parsing and reassembly.
 // Network byte order.  Each RTP packet carries one frame's
 //
-//   packet header (kPacketHeaderSize = 20 bytes, repeated in every packet so
+//   packet header (kPacketHeaderSize = 24 bytes, repeated in every packet so
 //   that any packet that arrives describes its frame):
-//     0  1  bitstream version (3, codec/frame_header.h)
-//     1  1  flags: bit 0 key frame; other bits 0
+//     0  1  bitstream version (4, codec/frame_header.h)
+//     1  1  flags: the frame header's (bit 0 key, 1 lossless, 2 exact); others 0
 //     2  2  width
 //     4  2  height
 //     6  2  reserved, 0
 //     8  4  frame number
 //    12  4  alpha (IEEE-754 float32 bits)
 //    16  4  request echo
+//    20  4  exact hash (exact frames; otherwise 0)
 //
 //   then one or more chunks, each a slice or a fragment of one (kChunkHeaderSize
 //   = 16 bytes of chunk header, then the bytes):
@@ -26,7 +27,7 @@
 //   A packet holds either whole slices or one fragment of one slice.
 //
 // The RTP marker bit is set on the last packet of a frame; the RTP timestamp is
-// the frame's.  The depayloader rebuilds a version-3 frame from the slices it
+// the frame's.  The depayloader rebuilds a version-4 frame from the slices it
 // received completely; the block rows of the others become missing entries
 // (packed size 0) of the slice table.
 #pragma once
@@ -36,8 +37,10 @@
 
 namespace balance {
 
-constexpr size_t kPacketHeaderSize = 20;
+constexpr size_t kPacketHeaderSize = 24;
 constexpr size_t kChunkHeaderSize = 16;
 constexpr uint8_t kPacketFlagKey = 0x01;
+constexpr uint8_t kPacketFlagLossless = 0x02;
+constexpr uint8_t kPacketFlagExact = 0x04;
 
 }  // namespace balance

@@ -14,7 +14,8 @@ std::vector<uint8_t> packet_header(const FrameHeader &h) {
   std::vector<uint8_t> p;
   p.reserve(kPacketHeaderSize);
   p.push_back(static_cast<uint8_t>(h.version));
-  p.push_back(h.key ? kPacketFlagKey : 0);
+  p.push_back(static_cast<uint8_t>((h.key ? kPacketFlagKey : 0) | (h.lossless ? kPacketFlagLossless : 0) |
+                                   (h.exact ? kPacketFlagExact : 0)));
   append_u16be(p, h.width);
   append_u16be(p, h.height);
   append_u16be(p, 0);
@@ -23,6 +24,7 @@ std::vector<uint8_t> packet_header(const FrameHeader &h) {
   std::memcpy(&a, &h.alpha, 4);
   append_u32be(p, a);
   append_u32be(p, h.request_echo);
+  append_u32be(p, h.exact ? h.exact_hash : 0);
   return p;
 }
 

@@ -116,9 +116,9 @@ static gboolean gst_balance_dec_set_format(GstVideoDecoder *dec, GstVideoCodecSt
   }
   if (gst_structure_has_field(s, "stream-version") && !gst_structure_get_int(s, "stream-version", &version))
     version = -1;
-  if (version != balance::kStreamVersion) {
+  if (version < balance::kOldestStreamVersion || version > balance::kStreamVersion) {
     GST_ELEMENT_ERROR(self, STREAM, WRONG_TYPE, ("Unsupported balance stream version %d", version),
-                      ("this decoder reads version %d", balance::kStreamVersion));
+                      ("this decoder reads versions %d to %d", balance::kOldestStreamVersion, balance::kStreamVersion));
     return FALSE;
   }
   g_clear_pointer(&p->output_state, gst_video_codec_state_unref);

@@ -81,7 +81,7 @@ static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
 
 static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE(
     "src", GST_PAD_SRC, GST_PAD_ALWAYS,
-    GST_STATIC_CAPS("video/x-balance, stream-version = (int) 3, " BALANCE_CAPS_RANGE));  // balance::kStreamVersion
+    GST_STATIC_CAPS("video/x-balance, stream-version = (int) 4, " BALANCE_CAPS_RANGE));  // balance::kStreamVersion
 
 namespace {
 struct EncPrivate {

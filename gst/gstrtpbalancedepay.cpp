@@ -58,7 +58,7 @@ static GstStaticPadTemplate sink_template =
 
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,
-                            GST_STATIC_CAPS("video/x-balance, stream-version = (int) 3, width = (int) [ 1, 8192 ], "
+                            GST_STATIC_CAPS("video/x-balance, stream-version = (int) 4, width = (int) [ 1, 8192 ], "
                                             "height = (int) [ 1, 8192 ]"));
 
 namespace {

@@ -61,7 +61,7 @@ GST_DEBUG_CATEGORY_STATIC(gst_rtp_balance_pay_debug);
 #define GST_CAT_DEFAULT gst_rtp_balance_pay_debug
 
 static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE(
-    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-balance, stream-version = (int) 3"));
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS("video/x-balance, stream-version = (int) 4"));
 
 static GstStaticPadTemplate src_template =
     GST_STATIC_PAD_TEMPLATE("src", GST_PAD_SRC, GST_PAD_ALWAYS,

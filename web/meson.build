@@ -53,7 +53,9 @@ if wasm_why == ''
     '../codec/decoder.cpp',
     '../codec/fast_dct.cpp',
     '../codec/frame_header.cpp',
+    '../codec/lossless_residual.cpp',
     '../codec/quant_tables.cpp',
+    '../codec/reconstruct.cpp',
     '../codec/simd_dispatch.cpp',
   )
   wasm_objects = [

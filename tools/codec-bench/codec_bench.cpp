@@ -148,7 +148,7 @@ int main(int argc, char **argv) {
       const auto jpgs = run_element(jdesc.c_str(), y444, yuv, je);
       const auto bals = run_element(bdesc.c_str(), raw, rgba, be);
       run_element("jpegdec", "image/jpeg" + dims, jpgs, jd);
-      run_element("balancedec", "video/x-balance,stream-version=3" + dims, bals, bd);
+      run_element("balancedec", "video/x-balance,stream-version=4" + dims, bals, bd);
       for (auto &j : jpgs) js.push_back(static_cast<double>(j.size()));
       for (auto &b : bals) bs.push_back(static_cast<double>(b.size()));
 

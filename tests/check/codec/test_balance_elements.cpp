@@ -189,7 +189,7 @@ GST_START_TEST(test_roundtrip_quality) {
 GST_END_TEST;
 
 static GstHarness *new_decoder(
-    const char *caps = "video/x-balance,width=64,height=48,framerate=30/1,stream-version=3") {
+    const char *caps = "video/x-balance,width=64,height=48,framerate=30/1,stream-version=4") {
   GstHarness *h = gst_harness_new("balancedec");
   gst_harness_set_src_caps_str(h, caps);
   return h;
@@ -327,7 +327,7 @@ GST_END_TEST;
 
 GST_START_TEST(test_dec_frame_size_disagrees_with_caps) {
   auto bufs = encode_frames(1);  // 64x48 frames
-  GstHarness *h = new_decoder("video/x-balance,width=32,height=32,framerate=30/1,stream-version=3");
+  GstHarness *h = new_decoder("video/x-balance,width=32,height=32,framerate=30/1,stream-version=4");
   g_object_set(h->element, "max-errors", -1, nullptr);
   fail_unless_equals_int(gst_harness_push(h, copy_with_pts(bufs[0], 0)), GST_FLOW_OK);
   fail_unless_equals_int(gst_harness_buffers_received(h), 0);

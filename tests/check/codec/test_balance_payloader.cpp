@@ -28,7 +28,7 @@ using namespace balance::test;
 
 static const int W = 160, H = 120;  // 20 x 15 blocks
 static const GstClockTime DUR = GST_SECOND / 30;
-#define BALANCE_CAPS "video/x-balance,width=160,height=120,framerate=30/1,stream-version=3"
+#define BALANCE_CAPS "video/x-balance,width=160,height=120,framerate=30/1,stream-version=4"
 #define RTP_CAPS "application/x-rtp,media=video,clock-rate=90000,encoding-name=X-BALANCE,payload=96"
 
 // Frames from the codec library: a key frame, then moving deltas, `rows` block

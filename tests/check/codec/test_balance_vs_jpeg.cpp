@@ -105,7 +105,7 @@ GST_START_TEST(test_against_jpeg) {
     for (int q : {25, 50, 75, 90}) {
       gchar *be = g_strdup_printf("balanceenc quality=%d", q);
       const Result j = run_jpeg(q, f.img);
-      const Result b = run(be, "balancedec", "video/x-balance,stream-version=3", f.img);
+      const Result b = run(be, "balancedec", "video/x-balance,stream-version=4", f.img);
       g_free(be);
       const double size_ratio = static_cast<double>(b.bytes) / j.bytes;
       std::printf("%-8s q=%2d  jpeg %6zu B %6.2f dB | balance %6zu B %6.2f dB | size x%.3f, %+.2f dB\n", f.name, q,

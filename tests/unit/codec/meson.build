@@ -1,5 +1,5 @@
 # Unit tests of the codec library (GoogleTest, no GStreamer).
-foreach t : ['transforms', 'roundtrip', 'bitstream', 'kernels', 'slices', 'rtp_depacketizer']
+foreach t : ['transforms', 'roundtrip', 'bitstream', 'kernels', 'slices', 'rtp_depacketizer', 'lossless']
   test('codec_' + t,
     executable('test_codec_' + t, 'test_codec_' + t + '.cpp', dependencies : [codec_dep, gtest_dep]),
     suite : 'unit', timeout : test_timeout)

@@ -63,7 +63,7 @@ TEST(Header, RoundTripAndLayout) {
   std::vector<uint8_t> buf(h.header_size() + 100);
   write_header(h, buf.data());
   EXPECT_EQ(std::memcmp(buf.data(), "BLNC", 4), 0);
-  EXPECT_EQ(buf[4], 3);            // version, little endian
+  EXPECT_EQ(buf[4], 4);            // version, little endian
   EXPECT_EQ(buf[6], 32 + 2 * 12);  // header size
   EXPECT_EQ(buf[12], 0x04);
   EXPECT_EQ(buf[18], 2);     // slice count
@@ -103,12 +103,14 @@ TEST(Header, RejectsBadFields) {
   expect_bad([](auto &f) { f[0] = 'X'; }, "magic");
   expect_bad([](auto &f) { f[4] = 1; }, "version 1");
   expect_bad([](auto &f) { f[4] = 2; }, "version 2 (one LZ4 block per frame)");
-  expect_bad([](auto &f) { f[4] = 4; }, "version 4");
+  expect_bad([](auto &f) { f[4] = 5; }, "version 5");
   expect_bad([](auto &f) { f[4] = 0; }, "version 0");
   expect_bad([](auto &f) { f[6] = 36; }, "header size");
   expect_bad([](auto &f) { f[8] = f[9] = 0; }, "zero width");
   expect_bad([](auto &f) { f[11] = 0x40; }, "huge height");
-  expect_bad([](auto &f) { f[16] = 0x3; }, "unknown flag");
+  expect_bad([](auto &f) { f[16] = 0x9; }, "unknown flag");
+  expect_bad([](auto &f) { f[16] = 0x3; }, "a lossless key frame");
+  expect_bad([](auto &f) { f[16] = 0x4; }, "exact but not lossless");
   expect_bad([](auto &f) { f[17] = 1; }, "reserved byte");
   expect_bad([](auto &f) { f[29] = 1; }, "reserved word");
   expect_bad(

@@ -127,7 +127,7 @@ TEST(RtpDepacketizer, MalformedPacketsAreRejected) {
   p[0] = 2;                                                                              // another stream version
   EXPECT_TRUE(bad(p));
   p = ps[0];
-  p[1] = 0x03;  // unknown flag
+  p[1] = 0x08;  // unknown flag
   EXPECT_TRUE(bad(p));
   p = ps[0];
   p[kPacketHeaderSize + 1] = 7;  // a chunk of rows 0..7 in 6 block rows

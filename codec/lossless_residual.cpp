@@ -1,0 +1,70 @@
+// The lossless residual's arithmetic (lossless_residual.h).
+#include "codec/lossless_residual.h"
+
+namespace balance {
+
+void lossless_residual(const uint8_t *target, size_t target_stride, const uint8_t *base, size_t base_stride, int width,
+                       int rows, uint8_t *planes) {
+  const size_t plane = static_cast<size_t>(width) * rows;
+  for (int y = 0; y < rows; ++y) {
+    const uint8_t *t = target + y * target_stride, *b = base + y * base_stride;
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 4; ++c)
+        planes[c * plane + static_cast<size_t>(y) * width + x] = static_cast<uint8_t>(t[x * 4 + c] - b[x * 4 + c]);
+  }
+}
+
+void lossless_predict(LosslessMode mode, const uint8_t *planes, int width, int rows, uint8_t *errors) {
+  const size_t n = static_cast<size_t>(width) * rows;
+  for (int c = 0; c < 4; ++c) {
+    const uint8_t *r = planes + c * n;
+    uint8_t *e = errors + c * n;
+    for (int y = 0; y < rows; ++y)
+      for (int x = 0; x < width; ++x) {
+        const size_t i = static_cast<size_t>(y) * width + x;
+        uint8_t p = 0;
+        if (mode == LosslessMode::kLeft && x > 0) p = r[i - 1];
+        if (mode == LosslessMode::kUp && y > 0) p = r[i - width];
+        e[i] = static_cast<uint8_t>(r[i] - p);
+      }
+  }
+}
+
+void lossless_unpredict(LosslessMode mode, const uint8_t *errors, int width, int rows, uint8_t *planes) {
+  const size_t n = static_cast<size_t>(width) * rows;
+  for (int c = 0; c < 4; ++c) {
+    const uint8_t *e = errors + c * n;
+    uint8_t *r = planes + c * n;
+    for (int y = 0; y < rows; ++y)
+      for (int x = 0; x < width; ++x) {
+        const size_t i = static_cast<size_t>(y) * width + x;
+        uint8_t p = 0;
+        if (mode == LosslessMode::kLeft && x > 0) p = r[i - 1];
+        if (mode == LosslessMode::kUp && y > 0) p = r[i - width];
+        r[i] = static_cast<uint8_t>(e[i] + p);
+      }
+  }
+}
+
+void lossless_apply(const uint8_t *planes, const uint8_t *base, size_t base_stride, int width, int rows, uint8_t *out,
+                    size_t out_stride) {
+  const size_t plane = static_cast<size_t>(width) * rows;
+  for (int y = 0; y < rows; ++y) {
+    const uint8_t *b = base + y * base_stride;
+    uint8_t *o = out + y * out_stride;
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < 4; ++c)
+        o[x * 4 + c] = static_cast<uint8_t>(b[x * 4 + c] + planes[c * plane + static_cast<size_t>(y) * width + x]);
+  }
+}
+
+uint32_t image_hash(const uint8_t *rgba, size_t stride, int width, int height) {
+  uint32_t h = 2166136261u;  // FNV-1a offset basis and prime (32 bit)
+  for (int y = 0; y < height; ++y) {
+    const uint8_t *p = rgba + y * stride;
+    for (size_t i = 0; i < static_cast<size_t>(width) * 4; ++i) h = (h ^ p[i]) * 16777619u;
+  }
+  return h;
+}
+
+}  // namespace balance
