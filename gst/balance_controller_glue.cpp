@@ -126,6 +126,7 @@ struct ControllerGlue::Impl {
   // (control/encode_cost.h).
   double decided_at = 0.0;
   bool pending_repeat = false;  // the frame being pushed repeats a finished one
+  double last_send_s = 0.0;     // when the last frame was sent (the lossless byte budget)
   double emit_s = 0.0;          // the final emit of the frame being pushed
   size_t pending_bytes = 0;
   EncodeCostEstimate encode_cost;  // decision to hand-off, transfer excluded
@@ -300,6 +301,55 @@ struct ControllerGlue::Impl {
     return d;
   }
 
+  // A repeat of a still view whose image and reference are complete (every
+  // block at level 7) goes on losslessly (codec/encoder.h emit_lossless): what
+  // the decoder shows converges to volraysrc's level-7 image.  Only repeats:
+  // a moving camera makes new requests, never repeats, so never pays for it.
+  bool lossless_due(const FrameWork &w, const GstVolrayMeta *meta) const {
+    if (w.in.key || !w.enc.has_reference() || !w.enc.reference_full_level() || meta == nullptr) return false;
+    const size_t n = w.enc.block_count();
+    for (size_t b = 0; b < n; ++b)
+      if (meta->levels[b] < 7) return false;
+    return true;
+  }
+
+  // A lossless frame within the bytes the link carries in the time since the
+  // last frame (at most the latency budget): the repeats' rate stays the link's.
+  FrameResult send_lossless(FrameWork &w, const GstVolrayMeta *meta, double now, std::vector<uint8_t> &out) {
+    Encoder &enc = w.enc;
+    encode_start = monotonic_s();
+    decided_at = std::min(now, encode_start);
+    pending_repeat = true;
+    const double period = std::clamp(now - last_send_s, 1.0 / 240.0, std::max(settings.latency_s, 1.0 / 240.0));
+    const size_t budget = static_cast<size_t>(std::max(1.0, link(now).bandwidth_Bps * period));
+    enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
+    const EncodedFrameInfo info = enc.emit_lossless(w.in.rgba, w.in.stride, budget, out);
+    emit_s = monotonic_s() - encode_start;
+    last_send_s = now;
+    if (info.rows_coded > 0) ctl->report_sent(static_cast<double>(info.size));
+    GST_LOG_OBJECT(owner, "lossless frame: %zu rows coded, %zu left, %zu B of %zu, exact %d", info.rows_coded,
+                   info.rows_pending, info.size, budget, info.exact);
+    PendingFrame p;
+    p.d.done = true;
+    p.d.alpha = last_alpha;
+    p.have_meta = meta != nullptr;
+    if (meta) {
+      p.request_id = meta->request_id;
+      p.total_rays = meta->total_rays;
+      p.total_render_time = meta->total_render_time;
+    }
+    p.repeat = true;
+    p.bytes = info.size;
+    p.link = report(now);
+    p.enc = &enc;
+    pending = std::move(p);
+    pending_bytes = info.size;
+    FrameResult r;
+    r.send = true;
+    r.bytes = info.size;
+    return r;
+  }
+
   // kIteration: one refinement iteration of a steered frame; the plan goes
   // upstream.  Without our answer to the steering query a meta buffer is a
   // finished frame at its levels: one decision, like a frame without a meta.
@@ -352,6 +402,7 @@ struct ControllerGlue::Impl {
     enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
     const EncodedFrameInfo info = enc.emit(static_cast<float>(d.alpha), w.in.key, out);
     emit_s = monotonic_s() - encode_start;
+    last_send_s = now;
     if (!repeat) plan_arrival(meta, now, info.size);
     if (!repeat) ctl->report_sent(static_cast<double>(info.size));
     last_alpha = d.alpha;
@@ -482,6 +533,7 @@ FrameResult ControllerGlue::process(const FrameInput &in, Encoder &enc, std::vec
     case Mode::kUnsteered:
       return m.send(w, meta, m.decide_unsteered(w, now), false, now, out);
     case Mode::kRepeat:
+      if (m.lossless_due(w, meta)) return m.send_lossless(w, meta, now, out);
       return m.send(w, meta, m.decide_repeat(now), true, now, out);
     case Mode::kIteration:
       break;

@@ -11,6 +11,10 @@
  * counted against the base class's `max-errors`.  The request echo of the frame
  * header is attached to the output as a GstVolrayEcho meta, which volraynav reads
  * to measure the response latency (docs/user/remote-sessions.md, "Response latency").
+ * A frame that equals balanceenc's source byte for byte (a still view after its
+ * lossless frames, docs/design/codec.md) carries a GstBalanceExact custom meta
+ * (field `frame-number`); the decoder sets it only when the pixels match the
+ * hash the encoder sent.
  *
  * ## Example launch line
  * |[
@@ -144,6 +148,23 @@ static void attach_request_echo(GstBuffer *buffer, guint32 echo) {
   if (meta) gst_structure_set(gst_custom_meta_get_structure(meta), "echo", G_TYPE_UINT, echo, nullptr);
 }
 
+// An exact frame (codec/decoder.h exact(): the encoder's source byte for byte)
+// carries the custom meta "GstBalanceExact" (field frame-number, the bitstream's
+// frame number), so that a client can tell it apart, e.g. to save it.
+static void attach_exact(GstBuffer *buffer, guint32 frame_number) {
+  static const GstMetaInfo *info = nullptr;
+  if (g_once_init_enter(&info)) {
+    const GstMetaInfo *mi = gst_meta_get_info("GstBalanceExact");
+    if (!mi) {
+      static const gchar *tags[] = {nullptr};
+      mi = gst_meta_register_custom("GstBalanceExact", tags, nullptr, nullptr, nullptr);
+    }
+    g_once_init_leave(&info, mi);
+  }
+  GstCustomMeta *meta = gst_buffer_add_custom_meta(buffer, "GstBalanceExact");
+  if (meta) gst_structure_set(gst_custom_meta_get_structure(meta), "frame-number", G_TYPE_UINT, frame_number, nullptr);
+}
+
 static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideoCodecFrame *frame) {
   GstBalanceDec *self = GST_BALANCE_DEC(dec);
   DecPrivate *p = self->priv;
@@ -157,8 +178,8 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
   enum class Outcome { kShown, kMissingReference, kCorrupt, kFlow } outcome = Outcome::kShown;
   GstFlowReturn ret = GST_FLOW_OK;
   std::string why;
-  bool key = false;
-  guint32 echo = 0;
+  bool key = false, exact = false;
+  guint32 echo = 0, number = 0;
   size_t invalid = 0, missing_slices = 0;
   {
     balance::BufferMap in(frame->input_buffer, GST_MAP_READ);
@@ -182,6 +203,8 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
         if (!out) throw std::runtime_error("cannot map the output frame");
         p->decoder->decode(in.data(), in.size(), out.plane(0), static_cast<size_t>(out.stride(0)));
         key = h.key;
+        exact = p->decoder->exact();
+        number = h.frame_number;
         echo = h.request_echo;
         invalid = p->decoder->invalid_blocks();
         missing_slices = h.missing_slices();
@@ -213,6 +236,7 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
       }
       if (key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
       if (echo != 0) attach_request_echo(frame->output_buffer, echo);
+      if (exact) attach_exact(frame->output_buffer, number);
       return gst_video_decoder_finish_frame(dec, frame);
     case Outcome::kFlow:
       gst_video_decoder_drop_frame(dec, frame);

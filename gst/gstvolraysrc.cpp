@@ -492,7 +492,7 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
         req = current_request(priv);
         if (stream->camera_path) req.settings.camera = path_camera;  // the path's pose stays in charge
         if (sched.shows(req.serial)) {
-          *outbuf = stream->repeat_frame();
+          *outbuf = stream->repeat_frame(req.settings);
           stamp_report(req, *outbuf);
           return GST_FLOW_OK;
         }

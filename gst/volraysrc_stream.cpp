@@ -208,9 +208,28 @@ GstBuffer *VolrayStream::render_iteration(const VolraySrcSettings &s, const std:
   return buf;
 }
 
-GstBuffer *VolrayStream::repeat_frame() {
+GstBuffer *VolrayStream::repeat_frame(const VolraySrcSettings &s) {
   scheduler.repeat();
-  return output_buffer(IterationStats(), true);
+  IterationStats sum;
+  if (renderer->frame_started() && !renderer->frame_complete()) {
+    // The lowest blocks first, as many steps as frame-time of rays allows
+    // (0: to level 7 at once); the encoder sees new levels in the meta.
+    const double budget_s = s.frame_time_ms / 1000.0;
+    while (!renderer->frame_complete() && (budget_s <= 0.0 || sum.seconds < budget_s)) {
+      const double rps = renderer->rays_per_second();
+      const uint64_t rays = budget_s > 0.0 && rps > 0.0 ? static_cast<uint64_t>((budget_s - sum.seconds) * rps) : 0;
+      const IterationStats st = renderer->advance_uniform(rays);
+      sum.rays += st.rays;
+      sum.samples += st.samples;
+      sum.seconds += st.seconds;
+      sum.blocks_advanced += st.blocks_advanced;
+      if (st.blocks_advanced == 0) break;
+    }
+    const gint64 resolve_start = g_get_monotonic_time();
+    renderer->resolve_changed(image.data());
+    resolve_time = volray_since(resolve_start);
+  }
+  return output_buffer(sum, true);
 }
 
 }  // namespace balance

@@ -45,8 +45,11 @@ struct VolrayStream {
   // One refinement iteration (as the controller's plan says, or on our own
   // within frame-time) and its output buffer.
   GstBuffer *render_iteration(const VolraySrcSettings &s, const std::optional<SteeringPlan> &plan);
-  // The finished frame once more: the same image under its last iteration's index.
-  GstBuffer *repeat_frame();
+  // The finished frame once more, under its last iteration's index.  A frame
+  // its controller finished before level 7 refines on here, within frame-time
+  // of rays per repeat, to the level-7 image a still view converges to (the
+  // encoder sends it losslessly once it is complete).
+  GstBuffer *repeat_frame(const VolraySrcSettings &s);
 
   GstElement *owner;  // for log messages
   std::unique_ptr<EglContext> egl;

@@ -1,5 +1,5 @@
 # GstCheck tests of balanceenc's controller (docs/design/balanceenc.md).
-foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change']
+foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change', 'still_exact']
   env = base_test_env + {
     'GST_REGISTRY' : meson.current_build_dir() / t + '.registry',
     'BALANCE_MODEL_FILE' : meson.project_source_root() / 'control' / 'models' / 'default-error-model.bin',
