@@ -42,8 +42,22 @@ GstPadProbeReturn grab_coded(GstPad *, GstPadProbeInfo *info, gpointer data) {
   return GST_PAD_PROBE_OK;
 }
 
+// Drops every 50th packet arriving at the depayloader (2 % loss).
+GstPadProbeReturn lossy(GstPad *, GstPadProbeInfo *info, gpointer data) {
+  auto *n = static_cast<int *>(data);
+  if (!(info->type & GST_PAD_PROBE_TYPE_BUFFER_LIST)) return ++*n % 50 == 0 ? GST_PAD_PROBE_DROP : GST_PAD_PROBE_OK;
+  GstBufferList *list = gst_buffer_list_make_writable(GST_PAD_PROBE_INFO_BUFFER_LIST(info));
+  for (guint i = 0; i < gst_buffer_list_length(list);)
+    if (++*n % 50 == 0)
+      gst_buffer_list_remove(list, i, 1);
+    else
+      ++i;
+  GST_PAD_PROBE_INFO_DATA(info) = list;
+  return GST_PAD_PROBE_OK;
+}
+
 // Runs `desc` (elements named enc and dec, if present) to EOS.
-Capture run(const std::string &desc, const char *grab_at = "dec") {
+Capture run(const std::string &desc, const char *grab_at = "dec", int *dropped = nullptr) {
   GError *err = nullptr;
   GstElement *p = gst_parse_launch(desc.c_str(), &err);
   fail_unless(p != nullptr && err == nullptr, "%s", err ? err->message : "");
@@ -54,6 +68,13 @@ Capture run(const std::string &desc, const char *grab_at = "dec") {
   GstElement *e = gst_bin_get_by_name(GST_BIN(p), "enc");
   GstPad *ep = e ? gst_element_get_static_pad(e, "src") : nullptr;
   if (ep) gst_pad_add_probe(ep, GST_PAD_PROBE_TYPE_BUFFER, grab_coded, &c, nullptr);
+  if (GstElement *depay = gst_bin_get_by_name(GST_BIN(p), "depay")) {
+    GstPad *pp = gst_element_get_static_pad(depay, "sink");
+    gst_pad_add_probe(pp, static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_BUFFER_LIST),
+                      lossy, dropped, nullptr);
+    gst_object_unref(pp);
+    gst_object_unref(depay);
+  }
   std::string error;
   run_to_eos(p, 90, &error);
   fail_unless(error.empty(), "%s", error.c_str());
@@ -94,6 +115,25 @@ GST_START_TEST(test_still_view_becomes_exact) {
 }
 GST_END_TEST;
 
+// Over RTP with every 50th packet lost: a frame with a lost slice is never
+// marked exact; the key frame balancedec asks for repairs it, and the view
+// still ends exact.
+GST_START_TEST(test_still_view_exact_over_lossy_rtp) {
+  const std::vector<uint8_t> ref = direct_render();
+  int packets = 0;
+  const Capture c = run(std::string(kView) + " num-buffers=80" + kCaps +
+                            " ! balanceenc name=enc latency=150 bandwidth=20000 ! rtpbalancepay mtu=400 ! "
+                            "rtpbalancedepay name=depay ! balancedec name=dec ! fakesink",
+                        "dec", &packets);
+  fail_unless(packets >= 100, "%d packets: too few for the loss to bite", packets);
+  fail_unless(c.lossless > 0);
+  for (size_t i = 0; i < c.frames.size(); ++i)
+    if (c.exact[i]) fail_unless(c.frames[i] == ref, "frame %zu marked exact differs from the render", i);
+  fail_unless(c.frames.back() == ref);
+  fail_unless(c.exact.back());
+}
+GST_END_TEST;
+
 GST_START_TEST(test_moving_camera_sends_no_lossless_frame) {
   const std::string path = camera_path_file();
   const Capture c = run("volraysrc dataset-size=16 num-buffers=8 camera-path=" + path + kCaps +
@@ -111,6 +151,7 @@ static Suite *still_exact_suite() {
   tcase_set_timeout(tc, 120);
   suite_add_tcase(s, tc);
   tcase_add_test(tc, test_still_view_becomes_exact);
+  tcase_add_test(tc, test_still_view_exact_over_lossy_rtp);
   tcase_add_test(tc, test_moving_camera_sends_no_lossless_frame);
   return s;
 }
