@@ -1,6 +1,6 @@
 // libFuzzer target for the decoder's bitstream parser (frame_header.cpp with its
 // slice table, byte_reader.h, coefficient_coding.h, decoder.cpp with missing
-// slices and invalid blocks).  The input is one frame, or two frames
+// slices and invalid blocks, lossless frames and their residual modes).  The input is one frame, or two frames
 // (a little-endian uint16 length of the first, then both) so that mutations
 // also reach the delta-frame path against a reference.  Any exception the codec
 // declares is a correct rejection; a crash, leak, hang or sanitizer report is a

@@ -1,6 +1,8 @@
 // Writes the fuzzer's seed corpus: valid key frames and key+delta pairs at a few
 // sizes, levels, alphas and slicings, and pairs whose delta has its first slice
-// marked missing (in fuzz_decoder's input format).
+// marked missing, and key+lossless pairs (the whole residual in one frame, one
+// block row of it, one with its first slice missing), in fuzz_decoder's input
+// format.
 //   usage: make_corpus DIR
 #include <cstdio>
 #include <string>
@@ -68,6 +70,15 @@ int main(int argc, char **argv) {
       write(dir + "/key-" + std::to_string(n), key);
       write(dir + "/pair-" + std::to_string(n), pair_of(key, delta));
       write(dir + "/partial-" + std::to_string(n), pair_of(key, drop_first_slice(delta)));
+      // Lossless frames on the key frame: towards another image, all at once
+      // (exact) and one block row at a time.
+      balance::Encoder still(w, h);
+      std::vector<uint8_t> base, lossless;
+      still.encode(pattern(w, h, 0).data(), static_cast<size_t>(w) * 4, levels.data(), alpha, true, base);
+      const std::vector<uint8_t> target = pattern(w, h, 5);
+      still.emit_lossless(target.data(), static_cast<size_t>(w) * 4, n % 2 ? 1u : 1u << 20, lossless);
+      write(dir + "/lossless-" + std::to_string(n), pair_of(base, lossless));
+      write(dir + "/lossless-partial-" + std::to_string(n), pair_of(base, drop_first_slice(lossless)));
       ++n;
     }
   return 0;
