@@ -306,21 +306,19 @@ size_t Encoder::code_lossless_row(const uint8_t *target, size_t stride, int r, s
   planes_.resize(n);
   lossless_residual(target + y0 * stride, stride, base_.data() + static_cast<size_t>(y0) * width_ * 4,
                     static_cast<size_t>(width_) * 4, width_, rows, planes_.data());
+  // The residual as it is (kNone): of none, left and up, none coded smallest
+  // on every row of three real renders at two alphas (the residual of a
+  // quantized DCT is noise-like; docs/results/still-views.md), by 3-6 %.
   errors_.resize(n + 1);
+  errors_[0] = static_cast<uint8_t>(LosslessMode::kNone);
+  lossless_predict(LosslessMode::kNone, planes_.data(), width_, rows, errors_.data() + 1);
   const int bound = LZ4_compressBound(static_cast<int>(n + 1));
-  size_t best = 0;
-  for (uint8_t m = 1; m < kLosslessModeCount; ++m) {
-    errors_[0] = m;
-    lossless_predict(static_cast<LosslessMode>(m), planes_.data(), width_, rows, errors_.data() + 1);
-    best_.resize(static_cast<size_t>(bound));
-    const int got = LZ4_compress_default(reinterpret_cast<const char *>(errors_.data()),
-                                         reinterpret_cast<char *>(best_.data()), static_cast<int>(n + 1), bound);
-    if (got <= 0) throw std::runtime_error("LZ4 compression failed");
-    if (best == 0 || static_cast<size_t>(got) < packed.size()) {
-      packed.assign(best_.begin(), best_.begin() + got);
-      best = m;
-    }
-  }
+  packed.resize(static_cast<size_t>(bound));
+  const int got = LZ4_compress_default(reinterpret_cast<const char *>(errors_.data()),
+                                       reinterpret_cast<char *>(packed.data()), static_cast<int>(n + 1), bound);
+  if (got <= 0) throw std::runtime_error("LZ4 compression failed");
+  packed.resize(static_cast<size_t>(got));
+  const size_t best = static_cast<size_t>(LosslessMode::kNone);
   ++mode_wins_[best];
   raw_size = static_cast<uint32_t>(n + 1);
   // What the decoder holds for these rows from now on.

@@ -113,7 +113,7 @@ class Encoder {
   // A lossless frame towards `target` (RGBA, width x height): the block rows
   // whose pixels at the decoder differ from it, in row order from where the
   // last lossless frame stopped, as many as fit `max_bytes` (at least one);
-  // the predictor of each row is the one that codes it smallest.  Exact (and a
+  // each row coded without prediction (kNone, the smallest measured).  Exact (and a
   // header plus one slice when nothing differs) once no row differs.  Needs a
   // reference (throws std::logic_error); changes neither the reference's
   // coefficients nor the analysis.  Per predictor (LosslessMode), how many
@@ -194,7 +194,7 @@ class Encoder {
   std::vector<uint8_t> base_, corr_, row_corrected_;
   int lossless_cursor_ = 0;
   size_t mode_wins_[4] = {0, 0, 0, 0};
-  std::vector<uint8_t> planes_, errors_, best_;
+  std::vector<uint8_t> planes_, errors_;
 
   mutable std::vector<uint8_t> raw_;    // scratch payload
   mutable std::vector<uint8_t> probe_;  // scratch output of compressed_size

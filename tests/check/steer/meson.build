@@ -11,3 +11,6 @@ foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_
     executable('test_' + t, 'test_' + t + '.cpp', dependencies : check_deps + [gio_dep, dependency('gstreamer-app-1.0')], include_directories : top_inc),
     env : env, suite : 'check', timeout : test_timeout, depends : gstbalance, is_parallel : t != 'rate_change')
 endforeach
+
+# Not a test: the still-view measurement of docs/results/still-views.md.
+executable('measure_still_exact', 'measure_still_exact.cpp', dependencies : check_deps)
