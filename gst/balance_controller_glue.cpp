@@ -306,22 +306,25 @@ struct ControllerGlue::Impl {
   // the decoder shows converges to volraysrc's level-7 image.  Only repeats:
   // a moving camera makes new requests, never repeats, so never pays for it.
   bool lossless_due(const FrameWork &w, const GstVolrayMeta *meta) const {
-    if (w.in.key || !w.enc.has_reference() || !w.enc.reference_full_level() || meta == nullptr) return false;
+    // A fixed quality (the baselines) stays that quality.
+    if (settings.quality > 0 || w.in.key || !w.enc.has_reference() || !w.enc.reference_full_level() || !meta)
+      return false;
     const size_t n = w.enc.block_count();
     for (size_t b = 0; b < n; ++b)
       if (meta->levels[b] < 7) return false;
     return true;
   }
 
-  // A lossless frame within the bytes the link carries in the time since the
-  // last frame (at most the latency budget): the repeats' rate stays the link's.
+  // A lossless frame within half the bytes the link carries in the time since
+  // the last frame (at most the latency budget): the other half keeps the
+  // link's queue short for the frame of the next request.
   FrameResult send_lossless(FrameWork &w, const GstVolrayMeta *meta, double now, std::vector<uint8_t> &out) {
     Encoder &enc = w.enc;
     encode_start = monotonic_s();
     decided_at = std::min(now, encode_start);
     pending_repeat = true;
     const double period = std::clamp(now - last_send_s, 1.0 / 240.0, std::max(settings.latency_s, 1.0 / 240.0));
-    const size_t budget = static_cast<size_t>(std::max(1.0, link(now).bandwidth_Bps * period));
+    const size_t budget = static_cast<size_t>(std::max(1.0, 0.5 * link(now).bandwidth_Bps * period));
     enc.set_request_echo(meta ? balance::request_echo(meta->client_request) : 0u);
     const EncodedFrameInfo info = enc.emit_lossless(w.in.rgba, w.in.stride, budget, out);
     emit_s = monotonic_s() - encode_start;

@@ -211,13 +211,22 @@ GstBuffer *VolrayStream::render_iteration(const VolraySrcSettings &s, const std:
 GstBuffer *VolrayStream::repeat_frame(const VolraySrcSettings &s) {
   scheduler.repeat();
   IterationStats sum;
-  if (renderer->frame_started() && !renderer->frame_complete()) {
-    // The lowest blocks first, as many steps as frame-time of rays allows
-    // (0: to level 7 at once); the encoder sees new levels in the meta.
-    const double budget_s = s.frame_time_ms / 1000.0;
-    while (!renderer->frame_complete() && (budget_s <= 0.0 || sum.seconds < budget_s)) {
+  // Steered only (an unsteered frame ends at frame-time by design), and not
+  // for a remote client's request: its viewer (eval-bench's client among
+  // them) takes the frame that answers the request as that request's, and a
+  // repeat that changes the picture under the same request would be counted
+  // as it.
+  if (scheduler.steered() && scheduler.remote_tag() == 0 && renderer->frame_started() && !renderer->frame_complete()) {
+    // The lowest blocks first, a short slice of render time per repeat (at
+    // most kRepeatRefineS, or frame-time if shorter): a request that arrives
+    // meanwhile waits for it, so it must stay small against the latency
+    // target.  The encoder sees the new levels in the meta.
+    constexpr double kRepeatRefineS = 0.01;
+    const double budget_s = s.frame_time_ms > 0 ? std::min(kRepeatRefineS, s.frame_time_ms / 1000.0) : kRepeatRefineS;
+    while (!renderer->frame_complete() && sum.seconds < budget_s) {
       const double rps = renderer->rays_per_second();
-      const uint64_t rays = budget_s > 0.0 && rps > 0.0 ? static_cast<uint64_t>((budget_s - sum.seconds) * rps) : 0;
+      const uint64_t rays =
+          rps > 0.0 ? std::max<uint64_t>(1, static_cast<uint64_t>((budget_s - sum.seconds) * rps)) : 0;
       const IterationStats st = renderer->advance_uniform(rays);
       sum.rays += st.rays;
       sum.samples += st.samples;

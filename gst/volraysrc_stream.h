@@ -46,8 +46,8 @@ struct VolrayStream {
   // within frame-time) and its output buffer.
   GstBuffer *render_iteration(const VolraySrcSettings &s, const std::optional<SteeringPlan> &plan);
   // The finished frame once more, under its last iteration's index.  A frame
-  // its controller finished before level 7 refines on here, within frame-time
-  // of rays per repeat, to the level-7 image a still view converges to (the
+  // its controller finished before level 7 refines on here, a few ms of rays
+  // per repeat, to the level-7 image a still view converges to (the
   // encoder sends it losslessly once it is complete).
   GstBuffer *repeat_frame(const VolraySrcSettings &s);
 

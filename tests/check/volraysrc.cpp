@@ -348,13 +348,15 @@ GST_START_TEST(test_steering_protocol) {
   fail_unless_equals_int(m2->levels[5], 1);
 
   // "Done": the frame ends where the controller says; with no new request the
-  // finished frame is repeated, marked final.
+  // finished frame is repeated, marked final, and refines on towards level 7
+  // in its repeats (a still view converges to the direct render).
   gst_harness_push_upstream_event(h, volray_plan_event_new(m2->request_id, 2, TRUE, nullptr, 0, 0));
   GstBuffer *rep = gst_harness_pull(h);
   GstVolrayMeta *mr = gst_buffer_get_volray_meta(rep);
   fail_unless(mr->final);
   fail_unless_equals_uint64(mr->request_id, m2->request_id);
-  fail_unless(pixels(rep) == pixels(it2));
+  for (guint b = 0; b < mr->blocks_x * mr->blocks_y; ++b) fail_unless(mr->levels[b] >= m2->levels[b]);
+  fail_unless(mr->levels[1] > m2->levels[1]);  // a block the plan left coarse
 
   // A new request starts again at iteration 0.
   g_object_set(h->element, "azimuth", 90.0, nullptr);
