@@ -1,5 +1,5 @@
 # GstCheck tests of balanceenc's controller (docs/design/balanceenc.md).
-foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change']
+foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change', 'still_exact']
   env = base_test_env + {
     'GST_REGISTRY' : meson.current_build_dir() / t + '.registry',
     'BALANCE_MODEL_FILE' : meson.project_source_root() / 'control' / 'models' / 'default-error-model.bin',
@@ -11,3 +11,6 @@ foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_
     executable('test_' + t, 'test_' + t + '.cpp', dependencies : check_deps + [gio_dep, dependency('gstreamer-app-1.0')], include_directories : top_inc),
     env : env, suite : 'check', timeout : test_timeout, depends : gstbalance, is_parallel : t != 'rate_change')
 endforeach
+
+# Not a test: the still-view measurement of docs/results/still-views.md.
+executable('measure_still_exact', 'measure_still_exact.cpp', dependencies : check_deps)
