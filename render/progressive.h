@@ -32,6 +32,10 @@ class BlockGrid {
   // Appends the tasks taking `block` one level up and raises its level; returns
   // the number of tasks (0 if the block is already at level 7).
   uint64_t advance(int block, std::vector<uint32_t> &tasks);
+  // Appends the tasks taking `block` from kNoLevel straight to level 7: each
+  // pixel's four passes in a row (the raycaster casts them in one invocation);
+  // the same passes as the seven advances, so the same image.
+  uint64_t complete(int block, std::vector<uint32_t> &tasks);
   void reset();  // every block back to kNoLevel
 
   int min_level() const;

@@ -24,9 +24,11 @@ std::string stage(const char *name) {
   return std::string("// ---- ") + name + "\n" + s + "\n";
 }
 
-int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings, int cell_voxels) {
-  return (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) |
-         (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6) | (skip ? cell_voxels << 9 : 0);
+int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings, int cell_voxels,
+                bool all_passes) {
+  return (all_passes ? 1 << 14 : 0) | (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) |
+         (skip ? 16 : 0) | (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6) |
+         (skip ? cell_voxels << 9 : 0);
 }
 
 void check_gl(const char *what) {
@@ -51,7 +53,7 @@ int Raycaster::pass_squarings(double step_voxels) {
 }
 
 std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                      int squarings, int cell_voxels) {
+                                      int squarings, int cell_voxels, bool all_passes) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
@@ -69,7 +71,7 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
     src += stage("shade_none.glsl");
   }
   src += stage(shown ? "output_displayed.glsl" : "output_passes.glsl");
-  src += stage("raycast_core.glsl");
+  src += stage(all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
   return src;
 }
 
@@ -191,16 +193,17 @@ void Raycaster::resize(int width, int height) {
 }
 
 GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                              int squarings) {
+                              int squarings, bool all_passes) {
   const int cells = skip_.cell_voxels();
-  const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells);
+  const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells, all_passes);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
              .emplace(key, build_compute_program(
                                variant_edit_ ? variant_edit_(variant_source(features, shown, skip, gradient_volume,
-                                                                            squarings, cells))
-                                             : variant_source(features, shown, skip, gradient_volume, squarings, cells),
+                                                                            squarings, cells, all_passes))
+                                             : variant_source(features, shown, skip, gradient_volume, squarings, cells,
+                                                              all_passes),
                                "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
@@ -223,6 +226,16 @@ bool Raycaster::use_gradient_volume(const Scene &scene) {
       gradient_failed_ = true;  // out of memory for it: differences on the fly
       return false;
     }
+  }
+  return true;
+}
+
+bool Raycaster::is_all_passes(const std::vector<uint32_t> &tasks) {
+  if (tasks.empty() || tasks.size() % kRayPasses != 0) return false;
+  for (size_t i = 0; i < tasks.size(); i += kRayPasses) {
+    if (tasks[i] >> 30 != 0) return false;
+    for (uint32_t p = 1; p < kRayPasses; ++p)
+      if (tasks[i + p] != (tasks[i] | p << 30)) return false;
   }
   return true;
 }
@@ -255,8 +268,18 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   const auto start = std::chrono::steady_clock::now();
   const bool skip = skipping_ && skip_.update(scene.window_low, scene.window_high);
   const bool gradient_volume = use_gradient_volume(scene);
+  // A list of whole pixels (a full render) runs one invocation per pixel:
+  // the same samples and sums per pass (raycast_all_passes.glsl).
+  const bool all_passes = merge_passes_ && !shown && is_all_passes(tasks);
+  const std::vector<uint32_t> *dispatched = &tasks;
+  if (all_passes) {
+    pixel_tasks_.resize(tasks.size() / kRayPasses);
+    for (size_t i = 0; i < pixel_tasks_.size(); ++i) pixel_tasks_[i] = tasks[i * kRayPasses];
+    dispatched = &pixel_tasks_;
+    ++all_pass_casts_;
+  }
   const GLuint prog = program_for(scene.features, shown != nullptr, skip, gradient_volume,
-                                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1);
+                                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes);
   glUseProgram(prog);
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
@@ -295,7 +318,7 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   glBindTextureUnit(1, tf_tex_.get());
   glUniform1i(glGetUniformLocation(prog, "u_blocks_x"), bx_);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
-  glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(tasks.size() * sizeof(uint32_t)), tasks.data(),
+  glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(dispatched->size() * sizeof(uint32_t)), dispatched->data(),
                     GL_STREAM_DRAW);
   const GLuint zero = 0;
   glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
@@ -303,10 +326,11 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, counter_buf_.get());
 
   // Dispatch in chunks so one call stays within the work-group count limit and
-  // the 32-bit sample counter cannot overflow.
-  constexpr size_t kChunk = 64 * 16384;
-  for (size_t first = 0; first < tasks.size(); first += kChunk) {
-    const size_t count = std::min(kChunk, tasks.size() - first);
+  // the 32-bit sample counter cannot overflow (an invocation of all four
+  // passes takes up to four times the samples).
+  const size_t chunk = all_passes ? 64 * 4096 : 64 * 16384;
+  for (size_t first = 0; first < dispatched->size(); first += chunk) {
+    const size_t count = std::min(chunk, dispatched->size() - first);
     glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
                       static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
     if (shown)

@@ -115,9 +115,18 @@ class Raycaster {
   static std::string variant_source(const RenderFeatures &features, bool shown = false);
   // The same with empty-space skipping and, for shading, the gradient volume
   // instead of differences on the fly; `squarings` >= 0: the pass step is
-  // 2^squarings voxels, the opacity correction a power by squaring.
+  // 2^squarings voxels, the opacity correction a power by squaring;
+  // `all_passes`: one invocation casts the four passes of its pixel (for task
+  // lists holding every pass of each pixel, passes 0..3 in a row).
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                    int squarings = -1, int cell_voxels = kSkipCellVoxels);
+                                    int squarings = -1, int cell_voxels = kSkipCellVoxels, bool all_passes = false);
+  // Whether `tasks` is, pixel after pixel, the four passes 0..3 of each pixel
+  // (then cast() runs one invocation per pixel); casts of such lists count as
+  // `all_pass_casts()`.
+  static bool is_all_passes(const std::vector<uint32_t> &tasks);
+  uint64_t all_pass_casts() const { return all_pass_casts_; }
+  // Off: every cast runs one invocation per ray pass (tests compare the two).
+  void set_merge_passes(bool on) { merge_passes_ = on; }
   // 0..3 when 4 x step_voxels is 1, 2, 4 or 8 (the opacity correction's
   // exponent), else -1.
   static int pass_squarings(double step_voxels);
@@ -131,8 +140,12 @@ class Raycaster {
   }
 
  private:
-  GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings);
-  int cell_voxels_ = 0;  // 0: skip_cell_voxels_for the volume
+  GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings,
+                     bool all_passes);
+  bool merge_passes_ = true;
+  uint64_t all_pass_casts_ = 0;
+  std::vector<uint32_t> pixel_tasks_;  // the pass-0 tasks of an all-passes cast
+  int cell_voxels_ = 0;                // 0: skip_cell_voxels_for the volume
   bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
 

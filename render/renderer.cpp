@@ -195,6 +195,16 @@ IterationStats ProgressiveRenderer::refine_within(double seconds) {
     sum.seconds += s.seconds;
     sum.blocks_advanced += s.blocks_advanced;
   };
+  // No limit on a new frame: every block to level 7 in one cast of whole
+  // pixels (samples-only casts show their pixels level by level instead).
+  if (seconds <= 0.0 && !raycaster_.samples_only() &&
+      std::all_of(grid_.levels().begin(), grid_.levels().end(), [](int8_t l) { return l == kNoLevel; })) {
+    std::vector<uint32_t> tasks;
+    int advanced = 0;
+    for (int b = 0; b < grid_.block_count(); ++b)
+      if (grid_.complete(b, tasks) > 0) mark_changed(b), ++advanced;
+    add(run(tasks, advanced));
+  }
   if (grid_.min_level() < 0) add(advance({}, 0));
   while (!grid_.complete()) {
     uint64_t budget = 0;

@@ -19,7 +19,7 @@ void main() {
     for (uint m = 0u;; ++m) {
       float t = t0 + (base + 4.0 * float(m)) * u_step;
       if (t >= t1) break;
-      uint next = skip_to(m, t, t0, base);  // m, or a later sample past empty cells
+      uint next = skip_to(m, t, t0, base, 0.25);  // m, or a later sample past empty cells
       if (next != m) {
         m = next - 1u;
         continue;

@@ -20,14 +20,15 @@ void skip_begin(vec3 o, vec3 d) {
   g_next_check = -3.0e38;
 }
 
-// The index of the next sample to take: m itself when the sample at t (index
-// m) may be visible, else the first whole step the empty cube around it does
+// The index of the next sample to take, for samples at t0 + (base + m / per_step) h
+// (per_step 1/4 for one pass, 1 for all four in order): m itself when the
+// sample at t (index m) may be visible, else the first whole step the empty cube around it does
 // not surely hold.  The samples left out, m + 1 .. next - 1, lie at least one
-// pass step (4 h) before the cube's exit, far more than rounding moves them;
+// index step (4 h or h) before the cube's exit, far more than rounding moves them;
 // sample m itself lies in the empty cell its position names (a sample on a
 // cell face by a rounding hair: the one-voxel overlap of the cells' ranges
 // and the one-entry widening of their opacity lookup cover it).
-uint skip_to(uint m, float t, float t0, float base) {
+uint skip_to(uint m, float t, float t0, float base, float per_step) {
   if (t < g_next_check) return m;
   vec3 x = g_x0 + t * g_dx;
   ivec3 cell = clamp(ivec3(floor(x / kCellVoxels)), ivec3(0), u_cells - 1);
@@ -41,7 +42,7 @@ uint skip_to(uint m, float t, float t0, float base) {
     g_next_check = t_exit;
     return m;
   }
-  float mf = ((t_exit - t0) / u_step - base) * 0.25;
+  float mf = ((t_exit - t0) / u_step - base) * per_step;
   uint next = uint(clamp(floor(mf), 0.0, 16777216.0));
   return max(m + 1u, next);
 }

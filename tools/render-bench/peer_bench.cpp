@@ -372,9 +372,12 @@ void time_volraysrc(ProgressiveRenderer &r, const Scene &scene, int repeat, int 
     r.resolve(image.data());
     return std::chrono::duration<double>(clock::now() - t0).count();
   };
+  uint64_t samples = 0;
   auto direct = [&] {
     r.begin_frame(scene);
-    return r.raycaster().cast(tasks, scene).seconds;
+    const CastStats st = r.raycaster().cast(tasks, scene);
+    samples = st.samples;
+    return st.seconds;
   };
   for (int k = 0; k < warmup; ++k) refine(), direct();
   std::vector<double> tr, td;
@@ -384,6 +387,8 @@ void time_volraysrc(ProgressiveRenderer &r, const Scene &scene, int repeat, int 
   }
   c.refine_s = median(tr);
   c.direct_s = median(td);
+  std::fprintf(stderr, "render-bench peer: direct cast %.3f s, %.2f M samples (%zu ray passes)\n", c.direct_s,
+               samples * 1e-6, tasks.size());
   refine();  // leaves the frame-time=0 image in `image`
 }
 

@@ -379,3 +379,75 @@ TEST_F(FastPathTest, HalfFloatVolumeOnlyWhereExact) {
   half.set_volume(blob_volume());  // noise is not a half float exactly
   EXPECT_FALSE(half.raycaster().half_float_volume());
 }
+
+// A task list of whole pixels (passes 0..3 in a row) is what the raycaster
+// casts one invocation per pixel; anything else keeps one per ray pass.
+TEST(FastPathVariants, AllPassesListsAreWholePixelsInPassOrder) {
+  std::vector<uint32_t> whole;
+  for (uint32_t p = 0; p < 4; ++p) whole.push_back(pack_task(3, 5, p));
+  for (uint32_t p = 0; p < 4; ++p) whole.push_back(pack_task(4, 5, p));
+  EXPECT_TRUE(Raycaster::is_all_passes(whole));
+  std::vector<uint32_t> swapped = whole;
+  std::swap(swapped[1], swapped[2]);
+  EXPECT_FALSE(Raycaster::is_all_passes(swapped));
+  EXPECT_FALSE(Raycaster::is_all_passes(std::vector<uint32_t>(whole.begin(), whole.begin() + 3)));
+  EXPECT_FALSE(Raycaster::is_all_passes({}));
+  BlockGrid grid(20, 12);
+  std::vector<uint32_t> tasks;
+  EXPECT_EQ(grid.complete(3, tasks), 256u);  // block 3 of 3x2: pixels 0..7, 8..15
+  EXPECT_EQ(grid.level(3), 7);
+  EXPECT_TRUE(Raycaster::is_all_passes(tasks));
+  EXPECT_EQ(grid.complete(3, tasks), 0u) << "a block already refined is left alone";
+  EXPECT_NE(std::find(tasks.begin(), tasks.end(), pack_task(7, 8 + 7, 3)), tasks.end());
+  std::vector<uint32_t> step;
+  grid.advance(0, step);
+  EXPECT_FALSE(Raycaster::is_all_passes(step)) << "level 0 is one pass of some pixels";
+}
+
+// One invocation per pixel takes the samples of four per ray pass and sums
+// them in the same order: the frame-time=0 render (refine_within(0), one cast
+// of whole pixels) equals level 7 reached level by level byte for byte, with
+// skipping on and off, shading, jitter, a clip box, NaN voxels and early
+// termination, and a direct cast of whole pixels equals one per pass.
+TEST_F(FastPathTest, AllPassesInOneInvocationChangesNoPixel) {
+  for (int variant = 0; variant < 6; ++variant) {
+    const Volume vol = blob_volume(variant == 4);
+    Scene scene = skip_scene();
+    scene.features.shading = variant != 0;
+    scene.features.jitter = variant == 2 || variant == 4;
+    scene.features.clip = variant == 3;
+    scene.clip_lo = glm::vec3(0.1f, 0.0f, 0.2f);
+    scene.clip_hi = glm::vec3(0.8f, 0.6f, 1.0f);
+    if (variant == 5) scene.termination = 0.3f;  // most rays end early, each pass on its own
+    ProgressiveRenderer r;
+    r.set_volume(vol);
+    r.set_transfer_function(sparse_tf());
+    r.resize(45, 38);
+    r.raycaster().set_skipping(variant != 1);
+    const auto stepwise = levels(r, scene, nullptr);
+    const uint64_t before = r.raycaster().all_pass_casts();
+    r.begin_frame(scene);
+    r.refine_within(0.0);
+    EXPECT_TRUE(r.grid().complete());
+    EXPECT_EQ(r.raycaster().all_pass_casts(), before + 1) << "variant " << variant;
+    std::vector<uint8_t> full(stepwise[7].size());
+    r.resolve(full.data());
+    EXPECT_EQ(full, stepwise[7]) << "variant " << variant;
+
+    std::vector<uint32_t> tasks;
+    for (uint32_t y = 0; y < 40; ++y)
+      for (uint32_t x = 0; x < 48; ++x)
+        for (uint32_t p = 0; p < 4; ++p) tasks.push_back(pack_task(x, y, p));
+    const std::vector<int8_t> top(static_cast<size_t>(r.grid().block_count()), 7);
+    std::vector<uint8_t> merged(full.size()), per_pass(full.size());
+    r.begin_frame(scene);
+    const CastStats a = r.raycaster().cast(tasks, scene);
+    r.raycaster().resolve(top, scene, merged.data());
+    r.raycaster().set_merge_passes(false);
+    const CastStats b = r.raycaster().cast(tasks, scene);
+    r.raycaster().resolve(top, scene, per_pass.data());
+    EXPECT_EQ(merged, per_pass) << "variant " << variant;
+    EXPECT_EQ(merged, stepwise[7]) << "variant " << variant;
+    if (variant == 1) EXPECT_EQ(a.samples, b.samples) << "without skipping both take every sample";
+  }
+}
