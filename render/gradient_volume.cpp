@@ -26,6 +26,7 @@ void GradientVolume::compute(GLuint volume, glm::ivec3 dims, bool float32) {
   }
   const GLenum format = float32 ? GL_RGBA32F : GL_RGBA16F;
   tex_ = make_texture(GL_TEXTURE_3D);
+  float32_ = float32;
   glTextureStorage3D(tex_.get(), 1, format, dims.x, dims.y, dims.z);
   glTextureParameteri(tex_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(tex_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);

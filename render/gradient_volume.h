@@ -30,10 +30,13 @@ class GradientVolume {
   void compute(GLuint volume, glm::ivec3 dims, bool float32 = false);
   void reset() { tex_.reset(); }
   GLuint texture() const { return tex_.get(); }
+  bool float32() const { return float32_; }  // of the texture made last
+  // Its w is the voxel value, xyz the differences.
   explicit operator bool() const { return bool(tex_); }
 
  private:
   GlTexture tex_;
+  bool float32_ = false;
   GlProgram program_[2];  // [float32]
 };
 

@@ -25,10 +25,10 @@ std::string stage(const char *name) {
 }
 
 int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings, int cell_voxels,
-                bool all_passes) {
-  return (all_passes ? 1 << 14 : 0) | (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) |
-         (skip ? 16 : 0) | (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6) |
-         (skip ? cell_voxels << 9 : 0);
+                bool all_passes, bool value_in_gradient) {
+  return (all_passes ? 1 << 14 : 0) | (value_in_gradient ? 1 << 15 : 0) | (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) |
+         (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) | (f.shading && gradient_volume ? 32 : 0) |
+         ((squarings + 1) << 6) | (skip ? cell_voxels << 9 : 0);
 }
 
 void check_gl(const char *what) {
@@ -53,11 +53,12 @@ int Raycaster::pass_squarings(double step_voxels) {
 }
 
 std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                      int squarings, int cell_voxels, bool all_passes) {
+                                      int squarings, int cell_voxels, bool all_passes, bool value_in_gradient) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
   if (squarings >= 0) src += "#define PASS_SQUARINGS " + std::to_string(squarings) + "\n";
+  if (features.shading && gradient_volume && value_in_gradient) src += "#define VALUE_IN_GRADIENT 1\n";
   src += stage("common.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
   src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
@@ -146,6 +147,11 @@ void Raycaster::set_geometry(const Volume &v) {
   // The volume's derived data: its min/max grid now, its gradients at the
   // first shaded cast.
   skip_.set_volume(v, cell_voxels_ ? cell_voxels_ : skip_cell_voxels_for(glm::ivec3(v.nx, v.ny, v.nz)));
+  // The RGBA16F gradient volume carries the values too where they are half
+  // floats exactly (NaN stays NaN in both formats).
+  values_half_exact_ = std::all_of(v.data.begin(), v.data.end(), [](float s) {
+    return std::isnan(s) || glm::unpackHalf1x16(glm::packHalf1x16(s)) == s;
+  });
   gradient_.reset();
   gradient_failed_ = false;
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
@@ -193,18 +199,20 @@ void Raycaster::resize(int width, int height) {
 }
 
 GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                              int squarings, bool all_passes) {
+                              int squarings, bool all_passes, bool value_in_gradient) {
   const int cells = skip_.cell_voxels();
-  const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells, all_passes);
+  const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells, all_passes,
+                              features.shading && gradient_volume && value_in_gradient);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
-             .emplace(key, build_compute_program(
-                               variant_edit_ ? variant_edit_(variant_source(features, shown, skip, gradient_volume,
-                                                                            squarings, cells, all_passes))
-                                             : variant_source(features, shown, skip, gradient_volume, squarings, cells,
-                                                              all_passes),
-                               "raycast variant " + std::to_string(key)))
+             .emplace(key,
+                      build_compute_program(
+                          variant_edit_ ? variant_edit_(variant_source(features, shown, skip, gradient_volume,
+                                                                       squarings, cells, all_passes, value_in_gradient))
+                                        : variant_source(features, shown, skip, gradient_volume, squarings, cells,
+                                                         all_passes, value_in_gradient),
+                          "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
 }
@@ -268,6 +276,8 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   const auto start = std::chrono::steady_clock::now();
   const bool skip = skipping_ && skip_.update(scene.window_low, scene.window_high);
   const bool gradient_volume = use_gradient_volume(scene);
+  const bool value_in_gradient = gradient_volume && value_in_gradient_ && (values_half_exact_ || gradient_.float32());
+  value_in_gradient_used_ = value_in_gradient;
   // A list of whole pixels (a full render) runs one invocation per pixel:
   // the same samples and sums per pass (raycast_all_passes.glsl).
   const bool all_passes = merge_passes_ && !shown && is_all_passes(tasks);
@@ -278,8 +288,9 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     dispatched = &pixel_tasks_;
     ++all_pass_casts_;
   }
-  const GLuint prog = program_for(scene.features, shown != nullptr, skip, gradient_volume,
-                                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes);
+  const GLuint prog =
+      program_for(scene.features, shown != nullptr, skip, gradient_volume,
+                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes, value_in_gradient);
   glUseProgram(prog);
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
@@ -377,7 +388,13 @@ void Raycaster::bind_resolve(GLuint prog, const std::vector<int8_t> &levels, con
 }
 
 void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, uint8_t *rgba) {
-  const GLuint prog = resolve_programs_[0][samples_only_].get();
+  // Every block at level 5..7 (a finished frame): the two variants compute the
+  // same means, and the samples-only one has no barrier and no shared-memory
+  // staging, which cost on llvmpipe (a workgroup with a barrier runs as
+  // coroutines).
+  const bool passes_only =
+      !levels.empty() && std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l >= 5 && l <= 7; });
+  const GLuint prog = resolve_programs_[0][samples_only_ || passes_only].get();
   bind_resolve(prog, levels, scene);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
   glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);

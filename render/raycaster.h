@@ -119,7 +119,8 @@ class Raycaster {
   // `all_passes`: one invocation casts the four passes of its pixel (for task
   // lists holding every pass of each pixel, passes 0..3 in a row).
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                    int squarings = -1, int cell_voxels = kSkipCellVoxels, bool all_passes = false);
+                                    int squarings = -1, int cell_voxels = kSkipCellVoxels, bool all_passes = false,
+                                    bool value_in_gradient = false);
   // Whether `tasks` is, pixel after pixel, the four passes 0..3 of each pixel
   // (then cast() runs one invocation per pixel); casts of such lists count as
   // `all_pass_casts()`.
@@ -127,6 +128,12 @@ class Raycaster {
   uint64_t all_pass_casts() const { return all_pass_casts_; }
   // Off: every cast runs one invocation per ray pass (tests compare the two).
   void set_merge_passes(bool on) { merge_passes_ = on; }
+  // Shaded casts with the gradient volume read the sample's value from it too
+  // (one read per sample) where its format holds every voxel value exactly:
+  // RGBA16F for values that are half floats (8-bit and small integer data),
+  // RGBA32F always.  Off: the value from the volume texture (tests compare).
+  void set_value_in_gradient(bool on) { value_in_gradient_ = on; }
+  bool value_in_gradient_used() const { return value_in_gradient_used_; }
   // 0..3 when 4 x step_voxels is 1, 2, 4 or 8 (the opacity correction's
   // exponent), else -1.
   static int pass_squarings(double step_voxels);
@@ -141,8 +148,10 @@ class Raycaster {
 
  private:
   GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings,
-                     bool all_passes);
+                     bool all_passes, bool value_in_gradient);
   bool merge_passes_ = true;
+  bool value_in_gradient_ = true, value_in_gradient_used_ = false;
+  bool values_half_exact_ = false;  // every voxel of the volume is a half float exactly
   uint64_t all_pass_casts_ = 0;
   std::vector<uint32_t> pixel_tasks_;  // the pass-0 tasks of an all-passes cast
   int cell_voxels_ = 0;                // 0: skip_cell_voxels_for the volume

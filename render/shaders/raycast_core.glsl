@@ -26,7 +26,7 @@ void main() {
       }
       vec3 p = u_eye + t * dir;
       vec3 tex = p / (2.0 * u_box_half) + 0.5;
-      float v = texture(u_volume, tex).r;
+      float v = volume_value(tex);  // the gradient stage's read
       vec4 c = classify(v);
       ++samples;
       if (c.a > 0.0) {

@@ -168,9 +168,9 @@ int main(int argc, char **argv) {
     variants.push_back(
         {"skip + gradient, no sample counter", true, true, true, 0.99f, "atomicAdd(sample_count, samples);", ""});
     variants.push_back({"skip + gradient, trilinear by hand", true, true, true, 0.99f,
-                        "float v = texture(u_volume, tex).r;", kByHand});
+                        "float v = volume_value(tex);", kByHand});
     variants.push_back(
-        {"unshaded, trilinear by hand", false, false, false, 0.99f, "float v = texture(u_volume, tex).r;", kByHand});
+        {"unshaded, trilinear by hand", false, false, false, 0.99f, "float v = volume_value(tex);", kByHand});
     variants.push_back({"skip (cells of 16 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 16});
     variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
     variants.push_back({"skip + gradient, R16F volume", true, true, true, 0.99f, nullptr, nullptr, 0, false, true});

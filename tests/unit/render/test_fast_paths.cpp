@@ -451,3 +451,41 @@ TEST_F(FastPathTest, AllPassesInOneInvocationChangesNoPixel) {
     if (variant == 1) EXPECT_EQ(a.samples, b.samples) << "without skipping both take every sample";
   }
 }
+
+// The gradient volume carries the value in w where its format holds the
+// voxels exactly: one read per shaded sample gives the same image byte for
+// byte at every level (and in the frame-time=0 render) as the value read from
+// the volume texture; volumes of other values keep the volume texture's read.
+TEST_F(FastPathTest, ValueFromTheGradientVolumeChangesNoPixel) {
+  Volume vol = blob_volume(true);
+  for (float &v : vol.data) v = std::round(v * 4.0f) / 4.0f;  // quarter steps: half floats exactly
+  Scene scene = skip_scene();
+  scene.features.shading = true;
+  scene.features.jitter = true;
+  for (int tf = 0; tf < 2; ++tf) {
+    ProgressiveRenderer one, two;
+    two.raycaster().set_value_in_gradient(false);
+    for (ProgressiveRenderer *r : {&one, &two}) {
+      r->set_volume(vol);
+      r->set_transfer_function(tf ? dense_tf() : sparse_tf());
+      r->resize(45, 38);
+    }
+    const auto a = levels(one, scene, nullptr);
+    EXPECT_TRUE(one.raycaster().value_in_gradient_used());
+    const auto b = levels(two, scene, nullptr);
+    EXPECT_FALSE(two.raycaster().value_in_gradient_used());
+    for (int l = 0; l <= 7; ++l) EXPECT_EQ(a[l], b[l]) << "tf " << tf << " level " << l;
+    one.begin_frame(scene);
+    one.refine_within(0.0);
+    std::vector<uint8_t> full(a[7].size());
+    one.resolve(full.data());
+    EXPECT_EQ(full, b[7]) << "tf " << tf;
+  }
+  ProgressiveRenderer noisy;
+  noisy.set_volume(blob_volume());
+  noisy.set_transfer_function(sparse_tf());
+  noisy.resize(16, 12);
+  levels(noisy, scene, nullptr);
+  EXPECT_TRUE(noisy.raycaster().has_gradient_volume());
+  EXPECT_FALSE(noisy.raycaster().value_in_gradient_used()) << "noise is not a half float exactly";
+}
