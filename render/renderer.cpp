@@ -200,6 +200,7 @@ IterationStats ProgressiveRenderer::refine_within(double seconds) {
   if (seconds <= 0.0 && !raycaster_.samples_only() &&
       std::all_of(grid_.levels().begin(), grid_.levels().end(), [](int8_t l) { return l == kNoLevel; })) {
     std::vector<uint32_t> tasks;
+    tasks.reserve(static_cast<size_t>(grid_.block_count()) * kBlockPixels * kRayPasses);
     int advanced = 0;
     for (int b = 0; b < grid_.block_count(); ++b)
       if (grid_.complete(b, tasks) > 0) mark_changed(b), ++advanced;

@@ -167,8 +167,8 @@ int main(int argc, char **argv) {
   if (experiments) {
     variants.push_back(
         {"skip + gradient, no sample counter", true, true, true, 0.99f, "atomicAdd(sample_count, samples);", ""});
-    variants.push_back({"skip + gradient, trilinear by hand", true, true, true, 0.99f,
-                        "float v = volume_value(tex);", kByHand});
+    variants.push_back(
+        {"skip + gradient, trilinear by hand", true, true, true, 0.99f, "float v = volume_value(tex);", kByHand});
     variants.push_back(
         {"unshaded, trilinear by hand", false, false, false, 0.99f, "float v = volume_value(tex);", kByHand});
     variants.push_back({"skip (cells of 16 voxels) + gradient", true, true, true, 0.99f, nullptr, nullptr, 16});
