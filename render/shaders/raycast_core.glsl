@@ -19,14 +19,14 @@ void main() {
     for (uint m = 0u;; ++m) {
       float t = t0 + (base + 4.0 * float(m)) * u_step;
       if (t >= t1) break;
-      uint next = skip_to(m, t, t0, base);  // m, or a later sample past empty cells
+      uint next = skip_to(m, t, t0, base, 0.25);  // m, or a later sample past empty cells
       if (next != m) {
         m = next - 1u;
         continue;
       }
       vec3 p = u_eye + t * dir;
       vec3 tex = p / (2.0 * u_box_half) + 0.5;
-      float v = texture(u_volume, tex).r;
+      float v = volume_value(tex);  // the gradient stage's read
       vec4 c = classify(v);
       ++samples;
       if (c.a > 0.0) {
