@@ -101,6 +101,10 @@ struct NavSettings {
   std::string transfer_function = DEFAULT_TRANSFER_FUNCTION;
   int timestep = DEFAULT_TIMESTEP;
   OrbitCamera camera;
+  // A view property was set: the server is asked for that view at start, over
+  // every transport (without one, the server's own view stands until the
+  // first navigation event).
+  bool view_set = false;
   std::shared_ptr<GstElement> rtsp_source;
 };
 
@@ -290,7 +294,7 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
 static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
   GstVolrayNav *self = GST_VOLRAY_NAV(trans);
   NavPrivate *p = self->priv;
-  bool over_rtsp;
+  bool over_rtsp, send_view;
   {
     std::lock_guard<std::mutex> guard(p->lock);
     // A random id per session: a client that returns is a new client, so the
@@ -299,12 +303,14 @@ static gboolean gst_volray_nav_start(GstBaseTransform *trans) {
     p->sequence = 0;
     p->latency.reset();
     over_rtsp = p->settings.protocol == static_cast<int>(NavProtocol::Rtsp);
+    send_view = over_rtsp || p->settings.view_set;
     GST_INFO_OBJECT(self, "client %08x sends requests to %s:%u", p->client_id, p->settings.host.c_str(),
                     p->settings.port);
   }
   // Over RTSP the session is this client's own: its first request asks for
-  // the camera of the properties (sent once the session plays; retried).
-  p->sender.start(over_rtsp);
+  // the camera of the properties (sent once the session plays; retried).  Over
+  // UDP and TCP the same when a view property was set (azimuth=120 at launch).
+  p->sender.start(send_view);
   return TRUE;
 }
 
@@ -352,7 +358,7 @@ static void gst_volray_nav_set_property(GObject *object, guint prop_id, const GV
   NavSettings &s = p->settings;
   bool send = false;  // a view setting changed: tell the server (while running)
   if (CameraProps::set(PROP_CAMERA, prop_id, value, s.camera)) {
-    send = true;
+    send = s.view_set = true;
   } else if (prop_id == PROP_RTSP_SOURCE) {
     auto *e = static_cast<GstElement *>(g_value_dup_object(value));
     s.rtsp_source = e ? std::shared_ptr<GstElement>(e, [](GstElement *o) { gst_object_unref(o); }) : nullptr;

@@ -307,6 +307,52 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
 }
 GST_END_TEST;
 
+// A view set at launch (volraynav azimuth=120 ...) is asked for at start over
+// UDP as over RTSP, before any navigation; without one nothing is sent.
+GST_START_TEST(test_volraynav_launch_view_is_requested_udp) {
+  const guint port = free_port(G_SOCKET_TYPE_DATAGRAM);
+  GSocket *server = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, nullptr);
+  GSocketAddress *sa = loopback(port);
+  fail_unless(g_socket_bind(server, sa, FALSE, nullptr));
+  g_object_unref(sa);
+  g_socket_set_timeout(server, 5);
+
+  GstElement *nav = gst_element_factory_make("volraynav", nullptr);
+  fail_unless(nav != nullptr);
+  g_object_set(nav, "port", port, "client-id", 0x4321, nullptr);
+  gst_util_set_object_arg(G_OBJECT(nav), "azimuth", "120");
+  gst_util_set_object_arg(G_OBJECT(nav), "elevation", "-15");
+  GstHarness *h = gst_harness_new_with_element(nav, "sink", "src");
+  gst_harness_set_src_caps_str(h, kCaps);
+  gst_harness_play(h);
+  FrameRequest r = receive_request(server);
+  fail_unless_equals_int(r.client_id, 0x4321);
+  fail_unless_equals_int(r.sequence, 1);
+  fail_unless(r.flags & kRequestCamera);
+  fail_unless_equals_float(r.azimuth, 120.0);
+  fail_unless_equals_float(r.elevation, -15.0);
+  gst_harness_teardown(h);
+  gst_object_unref(nav);
+
+  // No view property: the server's view stands, nothing is sent at start.
+  GstElement *quiet = gst_element_factory_make("volraynav", nullptr);
+  g_object_set(quiet, "port", port, nullptr);
+  GstHarness *hq = gst_harness_new_with_element(quiet, "sink", "src");
+  gst_harness_set_src_caps_str(hq, kCaps);
+  gst_harness_play(hq);
+  g_socket_set_timeout(server, 1);
+  guint8 buf[256];
+  GError *err = nullptr;
+  fail_unless(g_socket_receive(server, reinterpret_cast<gchar *>(buf), sizeof buf, nullptr, &err) < 0,
+              "a volraynav without a view property sent a request at start");
+  g_clear_error(&err);
+  gst_harness_teardown(hq);
+  gst_object_unref(quiet);
+  g_socket_close(server, nullptr);
+  g_object_unref(server);
+}
+GST_END_TEST;
+
 static Suite *remote_requests_suite(void) {
   Suite *s = suite_create("remote_requests");
   TCase *tc = tcase_create("general");
@@ -318,6 +364,7 @@ static Suite *remote_requests_suite(void) {
   tcase_add_test(tc, test_bad_tcp_streams_dropped);
   tcase_add_test(tc, test_port_in_use_is_an_error);
   tcase_add_test(tc, test_volraynav_navigation_and_latency);
+  tcase_add_test(tc, test_volraynav_launch_view_is_requested_udp);
   return s;
 }
 
