@@ -18,4 +18,4 @@ flags=-e
 [ "${LATENCY_MESSAGES:-1}" = 1 ] && flags="-e -m"
 exec gst-launch-1.0 $flags \
   tcpclientsrc host="$host" port="$port" ! "$RTP_STREAM_CAPS" ! rtpstreamdepay ! rtpbalancedepay ! balancedec \
-  ! volraynav host="$host" port="$REQUEST_PORT" protocol=tcp ! $(client_sink)
+  ! volraynav host="$host" port="$REQUEST_PORT" protocol=tcp ${NAV_OPTS:-} ! $(client_sink)

@@ -27,4 +27,4 @@ messages=""
 [ "${LATENCY_MESSAGES:-1}" = 1 ] && messages=--print-latency
 exec "$RTP_CLIENT" --host "$host" --port "$port" --caps "$RTP_CAPS" --pt $PT --rtx-pt $RTX_PT $rtx $messages \
   --latency "$JITTER_MS" --depayloader rtpbalancedepay \
-  --sink "volraynav host=$host port=$REQUEST_PORT protocol=udp ! $(client_sink)"
+  --sink "volraynav host=$host port=$REQUEST_PORT protocol=udp ${NAV_OPTS:-} ! $(client_sink)"

@@ -5,6 +5,9 @@
 #                .nii.gz, .raw); unset: the built-in supernova
 #   VOLRAY_OPTS  more volraysrc properties, e.g. "transfer-function=bone" or
 #                "dataset=marschner-lobb dataset-size=128"
+#   NAV_OPTS     volraynav properties of the client scripts, e.g. the view to
+#                start from: "azimuth=120 elevation=10" (sent as the first
+#                request) or "transfer-function=bone"
 #   SOURCE       a whole source description instead of volraysrc (e.g.
 #                "videotestsrc is-live=true"; no frame requests then)
 #   WIDTH HEIGHT FPS   frame size and rate (1024 600 30)
