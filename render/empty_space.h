@@ -47,7 +47,7 @@ constexpr size_t kSkipFineCells = size_t(1) << 18;
 // The cell edge for a volume: 4 voxels while that makes at most 2^18 cells
 // (up to 256^3 voxels), else kSkipCellVoxels.  Finer cells leave fewer
 // transparent samples in occupied cells (a quarter fewer samples than cells of
-// 8 on the heads in docs/rendering.md, and faster); the cap keeps the
+// 8 on the heads in docs/design/rendering.md, and faster); the cap keeps the
 // distance map's rebuild on a transfer function or window change short.
 int skip_cell_voxels_for(glm::ivec3 dims);
 

@@ -20,9 +20,7 @@ PENDING_TARGETS = set()
 
 # Documents whose own links are not checked yet: they are being edited elsewhere and
 # move into the layout afterwards. Empty this once they have.
-UNCHECKED_SOURCES = {
-    'docs/rendering.md',
-}
+UNCHECKED_SOURCES = set()
 
 LINK = re.compile(r'!?\[[^\]]*\]\(\s*<?([^)\s>]+)>?(?:\s+"[^"]*")?\s*\)')
 DOC_PATH = re.compile(r'(?<![\w./-])(docs/[\w./-]+\.md)\b')

@@ -29,8 +29,6 @@ PATTERNS = [
 # Paths not searched yet: being edited elsewhere, or sources whose comments are
 # rewritten separately. Empty this list once they are clean.
 ALLOWLIST = (
-    'docs/rendering.md',
-    'render/',
 )
 
 # This test's own patterns and its description name the phrases it looks for.

@@ -3,5 +3,5 @@
 render_bench = executable('render-bench', 'render_bench.cpp', 'peer_bench.cpp',
   cpp_args : ['-DRENDER_BENCH_PEER_SCRIPT="' + meson.current_source_dir() / 'vtk_peer.py' + '"'],
   dependencies : [render_dep, png_write_dep, json_writer_dep])
-# render-sample-cost: what one sample costs, per shader variant (docs/rendering.md).
+# render-sample-cost: what one sample costs, per shader variant (docs/design/rendering.md).
 executable('render-sample-cost', 'sample_cost.cpp', dependencies : [render_dep])

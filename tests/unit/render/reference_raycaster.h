@@ -1,5 +1,5 @@
 // An independent CPU raycaster for tests: the same conventions as the GLSL
-// renderer (docs/rendering.md) written plainly in double precision, so the GPU
+// renderer (docs/design/rendering.md) written plainly in double precision, so the GPU
 // result can be checked pixel by pixel.
 #pragma once
 
@@ -25,7 +25,7 @@ std::vector<glm::dvec4> reference_passes(const Volume &vol, const TransferFuncti
                                          int height);
 
 // Composites premultiplied `c` over the scene's background as the renderer's
-// resolve does (docs/rendering.md), rounded to RGBA8.
+// resolve does (docs/design/rendering.md), rounded to RGBA8.
 void composite_rgba8(const glm::dvec4 &c, const Scene &scene, uint8_t *out);
 
 // The mean of the passes in `pass_mask` (bit p = pass p), composited.
