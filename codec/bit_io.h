@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // MSB-first bit packing and the Exp-Golomb codes of the coefficient stream.
 // Exp-Golomb order 0 (ITU-T H.264 9.1): v >= 0 is written as (len - 1) zero bits
 // followed by the len-bit binary of v + 1.  Small values, which dominate quantized

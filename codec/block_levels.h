@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Block resolution levels: the one definition of which samples a block holds at
 // each level, shared by the renderer (what to cast) and the codec (which sparse
 // DCT to apply).  See docs/design/codec.md for the picture and the rationale.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Bounds-checked little-endian reading of a byte buffer, in the manner of
 // GStreamer's GstByteReader (the codec library has no GStreamer types): every
 // read checks the bytes left first and throws BitstreamError instead of reading

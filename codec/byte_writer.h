@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writing fixed-width integers into a byte buffer, the counterpart of
 // byte_reader.h (the codec library has no GStreamer types, so no GstByteWriter).
 // The frame header and the back-channel message are little-endian (as the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Errors of the codec library.  The decoder throws these for any input it cannot
 // decode; the elements turn them into GStreamer errors.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Coding of one block channel's quantized values (the step between zig-zag order
 // and LZ4).  LZ4 alone finds repeats but spends 8 bits on every literal, so the
 // values are packed first with static Exp-Golomb codes in the spirit of JPEG's

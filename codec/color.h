@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RGB <-> YCbCr, JPEG full range (JFIF / ITU-T T.871):
 //   Y  =  0.299 R + 0.587 G + 0.114 B
 //   Cb = -0.168736 R - 0.331264 G + 0.5 B + 128

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame decoder: the inverse of encoder.h.  Missing frequencies of the
 // sparse levels are zero; the inverse DCT is the AAN float IDCT for every block.
 // Output is RGBA, alpha 255.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame encoder: RGBA in, one bitstream frame (frame_header.h) out.
 //
 // Per 8x8 block and channel (Y, Cb, Cr at full resolution, 4:4:4):

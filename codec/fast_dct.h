@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Fast separable 8x8 DCT for full-level blocks: the Arai-Agui-Nakajima (AAN)
 // factorisation in floating point, as in libjpeg(-turbo)'s jfdctflt.c / jidctflt.c
 // (5 multiplies per 1-D pass forward, the same structure inverse).

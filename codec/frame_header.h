@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The bitstream of one frame (version 4: slices, lossless frames).  All
 // integers little endian.
 //

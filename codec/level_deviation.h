@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The controller's per-block error signal (paper: sigma_l).
 //
 // Definition.  For a block and level l >= 1, let W_l[c][k] (c = Y, Cb, Cr;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The lossless residual's arithmetic (lossless_residual.h).
 #include "codec/lossless_residual.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The lossless residual of a lossless frame (frame_header.h), one slice's
 // pixel rows at a time.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The codec library (plain C++): block levels (shared), transforms, quantization,
 # bitstream, encoder and decoder.
 codec_sources = files(

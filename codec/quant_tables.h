@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Quantization: the JPEG Annex K tables and how alpha scales them.
 //
 // Source: ITU-T T.81 Annex K, Tables K.1 (luminance) and K.2 (chrominance), and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The decoder's reconstruction (reconstruct.h).
 #include "codec/reconstruct.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The decoder's reconstruction of quantized coefficients, shared by the
 // decoder and by the encoder, which mirrors it to code a lossless residual
 // against exactly the pixels the decoder shows (same functions, same inputs:

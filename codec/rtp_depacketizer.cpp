@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Packet parsing and frame reassembly of rtpbalancedepay (rtp_depacketizer.h).
 #include "codec/rtp_depacketizer.h"
 

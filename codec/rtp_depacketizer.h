@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtpbalancedepay's packet parsing and frame reassembly, without GStreamer
 // types, so that it can be fuzzed and tested on its own (fuzz/fuzz_rtp_depay.cpp);
 // the element (gst/gstrtpbalancedepay.cpp) maps the RTP buffer, passes the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The RTP payload format of the balance codec (encoding-name X-BALANCE,
 // media video, clock-rate 90000), shared by rtpbalancepay and by
 // codec/rtp_depacketizer.h, which does rtpbalancedepay's parsing and reassembly.

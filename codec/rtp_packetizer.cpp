@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Packing of frames into RTP payloads (rtp_packetizer.h).
 #include "codec/rtp_packetizer.h"
 

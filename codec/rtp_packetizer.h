@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtpbalancepay's packing of a frame into RTP payloads (codec/rtp_format.h),
 // without GStreamer types: the element, the fuzz seeds (fuzz/make_seeds.cpp)
 // and the depacketizer's tests pack frames the same way.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Run-time choice between the kernels' baseline path (x86-64 SSE2, or plain C++
 // elsewhere) and their AVX2 path, the way libjpeg-turbo does it: the AVX2
 // functions are compiled with __attribute__((target("avx2"))) in the same files

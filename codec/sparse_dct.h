@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Sparse DCT of the partially sampled levels (Bolin & Meyer 1995).
 //
 // A block at level l < 5 holds n = level_sample_count(l) samples s_i at the pixels

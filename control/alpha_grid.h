@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The quantization factors alpha_0..alpha_15 the error model is fitted at.
 //
 // The paper (sec. 4) fixes alpha_0 = 0.02 and alpha_15 = 10 and puts "the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See bandwidth_estimator.h for the math; docs/design/control.md, section 7,
 // for its sources and measurements.
 #include "control/bandwidth_estimator.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Bandwidth and latency of a link from abstract network feedback, each
 // observation stamped with the caller's clock ("now", seconds):
 //  (a) packet feedback as RTP transport-wide congestion control (TWCC)

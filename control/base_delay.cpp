@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See base_delay.h.
 #include "control/base_delay.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The base delay of a path and the standing queue above it (as LEDBAT,
 // RFC 6817, and BBR take it): the base is the least one-way delay of the
 // groups' first packets over the last base_window_s, the queue q the latest

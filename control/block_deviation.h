@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Block deviations sigma, the inputs and targets of the error model
 // (paper, sec. 4): "the standard deviation between" two frequency
 // representations of a block, taken over the 64 weighted DCT frequencies of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See capacity_sampler.h.
 #include "control/capacity_sampler.h"
 

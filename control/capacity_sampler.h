@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Link capacity from burst dispersion (packet-pair / train dispersion; BBR's
 // delivery rate, Cardwell et al. 2016).  A burst sent faster than the
 // bottleneck leaves it spaced by packet size / capacity, whatever the

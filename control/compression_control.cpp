@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See compression_control.h for the model and its guards.
 #include "control/compression_control.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Compression control (paper, sec. 3, Alg. 1 lines 5-7): the byte budgets
 // for sending the frame now and after the next iteration, and the alpha
 // whose compressed size meets each.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See cubic_ridge.h for the math.
 #include "control/cubic_ridge.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Ridge (Tikhonov) regression of a cubic polynomial in two variables.
 //
 // Model (Frey, Sadlo, Ertl: "Balanced Sampling and Compression for Remote

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See delay_gradient.h for the math and its sources.
 #include "control/delay_gradient.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Delay-gradient overuse detection, as Google Congestion Control does it.
 //
 // Sources: Carlucci, De Cicco, Holmer, Mascolo, "Analysis and Design of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See delivery_tracker.h.
 #include "control/delivery_tracker.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The delivery loop's memory (frame_controller.h, the delivery margin): the
 // arrival planned for each of the last frames that answered a remote request,
 // by the request's tag, and the client's latency reports matched against them.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See encode_cost.h.
 #include "control/encode_cost.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The encode cost the controller plans each frame with
 // (ControllerConfig::encode_time_s, frame_controller.h): what a sent frame
 // costs after its final decision besides its transfer, as the median of the

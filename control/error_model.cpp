@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Prediction and the binary model file; see error_model.h.
 #include "control/error_model.h"
 

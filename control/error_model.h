@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The per-block error model: the predicted deviation sigma_r of a block's
 // frequencies from the unquantized level-7 reference, from the two measured
 // deviations sigma_l (level l vs l-1) and sigma_{l-1} (l-1 vs l-2).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See frame_controller.h for the loop.
 #include "control/frame_controller.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // One frame's control loop (paper, Alg. 1): after every refinement iteration
 // the encoder hands the controller the blocks' levels and measured sigmas,
 // the iteration's cost, the link estimate and the time; the controller

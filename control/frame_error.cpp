@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See frame_error.h.
 #include "control/frame_error.h"
 

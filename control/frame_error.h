@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame error E the controller compares (paper, sec. 3: E_now, E_next),
 // block by block:
 //

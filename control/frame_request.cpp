@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Frame request encoding, strict decoding and replay filtering (frame_request.h).
 #include "control/frame_request.h"
 

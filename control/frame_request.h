@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Frame requests: the back-channel message a remote client (volraynav) sends to
 // the renderer (volraysrc) over UDP or TCP.  docs/user/remote-sessions.md describes it in prose.
 //

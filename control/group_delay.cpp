@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See group_delay.h.
 #include "control/group_delay.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The delay signal of consecutive packet groups for the delay-gradient
 // detector (delay_gradient.h; GCC: Carlucci et al. 2016,
 // draft-ietf-rmcat-gcc-02).  Group i's delay is that of its last packet

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See interrupt_control.h for the rules.
 #include "control/interrupt_control.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Interrupt control (paper, sec. 3, Alg. 1 lines 8-13): keep refining, or
 // stop and send.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Control: error model, training fit, sampling / compression / interrupt
 # control, bandwidth estimation and the per-frame controller (docs/design/control.md).
 # Plain C++ with Eigen; no GStreamer or GL here.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See packet_groups.h.
 #include "control/packet_groups.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The packet groups of one transport-wide feedback report (TWCC): the
 // received packets, ordered by send time, cut wherever two send times are
 // more than train_gap apart.  A video frame leaves as one burst, so a group

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Medians and quantiles of small sample sets, and a ring of the most recent
 // samples to take them of.  Header-only so that code outside control/ (the
 // element glue, the tools) can use it with the include path alone.

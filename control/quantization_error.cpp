@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See quantization_error.h.
 #include "control/quantization_error.h"
 

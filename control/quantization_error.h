@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The RMS luma quantization error of an analysed frame at alpha, sampled: a
 // diagnostic of the sent frame (balanceenc's frame message), in the error
 // model's table-weighted units (docs/design/control.md section 1):

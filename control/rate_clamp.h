@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Rates held to a range: bandwidths (bytes/s) and throughputs (rays/s).
 // One clamp for every estimate in control/, so that "unknown" (NaN) and
 // "unlimited" (+inf) mean the same everywhere:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See rate_control.h.
 #include "control/rate_control.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The rate decision of the bandwidth estimator: GCC's AIMD (draft-ietf-
 // rmcat-gcc-02 section 5.5) with the measured capacity as the ceiling of
 // the increase, and GCC's loss-based limit (section 6).

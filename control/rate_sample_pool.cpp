@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See rate_sample_pool.h.
 #include "control/rate_sample_pool.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // TCP's delivery-rate samples of a frame interval pooled into one: their median.
 //
 // The kernel's rate samples (TCP_INFO tcpi_delivery_rate, gst/balance_tcp_feedback.h)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See receive_jitter.h.
 #include "control/receive_jitter.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // How late a busy receiver stamps a burst: the lateness of link-paced
 // bursts against the capacity estimate, x = R - max(S, b / C) (clipped at
 // 0), over the last `window` bursts, and J, the `skip`+1-th largest of them

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See refinement_outlook.h for the method.
 #include "control/refinement_outlook.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The refinement outlook: what more refinement of the frame could still buy
 // within the time left.  An extension of the paper's interrupt rule (sec. 3,
 // Alg. 1 line 10), which compares sending now (E_now) with sending after the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The response latency of a remote client's frame requests: which request a
 // frame answers, and how long after it was sent.
 //

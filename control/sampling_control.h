@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Sampling control (paper, sec. 3, Alg. 1 lines 2-4): how many rays the
 // next iteration of duration delta-t may cast, and which blocks advance one
 // level with them.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Per-block sigma_l and sigma_{l-1} of a progressive frame, as the encoder
 // computes them (block_deviation.h): it keeps, per block, the weighted
 // frequencies of the block's last level and its last sigma_l, so that each

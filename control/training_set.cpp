@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Accumulation and per-level ridge fits; see training_set.h and cubic_ridge.h.
 #include "control/training_set.h"
 

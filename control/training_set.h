@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Training data for the error model, and the fit.
 //
 // The training program renders representative frames fully to level 7 and,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for camera-path files (render/io/camera_path.h,
 // CameraPath::parse: lines "t azimuth elevation distance [fov]", '#'
 // comments).  A CameraPathError is the right answer for bad text.  A path that

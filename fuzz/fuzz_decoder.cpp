@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the decoder's bitstream parser (frame_header.cpp with its
 // slice table, byte_reader.h, coefficient_coding.h, decoder.cpp with missing
 // slices and invalid blocks, lossless frames and their residual modes).  The input is one frame, or two frames

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the DICOM series reader (render/io/dicom_reader.cpp,
 // dicom_preflight.cpp, dicom_slices.cpp).  The input is a directory: up to
 // kMaxFiles files, each a 16-bit little-endian length and that many bytes

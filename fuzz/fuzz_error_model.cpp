@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the error-model file (control/error_model.h,
 // ErrorModel::deserialize).  Each input is read with its last 8 bytes replaced
 // by the FNV-1a hash of the rest, so that mutations reach the checks behind the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the frame-request message (control/frame_request.h):
 // decode_frame_request and frame_request_prefix_ok on the input as one message.
 // A RequestError is the right answer for bad bytes.  A message that decodes must

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the NIfTI-1 reader (render/io/nifti_reader.cpp).  The
 // input is a whole single-file .nii, or a .nii.gz when it starts with the gzip
 // magic.  A plain file's header is checked from memory first

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the NRRD reader (render/io/nrrd_reader.cpp).  The input
 // is a whole .nrrd file.  Its header is parsed from memory
 // (parse_nrrd_header); when it is good and the data are attached, the file is

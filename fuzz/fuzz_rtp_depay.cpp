@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for rtpbalancedepay's packet parsing and frame reassembly
 // (codec/rtp_depacketizer.h), driven as the element drives it.  The input is a
 // sequence of packets, each

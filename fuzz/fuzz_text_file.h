@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Shared by the fuzz targets of the line formats with '#' comments (transfer
 // functions, camera paths): what every accepted file must satisfy.
 #pragma once

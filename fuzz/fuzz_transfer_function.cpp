@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // libFuzzer target for the transfer-function text format (render/io/
 // transfer_function.h, tf_parse: lines "value r g b a", '#' comments).  A
 // TransferFunctionError is the right answer for bad text; a table that parses

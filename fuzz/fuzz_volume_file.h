@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Shared by the volume-file fuzz targets: one scratch file per process (the
 // readers take paths), and the checks every volume a reader returns must pass.
 #pragma once

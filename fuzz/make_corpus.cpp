@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writes the fuzzer's seed corpus: valid key frames and key+delta pairs at a few
 // sizes, levels, alphas and slicings, and pairs whose delta has its first slice
 // marked missing, and key+lossless pairs (the whole residual in one frame, one

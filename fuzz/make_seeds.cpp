@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writes the committed binary seeds of four fuzz targets under DIR (run by hand
 // when a format changes; the outputs are committed in fuzz/corpus):
 //   rtp_depay/      key and delta frames of the real encoder, packed by

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # libFuzzer targets for every parser of outside bytes; only with -Dfuzzing=true
 # and clang (libclang-rt-14-dev).  docs/dev/reliability.md lists them with their
 # figures.  `meson test --suite fuzz` fuzzes each for a bounded time, starting

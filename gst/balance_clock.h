@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The clocks of balanceenc's glue in seconds: the controller and the link
 // estimate run on g_get_monotonic_time(); GStreamer times enter as seconds
 // (an invalid time as 0).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's controller glue (see the header and docs/design/balanceenc.md).
 //
 // Clocks: the controller runs on g_get_monotonic_time() in seconds ("now"), as

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The controller side of balanceenc: the paper's Alg. 1 (control/frame_controller.h)
 // wired to GStreamer.  docs/design/balanceenc.md describes it in prose.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's element messages (see the header).
 #include "gst/balance_enc_messages.h"
 

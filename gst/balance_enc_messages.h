@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The element messages balanceenc posts (fields in docs/design/balanceenc.md):
 //   "balanceenc-frame"      one per sent frame, after it was pushed;
 //   "balanceenc-iteration"  one per controller decision (`post-iterations`).

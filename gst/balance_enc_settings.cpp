@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's properties (see the header).
 #include "gst/balance_enc_settings.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's properties: their specs (names, units, ranges, defaults) and
 // the values the element keeps for them.
 //

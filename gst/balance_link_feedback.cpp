@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's link feedback (see the header and docs/design/balanceenc.md).
 //
 // Clock: the estimator runs on g_get_monotonic_time() in seconds ("now").  TWCC

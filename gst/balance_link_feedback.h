@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's link feedback: what the network says about the link, into one
 // balance::BandwidthEstimator (control/bandwidth_estimator.h), under one mutex.
 // No controller logic here (gst/balance_controller_glue.h plans the frames);

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // TCP_INFO of a tcpserversink's client sockets (see the header).
 #include "gst/balance_tcp_feedback.h"
 

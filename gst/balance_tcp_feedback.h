@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What TCP says about the link of an RTP/TCP stream (RFC 4571, rtpstreampay):
 // there is no TWCC through rtpstreampay and no RTCP back, but the kernel's
 // congestion control measures the connection anyway.  This reads it.

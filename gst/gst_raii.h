@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RAII for GStreamer mappings: a mapping ends with its scope, on every path.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balancedec: video/x-balance frames -> RGBA (codec/decoder.h).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The elements of the project's plugins, by plugin (gst/plugin_*.cpp).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc: RGBA frames -> video/x-balance frames (codec/encoder.h).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceshaper: a bottleneck link in a pipeline.  Each buffer occupies the link for
 // size / rate seconds after the previous one has left it (a token bucket with a
 // bucket of one buffer); it then arrives `delay` later.  Nothing is dropped: a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtpbalancedepay: RTP packets of rtpbalancepay -> balance frames, a frame's
 // lost slices marked missing in its slice table (codec/rtp_format.h).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtpbalancepay: balance frames (video/x-balance, version 3) -> RTP packets of
 // whole slices or slice fragments (codec/rtp_format.h).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // GstVolrayMeta: what volraysrc knows about each buffer it pushes.  balanceenc
 // reads it to know each block's level (which samples are real) and what the
 // iteration cost; any other element may ignore it.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraynav: the client side of a remote session (docs/user/remote-sessions.md).
 #pragma once
 

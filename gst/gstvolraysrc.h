@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc: progressive GLSL volume raycasting through a headless EGL context.
 #pragma once
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The plugins: element glue only.  The algorithms live in render/, codec/, control/.
 # Split by what they need: "balance" (the codec and RTP elements) no EGL or GL,
 # "volray" (volraysrc, volraynav) the renderer, "balanceeval" (balanceshaper, the

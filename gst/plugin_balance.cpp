@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The "balance" plugin: the codec and RTP elements; they need no EGL or GL.
 // Registers its elements; nothing else lives here (cf. ext/jpeg/gstjpeg.c).
 #include <gst/gst.h>

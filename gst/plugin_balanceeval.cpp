@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The "balanceeval" plugin: balanceshaper, the test-only link model, built for the tests and
 // benches, not installed.
 // Registers its elements; nothing else lives here (cf. ext/jpeg/gstjpeg.c).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The "volray" plugin: the rendering elements: EGL, OpenGL and the volume readers.
 // Registers its elements; nothing else lives here (cf. ext/jpeg/gstjpeg.c).
 #include <gst/gst.h>

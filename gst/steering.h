@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The steering protocol between volraysrc and a downstream controller
 // (balanceenc).  docs/design/protocols.md describes it in prose.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "gst/volray_camera_props.h"
 
 #include <gst/video/navigation.h>

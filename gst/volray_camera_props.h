@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The orbit camera as element properties and navigation events, in one place
 // for volraysrc (the local window) and volraynav (a remote client's window):
 // azimuth, elevation, distance and fov with one set of ranges and defaults,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's frame schedule (see volray_frame_scheduler.h).
 #include "gst/volray_frame_scheduler.h"
 

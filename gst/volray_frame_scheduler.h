@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's frame schedule: when a frame refines, waits or is shown again, and
 // how its buffers are stamped.  GStreamer glue without rendering:
 //

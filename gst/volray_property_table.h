@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A property table: one row per GObject property (id, name, blurb, type,
 // range, default, whether it may change while PLAYING, where it lives in the
 // element's settings struct) drives g_object_class_install_property,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RequestReceiver (volray_request_receiver.h): a GSocket server in one thread.
 // The thread polls its sockets and a GCancellable's fd together, so stop()
 // wakes it at once; all sockets are non-blocking, so a slow or silent peer

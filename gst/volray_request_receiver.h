@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The server side of the frame request back channel (control/frame_request.h):
 // listens on UDP or TCP with GSocket in its own thread, decodes and validates
 // each message, drops replayed or reordered ones (per-client sequence numbers)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraynav's RTSP transport: the request as an RTSP SET_PARAMETER
 // ("volray-request: <base64>", text/parameters) in the session of an RTSP
 // source, which sends it on its own connection with the session header

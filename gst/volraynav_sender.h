@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraynav's sender thread: sends the newest state as a frame request
 // whenever it changed, never blocking the window's thread.  A request that
 // fails is sent again (the newest state then) half a second later.

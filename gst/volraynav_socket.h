@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraynav's socket transport: one request per UDP datagram, or requests back
 // to back on one TCP connection, to volraysrc's request-port.  TCP connects
 // lazily, again after an error or when the route changes.

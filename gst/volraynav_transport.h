@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // How volraynav's requests reach the server: a transport sends one encoded
 // frame request (control/frame_request.h) along a route.  Implementations:
 // gst/volraynav_socket.h (UDP datagrams, a TCP connection) and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's remote frame requests: what the element does with a request
 // that arrives on request-port (gst/volray_request_receiver.h) or through the
 // submit-request action signal.  A request is applied like a property change

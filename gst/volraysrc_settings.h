@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's settings: everything a user sets, one struct copied once per
 // frame under the element's lock, and the property table (gst/volray_property_table.h)
 // that installs, sets and reads it.  The camera's four properties are

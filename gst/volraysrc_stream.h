@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What volraysrc holds only while streaming, and the per-iteration work on it:
 // the EGL context and progressive renderer, the scene cache, the frame
 // scheduler, the output buffers.  Made by start(), dropped by stop().  The

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The client of an interactive session over RTP/TCP (see server-tcp.sh):
 # tcpclientsrc -> rtpstreamdepay -> rtpbalancedepay -> balancedec -> volraynav
 # -> window or PNGs in OUT_DIR.  The mouse and keyboard in the window become

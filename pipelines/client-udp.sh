@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The client of an interactive session over RTP/UDP (see server-udp.sh):
 # rtpbin (AVPF) -> rtpbalancedepay -> balancedec -> volraynav -> window or PNGs.
 # The mouse and keyboard in the window become frame requests to

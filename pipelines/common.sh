@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Shared settings of the pipeline scripts (sourced, not run).  All optional:
 #   BUILD_DIR    meson build directory with the plugins in gst/ and the
 #                programs tools/rtp-server, tools/rtp-client (default: ../build)

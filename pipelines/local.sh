@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # One process, no network: the source -> balanceenc -> balancedec -> window or
 # PNGs; what a remote client would see, without the link (the bandwidth
 # estimate stays at BANDWIDTH).

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The server of an interactive session over RTP/TCP (RFC 4571 framing).  With
 # client-tcp.sh that is the whole session, two commands:
 #   server$ pipelines/server-tcp.sh

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The server of an interactive session over RTP/UDP.  With client-udp.sh that
 # is the whole session, two commands:
 #   server$ pipelines/server-udp.sh CLIENT_HOST

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The mouse and keyboard bindings of the orbit camera, in one place: volraysrc
 // (events from a local window) and volraynav (a remote client's window) use the
 // same navigator, so a drag or a key does the same on both ends.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A headless OpenGL 4.3 core context through EGL, RAII-owned.
 //
 // Platforms, in the order tried when no device is named:

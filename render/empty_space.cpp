@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See empty_space.h for the cell layout, the occupancy rule and the distance map.
 #include "render/empty_space.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Empty-space skipping, the CPU half: a min/max grid over macro cells of the
 // volume and, per transfer function and value window, a distance map of the
 // cells the raycaster may leap over (render/shaders/skip_cells.glsl).

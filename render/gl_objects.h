@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RAII owners of OpenGL names.  They must be destroyed with their context
 // current (the Raycaster owns them and is destroyed under ScopedCurrent).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See gradient_volume.h.
 #include "render/gradient_volume.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Gradients fetched once: the per-voxel central differences of a volume as an
 // RGBA16F 3D texture (render/shaders/gradient.comp.glsl), computed on the GPU
 // from the volume texture, so that a shaded sample reads one texel instead of

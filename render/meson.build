@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Volume I/O, datasets, transfer functions and camera paths (plain C++, no GL).
 subdir('io')
 

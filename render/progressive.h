@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Progressive refinement bookkeeping: each 8x8 block's level, and the ray-pass
 // tasks that take a block from one level to the next (codec/block_levels.h says
 // which samples a level holds).  No sample is ever scheduled twice.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The GPU half of volraysrc: casts ray-pass tasks into per-pass accumulation
 // layers and resolves the block levels into an RGBA8 image.  Plain C++ over
 // OpenGL 4.3 compute shaders; every method needs the owning EGL context current.

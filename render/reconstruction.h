@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Reconstruction of a sparsely sampled block (levels 0..4) to all 64 pixels.
 //
 // Math: with the orthonormal 8x8 DCT-II basis b_k(x, y), a block at level l has

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // ProgressiveRenderer: refinement of one frame request block by block.
 //
 // A frame starts with every block empty.  The first iteration always brings all

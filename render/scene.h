@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What one frame request asks the renderer for: camera, classification and the
 // effects the scene uses.  The shader variant is chosen from `features`, so a
 // scene pays only for the effects it asks for.

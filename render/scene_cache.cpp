@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The volume and transfer function cache of volraysrc (see scene_cache.h).
 #include "render/scene_cache.h"
 

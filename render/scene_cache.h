@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The volumes and the transfer function behind volraysrc's frames, and the Scene
 // a frame request asks for.  Plain C++ (no GStreamer, no GL): the renderer is
 // reached through SceneTarget, so the caching is testable without a GL context.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The .glsl stage files of render/shaders/, embedded at build time.
 #pragma once
 

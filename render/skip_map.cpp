@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See skip_map.h.
 #include "render/skip_map.h"
 

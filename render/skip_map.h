@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The GPU half of empty-space skipping: the distance map of a volume's macro
 // cells (render/empty_space.h) as an R8UI 3D texture for skip_cells.glsl,
 // kept current for the transfer function and window of each cast.  The

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The process-wide volume cache (see volume_cache.h).
 #include "render/volume_cache.h"
 

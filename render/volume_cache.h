@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The process-wide cache of loaded volumes: every SceneCache (one per volraysrc)
 // takes its volumes from here, so sessions showing the same file or built-in
 // dataset share one copy in memory.  Entries are weak: a volume lives while a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See volume_texture_cache.h.
 #include "render/volume_texture_cache.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Volume textures shared between the GL contexts of a process.  EglContext puts
 // every context on one EGL display into one share group (render/egl_context.h),
 // so a texture uploaded in one volraysrc session's context can be sampled in

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Test environment after gst-plugins-good's tests/check/meson.build: only our
 # build tree and the system plugin directory, and a private registry per test.
 gst_pluginsdir = gst_dep.get_variable(pkgconfig : 'pluginsdir')

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The tree follows .clang-format: every tracked C++ file is as
 # clang-format writes it.  Exit 77 (skipped) without clang-format or git.
 # Reformat with: git ls-files '*.cpp' '*.h' | xargs clang-format -i

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The main job on a built-in dataset: renders the supernova progressively,
 # compresses and decodes it when the codec elements are built, and writes the
 # picture a person can look at to BUILD/demo/.

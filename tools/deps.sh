@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Installs the Debian 12 packages the project needs, only those missing
 # (idempotent: nothing is downloaded when everything is there).
 # libsoup-3.0-dev is for volray-server's browser viewer (--http).

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Runs every fuzz target of fuzz/meson.build for RUNS executions (default one
 # million), one after the other, each from its committed seeds into a fresh
 # corpus under OUT, and prints per target the runs, the seconds, the

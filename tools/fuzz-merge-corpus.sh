@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Adds to the committed corpora (fuzz/corpus/NAME) the inputs of a campaign
 # (tools/fuzz-campaign.sh, OUT/NAME/new) that reach features the committed
 # ones do not (libFuzzer's -merge=1), so that the bounded CI runs start where

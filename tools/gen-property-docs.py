@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Writes docs/user/elements.md's element property tables from gst-inspect-1.0.
 
 For every element of the project's plugins (`gst-inspect-1.0 balance`, `volray` and

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Command-line programs.  Each tool lives in its own subdirectory.
 png_write_lib = static_library('pngwrite', 'common/png_write.cpp',
   include_directories : top_inc, dependencies : [png_dep])

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The test command (README.md, and what CI runs): installs what is missing,
 # fetches the real test volumes, builds, runs every test, fuzzes every parser
 # of outside bytes for a bounded time (clang + libFuzzer, 8 s per target,

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Prints 'N passed, N failed, N skipped' from one or more meson testlog.json files."""
 import json
 import sys

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page's orbit camera and what the mouse, wheel and keys do to it.  Pure
 // state, no DOM (viewer.js feeds it events; tests/web/page_logic_test.mjs
 // drives it under node).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // codec/'s Decoder, compiled to WebAssembly (web/wasm/decoder_api.cpp), for
 // the page and for the tests under node: the same decoder as balancedec.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame request the page sends on its WebSocket: the same message, byte for
 // byte, as control/frame_request.cpp's encode_frame_request() (version 2, 96
 // bytes, little endian; frame_request.h has the table).  The checks are the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The browser viewer (docs/design/web-viewer.md): the page (this folder) and
 # codec/'s decoder compiled to WebAssembly, balance_decoder.wasm.
 #

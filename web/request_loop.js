@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What the page sends back on its socket: frame requests for the camera, and
 // the latency reports that close the server's latency loop (frame_request.h:
 // "the client's measured latency of it: request sent to the answering frame

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page's WebSocket session (docs/design/web-viewer.md): binary messages in
 // are video/x-balance frames, binary messages out are frame requests, text
 // messages are small JSON objects ({"type": ...}).  After a dropped socket it

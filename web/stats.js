@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The overlay's figures: latency, frame rate, bandwidth and quality.
 //
 // Frame rate: decoded frames in the last second.  Bandwidth: the client's own

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The viewer page's wiring: WebSocket session, WebAssembly decoder, canvas,
 // input and overlay (docs/design/web-viewer.md).  Every piece of logic lives
 // in a module of its own that runs under node as well; this file only holds

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // PSNR, SSIM and MS-SSIM; the math and its sources are stated in image_metrics.h.
 #include "codec/metrics/image_metrics.h"
 

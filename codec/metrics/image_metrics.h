@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Image quality metrics for the evaluation: PSNR (RGB and luma), SSIM and MS-SSIM.
 //
 // Math and sources:

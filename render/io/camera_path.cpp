@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Camera key-frame paths.
 //
 // Interpolation: piecewise cubic Hermite through the keys with the tangents of

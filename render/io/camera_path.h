@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scripted orbit-camera sessions: key frames interpolated over time.
 // The file format (docs/user/volumes.md): lines "t azimuth elevation distance [fov]",
 // '#' comments.  Angles in degrees, t in seconds (strictly increasing), distance

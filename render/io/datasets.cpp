@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Procedural volumes.  Coordinates: sample i of an axis with n samples sits at
 // -1 + 2 i / (n - 1) (rayleigh-taylor's long z axis spans [-2, 2] with 2n
 // samples, so voxels stay cubic).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Built-in procedural volumes: zero-configuration scenes and test references.
 // All are deterministic (fixed seeds, integer hashing), sampled vertex-centred
 // (sample i of n at -1 + 2 i / (n - 1) on an axis spanning [-1, 1]) with unit

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Byte-level checks of DICOM files before GDCM (see dicom_preflight.h).
 // Element layout, PS3.5 7.1.2: explicit VR little endian is tag (4 bytes),
 // VR (2 characters), then a 2-byte length, or for OB, OD, OF, OL, OV, OW, SQ,

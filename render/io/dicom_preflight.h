@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Byte-level checks of a DICOM file before GDCM parses it (no GDCM here).
 //
 // Debian's GDCM is built with assertions on: input it does not expect can

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // DICOM series reader on GDCM (gdcm::Scanner for the headers of a directory,
 // gdcm::ImageReader for each slice's pixels, which decodes every transfer
 // syntax GDCM supports and returns samples in host byte order).

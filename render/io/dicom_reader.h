@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // DICOM series reader (through GDCM when the build found it).  dicom_reader.cpp
 // and docs/user/volumes.md state what is read, the slice order and the errors.
 #pragma once

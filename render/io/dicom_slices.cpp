@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Slice order and spacing of a DICOM series (see dicom_slices.h).
 //
 // Geometry (DICOM PS3.3 C.7.6.2.1.1): ImageOrientationPatient holds the unit

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The spatial order and spacing of the slices of a DICOM series, from their
 // ImagePositionPatient and ImageOrientationPatient (plain geometry, no GDCM;
 // dicom_slices.cpp states the rules and tolerances).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // File access for the readers: sizes, ranges, gzip streams, line skipping.
 // Everything is checked against the real file length before it is read, so a
 // truncated file gives a message instead of a short read.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers shared by the volume readers (not part of the public interface).
 // All of them throw VolumeError with the file name in the message.
 #pragma once

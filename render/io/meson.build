@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Volume I/O, procedural datasets, transfer functions and camera paths:
 # plain C++ (no GStreamer, no GL), used by volraysrc and the tools.
 # The parsers of files (volume headers and data, transfer functions, camera

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The checks nifti_reader.cpp makes on a NIfTI-1 header before nifticlib reads
 // the file, taking the header's bytes from memory so that they can be fuzzed
 // (fuzz/fuzz_nifti.cpp) and tested without files.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // NIfTI-1 reader on top of nifticlib (nifti1_io.h): single-file .nii and
 // .nii.gz, and .hdr/.img pairs.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The NRRD header parser of nrrd_reader.cpp, taking the header's bytes from
 // memory so that it can be fuzzed (fuzz/fuzz_nrrd.cpp) and tested without files.
 #pragma once

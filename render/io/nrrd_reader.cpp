@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // NRRD reader (attached .nrrd and detached .nhdr headers), written against the
 // format definition at teem.sourceforge.net/nrrd/format.html (NRRD0001..0005).
 //

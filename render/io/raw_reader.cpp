@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Headerless volumes: the caller gives dimensions, sample type, byte order and
 // the number of header bytes to skip.  The file must hold exactly that much:
 // a headerless file has nothing else to check, so a length that does not match

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Transfer functions: piecewise-linear tables from control points, presets,
 // and the control-point text format (see docs/user/volumes.md).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // 1-D transfer functions: 256 RGBA entries over the value window.
 //
 // Entry i is the colour and opacity of normalised value i / 255, where the

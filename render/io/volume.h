@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scalar volumes as the renderer consumes them, and the loaders that make them.
 //
 // Every loader returns voxels as float, x fastest, then y, then z, with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Value statistics of a loaded volume: NaN policy, range, automatic window.
 //
 // Window: the 0.5 and 99.5 percentiles of the finite voxels, so a few outliers

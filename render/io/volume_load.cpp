@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // load_volume's dispatch by file name, and time series given as %d patterns.
 #include <sys/stat.h>
 

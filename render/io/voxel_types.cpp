@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Sample types: names, sizes, and conversion of packed samples to float.
 // Integer types convert exactly up to 24 bits of magnitude (float's mantissa);
 // 32-bit integers and doubles round to the nearest float.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: classify -- value to colour and opacity through the transfer function,
 // with opacity corrected for the pass step: a = 1 - (1 - a_tf)^(step / voxel).
 // Built with PASS_SQUARINGS defined where the exponent is 1, 2, 4 or 8.

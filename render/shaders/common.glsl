@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: common -- bindings and uniforms shared by every raycasting variant.
 layout(local_size_x = 64) in;
 

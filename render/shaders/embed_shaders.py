@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Embeds the .glsl stage files into a C++ source as raw string literals."""
 import os
 import sys

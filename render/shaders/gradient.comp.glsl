@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: gradient volume -- per voxel the central differences one voxel
 // apart, the neighbour index clamped to the volume as the sampler's
 // clamp-to-edge does: g_i = v_{min(i+1, n-1)} - v_{max(i-1, 0)} per axis, in

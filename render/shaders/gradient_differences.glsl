@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: gradient -- central differences one voxel apart, fetched per sample
 // (six texture reads; for volumes whose gradient volume does not fit).
 uniform vec3 u_voxel;  // one voxel in texture coordinates

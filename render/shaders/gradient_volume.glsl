@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: gradient -- one read of the gradient volume (gradient.comp.glsl):
 // the per-voxel central differences, trilinearly interpolated.  Central
 // differencing is linear in the voxels and commutes with trilinear

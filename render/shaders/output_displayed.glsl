@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: output_displayed -- a cast that also writes, per task, the value its
 // pixel now shows to a consumer that reads only the samples (gst/steering.h
 // "samples-only"), so that no resolve pass follows (docs/results/iteration-cost.md):

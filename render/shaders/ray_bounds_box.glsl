@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: ray_bounds -- the ray's parameter interval inside the volume box.
 bool ray_bounds(vec3 o, vec3 d, out float t0, out float t1) {
   vec3 inv = 1.0 / d;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: ray_bounds -- variant for a clip box (in [0,1]^3 of the volume box).
 uniform vec3 u_clip_lo;
 uniform vec3 u_clip_hi;

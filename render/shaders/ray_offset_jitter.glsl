@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: ray_offset -- a deterministic per-pixel start offset in [0, 1) steps
 // (hides wood-grain artifacts; the same pixel always gets the same offset).
 float ray_offset(uvec2 pixel) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: raycast_core -- all four ray passes of a pixel in one invocation (the
 // variant for casts that ask for every pass of each of their pixels: a full
 // render).  Pass p visits t0 + (offset + 4 m + p) h, exactly as in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: raycast_core -- front-to-back compositing of one ray pass.
 // Pass p visits the positions t0 + (offset + 4 m + p) h, m = 0, 1, ...
 void main() {

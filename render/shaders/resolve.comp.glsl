@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: resolve -- one workgroup per 8x8 block turns the ray passes into the
 // displayed RGBA8 image.  Levels 5..7: the mean of the block's composited passes.
 // Levels 0..4: the sparse samples expanded through the level's reconstruction

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: resolve_pixels -- the displayed value of listed pixels only, one
 // invocation each, for a consumer that reads only the samples of sparse
 // blocks (the codec; gst/steering.h "samples-only").  A pixel of a block at

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: shade -- Blinn-Phong headlight on the central-difference gradient
 // (the gradient stage: gradient_differences.glsl or gradient_volume.glsl).
 vec3 shade(vec3 tex, vec3 rgb, vec3 view_dir) {

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: skip -- leaps over macro cells that no visible sample can lie in
 // (render/empty_space.h: cells of B voxels, their distance map for this
 // transfer function and window).  Exact: samples stay at t0 + (base + 4 m) h

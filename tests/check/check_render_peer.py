@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """`render-bench peer` on a tiny volume (the built-in supernova at 32^3, a 64x48
 frame, one timed render): the run must succeed, write volraysrc's image, each
 VTK mapper's and the side-by-side PNG at the right sizes, and the images must

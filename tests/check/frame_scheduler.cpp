@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's repeat wait (gst/volray_frame_scheduler.h) on a test clock, which
 // never advances by itself: a wait nothing ends never returns.  A request seen
 // before the wait begins ends it at once (the predicate; without it a request

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstCheck / GstHarness tests of the elements.
 check_deps = [gstcheck_dep, gstbalance_common_dep, gstvideo_dep, gstrtp_dep]
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc element tests (GstHarness and small pipelines, tiny frames).
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's typed properties: the closed sets as enums (dataset, raw-type)
 // and the vectors as GstValueArray (clip-box, raw-spacing), set from
 // gst-launch spellings and read back as set; the camera properties shared

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc on a real volume: the MRI head of libvolpack1-dev (brainsmall.den,
 // fetched by tests/data/fetch.sh into BALANCE_TEST_CACHE) through the committed
 // detached NRRD header.  Without the data the program exits 77, which meson

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Fetches the real test volumes from Debian packages without installing them:
 # `apt-get download` + `dpkg -x` into a temporary directory, then copies just
 # the files the tests use into DEST (default: tests/data/cache beside this

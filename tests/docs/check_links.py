@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Fails when README.md or a document under docs/ points at a file of the tree that is not there.
 
 Checked in every Markdown file: the targets of links and images, `[text](target)` and

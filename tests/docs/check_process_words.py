@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Fails when the tree speaks of the work that made it instead of what it is.
 
 The docs and comments describe the software; the history of how it got there is in

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Plain unit tests of the libraries (no GStreamer types).
 subdir('codec')
 subdir('control')

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The level definition: nesting, counts, and the conditioning of each level's
 // sparse DCT sample matrix (the bound the codec relies on).
 #include <gtest/gtest.h>

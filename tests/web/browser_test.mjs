@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page in a real browser: Debian's Chromium, headless, driven over the
 // DevTools protocol by puppeteer-core.  A fake feed (feed_server.mjs) replays
 // web-codec-fixture's stream; after each message the canvas must hold exactly

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writes a recorded stream of video/x-balance frames and balancedec's decode of
 // each, for the WebAssembly decoder's test (wasm_decoder_test.mjs) and the
 // browser test (browser_test.mjs).

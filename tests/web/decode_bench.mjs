@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page's decoder (decoder.js with balance_decoder.wasm) timed per frame
 // under node, over a recorded stream: one file per frame, in order, as
 // multifilesink writes balanceenc's output (docs/results/web-viewer.md has

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The browser test's server on 127.0.0.1: the page's files as the viewer's
 // server lays them out (/view/NAME is web/index.html, /web/FILE a file of
 // web/, /web/balance_decoder.wasm the built module) and a WebSocket at

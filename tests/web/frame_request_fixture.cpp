@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Prints control/frame_request.cpp's encoding of a set of requests, for the
 // test of the page's serializer (frame_request_test.mjs): one JSON object a
 // line with the fields, then "hex" (the 96 bytes) or "reject" (the reason's

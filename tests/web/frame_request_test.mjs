@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page's request writer (web/frame_request.js) equals
 // control/frame_request.cpp's byte for byte, rejects what it rejects, and
 // computes the same request echo:  node frame_request_test.mjs FIXTURE_EXE

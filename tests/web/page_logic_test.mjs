@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page's logic without a browser: camera input, the request loop's
 // latency reports, the session's reconnects and key-frame requests, the URL
 // rules.  node page_logic_test.mjs

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Reads web-codec-fixture's files (codec_fixture.cpp says their layout).
 import { readFileSync } from 'node:fs';
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The page from the real server: volray-server --http with a users file,
 // Debian's Chromium headless (puppeteer-core), the login in the URL as a
 // script would give it (http://USER:PASSWORD@HOST:PORT/view/NAME).  Frames

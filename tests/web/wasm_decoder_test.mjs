@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The WebAssembly decoder (web/decoder.js over balance_decoder.wasm) gives the
 // same bytes as codec/'s native Decoder for the same stream:
 //   node wasm_decoder_test.mjs FIXTURE_EXE WASM WORKDIR

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // codec-bench: per-frame encode/decode time and bytes of balanceenc/balancedec
 // against jpegenc/jpegdec at equal quality, in the same run, on one thread.
 //

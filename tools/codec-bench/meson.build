@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # codec-bench: balance codec vs jpegenc/jpegdec timings (docs/design/codec.md).  Needs
 # the GstCheck library for GstHarness; not built without it.
 if gstcheck_dep.found()

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The text of a bus error message for the command-line tools: "error from
 // SOURCE: MESSAGE" and the debug details on the next line.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See json_writer.h.
 #include "tools/common/json_writer.h"
 

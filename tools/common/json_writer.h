@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A small streaming JSON writer for the tools' result files (eval-bench's
 // results.json, scale-bench, train-model).  Every string (keys included) goes
 // through json_quote(), so an error message from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A live pipeline run from a tool (live_run.h).
 #include "tools/common/live_run.h"
 

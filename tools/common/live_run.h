@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Running a live pipeline from a command-line tool: a GMainLoop that watches
 // the bus (an error message is printed and ends the run, EOS ends it), and
 // SIGINT / SIGTERM.  A live source never ends by itself, so the first signal

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Building a pipeline in code for a command-line tool: every step that can
 // fail throws std::runtime_error with a message saying what (and GStreamer's
 // own error), so that a constructor can build the pipeline straight through

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // This project's elements for a tool run from the build tree (plugin_find.h).
 #include "tools/common/plugin_find.h"
 

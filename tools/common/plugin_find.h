@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // This project's elements for a tool run straight from the build tree.  A
 // tool started without GST_PLUGIN_PATH (not from `meson devenv`, the plugin
 // not installed) would find no volraysrc and fail deep inside (a harness

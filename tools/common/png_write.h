@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writes 8-bit RGBA or RGB images as PNG through libpng (tools only).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A process's resident set size from /proc/PID/status (Linux), for the
 // memory figures of volray-server, its test and rtsp-bench.  stdio, not
 // iostreams: gstcheck.h's fail() macros break <fstream> included after them.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What both ends of an RTP session need (rtp_session.h).
 #include "tools/common/rtp_session.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What both ends of an RTP session with rtpbin need, shared by rtp-client
 // (rtx_receive.h) and rtp-server (rtx_send.h).
 #pragma once

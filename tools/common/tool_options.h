@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The command line of a tool: GOption entries plus GStreamer's own option
 // group (--gst-debug, ...; parsing it initialises GStreamer), as gst-launch-1.0
 // and the other GStreamer tools read theirs.  --help prints the entries and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See baseline_sweep.h.
 #include "tools/eval-bench/baseline_sweep.h"
 

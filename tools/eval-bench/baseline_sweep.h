@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The -best baseline rows: per bandwidth, volraysrc's frame-time swept over
 // fractions of T, and the split reported is the best one that keeps enough
 // frames within T (a baseline given the whole T for rendering would win in

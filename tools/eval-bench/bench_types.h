@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The data eval-bench passes between its parts: the scale, a configuration,
 // one dataset's calibration and references, and what a run recorded.
 #pragma once

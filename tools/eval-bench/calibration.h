@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The calibration file (--calibration): the full level-7 render time per dataset
 // and frame size, from which T and the bandwidths of the derived scales follow.
 // Runs that share one file share T and the bandwidths, however loaded the

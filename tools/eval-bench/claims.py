@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """The claims of docs/results/evaluation.md from an eval-bench results.json: per bandwidth,
 adaptive against the best baseline (in MS-SSIM and in PSNR) among those that keep
 at least 95 % of the requests within T, the margin and the repetition ranges.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The rows of Table 5 that eval-bench runs (docs/results/evaluation.md, "Configurations"):
 //   (a) sampling criteria, (b) fixed quality against adaptive at three
 //   bandwidths, (c) interrupt rules, the baselines x264 / JPEG with volraysrc's

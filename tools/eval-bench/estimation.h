@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // How well balanceenc found the link's rate through TWCC (--feedback): per
 // row, the estimate each frame was planned with (balanceenc-frame's
 // `bandwidth`, reported by the server child) after the warm-up, the first

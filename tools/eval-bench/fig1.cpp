@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See fig1.h.
 #include "tools/eval-bench/fig1.h"
 

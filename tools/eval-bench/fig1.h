@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Fig. 1 of the paper for one frame of the adaptive configuration: per
 // iteration, the controller's predicted error of sending now (E_now, sigma_r)
 // and after the next iteration (E_next, sigma_r->), and the measured errors.

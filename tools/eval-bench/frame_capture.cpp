@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See frame_capture.h.
 #include "tools/eval-bench/frame_capture.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What the runs observe in a pipeline: pad probes that note when a frame left
 // volraysrc (its request and render time) and when it entered and left the link,
 // balanceenc's per-frame message, and the client's appsink frames as images.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // eval-bench: the paper's Table 5 (Frey, Sadlo, Ertl) on a shaped link, against
 // volraysrc + x264enc and volraysrc + jpegenc.  docs/results/evaluation.md shows its output.
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # eval-bench: the paper's Table 5 on a shaped link, with x264 and JPEG baselines
 # (docs/results/evaluation.md).  The quick mode is the CI smoke test (suite 'bench').
 gstapp_dep = dependency('gstreamer-app-1.0')

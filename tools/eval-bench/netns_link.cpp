@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See netns_link.h.  The ip/tc commands (iproute2) are run as child processes;
 // the cleanup that may run in a signal handler uses only fork/execvp/waitpid/kill
 // on names kept in fixed buffers.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The kernel-shaped link of eval-bench: two network namespaces joined by a veth
 // pair, the server -> client direction shaped by tc tbf at the configuration's
 // bandwidth; server and client run as child processes of the bench, one in each

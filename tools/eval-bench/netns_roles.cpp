@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See netns_roles.h.
 #include "tools/eval-bench/netns_roles.h"
 

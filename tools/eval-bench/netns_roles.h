@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The two child processes of the netns link (run_netns.cpp starts them: the
 // bench execs itself as `eval-bench --netns-role server|client ...`, an
 // internal command line of its own that eval-bench's options and --help do

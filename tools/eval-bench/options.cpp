@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // eval-bench's command line (options.h).
 #include "tools/eval-bench/options.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // eval-bench's command line (GOption, with GStreamer's option group).  The
 // netns link's children are started with an internal command line of their
 // own (netns_roles.h, netns_role_main), which these options do not show.

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Frame-by-frame comparison of adaptive against other rows of one eval-bench run.
 
     python3 tools/eval-bench/paired.py DIR/results.json

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The gst-launch descriptions of every pipeline eval-bench runs, per method:
 //
 //   server: volraysrc (live) ! ENCODER          (balanceenc, x264enc or jpegenc)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The user of every run, in this process or in the netns client child: the
 // source's first frame and `warm_up` requests for poses -warm_up .. -1 of the
 // same orbit, paced like the rest (start-up is not measured), then pose after

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See plot_script.h.
 #include "tools/eval-bench/plot_script.h"
 

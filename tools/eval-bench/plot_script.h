@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The figures are drawn by tools/plots/plot_results.py (matplotlib, Debian's
 // python3-matplotlib) from results.json; the bench runs it at the end where
 // /usr/bin/python3 has matplotlib, and says so where it has not.  /usr/bin/python3

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See references.h.
 #include "tools/eval-bench/references.h"
 

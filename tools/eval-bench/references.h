@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The offline level-7 references of a dataset's poses (volraysrc frame-time=0),
 // which every shown frame is scored against; their median render time is the
 // dataset's measured full-render time (the calibration of the derived scales).

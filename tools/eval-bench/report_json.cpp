@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See report_json.h.
 #include "tools/eval-bench/report_json.h"
 

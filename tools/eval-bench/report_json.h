@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // results.json, the bench's primary output (tools/plots/plot_results.py draws
 // the figures from it):
 //

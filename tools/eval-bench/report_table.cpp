@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See report_table.h.
 #include "tools/eval-bench/report_table.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The text report on stdout: the table (docs/results/evaluation.md explains its columns),
 // each baseline sweep split by split, and Fig. 1's numbers.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See run.h.  The one preamble of every run; the links are in run_inprocess.cpp
 // and run_netns.cpp.
 #include "tools/eval-bench/run.h"

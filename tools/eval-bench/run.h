@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Running one configuration on one dataset: the live pipeline over the link
 // (balanceshaper in this process, or the kernel's tc tbf between two network
 // namespaces), the user's requests, and a FrameRecord per shown frame, scored

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A configuration in this process: server ! balanceshaper ! client, one
 // pipeline; pad probes give each shown frame's request, render time, and time
 // on the link (see run_links.h).  The user asks through volraynav over

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """A 95 % bootstrap interval of a mean over frames that resamples whole runs.
 
 The frames of one pipeline run (one repetition and dataset) are not independent:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The two links behind run_config (run.h); only run.cpp calls these.  Both get a
 // RunResult that run_config has prepared (names, T, bandwidth) and fill in the
 // frames, or available = false and the reason.

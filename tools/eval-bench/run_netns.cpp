@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A configuration over the kernel link: tc tbf at the configuration's bandwidth
 // (changed at each step of the steps scenario), the client child started in its
 // namespace first (it binds the video port), then the server child; their

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See scales.h.
 #include "tools/eval-bench/scales.h"
 

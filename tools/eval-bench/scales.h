@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The bench's scales and what follows from a dataset's calibration: the latency
 // target T and the three link bandwidths.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A shown frame against its level-7 reference: PSNR over RGB, MS-SSIM of the
 // luma (codec/metrics/) and sigma_r, the RMS difference of the JPEG-weighted DCT
 // frequencies (the error model's unit, codec/level_deviation.h).

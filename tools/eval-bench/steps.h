@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The steps scenario (--steps, docs/results/evaluation.md "Bandwidth from the network"):
 // one run per method over the netns link with feedback while tc tbf's rate
 // changes every `step_requests` requests, before a request, while nothing is in

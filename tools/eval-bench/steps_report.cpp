@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See steps_report.h.
 #include "tools/eval-bench/steps_report.h"
 

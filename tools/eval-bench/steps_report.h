@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What the steps scenario (steps.h) reports: a table per run on stdout and
 // DIR/steps.json, which `tools/plots/plot_results.py steps` draws:
 //

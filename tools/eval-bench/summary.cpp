@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // See summary.h.
 #include "tools/eval-bench/summary.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // From the runs to the rows of the table: per configuration the mean over
 // datasets and poses for each repetition, and the median over repetitions; a
 // -best row takes its best split (baseline_sweep.h) and keeps the whole sweep.

@@ -1,4 +1,5 @@
 #!/bin/bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # What a frame-sized burst gets through tc tbf as eval-bench --link netns sets it up
 # (tools/eval-bench/netns_link.cpp): two network namespaces, a veth pair at MTU 576,
 # tbf at each RATE (bytes/s) on the server side; 40 bursts of 23 UDP datagrams of 548

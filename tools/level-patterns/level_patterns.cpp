@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Draws the block sampling levels of codec/block_levels.h as a PNG for the docs:
 // one 8x8 block per level, the pixels it has sampled coloured by the level that
 // first sampled them; under each, the ray passes its pixels have composited.

@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Figures of gst-balance's benches, drawn with matplotlib from their JSON.
 
   plot_results.py results RESULTS.json [--out DIR]

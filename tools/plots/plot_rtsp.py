@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Figures of tools/rtsp-bench (N viewers of one volray-server), from its JSON.
 
   plot_rtsp.py bench RTSP-BENCH.json --out FILE.png

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # render-bench: the renderer's costs; `render-bench peer` against VTK's mappers
 # (vtk_peer.py, run from the source tree).
 render_bench = executable('render-bench', 'render_bench.cpp', 'peer_bench.cpp',

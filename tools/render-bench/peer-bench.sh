@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Reruns docs/results/render-peers.md's comparison on a build of your choice:
 # the build's render-bench (its renderer is linked in) in peer mode, with this
 # tree's vtk_peer.py and the document's volumes, frame sizes and transfer

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // render-bench peer: the time of a full level-7 render by volraysrc's renderer
 // against VTK 9's vtkGPUVolumeRayCastMapper and vtkFixedPointVolumeRayCastMapper,
 // in one run, on the same inputs, with the three images side by side.

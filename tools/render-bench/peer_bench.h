@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // render-bench peer: volraysrc's renderer against VTK's volume mappers on the
 // same volume, frame size, step, transfer function, window, shading and camera
 // (vtk_peer.py beside this file renders the VTK side).  peer_bench.cpp says how.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // render-bench: what accuracy costs in time, for the progressive raycaster.
 //
 // For each dataset and frame size it prints

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // render-sample-cost: what one sample costs, and what empty-space skipping and
 // the gradient volume save, on real volumes at a real frame size.
 //

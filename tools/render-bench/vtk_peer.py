@@ -1,4 +1,5 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """The VTK side of `render-bench peer`: renders the scene volraysrc rendered with
 vtkGPUVolumeRayCastMapper and vtkFixedPointVolumeRayCastMapper, times them and
 compares their images with volraysrc's.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "tools/rtp-client/receiver_pipeline.h"
 
 #include "tools/common/pipeline_build.h"

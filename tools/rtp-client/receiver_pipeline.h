@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The RTP/UDP client pipeline of pipelines/client-udp.sh, built in code so that
 // rtpbin's signals can be connected before its pads are requested:
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtp-client: the RTP/UDP client of pipelines/client-udp.sh with retransmission.
 // gst-launch cannot give rtpbin its rtprtxreceive (request-aux-receiver) nor
 // set the session's RTCP bandwidth; this program builds the same pipeline in

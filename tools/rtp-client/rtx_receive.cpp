@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "tools/rtp-client/rtx_receive.h"
 
 #include "tools/common/rtp_session.h"

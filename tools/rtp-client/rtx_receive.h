@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RFC 4588 retransmission on the receiving side of rtpbin.
 //
 // rtprtxreceive only works inside rtpbin, between the session and the SSRC

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtp-server: the server of pipelines/server-udp.sh and server-tcp.sh.
 // gst-launch can neither give balanceenc the rtpbin or tcpserversink that
 // carries its stream (an element-valued property) nor give rtpbin its

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "tools/rtp-server/rtx_send.h"
 
 #include "tools/common/rtp_session.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RFC 4588 retransmission on the sending side of rtpbin.
 //
 // rtprtxsend keeps the packets it passed and resends one as the

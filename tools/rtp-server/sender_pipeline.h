@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The server side of pipelines/server-udp.sh and server-tcp.sh, built in code
 // so that balanceenc can be given the element that carries its stream
 // (gst-launch cannot set an element-valued property) and rtpbin its aux

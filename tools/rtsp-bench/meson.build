@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # rtsp-bench: 1..N viewers of a volray-server child process (docs/results/evaluation.md,
 # "Many viewers").  A bench, not a test.
 if rtspserver_dep.found()

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtsp-bench: N viewers of one volray-server on this machine (docs/results/evaluation.md,
 // "Many viewers").  For each N in --clients it starts tools/volray-server as a
 // child process (no login, loopback), connects N clients in this process

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtsp-trace: where a request's frame spends its time between volraynav and
 // the client's frame (docs/results/evaluation.md, "Many viewers", the latency split).  One
 // volray-server (VolrayServer) and one client in this process, so that every

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # scale-bench: refinement at several frame sizes and the per-iteration cost by
 # part (docs/results/iteration-cost.md).  A benchmark, not a test.
 scale_bench_exe = executable('scale-bench', 'scale_bench.cpp',

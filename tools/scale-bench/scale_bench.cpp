@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // scale-bench: the method at several frame sizes, two benchmarks
 // (not tests: they time real rendering on whatever machine runs them).
 //

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The soak (docs/dev/testing.md, "Soak"): a 10-minute
 # loopback session with 2 % loss and a moving camera (soak), and the
 # NULL -> PLAYING -> NULL cycles of every element for a leak checker

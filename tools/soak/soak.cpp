@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // soak: a long loopback session in one process, the way pipelines/server-udp.sh
 // and client-udp.sh run one (tools/rtp-server's and tools/rtp-client's
 // pipelines), watched for memory growth, stalls and errors:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // state-cycles: NULL -> PLAYING -> NULL, N times (default 100), on every
 // element the project's plugins register (balance, volray, balanceeval), for a leak checker
 // to watch: built with -Db_sanitize=address, LeakSanitizer reports what is

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """train_model_smoke: a tiny training run, then balanceenc loads the model it wrote.
 
 1. tools/train-model --out MODEL (48x32, volume size 16, 2 poses): exits 0 and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // train-model: trains the error model of the controller (paper, sec. 4).
 //
 // Renders representative frames fully to level 7 -- every combination of

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's media factory (media_factory.h).
 #include "tools/volray-server/media_factory.h"
 

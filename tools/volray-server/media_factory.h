@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's media factory: one media per client
 // (gst_rtsp_media_factory_set_shared(FALSE)), built element by element,
 //

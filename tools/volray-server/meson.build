@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # volray-server: the RTSP server with a session (media, camera, controller)
 # per client (gst-rtsp-server; optional: without libgstrtspserver-1.0-dev
 # neither it nor its tests are built).

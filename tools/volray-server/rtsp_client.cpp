@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's client connection (rtsp_client.h).
 #include "tools/volray-server/rtsp_client.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's client connection: a GstRTSPClient that remembers the
 // sessions it set up, refuses (454) every request that names another
 // connection's session, and takes frame requests in SET_PARAMETER for its own

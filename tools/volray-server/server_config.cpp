@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's configuration (server_config.h).
 #include "tools/volray-server/server_config.h"
 

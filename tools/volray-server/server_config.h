@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's configuration: what it serves (mounts), how (frame size,
 // encoder start values, more element properties) and to whom (a users file,
 // TLS), read from the command line, the users file and the mount arguments.

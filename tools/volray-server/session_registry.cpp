@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's registry of its media (session_registry.h).
 #include "tools/volray-server/session_registry.h"
 

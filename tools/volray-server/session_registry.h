@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // What volray-server knows of its media while they live: one entry per media
 // (its mount, its volraysrc and balanceenc, the figures of its
 // balanceenc-frame messages) and the server's counters.  Shared by the server,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's SET_PARAMETER body parser (set_parameter_body.h).
 #include "tools/volray-server/set_parameter_body.h"
 

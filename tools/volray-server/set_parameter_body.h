@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The body of a SET_PARAMETER (text/parameters, RFC 2326 section 10.9) as
 // volray-server reads it: lines "volray-request: <base64 of a frame request>"
 // (volraynav protocol=rtsp sends them), each handed to the session's

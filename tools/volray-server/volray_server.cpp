@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's core (see volray_server.h): the GstRTSPServer with its
 // authentication, TLS and one media factory per mount.
 #include "tools/volray-server/volray_server.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's core (docs/user/remote-sessions.md, "Many viewers: volray-server"): an RTSP
 // server on gst-rtsp-server that gives every client a session of its own,
 //

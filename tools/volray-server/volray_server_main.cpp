@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server: many viewers, each with a view of their own, over RTSP
 // (docs/user/remote-sessions.md, "Many viewers: volray-server").
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's browser side (web_server.h).
 #include "tools/volray-server/web_server.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's browser side (docs/design/servers.md, "The browser
 // viewer"): an HTTP server (libsoup 3; HTTPS with the configuration's
 // certificate) beside the RTSP one, on its own port (--http):

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // One browser session of volray-server (web_session.h).
 #include "tools/volray-server/web_session.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // One browser session of volray-server (docs/design/web-viewer.md, "The
 // WebSocket protocol"): a WebSocket at /ws/NAME and a pipeline of its own,
 //

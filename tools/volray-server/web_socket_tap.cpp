@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A stand-in for a tcpserversink's client signals (web_socket_tap.h).
 #include "tools/volray-server/web_socket_tap.h"
 

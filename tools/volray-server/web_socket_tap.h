@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The TCP socket of a web session, as balanceenc's TCP feedback reads it.
 //
 // balanceenc measures a TCP link from TCP_INFO of the client sockets of the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The parts of the C++ runtime that Debian's wasm32 libc++abi leaves out.
 //
 // Thread-local destructors: the module is single-threaded and lives as long as

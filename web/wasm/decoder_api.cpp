@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The C API of codec/'s Decoder for WebAssembly (web/decoder.js loads it):
 // the browser decodes with this project's decoder, not with a second one.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // web/meson.build's check that clang can build C++ for wasm32-wasi.
 #include <stdexcept>
 #include <string>

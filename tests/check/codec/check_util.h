@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers for the element tests: RGBA test buffers, PSNR, pulling a harness dry.
 #pragma once
 

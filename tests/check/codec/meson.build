@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstHarness / GstCheck tests of balanceenc and balancedec.
 foreach t : ['balance_elements', 'balance_vs_jpeg', 'balance_rtp', 'balance_payloader']
   env = base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / t + '.registry'}

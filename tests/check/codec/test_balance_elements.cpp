@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc / balancedec with GstHarness: caps, key frames (interval, force-key-
 // unit), the volray meta, latency, round trips, and the decoder's error policy
 // (no key frame first, lost reference, corrupt data and max-errors, wrong

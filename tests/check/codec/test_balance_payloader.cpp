@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtpbalancepay / rtpbalancedepay: packets fit the MTU and rebuild the frame
 // byte for byte; a dropped packet (a whole slice, a fragment, the marker packet)
 // costs only its slice, and balancedec shows the frame with the old pixels

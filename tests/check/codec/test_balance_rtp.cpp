@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // End to end over RTP/UDP on loopback: balanceenc ! rtpgstpay ! rtpbin (AVPF) ->
 // udp -> netsim (2 % random loss, plus two forced losses so the path is always
 // exercised) -> rtpbin -> rtpgstdepay ! balancedec.  The encoder makes key frames

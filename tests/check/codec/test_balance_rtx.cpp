@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Retransmission end to end over RTP/UDP on loopback, receiver built by
 // tools/rtp-client's ReceiverPipeline (rtprtxreceive as rtpbin's aux receiver):
 //

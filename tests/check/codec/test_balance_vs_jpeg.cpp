@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Our full-level intra frame against jpegenc at equal quality on the same frames,
 // both at 4:4:4: jpegenc is fed Y444 with JPEG full-range colorimetry (its SOF
 // then has 1x1 sampling for all components, checked below).  jpegdec in 1.22

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """What the eval-bench checks (check_*.py beside this file) share: running the
 bench with a time limit, finding the network namespaces it left behind, the
 numbers of a configuration row, and the verdict line."""

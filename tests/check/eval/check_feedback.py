@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Smoke test of the netns link with feedback: eval-bench --quick --feedback on
 balanceenc (two wrong start guesses) and x264, then the steps scenario with 4
 requests per step.  Skipped (77) where the bench cannot make network

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Smoke test of the kernel-shaped link: eval-bench --quick --link netns on one
 configuration per method.  Skipped (77) where the bench cannot make network
 namespaces (not root, no iproute2, no veth/tbf); otherwise the JSON must say

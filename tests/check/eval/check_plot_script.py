@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """tools/plots/plot_results.py on small documents: `results` (a results.json as
 eval-bench writes it, with missing values as null and an unavailable
 configuration), `fit`, `series` and `steps` (a steps.json with a frame never

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """CI smoke test: eval-bench --quick must finish and its JSON must hold every
 configuration; each available one with finite numbers and frames shown, each
 unavailable one with a reason (only allowed while balanceenc lacks its controller);

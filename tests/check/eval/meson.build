@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The evaluation's link shaper (balanceshaper).
 test('balanceshaper',
   executable('check_balanceshaper', 'test_shaper.cpp', dependencies : check_deps),

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The -best baseline rows' choice of split: the highest MS-SSIM among the splits
 // that keep 95 % of frames within T; if none does, the one with the most frames
 // within T, and the row says so.

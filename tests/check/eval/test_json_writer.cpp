@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // eval-bench's JSON writer: every string escaped (quotes, backslashes, control
 // characters, invalid UTF-8), non-finite numbers as null, commas and nesting
 // placed by the writer, misuse rejected.  Documents are checked as text; that

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceshaper: buffers leave no earlier than the link model says, in order, none
 // dropped; events keep their place; rate changes live; teardown with a full queue.
 // Only lower bounds on time are asserted (sleeping is never shorter than asked),

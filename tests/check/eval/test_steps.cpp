@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The steps scenario's per-step figures (tools/eval-bench/steps.h): requests
 // over T and 2 T, the frames before the first within 2 T, the time to recover
 // (the first of kRecoveryRun frames in a row within T) and the share within T

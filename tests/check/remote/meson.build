@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Remote sessions (docs/user/remote-sessions.md): frame requests at volraysrc and volraynav, and
 # whole sessions between pipelines on loopback.
 remote_check_deps = check_deps + [frame_request_dep, gio_dep,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers of the remote-session tests: loopback sockets, request messages,
 // waiting on element statistics with a bound (never on wall-clock speed).
 #pragma once

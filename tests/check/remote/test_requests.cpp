@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Frame requests at volraysrc (request-port) and volraynav's requests, over real
 // loopback sockets: a request changes the camera and the frames; malformed,
 // oversized, replayed and refused messages are dropped, counted and never stop

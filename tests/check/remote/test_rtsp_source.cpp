@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volraynav protocol=rtsp finds its RTSP source by what it can do: the first
 // element upstream with rtspsrc's "set-parameter" action signal, whatever its
 // factory; or the application wires it with the rtsp-source property.  A fake

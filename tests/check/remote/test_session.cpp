@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Whole remote sessions on loopback (127.0.0.1), server and clients as separate
 // pipelines in one process, the frame request path of pipelines/server-*.sh and
 // client-*.sh without their RTCP (test_session_scripts.py runs the scripts):

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """The session scripts end to end: pipelines/server-*.sh and client-*.sh run
 as subprocesses, as a user starts them, for a few seconds.
 

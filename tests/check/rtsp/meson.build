@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # tools/volray-server with rtspsrc clients in the same process (small frames):
 # separate views, requests bound to their session, 401, bad requests counted,
 # a client leaving, 20 connect/disconnect cycles at flat memory.  Only where

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // tools/volray-server (VolrayServer) with real RTSP clients in this process:
 // rtspsrc ! rtpbalancedepay ! balancedec ! volraynav protocol=rtsp ! appsink,
 // small frames.  Two clients with different cameras get different frames; one

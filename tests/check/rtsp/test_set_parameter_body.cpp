@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's SET_PARAMETER body parser (tools/volray-server/set_parameter_body.h)
 // on its own: what goes to volraysrc, what is named back, the answer.
 #include "tools/volray-server/set_parameter_body.h"

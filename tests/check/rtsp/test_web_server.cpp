@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // volray-server's browser side (tools/volray-server/web_server.h) with libsoup
 // clients in this process, small frames: 401 without or with wrong
 // credentials (page and socket), 200 and the volume list with them, the page

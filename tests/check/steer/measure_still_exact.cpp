@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Measures a still view's way to the exact image (docs/results/still-views.md):
 //   volraysrc is-live=true ! balanceenc latency=L bandwidth=B ! balanceshaper rate=B
 //     ! balancedec

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # GstCheck tests of balanceenc's controller (docs/design/balanceenc.md).
 foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change', 'still_exact']
   env = base_test_env + {

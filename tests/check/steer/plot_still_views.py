@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Plots measure_still_exact's lines (docs/results/still-views.md): bytes and
 time from the camera stopping to the exact image, per frame size and bandwidth,
 against the level-7 image sent once as PNG and as lossless WebP.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers for the tests that run a sender and a receiver rtpbin on loopback
 // RTP with TWCC (test_twcc_loopback, test_rate_change): sockets bound by the
 // test on 127.0.0.1 port 0, so that parallel runs cannot collide, and the

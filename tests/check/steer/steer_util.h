@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers for the controller tests: pipelines run to EOS, the balanceenc-frame
 // messages they post, test images, steered iterations through a harness.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc on a link whose rate changes under the session, and from a wrong
 // start value: it must find the rate through TWCC, and the frames must fit it.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Refinement at frame sizes where the controller used to stop early (issue
 // 10): with a latency budget far above what the frame needs (60 s, so the
 // outcome does not depend on the machine's speed) and a link far wider than

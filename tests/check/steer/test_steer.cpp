@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc as the paper's controller: the steering loop with volraysrc, alpha
 // against bandwidth, TWCC feedback, degenerate frames and links, model errors.
 // Assertions are on structure and trends, never on how fast this machine is.

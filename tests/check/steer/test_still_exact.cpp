@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A still view converges to the direct level-7 render byte for byte (lossless
 // frames after the lossy ones, codec/encoder.h emit_lossless); the decoder marks
 // exactly those frames with GstBalanceExact; a moving camera never sends a

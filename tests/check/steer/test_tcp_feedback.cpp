@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc's TCP feedback (gst/balance_tcp_feedback.h) on loopback: the
 // encoder's `tcp-sink` is the tcpserversink of an RTP/TCP stream
 // (rtpbalancepay ! rtpstreampay), a client pipeline connects, and TCP_INFO of

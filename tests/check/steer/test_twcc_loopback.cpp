@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // End to end on loopback RTP with TWCC: volraysrc ! balanceenc ! rtpgstpay (TWCC
 // header extension) ! rtpbin (AVPF) ! udpsink 127.0.0.1 -> udpsrc ! rtpbin !
 // rtpgstdepay ! balancedec ! fakesink, RTCP both ways.  The receiver's TWCC

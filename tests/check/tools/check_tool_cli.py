@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """The command-line tools as a newcomer first meets them:
 
   help    every tool given as TOOL... answers --help on stdout with status 0,

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The tools from the command line (check_tool_cli.py): --help everywhere, the
 # build's plugin found without GST_PLUGIN_PATH, volray-server's mount checks,
 # rtp-client's defaults against pipelines/server-udp.sh.

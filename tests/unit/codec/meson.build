@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Unit tests of the codec library (GoogleTest, no GStreamer).
 foreach t : ['transforms', 'roundtrip', 'bitstream', 'kernels', 'slices', 'rtp_depacketizer', 'lossless']
   test('codec_' + t,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Malformed and out-of-order input: every failure is a clear exception, the
 // decoder never crashes, and it recovers at the next key frame.
 #include <gtest/gtest.h>

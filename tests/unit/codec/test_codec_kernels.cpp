@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The speed kernels: the AVX2 path against the baseline path (bit-identical
 // coefficients, bitstreams and pixels; skipped where the CPU has no AVX2), the
 // block coder against a plain reference coder written from the format in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Lossless frames: the decoded image reaches the encoder's target byte for
 // byte, the exact flag only on an exact image, corrupt residuals rejected.
 #include <gtest/gtest.h>

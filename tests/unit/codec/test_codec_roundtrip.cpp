@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Encoder -> decoder round trips: PSNR per level and alpha, exact samples at
 // fine quantization, tiny residual frames for a still scene, bit-exact
 // determinism, the size probe, and the controller's deviation signal.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // rtpbalancedepay's parsing and reassembly (codec/rtp_depacketizer.h) on the
 // payloads of rtpbalancepay's packer (codec/rtp_packetizer.h), without
 // GStreamer: byte-exact rebuild, a lost fragment, late and reordered packets,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Slices (bitstream version 3): the encoder's slicing, and partial decoding of
 // frames whose slices are marked missing (as rtpbalancedepay writes them):
 // the other slices decode exactly as in the complete frame, the missing one

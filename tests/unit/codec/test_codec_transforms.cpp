@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The transforms against direct definitions: the AAN DCT pair against the
 // orthonormal DCT sum, the sparse DCT's conditioning and interpolation, the
 // quality <-> alpha mapping and the quantization steps against libjpeg's.

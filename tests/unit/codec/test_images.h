@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Synthetic test frames for the codec tests: smooth shaded blobs on a dark
 // background with a few hard edges, like a volume rendering, and plain noise.
 #pragma once

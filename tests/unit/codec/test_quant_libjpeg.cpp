@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The one quality -> alpha mapping (codec/quant_tables.h) against libjpeg
 // itself: jpeg_set_quality(q, force_baseline) gives the quantization steps
 // jpegenc uses at quality q; quant_steps(alpha_from_quality(q)) must give the

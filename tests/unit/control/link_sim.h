@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A simulated bottleneck link and a TWCC sender on a virtual clock, for the
 // bandwidth estimator's tests (tests/unit/control/test_bandwidth_estimator.cpp).
 //

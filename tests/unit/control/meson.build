@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Unit tests of control/ (docs/design/control.md).
 control_tests = {
   'control_error_model' : 'test_error_model.cpp',

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A small simulated renderer, codec and network for controller tests: error
 // decays geometrically with the block level, compressed size grows like
 // log(1 + detail / alpha) per frequency, the link is a bottleneck of a

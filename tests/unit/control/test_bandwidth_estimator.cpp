@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Bandwidth / latency estimation from packet feedback, lateness and RTCP.
 #include <gtest/gtest.h>
 

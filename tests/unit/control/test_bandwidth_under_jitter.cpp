@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The bandwidth estimate on a simulated link (link_sim.h) whose receiver is
 // busy: stalls that delay and batch its receive times.  Bounds on planned /
 // link: at capacity, from 1.5 s on (a start 4x too high fills the 0.5 s

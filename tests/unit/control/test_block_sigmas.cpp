@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // SigmaTracker (the encoder's per-block sigmas) and block_samples (the
 // trainer's), which must agree on the conventions.
 #include <gtest/gtest.h>

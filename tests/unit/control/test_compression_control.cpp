@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Compression control (byte budgets, size model, alpha) and interrupt rules.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // GCC's delay-gradient detector (control/delay_gradient.h) on synthetic groups.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The delivery loop's planned arrivals and report matching (control/delivery_tracker.h).
 #include <gtest/gtest.h>
 

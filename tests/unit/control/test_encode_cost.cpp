@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The encode cost estimate: a frame's cost and the median of the last frames
 // (control/encode_cost.h).
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Error model: ridge fit of the cubic, degenerate training data, clamped
 // predictions, the alpha grid, and the model file's validation.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame controller on a virtual clock against the simulation of sim.h:
 // 600 blocks (each standing for 16 of a 1024x600 frame), 1.2 M pass rays/s
 // (a full refinement takes 128 ms of the 150 ms target), 5 ms one-way

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Frame request messages (control/frame_request.h): round trip, strict
 // validation of every field, replay filtering, the echo.
 #include <gtest/gtest.h>

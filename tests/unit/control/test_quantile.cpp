@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // control/quantile.h and control/rate_clamp.h: the order statistics the
 // controllers take, against sorted copies, and the clamps' edge cases.
 #include <gtest/gtest.h>

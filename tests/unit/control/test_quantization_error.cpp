@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The sampled RMS quantization error of an analysed frame (control/quantization_error.h).
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // TCP's rate samples pooled per frame interval (control/rate_sample_pool.h).
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // RequestLatency (control/request_latency.h): which request a frame answers,
 // coalescing of older requests, repeats, other clients, ageing, the report.
 #include <gtest/gtest.h>

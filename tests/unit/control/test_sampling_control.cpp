@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Sampling control: ray costs, throughput smoothing, ranking and selection.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writes small synthetic DICOM slices with GDCM's own writer for the DICOM
 // reader's tests: one element at a time, so a test can leave out or spoil any
 // of them.

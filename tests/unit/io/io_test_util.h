@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Shared helpers of the render/io tests: a private temporary directory, file
 // writers for synthetic NIfTI-1 / NRRD / raw files (written byte by byte here,
 // independently of the readers), the real-volume cache, and error matching.

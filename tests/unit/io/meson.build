@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Unit tests of render/io (volume loaders, datasets, transfer functions, camera
 # paths).  The real-volume tests read BALANCE_TEST_CACHE (tests/data/fetch.sh)
 # and skip with a message when the files are absent.

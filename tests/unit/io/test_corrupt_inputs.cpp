@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Robustness: deterministic random corruptions of valid NRRD, NIfTI and
 // control-point files.  Each must either load consistently or throw the
 // module's error type: never another exception, a crash or a huge allocation

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Procedural datasets: formulas at sample points, structure, determinism.
 #include <cmath>
 

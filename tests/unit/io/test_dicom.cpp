@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The DICOM series reader on synthetic series written with GDCM: voxel
 // values after the rescale, spacing, slice order by position (not by name or
 // InstanceNumber), the window, and the errors for gaps, duplicates, truncated

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // NIfTI-1 reader on synthetic files written by io_test_util.h's header writer:
 // each supported type, byte order, scaling, 4-D, and every broken-file path.
 #include <cmath>

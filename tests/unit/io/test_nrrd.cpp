@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // NRRD reader on synthetic files: encodings, byte/line skip, detached headers,
 // spacing fields, and each kind of broken header or data.
 #include "io_test_util.h"

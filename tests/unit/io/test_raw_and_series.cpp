@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Headerless volumes, dispatch by name, voxel type names, and %d time series.
 #include "io_test_util.h"
 #include "render/io/volume.h"

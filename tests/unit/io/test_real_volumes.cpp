@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The loaders on real volumes from Debian packages (tests/data/fetch.sh).
 // Expected figures were computed independently of this code, by a few lines of
 // Python (struct + gzip) reading the headers and samples of each file:

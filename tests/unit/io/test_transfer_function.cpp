@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Transfer functions: tables from control points, presets, the file format.
 #include "io_test_util.h"
 #include "render/io/transfer_function.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // finalize_volume: range, automatic window (percentiles), NaN policy and the
 // degenerate cases, checked against a sort-based reference.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Metrics against definitions and against ffmpeg's psnr and ssim filters on the same
 // images (ffmpeg reads them as raw video).  Required: PSNR within 0.01 dB, SSIM within
 // 0.001; identical images give PSNR +inf and MS-SSIM 1.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The GL renderer against an independent CPU reference (needs EGL: Mesa
 # surfaceless on machines without a GPU).
 test('raycaster',

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "reference_raycaster.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // An independent CPU raycaster for tests: the same conventions as the GLSL
 // renderer (docs/design/rendering.md) written plainly in double precision, so the GPU
 // result can be checked pixel by pixel.

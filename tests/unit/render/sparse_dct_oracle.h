@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // An independent sparse-DCT reconstruction for tests, written from the
 // definition in docs/design/codec.md rather than from render/ or codec/:
 //

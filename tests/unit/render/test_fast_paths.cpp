@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Empty-space skipping and precomputed gradients: the min/max grid, the
 // occupancy and the distance map against brute force, the gradient rule, and
 // the GL renderer with skipping on against off (the same image, byte for byte,

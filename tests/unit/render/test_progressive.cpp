@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Block-level bookkeeping: every sample of a block is scheduled exactly once on
 // its way to level 7, and the ray counts match the level definition.
 #include <gtest/gtest.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The GLSL raycaster against the CPU reference, and progressive refinement
 // against the direct render (Mesa llvmpipe or any EGL device; tiny sizes).
 #include <gtest/gtest.h>

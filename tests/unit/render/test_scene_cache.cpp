@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // SceneCache (render/scene_cache.h): which volume and transfer function a frame
 // needs, and when they go to the renderer.  A recorder stands in for the
 // renderer, so no GL context is needed; volumes are small raw files or datasets.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // VolumeCache (render/volume_cache.h): one copy per key while someone holds
 // it, freed with the last holder, one load for concurrent askers, a failed
 // load cached as nothing; SceneCache instances showing the same file share it.
