@@ -49,7 +49,7 @@ volray_plugin_sources += files('gstvolraysrc.cpp', 'volraysrc_settings.cpp', 'vo
 # Remote sessions: volraysrc's request receiver and the client-side volraynav
 # element (the back-channel message is control/frame_request).
 volray_plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp', 'volraynav_sender.cpp',
-  'volraynav_socket.cpp', 'volraynav_rtsp.cpp', 'volray_camera_props.cpp')
+  'volraynav_socket.cpp', 'volraynav_rtsp.cpp', 'volray_camera_props.cpp', 'volray_vector.cpp')
 gstvolray_plugin = library('gstvolray', volray_plugin_sources,
   cpp_args : plugin_args,
   include_directories : top_inc,

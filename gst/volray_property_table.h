@@ -7,11 +7,13 @@
 //
 // A row stores its value in a field of the settings (`field` returns its
 // address, of the C++ type its kind names below) or, where the property's
-// type is not the field's (an enum naming a string, a GstValueArray filling a
+// type is not the field's (an enum naming a string, a GstVolrayVector filling a
 // vector), through `set` / `get` conversions of its own.
 #pragma once
 
 #include <gst/gst.h>
+
+#include "gst/volray_vector.h"
 
 #include <string>
 
@@ -25,7 +27,7 @@ enum class PropKind {
   Double,   // double
   String,   // std::string; a NULL value sets the default ("" when it is NULL, and reads back as NULL)
   Enum,     // int, of enum_type
-  Array,    // GstValueArray of doubles: set / get only
+  Array,    // GstVolrayVector of doubles (volray_vector.h): set / get only
 };
 
 template <class S>
@@ -113,11 +115,7 @@ GParamSpec *prop_spec(const PropRow<S> &r) {
     case PropKind::Enum:
       return g_param_spec_enum(r.name, r.nick, r.blurb, r.enum_type(), gint(r.def), flags);
     case PropKind::Array:
-      return gst_param_spec_array(
-          r.name, r.nick, r.blurb,
-          g_param_spec_double("value", "Value", "One component", r.dmin, r.dmax, r.def,
-                              static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)),
-          flags);
+      return g_param_spec_boxed(r.name, r.nick, r.blurb, GST_TYPE_VOLRAY_VECTOR, flags);
   }
   return nullptr;
 }

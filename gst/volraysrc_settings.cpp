@@ -78,25 +78,15 @@ void get_raw_type(const VolraySrcSettings &s, GValue *v) {
     if (kVoxelTypes[i] == s.raw.type) g_value_set_enum(v, static_cast<gint>(i));
 }
 
-// The doubles of a GstValueArray; false unless exactly `n` finite ones.
+// The components of a GstVolrayVector; false unless exactly `n` finite ones.
 bool array_values(const GValue *v, guint n, std::vector<double> &out) {
-  if (gst_value_array_get_size(v) != n) return false;
-  out.clear();
-  for (guint i = 0; i < n; ++i) {
-    const GValue *e = gst_value_array_get_value(v, i);
-    if (!G_VALUE_HOLDS_DOUBLE(e) || !std::isfinite(g_value_get_double(e))) return false;
-    out.push_back(g_value_get_double(e));
-  }
+  out = volray_vector_values(v);
+  if (out.size() != n) return false;
+  for (double d : out)
+    if (!std::isfinite(d)) return false;
   return true;
 }
-void set_array(GValue *v, std::initializer_list<double> values) {
-  for (double d : values) {
-    GValue e = G_VALUE_INIT;
-    g_value_init(&e, G_TYPE_DOUBLE);
-    g_value_set_double(&e, d);
-    gst_value_array_append_and_take_value(v, &e);
-  }
-}
+void set_array(GValue *v, std::initializer_list<double> values) { volray_vector_set(v, std::vector<double>(values)); }
 
 bool set_raw_spacing(VolraySrcSettings &s, const GValue *v) {
   std::vector<double> f;
@@ -114,7 +104,7 @@ void get_raw_spacing(const VolraySrcSettings &s, GValue *v) {
 // clip-box: an empty array clips nothing; six numbers are lo and hi corners.
 bool set_clip_box(VolraySrcSettings &s, const GValue *v) {
   std::vector<double> f;
-  if (gst_value_array_get_size(v) == 0) {
+  if (volray_vector_values(v).empty()) {
     s.features.clip = false;
     return true;
   }
@@ -128,7 +118,7 @@ bool set_clip_box(VolraySrcSettings &s, const GValue *v) {
   return true;
 }
 void get_clip_box(const VolraySrcSettings &s, GValue *v) {
-  if (!s.features.clip) return;
+  if (!s.features.clip) return set_array(v, {});
   set_array(v, {s.clip_lo.x, s.clip_lo.y, s.clip_lo.z, s.clip_hi.x, s.clip_hi.y, s.clip_hi.z});
 }
 
@@ -212,8 +202,9 @@ const VolraySrcRow kVolraySrcRows[] = {
         PropKind::UInt64, kReady, kFrame}
         .ints(0, G_MAXUINT64, 0)
         .at(FIELD(guint64, raw.header_skip)),
-    Row{PROP_RAW_SPACING, "raw-spacing", "Raw spacing", "Voxel spacing <x, y, z> of the .raw volume", PropKind::Array,
-        kReady, kFrame}
+    Row{PROP_RAW_SPACING, "raw-spacing", "Raw spacing",
+        "Voxel spacing <x, y, z> of the .raw volume, default <1, 1, 1> (x,y,z parses too)", PropKind::Array, kReady,
+        kFrame}
         .doubles(0.0, G_MAXFLOAT, 1.0)
         .convert(set_raw_spacing, get_raw_spacing),
     Row{PROP_TIMESTEP, "timestep", "Time step", "Time step of a series location (%d); clamped", PropKind::Int, kLive,
@@ -244,7 +235,9 @@ const VolraySrcRow kVolraySrcRows[] = {
         .boolean(DEFAULT_JITTER)
         .at(FIELD(bool, features.jitter)),
     Row{PROP_CLIP_BOX, "clip-box", "Clip box",
-        "<x0, y0, z0, x1, y1, z1> in [0,1] of the volume box; empty (<>): no clipping", PropKind::Array, kLive, kFrame}
+        "<x0, y0, z0, x1, y1, z1> in [0,1] of the volume box (x0,y0,z0,x1,y1,z1 parses too); empty (<>, the default): "
+        "no clipping",
+        PropKind::Array, kLive, kFrame}
         .doubles(-G_MAXFLOAT, G_MAXFLOAT, 0.0)
         .convert(set_clip_box, get_clip_box),
     Row{PROP_STEP, "step", "Step", "Reference (level 7) ray step in voxel lengths", PropKind::Double, kLive, kFrame}

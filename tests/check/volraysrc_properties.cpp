@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // volraysrc's typed properties: the closed sets as enums (dataset, raw-type)
-// and the vectors as GstValueArray (clip-box, raw-spacing), set from
+// and the vectors as GstVolrayVector (clip-box, raw-spacing), set from
 // gst-launch spellings and read back as set; the camera properties shared
 // with volraynav.
 #include <gst/check/gstcheck.h>
@@ -29,14 +29,16 @@ static std::string serialized(GstElement *e, const char *name) {
   return out;
 }
 
+// A vector property's components, read through its text form ("<a, b, c>").
 static std::vector<double> doubles(GstElement *e, const char *name) {
-  GValue v = G_VALUE_INIT;
-  g_value_init(&v, GST_TYPE_ARRAY);
-  g_object_get_property(G_OBJECT(e), name, &v);
+  std::string s = serialized(e, name);
+  fail_unless(s.size() >= 2 && s.front() == '<' && s.back() == '>', "%s serialized as \"%s\"", name, s.c_str());
+  s = s.substr(1, s.size() - 2);
   std::vector<double> out;
-  for (guint i = 0; i < gst_value_array_get_size(&v); ++i)
-    out.push_back(g_value_get_double(gst_value_array_get_value(&v, i)));
-  g_value_unset(&v);
+  gchar **parts = g_strsplit(s.c_str(), ",", -1);
+  for (gchar **p = parts; *p; ++p)
+    if (g_strstrip(*p)[0] != '\0') out.push_back(g_ascii_strtod(*p, nullptr));
+  g_strfreev(parts);
   return out;
 }
 
@@ -89,6 +91,21 @@ GST_START_TEST(test_parse_launch_spellings) {
   fail_unless(doubles(src, "clip-box") == std::vector<double>({0, 0.25, 0, 1, 1, 0.5}));
   fail_unless(doubles(src, "raw-spacing") == std::vector<double>({1, 2, 3.5}));
   gst_object_unref(src);
+
+  // The comma strings of the string properties these were parse too.
+  src = gst_parse_launch("volraysrc clip-box=0,0,0,1,1,0.5 raw-spacing=\"0.5, 0.5, 2\"", &err);
+  fail_unless(src != nullptr && err == nullptr, "%s", err ? err->message : "");
+  fail_unless(doubles(src, "clip-box") == std::vector<double>({0, 0, 0, 1, 1, 0.5}));
+  fail_unless(doubles(src, "raw-spacing") == std::vector<double>({0.5, 0.5, 2}));
+  gst_object_unref(src);
+  // Neither spelling takes what is not a list of numbers.
+  for (const char *junk : {"volraysrc clip-box=0,0,x,1,1,1", "volraysrc clip-box=\"<0, 0, 0, 1, 1\"",
+                           "volraysrc raw-spacing=1,,2", "volraysrc raw-spacing=1,2,nan"}) {
+    GstElement *b = gst_parse_launch(junk, &err);
+    fail_unless(err != nullptr, "%s parsed", junk);
+    g_clear_error(&err);
+    if (b) gst_object_unref(b);
+  }
 
   GstElement *bad = gst_parse_launch("volraysrc dataset=teapot", &err);
   fail_unless(err != nullptr);
