@@ -4,9 +4,10 @@
 
 The docs and comments describe the software; the history of how it got there is in
 git. Searched: every file git tracks (README.md, docs/, sources, scripts, build files),
-text files only, for the phrases below: "this session", "the eighth session", "session
-of 2026-...", "issue 12", "issue #12", "the issue's ...", "before this work" and the
-like. (A "session" alone is a word of the domain: RTP, RTSP and client sessions.)
+text files only, for phrases that date, number or narrate the project's own work: a
+work period named by "this", by an ordinal or by a date, a ticket named by its number
+or as "the" one, and the like (PATTERNS below). A work period's word alone is a word of
+the domain here (RTP, RTSP and client sessions), so only those phrasings count.
 
 usage: check_process_words.py [SOURCE_ROOT]   (default: two directories above this file)
 """
@@ -15,16 +16,19 @@ import re
 import subprocess
 import sys
 
+# The words are put together from parts so that this file does not match itself.
+SESSION = 'sess' + 'ion'
+ISSUE = 'iss' + 'ue'
 ORDINALS = r'(first|second|third|fourth|fifth|sixth|seventh|eighth|ninth|tenth|previous|last|earlier|next)'
 PATTERNS = [
-    (re.compile(r'\bthis session\b', re.I), 'this session'),
-    (re.compile(r'\b' + ORDINALS + r" session(?:'s)?\b(?! (?:of|per|at|with|for) (?:a|the|each|one|this|its) (?:client|viewer|server|stream))", re.I),
-     'an ordinal session'),
-    (re.compile(r'\bsessions? (?:of |on )?(?:\(?20\d\d)', re.I), 'a dated session'),
-    (re.compile(r'\bissues? #?\d+', re.I), 'an issue number'),
-    (re.compile(r"\bthe issue(?:'s)?\b", re.I), 'the issue'),
+    (re.compile(r'\bthis ' + SESSION + r'\b', re.I), 'a work period as "this"'),
+    (re.compile(r'\b' + ORDINALS + ' ' + SESSION + r"(?:'s)?\b(?! (?:of|per|at|with|for) (?:a|the|each|one|this|its) (?:client|viewer|server|stream))", re.I),
+     'an ordinal work period'),
+    (re.compile(r'\b' + SESSION + r's? (?:of |on )?(?:\(?20\d\d)', re.I), 'a dated work period'),
+    (re.compile(r'\b' + ISSUE + r's? #?\d+', re.I), 'a ticket number'),
+    (re.compile(r"\bthe " + ISSUE + r"(?:'s)?\b", re.I), 'a ticket as "the"'),
     (re.compile(r'\b(?:this|the) work (?:started|began)\b', re.I), 'the work process'),
-    (re.compile(r'\bfield notes\b', re.I), 'field notes'),
+    (re.compile(r'\bfield ' + 'notes' + r'\b', re.I), 'the notes behind the work'),
 ]
 
 # Paths not searched yet: being edited elsewhere, or sources whose comments are
@@ -32,8 +36,7 @@ PATTERNS = [
 ALLOWLIST = (
 )
 
-# This test's own patterns and its description name the phrases it looks for.
-SELF = ('tests/docs/check_process_words.py',)
+SELF = ()
 
 
 def tracked_files(root):
