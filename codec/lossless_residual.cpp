@@ -15,36 +15,36 @@ void lossless_residual(const uint8_t *target, size_t target_stride, const uint8_
   }
 }
 
-void lossless_predict(LosslessMode mode, const uint8_t *planes, int width, int rows, uint8_t *errors) {
+namespace {
+
+// Both directions of the predictor: the prediction of a sample is its left or
+// upper neighbour in the residual planes (`inverse`: the planes being
+// rebuilt, which hold that neighbour already), and `out` = `in` -/+ it.
+void lossless_predict_pass(LosslessMode mode, bool inverse, const uint8_t *in, int width, int rows, uint8_t *out) {
   const size_t n = static_cast<size_t>(width) * rows;
   for (int c = 0; c < 4; ++c) {
-    const uint8_t *r = planes + c * n;
-    uint8_t *e = errors + c * n;
+    const uint8_t *src = in + c * n;
+    uint8_t *dst = out + c * n;
+    const uint8_t *planes = inverse ? dst : src;
     for (int y = 0; y < rows; ++y)
       for (int x = 0; x < width; ++x) {
         const size_t i = static_cast<size_t>(y) * width + x;
         uint8_t p = 0;
-        if (mode == LosslessMode::kLeft && x > 0) p = r[i - 1];
-        if (mode == LosslessMode::kUp && y > 0) p = r[i - width];
-        e[i] = static_cast<uint8_t>(r[i] - p);
+        if (mode == LosslessMode::kLeft && x > 0) p = planes[i - 1];
+        if (mode == LosslessMode::kUp && y > 0) p = planes[i - width];
+        dst[i] = static_cast<uint8_t>(inverse ? src[i] + p : src[i] - p);
       }
   }
 }
 
+}  // namespace
+
+void lossless_predict(LosslessMode mode, const uint8_t *planes, int width, int rows, uint8_t *errors) {
+  lossless_predict_pass(mode, false, planes, width, rows, errors);
+}
+
 void lossless_unpredict(LosslessMode mode, const uint8_t *errors, int width, int rows, uint8_t *planes) {
-  const size_t n = static_cast<size_t>(width) * rows;
-  for (int c = 0; c < 4; ++c) {
-    const uint8_t *e = errors + c * n;
-    uint8_t *r = planes + c * n;
-    for (int y = 0; y < rows; ++y)
-      for (int x = 0; x < width; ++x) {
-        const size_t i = static_cast<size_t>(y) * width + x;
-        uint8_t p = 0;
-        if (mode == LosslessMode::kLeft && x > 0) p = r[i - 1];
-        if (mode == LosslessMode::kUp && y > 0) p = r[i - width];
-        r[i] = static_cast<uint8_t>(e[i] + p);
-      }
-  }
+  lossless_predict_pass(mode, true, errors, width, rows, planes);
 }
 
 void lossless_apply(const uint8_t *planes, const uint8_t *base, size_t base_stride, int width, int rows, uint8_t *out,

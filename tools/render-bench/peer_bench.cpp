@@ -19,6 +19,8 @@
 // says where the renderers still differ.  Markdown on stdout, --json for tools.
 #include "tools/render-bench/peer_bench.h"
 
+#include "tools/render-bench/bench_stats.h"
+
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -80,10 +82,7 @@ struct CaseResult {
   std::vector<PeerResult> peers;
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? NAN : v[v.size() / 2];
-}
+double median(std::vector<double> v) { return bench_median(std::move(v), NAN); }
 
 std::string shell_quote(const std::string &s) {
   std::string q = "'";

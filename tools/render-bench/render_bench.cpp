@@ -27,28 +27,16 @@
 #include "render/io/transfer_function.h"
 #include "render/renderer.h"
 #include "tools/common/cli.h"
+#include "tools/render-bench/bench_stats.h"
 #include "tools/render-bench/peer_bench.h"
 
 using namespace balance;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+double median(std::vector<double> v) { return bench_median(std::move(v)); }
 
-double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) {
-  double se = 0;
-  size_t n = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    if (i % 4 == 3) continue;
-    const double d = double(a[i]) - b[i];
-    se += d * d;
-    ++n;
-  }
-  return se == 0 ? INFINITY : 10 * std::log10(255.0 * 255.0 * n / se);
-}
+double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) { return rgba_psnr(a, b); }
 
 struct Timing {
   double seconds = 0;
