@@ -12,7 +12,7 @@ shader_files = files(
   'shaders/shade_none.glsl', 'shaders/shade_phong.glsl',
   'shaders/gradient_differences.glsl', 'shaders/gradient_volume.glsl', 'shaders/gradient.comp.glsl',
   'shaders/output_passes.glsl', 'shaders/output_displayed.glsl',
-  'shaders/raycast_core.glsl', 'shaders/raycast_all_passes.glsl',
+  'shaders/ray_sample.glsl', 'shaders/raycast_core.glsl', 'shaders/raycast_all_passes.glsl',
   'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl')
 python = find_program('python3')
 shader_cpp = custom_target('shader_sources',

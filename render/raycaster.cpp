@@ -73,6 +73,7 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
     src += stage("shade_none.glsl");
   }
   src += stage(shown ? "output_displayed.glsl" : "output_passes.glsl");
+  src += stage("ray_sample.glsl");
   src += stage(all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
   return src;
 }

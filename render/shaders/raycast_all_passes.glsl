@@ -14,9 +14,7 @@ void main() {
   uint task = tasks[id];
   uvec2 pixel = uvec2(task & 0x7fffu, (task >> 15) & 0x7fffu);
 
-  vec2 ndc = vec2((2.0 * (float(pixel.x) + 0.5) / u_image_size.x - 1.0) * u_tan_half_fov.x,
-                  (1.0 - 2.0 * (float(pixel.y) + 0.5) / u_image_size.y) * u_tan_half_fov.y);
-  vec3 dir = normalize(u_cam_rot * vec3(ndc, -1.0));
+  vec3 dir = pixel_ray_dir(pixel);
   vec4 acc[4] = vec4[4](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
   uint samples = 0u;
   float t0, t1;
@@ -34,19 +32,9 @@ void main() {
         j = next - 1u;
         continue;
       }
-      vec3 p = u_eye + t * dir;
-      vec3 tex = p / (2.0 * u_box_half) + 0.5;
-      float v = volume_value(tex);  // the gradient stage's read
-      vec4 c = classify(v);
+      composite_sample(t, dir, acc[pass]);
       ++samples;
-      if (c.a > 0.0) {
-        c.rgb = shade(tex, c.rgb, dir);
-        vec4 a = acc[pass];
-        a.rgb += (1.0 - a.a) * c.a * c.rgb;
-        a.a += (1.0 - a.a) * c.a;
-        acc[pass] = a;
-        if (a.a >= u_termination) live &= ~(1u << pass);
-      }
+      if (acc[pass].a >= u_termination) live &= ~(1u << pass);
     }
   }
   for (uint p = 0u; p < 4u; ++p) emit(id, pixel, p, acc[p]);

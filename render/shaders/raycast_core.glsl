@@ -8,9 +8,7 @@ void main() {
   uvec2 pixel = uvec2(task & 0x7fffu, (task >> 15) & 0x7fffu);
   uint pass = task >> 30;
 
-  vec2 ndc = vec2((2.0 * (float(pixel.x) + 0.5) / u_image_size.x - 1.0) * u_tan_half_fov.x,
-                  (1.0 - 2.0 * (float(pixel.y) + 0.5) / u_image_size.y) * u_tan_half_fov.y);
-  vec3 dir = normalize(u_cam_rot * vec3(ndc, -1.0));
+  vec3 dir = pixel_ray_dir(pixel);
   vec4 acc = vec4(0.0);
   uint samples = 0u;
   float t0, t1;
@@ -25,17 +23,9 @@ void main() {
         m = next - 1u;
         continue;
       }
-      vec3 p = u_eye + t * dir;
-      vec3 tex = p / (2.0 * u_box_half) + 0.5;
-      float v = volume_value(tex);  // the gradient stage's read
-      vec4 c = classify(v);
+      composite_sample(t, dir, acc);
       ++samples;
-      if (c.a > 0.0) {
-        c.rgb = shade(tex, c.rgb, dir);
-        acc.rgb += (1.0 - acc.a) * c.a * c.rgb;
-        acc.a += (1.0 - acc.a) * c.a;
-        if (acc.a >= u_termination) break;
-      }
+      if (acc.a >= u_termination) break;
     }
   }
   emit(id, pixel, pass, acc);
