@@ -229,13 +229,20 @@ static FrameRequest receive_request(GSocket *s) {
   return decode_frame_request(buf, static_cast<size_t>(n));
 }
 
-GST_START_TEST(test_volraynav_navigation_and_latency) {
-  const guint port = free_port(G_SOCKET_TYPE_DATAGRAM);
+// A UDP socket bound to loopback `port`, reads time out after 5 s: the server
+// side of volraynav's requests.
+static GSocket *udp_listener(guint port) {
   GSocket *server = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, nullptr);
   GSocketAddress *sa = loopback(port);
   fail_unless(g_socket_bind(server, sa, FALSE, nullptr));
   g_object_unref(sa);
   g_socket_set_timeout(server, 5);
+  return server;
+}
+
+GST_START_TEST(test_volraynav_navigation_and_latency) {
+  const guint port = free_port(G_SOCKET_TYPE_DATAGRAM);
+  GSocket *server = udp_listener(port);
 
   GstElement *nav = gst_element_factory_make("volraynav", nullptr);
   fail_unless(nav != nullptr);
@@ -312,11 +319,7 @@ GST_END_TEST;
 // UDP as over RTSP, before any navigation; without one nothing is sent.
 GST_START_TEST(test_volraynav_launch_view_is_requested_udp) {
   const guint port = free_port(G_SOCKET_TYPE_DATAGRAM);
-  GSocket *server = g_socket_new(G_SOCKET_FAMILY_IPV4, G_SOCKET_TYPE_DATAGRAM, G_SOCKET_PROTOCOL_UDP, nullptr);
-  GSocketAddress *sa = loopback(port);
-  fail_unless(g_socket_bind(server, sa, FALSE, nullptr));
-  g_object_unref(sa);
-  g_socket_set_timeout(server, 5);
+  GSocket *server = udp_listener(port);
 
   GstElement *nav = gst_element_factory_make("volraynav", nullptr);
   fail_unless(nav != nullptr);
