@@ -28,13 +28,12 @@
 
 #include "control/frame_request.h"
 #include "tools/common/proc_status.h"
+#include "tests/check/rtsp/server_thread.h"
 #include "tools/volray-server/volray_server.h"
 
 using balance::VolrayServer;
 
 namespace {
-
-const char *kUsers = "# test users\nalice:wonderland\nbob:builder\nmallory:evil\n";
 
 // Resident memory after giving free heap memory back (malloc_trim): what is
 // still allocated, not what the allocator keeps (meson test sets
@@ -44,69 +43,19 @@ long rss_kib() {
   return balance::proc_rss_kib();
 }
 
-// The server on a main loop of its own thread.
-class ServerThread {
- public:
-  // tls: a self-signed certificate made with openssl (rtsps://).
-  explicit ServerThread(bool login = true, int quality = 90, bool tls = false) {
-    gchar *dir = g_dir_make_tmp("volray-server-XXXXXX", nullptr);
-    dir_ = dir;
-    g_free(dir);
-    users_ = dir_ + "/users";
-    fail_unless(g_file_set_contents(users_.c_str(), kUsers, -1, nullptr));
-    if (tls) {
-      cert_ = dir_ + "/cert.pem";
-      key_ = dir_ + "/key.pem";
-      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost -keyout " + key_ +
-                              " -out " + cert_ + " 2>/dev/null";
-      fail_unless(std::system(cmd.c_str()) == 0, "openssl failed");
-    }
-    balance::ServerConfig c;
-    c.address = "127.0.0.1";
-    c.port = 0;
-    c.mounts.push_back(balance::parse_mount("lobb=dataset:marschner-lobb"));
-    c.width = 96;
-    c.height = 64;
-    c.fps = 15;
-    c.latency_ms = 400;
-    c.quality = quality;
-    c.source_options = "dataset-size=32";
-    if (login) c.users_file = users_;
-    c.cert_file = cert_;
-    c.key_file = key_;
-    server_ = new VolrayServer(c);
-    context_ = g_main_context_new();
-    loop_ = g_main_loop_new(context_, FALSE);
-    server_->attach(context_);
-    thread_ = std::thread([this] { g_main_loop_run(loop_); });
+// The server on a main loop of its own thread (server_thread.h), as the tests
+// here spell it.
+struct RtspServerThread : ServerThread {
+  explicit RtspServerThread(bool login = true, int quality = 90, bool tls = false)
+      : ServerThread(make_options(login, quality, tls)) {}
+  static ServerThreadOptions make_options(bool login, int quality, bool tls) {
+    ServerThreadOptions o;
+    o.login = login;
+    o.quality = quality;
+    o.tls = tls;
+    return o;
   }
-  ~ServerThread() {
-    g_main_loop_quit(loop_);
-    thread_.join();
-    delete server_;
-    g_main_loop_unref(loop_);
-    g_main_context_unref(context_);
-    for (const std::string &f : {users_, cert_, key_})
-      if (!f.empty()) g_unlink(f.c_str());
-    g_rmdir(dir_.c_str());
-  }
-  VolrayServer &server() { return *server_; }
-  std::string url(const char *mount = "lobb", const char *scheme = "rtsp") const {
-    return std::string(scheme) + "://127.0.0.1:" + std::to_string(server_->port()) + "/" + mount;
-  }
-  size_t media_count() {
-    auto s = server_->sessions();
-    const size_t n = s.size();
-    VolrayServer::release(s);
-    return n;
-  }
-
- private:
-  std::string dir_, users_, cert_, key_;
-  VolrayServer *server_ = nullptr;
-  GMainContext *context_ = nullptr;
-  GMainLoop *loop_ = nullptr;
-  std::thread thread_;
+  std::string url(const char *mount = "lobb", const char *scheme = "rtsp") const { return rtsp_url(mount, scheme); }
 };
 
 // One viewer: its pipeline and what came out of it.
@@ -440,7 +389,7 @@ void count_sinks(GstElement *pipeline, int &sinks, int &syncing, int &rtp_sinks)
 }  // namespace
 
 GST_START_TEST(test_two_views) {
-  ServerThread server;
+  RtspServerThread server;
   Client a(server.url(), "alice", "wonderland", 10.0), b(server.url(), "bob", "builder", 120.0);
   fail_if(a.frame().empty(), "no frame for alice: %s", a.error().c_str());
   fail_if(b.frame().empty(), "no frame for bob: %s", b.error().c_str());
@@ -460,7 +409,7 @@ GST_START_TEST(test_two_views) {
 GST_END_TEST;
 
 GST_START_TEST(test_requests_stay_in_their_session) {
-  ServerThread server;
+  RtspServerThread server;
   Client a(server.url(), "alice", "wonderland", 30.0), b(server.url(), "bob", "builder", 75.0);
   fail_if(a.frame().empty(), "no frame for alice: %s", a.error().c_str());
   fail_if(b.frame().empty(), "no frame for bob: %s", b.error().c_str());
@@ -497,7 +446,7 @@ GST_START_TEST(test_requests_stay_in_their_session) {
 GST_END_TEST;
 
 GST_START_TEST(test_unauthorized) {
-  ServerThread server;
+  RtspServerThread server;
   fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, raw_request(server.url(), GST_RTSP_DESCRIBE, nullptr, nullptr));
   fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, raw_request(server.url(), GST_RTSP_DESCRIBE, "alice", "wrong"));
   fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED,
@@ -517,7 +466,7 @@ GST_END_TEST;
 // of the server's realm; the right response is let in, a wrong password and a
 // nonce replayed on another connection are refused.
 GST_START_TEST(test_digest_auth) {
-  ServerThread server;
+  RtspServerThread server;
   const DigestResult ok = digest_describe(server.url(), "alice", "wonderland");
   fail_unless_equals_int(GST_RTSP_STS_UNAUTHORIZED, ok.challenge);
   fail_unless_equals_string("volray-server", ok.realm.c_str());
@@ -532,7 +481,7 @@ GST_START_TEST(test_digest_auth) {
 GST_END_TEST;
 
 GST_START_TEST(test_bad_requests_counted) {
-  ServerThread server;
+  RtspServerThread server;
   Client a(server.url(), "alice", "wonderland", 0.0, false);  // no volraynav requests
   fail_if(a.frame().empty(), "no frame: %s", a.error().c_str());
   auto sessions = server.server().sessions();
@@ -559,7 +508,7 @@ GST_START_TEST(test_bad_requests_counted) {
 GST_END_TEST;
 
 GST_START_TEST(test_one_leaves_the_others_stay) {
-  ServerThread server;
+  RtspServerThread server;
   Client a(server.url(), "alice", "wonderland", 0.0), b(server.url(), "bob", "builder", 0.0);
   Client c(server.url(), "mallory", "evil", 0.0);
   int k = 0;
@@ -583,7 +532,7 @@ GST_START_TEST(test_one_leaves_the_others_stay) {
 GST_END_TEST;
 
 GST_START_TEST(test_cycles_memory_flat) {
-  ServerThread server;
+  RtspServerThread server;
   Client keep(server.url(), "alice", "wonderland", 0.0);  // one viewer all along
   fail_if(keep.frame().empty(), "no frame: %s", keep.error().c_str());
   long rss_after_warmup = 0;
@@ -648,7 +597,7 @@ GST_START_TEST(test_tls) {
     return;
   }
   g_free(openssl);
-  ServerThread server(true, 90, true);
+  RtspServerThread server(true, 90, true);
   fail_unless(server.server().tls());
   Client c(server.url("lobb", "rtsps"), "alice", "wonderland", 40.0);
   fail_if(c.frame().empty(), "no frame over rtsps: %s", c.error().c_str());
@@ -666,7 +615,7 @@ GST_END_TEST;
 // an hour, and both clients must still get the answers to new requests (a
 // syncing sink would hold each frame for that hour).
 GST_START_TEST(test_frames_do_not_wait_for_the_clock) {
-  ServerThread server;
+  RtspServerThread server;
   Client u(server.url(), "alice", "wonderland", 10.0, true, "udp"),
       t(server.url(), "bob", "builder", 20.0, true, "tcp");
   fail_if(u.frame().empty(), "no frame over UDP: %s", u.error().c_str());
@@ -702,7 +651,7 @@ GST_END_TEST;
 // is still queued then, and the pipeline's NULL used to hang for good; one
 // stop in about 20 hung under load).  Each stop must return, over UDP and TCP.
 GST_START_TEST(test_stop_while_steering) {
-  ServerThread server;
+  RtspServerThread server;
   for (int round = 0; round < 8; ++round) {
     const char *protocols = round % 2 ? "tcp" : "udp";
     auto c = std::make_unique<Client>(server.url(), "alice", "wonderland", 5.0 * round, true, protocols);

@@ -24,6 +24,7 @@
 #include "codec/decoder.h"
 #include "codec/frame_header.h"
 #include "control/frame_request.h"
+#include "tests/check/rtsp/server_thread.h"
 #include "tools/volray-server/volray_server.h"
 
 using balance::VolrayServer;
@@ -31,77 +32,20 @@ using balance::VolrayServer;
 namespace {
 
 const char *kUsers = "alice:wonderland\nbob:builder\n";
-constexpr int kWidth = 96, kHeight = 64;
+constexpr int kWidth = ServerThread::kWidth, kHeight = ServerThread::kHeight;
 
-// The server on a main loop of its own thread.
-class ServerThread {
- public:
-  // tls: a self-signed certificate made with openssl (https://, wss://).
-  explicit ServerThread(bool tls = false) {
-    gchar *dir = g_dir_make_tmp("volray-web-XXXXXX", nullptr);
-    dir_ = dir;
-    g_free(dir);
-    users_ = dir_ + "/users";
-    fail_unless(g_file_set_contents(users_.c_str(), kUsers, -1, nullptr));
-    if (tls) {
-      cert_ = dir_ + "/cert.pem";
-      key_ = dir_ + "/key.pem";
-      const std::string cmd = "openssl req -x509 -newkey rsa:2048 -nodes -days 2 -subj /CN=localhost -keyout " + key_ +
-                              " -out " + cert_ + " 2>/dev/null";
-      fail_unless(std::system(cmd.c_str()) == 0, "openssl failed");
-    }
-    balance::ServerConfig c;
-    c.address = "127.0.0.1";
-    c.port = 0;
-    c.http_port = 0;
-    c.mounts.push_back(balance::parse_mount("lobb=dataset:marschner-lobb"));
-    c.width = kWidth;
-    c.height = kHeight;
-    c.fps = 15;
-    c.latency_ms = 400;
-    c.quality = 90;
-    c.source_options = "dataset-size=32";
-    c.users_file = users_;
-    c.cert_file = cert_;
-    c.key_file = key_;
-    server_ = new VolrayServer(c);
-    context_ = g_main_context_new();
-    loop_ = g_main_loop_new(context_, FALSE);
-    server_->attach(context_);
-    // libsoup attaches a connection's sources to the thread-default context.
-    thread_ = std::thread([this] {
-      g_main_context_push_thread_default(context_);
-      g_main_loop_run(loop_);
-      g_main_context_pop_thread_default(context_);
-    });
+// The server with its web side on a main loop of its own thread
+// (server_thread.h), users alice and bob only.
+struct WebServerThread : ServerThread {
+  explicit WebServerThread(bool tls = false) : ServerThread(make_options(tls)) {}
+  static ServerThreadOptions make_options(bool tls) {
+    ServerThreadOptions o;
+    o.tls = tls;
+    o.http = true;
+    o.users = kUsers;
+    return o;
   }
-  ~ServerThread() {
-    g_main_loop_quit(loop_);
-    thread_.join();
-    delete server_;
-    g_main_loop_unref(loop_);
-    g_main_context_unref(context_);
-    for (const std::string &f : {users_, cert_, key_})
-      if (!f.empty()) g_unlink(f.c_str());
-    g_rmdir(dir_.c_str());
-  }
-  VolrayServer &server() { return *server_; }
-  std::string url(const std::string &path, const char *scheme = "http") const {
-    return std::string(scheme) + "://127.0.0.1:" + std::to_string(server_->http_port()) + path;
-  }
-  size_t media_count() {
-    auto s = server_->sessions();
-    const size_t n = s.size();
-    VolrayServer::release(s);
-    return n;
-  }
-
- private:
-  std::string dir_, users_, cert_, key_;
-  VolrayServer *server_ = nullptr;
-  GMainContext *context_ = nullptr;
-  GMainLoop *loop_ = nullptr;
-  std::thread thread_;
+  std::string url(const std::string &path, const char *scheme = "http") const { return http_url(path, scheme); }
 };
 
 // Iterates this thread's default context until `done` or `seconds` pass.
@@ -289,7 +233,7 @@ bool not_blank(const std::vector<uint8_t> &rgba) {
 }  // namespace
 
 GST_START_TEST(test_http_login_and_listing) {
-  ServerThread s;
+  WebServerThread s;
   fail_unless(s.server().http_port() > 0);
   fail_unless_equals_int(get(s.url("/")).first, 401);
   fail_unless_equals_int(get(s.url("/view/lobb")).first, 401);
@@ -310,7 +254,7 @@ GST_START_TEST(test_http_login_and_listing) {
 GST_END_TEST;
 
 GST_START_TEST(test_socket_needs_login) {
-  ServerThread s;
+  WebServerThread s;
   {
     Viewer none(s.url("/ws/lobb", "ws"), nullptr, nullptr);
     fail_if(none.connected(), "a socket without credentials");
@@ -323,7 +267,7 @@ GST_START_TEST(test_socket_needs_login) {
 GST_END_TEST;
 
 GST_START_TEST(test_session_frames_steering_and_end) {
-  ServerThread s;
+  WebServerThread s;
   auto v = std::make_unique<Viewer>(s.url("/ws/lobb", "ws"), "alice", "wonderland");
   fail_unless(v->connected(), "socket: %s", v->error().c_str());
   // The first frame is a key frame of the configured size.
@@ -373,7 +317,7 @@ GST_START_TEST(test_session_frames_steering_and_end) {
 GST_END_TEST;
 
 GST_START_TEST(test_two_sessions_two_views) {
-  ServerThread s;
+  WebServerThread s;
   Viewer a(s.url("/ws/lobb", "ws"), "alice", "wonderland");
   Viewer b(s.url("/ws/lobb", "ws"), "bob", "builder");
   fail_unless(a.connected() && b.connected());
@@ -400,7 +344,7 @@ GST_END_TEST;
 
 GST_START_TEST(test_connect_cycles) {
   // Sessions that open and close at once end cleanly: nothing hangs, nothing stays.
-  ServerThread s;
+  WebServerThread s;
   for (int i = 0; i < 6; ++i) {
     Viewer v(s.url("/ws/lobb", "ws"), "alice", "wonderland");
     fail_unless(v.connected());
@@ -416,7 +360,7 @@ GST_START_TEST(test_tls) {
     GST_INFO("no openssl: skipped");
     return;
   }
-  ServerThread s(true);
+  WebServerThread s(true);
   fail_unless(s.server().tls());
   fail_unless_equals_int(get(s.url("/", "https")).first, 401);
   fail_unless_equals_int(get(s.url("/", "https"), "alice", "wonderland", true).first, 200);
