@@ -336,22 +336,8 @@ struct ControllerGlue::Impl {
     PendingFrame p;
     p.d.done = true;
     p.d.alpha = last_alpha;
-    p.have_meta = meta != nullptr;
-    if (meta) {
-      p.request_id = meta->request_id;
-      p.total_rays = meta->total_rays;
-      p.total_render_time = meta->total_render_time;
-    }
     p.repeat = true;
-    p.bytes = info.size;
-    p.link = report(now);
-    p.enc = &enc;
-    pending = std::move(p);
-    pending_bytes = info.size;
-    FrameResult r;
-    r.send = true;
-    r.bytes = info.size;
-    return r;
+    return hold_pending(std::move(p), enc, meta, now, info.size, false);
   }
 
   // kIteration: one refinement iteration of a steered frame; the plan goes
@@ -416,23 +402,30 @@ struct ControllerGlue::Impl {
     }
     PendingFrame p;
     p.d = std::move(d);
+    p.repeat = repeat;
+    return hold_pending(std::move(p), enc, meta, now, info.size, info.key);
+  }
+
+  // Keeps the frame just emitted as the pending one (its message is built
+  // after the push) and says what to send.
+  FrameResult hold_pending(PendingFrame p, const Encoder &enc, const GstVolrayMeta *meta, double now, size_t bytes,
+                           bool key) {
     p.have_meta = meta != nullptr;
     if (meta) {
       p.request_id = meta->request_id;
       p.total_rays = meta->total_rays;
       p.total_render_time = meta->total_render_time;
     }
-    p.repeat = repeat;
-    p.key = info.key;
-    p.bytes = info.size;
+    p.key = key;
+    p.bytes = bytes;
     p.link = report(now);
     p.enc = &enc;
     pending = std::move(p);
-    pending_bytes = info.size;
+    pending_bytes = bytes;
     FrameResult r;
     r.send = true;
-    r.key = info.key;
-    r.bytes = info.size;
+    r.key = key;
+    r.bytes = bytes;
     return r;
   }
 
