@@ -442,6 +442,26 @@ static void start_frame(VolraySrcPrivate *priv, VolrayStream &stream, const Requ
   stream.start_frame(req.settings, req.serial, request_time, req.remote.request);
 }
 
+// A request for the view the finished frame shows (the same camera and
+// scene under a new request id: volraynav asking again, a web page): the
+// frame answers it as it stands and refines on (gst/volraysrc_view.h).
+static bool answer_same_view(VolraySrcPrivate *priv, VolrayStream &stream, const Request &req) {
+  guint64 request_time;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    request_time = priv->request_time;
+  }
+  return stream.answer_same_view(req.settings, req.serial, request_time, req.remote.request);
+}
+
+// Whether a request came after the one of serial `seen` (takes the lock).
+static std::function<bool()> asked_since(VolraySrcPrivate *priv, guint64 seen) {
+  return [priv, seen] {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    return priv->request_serial != seen;
+  };
+}
+
 // The client's newest latency report (as of `req`) on the buffer's meta.
 static void stamp_report(const Request &req, GstBuffer *buf) {
   GstVolrayMeta *meta = buf ? gst_buffer_get_volray_meta(buf) : nullptr;
@@ -480,6 +500,12 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
     EglContext::ScopedCurrent current(*stream->egl);
     stream->apply_resize();
     if (sched.frame_done()) {
+      if (!path_moved && !sched.shows(req.serial) && answer_same_view(priv, *stream, req)) {
+        // Asked again for the view shown: answered now, by its next repeat.
+        *outbuf = stream->repeat_frame(req.settings, asked_since(priv, req.serial));
+        stamp_report(req, *outbuf);
+        return GST_FLOW_OK;
+      }
       if (sched.shows(req.serial) && !path_moved) {
         // Nothing new was asked for: show the finished frame again, at the frame
         // rate -- unless a request arrives meanwhile, which renders at once.
@@ -492,8 +518,8 @@ static GstFlowReturn gst_volray_src_create(GstPushSrc *psrc, GstBuffer **outbuf)
         const OrbitCamera path_camera = req.settings.camera;
         req = current_request(priv);
         if (stream->camera_path) req.settings.camera = path_camera;  // the path's pose stays in charge
-        if (sched.shows(req.serial)) {
-          *outbuf = stream->repeat_frame(req.settings);
+        if (sched.shows(req.serial) || answer_same_view(priv, *stream, req)) {
+          *outbuf = stream->repeat_frame(req.settings, asked_since(priv, req.serial));
           stamp_report(req, *outbuf);
           return GST_FLOW_OK;
         }

@@ -45,7 +45,7 @@ gstbalance_plugin = library('gstbalance', balance_plugin_sources,
 # "volray": volraysrc (render work):
 volray_plugin_sources = files('plugin_volray.cpp')
 volray_plugin_sources += files('gstvolraysrc.cpp', 'volraysrc_settings.cpp', 'volraysrc_stream.cpp', 'volraysrc_remote.cpp',
-  'volray_frame_scheduler.cpp')
+  'volraysrc_view.cpp', 'volray_frame_scheduler.cpp')
 # Remote sessions: volraysrc's request receiver and the client-side volraynav
 # element (the back-channel message is control/frame_request).
 volray_plugin_sources += files('volray_request_receiver.cpp', 'gstvolraynav.cpp', 'volraynav_sender.cpp',

@@ -98,6 +98,12 @@ void FrameScheduler::begin_frame(guint64 serial, guint64 request_time, guint64 r
   frame_valid_ = false;
 }
 
+void FrameScheduler::answer_again(guint64 serial, guint64 request_time, guint64 remote_tag) {
+  frame_serial_ = serial;
+  frame_request_time_ = request_time;
+  frame_remote_tag_ = remote_tag;
+}
+
 void FrameScheduler::iteration_done(bool final) {
   if (final) {
     frame_done_ = true;

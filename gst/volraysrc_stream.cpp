@@ -6,6 +6,7 @@
 
 #include "gst/gst_raii.h"
 #include "gst/gstvolraymeta.h"
+#include "gst/volraysrc_view.h"
 #include "render/io/datasets.h"
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
@@ -144,7 +145,17 @@ void VolrayStream::start_frame(const VolraySrcSettings &s, guint64 serial, guint
   const Scene scene = scenes.prepare(s, target);
   renderer->begin_frame(scene);
   frame_camera = scene.camera;
+  frame_settings = s;
   scheduler.begin_frame(serial, request_time, remote_tag);
+}
+
+bool VolrayStream::answer_same_view(const VolraySrcSettings &s, guint64 serial, guint64 request_time,
+                                    guint64 remote_tag) {
+  if (!scheduler.frame_done() || !scheduler.valid() || !same_view(s, frame_settings)) return false;
+  scheduler.answer_again(serial, request_time, remote_tag);
+  GST_LOG_OBJECT(owner, "request %" G_GUINT64_FORMAT " asks for the view shown: frame %" G_GUINT64_FORMAT " answers it",
+                 serial, scheduler.frame_request());
+  return true;
 }
 
 // The output buffer of the current iteration: the image and its GstVolrayMeta
@@ -209,25 +220,26 @@ GstBuffer *VolrayStream::render_iteration(const VolraySrcSettings &s, const std:
   return buf;
 }
 
-GstBuffer *VolrayStream::repeat_frame(const VolraySrcSettings &s) {
+GstBuffer *VolrayStream::repeat_frame(const VolraySrcSettings &s, const std::function<bool()> &asked) {
   scheduler.repeat();
   IterationStats sum;
-  // Steered only (an unsteered frame ends at frame-time by design), and not
-  // for a remote client's request: its viewer (eval-bench's client among
-  // them) takes the frame that answers the request as that request's, and a
-  // repeat that changes the picture under the same request would be counted
-  // as it.
-  if (scheduler.steered() && scheduler.remote_tag() == 0 && renderer->frame_started() && !renderer->frame_complete()) {
+  // Steered only (an unsteered frame ends at frame-time by design).  A remote
+  // client's request is refined too: its client takes the first frame that
+  // carries the request's echo as the answer and the later ones as its
+  // refinements (control/request_latency.h; the web page's request loop
+  // alike), and the encoder codes them as repeats, outside the latency loop.
+  if (scheduler.steered() && renderer->frame_started() && !renderer->frame_complete()) {
     // The lowest blocks first, a short slice of render time per repeat (at
-    // most kRepeatRefineS, or frame-time if shorter): a request that arrives
-    // meanwhile waits for it, so it must stay small against the latency
-    // target.  The encoder sees the new levels in the meta.
-    constexpr double kRepeatRefineS = 0.01;
+    // most kRepeatRefineS, or frame-time if shorter), cast in steps of
+    // kRepeatStepS: a request that arrives meanwhile ends the refinement at
+    // the next step, so it waits at most one step for the renderer.  The
+    // encoder sees the new levels in the meta.
+    constexpr double kRepeatRefineS = 0.01, kRepeatStepS = 0.002;
     const double budget_s = s.frame_time_ms > 0 ? std::min(kRepeatRefineS, s.frame_time_ms / 1000.0) : kRepeatRefineS;
-    while (!renderer->frame_complete() && sum.seconds < budget_s) {
+    while (!renderer->frame_complete() && sum.seconds < budget_s && !(asked && asked())) {
       const double rps = renderer->rays_per_second();
-      const uint64_t rays =
-          rps > 0.0 ? std::max<uint64_t>(1, static_cast<uint64_t>((budget_s - sum.seconds) * rps)) : 0;
+      const double step_s = std::min(kRepeatStepS, budget_s - sum.seconds);
+      const uint64_t rays = rps > 0.0 ? std::max<uint64_t>(1, static_cast<uint64_t>(step_s * rps)) : 0;
       const IterationStats st = renderer->advance_uniform(rays);
       sum.rays += st.rays;
       sum.samples += st.samples;

@@ -9,6 +9,7 @@
 #include <gst/gst.h>
 #include <gst/video/video.h>
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -43,14 +44,21 @@ struct VolrayStream {
   // Starts a frame of the scene `s` asks for (context current); `request_time`
   // is when it was asked for, `serial` and `remote_tag` which request.
   void start_frame(const VolraySrcSettings &s, guint64 serial, guint64 request_time, guint64 remote_tag);
+  // A request for the view the finished frame shows (gst/volraysrc_view.h):
+  // the frame answers it too and refines on in its repeats, instead of
+  // starting again.  False (nothing changed) for another view, or while no
+  // finished frame is shown.
+  bool answer_same_view(const VolraySrcSettings &s, guint64 serial, guint64 request_time, guint64 remote_tag);
   // One refinement iteration (as the controller's plan says, or on our own
   // within frame-time) and its output buffer.
   GstBuffer *render_iteration(const VolraySrcSettings &s, const std::optional<SteeringPlan> &plan);
-  // The finished frame once more, under its last iteration's index.  A frame
-  // its controller finished before level 7 refines on here, a few ms of rays
-  // per repeat, to the level-7 image a still view converges to (the
-  // encoder sends it losslessly once it is complete).
-  GstBuffer *repeat_frame(const VolraySrcSettings &s);
+  // The finished frame once more, under its last iteration's index.  A
+  // steered frame its controller finished before level 7 refines on here, a
+  // few ms of rays per repeat, to the level-7 image a still view converges to
+  // (the encoder sends it losslessly once it is complete), whether it answers
+  // a remote client's request or not.  `asked` (may be empty) says whether a
+  // new request came: it ends the refinement early.
+  GstBuffer *repeat_frame(const VolraySrcSettings &s, const std::function<bool()> &asked);
 
   GstElement *owner;  // for log messages
   std::unique_ptr<EglContext> egl;
@@ -60,8 +68,9 @@ struct VolrayStream {
   std::optional<CameraPath> camera_path;
   GstVideoInfo info;  // the negotiated caps (written under the lock: query() reads it)
   bool resize_pending = true;
-  OrbitCamera frame_camera;   // camera of the frame being refined or shown
-  std::vector<guint8> image;  // the latest resolved image
+  OrbitCamera frame_camera;          // camera of the frame being refined or shown
+  VolraySrcSettings frame_settings;  // and everything else it was asked with
+  std::vector<guint8> image;         // the latest resolved image
   // Cost parts of the iteration being built (GstVolrayMeta, docs/results/iteration-cost.md).
   GstClockTime plan_wait = 0, resolve_time = 0;
 

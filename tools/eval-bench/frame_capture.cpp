@@ -27,10 +27,14 @@ GstPadProbeReturn src_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data) {
   GstVolrayMeta *m = gst_buffer_get_volray_meta(buf);
   if (!m) return GST_PAD_PROBE_OK;
   std::lock_guard<std::mutex> g(p->lock);
-  // A finished frame shown again (no rays cast) is not a new frame: it would only
-  // occupy the link.
-  if (m->rays == 0 && m->request_id == p->last_request) return GST_PAD_PROBE_DROP;
+  // A finished frame shown again is not a new frame: it would only occupy the
+  // link, and a client that takes frames as answers by their order (the
+  // netns client's frame numbers) would take it for the next request's.  A
+  // repeat keeps the index of its frame's last iteration; it may cast rays
+  // (volraysrc refines a steered frame on in its repeats).
+  if (m->request_id == p->last_request && m->iteration <= p->last_iteration) return GST_PAD_PROBE_DROP;
   p->last_request = m->request_id;
+  p->last_iteration = m->iteration;
   p->src[running_time(GST_PAD_CAST(pad), GST_BUFFER_PTS(buf))] = {m->request_id, m->total_render_time / 1e9};
   return GST_PAD_PROBE_OK;
 }

@@ -22,7 +22,8 @@ struct Probes {
   std::map<GstClockTime, double> link_in, link_out;
   std::map<GstClockTime, size_t> link_bytes;
   std::map<guint64, EncInfo> quality;  // request -> balanceenc's message
-  guint64 last_request = G_MAXUINT64;
+  guint64 last_request = G_MAXUINT64;  // of the last buffer let through
+  guint last_iteration = 0;
 };
 
 // Encoders may round timestamps to their own time base (x264: 1 / frame rate), so
@@ -42,8 +43,8 @@ typename Map::iterator nearest(Map &m, GstClockTime pts, GstClockTime tol) {
 GstClockTime running_time(GstPad *pad, GstClockTime pts);
 
 // On volraysrc's src pad (data: Probes): records each new frame's request and
-// render time, and drops repeats of a finished frame (every method sends one
-// frame per request).
+// render time, and drops the repeats of a finished frame, refined or not
+// (every method sends one frame per request).
 GstPadProbeReturn src_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data);
 // On the link's sink and src pad (data: Probes): when a frame entered / left it.
 GstPadProbeReturn link_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data);

@@ -84,7 +84,8 @@ static void check_request_changes_camera(const char *protocol) {
   fail_unless_equals_float(dist, 2.5);
   fail_unless_equals_string(tf, "bone");
   g_free(tf);
-  fail_unless_equals_uint64(stat(h->element, "request-stats", "accepted"), 1);
+  // The receiver counts a request after applying it: the answer may be out first.
+  fail_unless_equals_uint64(wait_stat(h->element, "request-stats", "accepted", 1), 1);
   fail_unless_equals_uint64(stat(h->element, "request-stats", "last-request"), request_tag(0xabcd, 1));
   fail_unless_equals_uint64(stat(h->element, "request-stats", "port"), port);
   if (conn) tcp_close(conn);

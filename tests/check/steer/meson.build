@@ -9,7 +9,7 @@ foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_
   # script tests on the 2 cores its TWCC estimate fell to 0.42..0.55 of the
   # rate in the last requests (alone 0.86..0.93), so it runs alone.
   test(t,
-    executable('test_' + t, 'test_' + t + '.cpp', dependencies : check_deps + [gio_dep, dependency('gstreamer-app-1.0')], include_directories : top_inc),
+    executable('test_' + t, 'test_' + t + '.cpp', dependencies : check_deps + [frame_request_dep, gio_dep, dependency('gstreamer-app-1.0')], include_directories : top_inc),
     env : env, suite : 'check', timeout : test_timeout, depends : gstbalance, is_parallel : t != 'rate_change')
 endforeach
 
