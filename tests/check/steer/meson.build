@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 # GstCheck tests of balanceenc's controller (docs/design/balanceenc.md).
-foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change', 'still_exact']
+foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_change', 'still_exact', 'still_remote']
   env = base_test_env + {
     'GST_REGISTRY' : meson.current_build_dir() / t + '.registry',
     'BALANCE_MODEL_FILE' : meson.project_source_root() / 'control' / 'models' / 'default-error-model.bin',
