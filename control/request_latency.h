@@ -8,7 +8,11 @@
 // request and every older one of this client (the newest request wins on the
 // server), so the older ones are counted as coalesced.  A request without an
 // answer for kMaxAgeUs is forgotten: a shared view may never show it.  Repeats
-// of an answered frame answer nothing new.
+// of an answered frame answer nothing new, and neither do the frames that
+// refine a still view under the same echo (volraysrc refines a finished
+// frame in its repeats, the encoder sends them up to the exact image): the
+// first frame with the echo is the answer.  A request for the view already
+// shown gets a new echo, and the next refinement frame answers it.
 //
 // Plain C++, no clock of its own: the caller passes monotonic microseconds.
 #pragma once

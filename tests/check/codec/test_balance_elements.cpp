@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // balanceenc / balancedec with GstHarness: caps, key frames (interval, force-key-
 // unit), the volray meta, latency, round trips, and the decoder's error policy
-// (no key frame first, lost reference, corrupt data and max-errors, wrong
-// version, caps changes mid-stream).
+// (no key frame first, lost reference, corrupt data and max-errors, a corrupt
+// lossless residual, wrong version, caps changes mid-stream).
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
 
 #include "codec/decoder.h"
+#include "codec/encoder.h"
 #include "codec/frame_header.h"
 #include "gst/gstvolraymeta.h"
 #include "tests/check/codec/check_util.h"
@@ -337,6 +338,56 @@ GST_START_TEST(test_dec_frame_size_disagrees_with_caps) {
 }
 GST_END_TEST;
 
+static bool marked_exact(GstBuffer *b) { return gst_buffer_get_custom_meta(b, "GstBalanceExact") != nullptr; }
+
+// A lossless frame whose residual is corrupt (one flipped byte at a time, at
+// every 5th byte after the header): balancedec drops it or shows a frame it
+// does not mark exact unless it is the target, never fails the stream, and
+// asks for a key frame; the good residual after that key frame is exact.
+GST_START_TEST(test_dec_corrupt_lossless_residual) {
+  const std::vector<uint8_t> target = smooth_frame(W, H, 3);
+  balance::Encoder enc(W, H);
+  std::vector<uint8_t> key, lossless;
+  enc.encode(target.data(), W * 4, nullptr, 2.0f, true, key);
+  enc.emit_lossless(target.data(), W * 4, 1 << 20, lossless);
+  const balance::FrameHeader hd = balance::parse_header(lossless.data(), lossless.size());
+  fail_unless(hd.lossless && hd.exact);
+  GstHarness *h = new_decoder();
+  g_object_set(h->element, "max-errors", -1, nullptr);  // count, never fail
+  int pts = 0, dropped = 0;
+  auto push = [&](const std::vector<uint8_t> &bytes) {
+    GstBuffer *b = gst_buffer_new_memdup(bytes.data(), bytes.size());
+    GST_BUFFER_PTS(b) = pts++ * DUR;
+    fail_unless_equals_int(gst_harness_push(h, b), GST_FLOW_OK);
+    GstBuffer *out = gst_harness_try_pull(h);
+    if (!out) return false;
+    if (marked_exact(out)) fail_unless(rgba_pixels(out, W, H) == target, "a wrong frame marked exact");
+    gst_buffer_unref(out);
+    return true;
+  };
+  for (size_t at = hd.header_size(); at < lossless.size(); at += 5) {
+    fail_unless(push(key));
+    key_unit_requests(h);
+    std::vector<uint8_t> bad = lossless;
+    bad[at] ^= 0x5a;
+    if (!push(bad)) {
+      ++dropped;
+      fail_unless(key_unit_requests(h) >= 1, "no key frame asked for after the corrupt residual at %zu", at);
+    }
+  }
+  fail_unless(dropped > 0);
+  fail_unless(push(key));
+  GstBuffer *b = gst_buffer_new_memdup(lossless.data(), lossless.size());
+  GST_BUFFER_PTS(b) = pts++ * DUR;
+  fail_unless_equals_int(gst_harness_push(h, b), GST_FLOW_OK);
+  GstBuffer *out = gst_harness_pull(h);
+  fail_unless(marked_exact(out));
+  fail_unless(rgba_pixels(out, W, H) == target);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
 static Suite *balance_elements_suite(void) {
   Suite *s = suite_create("balance_elements");
   TCase *tc = tcase_create("general");
@@ -351,6 +402,7 @@ static Suite *balance_elements_suite(void) {
   tcase_add_test(tc, test_dec_lost_frame_requests_key);
   tcase_add_test(tc, test_dec_corrupt_and_max_errors);
   tcase_add_test(tc, test_dec_truncated_frames_dropped);
+  tcase_add_test(tc, test_dec_corrupt_lossless_residual);
   tcase_add_test(tc, test_dec_wrong_version_caps);
   tcase_add_test(tc, test_caps_change_mid_stream);
   tcase_add_test(tc, test_dec_frame_size_disagrees_with_caps);

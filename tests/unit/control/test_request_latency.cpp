@@ -69,6 +69,29 @@ TEST(RequestLatency, RepeatsAndStrangersAnswerNothing) {
   EXPECT_EQ(m.stats().answered, 1u);
 }
 
+// A still view: the frames after the answer refine it under the same echo
+// and answer nothing, so the latency and the report stay the first frame's;
+// the same view asked for again under a new sequence is answered by the next
+// refinement frame, which carries the new echo.
+TEST(RequestLatency, RefinementFramesAnswerNothingAResentViewIsAnswered) {
+  RequestLatency m;
+  m.sent(request(1), 0);
+  ASSERT_TRUE(m.frame(echo_of(1), 40));
+  for (int64_t t = 70; t < 1000; t += 30) EXPECT_FALSE(m.frame(echo_of(1), t));
+  uint32_t seq = 0, latency = 0;
+  ASSERT_TRUE(m.report(seq, latency));
+  EXPECT_EQ(seq, 1u);
+  EXPECT_EQ(latency, 40u);
+  m.sent(request(2), 1000);  // the same camera, a new request
+  EXPECT_FALSE(m.frame(echo_of(1), 1010));
+  const auto a = m.frame(echo_of(2), 1025);
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->latency_us, 25);
+  EXPECT_FALSE(m.frame(echo_of(2), 1055));
+  EXPECT_EQ(m.stats().answered, 2u);
+  EXPECT_EQ(m.stats().max_us, 40);
+}
+
 TEST(RequestLatency, OldRequestsAreForgotten) {
   RequestLatency m;
   m.sent(request(1), 0);
