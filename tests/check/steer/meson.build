@@ -14,4 +14,4 @@ foreach t : ['steer', 'twcc_loopback', 'tcp_feedback', 'refine_at_scale', 'rate_
 endforeach
 
 # Not a test: the still-view measurement of docs/results/still-views.md.
-executable('measure_still_exact', 'measure_still_exact.cpp', dependencies : check_deps)
+executable('measure_still_exact', 'measure_still_exact.cpp', dependencies : check_deps + [gio_dep])
