@@ -78,11 +78,12 @@ class FrameScheduler {
   bool shows(guint64 serial) const { return frame_valid_ && serial == frame_serial_; }
   // A new frame for the request of `serial` (its time and remote tag go into the meta).
   void begin_frame(guint64 serial, guint64 request_time, guint64 remote_tag);
+  // The image holds a finished frame (none before the first, after a resize).
+  bool valid() const { return frame_valid_; }
   // The finished frame answers the request of `serial` too (a request for the
   // view it shows, gst/volraysrc_view.h): its buffers carry that request's
   // time and remote tag from now on, under the same request-id, so that the
   // encoder codes them as repeats of the frame it sent, refined on.
-  bool valid() const { return frame_valid_; }
   void answer_again(guint64 serial, guint64 request_time, guint64 remote_tag);
   // After an iteration's buffer: a final one finishes the frame, another awaits a plan.
   void iteration_done(bool final);
