@@ -82,6 +82,9 @@ class LinkFeedback {
   // Reads the TCP clients' state into the estimate (nothing without a
   // tcp-sink); call before report().
   void poll_transport(double now_s);
+  // A client of the tcp-sink connected since the last call: it waits for a
+  // key frame (TcpFeedback::take_joined).
+  bool take_tcp_client_joined() { return tcp_.take_joined(); }
 
   // Upstream events at the encoder's src pad: QoS and RTPTWCCPackets; other
   // events are ignored.  Never consumes the event.

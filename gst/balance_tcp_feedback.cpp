@@ -32,10 +32,13 @@ struct TcpFeedback::Sockets {
     guint64 rate = 0;
   };
   std::map<GSocket *, Seen> delivered;  // each socket holds a reference
+  guint64 joined = 0;                   // clients added so far
 
   void add(GSocket *s) {
     std::lock_guard<std::mutex> g(lock);
-    if (delivered.count(s) == 0) delivered[G_SOCKET(g_object_ref(s))] = Seen{};
+    if (delivered.count(s) != 0) return;
+    delivered[G_SOCKET(g_object_ref(s))] = Seen{};
+    ++joined;
   }
   void remove(GSocket *s) {
     std::lock_guard<std::mutex> g(lock);
@@ -96,6 +99,19 @@ void TcpFeedback::disconnect() {
   gst_object_unref(sink_);
   sink_ = nullptr;
   sockets_ = std::make_shared<Sockets>();  // the old list goes with its last handler
+}
+
+bool TcpFeedback::take_joined() {
+  std::shared_ptr<Sockets> sockets;
+  {
+    std::lock_guard<std::mutex> g(lock_);
+    sockets = sockets_;
+  }
+  std::lock_guard<std::mutex> g(sockets->lock);
+  if (sockets.get() != joined_list_) joined_list_ = sockets.get(), joined_seen_ = 0;  // a new sink's list
+  if (sockets->joined == joined_seen_) return false;
+  joined_seen_ = sockets->joined;
+  return true;
 }
 
 void TcpFeedback::set_sink(GstElement *sink) {

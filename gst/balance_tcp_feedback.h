@@ -50,6 +50,10 @@ class TcpFeedback {
 
   // One report over the connected clients; false when none is connected.
   bool read(TransportReport *out);
+  // Whether a client connected since the last call (balanceenc's thread): it
+  // starts at the next key frame (tcpserversink sync-method=next-keyframe),
+  // which the encoder then sends at once instead of at its interval.
+  bool take_joined();
 
   struct Sockets;  // the connected clients, shared with the signal handlers
 
@@ -61,6 +65,9 @@ class TcpFeedback {
   GstElement *sink_ = nullptr;
   gulong added_ = 0, removed_ = 0, socket_removed_ = 0;
   std::shared_ptr<Sockets> sockets_;
+  // take_joined()'s: the list it last read and its join count then.
+  const Sockets *joined_list_ = nullptr;
+  guint64 joined_seen_ = 0;
 };
 
 }  // namespace balance

@@ -19,7 +19,8 @@
  * the `latency` target; `quality` 1..100 fixes alpha: jpegenc's quantizer steps
  * at that quality.  It posts one "balanceenc-frame" element message per sent frame.
  * Key frames: the first, after a flush or caps change, on a force-key-unit
- * request (RTCP PLI/FIR) and every `key-int-max` frames.
+ * request (RTCP PLI/FIR), when a client connects to the `tcp-sink`, and every
+ * `key-int-max` frames.
  *
  * The properties whose description begins with "Tuning:" (`iteration-time`,
  * `sampling`, `interrupt`, `shorter-iterations`, `latency-feedback`,
@@ -43,8 +44,8 @@
 // Each input frame is coded at the block levels of its GstVolrayMeta (all blocks
 // at full level without one) and the alpha of the `quality` property.  A key
 // frame is coded for the first frame, after a flush or caps change, on an
-// upstream or downstream force-key-unit request (RTCP PLI/FIR arrive that way)
-// and every `key-int-max` frames.
+// upstream or downstream force-key-unit request (RTCP PLI/FIR arrive that way),
+// when a client connects to the tcp-sink, and every `key-int-max` frames.
 //
 // Control (docs/design/balanceenc.md): gst/balance_controller_glue.h answers the
 // volray-steering query, decides per iteration (plan events upstream, the
@@ -279,7 +280,10 @@ static GstFlowReturn gst_balance_enc_handle_frame(GstVideoEncoder *enc, GstVideo
   p->feedback->set_start_bandwidth(settings.bandwidth_Bps);
   p->glue->set_settings(settings.control());
 
-  const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame);
+  // A client that just joined the tcp-sink waits for a key frame: it gets
+  // the next one, without a key-int-max (which would also restart a still
+  // view's lossless frames, docs/design/codec.md).
+  const bool forced = GST_VIDEO_CODEC_FRAME_IS_FORCE_KEYFRAME(frame) || p->feedback->take_tcp_client_joined();
   const bool key = forced || p->key_pending || (key_int_max > 0 && p->frames_since_key + 1 >= key_int_max);
   balance::FrameResult res;
   bool failed = false;

@@ -51,27 +51,14 @@ struct Session {
     std::lock_guard<std::mutex> guard(decoded.lock);
     return decoded.frames.size();
   }
-  // Waits (polling, at most `limit_s`) until `done()`; a client that joined
-  // before a key frame is sent one (tcpserversink next-keyframe: a client
-  // starts at a key frame, as in pipelines/server-tcp.sh).
+  // Waits (polling, at most `limit_s`) until `done()`.
   template <typename Done>
   bool wait(double limit_s, Done done) {
     const gint64 end = g_get_monotonic_time() + static_cast<gint64>(limit_s * 1e6);
-    gint64 next_key = 0;
     while (g_get_monotonic_time() < end) {
       fail_on_error(server, "server");
       fail_on_error(client, "client");
       if (done()) return true;
-      guint handles = 0;
-      g_object_get(ts, "num-handles", &handles, nullptr);
-      if (decoded_count() == 0 && handles > 0 && g_get_monotonic_time() >= next_key) {
-        GstPad *src = gst_element_get_static_pad(enc, "src");
-        gst_pad_send_event(src, gst_video_event_new_upstream_force_key_unit(GST_CLOCK_TIME_NONE, TRUE, 0));
-        gst_object_unref(src);
-        // Once (again only after 5 s): a second key frame in flight after the
-        // first one could end the exact frames the test counts on.
-        next_key = g_get_monotonic_time() + 5 * G_USEC_PER_SEC;
-      }
       g_usleep(20 * 1000);
     }
     return false;
@@ -93,6 +80,10 @@ GST_START_TEST(test_remote_still_view_exact_over_tcp) {
       "! tcpserversink name=ts host=127.0.0.1 port=0 sync=false async=false sync-method=next-keyframe");
   s.enc = gst_bin_get_by_name(GST_BIN(s.server), "enc");
   s.ts = gst_bin_get_by_name(GST_BIN(s.server), "ts");
+  // The client joins at a key frame (sync-method=next-keyframe), which
+  // balanceenc sends when the tcp-sink reports the client: no key-int-max,
+  // whose key frames would restart the lossless frames.
+  g_object_set(s.enc, "tcp-sink", s.ts, nullptr);
   add_probe(s.server, "enc", "src", grab_coded, &s.coded);
   int port = 0;
   for (int i = 0; i < 500 && port <= 0; ++i) {
