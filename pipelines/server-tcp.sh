@@ -12,13 +12,15 @@
 # (its `tcp-sink` property: the delivery rate while the sender is backlogged,
 # the least round trip, the bytes not yet acknowledged).  TCP loses nothing,
 # so one slice per frame (SLICE_SIZE 0); a client that connects mid-stream
-# starts at the next key frame (KEY_INT_MAX 30).  tools/rtp-server builds
+# gets a key frame when it connects (balanceenc's `tcp-sink`), so no periodic
+# key frame is needed (KEY_INT_MAX 0), and a still view stays exact once it is
+# (each key frame would restart its lossless frames).  tools/rtp-server builds
 # this pipeline; gst-launch cannot hook balanceenc to the sink.
 #   usage: server-tcp.sh [LISTEN_HOST [PORT [REQUEST_PORT]]]
 #          (LISTEN_HOST 0.0.0.0, PORT 5000, REQUEST_PORT PORT+10)
 #   env:   see common.sh
 set -eu
-KEY_INT_MAX=${KEY_INT_MAX:-30}
+KEY_INT_MAX=${KEY_INT_MAX:-0}
 SLICE_SIZE=${SLICE_SIZE:-0}
 . "$(dirname "$0")/common.sh"
 listen=${1:-0.0.0.0}
