@@ -13,7 +13,8 @@ shader_files = files(
   'shaders/gradient_differences.glsl', 'shaders/gradient_volume.glsl', 'shaders/gradient.comp.glsl',
   'shaders/output_passes.glsl', 'shaders/output_displayed.glsl',
   'shaders/ray_sample.glsl', 'shaders/raycast_core.glsl', 'shaders/raycast_all_passes.glsl',
-  'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl')
+  'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl',
+  'shaders/brick_sample.glsl', 'shaders/brick_output.glsl', 'shaders/brick_raycast.glsl', 'shaders/brick_emit.glsl')
 python = find_program('python3')
 shader_cpp = custom_target('shader_sources',
   input : ['shaders/embed_shaders.py'] + shader_files,
@@ -30,7 +31,7 @@ render_core_dep = declare_dependency(link_with : render_core_lib, include_direct
   dependencies : [codec_dep, volio_dep, glm_dep, eigen_dep])
 
 render_lib = static_library('balancerender',
-  files('egl_context.cpp', 'gl_objects.cpp', 'gradient_volume.cpp', 'raycaster.cpp', 'renderer.cpp', 'skip_map.cpp',
+  files('bricks.cpp', 'brick_volume.cpp', 'egl_context.cpp', 'gl_objects.cpp', 'gradient_volume.cpp', 'raycaster.cpp', 'raycaster_bricks.cpp', 'renderer.cpp', 'skip_map.cpp',
         'volume_texture_cache.cpp') + [shader_cpp],
   include_directories : top_inc,
   dependencies : [render_core_dep, volio_dep, egl_dep, opengl_dep], pic : true)

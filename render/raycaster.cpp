@@ -26,10 +26,10 @@ std::string stage(const char *name) {
 }
 
 int feature_key(const RenderFeatures &f, bool shown, bool skip, bool gradient_volume, int squarings, int cell_voxels,
-                bool all_passes, bool value_in_gradient) {
-  return (all_passes ? 1 << 14 : 0) | (value_in_gradient ? 1 << 15 : 0) | (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) |
-         (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) | (f.shading && gradient_volume ? 32 : 0) |
-         ((squarings + 1) << 6) | (skip ? cell_voxels << 9 : 0);
+                bool all_passes, bool value_in_gradient, bool bricked) {
+  return (bricked ? 1 << 16 : 0) | (all_passes ? 1 << 14 : 0) | (value_in_gradient ? 1 << 15 : 0) |
+         (f.shading ? 1 : 0) | (f.jitter ? 2 : 0) | (f.clip ? 4 : 0) | (shown ? 8 : 0) | (skip ? 16 : 0) |
+         (f.shading && gradient_volume ? 32 : 0) | ((squarings + 1) << 6) | (skip ? cell_voxels << 9 : 0);
 }
 
 void check_gl(const char *what) {
@@ -54,13 +54,16 @@ int Raycaster::pass_squarings(double step_voxels) {
 }
 
 std::string Raycaster::variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                                      int squarings, int cell_voxels, bool all_passes, bool value_in_gradient) {
+                                      int squarings, int cell_voxels, bool all_passes, bool value_in_gradient,
+                                      bool bricked) {
   // Each effect is a stage file of its own; the variant is their concatenation,
   // so the hot loop holds no branch on a feature the scene does not use.
   std::string src = "#version 430 core\n";
   if (squarings >= 0) src += "#define PASS_SQUARINGS " + std::to_string(squarings) + "\n";
   if (features.shading && gradient_volume && value_in_gradient) src += "#define VALUE_IN_GRADIENT 1\n";
+  if (bricked && all_passes) src += "#define BRICK_ALL_PASSES 1\n";
   src += stage("common.glsl");
+  if (bricked) src += stage("brick_sample.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
   src += stage(features.jitter ? "ray_offset_jitter.glsl" : "ray_offset_none.glsl");
   if (skip) src += "const float kCellVoxels = " + std::to_string(cell_voxels) + ".0;\n";
@@ -72,9 +75,18 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   } else {
     src += stage("shade_none.glsl");
   }
-  src += stage(shown ? "output_displayed.glsl" : "output_passes.glsl");
+  src += stage(bricked ? "brick_output.glsl" : shown ? "output_displayed.glsl" : "output_passes.glsl");
   src += stage("ray_sample.glsl");
-  src += stage(all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
+  src += stage(bricked ? "brick_raycast.glsl" : all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
+  if (bricked) {
+    // The stages' reads of the volume and the gradient volume go to the
+    // brick's texture (brick_sample.glsl).
+    for (const std::string from : {"texture(u_volume, ", "texture(u_gradient, "}) {
+      const std::string to = "brick_" + from;
+      for (size_t at = src.find(from); at != std::string::npos; at = src.find(from, at + to.size()))
+        if (at == 0 || src[at - 1] != '_') src.replace(at, from.size(), to);
+    }
+  }
   return src;
 }
 
@@ -114,6 +126,7 @@ Raycaster::Raycaster() {
 }
 
 void Raycaster::set_volume(const Volume &v) {
+  if (set_bricked_volume(v)) return;
   check_volume_texture(v);
   const glm::ivec3 dims(v.nx, v.ny, v.nz);
   bool half = half_volume_;
@@ -137,6 +150,7 @@ void Raycaster::set_volume(const Volume &v) {
 }
 
 void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
+  if (volume && set_bricked_volume(*volume)) return;
   half_in_use_ = false;
   shared_tex_ = VolumeTextureCache::get(volume);  // throws GlError as set_volume(const Volume &)
   volume_tex_.reset();                            // a private texture of an earlier volume
@@ -201,27 +215,30 @@ void Raycaster::resize(int width, int height) {
 }
 
 GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
-                              int squarings, bool all_passes, bool value_in_gradient) {
+                              int squarings, bool all_passes, bool value_in_gradient, bool bricked) {
   const int cells = skip_.cell_voxels();
   const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells, all_passes,
-                              features.shading && gradient_volume && value_in_gradient);
+                              features.shading && gradient_volume && value_in_gradient, bricked);
   auto it = programs_.find(key);
   if (it == programs_.end())
     it = programs_
-             .emplace(key,
-                      build_compute_program(
-                          variant_edit_ ? variant_edit_(variant_source(features, shown, skip, gradient_volume,
-                                                                       squarings, cells, all_passes, value_in_gradient))
-                                        : variant_source(features, shown, skip, gradient_volume, squarings, cells,
-                                                         all_passes, value_in_gradient),
-                          "raycast variant " + std::to_string(key)))
+             .emplace(key, build_compute_program(
+                               variant_edit_
+                                   ? variant_edit_(variant_source(features, shown, skip, gradient_volume, squarings,
+                                                                  cells, all_passes, value_in_gradient, bricked))
+                                   : variant_source(features, shown, skip, gradient_volume, squarings, cells,
+                                                    all_passes, value_in_gradient, bricked),
+                               "raycast variant " + std::to_string(key)))
              .first;
   return it->second.get();
 }
 
 void Raycaster::set_gradient_budget(size_t bytes) {
   gradient_budget_ = bytes;
-  if (!gradient_volume_fits(dims_, bytes)) gradient_.reset();
+  if (!gradient_volume_fits(dims_, bytes)) {
+    gradient_.reset();
+    bricks_.reset_gradients();
+  }
   gradient_failed_ = false;
 }
 
@@ -229,7 +246,15 @@ void Raycaster::set_gradient_budget(size_t bytes) {
 // volume, made here on first use.
 bool Raycaster::use_gradient_volume(const Scene &scene) {
   if (!scene.features.shading || gradient_failed_ || !gradient_volume_fits(dims_, gradient_budget_)) return false;
-  if (!gradient_) {
+  if (bricks_ && !bricks_.has_gradients()) {
+    try {
+      bricks_.compute_gradients(gradient_float32_);
+    } catch (const GlError &) {
+      gradient_failed_ = true;
+      return false;
+    }
+  }
+  if (!bricks_ && !gradient_) {
     try {
       gradient_.compute(volume_texture(), dims_, gradient_float32_);
     } catch (const GlError &) {
@@ -274,11 +299,12 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   CastStats stats;
   stats.rays = tasks.size();
   if (tasks.empty()) return stats;
-  if (!volume_texture() || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
+  if ((!volume_texture() && !bricks_) || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
   const bool skip = skipping_ && skip_.update(scene.window_low, scene.window_high);
   const bool gradient_volume = use_gradient_volume(scene);
-  const bool value_in_gradient = gradient_volume && value_in_gradient_ && (values_half_exact_ || gradient_.float32());
+  const bool value_in_gradient = gradient_volume && value_in_gradient_ &&
+                                 (values_half_exact_ || (bricks_ ? bricks_.gradients_float32() : gradient_.float32()));
   value_in_gradient_used_ = value_in_gradient;
   // A list of whole pixels (a full render) runs one invocation per pixel:
   // the same samples and sums per pass (raycast_all_passes.glsl).
@@ -290,9 +316,10 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     dispatched = &pixel_tasks_;
     ++all_pass_casts_;
   }
-  const GLuint prog =
-      program_for(scene.features, shown != nullptr, skip, gradient_volume,
-                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes, value_in_gradient);
+  const bool bricked = bool(bricks_);  // its march stores passes only; the shown values after it
+  const GLuint prog = program_for(scene.features, shown != nullptr && !bricked, skip, gradient_volume,
+                                  squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes,
+                                  value_in_gradient, bricked);
   glUseProgram(prog);
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
@@ -342,21 +369,27 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   // the 32-bit sample counter cannot overflow (an invocation of all four
   // passes takes up to four times the samples).
   const size_t chunk = all_passes ? 64 * 4096 : 64 * 16384;
-  for (size_t first = 0; first < dispatched->size(); first += chunk) {
-    const size_t count = std::min(chunk, dispatched->size() - first);
-    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
-                      static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
-    if (shown)
-      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 4, shown_buf_.get(), static_cast<GLintptr>(first * sizeof(GLuint)),
-                        static_cast<GLsizeiptr>(count * sizeof(GLuint)));
-    glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
-    glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    GLuint n = 0;
-    glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, &n);
-    stats.samples += n;
-    glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
-  }
+  const auto dispatch = [&](GLuint prog) {
+    for (size_t first = 0; first < dispatched->size(); first += chunk) {
+      const size_t count = std::min(chunk, dispatched->size() - first);
+      glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
+                        static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
+      if (shown)
+        glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 4, shown_buf_.get(), static_cast<GLintptr>(first * sizeof(GLuint)),
+                          static_cast<GLsizeiptr>(count * sizeof(GLuint)));
+      glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
+      glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
+      glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+      GLuint n = 0;
+      glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, &n);
+      stats.samples += n;
+      glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
+    }
+  };
+  if (bricked)
+    march_bricks(prog, scene, gradient_volume, shown != nullptr, dispatch);
+  else
+    dispatch(prog);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   if (shown)  // each dispatch above ended with a buffer-update barrier
     glGetNamedBufferSubData(shown_buf_.get(), 0, static_cast<GLsizeiptr>(tasks.size() * sizeof(GLuint)), shown);

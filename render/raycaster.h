@@ -13,6 +13,7 @@
 
 #include <glm/glm.hpp>
 
+#include "render/brick_volume.h"
 #include "render/gl_objects.h"
 #include "render/gradient_volume.h"
 #include "render/scene.h"
@@ -28,6 +29,13 @@ struct CastStats {
   uint64_t rays = 0;
   uint64_t samples = 0;
   double seconds = 0.0;  // wall time of the dispatch, GPU finished
+};
+
+// The texture bytes a raycaster holds for its volume (render-bench scale).
+struct RaycasterMemory {
+  size_t volume_bytes = 0;    // the volume texture, or its bricks with their overlap
+  size_t gradient_bytes = 0;  // the gradient volume (or its bricks), 0 while none is made
+  size_t skip_bytes = 0;      // the skip map's distance texture
 };
 
 class Raycaster {
@@ -52,7 +60,23 @@ class Raycaster {
   // else R32F as always.  Takes effect at the next set_volume.
   void set_half_float_volume(bool on) { half_volume_ = on; }
   bool half_float_volume() const { return half_in_use_; }
-  // The GL name of the volume texture in use (0: none), for tests.
+  // Bricking (render/bricks.h): a volume whose one texture would have more
+  // than `max_edge` texels along an axis (0, the default:
+  // GL_MAX_3D_TEXTURE_SIZE) or more than `max_bytes` bytes (0, the default:
+  // brick_byte_cap(), BALANCE_BRICK_BYTES or 1 GiB) is held as bricks, each a
+  // texture of this raycaster's own, and rendered brick by brick: the image is
+  // the one-texture render's up to float rounding.  A volume no layout holds
+  // is a GlError at set_volume.  Takes effect at the next set_volume.
+  void set_brick_limits(int max_edge, size_t max_bytes) {
+    brick_max_edge_ = max_edge;
+    brick_max_bytes_ = max_bytes;
+  }
+  // The layout set_volume would use for a dims volume (context current).
+  BrickLayout brick_layout_for(glm::ivec3 dims) const;
+  // Bricks of the volume in use (1: one texture, 0: none).
+  size_t bricks() const { return bricks_ ? bricks_.layout().count() : (volume_texture() ? 1 : 0); }
+  RaycasterMemory memory() const;
+  // The GL name of the volume texture in use (0: none, or bricks), for tests.
   GLuint volume_texture() const { return shared_tex_ ? shared_tex_->name() : volume_tex_.get(); }
   void set_transfer_function(const TransferFunction &tf);
   // Allocates the accumulation layers for a width x height image (padded to 8).
@@ -106,7 +130,7 @@ class Raycaster {
   void set_gradient_budget(size_t bytes);
   size_t gradient_budget() const { return gradient_budget_; }
   // Whether a gradient volume exists now (made at the first shaded cast).
-  bool has_gradient_volume() const { return bool(gradient_); }
+  bool has_gradient_volume() const { return bool(gradient_) || bricks_.has_gradients(); }
   // The gradient volume in RGBA32F instead of RGBA16F (for measurements:
   // twice the memory, no half-float rounding); takes effect at its next making.
   void set_gradient_float32(bool on) { gradient_float32_ = on; }
@@ -121,7 +145,7 @@ class Raycaster {
   // lists holding every pass of each pixel, passes 0..3 in a row).
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
                                     int squarings = -1, int cell_voxels = kSkipCellVoxels, bool all_passes = false,
-                                    bool value_in_gradient = false);
+                                    bool value_in_gradient = false, bool bricked = false);
   // Whether `tasks` is, pixel after pixel, the four passes 0..3 of each pixel
   // (then cast() runs one invocation per pixel); casts of such lists count as
   // `all_pass_casts()`.
@@ -149,7 +173,18 @@ class Raycaster {
 
  private:
   GLuint program_for(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume, int squarings,
-                     bool all_passes, bool value_in_gradient);
+                     bool all_passes, bool value_in_gradient, bool bricked = false);
+  // Bricked volumes (raycaster_bricks.cpp).
+  BrickVolume bricks_;
+  int brick_max_edge_ = 0;
+  size_t brick_max_bytes_ = 0;
+  GlProgram brick_emit_program_;
+  bool set_bricked_volume(const Volume &volume);  // false: one texture holds it
+  // Marches the bricks front to back with `prog` (a brick variant, its
+  // uniforms set), each by `dispatch`; for cast_shown then writes the shown
+  // values with the emit-only variant.
+  void march_bricks(GLuint prog, const Scene &scene, bool gradient_volume, bool shown,
+                    const std::function<void(GLuint)> &dispatch);
   bool merge_passes_ = true;
   bool value_in_gradient_ = true, value_in_gradient_used_ = false;
   bool values_half_exact_ = false;  // every voxel of the volume is a half float exactly

@@ -29,3 +29,10 @@ test('render_fast_paths',
   executable('test_fast_paths', 'test_fast_paths.cpp', 'reference_raycaster.cpp',
     dependencies : [render_dep, gtest_dep]),
   env : base_test_env, suite : 'unit', timeout : test_timeout)
+
+# Bricking: the layout rule, and bricked renders against one texture (the GL
+# part needs EGL).
+test('render_bricks',
+  executable('test_bricks', 'test_bricks.cpp',
+    dependencies : [render_dep, gtest_dep]),
+  env : base_test_env, suite : 'unit', timeout : test_timeout)
