@@ -369,9 +369,9 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   // the 32-bit sample counter cannot overflow (an invocation of all four
   // passes takes up to four times the samples).
   const size_t chunk = all_passes ? 64 * 4096 : 64 * 16384;
-  const auto dispatch = [&](GLuint prog) {
-    for (size_t first = 0; first < dispatched->size(); first += chunk) {
-      const size_t count = std::min(chunk, dispatched->size() - first);
+  const auto dispatch = [&](GLuint prog, const std::vector<uint32_t> &list) {  // list: what task_buf_ holds
+    for (size_t first = 0; first < list.size(); first += chunk) {
+      const size_t count = std::min(chunk, list.size() - first);
       glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
                         static_cast<GLsizeiptr>(count * sizeof(uint32_t)));
       if (shown)
@@ -387,9 +387,9 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     }
   };
   if (bricked)
-    march_bricks(prog, scene, gradient_volume, shown != nullptr, dispatch);
+    march_bricks(prog, scene, gradient_volume, shown != nullptr, *dispatched, dispatch);
   else
-    dispatch(prog);
+    dispatch(prog, *dispatched);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   if (shown)  // each dispatch above ended with a buffer-update barrier
     glGetNamedBufferSubData(shown_buf_.get(), 0, static_cast<GLsizeiptr>(tasks.size() * sizeof(GLuint)), shown);

@@ -181,10 +181,14 @@ class Raycaster {
   GlProgram brick_emit_program_;
   bool set_bricked_volume(const Volume &volume);  // false: one texture holds it
   // Marches the bricks front to back with `prog` (a brick variant, its
-  // uniforms set), each by `dispatch`; for cast_shown then writes the shown
-  // values with the emit-only variant.
+  // uniforms set), each over the tasks whose pixels its box covers on screen
+  // (all of them for the first, which starts every pass), by `dispatch`
+  // (the task list it is given is in task_buf_); for cast_shown then writes
+  // the shown values of `tasks` with the emit-only variant.
   void march_bricks(GLuint prog, const Scene &scene, bool gradient_volume, bool shown,
-                    const std::function<void(GLuint)> &dispatch);
+                    const std::vector<uint32_t> &tasks,
+                    const std::function<void(GLuint, const std::vector<uint32_t> &)> &dispatch);
+  std::vector<uint32_t> brick_tasks_;  // a brick's share of a cast's tasks
   bool merge_passes_ = true;
   bool value_in_gradient_ = true, value_in_gradient_used_ = false;
   bool values_half_exact_ = false;  // every voxel of the volume is a half float exactly

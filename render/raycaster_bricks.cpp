@@ -2,6 +2,8 @@
 // The Raycaster's bricked volumes (render/bricks.h, render/brick_volume.h):
 // the layout rule, the upload, and a cast's march over the bricks.
 #include <algorithm>
+
+#include <glm/glm.hpp>
 #include <string>
 
 #include "render/egl_context.h"
@@ -53,8 +55,36 @@ RaycasterMemory Raycaster::memory() const {
   return m;
 }
 
+namespace {
+
+// The pixels (x0, y0) .. (x1, y1) whose rays can cross the box [lo, hi]:
+// the bounding rectangle of its corners' projections, a pixel wider; the
+// every pixel when a corner is not in front of the eye.  Not clipped to the
+// image: the blocks' padding pixels beyond its edges cast rays too.  A box is convex, so
+// a ray through it passes through its projection's hull.
+glm::ivec4 screen_rect(const CameraFrame &cam, glm::vec3 lo, glm::vec3 hi, int width, int height) {
+  const glm::ivec4 all(0, 0, 0x7fff, 0x7fff);
+  glm::vec2 a(1e30f), b(-1e30f);
+  for (int c = 0; c < 8; ++c) {
+    const glm::vec3 p((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+    const glm::vec3 q = glm::transpose(cam.rotation) * (p - cam.eye);  // camera space, looking along -z
+    if (q.z > -1e-4f) return all;
+    // Inverse of the pixel ray (ray_sample.glsl): ndc = (2 (x + 0.5) / w - 1) tan, y flipped.
+    const glm::vec2 ndc(q.x / -q.z / cam.tan_half_fov.x, q.y / -q.z / cam.tan_half_fov.y);
+    const glm::vec2 px((ndc.x + 1.0f) * 0.5f * width - 0.5f, (1.0f - ndc.y) * 0.5f * height - 0.5f);
+    a = glm::min(a, px);
+    b = glm::max(b, px);
+  }
+  a = glm::clamp(glm::floor(a) - 1.0f, glm::vec2(-1.0f), glm::vec2(32768.0f));
+  b = glm::clamp(glm::ceil(b) + 1.0f, glm::vec2(-1.0f), glm::vec2(32768.0f));
+  return glm::ivec4(int(a.x), int(a.y), int(b.x), int(b.y));
+}
+
+}  // namespace
+
 void Raycaster::march_bricks(GLuint prog, const Scene &scene, bool gradient_volume, bool shown,
-                             const std::function<void(GLuint)> &dispatch) {
+                             const std::vector<uint32_t> &tasks,
+                             const std::function<void(GLuint, const std::vector<uint32_t> &)> &dispatch) {
   const BrickLayout &layout = bricks_.layout();
   const glm::vec3 n(dims_);
   // World position w and voxel coordinate x = tex n: w = (x / n - 0.5) 2 box_half.
@@ -66,13 +96,13 @@ void Raycaster::march_bricks(GLuint prog, const Scene &scene, bool gradient_volu
   for (int i : order) {
     const Brick &b = layout.bricks[i];
     // Cores on the volume's faces reach beyond them (the sampler clamps
-    // there, as one texture's does).
+    // there, as one texture's does); the march box is the core a voxel wider.
     glm::vec3 lo(b.lo), hi(b.hi), march_lo, march_hi;
     for (int a = 0; a < 3; ++a) {
       if (b.lo[a] == 0) lo[a] = -1e30f;
       if (b.hi[a] == layout.dims[a]) hi[a] = 1e30f;
-      march_lo[a] = b.lo[a] == 0 ? -1e30f : world(glm::vec3(b.lo[a] - 1))[a];
-      march_hi[a] = b.hi[a] == layout.dims[a] ? 1e30f : world(glm::vec3(b.hi[a] + 1))[a];
+      march_lo[a] = b.lo[a] == 0 ? -1e30f : world(glm::vec3(float(b.lo[a] - 1)))[a];
+      march_hi[a] = b.hi[a] == layout.dims[a] ? 1e30f : world(glm::vec3(float(b.hi[a] + 1)))[a];
     }
     const glm::vec3 scale = n / glm::vec3(b.tex_dims), offset = -glm::vec3(b.tex_lo) / glm::vec3(b.tex_dims);
     glUseProgram(prog);
@@ -85,12 +115,32 @@ void Raycaster::march_bricks(GLuint prog, const Scene &scene, bool gradient_volu
     glUniform1ui(glGetUniformLocation(prog, "u_first_brick"), first ? 1u : 0u);
     glBindTextureUnit(0, bricks_.texture(i));
     if (gradient_volume) glBindTextureUnit(3, bricks_.gradient(i));
-    dispatch(prog);
+    if (first) {
+      dispatch(prog, tasks);  // starts every pass, whether its ray meets this brick or not
+    } else {
+      // The samples lie in the volume's box: the face bricks' share of it,
+      // a voxel wider.
+      const glm::vec3 box_lo = world(glm::max(glm::vec3(b.lo), glm::vec3(0.0f)) - 1.0f),
+                      box_hi = world(glm::min(glm::vec3(b.hi), n) + 1.0f);
+      const glm::ivec4 r = screen_rect(cam, box_lo, box_hi, width_, height_);
+      brick_tasks_.clear();
+      for (uint32_t t : tasks) {
+        const int x = int(t & 0x7fffu), y = int((t >> 15) & 0x7fffu);
+        if (x >= r.x && x <= r.z && y >= r.y && y <= r.w) brick_tasks_.push_back(t);
+      }
+      if (!brick_tasks_.empty()) {
+        glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(brick_tasks_.size() * sizeof(uint32_t)),
+                          brick_tasks_.data(), GL_STREAM_DRAW);
+        dispatch(prog, brick_tasks_);
+      }
+    }
     // The next brick reads the passes this one wrote.
     glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
     first = false;
   }
   if (!shown) return;
+  glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(tasks.size() * sizeof(uint32_t)), tasks.data(),
+                    GL_STREAM_DRAW);
   if (!brick_emit_program_) {
     const char *common = shader_source("common.glsl"), *out = shader_source("output_displayed.glsl"),
                *emit = shader_source("brick_emit.glsl");
@@ -102,7 +152,7 @@ void Raycaster::march_bricks(GLuint prog, const Scene &scene, bool gradient_volu
   glUseProgram(e);
   glUniform3fv(glGetUniformLocation(e, "u_background"), 1, &scene.background.x);
   glUniform1i(glGetUniformLocation(e, "u_blocks_x"), bx_);
-  dispatch(e);
+  dispatch(e, tasks);
 }
 
 }  // namespace balance

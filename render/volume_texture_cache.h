@@ -60,6 +60,8 @@ class VolumeTexture {
 
 // Throws GlError for a volume whose dimensions do not match its data or exceed
 // GL_MAX_3D_TEXTURE_SIZE of the current context (every volume upload checks).
+// (Raycaster::set_volume holds a volume over that limit, or over the
+// per-texture byte cap, as bricks of its own instead: render/bricks.h.)
 void check_volume_texture(const Volume &volume);
 
 class VolumeTextureCache {

@@ -30,6 +30,11 @@ bool march_bounds(vec3 o, vec3 d, out float tb0, out float tb1) {
   return tb1 > tb0;
 }
 
+// Whether the ray's samples (in [t0, t1)) can meet the march box at all.
+bool meets_brick(vec3 dir, out float t0, out float t1, out float tb0, out float tb1) {
+  return ray_bounds(u_eye, dir, t0, t1) && march_bounds(u_eye, dir, tb0, tb1) && min(t1, tb1) > max(t0, tb0);
+}
+
 // The first index step m (samples at t0 + (base + 4 m) h) of the march: one
 // before the first that could lie in the box.
 uint march_start(float tb0, float t0, float base) {
@@ -45,10 +50,14 @@ void main() {
   uint pass = task >> 30;
 
   vec3 dir = pixel_ray_dir(pixel);
+  float t0, t1, tb0, tb1;
+  if (!meets_brick(dir, t0, t1, tb0, tb1)) {  // nothing to add: the pass stays as it is
+    if (u_first_brick != 0u) emit(id, pixel, pass, vec4(0.0));
+    return;
+  }
   vec4 acc = u_first_brick != 0u ? vec4(0.0) : accum[accum_index(pixel, pass)];
   uint samples = 0u;
-  float t0, t1, tb0, tb1;
-  if (acc.a < u_termination && ray_bounds(u_eye, dir, t0, t1) && march_bounds(u_eye, dir, tb0, tb1)) {
+  if (acc.a < u_termination) {
     float base = ray_offset(pixel) + float(pass);
     float t_end = min(t1, tb1);
     skip_begin(u_eye, dir);
@@ -77,6 +86,12 @@ void main() {
   uvec2 pixel = uvec2(task & 0x7fffu, (task >> 15) & 0x7fffu);
 
   vec3 dir = pixel_ray_dir(pixel);
+  float t0, t1, tb0, tb1;
+  if (!meets_brick(dir, t0, t1, tb0, tb1)) {
+    if (u_first_brick != 0u)
+      for (uint p = 0u; p < 4u; ++p) emit(id, pixel, p, vec4(0.0));
+    return;
+  }
   vec4 acc[4] = vec4[4](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
   uint live = 15u;  // bit p: pass p has not terminated
   if (u_first_brick == 0u)
@@ -85,8 +100,7 @@ void main() {
       if (acc[p].a >= u_termination) live &= ~(1u << p);
     }
   uint samples = 0u;
-  float t0, t1, tb0, tb1;
-  if (live != 0u && ray_bounds(u_eye, dir, t0, t1) && march_bounds(u_eye, dir, tb0, tb1)) {
+  if (live != 0u) {
     float offset = ray_offset(pixel);
     float t_end = min(t1, tb1);
     skip_begin(u_eye, dir);

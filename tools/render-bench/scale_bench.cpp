@@ -159,14 +159,18 @@ struct Options {
   int repeat = 3, big_edge = 512;
   fs::path dir = "/tmp/render-bench-scale";
   bool keep = false;
+  bool compare = false;  // also bricked under a quarter of its bytes, interleaved with one texture
 };
 
 const char *kUsage =
     "usage: render-bench scale [--edges 64,128,256,512,1024] [--types u8,u16,f32] [--wide-max-edge 512]\n"
     "         [--volumes a.nhdr,b.nii.gz] [--sizes 256x150,1024x600] [--repeat 3] [--big-edge 512]\n"
     "         [--dir /tmp/render-bench-scale] [--keep] [--probe-edges 256,512,645,646,1024,2048]\n"
+    "         [--compare-bricks]\n"
     "  synthetic edge^3 volumes of each type (16-bit and float only up to --wide-max-edge), then\n"
-    "  --volumes; volumes with an edge >= --big-edge are rendered once.  --edges none: no synthetic.\n";
+    "  --volumes; volumes with an edge >= --big-edge are rendered once.  --edges none: no synthetic.\n"
+    "  --compare-bricks: each one-texture volume also bricked under a quarter of its bytes per texture, the two\n"
+    "  renders interleaved: the time ratio and how many image bytes differ.\n";
 
 bool parse(int argc, char **argv, Options &o) {
   for (int i = 1; i < argc; ++i) {
@@ -204,6 +208,8 @@ bool parse(int argc, char **argv, Options &o) {
       o.big_edge = std::stoi(next());
     } else if (a == "--dir") {
       o.dir = next();
+    } else if (a == "--compare-bricks") {
+      o.compare = true;
     } else if (a == "--keep") {
       o.keep = true;
     } else if (a == "--help" || a == "-h") {
@@ -216,8 +222,59 @@ bool parse(int argc, char **argv, Options &o) {
   return true;
 }
 
-// One volume through every phase; prints its table rows.
-void measure(const std::string &label, const std::string &path, const Options &o) {
+// The one-texture renderer `one` against the same volume bricked under
+// a quarter of its bytes per texture (2x2x2 bricks), frame after frame in turn: medians, their ratio and the
+// images' difference.
+void compare_bricked(ProgressiveRenderer &one, const std::shared_ptr<const Volume> &vol, const Scene &scene,
+                     const TransferFunction &tf, const Options &o, int repeat) {
+  ProgressiveRenderer b;
+  const size_t cap = vol->voxel_count() * sizeof(float) / 4;
+  b.raycaster().set_brick_limits(0, cap);
+  b.set_volume(vol);
+  b.set_transfer_function(tf);
+  std::printf(
+      "Bricked under %.1f MiB per texture: %s\n\n| frame | one texture ms | bricked ms | ratio |"
+      " image bytes differing (max) |\n|---|---|---|---|---|\n",
+      mib(double(cap)), b.raycaster().brick_layout_for(glm::ivec3(vol->nx, vol->ny, vol->nz)).describe().c_str());
+  for (const auto &[w, h] : o.sizes) {
+    std::vector<std::vector<uint8_t>> img(2, std::vector<uint8_t>(size_t(w) * h * 4));
+    std::vector<double> t[2];
+    ProgressiveRenderer *rs[2] = {&one, &b};
+    for (int k = 0; k <= repeat; ++k)
+      for (int i = 0; i < 2; ++i) {
+        rs[i]->resize(w, h);
+        const auto t0 = clock_type::now();
+        rs[i]->begin_frame(scene);
+        rs[i]->refine_within(0.0);
+        rs[i]->resolve(img[i].data());
+        if (k > 0) t[i].push_back(since(t0));  // k = 0: warm-up
+      }
+    size_t differ = 0;
+    int max = 0;
+    for (size_t i = 0; i < img[0].size(); ++i) {
+      const int d = std::abs(int(img[0][i]) - int(img[1][i]));
+      differ += d != 0;
+      max = std::max(max, d);
+    }
+    const double a = bench_median(t[0]), c = bench_median(t[1]);
+    std::printf("| %dx%d | %.1f | %.1f | %.2f | %zu of %zu (%d) |\n", w, h, 1e3 * a, 1e3 * c, c / a, differ,
+                img[0].size(), max);
+  }
+  std::printf("\n");
+}
+
+std::string fmt_s(double s, const char *format = "%.3f") {
+  char b[32];
+  if (std::isnan(s))
+    std::snprintf(b, sizeof b, "-");
+  else
+    std::snprintf(b, sizeof b, format, s);
+  return std::string(b);
+}
+
+// One volume through every phase; prints its tables and returns its row of
+// the summary (volume, bricks, load, upload, memory, each frame size).
+std::string measure(const std::string &label, const std::string &path, const Options &o) {
   std::printf("### %s\n\n", label.c_str());
   std::fflush(stdout);
   auto t0 = clock_type::now();
@@ -226,7 +283,7 @@ void measure(const std::string &label, const std::string &path, const Options &o
     vol = std::make_shared<const Volume>(load_volume(path));
   } catch (const std::exception &e) {
     std::printf("load failed: %s\n\n", e.what());
-    return;
+    return "| " + label + " | load failed: " + e.what() + " |";
   }
   const double load_s = since(t0);
   const glm::ivec3 dims(vol->nx, vol->ny, vol->nz);
@@ -245,7 +302,7 @@ void measure(const std::string &label, const std::string &path, const Options &o
       tex = VolumeTextureCache::get(vol);
     } catch (const std::exception &e) {
       std::printf("upload failed (one texture): %s\n\n", e.what());
-      return;
+      return "| " + label + " | upload failed: " + e.what() + " |";
     }
     tex_s = since(t0);
   }
@@ -254,7 +311,7 @@ void measure(const std::string &label, const std::string &path, const Options &o
     r.set_volume(vol);  // with `tex` alive: the cached texture, the raycaster's own derived data on top
   } catch (const std::exception &e) {
     std::printf("upload failed: %s\n\n", e.what());
-    return;
+    return "| " + label + " | upload failed: " + e.what() + " |";
   }
   const double set_s = since(t0);
   if (layout.count() > 1) tex_s = set_s;
@@ -296,6 +353,7 @@ void measure(const std::string &label, const std::string &path, const Options &o
     uint64_t samples;
   };
   std::vector<Row> rows;
+  std::string failures;
   for (const auto &[w, h] : o.sizes) {
     r.resize(w, h);
     std::vector<uint8_t> image(size_t(w) * h * 4);
@@ -313,20 +371,14 @@ void measure(const std::string &label, const std::string &path, const Options &o
       rows.push_back({w, h, bench_median(times), r.frame_totals().samples});
     } catch (const std::exception &e) {
       std::printf("render %dx%d failed: %s\n\n", w, h, e.what());
+      failures += " render " + std::to_string(w) + "x" + std::to_string(h) + " failed: " + e.what();
     }
   }
+  if (o.compare && layout.count() == 1) compare_bricked(r, vol, scene, tf, o, repeat);
   const RaycasterMemory mem = rc.memory();
   std::printf(
       "| volume | bricks | load s | volume texture s | set_volume s | gradient volume s | skip map s |"
       " volume MiB | gradient MiB | skip MiB |\n|---|---|---|---|---|---|---|---|---|---|\n");
-  auto fmt_s = [](double s) {
-    char b[32];
-    if (std::isnan(s))
-      std::snprintf(b, sizeof b, "-");
-    else
-      std::snprintf(b, sizeof b, "%.3f", s);
-    return std::string(b);
-  };
   std::printf("| %s | %s | %.3f | %s | %s | %s | %s | %.1f | %s | %.2f |\n", label.c_str(), layout.describe().c_str(),
               load_s, fmt_s(tex_s).c_str(), fmt_s(layout.count() > 1 ? NAN : set_s).c_str(),
               grad_s == grad_s ? fmt_s(grad_s).c_str() : (rc.gradient_budget() ? "over budget" : "off"),
@@ -338,6 +390,21 @@ void measure(const std::string &label, const std::string &path, const Options &o
                 row.samples ? 1e9 * row.seconds / double(row.samples) : NAN);
   std::printf("\nresident after rendering: %.0f MiB\n\n", resident_mib());
   std::fflush(stdout);
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "| %s | %dx%dx%d | %s | %.2f | %s + %s | %s | %s | %.0f / %s / %.1f |", label.c_str(),
+                dims.x, dims.y, dims.z, layout.describe().c_str(), load_s, fmt_s(tex_s, "%.2f").c_str(),
+                fmt_s(layout.count() > 1 ? 0.0 : set_s, "%.2f").c_str(),
+                grad_s == grad_s ? fmt_s(grad_s, "%.2f").c_str() : "on the fly", fmt_s(skip_s, "%.3f").c_str(),
+                mib(double(mem.volume_bytes)),
+                mem.gradient_bytes ? fmt_s(mib(double(mem.gradient_bytes)), "%.0f").c_str() : "-",
+                mib(double(mem.skip_bytes)));
+  std::string row = buf;
+  for (const Row &r : rows) {
+    std::snprintf(buf, sizeof buf, " %.0f (%.0f) |", 1e3 * r.seconds,
+                  r.samples ? 1e9 * r.seconds / double(r.samples) : NAN);
+    row += buf;
+  }
+  return row + failures;
 }
 
 }  // namespace
@@ -365,19 +432,28 @@ int run_scale_bench(int argc, char **argv) {
     }
     std::printf("\n");
     fs::create_directories(o.dir);
+    std::vector<std::string> summary;
     for (int e : o.edges)
       for (SampleType t : o.types) {
         if (t != SampleType::u8 && e > o.wide_max_edge) continue;
         const auto t0 = clock_type::now();
         const std::string path = write_synthetic(o.dir, e, t);
         std::fprintf(stderr, "render-bench scale: wrote %s in %.1f s\n", path.c_str(), since(t0));
-        measure("head " + std::to_string(e) + "^3 " + type_name(t), path, o);
+        summary.push_back(measure("head " + std::to_string(e) + "^3 " + type_name(t), path, o));
         if (!o.keep) {
           fs::remove(fs::path(path).replace_extension(".raw"));
           fs::remove(path);
         }
       }
-    for (const std::string &v : o.volumes) measure(fs::path(v).filename().string(), v, o);
+    for (const std::string &v : o.volumes) summary.push_back(measure(fs::path(v).filename().string(), v, o));
+    std::printf(
+        "## Summary\n\n| volume | voxels | bricks | load s | upload s (texture + set_volume) | gradient volume s |"
+        " skip map s | texture MiB (volume / gradient / skip) |");
+    for (const auto &[w, h] : o.sizes) std::printf(" %dx%d ms (ns/sample) |", w, h);
+    std::printf("\n|---|---|---|---|---|---|---|---|");
+    for (size_t i = 0; i < o.sizes.size(); ++i) std::printf("---|");
+    std::printf("\n");
+    for (const std::string &row : summary) std::printf("%s\n", row.c_str());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "render-bench scale: %s\n", e.what());
     return 1;

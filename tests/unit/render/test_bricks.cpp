@@ -3,8 +3,8 @@
 // renderer with a small volume forced into bricks against the same volume in
 // one texture, at every level and on every path (progressive levels, the
 // frame-time=0 render, samples-only casts), with shading on and off, the
-// gradient volume and differences on the fly, jitter, a clip box, skipping
-// and NaN voxels.  A volume no layout holds is an error, not a crash.
+// gradient volume and differences on the fly, jitter, a clip box, skipping,
+// NaN voxels and the eye inside the volume.  A volume no layout holds is an error, not a crash.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -213,12 +213,12 @@ Difference compare(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b)
 // position, so a channel may round to the next 8-bit step: at most 1 apart,
 // in at most 1 % of the bytes.
 TEST_F(BrickTest, BrickedRendersTheOneTextureImageAtEveryLevel) {
-  for (int variant = 0; variant < 7; ++variant) {
+  for (int variant = 0; variant < 8; ++variant) {
     const Volume vol = blob_volume(variant == 4);
     Scene scene;
     scene.camera.azimuth = 40.0;
     scene.camera.elevation = 25.0;
-    scene.camera.distance = 2.0;
+    scene.camera.distance = variant == 7 ? 0.3 : 2.0;  // 7: the eye inside the volume, among the bricks
     scene.window_low = 0.0f;
     scene.window_high = 100.0f;
     scene.background = glm::vec3(0.1f, 0.1f, 0.2f);
@@ -242,10 +242,10 @@ TEST_F(BrickTest, BrickedRendersTheOneTextureImageAtEveryLevel) {
     EXPECT_EQ(one.raycaster().has_gradient_volume(), bricked.raycaster().has_gradient_volume());
     size_t lit = 0;  // pixels unlike the corner's background: the blob is in the image
     for (size_t i = 0; i < a[7].size(); i += 4) lit += std::abs(int(a[7][i]) - int(a[7][0])) > 2;
-    EXPECT_GT(lit, a[7].size() / 4 / 20) << "variant " << variant;
+    if (variant != 7) EXPECT_GT(lit, a[7].size() / 4 / 20) << "variant " << variant;
     for (size_t l = 0; l < a.size(); ++l) {
       const Difference d = compare(a[l], b[l]);
-      EXPECT_LE(d.max, 1) << "variant " << variant << " image " << l;
+      EXPECT_LE(d.max, 1) << "variant " << variant << " image " << l << " bytes " << d.bytes << " max " << d.max;
       EXPECT_LE(d.bytes, a[l].size() / 100) << "variant " << variant << " image " << l;
       if (l == a.size() - 1)
         std::printf("variant %d: frame-time=0 image, %zu of %zu bytes differ (max %d)\n", variant, d.bytes, a[l].size(),
