@@ -151,7 +151,7 @@ bool can_allocate(int edge, GLenum format) {
 
 struct Options {
   std::vector<int> edges{64, 128, 256, 512, 1024};
-  std::vector<int> probe_edges{256, 512, 645, 646, 1024, 2048};
+  std::vector<int> probe_edges{512, 600, 644, 800, 812, 1024, 2048};
   std::vector<SampleType> types{SampleType::u8, SampleType::u16, SampleType::f32};
   int wide_max_edge = 512;  // 16-bit and float volumes up to this edge
   std::vector<std::string> volumes;
@@ -165,7 +165,7 @@ struct Options {
 const char *kUsage =
     "usage: render-bench scale [--edges 64,128,256,512,1024] [--types u8,u16,f32] [--wide-max-edge 512]\n"
     "         [--volumes a.nhdr,b.nii.gz] [--sizes 256x150,1024x600] [--repeat 3] [--big-edge 512]\n"
-    "         [--dir /tmp/render-bench-scale] [--keep] [--probe-edges 256,512,645,646,1024,2048]\n"
+    "         [--dir /tmp/render-bench-scale] [--keep] [--probe-edges 512,600,644,800,812,1024,2048]\n"
     "         [--compare-bricks]\n"
     "  synthetic edge^3 volumes of each type (16-bit and float only up to --wide-max-edge), then\n"
     "  --volumes; volumes with an edge >= --big-edge are rendered once.  --edges none: no synthetic.\n"
