@@ -281,6 +281,9 @@ TEST_F(BrickTest, SamplesOnlyCastsShowTheOneTextureValues) {
     ++k;
   }
   EXPECT_GT(bricked.raycaster().bricks(), 1u);
+  size_t lit = 0;
+  for (size_t i = 0; i < img[0].size(); i += 4) lit += img[0][i] > 10;
+  EXPECT_GT(lit, img[0].size() / 4 / 20) << "the blob is in the image";
   const Difference d = compare(img[0], img[1]);
   EXPECT_LE(d.max, 1);
   EXPECT_LE(d.bytes, img[0].size() / 100);
@@ -306,4 +309,40 @@ TEST_F(BrickTest, AVolumeThatCannotBeHeldIsAnError) {
   EXPECT_GT(r.raycaster().bricks(), 1u);
   EXPECT_EQ(r.raycaster().volume_texture(), 0u);
   EXPECT_GT(r.raycaster().memory().volume_bytes, vol.voxel_count() * 4);  // the overlaps
+}
+
+// The shared-volume path (volraysrc's SceneCache) bricks the same way, and a
+// raycaster goes from bricks back to one texture and on to bricks again.
+TEST_F(BrickTest, SharedVolumesBrickAndTheRaycasterSwitchesBack) {
+  const auto vol = std::make_shared<const Volume>(blob_volume(false));
+  Scene scene;
+  scene.camera.azimuth = 120.0;
+  scene.window_high = 100.0f;
+  scene.features.shading = true;
+  ProgressiveRenderer one, r;
+  one.set_volume(vol);
+  r.raycaster().set_brick_limits(20, 0);
+  r.set_volume(vol);
+  EXPECT_GT(r.raycaster().bricks(), 1u);
+  EXPECT_EQ(r.raycaster().volume_texture(), 0u);
+  std::vector<std::vector<uint8_t>> img(3, std::vector<uint8_t>(size_t(32) * 24 * 4));
+  auto render = [&](ProgressiveRenderer &p, std::vector<uint8_t> &out) {
+    p.set_transfer_function(sparse_tf());
+    p.resize(32, 24);
+    p.begin_frame(scene);
+    p.refine_within(0.0);
+    p.resolve(out.data());
+  };
+  render(one, img[0]);
+  render(r, img[1]);
+  size_t lit = 0;
+  for (size_t i = 0; i < img[0].size(); i += 4) lit += img[0][i] > 10;
+  EXPECT_GT(lit, img[0].size() / 4 / 20) << "the blob is in the image";
+  EXPECT_LE(compare(img[0], img[1]).max, 1);
+  r.raycaster().set_brick_limits(0, 0);
+  r.set_volume(vol);  // one texture again: the shared one
+  EXPECT_EQ(r.raycaster().bricks(), 1u);
+  EXPECT_EQ(r.raycaster().volume_texture(), one.raycaster().volume_texture());
+  render(r, img[2]);
+  EXPECT_EQ(img[2], img[0]);
 }
