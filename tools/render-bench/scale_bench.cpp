@@ -381,7 +381,10 @@ std::string measure(const std::string &label, const std::string &path, const Opt
       " volume MiB | gradient MiB | skip MiB |\n|---|---|---|---|---|---|---|---|---|---|\n");
   std::printf("| %s | %s | %.3f | %s | %s | %s | %s | %.1f | %s | %.2f |\n", label.c_str(), layout.describe().c_str(),
               load_s, fmt_s(tex_s).c_str(), fmt_s(layout.count() > 1 ? NAN : set_s).c_str(),
-              grad_s == grad_s ? fmt_s(grad_s).c_str() : (rc.gradient_budget() ? "over budget" : "off"),
+              grad_s == grad_s       ? fmt_s(grad_s).c_str()
+              : mem.gradient_bytes   ? "per brick"
+              : rc.gradient_budget() ? "over budget"
+                                     : "off",
               fmt_s(skip_s).c_str(), mib(double(mem.volume_bytes)),
               mem.gradient_bytes ? fmt_s(mib(double(mem.gradient_bytes))).c_str() : "-", mib(double(mem.skip_bytes)));
   std::printf("\n| frame | renders | ms per frame | M samples | ns per sample |\n|---|---|---|---|---|\n");
@@ -391,11 +394,15 @@ std::string measure(const std::string &label, const std::string &path, const Opt
   std::printf("\nresident after rendering: %.0f MiB\n\n", resident_mib());
   std::fflush(stdout);
   char buf[512];
-  std::snprintf(buf, sizeof buf, "| %s | %dx%dx%d | %s | %.2f | %s + %s | %s | %s | %.0f / %s / %.1f |", label.c_str(),
-                dims.x, dims.y, dims.z, layout.describe().c_str(), load_s, fmt_s(tex_s, "%.2f").c_str(),
-                fmt_s(layout.count() > 1 ? 0.0 : set_s, "%.2f").c_str(),
-                grad_s == grad_s ? fmt_s(grad_s, "%.2f").c_str() : "on the fly", fmt_s(skip_s, "%.3f").c_str(),
-                mib(double(mem.volume_bytes)),
+  // Bricks upload inside set_volume: one figure for both.
+  const std::string upload = layout.count() > 1 ? fmt_s(set_s, "%.2f") + " (bricks, set_volume included)"
+                                                : fmt_s(tex_s, "%.2f") + " + " + fmt_s(set_s, "%.2f");
+  std::snprintf(buf, sizeof buf, "| %s | %dx%dx%d | %s | %.2f | %s | %s | %s | %.0f / %s / %.1f |", label.c_str(),
+                dims.x, dims.y, dims.z, layout.describe().c_str(), load_s, upload.c_str(),
+                grad_s == grad_s     ? fmt_s(grad_s, "%.2f").c_str()
+                : mem.gradient_bytes ? "per brick, not timed"
+                                     : "on the fly",
+                fmt_s(skip_s, "%.3f").c_str(), mib(double(mem.volume_bytes)),
                 mem.gradient_bytes ? fmt_s(mib(double(mem.gradient_bytes)), "%.0f").c_str() : "-",
                 mib(double(mem.skip_bytes)));
   std::string row = buf;
