@@ -220,4 +220,19 @@ SizeCalibration calibrate_size(const ErrorModel &model, double pixels, const Tra
   return c;
 }
 
+double FloorSums::ratio() const { return measured2 > 0.0 ? std::sqrt(predicted2 / measured2) : NAN; }
+
+void add_floor_sums(const ErrorModel &sized, const std::vector<BlockSample> &samples, FloorCalibration &sums) {
+  for (const BlockSample &s : samples) {
+    if (s.level < 0 || s.level > kMaxLevel) continue;
+    const BlockFeatures f = sized.features(s.level, s.sigma_l, s.sigma_lm1);
+    for (int k = 0; k < kNumAlphas; ++k) {
+      FloorSums &c = sums[s.level][k];
+      const double p = sized.frame_term(f, kMaxLevel, alpha_grid()[k]);
+      const double y = s.sigma_r_q_at[kMaxLevel][k];
+      c.predicted2 += p * p, c.measured2 += y * y, ++c.blocks;
+    }
+  }
+}
+
 }  // namespace balance

@@ -86,6 +86,33 @@ struct FitResult {
 class TrainingSet;
 SizeCalibration calibrate_size(const ErrorModel &model, double pixels, const TrainingSet &samples);
 
+// The quantization floor, predicted against measured.  For a block measured
+// at level l and a grid alpha alpha_k, the controller's term of the block
+// once fully refined is p = model.frame_term(features_l, 7, alpha_k) (RMS
+// factor x the quantized level-7 prediction), and what it really sends at
+// level 7 is its quantization error y = sigma(alpha round(F_7 / alpha), F_7)
+// (sigma_r_q_at[7][k]).  Over the samples, per level and alpha,
+//
+//   ratio(l, k) = sqrt( sum p^2 / sum y^2 ),
+//
+// the frame error E at the floor predicted over measured (1 = unbiased; E is
+// a root mean square, so sums of squares are what it sees).  Pass the model
+// of the samples' frame size (ErrorModel::for_frame).  Conditioning: sums of
+// non-negative squares in double (no cancellation); the ratio is NaN where
+// nothing was measured (no samples at the level, or every y = 0: blocks that
+// quantize exactly, such as an empty one), never a division by zero.  At
+// l = 7 the controller counts the measured value itself where the encoder has
+// it (frame_error.h); that row is the model's prediction for a view without
+// the measured floor.
+struct FloorSums {
+  double predicted2 = 0.0, measured2 = 0.0;
+  size_t blocks = 0;
+  double ratio() const;  // sqrt(predicted2 / measured2); NaN for measured2 = 0
+};
+using FloorCalibration = std::array<std::array<FloorSums, kNumAlphas>, kNumLevels>;  // [level][alpha]
+// Adds the samples (any levels; invalid levels are skipped) to `sums`.
+void add_floor_sums(const ErrorModel &sized, const std::vector<BlockSample> &samples, FloorCalibration &sums);
+
 class TrainingSet {
  public:
   explicit TrainingSet(size_t max_per_level = 0, uint64_t seed = 0x5eed);

@@ -15,7 +15,12 @@
                                  "curves": [{"label": str, "x": [...], "y": [...]}]}]}
   plot_results.py series SERIES.json --out FILE.png
       line series: {"title", "xlabel", "ylabel", "logx"?: bool, "logy"?: bool,
-                    "series": [{"label", "x": [...], "y": [...]}]}
+                    "band"?: [lo, hi] (shaded, with a line at 1),
+                    "series": [{"label", "x": [...], "y": [...], "panel"?: str}]}
+      (one subplot per distinct "panel")
+  plot_results.py floor RESULTS.json... --out FILE.png
+      eval-bench results: per adaptive frame the controller's E of the frame sent
+      (error_predicted) against its measured sigma_r, log-log, y = x and +-30 %
   plot_results.py steps STEPS.json --out FILE.png [--dataset NAME]
       eval-bench --steps' steps.json (tools/eval-bench/steps_report.h): one column
       per method, rows latency, MS-SSIM, and link rate (tbf's and its payload
@@ -382,20 +387,81 @@ def cmd_steps(args):
 def cmd_series(args):
     with open(args.json) as fh:
         data = json.load(fh)
-    fig, ax = plt.subplots(figsize=(8, 5))
+    # Series with a "panel" name go to one subplot per panel (in order of appearance).
+    panels = []
     for s in data["series"]:
-        pts = [(x, y) for x, y in zip(s["x"], s["y"]) if finite(x) and finite(y)]
-        ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=4, label=s.get("label", ""))
-    if data.get("logx"):
+        if s.get("panel", "") not in panels:
+            panels.append(s.get("panel", ""))
+    panels = panels or [""]
+    fig, axes = plt.subplots(1, len(panels), figsize=(8 if len(panels) == 1 else 6 * len(panels), 5),
+                             squeeze=False, sharey=True)
+    for ax, panel in zip(axes[0], panels):
+        for s in data["series"]:
+            if s.get("panel", "") != panel:
+                continue
+            pts = [(x, y) for x, y in zip(s["x"], s["y"]) if finite(x) and finite(y)]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", ms=4, label=s.get("label", ""))
+        if data.get("band"):
+            lo, hi = data["band"]
+            ax.axhspan(lo, hi, color="grey", alpha=0.15, lw=0)
+            ax.axhline(1.0, color="black", lw=0.8)
+        if data.get("logx"):
+            ax.set_xscale("log")
+        if data.get("logy"):
+            ax.set_yscale("log")
+        ax.set_xlabel(data.get("xlabel", "x"))
+        ax.set_title(panel, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        if any(s.get("panel", "") == panel for s in data["series"]):
+            ax.legend(fontsize=7)
+    axes[0][0].set_ylabel(data.get("ylabel", "y"))
+    fig.suptitle(data.get("title", ""), fontsize=10)
+    fig.tight_layout()
+    save(fig, args.out)
+
+
+# --- the floor in the pipeline -------------------------------------------------------
+
+
+def cmd_floor(args):
+    """eval-bench results: per adaptive frame the controller's E of the frame sent
+    (error_predicted) against its measured sigma_r, one panel per results file."""
+    fig, axes = plt.subplots(1, len(args.json), figsize=(6 * len(args.json), 5), squeeze=False)
+    markers = {"low": "v", "mid": "o", "high": "^"}
+    for ax, path in zip(axes[0], args.json):
+        with open(path) as fh:
+            data = json.load(fh)
+        names = []
+        for c in data["configurations"]:
+            if not c["name"].startswith("b:adaptive@"):
+                continue
+            bw = c["name"].split("@")[1]
+            for f in c.get("frames", []):
+                x, y = f.get("sigma_r"), f.get("error_predicted")
+                if not (finite(x) and finite(y)) or x <= 0 or y <= 0:
+                    continue
+                ds = os.path.basename(f["dataset"])
+                if ds not in names:
+                    names.append(ds)
+                ax.scatter([x], [y], s=10, marker=markers.get(bw, "o"), color=f"C{names.index(ds)}", alpha=0.6)
+        lim = ax.get_xlim()[0], ax.get_xlim()[1]
         ax.set_xscale("log")
-    if data.get("logy"):
         ax.set_yscale("log")
-    ax.set_xlabel(data.get("xlabel", "x"))
-    ax.set_ylabel(data.get("ylabel", "y"))
-    ax.set_title(data.get("title", ""), fontsize=10)
-    ax.grid(True, alpha=0.3)
-    if data["series"]:
-        ax.legend(fontsize=8)
+        xs = [1e-3, 10]
+        ax.plot(xs, xs, color="black", lw=0.8)
+        ax.fill_between(xs, [0.7 * v for v in xs], [1.3 * v for v in xs], color="grey", alpha=0.15, lw=0)
+        ax.set_xlim(min(lim[0], 1e-3) if lim[0] > 0 else 1e-3, max(lim[1], 1.0))
+        ax.set_ylim(ax.get_xlim())
+        for i, n in enumerate(names):
+            ax.scatter([], [], color=f"C{i}", label=n)
+        for bw, m in markers.items():
+            ax.scatter([], [], color="black", marker=m, label=bw)
+        ax.legend(fontsize=7)
+        ax.set_xlabel("measured sigma_r of the frame shown")
+        ax.set_ylabel("controller's E of the frame sent")
+        ax.set_title(f"{data.get('scale', '')} {data.get('width', '')}x{data.get('height', '')}, "
+                     f"{data.get('link', '')}", fontsize=9)
+        ax.grid(True, alpha=0.3)
     fig.tight_layout()
     save(fig, args.out)
 
@@ -412,13 +478,17 @@ def main():
     s = sub.add_parser("series", help="generic line series")
     s.add_argument("json")
     s.add_argument("--out", required=True, help="the PNG to write")
+    fl = sub.add_parser("floor", help="eval-bench results: predicted against measured frame error")
+    fl.add_argument("json", nargs="+")
+    fl.add_argument("--out", required=True, help="the PNG to write")
     t = sub.add_parser("steps", help="eval-bench --steps' steps.json: latency, quality and rate against time")
     t.add_argument("json")
     t.add_argument("--out", required=True, help="the PNG to write")
     t.add_argument("--dataset", help="the dataset to draw (default: the first run's)")
     args = p.parse_args()
     try:
-        {"results": cmd_results, "fit": cmd_fit, "series": cmd_series, "steps": cmd_steps}[args.command](args)
+        {"results": cmd_results, "fit": cmd_fit, "series": cmd_series, "floor": cmd_floor,
+         "steps": cmd_steps}[args.command](args)
     except (OSError, ValueError, KeyError, TypeError) as e:
         sys.stderr.write(f"plot_results.py {args.command}: {type(e).__name__}: {e}\n")
         return 1

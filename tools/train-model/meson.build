@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
-train_model_exe = executable('train-model', 'train_model.cpp',
+train_model_exe = executable('train-model', 'train_model.cpp', 'floor_report.cpp',
   cpp_args : ['-DBALANCE_SOURCE_ROOT="@0@"'.format(meson.project_source_root())],
   dependencies : [render_dep, codec_dep, control_dep, json_writer_dep])
 

@@ -23,6 +23,12 @@
 //               [--sizes 256x150,512x300,...] [--datasets a,b,c] [--volume FILE]...
 //               [--tfs auto,bone,...] [--volume-size 96] [--poses 4]
 //               [--blocks-per-frame 1200] [--device -1] [--lambda 1e-6]
+//               [--floor-json floor.json] [--floor-plot floor.png] [--model FILE]
+//
+// --model FILE evaluates that model file on the rendered frames instead of
+// fitting and writing one (the per-size and floor tables only).  The floor
+// table (floor_report.h) compares the predicted quantization floor with the
+// measured one per size and source.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -45,13 +51,14 @@
 #include "render/renderer.h"
 #include "tools/common/cli.h"
 #include "tools/common/json_writer.h"
+#include "tools/train-model/floor_report.h"
 
 using namespace balance;
 
 namespace {
 
 struct Options {
-  std::string out = "model.bin", report_json, plot;
+  std::string out = "model.bin", report_json, plot, floor_json, floor_plot, model;
   std::vector<std::string> sizes{"256x150", "512x300", "1024x600", "1920x1080"};
   std::vector<std::string> datasets{"marschner-lobb", "supernova", "rayleigh-taylor"};
   std::vector<std::string> volumes, tfs{"auto"};
@@ -201,7 +208,8 @@ int usage(const char *argv0, std::FILE *to = stderr) {
   std::fprintf(to,
                "usage: %s [--out F] [--report-json F.json] [--plot F.png] [--sizes WxH,...] [--size WxH]\n"
                "          [--datasets a,b] [--volume FILE]... [--tfs auto,bone,...] [--volume-size N]\n"
-               "          [--poses N] [--blocks-per-frame N] [--device N] [--lambda X]\n",
+               "          [--poses N] [--blocks-per-frame N] [--device N] [--lambda X]\n"
+               "          [--floor-json F.json] [--floor-plot F.png] [--model FILE]\n",
                argv0);
   return to == stdout ? 0 : 2;
 }
@@ -246,6 +254,12 @@ int main(int argc, char **argv) {
       o.device = std::stoi(next());
     else if (a == "--lambda")
       o.lambda_rel = std::stod(next());
+    else if (a == "--floor-json")
+      o.floor_json = next();
+    else if (a == "--floor-plot")
+      o.floor_plot = next();
+    else if (a == "--model")
+      o.model = next();
     else
       return usage(argv[0]);
   }
@@ -271,6 +285,8 @@ int main(int argc, char **argv) {
     for (const auto &d : o.datasets) sources.emplace_back(d, make_dataset(d, o.volume_size));
     for (const auto &f : o.volumes) sources.emplace_back(f, load_volume(f));
     size_t frames = 0;
+    // The held-out frames' samples per (size, source) at the floor's levels.
+    std::map<std::pair<std::string, std::string>, std::vector<BlockSample>> floor_samples;
     for (const Size &sz : sizes) {
       r.resize(sz.w, sz.h);
       reports.push_back({sz});
@@ -304,11 +320,52 @@ int main(int argc, char **argv) {
                     held_out ? reports.back().held_out : reports.back().training);
             if (o.poses == 1)
               collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), reports.back().held_out);
+            if (held_out || o.poses == 1) {
+              TrainingSet frame;
+              collect(images, sz.w, sz.h, static_cast<size_t>(o.blocks_per_frame), frame);
+              auto &to = floor_samples[{sz.name, name}];
+              for (int l = kFloorFirstLevel; l < kNumLevels; ++l)
+                to.insert(to.end(), frame.samples(l).begin(), frame.samples(l).end());
+            }
             ++frames;
           }
         }
         std::fprintf(stderr, "train-model: %s %s done\n", sz.name.c_str(), name.c_str());
       }
+    }
+    auto floor_report = [&](const ErrorModel &model) {
+      FloorReport floor;
+      for (const Size &sz : sizes)
+        for (const auto &src : sources) {
+          const auto it = floor_samples.find({sz.name, src.first});
+          if (it != floor_samples.end())
+            floor.add(sz.name, src.first, model.for_frame(double(sz.w) * sz.h), it->second);
+        }
+      floor.print();
+      if (!o.floor_json.empty()) {
+        floor.write_series_json(o.floor_json, "The quantization floor: predicted / measured E at level 7");
+        if (!o.floor_plot.empty()) {
+          const std::string cmd = "/usr/bin/python3 " BALANCE_SOURCE_ROOT "/tools/plots/plot_results.py series '" +
+                                  o.floor_json + "' --out '" + o.floor_plot + "'";
+          if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "train-model: plotting failed (%s)\n", cmd.c_str());
+        }
+      }
+    };
+    if (!o.model.empty()) {
+      const ErrorModel model = ErrorModel::load(o.model);
+      std::printf("# Error model evaluation (%s)\n\n%s; %zu frames.\n", o.model.c_str(), egl.description().c_str(),
+                  frames);
+      std::printf("\n| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
+                  "|---|---|---|---|---|---|---|---|---|---|\n");
+      for (const auto &rep : reports)
+        for (int l = 0; l < kNumLevels; ++l) {
+          const LevelQuality q = level_quality(model.for_frame(double(rep.size.w) * rep.size.h), rep.held_out.samples(l), l);
+          std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n",
+                      rep.size.name.c_str(), l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true,
+                      q.mean_pred, 100.0 * q.outside);
+        }
+      floor_report(model);
+      return 0;
     }
     for (const auto &rep : reports)
       for (int l = 0; l < kNumLevels; ++l)
@@ -393,6 +450,7 @@ int main(int argc, char **argv) {
                     rep.size.name.c_str(), l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true,
                     q.mean_pred, 100.0 * q.outside);
       }
+    floor_report(fit.model);
     if (!o.report_json.empty()) {
       write_fit_json(set, fit.model, "Error model fit: " + sources_text, o.report_json);
       if (!o.plot.empty()) {
