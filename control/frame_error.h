@@ -13,12 +13,13 @@
 // sigma(alpha round(W / alpha), W) over its weighted frequencies
 // (block_deviation.h): nothing is left to predict.  The model's level-7 fits
 // predict it from (sigma_7, sigma_6), the change of the last ray pass, which
-// says little about the block's content: R^2 0.71 at alpha 0.02 over the
-// training set (docs/results/error-model-fit.md), and on marschner-lobb at 256x150
-// about 5x the measured floor (0.011 against 0.0023, docs/results/evaluation.md).  At
-// the floor the frame's E is mostly such blocks, so that bias made every step
-// to a slightly larger alpha look costlier than it is, and frames stopped by
-// error crossing with budget left.  The measured value needs no RMS factor
+// says little about one block's content: R^2 0.71 at alpha 0.02 over the
+// training set; over a frame of held-out poses they read 0.76-1.19 of the
+// measured floor (docs/results/error-model-fit.md, "The quantization floor"),
+// and a view unlike the training renders can be further off.  At the floor
+// the frame's E is mostly such blocks, so a floor predicted too high makes
+// every step to a slightly larger alpha look costlier than it is, and frames
+// stop by error crossing with budget left.  The measured value needs no RMS factor
 // (it is the block's value, not a conditional mean).  Between grid alphas it
 // is interpolated linearly, like the fits.  A block below level 7 keeps the
 // model's prediction (its content at level 7 is not known yet).

@@ -111,6 +111,7 @@ struct EncInfo {
 
 struct FrameRecord {
   double latency = 0, render = 0, transfer = 0, psnr = 0, msssim = 0, sigma = 0, quality = NAN;
+  double sigma_luma = 0;  // sigma_r of the luma alone: the unit of the controller's E
   size_t bytes = 0;
   unsigned long long request = 0;  // volraysrc's request id
   int pose = -1;

@@ -39,6 +39,7 @@ void write_frames(JsonWriter &w, const Row &r) {
       w.field("encoder_elapsed_s", f.enc.elapsed, 5).field("planned_latency_s", f.enc.planned_latency, 5);
       w.field("latency_estimate_s", f.enc.latency_estimate, 5);
       w.field("error_predicted", f.enc.error_predicted, 6).field("error_quantization", f.enc.error_quantization, 6);
+      w.field("sigma_r_luma", f.sigma_luma, 6);
       w.field("rays", f.enc.rays, 0);
       w.end_object();
     }

@@ -8,10 +8,12 @@
 
 namespace balance::eval {
 
-double sigma_r(const Image &shown, const Image &ref);
+// Over the Y, Cb and Cr frequencies of every block; with luma_only over Y
+// alone, the controller's E (control/frame_error.h) in the same unit.
+double sigma_r(const Image &shown, const Image &ref, bool luma_only = false);
 
 // Fills r.psnr (capped at 100 dB: identical frames have infinite PSNR and the
-// averages would be too), r.msssim and r.sigma.
+// averages would be too), r.msssim, r.sigma and r.sigma_luma.
 void score(FrameRecord &r, const Image &shown, const Image &ref);
 
 }  // namespace balance::eval

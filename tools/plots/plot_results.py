@@ -20,7 +20,7 @@
       (one subplot per distinct "panel")
   plot_results.py floor RESULTS.json... --out FILE.png
       eval-bench results: per adaptive frame the controller's E of the frame sent
-      (error_predicted) against its measured sigma_r, log-log, y = x and +-30 %
+      (error_predicted) against its measured luma sigma_r, log-log, y = x and +-30 %
   plot_results.py steps STEPS.json --out FILE.png [--dataset NAME]
       eval-bench --steps' steps.json (tools/eval-bench/steps_report.h): one column
       per method, rows latency, MS-SSIM, and link rate (tbf's and its payload
@@ -425,7 +425,8 @@ def cmd_series(args):
 
 def cmd_floor(args):
     """eval-bench results: per adaptive frame the controller's E of the frame sent
-    (error_predicted) against its measured sigma_r, one panel per results file."""
+    (error_predicted) against the luma sigma_r of the frame shown (sigma_r_luma, the
+    same unit), one panel per results file."""
     fig, axes = plt.subplots(1, len(args.json), figsize=(6 * len(args.json), 5), squeeze=False)
     markers = {"low": "v", "mid": "o", "high": "^"}
     for ax, path in zip(axes[0], args.json):
@@ -437,7 +438,7 @@ def cmd_floor(args):
                 continue
             bw = c["name"].split("@")[1]
             for f in c.get("frames", []):
-                x, y = f.get("sigma_r"), f.get("error_predicted")
+                x, y = f.get("sigma_r_luma"), f.get("error_predicted")
                 if not (finite(x) and finite(y)) or x <= 0 or y <= 0:
                     continue
                 ds = os.path.basename(f["dataset"])
@@ -457,7 +458,7 @@ def cmd_floor(args):
         for bw, m in markers.items():
             ax.scatter([], [], color="black", marker=m, label=bw)
         ax.legend(fontsize=7)
-        ax.set_xlabel("measured sigma_r of the frame shown")
+        ax.set_xlabel("measured luma sigma_r of the frame shown")
         ax.set_ylabel("controller's E of the frame sent")
         ax.set_title(f"{data.get('scale', '')} {data.get('width', '')}x{data.get('height', '')}, "
                      f"{data.get('link', '')}", fontsize=9)
