@@ -10,6 +10,9 @@
    in use.
 3. The same with MODEL cut by one byte fails with "Cannot load the error model":
    step 2 really read the file.
+4. train-model --model MODEL evaluates it (no fit, no file written) and prints the
+   per-size and quantization-floor tables (levels 4..7 per source) with finite
+   ratios; --model of the cut file exits 1.
 
 Usage: smoke_test.py TRAIN_MODEL_EXE GST_LAUNCH OUT_DIR
 """
@@ -67,6 +70,27 @@ def main():
         print(f"FAIL: a truncated model was not refused (exit {r.returncode})\n{log[-3000:]}")
         return 1
     print("a model cut by one byte is refused: the file is what balanceenc reads")
+
+    evaluate = [train, "--size", "48x32", "--volume-size", "16", "--poses", "2", "--out",
+                os.path.join(out_dir, "not-written.bin")]
+    r = subprocess.run(evaluate + ["--model", model], capture_output=True, text=True, timeout=600)
+    floor = [line for line in r.stdout.splitlines() if line.startswith("| 48x32 | ") and line.count("|") == 10]
+    if r.returncode != 0 or "## The quantization floor" not in r.stdout or not floor or len(floor) % 4:
+        print(f"FAIL: train-model --model: exit {r.returncode}, {len(floor)} floor rows\n"
+              f"{r.stdout[-3000:]}{r.stderr[-2000:]}")
+        return 1
+    ratios = [float(v) for line in floor for v in line.split("|")[4:10]]
+    if not all(0.0 < v < 100.0 for v in ratios):
+        print(f"FAIL: floor ratios not finite and positive: {ratios}")
+        return 1
+    if os.path.exists(os.path.join(out_dir, "not-written.bin")):
+        print("FAIL: train-model --model wrote a model file")
+        return 1
+    r = subprocess.run(evaluate + ["--model", cut], capture_output=True, text=True, timeout=120)
+    if r.returncode != 1 or "train-model:" not in r.stderr:
+        print(f"FAIL: train-model --model of a cut file: exit {r.returncode}\n{r.stderr[-2000:]}")
+        return 1
+    print(f"train-model --model evaluates the model: {len(floor)} floor rows, ratios {min(ratios):.3f}..{max(ratios):.3f}")
     return 0
 
 

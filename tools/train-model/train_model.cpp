@@ -203,6 +203,28 @@ void write_fit_json(const TrainingSet &set, const ErrorModel &model, const std::
   write_text_file(path, text.str());
 }
 
+// The per-size table of `model` on the held-out poses (markdown, stdout).
+void print_size_table(const ErrorModel &model, const std::vector<SizeReport> &reports) {
+  std::printf(
+      "\n## Per frame size (held-out poses)\n\nR^2 of sigma_r at the block's level, unquantized and at "
+      "alpha 1; R^2 of the level-7 error at alpha 0.02 predicted from level l (the outlook's farthest "
+      "prediction); calibration of the frame error with the size's RMS factors, RMS true / RMS "
+      "predicted frame term at alpha 0.02 and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above "
+      "the training box "
+      "(predicted by the homogeneous extension, control/error_model.h).\n\n");
+  std::printf(
+      "| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto &rep : reports)
+    for (int l = 0; l < kNumLevels; ++l) {
+      const ErrorModel sized = model.for_frame(double(rep.size.w) * rep.size.h);
+      const LevelQuality q = level_quality(sized, rep.held_out.samples(l), l);
+      std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n",
+                  rep.size.name.c_str(), l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true,
+                  q.mean_pred, 100.0 * q.outside);
+    }
+}
+
 // On stdout for --help (exit 0), else on stderr (exit 2).
 int usage(const char *argv0, std::FILE *to = stderr) {
   std::fprintf(to,
@@ -270,6 +292,8 @@ int main(int argc, char **argv) {
       if (wh.size() != 2) throw std::runtime_error("a size must be WxH, not \"" + s + "\"");
       sizes.push_back({s, std::stoi(wh[0]), std::stoi(wh[1])});
     }
+    // A model to evaluate is read before the rendering, so that a bad file fails at once.
+    const ErrorModel evaluated = o.model.empty() ? ErrorModel() : ErrorModel::load(o.model);
     EglContext egl(o.device);
     EglContext::ScopedCurrent current(egl);
     ProgressiveRenderer r;
@@ -352,19 +376,10 @@ int main(int argc, char **argv) {
       }
     };
     if (!o.model.empty()) {
-      const ErrorModel model = ErrorModel::load(o.model);
       std::printf("# Error model evaluation (%s)\n\n%s; %zu frames.\n", o.model.c_str(), egl.description().c_str(),
                   frames);
-      std::printf("\n| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
-                  "|---|---|---|---|---|---|---|---|---|---|\n");
-      for (const auto &rep : reports)
-        for (int l = 0; l < kNumLevels; ++l) {
-          const LevelQuality q = level_quality(model.for_frame(double(rep.size.w) * rep.size.h), rep.held_out.samples(l), l);
-          std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n",
-                      rep.size.name.c_str(), l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true,
-                      q.mean_pred, 100.0 * q.outside);
-        }
-      floor_report(model);
+      print_size_table(evaluated, reports);
+      floor_report(evaluated);
       return 0;
     }
     for (const auto &rep : reports)
@@ -432,24 +447,7 @@ int main(int argc, char **argv) {
       std::printf("\n");
     }
 
-    std::printf(
-        "\n## Per frame size (held-out poses)\n\nR^2 of sigma_r at the block's level, unquantized and at "
-        "alpha 1; R^2 of the level-7 error at alpha 0.02 predicted from level l (the outlook's farthest "
-        "prediction); calibration of the frame error with the size's RMS factors, RMS true / RMS "
-        "predicted frame term at alpha 0.02 and 1 (1 = unbiased); mean true / predicted sigma_r; share of blocks above "
-        "the training box "
-        "(predicted by the homogeneous extension, control/error_model.h).\n\n");
-    std::printf(
-        "| size | level | blocks | R^2 | R^2 a=1 | R^2 far | cal. a=0.02 | cal. a=1 | mean true / pred. | above box |\n"
-        "|---|---|---|---|---|---|---|---|---|---|\n");
-    for (const auto &rep : reports)
-      for (int l = 0; l < kNumLevels; ++l) {
-        const ErrorModel sized = fit.model.for_frame(double(rep.size.w) * rep.size.h);
-        const LevelQuality q = level_quality(sized, rep.held_out.samples(l), l);
-        std::printf("| %s | %d | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.4f / %.4f | %.2f %% |\n",
-                    rep.size.name.c_str(), l, q.n, q.r2_now, q.r2_q1, q.r2_far, q.cal_fine, q.cal_q1, q.mean_true,
-                    q.mean_pred, 100.0 * q.outside);
-      }
+    print_size_table(fit.model, reports);
     floor_report(fit.model);
     if (!o.report_json.empty()) {
       write_fit_json(set, fit.model, "Error model fit: " + sources_text, o.report_json);
