@@ -11,7 +11,7 @@ shader_files = files(
   'shaders/classify.glsl',
   'shaders/shade_none.glsl', 'shaders/shade_phong.glsl',
   'shaders/gradient_differences.glsl', 'shaders/gradient_volume.glsl', 'shaders/gradient.comp.glsl',
-  'shaders/output_passes.glsl', 'shaders/output_displayed.glsl',
+  'shaders/output_passes.glsl', 'shaders/output_displayed.glsl', 'shaders/output_image.glsl',
   'shaders/ray_sample.glsl', 'shaders/raycast_core.glsl', 'shaders/raycast_all_passes.glsl',
   'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl')
 python = find_program('python3')

@@ -72,7 +72,7 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   } else {
     src += stage("shade_none.glsl");
   }
-  src += stage(shown ? "output_displayed.glsl" : "output_passes.glsl");
+  src += stage(shown ? "output_displayed.glsl" : (all_passes ? "output_image.glsl" : "output_passes.glsl"));
   src += stage("ray_sample.glsl");
   src += stage(all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
   return src;
@@ -186,6 +186,7 @@ void Raycaster::resize(int width, int height) {
   height_ = height;
   bx_ = (width + 7) / 8;
   by_ = (height + 7) / 8;
+  image_current_ = false;
   accum_buf_ = make_buffer();
   glNamedBufferData(accum_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * kRayPasses * 64 * 4 * sizeof(float), nullptr,
                     GL_DYNAMIC_COPY);
@@ -240,6 +241,19 @@ bool Raycaster::use_gradient_volume(const Scene &scene) {
   return true;
 }
 
+// Whether the pixel tasks name every pixel of the padded image once.
+bool Raycaster::covers_every_pixel(const std::vector<uint32_t> &pixels) {
+  const size_t w = static_cast<size_t>(bx_) * 8, n = w * static_cast<size_t>(by_) * 8;
+  if (pixels.size() != n) return false;
+  covered_.assign(n, 0);
+  for (uint32_t t : pixels) {
+    const size_t x = t & 0x7fffu, y = (t >> 15) & 0x7fffu;
+    if (x >= w || y * w + x >= n || covered_[y * w + x]) return false;
+    covered_[y * w + x] = 1;
+  }
+  return true;
+}
+
 bool Raycaster::is_all_passes(const std::vector<uint32_t> &tasks) {
   if (tasks.empty() || tasks.size() % kRayPasses != 0) return false;
   for (size_t i = 0; i < tasks.size(); i += kRayPasses) {
@@ -290,10 +304,18 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     dispatched = &pixel_tasks_;
     ++all_pass_casts_;
   }
+  // An all-passes cast writes its pixels' level-7 values into the image too
+  // (output_image.glsl); when it casts every pixel, resolve() only reads back.
+  image_current_ = all_passes && covers_every_pixel(pixel_tasks_);
+  image_background_ = scene.background;
   const GLuint prog =
       program_for(scene.features, shown != nullptr, skip, gradient_volume,
                   squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes, value_in_gradient);
   glUseProgram(prog);
+  if (all_passes) {
+    glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
+  }
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
@@ -396,10 +418,17 @@ void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, u
   // coroutines).
   const bool passes_only =
       !levels.empty() && std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l >= 5 && l <= 7; });
-  const GLuint prog = resolve_programs_[0][samples_only_ || passes_only].get();
-  bind_resolve(prog, levels, scene);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
-  glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
+  // The last cast cast every pixel's four passes and wrote the image as this
+  // dispatch would (output_image.glsl): every block at level 7 is that image.
+  const bool image_ready =
+      image_current_ && image_background_ == scene.background && levels.size() == static_cast<size_t>(bx_) * by_ &&
+      std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l == 7; });
+  if (!image_ready) {
+    const GLuint prog = resolve_programs_[0][samples_only_ || passes_only].get();
+    bind_resolve(prog, levels, scene);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
+    glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
+  }
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   glGetNamedBufferSubData(out_buf_.get(), 0, static_cast<GLsizeiptr>(width_) * height_ * 4, rgba);
   check_gl("resolve");

@@ -117,7 +117,8 @@ class Raycaster {
   // The same with empty-space skipping and, for shading, the gradient volume
   // instead of differences on the fly; `squarings` >= 0: the pass step is
   // 2^squarings voxels, the opacity correction a power by squaring;
-  // `all_passes`: one invocation casts the four passes of its pixel (for task
+  // `all_passes`: one invocation casts the four passes of its pixel and writes
+  // its level-7 value into the image (not with `shown`; for task
   // lists holding every pass of each pixel, passes 0..3 in a row).
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
                                     int squarings = -1, int cell_voxels = kSkipCellVoxels, bool all_passes = false,
@@ -127,6 +128,10 @@ class Raycaster {
   // `all_pass_casts()`.
   static bool is_all_passes(const std::vector<uint32_t> &tasks);
   uint64_t all_pass_casts() const { return all_pass_casts_; }
+  // Whether the last cast cast every pass of every pixel and so wrote the
+  // level-7 image itself: resolve() of all blocks at level 7 then only reads
+  // it back (output_image.glsl).
+  bool cast_wrote_image() const { return image_current_; }
   // Off: every cast runs one invocation per ray pass (tests compare the two).
   void set_merge_passes(bool on) { merge_passes_ = on; }
   // Shaded casts with the gradient volume read the sample's value from it too
@@ -155,6 +160,12 @@ class Raycaster {
   bool values_half_exact_ = false;  // every voxel of the volume is a half float exactly
   uint64_t all_pass_casts_ = 0;
   std::vector<uint32_t> pixel_tasks_;  // the pass-0 tasks of an all-passes cast
+  // out_buf_ holds the level-7 image of every pixel, from the last cast (one
+  // of every pass of every pixel, on this background).
+  bool image_current_ = false;
+  glm::vec3 image_background_{0.0f};
+  std::vector<uint8_t> covered_;  // scratch of covers_every_pixel
+  bool covers_every_pixel(const std::vector<uint32_t> &pixels);
   int cell_voxels_ = 0;                // 0: skip_cell_voxels_for the volume
   bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);

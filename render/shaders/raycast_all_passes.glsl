@@ -37,6 +37,6 @@ void main() {
       if (acc[pass].a >= u_termination) live &= ~(1u << pass);
     }
   }
-  for (uint p = 0u; p < 4u; ++p) emit(id, pixel, p, acc[p]);
+  emit_pixel(pixel, acc);  // the passes, and the pixel in the image (output_image.glsl)
   atomicAdd(sample_count, samples);
 }

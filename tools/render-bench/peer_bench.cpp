@@ -104,6 +104,8 @@ std::string default_python() {
   return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
 }
 
+}  // namespace
+
 // The two transfer functions of the comparison, over the value window:
 // "sparse" is transparent up to a quarter of the window, then ramps to 0.6
 // (the surfaces of the head); "dense" is faint from 3 % of the window on
@@ -134,6 +136,8 @@ std::string stem_of(const std::string &item) {
       s.resize(s.size() - std::strlen(ext));
   return s;
 }
+
+namespace {
 
 Volume load_item(const std::string &item, int volume_size) {
   if (!fs::exists(item)) {

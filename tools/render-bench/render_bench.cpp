@@ -13,6 +13,7 @@
 //   render-bench [--sizes 128x96,256x192] [--datasets a,b] [--volume-size 64]
 //                [--repeat 3] [--device -1]
 //   render-bench peer [...]   against VTK's volume mappers (peer_bench.h)
+//   render-bench frame [...]  the phases of a frame-time=0 render (frame_bench.h)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -28,6 +29,7 @@
 #include "render/renderer.h"
 #include "tools/common/cli.h"
 #include "tools/render-bench/bench_stats.h"
+#include "tools/render-bench/frame_bench.h"
 #include "tools/render-bench/peer_bench.h"
 
 using namespace balance;
@@ -60,13 +62,15 @@ Timing direct(ProgressiveRenderer &r, const Scene &scene) {
 void print_usage(FILE *out, const char *argv0) {
   std::fprintf(out,
                "usage: %s [--sizes WxH,...] [--datasets a,b] [--volume-size N] [--repeat N] [--device N]\n"
-               "       %s peer [options]   (%s peer --help)\n",
-               argv0, argv0, argv0);
+               "       %s peer [options]   (%s peer --help)\n"
+               "       %s frame --volumes A,B [--size WxH] [--tfs a,b] [--repeat N]   (frame_bench.cpp)\n",
+               argv0, argv0, argv0, argv0);
 }
 
 int main(int argc, char **argv) {
   if (argc > 1 && (!std::strcmp(argv[1], "peer") || !std::strcmp(argv[1], "--peer")))
     return run_peer_bench(argc - 1, argv + 1);
+  if (argc > 1 && !std::strcmp(argv[1], "frame")) return run_frame_bench(argc - 1, argv + 1);
   std::string sizes = "128x96,256x192", datasets = "marschner-lobb,supernova,rayleigh-taylor";
   int volume_size = 64, repeat = 5, device = -1;
   for (int i = 1; i < argc; ++i) {

@@ -431,6 +431,7 @@ TEST_F(FastPathTest, AllPassesInOneInvocationChangesNoPixel) {
     r.refine_within(0.0);
     EXPECT_TRUE(r.grid().complete());
     EXPECT_EQ(r.raycaster().all_pass_casts(), before + 1) << "variant " << variant;
+    EXPECT_TRUE(r.raycaster().cast_wrote_image()) << "the resolve only reads the cast's image back";
     std::vector<uint8_t> full(stepwise[7].size());
     r.resolve(full.data());
     EXPECT_EQ(full, stepwise[7]) << "variant " << variant;
@@ -444,8 +445,10 @@ TEST_F(FastPathTest, AllPassesInOneInvocationChangesNoPixel) {
     r.begin_frame(scene);
     const CastStats a = r.raycaster().cast(tasks, scene);
     r.raycaster().resolve(top, scene, merged.data());
+    EXPECT_TRUE(r.raycaster().cast_wrote_image());
     r.raycaster().set_merge_passes(false);
     const CastStats b = r.raycaster().cast(tasks, scene);
+    EXPECT_FALSE(r.raycaster().cast_wrote_image()) << "one invocation per pass: the resolve dispatch makes the image";
     r.raycaster().resolve(top, scene, per_pass.data());
     EXPECT_EQ(merged, per_pass) << "variant " << variant;
     EXPECT_EQ(merged, stepwise[7]) << "variant " << variant;
