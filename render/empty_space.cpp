@@ -2,6 +2,8 @@
 // See empty_space.h for the cell layout, the occupancy rule and the distance map.
 #include "render/empty_space.h"
 
+#include <glm/common.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -138,6 +140,22 @@ std::vector<uint8_t> cell_distance_map(const std::vector<uint8_t> &occupied, glm
   std::vector<uint8_t> out(d.size());
   for (size_t i = 0; i < d.size(); ++i) out[i] = static_cast<uint8_t>(std::min(d[i], kCap));
   return out;
+}
+
+}  // namespace balance
+
+namespace balance {
+
+CellBox occupied_cell_box(const std::vector<uint8_t> &occupied, glm::ivec3 c) {
+  CellBox box{c, glm::ivec3(0)};
+  for (int z = 0; z < c.z; ++z)
+    for (int y = 0; y < c.y; ++y)
+      for (int x = 0; x < c.x; ++x)
+        if (occupied[(static_cast<size_t>(z) * c.y + y) * c.x + x]) {
+          box.lo = glm::min(box.lo, glm::ivec3(x, y, z));
+          box.hi = glm::max(box.hi, glm::ivec3(x + 1, y + 1, z + 1));
+        }
+  return box;
 }
 
 }  // namespace balance

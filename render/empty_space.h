@@ -80,4 +80,14 @@ std::vector<uint8_t> cell_occupancy(const MinMaxGrid &grid, const TransferFuncti
 // an occupied one, at most kSkipDistanceCap (also where no cell is occupied).
 std::vector<uint8_t> cell_distance_map(const std::vector<uint8_t> &occupied, glm::ivec3 cells);
 
+// The cells [lo, hi) per axis that hold every occupied cell, the smallest such
+// box; lo >= hi on every axis when no cell is occupied.  A ray enters the
+// volume's occupied part no earlier than where it enters this box and leaves it
+// no later (skip_cells.glsl's skip_first).
+struct CellBox {
+  glm::ivec3 lo{0}, hi{0};
+  bool empty() const { return hi.x <= lo.x; }
+};
+CellBox occupied_cell_box(const std::vector<uint8_t> &occupied, glm::ivec3 cells);
+
 }  // namespace balance

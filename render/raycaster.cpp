@@ -343,6 +343,22 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     const glm::ivec3 cells = skip_.cells();
     glUniform3fv(glGetUniformLocation(prog, "u_voxels"), 1, &voxels.x);
     glUniform3i(glGetUniformLocation(prog, "u_cells"), cells.x, cells.y, cells.z);
+    // The occupied cells' box in voxel coordinates; where it holds a face's
+    // cells, past that face (those cells hold the samples beyond the outer
+    // voxel centres); none occupied: a box outside the volume.
+    const CellBox &box = skip_.occupied_box();
+    const float b = static_cast<float>(skip_.cell_voxels());
+    glm::vec3 lo(-4.0f), hi(-4.0f);
+    if (!box.empty()) {
+      lo = glm::vec3(box.lo) * b;
+      hi = glm::vec3(box.hi) * b;
+      for (int a = 0; a < 3; ++a) {
+        if (box.lo[a] == 0) lo[a] = -1.0f;
+        if (box.hi[a] == cells[a]) hi[a] = voxels[a] + 1.0f;
+      }
+    }
+    glUniform3fv(glGetUniformLocation(prog, "u_occupied_lo"), 1, &lo.x);
+    glUniform3fv(glGetUniformLocation(prog, "u_occupied_hi"), 1, &hi.x);
     glBindTextureUnit(2, skip_.texture());
   }
   if (scene.features.clip) {

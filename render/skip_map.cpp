@@ -26,6 +26,7 @@ bool SkipMap::update(float low, float high) {
   if (current_ && low == low_ && high == high_) return empty_ > 0;
   const std::vector<uint8_t> occ = cell_occupancy(grid_, tf_, low, high);
   empty_ = static_cast<size_t>(std::count(occ.begin(), occ.end(), uint8_t{0}));
+  box_ = occupied_cell_box(occ, grid_.cells);
   const std::vector<uint8_t> dist = cell_distance_map(occ, grid_.cells);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glTextureSubImage3D(tex_.get(), 0, 0, 0, 0, grid_.cells.x, grid_.cells.y, grid_.cells.z, GL_RED_INTEGER,

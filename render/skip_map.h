@@ -27,6 +27,8 @@ class SkipMap {
   glm::ivec3 cells() const { return grid_.cells; }
   int cell_voxels() const { return grid_.cell_voxels; }
   size_t empty_cells() const { return empty_; }
+  // The box of the occupied cells (render/empty_space.h), current after update().
+  const CellBox &occupied_box() const { return box_; }
   size_t rebuilds() const { return rebuilds_; }  // distance maps computed so far (tests)
 
  private:
@@ -35,6 +37,7 @@ class SkipMap {
   bool have_tf_ = false, current_ = false;
   float low_ = 0.0f, high_ = 0.0f;
   size_t empty_ = 0, rebuilds_ = 0;
+  CellBox box_;
   GlTexture tex_;
 };
 

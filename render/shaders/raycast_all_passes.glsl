@@ -22,7 +22,7 @@ void main() {
     float offset = ray_offset(pixel);
     skip_begin(u_eye, dir);
     uint live = 15u;  // bit p: pass p has not terminated
-    for (uint j = 0u; live != 0u; ++j) {
+    for (uint j = skip_first(t0, t1, offset, 1.0); live != 0u; ++j) {
       uint pass = j & 3u;
       float t = t0 + ((offset + float(pass)) + 4.0 * float(j >> 2u)) * u_step;
       if (t >= t1) break;  // t grows with j: every later sample of every pass is out too

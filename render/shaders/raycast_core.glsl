@@ -15,7 +15,7 @@ void main() {
   if (ray_bounds(u_eye, dir, t0, t1)) {
     float base = ray_offset(pixel) + float(pass);
     skip_begin(u_eye, dir);
-    for (uint m = 0u;; ++m) {
+    for (uint m = skip_first(t0, t1, base, 0.25);; ++m) {
       float t = t0 + (base + 4.0 * float(m)) * u_step;
       if (t >= t1) break;
       uint next = skip_to(m, t, t0, base, 0.25);  // m, or a later sample past empty cells

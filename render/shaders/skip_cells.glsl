@@ -7,6 +7,11 @@
 layout(binding = 2) uniform usampler3D u_cell_distance;  // Chebyshev distance to the nearest occupied cell
 uniform vec3 u_voxels;  // volume dimensions
 uniform ivec3 u_cells;  // cells per axis
+// The box of the occupied cells in voxel coordinates, reaching past the volume
+// (x < -0.5, x > n - 0.5) where it holds a face's cells, since those hold the
+// samples beyond the outer voxel centres too; outside the volume where no cell
+// is occupied.
+uniform vec3 u_occupied_lo, u_occupied_hi;
 // kCellVoxels (render/empty_space.h's kSkipCellVoxels) is defined before this stage.
 
 vec3 g_x0, g_dx;       // the ray in voxel coordinates (x = tex n - 0.5): x(t) = g_x0 + t g_dx
@@ -46,4 +51,22 @@ uint skip_to(uint m, float t, float t0, float base, float per_step) {
   float mf = ((t_exit - t0) / u_step - base) * per_step;
   uint next = uint(clamp(floor(mf), 0.0, 16777216.0));
   return max(m + 1u, next);
+}
+
+// The index of the first sample that may lie in an occupied cell, for samples
+// at t0 + (base + m / per_step) h, and t1 lowered to h past the ray's exit
+// from the occupied box.  Exact: the samples before it lie at least h before
+// the box, those from t1 on at least h after it (far more than rounding moves
+// them), all in empty cells; a ray that misses the box takes none.
+uint skip_first(float t0, inout float t1, float base, float per_step) {
+  vec3 ta = (u_occupied_lo - g_x0) / g_dx, tb = (u_occupied_hi - g_x0) / g_dx;
+  vec3 lo = min(ta, tb), hi = max(ta, tb);
+  float enter = max(max(lo.x, lo.y), lo.z), leave = min(min(hi.x, hi.y), hi.z);
+  if (!(leave > enter)) {
+    t1 = t0;
+    return 0u;
+  }
+  t1 = min(t1, leave + u_step);
+  float mf = ((enter - t0) / u_step - base) * per_step - 1.0;
+  return uint(clamp(floor(mf), 0.0, 16777216.0));
 }

@@ -154,6 +154,22 @@ TEST(EmptySpace, DistanceMapIsTheChebyshevDistanceToAnOccupiedCell) {
             std::vector<uint8_t>(occ.size(), kSkipDistanceCap));
 }
 
+TEST(EmptySpace, OccupiedBoxIsTheSmallestBoxOfTheOccupiedCells) {
+  const glm::ivec3 c(9, 7, 5);
+  std::vector<uint8_t> occ(static_cast<size_t>(c.x) * c.y * c.z, 0);
+  EXPECT_TRUE(occupied_cell_box(occ, c).empty());
+  auto at = [&](int x, int y, int z) -> uint8_t & { return occ[(static_cast<size_t>(z) * c.y + y) * c.x + x]; };
+  at(3, 2, 1) = 1;
+  CellBox b = occupied_cell_box(occ, c);
+  EXPECT_FALSE(b.empty());
+  EXPECT_EQ(b.lo, glm::ivec3(3, 2, 1));
+  EXPECT_EQ(b.hi, glm::ivec3(4, 3, 2));
+  at(8, 0, 4) = 1;
+  b = occupied_cell_box(occ, c);
+  EXPECT_EQ(b.lo, glm::ivec3(3, 0, 1));
+  EXPECT_EQ(b.hi, glm::ivec3(9, 3, 5));
+}
+
 TEST(EmptySpace, CellsOfFourUpTo256Cubed) {
   EXPECT_EQ(skip_cell_voxels_for(glm::ivec3(256, 256, 256)), 4);
   EXPECT_EQ(skip_cell_voxels_for(glm::ivec3(37, 30, 21)), 4);
@@ -238,6 +254,14 @@ TEST_F(FastPathTest, SkippingChangesNoPixelAtAnyLevel) {
     for (int l = 0; l <= 7; ++l) EXPECT_EQ(a[l], b[l]) << "variant " << variant << " level " << l;
     EXPECT_GT(on.raycaster().skip_map().empty_cells(), 0u);
     EXPECT_EQ(on.raycaster().skip_map().cell_voxels(), variant == 5 ? 8 : 4);
+    if (variant != 4) {
+      // Rays enter and leave the occupied box inside the volume along x; it
+      // reaches the z faces (cells of 4), so the box past a face is used too.
+      const CellBox box = on.raycaster().skip_map().occupied_box();
+      const glm::ivec3 cells = on.raycaster().skip_map().cells();
+      EXPECT_TRUE(box.lo.x > 0 && box.hi.x < cells.x) << "variant " << variant;
+      if (variant != 5) EXPECT_TRUE(box.lo.z == 0 || box.hi.z == cells.z) << "variant " << variant;
+    }
     EXPECT_LT(n_on, n_off * 3 / 4) << "variant " << variant;
     size_t lit = 0;  // pixels unlike the corner's background
     for (size_t i = 0; i < a[7].size(); i += 4) lit += std::abs(int(a[7][i]) - int(a[7][0])) > 2;
@@ -245,6 +269,37 @@ TEST_F(FastPathTest, SkippingChangesNoPixelAtAnyLevel) {
     std::printf("variant %d: %zu of %zu pixels lit, %llu of %llu samples taken with skipping\n", variant, lit,
                 a[7].size() / 4, static_cast<unsigned long long>(n_on), static_cast<unsigned long long>(n_off));
   }
+}
+
+// A transfer function with no opacity anywhere leaves no cell occupied: every
+// ray misses the occupied box and takes no sample; the image is the
+// background, as without skipping, at every level.
+TEST_F(FastPathTest, NoOccupiedCellTakesNoSample) {
+  const Volume vol = blob_volume(false);
+  TransferFunction clear = sparse_tf();
+  for (auto &e : clear.table) e.a = 0.0f;
+  Scene scene = skip_scene();
+  scene.features.shading = true;
+  scene.features.jitter = true;
+  ProgressiveRenderer on, off;
+  for (ProgressiveRenderer *r : {&on, &off}) {
+    r->set_volume(vol);
+    r->set_transfer_function(clear);
+    r->resize(33, 20);
+  }
+  off.raycaster().set_skipping(false);
+  uint64_t n_on = 1, n_off = 0;
+  const auto a = levels(on, scene, &n_on);
+  const auto b = levels(off, scene, &n_off);
+  for (int l = 0; l <= 7; ++l) EXPECT_EQ(a[l], b[l]) << "level " << l;
+  EXPECT_TRUE(on.raycaster().skip_map().occupied_box().empty());
+  EXPECT_EQ(n_on, 0u);
+  EXPECT_GT(n_off, 0u);
+  std::vector<uint8_t> full(a[7].size());
+  on.begin_frame(scene);
+  EXPECT_EQ(on.refine_within(0.0).samples, 0u);
+  on.resolve(full.data());
+  EXPECT_EQ(full, a[7]);
 }
 
 // The distance map follows the transfer function and the window between
