@@ -51,6 +51,14 @@ uint64_t BlockGrid::complete(int block, std::vector<uint32_t> &tasks) {
   return static_cast<uint64_t>(kBlockPixels) * kRayPasses;
 }
 
+uint64_t BlockGrid::complete_pixels(int block, std::vector<uint32_t> &pixels) {
+  if (levels_[block] != kNoLevel) return 0;
+  const uint32_t x0 = static_cast<uint32_t>(block % bx_) * 8, y0 = static_cast<uint32_t>(block / bx_) * 8;
+  for (uint32_t i = 0; i < kBlockPixels; ++i) pixels.push_back(pack_task(x0 + i % 8, y0 + i / 8, 0));
+  levels_[block] = static_cast<int8_t>(kMaxLevel);
+  return static_cast<uint64_t>(kBlockPixels) * kRayPasses;
+}
+
 int BlockGrid::min_level() const {
   if (levels_.empty()) return kMaxLevel;
   return *std::min_element(levels_.begin(), levels_.end());

@@ -37,6 +37,9 @@ class BlockGrid {
   // pixel's four passes in a row (the raycaster casts them in one invocation);
   // the same passes as the seven advances, so the same image.
   uint64_t complete(int block, std::vector<uint32_t> &tasks);
+  // The same, appending the block's 64 pixels (pass-0 tasks) for
+  // Raycaster::cast_pixels instead of their 256 passes.
+  uint64_t complete_pixels(int block, std::vector<uint32_t> &pixels);
   void reset();  // every block back to kNoLevel
 
   int min_level() const;

@@ -207,16 +207,13 @@ GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool s
   const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells, all_passes,
                               features.shading && gradient_volume && value_in_gradient);
   auto it = programs_.find(key);
-  if (it == programs_.end())
-    it = programs_
-             .emplace(key,
-                      build_compute_program(
-                          variant_edit_ ? variant_edit_(variant_source(features, shown, skip, gradient_volume,
-                                                                       squarings, cells, all_passes, value_in_gradient))
-                                        : variant_source(features, shown, skip, gradient_volume, squarings, cells,
-                                                         all_passes, value_in_gradient),
-                          "raycast variant " + std::to_string(key)))
-             .first;
+  if (it == programs_.end()) {
+    std::string src =
+        variant_source(features, shown, skip, gradient_volume, squarings, cells, all_passes, value_in_gradient);
+    if (cast_group_ != 64) src.insert(src.find('\n') + 1, "#define CAST_GROUP " + std::to_string(cast_group_) + "\n");
+    if (variant_edit_) src = variant_edit_(src);
+    it = programs_.emplace(key, build_compute_program(src, "raycast variant " + std::to_string(key))).first;
+  }
   return it->second.get();
 }
 
@@ -265,7 +262,16 @@ bool Raycaster::is_all_passes(const std::vector<uint32_t> &tasks) {
 }
 
 CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene) {
-  return run_cast(tasks, scene, nullptr);
+  return run_cast(tasks, scene, nullptr, false);
+}
+
+CastStats Raycaster::cast_pixels(const std::vector<uint32_t> &pixels, const Scene &scene) {
+  if (merge_passes_) return run_cast(pixels, scene, nullptr, true);
+  std::vector<uint32_t> tasks;  // one invocation per pass (tests compare the two)
+  tasks.reserve(pixels.size() * kRayPasses);
+  for (uint32_t t : pixels)
+    for (uint32_t p = 0; p < kRayPasses; ++p) tasks.push_back((t & 0x3fffffffu) | p << 30);
+  return run_cast(tasks, scene, nullptr, false);
 }
 
 CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene &scene,
@@ -281,12 +287,13 @@ CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene 
     glNamedBufferData(shown_buf_.get(), static_cast<GLsizeiptr>(shown_capacity_ * sizeof(GLuint)), nullptr,
                       GL_DYNAMIC_READ);
   }
-  return run_cast(tasks, scene, shown.data() + first);
+  return run_cast(tasks, scene, shown.data() + first, false);
 }
 
-CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown) {
+CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown,
+                              bool pixels) {
   CastStats stats;
-  stats.rays = tasks.size();
+  stats.rays = pixels ? tasks.size() * kRayPasses : tasks.size();
   if (tasks.empty()) return stats;
   if (!volume_texture() || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
@@ -296,9 +303,11 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   value_in_gradient_used_ = value_in_gradient;
   // A list of whole pixels (a full render) runs one invocation per pixel:
   // the same samples and sums per pass (raycast_all_passes.glsl).
-  const bool all_passes = merge_passes_ && !shown && is_all_passes(tasks);
+  const bool all_passes = pixels || (merge_passes_ && !shown && is_all_passes(tasks));
   const std::vector<uint32_t> *dispatched = &tasks;
-  if (all_passes) {
+  if (pixels) {
+    ++all_pass_casts_;
+  } else if (all_passes) {
     pixel_tasks_.resize(tasks.size() / kRayPasses);
     for (size_t i = 0; i < pixel_tasks_.size(); ++i) pixel_tasks_[i] = tasks[i * kRayPasses];
     dispatched = &pixel_tasks_;
@@ -306,7 +315,7 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   }
   // An all-passes cast writes its pixels' level-7 values into the image too
   // (output_image.glsl); when it casts every pixel, resolve() only reads back.
-  image_current_ = all_passes && covers_every_pixel(pixel_tasks_);
+  image_current_ = all_passes && covers_every_pixel(*dispatched);
   image_background_ = scene.background;
   const GLuint prog =
       program_for(scene.features, shown != nullptr, skip, gradient_volume,
@@ -388,7 +397,7 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
       glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 4, shown_buf_.get(), static_cast<GLintptr>(first * sizeof(GLuint)),
                         static_cast<GLsizeiptr>(count * sizeof(GLuint)));
     glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
-    glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
+    glDispatchCompute(static_cast<GLuint>((count + cast_group_ - 1) / cast_group_), 1, 1);
     glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
     GLuint n = 0;
     glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, &n);

@@ -60,6 +60,10 @@ class Raycaster {
 
   // Casts the ray passes in `tasks` (render/progressive.h encoding).
   CastStats cast(const std::vector<uint32_t> &tasks, const Scene &scene);
+  // Casts all four passes of each listed pixel (tasks of pass 0), one
+  // invocation per pixel: what cast() does with a list of whole pixels
+  // (is_all_passes), without the list four times as long.
+  CastStats cast_pixels(const std::vector<uint32_t> &pixels, const Scene &scene);
   // The same, for a samples-only consumer (set_samples_only): also appends per
   // task to `shown` the packed RGBA8 value its pixel now shows at the block's
   // level in `levels` (the levels after this cast; each block one level above
@@ -147,6 +151,12 @@ class Raycaster {
   // For measurements of alternatives in the hot loop (render-sample-cost): an
   // edit applied to each raycasting variant's source before it is compiled;
   // the compiled variants are dropped.  Empty: none.
+  // For measurements: invocations per workgroup of the raycasting dispatches
+  // (default 64; a power of two, 8..1024); the compiled variants are dropped.
+  void set_cast_group_size(int n) {
+    cast_group_ = n;
+    programs_.clear();
+  }
   void set_variant_edit(std::function<std::string(const std::string &)> edit) {
     variant_edit_ = std::move(edit);
     programs_.clear();
@@ -168,7 +178,7 @@ class Raycaster {
   bool covers_every_pixel(const std::vector<uint32_t> &pixels);
   int cell_voxels_ = 0;                // 0: skip_cell_voxels_for the volume
   bool use_gradient_volume(const Scene &scene);
-  CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
+  CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown, bool pixels);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
   glm::ivec3 dims_{0};
@@ -192,6 +202,7 @@ class Raycaster {
   size_t shown_capacity_ = 0;
   std::map<int, GlProgram> programs_;
   std::function<std::string(const std::string &)> variant_edit_;
+  int cast_group_ = 64;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]
   GlProgram resolve_pixels_program_;
   bool samples_only_ = false;

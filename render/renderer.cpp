@@ -132,9 +132,12 @@ void ProgressiveRenderer::resolve_changed(uint8_t *rgba) {
   clear_shown(true);
 }
 
-IterationStats ProgressiveRenderer::run(std::vector<uint32_t> &tasks, int blocks) {
+IterationStats ProgressiveRenderer::run(std::vector<uint32_t> &tasks, int blocks, bool whole_pixels) {
   CastStats c;
-  if (raycaster_.samples_only() && !tasks.empty()) {
+  if (whole_pixels) {
+    c = raycaster_.cast_pixels(tasks, scene_);
+    if (!tasks.empty()) shown_complete_ = false;
+  } else if (raycaster_.samples_only() && !tasks.empty()) {
     c = raycaster_.cast_shown(tasks, scene_, grid_.levels(), shown_values_);
     shown_tasks_.insert(shown_tasks_.end(), tasks.begin(), tasks.end());
   } else {
@@ -200,12 +203,12 @@ IterationStats ProgressiveRenderer::refine_within(double seconds) {
   // pixels (samples-only casts show their pixels level by level instead).
   if (seconds <= 0.0 && !raycaster_.samples_only() &&
       std::all_of(grid_.levels().begin(), grid_.levels().end(), [](int8_t l) { return l == kNoLevel; })) {
-    std::vector<uint32_t> tasks;
-    tasks.reserve(static_cast<size_t>(grid_.block_count()) * kBlockPixels * kRayPasses);
+    pixels_.clear();
+    pixels_.reserve(static_cast<size_t>(grid_.block_count()) * kBlockPixels);
     int advanced = 0;
     for (int b = 0; b < grid_.block_count(); ++b)
-      if (grid_.complete(b, tasks) > 0) mark_changed(b), ++advanced;
-    add(run(tasks, advanced));
+      if (grid_.complete_pixels(b, pixels_) > 0) mark_changed(b), ++advanced;
+    add(run(pixels_, advanced, true));
   }
   if (grid_.min_level() < 0) add(advance({}, 0));
   while (!grid_.complete()) {

@@ -70,7 +70,8 @@ class ProgressiveRenderer {
   Raycaster &raycaster() { return raycaster_; }
 
  private:
-  IterationStats run(std::vector<uint32_t> &tasks, int blocks);
+  // whole_pixels: `tasks` are pixels, each cast with its four passes.
+  IterationStats run(std::vector<uint32_t> &tasks, int blocks, bool whole_pixels = false);
 
   void mark_all_changed();
   void mark_changed(int block);
@@ -80,7 +81,7 @@ class ProgressiveRenderer {
   std::vector<uint8_t> is_changed_;  // per block
   std::vector<uint32_t> changed_;    // the blocks flagged in is_changed_
   std::vector<int8_t> resolved_;     // per block: its level in the caller's image (samples only)
-  std::vector<uint32_t> pixels_;     // scratch: the pixels to resolve
+  std::vector<uint32_t> pixels_;     // scratch: the pixels to resolve or to cast whole
   // Samples-only casts since the last resolve: their tasks and the values
   // they showed (0: none), in cast order, and whether every cast since then
   // was one (then the image needs nothing else).

@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: common -- bindings and uniforms shared by every raycasting variant.
-layout(local_size_x = 64) in;
+// CAST_GROUP: invocations per workgroup (Raycaster::set_cast_group_size).
+#ifndef CAST_GROUP
+#define CAST_GROUP 64
+#endif
+layout(local_size_x = CAST_GROUP) in;
 
 // One task per ray pass: x (bits 0..14), y (bits 15..29), pass (bits 30..31).
 layout(std430, binding = 0) readonly buffer Tasks { uint tasks[]; };

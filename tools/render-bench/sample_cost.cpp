@@ -34,6 +34,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -53,6 +54,14 @@ namespace {
 double median(std::vector<double> v) { return bench_median(std::move(v)); }
 
 double psnr(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b) { return rgba_psnr(a, b); }
+
+// CPU time of the process, llvmpipe's threads included: moves less with other
+// load on a shared machine than wall time.
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 TransferFunction named_tf(const std::string &name) {
   if (name == "sparse")
@@ -79,7 +88,8 @@ struct Variant {
   int cell_voxels = 0;                             // another macro cell size (--experiments)
   bool gradient32 = false;                         // an RGBA32F gradient volume (--experiments)
   bool half_volume = false;                        // an R16F volume texture where exact (--experiments)
-  bool own() const { return find || cell_voxels || gradient32 || half_volume; }
+  int group = 0;                                   // invocations per workgroup, 0: the default 64 (--experiments)
+  bool own() const { return find || cell_voxels || gradient32 || half_volume || group; }
 };
 
 // Trilinear interpolation written out over texelFetch: the eight voxels and
@@ -164,6 +174,12 @@ int main(int argc, char **argv) {
     variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
     variants.push_back({"skip + gradient, R16F volume", true, true, true, 0.99f, nullptr, nullptr, 0, false, true});
     variants.push_back({"unshaded, R16F volume", false, false, false, 0.99f, nullptr, nullptr, 0, false, true});
+    for (int g : {32, 128, 256}) {
+      static std::string names[3];
+      std::string &n = names[g == 32 ? 0 : (g == 128 ? 1 : 2)];
+      n = "skip + gradient, workgroups of " + std::to_string(g);
+      variants.push_back({n.c_str(), true, true, true, 0.99f, nullptr, nullptr, 0, false, false, g});
+    }
   }
   try {
     EglContext egl(-1);
@@ -186,6 +202,7 @@ int main(int argc, char **argv) {
         if (variants[v].cell_voxels) edited[v]->raycaster().set_skip_cell_voxels(variants[v].cell_voxels);
         edited[v]->raycaster().set_gradient_float32(variants[v].gradient32);
         edited[v]->raycaster().set_half_float_volume(variants[v].half_volume);
+        if (variants[v].group) edited[v]->raycaster().set_cast_group_size(variants[v].group);
         if (!variants[v].find) continue;
         const std::string find = variants[v].find, repl = variants[v].replace;
         if (variants[v].replace == std::string(kTodaySpec)) edited[v]->raycaster().set_power_by_squaring(false);
@@ -232,7 +249,7 @@ int main(int argc, char **argv) {
         Scene scene;
         scene.window_low = vol.window_low;
         scene.window_high = vol.window_high;
-        std::vector<std::vector<double>> times(variants.size());
+        std::vector<std::vector<double>> times(variants.size()), cpu(variants.size());
         std::vector<uint64_t> samples(variants.size());
         std::vector<std::vector<uint8_t>> images(variants.size(), std::vector<uint8_t>(size_t(w) * h * 4));
         double grad_ms = 0.0;
@@ -247,7 +264,9 @@ int main(int argc, char **argv) {
             s.termination = var.termination;
             const bool first_gradient = var.gradient_volume && !r.raycaster().has_gradient_volume();
             r.begin_frame(s);
+            const double c0 = cpu_seconds();
             const CastStats st = r.raycaster().cast(tasks, s);
+            const double c1 = cpu_seconds() - c0;
             if (first_gradient) grad_ms = st.seconds * 1e3;  // includes the gradient volume's computation
             if (rep == 0) {
               r.raycaster().resolve(levels, s, images[v].data());
@@ -255,6 +274,7 @@ int main(int argc, char **argv) {
               continue;
             }
             times[v].push_back(st.seconds);
+            cpu[v].push_back(c1);
           }
         std::printf("## %s (%dx%dx%d), %s transfer function\n\n", file.c_str(), vol.nx, vol.ny, vol.nz,
                     tf_name.c_str());
@@ -265,13 +285,14 @@ int main(int argc, char **argv) {
             upload_ms, median(grid_ms), median(gradient_ms), grad_ms, r.raycaster().skip_map().empty_cells(),
             size_t(c.x) * c.y * c.z, r.raycaster().skip_map().cell_voxels());
         std::printf(
-            "| variant | ms | ratio to baseline | Msamples | ns/sample | PSNR vs baseline (dB) |\n"
-            "|---|---|---|---|---|---|\n");
-        const double base = median(times[0]);
+            "| variant | ms | ratio to baseline | CPU ms | CPU ratio | Msamples | CPU ns/sample | PSNR vs baseline "
+            "(dB) |\n|---|---|---|---|---|---|---|---|\n");
+        const double base = median(times[0]), base_cpu = median(cpu[0]);
         for (size_t v = 0; v < variants.size(); ++v) {
-          const double t = median(times[v]);
-          std::printf("| %s | %.0f | %.2f | %.1f | %.1f | %.1f |\n", variants[v].name, t * 1e3, t / base,
-                      samples[v] / 1e6, samples[v] ? t * 1e9 / samples[v] : 0.0, psnr(images[v], images[0]));
+          const double t = median(times[v]), c = median(cpu[v]);
+          std::printf("| %s | %.0f | %.2f | %.0f | %.2f | %.1f | %.1f | %.1f |\n", variants[v].name, t * 1e3,
+                      t / base, c * 1e3, c / base_cpu, samples[v] / 1e6, samples[v] ? c * 1e9 / samples[v] : 0.0,
+                      psnr(images[v], images[0]));
         }
         std::printf("\n");
         std::fflush(stdout);

@@ -508,6 +508,13 @@ TEST_F(FastPathTest, AllPassesInOneInvocationChangesNoPixel) {
     EXPECT_EQ(merged, per_pass) << "variant " << variant;
     EXPECT_EQ(merged, stepwise[7]) << "variant " << variant;
     if (variant == 1) EXPECT_EQ(a.samples, b.samples) << "without skipping both take every sample";
+    // The frame-time=0 render with one invocation per pass (cast_pixels
+    // expands its pixels into passes): the same image.
+    r.begin_frame(scene);
+    r.refine_within(0.0);
+    EXPECT_FALSE(r.raycaster().cast_wrote_image());
+    r.resolve(per_pass.data());
+    EXPECT_EQ(per_pass, stepwise[7]) << "variant " << variant;
   }
 }
 
