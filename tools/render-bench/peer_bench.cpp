@@ -16,7 +16,10 @@
 //      and a side-by-side PNG.  It runs under xvfb-run when DISPLAY is unset.
 // The equivalences (camera, box, opacity per unit length, step, shading) are
 // set up in write_case_params() and vtk_peer.py; docs/results/render-peers.md
-// says where the renderers still differ.  Markdown on stdout, --json for tools.
+// says where the renderers still differ.  Wall times and, beside them, each
+// renderer's process CPU time per render (all its threads: llvmpipe's, the
+// fixed-point mapper's), which other load on a shared machine moves less.
+// Markdown on stdout, --json for tools.
 #include "tools/render-bench/peer_bench.h"
 
 #include "tools/render-bench/bench_stats.h"
@@ -29,6 +32,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -72,13 +76,14 @@ struct PeerOptions {
 
 struct PeerResult {
   std::string mapper;
-  double seconds = NAN, psnr = NAN, nonblank = NAN;
+  double seconds = NAN, psnr = NAN, nonblank = NAN, cpu_s = NAN;
 };
 
 struct CaseResult {
   std::string volume, tf, image;
   int width = 0, height = 0;
   double refine_s = 0, direct_s = 0, nonblank = NAN;
+  double refine_cpu_s = NAN;  // the frame-time=0 render's process CPU time (llvmpipe's threads included)
   std::vector<PeerResult> peers;
 };
 
@@ -231,6 +236,7 @@ void read_results(const std::string &path, CaseResult &c, std::string &info) {
     if (kind == "result") {
       PeerResult r;
       ls >> r.mapper >> r.seconds >> r.psnr >> r.nonblank;
+      if (!(ls >> r.cpu_s)) r.cpu_s = NAN;
       c.peers.push_back(r);
     } else if (kind == "reference") {
       ls >> c.nonblank;
@@ -259,8 +265,11 @@ void print_table(const std::vector<CaseResult> &cases, const std::vector<std::st
   for (const std::string &m : mappers) std::printf(" VTK %s (s) |", m.c_str());
   for (const std::string &m : mappers) std::printf(" volraysrc / %s |", m.c_str());
   for (const std::string &m : mappers) std::printf(" PSNR %s (dB) |", m.c_str());
-  std::printf("\n|---|---|---|---|---|");
-  for (size_t i = 0; i < 3 * mappers.size(); ++i) std::printf("---|");
+  std::printf(" volraysrc CPU (s) |");
+  for (const std::string &m : mappers) std::printf(" VTK %s CPU (s) |", m.c_str());
+  for (const std::string &m : mappers) std::printf(" CPU volraysrc / %s |", m.c_str());
+  std::printf("\n|---|---|---|---|---|---|");
+  for (size_t i = 0; i < 5 * mappers.size(); ++i) std::printf("---|");
   std::printf("\n");
   for (const CaseResult &c : cases) {
     std::printf("| %s | %dx%d | %s | %.3f | %.3f |", c.volume.c_str(), c.width, c.height, c.tf.c_str(), c.refine_s,
@@ -277,6 +286,15 @@ void print_table(const std::vector<CaseResult> &cases, const std::vector<std::st
       const PeerResult *p = find_peer(c, m);
       std::printf(" %s |", fmt(p ? p->psnr : NAN, "%.1f").c_str());
     }
+    std::printf(" %s |", fmt(c.refine_cpu_s, "%.3f").c_str());
+    for (const std::string &m : mappers) {
+      const PeerResult *p = find_peer(c, m);
+      std::printf(" %s |", fmt(p ? p->cpu_s : NAN, "%.3f").c_str());
+    }
+    for (const std::string &m : mappers) {
+      const PeerResult *p = find_peer(c, m);
+      std::printf(" %s |", fmt(p ? c.refine_cpu_s / p->cpu_s : NAN, "%.2f").c_str());
+    }
     std::printf("\n");
   }
 }
@@ -290,6 +308,7 @@ void write_json(const std::string &path, const std::string &device, const std::s
   for (const CaseResult &c : cases) {
     j.begin_object().field("volume", c.volume).field("tf", c.tf).field("width", c.width).field("height", c.height);
     j.field("refine_s", c.refine_s).field("direct_s", c.direct_s).field("nonblank", c.nonblank);
+    if (std::isfinite(c.refine_cpu_s)) j.field("refine_cpu_s", c.refine_cpu_s);
     j.field("side_by_side", c.image);
     j.key("peers").begin_array();
     for (const PeerResult &p : c.peers)
@@ -298,6 +317,7 @@ void write_json(const std::string &path, const std::string &device, const std::s
           .field("seconds", p.seconds)
           .field("psnr", p.psnr)
           .field("nonblank", p.nonblank)
+          .field("cpu_s", std::isfinite(p.cpu_s) ? p.cpu_s : -1.0)  // -1: not reported
           .end_object();
     j.end_array().end_object();
   }
@@ -369,12 +389,18 @@ void time_volraysrc(ProgressiveRenderer &r, const Scene &scene, int repeat, int 
     for (int x = 0; x < ((w + 7) / 8) * 8; ++x)
       for (uint32_t p = 0; p < 4; ++p) tasks.push_back(pack_task(x, y, p));
   image.assign(size_t(w) * h * 4, 0);
+  std::vector<double> cpu;
   auto refine = [&] {
+    timespec c0{}, c1{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     const auto t0 = clock::now();
     r.begin_frame(scene);
     r.refine_within(0.0);
     r.resolve(image.data());
-    return std::chrono::duration<double>(clock::now() - t0).count();
+    const double s = std::chrono::duration<double>(clock::now() - t0).count();
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+    cpu.push_back((c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec));
+    return s;
   };
   uint64_t samples = 0;
   auto direct = [&] {
@@ -384,6 +410,7 @@ void time_volraysrc(ProgressiveRenderer &r, const Scene &scene, int repeat, int 
     return st.seconds;
   };
   for (int k = 0; k < warmup; ++k) refine(), direct();
+  cpu.clear();
   std::vector<double> tr, td;
   for (int k = 0; k < repeat; ++k) {
     tr.push_back(refine());
@@ -391,6 +418,7 @@ void time_volraysrc(ProgressiveRenderer &r, const Scene &scene, int repeat, int 
   }
   c.refine_s = median(tr);
   c.direct_s = median(td);
+  c.refine_cpu_s = median(cpu);
   std::fprintf(stderr, "render-bench peer: direct cast %.3f s, %.2f M samples (%zu ray passes)\n", c.direct_s,
                samples * 1e-6, tasks.size());
   refine();  // leaves the frame-time=0 image in `image`

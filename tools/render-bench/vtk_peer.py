@@ -30,12 +30,13 @@ How volraysrc's scene maps onto VTK's (render/ is the reference):
     render/scene.cpp's camera_frame computes them; perspective projection.
 
 Output: FILE results lines (read by peer_bench.cpp):
-  result MAPPER MEDIAN_SECONDS PSNR_DB NONBLANK_FRACTION
+  result MAPPER MEDIAN_SECONDS PSNR_DB NONBLANK_FRACTION MEDIAN_CPU_SECONDS
   reference NONBLANK_FRACTION
   info TEXT
 and PNGs OUT_PREFIX-MAPPER.png and OUT_PREFIX-side.png (volraysrc, then each
 mapper, left to right).  PSNR: 10 log10(255^2 / MSE) over the RGB channels,
-as render-bench computes it.
+as render-bench computes it.  CPU seconds: the process's CPU time per render
+(all threads), which other load on the machine moves less than wall time.
 """
 
 import argparse
@@ -217,16 +218,18 @@ def main():
         win = render_window(p, volume)
         for _ in range(max(p["warmup"], 1)):  # shader compilation, upload, gradients
             win.Render()
-        times = []
+        times, cpu = [], []
         for _ in range(p["repeat"]):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()  # process CPU: every thread
             win.Render()
             win.WaitForCompletion()
             times.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
         rgb = grab(win, w, h)
         write_png(f"{p['out_prefix']}-{name}.png", rgb)
         panels.append(rgb)
-        lines.append(f"result {name} {statistics.median(times):.6f} {psnr(ref, rgb):.3f} {nonblank(rgb):.4f}")
+        lines.append(f"result {name} {statistics.median(times):.6f} {psnr(ref, rgb):.3f} {nonblank(rgb):.4f} "
+                     f"{statistics.median(cpu):.6f}")
         if name == "gpu":
             lines.append(f"info VTK's OpenGL renderer: {opengl_renderer(win)}")
         else:
