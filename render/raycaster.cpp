@@ -92,7 +92,7 @@ Raycaster::Raycaster() {
   list_out_buf_ = make_buffer();
   task_buf_ = make_buffer();
   counter_buf_ = make_buffer();
-  glNamedBufferData(counter_buf_.get(), sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
+  glNamedBufferData(counter_buf_.get(), 2 * sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
   level_buf_ = make_buffer();
   out_buf_ = make_buffer();
   shown_buf_ = make_buffer();
@@ -380,15 +380,16 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
   glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(dispatched->size() * sizeof(uint32_t)), dispatched->data(),
                     GL_STREAM_DRAW);
-  const GLuint zero = 0;
-  glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
+  const GLuint zero[2] = {0, 0};
+  glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, zero);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, counter_buf_.get());
 
-  // Dispatch in chunks so one call stays within the work-group count limit and
-  // the 32-bit sample counter cannot overflow (an invocation of all four
-  // passes takes up to four times the samples).
-  const size_t chunk = all_passes ? 64 * 4096 : 64 * 16384;
+  // Dispatches within GL's guaranteed 65535 workgroups (65472 = 1023 x 64, so
+  // each range's offset stays a multiple of 256 bytes), without a wait between
+  // them: on llvmpipe each wait hands the CPU back to the scheduler, which on a
+  // loaded machine costs more than the tail of a dispatch.
+  const size_t chunk = static_cast<size_t>(65472) * static_cast<size_t>(cast_group_);
   for (size_t first = 0; first < dispatched->size(); first += chunk) {
     const size_t count = std::min(chunk, dispatched->size() - first);
     glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
@@ -398,14 +399,13 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
                         static_cast<GLsizeiptr>(count * sizeof(GLuint)));
     glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
     glDispatchCompute(static_cast<GLuint>((count + cast_group_ - 1) / cast_group_), 1, 1);
-    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-    GLuint n = 0;
-    glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, &n);
-    stats.samples += n;
-    glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
   }
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  GLuint n[2] = {0, 0};
+  glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, n);
+  stats.samples = static_cast<uint64_t>(n[1]) << 32 | n[0];
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  if (shown)  // each dispatch above ended with a buffer-update barrier
+  if (shown)  // after the buffer-update barrier above
     glGetNamedBufferSubData(shown_buf_.get(), 0, static_cast<GLsizeiptr>(tasks.size() * sizeof(GLuint)), shown);
   glFinish();
   check_gl("cast");

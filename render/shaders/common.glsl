@@ -8,8 +8,13 @@ layout(local_size_x = CAST_GROUP) in;
 
 // One task per ray pass: x (bits 0..14), y (bits 15..29), pass (bits 30..31).
 layout(std430, binding = 0) readonly buffer Tasks { uint tasks[]; };
-// Samples taken by this dispatch (statistics for the controller).
-layout(std430, binding = 1) buffer Counters { uint sample_count; };
+// Samples taken by this cast (statistics for the controller), counted in 64
+// bits as two words: one cast of a million rays can take more than 2^32.
+layout(std430, binding = 1) buffer Counters { uint sample_lo, sample_hi; };
+void count_samples(uint n) {
+  uint old = atomicAdd(sample_lo, n);
+  if (old + n < old) atomicAdd(sample_hi, 1u);  // the low word wrapped
+}
 // The composited ray passes (binding 6, premultiplied RGBA) are declared by
 // the output stage (output_passes.glsl or output_displayed.glsl): per 8x8
 // block its four passes of 64 pixels, block after block (a storage buffer: on

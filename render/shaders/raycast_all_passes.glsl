@@ -38,5 +38,5 @@ void main() {
     }
   }
   emit_pixel(pixel, acc);  // the passes, and the pixel in the image (output_image.glsl)
-  atomicAdd(sample_count, samples);
+  count_samples(samples);
 }

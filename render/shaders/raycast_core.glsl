@@ -29,5 +29,5 @@ void main() {
     }
   }
   emit(id, pixel, pass, acc);
-  atomicAdd(sample_count, samples);
+  count_samples(samples);
 }

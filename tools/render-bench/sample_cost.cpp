@@ -165,7 +165,7 @@ int main(int argc, char **argv) {
   };
   if (experiments) {
     variants.push_back(
-        {"skip + gradient, no sample counter", true, true, true, 0.99f, "atomicAdd(sample_count, samples);", ""});
+        {"skip + gradient, no sample counter", true, true, true, 0.99f, "count_samples(samples);", ""});
     variants.push_back(
         {"skip + gradient, trilinear by hand", true, true, true, 0.99f, "float v = volume_value(tex);", kByHand});
     variants.push_back(
