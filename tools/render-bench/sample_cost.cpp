@@ -17,13 +17,15 @@
 //   unshaded      shading off, without and with skipping
 //   cells of 8    skipping over cells of 8 voxels (the default for these sizes: 4)
 //   termination   early ray termination at 0.95 and 0.999 instead of 0.99
-// (with --experiments also edits of the shader: no sample counter, trilinear
-// interpolation by hand; cells of 16 voxels, an RGBA32F gradient volume, an
-// R16F volume texture;
+// (with --experiments also edits of the shader: no sample counter,
+// trilinear interpolation by hand over texelFetch and over a storage buffer,
+// 8- and 16-bit unorm volume textures; cells of 16 voxels, an RGBA32F
+// gradient volume, an R16F volume texture, workgroups of 32, 128 and 256;
 // --tf none, no opacity anywhere, gives the cost of the rays alone)
 // and prints per variant the median render time, the ratio to the baseline,
-// the samples taken, the time per sample and the PSNR against the baseline's
-// image.  Markdown on stdout.
+// the process's CPU time (llvmpipe's threads included; other load moves it
+// less than wall time) and its ratio, the samples taken, the CPU time per
+// sample and the PSNR against the baseline's image.  Markdown on stdout.
 //
 //   render-sample-cost --volumes a.nhdr,b.nii.gz [--size 1024x600] [--repeat 5] [--tf sparse,dense]
 //                      [--experiments] [--save DIR]
@@ -89,7 +91,10 @@ struct Variant {
   bool gradient32 = false;                         // an RGBA32F gradient volume (--experiments)
   bool half_volume = false;                        // an R16F volume texture where exact (--experiments)
   int group = 0;                                   // invocations per workgroup, 0: the default 64 (--experiments)
-  bool own() const { return find || cell_voxels || gradient32 || half_volume || group; }
+  // The voxels also in the tool's own texture or buffer, bound where the
+  // edited shader reads them (--experiments): 0 none, else one of Extra.
+  int extra = 0;
+  bool own() const { return find || cell_voxels || gradient32 || half_volume || group || extra; }
 };
 
 // Trilinear interpolation written out over texelFetch: the eight voxels and
@@ -109,6 +114,62 @@ const char *kByHand =
     "b.z), 0).r, f.x),\n"
     "                        mix(texelFetch(u_volume, ivec3(a.x, b.y, b.z), 0).r, texelFetch(u_volume, b, 0).r, f.x), "
     "f.y), f.z);";
+
+// The voxels in other forms for the fetch experiments, bound at units and
+// bindings the raycaster leaves alone: a float storage buffer (binding 8,
+// trilinear by hand) and 8- and 16-bit normalized textures (unit 5, value =
+// min + unorm x (max - min)).
+enum Extra { kNone = 0, kBuffer = 1, kUnorm8 = 2, kUnorm16 = 3 };
+
+const char *kDeclareBuffer = "layout(std430, binding = 8) readonly buffer Vox { float vox[]; };\n";
+const char *kFromBuffer =
+    "ivec3 n = textureSize(u_volume, 0); vec3 xv = tex * vec3(n) - 0.5; ivec3 i0 = ivec3(floor(xv));\n"
+    "      vec3 f = xv - vec3(i0); ivec3 a = clamp(i0, ivec3(0), n - 1), b = clamp(i0 + 1, ivec3(0), n - 1);\n"
+    "      int sy = n.x, sz = n.x * n.y;\n"
+    "      float v = mix(mix(mix(vox[a.z * sz + a.y * sy + a.x], vox[a.z * sz + a.y * sy + b.x], f.x),\n"
+    "                        mix(vox[a.z * sz + b.y * sy + a.x], vox[a.z * sz + b.y * sy + b.x], f.x), f.y),\n"
+    "                    mix(mix(vox[b.z * sz + a.y * sy + a.x], vox[b.z * sz + a.y * sy + b.x], f.x),\n"
+    "                        mix(vox[b.z * sz + b.y * sy + a.x], vox[b.z * sz + b.y * sy + b.x], f.x), f.y), f.z);";
+const char *kDeclareUnorm = "layout(binding = 5) uniform sampler3D u_volume_unorm;\nuniform vec2 u_unorm_range;\n";
+const char *kFromUnorm = "float v = u_unorm_range.x + texture(u_volume_unorm, tex).r * u_unorm_range.y;";
+
+struct ExtraVoxels {
+  GlBuffer buffer;
+  GlTexture unorm8, unorm16;
+  void make(const Volume &v) {
+    buffer = make_buffer();
+    glNamedBufferData(buffer.get(), static_cast<GLsizeiptr>(v.data.size() * sizeof(float)), v.data.data(),
+                      GL_STATIC_DRAW);
+    const float lo = v.min_value, span = v.max_value > v.min_value ? v.max_value - v.min_value : 1.0f;
+    std::vector<uint8_t> d8(v.data.size());
+    std::vector<uint16_t> d16(v.data.size());
+    for (size_t i = 0; i < v.data.size(); ++i) {
+      const float u = std::isfinite(v.data[i]) ? std::clamp((v.data[i] - lo) / span, 0.0f, 1.0f) : 0.0f;
+      d8[i] = static_cast<uint8_t>(std::lround(u * 255.0f));
+      d16[i] = static_cast<uint16_t>(std::lround(u * 65535.0f));
+    }
+    auto tex = [&](GLenum format, GLenum type, const void *data) {
+      GlTexture t = make_texture(GL_TEXTURE_3D);
+      glTextureStorage3D(t.get(), 1, format, v.nx, v.ny, v.nz);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      glTextureSubImage3D(t.get(), 0, 0, 0, 0, v.nx, v.ny, v.nz, GL_RED, type, data);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+      for (GLenum p : {GL_TEXTURE_MIN_FILTER, GL_TEXTURE_MAG_FILTER}) glTextureParameteri(t.get(), p, GL_LINEAR);
+      for (GLenum p : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(t.get(), p, GL_CLAMP_TO_EDGE);
+      return t;
+    };
+    unorm8 = tex(GL_R8, GL_UNSIGNED_BYTE, d8.data());
+    unorm16 = tex(GL_R16, GL_UNSIGNED_SHORT, d16.data());
+    range = glm::vec2(lo, span);
+  }
+  glm::vec2 range{0.0f, 1.0f};
+  // Binds what a variant's edited shader reads (before each of its casts).
+  void bind(int extra) const {
+    if (extra == kBuffer) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 8, buffer.get());
+    if (extra == kUnorm8 || extra == kUnorm16) glBindTextureUnit(5, extra == kUnorm8 ? unorm8.get() : unorm16.get());
+  }
+};
 
 }  // namespace
 
@@ -174,6 +235,12 @@ int main(int argc, char **argv) {
     variants.push_back({"skip + gradient volume in RGBA32F", true, true, true, 0.99f, nullptr, nullptr, 0, true});
     variants.push_back({"skip + gradient, R16F volume", true, true, true, 0.99f, nullptr, nullptr, 0, false, true});
     variants.push_back({"unshaded, R16F volume", false, false, false, 0.99f, nullptr, nullptr, 0, false, true});
+    variants.push_back({"unshaded, trilinear from a storage buffer", false, false, false, 0.99f,
+                        "float v = volume_value(tex);", kFromBuffer, 0, false, false, 0, kBuffer});
+    variants.push_back({"unshaded, 8-bit unorm volume", false, false, false, 0.99f, "float v = volume_value(tex);",
+                        kFromUnorm, 0, false, false, 0, kUnorm8});
+    variants.push_back({"unshaded, 16-bit unorm volume", false, false, false, 0.99f, "float v = volume_value(tex);",
+                        kFromUnorm, 0, false, false, 0, kUnorm16});
     for (int g : {32, 128, 256}) {
       static std::string names[3];
       std::string &n = names[g == 32 ? 0 : (g == 128 ? 1 : 2)];
@@ -205,12 +272,17 @@ int main(int argc, char **argv) {
         if (variants[v].group) edited[v]->raycaster().set_cast_group_size(variants[v].group);
         if (!variants[v].find) continue;
         const std::string find = variants[v].find, repl = variants[v].replace;
+        const int extra = variants[v].extra;
+        const std::string declare = extra == kBuffer ? kDeclareBuffer : (extra ? kDeclareUnorm : "");
         if (variants[v].replace == std::string(kTodaySpec)) edited[v]->raycaster().set_power_by_squaring(false);
-        edited[v]->raycaster().set_variant_edit([find, repl](const std::string &src) {
+        // An edit of the value read replaces the gradient volume's read of it too.
+        if (find == "float v = volume_value(tex);") edited[v]->raycaster().set_value_in_gradient(false);
+        edited[v]->raycaster().set_variant_edit([find, repl, declare](const std::string &src) {
           std::string out = src;
           const size_t at = out.find(find);
           if (at == std::string::npos) throw std::runtime_error("edit not found: " + find);
-          return out.replace(at, find.size(), repl);
+          out.replace(at, find.size(), repl);
+          return out.insert(out.find('\n') + 1, declare);
         });
       }
     std::vector<uint32_t> tasks;
@@ -218,8 +290,10 @@ int main(int argc, char **argv) {
       for (int x = 0; x < ((w + 7) / 8) * 8; ++x)
         for (uint32_t p = 0; p < 4; ++p) tasks.push_back(pack_task(x, y, p));
     const std::vector<int8_t> levels(static_cast<size_t>(r.grid().block_count()), 7);
+    ExtraVoxels extra;
     for (const std::string &file : split_list(volumes, ',')) {
       const Volume vol = load_volume(file);
+      if (experiments) extra.make(vol);
       const auto t_up = std::chrono::steady_clock::now();
       r.set_volume(vol);  // includes the min/max grid
       glFinish();
@@ -264,6 +338,16 @@ int main(int argc, char **argv) {
             s.termination = var.termination;
             const bool first_gradient = var.gradient_volume && !r.raycaster().has_gradient_volume();
             r.begin_frame(s);
+            extra.bind(var.extra);
+            if (rep == 0 && (var.extra == kUnorm8 || var.extra == kUnorm16)) {
+              // The uniform of the edited program (it keeps it): compiled and
+              // made current by a first cast, then set on it.
+              r.raycaster().cast(tasks, s);
+              GLint prog = 0;
+              glGetIntegerv(GL_CURRENT_PROGRAM, &prog);
+              glProgramUniform2f(static_cast<GLuint>(prog), glGetUniformLocation(prog, "u_unorm_range"),
+                                 extra.range.x, extra.range.y);
+            }
             const double c0 = cpu_seconds();
             const CastStats st = r.raycaster().cast(tasks, s);
             const double c1 = cpu_seconds() - c0;
@@ -286,13 +370,16 @@ int main(int argc, char **argv) {
             size_t(c.x) * c.y * c.z, r.raycaster().skip_map().cell_voxels());
         std::printf(
             "| variant | ms | ratio to baseline | CPU ms | CPU ratio | Msamples | CPU ns/sample | PSNR vs baseline "
-            "(dB) |\n|---|---|---|---|---|---|---|---|\n");
+            "(dB) | PSNR vs unshaded (dB) |\n|---|---|---|---|---|---|---|---|---|\n");
         const double base = median(times[0]), base_cpu = median(cpu[0]);
         for (size_t v = 0; v < variants.size(); ++v) {
           const double t = median(times[v]), c = median(cpu[v]);
-          std::printf("| %s | %.0f | %.2f | %.0f | %.2f | %.1f | %.1f | %.1f |\n", variants[v].name, t * 1e3,
+          // Unshaded variants also against the unshaded render (variants[5]).
+          const std::string against_unshaded =
+              variants[v].shading ? "-" : std::to_string(std::round(psnr(images[v], images[5]) * 10) / 10).substr(0, 5);
+          std::printf("| %s | %.0f | %.2f | %.0f | %.2f | %.1f | %.1f | %.1f | %s |\n", variants[v].name, t * 1e3,
                       t / base, c * 1e3, c / base_cpu, samples[v] / 1e6, samples[v] ? c * 1e9 / samples[v] : 0.0,
-                      psnr(images[v], images[0]));
+                      psnr(images[v], images[0]), against_unshaded.c_str());
         }
         std::printf("\n");
         std::fflush(stdout);
