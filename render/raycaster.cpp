@@ -290,8 +290,7 @@ CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene 
   return run_cast(tasks, scene, shown.data() + first, false);
 }
 
-CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown,
-                              bool pixels) {
+CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown, bool pixels) {
   CastStats stats;
   stats.rays = pixels ? tasks.size() * kRayPasses : tasks.size();
   if (tasks.empty()) return stats;
@@ -445,9 +444,9 @@ void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, u
       !levels.empty() && std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l >= 5 && l <= 7; });
   // The last cast cast every pixel's four passes and wrote the image as this
   // dispatch would (output_image.glsl): every block at level 7 is that image.
-  const bool image_ready =
-      image_current_ && image_background_ == scene.background && levels.size() == static_cast<size_t>(bx_) * by_ &&
-      std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l == 7; });
+  const bool image_ready = image_current_ && image_background_ == scene.background &&
+                           levels.size() == static_cast<size_t>(bx_) * by_ &&
+                           std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l == 7; });
   if (!image_ready) {
     const GLuint prog = resolve_programs_[0][samples_only_ || passes_only].get();
     bind_resolve(prog, levels, scene);

@@ -176,7 +176,7 @@ class Raycaster {
   glm::vec3 image_background_{0.0f};
   std::vector<uint8_t> covered_;  // scratch of covers_every_pixel
   bool covers_every_pixel(const std::vector<uint32_t> &pixels);
-  int cell_voxels_ = 0;                // 0: skip_cell_voxels_for the volume
+  int cell_voxels_ = 0;  // 0: skip_cell_voxels_for the volume
   bool use_gradient_volume(const Scene &scene);
   CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown, bool pixels);
 

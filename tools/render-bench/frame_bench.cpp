@@ -95,8 +95,9 @@ int run_frame_bench(int argc, char **argv) {
     EglContext::ScopedCurrent current(egl);
     std::printf("# render-bench frame\n\n%s; %dx%d, shading on, step 0.5, median of %d.  Seconds.\n\n",
                 egl.description().c_str(), w, h, repeat);
-    std::printf("| volume | TF | frame | begin | refine | cast in refine | resolve | direct (raster order) | "
-                "frame CPU | direct CPU | samples (M) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf(
+        "| volume | TF | frame | begin | refine | cast in refine | resolve | direct (raster order) | "
+        "frame CPU | direct CPU | samples (M) |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
     ProgressiveRenderer r;
     for (const std::string &item : split_list(volumes, ',')) {
       const Volume vol = load_volume(item);

@@ -225,8 +225,7 @@ int main(int argc, char **argv) {
       {"skip + gradient, termination 0.999", true, true, true, 0.999f},
   };
   if (experiments) {
-    variants.push_back(
-        {"skip + gradient, no sample counter", true, true, true, 0.99f, "count_samples(samples);", ""});
+    variants.push_back({"skip + gradient, no sample counter", true, true, true, 0.99f, "count_samples(samples);", ""});
     variants.push_back(
         {"skip + gradient, trilinear by hand", true, true, true, 0.99f, "float v = volume_value(tex);", kByHand});
     variants.push_back(
@@ -345,8 +344,8 @@ int main(int argc, char **argv) {
               r.raycaster().cast(tasks, s);
               GLint prog = 0;
               glGetIntegerv(GL_CURRENT_PROGRAM, &prog);
-              glProgramUniform2f(static_cast<GLuint>(prog), glGetUniformLocation(prog, "u_unorm_range"),
-                                 extra.range.x, extra.range.y);
+              glProgramUniform2f(static_cast<GLuint>(prog), glGetUniformLocation(prog, "u_unorm_range"), extra.range.x,
+                                 extra.range.y);
             }
             const double c0 = cpu_seconds();
             const CastStats st = r.raycaster().cast(tasks, s);
