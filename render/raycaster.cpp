@@ -75,7 +75,9 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   } else {
     src += stage("shade_none.glsl");
   }
-  src += stage(bricked ? "brick_output.glsl" : shown ? "output_displayed.glsl" : "output_passes.glsl");
+  src += stage(bricked ? "brick_output.glsl"
+                       : shown ? "output_displayed.glsl"
+                               : (all_passes ? "output_image.glsl" : "output_passes.glsl"));
   src += stage("ray_sample.glsl");
   src += stage(bricked ? "brick_raycast.glsl" : all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
   if (bricked) {
@@ -104,7 +106,7 @@ Raycaster::Raycaster() {
   list_out_buf_ = make_buffer();
   task_buf_ = make_buffer();
   counter_buf_ = make_buffer();
-  glNamedBufferData(counter_buf_.get(), sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
+  glNamedBufferData(counter_buf_.get(), 2 * sizeof(GLuint), nullptr, GL_DYNAMIC_READ);
   level_buf_ = make_buffer();
   out_buf_ = make_buffer();
   shown_buf_ = make_buffer();
@@ -200,6 +202,7 @@ void Raycaster::resize(int width, int height) {
   height_ = height;
   bx_ = (width + 7) / 8;
   by_ = (height + 7) / 8;
+  image_current_ = false;
   accum_buf_ = make_buffer();
   glNamedBufferData(accum_buf_.get(), static_cast<GLsizeiptr>(bx_) * by_ * kRayPasses * 64 * 4 * sizeof(float), nullptr,
                     GL_DYNAMIC_COPY);
@@ -220,16 +223,13 @@ GLuint Raycaster::program_for(const RenderFeatures &features, bool shown, bool s
   const int key = feature_key(features, shown, skip, gradient_volume, squarings, cells, all_passes,
                               features.shading && gradient_volume && value_in_gradient, bricked);
   auto it = programs_.find(key);
-  if (it == programs_.end())
-    it = programs_
-             .emplace(key, build_compute_program(
-                               variant_edit_
-                                   ? variant_edit_(variant_source(features, shown, skip, gradient_volume, squarings,
-                                                                  cells, all_passes, value_in_gradient, bricked))
-                                   : variant_source(features, shown, skip, gradient_volume, squarings, cells,
-                                                    all_passes, value_in_gradient, bricked),
-                               "raycast variant " + std::to_string(key)))
-             .first;
+  if (it == programs_.end()) {
+    std::string src = variant_source(features, shown, skip, gradient_volume, squarings, cells, all_passes,
+                                     value_in_gradient, bricked);
+    if (cast_group_ != 64) src.insert(src.find('\n') + 1, "#define CAST_GROUP " + std::to_string(cast_group_) + "\n");
+    if (variant_edit_) src = variant_edit_(src);
+    it = programs_.emplace(key, build_compute_program(src, "raycast variant " + std::to_string(key))).first;
+  }
   return it->second.get();
 }
 
@@ -265,6 +265,19 @@ bool Raycaster::use_gradient_volume(const Scene &scene) {
   return true;
 }
 
+// Whether the pixel tasks name every pixel of the padded image once.
+bool Raycaster::covers_every_pixel(const std::vector<uint32_t> &pixels) {
+  const size_t w = static_cast<size_t>(bx_) * 8, n = w * static_cast<size_t>(by_) * 8;
+  if (pixels.size() != n) return false;
+  covered_.assign(n, 0);
+  for (uint32_t t : pixels) {
+    const size_t x = t & 0x7fffu, y = (t >> 15) & 0x7fffu;
+    if (x >= w || y * w + x >= n || covered_[y * w + x]) return false;
+    covered_[y * w + x] = 1;
+  }
+  return true;
+}
+
 bool Raycaster::is_all_passes(const std::vector<uint32_t> &tasks) {
   if (tasks.empty() || tasks.size() % kRayPasses != 0) return false;
   for (size_t i = 0; i < tasks.size(); i += kRayPasses) {
@@ -276,7 +289,16 @@ bool Raycaster::is_all_passes(const std::vector<uint32_t> &tasks) {
 }
 
 CastStats Raycaster::cast(const std::vector<uint32_t> &tasks, const Scene &scene) {
-  return run_cast(tasks, scene, nullptr);
+  return run_cast(tasks, scene, nullptr, false);
+}
+
+CastStats Raycaster::cast_pixels(const std::vector<uint32_t> &pixels, const Scene &scene) {
+  if (merge_passes_) return run_cast(pixels, scene, nullptr, true);
+  std::vector<uint32_t> tasks;  // one invocation per pass (tests compare the two)
+  tasks.reserve(pixels.size() * kRayPasses);
+  for (uint32_t t : pixels)
+    for (uint32_t p = 0; p < kRayPasses; ++p) tasks.push_back((t & 0x3fffffffu) | p << 30);
+  return run_cast(tasks, scene, nullptr, false);
 }
 
 CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene &scene,
@@ -292,12 +314,12 @@ CastStats Raycaster::cast_shown(const std::vector<uint32_t> &tasks, const Scene 
     glNamedBufferData(shown_buf_.get(), static_cast<GLsizeiptr>(shown_capacity_ * sizeof(GLuint)), nullptr,
                       GL_DYNAMIC_READ);
   }
-  return run_cast(tasks, scene, shown.data() + first);
+  return run_cast(tasks, scene, shown.data() + first, false);
 }
 
-CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown) {
+CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown, bool pixels) {
   CastStats stats;
-  stats.rays = tasks.size();
+  stats.rays = pixels ? tasks.size() * kRayPasses : tasks.size();
   if (tasks.empty()) return stats;
   if ((!volume_texture() && !bricks_) || !tf_tex_ || !accum_buf_) throw GlError("raycaster used before setup");
   const auto start = std::chrono::steady_clock::now();
@@ -308,19 +330,30 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   value_in_gradient_used_ = value_in_gradient;
   // A list of whole pixels (a full render) runs one invocation per pixel:
   // the same samples and sums per pass (raycast_all_passes.glsl).
-  const bool all_passes = merge_passes_ && !shown && is_all_passes(tasks);
+  const bool all_passes = pixels || (merge_passes_ && !shown && is_all_passes(tasks));
   const std::vector<uint32_t> *dispatched = &tasks;
-  if (all_passes) {
+  if (pixels) {
+    ++all_pass_casts_;
+  } else if (all_passes) {
     pixel_tasks_.resize(tasks.size() / kRayPasses);
     for (size_t i = 0; i < pixel_tasks_.size(); ++i) pixel_tasks_[i] = tasks[i * kRayPasses];
     dispatched = &pixel_tasks_;
     ++all_pass_casts_;
   }
   const bool bricked = bool(bricks_);  // its march stores passes only; the shown values after it
+  // An all-passes cast of one texture writes its pixels' level-7 values into
+  // the image too (output_image.glsl); when it casts every pixel, resolve()
+  // only reads back.  A bricked march leaves the image to the resolve.
+  image_current_ = !bricked && all_passes && covers_every_pixel(*dispatched);
+  image_background_ = scene.background;
   const GLuint prog = program_for(scene.features, shown != nullptr && !bricked, skip, gradient_volume,
                                   squaring_ ? pass_squarings(std::max(scene.step_voxels, 1e-3)) : -1, all_passes,
                                   value_in_gradient, bricked);
   glUseProgram(prog);
+  if (all_passes) {
+    glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
+  }
   if (shown) {
     glUniform3fv(glGetUniformLocation(prog, "u_background"), 1, &scene.background.x);
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, level_buf_.get());
@@ -348,6 +381,22 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
     const glm::ivec3 cells = skip_.cells();
     glUniform3fv(glGetUniformLocation(prog, "u_voxels"), 1, &voxels.x);
     glUniform3i(glGetUniformLocation(prog, "u_cells"), cells.x, cells.y, cells.z);
+    // The occupied cells' box in voxel coordinates; where it holds a face's
+    // cells, past that face (those cells hold the samples beyond the outer
+    // voxel centres); none occupied: a box outside the volume.
+    const CellBox &box = skip_.occupied_box();
+    const float b = static_cast<float>(skip_.cell_voxels());
+    glm::vec3 lo(-4.0f), hi(-4.0f);
+    if (!box.empty()) {
+      lo = glm::vec3(box.lo) * b;
+      hi = glm::vec3(box.hi) * b;
+      for (int a = 0; a < 3; ++a) {
+        if (box.lo[a] == 0) lo[a] = -1.0f;
+        if (box.hi[a] == cells[a]) hi[a] = voxels[a] + 1.0f;
+      }
+    }
+    glUniform3fv(glGetUniformLocation(prog, "u_occupied_lo"), 1, &lo.x);
+    glUniform3fv(glGetUniformLocation(prog, "u_occupied_hi"), 1, &hi.x);
     glBindTextureUnit(2, skip_.texture());
   }
   if (scene.features.clip) {
@@ -360,16 +409,20 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 6, accum_buf_.get());
   glNamedBufferData(task_buf_.get(), static_cast<GLsizeiptr>(dispatched->size() * sizeof(uint32_t)), dispatched->data(),
                     GL_STREAM_DRAW);
-  const GLuint zero = 0;
-  glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
+  const GLuint zero[2] = {0, 0};
+  glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, zero);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, counter_buf_.get());
 
-  // Dispatch in chunks so one call stays within the work-group count limit and
-  // the 32-bit sample counter cannot overflow (an invocation of all four
-  // passes takes up to four times the samples).
-  const size_t chunk = all_passes ? 64 * 4096 : 64 * 16384;
-  const auto dispatch = [&](GLuint prog, const std::vector<uint32_t> &list) {  // list: what task_buf_ holds
+  // Dispatches within GL's guaranteed 65535 workgroups (65472 = 1023 x 64, so
+  // each range's offset stays a multiple of 256 bytes), without a wait between
+  // them: on llvmpipe each wait hands the CPU back to the scheduler, which on a
+  // loaded machine costs more than the tail of a dispatch.  The sample count
+  // is read once, after the last dispatch (of the last brick).
+  const auto dispatch = [&](GLuint p, const std::vector<uint32_t> &list) {  // list: what task_buf_ holds
+    // The bricked cast's emit program keeps common.glsl's 64 invocations.
+    const size_t group = p == prog ? static_cast<size_t>(cast_group_) : 64;
+    const size_t chunk = static_cast<size_t>(65472) * group;
     for (size_t first = 0; first < list.size(); first += chunk) {
       const size_t count = std::min(chunk, list.size() - first);
       glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 0, task_buf_.get(), static_cast<GLintptr>(first * sizeof(uint32_t)),
@@ -377,21 +430,20 @@ CastStats Raycaster::run_cast(const std::vector<uint32_t> &tasks, const Scene &s
       if (shown)
         glBindBufferRange(GL_SHADER_STORAGE_BUFFER, 4, shown_buf_.get(), static_cast<GLintptr>(first * sizeof(GLuint)),
                           static_cast<GLsizeiptr>(count * sizeof(GLuint)));
-      glUniform1ui(glGetUniformLocation(prog, "u_task_count"), static_cast<GLuint>(count));
-      glDispatchCompute(static_cast<GLuint>((count + 63) / 64), 1, 1);
-      glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
-      GLuint n = 0;
-      glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, &n);
-      stats.samples += n;
-      glNamedBufferSubData(counter_buf_.get(), 0, sizeof zero, &zero);
+      glUniform1ui(glGetUniformLocation(p, "u_task_count"), static_cast<GLuint>(count));
+      glDispatchCompute(static_cast<GLuint>((count + group - 1) / group), 1, 1);
     }
   };
   if (bricked)
     march_bricks(prog, scene, gradient_volume, shown != nullptr, *dispatched, dispatch);
   else
     dispatch(prog, *dispatched);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  GLuint n[2] = {0, 0};
+  glGetNamedBufferSubData(counter_buf_.get(), 0, sizeof n, n);
+  stats.samples = static_cast<uint64_t>(n[1]) << 32 | n[0];
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-  if (shown)  // each dispatch above ended with a buffer-update barrier
+  if (shown)  // after the buffer-update barrier above
     glGetNamedBufferSubData(shown_buf_.get(), 0, static_cast<GLsizeiptr>(tasks.size() * sizeof(GLuint)), shown);
   glFinish();
   check_gl("cast");
@@ -429,10 +481,17 @@ void Raycaster::resolve(const std::vector<int8_t> &levels, const Scene &scene, u
   // coroutines).
   const bool passes_only =
       !levels.empty() && std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l >= 5 && l <= 7; });
-  const GLuint prog = resolve_programs_[0][samples_only_ || passes_only].get();
-  bind_resolve(prog, levels, scene);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
-  glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
+  // The last cast cast every pixel's four passes and wrote the image as this
+  // dispatch would (output_image.glsl): every block at level 7 is that image.
+  const bool image_ready = image_current_ && image_background_ == scene.background &&
+                           levels.size() == static_cast<size_t>(bx_) * by_ &&
+                           std::all_of(levels.begin(), levels.end(), [](int8_t l) { return l == 7; });
+  if (!image_ready) {
+    const GLuint prog = resolve_programs_[0][samples_only_ || passes_only].get();
+    bind_resolve(prog, levels, scene);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, out_buf_.get());
+    glDispatchCompute(static_cast<GLuint>(bx_), static_cast<GLuint>(by_), 1);
+  }
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   glGetNamedBufferSubData(out_buf_.get(), 0, static_cast<GLsizeiptr>(width_) * height_ * 4, rgba);
   check_gl("resolve");

@@ -84,6 +84,10 @@ class Raycaster {
 
   // Casts the ray passes in `tasks` (render/progressive.h encoding).
   CastStats cast(const std::vector<uint32_t> &tasks, const Scene &scene);
+  // Casts all four passes of each listed pixel (tasks of pass 0), one
+  // invocation per pixel: what cast() does with a list of whole pixels
+  // (is_all_passes), without the list four times as long.
+  CastStats cast_pixels(const std::vector<uint32_t> &pixels, const Scene &scene);
   // The same, for a samples-only consumer (set_samples_only): also appends per
   // task to `shown` the packed RGBA8 value its pixel now shows at the block's
   // level in `levels` (the levels after this cast; each block one level above
@@ -141,7 +145,8 @@ class Raycaster {
   // The same with empty-space skipping and, for shading, the gradient volume
   // instead of differences on the fly; `squarings` >= 0: the pass step is
   // 2^squarings voxels, the opacity correction a power by squaring;
-  // `all_passes`: one invocation casts the four passes of its pixel (for task
+  // `all_passes`: one invocation casts the four passes of its pixel and writes
+  // its level-7 value into the image (not with `shown`; for task
   // lists holding every pass of each pixel, passes 0..3 in a row).
   static std::string variant_source(const RenderFeatures &features, bool shown, bool skip, bool gradient_volume,
                                     int squarings = -1, int cell_voxels = kSkipCellVoxels, bool all_passes = false,
@@ -151,6 +156,10 @@ class Raycaster {
   // `all_pass_casts()`.
   static bool is_all_passes(const std::vector<uint32_t> &tasks);
   uint64_t all_pass_casts() const { return all_pass_casts_; }
+  // Whether the last cast cast every pass of every pixel and so wrote the
+  // level-7 image itself: resolve() of all blocks at level 7 then only reads
+  // it back (output_image.glsl).
+  bool cast_wrote_image() const { return image_current_; }
   // Off: every cast runs one invocation per ray pass (tests compare the two).
   void set_merge_passes(bool on) { merge_passes_ = on; }
   // Shaded casts with the gradient volume read the sample's value from it too
@@ -166,6 +175,12 @@ class Raycaster {
   // For measurements of alternatives in the hot loop (render-sample-cost): an
   // edit applied to each raycasting variant's source before it is compiled;
   // the compiled variants are dropped.  Empty: none.
+  // For measurements: invocations per workgroup of the raycasting dispatches
+  // (default 64; a power of two, 8..1024); the compiled variants are dropped.
+  void set_cast_group_size(int n) {
+    cast_group_ = n;
+    programs_.clear();
+  }
   void set_variant_edit(std::function<std::string(const std::string &)> edit) {
     variant_edit_ = std::move(edit);
     programs_.clear();
@@ -194,9 +209,15 @@ class Raycaster {
   bool values_half_exact_ = false;  // every voxel of the volume is a half float exactly
   uint64_t all_pass_casts_ = 0;
   std::vector<uint32_t> pixel_tasks_;  // the pass-0 tasks of an all-passes cast
-  int cell_voxels_ = 0;                // 0: skip_cell_voxels_for the volume
+  // out_buf_ holds the level-7 image of every pixel, from the last cast (one
+  // of every pass of every pixel, on this background).
+  bool image_current_ = false;
+  glm::vec3 image_background_{0.0f};
+  std::vector<uint8_t> covered_;  // scratch of covers_every_pixel
+  bool covers_every_pixel(const std::vector<uint32_t> &pixels);
+  int cell_voxels_ = 0;  // 0: skip_cell_voxels_for the volume
   bool use_gradient_volume(const Scene &scene);
-  CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown);
+  CastStats run_cast(const std::vector<uint32_t> &tasks, const Scene &scene, uint32_t *shown, bool pixels);
 
   int width_ = 0, height_ = 0, bx_ = 0, by_ = 0;
   glm::ivec3 dims_{0};
@@ -220,6 +241,7 @@ class Raycaster {
   size_t shown_capacity_ = 0;
   std::map<int, GlProgram> programs_;
   std::function<std::string(const std::string &)> variant_edit_;
+  int cast_group_ = 64;
   GlProgram resolve_programs_[2][2];  // [block list][samples only]
   GlProgram resolve_pixels_program_;
   bool samples_only_ = false;

@@ -76,7 +76,7 @@ void main() {
     }
   }
   emit(id, pixel, pass, acc);
-  atomicAdd(sample_count, samples);
+  count_samples(samples);
 }
 #else
 void main() {
@@ -121,6 +121,6 @@ void main() {
     }
   }
   for (uint p = 0u; p < 4u; ++p) emit(id, pixel, p, acc[p]);
-  atomicAdd(sample_count, samples);
+  count_samples(samples);
 }
 #endif

@@ -22,7 +22,7 @@ void main() {
     float offset = ray_offset(pixel);
     skip_begin(u_eye, dir);
     uint live = 15u;  // bit p: pass p has not terminated
-    for (uint j = 0u; live != 0u; ++j) {
+    for (uint j = skip_first(t0, t1, offset, 1.0); live != 0u; ++j) {
       uint pass = j & 3u;
       float t = t0 + ((offset + float(pass)) + 4.0 * float(j >> 2u)) * u_step;
       if (t >= t1) break;  // t grows with j: every later sample of every pass is out too
@@ -37,6 +37,6 @@ void main() {
       if (acc[pass].a >= u_termination) live &= ~(1u << pass);
     }
   }
-  for (uint p = 0u; p < 4u; ++p) emit(id, pixel, p, acc[p]);
-  atomicAdd(sample_count, samples);
+  emit_pixel(pixel, acc);  // the passes, and the pixel in the image (output_image.glsl)
+  count_samples(samples);
 }
