@@ -76,8 +76,8 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
     src += stage("shade_none.glsl");
   }
   src += stage(bricked ? "brick_output.glsl"
-                       : shown ? "output_displayed.glsl"
-                               : (all_passes ? "output_image.glsl" : "output_passes.glsl"));
+               : shown ? "output_displayed.glsl"
+                       : (all_passes ? "output_image.glsl" : "output_passes.glsl"));
   src += stage("ray_sample.glsl");
   src += stage(bricked ? "brick_raycast.glsl" : all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
   if (bricked) {
