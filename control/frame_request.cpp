@@ -47,7 +47,16 @@ void check_range(const char *name, double v, double lo, double hi) {
 
 // The message size of a version, 0 for an unknown one.
 size_t size_of_version(uint16_t version) {
-  return version == 1 ? kFrameRequestV1Size : version == 2 ? kFrameRequestSize : 0;
+  switch (version) {
+    case 1:
+      return kFrameRequestV1Size;
+    case 2:
+      return kFrameRequestV2Size;
+    case 3:
+      return kFrameRequestSize;
+    default:
+      return 0;
+  }
 }
 
 bool name_char_ok(char c) {
@@ -60,7 +69,7 @@ bool FrameRequest::operator==(const FrameRequest &o) const {
   return client_id == o.client_id && sequence == o.sequence && flags == o.flags && azimuth == o.azimuth &&
          elevation == o.elevation && distance == o.distance && fov == o.fov && timestep == o.timestep &&
          transfer_function == o.transfer_function && answered_sequence == o.answered_sequence &&
-         answered_latency_us == o.answered_latency_us;
+         answered_latency_us == o.answered_latency_us && focal == o.focal;
 }
 
 const char *request_reject_name(RequestReject r) {
@@ -91,6 +100,7 @@ void validate_frame_request(const FrameRequest &r) {
   check_range("elevation", r.elevation, -90.0, 90.0);
   check_range("distance", r.distance, 0.01, 100.0);
   check_range("fov", r.fov, 1.0, 170.0);
+  for (double c : r.focal) check_range("focal point", c, -kMaxFocalPoint, kMaxFocalPoint);
   if (r.timestep < 0 || r.timestep > kMaxTimestep) reject(RequestReject::Range, "time step out of range");
   if (r.transfer_function.size() > kMaxPresetName) reject(RequestReject::Name, "preset name too long");
   for (char c : r.transfer_function)
@@ -124,6 +134,7 @@ std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &
   std::memcpy(out.data() + 57, r.transfer_function.data(), r.transfer_function.size());
   put_u32le(out.data() + 88, r.answered_sequence);
   put_u32le(out.data() + 92, r.answered_latency_us);
+  for (size_t i = 0; i < 3; ++i) put_double(out.data() + 96 + 8 * i, r.focal[i]);
   return out;
 }
 
@@ -134,9 +145,10 @@ size_t frame_request_message_size(const uint8_t *data, size_t size) {
 }
 
 FrameRequest decode_frame_request(const uint8_t *data, size_t size) {
-  if (!data || (size != kFrameRequestSize && size != kFrameRequestV1Size))
+  if (!data || (size != kFrameRequestSize && size != kFrameRequestV2Size && size != kFrameRequestV1Size))
     reject(RequestReject::Size, std::to_string(size) + " bytes, expected " + std::to_string(kFrameRequestSize) +
-                                    " (or " + std::to_string(kFrameRequestV1Size) + " for version 1)");
+                                    " (or " + std::to_string(kFrameRequestV2Size) + " for version 2, " +
+                                    std::to_string(kFrameRequestV1Size) + " for version 1)");
   if (std::memcmp(data, kMagic, 4) != 0) reject(RequestReject::Magic, "bad magic");
   const uint16_t version = get16(data + 4);
   const size_t expected = size_of_version(version);
@@ -162,6 +174,8 @@ FrameRequest decode_frame_request(const uint8_t *data, size_t size) {
   } else if (r.flags & kRequestLatencyReport) {
     reject(RequestReject::Flags, "latency report flag in a version-1 request");
   }
+  if (version >= 3)
+    for (size_t i = 0; i < 3; ++i) r.focal[i] = get_double(data + 96 + 8 * i);
   validate_frame_request(r);
   return r;
 }

@@ -2,12 +2,13 @@
 // Frame requests: the back-channel message a remote client (volraynav) sends to
 // the renderer (volraysrc) over UDP or TCP.  docs/user/remote-sessions.md describes it in prose.
 //
-// Wire format, version 2: exactly kFrameRequestSize (96) bytes, little endian.
+// Wire format, version 3: exactly kFrameRequestSize (120) bytes, little endian.
 //
 //   offset size  field
 //        0    4  magic "BLRQ"
 //        4    2  version (kFrameRequestVersion)
-//        6    2  message size in bytes (96 for version 2, 88 for version 1)
+//        6    2  message size in bytes (120 for version 3, 96 for version 2,
+//                88 for version 1)
 //        8    4  client id (nonzero; random per client session)
 //       12    4  sequence number (nonzero; strictly increasing per client)
 //       16    8  azimuth, IEEE-754 float64, degrees, |azimuth| <= kMaxAzimuth
@@ -25,12 +26,18 @@
 //       92    4  and the client's measured latency of it: request sent to the
 //                answering frame decoded, microseconds (<= kMaxReportedLatencyUs
 //                with bit 3, else 0)
+//       96   24  focal point x, y, z, float64 each: the point the orbit camera
+//                turns around, in largest volume sides from the box centre
+//                (render/scene.h's world), each within +-kMaxFocalPoint; part
+//                of the camera (bit 0)
 //
-// Version 1 is the first 88 bytes (no latency report) and still decodes.  The
-// report closes the latency loop: the server learns what its plan of a frame's
-// arrival missed end to end (the request's own trip, the client's decode, a
-// queue it does not model) and keeps that much of the target in reserve
-// (frame_controller.h, the delivery margin).
+// Versions 1 (the first 88 bytes: no latency report) and 2 (the first 96: no
+// focal point) still decode, with the focal point at the box centre: a camera
+// request of an older client is the orbit about the centre it always meant.
+// The report closes the latency loop: the server learns what its plan of a
+// frame's arrival missed end to end (the request's own trip, the client's
+// decode, a queue it does not model) and keeps that much of the target in
+// reserve (frame_controller.h, the delivery margin).
 //
 // Every field is validated even when its flag is clear (a clear field must still
 // be in range), so a message either passes whole or is rejected whole.  The
@@ -49,14 +56,16 @@
 
 namespace balance {
 
-constexpr uint16_t kFrameRequestVersion = 2;
-constexpr size_t kFrameRequestSize = 96;    // what encode_frame_request writes (version 2)
+constexpr uint16_t kFrameRequestVersion = 3;
+constexpr size_t kFrameRequestSize = 120;   // what encode_frame_request writes (version 3)
+constexpr size_t kFrameRequestV2Size = 96;  // version 2, still accepted
 constexpr size_t kFrameRequestV1Size = 88;  // version 1, still accepted
 constexpr size_t kFrameRequestMaxSize = kFrameRequestSize;
 constexpr size_t kFrameRequestPrefix = 8;  // magic, version, size
 constexpr size_t kMaxPresetName = 31;
 constexpr double kMaxAzimuth = 1.0e6;
 constexpr int32_t kMaxTimestep = 1 << 24;
+constexpr double kMaxFocalPoint = 10.0;  // largest volume sides, per component
 
 constexpr uint32_t kRequestCamera = 1u << 0;
 constexpr uint32_t kRequestTransferFunction = 1u << 1;
@@ -78,6 +87,8 @@ struct FrameRequest {
   // answered, and the latency the client measured for it.
   uint32_t answered_sequence = 0;
   uint32_t answered_latency_us = 0;
+  // With kRequestCamera: the orbit's focal point (x, y, z); the box centre.
+  std::array<double, 3> focal{0.0, 0.0, 0.0};
 
   bool operator==(const FrameRequest &o) const;
 };
@@ -105,7 +116,7 @@ std::array<uint8_t, kFrameRequestSize> encode_frame_request(const FrameRequest &
 FrameRequest decode_frame_request(const uint8_t *data, size_t size);
 
 // For stream framing: the size of the message whose first kFrameRequestPrefix
-// bytes are at `data` (magic, then version 1 with 88 or version 2 with 96), or
+// bytes are at `data` (magic, then version 1 with 88, 2 with 96 or 3 with 120), or
 // 0 for a bad prefix: the stream has lost its framing and should be closed.
 size_t frame_request_message_size(const uint8_t *data, size_t size);
 inline bool frame_request_prefix_ok(const uint8_t *data, size_t size) {

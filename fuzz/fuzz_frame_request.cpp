@@ -3,9 +3,10 @@
 // decode_frame_request and frame_request_prefix_ok on the input as one message.
 // A RequestError is the right answer for bad bytes.  A message that decodes must
 // have a good prefix, pass validate_frame_request and encode back to the same
-// 96 bytes (the format has one encoding per request, so the check is exact); a
-// version-1 message (88 bytes) to the same first 88 bytes, but for the version
-// and size fields (the encoder writes version 2).
+// 120 bytes (the format has one encoding per request, so the check is exact);
+// a version-1 (88 bytes) or version-2 (96 bytes) message to the same first 88
+// or 96 bytes, but for the version and size fields (the encoder writes version
+// 3), with no latency report (version 1) and the focal point at the centre.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -39,11 +40,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   const auto bytes = balance::encode_frame_request(r);
   if (size == balance::kFrameRequestSize) {
     if (std::memcmp(bytes.data(), data, size) != 0) finding("decoded request does not encode to the same bytes");
-  } else if (size == balance::kFrameRequestV1Size) {
+  } else if (size == balance::kFrameRequestV1Size || size == balance::kFrameRequestV2Size) {
     if (std::memcmp(bytes.data(), data, 4) != 0 || std::memcmp(bytes.data() + 8, data + 8, size - 8) != 0)
-      finding("decoded version-1 request does not encode to the same fields");
-    if (bytes[88] | bytes[89] | bytes[90] | bytes[91] | bytes[92] | bytes[93] | bytes[94] | bytes[95])
-      finding("a version-1 request encodes with a latency report");
+      finding("decoded older request does not encode to the same fields");
+    for (size_t i = size; i < balance::kFrameRequestSize; ++i)
+      if (bytes[i] != 0) finding("an older request encodes with a field it cannot carry");
   } else {
     finding("decoded a message of neither size");
   }

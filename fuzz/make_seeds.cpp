@@ -150,17 +150,23 @@ void request_seeds(const std::string &dir) {
   r.transfer_function = "a.b_c-0123456789012345678901234";
   r.answered_sequence = 2;
   r.answered_latency_us = 61234;
+  r.focal = {-10.0, 0.25, 10.0};
   emit("all-fields");
   // A version-1 client's request: 88 bytes, no latency report.
   r = balance::FrameRequest();
   r.client_id = 0x1234567u;
   r.sequence = 4;
   r.flags = balance::kRequestCamera;
-  const auto v2 = balance::encode_frame_request(r);
-  Bytes v1(v2.begin(), v2.begin() + balance::kFrameRequestV1Size);
+  const auto v3 = balance::encode_frame_request(r);
+  Bytes v1(v3.begin(), v3.begin() + balance::kFrameRequestV1Size);
   v1[4] = 1;
   v1[6] = static_cast<uint8_t>(balance::kFrameRequestV1Size);
   write(dir + "/camera-v1", v1);
+  // A version-2 client's: 96 bytes, no focal point.
+  Bytes v2(v3.begin(), v3.begin() + balance::kFrameRequestV2Size);
+  v2[4] = 2;
+  v2[6] = static_cast<uint8_t>(balance::kFrameRequestV2Size);
+  write(dir + "/camera-v2", v2);
 }
 
 // A NIfTI-1 header (348 bytes) with the fields the reader uses, then the

@@ -4,8 +4,9 @@
  * @title: volraynav
  *
  * The client side of a remote session (docs/user/remote-sessions.md, "A remote session"): put
- * before the video sink, it turns the window's navigation events (drag, scroll,
- * arrow keys, +/-, r) and changes of its camera properties into frame requests
+ * before the video sink, it turns the window's navigation events (drag,
+ * shift-drag or middle-button drag to pan, scroll, arrow keys, shift+arrows to
+ * pan, +/-, r) and changes of its camera properties into frame requests
  * and sends them to volraysrc's `request-port` over UDP or TCP (the message:
  * docs/design/protocols.md).  It passes the buffers on
  * unchanged and measures the response latency from a request to the first frame
@@ -190,6 +191,7 @@ FrameRequest NavPrivate::next_request() {
   r.elevation = s.camera.elevation;
   r.distance = s.camera.distance;
   r.fov = s.camera.fov;
+  r.focal = {s.camera.focal.x, s.camera.focal.y, s.camera.focal.z};
   if (!s.transfer_function.empty()) {
     r.flags |= kRequestTransferFunction;
     r.transfer_function = s.transfer_function;
@@ -254,6 +256,19 @@ static gboolean gst_volray_nav_src_event(GstBaseTransform *trans, GstEvent *even
   return TRUE;
 }
 
+// The view's height, the scale of a pan drag (the events' coordinates are the
+// video's pixels).
+static gboolean gst_volray_nav_set_caps(GstBaseTransform *trans, GstCaps *incaps, GstCaps *) {
+  GstVolrayNav *self = GST_VOLRAY_NAV(trans);
+  gint height = 0;
+  const GstStructure *st = gst_caps_get_size(incaps) > 0 ? gst_caps_get_structure(incaps, 0) : nullptr;
+  if (st && gst_structure_get_int(st, "height", &height)) {
+    std::lock_guard<std::mutex> guard(self->priv->lock);
+    self->priv->navigation.set_view_height(height);
+  }
+  return TRUE;
+}
+
 // ---- latency ---------------------------------------------------------------
 
 // The request echo a buffer carries, 0 when none.
@@ -284,7 +299,9 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
                                         G_TYPE_UINT64, static_cast<guint64>(a->latency_us) * GST_USECOND, "coalesced",
                                         G_TYPE_UINT, a->coalesced, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth",
                                         G_TYPE_DOUBLE, r.azimuth, "elevation", G_TYPE_DOUBLE, r.elevation, "distance",
-                                        G_TYPE_DOUBLE, r.distance, "fov", G_TYPE_DOUBLE, r.fov, nullptr);
+                                        G_TYPE_DOUBLE, r.distance, "fov", G_TYPE_DOUBLE, r.fov, "focal-x", G_TYPE_DOUBLE,
+                                        r.focal[0], "focal-y", G_TYPE_DOUBLE, r.focal[1], "focal-z", G_TYPE_DOUBLE,
+                                        r.focal[2], nullptr);
   GST_DEBUG_OBJECT(self, "%" GST_PTR_FORMAT, msg);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), msg));
   return GST_FLOW_OK;
@@ -449,6 +466,7 @@ static void gst_volray_nav_class_init(GstVolrayNavClass *klass) {
   trans_class->start = GST_DEBUG_FUNCPTR(gst_volray_nav_start);
   trans_class->stop = GST_DEBUG_FUNCPTR(gst_volray_nav_stop);
   trans_class->src_event = GST_DEBUG_FUNCPTR(gst_volray_nav_src_event);
+  trans_class->set_caps = GST_DEBUG_FUNCPTR(gst_volray_nav_set_caps);
   trans_class->transform_ip = GST_DEBUG_FUNCPTR(gst_volray_nav_transform_ip);
   trans_class->passthrough_on_same_caps = TRUE;
 

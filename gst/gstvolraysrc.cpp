@@ -357,6 +357,7 @@ static gboolean gst_volray_src_event(GstBaseSrc *bsrc, GstEvent *event) {
   if (GST_EVENT_TYPE(event) == GST_EVENT_NAVIGATION) {
     {
       std::lock_guard<std::mutex> guard(priv->lock);
+      if (priv->stream) priv->navigation.set_view_height(GST_VIDEO_INFO_HEIGHT(&priv->stream->info));
       if (priv->navigation.apply(event, priv->settings.camera)) bump_request(priv);
     }
     g_object_notify_by_pspec(G_OBJECT(self), request_id_pspec);

@@ -34,6 +34,7 @@ bool RemoteRequests::apply(const FrameRequest &r) {
       s.camera.elevation = r.elevation;
       s.camera.distance = r.distance;
       s.camera.fov = r.fov;
+      s.camera.focal = glm::dvec3(r.focal[0], r.focal[1], r.focal[2]);
     }
     if (r.flags & kRequestTransferFunction) s.transfer_function = r.transfer_function;
     if (r.flags & kRequestTimestep) s.timestep = r.timestep;

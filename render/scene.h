@@ -10,13 +10,17 @@
 
 namespace balance {
 
+// World coordinates: the volume box is centred at the origin, its largest side
+// 1 long, y up.  The eye orbits the focal point at `distance`, looking at it.
 struct OrbitCamera {
   double azimuth = 30.0;    // degrees about the vertical axis
   double elevation = 20.0;  // degrees above the horizontal plane (clamped to +-89.5)
-  double distance = 2.2;    // eye to box centre, in units of the box's largest side
+  double distance = 2.2;    // eye to focal point, in units of the box's largest side
   double fov = 35.0;        // vertical field of view, degrees
+  glm::dvec3 focal{0.0};    // the point the orbit turns around (world); the box centre
   bool operator==(const OrbitCamera &o) const {
-    return azimuth == o.azimuth && elevation == o.elevation && distance == o.distance && fov == o.fov;
+    return azimuth == o.azimuth && elevation == o.elevation && distance == o.distance && fov == o.fov &&
+           focal == o.focal;
   }
   bool operator!=(const OrbitCamera &o) const { return !(*this == o); }
 };
@@ -47,5 +51,10 @@ struct CameraFrame {
   glm::vec2 tan_half_fov;
 };
 CameraFrame camera_frame(const OrbitCamera &cam, int width, int height);
+
+// Moves the focal point (and with it the eye) by `right` and `up` world units
+// along the view plane's axes: a pan.  Each component of the focal point stays
+// within +-max_focal.
+void pan_camera(OrbitCamera &cam, double right, double up, double max_focal);
 
 }  // namespace balance

@@ -7,7 +7,10 @@
 #include <gst/check/gstharness.h>
 #include <gst/video/navigation.h>
 
+#include <array>
+#include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "gst/gstvolraymeta.h"
@@ -52,6 +55,18 @@ static GstBuffer *pull_answer(GstHarness *h, guint64 tag) {
   return nullptr;
 }
 
+// A GstVolrayVector property as text, "<x, y, z>".
+static std::string vector_prop(GstElement *e, const char *name) {
+  GValue v = G_VALUE_INIT;
+  g_value_init(&v, G_PARAM_SPEC_VALUE_TYPE(g_object_class_find_property(G_OBJECT_GET_CLASS(e), name)));
+  g_object_get_property(G_OBJECT(e), name, &v);
+  gchar *text = gst_value_serialize(&v);
+  std::string out = text ? text : "";
+  g_free(text);
+  g_value_unset(&v);
+  return out;
+}
+
 static void check_request_changes_camera(const char *protocol) {
   const bool tcp = !strcmp(protocol, "tcp");
   const guint port = free_port(tcp ? G_SOCKET_TYPE_STREAM : G_SOCKET_TYPE_DATAGRAM);
@@ -65,6 +80,7 @@ static void check_request_changes_camera(const char *protocol) {
   FrameRequest r = camera_request(0xabcd, 1, 120.0);
   r.flags |= kRequestTransferFunction;
   r.transfer_function = "bone";
+  r.focal = {0.25, -0.5, 0.0};
   const auto msg = encode_frame_request(r);
   GSocket *conn = nullptr;
   if (tcp) {
@@ -84,9 +100,25 @@ static void check_request_changes_camera(const char *protocol) {
   fail_unless_equals_float(dist, 2.5);
   fail_unless_equals_string(tf, "bone");
   g_free(tf);
+  fail_unless_equals_string(vector_prop(h->element, "focal-point").c_str(), "<0.25, -0.5, 0>");
   fail_unless_equals_uint64(stat(h->element, "request-stats", "accepted"), 1);
   fail_unless_equals_uint64(stat(h->element, "request-stats", "last-request"), request_tag(0xabcd, 1));
   fail_unless_equals_uint64(stat(h->element, "request-stats", "port"), port);
+  // A version-2 client (96 bytes, no focal point) is still understood: its
+  // camera orbits the box centre.
+  const auto v3 = encode_frame_request(camera_request(0xabcd, 2, 60.0));
+  std::vector<guint8> v2(v3.begin(), v3.begin() + kFrameRequestV2Size);
+  v2[4] = 2;
+  v2[6] = static_cast<guint8>(kFrameRequestV2Size);
+  if (conn)
+    tcp_send(conn, v2.data(), v2.size());
+  else
+    send_udp(port, v2.data(), v2.size());
+  gst_buffer_unref(pull_answer(h, request_tag(0xabcd, 2)));
+  g_object_get(h->element, "azimuth", &az, nullptr);
+  fail_unless_equals_float(az, 60.0);
+  fail_unless_equals_string(vector_prop(h->element, "focal-point").c_str(), "<0, 0, 0>");
+  fail_unless_equals_uint64(stat(h->element, "request-stats", "accepted"), 2);
   if (conn) tcp_close(conn);
   gst_harness_teardown(h);
 }
@@ -282,11 +314,28 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
       h, gst_navigation_event_new_mouse_button_release(1, 120, 50, GST_NAVIGATION_MODIFIER_NONE)));
   fail_unless(
       gst_harness_push_upstream_event(h, gst_navigation_event_new_mouse_move(200, 50, GST_NAVIGATION_MODIFIER_NONE)));
+  // A shift-drag pans: the focal point moves against the pointer in the view
+  // plane (2 d tan(fov/2) / 48 world units per pixel of this 48-pixel video),
+  // the azimuth stays.
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_button_press(1, 100, 20, GST_NAVIGATION_MODIFIER_SHIFT_MASK)));
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_move(100, 32, GST_NAVIGATION_MODIFIER_SHIFT_MASK)));
+  do {
+    r = receive_request(server);
+  } while (r.focal[1] == 0.0);
+  fail_unless_equals_float(r.azimuth, 25.0);
+  const double per_pixel = 2 * (2.2 / 1.1) * std::tan(35.0 * G_PI / 360.0) / 48;
+  fail_unless(std::fabs(r.focal[1] - 12 * per_pixel * std::cos(20.0 * G_PI / 180)) < 1e-6, "focal y %g",
+              r.focal[1]);
+  fail_unless(gst_harness_push_upstream_event(
+      h, gst_navigation_event_new_mouse_button_release(1, 100, 32, GST_NAVIGATION_MODIFIER_SHIFT_MASK)));
   // A property change while playing is a request too.
   g_object_set(nav, "transfer-function", "fire", nullptr);
   FrameRequest t = receive_request(server);
   fail_unless_equals_int(t.sequence, r.sequence + 1);
   fail_unless_equals_float(t.azimuth, 25.0);
+  fail_unless(t.focal == r.focal);
   fail_unless(t.flags & kRequestTransferFunction);
   fail_unless_equals_string(t.transfer_function.c_str(), "fire");
 
@@ -326,6 +375,7 @@ GST_START_TEST(test_volraynav_launch_view_is_requested_udp) {
   g_object_set(nav, "port", port, "client-id", 0x4321, nullptr);
   gst_util_set_object_arg(G_OBJECT(nav), "azimuth", "120");
   gst_util_set_object_arg(G_OBJECT(nav), "elevation", "-15");
+  gst_util_set_object_arg(G_OBJECT(nav), "focal-point", "<0.5, 0, -0.25>");
   GstHarness *h = gst_harness_new_with_element(nav, "sink", "src");
   gst_harness_set_src_caps_str(h, kCaps);
   gst_harness_play(h);
@@ -335,6 +385,7 @@ GST_START_TEST(test_volraynav_launch_view_is_requested_udp) {
   fail_unless(r.flags & kRequestCamera);
   fail_unless_equals_float(r.azimuth, 120.0);
   fail_unless_equals_float(r.elevation, -15.0);
+  fail_unless(r.focal == (std::array<double, 3>{0.5, 0.0, -0.25}));
   gst_harness_teardown(h);
   gst_object_unref(nav);
 

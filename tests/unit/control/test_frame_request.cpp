@@ -49,8 +49,8 @@ void put_double(uint8_t *p, double d) {
 TEST(FrameRequest, RoundTripAndLayout) {
   const auto bytes = encode_frame_request(sample());
   EXPECT_EQ(0, std::memcmp(bytes.data(), "BLRQ", 4));
-  EXPECT_EQ(2, bytes[4] | (bytes[5] << 8));
-  EXPECT_EQ(96u, kFrameRequestSize);
+  EXPECT_EQ(3, bytes[4] | (bytes[5] << 8));
+  EXPECT_EQ(120u, kFrameRequestSize);
   EXPECT_EQ(kFrameRequestSize, size_t(bytes[6] | (bytes[7] << 8)));
   EXPECT_EQ(0x78, bytes[8]);  // little endian client id
   EXPECT_EQ(7, bytes[12]);
@@ -91,11 +91,55 @@ TEST(FrameRequest, RejectsBadLatencyReports) {
   EXPECT_EQ(RequestReject::Flags, reason_of(bad.data(), bad.size()));
 }
 
+TEST(FrameRequest, FocalPointRoundTripAndRange) {
+  FrameRequest r = sample();
+  r.focal = {0.5, -0.25, kMaxFocalPoint};
+  const auto bytes = encode_frame_request(r);
+  uint8_t half[8];
+  put_double(half, 0.5);
+  EXPECT_EQ(0, std::memcmp(bytes.data() + 96, half, 8));  // x, little endian
+  EXPECT_EQ(r, decode_frame_request(bytes.data(), bytes.size()));
+  for (double bad : {kMaxFocalPoint * 1.0001, -kMaxFocalPoint - 1.0, std::nan(""), double(INFINITY)}) {
+    FrameRequest b = sample();
+    b.focal[1] = bad;
+    EXPECT_THROW(encode_frame_request(b), RequestError);
+    auto wire = encode_frame_request(sample());
+    put_double(wire.data() + 104, bad);
+    EXPECT_EQ(RequestReject::Range, reason_of(wire.data(), wire.size()));
+  }
+}
+
+// A version-2 message (96 bytes, no focal point) still decodes, with the focal
+// point at the box centre, latency report and all.
+TEST(FrameRequest, DecodesVersionTwo) {
+  FrameRequest r = sample();
+  r.flags |= kRequestLatencyReport;
+  r.answered_sequence = 5;
+  r.answered_latency_us = 61234;
+  r.focal = {1.0, 2.0, 3.0};
+  auto v3 = encode_frame_request(r);
+  std::vector<uint8_t> v2(v3.begin(), v3.begin() + kFrameRequestV2Size);
+  v2[4] = 2;
+  v2[6] = static_cast<uint8_t>(kFrameRequestV2Size);
+  EXPECT_EQ(kFrameRequestV2Size, frame_request_message_size(v2.data(), v2.size()));
+  FrameRequest expected = r;
+  expected.focal = {0.0, 0.0, 0.0};
+  EXPECT_EQ(expected, decode_frame_request(v2.data(), v2.size()));
+  auto lying = v2;
+  lying[6] = static_cast<uint8_t>(kFrameRequestSize);  // says 120, is 96
+  EXPECT_EQ(RequestReject::Size, reason_of(lying.data(), lying.size()));
+  // 120 bytes that call themselves version 2.
+  auto long_v2 = v3;
+  long_v2[4] = 2;
+  EXPECT_EQ(RequestReject::Size, reason_of(long_v2.data(), long_v2.size()));
+  EXPECT_FALSE(frame_request_prefix_ok(long_v2.data(), long_v2.size()));
+}
+
 // A version-1 message (88 bytes, no report) from an older client still decodes;
 // a version-1 prefix with the report flag or a mismatched size does not.
 TEST(FrameRequest, DecodesVersionOne) {
-  auto v2 = encode_frame_request(sample());
-  std::vector<uint8_t> v1(v2.begin(), v2.begin() + kFrameRequestV1Size);
+  auto full = encode_frame_request(sample());
+  std::vector<uint8_t> v1(full.begin(), full.begin() + kFrameRequestV1Size);
   v1[4] = 1;
   v1[6] = static_cast<uint8_t>(kFrameRequestV1Size);
   EXPECT_EQ(kFrameRequestV1Size, frame_request_message_size(v1.data(), v1.size()));
@@ -104,11 +148,11 @@ TEST(FrameRequest, DecodesVersionOne) {
   flagged[52] |= kRequestLatencyReport;
   EXPECT_EQ(RequestReject::Flags, reason_of(flagged.data(), flagged.size()));
   auto lying = v1;
-  lying[6] = static_cast<uint8_t>(kFrameRequestSize);  // says 96, is 88
+  lying[6] = static_cast<uint8_t>(kFrameRequestV2Size);  // says 96, is 88
   EXPECT_EQ(RequestReject::Size, reason_of(lying.data(), lying.size()));
   EXPECT_EQ(0u, frame_request_message_size(lying.data(), 3));
-  // 96 bytes that call themselves version 1.
-  auto long_v1 = v2;
+  // 120 bytes that call themselves version 1.
+  auto long_v1 = full;
   long_v1[4] = 1;
   EXPECT_EQ(RequestReject::Size, reason_of(long_v1.data(), long_v1.size()));
   EXPECT_FALSE(frame_request_prefix_ok(long_v1.data(), long_v1.size()));
@@ -147,7 +191,7 @@ TEST(FrameRequest, RejectsMagicVersionFlags) {
   bad[0] = 'X';
   EXPECT_EQ(RequestReject::Magic, reason_of(bad.data(), bad.size()));
   bad = encode_frame_request(sample());
-  bad[4] = 3;
+  bad[4] = 4;  // a version after this one
   EXPECT_EQ(RequestReject::Version, reason_of(bad.data(), bad.size()));
   EXPECT_FALSE(frame_request_prefix_ok(bad.data(), bad.size()));
   bad = encode_frame_request(sample());

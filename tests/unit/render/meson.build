@@ -29,3 +29,9 @@ test('render_fast_paths',
   executable('test_fast_paths', 'test_fast_paths.cpp', 'reference_raycaster.cpp',
     dependencies : [render_dep, gtest_dep]),
   env : base_test_env, suite : 'unit', timeout : test_timeout)
+
+# The orbit camera's focal point and pan (the rendering part needs EGL).
+test('camera_pan',
+  executable('test_camera', 'test_camera.cpp', 'reference_raycaster.cpp',
+    dependencies : [render_dep, gtest_dep]),
+  env : base_test_env, suite : 'unit', timeout : test_timeout)

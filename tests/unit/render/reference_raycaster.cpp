@@ -54,12 +54,14 @@ std::vector<glm::dvec4> reference_passes(const Volume &vol, const TransferFuncti
   const double span = scene.window_high - scene.window_low;
   const double inv_span = span > 0 ? 1.0 / span : 1e30;
 
-  // Camera, as documented: eye on the orbit sphere, looking at the origin.
+  // Camera, as documented: eye on the orbit sphere about the focal point,
+  // looking at it.
   const double az = glm::radians(scene.camera.azimuth);
   const double el = glm::radians(std::clamp(scene.camera.elevation, -89.5, 89.5));
-  const dvec3 eye =
+  const dvec3 offset =
       scene.camera.distance * dvec3(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
-  const dvec3 fwd = glm::normalize(-eye);
+  const dvec3 eye = scene.camera.focal + offset;
+  const dvec3 fwd = glm::normalize(-offset);
   const dvec3 right = glm::normalize(glm::cross(fwd, dvec3(0, 1, 0)));
   const dvec3 up = glm::cross(right, fwd);
   const double th = std::tan(glm::radians(scene.camera.fov) / 2.0);
