@@ -155,7 +155,7 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   /**
    * GstVolraySrc::submit-request:
    * @src: the volraysrc
-   * @request: one frame request message (control/frame_request.h, 96 bytes; 88 for version 1)
+   * @request: one frame request message (control/frame_request.h, 120 bytes; 96 or 88 for versions 2 and 1)
    * @peer: who sent it, for log messages (may be NULL)
    *
    * A frame request from a back channel of the application's own (the RTSP

@@ -38,8 +38,8 @@ fi
 
 # The browser viewer (web/, docs/design/web-viewer.md), optional: the
 # WebAssembly toolchain, LZ4's C sources from Debian's source package
-# (unpacked into subprojects/lz4-debian, git-ignored), Chromium and
-# puppeteer-core for the browser tests.  `tools/deps.sh --no-web` (or
+# (unpacked into subprojects/lz4-debian, git-ignored), Chromium, Firefox ESR
+# and puppeteer-core for the browser tests.  `tools/deps.sh --no-web` (or
 # BALANCE_NO_WEB=1) leaves it out; a failure here only warns, since the build
 # and the tests skip what is absent.
 web=1
@@ -49,7 +49,7 @@ for a in "$@"; do [ "$a" = --no-web ] && web=0; done
 top=$(cd "$(dirname "$0")/.." && pwd)
 web_step() {
   web_missing=""
-  for p in wasi-libc libc++-dev-wasm32 libc++abi-14-dev-wasm32 libclang-rt-dev-wasm32 lld dpkg-dev chromium npm; do
+  for p in wasi-libc libc++-dev-wasm32 libc++abi-14-dev-wasm32 libclang-rt-dev-wasm32 lld dpkg-dev chromium firefox-esr npm; do
     status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)
     case "$status" in *"install ok installed"*) ;; *) web_missing="$web_missing $p" ;; esac
   done
@@ -82,7 +82,7 @@ web_step() {
     rm -rf "$tmp"
   fi
   if [ ! -d "$top/tests/web/node_modules/puppeteer-core" ]; then
-    # No browser download: puppeteer-core drives Debian's /usr/bin/chromium.
+    # No browser download: puppeteer-core drives Debian's /usr/bin/chromium and /usr/bin/firefox-esr.
     (cd "$top/tests/web" && PUPPETEER_SKIP_DOWNLOAD=1 npm install --no-audit --no-fund) || return 1
   fi
   echo "deps.sh: web parts present"

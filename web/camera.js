@@ -3,12 +3,13 @@
 // state, no DOM (viewer.js feeds it events; tests/web/page_logic_test.mjs
 // drives it under node).
 //
-// Azimuth, elevation, distance and fov are the frame request's camera
-// (frame_request.js; degrees, distance in largest volume sides), kept inside
-// the ranges the request allows.  The pan (a shift of the focal point in the
-// view plane, in the same units as distance) is the page's own: version 2 of
-// the request has no field for it, so it is kept here and sent once the
-// message carries a focal point (docs/design/web-viewer.md).
+// Azimuth, elevation, distance, fov and the focal point are the frame
+// request's camera (frame_request.js; degrees, distance and focal point in
+// largest volume sides, the focal point from the box centre, y up), kept
+// inside the ranges the request allows.  A pan moves the focal point in the
+// view plane, along the axes render/scene.cpp's camera_frame() gives the
+// server's renderer: right = normalize(forward x (0, 1, 0)), up = right x
+// forward, forward the direction from the eye to the focal point.
 
 export const DEG_PER_PIXEL = 0.4;     // drag: a 450-pixel drag turns 180 degrees
 export const ZOOM_PER_WHEEL = 0.0015;  // distance *= exp(deltaY * this): 100 wheel units ~ 16 %
@@ -16,8 +17,25 @@ export const KEY_STEP_DEG = 5;
 export const KEY_ZOOM = 1.1;
 export const MIN_DISTANCE = 0.01, MAX_DISTANCE = 100;
 export const MAX_ELEVATION = 89.9;  // short of the pole, where the up vector turns
+export const MAX_FOCAL = 10.0;  // per component: the request's bound (MAX_FOCAL_POINT)
 
 const clamp = (v, lo, hi) => Math.min(hi, Math.max(lo, v));
+// The view plane's right and up axes (world) for an orbit at this azimuth and
+// elevation, as camera_frame() computes them (its elevation clamp included).
+export function viewAxes(azimuth, elevation) {
+  const az = (azimuth * Math.PI) / 180;
+  const el = (clamp(elevation, -89.5, 89.5) * Math.PI) / 180;
+  const f = [-Math.cos(el) * Math.sin(az), -Math.sin(el), -Math.cos(el) * Math.cos(az)];  // forward
+  const n = Math.hypot(f[2], f[0]);  // |forward x (0, 1, 0)| = |(-f.z, 0, f.x)|
+  const right = [-f[2] / n, 0, f[0] / n];
+  const up = [
+    right[1] * f[2] - right[2] * f[1],
+    right[2] * f[0] - right[0] * f[2],
+    right[0] * f[1] - right[1] * f[0],
+  ];
+  return { right, up };
+}
+
 // Azimuth in (-180, 180]: the request's |azimuth| <= 1e6 always holds.
 const wrap = (a) => {
   const w = ((a + 180) % 360 + 360) % 360 - 180;
@@ -30,8 +48,7 @@ export class OrbitCamera {
     this.elevation = init.elevation ?? 20.0;
     this.distance = init.distance ?? 2.2;
     this.fov = init.fov ?? 35.0;
-    this.panX = 0;
-    this.panY = 0;
+    this.focal = (init.focal ?? [0, 0, 0]).slice();  // the box centre
     this.version = 0;  // bumped by every change: the request loop sends on change
   }
 
@@ -53,9 +70,7 @@ export class OrbitCamera {
   pan(dx, dy, height) {
     if (!dx && !dy) return false;
     const perPixel = (2 * this.distance * Math.tan((this.fov * Math.PI) / 360)) / Math.max(1, height);
-    this.panX -= dx * perPixel;
-    this.panY += dy * perPixel;
-    return this._changed();
+    return this._panBy(-dx * perPixel, dy * perPixel);
   }
 
   // A wheel step of deltaY (pixels, positive away from the user): zooms out.
@@ -80,14 +95,20 @@ export class OrbitCamera {
     }
   }
 
-  _panBy(x, y) {
-    this.panX += x;
-    this.panY += y;
+  // Moves the focal point by `right` and `up` along the view plane's axes.
+  _panBy(right, up) {
+    const a = viewAxes(this.azimuth, this.elevation);
+    const next = this.focal.map((c, i) => clamp(c + right * a.right[i] + up * a.up[i], -MAX_FOCAL, MAX_FOCAL));
+    if (next.every((c, i) => c === this.focal[i])) return false;
+    this.focal = next;
     return this._changed();
   }
 
   // The request fields this camera sets (frame_request.js).
   requestFields() {
-    return { azimuth: this.azimuth, elevation: this.elevation, distance: this.distance, fov: this.fov };
+    return {
+      azimuth: this.azimuth, elevation: this.elevation, distance: this.distance, fov: this.fov,
+      focal: this.focal.slice(),
+    };
   }
 }

@@ -1,16 +1,17 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // The frame request the page sends on its WebSocket: the same message, byte for
-// byte, as control/frame_request.cpp's encode_frame_request() (version 2, 96
+// byte, as control/frame_request.cpp's encode_frame_request() (version 3, 120
 // bytes, little endian; frame_request.h has the table).  The checks are the
 // same as validate_frame_request(), so the page never sends what the server
 // would reject.  tests/web/frame_request_test.mjs compares this writer with
 // the C++ one.
 
-export const FRAME_REQUEST_VERSION = 2;
-export const FRAME_REQUEST_SIZE = 96;
+export const FRAME_REQUEST_VERSION = 3;
+export const FRAME_REQUEST_SIZE = 120;
 export const MAX_PRESET_NAME = 31;
 export const MAX_AZIMUTH = 1.0e6;
 export const MAX_TIMESTEP = 1 << 24;
+export const MAX_FOCAL_POINT = 10.0;  // largest volume sides from the box centre, per component
 export const REQUEST_CAMERA = 1 << 0;
 export const REQUEST_TRANSFER_FUNCTION = 1 << 1;
 export const REQUEST_TIMESTEP = 1 << 2;
@@ -33,6 +34,7 @@ export function defaultFrameRequest() {
     azimuth: 30.0, elevation: 20.0, distance: 2.2, fov: 35.0,
     timestep: 0, transfer_function: '',
     answered_sequence: 0, answered_latency_us: 0,
+    focal: [0.0, 0.0, 0.0],  // the box centre
   };
 }
 
@@ -52,6 +54,8 @@ export function validateFrameRequest(r) {
   checkRange('elevation', r.elevation, -90.0, 90.0);
   checkRange('distance', r.distance, 0.01, 100.0);
   checkRange('fov', r.fov, 1.0, 170.0);
+  if (!Array.isArray(r.focal) || r.focal.length !== 3) throw new RequestError('range', 'focal point out of range');
+  for (const c of r.focal) checkRange('focal point', c, -MAX_FOCAL_POINT, MAX_FOCAL_POINT);
   if (!Number.isInteger(r.timestep) || r.timestep < 0 || r.timestep > MAX_TIMESTEP)
     throw new RequestError('range', 'time step out of range');
   const name = r.transfer_function;
@@ -73,7 +77,7 @@ export function validateFrameRequest(r) {
   }
 }
 
-// Encodes a valid request into a new 96-byte Uint8Array; throws RequestError.
+// Encodes a valid request into a new 120-byte Uint8Array; throws RequestError.
 export function encodeFrameRequest(r) {
   validateFrameRequest(r);
   const out = new Uint8Array(FRAME_REQUEST_SIZE);  // zero: the name's padding
@@ -93,6 +97,7 @@ export function encodeFrameRequest(r) {
   for (let i = 0; i < r.transfer_function.length; ++i) out[57 + i] = r.transfer_function.charCodeAt(i);
   v.setUint32(88, r.answered_sequence, true);
   v.setUint32(92, r.answered_latency_us, true);
+  for (let i = 0; i < 3; ++i) v.setFloat64(96 + 8 * i, r.focal[i], true);
   return out;
 }
 

@@ -96,10 +96,13 @@ if get_option('tests').allowed() and not get_option('fuzzing')
       test('web_wasm_decoder', node,
         args : [web_tests_dir / 'wasm_decoder_test.mjs', web_codec_fixture, wasm_decoder, meson.current_build_dir()],
         suite : 'web', timeout : 60)
-      # Exit 77 (skipped) without Chromium or puppeteer-core.
-      test('web_browser', node,
-        args : [web_tests_dir / 'browser_test.mjs', web_codec_fixture, wasm_decoder, meson.current_build_dir()],
-        suite : 'web', timeout : 120)
+      # Once per browser (tests/web/browsers.mjs); exit 77 (skipped)
+      # without that browser or puppeteer-core.
+      foreach browser : [['web_browser', 'chromium'], ['web_browser_firefox', 'firefox']]
+        test(browser[0], node,
+          args : [web_tests_dir / 'browser_test.mjs', web_codec_fixture, wasm_decoder, meson.current_build_dir()],
+          env : {'BALANCE_BROWSER' : browser[1]}, suite : 'web', timeout : 120)
+      endforeach
     endif
   endif
 endif

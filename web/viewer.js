@@ -21,9 +21,20 @@ export function volumeName(loc) {
   return m ? decodeURIComponent(m[1]) : new URLSearchParams(loc.search).get('volume') || '';
 }
 
+// `ref` resolved against `base` without a login in it.  A page opened as
+// http://USER:PASSWORD@HOST/... has the login in its own URL and in
+// import.meta.url; Firefox's fetch() refuses such a URL, and no browser needs
+// it there: the login the page was opened with is sent for the same origin.
+export function withoutLogin(ref, base) {
+  const u = new URL(ref, base);
+  u.username = '';
+  u.password = '';
+  return u.href;
+}
+
 export function socketUrl(loc) {
   const override = new URLSearchParams(loc.search).get('ws');
-  if (override) return new URL(override, loc.href).href;
+  if (override) return withoutLogin(override, loc.href);
   const scheme = loc.protocol === 'https:' ? 'wss:' : 'ws:';
   return `${scheme}//${loc.host}/ws/${encodeURIComponent(volumeName(loc))}`;
 }
@@ -44,7 +55,9 @@ async function main() {
   const state = { frames: 0, lastFrame: null, keyFrameAskedAt: -Infinity, errors: [] };
   document.title = `${volumeName(location) || 'volume'} - balance viewer`;
 
-  const decoder = await BalanceDecoder.create(params.get('wasm') || new URL('balance_decoder.wasm', import.meta.url));
+  const wasm = params.get('wasm');
+  const decoder = await BalanceDecoder.create(
+    wasm ? withoutLogin(wasm, location.href) : withoutLogin('balance_decoder.wasm', import.meta.url));
   let session = null;
   const loop = new RequestLoop(randomClientId(), (bytes) => session.send(bytes));
 

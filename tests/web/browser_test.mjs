@@ -1,36 +1,27 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
-// The page in a real browser: Debian's Chromium, headless, driven over the
-// DevTools protocol by puppeteer-core.  A fake feed (feed_server.mjs) replays
-// web-codec-fixture's stream; after each message the canvas must hold exactly
-// what codec/'s native Decoder made of it (read back with getImageData), a
+// The page in a real browser: Debian's Chromium or Firefox ESR, headless,
+// driven by puppeteer-core (browsers.mjs: BALANCE_BROWSER picks which).  A
+// fake feed (feed_server.mjs) replays web-codec-fixture's stream; after each
+// message the canvas must hold exactly what codec/'s native Decoder made of it (read back with getImageData), a
 // malformed message or a missing reference must bring a key-frame request, a
-// drag must send frame requests with a new camera, and a dropped socket a
+// drag must send frame requests with a new camera, a shift-drag requests
+// with a focal point moved in the view plane, and a dropped socket a
 // reconnect with a key-frame request.
 //   node browser_test.mjs FIXTURE_EXE WASM WORKDIR
 // BALANCE_BROWSER_SCREENSHOT=FILE.png keeps a screenshot of the page at the end.
-// Exit 77 (skipped) without /usr/bin/chromium or puppeteer-core
-// (tools/deps.sh installs both).
+// Exit 77 (skipped) without the browser or puppeteer-core (tools/deps.sh
+// installs them).
 import { execFileSync } from 'node:child_process';
-import { existsSync, mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { browserUnderTest, launchBrowser } from './browsers.mjs';
 import { startServer } from './feed_server.mjs';
 import { readExpected, readStream } from './recording.mjs';
 
 const here = dirname(fileURLToPath(import.meta.url));
-const chromium = process.env.BALANCE_CHROMIUM || '/usr/bin/chromium';
-if (!existsSync(chromium)) {
-  console.log(`${chromium} missing (tools/deps.sh installs chromium): skipped`);
-  process.exit(77);
-}
-let puppeteer;
-try {
-  puppeteer = (await import('puppeteer-core')).default;
-} catch {
-  console.log('puppeteer-core missing (tools/deps.sh runs npm install in tests/web): skipped');
-  process.exit(77);
-}
+const target = await browserUnderTest();
 
 const [fixture, wasm, dir] = process.argv.slice(2);
 const streamPath = join(dir, 'web-browser-stream.bin'), expectedPath = join(dir, 'web-browser-expected.bin');
@@ -43,14 +34,8 @@ const fail = (what) => {
   failed += 1;
 };
 const server = await startServer({ webDir: join(here, '..', '..', 'web'), wasmPath: wasm });
-const profile = mkdtempSync(join(tmpdir(), 'balance-chromium-'));
-const browser = await puppeteer.launch({
-  executablePath: chromium,
-  headless: true,
-  userDataDir: profile,
-  args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--no-first-run',
-         '--disable-component-update', '--disable-sync'],
-});
+const profile = mkdtempSync(join(tmpdir(), `balance-${target.name}-`));
+const browser = await launchBrowser(target, profile);
 const waitFor = async (what, f, ms = 10000) => {
   for (const t0 = Date.now(); Date.now() - t0 < ms;) {
     if (await f()) return true;
@@ -113,11 +98,39 @@ try {
   }
   await page.mouse.up();
   await waitFor('frame requests after a drag', () => peer.binaries.length > n0);
-  const last = peer.binaries.at(-1);
-  const v = new DataView(last.buffer, last.byteOffset, last.byteLength);
-  if (last.length !== 96 || Buffer.from(last.subarray(0, 4)).toString() !== 'BLRQ' || v.getUint16(4, true) !== 2)
-    fail('a request that is not a version-2 frame request');
-  else if (!(v.getFloat64(16, true) > 30)) fail(`azimuth ${v.getFloat64(16, true)} after a drag to the left`);
+  const request = () => {
+    const last = peer.binaries.at(-1);
+    const v = new DataView(last.buffer, last.byteOffset, last.byteLength);
+    if (last.length !== 120 || Buffer.from(last.subarray(0, 4)).toString() !== 'BLRQ' || v.getUint16(4, true) !== 3) {
+      fail('a request that is not a version-3 frame request');
+      return null;
+    }
+    return { azimuth: v.getFloat64(16, true), focal: [96, 104, 112].map((o) => v.getFloat64(o, true)) };
+  };
+  const dragged = request();
+  if (dragged && !(dragged.azimuth > 30)) fail(`azimuth ${dragged.azimuth} after a drag to the left`);
+  if (dragged && dragged.focal.some((c) => c !== 0)) fail(`a plain drag moved the focal point to ${dragged.focal}`);
+
+  // A shift-drag pans: the focal point moves, the azimuth stays.
+  const n1 = peer.binaries.length;
+  await page.keyboard.down('Shift');
+  await page.mouse.move(200, 150);
+  await page.mouse.down();
+  for (let k = 1; k <= 5; ++k) {
+    await page.mouse.move(200 + 10 * k, 150 - 5 * k);
+    await new Promise((ok) => setTimeout(ok, 40));
+  }
+  await page.mouse.up();
+  await page.keyboard.up('Shift');
+  await waitFor('frame requests after a shift-drag', () => peer.binaries.length > n1);
+  await new Promise((ok) => setTimeout(ok, 100));  // the last animation frame's request
+  const panned = request();
+  if (panned) {
+    const camera = await viewer(() => ({ focal: balanceViewer.camera.focal, azimuth: balanceViewer.camera.azimuth }));
+    if (panned.azimuth !== dragged?.azimuth) fail(`a shift-drag turned the camera (azimuth ${panned.azimuth})`);
+    if (!(Math.hypot(...panned.focal) > 0.05)) fail(`a shift-drag left the focal point at ${panned.focal}`);
+    if (panned.focal.some((c, i) => c !== camera.focal[i])) fail(`sent focal point ${panned.focal}, page's ${camera.focal}`);
+  }
 
   // A dropped socket: the page reconnects and asks for a key frame again.
   peer.close();
@@ -134,7 +147,8 @@ try {
     await page.screenshot({ path: process.env.BALANCE_BROWSER_SCREENSHOT });
   }
   const shown = expected.filter((e) => e.status === 'ok').length;
-  console.log(`${matched} of ${shown} frames on the canvas equal to the native decode, ${keyAsks} key-frame requests`);
+  console.log(`${target.name}: ${matched} of ${shown} frames on the canvas equal to the native decode, ` +
+              `${keyAsks} key-frame requests`);
   if (failed) console.error(logs.join('\n'));
 } finally {
   await browser.close();

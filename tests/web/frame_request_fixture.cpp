@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // Prints control/frame_request.cpp's encoding of a set of requests, for the
 // test of the page's serializer (frame_request_test.mjs): one JSON object a
-// line with the fields, then "hex" (the 96 bytes) or "reject" (the reason's
+// line with the fields, then "hex" (the 120 bytes) or "reject" (the reason's
 // name, for an invalid request), and "echo", request_echo() of its tag.
 // Doubles are printed with 17 significant digits (NaN as null), so that JavaScript reads
 // back the very same values.
@@ -26,10 +26,10 @@ void print(const balance::FrameRequest &r) {
   std::printf(
       "{\"client_id\":%u,\"sequence\":%u,\"flags\":%u,\"azimuth\":%s,\"elevation\":%s,\"distance\":%s,"
       "\"fov\":%s,\"timestep\":%d,\"transfer_function\":\"%s\",\"answered_sequence\":%u,"
-      "\"answered_latency_us\":%u,\"echo\":%u,",
+      "\"answered_latency_us\":%u,\"focal\":[%s,%s,%s],\"echo\":%u,",
       r.client_id, r.sequence, r.flags, num(r.azimuth).c_str(), num(r.elevation).c_str(), num(r.distance).c_str(),
       num(r.fov).c_str(), r.timestep, r.transfer_function.c_str(), r.answered_sequence, r.answered_latency_us,
-      balance::request_echo(balance::request_tag(r.client_id, r.sequence)));
+      num(r.focal[0]).c_str(), num(r.focal[1]).c_str(), num(r.focal[2]).c_str(), balance::request_echo(balance::request_tag(r.client_id, r.sequence)));
   try {
     const auto bytes = balance::encode_frame_request(r);
     std::string hex;
@@ -59,6 +59,7 @@ int main() {
   r.elevation = 89.999;
   r.distance = 0.01;
   r.fov = 170.0;
+  r.focal = {0.1 + 0.2, -10.0, 10.0};  // a pan: not a short decimal, and both bounds
   cases.push_back(r);
   r.sequence = 3;
   r.flags = balance::kRequestCamera | balance::kRequestTransferFunction | balance::kRequestTimestep;
@@ -116,6 +117,12 @@ int main() {
   cases.push_back(bad);
   bad = cases[0];
   bad.timestep = -1;
+  cases.push_back(bad);
+  bad = cases[0];
+  bad.focal[2] = 10.5;  // past the bound
+  cases.push_back(bad);
+  bad = cases[0];
+  bad.focal[0] = std::numeric_limits<double>::quiet_NaN();
   cases.push_back(bad);
   for (const FrameRequest &c : cases) print(c);
   return 0;

@@ -10,6 +10,7 @@ let failed = 0, valid = 0, rejected = 0;
 for (const line of lines) {
   const c = JSON.parse(line);
   for (const k of ['azimuth', 'elevation', 'distance', 'fov']) if (c[k] === null) c[k] = NaN;
+  c.focal = c.focal.map((v) => (v === null ? NaN : v));
   const echo = requestEcho(c.client_id, c.sequence);
   if (echo !== c.echo) {
     console.error(`${line}: echo ${echo}`);

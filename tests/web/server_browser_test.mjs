@@ -1,33 +1,25 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // The page from the real server: volray-server --http with a users file,
-// Debian's Chromium headless (puppeteer-core), the login in the URL as a
-// script would give it (http://USER:PASSWORD@HOST:PORT/view/NAME).  Frames
-// arrive and decode, the canvas holds a non-empty image, a drag changes it
-// (the server rendered the new camera), a second tab has a view of its own,
+// Debian's Chromium or Firefox ESR headless (browsers.mjs: BALANCE_BROWSER
+// picks which), the login in the URL as a script would give it
+// (http://USER:PASSWORD@HOST:PORT/view/NAME).  Frames arrive and decode, the
+// canvas holds a non-empty image, a drag changes it (the server rendered the
+// new camera), a shift-drag pans it (the volume follows the pointer, so the
+// image's lit centre moves with it), a second tab has a view of its own,
 // a malformed message from the page is dropped and counted (the server's
 // status line) while frames go on, and a wrong password gets 401 and no
 // frame.
 //   node server_browser_test.mjs VOLRAY_SERVER_EXE
 // BALANCE_BROWSER_SCREENSHOT=FILE.png keeps a screenshot of the page,
 // BALANCE_SERVER_LOG=FILE the server's stderr.
-// Exit 77 (skipped) without /usr/bin/chromium or puppeteer-core.
+// Exit 77 (skipped) without the browser or puppeteer-core.
 import { spawn } from 'node:child_process';
-import { existsSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
+import { browserUnderTest, launchBrowser } from './browsers.mjs';
 
-const chromium = process.env.BALANCE_CHROMIUM || '/usr/bin/chromium';
-if (!existsSync(chromium)) {
-  console.log(`${chromium} missing (tools/deps.sh installs chromium): skipped`);
-  process.exit(77);
-}
-let puppeteer;
-try {
-  puppeteer = (await import('puppeteer-core')).default;
-} catch {
-  console.log('puppeteer-core missing (tools/deps.sh runs npm install in tests/web): skipped');
-  process.exit(77);
-}
+const target = await browserUnderTest();
 
 let failed = 0;
 const fail = (what) => {
@@ -57,20 +49,14 @@ const lastCount = (name) => {
   return all.length ? Number(all[all.length - 1][1]) : -1;
 };
 
-const profile = mkdtempSync(join(tmpdir(), 'balance-chromium-'));
+const profile = mkdtempSync(join(tmpdir(), `balance-${target.name}-`));
 let browser = null;
 try {
   if (!await waitFor('the server', () => /http:\/\/127\.0\.0\.1:\d+\/view\//.test(log), 10000))
     throw new Error('no server: ' + log);
   const port = /http:\/\/127\.0\.0\.1:(\d+)\/view\//.exec(log)[1];
   const url = (login) => `http://${login}@127.0.0.1:${port}/view/supernova`;
-  browser = await puppeteer.launch({
-    executablePath: chromium,
-    headless: true,
-    userDataDir: profile,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--no-first-run',
-           '--disable-component-update', '--disable-sync'],
-  });
+  browser = await launchBrowser(target, profile);
   const open = async (login) => {
     const page = await browser.newPage();
     page.logs = [];
@@ -89,6 +75,17 @@ try {
     let n = 0;
     for (let i = 0; i < p.length; i += 4) if (p[i] + p[i + 1] + p[i + 2] > 30) n += 1;
     return n / (p.length / 4);
+  };
+  // The brightness-weighted centre of the canvas, in its pixels.
+  const centre = (p, width) => {
+    let x = 0, y = 0, w = 0;
+    for (let i = 0; i < p.length; i += 4) {
+      const v = p[i] + p[i + 1] + p[i + 2];
+      x += v * ((i / 4) % width);
+      y += v * Math.floor(i / 4 / width);
+      w += v;
+    }
+    return [x / w, y / w];
   };
   const diff = (a, b) => {
     if (a.length !== b.length) return Infinity;
@@ -134,6 +131,31 @@ try {
   if (!(moved > 1)) fail(`a drag (azimuth ${azimuth}) left the image as it was (mean difference ${moved})`);
   const latency = await page.evaluate(() => window.balanceViewer.stats.latencies?.length ?? null);
 
+  // A shift-drag 40 canvas pixels right: the server renders the moved focal
+  // point, and the volume follows the pointer.
+  const scale = size[0] / box.width;  // canvas pixels per page pixel
+  const c0 = centre(after, size[0]);
+  await page.keyboard.down('Shift');
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  for (let k = 1; k <= 8; k += 1) {
+    await page.mouse.move(cx + (5 * k) / scale, cy);
+    await sleep(20);
+  }
+  await page.mouse.up();
+  await page.keyboard.up('Shift');
+  const focal = await page.evaluate(() => window.balanceViewer.camera.focal);
+  await sleep(300);
+  await settle(page);
+  const panned = await pixels(page);
+  const c1 = centre(panned, size[0]);
+  const pan = diff(after, panned);
+  if (!(pan > 1)) fail(`a shift-drag (focal point ${focal}) left the image as it was (mean difference ${pan})`);
+  // The lit centre is no point of the volume: it moves with it only roughly
+  // (perspective, parts leaving the view), so half the drag is asked for.
+  if (!(c1[0] - c0[0] > 20 && Math.abs(c1[1] - c0[1]) < 10))
+    fail(`a shift-drag 40 pixels right moved the image's centre from ${c0} to ${c1}`);
+
   // A second tab: a session of its own, at the default camera.
   const second = await open('alice:wonderland');
   await waitFor('frames in the second tab', async () => (await frames(second)) > 3);
@@ -150,14 +172,16 @@ try {
 
   if (process.env.BALANCE_BROWSER_SCREENSHOT) await page.screenshot({ path: process.env.BALANCE_BROWSER_SCREENSHOT });
 
-  // A wrong password: 401, no page, no frame.
+  // A wrong password: 401, no page, no frame.  The browser answers the
+  // challenge once with it (page.authenticate: no prompt to wait on, which
+  // Firefox would show for a wrong login in the URL) and then gives up
+  // (Chromium: net::ERR_INVALID_AUTH_CREDENTIALS) or shows the 401.
   const ctx = await browser.createBrowserContext();
   const intruder = await ctx.newPage();
-  // Chromium answers the challenge once with the URL's credentials and then
-  // gives up (net::ERR_INVALID_AUTH_CREDENTIALS) or shows the 401.
+  await intruder.authenticate({ username: 'alice', password: 'guess' });
   let status = 'refused';
   try {
-    status = (await intruder.goto(url('alice:guess'))).status();
+    status = (await intruder.goto(`http://127.0.0.1:${port}/view/supernova`)).status();
   } catch (e) {
     if (!/ERR_INVALID_AUTH_CREDENTIALS/.test(e.message)) throw e;
   }
@@ -170,7 +194,8 @@ try {
     for (const l of p.logs) if (/error|fail/i.test(l)) console.log('page: ' + l);
   await second.close();
   await page.close();
-  console.log(`first frame ${firstFrameMs} ms after opening the page; drag difference ${moved.toFixed(1)}, tabs ${other.toFixed(1)}` +
+  console.log(`${target.name}: first frame ${firstFrameMs} ms after opening the page; drag difference ` +
+              `${moved.toFixed(1)}, pan moved the centre ${(c1[0] - c0[0]).toFixed(1)} pixels, tabs ${other.toFixed(1)}` +
               (latency === null ? '' : `, latencies ${latency}`));
 } catch (e) {
   fail(e.stack || String(e));

@@ -10,7 +10,7 @@
 // the sessions showing it (render/volume_cache.h).
 //
 // The frame-request back channel is RTSP itself: a SET_PARAMETER
-// "volray-request: <base64 of the 96-byte message>" (text/parameters) in the
+// "volray-request: <base64 of the 120-byte message>" (text/parameters) in the
 // session (volraynav protocol=rtsp sends it through rtspsrc).  The server hands
 // it to that session's volraysrc only (submit-request), and only when the
 // SET_PARAMETER comes on the RTSP connection that set the session up: a

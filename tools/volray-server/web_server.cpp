@@ -184,7 +184,7 @@ void WebServer::Impl::on_websocket(SoupServerMessage *msg, const char *path, Sou
       socket = g_socket_connection_get_socket(G_SOCKET_CONNECTION(io));
     }
   }
-  // The page sends 96-byte requests and short texts; libsoup closes the
+  // The page sends 120-byte requests and short texts; libsoup closes the
   // socket (1009) on a message over this, rather than buffering megabytes.
   soup_websocket_connection_set_max_incoming_payload_size(ws, 64 * 1024);
   WebSession::Setup setup{&config, m, &source_options, &encoder_options, registry, context, peer_of(msg)};

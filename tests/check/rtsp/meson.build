@@ -35,13 +35,15 @@ if rtspserver_dep.found() and soup_dep.found()
     suite : ['check', 'web'], timeout : 180, is_parallel : false, depends : gstbalance)
 endif
 
-# The page from the real server in headless Chromium (tests/web): frames,
-# a drag, two tabs, a malformed message, a wrong password.  Exit 77
-# (skipped) without Chromium or tests/web/node_modules.
+# The page from the real server in headless Chromium and Firefox
+# (tests/web): frames, a drag, a pan, two tabs, a malformed message, a wrong
+# password.  Exit 77 (skipped) without the browser or tests/web/node_modules.
 web_node = find_program('node', required : false)
 if rtspserver_dep.found() and soup_dep.found() and web_node.found() and wasm_why == ''
-  test('web_server_browser', web_node,
-    args : [meson.project_source_root() / 'tests' / 'web' / 'server_browser_test.mjs', volray_server_exe],
-    env : base_test_env, depends : [gstbalance, wasm_decoder],
-    suite : ['check', 'web'], timeout : 120, is_parallel : false)
+  foreach browser : [['web_server_browser', 'chromium'], ['web_server_browser_firefox', 'firefox']]
+    test(browser[0], web_node,
+      args : [meson.project_source_root() / 'tests' / 'web' / 'server_browser_test.mjs', volray_server_exe],
+      env : base_test_env + {'BALANCE_BROWSER' : browser[1]}, depends : [gstbalance, wasm_decoder],
+      suite : ['check', 'web'], timeout : 120, is_parallel : false)
+  endforeach
 endif
