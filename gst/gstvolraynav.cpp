@@ -295,13 +295,12 @@ static GstFlowReturn gst_volray_nav_transform_ip(GstBaseTransform *trans, GstBuf
   }
   if (!a) return GST_FLOW_OK;
   const FrameRequest &r = a->request;
-  GstStructure *msg = gst_structure_new("volraynav-latency", "sequence", G_TYPE_UINT, r.sequence, "latency",
-                                        G_TYPE_UINT64, static_cast<guint64>(a->latency_us) * GST_USECOND, "coalesced",
-                                        G_TYPE_UINT, a->coalesced, "pts", G_TYPE_UINT64, GST_BUFFER_PTS(buf), "azimuth",
-                                        G_TYPE_DOUBLE, r.azimuth, "elevation", G_TYPE_DOUBLE, r.elevation, "distance",
-                                        G_TYPE_DOUBLE, r.distance, "fov", G_TYPE_DOUBLE, r.fov, "focal-x", G_TYPE_DOUBLE,
-                                        r.focal[0], "focal-y", G_TYPE_DOUBLE, r.focal[1], "focal-z", G_TYPE_DOUBLE,
-                                        r.focal[2], nullptr);
+  GstStructure *msg = gst_structure_new(
+      "volraynav-latency", "sequence", G_TYPE_UINT, r.sequence, "latency", G_TYPE_UINT64,
+      static_cast<guint64>(a->latency_us) * GST_USECOND, "coalesced", G_TYPE_UINT, a->coalesced, "pts", G_TYPE_UINT64,
+      GST_BUFFER_PTS(buf), "azimuth", G_TYPE_DOUBLE, r.azimuth, "elevation", G_TYPE_DOUBLE, r.elevation, "distance",
+      G_TYPE_DOUBLE, r.distance, "fov", G_TYPE_DOUBLE, r.fov, "focal-x", G_TYPE_DOUBLE, r.focal[0], "focal-y",
+      G_TYPE_DOUBLE, r.focal[1], "focal-z", G_TYPE_DOUBLE, r.focal[2], nullptr);
   GST_DEBUG_OBJECT(self, "%" GST_PTR_FORMAT, msg);
   gst_element_post_message(GST_ELEMENT(self), gst_message_new_element(GST_OBJECT(self), msg));
   return GST_FLOW_OK;

@@ -51,8 +51,9 @@ void CameraProps::install(GObjectClass *klass, guint first_id) {
                                                       -90.0, 90.0, DEFAULT_CAMERA_ELEVATION, live));
   g_object_class_install_property(
       klass, first_id + 2,
-      g_param_spec_double("distance", "Distance", "Eye to focal point (the volume centre unless panned), in units of the volume's largest side", 0.01,
-                          100.0, DEFAULT_CAMERA_DISTANCE, live));
+      g_param_spec_double("distance", "Distance",
+                          "Eye to focal point (the volume centre unless panned), in units of the volume's largest side",
+                          0.01, 100.0, DEFAULT_CAMERA_DISTANCE, live));
   g_object_class_install_property(klass, first_id + 3,
                                   g_param_spec_double("fov", "Field of view", "Vertical field of view (degrees)", 1.0,
                                                       170.0, DEFAULT_CAMERA_FOV, live));

@@ -12,8 +12,7 @@ CameraFrame camera_frame(const OrbitCamera &cam, int width, int height) {
   const double dist = std::max(cam.distance, 1e-3);
   // The eye's offset from the focal point; the view direction depends on it
   // alone, so a pan moves the eye and keeps the rotation.
-  const glm::dvec3 offset(dist * std::cos(el) * std::sin(az), dist * std::sin(el),
-                          dist * std::cos(el) * std::cos(az));
+  const glm::dvec3 offset(dist * std::cos(el) * std::sin(az), dist * std::sin(el), dist * std::cos(el) * std::cos(az));
   const glm::dvec3 eye = cam.focal + offset;
   const glm::dvec3 forward = glm::normalize(-offset);
   const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0)));

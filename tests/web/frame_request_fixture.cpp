@@ -29,7 +29,8 @@ void print(const balance::FrameRequest &r) {
       "\"answered_latency_us\":%u,\"focal\":[%s,%s,%s],\"echo\":%u,",
       r.client_id, r.sequence, r.flags, num(r.azimuth).c_str(), num(r.elevation).c_str(), num(r.distance).c_str(),
       num(r.fov).c_str(), r.timestep, r.transfer_function.c_str(), r.answered_sequence, r.answered_latency_us,
-      num(r.focal[0]).c_str(), num(r.focal[1]).c_str(), num(r.focal[2]).c_str(), balance::request_echo(balance::request_tag(r.client_id, r.sequence)));
+      num(r.focal[0]).c_str(), num(r.focal[1]).c_str(), num(r.focal[2]).c_str(),
+      balance::request_echo(balance::request_tag(r.client_id, r.sequence)));
   try {
     const auto bytes = balance::encode_frame_request(r);
     std::string hex;

@@ -326,8 +326,7 @@ GST_START_TEST(test_volraynav_navigation_and_latency) {
   } while (r.focal[1] == 0.0);
   fail_unless_equals_float(r.azimuth, 25.0);
   const double per_pixel = 2 * (2.2 / 1.1) * std::tan(35.0 * G_PI / 360.0) / 48;
-  fail_unless(std::fabs(r.focal[1] - 12 * per_pixel * std::cos(20.0 * G_PI / 180)) < 1e-6, "focal y %g",
-              r.focal[1]);
+  fail_unless(std::fabs(r.focal[1] - 12 * per_pixel * std::cos(20.0 * G_PI / 180)) < 1e-6, "focal y %g", r.focal[1]);
   fail_unless(gst_harness_push_upstream_event(
       h, gst_navigation_event_new_mouse_button_release(1, 100, 32, GST_NAVIGATION_MODIFIER_SHIFT_MASK)));
   // A property change while playing is a request too.

@@ -209,8 +209,8 @@ TEST_F(PanRenderTest, PanningByTheBoxHalfMovesTheVolumeOffCentre) {
   up.camera.focal = glm::dvec3(0.0, 0.5, 0.0);     // up: the volume down (image y grows down)
   const auto b = render(right), c = render(up);
   const glm::dvec2 cb = centroid(b), cc = centroid(c);
-  std::printf("centroids: centred (%.2f, %.2f), right (%.2f, %.2f), up (%.2f, %.2f); expected shift %.2f\n", ca.x,
-              ca.y, cb.x, cb.y, cc.x, cc.y, shift);
+  std::printf("centroids: centred (%.2f, %.2f), right (%.2f, %.2f), up (%.2f, %.2f); expected shift %.2f\n", ca.x, ca.y,
+              cb.x, cb.y, cc.x, cc.y, shift);
   EXPECT_NEAR(ca.x - shift, cb.x, 1.0);
   EXPECT_NEAR(ca.y, cb.y, 0.25);
   EXPECT_NEAR(ca.y + shift, cc.y, 1.0);
