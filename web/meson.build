@@ -84,6 +84,8 @@ if get_option('tests').allowed() and not get_option('fuzzing')
     dependencies : [codec_dep])
   web_request_fixture = executable('web-frame-request-fixture', '../tests/web/frame_request_fixture.cpp',
     dependencies : [frame_request_dep])
+  # For tests/web/web_bench.mjs (a bench, not a test): MS-SSIM of two raw images.
+  executable('web-ms-ssim', '../tests/web/ms_ssim_fixture.cpp', dependencies : [metrics_dep])
   node = find_program('node', required : false)
   if not node.found()
     message('web: node not found: the web tests are left out')
