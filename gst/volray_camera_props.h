@@ -2,9 +2,8 @@
 // The orbit camera as element properties and navigation events, in one place
 // for volraysrc (the local window) and volraynav (a remote client's window):
 // azimuth, elevation, distance, fov and focal-point with one set of ranges and
-// defaults,
-// and GstNavigation events turned into camera moves by the bindings of
-// render/camera_navigation.h.  The camera math stays there.
+// defaults, and GstNavigation events turned into camera moves by the bindings
+// of render/camera_navigation.h.  The camera math stays there.
 #pragma once
 
 #include <gst/gst.h>
