@@ -128,7 +128,7 @@ try {
     writeFileSync(a, Buffer.from(rgba, 'base64'));
     execFileSync('gst-launch-1.0', ['-q', 'volraysrc', `dataset=${o.dataset}`, `dataset-size=${o['dataset-size']}`,
       'frame-time=0', 'num-buffers=1', `azimuth=${camera.azimuth}`, `elevation=${camera.elevation}`,
-      `distance=${camera.distance}`, `fov=${camera.fov}`, `focal-point=<${camera.focal.join(', ')}>`, '!',
+      `distance=${camera.distance}`, `fov=${camera.fov}`, `focal-point=${camera.focal.join(',')}`, '!',
       `video/x-raw,format=RGBA,width=${W},height=${H}`, '!', 'videoconvert', '!', 'video/x-raw,format=RGB', '!',
       'filesink', `location=${b}`], { stdio: ['ignore', 'ignore', 'inherit'] });
     scores.push(Number(execFileSync(o['ms-ssim'], [String(W), String(H), a, b], { encoding: 'utf8' })));
