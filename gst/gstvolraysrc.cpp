@@ -155,7 +155,7 @@ static void gst_volray_src_class_init(GstVolraySrcClass *klass) {
   /**
    * GstVolraySrc::submit-request:
    * @src: the volraysrc
-   * @request: one frame request message (control/frame_request.h, 96 bytes; 88 for version 1)
+   * @request: one frame request message (control/frame_request.h, 120 bytes; 96 or 88 for versions 2 and 1)
    * @peer: who sent it, for log messages (may be NULL)
    *
    * A frame request from a back channel of the application's own (the RTSP
@@ -357,6 +357,7 @@ static gboolean gst_volray_src_event(GstBaseSrc *bsrc, GstEvent *event) {
   if (GST_EVENT_TYPE(event) == GST_EVENT_NAVIGATION) {
     {
       std::lock_guard<std::mutex> guard(priv->lock);
+      if (priv->stream) priv->navigation.set_view_height(GST_VIDEO_INFO_HEIGHT(&priv->stream->info));
       if (priv->navigation.apply(event, priv->settings.camera)) bump_request(priv);
     }
     g_object_notify_by_pspec(G_OBJECT(self), request_id_pspec);

@@ -36,3 +36,9 @@ test('render_bricks',
   executable('test_bricks', 'test_bricks.cpp',
     dependencies : [render_dep, gtest_dep]),
   env : base_test_env, suite : 'unit', timeout : test_timeout)
+
+# The orbit camera's focal point and pan (the rendering part needs EGL).
+test('camera_pan',
+  executable('test_camera', 'test_camera.cpp', 'reference_raycaster.cpp',
+    dependencies : [render_dep, gtest_dep]),
+  env : base_test_env, suite : 'unit', timeout : test_timeout)
