@@ -18,8 +18,9 @@
  * |[
  * gst-launch-1.0 volraysrc is-live=true dataset=supernova ! video/x-raw,width=640,height=360,framerate=30/1 !
  * videoconvert ! autovideosink
- * ]| renders the built-in supernova dataset live; drag in the window to orbit it,
- * scroll to zoom.
+ * ]| renders the built-in supernova dataset live; drag in the window to orbit it
+ * around its focal point (`focal-point`), shift-drag or middle-drag to pan it,
+ * scroll or +/- to zoom; arrow keys turn, shift+arrows pan, `r` resets the view.
  */
 // The element: negotiation, events, start / stop and create().  The pieces it
 // delegates to:
