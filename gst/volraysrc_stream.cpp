@@ -113,6 +113,7 @@ bool VolrayStream::follow_camera_path(VolraySrcSettings &s) {
   s.camera.elevation = pose.elevation;
   s.camera.distance = pose.distance;
   s.camera.fov = pose.fov;
+  s.camera.focal = glm::dvec3(pose.focal[0], pose.focal[1], pose.focal[2]);
   return s.camera != frame_camera;
 }
 

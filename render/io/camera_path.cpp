@@ -45,8 +45,29 @@ double component(const CameraPose &p, int c) {
       return p.elevation;
     case 2:
       return p.distance;
-    default:
+    case 3:
       return p.fov;
+    default:
+      return p.focal[c - 4];
+  }
+}
+
+void set_component(CameraPose &p, int c, double v) {
+  switch (c) {
+    case 0:
+      p.azimuth = v;
+      break;
+    case 1:
+      p.elevation = v;
+      break;
+    case 2:
+      p.distance = v;
+      break;
+    case 3:
+      p.fov = v;
+      break;
+    default:
+      p.focal[c - 4] = v;
   }
 }
 
@@ -65,6 +86,10 @@ void check_key(const CameraKey &k, const std::string &where) {
                           " (units of the volume's largest side)");
   if (!std::isfinite(p.fov) || p.fov <= 0.0 || p.fov >= 180.0)
     throw CameraPathError(where + ": field of view " + num(p.fov) + " is outside (0, 180) degrees");
+  for (int a = 0; a < 3; ++a)
+    if (!std::isfinite(p.focal[a]) || std::fabs(p.focal[a]) > kMaxPathFocal)
+      throw CameraPathError(where + ": focal point component " + num(p.focal[a]) + " is outside [-" +
+                            num(kMaxPathFocal) + ", " + num(kMaxPathFocal) + "] (units of the volume's largest side)");
 }
 
 // A key frame at time t after one at `previous` (both checked by check_key).
@@ -91,7 +116,7 @@ CameraPath CameraPath::from_keys(std::vector<CameraKey> keys, const std::string 
   CameraPath path;
   path.keys_ = std::move(keys);
   const size_t n = path.keys_.size();
-  for (int c = 0; c < 4; ++c) {
+  for (int c = 0; c < kComponents; ++c) {
     std::vector<double> &m = path.slopes_[c];
     m.assign(n, 0.0);
     if (n < 2) continue;
@@ -128,15 +153,13 @@ CameraPose CameraPath::at(double t) const {
     const double s2 = s * s, s3 = s2 * s;
     const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
     const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    double v[4];
-    for (int c = 0; c < 4; ++c) {
+    for (int c = 0; c < kComponents; ++c) {
       const double a = component(keys_[k].pose, c), b = component(keys_[k + 1].pose, c);
       const double p = h00 * a + h10 * h * slopes_[c][k] + h01 * b + h11 * h * slopes_[c][k + 1];
       // The curve stays within its two keys; rounding need not (it gave a field
       // of view of 0 between keys of 30 and 4.9e-324: fuzz_camera_path).
-      v[c] = std::clamp(p, std::min(a, b), std::max(a, b));
+      set_component(out, c, std::clamp(p, std::min(a, b), std::max(a, b)));
     }
-    out = CameraPose{v[0], v[1], v[2], v[3]};
   }
   out.azimuth = std::fmod(out.azimuth, 360.0);
   if (out.azimuth < 0) out.azimuth += 360.0;
@@ -146,25 +169,29 @@ CameraPose CameraPath::at(double t) const {
 
 CameraPath CameraPath::parse(const std::string &text, const std::string &name) {
   std::vector<CameraKey> keys;
-  double fov = kDefaultFov;
+  double fov = kDefaultFov, focal[3] = {0.0, 0.0, 0.0};
   for (const io_detail::FieldLine &fl : io_detail::split_field_lines(text, name)) {
     const std::string &where = fl.where;
     const std::vector<std::string> &toks = fl.tokens;
-    if (toks.size() < 4 || toks.size() > 5)
-      throw CameraPathError(where + ": expected 't azimuth elevation distance [fov]', found " +
+    if (toks.size() != 4 && toks.size() != 5 && toks.size() != 8)
+      throw CameraPathError(where +
+                            ": expected 't azimuth elevation distance [fov [focal_x focal_y focal_z]]', found " +
                             std::to_string(toks.size()) + " fields");
-    double v[5];
+    double v[8];
     for (size_t i = 0; i < toks.size(); ++i)
       if (!parse_number(toks[i], v[i]))
         throw CameraPathError(where + ": '" + io_detail::shown(toks[i]) + "' is not a number");
-    // An omitted field of view keeps the previous key frame's.
-    if (toks.size() == 5) fov = v[4];
-    CameraKey key{v[0], CameraPose{v[1], v[2], v[3], fov}};
+    // An omitted field of view or focal point keeps the previous key frame's.
+    if (toks.size() >= 5) fov = v[4];
+    if (toks.size() == 8) std::copy(v + 5, v + 8, focal);
+    CameraKey key{v[0], CameraPose{v[1], v[2], v[3], fov, {focal[0], focal[1], focal[2]}}};
     check_key(key, where);
     if (!keys.empty()) check_interval(key.t, keys.back().t, where, toks[0]);
     keys.push_back(key);
   }
-  if (keys.empty()) throw CameraPathError(name + ": no key frames (lines 't azimuth elevation distance [fov]')");
+  if (keys.empty())
+    throw CameraPathError(name +
+                          ": no key frames (lines 't azimuth elevation distance [fov [focal_x focal_y focal_z]]')");
   return from_keys(std::move(keys), name);
 }
 

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // Scripted orbit-camera sessions: key frames interpolated over time.
-// The file format (docs/user/volumes.md): lines "t azimuth elevation distance [fov]",
-// '#' comments.  Angles in degrees, t in seconds (strictly increasing), distance
-// from the volume centre in units of the normalised volume box (largest side 1).
+// The file format (docs/user/volumes.md): lines
+// "t azimuth elevation distance [fov [focal_x focal_y focal_z]]", '#' comments.
+// Angles in degrees, t in seconds (strictly increasing), distance from the
+// focal point and the focal point (world: the box centre is 0, its largest
+// side 1) in units of the normalised volume box.
 #pragma once
 
 #include <stdexcept>
@@ -25,12 +27,14 @@ constexpr double kMaxPathAzimuth = 1e6;   // |azimuth|, degrees (as frame reques
 constexpr double kMaxPathDistance = 1e6;  // volume sides
 constexpr double kMaxPathTime = 1e9;      // seconds
 constexpr double kMinKeyInterval = 1e-6;  // seconds between two key frames
+constexpr double kMaxPathFocal = 10.0;    // |focal point component| (render/camera_navigation.h's kMaxFocal)
 
 struct CameraPose {
-  double azimuth = 0.0;      // degrees around the vertical axis
-  double elevation = 0.0;    // degrees above the horizontal plane, [-90, 90]
-  double distance = 2.0;     // from the box centre, > 0
-  double fov = kDefaultFov;  // vertical field of view, degrees, (0, 180)
+  double azimuth = 0.0;               // degrees around the vertical axis
+  double elevation = 0.0;             // degrees above the horizontal plane, [-90, 90]
+  double distance = 2.0;              // from the box centre, > 0
+  double fov = kDefaultFov;           // vertical field of view, degrees, (0, 180)
+  double focal[3] = {0.0, 0.0, 0.0};  // the point the orbit turns around (world), |c| <= kMaxPathFocal
 };
 
 struct CameraKey {
@@ -58,8 +62,10 @@ class CameraPath {
 
  private:
   std::vector<CameraKey> keys_;
-  // Hermite tangents per key for azimuth, elevation, distance, fov.
-  std::vector<double> slopes_[4];
+  // Hermite tangents per key for azimuth, elevation, distance, fov and the
+  // focal point's three components.
+  static constexpr int kComponents = 7;
+  std::vector<double> slopes_[kComponents];
 };
 
 }  // namespace balance

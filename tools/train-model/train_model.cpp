@@ -326,6 +326,7 @@ int main(int argc, char **argv) {
             scene.camera.elevation = pose.elevation;
             scene.camera.distance = pose.distance;
             scene.camera.fov = pose.fov;
+            scene.camera.focal = glm::dvec3(pose.focal[0], pose.focal[1], pose.focal[2]);
             scene.window_low = vol.window_low;
             scene.window_high = vol.window_high;
             scene.features.shading = true;

@@ -46,6 +46,24 @@ TEST(CameraPath, PassesThroughKeysAndClampsEnds) {
   EXPECT_DOUBLE_EQ(p.at(std::nan("")).azimuth, 10);
 }
 
+// The focal point: interpolated like the other components, kept by a line
+// without it, the box centre when no line names it.
+TEST(CameraPath, FocalPointInterpolatedAndKept) {
+  const CameraPath p = CameraPath::parse(
+      "0  0  20  2.0  30  0    0  0\n"
+      "2  10 20  2.0  30  0.2 -0.1 0\n"
+      "4  20 20  2.0\n",  // keeps fov 30 and the focal point (0.2, -0.1, 0)
+      "p");
+  EXPECT_DOUBLE_EQ(p.at(2).focal[0], 0.2);
+  EXPECT_DOUBLE_EQ(p.at(4).focal[1], -0.1);
+  const CameraPose mid = p.at(1);
+  EXPECT_GT(mid.focal[0], 0.0);
+  EXPECT_LT(mid.focal[0], 0.2);
+  EXPECT_DOUBLE_EQ(mid.focal[2], 0.0);
+  const CameraPath none = CameraPath::parse("0 0 20 2\n1 90 20 2\n", "q");
+  for (double c : none.at(0.5).focal) EXPECT_DOUBLE_EQ(c, 0.0);
+}
+
 TEST(CameraPath, DefaultFovAndSingleKey) {
   const CameraPath p = CameraPath::parse("0 45 10 2\n", "one");
   EXPECT_DOUBLE_EQ(p.at(0).fov, balance::kDefaultFov);
@@ -160,8 +178,11 @@ TEST(CameraPath, ErrorsNameTheLine) {
   bad("0 0 0 -1\n", {"c.cam:1", "distance"});
   bad("0 0 0 2 180\n", {"c.cam:1", "field of view", "(0, 180)"});
   bad("0 0 0 2 0\n", {"c.cam:1", "field of view"});
-  bad("0 0 0\n", {"c.cam:1", "expected 't azimuth elevation distance [fov]'", "found 3"});
+  bad("0 0 0\n", {"c.cam:1", "expected 't azimuth elevation distance [fov [focal_x focal_y focal_z]]'", "found 3"});
   bad("0 0 0 2 30 1\n", {"c.cam:1", "found 6"});
+  bad("0 0 0 2 30 1 2\n", {"c.cam:1", "found 7"});
+  bad("0 0 0 2 30 0 11 0\n", {"c.cam:1", "focal point component 11", "[-10, 10]"});
+  bad("0 0 0 2 30 0 0 inf\n", {"c.cam:1", "focal point component inf"});
   bad("0 left 0 2\n", {"c.cam:1", "'left' is not a number"});
   bad("0 nan 0 2\n", {"c.cam:1", "azimuth is not a finite number"});
   bad("-1 0 0 2\n", {"c.cam:1", "time"});
