@@ -25,7 +25,10 @@
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -213,11 +216,30 @@ pid_t start_server(const Options &o) {
   return pid;
 }
 
+// Whether something accepts TCP connections on 127.0.0.1:port, polled for up to timeout_ms.
+// A loaded host can take seconds to start the server (Mesa, the plugins): a fixed wait
+// let the clients of a round find no listener.
+bool wait_listening(int port, int timeout_ms) {
+  for (int waited = 0; waited < timeout_ms; waited += 100) {
+    const int fd = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in addr = {};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<uint16_t>(port));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    const bool up = fd >= 0 && connect(fd, reinterpret_cast<sockaddr *>(&addr), sizeof addr) == 0;
+    if (fd >= 0) close(fd);
+    if (up) return true;
+    g_usleep(100 * 1000);
+  }
+  return false;
+}
+
 RunResult run(const Options &o, int n) {
   RunResult r;
   r.clients = n;
   const pid_t server = start_server(o);
-  g_usleep(1500 * 1000);  // the server listens
+  if (!wait_listening(o.port, 60 * 1000)) std::fprintf(stderr, "rtsp-bench: the server did not listen within 60 s\n");
+  g_usleep(500 * 1000);  // its idle RSS, settled
   r.rss_idle_kib = balance::proc_rss_kib(std::to_string(server));
   std::vector<std::unique_ptr<ClientRun>> clients;
   const std::string url = "rtsp://127.0.0.1:" + std::to_string(o.port) + "/vol";
