@@ -23,6 +23,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'quantization_error.cpp',
   'rate_sample_pool.cpp',
   'packet_groups.cpp',
+  'pacer.cpp',
   'rate_control.cpp',
   'refinement_outlook.cpp',
   'request_latency.cpp',

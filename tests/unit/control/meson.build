@@ -15,6 +15,7 @@ control_tests = {
   'control_rate_sample_pool' : 'test_rate_sample_pool.cpp',
   'control_request_latency' : 'test_request_latency.cpp',
   'control_quantile' : 'test_quantile.cpp',
+  'control_pacer' : 'test_pacer.cpp',
 }
 foreach name, src : control_tests
   test(name,
