@@ -29,6 +29,9 @@
 //   out_i    = finish_i + delay                    (propagation)
 // The chain function blocks until finish_i (the sender's link is busy, so upstream
 // feels back-pressure exactly as from a full socket), then queues the buffer; a
+// wake-up later than finish_i by w holds upstream w too long, so the next
+// arrival counts from w earlier (arrival_i = now - w_{i-1}): a queue in front
+// stays back to back, and the link passes `rate` whatever the wake-ups; a
 // source-pad task pushes it at out_i.  Serialized events keep their place in the
 // queue.  rate = 0 means unlimited.  `rate` and `delay` may change in PLAYING; each
 // buffer reads them once.
@@ -67,6 +70,7 @@ struct GstBalanceShaperPrivate {
   bool eos_queued = false;
   GstFlowReturn last_flow = GST_FLOW_OK;
   Clock::time_point link_free{};
+  Clock::duration woke_late{};  // the last wait's lateness past its finish
   guint64 bytes = 0, buffers = 0;
 };
 
@@ -120,7 +124,7 @@ static GstFlowReturn gst_balance_shaper_chain(GstPad *, GstObject *parent, GstBu
     return priv->last_flow;
   }
   const Clock::time_point now = Clock::now();
-  const Clock::time_point start = std::max(now, priv->link_free);
+  const Clock::time_point start = std::max(now - priv->woke_late, priv->link_free);
   const auto busy =
       rate == 0
           ? Clock::duration::zero()
@@ -128,6 +132,7 @@ static GstFlowReturn gst_balance_shaper_chain(GstPad *, GstObject *parent, GstBu
   const Clock::time_point finish = start + busy;
   priv->link_free = finish;
   priv->cond.wait_until(guard, finish, [priv] { return priv->flushing; });
+  priv->woke_late = std::max(Clock::duration::zero(), Clock::now() - finish);
   if (priv->flushing) {
     gst_buffer_unref(buf);
     return GST_FLOW_FLUSHING;
@@ -189,6 +194,7 @@ static void set_flushing(GstBalanceShaper *self, bool flushing) {
     if (flushing) clear_queue(self->priv);
     self->priv->last_flow = GST_FLOW_OK;
     self->priv->link_free = Clock::time_point{};
+    self->priv->woke_late = Clock::duration::zero();
   }
   self->priv->cond.notify_all();
 }

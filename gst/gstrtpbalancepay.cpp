@@ -23,6 +23,13 @@
  * ]| Without RTCP feedback a lost packet is repaired by the next key frame
  * (`key-int-max`); pipelines/server-udp.sh and pipelines/client-udp.sh add rtpbin
  * with TWCC, PLI and retransmission.
+ *
+ * With transport-wide feedback (TWCC, an `extmap` in the downstream caps and an
+ * rtpbin that returns the receiver's reports upstream) the packets are paced
+ * against the bandwidth it measures (`pacing`): a frame within its budget leaves
+ * as one burst, spread at `pacing-factor` times the estimate, and a source that
+ * sends more than the estimate (a flood of minimal frames) is held to it, the
+ * streaming thread waiting (control/pacer.h, docs/design/control.md, section 7.9).
  */
 // rtpbalancepay: packs each balance frame (codec/frame_header.h, version 3) into
 // RTP packets so that a lost packet costs only the slices it carried
@@ -32,6 +39,11 @@
 // alpha, request echo), so the depayloader can rebuild the frame from any subset
 // of its packets.  The marker bit ends the frame.  The packing itself is
 // codec/rtp_packetizer.h; this file sizes the packets and makes the buffers.
+//
+// Pacing: the payloader keeps its own estimate from the RTPTWCCPackets events
+// that pass it upstream on the way to balanceenc (gst/balance_link_feedback.h,
+// the same estimator and events as balanceenc's), and waits before pushing a
+// packet until control/pacer.h lets it go.  Without TWCC events nothing waits.
 //
 // Upstream force-key-unit events (RTCP PLI/FIR from rtpbin) pass through to the
 // encoder as in every GstRTPBasePayload.
@@ -48,6 +60,8 @@
 #include <gst/rtp/gstrtphdrext.h>
 
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -55,6 +69,8 @@
 #include "codec/frame_header.h"
 #include "codec/rtp_format.h"
 #include "codec/rtp_packetizer.h"
+#include "control/pacer.h"
+#include "gst/balance_link_feedback.h"
 #include "gst/gst_raii.h"
 #include "gst/gstbalanceelements.h"
 
@@ -69,10 +85,32 @@ static GstStaticPadTemplate src_template =
                             GST_STATIC_CAPS("application/x-rtp, media = (string) video, payload = (int) [ 96, 127 ], "
                                             "clock-rate = (int) 90000, encoding-name = (string) X-BALANCE"));
 
+enum { PROP_0, PROP_PACING, PROP_PACING_FACTOR, PROP_PACING_BURST };
+
+#define DEFAULT_PACING TRUE
+#define DEFAULT_PACING_FACTOR 2.5
+#define DEFAULT_PACING_BURST (100 * GST_MSECOND)
+
+// Pacing state; made in init, deleted in finalize.
+struct GstRtpBalancePayPrivate {
+  explicit GstRtpBalancePayPrivate(GstElement *self) : feedback(self) {}
+  balance::LinkFeedback feedback;  // the TWCC estimate (thread-safe)
+  balance::Pacer pacer;            // streaming thread
+  balance::PacerConfig pacer_config;
+  GMutex lock;  // guards flushing and the properties below
+  GCond wake;
+  bool flushing = false;
+  bool pacing = DEFAULT_PACING;
+  double factor = DEFAULT_PACING_FACTOR;
+  GstClockTime burst = DEFAULT_PACING_BURST;
+  bool config_changed = false;
+};
+
 struct _GstRtpBalancePay {
   GstRTPBasePayload parent;
   GstCaps *ext_caps;  // the src caps ext_room was computed for (streaming thread)
   guint ext_room;     // bytes the header extensions take in each packet
+  GstRtpBalancePayPrivate *priv;
 };
 
 G_DEFINE_TYPE(GstRtpBalancePay, gst_rtp_balance_pay, GST_TYPE_RTP_BASE_PAYLOAD);
@@ -122,6 +160,47 @@ static gboolean gst_rtp_balance_pay_set_caps(GstRTPBasePayload *pay, GstCaps *ca
   return gst_rtp_base_payload_set_outcaps(pay, nullptr);
 }
 
+static double monotonic_s() { return static_cast<double>(g_get_monotonic_time()) / G_USEC_PER_SEC; }
+
+// When a packet of `bytes` may go (monotonic seconds; now without pacing or
+// without a TWCC estimate).
+static double pacing_time(GstRtpBalancePay *self, gsize bytes) {
+  GstRtpBalancePayPrivate *priv = self->priv;
+  const double now = monotonic_s();
+  g_mutex_lock(&priv->lock);
+  const bool pacing = priv->pacing;
+  if (priv->config_changed) {
+    priv->pacer_config.factor = priv->factor;
+    priv->pacer_config.burst_s = static_cast<double>(priv->burst) / GST_SECOND;
+    priv->pacer = balance::Pacer(priv->pacer_config);
+    priv->config_changed = false;
+  }
+  g_mutex_unlock(&priv->lock);
+  if (!pacing) return now;
+  const balance::LinkReport r = priv->feedback.report(now);
+  const double rate = std::strcmp(r.source, "twcc") == 0 ? r.bandwidth_Bps : 0.0;
+  return priv->pacer.schedule(static_cast<double>(bytes), now, rate);
+}
+
+// Waits until `when` (monotonic seconds); false when flushing.
+static bool wait_until(GstRtpBalancePay *self, double when) {
+  GstRtpBalancePayPrivate *priv = self->priv;
+  const gint64 end = static_cast<gint64>(when * G_USEC_PER_SEC);
+  g_mutex_lock(&priv->lock);
+  while (!priv->flushing && g_get_monotonic_time() < end) g_cond_wait_until(&priv->wake, &priv->lock, end);
+  const bool ok = !priv->flushing;
+  g_mutex_unlock(&priv->lock);
+  return ok;
+}
+
+static void set_flushing(GstRtpBalancePay *self, bool flushing) {
+  g_mutex_lock(&self->priv->lock);
+  self->priv->flushing = flushing;
+  if (!flushing) self->priv->config_changed = true;  // a fresh pacer: no debt from before
+  g_cond_broadcast(&self->priv->wake);
+  g_mutex_unlock(&self->priv->lock);
+}
+
 static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, GstBuffer *buffer) {
   GstRtpBalancePay *self = GST_RTP_BALANCE_PAY(pay);
   const guint mtu = GST_RTP_BASE_PAYLOAD_MTU(pay);
@@ -160,8 +239,11 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
     packets = balance::rtp_packetize(h, in.data(), room);
   }
 
+  // Packets due now go out together as one list; before a packet that must
+  // wait, what is collected is pushed.
   GstBufferList *list = gst_buffer_list_new_sized(packets.size());
-  for (size_t i = 0; i < packets.size(); ++i) {
+  GstFlowReturn ret = GST_FLOW_OK;
+  for (size_t i = 0; i < packets.size() && ret == GST_FLOW_OK; ++i) {
     GstBuffer *out = gst_rtp_base_payload_allocate_output_buffer(pay, packets[i].size(), 0, 0);
     {
       GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
@@ -174,21 +256,108 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
     GST_BUFFER_DTS(out) = GST_BUFFER_DTS(buffer);
     if (GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DELTA_UNIT))
       GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DELTA_UNIT);
+    // TWCC counts the payload: the estimate is in payload bytes per second.
+    const double when = pacing_time(self, packets[i].size());
+    if (when > monotonic_s()) {
+      if (gst_buffer_list_length(list) > 0) {
+        ret = gst_rtp_base_payload_push_list(pay, list);
+        list = gst_buffer_list_new_sized(packets.size() - i);
+      }
+      if (ret == GST_FLOW_OK && !wait_until(self, when)) ret = GST_FLOW_FLUSHING;
+      if (ret != GST_FLOW_OK) {
+        gst_buffer_unref(out);
+        break;
+      }
+    }
     gst_buffer_list_add(list, out);
   }
   GST_LOG_OBJECT(pay, "frame of %zu bytes in %zu packets", static_cast<size_t>(gst_buffer_get_size(buffer)),
                  packets.size());
   gst_buffer_unref(buffer);
-  return gst_rtp_base_payload_push_list(pay, list);
+  if (ret == GST_FLOW_OK && gst_buffer_list_length(list) > 0) return gst_rtp_base_payload_push_list(pay, list);
+  gst_buffer_list_unref(list);
+  return ret;
+}
+
+static gboolean gst_rtp_balance_pay_src_event(GstRTPBasePayload *pay, GstEvent *event) {
+  GST_RTP_BALANCE_PAY(pay)->priv->feedback.observe_upstream_event(event);
+  return GST_RTP_BASE_PAYLOAD_CLASS(gst_rtp_balance_pay_parent_class)->src_event(pay, event);
+}
+
+static gboolean gst_rtp_balance_pay_sink_event(GstRTPBasePayload *pay, GstEvent *event) {
+  GstRtpBalancePay *self = GST_RTP_BALANCE_PAY(pay);
+  if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_START) set_flushing(self, true);
+  if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP) set_flushing(self, false);
+  return GST_RTP_BASE_PAYLOAD_CLASS(gst_rtp_balance_pay_parent_class)->sink_event(pay, event);
+}
+
+static GstStateChangeReturn gst_rtp_balance_pay_change_state(GstElement *element, GstStateChange transition) {
+  GstRtpBalancePay *self = GST_RTP_BALANCE_PAY(element);
+  // A waiting streaming thread must let the pads deactivate.
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY) set_flushing(self, true);
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED) set_flushing(self, false);
+  return GST_ELEMENT_CLASS(gst_rtp_balance_pay_parent_class)->change_state(element, transition);
+}
+
+static void gst_rtp_balance_pay_set_property(GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec) {
+  GstRtpBalancePayPrivate *priv = GST_RTP_BALANCE_PAY(object)->priv;
+  g_mutex_lock(&priv->lock);
+  switch (prop_id) {
+    case PROP_PACING:
+      priv->pacing = g_value_get_boolean(value);
+      break;
+    case PROP_PACING_FACTOR:
+      priv->factor = g_value_get_double(value);
+      break;
+    case PROP_PACING_BURST:
+      priv->burst = g_value_get_uint64(value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  priv->config_changed = true;
+  g_mutex_unlock(&priv->lock);
+}
+
+static void gst_rtp_balance_pay_get_property(GObject *object, guint prop_id, GValue *value, GParamSpec *pspec) {
+  GstRtpBalancePayPrivate *priv = GST_RTP_BALANCE_PAY(object)->priv;
+  g_mutex_lock(&priv->lock);
+  switch (prop_id) {
+    case PROP_PACING:
+      g_value_set_boolean(value, priv->pacing);
+      break;
+    case PROP_PACING_FACTOR:
+      g_value_set_double(value, priv->factor);
+      break;
+    case PROP_PACING_BURST:
+      g_value_set_uint64(value, priv->burst);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID(object, prop_id, pspec);
+      break;
+  }
+  g_mutex_unlock(&priv->lock);
 }
 
 static void gst_rtp_balance_pay_init(GstRtpBalancePay *self) {
   self->ext_caps = nullptr;
   self->ext_room = 0;
+  self->priv = new GstRtpBalancePayPrivate(GST_ELEMENT(self));
+  g_mutex_init(&self->priv->lock);
+  g_cond_init(&self->priv->wake);
+  // Unknown start value: no pacing until TWCC measured the link.
+  self->priv->feedback.set_start_bandwidth(std::numeric_limits<double>::infinity());
+  self->priv->config_changed = true;
 }
 
 static void gst_rtp_balance_pay_finalize(GObject *object) {
-  gst_caps_replace(&GST_RTP_BALANCE_PAY(object)->ext_caps, nullptr);
+  GstRtpBalancePay *self = GST_RTP_BALANCE_PAY(object);
+  gst_caps_replace(&self->ext_caps, nullptr);
+  g_mutex_clear(&self->priv->lock);
+  g_cond_clear(&self->priv->wake);
+  delete self->priv;
+  self->priv = nullptr;
   G_OBJECT_CLASS(gst_rtp_balance_pay_parent_class)->finalize(object);
 }
 
@@ -197,6 +366,28 @@ static void gst_rtp_balance_pay_class_init(GstRtpBalancePayClass *klass) {
   GstElementClass *element_class = GST_ELEMENT_CLASS(klass);
   GstRTPBasePayloadClass *pay_class = GST_RTP_BASE_PAYLOAD_CLASS(klass);
   gobject_class->finalize = gst_rtp_balance_pay_finalize;
+  gobject_class->set_property = gst_rtp_balance_pay_set_property;
+  gobject_class->get_property = gst_rtp_balance_pay_get_property;
+  element_class->change_state = gst_rtp_balance_pay_change_state;
+  g_object_class_install_property(
+      gobject_class, PROP_PACING,
+      g_param_spec_boolean("pacing", "Pacing",
+                           "Pace the packets against the bandwidth the transport-wide feedback (TWCC) measures",
+                           DEFAULT_PACING, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_PACING_FACTOR,
+      g_param_spec_double("pacing-factor", "Pacing factor",
+                          "The packets of a burst leave at most at this multiple of the estimate (0: as fast "
+                          "as the average allows)",
+                          0.0, 100.0, DEFAULT_PACING_FACTOR,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+  g_object_class_install_property(
+      gobject_class, PROP_PACING_BURST,
+      g_param_spec_uint64("pacing-burst", "Pacing burst",
+                          "What may leave at once after a pause, in nanoseconds of the estimate; beyond it the "
+                          "average is held to the estimate",
+                          0, 10 * GST_SECOND, DEFAULT_PACING_BURST,
+                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "RTP balance payloader", "Codec/Payloader/Network/RTP",
@@ -205,5 +396,7 @@ static void gst_rtp_balance_pay_class_init(GstRtpBalancePayClass *klass) {
                                         "gst-balance");
   pay_class->set_caps = gst_rtp_balance_pay_set_caps;
   pay_class->handle_buffer = gst_rtp_balance_pay_handle_buffer;
+  pay_class->src_event = gst_rtp_balance_pay_src_event;
+  pay_class->sink_event = gst_rtp_balance_pay_sink_event;
   GST_DEBUG_CATEGORY_INIT(gst_rtp_balance_pay_debug, "rtpbalancepay", 0, "balance RTP payloader");
 }

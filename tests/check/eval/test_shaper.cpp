@@ -111,6 +111,40 @@ GST_START_TEST(test_unlimited_and_teardown_with_queue) {
 }
 GST_END_TEST;
 
+// A queue in front keeps the link busy: buffers handed over back to back leave
+// at the rate, however late the shaper's own wake-ups are (each one late by w
+// would otherwise add w to every buffer: 0.85 of the rate for 1400-byte
+// buffers at 1 MB/s on a loaded 2-core machine).  With a delay that outlasts
+// the train, the spread of the due times is the model's alone: the outputs
+// are pulled after all were pushed.  The bound leaves room for the pushing
+// thread being preempted between two pushes (a real gap in the stream).
+GST_START_TEST(test_back_to_back_at_the_rate) {
+  GstHarness *h = gst_harness_new("balanceshaper");
+  const double rate = 2e6, size = 1400;
+  const int n = 300;  // 0.21 s at the rate
+  g_object_set(h->element, "rate", (guint64)rate, "delay", (guint64)(2 * GST_SECOND), nullptr);
+  gst_harness_set_src_caps_str(h, "application/x-test");
+  const auto t0 = Clock::now();
+  for (int i = 0; i < n; ++i) gst_harness_push(h, numbered_buffer(size, i));
+  const double pushed = seconds_since(t0);
+  Clock::time_point first{}, last{};
+  for (int i = 0; i < n; ++i) {
+    GstBuffer *out = gst_harness_pull(h);
+    fail_unless(out != nullptr);
+    (i == 0 ? first : last) = Clock::now();
+    gst_buffer_unref(out);
+  }
+  const double nominal = (n - 1) * size / rate;
+  const double spread = std::chrono::duration<double>(last - first).count();
+  g_print("back to back: %d x %.0f B at %.3g B/s pushed in %.3f s, out over %.3f s (nominal %.3f s)\n", n, size, rate,
+          pushed, spread, nominal);
+  fail_unless(pushed >= nominal, "pushed in %f s", pushed);
+  fail_unless(spread < 1.1 * nominal + 0.02, "%d back-to-back buffers left over %.3f s, at the rate %.3f s", n, spread,
+              nominal);
+  gst_harness_teardown(h);
+}
+GST_END_TEST;
+
 static Suite *shaper_suite(void) {
   Suite *s = suite_create("balanceshaper");
   TCase *tc = tcase_create("general");
@@ -119,6 +153,7 @@ static Suite *shaper_suite(void) {
   tcase_add_test(tc, test_delay_and_live_rate_change);
   tcase_add_test(tc, test_events_keep_order);
   tcase_add_test(tc, test_unlimited_and_teardown_with_queue);
+  tcase_add_test(tc, test_back_to_back_at_the_rate);
   return s;
 }
 

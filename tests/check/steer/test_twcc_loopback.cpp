@@ -13,6 +13,8 @@
 #include <gst/check/gstcheck.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -28,8 +30,25 @@ static GstPadProbeReturn count_buffers(GstPad *, GstPadProbeInfo *, gpointer dat
 
 struct LoopbackResult {
   std::vector<FrameMsg> msgs;
+  std::vector<double> at;  // per message: seconds since PLAYING
   int twcc_frames = 0, received = 0;
 };
+
+// A busy receiver, deterministically: after every `every`-th packet it read,
+// the receiving udpsrc's thread is away for `ms` milliseconds (a thread off
+// the CPU), so the packets that arrive meanwhile are read, and stamped for
+// TWCC, late and at once.  The pattern counts packets, not time.
+struct ReceiverStall {
+  int every = 0;  // 0: an idle receiver
+  int ms = 0;
+  gint count = 0;
+};
+
+static GstPadProbeReturn stall_receiver(GstPad *, GstPadProbeInfo *, gpointer data) {
+  ReceiverStall *st = static_cast<ReceiverStall *>(data);
+  if (g_atomic_int_add(&st->count, 1) % st->every == st->every - 1) g_usleep(st->ms * 1000);
+  return GST_PAD_PROBE_OK;
+}
 
 // The sending side of a loopback run.
 struct Sender {
@@ -39,6 +58,9 @@ struct Sender {
   bool balance_payloader = false;  // rtpbalancepay / rtpbalancedepay instead of rtpgstpay
   bool tee = false;                // a tee with a second branch between encoder and payloader
   bool set_rtpbin = false;         // balanceenc's `rtpbin` property instead of the walk
+  std::string pay_props;           // more rtpbalancepay properties
+  ReceiverStall *stall = nullptr;  // a busy receiver
+  double seconds = 40.0;           // the longest run
 };
 
 // Runs the loopback pipeline until `done(result)` holds (or 40 s).  `link` goes
@@ -55,7 +77,7 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
                                                     : "volraysrc is-live=true dataset-size=16 camera-path=" + path +
                                                           " ! video/x-raw,width=64,height=48,framerate=20/1";
   const bool bal = sender.balance_payloader;
-  const std::string pay = bal ? "rtpbalancepay pt=96 mtu=1400" : "rtpgstpay pt=96 mtu=400";
+  const std::string pay = bal ? "rtpbalancepay pt=96 mtu=1400 " + sender.pay_props : "rtpgstpay pt=96 mtu=400";
   const std::string depay = bal ? "rtpbalancedepay" : "rtpgstdepay";
   const std::string rtp_caps = bal ? "media=(string)video,clock-rate=(int)90000,encoding-name=(string)X-BALANCE"
                                    : "media=(string)application,clock-rate=(int)90000,encoding-name=(string)X-GST";
@@ -117,13 +139,21 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
   GstPad *kp = gst_element_get_static_pad(sink, "sink");
   gst_pad_add_probe(kp, GST_PAD_PROBE_TYPE_BUFFER, count_buffers, &received, nullptr);
 
+  if (sender.stall) {
+    GstElement *in = gst_bin_get_by_name(GST_BIN(p), "rtp_in");
+    GstPad *pad = gst_element_get_static_pad(in, "src");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, stall_receiver, sender.stall, nullptr);
+    gst_object_unref(pad);
+    gst_object_unref(in);
+  }
   GstBus *bus = gst_element_get_bus(p);
   gst_element_set_state(p, GST_STATE_PLAYING);
+  const gint64 start = g_get_monotonic_time();
   LoopbackResult res;
   std::vector<FrameMsg> &msgs = res.msgs;
   int &twcc_frames = res.twcc_frames;
   std::string error;
-  const gint64 end = g_get_monotonic_time() + 40 * G_USEC_PER_SEC;
+  const gint64 end = start + static_cast<gint64>(sender.seconds * G_USEC_PER_SEC);
   bool finished = false;
   while (!finished && error.empty() && g_get_monotonic_time() < end) {
     GstMessage *m = gst_bus_timed_pop_filtered(bus, 100 * GST_MSECOND,
@@ -133,6 +163,7 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
     if (parse_frame_msg(m, &f)) {
       fail_unless(f.finite());
       msgs.push_back(f);
+      res.at.push_back(static_cast<double>(g_get_monotonic_time() - start) / G_USEC_PER_SEC);
       if (f.source == "twcc") ++twcc_frames;
       res.received = g_atomic_int_get(&received);
       finished = done(res);  // once per frame message
@@ -294,6 +325,104 @@ GST_END_TEST;
 GST_START_TEST(test_twcc_rtpbalancepay_adaptive) { shaped_rtpbalancepay("quality=0 latency=50", 4e6, "adaptive"); }
 GST_END_TEST;
 
+
+// The estimate's bounds on a shaped link (a queue in front of balanceshaper,
+// as a router's queue), from a start value `start` x the link's rate: every
+// frame planned from 1 s on within 0.5 .. 2 of the link, and from 4 s on
+// within 30 % of it.  The link counts RTP packets (headers and the TWCC
+// extension: 20 of 1400 bytes, more of a frame's last, shorter packet), the
+// estimate payload bytes, so the ratio of a stream of full packets is 0.986.
+struct Bounds {
+  double min1 = 1e9, max1 = 0;  // estimate / link from 1 s on
+  double med4 = 0, max4 = 0;    // |estimate / link - 1| from 4 s on: median, largest
+  size_t frames = 0;
+};
+
+static Bounds estimate_bounds(const LoopbackResult &r, double rate, const char *what) {
+  Bounds b;
+  std::vector<double> err4;
+  g_print("%s: estimate / link, median per 0.5 s:", what);
+  std::vector<double> bin;
+  double bin_end = 0.5;
+  for (size_t i = 0; i <= r.msgs.size(); ++i) {
+    if (i == r.msgs.size() || r.at[i] >= bin_end) {
+      if (!bin.empty()) {
+        std::sort(bin.begin(), bin.end());
+        g_print(" %.2f", bin[bin.size() / 2]);
+      } else {
+        g_print(" -");
+      }
+      bin.clear();
+      if (i == r.msgs.size()) break;
+      while (r.at[i] >= bin_end) bin_end += 0.5;
+    }
+    const double x = r.msgs[i].bandwidth / rate;
+    bin.push_back(x);
+    if (r.at[i] >= 1.0) {
+      b.min1 = std::min(b.min1, x);
+      b.max1 = std::max(b.max1, x);
+      ++b.frames;
+    }
+    if (r.at[i] >= 4.0) err4.push_back(std::fabs(x - 1.0));
+  }
+  std::sort(err4.begin(), err4.end());
+  if (!err4.empty()) {
+    b.med4 = err4[err4.size() / 2];
+    b.max4 = err4.back();
+  }
+  g_print("\n%s: %zu frames from 1 s: min %.2f max %.2f; from 4 s: median error %.1f %%, largest %.1f %%\n", what,
+          b.frames, b.min1, b.max1, 100 * b.med4, 100 * b.max4);
+  return b;
+}
+
+static void shaped_bounds(double rate, double start_factor, const char *source, const char *props,
+                          ReceiverStall *stall, const char *what) {
+  const std::string link = "queue max-size-buffers=0 max-size-bytes=0 max-size-time=0 ! balanceshaper rate=" +
+                           std::to_string(static_cast<guint64>(rate)) + " !";
+  Sender s;
+  if (source) s.source = source;
+  s.encoder_props = props;
+  s.balance_payloader = true;
+  s.set_rtpbin = true;
+  s.stall = stall;
+  s.seconds = 30.0;
+  const double run_s = 8.0;
+  LoopbackResult r = run_loopback(
+      link, start_factor * rate, [&](const LoopbackResult &r) { return r.at.back() >= run_s; }, s);
+  fail_unless(!r.msgs.empty() && r.at.back() >= run_s, "%s: the run ended after %zu frames", what, r.msgs.size());
+  const Bounds b = estimate_bounds(r, rate, what);
+  fail_unless(b.frames >= 10, "%s: %zu frames from 1 s on", what, b.frames);
+  fail_unless(b.min1 >= 0.5 && b.max1 <= 2.0, "%s: estimate / link %.2f .. %.2f from 1 s on", what, b.min1, b.max1);
+  fail_unless(b.max4 <= 0.3, "%s: estimate %.1f %% off the link from 4 s on", what, 100 * b.max4);
+}
+
+// 60 kB/s, started 4x too high: volraysrc steered by balanceenc renders the
+// next frame at once, so without pacing its minimal frames flood the link.
+static const double kSlow = 6e4, kWide = 2e6;
+static const char *kSlowProps = "quality=0 latency=50";
+
+GST_START_TEST(test_bounds_slow_idle) { shaped_bounds(kSlow, 4, nullptr, kSlowProps, nullptr, "60 kB/s idle"); }
+GST_END_TEST;
+
+// The busy receiver: away 20 ms after every 4th packet (at 60 kB/s of 1400-byte
+// packets about 11 stalls a second, a quarter of the time).
+GST_START_TEST(test_bounds_slow_busy) {
+  ReceiverStall st{4, 20};
+  shaped_bounds(kSlow, 4, nullptr, kSlowProps, &st, "60 kB/s busy");
+}
+GST_END_TEST;
+
+// 2 MB/s, wider than the stream (22 kB frames at 20 fps, 0.45 MB/s), from 4x.
+GST_START_TEST(test_bounds_wide_idle) { shaped_bounds(kWide, 4, kSnow, "quality=50", nullptr, "2 MB/s idle"); }
+GST_END_TEST;
+
+// Away 20 ms after every 16th packet (about 20 stalls a second at 0.45 MB/s).
+GST_START_TEST(test_bounds_wide_busy) {
+  ReceiverStall st{16, 20};
+  shaped_bounds(kWide, 4, kSnow, "quality=50", &st, "2 MB/s busy");
+}
+GST_END_TEST;
+
 static Suite *twcc_suite(void) {
   Suite *s = suite_create("twcc_loopback");
   TCase *tc = tcase_create("general");
@@ -304,6 +433,13 @@ static Suite *twcc_suite(void) {
   tcase_add_test(tc, test_twcc_rtpbalancepay_explicit_rtpbin);
   tcase_add_test(tc, test_twcc_rtpbalancepay_wider_link);
   tcase_add_test(tc, test_twcc_rtpbalancepay_adaptive);
+  TCase *bounds = tcase_create("bounds");
+  tcase_set_timeout(bounds, 90);
+  suite_add_tcase(s, bounds);
+  tcase_add_test(bounds, test_bounds_slow_idle);
+  tcase_add_test(bounds, test_bounds_slow_busy);
+  tcase_add_test(bounds, test_bounds_wide_idle);
+  tcase_add_test(bounds, test_bounds_wide_busy);
   return s;
 }
 
