@@ -17,6 +17,9 @@ constexpr double kPacedMargin = 1.1;
 // Per second, of the probe of a stream whose frames are single packets.
 constexpr double kProbeGain = 2.0;
 constexpr double kProbeMemory_s = 10.0;
+// A group found the link busy when its first packet waited this much more
+// than the base delay, beyond a busy receiver's lateness J.
+constexpr double kBusyQueue_s = 0.005;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -107,9 +110,13 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
   // Constant through the report: B and L change only in decide_rate.
   const double estimate = rate_.estimate();
   Delivered delivered;
+  double busy_rate = 0.0;
   for (const PacketGroup &g : report.groups) {
     base_.observe(g.owd_first, g.first_sent_bytes, now);
     delay_.observe(g, ref);
+    const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes,
+                                      base_.queue() > kBusyQueue_s + jitter_.jitter_s());
+    if (busy > 0.0) busy_rate = busy;
     if (g.received < 2 || !(g.bytes > 0.0)) continue;
     delivered.multi = true;
     const double R = g.paced_span(), S = g.send_span();
@@ -119,14 +126,26 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
       capacity_.add(g.bytes / std::max(span, res), true, estimate);
       continue;
     }
-    delivered.bytes += g.bytes;
-    delivered.span += span;
+    // A pair's one interval is a single receive stamp's word: a receiver
+    // thread away for a moment makes it read a fraction of the link, and a
+    // decrease from it would restart the capacity there.  The delivered
+    // rate an overuse decreases from counts groups of three packets or more.
+    if (g.received >= 3) {
+      delivered.bytes += g.bytes;
+      delivered.span += span;
+    }
     // The burst ran later than a busy receiver's stamps run (J): the link
     // is narrower than measured, now.
     const double late = R - std::max(S, g.bytes / ref);
     if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
     jitter_.observe(late);
     capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s());
+  }
+  // Where the report has bursts, their dispersion measures the link; a busy
+  // link's delivery rate only where it has none.
+  if (busy_rate > 0.0 && !delivered.multi) {
+    capacity_.push(range_.clamp(busy_rate));
+    delivered.busy = true;
   }
   return delivered;
 }
@@ -163,7 +182,8 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   if (!delivered.multi && have_report_ && rate_.measured()) {
     if (!(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
       rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
-    if (!capacity_.empty() && rate_.base() < capacity_.capacity()) rate_.follow(capacity_.capacity());
+    if (!capacity_.empty() && (delivered.busy || rate_.base() < capacity_.capacity()))
+      rate_.follow(capacity_.capacity());
     return;
   }
   capacity_.close_stale_pool(now, rate_.estimate());

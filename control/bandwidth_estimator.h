@@ -16,7 +16,9 @@
 // states it in full with its measurements):
 //   groups      packets cut into send bursts (packet_groups.h; GCC's packet groups)
 //   capacity    C = median of pooled sum b / sum max(R, S) (capacity_sampler.h;
-//               burst dispersion, BBR's delivery rate, Cardwell et al. 2016)
+//               burst dispersion, BBR's delivery rate, Cardwell et al. 2016),
+//               and the delivery rate over runs of groups that found a queue
+//               above 5 ms + J (busy_delivery.h: the link never idled)
 //   delay       d_i = q_i - q_{i-1}, q_i = (t_last - T_last) - b_i / C, into GCC's
 //               trendline detector (group_delay.h, delay_gradient.h; Carlucci et
 //               al. 2016, draft-ietf-rmcat-gcc-02); a single burst later than
@@ -42,6 +44,7 @@
 #include <vector>
 
 #include "control/base_delay.h"
+#include "control/busy_delivery.h"
 #include "control/capacity_sampler.h"
 #include "control/compression_control.h"
 #include "control/delay_gradient.h"
@@ -120,6 +123,7 @@ class BandwidthEstimator {
   struct Delivered {
     double bytes = 0.0, span = 0.0;
     bool multi = false;  // the report had a group of two packets or more
+    bool busy = false;   // a busy link's delivery rate entered the samples
   };
   void heard(double now_s);
   void observe_rtt(double rtt_s);
@@ -134,6 +138,7 @@ class BandwidthEstimator {
   BaseDelay base_;
   RateControl rate_;
   ReceiveJitter jitter_;
+  BusyDelivery busy_;
   DelayState state_ = DelayState::Normal;  // the detector's, after the report's own rules
   bool heard_ = false;
   double last_heard_s_ = 0.0;

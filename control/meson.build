@@ -8,6 +8,7 @@ error_model_sources = files('alpha_grid.cpp', 'cubic_ridge.cpp', 'error_model.cp
 frame_request_sources = files('frame_request.cpp')
 control_sources = error_model_sources + frame_request_sources + files(
   'bandwidth_estimator.cpp',
+  'busy_delivery.cpp',
   'base_delay.cpp',
   'block_deviation.cpp',
   'capacity_sampler.cpp',

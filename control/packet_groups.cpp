@@ -36,6 +36,8 @@ PacketGroup make_group(const std::vector<PacketFeedback> &rx, size_t start, size
   // loss after the bottleneck must not read as less capacity.
   auto it = std::upper_bound(lost.begin(), lost.end(), rx[start], by_send);
   for (; it != lost.end() && it->send_s < g.send_last; ++it) total += it->bytes;
+  g.received_bytes = total;
+  g.first_arrival_bytes = first_bytes;
   g.bytes = total - first_bytes;
   // A token bucket's burst (a router's or tc tbf's `burst`): the packets
   // that arrive in the first arrival's clock tick while the rest of the

@@ -30,6 +30,8 @@ struct PacketGroup {
   double owd_first = 0.0;                    // arrival - send of the first packet sent
   double first_sent_bytes = 0.0;             // its size
   double bytes = 0.0;                        // b
+  double received_bytes = 0.0;               // all its received bytes
+  double first_arrival_bytes = 0.0;          // those of its first arrival
   double span_cut = 0.0;                     // of the receive span, left with the first tick (see R)
   double recv_span() const { return recv_last - recv_first; }
   double send_span() const { return send_last - send_first; }

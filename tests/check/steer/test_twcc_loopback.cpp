@@ -61,6 +61,10 @@ struct Sender {
   std::string pay_props;           // more rtpbalancepay properties
   ReceiverStall *stall = nullptr;  // a busy receiver
   double seconds = 40.0;           // the longest run
+  // RTCP as the session tools send it (tools/common/rtp_session.h): at least
+  // every `rtcp_ms` within an RTCP budget of 5 % of `session_bandwidth`.
+  guint rtcp_ms = 100;
+  double session_bandwidth = 0;  // 0: rtpsession's own
 };
 
 // Runs the loopback pipeline until `done(result)` holds (or 40 s).  `link` goes
@@ -130,7 +134,8 @@ static LoopbackResult run_loopback(const std::string &link, double start_bandwid
     GObject *session = nullptr;
     g_signal_emit_by_name(rb, "get-internal-session", 0u, &session);
     fail_unless(session != nullptr);
-    g_object_set(session, "rtcp-min-interval", static_cast<guint64>(100 * GST_MSECOND), nullptr);
+    g_object_set(session, "rtcp-min-interval", static_cast<guint64>(sender.rtcp_ms * GST_MSECOND), nullptr);
+    if (sender.session_bandwidth > 0) g_object_set(session, "bandwidth", sender.session_bandwidth, nullptr);
     g_object_unref(session);
     gst_object_unref(rb);
   }
@@ -386,6 +391,12 @@ static void shaped_bounds(double rate, double start_factor, const char *source, 
   s.set_rtpbin = true;
   s.stall = stall;
   s.seconds = 30.0;
+  // As the session tools and eval-bench set it for T = 50 ms: RTCP at least
+  // every T / 4 within 100 kB/s (rtpsession's default 5 % of the stream's
+  // bandwidth held TWCC feedback back for 0.2 to 0.25 s at 60 kB/s).
+  s.rtcp_ms = 12;
+  s.session_bandwidth = 2e6;
+  if (const char *extra = g_getenv("BOUNDS_PAY_PROPS")) s.pay_props = extra;
   const double run_s = 8.0;
   LoopbackResult r = run_loopback(
       link, start_factor * rate, [&](const LoopbackResult &r) { return r.at.back() >= run_s; }, s);
@@ -416,9 +427,11 @@ GST_END_TEST;
 GST_START_TEST(test_bounds_wide_idle) { shaped_bounds(kWide, 4, kSnow, "quality=50", nullptr, "2 MB/s idle"); }
 GST_END_TEST;
 
-// Away 20 ms after every 16th packet (about 20 stalls a second at 0.45 MB/s).
+// Away 20 ms after every 37th packet (about 9 stalls a second at 0.45 MB/s of
+// 1400-byte packets, in every second or third frame of 16 packets, at a
+// different place in it each time).
 GST_START_TEST(test_bounds_wide_busy) {
-  ReceiverStall st{16, 20};
+  ReceiverStall st{37, 20};
   shaped_bounds(kWide, 4, kSnow, "quality=50", &st, "2 MB/s busy");
 }
 GST_END_TEST;

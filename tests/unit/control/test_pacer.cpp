@@ -26,6 +26,7 @@ std::vector<double> flood(Pacer &p, int packets, double bytes, double rate, doub
 
 TEST(Pacer, FloodIsHeldToTheRate) {
   PacerConfig c;
+  c.early_s = 0.0;
   Pacer p(c);
   const double rate = 60e3, s = 1400.0;
   const std::vector<double> t = flood(p, 500, s, rate);
@@ -33,7 +34,7 @@ TEST(Pacer, FloodIsHeldToTheRate) {
   for (size_t i = 0; i < t.size(); i += 7)
     for (size_t j = i + 1; j < t.size(); j += 13) {
       const double bytes = (j - i + 1) * s;
-      EXPECT_LE(bytes, rate * (t[j] - t[i]) + c.burst_s * rate + s + 1e-6) << i << " " << j;
+      EXPECT_LE(bytes, rate * (t[j] - t[i]) + c.burst_s * rate + c.burst_packets * s + 1e-6) << i << " " << j;
     }
   // In the long run the rate itself.
   const double mean = (t.size() - 1) * s / (t.back() - t.front());
@@ -42,7 +43,9 @@ TEST(Pacer, FloodIsHeldToTheRate) {
 
 TEST(Pacer, FrameWithinBudgetIsOneBurstAtThePeakRate) {
   PacerConfig c;
+  c.early_s = 0.0;
   c.factor = 2.5;
+  c.burst_packets = 1;
   Pacer p(c);
   const double rate = 60e3, s = 1000.0;
   // Frames of 3 kB every 50 ms (the budget at 20 fps): never held by the
@@ -62,9 +65,32 @@ TEST(Pacer, FrameWithinBudgetIsOneBurstAtThePeakRate) {
   }
 }
 
+TEST(Pacer, PairsLeaveBackToBackAtThePeakRateOverTwo) {
+  PacerConfig c;
+  c.early_s = 0.0;
+  c.burst_packets = 2;
+  Pacer p(c);
+  const double rate = 60e3, s = 1000.0, q = s / (c.factor * rate);
+  // A 6-packet frame every 0.1 s (within the average): pairs at 0, 2q, 4q.
+  for (int f = 0; f < 20; ++f) {
+    const double frame = 0.1 * f;
+    for (int k = 0; k < 6; ++k) EXPECT_NEAR(p.schedule(s, frame, rate), frame + (k / 2) * 2 * q, 1e-9) << f << " " << k;
+  }
+  // A flood of single packets handed over as soon as the last one left:
+  // back-to-back pairs, the pairs at the average rate.
+  Pacer flood_p(c);
+  const std::vector<double> t = flood(flood_p, 200, s, rate);
+  for (size_t i = 100; i + 2 < t.size(); i += 2) {
+    EXPECT_DOUBLE_EQ(t[i + 1], t[i]) << i;
+    EXPECT_NEAR(t[i + 2] - t[i], 2 * s / rate, 1e-9) << i;
+  }
+}
+
 TEST(Pacer, NoPeakConditionSendsTheBurstAtOnce) {
   PacerConfig c;
+  c.early_s = 0.0;
   c.factor = 0.0;
+  c.burst_packets = 1;
   c.burst_s = 0.1;
   Pacer p(c);
   // 6 kB of credit at 60 kB/s: four packets of 1400 go at once, then the rate.
@@ -76,7 +102,9 @@ TEST(Pacer, NoPeakConditionSendsTheBurstAtOnce) {
 
 TEST(Pacer, NoPacketWaitsLongerThanMaxWait) {
   PacerConfig c;
+  c.early_s = 0.0;
   c.max_wait_s = 0.25;
+  c.burst_packets = 1;
   Pacer p(c);
   double now = 0.0;
   for (int i = 0; i < 50; ++i) {
@@ -85,6 +113,23 @@ TEST(Pacer, NoPacketWaitsLongerThanMaxWait) {
     EXPECT_GE(t, now);
     now = t;
   }
+}
+
+TEST(Pacer, PacketsLeaveUpToEarlyBeforeTheirTime) {
+  PacerConfig c;
+  c.early_s = 0.005;
+  c.burst_s = 0.0;
+  c.factor = 0.0;
+  Pacer p(c);
+  // 1000 B at 1 MB/s: 1 ms apart, so the first six (0 .. 5 ms) go at once
+  // and the rest 1 ms apart, 5 ms ahead of their time.
+  const std::vector<double> t = flood(p, 20, 1000.0, 1e6);
+  for (int i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(t[i], 0.0) << i;
+  for (int i = 6; i < 20; ++i) EXPECT_NEAR(t[i], 0.001 * i - 0.005, 1e-9) << i;
+  // At 20 kB/s (50 ms a packet) each still waits for its own time, less 5 ms.
+  Pacer slow(c);
+  const std::vector<double> u = flood(slow, 5, 1000.0, 2e4);
+  for (int i = 1; i < 5; ++i) EXPECT_NEAR(u[i], 0.05 * i - 0.005, 1e-9) << i;
 }
 
 TEST(Pacer, NoRateNoPacing) {
@@ -98,7 +143,9 @@ TEST(Pacer, NoRateNoPacing) {
 
 TEST(Pacer, FollowsARateChangeAndResets) {
   PacerConfig c;
+  c.early_s = 0.0;
   c.factor = 0.0;
+  c.burst_packets = 1;
   c.burst_s = 0.0;
   Pacer p(c);
   std::vector<double> slow = flood(p, 10, 1000.0, 10e3);
