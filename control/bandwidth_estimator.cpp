@@ -121,6 +121,12 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     delivered.multi = true;
     const double R = g.paced_span(), S = g.send_span();
     const double span = std::max(R, S);
+    // A batched read inside the burst: its span is the receiver's stall
+    // (the lateness still counts towards J below).
+    if (g.batched) {
+      jitter_.observe(R - std::max(S, g.bytes / ref));
+      continue;
+    }
     if (S >= res && R + res < kPacedMargin * S) {
       // The link did not visibly spread what the sender spread.
       capacity_.add(g.bytes / std::max(span, res), true, estimate);

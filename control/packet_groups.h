@@ -32,6 +32,13 @@ struct PacketGroup {
   double bytes = 0.0;                        // b
   double received_bytes = 0.0;               // all its received bytes
   double first_arrival_bytes = 0.0;          // those of its first arrival
+  // A receiver's batched read inside the group: after a receive gap of four
+  // ticks or more, three packets or more stamped within one tick that were
+  // sent two ticks or more apart.  No link compresses packets below their
+  // send spacing after it idled (no queue is left to compress them), so the
+  // receiver was away and read what arrived meanwhile at once: R is the
+  // stall's, not the link's.
+  bool batched = false;
   double span_cut = 0.0;                     // of the receive span, left with the first tick (see R)
   double recv_span() const { return recv_last - recv_first; }
   double send_span() const { return send_last - send_first; }
