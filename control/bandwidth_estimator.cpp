@@ -172,6 +172,13 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
       const double rate = range_.clamp(delivered.bytes / std::max(delivered.span, cfg_.clock_resolution_s));
       rate_.decrease(rate);
       capacity_.restart(rate);
+    } else if (const double recent = busy_.recent_rate(); recent > 0.0) {
+      // Single packets: from what the link delivered over the last 0.5 s
+      // (GCC's acknowledged bitrate), not from a capacity estimate that
+      // frames of another size measured.
+      const double rate = range_.clamp(recent);
+      rate_.decrease(rate);
+      capacity_.restart(rate);
     } else {
       rate_.decrease(capacity_.empty() ? rate_.base() : capacity_.capacity());
       capacity_.drop_pool();

@@ -12,6 +12,9 @@ double BusyDelivery::observe(double recv_first, double recv_last, double bytes, 
     running_ = false;
     return 0.0;
   }
+  if (!recent_.empty() && recv_first < recent_.back().first) recent_.clear();  // reordered: start over
+  recent_.push_back({recv_first, recv_last, bytes, first_bytes});
+  while (recent_.size() > 1 && recent_.back().last - recent_.front().first > recent_s_) recent_.pop_front();
   if (!queued || (running_ && recv_first < last_)) running_ = false;
   if (!queued) return 0.0;
   if (!running_) {
@@ -35,6 +38,18 @@ double BusyDelivery::observe(double recv_first, double recv_last, double bytes, 
   bytes_ = 0.0;
   groups_ = 0;
   return rate;
+}
+
+double BusyDelivery::recent_rate() const {
+  if (recent_.size() < 2) return 0.0;
+  double last = recent_.front().last, bytes = -recent_.front().first_bytes;
+  for (const Arrival &a : recent_) {
+    bytes += a.bytes;
+    last = std::max(last, a.last);
+  }
+  const double span = last - recent_.front().first;
+  if (!(span >= 0.1 * recent_s_) || !(bytes > 0.0)) return 0.0;
+  return bytes / span;
 }
 
 }  // namespace balance
