@@ -13,13 +13,13 @@ bool by_send(const PacketFeedback &a, const PacketFeedback &b) { return a.send_s
 
 // Whether rx[start, end) holds a receiver's batched read (PacketGroup::batched).
 bool batched_read(const std::vector<PacketFeedback> &rx, size_t start, size_t end, double res) {
-  if (end - start < 4) return false;
+  if (end - start < 3) return false;
   std::vector<const PacketFeedback *> by_recv;
   by_recv.reserve(end - start);
   for (size_t j = start; j < end; ++j) by_recv.push_back(&rx[j]);
   std::sort(by_recv.begin(), by_recv.end(),
             [](const PacketFeedback *a, const PacketFeedback *b) { return a->recv_s < b->recv_s; });
-  for (size_t j = 1; j + 2 < by_recv.size(); ++j) {
+  for (size_t j = 1; j + 1 < by_recv.size(); ++j) {
     if (by_recv[j]->recv_s - by_recv[j - 1]->recv_s < 4.0 * res) continue;
     double lo = by_recv[j]->send_s, hi = lo;
     size_t m = j;
@@ -27,7 +27,7 @@ bool batched_read(const std::vector<PacketFeedback> &rx, size_t start, size_t en
       lo = std::min(lo, by_recv[m]->send_s);
       hi = std::max(hi, by_recv[m]->send_s);
     }
-    if (m - j >= 3 && hi - lo >= 2.0 * res) return true;
+    if (m - j >= 2 && hi - lo >= 2.0 * res) return true;
   }
   return false;
 }

@@ -33,7 +33,7 @@ struct PacketGroup {
   double received_bytes = 0.0;               // all its received bytes
   double first_arrival_bytes = 0.0;          // those of its first arrival
   // A receiver's batched read inside the group: after a receive gap of four
-  // ticks or more, three packets or more stamped within one tick that were
+  // ticks or more, two packets or more stamped within one tick that were
   // sent two ticks or more apart.  No link compresses packets below their
   // send spacing after it idled (no queue is left to compress them), so the
   // receiver was away and read what arrived meanwhile at once: R is the
