@@ -18,14 +18,17 @@
 //   capacity    C = median of pooled sum b / sum max(R, S) (capacity_sampler.h;
 //               burst dispersion, BBR's delivery rate, Cardwell et al. 2016),
 //               and the delivery rate over runs of groups that found a queue
-//               above 5 ms + J (busy_delivery.h: the link never idled)
+//               above 5 ms + J (busy_delivery.h: the link never idled); no
+//               sample from a group with a receiver's batched read inside
 //   delay       d_i = q_i - q_{i-1}, q_i = (t_last - T_last) - b_i / C, into GCC's
 //               trendline detector (group_delay.h, delay_gradient.h; Carlucci et
 //               al. 2016, draft-ietf-rmcat-gcc-02); a single burst later than
 //               R - max(S, b / C) > gamma + J is overuse at once, J a busy
 //               receiver's lateness (receive_jitter.h: the third largest of
 //               the last 40 bursts' lateness)
-//   rate        GCC's AIMD with C as the ceiling and its loss limit (rate_control.h);
+//   rate        GCC's AIMD with C as the ceiling and its loss limit (rate_control.h),
+//               an overuse decreasing from the delivery rate of groups of three
+//               packets or more, or with none from that of the last 0.5 s;
 //               a report with no group of two packets leaves B and, with no
 //               queue, probes B <- min(P, B 2^dt), P the recent peak of C
 //   queue       q = first-packet delay above the base delay (base_delay.h; LEDBAT,

@@ -23,13 +23,11 @@
 //            reads as a lower bound k r above the estimate, which lifts it).
 //
 // Packets leave in pairs (`burst_packets`): the second of a pair, handed
-// over within `pair_window_s` of the first's send time, goes at once, charged to A and P as any other, so the pair keeps the
-// average and the peak rates over two packets.  Paced one by one at a low
-// rate (1400-byte packets at 2.5 x 60 kB/s are 9 ms apart) every packet
-// would be a packet group of its own (control/packet_groups.h cuts at 2 ms),
-// and a stream of single-packet groups has no dispersion to measure the
-// link by; a back-to-back pair is a packet-pair probe (Keshav 1991; the
-// dispersion of two packets is one packet's time at the bottleneck).
+// over within `pair_window_s` of the first's send time, goes at once, charged to A and P as any other, so the pair
+// keeps the average and the peak rates over two packets.  Paced one by one at a low rate (1400-byte packets at 2.5 x 60
+// kB/s are 9 ms apart) every packet would be a packet group of its own (control/packet_groups.h cuts at 2 ms), and a
+// stream of single-packet groups has no dispersion to measure the link by; a back-to-back pair is a packet-pair probe
+// (Keshav 1991; the dispersion of two packets is one packet's time at the bottleneck).
 //
 // A packet may leave up to `early_s` before t (libwebrtc's pacer sends what
 // falls due within its burst interval at once): a sender that sleeps for
@@ -47,11 +45,11 @@
 namespace balance {
 
 struct PacerConfig {
-  double factor = 2.5;      // peak rate / r; 0: no peak condition
-  double burst_s = 0.1;     // tau: the burst, in seconds of r, that may go at once
-  double max_wait_s = 0.25; // no packet is held longer than this
-  double early_s = 0.005;   // a packet may leave this much before its time
-  int burst_packets = 1;    // packets that leave back to back (1: each paced)
+  double factor = 2.5;           // peak rate / r; 0: no peak condition
+  double burst_s = 0.1;          // tau: the burst, in seconds of r, that may go at once
+  double max_wait_s = 0.25;      // no packet is held longer than this
+  double early_s = 0.005;        // a packet may leave this much before its time
+  int burst_packets = 1;         // packets that leave back to back (1: each paced)
   double pair_window_s = 0.001;  // ... when handed over within this of the burst's last
 };
 

@@ -39,7 +39,7 @@ struct PacketGroup {
   // receiver was away and read what arrived meanwhile at once: R is the
   // stall's, not the link's.
   bool batched = false;
-  double span_cut = 0.0;                     // of the receive span, left with the first tick (see R)
+  double span_cut = 0.0;  // of the receive span, left with the first tick (see R)
   double recv_span() const { return recv_last - recv_first; }
   double send_span() const { return send_last - send_first; }
   // R: the receive span b was delivered in.

@@ -117,10 +117,11 @@ void LinkFeedback::State::on_twcc(const GstStructure *s, double now) {
   if (gst_debug_category_get_threshold(balance_link_debug) >= GST_LEVEL_TRACE)
     for (const PacketFeedback &f : fb)
       GST_TRACE("%p packet %u %.6f %.6f %d", static_cast<void *>(this), f.bytes, f.send_s, f.recv_s, f.lost);
-  GST_LOG("%p twcc at %.6f: %zu packets, estimate %.0f B/s, capacity %.0f B/s, queue %.4f s, state %d, %" G_GUINT64_FORMAT
-          " overuses",
-          static_cast<void *>(this), now, fb.size(), estimator.bandwidth(now), estimator.capacity(),
-          estimator.queue_delay(now), static_cast<int>(estimator.delay_state()), estimator.overuse_events());
+  GST_LOG(
+      "%p twcc at %.6f: %zu packets, estimate %.0f B/s, capacity %.0f B/s, queue %.4f s, state %d, %" G_GUINT64_FORMAT
+      " overuses",
+      static_cast<void *>(this), now, fb.size(), estimator.bandwidth(now), estimator.capacity(),
+      estimator.queue_delay(now), static_cast<int>(estimator.delay_state()), estimator.overuse_events());
 }
 
 void LinkFeedback::State::on_qos(GstEvent *event, double now) {

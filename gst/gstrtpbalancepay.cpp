@@ -371,23 +371,26 @@ static void gst_rtp_balance_pay_class_init(GstRtpBalancePayClass *klass) {
   element_class->change_state = gst_rtp_balance_pay_change_state;
   g_object_class_install_property(
       gobject_class, PROP_PACING,
-      g_param_spec_boolean("pacing", "Pacing",
-                           "Pace the packets against the bandwidth the transport-wide feedback (TWCC) measures",
-                           DEFAULT_PACING, static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_boolean(
+          "pacing", "Pacing", "Pace the packets against the bandwidth the transport-wide feedback (TWCC) measures",
+          DEFAULT_PACING,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_PACING_FACTOR,
-      g_param_spec_double("pacing-factor", "Pacing factor",
-                          "The packets of a burst leave at most at this multiple of the estimate (0: as fast "
-                          "as the average allows)",
-                          0.0, 100.0, DEFAULT_PACING_FACTOR,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_double(
+          "pacing-factor", "Pacing factor",
+          "The packets of a burst leave at most at this multiple of the estimate (0: as fast "
+          "as the average allows)",
+          0.0, 100.0, DEFAULT_PACING_FACTOR,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING | G_PARAM_STATIC_STRINGS)));
   g_object_class_install_property(
       gobject_class, PROP_PACING_BURST,
-      g_param_spec_uint64("pacing-burst", "Pacing burst",
-                          "What may leave at once after a pause, in nanoseconds of the estimate; beyond it the "
-                          "average is held to the estimate",
-                          0, 10 * GST_SECOND, DEFAULT_PACING_BURST,
-                          static_cast<GParamFlags>(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS)));
+      g_param_spec_uint64(
+          "pacing-burst", "Pacing burst",
+          "What may leave at once after a pause, in nanoseconds of the estimate; beyond it the "
+          "average is held to the estimate",
+          0, 10 * GST_SECOND, DEFAULT_PACING_BURST,
+          static_cast<GParamFlags>(G_PARAM_READWRITE | GST_PARAM_MUTABLE_PLAYING | G_PARAM_STATIC_STRINGS)));
   gst_element_class_add_static_pad_template(element_class, &sink_template);
   gst_element_class_add_static_pad_template(element_class, &src_template);
   gst_element_class_set_static_metadata(element_class, "RTP balance payloader", "Codec/Payloader/Network/RTP",

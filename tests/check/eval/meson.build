@@ -40,3 +40,9 @@ test('eval_bench_feedback', find_program('check_feedback.py'),
   args : [eval_bench_exe.full_path(), meson.current_build_dir() / 'feedback'],
   env : eval_bench_env + {'GST_REGISTRY' : meson.current_build_dir() / 'eval-bench-feedback.registry'},
   depends : [eval_bench_exe, gstbalance], suite : 'bench', timeout : 300, is_parallel : false)
+# The TWCC estimate's bounds over tc tbf between network namespaces (rtp-server /
+# rtp-client, idle and busy receiver); skipped (77) unless root.
+test('estimate_netns', find_program('check_estimate_netns.py'),
+  args : [rtp_server_exe.full_path(), rtp_client_exe.full_path()],
+  env : eval_bench_env + {'GST_REGISTRY' : meson.current_build_dir() / 'estimate-netns.registry'},
+  depends : [rtp_server_exe, rtp_client_exe, gstbalance], suite : 'bench', timeout : 300, is_parallel : false)

@@ -330,7 +330,6 @@ GST_END_TEST;
 GST_START_TEST(test_twcc_rtpbalancepay_adaptive) { shaped_rtpbalancepay("quality=0 latency=50", 4e6, "adaptive"); }
 GST_END_TEST;
 
-
 // The estimate's bounds on a shaped link (a queue in front of balanceshaper,
 // as a router's queue), from a start value `start` x the link's rate: the
 // frames planned from 1 s on within 0.5 .. 2 of the link, and from 4 s on
@@ -393,8 +392,8 @@ static Bounds estimate_bounds(const LoopbackResult &r, double rate, const char *
   return b;
 }
 
-static void shaped_bounds(double rate, double start_factor, const char *source, const char *props,
-                          ReceiverStall *stall, const char *what) {
+static void shaped_bounds(double rate, double start_factor, const char *source, const char *props, ReceiverStall *stall,
+                          const char *what) {
   const std::string link = "queue max-size-buffers=0 max-size-bytes=0 max-size-time=0 ! balanceshaper rate=" +
                            std::to_string(static_cast<guint64>(rate)) + " !";
   Sender s;

@@ -16,6 +16,7 @@ control_tests = {
   'control_request_latency' : 'test_request_latency.cpp',
   'control_quantile' : 'test_quantile.cpp',
   'control_pacer' : 'test_pacer.cpp',
+  'control_busy_delivery' : 'test_busy_delivery.cpp',
 }
 foreach name, src : control_tests
   test(name,
