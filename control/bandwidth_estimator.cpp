@@ -17,6 +17,7 @@ constexpr double kPacedMargin = 1.1;
 // Per second, of the probe of a stream whose frames are single packets.
 constexpr double kProbeGain = 2.0;
 constexpr double kProbeMemory_s = 10.0;
+constexpr double kProbeDelivered = 1.5;
 // A group found the link busy when its first packet waited this much more
 // than the base delay, beyond a busy receiver's lateness J.
 constexpr double kBusyQueue_s = 0.005;
@@ -193,8 +194,14 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   // A report without such a group says nothing new of the link: B is not
   // lowered to C again (that would undo the probe).
   if (!delivered.multi && have_report_ && rate_.measured()) {
+    // Never beyond 1.5 times what the link delivered over the last 0.5 s
+    // (GCC's bound on the increase, draft-ietf-rmcat-gcc-02 section 5.5,
+    // A < 1.5 R): a stream held below B (paced by an estimate of its own, or
+    // limited by its source) shows no queue however far B probes.
+    const double recent = busy_.recent_rate();
+    const double ceiling = recent > 0.0 ? std::min(probe_ceiling_, kProbeDelivered * recent) : probe_ceiling_;
     if (!(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
-      rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
+      rate_.probe(kProbeGain, now - last_report_s_, ceiling);
     if (!capacity_.empty() && (delivered.busy || rate_.base() < capacity_.capacity()))
       rate_.follow(capacity_.capacity());
     return;
