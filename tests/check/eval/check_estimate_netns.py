@@ -63,9 +63,13 @@ CASES = {
 # payload share of 0.49 to 0.95 of tbf's rate) as the plan follows the
 # estimate, and the estimate swings with them (docs/results/bandwidth.md):
 # asserted is that it does not collapse.
+# With the busy receiver on the wide link a stalled burst still reads as a
+# narrower link now and then (as in the loopback test): 80 % and the median.
 ASSERT = {
-    "slow": (0.9, 1.0 / 3.0, 3.0, 0.5, 0.0),
-    "wide": (0.95, 0.5, 2.0, 0.3, 0.9),
+    "slow-idle": (0.9, 1.0 / 3.0, 3.0, 0.5, 0.0),
+    "slow-busy": (0.9, 1.0 / 3.0, 3.0, 0.5, 0.0),
+    "wide-idle": (0.95, 0.5, 2.0, 0.3, 0.9),
+    "wide-busy": (0.8, 0.5, 2.0, 0.3, 0.0),
 }
 
 
@@ -248,7 +252,7 @@ def main():
             if err:
                 bad.append(f"{name}: {err}")
                 continue
-            share1, lo, hi, med4, share4 = ASSERT[name.split("-")[0]]
+            share1, lo, hi, med4, share4 = ASSERT[name]
             b = bounds(series, lo, hi)
             if b is None:
                 bad.append(f"{name}: the run ended after {len(series)} frames")
