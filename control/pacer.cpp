@@ -14,6 +14,7 @@ PacerConfig sanitize(PacerConfig c) {
   if (!(c.max_wait_s >= 0.0) || !std::isfinite(c.max_wait_s)) c.max_wait_s = 0.0;
   if (c.burst_packets < 1) c.burst_packets = 1;
   if (!(c.early_s >= 0.0) || !std::isfinite(c.early_s)) c.early_s = 0.0;
+  if (c.early_packets < 0) c.early_packets = 0;
   if (!(c.pair_window_s >= 0.0) || !std::isfinite(c.pair_window_s)) c.pair_window_s = 0.0;
   return c;
 }
@@ -49,7 +50,9 @@ double Pacer::schedule(double bytes, double now, double rate) {
   avg_ = std::min(std::max(avg_, t), t + cfg_.burst_s + cfg_.max_wait_s) + bytes / rate;
   peak_ = cfg_.factor > 0.0 ? std::min(std::max(peak_, t), t + cfg_.max_wait_s) + bytes / (cfg_.factor * rate) : t;
   last_ = t;
-  return std::max(now, t - cfg_.early_s);
+  double early = cfg_.early_s;
+  if (cfg_.factor > 0.0) early = std::max(early, cfg_.early_packets * bytes / (cfg_.factor * rate));
+  return std::max(now, t - early);
 }
 
 }  // namespace balance

@@ -35,7 +35,12 @@
 // and stretches the frame more than the pacing does, so that the link is
 // measured at the sender's pace; where the packets are far apart (a low
 // rate) they still leave one by one.  The GCRA state runs on t, so the
-// rates hold over anything longer than early_s.
+// rates hold over anything longer than the allowance.  At a low rate the
+// allowance is at least `early_packets` packets at the peak rate (3: 28 ms
+// for 1400-byte packets at 2.5 x 60 kB/s), so that a frame's head still
+// leaves as a burst whose dispersion the link sets: paced one by one beyond
+// the 2 ms that end a packet group (control/packet_groups.h), a frame has
+// none.
 //
 // No wait is longer than `max_wait_s`: an estimate that collapsed must not
 // stop the stream (a late packet is no worse than a lost one), and r at or
@@ -49,6 +54,7 @@ struct PacerConfig {
   double burst_s = 0.1;          // tau: the burst, in seconds of r, that may go at once
   double max_wait_s = 0.25;      // no packet is held longer than this
   double early_s = 0.005;        // a packet may leave this much before its time
+  int early_packets = 3;         // ... or this many packets at the peak rate, where longer
   int burst_packets = 1;         // packets that leave back to back (1: each paced)
   double pair_window_s = 0.001;  // ... when handed over within this of the burst's last
 };

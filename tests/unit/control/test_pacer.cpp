@@ -27,6 +27,7 @@ std::vector<double> flood(Pacer &p, int packets, double bytes, double rate, doub
 TEST(Pacer, FloodIsHeldToTheRate) {
   PacerConfig c;
   c.early_s = 0.0;
+  c.early_packets = 0;
   Pacer p(c);
   const double rate = 60e3, s = 1400.0;
   const std::vector<double> t = flood(p, 500, s, rate);
@@ -44,6 +45,7 @@ TEST(Pacer, FloodIsHeldToTheRate) {
 TEST(Pacer, FrameWithinBudgetIsOneBurstAtThePeakRate) {
   PacerConfig c;
   c.early_s = 0.0;
+  c.early_packets = 0;
   c.factor = 2.5;
   c.burst_packets = 1;
   Pacer p(c);
@@ -68,6 +70,7 @@ TEST(Pacer, FrameWithinBudgetIsOneBurstAtThePeakRate) {
 TEST(Pacer, PairsLeaveBackToBackAtThePeakRateOverTwo) {
   PacerConfig c;
   c.early_s = 0.0;
+  c.early_packets = 0;
   c.burst_packets = 2;
   Pacer p(c);
   const double rate = 60e3, s = 1000.0, q = s / (c.factor * rate);
@@ -89,6 +92,7 @@ TEST(Pacer, PairsLeaveBackToBackAtThePeakRateOverTwo) {
 TEST(Pacer, NoPeakConditionSendsTheBurstAtOnce) {
   PacerConfig c;
   c.early_s = 0.0;
+  c.early_packets = 0;
   c.factor = 0.0;
   c.burst_packets = 1;
   c.burst_s = 0.1;
@@ -103,6 +107,7 @@ TEST(Pacer, NoPeakConditionSendsTheBurstAtOnce) {
 TEST(Pacer, NoPacketWaitsLongerThanMaxWait) {
   PacerConfig c;
   c.early_s = 0.0;
+  c.early_packets = 0;
   c.max_wait_s = 0.25;
   c.burst_packets = 1;
   Pacer p(c);
@@ -132,6 +137,18 @@ TEST(Pacer, PacketsLeaveUpToEarlyBeforeTheirTime) {
   for (int i = 1; i < 5; ++i) EXPECT_NEAR(u[i], 0.05 * i - 0.005, 1e-9) << i;
 }
 
+TEST(Pacer, ALowRateFrameStillStartsWithABurst) {
+  PacerConfig c;  // factor 2.5, early 5 ms or 3 packets at the peak rate, 0.1 s of burst
+  Pacer p(c);
+  const double rate = 60e3, s = 1400.0, q = s / (c.factor * rate);  // 9.3 ms
+  // A 7-packet frame handed over at once: the first four (the fourth due
+  // 3 q after the first) leave at once, then one each q.
+  std::vector<double> t;
+  for (int k = 0; k < 7; ++k) t.push_back(p.schedule(s, 1.0, rate));
+  for (int k = 0; k < 4; ++k) EXPECT_DOUBLE_EQ(t[k], 1.0) << k;
+  for (int k = 4; k < 7; ++k) EXPECT_NEAR(t[k], 1.0 + (k - 3) * q, 1e-9) << k;
+}
+
 TEST(Pacer, NoRateNoPacing) {
   Pacer p;
   for (double r : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()})
@@ -144,6 +161,7 @@ TEST(Pacer, NoRateNoPacing) {
 TEST(Pacer, FollowsARateChangeAndResets) {
   PacerConfig c;
   c.early_s = 0.0;
+  c.early_packets = 0;
   c.factor = 0.0;
   c.burst_packets = 1;
   c.burst_s = 0.0;
