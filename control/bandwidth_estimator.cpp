@@ -17,6 +17,10 @@ constexpr double kPacedMargin = 1.1;
 // Per second, of the probe of a stream whose frames are single packets.
 constexpr double kProbeGain = 2.0;
 constexpr double kProbeMemory_s = 10.0;
+constexpr double kProbeDelivered = 1.5;
+// A group found the link busy when its first packet waited this much more
+// than the base delay, beyond a busy receiver's lateness J.
+constexpr double kBusyQueue_s = 0.005;
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -107,26 +111,48 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
   // Constant through the report: B and L change only in decide_rate.
   const double estimate = rate_.estimate();
   Delivered delivered;
+  double busy_rate = 0.0;
   for (const PacketGroup &g : report.groups) {
     base_.observe(g.owd_first, g.first_sent_bytes, now);
     delay_.observe(g, ref);
+    const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes,
+                                      base_.queue() > kBusyQueue_s + jitter_.jitter_s());
+    if (busy > 0.0) busy_rate = busy;
     if (g.received < 2 || !(g.bytes > 0.0)) continue;
     delivered.multi = true;
     const double R = g.paced_span(), S = g.send_span();
     const double span = std::max(R, S);
+    // A batched read inside the burst: its span is the receiver's stall
+    // (the lateness still counts towards J below).
+    if (g.batched) {
+      jitter_.observe(R - std::max(S, g.bytes / ref));
+      continue;
+    }
     if (S >= res && R + res < kPacedMargin * S) {
       // The link did not visibly spread what the sender spread.
       capacity_.add(g.bytes / std::max(span, res), true, estimate);
       continue;
     }
-    delivered.bytes += g.bytes;
-    delivered.span += span;
+    // A pair's one interval is a single receive stamp's word: a receiver
+    // thread away for a moment makes it read a fraction of the link, and a
+    // decrease from it would restart the capacity there.  The delivered
+    // rate an overuse decreases from counts groups of three packets or more.
+    if (g.received >= 3) {
+      delivered.bytes += g.bytes;
+      delivered.span += span;
+    }
     // The burst ran later than a busy receiver's stamps run (J): the link
     // is narrower than measured, now.
     const double late = R - std::max(S, g.bytes / ref);
     if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
     jitter_.observe(late);
     capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s());
+  }
+  // Where the report has bursts, their dispersion measures the link; a busy
+  // link's delivery rate only where it has none.
+  if (busy_rate > 0.0 && !delivered.multi) {
+    capacity_.push(range_.clamp(busy_rate));
+    delivered.busy = true;
   }
   return delivered;
 }
@@ -147,6 +173,13 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
       const double rate = range_.clamp(delivered.bytes / std::max(delivered.span, cfg_.clock_resolution_s));
       rate_.decrease(rate);
       capacity_.restart(rate);
+    } else if (const double recent = busy_.recent_rate(); recent > 0.0) {
+      // Single packets: from what the link delivered over the last 0.5 s
+      // (GCC's acknowledged bitrate), not from a capacity estimate that
+      // frames of another size measured.
+      const double rate = range_.clamp(recent);
+      rate_.decrease(rate);
+      capacity_.restart(rate);
     } else {
       rate_.decrease(capacity_.empty() ? rate_.base() : capacity_.capacity());
       capacity_.drop_pool();
@@ -161,9 +194,16 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
   // A report without such a group says nothing new of the link: B is not
   // lowered to C again (that would undo the probe).
   if (!delivered.multi && have_report_ && rate_.measured()) {
+    // Never beyond 1.5 times what the link delivered over the last 0.5 s
+    // (GCC's bound on the increase, draft-ietf-rmcat-gcc-02 section 5.5,
+    // A < 1.5 R): a stream held below B (paced by an estimate of its own, or
+    // limited by its source) shows no queue however far B probes.
+    const double recent = busy_.recent_rate();
+    const double ceiling = recent > 0.0 ? std::min(probe_ceiling_, kProbeDelivered * recent) : probe_ceiling_;
     if (!(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
-      rate_.probe(kProbeGain, now - last_report_s_, probe_ceiling_);
-    if (!capacity_.empty() && rate_.base() < capacity_.capacity()) rate_.follow(capacity_.capacity());
+      rate_.probe(kProbeGain, now - last_report_s_, ceiling);
+    if (!capacity_.empty() && (delivered.busy || rate_.base() < capacity_.capacity()))
+      rate_.follow(capacity_.capacity());
     return;
   }
   capacity_.close_stale_pool(now, rate_.estimate());

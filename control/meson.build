@@ -8,6 +8,7 @@ error_model_sources = files('alpha_grid.cpp', 'cubic_ridge.cpp', 'error_model.cp
 frame_request_sources = files('frame_request.cpp')
 control_sources = error_model_sources + frame_request_sources + files(
   'bandwidth_estimator.cpp',
+  'busy_delivery.cpp',
   'base_delay.cpp',
   'block_deviation.cpp',
   'capacity_sampler.cpp',
@@ -23,6 +24,7 @@ control_sources = error_model_sources + frame_request_sources + files(
   'quantization_error.cpp',
   'rate_sample_pool.cpp',
   'packet_groups.cpp',
+  'pacer.cpp',
   'rate_control.cpp',
   'refinement_outlook.cpp',
   'request_latency.cpp',
