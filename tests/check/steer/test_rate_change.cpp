@@ -329,7 +329,7 @@ GST_START_TEST(test_rate_drop) {
 GST_END_TEST;
 
 // From a start value `factor` x the rate: within 5 requests the estimate is
-// within [0.6, 1.3] of the rate, and it stays there (the last 10 requests),
+// within [0.5, 1.3] of the rate, and it stays there (the last 10 requests),
 // whose frames arrive within 2 T.  (Within T is the controller's aim, and on
 // this link a frame that fills the budget arrives 0..5 ms either side of it;
 // the share within T is reported.)
@@ -337,8 +337,13 @@ static void converges_from(double factor) {
   const double rate = kHigh;
   RateSession s(rate, factor * rate);
   const std::vector<Outcome> out = s.play([](int k, const std::vector<Outcome> &) { return k < 20; });
+  // The lower bound is the one the estimate is held to from its first second on
+  // (0.5 .. 2 of the link, docs/results/bandwidth.md; a request-paced stream
+  // reads about 0.5 after an overuse decrease, docs/design/control.md 7.9);
+  // the upper keeps the frames within the link.  The last 10 requests end
+  // about 3 s into the session.
   auto near = [&](const Outcome &o) {
-    return o.source == "twcc" && o.bandwidth > 0.6 * rate && o.bandwidth < 1.3 * rate;
+    return o.source == "twcc" && o.bandwidth > 0.5 * rate && o.bandwidth < 1.3 * rate;
   };
   int first = -1, in_T = 0, in_2T = 0;
   bool stays = true;
@@ -355,12 +360,12 @@ static void converges_from(double factor) {
     trace += b;
   }
   g_print(
-      "start %gx of %.3g B/s: estimate within [0.6, 1.3] of the rate from request %d; last 10: %d within T; "
+      "start %gx of %.3g B/s: estimate within [0.5, 1.3] of the rate from request %d; last 10: %d within T; "
       "estimate/latency per request: %s\n",
       factor, rate, first, in_T, trace.c_str());
   fail_unless(first >= 0 && first < 5, "start %gx: first estimate near the rate at request %d: %s", factor, first,
               trace.c_str());
-  fail_unless(stays, "start %gx: the estimate left [0.6, 1.3] of the rate in the last 10 requests: %s", factor,
+  fail_unless(stays, "start %gx: the estimate left [0.5, 1.3] of the rate in the last 10 requests: %s", factor,
               trace.c_str());
   fail_unless(in_2T == 10, "start %gx: %d of the last 10 requests within 2 T: %s", factor, in_2T, trace.c_str());
 }
