@@ -175,7 +175,7 @@ bool EglContext::try_display(EGLDisplay display, const std::string &platform, st
 
 EglContext::~EglContext() {
   if (display_ != EGL_NO_DISPLAY) {
-    unbind_thread(display_);
+    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (context_ != EGL_NO_CONTEXT) {
       {
         std::lock_guard<std::mutex> lock(roots_lock());
@@ -183,6 +183,13 @@ EglContext::~EglContext() {
       }
       eglDestroyContext(display_, context_);
     }
+    // Released after the last EGL call: libglvnd makes the thread state again
+    // in any call that goes to a vendor (eglDestroyContext records it as the
+    // thread's last vendor), and that state left on a thread of GStreamer's or
+    // gst-rtsp-server's pool (a media's NULL state change ends volraysrc
+    // there) crashed in its thread-exit destructor when the thread exited
+    // during the exit handlers (rtsp_server, about 1 run in 8 under load).
+    unbind_thread(display_);
     // Displays are shared per platform and device within a process; terminating
     // would pull the display from under other elements' contexts, so leave it.
   }
