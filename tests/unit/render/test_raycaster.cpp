@@ -2,7 +2,9 @@
 // The GLSL raycaster against the CPU reference, and progressive refinement
 // against the direct render (Mesa llvmpipe or any EGL device; tiny sizes).
 #include <gtest/gtest.h>
+#include <pthread.h>
 
+#include <climits>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -764,6 +766,37 @@ TEST(ShaderVariants, PayOnlyForUsedEffects) {
 }
 
 }  // namespace
+
+// The thread-specific values this thread holds (pthread keys with a value):
+// libglvnd's EGL thread state is one, and with it its thread-exit destructor.
+std::set<pthread_key_t> thread_values() {
+  std::set<pthread_key_t> out;
+  for (pthread_key_t k = 0; k < PTHREAD_KEYS_MAX; ++k)
+    if (pthread_getspecific(k) != nullptr) out.insert(k);
+  return out;
+}
+
+// A thread that makes, uses and destroys a context holds no more thread values
+// than before (egl_context.cpp: the destructor releases the EGL state after
+// eglDestroyContext, which made it again): a gst-rtsp-server pool thread that
+// ended a media's volraysrc and exited during the process's exit handlers
+// crashed in libglvnd's thread-exit destructor.
+TEST_F(RaycasterTest, DestroyingAContextReleasesTheThreadsEglState) {
+  std::set<pthread_key_t> before, after;
+  bool made = false;
+  std::thread t([&] {
+    before = thread_values();
+    {
+      EglContext c(-1);
+      EglContext::ScopedCurrent in(c);
+      made = eglGetCurrentContext() != EGL_NO_CONTEXT;
+    }
+    after = thread_values();
+  });
+  t.join();
+  EXPECT_TRUE(made);
+  EXPECT_EQ(before, after);
+}
 
 // A thread that leaves a ScopedCurrent keeps no EGL thread state (egl_context.cpp,
 // unbind_thread): a pool thread exiting during the process's exit handlers
