@@ -4,6 +4,7 @@
 
 #include <gst/video/video.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 
@@ -120,8 +121,31 @@ GstBusSyncReply bus_sync(GstBus *, GstMessage *msg, gpointer data) {
   if (parse_enc_message(msg, req, info)) {
     std::lock_guard<std::mutex> g(p->lock);
     p->quality[req] = info;
+  } else {
+    record_answer(msg, p->answers);
   }
   return GST_BUS_PASS;
+}
+
+bool record_answer(GstMessage *msg, Answers &a) {
+  if (GST_MESSAGE_TYPE(msg) != GST_MESSAGE_ELEMENT) return false;
+  const GstStructure *s = gst_message_get_structure(msg);
+  guint64 pts;
+  double azimuth;
+  if (!s || !gst_structure_has_name(s, "volraynav-latency") || !gst_structure_get_uint64(s, "pts", &pts) ||
+      !gst_structure_get_double(s, "azimuth", &azimuth))
+    return false;
+  std::lock_guard<std::mutex> g(a.lock);
+  a.azimuth[pts] = azimuth;
+  return true;
+}
+
+bool answers_request(Answers &a, GstClockTime pts, double azimuth) {
+  std::lock_guard<std::mutex> g(a.lock);
+  auto it = a.azimuth.find(pts);
+  if (it == a.azimuth.end()) return false;
+  const double d = std::remainder(it->second - azimuth, 360.0);
+  return std::fabs(d) < 1e-3;  // the request carries the azimuth as sent (float at worst)
 }
 
 std::string bus_error(GstElement *pipe) {
@@ -140,7 +164,7 @@ std::string bus_error(GstElement *pipe) {
   return err;
 }
 
-bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts) {
+bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts, GstClockTime *buffer_pts) {
   GstBuffer *buf = gst_sample_get_buffer(s);
   GstVideoInfo info;
   if (!gst_video_info_from_caps(&info, gst_sample_get_caps(s))) return false;
@@ -153,6 +177,7 @@ bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts) {
     std::memcpy(&img.rgba[static_cast<size_t>(y) * img.w * 4],
                 static_cast<const uint8_t *>(GST_VIDEO_FRAME_PLANE_DATA(&f, 0)) + y * stride, img.w * 4);
   gst_video_frame_unmap(&f);
+  if (buffer_pts) *buffer_pts = GST_BUFFER_PTS(buf);
   if (pts) {
     *pts = GST_BUFFER_PTS(buf);
     if (const GstSegment *seg = gst_sample_get_segment(s)) {
@@ -163,12 +188,13 @@ bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts) {
   return true;
 }
 
-bool pull_image(GstAppSink *app, double deadline, Image &img, GstClockTime &pts, double &pulled_at) {
+bool pull_image(GstAppSink *app, double deadline, Image &img, GstClockTime &pts, GstClockTime &buffer_pts,
+                double &pulled_at) {
   while (now_s() < deadline) {
     GstSample *s = gst_app_sink_try_pull_sample(app, 20 * GST_MSECOND);
     if (!s) continue;
     pulled_at = now_s();
-    const bool ok = sample_to_image(s, img, &pts);
+    const bool ok = sample_to_image(s, img, &pts, &buffer_pts);
     gst_sample_unref(s);
     if (ok) return true;
   }

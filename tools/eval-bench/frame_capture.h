@@ -16,15 +16,38 @@
 
 namespace balance::eval {
 
+// Which request a shown frame answers, as volraynav tells it: its
+// "volraynav-latency" message for the first frame that carries a request's
+// echo (control/request_latency.h), by the frame's buffer time.  A frame
+// without one is no answer (a repeat, a refinement of a still view, the
+// source's own first frame, a late frame of an older request), however new
+// its frame number or request id.  Frames carry the echo where balancedec
+// made them or GstVolrayMeta came through the encoder and decoder (one
+// process: jpegenc / jpegdec and x264enc / avdec_h264 pass it on); over the
+// kernel link the baselines' frames carry none, and the netns client keys
+// them by the server's request id (netns_roles.h).
+struct Answers {
+  std::mutex lock;
+  std::map<GstClockTime, double> azimuth;  // buffer PTS at volraynav -> the answered request's azimuth
+};
+
 struct Probes {
   std::mutex lock;
   std::map<GstClockTime, std::pair<guint64, double>> src;  // running time -> request, render s
   std::map<GstClockTime, double> link_in, link_out;
   std::map<GstClockTime, size_t> link_bytes;
   std::map<guint64, EncInfo> quality;  // request -> balanceenc's message
+  Answers answers;                     // volraynav's, in the one-process run
   guint64 last_request = G_MAXUINT64;  // of the last buffer let through
   guint last_iteration = 0;
 };
+
+
+// Records a volraynav-latency message in `a`; false for any other message.
+bool record_answer(GstMessage *msg, Answers &a);
+// Whether the frame of buffer time `pts` is volraynav's answer to the request
+// for `azimuth` (degrees, compared modulo 360).
+bool answers_request(Answers &a, GstClockTime pts, double azimuth);
 
 // Encoders may round timestamps to their own time base (x264: 1 / frame rate), so
 // frames are matched to the nearest recorded timestamp within a tolerance.
@@ -52,16 +75,19 @@ GstPadProbeReturn link_probe(GstPad *pad, GstPadProbeInfo *info, gpointer data);
 // A balanceenc-frame message of a new (not repeated) frame: its request and what
 // the encoder decided.  False for anything else.
 bool parse_enc_message(GstMessage *msg, guint64 &req, EncInfo &info);
-// Bus sync handler (data: Probes) that keeps balanceenc's messages by request.
+// Bus sync handler (data: Probes) that keeps balanceenc's messages by request
+// and volraynav's answers.
 GstBusSyncReply bus_sync(GstBus *bus, GstMessage *msg, gpointer data);
 
 // The error messages on the pipeline's bus, joined ("" if none).
 std::string bus_error(GstElement *pipe);
 
-// The sample's frame as a packed RGBA image, and its running time if `pts`.
-bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts);
-// The next frame from the client's appsink as an image, with its running time
-// and when it was pulled; false once `deadline` (now_s) has passed.
-bool pull_image(GstAppSink *app, double deadline, Image &img, GstClockTime &pts, double &pulled_at);
+// The sample's frame as a packed RGBA image, and its running time if `pts`
+// (its buffer time if `buffer_pts`).
+bool sample_to_image(GstSample *s, Image &img, GstClockTime *pts, GstClockTime *buffer_pts = nullptr);
+// The next frame from the client's appsink as an image, with its running time,
+// its buffer time and when it was pulled; false once `deadline` (now_s) has passed.
+bool pull_image(GstAppSink *app, double deadline, Image &img, GstClockTime &pts, GstClockTime &buffer_pts,
+                double &pulled_at);
 
 }  // namespace balance::eval

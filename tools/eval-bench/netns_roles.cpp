@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -274,11 +275,26 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
   std::printf("ready\n");
   std::fflush(stdout);
 
+  // balancedec's frames answer a request only when volraynav says so by their
+  // echo (frame_capture.h, Answers), whatever their frame number; the
+  // baselines' frames, which carry no echo here, by the server's request id.
+  const bool by_echo = desc.find("balancedec") != std::string::npos;
+  Answers answers;
+  GstBus *bus = gst_element_get_bus(pipe);
+  gst_bus_set_sync_handler(
+      bus,
+      [](GstBus *, GstMessage *m, gpointer a) {
+        record_answer(m, *static_cast<Answers *>(a));
+        return GST_BUS_PASS;
+      },
+      &answers, nullptr);
+  double wanted = NAN;  // the azimuth of the request awaited; NaN: the source's first frame
   guint64 last_shown = G_MAXUINT64;
   double arrived = 0;
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
-    GstClockTime pts;
-    for (double t; pull_image(app, deadline, img, pts, t);) {
+    GstClockTime pts, buffer_pts;
+    for (double t; pull_image(app, deadline, img, pts, buffer_pts, t);) {
+      if (by_echo && !std::isnan(wanted) && !answers_request(answers, buffer_pts, wanted)) continue;
       std::lock_guard<std::mutex> g(probes.lock);
       auto it = nearest(probes.frames, pts, static_cast<GstClockTime>(T * GST_SECOND / 8));
       if (it == probes.frames.end() || (last_shown != G_MAXUINT64 && it->second.key <= last_shown)) continue;
@@ -301,7 +317,11 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
   RunResult res;
   int rc = 0;
   const bool warm = play_user(
-      poses, warm_up, T, res, await_frame, [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
+      poses, warm_up, T, res, await_frame,
+      [&](int k) {
+        wanted = pose_azimuth(k);
+        g_object_set(nav, "azimuth", wanted, nullptr);
+      },
       [&](int k, const Image &img, FrameRecord &rec) {
         const std::string path = frames_dir + "/" + std::to_string(k) + ".rgba";
         std::ofstream(path, std::ios::binary)
@@ -320,6 +340,8 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
   }
   std::fflush(stdout);
   gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_bus_set_sync_handler(bus, nullptr, nullptr, nullptr);
+  gst_object_unref(bus);
   gst_object_unref(app);
   gst_object_unref(nav);
   gst_object_unref(depay);

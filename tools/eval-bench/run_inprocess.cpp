@@ -6,6 +6,8 @@
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 
+#include <cmath>
+
 #include "tools/eval-bench/frame_capture.h"
 #include "tools/eval-bench/pipelines.h"
 #include "tools/eval-bench/play_user.h"
@@ -44,9 +46,14 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
   gst_element_set_state(pipe, GST_STATE_PLAYING);
 
   guint64 last_shown = G_MAXUINT64;
+  // The azimuth of the request awaited (NaN: the source's first frame, which
+  // answers none).  A frame is its answer only when volraynav says so by the
+  // frame's echo (frame_capture.h, Answers), and of a newer request id.
+  double wanted = NAN;
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
-    GstClockTime pts;
-    for (double t; pull_image(app, deadline, img, pts, t);) {
+    GstClockTime pts, buffer_pts;
+    for (double t; pull_image(app, deadline, img, pts, buffer_pts, t);) {
+      if (!std::isnan(wanted) && !answers_request(probes.answers, buffer_pts, wanted)) continue;
       std::lock_guard<std::mutex> g(probes.lock);
       const GstClockTime tol = static_cast<GstClockTime>(T * GST_SECOND / 8);
       auto it = nearest(probes.src, pts, tol);
@@ -66,7 +73,10 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
   };
   const bool warm = play_user(
       ctx.scale->poses, ctx.scale->warm_up_requests, T, res, await_frame,
-      [&](int k) { g_object_set(nav, "azimuth", pose_azimuth(k), nullptr); },
+      [&](int k) {
+        wanted = pose_azimuth(k);
+        g_object_set(nav, "azimuth", wanted, nullptr);
+      },
       [&](int k, const Image &img, FrameRecord &rec) {
         score(rec, img, ds.refs[k]);
         rec.pose = k;

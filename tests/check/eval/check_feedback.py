@@ -4,7 +4,8 @@
 balanceenc (two wrong start guesses) and x264, then the steps scenario with 4
 requests per step.  Skipped (77) where the bench cannot make network
 namespaces.  results.json must say feedback, have both start guesses of the
-balanceenc row with frames planned from a TWCC estimate; steps.json must have
+balanceenc row with frames planned from a TWCC estimate, every frame of a row
+its request's answer (bench_check.check_answers); steps.json must have
 every method's run with five steps at the dataset's high, low, middle, 10 % of
 high and high rate, and frames in time order; no namespace of the bench left."""
 import json
@@ -12,7 +13,7 @@ import math
 import os
 import sys
 
-from bench_check import namespaces_left, run_bench, verdict
+from bench_check import check_answers, namespaces_left, run_bench, verdict
 
 
 def run(exe, args, out):
@@ -37,6 +38,7 @@ def check_feedback(out, bad):
         if c is None or not c["available"] or c["shown"] < 1:
             bad.append(f"{name}: {c and c.get('reason')}")
             continue
+        check_answers(name, c, bad)
         if name.startswith("b:"):
             if "estimate" not in c:
                 bad.append(f"{name}: no estimate")
