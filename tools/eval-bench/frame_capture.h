@@ -21,11 +21,11 @@ namespace balance::eval {
 // echo (control/request_latency.h), by the frame's buffer time.  A frame
 // without one is no answer (a repeat, a refinement of a still view, the
 // source's own first frame, a late frame of an older request), however new
-// its frame number or request id.  Frames carry the echo where balancedec
-// made them or GstVolrayMeta came through the encoder and decoder (one
-// process: jpegenc / jpegdec and x264enc / avdec_h264 pass it on); over the
-// kernel link the baselines' frames carry none, and the netns client keys
-// them by the server's request id (netns_roles.h).
+// its frame number or request id.  Only balancedec's frames carry the echo
+// reliably (in the bitstream); the baselines' decoders pass GstVolrayMeta on
+// only for some frames in one process and not at all across the kernel link,
+// so the clients take a baseline's frame by a request id newer than the last
+// shown (netns_roles.h).
 struct Answers {
   std::mutex lock;
   std::map<GstClockTime, double> azimuth;  // buffer PTS at volraynav -> the answered request's azimuth

@@ -47,13 +47,14 @@ void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, 
 
   guint64 last_shown = G_MAXUINT64;
   // The azimuth of the request awaited (NaN: the source's first frame, which
-  // answers none).  A frame is its answer only when volraynav says so by the
-  // frame's echo (frame_capture.h, Answers), and of a newer request id.
+  // answers none).  balancedec's frames are its answer only when volraynav
+  // says so by their echo (frame_capture.h, Answers); the baselines' by a
+  // request id newer than the last shown.
   double wanted = NAN;
   auto await_frame = [&](double deadline, Image &img, FrameRecord &rec, double &shown_at) -> bool {
     GstClockTime pts, buffer_pts;
     for (double t; pull_image(app, deadline, img, pts, buffer_pts, t);) {
-      if (!std::isnan(wanted) && !answers_request(probes.answers, buffer_pts, wanted)) continue;
+      if (pp.balance && !std::isnan(wanted) && !answers_request(probes.answers, buffer_pts, wanted)) continue;
       std::lock_guard<std::mutex> g(probes.lock);
       const GstClockTime tol = static_cast<GstClockTime>(T * GST_SECOND / 8);
       auto it = nearest(probes.src, pts, tol);
