@@ -6,7 +6,11 @@
 #include <cmath>
 #include <sstream>
 
+#include <arpa/inet.h>
 #include <glib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "tools/eval-bench/netns_link.h"
 
@@ -101,11 +105,28 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
   return pp;
 }
 
-std::string loopback_request_properties() { return request_properties("127.0.0.1", kLoopbackRequestPort); }
+std::string loopback_request_properties(int port) { return request_properties("127.0.0.1", port); }
 
-std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth) {
+std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth, int port) {
   return pp.server + " ! balanceshaper name=link rate=" + std::to_string(static_cast<unsigned long long>(bandwidth)) +
-         " ! " + pp.decoder + user_and_sink("127.0.0.1", kLoopbackRequestPort);
+         " ! " + pp.decoder + user_and_sink("127.0.0.1", port);
+}
+
+int free_loopback_port() {
+  // Bound without SO_REUSEADDR / SO_REUSEPORT, so the kernel picks a port that
+  // no socket, reusable or not, holds; closed again for volraysrc to bind.
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return 0;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  int port = 0;
+  if (bind(fd, reinterpret_cast<sockaddr *>(&a), sizeof a) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr *>(&a), &len) == 0)
+    port = ntohs(a.sin_port);
+  close(fd);
+  return port;
 }
 
 double netns_payload_share(bool feedback) {

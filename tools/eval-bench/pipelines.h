@@ -43,13 +43,17 @@ PipelineParts pipeline_parts(const Config &cfg, const Dataset &ds, const Scale &
 
 // In one process: server ! balanceshaper name=link rate=BANDWIDTH ! client.
 // The client is the netns one's user: volraynav (name=nav) asks for each pose
-// over loopback UDP on kLoopbackRequestPort (volraysrc's properties:
-// loopback_request_properties() as pipeline_parts' source_extra) and reports
-// each answered frame's latency in the next request, so balanceenc's delivery
-// loop runs here as it does over the network.
-constexpr int kLoopbackRequestPort = 5110;
-std::string loopback_request_properties();
-std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth);
+// over loopback UDP on `port` (volraysrc's properties:
+// loopback_request_properties(port) as pipeline_parts' source_extra) and
+// reports each answered frame's latency in the next request, so balanceenc's
+// delivery loop runs here as it does over the network.
+std::string loopback_request_properties(int port);
+std::string inprocess_pipeline(const PipelineParts &pp, double bandwidth, int port);
+// A loopback UDP port no socket holds now, for one run's requests.  Not a
+// fixed one: volraysrc binds its request port for reuse (SO_REUSEPORT), so
+// every bench on the machine would share a fixed port and the kernel would
+// hand one user's requests to another bench's volraysrc.  0 if none.
+int free_loopback_port();
 
 // The netns link: ports, the server's volraysrc request properties, and the two
 // pipelines (server in 192.0.2.1's namespace, client in 192.0.2.2's).  Video on

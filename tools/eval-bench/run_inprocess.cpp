@@ -19,9 +19,14 @@ namespace balance::eval {
 void run_inprocess(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunResult &res) {
   const double T = res.latency_target;
   res.rates.push_back({now_s(), res.bandwidth, 0});
-  const PipelineParts pp = pipeline_parts(cfg, ds, *ctx.scale, T, res.bandwidth, loopback_request_properties());
+  const int port = free_loopback_port();
+  if (port == 0) {
+    res.available = false, res.reason = "no free loopback UDP port";
+    return;
+  }
+  const PipelineParts pp = pipeline_parts(cfg, ds, *ctx.scale, T, res.bandwidth, loopback_request_properties(port));
   GError *e = nullptr;
-  GstElement *pipe = gst_parse_launch(inprocess_pipeline(pp, res.bandwidth).c_str(), &e);
+  GstElement *pipe = gst_parse_launch(inprocess_pipeline(pp, res.bandwidth, port).c_str(), &e);
   if (!pipe) {
     res.available = false;
     res.reason = std::string("pipeline: ") + (e ? e->message : "parse error");
