@@ -42,7 +42,6 @@ struct Probes {
   guint last_iteration = 0;
 };
 
-
 // Records a volraynav-latency message in `a`; false for any other message.
 bool record_answer(GstMessage *msg, Answers &a);
 // Whether the frame of buffer time `pts` is volraynav's answer to the request
