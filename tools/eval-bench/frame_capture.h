@@ -22,10 +22,10 @@ namespace balance::eval {
 // without one is no answer (a repeat, a refinement of a still view, the
 // source's own first frame, a late frame of an older request), however new
 // its frame number or request id.  Only balancedec's frames carry the echo
-// reliably (in the bitstream); the baselines' decoders pass GstVolrayMeta on
-// only for some frames in one process and not at all across the kernel link,
-// so the clients take a baseline's frame by a request id newer than the last
-// shown (netns_roles.h).
+// in their bitstream; the baselines' frames carry none across the kernel link
+// (in one process GstVolrayMeta may pass through the encoder and decoder, not
+// relied on), so the clients take a baseline's frame by a request id newer
+// than the last shown (netns_roles.h).
 struct Answers {
   std::mutex lock;
   std::map<GstClockTime, double> azimuth;  // buffer PTS at volraynav -> the answered request's azimuth
