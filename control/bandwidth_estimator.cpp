@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
-// See bandwidth_estimator.h for the math; docs/design/control.md, section 7,
+// See bandwidth_estimator.h for the math; docs/design/bandwidth-estimation.md, section 7,
 // for its sources and measurements.
 #include "control/bandwidth_estimator.h"
 

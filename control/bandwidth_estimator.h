@@ -12,7 +12,7 @@
 // and a configured start value used until feedback arrives.  Only
 // differences within one clock are used.
 //
-// The math, in the order of a TWCC report (docs/design/control.md, section 7,
+// The math, in the order of a TWCC report (docs/design/bandwidth-estimation.md, section 7,
 // states it in full with its measurements):
 //   groups      packets cut into send bursts (packet_groups.h; GCC's packet groups)
 //   capacity    C = median of pooled sum b / sum max(R, S) (capacity_sampler.h;

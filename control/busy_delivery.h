@@ -21,7 +21,7 @@
 // recent_rate(): what arrived over the last `recent_s` of receive time,
 // whatever the queue (GCC's acknowledged bitrate, what its overuse
 // decreases from): a link that shows overuse was delivering all it could.
-// docs/design/control.md, section 7.2.
+// docs/design/bandwidth-estimation.md, section 7.2.
 #pragma once
 
 #include <deque>

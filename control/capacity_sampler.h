@@ -15,7 +15,7 @@
 // taken two or more is a receiver's batched read: no sample.  Lower bounds ("at least this
 // much": an application-limited group, a burst within one tick) enter only
 // above the current rate estimate.  The rules' measurements:
-// docs/design/control.md, section 7.
+// docs/design/bandwidth-estimation.md, section 7.
 #pragma once
 
 #include <cstddef>

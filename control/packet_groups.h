@@ -7,7 +7,7 @@
 // first arrival (packets lost between its first and last send time count as
 // sent through the link), less the packets that a token bucket passed ahead
 // of the link's pace; its receive span R and send span S.  The rules and
-// their measurements: docs/design/control.md, section 7.
+// their measurements: docs/design/bandwidth-estimation.md, section 7.
 #pragma once
 
 #include <cstddef>

@@ -9,7 +9,7 @@
 //   fraction lost p > 0.1:            L <- min(L, B) (1 - p / 2), at most once per 0.3 s
 //   p < 0.02:                         L lifted
 // The estimate is min(B, L), clamped; before any feedback B is the start
-// value.  docs/design/control.md, section 7.
+// value.  docs/design/bandwidth-estimation.md, section 7.
 #pragma once
 
 #include <cstdint>

@@ -13,7 +13,7 @@
 // does not read as overuse), applied to a single burst's lateness.  A link
 // that narrowed by a factor k makes a burst late by (k - 1) b / C, well
 // beyond the stalls of a receiver; `skip` late bursts among `window` leave J
-// at 0.  docs/design/control.md, section 7.
+// at 0.  docs/design/bandwidth-estimation.md, section 7.
 #pragma once
 
 #include <cstddef>

@@ -29,7 +29,7 @@
  * against the bandwidth it measures (`pacing`): a frame within its budget leaves
  * as one burst, spread at `pacing-factor` times the estimate, and a source that
  * sends more than the estimate (a flood of minimal frames) is held to it, the
- * streaming thread waiting (control/pacer.h, docs/design/control.md, section 7.9).
+ * streaming thread waiting (control/pacer.h, docs/design/bandwidth-estimation.md, section 7.9).
  */
 // rtpbalancepay: packs each balance frame (codec/frame_header.h, version 3) into
 // RTP packets so that a lost packet costs only the slices it carried

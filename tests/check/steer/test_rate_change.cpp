@@ -339,7 +339,7 @@ static void converges_from(double factor) {
   const std::vector<Outcome> out = s.play([](int k, const std::vector<Outcome> &) { return k < 20; });
   // The lower bound is the one the estimate is held to from its first second on
   // (0.5 .. 2 of the link, docs/results/bandwidth.md; a request-paced stream
-  // reads about 0.5 after an overuse decrease, docs/design/control.md 7.9);
+  // reads about 0.5 after an overuse decrease, docs/design/bandwidth-estimation.md 7.9);
   // the upper keeps the frames within the link.  The last 10 requests end
   // about 3 s into the session.
   auto near = [&](const Outcome &o) {
