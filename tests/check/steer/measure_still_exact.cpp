@@ -108,8 +108,20 @@ void play(GstElement *p, double limit_s, const std::atomic<gint64> *done = nullp
   gst_element_set_state(p, GST_STATE_NULL);
 }
 
+// gst_parse_launch, exiting on an error: a missing element (the plugins not
+// built, GST_PLUGIN_PATH unset) leaves a partial pipeline that never ends.
+GstElement *launch(const std::string &desc) {
+  GError *e = nullptr;
+  GstElement *p = gst_parse_launch(desc.c_str(), &e);
+  if (e) {
+    std::fprintf(stderr, "%s: %s\n", desc.c_str(), e->message);
+    std::exit(2);
+  }
+  return p;
+}
+
 std::vector<uint8_t> once(const std::string &desc, const char *at) {
-  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  GstElement *p = launch(desc);
   std::vector<uint8_t> out;
   GstElement *e = gst_bin_get_by_name(GST_BIN(p), at);
   GstPad *pad = gst_element_get_static_pad(e, "src");
@@ -170,7 +182,7 @@ int main(int argc, char **argv) {
   }
   const std::string desc = server + caps + " ! balanceenc name=enc latency=" + latency + " bandwidth=" + bw +
                            " ! balanceshaper rate=" + bw + " ! balancedec name=dec" + client;
-  GstElement *p = gst_parse_launch(desc.c_str(), nullptr);
+  GstElement *p = launch(desc);
   GstElement *enc = gst_bin_get_by_name(GST_BIN(p), "enc"), *dec = gst_bin_get_by_name(GST_BIN(p), "dec");
   GstPad *ep = gst_element_get_static_pad(enc, "src"), *dp = gst_element_get_static_pad(dec, "src");
   gst_pad_add_probe(ep, GST_PAD_PROBE_TYPE_BUFFER, on_coded, &r, nullptr);
