@@ -25,6 +25,7 @@ void SessionRegistry::forget(const void *media) {
     gst_object_unref(it->figures.encoder);
     entries_.erase(it);
     counters_.medias_gone++;
+    if (entries_.empty()) emptied_.notify_all();
     return;
   }
 }
@@ -36,6 +37,12 @@ void SessionRegistry::clear() {
     gst_object_unref(e.figures.encoder);
   }
   entries_.clear();
+  emptied_.notify_all();
+}
+
+bool SessionRegistry::wait_until_empty(std::chrono::milliseconds limit) {
+  std::unique_lock<std::mutex> guard(lock_);
+  return emptied_.wait_for(guard, limit, [this] { return entries_.empty(); });
 }
 
 void SessionRegistry::frame(const void *media, const GstStructure *s) {

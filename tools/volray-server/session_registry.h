@@ -8,6 +8,8 @@
 
 #include <gst/gst.h>
 
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <mutex>
 #include <string>
@@ -51,6 +53,11 @@ class SessionRegistry {
   void forget(const void *media);
   // Every entry's references go (the server stops).
   void clear();
+  // Waits until every media is forgotten, at most `limit`; false when some
+  // remain.  A media unprepares on the thread that dropped its session (a
+  // connection's thread of gst-rtsp-server's pool), after the server let it
+  // go: its volraysrc releases its GL context there, before "unprepared".
+  bool wait_until_empty(std::chrono::milliseconds limit);
   // A balanceenc-frame message of `media`'s pipeline.
   void frame(const void *media, const GstStructure *message);
   // The volraysrc of `media` (a new reference) or nullptr.
@@ -68,6 +75,7 @@ class SessionRegistry {
     MediaFigures figures;
   };
   mutable std::mutex lock_;
+  std::condition_variable emptied_;  // notified when entries_ becomes empty
   std::vector<Entry> entries_;
   ServerCounters counters_;
 };

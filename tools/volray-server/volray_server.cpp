@@ -5,6 +5,7 @@
 
 #include <gst/rtsp-server/rtsp-server.h>
 
+#include <chrono>
 #include <map>
 
 #include "tools/volray-server/media_factory.h"
@@ -19,6 +20,9 @@ GST_DEBUG_CATEGORY(volray_server_debug);
 namespace {
 
 const char *kRole = "viewer";
+// How long the server's end waits for its media to unprepare: one takes
+// milliseconds (its pipeline to NULL, its GL context released).
+constexpr std::chrono::milliseconds kUnprepareWait{5000};
 
 // A GstRTSPServer that makes VolrayRtspClients.
 struct ServerPrivate {
@@ -230,6 +234,12 @@ VolrayServer::~VolrayServer() {
     for (const ServerMount &m : impl_->config.mounts)
       gst_rtsp_mount_points_remove_factory(mounts, ("/" + m.name).c_str());
     g_object_unref(mounts);
+    // A closed connection's media unprepares on that connection's pool
+    // thread, which nobody joins: without this wait its volraysrc could still
+    // be in EGL and the driver after the server is gone, as the process
+    // exits.
+    if (!impl_->registry->wait_until_empty(kUnprepareWait))
+      GST_WARNING("media still not unprepared after %lld ms", static_cast<long long>(kUnprepareWait.count()));
   }
   g_clear_object(&impl_->auth);
   g_clear_object(&impl_->server);
