@@ -261,7 +261,10 @@ def run_tcp(args, tmp):
         time.sleep(0.5)
         client = Proc("client-tcp", [os.path.join(PIPELINES, "client-tcp.sh"), "192.0.2.1", "5000"], env, tmp,
                       prefix=ns)
-        procs = [server, client]
+        # The client stops first: a server stopping first closes the socket, the
+        # client's gst-launch ends on that EOS and removes its SIGINT handler, and
+        # the SIGINT then arriving kills it (exit -2).
+        procs = [client, server]
         out_dir = env["OUT_DIR"]
 
         def tcp_frames():
