@@ -162,11 +162,10 @@ static gboolean gst_rtp_balance_pay_set_caps(GstRTPBasePayload *pay, GstCaps *ca
 
 static double monotonic_s() { return static_cast<double>(g_get_monotonic_time()) / G_USEC_PER_SEC; }
 
-// When a packet of `bytes` may go (monotonic seconds; now without pacing or
-// without a TWCC estimate).
-static double pacing_time(GstRtpBalancePay *self, gsize bytes) {
+// Once per frame, under the lock: whether to pace, and a fresh pacer after a
+// property change or a flush.
+static bool pacing_begin_frame(GstRtpBalancePay *self) {
   GstRtpBalancePayPrivate *priv = self->priv;
-  const double now = monotonic_s();
   g_mutex_lock(&priv->lock);
   const bool pacing = priv->pacing;
   if (priv->config_changed) {
@@ -176,10 +175,13 @@ static double pacing_time(GstRtpBalancePay *self, gsize bytes) {
     priv->config_changed = false;
   }
   g_mutex_unlock(&priv->lock);
-  if (!pacing) return now;
-  const balance::LinkReport r = priv->feedback.report(now);
-  const double rate = std::strcmp(r.source, "twcc") == 0 ? r.bandwidth_Bps : 0.0;
-  return priv->pacer.schedule(static_cast<double>(bytes), now, rate);
+  return pacing;
+}
+
+// The TWCC estimate the pacer holds the packets to (0: none yet, no pacing).
+static double pacing_rate(GstRtpBalancePay *self, double now) {
+  const balance::LinkReport r = self->priv->feedback.report(now);
+  return std::strcmp(r.source, "twcc") == 0 ? r.bandwidth_Bps : 0.0;
 }
 
 // Waits until `when` (monotonic seconds); false when flushing.
@@ -243,6 +245,10 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
   // wait, what is collected is pushed.
   GstBufferList *list = gst_buffer_list_new_sized(packets.size());
   GstFlowReturn ret = GST_FLOW_OK;
+  // The settings once per frame; the estimate once per frame and after each
+  // wait (it only changes when feedback arrives, which takes time).
+  const bool pacing = pacing_begin_frame(self);
+  double rate = pacing ? pacing_rate(self, monotonic_s()) : 0.0;
   for (size_t i = 0; i < packets.size() && ret == GST_FLOW_OK; ++i) {
     GstBuffer *out = gst_rtp_base_payload_allocate_output_buffer(pay, packets[i].size(), 0, 0);
     {
@@ -257,8 +263,9 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
     if (GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DELTA_UNIT))
       GST_BUFFER_FLAG_SET(out, GST_BUFFER_FLAG_DELTA_UNIT);
     // TWCC counts the payload: the estimate is in payload bytes per second.
-    const double when = pacing_time(self, packets[i].size());
-    if (when > monotonic_s()) {
+    const double now = monotonic_s();
+    const double when = pacing ? self->priv->pacer.schedule(static_cast<double>(packets[i].size()), now, rate) : now;
+    if (when > now) {
       if (gst_buffer_list_length(list) > 0) {
         ret = gst_rtp_base_payload_push_list(pay, list);
         list = gst_buffer_list_new_sized(packets.size() - i);
@@ -268,6 +275,7 @@ static GstFlowReturn gst_rtp_balance_pay_handle_buffer(GstRTPBasePayload *pay, G
         gst_buffer_unref(out);
         break;
       }
+      if (pacing) rate = pacing_rate(self, monotonic_s());  // feedback may have come while waiting
     }
     gst_buffer_list_add(list, out);
   }
