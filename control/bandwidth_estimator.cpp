@@ -82,14 +82,21 @@ void BandwidthEstimator::observe_rtt(double rtt) {
 
 void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count, double now) {
   if (!packets || count == 0 || !finite(now)) return;
-  const PacketReport report = group_packets(packets, count, cfg_.train_gap_s, cfg_.clock_resolution_s);
-  // The link answered: the silence clock restarts before anything is compared.
-  heard(now);
   // The rate a burst's own transmission time is measured against: the
   // capacity estimate, or the estimate B while there is none.  Not B itself:
   // after a decrease B sits below the link on purpose, and bursts measured
   // against it would read as early, a pause in the stream as a growing queue.
   const double ref = capacity_.empty() ? rate_.estimate() : capacity_.capacity();
+  GroupingRule rule;
+  rule.train_gap_s = cfg_.train_gap_s;
+  rule.resolution_s = cfg_.clock_resolution_s;
+  rule.ref_Bps = ref;
+  rule.base_owd_s = base_.base();
+  rule.queue_margin_s = jitter_.jitter_s();
+  const GroupTail previous = tail_;
+  const PacketReport report = group_packets(packets, count, rule, &previous, &tail_);
+  // The link answered: the silence clock restarts before anything is compared.
+  heard(now);
   // What a probe may return to: the capacity estimate's recent peak,
   // forgotten with the time constant kProbeMemory_s.
   if (have_report_) probe_ceiling_ *= std::exp(-std::max(0.0, now - last_report_s_) / kProbeMemory_s);
@@ -113,6 +120,14 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
   Delivered delivered;
   double busy_rate = 0.0;
   for (const PacketGroup &g : report.groups) {
+    // The rest of a group that the report before measured: its bytes were
+    // delivered, but its first packet's delay is its own frame's queue and
+    // its span a fraction of the burst's.
+    if (g.continued) {
+      const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes, true);
+      if (busy > 0.0) busy_rate = busy;
+      continue;
+    }
     base_.observe(g.owd_first, g.first_sent_bytes, now);
     delay_.observe(g, ref);
     const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes,

@@ -151,6 +151,7 @@ class BandwidthEstimator {
   bool have_report_ = false;
   double last_report_s_ = 0.0;
   double probe_ceiling_ = 0.0;  // the capacity estimate's recent peak
+  GroupTail tail_;              // the reports' latest-sent received packet, for a report that cut a group
 };
 
 }  // namespace balance

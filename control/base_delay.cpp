@@ -25,6 +25,8 @@ void BaseDelay::observe(double owd, double first_bytes, double now) {
   have_owd_ = true;
 }
 
+double BaseDelay::base() const { return owd_.empty() ? NAN : owd_.front().second; }
+
 double BaseDelay::queue() const {
   if (!have_owd_ || owd_.empty()) return 0.0;
   const double q = last_owd_ - owd_.front().second;

@@ -24,6 +24,8 @@ class BaseDelay {
   void observe(double owd, double first_bytes, double now);
   // q in seconds, >= 0 (0 before any group).
   double queue() const;
+  // The base one-way delay (the clock difference's), NaN before any group.
+  double base() const;
 
  private:
   double window_s_, timeout_s_;

@@ -53,10 +53,23 @@ PacketGroup make_group(const std::vector<PacketFeedback> &rx, size_t start, size
     g.recv_last = std::max(g.recv_last, rx[j].recv_s);
     total += rx[j].bytes;
   }
-  // Packets lost in the middle of the group occupied the link too: random
-  // loss after the bottleneck must not read as less capacity.
-  auto it = std::upper_bound(lost.begin(), lost.end(), rx[start], by_send);
-  for (; it != lost.end() && it->send_s < g.send_last; ++it) total += it->bytes;
+  // A packet lost alone in the middle of the group occupied the link too:
+  // random loss after the bottleneck must not read as less capacity.  Two
+  // or more lost in a row are a queue that overflowed in front of the link
+  // (drop-tail drops runs): they never reached it, and counted they made a
+  // burst that overflowed a 60 kB/s link's queue read as ten times the link.
+  auto begin = std::upper_bound(lost.begin(), lost.end(), rx[start], by_send);
+  auto stop = begin;
+  while (stop != lost.end() && stop->send_s < g.send_last) ++stop;
+  // Whether no received packet of the group was sent between a and b.
+  auto adjacent = [&](const PacketFeedback &a, const PacketFeedback &b) {
+    auto r = std::upper_bound(rx.begin() + start, rx.begin() + end, a, by_send);
+    return r == rx.begin() + end || !(r->send_s < b.send_s);
+  };
+  for (auto it = begin; it != stop; ++it) {
+    const bool run = (it != begin && adjacent(*(it - 1), *it)) || (it + 1 != stop && adjacent(*it, *(it + 1)));
+    if (!run) total += it->bytes;
+  }
   g.received_bytes = total;
   g.first_arrival_bytes = first_bytes;
   g.bytes = total - first_bytes;
@@ -91,7 +104,23 @@ PacketGroup make_group(const std::vector<PacketFeedback> &rx, size_t start, size
 
 }  // namespace
 
-PacketReport group_packets(const PacketFeedback *packets, size_t count, double train_gap_s, double res) {
+bool joins_group(const PacketFeedback &before, const PacketFeedback &p, double group_first_recv,
+                 const GroupingRule &rule) {
+  const double send_gap = p.send_s - before.send_s;
+  if (send_gap <= rule.train_gap_s) return true;
+  const double ref = rule.ref_Bps, res = rule.resolution_s;
+  if (!(ref > 0.0) || !std::isfinite(rule.base_owd_s)) return false;
+  if (p.recv_s - group_first_recv > rule.max_burst_s) return false;
+  const double packet_s = std::max(before.bytes, p.bytes) / ref;
+  const double queued = (before.recv_s - before.send_s) - rule.base_owd_s;
+  const double arrival_gap = p.recv_s - before.recv_s;
+  return send_gap <= 1.5 * packet_s && queued >= send_gap + 2.0 * res + rule.queue_margin_s &&
+         arrival_gap <= 1.5 * p.bytes / ref + 2.0 * res;
+}
+
+PacketReport group_packets(const PacketFeedback *packets, size_t count, const GroupingRule &rule,
+                           const GroupTail *previous, GroupTail *tail) {
+  const double res = rule.resolution_s;
   std::vector<PacketFeedback> rx, lost_pk;
   rx.reserve(count);
   size_t lost = 0;
@@ -108,11 +137,24 @@ PacketReport group_packets(const PacketFeedback *packets, size_t count, double t
   r.loss_fraction = static_cast<double>(lost) / count;
   std::sort(rx.begin(), rx.end(), by_send);
   std::sort(lost_pk.begin(), lost_pk.end(), by_send);
+  if (tail && previous) *tail = *previous;
+  if (rx.empty()) return r;
+  // The first packet may continue the previous report's last group.
+  const bool continued = previous && previous->valid && previous->last.send_s < rx.front().send_s &&
+                         joins_group(previous->last, rx.front(), previous->group_first_recv, rule);
+  double group_first_recv = continued ? previous->group_first_recv : rx.front().recv_s;
   size_t start = 0;
   for (size_t i = 1; i <= rx.size(); ++i) {
-    if (i < rx.size() && rx[i].send_s - rx[i - 1].send_s <= train_gap_s) continue;
+    if (i < rx.size() && joins_group(rx[i - 1], rx[i], group_first_recv, rule)) continue;
     r.groups.push_back(make_group(rx, start, i, lost_pk, res));
+    if (i < rx.size()) group_first_recv = rx[i].recv_s;
     start = i;
+  }
+  r.groups.front().continued = continued;
+  if (tail && !(tail->valid && tail->last.send_s >= rx.back().send_s)) {
+    tail->valid = true;
+    tail->last = rx.back();
+    tail->group_first_recv = group_first_recv;
   }
   return r;
 }

@@ -28,7 +28,11 @@
 // frames would keep one phase against the 250 us grid, which real ones do not); its TWCC report reaches the
 // sender back_s after the frame's last packet arrived (feedback on the RTP
 // marker bit, GStreamer's default), and is applied to the estimator before
-// the first frame sent after it.
+// the first frame sent after it.  With `pacer` set, the frame's packets of
+// `packet_bytes` leave when rtpbalancepay's pacer (control/pacer.h) lets them,
+// against the estimate; with `cut_last`, a report ends before the frame's
+// last packet, which the next report carries (TWCC feedback on a timer cuts
+// frames anywhere).
 #pragma once
 
 #include <algorithm>
@@ -39,6 +43,7 @@
 #include <vector>
 
 #include "control/bandwidth_estimator.h"
+#include "control/pacer.h"
 
 namespace linksim {
 
@@ -147,21 +152,26 @@ class Session {
     f.reports_before = reports_applied_;
     f.overuse_before = est_.overuse_events();
     Report r;
-    double last = t, sent = 0.0;
+    double last = t, sent = 0.0, last_but_one = t;
     bytes = std::max(bytes, 1.0);
     for (int i = 0; sent < bytes; ++i) {
-      const uint32_t b = static_cast<uint32_t>(std::min(1200.0, std::ceil(bytes - sent)));
+      const uint32_t b = static_cast<uint32_t>(std::min(packet_bytes, std::ceil(bytes - sent)));
+      double at = t + i * 10e-6;
+      if (pacer) at = std::max(at, pacer->schedule(b, at, f.planned));
       double arrival;
-      r.packets.push_back(link_.send(t + i * 10e-6, b, &arrival));
-      if (std::isfinite(arrival)) last = std::max(last, arrival);
+      r.packets.push_back(link_.send(at, b, &arrival));
+      if (std::isfinite(arrival)) last_but_one = last, last = std::max(last, arrival);
       sent += b;
     }
     f.bytes = sent;
     f.latency_s = last - t;
-    r.at = last + back_s;
-    // Reports travel in order (a later frame's report cannot overtake).
-    if (!reports_.empty()) r.at = std::max(r.at, reports_.back().at);
-    reports_.push_back(std::move(r));
+    if (cut_last && r.packets.size() > 1) {
+      Report head;
+      head.packets.assign(r.packets.begin(), r.packets.end() - 1);
+      r.packets.erase(r.packets.begin(), r.packets.end() - 1);
+      queue_report(std::move(head), last_but_one + back_s);
+    }
+    queue_report(std::move(r), last + back_s);
     frames_.push_back(f);
     return frames_.back();
   }
@@ -175,6 +185,9 @@ class Session {
   }
 
   const std::vector<Frame> &frames() const { return frames_; }
+  balance::Pacer *pacer = nullptr;
+  double packet_bytes = 1200.0;
+  bool cut_last = false;
   double back_s = 0.010;
   double send_jitter_s = 0.002;
   double swap_p = 0.0;
@@ -189,6 +202,11 @@ class Session {
   Link &link_;
   double interval_;
   double uniform() { return std::uniform_real_distribution<double>(0.0, 1.0)(rng_); }
+  // Reports travel in order (a later frame's report cannot overtake).
+  void queue_report(Report r, double at) {
+    r.at = reports_.empty() ? at : std::max(at, reports_.back().at);
+    reports_.push_back(std::move(r));
+  }
 
   double next_t_ = 0.0;
   size_t reports_applied_ = 0;

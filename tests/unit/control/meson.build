@@ -18,6 +18,8 @@ control_tests = {
   'control_floor_calibration' : 'test_floor_calibration.cpp',
   'control_pacer' : 'test_pacer.cpp',
   'control_busy_delivery' : 'test_busy_delivery.cpp',
+  'control_bandwidth_paced' : 'test_bandwidth_paced.cpp',
+  'control_packet_groups' : 'test_packet_groups.cpp',
 }
 foreach name, src : control_tests
   test(name,

@@ -80,17 +80,17 @@ TEST(PacketGroups, BatchedReadInsideAGroup) {
   // the other three within one tick.
   std::vector<PacketFeedback> p;
   for (int i = 0; i < 6; ++i) p.push_back({1200, 0.0006 * i, 0.010 + 0.0006 * i, false});
-  PacketReport clean = group_packets(p.data(), p.size(), 0.002, 250e-6);
+  PacketReport clean = group_packets(p.data(), p.size(), GroupingRule{});
   ASSERT_EQ(clean.groups.size(), 1u);
   EXPECT_FALSE(clean.groups[0].batched);
   for (int i = 3; i < 6; ++i) p[i].recv_s = 0.0322 + 0.00002 * i;
-  PacketReport stalled = group_packets(p.data(), p.size(), 0.002, 250e-6);
+  PacketReport stalled = group_packets(p.data(), p.size(), GroupingRule{});
   ASSERT_EQ(stalled.groups.size(), 1u);
   EXPECT_TRUE(stalled.groups[0].batched);
   // Packets sent back to back and received within a tick after a gap (a
   // link that queued them) are no batched read: their send spacing was no wider.
   for (int i = 0; i < 6; ++i) p[i] = {1200, 0.00001 * i, i < 3 ? 0.010 + 0.0006 * i : 0.0322, false};
-  EXPECT_FALSE(group_packets(p.data(), p.size(), 0.002, 250e-6).groups[0].batched);
+  EXPECT_FALSE(group_packets(p.data(), p.size(), GroupingRule{}).groups[0].batched);
 }
 
 }  // namespace
