@@ -29,6 +29,22 @@ bool batched_read(const std::vector<PacketFeedback> &rx, size_t start, size_t en
     }
     if (m - j >= 2 && hi - lo >= 2.0 * res) return true;
   }
+  // The burst's tail read at once after a stall: from some arrival on, all
+  // within one tick, after a receive gap of four ticks or more and more than
+  // three times any gap before it (two gaps before it at least: with fewer, a
+  // token bucket's pair and one packet at the link's pace look the same).  A
+  // narrower link spreads every packet of the burst, not the tail; counted,
+  // one 20 ms stall before a 2 MB/s burst's last packets made the link read
+  // 0.35 of itself (an overuse decrease from the stretched burst).
+  const size_t n = by_recv.size();
+  double before = 0.0;
+  for (size_t i = 1; i < n; ++i) {
+    const double gap = by_recv[i]->recv_s - by_recv[i - 1]->recv_s;
+    if (i >= 3 && gap >= 4.0 * res && gap > 3.0 * before + 2.0 * res &&
+        by_recv[n - 1]->recv_s - by_recv[i]->recv_s < res)
+      return true;
+    before = std::max(before, gap);
+  }
   return false;
 }
 

@@ -66,7 +66,10 @@ struct PacketGroup {
   // sent two ticks or more apart.  No link compresses packets below their
   // send spacing after it idled (no queue is left to compress them), so the
   // receiver was away and read what arrived meanwhile at once: R is the
-  // stall's, not the link's.
+  // stall's, not the link's.  So is a tail read within one tick after a
+  // receive gap of four ticks or more and more than three times any gap
+  // before it (a receiver away before the burst's last packets; a narrower
+  // link spreads them all).
   bool batched = false;
   // Its first packet was queued behind the last packet of the report before
   // (a report that cut a frame): the rest of a group already measured, whose

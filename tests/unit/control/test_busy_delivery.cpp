@@ -87,10 +87,20 @@ TEST(PacketGroups, BatchedReadInsideAGroup) {
   PacketReport stalled = group_packets(p.data(), p.size(), GroupingRule{});
   ASSERT_EQ(stalled.groups.size(), 1u);
   EXPECT_TRUE(stalled.groups[0].batched);
-  // Packets sent back to back and received within a tick after a gap (a
-  // link that queued them) are no batched read: their send spacing was no wider.
+  // A burst sent back to back whose tail came within one tick after a gap
+  // more than three times any before it: the receiver was away before the
+  // tail (a FIFO link spreads the tail as it spread the head).
   for (int i = 0; i < 6; ++i) p[i] = {1200, 0.00001 * i, i < 3 ? 0.010 + 0.0006 * i : 0.0322, false};
+  EXPECT_TRUE(group_packets(p.data(), p.size(), GroupingRule{}).groups[0].batched);
+  // So is its last packet alone after such a gap.
+  for (int i = 0; i < 6; ++i) p[i] = {1200, 0.00001 * i, i < 5 ? 0.010 + 0.0006 * i : 0.0332, false};
+  EXPECT_TRUE(group_packets(p.data(), p.size(), GroupingRule{}).groups[0].batched);
+  // A narrower link spreads every packet: no stall.
+  for (int i = 0; i < 6; ++i) p[i] = {1200, 0.00001 * i, 0.010 + 0.004 * i, false};
   EXPECT_FALSE(group_packets(p.data(), p.size(), GroupingRule{}).groups[0].batched);
+  // A token bucket's pair, then one packet at a slow link's pace: no stall.
+  for (int i = 0; i < 3; ++i) p[i] = {1200, 0.00001 * i, i < 2 ? 0.010 : 0.014, false};
+  EXPECT_FALSE(group_packets(p.data(), 3, GroupingRule{}).groups[0].batched);
 }
 
 }  // namespace
