@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace balance {
 
@@ -41,6 +42,7 @@ BandwidthConfig sanitize(BandwidthConfig c) {
   if (!(c.stream_timeout_s > 0.0)) c.stream_timeout_s = 2.0;
   if (!(c.drain_horizon_s > 0.0)) c.drain_horizon_s = 0.5;
   if (!(c.start_latency_s >= 0.0) || !finite(c.start_latency_s)) c.start_latency_s = 0.0;
+  if (!(c.packet_overhead_bytes >= 0.0 && c.packet_overhead_bytes <= 65535.0)) c.packet_overhead_bytes = 0.0;
   return c;
 }
 
@@ -82,6 +84,21 @@ void BandwidthEstimator::observe_rtt(double rtt) {
 
 void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count, double now) {
   if (!packets || count == 0 || !finite(now)) return;
+  // The link carries payload + overhead per packet: samples in link bytes
+  // do not change with the packet sizes (60-byte packets of minimal frames
+  // are half overhead on an Ethernet link, 1380-byte ones 4 %).
+  std::vector<PacketFeedback> on_link;
+  if (cfg_.packet_overhead_bytes > 0.0) {
+    constexpr double kKeep = 31.0 / 32.0;
+    const auto overhead = static_cast<uint32_t>(std::lround(cfg_.packet_overhead_bytes));
+    on_link.assign(packets, packets + count);
+    for (PacketFeedback &p : on_link) {
+      share_payload_ = share_payload_ * kKeep + p.bytes;
+      share_packets_ = share_packets_ * kKeep + 1.0;
+      p.bytes += overhead;
+    }
+    packets = on_link.data();
+  }
   // The rate a burst's own transmission time is measured against: the
   // capacity estimate, or the estimate B while there is none.  Not B itself:
   // after a decrease B sits below the link on purpose, and bursts measured
@@ -287,6 +304,17 @@ double BandwidthEstimator::bandwidth(double now) const {
   const double m = range_.clamp(rate_.estimate() * drain);
   if (w >= 1.0) return m;
   return range_.clamp(std::exp(w * std::log(m) + (1.0 - w) * std::log(rate_.start())));
+}
+
+double BandwidthEstimator::payload_share() const {
+  if (!(cfg_.packet_overhead_bytes > 0.0) || !(share_packets_ > 0.0)) return 1.0;
+  const double link = share_payload_ + share_packets_ * cfg_.packet_overhead_bytes;
+  return link > 0.0 ? share_payload_ / link : 1.0;
+}
+
+LinkEstimate BandwidthEstimator::estimate(double now) const {
+  const double b = rate_.measured() ? range_.clamp(bandwidth(now) * payload_share()) : bandwidth(now);
+  return {b, latency(now)};
 }
 
 double BandwidthEstimator::queue_delay(double now) const { return base_.queue() * confidence(now); }

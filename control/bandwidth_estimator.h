@@ -83,6 +83,12 @@ struct BandwidthConfig {
   double base_window_s = 10.0;    // of the base delay
   double stream_timeout_s = 2.0;  // a longer pause restarts the delay trend
   double drain_horizon_s = 0.5;   // a standing queue drains with this time constant
+  // What the link carries per TWCC packet beyond the payload TWCC counts
+  // (IP, UDP, RTP and its extensions): TWCC's samples are taken in link
+  // bytes, payload + this, and estimate() answers in payload bytes at the
+  // recent packets' payload share (see payload_share()).  0: payload bytes
+  // throughout.
+  double packet_overhead_bytes = 0.0;
   DelayGradientConfig delay;
 };
 
@@ -106,7 +112,13 @@ class BandwidthEstimator {
   bool latency_measured() const { return have_rtt_; }
   // 1 while feedback is recent, falling to 0 through silence; 0 before any.
   double confidence(double now_s) const;
-  LinkEstimate estimate(double now_s) const { return {bandwidth(now_s), latency(now_s)}; }
+  // In payload bytes: bandwidth() (link bytes where packet_overhead_bytes is
+  // set) times payload_share() once measured, the start value before.
+  LinkEstimate estimate(double now_s) const;
+  // The payload share of the link bytes of the recent TWCC packets,
+  // sum s / sum (s + o) over the packets with weights 31/32 per later packet
+  // (about the last 32); 1 without an overhead o or before any packet.
+  double payload_share() const;
   // Feedback that moved the estimate's basis: capacity samples, entered lower
   // bounds, overuse decreases and loss limits.
   uint64_t samples() const { return capacity_.samples() + rate_.decreases(); }
@@ -150,8 +162,9 @@ class BandwidthEstimator {
   double transport_queue_s_ = 0.0;  // from the latest transport report
   bool have_report_ = false;
   double last_report_s_ = 0.0;
-  double probe_ceiling_ = 0.0;  // the capacity estimate's recent peak
-  GroupTail tail_;              // the reports' latest-sent received packet, for a report that cut a group
+  double probe_ceiling_ = 0.0;                        // the capacity estimate's recent peak
+  double share_payload_ = 0.0, share_packets_ = 0.0;  // decayed sums of payload bytes and packets
+  GroupTail tail_;  // the reports' latest-sent received packet, for a report that cut a group
 };
 
 }  // namespace balance

@@ -35,10 +35,26 @@ struct SentRecord {
 
 }  // namespace
 
+// What IPv4 (20 bytes), UDP (8), the RTP header (12) and the TWCC header
+// extension (8) add to the payload that TWCC counts per packet: the estimate
+// is measured in the bytes a link carries, so that a stream whose packets
+// change size (minimal frames of 60-byte packets, half overhead, then 1.4 kB
+// ones) does not read as a link whose rate changes.  Links that count more
+// (IPv6, an Ethernet header under tc) differ by 14-20 bytes a packet.
+namespace {
+constexpr double kPacketOverhead = 48.0;
+
+BandwidthConfig link_config() {
+  BandwidthConfig c;
+  c.packet_overhead_bytes = kPacketOverhead;
+  return c;
+}
+}  // namespace
+
 // Everything the estimate is made of, shared with the RTCP signal handler.
 struct LinkFeedback::State {
   mutable std::mutex lock;
-  BandwidthEstimator estimator;
+  BandwidthEstimator estimator{link_config()};
   double start_bandwidth = -1.0;
   const char *source = "property";
   std::deque<SentRecord> sent;
@@ -120,7 +136,7 @@ void LinkFeedback::State::on_twcc(const GstStructure *s, double now) {
   GST_LOG(
       "%p twcc at %.6f: %zu packets, estimate %.0f B/s, capacity %.0f B/s, queue %.4f s, state %d, %" G_GUINT64_FORMAT
       " overuses",
-      static_cast<void *>(this), now, fb.size(), estimator.bandwidth(now), estimator.capacity(),
+      static_cast<void *>(this), now, fb.size(), estimator.estimate(now).bandwidth_Bps, estimator.capacity(),
       estimator.queue_delay(now), static_cast<int>(estimator.delay_state()), estimator.overuse_events());
 }
 

@@ -3,11 +3,13 @@
 // runs joins into one group while its packets queue at the link; idle
 // packets, and frames further apart than 1.5 packets' time, do not; a
 // report that cut a group marks the rest as continued; a run of losses
-// counts as dropped before the link, a packet lost alone as sent through it.
+// counts as dropped before the link, a packet lost alone as sent through it;
+// with a per-packet overhead the estimate does not change with the packet size.
 #include <gtest/gtest.h>
 
 #include <vector>
 
+#include "control/bandwidth_estimator.h"
 #include "control/packet_groups.h"
 
 using namespace balance;
@@ -96,4 +98,37 @@ TEST(PacketGroups, RunsOfLossesAreDroppedBeforeTheLink) {
   ASSERT_EQ(r.groups.size(), 1u);
   // Received 4 packets (one of them the first arrival), plus the lone loss.
   EXPECT_DOUBLE_EQ(r.groups[0].received_bytes, 5 * 580.0);
+}
+
+// With a per-packet overhead the samples are in link bytes and the estimate
+// in payload bytes at the recent packets' payload share: bursts of 1152-byte
+// and of 52-byte payloads through the same 60 kB/s link read the same link.
+TEST(PacketOverhead, LinkBytesDoNotChangeWithThePacketSize) {
+  BandwidthConfig c;
+  c.packet_overhead_bytes = 48.0;
+  c.start_bandwidth_Bps = 60e3;
+  BandwidthEstimator e(c);
+  EXPECT_DOUBLE_EQ(e.payload_share(), 1.0);
+  double t = 0.0, free = 0.0;
+  auto burst = [&](uint32_t payload, int n) {
+    std::vector<PacketFeedback> p;
+    for (int i = 0; i < n; ++i) {
+      free = std::max(free, t) + (payload + 48.0) / kLink;
+      PacketFeedback f;
+      f.bytes = payload;
+      f.send_s = t + i * 10e-6;
+      f.recv_s = std::floor((free + kBase) / 250e-6) * 250e-6;
+      p.push_back(f);
+    }
+    t += 0.15;
+    e.on_packets(p, t);
+  };
+  for (int k = 0; k < 10; ++k) burst(1152, 5);
+  EXPECT_NEAR(e.capacity() / kLink, 1.0, 0.05);
+  EXPECT_NEAR(e.payload_share(), 1152.0 / 1200.0, 0.01);
+  EXPECT_NEAR(e.estimate(t).bandwidth_Bps / (kLink * 1152.0 / 1200.0), 1.0, 0.06);
+  for (int k = 0; k < 20; ++k) burst(52, 40);
+  EXPECT_NEAR(e.capacity() / kLink, 1.0, 0.05);
+  EXPECT_NEAR(e.payload_share(), 0.52, 0.01);
+  EXPECT_NEAR(e.estimate(t).bandwidth_Bps / (kLink * 0.52), 1.0, 0.06);
 }
