@@ -147,6 +147,7 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     }
     base_.observe(g.owd_first, g.first_sent_bytes, now);
     delay_.observe(g, ref);
+    delivered.fresh = true;
     const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes,
                                       base_.queue() > kBusyQueue_s + jitter_.jitter_s());
     if (busy > 0.0) busy_rate = busy;
@@ -190,6 +191,12 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
 }
 
 void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_overuse, double gamma, double now) {
+  // Only the rest of a group the report before measured: the detector, the
+  // queue and the capacity have nothing new, and acting on the old state
+  // again would compound its decrease report after report (single packets
+  // of minimal frames behind a standing queue, a report every 2 ms, read
+  // 0.78 of a 60 kB/s tbf link).
+  if (!delivered.fresh) return;
   state_ = delay_.state();
   // The trendline lags (20 groups are a second at frame rate): once the
   // standing queue it saw growing is gone, there is nothing left to drain.

@@ -139,6 +139,7 @@ class BandwidthEstimator {
     double bytes = 0.0, span = 0.0;
     bool multi = false;  // the report had a group of two packets or more
     bool busy = false;   // a busy link's delivery rate entered the samples
+    bool fresh = false;  // a group of its own reached the delay detector (not only the rest of one)
   };
   void heard(double now_s);
   void observe_rtt(double rtt_s);
