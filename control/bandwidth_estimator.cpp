@@ -161,6 +161,17 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
       jitter_.observe(R - std::max(S, g.bytes / ref));
       continue;
     }
+    // Read in under a quarter of the time the link needs for it at the
+    // capacity estimate (and two ticks), its first packet late by more than
+    // that: it waited in the receiver's socket while the rest arrived, and
+    // was read with them after a stall (a link four times wider would bring
+    // the first packet on time).  No sample: as a sender-paced lower bound,
+    // or three in a row as a wider link, such bursts restarted the capacity
+    // at 17-57 times a 2 MB/s link with a heavily loaded receiver.
+    if (!capacity_.empty() && R + 2.0 * res < 0.25 * g.bytes / ref && base_.queue() > 0.25 * g.bytes / ref) {
+      jitter_.observe(R - std::max(S, g.bytes / ref));
+      continue;
+    }
     if (S >= res && R + res < kPacedMargin * S) {
       // The link did not visibly spread what the sender spread.
       capacity_.add(g.bytes / std::max(span, res), true, estimate);
