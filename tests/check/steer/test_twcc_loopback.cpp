@@ -415,15 +415,11 @@ static void shaped_bounds(double rate, double start_factor, const char *source, 
   fail_unless(!r.msgs.empty() && r.at.back() >= run_s, "%s: the run ended after %zu frames", what, r.msgs.size());
   const Bounds b = estimate_bounds(r, rate, what);
   fail_unless(b.frames >= 10, "%s: %zu frames from 1 s on", what, b.frames);
-  // With the stalling receiver on the wide link a burst stalled before its
-  // last packet or two still reads as a narrower link now and then, and the
-  // estimate needs a few frames to come back (a dip to 0.37 .. 0.46 of the
-  // link between 0.5 and 2 s, then 0.93 .. 0.97): the bound is not met there,
-  // and what is asserted is no collapse, 55 % of the frames within 0.5 .. 2
-  // from 1 s on, and the median within 30 % from 4 s on (measured over 11
-  // runs: 62 .. 100 % and 4.5 .. 8.8 %; docs/results/bandwidth.md).
-  const bool lenient = stall && rate > 1e6;
-  const double in1 = lenient ? 0.55 : 0.95, in4 = lenient ? 0.0 : 0.9;
+  // The bounds for every case, the stalling receivers included:
+  // 95 % of the frames from 1 s on within 0.5 .. 2 of the link, and from 4 s
+  // on the median within 30 % with 90 % of the frames (a burst whose tail a
+  // stalled receiver read at once is no sample, control/packet_groups.h).
+  const double in1 = 0.95, in4 = 0.9;
   fail_unless(b.in1 >= in1, "%s: %.1f %% of the frames from 1 s on within 0.5 .. 2 of the link (%.2f .. %.2f)", what,
               100 * b.in1, b.min1, b.max1);
   fail_unless(b.med4 <= 0.3 && b.in4 >= in4, "%s: from 4 s on median error %.1f %%, %.1f %% of the frames within 30 %%",
