@@ -31,7 +31,10 @@
 // feels back-pressure exactly as from a full socket), then queues the buffer; a
 // wake-up later than finish_i by w holds upstream w too long, so the next
 // arrival counts from w earlier (arrival_i = now - w_{i-1}): a queue in front
-// stays back to back, and the link passes `rate` whatever the wake-ups; a
+// stays back to back, and the link passes `rate` whatever the wake-ups.  Only
+// an arrival within kBackToBack of that wake-up was held back (it waited
+// behind the held buffer); a later one finds the link as it is (counted from
+// w earlier it left up to w before its time: 2000 B at 20 kB/s in 96 ms); a
 // source-pad task pushes it at out_i.  Serialized events keep their place in the
 // queue.  rate = 0 means unlimited.  `rate` and `delay` may change in PLAYING; each
 // buffer reads them once.
@@ -50,6 +53,8 @@ GST_DEBUG_CATEGORY_STATIC(gst_balance_shaper_debug);
 namespace {
 
 using Clock = std::chrono::steady_clock;
+// An arrival this soon after the last wait ended was held back by it.
+constexpr Clock::duration kBackToBack = std::chrono::milliseconds(2);
 
 enum { PROP_0, PROP_RATE, PROP_DELAY, PROP_BYTES, PROP_BUFFERS };
 constexpr guint64 DEFAULT_RATE = 0;   // bytes per second, 0 = unlimited
@@ -71,6 +76,7 @@ struct GstBalanceShaperPrivate {
   GstFlowReturn last_flow = GST_FLOW_OK;
   Clock::time_point link_free{};
   Clock::duration woke_late{};  // the last wait's lateness past its finish
+  Clock::time_point woke_at{};  // when the last wait ended
   guint64 bytes = 0, buffers = 0;
 };
 
@@ -124,7 +130,8 @@ static GstFlowReturn gst_balance_shaper_chain(GstPad *, GstObject *parent, GstBu
     return priv->last_flow;
   }
   const Clock::time_point now = Clock::now();
-  const Clock::time_point start = std::max(now - priv->woke_late, priv->link_free);
+  const bool held_back = now - priv->woke_at < kBackToBack;
+  const Clock::time_point start = std::max(held_back ? now - priv->woke_late : now, priv->link_free);
   const auto busy =
       rate == 0
           ? Clock::duration::zero()
@@ -132,7 +139,8 @@ static GstFlowReturn gst_balance_shaper_chain(GstPad *, GstObject *parent, GstBu
   const Clock::time_point finish = start + busy;
   priv->link_free = finish;
   priv->cond.wait_until(guard, finish, [priv] { return priv->flushing; });
-  priv->woke_late = std::max(Clock::duration::zero(), Clock::now() - finish);
+  priv->woke_at = Clock::now();
+  priv->woke_late = std::max(Clock::duration::zero(), priv->woke_at - finish);
   if (priv->flushing) {
     gst_buffer_unref(buf);
     return GST_FLOW_FLUSHING;
@@ -195,6 +203,7 @@ static void set_flushing(GstBalanceShaper *self, bool flushing) {
     self->priv->last_flow = GST_FLOW_OK;
     self->priv->link_free = Clock::time_point{};
     self->priv->woke_late = Clock::duration::zero();
+    self->priv->woke_at = Clock::time_point{};
   }
   self->priv->cond.notify_all();
 }
