@@ -288,6 +288,7 @@ void FrameController::decide(Iteration &it, bool use_outlook) const {
   // extrapolation of the size model; the error rule covers the rest).
   ii.next_fits = sizes_.valid() ? sizes_.predict(alpha_cap, it.fn) <= it.bb.next : it.bb.next > 0.0;
   ii.iteration_limit = iteration_ + 1 >= cfg_.max_iterations;
+  ii.same_alpha = adaptive && cfg_.same_alpha_refines && d.alpha_next <= d.alpha;
   d.reason = interrupt_decision(cfg_.interrupt, ii);
   if (d.reason == StopReason::ErrorCrossing && cfg_.outlook && use_outlook) consult_outlook(it, ii);
   d.done = d.reason != StopReason::Continue;

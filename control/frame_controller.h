@@ -111,6 +111,10 @@ struct ControllerConfig {
   // Near the end of the budget, where the next iteration of delta-t would
   // stop the frame on an error crossing, try shorter ones (frame_controller.cpp).
   bool shorter_iterations = true;
+  // Keep refining while the next iteration's frame fits at an alpha no
+  // coarser than now's (interrupt_control.h, "At the same alpha"); false:
+  // the error rules alone.
+  bool same_alpha_refines = true;
   // Plan for T less the delivery margin (see above); false: for T.
   bool delivery_margin = true;
   // A level-7 block's error term is its measured quantization floor where the

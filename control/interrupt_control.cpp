@@ -60,6 +60,7 @@ StopReason interrupt_decision(InterruptRule rule, const InterruptInputs &in) {
     return in.elapsed_s < 0.5 * in.target_s ? StopReason::Continue : StopReason::HalfTime;
   // Non-finite errors cannot justify more work.
   if (!std::isfinite(in.error_now) || !std::isfinite(in.error_next)) return StopReason::ErrorCrossing;
+  if (in.same_alpha && in.error_now > 0.0) return StopReason::Continue;
   const double beta = interrupt_bias(rule);
   if (beta * in.error_next < in.error_now) return StopReason::Continue;
   if (std::isfinite(in.error_far) && beta * in.error_far < (1.0 - kOutlookMinGain) * in.error_now)

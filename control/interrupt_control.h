@@ -38,6 +38,17 @@
 // frame is at its quantization floor.  Without an outlook (E_far NaN: not
 // asked, or no size fit yet) the rule is the paper's.
 //
+// At the same alpha.  Where the next iteration's frame still fits at an
+// alpha no coarser than now's (the link does not make refinement cost
+// quantization), and E_now > 0 (an empty frame has nothing to gain), the
+// error rules continue: more samples only bring blocks
+// closer to the direct render, and at the quantization floor the
+// predicted E_next and E_now differ by less than the model's error there
+// (E is 1.6-2.3x the measured error at 256x150, docs/results/error-model-fit.md).
+// Stopped on that crossing, 1024x600 frames left 10-15 ms of T unused at
+// alpha 0.02 and read MS-SSIM 0.9906 where q90, rendering to its time-up,
+// read 0.9935 (docs/results/evaluation.md).  HalfTime keeps its own rule.
+//
 // Hard stops, for every rule, checked first:
 //   SourceFinal   the renderer says this iteration is the last,
 //   AllMaxLevel   no block can advance,
@@ -81,6 +92,9 @@ struct InterruptInputs {
   bool can_advance = true;  // some block is below level 7
   bool next_fits = true;    // the next iteration's frame can still be sent in time
   bool iteration_limit = false;
+  // The next iteration's frame goes out at an alpha no coarser than now's:
+  // refining costs no quantization (see the rule above).
+  bool same_alpha = false;
 };
 
 StopReason interrupt_decision(InterruptRule rule, const InterruptInputs &in);
