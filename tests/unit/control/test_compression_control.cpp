@@ -132,6 +132,31 @@ TEST(InterruptControl, RulesAndBiasFactors) {
   EXPECT_EQ(interrupt_bias(InterruptRule::Bias2), 2.0);
 }
 
+// At an alpha no coarser than now's the error rules continue while there is
+// any error to gain; the hard stops, non-finite errors, the half-time rule
+// and an empty frame still stop.
+TEST(InterruptControl, SameAlphaKeepsRefining) {
+  InterruptInputs in;
+  in.error_now = 0.25;
+  in.error_next = 0.26;  // the model's floor noise: no predicted gain
+  EXPECT_EQ(interrupt_decision(InterruptRule::Standard, in), StopReason::ErrorCrossing);
+  in.same_alpha = true;
+  for (auto rule : {InterruptRule::Standard, InterruptRule::Bias05, InterruptRule::Bias2})
+    EXPECT_EQ(interrupt_decision(rule, in), StopReason::Continue);
+  InterruptInputs late = in;
+  late.next_fits = false;
+  EXPECT_EQ(interrupt_decision(InterruptRule::Standard, late), StopReason::TimeUp);
+  InterruptInputs empty = in;
+  empty.error_now = empty.error_next = 0.0;
+  EXPECT_EQ(interrupt_decision(InterruptRule::Standard, empty), StopReason::ErrorCrossing);
+  InterruptInputs broken = in;
+  broken.error_next = std::nan("");
+  EXPECT_EQ(interrupt_decision(InterruptRule::Standard, broken), StopReason::ErrorCrossing);
+  InterruptInputs half = in;
+  half.elapsed_s = 0.9 * half.target_s;
+  EXPECT_EQ(interrupt_decision(InterruptRule::HalfTime, half), StopReason::HalfTime);
+}
+
 TEST(InterruptControl, HardStopsComeFirst) {
   InterruptInputs in;
   in.error_now = 10.0;
