@@ -137,39 +137,34 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
   Delivered delivered;
   double busy_rate = 0.0;
   for (const PacketGroup &g : report.groups) {
-    // The rest of a group that the report before measured: its bytes were
-    // delivered, but its first packet's delay is its own frame's queue and
-    // its span a fraction of the burst's.
-    if (g.continued) {
-      const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes, true);
-      if (busy > 0.0) busy_rate = busy;
-      continue;
+    // The rest of a group that the report before measured (queued behind
+    // it: the link was busy) counts only as delivered bytes: its first
+    // packet's delay is its own frame's queue, its span a piece of the burst's.
+    if (!g.continued) {
+      base_.observe(g.owd_first, g.first_sent_bytes, now);
+      delay_.observe(g, ref);
+      delivered.fresh = true;
     }
-    base_.observe(g.owd_first, g.first_sent_bytes, now);
-    delay_.observe(g, ref);
-    delivered.fresh = true;
-    const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes,
-                                      base_.queue() > kBusyQueue_s + jitter_.jitter_s());
+    const bool queued = g.continued || base_.queue() > kBusyQueue_s + jitter_.jitter_s();
+    const double busy = busy_.observe(g.recv_first, g.recv_last, g.received_bytes, g.first_arrival_bytes, queued);
     if (busy > 0.0) busy_rate = busy;
-    if (g.received < 2 || !(g.bytes > 0.0)) continue;
+    if (g.continued || g.received < 2 || !(g.bytes > 0.0)) continue;
     delivered.multi = true;
     const double R = g.paced_span(), S = g.send_span();
     const double span = std::max(R, S);
-    // A batched read inside the burst: its span is the receiver's stall
-    // (the lateness still counts towards J below).
-    if (g.batched) {
-      jitter_.observe(R - std::max(S, g.bytes / ref));
-      continue;
-    }
-    // Read in under a quarter of the time the link needs for it at the
-    // capacity estimate (and two ticks), its first packet late by more than
-    // that: it waited in the receiver's socket while the rest arrived, and
-    // was read with them after a stall (a link four times wider would bring
-    // the first packet on time).  No sample: as a sender-paced lower bound,
-    // or three in a row as a wider link, such bursts restarted the capacity
-    // at 17-57 times a 2 MB/s link with a heavily loaded receiver.
-    if (!capacity_.empty() && R + 2.0 * res < 0.25 * g.bytes / ref && base_.queue() > 0.25 * g.bytes / ref) {
-      jitter_.observe(R - std::max(S, g.bytes / ref));
+    // A batched read inside the burst (PacketGroup::batched), or the whole
+    // burst read in under a quarter of the time the link needs for it at the
+    // capacity estimate (and two ticks) with its first packet late by more
+    // than that: it waited in the receiver's socket while the rest arrived,
+    // and was read with them after a stall (a link four times wider would
+    // bring the first packet on time).  Its span is the receiver's stall: no
+    // sample (as a sender-paced lower bound, or three in a row as a wider
+    // link, such bursts restarted the capacity at 17-57 times a 2 MB/s link
+    // with a heavily loaded receiver); the lateness still counts towards J.
+    const double link_s = g.bytes / ref;
+    const bool read_after_stall = !capacity_.empty() && R + 2.0 * res < 0.25 * link_s && base_.queue() > 0.25 * link_s;
+    if (g.batched || read_after_stall) {
+      jitter_.observe(R - std::max(S, link_s));
       continue;
     }
     if (S >= res && R + res < kPacedMargin * S) {
@@ -187,7 +182,7 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     }
     // The burst ran later than a busy receiver's stamps run (J): the link
     // is narrower than measured, now.
-    const double late = R - std::max(S, g.bytes / ref);
+    const double late = R - std::max(S, link_s);
     if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
     jitter_.observe(late);
     capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s());
