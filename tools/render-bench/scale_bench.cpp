@@ -165,7 +165,7 @@ struct Options {
 const char *kUsage =
     "usage: render-bench scale [--edges 64,128,256,512,1024] [--types u8,u16,f32] [--wide-max-edge 512]\n"
     "         [--volumes a.nhdr,b.nii.gz] [--sizes 256x150,1024x600] [--repeat 3] [--big-edge 512]\n"
-    "         [--dir /tmp/render-bench-scale] [--keep] [--probe-edges 512,600,644,800,812,1024,2048]\n"
+    "         [--dir /tmp/render-bench-scale] [--keep] [--probe-edges 512,600,644,800,812,1024,2048 | none]\n"
     "         [--compare-bricks]\n"
     "  synthetic edge^3 volumes of each type (16-bit and float only up to --wide-max-edge), then\n"
     "  --volumes; volumes with an edge >= --big-edge are rendered once.  --edges none: no synthetic.\n"
@@ -186,7 +186,9 @@ bool parse(int argc, char **argv, Options &o) {
         for (const std::string &e : split_list(v, ',')) o.edges.push_back(std::stoi(e));
     } else if (a == "--probe-edges") {
       o.probe_edges.clear();
-      for (const std::string &e : split_list(next(), ',')) o.probe_edges.push_back(std::stoi(e));
+      const std::string v = next();
+      if (v != "none")
+        for (const std::string &e : split_list(v, ',')) o.probe_edges.push_back(std::stoi(e));
     } else if (a == "--types") {
       o.types.clear();
       for (const std::string &t : split_list(next(), ','))
