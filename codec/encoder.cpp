@@ -29,6 +29,16 @@ Encoder::Encoder(int width, int height) : width_(width), height_(height) {
   by_ = (height + 7) / 8;
   padded_width_ = bx_ * 8;
   coef_.assign(block_count() * 3 * 64, 0.0f);
+  // The reference's three buffers (the current one, the previous one's
+  // storage, a probe's) trade places in emit() and are never reallocated in
+  // a stream, so all three are made here.  Made on demand, the first frames
+  // paid for them within their time budget: 3.7 MB each at 1024x600, a
+  // 9-10 ms first exact size probe in each of a session's first three frames
+  // against 1 ms after (page faults on a VM), 3 of the 4 frames of an
+  // eval-bench pose set.
+  ref_coef_.assign(block_count() * 3 * 64, 0);
+  ref_coef_scratch_.assign(block_count() * 3 * 64, 0);
+  kept_ref_.assign(block_count() * 3 * 64, 0);
   levels_.assign(block_count(), kMaxLevel);
   chroma_stale_.assign(block_count(), 0);
   strip_.assign(static_cast<size_t>(3) * padded_width_ * 8, 0.0f);
