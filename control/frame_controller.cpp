@@ -344,7 +344,12 @@ void FrameController::probe_before_time_up(Iteration &it) {
 // its deadline: at 256x150 with T = 50 ms about 10 ms, a fifth of T, went
 // unused).  The iteration is cut to what fits with the timing margin and the
 // frame sent at the largest alpha afterwards; the error rule then judges it
-// like any other (at its alpha->).
+// like any other (at its alpha->), without the outlook: the cut iteration
+// spends all the time there is, so no state after it fits and the outlook's
+// only point would be this iteration's own E_next (its first point is the
+// next plan, a second costs the time twice).  Asked anyway, it cost 1.3-1.8 ms
+// of each of the last two or three iterations of a 1024x600 frame (a heap of
+// the frame's blocks and a pass over them).
 void FrameController::cut_for_time_up(Iteration &it) const {
   if (!(it.d.reason == StopReason::TimeUp && sizes_.valid() && it.plan.rays > kMinRayBudget)) return;
   const double alpha_cap = it.adaptive ? kAlphaMax : cfg_.fixed_alpha;
@@ -356,7 +361,7 @@ void FrameController::cut_for_time_up(Iteration &it) const {
   if (rays >= kMinRayBudget && rays < it.plan.rays) {
     make_plan(it, rays);
     set_budgets(it);
-    decide(it, true);
+    decide(it, false);
   }
 }
 
