@@ -3,7 +3,7 @@
 // axis than GL_MAX_3D_TEXTURE_SIZE, or more bytes than the per-texture cap) is
 // cut into bricks, each a texture of its own (render/brick_volume.h), and
 // every cast marches the bricks one after another in visibility order
-// (render/shaders/brick_raycast.glsl).
+// (render/shaders/ray_scope_brick.glsl).
 //
 // Geometry, in the voxel coordinate x = tex * n of the whole volume (voxel i
 // spans [i, i + 1)): brick b owns the samples whose x lies in its core

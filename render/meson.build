@@ -12,9 +12,10 @@ shader_files = files(
   'shaders/shade_none.glsl', 'shaders/shade_phong.glsl',
   'shaders/gradient_differences.glsl', 'shaders/gradient_volume.glsl', 'shaders/gradient.comp.glsl',
   'shaders/output_passes.glsl', 'shaders/output_displayed.glsl', 'shaders/output_image.glsl',
-  'shaders/ray_sample.glsl', 'shaders/raycast_core.glsl', 'shaders/raycast_all_passes.glsl',
+  'shaders/ray_sample.glsl', 'shaders/ray_scope_volume.glsl', 'shaders/ray_scope_brick.glsl',
+  'shaders/raycast_core.glsl', 'shaders/raycast_all_passes.glsl',
   'shaders/resolve.comp.glsl', 'shaders/resolve_pixels.comp.glsl',
-  'shaders/brick_sample.glsl', 'shaders/brick_output.glsl', 'shaders/brick_raycast.glsl', 'shaders/brick_emit.glsl')
+  'shaders/brick_sample.glsl', 'shaders/brick_output.glsl', 'shaders/brick_emit.glsl')
 python = find_program('python3')
 shader_cpp = custom_target('shader_sources',
   input : ['shaders/embed_shaders.py'] + shader_files,

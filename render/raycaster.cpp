@@ -61,7 +61,7 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   std::string src = "#version 430 core\n";
   if (squarings >= 0) src += "#define PASS_SQUARINGS " + std::to_string(squarings) + "\n";
   if (features.shading && gradient_volume && value_in_gradient) src += "#define VALUE_IN_GRADIENT 1\n";
-  if (bricked && all_passes) src += "#define BRICK_ALL_PASSES 1\n";
+  if (all_passes) src += "#define RAY_ALL_PASSES 1\n";
   src += stage("common.glsl");
   if (bricked) src += stage("brick_sample.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");
@@ -79,7 +79,10 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
                : shown ? "output_displayed.glsl"
                        : (all_passes ? "output_image.glsl" : "output_passes.glsl"));
   src += stage("ray_sample.glsl");
-  src += stage(bricked ? "brick_raycast.glsl" : all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
+  // One march (raycast_core or, over every pass of its pixels, raycast_all_passes)
+  // over one scope: the whole volume in one texture, or one brick's share.
+  src += stage(bricked ? "ray_scope_brick.glsl" : "ray_scope_volume.glsl");
+  src += stage(all_passes ? "raycast_all_passes.glsl" : "raycast_core.glsl");
   if (bricked) {
     // The stages' reads of the volume and the gradient volume go to the
     // brick's texture (brick_sample.glsl).

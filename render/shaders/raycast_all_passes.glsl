@@ -7,7 +7,7 @@
 // own pass.  One ray setup and one walk over the skip cells serve four passes
 // (four separate invocations repeat both), and neighbouring samples share the
 // texture cache.  A pass stops taking samples at its early termination; the
-// ray ends when all four have.
+// ray ends when all four have.  The scope stage as in raycast_core.glsl.
 void main() {
   uint id = gl_GlobalInvocationID.x;
   if (id >= u_task_count) return;
@@ -15,18 +15,27 @@ void main() {
   uvec2 pixel = uvec2(task & 0x7fffu, (task >> 15) & 0x7fffu);
 
   vec3 dir = pixel_ray_dir(pixel);
-  vec4 acc[4] = vec4[4](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
+  float t0, t_end;
+  if (!scope_begin(dir, t0, t_end)) {
+    scope_miss_pixel(id, pixel);
+    return;
+  }
+  vec4 acc[4];
+  uint live = 15u;  // bit p: pass p has not terminated
+  for (uint p = 0u; p < 4u; ++p) {
+    acc[p] = scope_start(pixel, p);
+    if (acc[p].a >= u_termination) live &= ~(1u << p);
+  }
   uint samples = 0u;
-  float t0, t1;
-  if (ray_bounds(u_eye, dir, t0, t1)) {
+  if (live != 0u) {
     float offset = ray_offset(pixel);
     skip_begin(u_eye, dir);
-    uint live = 15u;  // bit p: pass p has not terminated
-    for (uint j = skip_first(t0, t1, offset, 1.0); live != 0u; ++j) {
+    for (uint j = scope_first(t0, t_end, offset, 1.0); live != 0u; ++j) {
       uint pass = j & 3u;
       float t = t0 + ((offset + float(pass)) + 4.0 * float(j >> 2u)) * u_step;
-      if (t >= t1) break;  // t grows with j: every later sample of every pass is out too
+      if (t >= t_end) break;  // t grows with j: every later sample of every pass is out too
       if ((live & (1u << pass)) == 0u) continue;
+      if (!scope_holds(t, dir)) continue;
       uint next = skip_to(j, t, t0, offset, 1.0);  // j, or a later sample past empty cells
       if (next != j) {
         j = next - 1u;
@@ -37,6 +46,6 @@ void main() {
       if (acc[pass].a >= u_termination) live &= ~(1u << pass);
     }
   }
-  emit_pixel(pixel, acc);  // the passes, and the pixel in the image (output_image.glsl)
+  emit_pixel(pixel, acc);  // the passes (and, with one texture, the pixel in the image: output_image.glsl)
   count_samples(samples);
 }

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // stage: raycast_core -- front-to-back compositing of one ray pass.
-// Pass p visits the positions t0 + (offset + 4 m + p) h, m = 0, 1, ...
+// Pass p visits the positions t0 + (offset + 4 m + p) h, m = 0, 1, ...; the
+// scope stage (ray_scope_volume.glsl, ray_scope_brick.glsl) says where the
+// march starts and ends, which of its samples are its own and what the pass
+// holds before it.
 void main() {
   uint id = gl_GlobalInvocationID.x;
   if (id >= u_task_count) return;
@@ -9,15 +12,20 @@ void main() {
   uint pass = task >> 30;
 
   vec3 dir = pixel_ray_dir(pixel);
-  vec4 acc = vec4(0.0);
+  float t0, t_end;
+  if (!scope_begin(dir, t0, t_end)) {
+    scope_miss(id, pixel, pass);
+    return;
+  }
+  vec4 acc = scope_start(pixel, pass);
   uint samples = 0u;
-  float t0, t1;
-  if (ray_bounds(u_eye, dir, t0, t1)) {
+  if (acc.a < u_termination) {
     float base = ray_offset(pixel) + float(pass);
     skip_begin(u_eye, dir);
-    for (uint m = skip_first(t0, t1, base, 0.25);; ++m) {
+    for (uint m = scope_first(t0, t_end, base, 0.25);; ++m) {
       float t = t0 + (base + 4.0 * float(m)) * u_step;
-      if (t >= t1) break;
+      if (t >= t_end) break;
+      if (!scope_holds(t, dir)) continue;
       uint next = skip_to(m, t, t0, base, 0.25);  // m, or a later sample past empty cells
       if (next != m) {
         m = next - 1u;
