@@ -61,7 +61,6 @@ std::string Raycaster::variant_source(const RenderFeatures &features, bool shown
   std::string src = "#version 430 core\n";
   if (squarings >= 0) src += "#define PASS_SQUARINGS " + std::to_string(squarings) + "\n";
   if (features.shading && gradient_volume && value_in_gradient) src += "#define VALUE_IN_GRADIENT 1\n";
-  if (all_passes) src += "#define RAY_ALL_PASSES 1\n";
   src += stage("common.glsl");
   if (bricked) src += stage("brick_sample.glsl");
   src += stage(features.clip ? "ray_bounds_clip.glsl" : "ray_bounds_box.glsl");

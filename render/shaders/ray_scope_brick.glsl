@@ -14,6 +14,7 @@ uniform vec3 u_march_lo, u_march_hi;  // the core's box in world coordinates, on
 uniform uint u_first_brick;
 
 float g_march_t0;  // the ray's entry into the march box (scope_begin)
+bool g_meets;      // whether the ray meets the brick at all (scope_begin)
 
 // The ray's interval in the march box.
 bool march_bounds(vec3 o, vec3 d, out float tb0, out float tb1) {
@@ -27,41 +28,52 @@ bool march_bounds(vec3 o, vec3 d, out float tb0, out float tb1) {
 
 // Whether the ray's samples (in [t0, t1)) can meet the march box at all; the
 // march ends at the earlier of the two exits.
-bool scope_begin(vec3 dir, out float t0, out float t_end) {
+bool brick_begin(vec3 dir, out float t0, out float t_end) {
   float t1, tb0, tb1;
-  if (!(ray_bounds(u_eye, dir, t0, t1) && march_bounds(u_eye, dir, tb0, tb1) && min(t1, tb1) > max(t0, tb0)))
-    return false;
+  bool meets = ray_bounds(u_eye, dir, t0, t1) && march_bounds(u_eye, dir, tb0, tb1) && min(t1, tb1) > max(t0, tb0);
   g_march_t0 = tb0;
+  g_meets = meets;
   t_end = min(t1, tb1);
-  return true;
+  return meets;
 }
 
 // The first index of the march: one step m (samples at t0 + (base + 4 m) h)
 // before the first that could lie in the box; as a sample index j = 4 m where
 // per_index is 1 (all four passes).
-uint scope_first(float t0, float t_end, float base, float per_index) {
+uint brick_first(float t0, float t_end, float base, float per_index) {
   uint m = uint(max(floor(((g_march_t0 - t0) / u_step - base) * 0.25) - 1.0, 0.0));
   return per_index < 0.5 ? m : 4u * m;
 }
 
-bool scope_holds(float t, vec3 dir) {
+bool brick_holds(float t, vec3 dir) {
   vec3 p = u_eye + t * dir;  // as composite_sample (ray_sample.glsl)
   vec3 x = (p / (2.0 * u_box_half) + 0.5) * u_volume_voxels;
   return all(greaterThanEqual(x, u_core_lo)) && all(lessThan(x, u_core_hi));
 }
 
-vec4 scope_start(uvec2 pixel, uint pass) { return u_first_brick != 0u ? vec4(0.0) : accum[accum_index(pixel, pass)]; }
+// A pass continues what the bricks before it left (the first brick starts it
+// empty), and takes no samples once that is opaque.
+vec4 brick_start(uvec2 pixel, uint pass) { return u_first_brick != 0u ? vec4(0.0) : accum[accum_index(pixel, pass)]; }
+void brick_start_pixel(uvec2 pixel, inout vec4 acc[4], inout uint live) {
+  if (u_first_brick != 0u) return;
+  for (uint p = 0u; p < 4u; ++p) {
+    acc[p] = accum[accum_index(pixel, p)];
+    if (acc[p].a >= u_termination) live &= ~(1u << p);
+  }
+}
 
 // A ray that misses the brick adds nothing: the first brick starts its passes
-// empty, a later one leaves them as they are.
-#ifndef RAY_ALL_PASSES
-void scope_miss(uint id, uvec2 pixel, uint pass) {
-  if (u_first_brick != 0u) emit(id, pixel, pass, vec4(0.0));
-}
+// empty, a later one leaves them as they are; it counts no samples.
+#define SCOPE_WRITE(write) \
+  if (g_meets || u_first_brick != 0u) write
+#define SCOPE_COUNT(count) \
+  if (g_meets) count
 
-#else
-void scope_miss_pixel(uint id, uvec2 pixel) {
-  if (u_first_brick != 0u)
-    for (uint p = 0u; p < 4u; ++p) emit(id, pixel, p, vec4(0.0));
-}
-#endif
+#define SCOPE_SKIP_FOREIGN(t, dir) \
+  if (!brick_holds(t, dir)) continue;
+#define SCOPE_START(pixel, pass, acc) \
+  acc = brick_start(pixel, pass);     \
+  if (acc.a < u_termination)
+#define SCOPE_START_PIXEL(pixel, acc, live) brick_start_pixel(pixel, acc, live)
+#define SCOPE_BEGIN(dir, t0, t_end) brick_begin(dir, t0, t_end)
+#define SCOPE_FIRST(t0, t_end, base, per_index) brick_first(t0, t_end, base, per_index)

@@ -15,27 +15,20 @@ void main() {
   uvec2 pixel = uvec2(task & 0x7fffu, (task >> 15) & 0x7fffu);
 
   vec3 dir = pixel_ray_dir(pixel);
-  float t0, t_end;
-  if (!scope_begin(dir, t0, t_end)) {
-    scope_miss_pixel(id, pixel);
-    return;
-  }
-  vec4 acc[4];
-  uint live = 15u;  // bit p: pass p has not terminated
-  for (uint p = 0u; p < 4u; ++p) {
-    acc[p] = scope_start(pixel, p);
-    if (acc[p].a >= u_termination) live &= ~(1u << p);
-  }
+  vec4 acc[4] = vec4[4](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
   uint samples = 0u;
-  if (live != 0u) {
+  float t0, t_end;
+  if (SCOPE_BEGIN(dir, t0, t_end)) {
     float offset = ray_offset(pixel);
     skip_begin(u_eye, dir);
-    for (uint j = scope_first(t0, t_end, offset, 1.0); live != 0u; ++j) {
+    uint live = 15u;  // bit p: pass p has not terminated
+    SCOPE_START_PIXEL(pixel, acc, live);
+    for (uint j = SCOPE_FIRST(t0, t_end, offset, 1.0); live != 0u; ++j) {
       uint pass = j & 3u;
       float t = t0 + ((offset + float(pass)) + 4.0 * float(j >> 2u)) * u_step;
       if (t >= t_end) break;  // t grows with j: every later sample of every pass is out too
       if ((live & (1u << pass)) == 0u) continue;
-      if (!scope_holds(t, dir)) continue;
+      SCOPE_SKIP_FOREIGN(t, dir)
       uint next = skip_to(j, t, t0, offset, 1.0);  // j, or a later sample past empty cells
       if (next != j) {
         j = next - 1u;
@@ -46,6 +39,7 @@ void main() {
       if (acc[pass].a >= u_termination) live &= ~(1u << pass);
     }
   }
-  emit_pixel(pixel, acc);  // the passes (and, with one texture, the pixel in the image: output_image.glsl)
-  count_samples(samples);
+  // The passes (and, with one texture, the pixel in the image: output_image.glsl).
+  SCOPE_WRITE(emit_pixel(pixel, acc));
+  SCOPE_COUNT(count_samples(samples));
 }
