@@ -13,12 +13,15 @@
 #include <random>
 
 #include "render/bricks.h"
+#include "egl_test.h"
 #include "render/egl_context.h"
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
 #include "render/renderer.h"
 
 using namespace balance;
+using balance::testing::dense_tf;
+using balance::testing::sparse_tf;
 
 namespace {
 
@@ -51,16 +54,6 @@ Volume blob_volume(bool with_nan) {
   v.window_low = 0.0f;
   v.window_high = 100.0f;
   return v;
-}
-
-TransferFunction sparse_tf() {
-  return tf_from_points(
-      {{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}}, {0.25f, {0.8f, 0.5f, 0.3f, 0.0f}}, {1.0f, {1.0f, 1.0f, 0.9f, 0.6f}}},
-      "sparse");
-}
-
-TransferFunction dense_tf() {
-  return tf_from_points({{0.0f, {0.1f, 0.2f, 0.6f, 0.01f}}, {1.0f, {1.0f, 0.8f, 0.6f, 0.3f}}}, "dense");
 }
 
 }  // namespace
@@ -149,22 +142,8 @@ TEST(BrickLayout, TheByteCapComesFromTheEnvironment) {
   unsetenv("BALANCE_BRICK_BYTES");
 }
 
-class BrickTest : public ::testing::Test {
+class BrickTest : public balance::testing::EglTest {
  protected:
-  static void SetUpTestSuite() {
-    try {
-      egl_ = std::make_unique<EglContext>(-1);
-    } catch (const std::exception &e) {
-      skip_reason_ = e.what();
-    }
-  }
-  static void TearDownTestSuite() { egl_.reset(); }
-  void SetUp() override {
-    if (!egl_) GTEST_SKIP() << "no EGL context: " << skip_reason_;
-    current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
-  }
-  void TearDown() override { current_.reset(); }
-
   // The image at every level 0..7 of uniform refinement, then the
   // frame-time=0 render (one invocation per pixel).
   static std::vector<std::vector<uint8_t>> images(ProgressiveRenderer &r, const Scene &scene) {
@@ -183,14 +162,7 @@ class BrickTest : public ::testing::Test {
     r.resolve(out.back().data());
     return out;
   }
-
-  static std::unique_ptr<EglContext> egl_;
-  static std::string skip_reason_;
-  std::unique_ptr<EglContext::ScopedCurrent> current_;
 };
-
-std::unique_ptr<EglContext> BrickTest::egl_;
-std::string BrickTest::skip_reason_;
 
 struct Difference {
   int max = 0;
@@ -242,7 +214,9 @@ TEST_F(BrickTest, BrickedRendersTheOneTextureImageAtEveryLevel) {
     EXPECT_EQ(one.raycaster().has_gradient_volume(), bricked.raycaster().has_gradient_volume());
     size_t lit = 0;  // pixels unlike the corner's background: the blob is in the image
     for (size_t i = 0; i < a[7].size(); i += 4) lit += std::abs(int(a[7][i]) - int(a[7][0])) > 2;
-    if (variant != 7) EXPECT_GT(lit, a[7].size() / 4 / 20) << "variant " << variant;
+    if (variant != 7) {
+      EXPECT_GT(lit, a[7].size() / 4 / 20) << "variant " << variant;
+    }
     for (size_t l = 0; l < a.size(); ++l) {
       const Difference d = compare(a[l], b[l]);
       EXPECT_LE(d.max, 1) << "variant " << variant << " image " << l << " bytes " << d.bytes << " max " << d.max;

@@ -11,6 +11,7 @@
 #include <random>
 
 #include "reference_raycaster.h"
+#include "egl_test.h"
 #include "render/egl_context.h"
 #include "render/empty_space.h"
 #include "render/gradient_volume.h"
@@ -19,7 +20,9 @@
 #include "render/renderer.h"
 
 using namespace balance;
+using balance::testing::dense_tf;
 using balance::testing::psnr_rgb;
+using balance::testing::sparse_tf;
 
 namespace {
 
@@ -54,17 +57,6 @@ Volume blob_volume(bool with_nan = false) {
   v.window_low = 0.0f;
   v.window_high = 100.0f;
   return v;
-}
-
-// Opacity 0 up to a quarter of the window, then a ramp to 0.6.
-TransferFunction sparse_tf() {
-  return tf_from_points(
-      {{0.0f, {0.0f, 0.0f, 0.0f, 0.0f}}, {0.25f, {0.8f, 0.5f, 0.3f, 0.0f}}, {1.0f, {1.0f, 1.0f, 0.9f, 0.6f}}},
-      "sparse");
-}
-
-TransferFunction dense_tf() {
-  return tf_from_points({{0.0f, {0.1f, 0.2f, 0.6f, 0.01f}}, {1.0f, {1.0f, 0.8f, 0.6f, 0.3f}}}, "dense");
 }
 
 Scene skip_scene() {
@@ -186,22 +178,8 @@ TEST(GradientVolume, TheRuleIsEightBytesPerVoxelWithinTheBudget) {
   EXPECT_FALSE(gradient_volume_fits(glm::ivec3(0, 16, 16), kDefaultGradientBudget));
 }
 
-class FastPathTest : public ::testing::Test {
+class FastPathTest : public balance::testing::EglTest {
  protected:
-  static void SetUpTestSuite() {
-    try {
-      egl_ = std::make_unique<EglContext>(-1);
-    } catch (const std::exception &e) {
-      skip_reason_ = e.what();
-    }
-  }
-  static void TearDownTestSuite() { egl_.reset(); }
-  void SetUp() override {
-    if (!egl_) GTEST_SKIP() << "no EGL context: " << skip_reason_;
-    current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
-  }
-  void TearDown() override { current_.reset(); }
-
   // The image at every level 0..7 of uniform refinement, and the samples taken.
   static std::vector<std::vector<uint8_t>> levels(ProgressiveRenderer &r, const Scene &scene, uint64_t *samples) {
     std::vector<std::vector<uint8_t>> out;
@@ -215,14 +193,7 @@ class FastPathTest : public ::testing::Test {
     if (samples) *samples = n;
     return out;
   }
-
-  static std::unique_ptr<EglContext> egl_;
-  static std::string skip_reason_;
-  std::unique_ptr<EglContext::ScopedCurrent> current_;
 };
-
-std::unique_ptr<EglContext> FastPathTest::egl_;
-std::string FastPathTest::skip_reason_;
 
 // Skipping leaves out only samples of opacity 0: every level's image is the
 // same byte for byte, with shading, jitter, a clip box and NaN voxels, over
@@ -260,7 +231,9 @@ TEST_F(FastPathTest, SkippingChangesNoPixelAtAnyLevel) {
       const CellBox box = on.raycaster().skip_map().occupied_box();
       const glm::ivec3 cells = on.raycaster().skip_map().cells();
       EXPECT_TRUE(box.lo.x > 0 && box.hi.x < cells.x) << "variant " << variant;
-      if (variant != 5) EXPECT_TRUE(box.lo.z == 0 || box.hi.z == cells.z) << "variant " << variant;
+      if (variant != 5) {
+        EXPECT_TRUE(box.lo.z == 0 || box.hi.z == cells.z) << "variant " << variant;
+      }
     }
     EXPECT_LT(n_on, n_off * 3 / 4) << "variant " << variant;
     size_t lit = 0;  // pixels unlike the corner's background
@@ -507,7 +480,9 @@ TEST_F(FastPathTest, AllPassesInOneInvocationChangesNoPixel) {
     r.raycaster().resolve(top, scene, per_pass.data());
     EXPECT_EQ(merged, per_pass) << "variant " << variant;
     EXPECT_EQ(merged, stepwise[7]) << "variant " << variant;
-    if (variant == 1) EXPECT_EQ(a.samples, b.samples) << "without skipping both take every sample";
+    if (variant == 1) {
+      EXPECT_EQ(a.samples, b.samples) << "without skipping both take every sample";
+    }
     // The frame-time=0 render with one invocation per pass (cast_pixels
     // expands its pixels into passes): the same image.
     r.begin_frame(scene);

@@ -19,6 +19,7 @@
 #include "codec/sparse_dct.h"
 #include "reference_raycaster.h"
 #include "sparse_dct_oracle.h"
+#include "egl_test.h"
 #include "render/egl_context.h"
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
@@ -142,22 +143,13 @@ void refine_to(ProgressiveRenderer &r, const Scene &scene, const std::vector<int
   }
 }
 
-class RaycasterTest : public ::testing::Test {
+class RaycasterTest : public balance::testing::EglTest {
  protected:
-  static void SetUpTestSuite() {
-    try {
-      egl_ = std::make_unique<EglContext>(-1);
-    } catch (const std::exception &e) {
-      skip_reason_ = e.what();
-    }
-  }
-  static void TearDownTestSuite() { egl_.reset(); }
   void SetUp() override {
-    if (!egl_) GTEST_SKIP() << "no EGL context: " << skip_reason_;
-    current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+    EglTest::SetUp();
+    if (IsSkipped()) return;
     tolerance_ = device_tolerance(egl_->description());
   }
-  void TearDown() override { current_.reset(); }
 
   // Renders to level 7: direct (all passes at once) or one level per iteration.
   std::vector<uint8_t> render(ProgressiveRenderer &r, const Scene &scene, bool progressive, uint64_t *samples, int w,
@@ -186,14 +178,8 @@ class RaycasterTest : public ::testing::Test {
     return img;
   }
 
-  static std::unique_ptr<EglContext> egl_;
-  static std::string skip_reason_;
-  std::unique_ptr<EglContext::ScopedCurrent> current_;
   Tolerance tolerance_;
 };
-
-std::unique_ptr<EglContext> RaycasterTest::egl_;
-std::string RaycasterTest::skip_reason_;
 
 TEST_F(RaycasterTest, MatchesCpuReference) {
   const Volume vol = analytic_volume();
