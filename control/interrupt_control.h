@@ -44,7 +44,8 @@
 // error rules continue: more samples only bring blocks
 // closer to the direct render, and at the quantization floor the
 // predicted E_next and E_now differ by less than the model's error there
-// (E is 1.6-2.3x the measured error at 256x150, docs/results/error-model-fit.md).
+// (at 256x150 the frame shown differs from the reference by 2.3-2.9x E there,
+// docs/results/error-model-fit.md).
 // Stopped on that crossing, 1024x600 frames left 10-15 ms of T unused at
 // alpha 0.02 and read MS-SSIM 0.9906 where q90, rendering to its time-up,
 // read 0.9935 (docs/results/evaluation.md).  HalfTime keeps its own rule.
