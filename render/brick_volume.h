@@ -5,10 +5,13 @@
 // brick's own texels: the ones its outer layer gets wrong are never read).
 // The min/max grid and skip map stay whole-volume (render/skip_map.h: a few
 // MiB at 1024^3), since the leaps work in the whole volume's coordinates.
-// Every method needs the owning context current.
+// Every method needs the owning context current.  The bricks' textures may be
+// shared between sessions (render/volume_texture_cache.h); the gradient
+// volumes are each raycaster's own.
 #pragma once
 
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -16,6 +19,7 @@
 #include "render/bricks.h"
 #include "render/gl_objects.h"
 #include "render/gradient_volume.h"
+#include "render/volume_texture_cache.h"
 
 namespace balance {
 
@@ -23,13 +27,17 @@ struct Volume;
 
 class BrickVolume {
  public:
-  // Uploads every brick of `layout` from `volume`.  Throws GlError naming the
-  // brick and its size when GL cannot allocate one (then nothing is kept).
+  // Uploads every brick of `layout` from `volume`, for this raycaster alone.
+  // Throws GlError naming the brick and its size when GL cannot allocate one
+  // (then nothing is kept).
   void upload(const Volume &volume, const BrickLayout &layout);
+  // Takes bricks made already (VolumeTextureCache::get_bricks: shared with
+  // the other sessions that show the volume).
+  void use(std::shared_ptr<const BrickTextures> bricks);
   void reset();
-  explicit operator bool() const { return !textures_.empty(); }
+  explicit operator bool() const { return textures_ && !textures_->bricks.empty(); }
   const BrickLayout &layout() const { return layout_; }
-  GLuint texture(int brick) const { return textures_[brick].get(); }
+  GLuint texture(int brick) const { return textures_->bricks[brick]->name(); }
 
   // Makes every brick's gradient volume (throws GlError when one cannot be
   // made; then none is kept).
@@ -39,12 +47,12 @@ class BrickVolume {
   bool gradients_float32() const { return !gradients_.empty() && gradients_[0].float32(); }
   GLuint gradient(int brick) const { return gradients_[brick].texture(); }
 
-  size_t volume_bytes() const { return layout_.texels() * sizeof(float) * (textures_.empty() ? 0 : 1); }
+  size_t volume_bytes() const { return textures_ ? layout_.texels() * sizeof(float) : 0; }
   size_t gradient_bytes() const;
 
  private:
   BrickLayout layout_;
-  std::vector<GlTexture> textures_;
+  std::shared_ptr<const BrickTextures> textures_;  // shared or this raycaster's own
   std::vector<GradientVolume> gradients_;
 };
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "render/egl_context.h"
@@ -16,9 +17,12 @@ namespace {
 
 struct Entry {
   EGLDisplay display;
-  EGLContext group;                    // the display's share root, or the context itself outside the group
-  std::weak_ptr<const Volume> volume;  // compared by owner, not by address
-  std::weak_ptr<const VolumeTexture> texture;
+  EGLContext group;                            // the display's share root, or the context itself outside the group
+  std::weak_ptr<const Volume> volume;          // compared by owner, not by address
+  std::weak_ptr<const VolumeTexture> texture;  // one texture, or
+  std::weak_ptr<const BrickTextures> bricks;   // the bricks of one layout
+  bool bricked = false;
+  bool expired() const { return volume.expired() || (bricked ? bricks.expired() : texture.expired()); }
 };
 
 struct State {
@@ -34,6 +38,29 @@ State &state() {
 
 bool same_owner(const std::weak_ptr<const Volume> &a, const std::shared_ptr<const Volume> &b) {
   return !a.owner_before(b) && !b.owner_before(a);
+}
+
+bool same_layout(const BrickLayout &a, const BrickLayout &b) {
+  if (a.dims != b.dims || a.count() != b.count()) return false;
+  for (size_t i = 0; i < a.count(); ++i)
+    if (a.bricks[i].tex_lo != b.bricks[i].tex_lo || a.bricks[i].tex_dims != b.bricks[i].tex_dims) return false;
+  return true;
+}
+
+// The current context's display and key group; throws GlError without one.
+std::pair<EGLDisplay, EGLContext> current_group(const char *who, bool *shared) {
+  const EGLDisplay display = eglGetCurrentDisplay();
+  if (display == EGL_NO_DISPLAY || eglGetCurrentContext() == EGL_NO_CONTEXT)
+    throw GlError(std::string(who) + ": no current GL context");
+  const EGLContext current = eglGetCurrentContext();
+  *shared = EglContext::in_share_group(current);
+  return {display, *shared ? EglContext::share_root(display) : current};
+}
+
+void reset_unpack() {
+  for (GLenum p : {GL_UNPACK_ROW_LENGTH, GL_UNPACK_IMAGE_HEIGHT, GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SKIP_ROWS,
+                   GL_UNPACK_SKIP_IMAGES})
+    glPixelStorei(p, 0);
 }
 
 }  // namespace
@@ -64,19 +91,14 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
   if (!volume) throw GlError("VolumeTextureCache::get: no volume");
   const Volume &v = *volume;
   check_volume_texture(v);
-  const EGLDisplay display = eglGetCurrentDisplay();
-  if (display == EGL_NO_DISPLAY || eglGetCurrentContext() == EGL_NO_CONTEXT)
-    throw GlError("VolumeTextureCache::get: no current GL context");
-  const EGLContext current = eglGetCurrentContext();
-  const bool shared = EglContext::in_share_group(current);
-  const EGLContext group = shared ? EglContext::share_root(display) : current;
+  bool shared = false;
+  const auto [display, group] = current_group("VolumeTextureCache::get", &shared);
   State &s = state();
   std::lock_guard<std::mutex> lock(s.lock);
-  s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(),
-                                 [](const Entry &e) { return e.texture.expired() || e.volume.expired(); }),
+  s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(), [](const Entry &e) { return e.expired(); }),
                   s.entries.end());
   for (const Entry &e : s.entries)
-    if (e.display == display && e.group == group && same_owner(e.volume, volume))
+    if (!e.bricked && e.display == display && e.group == group && same_owner(e.volume, volume))
       if (auto t = e.texture.lock()) {
         ++s.hits;
         return t;
@@ -100,8 +122,81 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
     throw GlError(buf);  // the texture is deleted with `texture`
   }
   ++s.uploads;
-  s.entries.push_back({display, group, volume, texture});
+  s.entries.push_back({display, group, volume, texture, {}, false});
   return texture;
+}
+
+size_t BrickTextures::bytes() const {
+  size_t n = 0;
+  for (const auto &b : bricks) n += b->bytes();
+  return n;
+}
+
+std::shared_ptr<const BrickTextures> upload_bricks(const Volume &v, const BrickLayout &layout, bool shared) {
+  if (layout.dims != glm::ivec3(v.nx, v.ny, v.nz) || v.data.size() != v.voxel_count())
+    throw GlError("bricking: layout does not match the volume");
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  auto out = std::make_shared<BrickTextures>();
+  out->layout = layout;
+  const EGLDisplay display = eglGetCurrentDisplay();
+  // Each brick straight from the volume's array: the unpack state picks its
+  // sub-box, no copy.
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, v.nx);
+  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, v.ny);
+  for (const Brick &b : layout.bricks) {
+    GLuint name = 0;
+    glCreateTextures(GL_TEXTURE_3D, 1, &name);
+    out->bricks.push_back(std::make_unique<VolumeTexture>(display, shared, name, b.tex_dims));
+    glTextureStorage3D(name, 1, GL_R32F, b.tex_dims.x, b.tex_dims.y, b.tex_dims.z);
+    GLenum e = glGetError();
+    if (e == GL_NO_ERROR) {
+      glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTextureParameteri(name, w, GL_CLAMP_TO_EDGE);
+      glPixelStorei(GL_UNPACK_SKIP_PIXELS, b.tex_lo.x);
+      glPixelStorei(GL_UNPACK_SKIP_ROWS, b.tex_lo.y);
+      glPixelStorei(GL_UNPACK_SKIP_IMAGES, b.tex_lo.z);
+      glTextureSubImage3D(name, 0, 0, 0, 0, b.tex_dims.x, b.tex_dims.y, b.tex_dims.z, GL_RED, GL_FLOAT, v.data.data());
+      e = glGetError();
+    }
+    if (e != GL_NO_ERROR) {
+      reset_unpack();
+      char buf[160];
+      std::snprintf(buf, sizeof buf,
+                    "volume brick %d,%d,%d (%dx%dx%d texels, %.0f MiB) could not be made: GL error 0x%04x", b.index.x,
+                    b.index.y, b.index.z, b.tex_dims.x, b.tex_dims.y, b.tex_dims.z, b.texels() * 4.0 / (1 << 20), e);
+      throw GlError(buf);  // the bricks made so far are deleted with `out`
+    }
+  }
+  reset_unpack();
+  // Complete before another context of the group binds them.
+  glFinish();
+  return out;
+}
+
+std::shared_ptr<const BrickTextures> VolumeTextureCache::get_bricks(const std::shared_ptr<const Volume> &volume,
+                                                                    const BrickLayout &layout) {
+  if (!volume) throw GlError("VolumeTextureCache::get_bricks: no volume");
+  bool shared = false;
+  const auto [display, group] = current_group("VolumeTextureCache::get_bricks", &shared);
+  State &s = state();
+  std::lock_guard<std::mutex> lock(s.lock);
+  s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(), [](const Entry &e) { return e.expired(); }),
+                  s.entries.end());
+  for (const Entry &e : s.entries)
+    if (e.bricked && e.display == display && e.group == group && same_owner(e.volume, volume))
+      if (auto b = e.bricks.lock())
+        if (same_layout(b->layout, layout)) {
+          ++s.hits;
+          return b;
+        }
+  auto bricks = upload_bricks(*volume, layout, shared);  // under the lock, as get()'s upload
+  ++s.uploads;
+  s.entries.push_back({display, group, volume, {}, bricks, true});
+  return bricks;
 }
 
 VolumeTextureCache::Stats VolumeTextureCache::stats() {
@@ -110,11 +205,16 @@ VolumeTextureCache::Stats VolumeTextureCache::stats() {
   Stats st;
   st.uploads = s.uploads;
   st.hits = s.hits;
-  for (const Entry &e : s.entries)
+  for (const Entry &e : s.entries) {
     if (auto t = e.texture.lock()) {
       ++st.live;
       st.live_bytes += t->bytes();
     }
+    if (auto b = e.bricks.lock()) {
+      ++st.live;
+      st.live_bytes += b->bytes();
+    }
+  }
   return st;
 }
 

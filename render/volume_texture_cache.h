@@ -7,6 +7,10 @@
 // it instead of one each.  At 192^3 voxels that is 28 MB of GPU (on llvmpipe:
 // system) memory per further session; at 512^3, 512 MB.
 //
+// A bricked volume (render/bricks.h) is shared the same way, as the set of its
+// bricks' textures for one layout: a session whose brick limits give another
+// layout uploads its own.
+//
 // A context outside the share group (a driver that refused a shared context:
 // EglContext::shares_objects() false) gets textures of its own: the key's group
 // is then the context itself.
@@ -28,12 +32,14 @@
 
 #include <cstddef>
 #include <memory>
+#include <vector>
 
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/glcorearb.h>
 
 #include <glm/vec3.hpp>
 
+#include "render/bricks.h"
 #include "render/io/volume.h"
 
 namespace balance {
@@ -58,6 +64,20 @@ class VolumeTexture {
   glm::ivec3 dims_;
 };
 
+// The textures of a bricked volume, brick by brick (R32F, trilinear, clamped to
+// edge: render/brick_volume.h), with the layout they were made for.
+struct BrickTextures {
+  BrickLayout layout;
+  std::vector<std::unique_ptr<VolumeTexture>> bricks;
+  size_t bytes() const;
+};
+
+// Uploads every brick of `layout` from `volume` in the current context
+// (`shared`: a context of the display's share group).  Throws GlError naming
+// the brick GL cannot make, or for a layout that does not match the volume;
+// then nothing is kept.
+std::shared_ptr<const BrickTextures> upload_bricks(const Volume &volume, const BrickLayout &layout, bool shared);
+
 // Throws GlError for a volume whose dimensions do not match its data or exceed
 // GL_MAX_3D_TEXTURE_SIZE of the current context (every volume upload checks).
 // (Raycaster::set_volume holds a volume over that limit, or over the
@@ -72,6 +92,11 @@ class VolumeTextureCache {
   // (render/egl_context.h) for a volume whose dimensions do not match its
   // data or exceed GL_MAX_3D_TEXTURE_SIZE, or when no context is current.
   static std::shared_ptr<const VolumeTexture> get(const std::shared_ptr<const Volume> &volume);
+  // The same for `volume` held as the bricks of `layout`: shared when a
+  // context of the group made them already for an equal layout, else uploaded
+  // now (upload_bricks).  Counted in the stats as one texture of their bytes.
+  static std::shared_ptr<const BrickTextures> get_bricks(const std::shared_ptr<const Volume> &volume,
+                                                         const BrickLayout &layout);
 
   struct Stats {
     size_t live = 0;        // textures held by someone now

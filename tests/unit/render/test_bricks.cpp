@@ -11,6 +11,9 @@
 #include <cstdlib>
 #include <memory>
 #include <random>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "render/bricks.h"
 #include "egl_test.h"
@@ -18,6 +21,7 @@
 #include "render/io/transfer_function.h"
 #include "render/io/volume.h"
 #include "render/renderer.h"
+#include "render/volume_texture_cache.h"
 
 using namespace balance;
 using balance::testing::dense_tf;
@@ -319,4 +323,88 @@ TEST_F(BrickTest, SharedVolumesBrickAndTheRaycasterSwitchesBack) {
   EXPECT_EQ(r.raycaster().volume_texture(), one.raycaster().volume_texture());
   render(r, img[2]);
   EXPECT_EQ(img[2], img[0]);
+}
+
+// Sessions showing the same shared volume with the same brick limits hold one
+// set of bricks (VolumeTextureCache::get_bricks), in this context and in
+// another of the share group; other limits, or a private volume, get their own;
+// the set goes with its last holder.
+TEST_F(BrickTest, SessionsShareOneSetOfBricks) {
+  if (!egl_->shares_objects()) GTEST_SKIP() << "this EGL gave no shared context: " << egl_->description();
+  const auto vol = std::make_shared<const Volume>(blob_volume(false));
+  Scene scene;
+  scene.camera.azimuth = 70.0;
+  scene.window_high = 100.0f;
+  scene.features.shading = true;
+  auto render = [&](ProgressiveRenderer &p) {
+    std::vector<uint8_t> out(size_t(32) * 24 * 4);
+    p.set_transfer_function(sparse_tf());
+    p.resize(32, 24);
+    p.begin_frame(scene);
+    p.refine_within(0.0);
+    p.resolve(out.data());
+    return out;
+  };
+  const auto before = VolumeTextureCache::stats();
+  auto a = std::make_unique<ProgressiveRenderer>();
+  a->raycaster().set_brick_limits(20, 0);
+  a->set_volume(vol);
+  ASSERT_GT(a->raycaster().bricks(), 1u);
+  const auto after_a = VolumeTextureCache::stats();
+  EXPECT_EQ(after_a.uploads, before.uploads + 1);
+  EXPECT_EQ(after_a.live, before.live + 1);
+  const size_t brick_bytes = after_a.live_bytes - before.live_bytes;
+  EXPECT_GT(brick_bytes, vol->data.size() * sizeof(float));  // the bricks overlap
+  const auto image_a = render(*a);
+  {
+    ProgressiveRenderer b;  // the same limits: the same bricks
+    b.raycaster().set_brick_limits(20, 0);
+    b.set_volume(vol);
+    const auto during = VolumeTextureCache::stats();
+    EXPECT_EQ(during.uploads, after_a.uploads);
+    EXPECT_EQ(during.hits, after_a.hits + 1);
+    EXPECT_EQ(during.live, after_a.live);
+    EXPECT_EQ(render(b), image_a);
+    ProgressiveRenderer c;  // other limits: another layout, its own bricks
+    c.raycaster().set_brick_limits(16, 0);
+    c.set_volume(vol);
+    EXPECT_NE(c.raycaster().bricks(), a->raycaster().bricks());
+    EXPECT_EQ(VolumeTextureCache::stats().uploads, after_a.uploads + 1);
+    EXPECT_EQ(VolumeTextureCache::stats().live, after_a.live + 1);
+    EXPECT_LE(compare(render(c), image_a).max, 1);
+    ProgressiveRenderer own;  // a private volume: not in the cache
+    own.raycaster().set_brick_limits(20, 0);
+    own.set_volume(*vol);
+    EXPECT_EQ(VolumeTextureCache::stats().uploads, after_a.uploads + 1);
+    EXPECT_EQ(render(own), image_a);
+  }
+  EXPECT_EQ(VolumeTextureCache::stats().live, after_a.live);  // b's share stays with a; c's set went with c
+
+  // Another context of the share group, in a thread of its own.
+  current_.reset();
+  std::vector<uint8_t> image_b;
+  VolumeTextureCache::Stats during{};
+  std::string error;
+  std::thread session_b([&] {
+    try {
+      EglContext other(-1);
+      EglContext::ScopedCurrent cb(other);
+      ProgressiveRenderer rb;
+      rb.raycaster().set_brick_limits(20, 0);
+      rb.set_volume(vol);
+      during = VolumeTextureCache::stats();
+      image_b = render(rb);
+    } catch (const std::exception &e) {
+      error = e.what();
+    }
+  });
+  session_b.join();
+  ASSERT_TRUE(error.empty()) << error;
+  current_ = std::make_unique<EglContext::ScopedCurrent>(*egl_);
+  EXPECT_EQ(during.uploads, after_a.uploads + 1);  // only c's layout was uploaded since a
+  EXPECT_EQ(during.live, after_a.live);
+  EXPECT_EQ(image_b, image_a);
+  a.reset();
+  EXPECT_EQ(VolumeTextureCache::stats().live, before.live);
+  EXPECT_EQ(VolumeTextureCache::stats().live_bytes, before.live_bytes);
 }
