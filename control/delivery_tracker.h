@@ -38,13 +38,15 @@ class DeliveryTracker {
   static double planned_arrival(double decided_after_request_s, double encode_s, double latency_s, double bandwidth_Bps,
                                 double bytes);
 
-  // Remembers the arrival planned for the frame answering `tag` (0: ignored).
-  void plan(uint64_t tag, double arrival_s);
+  // Remembers the arrival planned for the frame answering `tag` (0: ignored),
+  // and the link bandwidth the plan counted (NaN: not known).
+  void plan(uint64_t tag, double arrival_s, double bandwidth_Bps = NAN);
 
   // The client measured `measured_s` for the frame answering `tag`: its miss
   // against the plan, once per new tag; nothing for tag 0, the tag last taken,
   // or a tag not planned (any more).
-  std::optional<double> take_report(uint64_t tag, double measured_s);
+  // With `planned_bandwidth`, also the bandwidth its plan counted.
+  std::optional<double> take_report(uint64_t tag, double measured_s, double *planned_bandwidth = nullptr);
 
   // The newest miss taken (NaN before the first).
   double last_miss() const { return last_miss_; }
@@ -53,6 +55,7 @@ class DeliveryTracker {
   struct Planned {
     uint64_t tag = 0;
     double arrival_s = 0.0;
+    double bandwidth_Bps = NAN;
   };
   std::array<Planned, kCapacity> planned_{};
   size_t next_ = 0;

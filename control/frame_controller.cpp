@@ -105,7 +105,20 @@ void FrameController::begin_frame(double request_time_s) {
 
 void FrameController::plan_delivery_margin() {
   margin_s_ = median_miss_s_ = 0.0;
-  if (!cfg_.delivery_margin || misses_.size() < kMinDeliverySamples) return;
+  if (!cfg_.delivery_margin) return;
+  // The misses of plans made with about the link estimate of now (header).
+  double kept[kDeliverySamples];
+  size_t n = 0;
+  const double now_bw = link_bandwidth_Bps_;
+  const bool judge = std::isfinite(now_bw) && now_bw > 0.0;
+  for (size_t i = 0; i < misses_.size(); ++i) {
+    const double bw = miss_bandwidths_.data()[i];
+    if (judge && std::isfinite(bw) && bw > 0.0 &&
+        (bw > now_bw * kDeliveryBandwidthRatio || bw * kDeliveryBandwidthRatio < now_bw))
+      continue;
+    kept[n++] = misses_.data()[i];
+  }
+  if (n < kMinDeliverySamples) return;
   // The kDeliveryQuantile-th order statistic, rounded up (with 5 to 19
   // samples: the largest, with 32: the second largest).
   // Signed: frames that land early by a steady amount (the plan counts a
@@ -115,9 +128,9 @@ void FrameController::plan_delivery_margin() {
   // cpu scale over netns kept 3.4-4.9 ms of its 60 ms unused in every
   // frame (eval-bench, misses -2.0 .. -5.0 ms, docs/results/evaluation.md).
   const double cap = kMaxDeliveryShare * cfg_.target_latency_s;
-  margin_s_ = std::clamp(misses_.upper_quantile(kDeliveryQuantile), -cap, cap);
+  margin_s_ = std::clamp(upper_quantile(kept, n, kDeliveryQuantile), -cap, cap);
   // The median (upper), for a frame that runs out of time (rebudget_time_up).
-  median_miss_s_ = std::clamp(misses_.upper_median(), -cap, margin_s_);
+  median_miss_s_ = std::clamp(upper_median(kept, n), -cap, margin_s_);
 }
 
 Decision FrameController::iterate(const IterationInput &in, const SizeProbe &probe, const SizeProbe &estimate) {
@@ -134,6 +147,7 @@ Decision FrameController::iterate(const IterationInput &in, const SizeProbe &pro
   Iteration it(in, probe, estimate);
   Decision &d = it.d;
   d.iteration = iteration_;
+  link_bandwidth_Bps_ = in.link.bandwidth_Bps;  // what the next frame's delivery margin judges misses by
 
   // 1. Throughput, per-iteration overhead and the time left.
   observe_timing(in, now);
@@ -527,12 +541,13 @@ void FrameController::final_check(Decision &d, const SizeProbe &probe, double bu
   }
 }
 
-void FrameController::observe_delivery(double miss_s) {
+void FrameController::observe_delivery(double miss_s, double planned_bandwidth_Bps) {
   if (!std::isfinite(miss_s)) return;
   // Bounded: a client that was suspended must not hold the margin at its cap
   // for kDeliverySamples frames (the cap bounds the margin anyway).
   const double bound = std::max(next_cfg_.target_latency_s, 1e-3);
   misses_.push(std::clamp(miss_s, -bound, bound));
+  miss_bandwidths_.push(planned_bandwidth_Bps);
 }
 
 void FrameController::report_sent(double bytes) {

@@ -76,7 +76,12 @@
 // them then land by T.  Signed: where the plan over-counts the path (frames
 // land early by a steady amount), m < 0 gives the time back.  A miss does
 // not depend on m (it is measured against the plan, not against T), so the
-// margin does not feed back on itself.
+// margin does not feed back on itself.  A miss whose plan counted a link
+// bandwidth more than kDeliveryBandwidthRatio away from the current estimate
+// does not count: it measured a link model the estimator has since left (a
+// start at 4x queued the warm-up frames behind the link, and their misses
+// held m at its cap, T / 4, for the next 30 frames over netns while every
+// frame after the warm-up landed within -2.3 .. +1.1 ms of its plan).
 // A frame that stops for lack of time may spend the margin down to the
 // median miss on its alpha (released_margin; frame_controller.cpp); one that
 // cannot land by T' at any alpha, up to kLateGrace x T more (late_grace).
@@ -197,7 +202,9 @@ class FrameController {
   // encode time, the link latency and the sent size over the bandwidth the
   // decision used).  Non-finite values are ignored.  Takes effect at the next
   // begin_frame.
-  void observe_delivery(double miss_s);
+  // `planned_bandwidth_Bps`: the link bandwidth the frame's plan counted (NaN:
+  // not known; the miss then always counts).
+  void observe_delivery(double miss_s, double planned_bandwidth_Bps = NAN);
   // The margin the current frame plans with (0 without enough reports).
   double delivery_margin() const { return margin_s_; }
 
@@ -271,7 +278,10 @@ class FrameController {
   // Delivery misses (observe_delivery) and the margin of this frame.
   static constexpr size_t kDeliverySamples = 32, kMinDeliverySamples = 5;
   static constexpr double kDeliveryQuantile = 0.95, kMaxDeliveryShare = 0.25;
+  static constexpr double kDeliveryBandwidthRatio = 1.5;
   RecentSamples<kDeliverySamples> misses_;
+  RecentSamples<kDeliverySamples> miss_bandwidths_;  // the bandwidth each miss's plan counted, same order
+  double link_bandwidth_Bps_ = NAN;                  // the newest iteration's estimate
   double margin_s_ = 0.0, median_miss_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;

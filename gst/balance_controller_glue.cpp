@@ -233,8 +233,9 @@ struct ControllerGlue::Impl {
   void take_report(const GstVolrayMeta *meta) {
     if (!meta) return;
     const double measured = ns_to_s(meta->reported_latency);
-    if (const std::optional<double> miss = delivery.take_report(meta->reported_request, measured)) {
-      ctl->observe_delivery(*miss);
+    double planned_bw = NAN;
+    if (const std::optional<double> miss = delivery.take_report(meta->reported_request, measured, &planned_bw)) {
+      ctl->observe_delivery(*miss, planned_bw);
       GST_LOG_OBJECT(owner, "request %016" G_GINT64_MODIFIER "x: client measured %.2f ms, planned %.2f ms",
                      meta->reported_request, measured * 1e3, (measured - *miss) * 1e3);
     }
@@ -246,7 +247,8 @@ struct ControllerGlue::Impl {
     const LinkEstimate l = link(decided_at);
     delivery.plan(meta->client_request,
                   DeliveryTracker::planned_arrival(decided_at - request_time, encode_cost.seconds(), l.latency_s,
-                                                   l.bandwidth_Bps, static_cast<double>(bytes)));
+                                                   l.bandwidth_Bps, static_cast<double>(bytes)),
+                  l.bandwidth_Bps);
   }
 
   void begin_steered(const GstVolrayMeta *meta, size_t blocks, double now) {

@@ -555,6 +555,43 @@ TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
   EXPECT_LT(d.budget_now, p.budget_now);
 }
 
+// Misses of plans made with a link estimate far from today's do not count: a
+// start at 4x queued the warm-up frames behind the link, and their misses held
+// the margin at its cap long after the estimate had come down.
+TEST(FrameController, DeliveryMarginForgetsMissesOfAnotherLinkEstimate) {
+  // One iteration at `bw` (the estimate the next frame judges misses by), then
+  // the margin of the next frame.
+  auto margin_after = [](const std::vector<std::pair<double, double>> &misses, double bw) {
+    FrameController ctl(model(), config());
+    for (const auto &[m, planned] : misses) ctl.observe_delivery(m, planned);
+    ctl.begin_frame(0.0);
+    Frame f(scene());
+    IterationInput in;
+    in.now_s = 0.01;
+    in.blocks = f.view();
+    in.rays = f.levels.size();
+    in.render_s = 0.009;
+    in.link = {bw, 0.005};
+    ctl.iterate(in, [&](double a) { return f.bytes(a); });
+    ctl.begin_frame(1.0);
+    return ctl.delivery_margin();
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::pair<double, double>> warm_up(5, {0.030, 4e6});  // late, planned at 4x
+  EXPECT_DOUBLE_EQ(0.030, margin_after(warm_up, 4e6));              // still the link they were planned for
+  EXPECT_EQ(0.0, margin_after(warm_up, 1e6));                       // not any more: too few left
+  auto mixed = warm_up;
+  for (int i = 0; i < 5; ++i) mixed.push_back({0.001, 1.1e6});
+  EXPECT_DOUBLE_EQ(0.001, margin_after(mixed, 1e6));  // the plans of about this link
+  EXPECT_DOUBLE_EQ(0.030, margin_after(mixed, 3e6));  // and of about that one
+  // Within the ratio both ways, and a plan of unknown bandwidth, count.
+  EXPECT_DOUBLE_EQ(0.002,
+                   margin_after({{0.002, 1.45e6}, {0.002, 0.7e6}, {0.001, nan}, {0.002, 1e6}, {0.001, 1e6}}, 1e6));
+  EXPECT_EQ(0.0, margin_after({{0.002, 1.6e6}, {0.002, 0.6e6}, {0.001, nan}, {0.002, 1e6}, {0.001, 1e6}}, 1e6));
+  // A frame without an estimate yet judges nothing.
+  EXPECT_DOUBLE_EQ(0.030, margin_after(warm_up, nan));
+}
+
 TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
   const int drop = 6;
   const auto frames = run_stream(scene(), 14, [](int i) { return i < drop ? 64e6 : 2e6; });
