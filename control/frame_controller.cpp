@@ -111,12 +111,12 @@ void FrameController::plan_delivery_margin() {
   size_t n = 0;
   const double now_bw = link_bandwidth_Bps_;
   const bool judge = std::isfinite(now_bw) && now_bw > 0.0;
-  for (size_t i = 0; i < misses_.size(); ++i) {
-    const double bw = miss_bandwidths_.data()[i];
+  for (size_t i = 0; i < std::min(misses_seen_, kDeliverySamples); ++i) {
+    const double bw = misses_[i].planned_bandwidth_Bps;
     if (judge && std::isfinite(bw) && bw > 0.0 &&
         (bw > now_bw * kDeliveryBandwidthRatio || bw * kDeliveryBandwidthRatio < now_bw))
       continue;
-    kept[n++] = misses_.data()[i];
+    kept[n++] = misses_[i].miss_s;
   }
   if (n < kMinDeliverySamples) return;
   // The kDeliveryQuantile-th order statistic, rounded up (with 5 to 19
@@ -546,8 +546,7 @@ void FrameController::observe_delivery(double miss_s, double planned_bandwidth_B
   // Bounded: a client that was suspended must not hold the margin at its cap
   // for kDeliverySamples frames (the cap bounds the margin anyway).
   const double bound = std::max(next_cfg_.target_latency_s, 1e-3);
-  misses_.push(std::clamp(miss_s, -bound, bound));
-  miss_bandwidths_.push(planned_bandwidth_Bps);
+  misses_[misses_seen_++ % kDeliverySamples] = {std::clamp(miss_s, -bound, bound), planned_bandwidth_Bps};
 }
 
 void FrameController::report_sent(double bytes) {

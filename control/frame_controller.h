@@ -87,6 +87,7 @@
 // cannot land by T' at any alpha, up to kLateGrace x T more (late_grace).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -279,9 +280,13 @@ class FrameController {
   static constexpr size_t kDeliverySamples = 32, kMinDeliverySamples = 5;
   static constexpr double kDeliveryQuantile = 0.95, kMaxDeliveryShare = 0.25;
   static constexpr double kDeliveryBandwidthRatio = 1.5;
-  RecentSamples<kDeliverySamples> misses_;
-  RecentSamples<kDeliverySamples> miss_bandwidths_;  // the bandwidth each miss's plan counted, same order
-  double link_bandwidth_Bps_ = NAN;                  // the newest iteration's estimate
+  struct DeliveryMiss {
+    double miss_s = 0.0;
+    double planned_bandwidth_Bps = NAN;  // what its plan counted (NaN: not known)
+  };
+  std::array<DeliveryMiss, kDeliverySamples> misses_{};  // a ring of the last ones
+  size_t misses_seen_ = 0;
+  double link_bandwidth_Bps_ = NAN;  // the newest iteration's estimate
   double margin_s_ = 0.0, median_miss_s_ = 0.0;
   bool in_frame_ = false;
   double t0_ = 0.0, last_now_ = 0.0;

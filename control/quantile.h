@@ -102,8 +102,6 @@ class RecentSamples {
   double upper_median() const { return balance::upper_median(v_, size()); }
   double upper_quantile(double q) const { return balance::upper_quantile(v_, size(), q); }
   double order_statistic(size_t k) const { return balance::order_statistic(v_, size(), k); }
-  // The samples, size() of them, in no particular order.
-  const double *data() const { return v_; }
 
  private:
   double v_[N] = {};

@@ -154,7 +154,7 @@ void Raycaster::set_volume(const Volume &v) {
 }
 
 void Raycaster::set_volume(const std::shared_ptr<const Volume> &volume) {
-  if (volume && set_bricked_volume(*volume, &volume)) return;
+  if (volume && set_bricked_volume(*volume, volume)) return;
   half_in_use_ = false;
   shared_tex_ = VolumeTextureCache::get(volume);  // throws GlError as set_volume(const Volume &)
   volume_tex_.reset();                            // a private texture of an earlier volume

@@ -195,8 +195,8 @@ class Raycaster {
   size_t brick_max_bytes_ = 0;
   GlProgram brick_emit_program_;
   // false: one texture holds it.  `shared`: the volume's owner, whose bricks the
-  // texture cache shares with other sessions (nullptr: this raycaster's own).
-  bool set_bricked_volume(const Volume &volume, const std::shared_ptr<const Volume> *shared = nullptr);
+  // texture cache shares with other sessions (null: this raycaster's own).
+  bool set_bricked_volume(const Volume &volume, const std::shared_ptr<const Volume> &shared = nullptr);
   // Marches the bricks front to back with `prog` (a brick variant, its
   // uniforms set), each over the tasks whose pixels its box covers on screen
   // (all of them for the first, which starts every pass), by `dispatch`

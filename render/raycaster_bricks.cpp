@@ -20,7 +20,7 @@ BrickLayout Raycaster::brick_layout_for(glm::ivec3 dims) const {
   return plan_bricks(dims, max_edge, brick_max_bytes_ ? brick_max_bytes_ : brick_byte_cap());
 }
 
-bool Raycaster::set_bricked_volume(const Volume &v, const std::shared_ptr<const Volume> *shared) {
+bool Raycaster::set_bricked_volume(const Volume &v, const std::shared_ptr<const Volume> &shared) {
   if (v.nx < 1 || v.ny < 1 || v.nz < 1 || v.data.size() != v.voxel_count())
     throw GlError("volume has inconsistent dimensions");
   const BrickLayout layout = brick_layout_for(glm::ivec3(v.nx, v.ny, v.nz));  // throws for one no layout holds
@@ -35,7 +35,7 @@ bool Raycaster::set_bricked_volume(const Volume &v, const std::shared_ptr<const 
   half_in_use_ = false;
   dims_ = glm::ivec3(0);
   if (shared)
-    bricks_.use(VolumeTextureCache::get_bricks(*shared, layout));  // throws GlError as upload
+    bricks_.use(VolumeTextureCache::get_bricks(shared, layout));  // throws GlError as upload
   else
     bricks_.upload(v, layout);  // throws GlError naming the brick GL could not make
   dims_ = layout.dims;

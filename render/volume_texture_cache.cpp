@@ -57,10 +57,42 @@ std::pair<EGLDisplay, EGLContext> current_group(const char *who, bool *shared) {
   return {display, *shared ? EglContext::share_root(display) : current};
 }
 
-void reset_unpack() {
+// With s.lock held: drops the expired entries, then offers `accepts` the
+// entries of `volume` for the display and group until it takes one.
+template <class Accepts>
+void find_live(State &s, EGLDisplay display, EGLContext group, const std::shared_ptr<const Volume> &volume,
+               Accepts accepts) {
+  s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(), [](const Entry &e) { return e.expired(); }),
+                  s.entries.end());
+  for (const Entry &e : s.entries)
+    if (e.display == display && e.group == group && same_owner(e.volume, volume) && accepts(e)) return;
+}
+
+// The voxels [lo, lo + dims) of v into the texture `name` (R32F, trilinear,
+// clamped to edge), straight from the volume's array (the unpack state picks
+// the box, no copy): GL_NO_ERROR, or the error of its storage or upload.
+GLenum upload_box(GLuint name, const Volume &v, glm::ivec3 lo, glm::ivec3 dims) {
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  glTextureStorage3D(name, 1, GL_R32F, dims.x, dims.y, dims.z);
+  GLenum e = glGetError();
+  if (e != GL_NO_ERROR) return e;
+  glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glTextureParameteri(name, w, GL_CLAMP_TO_EDGE);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, v.nx);
+  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, v.ny);
+  glPixelStorei(GL_UNPACK_SKIP_PIXELS, lo.x);
+  glPixelStorei(GL_UNPACK_SKIP_ROWS, lo.y);
+  glPixelStorei(GL_UNPACK_SKIP_IMAGES, lo.z);
+  glTextureSubImage3D(name, 0, 0, 0, 0, dims.x, dims.y, dims.z, GL_RED, GL_FLOAT, v.data.data());
+  e = glGetError();
   for (GLenum p : {GL_UNPACK_ROW_LENGTH, GL_UNPACK_IMAGE_HEIGHT, GL_UNPACK_SKIP_PIXELS, GL_UNPACK_SKIP_ROWS,
                    GL_UNPACK_SKIP_IMAGES})
     glPixelStorei(p, 0);
+  return e;
 }
 
 }  // namespace
@@ -95,27 +127,22 @@ std::shared_ptr<const VolumeTexture> VolumeTextureCache::get(const std::shared_p
   const auto [display, group] = current_group("VolumeTextureCache::get", &shared);
   State &s = state();
   std::lock_guard<std::mutex> lock(s.lock);
-  s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(), [](const Entry &e) { return e.expired(); }),
-                  s.entries.end());
-  for (const Entry &e : s.entries)
-    if (!e.bricked && e.display == display && e.group == group && same_owner(e.volume, volume))
-      if (auto t = e.texture.lock()) {
-        ++s.hits;
-        return t;
-      }
+  std::shared_ptr<const VolumeTexture> found;
+  find_live(s, display, group, volume, [&](const Entry &e) {
+    if (!e.bricked) found = e.texture.lock();
+    return found != nullptr;
+  });
+  if (found) {
+    ++s.hits;
+    return found;
+  }
   GLuint name = 0;
   glCreateTextures(GL_TEXTURE_3D, 1, &name);
   auto texture = std::make_shared<const VolumeTexture>(display, shared, name, glm::ivec3(v.nx, v.ny, v.nz));
-  glTextureStorage3D(name, 1, GL_R32F, v.nx, v.ny, v.nz);
-  glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-    glTextureParameteri(name, w, GL_CLAMP_TO_EDGE);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glTextureSubImage3D(name, 0, 0, 0, 0, v.nx, v.ny, v.nz, GL_RED, GL_FLOAT, v.data.data());
+  GLenum err = upload_box(name, v, glm::ivec3(0), glm::ivec3(v.nx, v.ny, v.nz));
   // Complete before another context of the group binds it.
   glFinish();
-  const GLenum err = glGetError();
+  if (err == GL_NO_ERROR) err = glGetError();
   if (err != GL_NO_ERROR) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "uploading a %dx%dx%d volume texture: GL error 0x%04x", v.nx, v.ny, v.nz, err);
@@ -135,35 +162,14 @@ size_t BrickTextures::bytes() const {
 std::shared_ptr<const BrickTextures> upload_bricks(const Volume &v, const BrickLayout &layout, bool shared) {
   if (layout.dims != glm::ivec3(v.nx, v.ny, v.nz) || v.data.size() != v.voxel_count())
     throw GlError("bricking: layout does not match the volume");
-  while (glGetError() != GL_NO_ERROR) {
-  }
   auto out = std::make_shared<BrickTextures>();
   out->layout = layout;
   const EGLDisplay display = eglGetCurrentDisplay();
-  // Each brick straight from the volume's array: the unpack state picks its
-  // sub-box, no copy.
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-  glPixelStorei(GL_UNPACK_ROW_LENGTH, v.nx);
-  glPixelStorei(GL_UNPACK_IMAGE_HEIGHT, v.ny);
   for (const Brick &b : layout.bricks) {
     GLuint name = 0;
     glCreateTextures(GL_TEXTURE_3D, 1, &name);
     out->bricks.push_back(std::make_unique<VolumeTexture>(display, shared, name, b.tex_dims));
-    glTextureStorage3D(name, 1, GL_R32F, b.tex_dims.x, b.tex_dims.y, b.tex_dims.z);
-    GLenum e = glGetError();
-    if (e == GL_NO_ERROR) {
-      glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-      glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-        glTextureParameteri(name, w, GL_CLAMP_TO_EDGE);
-      glPixelStorei(GL_UNPACK_SKIP_PIXELS, b.tex_lo.x);
-      glPixelStorei(GL_UNPACK_SKIP_ROWS, b.tex_lo.y);
-      glPixelStorei(GL_UNPACK_SKIP_IMAGES, b.tex_lo.z);
-      glTextureSubImage3D(name, 0, 0, 0, 0, b.tex_dims.x, b.tex_dims.y, b.tex_dims.z, GL_RED, GL_FLOAT, v.data.data());
-      e = glGetError();
-    }
-    if (e != GL_NO_ERROR) {
-      reset_unpack();
+    if (const GLenum e = upload_box(name, v, b.tex_lo, b.tex_dims); e != GL_NO_ERROR) {
       char buf[160];
       std::snprintf(buf, sizeof buf,
                     "volume brick %d,%d,%d (%dx%dx%d texels, %.0f MiB) could not be made: GL error 0x%04x", b.index.x,
@@ -171,7 +177,6 @@ std::shared_ptr<const BrickTextures> upload_bricks(const Volume &v, const BrickL
       throw GlError(buf);  // the bricks made so far are deleted with `out`
     }
   }
-  reset_unpack();
   // Complete before another context of the group binds them.
   glFinish();
   return out;
@@ -184,15 +189,16 @@ std::shared_ptr<const BrickTextures> VolumeTextureCache::get_bricks(const std::s
   const auto [display, group] = current_group("VolumeTextureCache::get_bricks", &shared);
   State &s = state();
   std::lock_guard<std::mutex> lock(s.lock);
-  s.entries.erase(std::remove_if(s.entries.begin(), s.entries.end(), [](const Entry &e) { return e.expired(); }),
-                  s.entries.end());
-  for (const Entry &e : s.entries)
-    if (e.bricked && e.display == display && e.group == group && same_owner(e.volume, volume))
-      if (auto b = e.bricks.lock())
-        if (same_layout(b->layout, layout)) {
-          ++s.hits;
-          return b;
-        }
+  std::shared_ptr<const BrickTextures> found;
+  find_live(s, display, group, volume, [&](const Entry &e) {
+    if (e.bricked)
+      if (auto b = e.bricks.lock(); b && same_layout(b->layout, layout)) found = std::move(b);
+    return found != nullptr;
+  });
+  if (found) {
+    ++s.hits;
+    return found;
+  }
   auto bricks = upload_bricks(*volume, layout, shared);  // under the lock, as get()'s upload
   ++s.uploads;
   s.entries.push_back({display, group, volume, {}, bricks, true});

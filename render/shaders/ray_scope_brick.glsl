@@ -55,9 +55,8 @@ bool brick_holds(float t, vec3 dir) {
 // empty), and takes no samples once that is opaque.
 vec4 brick_start(uvec2 pixel, uint pass) { return u_first_brick != 0u ? vec4(0.0) : accum[accum_index(pixel, pass)]; }
 void brick_start_pixel(uvec2 pixel, inout vec4 acc[4], inout uint live) {
-  if (u_first_brick != 0u) return;
   for (uint p = 0u; p < 4u; ++p) {
-    acc[p] = accum[accum_index(pixel, p)];
+    acc[p] = brick_start(pixel, p);
     if (acc[p].a >= u_termination) live &= ~(1u << p);
   }
 }

@@ -510,6 +510,19 @@ TEST(FrameController, ALateFrameIsNotCrushed) {
   EXPECT_LE(f.bytes / 64e6, d.late_grace + 1e-4);  // and later by at most the grace
 }
 
+namespace {
+// The first iteration of frame f, 10 ms after its request, on a link of bw.
+Decision first_iteration(FrameController &ctl, Frame &f, double bw) {
+  IterationInput in;
+  in.now_s = 0.01;
+  in.blocks = f.view();
+  in.rays = f.levels.size();
+  in.render_s = 0.009;
+  in.link = {bw, 0.005};
+  return ctl.iterate(in, [&](double a) { return f.bytes(a); });
+}
+}  // namespace
+
 TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
   auto margin_after = [](const std::vector<double> &misses, bool enabled = true) {
     ControllerConfig cfg = config();
@@ -541,17 +554,11 @@ TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
   for (int i = 0; i < 5; ++i) ctl.observe_delivery(0.02);
   ctl.begin_frame(0.0);
   Frame f(scene());
-  IterationInput in;
-  in.now_s = 0.01;
-  in.blocks = f.view();
-  in.rays = f.levels.size();
-  in.render_s = 0.009;
-  in.link = {16e6, 0.005};
-  const Decision d = ctl.iterate(in, [&](double a) { return f.bytes(a); });
+  const Decision d = first_iteration(ctl, f, 16e6);
   EXPECT_DOUBLE_EQ(0.02, d.delivery_margin);
   FrameController plain(model(), config());
   plain.begin_frame(0.0);
-  const Decision p = plain.iterate(in, [&](double a) { return f.bytes(a); });
+  const Decision p = first_iteration(plain, f, 16e6);
   EXPECT_LT(d.budget_now, p.budget_now);
 }
 
@@ -566,13 +573,7 @@ TEST(FrameController, DeliveryMarginForgetsMissesOfAnotherLinkEstimate) {
     for (const auto &[m, planned] : misses) ctl.observe_delivery(m, planned);
     ctl.begin_frame(0.0);
     Frame f(scene());
-    IterationInput in;
-    in.now_s = 0.01;
-    in.blocks = f.view();
-    in.rays = f.levels.size();
-    in.render_s = 0.009;
-    in.link = {bw, 0.005};
-    ctl.iterate(in, [&](double a) { return f.bytes(a); });
+    first_iteration(ctl, f, bw);
     ctl.begin_frame(1.0);
     return ctl.delivery_margin();
   };
