@@ -53,6 +53,7 @@
 #include "codec/codec_error.h"
 #include "codec/decoder.h"
 #include "codec/frame_header.h"
+#include "gst/buffer_pool_warm.h"
 #include "gst/gstbalanceelements.h"
 
 GST_DEBUG_CATEGORY_STATIC(gst_balance_dec_debug);
@@ -78,6 +79,7 @@ struct DecPrivate {
   guint missing_reference = 0;                      // frames not shown for lack of a reference (stats)
   guint partial = 0;                                // frames shown with invalid blocks (stats)
   GstClockTime last_request = GST_CLOCK_TIME_NONE;  // running time of the last key request for invalid blocks
+  bool warm_pool = false;                           // after the next frame shown (buffer_pool_warm.h)
 };
 }  // namespace
 
@@ -129,6 +131,7 @@ static gboolean gst_balance_dec_set_format(GstVideoDecoder *dec, GstVideoCodecSt
   g_clear_pointer(&p->output_state, gst_video_codec_state_unref);
   p->output_state = gst_video_decoder_set_output_state(dec, GST_VIDEO_FORMAT_RGBA, width, height, state);
   if (p->decoder) p->decoder->reset();
+  p->warm_pool = true;
   return gst_video_decoder_negotiate(dec);
 }
 
@@ -238,7 +241,18 @@ static GstFlowReturn gst_balance_dec_handle_frame(GstVideoDecoder *dec, GstVideo
       if (key) GST_VIDEO_CODEC_FRAME_SET_SYNC_POINT(frame);
       if (echo != 0) attach_request_echo(frame->output_buffer, echo);
       if (exact) attach_exact(frame->output_buffer, number);
-      return gst_video_decoder_finish_frame(dec, frame);
+      ret = gst_video_decoder_finish_frame(dec, frame);
+      // The first frame after caps is out: while the next one is awaited,
+      // fault in the buffer it will be decoded into, instead of making it
+      // (the viewer's first interaction) late by its page faults.
+      if (p->warm_pool && ret == GST_FLOW_OK) {
+        p->warm_pool = false;
+        if (GstBufferPool *pool = gst_video_decoder_get_buffer_pool(dec)) {
+          balance::warm_next_pool_buffer(pool);
+          gst_object_unref(pool);
+        }
+      }
+      return ret;
     case Outcome::kFlow:
       gst_video_decoder_drop_frame(dec, frame);
       return ret;

@@ -22,7 +22,7 @@ plugin_args = ['-DPACKAGE="gst-balance"', '-DVERSION="@0@"'.format(meson.project
 # "balance": balanceenc / balancedec (codec work) and their RTP payloader and
 # depayloader (slices, codec/rtp_format.h).
 balance_plugin_sources = files('plugin_balance.cpp', 'gstbalanceenc.cpp', 'gstbalancedec.cpp',
-  'gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp')
+  'gstrtpbalancepay.cpp', 'gstrtpbalancedepay.cpp', 'buffer_pool_warm.cpp')
 # Control (steer work): balanceenc's properties, its controller glue, its messages, its link
 # feedback and the shipped error model, read from the source tree when the
 # plugin runs from this build tree and from the installed data directory otherwise.

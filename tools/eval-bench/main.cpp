@@ -223,6 +223,7 @@ int main(int argc, char **argv) {
     sc.poses = 5 * o.step_requests;
   }
   if (!o.fractions.empty()) sc.frame_time_fractions = o.fractions;
+  if (o.warm_up >= 0) sc.warm_up_requests = o.warm_up;
   if (!o.link.empty() && o.link != "shaper" && o.link != "netns" && o.link != "auto") {
     std::fprintf(stderr, "eval-bench: --link wants shaper, netns or auto\n");
     return 2;

@@ -22,6 +22,7 @@ const char *kDescription =
     "but unavailable.\n"
     "--calibration FILE: full-render times per dataset and frame size (T and the bandwidths of the\n"
     "derived scales follow from them); read if present, entries it lacks are measured and added.\n"
+    "--warm-up N: unscored requests along the orbit before pose 0 (cpu and paper: 5, others: 0).\n"
     "--repeat N: the whole table N times, interleaved; the table shows medians of the per-repetition\n"
     "means.  --frame-time-fractions: the splits of T the x264-best / jpeg-best rows sweep\n"
     "(volraysrc's frame-time as a fraction of T; default 0.3,0.4,...,0.9, cpu1024: 0.4,0.5,...,0.8).\n"
@@ -79,7 +80,7 @@ int parse_options(int argc, char **argv, Options &o) {
   gboolean feedback = FALSE, steps = FALSE;
   gchar *out = nullptr, *only = nullptr, *link = nullptr, *calibration = nullptr, *fractions = nullptr,
         *start_guess = nullptr, *bandwidths = nullptr;
-  gint repeats = o.repeats, step_requests = o.step_requests;
+  gint repeats = o.repeats, step_requests = o.step_requests, warm_up = o.warm_up;
   const std::string scale_help = "the scale: " + scale_names() + " (default cpu)";
   const GOptionEntry entries[] = {
       {"quick", 0, G_OPTION_FLAG_NO_ARG, G_OPTION_ARG_CALLBACK, reinterpret_cast<gpointer>(set_scale),
@@ -92,6 +93,7 @@ int parse_options(int argc, char **argv, Options &o) {
       {"only", 0, 0, G_OPTION_ARG_STRING, &only, "configurations whose name contains one of these", "A[,B...]"},
       {"calibration", 0, 0, G_OPTION_ARG_FILENAME, &calibration, "full-render times, read and completed", "FILE"},
       {"repeat", 0, 0, G_OPTION_ARG_INT, &repeats, "the whole table N times, interleaved (1..100)", "N"},
+      {"warm-up", 0, 0, G_OPTION_ARG_INT, &warm_up, "unscored requests before pose 0 (default: the scale's)", "N"},
       {"frame-time-fractions", 0, 0, G_OPTION_ARG_STRING, &fractions, "the splits of T the -best rows sweep",
        "F,F,..."},
       {"feedback", 0, 0, G_OPTION_ARG_NONE, &feedback, "RTCP / TWCC back to balanceenc (netns)", nullptr},
@@ -124,6 +126,7 @@ int parse_options(int argc, char **argv, Options &o) {
   if (link) o.link = link;
   if (calibration) o.calibration = calibration;
   o.repeats = repeats;
+  o.warm_up = warm_up;
   o.step_requests = step_requests;
   o.feedback = feedback;
   o.steps = steps;
@@ -153,6 +156,10 @@ int parse_options(int argc, char **argv, Options &o) {
     }
   if (o.repeats < 1 || o.repeats > 100) {
     std::fprintf(stderr, "eval-bench: --repeat wants 1..100\n");
+    return 2;
+  }
+  if (o.warm_up < -1 || o.warm_up > 100) {
+    std::fprintf(stderr, "eval-bench: --warm-up wants 0..100\n");
     return 2;
   }
   if (o.step_requests < 0 || (o.steps && o.step_requests < 1)) {

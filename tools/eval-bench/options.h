@@ -12,6 +12,7 @@ namespace balance::eval {
 struct Options {
   std::string scale = "cpu", out = ".", only, link, calibration;
   int repeats = 1;
+  int warm_up = -1;  // --warm-up: requests before pose 0; < 0: the scale's
   std::vector<std::string> datasets;
   std::vector<double> fractions;   // empty: the scale's
   std::vector<double> bandwidths;  // --bandwidths: low, mid, high link rates for every dataset; empty: derived

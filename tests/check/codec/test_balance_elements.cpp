@@ -2,10 +2,14 @@
 // balanceenc / balancedec with GstHarness: caps, key frames (interval, force-key-
 // unit), the volray meta, latency, round trips, and the decoder's error policy
 // (no key frame first, lost reference, corrupt data and max-errors, a corrupt
-// lossless residual, wrong version, caps changes mid-stream).
+// lossless residual, wrong version, caps changes mid-stream), and the decoder's
+// output pool warmed after the first frame.
 #include <gst/check/gstcheck.h>
 #include <gst/check/gstharness.h>
 #include <gst/video/video.h>
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "codec/decoder.h"
 #include "codec/encoder.h"
@@ -388,6 +392,57 @@ GST_START_TEST(test_dec_corrupt_lossless_residual) {
 }
 GST_END_TEST;
 
+// Whether every page of [p, p + n) is in memory (mincore).
+static bool resident(const guint8 *p, size_t n) {
+  const uintptr_t page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE));
+  const uintptr_t a = reinterpret_cast<uintptr_t>(p) & ~(page - 1);
+  const size_t len = reinterpret_cast<uintptr_t>(p) + n - a;
+  std::vector<unsigned char> in((len + page - 1) / page);
+  if (mincore(reinterpret_cast<void *>(a), len, in.data()) != 0) return false;
+  for (unsigned char c : in)
+    if (!(c & 1)) return false;
+  return true;
+}
+
+// While the first frame is held downstream (a sink's last sample), the buffer
+// the next frame will be decoded into has its pages mapped already
+// (gst/buffer_pool_warm.h): a 1024x600 frame decoded into a fresh buffer took
+// 7.5 ms against 1.5 ms, on the viewer's first interaction.
+GST_START_TEST(test_dec_warms_next_output_buffer) {
+  const int w = 1024, h = 600;
+  // meson test sets MALLOC_PERTURB_, which writes every allocation (and so
+  // maps its pages): off, so that a fresh buffer is what it is for a user.
+  mallopt(M_PERTURB, 0);
+  GstHarness *e = gst_harness_new("balanceenc");
+  gst_harness_set_src_caps_str(e, "video/x-raw,format=RGBA,width=1024,height=600,framerate=30/1");
+  fail_unless_equals_int(gst_harness_push(e, rgba_buffer(smooth_frame(w, h, 0), 0, DUR)), GST_FLOW_OK);
+  GstBuffer *encoded = gst_harness_pull(e);
+  gst_harness_teardown(e);
+
+  GstHarness *d = new_decoder("video/x-balance,width=1024,height=600,framerate=30/1,stream-version=4");
+  fail_unless_equals_int(gst_harness_push(d, encoded), GST_FLOW_OK);
+  GstBuffer *shown = gst_harness_pull(d);  // held, as a sink holds its last sample
+  fail_unless(shown != nullptr);
+  GstBufferPool *pool = gst_video_decoder_get_buffer_pool(GST_VIDEO_DECODER(d->element));
+  fail_unless(pool != nullptr);
+  GstBufferPoolAcquireParams params{};
+  params.flags = GST_BUFFER_POOL_ACQUIRE_FLAG_DONTWAIT;
+  GstBuffer *next = nullptr;
+  fail_unless_equals_int(gst_buffer_pool_acquire_buffer(pool, &next, &params), GST_FLOW_OK);
+  GstMapInfo a, b;
+  fail_unless(gst_buffer_map(shown, &a, GST_MAP_READ) && gst_buffer_map(next, &b, GST_MAP_READ));
+  fail_unless(a.data != b.data, "the pool gave out the buffer still held downstream");
+  fail_unless(b.size >= static_cast<gsize>(w) * h * 4);
+  fail_unless(resident(b.data, b.size), "the next output buffer's pages are not mapped yet");
+  gst_buffer_unmap(next, &b);
+  gst_buffer_unmap(shown, &a);
+  gst_buffer_unref(next);
+  gst_buffer_unref(shown);
+  gst_object_unref(pool);
+  gst_harness_teardown(d);
+}
+GST_END_TEST;
+
 static Suite *balance_elements_suite(void) {
   Suite *s = suite_create("balance_elements");
   TCase *tc = tcase_create("general");
@@ -406,6 +461,7 @@ static Suite *balance_elements_suite(void) {
   tcase_add_test(tc, test_dec_wrong_version_caps);
   tcase_add_test(tc, test_caps_change_mid_stream);
   tcase_add_test(tc, test_dec_frame_size_disagrees_with_caps);
+  tcase_add_test(tc, test_dec_warms_next_output_buffer);
   return s;
 }
 
