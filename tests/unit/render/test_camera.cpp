@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // The orbit camera's focal point and pan (render/scene.h,
-// render/camera_navigation.h): the focal point at the box centre is the orbit
-// about the origin bit for bit, a pan moves the eye in the view plane and
+// render/camera_navigation.h): the orbit's geometry about its focal point
+// against known directions (not restated arithmetic), a pan moves the eye in the view plane and
 // keeps the rotation, a pan drag makes the volume follow the pointer, and the
 // GL renderer's panned image equals the CPU reference's and sits where the
 // projection puts it (Mesa llvmpipe or any EGL device; tiny sizes).
@@ -21,30 +21,6 @@
 using namespace balance;
 
 namespace {
-
-// The orbit camera before it had a focal point: the eye on the sphere about
-// the origin, looking at it (written out again here as the oracle).
-CameraFrame orbit_about_origin(const OrbitCamera &cam, int width, int height) {
-  const double az = glm::radians(cam.azimuth);
-  const double el = glm::radians(std::clamp(cam.elevation, -89.5, 89.5));
-  const double dist = std::max(cam.distance, 1e-3);
-  const glm::dvec3 eye(dist * std::cos(el) * std::sin(az), dist * std::sin(el), dist * std::cos(el) * std::cos(az));
-  const glm::dvec3 forward = glm::normalize(-eye);
-  const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(0, 1, 0)));
-  const glm::dvec3 up = glm::cross(right, forward);
-  CameraFrame f;
-  f.eye = glm::vec3(eye);
-  f.rotation = glm::mat3(glm::vec3(right), glm::vec3(up), glm::vec3(-forward));
-  const double t = std::tan(glm::radians(std::clamp(cam.fov, 1.0, 170.0)) / 2.0);
-  f.tan_half_fov = glm::vec2(static_cast<float>(t * width / height), static_cast<float>(t));
-  return f;
-}
-
-bool same_bits(const CameraFrame &a, const CameraFrame &b) {
-  // +0 and -0 are the same eye; everything else bit for bit.
-  return a.eye == b.eye && std::memcmp(&a.rotation, &b.rotation, sizeof a.rotation) == 0 &&
-         std::memcmp(&a.tan_half_fov, &b.tan_half_fov, sizeof a.tan_half_fov) == 0;
-}
 
 // A 16^3 blob at the centre of the box (largest side 1: the box half is 0.5).
 Volume blob() {
@@ -97,17 +73,53 @@ glm::dvec2 centroid(const std::vector<uint8_t> &img) {
 
 }  // namespace
 
-TEST(OrbitCamera, FocalPointAtTheCentreIsTheOrbitAboutTheOrigin) {
-  for (double az : {0.0, 30.0, -123.4, 180.0, 719.5})
-    for (double el : {-89.5, -20.0, 0.0, 20.0, 89.9})
-      for (double dist : {0.05, 2.2, 17.0}) {
-        OrbitCamera cam;
-        cam.azimuth = az;
-        cam.elevation = el;
-        cam.distance = dist;
-        EXPECT_TRUE(same_bits(orbit_about_origin(cam, 640, 360), camera_frame(cam, 640, 360)))
-            << az << " " << el << " " << dist;
-      }
+// The orbit's geometry from its definition, not from scene.cpp's arithmetic:
+// azimuth 0 looks along -z, azimuth 90 along -x, elevation 90 from above; the
+// eye is `distance` from the focal point and looks at it; the frame is
+// orthonormal and right-handed with right horizontal and up upwards; the
+// half-angles are tan(fov / 2) scaled by the aspect.  Moving the focal point
+// moves the eye by as much and keeps the rotation bit for bit.
+TEST(OrbitCamera, OrbitGeometryAboutTheFocalPoint) {
+  struct Known {
+    double az, el;
+    glm::dvec3 dir;  // unit vector from the focal point to the eye
+  };
+  const double c = std::cos(glm::radians(30.0)), s = std::sin(glm::radians(30.0));
+  for (const Known &k : {Known{0, 0, {0, 0, 1}}, Known{90, 0, {1, 0, 0}}, Known{180, 0, {0, 0, -1}},
+                         Known{-90, 0, {-1, 0, 0}}, Known{450, 0, {1, 0, 0}}, Known{0, 30, {0, s, c}},
+                         Known{90, -30, {c, -s, 0}}})
+    for (double dist : {0.05, 2.2, 17.0}) {
+      OrbitCamera cam;
+      cam.azimuth = k.az;
+      cam.elevation = k.el;
+      cam.distance = dist;
+      const CameraFrame f = camera_frame(cam, 640, 360);
+      const glm::dvec3 eye(f.eye), right(f.rotation[0]), up(f.rotation[1]), back(f.rotation[2]);
+      const std::string at = std::to_string(k.az) + " " + std::to_string(k.el) + " " + std::to_string(dist);
+      EXPECT_NEAR(0.0, glm::length(eye - dist * k.dir), 1e-6 * dist) << at;
+      EXPECT_NEAR(0.0, glm::length(back - k.dir), 1e-6) << at;  // looks at the focal point
+      EXPECT_NEAR(1.0, glm::length(right), 1e-6) << at;
+      EXPECT_NEAR(1.0, glm::length(up), 1e-6) << at;
+      EXPECT_NEAR(0.0, glm::dot(right, up), 1e-6) << at;
+      EXPECT_NEAR(0.0, glm::dot(right, back), 1e-6) << at;
+      EXPECT_NEAR(0.0, glm::length(glm::cross(right, up) - back), 1e-6) << at;  // right-handed
+      EXPECT_NEAR(0.0, right.y, 1e-6) << at;                                     // no roll
+      EXPECT_GT(up.y, 0.0) << at;
+      EXPECT_NEAR(std::tan(glm::radians(35.0) / 2) * 640 / 360, f.tan_half_fov.x, 1e-6) << at;
+      EXPECT_NEAR(std::tan(glm::radians(35.0) / 2), f.tan_half_fov.y, 1e-6) << at;
+
+      OrbitCamera moved = cam;
+      moved.focal = glm::dvec3(0.25, -0.5, 0.125);
+      const CameraFrame g = camera_frame(moved, 640, 360);
+      EXPECT_EQ(0, std::memcmp(&f.rotation, &g.rotation, sizeof f.rotation)) << at;
+      EXPECT_NEAR(0.0, glm::length(glm::dvec3(g.eye) - moved.focal - dist * k.dir), 1e-6 * (1 + dist)) << at;
+    }
+  // Elevation is clamped short of the poles (the up vector stays defined).
+  OrbitCamera top;
+  top.elevation = 90.0;
+  const CameraFrame f = camera_frame(top, 100, 100);
+  EXPECT_NEAR(std::sin(glm::radians(89.5)), glm::dvec3(f.rotation[2]).y, 1e-6);
+  EXPECT_TRUE(std::isfinite(f.rotation[0].x) && std::isfinite(f.rotation[1].y));
 }
 
 TEST(OrbitCamera, PanMovesTheEyeInTheViewPlane) {
