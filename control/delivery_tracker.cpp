@@ -15,18 +15,18 @@ double DeliveryTracker::planned_arrival(double decided_after_request_s, double e
   return decided_after_request_s + encode_s + latency + transfer_time_s(bytes, bandwidth_Bps);
 }
 
-void DeliveryTracker::plan(uint64_t tag, double arrival_s, double bandwidth_Bps) {
+void DeliveryTracker::plan(uint64_t tag, double arrival_s, Link link) {
   if (tag == 0) return;
-  planned_[next_++ % kCapacity] = {tag, arrival_s, bandwidth_Bps};
+  planned_[next_++ % kCapacity] = {tag, arrival_s, link};
 }
 
-std::optional<double> DeliveryTracker::take_report(uint64_t tag, double measured_s, double *planned_bandwidth) {
+std::optional<double> DeliveryTracker::take_report(uint64_t tag, double measured_s, Link *link) {
   if (tag == 0 || tag == last_report_) return std::nullopt;
   last_report_ = tag;
   for (const Planned &p : planned_)
     if (p.tag == tag) {
       last_miss_ = measured_s - p.arrival_s;
-      if (planned_bandwidth) *planned_bandwidth = p.bandwidth_Bps;
+      if (link) *link = p.link;
       return last_miss_;
     }
   return std::nullopt;

@@ -29,6 +29,14 @@
 
 namespace balance {
 
+// What a plan's transfer term counted: the link bandwidth and the frame's
+// bytes (NaN: not known), so that its miss can be planned again with a later
+// estimate (frame_controller.h, the delivery margin).
+struct PlannedLink {
+  double bandwidth_Bps = NAN;
+  double bytes = NAN;
+};
+
 class DeliveryTracker {
  public:
   static constexpr size_t kCapacity = 16;
@@ -38,15 +46,16 @@ class DeliveryTracker {
   static double planned_arrival(double decided_after_request_s, double encode_s, double latency_s, double bandwidth_Bps,
                                 double bytes);
 
-  // Remembers the arrival planned for the frame answering `tag` (0: ignored),
-  // and the link bandwidth the plan counted (NaN: not known).
-  void plan(uint64_t tag, double arrival_s, double bandwidth_Bps = NAN);
+  using Link = PlannedLink;
+
+  // Remembers the arrival planned for the frame answering `tag` (0: ignored)
+  // and the link term its plan counted.
+  void plan(uint64_t tag, double arrival_s, Link link = Link());
 
   // The client measured `measured_s` for the frame answering `tag`: its miss
   // against the plan, once per new tag; nothing for tag 0, the tag last taken,
-  // or a tag not planned (any more).
-  // With `planned_bandwidth`, also the bandwidth its plan counted.
-  std::optional<double> take_report(uint64_t tag, double measured_s, double *planned_bandwidth = nullptr);
+  // or a tag not planned (any more).  With `link`, also its plan's link term.
+  std::optional<double> take_report(uint64_t tag, double measured_s, Link *link = nullptr);
 
   // The newest miss taken (NaN before the first).
   double last_miss() const { return last_miss_; }
@@ -55,7 +64,7 @@ class DeliveryTracker {
   struct Planned {
     uint64_t tag = 0;
     double arrival_s = 0.0;
-    double bandwidth_Bps = NAN;
+    Link link;
   };
   std::array<Planned, kCapacity> planned_{};
   size_t next_ = 0;

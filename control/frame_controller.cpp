@@ -106,17 +106,21 @@ void FrameController::begin_frame(double request_time_s) {
 void FrameController::plan_delivery_margin() {
   margin_s_ = median_miss_s_ = 0.0;
   if (!cfg_.delivery_margin) return;
-  // The misses of plans made with about the link estimate of now (header).
+  // The misses planned again with the link estimate of now (header).
   double kept[kDeliverySamples];
   size_t n = 0;
   const double now_bw = link_bandwidth_Bps_;
   const bool judge = std::isfinite(now_bw) && now_bw > 0.0;
   for (size_t i = 0; i < std::min(misses_seen_, kDeliverySamples); ++i) {
-    const double bw = misses_[i].planned_bandwidth_Bps;
-    if (judge && std::isfinite(bw) && bw > 0.0 &&
-        (bw > now_bw * kDeliveryBandwidthRatio || bw * kDeliveryBandwidthRatio < now_bw))
-      continue;
-    kept[n++] = misses_[i].miss_s;
+    const DeliveryMiss &m = misses_[i];
+    double miss = m.miss_s;
+    const bool planned_bw = std::isfinite(m.planned_bandwidth_Bps) && m.planned_bandwidth_Bps > 0.0;
+    if (judge && planned_bw) {
+      if (std::isfinite(m.planned_bytes) && m.planned_bytes > 0.0)
+        miss -= transfer_time_s(m.planned_bytes, now_bw) - transfer_time_s(m.planned_bytes, m.planned_bandwidth_Bps);
+      if (m.planned_bandwidth_Bps > now_bw * kDeliveryBandwidthRatio) miss = std::min(miss, 0.0);
+    }
+    kept[n++] = miss;
   }
   if (n < kMinDeliverySamples) return;
   // The kDeliveryQuantile-th order statistic, rounded up (with 5 to 19
@@ -541,12 +545,13 @@ void FrameController::final_check(Decision &d, const SizeProbe &probe, double bu
   }
 }
 
-void FrameController::observe_delivery(double miss_s, double planned_bandwidth_Bps) {
+void FrameController::observe_delivery(double miss_s, double planned_bandwidth_Bps, double planned_bytes) {
   if (!std::isfinite(miss_s)) return;
   // Bounded: a client that was suspended must not hold the margin at its cap
   // for kDeliverySamples frames (the cap bounds the margin anyway).
   const double bound = std::max(next_cfg_.target_latency_s, 1e-3);
-  misses_[misses_seen_++ % kDeliverySamples] = {std::clamp(miss_s, -bound, bound), planned_bandwidth_Bps};
+  misses_[misses_seen_++ % kDeliverySamples] = {std::clamp(miss_s, -bound, bound), planned_bandwidth_Bps,
+                                                planned_bytes};
 }
 
 void FrameController::report_sent(double bytes) {

@@ -76,12 +76,25 @@
 // them then land by T.  Signed: where the plan over-counts the path (frames
 // land early by a steady amount), m < 0 gives the time back.  A miss does
 // not depend on m (it is measured against the plan, not against T), so the
-// margin does not feed back on itself.  A miss whose plan counted a link
-// bandwidth more than kDeliveryBandwidthRatio away from the current estimate
-// does not count: it measured a link model the estimator has since left (a
-// start at 4x queued the warm-up frames behind the link, and their misses
-// held m at its cap, T / 4, for the next 30 frames over netns while every
-// frame after the warm-up landed within -2.3 .. +1.1 ms of its plan).
+// margin does not feed back on itself.  Each miss is planned again with the
+// link estimate of now: its plan counted bytes / B_plan for the transfer, a
+// plan made now would count bytes / B_now, so
+//   miss' = miss - (bytes / B_now - bytes / B_plan),
+// what the frame would have missed a plan of today's link model by (exact:
+// the measured latency is a fact, the transfer term the only part of the
+// plan that depends on the estimate).  Over an application-limited link
+// (loopback RTSP, 8 sessions at 1024x600) the TWCC estimate swings between 4
+// and 140 MB/s; dropping every miss of a plan more than
+// kDeliveryBandwidthRatio from today's estimate instead left most frames with fewer
+// than kMinDeliverySamples and no margin at all (42 % of the iterations; 71 %
+// of the answers within T against 86 % when every miss counted).  A plan
+// whose estimate was more than kDeliveryBandwidthRatio above today's sent
+// more than today's link model carries, and its lateness measures the queue
+// that built (a start at 4x queued the warm-up frames behind the link, and
+// their misses held m at its cap, T / 4, for the next 30 frames over netns
+// while every frame after the warm-up landed within -2.3 .. +1.1 ms of its
+// plan): such a miss counts at most 0, a frame that landed no later than
+// planned.
 // A frame that stops for lack of time may spend the margin down to the
 // median miss on its alpha (released_margin; frame_controller.cpp); one that
 // cannot land by T' at any alpha, up to kLateGrace x T more (late_grace).
@@ -203,9 +216,10 @@ class FrameController {
   // encode time, the link latency and the sent size over the bandwidth the
   // decision used).  Non-finite values are ignored.  Takes effect at the next
   // begin_frame.
-  // `planned_bandwidth_Bps`: the link bandwidth the frame's plan counted (NaN:
-  // not known; the miss then always counts).
-  void observe_delivery(double miss_s, double planned_bandwidth_Bps = NAN);
+  // `planned_bandwidth_Bps` and `planned_bytes`: the link bandwidth and the
+  // size the plan's transfer term counted (NaN: not known; the miss is then
+  // taken as it is).
+  void observe_delivery(double miss_s, double planned_bandwidth_Bps = NAN, double planned_bytes = NAN);
   // The margin the current frame plans with (0 without enough reports).
   double delivery_margin() const { return margin_s_; }
 
@@ -282,7 +296,7 @@ class FrameController {
   static constexpr double kDeliveryBandwidthRatio = 1.5;
   struct DeliveryMiss {
     double miss_s = 0.0;
-    double planned_bandwidth_Bps = NAN;  // what its plan counted (NaN: not known)
+    double planned_bandwidth_Bps = NAN, planned_bytes = NAN;  // its plan's transfer term (NaN: not known)
   };
   std::array<DeliveryMiss, kDeliverySamples> misses_{};  // a ring of the last ones
   size_t misses_seen_ = 0;

@@ -233,9 +233,9 @@ struct ControllerGlue::Impl {
   void take_report(const GstVolrayMeta *meta) {
     if (!meta) return;
     const double measured = ns_to_s(meta->reported_latency);
-    double planned_bw = NAN;
-    if (const std::optional<double> miss = delivery.take_report(meta->reported_request, measured, &planned_bw)) {
-      ctl->observe_delivery(*miss, planned_bw);
+    DeliveryTracker::Link planned;
+    if (const std::optional<double> miss = delivery.take_report(meta->reported_request, measured, &planned)) {
+      ctl->observe_delivery(*miss, planned.bandwidth_Bps, planned.bytes);
       GST_LOG_OBJECT(owner, "request %016" G_GINT64_MODIFIER "x: client measured %.2f ms, planned %.2f ms",
                      meta->reported_request, measured * 1e3, (measured - *miss) * 1e3);
     }
@@ -248,7 +248,7 @@ struct ControllerGlue::Impl {
     delivery.plan(meta->client_request,
                   DeliveryTracker::planned_arrival(decided_at - request_time, encode_cost.seconds(), l.latency_s,
                                                    l.bandwidth_Bps, static_cast<double>(bytes)),
-                  l.bandwidth_Bps);
+                  {l.bandwidth_Bps, static_cast<double>(bytes)});
   }
 
   void begin_steered(const GstVolrayMeta *meta, size_t blocks, double now) {
@@ -367,10 +367,10 @@ struct ControllerGlue::Impl {
     w.cost.decide = std::max(0.0, monotonic_s() - now - w.cost.probe);
     GST_LOG_OBJECT(owner,
                    "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT
-                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms",
+                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms, delivery margin %.1f ms",
                    meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
                    d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
-                   d.next_iteration_s * 1e3);
+                   d.next_iteration_s * 1e3, d.delivery_margin * 1e3);
     const double t_plan = monotonic_s();
     if (!d.done || (!meta->final && steered)) send_plan(sinkpad, meta, d);
     w.cost.plan = monotonic_s() - t_plan;

@@ -39,17 +39,21 @@ TEST(DeliveryTracker, EmptyAnswersNothing) {
 TEST(DeliveryTracker, AReportIsItsMissAgainstThePlanOnce) {
   DeliveryTracker t;
   t.plan(0x11, 0.100);
-  t.plan(0x12, 0.120);
-  const auto miss = t.take_report(0x12, 0.125);
+  t.plan(0x12, 0.120, {2e6, 30000});
+  DeliveryTracker::Link link;
+  const auto miss = t.take_report(0x12, 0.125, &link);
   ASSERT_TRUE(miss.has_value());
   EXPECT_NEAR(*miss, 0.005, 1e-12);
+  EXPECT_EQ(2e6, link.bandwidth_Bps);  // the plan's transfer term, to plan it again with
+  EXPECT_EQ(30000, link.bytes);
   EXPECT_NEAR(t.last_miss(), 0.005, 1e-12);
   // The client repeats its newest report until a newer frame arrives.
   EXPECT_FALSE(t.take_report(0x12, 0.125).has_value());
   // An early frame: a negative miss.
-  const auto early = t.take_report(0x11, 0.090);
+  const auto early = t.take_report(0x11, 0.090, &link);
   ASSERT_TRUE(early.has_value());
   EXPECT_NEAR(*early, -0.010, 1e-12);
+  EXPECT_TRUE(std::isnan(link.bandwidth_Bps) && std::isnan(link.bytes));  // planned without one
 }
 
 TEST(DeliveryTracker, TagZeroIsNoRequest) {

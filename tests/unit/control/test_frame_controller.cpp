@@ -199,11 +199,15 @@ TEST(FrameController, ShorterLastIterationsUseTheTimeLeft) {
       }
       mean[shorter ? 0 : 1] = e / (frames.size() - 2);
       sum[shorter ? 0 : 1] += mean[shorter ? 0 : 1];
-      if (shorter && bw == 64e6) EXPECT_TRUE(cut);  // (at 64 MB/s: 12000, ..., 11968, 5952 rays, then sent)
+      if (shorter && bw == 64e6) {
+        EXPECT_TRUE(cut);  // (at 64 MB/s: 12000, ..., 11968, 5952 rays, then sent)
+      }
     }
     std::printf("%4.0f MB/s: mean true error %.4f with shorter iterations, %.4f without\n", bw / 1e6, mean[0], mean[1]);
     EXPECT_LE(mean[0], 1.05 * mean[1]) << bw;            // never much worse
-    if (bw == 64e6) EXPECT_LT(mean[0], 0.95 * mean[1]);  // at the quantization floor: better
+    if (bw == 64e6) {
+      EXPECT_LT(mean[0], 0.95 * mean[1]);  // at the quantization floor: better
+    }
   }
   EXPECT_LT(sum[0], sum[1]);
 }
@@ -562,15 +566,20 @@ TEST(FrameController, DeliveryMarginIsBoundedAndIgnoresGarbage) {
   EXPECT_LT(d.budget_now, p.budget_now);
 }
 
-// Misses of plans made with a link estimate far from today's do not count: a
-// start at 4x queued the warm-up frames behind the link, and their misses held
-// the margin at its cap long after the estimate had come down.
-TEST(FrameController, DeliveryMarginForgetsMissesOfAnotherLinkEstimate) {
-  // One iteration at `bw` (the estimate the next frame judges misses by), then
-  // the margin of the next frame.
-  auto margin_after = [](const std::vector<std::pair<double, double>> &misses, double bw) {
+// Each miss is planned again with today's link estimate (frame_controller.h):
+// its transfer term counted bytes / B_plan, today's plan counts bytes / B_now.
+// A plan of an estimate well above today's counts at most 0: a start at 4x
+// queued the warm-up frames behind the link, and their misses held the margin
+// at its cap long after the estimate had come down.
+TEST(FrameController, DeliveryMarginPlansMissesAgainWithTodaysEstimate) {
+  struct Miss {
+    double miss, bandwidth, bytes;
+  };
+  // One iteration at `bw` (the estimate the next frame plans the misses with),
+  // then the margin of the next frame.
+  auto margin_after = [](const std::vector<Miss> &misses, double bw) {
     FrameController ctl(model(), config());
-    for (const auto &[m, planned] : misses) ctl.observe_delivery(m, planned);
+    for (const Miss &m : misses) ctl.observe_delivery(m.miss, m.bandwidth, m.bytes);
     ctl.begin_frame(0.0);
     Frame f(scene());
     first_iteration(ctl, f, bw);
@@ -578,19 +587,38 @@ TEST(FrameController, DeliveryMarginForgetsMissesOfAnotherLinkEstimate) {
     return ctl.delivery_margin();
   };
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::pair<double, double>> warm_up(5, {0.030, 4e6});  // late, planned at 4x
-  EXPECT_DOUBLE_EQ(0.030, margin_after(warm_up, 4e6));              // still the link they were planned for
-  EXPECT_EQ(0.0, margin_after(warm_up, 1e6));                       // not any more: too few left
+  // Application-limited (loopback): the transfer takes no time, the path 10 ms
+  // the plan does not see, and the estimate swings from 5 to 640 MB/s.  A
+  // 100 kB frame planned at B missed its plan by 10 ms - 100 kB / B.
+  std::vector<Miss> swinging;
+  for (int k = 0; k < 8; ++k) {
+    const double bw = 5e6 * (1 << k);
+    swinging.push_back({0.010 - 1e5 / bw, bw, 1e5});
+  }
+  // Planned again at 640 MB/s each lands 10 ms after that plan, less 0.16 ms.
+  EXPECT_NEAR(0.010 - 1e5 / 640e6, margin_after(swinging, 640e6), 1e-12);
+  // At 5 MB/s today's plan counts 20 ms of transfer: every frame 10 ms early.
+  EXPECT_NEAR(0.010 - 1e5 / 5e6, margin_after(swinging, 5e6), 1e-12);
+  // Link-limited, started 4x too high: 10 kB frames planned at 4 MB/s took
+  // 10 ms on the 1 MB/s link and 20 ms more in its queue.
+  const std::vector<Miss> warm_up(5, {0.030 - 0.0025 + 0.010, 4e6, 1e4});
+  EXPECT_NEAR(0.0375, margin_after(warm_up, 4e6), 1e-12);  // still the link they were planned for
+  EXPECT_EQ(0.0, margin_after(warm_up, 1e6));               // an estimate since left: at most 0
   auto mixed = warm_up;
-  for (int i = 0; i < 5; ++i) mixed.push_back({0.001, 1.1e6});
-  EXPECT_DOUBLE_EQ(0.001, margin_after(mixed, 1e6));  // the plans of about this link
-  EXPECT_DOUBLE_EQ(0.030, margin_after(mixed, 3e6));  // and of about that one
-  // Within the ratio both ways, and a plan of unknown bandwidth, count.
-  EXPECT_DOUBLE_EQ(0.002,
-                   margin_after({{0.002, 1.45e6}, {0.002, 0.7e6}, {0.001, nan}, {0.002, 1e6}, {0.001, 1e6}}, 1e6));
-  EXPECT_EQ(0.0, margin_after({{0.002, 1.6e6}, {0.002, 0.6e6}, {0.001, nan}, {0.002, 1e6}, {0.001, 1e6}}, 1e6));
-  // A frame without an estimate yet judges nothing.
-  EXPECT_DOUBLE_EQ(0.030, margin_after(warm_up, nan));
+  for (int i = 0; i < 5; ++i) mixed.push_back({0.001, 1.1e6, 1e4});
+  EXPECT_NEAR(0.001 - (0.01 - 1e4 / 1.1e6), margin_after(mixed, 1e6), 1e-12);  // the frames since
+  // A plan of unknown bandwidth or size is taken as it is, and within the
+  // ratio an estimate above today's only moves the miss by its transfer.
+  EXPECT_NEAR(0.002, margin_after({{0.002, nan, 1e4}, {0.002, 1e6, nan}, {0.001, 1e6, 1e4}, {0.0, nan, nan},
+                                   {0.001, 1e6, 0.0}},
+                                  1e6),
+              1e-12);
+  EXPECT_NEAR(0.005 - (0.01 - 1e4 / 1.45e6),
+              margin_after({{0.005, 1.45e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}},
+                           1e6),
+              1e-12);
+  // A frame without an estimate yet plans nothing again.
+  EXPECT_NEAR(0.0375, margin_after(warm_up, nan), 1e-12);
 }
 
 TEST(FrameController, FollowsABandwidthDropWithinAFewFrames) {
