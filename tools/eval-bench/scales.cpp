@@ -32,8 +32,9 @@ bool scale_named(const std::string &name, Scale &sc) {
   // delivery loop (5 reports) is running from pose 0 on, as it is in a
   // session past its first frames; with the source's first frame alone a
   // quarter of the scored frames (the first 5 of each run) planned without
-  // it (docs/results/evaluation.md).  About 5 T more per run.  cpu1024 (3 poses, T over
-  // a second) has no time for it within its 20 minutes.
+  // it (docs/results/evaluation.md).  About 5 T more per run.  cpu1024 has
+  // none: its 3 poses are a session's first three frames, the margin still
+  // without reports (--warm-up N adds them).
   else if (name == "cpu") {
     sc = {"cpu", 256, 150, 64, 20, 0.0, three, default_frame_time_fractions()};
     sc.warm_up_requests = 5;
