@@ -82,10 +82,15 @@ thread_local guint32 current_rtp = 0;    // the client's streaming thread: the f
 
 double now_ms() { return g_get_monotonic_time() / 1000.0; }
 
+// first_only: the stage's first time; otherwise its last (a frame's packets),
+// up to the answer: a still view's later frames answer the same request (the
+// refinement and its lossless frames carry its tag), and their packets are not
+// the answering frame's.
 void set(guint32 echo, Stage s, double t, bool first_only) {
   if (echo == 0) return;
   Frame &f = frames[echo];
   if (first_only && !std::isnan(f.t[s])) return;
+  if (!first_only && !std::isnan(f.t[kAnswered])) return;
   f.t[s] = t;
 }
 
