@@ -367,7 +367,8 @@ struct ControllerGlue::Impl {
     w.cost.decide = std::max(0.0, monotonic_s() - now - w.cost.probe);
     GST_LOG_OBJECT(owner,
                    "request %" G_GUINT64_FORMAT " iteration %u: %s, plan %zu blocks / %" G_GUINT64_FORMAT
-                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms, delivery margin %.1f ms",
+                   " rays, E_now %.4g E_next %.4g, alpha %.3g -> %.3g, budget %.0f / %.0f B, next %.1f ms, delivery "
+                   "margin %.1f ms",
                    meta->request_id, meta->iteration, stop_reason_name(d.reason), d.blocks.size(), d.ray_budget,
                    d.error_now, d.error_next, d.alpha, d.alpha_next, d.budget_now, d.budget_next,
                    d.next_iteration_s * 1e3, d.delivery_margin * 1e3);

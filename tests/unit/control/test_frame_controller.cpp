@@ -204,7 +204,7 @@ TEST(FrameController, ShorterLastIterationsUseTheTimeLeft) {
       }
     }
     std::printf("%4.0f MB/s: mean true error %.4f with shorter iterations, %.4f without\n", bw / 1e6, mean[0], mean[1]);
-    EXPECT_LE(mean[0], 1.05 * mean[1]) << bw;            // never much worse
+    EXPECT_LE(mean[0], 1.05 * mean[1]) << bw;  // never much worse
     if (bw == 64e6) {
       EXPECT_LT(mean[0], 0.95 * mean[1]);  // at the quantization floor: better
     }
@@ -603,20 +603,20 @@ TEST(FrameController, DeliveryMarginPlansMissesAgainWithTodaysEstimate) {
   // 10 ms on the 1 MB/s link and 20 ms more in its queue.
   const std::vector<Miss> warm_up(5, {0.030 - 0.0025 + 0.010, 4e6, 1e4});
   EXPECT_NEAR(0.0375, margin_after(warm_up, 4e6), 1e-12);  // still the link they were planned for
-  EXPECT_EQ(0.0, margin_after(warm_up, 1e6));               // an estimate since left: at most 0
+  EXPECT_EQ(0.0, margin_after(warm_up, 1e6));              // an estimate since left: at most 0
   auto mixed = warm_up;
   for (int i = 0; i < 5; ++i) mixed.push_back({0.001, 1.1e6, 1e4});
   EXPECT_NEAR(0.001 - (0.01 - 1e4 / 1.1e6), margin_after(mixed, 1e6), 1e-12);  // the frames since
   // A plan of unknown bandwidth or size is taken as it is, and within the
   // ratio an estimate above today's only moves the miss by its transfer.
-  EXPECT_NEAR(0.002, margin_after({{0.002, nan, 1e4}, {0.002, 1e6, nan}, {0.001, 1e6, 1e4}, {0.0, nan, nan},
-                                   {0.001, 1e6, 0.0}},
-                                  1e6),
-              1e-12);
-  EXPECT_NEAR(0.005 - (0.01 - 1e4 / 1.45e6),
-              margin_after({{0.005, 1.45e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}},
-                           1e6),
-              1e-12);
+  EXPECT_NEAR(
+      0.002,
+      margin_after({{0.002, nan, 1e4}, {0.002, 1e6, nan}, {0.001, 1e6, 1e4}, {0.0, nan, nan}, {0.001, 1e6, 0.0}}, 1e6),
+      1e-12);
+  EXPECT_NEAR(
+      0.005 - (0.01 - 1e4 / 1.45e6),
+      margin_after({{0.005, 1.45e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}, {0.0, 1e6, 1e4}}, 1e6),
+      1e-12);
   // A frame without an estimate yet plans nothing again.
   EXPECT_NEAR(0.0375, margin_after(warm_up, nan), 1e-12);
 }

@@ -85,9 +85,9 @@ TEST(OrbitCamera, OrbitGeometryAboutTheFocalPoint) {
     glm::dvec3 dir;  // unit vector from the focal point to the eye
   };
   const double c = std::cos(glm::radians(30.0)), s = std::sin(glm::radians(30.0));
-  for (const Known &k : {Known{0, 0, {0, 0, 1}}, Known{90, 0, {1, 0, 0}}, Known{180, 0, {0, 0, -1}},
-                         Known{-90, 0, {-1, 0, 0}}, Known{450, 0, {1, 0, 0}}, Known{0, 30, {0, s, c}},
-                         Known{90, -30, {c, -s, 0}}})
+  for (const Known &k :
+       {Known{0, 0, {0, 0, 1}}, Known{90, 0, {1, 0, 0}}, Known{180, 0, {0, 0, -1}}, Known{-90, 0, {-1, 0, 0}},
+        Known{450, 0, {1, 0, 0}}, Known{0, 30, {0, s, c}}, Known{90, -30, {c, -s, 0}}})
     for (double dist : {0.05, 2.2, 17.0}) {
       OrbitCamera cam;
       cam.azimuth = k.az;
@@ -103,7 +103,7 @@ TEST(OrbitCamera, OrbitGeometryAboutTheFocalPoint) {
       EXPECT_NEAR(0.0, glm::dot(right, up), 1e-6) << at;
       EXPECT_NEAR(0.0, glm::dot(right, back), 1e-6) << at;
       EXPECT_NEAR(0.0, glm::length(glm::cross(right, up) - back), 1e-6) << at;  // right-handed
-      EXPECT_NEAR(0.0, right.y, 1e-6) << at;                                     // no roll
+      EXPECT_NEAR(0.0, right.y, 1e-6) << at;                                    // no roll
       EXPECT_GT(up.y, 0.0) << at;
       EXPECT_NEAR(std::tan(glm::radians(35.0) / 2) * 640 / 360, f.tan_half_fov.x, 1e-6) << at;
       EXPECT_NEAR(std::tan(glm::radians(35.0) / 2), f.tan_half_fov.y, 1e-6) << at;
