@@ -5,9 +5,13 @@
 // six (render/shaders/gradient_volume.glsl).
 //
 // The rule: a volume gets a gradient volume when its 8 bytes per voxel fit the
-// raycaster's gradient budget (kDefaultGradientBudget, 256 MiB: up to 33.5 M
-// voxels, 322^3), else shaded samples difference on the fly.  It is made at the
+// raycaster's gradient budget (kDefaultGradientBudget, 512 MiB: up to 67.1 M
+// voxels, 406^3), else shaded samples difference on the fly.  It is made at the
 // first shaded cast of a volume, so a scene without shading never has one.
+// Why 512 MiB: a real 301x370x316 MRI (35.2 M voxels) was just over the 256 MiB
+// this once was, and with its gradient volume (269 MiB, made in 1.0 s) a
+// shaded 1024x600 frame renders in 129 ms instead of 232 ms on llvmpipe
+// (docs/results/render.md).  Each raycaster (each server session) makes its own.
 #pragma once
 
 #include <cstddef>
@@ -18,7 +22,7 @@
 namespace balance {
 
 constexpr size_t kGradientBytesPerVoxel = 8;  // RGBA16F
-constexpr size_t kDefaultGradientBudget = size_t(256) << 20;
+constexpr size_t kDefaultGradientBudget = size_t(512) << 20;
 
 // Whether a dims volume gets a gradient volume under `budget_bytes`.
 bool gradient_volume_fits(glm::ivec3 dims, size_t budget_bytes);

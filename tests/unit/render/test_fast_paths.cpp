@@ -170,8 +170,9 @@ TEST(EmptySpace, CellsOfFourUpTo256Cubed) {
 }
 
 TEST(GradientVolume, TheRuleIsEightBytesPerVoxelWithinTheBudget) {
-  EXPECT_TRUE(gradient_volume_fits(glm::ivec3(322, 322, 322), kDefaultGradientBudget));
-  EXPECT_FALSE(gradient_volume_fits(glm::ivec3(323, 323, 323), kDefaultGradientBudget));
+  EXPECT_TRUE(gradient_volume_fits(glm::ivec3(406, 406, 406), kDefaultGradientBudget));   // 510.6 MiB
+  EXPECT_FALSE(gradient_volume_fits(glm::ivec3(407, 407, 407), kDefaultGradientBudget));  // 514.4 MiB
+  EXPECT_TRUE(gradient_volume_fits(glm::ivec3(301, 370, 316), kDefaultGradientBudget));   // the MRI of render.md
   EXPECT_TRUE(gradient_volume_fits(glm::ivec3(16, 16, 16), 16 * 16 * 16 * 8));
   EXPECT_FALSE(gradient_volume_fits(glm::ivec3(16, 16, 16), 16 * 16 * 16 * 8 - 1));
   EXPECT_FALSE(gradient_volume_fits(glm::ivec3(16, 16, 16), 0));
