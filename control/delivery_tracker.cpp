@@ -15,12 +15,12 @@ double DeliveryTracker::planned_arrival(double decided_after_request_s, double e
   return decided_after_request_s + encode_s + latency + transfer_time_s(bytes, bandwidth_Bps);
 }
 
-void DeliveryTracker::plan(uint64_t tag, double arrival_s, Link link) {
+void DeliveryTracker::plan(uint64_t tag, double arrival_s, const PlannedLink &link) {
   if (tag == 0) return;
   planned_[next_++ % kCapacity] = {tag, arrival_s, link};
 }
 
-std::optional<double> DeliveryTracker::take_report(uint64_t tag, double measured_s, Link *link) {
+std::optional<double> DeliveryTracker::take_report(uint64_t tag, double measured_s, PlannedLink *link) {
   if (tag == 0 || tag == last_report_) return std::nullopt;
   last_report_ = tag;
   for (const Planned &p : planned_)

@@ -46,16 +46,14 @@ class DeliveryTracker {
   static double planned_arrival(double decided_after_request_s, double encode_s, double latency_s, double bandwidth_Bps,
                                 double bytes);
 
-  using Link = PlannedLink;
-
   // Remembers the arrival planned for the frame answering `tag` (0: ignored)
   // and the link term its plan counted.
-  void plan(uint64_t tag, double arrival_s, Link link = Link());
+  void plan(uint64_t tag, double arrival_s, const PlannedLink &link = {});
 
   // The client measured `measured_s` for the frame answering `tag`: its miss
   // against the plan, once per new tag; nothing for tag 0, the tag last taken,
   // or a tag not planned (any more).  With `link`, also its plan's link term.
-  std::optional<double> take_report(uint64_t tag, double measured_s, Link *link = nullptr);
+  std::optional<double> take_report(uint64_t tag, double measured_s, PlannedLink *link = nullptr);
 
   // The newest miss taken (NaN before the first).
   double last_miss() const { return last_miss_; }
@@ -64,7 +62,7 @@ class DeliveryTracker {
   struct Planned {
     uint64_t tag = 0;
     double arrival_s = 0.0;
-    Link link;
+    PlannedLink link;
   };
   std::array<Planned, kCapacity> planned_{};
   size_t next_ = 0;

@@ -111,14 +111,14 @@ void FrameController::plan_delivery_margin() {
   size_t n = 0;
   const double now_bw = link_bandwidth_Bps_;
   const bool judge = std::isfinite(now_bw) && now_bw > 0.0;
-  for (size_t i = 0; i < std::min(misses_seen_, kDeliverySamples); ++i) {
+  for (size_t i = 0; i < misses_.size(); ++i) {
     const DeliveryMiss &m = misses_[i];
+    const double planned_bw = m.plan.bandwidth_Bps, bytes = m.plan.bytes;
     double miss = m.miss_s;
-    const bool planned_bw = std::isfinite(m.planned_bandwidth_Bps) && m.planned_bandwidth_Bps > 0.0;
-    if (judge && planned_bw) {
-      if (std::isfinite(m.planned_bytes) && m.planned_bytes > 0.0)
-        miss -= transfer_time_s(m.planned_bytes, now_bw) - transfer_time_s(m.planned_bytes, m.planned_bandwidth_Bps);
-      if (m.planned_bandwidth_Bps > now_bw * kDeliveryBandwidthRatio) miss = std::min(miss, 0.0);
+    if (judge && std::isfinite(planned_bw) && planned_bw > 0.0) {
+      if (std::isfinite(bytes) && bytes > 0.0)
+        miss -= transfer_time_s(bytes, now_bw) - transfer_time_s(bytes, planned_bw);
+      if (planned_bw > now_bw * kDeliveryBandwidthRatio) miss = std::min(miss, 0.0);
     }
     kept[n++] = miss;
   }
@@ -545,13 +545,12 @@ void FrameController::final_check(Decision &d, const SizeProbe &probe, double bu
   }
 }
 
-void FrameController::observe_delivery(double miss_s, double planned_bandwidth_Bps, double planned_bytes) {
+void FrameController::observe_delivery(double miss_s, const PlannedLink &planned) {
   if (!std::isfinite(miss_s)) return;
   // Bounded: a client that was suspended must not hold the margin at its cap
   // for kDeliverySamples frames (the cap bounds the margin anyway).
   const double bound = std::max(next_cfg_.target_latency_s, 1e-3);
-  misses_[misses_seen_++ % kDeliverySamples] = {std::clamp(miss_s, -bound, bound), planned_bandwidth_Bps,
-                                                planned_bytes};
+  misses_.push({std::clamp(miss_s, -bound, bound), planned});
 }
 
 void FrameController::report_sent(double bytes) {

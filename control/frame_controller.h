@@ -106,6 +106,7 @@
 #include <vector>
 
 #include "control/compression_control.h"
+#include "control/delivery_tracker.h"
 #include "control/error_model.h"
 #include "control/interrupt_control.h"
 #include "control/quantile.h"
@@ -216,10 +217,9 @@ class FrameController {
   // encode time, the link latency and the sent size over the bandwidth the
   // decision used).  Non-finite values are ignored.  Takes effect at the next
   // begin_frame.
-  // `planned_bandwidth_Bps` and `planned_bytes`: the link bandwidth and the
-  // size the plan's transfer term counted (NaN: not known; the miss is then
-  // taken as it is).
-  void observe_delivery(double miss_s, double planned_bandwidth_Bps = NAN, double planned_bytes = NAN);
+  // `planned`: the link bandwidth and the size the plan's transfer term
+  // counted (NaN: not known; the miss is then taken as it is).
+  void observe_delivery(double miss_s, const PlannedLink &planned = {});
   // The margin the current frame plans with (0 without enough reports).
   double delivery_margin() const { return margin_s_; }
 
@@ -296,10 +296,9 @@ class FrameController {
   static constexpr double kDeliveryBandwidthRatio = 1.5;
   struct DeliveryMiss {
     double miss_s = 0.0;
-    double planned_bandwidth_Bps = NAN, planned_bytes = NAN;  // its plan's transfer term (NaN: not known)
+    PlannedLink plan;  // its plan's transfer term
   };
-  std::array<DeliveryMiss, kDeliverySamples> misses_{};  // a ring of the last ones
-  size_t misses_seen_ = 0;
+  RecentRing<DeliveryMiss, kDeliverySamples> misses_;
   double link_bandwidth_Bps_ = NAN;  // the newest iteration's estimate
   double margin_s_ = 0.0, median_miss_s_ = 0.0;
   bool in_frame_ = false;

@@ -86,6 +86,24 @@ inline double linear_quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
+// The last N items pushed (fewer before N arrived), in no order.
+template <class T, size_t N>
+class RecentRing {
+  static_assert(N > 0, "RecentRing: at least one item");
+
+ public:
+  void push(const T &x) { v_[next_++ % N] = x; }
+  void clear() { next_ = 0; }
+  size_t size() const { return std::min(next_, N); }
+  bool empty() const { return next_ == 0; }
+  const T &operator[](size_t i) const { return v_[i]; }  // i < size()
+  const T *data() const { return v_; }
+
+ private:
+  T v_[N] = {};
+  size_t next_ = 0;
+};
+
 // The last N samples pushed (fewer before N arrived), in no order: what the
 // controllers take their medians and quantiles of, so that one outlier (a
 // stalled iteration, a late frame) moves an estimate by at most one rank.
@@ -94,18 +112,17 @@ class RecentSamples {
   static_assert(N > 0 && N <= 64, "RecentSamples: 1 to 64 samples");
 
  public:
-  void push(double x) { v_[next_++ % N] = x; }
-  void clear() { next_ = 0; }
-  size_t size() const { return std::min(next_, N); }
-  bool empty() const { return next_ == 0; }
+  void push(double x) { r_.push(x); }
+  void clear() { r_.clear(); }
+  size_t size() const { return r_.size(); }
+  bool empty() const { return r_.empty(); }
   // Require !empty().
-  double upper_median() const { return balance::upper_median(v_, size()); }
-  double upper_quantile(double q) const { return balance::upper_quantile(v_, size(), q); }
-  double order_statistic(size_t k) const { return balance::order_statistic(v_, size(), k); }
+  double upper_median() const { return balance::upper_median(r_.data(), size()); }
+  double upper_quantile(double q) const { return balance::upper_quantile(r_.data(), size(), q); }
+  double order_statistic(size_t k) const { return balance::order_statistic(r_.data(), size(), k); }
 
  private:
-  double v_[N] = {};
-  size_t next_ = 0;
+  RecentRing<double, N> r_;
 };
 
 }  // namespace balance

@@ -233,9 +233,9 @@ struct ControllerGlue::Impl {
   void take_report(const GstVolrayMeta *meta) {
     if (!meta) return;
     const double measured = ns_to_s(meta->reported_latency);
-    DeliveryTracker::Link planned;
+    PlannedLink planned;
     if (const std::optional<double> miss = delivery.take_report(meta->reported_request, measured, &planned)) {
-      ctl->observe_delivery(*miss, planned.bandwidth_Bps, planned.bytes);
+      ctl->observe_delivery(*miss, planned);
       GST_LOG_OBJECT(owner, "request %016" G_GINT64_MODIFIER "x: client measured %.2f ms, planned %.2f ms",
                      meta->reported_request, measured * 1e3, (measured - *miss) * 1e3);
     }

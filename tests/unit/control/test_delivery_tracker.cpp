@@ -40,7 +40,7 @@ TEST(DeliveryTracker, AReportIsItsMissAgainstThePlanOnce) {
   DeliveryTracker t;
   t.plan(0x11, 0.100);
   t.plan(0x12, 0.120, {2e6, 30000});
-  DeliveryTracker::Link link;
+  PlannedLink link;
   const auto miss = t.take_report(0x12, 0.125, &link);
   ASSERT_TRUE(miss.has_value());
   EXPECT_NEAR(*miss, 0.005, 1e-12);

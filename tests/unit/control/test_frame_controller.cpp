@@ -579,7 +579,7 @@ TEST(FrameController, DeliveryMarginPlansMissesAgainWithTodaysEstimate) {
   // then the margin of the next frame.
   auto margin_after = [](const std::vector<Miss> &misses, double bw) {
     FrameController ctl(model(), config());
-    for (const Miss &m : misses) ctl.observe_delivery(m.miss, m.bandwidth, m.bytes);
+    for (const Miss &m : misses) ctl.observe_delivery(m.miss, {m.bandwidth, m.bytes});
     ctl.begin_frame(0.0);
     Frame f(scene());
     first_iteration(ctl, f, bw);
