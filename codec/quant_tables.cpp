@@ -45,4 +45,11 @@ QuantSteps quant_steps(float alpha) {
   return s;
 }
 
+std::array<float, 64> luma_weighted_steps(float alpha) {
+  const QuantSteps q = quant_steps(alpha);
+  std::array<float, 64> w;
+  for (int k = 0; k < 64; ++k) w[k] = q.luma[k] / static_cast<float>(kLumaTable[k]);
+  return w;
+}
+
 }  // namespace balance

@@ -45,4 +45,13 @@ struct QuantSteps {
 };
 QuantSteps quant_steps(float alpha);
 
+// The steps of the luma quantizer on the table-weighted frequencies W_k = F_k /
+// T_k (the error model's unit, control/block_deviation.h): Q_k(alpha) / T_k.
+// The paper's quantizer F_alpha = round(W / alpha) has alpha there; the
+// integer steps above differ from it where alpha T_k is small (at alpha 0.02
+// the step is 1 or 2 where alpha T_k is 0.2 to 2.4, up to 5 times alpha) and
+// where they clamp at 255 (at alpha 10, 255 / T_k wherever T_k > 25).  The
+// error the decoder shows is that of these steps.
+std::array<float, 64> luma_weighted_steps(float alpha);
+
 }  // namespace balance

@@ -33,10 +33,12 @@
 //      sigma_r(x, y) = s sigma_r(x', y'),
 //      sigma_r(x, y; alpha) = s sigma_r(x', y'; alpha / s).
 //    Both are exact for a block whose frequencies are s times those of a
-//    training block (every sigma is a norm of frequency differences, and
-//    alpha round(sF / alpha) - sF = s ((alpha/s) round(F / (alpha/s)) - F)),
-//    which is what a brighter transfer function or a higher-contrast volume
-//    produces.  s is capped at 1e6 so predictions stay finite.
+//    training block under the paper's quantizer (every sigma is a norm of
+//    frequency differences, and alpha round(sF / alpha) - sF = s ((alpha/s)
+//    round(F / (alpha/s)) - F)); the codec's integer steps
+//    (block_deviation.h) make the quantized one approximate.  Such blocks
+//    come of a brighter transfer function or a higher-contrast volume.
+//    s is capped at 1e6 so predictions stay finite.
 //
 // The controller uses the level-7 fits only for blocks not yet at level 7:
 // a block at level 7 counts its measured quantization error instead

@@ -10,8 +10,8 @@
 //
 // Why the exception (the measured floor).  A level-7 block is its own
 // reference, so its quantized sigma_r is exactly its quantization error,
-// sigma(alpha round(W / alpha), W) over its weighted frequencies
-// (block_deviation.h): nothing is left to predict.  The model's level-7 fits
+// sigma(s round(W / s), W) over its weighted frequencies with the codec's
+// steps s (block_deviation.h): nothing is left to predict.  The model's level-7 fits
 // predict it from (sigma_7, sigma_6), the change of the last ray pass, which
 // says little about one block's content: R^2 0.71 at alpha 0.02 over the
 // training set; over a frame of held-out poses they read 0.76-1.19 of the

@@ -3,10 +3,12 @@
 #include "control/quantization_error.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
 #include "codec/encoder.h"
+#include "codec/quant_tables.h"
 
 namespace balance {
 
@@ -16,17 +18,20 @@ double sampled_quantization_error(const Encoder &enc, double alpha, size_t max_b
   const size_t stride = std::max<size_t>(1, n / std::max<size_t>(1, max_blocks));
   double sum = 0.0;
   size_t used = 0;
-  const float inv = static_cast<float>(1.0 / alpha);
+  // The steps the codec takes at alpha: it clamps alpha to its range first.
+  const std::array<float, 64> step = luma_weighted_steps(std::clamp(static_cast<float>(alpha), kAlphaMin, kAlphaMax));
+  std::array<float, 64> inv;
+  for (int k = 0; k < 64; ++k) inv[k] = 1.0f / step[k];
   float w[64];
   for (size_t b = 0; b < n; b += stride, ++used) {
     enc.weighted_frequencies(b, 0, w);
-    for (float v : w) {
-      const float x = v * inv;
-      const float e = static_cast<float>(static_cast<int32_t>(x + (x >= 0.0f ? 0.5f : -0.5f))) - x;
+    for (int k = 0; k < 64; ++k) {
+      const float x = w[k] * inv[k];
+      const float e = (static_cast<float>(static_cast<int32_t>(x + (x >= 0.0f ? 0.5f : -0.5f))) - x) * step[k];
       sum += static_cast<double>(e) * e;
     }
   }
-  const double r = alpha * std::sqrt(sum / (64.0 * static_cast<double>(used)));
+  const double r = std::sqrt(sum / (64.0 * static_cast<double>(used)));
   return std::isfinite(r) ? r : 0.0;
 }
 

@@ -3,9 +3,11 @@
 // diagnostic of the sent frame (balanceenc's frame message), in the error
 // model's table-weighted units (docs/design/control.md section 1):
 //
-//   e = alpha sqrt( 1/(64 n) sum_{b in S} sum_k (round(W_bk / alpha) - W_bk / alpha)^2 )
+//   e = sqrt( 1/(64 n) sum_{b in S} sum_k s_k^2 (round(W_bk / s_k) - W_bk / s_k)^2 )
 //
-// over the luma weighted frequencies W_bk (Encoder::weighted_frequencies) of
+// with the codec's steps s_k = Q_k(alpha) / T_k (codec/quant_tables.h,
+// luma_weighted_steps; block_deviation.h says why not alpha) over the luma
+// weighted frequencies W_bk (Encoder::weighted_frequencies) of
 // the blocks S, every stride-th block with stride = max(1, N / max_blocks)
 // (n = |S|, about max_blocks of the N blocks): a full pass over a 1024x600
 // frame costs as much as a third of the encode.  Rounding is half away from

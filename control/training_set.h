@@ -90,7 +90,8 @@ SizeCalibration calibrate_size(const ErrorModel &model, double pixels, const Tra
 // at level l and a grid alpha alpha_k, the controller's term of the block
 // once fully refined is p = model.frame_term(features_l, 7, alpha_k) (RMS
 // factor x the quantized level-7 prediction), and what it really sends at
-// level 7 is its quantization error y = sigma(alpha round(F_7 / alpha), F_7)
+// level 7 is its quantization error y = sigma(s round(F_7 / s), F_7) with
+// the codec's steps s (block_deviation.h)
 // (sigma_r_q_at[7][k]).  Over the samples, per level and alpha,
 //
 //   ratio(l, k) = sqrt( sum p^2 / sum y^2 ),

@@ -3,15 +3,21 @@
 // trainer's), which must agree on the conventions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
 #include "codec/block_levels.h"
+#include "codec/decoder.h"
+#include "codec/encoder.h"
+#include "codec/quant_tables.h"
 #include "control/block_deviation.h"
 #include "control/sigma_tracker.h"
 #include "control/training_set.h"
+#include "../codec/test_images.h"
 
 using namespace balance;
 
@@ -102,8 +108,9 @@ TEST(BlockSamples, AgreeWithTheTrackerAndTheConventions) {
   }
   EXPECT_EQ(samples[kMaxLevel].sigma_r(), 0.0f);
   EXPECT_EQ(samples[kMaxLevel].sigma_r_next(), 0.0f);
-  // At level 7 only quantization is left: from ~alpha / sqrt(12) up.
-  EXPECT_LT(samples[kMaxLevel].sigma_r_q_at[kMaxLevel][0], 0.01f);
+  // At level 7 only quantization is left: at most half the codec's largest
+  // step on a weighted frequency at alpha 0.02 (1 / 10) up.
+  EXPECT_LE(samples[kMaxLevel].sigma_r_q_at[kMaxLevel][0], 0.05f);
   EXPECT_GT(samples[kMaxLevel].sigma_r_q_at[kMaxLevel][kNumAlphas - 1], 1.0f);
   EXPECT_GT(samples[0].sigma_r(), samples[5].sigma_r());
   TrainingSet set;
@@ -134,7 +141,8 @@ TEST(SigmaTracker, ALevel7BlockCarriesItsMeasuredFloor) {
     EXPECT_NEAR(v.floor[k], ref, 1e-5 * ref + 1e-9) << k;
     EXPECT_NEAR(v.floor[k], top.sigma_r_q_at[kMaxLevel][k], 1e-5 * ref + 1e-9) << k;
     // A uniform quantizer's error is at most half a step per frequency.
-    EXPECT_LE(v.floor[k], 0.5 * a + 1e-6) << k;
+    const auto steps = luma_weighted_steps(static_cast<float>(a));
+    EXPECT_LE(v.floor[k], 0.5 * *std::max_element(steps.begin(), steps.end()) + 1e-6) << k;
   }
   for (int k = 0; k < kNumAlphas; ++k) EXPECT_EQ(v.floor[kNumAlphas + k], 0.0f) << "block 1 untouched";
   t.reset(2);
@@ -146,9 +154,11 @@ TEST(QuantizationFloor, DegenerateBlocks) {
   const float zero[64] = {};
   quantization_floor(zero, out);
   for (float v : out) EXPECT_EQ(v, 0.0f);
-  // Frequencies on the finest grid step quantize without error there.
+  // Frequencies on the codec's steps at the finest grid alpha quantize
+  // without error there.
   float grid[64];
-  for (int k = 0; k < 64; ++k) grid[k] = static_cast<float>(kAlphaMin * (k - 32));
+  const auto finest = luma_weighted_steps(kAlphaMin);
+  for (int k = 0; k < 64; ++k) grid[k] = finest[k] * static_cast<float>(k - 32);
   quantization_floor(grid, out);
   EXPECT_NEAR(out[0], 0.0, 1e-6);
   // Huge and non-finite frequencies stay finite.
@@ -174,5 +184,38 @@ TEST(QuantizationFloor, DegenerateBlocks) {
       const double ref = quantized_block_deviation(w, w, alpha_grid()[k]);
       EXPECT_NEAR(out[k], ref, 1e-5 * ref + 1e-7) << n << " " << k;
     }
+  }
+}
+
+// The floor is the error the decoder shows: the RMS of the blocks' floors of
+// a smooth frame coded at the grid's alpha 0.02, 0.521 and 10 (qualities 99,
+// 74 and 5) and decoded, against the source, within 25 % (the decoded frame
+// is rounded to 8 bits).  With the paper's step alpha in place of the codec's
+// integer steps the floor read 0.39 of the decoded error at alpha 0.02 (and
+// 1.0 at the other two: the frame has no energy where the steps clamp at 255).
+TEST(QuantizationFloor, IsWhatTheDecoderShows) {
+  const int w = 128, h = 96;
+  const std::vector<uint8_t> src = test::smooth_frame(w, h);
+  for (int k : {0, 4, kNumAlphas - 1}) {
+    const float alpha = static_cast<float>(alpha_grid()[k]);
+    Encoder enc(w, h);
+    std::vector<uint8_t> levels(enc.block_count(), kMaxLevel), out, shown(src.size());
+    enc.encode(src.data(), static_cast<size_t>(w) * 4, levels.data(), alpha, true, out);
+    Decoder dec;
+    dec.decode(out.data(), out.size(), shown.data(), static_cast<size_t>(w) * 4);
+    Encoder seen(w, h);
+    seen.analyze(shown.data(), static_cast<size_t>(w) * 4, nullptr);
+    double floor2 = 0.0, decoded2 = 0.0;
+    float f[64], g[64], fl[kNumAlphas];
+    for (size_t b = 0; b < enc.block_count(); ++b) {
+      enc.weighted_frequencies(b, 0, f);
+      seen.weighted_frequencies(b, 0, g);
+      quantization_floor(f, fl);
+      floor2 += static_cast<double>(fl[k]) * fl[k];
+      decoded2 += block_deviation(f, g) * block_deviation(f, g);
+    }
+    const double ratio = std::sqrt(floor2 / decoded2);
+    std::printf("alpha %.3f: floor / decoded error %.3f\n", alpha, ratio);
+    EXPECT_NEAR(ratio, 1.0, 0.25) << alpha;
   }
 }

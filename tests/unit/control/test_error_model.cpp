@@ -538,8 +538,11 @@ TEST(BlockDeviation, RmsOverSixtyFourFrequencies) {
   for (int k = 0; k < 64; ++k) a[k] = b[k] = 0.3f * k;
   EXPECT_EQ(block_deviation(a, b), 0.0);
   EXPECT_GT(quantized_block_deviation(a, b, 1.0), 0.0);
-  EXPECT_LE(quantized_block_deviation(a, b, 1.0), 0.5 + 1e-9);  // at most half a step
-  EXPECT_LT(quantized_block_deviation(a, b, 0.02), 0.011);
+  // At most half the largest of the codec's steps on a weighted frequency,
+  // Q_k / T_k: 1 at alpha 1 (Q_k = T_k), 1 / 10 at alpha 0.02 (Q_k = 1 at T_k = 10).
+  EXPECT_LE(quantized_block_deviation(a, b, 1.0), 0.5 + 1e-9);
+  EXPECT_LE(quantized_block_deviation(a, b, 0.02), 0.5 * 0.1 + 1e-9);
+  EXPECT_GT(quantized_block_deviation(a, b, 0.02), 0.0);
 }
 
 // frame_error.h: a level-7 block with a measured floor counts that floor

@@ -2,32 +2,66 @@
 // The sampled RMS quantization error of an analysed frame (control/quantization_error.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <vector>
 
+#include "codec/decoder.h"
 #include "codec/encoder.h"
+#include "codec/quant_tables.h"
 #include "control/quantization_error.h"
 #include "../codec/test_images.h"
 
 using namespace balance;
 
 namespace {
+// The codec's step on a weighted luma frequency, written out from T.81 Annex K
+// and libjpeg's scaling (codec/quant_tables.h): Q_k = clamp(floor(alpha T_k +
+// 0.5), 1, 255), over T_k.
+double codec_step(double alpha, int k) {
+  return std::clamp(std::floor(alpha * kLumaTable[k] + 0.5), 1.0, 255.0) / kLumaTable[k];
+}
+
 // The formula of the header over every block, in double.
 double full_error(const Encoder &enc, double alpha) {
   double sum = 0.0;
   float w[64];
   for (size_t b = 0; b < enc.block_count(); ++b) {
     enc.weighted_frequencies(b, 0, w);
-    for (float v : w) {
-      const double x = static_cast<double>(v) / alpha;
-      const double e = std::round(x) - x;
+    for (int k = 0; k < 64; ++k) {
+      const double s = codec_step(alpha, k);
+      const double x = static_cast<double>(w[k]) / s;
+      const double e = (std::round(x) - x) * s;
       sum += e * e;
     }
   }
-  return alpha * std::sqrt(sum / (64.0 * static_cast<double>(enc.block_count())));
+  return std::sqrt(sum / (64.0 * static_cast<double>(enc.block_count())));
+}
+
+double largest_step(double alpha) {
+  double m = 0.0;
+  for (int k = 0; k < 64; ++k) m = std::max(m, codec_step(alpha, k));
+  return m;
+}
+
+// sigma over the luma weighted frequencies of two frames (the error model's
+// unit): what eval-bench measures of a frame shown.
+double luma_sigma(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b, int w, int h) {
+  Encoder ea(w, h), eb(w, h);
+  ea.analyze(a.data(), static_cast<size_t>(w) * 4, nullptr);
+  eb.analyze(b.data(), static_cast<size_t>(w) * 4, nullptr);
+  double sum = 0.0;
+  float fa[64], fb[64];
+  for (size_t blk = 0; blk < ea.block_count(); ++blk) {
+    ea.weighted_frequencies(blk, 0, fa);
+    eb.weighted_frequencies(blk, 0, fb);
+    for (int k = 0; k < 64; ++k) sum += (static_cast<double>(fa[k]) - fb[k]) * (static_cast<double>(fa[k]) - fb[k]);
+  }
+  return std::sqrt(sum / (64.0 * static_cast<double>(ea.block_count())));
 }
 
 std::unique_ptr<Encoder> analysed(const std::vector<uint8_t> &img, int w, int h) {
@@ -47,7 +81,7 @@ TEST(QuantizationError, MatchesTheFormulaOverAllBlocksOfASmallFrame) {
     EXPECT_GT(e, 0.0) << alpha;
     EXPECT_NEAR(e, full_error(enc, alpha), 1e-4 * alpha) << alpha;
     // A uniform rounding error is at most half a step.
-    EXPECT_LE(e, 0.5 * alpha + 1e-9) << alpha;
+    EXPECT_LE(e, 0.5 * largest_step(alpha) + 1e-9) << alpha;
   }
 }
 
@@ -62,6 +96,26 @@ TEST(QuantizationError, SamplesEveryStrideThBlock) {
   EXPECT_NEAR(sampled, all, 0.05 * all);
   // max_blocks 0 is taken as 1 (every block per stride N): the first block only.
   EXPECT_GE(sampled_quantization_error(enc, 0.5, 0), 0.0);
+}
+
+// The error is the one the decoder shows: a smooth frame coded at qualities
+// 99, 90 and 50 and decoded, against its source, within 25 % (the decoded
+// frame is rounded to 8 bits).  With the paper's step alpha in place of the
+// codec's integer steps the error read 0.39 of the decoded one at quality 99.
+TEST(QuantizationError, IsWhatTheDecoderShows) {
+  const int w = 128, h = 96;
+  const std::vector<uint8_t> src = test::smooth_frame(w, h);
+  for (double alpha : {0.02, 0.2, 1.0}) {
+    Encoder enc(w, h);
+    std::vector<uint8_t> levels(enc.block_count(), 7), out, shown(src.size());
+    enc.encode(src.data(), static_cast<size_t>(w) * 4, levels.data(), static_cast<float>(alpha), true, out);
+    Decoder dec;
+    dec.decode(out.data(), out.size(), shown.data(), static_cast<size_t>(w) * 4);
+    const double e = sampled_quantization_error(enc, alpha, enc.block_count());
+    const double decoded = luma_sigma(shown, src, w, h);
+    std::printf("alpha %.2f: predicted %.5f, decoded %.5f\n", alpha, e, decoded);
+    EXPECT_NEAR(e / decoded, 1.0, 0.25) << alpha;
+  }
 }
 
 TEST(QuantizationError, DegenerateInputsGiveZero) {
