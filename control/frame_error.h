@@ -13,8 +13,8 @@
 // sigma(s round(W / s), W) over its weighted frequencies with the codec's
 // steps s (block_deviation.h): nothing is left to predict.  The model's level-7 fits
 // predict it from (sigma_7, sigma_6), the change of the last ray pass, which
-// says little about one block's content: R^2 0.71 at alpha 0.02 over the
-// training set; over a frame of held-out poses they read 0.76-1.19 of the
+// says little about one block's content: R^2 0.77 at alpha 1 over the
+// training set; over a frame of held-out poses they read 0.77-1.23 of the
 // measured floor (docs/results/error-model-fit.md, "The quantization floor"),
 // and a view unlike the training renders can be further off.  At the floor
 // the frame's E is mostly such blocks, so a floor predicted too high makes
