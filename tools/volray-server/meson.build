@@ -9,8 +9,8 @@ if rtspserver_dep.found()
     include_directories : top_inc, dependencies : [glib_dep])
   set_parameter_body_dep = declare_dependency(link_with : set_parameter_body_lib, include_directories : top_inc,
     dependencies : [glib_dep])
-  volray_server_sources = ['server_config.cpp', 'session_registry.cpp', 'rtsp_client.cpp', 'media_factory.cpp',
-    'volray_server.cpp']
+  volray_server_sources = ['server_config.cpp', 'session_registry.cpp', 'rtsp_client.cpp', 'rtsp_thread_pool.cpp',
+    'media_factory.cpp', 'volray_server.cpp']
   volray_server_args = []
   # The browser viewer (--http; web_server.h): with libsoup 3 only.  The
   # page's files are found in the source tree (the wasm in the build tree)

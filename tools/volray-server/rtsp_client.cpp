@@ -2,6 +2,7 @@
 // volray-server's client connection (rtsp_client.h).
 #include "tools/volray-server/rtsp_client.h"
 
+#include <condition_variable>
 #include <mutex>
 #include <set>
 #include <string>
@@ -18,9 +19,44 @@ namespace {
 
 struct ClientPrivate {
   std::shared_ptr<SessionRegistry> registry;
-  std::mutex lock;                 // sessions
-  std::set<std::string> sessions;  // ids of the sessions this connection made
+  std::mutex lock;                  // sessions, context, watch_gone
+  std::set<std::string> sessions;   // ids of the sessions this connection made
+  GMainContext *context = nullptr;  // of the thread serving the connection (a reference)
+  // The connection's watch is gone and GstRTSPServer stopped its thread
+  // ("closed"): nothing reads the connection any more, and nothing iterates
+  // the context.
+  bool watch_gone = false;
 };
+
+// One close handed to the client's thread; the waiter may give up first, so
+// the flag it waits on is shared with the call.
+struct CloseDone {
+  std::mutex lock;
+  std::condition_variable cv;
+  bool done = false;
+};
+
+struct CloseCall {
+  GstRTSPClient *client;  // a reference
+  std::shared_ptr<CloseDone> done;
+};
+
+gboolean close_in_this_thread(gpointer data) {
+  auto *call = static_cast<CloseCall *>(data);
+  gst_rtsp_client_close(call->client);
+  {
+    std::lock_guard<std::mutex> guard(call->done->lock);
+    call->done->done = true;
+  }
+  call->done->cv.notify_all();
+  return G_SOURCE_REMOVE;
+}
+
+void free_close_call(gpointer data) {
+  auto *call = static_cast<CloseCall *>(data);
+  g_object_unref(call->client);
+  delete call;
+}
 
 }  // namespace
 
@@ -114,8 +150,24 @@ static GstRTSPResult volray_rtsp_client_params_set(GstRTSPClient *client, GstRTS
   return GST_RTSP_OK;
 }
 
+// GstRTSPClient's "closed": the watch was destroyed and the client's
+// sessions cleaned up, in the client's thread; the server stops that thread.
+static void volray_rtsp_client_closed(GstRTSPClient *client) {
+  ClientPrivate *priv = VOLRAY_RTSP_CLIENT(client)->priv;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    priv->watch_gone = true;
+    if (priv->context) g_main_context_unref(priv->context);
+    priv->context = nullptr;
+  }
+  auto *parent = GST_RTSP_CLIENT_CLASS(volray_rtsp_client_parent_class);
+  if (parent->closed) parent->closed(client);
+}
+
 static void volray_rtsp_client_finalize(GObject *object) {
-  delete VOLRAY_RTSP_CLIENT(object)->priv;
+  ClientPrivate *priv = VOLRAY_RTSP_CLIENT(object)->priv;
+  if (priv->context) g_main_context_unref(priv->context);
+  delete priv;
   G_OBJECT_CLASS(volray_rtsp_client_parent_class)->finalize(object);
 }
 
@@ -123,6 +175,7 @@ static void volray_rtsp_client_class_init(VolrayRtspClientClass *klass) {
   G_OBJECT_CLASS(klass)->finalize = volray_rtsp_client_finalize;
   GstRTSPClientClass *client_class = GST_RTSP_CLIENT_CLASS(klass);
   client_class->params_set = volray_rtsp_client_params_set;
+  client_class->closed = volray_rtsp_client_closed;
   client_class->new_session = volray_rtsp_client_new_session;
   client_class->pre_options_request = volray_rtsp_client_check_session;
   client_class->pre_describe_request = volray_rtsp_client_check_session;
@@ -142,4 +195,30 @@ GstRTSPClient *volray_rtsp_client_new(std::shared_ptr<SessionRegistry> registry)
   auto *client = static_cast<VolrayRtspClient *>(g_object_new(VOLRAY_TYPE_RTSP_CLIENT, nullptr));
   client->priv->registry = std::move(registry);
   return GST_RTSP_CLIENT(client);
+}
+
+void volray_rtsp_client_set_context(VolrayRtspClient *client, GMainContext *context) {
+  ClientPrivate *priv = client->priv;
+  std::lock_guard<std::mutex> guard(priv->lock);
+  if (priv->context) g_main_context_unref(priv->context);
+  priv->context = context ? g_main_context_ref(context) : nullptr;
+}
+
+bool volray_rtsp_client_close_in_context(VolrayRtspClient *client, std::chrono::milliseconds timeout) {
+  ClientPrivate *priv = client->priv;
+  GMainContext *context = nullptr;
+  {
+    std::lock_guard<std::mutex> guard(priv->lock);
+    if (priv->watch_gone) return true;  // nothing left to close in its thread
+    if (priv->context) context = g_main_context_ref(priv->context);
+  }
+  if (!context) return false;
+  auto done = std::make_shared<CloseDone>();
+  // Runs in the thread that iterates the context; where none does any more
+  // (its loop ended), here, which is as safe: nobody dispatches its watch.
+  g_main_context_invoke_full(context, G_PRIORITY_DEFAULT, close_in_this_thread,
+                             new CloseCall{GST_RTSP_CLIENT(g_object_ref(client)), done}, free_close_call);
+  g_main_context_unref(context);
+  std::unique_lock<std::mutex> wait(done->lock);
+  return done->cv.wait_for(wait, timeout, [&] { return done->done; });
 }

@@ -10,6 +10,7 @@
 
 #include "tools/volray-server/media_factory.h"
 #include "tools/volray-server/rtsp_client.h"
+#include "tools/volray-server/rtsp_thread_pool.h"
 #ifdef VOLRAY_HAVE_WEB
 #include "tools/volray-server/web_server.h"
 #endif
@@ -23,6 +24,9 @@ const char *kRole = "viewer";
 // How long the server's end waits for its media to unprepare: one takes
 // milliseconds (its pipeline to NULL, its GL context released).
 constexpr std::chrono::milliseconds kUnprepareWait{5000};
+// How long it waits for a connection's thread to close it: that thread runs
+// only the connection's watch and the requests it handles.
+constexpr std::chrono::milliseconds kCloseWait{2000};
 
 // A GstRTSPServer that makes VolrayRtspClients.
 struct ServerPrivate {
@@ -168,8 +172,8 @@ VolrayServer::VolrayServer(const ServerConfig &config) : impl_(new Impl) {
   g_object_unref(pool);
   // A thread per client connection (the default is one for all): preparing a
   // media (EGL context, shaders, the volume) must not hold up the others.
-  GstRTSPThreadPool *threads = gst_rtsp_server_get_thread_pool(impl_->server);
-  gst_rtsp_thread_pool_set_max_threads(threads, c.max_sessions + 2);
+  GstRTSPThreadPool *threads = volray_rtsp_thread_pool_new(c.max_sessions + 2);
+  gst_rtsp_server_set_thread_pool(impl_->server, threads);
   g_object_unref(threads);
 
   tls_ = !c.cert_file.empty();
@@ -218,14 +222,20 @@ VolrayServer::~VolrayServer() {
   impl_->web.reset();  // its sessions end, their sockets close
 #endif
   if (impl_->server) {
-    // Close every connection: their sessions and media go.
+    // Close every connection, each in the thread that serves it
+    // (rtsp_client.h says why): their sessions and media go.
+    GList *clients = gst_rtsp_server_client_filter(impl_->server, nullptr, nullptr);
+    for (GList *l = clients; l; l = l->next) {
+      auto *c = GST_RTSP_CLIENT(l->data);
+      if (!VOLRAY_IS_RTSP_CLIENT(c) || !volray_rtsp_client_close_in_context(VOLRAY_RTSP_CLIENT(c), kCloseWait)) {
+        GST_WARNING("closing a connection from outside its thread");
+        gst_rtsp_client_close(c);
+      }
+    }
+    g_list_free_full(clients, g_object_unref);
+    // What is still listed (a connection that came meanwhile) goes too.
     gst_rtsp_server_client_filter(
-        impl_->server,
-        [](GstRTSPServer *, GstRTSPClient *c, gpointer) {
-          gst_rtsp_client_close(c);
-          return GST_RTSP_FILTER_REMOVE;
-        },
-        nullptr);
+        impl_->server, [](GstRTSPServer *, GstRTSPClient *, gpointer) { return GST_RTSP_FILTER_REMOVE; }, nullptr);
     GstRTSPSessionPool *pool = gst_rtsp_server_get_session_pool(impl_->server);
     gst_rtsp_session_pool_filter(
         pool, [](GstRTSPSessionPool *, GstRTSPSession *, gpointer) { return GST_RTSP_FILTER_REMOVE; }, nullptr);

@@ -229,6 +229,14 @@ class RtspConnection {
     return code;
   }
 
+  // Sends `msg` (unset afterwards) without waiting for an answer; false
+  // where it could not (the server went).
+  bool send(GstRTSPMessage &msg) {
+    const bool ok = gst_rtsp_connection_send_usec(conn_, &msg, G_USEC_PER_SEC) == GST_RTSP_OK;
+    gst_rtsp_message_unset(&msg);
+    return ok;
+  }
+
  private:
   GstRTSPUrl *url_ = nullptr;
   GstRTSPConnection *conn_ = nullptr;
@@ -681,6 +689,59 @@ GST_START_TEST(test_stop_while_steering) {
 }
 GST_END_TEST;
 
+// The server stops while its connections send requests and hang up.  Each
+// connection is closed in the thread that serves it (rtsp_client.h): closed
+// from the stopping thread, the connection's watch could read a stream just
+// closed (GLib's pollable-stream critical, which fails the test, and once a
+// crash).  8 connections, each sending OPTIONS from a thread of its own
+// until the server is gone, then hanging up, as the server stops; 10 times.
+// Not one may be closed from outside its thread.
+namespace {
+struct WarningCount {
+  std::atomic<int> elsewhere{0};
+  static void log(GstDebugCategory *cat, GstDebugLevel level, const gchar *, const gchar *, gint, GObject *,
+                  GstDebugMessage *message, gpointer data) {
+    if (level == GST_LEVEL_WARNING && std::string(gst_debug_category_get_name(cat)) == "volrayserver" &&
+        std::string(gst_debug_message_get(message)).find("outside its thread") != std::string::npos)
+      ++static_cast<WarningCount *>(data)->elsewhere;
+  }
+};
+}  // namespace
+
+GST_START_TEST(test_stop_while_connections_hang_up) {
+  WarningCount count;
+  gst_debug_add_log_function(&WarningCount::log, &count, nullptr);
+  gst_debug_set_threshold_for_name("volrayserver", GST_LEVEL_WARNING);
+  for (int cycle = 0; cycle < 10; ++cycle) {
+    auto server = std::make_unique<RtspServerThread>();
+    const std::string url = server->url();
+    std::vector<std::unique_ptr<RtspConnection>> conns;
+    for (int i = 0; i < 8; ++i) {
+      conns.push_back(std::make_unique<RtspConnection>(url));
+      GstRTSPMessage msg = {};
+      gst_rtsp_message_init_request(&msg, GST_RTSP_OPTIONS, url.c_str());
+      fail_unless(conns.back()->exchange(msg) > 0, "cycle %d: no answer to OPTIONS", cycle);
+    }
+    std::vector<std::thread> senders;
+    for (auto &c : conns)
+      senders.emplace_back([&url, conn = c.get()] {
+        for (int n = 0; n < 2000; ++n) {
+          GstRTSPMessage msg = {};
+          gst_rtsp_message_init_request(&msg, GST_RTSP_OPTIONS, url.c_str());
+          if (!conn->send(msg)) break;
+        }
+      });
+    g_usleep(2000);
+    server.reset();
+    for (auto &t : senders) t.join();
+    conns.clear();
+  }
+  gst_debug_unset_threshold_for_name("volrayserver");
+  gst_debug_remove_log_function_by_data(&count);
+  fail_unless_equals_int(0, count.elsewhere.load());
+}
+GST_END_TEST;
+
 static Suite *rtsp_server_suite() {
   Suite *s = suite_create("rtsp_server");
   TCase *tc = tcase_create("general");
@@ -696,6 +757,7 @@ static Suite *rtsp_server_suite() {
   tcase_add_test(tc, test_tls);
   tcase_add_test(tc, test_frames_do_not_wait_for_the_clock);
   tcase_add_test(tc, test_stop_while_steering);
+  tcase_add_test(tc, test_stop_while_connections_hang_up);
   return s;
 }
 
