@@ -214,8 +214,9 @@ bool volray_rtsp_client_close_in_context(VolrayRtspClient *client, std::chrono::
   }
   if (!context) return false;
   auto done = std::make_shared<CloseDone>();
-  // Runs in the thread that iterates the context; where none does any more
-  // (its loop ended), here, which is as safe: nobody dispatches its watch.
+  // Queued to the thread that iterates the context (or run here if none
+  // owns it).  A thread whose loop ended went with the client's watch:
+  // watch_gone above, since nothing would run the call then.
   g_main_context_invoke_full(context, G_PRIORITY_DEFAULT, close_in_this_thread,
                              new CloseCall{GST_RTSP_CLIENT(g_object_ref(client)), done}, free_close_call);
   g_main_context_unref(context);
