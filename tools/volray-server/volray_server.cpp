@@ -233,9 +233,6 @@ VolrayServer::~VolrayServer() {
       }
     }
     g_list_free_full(clients, g_object_unref);
-    // What is still listed (a connection that came meanwhile) goes too.
-    gst_rtsp_server_client_filter(
-        impl_->server, [](GstRTSPServer *, GstRTSPClient *, gpointer) { return GST_RTSP_FILTER_REMOVE; }, nullptr);
     GstRTSPSessionPool *pool = gst_rtsp_server_get_session_pool(impl_->server);
     gst_rtsp_session_pool_filter(
         pool, [](GstRTSPSessionPool *, GstRTSPSession *, gpointer) { return GST_RTSP_FILTER_REMOVE; }, nullptr);

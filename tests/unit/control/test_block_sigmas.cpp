@@ -212,7 +212,8 @@ TEST(QuantizationFloor, IsWhatTheDecoderShows) {
       seen.weighted_frequencies(b, 0, g);
       quantization_floor(f, fl);
       floor2 += static_cast<double>(fl[k]) * fl[k];
-      decoded2 += block_deviation(f, g) * block_deviation(f, g);
+      const double d = block_deviation(f, g);
+      decoded2 += d * d;
     }
     const double ratio = std::sqrt(floor2 / decoded2);
     std::printf("alpha %.3f: floor / decoded error %.3f\n", alpha, ratio);

@@ -13,6 +13,7 @@
 #include "codec/decoder.h"
 #include "codec/encoder.h"
 #include "codec/quant_tables.h"
+#include "control/block_deviation.h"
 #include "control/quantization_error.h"
 #include "../codec/test_images.h"
 
@@ -59,9 +60,10 @@ double luma_sigma(const std::vector<uint8_t> &a, const std::vector<uint8_t> &b, 
   for (size_t blk = 0; blk < ea.block_count(); ++blk) {
     ea.weighted_frequencies(blk, 0, fa);
     eb.weighted_frequencies(blk, 0, fb);
-    for (int k = 0; k < 64; ++k) sum += (static_cast<double>(fa[k]) - fb[k]) * (static_cast<double>(fa[k]) - fb[k]);
+    const double d = block_deviation(fa, fb);
+    sum += d * d;
   }
-  return std::sqrt(sum / (64.0 * static_cast<double>(ea.block_count())));
+  return std::sqrt(sum / static_cast<double>(ea.block_count()));
 }
 
 std::unique_ptr<Encoder> analysed(const std::vector<uint8_t> &img, int w, int h) {
