@@ -115,9 +115,14 @@ void BandwidthEstimator::on_packets(const PacketFeedback *packets, size_t count,
   // The link answered: the silence clock restarts before anything is compared.
   heard(now);
   // What a probe may return to: the capacity estimate's recent peak,
-  // forgotten with the time constant kProbeMemory_s.
+  // forgotten with the time constant kProbeMemory_s.  Only a full window's
+  // median is a peak: the first samples of a stream started far off (a
+  // token bucket passing the head of the first burst at line rate) read 2.7
+  // times a 60 kB/s tbf link, and a peak remembered from them let a stream
+  // held below the link by its source probe to 1.45 times it for seconds.
   if (have_report_) probe_ceiling_ *= std::exp(-std::max(0.0, now - last_report_s_) / kProbeMemory_s);
-  if (!capacity_.empty()) probe_ceiling_ = std::max(probe_ceiling_, capacity_.capacity());
+  if (capacity_.size() >= static_cast<size_t>(cfg_.window))
+    probe_ceiling_ = std::max(probe_ceiling_, capacity_.capacity());
   const double gamma = delay_.threshold_s();
   bool burst_overuse = false;
   const Delivered delivered = sample_groups(report, ref, gamma, now, &burst_overuse);
@@ -185,7 +190,8 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     const double late = R - std::max(S, link_s);
     if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
     jitter_.observe(late);
-    capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s());
+    capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s(),
+                        static_cast<int>(g.received));
   }
   // Where the report has bursts, their dispersion measures the link; a busy
   // link's delivery rate only where it has none.
@@ -244,7 +250,8 @@ void BandwidthEstimator::decide_rate(const Delivered &delivered, bool burst_over
     // A < 1.5 R): a stream held below B (paced by an estimate of its own, or
     // limited by its source) shows no queue however far B probes.
     const double recent = busy_.recent_rate();
-    const double ceiling = recent > 0.0 ? std::min(probe_ceiling_, kProbeDelivered * recent) : probe_ceiling_;
+    const double peak = std::max(probe_ceiling_, capacity_.empty() ? 0.0 : capacity_.capacity());
+    const double ceiling = recent > 0.0 ? std::min(peak, kProbeDelivered * recent) : peak;
     if (!(queue_delay(now) > 0.5 * gamma) && state_ == DelayState::Normal)
       rate_.probe(kProbeGain, now - last_report_s_, ceiling);
     if (!capacity_.empty() && (delivered.busy || rate_.base() < capacity_.capacity()))

@@ -11,7 +11,7 @@
 // than half (and two ticks) is a receiver hiccup and stays out of the pool,
 // unless three in a row are off the same way: then the link changed and
 // their pooled rate replaces the samples (a wider link only while no queue
-// stands in front of it).  A burst read within one tick that should have
+// stands in front of it, and only from groups of three packets or more).  A burst read within one tick that should have
 // taken two or more is a receiver's batched read: no sample.  Lower bounds ("at least this
 // much": an application-limited group, a burst within one tick) enter only
 // above the current rate estimate.  The rules' measurements:
@@ -40,6 +40,8 @@ class CapacitySampler {
   explicit CapacitySampler(const CapacitySamplerConfig &config) : cfg_(config) {}
 
   bool empty() const { return window_.empty(); }
+  // Samples in the window (at most the configured window).
+  size_t size() const { return window_.size(); }
   // The median of the samples (the mean of the middle two of an even count); 0 before any.
   double capacity() const;
   // Samples that entered, and restarts of the window by a changed link.
@@ -54,9 +56,11 @@ class CapacitySampler {
   // max(R, S); ref the rate its own burst is timed against.
   // `queued`: a standing queue is in front of the link, so it cannot have
   // got wider (a wider one would drain it): bursts read faster than the
-  // estimate are then a receiver's batched reads and stay out.
+  // estimate are then a receiver's batched reads and stay out.  `packets`:
+  // how many the group received; a pair read faster stays out too (its one
+  // interval is the sender's where a token bucket passed both at once).
   void add_burst(double bytes, double recv_span, double span, double ref_Bps, double estimate_Bps, double now,
-                 bool queued = false);
+                 bool queued = false, int packets = 3);
   // Closes the pool in progress if it is older than max_age_s or there is
   // no sample yet (a noisy measurement beats the configured guess).
   void close_stale_pool(double now, double estimate_Bps);
@@ -65,7 +69,7 @@ class CapacitySampler {
   void drop_pool();
 
  private:
-  bool outlier(double bytes, double span, double ref, bool queued);
+  bool outlier(double bytes, double span, double ref, bool queued, int packets);
   void close_pool(double estimate);
 
   CapacitySamplerConfig cfg_;

@@ -8,12 +8,15 @@ estimate of each balanceenc-frame message (rtp-server --print-frames) from
 1 s on must be within 0.5 .. 2 of the link's payload rate for 95 % of the
 frames, and from 4 s on within 30 % of it at the median and for 90 % of the
 frames (tests/check/steer/test_twcc_loopback.cpp has the same bounds on
-balanceshaper); at 60 kB/s only that it does not collapse (ASSERT).
+balanceshaper), in every case (ASSERT).
 Cases: 60 kB/s with volraysrc steered by balanceenc (a flood of minimal
 frames without the payloader's pacing) and 2 MB/s, wider
-than a 0.45 MB/s stream; each with an idle receiver and with a busy one (one
-`while :; do :; done` shell loop per core in the client's namespace, nice 0,
-for the whole run).
+than a 0.45 MB/s stream; each with an idle receiver, with a busy one (the
+client pinned to the last core, sharing it with one `while :; do :; done`
+shell loop per core at nice 0 for the whole run, the server on the other
+cores: the receiver is loaded, not the sender) and on a loaded machine (the
+same loops, nothing pinned: the sender's renderer is starved too, and its
+stream falls below the link).
 
 Usage: check_estimate_netns.py RTP_SERVER RTP_CLIENT [--case NAME ...] [--seconds S] [--print]
 Skipped (77) where namespaces cannot be made (not root, no iproute2, no veth
@@ -22,6 +25,7 @@ the figures of docs/results/bandwidth.md."""
 import argparse
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -51,26 +55,23 @@ def payload_share(frame_bytes):
     return payload / wire if wire else PACKET_PAYLOAD / (PACKET_PAYLOAD + HEADERS)
 
 CASES = {
-    "slow-idle": (60000, "volray", False),
-    "slow-busy": (60000, "volray", True),
-    "wide-idle": (2000000, "snow", False),
-    "wide-busy": (2000000, "snow", True),
+    "slow-idle": (60000, "volray", None),
+    "slow-busy": (60000, "volray", "receiver"),
+    "slow-loaded": (60000, "volray", "machine"),
+    "wide-idle": (2000000, "snow", None),
+    "wide-busy": (2000000, "snow", "receiver"),
+    "wide-loaded": (2000000, "snow", "machine"),
 }
 # What is asserted per case: (share of the frames from 1 s on within lo .. hi,
 # lo, hi, largest median error from 4 s on, share of the frames from 4 s on
-# within 30 %).  The wide link: the bounds of the loopback test.  At 60 kB/s
-# the minimal frames change size by 20 times (60-byte to 1.3 kB packets, a
-# payload share of 0.49 to 0.95 of tbf's rate) as the plan follows the
-# estimate, and the estimate swings with them (docs/results/bandwidth.md):
-# asserted is that it does not collapse.
-# With the busy receiver on the wide link a stalled burst still reads as a
-# narrower link now and then (as in the loopback test): 80 % and the median.
+# within 30 %): the bounds of the loopback test in every case.
 ASSERT = {
-    "slow-idle": (0.9, 1.0 / 3.0, 3.0, 0.5, 0.0),
-    # Measured over 6 runs: 72 .. 94 % within 1/3 .. 3, median error 11 .. 45 %.
-    "slow-busy": (0.7, 1.0 / 3.0, 3.0, 0.6, 0.0),
+    "slow-idle": (0.95, 0.5, 2.0, 0.3, 0.9),
+    "slow-busy": (0.95, 0.5, 2.0, 0.3, 0.9),
+    "slow-loaded": (0.95, 0.5, 2.0, 0.3, 0.9),
     "wide-idle": (0.95, 0.5, 2.0, 0.3, 0.9),
-    "wide-busy": (0.8, 0.5, 2.0, 0.3, 0.0),
+    "wide-busy": (0.95, 0.5, 2.0, 0.3, 0.9),
+    "wide-loaded": (0.95, 0.5, 2.0, 0.3, 0.9),
 }
 
 
@@ -130,25 +131,38 @@ def source(kind, rate, path):
 
 
 def run_case(link, exes, name, seconds, path):
-    rate, kind, busy = CASES[name]
+    rate, kind, load = CASES[name]
     err = link.shape(rate)
     if err:
         return None, err
-    # RTCP as the session tools send it for T = 50 ms: at least every T / 4
-    # within an RTCP budget of 5 % of 2 MB/s (16 Mbit/s).
-    common = ["--no-rtx", "--rtcp-min-interval", "12", "--bandwidth", "16000000"]
+    # The client's RTCP (its TWCC feedback) as the session tools send it for
+    # T = 50 ms: at least every T / 4, within an RTCP budget of 5 % of 2 MB/s
+    # (16 Mbit/s).  The server's own RTCP (sender reports, which serve the
+    # round trip only) at rtp-server's default interval of 100 ms: it shares
+    # the shaped link with the stream, and every 12 ms it took 18 % of the
+    # 60 kB/s link (tc's counters less the packets TWCC reported: 750 of 1520
+    # packets, 94 of 526 kB; at 100 ms 99 of 738 packets, 13 of 528 kB).
+    common = ["--no-rtx", "--bandwidth", "16000000"]
+    # A busy receiver: the client's core shared with spinning shell loops,
+    # the server's cores left alone (the sender is not what is loaded).
+    cores = sorted(os.sched_getaffinity(0))
+    pin_client, pin_server = [], []
+    if load == "receiver" and len(cores) > 1 and shutil.which("taskset"):
+        pin_client = ["taskset", "-c", str(cores[-1])]
+        pin_server = ["taskset", "-c", ",".join(str(c) for c in cores[:-1])]
     hogs = []
-    if busy:
-        for _ in range(os.cpu_count() or 2):
-            hogs.append(subprocess.Popen(["ip", "netns", "exec", link.c, "sh", "-c", "while :; do :; done"]))
-    client = subprocess.Popen(["ip", "netns", "exec", link.c, exes[1], "--host", SERVER, "-p", "5000", "-o", "fake"]
-                              + common, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    if load:
+        for _ in range(len(cores)):
+            hogs.append(subprocess.Popen(pin_client + ["ip", "netns", "exec", link.c, "sh", "-c", "while :; do :; done"]))
+    client = subprocess.Popen(pin_client + ["ip", "netns", "exec", link.c, exes[1], "--host", SERVER, "-p", "5000",
+                                            "-o", "fake", "--rtcp-min-interval", "12"] + common,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     time.sleep(0.5)
     # The server's log (e.g. with GST_DEBUG=balancelink:7 for the estimator's reports).
     log_dir = os.environ.get("ESTIMATE_NETNS_LOG_DIR")
     log = open(os.path.join(log_dir, name + ".log"), "w") if log_dir else subprocess.DEVNULL
-    server = subprocess.Popen(["ip", "netns", "exec", link.s, exes[0], "--host", CLIENT, "-p", "5000", "--status", "0",
-                               "--print-frames", "-s", source(kind, rate, path)] + common,
+    server = subprocess.Popen(pin_server + ["ip", "netns", "exec", link.s, exes[0], "--host", CLIENT, "-p", "5000",
+                                            "--status", "0", "--print-frames", "-s", source(kind, rate, path)] + common,
                               stdout=subprocess.PIPE, stderr=log, text=True)
     if log is not subprocess.DEVNULL:
         log.close()

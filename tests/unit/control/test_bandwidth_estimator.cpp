@@ -112,6 +112,63 @@ TEST(BandwidthEstimator, ATokenBucketBurstOnAFastLinkIsNotTheRate) {
   EXPECT_NEAR(e.bandwidth(3.0), rate, 0.06 * rate);
 }
 
+// A stream that starts far off: its first burst behind a full token bucket
+// reads twice the link, the bursts after it the link itself.  Then its source
+// holds it below the link (single packets at 0.9 of it, no queue: the probe's
+// case).  The probe may go back to the capacity's peak only as a full window
+// measured it, not to the first sample alone: remembered from that, a stream
+// at 0.9 of a 60 kB/s tbf link probed to 1.45 times the link for seconds
+// (before, here: 1.35, 1.5 times what it delivered).
+TEST(BandwidthEstimator, AProbeDoesNotReturnToTheFirstSampleAlone) {
+  const double rate = 60000.0;
+  BandwidthEstimator e;
+  double last = 0.0;
+  e.on_packets(tbf_frame(0.0, 3, 1200.0, 3000.0, rate, &last), last + 0.002);
+  ASSERT_GT(e.capacity(), 1.8 * rate);  // the first sample, as tbf makes it
+  double t = 0.25;
+  for (int f = 0; f < 10; ++f, t += 0.25) e.on_packets(burst(t, 12000, rate), t + 0.25);
+  ASSERT_NEAR(e.capacity(), rate, 0.05 * rate);
+  const double gap = 1100.0 / (0.9 * rate);
+  double worst_high = 0.0, worst_low = 1e30;
+  for (int k = 0; t < 9.0; ++k, t += gap) {
+    PacketFeedback p;
+    p.bytes = 1100;
+    p.send_s = t;
+    p.recv_s = 1000.0 + t + 0.020 + 1100.0 / rate;
+    e.on_packets(&p, 1, t + 0.022);
+    if (t > 4.0) {
+      worst_high = std::max(worst_high, e.bandwidth(t + 0.022) / rate);
+      worst_low = std::min(worst_low, e.bandwidth(t + 0.022) / rate);
+    }
+  }
+  EXPECT_LE(worst_high, 1.1);
+  EXPECT_GE(worst_low, 0.85);
+}
+
+// A stream held below a 60 kB/s tc tbf link by its source (a loaded
+// renderer): its bucket of two packets refills between frames, and the pairs
+// of the frames pass it as the sender spaced them, 0.7 ms apart, 30 times the
+// link.  Three in a row are no wider link (before: the capacity restarted at
+// 1.7 MB/s, and the next frame planned at it queued for 0.4 s); larger
+// bursts still are (FollowsStepChangesWithinThreeFrames).
+TEST(BandwidthEstimator, PairsThroughAFullTokenBucketAreNoWiderLink) {
+  const double rate = 60000.0;
+  BandwidthEstimator e;
+  double t = 0.0;
+  for (int f = 0; f < 8; ++f, t += 0.25) e.on_packets(burst(t, 12000, rate), t + 0.25);
+  ASSERT_NEAR(e.capacity(), rate, 0.05 * rate);
+  for (int f = 0; f < 10; ++f, t += 0.05) {
+    std::vector<PacketFeedback> pair(2);
+    for (int k = 0; k < 2; ++k) {
+      pair[k].bytes = 670;
+      pair[k].send_s = t + 0.0007 * k;
+      pair[k].recv_s = 1000.0 + 250e-6 * std::floor((t + 0.020 + 0.0007 * k) / 250e-6);
+    }
+    e.on_packets(pair, t + 0.022);
+    EXPECT_LE(e.capacity(), 1.1 * rate) << "pair " << f;
+  }
+}
+
 TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   BandwidthEstimator e;
   double t = 0;
