@@ -38,7 +38,7 @@ void CapacitySampler::add(double rate, bool lower_bound, double estimate) {
 }
 
 void CapacitySampler::add_burst(double bytes, double recv_span, double span, double ref, double estimate, double now,
-                                bool queued, int packets) {
+                                bool queued, bool sender_spaced) {
   const double res = cfg_.resolution_s;
   // A burst that arrived within one tick says only C > b / tick; it is
   // pooled too, as the tick quantizes short bursts on a slower link the same
@@ -50,7 +50,7 @@ void CapacitySampler::add_burst(double bytes, double recv_span, double span, dou
   // arrived during it): no dispersion to measure, and no evidence of a
   // wider link however many come in a row.
   if (recv_span < res && !window_.empty() && bytes / ref >= 2.0 * res) return;
-  if (outlier(bytes, span, ref, queued, packets)) return;
+  if (outlier(bytes, span, ref, queued, sender_spaced)) return;
   if (pool_groups_ == 0) pool_since_ = now;
   pool_bytes_ += bytes;
   pool_span_ += span;
@@ -77,7 +77,7 @@ void CapacitySampler::drop_pool() {
   pool_groups_ = 0;
 }
 
-bool CapacitySampler::outlier(double bytes, double span, double ref, bool queued, int packets) {
+bool CapacitySampler::outlier(double bytes, double span, double ref, bool queued, bool sender_spaced) {
   const double res = cfg_.resolution_s;
   const double expected = bytes / ref;
   // Only a burst long enough to time (2 ticks at the capacity estimate) can
@@ -90,11 +90,13 @@ bool CapacitySampler::outlier(double bytes, double span, double ref, bool queued
     return false;
   }
   if (dir == 1 && queued) return true;  // batched reads behind a queue: no evidence of a wider link
-  // A pair's one interval is the sender's where a token bucket in front of
-  // the link held both packets: behind a tc tbf of two packets at 60 kB/s,
-  // the pairs of a stream its source held below the link read 15 to 30 times
-  // the link, and three in a row restarted the capacity there.
-  if (dir == 1 && packets < 3) return true;
+  // A pair that arrived as it was sent: its one interval is the sender's
+  // where a token bucket in front of the link held both packets.  Behind a
+  // tc tbf of two packets at 60 kB/s, the pairs of a stream its source held
+  // below the link read 15 to 30 times the link, and three in a row
+  // restarted the capacity there.  (A pair the link spread, as after a
+  // decrease below it, still counts.)
+  if (dir == 1 && sender_spaced) return true;
   if (dir != outlier_dir_ || outlier_run_ == 0) {
     outlier_dir_ = dir;
     outlier_run_ = 0;

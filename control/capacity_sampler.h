@@ -11,11 +11,10 @@
 // than half (and two ticks) is a receiver hiccup and stays out of the pool,
 // unless three in a row are off the same way: then the link changed and
 // their pooled rate replaces the samples (a wider link only while no queue
-// stands in front of it, and only from groups of three packets or more).  A burst read within one tick that should have
-// taken two or more is a receiver's batched read: no sample.  Lower bounds ("at least this
-// much": an application-limited group, a burst within one tick) enter only
-// above the current rate estimate.  The rules' measurements:
-// docs/design/bandwidth-estimation.md, section 7.
+// stands in front of it, and not from pairs that arrived as they were sent).  A burst read within one tick that should
+// have taken two or more is a receiver's batched read: no sample.  Lower bounds ("at least this much": an
+// application-limited group, a burst within one tick) enter only above the current rate estimate.  The rules'
+// measurements: docs/design/bandwidth-estimation.md, section 7.
 #pragma once
 
 #include <cstddef>
@@ -56,11 +55,12 @@ class CapacitySampler {
   // max(R, S); ref the rate its own burst is timed against.
   // `queued`: a standing queue is in front of the link, so it cannot have
   // got wider (a wider one would drain it): bursts read faster than the
-  // estimate are then a receiver's batched reads and stay out.  `packets`:
-  // how many the group received; a pair read faster stays out too (its one
-  // interval is the sender's where a token bucket passed both at once).
+  // estimate are then a receiver's batched reads and stay out.
+  // `sender_spaced`: a pair that arrived as the sender spaced it (its receive
+  // span within a tick of its send span); read faster, it stays out too: its
+  // one interval is the sender's where a token bucket passed both at once.
   void add_burst(double bytes, double recv_span, double span, double ref_Bps, double estimate_Bps, double now,
-                 bool queued = false, int packets = 3);
+                 bool queued = false, bool sender_spaced = false);
   // Closes the pool in progress if it is older than max_age_s or there is
   // no sample yet (a noisy measurement beats the configured guess).
   void close_stale_pool(double now, double estimate_Bps);
@@ -69,7 +69,7 @@ class CapacitySampler {
   void drop_pool();
 
  private:
-  bool outlier(double bytes, double span, double ref, bool queued, int packets);
+  bool outlier(double bytes, double span, double ref, bool queued, bool sender_spaced);
   void close_pool(double estimate);
 
   CapacitySamplerConfig cfg_;
