@@ -30,7 +30,8 @@
 //               an overuse decreasing from the delivery rate of groups of three
 //               packets or more, or with none from that of the last 0.5 s;
 //               a report with no group of two packets leaves B and, with no
-//               queue, probes B <- min(P, B 2^dt), P the recent peak of C
+//               queue, probes B <- min(max(P, C), B 2^dt), P the recent peak
+//               of C over a full window
 //   queue       q = first-packet delay above the base delay (base_delay.h; LEDBAT,
 //               BBR), and from (d) backlog / C - min_rtt; it drains through
 //               bandwidth = B (1 - q / H), at least 0.1 B, H = drain_horizon_s
