@@ -172,6 +172,12 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
       jitter_.observe(R - std::max(S, link_s));
       continue;
     }
+    // The first sample comes from a burst, not from a pair: a pair's one
+    // interval is a single receive stamp's word, and a receiver that stamped
+    // the second packet of a 276-byte pair 3.2 ms late made the capacity of
+    // a 15 MB/s link 85 kB/s; every burst after it was read within a tick
+    // where that capacity said 20 ms, a batched read, no sample, for 0.5 s.
+    if (g.received < 3 && capacity_.empty()) continue;
     if (S >= res && R + res < kPacedMargin * S) {
       // The link did not visibly spread what the sender spread.
       capacity_.add(g.bytes / std::max(span, res), true, estimate);

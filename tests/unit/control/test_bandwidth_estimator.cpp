@@ -169,6 +169,32 @@ TEST(BandwidthEstimator, PairsThroughAFullTokenBucketAreNoWiderLink) {
   }
 }
 
+// The first report of a stream started at a quarter of a 15 MB/s link holds
+// only a pair of small packets whose second one the receiver stamped 3.2 ms
+// late.  It is no first sample: as one it made the capacity 85 kB/s, and the
+// 5 kB frames after it, read within a tick where that capacity said 60 ms,
+// looked like batched reads and gave no sample (eval-bench, real heads over
+// netns with feedback: the estimate at 0.03-0.1 of the link for 0.5 s).
+TEST(BandwidthEstimator, APairIsNoFirstSample) {
+  const double rate = 15e6;
+  BandwidthConfig c;
+  c.start_bandwidth_Bps = 0.25 * rate;
+  BandwidthEstimator e(c);
+  std::vector<PacketFeedback> pair(2);
+  for (int k = 0; k < 2; ++k) {
+    pair[k].bytes = 138;
+    pair[k].send_s = 1e-4 * k;
+    pair[k].recv_s = 1000.0 + 0.002 + 0.0032 * k;
+  }
+  e.on_packets(pair, 0.01);
+  EXPECT_GE(e.bandwidth(0.01), 0.2 * rate);
+  double t = 0.04;
+  for (int f = 0; f < 5; ++f, t += 0.04) {
+    e.on_packets(burst(t, 4800, rate), t + 0.025);
+    EXPECT_GE(e.bandwidth(t + 0.025), 0.2 * rate) << "frame " << f;
+  }
+}
+
 TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   BandwidthEstimator e;
   double t = 0;
