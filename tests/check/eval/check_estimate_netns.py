@@ -116,6 +116,11 @@ class Link:
         # eval-bench's tbf (tools/eval-bench/netns_link.cpp): a bucket of two
         # packets or 0.2 ms at the rate, no peak rate, a 2 s queue.
         burst = max(2 * (MTU + 14), int(rate * 0.0002))
+        # A fresh qdisc per case: `replace` with the same rate keeps the queue,
+        # and up to 2 s of the last case's packets in it reached the next
+        # case's client, whose TWCC feedback on them the new server then read
+        # (at 60 kB/s: 8 times the link for seconds, in 2 of 27 runs).
+        run(["tc", "-n", self.s, "qdisc", "del", "dev", "est0", "root"])
         r = run(["tc", "-n", self.s, "qdisc", "replace", "dev", "est0", "root", "tbf", "rate", f"{int(rate * 8)}bit",
                  "burst", str(burst), "mtu", str(MTU + 14), "latency", "2s"])
         return None if r.returncode == 0 else r.stderr.strip()
