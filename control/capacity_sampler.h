@@ -11,10 +11,12 @@
 // than half (and two ticks) is a receiver hiccup and stays out of the pool,
 // unless three in a row are off the same way: then the link changed and
 // their pooled rate replaces the samples (a wider link only while no queue
-// stands in front of it, and not from pairs that arrived as they were sent).  A burst read within one tick that should
-// have taken two or more is a receiver's batched read: no sample.  Lower bounds ("at least this much": an
-// application-limited group, a burst within one tick) enter only above the current rate estimate.  The rules'
-// measurements: docs/design/bandwidth-estimation.md, section 7.
+// stands in front of it, and not from pairs that arrived as they were
+// sent).  A burst read within one tick that should have taken two or more
+// is a receiver's batched read: no sample.  Lower bounds ("at least this
+// much": an application-limited group, a burst within one tick) enter only
+// above the current rate estimate.  The rules' measurements:
+// docs/design/bandwidth-estimation.md, section 7.
 #pragma once
 
 #include <cstddef>

@@ -9,6 +9,7 @@
 
 #include "codec/encoder.h"
 #include "codec/quant_tables.h"
+#include "control/alpha_grid.h"
 
 namespace balance {
 
@@ -19,7 +20,7 @@ double sampled_quantization_error(const Encoder &enc, double alpha, size_t max_b
   double sum = 0.0;
   size_t used = 0;
   // The steps the codec takes at alpha: it clamps alpha to its range first.
-  const std::array<float, 64> step = luma_weighted_steps(std::clamp(static_cast<float>(alpha), kAlphaMin, kAlphaMax));
+  const std::array<float, 64> step = luma_weighted_steps(static_cast<float>(clamp_alpha(alpha)));
   std::array<float, 64> inv;
   for (int k = 0; k < 64; ++k) inv[k] = 1.0f / step[k];
   float w[64];
