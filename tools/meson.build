@@ -17,12 +17,19 @@ plugin_find_dep = declare_dependency(link_with : plugin_find_lib, include_direct
 # an rtpbin session need (common/rtp_session.h), the live run of a tool
 # (common/live_run.h), the receiver and the sender (also run by tools/soak and
 # tests/check/codec/test_balance_rtx.cpp).
+# A udpsrc's arrival times from the kernel (common/kernel_receive_time.h), for
+# the clients whose TWCC feedback steers the sender: rtp-client and eval-bench's.
+kernel_receive_time_lib = static_library('kernelreceivetime', 'common/kernel_receive_time.cpp',
+  include_directories : top_inc, dependencies : [gst_dep, gio_dep])
+kernel_receive_time_dep = declare_dependency(link_with : kernel_receive_time_lib, include_directories : top_inc,
+  dependencies : [gst_dep, gio_dep])
+
 rtp_glue_lib = static_library('rtpglue', 'common/rtp_session.cpp', 'common/live_run.cpp',
   'rtp-client/rtx_receive.cpp', 'rtp-client/receiver_pipeline.cpp',
   'rtp-server/rtx_send.cpp', 'rtp-server/sender_pipeline.cpp',
-  include_directories : top_inc, dependencies : [gst_dep, plugin_find_dep])
+  include_directories : top_inc, dependencies : [gst_dep, kernel_receive_time_dep, plugin_find_dep])
 rtp_glue_dep = declare_dependency(link_with : rtp_glue_lib, include_directories : top_inc,
-  dependencies : [gst_dep, plugin_find_dep])
+  dependencies : [gst_dep, kernel_receive_time_dep, plugin_find_dep])
 
 subdir('level-patterns')
 subdir('render-bench')

@@ -19,7 +19,7 @@ eval_bench_exe = executable('eval-bench',
   'summary.cpp', 'report_table.cpp', 'report_json.cpp', 'plot_script.cpp',  # what it reports
   'estimation.cpp', 'steps_report.cpp',
   cpp_args : eval_bench_args,
-  dependencies : [plugin_find_dep, gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep,
+  dependencies : [plugin_find_dep, kernel_receive_time_dep, gstbalance_common_dep, gstapp_dep, gstrtp_dep, gstvideo_dep, codec_dep, control_dep, metrics_dep,
                   eval_bench_util_dep],
   include_directories : top_inc)
 # Its smoke tests (quick, netns, feedback): tests/check/eval/meson.build.

@@ -14,9 +14,11 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <thread>
 
+#include "tools/common/kernel_receive_time.h"
 #include "tools/common/plugin_find.h"
 #include "tools/common/tool_options.h"
 #include "tools/eval-bench/frame_capture.h"
@@ -257,6 +259,12 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
     return 1;
   }
   if (GstElement *rb = tune_rtp_session(pipe, T)) gst_object_unref(rb);
+  // TWCC's arrival times as rtp-client reports them: the kernel's.
+  std::unique_ptr<KernelReceiveTime> receive_time;
+  if (GstElement *video = gst_bin_get_by_name(GST_BIN(pipe), "video_src")) {
+    receive_time = std::make_unique<KernelReceiveTime>(video);
+    gst_object_unref(video);
+  }
   ClientProbes probes;
   GstElement *depay = gst_bin_get_by_name(GST_BIN(pipe), "depay");
   probes.header_key = made_by(depay, "rtpbalancedepay");
@@ -340,6 +348,7 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
   }
   std::fflush(stdout);
   gst_element_set_state(pipe, GST_STATE_NULL);
+  receive_time.reset();
   gst_bus_set_sync_handler(bus, nullptr, nullptr, nullptr);
   gst_object_unref(bus);
   gst_object_unref(app);

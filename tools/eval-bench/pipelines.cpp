@@ -158,7 +158,8 @@ std::string netns_server_pipeline(const PipelineParts &pp, bool feedback) {
 
 std::string netns_client_pipeline(const PipelineParts &pp, bool feedback) {
   std::ostringstream c;
-  const std::string video = std::string("udpsrc port=") + std::to_string(kVideoPort) + " buffer-size=4194304";
+  const std::string video =
+      std::string("udpsrc name=video_src port=") + std::to_string(kVideoPort) + " buffer-size=4194304";
   if (!feedback) {
     c << video << " caps=\"" << kRtpCaps << "\" ! rtpgstdepay name=depay ! ";
   } else {

@@ -41,6 +41,7 @@ ReceiverPipeline::ReceiverPipeline(const ReceiverConfig &c) {
   gst_object_ref_sink(pipeline_);
   GstElement *rtp_src = element("rtp_src");
   g_object_set(rtp_src, "caps", caps, nullptr);
+  if (c.kernel_receive_time) receive_time_ = std::make_unique<KernelReceiveTime>(rtp_src);
 
   gst_util_set_object_arg(G_OBJECT(rb), "rtp-profile", "avpf");
   g_object_set(rb, "latency", c.latency_ms, "do-retransmission", c.rtx ? TRUE : FALSE, nullptr);
@@ -83,8 +84,13 @@ RtxStats ReceiverPipeline::rtx_stats() const {
   return rtx_ ? rtx_->stats() : RtxStats{};
 }
 
+KernelReceiveStats ReceiverPipeline::receive_time_stats() const {
+  return receive_time_ ? receive_time_->stats() : KernelReceiveStats{};
+}
+
 ReceiverPipeline::~ReceiverPipeline() {
   stop();
+  receive_time_.reset();  // before the pipeline: it holds udpsrc's pad
   gst_object_unref(depay_);
   gst_object_unref(pipeline_);
   rtx_.reset();  // after NULL: no signal can arrive any more

@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "tools/common/kernel_receive_time.h"
 #include "tools/rtp-client/rtx_receive.h"
 
 namespace balance {
@@ -34,6 +35,9 @@ struct ReceiverConfig {
   std::string sink = "fakesink sync=false";  // gst-launch description after balancedec
   double session_bandwidth = 5e6;            // bit/s, for the RTCP interval
   GstClockTime rtcp_min_interval = 50 * GST_MSECOND;
+  // RTP arrival times (what TWCC reports) from the kernel's receive stamps
+  // instead of udpsrc's read time (tools/common/kernel_receive_time.h).
+  bool kernel_receive_time = true;
 };
 
 class ReceiverPipeline {
@@ -56,6 +60,8 @@ class ReceiverPipeline {
   guint frames_decoded() const { return frames_decoded_.load(); }
   // Live while running, the last values after stop().
   RtxStats rtx_stats() const;
+  // What the kernel-stamp probe did; all zero when it is off.
+  KernelReceiveStats receive_time_stats() const;
 
  private:
   static void on_pad_added(GstElement *rtpbin, GstPad *pad, gpointer self);
@@ -64,6 +70,7 @@ class ReceiverPipeline {
   GstElement *pipeline_ = nullptr;
   GstElement *depay_ = nullptr;
   std::unique_ptr<RtxReceive> rtx_;
+  std::unique_ptr<KernelReceiveTime> receive_time_;
   RtxStats final_rtx_stats_;
   bool stopped_ = false;
   std::atomic<guint> frames_decoded_{0};

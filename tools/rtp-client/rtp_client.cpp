@@ -107,7 +107,7 @@ int main(int argc, char **argv) {
   gint port = 5000, latency = static_cast<gint>(config.latency_ms), pt = 96, rtx_pt = 97, frames = 0;
   gint min_interval_ms = 50;
   gdouble bandwidth = config.session_bandwidth;
-  gboolean no_rtx = FALSE, print_latency = FALSE, insecure_tls = FALSE;
+  gboolean no_rtx = FALSE, print_latency = FALSE, insecure_tls = FALSE, read_time = FALSE;
   gchar *rtsp_url = nullptr, *user = nullptr, *password = nullptr;
   const GOptionEntry entries[] = {
       {"host", 0, 0, G_OPTION_ARG_STRING, &host, "server host (receives our RTCP on PORT+5)", "HOST"},
@@ -117,6 +117,8 @@ int main(int argc, char **argv) {
       {"pt", 0, 0, G_OPTION_ARG_INT, &pt, "payload type, default 96", "PT"},
       {"rtx-pt", 0, 0, G_OPTION_ARG_INT, &rtx_pt, "retransmission payload type, default 97", "PT"},
       {"no-rtx", 0, 0, G_OPTION_ARG_NONE, &no_rtx, "no NACKs, no retransmission (PLI only)", nullptr},
+      {"read-time", 0, 0, G_OPTION_ARG_NONE, &read_time,
+       "report RTP arrival times as udpsrc read the packets, not as the kernel received them", nullptr},
       {"latency", 'l', 0, G_OPTION_ARG_INT, &latency, "jitterbuffer latency in ms, default 200", "MS"},
       {"bandwidth", 0, 0, G_OPTION_ARG_DOUBLE, &bandwidth, "session bandwidth for the RTCP interval, bit/s", "BPS"},
       {"rtcp-min-interval", 0, 0, G_OPTION_ARG_INT, &min_interval_ms, "minimum RTCP interval in ms, default 50", "MS"},
@@ -169,6 +171,7 @@ int main(int argc, char **argv) {
                                ",rtcp-fb-nack=(boolean)true,rtcp-fb-nack-pli=(boolean)true,extmap-1=(string)\"" +
                                balance::kTwccUri + "\"";
   config.rtx = !no_rtx;
+  config.kernel_receive_time = !read_time;
   config.latency_ms = static_cast<guint>(latency);
   config.session_bandwidth = bandwidth;
   config.rtcp_min_interval = static_cast<GstClockTime>(min_interval_ms) * GST_MSECOND;
@@ -190,6 +193,13 @@ int main(int argc, char **argv) {
         [&receiver] { return receiver.frames_decoded(); },
         "the pipeline does not start (port " + std::to_string(config.rtp_port) + " in use?)");
     receiver.stop();
+    const balance::KernelReceiveStats k = receiver.receive_time_stats();
+    if (config.kernel_receive_time)
+      std::fprintf(stderr,
+                   "rtp-client: %" G_GUINT64_FORMAT
+                   " packets at the kernel's arrival time (longest %.2f ms in the socket), %" G_GUINT64_FORMAT
+                   " at the read time\n",
+                   k.stamped, k.max_queued / 1e6, k.unstamped);
     const balance::RtxStats s = receiver.rtx_stats();
     std::fprintf(stderr,
                  "rtp-client: %u frames decoded; retransmission requests %u, packets received %u, "

@@ -8,8 +8,7 @@ estimate of each balanceenc-frame message (rtp-server --print-frames) from
 1 s on must be within 0.5 .. 2 of the link's payload rate for 95 % of the
 frames, and from 4 s on within 30 % of it at the median and for 90 % of the
 frames (tests/check/steer/test_twcc_loopback.cpp has the same bounds on
-balanceshaper), in every case (ASSERT; with the busy receiver at 2 MB/s, half
-the frames within 30 %).
+balanceshaper), in every case (ASSERT).
 Cases: 60 kB/s with volraysrc steered by balanceenc (a flood of minimal
 frames without the payloader's pacing) and 2 MB/s, wider
 than a 0.45 MB/s stream; each with an idle receiver, with a busy one (the
@@ -65,18 +64,19 @@ CASES = {
 }
 # What is asserted per case: (share of the frames from 1 s on within lo .. hi,
 # lo, hi, largest median error from 4 s on, share of the frames from 4 s on
-# within 30 %): the bounds of the loopback test in every case but one.  With
-# the busy receiver at 2 MB/s the client reads in batches, every 3.75 ms on its
-# shared core: a frame sent at once reads its first packets late and all
-# together, and the frame as up to 1.4 times the link, in 4 of 26 runs for
-# long enough that only 69-94 % of the frames from 4 s on were within 30 %
-# (docs/results/bandwidth.md): asserted there are half of them and the median.
+# within 30 %): the bounds of the loopback test.  The busy receiver reads in
+# batches, every 3.75 ms on its shared core, and its datagrams sit in the
+# socket for up to 11 ms; rtp-client reports the kernel's arrival times
+# (tools/common/kernel_receive_time.h), without which (--read-time, in
+# ESTIMATE_NETNS_CLIENT_ARGS) a 2 MB/s frame read as up to 1.4-1.6 times the
+# link and only 69-97 % of the frames from 4 s on were within 30 %
+# (docs/results/bandwidth.md).
 ASSERT = {
     "slow-idle": (0.95, 0.5, 2.0, 0.3, 0.9),
     "slow-busy": (0.95, 0.5, 2.0, 0.3, 0.9),
     "slow-loaded": (0.95, 0.5, 2.0, 0.3, 0.9),
     "wide-idle": (0.95, 0.5, 2.0, 0.3, 0.9),
-    "wide-busy": (0.95, 0.5, 2.0, 0.3, 0.5),
+    "wide-busy": (0.95, 0.5, 2.0, 0.3, 0.9),
     "wide-loaded": (0.95, 0.5, 2.0, 0.3, 0.9),
 }
 
@@ -165,12 +165,18 @@ def run_case(link, exes, name, seconds, path):
     if load:
         for _ in range(len(cores)):
             hogs.append(subprocess.Popen(pin_client + ["ip", "netns", "exec", link.c, "sh", "-c", "while :; do :; done"]))
-    client = subprocess.Popen(pin_client + ["ip", "netns", "exec", link.c, exes[1], "--host", SERVER, "-p", "5000",
-                                            "-o", "fake", "--rtcp-min-interval", "12"] + common,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    time.sleep(0.5)
-    # The server's log (e.g. with GST_DEBUG=balancelink:7 for the estimator's reports).
+    # The logs of both ends (e.g. with GST_DEBUG=balancelink:7 for the
+    # estimator's reports); the client's options may be added to (e.g.
+    # --read-time, to compare with udpsrc's own arrival times).
     log_dir = os.environ.get("ESTIMATE_NETNS_LOG_DIR")
+    client_log = open(os.path.join(log_dir, name + ".client.log"), "w") if log_dir else subprocess.DEVNULL
+    client = subprocess.Popen(pin_client + ["ip", "netns", "exec", link.c, exes[1], "--host", SERVER, "-p", "5000",
+                                            "-o", "fake", "--rtcp-min-interval", "12"] + common +
+                              os.environ.get("ESTIMATE_NETNS_CLIENT_ARGS", "").split(),
+                              stdout=subprocess.DEVNULL, stderr=client_log)
+    if client_log is not subprocess.DEVNULL:
+        client_log.close()
+    time.sleep(0.5)
     log = open(os.path.join(log_dir, name + ".log"), "w") if log_dir else subprocess.DEVNULL
     server = subprocess.Popen(pin_server + ["ip", "netns", "exec", link.s, exes[0], "--host", CLIENT, "-p", "5000",
                                             "--status", "0", "--print-frames", "-s", source(kind, rate, path)] + common,

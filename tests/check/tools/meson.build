@@ -27,3 +27,10 @@ test('rtp_client_defaults', python,
   env : tool_cli_env + {'GST_REGISTRY' : meson.current_build_dir() / 'rtp_defaults.registry'},
   depends : [gstbalance, rtp_client_exe, rtp_server_exe], suite : 'check', timeout : test_timeout,
   is_parallel : false)
+# rtp-client's TWCC arrival times from the kernel (tools/common/kernel_receive_time.h):
+# a datagram held in the socket keeps the time it arrived.
+test('kernel_receive_time',
+  executable('test_kernel_receive_time', 'test_kernel_receive_time.cpp',
+    dependencies : [gstcheck_dep, kernel_receive_time_dep], include_directories : top_inc),
+  env : base_test_env + {'GST_REGISTRY' : meson.current_build_dir() / 'kernel_receive_time.registry'},
+  suite : 'check', timeout : test_timeout)
