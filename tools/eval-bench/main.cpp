@@ -25,6 +25,7 @@
 #include "tools/common/plugin_find.h"
 #include "tools/eval-bench/calibration.h"
 #include "tools/eval-bench/configurations.h"
+#include "tools/eval-bench/cpu_hogs.h"
 #include "tools/eval-bench/estimation.h"
 #include "tools/eval-bench/fig1.h"
 #include "tools/eval-bench/netns_link.h"
@@ -247,6 +248,15 @@ int main(int argc, char **argv) {
   RunContext ctx;
   ctx.scale = &sc, ctx.netns = netns.get(), ctx.controller = has_controller();
   ctx.feedback = o.feedback || o.steps;
+  ctx.client_load = o.client_load;
+  if (o.client_load > 0 && !netns) {
+    std::fprintf(stderr, "eval-bench: --client-load needs --link netns (the client is a process of its own there)\n");
+    return 2;
+  }
+  if (o.client_load > 0 && client_load_cpu() < 0) {
+    std::fprintf(stderr, "eval-bench: --client-load needs two CPUs or more\n");
+    return 2;
+  }
   if (netns) {
     char self[4096];
     const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
@@ -258,8 +268,11 @@ int main(int argc, char **argv) {
   }
 
   const double t_start = now_s();
-  std::printf("eval-bench: scale %s, %dx%d, link %s%s, controller %s, %d repetition%s\n", sc.name.c_str(), sc.width,
-              sc.height, link_desc.c_str(), ctx.feedback ? " with RTCP / TWCC feedback" : "",
+  const std::string load = o.client_load > 0 ? ", the client on CPU " + std::to_string(client_load_cpu()) + " beside " +
+                                                   std::to_string(o.client_load) + " spinning processes"
+                                             : "";
+  std::printf("eval-bench: scale %s, %dx%d, link %s%s%s, controller %s, %d repetition%s\n", sc.name.c_str(), sc.width,
+              sc.height, link_desc.c_str(), ctx.feedback ? " with RTCP / TWCC feedback" : "", load.c_str(),
               ctx.controller ? "available" : "NOT available", o.repeats,
               o.repeats == 1 ? "" : "s (medians of the per-repetition means)");
   if (!calibrate(o, sc, datasets)) return 1;
@@ -284,6 +297,7 @@ int main(int argc, char **argv) {
   info.scale = &sc, info.link = netns ? "netns" : "balanceshaper", info.controller = ctx.controller;
   info.seconds = elapsed, info.repeats = o.repeats, info.frame_time_fractions = sc.frame_time_fractions;
   info.feedback = o.feedback;
+  info.client_load = o.client_load;
   if (o.feedback) info.start_guesses = o.start_guesses;
   const std::string json_path = o.out + "/results.json";
   {

@@ -14,7 +14,7 @@ eval_bench_exe = executable('eval-bench',
   'main.cpp', 'options.cpp',
   'calibration.cpp', 'configurations.cpp', 'scales.cpp',        # what runs
   'pipelines.cpp', 'frame_capture.cpp', 'references.cpp', 'scoring.cpp',
-  'run.cpp', 'run_inprocess.cpp', 'run_netns.cpp', 'netns_link.cpp', 'netns_roles.cpp',
+  'run.cpp', 'run_inprocess.cpp', 'run_netns.cpp', 'netns_link.cpp', 'netns_roles.cpp', 'cpu_hogs.cpp',
   'fig1.cpp',
   'summary.cpp', 'report_table.cpp', 'report_json.cpp', 'plot_script.cpp',  # what it reports
   'estimation.cpp', 'steps_report.cpp',

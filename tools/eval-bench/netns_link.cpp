@@ -210,7 +210,7 @@ bool NetnsLink::shape(double bytes_per_s, std::string &err) {
   return true;
 }
 
-pid_t NetnsLink::spawn(bool server_side, const std::vector<std::string> &argv, int &stdin_fd, int &stdout_fd) {
+pid_t NetnsLink::spawn(bool server_side, const std::vector<std::string> &argv, int &stdin_fd, int &stdout_fd, int cpu) {
   const std::string path = "/run/netns/" + (server_side ? server_ns_ : client_ns_);
   const int nsfd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (nsfd < 0) return -1;
@@ -226,6 +226,12 @@ pid_t NetnsLink::spawn(bool server_side, const std::vector<std::string> &argv, i
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(1);
     if (setns(nsfd, CLONE_NEWNET) != 0) _exit(126);
+    if (cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(cpu, &set);
+      if (sched_setaffinity(0, sizeof set, &set) != 0) _exit(125);
+    }
     dup2(in[0], 0);
     dup2(out[1], 1);
     execv(args[0], args.data());

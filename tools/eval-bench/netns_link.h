@@ -45,8 +45,8 @@ class NetnsLink {
 
   // Starts `argv` (argv[0] the program) inside the server's or the client's
   // namespace with pipes on its stdin and stdout; -1 on failure.  The child
-  // gets SIGKILL when the bench dies.
-  pid_t spawn(bool server_side, const std::vector<std::string> &argv, int &stdin_fd, int &stdout_fd);
+  // gets SIGKILL when the bench dies; cpu >= 0 pins it to that CPU.
+  pid_t spawn(bool server_side, const std::vector<std::string> &argv, int &stdin_fd, int &stdout_fd, int cpu = -1);
 
  private:
   NetnsLink() = default;

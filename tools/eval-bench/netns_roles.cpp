@@ -259,9 +259,11 @@ int client_role(const std::string &desc, double T, int poses, int warm_up, const
     return 1;
   }
   if (GstElement *rb = tune_rtp_session(pipe, T)) gst_object_unref(rb);
-  // TWCC's arrival times as rtp-client reports them: the kernel's.
+  // TWCC's arrival times as rtp-client reports them: the kernel's
+  // (EVAL_BENCH_READ_TIME: udpsrc's read times, to compare).
   std::unique_ptr<KernelReceiveTime> receive_time;
-  if (GstElement *video = gst_bin_get_by_name(GST_BIN(pipe), "video_src")) {
+  if (GstElement *video =
+          g_getenv("EVAL_BENCH_READ_TIME") ? nullptr : gst_bin_get_by_name(GST_BIN(pipe), "video_src")) {
     receive_time = std::make_unique<KernelReceiveTime>(video);
     gst_object_unref(video);
   }

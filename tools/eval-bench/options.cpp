@@ -29,6 +29,8 @@ const char *kDescription =
     "Writes DIR/results.json (created if missing) and, where /usr/bin/python3 has matplotlib, the\n"
     "plots of tools/plots/plot_results.py: DIR/quality-vs-bandwidth.png, quality-vs-latency.png,\n"
     "fig1-errors.png.\n"
+    "--client-load N (netns): the client pinned to the last CPU, beside N processes that spin there\n"
+    "  at nice 0 during each run (the server unpinned): a viewer's machine with other work on it.\n"
     "--feedback (netns): an RTP session with RTCP and TWCC back to balanceenc, whose bandwidth\n"
     "property starts at F x the link rate, one row per F (default 4,0.25); x264 still gets the rate.\n"
     "--steps (netns, with feedback): instead of the table, one run per method while tc tbf's rate\n"
@@ -80,7 +82,7 @@ int parse_options(int argc, char **argv, Options &o) {
   gboolean feedback = FALSE, steps = FALSE;
   gchar *out = nullptr, *only = nullptr, *link = nullptr, *calibration = nullptr, *fractions = nullptr,
         *start_guess = nullptr, *bandwidths = nullptr;
-  gint repeats = o.repeats, step_requests = o.step_requests, warm_up = o.warm_up;
+  gint repeats = o.repeats, step_requests = o.step_requests, warm_up = o.warm_up, client_load = o.client_load;
   const std::string scale_help = "the scale: " + scale_names() + " (default cpu)";
   const GOptionEntry entries[] = {
       {"quick", 0, G_OPTION_FLAG_NO_ARG, G_OPTION_ARG_CALLBACK, reinterpret_cast<gpointer>(set_scale),
@@ -101,6 +103,8 @@ int parse_options(int argc, char **argv, Options &o) {
        "with --feedback: balanceenc's start bandwidth as multiples of the link rate", "F,F,..."},
       {"steps", 0, 0, G_OPTION_ARG_NONE, &steps, "the steps scenario instead of the table (netns)", nullptr},
       {"step-requests", 0, 0, G_OPTION_ARG_INT, &step_requests, "with --steps: requests per step (default 40)", "N"},
+      {"client-load", 0, 0, G_OPTION_ARG_INT, &client_load,
+       "netns: the client pinned to the last CPU beside N spinning processes (0..16)", "N"},
       {"bandwidths", 0, 0, G_OPTION_ARG_STRING, &bandwidths, "the three link rates in bytes/s for every dataset",
        "LOW,MID,HIGH"},
       {G_OPTION_REMAINING, 0, 0, G_OPTION_ARG_CALLBACK, reinterpret_cast<gpointer>(add_dataset), nullptr,
@@ -129,6 +133,7 @@ int parse_options(int argc, char **argv, Options &o) {
   o.warm_up = warm_up;
   o.step_requests = step_requests;
   o.feedback = feedback;
+  o.client_load = client_load;
   o.steps = steps;
   if (fractions && !parse_fractions(fractions, o.fractions)) {
     std::fprintf(stderr, "eval-bench: --frame-time-fractions wants fractions in (0, 1], comma-separated\n");
@@ -167,6 +172,14 @@ int parse_options(int argc, char **argv, Options &o) {
     return 2;
   }
   // Feedback travels over the RTP session of the netns link; the in-process link has none.
+  if (o.client_load < 0 || o.client_load > 16) {
+    std::fprintf(stderr, "eval-bench: --client-load wants 0..16 processes\n");
+    return 2;
+  }
+  if (o.client_load > 0 && o.link == "shaper") {
+    std::fprintf(stderr, "eval-bench: --client-load needs --link netns (the client is a process of its own there)\n");
+    return 2;
+  }
   if ((o.feedback || o.steps) && o.link == "shaper") {
     std::fprintf(stderr, "eval-bench: --feedback and --steps need --link netns\n");
     return 2;

@@ -20,6 +20,9 @@ struct Options {
   // multiples of the link rate.  --steps: the steps scenario instead of the table.
   bool feedback = false, steps = false;
   std::vector<double> start_guesses = {4.0, 0.25};
+  // --client-load N (netns): the client pinned to the last CPU beside N
+  // spinning processes (cpu_hogs.h).
+  int client_load = 0;
   // 40 requests at the cpu scale's T of 40-51 ms: a step of 2 s or more, so
   // that the requests 1 s after a change are half of it (steps.h).
   int step_requests = 40;

@@ -120,7 +120,7 @@ void write_results_json(std::ostream &out, const BenchInfo &info, const std::vec
   w.begin_object().field("scale", sc.name).field("width", sc.width).field("height", sc.height);
   w.field("link", info.link).field("controller", info.controller).field("machine", machine_description());
   w.field("seconds", info.seconds, 1).field("repetitions", info.repeats).field("poses", sc.poses);
-  w.field("feedback", info.feedback).key("start_guesses").begin_array(true);
+  w.field("feedback", info.feedback).field("client_load", info.client_load).key("start_guesses").begin_array(true);
   for (double f : info.start_guesses) w.value(f, 4);
   w.end_array();
   w.key("paper_bandwidths_mb_s").begin_array(true);

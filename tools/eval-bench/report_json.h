@@ -3,7 +3,8 @@
 // the figures from it):
 //
 //   scale, width, height, link, controller, machine, seconds, repetitions, poses,
-//   feedback, start_guesses (--feedback: balanceenc's start estimates / the link rate),
+//   feedback, client_load (--client-load: spinning processes on the client's CPU),
+//   start_guesses (--feedback: balanceenc's start estimates / the link rate),
 //   paper_bandwidths_mb_s, bytes_per_pixel_per_frame, frame_time_fractions, target_share,
 //   datasets: [{name, full_render_s, measured_full_render_s, calibration, latency_target_s, bandwidths}],
 //   configurations: [{name, group, method, bandwidth_index, quality_setting, latency_factor,
@@ -34,6 +35,7 @@ struct BenchInfo {
   int repeats = 1;
   std::vector<double> frame_time_fractions;
   bool feedback = false;              // --feedback: RTCP / TWCC back to balanceenc
+  int client_load = 0;                // --client-load: spinning processes on the client's CPU
   std::vector<double> start_guesses;  // its start estimates / the link rate
 };
 

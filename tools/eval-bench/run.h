@@ -18,6 +18,7 @@ struct RunContext {
   bool controller = false;     // balanceenc has the controller's properties
   NetnsLink *netns = nullptr;  // the kernel link; nullptr: balanceshaper in this process
   bool feedback = false;       // netns: an RTP session with RTCP / TWCC back to balanceenc (--feedback)
+  int client_load = 0;         // netns: spinning processes beside the client on its CPU (--client-load)
   std::string self;            // this executable, which the netns children exec
 };
 

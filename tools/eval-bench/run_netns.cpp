@@ -14,6 +14,7 @@
 #include <map>
 #include <sstream>
 
+#include "tools/eval-bench/cpu_hogs.h"
 #include "tools/eval-bench/netns_link.h"
 #include "tools/eval-bench/netns_roles.h"
 #include "tools/eval-bench/pipelines.h"
@@ -102,12 +103,15 @@ void run_netns(const Config &cfg, const Dataset &ds, const RunContext &ctx, RunR
   char tbuf[32];
   std::snprintf(tbuf, sizeof tbuf, "%.9f", T);
   int cin = -1, cout = -1, sin = -1, sout = -1;
+  // --client-load: the client's CPU busy from before it starts to after it ends.
+  const int client_cpu = ctx.client_load > 0 ? client_load_cpu() : -1;
+  CpuHogs hogs(client_cpu >= 0 ? ctx.client_load : 0, client_cpu);
   const pid_t cpid =
       link.spawn(false,
                  {ctx.self, kNetnsRoleOption, "client", "--pipeline", netns_client_pipeline(pp, ctx.feedback), "--T",
                   tbuf, "--poses", std::to_string(poses), "--warm-up", std::to_string(sc.warm_up_requests), "--frames",
                   frames_dir, "--step-requests", std::to_string(cfg.steps.empty() ? 0 : cfg.step_requests)},
-                 cin, cout);
+                 cin, cout, client_cpu);
   std::string ctext, stext;
   pid_t spid = -1;
   if (cpid > 0 && await_line(cout, "ready", now_s() + 20, ctext))

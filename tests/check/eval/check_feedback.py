@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: LGPL-2.1-or-later
 """Smoke test of the netns link with feedback: eval-bench --quick --feedback on
-balanceenc (two wrong start guesses) and x264, then the steps scenario with 4
+balanceenc (two wrong start guesses) and x264, the client beside a spinning
+process on its CPU (--client-load 1, where there are two), then the steps scenario with 4
 requests per step.  Skipped (77) where the bench cannot make network
 namespaces.  results.json must say feedback, have both start guesses of the
 balanceenc row with frames planned from a TWCC estimate, every frame of a row
@@ -27,11 +28,13 @@ def run(exe, args, out):
     return status, None
 
 
-def check_feedback(out, bad):
+def check_feedback(out, bad, client_load):
     with open(os.path.join(out, "results.json")) as f:
         data = json.load(f)
     if data["link"] != "netns" or not data.get("feedback"):
         bad.append(f"link {data['link']}, feedback {data.get('feedback')}")
+    if data.get("client_load") != client_load:
+        bad.append(f"client_load {data.get('client_load')}, wanted {client_load}")
     configs = {c["name"]: c for c in data["configurations"]}
     for name in ("b:adaptive@mid/start4x", "b:adaptive@mid/start0.25x", "x264@mid"):
         c = configs.get(name)
@@ -70,7 +73,10 @@ def check_steps(out, bad):
 def main():
     exe, out = sys.argv[1], sys.argv[2]
     bad = []
-    rc, err = run(exe, ["--quick", "--link", "netns", "--feedback", "--only", "b:adaptive@mid,x264@mid"],
+    # With the client beside a spinning process on its CPU where there are two
+    # (--client-load; as a viewer's busy machine): the run must still answer.
+    load = ["--client-load", "1"] if len(os.sched_getaffinity(0)) > 1 else []
+    rc, err = run(exe, ["--quick", "--link", "netns", "--feedback", "--only", "b:adaptive@mid,x264@mid"] + load,
                   os.path.join(out, "feedback"))
     if rc == 77:
         print("skipped: network namespaces unavailable")
@@ -78,7 +84,7 @@ def main():
     if err or rc != 0:
         print(f"FAILED: --feedback: status {rc} {err or ''}")
         return 1
-    check_feedback(os.path.join(out, "feedback"), bad)
+    check_feedback(os.path.join(out, "feedback"), bad, 1 if load else 0)
     rc, err = run(exe, ["--quick", "--steps", "--step-requests", "4"], os.path.join(out, "steps"))
     if err or rc != 0:
         bad.append(f"--steps: status {rc} {err or ''}")
