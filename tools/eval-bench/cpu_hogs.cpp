@@ -18,6 +18,13 @@ int client_load_cpu() {
   return -1;
 }
 
+bool pin_to_cpu(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu, &set);
+  return sched_setaffinity(0, sizeof set, &set) == 0;
+}
+
 CpuHogs::CpuHogs(int count, int cpu) {
   const pid_t parent = getpid();
   for (int i = 0; i < count; ++i) {
@@ -25,12 +32,7 @@ CpuHogs::CpuHogs(int count, int cpu) {
     if (pid == 0) {
       prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (getppid() != parent) _exit(1);
-      if (cpu >= 0) {
-        cpu_set_t set;
-        CPU_ZERO(&set);
-        CPU_SET(cpu, &set);
-        sched_setaffinity(0, sizeof set, &set);
-      }
+      if (cpu >= 0) pin_to_cpu(cpu);
       for (volatile unsigned long n = 0;; n = n + 1) {
       }
     }

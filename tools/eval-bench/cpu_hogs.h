@@ -25,6 +25,9 @@ class CpuHogs {
   bool started_ = true;
 };
 
+// Pins the calling process to `cpu`; false where the kernel refuses.
+bool pin_to_cpu(int cpu);
+
 // The CPU the client and its hogs share: the last one this process may run on
 // (-1 where there is only one, or the affinity cannot be read).
 int client_load_cpu();

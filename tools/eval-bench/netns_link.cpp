@@ -21,6 +21,8 @@
 #include <cstring>
 #include <thread>
 
+#include "tools/eval-bench/cpu_hogs.h"
+
 namespace balance::eval {
 namespace {
 
@@ -226,12 +228,7 @@ pid_t NetnsLink::spawn(bool server_side, const std::vector<std::string> &argv, i
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(1);
     if (setns(nsfd, CLONE_NEWNET) != 0) _exit(126);
-    if (cpu >= 0) {
-      cpu_set_t set;
-      CPU_ZERO(&set);
-      CPU_SET(cpu, &set);
-      if (sched_setaffinity(0, sizeof set, &set) != 0) _exit(125);
-    }
+    if (cpu >= 0 && !pin_to_cpu(cpu)) _exit(125);
     dup2(in[0], 0);
     dup2(out[1], 1);
     execv(args[0], args.data());
