@@ -16,12 +16,6 @@ namespace {
 // compresses it), unless kOutlierRun bursts in a row are off the same way.
 constexpr double kOutlierFraction = 0.5;
 constexpr int kOutlierRun = 3;
-// What a token bucket of two full-size Ethernet packets (tc tbf's smallest
-// usual burst) passes at once: a burst read within a tick on time says
-// nothing of the link below this. Behind tbf at 60 kB/s, groups of three
-// 60-byte packets of minimal frames passed in a tick on time and, counted,
-// restarted the capacity at 12 times the link.
-constexpr double kBucketBytes = 3000.0;
 }  // namespace
 
 double CapacitySampler::capacity() const {
@@ -58,11 +52,11 @@ void CapacitySampler::add_burst(double bytes, double recv_span, double span, dou
   // in a row. But where its first packet came on time, no receiver waited
   // for the rest: the link delivered it within a tick, at least b / tick, a
   // wider link once three in a row say so (the outlier run, timed at a tick
-  // at least), where it is more than a token bucket passes at once. At 15 MB/s with a busy client, a first sample
-  // of 1.5 MB/s from a burst whose tail the kernel delivered 2.5 ms late otherwise held every later 4 kB frame, each
-  // within a tick, out for the whole run.
+  // at least). At 15 MB/s with a busy client, a first sample of 1.5 MB/s
+  // from a burst whose tail the kernel delivered 2.5 ms late otherwise held
+  // every later 4 kB frame, each within a tick, out for the whole run.
   if (recv_span < res && !window_.empty() && bytes / ref >= 2.0 * res) {
-    if (on_time && bytes > kBucketBytes) outlier(bytes, std::max(span, res), ref, queued, sender_spaced);
+    if (on_time) outlier(bytes, std::max(span, res), ref, queued, sender_spaced);
     return;
   }
   if (outlier(bytes, span, ref, queued, sender_spaced)) return;

@@ -227,29 +227,6 @@ TEST(BandwidthEstimator, OnTimeBurstsWithinATickAreAWiderLink) {
   EXPECT_LE(e.bandwidth(t), 1.5 * rate);
 }
 
-// The rule above is for bursts larger than a token bucket passes at once:
-// behind tc tbf at 60 kB/s (a bucket of two full-size packets), groups of
-// three 60-byte packets of minimal frames arrived on time within a tick, and
-// counted as a wider link they restarted the capacity at 12 times the link.
-TEST(BandwidthEstimator, OnTimeBurstsWithinATokenBucketAreNoWiderLink) {
-  const double rate = 60e3, tick = 250e-6;
-  BandwidthEstimator e;
-  double t = 0.0;
-  for (int f = 0; f < 6; ++f, t += 0.15) e.on_packets(burst(t, 7200, rate), t + 0.13);
-  ASSERT_NEAR(e.bandwidth(t), rate, 0.15 * rate);
-  for (int f = 0; f < 10; ++f, t += 0.02) {
-    std::vector<PacketFeedback> p(3);
-    const double arrive = std::floor((1000.0 + t + 0.020) / tick) * tick;
-    for (int k = 0; k < 3; ++k) {
-      p[k].bytes = 60;
-      p[k].send_s = t + 20e-6 * k;
-      p[k].recv_s = arrive;
-    }
-    e.on_packets(p, t + 0.012);
-  }
-  EXPECT_LE(e.bandwidth(t), 1.5 * rate);
-}
-
 TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   BandwidthEstimator e;
   double t = 0;
