@@ -197,9 +197,8 @@ BandwidthEstimator::Delivered BandwidthEstimator::sample_groups(const PacketRepo
     if (late > gamma + jitter_.jitter_s()) *burst_overuse = true;
     jitter_.observe(late);
     const bool sender_spaced = g.received < 3 && R <= kPacedMargin * S + res;
-    const bool on_time = base_.queue() <= 2.0 * res;
-    capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s(), sender_spaced,
-                        on_time);
+    capacity_.add_burst(g.bytes, R, span, ref, estimate, now, base_.queue() > gamma + jitter_.jitter_s(),
+                        sender_spaced);
   }
   // Where the report has bursts, their dispersion measures the link; a busy
   // link's delivery rate only where it has none.

@@ -38,7 +38,7 @@ void CapacitySampler::add(double rate, bool lower_bound, double estimate) {
 }
 
 void CapacitySampler::add_burst(double bytes, double recv_span, double span, double ref, double estimate, double now,
-                                bool queued, bool sender_spaced, bool on_time) {
+                                bool queued, bool sender_spaced) {
   const double res = cfg_.resolution_s;
   // A burst that arrived within one tick says only C > b / tick; it is
   // pooled too, as the tick quantizes short bursts on a slower link the same
@@ -46,19 +46,10 @@ void CapacitySampler::add_burst(double bytes, double recv_span, double span, dou
   // estimate is rather a receiver that read it late and all at once (the
   // outlier rule's case).
   if (recv_span < res && (window_.empty() || bytes / ref < 2.0 * res)) add(bytes / res, true, estimate);
-  // Read all at once where it should have taken two ticks or more: by a
-  // receiver that woke late (a stall batches what arrived during it), no
-  // dispersion to measure and no evidence of a wider link however many come
-  // in a row. But where its first packet came on time, no receiver waited
-  // for the rest: the link delivered it within a tick, at least b / tick, a
-  // wider link once three in a row say so (the outlier run, timed at a tick
-  // at least). At 15 MB/s with a busy client, a first sample of 1.5 MB/s
-  // from a burst whose tail the kernel delivered 2.5 ms late otherwise held
-  // every later 4 kB frame, each within a tick, out for the whole run.
-  if (recv_span < res && !window_.empty() && bytes / ref >= 2.0 * res) {
-    if (on_time) outlier(bytes, std::max(span, res), ref, queued, sender_spaced);
-    return;
-  }
+  // Read all at once by a receiver that woke late (a stall batches what
+  // arrived during it): no dispersion to measure, and no evidence of a
+  // wider link however many come in a row.
+  if (recv_span < res && !window_.empty() && bytes / ref >= 2.0 * res) return;
   if (outlier(bytes, span, ref, queued, sender_spaced)) return;
   if (pool_groups_ == 0) pool_since_ = now;
   pool_bytes_ += bytes;

@@ -61,10 +61,8 @@ class CapacitySampler {
   // `sender_spaced`: a pair that arrived as the sender spaced it (its receive
   // span within a tick of its send span); read faster, it stays out too: its
   // one interval is the sender's where a token bucket passed both at once.
-  // `on_time`: its first packet came at the base delay (within two ticks), so
-  // a burst read within one tick was not a late receiver's batched read.
   void add_burst(double bytes, double recv_span, double span, double ref_Bps, double estimate_Bps, double now,
-                 bool queued = false, bool sender_spaced = false, bool on_time = false);
+                 bool queued = false, bool sender_spaced = false);
   // Closes the pool in progress if it is older than max_age_s or there is
   // no sample yet (a noisy measurement beats the configured guess).
   void close_stale_pool(double now, double estimate_Bps);

@@ -195,38 +195,6 @@ TEST(BandwidthEstimator, APairIsNoFirstSample) {
   }
 }
 
-// eval-bench over netns at 15 MB/s with the client's CPU busy: q90's frames
-// (ten packets of some 400 bytes, sent within 0.15 ms) pass the link in a
-// quarter of a millisecond. The first one's tail came 2.5 ms after its first
-// packet (tbf's softirq ran late on the busy CPU), so the first capacity
-// sample was 1.5 MB/s; every frame after it arrived on time and within one
-// tick, where that capacity said 2.5 ms: a receiver's batched read, no sample,
-// and the estimate stayed at 0.1 of the link for the whole run. A burst read
-// within a tick whose first packet was on time was not batched by a late
-// receiver: three in a row are a wider link.
-TEST(BandwidthEstimator, OnTimeBurstsWithinATickAreAWiderLink) {
-  const double rate = 15e6, tick = 250e-6;
-  BandwidthConfig c;
-  c.start_bandwidth_Bps = 4 * rate;
-  BandwidthEstimator e(c);
-  auto frame = [&](double t, bool stretched) {
-    std::vector<PacketFeedback> p(10);
-    const double arrive = std::floor((1000.0 + t + 0.002) / tick) * tick;
-    for (int k = 0; k < 10; ++k) {
-      p[k].bytes = k == 9 ? 100 : 400;
-      p[k].send_s = t + 15e-6 * k;
-      p[k].recv_s = arrive + (stretched && k > 0 ? 10 * tick : 0.0);
-    }
-    return p;
-  };
-  e.on_packets(frame(0.0, true), 0.012);
-  EXPECT_LT(e.bandwidth(0.012), 0.2 * rate) << "the stretched first frame is the first sample";
-  double t = 0.04;
-  for (int f = 0; f < 4; ++f, t += 0.04) e.on_packets(frame(t, false), t + 0.012);
-  EXPECT_GE(e.bandwidth(t), 0.5 * rate);
-  EXPECT_LE(e.bandwidth(t), 1.5 * rate);
-}
-
 TEST(BandwidthEstimator, FollowsStepChangesWithinThreeFrames) {
   BandwidthEstimator e;
   double t = 0;
