@@ -28,7 +28,6 @@ GstClockTime to_ns(const timespec &t) { return GstClockTime(t.tv_sec) * GST_SECO
 }  // namespace
 
 KernelReceiveTime::KernelReceiveTime(GstElement *udpsrc) {
-  g_mutex_init(&lock_);
   pad_ = gst_element_get_static_pad(udpsrc, "src");
   if (pad_ != nullptr) probe_ = gst_pad_add_probe(pad_, GST_PAD_PROBE_TYPE_BUFFER, on_buffer, this, nullptr);
 }
@@ -38,14 +37,11 @@ KernelReceiveTime::~KernelReceiveTime() {
     if (probe_ != 0) gst_pad_remove_probe(pad_, probe_);
     gst_object_unref(pad_);
   }
-  g_mutex_clear(&lock_);
 }
 
 KernelReceiveStats KernelReceiveTime::stats() const {
-  g_mutex_lock(&lock_);
-  KernelReceiveStats s = stats_;
-  g_mutex_unlock(&lock_);
-  return s;
+  std::lock_guard<std::mutex> g(lock_);
+  return stats_;
 }
 
 GstPadProbeReturn KernelReceiveTime::on_buffer(GstPad *pad, GstPadProbeInfo *info, gpointer self_ptr) {
@@ -73,14 +69,13 @@ GstPadProbeReturn KernelReceiveTime::on_buffer(GstPad *pad, GstPadProbeInfo *inf
     if (GST_BUFFER_PTS_IS_VALID(buf)) GST_BUFFER_PTS(buf) -= MIN(queued, GST_BUFFER_PTS(buf));
     GST_PAD_PROBE_INFO_DATA(info) = buf;
   }
-  g_mutex_lock(&self->lock_);
+  std::lock_guard<std::mutex> g(self->lock_);
   if (usable) {
     ++self->stats_.stamped;
     self->stats_.max_queued = MAX(self->stats_.max_queued, queued);
   } else {
     ++self->stats_.unstamped;
   }
-  g_mutex_unlock(&self->lock_);
   return GST_PAD_PROBE_OK;
 }
 

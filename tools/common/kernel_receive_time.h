@@ -21,6 +21,8 @@
 
 #include <gst/gst.h>
 
+#include <mutex>
+
 namespace balance {
 
 // What the probe did, for tests and logs.
@@ -47,7 +49,7 @@ class KernelReceiveTime {
   GstPad *pad_ = nullptr;
   gulong probe_ = 0;
   int fd_ = -1;  // the socket udpsrc reads, looked up on the first buffer
-  mutable GMutex lock_;
+  mutable std::mutex lock_;
   KernelReceiveStats stats_;
 };
 

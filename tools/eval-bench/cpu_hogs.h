@@ -18,11 +18,9 @@ class CpuHogs {
   ~CpuHogs();                   // SIGKILLs and reaps them
   CpuHogs(const CpuHogs &) = delete;
   CpuHogs &operator=(const CpuHogs &) = delete;
-  bool started() const { return started_; }
 
  private:
   std::vector<pid_t> pids_;
-  bool started_ = true;
 };
 
 // Pins the calling process to `cpu`; false where the kernel refuses.

@@ -171,15 +171,11 @@ int parse_options(int argc, char **argv, Options &o) {
     std::fprintf(stderr, "eval-bench: --step-requests wants a positive count\n");
     return 2;
   }
-  // Feedback travels over the RTP session of the netns link; the in-process link has none.
   if (o.client_load < 0 || o.client_load > 16) {
     std::fprintf(stderr, "eval-bench: --client-load wants 0..16 processes\n");
     return 2;
   }
-  if (o.client_load > 0 && o.link == "shaper") {
-    std::fprintf(stderr, "eval-bench: --client-load needs --link netns (the client is a process of its own there)\n");
-    return 2;
-  }
+  // Feedback travels over the RTP session of the netns link; the in-process link has none.
   if ((o.feedback || o.steps) && o.link == "shaper") {
     std::fprintf(stderr, "eval-bench: --feedback and --steps need --link netns\n");
     return 2;
